@@ -1,0 +1,219 @@
+"""Camera models: pixel <-> direction for a webcam on the display (docs/conventions.md).
+
+The webcam looks along +z (toward the user). Raw frames: the image column grows toward world -x;
+mirrored ("selfie") frames: toward +x. Rows grow toward -y.
+
+Pinhole, pixel (u, v) = (col, row) of a W x H frame, full apertures gx, gy:
+    a = (2 (u + 1/2) / W - 1) tan(gx / 2),  b = (1 - 2 (v + 1/2) / H) tan(gy / 2),
+    w_camera = normalize(-a, b, 1) raw, normalize(a, b, 1) mirrored.
+Equidistant (the paper's artificial widening, section 6.4, valid up to 360 degrees):
+    alpha = (2 (u + 1/2) / W - 1) gx / 2,  beta = (1 - 2 (v + 1/2) / H) gy / 2,
+    theta = sqrt(alpha^2 + beta^2), phi = atan2(beta, alpha),
+    w_camera = (sin theta cos phi, sin theta sin phi, cos theta), x negated for raw frames.
+Widening by a factor w multiplies gx and gy by w. An orientation (yaw, pitch, roll) turns the
+camera frame into the world frame: world_from_camera = R_y(yaw) R_x(-pitch) R_z(roll), so a
+positive yaw turns the optical axis toward +x and a positive pitch turns it up.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ._checks import as_directions, choose
+from .errors import UsageError
+
+__all__ = ["CAMERA_MODELS", "Camera", "CameraModel", "parse_fov"]
+
+CameraModel = Literal["pinhole", "equidistant"]
+CAMERA_MODELS = ("pinhole", "equidistant")
+
+
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=np.float64)
+
+
+def _rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=np.float64)
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=np.float64)
+
+
+def parse_fov(text: str) -> tuple[float, float]:
+    """'62x48' -> (62.0, 48.0) degrees; a single number means a square aperture."""
+    parts = text.lower().replace("*", "x").split("x")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}") from None
+    if len(values) == 1:
+        values = values * 2
+    if len(values) != 2:
+        raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}")
+    return values[0], values[1]
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A webcam: resolution, apertures (radians, full angles), model, feed and orientation.
+
+    Parameters
+    ----------
+    width, height : frame size in pixels.
+    fov_x_rad, fov_y_rad : full apertures before widening, radians.
+    model : "pinhole" or "equidistant".
+    mirrored : True for a selfie feed (column grows toward +x).
+    widen : factor applied to both apertures (paper section 6.4).
+    yaw_rad, pitch_rad, roll_rad : orientation of the camera in the world.
+    """
+
+    width: int
+    height: int
+    fov_x_rad: float
+    fov_y_rad: float
+    model: CameraModel = "pinhole"
+    mirrored: bool = False
+    widen: float = 1.0
+    yaw_rad: float = 0.0
+    pitch_rad: float = 0.0
+    roll_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        choose(self.model, CAMERA_MODELS, "camera model")
+        if self.width < 2 or self.height < 2:
+            raise UsageError(f"a camera needs at least 2x2 pixels, got {self.width}x{self.height}")
+        if not (math.isfinite(self.widen) and self.widen > 0):
+            raise UsageError(f"widen must be a positive number, got {self.widen}")
+        limit = math.pi if self.model == "pinhole" else 2 * math.pi
+        for name, fov in (("horizontal", self.fov_x_rad), ("vertical", self.fov_y_rad)):
+            eff = fov * self.widen
+            if not (math.isfinite(fov) and 0 < eff < limit + (1e-12 if self.model != "pinhole" else 0)):
+                raise UsageError(
+                    f"{name} field of view {math.degrees(eff):.4g} deg is impossible for a "
+                    f"{self.model} camera: expected more than 0 and "
+                    f"{'less than 180' if self.model == 'pinhole' else 'at most 360'} deg"
+                )
+
+    @classmethod
+    def from_degrees(cls, width: int, height: int, fov_x_deg: float, fov_y_deg: float, *,
+                     yaw_deg: float = 0.0, pitch_deg: float = 0.0, roll_deg: float = 0.0,
+                     **kwargs) -> "Camera":
+        """Build a camera from apertures and orientation in degrees (command-line units)."""
+        return cls(int(width), int(height), math.radians(fov_x_deg), math.radians(fov_y_deg),
+                   yaw_rad=math.radians(yaw_deg), pitch_rad=math.radians(pitch_deg),
+                   roll_rad=math.radians(roll_deg), **kwargs)
+
+    @property
+    def fov_x_eff(self) -> float:
+        return self.fov_x_rad * self.widen
+
+    @property
+    def fov_y_eff(self) -> float:
+        return self.fov_y_rad * self.widen
+
+    @property
+    def world_from_camera(self) -> np.ndarray:
+        return _rot_y(self.yaw_rad) @ _rot_x(-self.pitch_rad) @ _rot_z(self.roll_rad)
+
+    def with_size(self, width: int, height: int) -> "Camera":
+        from dataclasses import replace
+        return replace(self, width=int(width), height=int(height))
+
+    def to_dict(self) -> dict:
+        return {
+            "width": self.width, "height": self.height,
+            "fov_x_deg": math.degrees(self.fov_x_rad), "fov_y_deg": math.degrees(self.fov_y_rad),
+            "model": self.model, "mirrored": self.mirrored, "widen": self.widen,
+            "yaw_deg": math.degrees(self.yaw_rad), "pitch_deg": math.degrees(self.pitch_rad),
+            "roll_deg": math.degrees(self.roll_rad),
+        }
+
+    # -- pixel <-> direction -------------------------------------------------------------
+
+    def _normalized(self, cols, rows):
+        """Pixel coordinates -> (p, q) in [-1, 1]: p to the image right, q up."""
+        p = 2.0 * (np.asarray(cols, dtype=np.float64) + 0.5) / self.width - 1.0
+        q = 1.0 - 2.0 * (np.asarray(rows, dtype=np.float64) + 0.5) / self.height
+        return p, q
+
+    def pixel_to_direction(self, rows, cols) -> np.ndarray:
+        """World directions (..., 3) of pixels at (row, col); fractional pixels allowed."""
+        p, q = self._normalized(cols, rows)
+        if self.model == "pinhole":
+            a = p * math.tan(self.fov_x_eff / 2)
+            b = q * math.tan(self.fov_y_eff / 2)
+            dirs = np.stack([a, b, np.ones_like(a)], axis=-1)
+            dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+        else:
+            alpha = p * self.fov_x_eff / 2
+            beta = q * self.fov_y_eff / 2
+            theta = np.hypot(alpha, beta)
+            phi = np.arctan2(beta, alpha)
+            s = np.sin(theta)
+            dirs = np.stack([s * np.cos(phi), s * np.sin(phi), np.cos(theta)], axis=-1)
+        if not self.mirrored:
+            dirs[..., 0] = -dirs[..., 0]
+        return dirs @ self.world_from_camera.T
+
+    def pixel_directions(self) -> np.ndarray:
+        """World direction of every pixel centre, shape (H, W, 3)."""
+        rows, cols = np.meshgrid(np.arange(self.height), np.arange(self.width), indexing="ij")
+        return self.pixel_to_direction(rows, cols)
+
+    def direction_to_pixel(self, dirs_world) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(row, col, valid) of world directions: continuous pixel coordinates and whether the
+        direction falls inside the frame (pixel centres at integers, edges at -1/2 and W - 1/2)."""
+        dirs = as_directions(dirs_world, "dirs_world") @ self.world_from_camera
+        x = dirs[..., 0] if self.mirrored else -dirs[..., 0]
+        y, z = dirs[..., 1], dirs[..., 2]
+        if self.model == "pinhole":
+            in_front = z > 1e-12
+            zs = np.where(in_front, z, 1.0)
+            p = x / zs / math.tan(self.fov_x_eff / 2)
+            q = y / zs / math.tan(self.fov_y_eff / 2)
+        else:
+            theta = np.arccos(np.clip(z, -1.0, 1.0))
+            rho = np.hypot(x, y)
+            safe = rho > 1e-300
+            inv = np.where(safe, theta / np.where(safe, rho, 1.0), 0.0)
+            p = x * inv / (self.fov_x_eff / 2)
+            q = y * inv / (self.fov_y_eff / 2)
+            in_front = np.ones(np.shape(z), dtype=bool)
+        cols = (p + 1.0) * self.width / 2 - 0.5
+        rows = (1.0 - q) * self.height / 2 - 0.5
+        valid = in_front & (np.abs(p) <= 1.0) & (np.abs(q) <= 1.0)
+        return rows, cols, valid
+
+    def border_pixel(self, dirs_world) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) of the frame's border pixel nearest in image space to each direction: the
+        radial clamp from the image centre along the direction's azimuth about the optical axis
+        (the paper's "no extrapolation", figure 3a). Directions inside the frame map to
+        themselves."""
+        rows, cols, valid = self.direction_to_pixel(dirs_world)
+        dirs = as_directions(dirs_world) @ self.world_from_camera
+        x = dirs[..., 0] if self.mirrored else -dirs[..., 0]
+        y = dirs[..., 1]
+        # Azimuth in normalized image space: scale by the aperture so that radial lines in the
+        # image stay radial; directions behind the camera keep their azimuth (no division by z).
+        if self.model == "pinhole":
+            sx, sy = math.tan(self.fov_x_eff / 2), math.tan(self.fov_y_eff / 2)
+        else:
+            sx, sy = self.fov_x_eff / 2, self.fov_y_eff / 2
+        px, py = x / sx, y / sy
+        scale = np.maximum(np.abs(px), np.abs(py))
+        scale = np.where(scale > 0, scale, 1.0)
+        p_edge, q_edge = px / scale, py / scale
+        half_w, half_h = self.width / 2, self.height / 2
+        edge_cols = (p_edge + 1.0) * half_w - 0.5
+        edge_rows = (1.0 - q_edge) * half_h - 0.5
+        out_rows = np.where(valid, rows, edge_rows)
+        out_cols = np.where(valid, cols, edge_cols)
+        return (np.clip(out_rows, 0, self.height - 1), np.clip(out_cols, 0, self.width - 1))

@@ -1,0 +1,184 @@
+"""Environment maps: radiance L(w) on the sphere in one projection, with a known mask.
+
+Resampling pulls: for each output pixel, where on the source does it come from. When the output
+is coarser than the source, each output pixel averages a grid of sub-pixel samples, enough of
+them to see every source pixel it covers (area-correct downsampling); the energy sum L * Omega of
+a map is kept within a fraction of a percent across conversions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ._checks import as_directions, as_image
+from .errors import InputError
+from .projections import Projection, get_projection
+
+__all__ = ["EnvMap", "rotation_y", "sample_image"]
+
+
+def rotation_y(yaw_rad: float) -> np.ndarray:
+    """Rotation about +y by `yaw_rad` (right-handed: +z turns toward +x)."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=np.float64)
+
+
+def sample_image(data: np.ndarray, projection: Projection, dirs: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of an image `data` (H, W, C) in `projection` at unit directions (..., 3)."""
+    h, w = data.shape[:2]
+    uv = projection.direction_to_uv(dirs)
+    x = uv[..., 0] * w - 0.5
+    y = uv[..., 1] * h - 0.5
+    x0, x1, y0, y1, fx, fy = projection.clamp_pixel(x, y, h, w)
+    fx = fx[..., None].astype(np.float32)
+    fy = fy[..., None].astype(np.float32)
+    top = data[y0, x0] * (1 - fx) + data[y0, x1] * fx
+    bottom = data[y1, x0] * (1 - fx) + data[y1, x1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+@dataclass(frozen=True, eq=False)
+class EnvMap:
+    """Incoming radiance L(w), float32 linear RGB (H, W, 3), in a named projection.
+
+    `known` (H, W) is True where the radiance was observed; None means everything is known.
+    """
+
+    data: np.ndarray
+    projection: str = "latlong"
+    known: np.ndarray | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        data = as_image(self.data, "environment map", min_size=1)
+        proj = get_projection(self.projection)
+        h, w = data.shape[:2]
+        expected = proj.shape_for(h) if proj.name != "cube" else (6 * w, w)
+        if (h, w) != expected:
+            raise InputError(
+                f"a {proj.name} map of height {h} must be {expected[1]} wide "
+                f"({'6N x N, faces stacked' if proj.name == 'cube' else f'aspect {proj.aspect:g}'}),"
+                f" got {w}x{h}"
+            )
+        object.__setattr__(self, "data", data)
+        if self.known is not None:
+            known = np.asarray(self.known, dtype=bool)
+            if known.shape != (h, w):
+                raise InputError(f"known mask: expected shape {(h, w)}, got {known.shape}")
+            object.__setattr__(self, "known", known)
+
+    @property
+    def proj(self) -> Projection:
+        return get_projection(self.projection)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.data.shape[:2]
+
+    def directions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Directions of every pixel centre (H, W, 3) and the valid mask (H, W)."""
+        return self.proj.pixel_directions(*self.shape)
+
+    def solid_angles(self) -> np.ndarray:
+        return self.proj.solid_angles(*self.shape)
+
+    def energy(self) -> np.ndarray:
+        """Sum over pixels of L * Omega, per channel (the integral of L over the sphere)."""
+        omega = self.solid_angles()
+        return np.einsum("hw,hwc->c", omega, self.data.astype(np.float64))
+
+    def sample(self, dirs) -> np.ndarray:
+        """Bilinear radiance at unit world directions (..., 3) -> (..., 3) float32."""
+        return sample_image(self.data, self.proj, as_directions(dirs))
+
+    def rotated(self, yaw_rad: float) -> "EnvMap":
+        """The same lighting turned about +y by `yaw_rad` (a light at +z moves toward +x)."""
+        if yaw_rad == 0:
+            return self
+        dirs, valid = self.directions()
+        source = dirs @ rotation_y(yaw_rad)  # R^T w: where the turned map's light came from
+        data = np.where(valid[..., None], self.sample(source), 0.0).astype(np.float32)
+        return EnvMap(data, self.projection)
+
+    def scaled(self, factor: float) -> "EnvMap":
+        return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
+
+    def convert(self, projection: str, size: int | None = None) -> "EnvMap":
+        """Resample into `projection`, `size` pixels high (the face size for a cube).
+
+        Area-correct in both directions: every source pixel, split into sub-pixels, is pushed
+        into the output pixels around it (bilinear splatting), weighted by its solid angle, so that an output
+        pixel coarser than the source gets the solid-angle-weighted mean of all it covers and
+        energy is kept (a small sun keeps its power). Output pixels finer than the source (too
+        few sub-pixels landed) are pulled instead: 8 x 8 bilinear sub-samples of the source.
+        """
+        target = get_projection(projection)
+        if size is None:
+            size = self.shape[0] if target.name != "cube" else max(self.shape[0] // 2, 1)
+        if int(size) < 1:
+            raise InputError(f"size must be at least 1, got {size}")
+        h, w = target.shape_for(int(size))
+        sums, weights, counts = _push(self, target, h, w)
+        out = sums / np.maximum(weights, 1e-300)[..., None]
+        dirs, valid = target.pixel_directions(h, w)
+        pull = valid & (counts < _MIN_PUSHED)
+        if np.any(pull):
+            rows, cols = np.nonzero(pull)
+            out[rows, cols] = _pull(self, target, h, w, rows, cols)
+        out[~valid] = 0.0
+        return EnvMap(out.astype(np.float32), target.name)
+
+
+#: Output pixels that receive fewer source sub-pixels than this are pulled instead of pushed.
+_MIN_PUSHED = 16
+
+
+def _push(source: EnvMap, target: Projection, h: int, w: int):
+    """Sums of L * Omega, of Omega, and counts of the source sub-pixels landing in each pixel."""
+    sh, sw = source.shape
+    k = 4 if sh * sw <= 600_000 else 2 if sh * sw <= 2_500_000 else 1
+    src_omega = source.solid_angles().ravel() / (k * k)
+    src_data = source.data.reshape(-1, 3).astype(np.float64)
+    keep = src_omega > 0
+    if source.known is not None:
+        keep &= source.known.ravel()
+    idx_src = np.nonzero(keep)[0]
+    sums = np.zeros((h * w, 3))
+    weights = np.zeros(h * w)
+    counts = np.zeros(h * w)
+    offsets = (np.arange(k) + 0.5) / k - 0.5
+    rows_src, cols_src = np.divmod(idx_src, sw)
+    for dy in offsets:
+        for dx in offsets:
+            uv = np.stack([(cols_src + 0.5 + dx) / sw, (rows_src + 0.5 + dy) / sh], axis=-1)
+            dirs, ok = source.proj.uv_to_direction(uv)
+            t_uv = target.direction_to_uv(dirs)
+            x0, x1, y0, y1, fx, fy = target.clamp_pixel(t_uv[:, 0] * w - 0.5, t_uv[:, 1] * h - 0.5,
+                                                        h, w)
+            # Bilinear (tent) splatting: the coverage each output pixel receives varies smoothly,
+            # so that a small bright source keeps its energy wherever it lands.
+            for tx, ty, wt_tap in ((x0, y0, (1 - fx) * (1 - fy)), (x1, y0, fx * (1 - fy)),
+                                   (x0, y1, (1 - fx) * fy), (x1, y1, fx * fy)):
+                t_idx = ty * w + tx
+                wt = src_omega[idx_src] * ok * wt_tap
+                weights += np.bincount(t_idx, wt, minlength=h * w)
+                counts += np.bincount(t_idx, ok * wt_tap, minlength=h * w)
+                for c in range(3):
+                    sums[:, c] += np.bincount(t_idx, wt * src_data[idx_src, c], minlength=h * w)
+    return sums.reshape(h, w, 3), weights.reshape(h, w), counts.reshape(h, w)
+
+
+def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols, s: int = 8):
+    """Mean of s x s bilinear sub-samples of the source in the given output pixels."""
+    acc = np.zeros((rows.size, 3))
+    count = np.zeros(rows.size)
+    offsets = (np.arange(s) + 0.5) / s - 0.5
+    for dy in offsets:
+        for dx in offsets:
+            uv = np.stack([(cols + 0.5 + dx) / w, (rows + 0.5 + dy) / h], axis=-1)
+            dirs, ok = target.uv_to_direction(uv)
+            acc += np.where(ok[:, None], source.sample(dirs), 0.0)
+            count += ok
+    return acc / np.maximum(count, 1)[:, None]

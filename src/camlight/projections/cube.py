@@ -1,0 +1,120 @@
+"""Cube map, stored as the six faces stacked vertically: shape (6 N, N, 3).
+
+Faces in the order +X, -X, +Y, -Y, +Z, -Z, each with the OpenGL orientation (the GL
+specification's cube-map table), stored top row first as uploaded to a GL cube texture: s grows
+with the column and t with the row. For a direction w, the major axis picks the face, then
+
+    face   major   sc    tc              +----+
+    +X      +x     -z    -y              | +Y |
+    -X      -x     +z    -y         +----+----+----+----+
+    +Y      +y     +x    +z         | -X | +Z | +X | -Z |      (a horizontal cross as an
+    -Y      -y     +x    -z         +----+----+----+----+       engine shows it, seen from
+    +Z      +z     +x    -y              | -Y |                 inside)
+    -Z      -z     -x    -y              +----+
+
+s = (sc / |ma| + 1) / 2, t = (tc / |ma| + 1) / 2. In the stacked image u = s and
+v = (face + t) / 6.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._base import Projection
+
+__all__ = ["Cube", "FACE_NAMES"]
+
+FACE_NAMES = ("px", "nx", "py", "ny", "pz", "nz")
+
+# For each face: (major axis index, sign), then sc and tc as (axis index, sign).
+_FACES = (
+    ((0, +1), (2, -1), (1, -1)),
+    ((0, -1), (2, +1), (1, -1)),
+    ((1, +1), (0, +1), (2, +1)),
+    ((1, -1), (0, +1), (2, -1)),
+    ((2, +1), (0, +1), (1, -1)),
+    ((2, -1), (0, -1), (1, -1)),
+)
+
+
+def face_st_to_direction(face: int, s: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Unit directions of face coordinates s, t in [0, 1] on one face."""
+    (ma, ma_sign), (sa, s_sign), (ta, t_sign) = _FACES[face]
+    vec = np.zeros(np.shape(s) + (3,))
+    vec[..., ma] = ma_sign
+    vec[..., sa] = s_sign * (2.0 * s - 1.0)
+    vec[..., ta] = t_sign * (2.0 * t - 1.0)
+    return vec / np.linalg.norm(vec, axis=-1, keepdims=True)
+
+
+def direction_to_face_st(dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(face index, s, t) of unit directions; ties between axes go to x, then y, then z."""
+    dirs = np.asarray(dirs, dtype=np.float64)
+    a = np.abs(dirs)
+    axis = np.where((a[..., 0] >= a[..., 1]) & (a[..., 0] >= a[..., 2]), 0,
+                    np.where(a[..., 1] >= a[..., 2], 1, 2))
+    major = np.take_along_axis(dirs, axis[..., None], axis=-1)[..., 0]
+    face = 2 * axis + (major < 0)
+    s = np.empty(dirs.shape[:-1])
+    t = np.empty(dirs.shape[:-1])
+    for f, (_, (sa, s_sign), (ta, t_sign)) in enumerate(_FACES):
+        sel = face == f
+        ma = np.abs(major[sel])
+        s[sel] = (s_sign * dirs[..., sa][sel] / ma + 1.0) * 0.5
+        t[sel] = (t_sign * dirs[..., ta][sel] / ma + 1.0) * 0.5
+    return face, s, t
+
+
+def _area(x, y):
+    return np.arctan2(x * y, np.sqrt(x * x + y * y + 1.0))
+
+
+class Cube(Projection):
+    name = "cube"
+    aspect = 1.0 / 6.0
+
+    def shape_for(self, size):
+        return 6 * size, size
+
+    def uv_to_direction(self, uv):
+        uv = np.asarray(uv, dtype=np.float64)
+        fv = uv[..., 1] * 6.0
+        face = np.clip(np.floor(fv), 0, 5).astype(np.int64)
+        s = uv[..., 0]
+        t = fv - face
+        dirs = np.empty(uv.shape[:-1] + (3,))
+        for f in range(6):
+            sel = face == f
+            dirs[sel] = face_st_to_direction(f, s[sel], t[sel])
+        valid = (uv[..., 1] >= 0) & (uv[..., 1] <= 1)
+        return dirs, valid
+
+    def direction_to_uv(self, dirs):
+        face, s, t = direction_to_face_st(dirs)
+        return np.stack([s, (face + t) / 6.0], axis=-1)
+
+    def solid_angles(self, height, width):
+        n = width
+        if height != 6 * n:
+            raise ValueError(f"a cube map is (6N, N); got {height}x{width}")
+        edges = 2.0 * np.arange(n + 1) / n - 1.0
+        x0, x1 = edges[:-1][None, :], edges[1:][None, :]
+        y0, y1 = edges[:-1][:, None], edges[1:][:, None]
+        face = _area(x0, y0) - _area(x0, y1) - _area(x1, y0) + _area(x1, y1)
+        return np.tile(np.abs(face), (6, 1))
+
+    def clamp_pixel(self, x, y, height, width):
+        n = width
+        face = np.clip(np.floor((y + 0.5) / n), 0, 5).astype(np.int64)
+        lo = face * n
+        x0 = np.floor(x)
+        y0 = np.floor(y)
+        fx = x - x0
+        fy = y - y0
+        x0 = x0.astype(np.int64)
+        y0 = y0.astype(np.int64)
+        x1 = np.clip(x0 + 1, 0, n - 1)
+        x0 = np.clip(x0, 0, n - 1)
+        y1 = np.clip(y0 + 1, lo, lo + n - 1)
+        y0 = np.clip(y0, lo, lo + n - 1)
+        return x0, x1, y0, y1, fx, fy

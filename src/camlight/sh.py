@@ -1,0 +1,73 @@
+"""Real spherical harmonics up to band 2, in the basis and order of three.js
+`SphericalHarmonics3` and WebXR (docs/conventions.md), over camlight's world axes.
+
+    Y0 = 0.282095
+    Y1, Y2, Y3 = 0.488603 (y, z, x)
+    Y4 = 1.092548 x y,  Y5 = 1.092548 y z,  Y6 = 0.315392 (3 z^2 - 1),
+    Y7 = 1.092548 x z,  Y8 = 0.546274 (x^2 - y^2)
+
+Coefficients are of radiance, shape (9, 3) (RGB interleaved per coefficient). Irradiance
+E(n) = sum_l A_l L_lm Y_lm(n) with A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4 (Ramamoorthi and
+Hanrahan 2001); the Lambertian diffuse map of DESIGN.md is D(n) = E(n) / pi.
+White furnace: a constant L0 gives L_00 = 4 pi 0.282095 L0 = 2 sqrt(pi) L0 and zeros elsewhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._checks import as_directions
+
+__all__ = [
+    "BAND_OF",
+    "IRRADIANCE_FACTORS",
+    "sh_basis",
+    "sh_evaluate",
+    "sh_irradiance",
+    "sh_project",
+    "sh_project_envmap",
+]
+
+#: the band l of each of the nine coefficients
+BAND_OF = np.array([0, 1, 1, 1, 2, 2, 2, 2, 2])
+#: A_l per coefficient, for irradiance from radiance
+IRRADIANCE_FACTORS = np.array([math.pi, 2 * math.pi / 3, math.pi / 4])[BAND_OF]
+
+
+def sh_basis(dirs) -> np.ndarray:
+    """The nine basis functions at unit directions (..., 3) -> (..., 9), float64."""
+    d = as_directions(dirs)
+    x, y, z = d[..., 0], d[..., 1], d[..., 2]
+    return np.stack([
+        np.full_like(x, 0.282095),
+        0.488603 * y, 0.488603 * z, 0.488603 * x,
+        1.092548 * x * y, 1.092548 * y * z, 0.315392 * (3 * z * z - 1),
+        1.092548 * x * z, 0.546274 * (x * x - y * y),
+    ], axis=-1)
+
+
+def sh_project(dirs, radiance, solid_angles) -> np.ndarray:
+    """Coefficients (9, 3) of radiance (N, 3) seen at directions (N, 3) with weights (N,) sr."""
+    basis = sh_basis(dirs).reshape(-1, 9)
+    w = np.asarray(solid_angles, dtype=np.float64).reshape(-1)
+    rad = np.asarray(radiance, dtype=np.float64).reshape(-1, 3)
+    return basis.T @ (rad * w[:, None])
+
+
+def sh_project_envmap(envmap) -> np.ndarray:
+    """Radiance coefficients (9, 3) of an `EnvMap`, integrated over its pixels' solid angles."""
+    dirs, valid = envmap.directions()
+    omega = envmap.solid_angles() * valid
+    return sh_project(dirs, envmap.data, omega)
+
+
+def sh_evaluate(coeffs, dirs) -> np.ndarray:
+    """sum_k c_k Y_k(dirs): coefficients (9, 3) at directions (..., 3) -> (..., 3)."""
+    return sh_basis(dirs) @ np.asarray(coeffs, dtype=np.float64)
+
+
+def sh_irradiance(coeffs) -> np.ndarray:
+    """Irradiance coefficients (9, 3) from radiance coefficients: multiply band l by A_l."""
+    return np.asarray(coeffs, dtype=np.float64) * IRRADIANCE_FACTORS[:, None]
