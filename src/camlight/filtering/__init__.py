@@ -1,0 +1,21 @@
+"""Filters: from an angular map and its known mask to P and alpha of the diffuse and glossy
+lobes (DESIGN.md, "The paper's pipeline"). One registry; the error lists the valid names."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from .._checks import choose
+from ._base import FilterResult
+from .montecarlo import MonteCarloFilter
+
+__all__ = ["FILTERS", "FilterName", "FilterResult", "MonteCarloFilter", "make_filter"]
+
+FilterName = Literal["montecarlo"]
+
+FILTERS = {"montecarlo": MonteCarloFilter}
+
+
+def make_filter(name: str, **kwargs):
+    """Build the filter registered under `name` with its settings."""
+    return FILTERS[choose(name, FILTERS, "filter")](**kwargs)
