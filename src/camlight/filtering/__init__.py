@@ -8,12 +8,22 @@ from typing import Literal
 from .._checks import choose
 from ._base import FilterResult
 from .montecarlo import MonteCarloFilter
+from .reference import ReferenceFilter, exact_filter, exact_maps
 
-__all__ = ["FILTERS", "FilterName", "FilterResult", "MonteCarloFilter", "make_filter"]
+__all__ = [
+    "FILTERS",
+    "FilterName",
+    "FilterResult",
+    "MonteCarloFilter",
+    "ReferenceFilter",
+    "exact_filter",
+    "exact_maps",
+    "make_filter",
+]
 
-FilterName = Literal["montecarlo"]
+FilterName = Literal["montecarlo", "reference"]
 
-FILTERS = {"montecarlo": MonteCarloFilter}
+FILTERS = {"montecarlo": MonteCarloFilter, "reference": ReferenceFilter}
 
 
 def make_filter(name: str, **kwargs):

@@ -1,0 +1,209 @@
+"""The exact reference filter: brute-force quadrature over every pixel of a map.
+
+For every output direction d of an N x N angular map, and each lobe
+
+    diffuse  W_d(n, w) = max(0, n . w) / pi                       (normal n = d)
+    glossy   W_g(r, w) = (s + 1) / (2 pi) max(0, r . w)^s         (reflected direction r = d)
+
+both normalized so that the integral of W over the sphere is 1, the quadrature over the source
+pixels j (direction w_j, solid angle Omega_j from the projection, known flag k_j) gives
+
+    (1 - alpha(d)) = sum_j W(d, w_j) k_j Omega_j,
+    P(d)           = sum_j W(d, w_j) k_j Omega_j L_j / sum_j W(d, w_j) k_j Omega_j,
+
+the lobe-weighted mean radiance over the known directions, and the lobe-weighted unknown
+fraction, exactly as DESIGN.md defines them ("The paper's pipeline", step 3). alpha is clipped
+to [0, 1] (the quadrature of the whole lobe differs from 1 by the discretization error, < 1e-4
+at 600 x 600) and is exactly 0 where every source pixel is known; P is 0 where alpha = 1. With
+everything known, P is the filtered map itself, D(n) or G(r) of DESIGN.md, normalized by the
+quadrature sum so that a constant map gives back its constant exactly (white furnace).
+
+Cost: (N^2 + 1) x (known source pixels) lobe evaluations, one cosine matrix shared by both
+lobes, chunked by `_CHUNK_PIXELS` source pixels: float32 within a chunk (relative error ~1e-6,
+far below any tolerance it serves), float64 across chunks. Only known pixels are visited.
+Directions and solid angles are cached per (projection, shape), output directions per N. A
+256 x 128 lat-long map takes ~1-3 s here; downsample larger panoramas first for speed (the
+glossy lobe of s = 32 is ~10 degrees wide: 1.4-degree pixels integrate it to ~0.1 %).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from ..envmap import EnvMap
+from ..errors import InputError
+from ..projections import get_projection
+from ._base import FilterResult
+
+__all__ = ["ReferenceFilter", "exact_filter", "exact_maps"]
+
+#: the largest temporary (output directions x source chunk, float32) built at once
+_CHUNK_BYTES = 64 * 2**20
+#: source pixels per chunk: the float32 sums of one chunk carry ~1e-6 relative error at most;
+#: chunks are accumulated in float64
+_CHUNK_PIXELS = 2048
+
+
+@lru_cache(maxsize=8)
+def _source_geometry(projection: str, height: int, width: int):
+    """Flattened directions (P, 3) and solid angles (P,) of a map's pixels, read-only."""
+    proj = get_projection(projection)
+    dirs, valid = proj.pixel_directions(height, width)
+    omega = proj.solid_angles(height, width) * valid
+    dirs = dirs.reshape(-1, 3)
+    omega = omega.reshape(-1)
+    dirs.setflags(write=False)
+    omega.setflags(write=False)
+    return dirs, omega
+
+
+@lru_cache(maxsize=8)
+def output_directions(output_size: int):
+    """Directions of the valid pixels of an N x N angular map, then +z, and the valid mask."""
+    dirs, valid = get_projection("angular").pixel_directions(output_size, output_size)
+    axes = np.concatenate([dirs[valid], [[0.0, 0.0, 1.0]]])
+    axes.setflags(write=False)
+    valid.setflags(write=False)
+    return axes, valid
+
+
+def _lobe_power(cosines: np.ndarray, exponent: float) -> np.ndarray:
+    """max(0, c)^s in place; repeated squaring for whole exponents (exact and ~5x faster)."""
+    np.maximum(cosines, 0.0, out=cosines)
+    if exponent == 1.0:
+        return cosines
+    if float(exponent).is_integer() and exponent <= 1024:
+        n = int(exponent)
+        result = None
+        base = cosines
+        while n:
+            if n & 1:
+                result = base.copy() if result is None else np.multiply(result, base, out=result)
+            n >>= 1
+            if n:
+                base = base * base if base is cosines else np.multiply(base, base, out=base)
+        return result
+    return np.power(cosines, exponent, out=cosines)
+
+
+def _lobe_sums(axes: np.ndarray, dirs: np.ndarray, columns: np.ndarray, exponent: float):
+    """Diffuse and glossy sums over the source pixels, for every axis:
+
+        sum_j max(0, a . w_j) c_j   and   sum_j max(0, a . w_j)^s c_j,
+
+    axes (A, 3), dirs (P, 3), columns (P, C) -> two (A, C) arrays. One cosine matrix per chunk
+    serves both lobes."""
+    diffuse = np.zeros((axes.shape[0], columns.shape[1]))
+    glossy = np.zeros_like(diffuse)
+    chunk = max(1, min(_CHUNK_PIXELS, _CHUNK_BYTES // (4 * axes.shape[0])))
+    axes32 = axes.astype(np.float32)
+    for start in range(0, dirs.shape[0], chunk):
+        cols = columns[start:start + chunk].astype(np.float32)
+        cosines = _lobe_power(axes32 @ dirs[start:start + chunk].T.astype(np.float32), 1.0)
+        diffuse += cosines @ cols
+        glossy += _lobe_power(cosines, exponent) @ cols
+    return diffuse, glossy
+
+
+def _lobes(axes, dirs, omega, radiance, glossy_exponent):
+    """{lobe: (P (A, 3), alpha (A,))} from the known source pixels (directions, solid angles,
+    radiance)."""
+    columns = np.concatenate([radiance * omega[:, None], omega[:, None]], axis=1)
+    s = float(glossy_exponent)
+    sums = dict(zip(("diffuse", "glossy"), _lobe_sums(axes, dirs, columns, s)))
+    norms = {"diffuse": 1.0 / math.pi, "glossy": (s + 1.0) / (2.0 * math.pi)}
+    out = {}
+    for lobe, total in sums.items():
+        weight = total[:, 3]
+        safe = np.where(weight > 0, weight, 1.0)
+        p = np.where(weight[:, None] > 0, total[:, :3] / safe[:, None], 0.0)
+        alpha = np.clip(1.0 - norms[lobe] * weight, 0.0, 1.0)
+        out[lobe] = (p, alpha)
+    return out
+
+
+def _to_map(values: np.ndarray, valid: np.ndarray, channels: tuple) -> np.ndarray:
+    out = np.zeros(valid.shape + channels, dtype=np.float32)
+    out[valid] = values
+    return out
+
+
+def exact_filter(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
+                 known: np.ndarray | None = None) -> FilterResult:
+    """P and alpha of the diffuse and glossy lobes of `envmap`, by brute-force quadrature.
+
+    Parameters
+    ----------
+    envmap : any projection; each pixel counts with its own solid angle.
+    output_size : N, the side of the output angular maps.
+    glossy_exponent : s of the normalized Phong lobe.
+    known : (H, W) bool mask of observed pixels; None uses `envmap.known`, and None there means
+        every pixel is known.
+
+    Returns
+    -------
+    FilterResult, float32, invalid output pixels 0; `centre_p`, `centre_alpha` are those of the
+    diffuse lobe about +z (the paper's L_avg).
+    """
+    if int(output_size) < 1:
+        raise InputError(f"output_size must be at least 1, got {output_size}")
+    if not glossy_exponent > 0:
+        raise InputError(f"the glossy exponent must be > 0, got {glossy_exponent}")
+    h, w = envmap.shape
+    mask = known if known is not None else envmap.known
+    if mask is not None:
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != (h, w):
+            raise InputError(f"known mask: expected shape {(h, w)}, got {mask.shape}")
+    dirs, omega = _source_geometry(envmap.projection, h, w)
+    keep = omega > 0
+    if mask is not None:
+        keep = keep & mask.reshape(-1)
+    all_known = mask is None or bool(np.all(mask.reshape(-1)[omega > 0]))
+    idx = np.nonzero(keep)[0]
+    radiance = envmap.data.reshape(-1, 3)[idx].astype(np.float64)
+    axes, valid = output_directions(int(output_size))
+    lobes = _lobes(axes, dirs[idx], omega[idx], radiance, glossy_exponent)
+    (p_d, a_d), (p_g, a_g) = lobes["diffuse"], lobes["glossy"]
+    if all_known:
+        a_d = np.zeros_like(a_d)
+        a_g = np.zeros_like(a_g)
+    return FilterResult(
+        p_diffuse=_to_map(p_d[:-1], valid, (3,)), alpha_diffuse=_to_map(a_d[:-1], valid, ()),
+        p_glossy=_to_map(p_g[:-1], valid, (3,)), alpha_glossy=_to_map(a_g[:-1], valid, ()),
+        centre_p=p_d[-1].astype(np.float32), centre_alpha=float(a_d[-1]),
+    )
+
+
+def exact_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The exact diffuse D(n) and glossy G(r) angular maps (N, N, 3) of a fully known map.
+
+    The known mask of `envmap`, if any, is ignored: every pixel counts.
+    """
+    result = exact_filter(envmap, output_size, glossy_exponent,
+                          known=np.ones(envmap.shape, dtype=bool))
+    return result.p_diffuse, result.p_glossy
+
+
+class ReferenceFilter:
+    """The exact filter behind the registry's interface (slow: the oracle for the others).
+
+    Parameters are those of `MonteCarloFilter`; `samples` is accepted and ignored.
+    """
+
+    name = "reference"
+
+    def __init__(self, output_size: int = 64, samples: int = 50, glossy_exponent: float = 32.0):
+        self.output_size = int(output_size)
+        self.samples = int(samples)
+        self.glossy_exponent = float(glossy_exponent)
+
+    def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
+               rng: np.random.Generator | None = None) -> FilterResult:
+        """Filter an angular map (M, M, 3) with its known mask (M, M); `rng` is unused."""
+        return exact_filter(EnvMap(angular_rgb, "angular"), self.output_size,
+                            self.glossy_exponent, known=known)
