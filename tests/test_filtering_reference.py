@@ -80,9 +80,10 @@ def test_alpha_of_half_known_sphere():
     assert res_all.centre_alpha == 0.0
 
 
-def test_montecarlo_converges_to_the_reference(rng):
+def test_montecarlo_converges_to_the_reference():
     """The mean of many Monte Carlo frames approaches the exact P and alpha (it is unbiased up
     to its nearest-pixel lookup)."""
+    rng = np.random.default_rng(20081201)
     m, n = 192, 8
     dirs, valid = ANG.pixel_directions(m, m)
     image = np.where(valid[..., None],
