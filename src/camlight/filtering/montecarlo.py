@@ -43,7 +43,12 @@ class MonteCarloFilter:
     def _lookup(self, image: np.ndarray, known: np.ndarray, dirs: np.ndarray):
         """Nearest-pixel radiance and known flag of an angular image at directions (..., 3)."""
         n = image.shape[0]
-        uv = self._angular.direction_to_uv(dirs)
+        uv = self._angular.direction_to_uv(dirs) - 0.5
+        # Directions near -z land on the rim, where a pixel's centre may lie outside the disk:
+        # pull them in by 1.5 pixels so that every direction reads a valid pixel.
+        r = np.hypot(uv[..., 0], uv[..., 1])
+        limit = 0.5 - 0.75 / n
+        uv = uv * np.minimum(1.0, limit / np.maximum(r, 1e-12))[..., None] + 0.5
         cols = np.clip((uv[..., 0] * n).astype(np.int64), 0, n - 1)
         rows = np.clip((uv[..., 1] * n).astype(np.int64), 0, n - 1)
         return image[rows, cols], known[rows, cols]

@@ -91,6 +91,9 @@ class Cube(Projection):
 
     def direction_to_uv(self, dirs):
         face, s, t = direction_to_face_st(dirs)
+        # t = 1 (a face's bottom edge) would read back as the next face's top edge: keep it
+        # inside its own face (the shift is 1e-9 of a face, far below a pixel).
+        t = np.minimum(t, 1.0 - 1e-9)
         return np.stack([s, (face + t) / 6.0], axis=-1)
 
     def solid_angles(self, height, width):

@@ -1,0 +1,71 @@
+"""Arguments shared by the commands that run the pipeline (convert, demo, live)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..camera import CAMERA_MODELS, Camera, parse_fov
+from ..errors import UsageError
+from ..extrapolation import parse_extrapolation
+from ..filtering import FILTERS
+from ..pipeline import Settings
+from . import finite_float, positive_int
+
+__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
+           "settings_from_args"]
+
+
+def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | None = "62x48"
+                         ) -> None:
+    g = parser.add_argument_group("camera")
+    g.add_argument("--fov", default=fov_default, metavar="HxV",
+                   help="full horizontal x vertical field of view in degrees "
+                        f"(default {fov_default}, a common webcam)")
+    g.add_argument("--mirrored", action="store_true",
+                   help="the feed is mirrored (selfie preview): image right is the user's right")
+    g.add_argument("--projection", choices=CAMERA_MODELS, default="pinhole",
+                   help="camera model (default pinhole; equidistant for widening)")
+    g.add_argument("--widen", type=finite_float, default=1.0, metavar="W",
+                   help="widen the aperture artificially by W (paper section 6.4; default 1)")
+    g.add_argument("--yaw", type=finite_float, default=0.0, metavar="DEG",
+                   help="camera yaw in degrees, positive turns toward +x (default 0)")
+    g.add_argument("--pitch", type=finite_float, default=0.0, metavar="DEG",
+                   help="camera pitch in degrees, positive looks up (default 0)")
+
+
+def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("pipeline")
+    default = Settings()
+    g.add_argument("--filter", choices=sorted(FILTERS), default=default.filter,
+                   help=f"filtering method (default {default.filter})")
+    g.add_argument("--extrapolation", default=str(default.extrapolation),
+                   metavar="MODE", help="how to fill unseen directions: average, border, "
+                   f"constant:R,G,B, ... (default {default.extrapolation})")
+    g.add_argument("--samples", type=positive_int, default=default.samples,
+                   help=f"Monte Carlo samples per pixel and lobe (default {default.samples})")
+    g.add_argument("--size", type=positive_int, default=default.output_size,
+                   help=f"side of the filtered angular maps (default {default.output_size})")
+    g.add_argument("--angular-size", type=positive_int, default=default.angular_size,
+                   help=f"side of the virtual mirror ball map (default {default.angular_size})")
+    g.add_argument("--exponent", type=finite_float, default=default.glossy_exponent,
+                   help=f"Phong exponent of the glossy lobe (default {default.glossy_exponent:g})")
+    g.add_argument("--seed", type=int, default=None,
+                   help="seed of the Monte Carlo directions (default: fresh every run)")
+
+
+def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camera:
+    if args.fov is None:
+        raise UsageError("--fov is required for this source (e.g. --fov 62x48)")
+    fov_x, fov_y = parse_fov(args.fov)
+    if not (math.isfinite(fov_x) and math.isfinite(fov_y)):
+        raise UsageError(f"--fov: expected finite degrees, got {args.fov!r}")
+    return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
+                               mirrored=args.mirrored, widen=args.widen, yaw_deg=args.yaw,
+                               pitch_deg=args.pitch)
+
+
+def settings_from_args(args: argparse.Namespace) -> Settings:
+    return Settings(angular_size=args.angular_size, output_size=args.size, filter=args.filter,
+                    samples=args.samples, glossy_exponent=args.exponent,
+                    extrapolation=parse_extrapolation(args.extrapolation), seed=args.seed)

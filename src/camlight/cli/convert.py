@@ -1,0 +1,42 @@
+"""`camlight convert FRAME --out DIR`: one frame to environment maps."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..io import read_frame
+from ..outputs import write_estimate
+from ..pipeline import Pipeline
+from ._common import add_camera_arguments, add_pipeline_arguments, camera_from_args, \
+    settings_from_args
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "convert", help="one frame (PNG, JPEG, EXR, HDR) to environment maps",
+        description="Map a webcam frame onto the virtual mirror ball, filter it into diffuse "
+                    "and glossy maps, extrapolate the unseen directions, and write the maps "
+                    "(EXR), previews (PNG), estimate.json and sheet.png into DIR.")
+    p.add_argument("frame", metavar="FRAME", help="the frame: PNG/JPEG (sRGB) or EXR/HDR (linear)")
+    add_camera_arguments(p)
+    add_pipeline_arguments(p)
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.set_defaults(func=run)
+
+
+def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict) -> list[Path]:
+    """The shared body of `convert` and `demo`: camera and settings from args, then write."""
+    camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0])
+    pipeline = Pipeline(camera, settings_from_args(args))
+    estimate = pipeline.process(frame_linear)
+    return write_estimate(estimate, frame_linear, out, extra)
+
+
+def run(args: argparse.Namespace) -> int:
+    settings_from_args(args)  # check every argument before reading anything
+    frame = read_frame(args.frame)
+    paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)})
+    print(f"wrote {len(paths)} files to {args.out}/ (see sheet.png)", file=sys.stderr)
+    return 0

@@ -1,0 +1,130 @@
+"""Writing an estimate as a folder of standard files, all or nothing.
+
+Everything is computed in memory first, written into a temporary folder beside the target, and
+only then moved into place file by file (each move atomic). A failure before the move leaves the
+target untouched; a reader polling the folder never sees a half-written file.
+
+Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
+glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
+estimate.json (settings, camera, mode, SH), PNG previews of each, and sheet.png: the paper's
+Figure 1 as one picture.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .colour import auto_exposure, to_preview
+from .io import write_hdr_image, write_json, write_png
+from .pipeline import Estimate
+from .render import render_sphere
+
+__all__ = ["estimate_summary", "make_sheet", "write_estimate"]
+
+PANEL = 256
+
+
+def estimate_summary(estimate: Estimate) -> dict:
+    """The JSON-ready description of an estimate (settings, camera, SH)."""
+    summary = {
+        "camera": estimate.camera.to_dict(),
+        "settings": estimate.settings.to_dict(),
+        "extrapolation": str(estimate.settings.extrapolation),
+        "filter": estimate.settings.filter,
+        "known_fraction": float(estimate.angular.known.mean()) if estimate.angular.known
+        is not None else 1.0,
+        "sh_basis": "three.js SphericalHarmonics3 / WebXR order, camlight world axes "
+                    "(x right, y up, z toward the user); radiance coefficients, (9, 3) RGB",
+        "sh_radiance": np.asarray(estimate.sh_radiance).tolist(),
+    }
+    sh_irr = getattr(estimate, "sh_irradiance", None)
+    if sh_irr is not None:
+        summary["sh_irradiance"] = np.asarray(sh_irr).tolist()
+    else:
+        from .sh import sh_irradiance
+        summary["sh_irradiance"] = sh_irradiance(estimate.sh_radiance).tolist()
+    return summary
+
+
+def _panel(image_rgb8: np.ndarray, label: str, height: int = PANEL,
+           interpolation: int = cv2.INTER_AREA) -> np.ndarray:
+    h, w = image_rgb8.shape[:2]
+    width = max(1, int(round(w * height / h)))
+    panel = cv2.resize(image_rgb8, (width, height), interpolation=interpolation)
+    panel = np.ascontiguousarray(panel)
+    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 3, cv2.LINE_AA)
+    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1,
+                cv2.LINE_AA)
+    return panel
+
+
+def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) -> np.ndarray:
+    """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
+    (c) diffuse, (d) glossy, (e) a diffuse and a glossy sphere lit by them."""
+    diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
+    glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
+    panels = [
+        _panel(to_preview(frame_linear, exposure), "(a) frame"),
+        _panel(to_preview(estimate.angular.data, exposure), "(b) virtual mirror ball"),
+        _panel(to_preview(estimate.diffuse, exposure), "(c) diffuse", interpolation=cv2.INTER_NEAREST),
+        _panel(to_preview(estimate.glossy, exposure), "(d) glossy", interpolation=cv2.INTER_NEAREST),
+        _panel(to_preview(diffuse_sphere, exposure), "(e) diffuse sphere"),
+        _panel(to_preview(glossy_sphere, exposure), "(e) glossy sphere"),
+    ]
+    gap = np.full((PANEL, 4, 3), 32, dtype=np.uint8)
+    row = []
+    for p in panels:
+        row += [p, gap]
+    return np.concatenate(row[:-1], axis=1)
+
+
+def _preview_exposure(frame_linear: np.ndarray) -> float:
+    """One exposure for every preview of an estimate, from the frame: an 8-bit frame is shown
+    as it was recorded; a linear HDR frame is brought to a mean luminance of 0.18."""
+    if float(frame_linear.max()) <= 1.0:
+        return 1.0
+    return auto_exposure(frame_linear)
+
+
+def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | os.PathLike,
+                   extra: dict | None = None, sheet: bool = True) -> list[Path]:
+    """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths."""
+    out_dir = Path(out_dir)
+    exposure = _preview_exposure(frame_linear)
+    known = estimate.angular.known
+    summary = estimate_summary(estimate)
+    summary["preview_exposure"] = exposure
+    summary.update(extra or {})
+    sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet else None
+
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        write_hdr_image(tmp / "angular.exr", estimate.angular.data)
+        write_png(tmp / "angular.png", estimate.angular.data, exposure)
+        write_png(tmp / "known.png", (known.astype(np.uint8) * 255))
+        write_hdr_image(tmp / "diffuse.exr", estimate.diffuse)
+        write_png(tmp / "diffuse.png", estimate.diffuse, exposure)
+        write_hdr_image(tmp / "glossy.exr", estimate.glossy)
+        write_png(tmp / "glossy.png", estimate.glossy, exposure)
+        alpha = np.repeat(estimate.alpha[..., None], 3, axis=-1)
+        write_hdr_image(tmp / "alpha.exr", alpha)
+        write_png(tmp / "alpha.png", np.round(np.clip(estimate.alpha, 0, 1) * 255).astype(np.uint8))
+        write_png(tmp / "frame.png", frame_linear, exposure)
+        if sheet_img is not None:
+            write_png(tmp / "sheet.png", sheet_img)
+        write_json(tmp / "estimate.json", summary)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for path in sorted(tmp.iterdir()):
+            os.replace(path, out_dir / path.name)
+            written.append(out_dir / path.name)
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

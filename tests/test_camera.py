@@ -1,0 +1,76 @@
+"""Camera models: round trips, widening, orientation, impossible apertures, border clamp."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from camlight.camera import Camera, parse_fov
+from camlight.errors import UsageError
+
+
+@pytest.mark.parametrize("model,widen", [("pinhole", 1.0), ("pinhole", 1.5),
+                                         ("equidistant", 1.0), ("equidistant", 3.0)])
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_pixel_direction_round_trip(model, widen, mirrored):
+    cam = Camera.from_degrees(64, 48, 62, 48, model=model, widen=widen, mirrored=mirrored,
+                              yaw_deg=20, pitch_deg=-10, roll_deg=5)
+    rows, cols = np.meshgrid(np.arange(48), np.arange(64), indexing="ij")
+    dirs = cam.pixel_to_direction(rows, cols)
+    np.testing.assert_allclose(np.linalg.norm(dirs, axis=-1), 1.0, atol=1e-12)
+    r, c, valid = cam.direction_to_pixel(dirs)
+    assert valid.all()
+    np.testing.assert_allclose(r, rows, atol=1e-7)
+    np.testing.assert_allclose(c, cols, atol=1e-7)
+
+
+def test_equidistant_edge_angle_is_half_the_widened_aperture():
+    cam = Camera.from_degrees(100, 100, 60, 60, model="equidistant", widen=3.0)
+    # the left edge of the frame (column -1/2) is 90 degrees off axis: 3 x 60 / 2
+    d = cam.pixel_to_direction(49.5, -0.5)
+    assert math.degrees(math.acos(d[2])) == pytest.approx(90.0, abs=1e-9)
+    assert d[0] > 0.99  # raw frame: the left edge looks toward +x
+
+
+def test_orientation_signs():
+    d = Camera.from_degrees(101, 101, 60, 60, yaw_deg=90).pixel_to_direction(50, 50)
+    np.testing.assert_allclose(d, [1, 0, 0], atol=1e-12)     # positive yaw turns toward +x
+    d = Camera.from_degrees(101, 101, 60, 60, pitch_deg=90).pixel_to_direction(50, 50)
+    np.testing.assert_allclose(d, [0, 1, 0], atol=1e-12)     # positive pitch looks up
+
+
+@pytest.mark.parametrize("fov", [0.0, -10.0, 180.0, 200.0, float("nan")])
+def test_impossible_pinhole_aperture(fov):
+    with pytest.raises(UsageError, match="field of view"):
+        Camera.from_degrees(64, 48, fov, 40)
+
+
+def test_widening_past_180_needs_equidistant():
+    with pytest.raises(UsageError, match="pinhole"):
+        Camera.from_degrees(64, 48, 62, 48, widen=3)
+    Camera.from_degrees(64, 48, 62, 48, widen=3, model="equidistant")
+    with pytest.raises(UsageError):
+        Camera.from_degrees(64, 48, 200, 48, widen=2, model="equidistant")
+
+
+def test_parse_fov():
+    assert parse_fov("62x48") == (62.0, 48.0)
+    assert parse_fov("90") == (90.0, 90.0)
+    with pytest.raises(UsageError, match="62x48"):
+        parse_fov("wide")
+
+
+def test_border_pixel_is_radial_clamp():
+    cam = Camera.from_degrees(80, 60, 62, 48)
+    # behind the camera, toward +x: a raw frame shows +x on its left: the left border, middle row
+    rows, cols = cam.border_pixel(np.array([[1.0, 0.0, -1.0]]) / math.sqrt(2))
+    assert cols[0] == pytest.approx(0.0) and rows[0] == pytest.approx(29.5)
+    # straight up and behind: top border, middle column
+    rows, cols = cam.border_pixel(np.array([[0.0, 1.0, -0.2]]))
+    assert rows[0] == pytest.approx(0.0) and cols[0] == pytest.approx(39.5)
+    # inside the frame: the pixel itself
+    d = cam.pixel_to_direction(10, 20)
+    rows, cols = cam.border_pixel(d[None])
+    assert rows[0] == pytest.approx(10) and cols[0] == pytest.approx(20)

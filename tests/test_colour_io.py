@@ -1,0 +1,89 @@
+"""Transfer functions, and real files: .exr and .hdr written and read back, channel order
+against OpenCV's own reader, corrupt files, NaN."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import cv2
+
+from camlight import io
+from camlight.colour import linear_to_srgb, srgb_to_linear, to_preview
+from camlight.errors import InputError
+
+
+def test_srgb_reference_values():
+    # IEC 61966-2-1: 0.5 encoded is 0.21404 linear; the linear segment below 0.04045
+    assert float(srgb_to_linear(np.float32(0.5))) == pytest.approx(0.214041, abs=1e-6)
+    assert float(srgb_to_linear(np.float32(0.04))) == pytest.approx(0.04 / 12.92, rel=1e-6)
+    x = np.linspace(0, 1, 1001, dtype=np.float32)
+    np.testing.assert_allclose(srgb_to_linear(linear_to_srgb(x)), x, atol=2e-6)
+
+
+def test_frame_is_decoded_from_srgb_and_rgb_order(tmp_path):
+    img = np.zeros((4, 6, 3), np.uint8)
+    img[..., 0] = 255  # red in RGB
+    img[..., 2] = 128
+    io.write_png(tmp_path / "red.png", img)
+    bgr = cv2.imread(str(tmp_path / "red.png"))  # OpenCV's own reader, BGR
+    assert bgr[0, 0, 2] == 255 and bgr[0, 0, 0] == 128
+    lin = io.read_frame(tmp_path / "red.png")
+    assert lin[0, 0, 0] == pytest.approx(1.0)
+    assert lin[0, 0, 2] == pytest.approx(float(srgb_to_linear(np.float32(128 / 255))), abs=1e-6)
+
+
+@pytest.mark.parametrize("ext,tol", [(".exr", 0.0), (".hdr", 0.01)])
+def test_hdr_round_trip(tmp_path, ext, tol, rng):
+    data = (rng.random((16, 32, 3)) * 100).astype(np.float32)
+    data[0, 0] = (100.0, 10.0, 1.0)
+    path = io.write_hdr_image(tmp_path / f"map{ext}", data)
+    back = io.read_hdr_image(path)
+    # RGBE shares one exponent per pixel: error relative to the pixel's largest channel
+    scale = data.max(axis=-1, keepdims=True)
+    assert np.all(np.abs(back - data) <= tol * scale + 1e-7)
+    assert back[0, 0, 0] > back[0, 0, 1] > back[0, 0, 2]  # R stays R
+
+
+def test_hdr_written_by_opencv_reads_in_rgb(tmp_path):
+    bgr = np.zeros((8, 8, 3), np.float32)
+    bgr[..., 2] = 5.0  # red, in OpenCV's BGR
+    cv2.imwrite(str(tmp_path / "cv.hdr"), bgr)
+    rgb = io.read_hdr_image(tmp_path / "cv.hdr")
+    assert rgb[0, 0, 0] == pytest.approx(5.0, rel=0.01) and rgb[0, 0, 2] == 0
+
+
+def test_shared_exr_reads(shared_data):
+    data = io.read_hdr_image(shared_data / "envmaps" / "blender_studio.exr")
+    assert data.shape == (512, 1024, 3) and data.dtype == np.float32
+    assert data.min() >= 0 and 100 < data.max() < 130
+
+
+def test_errors(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        io.read_frame(tmp_path / "missing.png")
+    (tmp_path / "junk.png").write_bytes(b"not an image at all")
+    with pytest.raises(InputError, match="not an image"):
+        io.read_frame(tmp_path / "junk.png")
+    (tmp_path / "junk.exr").write_bytes(b"not an exr")
+    with pytest.raises(InputError, match="OpenEXR"):
+        io.read_hdr_image(tmp_path / "junk.exr")
+    nan = np.ones((4, 8, 3), np.float32)
+    nan[1, 1, 1] = np.nan
+    import OpenEXR
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": nan}) as f:
+        f.write(str(tmp_path / "nan.exr"))
+    with pytest.raises(InputError, match="NaN"):
+        io.read_hdr_image(tmp_path / "nan.exr")
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    def boom(tmp):
+        open(tmp, "w").write("partial")
+        raise RuntimeError("disk full")
+    with pytest.raises(RuntimeError):
+        io.atomic_write(tmp_path / "out.json", boom)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_preview_exposure():
+    assert to_preview(np.full((1, 1, 3), 0.09, np.float32), exposure=2.0)[0, 0, 0] == 118  # 0.4614 * 255

@@ -1,0 +1,64 @@
+"""Environment maps: area-correct conversion keeps the energy of every shared panorama,
+bilinear sampling, rotation direction."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from camlight import io
+from camlight.envmap import EnvMap
+from camlight.errors import InputError
+
+from conftest import ENVMAPS
+
+#: (projection, size): coarser and finer than the 1024x512 / 512x256 sources
+CONVERSIONS = [("angular", 64), ("cube", 96), ("mirrorball", 128), ("latlong", 128)]
+
+
+@pytest.mark.parametrize("path", ENVMAPS, ids=lambda p: p.stem)
+def test_conversion_keeps_energy_within_half_a_percent(path):
+    src = EnvMap(io.read_hdr_image(path), "latlong")
+    energy = src.energy()
+    for projection, size in CONVERSIONS:
+        out = src.convert(projection, size)
+        rel = np.abs(out.energy() / energy - 1).max()
+        assert rel < 0.005, f"{projection} {size}: energy off by {rel:.2%}"
+    back = src.convert("cube", 96).convert("latlong", 128)
+    assert np.abs(back.energy() / energy - 1).max() < 0.005
+
+
+@pytest.mark.parametrize("path", [p for p in ENVMAPS if p.stem in ("blender_sunrise",
+                                                                    "pmndrs_apartment")],
+                         ids=lambda p: p.stem)
+def test_upsampling_keeps_energy(path):
+    """The pull path (output finer than the source) on a clipped sun and an indoor window."""
+    src = EnvMap(io.read_hdr_image(path), "latlong")
+    out = src.convert("angular", 600)
+    assert np.abs(out.energy() / src.energy() - 1).max() < 0.005
+
+
+def test_constant_map_converts_to_constant():
+    src = EnvMap(np.full((32, 64, 3), 2.5, np.float32))
+    for projection, size in CONVERSIONS:
+        out = src.convert(projection, size)
+        _, valid = out.directions()
+        np.testing.assert_allclose(out.data[valid], 2.5, rtol=1e-5)
+        assert np.all(out.data[~valid] == 0)
+
+
+def test_rotation_moves_light_toward_plus_x():
+    data = np.zeros((64, 128, 3), np.float32)
+    data[30:34, 62:66] = 100.0  # a lamp at +z, the middle of the lat-long map
+    turned = EnvMap(data).rotated(math.radians(90))
+    assert turned.sample(np.array([1.0, 0.0, 0.0]))[0] > 50
+    assert turned.sample(np.array([0.0, 0.0, 1.0]))[0] < 1
+
+
+def test_shape_checks():
+    with pytest.raises(InputError, match="2048 wide"):
+        EnvMap(np.zeros((1024, 1000, 3), np.float32), "latlong")
+    with pytest.raises(InputError, match="known mask"):
+        EnvMap(np.zeros((8, 8, 3), np.float32), "angular", known=np.ones((4, 4), bool))
