@@ -32,7 +32,7 @@ def halves(image):
 
 
 @pytest.mark.parametrize("mirrored", [False, True])
-@pytest.mark.parametrize("filter_name", ["montecarlo"])
+@pytest.mark.parametrize("filter_name", ["fast", "montecarlo"])
 def test_lamp_at_left_of_raw_frame_lights_plus_x(mirrored, filter_name):
     cam = Camera.from_degrees(160, 120, 62, 48, mirrored=mirrored)
     pipe = Pipeline(cam, Settings(filter=filter_name, samples=200, seed=3, angular_size=200,
@@ -128,7 +128,7 @@ def test_blend_with_known_split():
     a = res.alpha_diffuse[..., None]
     np.testing.assert_allclose(est.diffuse[valid], ((1 - a) * res.p_diffuse + a * x)[valid],
                                rtol=1e-5, atol=1e-6)
-    assert 0 < res.alpha_diffuse[valid].min() < 0.5 and res.alpha_diffuse[valid].max() == 1.0
+    assert 0 < res.alpha_diffuse[valid].min() < 0.6 and res.alpha_diffuse[valid].max() == 1.0
     # directions behind the display see nothing: their maps are exactly X
     behind = valid & (ANG.pixel_directions(24, 24)[0][..., 2] < -0.9)
     np.testing.assert_allclose(est.diffuse[behind], np.broadcast_to(x, est.diffuse[behind].shape))

@@ -7,11 +7,13 @@ from typing import Literal
 
 from .._checks import choose
 from ._base import FilterResult
+from .fast import FastFilter
 from .montecarlo import MonteCarloFilter
 from .reference import ReferenceFilter, exact_filter, exact_maps
 
 __all__ = [
     "FILTERS",
+    "FastFilter",
     "FilterName",
     "FilterResult",
     "MonteCarloFilter",
@@ -21,9 +23,11 @@ __all__ = [
     "make_filter",
 ]
 
-FilterName = Literal["montecarlo", "reference"]
+FilterName = Literal["fast", "montecarlo", "reference"]
 
-FILTERS = {"montecarlo": MonteCarloFilter, "reference": ReferenceFilter}
+#: fast: exact and noise-free, precomputed (the default); montecarlo: the paper's, noisy;
+#: reference: brute-force quadrature, slow (the oracle)
+FILTERS = {"fast": FastFilter, "montecarlo": MonteCarloFilter, "reference": ReferenceFilter}
 
 
 def make_filter(name: str, **kwargs):

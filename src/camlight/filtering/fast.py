@@ -130,17 +130,19 @@ def _randomized_range(g: np.ndarray, tolerance: float, rng: np.random.Generator)
 
 @dataclass(frozen=True, eq=False)
 class _Lobe:
-    """Q = g1 mu + scatter(rows, left @ (right @ f)), where `right` carries the mean removal:
-    right @ f = R (f - 1 mu) for mu = mu_weights @ f."""
+    """Q = g1 mu + scatter(rows, left @ (right @ (f - mu))), mu = mu_weights @ f; `right` is
+    factored from the mean-free operator G - (G 1) mu_weights^T, so its truncation error only
+    touches what differs from the mean."""
 
     g1: np.ndarray         # (A,) float64: sum of the operator's row = 1 - alpha, unclipped
     rows: np.ndarray       # (k,) the rows computed (the others: Q = g1 mu)
     left: np.ndarray | None  # (k, r) float32, or None when `right` is the dense (k, cells) rows
     right: np.ndarray      # (r, cells) or (k, cells) float32
 
-    def apply(self, f: np.ndarray, mu: np.ndarray) -> np.ndarray:
-        q = np.multiply.outer(self.g1, mu).astype(np.float32)
-        part = self.right @ f
+    def apply(self, dev: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """Q from the deviation dev = f - mu (which a constant frame makes exactly 0)."""
+        q = np.multiply.outer(self.g1, mu.astype(np.float64))
+        part = self.right @ dev
         if self.left is not None:
             part = self.left @ part
         q[self.rows] += part
@@ -197,23 +199,25 @@ class LinearFilterOperator:
                 for name, lobe in (("diffuse", self.diffuse), ("glossy", self.glossy))}
 
     def apply(self, cell_means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(Q_diffuse (A_d, 3), Q_glossy (A_g, 3)) with Q = (1 - alpha) P, from cell means
-        (cells, 3) float32."""
+        """(Q_diffuse (A_d, 3), Q_glossy (A_g, 3)) float64, Q = sum over the known directions of
+        lobe x radiance, from cell means (cells, 3) float32."""
         f = cell_means.reshape(-1, 3)
-        mu = self.mu_weights @ f
-        return self.diffuse.apply(f, mu), self.glossy.apply(f, mu)
+        mu = self.mu_weights @ f.astype(np.float64)  # float64: a constant frame gives it exactly
+        dev = f - mu.astype(np.float32)
+        return self.diffuse.apply(dev, mu), self.glossy.apply(dev, mu)
 
     def result(self, q_diffuse: np.ndarray, q_glossy: np.ndarray) -> FilterResult:
-        """The FilterResult (P = Q / (1 - alpha)) as angular maps."""
+        """The FilterResult as angular maps: P = Q / (sum of the lobe weights over the known
+        directions), the weighted mean over them as the reference defines it (a constant frame
+        gives exactly its constant), alpha = 1 - that sum, clipped to [0, 1]."""
         _, valid = output_directions(self.output_size)
 
-        def p_of(q, alpha):
-            known = 1.0 - alpha
-            return np.where(known[:, None] > 0, q / np.where(known > 0, known, 1)[:, None],
-                            0).astype(np.float32)
+        def p_of(q, g1):
+            safe = np.where(g1 > 0, g1, 1.0)
+            return np.where(g1[:, None] > 0, q / safe[:, None], 0).astype(np.float32)
 
-        p_d = p_of(q_diffuse, self.alpha_diffuse)
-        p_g = p_of(q_glossy, self.alpha_glossy)
+        p_d = p_of(q_diffuse, self.diffuse.g1)
+        p_g = p_of(q_glossy, self.glossy.g1)
         n = self.output_size
 
         def to_map(values, channels):
@@ -221,11 +225,10 @@ class LinearFilterOperator:
             out[valid] = values
             return out
 
-        centre_alpha = float(self.alpha_diffuse[-1])
         return FilterResult(
             p_diffuse=to_map(p_d[:-1], (3,)), alpha_diffuse=to_map(self.alpha_diffuse[:-1], ()),
             p_glossy=to_map(p_g, (3,)), alpha_glossy=to_map(self.alpha_glossy, ()),
-            centre_p=p_d[-1], centre_alpha=centre_alpha,
+            centre_p=p_d[-1], centre_alpha=float(self.alpha_diffuse[-1]),
         )
 
     def known_mean(self, cell_means: np.ndarray) -> np.ndarray:
@@ -234,12 +237,13 @@ class LinearFilterOperator:
 
 
 def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: float = 32.0,
-                   tolerance: float = DEFAULT_TOLERANCE, mean_points: np.ndarray | None = None
-                   ) -> LinearFilterOperator:
+                   tolerance: float = DEFAULT_TOLERANCE, mean_points: np.ndarray | None = None,
+                   complete: bool = False) -> LinearFilterOperator:
     """Precompute the operator of a quadrature. Each cell's input is the weighted mean of its
     points' radiance, each point weighted by the total entry weight it carries (so a cell over
     which W is constant is integrated exactly). `mean_points` (bool (p,), default all) are the
-    points whose plain mean is the extrapolation's fallback radiance."""
+    points whose plain mean is the extrapolation's fallback radiance. `complete`: the entries
+    cover the whole sphere (nothing unknown), so alpha is exactly 0, as in the reference."""
     n_cells = quad.n_cells
     n_points = quad.point_rows.size
     point_weight = np.bincount(quad.point, quad.weight, minlength=n_points)
@@ -263,9 +267,9 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
     np.add.at(mean_w, quad.point_cell[mean_mask], 1.0 / max(int(mean_mask.sum()), 1))
     return LinearFilterOperator(
         output_size=int(output_size), diffuse=diffuse, glossy=glossy,
-        alpha_diffuse=np.clip(1.0 - diffuse.g1, 0, 1).astype(np.float32),
-        alpha_glossy=np.clip(1.0 - glossy.g1, 0, 1).astype(np.float32),
-        mean_weights=mean_w.astype(np.float32), mu_weights=mu_w.astype(np.float32),
+        alpha_diffuse=np.clip(1.0 - diffuse.g1, 0, 1).astype(np.float32) * (not complete),
+        alpha_glossy=np.clip(1.0 - glossy.g1, 0, 1).astype(np.float32) * (not complete),
+        mean_weights=mean_w.astype(np.float32), mu_weights=mu_w,
         point_order=order, point_share=share.astype(np.float32)[:, None],
         cell_starts=starts, cells_used=used, n_cells=n_cells,
         point_rows=quad.point_rows[order].astype(np.float32),
@@ -402,8 +406,10 @@ class FastFilter:
     def operator(self, known: np.ndarray) -> LinearFilterOperator:
         key = np.packbits(known).tobytes() + bytes(str(known.shape), "ascii")
         if self._cache is None or self._cache[0] != key:
+            _, valid, _ = _angular_geometry(known.shape[0])
             op = build_operator(angular_quadrature(known, self.block), self.output_size,
-                                self.glossy_exponent, self.tolerance)
+                                self.glossy_exponent, self.tolerance,
+                                complete=bool(np.all(known[valid])))
             self._cache = (key, op)
         return self._cache[1]
 
