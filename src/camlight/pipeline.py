@@ -161,8 +161,10 @@ class Pipeline:
                                  * (np.pi / IRRADIANCE_FACTORS)[:, None]).astype(np.float32)
         self.operator = fast_operator(camera, s) if self.fast else None
         if self.operator is not None:
-            self._points_x = self.operator.point_cols[None]
-            self._points_y = self.operator.point_rows[None]
+            self._points_x = self.operator.point_cols
+            self._points_y = self.operator.point_rows
+            self._sh_from_compact = self.operator.diffuse.compact_weights(
+                self._sh_from_diffuse.astype(np.float64)).astype(np.float32)
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
         frame = as_image(frame, "frame")
@@ -202,30 +204,54 @@ class Pipeline:
         return cv2.remap(frame, self._show_x, self._show_y, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
-    def fast_filter(self, frame_linear: np.ndarray) -> tuple[FilterResult, np.ndarray]:
-        """The fast filter on a frame: (P and alpha, the operator's cell inputs). Reads the
-        frame only at the angular map's sample points (bilinear, as the map would)."""
+    def fast_compact(self, frame_linear: np.ndarray):
+        """The fast filter on a frame: (compact P of the diffuse and glossy lobes, the cell
+        inputs). Reads the frame only at the angular map's sample points (bilinear, as the map
+        would); see camlight.filtering.fast."""
         op = self.operator
         if op is None:
-            raise UsageError(f"fast_filter needs the 'fast' filter, not {self.settings.filter!r}")
+            raise UsageError(f"the fast path needs the 'fast' filter, not {self.settings.filter!r}")
         frame = self._frame_shape_only(frame_linear)
         values = cv2.remap(frame, self._points_x, self._points_y, cv2.INTER_LINEAR,
-                           borderMode=cv2.BORDER_REPLICATE)[0]
+                           borderMode=cv2.BORDER_REPLICATE)
         cells = op.cell_means(values)
         if not np.isfinite(cells).all():
             raise InputError("frame: NaN or infinite values where the camera sees; expected "
                              "finite radiance")
-        q_d, q_g = op.apply(cells)
-        return op.result(q_d, q_g), cells
+        p_d, p_g = op.compact(cells)
+        return p_d, p_g, cells
 
-    def _fill_value(self, result: FilterResult, cells: np.ndarray) -> np.ndarray:
+    def fast_filter(self, frame_linear: np.ndarray) -> FilterResult:
+        """P and alpha of the fast filter for a frame, as angular maps."""
+        p_d, p_g, _ = self.fast_compact(frame_linear)
+        return self.operator.result(p_d, p_g)
+
+    def _fill_value(self, centre_p: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """X of the extrapolation for the fast path (Extrapolation.fill_value without the map)."""
         ext = self.settings.extrapolation
         if ext.mode == "constant":
             return np.asarray(ext.rgb, dtype=np.float32)
-        if ext.mode == "average" and result.centre_alpha < 1.0:
-            return np.asarray(result.centre_p, dtype=np.float32)
+        if ext.mode == "average" and self.operator.centre_alpha < 1.0:
+            return centre_p.astype(np.float32)
         return self.operator.known_mean(cells)
+
+    def _process_fast(self, frame_linear: np.ndarray, maps_only: bool) -> Estimate:
+        op = self.operator
+        p_d, p_g, cells = self.fast_compact(frame_linear)
+        result = op.result(p_d, p_g)
+        x = self._fill_value(result.centre_p, cells)
+        final_d = op.diffuse.compact_final(p_d, x)
+        final_g = op.glossy.compact_final(p_g, x)
+        sh = (self._sh_from_compact @ final_d).astype(np.float64)
+        angular = None
+        if not maps_only:
+            angular = EnvMap(self.shown_angular(frame_linear), "angular", known=self.known)
+        return Estimate(
+            angular=angular, diffuse=op.diffuse.to_map(final_d), glossy=op.glossy.to_map(final_g),
+            alpha=result.alpha_diffuse, alpha_glossy=result.alpha_glossy, filtered=result,
+            sh_radiance=sh, camera=self.camera, settings=self.settings,
+            sh_irradiance=sh * IRRADIANCE_FACTORS[:, None],
+        )
 
     def _finish(self, result: FilterResult, diffuse: np.ndarray, glossy: np.ndarray,
                 angular: EnvMap | None) -> Estimate:
@@ -248,16 +274,7 @@ class Pipeline:
         None: the fast filter then never builds the M x M map (the live path).
         """
         if self.fast:
-            result, cells = self.fast_filter(frame_linear)
-            x = self._fill_value(result, cells)
-            diffuse = x + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x)
-            glossy = x + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x)
-            angular = None
-            if not maps_only:
-                shown = self.shown_angular(frame_linear)
-                angular = EnvMap(shown, "angular", known=self.known)
-            return self._finish(result, diffuse.astype(np.float32, copy=False),
-                                glossy.astype(np.float32, copy=False), angular)
+            return self._process_fast(frame_linear, maps_only)
         angular, mask = self.angular_map(frame_linear)
         result = self.filter.filter(angular, mask, self.rng if rng is None else rng)
         diffuse, glossy = self.settings.extrapolation.apply(result, angular, mask)

@@ -130,105 +130,145 @@ def _randomized_range(g: np.ndarray, tolerance: float, rng: np.random.Generator)
 
 @dataclass(frozen=True, eq=False)
 class _Lobe:
-    """Q = g1 mu + scatter(rows, left @ (right @ (f - mu))), mu = mu_weights @ f; `right` is
-    factored from the mean-free operator G - (G 1) mu_weights^T, so its truncation error only
-    touches what differs from the mean."""
+    """One lobe's operator, in compact form.
 
-    g1: np.ndarray         # (A,) float64: sum of the operator's row = 1 - alpha, unclipped
-    rows: np.ndarray       # (k,) the rows computed (the others: Q = g1 mu)
+    P on the computed rows is mu + left @ (right @ (f - mu)), mu = mu_weights @ f: `right` is
+    factored from the mean-free operator G - (G 1) mu_weights^T (so its truncation error only
+    touches what differs from the mean) and both factors carry the row normalization 1 / (G 1),
+    P being the weighted mean over the known directions. The compact arrays hold the computed
+    rows, then one row for every lobe that sees nothing of the frame (P = mu there, alpha = 1
+    within 1e-6), then a zero row for the map's invalid pixels; `map_index` spreads them onto
+    the N x N map.
+    """
+
+    g1: np.ndarray           # (A,) float64: sum of the lobe weights over the known directions
+    rows: np.ndarray         # (k,) the rows computed
     left: np.ndarray | None  # (k, r) float32, or None when `right` is the dense (k, cells) rows
-    right: np.ndarray      # (r, cells) or (k, cells) float32
+    right: np.ndarray        # (r, cells) or (k, cells) float32
+    keep: np.ndarray         # (k, 1) float32: 1 - alpha of the computed rows
+    map_index: np.ndarray    # (N * N,) int: compact row of every output pixel
+    alpha_map: np.ndarray    # (N, N) float32, read-only: alpha is constant per camera
 
-    def apply(self, dev: np.ndarray, mu: np.ndarray) -> np.ndarray:
-        """Q from the deviation dev = f - mu (which a constant frame makes exactly 0)."""
-        q = np.multiply.outer(self.g1, mu.astype(np.float64))
+    def compact_p(self, dev: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """(k + 2, 3) float32 P from the deviation dev = f - mu (a constant frame: exactly 0)."""
+        k = self.rows.size
+        out = np.empty((k + 2, 3), np.float32)
         part = self.right @ dev
-        if self.left is not None:
-            part = self.left @ part
-        q[self.rows] += part
-        return q
+        out[:k] = self.left @ part if self.left is not None else part
+        out[:k] += mu
+        out[k] = mu
+        out[k + 1] = 0.0
+        return out
+
+    def compact_final(self, p: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """(k + 2, 3) final = X + (1 - alpha) (P - X); X where the lobe sees nothing."""
+        k = self.rows.size
+        out = np.empty_like(p)
+        np.subtract(p[:k], x, out=out[:k])
+        out[:k] *= self.keep
+        out[:k] += x
+        out[k] = x
+        out[k + 1] = 0.0
+        return out
+
+    def to_map(self, compact: np.ndarray) -> np.ndarray:
+        n = math.isqrt(self.map_index.size)
+        return np.take(compact, self.map_index, axis=0).reshape(n, n, 3)
+
+    def compact_weights(self, weights: np.ndarray) -> np.ndarray:
+        """Per-pixel weights (m, N * N) of a linear functional of the map -> (m, k + 2) on the
+        compact rows, so that weights @ map = result @ compact."""
+        out = np.zeros((weights.shape[0], self.rows.size + 2))
+        np.add.at(out.T, self.map_index, weights.T)
+        return out
 
 
-def _compress(g: np.ndarray, mu_weights: np.ndarray, tolerance: float, rng) -> _Lobe:
-    """Keep the rows that matter, remove the mean (G - (G 1) mu_w^T), and factor when a
-    truncated SVD within `tolerance` costs fewer multiplications than the dense rows."""
+def _compress(g: np.ndarray, mu_weights: np.ndarray, tolerance: float, rng,
+              valid: np.ndarray, complete: bool) -> _Lobe:
+    """Keep the rows that matter, remove the mean (G - (G 1) mu_w^T), normalize the rows, and
+    factor when a truncated SVD within `tolerance` costs fewer multiplications than the dense
+    rows."""
     g1 = g.sum(axis=1)
     rows = np.flatnonzero(g1 > _NEGLIGIBLE)
     dense = g[rows] - np.outer(g1[rows], mu_weights)
     q = _randomized_range(dense, tolerance, rng) if rows.size else None
+    inv = (1.0 / g1[rows])[:, None]
     if q is not None and q.shape[1] * (rows.size + g.shape[1]) < rows.size * g.shape[1]:
-        return _Lobe(g1, rows, q.astype(np.float32), (q.T @ dense).astype(np.float32))
-    return _Lobe(g1, rows, None, dense.astype(np.float32))
+        left, right = (q * inv).astype(np.float32), (q.T @ dense).astype(np.float32)
+    else:
+        left, right = None, (dense * inv).astype(np.float32)
+    alpha = np.zeros(g.shape[0]) if complete else np.clip(1.0 - g1, 0.0, 1.0)
+    n_valid = int(valid.sum())
+    compact_of_row = np.full(g.shape[0], rows.size)
+    compact_of_row[rows] = np.arange(rows.size)
+    map_index = np.full(valid.size, rows.size + 1)
+    map_index[valid.ravel()] = compact_of_row[:n_valid]
+    alpha_map = np.zeros(valid.shape, np.float32)
+    alpha_map[valid] = alpha[:n_valid]
+    alpha_map.setflags(write=False)
+    return _Lobe(g1, rows, left, right, (1.0 - alpha[rows]).astype(np.float32)[:, None],
+                 map_index, alpha_map)
 
 
 @dataclass(frozen=True, eq=False)
 class LinearFilterOperator:
-    """Precomputed frame -> (P, alpha) of both lobes for one source geometry.
+    """Precomputed source -> (P, alpha) of both lobes for one source geometry.
 
-    Read the source at (`point_rows`, `point_cols`) (bilinear), reduce with `cell_means`, then
-    `apply`.
+    Per frame: read the source at (`point_rows`, `point_cols`) (bilinear; arrays shaped (cells,
+    points per cell), padded with points of weight 0), `cell_means`, `compact`, then `result`
+    and `final_maps`.
     """
 
     output_size: int
     diffuse: _Lobe          # rows: the valid output pixels, then +z (L_avg)
     glossy: _Lobe
-    alpha_diffuse: np.ndarray  # (A_d,) float32, clipped to [0, 1]
-    alpha_glossy: np.ndarray
     mean_weights: np.ndarray   # (cells,) the mean radiance of the known map from cell means
-    mu_weights: np.ndarray     # (cells,) mu = mu_weights @ cell means, the removed mean
-    point_order: np.ndarray    # (p,) points in cell order
-    point_share: np.ndarray    # (p, 1) float32 each point's share of its cell's mean
-    cell_starts: np.ndarray    # where each used cell's run of points begins
-    cells_used: np.ndarray     # the cells those runs belong to
-    n_cells: int
-    point_rows: np.ndarray     # (p,) float32 source coordinates of the points, in cell order
+    mu_weights: np.ndarray     # (cells,) float64, mu = mu_weights @ cell means
+    point_rows: np.ndarray     # (used cells, per cell) float32 source coordinates
     point_cols: np.ndarray
-
-    def cell_means(self, point_values: np.ndarray) -> np.ndarray:
-        """(cells, 3) float32 cell inputs from the points' radiance (p, 3), in cell order."""
-        sums = np.add.reduceat(point_values * self.point_share, self.cell_starts, axis=0)
-        if sums.shape[0] == self.n_cells:
-            return sums
-        out = np.zeros((self.n_cells, 3), np.float32)
-        out[self.cells_used] = sums
-        return out
+    point_share: np.ndarray    # (used cells, per cell, 1) float32 share of the cell's mean
+    cells_used: np.ndarray | None  # the cells of the rows above; None: all, in order
+    n_cells: int
+    centre_alpha: float
 
     @property
     def rank(self) -> dict:
         return {name: (f"dense {lobe.rows.size}" if lobe.left is None else lobe.left.shape[1])
                 for name, lobe in (("diffuse", self.diffuse), ("glossy", self.glossy))}
 
-    def apply(self, cell_means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(Q_diffuse (A_d, 3), Q_glossy (A_g, 3)) float64, Q = sum over the known directions of
-        lobe x radiance, from cell means (cells, 3) float32."""
+    def cell_means(self, point_values: np.ndarray) -> np.ndarray:
+        """(cells, 3) float32 inputs from the radiance read at the points (cells, per cell, 3)."""
+        means = np.einsum("cpk,cpj->cj", self.point_share, point_values)
+        if self.cells_used is None:
+            return means
+        out = np.zeros((self.n_cells, 3), np.float32)
+        out[self.cells_used] = means
+        return out
+
+    def compact(self, cell_means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Compact P of the diffuse and glossy lobes (see `_Lobe`), float32."""
         f = cell_means.reshape(-1, 3)
         mu = self.mu_weights @ f.astype(np.float64)  # float64: a constant frame gives it exactly
-        dev = f - mu.astype(np.float32)
-        return self.diffuse.apply(dev, mu), self.glossy.apply(dev, mu)
+        mu32 = mu.astype(np.float32)
+        dev = f - mu32
+        return self.diffuse.compact_p(dev, mu32), self.glossy.compact_p(dev, mu32)
 
-    def result(self, q_diffuse: np.ndarray, q_glossy: np.ndarray) -> FilterResult:
-        """The FilterResult as angular maps: P = Q / (sum of the lobe weights over the known
-        directions), the weighted mean over them as the reference defines it (a constant frame
-        gives exactly its constant), alpha = 1 - that sum, clipped to [0, 1]."""
-        _, valid = output_directions(self.output_size)
+    def centre_p(self, p_diffuse: np.ndarray) -> np.ndarray:
+        """P of the diffuse lobe about +z (the paper's L_avg), (3,)."""
+        return p_diffuse[self._centre_row].copy()
 
-        def p_of(q, g1):
-            safe = np.where(g1 > 0, g1, 1.0)
-            return np.where(g1[:, None] > 0, q / safe[:, None], 0).astype(np.float32)
+    @property
+    def _centre_row(self) -> int:
+        rows = self.diffuse.rows
+        last = self.diffuse.g1.size - 1
+        return rows.size if rows.size == 0 or rows[-1] != last else rows.size - 1
 
-        p_d = p_of(q_diffuse, self.diffuse.g1)
-        p_g = p_of(q_glossy, self.glossy.g1)
-        n = self.output_size
-
-        def to_map(values, channels):
-            out = np.zeros((n, n) + channels, dtype=np.float32)
-            out[valid] = values
-            return out
-
+    def result(self, p_diffuse: np.ndarray, p_glossy: np.ndarray) -> FilterResult:
+        """The FilterResult as angular maps; the alpha maps are shared and read-only."""
         return FilterResult(
-            p_diffuse=to_map(p_d[:-1], (3,)), alpha_diffuse=to_map(self.alpha_diffuse[:-1], ()),
-            p_glossy=to_map(p_g, (3,)), alpha_glossy=to_map(self.alpha_glossy, ()),
-            centre_p=p_d[-1], centre_alpha=float(self.alpha_diffuse[-1]),
+            p_diffuse=self.diffuse.to_map(p_diffuse), alpha_diffuse=self.diffuse.alpha_map,
+            p_glossy=self.glossy.to_map(p_glossy), alpha_glossy=self.glossy.alpha_map,
+            centre_p=self.centre_p(p_diffuse), centre_alpha=self.centre_alpha,
         )
 
     def known_mean(self, cell_means: np.ndarray) -> np.ndarray:
@@ -248,32 +288,37 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
     n_points = quad.point_rows.size
     point_weight = np.bincount(quad.point, quad.weight, minlength=n_points)
     cell_weight = np.bincount(quad.point_cell, point_weight, minlength=n_cells)
-    axes, _ = output_directions(int(output_size))
+    axes, valid = output_directions(int(output_size))
     g_d, g_g = _operators(axes, quad.dirs, quad.weight, quad.point_cell[quad.point], n_cells,
                           float(glossy_exponent))
     g_g = g_g[:-1]  # the glossy lobe needs no +z row
     mu_w = cell_weight / cell_weight.sum() if cell_weight.sum() > 0 else np.zeros(n_cells)
     rng = np.random.default_rng(0)  # the sketch is seeded: the operator is deterministic
-    diffuse = _compress(g_d, mu_w, tolerance, rng)
-    glossy = _compress(g_g, mu_w, tolerance, rng)
+    diffuse = _compress(g_d, mu_w, tolerance, rng, valid, complete)
+    glossy = _compress(g_g, mu_w, tolerance, rng, valid, complete)
+    # points laid out (used cells, points per cell), padded with a copy of the cell's first
+    # point at weight 0, so that one remap reads them all and one sum makes the cell means
     order = np.argsort(quad.point_cell, kind="stable")
     cell_sorted = quad.point_cell[order]
-    starts = np.flatnonzero(np.r_[True, cell_sorted[1:] != cell_sorted[:-1]])
+    used, starts, counts = np.unique(cell_sorted, return_index=True, return_counts=True)
+    width = int(counts.max()) if counts.size else 1
+    slot = np.arange(width)[None, :]
+    take = np.where(slot < counts[:, None], starts[:, None] + slot, starts[:, None])
     share = point_weight[order] / np.where(cell_weight > 0, cell_weight, 1)[cell_sorted]
-    used = cell_sorted[starts]
+    share = np.where(slot < counts[:, None], share[take], 0.0)
     mean_mask = np.ones(n_points, bool) if mean_points is None else np.asarray(mean_points)
     mean_w = np.zeros(n_cells)
     # the mean of the fallback points, expressed on cell means (exact when cells are uniform)
     np.add.at(mean_w, quad.point_cell[mean_mask], 1.0 / max(int(mean_mask.sum()), 1))
+    all_cells = used.size == n_cells
     return LinearFilterOperator(
         output_size=int(output_size), diffuse=diffuse, glossy=glossy,
-        alpha_diffuse=np.clip(1.0 - diffuse.g1, 0, 1).astype(np.float32) * (not complete),
-        alpha_glossy=np.clip(1.0 - glossy.g1, 0, 1).astype(np.float32) * (not complete),
         mean_weights=mean_w.astype(np.float32), mu_weights=mu_w,
-        point_order=order, point_share=share.astype(np.float32)[:, None],
-        cell_starts=starts, cells_used=used, n_cells=n_cells,
-        point_rows=quad.point_rows[order].astype(np.float32),
-        point_cols=quad.point_cols[order].astype(np.float32),
+        point_rows=np.ascontiguousarray(quad.point_rows[order][take], dtype=np.float32),
+        point_cols=np.ascontiguousarray(quad.point_cols[order][take], dtype=np.float32),
+        point_share=share.astype(np.float32)[..., None],
+        cells_used=None if all_cells else used, n_cells=n_cells,
+        centre_alpha=0.0 if complete else float(np.clip(1.0 - g_d[-1].sum(), 0.0, 1.0)),
     )
 
 
@@ -423,5 +468,4 @@ class FastFilter:
         op = self.operator(known)
         values = np.asarray(angular_rgb, np.float32)[op.point_rows.astype(np.int64),
                                                      op.point_cols.astype(np.int64)]
-        q_d, q_g = op.apply(op.cell_means(values))
-        return op.result(q_d, q_g)
+        return op.result(*op.compact(op.cell_means(values)))
