@@ -136,7 +136,7 @@ class _Lobe:
     factored from the mean-free operator G - (G 1) mu_weights^T (so its truncation error only
     touches what differs from the mean) and both factors carry the row normalization 1 / (G 1),
     P being the weighted mean over the known directions. The compact arrays hold the computed
-    rows, then one row for every lobe that sees nothing of the frame (P = mu there, alpha = 1
+    rows, then one row for every lobe that sees nothing of the frame (P = 0 there, alpha = 1
     within 1e-6), then a zero row for the map's invalid pixels; `map_index` spreads them onto
     the N x N map.
     """
@@ -156,8 +156,7 @@ class _Lobe:
         part = self.right @ dev
         out[:k] = self.left @ part if self.left is not None else part
         out[:k] += mu
-        out[k] = mu
-        out[k + 1] = 0.0
+        out[k:] = 0.0  # P is 0 where the lobe sees nothing, as in the reference
         return out
 
     def compact_final(self, p: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -351,7 +350,7 @@ def default_cells(camera) -> tuple[int, int]:
 
 
 def camera_quadrature(camera, angular_size: int, prefill: bool = False,
-                      cells: tuple[int, int] | None = None, coarse: int = 4):
+                      cells: tuple[int, int] | None = None, coarse: int | None = None):
     """The quadrature of the pipeline's M x M angular map for `camera`.
 
     Known angular pixels are points of their own, read at their bilinear frame coordinates
@@ -359,12 +358,14 @@ def camera_quadrature(camera, angular_size: int, prefill: bool = False,
     `prefill` (the border mode) every other valid angular pixel reads the frame's border pixel
     nearest in image space (`Camera.border_pixel`): its bilinear taps are perimeter pixels,
     grouped into perimeter cells of about the frame cells' width, and entries of `coarse` x
-    `coarse` blocks of angular pixels are merged per perimeter pixel.
+    `coarse` blocks of angular pixels (default: about 1.2 degrees, M / 150) are merged per
+    perimeter pixel.
 
     Returns (Quadrature, known mask (M, M), mean_points): the points whose mean is the
     fallback radiance of the extrapolation (the known ones).
     """
     m = int(angular_size)
+    coarse = max(1, m // 150) if coarse is None else int(coarse)
     dirs, valid, omega = _angular_geometry(m)
     rows, cols, seen = camera.direction_to_pixel(dirs)
     known = valid & seen
