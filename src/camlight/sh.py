@@ -28,6 +28,7 @@ __all__ = [
     "sh_irradiance",
     "sh_project",
     "sh_project_envmap",
+    "sh_rotate",
 ]
 
 #: the band l of each of the nine coefficients
@@ -71,3 +72,23 @@ def sh_evaluate(coeffs, dirs) -> np.ndarray:
 def sh_irradiance(coeffs) -> np.ndarray:
     """Irradiance coefficients (9, 3) from radiance coefficients: multiply band l by A_l."""
     return np.asarray(coeffs, dtype=np.float64) * IRRADIANCE_FACTORS[:, None]
+
+
+def sh_rotate(coeffs, rotation) -> np.ndarray:
+    """Coefficients (9, 3) of the environment turned by the 3 x 3 rotation R.
+
+    The turned environment is L'(w) = L(R^T w). Each band is closed under rotation, so the
+    9 x 9 block-diagonal matrix M with sum_k c_k Y_k(R^T w) = sum_k (M c)_k Y_k(w) follows
+    exactly from the basis at a few directions (least squares on 64 well-spread ones).
+    """
+    r = np.asarray(rotation, dtype=np.float64)
+    if r.shape != (3, 3):
+        raise ValueError(f"rotation: expected a 3 x 3 matrix, got shape {r.shape}")
+    i = np.arange(64) + 0.5
+    z = 1 - 2 * i / 64
+    phi = np.pi * (1 + 5**0.5) * i
+    dirs = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], -1)
+    basis = sh_basis(dirs)                 # Y(w)
+    turned = sh_basis(dirs @ r)            # Y(R^T w): row vectors, w R = (R^T w)^T
+    m, *_ = np.linalg.lstsq(basis, turned, rcond=None)  # basis @ m = turned
+    return m @ np.asarray(coeffs, dtype=np.float64)
