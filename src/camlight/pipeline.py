@@ -141,18 +141,20 @@ class Pipeline:
         rows, cols, seen = camera.direction_to_pixel(dirs)
         self.known = valid & seen
         self._valid = valid
-        self._map_x = cols.astype(np.float32)
-        self._map_y = rows.astype(np.float32)
+        # Remap tables. Known directions read the frame at clamped coordinates (what
+        # BORDER_REPLICATE reads); the others point outside it and read BORDER_CONSTANT's 0, so
+        # no masking pass is needed. A prefill mode reads the border pixel there instead.
+        w, h = camera.width, camera.height
+        self._show_x = np.where(self.known, np.clip(cols, 0, w - 1), -16).astype(np.float32)
+        self._show_y = np.where(self.known, np.clip(rows, 0, h - 1), -16).astype(np.float32)
         if s.extrapolation.prefill:
             b_rows, b_cols = camera.border_pixel(dirs)
-            self._map_x = np.where(self.known, cols, b_cols).astype(np.float32)
-            self._map_y = np.where(self.known, rows, b_rows).astype(np.float32)
-        # the picture of the known directions: clamped coordinates are what BORDER_REPLICATE
-        # reads; unknown ones point outside the frame and read BORDER_CONSTANT's 0
-        self._show_x = np.where(self.known, np.clip(cols, 0, camera.width - 1), -16
-                                ).astype(np.float32)
-        self._show_y = np.where(self.known, np.clip(rows, 0, camera.height - 1), -16
-                                ).astype(np.float32)
+            self._map_x = np.where(valid, np.where(self.known, np.clip(cols, 0, w - 1), b_cols),
+                                   -16).astype(np.float32)
+            self._map_y = np.where(valid, np.where(self.known, np.clip(rows, 0, h - 1), b_rows),
+                                   -16).astype(np.float32)
+        else:
+            self._map_x, self._map_y = self._show_x, self._show_y
         out_dirs, self._out_valid = get_projection("angular").pixel_directions(s.output_size,
                                                                                s.output_size)
         omega = get_projection("angular").solid_angles(s.output_size, s.output_size)
@@ -192,9 +194,8 @@ class Pipeline:
         a prefill mode, every valid direction (the unknown ones were filled from the border)."""
         frame = self.check_frame(frame_linear)
         angular = cv2.remap(frame, self._map_x, self._map_y, cv2.INTER_LINEAR,
-                            borderMode=cv2.BORDER_REPLICATE)
+                            borderMode=cv2.BORDER_CONSTANT, borderValue=0)
         mask = self._valid if self.settings.extrapolation.prefill else self.known
-        angular[~mask] = 0.0
         return angular, mask
 
     def shown_angular(self, frame_linear: np.ndarray) -> np.ndarray:
@@ -280,7 +281,7 @@ class Pipeline:
         diffuse, glossy = self.settings.extrapolation.apply(result, angular, mask)
         shown = None
         if not maps_only:
-            data = angular.copy()
-            data[~self.known] = 0.0
+            data = angular if not self.settings.extrapolation.prefill else \
+                self.shown_angular(frame_linear)
             shown = EnvMap(data, "angular", known=self.known)
         return self._finish(result, diffuse, glossy, shown)

@@ -1,0 +1,334 @@
+"""`camlight bench [--json FILE] [--frames N]`: the fast filter against the paper's Monte Carlo
+mode, side by side in one process (docs/filtering.md).
+
+At the paper's settings (800 x 600 frame -> 600 x 600 angular map -> 64 x 64 diffuse + glossy +
+alpha; 50 samples for Monte Carlo) it reports median milliseconds per frame, per stage and in
+total, for (a) the Monte Carlo mode, (b) the fast mode including the 600 x 600 angular map, (c)
+the fast mode producing only the filtered maps and SH; each mode's accuracy against the exact
+reference on every panorama of a folder seen through the simulated webcam; the temporal flicker
+on a static scene with sensor noise; and the angular -> lat-long conversion of a 600 x 600 map to
+512 x 256, with skylibs' same conversion where skylibs is installed (the `bench` extra).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..capture import default_webcam, simulate_webcam
+from ..colour import luminance
+from ..envmap import EnvMap
+from ..errors import InputError
+from ..filtering import exact_filter
+from ..io import decode_8bit, read_hdr_image
+from ..pipeline import Pipeline, Settings
+from ..projections import get_projection
+from ..resample import resampler
+from . import positive_int
+
+#: the issue's targets, checked and printed
+TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "speedup_vs_mc": 20.0,
+           "fast_rel_rmse_diffuse": 0.005, "fast_rel_rmse_glossy": 0.02,
+           "convert_speedup_vs_skylibs": 50.0}
+
+
+def _default_envmaps() -> Path | None:
+    """../shared/data/envmaps beside a source checkout, if it is there."""
+    root = Path(__file__).resolve().parents[3]
+    folder = root.parent / "shared" / "data" / "envmaps"
+    return folder if folder.is_dir() else None
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "bench", help="time and check the fast filter against the paper's Monte Carlo mode",
+        description="Median milliseconds per frame (per stage and in total) of the Monte Carlo "
+                    "and fast modes at the paper's settings, their accuracy against the exact "
+                    "reference on a folder of panoramas, temporal flicker, and the angular -> "
+                    "lat-long conversion against skylibs, all in one process.")
+    p.add_argument("--frames", type=positive_int, default=200,
+                   help="frames timed per mode (default 200)")
+    p.add_argument("--json", metavar="FILE", help="also write the figures to FILE (JSON)")
+    p.add_argument("--envmaps", metavar="DIR", default=None,
+                   help="folder of .exr/.hdr lat-long panoramas for the accuracy check "
+                        "(default: ../shared/data/envmaps beside a checkout, else the demo "
+                        "panorama)")
+    p.add_argument("--panoramas", type=positive_int, default=None, metavar="K",
+                   help="check only the first K panoramas (default all)")
+    p.set_defaults(func=run)
+
+
+def _median_ms(samples) -> float:
+    return float(np.median(samples) * 1e3)
+
+
+def _time(fn, n: int) -> list[float]:
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def _stages(steps, n: int) -> tuple[dict, float]:
+    """Time a chain of stages n times: each step takes the previous step's result. Returns
+    per-stage medians (ms) and the median of the per-frame totals."""
+    per = {name: [] for name, _ in steps}
+    totals = []
+    for _ in range(n):
+        value = None
+        total = 0.0
+        for name, fn in steps:
+            t0 = time.perf_counter()
+            value = fn(value)
+            dt = time.perf_counter() - t0
+            per[name].append(dt)
+            total += dt
+        totals.append(total)
+    return {k: _median_ms(v) for k, v in per.items()}, _median_ms(totals)
+
+
+def _rel_rmse(a, b, valid) -> float:
+    return float(np.sqrt(np.mean((a[valid] - b[valid]) ** 2)) / np.sqrt(np.mean(b[valid] ** 2)))
+
+
+def _flicker(maps, valid) -> float:
+    """Mean over valid pixels of (std over time / mean over time) of the luminance."""
+    lum = np.stack([luminance(m) for m in maps])[:, valid]
+    mean = lum.mean(axis=0)
+    ok = mean > 1e-6
+    return float(np.mean(lum.std(axis=0)[ok] / mean[ok]))
+
+
+def _load_panorama(path: Path) -> EnvMap:
+    data = read_hdr_image(path)
+    if data.shape[1] != 2 * data.shape[0]:
+        raise InputError(f"{path}: expected a 2:1 lat-long panorama, got "
+                         f"{data.shape[1]}x{data.shape[0]}")
+    if data.shape[1] > 1024:  # the webcam's 0.08-degree pixels need no more than 1024 x 512
+        data = cv2.resize(data, (1024, 512), interpolation=cv2.INTER_AREA)
+    return EnvMap(data)
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | None = None
+            ) -> dict:
+    """All the figures, as a JSON-ready dict."""
+    from .demo import demo_panorama
+    started = time.perf_counter()
+    cam = default_webcam()
+    paper = Settings(filter="montecarlo", seed=1)
+    t0 = time.perf_counter()
+    fast = Pipeline(cam, Settings())
+    setup_ms = (time.perf_counter() - t0) * 1e3
+    mc = Pipeline(cam, paper)
+    _, valid = get_projection("angular").pixel_directions(64, 64)
+    demo = _load_panorama_env(demo_panorama())
+    frame = simulate_webcam(demo, cam).linear
+
+    _say(f"timing the Monte Carlo mode ({frames} frames)...")
+    mc_total = _median_ms(_time(lambda: mc.process(frame), frames))
+    ext = paper.extrapolation
+    mc_stages, _ = _stages([
+        ("angular_map", lambda _: mc.angular_map(frame)),
+        ("filter", lambda am: (am, mc.filter.filter(am[0], am[1], mc.rng))),
+        ("extrapolate_sh", lambda r: mc._finish(r[1], *ext.apply(r[1], r[0][0], r[0][1]), None)),
+    ], min(frames, 30))
+
+    _say(f"timing the fast mode ({frames} frames)...")
+    fast.process(frame)  # warm caches
+    fast_total = _median_ms(_time(lambda: fast.process(frame), frames))
+    maps_only = _median_ms(_time(lambda: fast.process(frame, maps_only=True), frames))
+    op = fast.operator
+
+    def final(p):
+        result = op.result(p[0], p[1])
+        x = fast._fill_value(result.centre_p, p[2])
+        return result, op.diffuse.compact_final(p[0], x), op.glossy.compact_final(p[1], x)
+
+    fast_stages, _ = _stages([
+        ("read_frame_points", lambda _: cv2.remap(
+            frame, fast._points_x, fast._points_y, cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REPLICATE)),
+        ("cell_means", lambda v: op.cell_means(v)),
+        ("operator", lambda c: (*op.compact(c), c)),
+        ("maps_extrapolate", final),
+        ("sh", lambda f: (f, fast._sh_from_compact @ f[1])),
+        ("to_maps", lambda f: (op.diffuse.to_map(f[0][1]), op.glossy.to_map(f[0][2]))),
+        ("angular_map_600", lambda _: EnvMap(fast.shown_angular(frame), "angular",
+                                             known=fast.known)),
+    ], frames)
+
+    _say("accuracy against the exact reference...")
+    folder = envmaps if envmaps is not None else _default_envmaps()
+    paths = sorted(p for ext_ in ("*.exr", "*.hdr") for p in folder.glob(ext_)) if folder \
+        else []
+    if folder is not None and not paths:
+        raise InputError(f"no .exr or .hdr panoramas in {folder}")
+    if panoramas:
+        paths = paths[:panoramas]
+    per_pano = {}
+    sources = [(p.name, lambda p=p: _load_panorama(p)) for p in paths] or \
+        [("demo:pmndrs_apartment", lambda: demo)]
+    acc_rng = np.random.default_rng(7)
+    for name, load in sources:
+        sim = simulate_webcam(load(), cam).linear
+        ang, mask = mc.angular_map(sim)
+        exact = exact_filter(EnvMap(ang, "angular"), 64, paper.glossy_exponent, known=mask)
+        ref_d, ref_g = ext.apply(exact, ang, mask)
+        e_fast = fast.process(sim, maps_only=True)
+        e_mc = mc.process(sim, rng=acc_rng, maps_only=True)
+        per_pano[name] = {
+            "fast_diffuse": _rel_rmse(e_fast.diffuse, ref_d, valid),
+            "fast_glossy": _rel_rmse(e_fast.glossy, ref_g, valid),
+            "mc_diffuse": _rel_rmse(e_mc.diffuse, ref_d, valid),
+            "mc_glossy": _rel_rmse(e_mc.glossy, ref_g, valid),
+        }
+        _say(f"  {name}: fast {per_pano[name]['fast_diffuse']:.4%} / "
+             f"{per_pano[name]['fast_glossy']:.4%}, Monte Carlo "
+             f"{per_pano[name]['mc_diffuse']:.2%} / {per_pano[name]['mc_glossy']:.2%}")
+
+    _say("temporal flicker (30 noisy frames of a static scene)...")
+    sim8 = simulate_webcam(demo, cam)
+    noise_rng = np.random.default_rng(11)
+    noisy = []
+    for _ in range(30):
+        enc = sim8.encoded / 255.0 + noise_rng.normal(0, 2 / 255, sim8.encoded.shape)
+        noisy.append(decode_8bit(np.clip(np.round(enc * 255), 0, 255).astype(np.uint8)))
+    fast_maps = [fast.process(f, maps_only=True).diffuse for f in noisy]
+    mc_maps = [mc.process(f, maps_only=True).diffuse for f in noisy]
+    mc_static = [mc.process(noisy[0], maps_only=True).diffuse for _ in range(30)]
+    fast_static = [fast.process(noisy[0], maps_only=True).diffuse for _ in range(3)]
+
+    _say("angular -> lat-long conversion, 600 x 600 -> 512 x 256...")
+    angular = EnvMap(fast.shown_angular(frame), "angular").data
+    conv = resampler("angular", (600, 600), "latlong", 256)
+    conv(angular)
+    convert_ms = _median_ms(_time(lambda: conv(angular), frames))
+    skylibs_ms = None
+    try:
+        from envmap import EnvironmentMap  # skylibs
+    except ImportError:
+        _say("  skylibs is not installed (pip install camlight[bench]): not compared")
+    else:
+        sky = EnvironmentMap(angular.astype(np.float64), "angular")
+        skylibs_ms = _median_ms(_time(lambda: sky.copy().convertTo("latlong", 256),
+                                      max(10, min(frames, 30))))
+
+    fast_d = max(v["fast_diffuse"] for v in per_pano.values())
+    fast_g = max(v["fast_glossy"] for v in per_pano.values())
+    out = {
+        "mc_ms": mc_total,
+        "fast_ms": fast_total,
+        "fast_maps_only_ms": maps_only,
+        "speedup_vs_mc": mc_total / fast_total,
+        "speedup_maps_only_vs_mc": mc_total / maps_only,
+        "fast_rel_rmse_diffuse": fast_d,
+        "fast_rel_rmse_glossy": fast_g,
+        "mc_rel_rmse_diffuse": max(v["mc_diffuse"] for v in per_pano.values()),
+        "mc_rel_rmse_glossy": max(v["mc_glossy"] for v in per_pano.values()),
+        "mc_rel_rmse_diffuse_median": float(np.median([v["mc_diffuse"]
+                                                       for v in per_pano.values()])),
+        "convert_ms": convert_ms,
+        "skylibs_convert_ms": skylibs_ms,
+        "convert_speedup_vs_skylibs": (skylibs_ms / convert_ms) if skylibs_ms else None,
+        "flicker_fast": _flicker(fast_maps, valid),
+        "flicker_mc": _flicker(mc_maps, valid),
+        "flicker_mc_identical_frames": _flicker(mc_static, valid),
+        "fast_identical_frames_bit_identical": all(np.array_equal(fast_static[0], m)
+                                                   for m in fast_static),
+        "stages_mc_ms": mc_stages,
+        "stages_fast_ms": fast_stages,
+        "fast_setup_ms": setup_ms,
+        "fast_rank": op.rank,
+        "accuracy": per_pano,
+        "accuracy_note": "relative RMSE of the final 64 x 64 maps (all valid pixels, RGB) "
+                         "against the exact reference filter of the same angular map with "
+                         "the same extrapolation; the worst panorama is reported",
+        "frames": frames,
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
+                    "load_average_1min": os.getloadavg()[0], "opencv": cv2.__version__,
+                    "numpy": np.__version__},
+        "seconds": None,
+    }
+    out["seconds"] = time.perf_counter() - started
+    return out
+
+
+def _load_panorama_env(env: EnvMap) -> EnvMap:
+    if env.shape[1] > 1024:
+        return EnvMap(cv2.resize(env.data, (1024, 512), interpolation=cv2.INTER_AREA))
+    return env
+
+
+def report(r: dict) -> str:
+    """The figures as a text table, with the targets."""
+    def mark(key, value, higher=False):
+        target = TARGETS.get(key)
+        if target is None or value is None:
+            return ""
+        ok = value >= target if higher else value <= target
+        return f"  (target {'>=' if higher else '<='} {target:g}: {'met' if ok else 'MISSED'})"
+
+    lines = [
+        f"camlight bench: {r['frames']} frames per mode, medians; load average "
+        f"{r['machine']['load_average_1min']:.2f} on {r['machine']['cpus']} cores",
+        "",
+        f"(a) Monte Carlo, 50 samples      {r['mc_ms']:9.3f} ms/frame",
+        f"(b) fast, with 600x600 angular   {r['fast_ms']:9.3f} ms/frame"
+        f"{mark('fast_ms', r['fast_ms'])}",
+        f"(c) fast, maps + SH only         {r['fast_maps_only_ms']:9.3f} ms/frame"
+        f"{mark('fast_maps_only_ms', r['fast_maps_only_ms'])}",
+        f"    speed-up (a)/(b)             {r['speedup_vs_mc']:9.1f} x"
+        f"{mark('speedup_vs_mc', r['speedup_vs_mc'], True)}",
+        f"    speed-up (a)/(c)             {r['speedup_maps_only_vs_mc']:9.1f} x",
+        "",
+        "stages, Monte Carlo: " + ", ".join(f"{k} {v:.3f}" for k, v in r["stages_mc_ms"].items()),
+        "stages, fast:        " + ", ".join(f"{k} {v:.3f}" for k, v in
+                                            r["stages_fast_ms"].items()),
+        f"fast operator: built in {r['fast_setup_ms']:.0f} ms, ranks {r['fast_rank']}",
+        "",
+        f"accuracy vs exact reference, worst of {len(r['accuracy'])} panoramas (rel. RMSE):",
+        f"    fast  diffuse {r['fast_rel_rmse_diffuse']:.4%}"
+        f"{mark('fast_rel_rmse_diffuse', r['fast_rel_rmse_diffuse'])}",
+        f"    fast  glossy  {r['fast_rel_rmse_glossy']:.4%}"
+        f"{mark('fast_rel_rmse_glossy', r['fast_rel_rmse_glossy'])}",
+        f"    Monte Carlo diffuse {r['mc_rel_rmse_diffuse']:.2%} (median "
+        f"{r['mc_rel_rmse_diffuse_median']:.2%}), glossy {r['mc_rel_rmse_glossy']:.2%}",
+        "",
+        f"flicker (std/mean over 30 noisy frames): fast {r['flicker_fast']:.5f}, Monte Carlo "
+        f"{r['flicker_mc']:.5f} (identical frames: fast bit-identical "
+        f"{r['fast_identical_frames_bit_identical']}, Monte Carlo "
+        f"{r['flicker_mc_identical_frames']:.5f})",
+        "",
+        f"angular 600x600 -> lat-long 512x256: camlight {r['convert_ms']:.3f} ms, skylibs "
+        + (f"{r['skylibs_convert_ms']:.2f} ms, ratio {r['convert_speedup_vs_skylibs']:.0f} x"
+           f"{mark('convert_speedup_vs_skylibs', r['convert_speedup_vs_skylibs'], True)}"
+           if r["skylibs_convert_ms"] else "not installed"),
+        f"total {r['seconds']:.1f} s",
+    ]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    envmaps = Path(args.envmaps) if args.envmaps else None
+    if envmaps is not None and not envmaps.is_dir():
+        raise InputError(f"--envmaps: {envmaps} is not a folder")
+    results = measure(args.frames, envmaps, args.panoramas)
+    print(report(results))
+    if args.json:
+        from ..io import write_json
+        write_json(args.json, results)
+    return 0

@@ -1,0 +1,132 @@
+"""Fast resampling between projections: a precomputed cv2.remap table per geometry.
+
+`EnvMap.convert` is area-correct (every source pixel pushed, energy kept) and takes seconds;
+for live use and previews, `Resampler` pulls instead: for each target pixel centre w, the source
+is read bilinearly at direction_to_uv(w), with `supersample`^2 sub-pixel samples averaged when
+the target is coarser than the source. The table depends only on (source projection and shape,
+target projection and shape, supersample) and is built once (cached by `resampler`); a 600 x
+600 angular map to a 512 x 256 lat-long map then costs one cv2.remap (a fraction of a
+millisecond).
+
+Seams: a lat-long source wraps in azimuth (its first and last columns are neighbours), a cube
+source is read within each face (taps clamped to the face), a disk source (angular, mirror
+ball) is clamped to the image. Target pixels outside the target's valid domain are 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import cv2
+import numpy as np
+
+from .envmap import EnvMap
+from .errors import InputError
+from .projections import get_projection, pixel_centres_uv
+
+__all__ = ["Resampler", "resample", "resampler"]
+
+
+@dataclass(frozen=True, eq=False)
+class Resampler:
+    """A precomputed pull from one projection and shape to another.
+
+    Build it with `resampler(source, source_shape, target, size, supersample)`; call it on an
+    (H, W, 3) float32 array of the source shape (or an EnvMap) to get the target array.
+    """
+
+    source: str
+    source_shape: tuple[int, int]
+    target: str
+    target_shape: tuple[int, int]
+    supersample: int
+    _maps: tuple  # ((map_x, map_y) float32 per sub-sample)
+    _valid: np.ndarray
+    _pad: int     # columns of wrap padding added to a lat-long source
+
+    def __call__(self, data) -> np.ndarray:
+        if isinstance(data, EnvMap):
+            if data.projection != self.source:
+                raise InputError(f"this resampler reads {self.source} maps, got "
+                                 f"{data.projection}")
+            data = data.data
+        data = np.asarray(data)
+        if data.shape[:2] != self.source_shape:
+            raise InputError(f"expected a {self.source} map of shape {self.source_shape}, got "
+                             f"{data.shape[:2]}")
+        src = np.ascontiguousarray(data, dtype=np.float32)
+        if self._pad:
+            src = np.concatenate([src[:, -self._pad:], src, src[:, :self._pad]], axis=1)
+        out = None
+        for map_x, map_y in self._maps:
+            sample = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_REPLICATE)
+            out = sample if out is None else cv2.add(out, sample)
+        if len(self._maps) > 1:
+            out *= np.float32(1.0 / len(self._maps))
+        if not self._all_valid:
+            out[~self._valid] = 0.0
+        return out
+
+    @property
+    def _all_valid(self) -> bool:
+        return bool(self._valid.all())
+
+    def envmap(self, env: EnvMap) -> EnvMap:
+        """Resample an EnvMap (its known mask is not carried)."""
+        return EnvMap(self(env), self.target)
+
+
+def _source_pixels(source, shape, dirs):
+    """Continuous source pixel coordinates (x, y) of directions, seams handled per projection;
+    returns also the wrap padding used for a lat-long source."""
+    h, w = shape
+    proj = get_projection(source)
+    uv = proj.direction_to_uv(dirs)
+    x = uv[..., 0] * w - 0.5
+    y = uv[..., 1] * h - 0.5
+    pad = 0
+    if proj.name == "latlong":
+        pad = 2
+        x = np.mod(x, w) + pad  # the padded source has columns -2, -1 and w, w + 1 beside it
+        y = np.clip(y, 0, h - 1)
+    elif proj.name == "cube":
+        face = np.clip(np.floor(uv[..., 1] * 6), 0, 5)
+        n = w
+        y = np.clip(y, face * n, face * n + n - 1)
+        x = np.clip(x, 0, n - 1)
+    return x.astype(np.float32), y.astype(np.float32), pad
+
+
+@lru_cache(maxsize=16)
+def resampler(source: str, source_shape: tuple[int, int], target: str, size: int,
+              supersample: int = 1) -> Resampler:
+    """The cached Resampler from a `source` map of `source_shape` to `target`, `size` pixels
+    high (the face size for a cube)."""
+    src = get_projection(source)
+    dst = get_projection(target)
+    if int(size) < 1 or int(supersample) < 1:
+        raise InputError(f"size and supersample must be at least 1, got {size}, {supersample}")
+    h, w = dst.shape_for(int(size))
+    s = int(supersample)
+    offsets = (np.arange(s) + 0.5) / s - 0.5
+    base = pixel_centres_uv(h, w)
+    _, valid = dst.uv_to_direction(base)
+    maps = []
+    pad = 0
+    for dy in offsets:
+        for dx in offsets:
+            uv = base + np.array([dx / w, dy / h])
+            dirs, _ = dst.uv_to_direction(np.clip(uv, 0.0, 1.0))
+            x, y, pad = _source_pixels(src.name, tuple(source_shape), dirs)
+            maps.append((x, y))
+    valid.setflags(write=False)
+    return Resampler(src.name, tuple(source_shape), dst.name, (h, w), s, tuple(maps), valid,
+                     pad)
+
+
+def resample(env: EnvMap, projection: str, size: int, supersample: int = 1) -> EnvMap:
+    """`env` in `projection`, `size` pixels high, by a cached bilinear pull (fast)."""
+    return resampler(env.projection, env.shape, projection, int(size), int(supersample)
+                     ).envmap(env)
