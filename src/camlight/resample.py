@@ -8,6 +8,10 @@ target projection and shape, supersample) and is built once (cached by `resample
 600 angular map to a 512 x 256 lat-long map then costs one cv2.remap (a fraction of a
 millisecond).
 
+Data of 3 or 4 channels: OpenCV's remap has a much faster path for 4 channels, so an RGBA map
+(say, radiance with the known mask as alpha, which then comes out as the known fraction)
+converts about twice as fast as an RGB one.
+
 Seams: a lat-long source wraps in azimuth (its first and last columns are neighbours), a cube
 source is read within each face (taps clamped to the face), a disk source (angular, mirror
 ball) is clamped to the image. Target pixels outside the target's valid domain are 0.
@@ -33,7 +37,8 @@ class Resampler:
     """A precomputed pull from one projection and shape to another.
 
     Build it with `resampler(source, source_shape, target, size, supersample)`; call it on an
-    (H, W, 3) float32 array of the source shape (or an EnvMap) to get the target array.
+    (H, W, 3) or (H, W, 4) float32 array of the source shape (or an EnvMap) to get the target
+    array with as many channels.
     """
 
     source: str
@@ -52,6 +57,8 @@ class Resampler:
                                  f"{data.projection}")
             data = data.data
         data = np.asarray(data)
+        if data.ndim != 3 or data.shape[2] not in (3, 4):
+            raise InputError(f"expected an (H, W, 3) or (H, W, 4) map, got shape {data.shape}")
         if data.shape[:2] != self.source_shape:
             raise InputError(f"expected a {self.source} map of shape {self.source_shape}, got "
                              f"{data.shape[:2]}")

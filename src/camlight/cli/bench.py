@@ -13,7 +13,6 @@ on a static scene with sensor noise; and the angular -> lat-long conversion of a
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import sys
@@ -200,16 +199,17 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
              f"{per_pano[name]['fast_glossy']:.4%}, Monte Carlo "
              f"{per_pano[name]['mc_diffuse']:.2%} / {per_pano[name]['mc_glossy']:.2%}")
 
-    _say("temporal flicker (30 noisy frames of a static scene)...")
+    n_flicker = 30 if frames >= 30 else max(frames, 5)
+    _say(f"temporal flicker ({n_flicker} noisy frames of a static scene)...")
     sim8 = simulate_webcam(demo, cam)
     noise_rng = np.random.default_rng(11)
     noisy = []
-    for _ in range(30):
+    for _ in range(n_flicker):
         enc = sim8.encoded / 255.0 + noise_rng.normal(0, 2 / 255, sim8.encoded.shape)
         noisy.append(decode_8bit(np.clip(np.round(enc * 255), 0, 255).astype(np.uint8)))
     fast_maps = [fast.process(f, maps_only=True).diffuse for f in noisy]
     mc_maps = [mc.process(f, maps_only=True).diffuse for f in noisy]
-    mc_static = [mc.process(noisy[0], maps_only=True).diffuse for _ in range(30)]
+    mc_static = [mc.process(noisy[0], maps_only=True).diffuse for _ in range(n_flicker)]
     fast_static = [fast.process(noisy[0], maps_only=True).diffuse for _ in range(3)]
 
     _say("angular -> lat-long conversion, 600 x 600 -> 512 x 256...")
@@ -217,6 +217,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     conv = resampler("angular", (600, 600), "latlong", 256)
     conv(angular)
     convert_ms = _median_ms(_time(lambda: conv(angular), frames))
+    rgba = np.ascontiguousarray(np.dstack([angular, fast.known.astype(np.float32)]))
+    convert_rgba_ms = _median_ms(_time(lambda: conv(rgba), frames))
     skylibs_ms = None
     try:
         from envmap import EnvironmentMap  # skylibs
@@ -242,8 +244,10 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         "mc_rel_rmse_diffuse_median": float(np.median([v["mc_diffuse"]
                                                        for v in per_pano.values()])),
         "convert_ms": convert_ms,
+        "convert_rgba_ms": convert_rgba_ms,
         "skylibs_convert_ms": skylibs_ms,
         "convert_speedup_vs_skylibs": (skylibs_ms / convert_ms) if skylibs_ms else None,
+        "flicker_frames": n_flicker,
         "flicker_fast": _flicker(fast_maps, valid),
         "flicker_mc": _flicker(mc_maps, valid),
         "flicker_mc_identical_frames": _flicker(mc_static, valid),
@@ -308,12 +312,13 @@ def report(r: dict) -> str:
         f"    Monte Carlo diffuse {r['mc_rel_rmse_diffuse']:.2%} (median "
         f"{r['mc_rel_rmse_diffuse_median']:.2%}), glossy {r['mc_rel_rmse_glossy']:.2%}",
         "",
-        f"flicker (std/mean over 30 noisy frames): fast {r['flicker_fast']:.5f}, Monte Carlo "
+        f"flicker (std/mean over {r['flicker_frames']} noisy frames): fast {r['flicker_fast']:.5f}, Monte Carlo "
         f"{r['flicker_mc']:.5f} (identical frames: fast bit-identical "
         f"{r['fast_identical_frames_bit_identical']}, Monte Carlo "
         f"{r['flicker_mc_identical_frames']:.5f})",
         "",
-        f"angular 600x600 -> lat-long 512x256: camlight {r['convert_ms']:.3f} ms, skylibs "
+        f"angular 600x600 -> lat-long 512x256: camlight {r['convert_ms']:.3f} ms (RGB + known "
+        f"mask as RGBA {r['convert_rgba_ms']:.3f} ms), skylibs "
         + (f"{r['skylibs_convert_ms']:.2f} ms, ratio {r['convert_speedup_vs_skylibs']:.0f} x"
            f"{mark('convert_speedup_vs_skylibs', r['convert_speedup_vs_skylibs'], True)}"
            if r["skylibs_convert_ms"] else "not installed"),
