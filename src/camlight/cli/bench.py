@@ -62,6 +62,9 @@ def add_parser(subparsers) -> None:
                         "panorama)")
     p.add_argument("--panoramas", type=positive_int, default=None, metavar="K",
                    help="check only the first K panoramas (default all)")
+    p.add_argument("--picture", metavar="PNG", default=None,
+                   help="also write a picture: exact, fast and Monte Carlo maps of the demo "
+                        "scene, their errors x 10, and the per-pixel flicker")
     p.set_defaults(func=run)
 
 
@@ -122,9 +125,9 @@ def _say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
-def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | None = None
-            ) -> dict:
-    """All the figures, as a JSON-ready dict."""
+def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | None = None,
+            picture: Path | None = None) -> dict:
+    """All the figures, as a JSON-ready dict (and the picture, if asked for)."""
     from .demo import demo_panorama
     started = time.perf_counter()
     cam = default_webcam()
@@ -212,6 +215,9 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     mc_static = [mc.process(noisy[0], maps_only=True).diffuse for _ in range(n_flicker)]
     fast_static = [fast.process(noisy[0], maps_only=True).diffuse for _ in range(3)]
 
+    if picture is not None:
+        _write_picture(picture, fast, mc, frame, fast_maps, mc_maps, valid)
+
     _say("angular -> lat-long conversion, 600 x 600 -> 512 x 256...")
     angular = EnvMap(fast.shown_angular(frame), "angular").data
     conv = resampler("angular", (600, 600), "latlong", 256)
@@ -269,6 +275,46 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     }
     out["seconds"] = time.perf_counter() - started
     return out
+
+
+def _write_picture(path, fast, mc, frame, fast_maps, mc_maps, valid) -> None:
+    """Rows: diffuse, glossy. Columns: exact, fast, Monte Carlo, |fast - exact| x 10,
+    |MC - exact| x 10; a third row: temporal flicker of fast and MC (std/mean, x 2 grey)."""
+    from ..colour import auto_exposure, to_preview
+    from ..io import write_png
+    ang, mask = mc.angular_map(frame)
+    exact = exact_filter(EnvMap(ang, "angular"), 64, mc.settings.glossy_exponent, known=mask)
+    ref = mc.settings.extrapolation.apply(exact, ang, mask)
+    e_fast = fast.process(frame, maps_only=True)
+    e_mc = mc.process(frame, maps_only=True)
+    k = auto_exposure(ref[0][valid])
+    size = 192
+
+    def tile(img, exposure=k):
+        img = np.where(valid[..., None], img, 0).astype(np.float32)
+        return cv2.resize(to_preview(img, exposure), (size, size),
+                          interpolation=cv2.INTER_NEAREST)
+
+    rows = []
+    for i, lobe in enumerate(("diffuse", "glossy")):
+        f, m = getattr(e_fast, lobe), getattr(e_mc, lobe)
+        rows.append(np.hstack([tile(ref[i]), tile(f), tile(m), tile(10 * np.abs(f - ref[i])),
+                               tile(10 * np.abs(m - ref[i]))]))
+    flick = []
+    for maps in (fast_maps, mc_maps):
+        lum = np.stack([luminance(x) for x in maps])
+        rel = lum.std(axis=0) / np.maximum(lum.mean(axis=0), 1e-6)
+        flick.append(tile(np.repeat(2 * rel[..., None], 3, -1), 1.0))
+    blank = np.zeros_like(flick[0])
+    rows.append(np.hstack([blank, flick[0], flick[1], blank, blank]))
+    sheet = np.vstack(rows)
+    labels = ["exact", "fast", "Monte Carlo", "|fast-exact| x10", "|MC-exact| x10"]
+    for j, text in enumerate(labels):
+        cv2.putText(sheet, text, (j * size + 6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                    (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(sheet, "flicker (std/mean) x2", (size + 6, 2 * size + 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                (255, 255, 255), 1, cv2.LINE_AA)
+    write_png(path, sheet)
 
 
 def _load_panorama_env(env: EnvMap) -> EnvMap:
@@ -331,7 +377,8 @@ def run(args: argparse.Namespace) -> int:
     envmaps = Path(args.envmaps) if args.envmaps else None
     if envmaps is not None and not envmaps.is_dir():
         raise InputError(f"--envmaps: {envmaps} is not a folder")
-    results = measure(args.frames, envmaps, args.panoramas)
+    results = measure(args.frames, envmaps, args.panoramas,
+                      Path(args.picture) if args.picture else None)
     print(report(results))
     if args.json:
         from ..io import write_json
