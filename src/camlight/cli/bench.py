@@ -312,8 +312,8 @@ def _write_picture(path, fast, mc, frame, fast_maps, mc_maps, valid) -> None:
     for j, text in enumerate(labels):
         cv2.putText(sheet, text, (j * size + 6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                     (255, 255, 255), 1, cv2.LINE_AA)
-    cv2.putText(sheet, "flicker (std/mean) x2", (size + 6, 2 * size + 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
-                (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(sheet, "flicker (std/mean) x2", (size + 6, 2 * size + 18),
+                cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
     write_png(path, sheet)
 
 
@@ -358,8 +358,8 @@ def report(r: dict) -> str:
         f"    Monte Carlo diffuse {r['mc_rel_rmse_diffuse']:.2%} (median "
         f"{r['mc_rel_rmse_diffuse_median']:.2%}), glossy {r['mc_rel_rmse_glossy']:.2%}",
         "",
-        f"flicker (std/mean over {r['flicker_frames']} noisy frames): fast {r['flicker_fast']:.5f}, Monte Carlo "
-        f"{r['flicker_mc']:.5f} (identical frames: fast bit-identical "
+        f"flicker (std/mean over {r['flicker_frames']} noisy frames): fast "
+        f"{r['flicker_fast']:.5f}, Monte Carlo {r['flicker_mc']:.5f} (identical frames: fast bit-identical "
         f"{r['fast_identical_frames_bit_identical']}, Monte Carlo "
         f"{r['flicker_mc_identical_frames']:.5f})",
         "",
