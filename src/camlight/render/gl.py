@@ -1,0 +1,592 @@
+"""A GPU renderer (moderngl, OpenGL 3.3 core): meshes lit by camlight's diffuse and glossy maps.
+
+Shading, per fragment, with the unit normal n, the unit vector v toward the viewer and the
+reflected view direction r = 2 (n.v) n - v (the maps' conventions: docs/conventions.md):
+
+    L_out = albedo * D(n) + specular * F(n.v) * G(r)
+    F(c)  = F0 + (1 - F0) (1 - max(c, 0))^5           (Schlick 1994)
+
+D and G are the diffuse and glossy maps (DESIGN.md: D(n) = (1/pi) int L max(0, n.w) dw, G the
+normalized Phong lobe), so a white Lambertian surface (albedo 1) reflects exactly D(n). F0 is
+the reflectance at normal incidence: 0.04 for a dielectric (plastic, skin: the default), the
+metal's colour for a metal, and F0 = 1 switches the Fresnel factor off (F = 1), which gives
+exactly the numpy sphere renderer's `albedo * D(n) + specular * G(r)`.
+
+The maps are uploaded as float textures and looked up with bilinear filtering:
+
+- ``angular`` (the default; what `convert` and `live` write): the GLSL lookup is exactly
+  `camlight.projections.angular`'s direction_to_uv, r = atan2(|w_xy|, w_z) / pi,
+  (x, y) = r w_xy / |w_xy|, (u, v) = ((x + 1) / 2, (1 - y) / 2), with the image's row 0 at v = 0.
+- ``cube``: the six faces (6N, N, 3) stacked in the order +X, -X, +Y, -Y, +Z, -Z, each in the
+  GL orientation, uploaded into a GL cube texture and sampled with `texture(samplerCube, w)`.
+  moderngl turns seamless cube filtering on (GL_TEXTURE_CUBE_MAP_SEAMLESS), so within half a
+  texel of a face's edge GL blends across the seam where camlight's CPU `EnvMap.sample` clamps
+  within the face; everywhere else (and everywhere with seamless filtering off) the two agree.
+
+Camera: an orbit around the object at the origin (normalized to the unit sphere), yaw about +y
+(yaw > 0 moves the camera from +z toward +x, as `rotation_y`), pitch up toward +y, perspective
+with a vertical field of view (30 degrees by default) and the object filling the frame; or an
+orthographic view of the square [-1, 1]^2 (used against the numpy sphere renderer). Image right
+is the camera's right; at yaw 0 that is +x, the user's right.
+
+Output: linear radiance (`render_linear`, float32) or a picture (`render`, uint8 RGB): exposure,
+then a tone-mapping operator from `TONEMAPS` (``clip``: none; ``reinhard``: x / (1 + x);
+``aces``: Narkowicz's 2015 fit of the ACES filmic curve), then the sRGB encoding.
+
+Headless contexts use EGL (`create_context`): Mesa's llvmpipe where there is no GPU.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ..errors import CamlightError, UsageError
+from .meshes import Mesh
+
+__all__ = [
+    "GLUnavailableError",
+    "GL_INSTALL_HINT",
+    "MAP_PROJECTIONS",
+    "Material",
+    "Renderer",
+    "TONEMAPS",
+    "create_context",
+    "orbit_view",
+    "perspective",
+    "render_mesh",
+    "sample_map",
+]
+
+#: What to install when no OpenGL context can be created (Debian / Ubuntu).
+GL_INSTALL_HINT = ("pip install 'camlight[gl]' and, for headless EGL on Mesa's llvmpipe, "
+                   "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1")
+
+TONEMAPS = ("clip", "reinhard", "aces")
+MAP_PROJECTIONS = ("angular", "cube")
+Tonemap = Literal["clip", "reinhard", "aces"]
+
+
+class GLUnavailableError(CamlightError):
+    """No OpenGL 3.3 context could be created (no moderngl, or no EGL / display driver)."""
+
+    exit_code = 1
+
+
+def create_context(backend: str | None = "egl"):
+    """A standalone (headless) moderngl context, OpenGL >= 3.3, through EGL by default.
+
+    Raises GLUnavailableError, with what to install, where there is none.
+    """
+    try:
+        import moderngl
+    except ImportError:
+        raise GLUnavailableError(f"GPU rendering needs moderngl: {GL_INSTALL_HINT}") from None
+    try:
+        kwargs = {"backend": backend} if backend else {}
+        return moderngl.create_standalone_context(require=330, **kwargs)
+    except Exception as exc:  # moderngl raises plain Exception when EGL or the driver is missing
+        raise GLUnavailableError(
+            f"no OpenGL 3.3 context ({backend or 'default'} backend: {exc}); {GL_INSTALL_HINT}"
+        ) from None
+
+
+@dataclass(frozen=True)
+class Material:
+    """Surface reflectance: linear RGB albedo and specular weight, Schlick's F0 (see module)."""
+
+    albedo: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    specular: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    f0: float = 0.04
+
+    def __post_init__(self) -> None:
+        for key in ("albedo", "specular"):
+            value = tuple(float(c) for c in getattr(self, key))
+            if len(value) != 3 or not all(math.isfinite(c) and c >= 0 for c in value):
+                raise UsageError(f"{key} must be three finite numbers >= 0, got {value}")
+            object.__setattr__(self, key, value)
+        if not (0.0 <= float(self.f0) <= 1.0):
+            raise UsageError(f"f0 must be in [0, 1], got {self.f0}")
+
+
+# -- camera matrices (row-major numpy; transposed when written to GL) -------------------------
+
+def perspective(fov_y_rad: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """The GL perspective projection (clip space from view space, looking along -z)."""
+    f = 1.0 / math.tan(fov_y_rad / 2.0)
+    return np.array([[f / aspect, 0, 0, 0], [0, f, 0, 0],
+                     [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
+                     [0, 0, -1, 0]], dtype=np.float64)
+
+
+def orbit_view(yaw_rad: float, pitch_rad: float, distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """(view matrix, camera position) of a camera at `distance` looking at the origin, up +y.
+
+    The position is distance * (sin yaw cos pitch, sin pitch, cos yaw cos pitch).
+    """
+    eye = distance * np.array([math.sin(yaw_rad) * math.cos(pitch_rad), math.sin(pitch_rad),
+                               math.cos(yaw_rad) * math.cos(pitch_rad)])
+    back = eye / np.linalg.norm(eye)                          # camera +z, away from the object
+    up_hint = np.array([0.0, 1.0, 0.0])
+    if abs(back @ up_hint) > 0.999:
+        up_hint = np.array([0.0, 0.0, -1.0 if back[1] > 0 else 1.0])
+    right = np.cross(up_hint, back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    view = np.eye(4)
+    view[0, :3], view[1, :3], view[2, :3] = right, up, back
+    view[:3, 3] = -view[:3, :3] @ eye
+    return view, eye
+
+
+_VERTEX = """
+#version 330
+uniform mat4 u_clip_from_world;
+in vec3 in_position;
+in vec3 in_normal;
+in vec3 in_colour;
+in vec2 in_uv;
+out vec3 v_position;
+out vec3 v_normal;
+out vec3 v_colour;
+out vec2 v_uv;
+void main() {
+    v_position = in_position;
+    v_normal = in_normal;
+    v_colour = in_colour;
+    v_uv = in_uv;
+    gl_Position = u_clip_from_world * vec4(in_position, 1.0);
+}
+"""
+
+_FRAGMENT = """
+#version 330
+#define CUBE_MAPS {cube}
+const float PI = 3.14159265358979323846;
+#if CUBE_MAPS
+uniform samplerCube u_diffuse;
+uniform samplerCube u_glossy;
+vec3 lookup(samplerCube map, vec3 w) {{ return texture(map, w).rgb; }}
+#else
+uniform sampler2D u_diffuse;
+uniform sampler2D u_glossy;
+// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
+vec2 angular_uv(vec3 w) {{
+    float rho = length(w.xy);
+    float r = atan(rho, w.z) / PI;
+    vec2 cs = rho > 1e-30 ? w.xy / rho : vec2(1.0, 0.0);
+    vec2 xy = r * cs;
+    return vec2((xy.x + 1.0) * 0.5, (1.0 - xy.y) * 0.5);
+}}
+vec3 lookup(sampler2D map, vec3 w) {{ return texture(map, angular_uv(w)).rgb; }}
+#endif
+uniform sampler2D u_albedo_texture;
+uniform vec3 u_albedo;
+uniform vec3 u_specular;
+uniform float u_f0;
+uniform bool u_orthographic;
+uniform vec3 u_eye;          // camera position (perspective) or direction toward it (ortho)
+uniform float u_exposure;
+uniform int u_output;        // 0 linear, 1 clip, 2 reinhard, 3 aces (then sRGB encoded)
+in vec3 v_position;
+in vec3 v_normal;
+in vec3 v_colour;
+in vec2 v_uv;
+out vec4 f_colour;
+
+vec3 srgb_encode(vec3 x) {{
+    x = clamp(x, 0.0, 1.0);
+    return mix(12.92 * x, 1.055 * pow(x, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, x));
+}}
+
+void main() {{
+    vec3 n = normalize(v_normal);
+    if (!gl_FrontFacing) n = -n;          // open meshes: light the inside as seen
+    vec3 v = u_orthographic ? normalize(u_eye) : normalize(u_eye - v_position);
+    vec3 r = 2.0 * dot(n, v) * n - v;
+    float c = 1.0 - max(dot(n, v), 0.0);
+    float fresnel = u_f0 + (1.0 - u_f0) * (c * c) * (c * c) * c;
+    vec3 albedo = u_albedo * v_colour * texture(u_albedo_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb;
+    vec3 radiance = albedo * lookup(u_diffuse, n) + u_specular * fresnel * lookup(u_glossy, r);
+    if (u_output == 0) {{
+        f_colour = vec4(radiance, 1.0);
+        return;
+    }}
+    vec3 x = max(radiance * u_exposure, 0.0);
+    if (u_output == 2) x = x / (1.0 + x);
+    if (u_output == 3) x = clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+    f_colour = vec4(srgb_encode(x), 1.0);
+}}
+"""
+
+
+def _map_array(value, what: str) -> np.ndarray:
+    data = getattr(value, "data", value)  # an EnvMap or an array
+    data = np.ascontiguousarray(data, dtype=np.float32)
+    if data.ndim != 3 or data.shape[2] != 3 or not np.isfinite(data).all():
+        raise UsageError(f"{what} map: expected finite linear RGB (H, W, 3), got shape "
+                         f"{data.shape}")
+    return data
+
+
+def _tonemap_code(tonemap: str) -> int:
+    if tonemap not in TONEMAPS:
+        raise UsageError(f"unknown tone mapping {tonemap!r}; choose one of {', '.join(TONEMAPS)}")
+    return 1 + TONEMAPS.index(tonemap)
+
+
+def encode_background(rgb_linear, exposure: float, tonemap: str) -> np.ndarray:
+    """The sRGB-encoded [0, 1] colour of a linear background, as the shader would encode it."""
+    from ..colour import linear_to_srgb
+
+    x = np.maximum(np.asarray(rgb_linear, dtype=np.float32) * np.float32(exposure), 0)
+    if tonemap == "reinhard":
+        x = x / (1 + x)
+    elif tonemap == "aces":
+        x = np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0, 1)
+    return linear_to_srgb(x)
+
+
+class Renderer:
+    """Renders one mesh lit by a diffuse and a glossy map into an offscreen image.
+
+    >>> r = Renderer(512, 512)                            # doctest: +SKIP
+    >>> r.set_mesh(load_mesh("builtin:knot")); r.set_maps(diffuse, glossy)
+    >>> image = r.render(yaw_rad=0.5)                     # (512, 512, 3) uint8, sRGB
+
+    `ctx` may be an existing moderngl context (a window's); by default a headless EGL one.
+    `samples` > 0 renders the pictures of `render` with that many MSAA samples.
+    """
+
+    def __init__(self, width: int, height: int, ctx=None, samples: int = 0) -> None:
+        width, height = int(width), int(height)
+        if width < 1 or height < 1 or width > 16384 or height > 16384:
+            raise UsageError(f"image size must be 1..16384 pixels a side, got {width}x{height}")
+        self.width, self.height = width, height
+        self.ctx = ctx if ctx is not None else create_context()
+        self._own_ctx = ctx is None
+        self.samples = int(samples)
+        self._programs = {}
+        self._vao = None
+        self._buffers = []
+        self._maps = None
+        self._projection = "angular"
+        self._albedo_texture = self._texture_2d(np.ones((1, 1, 3), np.float32))
+        self._fbos = {}
+        self.mesh: Mesh | None = None
+
+    # -- resources --------------------------------------------------------------------------
+    def _texture_2d(self, data: np.ndarray):
+        h, w = data.shape[:2]
+        tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(data, np.float32).tobytes(),
+                               dtype="f4")
+        tex.repeat_x = tex.repeat_y = False
+        import moderngl
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        return tex
+
+    def _program(self, projection: str):
+        if projection not in self._programs:
+            self._programs[projection] = self.ctx.program(
+                vertex_shader=_VERTEX,
+                fragment_shader=_FRAGMENT.format(cube=int(projection == "cube")))
+        return self._programs[projection]
+
+    def set_maps(self, diffuse, glossy, projection: str = "angular") -> None:
+        """Upload the diffuse and glossy maps (arrays (H, W, 3) or EnvMaps) in `projection`:
+        ``angular`` (N, N, 3) or ``cube`` (6N, N, 3) faces px nx py ny pz nz stacked."""
+        if projection not in MAP_PROJECTIONS:
+            raise UsageError(f"unknown map projection {projection!r}; choose one of "
+                             f"{', '.join(MAP_PROJECTIONS)}")
+        textures = []
+        for value, what in ((diffuse, "diffuse"), (glossy, "glossy")):
+            data = _map_array(value, what)
+            if projection == "cube":
+                textures.append(cube_texture(self.ctx, data))
+            else:
+                if data.shape[0] != data.shape[1]:
+                    raise UsageError(f"{what} map: an angular map is square, got "
+                                     f"{data.shape[1]}x{data.shape[0]}")
+                textures.append(self._texture_2d(data))
+        self._release_maps()
+        self._maps = tuple(textures)
+        self._projection = projection
+        self._vao = None  # the program may change
+
+    def update_maps(self, diffuse, glossy) -> None:
+        """Replace the maps' texels in place (same shapes as before): cheap, for live use."""
+        if self._maps is None or self._projection != "angular":
+            self.set_maps(diffuse, glossy)
+            return
+        for tex, value, what in zip(self._maps, (diffuse, glossy), ("diffuse", "glossy")):
+            data = _map_array(value, what)
+            if (data.shape[1], data.shape[0]) != tex.size:
+                self.set_maps(diffuse, glossy)
+                return
+            tex.write(data.tobytes())
+
+    def set_mesh(self, mesh: Mesh) -> None:
+        """Upload a mesh, normalized to the unit sphere around the origin."""
+        mesh = mesh.normalized()
+        v = mesh.positions.shape[0]
+        colours = mesh.colours if mesh.colours is not None else np.ones((v, 3), np.float32)
+        uv = mesh.uv if mesh.uv is not None else np.zeros((v, 2), np.float32)
+        vertices = np.concatenate([mesh.positions, mesh.normals, colours, uv], axis=1)
+        for buf in self._buffers:
+            buf.release()
+        self._buffers = [self.ctx.buffer(np.ascontiguousarray(vertices, np.float32).tobytes()),
+                         self.ctx.buffer(mesh.faces.tobytes())]
+        self._albedo_texture.release()
+        self._albedo_texture = self._texture_2d(
+            mesh.texture if mesh.texture is not None else np.ones((1, 1, 3), np.float32))
+        self.mesh = mesh
+        self._vao = None
+
+    def _vertex_array(self):
+        if self._vao is None:
+            prog = self._program(self._projection)
+            vbo, ibo = self._buffers
+            self._vao = self.ctx.vertex_array(
+                prog, [(vbo, "3f 3f 3f 2f", "in_position", "in_normal", "in_colour", "in_uv")],
+                index_buffer=ibo, index_element_size=4)
+        return self._vao
+
+    def _framebuffer(self, kind: str):
+        if kind not in self._fbos:
+            ctx, size = self.ctx, (self.width, self.height)
+            if kind == "linear":
+                fbo = ctx.framebuffer([ctx.texture(size, 4, dtype="f4")],
+                                      ctx.depth_renderbuffer(size))
+            elif kind == "msaa":
+                fbo = ctx.framebuffer([ctx.renderbuffer(size, 4, samples=self.samples)],
+                                      ctx.depth_renderbuffer(size, samples=self.samples))
+            else:
+                fbo = ctx.framebuffer([ctx.texture(size, 4)], ctx.depth_renderbuffer(size))
+            self._fbos[kind] = fbo
+        return self._fbos[kind]
+
+    @property
+    def picture_texture(self):
+        """The RGBA8 texture that the last `draw_picture` / `render` filled (sRGB-encoded)."""
+        return self._framebuffer("picture").color_attachments[0]
+
+    # -- drawing ----------------------------------------------------------------------------
+    def _draw(self, fbo, yaw_rad, pitch_rad, material, exposure, output, fov_y_rad,
+              orthographic, clear):
+        if self.mesh is None or self._maps is None:
+            raise UsageError("set a mesh and the maps before rendering")
+        import moderngl
+
+        material = material or Material()
+        aspect = self.width / self.height
+        if orthographic:
+            _, eye = orbit_view(yaw_rad, pitch_rad, 1.0)
+            view, _ = orbit_view(yaw_rad, pitch_rad, 3.0)
+            sx, sy = (1.0 / aspect, 1.0) if aspect >= 1 else (1.0, aspect)
+            proj = np.diag([sx, sy, -1.0, 1.0])
+            proj[2, 3] = -3.0   # the object's view z in [-4, -2] -> clip z in [1, -1]
+        else:
+            fov_x = 2 * math.atan(math.tan(fov_y_rad / 2) * aspect)
+            distance = 1.05 / math.sin(min(fov_y_rad, fov_x) / 2)
+            view, eye = orbit_view(yaw_rad, pitch_rad, distance)
+            proj = perspective(fov_y_rad, aspect, max(distance - 1.5, 0.05), distance + 1.5)
+        prog = self._program(self._projection)
+        prog["u_clip_from_world"].write((proj @ view).T.astype("f4").tobytes())
+        prog["u_eye"].value = tuple(float(c) for c in eye)
+        prog["u_orthographic"].value = bool(orthographic)
+        prog["u_albedo"].value = material.albedo
+        prog["u_specular"].value = material.specular
+        prog["u_f0"].value = float(material.f0)
+        prog["u_exposure"].value = float(exposure)
+        prog["u_output"].value = output
+        prog["u_diffuse"].value = 0
+        prog["u_glossy"].value = 1
+        prog["u_albedo_texture"].value = 2
+        self._maps[0].use(0)
+        self._maps[1].use(1)
+        self._albedo_texture.use(2)
+        fbo.use()
+        self.ctx.viewport = (0, 0, self.width, self.height)
+        fbo.clear(*clear, 0.0, depth=1.0)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self._vertex_array().render(moderngl.TRIANGLES)
+
+    def render_linear(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, *,
+                      material: Material | None = None, fov_y_rad: float = math.radians(30),
+                      orthographic: bool = False, background=(0.0, 0.0, 0.0)
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Linear radiance (H, W, 3) float32, row 0 at the top, and the object's mask (H, W)."""
+        fbo = self._framebuffer("linear")
+        self._draw(fbo, yaw_rad, pitch_rad, material, 1.0, 0, fov_y_rad, orthographic,
+                   tuple(float(c) for c in background))
+        rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+        rgba = rgba.reshape(self.height, self.width, 4)[::-1]
+        return np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0.5
+
+    def draw_picture(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, *,
+                     material: Material | None = None, exposure: float = 1.0,
+                     tonemap: Tonemap = "clip", fov_y_rad: float = math.radians(30),
+                     orthographic: bool = False, background=(0.0, 0.0, 0.0)) -> None:
+        """Draw the tone-mapped picture into `picture_texture` without reading it back."""
+        code = _tonemap_code(tonemap)
+        if not (math.isfinite(exposure) and exposure > 0):
+            raise UsageError(f"exposure must be a finite number > 0, got {exposure}")
+        clear = tuple(float(c) for c in encode_background(background, exposure, tonemap))
+        target = self._framebuffer("picture")
+        if self.samples > 0:
+            msaa = self._framebuffer("msaa")
+            self._draw(msaa, yaw_rad, pitch_rad, material, exposure, code, fov_y_rad,
+                       orthographic, clear)
+            self.ctx.copy_framebuffer(target, msaa)
+        else:
+            self._draw(target, yaw_rad, pitch_rad, material, exposure, code, fov_y_rad,
+                       orthographic, clear)
+
+    def render(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, **kwargs) -> np.ndarray:
+        """The picture (H, W, 3) uint8, sRGB-encoded, row 0 at the top (see `draw_picture`)."""
+        self.draw_picture(yaw_rad, pitch_rad, **kwargs)
+        data = self._framebuffer("picture").read(components=3)
+        return np.frombuffer(data, np.uint8).reshape(self.height, self.width, 3)[::-1].copy()
+
+    def _release_maps(self) -> None:
+        if self._maps:
+            for tex in self._maps:
+                tex.release()
+        self._maps = None
+
+    def release(self) -> None:
+        """Free the GL objects (and the context, if this renderer created it)."""
+        self._release_maps()
+        for buf in self._buffers:
+            buf.release()
+        self._buffers = []
+        for fbo in self._fbos.values():
+            for att in (*fbo.color_attachments, fbo.depth_attachment):
+                if att is not None:
+                    att.release()
+            fbo.release()
+        self._fbos = {}
+        for prog in self._programs.values():
+            prog.release()
+        self._programs = {}
+        self._albedo_texture.release()
+        if self._own_ctx:
+            self.ctx.release()
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def cube_texture(ctx, faces: np.ndarray):
+    """A GL cube texture (float RGB, bilinear) from camlight's stacked faces
+    (6N, N, 3), order px nx py ny pz nz, each face's top row first."""
+    import moderngl
+
+    faces = np.ascontiguousarray(faces, dtype=np.float32)
+    n = faces.shape[1]
+    if faces.shape != (6 * n, n, 3):
+        raise UsageError(f"a cube map is (6N, N, 3), faces stacked; got {faces.shape}")
+    tex = ctx.texture_cube((n, n), 3, faces.tobytes(), dtype="f4")
+    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    return tex
+
+
+def render_mesh(mesh: Mesh, diffuse, glossy, width: int = 1024, height: int = 768,
+                yaw_rad: float = 0.0, pitch_rad: float = 0.0, projection: str = "angular",
+                **kwargs) -> np.ndarray:
+    """One picture (uint8 sRGB) of `mesh` lit by the maps, in a headless context."""
+    samples = kwargs.pop("samples", 0)
+    with Renderer(width, height, samples=samples) as r:
+        r.set_mesh(mesh)
+        r.set_maps(diffuse, glossy, projection)
+        return r.render(yaw_rad, pitch_rad, **kwargs)
+
+
+_GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
+
+_SAMPLE_VERTEX = """
+#version 330
+in vec2 in_xy;
+void main() { gl_Position = vec4(in_xy, 0.0, 1.0); }
+"""
+
+_SAMPLE_FRAGMENT = """
+#version 330
+uniform sampler2D u_directions;
+out vec4 f_colour;
+void main() {
+    vec3 w = texelFetch(u_directions, ivec2(gl_FragCoord.xy), 0).xyz;
+    f_colour = vec4(lookup(u_map, w), 1.0);
+}
+"""
+
+
+def sample_map(ctx, data: np.ndarray, projection: str, dirs: np.ndarray,
+               nearest: bool = False, seamless: bool = True) -> np.ndarray:
+    """Look a map up on the GPU at directions (..., 3) with the renderer's own GLSL lookup
+    (`texture` on the angular texture or the cube texture): (..., 3) float32.
+
+    The GL counterpart of `EnvMap.sample`, for checking the conventions against a real GL
+    implementation. `nearest` switches the texture filter to GL_NEAREST; `seamless` False turns
+    GL_TEXTURE_CUBE_MAP_SEAMLESS off for this lookup (moderngl's default is on).
+    """
+    import moderngl
+
+    dirs = np.asarray(dirs, dtype=np.float32)
+    flat = dirs.reshape(-1, 3)
+    count = flat.shape[0]
+    width = min(count, 1024)
+    height = -(-count // width)
+    padded = np.zeros((height * width, 3), np.float32)
+    padded[:count] = flat
+    padded[count:] = (0.0, 0.0, 1.0)
+    data = _map_array(data, "sampled")
+    if projection == "cube":
+        tex = cube_texture(ctx, data)
+        header = "uniform samplerCube u_map;\nvec3 lookup(samplerCube m, vec3 w) " \
+                 "{ return texture(m, w).rgb; }\n"
+    elif projection == "angular":
+        tex = ctx.texture((data.shape[1], data.shape[0]), 3, data.tobytes(), dtype="f4")
+        tex.repeat_x = tex.repeat_y = False
+        fragment = _FRAGMENT.format(cube=0)
+        start = fragment.index("vec2 angular_uv")
+        end = fragment.index("#endif")
+        header = ("const float PI = 3.14159265358979323846;\nuniform sampler2D u_map;\n"
+                  + fragment[start:end])
+    else:
+        raise UsageError(f"unknown map projection {projection!r}; choose one of "
+                         f"{', '.join(MAP_PROJECTIONS)}")
+    filt = moderngl.NEAREST if nearest else moderngl.LINEAR
+    tex.filter = (filt, filt)
+    source = _SAMPLE_FRAGMENT.replace("out vec4 f_colour;", header + "out vec4 f_colour;")
+    prog = ctx.program(vertex_shader=_SAMPLE_VERTEX, fragment_shader=source)
+    dir_tex = ctx.texture((width, height), 3, padded.tobytes(), dtype="f4")
+    dir_tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    quad = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
+    vao = ctx.vertex_array(prog, [(quad, "2f", "in_xy")])
+    out = ctx.texture((width, height), 4, dtype="f4")
+    fbo = ctx.framebuffer([out])
+    if not seamless:
+        ctx.disable_direct(_GL_TEXTURE_CUBE_MAP_SEAMLESS)
+    try:
+        prog["u_map"].value = 0
+        prog["u_directions"].value = 1
+        tex.use(0)
+        dir_tex.use(1)
+        fbo.use()
+        ctx.viewport = (0, 0, width, height)
+        ctx.disable(moderngl.DEPTH_TEST)
+        vao.render(moderngl.TRIANGLES)
+        rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+    finally:
+        ctx.enable_direct(_GL_TEXTURE_CUBE_MAP_SEAMLESS)
+        for obj in (fbo, out, vao, quad, dir_tex, prog, tex):
+            obj.release()
+    return rgba.reshape(-1, 4)[:count, :3].reshape(dirs.shape[:-1] + (3,)).copy()
