@@ -238,16 +238,10 @@ def _tonemap_code(tonemap: str) -> int:
     return 1 + TONEMAPS.index(tonemap)
 
 
-def encode_background(rgb_linear, exposure: float, tonemap: str) -> np.ndarray:
-    """The sRGB-encoded [0, 1] colour of a linear background, as the shader would encode it."""
+def _encode_background(rgb_display) -> np.ndarray:
     from ..colour import linear_to_srgb
 
-    x = np.maximum(np.asarray(rgb_linear, dtype=np.float32) * np.float32(exposure), 0)
-    if tonemap == "reinhard":
-        x = x / (1 + x)
-    elif tonemap == "aces":
-        x = np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0, 1)
-    return linear_to_srgb(x)
+    return linear_to_srgb(np.asarray(rgb_display, dtype=np.float32))
 
 
 class Renderer:
@@ -431,11 +425,14 @@ class Renderer:
                      material: Material | None = None, exposure: float = 1.0,
                      tonemap: Tonemap = "clip", fov_y_rad: float = math.radians(30),
                      orthographic: bool = False, background=(0.0, 0.0, 0.0)) -> None:
-        """Draw the tone-mapped picture into `picture_texture` without reading it back."""
+        """Draw the tone-mapped picture into `picture_texture` without reading it back.
+
+        `background` is the linear display colour behind the object (not exposed or tone
+        mapped), sRGB-encoded like the rest."""
         code = _tonemap_code(tonemap)
         if not (math.isfinite(exposure) and exposure > 0):
             raise UsageError(f"exposure must be a finite number > 0, got {exposure}")
-        clear = tuple(float(c) for c in encode_background(background, exposure, tonemap))
+        clear = tuple(float(c) for c in _encode_background(background))
         target = self._framebuffer("picture")
         if self.samples > 0:
             msaa = self._framebuffer("msaa")
