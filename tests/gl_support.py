@@ -1,0 +1,63 @@
+"""Shared pieces of the GL tests: a headless context (or a skip that says what to install) and
+small maps computed exactly from their definitions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camlight.projections import get_projection
+
+def _shared_data() -> Path:
+    """The project's shared test data: ../shared/data beside the checkout (a worktree may sit
+    one level deeper)."""
+    root = Path(__file__).resolve().parents[1]
+    for candidate in (root / ".." / "shared" / "data", root / "shared" / "data",
+                      root / ".." / ".." / "shared" / "data"):
+        if (candidate / "conventions_vectors.json").exists():
+            return candidate
+    return root / ".." / "shared" / "data"
+
+
+SHARED_DATA = _shared_data()
+
+
+def gl_context():
+    """A headless EGL context, or pytest.skip with the install command."""
+    from camlight.render.gl import GLUnavailableError, create_context
+
+    try:
+        return create_context()
+    except GLUnavailableError as exc:
+        pytest.skip(str(exc))
+
+
+def angular_directions(n: int = 64):
+    return get_projection("angular").pixel_directions(n, n)
+
+
+def lamp_maps(direction, n: int = 64, colour=(1.0, 1.0, 1.0), ambient: float = 0.0,
+              exponent: float = 32.0):
+    """Exact diffuse and glossy angular maps (n, n, 3) of a distant lamp of unit irradiance at
+    `direction` plus a constant `ambient`: D(n) = max(0, n.l) / pi * pi + a = max(0, n.l) + a
+    (irradiance 1 means D = n.l for a lamp seen head-on), G(r) = max(0, r.l)^s (s+1)/2pi... scaled
+    to peak 1: G = max(0, r.l)^s + a. Outside the disk: 0."""
+    d, valid = angular_directions(n)
+    l = np.asarray(direction, dtype=np.float64)
+    l = l / np.linalg.norm(l)
+    c = d @ l
+    colour = np.asarray(colour, dtype=np.float32)
+    diffuse = (np.maximum(c, 0.0)[..., None] * colour + ambient).astype(np.float32)
+    glossy = (np.maximum(c, 0.0)[..., None] ** exponent * colour + ambient).astype(np.float32)
+    diffuse[~valid] = 0.0
+    glossy[~valid] = 0.0
+    return diffuse, glossy
+
+
+def constant_maps(value, n: int = 16):
+    d, valid = angular_directions(n)
+    m = np.zeros((n, n, 3), np.float32)
+    m[valid] = value
+    return m, m.copy()
