@@ -193,7 +193,8 @@ def load_mesh(source: str | os.PathLike) -> Mesh:
     """A mesh from `builtin:NAME` or a file (OBJ, PLY, STL, glTF, GLB, OFF) read by trimesh.
 
     Scenes (glTF) are flattened with their node transforms. Normals come from the file where it
-    has them, else trimesh's area-weighted vertex normals. Vertex colours and a base-colour
+    has them, else trimesh's area-weighted vertex normals (an STL's triangles are first joined at
+    shared vertices, so it is shaded smooth). Vertex colours and a base-colour
     texture (with uv) are kept as albedo, decoded from sRGB to linear.
     """
     text = os.fspath(source)
@@ -219,6 +220,8 @@ def load_mesh(source: str | os.PathLike) -> Mesh:
         raise InputError(f"{path}: not a readable mesh ({type(exc).__name__}: {exc})") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise InputError(f"{path}: contains no triangles")
+    if ext == ".stl":  # STL stores each triangle on its own: share vertices for smooth normals
+        loaded.merge_vertices()
     return _from_trimesh(loaded, path.stem)
 
 
