@@ -222,3 +222,31 @@ def test_cube_path_renders_like_angular_path(ctx, real_maps):
         c, _ = r.render_linear(orthographic=True, material=Material(f0=1.0))
     rel = np.abs(a[mask] - c[mask]).mean() / a[mask].mean()
     assert rel < 0.02
+
+
+def test_albedo_texture_orientation(ctx):
+    """uv follow OBJ's convention (v = 0 at the image's bottom row); texture row 0 is the top."""
+    from camlight.render.meshes import Mesh
+
+    s = builtin_mesh("sphere")
+    uv = np.stack([np.where(s.positions[:, 0] > 0, 0.75, 0.25),
+                   np.where(s.positions[:, 1] > 0, 0.75, 0.25)], axis=-1)
+    texture = np.array([[[1, 0, 0], [0, 1, 0]],      # row 0 (top): red | green
+                        [[0, 0, 1], [1, 1, 0]]], np.float32)  # bottom: blue | yellow
+    mesh = Mesh(s.positions, s.normals, s.faces, uv=uv, texture=texture)
+    d, g = constant_maps(1.0)
+    with Renderer(64, 64, ctx=ctx) as r:
+        r.set_mesh(mesh)
+        r.set_maps(d, g)
+        image, _ = r.render_linear(orthographic=True, material=Material((1, 1, 1), (0, 0, 0)))
+    np.testing.assert_allclose(image[16, 16], [1, 0, 0], atol=1e-3)   # top left
+    np.testing.assert_allclose(image[16, 47], [0, 1, 0], atol=1e-3)   # top right (+x)
+    np.testing.assert_allclose(image[47, 16], [0, 0, 1], atol=1e-3)
+    np.testing.assert_allclose(image[47, 47], [1, 1, 0], atol=1e-3)
+
+
+def test_no_gl_says_what_to_install():
+    from camlight.render.gl import GLUnavailableError, create_context
+
+    with pytest.raises(GLUnavailableError, match="apt-get install libegl1 libegl-mesa0"):
+        create_context(backend="no-such-backend")

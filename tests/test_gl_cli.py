@@ -1,0 +1,107 @@
+"""`camlight render`: real files in, a PNG out; bad input gives one line and no file."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+import camlight.cli as cli
+from camlight.io import write_hdr_image
+
+from gl_support import gl_context, lamp_maps
+
+
+@pytest.fixture(autouse=True)
+def only_render(monkeypatch):
+    """Parse with the render command alone, so that this branch's tests do not depend on the
+    other commands' modules."""
+    monkeypatch.setattr(cli, "COMMANDS", ("render",))
+
+
+@pytest.fixture(scope="module")
+def gl():
+    ctx = gl_context()
+    ctx.release()
+
+
+@pytest.fixture
+def maps_dir(tmp_path):
+    folder = tmp_path / "maps"
+    diffuse, glossy = lamp_maps([1.0, 0.2, 0.3], ambient=0.05)
+    write_hdr_image(folder / "diffuse.exr", diffuse)
+    write_hdr_image(folder / "glossy.exr", glossy)
+    return folder
+
+
+def _run(capsys, *argv):
+    code = cli.main(["render", *map(str, argv)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_render_writes_the_picture(gl, tmp_path, maps_dir, capsys):
+    out = tmp_path / "pics" / "torus.png"
+    code, stdout, err = _run(capsys, "--mesh", "builtin:torus", "--maps", maps_dir,
+                             "--size", "160x120", "--yaw", "0", "--pitch", "0", "--out", out)
+    assert code == 0, err
+    assert "wrote" in stdout
+    image = cv2.imread(str(out))[..., ::-1]
+    assert image.shape == (120, 160, 3)
+    lum = image.astype(float).mean(axis=2)
+    lum -= lum[0, 0]  # the background
+    assert lum[:, 80:].mean() > 1.5 * lum[:, :80].mean()  # the lamp is at +x, the right
+
+
+def test_render_cube_projection_and_a_mesh_file(gl, tmp_path, maps_dir, capsys):
+    trimesh = pytest.importorskip("trimesh")
+    from camlight.render.meshes import builtin_mesh
+
+    m = builtin_mesh("torus")
+    path = tmp_path / "torus.glb"
+    trimesh.Trimesh(m.positions, m.faces, process=False).export(path)
+    pictures = []
+    for projection in ("angular", "cube"):
+        out = tmp_path / f"{projection}.png"
+        code, _, err = _run(capsys, "--mesh", path, "--maps", maps_dir, "--size", "96x96",
+                            "--projection", projection, "--samples", "0", "--out", out)
+        assert code == 0, err
+        pictures.append(cv2.imread(str(out)).astype(float))
+    assert np.abs(pictures[0] - pictures[1]).mean() < 3.0
+
+
+@pytest.mark.parametrize("case", ["missing mesh", "bad builtin", "missing maps", "no glossy",
+                                  "bad size", "zero size", "bad exposure", "not png", "bad f0"])
+def test_bad_input_one_line_nonzero_no_file(tmp_path, maps_dir, capsys, case):
+    out = tmp_path / "out.png"
+    args = {"--mesh": "builtin:sphere", "--maps": maps_dir, "--size": "32x32", "--out": out}
+    extra = []
+    if case == "missing mesh":
+        args["--mesh"] = tmp_path / "nope.obj"
+    elif case == "bad builtin":
+        args["--mesh"] = "builtin:teapot"
+    elif case == "missing maps":
+        args["--maps"] = tmp_path / "nowhere"
+    elif case == "no glossy":
+        (maps_dir / "glossy.exr").unlink()
+    elif case == "bad size":
+        args["--size"] = "large"
+    elif case == "zero size":
+        args["--size"] = "0x10"
+    elif case == "bad exposure":
+        extra = ["--exposure", "-2"]
+    elif case == "not png":
+        args["--out"] = out = tmp_path / "out.jpg"
+    elif case == "bad f0":
+        extra = ["--f0", "1.5"]
+    argv = [x for kv in args.items() for x in kv] + extra
+    try:
+        code, _, err = _run(capsys, *argv)
+    except SystemExit as exc:  # argparse's usage errors
+        code, err = exc.code, capsys.readouterr().err
+    assert code != 0
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert lines and "error" in lines[0] and "Traceback" not in err
+    assert len(lines) <= 2  # the message (+ argparse's "see --help" hint)
+    assert not out.exists()
+    assert not list(tmp_path.glob("*.png")) and not list(tmp_path.glob(".out*"))
