@@ -1,0 +1,117 @@
+"""The live preview window, for real: glfw on an X server (Xvfb started here), moderngl in it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from camlight.colour import to_preview
+
+from gl_support import lamp_maps
+
+glfw = pytest.importorskip("glfw", reason="pip install 'camlight[gl]' (glfw)")
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A private X server: Xvfb on a free display number (it tells us which), stopped after."""
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        pytest.skip("Xvfb is missing: apt-get install xvfb (and libgl1-mesa-dri for GLX)")
+    proc = subprocess.Popen([xvfb, "-displayfd", "1", "-screen", "0", "1024x768x24",
+                             "-nolisten", "tcp"], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL)
+    try:
+        number = proc.stdout.readline().strip().decode()
+        if not number:
+            pytest.skip("Xvfb did not start")
+        old = os.environ.get("DISPLAY")
+        os.environ["DISPLAY"] = f":{number}"
+        yield os.environ["DISPLAY"]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+        if "old" in locals():
+            if old is None:
+                os.environ.pop("DISPLAY", None)
+            else:
+                os.environ["DISPLAY"] = old
+
+
+@pytest.fixture
+def window(display):
+    from camlight.render.gl import GLUnavailableError
+    from camlight.render.window import PreviewWindow
+
+    try:
+        w = PreviewWindow(640, 320, mesh="builtin:torus")
+    except GLUnavailableError as exc:
+        pytest.skip(str(exc))
+    yield w
+    w.close()
+
+
+def _panel_centre(image, rect):
+    x, y, w, h = rect
+    return image[y + h // 2, x + w // 2].astype(int)
+
+
+def test_window_shows_the_panels_and_the_lit_object(window):
+    frame = np.zeros((60, 80, 3), np.uint8)
+    frame[...] = (200, 30, 10)                      # uint8: shown as it is
+    ball = np.full((50, 50, 3), 0.2, np.float32)    # linear: encoded
+    diffuse, glossy = lamp_maps([1.0, 0.0, 0.3], ambient=0.1)
+    window.update(frame, ball, diffuse, glossy)
+    assert window.poll() == set()
+    image = window.read_pixels()
+    assert image.shape == (320, 640, 3)
+    p = window.panels
+    np.testing.assert_array_equal(_panel_centre(image, p["frame"]), [200, 30, 10])
+    assert np.abs(_panel_centre(image, p["mirror_ball"]) - to_preview(ball)[0, 0]).max() <= 1
+    shown = _panel_centre(image, p["diffuse"])
+    around = to_preview(diffuse)[31:33, 31:33].reshape(-1, 3).astype(int)  # the centre texels
+    assert (shown >= around.min(0) - 1).all() and (shown <= around.max(0) + 1).all()
+    x, y, w, h = p["object"]
+    obj = image[y:y + h, x:x + w].astype(float).mean(axis=2)
+    lit = obj - obj[0, 0]
+    assert (lit > 20).mean() > 0.05                 # the object is there, lit
+    # the lamp is at +x: whatever the turn, the object is not lit evenly
+    assert lit[:, w // 2:].sum() != pytest.approx(lit[:, :w // 2].sum(), rel=0.05)
+
+
+def test_keys_become_events_and_closing_stops(window):
+    diffuse, glossy = lamp_maps([0.0, 0.0, 1.0], ambient=0.2)
+    window.update(None, None, diffuse, glossy)
+    before = window.read_pixels()
+    # glfw's key callback, called as glfw calls it (an X server without XTest input here).
+    press = lambda key: window._on_key(window._window, key, 0, glfw.PRESS, 0)  # noqa: E731
+    press(glfw.KEY_E)
+    press(glfw.KEY_UP)
+    assert window.poll() == {"next_extrapolation", "exposure_up"}
+    assert window.exposure_factor == pytest.approx(2 ** 0.5)
+    window.update(None, None, diffuse, glossy)
+    brighter = window.read_pixels()
+    x, y, w, h = window.panels["diffuse"]
+    assert brighter[y:y + h, x:x + w].mean() > before[y:y + h, x:x + w].mean() + 5
+    press(glfw.KEY_DOWN)
+    assert window.poll() == {"exposure_down"}
+    assert window.exposure_factor == pytest.approx(1.0)
+    press(glfw.KEY_ESCAPE)
+    assert window.poll() is None                    # closed: the live loop stops
+    window.close()
+    assert window.poll() is None
+    window.update(None, None, diffuse, glossy)      # harmless after close
+
+
+def test_no_display_is_one_clear_error(monkeypatch):
+    from camlight.render.gl import GLUnavailableError
+    from camlight.render.window import PreviewWindow
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(GLUnavailableError, match="xvfb-run"):
+        PreviewWindow(320, 240)
