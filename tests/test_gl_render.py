@@ -25,7 +25,9 @@ from gl_support import SHARED_DATA, constant_maps, gl_context, lamp_maps
 
 @pytest.fixture(scope="module")
 def ctx():
-    return gl_context()
+    context = gl_context()
+    yield context
+    context.release()
 
 
 @pytest.fixture(scope="module")

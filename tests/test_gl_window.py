@@ -115,3 +115,28 @@ def test_no_display_is_one_clear_error(monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(GLUnavailableError, match="xvfb-run"):
         PreviewWindow(320, 240)
+
+
+def test_headless_renderer_and_window_in_one_process(display):
+    """A live process may render headless (EGL) and show a window: both keep working."""
+    from camlight.render.gl import GLUnavailableError, Renderer
+    from camlight.render.meshes import builtin_mesh
+    from camlight.render.window import PreviewWindow
+
+    diffuse, glossy = lamp_maps([1.0, 0.0, 0.3], ambient=0.1)
+    headless = Renderer(64, 64)
+    headless.set_mesh(builtin_mesh("sphere"))
+    headless.set_maps(diffuse, glossy)
+    before = headless.render(orthographic=True)
+    try:
+        window = PreviewWindow(320, 200, mesh="builtin:sphere")
+    except GLUnavailableError as exc:
+        headless.release()
+        pytest.skip(str(exc))
+    window.update(None, None, diffuse, glossy)
+    shown = window.read_pixels()
+    after = headless.render(orthographic=True)
+    window.close()
+    headless.release()
+    np.testing.assert_array_equal(before, after)
+    assert shown[:, window.panels["object"][0]:].max() > 60

@@ -38,6 +38,7 @@ Headless contexts use EGL (`create_context`): Mesa's llvmpipe where there is no 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -244,6 +245,21 @@ def _encode_background(rgb_display) -> np.ndarray:
     return linear_to_srgb(np.asarray(rgb_display, dtype=np.float32))
 
 
+def _make_current(ctx) -> None:
+    """Make `ctx` the thread's current context (a process may hold several: headless ones and a
+    window's). It stays current afterwards, as a new moderngl context does: leaving a `with ctx`
+    block would leave no context current at all (glcontext's EGL backend)."""
+    ctx.__enter__()
+
+
+def _in_context(method):
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        _make_current(self.ctx)
+        return method(self, *args, **kwargs)
+    return wrapper
+
+
 class Renderer:
     """Renders one mesh lit by a diffuse and a glossy map into an offscreen image.
 
@@ -289,6 +305,7 @@ class Renderer:
                 fragment_shader=_FRAGMENT.format(cube=int(projection == "cube")))
         return self._programs[projection]
 
+    @_in_context
     def set_maps(self, diffuse, glossy, projection: str = "angular") -> None:
         """Upload the diffuse and glossy maps (arrays (H, W, 3) or EnvMaps) in `projection`:
         ``angular`` (N, N, 3) or ``cube`` (6N, N, 3) faces px nx py ny pz nz stacked."""
@@ -310,6 +327,7 @@ class Renderer:
         self._projection = projection
         self._vao = None  # the program may change
 
+    @_in_context
     def update_maps(self, diffuse, glossy) -> None:
         """Replace the maps' texels in place (same shapes as before): cheap, for live use."""
         if self._maps is None or self._projection != "angular":
@@ -322,6 +340,7 @@ class Renderer:
                 return
             tex.write(data.tobytes())
 
+    @_in_context
     def set_mesh(self, mesh: Mesh) -> None:
         """Upload a mesh, normalized to the unit sphere around the origin."""
         mesh = mesh.normalized()
@@ -406,9 +425,15 @@ class Renderer:
         self.ctx.viewport = (0, 0, self.width, self.height)
         fbo.clear(*clear, 0.0, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.disable(moderngl.CULL_FACE)
+        if self.mesh.closed:  # only front faces can be seen: half the fragments (llvmpipe)
+            self.ctx.front_face = "ccw"
+            self.ctx.cull_face = "back"
+            self.ctx.enable(moderngl.CULL_FACE)
+        else:
+            self.ctx.disable(moderngl.CULL_FACE)
         self._vertex_array().render(moderngl.TRIANGLES)
 
+    @_in_context
     def render_linear(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, *,
                       material: Material | None = None, fov_y_rad: float = math.radians(30),
                       orthographic: bool = False, background=(0.0, 0.0, 0.0)
@@ -421,6 +446,7 @@ class Renderer:
         rgba = rgba.reshape(self.height, self.width, 4)[::-1]
         return np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0.5
 
+    @_in_context
     def draw_picture(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, *,
                      material: Material | None = None, exposure: float = 1.0,
                      tonemap: Tonemap = "clip", fov_y_rad: float = math.radians(30),
@@ -443,6 +469,7 @@ class Renderer:
             self._draw(target, yaw_rad, pitch_rad, material, exposure, code, fov_y_rad,
                        orthographic, clear)
 
+    @_in_context
     def render(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, **kwargs) -> np.ndarray:
         """The picture (H, W, 3) uint8, sRGB-encoded, row 0 at the top (see `draw_picture`)."""
         self.draw_picture(yaw_rad, pitch_rad, **kwargs)
@@ -457,6 +484,12 @@ class Renderer:
 
     def release(self) -> None:
         """Free the GL objects (and the context, if this renderer created it)."""
+        _make_current(self.ctx)
+        self._release_objects()
+        if self._own_ctx:
+            self.ctx.release()
+
+    def _release_objects(self) -> None:
         self._release_maps()
         for buf in self._buffers:
             buf.release()
@@ -471,8 +504,6 @@ class Renderer:
             prog.release()
         self._programs = {}
         self._albedo_texture.release()
-        if self._own_ctx:
-            self.ctx.release()
 
     def __enter__(self) -> "Renderer":
         return self
@@ -534,6 +565,11 @@ def sample_map(ctx, data: np.ndarray, projection: str, dirs: np.ndarray,
     implementation. `nearest` switches the texture filter to GL_NEAREST; `seamless` False turns
     GL_TEXTURE_CUBE_MAP_SEAMLESS off for this lookup (moderngl's default is on).
     """
+    _make_current(ctx)
+    return _sample_map(ctx, data, projection, dirs, nearest, seamless)
+
+
+def _sample_map(ctx, data, projection, dirs, nearest, seamless):
     import moderngl
 
     dirs = np.asarray(dirs, dtype=np.float32)

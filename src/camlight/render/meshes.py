@@ -41,6 +41,8 @@ class Mesh:
     uv: np.ndarray | None = None
     texture: np.ndarray | None = None
     name: str = "mesh"
+    #: a closed surface wound counter-clockwise seen from outside: back faces may be culled
+    closed: bool = False
 
     def __post_init__(self) -> None:
         p = np.ascontiguousarray(self.positions, dtype=np.float32)
@@ -121,7 +123,7 @@ def _sphere(n_u: int = 256, n_v: int = 128) -> Mesh:
     p0, p1, p2 = (p[faces[:, k]] for k in range(3))
     keep = np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1) > 1e-12  # drop the pole slivers
     faces = _orient_outward(p, p, faces[keep])
-    return Mesh(p, p, faces, name="sphere")
+    return Mesh(p, p, faces, name="sphere", closed=True)
 
 
 def _tube(centre: np.ndarray, tangent_hint: np.ndarray, radius_fn, n_v: int, name: str) -> Mesh:
@@ -157,7 +159,7 @@ def _tube(centre: np.ndarray, tangent_hint: np.ndarray, radius_fn, n_v: int, nam
     p = p.reshape(-1, 3)
     n = n.reshape(-1, 3)
     faces = _orient_outward(p, n, _grid_faces(n_u, n_v, wrap_v=True))
-    return Mesh(p, n, faces, name=name)
+    return Mesh(p, n, faces, name=name, closed=True)
 
 
 def _torus(n_u: int = 192, n_v: int = 96) -> Mesh:
@@ -243,8 +245,12 @@ def _from_trimesh(tm, name: str) -> Mesh:
         if image is not None and len(visual.uv) == len(positions):
             uv = np.asarray(visual.uv, dtype=np.float32)
             texture = srgb_to_linear(np.asarray(image.convert("RGB"), dtype=np.float32) / 255.0)
+    try:
+        closed = bool(tm.is_watertight and tm.is_winding_consistent and tm.volume > 0)
+    except Exception:  # degenerate geometry: treat as open, draw both sides
+        closed = False
     return Mesh(positions, normals, np.asarray(tm.faces), colours=colours, uv=uv,
-                texture=texture, name=name)
+                texture=texture, name=name, closed=closed)
 
 
 def _material_image(material):

@@ -78,6 +78,32 @@ def _import_glfw():
     return glfw
 
 
+class _WindowLoader:
+    """moderngl's loader for a glfw window's context; entering it makes the window current."""
+
+    def __init__(self, glfw, window) -> None:
+        self._glfw, self._window = glfw, window
+
+    def load_opengl_function(self, name: str) -> int:
+        return self._glfw.get_proc_address(name) or 0
+
+    def __enter__(self) -> None:
+        self._glfw.make_context_current(self._window)
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+    def release(self) -> None:
+        pass
+
+
+def _window_context(glfw, window):
+    import moderngl
+
+    moderngl.init_context(_WindowLoader(glfw, window))
+    return moderngl.get_context()
+
+
 class PreviewWindow:
     """A window showing frame, mirror ball, diffuse and glossy maps, and the lit object.
 
@@ -103,15 +129,19 @@ class PreviewWindow:
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
         glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
         glfw.window_hint(glfw.VISIBLE, bool(visible))
-        self._window = glfw.create_window(width, height, title, None, None)
+        # EGL first: it lives beside the headless EGL contexts of `Renderer` in one process
+        # (on Mesa a GLX window after an EGL context fails with BadAccess); else the native API.
+        for api in (glfw.EGL_CONTEXT_API, glfw.NATIVE_CONTEXT_API):
+            glfw.window_hint(glfw.CONTEXT_CREATION_API, api)
+            self._window = glfw.create_window(width, height, title, None, None)
+            if self._window:
+                break
         if not self._window:
             glfw.terminate()
             raise GLUnavailableError(f"glfw could not open a {width}x{height} OpenGL 3.3 window")
         glfw.make_context_current(self._window)
         glfw.swap_interval(0)
-        import moderngl
-
-        self.ctx = moderngl.create_context()
+        self.ctx = _window_context(glfw, self._window)
         self.title = title
         self.width, self.height = width, height
         self.stops = 0.0
@@ -207,6 +237,7 @@ class PreviewWindow:
         (that panel keeps what it showed)."""
         if self._closed:
             return
+        self._glfw.make_context_current(self._window)
         k = self.exposure_factor
         if frame is not None:
             self._upload("frame", self._encode(frame, k))
@@ -234,6 +265,7 @@ class PreviewWindow:
             return
         import moderngl
 
+        self._glfw.make_context_current(self._window)
         if self._has_maps:
             yaw = self.spin_rad_per_s * (time.perf_counter() - self._start)
             self.renderer.draw_picture(yaw, math.radians(10.0), material=self.material,
@@ -280,12 +312,14 @@ class PreviewWindow:
         if self._closed:
             return
         self._closed = True
+        self._glfw.make_context_current(self._window)
         self.renderer.release()
         for tex in self._textures.values():
             tex.release()
         self._vao.release()
         self._quad.release()
         self._blit.release()
+        self.ctx.release()
         self._glfw.destroy_window(self._window)
         self._glfw.terminate()
 
