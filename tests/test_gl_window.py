@@ -83,25 +83,85 @@ def test_window_shows_the_panels_and_the_lit_object(window):
     assert lit[:, w // 2:].sum() != pytest.approx(lit[:, :w // 2].sum(), rel=0.05)
 
 
-def test_keys_become_events_and_closing_stops(window):
-    diffuse, glossy = lamp_maps([0.0, 0.0, 1.0], ambient=0.2)
-    window.update(None, None, diffuse, glossy)
-    before = window.read_pixels()
-    # glfw's key callback, called as glfw calls it (an X server without XTest input here).
-    press = lambda key: window._on_key(window._window, key, 0, glfw.PRESS, 0)  # noqa: E731
-    press(glfw.KEY_E)
-    press(glfw.KEY_UP)
-    assert window.poll() == {"next_extrapolation", "exposure_up"}
-    assert window.exposure_factor == pytest.approx(2 ** 0.5)
-    window.update(None, None, diffuse, glossy)
-    brighter = window.read_pixels()
-    x, y, w, h = window.panels["diffuse"]
-    assert brighter[y:y + h, x:x + w].mean() > before[y:y + h, x:x + w].mean() + 5
-    press(glfw.KEY_DOWN)
-    assert window.poll() == {"exposure_down"}
-    assert window.exposure_factor == pytest.approx(1.0)
-    press(glfw.KEY_ESCAPE)
-    assert window.poll() is None                    # closed: the live loop stops
+class _XTest:
+    """Real key presses for the X server (the XTEST extension, through libXtst by ctypes)."""
+
+    def __init__(self, display_name: str) -> None:
+        import ctypes
+        import ctypes.util
+
+        names = {lib: ctypes.util.find_library(lib) for lib in ("X11", "Xtst")}
+        if not all(names.values()):
+            pytest.skip("libXtst / libX11 missing (apt-get install libxtst6): cannot press keys")
+        self.x11 = ctypes.CDLL(names["X11"])
+        self.xtst = ctypes.CDLL(names["Xtst"])
+        self.x11.XOpenDisplay.restype = ctypes.c_void_p
+        self.x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+        self.x11.XStringToKeysym.restype = ctypes.c_ulong
+        self.x11.XStringToKeysym.argtypes = [ctypes.c_char_p]
+        self.x11.XKeysymToKeycode.restype = ctypes.c_ubyte
+        self.x11.XKeysymToKeycode.argtypes = [ctypes.c_void_p, ctypes.c_ulong]
+        self.x11.XFlush.argtypes = [ctypes.c_void_p]
+        self.x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        self.xtst.XTestFakeKeyEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int,
+                                                ctypes.c_ulong]
+        self.xtst.XTestFakeMotionEvent.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int,
+                                                   ctypes.c_int, ctypes.c_ulong]
+        self.dpy = self.x11.XOpenDisplay(display_name.encode())
+        if not self.dpy:
+            pytest.skip(f"cannot open the X display {display_name}")
+
+    def press(self, *keysyms: str) -> None:
+        self.xtst.XTestFakeMotionEvent(self.dpy, -1, 50, 50, 0)  # the pointer over the window
+        for name in keysyms:
+            code = self.x11.XKeysymToKeycode(self.dpy, self.x11.XStringToKeysym(name.encode()))
+            self.xtst.XTestFakeKeyEvent(self.dpy, code, 1, 0)
+            self.xtst.XTestFakeKeyEvent(self.dpy, code, 0, 0)
+        self.x11.XFlush(self.dpy)
+
+    def close(self) -> None:
+        self.x11.XCloseDisplay(self.dpy)
+
+
+def _poll_until(window, want, tries: int = 50):
+    """Poll (as a live loop does) until the events in `want` came, or the window closed."""
+    import time
+
+    seen: set[str] = set()
+    for _ in range(tries):
+        events = window.poll()
+        if events is None:
+            return None
+        seen |= events
+        if want <= seen:
+            break
+        time.sleep(0.02)
+    return seen
+
+
+def test_keys_become_events_and_closing_stops(window, display):
+    """Real key presses through the X server reach glfw's callback and come out of poll()."""
+    keys = _XTest(display)
+    try:
+        diffuse, glossy = lamp_maps([0.0, 0.0, 1.0], ambient=0.2)
+        window.update(None, None, diffuse, glossy)
+        glfw.focus_window(window._window)
+        before = window.read_pixels()
+        keys.press("e", "Up")
+        assert _poll_until(window, {"next_extrapolation", "exposure_up"}) == {
+            "next_extrapolation", "exposure_up"}
+        assert window.exposure_factor == pytest.approx(2 ** 0.5)
+        window.update(None, None, diffuse, glossy)
+        brighter = window.read_pixels()
+        x, y, w, h = window.panels["diffuse"]
+        assert brighter[y:y + h, x:x + w].mean() > before[y:y + h, x:x + w].mean() + 5
+        keys.press("minus")
+        assert _poll_until(window, {"exposure_down"}) == {"exposure_down"}
+        assert window.exposure_factor == pytest.approx(1.0)
+        keys.press("Escape")
+        assert _poll_until(window, {"never"}) is None    # closed: the live loop stops
+    finally:
+        keys.close()
     window.close()
     assert window.poll() is None
     window.update(None, None, diffuse, glossy)      # harmless after close
