@@ -252,3 +252,23 @@ def test_no_gl_says_what_to_install():
 
     with pytest.raises(GLUnavailableError, match="apt-get install libegl1 libegl-mesa0"):
         create_context(backend="no-such-backend")
+
+
+@pytest.mark.parametrize("size", [(101, 37), (37, 101)])
+def test_odd_sizes_and_aspect(ctx, size):
+    """Rows are read back unpadded whatever the width; the sphere stays round and centred in a
+    wide or tall picture and fits it (perspective view of the unit sphere)."""
+    width, height = size
+    d, g = constant_maps(1.0)
+    with Renderer(width, height, ctx=ctx) as r:
+        r.set_mesh(builtin_mesh("sphere"))
+        r.set_maps(d, g)
+        picture = r.render(material=Material((1, 1, 1), (0, 0, 0)))
+        _, mask = r.render_linear()
+    assert picture.shape == (height, width, 3)
+    rows, cols = np.nonzero(mask)
+    extent_x, extent_y = cols.max() - cols.min() + 1, rows.max() - rows.min() + 1
+    assert abs(extent_x - extent_y) <= 2
+    assert min(width, height) * 0.8 < extent_x <= min(width, height)
+    assert abs(cols.mean() - (width - 1) / 2) < 1 and abs(rows.mean() - (height - 1) / 2) < 1
+    assert (picture[mask] == picture[mask][0]).all()  # constant maps, albedo 1: uniform
