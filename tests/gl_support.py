@@ -40,10 +40,13 @@ def angular_directions(n: int = 64):
 
 def lamp_maps(direction, n: int = 64, colour=(1.0, 1.0, 1.0), ambient: float = 0.0,
               exponent: float = 32.0):
-    """Exact diffuse and glossy angular maps (n, n, 3) of a distant lamp of unit irradiance at
-    `direction` plus a constant `ambient`: D(n) = max(0, n.l) / pi * pi + a = max(0, n.l) + a
-    (irradiance 1 means D = n.l for a lamp seen head-on), G(r) = max(0, r.l)^s (s+1)/2pi... scaled
-    to peak 1: G = max(0, r.l)^s + a. Outside the disk: 0."""
+    """Diffuse and glossy angular maps (n, n, 3) of a small distant lamp at `direction`, plus a
+    constant `ambient`; 0 outside the disk.
+
+    A lamp of radiance L and solid angle Omega with L Omega = pi gives exactly
+    D(n) = (1/pi) L Omega max(0, n.l) = max(0, n.l). The glossy map has the Phong lobe's shape
+    max(0, r.l)^s, scaled to a peak of 1 (not the (s+1)/2 of the normalized lobe).
+    """
     d, valid = angular_directions(n)
     l = np.asarray(direction, dtype=np.float64)
     l = l / np.linalg.norm(l)
