@@ -12,13 +12,6 @@ from camlight.io import write_hdr_image
 from gl_support import gl_context, lamp_maps
 
 
-@pytest.fixture(autouse=True)
-def only_render(monkeypatch):
-    """Parse with the render command alone, so that this branch's tests do not depend on the
-    other commands' modules."""
-    monkeypatch.setattr(cli, "COMMANDS", ("render",))
-
-
 @pytest.fixture(scope="module")
 def gl():
     ctx = gl_context()
@@ -51,6 +44,20 @@ def test_render_writes_the_picture(gl, tmp_path, maps_dir, capsys):
     lum = image.astype(float).mean(axis=2)
     lum -= lum[0, 0]  # the background
     assert lum[:, 80:].mean() > 1.5 * lum[:, :80].mean()  # the lamp is at +x, the right
+
+
+def test_render_what_demo_writes(gl, tmp_path, capsys):
+    """The maps folder that `camlight demo` (= convert on a simulated frame) writes renders."""
+    folder = tmp_path / "demo"
+    assert cli.main(["demo", "--out", str(folder), "--seed", "0", "--angular-size", "150",
+                     "--samples", "8", "--size", "32"]) == 0
+    out = tmp_path / "knot.png"
+    code, _, err = _run(capsys, "--mesh", "builtin:knot", "--maps", folder, "--size", "128x96",
+                        "--out", out)
+    assert code == 0, err
+    image = cv2.imread(str(out))
+    assert image.shape == (96, 128, 3)
+    assert image.std() > 10  # an object on the background, not a blank picture
 
 
 def test_render_cube_projection_and_a_mesh_file(gl, tmp_path, maps_dir, capsys):
