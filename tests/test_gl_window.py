@@ -16,6 +16,18 @@ from gl_support import lamp_maps
 glfw = pytest.importorskip("glfw", reason="pip install 'camlight[gl]' (glfw)")
 
 
+def _die_with_parent() -> None:
+    """In the child: ask Linux to send SIGTERM when the test process dies, however it dies
+    (an X error handler may exit the process before any fixture teardown runs)."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 @pytest.fixture(scope="module")
 def display():
     """A private X server: Xvfb on a free display number (it tells us which), stopped after."""
@@ -24,7 +36,7 @@ def display():
         pytest.skip("Xvfb is missing: apt-get install xvfb (and libgl1-mesa-dri for GLX)")
     proc = subprocess.Popen([xvfb, "-displayfd", "1", "-screen", "0", "1024x768x24",
                              "-nolisten", "tcp"], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL)
+                            stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent)
     try:
         number = proc.stdout.readline().strip().decode()
         if not number:
