@@ -125,7 +125,7 @@ def test_round_trip_seams_and_poles(name):
 
 
 @pytest.mark.parametrize("name,size,tol", [("angular", 128, 1e-4), ("latlong", 64, 1e-12),
-                                           ("cube", 32, 1e-12), ("mirrorball", 256, 2e-3)])
+                                           ("cube", 32, 1e-12), ("mirrorball", 256, 1e-4)])
 def test_solid_angles_sum_to_4pi(name, size, tol):
     proj = get_projection(name)
     h, w = proj.shape_for(size)

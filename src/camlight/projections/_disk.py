@@ -25,11 +25,24 @@ def azimuth_unit(dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(safe, dirs[..., 0] * inv, 1.0), dirs[..., 1] * inv
 
 
-def disk_solid_angles(height: int, width: int, density, subsamples: int = 8) -> np.ndarray:
-    """Integrate `density(r)` (sr per unit disk area) over each pixel inside the unit disk.
+def pixels_touching_disk(height: int, width: int) -> np.ndarray:
+    """(H, W) mask of the pixels any part of which lies inside the unit disk."""
+    x0 = 2.0 * np.arange(width) / width - 1.0
+    x1 = x0 + 2.0 / width
+    y1 = 1.0 - 2.0 * np.arange(height) / height
+    y0 = y1 - 2.0 / height
+    nx = np.where(x1 < 0, x1, np.where(x0 > 0, x0, 0.0))  # nearest point of each pixel to 0
+    ny = np.where(y1 < 0, y1, np.where(y0 > 0, y0, 0.0))
+    return np.hypot(nx[None, :], ny[:, None]) < 1.0
 
-    Midpoint quadrature with `subsamples`^2 points per pixel; pixels whose centre lies outside
-    the disk are invalid and get 0.
+
+def disk_solid_angles(height: int, width: int, density, subsamples: int = 8,
+                      valid: np.ndarray | None = None) -> np.ndarray:
+    """Integrate `density(r)` (sr per unit disk area) over the part of each pixel inside the
+    unit disk.
+
+    Midpoint quadrature with `subsamples`^2 points per pixel. Pixels outside `valid` get 0; by
+    default those whose centre lies outside the disk.
     """
     s = subsamples
     offsets = (np.arange(s) + 0.5) / s
@@ -41,7 +54,8 @@ def disk_solid_angles(height: int, width: int, density, subsamples: int = 8) -> 
     d = np.where(r <= 1.0, density(np.minimum(r, 1.0)), 0.0)
     pixel_area = (2.0 / width) * (2.0 / height)
     omega = d.reshape(height, s, width, s).mean(axis=(1, 3)) * pixel_area
-    xc = 2.0 * (np.arange(width) + 0.5) / width - 1.0
-    yc = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
-    valid = np.hypot(xc[None, :], yc[:, None]) <= 1.0
+    if valid is None:
+        xc = 2.0 * (np.arange(width) + 0.5) / width - 1.0
+        yc = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
+        valid = np.hypot(xc[None, :], yc[:, None]) <= 1.0
     return np.where(valid, omega, 0.0)

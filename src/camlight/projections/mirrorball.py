@@ -4,14 +4,20 @@ Pixel centre (x, y) = (2u - 1, 1 - 2v) inside the unit disk; the ball's normal t
 n = (x, y, sqrt(1 - r^2)), and the viewer's ray (0, 0, -1) reflects to
 w = (2 n_z x, 2 n_z y, 2 n_z^2 - 1). theta = 2 asin(r): centre = +z, rim = -z, image right = +x.
 Inverse: n = normalize(w + (0, 0, 1)), (x, y) = (n_x, n_y).
+
+Unlike the angular map, whose solid-angle density falls to 0 at the rim, the mirror ball's
+density is uniform (d(omega) = 4 dx dy) and the rim is the single direction -z: a pixel is valid
+when any part of it lies inside the disk, its solid angle is what it covers of the disk, and a
+rim pixel whose centre lies outside takes the direction of the nearest rim point. So the valid
+pixels' solid angles sum to 4 pi and no energy is lost at the rim.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._base import Projection
-from ._disk import azimuth_unit, disk_solid_angles, disk_to_uv, uv_to_disk
+from ._base import Projection, pixel_centres_uv
+from ._disk import azimuth_unit, disk_solid_angles, disk_to_uv, pixels_touching_disk, uv_to_disk
 
 __all__ = ["MirrorBall"]
 
@@ -36,5 +42,14 @@ class MirrorBall(Projection):
         return disk_to_uv(r * c, r * s)
 
     def solid_angles(self, height, width):
-        # theta = 2 asin(r): d(omega) = sin(theta) d(theta) d(phi) = 4 r dr d(phi) = 4 dx dy.
-        return disk_solid_angles(height, width, lambda r: np.full_like(r, 4.0), subsamples=1)
+        # theta = 2 asin(r): d(omega) = sin(theta) d(theta) d(phi) = 4 r dr d(phi) = 4 dx dy,
+        # integrated over the part of each pixel inside the disk.
+        return disk_solid_angles(height, width, lambda r: np.full_like(r, 4.0),
+                                 valid=pixels_touching_disk(height, width))
+
+    def pixel_directions(self, height, width):
+        uv = pixel_centres_uv(height, width)
+        x, y, r = uv_to_disk(uv)
+        shrink = np.minimum(1.0, 1.0 / np.maximum(r, 1e-300))[..., None]
+        dirs, _ = self.uv_to_direction(disk_to_uv(x * shrink[..., 0], y * shrink[..., 0]))
+        return dirs, pixels_touching_disk(height, width)
