@@ -1,0 +1,152 @@
+"""`camlight export MAP --format F --out PATH`: a map in the formats engines read."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .. import export as ex
+from ..colour import auto_exposure, to_preview
+from ..combine import load_envmap
+from ..errors import UsageError
+from ..io import HDR_EXTENSIONS, write_hdr_image, write_json, write_png
+from ..sh import sh_project_envmap
+from . import positive_int
+from ._maps import add_projection_argument
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "export", help="write a map as engine formats: cube faces, cross, SH JSON, GGX mips",
+        description="cube-faces: a folder with px nx py ny pz nz.{exr,hdr} in OpenGL order and "
+                    "orientation; cross: a 4:3 horizontal cross; latlong, angular: one file; "
+                    "sh-json: SH coefficients in the three.js/WebXR form and Filament's "
+                    "pre-scaled form (also ARCore's); ggx-mips: a folder of GGX-prefiltered "
+                    "cube faces m<level>_<face>.<ext>, roughness level/(levels-1), with a "
+                    "manifest.json. No KTX2: no libktx Python binding installs here.")
+    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
+    add_projection_argument(p)
+    p.add_argument("--format", required=True, choices=ex.EXPORT_FORMATS, help="what to write")
+    p.add_argument("--out", required=True, metavar="PATH",
+                   help="output file (cross, latlong, angular: .exr/.hdr; sh-json: .json) or "
+                        "folder (cube-faces, ggx-mips)")
+    p.add_argument("--size", type=positive_int, default=None,
+                   help="output height; the face size for cube formats (default: from the map; "
+                        "ggx-mips: 128)")
+    p.add_argument("--ext", choices=("exr", "hdr"), default="exr",
+                   help="file type of the faces in a folder (default exr)")
+    p.add_argument("--flip-x", action="store_true",
+                   help="mirror the world's x axis, L'(x,y,z) = L(-x,y,z), for engines that "
+                        "mirror (left-handed frames)")
+    p.add_argument("--levels", type=positive_int, default=None,
+                   help="ggx-mips: number of levels (default log2(size) - 1)")
+    p.add_argument("--samples", type=positive_int, default=256,
+                   help="ggx-mips: GGX importance samples per texel where a level is not "
+                        "integrated exactly (default 256)")
+    p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    folder = args.format in ("cube-faces", "ggx-mips")
+    if args.format == "sh-json" and out.suffix.lower() != ".json":
+        raise UsageError(f"--out {out}: sh-json writes a .json file")
+    if args.format in ("cross", "latlong", "angular") and out.suffix.lower() not in HDR_EXTENSIONS:
+        raise UsageError(f"--out {out}: {args.format} writes an .exr or .hdr file")
+    if folder and out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: {args.format} writes a folder; a file is in the way")
+    if args.preview and not args.preview.lower().endswith(".png"):
+        raise UsageError(f"--preview {args.preview}: expected a .png file name")
+    if args.format == "ggx-mips" and args.size is not None and args.size & (args.size - 1):
+        raise UsageError(f"--size {args.size}: ggx-mips needs a power-of-two face size")
+    envmap = load_envmap(args.map, args.projection)
+    if args.flip_x:
+        envmap = ex.flip_x(envmap)
+    preview = None
+    if args.format == "cube-faces":
+        faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
+        n = faces["px"].shape[0]
+
+        def fill(tmp: Path) -> None:
+            ex.write_faces(tmp, faces, args.ext)
+            ex.write_manifest(tmp, ex.describe_cube_export(n, args.flip_x))
+        ex.write_directory(out, fill)
+        preview = ex.faces_to_cross(faces)
+        what = f"6 faces {n}x{n} .{args.ext}"
+    elif args.format == "cross":
+        faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
+        preview = ex.faces_to_cross(faces)
+        write_hdr_image(out, preview)
+        what = f"horizontal cross {preview.shape[1]}x{preview.shape[0]}"
+    elif args.format in ("latlong", "angular"):
+        result = envmap if envmap.projection == args.format and args.size in (
+            None, envmap.shape[0]) else envmap.convert(args.format, args.size or _height(envmap))
+        write_hdr_image(out, result.data)
+        preview = result.data
+        what = f"{args.format} {result.shape[1]}x{result.shape[0]}"
+    elif args.format == "sh-json":
+        write_json(out, ex.sh_json(envmap))
+        coeffs = sh_project_envmap(envmap)
+        from ..projections import get_projection
+        dirs, _ = get_projection("latlong").pixel_directions(128, 256)
+        forms = ex.sh_forms(coeffs)
+        preview = np.maximum(ex.sh_polynomials(dirs) @ forms["filament"], 0).astype(np.float32)
+        what = "SH (9, 3): threejs, filament, arcore_raw"
+    else:
+        size = args.size or 128
+        levels_done = []
+
+        def progress(k: int, total: int) -> None:
+            print(f"  ggx level {k}/{total}", file=sys.stderr, flush=True)
+        mips = ex.ggx_prefilter(envmap, size, args.levels, args.samples, progress)
+        rough = ex.ggx_roughness(len(mips))
+
+        def fill(tmp: Path) -> None:
+            for k, level in enumerate(mips):
+                ex.write_faces(tmp, ex.strip_to_faces(level.data), args.ext, prefix=f"m{k}_")
+                levels_done.append(k)
+            manifest = ex.describe_cube_export(size, args.flip_x)
+            manifest.update({
+                "files": "m<level>_<face>.<ext>",
+                "levels": [{"level": k, "size": int(level.shape[1]), "roughness": r,
+                            "alpha": a} for k, (level, (r, a)) in enumerate(zip(mips, rough))],
+                "roughness": "perceptual roughness r = level / (levels - 1), GGX alpha = r^2;"
+                             " a shader samples lod = r * (levels - 1)",
+                "integral": "P(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,"
+                            " h = normalize(r + l) (split sum, n = v = r)",
+                "ktx2": "not written: no libktx Python binding installs here",
+            })
+            ex.write_manifest(tmp, manifest)
+        ex.write_directory(out, fill)
+        preview = _mip_preview(mips)
+        what = f"{len(mips)} GGX levels, faces {size} .. {mips[-1].shape[1]}"
+    print(f"wrote {out}: {what}", file=sys.stderr)
+    if args.preview:
+        write_png(args.preview, to_preview(preview, auto_exposure(preview)))
+        print(f"wrote {args.preview}", file=sys.stderr)
+    return 0
+
+
+def _face_size(envmap) -> int:
+    if envmap.projection == "cube":
+        return envmap.shape[1]
+    return max(1, envmap.shape[0] // 2)
+
+
+def _height(envmap) -> int:
+    return envmap.shape[1] * 2 if envmap.projection == "cube" else envmap.shape[0]
+
+
+def _mip_preview(mips) -> np.ndarray:
+    """Every level's cross, scaled up (nearest) to the first's size, side by side."""
+    n = mips[0].shape[1]
+    tiles = []
+    for level in mips:
+        cross = ex.faces_to_cross(ex.strip_to_faces(level.data))
+        k = n // level.shape[1]
+        tiles.append(np.repeat(np.repeat(cross, k, axis=0), k, axis=1))
+    return np.concatenate(tiles, axis=0)

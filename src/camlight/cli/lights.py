@@ -1,0 +1,98 @@
+"""`camlight lights MAP`: median-cut lights, the dominant light and the ambient SH of a map."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from ..colour import LUMA_WEIGHTS
+from ..combine import load_envmap
+from ..errors import UsageError
+from ..export import LUX_PER_UNIT, gltf_document, write_gltf
+from ..io import write_json, write_png
+from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
+from . import finite_float, positive_int
+from ._maps import add_projection_argument
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "lights", help="extract point lights (median cut), the dominant light and ambient SH",
+        description="Median cut (Debevec 2005) of an .exr/.hdr environment map into N lights "
+                    "(direction toward the light, world frame; RGB power sum L*Omega; solid "
+                    "angle), the dominant light (direction, colour, intensity) and the ambient "
+                    "SH with the dominant light removed. Prints a summary; --json, --gltf "
+                    "(KHR_lights_punctual directional lights) and --preview write files.")
+    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
+    add_projection_argument(p)
+    p.add_argument("--count", type=positive_int, default=16,
+                   help="number of median-cut lights (default 16)")
+    p.add_argument("--cone", type=finite_float, default=math.degrees(DEFAULT_CONE_RAD),
+                   metavar="DEG", help="half-angle of the dominant light's cone in degrees "
+                   f"(default {math.degrees(DEFAULT_CONE_RAD):g})")
+    p.add_argument("--json", metavar="FILE", default=None, help="write the lights as JSON")
+    p.add_argument("--gltf", metavar="FILE", default=None,
+                   help="write a glTF 2.0 scene (.gltf or .glb) with one directional light per "
+                        "median-cut light")
+    p.add_argument("--lux-per-unit", type=finite_float, default=LUX_PER_UNIT, metavar="K",
+                   help=f"glTF intensity (lux) per map irradiance unit (default {LUX_PER_UNIT:g}:"
+                        " map radiance read as W/m^2/sr; 1 keeps the map's units)")
+    p.add_argument("--preview", metavar="FILE", default=None,
+                   help="write a PNG of the lat-long map with the lights and their regions")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    for name in ("json", "gltf", "preview"):
+        path = getattr(args, name)
+        want = {"json": (".json",), "gltf": (".gltf", ".glb"), "preview": (".png",)}[name]
+        if path is not None and not path.lower().endswith(want):
+            raise UsageError(f"--{name} {path}: expected a {' or '.join(want)} file name")
+    if not 0 < args.cone < 45:
+        raise UsageError(f"--cone: expected a half-angle in (0, 45) degrees, got {args.cone:g}")
+    if args.lux_per_unit <= 0:
+        raise UsageError(f"--lux-per-unit: expected a positive number, got {args.lux_per_unit:g}")
+    envmap = load_envmap(args.map, args.projection)
+    design = extract_lights(envmap, args.count, math.radians(args.cone))
+    total = sum(light.rgb for light in design.lights)
+    integral = design.integral
+    dom = design.dominant
+    elevation = math.degrees(math.asin(max(-1.0, min(1.0, dom.direction[1]))))
+    azimuth = math.degrees(math.atan2(dom.direction[0], dom.direction[2]))
+    lum = float(integral @ LUMA_WEIGHTS.astype(np.float64))
+    print(f"{len(design.lights)} lights; total power {_fmt(total)} vs the map's integral "
+          f"{_fmt(integral)} ({_rel(total, integral)})")
+    print(f"dominant light: direction {_fmt(dom.direction)} (elevation {elevation:.1f} deg, "
+          f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
+          f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
+          "luminance integral)")
+    if args.json:
+        write_json(args.json, design.to_dict())
+        print(f"wrote {args.json}", file=sys.stderr)
+    if args.gltf:
+        doc = gltf_document(design.lights, args.lux_per_unit, extras={
+            "camlight": {"dominant": dom.to_dict(), "ambient_sh": design.ambient_sh.tolist(),
+                         "lux_per_unit": args.lux_per_unit}})
+        write_gltf(args.gltf, doc)
+        print(f"wrote {args.gltf}", file=sys.stderr)
+    if args.preview:
+        write_png(args.preview, lights_preview(to_latlong(envmap), design))
+        print(f"wrote {args.preview}", file=sys.stderr)
+    if not (args.json or args.gltf or args.preview):
+        json.dump(design.to_dict(), sys.stdout, indent=None)
+        print()
+    return 0
+
+
+def _fmt(v) -> str:
+    return "(" + ", ".join(f"{float(x):.4g}" for x in v) + ")"
+
+
+def _rel(a, b) -> str:
+    b = np.asarray(b, dtype=np.float64)
+    err = np.abs(np.asarray(a) - b) / np.maximum(np.abs(b), 1e-300)
+    return f"max relative difference {float(err.max()):.2e}"

@@ -1,0 +1,132 @@
+"""Combining environment maps (paper section 6.3): several captures, or a capture and a fixed
+map (a key light a designer adds), as one lighting.
+
+    L(w) = sum_i weight_i L_i(R_y(yaw_i)^T w)
+
+Each map is first turned by its yaw about +y (a light at +z moves toward +x, `EnvMap.rotated`)
+in its own projection and resolution, then resampled area-correctly (`EnvMap.convert`) to the
+common projection and size, so every map's energy is kept within a fraction of a percent; maps
+already in the common projection and size are used as they are (no resampling: cheap enough to
+run every frame). The result is an ordinary map: it filters like a capture.
+
+Known masks: where every input already is in the common projection and size, the result's mask
+is the AND of the inputs' masks (a direction is known only where every input that has a mask
+saw it); resampled inputs count as fully known.
+
+`load_envmap` reads a map file and infers its projection from its shape: 2:1 lat-long,
+1:1 angular (or mirror ball, by `projection`), 1:6 a cube strip (faces stacked vertically in
+camlight's order), 4:3 a horizontal cross (turned into a cube strip).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+
+import numpy as np
+
+from .envmap import EnvMap
+from .errors import InputError, UsageError
+from .io import read_hdr_image
+
+__all__ = ["INPUT_PROJECTIONS", "combine_maps", "infer_projection", "load_envmap"]
+
+#: the projections a map file may be read as ("cross" is turned into "cube")
+INPUT_PROJECTIONS = ("latlong", "angular", "mirrorball", "cube", "cross")
+
+
+def infer_projection(height: int, width: int, projection: str | None = None) -> str:
+    """The projection of an H x W map file: `projection` if given (checked), else by aspect."""
+    shapes = {"latlong": width == 2 * height, "angular": width == height,
+              "mirrorball": width == height, "cube": height == 6 * width,
+              "cross": 3 * width == 4 * height and height % 3 == 0}
+    if projection is not None:
+        if projection not in shapes:
+            raise UsageError(f"unknown projection {projection!r}; expected one of: "
+                             f"{', '.join(INPUT_PROJECTIONS)}")
+        if not shapes[projection]:
+            need = {"latlong": "2:1", "angular": "1:1", "mirrorball": "1:1", "cube": "1:6 "
+                    "(faces stacked vertically)", "cross": "4:3"}[projection]
+            raise InputError(f"a {projection} map is {need} (width:height), got {width}x{height}")
+        return projection
+    for name in ("latlong", "angular", "cube", "cross"):
+        if shapes[name]:
+            return name
+    raise InputError(f"cannot tell the projection of a {width}x{height} map: expected 2:1 "
+                     f"lat-long, 1:1 angular, 1:6 cube strip or 4:3 horizontal cross")
+
+
+def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMap:
+    """Read an .exr or .hdr environment map; the projection is inferred (see module docs)."""
+    data = read_hdr_image(path)
+    name = infer_projection(data.shape[0], data.shape[1], projection)
+    if name == "cross":
+        from .export import cross_to_faces, faces_to_strip
+
+        return EnvMap(faces_to_strip(cross_to_faces(data)), "cube")
+    try:
+        return EnvMap(data, name)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
+                 yaws_rad: Sequence[float] | None = None, projection: str | None = None,
+                 size: int | None = None) -> EnvMap:
+    """Weighted sum of maps, each turned by its yaw, in one projection and size.
+
+    Parameters
+    ----------
+    maps : environment maps of any projections and sizes (at least one).
+    weights : one finite weight per map (default 1 each: the lights add up). A negative weight
+        subtracts (a capture with a lamp on minus one with it off isolates the lamp); the sum
+        is clamped at 0, radiance being non-negative.
+    yaws_rad : one yaw per map, radians about +y (default 0).
+    projection : the result's projection (default: the first map's).
+    size : the result's height (a cube's face size; default: the first map's).
+
+    For live use (a capture combined with a fixed key-light map every frame) convert the fixed
+    map once, ``fixed = combine_maps([key], [1], [yaw], "angular", n)``, then call
+    ``combine_maps([capture, fixed], weights, None, "angular", n)``: no resampling, one
+    multiply-add per pixel.
+    """
+    maps = list(maps)
+    if not maps:
+        raise UsageError("combine needs at least one map")
+    count = len(maps)
+    weights = [1.0] * count if weights is None else [float(w) for w in weights]
+    yaws_rad = [0.0] * count if yaws_rad is None else [float(y) for y in yaws_rad]
+    if len(weights) != count:
+        raise UsageError(f"expected {count} weights (one per map), got {len(weights)}")
+    if len(yaws_rad) != count:
+        raise UsageError(f"expected {count} yaws (one per map), got {len(yaws_rad)}")
+    if not all(math.isfinite(w) for w in weights + yaws_rad):
+        raise UsageError("weights and yaws must be finite numbers")
+    first = maps[0]
+    projection = first.projection if projection is None else projection
+    if size is None:
+        size = first.shape[1] if first.projection == "cube" and projection == "cube" else (
+            first.shape[0] if first.projection != "cube" else first.shape[1] * 2)
+    size = int(size)
+    if size < 1:
+        raise UsageError(f"size must be at least 1, got {size}")
+    total = None
+    known = None
+    for envmap, weight, yaw in zip(maps, weights, yaws_rad):
+        target = _target_shape(projection, size)
+        if envmap.projection == projection and envmap.shape == target:
+            turned = envmap.rotated(yaw) if yaw else envmap
+            if yaw == 0 and envmap.known is not None:
+                known = envmap.known if known is None else known & envmap.known
+        else:
+            turned = (envmap.rotated(yaw) if yaw else envmap).convert(projection, size)
+        term = turned.data.astype(np.float64) * weight
+        total = term if total is None else total + term
+    return EnvMap(np.maximum(total, 0.0).astype(np.float32), projection, known)
+
+
+def _target_shape(projection: str, size: int) -> tuple[int, int]:
+    from .projections import get_projection
+
+    return get_projection(projection).shape_for(size)

@@ -1,0 +1,500 @@
+"""Environment maps in the formats engines and content tools read (docs/lighting-design.md).
+
+Cube faces
+    Six square images named px nx py ny pz nz (+X, -X, +Y, -Y, +Z, -Z), each in the OpenGL
+    cube-map orientation of DESIGN.md's table (projections/cube.py): uploaded to a GL cube
+    texture as they are, top row first, and sampled with a world direction w they return L(w).
+    `flip_x` mirrors the world's x axis, L'(x, y, z) = L(-x, y, z), for engines that mirror
+    (left-handed frames such as DirectX-style engines, or an engine whose skybox appears
+    mirrored): faces px and nx swap and every face is flipped left-right, an exact permutation of
+    texels (derived from the table: +X (s, t) <- -X (1 - s, t); +-Y, +-Z (s, t) <- (1 - s, t)).
+
+Horizontal cross
+    A 4N x 3N image: +Y above, then -X +Z +X -Z, then -Y below +Z, every face in its GL
+    orientation as stored (so the seams are continuous, the layout HDRShop, cmft and most cube
+    tools read). Empty cells are black.
+
+SH JSON
+    `sh_forms` gives the nine RGB coefficients in two forms (see there for the formulas).
+
+GGX mip chain
+    `ggx_prefilter`: level k of L has faces N / 2^k, perceptual roughness r_k = k / (L - 1) and
+    GGX alpha_k = r_k^2 (Filament's cmgen, and three.js's roughness-to-mip mapping in spirit: a
+    shader picks lod = r (L - 1)). Level 0 is the map itself (a mirror).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ._checks import choose
+from .envmap import EnvMap, sample_image
+from .errors import UsageError
+from .io import write_hdr_image, write_json
+from .projections import FACE_NAMES, get_projection
+from .sh import BAND_OF, IRRADIANCE_FACTORS, sh_project_envmap
+
+__all__ = [
+    "CUBE_FORMATS",
+    "EXPORT_FORMATS",
+    "cross_to_faces",
+    "cube_faces",
+    "faces_to_cross",
+    "flip_x",
+    "ggx_prefilter",
+    "ggx_roughness",
+    "sh_forms",
+    "write_directory",
+]
+
+EXPORT_FORMATS = ("cube-faces", "cross", "latlong", "angular", "sh-json", "ggx-mips")
+CUBE_FORMATS = ("cube-faces", "cross", "ggx-mips")
+
+
+# -- cube faces, the cross, mirroring -----------------------------------------------------------
+
+def cube_faces(envmap: EnvMap, size: int | None = None) -> dict[str, np.ndarray]:
+    """The six GL faces {name: (N, N, 3)} of a map, resampled area-correctly (EnvMap.convert)."""
+    cube = envmap if envmap.projection == "cube" and size in (None, envmap.shape[1]) \
+        else envmap.convert("cube", size)
+    n = cube.shape[1]
+    return {name: cube.data[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
+
+
+def faces_to_strip(faces: dict[str, np.ndarray]) -> np.ndarray:
+    """Faces stacked vertically in the order px nx py ny pz nz: camlight's cube layout."""
+    return np.concatenate([faces[name] for name in FACE_NAMES], axis=0)
+
+
+def strip_to_faces(strip: np.ndarray) -> dict[str, np.ndarray]:
+    n = strip.shape[1]
+    return {name: strip[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
+
+
+#: (row, col) cell of each face in the horizontal cross, in face units
+CROSS_CELLS = {"py": (0, 1), "nx": (1, 0), "pz": (1, 1), "px": (1, 2), "nz": (1, 3),
+               "ny": (2, 1)}
+
+
+def faces_to_cross(faces: dict[str, np.ndarray]) -> np.ndarray:
+    """The horizontal cross (3N, 4N, 3) of six GL faces; empty cells black."""
+    n = faces["px"].shape[0]
+    cross = np.zeros((3 * n, 4 * n, 3), dtype=np.float32)
+    for name, (r, c) in CROSS_CELLS.items():
+        cross[r * n:(r + 1) * n, c * n:(c + 1) * n] = faces[name]
+    return cross
+
+
+def cross_to_faces(cross: np.ndarray) -> dict[str, np.ndarray]:
+    """The six faces of a horizontal cross (3N, 4N, 3)."""
+    h, w = cross.shape[:2]
+    if 3 * w != 4 * h or h % 3:
+        raise UsageError(f"a horizontal cross is 4N x 3N, got {w}x{h}")
+    n = h // 3
+    return {name: cross[r * n:(r + 1) * n, c * n:(c + 1) * n].copy()
+            for name, (r, c) in CROSS_CELLS.items()}
+
+
+def flip_faces_x(faces: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """GL faces of the mirrored map L'(x, y, z) = L(-x, y, z): swap px/nx, flip each face."""
+    source = {"px": "nx", "nx": "px", "py": "py", "ny": "ny", "pz": "pz", "nz": "nz"}
+    return {name: faces[source[name]][:, ::-1].copy() for name in FACE_NAMES}
+
+
+def flip_x(envmap: EnvMap) -> EnvMap:
+    """The map mirrored in the world's x axis, L'(x, y, z) = L(-x, y, z), by permuting texels
+    exactly (lat-long, angular and mirror ball: a left-right flip; cube: `flip_faces_x`)."""
+    if envmap.projection == "cube":
+        data = faces_to_strip(flip_faces_x(strip_to_faces(envmap.data)))
+    else:
+        data = envmap.data[:, ::-1]
+    known = None if envmap.known is None else (
+        faces_to_strip({k: v[..., None] for k, v in flip_faces_x(
+            {k: v[..., 0] for k, v in strip_to_faces(envmap.known[..., None]).items()}).items()}
+        )[..., 0] if envmap.projection == "cube" else envmap.known[:, ::-1])
+    return EnvMap(np.ascontiguousarray(data), envmap.projection, known)
+
+
+# -- spherical harmonics in engine forms --------------------------------------------------------
+
+#: |K_k|, the constants of the three.js / WebXR basis Y_k = K_k p_k(w) (sh.py)
+SH_BASIS_CONSTANTS = np.array([0.282095, 0.488603, 0.488603, 0.488603, 1.092548, 1.092548,
+                               0.315392, 1.092548, 0.546274])
+#: Condon-Shortley signs: Filament's and ARCore's basis is s_k Y_k (m = -1 and +1 negated)
+CONDON_SHORTLEY_SIGNS = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float64)
+#: the polynomials p_k(x, y, z) every form is evaluated with, in the shared order
+SH_POLYNOMIALS = ("1", "y", "z", "x", "x*y", "y*z", "3*z*z - 1", "x*z", "x*x - y*y")
+
+
+def sh_prescale_factors() -> np.ndarray:
+    """f_k = K_k A_l / pi: radiance coefficient (three.js basis) -> Filament's pre-scaled one.
+
+    Equal to ARCore's sample factors (0.282095, -0.325735, 0.325735, -0.325735, 0.273137,
+    -0.273137, 0.078848, -0.273137, 0.136569) up to the Condon-Shortley signs of its basis."""
+    return SH_BASIS_CONSTANTS * IRRADIANCE_FACTORS / math.pi
+
+
+def sh_polynomials(dirs: np.ndarray) -> np.ndarray:
+    """p_k(w) (..., 9) at unit directions: 1, y, z, x, xy, yz, 3z^2 - 1, xz, x^2 - y^2."""
+    d = np.asarray(dirs, dtype=np.float64)
+    x, y, z = d[..., 0], d[..., 1], d[..., 2]
+    return np.stack([np.ones_like(x), y, z, x, x * y, y * z, 3 * z * z - 1, x * z, x * x - y * y],
+                    axis=-1)
+
+
+def sh_forms(coeffs: np.ndarray) -> dict:
+    """Radiance coefficients L_k (9, 3) (three.js / WebXR basis) in the forms engines take.
+
+    - ``threejs``: L_k as they are: three.js `SphericalHarmonics3` / `LightProbe.sh`, WebXR
+      `XRLightProbe` estimates. Radiance: L(w) ~ sum_k L_k Y_k(w), Y_k = K_k p_k(w).
+    - ``filament``: the pre-scaled form of Filament's cmgen (`sh.txt`,
+      `CubemapSH::preprocessSHForShader`, `computeIrradianceSH3Bands`), taken by
+      `IndirectLight.Builder.irradiance(3, sh)` and by ARCore's Environmental HDR sample after it
+      multiplies ARCore's ambient coefficients by its `sphericalHarmonicFactors`:
+      F_k = L_k K_k A_l / pi, with A_l = pi, 2 pi / 3, pi / 4. The shader then computes
+      D(n) = sum_k F_k p_k(n) = E(n) / pi, the radiance a white Lambertian surface reflects
+      (DESIGN.md's diffuse map), with no further constants.
+    - ``arcore_raw``: s_k L_k, the radiance coefficients in the Condon-Shortley basis s_k Y_k
+      (Filament's `CubemapSH::computeSH`, ARCore's `getEnvironmentalHdrAmbientSphericalHarmonics`
+      as its sample's factors imply), so that arcore_raw * ARCore's factors = ``filament``.
+
+    All three over camlight's world axes (x right, y up, z toward the user): a right-handed,
+    y-up frame like three.js's, Filament's and ARCore's world; nothing is permuted.
+    """
+    c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)
+    return {
+        "threejs": c,
+        "filament": c * sh_prescale_factors()[:, None],
+        "arcore_raw": c * CONDON_SHORTLEY_SIGNS[:, None],
+    }
+
+
+def sh_json(envmap: EnvMap) -> dict:
+    """The SH JSON document `camlight export --format sh-json` writes."""
+    forms = sh_forms(sh_project_envmap(envmap))
+    factors = sh_prescale_factors() * CONDON_SHORTLEY_SIGNS
+    return {
+        "axes": "camlight world frame: x right, y up, z toward the user (right-handed, y up)",
+        "order": ["L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22"],
+        "polynomials": list(SH_POLYNOMIALS),
+        "threejs": {
+            "about": "radiance coefficients, three.js SphericalHarmonics3 / WebXR order and "
+                     "basis Y_k = K_k p_k; load with new THREE.LightProbe("
+                     "new THREE.SphericalHarmonics3().fromArray(flat))",
+            "K": SH_BASIS_CONSTANTS.tolist(),
+            "coefficients": forms["threejs"].tolist(),
+            "flat": forms["threejs"].ravel().tolist(),
+        },
+        "filament": {
+            "about": "pre-scaled: F_k = L_k K_k A_l / pi, A_l = pi, 2pi/3, pi/4; "
+                     "D(n) = sum_k F_k p_k(n) = irradiance / pi; Filament "
+                     "IndirectLight.Builder.irradiance(3, F), as cmgen's sh.txt",
+            "coefficients": forms["filament"].tolist(),
+            "flat": forms["filament"].ravel().tolist(),
+        },
+        "arcore_raw": {
+            "about": "radiance coefficients in the Condon-Shortley basis s_k Y_k "
+                     "(s = 1,-1,1,-1,1,-1,1,-1,1); times ARCore's sample factors gives 'filament'",
+            "factors": factors.tolist(),
+            "coefficients": forms["arcore_raw"].tolist(),
+            "flat": forms["arcore_raw"].ravel().tolist(),
+        },
+    }
+
+
+# -- GGX prefiltered radiance -------------------------------------------------------------------
+
+def ggx_roughness(levels: int) -> list[tuple[float, float]]:
+    """(perceptual roughness r_k = k / (L - 1), GGX alpha_k = r_k^2) of each level."""
+    if levels < 1:
+        raise UsageError(f"a mip chain needs at least 1 level, got {levels}")
+    if levels == 1:
+        return [(0.0, 0.0)]
+    return [(k / (levels - 1), (k / (levels - 1)) ** 2) for k in range(levels)]
+
+
+def _box_down(strip: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One cube mip down: each texel the solid-angle-weighted mean of its 2 x 2 children."""
+    n = strip.shape[1]
+    m = n // 2
+    w = omega.reshape(6, m, 2, m, 2)
+    v = (strip * omega[..., None]).reshape(6, m, 2, m, 2, 3)
+    ws = w.sum(axis=(2, 4))
+    out = v.sum(axis=(2, 4)) / np.maximum(ws, 1e-300)[..., None]
+    return out.reshape(6 * m, m, 3).astype(np.float32), ws.reshape(6 * m, m)
+
+
+def _hammersley(count: int) -> np.ndarray:
+    i = np.arange(count, dtype=np.uint32)
+    bits = i.copy()
+    bits = ((bits << 16) | (bits >> 16)) & 0xFFFFFFFF
+    bits = ((bits & 0x55555555) << 1) | ((bits & 0xAAAAAAAA) >> 1)
+    bits = ((bits & 0x33333333) << 2) | ((bits & 0xCCCCCCCC) >> 2)
+    bits = ((bits & 0x0F0F0F0F) << 4) | ((bits & 0xF0F0F0F0) >> 4)
+    bits = ((bits & 0x00FF00FF) << 8) | ((bits & 0xFF00FF00) >> 8)
+    return np.stack([(i + 0.5) / count, bits.astype(np.float64) / 2.0 ** 32], axis=-1)
+
+
+def ggx_d(cos_h: np.ndarray, alpha: float) -> np.ndarray:
+    """GGX / Trowbridge-Reitz normal distribution D(h) = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2)."""
+    a2 = alpha * alpha
+    t = cos_h * cos_h * (a2 - 1) + 1
+    return a2 / (np.float32(math.pi) * t * t)
+
+
+def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
+                  samples: int = 256, progress: Callable[[int, int], None] | None = None
+                  ) -> list[EnvMap]:
+    """GGX-prefiltered radiance, one cube map per roughness level (split-sum, n = v = r).
+
+    Notes
+    -----
+    Level k (faces size / 2^k, alpha_k from `ggx_roughness`) holds
+
+        P_k(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,   h = normalize(r + l),
+
+    Karis's (2013) prefiltered radiance with n = v = r. Where it is cheap (rough levels: output
+    texels x source texels <= 6e7) it is summed exactly over a source mip whose texels are a quarter
+    of the lobe's width. Otherwise it is estimated with `samples` Hammersley
+    points importance-sampled from D (h ~ D(h) (n.h), l = 2 (r.h) h - r, pdf(l) = D / 4), each
+    weighted by r.l, and looked up with filtered importance sampling (Krivanek and Colbert 2008):
+    from the source mip whose texel covers the sample's solid angle,
+    lod = 1/2 log2(Omega_s / Omega_p) + b, Omega_s = 1 / (samples pdf), Omega_p = the base texel
+    (their bias b = 1 blurs more than the integral; camlight uses b = 0).
+    The weights are normalized, so a constant map stays constant at every level (white furnace).
+    `levels` defaults to log2(size) - 1 (the last faces 4 x 4).
+    """
+    size = int(size)
+    if size < 1 or size & (size - 1):
+        raise UsageError(f"the GGX mip chain needs a power-of-two face size, got {size}")
+    max_levels = int(math.log2(size)) + 1
+    levels = max(1, max_levels - 2) if levels is None else int(levels)
+    if not 1 <= levels <= max_levels:
+        raise UsageError(f"--levels must be 1..{max_levels} for faces of {size}, got {levels}")
+    if samples < 1:
+        raise UsageError(f"samples must be >= 1, got {samples}")
+    cube = get_projection("cube")
+    base = envmap if envmap.projection == "cube" and envmap.shape[1] == size \
+        else envmap.convert("cube", size)
+    chain = [base.data.astype(np.float32)]
+    omegas = [cube.solid_angles(6 * size, size)]
+    while chain[-1].shape[1] > 1:
+        data, omega = _box_down(chain[-1], omegas[-1])
+        chain.append(data)
+        omegas.append(omega)
+    omega_texel = 4 * math.pi / (6 * size * size)
+    xi = _hammersley(samples)
+    out = [EnvMap(chain[0].copy(), "cube")]
+    for k, (_, alpha) in enumerate(ggx_roughness(levels)[1:], start=1):
+        n = size >> k
+        dirs, _ = cube.pixel_directions(6 * n, n)
+        dirs = dirs.reshape(-1, 3)
+        # the source mip whose texels are a quarter of the lobe's half-width (~1.3 alpha in l)
+        m = min(size, max(8, 1 << math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))))
+        if 36 * (n * n) * (m * m) <= _BRUTE_FORCE_BUDGET:
+            j = int(round(math.log2(size // m)))
+            data = _prefilter_brute(dirs, alpha, chain[j], omegas[j])
+        else:
+            data = _prefilter_sampled(dirs, alpha, xi, chain, omega_texel)
+        out.append(EnvMap(data.reshape(6 * n, n, 3), "cube"))
+        if progress:
+            progress(k, levels - 1)
+    return out
+
+
+#: output texels x source texels up to which a level is integrated exactly (brute force)
+_BRUTE_FORCE_BUDGET = 6e7
+#: lod bias of filtered importance sampling: Krivanek and Colbert use 1; 0 measured 3x closer to
+#: the brute-force integral here (max error 2.6 % vs 9.8 % at alpha 0.0625, 256 samples)
+_LOD_BIAS = 0.0
+
+
+def _prefilter_brute(normals: np.ndarray, alpha: float, source: np.ndarray, omega: np.ndarray
+                     ) -> np.ndarray:
+    """The level's integral summed over every source texel: with n = v, n.h = sqrt((1 + n.l) / 2),
+    so the weight D(h) max(0, n.l) Omega is a function of n.l alone."""
+    cube = get_projection("cube")
+    src_dirs, _ = cube.pixel_directions(*source.shape[:2])
+    src_dirs = src_dirs.reshape(-1, 3).astype(np.float32)
+    rad = source.reshape(-1, 3).astype(np.float32)
+    om = omega.ravel().astype(np.float32)
+    out = np.empty((len(normals), 3))
+    chunk = max(1, 20_000_000 // len(src_dirs))
+    for start in range(0, len(normals), chunk):
+        c = normals[start:start + chunk].astype(np.float32) @ src_dirs.T
+        w = ggx_d(np.sqrt(np.clip((1.0 + c) * 0.5, 0.0, 1.0)), np.float32(alpha))
+        w *= np.maximum(c, 0.0) * om
+        out[start:start + chunk] = (w @ rad) / w.sum(axis=1, dtype=np.float64)[:, None]
+    return out.astype(np.float32)
+
+
+def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain, omega_texel
+                     ) -> np.ndarray:
+    from .sampling import orthonormal_frame
+
+    cube = get_projection("cube")
+    alpha = max(alpha, 1e-4)
+    a2 = alpha * alpha
+    cos_h = np.sqrt((1.0 - xi[:, 0]) / (1.0 + (a2 - 1.0) * xi[:, 0]))
+    sin_h = np.sqrt(np.maximum(0.0, 1.0 - cos_h * cos_h))
+    phi = 2 * math.pi * xi[:, 1]
+    h_local = np.stack([sin_h * np.cos(phi), sin_h * np.sin(phi), cos_h], axis=-1)
+    # l = 2 (n.h) h - n in the local frame (n = +z)
+    l_local = 2.0 * cos_h[:, None] * h_local - np.array([0.0, 0.0, 1.0])
+    n_dot_l = l_local[:, 2]
+    keep = n_dot_l > 0
+    l_local, n_dot_l, cos_h = l_local[keep], n_dot_l[keep], cos_h[keep]
+    pdf = ggx_d(cos_h, alpha) / 4.0
+    omega_s = 1.0 / (len(xi) * pdf)
+    lod = np.clip(0.5 * np.log2(omega_s / omega_texel) + _LOD_BIAS, 0.0, len(chain) - 1)
+    lo = np.floor(lod).astype(int)
+    frac = (lod - lo).astype(np.float32)
+    result = np.zeros((len(normals), 3), dtype=np.float64)
+    total_w = float(n_dot_l.sum())
+    groups = [np.nonzero(lo == level)[0] for level in np.unique(lo)]
+    chunk = max(1, 300_000 // max(len(l_local), 1))
+    for start in range(0, len(normals), chunk):
+        nrm = normals[start:start + chunk]
+        t, b = orthonormal_frame(nrm)
+        frame = np.stack([t, b, nrm], axis=-1)  # columns: tangent, bitangent, normal
+        world = np.einsum("nij,sj->nsi", frame, l_local)
+        acc = np.zeros((len(nrm), 3))
+        for sel in groups:
+            level = int(lo[sel[0]])
+            d = world[:, sel]
+            c = sample_image(chain[level], cube, d).astype(np.float64)
+            if level + 1 < len(chain):
+                f = frac[sel][None, :, None]
+                c = (1 - f) * c + f * sample_image(chain[level + 1], cube, d)
+            acc += np.einsum("s,nsc->nc", n_dot_l[sel], c)
+        result[start:start + chunk] = acc / total_w
+    return result.astype(np.float32)
+
+
+# -- writing folders atomically -----------------------------------------------------------------
+
+def write_directory(path: str | os.PathLike, fill: Callable[[Path], None]) -> Path:
+    """Call `fill(tmpdir)` on a fresh folder beside `path`, then move it onto `path`.
+
+    An existing folder at `path` is replaced only once the new one is complete; a failure leaves
+    `path` as it was."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{path}: exists and is not a folder")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        fill(tmp)
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
+            os.replace(path, old / "x")
+            os.replace(tmp, path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return path
+
+
+def write_faces(folder: Path, faces: dict[str, np.ndarray], ext: str, prefix: str = "") -> list[Path]:
+    ext = choose(ext.lstrip("."), ("exr", "hdr"), "--ext")
+    return [write_hdr_image(folder / f"{prefix}{name}.{ext}", faces[name]) for name in FACE_NAMES]
+
+
+def write_manifest(folder: Path, obj: dict) -> Path:
+    return write_json(folder / "manifest.json", obj)
+
+
+def describe_cube_export(size: int, flipped: bool) -> dict:
+    return {
+        "faces": list(FACE_NAMES),
+        "size": int(size),
+        "orientation": "OpenGL cube-map table (GL spec): upload each face as it is, top row first",
+        "world": "camlight world frame (x right, y up, z toward the user)"
+                 + ("; mirrored: L'(x,y,z) = L(-x,y,z) (--flip-x)" if flipped else ""),
+    }
+
+
+def json_dumps(obj) -> str:
+    return json.dumps(obj, indent=2)
+
+
+# -- glTF 2.0 with KHR_lights_punctual ------------------------------------------------------------
+
+#: lux per map irradiance unit: 683 lm/W reads map radiance as W m^-2 sr^-1 (Blender's glTF
+#: importer divides a sun's lux by the same 683 to get its strength in W/m^2)
+LUX_PER_UNIT = 683.0
+
+
+def quaternion_from_z(direction: np.ndarray) -> np.ndarray:
+    """Unit quaternion (x, y, z, w) of the shortest rotation taking +z onto `direction`, so
+    that a node's -Z axis (where a glTF directional light shines) points along -direction."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    if d[2] < -1 + 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    q = np.array([-d[1], d[0], 0.0, 1.0 + d[2]])
+    return q / np.linalg.norm(q)
+
+
+def gltf_document(lights, lux_per_unit: float = LUX_PER_UNIT, extras: dict | None = None
+                  ) -> dict:
+    """A glTF 2.0 scene with one KHR_lights_punctual directional light (and node) per light.
+
+    Each light (anything with `direction` (3,) toward the light and `rgb` (3,) irradiance):
+    color = rgb / max(rgb) (linear, max 1), intensity = lux_per_unit max(rgb) lux, so that
+    color x intensity = lux_per_unit rgb. The node's rotation turns its -Z axis onto -direction:
+    the light travels from the light toward the object at the origin. glTF's frame (right-handed,
+    +Y up, an asset's front facing +Z) is camlight's world frame: no axis change.
+    """
+    gl_lights, nodes = [], []
+    for i, light in enumerate(lights):
+        rgb = np.maximum(np.asarray(light.rgb, dtype=np.float64), 0.0)
+        peak = float(rgb.max())
+        color = (rgb / peak).tolist() if peak > 0 else [1.0, 1.0, 1.0]
+        name = getattr(light, "name", None) or f"camlight_light_{i:03d}"
+        gl_lights.append({"type": "directional", "name": name, "color": color,
+                          "intensity": float(lux_per_unit * peak)})
+        nodes.append({"name": name, "rotation": quaternion_from_z(light.direction).tolist(),
+                      "extensions": {"KHR_lights_punctual": {"light": i}}})
+    doc = {
+        "asset": {"version": "2.0", "generator": "camlight"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": gl_lights}},
+        "scene": 0,
+        "scenes": [{"name": "camlight lights", "nodes": list(range(len(nodes)))}],
+        "nodes": nodes,
+    }
+    if extras:
+        doc["scenes"][0]["extras"] = extras
+    return doc
+
+
+def write_gltf(path: str | os.PathLike, doc: dict) -> Path:
+    """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk)."""
+    from .io import atomic_write
+
+    path = Path(path)
+    ext = path.suffix.lower()
+    text = json.dumps(doc, indent=2)
+    if ext == ".gltf":
+        return atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
+    if ext == ".glb":
+        import struct
+
+        body = text.encode("utf-8")
+        body += b" " * (-len(body) % 4)
+        blob = (struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(body))
+                + struct.pack("<I4s", len(body), b"JSON") + body)
+        return atomic_write(path, lambda tmp: Path(tmp).write_bytes(blob))
+    raise UsageError(f"{path}: expected a .gltf or .glb file name, got {ext or 'no extension'!r}")

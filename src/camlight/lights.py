@@ -1,0 +1,336 @@
+"""Point lights from an environment map: median cut, the dominant light, ambient SH.
+
+Paper section 6.3 (the captured lighting as a lighting-design tool, after Cohen and Debevec
+2001); docs/lighting-design.md.
+
+Median cut (Debevec 2005, "A Median Cut Algorithm for Light Probe Sampling"), on a lat-long map
+with per-pixel solid angles Omega_ij (DESIGN.md):
+
+1. The whole map is one region, given N lights.
+2. A region given k >= 2 lights is cut along its longer side -- the height is (rows) pi / H, the
+   width (cols) 2 pi / W cos(latitude of its centre) -- at the row or column that splits its
+   luminance energy sum Y(L) Omega in the ratio floor(k/2) : ceil(k/2); the halves get floor(k/2)
+   and ceil(k/2) lights. For N a power of two this is Debevec's "cut every region in two".
+3. Each final region becomes one light: direction = the energy-weighted mean direction
+   normalize(sum Y Omega w) (the region's centre where it holds no energy), rgb = sum L Omega
+   (the region's radiant power per unit area: irradiance a surface facing it receives, in map
+   units times sr), solid_angle = sum Omega.
+
+Every pixel lies in exactly one region, so the lights' rgb add up to the map's integral
+sum L Omega exactly (in float64). A region of one pixel cannot be cut: it keeps all the lights it
+was given as one light, so very small maps may give fewer than N lights.
+
+The dominant light is the compact source carrying the most power (a sun, a lamp, a window's
+brightest part): among candidate directions (the median-cut lights and the brightest pixel), the
+one whose cone of half-angle `cone_rad` holds the most luminance power; then refined to the
+power-weighted mean direction of the radiance in excess of the background (the median radiance
+in the ring cone_rad .. 2 cone_rad around it). Its rgb is that excess, integrated over the cone:
+E_d = int_cone max(L - L_bg, 0) d omega, the irradiance it gives a surface facing it; intensity
+is the luminance of E_d. A directional light of colour E_d along d has SH coefficients
+E_d Y_k(d), so the ambient SH with the dominant light removed (as ARCore's Environmental HDR
+reports it) is  ambient_k = L_k - E_d Y_k(d): ambient + dominant reproduces the map's SH.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import as_directions
+from .colour import LUMA_WEIGHTS
+from .envmap import EnvMap
+from .errors import InputError, UsageError
+from .projections import get_projection
+from .sh import sh_basis, sh_project_envmap
+
+__all__ = [
+    "DominantLight",
+    "Light",
+    "LightingDesign",
+    "ambient_sh",
+    "dominant_light",
+    "extract_lights",
+    "median_cut",
+    "to_latlong",
+]
+
+#: the default half-angle of the dominant light's cone
+DEFAULT_CONE_RAD = math.radians(10.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Light:
+    """One median-cut light: unit `direction` (3,) toward it (world frame), `rgb` (3,) power
+    sum L Omega, `solid_angle` sr, and its `region` (row0, row1, col0, col1) on the lat-long grid
+    of shape `grid` (H, W), half-open."""
+
+    direction: np.ndarray
+    rgb: np.ndarray
+    solid_angle: float
+    region: tuple[int, int, int, int]
+    grid: tuple[int, int]
+
+    def to_dict(self) -> dict:
+        return {"direction": [float(v) for v in self.direction],
+                "rgb": [float(v) for v in self.rgb], "solid_angle": float(self.solid_angle)}
+
+
+@dataclass(frozen=True, eq=False)
+class DominantLight:
+    """The dominant light: unit `direction` (3,) toward it, `rgb` (3,) its irradiance on a surface
+    facing it (map units x sr), `intensity` = luminance of `rgb`, `cone_rad` its cone."""
+
+    direction: np.ndarray
+    rgb: np.ndarray
+    intensity: float
+    cone_rad: float
+
+    def to_dict(self) -> dict:
+        return {"direction": [float(v) for v in self.direction],
+                "rgb": [float(v) for v in self.rgb], "intensity": float(self.intensity)}
+
+
+@dataclass(frozen=True, eq=False)
+class LightingDesign:
+    """What `camlight lights` reports: the median-cut lights, the dominant light, the ambient SH
+    (9, 3) with the dominant light removed, and the map's integral (3,) sum L Omega."""
+
+    lights: list[Light]
+    dominant: DominantLight
+    ambient_sh: np.ndarray
+    integral: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {
+            "lights": [light.to_dict() for light in self.lights],
+            "dominant": self.dominant.to_dict(),
+            "ambient_sh": np.asarray(self.ambient_sh, dtype=float).tolist(),
+            "integral": [float(v) for v in self.integral],
+            "about": "world frame: x right, y up, z toward the user (docs/conventions.md); "
+                     "directions point from the object toward the light; rgb are sum L * Omega "
+                     "(map radiance x sr); ambient_sh: three.js/WebXR basis and order, radiance, "
+                     "the dominant light removed",
+        }
+
+
+def to_latlong(envmap: EnvMap, height: int | None = None) -> EnvMap:
+    """The map as lat-long: as it is when it already is one (and `height` is None or its own),
+    else resampled area-correctly (EnvMap.convert) to `height` rows (default: half the source's
+    height for cube strips' 6N rows, the source's height for disks, at least 64)."""
+    if envmap.projection == "latlong" and (height is None or height == envmap.shape[0]):
+        return envmap
+    if height is None:
+        h = envmap.shape[0]
+        height = max(64, envmap.shape[1] * 2 if envmap.projection == "cube" else h // 2)
+    return envmap.convert("latlong", int(height))
+
+
+# -- median cut ------------------------------------------------------------------------------
+
+def _sat(values: np.ndarray) -> np.ndarray:
+    """Summed-area table with a zero first row and column: S[i, j] = sum values[:i, :j]."""
+    h, w = values.shape[:2]
+    out = np.zeros((h + 1, w + 1) + values.shape[2:], dtype=np.float64)
+    out[1:, 1:] = values.cumsum(axis=0).cumsum(axis=1)
+    return out
+
+
+def _region_sum(sat: np.ndarray, r0, r1, c0, c1):
+    return sat[r1, c1] - sat[r0, c1] - sat[r1, c0] + sat[r0, c0]
+
+
+class _Tables:
+    def __init__(self, latlong: EnvMap):
+        data = latlong.data.astype(np.float64)
+        h, w = latlong.shape
+        omega = latlong.solid_angles()
+        dirs, _ = latlong.directions()
+        energy = (data @ LUMA_WEIGHTS.astype(np.float64)) * omega
+        self.h, self.w = h, w
+        self.energy = _sat(energy)
+        self.rgb = _sat(data * omega[..., None])
+        self.omega = _sat(omega)
+        self.dir = _sat(dirs * energy[..., None])
+        self.proj = latlong.proj
+
+    def cut(self, r0, r1, c0, c1, fraction: float) -> tuple[str, int] | None:
+        """Where to cut a region so that `fraction` of its energy falls before the cut."""
+        rows, cols = r1 - r0, c1 - c0
+        if rows == 1 and cols == 1:
+            return None
+        lat = math.pi * (0.5 - 0.5 * (r0 + r1) / self.h)
+        height = rows * math.pi / self.h
+        width = cols * 2 * math.pi / self.w * math.cos(lat)
+        axis = "rows" if (cols == 1 or (rows > 1 and height >= width)) else "cols"
+        if axis == "rows":
+            ks = np.arange(r0 + 1, r1)
+            before = (self.energy[ks, c1] - self.energy[r0, c1] - self.energy[ks, c0]
+                      + self.energy[r0, c0])
+        else:
+            ks = np.arange(c0 + 1, c1)
+            before = (self.energy[r1, ks] - self.energy[r0, ks] - self.energy[r1, c0]
+                      + self.energy[r0, c0])
+        total = _region_sum(self.energy, r0, r1, c0, c1)
+        if total > 0:
+            best = int(np.argmin(np.abs(before - fraction * total)))
+        else:  # no energy: cut geometrically
+            best = int(round(fraction * (ks.size + 1))) - 1
+            best = min(max(best, 0), ks.size - 1)
+        return axis, int(ks[best])
+
+    def light(self, r0, r1, c0, c1) -> Light:
+        energy = _region_sum(self.energy, r0, r1, c0, c1)
+        vec = _region_sum(self.dir, r0, r1, c0, c1)
+        norm = float(np.linalg.norm(vec))
+        if energy > 0 and norm > 1e-9 * energy:
+            direction = vec / norm
+        else:
+            uv = np.array([0.5 * (c0 + c1) / self.w, 0.5 * (r0 + r1) / self.h])
+            direction = self.proj.uv_to_direction(uv)[0]
+        return Light(direction=np.asarray(direction, dtype=np.float64),
+                     rgb=_region_sum(self.rgb, r0, r1, c0, c1),
+                     solid_angle=float(_region_sum(self.omega, r0, r1, c0, c1)),
+                     region=(int(r0), int(r1), int(c0), int(c1)), grid=(self.h, self.w))
+
+
+def median_cut(envmap: EnvMap, count: int = 16, height: int | None = None) -> list[Light]:
+    """Debevec's median cut into `count` lights (see the module docstring).
+
+    The map is taken as lat-long (resampled with `to_latlong` if it is another projection or
+    `height` asks for another size). Returns the lights in region order (top-left first).
+    """
+    if int(count) != count or count < 1:
+        raise UsageError(f"the number of lights must be a whole number >= 1, got {count}")
+    tables = _Tables(to_latlong(envmap, height))
+    stack = [(0, tables.h, 0, tables.w, int(count))]
+    done: list[tuple[int, int, int, int]] = []
+    while stack:
+        r0, r1, c0, c1, k = stack.pop()
+        cut = tables.cut(r0, r1, c0, c1, (k // 2) / k) if k > 1 else None
+        if cut is None:
+            done.append((r0, r1, c0, c1))
+            continue
+        axis, at = cut
+        if axis == "rows":
+            stack += [(at, r1, c0, c1, k - k // 2), (r0, at, c0, c1, k // 2)]
+        else:
+            stack += [(r0, r1, at, c1, k - k // 2), (r0, r1, c0, at, k // 2)]
+    done.sort()
+    return [tables.light(*region) for region in done]
+
+
+# -- the dominant light ----------------------------------------------------------------------
+
+def dominant_light(envmap: EnvMap, cone_rad: float = DEFAULT_CONE_RAD,
+                   height: int | None = None) -> DominantLight:
+    """The compact source carrying the most power (see the module docstring)."""
+    if not (0 < cone_rad < math.pi / 4):
+        raise UsageError(f"the dominant light's cone half-angle must be in (0, 45) degrees, "
+                         f"got {math.degrees(cone_rad):g}")
+    latlong = to_latlong(envmap, height)
+    dirs, _ = latlong.directions()
+    dirs = dirs.reshape(-1, 3)
+    omega = latlong.solid_angles().ravel()
+    rgb = latlong.data.reshape(-1, 3).astype(np.float64)
+    lum = rgb @ LUMA_WEIGHTS.astype(np.float64)
+    power = lum * omega
+    if not np.any(power > 0):
+        return DominantLight(np.array([0.0, 1.0, 0.0]), np.zeros(3), 0.0, float(cone_rad))
+    cos_cone = math.cos(cone_rad)
+    candidates = [light.direction for light in median_cut(latlong, 32)]
+    candidates.append(dirs[int(np.argmax(lum))])
+    candidates = np.asarray(candidates)
+    # power inside each candidate's cone, in chunks to bound memory
+    cone_power = np.array([power[dirs @ c >= cos_cone].sum() for c in candidates])
+    direction = candidates[int(np.argmax(cone_power))]
+    excess = np.zeros_like(rgb)
+    inside = np.zeros(len(dirs), dtype=bool)
+    for _ in range(4):
+        cosines = dirs @ direction
+        inside = cosines >= cos_cone
+        ring = (cosines < cos_cone) & (cosines >= math.cos(2 * cone_rad))
+        background = np.median(rgb[ring], axis=0) if np.any(ring) else np.zeros(3)
+        excess = np.maximum(rgb[inside] - background, 0.0)
+        weight = (excess @ LUMA_WEIGHTS.astype(np.float64)) * omega[inside]
+        vec = weight @ dirs[inside]
+        norm = float(np.linalg.norm(vec))
+        if norm <= 0:
+            break
+        new = vec / norm
+        moved = float(np.dot(new, direction))
+        direction = new
+        if moved > math.cos(1e-6):
+            break
+    cosines = dirs @ direction
+    inside = cosines >= cos_cone
+    ring = (cosines < cos_cone) & (cosines >= math.cos(2 * cone_rad))
+    background = np.median(rgb[ring], axis=0) if np.any(ring) else np.zeros(3)
+    excess = np.maximum(rgb[inside] - background, 0.0)
+    light_rgb = excess.T @ omega[inside]
+    intensity = float(light_rgb @ LUMA_WEIGHTS.astype(np.float64))
+    return DominantLight(np.asarray(direction, dtype=np.float64), light_rgb, intensity,
+                         float(cone_rad))
+
+
+def ambient_sh(envmap: EnvMap, dominant: DominantLight) -> np.ndarray:
+    """Radiance SH (9, 3) of the map with the dominant light removed: L_k - E_d Y_k(d)."""
+    coeffs = sh_project_envmap(envmap)
+    return coeffs - np.outer(sh_basis(as_directions(dominant.direction)), dominant.rgb)
+
+
+def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CONE_RAD
+                   ) -> LightingDesign:
+    """Median-cut lights, the dominant light and the ambient SH of one map."""
+    latlong = to_latlong(envmap)
+    if not np.any(latlong.data > 0):
+        raise InputError("the map is black: there are no lights to extract")
+    lights = median_cut(latlong, count)
+    dominant = dominant_light(latlong, cone_rad)
+    return LightingDesign(lights=lights, dominant=dominant,
+                          ambient_sh=ambient_sh(envmap, dominant), integral=envmap.energy())
+
+
+def direction_to_latlong_pixel(direction: np.ndarray, height: int, width: int
+                               ) -> tuple[float, float]:
+    """(row, col) pixel coordinates (continuous, centres at +1/2) of a direction on a lat-long
+    map of height x width: for previews."""
+    uv = get_projection("latlong").direction_to_uv(as_directions(direction))
+    return float(uv[1] * height), float(uv[0] * width)
+
+
+def lights_preview(latlong: EnvMap, design: LightingDesign, width: int = 1024) -> np.ndarray:
+    """An 8-bit picture of the lat-long map (auto-exposed) with the median-cut regions (grey
+    outlines), each light (a dot whose area grows with its power) and the dominant light (a red
+    ring of its cone's size with a cross)."""
+    import cv2
+
+    from .colour import auto_exposure, to_preview
+
+    latlong = to_latlong(latlong)
+    h0, w0 = latlong.shape
+    scale = width / w0
+    h, w = int(round(h0 * scale)), int(width)
+    img = cv2.resize(latlong.data, (w, h), interpolation=cv2.INTER_AREA if scale < 1
+                     else cv2.INTER_NEAREST)
+    img = np.ascontiguousarray(to_preview(img, auto_exposure(img)))
+    powers = np.array([float(light.rgb @ LUMA_WEIGHTS.astype(np.float64))
+                       for light in design.lights])
+    top = max(float(powers.max()), 1e-300) if powers.size else 1.0
+    for light, power in zip(design.lights, powers):
+        r0, r1, c0, c1 = light.region
+        gh, gw = light.grid
+        sy, sx = h / gh, w / gw
+        cv2.rectangle(img, (int(c0 * sx), int(r0 * sy)), (int(c1 * sx) - 1, int(r1 * sy) - 1),
+                      (150, 150, 150), 1)
+        row, col = direction_to_latlong_pixel(light.direction, h, w)
+        radius = max(2, int(round(6 * math.sqrt(power / top))))
+        cv2.circle(img, (int(col), int(row)), radius, (0, 255, 255), -1, cv2.LINE_AA)
+        cv2.circle(img, (int(col), int(row)), radius, (0, 0, 0), 1, cv2.LINE_AA)
+    row, col = direction_to_latlong_pixel(design.dominant.direction, h, w)
+    ring = max(4, int(round(design.dominant.cone_rad / math.pi * h)))
+    centre = (int(round(col)), int(round(row)))
+    cv2.circle(img, centre, ring, (255, 40, 40), 2, cv2.LINE_AA)
+    cv2.drawMarker(img, centre, (255, 40, 40), cv2.MARKER_CROSS, 2 * ring, 1, cv2.LINE_AA)
+    return img
