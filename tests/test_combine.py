@@ -1,0 +1,157 @@
+"""Combining maps: projection inference, energy, yaw, masks, and `camlight combine`."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from camlight.cli import main
+from camlight.combine import combine_maps, infer_projection, load_envmap
+from camlight.envmap import EnvMap
+from camlight.errors import InputError, UsageError
+from camlight.io import read_hdr_image, write_hdr_image
+from camlight.lights import dominant_light
+from camlight.projections import get_projection
+
+
+def lamp_map(direction, height=64, projection="latlong", radiance=2000.0, radius_deg=3.0):
+    """A dim grey room with one round lamp toward `direction`."""
+    proj = get_projection(projection)
+    h, w = proj.shape_for(height)
+    dirs, valid = proj.pixel_directions(h, w)
+    d = np.asarray(direction, dtype=np.float64)
+    d /= np.linalg.norm(d)
+    lamp = (dirs @ d) >= math.cos(math.radians(radius_deg))
+    data = np.where(valid[..., None], 0.2, 0.0) + lamp[..., None] * np.array([radiance, 0.8 *
+                                                                               radiance, 0.5 * radiance])
+    return EnvMap(data.astype(np.float32), projection)
+
+
+def angle_deg(a, b):
+    a, b = np.asarray(a) / np.linalg.norm(a), np.asarray(b) / np.linalg.norm(b)
+    return math.degrees(math.acos(min(1.0, float(a @ b))))
+
+
+@pytest.mark.parametrize("shape,expected", [((64, 128), "latlong"), ((64, 64), "angular"),
+                                            ((96, 16), "cube"), ((48, 64), "cross")])
+def test_projection_is_inferred_from_the_shape(shape, expected):
+    assert infer_projection(*shape) == expected
+
+
+def test_projection_override_and_errors():
+    assert infer_projection(64, 64, "mirrorball") == "mirrorball"
+    with pytest.raises(InputError, match="2:1"):
+        infer_projection(64, 64, "latlong")
+    with pytest.raises(InputError, match="cannot tell"):
+        infer_projection(50, 70)
+    with pytest.raises(UsageError, match="expected one of"):
+        infer_projection(64, 64, "fisheye")
+
+
+def test_energy_adds_up_across_projections_and_sizes():
+    a = lamp_map([0, 0.5, 1], 128, "latlong")
+    b = lamp_map([1, 0.2, 0], 96, "angular")
+    c = lamp_map([0, -1, 0.3], 24, "cube")
+    weights = [0.5, 1.5, 2.0]
+    out = combine_maps([a, b, c], weights, None, "latlong", 96)
+    assert out.projection == "latlong" and out.shape == (96, 192)
+    expected = sum(w * m.energy() for w, m in zip(weights, [a, b, c]))
+    np.testing.assert_allclose(out.energy(), expected, rtol=0.01)
+
+
+def test_yaw_turns_plus_z_toward_plus_x():
+    lamp = lamp_map([0, 0.3, 1], 128)
+    out = combine_maps([lamp], None, [math.radians(90)], "latlong", 128)
+    expected = np.array([1, 0.3, 0])  # R_y(90 deg) (0, 0.3, 1) = (1, 0.3, 0)
+    assert angle_deg(dominant_light(out).direction, expected) < 1.5
+    np.testing.assert_allclose(out.energy(), lamp.energy(), rtol=0.01)
+
+
+def test_same_grid_is_an_exact_weighted_sum_and_masks_and():
+    a = lamp_map([0, 0, 1], 32, "angular")
+    b = lamp_map([1, 0, 0], 32, "angular")
+    known_a = np.zeros((32, 32), bool)
+    known_a[:, :20] = True
+    known_b = np.zeros((32, 32), bool)
+    known_b[10:, :] = True
+    a = EnvMap(a.data, "angular", known_a)
+    b = EnvMap(b.data, "angular", known_b)
+    out = combine_maps([a, b], [0.25, 2.0], None, "angular", 32)
+    np.testing.assert_allclose(out.data, 0.25 * a.data + 2.0 * b.data, rtol=1e-6)
+    np.testing.assert_array_equal(out.known, known_a & known_b)
+
+
+def test_negative_weights_subtract_and_clamp():
+    lamp_on = lamp_map([0, 0, 1], 32, radius_deg=8.0)
+    lamp_off = lamp_map([0, 0, 1], 32, radiance=0.0)
+    lamp = combine_maps([lamp_on, lamp_off], [1.0, -1.0])  # the lamp alone
+    assert lamp.data.max() == pytest.approx(2000.0, rel=1e-5)
+    assert np.count_nonzero(lamp.data.max(axis=-1)) == np.count_nonzero(
+        lamp_on.data.max(axis=-1) > 1)
+    negative = combine_maps([lamp_off, lamp_on], [1.0, -1.0])  # would be negative: clamped
+    assert negative.data.min() == 0 and negative.data.max() == 0
+
+
+def test_library_errors():
+    a = lamp_map([0, 0, 1], 16)
+    with pytest.raises(UsageError, match="2 weights"):
+        combine_maps([a, a], [1.0])
+    with pytest.raises(UsageError, match="yaws"):
+        combine_maps([a], None, [0.0, 1.0])
+    with pytest.raises(UsageError, match="finite"):
+        combine_maps([a], [float("nan")])
+    with pytest.raises(UsageError, match="at least one"):
+        combine_maps([])
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("combine")
+    a = folder / "a.exr"
+    b = folder / "b.hdr"
+    write_hdr_image(a, lamp_map([0, 0.3, 1], 64).data)
+    write_hdr_image(b, lamp_map([-1, 0.1, 0], 80, "angular").data)
+    return a, b
+
+
+def test_cli_combines_files(files, tmp_path):
+    a, b = files
+    out = tmp_path / "sum.exr"
+    rc = main(["combine", str(a), str(b), "--weights", "0.5,0.5", "--yaws", "90,0", "--to",
+               "angular", "--size", "96", "--out", str(out), "--preview",
+               str(tmp_path / "sum.png")])
+    assert rc == 0
+    result = load_envmap(out)
+    assert result.projection == "angular" and result.shape == (96, 96)
+    expected = 0.5 * load_envmap(a).energy() + 0.5 * load_envmap(b).energy()
+    np.testing.assert_allclose(result.energy(), expected, rtol=0.015)
+    assert (tmp_path / "sum.png").is_file()
+
+
+def test_cli_bad_input_one_line_nonzero_nothing_written(files, tmp_path, capsys):
+    a, b = files
+    out = tmp_path / "x.exr"
+    cases = [
+        (["combine", str(a), str(b), "--weights", "1", "--out", str(out)], 2, "2 values"),
+        (["combine", str(a), "--yaws", "a,b", "--out", str(out)], 2, "numbers"),
+        (["combine", str(a), str(tmp_path / "gone.exr"), "--out", str(out)], 1, "no such file"),
+        (["combine", str(a), "--out", str(tmp_path / "x.png")], 2, ".exr or .hdr"),
+        (["combine", str(a), "--projection", "cube", "--out", str(out)], 1, "1:6"),
+    ]
+    for args, code, text in cases:
+        capsys.readouterr()
+        assert main(args) == code, args
+        err = capsys.readouterr().err
+        assert text in err and err.count("\n") == 1, err
+    import OpenEXR
+    bad = np.ones((16, 32, 3), np.float32)
+    bad[0, 0, 0] = np.inf
+    nan_path = tmp_path / "inf.exr"
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                      {"RGB": bad}) as f:
+        f.write(str(nan_path))
+    assert main(["combine", str(a), str(nan_path), "--out", str(out)]) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["inf.exr"]
+    assert read_hdr_image(a).shape == (64, 128, 3)  # inputs untouched
