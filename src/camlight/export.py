@@ -40,7 +40,7 @@ from .envmap import EnvMap, sample_image
 from .errors import UsageError
 from .io import write_hdr_image, write_json
 from .projections import FACE_NAMES, get_projection
-from .sh import BAND_OF, IRRADIANCE_FACTORS, sh_project_envmap
+from .sh import IRRADIANCE_FACTORS, sh_project_envmap
 
 __all__ = [
     "CUBE_FORMATS",
@@ -48,6 +48,16 @@ __all__ = [
     "cross_to_faces",
     "cube_faces",
     "faces_to_cross",
+    "faces_to_strip",
+    "flip_faces_x",
+    "gltf_document",
+    "quaternion_from_z",
+    "sh_json",
+    "sh_polynomials",
+    "sh_prescale_factors",
+    "strip_to_faces",
+    "write_faces",
+    "write_gltf",
     "flip_x",
     "ggx_prefilter",
     "ggx_roughness",
@@ -391,6 +401,9 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None]) -> Pa
         raise UsageError(f"{path}: exists and is not a folder")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the result is an ordinary folder
     try:
         fill(tmp)
         if path.exists():
@@ -423,10 +436,6 @@ def describe_cube_export(size: int, flipped: bool) -> dict:
         "world": "camlight world frame (x right, y up, z toward the user)"
                  + ("; mirrored: L'(x,y,z) = L(-x,y,z) (--flip-x)" if flipped else ""),
     }
-
-
-def json_dumps(obj) -> str:
-    return json.dumps(obj, indent=2)
 
 
 # -- glTF 2.0 with KHR_lights_punctual ------------------------------------------------------------

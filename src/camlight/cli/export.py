@@ -98,7 +98,6 @@ def run(args: argparse.Namespace) -> int:
         what = "SH (9, 3): threejs, filament, arcore_raw"
     else:
         size = args.size or 128
-        levels_done = []
 
         def progress(k: int, total: int) -> None:
             print(f"  ggx level {k}/{total}", file=sys.stderr, flush=True)
@@ -108,7 +107,6 @@ def run(args: argparse.Namespace) -> int:
         def fill(tmp: Path) -> None:
             for k, level in enumerate(mips):
                 ex.write_faces(tmp, ex.strip_to_faces(level.data), args.ext, prefix=f"m{k}_")
-                levels_done.append(k)
             manifest = ex.describe_cube_export(size, args.flip_x)
             manifest.update({
                 "files": "m<level>_<face>.<ext>",

@@ -34,7 +34,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--cone", type=finite_float, default=math.degrees(DEFAULT_CONE_RAD),
                    metavar="DEG", help="half-angle of the dominant light's cone in degrees "
                    f"(default {math.degrees(DEFAULT_CONE_RAD):g})")
-    p.add_argument("--json", metavar="FILE", default=None, help="write the lights as JSON")
+    p.add_argument("--json", metavar="FILE", default=None,
+                   help="write the lights as JSON ('-': to stdout, the summary then goes to "
+                        "stderr)")
     p.add_argument("--gltf", metavar="FILE", default=None,
                    help="write a glTF 2.0 scene (.gltf or .glb) with one directional light per "
                         "median-cut light")
@@ -50,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     for name in ("json", "gltf", "preview"):
         path = getattr(args, name)
         want = {"json": (".json",), "gltf": (".gltf", ".glb"), "preview": (".png",)}[name]
-        if path is not None and not path.lower().endswith(want):
+        if path is not None and path != "-" * (name == "json") and not path.lower().endswith(want):
             raise UsageError(f"--{name} {path}: expected a {' or '.join(want)} file name")
     if not 0 < args.cone < 45:
         raise UsageError(f"--cone: expected a half-angle in (0, 45) degrees, got {args.cone:g}")
@@ -64,13 +66,17 @@ def run(args: argparse.Namespace) -> int:
     elevation = math.degrees(math.asin(max(-1.0, min(1.0, dom.direction[1]))))
     azimuth = math.degrees(math.atan2(dom.direction[0], dom.direction[2]))
     lum = float(integral @ LUMA_WEIGHTS.astype(np.float64))
+    summary = sys.stderr if args.json == "-" else sys.stdout
     print(f"{len(design.lights)} lights; total power {_fmt(total)} vs the map's integral "
-          f"{_fmt(integral)} ({_rel(total, integral)})")
+          f"{_fmt(integral)} ({_rel(total, integral)})", file=summary)
     print(f"dominant light: direction {_fmt(dom.direction)} (elevation {elevation:.1f} deg, "
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
-          "luminance integral)")
-    if args.json:
+          "luminance integral)", file=summary)
+    if args.json == "-":
+        json.dump(design.to_dict(), sys.stdout, indent=2)
+        print()
+    elif args.json:
         write_json(args.json, design.to_dict())
         print(f"wrote {args.json}", file=sys.stderr)
     if args.gltf:
@@ -82,9 +88,6 @@ def run(args: argparse.Namespace) -> int:
     if args.preview:
         write_png(args.preview, lights_preview(to_latlong(envmap), design))
         print(f"wrote {args.preview}", file=sys.stderr)
-    if not (args.json or args.gltf or args.preview):
-        json.dump(design.to_dict(), sys.stdout, indent=None)
-        print()
     return 0
 
 
