@@ -155,3 +155,31 @@ def test_cli_bad_input_one_line_nonzero_nothing_written(files, tmp_path, capsys)
     assert main(["combine", str(a), str(nan_path), "--out", str(out)]) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["inf.exr"]
     assert read_hdr_image(a).shape == (64, 128, 3)  # inputs untouched
+
+
+def test_the_combination_filters_like_a_capture():
+    """Through the pipeline's own filter (fixed seed) the filtered maps of a combination are
+    the same combination of the inputs' filtered maps: combining commutes with filtering."""
+    from camlight.combine import filter_like_capture
+
+    a = lamp_map([0, 0.4, 1], 64, "angular", radiance=50.0, radius_deg=15)
+    b = lamp_map([1, 0, 0.2], 64, "angular", radiance=20.0, radius_deg=20)
+    both = combine_maps([a, b], [0.5, 2.0])
+    kw = dict(angular_size=64, output_size=16, samples=64, seed=7)
+    d_ab, g_ab = filter_like_capture(both, **kw)
+    d_a, g_a = filter_like_capture(a, **kw)
+    d_b, g_b = filter_like_capture(b, **kw)
+    np.testing.assert_allclose(d_ab, 0.5 * d_a + 2.0 * d_b, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(g_ab, 0.5 * g_a + 2.0 * g_b, rtol=1e-5, atol=1e-5)
+    # and the lamp lights the side facing it: +x brighter than -x on the diffuse map
+    assert d_b[8, 12].sum() > 3 * d_b[8, 3].sum()  # (angular: +x at radius 1/2, right)
+
+
+def test_cli_spheres_picture(files, tmp_path):
+    a, b = files
+    out = tmp_path / "spheres.png"
+    assert main(["combine", str(a), str(b), "--size", "32", "--out", str(tmp_path / "c.exr"),
+                 "--spheres", str(out)]) == 0
+    import cv2
+    img = cv2.imread(str(out))
+    assert img.shape == (256, 512, 3) and img.max() > 100

@@ -29,8 +29,10 @@ import numpy as np
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .io import read_hdr_image
+from .projections import get_projection
 
-__all__ = ["INPUT_PROJECTIONS", "combine_maps", "infer_projection", "load_envmap"]
+__all__ = ["INPUT_PROJECTIONS", "combine_maps", "filter_like_capture", "infer_projection",
+           "load_envmap", "spheres_picture"]
 
 #: the projections a map file may be read as ("cross" is turned into "cube")
 INPUT_PROJECTIONS = ("latlong", "angular", "mirrorball", "cube", "cross")
@@ -127,6 +129,40 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
 
 
 def _target_shape(projection: str, size: int) -> tuple[int, int]:
-    from .projections import get_projection
-
     return get_projection(projection).shape_for(size)
+
+
+def filter_like_capture(envmap: EnvMap, angular_size: int = 256, output_size: int = 64,
+                        samples: int = 200, glossy_exponent: float = 32.0,
+                        seed: int | None = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Diffuse and glossy angular maps (N, N, 3) of a map, through the capture pipeline's own
+    filter and extrapolation (DESIGN.md): the map as an angular map with its known mask (all of
+    it when it has none), the registered Monte Carlo filter, the default extrapolation.
+
+    Every step is linear in the radiance for a fixed `seed`, so the filtered maps of a
+    combination are the same combination of the filtered maps (tests/test_combine.py)."""
+    from .extrapolation import Extrapolation
+    from .filtering import make_filter
+
+    angular = envmap if envmap.projection == "angular" and envmap.shape[0] == angular_size \
+        else envmap.convert("angular", angular_size)
+    known = angular.known if angular.known is not None else angular.directions()[1]
+    result = make_filter("montecarlo", output_size=output_size, samples=samples,
+                         glossy_exponent=glossy_exponent).filter(
+        angular.data, known, np.random.default_rng(seed))
+    diffuse, glossy = Extrapolation().apply(result, angular.data, known)
+    valid = get_projection("angular").pixel_directions(output_size, output_size)[1]
+    return diffuse * valid[..., None], glossy * valid[..., None]
+
+
+def spheres_picture(diffuse: np.ndarray, glossy: np.ndarray, size: int = 256) -> np.ndarray:
+    """8-bit picture: a white diffuse sphere and a glossy (Phong) sphere side by side, lit by
+    the filtered maps and exposed together (the diffuse sphere's mean at 0.5)."""
+    from .colour import luminance, to_preview
+    from .render import render_sphere
+
+    matte, mask = render_sphere(diffuse, None, size, albedo=(1.0, 1.0, 1.0))
+    shiny, _ = render_sphere(None, glossy, size, specular=(1.0, 1.0, 1.0))
+    mean = float(luminance(matte)[mask].mean())
+    exposure = 0.5 / mean if mean > 0 else 1.0
+    return np.concatenate([to_preview(matte, exposure), to_preview(shiny, exposure)], axis=1)

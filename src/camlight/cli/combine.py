@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..colour import auto_exposure
-from ..combine import combine_maps, load_envmap
+from ..combine import combine_maps, filter_like_capture, load_envmap, spheres_picture
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
@@ -35,14 +35,19 @@ def add_parser(subparsers) -> None:
     p.add_argument("--size", type=positive_int, default=None,
                    help="output height (face size for a cube; default: the first map's)")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
+    p.add_argument("--spheres", metavar="FILE", default=None,
+                   help="also write a PNG of a diffuse and a glossy sphere lit by the result, "
+                        "filtered as the pipeline filters a capture")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     if Path(args.out).suffix.lower() not in HDR_EXTENSIONS:
         raise UsageError(f"--out {args.out}: expected an .exr or .hdr file name")
-    if args.preview and not args.preview.lower().endswith(".png"):
-        raise UsageError(f"--preview {args.preview}: expected a .png file name")
+    for name in ("preview", "spheres"):
+        path = getattr(args, name)
+        if path and not path.lower().endswith(".png"):
+            raise UsageError(f"--{name} {path}: expected a .png file name")
     weights = parse_list(args.weights, "--weights")
     yaws = parse_list(args.yaws, "--yaws")
     count = len(args.maps)
@@ -58,4 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if args.preview:
         write_png(args.preview, result.data, auto_exposure(result.data))
         print(f"wrote {args.preview}", file=sys.stderr)
+    if args.spheres:
+        write_png(args.spheres, spheres_picture(*filter_like_capture(result, samples=1000)))
+        print(f"wrote {args.spheres}", file=sys.stderr)
     return 0
