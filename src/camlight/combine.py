@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -75,7 +75,8 @@ def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMa
 
 def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
                  yaws_rad: Sequence[float] | None = None, projection: str | None = None,
-                 size: int | None = None) -> EnvMap:
+                 size: int | None = None, *,
+                 progress: Callable[[int, int], None] | None = None) -> EnvMap:
     """Weighted sum of maps, each turned by its yaw, in one projection and size.
 
     Parameters
@@ -87,6 +88,7 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
     yaws_rad : one yaw per map, radians about +y (default 0).
     projection : the result's projection (default: the first map's).
     size : the result's height (a cube's face size; default: the first map's).
+    progress : called as progress(i, count) after the i-th map (1-based) is added.
 
     For live use (a capture combined with a fixed key-light map every frame) convert the fixed
     map once, ``fixed = combine_maps([key], [1], [yaw], "angular", n)``, then call
@@ -115,7 +117,7 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
         raise UsageError(f"size must be at least 1, got {size}")
     total = None
     known = None
-    for envmap, weight, yaw in zip(maps, weights, yaws_rad):
+    for i, (envmap, weight, yaw) in enumerate(zip(maps, weights, yaws_rad), start=1):
         target = _target_shape(projection, size)
         if envmap.projection == projection and envmap.shape == target:
             turned = envmap.rotated(yaw) if yaw else envmap
@@ -125,6 +127,8 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
             turned = (envmap.rotated(yaw) if yaw else envmap).convert(projection, size)
         term = turned.data.astype(np.float64) * weight
         total = term if total is None else total + term
+        if progress:
+            progress(i, count)
     return EnvMap(np.maximum(total, 0.0).astype(np.float32), projection, known)
 
 

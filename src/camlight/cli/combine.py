@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{what}: expected {count} values (one per map), got {len(values)}")
     maps = [load_envmap(path, args.projection) for path in args.maps]
     yaws_rad = None if yaws is None else [math.radians(y) for y in yaws]
-    result = combine_maps(maps, weights, yaws_rad, args.to, args.size)
+    result = combine_maps(maps, weights, yaws_rad, args.to, args.size, progress=lambda i, n: print(
+        f"  added map {i}/{n}", file=sys.stderr, flush=True))
     write_hdr_image(args.out, result.data)
     h, w = result.shape
     print(f"wrote {args.out}: {result.projection} {w}x{h}, {count} maps", file=sys.stderr)
