@@ -239,39 +239,35 @@ def dominant_light(envmap: EnvMap, cone_rad: float = DEFAULT_CONE_RAD,
     if not np.any(power > 0):
         return DominantLight(np.array([0.0, 1.0, 0.0]), np.zeros(3), 0.0, float(cone_rad))
     cos_cone = math.cos(cone_rad)
-    candidates = [light.direction for light in median_cut(latlong, 32)]
-    candidates.append(dirs[int(np.argmax(lum))])
-    candidates = np.asarray(candidates)
-    # power inside each candidate's cone, in chunks to bound memory
-    cone_power = np.array([power[dirs @ c >= cos_cone].sum() for c in candidates])
-    direction = candidates[int(np.argmax(cone_power))]
-    excess = np.zeros_like(rgb)
-    inside = np.zeros(len(dirs), dtype=bool)
-    for _ in range(4):
+    cos_ring = math.cos(2 * cone_rad)
+    luma = LUMA_WEIGHTS.astype(np.float64)
+
+    def excess_in_cone(direction):
+        """Radiance above the ring's median inside the cone: (mask, excess (M, 3))."""
         cosines = dirs @ direction
         inside = cosines >= cos_cone
-        ring = (cosines < cos_cone) & (cosines >= math.cos(2 * cone_rad))
+        ring = (cosines < cos_cone) & (cosines >= cos_ring)
         background = np.median(rgb[ring], axis=0) if np.any(ring) else np.zeros(3)
-        excess = np.maximum(rgb[inside] - background, 0.0)
-        weight = (excess @ LUMA_WEIGHTS.astype(np.float64)) * omega[inside]
-        vec = weight @ dirs[inside]
+        return inside, np.maximum(rgb[inside] - background, 0.0)
+
+    candidates = np.asarray([light.direction for light in median_cut(latlong, 32)]
+                            + [dirs[int(np.argmax(lum))]])
+    cone_power = np.array([power[dirs @ c >= cos_cone].sum() for c in candidates])
+    direction = candidates[int(np.argmax(cone_power))]
+    for _ in range(4):  # move to the power-weighted mean direction of the excess
+        inside, excess = excess_in_cone(direction)
+        vec = ((excess @ luma) * omega[inside]) @ dirs[inside]
         norm = float(np.linalg.norm(vec))
         if norm <= 0:
             break
-        new = vec / norm
-        moved = float(np.dot(new, direction))
-        direction = new
+        moved = float(np.dot(vec / norm, direction))
+        direction = vec / norm
         if moved > math.cos(1e-6):
             break
-    cosines = dirs @ direction
-    inside = cosines >= cos_cone
-    ring = (cosines < cos_cone) & (cosines >= math.cos(2 * cone_rad))
-    background = np.median(rgb[ring], axis=0) if np.any(ring) else np.zeros(3)
-    excess = np.maximum(rgb[inside] - background, 0.0)
+    inside, excess = excess_in_cone(direction)
     light_rgb = excess.T @ omega[inside]
-    intensity = float(light_rgb @ LUMA_WEIGHTS.astype(np.float64))
-    return DominantLight(np.asarray(direction, dtype=np.float64), light_rgb, intensity,
-                         float(cone_rad))
+    return DominantLight(np.asarray(direction, dtype=np.float64), light_rgb,
+                         float(light_rgb @ luma), float(cone_rad))
 
 
 def ambient_sh(envmap: EnvMap, dominant: DominantLight) -> np.ndarray:
