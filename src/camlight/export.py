@@ -15,12 +15,14 @@ Horizontal cross
     tools read). Empty cells are black.
 
 SH JSON
-    `sh_forms` gives the nine RGB coefficients in two forms (see there for the formulas).
+    `sh_forms` gives the nine RGB coefficients in three forms: three.js / WebXR radiance,
+    Filament's pre-scaled irradiance (also what ARCore's sample feeds its shader), and the
+    Condon-Shortley-signed radiance of Filament's and ARCore's raw coefficients (formulas there).
 
 GGX mip chain
     `ggx_prefilter`: level k of L has faces N / 2^k, perceptual roughness r_k = k / (L - 1) and
-    GGX alpha_k = r_k^2 (Filament's cmgen, and three.js's roughness-to-mip mapping in spirit: a
-    shader picks lod = r (L - 1)). Level 0 is the map itself (a mirror).
+    GGX alpha_k = r_k^2 (the convention of Filament's cmgen: a shader picks lod = r (L - 1)).
+    Level 0 is the map itself (a mirror).
 """
 
 from __future__ import annotations
