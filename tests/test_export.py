@@ -352,3 +352,13 @@ def test_exported_faces_in_a_real_gl_cube_sampler(linear_file, tmp_path, vectors
     got = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32).reshape(-1, 4)
     ctx.release()
     np.testing.assert_allclose(got[:, :3], linear_radiance(dirs), atol=5e-3)
+
+
+def test_ggx_filament_roughness_mapping():
+    """Filament's shaders look up lod = (L - 1) r (2 - r): the levels' r must satisfy it."""
+    rough = ex.ggx_roughness(5, "filament")
+    for k, (r, alpha) in enumerate(rough):
+        assert r * (2 - r) == pytest.approx(k / 4)
+        assert alpha == pytest.approx(r * r)
+    with pytest.raises(ValueError, match="roughness mapping"):
+        ex.ggx_roughness(5, "pmrem")

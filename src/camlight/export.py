@@ -21,8 +21,8 @@ SH JSON
 
 GGX mip chain
     `ggx_prefilter`: level k of L has faces N / 2^k, perceptual roughness r_k = k / (L - 1) and
-    GGX alpha_k = r_k^2 (the convention of Filament's cmgen: a shader picks lod = r (L - 1)).
-    Level 0 is the map itself (a mirror).
+    GGX alpha_k = r_k^2 (a shader picks lod = r (L - 1)); or, with mapping "filament", the
+    quadratic r_k (2 - r_k) = k / (L - 1) of today's Filament cmgen. Level 0 is the map itself.
 """
 
 from __future__ import annotations
@@ -224,13 +224,28 @@ def sh_json(envmap: EnvMap) -> dict:
 
 # -- GGX prefiltered radiance -------------------------------------------------------------------
 
-def ggx_roughness(levels: int) -> list[tuple[float, float]]:
-    """(perceptual roughness r_k = k / (L - 1), GGX alpha_k = r_k^2) of each level."""
+#: how a level's perceptual roughness follows from t = level / (levels - 1)
+ROUGHNESS_MAPPINGS = ("linear", "filament")
+
+
+def ggx_roughness(levels: int, mapping: str = "linear") -> list[tuple[float, float]]:
+    """(perceptual roughness r_k, GGX alpha_k = r_k^2) of each level, t = k / (L - 1).
+
+    "linear": r = t (a shader samples lod = r (L - 1)). "filament": t = r (2 - r), i.e.
+    r = 1 - sqrt(1 - t), the quadratic fit Filament's cmgen and its shaders use today
+    (`lodToPerceptualRoughness`; lod = (L - 1) r (2 - r)).
+    """
+    choose(mapping, ROUGHNESS_MAPPINGS, "roughness mapping")
     if levels < 1:
         raise UsageError(f"a mip chain needs at least 1 level, got {levels}")
     if levels == 1:
         return [(0.0, 0.0)]
-    return [(k / (levels - 1), (k / (levels - 1)) ** 2) for k in range(levels)]
+    out = []
+    for k in range(levels):
+        t = k / (levels - 1)
+        r = t if mapping == "linear" else 1.0 - math.sqrt(max(0.0, 1.0 - t))
+        out.append((r, r * r))
+    return out
 
 
 def _box_down(strip: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -263,13 +278,13 @@ def ggx_d(cos_h: np.ndarray, alpha: float) -> np.ndarray:
 
 
 def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
-                  samples: int = 256, progress: Callable[[int, int], None] | None = None
-                  ) -> list[EnvMap]:
+                  samples: int = 256, progress: Callable[[int, int], None] | None = None,
+                  mapping: str = "linear") -> list[EnvMap]:
     """GGX-prefiltered radiance, one cube map per roughness level (split-sum, n = v = r).
 
     Notes
     -----
-    Level k (faces size / 2^k, alpha_k from `ggx_roughness`) holds
+    Level k (faces size / 2^k, alpha_k from `ggx_roughness(levels, mapping)`) holds
 
         P_k(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,   h = normalize(r + l),
 
@@ -305,7 +320,7 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     omega_texel = 4 * math.pi / (6 * size * size)
     xi = _hammersley(samples)
     out = [EnvMap(chain[0].copy(), "cube")]
-    for k, (_, alpha) in enumerate(ggx_roughness(levels)[1:], start=1):
+    for k, (_, alpha) in enumerate(ggx_roughness(levels, mapping)[1:], start=1):
         n = size >> k
         dirs, _ = cube.pixel_directions(6 * n, n)
         dirs = dirs.reshape(-1, 3)

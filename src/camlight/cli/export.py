@@ -25,8 +25,8 @@ def add_parser(subparsers) -> None:
                     "orientation; cross: a 4:3 horizontal cross; latlong, angular: one file; "
                     "sh-json: SH coefficients in the three.js/WebXR form and Filament's "
                     "pre-scaled form (also ARCore's); ggx-mips: a folder of GGX-prefiltered "
-                    "cube faces m<level>_<face>.<ext>, roughness level/(levels-1), with a "
-                    "manifest.json. No KTX2: no libktx Python binding installs here.")
+                    "cube faces m<level>_<face>.<ext>, roughness level/(levels-1) (or Filament's "
+                    "quadratic), with a manifest.json. No KTX2: no libktx Python binding installs here.")
     p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
     add_projection_argument(p)
     p.add_argument("--format", required=True, choices=ex.EXPORT_FORMATS, help="what to write")
@@ -43,6 +43,9 @@ def add_parser(subparsers) -> None:
                         "mirror (left-handed frames)")
     p.add_argument("--levels", type=positive_int, default=None,
                    help="ggx-mips: number of levels (default log2(size) - 1)")
+    p.add_argument("--roughness-mapping", choices=ex.ROUGHNESS_MAPPINGS, default="linear",
+                   help="ggx-mips: perceptual roughness of level k: linear, r = k/(levels-1) "
+                        "(default); filament, r(2-r) = k/(levels-1) as Filament's cmgen")
     p.add_argument("--samples", type=positive_int, default=256,
                    help="ggx-mips: GGX importance samples per texel where a level is not "
                         "integrated exactly (default 256)")
@@ -101,8 +104,9 @@ def run(args: argparse.Namespace) -> int:
 
         def progress(k: int, total: int) -> None:
             print(f"  ggx level {k}/{total}", file=sys.stderr, flush=True)
-        mips = ex.ggx_prefilter(envmap, size, args.levels, args.samples, progress)
-        rough = ex.ggx_roughness(len(mips))
+        mips = ex.ggx_prefilter(envmap, size, args.levels, args.samples, progress,
+                                args.roughness_mapping)
+        rough = ex.ggx_roughness(len(mips), args.roughness_mapping)
 
         def fill(tmp: Path) -> None:
             for k, level in enumerate(mips):
@@ -112,8 +116,11 @@ def run(args: argparse.Namespace) -> int:
                 "files": "m<level>_<face>.<ext>",
                 "levels": [{"level": k, "size": int(level.shape[1]), "roughness": r,
                             "alpha": a} for k, (level, (r, a)) in enumerate(zip(mips, rough))],
-                "roughness": "perceptual roughness r = level / (levels - 1), GGX alpha = r^2;"
-                             " a shader samples lod = r * (levels - 1)",
+                "roughness": ("perceptual roughness r = level / (levels - 1), GGX alpha = r^2;"
+                              " a shader samples lod = r * (levels - 1)")
+                if args.roughness_mapping == "linear" else
+                ("perceptual roughness r with r (2 - r) = level / (levels - 1) (Filament's "
+                 "cmgen), GGX alpha = r^2; a shader samples lod = (levels - 1) r (2 - r)"),
                 "integral": "P(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,"
                             " h = normalize(r + l) (split sum, n = v = r)",
                 "ktx2": "not written: no libktx Python binding installs here",
