@@ -408,14 +408,19 @@ def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain,
 
 # -- writing folders atomically -----------------------------------------------------------------
 
-def write_directory(path: str | os.PathLike, fill: Callable[[Path], None]) -> Path:
+def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
+                    marker: str = "manifest.json") -> Path:
     """Call `fill(tmpdir)` on a fresh folder beside `path`, then move it onto `path`.
 
-    An existing folder at `path` is replaced only once the new one is complete; a failure leaves
-    `path` as it was."""
+    An existing folder at `path` is replaced only once the new one is complete, and only if it
+    is empty or an earlier export (it holds `marker`): a folder of other files is never wiped.
+    A failure leaves `path` as it was."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UsageError(f"{path}: exists and is not a folder")
+    if path.is_dir() and any(path.iterdir()) and not (path / marker).is_file():
+        raise UsageError(f"{path}: a folder that holds other files (no {marker}); "
+                         "give a new or empty folder")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
     umask = os.umask(0)
