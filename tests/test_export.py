@@ -314,8 +314,10 @@ def test_write_directory_is_all_or_nothing(tmp_path):
         ex.write_directory(out, fail)
     assert sorted(p.name for p in out.iterdir()) == ["manifest.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["faces"]  # no temporary left
-    ex.write_directory(out, lambda d: (d / "manifest.json").write_text("{}")
-                       or (d / "new.txt").write_text("new"))
+    def fill(d):
+        (d / "manifest.json").write_text("{}")
+        (d / "new.txt").write_text("new")
+    ex.write_directory(out, fill)
     assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "new.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["faces"]
     # a folder of someone's other files is never replaced
