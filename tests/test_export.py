@@ -327,3 +327,48 @@ def test_write_directory_is_all_or_nothing(tmp_path):
     with pytest.raises(ValueError, match="other files"):
         ex.write_directory(other, lambda d: None)
     assert sorted(p.name for p in other.iterdir()) == ["keep.jpg"]
+
+
+def test_exported_faces_in_a_real_gl_cube_sampler(linear_file, tmp_path, vectors):
+    """The written px..nz files uploaded as they are to a GL cube texture (moderngl, headless
+    EGL) and sampled with the reference directions return L of those directions."""
+    moderngl = pytest.importorskip("moderngl")
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl")
+    except Exception as exc:  # no EGL driver here: the numpy tests above still hold
+        pytest.skip(f"no headless GL context: {exc}")
+    out = tmp_path / "faces"
+    assert main(["export", str(linear_file), "--format", "cube-faces", "--out", str(out),
+                 "--size", "32"]) == 0
+    faces = b"".join(np.ascontiguousarray(read_hdr_image(out / f"{n}.exr")).tobytes()
+                     for n in FACE_NAMES)
+    tex = ctx.texture_cube((32, 32), 3, faces, dtype="f4")
+    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    dirs = np.array([e["direction"] for e in vectors["cube_gl"]], dtype=np.float32)
+    prog = ctx.program(
+        vertex_shader="""#version 330
+            in vec2 pos; void main() { gl_Position = vec4(pos, 0.0, 1.0); }""",
+        fragment_shader=f"""#version 330
+            uniform samplerCube env; uniform vec3 dirs[{len(dirs)}]; out vec4 colour;
+            void main() {{ colour = vec4(texture(env, dirs[int(gl_FragCoord.x)]).rgb, 1.0); }}""")
+    prog["dirs"].value = [tuple(d) for d in dirs]
+    tex.use(0)
+    prog["env"].value = 0
+    vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4").tobytes())
+    vao = ctx.simple_vertex_array(prog, vbo, "pos")
+    fbo = ctx.framebuffer([ctx.renderbuffer((len(dirs), 1), 4, dtype="f4")])
+    fbo.use()
+    vao.render(moderngl.TRIANGLES)
+    got = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32).reshape(-1, 4)
+    ctx.release()
+    np.testing.assert_allclose(got[:, :3], linear_radiance(dirs), atol=5e-3)
+
+
+def test_ggx_filament_roughness_mapping():
+    """Filament's shaders look up lod = (L - 1) r (2 - r): the levels' r must satisfy it."""
+    rough = ex.ggx_roughness(5, "filament")
+    for k, (r, alpha) in enumerate(rough):
+        assert r * (2 - r) == pytest.approx(k / 4)
+        assert alpha == pytest.approx(r * r)
+    with pytest.raises(ValueError, match="roughness mapping"):
+        ex.ggx_roughness(5, "pmrem")
