@@ -428,6 +428,9 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the result is an ordinary folder
     try:
         fill(tmp)
+        for file in tmp.rglob("*"):  # io.atomic_write's temporaries are 0600
+            if file.is_file():
+                os.chmod(file, 0o666 & ~umask)
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
             os.replace(path, old / "x")
