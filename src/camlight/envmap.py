@@ -181,4 +181,9 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols, s: int
             dirs, ok = target.uv_to_direction(uv)
             acc += np.where(ok[:, None], source.sample(dirs), 0.0)
             count += ok
-    return acc / np.maximum(count, 1)[:, None]
+    empty = count == 0  # a rim pixel that only grazes a disk: its centre's (clamped) direction
+    if np.any(empty):
+        dirs, _ = target.pixel_directions(h, w)
+        acc[empty] = source.sample(dirs[rows[empty], cols[empty]])
+        count[empty] = 1
+    return acc / count[:, None]

@@ -14,6 +14,8 @@ pixels' solid angles sum to 4 pi and no energy is lost at the rim.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ._base import Projection, pixel_centres_uv
@@ -44,12 +46,19 @@ class MirrorBall(Projection):
     def solid_angles(self, height, width):
         # theta = 2 asin(r): d(omega) = sin(theta) d(theta) d(phi) = 4 r dr d(phi) = 4 dx dy,
         # integrated over the part of each pixel inside the disk.
-        return disk_solid_angles(height, width, lambda r: np.full_like(r, 4.0),
-                                 valid=pixels_touching_disk(height, width))
+        return _solid_angles(height, width).copy()
 
     def pixel_directions(self, height, width):
         uv = pixel_centres_uv(height, width)
         x, y, r = uv_to_disk(uv)
-        shrink = np.minimum(1.0, 1.0 / np.maximum(r, 1e-300))[..., None]
-        dirs, _ = self.uv_to_direction(disk_to_uv(x * shrink[..., 0], y * shrink[..., 0]))
-        return dirs, pixels_touching_disk(height, width)
+        shrink = np.minimum(1.0, 1.0 / np.maximum(r, 1e-300))
+        dirs, _ = self.uv_to_direction(disk_to_uv(x * shrink, y * shrink))
+        return dirs, _solid_angles(height, width) > 0
+
+
+@lru_cache(maxsize=8)
+def _solid_angles(height: int, width: int) -> np.ndarray:
+    omega = disk_solid_angles(height, width, lambda r: np.full_like(r, 4.0),
+                              valid=pixels_touching_disk(height, width))
+    omega.setflags(write=False)
+    return omega
