@@ -87,3 +87,11 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
 
 def test_preview_exposure():
     assert to_preview(np.full((1, 1, 3), 0.09, np.float32), exposure=2.0)[0, 0, 0] == 118  # 0.4614 * 255
+
+
+def test_atomic_write_gives_ordinary_permissions(tmp_path):
+    import os
+    mask = os.umask(0o022)
+    os.umask(mask)
+    path = io.write_json(tmp_path / "x.json", {"a": 1})
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
