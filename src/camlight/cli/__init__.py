@@ -16,7 +16,7 @@ from ..errors import CamlightError, UsageError
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
-COMMANDS = ("demo", "convert", "convert_map", "bench")
+COMMANDS = ("demo", "convert", "convert_map", "render", "lights", "combine", "export", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
