@@ -103,10 +103,18 @@ def test_flip_x_is_an_exact_mirror(projection, size, rng):
     envmap = EnvMap(rng.random((h, w, 3)).astype(np.float32), projection)
     flipped = ex.flip_x(envmap)
     dirs, valid = envmap.directions()
-    mirrored = dirs * [-1, 1, 1]
-    uv = proj.direction_to_uv(mirrored[valid])
-    rows = np.clip((uv[:, 1] * h).astype(int), 0, h - 1)
-    cols = np.clip((uv[:, 0] * w).astype(int), 0, w - 1)
+
+    def pixel_of(d):
+        uv = proj.direction_to_uv(d)
+        return (np.clip((uv[..., 1] * h).astype(int), 0, h - 1),
+                np.clip((uv[..., 0] * w).astype(int), 0, w - 1))
+
+    # the mirror ball's rim pixels whose centre lies outside the disk take the direction of
+    # the nearest rim point, which may read back in a neighbour: compare the others
+    r_self, c_self = pixel_of(dirs)
+    rr, cc = np.indices((h, w))
+    valid &= (r_self == rr) & (c_self == cc)
+    rows, cols = pixel_of(dirs[valid] * [-1, 1, 1])
     np.testing.assert_array_equal(flipped.data[valid], envmap.data[rows, cols])
 
 
