@@ -119,13 +119,17 @@ def resampler(source: str, source_shape: tuple[int, int], target: str, size: int
     s = int(supersample)
     offsets = (np.arange(s) + 0.5) / s - 0.5
     base = pixel_centres_uv(h, w)
-    _, valid = dst.uv_to_direction(base)
+    centre_dirs, valid = dst.pixel_directions(h, w)  # the projection's own valid pixels
     maps = []
     pad = 0
     for dy in offsets:
         for dx in offsets:
-            uv = base + np.array([dx / w, dy / h])
-            dirs, _ = dst.uv_to_direction(np.clip(uv, 0.0, 1.0))
+            if s == 1:
+                dirs = centre_dirs
+            else:
+                dirs, inside = dst.uv_to_direction(np.clip(base + np.array([dx / w, dy / h]),
+                                                           0.0, 1.0))
+                dirs = np.where(inside[..., None], dirs, centre_dirs)
             x, y, pad = _source_pixels(src.name, tuple(source_shape), dirs)
             maps.append((x, y))
     valid.setflags(write=False)
