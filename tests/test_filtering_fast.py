@@ -130,3 +130,12 @@ def test_bad_frames():
         pipe.process(np.zeros((61, 80, 3), np.float32))
     with pytest.raises(ValueError, match="unknown filter"):
         Settings(filter="fastest")
+
+
+def test_camera_that_covers_no_angular_pixel():
+    """A 10-degree camera on a 32 x 32 angular map: nothing known; every filter agrees."""
+    cam = Camera.from_degrees(64, 48, 10, 8)
+    frame = np.full((48, 64, 3), 0.5, np.float32)
+    for name in ("fast", "reference"):
+        est = Pipeline(cam, Settings(angular_size=32, output_size=8, filter=name)).process(frame)
+        assert est.filtered.centre_alpha == 1.0 and np.all(est.diffuse == 0)

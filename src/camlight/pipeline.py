@@ -213,8 +213,11 @@ class Pipeline:
         if op is None:
             raise UsageError(f"the fast path needs the 'fast' filter, not {self.settings.filter!r}")
         frame = self._frame_shape_only(frame_linear)
-        values = cv2.remap(frame, self._points_x, self._points_y, cv2.INTER_LINEAR,
-                           borderMode=cv2.BORDER_REPLICATE)
+        if self._points_x.size:
+            values = cv2.remap(frame, self._points_x, self._points_y, cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_REPLICATE)
+        else:  # the camera covers no pixel of the angular map: nothing is known
+            values = np.zeros(self._points_x.shape + (3,), np.float32)
         cells = op.cell_means(values)
         if not np.isfinite(cells).all():
             raise InputError("frame: NaN or infinite values where the camera sees; expected "
