@@ -1,33 +1,37 @@
-"""The fast, exact filter: the lobe integrals as one precomputed linear operator.
+"""The fast, exact filter: the lobe integrals as one precomputed linear operator
+(docs/filtering.md).
 
 DESIGN.md's key fact: for a fixed camera (and fixed settings) every step from a frame's linear
-radiance f to Q = (1 - alpha) P, and alpha itself, is linear and constant:
+radiance f to Q = (1 - alpha) P, and alpha itself, is linear and constant. The angular map is a
+bilinear lookup of the frame, so over its known pixels i (direction w_i, solid angle Omega_i)
 
-    Q(d) = sum_a W(d, w_a) Omega_a k_a A_a,    A_a = sum_t b_at f_t,
+    Q(d) = sum_i W(d, w_i) Omega_i v_i,     v_i = the frame read (bilinearly) where pixel i looks,
 
-over the M x M angular map's pixels a (direction w_a, solid angle Omega_a, known flag k_a), the
-map being a bilinear lookup A = B f of the frame (taps t with weights b_at), and W the normalized
-lobe (diffuse, or Phong of exponent s). So Q = G f with G = W diag(Omega k) B, constant.
+with W the normalized lobe (diffuse, or Phong of exponent s). The frame is read only at those
+points: the very values the paper's angular map holds, so this is the reference's quadrature,
+not an approximation of the frame. Making it cheap per frame:
 
-Making it cheap per frame:
+1. Cells. The points are averaged into cells of about 2 degrees of the frame, each weighted by
+   its share of the cell's solid angle, and the operator G is summed per cell. Exact where W is
+   constant over a cell (the glossy lobe of s = 32 is ~10 degrees wide).
+2. Mean removed. Q = G (f - mu) + (G 1) mu, mu the frame's weighted mean colour and G 1 =
+   1 - alpha precomputed in float64: a constant frame gives its constant (white furnace), and
+   the truncation below touches only what differs from the mean.
+3. Low rank. Each lobe's mean-free operator, on the rows whose lobe sees the frame at all, is
+   factored by a randomized SVD to the smallest rank within `tolerance` (relative Frobenius
+   residual), or kept dense where that is cheaper; both factors carry the row normalization,
+   so they give P, the lobe-weighted mean over the known directions, directly.
+4. Compact maps. alpha is constant per camera (shared, read-only maps); P and the final maps
+   are computed on the compact rows and spread onto the N x N map with one take each.
 
-1. Cells. The frame is averaged over a small grid of cells (about 1.25 degrees each for the
-   default webcam; the glossy lobe of s = 32 is ~10 degrees wide), and G is summed over each
-   cell's pixels: G_cell = sum_{t in cell} G_t. This is exact when f is constant over a cell,
-   and the error is the lobe's variation across a cell times the frame's variation within it.
-2. Mean removed. Q = G (f - mu) + (G 1) mu with mu the frame's mean colour and G 1 = 1 - alpha
-   precomputed exactly: a constant frame gives the constant (white furnace) whatever follows.
-3. Low rank. The diffuse operator is very smooth: a truncated SVD, G ~ U S V^T, keeps the
-   relative Frobenius residual below `tolerance` with a few dozen ranks. The glossy operator is
-   nearly full rank on the output pixels its lobe reaches; it is kept dense on exactly those
-   rows (the others have 1 - alpha below 1e-6 and get Q = (1 - alpha) mu), or factored when
-   that is cheaper.
+The border mode (a prefill) adds the frame's perimeter pixels as points: each unseen angular
+pixel reads the border pixel nearest in image space, i.e. bilinear taps on the perimeter.
 
-A frame then costs one area downsample and a few small matrix products; the result is
+A frame then costs one small remap (the points) and a few small matrix products; the result is
 deterministic (identical frames give bit-identical outputs) and noise-free.
 
-The same machinery filters a given angular map with its mask (`FastFilter.filter`), taking the
-angular map itself as the "frame": cells are blocks of its pixels, averaged over known pixels.
+The same machinery filters a given angular map with its mask (`FastFilter`, the registry's
+interface): the map itself is the source, cells are blocks of its pixels.
 """
 
 from __future__ import annotations
@@ -42,7 +46,16 @@ from ..errors import InputError
 from ._base import FilterResult
 from .reference import _lobe_power, _source_geometry, output_directions
 
-__all__ = ["FastFilter", "LinearFilterOperator", "build_operator", "downsample"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "FastFilter",
+    "LinearFilterOperator",
+    "Quadrature",
+    "angular_quadrature",
+    "build_operator",
+    "camera_quadrature",
+    "default_cells",
+]
 
 #: relative Frobenius residual allowed in the truncated SVD of the (mean-free) operators
 DEFAULT_TOLERANCE = 1e-2
