@@ -18,11 +18,13 @@ at 600 x 600) and is exactly 0 where every source pixel is known; P is 0 where a
 everything known, P is the filtered map itself, D(n) or G(r) of DESIGN.md, normalized by the
 quadrature sum so that a constant map gives back its constant exactly (white furnace).
 
-Cost: (N^2 + 1) x (known source pixels) lobe evaluations, one cosine matrix shared by both
-lobes, chunked by `_CHUNK_PIXELS` source pixels: float32 within a chunk (relative error ~1e-6,
-far below any tolerance it serves), float64 across chunks. Only known pixels are visited.
+Cost: (N^2 + 1) x (known source pixels) lobe evaluations at most, one cosine matrix shared by
+both lobes, over chunks of `_CHUNK_PIXELS` source pixels taken in 16 x 16 tiles (compact on the
+sphere): a chunk skips the axes its cone cannot reach (exact zeros of max(0, a.w); for the glossy
+lobe also terms below 1e-12 of its peak). float32 within a chunk (relative error ~1e-6, far
+below any tolerance it serves), float64 across chunks. Only known pixels are visited.
 Directions and solid angles are cached per (projection, shape), output directions per N. A
-256 x 128 lat-long map takes ~1-3 s here; downsample larger panoramas first for speed (the
+256 x 128 lat-long map takes ~1 s here; downsample larger panoramas first for speed (the
 glossy lobe of s = 32 is ~10 degrees wide: 1.4-degree pixels integrate it to ~0.1 %).
 """
 
@@ -44,7 +46,10 @@ __all__ = ["ReferenceFilter", "exact_filter", "exact_maps"]
 _CHUNK_BYTES = 64 * 2**20
 #: source pixels per chunk: the float32 sums of one chunk carry ~1e-6 relative error at most;
 #: chunks are accumulated in float64
-_CHUNK_PIXELS = 2048
+_CHUNK_PIXELS = 512
+#: glossy terms below this fraction of the lobe's peak, max(0, a.w)^s < 1e-12, are skipped
+#: where a whole chunk lies beyond them (their sum is far below float32 rounding)
+_GLOSSY_CUTOFF = 1e-12
 
 
 @lru_cache(maxsize=8)
@@ -94,18 +99,47 @@ def _lobe_sums(axes: np.ndarray, dirs: np.ndarray, columns: np.ndarray, exponent
 
         sum_j max(0, a . w_j) c_j   and   sum_j max(0, a . w_j)^s c_j,
 
-    axes (A, 3), dirs (P, 3), columns (P, C) -> two (A, C) arrays. One cosine matrix per chunk
-    serves both lobes."""
+    axes (A, 3), dirs (P, 3), columns (P, C) -> two (A, C) arrays. `dirs` should come in
+    spatially compact runs (see `_compact_order`): per chunk, the axes whose lobe cannot reach
+    the chunk's bounding cone (centre c, radius rho) are skipped. For the diffuse lobe that
+    skips exact zeros (angle(a, c) >= 90 deg + rho); for the glossy lobe it also skips terms
+    below `_GLOSSY_CUTOFF` of the lobe's peak. One cosine matrix per chunk serves both lobes."""
     diffuse = np.zeros((axes.shape[0], columns.shape[1]))
     glossy = np.zeros_like(diffuse)
     chunk = max(1, min(_CHUNK_PIXELS, _CHUNK_BYTES // (4 * axes.shape[0])))
     axes32 = axes.astype(np.float32)
+    reach_g = math.acos(min(1.0, _GLOSSY_CUTOFF ** (1.0 / exponent)))
     for start in range(0, dirs.shape[0], chunk):
+        d = dirs[start:start + chunk]
         cols = columns[start:start + chunk].astype(np.float32)
-        cosines = _lobe_power(axes32 @ dirs[start:start + chunk].T.astype(np.float32), 1.0)
-        diffuse += cosines @ cols
-        glossy += _lobe_power(cosines, exponent) @ cols
+        centre = d.sum(axis=0)
+        norm = np.linalg.norm(centre)
+        cos_rho = float((d @ (centre / norm)).min()) if norm > 0 else -1.0
+        if cos_rho > 0:
+            rho = math.acos(min(cos_rho, 1.0)) + 1e-6
+            a_c = axes @ (centre / norm)
+            rows_d = np.flatnonzero(a_c > math.cos(min(math.pi, math.pi / 2 + rho)))
+            keep_g = a_c[rows_d] > math.cos(min(math.pi, reach_g + rho))
+        else:
+            rows_d = np.arange(axes.shape[0])
+            keep_g = np.ones(axes.shape[0], bool)
+        if rows_d.size == 0:
+            continue
+        cosines = _lobe_power(axes32[rows_d] @ d.T.astype(np.float32), 1.0)
+        diffuse[rows_d] += cosines @ cols
+        if keep_g.all():
+            glossy[rows_d] += _lobe_power(cosines, exponent) @ cols
+        elif keep_g.any():
+            glossy[rows_d[keep_g]] += _lobe_power(cosines[keep_g], exponent) @ cols
     return diffuse, glossy
+
+
+def _compact_order(shape: tuple[int, int], index: np.ndarray, tile: int = 16) -> np.ndarray:
+    """An order of flat pixel indices of an (H, W) image by tile x tile blocks, so that the
+    chunks of `_lobe_sums` are compact on the sphere."""
+    rows, cols = np.divmod(index, shape[1])
+    key = (rows // tile) * (shape[1] // tile + 1) + cols // tile
+    return np.argsort(key, kind="stable")
 
 
 def _lobes(axes, dirs, omega, radiance, glossy_exponent):
@@ -164,6 +198,7 @@ def exact_filter(envmap: EnvMap, output_size: int = 64, glossy_exponent: float =
         keep = keep & mask.reshape(-1)
     all_known = mask is None or bool(np.all(mask.reshape(-1)[omega > 0]))
     idx = np.nonzero(keep)[0]
+    idx = idx[_compact_order((h, w), idx)]
     radiance = envmap.data.reshape(-1, 3)[idx].astype(np.float64)
     axes, valid = output_directions(int(output_size))
     lobes = _lobes(axes, dirs[idx], omega[idx], radiance, glossy_exponent)
