@@ -24,7 +24,7 @@ sphere): a chunk skips the axes its cone cannot reach (exact zeros of max(0, a.w
 lobe also terms below 1e-12 of its peak). float32 within a chunk (relative error ~1e-6, far
 below any tolerance it serves), float64 across chunks. Only known pixels are visited.
 Directions and solid angles are cached per (projection, shape), output directions per N. A
-256 x 128 lat-long map takes ~1 s here; downsample larger panoramas first for speed (the
+256 x 128 lat-long map takes 1-2 s here; downsample larger panoramas first for speed (the
 glossy lobe of s = 32 is ~10 degrees wide: 1.4-degree pixels integrate it to ~0.1 %).
 """
 
