@@ -232,6 +232,7 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         _say("  skylibs is not installed (pip install camlight[bench]): not compared")
     else:
         sky = EnvironmentMap(angular.astype(np.float64), "angular")
+        _time(lambda: sky.copy().convertTo("latlong", 256), 3)  # warm up, as camlight was
         skylibs_ms = _median_ms(_time(lambda: sky.copy().convertTo("latlong", 256),
                                       max(10, min(frames, 30))))
 
