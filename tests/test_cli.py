@@ -114,7 +114,8 @@ def test_convert_map_round_trip(tmp_path, shared_data):
 def test_convert_map_errors(tmp_path):
     io.write_hdr_image(tmp_path / "odd.exr", np.ones((30, 47, 3), np.float32))
     r = camlight("convert-map", tmp_path / "odd.exr", tmp_path / "o.exr", "--to", "angular")
-    assert r.returncode == 1 and "--from" in r.stderr and not (tmp_path / "o.exr").exists()
+    assert r.returncode == 1 and "cannot tell the projection" in r.stderr
+    assert not (tmp_path / "o.exr").exists()
     r = camlight("convert-map", tmp_path / "odd.exr", tmp_path / "o.txt", "--to", "angular")
     assert r.returncode == 2 and ".exr" in r.stderr
     r = camlight("convert-map", tmp_path / "odd.exr", tmp_path / "o.exr", "--to", "sphere")

@@ -6,10 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..envmap import EnvMap
-from ..errors import InputError, UsageError
-from ..io import HDR_EXTENSIONS, read_hdr_image, write_hdr_image, write_png
 from ..colour import auto_exposure
+from ..combine import load_envmap
+from ..errors import UsageError
+from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
 from . import positive_int
 
@@ -24,31 +24,18 @@ def add_parser(subparsers) -> None:
     p.add_argument("output", metavar="OUT", help="output file (.exr, .hdr or .png)")
     p.add_argument("--to", required=True, choices=sorted(PROJECTIONS), help="output projection")
     p.add_argument("--from", dest="source", choices=sorted(PROJECTIONS), default=None,
-                   help="input projection (default: from the aspect: 2:1 lat-long, 1:6 cube, "
-                        "1:1 angular)")
+                   help="input projection (default: from the aspect: 2:1 lat-long, 1:6 cube "
+                        "strip, 4:3 horizontal cross, 1:1 angular)")
     p.add_argument("--size", type=positive_int, default=None,
                    help="output height in pixels (face size for a cube; default: like the input)")
     p.set_defaults(func=run)
-
-
-def guess_projection(height: int, width: int, path: str) -> str:
-    if width == 2 * height:
-        return "latlong"
-    if height == 6 * width:
-        return "cube"
-    if width == height:
-        return "angular"
-    raise InputError(f"{path}: cannot tell the projection of a {width}x{height} map "
-                     "(expected 2:1 lat-long, 1:1 angular or mirror ball, 1:6 cube); use --from")
 
 
 def run(args: argparse.Namespace) -> int:
     ext = Path(args.output).suffix.lower()
     if ext not in HDR_EXTENSIONS + (".png",):
         raise UsageError(f"{args.output}: expected an .exr, .hdr or .png output, got {ext!r}")
-    data = read_hdr_image(args.input)
-    source = args.source or guess_projection(data.shape[0], data.shape[1], args.input)
-    envmap = EnvMap(data, source)
+    envmap = load_envmap(args.input, args.source)
     out = envmap.convert(args.to, args.size)
     if ext == ".png":
         write_png(args.output, out.data, auto_exposure(out.data))

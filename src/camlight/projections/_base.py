@@ -11,7 +11,14 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-__all__ = ["Projection", "pixel_centres_uv"]
+__all__ = ["Projection", "bilinear_split", "pixel_centres_uv"]
+
+
+def bilinear_split(x: np.ndarray, y: np.ndarray):
+    """Continuous pixel coordinates -> integer corners (x0, y0) and fractions (fx, fy)."""
+    x0 = np.floor(x)
+    y0 = np.floor(y)
+    return x0.astype(np.int64), y0.astype(np.int64), x - x0, y - y0
 
 
 def pixel_centres_uv(height: int, width: int) -> np.ndarray:
@@ -56,12 +63,7 @@ class Projection(ABC):
         Returns the four columns/rows (x0, x1, y0, y1) and weights (fx, fy). The default clamps to
         the image; the lat-long map wraps in x and the cube clamps within each face.
         """
-        x0 = np.floor(x)
-        y0 = np.floor(y)
-        fx = x - x0
-        fy = y - y0
-        x0 = x0.astype(np.int64)
-        y0 = y0.astype(np.int64)
+        x0, y0, fx, fy = bilinear_split(x, y)
         x1 = np.clip(x0 + 1, 0, width - 1)
         y1 = np.clip(y0 + 1, 0, height - 1)
         x0 = np.clip(x0, 0, width - 1)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._base import Projection
+from ._base import Projection, bilinear_split
 
 __all__ = ["Cube", "FACE_NAMES"]
 
@@ -110,12 +110,7 @@ class Cube(Projection):
         n = width
         face = np.clip(np.floor((y + 0.5) / n), 0, 5).astype(np.int64)
         lo = face * n
-        x0 = np.floor(x)
-        y0 = np.floor(y)
-        fx = x - x0
-        fy = y - y0
-        x0 = x0.astype(np.int64)
-        y0 = y0.astype(np.int64)
+        x0, y0, fx, fy = bilinear_split(x, y)
         x1 = np.clip(x0 + 1, 0, n - 1)
         x0 = np.clip(x0, 0, n - 1)
         y1 = np.clip(y0 + 1, lo, lo + n - 1)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._base import Projection
+from ._base import Projection, bilinear_split
 
 __all__ = ["LatLong"]
 
@@ -39,12 +39,7 @@ class LatLong(Projection):
         return np.repeat(rows[:, None], width, axis=1)
 
     def clamp_pixel(self, x, y, height, width):
-        x0 = np.floor(x)
-        y0 = np.floor(y)
-        fx = x - x0
-        fy = y - y0
-        x0 = x0.astype(np.int64)
-        y0 = y0.astype(np.int64)
+        x0, y0, fx, fy = bilinear_split(x, y)
         x1 = (x0 + 1) % width
         x0 = x0 % width
         y1 = np.clip(y0 + 1, 0, height - 1)
