@@ -139,3 +139,14 @@ def test_camera_that_covers_no_angular_pixel():
     for name in ("fast", "reference"):
         est = Pipeline(cam, Settings(angular_size=32, output_size=8, filter=name)).process(frame)
         assert est.filtered.centre_alpha == 1.0 and np.all(est.diffuse == 0)
+
+
+def test_fast_filter_white_furnace_on_a_full_map():
+    m = 64
+    _, valid = ANG.pixel_directions(m, m)
+    image = np.where(valid[..., None], np.float32(0.8), 0).astype(np.float32)
+    res = make_filter("fast", output_size=16).filter(image, valid)
+    _, out_valid = ANG.pixel_directions(16, 16)
+    np.testing.assert_allclose(res.p_diffuse[out_valid], 0.8, rtol=1e-6)
+    np.testing.assert_allclose(res.p_glossy[out_valid], 0.8, rtol=1e-6)
+    assert np.all(res.alpha_diffuse == 0) and res.centre_alpha == 0.0
