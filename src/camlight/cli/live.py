@@ -1,0 +1,200 @@
+"""`camlight live`: lighting from every frame of a camera, video, image sequence or simulation."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+
+from ..errors import UsageError
+from . import finite_float, positive_int
+
+_EPILOG = """\
+sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
+(image glob or folder), sim:PANORAMA.exr or sim:demo (simulated webcam turning around a
+panorama).
+
+exit codes: 0 done (--frames reached, video ended, preview closed); 1 bad input (unreadable
+video, bad config, unwritable DIR); 2 bad usage; 3 camera could not be opened; 4 camera or
+stream stopped delivering (last outputs kept); 130 Ctrl-C, 143 SIGTERM (outputs intact).
+
+The camera can be stated once in a config file (TOML; --config, $CAMLIGHT_CONFIG or
+~/.config/camlight/camera.toml): source, fov, resolution, fps, mirrored, projection, widen,
+exposure_lock. Options on the command line win. See docs/live.md.
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "live", help="lighting from every frame of a camera, video or image sequence",
+        description="Estimate the lighting from every frame of a live source: the latest maps "
+                    "in DIR (atomically), or one JSON line per frame on stdout.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    src = p.add_argument_group("source")
+    src.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
+                     "sim:PANORAMA (default: the config file's)")
+    src.add_argument("--config", type=Path, help="camera config file (TOML)")
+    src.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
+                     "common webcam; see docs/live.md for others)")
+    src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
+                     help="the feed is mirrored (a selfie view)")
+    src.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
+                     help="camera model (default pinhole)")
+    src.add_argument("--widen", type=finite_float, default=None,
+                     help="widen the field of view by this factor (paper section 6.4)")
+    src.add_argument("--resolution", help="camera resolution to ask for, WxH (the simulated "
+                     "webcam's size; default 640x480)")
+    src.add_argument("--fps", type=finite_float, help="camera frame rate to ask for; the pace "
+                     "of an image sequence or the simulation (default 30)")
+    src.add_argument("--exposure-lock", action=argparse.BooleanOptionalAction, default=None,
+                     help="turn the camera's auto exposure off (where the backend can)")
+    src.add_argument("--loop", action="store_true", help="loop a video file")
+    src.add_argument("--sim-turn", type=finite_float, default=10.0, metavar="DEG_PER_S",
+                     help="simulated webcam: turning speed (default 10 deg/s)")
+    src.add_argument("--sim-noise", type=finite_float, default=0.0, metavar="STD",
+                     help="simulated webcam: Gaussian sensor noise in encoded units (0..1)")
+
+    out = p.add_argument_group("output")
+    out.add_argument("--out", "-o", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("--every", type=positive_int, metavar="N",
+                     help="write every Nth frame to DIR/frame_NNNNNN/ instead of the latest")
+    out.add_argument("--jsonl", action="store_true",
+                     help="one JSON line per processed frame on stdout (nothing else there)")
+    out.add_argument("--smooth", type=finite_float, default=0.1, metavar="HALF_LIFE_S",
+                     help="temporal smoothing half-life in seconds (default 0.1; 0 = off)")
+    out.add_argument("--frames", type=positive_int, metavar="N", help="stop after N frames")
+    pace = out.add_mutually_exclusive_group()
+    pace.add_argument("--realtime", dest="realtime", action="store_const", const=True,
+                      default=None, help="pace files at their frame rate (cameras' default)")
+    pace.add_argument("--as-fast-as-possible", dest="realtime", action="store_const",
+                      const=False, help="process frames as fast as possible (files' default)")
+    out.add_argument("--quiet", "-q", action="store_true", help="no status line")
+    out.add_argument("--preview", action="store_true",
+                     help="show the frame and maps in a window (needs camlight[gl])")
+
+    pipe = p.add_argument_group("pipeline (as in convert)")
+    pipe.add_argument("--filter", default=None, help="filter (default: the pipeline's)")
+    pipe.add_argument("--samples", type=positive_int, default=None,
+                      help="Monte Carlo samples per output pixel")
+    pipe.add_argument("--size", type=positive_int, default=None,
+                      help="output map size N (N x N angular; default 64)")
+    pipe.add_argument("--extrapolation", default="average",
+                      help="average | border | constant:R,G,B (default average)")
+    pipe.add_argument("--seed", type=int, default=None, help="random seed")
+    p.set_defaults(func=run)
+
+
+def _source_options(args, config: dict):
+    from ..camera import parse_fov
+    from ..sources import SourceOptions, options_from_config, parse_resolution
+
+    fields = options_from_config(config)
+    if args.fov is not None:
+        fields["fov_deg"] = parse_fov(args.fov)
+    if args.resolution is not None:
+        fields["width"], fields["height"] = parse_resolution(args.resolution)
+    for name in ("mirrored", "projection", "widen", "fps", "exposure_lock"):
+        value = getattr(args, name)
+        if value is not None:
+            fields[name] = value
+    if args.fps is not None and not args.fps > 0:
+        raise UsageError(f"--fps: expected a rate > 0, got {args.fps}")
+    if args.sim_noise < 0:
+        raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
+    return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
+                         seed=args.seed)
+
+
+def _settings(args):
+    from ..extrapolation import parse_extrapolation
+    from ..filtering import FILTERS
+    from ..pipeline import Settings
+
+    kw = {"extrapolation": parse_extrapolation(args.extrapolation), "seed": args.seed}
+    if args.filter is not None:
+        if args.filter not in FILTERS:
+            raise UsageError(f"--filter: unknown filter {args.filter!r}; expected one of: "
+                             f"{', '.join(FILTERS)}")
+        kw["filter"] = args.filter
+    if args.samples is not None:
+        kw["samples"] = args.samples
+    if args.size is not None:
+        kw["output_size"] = args.size
+    return Settings(**kw)
+
+
+def _preview_window(width: int, height: int):
+    try:
+        from ..render.window import PreviewWindow
+    except ImportError as exc:
+        raise UsageError(f"--preview needs the GL preview window (camlight.render.window with "
+                         f"moderngl and glfw: pip install 'camlight[gl]'): {exc}") from None
+    try:
+        return PreviewWindow(width, height)
+    except Exception as exc:  # no display, no GL: the window library's own error
+        raise UsageError(f"--preview: could not open a window ({exc}); run without --preview "
+                         f"or with a display (DISPLAY / Xvfb)") from None
+
+
+def run(args) -> int:
+    from ..live import EXIT_TERMINATED, LiveOptions, run_live
+    from ..pipeline import Pipeline
+    from ..sources import DEFAULT_FOV_DEG, load_config, open_source
+
+    config = load_config(args.config)
+    spec = args.source if args.source is not None else config.get("source")
+    if spec is None:
+        raise UsageError("--source is required (a camera index, a video, an image glob or "
+                         "sim:PANORAMA), or set `source` in the config file")
+    options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
+                          smooth_half_life_s=args.smooth, frames=args.frames,
+                          realtime=args.realtime, quiet=args.quiet)
+    source_options = _source_options(args, config)
+    settings = _settings(args)
+    err = sys.stderr
+    say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
+                                                                      file=err))
+    if source_options.fov_deg is None:
+        say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
+            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
+            f"docs/live.md for yours")
+    source = open_source(spec, source_options, loop=args.loop)
+    try:  # run_live closes the source; before it, an error must close it here
+        for note in source.notes:
+            say(note)
+        camera = source_options.camera(source.width, source.height)
+        pipeline = Pipeline(camera, settings)
+        preview = _preview_window(source.width, source.height) if args.preview else None
+        fov = source_options.fov_deg or DEFAULT_FOV_DEG
+        say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:g}x{fov[1]:g} deg "
+            f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "
+            f"{settings.filter}; smoothing half-life {options.smooth_half_life_s:g} s"
+            f"{'; writing ' + str(args.out) if args.out else ''}")
+        terminated = []
+
+        def on_term(signum, frame):
+            terminated.append(signum)
+            raise KeyboardInterrupt
+
+        previous = signal.signal(signal.SIGTERM, on_term)
+        try:
+            result = run_live(source, pipeline, options, preview=preview)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+            if preview is not None:
+                preview.close()
+    except BaseException:
+        source.close()
+        raise
+    if terminated and result.reason == "interrupted":
+        result.reason, result.exit_code = "terminated", EXIT_TERMINATED
+        result.message = "terminated; the outputs are intact"
+    summary = (f"{result.frames} frames in {result.elapsed_s:.2f} s ({result.fps:.1f} fps), "
+               f"latency median {result.latency_ms(50):.1f} ms, p95 {result.latency_ms(95):.1f} "
+               f"ms, dropped {result.dropped}")
+    if result.exit_code:
+        print(f"camlight live: error: {result.message}; {summary}", file=err)
+    else:
+        say(f"{result.message + '; ' if result.message else ''}{summary}")
+    return result.exit_code

@@ -1,0 +1,524 @@
+"""The live loop: frames in, lighting out, every frame (docs/live.md).
+
+    capture thread ──newest frame──> pipeline ─> hook ─> smoothing ─┬─> --jsonl line on stdout
+    (decodes, keeps only                                            ├─> writer thread -> DIR
+     the newest; drops counted)                                     └─> status line on stderr
+
+- Capture runs on its own thread and hands over only the newest frame: a camera never builds a
+  backlog, and a frame the pipeline had no time for is dropped and counted. A file source run
+  as fast as possible hands over every frame instead (nothing is dropped; the decoder waits).
+- The pipeline runs on every frame handed over, with whatever filter `Settings` names.
+- An optional hook (any callable Estimate -> Estimate) is applied to each estimate, for
+  example to combine it with stored maps.
+- Temporal smoothing is exponential on the frame clock t (media time for files, capture time
+  for cameras): s <- s + w (x - s), w = 1 - 2^(-dt / h), h the half-life in seconds, dt the time
+  since the previous processed frame. A frame's weight halves every h seconds whatever the
+  frame rate; for a static scene with independent noise of variance v per frame the smoothed
+  variance is v w / (2 - w).
+- The latest maps go to DIR atomically (each file written beside its name, then renamed) by a
+  writer thread that always writes the newest estimate, so slow disks cost no frames; with
+  `every` = N every Nth frame goes to its own numbered folder instead, none skipped.
+
+Exit codes (`LiveResult.exit_code`, the command's status): see `EXIT_CODES`.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import os
+import queue
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from .colour import auto_exposure, luminance
+from .errors import CamlightError, InputError, UsageError
+from .io import write_hdr_image, write_json, write_png
+from .pipeline import Estimate, Pipeline
+from .projections import get_projection
+from .sources import Frame, Source, SourceLostError
+
+__all__ = [
+    "EXIT_CODES",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "EXIT_SOURCE_LOST",
+    "EXIT_SOURCE_OPEN",
+    "ExponentialSmoother",
+    "LiveOptions",
+    "LiveResult",
+    "dominant_light",
+    "run_live",
+    "write_maps",
+]
+
+EXIT_OK = 0            # --frames reached, a file or sequence ended, the preview window closed
+EXIT_INPUT = 1         # bad input: unreadable video or image, bad config, unwritable DIR
+EXIT_USAGE = 2         # bad usage: an impossible option
+EXIT_SOURCE_OPEN = 3   # the camera (or stream) could not be opened
+EXIT_SOURCE_LOST = 4   # the camera or stream stopped delivering mid-run (last outputs kept)
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT); 143 for SIGTERM. Outputs intact.
+EXIT_TERMINATED = 143
+
+EXIT_CODES = {
+    EXIT_OK: "done: --frames reached, the video or image sequence ended, or the preview closed",
+    EXIT_INPUT: "bad input: an unreadable video or image, a bad config file, an unwritable DIR",
+    EXIT_USAGE: "bad usage: an impossible option",
+    EXIT_SOURCE_OPEN: "the camera or stream could not be opened",
+    EXIT_SOURCE_LOST: "the camera or stream stopped delivering frames (the last outputs are kept)",
+    EXIT_INTERRUPTED: "interrupted by Ctrl-C (outputs intact)",
+    EXIT_TERMINATED: "terminated by SIGTERM (outputs intact)",
+}
+
+MAP_FILES = ("diffuse.exr", "glossy.exr", "diffuse.png", "glossy.png", "estimate.json")
+
+
+@dataclass(frozen=True)
+class LiveOptions:
+    """How the live loop runs.
+
+    out_dir : where the maps go (None: nowhere).
+    every : None for the latest maps in `out_dir`; N to write every Nth frame to its own folder
+        `out_dir/frame_000120/` instead.
+    jsonl : one JSON line per processed frame on `stdout`.
+    smooth_half_life_s : the smoothing half-life in seconds on the frame clock; 0 = off.
+    frames : stop after this many processed frames (None: until the source ends).
+    realtime : True to pace the source at its own rate (frames the pipeline has no time for are
+        dropped), False to go as fast as possible; None for the source's default (cameras and
+        the simulation real time, files as fast as possible).
+    quiet : no status line or notes on stderr (errors are still reported by the caller).
+    """
+
+    out_dir: Path | None = None
+    every: int | None = None
+    jsonl: bool = False
+    smooth_half_life_s: float = 0.1
+    frames: int | None = None
+    realtime: bool | None = None
+    quiet: bool = False
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
+            raise UsageError(f"--smooth: expected a half-life >= 0 seconds, got "
+                             f"{self.smooth_half_life_s}")
+        if self.every is not None and self.every < 1:
+            raise UsageError(f"--every: expected a number >= 1, got {self.every}")
+        if self.every is not None and self.out_dir is None:
+            raise UsageError("--every needs --out DIR")
+
+
+@dataclass
+class LiveResult:
+    """What a live run did. `reason`: frames, end, lost, interrupted, terminated, closed,
+    stdout-closed."""
+
+    frames: int = 0
+    dropped: int = 0
+    elapsed_s: float = 0.0
+    latencies_ms: list[float] = field(default_factory=list)
+    reason: str = "end"
+    message: str = ""
+    exit_code: int = EXIT_OK
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+    def latency_ms(self, q: float = 50.0) -> float:
+        return float(np.percentile(self.latencies_ms, q)) if self.latencies_ms else float("nan")
+
+
+class ExponentialSmoother:
+    """Exponential smoothing with a half-life on the frame clock.
+
+    For each value x at time t: s <- x at the first frame (or when the clock goes back, as when
+    a video loops), else s <- s + w (x - s) with w = 1 - 2^(-(t - t_prev) / h). h = 0 turns
+    smoothing off (w = 1). The weight of a frame seen dt seconds ago is proportional to
+    2^(-dt/h), independent of the frame rate.
+    """
+
+    def __init__(self, half_life_s: float):
+        self.half_life_s = float(half_life_s)
+        self._state: dict[str, np.ndarray] | None = None
+        self._time: float | None = None
+
+    def weight(self, dt: float) -> float:
+        if self.half_life_s <= 0:
+            return 1.0
+        return 1.0 - 2.0 ** (-dt / self.half_life_s)
+
+    def update(self, time_s: float, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Smoothed copies of `values` (new arrays every call: safe to hand to another
+        thread)."""
+        if self._state is None or self._time is None or time_s < self._time:
+            self._state = {k: np.array(v, dtype=np.float32 if v.dtype == np.float32
+                                       else np.float64) for k, v in values.items()}
+        else:
+            w = self.weight(time_s - self._time)
+            self._state = {k: s + (np.asarray(values[k], s.dtype) - s) * s.dtype.type(w)
+                           for k, s in self._state.items()}
+        self._time = time_s
+        return self._state
+
+
+def dominant_light(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> dict:
+    """The brightest direction of the glossy map (the radiance filtered by the Phong lobe, a
+    smoothed radiance estimate) and its linear RGB radiance there.
+
+    Returns {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b]}.
+    """
+    y = np.where(valid, luminance(glossy), -np.inf)
+    i = int(np.argmax(y))
+    row, col = divmod(i, glossy.shape[1])
+    return {"direction": [round(float(c), 6) for c in dirs[row, col]],
+            "rgb": [round(float(c), 7) for c in glossy[row, col]]}
+
+
+def write_maps(folder: Path, record: dict, diffuse: np.ndarray, glossy: np.ndarray) -> None:
+    """Write one estimate to `folder`: diffuse.exr, glossy.exr, their PNG previews and
+    estimate.json, each atomically; estimate.json last, so that when it names frame n the maps
+    are of frame n or newer."""
+    folder.mkdir(parents=True, exist_ok=True)
+    write_hdr_image(folder / "diffuse.exr", diffuse)
+    write_hdr_image(folder / "glossy.exr", glossy)
+    k = auto_exposure(diffuse)  # one exposure for both previews, so they compare
+    write_png(folder / "diffuse.png", diffuse, k)
+    write_png(folder / "glossy.png", glossy, k)
+    write_json(folder / "estimate.json", record)
+
+
+# -- threads -------------------------------------------------------------------------------
+
+class _Handoff:
+    """One slot between the capture thread and the loop. `lossless`: the producer waits for
+    the slot to empty; otherwise a new frame replaces an untaken one (counted as dropped)."""
+
+    def __init__(self, lossless: bool):
+        self.lossless = lossless
+        self.cond = threading.Condition()
+        self.slot: Frame | None = None
+        self.dropped = 0
+        self.finished = False
+        self.error: BaseException | None = None
+        self.closed = False
+        self.read_s: dict[int, float] = {}  # frame index -> seconds its read took (lossless)
+
+    def put(self, frame: Frame, read_s: float = 0.0) -> bool:
+        with self.cond:
+            while self.lossless and self.slot is not None and not self.closed:
+                self.cond.wait(0.1)
+            if self.closed:
+                return False
+            if self.slot is not None:
+                self.dropped += 1
+            if self.lossless:
+                self.read_s[frame.index] = read_s
+            self.slot = frame
+            self.cond.notify_all()
+            return True
+
+    def finish(self, error: BaseException | None = None) -> None:
+        with self.cond:
+            self.finished, self.error = True, error
+            self.cond.notify_all()
+
+    def get(self) -> Frame | None:
+        """The newest frame, or None when the source has finished (see `error`).
+
+        Lossless (a file as fast as possible): the decoder reads one frame ahead, so the
+        frame's latency clock starts when the loop takes it, less the time its reading and
+        decoding took; otherwise it starts when the frame was read."""
+        with self.cond:
+            while self.slot is None and not self.finished:
+                self.cond.wait(0.1)
+            frame, self.slot = self.slot, None
+            self.cond.notify_all()
+        if frame is not None and self.lossless:
+            read_s = self.read_s.pop(frame.index, 0.0)
+            frame = replace(frame, captured_at=time.perf_counter() - read_s)
+        return frame
+
+    def close(self) -> None:
+        with self.cond:
+            self.closed = True
+            self.cond.notify_all()
+
+
+def _capture(source: Source, handoff: _Handoff, realtime: bool, fps: float | None) -> None:
+    """The capture thread: read, decode, pace (files in real time), hand over."""
+    start = time.perf_counter()
+    try:
+        while not handoff.closed:
+            t0 = time.perf_counter()
+            frame = source.read()
+            read_s = time.perf_counter() - t0
+            if frame is None:
+                break
+            if realtime and source.kind in ("video", "images", "sim") and fps:
+                delay = start + frame.time_s - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+                frame = Frame(frame.index, frame.time_s, time.perf_counter(), frame.linear,
+                              frame.exposure)
+            if not handoff.put(frame, read_s):
+                break
+    except BaseException as exc:  # handed to the loop, which reports it
+        handoff.finish(exc)
+        return
+    handoff.finish(None)
+
+
+class _Writer:
+    """Writes estimates on its own thread: the newest one (latest mode), or every one handed
+    over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
+
+    def __init__(self, out_dir: Path, numbered: bool):
+        self.out_dir = out_dir
+        self.numbered = numbered
+        self.error: BaseException | None = None
+        self.written = 0
+        self._cond = threading.Condition()
+        self._pending = None
+        self._queue: queue.Queue = queue.Queue(maxsize=4)
+        self._stop = False
+        self._thread = threading.Thread(target=self._run, name="camlight-writer", daemon=True)
+        self._thread.start()
+
+    def submit(self, record: dict, diffuse: np.ndarray, glossy: np.ndarray) -> None:
+        self.check()
+        item = (record, diffuse, glossy)
+        if self.numbered:
+            while True:
+                try:
+                    self._queue.put(item, timeout=0.1)
+                    return
+                except queue.Full:
+                    self.check()
+        with self._cond:
+            self._pending = item
+            self._cond.notify_all()
+
+    def _next(self):
+        if self.numbered:
+            while True:
+                try:
+                    return self._queue.get(timeout=0.1)
+                except queue.Empty:
+                    if self._stop:
+                        return None
+        with self._cond:
+            while self._pending is None and not self._stop:
+                self._cond.wait(0.1)
+            item, self._pending = self._pending, None
+            return item
+
+    def _run(self) -> None:
+        try:
+            while True:
+                item = self._next()
+                if item is None:
+                    return
+                record, diffuse, glossy = item
+                folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
+                          else self.out_dir)
+                write_maps(folder, record, diffuse, glossy)
+                self.written += 1
+        except BaseException as exc:
+            self.error = exc
+
+    def check(self) -> None:
+        if self.error is not None:
+            exc = self.error
+            if isinstance(exc, CamlightError):
+                raise exc
+            raise InputError(f"{self.out_dir}: cannot write the outputs ({exc})") from None
+
+    def close(self) -> None:
+        """Write what is pending, then stop."""
+        with self._cond:
+            self._stop = True
+            self._cond.notify_all()
+        self._thread.join()
+        self.check()
+
+
+class _Status:
+    """The status line on stderr: fps over the last second, latency, drops."""
+
+    def __init__(self, stream: IO[str] | None):
+        self.stream = stream
+        self.tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
+        self.times: collections.deque = collections.deque()
+        self.last = 0.0
+        self.period = 0.25 if self.tty else 5.0
+
+    def update(self, now: float, frame: int, latency_ms: float, dropped: int) -> None:
+        self.times.append(now)
+        while self.times and self.times[0] < now - 1.0:
+            self.times.popleft()
+        if self.stream is None or now - self.last < self.period:
+            return
+        self.last = now
+        span = self.times[-1] - self.times[0]
+        fps = (len(self.times) - 1) / span if span > 0 else 0.0
+        text = (f"camlight live: frame {frame} | {fps:6.1f} fps | latency {latency_ms:6.1f} ms "
+                f"| dropped {dropped}")
+        self.stream.write(f"\r{text}\033[K" if self.tty else text + "\n")
+        self.stream.flush()
+
+    def end(self) -> None:
+        if self.stream is not None and self.tty and self.last:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# -- the loop ----------------------------------------------------------------------------------
+
+def _rounded(a: np.ndarray) -> list:
+    return np.round(np.asarray(a, dtype=np.float64), 7).tolist()
+
+
+def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
+             hook: Callable[[Estimate], Estimate] | None = None, preview=None,
+             stdout: IO[str] | None = None, stderr: IO[str] | None = None,
+             on_record: Callable[[dict], None] | None = None) -> LiveResult:
+    """Run the live loop until --frames, the end of the source, a fault or Ctrl-C.
+
+    Returns a `LiveResult`; a source that is lost mid-run, Ctrl-C and SIGTERM (raised as
+    KeyboardInterrupt by the caller's handler) end the run with their exit code rather than an
+    exception, after the pending outputs are written. Errors in the outputs or the pipeline
+    propagate as `CamlightError`.
+    """
+    stdout = stdout if stdout is not None else sys.stdout
+    notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)
+    realtime = source.realtime_default if options.realtime is None else options.realtime
+    lossless = not realtime and source.kind in ("video", "images", "sim")
+    handoff = _Handoff(lossless)
+    writer = None
+    if options.out_dir is not None:
+        out = Path(options.out_dir)
+        if out.exists() and not out.is_dir():
+            raise UsageError(f"--out {out}: exists and is not a folder")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+        if not os.access(out, os.W_OK):
+            raise InputError(f"--out {out}: permission denied")
+        writer = _Writer(out, numbered=options.every is not None)
+    n_out = pipeline.settings.output_size
+    out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)
+    smoother = ExponentialSmoother(options.smooth_half_life_s)
+    status = _Status(notes)
+    result = LiveResult()
+    context = _context(source, pipeline, options)
+    capture = threading.Thread(target=_capture, name="camlight-capture", daemon=True,
+                               args=(source, handoff, realtime, source.nominal_fps))
+    start = time.perf_counter()
+    capture.start()
+    try:
+        while options.frames is None or result.frames < options.frames:
+            frame = handoff.get()
+            if frame is None:
+                if handoff.error is not None:
+                    if isinstance(handoff.error, SourceLostError):
+                        result.reason, result.exit_code = "lost", EXIT_SOURCE_LOST
+                        result.message = str(handoff.error)
+                        break
+                    raise handoff.error
+                result.reason = "end"
+                result.message = f"{source.describe()} ended after {source_frames(source)} frames"
+                break
+            estimate = pipeline.process(frame.linear)
+            if hook is not None:
+                estimate = hook(estimate)
+            smooth = smoother.update(frame.time_s, {"sh": estimate.sh_radiance,
+                                                    "diffuse": estimate.diffuse,
+                                                    "glossy": estimate.glossy})
+            now = time.perf_counter()
+            latency_ms = (now - frame.captured_at) * 1e3
+            record = {
+                "timestamp": time.time(),
+                "frame": frame.index,
+                "time_s": round(frame.time_s, 6),
+                "sh_radiance": _rounded(smooth["sh"]),
+                "dominant_light": dominant_light(smooth["glossy"], out_dirs, out_valid),
+                "exposure": frame.exposure,
+                "latency_ms": round(latency_ms, 3),
+                "dropped": handoff.dropped,
+            }
+            if options.jsonl:
+                try:
+                    stdout.write(json.dumps(record, separators=(",", ":")) + "\n")
+                    stdout.flush()
+                except BrokenPipeError:
+                    _silence_stdout(stdout)
+                    result.reason, result.message = "stdout-closed", "stdout was closed"
+                    break
+            if on_record is not None:
+                on_record(record)
+            if writer is not None and (options.every is None
+                                       or frame.index % options.every == 0):
+                writer.submit({**record, **context},
+                              smooth["diffuse"], smooth["glossy"])
+            result.frames += 1
+            result.latencies_ms.append(latency_ms)
+            status.update(now, frame.index, latency_ms, handoff.dropped)
+            if preview is not None:
+                preview.update(frame.linear, estimate.angular.data, smooth["diffuse"],
+                               smooth["glossy"])
+                events = preview.poll()
+                if events is None or "quit" in events:
+                    result.reason, result.message = "closed", "the preview window was closed"
+                    break
+        else:
+            result.reason = "frames"
+    except KeyboardInterrupt:
+        result.reason, result.exit_code = "interrupted", EXIT_INTERRUPTED
+        result.message = "interrupted; the outputs are intact"
+    finally:
+        result.elapsed_s = time.perf_counter() - start
+        result.dropped = handoff.dropped
+        handoff.close()
+        capture.join(timeout=2.0)
+        status.end()
+        if writer is not None:
+            writer.close()  # writes the pending estimate; raises if writing failed
+        if not capture.is_alive():
+            source.close()
+    return result
+
+
+def source_frames(source: Source) -> int:
+    return int(getattr(source, "index", 0))
+
+
+def _context(source: Source, pipeline: Pipeline, options: LiveOptions) -> dict:
+    return {
+        "source": source.describe(),
+        "camera": pipeline.camera.to_dict(),
+        "settings": pipeline.settings.to_dict(),
+        "smoothing_half_life_s": options.smooth_half_life_s,
+        "conventions": ("world frame: +x the user's right, +y up, +z toward the user; maps are "
+                        "angular (centre +z); sh_radiance: radiance SH (9, 3), three.js/WebXR "
+                        "order, linear RGB; see docs/conventions.md"),
+        "files": {"diffuse": "diffuse.exr", "glossy": "glossy.exr"},
+    }
+
+
+def _silence_stdout(stdout: IO[str]) -> None:
+    """After a closed pipe, point stdout at /dev/null so that the interpreter's final flush
+    does not report a BrokenPipeError."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass

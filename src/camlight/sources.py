@@ -1,0 +1,682 @@
+"""Live frame sources: cameras, video files and streams, image sequences, a simulated webcam.
+
+One `--source` argument names them all (`open_source`):
+
+=====================  ==============================================================
+``0``, ``1``, ...      a camera index, opened with OpenCV's VideoCapture and the platform's
+                       backend (V4L2 on Linux, AVFoundation on macOS, Media Foundation on
+                       Windows)
+``rtsp://...``         a network stream (anything with ``://``), through FFmpeg
+``clip.mp4``           a video file (anything OpenCV's FFmpeg decodes)
+``shots/*.png``        an image glob (or a folder): the files in sorted order
+``sim:PANORAMA``       a simulated webcam slowly turning around a lat-long panorama
+                       (``sim:demo`` is the shipped one)
+=====================  ==============================================================
+
+Every source delivers `Frame` objects: linear float32 RGB (8-bit frames are decoded from sRGB
+with a table), the time of the frame (media time for files, capture clock for cameras), the
+moment it was read (for latency) and exposure statistics.
+
+Faults are `CamlightError`s with an exit code of their own (docs/live.md): a camera that does
+not open is `SourceOpenError` (exit 3, with how to list the devices); a camera or stream that
+stops delivering is `SourceLostError` (exit 4). The end of a file or sequence is the normal end
+(`Source.read` returns None).
+"""
+
+from __future__ import annotations
+
+import glob as _glob
+import math
+import os
+import sys
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import cv2
+import numpy as np
+
+from .camera import CAMERA_MODELS, Camera, parse_fov
+from .colour import SRGB_DECODE_LUT, linear_to_srgb, luminance
+from .errors import CamlightError, InputError, UsageError
+from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, read_frame, read_hdr_image
+
+__all__ = [
+    "CONFIG_KEYS",
+    "DEFAULT_FOV_DEG",
+    "Frame",
+    "Source",
+    "SourceKind",
+    "SourceLostError",
+    "SourceOpenError",
+    "SourceOptions",
+    "camera_backend",
+    "default_config_path",
+    "list_devices_hint",
+    "load_config",
+    "open_source",
+]
+
+SourceKind = Literal["camera", "stream", "video", "images", "sim"]
+
+#: a common webcam's field of view, used (with a note) when none is given
+DEFAULT_FOV_DEG = (62.0, 48.0)
+DEMO_PANORAMA = Path(__file__).parent / "data" / "pmndrs_apartment.exr"
+
+_LUT = SRGB_DECODE_LUT.astype(np.float32)
+#: linear [0, 1] in 65536 steps -> sRGB-encoded value; the step (1.5e-5) is far below 1/255
+_ENCODE_LUT = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32)).astype(np.float32)
+_STATS_STEP = 4  # exposure statistics on every 4th pixel of every 4th row
+_CAMERA_FIRST_FRAME_S = 5.0
+_CAMERA_LOST_S = 3.0
+
+
+class SourceOpenError(InputError):
+    """A camera (or stream) that cannot be opened. Exit code 3."""
+
+    exit_code = 3
+
+
+class SourceLostError(CamlightError):
+    """A camera or stream that stopped delivering frames mid-run. Exit code 4."""
+
+    exit_code = 4
+
+
+# -- frames --------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One frame from a source.
+
+    index : 0, 1, ... in the source's order (a camera's frames that the live loop dropped
+        still count).
+    time_s : the frame's time in seconds: position in the video for files, the capture clock
+        (seconds since the source opened) for cameras. Temporal smoothing runs on this clock.
+    captured_at : `time.perf_counter()` when the frame was read (latency is measured from it).
+    linear : linear RGB, float32 (H, W, 3).
+    exposure : statistics of the frame as delivered: mean linear luminance, the fraction of
+        pixels with a channel at full scale (clipped; None for HDR frames), the fraction of
+        pixels with every channel at most 4/255 (crushed to black).
+    """
+
+    index: int
+    time_s: float
+    captured_at: float
+    linear: np.ndarray
+    exposure: dict
+
+
+def _decode_bgr8(bgr: np.ndarray) -> tuple[np.ndarray, dict]:
+    """An 8-bit BGR (or grey, or BGRA) frame -> linear RGB float32 and exposure statistics."""
+    if bgr.ndim == 2:
+        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_GRAY2RGB)
+    elif bgr.shape[2] == 4:
+        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_BGRA2RGB)
+    else:
+        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    linear = cv2.LUT(rgb8, _LUT)  # the sRGB decoding table; OpenCV releases the GIL here
+    sub8 = rgb8[::_STATS_STEP, ::_STATS_STEP].max(axis=-1)
+    stats = {
+        "mean_luminance": float(luminance(linear[::_STATS_STEP, ::_STATS_STEP]).mean()),
+        "clipped_fraction": float(np.count_nonzero(sub8 == 255) / sub8.size),
+        "dark_fraction": float(np.count_nonzero(sub8 <= 4) / sub8.size),
+    }
+    return linear, stats
+
+
+def _linear_stats(linear: np.ndarray) -> dict:
+    sub = linear[::_STATS_STEP, ::_STATS_STEP]
+    return {
+        "mean_luminance": float(luminance(sub).mean()),
+        "clipped_fraction": None,
+        "dark_fraction": float(np.count_nonzero(sub.max(axis=-1) <= 4 / 255 / 12.92)
+                               / (sub.shape[0] * sub.shape[1])),
+    }
+
+
+# -- options and the config file -------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SourceOptions:
+    """What a user states about a source (command line over config file over defaults).
+
+    width, height : requested camera resolution (cameras, the simulated webcam).
+    fps : requested camera frame rate; the pace of an image sequence and of the simulation.
+    exposure_lock : ask the camera to stop auto exposure (where the backend supports it).
+    fov_deg : (horizontal, vertical) full apertures in degrees; None = not stated.
+    projection, mirrored, widen : the camera model, as in `camlight convert`.
+    sim_turn_deg_s, sim_noise : the simulated webcam's turning speed and sensor noise (in
+        8-bit encoded units / 255, Gaussian).
+    seed : the simulated noise's seed.
+    """
+
+    width: int | None = None
+    height: int | None = None
+    fps: float | None = None
+    exposure_lock: bool = False
+    fov_deg: tuple[float, float] | None = None
+    projection: str = "pinhole"
+    mirrored: bool = False
+    widen: float = 1.0
+    sim_turn_deg_s: float = 10.0
+    sim_noise: float = 0.0
+    seed: int | None = None
+
+    def camera(self, width: int, height: int) -> Camera:
+        """The camera model of a `width` x `height` source."""
+        fov = self.fov_deg or DEFAULT_FOV_DEG
+        return Camera.from_degrees(width, height, fov[0], fov[1], model=self.projection,
+                                   mirrored=self.mirrored, widen=self.widen)
+
+
+#: keys a config file may set, with their types (docs/live.md, "Config file")
+CONFIG_KEYS = {
+    "source": (str, int), "fov": (str, int, float), "resolution": (str,), "fps": (int, float),
+    "mirrored": (bool,), "projection": (str,), "widen": (int, float), "exposure_lock": (bool,),
+}
+
+
+def default_config_path() -> Path:
+    """$CAMLIGHT_CONFIG, else $XDG_CONFIG_HOME/camlight/camera.toml (~/.config by default)."""
+    if os.environ.get("CAMLIGHT_CONFIG"):
+        return Path(os.environ["CAMLIGHT_CONFIG"])
+    base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
+    return Path(base) / "camlight" / "camera.toml"
+
+
+def load_config(path: str | os.PathLike | None = None) -> dict:
+    """Read a camera config file (TOML). With no path the default one, if it exists.
+
+    The file states a camera once::
+
+        source = 0
+        fov = "78x44"          # degrees, see docs/live.md for common webcams
+        resolution = "1280x720"
+        fps = 30
+        mirrored = true
+        exposure_lock = true
+
+    Returns the checked key -> value table, plus "_path". Unknown keys and wrong types are a
+    `UsageError` that names the file and the valid keys.
+    """
+    explicit = path is not None
+    path = Path(path) if explicit else default_config_path()
+    if not path.exists():
+        if explicit:
+            raise InputError(f"{path}: no such config file")
+        return {}
+    try:
+        with open(path, "rb") as f:
+            table = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise UsageError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
+    for key, value in table.items():
+        if key not in CONFIG_KEYS:
+            raise UsageError(f"{path}: unknown key {key!r}; valid keys: {', '.join(CONFIG_KEYS)}")
+        types = CONFIG_KEYS[key]
+        if not isinstance(value, types) or (isinstance(value, bool) and bool not in types):
+            raise UsageError(f"{path}: {key} should be {' or '.join(t.__name__ for t in types)}, "
+                             f"got {value!r}")
+    return {**table, "_path": str(path)}
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    """'1280x720' -> (1280, 720)."""
+    parts = str(text).lower().split("x")
+    try:
+        w, h = (int(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"resolution: expected WIDTHxHEIGHT such as 1280x720, got {text!r}") \
+            from None
+    if w < 2 or h < 2:
+        raise UsageError(f"resolution: expected at least 2x2, got {text!r}")
+    return w, h
+
+
+def options_from_config(config: dict) -> dict:
+    """Config-file values as `SourceOptions` fields."""
+    out: dict = {}
+    if "fov" in config:
+        out["fov_deg"] = parse_fov(str(config["fov"]))
+    if "resolution" in config:
+        out["width"], out["height"] = parse_resolution(config["resolution"])
+    if "fps" in config:
+        out["fps"] = float(config["fps"])
+    for key in ("mirrored", "exposure_lock"):
+        if key in config:
+            out[key] = bool(config[key])
+    if "projection" in config:
+        if config["projection"] not in CAMERA_MODELS:
+            raise UsageError(f"{config['_path']}: projection should be one of "
+                             f"{', '.join(CAMERA_MODELS)}, got {config['projection']!r}")
+        out["projection"] = config["projection"]
+    if "widen" in config:
+        out["widen"] = float(config["widen"])
+    return out
+
+
+# -- sources -----------------------------------------------------------------------------------
+
+class Source:
+    """A source of frames. `read()` returns the next `Frame`, or None at the normal end (a
+    file or sequence exhausted); a camera or stream that fails raises `SourceLostError`."""
+
+    kind: SourceKind
+    #: cameras and streams run at their own pace; files can go as fast as the pipeline
+    realtime_default: bool = False
+    #: the pace of a file in real-time mode (frames per second), None if unknown
+    nominal_fps: float | None = None
+    width: int
+    height: int
+    notes: list[str]
+
+    def read(self) -> Frame | None:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+    def describe(self) -> str:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def __enter__(self) -> "Source":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def camera_backend() -> tuple[int, str]:
+    """(OpenCV backend id, name) of the platform's camera API."""
+    if sys.platform.startswith("linux"):
+        return cv2.CAP_V4L2, "V4L2"
+    if sys.platform == "darwin":
+        return cv2.CAP_AVFOUNDATION, "AVFoundation"
+    if sys.platform.startswith("win"):
+        return cv2.CAP_MSMF, "Media Foundation"
+    return cv2.CAP_ANY, "any"
+
+
+def list_devices_hint() -> str:
+    """How to list the cameras on this platform."""
+    if sys.platform.startswith("linux"):
+        found = sorted(_glob.glob("/dev/video*"))
+        present = (f"present here: {', '.join(found)}" if found
+                   else "no /dev/video* device is present here")
+        return (f"list the cameras with `v4l2-ctl --list-devices` (package v4l-utils) or "
+                f"`ls /dev/video*` ({present}); /dev/videoN is index N")
+    if sys.platform == "darwin":
+        return ("list the cameras with `system_profiler SPCameraDataType`; indices count from 0 "
+                "in that order, and the terminal needs camera permission (System Settings > "
+                "Privacy & Security > Camera)")
+    if sys.platform.startswith("win"):
+        return ("list the cameras in Device Manager > Cameras, or with "
+                "`ffmpeg -list_devices true -f dshow -i dummy`; indices count from 0")
+    return "list the cameras with your system's device tools; indices count from 0"
+
+
+def _quiet_opencv():
+    """OpenCV logs its own warnings for a device that does not open; camlight says it better."""
+    try:
+        return cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+    except AttributeError:  # pragma: no cover - older builds
+        return None
+
+
+def _restore_opencv(level) -> None:
+    if level is not None:
+        cv2.utils.logging.setLogLevel(level)
+
+
+class _CaptureSource(Source):
+    """Shared by cameras, streams and video files: an OpenCV VideoCapture."""
+
+    def __init__(self):
+        self.cap: cv2.VideoCapture | None = None
+        self.index = 0
+        self.notes = []
+        self._t0 = time.perf_counter()
+
+    def _first(self, timeout_s: float) -> np.ndarray | None:
+        deadline = time.perf_counter() + timeout_s
+        while True:
+            ok, bgr = self.cap.read()
+            if ok and bgr is not None and bgr.size:
+                return bgr
+            if time.perf_counter() >= deadline:
+                return None
+            time.sleep(0.05)
+
+    def _frame(self, bgr: np.ndarray, time_s: float) -> Frame:
+        captured_at = time.perf_counter()
+        if bgr.shape[:2] != (self.height, self.width):
+            raise SourceLostError(f"{self.describe()} changed its frame size from "
+                                  f"{self.width}x{self.height} to {bgr.shape[1]}x{bgr.shape[0]}")
+        linear, stats = _decode_bgr8(bgr)
+        frame = Frame(self.index, time_s, captured_at, linear, stats)
+        self.index += 1
+        return frame
+
+    def close(self) -> None:
+        if self.cap is not None:
+            self.cap.release()
+            self.cap = None
+
+
+class CameraSource(_CaptureSource):
+    """A camera by index, through the platform's backend (`camera_backend`)."""
+
+    kind = "camera"
+    realtime_default = True
+
+    def __init__(self, index: int, options: SourceOptions):
+        super().__init__()
+        self.device = int(index)
+        backend, self.backend_name = camera_backend()
+        level = _quiet_opencv()
+        try:
+            if sys.platform.startswith("linux") and not os.path.exists(f"/dev/video{index}"):
+                raise SourceOpenError(f"camera {index} does not exist (no /dev/video{index}); "
+                                      f"{list_devices_hint()}")
+            self.cap = cv2.VideoCapture(self.device, backend)
+            if not self.cap.isOpened():
+                raise SourceOpenError(f"camera {index} could not be opened through "
+                                      f"{self.backend_name} (absent, or in use by another "
+                                      f"program?); {list_devices_hint()}")
+        finally:
+            _restore_opencv(level)
+        self._configure(options)
+        self._pending = self._first(_CAMERA_FIRST_FRAME_S)
+        if self._pending is None:
+            self.close()
+            raise SourceOpenError(f"camera {index} opened but delivered no frame within "
+                                  f"{_CAMERA_FIRST_FRAME_S:g} s (in use by another program, or "
+                                  f"an unsupported resolution?); {list_devices_hint()}")
+        self.height, self.width = self._pending.shape[:2]
+        if options.width and (options.width, options.height) != (self.width, self.height):
+            self.notes.append(f"asked camera {index} for {options.width}x{options.height}, it "
+                              f"delivers {self.width}x{self.height}")
+        fps = self.cap.get(cv2.CAP_PROP_FPS)
+        self.nominal_fps = fps if fps and fps > 0 else None
+        self._t0 = time.perf_counter()
+
+    def _configure(self, options: SourceOptions) -> None:
+        cap = self.cap
+        cap.set(cv2.CAP_PROP_BUFFERSIZE, 1)  # the newest frame, not a backlog (where supported)
+        if options.width:
+            cap.set(cv2.CAP_PROP_FRAME_WIDTH, options.width)
+            cap.set(cv2.CAP_PROP_FRAME_HEIGHT, options.height)
+        if options.fps:
+            if not cap.set(cv2.CAP_PROP_FPS, options.fps):
+                self.notes.append(f"{self.backend_name} did not accept {options.fps:g} fps")
+        if options.exposure_lock:
+            # V4L2: 1 = manual, 3 = aperture priority (auto); DirectShow/MSMF: 0.25 = manual
+            manual = 1 if self.backend_name == "V4L2" else 0.25
+            exposure = cap.get(cv2.CAP_PROP_EXPOSURE)
+            if cap.set(cv2.CAP_PROP_AUTO_EXPOSURE, manual):
+                if exposure:
+                    cap.set(cv2.CAP_PROP_EXPOSURE, exposure)  # keep the level auto had found
+            else:
+                self.notes.append(f"exposure lock is not supported by {self.backend_name} for "
+                                  f"camera {self.device}; auto exposure stays on")
+
+    def read(self) -> Frame | None:
+        if self._pending is not None:
+            bgr, self._pending = self._pending, None
+            return self._frame(bgr, time.perf_counter() - self._t0)
+        deadline = time.perf_counter() + _CAMERA_LOST_S
+        while self.cap is not None:
+            ok, bgr = self.cap.read()
+            if ok and bgr is not None and bgr.size:
+                return self._frame(bgr, time.perf_counter() - self._t0)
+            if time.perf_counter() >= deadline:
+                break
+            time.sleep(0.02)
+        raise SourceLostError(f"camera {self.device} stopped delivering frames after "
+                              f"{self.index} (unplugged?); the last outputs are kept")
+
+    def describe(self) -> str:
+        return f"camera {self.device} ({self.backend_name})"
+
+
+class StreamSource(_CaptureSource):
+    """A network stream (URL), through FFmpeg; its end is a lost stream."""
+
+    kind = "stream"
+    realtime_default = True
+
+    def __init__(self, url: str, options: SourceOptions):
+        super().__init__()
+        self.url = url
+        self.cap = cv2.VideoCapture(url, cv2.CAP_FFMPEG)
+        first = self._first(_CAMERA_FIRST_FRAME_S) if self.cap.isOpened() else None
+        if first is None:
+            self.close()
+            raise SourceOpenError(f"{url}: the stream could not be opened or sent no frame "
+                                  f"within {_CAMERA_FIRST_FRAME_S:g} s")
+        self._pending = first
+        self.height, self.width = first.shape[:2]
+        self._t0 = time.perf_counter()
+
+    def read(self) -> Frame | None:
+        if self._pending is not None:
+            bgr, self._pending = self._pending, None
+        else:
+            ok, bgr = self.cap.read() if self.cap is not None else (False, None)
+            if not ok or bgr is None:
+                raise SourceLostError(f"{self.url}: the stream ended after {self.index} frames; "
+                                      f"the last outputs are kept")
+        return self._frame(bgr, time.perf_counter() - self._t0)
+
+    def describe(self) -> str:
+        return self.url
+
+
+class VideoSource(_CaptureSource):
+    """A video file, decoded by OpenCV's FFmpeg backend. Frame times are index / fps."""
+
+    kind = "video"
+
+    def __init__(self, path: str | os.PathLike, options: SourceOptions, loop: bool = False):
+        super().__init__()
+        self.path = Path(path)
+        self.loop = loop
+        if not self.path.exists():
+            raise InputError(f"{self.path}: no such file")
+        if not self.path.is_file():
+            raise InputError(f"{self.path}: not a file")
+        if not os.access(self.path, os.R_OK):
+            raise InputError(f"{self.path}: permission denied")
+        self.cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG)
+        first = self._first(0.0) if self.cap.isOpened() else None
+        if first is None:
+            self.close()
+            raise InputError(f"{self.path}: not a video OpenCV can decode (corrupt, empty, or "
+                             f"a codec this OpenCV build lacks; try `ffprobe {self.path}`)")
+        self._pending = first
+        self.height, self.width = first.shape[:2]
+        fps = self.cap.get(cv2.CAP_PROP_FPS)
+        self.nominal_fps = fps if fps and math.isfinite(fps) and 0 < fps < 1000 else 30.0
+        if not (fps and 0 < fps < 1000):
+            self.notes.append(f"{self.path.name}: no frame rate in the file, assuming 30 fps")
+        self._offset_s = 0.0
+
+    def read(self) -> Frame | None:
+        if self._pending is not None:
+            bgr, self._pending = self._pending, None
+        else:
+            ok, bgr = self.cap.read() if self.cap is not None else (False, None)
+            if not ok or bgr is None:
+                if not (self.loop and self.index > 0):
+                    return None
+                self.cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
+                ok, bgr = self.cap.read()
+                if not ok:
+                    return None
+        return self._frame(bgr, self.index / self.nominal_fps)
+
+    def describe(self) -> str:
+        return str(self.path)
+
+
+class ImageSequenceSource(Source):
+    """Image files in sorted order (PNG, JPEG, ... are sRGB; EXR and HDR are linear)."""
+
+    kind = "images"
+
+    def __init__(self, paths: list[Path], options: SourceOptions, what: str):
+        self.paths = paths
+        self.what = what
+        self.notes = []
+        self.index = 0
+        self.nominal_fps = options.fps or 30.0
+        first = self._load(paths[0])
+        self.height, self.width = first[0].shape[:2]
+        self._pending = first
+
+    def _load(self, path: Path) -> tuple[np.ndarray, dict]:
+        if path.suffix.lower() in HDR_EXTENSIONS:
+            linear = read_frame(path)
+            return linear, _linear_stats(linear)
+        data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else np.zeros(0, np.uint8)
+        bgr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+        if bgr is None:
+            raise InputError(f"{path}: not an image OpenCV can decode (frame {self.index} of "
+                             f"{self.what})")
+        if bgr.dtype != np.uint8:
+            linear = read_frame(path)  # 16-bit and float images: the general reader
+            return linear, _linear_stats(linear)
+        return _decode_bgr8(bgr)
+
+    def read(self) -> Frame | None:
+        if self._pending is not None:
+            (linear, stats), self._pending = self._pending, None
+        elif self.index >= len(self.paths):
+            return None
+        else:
+            linear, stats = self._load(self.paths[self.index])
+            if linear.shape[:2] != (self.height, self.width):
+                raise InputError(f"{self.paths[self.index]}: {linear.shape[1]}x"
+                                 f"{linear.shape[0]}, but {self.what} started at "
+                                 f"{self.width}x{self.height}")
+        frame = Frame(self.index, self.index / self.nominal_fps, time.perf_counter(), linear,
+                      stats)
+        self.index += 1
+        return frame
+
+    def describe(self) -> str:
+        return f"{self.what} ({len(self.paths)} images)"
+
+
+class SimulatedSource(Source):
+    """A webcam looking around a lat-long panorama, turning about +y at `sim_turn_deg_s`.
+
+    Frame n shows the panorama turned by yaw = turn * n / fps, as `capture.simulate_webcam`
+    renders it (one sample per pixel): turning about +y shifts a lat-long map sideways, so the
+    pixel -> panorama lookup is computed once and each frame is one `cv2.remap` with the column
+    shifted by yaw * W / 2 pi. The exposure k is fixed at the first frame's (mean luminance
+    0.18, as a camera with its exposure locked); frames are clipped, sRGB-encoded, given
+    optional Gaussian noise and quantized to 8 bits, then decoded like a real camera's.
+    """
+
+    kind = "sim"
+    realtime_default = True
+
+    def __init__(self, panorama: str | os.PathLike, options: SourceOptions):
+        self.path = DEMO_PANORAMA if str(panorama) in ("", "demo") else Path(panorama)
+        self.notes = []
+        data = read_hdr_image(self.path)
+        h, w = data.shape[:2]
+        if w != 2 * h:
+            raise InputError(f"{self.path}: a simulated webcam needs a lat-long panorama "
+                             f"(2:1), got {w}x{h}")
+        self.width, self.height = options.width or 640, options.height or 480
+        self.camera = options.camera(self.width, self.height)
+        self.nominal_fps = options.fps or 30.0
+        self.turn_rad_s = math.radians(options.sim_turn_deg_s)
+        self.noise = float(options.sim_noise)
+        self.rng = np.random.default_rng(options.seed)
+        self.index = 0
+        # one wrapped column on each side so that bilinear lookups across the seam are right
+        self._pano = np.ascontiguousarray(np.concatenate([data[:, -1:], data, data[:, :1]], 1))
+        self._pano_w = w
+        dirs = self.camera.pixel_directions()
+        # lat-long (DESIGN.md): azimuth phi = atan2(-x, z) = 2 pi (u - 1/2), e = asin(y)
+        phi = np.arctan2(-dirs[..., 0], dirs[..., 2])
+        elev = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
+        self._cols = ((phi / (2 * np.pi) + 0.5) * w - 0.5).astype(np.float32)
+        self._rows = ((0.5 - elev / np.pi) * h - 0.5).astype(np.float32)
+        self.exposure = 1.0
+        radiance = self._radiance(0.0)
+        mean = float(luminance(radiance).mean())
+        self.exposure = 0.18 / mean if mean > 0 else 1.0
+
+    def _radiance(self, yaw_rad: float) -> np.ndarray:
+        # the turned panorama seen along w is the panorama at R_y(yaw)^T w: azimuth + yaw
+        shift = yaw_rad / (2 * np.pi) * self._pano_w
+        cols = np.mod(self._cols + np.float32(shift) + 0.5, self._pano_w) + 0.5
+        return cv2.remap(self._pano, cols, self._rows, cv2.INTER_LINEAR,
+                         borderMode=cv2.BORDER_REPLICATE) * np.float32(self.exposure)
+
+    def frame_yaw(self, index: int) -> float:
+        return self.turn_rad_s * index / self.nominal_fps
+
+    def encoded(self, index: int) -> np.ndarray:
+        """The 8-bit RGB frame `index` as the simulated camera delivers it."""
+        linear = self._radiance(self.frame_yaw(index))
+        codes = (np.clip(linear, 0.0, 1.0) * np.float32(65535) + np.float32(0.5))
+        encoded = _ENCODE_LUT[codes.astype(np.uint16)]  # sRGB encoding by table (16-bit input)
+        if self.noise > 0:
+            encoded += self.rng.standard_normal(encoded.shape, dtype=np.float32) \
+                * np.float32(self.noise)
+        return np.clip(np.round(encoded * np.float32(255)), 0, 255).astype(np.uint8)
+
+    def read(self) -> Frame | None:
+        rgb8 = self.encoded(self.index)
+        captured_at = time.perf_counter()
+        linear, stats = _decode_bgr8(rgb8[..., ::-1])
+        frame = Frame(self.index, self.index / self.nominal_fps, captured_at, linear, stats)
+        self.index += 1
+        return frame
+
+    def describe(self) -> str:
+        return f"simulated webcam around {self.path.name}"
+
+
+def _image_paths(spec: str) -> list[Path]:
+    path = Path(spec)
+    if path.is_dir():
+        exts = LDR_EXTENSIONS + HDR_EXTENSIONS
+        return sorted(p for p in path.iterdir() if p.suffix.lower() in exts)
+    return [Path(p) for p in sorted(_glob.glob(spec)) if Path(p).is_file()]
+
+
+def open_source(spec: str | int, options: SourceOptions | None = None, *,
+                loop: bool = False) -> Source:
+    """Open the source that `spec` names (see the module docstring)."""
+    options = options or SourceOptions()
+    spec = str(spec).strip()
+    if not spec:
+        raise UsageError("--source: empty; expected a camera index, a video, an image glob or "
+                         "sim:PANORAMA")
+    if spec.isdigit():
+        return CameraSource(int(spec), options)
+    if spec.startswith("sim:"):
+        return SimulatedSource(spec[4:], options)
+    if "://" in spec:
+        return StreamSource(spec, options)
+    if any(c in spec for c in "*?[") or Path(spec).is_dir():
+        paths = _image_paths(spec)
+        if not paths:
+            raise InputError(f"{spec}: no image files match")
+        return ImageSequenceSource(paths, options, spec)
+    if Path(spec).suffix.lower() in LDR_EXTENSIONS + HDR_EXTENSIONS:
+        if not Path(spec).exists():
+            raise InputError(f"{spec}: no such file")
+        return ImageSequenceSource([Path(spec)], options, spec)
+    return VideoSource(spec, options, loop=loop)
