@@ -1,0 +1,233 @@
+"""Live sources: real decoding of video files and image sequences, the simulated webcam against
+capture.simulate_webcam, cameras that do not open, the config file."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from camlight.capture import simulate_webcam
+from camlight.colour import srgb_to_linear
+from camlight.envmap import EnvMap
+from camlight.errors import InputError, UsageError
+from camlight.io import read_hdr_image
+from camlight.sources import (
+    CONFIG_KEYS, DEMO_PANORAMA, SourceOpenError, SourceOptions, list_devices_hint, load_config,
+    open_source, options_from_config,
+)
+
+# the repository's sibling shared/ (a worktree one level deeper finds it one more level up)
+DATA = next((p for p in (Path(__file__).parents[1] / ".." / "shared" / "data",
+                         Path(__file__).parents[1] / ".." / ".." / "shared" / "data")
+             if p.exists()), Path("shared-data-missing"))
+BOX = DATA / "video" / "box.mp4"
+
+
+def write_video(path: Path, frames_rgb8: list[np.ndarray], fps: float = 30.0) -> Path:
+    """Write RGB uint8 frames with OpenCV's encoder (MPEG-4 part 2 in .mp4, or MJPEG .avi)."""
+    h, w = frames_rgb8[0].shape[:2]
+    fourcc = "MJPG" if path.suffix == ".avi" else "mp4v"
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps, (w, h))
+    assert writer.isOpened(), "OpenCV cannot write video here"
+    for f in frames_rgb8:
+        writer.write(cv2.cvtColor(f, cv2.COLOR_RGB2BGR))
+    writer.release()
+    return path
+
+
+def sim_frames(n: int, size=(160, 120), turn=0.0) -> list[np.ndarray]:
+    src = open_source("sim:demo", SourceOptions(width=size[0], height=size[1],
+                                                sim_turn_deg_s=turn))
+    return [src.encoded(i) for i in range(n)]
+
+
+# -- video files -------------------------------------------------------------------------------
+
+def test_real_video_decodes_to_linear_rgb_matching_opencv():
+    if not BOX.exists():
+        pytest.skip("shared test video missing")
+    src = open_source(str(BOX))
+    assert (src.kind, src.width, src.height) == ("video", 640, 480)
+    frames = [src.read() for _ in range(5)]
+    src.close()
+    # an independent decode: OpenCV's BGR -> RGB, the sRGB formula (not the table)
+    cap = cv2.VideoCapture(str(BOX))
+    for i, frame in enumerate(frames):
+        ok, bgr = cap.read()
+        assert ok
+        ref = srgb_to_linear(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).astype(np.float32) / 255)
+        assert frame.index == i
+        assert frame.linear.dtype == np.float32 and frame.linear.shape == (480, 640, 3)
+        np.testing.assert_allclose(frame.linear, ref, atol=1e-6)
+        assert frame.time_s == pytest.approx(i / src.nominal_fps)
+        assert 0 < frame.exposure["mean_luminance"] < 1
+    cap.release()
+
+
+def test_written_video_ends_with_none_after_every_frame(tmp_path):
+    frames = sim_frames(6)
+    path = write_video(tmp_path / "sim.mp4", frames, fps=25)
+    src = open_source(str(path))
+    got = []
+    while (f := src.read()) is not None:
+        got.append(f)
+    assert [f.index for f in got] == list(range(6))
+    assert src.nominal_fps == pytest.approx(25)
+    # lossy MPEG-4 at this size: within a few 8-bit codes of what was encoded
+    decoded = np.round(np.clip(np.stack([f.linear for f in got]), 0, 1) ** (1 / 2.2) * 255)
+    approx = np.round(np.clip(srgb_to_linear(np.stack(frames) / 255.0), 0, 1) ** (1 / 2.2) * 255)
+    assert np.abs(decoded - approx).mean() < 6
+
+
+def test_looped_video_restarts_and_its_clock_keeps_going(tmp_path):
+    path = write_video(tmp_path / "loop.avi", sim_frames(3), fps=10)
+    src = open_source(str(path), loop=True)
+    frames = [src.read() for _ in range(7)]
+    assert all(f is not None for f in frames)
+    assert [f.index for f in frames] == list(range(7))
+    np.testing.assert_allclose(frames[3].linear, frames[0].linear, atol=1e-6)
+
+
+def test_unreadable_and_missing_videos_say_so(tmp_path):
+    bad = tmp_path / "bad.mp4"
+    bad.write_bytes(b"this is not a video" * 100)
+    with pytest.raises(InputError, match="not a video OpenCV can decode"):
+        open_source(str(bad))
+    with pytest.raises(InputError, match="no such file"):
+        open_source(str(tmp_path / "missing.mp4"))
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    with pytest.raises(InputError, match="not a video"):
+        open_source(str(empty))
+
+
+# -- image sequences -----------------------------------------------------------------------
+
+def test_image_glob_reads_files_in_sorted_order(tmp_path):
+    levels = [200, 10, 90]
+    for i, v in enumerate(levels):  # names sort as 0, 1, 2
+        cv2.imwrite(str(tmp_path / f"shot_{i:02d}.png"), np.full((20, 30, 3), v, np.uint8))
+    src = open_source(str(tmp_path / "shot_*.png"), SourceOptions(fps=5))
+    assert (src.kind, src.width, src.height) == ("images", 30, 20)
+    values = []
+    while (f := src.read()) is not None:
+        values.append(float(f.linear[0, 0, 0]))
+        assert f.time_s == pytest.approx(f.index / 5)
+    np.testing.assert_allclose(values, srgb_to_linear(np.array(levels) / 255.0), rtol=1e-5)
+    # a folder is the same sequence
+    assert open_source(str(tmp_path)).describe().endswith("(3 images)")
+
+
+def test_image_sequence_faults(tmp_path):
+    with pytest.raises(InputError, match="no image files match"):
+        open_source(str(tmp_path / "*.png"))
+    cv2.imwrite(str(tmp_path / "a.png"), np.zeros((20, 30, 3), np.uint8))
+    cv2.imwrite(str(tmp_path / "b.png"), np.zeros((10, 30, 3), np.uint8))
+    (tmp_path / "c.png").write_bytes(b"junk")
+    src = open_source(str(tmp_path / "*.png"))
+    src.read()
+    with pytest.raises(InputError, match="started at 30x20"):
+        src.read()
+    src.index = 2
+    with pytest.raises(InputError, match="c.png: not an image"):
+        src.read()
+
+
+def test_exposure_statistics_count_clipped_and_dark_pixels(tmp_path):
+    img = np.full((40, 40, 3), 128, np.uint8)
+    img[:, :20] = 255   # half clipped
+    img[:8, 20:] = 0    # a tenth black (rows 0 and 4 of the sampled 0, 4, ..., 36)
+    cv2.imwrite(str(tmp_path / "x.png"), img)
+    f = open_source(str(tmp_path / "x.png")).read()
+    assert f.exposure["clipped_fraction"] == pytest.approx(0.5)
+    assert f.exposure["dark_fraction"] == pytest.approx(0.1)
+
+
+# -- the simulated webcam ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_simulated_webcam_matches_simulate_webcam(mirrored):
+    """The fast lat-long shift must equal turning the panorama (capture.simulate_webcam with
+    one sample per pixel); a wrong sign of the yaw would fail at 40 and 200 degrees."""
+    opts = SourceOptions(width=96, height=72, sim_turn_deg_s=40 * 30, mirrored=mirrored)
+    src = open_source("sim:demo", opts)
+    pano = EnvMap(read_hdr_image(DEMO_PANORAMA), "latlong")
+    for index in (0, 1, 5):
+        yaw = src.frame_yaw(index)
+        ref = simulate_webcam(pano, src.camera, yaw_rad=yaw, supersample=1, hdr=True)
+        mine = src._radiance(yaw) / src.exposure
+        want = ref.linear / ref.exposure
+        np.testing.assert_allclose(mine, want, atol=2e-3 * float(want.mean()))
+    assert math.degrees(src.frame_yaw(5)) == pytest.approx(200)
+
+
+def test_simulated_webcam_noise_is_seeded_and_frames_are_8_bit():
+    a = open_source("sim:demo", SourceOptions(width=64, height=48, sim_noise=0.02, seed=3))
+    b = open_source("sim:demo", SourceOptions(width=64, height=48, sim_noise=0.02, seed=3))
+    fa, fb = a.read(), b.read()
+    np.testing.assert_array_equal(fa.linear, fb.linear)
+    clean = open_source("sim:demo", SourceOptions(width=64, height=48)).read()
+    assert 0 < np.abs(fa.linear - clean.linear).mean() < 0.05
+    # decoded like a camera's 8-bit frame: every value is one of the 256 sRGB codes
+    from camlight.colour import SRGB_DECODE_LUT
+    assert np.isin(fa.linear, SRGB_DECODE_LUT.astype(np.float32)).all()
+
+
+def test_simulated_webcam_needs_a_latlong_panorama(tmp_path):
+    from camlight.io import write_hdr_image
+    square = write_hdr_image(tmp_path / "square.exr", np.ones((16, 16, 3), np.float32))
+    with pytest.raises(InputError, match="lat-long panorama"):
+        open_source(f"sim:{square}")
+
+
+# -- cameras ---------------------------------------------------------------------------------
+
+def test_camera_that_does_not_open_says_how_to_list_devices():
+    with pytest.raises(SourceOpenError) as info:
+        open_source("42")
+    message = str(info.value)
+    assert "camera 42" in message
+    assert info.value.exit_code == 3
+    import sys
+    if sys.platform.startswith("linux"):
+        assert "v4l2-ctl --list-devices" in message and "ls /dev/video*" in message
+    assert list_devices_hint() in message
+
+
+# -- config ------------------------------------------------------------------------------------
+
+def test_config_file_states_the_camera_once(tmp_path):
+    path = tmp_path / "camera.toml"
+    path.write_text('source = 2\nfov = "78x44"\nresolution = "1280x720"\nfps = 60\n'
+                    'mirrored = true\nexposure_lock = true\nwiden = 1.5\n')
+    config = load_config(path)
+    assert config["source"] == 2
+    fields = options_from_config(config)
+    opts = SourceOptions(**fields)
+    assert opts.fov_deg == (78.0, 44.0) and (opts.width, opts.height) == (1280, 720)
+    cam = opts.camera(1280, 720)
+    assert cam.mirrored and cam.widen == 1.5
+    assert math.degrees(cam.fov_x_rad) == pytest.approx(78)
+
+
+def test_config_file_mistakes_are_named(tmp_path, monkeypatch):
+    path = tmp_path / "camera.toml"
+    path.write_text('fov = "78x44"\nzoom = 2\n')
+    with pytest.raises(UsageError, match="unknown key 'zoom'; valid keys: " + ", ".join(CONFIG_KEYS)):
+        load_config(path)
+    path.write_text("mirrored = 1\n")
+    with pytest.raises(UsageError, match="mirrored should be bool"):
+        load_config(path)
+    path.write_text("fov = [\n")
+    with pytest.raises(UsageError, match="not valid TOML"):
+        load_config(path)
+    with pytest.raises(InputError, match="no such config file"):
+        load_config(tmp_path / "absent.toml")
+    # no file at the default place is no config
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "nothing"))
+    monkeypatch.delenv("CAMLIGHT_CONFIG", raising=False)
+    assert load_config() == {}
