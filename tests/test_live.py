@@ -99,7 +99,9 @@ def test_every_n_writes_numbered_folders(video, tmp_path):
 
 
 def test_reader_polling_the_folder_never_sees_a_corrupt_file(tmp_path):
-    """A separate process reads the maps in a loop while live rewrites them every frame."""
+    """A separate process reads the maps in a loop while live rewrites them as fast as it can.
+    (Checked to fail: with io.atomic_write and outputs writing in place, the reader meets
+    EXR_ERR_BAD_CHUNK_LEADER within a second.)"""
     out = tmp_path / "out"
     reader = subprocess.Popen(
         [sys.executable, "-c", _READER, str(out)], stdout=subprocess.PIPE, text=True,
@@ -107,7 +109,7 @@ def test_reader_polling_the_folder_never_sees_a_corrupt_file(tmp_path):
     try:
         r = live("--source", "sim:demo", "--resolution", "160x120", "--frames", "60",
                  "--as-fast-as-possible", "--out", out, "--size", "32", "--samples", "8",
-                 "--quiet")
+                 "--write-hz", "0", "--quiet")  # rewrite as often as possible
         assert r.returncode == 0, r.stderr
     finally:
         (tmp_path / "out" / "STOP").touch()

@@ -39,9 +39,9 @@ from typing import IO
 
 import numpy as np
 
-from .colour import auto_exposure, luminance
+from .colour import luminance
 from .errors import CamlightError, InputError, UsageError
-from .io import write_hdr_image, write_json, write_png
+from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
 from .sources import Frame, Source, SourceLostError
@@ -78,7 +78,9 @@ EXIT_CODES = {
     EXIT_TERMINATED: "terminated by SIGTERM (outputs intact)",
 }
 
-MAP_FILES = ("diffuse.exr", "glossy.exr", "diffuse.png", "glossy.png", "estimate.json")
+#: what each output folder holds (outputs.write_estimate, as `convert` writes, less the sheet)
+MAP_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
+             "glossy.exr", "glossy.png", "alpha.exr", "alpha.png", "frame.png", "estimate.json")
 
 
 @dataclass(frozen=True)
@@ -95,6 +97,8 @@ class LiveOptions:
         dropped), False to go as fast as possible; None for the source's default (cameras and
         the simulation real time, files as fast as possible).
     quiet : no status line or notes on stderr (errors are still reported by the caller).
+    write_hz : the latest maps are rewritten at most this often (a folder costs ~50 ms);
+        0 = as often as the writer keeps up. Numbered folders (`every`) are never skipped.
     """
 
     out_dir: Path | None = None
@@ -104,6 +108,7 @@ class LiveOptions:
     frames: int | None = None
     realtime: bool | None = None
     quiet: bool = False
+    write_hz: float = 10.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
@@ -111,6 +116,8 @@ class LiveOptions:
                              f"{self.smooth_half_life_s}")
         if self.every is not None and self.every < 1:
             raise UsageError(f"--every: expected a number >= 1, got {self.every}")
+        if not (math.isfinite(self.write_hz) and self.write_hz >= 0):
+            raise UsageError(f"--write-hz: expected a rate >= 0, got {self.write_hz}")
         if self.every is not None and self.out_dir is None:
             raise UsageError("--every needs --out DIR")
 
@@ -182,17 +189,11 @@ def dominant_light(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> d
             "rgb": [round(float(c), 7) for c in glossy[row, col]]}
 
 
-def write_maps(folder: Path, record: dict, diffuse: np.ndarray, glossy: np.ndarray) -> None:
-    """Write one estimate to `folder`: diffuse.exr, glossy.exr, their PNG previews and
-    estimate.json, each atomically; estimate.json last, so that when it names frame n the maps
-    are of frame n or newer."""
-    folder.mkdir(parents=True, exist_ok=True)
-    write_hdr_image(folder / "diffuse.exr", diffuse)
-    write_hdr_image(folder / "glossy.exr", glossy)
-    k = auto_exposure(diffuse)  # one exposure for both previews, so they compare
-    write_png(folder / "diffuse.png", diffuse, k)
-    write_png(folder / "glossy.png", glossy, k)
-    write_json(folder / "estimate.json", record)
+def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray) -> None:
+    """Write one (smoothed) estimate to `folder` as `camlight convert` does
+    (`outputs.write_estimate`, without the sheet): every file moved into place whole, the
+    frame's record (frame index, time, dominant light, exposure) added to estimate.json."""
+    write_estimate(estimate, frame_linear, folder, extra=record, sheet=False)
 
 
 # -- threads -------------------------------------------------------------------------------
@@ -280,9 +281,10 @@ class _Writer:
     """Writes estimates on its own thread: the newest one (latest mode), or every one handed
     over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
 
-    def __init__(self, out_dir: Path, numbered: bool):
+    def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0):
         self.out_dir = out_dir
         self.numbered = numbered
+        self.min_period_s = 1.0 / max_hz if max_hz > 0 and not numbered else 0.0
         self.error: BaseException | None = None
         self.written = 0
         self._cond = threading.Condition()
@@ -292,9 +294,9 @@ class _Writer:
         self._thread = threading.Thread(target=self._run, name="camlight-writer", daemon=True)
         self._thread.start()
 
-    def submit(self, record: dict, diffuse: np.ndarray, glossy: np.ndarray) -> None:
+    def submit(self, record: dict, estimate: Estimate, frame_linear: np.ndarray) -> None:
         self.check()
-        item = (record, diffuse, glossy)
+        item = (record, estimate, frame_linear)
         if self.numbered:
             while True:
                 try:
@@ -322,14 +324,20 @@ class _Writer:
 
     def _run(self) -> None:
         try:
+            last = -math.inf
             while True:
+                wait = last + self.min_period_s - time.perf_counter()
+                if wait > 0 and not self._stop:  # at most max_hz writes of the latest
+                    time.sleep(min(wait, 0.1))
+                    continue
                 item = self._next()
                 if item is None:
                     return
-                record, diffuse, glossy = item
+                last = time.perf_counter()
+                record, estimate, frame_linear = item
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
-                write_maps(folder, record, diffuse, glossy)
+                write_maps(folder, record, estimate, frame_linear)
                 self.written += 1
         except BaseException as exc:
             self.error = exc
@@ -413,7 +421,7 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
             raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
         if not os.access(out, os.W_OK):
             raise InputError(f"--out {out}: permission denied")
-        writer = _Writer(out, numbered=options.every is not None)
+        writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz)
     n_out = pipeline.settings.output_size
     out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)
     smoother = ExponentialSmoother(options.smooth_half_life_s)
@@ -467,8 +475,9 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 on_record(record)
             if writer is not None and (options.every is None
                                        or frame.index % options.every == 0):
-                writer.submit({**record, **context},
-                              smooth["diffuse"], smooth["glossy"])
+                smoothed = replace(estimate, sh_radiance=smooth["sh"],
+                                   diffuse=smooth["diffuse"], glossy=smooth["glossy"])
+                writer.submit({**record, **context}, smoothed, frame.linear)
             result.frames += 1
             result.latencies_ms.append(latency_ms)
             status.update(now, frame.index, latency_ms, handoff.dropped)
@@ -504,13 +513,9 @@ def source_frames(source: Source) -> int:
 def _context(source: Source, pipeline: Pipeline, options: LiveOptions) -> dict:
     return {
         "source": source.describe(),
-        "camera": pipeline.camera.to_dict(),
-        "settings": pipeline.settings.to_dict(),
         "smoothing_half_life_s": options.smooth_half_life_s,
-        "conventions": ("world frame: +x the user's right, +y up, +z toward the user; maps are "
-                        "angular (centre +z); sh_radiance: radiance SH (9, 3), three.js/WebXR "
-                        "order, linear RGB; see docs/conventions.md"),
-        "files": {"diffuse": "diffuse.exr", "glossy": "glossy.exr"},
+        "smoothed": ("sh_radiance, sh_irradiance, diffuse and glossy are smoothed; angular, "
+                     "alpha and frame are this frame's"),
     }
 
 

@@ -147,7 +147,8 @@ class SourceOptions:
     fps : requested camera frame rate; the pace of an image sequence and of the simulation.
     exposure_lock : ask the camera to stop auto exposure (where the backend supports it).
     fov_deg : (horizontal, vertical) full apertures in degrees; None = not stated.
-    projection, mirrored, widen : the camera model, as in `camlight convert`.
+    projection, mirrored, widen, yaw_deg, pitch_deg : the camera model and orientation, as in
+        `camlight convert`.
     sim_turn_deg_s, sim_noise : the simulated webcam's turning speed and sensor noise (in
         8-bit encoded units / 255, Gaussian).
     seed : the simulated noise's seed.
@@ -161,6 +162,8 @@ class SourceOptions:
     projection: str = "pinhole"
     mirrored: bool = False
     widen: float = 1.0
+    yaw_deg: float = 0.0
+    pitch_deg: float = 0.0
     sim_turn_deg_s: float = 10.0
     sim_noise: float = 0.0
     seed: int | None = None
@@ -169,13 +172,15 @@ class SourceOptions:
         """The camera model of a `width` x `height` source."""
         fov = self.fov_deg or DEFAULT_FOV_DEG
         return Camera.from_degrees(width, height, fov[0], fov[1], model=self.projection,
-                                   mirrored=self.mirrored, widen=self.widen)
+                                   mirrored=self.mirrored, widen=self.widen,
+                                   yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg)
 
 
 #: keys a config file may set, with their types (docs/live.md, "Config file")
 CONFIG_KEYS = {
     "source": (str, int), "fov": (str, int, float), "resolution": (str,), "fps": (int, float),
     "mirrored": (bool,), "projection": (str,), "widen": (int, float), "exposure_lock": (bool,),
+    "yaw": (int, float), "pitch": (int, float),
 }
 
 
@@ -255,8 +260,9 @@ def options_from_config(config: dict) -> dict:
             raise UsageError(f"{config['_path']}: projection should be one of "
                              f"{', '.join(CAMERA_MODELS)}, got {config['projection']!r}")
         out["projection"] = config["projection"]
-    if "widen" in config:
-        out["widen"] = float(config["widen"])
+    for key in ("widen", "yaw", "pitch"):
+        if key in config:
+            out[key if key == "widen" else f"{key}_deg"] = float(config[key])
     return out
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import finite_float, positive_int
+from ._common import add_pipeline_arguments, settings_from_args
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -43,6 +44,10 @@ def add_parser(subparsers) -> None:
                      help="camera model (default pinhole)")
     src.add_argument("--widen", type=finite_float, default=None,
                      help="widen the field of view by this factor (paper section 6.4)")
+    src.add_argument("--yaw", type=finite_float, default=None, metavar="DEG",
+                     help="camera yaw in degrees, positive turns toward +x (default 0)")
+    src.add_argument("--pitch", type=finite_float, default=None, metavar="DEG",
+                     help="camera pitch in degrees, positive looks up (default 0)")
     src.add_argument("--resolution", help="camera resolution to ask for, WxH (the simulated "
                      "webcam's size; default 640x480)")
     src.add_argument("--fps", type=finite_float, help="camera frame rate to ask for; the pace "
@@ -63,6 +68,9 @@ def add_parser(subparsers) -> None:
                      help="one JSON line per processed frame on stdout (nothing else there)")
     out.add_argument("--smooth", type=finite_float, default=0.1, metavar="HALF_LIFE_S",
                      help="temporal smoothing half-life in seconds (default 0.1; 0 = off)")
+    out.add_argument("--write-hz", type=finite_float, default=10.0, metavar="HZ",
+                     help="rewrite the latest maps at most HZ times a second (default 10; "
+                          "0 = as often as the disk keeps up)")
     out.add_argument("--frames", type=positive_int, metavar="N", help="stop after N frames")
     pace = out.add_mutually_exclusive_group()
     pace.add_argument("--realtime", dest="realtime", action="store_const", const=True,
@@ -73,15 +81,7 @@ def add_parser(subparsers) -> None:
     out.add_argument("--preview", action="store_true",
                      help="show the frame and maps in a window (needs camlight[gl])")
 
-    pipe = p.add_argument_group("pipeline (as in convert)")
-    pipe.add_argument("--filter", default=None, help="filter (default: the pipeline's)")
-    pipe.add_argument("--samples", type=positive_int, default=None,
-                      help="Monte Carlo samples per output pixel")
-    pipe.add_argument("--size", type=positive_int, default=None,
-                      help="output map size N (N x N angular; default 64)")
-    pipe.add_argument("--extrapolation", default="average",
-                      help="average | border | constant:R,G,B (default average)")
-    pipe.add_argument("--seed", type=int, default=None, help="random seed")
+    add_pipeline_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -98,30 +98,15 @@ def _source_options(args, config: dict):
         value = getattr(args, name)
         if value is not None:
             fields[name] = value
+    for name in ("yaw", "pitch"):
+        if getattr(args, name) is not None:
+            fields[f"{name}_deg"] = getattr(args, name)
     if args.fps is not None and not args.fps > 0:
         raise UsageError(f"--fps: expected a rate > 0, got {args.fps}")
     if args.sim_noise < 0:
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
                          seed=args.seed)
-
-
-def _settings(args):
-    from ..extrapolation import parse_extrapolation
-    from ..filtering import FILTERS
-    from ..pipeline import Settings
-
-    kw = {"extrapolation": parse_extrapolation(args.extrapolation), "seed": args.seed}
-    if args.filter is not None:
-        if args.filter not in FILTERS:
-            raise UsageError(f"--filter: unknown filter {args.filter!r}; expected one of: "
-                             f"{', '.join(FILTERS)}")
-        kw["filter"] = args.filter
-    if args.samples is not None:
-        kw["samples"] = args.samples
-    if args.size is not None:
-        kw["output_size"] = args.size
-    return Settings(**kw)
 
 
 def _preview_window(width: int, height: int):
@@ -149,9 +134,9 @@ def run(args) -> int:
                          "sim:PANORAMA), or set `source` in the config file")
     options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
                           smooth_half_life_s=args.smooth, frames=args.frames,
-                          realtime=args.realtime, quiet=args.quiet)
+                          realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz)
     source_options = _source_options(args, config)
-    settings = _settings(args)
+    settings = settings_from_args(args)
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
