@@ -217,7 +217,7 @@ def test_preview_without_its_window_module_is_a_clear_error(monkeypatch):
     from camlight.cli import live as cli_live
     monkeypatch.setitem(sys.modules, "camlight.render.window", None)  # import fails
     with pytest.raises(UsageError, match=r"--preview needs .*camlight\[gl\]"):
-        cli_live._preview_window(64, 48)
+        cli_live._preview_window()
 
 
 # -- the loop as a library -----------------------------------------------------------------

@@ -488,6 +488,8 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 if events is None or "quit" in events:
                     result.reason, result.message = "closed", "the preview window was closed"
                     break
+                if "next_extrapolation" in events:  # E / Tab in the window
+                    pipeline = _next_extrapolation(pipeline)
         else:
             result.reason = "frames"
     except KeyboardInterrupt:
@@ -504,6 +506,15 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
         if not capture.is_alive():
             source.close()
     return result
+
+
+def _next_extrapolation(pipeline: Pipeline) -> Pipeline:
+    """The same pipeline with the next extrapolation mode (average -> constant -> border)."""
+    from .extrapolation import EXTRAPOLATIONS, Extrapolation
+
+    s = pipeline.settings
+    mode = EXTRAPOLATIONS[(EXTRAPOLATIONS.index(s.extrapolation.mode) + 1) % len(EXTRAPOLATIONS)]
+    return Pipeline(pipeline.camera, replace(s, extrapolation=Extrapolation(mode)))
 
 
 def source_frames(source: Source) -> int:

@@ -7,7 +7,7 @@ import signal
 import sys
 from pathlib import Path
 
-from ..errors import UsageError
+from ..errors import CamlightError, UsageError
 from . import finite_float, positive_int
 from ._common import add_pipeline_arguments, settings_from_args
 
@@ -109,17 +109,20 @@ def _source_options(args, config: dict):
                          seed=args.seed)
 
 
-def _preview_window(width: int, height: int):
+def _preview_window():
+    """The GL preview window (camlight.render.window), imported only for --preview."""
     try:
         from ..render.window import PreviewWindow
     except ImportError as exc:
         raise UsageError(f"--preview needs the GL preview window (camlight.render.window with "
                          f"moderngl and glfw: pip install 'camlight[gl]'): {exc}") from None
     try:
-        return PreviewWindow(width, height)
-    except Exception as exc:  # no display, no GL: the window library's own error
+        return PreviewWindow()
+    except CamlightError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the window library's own failure, said plainly
         raise UsageError(f"--preview: could not open a window ({exc}); run without --preview "
-                         f"or with a display (DISPLAY / Xvfb)") from None
+                         f"or with a display (DISPLAY / xvfb-run)") from None
 
 
 def run(args) -> int:
@@ -150,7 +153,7 @@ def run(args) -> int:
             say(note)
         camera = source_options.camera(source.width, source.height)
         pipeline = Pipeline(camera, settings)
-        preview = _preview_window(source.width, source.height) if args.preview else None
+        preview = _preview_window() if args.preview else None
         fov = source_options.fov_deg or DEFAULT_FOV_DEG
         say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:g}x{fov[1]:g} deg "
             f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "

@@ -1,0 +1,88 @@
+"""Frames per second and latency of the live loop on a 640x480 video file, as fast as
+possible, smoothing on, decoding included (issue 5's target: at least 200 fps).
+
+    python benchmarks/bench_live.py [--video PATH] [--filter NAME] [--frames N] [--out DIR]
+
+Prints: decoding alone (OpenCV + sRGB table), the pipeline alone per frame, and the live loop
+end to end (capture thread decoding in parallel with the pipeline, smoothing, dominant light,
+JSON record; with --out the writer thread too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+import numpy as np  # noqa: E402
+
+from camlight.live import LiveOptions, run_live  # noqa: E402
+from camlight.pipeline import Pipeline, Settings  # noqa: E402
+from camlight.sources import SourceOptions, open_source  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CANDIDATES = [ROOT.parent / "shared" / "data" / "video" / "box.mp4",
+              ROOT.parent.parent / "shared" / "data" / "video" / "box.mp4"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--video", type=Path, default=next((p for p in CANDIDATES if p.exists()),
+                                                        CANDIDATES[0]))
+    ap.add_argument("--filter", default=None, help="default: Settings().filter")
+    ap.add_argument("--frames", type=int, default=None, help="default: the whole video")
+    ap.add_argument("--smooth", type=float, default=0.1)
+    ap.add_argument("--out", type=Path, default=None, help="also write the latest maps")
+    ap.add_argument("--jsonl", action="store_true", help="also format JSON lines (to a buffer)")
+    args = ap.parse_args()
+    settings = Settings() if args.filter is None else Settings(filter=args.filter)
+    print(f"video {args.video}, filter {settings.filter}, smoothing half-life {args.smooth} s, "
+          f"{os.cpu_count()} CPUs")
+
+    # decoding alone
+    src = open_source(str(args.video))
+    t0, n = time.perf_counter(), 0
+    frames = []
+    while (f := src.read()) is not None and (args.frames is None or n < args.frames):
+        n += 1
+        if len(frames) < 20:
+            frames.append(f.linear)
+    decode_s = time.perf_counter() - t0
+    src.close()
+    print(f"decode only      : {n} frames {src.width}x{src.height}, "
+          f"{decode_s / n * 1e3:6.2f} ms/frame ({n / decode_s:7.1f} fps)")
+
+    # the pipeline alone
+    camera = SourceOptions().camera(src.width, src.height)
+    pipeline = Pipeline(camera, settings)
+    pipeline.process(frames[0])
+    t0 = time.perf_counter()
+    for fr in frames:
+        pipeline.process(fr)
+    per = (time.perf_counter() - t0) / len(frames)
+    print(f"pipeline only    : {per * 1e3:6.2f} ms/frame ({1 / per:7.1f} fps)")
+
+    # the loop end to end
+    out = args.out
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    src = open_source(str(args.video))
+    pipeline = Pipeline(camera, settings)
+    sink = io.StringIO()
+    opts = LiveOptions(out_dir=out, jsonl=args.jsonl, smooth_half_life_s=args.smooth,
+                       frames=args.frames, realtime=False, quiet=True)
+    result = run_live(src, pipeline, opts, stdout=sink)
+    lat = np.asarray(result.latencies_ms)
+    print(f"live end to end  : {result.frames} frames in {result.elapsed_s:.2f} s = "
+          f"{result.fps:7.1f} fps; latency capture->output median {np.median(lat):.2f} ms, "
+          f"p95 {np.percentile(lat, 95):.2f} ms, max {lat.max():.2f} ms; dropped "
+          f"{result.dropped}{'; writing ' + str(out) if out else ''}")
+
+
+if __name__ == "__main__":
+    main()
