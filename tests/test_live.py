@@ -336,3 +336,16 @@ def test_lamp_at_the_users_right_is_the_dominant_light_on_the_right(tmp_path, mi
     assert float(d @ want) > math.cos(math.radians(25))
     sh = np.asarray(recs[-1]["sh_radiance"])
     assert sh[3].sum() > 0  # the L1 x coefficient (three.js order: y, z, x) agrees
+
+
+def test_reader_closing_the_jsonl_pipe_stops_live_quietly():
+    env = {**os.environ, "PYTHONPATH": str(SRC), "XDG_CONFIG_HOME": "/nonexistent-camlight"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "camlight", "live", "--source", "sim:demo", "--resolution",
+         "160x120", "--jsonl", *FAST], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env=env)
+    assert json.loads(proc.stdout.readline())["frame"] == 0
+    proc.stdout.close()  # the consumer goes away, as `| head -1` does
+    _, stderr = proc.communicate(timeout=20)
+    assert proc.returncode == 0, stderr
+    assert "Traceback" not in stderr and "BrokenPipe" not in stderr
