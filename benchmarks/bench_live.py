@@ -67,6 +67,22 @@ def main() -> None:
     per = (time.perf_counter() - t0) / len(frames)
     print(f"pipeline only    : {per * 1e3:6.2f} ms/frame ({1 / per:7.1f} fps)")
 
+    # the loop's own cost: the same loop with a pipeline that returns a ready estimate
+    ready = pipeline.process(frames[0])
+
+    class _Ready:
+        camera, settings = pipeline.camera, pipeline.settings
+
+        def process(self, frame):
+            return ready
+
+    src = open_source(str(args.video))
+    result = run_live(src, _Ready(), LiveOptions(smooth_half_life_s=args.smooth, jsonl=True,
+                                                 frames=args.frames, realtime=False,
+                                                 quiet=True), stdout=io.StringIO())
+    print(f"loop, no pipeline: {result.fps:7.1f} fps (decoding in parallel, smoothing, "
+          f"dominant light, JSON line): the ceiling the loop itself sets")
+
     # the loop end to end
     out = args.out
     if out is not None:

@@ -349,3 +349,22 @@ def test_reader_closing_the_jsonl_pipe_stops_live_quietly():
     _, stderr = proc.communicate(timeout=20)
     assert proc.returncode == 0, stderr
     assert "Traceback" not in stderr and "BrokenPipe" not in stderr
+
+
+def test_realtime_keeps_only_the_newest_frame_and_counts_drops(video):
+    """A file paced at its 30 fps with a pipeline that takes 100 ms a frame: no backlog, the
+    loop sees the newest frame each time, and every frame is either processed or dropped."""
+    src = open_source(str(video))
+    pipeline = Pipeline(SourceOptions().camera(src.width, src.height), small_settings())
+    seen = []
+
+    def slow(estimate):
+        time.sleep(0.1)
+        return estimate
+
+    result = run_live(src, pipeline, LiveOptions(quiet=True, realtime=True), hook=slow,
+                      on_record=seen.append)
+    indices = [r["frame"] for r in seen]
+    assert indices == sorted(set(indices)) and indices[-1] == 11  # the last frame is processed
+    assert result.dropped > 0 and result.frames + result.dropped == 12
+    assert seen[-1]["dropped"] == result.dropped

@@ -47,15 +47,17 @@ def sim_frames(n: int, size=(160, 120), turn=0.0) -> list[np.ndarray]:
 
 # -- video files -------------------------------------------------------------------------------
 
-def test_real_video_decodes_to_linear_rgb_matching_opencv():
-    if not BOX.exists():
+@pytest.mark.parametrize("name", ["box.mp4", "cup.mp4"])
+def test_real_video_decodes_to_linear_rgb_matching_opencv(name):
+    path = DATA / "video" / name
+    if not path.exists():
         pytest.skip("shared test video missing")
-    src = open_source(str(BOX))
+    src = open_source(str(path))
     assert (src.kind, src.width, src.height) == ("video", 640, 480)
     frames = [src.read() for _ in range(5)]
     src.close()
     # an independent decode: OpenCV's BGR -> RGB, the sRGB formula (not the table)
-    cap = cv2.VideoCapture(str(BOX))
+    cap = cv2.VideoCapture(str(path))
     for i, frame in enumerate(frames):
         ok, bgr = cap.read()
         assert ok
