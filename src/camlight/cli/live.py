@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import time
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
@@ -152,7 +153,11 @@ def run(args) -> int:
         for note in source.notes:
             say(note)
         camera = source_options.camera(source.width, source.height)
-        pipeline = Pipeline(camera, settings)
+        started = time.perf_counter()
+        pipeline = Pipeline(camera, settings)  # the per-camera precomputation
+        if time.perf_counter() - started > 1.0:
+            say(f"prepared the {settings.filter} filter for this camera in "
+                f"{time.perf_counter() - started:.1f} s")
         preview = _preview_window() if args.preview else None
         fov = source_options.fov_deg or DEFAULT_FOV_DEG
         say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:g}x{fov[1]:g} deg "
