@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -34,8 +35,9 @@ def small_settings(**kw) -> Settings:
     return Settings(angular_size=96, output_size=16, samples=16, **kw)
 
 
-def live(*args, timeout=60, **kw) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(SRC), "XDG_CONFIG_HOME": "/nonexistent-camlight"}
+def live(*args, timeout=60, env=None, **kw) -> subprocess.CompletedProcess:
+    env = {**(os.environ if env is None else env), "PYTHONPATH": str(SRC),
+           "XDG_CONFIG_HOME": "/nonexistent-camlight"}
     env.pop("CAMLIGHT_CONFIG", None)
     return subprocess.run([sys.executable, "-m", "camlight", "live", *map(str, args)],
                           capture_output=True, text=True, timeout=timeout, env=env, **kw)
@@ -366,3 +368,22 @@ def test_realtime_keeps_only_the_newest_frame_and_counts_drops(video):
     assert indices == sorted(set(indices)) and indices[-1] == 11  # the last frame is processed
     assert result.dropped > 0 and result.frames + result.dropped == 12
     assert seen[-1]["dropped"] == result.dropped
+
+
+@pytest.mark.skipif(not shutil.which("xvfb-run"), reason="needs xvfb-run")
+def test_preview_window_runs_under_xvfb(video):
+    """--preview opens the real GL window (glfw + moderngl on Mesa) on a virtual display."""
+    env = {**os.environ, "PYTHONPATH": str(SRC), "XDG_CONFIG_HOME": "/nonexistent-camlight"}
+    r = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "camlight", "live",
+                        "--source", str(video), "--fov", "62x48", "--frames", "3", "--preview",
+                        *FAST], capture_output=True, text=True, timeout=90, env=env)
+    if r.returncode != 0 and "could not" in r.stderr and "display" in r.stderr.lower():
+        pytest.skip(f"no usable virtual display: {r.stderr.strip()}")
+    assert r.returncode == 0, r.stderr
+
+
+def test_preview_without_a_display_is_one_clear_line(video):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = live("--source", video, "--fov", "62x48", "--preview", env=env)
+    assert r.returncode != 0
+    assert "display" in r.stderr and "Traceback" not in r.stderr
