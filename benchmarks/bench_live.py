@@ -73,7 +73,7 @@ def main() -> None:
     class _Ready:
         camera, settings = pipeline.camera, pipeline.settings
 
-        def process(self, frame):
+        def process(self, frame, maps_only=False):
             return ready
 
     src = open_source(str(args.video))

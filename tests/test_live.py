@@ -28,7 +28,9 @@ from camlight.sources import Source, SourceLostError, SourceOptions, open_source
 from test_sources import BOX, sim_frames, write_video
 
 SRC = Path(__file__).parents[1] / "src"
-FAST = ["--size", "16", "--samples", "8", "--quiet"]  # small maps: the loop, not the filter
+# The loop, not the filter: small Monte Carlo maps need no per-camera preparation (the fast
+# filter's operator takes seconds to build in every new process); one test runs the default.
+FAST = ["--size", "16", "--samples", "8", "--filter", "montecarlo", "--quiet"]
 
 
 def small_settings(**kw) -> Settings:
@@ -54,7 +56,8 @@ def video(tmp_path_factory) -> Path:
 
 def test_jsonl_is_one_json_line_per_frame_and_nothing_else(video, tmp_path):
     out = tmp_path / "out"
-    r = live("--source", video, "--jsonl", "--out", out, "--fov", "62x48", *FAST)
+    r = live("--source", video, "--jsonl", "--out", out, "--fov", "62x48", "--size", "16",
+             "--quiet")  # the default filter
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()
     assert len(lines) == 12  # a file as fast as possible: every frame, none dropped
@@ -82,7 +85,7 @@ def test_real_640x480_video_with_status_line(tmp_path):
     if not BOX.exists():
         pytest.skip("shared test video missing")
     r = live("--source", BOX, "--frames", "4", "--size", "16", "--samples", "8",
-             "--out", tmp_path)
+             "--filter", "montecarlo", "--out", tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout == ""
     assert "assuming 62x48 deg" in r.stderr  # the field of view of a file must be stated
@@ -108,8 +111,8 @@ def test_reader_polling_the_folder_never_sees_a_corrupt_file(tmp_path):
         env={**os.environ, "PYTHONPATH": str(SRC)})
     try:
         r = live("--source", "sim:demo", "--resolution", "160x120", "--frames", "60",
-                 "--as-fast-as-possible", "--out", out, "--size", "32", "--samples", "8",
-                 "--write-hz", "0", "--quiet")  # rewrite as often as possible
+                 "--realtime", "--out", out, "--size", "32", "--samples", "8", "--filter",
+                 "montecarlo", "--write-hz", "0", "--quiet")  # 2 s, rewritten all the time
         assert r.returncode == 0, r.stderr
     finally:
         (tmp_path / "out" / "STOP").touch()
@@ -273,13 +276,14 @@ def test_the_hook_is_applied_to_every_estimate(video):
 
 
 def test_smoothing_lowers_flicker_on_a_noisy_static_scene():
-    """A still simulated webcam with sensor noise; the Monte Carlo filter adds its own
-    flicker. Half-life 0.5 s at 30 fps gives w = 1 - 2^(-1/15) = 0.045 and an expected
+    """A still simulated webcam with sensor noise, through the paper's Monte Carlo filter
+    (fresh directions every frame: the flicker smoothing is for; the fast filter only passes
+    the sensor noise on, averaged over thousands of pixels). Half-life 0.5 s at 30 fps gives w = 1 - 2^(-1/15) = 0.045 and an expected
     standard-deviation ratio sqrt(w / (2 - w)) = 0.15 for independent noise."""
     def flicker(half_life):
         src = open_source("sim:demo", SourceOptions(width=96, height=72, sim_turn_deg_s=0,
                                                     sim_noise=0.03, seed=5, fps=30))
-        pipeline = Pipeline(src.camera, small_settings(seed=7))
+        pipeline = Pipeline(src.camera, small_settings(seed=7, filter="montecarlo"))
         recs = []
         run_live(src, pipeline, LiveOptions(frames=70, quiet=True, realtime=False,
                                             smooth_half_life_s=half_life),

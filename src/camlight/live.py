@@ -9,7 +9,8 @@
   as fast as possible hands over every frame instead (nothing is dropped; the decoder waits).
 - The pipeline runs on every frame handed over, with whatever filter `Settings` names.
 - An optional hook (any callable Estimate -> Estimate) is applied to each estimate, for
-  example to combine it with stored maps.
+  example to combine it with stored maps. Its `angular` is None unless a preview shows it
+  (`Pipeline.process(maps_only=True)`: the fast filter never builds the M x M map).
 - Temporal smoothing is exponential on the frame clock t (media time for files, capture time
   for cameras): s <- s + w (x - s), w = 1 - 2^(-dt / h), h the half-life in seconds, dt the time
   since the previous processed frame. A frame's weight halves every h seconds whatever the
@@ -40,6 +41,7 @@ from typing import IO
 import numpy as np
 
 from .colour import luminance
+from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
 from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
@@ -294,9 +296,10 @@ class _Writer:
         self._thread = threading.Thread(target=self._run, name="camlight-writer", daemon=True)
         self._thread.start()
 
-    def submit(self, record: dict, estimate: Estimate, frame_linear: np.ndarray) -> None:
+    def submit(self, record: dict, estimate: Estimate, frame_linear: np.ndarray,
+               pipeline: Pipeline) -> None:
         self.check()
-        item = (record, estimate, frame_linear)
+        item = (record, estimate, frame_linear, pipeline)
         if self.numbered:
             while True:
                 try:
@@ -334,7 +337,10 @@ class _Writer:
                 if item is None:
                     return
                 last = time.perf_counter()
-                record, estimate, frame_linear = item
+                record, estimate, frame_linear, pipeline = item
+                if estimate.angular is None:  # processed maps_only: the mirror ball, now
+                    estimate = replace(estimate, angular=EnvMap(
+                        pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
                 write_maps(folder, record, estimate, frame_linear)
@@ -445,7 +451,9 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 result.reason = "end"
                 result.message = f"{source.describe()} ended after {source_frames(source)} frames"
                 break
-            estimate = pipeline.process(frame.linear)
+            # the M x M angular map only where it is shown; the writer builds it for the frames
+            # it writes (at most write_hz a second), so the fast filter skips it on the others
+            estimate = pipeline.process(frame.linear, maps_only=preview is None)
             if hook is not None:
                 estimate = hook(estimate)
             smooth = smoother.update(frame.time_s, {"sh": estimate.sh_radiance,
@@ -475,9 +483,9 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 on_record(record)
             if writer is not None and (options.every is None
                                        or frame.index % options.every == 0):
-                smoothed = replace(estimate, sh_radiance=smooth["sh"],
+                smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
                                    diffuse=smooth["diffuse"], glossy=smooth["glossy"])
-                writer.submit({**record, **context}, smoothed, frame.linear)
+                writer.submit({**record, **context}, smoothed, frame.linear, pipeline)
             result.frames += 1
             result.latencies_ms.append(latency_ms)
             status.update(now, frame.index, latency_ms, handoff.dropped)

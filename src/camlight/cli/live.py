@@ -153,12 +153,17 @@ def run(args) -> int:
         for note in source.notes:
             say(note)
         camera = source_options.camera(source.width, source.height)
+        preview = _preview_window() if args.preview else None  # fails fast without a display
         started = time.perf_counter()
-        pipeline = Pipeline(camera, settings)  # the per-camera precomputation
+        try:
+            pipeline = Pipeline(camera, settings)  # the per-camera precomputation
+        except BaseException:
+            if preview is not None:
+                preview.close()
+            raise
         if time.perf_counter() - started > 1.0:
             say(f"prepared the {settings.filter} filter for this camera in "
                 f"{time.perf_counter() - started:.1f} s")
-        preview = _preview_window() if args.preview else None
         fov = source_options.fov_deg or DEFAULT_FOV_DEG
         say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:g}x{fov[1]:g} deg "
             f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "
