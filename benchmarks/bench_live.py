@@ -5,7 +5,7 @@ possible, smoothing on, decoding included (issue 5's target: at least 200 fps).
 
 Prints: decoding alone (OpenCV + sRGB table), the pipeline alone per frame, and the live loop
 end to end (capture thread decoding in parallel with the pipeline, smoothing, dominant light,
-JSON record; with --out the writer thread too).
+JSON record), without outputs, with --jsonl, and with --jsonl --out (the writer thread too).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import argparse
 import io
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -37,8 +38,10 @@ def main() -> None:
     ap.add_argument("--filter", default=None, help="default: Settings().filter")
     ap.add_argument("--frames", type=int, default=None, help="default: the whole video")
     ap.add_argument("--smooth", type=float, default=0.1)
-    ap.add_argument("--out", type=Path, default=None, help="also write the latest maps")
-    ap.add_argument("--jsonl", action="store_true", help="also format JSON lines (to a buffer)")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="folder for the --out run (default: a temporary one)")
+    ap.add_argument("--write-hz", type=float, default=10.0)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     settings = Settings() if args.filter is None else Settings(filter=args.filter)
     print(f"video {args.video}, filter {settings.filter}, smoothing half-life {args.smooth} s, "
@@ -83,21 +86,25 @@ def main() -> None:
     print(f"loop, no pipeline: {result.fps:7.1f} fps (decoding in parallel, smoothing, "
           f"dominant light, JSON line): the ceiling the loop itself sets")
 
-    # the loop end to end
-    out = args.out
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-    src = open_source(str(args.video))
-    pipeline = Pipeline(camera, settings)
-    sink = io.StringIO()
-    opts = LiveOptions(out_dir=out, jsonl=args.jsonl, smooth_half_life_s=args.smooth,
-                       frames=args.frames, realtime=False, quiet=True)
-    result = run_live(src, pipeline, opts, stdout=sink)
-    lat = np.asarray(result.latencies_ms)
-    print(f"live end to end  : {result.frames} frames in {result.elapsed_s:.2f} s = "
-          f"{result.fps:7.1f} fps; latency capture->output median {np.median(lat):.2f} ms, "
-          f"p95 {np.percentile(lat, 95):.2f} ms, max {lat.max():.2f} ms; dropped "
-          f"{result.dropped}{'; writing ' + str(out) if out else ''}")
+    # the loop end to end, three times each (this machine is shared: the spread is noise)
+    out = args.out or Path(tempfile.mkdtemp(prefix="bench_live_"))
+    modes = [("maps in memory only", {}), ("--jsonl", {"jsonl": True}),
+             (f"--jsonl --out (latest at most {args.write_hz:g} Hz)",
+              {"jsonl": True, "out_dir": out, "write_hz": args.write_hz})]
+    for label, kw in modes:
+        runs = []
+        for _ in range(args.repeat):
+            src = open_source(str(args.video))
+            pipeline = Pipeline(camera, settings)
+            opts = LiveOptions(smooth_half_life_s=args.smooth, frames=args.frames,
+                               realtime=False, quiet=True, **kw)
+            runs.append(run_live(src, pipeline, opts, stdout=io.StringIO()))
+        best = max(runs, key=lambda r: r.fps)
+        lat = np.asarray(best.latencies_ms)
+        print(f"live end to end, {label}: {best.frames} frames, fps "
+              f"{' / '.join(f'{r.fps:.0f}' for r in runs)} (best {best.fps:.1f}); latency "
+              f"capture->output median {np.median(lat):.2f} ms, p95 "
+              f"{np.percentile(lat, 95):.2f} ms; dropped {best.dropped}")
 
 
 if __name__ == "__main__":
