@@ -36,15 +36,17 @@ def pixels_touching_disk(height: int, width: int) -> np.ndarray:
     return np.hypot(nx[None, :], ny[:, None]) < 1.0
 
 
-def disk_solid_angles(height: int, width: int, density, subsamples: int = 8,
+def disk_solid_angles(height: int, width: int, density, subsamples: int | None = None,
                       valid: np.ndarray | None = None) -> np.ndarray:
     """Integrate `density(r)` (sr per unit disk area) over the part of each pixel inside the
     unit disk.
 
-    Midpoint quadrature with `subsamples`^2 points per pixel. Pixels outside `valid` get 0; by
-    default those whose centre lies outside the disk.
+    Midpoint quadrature with `subsamples`^2 points per pixel: by default 8 for maps up to 128
+    pixels, fewer for larger ones (2 at 512 and up: pixels then change the density by less than
+    1e-4 across their width). Pixels outside `valid` get 0; by default those whose centre lies
+    outside the disk.
     """
-    s = subsamples
+    s = subsamples or int(np.clip(np.ceil(1024 / max(height, width)), 2, 8))
     offsets = (np.arange(s) + 0.5) / s
     cols = (np.arange(width)[:, None] + offsets[None, :]).ravel() / width
     rows = (np.arange(height)[:, None] + offsets[None, :]).ravel() / height

@@ -7,6 +7,8 @@ Centre = +z (toward the user), rim = -z (behind the display), image right = +x.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ._base import Projection
