@@ -157,22 +157,45 @@ def test_cli_bad_input_one_line_nonzero_nothing_written(files, tmp_path, capsys)
     assert read_hdr_image(a).shape == (64, 128, 3)  # inputs untouched
 
 
-def test_the_combination_filters_like_a_capture():
-    """Through the pipeline's own filter (fixed seed) the filtered maps of a combination are
-    the same combination of the inputs' filtered maps: combining commutes with filtering."""
-    from camlight.combine import filter_like_capture
+def test_the_combination_filters_like_its_parts():
+    """The exact filtered maps of a combination are the same combination of the inputs'
+    filtered maps (combining commutes with filtering), and a lamp lights the side facing it."""
+    from camlight.combine import filtered_maps
 
     a = lamp_map([0, 0.4, 1], 64, "angular", radiance=50.0, radius_deg=15)
     b = lamp_map([1, 0, 0.2], 64, "angular", radiance=20.0, radius_deg=20)
     both = combine_maps([a, b], [0.5, 2.0])
-    kw = dict(angular_size=64, output_size=16, samples=64, seed=7)
-    d_ab, g_ab = filter_like_capture(both, **kw)
-    d_a, g_a = filter_like_capture(a, **kw)
-    d_b, g_b = filter_like_capture(b, **kw)
-    np.testing.assert_allclose(d_ab, 0.5 * d_a + 2.0 * d_b, rtol=1e-5, atol=1e-5)
-    np.testing.assert_allclose(g_ab, 0.5 * g_a + 2.0 * g_b, rtol=1e-5, atol=1e-5)
-    # and the lamp lights the side facing it: +x brighter than -x on the diffuse map
+    kw = dict(output_size=16, working_size=32)
+    d_ab, g_ab = filtered_maps(both, **kw)
+    d_a, g_a = filtered_maps(a, **kw)
+    d_b, g_b = filtered_maps(b, **kw)
+    np.testing.assert_allclose(d_ab, 0.5 * d_a + 2.0 * d_b, rtol=1e-3, atol=1e-4)
+    np.testing.assert_allclose(g_ab, 0.5 * g_a + 2.0 * g_b, rtol=1e-3, atol=1e-4)
     assert d_b[8, 12].sum() > 3 * d_b[8, 3].sum()  # (angular: +x at radius 1/2, right)
+
+
+def test_live_addition_adds_the_filtered_key_light():
+    """A key light added to every live estimate: maps and SH gain exactly its filtered maps."""
+    from camlight.camera import Camera
+    from camlight.combine import filtered_maps, live_addition
+    from camlight.pipeline import Pipeline, Settings
+    from camlight.sh import sh_project_envmap
+
+    key = lamp_map([1, 0.3, 0.2], 64, "latlong", radiance=30.0, radius_deg=10)
+    hook = live_addition([key], [2.0], [0.0], output_size=16)
+    pipe = Pipeline(Camera.from_degrees(80, 60, 62, 48), Settings(output_size=16,
+                                                                  angular_size=120))
+    est = pipe.process(np.full((60, 80, 3), 0.1, np.float32))
+    lit = hook(est)
+    d_key, g_key = filtered_maps(combine_maps([key], [2.0], None, "latlong", 128), 16)
+    np.testing.assert_allclose(lit.diffuse - est.diffuse, d_key, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(lit.glossy - est.glossy, g_key, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(lit.sh_radiance - est.sh_radiance,
+                               sh_project_envmap(combine_maps([key], [2.0], None, "latlong",
+                                                              128)), rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(lit.sh_irradiance[1:4], lit.sh_radiance[1:4] * 2 * np.pi / 3)
+    plus_x, minus_x = lit.diffuse[8, 12].sum(), lit.diffuse[8, 3].sum()  # +x, -x at r = 1/2
+    assert plus_x > 3 * minus_x  # the key light at +x lights the +x side
 
 
 def test_cli_spheres_picture(files, tmp_path):

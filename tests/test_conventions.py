@@ -14,7 +14,6 @@ from camlight.camera import Camera
 from camlight.projections import FACE_NAMES, PROJECTIONS, get_projection
 from camlight.sh import sh_basis
 
-from conftest import SHARED_DATA
 
 TOL = 1e-6
 

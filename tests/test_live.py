@@ -391,3 +391,34 @@ def test_preview_without_a_display_is_one_clear_line(video):
     r = live("--source", video, "--fov", "62x48", "--preview", env=env)
     assert r.returncode != 0
     assert "display" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_live_adds_a_key_light_map(tmp_path):
+    """`live --add-map`: a key light the designer adds lights every frame from its side."""
+    import json
+    import subprocess
+    import sys
+
+    from camlight.io import write_hdr_image
+    from camlight.projections import get_projection
+
+    dirs, _ = get_projection("latlong").pixel_directions(64, 128)
+    key = np.where((dirs @ np.array([1.0, 0.0, 0.0]))[..., None] > 0.95, 50.0, 0.0)
+    write_hdr_image(tmp_path / "key.exr", np.broadcast_to(key, (64, 128, 3)).astype(np.float32))
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root / "src"))
+
+    def sh_x(*extra):
+        r = subprocess.run([sys.executable, "-m", "camlight", "live", "--source", "sim:demo",
+                            "--frames", "2", "--jsonl", "--quiet", "--smooth", "0", *extra],
+                           capture_output=True, text=True, env=env, timeout=300)
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout.splitlines()[-1])["sh_radiance"][3][0]  # the x coefficient
+
+    plain = sh_x()
+    lit = sh_x("--add-map", str(tmp_path / "key.exr"), "--add-weights", "2")
+    assert lit - plain > 1.0  # 2 x 50 over a 0.3 sr cap at +x: +x coefficient grows by ~13
+    r = subprocess.run([sys.executable, "-m", "camlight", "live", "--source", "sim:demo",
+                        "--add-map", str(tmp_path / "key.exr"), "--add-weights", "1,2"],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 2 and "one per map" in r.stderr and "Traceback" not in r.stderr

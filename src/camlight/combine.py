@@ -31,7 +31,7 @@ from .errors import InputError, UsageError
 from .io import read_hdr_image
 from .projections import get_projection
 
-__all__ = ["INPUT_PROJECTIONS", "combine_maps", "filter_like_capture", "infer_projection",
+__all__ = ["INPUT_PROJECTIONS", "combine_maps", "filtered_maps", "infer_projection", "live_addition",
            "load_envmap", "spheres_picture"]
 
 #: the projections a map file may be read as ("cross" is turned into "cube")
@@ -136,27 +136,50 @@ def _target_shape(projection: str, size: int) -> tuple[int, int]:
     return get_projection(projection).shape_for(size)
 
 
-def filter_like_capture(envmap: EnvMap, angular_size: int = 256, output_size: int = 64,
-                        samples: int = 200, glossy_exponent: float = 32.0,
-                        seed: int | None = 0) -> tuple[np.ndarray, np.ndarray]:
-    """Diffuse and glossy angular maps (N, N, 3) of a map, through the capture pipeline's own
-    filter and extrapolation (DESIGN.md): the map as an angular map with its known mask (all of
-    it when it has none), the registered Monte Carlo filter, the default extrapolation.
+def filtered_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
+                  working_size: int = 128) -> tuple[np.ndarray, np.ndarray]:
+    """Exact diffuse and glossy angular maps (N, N, 3) of a fully known map: the reference
+    quadrature (filtering/reference.py) over the map resampled area-correctly to a
+    2 `working_size` x `working_size` lat-long (energy kept; finer detail than the lobes need).
 
-    Every step is linear in the radiance for a fixed `seed`, so the filtered maps of a
-    combination are the same combination of the filtered maps (tests/test_combine.py)."""
-    from .extrapolation import Extrapolation
-    from .filtering import make_filter
+    Filtering is linear, so the filtered maps of a combination are the same combination of the
+    filtered maps (tests/test_combine.py)."""
+    from .filtering.reference import exact_maps
 
-    angular = envmap if envmap.projection == "angular" and envmap.shape[0] == angular_size \
-        else envmap.convert("angular", angular_size)
-    known = angular.known if angular.known is not None else angular.directions()[1]
-    result = make_filter("montecarlo", output_size=output_size, samples=samples,
-                         glossy_exponent=glossy_exponent).filter(
-        angular.data, known, np.random.default_rng(seed))
-    diffuse, glossy = Extrapolation().apply(result, angular.data, known)
-    valid = get_projection("angular").pixel_directions(output_size, output_size)[1]
-    return diffuse * valid[..., None], glossy * valid[..., None]
+    work = envmap if envmap.projection == "latlong" and envmap.shape[0] <= working_size \
+        else envmap.convert("latlong", working_size)
+    return exact_maps(EnvMap(work.data, "latlong"), output_size, glossy_exponent)
+
+
+def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
+                  yaws_rad: Sequence[float] | None = None, output_size: int = 64,
+                  glossy_exponent: float = 32.0):
+    """A hook for `camlight.live.run_live` that adds fixed maps (a key light the designer adds,
+    a second capture) to every live estimate, weighted and turned.
+
+    The combination is filtered once, exactly; each frame then costs one add per map pixel:
+    since filtering is linear, filtered(capture + sum w_i M_i) = filtered(capture) +
+    filtered(sum w_i M_i). The SH are added the same way. The weights are in the live
+    estimate's units (the camera's exposure-scaled radiance).
+    """
+    from dataclasses import replace
+
+    from .sh import sh_project_envmap
+
+    fixed = combine_maps(maps, weights, yaws_rad, "latlong", 128)
+    diffuse, glossy = (m.astype(np.float32) for m in filtered_maps(fixed, output_size,
+                                                                      glossy_exponent))
+    sh = sh_project_envmap(fixed)
+
+    def add(estimate):
+        if estimate.diffuse.shape != diffuse.shape:
+            raise UsageError(f"the added maps were filtered at {diffuse.shape[0]} px, the live "
+                             f"estimate is {estimate.diffuse.shape[0]} px")
+        return replace(estimate, diffuse=estimate.diffuse + diffuse,
+                       glossy=estimate.glossy + glossy,
+                       sh_radiance=estimate.sh_radiance + sh, sh_irradiance=None)
+
+    return add
 
 
 def spheres_picture(diffuse: np.ndarray, glossy: np.ndarray, size: int = 256) -> np.ndarray:

@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import CamlightError, UsageError
+from ..errors import CamlightError
 
 __all__ = ["main"]
 

@@ -32,3 +32,23 @@ def parse_list(text: str | None, what: str) -> list[float] | None:
     if not all(math.isfinite(v) for v in values):
         raise UsageError(f"{what}: expected finite numbers, got {text!r}")
     return values
+
+
+def weighted_maps(paths: list[str], weights_text: str | None, yaws_text: str | None,
+                  projection: str | None = None, what: str = "--weights/--yaws"):
+    """Read maps and their optional per-map weights and yaws (degrees on the command line):
+    (maps, weights or None, yaws in radians or None). The counts are checked first."""
+    import math
+
+    from ..combine import load_envmap
+    from ..errors import UsageError
+
+    names = what.split("/")
+    weights = parse_list(weights_text, names[0])
+    yaws = parse_list(yaws_text, names[-1])
+    count = len(paths)
+    for values, name in ((weights, names[0]), (yaws, names[-1])):
+        if values is not None and len(values) != count:
+            raise UsageError(f"{name}: expected {count} values (one per map), got {len(values)}")
+    maps = [load_envmap(path, projection) for path in paths]
+    return maps, weights, None if yaws is None else [math.radians(y) for y in yaws]

@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 from ..colour import auto_exposure
-from ..combine import combine_maps, filter_like_capture, load_envmap, spheres_picture
+from ..combine import combine_maps, filtered_maps, spheres_picture
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
 from . import positive_int
-from ._maps import add_projection_argument, parse_list
+from ._maps import add_projection_argument, weighted_maps
 
 
 def add_parser(subparsers) -> None:
@@ -48,14 +47,8 @@ def run(args: argparse.Namespace) -> int:
         path = getattr(args, name)
         if path and not path.lower().endswith(".png"):
             raise UsageError(f"--{name} {path}: expected a .png file name")
-    weights = parse_list(args.weights, "--weights")
-    yaws = parse_list(args.yaws, "--yaws")
     count = len(args.maps)
-    for values, what in ((weights, "--weights"), (yaws, "--yaws")):
-        if values is not None and len(values) != count:
-            raise UsageError(f"{what}: expected {count} values (one per map), got {len(values)}")
-    maps = [load_envmap(path, args.projection) for path in args.maps]
-    yaws_rad = None if yaws is None else [math.radians(y) for y in yaws]
+    maps, weights, yaws_rad = weighted_maps(args.maps, args.weights, args.yaws, args.projection)
     result = combine_maps(maps, weights, yaws_rad, args.to, args.size, progress=lambda i, n: print(
         f"  added map {i}/{n}", file=sys.stderr, flush=True))
     write_hdr_image(args.out, result.data)
@@ -65,6 +58,6 @@ def run(args: argparse.Namespace) -> int:
         write_png(args.preview, result.data, auto_exposure(result.data))
         print(f"wrote {args.preview}", file=sys.stderr)
     if args.spheres:
-        write_png(args.spheres, spheres_picture(*filter_like_capture(result, samples=1000)))
+        write_png(args.spheres, spheres_picture(*filtered_maps(result)))
         print(f"wrote {args.spheres}", file=sys.stderr)
     return 0

@@ -81,6 +81,14 @@ def add_parser(subparsers) -> None:
     out.add_argument("--quiet", "-q", action="store_true", help="no status line")
     out.add_argument("--preview", action="store_true",
                      help="show the frame and maps in a window (needs camlight[gl])")
+    add = p.add_argument_group("lighting design: fixed maps added to every frame")
+    add.add_argument("--add-map", action="append", default=[], metavar="MAP",
+                     help="an environment map (.exr/.hdr, any projection) added to the live "
+                          "lighting, e.g. a key light; repeatable")
+    add.add_argument("--add-weights", metavar="W,W,...",
+                     help="one weight per --add-map, in the live estimate's units (default 1)")
+    add.add_argument("--add-yaws", metavar="DEG,DEG,...",
+                     help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
     p.set_defaults(func=run)
@@ -108,6 +116,20 @@ def _source_options(args, config: dict):
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
                          seed=args.seed)
+
+
+def _addition(args, settings):
+    """The hook that adds --add-map maps to every estimate (combine.live_addition), or None."""
+    if not args.add_map:
+        if args.add_weights or args.add_yaws:
+            raise UsageError("--add-weights/--add-yaws need --add-map")
+        return None
+    from ..combine import live_addition
+    from ._maps import weighted_maps
+
+    maps, weights, yaws_rad = weighted_maps(args.add_map, args.add_weights, args.add_yaws,
+                                            what="--add-weights/--add-yaws")
+    return live_addition(maps, weights, yaws_rad, settings.output_size, settings.glossy_exponent)
 
 
 def _preview_window():
@@ -141,6 +163,7 @@ def run(args) -> int:
                           realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz)
     source_options = _source_options(args, config)
     settings = settings_from_args(args)
+    hook = _addition(args, settings)
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
@@ -177,7 +200,7 @@ def run(args) -> int:
 
         previous = signal.signal(signal.SIGTERM, on_term)
         try:
-            result = run_live(source, pipeline, options, preview=preview)
+            result = run_live(source, pipeline, options, hook=hook, preview=preview)
         finally:
             signal.signal(signal.SIGTERM, previous)
             if preview is not None:

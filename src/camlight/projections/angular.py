@@ -40,6 +40,13 @@ class Angular(Projection):
         return disk_to_uv(r * c, r * s)
 
     def solid_angles(self, height, width):
-        # d(omega) = sin(theta) d(theta) d(phi) with theta = pi r, and dx dy = r dr d(phi):
-        # d(omega) = pi sin(pi r) / r dx dy  (-> pi^2 at the centre, 0 at the rim).
-        return disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+        return _solid_angles(height, width).copy()
+
+
+@lru_cache(maxsize=8)
+def _solid_angles(height: int, width: int) -> np.ndarray:
+    # d(omega) = sin(theta) d(theta) d(phi) with theta = pi r, and dx dy = r dr d(phi):
+    # d(omega) = pi sin(pi r) / r dx dy  (-> pi^2 at the centre, 0 at the rim).
+    omega = disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+    omega.setflags(write=False)
+    return omega
