@@ -1,0 +1,435 @@
+"""Plausibility measured against real ground truth (DESIGN.md, "Evaluation against ground truth";
+the paper's figure 4, measured instead of shown).
+
+For every panorama E (a full-sphere HDR lat-long capture) and yaw:
+
+1. Truth: E turned by the yaw (``EnvMap.rotated``), exposed by k; its diffuse and glossy maps
+   computed exactly by brute force (:func:`exact_lobe_maps`) on an area-correct downsampled
+   copy of E (256 x 128 lat-long by default, see ``TRUTH_ROWS``; docs/evaluation.md shows that
+   this has converged).
+2. Camera: :func:`camlight.capture.simulate_webcam` (800 x 600, 62 x 48 degrees, pinhole, 2 x 2
+   supersampled, exposure k to mean luminance 0.18, 8-bit sRGB; optionally the unclipped float
+   variant), optionally fed to a pipeline that believes in a widened equidistant camera (paper
+   section 6.4).
+3. The pipeline in each extrapolation mode, with an exact (noise-free) filter.
+4. Metrics on luminance Y over the normals n a viewer at +z sees (n_z >= 0) of the N x N
+   angular output map, each pixel weighted by its solid angle Omega (equal weight per direction
+   of the sphere):
+
+       rel_rmse = sqrt(sum Omega (Y_est - Y_true)^2 / sum Omega Y_true^2)
+       si_rmse  = same with Y_est replaced by s Y_est, s = sum Omega Y_est Y_true /
+                  sum Omega Y_est^2 (the best scalar fit: a webcam cannot know absolute scale)
+
+   for the diffuse map and the glossy map, and ``light_angle_deg``: the angle between the
+   dominant light directions of estimate and truth, a dominant direction being that of the
+   first moment of the diffuse map's luminance over the whole sphere,
+   normalize(sum Omega Y(n) n). Because D is the radiance convolved with the clamped cosine,
+   this is the direction of the radiance's own first moment (its SH band-1 vector): the
+   direction a renderer would give a single key light.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from .camera import Camera
+from .capture import default_webcam, simulate_webcam
+from .colour import luminance
+from .envmap import EnvMap, rotation_y
+from .errors import InputError, UsageError
+from .extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
+from .filtering import FILTERS, FilterResult
+from .io import read_hdr_image
+from .pipeline import Pipeline, Settings
+from .projections import get_projection
+
+__all__ = [
+    "Config", "EvalResult", "ExactFilter", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
+    "evaluate", "exact_lobe_maps", "find_panoramas", "load_panorama", "metrics",
+    "lobe_kernel", "dominant_direction",
+]
+
+#: rows of the lat-long copy the truth is computed on (256 x 128 pixels)
+TRUTH_ROWS = 128
+METRICS = ("si_rmse_diffuse", "rel_rmse_diffuse", "si_rmse_glossy", "rel_rmse_glossy",
+           "light_angle_deg")
+PANORAMA_SUFFIXES = (".exr", ".hdr")
+
+
+# ----------------------------------------------------------------------------------------------
+# exact lobe integrals
+
+
+def lobe_kernel(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
+                glossy_exponent: float | None) -> np.ndarray:
+    """Unnormalized lobe weights (K, S) float32: Omega_j max(0, a_i . w_j)^e.
+
+    e = 1 (the clamped cosine) when `glossy_exponent` is None, else the Phong exponent s.
+    Dividing a row by its sum gives the discrete version of D(n) = (1/pi) int L max(0, n.w) dw
+    or G(r) = ((s+1)/2pi) int L max(0, r.w)^s dw; normalizing by the sum rather than by the
+    analytic constant makes a constant map come out exactly constant (white furnace).
+    """
+    cos = np.clip(axes.astype(np.float32) @ dirs.astype(np.float32).T, 0.0, None)
+    if glossy_exponent is not None:
+        cos = cos ** np.float32(glossy_exponent)
+    return cos * omega.astype(np.float32)[None, :]
+
+
+def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Valid directions (K, 3) of the N x N angular output map, its mask, solid angles (N, N)."""
+    ang = get_projection("angular")
+    dirs, valid = ang.pixel_directions(output_size, output_size)
+    return dirs[valid], valid, ang.solid_angles(output_size, output_size)
+
+
+def _apply_rows(axes, dirs, omega, values, exponent, chunk=512):
+    """sum_j W_ij v_j / sum_j W_ij for every axis, in chunks (values (S, C))."""
+    out = np.empty((axes.shape[0], values.shape[1]), dtype=np.float64)
+    for start in range(0, axes.shape[0], chunk):
+        w = lobe_kernel(axes[start:start + chunk], dirs, omega, exponent)
+        out[start:start + chunk] = (w @ values) / np.maximum(w.sum(axis=1), 1e-30)[:, None]
+    return out
+
+
+def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
+                    yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Exact (brute-force) diffuse and glossy N x N angular maps of `envmap` turned by `yaw_rad`.
+
+    Every pixel of `envmap` is a point light of its solid angle; the turned map's lobe about n
+    equals the original's about R^T n, so the axes turn instead of the map (no resampling).
+    Invalid output pixels are 0.
+    """
+    axes, valid, _ = _output_axes(output_size)
+    axes = axes @ rotation_y(yaw_rad)  # R^T n
+    dirs, ok = envmap.directions()
+    omega = envmap.solid_angles()
+    keep = ok & (omega > 0)
+    d, w, v = dirs[keep], omega[keep], envmap.data[keep].astype(np.float32)
+    maps = []
+    for exponent in (None, float(glossy_exponent)):
+        out = np.zeros((output_size, output_size, 3), dtype=np.float32)
+        out[valid] = _apply_rows(axes, d, w, v, exponent)
+        maps.append(out)
+    return maps[0], maps[1]
+
+
+class ExactFilter:
+    """A noise-free filter for the pipeline: the lobe integrals of its angular map, exactly.
+
+    The M x M angular map is first reduced by `block` x `block` pixels (solid-angle weighted
+    sums of L * known, known and Omega, at the blocks' mean directions), then every output
+    lobe is summed over the blocks with the weights of :func:`lobe_kernel`:
+
+        (1 - alpha) P = sum_b W_b S_b / sum_b W_b Omega_b,   alpha = 1 - sum_b W_b K_b / sum_b W_b Omega_b
+
+    with S_b = sum over the block of Omega L known and K_b = sum of Omega known. The weights are
+    kept per camera-independent block grid (built once), so a frame costs two matrix products.
+    This is the evaluation's own exact filter, independent of the filters it may be compared
+    with; with `block` = M / 150 its lobe integrals agree with a full-resolution sum to < 0.5%.
+    """
+
+    name = "exact-eval"
+
+    def __init__(self, output_size: int = 64, glossy_exponent: float = 32.0,
+                 angular_size: int = 600, block: int = 4, samples: int = 0):
+        if angular_size % block:
+            raise UsageError(f"angular size {angular_size} is not a multiple of block {block}")
+        self.output_size, self.block, self.m = int(output_size), int(block), int(angular_size)
+        self.glossy_exponent = float(glossy_exponent)
+        ang = get_projection("angular")
+        dirs, _ = ang.pixel_directions(self.m, self.m)
+        self._omega_px = ang.solid_angles(self.m, self.m).astype(np.float32)
+        g = self.m // self.block
+        om = self._omega_px.reshape(g, block, g, block)
+        omega_b = om.sum(axis=(1, 3))
+        mean_dir = np.einsum("abcdk,abcd->ack", dirs.reshape(g, block, g, block, 3), om)
+        self._keep = omega_b.ravel() > 0
+        bd = mean_dir.reshape(-1, 3)[self._keep]
+        bd /= np.linalg.norm(bd, axis=1, keepdims=True)
+        axes, self._valid, _ = _output_axes(self.output_size)
+        self._axes = np.concatenate([axes, [[0.0, 0.0, 1.0]]])
+        ob = omega_b.ravel()[self._keep]
+        self._w = {}
+        for key, exponent in (("d", None), ("g", self.glossy_exponent)):
+            w = lobe_kernel(self._axes, bd, np.ones_like(ob), exponent)
+            self._w[key] = (w, w @ ob)
+
+    def _blocks(self, image: np.ndarray) -> np.ndarray:
+        g, b = self.m // self.block, self.block
+        return image.reshape(g, b, g, b, -1).sum(axis=(1, 3)).reshape(g * g, -1)[self._keep]
+
+    def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
+               rng: np.random.Generator | None = None) -> FilterResult:
+        if angular_rgb.shape[:2] != (self.m, self.m):
+            raise InputError(f"angular map is {angular_rgb.shape[:2]}, expected {self.m}")
+        wk = (self._omega_px * known)[..., None]
+        stacked = np.concatenate([angular_rgb * wk, wk], axis=-1).astype(np.float32)
+        blocks = self._blocks(stacked)
+        n = self.output_size
+        out = {}
+        for key in ("d", "g"):
+            w, total = self._w[key]
+            s = w @ blocks
+            seen = s[:, 3]
+            p = np.where(seen[:, None] > 0, s[:, :3] / np.maximum(seen, 1e-30)[:, None], 0.0)
+            alpha = np.clip(1.0 - seen / np.maximum(total, 1e-30), 0.0, 1.0)
+            out[key] = (p.astype(np.float32), alpha.astype(np.float32))
+
+        def to_map(values, channels):
+            m = np.zeros((n, n) + channels, dtype=np.float32)
+            m[self._valid] = values
+            return m
+
+        (p_d, a_d), (p_g, a_g) = out["d"], out["g"]
+        return FilterResult(p_diffuse=to_map(p_d[:-1], (3,)), alpha_diffuse=to_map(a_d[:-1], ()),
+                            p_glossy=to_map(p_g[:-1], (3,)), alpha_glossy=to_map(a_g[:-1], ()),
+                            centre_p=p_d[-1], centre_alpha=float(a_d[-1]))
+
+
+# ----------------------------------------------------------------------------------------------
+# metrics
+
+
+def dominant_direction(diffuse: np.ndarray) -> np.ndarray:
+    """normalize(sum Omega Y(n) n) over the whole sphere of an N x N angular diffuse map."""
+    n = diffuse.shape[0]
+    dirs, valid = get_projection("angular").pixel_directions(n, n)
+    w = get_projection("angular").solid_angles(n, n) * luminance(diffuse) * valid
+    v = np.einsum("hw,hwc->c", w, dirs)
+    norm = np.linalg.norm(v)
+    return v / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+
+
+def metrics(est_diffuse, est_glossy, true_diffuse, true_glossy) -> dict[str, float]:
+    """The metrics of the module docstring for one estimate against its truth."""
+    n = true_diffuse.shape[0]
+    dirs, valid = get_projection("angular").pixel_directions(n, n)
+    w = (get_projection("angular").solid_angles(n, n) * (valid & (dirs[..., 2] >= 0))).ravel()
+    out = {}
+    for name, est, true in (("diffuse", est_diffuse, true_diffuse),
+                            ("glossy", est_glossy, true_glossy)):
+        e = luminance(est).astype(np.float64).ravel()
+        t = luminance(true).astype(np.float64).ravel()
+        norm = math.sqrt(max(float(np.sum(w * t * t)), 1e-300))
+        ee = float(np.sum(w * e * e))
+        s = float(np.sum(w * e * t)) / ee if ee > 0 else 0.0
+        out[f"si_rmse_{name}"] = math.sqrt(float(np.sum(w * (s * e - t) ** 2))) / norm
+        out[f"rel_rmse_{name}"] = math.sqrt(float(np.sum(w * (e - t) ** 2))) / norm
+    cos = float(np.clip(dominant_direction(est_diffuse) @ dominant_direction(true_diffuse), -1, 1))
+    out["light_angle_deg"] = math.degrees(math.acos(cos))
+    return out
+
+
+def error_map(est: np.ndarray, true: np.ndarray) -> np.ndarray:
+    """Per-pixel luminance error after the best scalar fit, relative to the truth's RMS: (N, N)."""
+    n = true.shape[0]
+    dirs, valid = get_projection("angular").pixel_directions(n, n)
+    w = get_projection("angular").solid_angles(n, n) * (valid & (dirs[..., 2] >= 0))
+    e, t = luminance(est).astype(np.float64), luminance(true).astype(np.float64)
+    ee = float(np.sum(w * e * e))
+    s = float(np.sum(w * e * t)) / ee if ee > 0 else 0.0
+    rms = math.sqrt(max(float(np.sum(w * t * t) / max(np.sum(w), 1e-300)), 1e-300))
+    return ((s * e - t) / rms * valid).astype(np.float32)
+
+
+# ----------------------------------------------------------------------------------------------
+# panoramas
+
+
+def find_panoramas(folder: str | Path) -> list[Path]:
+    """The .exr and .hdr files of a folder, sorted; a clear error for a bad folder."""
+    folder = Path(folder)
+    if not folder.exists():
+        raise InputError(f"{folder}: no such folder")
+    if not folder.is_dir():
+        raise InputError(f"{folder}: not a folder (expected a folder of .exr/.hdr panoramas)")
+    files = sorted(p for p in folder.iterdir()
+                   if p.is_file() and p.suffix.lower() in PANORAMA_SUFFIXES)
+    if not files:
+        raise InputError(f"{folder}: no .exr or .hdr panoramas in this folder")
+    return files
+
+
+def load_panorama(path: str | Path) -> EnvMap:
+    """A lat-long panorama from .exr/.hdr, checked: 2:1-ish, finite, not all black."""
+    path = Path(path)
+    try:
+        data = read_hdr_image(path)
+    except InputError:
+        raise
+    except Exception as exc:  # a corrupt file: the readers' own errors vary by format
+        raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
+    h, w = data.shape[:2]
+    if not 1.5 <= w / h <= 2.5 or h < 8:
+        raise InputError(f"{path}: {w}x{h} is not a lat-long panorama (expected width = 2 x height)")
+    if not np.any(luminance(data) > 0):
+        raise InputError(f"{path}: the panorama is black everywhere")
+    return EnvMap(data, "latlong")
+
+
+@dataclass(frozen=True, eq=False)
+class PanoramaTruth:
+    """A panorama and the downsampled copy its truth is computed on."""
+
+    name: str
+    full: EnvMap
+    small: EnvMap
+
+    @classmethod
+    def load(cls, path: str | Path, truth_rows: int = TRUTH_ROWS) -> "PanoramaTruth":
+        full = load_panorama(path)
+        small = full if full.shape[0] <= truth_rows else full.convert("latlong", truth_rows)
+        return cls(Path(path).stem, full, small)
+
+
+# ----------------------------------------------------------------------------------------------
+# the protocol
+
+
+@dataclass(frozen=True)
+class Config:
+    """One row of the table: an extrapolation mode, a camera variant."""
+
+    mode: str
+    hdr: bool = False
+    widen: float = 1.0
+
+    @property
+    def label(self) -> str:
+        return self.mode + (f"+widen{self.widen:g}" if self.widen != 1.0 else "") + \
+            ("+hdr" if self.hdr else "")
+
+    @property
+    def extrapolation(self) -> Extrapolation:
+        return parse_extrapolation(self.mode)
+
+
+@dataclass
+class EvalResult:
+    """Everything `evaluate` measured: one row per (panorama, yaw, config), and maps to show."""
+
+    rows: list[dict] = field(default_factory=list)
+    configs: list[Config] = field(default_factory=list)
+    maps: dict = field(default_factory=dict)  # panorama -> {"truth": (d, g), label: (d, g, a)}
+    truth_rows: int = TRUTH_ROWS
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """Mean of every metric per config label over all rows."""
+        out = {}
+        for c in self.configs:
+            rows = [r for r in self.rows if r["config"] == c.label]
+            out[c.label] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+        return out
+
+
+def _pipeline_filter(settings: Settings):
+    """The fast exact filter when the library has one, else the evaluation's exact filter."""
+    if "fast" in FILTERS:
+        return None  # the Settings name it
+    return ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)
+
+
+class _Runner:
+    """Pipelines per (camera, prefill or not), sharing one filter; estimates per config."""
+
+    def __init__(self, settings: Settings):
+        self.settings = settings
+        self.filter = _pipeline_filter(settings)
+        self._pipelines: dict = {}
+
+    def pipeline(self, camera: Camera, ext: Extrapolation) -> Pipeline:
+        key = (camera, ext.prefill)
+        if key not in self._pipelines:
+            settings = replace(self.settings, extrapolation=ext)
+            if self.filter is not None:
+                # the evaluation's exact filter stands in for Settings.filter (no "fast" yet)
+                pipe = Pipeline(camera, replace(settings, filter="montecarlo", samples=1))
+                pipe.filter = self.filter
+            else:
+                pipe = Pipeline(camera, replace(settings, filter="fast"))
+            self._pipelines[key] = pipe
+        return self._pipelines[key]
+
+    def estimate(self, camera: Camera, frame: np.ndarray, exts: Sequence[Extrapolation]):
+        """(diffuse, glossy, alpha) per extrapolation; one filter call per prefill kind."""
+        results = {}
+        out = []
+        for ext in exts:
+            pipe = self.pipeline(camera, ext)
+            if ext.prefill not in results:
+                angular, mask = pipe.angular_map(frame)
+                results[ext.prefill] = (angular, mask, pipe.filter.filter(angular, mask))
+            angular, mask, result = results[ext.prefill]
+            diffuse, glossy = ext.apply(result, angular, mask)
+            diffuse[~pipe._out_valid] = 0.0
+            glossy[~pipe._out_valid] = 0.0
+            out.append((diffuse, glossy, result.alpha_diffuse))
+        return out
+
+
+def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.0,),
+             configs: Sequence[Config] = (Config("average"),), settings: Settings | None = None,
+             camera: Camera | None = None, truth_rows: int = TRUTH_ROWS, keep_maps: bool = True,
+             progress: Callable[[int, int, str], None] | None = None) -> EvalResult:
+    """Run the protocol of the module docstring.
+
+    `panoramas` are paths of lat-long .exr/.hdr files; each is scored at every yaw in every
+    config. `settings` are the pipeline's (output size, glossy exponent, angular size); the
+    extrapolation comes from each config. Maps of the first yaw are kept for pictures.
+    """
+    settings = settings or Settings()
+    camera = camera or default_webcam()
+    runner = _Runner(settings)
+    result = EvalResult(configs=list(configs), truth_rows=truth_rows)
+    groups: dict[tuple[bool, float], list[Config]] = {}
+    for c in configs:
+        groups.setdefault((c.hdr, c.widen), []).append(c)
+    total = len(panoramas) * len(yaws_rad)
+    step = 0
+    for path in panoramas:
+        pano = PanoramaTruth.load(path, truth_rows)
+        for yi, yaw in enumerate(yaws_rad):
+            if progress:
+                progress(step, total, f"{pano.name} yaw {math.degrees(yaw):.0f}")
+            true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
+                                             settings.glossy_exponent, yaw)
+            frames = {}
+            for (hdr, widen), cs in groups.items():
+                if hdr not in frames:
+                    frames[hdr] = simulate_webcam(pano.full, camera, yaw_rad=yaw, hdr=hdr)
+                frame = frames[hdr]
+                cam = camera if widen == 1.0 else replace(camera, model="equidistant",
+                                                          widen=float(widen))
+                k = frame.exposure
+                estimates = runner.estimate(cam, frame.linear, [c.extrapolation for c in cs])
+                for c, (d, g, a) in zip(cs, estimates):
+                    row = {"panorama": pano.name, "yaw_deg": round(math.degrees(yaw), 6),
+                           "config": c.label, "mode": c.mode, "hdr": c.hdr, "widen": c.widen}
+                    row.update(metrics(d, g, true_d * k, true_g * k))
+                    result.rows.append(row)
+                    if keep_maps and yi == 0:
+                        result.maps.setdefault(pano.name, {})[c.label] = (d, g, a)
+                if keep_maps and yi == 0:
+                    result.maps.setdefault(pano.name, {})["truth"] = (true_d * k, true_g * k)
+            step += 1
+    if progress:
+        progress(total, total, "done")
+    return result
+
+
+def parse_yaws(text: str) -> list[float]:
+    """'0,90,180,270' (degrees) -> radians."""
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UsageError(f"--yaws expects comma-separated degrees, got {text!r}") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"--yaws expects comma-separated degrees, got {text!r}")
+    return [math.radians(v) for v in values]
