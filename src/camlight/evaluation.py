@@ -76,10 +76,17 @@ def lobe_kernel(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
     or G(r) = ((s+1)/2pi) int L max(0, r.w)^s dw; normalizing by the sum rather than by the
     analytic constant makes a constant map come out exactly constant (white furnace).
     """
-    cos = np.clip(axes.astype(np.float32) @ dirs.astype(np.float32).T, 0.0, None)
+    w = axes.astype(np.float32) @ dirs.astype(np.float32).T
+    np.maximum(w, 0.0, out=w)
     if glossy_exponent is not None:
-        cos = cos ** np.float32(glossy_exponent)
-    return cos * omega.astype(np.float32)[None, :]
+        e = float(glossy_exponent)
+        if e.is_integer() and e >= 1 and (int(e) & (int(e) - 1)) == 0:  # a power of two
+            for _ in range(int(e).bit_length() - 1):
+                np.multiply(w, w, out=w)
+        else:
+            np.power(w, np.float32(e), out=w)
+    w *= omega.astype(np.float32)[None, :]
+    return w
 
 
 def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -89,35 +96,61 @@ def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return dirs[valid], valid, ang.solid_angles(output_size, output_size)
 
 
-def _apply_rows(axes, dirs, omega, values, exponent, chunk=512):
-    """sum_j W_ij v_j / sum_j W_ij for every axis, in chunks (values (S, C))."""
-    out = np.empty((axes.shape[0], values.shape[1]), dtype=np.float64)
-    for start in range(0, axes.shape[0], chunk):
-        w = lobe_kernel(axes[start:start + chunk], dirs, omega, exponent)
-        out[start:start + chunk] = (w @ values) / np.maximum(w.sum(axis=1), 1e-30)[:, None]
-    return out
+class TruthOperator:
+    """Exact lobe integrals of every lat-long map of one shape: two (K, S) matrices, built once.
+
+    Row i of each holds lobe_kernel(n_i, w_j) / sum_j of it for the N x N angular output axes
+    n_i and the lat-long pixel centres w_j (each pixel a point light of its solid angle). A yaw
+    that is a whole number of pixel columns turns the lat-long map by rolling its columns
+    (exact); any other yaw resamples it (EnvMap.rotated, bilinear).
+    """
+
+    def __init__(self, shape: tuple[int, int], output_size: int = 64,
+                 glossy_exponent: float = 32.0):
+        self.shape, self.output_size = tuple(shape), int(output_size)
+        axes, self.valid, _ = _output_axes(self.output_size)
+        ll = get_projection("latlong")
+        dirs, _ = ll.pixel_directions(*self.shape)
+        omega = ll.solid_angles(*self.shape)
+        self._w = []
+        for exponent in (None, float(glossy_exponent)):
+            w = lobe_kernel(axes, dirs.reshape(-1, 3), omega.ravel(), exponent)
+            w /= np.maximum(w.sum(axis=1, keepdims=True), 1e-30)
+            self._w.append(w)
+
+    def maps(self, envmap: EnvMap, yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(diffuse, glossy) N x N angular maps of `envmap` turned by `yaw_rad`."""
+        if envmap.projection != "latlong" or envmap.shape != self.shape:
+            raise InputError(f"expected a {self.shape} lat-long map, got {envmap.shape} "
+                             f"{envmap.projection}")
+        w = self.shape[1]
+        shift = yaw_rad / (2 * math.pi) * w
+        if abs(shift - round(shift)) < 1e-6:
+            # turning by +yaw moves a light at +z toward +x, i.e. toward lower columns
+            data = np.roll(envmap.data, -int(round(shift)), axis=1)
+        else:
+            data = envmap.rotated(yaw_rad).data
+        values = data.reshape(-1, 3).astype(np.float32)
+        out = []
+        for w_ in self._w:
+            m = np.zeros((self.output_size, self.output_size, 3), dtype=np.float32)
+            m[self.valid] = w_ @ values
+            out.append(m)
+        return out[0], out[1]
+
+
+_TRUTH_CACHE: dict = {}
 
 
 def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
                     yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Exact (brute-force) diffuse and glossy N x N angular maps of `envmap` turned by `yaw_rad`.
-
-    Every pixel of `envmap` is a point light of its solid angle; the turned map's lobe about n
-    equals the original's about R^T n, so the axes turn instead of the map (no resampling).
-    Invalid output pixels are 0.
-    """
-    axes, valid, _ = _output_axes(output_size)
-    axes = axes @ rotation_y(yaw_rad)  # R^T n
-    dirs, ok = envmap.directions()
-    omega = envmap.solid_angles()
-    keep = ok & (omega > 0)
-    d, w, v = dirs[keep], omega[keep], envmap.data[keep].astype(np.float32)
-    maps = []
-    for exponent in (None, float(glossy_exponent)):
-        out = np.zeros((output_size, output_size, 3), dtype=np.float32)
-        out[valid] = _apply_rows(axes, d, w, v, exponent)
-        maps.append(out)
-    return maps[0], maps[1]
+    """Exact (brute-force) diffuse and glossy N x N angular maps of the lat-long `envmap`
+    turned by `yaw_rad` (see TruthOperator; the last operator is cached). Invalid pixels 0."""
+    key = (envmap.shape, int(output_size), float(glossy_exponent))
+    if key not in _TRUTH_CACHE:
+        _TRUTH_CACHE.clear()
+        _TRUTH_CACHE[key] = TruthOperator(envmap.shape, output_size, glossy_exponent)
+    return _TRUTH_CACHE[key].maps(envmap, yaw_rad)
 
 
 class ExactFilter:
@@ -132,13 +165,13 @@ class ExactFilter:
     with S_b = sum over the block of Omega L known and K_b = sum of Omega known. The weights are
     kept per camera-independent block grid (built once), so a frame costs two matrix products.
     This is the evaluation's own exact filter, independent of the filters it may be compared
-    with; with `block` = M / 150 its lobe integrals agree with a full-resolution sum to < 0.5%.
+    with; with blocks of 5 pixels of 600 its lobe integrals agree with a full-resolution sum to < 0.5%.
     """
 
     name = "exact-eval"
 
     def __init__(self, output_size: int = 64, glossy_exponent: float = 32.0,
-                 angular_size: int = 600, block: int = 4, samples: int = 0):
+                 angular_size: int = 600, block: int = 5, samples: int = 0):
         if angular_size % block:
             raise UsageError(f"angular size {angular_size} is not a multiple of block {block}")
         self.output_size, self.block, self.m = int(output_size), int(block), int(angular_size)
