@@ -410,12 +410,17 @@ class _Runner:
 def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.0,),
              configs: Sequence[Config] = (Config("average"),), settings: Settings | None = None,
              camera: Camera | None = None, truth_rows: int = TRUTH_ROWS, keep_maps: bool = True,
-             progress: Callable[[int, int, str], None] | None = None) -> EvalResult:
+             prior=None, progress: Callable[[int, int, str], None] | None = None
+             ) -> EvalResult:
     """Run the protocol of the module docstring.
 
     `panoramas` are paths of lat-long .exr/.hdr files; each is scored at every yaw in every
     config. `settings` are the pipeline's (output size, glossy exponent, angular size); the
     extrapolation comes from each config. Maps of the first yaw are kept for pictures.
+
+    The ``prior`` mode uses `prior` (default: the shipped LightingPrior); a panorama that prior
+    was fitted on (same file digest) is scored by the prior refitted without it (leave-one-out),
+    never by a model that has seen it; such rows say ``"prior_loo": true``.
     """
     settings = settings or Settings()
     camera = camera or default_webcam()
@@ -428,6 +433,7 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     step = 0
     for path in panoramas:
         pano = PanoramaTruth.load(path, truth_rows)
+        exts, loo = _extrapolations(configs, path, prior, settings)
         for yi, yaw in enumerate(yaws_rad):
             if progress:
                 progress(step, total, f"{pano.name} yaw {math.degrees(yaw):.0f}")
@@ -441,10 +447,11 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
                 cam = camera if widen == 1.0 else replace(camera, model="equidistant",
                                                           widen=float(widen))
                 k = frame.exposure
-                estimates = runner.estimate(cam, frame.linear, [c.extrapolation for c in cs])
+                estimates = runner.estimate(cam, frame.linear, [exts[c] for c in cs])
                 for c, (d, g, a) in zip(cs, estimates):
                     row = {"panorama": pano.name, "yaw_deg": round(math.degrees(yaw), 6),
-                           "config": c.label, "mode": c.mode, "hdr": c.hdr, "widen": c.widen}
+                           "config": c.label, "mode": c.mode, "hdr": c.hdr, "widen": c.widen,
+                           "prior_loo": loo and c.mode == "prior"}
                     row.update(metrics(d, g, true_d * k, true_g * k))
                     result.rows.append(row)
                     if keep_maps and yi == 0:
@@ -457,6 +464,23 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     return result
 
 
+def _extrapolations(configs, path, prior, settings):
+    """Each config's Extrapolation for one panorama, and whether the prior left it out."""
+    from .extrapolation import LightingPrior
+
+    exts, loo = {}, False
+    for c in configs:
+        ext = replace(c.extrapolation, glossy_exponent=settings.glossy_exponent)
+        if ext.mode == "prior":
+            model = prior if prior is not None else LightingPrior.shipped()
+            digest = file_digest(path)
+            if digest in model.digests:
+                model, loo = model.without(model.digests.index(digest)), True
+            ext = replace(ext, prior=model)
+        exts[c] = ext
+    return exts, loo
+
+
 def parse_yaws(text: str) -> list[float]:
     """'0,90,180,270' (degrees) -> radians."""
     try:
@@ -466,3 +490,79 @@ def parse_yaws(text: str) -> list[float]:
     if not values or not all(math.isfinite(v) for v in values):
         raise UsageError(f"--yaws expects comma-separated degrees, got {text!r}")
     return [math.radians(v) for v in values]
+
+
+# ----------------------------------------------------------------------------------------------
+# the learned prior (extrapolation mode ``prior``)
+
+
+def file_digest(path: str | Path) -> str:
+    """First 16 hex digits of the SHA-256 of a file: how a prior knows its training panoramas."""
+    import hashlib
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float = 1e-3,
+              settings: Settings | None = None, camera: Camera | None = None,
+              truth_rows: int = TRUTH_ROWS,
+              progress: Callable[[int, int, str], None] | None = None):
+    """Fit the ``prior`` mode's LightingPrior on panoramas (see camlight.extrapolation).
+
+    Every panorama is seen at `yaws` evenly spaced yaws, as it is and mirrored left-right
+    (a mirrored room is a room), by the LDR webcam of the protocol (at 200 x 150 pixels: the
+    features and the filtered seen part do not depend on the resolution). W minimizes, over
+    all these frames, sum_d Omega_d (Y_final(d) - Y_true(d))^2 / sum_d Omega_d Y_true(d)^2 on the
+    visible hemisphere of the diffuse map, Y_final = (1 - alpha) Y_P + alpha mu sum_j t_j B_j(d)
+    with t = W f, B_j the cosine-filtered SH basis: the protocol's own relative error, which is
+    linear in W. Ridge: `ridge` x trace(A) / dim added to the normal equations A (per panorama
+    A_p and b_p are kept, so leave-one-out refits are exact and cheap).
+    """
+    from .extrapolation import FEATURES, LightingPrior, _sh_operator, frame_features
+
+    settings = settings or Settings()
+    camera = (camera or default_webcam()).with_size(200, 150)
+    filt = ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)
+    pipe = Pipeline(camera, replace(settings, filter="montecarlo", samples=1,
+                                    extrapolation=Extrapolation("average")))
+    n = settings.output_size
+    axes, valid, omega = _output_axes(n)
+    w_px = (omega[valid] * (axes[:, 2] >= 0)).astype(np.float64)
+    basis = _sh_operator(n, None).astype(np.float64)  # (K, 9)
+    nf = len(FEATURES)
+    names, digests, normal_a, normal_b = [], [], [], []
+    total = len(panoramas) * yaws * 2
+    step = 0
+    for path in panoramas:
+        pano = PanoramaTruth.load(path, truth_rows)
+        a = np.zeros((9 * nf, 9 * nf))
+        b = np.zeros(9 * nf)
+        for flip in (False, True):
+            full = EnvMap(np.ascontiguousarray(pano.full.data[:, ::-1]), "latlong") if flip \
+                else pano.full
+            small = EnvMap(np.ascontiguousarray(pano.small.data[:, ::-1]), "latlong") if flip \
+                else pano.small
+            for i in range(yaws):
+                if progress:
+                    progress(step, total, pano.name)
+                step += 1
+                yaw = 2 * math.pi * i / yaws
+                frame = simulate_webcam(full, camera, yaw_rad=yaw)
+                true_d, _ = exact_lobe_maps(small, n, settings.glossy_exponent, yaw)
+                y_true = luminance(true_d[valid] * frame.exposure).astype(np.float64)
+                angular, mask = pipe.angular_map(frame.linear)
+                res = filt.filter(angular, mask)
+                mu, _, f = frame_features(angular, mask)
+                alpha = res.alpha_diffuse[valid].astype(np.float64)
+                y_seen = (1.0 - alpha) * luminance(res.p_diffuse[valid]).astype(np.float64)
+                x = ((alpha * mu)[:, None, None] * basis[:, :, None] * f[None, None, :]) \
+                    .reshape(-1, 9 * nf)
+                wt = w_px / max(float(np.sum(w_px * y_true ** 2)), 1e-30)
+                a += x.T @ (x * wt[:, None])
+                b += x.T @ (wt * (y_true - y_seen))
+        names.append(pano.name)
+        digests.append(file_digest(path))
+        normal_a.append(a)
+        normal_b.append(b)
+    if progress:
+        progress(total, total, "done")
+    return LightingPrior.solve(np.array(normal_a), np.array(normal_b), ridge, names, digests)

@@ -10,23 +10,48 @@ computed as X + (1 - alpha) (P - X) so that P = X gives X exactly (white furnace
 - ``border`` (paper figure 3a, "no extrapolation"): before filtering, every unknown direction
   takes the frame's border pixel nearest in image space (radial clamp from the image centre);
   the filled map is then filtered with nothing unknown (alpha = 0).
+
+camlight's own modes give X a value per output direction, X(d), the lobe integral of a fill
+radiance F(w) over the whole sphere, so that final(d) = X(d) + (1 - alpha(d)) (P(d) - X(d)).
+(Exactly, the unknown part of the lobe integrates F over the unknown directions only; using the
+whole lobe's mean of F is exact where alpha is 0 or 1 and F is smooth, and keeps X(d) a
+per-direction post-filter that needs no pass over the angular map.)
+
+- ``elevation``: F depends on elevation only. The seen directions are binned by elevation
+  (5 degree bins, solid-angle weighted mean RGB); bins above and below the frame repeat the
+  highest and lowest seen bin. Real rooms and skies are bright above and dark below, and look
+  alike in every azimuth far more than they look like the frame's edge stretched behind.
+- ``prior``: F is an order-2 spherical harmonic expansion of luminance, predicted from the frame
+  by a linear model learned from real panoramas (camlight/data/lighting_prior.npz; how it was
+  made: docs/evaluation.md), coloured by the frame's mean chromaticity:
+  F(w) = mu c_rgb sum_j t_j Y_j(w), t = W f, with mu the seen directions' mean luminance and f
+  six resolution- and aperture-independent features of how the seen luminance is spread over
+  the frame (:func:`frame_features`). Its lobe integrals are analytic: band l is scaled by
+  1, 2/3, 1/4 for the diffuse lobe and 1, (s+1)/(s+2), s/(s+3) for the Phong lobe.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
 from typing import Literal
 
 import numpy as np
 
-from .errors import UsageError
+from .errors import InputError, UsageError
 from .filtering import FilterResult
+from .projections import get_projection
+from .sh import sh_basis
 
-__all__ = ["EXTRAPOLATIONS", "Extrapolation", "ExtrapolationName", "parse_extrapolation"]
+__all__ = ["EXTRAPOLATIONS", "Extrapolation", "ExtrapolationName", "LightingPrior",
+           "frame_features", "parse_extrapolation"]
 
-ExtrapolationName = Literal["average", "constant", "border"]
-EXTRAPOLATIONS = ("average", "constant", "border")
+ExtrapolationName = Literal["average", "constant", "border", "elevation", "prior"]
+EXTRAPOLATIONS = ("average", "constant", "border", "elevation", "prior")
+#: modes that give X per output direction (a post-filter X(d))
+DIRECTIONAL_MODES = ("elevation", "prior")
 #: modes that fill the angular map before filtering rather than blending after it
 PREFILL_MODES = ("border",)
 
@@ -37,6 +62,11 @@ class Extrapolation:
 
     mode: ExtrapolationName = "average"
     rgb: tuple[float, float, float] = (0.18, 0.18, 0.18)
+    #: for ``prior``: the learned model; None loads the shipped one
+    prior: "LightingPrior | None" = field(default=None, compare=False, repr=False)
+    #: the Phong exponent of the glossy map, for the directional modes' X(d) (the pipeline's
+    #: Settings.glossy_exponent; 32 by default)
+    glossy_exponent: float = 32.0
 
     def __post_init__(self) -> None:
         if self.mode not in EXTRAPOLATIONS:
@@ -67,6 +97,11 @@ class Extrapolation:
     def apply(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
         """Final (diffuse, glossy) maps: X + (1 - alpha) (P - X)."""
+        if self.mode in DIRECTIONAL_MODES:
+            x_d, x_g = self.fill_maps(result, angular_rgb, known)
+            diffuse = x_d + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x_d)
+            glossy = x_g + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x_g)
+            return diffuse.astype(np.float32), glossy.astype(np.float32)
         x = self.fill_value(result, angular_rgb, known)
         diffuse = x + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x)
         glossy = x + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x)
@@ -74,8 +109,225 @@ class Extrapolation:
         return diffuse.astype(np.float32) * valid[..., None], glossy.astype(np.float32)
 
 
+    def fill_maps(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """X(d) of a directional mode: the (diffuse, glossy) lobe integrals of F, (N, N, 3)."""
+        n = result.p_diffuse.shape[0]
+        exponent = float(self.glossy_exponent)
+        if self.mode == "elevation":
+            profile = elevation_profile(angular_rgb, known)
+            x_d = _elevation_operator(n, None) @ profile
+            x_g = _elevation_operator(n, exponent) @ profile
+        else:
+            prior = self.prior if self.prior is not None else LightingPrior.shipped()
+            coeffs = prior.predict(angular_rgb, known)  # (9, 3) radiance SH of F
+            x_d = _sh_operator(n, None) @ coeffs
+            x_g = _sh_operator(n, exponent) @ coeffs
+        out = []
+        valid = _output_valid(n)
+        for x in (x_d, x_g):
+            m = np.zeros((n, n, 3), dtype=np.float32)
+            m[valid] = np.maximum(x, 0.0)
+            out.append(m)
+        return out[0], out[1]
+
+
+# ----------------------------------------------------------------------------------------------
+# geometry shared by the directional modes (cached per size)
+
+@lru_cache(maxsize=4)
+def _angular_geometry(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Directions (M, M, 3) and solid angles (M, M) of an M x M angular map (0 outside)."""
+    ang = get_projection("angular")
+    dirs, valid = ang.pixel_directions(m, m)
+    omega = ang.solid_angles(m, m) * valid
+    return dirs.astype(np.float32), omega.astype(np.float32)
+
+
+@lru_cache(maxsize=4)
+def _output_valid(n: int) -> np.ndarray:
+    return get_projection("angular").pixel_directions(n, n)[1]
+
+
+def _lobe_weights(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
+                  exponent: float | None) -> np.ndarray:
+    """Rows normalized to 1: Omega_j max(0, a_i . w_j)^e (e = 1 for the cosine lobe)."""
+    w = np.clip(axes @ dirs.T, 0.0, None)
+    if exponent is not None:
+        w = w ** exponent
+    w = w * omega[None, :]
+    return w / np.maximum(w.sum(axis=1, keepdims=True), 1e-30)
+
+
+#: elevation bins of the ``elevation`` mode: 36 bins of 5 degrees from -90 to +90
+ELEVATION_BINS = 36
+
+
+@lru_cache(maxsize=8)
+def _elevation_operator(n: int, exponent: float | None) -> np.ndarray:
+    """(K, B): the lobe integral over each elevation bin, for the K valid output directions."""
+    ll = get_projection("latlong")
+    rows = ELEVATION_BINS * 4
+    dirs, _ = ll.pixel_directions(rows, 2 * rows)
+    omega = ll.solid_angles(rows, 2 * rows)
+    bins = np.repeat(np.arange(ELEVATION_BINS)[::-1], 4)  # top row = +90 degrees = last bin
+    onehot = np.zeros((rows, ELEVATION_BINS))
+    onehot[np.arange(rows), bins] = 1.0
+    onehot = np.repeat(onehot[:, None, :], 2 * rows, axis=1).reshape(-1, ELEVATION_BINS)
+    axes = get_projection("angular").pixel_directions(n, n)
+    axes = axes[0][axes[1]]
+    w = _lobe_weights(axes, dirs.reshape(-1, 3), omega.ravel(), exponent)
+    return (w @ onehot).astype(np.float32)
+
+
+def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """(B, 3): mean seen RGB per elevation bin; unseen bins repeat the nearest seen one."""
+    dirs, omega = _angular_geometry(angular_rgb.shape[0])
+    w = omega * known
+    e = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
+    b = np.clip(((e + np.pi / 2) / np.pi * ELEVATION_BINS).astype(np.int64), 0,
+                ELEVATION_BINS - 1)
+    sel = w > 0
+    if not np.any(sel):
+        return np.zeros((ELEVATION_BINS, 3), dtype=np.float32)
+    weights = np.bincount(b[sel], w[sel], minlength=ELEVATION_BINS)
+    sums = np.stack([np.bincount(b[sel], w[sel] * angular_rgb[..., c][sel],
+                                 minlength=ELEVATION_BINS) for c in range(3)], axis=-1)
+    seen = np.nonzero(weights > 0)[0]
+    profile = sums[seen] / weights[seen, None]
+    # bins below the lowest seen one take it; above the highest, the highest; a gap, the next
+    idx = np.clip(np.searchsorted(seen, np.arange(ELEVATION_BINS)), 0, seen.size - 1)
+    return profile[idx].astype(np.float32)
+
+
+@lru_cache(maxsize=8)
+def _sh_operator(n: int, exponent: float | None) -> np.ndarray:
+    """(K, 9): lobe integrals of the 9 SH basis functions at the K valid output directions."""
+    axes = get_projection("angular").pixel_directions(n, n)
+    axes = axes[0][axes[1]]
+    band = np.array([0, 1, 1, 1, 2, 2, 2, 2, 2])
+    if exponent is None:
+        factors = np.array([1.0, 2.0 / 3.0, 0.25])
+    else:
+        s = float(exponent)
+        factors = np.array([1.0, (s + 1) / (s + 2), s / (s + 3)])
+    return (sh_basis(axes) * factors[band]).astype(np.float32)
+
+
+# ----------------------------------------------------------------------------------------------
+# the learned prior
+
+#: features of :func:`frame_features`, in order
+FEATURES = ("one", "u", "v", "uu", "vv", "uv", "log_contrast")
+
+
+def frame_features(angular_rgb: np.ndarray, known: np.ndarray
+                   ) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mu, mean RGB (3,), features (7,)) of the seen directions of an angular map.
+
+    With Y the luminance, Omega the solid angle and E[.] the Omega-weighted mean over the seen
+    directions, u = (w_x - E[w_x]) / sd(w_x) and v = (w_y - E[w_y]) / sd(w_y) are the seen
+    directions' standardized horizontal and vertical coordinates (so the features do not depend
+    on the aperture or resolution), mu = E[Y], and the features are
+    1, E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu - 1, E[Y v^2]/mu - 1, E[Y u v]/mu - E[u v],
+    log(E[Y^2]/mu^2): where in the frame the light is, and how peaked it is.
+    """
+    dirs, omega = _angular_geometry(angular_rgb.shape[0])
+    w = (omega * known).ravel()
+    sel = w > 0
+    if not np.any(sel):
+        return 0.0, np.zeros(3), np.array([1.0] + [0.0] * (len(FEATURES) - 1))
+    w = w[sel].astype(np.float64)
+    w /= w.sum()
+    rgb = angular_rgb.reshape(-1, 3)[sel].astype(np.float64)
+    y = rgb @ np.array([0.2126, 0.7152, 0.0722])
+    mu = float(w @ y)
+    mean_rgb = w @ rgb
+    if mu <= 0:
+        return 0.0, mean_rgb, np.array([1.0] + [0.0] * (len(FEATURES) - 1))
+    d = dirs.reshape(-1, 3)[sel].astype(np.float64)
+    u = d[:, 0] - w @ d[:, 0]
+    v = d[:, 1] - w @ d[:, 1]
+    u /= max(math.sqrt(w @ (u * u)), 1e-9)
+    v /= max(math.sqrt(w @ (v * v)), 1e-9)
+    yn = y / mu
+    f = np.array([1.0, w @ (yn * u), w @ (yn * v), w @ (yn * u * u) - 1.0,
+                  w @ (yn * v * v) - 1.0, w @ (yn * u * v) - w @ (u * v),
+                  math.log(max(w @ (yn * yn), 1e-12))])
+    return mu, mean_rgb, f
+
+
+@dataclass(frozen=True, eq=False)
+class LightingPrior:
+    """t = W f: the order-2 SH luminance of the whole sphere, in units of the seen mean mu,
+    from the frame's features. W is (9, F). `names` are the panoramas it was fitted on and
+    `normal` their per-panorama normal equations (A_p, b_p), so that a panorama it was fitted on
+    can be scored by the model refitted without it (leave-one-out, see camlight.evaluation)."""
+
+    weights: np.ndarray
+    ridge: float = 0.0
+    names: tuple[str, ...] = ()
+    digests: tuple[str, ...] = ()
+    normal_a: np.ndarray | None = None  # (P, 9F, 9F)
+    normal_b: np.ndarray | None = None  # (P, 9F)
+
+    def predict(self, angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
+        """(9, 3) radiance SH of the fill F for this frame."""
+        mu, mean_rgb, f = frame_features(angular_rgb, known)
+        if mu <= 0:
+            return np.zeros((9, 3), dtype=np.float32)
+        t = self.weights @ f
+        chroma = mean_rgb / mu
+        return (mu * t[:, None] * chroma[None, :]).astype(np.float32)
+
+    def without(self, index: int) -> "LightingPrior":
+        """The model refitted on every panorama but number `index` (same ridge)."""
+        if self.normal_a is None or self.normal_b is None:
+            raise InputError("this prior has no per-panorama normal equations to refit")
+        keep = [i for i in range(len(self.names)) if i != index]
+        return LightingPrior.solve(self.normal_a[keep], self.normal_b[keep], self.ridge,
+                                   tuple(self.names[i] for i in keep),
+                                   tuple(self.digests[i] for i in keep))
+
+    @classmethod
+    def solve(cls, normal_a: np.ndarray, normal_b: np.ndarray, ridge: float,
+              names=(), digests=()) -> "LightingPrior":
+        a = normal_a.sum(axis=0)
+        b = normal_b.sum(axis=0)
+        k = a.shape[0]
+        x = np.linalg.solve(a + ridge * np.trace(a) / k * np.eye(k), b)
+        return cls(x.reshape(9, -1), ridge, tuple(names), tuple(digests), normal_a, normal_b)
+
+    def save(self, path) -> None:
+        np.savez_compressed(path, weights=self.weights, ridge=self.ridge,
+                            names=np.array(self.names), digests=np.array(self.digests),
+                            normal_a=self.normal_a, normal_b=self.normal_b,
+                            features=np.array(FEATURES))
+
+    @classmethod
+    def load(cls, path) -> "LightingPrior":
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if tuple(z["features"]) != FEATURES:
+                    raise InputError(f"{path}: a prior for other features {tuple(z['features'])}")
+                return cls(z["weights"], float(z["ridge"]), tuple(str(n) for n in z["names"]),
+                           tuple(str(d) for d in z["digests"]), z["normal_a"], z["normal_b"])
+        except (OSError, KeyError, ValueError) as exc:
+            raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+
+    @staticmethod
+    @lru_cache(maxsize=1)
+    def shipped() -> "LightingPrior":
+        """The prior fitted on the 11 panoramas of data/envmaps (docs/evaluation.md)."""
+        path = resources.files("camlight") / "data" / "lighting_prior.npz"
+        if not path.is_file():
+            raise InputError("the shipped lighting prior (camlight/data/lighting_prior.npz) is "
+                             "missing; regenerate it with 'camlight eval --fit-prior'")
+        return LightingPrior.load(path)
+
+
 def parse_extrapolation(text: str) -> Extrapolation:
-    """'average' | 'border' | 'constant' | 'constant:R,G,B' (linear) -> Extrapolation."""
+    """'average' | 'border' | 'elevation' | 'prior' | 'constant' | 'constant:R,G,B' (linear)."""
     name, _, arg = text.partition(":")
     if name != "constant":
         if arg:
