@@ -566,3 +566,76 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     if progress:
         progress(total, total, "done")
     return LightingPrior.solve(np.array(normal_a), np.array(normal_b), ridge, names, digests)
+
+
+# ----------------------------------------------------------------------------------------------
+# pictures
+
+
+def _error_colours(err: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Signed error -> uint8 RGB: white 0, red where the estimate is too bright, blue too dark,
+    full colour at |err| >= 1 (the truth's RMS over the visible hemisphere)."""
+    e = np.clip(err, -1.0, 1.0)
+    rgb = np.stack([1 - np.maximum(-e, 0), 1 - np.abs(e), 1 - np.maximum(e, 0)], axis=-1)
+    rgb[~valid] = 0.0
+    return np.round(rgb * 255).astype(np.uint8)
+
+
+def panorama_figure(maps: dict, labels: Sequence[str], cell: int = 128) -> np.ndarray:
+    """The paper's figures 3 and 4, measured: one row per estimate under the truth's row.
+
+    Columns: diffuse sphere (albedo 0.8), glossy sphere (a chrome-like Phong sphere), the
+    diffuse and glossy angular maps, the unknown fraction alpha, and the diffuse error after the
+    best scalar fit (white 0, red too bright, blue too dark, saturated at the truth's RMS; the
+    scored region n_z >= 0 is the inner half of the disk). Every row shares the truth's exposure.
+    `maps` holds "truth": (diffuse, glossy) and label: (diffuse, glossy, alpha). uint8 RGB.
+    """
+    import cv2
+
+    from .colour import auto_exposure, to_preview
+    from .render.sphere import render_sphere
+
+    true_d, true_g = maps["truth"]
+    n = true_d.shape[0]
+    dirs, valid = get_projection("angular").pixel_directions(n, n)
+    exposure = auto_exposure(true_d[valid], key=0.3)
+    head = 150
+    cols = ("diffuse sphere", "glossy sphere", "diffuse map", "glossy map", "alpha (unseen)",
+            "diffuse error")
+    rows_out = []
+
+    def up(img):
+        return cv2.resize(img, (cell, cell), interpolation=cv2.INTER_NEAREST)
+
+    def label_cell(text, width, height):
+        img = np.full((height, width, 3), 255, np.uint8)
+        for i, line in enumerate(text.split("\n")):
+            cv2.putText(img, line, (6, 22 + 18 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                        (0, 0, 0), 1, cv2.LINE_AA)
+        return img
+
+    title = np.concatenate([label_cell("", head, 30)] + [label_cell(c, cell, 30) for c in cols],
+                           axis=1)
+    rows_out.append(title)
+    for label in ["truth", *labels]:
+        if label not in maps:
+            continue
+        entry = maps[label]
+        d, g = entry[0], entry[1]
+        alpha = entry[2] if len(entry) > 2 else np.zeros((n, n), np.float32)
+        sd, _ = render_sphere(d, None, cell, albedo=(0.8, 0.8, 0.8))
+        sg, _ = render_sphere(None, g, cell, specular=(1.0, 1.0, 1.0))
+        a = np.repeat((alpha * valid)[..., None], 3, axis=-1)
+        err = error_map(d, true_d)
+        text = "truth (exact)" if label == "truth" else label.replace("+", "\n+")
+        if label != "truth":
+            m = metrics(d, g, true_d, true_g)
+            text += f"\nSI-RMSE D {m['si_rmse_diffuse']:.2f}\nSI-RMSE G {m['si_rmse_glossy']:.2f}" \
+                    f"\nlight {m['light_angle_deg']:.0f} deg"
+        cells = [label_cell(text, head, cell), to_preview(sd, exposure), to_preview(sg, exposure),
+                 up(to_preview(d, exposure)), up(to_preview(g, exposure)),
+                 up(np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)),
+                 up(_error_colours(err, valid)) if label != "truth"
+                 else np.full((cell, cell, 3), 255, np.uint8)]
+        rows_out.append(np.concatenate(cells, axis=1))
+    return np.concatenate(rows_out, axis=0)

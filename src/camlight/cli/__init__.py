@@ -16,7 +16,7 @@ from ..errors import CamlightError, UsageError
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
-COMMANDS = ("demo", "convert", "convert_map", "render")
+COMMANDS = ("demo", "convert", "convert_map", "render", "eval")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,164 @@
+"""`camlight eval --envmaps DIR`: plausibility against real ground truth (docs/evaluation.md)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UsageError
+from ..extrapolation import EXTRAPOLATIONS, Extrapolation, LightingPrior, parse_extrapolation
+from . import finite_float, positive_int
+
+DEFAULT_MODES = "average,constant,border,elevation,prior"
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "eval", help="measure the extrapolation modes against real HDR panoramas",
+        description="For every .exr/.hdr lat-long panorama of a folder and every yaw: simulate "
+                    "the webcam (800x600, 62x48 deg, 8-bit), run the pipeline in each mode, and "
+                    "compare its diffuse and glossy maps with exact ones over the hemisphere of "
+                    "normals a viewer sees. Prints a markdown table; --json and --out keep the "
+                    "numbers and a picture per panorama.")
+    p.add_argument("--envmaps", required=True, metavar="DIR",
+                   help="folder of lat-long .exr/.hdr panoramas (any size)")
+    p.add_argument("--yaws", default="0,90,180,270", metavar="DEG,...",
+                   help="yaws to turn each panorama by, degrees (default 0,90,180,270)")
+    p.add_argument("--modes", default=DEFAULT_MODES, metavar="MODE,...",
+                   help=f"extrapolation modes (default {DEFAULT_MODES}; also constant:R,G,B)")
+    p.add_argument("--hdr-camera", action="store_true",
+                   help="add rows for an unclipped float (HDR) webcam, every mode")
+    p.add_argument("--widen", default="", metavar="W,...",
+                   help="add rows for the paper's widening (section 6.4): the frame read as an "
+                        "equidistant camera with apertures x W, every mode (e.g. 1.5,2)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="write a picture per panorama (truth against every row) here")
+    p.add_argument("--json", default=None, metavar="FILE", help="write every number as JSON")
+    p.add_argument("--size", type=positive_int, default=64,
+                   help="side of the filtered angular maps (default 64)")
+    p.add_argument("--truth-rows", type=positive_int, default=128,
+                   help="rows of the lat-long copy the exact truth is computed on (default 128)")
+    p.add_argument("--prior", default=None, metavar="FILE",
+                   help="lighting prior for the 'prior' mode (default: the shipped one)")
+    p.add_argument("--fit-prior", default=None, metavar="FILE",
+                   help="instead of evaluating, fit the 'prior' mode's model on the folder and "
+                        "write it (.npz); camlight/data/lighting_prior.npz was made this way")
+    p.add_argument("--exponent", type=finite_float, default=32.0,
+                   help="Phong exponent of the glossy lobe (default 32)")
+    p.set_defaults(func=run)
+
+
+def _parse_widen(text: str) -> list[float]:
+    if not text.strip():
+        return []
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UsageError(f"--widen expects comma-separated factors, got {text!r}") from None
+    if not all(math.isfinite(v) and v > 0 for v in values):
+        raise UsageError(f"--widen factors must be positive, got {text!r}")
+    return values
+
+
+class _Progress:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, what: str):
+        self.what, self.start = what, time.monotonic()
+
+    def __call__(self, step: int, total: int, text: str) -> None:
+        width = 30
+        done = int(width * step / max(total, 1))
+        elapsed = time.monotonic() - self.start
+        eta = elapsed / step * (total - step) if step else 0.0
+        end = "\n" if step >= total else ""
+        sys.stderr.write(f"\r{self.what} [{'#' * done}{'.' * (width - done)}] {step}/{total} "
+                         f"{elapsed:4.0f}s (eta {eta:3.0f}s) {text[:28]:<28}{end}")
+        sys.stderr.flush()
+
+
+def markdown_table(summary: dict, default_mode: str, baseline: str = "average") -> str:
+    lines = ["| config | diffuse SI-RMSE | vs average | diffuse rel-RMSE | glossy SI-RMSE "
+             "| glossy rel-RMSE | light angle (deg) |",
+             "|---|---|---|---|---|---|---|"]
+    base = summary.get(baseline, {}).get("si_rmse_diffuse")
+    for label, m in summary.items():
+        rel = f"{100 * (m['si_rmse_diffuse'] / base - 1):+.0f}%" if base else "-"
+        name = f"**{label}** (default)" if label == default_mode else label
+        lines.append(f"| {name} | {m['si_rmse_diffuse']:.3f} | {rel} | {m['rel_rmse_diffuse']:.3f} "
+                     f"| {m['si_rmse_glossy']:.3f} | {m['rel_rmse_glossy']:.3f} "
+                     f"| {m['light_angle_deg']:.1f} |")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import evaluation as ev
+    from ..io import write_json, write_png
+    from ..pipeline import Settings
+
+    files = ev.find_panoramas(args.envmaps)
+    settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
+    if args.fit_prior:
+        out = Path(args.fit_prior)
+        if out.suffix != ".npz":
+            raise UsageError(f"--fit-prior writes a .npz file, got {out}")
+        model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
+                             progress=_Progress("fitting"))
+        model.save(out)
+        print(f"wrote {out}: fitted on {len(files)} panoramas")
+        return 0
+    yaws = ev.parse_yaws(args.yaws)
+    modes = [m.strip() for m in args.modes.split(",") if m.strip()]
+    # constant:R,G,B contains commas: glue the values back onto their mode
+    merged: list[str] = []
+    for m in modes:
+        if merged and merged[-1].startswith("constant:") and _is_number(m):
+            merged[-1] += "," + m
+        else:
+            merged.append(m)
+    if not merged:
+        raise UsageError(f"--modes: expected some of {', '.join(EXTRAPOLATIONS)}")
+    for m in merged:
+        parse_extrapolation(m)  # a clear error for an unknown mode
+    widen = _parse_widen(args.widen)
+    configs = [ev.Config(m) for m in merged]
+    configs += [ev.Config(m, widen=w) for w in widen for m in merged]
+    if args.hdr_camera:
+        configs += [ev.Config(m, hdr=True) for m in merged]
+    prior = LightingPrior.load(args.prior) if args.prior else None
+    out_dir = Path(args.out) if args.out else None
+    result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
+                         truth_rows=args.truth_rows, keep_maps=out_dir is not None,
+                         prior=prior, progress=_Progress("eval"))
+    summary = result.summary()
+    default_mode = str(Extrapolation())
+    print(f"{len(files)} panoramas x {len(yaws)} yaws; mean over all; the visible hemisphere "
+          f"(n_z >= 0); truth on {2 * args.truth_rows}x{args.truth_rows} lat-long")
+    print(markdown_table(summary, default_mode))
+    if any(r["prior_loo"] for r in result.rows):
+        print("\nprior: panoramas the shipped prior was fitted on were scored leave-one-out.")
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        labels = [c.label for c in configs]
+        for name, maps in result.maps.items():
+            write_png(out_dir / f"{name}.png", ev.panorama_figure(maps, labels))
+        print(f"wrote {len(result.maps)} pictures to {out_dir}")
+    if args.json:
+        write_json(args.json, {"modes": summary, "default_mode": default_mode,
+                               "panoramas": [f.name for f in files],
+                               "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
+                               "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long",
+                               "rows": result.rows})
+    return 0
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False

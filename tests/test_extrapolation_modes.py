@@ -1,0 +1,139 @@
+"""camlight's own extrapolation modes (elevation, prior): white furnace, the structure they
+promise, left-right equivariance, leave-one-out, and the paper's modes left as they were."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camlight import evaluation as ev
+from camlight.capture import default_webcam
+from camlight.extrapolation import (ELEVATION_BINS, Extrapolation, LightingPrior,
+                                    elevation_profile, frame_features, parse_extrapolation)
+from camlight.pipeline import Pipeline, Settings
+from camlight.projections import get_projection
+
+M, N = 300, 32
+FILTER = None
+
+
+def _filter():
+    global FILTER
+    if FILTER is None:
+        FILTER = ev.ExactFilter(N, 32.0, angular_size=M, block=3)
+    return FILTER
+
+
+def _seen(angular_rgb):
+    """The webcam's known mask on an M x M angular map, and the map with the unseen zeroed."""
+    pipe = Pipeline(default_webcam(), Settings(angular_size=M, output_size=N, samples=1))
+    known = pipe.known
+    out = angular_rgb.copy()
+    out[~known] = 0.0
+    return out, known
+
+
+def _final(mode, angular_rgb, known, **kw):
+    res = _filter().filter(angular_rgb, known)
+    return Extrapolation(mode, **kw).apply(res, angular_rgb, known)
+
+
+def test_parse_and_registry():
+    assert str(parse_extrapolation("elevation")) == "elevation"
+    assert parse_extrapolation("prior").mode == "prior"
+    assert not parse_extrapolation("prior").prefill
+    with pytest.raises(ValueError, match="elevation"):
+        parse_extrapolation("sideways")
+
+
+def test_elevation_white_furnace_and_profile():
+    const = np.full((M, M, 3), 0.4, np.float32)
+    ang, known = _seen(const)
+    d, g = _final("elevation", ang, known)
+    valid = get_projection("angular").pixel_directions(N, N)[1]
+    assert np.allclose(d[valid], 0.4, rtol=1e-4) and np.allclose(g[valid], 0.4, rtol=1e-4)
+    # a sky that depends on elevation only: bins inside the frame are read back, bins above and
+    # below repeat the highest and lowest seen ones
+    dirs = get_projection("angular").pixel_directions(M, M)[0]
+    sky = np.repeat((1.0 + dirs[..., 1:2]), 3, axis=-1).astype(np.float32)
+    ang, known = _seen(sky)
+    profile = elevation_profile(ang, known)[:, 0]
+    centres = -90 + (np.arange(ELEVATION_BINS) + 0.5) * 180 / ELEVATION_BINS
+    inside = np.abs(centres) < 20
+    assert np.allclose(profile[inside], 1 + np.sin(np.radians(centres[inside])), atol=0.03)
+    assert np.all(profile[centres > 30] == profile[inside].max())
+    assert np.all(profile[centres < -30] == profile[inside].min())
+    d, _ = _final("elevation", ang, known)
+    out_dirs = get_projection("angular").pixel_directions(N, N)[0]
+    up = valid & (out_dirs[..., 1] > 0.9)
+    down = valid & (out_dirs[..., 1] < -0.9)
+    assert d[up, 0].mean() > 1.2 > 0.8 > d[down, 0].mean()
+
+
+def test_frame_features_do_not_depend_on_the_scale():
+    rng = np.random.default_rng(3)
+    img = rng.uniform(0.0, 1.0, (M, M, 3)).astype(np.float32)
+    ang, known = _seen(img)
+    mu, mean_rgb, f = frame_features(ang, known)
+    mu2, _, f2 = frame_features(4.0 * ang, known)
+    assert mu2 == pytest.approx(4 * mu, rel=1e-5)
+    assert np.allclose(f, f2, atol=1e-6) and f[0] == 1.0
+
+
+def _mirror(img):
+    """Left-right mirror of an angular map (x -> -x is a column flip)."""
+    return np.ascontiguousarray(img[:, ::-1])
+
+
+def test_prior_is_left_right_equivariant_and_loo_refits():
+    prior = LightingPrior.shipped()
+    assert len(prior.names) >= 2 and prior.weights.shape == (9, 7)
+    rng = np.random.default_rng(4)
+    dirs = get_projection("angular").pixel_directions(M, M)[0]
+    lamp = (dirs @ np.array([0.3, 0.2, 0.93]) > 0.98)[..., None] * 20.0
+    img = (0.2 + 0.05 * rng.uniform(size=(M, M, 3)) + lamp).astype(np.float32)
+    ang, known = _seen(img)
+    d, g = _final("prior", ang, known)
+    ang_m, known_m = _mirror(ang), _mirror(known)
+    d_m, g_m = _final("prior", ang_m, known_m)
+    assert np.allclose(_mirror(d_m), d, rtol=0.02, atol=1e-3 * d.max())
+    # the lamp at +x: the predicted fill lights +x more than -x
+    valid = get_projection("angular").pixel_directions(N, N)[1]
+    assert np.all(d[valid] >= 0)
+    out_dirs = get_projection("angular").pixel_directions(N, N)[0]
+    assert d[valid & (out_dirs[..., 0] > 0.9)].mean() > d[valid & (out_dirs[..., 0] < -0.9)].mean()
+    # leave-one-out equals solving the normal equations of the others
+    loo = prior.without(0)
+    ref = LightingPrior.solve(prior.normal_a[1:], prior.normal_b[1:], prior.ridge)
+    assert np.allclose(loo.weights, ref.weights) and prior.names[0] not in loo.names
+    assert not np.allclose(loo.weights, prior.weights)
+
+
+def test_prior_rows_of_shipped_panoramas_are_scored_leave_one_out():
+    files = sorted((Path(__file__).parents[1] / ".." / "shared" / "data" / "envmaps")
+                   .glob("pmndrs_lobby.exr"))
+    res = ev.evaluate(files, yaws_rad=[0.0], configs=[ev.Config("prior"), ev.Config("border")],
+                      settings=Settings(output_size=N, angular_size=M), truth_rows=32,
+                      keep_maps=False)
+    rows = {r["config"]: r for r in res.rows}
+    assert rows["prior"]["prior_loo"] and not rows["border"]["prior_loo"]
+
+
+def test_paper_modes_unchanged():
+    """average, constant and border give what the paper's formula says (the new fields are
+    inert for them)."""
+    rng = np.random.default_rng(5)
+    img = rng.uniform(0.0, 1.0, (M, M, 3)).astype(np.float32)
+    ang, known = _seen(img)
+    res = _filter().filter(ang, known)
+    d, _ = Extrapolation("constant", (0.1, 0.2, 0.3)).apply(res, ang, known)
+    a = res.alpha_diffuse[..., None]
+    valid = get_projection("angular").pixel_directions(N, N)[1]
+    expect = (1 - a) * res.p_diffuse + a * np.array([0.1, 0.2, 0.3], np.float32)
+    assert np.allclose(d[valid], expect[valid], atol=1e-6)
+    d, _ = Extrapolation("average").apply(res, ang, known)
+    expect = (1 - a) * res.p_diffuse + a * res.centre_p
+    assert np.allclose(d[valid], expect[valid], atol=1e-6)
+    assert Extrapolation("border").prefill and not Extrapolation("elevation").prefill
