@@ -10,7 +10,7 @@ import pytest
 
 from camlight import evaluation as ev
 from camlight.capture import default_webcam
-from camlight.extrapolation import (ELEVATION_BINS, Extrapolation, LightingPrior,
+from camlight.extrapolation import (ELEVATION_BINS, FEATURES, Extrapolation, LightingPrior,
                                     elevation_profile, frame_features, parse_extrapolation)
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
@@ -63,8 +63,9 @@ def test_elevation_white_furnace_and_profile():
     centres = -90 + (np.arange(ELEVATION_BINS) + 0.5) * 180 / ELEVATION_BINS
     inside = np.abs(centres) < 20
     assert np.allclose(profile[inside], 1 + np.sin(np.radians(centres[inside])), atol=0.03)
-    assert np.all(profile[centres > 30] == profile[inside].max())
-    assert np.all(profile[centres < -30] == profile[inside].min())
+    # the frame's corners reach about +-24 degrees: above and below, the extreme seen bins
+    assert np.all(profile[centres > 30] == profile.max()) and profile.max() > 1.35
+    assert np.all(profile[centres < -30] == profile.min()) and profile.min() < 0.65
     d, _ = _final("elevation", ang, known)
     out_dirs = get_projection("angular").pixel_directions(N, N)[0]
     up = valid & (out_dirs[..., 1] > 0.9)
@@ -89,7 +90,7 @@ def _mirror(img):
 
 def test_prior_is_left_right_equivariant_and_loo_refits():
     prior = LightingPrior.shipped()
-    assert len(prior.names) >= 2 and prior.weights.shape == (9, 7)
+    assert len(prior.names) >= 2 and prior.weights.shape == (9, len(FEATURES))
     rng = np.random.default_rng(4)
     dirs = get_projection("angular").pixel_directions(M, M)[0]
     lamp = (dirs @ np.array([0.3, 0.2, 0.93]) > 0.98)[..., None] * 20.0
@@ -106,7 +107,9 @@ def test_prior_is_left_right_equivariant_and_loo_refits():
     assert d[valid & (out_dirs[..., 0] > 0.9)].mean() > d[valid & (out_dirs[..., 0] < -0.9)].mean()
     # leave-one-out equals solving the normal equations of the others
     loo = prior.without(0)
-    ref = LightingPrior.solve(prior.normal_a[1:], prior.normal_b[1:], prior.ridge)
+    keep = prior.stats["panorama"] != 0
+    ref = LightingPrior.solve({k: v[keep] for k, v in prior.stats.items()}, prior.ridge,
+                              prior.iters)
     assert np.allclose(loo.weights, ref.weights) and prior.names[0] not in loo.names
     assert not np.allclose(loo.weights, prior.weights)
 

@@ -45,7 +45,7 @@ from .colour import luminance
 from .envmap import EnvMap, rotation_y
 from .errors import InputError, UsageError
 from .extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
-from .filtering import FILTERS, FilterResult
+from .filtering import FilterResult
 from .io import read_hdr_image
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
@@ -362,19 +362,17 @@ class EvalResult:
         return out
 
 
-def _pipeline_filter(settings: Settings):
-    """The fast exact filter when the library has one, else the evaluation's exact filter."""
-    if "fast" in FILTERS:
-        return None  # the Settings name it
-    return ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)
-
-
 class _Runner:
-    """Pipelines per (camera, prefill or not), sharing one filter; estimates per config."""
+    """Pipelines per (camera, prefill or not), sharing one filter; estimates per config.
 
-    def __init__(self, settings: Settings):
+    `filter_name` None: the evaluation's own ExactFilter stands in for the pipeline's filter
+    (independent of the filters under test, deterministic); else a name of FILTERS."""
+
+    def __init__(self, settings: Settings, filter_name: str | None = None):
         self.settings = settings
-        self.filter = _pipeline_filter(settings)
+        self.filter_name = filter_name
+        self.filter = ExactFilter(settings.output_size, settings.glossy_exponent,
+                                  settings.angular_size) if filter_name is None else None
         self._pipelines: dict = {}
 
     def pipeline(self, camera: Camera, ext: Extrapolation) -> Pipeline:
@@ -382,11 +380,10 @@ class _Runner:
         if key not in self._pipelines:
             settings = replace(self.settings, extrapolation=ext)
             if self.filter is not None:
-                # the evaluation's exact filter stands in for Settings.filter (no "fast" yet)
                 pipe = Pipeline(camera, replace(settings, filter="montecarlo", samples=1))
                 pipe.filter = self.filter
             else:
-                pipe = Pipeline(camera, replace(settings, filter="fast"))
+                pipe = Pipeline(camera, replace(settings, filter=self.filter_name))
             self._pipelines[key] = pipe
         return self._pipelines[key]
 
@@ -410,13 +407,15 @@ class _Runner:
 def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.0,),
              configs: Sequence[Config] = (Config("average"),), settings: Settings | None = None,
              camera: Camera | None = None, truth_rows: int = TRUTH_ROWS, keep_maps: bool = True,
-             prior=None, progress: Callable[[int, int, str], None] | None = None
-             ) -> EvalResult:
+             prior=None, filter_name: str | None = None,
+             progress: Callable[[int, int, str], None] | None = None) -> EvalResult:
     """Run the protocol of the module docstring.
 
     `panoramas` are paths of lat-long .exr/.hdr files; each is scored at every yaw in every
     config. `settings` are the pipeline's (output size, glossy exponent, angular size); the
     extrapolation comes from each config. Maps of the first yaw are kept for pictures.
+    `filter_name` None filters with the evaluation's own ExactFilter; a name of FILTERS (e.g.
+    the fast one) runs that filter instead.
 
     The ``prior`` mode uses `prior` (default: the shipped LightingPrior); a panorama that prior
     was fitted on (same file digest) is scored by the prior refitted without it (leave-one-out),
@@ -424,7 +423,7 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     """
     settings = settings or Settings()
     camera = camera or default_webcam()
-    runner = _Runner(settings)
+    runner = _Runner(settings, filter_name)
     result = EvalResult(configs=list(configs), truth_rows=truth_rows)
     groups: dict[tuple[bool, float], list[Config]] = {}
     for c in configs:
@@ -502,20 +501,19 @@ def file_digest(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
-def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float = 1e-3,
-              settings: Settings | None = None, camera: Camera | None = None,
+def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float = 1e-2,
+              iters: int = 3, settings: Settings | None = None, camera: Camera | None = None,
               truth_rows: int = TRUTH_ROWS,
               progress: Callable[[int, int, str], None] | None = None):
     """Fit the ``prior`` mode's LightingPrior on panoramas (see camlight.extrapolation).
 
     Every panorama is seen at `yaws` evenly spaced yaws, as it is and mirrored left-right
     (a mirrored room is a room), by the LDR webcam of the protocol (at 200 x 150 pixels: the
-    features and the filtered seen part do not depend on the resolution). W minimizes, over
-    all these frames, sum_d Omega_d (Y_final(d) - Y_true(d))^2 / sum_d Omega_d Y_true(d)^2 on the
-    visible hemisphere of the diffuse map, Y_final = (1 - alpha) Y_P + alpha mu sum_j t_j B_j(d)
-    with t = W f, B_j the cosine-filtered SH basis: the protocol's own relative error, which is
-    linear in W. Ridge: `ridge` x trace(A) / dim added to the normal equations A (per panorama
-    A_p and b_p are kept, so leave-one-out refits are exact and cheap).
+    features and the filtered seen part do not depend on the resolution). For each frame the
+    final diffuse map over the visible hemisphere is Y_final = y_s + X W, with y_s = (1 - alpha) Y_P
+    the seen part and X = alpha mu B_j(d) f_k the fill's (B_j the cosine-filtered SH basis): the
+    protocol's own error is linear in W, and LightingPrior.solve minimizes its scale-invariant
+    form. The per-frame statistics are kept, so that leave-one-out refits are exact and cheap.
     """
     from .extrapolation import FEATURES, LightingPrior, _sh_operator, frame_features
 
@@ -529,13 +527,12 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     w_px = (omega[valid] * (axes[:, 2] >= 0)).astype(np.float64)
     basis = _sh_operator(n, None).astype(np.float64)  # (K, 9)
     nf = len(FEATURES)
-    names, digests, normal_a, normal_b = [], [], [], []
+    names, digests = [], []
+    stats: dict[str, list] = {k: [] for k in ("panorama", "a", "gy", "gs", "ts", "ss")}
     total = len(panoramas) * yaws * 2
     step = 0
-    for path in panoramas:
+    for index, path in enumerate(panoramas):
         pano = PanoramaTruth.load(path, truth_rows)
-        a = np.zeros((9 * nf, 9 * nf))
-        b = np.zeros(9 * nf)
         for flip in (False, True):
             full = EnvMap(np.ascontiguousarray(pano.full.data[:, ::-1]), "latlong") if flip \
                 else pano.full
@@ -557,15 +554,19 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
                 x = ((alpha * mu)[:, None, None] * basis[:, :, None] * f[None, None, :]) \
                     .reshape(-1, 9 * nf)
                 wt = w_px / max(float(np.sum(w_px * y_true ** 2)), 1e-30)
-                a += x.T @ (x * wt[:, None])
-                b += x.T @ (wt * (y_true - y_seen))
+                stats["panorama"].append(index)
+                stats["a"].append(x.T @ (x * wt[:, None]))
+                stats["gy"].append(x.T @ (wt * y_true))
+                stats["gs"].append(x.T @ (wt * y_seen))
+                stats["ts"].append(float(np.sum(wt * y_true * y_seen)))
+                stats["ss"].append(float(np.sum(wt * y_seen * y_seen)))
         names.append(pano.name)
         digests.append(file_digest(path))
-        normal_a.append(a)
-        normal_b.append(b)
     if progress:
         progress(total, total, "done")
-    return LightingPrior.solve(np.array(normal_a), np.array(normal_b), ridge, names, digests)
+    arrays = {k: np.asarray(v, dtype=np.int32 if k == "panorama" else np.float32)
+              for k, v in stats.items()}
+    return LightingPrior.solve(arrays, ridge, iters, names, digests)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -25,7 +25,7 @@ per-direction post-filter that needs no pass over the angular map.)
   by a linear model learned from real panoramas (camlight/data/lighting_prior.npz; how it was
   made: docs/evaluation.md), coloured by the frame's mean chromaticity:
   F(w) = mu c_rgb sum_j t_j Y_j(w), t = W f, with mu the seen directions' mean luminance and f
-  six resolution- and aperture-independent features of how the seen luminance is spread over
+  nine resolution-, scale- and aperture-independent features of how the seen luminance is spread over
   the frame (:func:`frame_features`). Its lobe integrals are analytic: band l is scaled by
   1, 2/3, 1/4 for the diffuse lobe and 1, (s+1)/(s+2), s/(s+3) for the Phong lobe.
 """
@@ -218,25 +218,27 @@ def _sh_operator(n: int, exponent: float | None) -> np.ndarray:
 # the learned prior
 
 #: features of :func:`frame_features`, in order
-FEATURES = ("one", "u", "v", "uu", "vv", "uv", "log_contrast")
+FEATURES = ("one", "u", "v", "uu", "vv", "uv", "log_contrast", "log_u", "log_v")
 
 
 def frame_features(angular_rgb: np.ndarray, known: np.ndarray
                    ) -> tuple[float, np.ndarray, np.ndarray]:
-    """(mu, mean RGB (3,), features (7,)) of the seen directions of an angular map.
+    """(mu, mean RGB (3,), features (9,)) of the seen directions of an angular map.
 
     With Y the luminance, Omega the solid angle and E[.] the Omega-weighted mean over the seen
     directions, u = (w_x - E[w_x]) / sd(w_x) and v = (w_y - E[w_y]) / sd(w_y) are the seen
     directions' standardized horizontal and vertical coordinates (so the features do not depend
-    on the aperture or resolution), mu = E[Y], and the features are
+    on the aperture or resolution), mu = E[Y], l = log(max(Y, 1e-4 mu)), and the features are
     1, E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu - 1, E[Y v^2]/mu - 1, E[Y u v]/mu - E[u v],
-    log(E[Y^2]/mu^2): where in the frame the light is, and how peaked it is.
+    log(E[Y^2]/mu^2), E[(l - E[l]) u], E[(l - E[l]) v]: where in the frame the light is (in
+    linear and in log terms), and how peaked it is. All are unchanged when the frame is scaled.
     """
+    nf = len(FEATURES)
     dirs, omega = _angular_geometry(angular_rgb.shape[0])
     w = (omega * known).ravel()
     sel = w > 0
     if not np.any(sel):
-        return 0.0, np.zeros(3), np.array([1.0] + [0.0] * (len(FEATURES) - 1))
+        return 0.0, np.zeros(3), np.array([1.0] + [0.0] * (nf - 1))
     w = w[sel].astype(np.float64)
     w /= w.sum()
     rgb = angular_rgb.reshape(-1, 3)[sel].astype(np.float64)
@@ -244,32 +246,40 @@ def frame_features(angular_rgb: np.ndarray, known: np.ndarray
     mu = float(w @ y)
     mean_rgb = w @ rgb
     if mu <= 0:
-        return 0.0, mean_rgb, np.array([1.0] + [0.0] * (len(FEATURES) - 1))
+        return 0.0, mean_rgb, np.array([1.0] + [0.0] * (nf - 1))
     d = dirs.reshape(-1, 3)[sel].astype(np.float64)
     u = d[:, 0] - w @ d[:, 0]
     v = d[:, 1] - w @ d[:, 1]
     u /= max(math.sqrt(w @ (u * u)), 1e-9)
     v /= max(math.sqrt(w @ (v * v)), 1e-9)
     yn = y / mu
+    ly = np.log(np.maximum(yn, 1e-4))
+    ly -= w @ ly
     f = np.array([1.0, w @ (yn * u), w @ (yn * v), w @ (yn * u * u) - 1.0,
                   w @ (yn * v * v) - 1.0, w @ (yn * u * v) - w @ (u * v),
-                  math.log(max(w @ (yn * yn), 1e-12))])
+                  math.log(max(w @ (yn * yn), 1e-12)), w @ (ly * u), w @ (ly * v)])
     return mu, mean_rgb, f
 
 
 @dataclass(frozen=True, eq=False)
 class LightingPrior:
     """t = W f: the order-2 SH luminance of the whole sphere, in units of the seen mean mu,
-    from the frame's features. W is (9, F). `names` are the panoramas it was fitted on and
-    `normal` their per-panorama normal equations (A_p, b_p), so that a panorama it was fitted on
-    can be scored by the model refitted without it (leave-one-out, see camlight.evaluation)."""
+    from the frame's features; W is (9, F).
+
+    It keeps the sufficient statistics of every training frame (`stats`, see
+    camlight.evaluation.fit_prior) and the panorama each came from, so that a panorama it was
+    fitted on can be scored by the model refitted without it (leave-one-out): `without(i)`.
+    Fitting minimizes the scale-invariant error of the final diffuse map over the visible
+    hemisphere, sum_i min_s_i ||s_i y_i(W) - t_i||^2 / ||t_i||^2, by alternating: solve W for
+    fixed scales s_i (a ridge least squares), then set each s_i to its best fit, `iters` times.
+    """
 
     weights: np.ndarray
-    ridge: float = 0.0
+    ridge: float = 1e-2
+    iters: int = 3
     names: tuple[str, ...] = ()
     digests: tuple[str, ...] = ()
-    normal_a: np.ndarray | None = None  # (P, 9F, 9F)
-    normal_b: np.ndarray | None = None  # (P, 9F)
+    stats: dict | None = None  # per training frame: panorama, a, gy, gs, tt, ts, ss
 
     def predict(self, angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
         """(9, 3) radiance SH of the fill F for this frame."""
@@ -281,28 +291,46 @@ class LightingPrior:
         return (mu * t[:, None] * chroma[None, :]).astype(np.float32)
 
     def without(self, index: int) -> "LightingPrior":
-        """The model refitted on every panorama but number `index` (same ridge)."""
-        if self.normal_a is None or self.normal_b is None:
-            raise InputError("this prior has no per-panorama normal equations to refit")
-        keep = [i for i in range(len(self.names)) if i != index]
-        return LightingPrior.solve(self.normal_a[keep], self.normal_b[keep], self.ridge,
-                                   tuple(self.names[i] for i in keep),
-                                   tuple(self.digests[i] for i in keep))
+        """The model refitted on every panorama but number `index` (same ridge, iterations)."""
+        if self.stats is None:
+            raise InputError("this prior has no training statistics to refit")
+        keep = self.stats["panorama"] != index
+        stats = {k: v[keep] for k, v in self.stats.items()}
+        names = tuple(n for i, n in enumerate(self.names) if i != index)
+        digests = tuple(n for i, n in enumerate(self.digests) if i != index)
+        stats["panorama"] = np.searchsorted(np.delete(np.arange(len(self.names)), index),
+                                            stats["panorama"])
+        return LightingPrior.solve(stats, self.ridge, self.iters, names, digests)
 
     @classmethod
-    def solve(cls, normal_a: np.ndarray, normal_b: np.ndarray, ridge: float,
-              names=(), digests=()) -> "LightingPrior":
-        a = normal_a.sum(axis=0)
-        b = normal_b.sum(axis=0)
-        k = a.shape[0]
-        x = np.linalg.solve(a + ridge * np.trace(a) / k * np.eye(k), b)
-        return cls(x.reshape(9, -1), ridge, tuple(names), tuple(digests), normal_a, normal_b)
+    def solve(cls, stats: dict, ridge: float = 1e-2, iters: int = 3, names=(), digests=()
+              ) -> "LightingPrior":
+        """Fit W from per-frame statistics: with X_i the frame's design matrix (the fill's
+        contribution per weight), w the visible-hemisphere solid angles, t_i the truth and
+        y_s,i the seen part: a = X^T w X / ||t||^2, gy = X^T w t / ||t||^2,
+        gs = X^T w y_s / ||t||^2, tt = 1, ts = <t, y_s>_w / ||t||^2, ss = <y_s, y_s>_w / ||t||^2."""
+        a, gy, gs = stats["a"].astype(np.float64), stats["gy"].astype(np.float64), \
+            stats["gs"].astype(np.float64)
+        ts, ss = stats["ts"].astype(np.float64), stats["ss"].astype(np.float64)
+        k = a.shape[1]
+        scale = np.ones(a.shape[0])
+        for it in range(int(iters) + 1):
+            s2 = scale ** 2
+            big_a = np.einsum("i,ijk->jk", s2, a)
+            big_b = np.einsum("i,ij->j", scale, gy) - np.einsum("i,ij->j", s2, gs)
+            x = np.linalg.solve(big_a + ridge * np.trace(big_a) / k * np.eye(k), big_b)
+            # best scale of each frame's final map e = y_s + X x: <e, t> / <e, e>
+            et = ts + gy @ x
+            ee = ss + 2 * (gs @ x) + np.einsum("j,ijk,k->i", x, a, x)
+            scale = np.where(ee > 0, et / np.maximum(ee, 1e-30), 1.0)
+        return cls(x.reshape(9, -1), float(ridge), int(iters), tuple(names), tuple(digests),
+                   stats)
 
     def save(self, path) -> None:
-        np.savez_compressed(path, weights=self.weights, ridge=self.ridge,
+        np.savez_compressed(path, weights=self.weights, ridge=self.ridge, iters=self.iters,
                             names=np.array(self.names), digests=np.array(self.digests),
-                            normal_a=self.normal_a, normal_b=self.normal_b,
-                            features=np.array(FEATURES))
+                            features=np.array(FEATURES),
+                            **{f"stats_{k}": _pack(k, v) for k, v in (self.stats or {}).items()})
 
     @classmethod
     def load(cls, path) -> "LightingPrior":
@@ -310,8 +338,11 @@ class LightingPrior:
             with np.load(path, allow_pickle=False) as z:
                 if tuple(z["features"]) != FEATURES:
                     raise InputError(f"{path}: a prior for other features {tuple(z['features'])}")
-                return cls(z["weights"], float(z["ridge"]), tuple(str(n) for n in z["names"]),
-                           tuple(str(d) for d in z["digests"]), z["normal_a"], z["normal_b"])
+                stats = {k[6:]: _unpack(k[6:], z[k]) for k in z.files
+                         if k.startswith("stats_")} or None
+                return cls(z["weights"], float(z["ridge"]), int(z["iters"]),
+                           tuple(str(n) for n in z["names"]),
+                           tuple(str(d) for d in z["digests"]), stats)
         except (OSError, KeyError, ValueError) as exc:
             raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
 
@@ -324,6 +355,25 @@ class LightingPrior:
             raise InputError("the shipped lighting prior (camlight/data/lighting_prior.npz) is "
                              "missing; regenerate it with 'camlight eval --fit-prior'")
         return LightingPrior.load(path)
+
+
+def _pack(key: str, value: np.ndarray) -> np.ndarray:
+    """The symmetric (S, K, K) matrices as their upper triangles (S, K (K + 1) / 2)."""
+    if key != "a":
+        return value
+    rows, cols = np.triu_indices(value.shape[1])
+    return value[:, rows, cols].astype(np.float32)
+
+
+def _unpack(key: str, value: np.ndarray) -> np.ndarray:
+    if key != "a":
+        return value
+    k = int((math.isqrt(8 * value.shape[1] + 1) - 1) // 2)
+    out = np.zeros((value.shape[0], k, k), dtype=np.float32)
+    rows, cols = np.triu_indices(k)
+    out[:, rows, cols] = value
+    out[:, cols, rows] = value
+    return out
 
 
 def parse_extrapolation(text: str) -> Extrapolation:

@@ -47,6 +47,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--fit-prior", default=None, metavar="FILE",
                    help="instead of evaluating, fit the 'prior' mode's model on the folder and "
                         "write it (.npz); camlight/data/lighting_prior.npz was made this way")
+    p.add_argument("--filter", default=None, metavar="NAME",
+                   help="the pipeline's filter (default: the evaluation's own exact filter, "
+                        "independent of the filters under test; or a registered one, e.g. fast)")
     p.add_argument("--exponent", type=finite_float, default=32.0,
                    help="Phong exponent of the glossy lobe (default 32)")
     p.set_defaults(func=run)
@@ -101,6 +104,12 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import Settings
 
     files = ev.find_panoramas(args.envmaps)
+    if args.filter is not None:
+        from .._checks import choose
+        from ..filtering import FILTERS
+        choose(args.filter, FILTERS, "filter")
+    for f in files:  # every file readable before minutes of work, not after
+        ev.load_panorama(f)
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
     if args.fit_prior:
         out = Path(args.fit_prior)
@@ -133,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     out_dir = Path(args.out) if args.out else None
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
                          truth_rows=args.truth_rows, keep_maps=out_dir is not None,
-                         prior=prior, progress=_Progress("eval"))
+                         prior=prior, filter_name=args.filter, progress=_Progress("eval"))
     summary = result.summary()
     default_mode = str(Extrapolation())
     print(f"{len(files)} panoramas x {len(yaws)} yaws; mean over all; the visible hemisphere "
