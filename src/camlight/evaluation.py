@@ -31,20 +31,18 @@ For every panorama E (a full-sphere HDR lat-long capture) and yaw:
 from __future__ import annotations
 
 import math
-import sys
-import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from .camera import Camera
 from .capture import default_webcam, simulate_webcam
 from .colour import luminance
-from .envmap import EnvMap, rotation_y
+from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
+from .extrapolation import Extrapolation, parse_extrapolation
 from .filtering import FilterResult
 from .io import read_hdr_image
 from .pipeline import Pipeline, Settings
@@ -52,8 +50,9 @@ from .projections import get_projection
 
 __all__ = [
     "Config", "EvalResult", "ExactFilter", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
-    "evaluate", "exact_lobe_maps", "find_panoramas", "load_panorama", "metrics",
-    "lobe_kernel", "dominant_direction",
+    "TruthOperator", "dominant_direction", "error_map", "evaluate", "exact_lobe_maps",
+    "file_digest", "find_panoramas", "fit_prior", "load_panorama", "lobe_kernel", "metrics",
+    "panorama_figure", "parse_yaws",
 ]
 
 #: rows of the lat-long copy the truth is computed on (256 x 128 pixels)

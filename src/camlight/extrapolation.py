@@ -123,6 +123,10 @@ class Extrapolation:
             coeffs = prior.predict(angular_rgb, known)  # (9, 3) radiance SH of F
             x_d = _sh_operator(n, None) @ coeffs
             x_g = _sh_operator(n, exponent) @ coeffs
+            # an order-2 expansion rings below 0 opposite a bright region: no fill is darker
+            # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
+            floor = PRIOR_FLOOR * frame_features(angular_rgb, known)[1]
+            x_d, x_g = np.maximum(x_d, floor), np.maximum(x_g, floor)
         out = []
         valid = _output_valid(n)
         for x in (x_d, x_g):
@@ -216,6 +220,9 @@ def _sh_operator(n: int, exponent: float | None) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------------------
 # the learned prior
+
+#: the ``prior`` mode's fill is at least this fraction of the seen mean RGB
+PRIOR_FLOOR = 0.1
 
 #: features of :func:`frame_features`, in order
 FEATURES = ("one", "u", "v", "uu", "vv", "uv", "log_contrast", "log_u", "log_v")
