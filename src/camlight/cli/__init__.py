@@ -16,7 +16,7 @@ from ..errors import CamlightError, UsageError
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
-COMMANDS = ("demo", "convert", "convert_map", "render", "eval")
+COMMANDS = ("demo", "convert", "convert_map", "render", "lights", "combine", "export", "eval")
 
 
 class _Parser(argparse.ArgumentParser):
