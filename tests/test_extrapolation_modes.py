@@ -3,19 +3,23 @@ promise, left-right equivariance, leave-one-out, and the paper's modes left as t
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from camlight import evaluation as ev
-from camlight.capture import default_webcam
+from camlight.capture import default_webcam, simulate_webcam
+from camlight.envmap import EnvMap
+from camlight.io import read_hdr_image
 from camlight.extrapolation import (ELEVATION_BINS, FEATURES, Extrapolation, LightingPrior,
                                     elevation_profile, frame_features, parse_extrapolation)
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 
 M, N = 300, 32
+ENVMAPS = Path(__file__).parents[1] / ".." / "shared" / "data" / "envmaps"
 FILTER = None
 
 
@@ -140,3 +144,20 @@ def test_paper_modes_unchanged():
     expect = (1 - a) * res.p_diffuse + a * res.centre_p
     assert np.allclose(d[valid], expect[valid], atol=1e-6)
     assert Extrapolation("border").prefill and not Extrapolation("elevation").prefill
+
+
+@pytest.mark.parametrize("mode", ["elevation", "prior"])
+def test_directional_modes_live_in_the_pipeline(mode):
+    """Pipeline.process (the fast filter, the live path) gives the maps of Extrapolation.apply on
+    the evaluation's exact filter: P, alpha and X(d) agree."""
+    pano = EnvMap(read_hdr_image(ENVMAPS / "pmndrs_lobby.exr"), "latlong")
+    cam = default_webcam()
+    frame = simulate_webcam(pano, cam, yaw_rad=0.5)
+    settings = Settings(angular_size=M, output_size=N, extrapolation=Extrapolation(mode))
+    live = Pipeline(cam, settings).process(frame.linear)
+    ref_pipe = Pipeline(cam, replace(settings, filter="montecarlo", samples=1))
+    angular, known = ref_pipe.angular_map(frame.linear)
+    d, g = Extrapolation(mode).apply(_filter().filter(angular, known), angular, known)
+    valid = get_projection("angular").pixel_directions(N, N)[1]
+    assert np.max(np.abs(live.diffuse - d)[valid]) < 0.01 * d.max()
+    assert np.max(np.abs(live.glossy - g)[valid]) < 0.03 * g.max()

@@ -16,7 +16,7 @@ slow) filters take the angular map.
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -25,7 +25,7 @@ from ._checks import as_image
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation
+from .extrapolation import DIRECTIONAL_MODES, Extrapolation
 from .filtering import FilterResult, make_filter
 from .filtering.fast import LinearFilterOperator, build_operator, camera_quadrature
 from .projections import get_projection
@@ -277,6 +277,17 @@ class Pipeline:
         `Settings.seed`); other filters ignore it. With `maps_only` the estimate's `angular` is
         None: the fast filter then never builds the M x M map (the live path).
         """
+        ext = self.settings.extrapolation
+        if ext.mode in DIRECTIONAL_MODES:
+            # [issue 4 hook] a directional mode's X(d) (camlight.extrapolation) reads the seen
+            # part of the angular map: the filter's P and alpha, then Extrapolation.apply.
+            angular = self.shown_angular(frame_linear)
+            result = self.fast_filter(frame_linear) if self.fast else \
+                self.filter.filter(angular, self.known, self.rng if rng is None else rng)
+            ext = replace(ext, glossy_exponent=self.settings.glossy_exponent)
+            diffuse, glossy = ext.apply(result, angular, self.known)
+            shown = None if maps_only else EnvMap(angular, "angular", known=self.known)
+            return self._finish(result, diffuse, glossy, shown)
         if self.fast:
             return self._process_fast(frame_linear, maps_only)
         angular, mask = self.angular_map(frame_linear)
