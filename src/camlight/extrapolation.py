@@ -120,12 +120,13 @@ class Extrapolation:
             x_g = _elevation_operator(n, exponent) @ profile
         else:
             prior = self.prior if self.prior is not None else LightingPrior.shipped()
-            coeffs = prior.predict(angular_rgb, known)  # (9, 3) radiance SH of F
+            features = frame_features(angular_rgb, known)
+            coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
             x_d = _sh_operator(n, None) @ coeffs
             x_g = _sh_operator(n, exponent) @ coeffs
             # an order-2 expansion rings below 0 opposite a bright region: no fill is darker
             # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
-            floor = PRIOR_FLOOR * frame_features(angular_rgb, known)[1]
+            floor = PRIOR_FLOOR * features[1]
             x_d, x_g = np.maximum(x_d, floor), np.maximum(x_g, floor)
         out = []
         valid = _output_valid(n)
@@ -186,22 +187,44 @@ def _elevation_operator(n: int, exponent: float | None) -> np.ndarray:
 
 def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
     """(B, 3): mean seen RGB per elevation bin; unseen bins repeat the nearest seen one."""
-    dirs, omega = _angular_geometry(angular_rgb.shape[0])
-    w = omega * known
-    e = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
-    b = np.clip(((e + np.pi / 2) / np.pi * ELEVATION_BINS).astype(np.int64), 0,
-                ELEVATION_BINS - 1)
-    sel = w > 0
-    if not np.any(sel):
+    geo = _seen_bins(angular_rgb.shape[0], np.asarray(known, dtype=bool))
+    if geo is None:
         return np.zeros((ELEVATION_BINS, 3), dtype=np.float32)
-    weights = np.bincount(b[sel], w[sel], minlength=ELEVATION_BINS)
-    sums = np.stack([np.bincount(b[sel], w[sel] * angular_rgb[..., c][sel],
-                                 minlength=ELEVATION_BINS) for c in range(3)], axis=-1)
-    seen = np.nonzero(weights > 0)[0]
-    profile = sums[seen] / weights[seen, None]
-    # bins below the lowest seen one take it; above the highest, the highest; a gap, the next
-    idx = np.clip(np.searchsorted(seen, np.arange(ELEVATION_BINS)), 0, seen.size - 1)
+    index, b, w, weights, idx = geo
+    rgb = angular_rgb.reshape(-1, 3)[index]
+    sums = np.stack([np.bincount(b, w * rgb[:, c], minlength=ELEVATION_BINS)
+                     for c in range(3)], axis=-1)
+    profile = sums / np.maximum(weights, 1e-300)[:, None]
     return profile[idx].astype(np.float32)
+
+
+_BINS_CACHE: dict = {}
+
+
+def _seen_bins(m: int, known: np.ndarray):
+    """Per known mask (cached by its bits): the seen pixels' flat indices, elevation bins and
+    solid angles, each bin's total, and for every bin the seen bin it takes its value from:
+    below the lowest seen bin the lowest, above the highest the highest, a gap the next one."""
+    key = (m, hash(np.packbits(known).tobytes()))
+    if key in _BINS_CACHE:
+        return _BINS_CACHE[key]
+    dirs, omega = _angular_geometry(m)
+    w = (omega * known).ravel()
+    index = np.nonzero(w > 0)[0]
+    geo = None
+    if index.size:
+        e = np.arcsin(np.clip(dirs.reshape(-1, 3)[index, 1], -1.0, 1.0))
+        b = np.clip(((e + np.pi / 2) / np.pi * ELEVATION_BINS).astype(np.int64), 0,
+                    ELEVATION_BINS - 1)
+        w = w[index].astype(np.float64)
+        weights = np.bincount(b, w, minlength=ELEVATION_BINS)
+        seen = np.nonzero(weights > 0)[0]
+        idx = seen[np.clip(np.searchsorted(seen, np.arange(ELEVATION_BINS)), 0, seen.size - 1)]
+        geo = (index, b, w, weights, idx)
+    if len(_BINS_CACHE) > 8:
+        _BINS_CACHE.clear()
+    _BINS_CACHE[key] = geo
+    return geo
 
 
 @lru_cache(maxsize=8)
@@ -241,31 +264,52 @@ def frame_features(angular_rgb: np.ndarray, known: np.ndarray
     linear and in log terms), and how peaked it is. All are unchanged when the frame is scaled.
     """
     nf = len(FEATURES)
-    dirs, omega = _angular_geometry(angular_rgb.shape[0])
-    w = (omega * known).ravel()
-    sel = w > 0
-    if not np.any(sel):
-        return 0.0, np.zeros(3), np.array([1.0] + [0.0] * (nf - 1))
-    w = w[sel].astype(np.float64)
-    w /= w.sum()
-    rgb = angular_rgb.reshape(-1, 3)[sel].astype(np.float64)
-    y = rgb @ np.array([0.2126, 0.7152, 0.0722])
-    mu = float(w @ y)
+    none = np.array([1.0] + [0.0] * (nf - 1))
+    geo = _seen_geometry(angular_rgb.shape[0], np.asarray(known, dtype=bool))
+    if geo is None:
+        return 0.0, np.zeros(3), none
+    index, w, u, v, uv = geo
+    rgb = angular_rgb.reshape(-1, 3)[index].astype(np.float64)
     mean_rgb = w @ rgb
+    mu = float(mean_rgb @ np.array([0.2126, 0.7152, 0.0722]))
     if mu <= 0:
-        return 0.0, mean_rgb, np.array([1.0] + [0.0] * (nf - 1))
-    d = dirs.reshape(-1, 3)[sel].astype(np.float64)
-    u = d[:, 0] - w @ d[:, 0]
-    v = d[:, 1] - w @ d[:, 1]
-    u /= max(math.sqrt(w @ (u * u)), 1e-9)
-    v /= max(math.sqrt(w @ (v * v)), 1e-9)
-    yn = y / mu
+        return 0.0, mean_rgb, none
+    yn = rgb @ (np.array([0.2126, 0.7152, 0.0722]) / mu)
+    wy = w * yn
     ly = np.log(np.maximum(yn, 1e-4))
     ly -= w @ ly
-    f = np.array([1.0, w @ (yn * u), w @ (yn * v), w @ (yn * u * u) - 1.0,
-                  w @ (yn * v * v) - 1.0, w @ (yn * u * v) - w @ (u * v),
-                  math.log(max(w @ (yn * yn), 1e-12)), w @ (ly * u), w @ (ly * v)])
+    wl = w * ly
+    f = np.array([1.0, wy @ u, wy @ v, wy @ (u * u) - 1.0, wy @ (v * v) - 1.0, wy @ (u * v) - uv,
+                  math.log(max(wy @ yn, 1e-12)), wl @ u, wl @ v])
     return mu, mean_rgb, f
+
+
+_SEEN_CACHE: dict = {}
+
+
+def _seen_geometry(m: int, known: np.ndarray):
+    """Per known mask (a camera's, constant from frame to frame; cached by its bits): the seen
+    pixels' flat indices, normalized solid-angle weights, standardized u, v and E[u v]."""
+    key = (m, hash(np.packbits(known).tobytes()))
+    if key in _SEEN_CACHE:
+        return _SEEN_CACHE[key]
+    dirs, omega = _angular_geometry(m)
+    w = (omega * known).ravel()
+    index = np.nonzero(w > 0)[0]
+    geo = None
+    if index.size:
+        w = w[index].astype(np.float64)
+        w /= w.sum()
+        d = dirs.reshape(-1, 3)[index].astype(np.float64)
+        u = d[:, 0] - w @ d[:, 0]
+        v = d[:, 1] - w @ d[:, 1]
+        u /= max(math.sqrt(w @ (u * u)), 1e-9)
+        v /= max(math.sqrt(w @ (v * v)), 1e-9)
+        geo = (index, w, u, v, float(w @ (u * v)))
+    if len(_SEEN_CACHE) > 8:
+        _SEEN_CACHE.clear()
+    _SEEN_CACHE[key] = geo
+    return geo
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,7 +334,10 @@ class LightingPrior:
 
     def predict(self, angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
         """(9, 3) radiance SH of the fill F for this frame."""
-        mu, mean_rgb, f = frame_features(angular_rgb, known)
+        return self.coefficients(*frame_features(angular_rgb, known))
+
+    def coefficients(self, mu: float, mean_rgb: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """(9, 3) radiance SH of F from the frame's features (frame_features)."""
         if mu <= 0:
             return np.zeros((9, 3), dtype=np.float32)
         t = self.weights @ f
