@@ -17,7 +17,7 @@ __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
 COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
-            "bench")
+            "eval", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
