@@ -28,6 +28,10 @@ per-direction post-filter that needs no pass over the angular map.)
   nine resolution-, scale- and aperture-independent features of how the seen luminance is spread over
   the frame (:func:`frame_features`). Its lobe integrals are analytic: band l is scaled by
   1, 2/3, 1/4 for the diffuse lobe and 1, (s+1)/(s+2), s/(s+3) for the Phong lobe.
+
+``prior`` is camlight's default: on real panoramas through a simulated webcam it has the lowest
+diffuse error of all modes, scored leave-one-out (docs/evaluation.md). ``average`` remains the
+paper's reference mode.
 """
 
 from __future__ import annotations
@@ -58,9 +62,9 @@ PREFILL_MODES = ("border",)
 
 @dataclass(frozen=True)
 class Extrapolation:
-    """An extrapolation mode and, for ``constant``, its linear RGB colour."""
+    """An extrapolation mode (default ``prior``) and, for ``constant``, its linear RGB colour."""
 
-    mode: ExtrapolationName = "average"
+    mode: ExtrapolationName = "prior"
     rgb: tuple[float, float, float] = (0.18, 0.18, 0.18)
     #: for ``prior``: the learned model; None loads the shipped one
     prior: "LightingPrior | None" = field(default=None, compare=False, repr=False)
