@@ -37,7 +37,8 @@ def test_demo_writes_every_output(tmp_path):
     diffuse = io.read_hdr_image(out / "diffuse.exr")
     assert diffuse.shape == (64, 64, 3) and diffuse.max() > 0
     meta = json.loads((out / "estimate.json").read_text())
-    assert meta["extrapolation"] == "average" and len(meta["sh_radiance"]) == 9
+    assert meta["extrapolation"] == "prior" and meta["filter"] == "fast"  # the defaults
+    assert len(meta["sh_radiance"]) == 9
     assert meta["camera"]["fov_x_deg"] == pytest.approx(62)
     assert str(out / "sheet.png") in r.stdout
 

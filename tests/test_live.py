@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from camlight.errors import UsageError
+from camlight.extrapolation import Extrapolation
 from camlight.io import read_hdr_image, write_hdr_image
 from camlight.live import (
     EXIT_SOURCE_LOST, ExponentialSmoother, LiveOptions, MAP_FILES, run_live,
@@ -283,7 +284,8 @@ def test_smoothing_lowers_flicker_on_a_noisy_static_scene():
     def flicker(half_life):
         src = open_source("sim:demo", SourceOptions(width=96, height=72, sim_turn_deg_s=0,
                                                     sim_noise=0.03, seed=5, fps=30))
-        pipeline = Pipeline(src.camera, small_settings(seed=7, filter="montecarlo"))
+        pipeline = Pipeline(src.camera, small_settings(seed=7, filter="montecarlo",
+                                                       extrapolation=Extrapolation("average")))
         recs = []
         run_live(src, pipeline, LiveOptions(frames=70, quiet=True, realtime=False,
                                             smooth_half_life_s=half_life),

@@ -52,7 +52,8 @@ def test_lamp_at_left_of_raw_frame_lights_plus_x(mirrored, filter_name):
 @pytest.mark.parametrize("widen,model", [(1.0, "pinhole"), (3.0, "equidistant")])
 def test_white_furnace_constant_frame(seed, widen, model):
     cam = Camera.from_degrees(80, 60, 62, 48, model=model, widen=widen)
-    pipe = Pipeline(cam, Settings(seed=seed, angular_size=120, output_size=32))
+    pipe = Pipeline(cam, Settings(seed=seed, angular_size=120, output_size=32,
+                                  extrapolation=Extrapolation("average")))
     est = pipe.process(np.full((60, 80, 3), 0.37, np.float32))
     _, valid = ANG.pixel_directions(32, 32)
     np.testing.assert_allclose(est.diffuse[valid], 0.37, rtol=1e-6)
@@ -136,7 +137,8 @@ def test_blend_with_known_split():
 
 def test_average_mode_uses_diffuse_p_at_plus_z():
     cam = Camera.from_degrees(120, 90, 62, 48)
-    pipe = Pipeline(cam, Settings(seed=2, angular_size=150, output_size=24))
+    pipe = Pipeline(cam, Settings(seed=2, angular_size=150, output_size=24,
+                                  extrapolation=Extrapolation("average")))
     frame = np.full((90, 120, 3), 0.2, np.float32)
     frame[:, :, 0] = 0.6
     est = pipe.process(frame)

@@ -50,7 +50,8 @@ def test_white_furnace(projection, size):
 
 def test_pipeline_white_furnace_and_irradiance_pair():
     cam = Camera.from_degrees(80, 60, 62, 48)
-    est = Pipeline(cam, Settings(angular_size=120, output_size=48)).process(
+    est = Pipeline(cam, Settings(angular_size=120, output_size=48,
+                                 extrapolation=Extrapolation("average"))).process(
         np.full((60, 80, 3), 0.25, np.float32))
     np.testing.assert_allclose(est.sh_radiance[0], 2 * math.sqrt(math.pi) * 0.25, rtol=2e-3)
     np.testing.assert_allclose(est.sh_radiance[1:], 0, atol=2e-3)
