@@ -57,7 +57,8 @@ def test_widening_past_180_needs_equidistant():
 
 def test_parse_fov():
     assert parse_fov("62x48") == (62.0, 48.0)
-    assert parse_fov("90") == (90.0, 90.0)
+    with pytest.raises(UsageError, match="horizontal and vertical"):
+        parse_fov("90")
     with pytest.raises(UsageError, match="62x48"):
         parse_fov("wide")
 

@@ -129,3 +129,39 @@ def test_help_everywhere():
         assert r.returncode == 0 and "usage" in r.stdout
     r = camlight("convert")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_bad_output_paths_are_one_line_before_any_work(tmp_path, shared_data):
+    """Every command checks its output paths first: a file where a folder is needed, a folder
+    that cannot exist. Nothing is written, not even the outputs that could have been."""
+    lobby = shared_data / "envmaps" / "pmndrs_lobby.exr"
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    bad = a_file / "sub"
+    cases = [
+        ["demo", "--out", a_file],
+        ["convert-map", lobby, bad / "o.exr", "--to", "angular"],
+        ["lights", lobby, "--json", tmp_path / "l.json", "--gltf", bad / "l.gltf"],
+        ["combine", lobby, lobby, "--out", tmp_path / "c.exr", "--preview", bad / "p.png"],
+        ["export", lobby, "--format", "sh-json", "--out", tmp_path / "s.json",
+         "--preview", bad / "p.png"],
+        ["eval", "--envmaps", shared_data / "envmaps", "--json", bad / "e.json"],
+        ["bench", "--json", bad / "b.json"],
+    ]
+    for args in cases:
+        r = camlight(*args)
+        assert r.returncode == 1, (args, r.stderr)
+        assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+        assert "file.txt" in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]
+
+
+def test_negative_values_in_lists(tmp_path, shared_data):
+    lobby = shared_data / "envmaps" / "pmndrs_lobby.exr"
+    r = camlight("combine", lobby, lobby, "--yaws", "-90,90", "--weights", "-1,2", "--size", "32",
+                 "--out", tmp_path / "c.exr")
+    assert r.returncode == 0, r.stderr
+    one = io.read_hdr_image(lobby)
+    both = io.read_hdr_image(tmp_path / "c.exr")
+    assert both.shape == (32, 64, 3) and np.isfinite(both).all() and both.max() > 0
+    assert one.mean() > 0

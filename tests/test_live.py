@@ -188,7 +188,7 @@ def test_config_file_gives_source_and_camera(tmp_path, video):
     assert r.returncode == 0, r.stderr
     cam = json.loads((tmp_path / "out" / "estimate.json").read_text())["camera"]
     assert cam["mirrored"] is True and cam["fov_x_deg"] == pytest.approx(70)
-    r = live("--config", cfg, "--no-mirrored", "--fov", "60", "--out", tmp_path / "o2",
+    r = live("--config", cfg, "--no-mirrored", "--fov", "80x60", "--out", tmp_path / "o2",
              "--frames", "1", *FAST)  # the command line wins
     cam = json.loads((tmp_path / "o2" / "estimate.json").read_text())["camera"]
     assert cam["mirrored"] is False and cam["fov_y_deg"] == pytest.approx(60)

@@ -48,14 +48,19 @@ def _rot_z(a: float) -> np.ndarray:
 
 
 def parse_fov(text: str) -> tuple[float, float]:
-    """'62x48' -> (62.0, 48.0) degrees; a single number means a square aperture."""
+    """'62x48' -> (62.0, 48.0) degrees, horizontal x vertical full apertures.
+
+    A single number is refused: webcam sheets often give a diagonal field of view, and taking it
+    for both apertures would quietly light the object from wrong directions.
+    """
     parts = text.lower().replace("*", "x").split("x")
     try:
         values = [float(p) for p in parts]
     except ValueError:
         raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}") from None
     if len(values) == 1:
-        values = values * 2
+        raise UsageError(f"--fov: give the horizontal and vertical apertures, HxV such as 62x48 "
+                         f"(got {text!r}; a webcam's single figure is often its diagonal)")
     if len(values) != 2:
         raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}")
     return values[0], values[1]

@@ -23,6 +23,7 @@ from .errors import InputError, UsageError
 __all__ = [
     "HDR_EXTENSIONS",
     "atomic_write",
+    "check_writable",
     "read_frame",
     "read_hdr_image",
     "write_hdr_image",
@@ -51,7 +52,10 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     other users see it too."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
     os.close(fd)
     try:
         write(tmp)
@@ -61,6 +65,24 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return path
+
+
+def check_writable(path: str | os.PathLike, kind: str = "file") -> Path:
+    """Raise `InputError` unless `path` can be written as a "file", a "folder", or "either":
+    checked before any work, so that a long run does not end by failing to write its result."""
+    path = Path(path)
+    if kind == "folder" and path.exists() and not path.is_dir():
+        raise InputError(f"{path}: exists and is not a folder")
+    if kind == "file" and path.is_dir():
+        raise InputError(f"{path}: is a folder; expected a file name")
+    parent = path if kind == "folder" else path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(f"{path}: cannot be created, {parent} is not a folder")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"{path}: no permission to write in {parent}")
     return path
 
 

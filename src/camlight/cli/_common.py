@@ -10,7 +10,7 @@ from ..errors import UsageError
 from ..extrapolation import parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
-from . import finite_float, positive_int
+from . import finite_float, positive_int, size_int
 
 __all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
            "settings_from_args"]
@@ -44,9 +44,9 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    f"constant:R,G,B, ... (default {default.extrapolation})")
     g.add_argument("--samples", type=positive_int, default=default.samples,
                    help=f"Monte Carlo samples per pixel and lobe (default {default.samples})")
-    g.add_argument("--size", type=positive_int, default=default.output_size,
+    g.add_argument("--size", type=size_int, default=default.output_size,
                    help=f"side of the filtered angular maps (default {default.output_size})")
-    g.add_argument("--angular-size", type=positive_int, default=default.angular_size,
+    g.add_argument("--angular-size", type=size_int, default=default.angular_size,
                    help=f"side of the virtual mirror ball map (default {default.angular_size})")
     g.add_argument("--exponent", type=finite_float, default=default.glossy_exponent,
                    help=f"Phong exponent of the glossy lobe (default {default.glossy_exponent:g})")

@@ -65,7 +65,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--picture", metavar="PNG", default=None,
                    help="also write a picture: exact, fast and Monte Carlo maps of the demo "
                         "scene, their errors x 10, and the per-pixel flicker")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"json": "file", "picture": "file"}, func=run)
 
 
 def _median_ms(samples) -> float:
@@ -326,12 +326,13 @@ def _load_panorama_env(env: EnvMap) -> EnvMap:
 
 def report(r: dict) -> str:
     """The figures as a text table, with the targets."""
-    def mark(key, value, higher=False):
+    def mark(key, value, higher=False, percent=False):
         target = TARGETS.get(key)
         if target is None or value is None:
             return ""
         ok = value >= target if higher else value <= target
-        return f"  (target {'>=' if higher else '<='} {target:g}: {'met' if ok else 'MISSED'})"
+        shown = f"{target:.1%}" if percent else f"{target:g}"
+        return f"  (target {'>=' if higher else '<='} {shown}: {'met' if ok else 'MISSED'})"
 
     lines = [
         f"camlight bench: {r['frames']} frames per mode, medians; load average "
@@ -353,9 +354,9 @@ def report(r: dict) -> str:
         "",
         f"accuracy vs exact reference, worst of {len(r['accuracy'])} panoramas (rel. RMSE):",
         f"    fast  diffuse {r['fast_rel_rmse_diffuse']:.4%}"
-        f"{mark('fast_rel_rmse_diffuse', r['fast_rel_rmse_diffuse'])}",
+        f"{mark('fast_rel_rmse_diffuse', r['fast_rel_rmse_diffuse'], percent=True)}",
         f"    fast  glossy  {r['fast_rel_rmse_glossy']:.4%}"
-        f"{mark('fast_rel_rmse_glossy', r['fast_rel_rmse_glossy'])}",
+        f"{mark('fast_rel_rmse_glossy', r['fast_rel_rmse_glossy'], percent=True)}",
         f"    Monte Carlo diffuse {r['mc_rel_rmse_diffuse']:.2%} (median "
         f"{r['mc_rel_rmse_diffuse_median']:.2%}), glossy {r['mc_rel_rmse_glossy']:.2%}",
         "",

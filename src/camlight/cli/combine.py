@@ -11,7 +11,7 @@ from ..combine import combine_maps, filtered_maps, spheres_picture
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
-from . import positive_int
+from . import size_int
 from ._maps import add_projection_argument, weighted_maps
 
 
@@ -31,13 +31,13 @@ def add_parser(subparsers) -> None:
     add_projection_argument(p)
     p.add_argument("--to", choices=sorted(PROJECTIONS), default=None,
                    help="output projection (default: the first map's)")
-    p.add_argument("--size", type=positive_int, default=None,
+    p.add_argument("--size", type=size_int, default=None,
                    help="output height (face size for a cube; default: the first map's)")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
     p.add_argument("--spheres", metavar="FILE", default=None,
                    help="also write a PNG of a diffuse and a glossy sphere lit by the result, "
                         "filtered as the pipeline filters a capture")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "file", "preview": "file", "spheres": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
     add_camera_arguments(p)
     add_pipeline_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
 def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict) -> list[Path]:

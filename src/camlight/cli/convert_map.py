@@ -11,7 +11,7 @@ from ..combine import load_envmap
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
-from . import positive_int
+from . import size_int
 
 
 def add_parser(subparsers) -> None:
@@ -26,9 +26,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--from", dest="source", choices=sorted(PROJECTIONS), default=None,
                    help="input projection (default: from the aspect: 2:1 lat-long, 1:6 cube "
                         "strip, 4:3 horizontal cross, 1:1 angular)")
-    p.add_argument("--size", type=positive_int, default=None,
+    p.add_argument("--size", type=size_int, default=None,
                    help="output height in pixels (face size for a cube; default: like the input)")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"output": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -11,6 +11,7 @@ from pathlib import Path
 from ..capture import default_webcam, simulate_webcam
 from ..envmap import EnvMap
 from ..io import read_hdr_image
+from . import finite_float
 from ._common import add_pipeline_arguments
 from .convert import convert_frame
 
@@ -24,10 +25,10 @@ def add_parser(subparsers) -> None:
                     "panorama of a sunlit living room, then run exactly what `convert` runs.")
     p.add_argument("--out", default="camlight-demo", metavar="DIR",
                    help="output folder (default ./camlight-demo)")
-    p.add_argument("--view-yaw", type=float, default=0.0, metavar="DEG",
+    p.add_argument("--view-yaw", type=finite_float, default=0.0, metavar="DEG",
                    help="turn the room by DEG degrees before filming it (default 0)")
     add_pipeline_arguments(p)
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
 def demo_panorama() -> EnvMap:

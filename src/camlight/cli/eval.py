@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from ..extrapolation import EXTRAPOLATIONS, Extrapolation, LightingPrior, parse_extrapolation
-from . import finite_float, positive_int
+from . import finite_float, size_int
 
 DEFAULT_MODES = "average,constant,border,elevation,prior"
 
@@ -37,9 +37,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", default=None, metavar="DIR",
                    help="write a picture per panorama (truth against every row) here")
     p.add_argument("--json", default=None, metavar="FILE", help="write every number as JSON")
-    p.add_argument("--size", type=positive_int, default=64,
+    p.add_argument("--size", type=size_int, default=64,
                    help="side of the filtered angular maps (default 64)")
-    p.add_argument("--truth-rows", type=positive_int, default=128,
+    p.add_argument("--truth-rows", type=size_int, default=128,
                    help="rows of the lat-long copy the exact truth is computed on (default 128)")
     p.add_argument("--prior", default=None, metavar="FILE",
                    help="lighting prior for the 'prior' mode (default: the shipped one)")
@@ -51,7 +51,7 @@ def add_parser(subparsers) -> None:
                         "independent of the filters under test; or a registered one, e.g. fast)")
     p.add_argument("--exponent", type=finite_float, default=32.0,
                    help="Phong exponent of the glossy lobe (default 32)")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file"}, func=run)
 
 
 def _parse_widen(text: str) -> list[float]:

@@ -14,7 +14,7 @@ from ..combine import load_envmap
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_json, write_png
 from ..sh import sh_project_envmap
-from . import positive_int
+from . import positive_int, size_int
 from ._maps import add_projection_argument
 
 
@@ -33,7 +33,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="PATH",
                    help="output file (cross, latlong, angular: .exr/.hdr; sh-json: .json) or "
                         "folder (cube-faces, ggx-mips)")
-    p.add_argument("--size", type=positive_int, default=None,
+    p.add_argument("--size", type=size_int, default=None,
                    help="output height; the face size for cube formats (default: from the map; "
                         "ggx-mips: 128)")
     p.add_argument("--ext", choices=("exr", "hdr"), default="exr",
@@ -50,7 +50,7 @@ def add_parser(subparsers) -> None:
                    help="ggx-mips: GGX importance samples per texel where a level is not "
                         "integrated exactly (default 256)")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "either", "preview": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:

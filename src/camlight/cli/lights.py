@@ -45,7 +45,7 @@ def add_parser(subparsers) -> None:
                         " map radiance read as W/m^2/sr; 1 keeps the map's units)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -67,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
     azimuth = math.degrees(math.atan2(dom.direction[0], dom.direction[2]))
     lum = float(integral @ LUMA_WEIGHTS.astype(np.float64))
     summary = sys.stderr if args.json == "-" else sys.stdout
+    if len(design.lights) < args.count:
+        print(f"camlight lights: note: {len(design.lights)} lights, not {args.count}: a region "
+              "of one pixel cannot be split further", file=sys.stderr)
     print(f"{len(design.lights)} lights; total power {_fmt(total)} vs the map's integral "
           f"{_fmt(integral)} ({_rel(total, integral)})", file=summary)
     print(f"dominant light: direction {_fmt(dom.direction)} (elevation {elevation:.1f} deg, "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 import time
@@ -91,7 +92,7 @@ def add_parser(subparsers) -> None:
                      help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
 def _source_options(args, config: dict):
@@ -110,8 +111,10 @@ def _source_options(args, config: dict):
     for name in ("yaw", "pitch"):
         if getattr(args, name) is not None:
             fields[f"{name}_deg"] = getattr(args, name)
-    if args.fps is not None and not args.fps > 0:
-        raise UsageError(f"--fps: expected a rate > 0, got {args.fps}")
+    fps = fields.get("fps")
+    if fps is not None and not (math.isfinite(fps) and fps > 0):
+        where = "--fps" if args.fps is not None else f"fps in {config.get('_path', 'the config')}"
+        raise UsageError(f"{where}: expected a rate > 0, got {fps:g}")
     if args.sim_noise < 0:
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,

@@ -103,7 +103,7 @@ def add_parser(subparsers) -> None:
                    help="linear display colour behind the object, not exposed (default 0.02)")
     p.add_argument("--samples", type=int, choices=(0, 2, 4, 8), default=4,
                    help="MSAA samples (default 4; 0 = off)")
-    p.set_defaults(func=run)
+    p.set_defaults(outputs={"out": "file"}, func=run)
 
 
 def _exposure(text: str, diffuse) -> float:
