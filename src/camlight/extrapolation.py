@@ -205,16 +205,26 @@ def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
 _BINS_CACHE: dict = {}
 
 
+def _mask_key(m: int, known: np.ndarray) -> tuple:
+    """A cache key for a camera's known mask on the M x M angular map."""
+    return m, hash(np.packbits(known).tobytes())
+
+
+def _seen_pixels(m: int, known: np.ndarray):
+    """(directions, solid angles masked by `known` (flat), flat indices of the seen pixels)."""
+    dirs, omega = _angular_geometry(m)
+    w = (omega * known).ravel()
+    return dirs, w, np.nonzero(w > 0)[0]
+
+
 def _seen_bins(m: int, known: np.ndarray):
     """Per known mask (cached by its bits): the seen pixels' flat indices, elevation bins and
     solid angles, each bin's total, and for every bin the seen bin it takes its value from:
     below the lowest seen bin the lowest, above the highest the highest, a gap the next one."""
-    key = (m, hash(np.packbits(known).tobytes()))
+    key = _mask_key(m, known)
     if key in _BINS_CACHE:
         return _BINS_CACHE[key]
-    dirs, omega = _angular_geometry(m)
-    w = (omega * known).ravel()
-    index = np.nonzero(w > 0)[0]
+    dirs, w, index = _seen_pixels(m, known)
     geo = None
     if index.size:
         e = np.arcsin(np.clip(dirs.reshape(-1, 3)[index, 1], -1.0, 1.0))
@@ -294,12 +304,10 @@ _SEEN_CACHE: dict = {}
 def _seen_geometry(m: int, known: np.ndarray):
     """Per known mask (a camera's, constant from frame to frame; cached by its bits): the seen
     pixels' flat indices, normalized solid-angle weights, standardized u, v and E[u v]."""
-    key = (m, hash(np.packbits(known).tobytes()))
+    key = _mask_key(m, known)
     if key in _SEEN_CACHE:
         return _SEEN_CACHE[key]
-    dirs, omega = _angular_geometry(m)
-    w = (omega * known).ravel()
-    index = np.nonzero(w > 0)[0]
+    dirs, w, index = _seen_pixels(m, known)
     geo = None
     if index.size:
         w = w[index].astype(np.float64)
