@@ -26,6 +26,7 @@ from ..capture import default_webcam, simulate_webcam
 from ..colour import luminance
 from ..envmap import EnvMap
 from ..errors import InputError
+from ..extrapolation import Extrapolation
 from ..filtering import exact_filter
 from ..io import decode_8bit, read_hdr_image
 from ..pipeline import Pipeline, Settings
@@ -131,10 +132,13 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     from .demo import demo_panorama
     started = time.perf_counter()
     cam = default_webcam()
-    paper = Settings(filter="montecarlo", seed=1)
+    # the paper's settings, its extrapolation included, so that both modes compute the same
+    # integrals; camlight's default extrapolation (prior) is timed on its own below
+    paper = Settings(filter="montecarlo", seed=1, extrapolation=Extrapolation("average"))
     t0 = time.perf_counter()
-    fast = Pipeline(cam, Settings())
+    fast = Pipeline(cam, Settings(extrapolation=Extrapolation("average")))
     setup_ms = (time.perf_counter() - t0) * 1e3
+    default = Pipeline(cam, Settings())
     mc = Pipeline(cam, paper)
     _, valid = get_projection("angular").pixel_directions(64, 64)
     demo = _load_panorama_env(demo_panorama())
@@ -153,6 +157,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     fast.process(frame)  # warm caches
     fast_total = _median_ms(_time(lambda: fast.process(frame), frames))
     maps_only = _median_ms(_time(lambda: fast.process(frame, maps_only=True), frames))
+    default.process(frame)
+    default_maps_only = _median_ms(_time(lambda: default.process(frame, maps_only=True), frames))
     op = fast.operator
 
     def final(p):
@@ -242,6 +248,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         "mc_ms": mc_total,
         "fast_ms": fast_total,
         "fast_maps_only_ms": maps_only,
+        "default_maps_only_ms": default_maps_only,
+        "default_extrapolation": str(default.settings.extrapolation),
         "speedup_vs_mc": mc_total / fast_total,
         "speedup_maps_only_vs_mc": mc_total / maps_only,
         "fast_rel_rmse_diffuse": fast_d,
@@ -346,6 +354,8 @@ def report(r: dict) -> str:
         f"    speed-up (a)/(b)             {r['speedup_vs_mc']:9.1f} x"
         f"{mark('speedup_vs_mc', r['speedup_vs_mc'], True)}",
         f"    speed-up (a)/(c)             {r['speedup_maps_only_vs_mc']:9.1f} x",
+        f"(d) fast, maps + SH, with camlight's default extrapolation "
+        f"({r['default_extrapolation']}): {r['default_maps_only_ms']:.3f} ms/frame",
         "",
         "stages, Monte Carlo: " + ", ".join(f"{k} {v:.3f}" for k, v in r["stages_mc_ms"].items()),
         "stages, fast:        " + ", ".join(f"{k} {v:.3f}" for k, v in
