@@ -43,6 +43,12 @@ from .colour import SRGB_DECODE_LUT, linear_to_srgb, luminance
 from .errors import CamlightError, InputError, UsageError
 from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, read_frame, read_hdr_image
 
+
+# FFmpeg's own decoder chatter ("[h264 @ 0x...] A non-intra slice ...") would break the
+# one-line stderr promise; camlight reports what fails itself. Set it in the environment to
+# see FFmpeg's messages again (e.g. OPENCV_FFMPEG_LOGLEVEL=24 for warnings).
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
 __all__ = [
     "CONFIG_KEYS",
     "DEFAULT_FOV_DEG",
