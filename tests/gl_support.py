@@ -3,25 +3,13 @@ small maps computed exactly from their definitions."""
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from camlight.projections import get_projection
 
-def _shared_data() -> Path:
-    """The project's shared test data: ../shared/data beside the checkout (a worktree may sit
-    one level deeper)."""
-    root = Path(__file__).resolve().parents[1]
-    for candidate in (root / ".." / "shared" / "data", root / "shared" / "data",
-                      root / ".." / ".." / "shared" / "data"):
-        if (candidate / "conventions_vectors.json").exists():
-            return candidate
-    return root / ".." / "shared" / "data"
-
-
-SHARED_DATA = _shared_data()
+from conftest import SHARED_DATA  # noqa: F401 - re-exported: conftest is the one place that finds it
 
 
 def gl_context():
