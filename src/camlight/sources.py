@@ -352,6 +352,7 @@ class _CaptureSource(Source):
         self.cap: cv2.VideoCapture | None = None
         self.index = 0
         self.notes = []
+        self._pending: np.ndarray | None = None
         self._t0 = time.perf_counter()
 
     def _first(self, timeout_s: float) -> np.ndarray | None:
@@ -363,6 +364,24 @@ class _CaptureSource(Source):
             if time.perf_counter() >= deadline:
                 return None
             time.sleep(0.05)
+
+    def _open_first(self, timeout_s: float, error: CamlightError) -> None:
+        """Keep the first frame (a capture that opens but never delivers is not a source) and
+        take the size from it; close and raise `error` if none comes within `timeout_s`."""
+        first = self._first(timeout_s) if self.cap is not None and self.cap.isOpened() else None
+        if first is None:
+            self.close()
+            raise error
+        self._pending = first
+        self.height, self.width = first.shape[:2]
+
+    def _next_bgr(self) -> np.ndarray | None:
+        """The frame kept from opening, else the next one decoded; None when there is none."""
+        if self._pending is not None:
+            bgr, self._pending = self._pending, None
+            return bgr
+        ok, bgr = self.cap.read() if self.cap is not None else (False, None)
+        return bgr if ok and bgr is not None and bgr.size else None
 
     def _frame(self, bgr: np.ndarray, time_s: float) -> Frame:
         captured_at = time.perf_counter()
@@ -403,13 +422,10 @@ class CameraSource(_CaptureSource):
         finally:
             _restore_opencv(level)
         self._configure(options)
-        self._pending = self._first(_CAMERA_FIRST_FRAME_S)
-        if self._pending is None:
-            self.close()
-            raise SourceOpenError(f"camera {index} opened but delivered no frame within "
-                                  f"{_CAMERA_FIRST_FRAME_S:g} s (in use by another program, or "
-                                  f"an unsupported resolution?); {list_devices_hint()}")
-        self.height, self.width = self._pending.shape[:2]
+        self._open_first(_CAMERA_FIRST_FRAME_S, SourceOpenError(
+            f"camera {index} opened but delivered no frame within {_CAMERA_FIRST_FRAME_S:g} s "
+            f"(in use by another program, or an unsupported resolution?); "
+            f"{list_devices_hint()}"))
         if options.width and (options.width, options.height) != (self.width, self.height):
             self.notes.append(f"asked camera {index} for {options.width}x{options.height}, it "
                               f"delivers {self.width}x{self.height}")
@@ -438,15 +454,12 @@ class CameraSource(_CaptureSource):
                                   f"camera {self.device}; auto exposure stays on")
 
     def read(self) -> Frame | None:
-        if self._pending is not None:
-            bgr, self._pending = self._pending, None
-            return self._frame(bgr, time.perf_counter() - self._t0)
         deadline = time.perf_counter() + _CAMERA_LOST_S
-        while self.cap is not None:
-            ok, bgr = self.cap.read()
-            if ok and bgr is not None and bgr.size:
+        while True:
+            bgr = self._next_bgr()
+            if bgr is not None:
                 return self._frame(bgr, time.perf_counter() - self._t0)
-            if time.perf_counter() >= deadline:
+            if self.cap is None or time.perf_counter() >= deadline:
                 break
             time.sleep(0.02)
         raise SourceLostError(f"camera {self.device} stopped delivering frames after "
@@ -466,23 +479,16 @@ class StreamSource(_CaptureSource):
         super().__init__()
         self.url = url
         self.cap = cv2.VideoCapture(url, cv2.CAP_FFMPEG)
-        first = self._first(_CAMERA_FIRST_FRAME_S) if self.cap.isOpened() else None
-        if first is None:
-            self.close()
-            raise SourceOpenError(f"{url}: the stream could not be opened or sent no frame "
-                                  f"within {_CAMERA_FIRST_FRAME_S:g} s")
-        self._pending = first
-        self.height, self.width = first.shape[:2]
+        self._open_first(_CAMERA_FIRST_FRAME_S, SourceOpenError(
+            f"{url}: the stream could not be opened or sent no frame within "
+            f"{_CAMERA_FIRST_FRAME_S:g} s"))
         self._t0 = time.perf_counter()
 
     def read(self) -> Frame | None:
-        if self._pending is not None:
-            bgr, self._pending = self._pending, None
-        else:
-            ok, bgr = self.cap.read() if self.cap is not None else (False, None)
-            if not ok or bgr is None:
-                raise SourceLostError(f"{self.url}: the stream ended after {self.index} frames; "
-                                      f"the last outputs are kept")
+        bgr = self._next_bgr()
+        if bgr is None:
+            raise SourceLostError(f"{self.url}: the stream ended after {self.index} frames; "
+                                  f"the last outputs are kept")
         return self._frame(bgr, time.perf_counter() - self._t0)
 
     def describe(self) -> str:
@@ -505,13 +511,9 @@ class VideoSource(_CaptureSource):
         if not os.access(self.path, os.R_OK):
             raise InputError(f"{self.path}: permission denied")
         self.cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG)
-        first = self._first(0.0) if self.cap.isOpened() else None
-        if first is None:
-            self.close()
-            raise InputError(f"{self.path}: not a video OpenCV can decode (corrupt, empty, or "
-                             f"a codec this OpenCV build lacks; try `ffprobe {self.path}`)")
-        self._pending = first
-        self.height, self.width = first.shape[:2]
+        self._open_first(0.0, InputError(
+            f"{self.path}: not a video OpenCV can decode (corrupt, empty, or a codec this "
+            f"OpenCV build lacks; try `ffprobe {self.path}`)"))
         fps = self.cap.get(cv2.CAP_PROP_FPS)
         self.nominal_fps = fps if fps and math.isfinite(fps) and 0 < fps < 1000 else 30.0
         if not (fps and 0 < fps < 1000):
@@ -519,17 +521,14 @@ class VideoSource(_CaptureSource):
         self._offset_s = 0.0
 
     def read(self) -> Frame | None:
-        if self._pending is not None:
-            bgr, self._pending = self._pending, None
-        else:
-            ok, bgr = self.cap.read() if self.cap is not None else (False, None)
-            if not ok or bgr is None:
-                if not (self.loop and self.index > 0):
-                    return None
-                self.cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
-                ok, bgr = self.cap.read()
-                if not ok:
-                    return None
+        bgr = self._next_bgr()
+        if bgr is None:
+            if not (self.loop and self.index > 0 and self.cap is not None):
+                return None
+            self.cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
+            bgr = self._next_bgr()
+            if bgr is None:
+                return None
         return self._frame(bgr, self.index / self.nominal_fps)
 
     def describe(self) -> str:
