@@ -27,6 +27,17 @@ def apartment():
     return demo_panorama()
 
 
+def write_unchecked_exr(path, rgb) -> Path:
+    """Write float RGB to .exr with the OpenEXR package directly, NaN and Inf included (the
+    project's own writer refuses them): for testing how readers handle such files."""
+    import OpenEXR
+
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                      {"RGB": np.ascontiguousarray(rgb, dtype=np.float32)}) as f:
+        f.write(str(path))
+    return Path(path)
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20081201)

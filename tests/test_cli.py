@@ -14,6 +14,8 @@ import pytest
 
 from camlight import io
 
+from conftest import write_unchecked_exr
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -68,9 +70,7 @@ def _bad_inputs(tmp_path):
     io.write_png(tmp_path / "one.png", np.zeros((1, 1, 3), np.uint8))
     nan = np.ones((30, 40, 3), np.float32)
     nan[3, 4, 0] = np.nan
-    import OpenEXR
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": nan}) as f:
-        f.write(str(tmp_path / "nan.exr"))
+    write_unchecked_exr(tmp_path / "nan.exr", nan)
     io.write_png(tmp_path / "ok.png", np.full((30, 40, 3), 90, np.uint8))
     return [
         (["missing.png"], "no such file", 1),

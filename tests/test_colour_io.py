@@ -11,6 +11,8 @@ from camlight import io
 from camlight.colour import linear_to_srgb, srgb_to_linear, to_preview
 from camlight.errors import InputError
 
+from conftest import write_unchecked_exr
+
 
 def test_srgb_reference_values():
     # IEC 61966-2-1: 0.5 encoded is 0.21404 linear; the linear segment below 0.04045
@@ -69,9 +71,7 @@ def test_errors(tmp_path):
         io.read_hdr_image(tmp_path / "junk.exr")
     nan = np.ones((4, 8, 3), np.float32)
     nan[1, 1, 1] = np.nan
-    import OpenEXR
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": nan}) as f:
-        f.write(str(tmp_path / "nan.exr"))
+    write_unchecked_exr(tmp_path / "nan.exr", nan)
     with pytest.raises(InputError, match="NaN"):
         io.read_hdr_image(tmp_path / "nan.exr")
 

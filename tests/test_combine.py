@@ -15,6 +15,8 @@ from camlight.io import read_hdr_image, write_hdr_image
 from camlight.lights import dominant_light
 from camlight.projections import get_projection
 
+from conftest import write_unchecked_exr
+
 
 def lamp_map(direction, height=64, projection="latlong", radiance=2000.0, radius_deg=3.0):
     """A dim grey room with one round lamp toward `direction`."""
@@ -145,13 +147,9 @@ def test_cli_bad_input_one_line_nonzero_nothing_written(files, tmp_path, capsys)
         assert main(args) == code, args
         err = capsys.readouterr().err
         assert text in err and err.count("\n") == 1, err
-    import OpenEXR
     bad = np.ones((16, 32, 3), np.float32)
     bad[0, 0, 0] = np.inf
-    nan_path = tmp_path / "inf.exr"
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
-                      {"RGB": bad}) as f:
-        f.write(str(nan_path))
+    nan_path = write_unchecked_exr(tmp_path / "inf.exr", bad)
     assert main(["combine", str(a), str(nan_path), "--out", str(out)]) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["inf.exr"]
     assert read_hdr_image(a).shape == (64, 128, 3)  # inputs untouched

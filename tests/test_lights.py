@@ -19,6 +19,8 @@ from camlight.lights import ambient_sh, dominant_light, extract_lights, median_c
 from camlight.projections import get_projection
 from camlight.sh import sh_project_envmap
 
+from conftest import write_unchecked_exr
+
 ROOT = Path(__file__).resolve().parents[1]
 # the shared data beside the project, or beside the folder of worktrees that holds it
 SHARED = next((p / "shared" / "data" for p in (ROOT.parent, ROOT.parent.parent)
@@ -236,13 +238,9 @@ def test_cli_bad_input_one_line_nonzero_nothing_written(sky_file, tmp_path, caps
     assert main(["lights", str(sky_file), "--json", str(tmp_path / "l.txt")]) == 2
     assert main(["lights", str(sky_file), "--cone", "60"]) == 2
     # a NaN in the map
-    import OpenEXR
     bad = np.ones((16, 32, 3), np.float32)
     bad[3, 4, 1] = np.nan
-    nan_path = tmp_path / "nan.exr"
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
-                      {"RGB": bad}) as f:
-        f.write(str(nan_path))
+    nan_path = write_unchecked_exr(tmp_path / "nan.exr", bad)
     capsys.readouterr()
     assert main(["lights", str(nan_path), "--json", str(out)]) == 1
     assert "NaN" in capsys.readouterr().err
