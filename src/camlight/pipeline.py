@@ -168,11 +168,14 @@ class Pipeline:
             self._sh_from_compact = self.operator.diffuse.compact_weights(
                 self._sh_from_diffuse.astype(np.float64)).astype(np.float32)
 
-    def check_frame(self, frame: np.ndarray) -> np.ndarray:
-        frame = as_image(frame, "frame")
+    def _check_size(self, frame: np.ndarray) -> None:
         if frame.shape[:2] != (self.camera.height, self.camera.width):
             raise InputError(f"frame is {frame.shape[1]}x{frame.shape[0]}, the camera "
                              f"{self.camera.width}x{self.camera.height}")
+
+    def check_frame(self, frame: np.ndarray) -> np.ndarray:
+        frame = as_image(frame, "frame")
+        self._check_size(frame)
         return frame
 
     def _frame_shape_only(self, frame: np.ndarray) -> np.ndarray:
@@ -180,9 +183,7 @@ class Pipeline:
         frame = np.asarray(frame)
         if frame.ndim != 3 or frame.shape[2] not in (3, 4):
             return self.check_frame(frame)
-        if frame.shape[:2] != (self.camera.height, self.camera.width):
-            raise InputError(f"frame is {frame.shape[1]}x{frame.shape[0]}, the camera "
-                             f"{self.camera.width}x{self.camera.height}")
+        self._check_size(frame)
         if frame.shape[2] == 4:
             frame = frame[..., :3]
         if frame.dtype != np.float32 or not frame.flags.c_contiguous:
@@ -254,7 +255,7 @@ class Pipeline:
             angular=angular, diffuse=op.diffuse.to_map(final_d), glossy=op.glossy.to_map(final_g),
             alpha=result.alpha_diffuse, alpha_glossy=result.alpha_glossy, filtered=result,
             sh_radiance=sh, camera=self.camera, settings=self.settings,
-            sh_irradiance=sh * IRRADIANCE_FACTORS[:, None],
+            sh_irradiance=sh_irradiance(sh),
         )
 
     def _finish(self, result: FilterResult, diffuse: np.ndarray, glossy: np.ndarray,
