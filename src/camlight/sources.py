@@ -355,6 +355,15 @@ class _CaptureSource(Source):
         self._pending: np.ndarray | None = None
         self._t0 = time.perf_counter()
 
+    def _open_capture(self, target, backend: int) -> None:
+        """cv2.VideoCapture(target, backend), without OpenCV's own warning lines for a target
+        that does not open: camlight says what failed, in one line."""
+        level = _quiet_opencv()
+        try:
+            self.cap = cv2.VideoCapture(target, backend)
+        finally:
+            _restore_opencv(level)
+
     def _first(self, timeout_s: float) -> np.ndarray | None:
         deadline = time.perf_counter() + timeout_s
         while True:
@@ -409,18 +418,14 @@ class CameraSource(_CaptureSource):
         super().__init__()
         self.device = int(index)
         backend, self.backend_name = camera_backend()
-        level = _quiet_opencv()
-        try:
-            if sys.platform.startswith("linux") and not os.path.exists(f"/dev/video{index}"):
-                raise SourceOpenError(f"camera {index} does not exist (no /dev/video{index}); "
-                                      f"{list_devices_hint()}")
-            self.cap = cv2.VideoCapture(self.device, backend)
-            if not self.cap.isOpened():
-                raise SourceOpenError(f"camera {index} could not be opened through "
-                                      f"{self.backend_name} (absent, or in use by another "
-                                      f"program?); {list_devices_hint()}")
-        finally:
-            _restore_opencv(level)
+        if sys.platform.startswith("linux") and not os.path.exists(f"/dev/video{index}"):
+            raise SourceOpenError(f"camera {index} does not exist (no /dev/video{index}); "
+                                  f"{list_devices_hint()}")
+        self._open_capture(self.device, backend)
+        if not self.cap.isOpened():
+            raise SourceOpenError(f"camera {index} could not be opened through "
+                                  f"{self.backend_name} (absent, or in use by another "
+                                  f"program?); {list_devices_hint()}")
         self._configure(options)
         self._open_first(_CAMERA_FIRST_FRAME_S, SourceOpenError(
             f"camera {index} opened but delivered no frame within {_CAMERA_FIRST_FRAME_S:g} s "
@@ -478,7 +483,7 @@ class StreamSource(_CaptureSource):
     def __init__(self, url: str, options: SourceOptions):
         super().__init__()
         self.url = url
-        self.cap = cv2.VideoCapture(url, cv2.CAP_FFMPEG)
+        self._open_capture(url, cv2.CAP_FFMPEG)
         self._open_first(_CAMERA_FIRST_FRAME_S, SourceOpenError(
             f"{url}: the stream could not be opened or sent no frame within "
             f"{_CAMERA_FIRST_FRAME_S:g} s"))
@@ -510,7 +515,7 @@ class VideoSource(_CaptureSource):
             raise InputError(f"{self.path}: not a file")
         if not os.access(self.path, os.R_OK):
             raise InputError(f"{self.path}: permission denied")
-        self.cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG)
+        self._open_capture(str(self.path), cv2.CAP_FFMPEG)
         self._open_first(0.0, InputError(
             f"{self.path}: not a video OpenCV can decode (corrupt, empty, or a codec this "
             f"OpenCV build lacks; try `ffprobe {self.path}`)"))
