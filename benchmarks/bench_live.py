@@ -27,14 +27,13 @@ from camlight.pipeline import Pipeline, Settings  # noqa: E402
 from camlight.sources import SourceOptions, open_source  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-CANDIDATES = [ROOT.parent / "shared" / "data" / "video" / "box.mp4",
-              ROOT.parent.parent / "shared" / "data" / "video" / "box.mp4"]
+#: the repository's copy of the real clip (tests/data/README.md says where it comes from)
+BOX = ROOT / "tests" / "data" / "video" / "box.mp4"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--video", type=Path, default=next((p for p in CANDIDATES if p.exists()),
-                                                        CANDIDATES[0]))
+    ap.add_argument("--video", type=Path, default=BOX)
     ap.add_argument("--filter", default=None, help="default: Settings().filter")
     ap.add_argument("--frames", type=int, default=None, help="default: the whole video")
     ap.add_argument("--smooth", type=float, default=0.1)

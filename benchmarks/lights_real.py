@@ -18,9 +18,8 @@ from camlight.colour import LUMA_WEIGHTS
 from camlight.combine import load_envmap
 from camlight.lights import dominant_light, median_cut
 
-# the shared data beside the project (or beside the folder of worktrees holding it)
-DEFAULT = next((p / "shared" / "data" / "envmaps" for p in Path(__file__).resolve().parents[1:4]
-                if (p / "shared" / "data" / "envmaps").is_dir()), Path("envmaps"))
+# the repository's copy of real panoramas (tests/data/README.md); --envmaps takes any folder
+DEFAULT = Path(__file__).resolve().parents[1] / "tests" / "data" / "envmaps"
 
 
 def sun_reference(envmap) -> tuple[np.ndarray, float]:

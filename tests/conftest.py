@@ -1,4 +1,4 @@
-"""Shared fixtures: paths to the real data beside the project, small panoramas."""
+"""Shared fixtures: paths to the real test data inside the repository (tests/data), small panoramas."""
 
 from __future__ import annotations
 
@@ -8,16 +8,26 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED_DATA = ROOT.parent / "shared" / "data"
-ENVMAPS = sorted((SHARED_DATA / "envmaps").glob("*.exr"))
-VIDEOS = sorted((SHARED_DATA / "video").glob("*.mp4"))
+#: the repository's own copy of the real test data (origin and licences: tests/data/README.md)
+TEST_DATA = ROOT / "tests" / "data"
+#: the demo panorama, shipped inside the package (not repeated in tests/data)
+APARTMENT = ROOT / "src" / "camlight" / "data" / "pmndrs_apartment.exr"
+#: every test panorama: tests/data/envmaps and the package's demo panorama, sorted by name
+ENVMAPS = sorted([*(TEST_DATA / "envmaps").glob("*.exr"), APARTMENT], key=lambda p: p.name)
+VIDEOS = sorted((TEST_DATA / "video").glob("*.mp4"))
+
+
+def envmap_path(name: str) -> Path:
+    """The test panorama called NAME (stem, e.g. "pmndrs_lobby")."""
+    path = next((p for p in ENVMAPS if p.stem == name), None)
+    if path is None:
+        raise FileNotFoundError(f"no test panorama {name!r} in {TEST_DATA / 'envmaps'}")
+    return path
 
 
 @pytest.fixture(scope="session")
-def shared_data() -> Path:
-    if not SHARED_DATA.is_dir():
-        pytest.skip(f"the shared data folder {SHARED_DATA} is not beside the project")
-    return SHARED_DATA
+def test_data() -> Path:
+    return TEST_DATA
 
 
 @pytest.fixture(scope="session")

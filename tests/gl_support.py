@@ -9,7 +9,7 @@ import pytest
 
 from camlight.projections import get_projection
 
-from conftest import SHARED_DATA  # noqa: F401 - re-exported: conftest is the one place that finds it
+from conftest import TEST_DATA  # noqa: F401 - re-exported: conftest is the one place that finds it
 
 
 def gl_context():

@@ -99,8 +99,8 @@ def test_bad_input_one_clear_line_and_nothing_written(tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
-def test_convert_map_round_trip(tmp_path, shared_data):
-    src = shared_data / "envmaps" / "pmndrs_lobby.exr"
+def test_convert_map_round_trip(tmp_path, test_data):
+    src = test_data / "envmaps" / "pmndrs_lobby.exr"
     r = camlight("convert-map", src, tmp_path / "cube.exr", "--to", "cube", "--size", "64")
     assert r.returncode == 0, r.stderr
     assert io.read_hdr_image(tmp_path / "cube.exr").shape == (384, 64, 3)
@@ -131,10 +131,10 @@ def test_help_everywhere():
     assert r.returncode == 2 and "Traceback" not in r.stderr
 
 
-def test_bad_output_paths_are_one_line_before_any_work(tmp_path, shared_data):
+def test_bad_output_paths_are_one_line_before_any_work(tmp_path, test_data):
     """Every command checks its output paths first: a file where a folder is needed, a folder
     that cannot exist. Nothing is written, not even the outputs that could have been."""
-    lobby = shared_data / "envmaps" / "pmndrs_lobby.exr"
+    lobby = test_data / "envmaps" / "pmndrs_lobby.exr"
     a_file = tmp_path / "file.txt"
     a_file.write_text("x")
     bad = a_file / "sub"
@@ -145,7 +145,7 @@ def test_bad_output_paths_are_one_line_before_any_work(tmp_path, shared_data):
         ["combine", lobby, lobby, "--out", tmp_path / "c.exr", "--preview", bad / "p.png"],
         ["export", lobby, "--format", "sh-json", "--out", tmp_path / "s.json",
          "--preview", bad / "p.png"],
-        ["eval", "--envmaps", shared_data / "envmaps", "--json", bad / "e.json"],
+        ["eval", "--envmaps", test_data / "envmaps", "--json", bad / "e.json"],
         ["bench", "--json", bad / "b.json"],
     ]
     for args in cases:
@@ -156,8 +156,8 @@ def test_bad_output_paths_are_one_line_before_any_work(tmp_path, shared_data):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]
 
 
-def test_negative_values_in_lists(tmp_path, shared_data):
-    lobby = shared_data / "envmaps" / "pmndrs_lobby.exr"
+def test_negative_values_in_lists(tmp_path, test_data):
+    lobby = test_data / "envmaps" / "pmndrs_lobby.exr"
     r = camlight("combine", lobby, lobby, "--yaws", "-90,90", "--weights", "-1,2", "--size", "32",
                  "--out", tmp_path / "c.exr")
     assert r.returncode == 0, r.stderr

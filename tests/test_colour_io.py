@@ -54,8 +54,8 @@ def test_hdr_written_by_opencv_reads_in_rgb(tmp_path):
     assert rgb[0, 0, 0] == pytest.approx(5.0, rel=0.01) and rgb[0, 0, 2] == 0
 
 
-def test_shared_exr_reads(shared_data):
-    data = io.read_hdr_image(shared_data / "envmaps" / "blender_studio.exr")
+def test_shared_exr_reads(test_data):
+    data = io.read_hdr_image(test_data / "envmaps" / "blender_studio.exr")
     assert data.shape == (512, 1024, 3) and data.dtype == np.float32
     assert data.min() >= 0 and 100 < data.max() < 130
 

@@ -1,5 +1,5 @@
 """Every convention of docs/conventions.md against independent reference vectors
-(shared/data/conventions_vectors.json, computed from DESIGN.md's formulas outside camlight),
+(tests/data/conventions_vectors.json, computed from DESIGN.md's formulas outside camlight),
 round trips through every projection including seams and poles, and solid angles."""
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ TOL = 1e-6
 
 
 @pytest.fixture(scope="module")
-def vectors(shared_data):
-    return json.loads((shared_data / "conventions_vectors.json").read_text())
+def vectors(test_data):
+    return json.loads((test_data / "conventions_vectors.json").read_text())
 
 
 def test_pinhole_raw_and_mirrored_match_reference(vectors):

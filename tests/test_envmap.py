@@ -1,4 +1,4 @@
-"""Environment maps: area-correct conversion keeps the energy of every shared panorama,
+"""Environment maps: area-correct conversion keeps the energy of every test panorama,
 bilinear sampling, rotation direction."""
 
 from __future__ import annotations

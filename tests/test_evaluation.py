@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,7 +18,9 @@ from camlight.io import write_hdr_image
 from camlight.pipeline import Settings
 from camlight.projections import get_projection
 
-ENVMAPS = Path(__file__).parents[1] / ".." / "shared" / "data" / "envmaps"
+from conftest import APARTMENT, TEST_DATA
+
+ENVMAPS = TEST_DATA / "envmaps"
 SMALL = Settings(output_size=32, angular_size=300)
 
 
@@ -118,7 +119,7 @@ def test_protocol_end_to_end_on_a_camera_that_sees_everything():
 def test_eval_command_table_json_pictures(tmp_path, capsys):
     folder = tmp_path / "maps"
     folder.mkdir()
-    for f in sorted(ENVMAPS.glob("pmndrs_*.exr"))[:2]:
+    for f in (APARTMENT, ENVMAPS / "pmndrs_lobby.exr"):  # the test's own two panoramas
         shutil.copy(f, folder / f.name)
     out, js = tmp_path / "pics", tmp_path / "eval.json"
     rc = main(["eval", "--envmaps", str(folder), "--yaws", "30", "--modes", "average,border",

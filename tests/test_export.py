@@ -17,9 +17,9 @@ from camlight.io import read_hdr_image, write_hdr_image
 from camlight.projections import FACE_NAMES, get_projection
 from camlight.sh import sh_project_envmap
 
+from conftest import APARTMENT, TEST_DATA
+
 ROOT = Path(__file__).resolve().parents[1]
-SHARED = next((p / "shared" / "data" for p in (ROOT.parent, ROOT.parent.parent)
-               if (p / "shared" / "data").is_dir()), None)
 
 #: ARCore's Environmental HDR sample (hello_ar_java, `sphericalHarmonicFactors`), typed in as
 #: published: ambient coefficient * factor = what its shader sums with the polynomials
@@ -55,10 +55,7 @@ def linear_file(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def vectors():
-    path = (SHARED or ROOT) / "conventions_vectors.json"
-    if not path.is_file():
-        pytest.skip("conventions_vectors.json (shared data) is not beside the project")
-    return json.loads(path.read_text())
+    return json.loads((TEST_DATA / "conventions_vectors.json").read_text())
 
 
 # -- cube faces -------------------------------------------------------------------------------
@@ -230,11 +227,7 @@ def test_ggx_white_furnace():
 
 def test_ggx_levels_match_brute_force(rng):
     """Every level against the GGX integral summed over every pixel of the source lat-long."""
-    if SHARED is not None:
-        envmap = EnvMap(read_hdr_image(SHARED / "envmaps" / "pmndrs_apartment.exr"))
-    else:
-        from camlight.cli.demo import demo_panorama
-        envmap = demo_panorama()
+    envmap = EnvMap(read_hdr_image(APARTMENT))
     size = 64
     mips = ex.ggx_prefilter(envmap, size, samples=256)
     rough = ex.ggx_roughness(len(mips))

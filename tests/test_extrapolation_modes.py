@@ -4,7 +4,6 @@ promise, left-right equivariance, leave-one-out, and the paper's modes left as t
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +17,10 @@ from camlight.extrapolation import (ELEVATION_BINS, FEATURES, Extrapolation, Lig
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 
+from conftest import TEST_DATA
+
 M, N = 300, 32
-ENVMAPS = Path(__file__).parents[1] / ".." / "shared" / "data" / "envmaps"
+ENVMAPS = TEST_DATA / "envmaps"
 FILTER = None
 
 
@@ -119,8 +120,7 @@ def test_prior_is_left_right_equivariant_and_loo_refits():
 
 
 def test_prior_rows_of_shipped_panoramas_are_scored_leave_one_out():
-    files = sorted((Path(__file__).parents[1] / ".." / "shared" / "data" / "envmaps")
-                   .glob("pmndrs_lobby.exr"))
+    files = [ENVMAPS / "pmndrs_lobby.exr"]
     res = ev.evaluate(files, yaws_rad=[0.0], configs=[ev.Config("prior"), ev.Config("border")],
                       settings=Settings(output_size=N, angular_size=M), truth_rows=32,
                       keep_maps=False)

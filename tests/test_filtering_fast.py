@@ -63,7 +63,7 @@ def test_fast_matches_reference_in_every_mode(extrapolation, mirrored):
 
 
 @pytest.mark.parametrize("index", [0, 5])
-def test_real_panoramas_at_the_papers_settings(shared_data, index):
+def test_real_panoramas_at_the_papers_settings(index):
     """800 x 600 webcam -> 600 x 600 angular map -> 64 x 64: the issue's targets are 0.5 %
     (diffuse) and 2 % (glossy); the fast filter is far inside them."""
     pano = EnvMap(read_hdr_image(ENVMAPS[index]))

@@ -20,7 +20,7 @@ from camlight.render import render_sphere, sphere_normals
 from camlight.render.gl import Material, Renderer, sample_map
 from camlight.render.meshes import builtin_mesh
 
-from gl_support import SHARED_DATA, constant_maps, gl_context, lamp_maps
+from gl_support import TEST_DATA, constant_maps, gl_context, lamp_maps
 
 
 @pytest.fixture(scope="module")
@@ -41,9 +41,7 @@ def sphere_renderer(ctx):
 @pytest.fixture(scope="module")
 def panorama_small():
     """A real HDR panorama, reduced to 128x64 (area-averaged) to keep the test quick."""
-    path = SHARED_DATA / "envmaps" / "blender_studio.exr"
-    if not path.exists():
-        pytest.skip(f"{path} is missing (the shared test data)")
+    path = TEST_DATA / "envmaps" / "blender_studio.exr"
     data = read_hdr_image(path)
     return EnvMap(cv2.resize(data, (128, 64), interpolation=cv2.INTER_AREA), "latlong")
 
@@ -197,9 +195,7 @@ def test_cube_gl_reference_vectors_hit_their_texel(ctx):
     """conventions_vectors.json "cube_gl": (face, row, col) -> direction through that texel's
     centre. Each texel of a cube texture holds its own (face, row, col); a GL nearest lookup at
     the direction must return it."""
-    path = SHARED_DATA / "conventions_vectors.json"
-    if not path.exists():
-        pytest.skip(f"{path} is missing (the shared test data)")
+    path = TEST_DATA / "conventions_vectors.json"
     vectors = json.loads(path.read_text())["cube_gl"]
     n = vectors[0]["size"]
     face, row, col = np.meshgrid(np.arange(6), np.arange(n), np.arange(n), indexing="ij")

@@ -19,12 +19,9 @@ from camlight.lights import ambient_sh, dominant_light, extract_lights, median_c
 from camlight.projections import get_projection
 from camlight.sh import sh_project_envmap
 
-from conftest import write_unchecked_exr
+from conftest import envmap_path, write_unchecked_exr
 
 ROOT = Path(__file__).resolve().parents[1]
-# the shared data beside the project, or beside the folder of worktrees that holds it
-SHARED = next((p / "shared" / "data" for p in (ROOT.parent, ROOT.parent.parent)
-               if (p / "shared" / "data").is_dir()), None)
 SUN_RGB = np.array([5000.0, 4500.0, 4000.0])
 SUN_RADIUS_DEG = 0.8
 
@@ -248,12 +245,11 @@ def test_cli_bad_input_one_line_nonzero_nothing_written(sky_file, tmp_path, caps
     assert list(tmp_path.glob(".*")) == []
 
 
-@pytest.mark.skipif(SHARED is None, reason="the shared data folder is not beside the project")
 @pytest.mark.parametrize("name", ["blender_city", "blender_sunrise"])
 def test_real_suns(name):
     """On real panoramas with a clear sun the dominant light is the sun: within 2 degrees of the
     centroid of the pixels at least half as bright as the brightest; power kept to 1e-9."""
-    envmap = EnvMap(read_hdr_image(SHARED / "envmaps" / f"{name}.exr"))
+    envmap = EnvMap(read_hdr_image(envmap_path(name)))
     dirs, _ = envmap.directions()
     lum = envmap.data @ LUMA_WEIGHTS
     hot = lum >= 0.5 * lum.max()

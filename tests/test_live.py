@@ -83,8 +83,6 @@ def test_jsonl_is_one_json_line_per_frame_and_nothing_else(video, tmp_path):
 
 
 def test_real_640x480_video_with_status_line(tmp_path):
-    if not BOX.exists():
-        pytest.skip("shared test video missing")
     r = live("--source", BOX, "--frames", "4", "--size", "16", "--samples", "8",
              "--filter", "montecarlo", "--out", tmp_path)
     assert r.returncode == 0, r.stderr

@@ -20,10 +20,8 @@ from camlight.sources import (
     open_source, options_from_config,
 )
 
-# the repository's sibling shared/ (a worktree one level deeper finds it one more level up)
-DATA = next((p for p in (Path(__file__).parents[1] / ".." / "shared" / "data",
-                         Path(__file__).parents[1] / ".." / ".." / "shared" / "data")
-             if p.exists()), Path("shared-data-missing"))
+from conftest import TEST_DATA as DATA
+
 BOX = DATA / "video" / "box.mp4"
 
 
@@ -50,8 +48,6 @@ def sim_frames(n: int, size=(160, 120), turn=0.0) -> list[np.ndarray]:
 @pytest.mark.parametrize("name", ["box.mp4", "cup.mp4"])
 def test_real_video_decodes_to_linear_rgb_matching_opencv(name):
     path = DATA / "video" / name
-    if not path.exists():
-        pytest.skip("shared test video missing")
     src = open_source(str(path))
     assert (src.kind, src.width, src.height) == ("video", 640, 480)
     frames = [src.read() for _ in range(5)]
