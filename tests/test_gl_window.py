@@ -93,6 +93,15 @@ def test_window_shows_the_panels_and_the_lit_object(window):
     assert (lit > 20).mean() > 0.05                 # the object is there, lit
     # the lamp is at +x: whatever the turn, the object is not lit evenly
     assert lit[:, w // 2:].sum() != pytest.approx(lit[:, :w // 2].sum(), rel=0.05)
+    # every panel says what it is: its label, pixel for pixel, in its top-left corner
+    from camlight.render.labels import label_image
+    from camlight.render.window import PANEL_LABELS
+    assert len(set(PANEL_LABELS.values())) == len(p)
+    for name, (x, y, w, h) in p.items():
+        label = label_image(PANEL_LABELS[name]).astype(int)
+        lh, lw = label.shape[:2]
+        shown = image[y + 4:y + 4 + lh, x + 4:x + 4 + lw].astype(int)
+        assert np.abs(shown - label).max() <= 2, name
 
 
 class _XTest:

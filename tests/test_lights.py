@@ -224,6 +224,45 @@ def test_cli_writes_json_gltf_and_preview(sky_file, tmp_path, capsys):
     assert "dominant light" in capsys.readouterr().out
 
 
+def test_preview_draws_lights_yellow_and_the_dominant_light_red():
+    """The colours docs/lighting-design.md names: yellow dots at the lights, a red ring."""
+    from camlight.lights import direction_to_latlong_pixel, lights_preview
+
+    envmap, _ = sky(64, SUNS[0])
+    design = extract_lights(envmap, 8)
+    img = lights_preview(envmap, design, width=512)              # RGB, uint8
+    h, w = img.shape[:2]
+    away = [light for light in design.lights  # dots not under the dominant light's marks
+            if angle_deg(light.direction, design.dominant.direction) > 30]
+    assert away
+    for light in away:
+        row, col = direction_to_latlong_pixel(light.direction, h, w)
+        r, g, b = img[int(row), int(col)].astype(int)
+        assert r > 200 and g > 180 and b < 80, (r, g, b)         # yellow, not cyan
+    row, col = direction_to_latlong_pixel(design.dominant.direction, h, w)
+    ring = max(4, int(round(design.dominant.cone_rad / math.pi * h)))
+    around = img[int(row) - ring - 2:int(row) + ring + 3, int(col) - ring - 2:int(col) + ring + 3]
+    red = (around[..., 0] > 200) & (around[..., 1] < 90) & (around[..., 2] < 90)
+    assert red.sum() > 2 * ring                                 # the ring is drawn in red
+
+
+def test_sheet_panels_have_distinct_letters_and_labels_without_a_ghost():
+    """Each sheet panel has its own letter, in order; a label is white text on a dark box with
+    nothing darker than the box (the old black outline left a ghost copy of the last letter)."""
+    from camlight.outputs import SHEET_LABELS
+    from camlight.render.labels import draw_label, label_image
+
+    letters = [label[1] for label in SHEET_LABELS]
+    assert letters == list("abcdef"[:len(SHEET_LABELS)])
+    label = label_image("(a) frame")
+    assert label.min() == 24 and label.max() == 255
+    assert (label[..., 0] == label[..., 1]).all() and (label[..., 1] == label[..., 2]).all()
+    on_white = draw_label(np.full((40, 200, 3), 255, np.uint8), "(a) frame")
+    lh, lw = label.shape[:2]
+    assert on_white[4:4 + lh, 4:4 + lw].min() >= 24 and (on_white[4 + lh:] == 255).all()
+    assert (on_white[:, 4 + lw:] == 255).all()                  # nothing past the label's box
+
+
 def test_cli_bad_input_one_line_nonzero_nothing_written(sky_file, tmp_path, capsys):
     out = tmp_path / "l.json"
     assert main(["lights", str(tmp_path / "missing.exr"), "--json", str(out)]) == 1

@@ -322,7 +322,7 @@ def lights_preview(latlong: EnvMap, design: LightingDesign, width: int = 1024) -
                       (150, 150, 150), 1)
         row, col = direction_to_latlong_pixel(light.direction, h, w)
         radius = max(2, int(round(6 * math.sqrt(power / top))))
-        cv2.circle(img, (int(col), int(row)), radius, (0, 255, 255), -1, cv2.LINE_AA)
+        cv2.circle(img, (int(col), int(row)), radius, (255, 220, 0), -1, cv2.LINE_AA)  # yellow (RGB)
         cv2.circle(img, (int(col), int(row)), radius, (0, 0, 0), 1, cv2.LINE_AA)
     row, col = direction_to_latlong_pixel(design.dominant.direction, h, w)
     ring = max(4, int(round(design.dominant.cone_rad / math.pi * h)))

@@ -24,10 +24,15 @@ from .colour import auto_exposure, to_preview
 from .io import write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .render import render_sphere
+from .render.labels import draw_label
 
-__all__ = ["estimate_summary", "make_sheet", "write_estimate"]
+__all__ = ["SHEET_LABELS", "estimate_summary", "make_sheet", "write_estimate"]
 
 PANEL = 256
+
+#: the sheet's panels, left to right, one letter each
+SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glossy",
+                "(e) diffuse sphere", "(f) glossy sphere")
 
 
 def estimate_summary(estimate: Estimate) -> dict:
@@ -57,26 +62,20 @@ def _panel(image_rgb8: np.ndarray, label: str, height: int = PANEL,
     h, w = image_rgb8.shape[:2]
     width = max(1, int(round(w * height / h)))
     panel = cv2.resize(image_rgb8, (width, height), interpolation=interpolation)
-    panel = np.ascontiguousarray(panel)
-    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 3, cv2.LINE_AA)
-    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1,
-                cv2.LINE_AA)
-    return panel
+    return draw_label(np.ascontiguousarray(panel), label)
 
 
 def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) -> np.ndarray:
     """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
-    (c) diffuse, (d) glossy, (e) a diffuse and a glossy sphere lit by them."""
+    (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them."""
     diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
     glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
-    panels = [
-        _panel(to_preview(frame_linear, exposure), "(a) frame"),
-        _panel(to_preview(estimate.angular.data, exposure), "(b) virtual mirror ball"),
-        _panel(to_preview(estimate.diffuse, exposure), "(c) diffuse", interpolation=cv2.INTER_NEAREST),
-        _panel(to_preview(estimate.glossy, exposure), "(d) glossy", interpolation=cv2.INTER_NEAREST),
-        _panel(to_preview(diffuse_sphere, exposure), "(e) diffuse sphere"),
-        _panel(to_preview(glossy_sphere, exposure), "(e) glossy sphere"),
-    ]
+    nearest = cv2.INTER_NEAREST
+    images = [(frame_linear, cv2.INTER_AREA), (estimate.angular.data, cv2.INTER_AREA),
+              (estimate.diffuse, nearest), (estimate.glossy, nearest),
+              (diffuse_sphere, cv2.INTER_AREA), (glossy_sphere, cv2.INTER_AREA)]
+    panels = [_panel(to_preview(image, exposure), label, interpolation=interpolation)
+              for (image, interpolation), label in zip(images, SHEET_LABELS)]
     gap = np.full((PANEL, 4, 3), 32, dtype=np.uint8)
     row = []
     for p in panels:

@@ -39,12 +39,17 @@ import numpy as np
 
 from ..errors import UsageError
 from .gl import GL_INSTALL_HINT, GLUnavailableError, Material, Renderer
+from .labels import label_image
 from .meshes import Mesh, load_mesh
 
-__all__ = ["KEY_EVENTS", "PreviewWindow"]
+__all__ = ["KEY_EVENTS", "PANEL_LABELS", "PreviewWindow"]
 
 #: The events `PreviewWindow.poll` can report.
 KEY_EVENTS = ("next_extrapolation", "exposure_up", "exposure_down")
+
+#: The label drawn in the top-left corner of each panel.
+PANEL_LABELS = {"frame": "webcam frame", "mirror_ball": "mirror ball", "diffuse": "diffuse",
+                "glossy": "glossy", "object": "lit object"}
 
 _BLIT_VERTEX = """
 #version 330
@@ -168,6 +173,8 @@ class PreviewWindow:
         self._vao = self.ctx.vertex_array(self._blit, [(self._quad, "2f", "in_corner")])
         self._textures: dict[str, object] = {}
         self._has_maps = False
+        for name, text in PANEL_LABELS.items():
+            self._upload(f"label:{name}", label_image(text))
 
     # -- events ---------------------------------------------------------------------------
     def _on_key(self, window, key, scancode, action, mods) -> None:
@@ -293,6 +300,14 @@ class PreviewWindow:
             self._blit["u_rect"].value = rect
             self._blit["u_flip"].value = name == "object"
             self._blit["u_image"].value = 0
+            tex.use(0)
+            self._vao.render(moderngl.TRIANGLE_STRIP)
+        for name, (x, y, w, h) in self.panels.items():  # labels last, at their pixel size
+            tex = self._textures[f"label:{name}"]
+            lw, lh = min(tex.size[0], w - 4), min(tex.size[1], h - 4)
+            self._blit["u_rect"].value = (2 * (x + 4) * sx / fw - 1, 1 - 2 * (y + 4 + lh) * sy / fh,
+                                          2 * (x + 4 + lw) * sx / fw - 1, 1 - 2 * (y + 4) * sy / fh)
+            self._blit["u_flip"].value = False
             tex.use(0)
             self._vao.render(moderngl.TRIANGLE_STRIP)
         if swap:
