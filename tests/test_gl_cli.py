@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 import pytest
@@ -38,12 +40,35 @@ def test_render_writes_the_picture(gl, tmp_path, maps_dir, capsys):
     code, stdout, err = _run(capsys, "--mesh", "builtin:torus", "--maps", maps_dir,
                              "--size", "160x120", "--yaw", "0", "--pitch", "0", "--out", out)
     assert code == 0, err
-    assert "wrote" in stdout
+    assert "wrote" in err and stdout == ""       # a message: stderr, as every command
     image = cv2.imread(str(out))[..., ::-1]
     assert image.shape == (120, 160, 3)
     lum = image.astype(float).mean(axis=2)
     lum -= lum[0, 0]  # the background
     assert lum[:, 80:].mean() > 1.5 * lum[:, :80].mean()  # the lamp is at +x, the right
+
+
+def test_render_writes_linear_radiance_as_exr(gl, tmp_path, maps_dir, capsys):
+    """-o IMG.exr: the linear radiance the PNG is exposed and tone mapped from."""
+    from camlight.io import read_hdr_image
+    from camlight.render.gl import Material, Renderer
+    from camlight.render.meshes import builtin_mesh
+
+    out = tmp_path / "torus.exr"
+    code, _, err = _run(capsys, "--mesh", "builtin:torus", "--maps", maps_dir, "--size",
+                        "160x120", "--yaw", "0", "--pitch", "0", "--background", "0.25",
+                        "--samples", "0", "-o", out)
+    assert code == 0, err
+    image = read_hdr_image(out)
+    assert image.shape == (120, 160, 3) and image.dtype == np.float32
+    np.testing.assert_allclose(image[0, 0], 0.25, rtol=1e-6)   # the background, not exposed
+    diffuse, glossy = read_hdr_image(maps_dir / "diffuse.exr"), read_hdr_image(maps_dir / "glossy.exr")
+    with Renderer(160, 120) as r:
+        r.set_mesh(builtin_mesh("torus"))
+        r.set_maps(diffuse, glossy)
+        expected, _ = r.render_linear(0.0, 0.0, material=Material((0.8,) * 3, (1.0,) * 3, 0.04),
+                                      fov_y_rad=math.radians(30), background=(0.25,) * 3)
+    np.testing.assert_allclose(image, expected, rtol=1e-5, atol=1e-6)
 
 
 def test_render_what_demo_writes(gl, tmp_path, capsys):

@@ -17,7 +17,7 @@ from camlight.errors import UsageError
 from camlight.io import read_hdr_image
 from camlight.projections.cube import FACE_NAMES, direction_to_face_st
 from camlight.render import render_sphere, sphere_normals
-from camlight.render.gl import Material, Renderer, sample_map
+from camlight.render.gl import Material, Renderer, pad_angular, sample_map
 from camlight.render.meshes import builtin_mesh
 
 from gl_support import TEST_DATA, constant_maps, gl_context, lamp_maps
@@ -167,7 +167,8 @@ def test_angular_lookup_equals_cpu(ctx, panorama_small):
     dirs = _random_directions(4000, 1)
     dirs = np.concatenate([dirs, [[0, 0, 1], [0, 0, -1], [1, 0, 0], [0, -1, 0]]])
     got = sample_map(ctx, ang.data, "angular", dirs)
-    expected = ang.sample(dirs)
+    # the renderer uploads the map with the texels outside the disc padded from its rim
+    expected = EnvMap(pad_angular(ang.data), "angular").sample(dirs)
     rel = np.abs(got - expected).max(axis=1) / (np.abs(expected).max(axis=1) + 1e-3)
     assert rel.max() < 2e-3, f"worst direction {dirs[rel.argmax()]}"
 
@@ -268,3 +269,19 @@ def test_odd_sizes_and_aspect(ctx, size):
     assert min(width, height) * 0.8 < extent_x <= min(width, height)
     assert abs(cols.mean() - (width - 1) / 2) < 1 and abs(rows.mean() - (height - 1) / 2) < 1
     assert (picture[mask] == picture[mask][0]).all()  # constant maps, albedo 1: uniform
+
+
+@pytest.mark.parametrize("yaw_deg", [180.0, 0.0])
+def test_uniform_glossy_map_reflects_evenly_up_to_minus_z(ctx, yaw_deg):
+    """A uniform glossy map (0 outside the angular disc, as camlight writes it) on a mirror
+    sphere (f0 1, no diffuse) gives that radiance at every pixel, also where the reflection
+    reaches -z: every direction there maps to the disc's rim, and a bilinear lookup that mixed
+    in the texels outside the disc showed as a dark star-shaped speck (seen at yaw 180)."""
+    _, glossy = constant_maps(2.0, 64)
+    with Renderer(192, 192, ctx=ctx) as r:
+        r.set_mesh(builtin_mesh("sphere"))
+        r.set_maps(np.zeros_like(glossy), glossy)
+        out, mask = r.render_linear(math.radians(yaw_deg), 0.0, orthographic=True,
+                                    material=Material(albedo=(0, 0, 0), f0=1.0))
+    assert mask.sum() > 0.7 * mask.size * math.pi / 4
+    np.testing.assert_allclose(out[mask], 2.0, rtol=1e-4)

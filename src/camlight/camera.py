@@ -26,7 +26,7 @@ import numpy as np
 from ._checks import as_directions, choose
 from .errors import UsageError
 
-__all__ = ["CAMERA_MODELS", "Camera", "CameraModel", "parse_fov"]
+__all__ = ["CAMERA_MODELS", "Camera", "CameraModel", "apertures_from_diagonal", "parse_fov"]
 
 CameraModel = Literal["pinhole", "equidistant"]
 CAMERA_MODELS = ("pinhole", "equidistant")
@@ -64,6 +64,37 @@ def parse_fov(text: str) -> tuple[float, float]:
     if len(values) != 2:
         raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}")
     return values[0], values[1]
+
+
+def apertures_from_diagonal(diagonal_rad: float, width: int, height: int,
+                            model: str = "pinhole") -> tuple[float, float]:
+    """The full horizontal and vertical apertures (radians) of a camera whose full diagonal
+    aperture is `diagonal_rad`, for a `width` x `height` frame (square pixels).
+
+    Notes
+    -----
+    With the half-diagonal c = sqrt(w^2 + h^2) / 2 in pixels: a pinhole (rectilinear) camera
+    has tan(fov_x / 2) = (w / 2c) tan(d / 2); an equidistant one, angle proportional to the
+    distance from the centre, has fov_x = (w / 2c) d; the same with h for fov_y.
+
+    Examples
+    --------
+    >>> [round(math.degrees(a), 1) for a in apertures_from_diagonal(math.radians(78), 16, 9)]
+    [70.4, 43.3]
+    """
+    choose(model, CAMERA_MODELS, "camera model")
+    if not (math.isfinite(diagonal_rad) and 0 < diagonal_rad < (math.pi if model == "pinhole"
+                                                                 else 2 * math.pi)):
+        limit = 180 if model == "pinhole" else 360
+        raise UsageError(f"--fov-diagonal: expected degrees in (0, {limit}) for a {model} "
+                         f"camera, got {math.degrees(diagonal_rad):g}")
+    if width < 1 or height < 1:
+        raise UsageError(f"expected a frame size >= 1x1, got {width}x{height}")
+    half_diag = math.hypot(width, height) / 2
+    if model == "pinhole":
+        t = math.tan(diagonal_rad / 2) / half_diag
+        return 2 * math.atan(t * width / 2), 2 * math.atan(t * height / 2)
+    return diagonal_rad * width / (2 * half_diag), diagonal_rad * height / (2 * half_diag)
 
 
 @dataclass(frozen=True)

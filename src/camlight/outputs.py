@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 
 from .colour import auto_exposure, to_preview
+from .coverage import camera_coverage
 from .io import write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .render import render_sphere
@@ -37,13 +38,16 @@ SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glos
 
 def estimate_summary(estimate: Estimate) -> dict:
     """The JSON-ready description of an estimate (settings, camera, SH)."""
+    coverage = camera_coverage(estimate.camera)
     summary = {
         "camera": estimate.camera.to_dict(),
         "settings": estimate.settings.to_dict(),
         "extrapolation": str(estimate.settings.extrapolation),
         "filter": estimate.settings.filter,
-        "known_fraction": float(estimate.angular.known.mean()) if estimate.angular.known
-        is not None else 1.0,
+        # the solid-angle fraction of the sphere the camera saw (not of the angular map's
+        # pixels) and the seen share of the diffuse lobe at its view axis: camlight.coverage
+        "known_fraction": coverage.seen_solid_angle_fraction,
+        "view_axis_diffuse_seen_fraction": coverage.view_axis_diffuse_seen_fraction,
         "sh_basis": "three.js SphericalHarmonics3 / WebXR order, camlight world axes "
                     "(x right, y up, z toward the user); radiance coefficients, (9, 3) RGB",
         "sh_radiance": np.asarray(estimate.sh_radiance).tolist(),

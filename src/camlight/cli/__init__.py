@@ -8,11 +8,13 @@ non-zero exit code (2 for bad usage), never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import re
 import sys
 
-from ..errors import CamlightError
+from ..errors import CamlightError, UsageError
 
 __all__ = ["main"]
 
@@ -54,18 +56,30 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f".{name}", __name__).add_parser(subparsers)
+    for sub in subparsers.choices.values():  # one habit everywhere: -q/--quiet
+        if "--quiet" not in sub._option_string_actions:
+            sub.add_argument("-q", "--quiet", action="store_true",
+                             help="no messages on stderr but errors (data still goes to stdout)")
     return parser
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
     """Check every output path a command declared (`set_defaults(outputs={dest: kind})`, kind
     "file", "folder" or "either") before it does any work: a bad path is one line, and nothing is left
-    half-written because a second output failed after the first was written."""
+    half-written because a second output failed after the first was written.
+
+    '-' means stdout, for the outputs a command lists in `set_defaults(stdout_outputs=...)`;
+    everywhere else it is refused (never a file named '-')."""
     from ..io import check_writable
 
     for dest, kind in getattr(args, "outputs", {}).items():
         value = getattr(args, dest, None)
-        if value and str(value) != "-":
+        if value is not None and str(value) == "-":
+            if dest not in getattr(args, "stdout_outputs", ()):
+                flag = "OUT" if dest == "output" else "--" + dest.replace("_", "-")
+                raise UsageError(f"{flag}: '-' (stdout) is not possible for this output; give "
+                                 "a file or folder name")
+        elif value:
             check_writable(value, kind)
 
 
@@ -76,23 +90,36 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     say = f"camlight {args.command}: error:"
+    stderr = sys.stderr  # errors go here even with --quiet
     try:
         _check_outputs(args)
+        if getattr(args, "quiet", False):
+            with open(os.devnull, "w") as devnull, contextlib.redirect_stderr(devnull):
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except CamlightError as exc:
-        print(f"{say} {exc}", file=sys.stderr)
+        print(f"{say} {exc}", file=stderr)
         return exc.exit_code
     except OSError as exc:  # an output (or input) path the system refuses: say which and why
         where = exc.filename if exc.filename is not None else ""
-        print(f"{say} {where}{': ' if where else ''}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{say} {where}{': ' if where else ''}{exc.strerror or exc}", file=stderr)
         return 1
     except MemoryError:
         print(f"{say} not enough memory for these sizes; try a smaller --size or --samples",
-              file=sys.stderr)
+              file=stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"camlight {args.command}: interrupted", file=sys.stderr)
+        print(f"camlight {args.command}: interrupted", file=stderr)
         return 130
+
+
+def write_json_stdout(obj) -> None:
+    """Data on stdout: `obj` as indented JSON (the form `io.write_json` writes to files)."""
+    import json
+
+    from ..io import _json_default
+    sys.stdout.write(json.dumps(obj, indent=2, default=_json_default) + "\n")
+    sys.stdout.flush()
 
 
 def positive_int(text: str) -> int:

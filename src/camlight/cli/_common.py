@@ -5,23 +5,26 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..camera import CAMERA_MODELS, Camera, parse_fov
+from ..camera import CAMERA_MODELS, Camera, apertures_from_diagonal, parse_fov
 from ..errors import UsageError
-from ..extrapolation import parse_extrapolation
+from ..extrapolation import EXTRAPOLATIONS, parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
 from . import finite_float, positive_int, size_int
 
-__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
+__all__ = ["add_camera_arguments", "add_fov_diagonal_argument", "add_pipeline_arguments",
+           "camera_from_args", "extrapolation_choices", "fov_deg_from_diagonal",
            "settings_from_args"]
 
 
 def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | None = "62x48"
                          ) -> None:
     g = parser.add_argument_group("camera")
-    g.add_argument("--fov", default=fov_default, metavar="HxV",
-                   help="full horizontal x vertical field of view in degrees "
-                        f"(default {fov_default}, a common webcam)")
+    fov = g.add_mutually_exclusive_group()
+    fov.add_argument("--fov", default=fov_default, metavar="HxV",
+                     help="full horizontal x vertical field of view in degrees "
+                          f"(default {fov_default}, a common webcam)")
+    add_fov_diagonal_argument(fov)
     g.add_argument("--mirrored", action="store_true",
                    help="the feed is mirrored (selfie preview): image right is the user's right")
     g.add_argument("--projection", choices=CAMERA_MODELS, default="pinhole",
@@ -34,14 +37,28 @@ def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | Non
                    help="camera pitch in degrees, positive looks up (default 0)")
 
 
+def add_fov_diagonal_argument(group) -> None:
+    """--fov-diagonal D: the one figure printed on webcam boxes."""
+    group.add_argument("--fov-diagonal", type=finite_float, default=None, metavar="D",
+                       help="instead of --fov: the full diagonal field of view in degrees, the "
+                            "figure on webcam boxes; the frame's aspect gives the two apertures")
+
+
+def fov_deg_from_diagonal(diagonal_deg: float, width: int, height: int,
+                          model: str = "pinhole") -> tuple[float, float]:
+    """(horizontal, vertical) full apertures in degrees from --fov-diagonal and the frame."""
+    fov_x, fov_y = apertures_from_diagonal(math.radians(diagonal_deg), width, height, model)
+    return math.degrees(fov_x), math.degrees(fov_y)
+
+
 def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("pipeline")
     default = Settings()
     g.add_argument("--filter", choices=sorted(FILTERS), default=default.filter,
                    help=f"filtering method (default {default.filter})")
     g.add_argument("--extrapolation", default=str(default.extrapolation),
-                   metavar="MODE", help="how to fill unseen directions: average, border, "
-                   f"constant:R,G,B, ... (default {default.extrapolation})")
+                   metavar="MODE", help="how to fill unseen directions: "
+                   f"{extrapolation_choices()} (default {default.extrapolation})")
     g.add_argument("--samples", type=positive_int, default=default.samples,
                    help=f"Monte Carlo samples per pixel and lobe (default {default.samples})")
     g.add_argument("--size", type=size_int, default=default.output_size,
@@ -54,7 +71,17 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    help="seed of the Monte Carlo directions (default: fresh every run)")
 
 
+def extrapolation_choices() -> str:
+    """Every extrapolation mode as --help lists it: 'average, border, constant:R,G,B, ...'."""
+    return ", ".join("constant:R,G,B" if m == "constant" else m for m in EXTRAPOLATIONS)
+
+
 def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camera:
+    if getattr(args, "fov_diagonal", None) is not None:
+        fov_x, fov_y = fov_deg_from_diagonal(args.fov_diagonal, width, height, args.projection)
+        return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
+                                   mirrored=args.mirrored, widen=args.widen, yaw_deg=args.yaw,
+                                   pitch_deg=args.pitch)
     if args.fov is None:
         raise UsageError("--fov is required for this source (e.g. --fov 62x48)")
     fov_x, fov_y = parse_fov(args.fov)

@@ -56,7 +56,11 @@ def add_parser(subparsers) -> None:
                     "lat-long conversion against skylibs, all in one process.")
     p.add_argument("--frames", type=positive_int, default=200,
                    help="frames timed per mode (default 200)")
-    p.add_argument("--json", metavar="FILE", help="also write the figures to FILE (JSON)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the figures to FILE (JSON; '-': to stdout, the table then "
+                        "goes to stderr)")
+    p.add_argument("-o", "--out", metavar="DIR", default=None,
+                   help="write bench.json and bench.png (the --picture) into DIR")
     p.add_argument("--envmaps", metavar="DIR", default=None,
                    help="folder of .exr/.hdr lat-long panoramas for the accuracy check "
                         "(default: ../shared/data/envmaps beside a checkout, else the demo "
@@ -66,7 +70,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--picture", metavar="PNG", default=None,
                    help="also write a picture: exact, fast and Monte Carlo maps of the demo "
                         "scene, their errors x 10, and the per-pixel flicker")
-    p.set_defaults(outputs={"json": "file", "picture": "file"}, func=run)
+    p.set_defaults(outputs={"json": "file", "picture": "file", "out": "folder"},
+                   stdout_outputs=("json",), func=run)
 
 
 def _median_ms(samples) -> float:
@@ -389,10 +394,19 @@ def run(args: argparse.Namespace) -> int:
     envmaps = Path(args.envmaps) if args.envmaps else None
     if envmaps is not None and not envmaps.is_dir():
         raise InputError(f"--envmaps: {envmaps} is not a folder")
-    results = measure(args.frames, envmaps, args.panoramas,
-                      Path(args.picture) if args.picture else None)
-    print(report(results))
-    if args.json:
-        from ..io import write_json
+    picture = Path(args.picture) if args.picture else None
+    if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        picture = picture or Path(args.out) / "bench.png"
+    results = measure(args.frames, envmaps, args.panoramas, picture)
+    print(report(results), file=sys.stderr if args.json == "-" else sys.stdout)
+    from ..io import write_json
+    if args.json == "-":
+        from . import write_json_stdout
+        write_json_stdout(results)
+    elif args.json:
         write_json(args.json, results)
+    if args.out:
+        write_json(Path(args.out) / "bench.json", results)
+        print(f"wrote {Path(args.out) / 'bench.json'} and {picture}", file=sys.stderr)
     return 0

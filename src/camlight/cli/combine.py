@@ -22,7 +22,7 @@ def add_parser(subparsers) -> None:
                     "turned about +y, resampled area-correctly to one projection and size. "
                     "The result is an ordinary map (it filters like a capture).")
     p.add_argument("maps", metavar="MAP", nargs="+", help="environment maps (.exr or .hdr)")
-    p.add_argument("--out", required=True, metavar="OUT", help="output map (.exr or .hdr)")
+    p.add_argument("-o", "--out", required=True, metavar="OUT", help="output map (.exr or .hdr)")
     p.add_argument("--weights", metavar="W,W,...", default=None,
                    help="one weight per map (default 1 each: the lights add up); a negative "
                         "weight subtracts, the sum is clamped at 0")

@@ -22,7 +22,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("frame", metavar="FRAME", help="the frame: PNG/JPEG (sRGB) or EXR/HDR (linear)")
     add_camera_arguments(p)
     add_pipeline_arguments(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 

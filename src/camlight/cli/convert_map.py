@@ -21,17 +21,22 @@ def add_parser(subparsers) -> None:
                     "lat-long, angular, cube (six faces stacked vertically, +X -X +Y -Y +Z -Z, "
                     "OpenGL orientation) or mirror ball. OUT may be .exr, .hdr or .png (preview).")
     p.add_argument("input", metavar="IN", help="input map (.exr or .hdr)")
-    p.add_argument("output", metavar="OUT", help="output file (.exr, .hdr or .png)")
+    p.add_argument("output", metavar="OUT", nargs="?", default=None,
+                   help="output file (.exr, .hdr or .png); or give it as -o/--out")
+    p.add_argument("-o", "--out", default=None, metavar="OUT", help="the output file, as OUT")
     p.add_argument("--to", required=True, choices=sorted(PROJECTIONS), help="output projection")
     p.add_argument("--from", dest="source", choices=sorted(PROJECTIONS), default=None,
                    help="input projection (default: from the aspect: 2:1 lat-long, 1:6 cube "
                         "strip, 4:3 horizontal cross, 1:1 angular)")
     p.add_argument("--size", type=size_int, default=None,
                    help="output height in pixels (face size for a cube; default: like the input)")
-    p.set_defaults(outputs={"output": "file"}, func=run)
+    p.set_defaults(outputs={"output": "file", "out": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if (args.output is None) == (args.out is None):
+        raise UsageError("give the output file once: as OUT or as -o/--out")
+    args.output = args.output or args.out
     ext = Path(args.output).suffix.lower()
     if ext not in HDR_EXTENSIONS + (".png",):
         raise UsageError(f"{args.output}: expected an .exr, .hdr or .png output, got {ext!r}")

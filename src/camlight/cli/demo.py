@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
         "demo", help="run the pipeline on a built-in simulated webcam frame",
         description="Simulate an 800x600 webcam (62x48 degrees) looking into the built-in CC0 "
                     "panorama of a sunlit living room, then run exactly what `convert` runs.")
-    p.add_argument("--out", default="camlight-demo", metavar="DIR",
+    p.add_argument("-o", "--out", default="camlight-demo", metavar="DIR",
                    help="output folder (default ./camlight-demo)")
     p.add_argument("--view-yaw", type=finite_float, default=0.0, metavar="DEG",
                    help="turn the room by DEG degrees before filming it (default 0)")
@@ -42,6 +42,7 @@ def run(args: argparse.Namespace) -> int:
     sim = simulate_webcam(demo_panorama(), camera, yaw_rad=math.radians(args.view_yaw))
     args.fov, args.mirrored, args.projection, args.widen, args.yaw, args.pitch = (
         "62x48", False, "pinhole", 1.0, 0.0, 0.0)
+    args.fov_diagonal = None
     out = Path(args.out)
     paths = convert_frame(sim.linear, args, out, {
         "source": f"simulated webcam in built-in panorama {DEMO_PANORAMA}",

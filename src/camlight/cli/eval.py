@@ -10,7 +10,9 @@ from pathlib import Path
 
 from ..errors import UsageError
 from ..extrapolation import EXTRAPOLATIONS, Extrapolation, LightingPrior, parse_extrapolation
+from ..filtering import FILTERS
 from . import finite_float, size_int
+from ._common import extrapolation_choices
 
 DEFAULT_MODES = "average,constant,border,elevation,prior"
 
@@ -28,15 +30,18 @@ def add_parser(subparsers) -> None:
     p.add_argument("--yaws", default="0,90,180,270", metavar="DEG,...",
                    help="yaws to turn each panorama by, degrees (default 0,90,180,270)")
     p.add_argument("--modes", default=DEFAULT_MODES, metavar="MODE,...",
-                   help=f"extrapolation modes (default {DEFAULT_MODES}; also constant:R,G,B)")
+                   help=f"extrapolation modes, some of {extrapolation_choices()} (default "
+                        f"{DEFAULT_MODES})")
     p.add_argument("--hdr-camera", action="store_true",
                    help="add rows for an unclipped float (HDR) webcam, every mode")
     p.add_argument("--widen", default="", metavar="W,...",
                    help="add rows for the paper's widening (section 6.4): the frame read as an "
                         "equidistant camera with apertures x W, every mode (e.g. 1.5,2)")
-    p.add_argument("--out", default=None, metavar="DIR",
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="write a picture per panorama (truth against every row) here")
-    p.add_argument("--json", default=None, metavar="FILE", help="write every number as JSON")
+    p.add_argument("--json", default=None, metavar="FILE",
+                   help="write every number as JSON ('-': to stdout, the table then goes to "
+                        "stderr)")
     p.add_argument("--size", type=size_int, default=64,
                    help="side of the filtered angular maps (default 64)")
     p.add_argument("--truth-rows", type=size_int, default=128,
@@ -48,10 +53,12 @@ def add_parser(subparsers) -> None:
                         "write it (.npz); camlight/data/lighting_prior.npz was made this way")
     p.add_argument("--filter", default=None, metavar="NAME",
                    help="the pipeline's filter (default: the evaluation's own exact filter, "
-                        "independent of the filters under test; or a registered one, e.g. fast)")
+                        "independent of the filters under test; or one of "
+                        f"{', '.join(sorted(FILTERS))})")
     p.add_argument("--exponent", type=finite_float, default=32.0,
                    help="Phong exponent of the glossy lobe (default 32)")
-    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file"}, func=run)
+    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file"},
+                   stdout_outputs=("json",), func=run)
 
 
 def _parse_widen(text: str) -> list[float]:
@@ -100,6 +107,7 @@ def markdown_table(summary: dict, default_mode: str, baseline: str = "average") 
 def run(args: argparse.Namespace) -> int:
     from .. import evaluation as ev
     from ..io import write_json, write_png
+    from . import write_json_stdout
     from ..pipeline import Settings
 
     files = ev.find_panoramas(args.envmaps)
@@ -117,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
                              progress=_Progress("fitting"))
         model.save(out)
-        print(f"wrote {out}: fitted on {len(files)} panoramas")
+        print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
         return 0
     yaws = ev.parse_yaws(args.yaws)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
@@ -144,23 +152,28 @@ def run(args: argparse.Namespace) -> int:
                          prior=prior, filter_name=args.filter, progress=_Progress("eval"))
     summary = result.summary()
     default_mode = str(Extrapolation())
+    table = sys.stderr if args.json == "-" else sys.stdout
     print(f"{len(files)} panoramas x {len(yaws)} yaws; mean over all; the visible hemisphere "
-          f"(n_z >= 0); truth on {2 * args.truth_rows}x{args.truth_rows} lat-long")
-    print(markdown_table(summary, default_mode))
+          f"(n_z >= 0); truth on {2 * args.truth_rows}x{args.truth_rows} lat-long", file=table)
+    print(markdown_table(summary, default_mode), file=table)
     if any(r["prior_loo"] for r in result.rows):
-        print("\nprior: panoramas the shipped prior was fitted on were scored leave-one-out.")
+        print("\nprior: panoramas the shipped prior was fitted on were scored leave-one-out.",
+              file=table)
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         labels = [c.label for c in configs]
         for name, maps in result.maps.items():
             write_png(out_dir / f"{name}.png", ev.panorama_figure(maps, labels))
-        print(f"wrote {len(result.maps)} pictures to {out_dir}")
+        print(f"wrote {len(result.maps)} pictures to {out_dir}", file=sys.stderr)
     if args.json:
-        write_json(args.json, {"modes": summary, "default_mode": default_mode,
-                               "panoramas": [f.name for f in files],
-                               "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
-                               "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long",
-                               "rows": result.rows})
+        doc = {"modes": summary, "default_mode": default_mode,
+               "panoramas": [f.name for f in files],
+               "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
+               "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long", "rows": result.rows}
+        if args.json == "-":
+            write_json_stdout(doc)
+        else:
+            write_json(args.json, doc)
     return 0
 
 

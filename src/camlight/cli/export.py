@@ -30,7 +30,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
     add_projection_argument(p)
     p.add_argument("--format", required=True, choices=ex.EXPORT_FORMATS, help="what to write")
-    p.add_argument("--out", required=True, metavar="PATH",
+    p.add_argument("-o", "--out", required=True, metavar="PATH",
                    help="output file (cross, latlong, angular: .exr/.hdr; sh-json: .json) or "
                         "folder (cube-faces, ggx-mips)")
     p.add_argument("--size", type=size_int, default=None,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -15,7 +14,7 @@ from ..errors import UsageError
 from ..export import LUX_PER_UNIT, gltf_document, write_gltf
 from ..io import write_json, write_png
 from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
-from . import finite_float, positive_int
+from . import finite_float, positive_int, write_json_stdout
 from ._maps import add_projection_argument
 
 
@@ -34,7 +33,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--cone", type=finite_float, default=math.degrees(DEFAULT_CONE_RAD),
                    metavar="DEG", help="half-angle of the dominant light's cone in degrees "
                    f"(default {math.degrees(DEFAULT_CONE_RAD):g})")
-    p.add_argument("--json", metavar="FILE", default=None,
+    p.add_argument("-o", "--out", "--json", dest="json", metavar="FILE", default=None,
                    help="write the lights as JSON ('-': to stdout, the summary then goes to "
                         "stderr)")
     p.add_argument("--gltf", metavar="FILE", default=None,
@@ -45,7 +44,8 @@ def add_parser(subparsers) -> None:
                         " map radiance read as W/m^2/sr; 1 keeps the map's units)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
-    p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"}, func=run)
+    p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"},
+                   stdout_outputs=("json",), func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -77,8 +77,7 @@ def run(args: argparse.Namespace) -> int:
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
     if args.json == "-":
-        json.dump(design.to_dict(), sys.stdout, indent=2)
-        print()
+        write_json_stdout(design.to_dict())
     elif args.json:
         write_json(args.json, design.to_dict())
         print(f"wrote {args.json}", file=sys.stderr)

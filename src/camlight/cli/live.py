@@ -7,11 +7,13 @@ import math
 import signal
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
 from . import finite_float, positive_int
-from ._common import add_pipeline_arguments, settings_from_args
+from ._common import add_fov_diagonal_argument, add_pipeline_arguments, \
+    fov_deg_from_diagonal, settings_from_args
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -38,8 +40,10 @@ def add_parser(subparsers) -> None:
     src.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
                      "sim:PANORAMA (default: the config file's)")
     src.add_argument("--config", type=Path, help="camera config file (TOML)")
-    src.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
+    fov = src.add_mutually_exclusive_group()
+    fov.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
                      "common webcam; see docs/live.md for others)")
+    add_fov_diagonal_argument(fov)
     src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                      help="the feed is mirrored (a selfie view)")
     src.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
@@ -63,7 +67,7 @@ def add_parser(subparsers) -> None:
                      help="simulated webcam: Gaussian sensor noise in encoded units (0..1)")
 
     out = p.add_argument_group("output")
-    out.add_argument("--out", "-o", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("-o", "--out", type=Path, metavar="DIR", help="write the latest maps here")
     out.add_argument("--every", type=positive_int, metavar="N",
                      help="write every Nth frame to DIR/frame_NNNNNN/ instead of the latest")
     out.add_argument("--jsonl", action="store_true",
@@ -79,7 +83,8 @@ def add_parser(subparsers) -> None:
                       default=None, help="pace files at their frame rate (cameras' default)")
     pace.add_argument("--as-fast-as-possible", dest="realtime", action="store_const",
                       const=False, help="process frames as fast as possible (files' default)")
-    out.add_argument("--quiet", "-q", action="store_true", help="no status line")
+    out.add_argument("-q", "--quiet", action="store_true",
+                     help="no status line or other messages on stderr but errors")
     out.add_argument("--preview", action="store_true",
                      help="show the frame and maps in a window (needs camlight[gl])")
     add = p.add_argument_group("lighting design: fixed maps added to every frame")
@@ -170,7 +175,7 @@ def run(args) -> int:
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
-    if source_options.fov_deg is None:
+    if source_options.fov_deg is None and args.fov_diagonal is None:
         say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
             f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
             f"docs/live.md for yours")
@@ -178,6 +183,9 @@ def run(args) -> int:
     try:  # run_live closes the source; before it, an error must close it here
         for note in source.notes:
             say(note)
+        if args.fov_diagonal is not None:
+            source_options = replace(source_options, fov_deg=fov_deg_from_diagonal(
+                args.fov_diagonal, source.width, source.height, source_options.projection))
         camera = source_options.camera(source.width, source.height)
         preview = _preview_window() if args.preview else None  # fails fast without a display
         started = time.perf_counter()

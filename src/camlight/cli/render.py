@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import sys
 from pathlib import Path
 
 from ..errors import InputError, UsageError
@@ -74,7 +75,9 @@ def add_parser(subparsers) -> None:
                         "builtin:knot (40,960 triangles)")
     p.add_argument("--maps", required=True, metavar="DIR",
                    help="folder with diffuse.exr and glossy.exr (what convert/live write)")
-    p.add_argument("--out", required=True, metavar="IMG.png", help="the picture to write")
+    p.add_argument("-o", "--out", required=True, metavar="IMG.png|IMG.exr",
+                   help="the picture to write: .png (exposed, tone mapped, sRGB) or .exr "
+                        "(linear radiance, the background included as given)")
     p.add_argument("--size", type=parse_size, default=(1024, 768), metavar="WxH",
                    help="picture size in pixels (default 1024x768)")
     p.add_argument("--yaw", type=finite_float, default=0.0, metavar="DEG",
@@ -125,13 +128,14 @@ def _exposure(text: str, diffuse) -> float:
 
 
 def run(args) -> int:
-    from ..io import write_png
+    from ..io import write_hdr_image, write_png
     from ..render.gl import Material, Renderer
     from ..render.meshes import load_mesh
 
     out = Path(args.out)
-    if out.suffix.lower() != ".png":
-        raise UsageError(f"--out: expected a .png file name, got {out.name!r}")
+    if out.suffix.lower() not in (".png", ".exr"):
+        raise UsageError(f"--out: expected a .png (picture) or .exr (linear radiance) file "
+                         f"name, got {out.name!r}")
     if not (0.0 <= args.f0 <= 1.0):
         raise UsageError(f"--f0: expected a number in [0, 1], got {args.f0}")
     if not (0.0 < args.fov < 180.0):
@@ -148,11 +152,21 @@ def run(args) -> int:
     with Renderer(width, height, samples=args.samples) as renderer:
         renderer.set_mesh(mesh)
         renderer.set_maps(diffuse, glossy, args.projection)
-        image = renderer.render(
-            math.radians(args.yaw), math.radians(args.pitch),
-            material=Material(args.albedo, args.specular, args.f0), exposure=exposure,
-            tonemap=args.tonemap, fov_y_rad=math.radians(args.fov), background=args.background)
-    write_png(out, image)
-    print(f"wrote {out} ({width}x{height}, {mesh.name}: {mesh.triangle_count} triangles, "
-          f"exposure {exposure:.3g}, {args.tonemap})")
+        view = dict(material=Material(args.albedo, args.specular, args.f0),
+                    fov_y_rad=math.radians(args.fov), background=args.background)
+        if out.suffix.lower() == ".exr":
+            image, _ = renderer.render_linear(math.radians(args.yaw), math.radians(args.pitch),
+                                              **view)
+        else:
+            image = renderer.render(math.radians(args.yaw), math.radians(args.pitch),
+                                    exposure=exposure, tonemap=args.tonemap, **view)
+    if out.suffix.lower() == ".exr":
+        write_hdr_image(out, image)
+        how = "linear radiance, no exposure or tone mapping"
+    else:
+        write_png(out, image)
+        how = f"exposure {exposure:.3g}, {args.tonemap}"
+    if not args.quiet:
+        print(f"wrote {out} ({width}x{height}, {mesh.name}: {mesh.triangle_count} triangles, "
+              f"{how})", file=sys.stderr)
     return 0

@@ -57,6 +57,7 @@ __all__ = [
     "TONEMAPS",
     "create_context",
     "orbit_view",
+    "pad_angular",
     "perspective",
     "render_mesh",
     "sample_map",
@@ -224,6 +225,35 @@ void main() {{
 """
 
 
+@functools.lru_cache(maxsize=8)
+def _angular_fill_index(n: int) -> np.ndarray:
+    """(n * n,) flat index of the texel each texel of an n x n angular map is read from: itself
+    inside the disc, the nearest texel inside it outside. See `pad_angular`."""
+    import cv2
+
+    from ..projections import get_projection
+
+    _, valid = get_projection("angular").pixel_directions(n, n)
+    if valid.all() or not valid.any():
+        return np.arange(n * n)
+    _, labels = cv2.distanceTransformWithLabels((~valid).astype(np.uint8), cv2.DIST_L2, 5,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    inside = np.flatnonzero(valid.ravel())   # labels number the zero (valid) pixels in scan order
+    return inside[labels.ravel() - 1]
+
+
+def pad_angular(data: np.ndarray) -> np.ndarray:
+    """An angular map (N, N, 3) with the texels outside the unit disc set to the nearest texel
+    inside it.
+
+    Near -z every direction maps to the disc's rim, where a bilinear lookup mixes the rim's
+    texels with those outside it; camlight writes 0 there, which showed as a dark star-shaped
+    speck where reflections reach -z. Padded, the lookup reads rim values only.
+    """
+    n = data.shape[0]
+    return np.ascontiguousarray(data.reshape(-1, 3)[_angular_fill_index(n)].reshape(n, n, 3))
+
+
 def _map_array(value, what: str) -> np.ndarray:
     data = getattr(value, "data", value)  # an EnvMap or an array
     data = np.ascontiguousarray(data, dtype=np.float32)
@@ -321,7 +351,7 @@ class Renderer:
                 if data.shape[0] != data.shape[1]:
                     raise UsageError(f"{what} map: an angular map is square, got "
                                      f"{data.shape[1]}x{data.shape[0]}")
-                textures.append(self._texture_2d(data))
+                textures.append(self._texture_2d(pad_angular(data)))
         self._release_maps()
         self._maps = tuple(textures)
         self._projection = projection
@@ -338,7 +368,7 @@ class Renderer:
             if (data.shape[1], data.shape[0]) != tex.size:
                 self.set_maps(diffuse, glossy)
                 return
-            tex.write(data.tobytes())
+            tex.write(pad_angular(data).tobytes())
 
     @_in_context
     def set_mesh(self, mesh: Mesh) -> None:
@@ -586,6 +616,8 @@ def _sample_map(ctx, data, projection, dirs, nearest, seamless):
         header = "uniform samplerCube u_map;\nvec3 lookup(samplerCube m, vec3 w) " \
                  "{ return texture(m, w).rgb; }\n"
     elif projection == "angular":
+        if data.shape[0] == data.shape[1]:
+            data = pad_angular(data)
         tex = ctx.texture((data.shape[1], data.shape[0]), 3, data.tobytes(), dtype="f4")
         tex.repeat_x = tex.repeat_y = False
         fragment = _FRAGMENT.format(cube=0)
