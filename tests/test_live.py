@@ -21,7 +21,7 @@ from camlight.errors import UsageError
 from camlight.extrapolation import Extrapolation
 from camlight.io import read_hdr_image, write_hdr_image
 from camlight.live import (
-    EXIT_SOURCE_LOST, ExponentialSmoother, LiveOptions, MAP_FILES, run_live,
+    EXIT_SOURCE_LOST, ExponentialSmoother, FRAME_FILES, LiveOptions, MAP_FILES, run_live,
 )
 from camlight.pipeline import Pipeline, Settings
 from camlight.sources import Source, SourceLostError, SourceOptions, open_source
@@ -78,6 +78,8 @@ def test_jsonl_is_one_json_line_per_frame_and_nothing_else(video, tmp_path):
     np.testing.assert_allclose(est["sh_radiance"], records[-1]["sh_radiance"], atol=1e-6)
     for name in MAP_FILES:
         assert (out / name).stat().st_size > 0
+    # private by default: no picture of what the camera faced
+    assert not any((out / name).exists() for name in FRAME_FILES)
     assert read_hdr_image(out / "diffuse.exr").shape == (16, 16, 3)
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left
 
@@ -90,6 +92,14 @@ def test_real_640x480_video_with_status_line(tmp_path):
     assert "assuming 62x48 deg" in r.stderr  # the field of view of a file must be stated
     assert "4 frames in" in r.stderr and "latency median" in r.stderr
     assert json.loads((tmp_path / "estimate.json").read_text())["camera"]["width"] == 640
+
+
+def test_keep_frames_adds_the_cameras_images(video, tmp_path):
+    r = live("--source", video, "--out", tmp_path, "--keep-frames", "--frames", "2", *FAST)
+    assert r.returncode == 0, r.stderr
+    for name in (*MAP_FILES, *FRAME_FILES):
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert read_hdr_image(tmp_path / "angular.exr").shape[2] == 3
 
 
 def test_every_n_writes_numbered_folders(video, tmp_path):

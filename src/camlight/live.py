@@ -55,6 +55,7 @@ __all__ = [
     "EXIT_SOURCE_LOST",
     "EXIT_SOURCE_OPEN",
     "ExponentialSmoother",
+    "FRAME_FILES",
     "LiveOptions",
     "LiveResult",
     "dominant_light",
@@ -80,9 +81,12 @@ EXIT_CODES = {
     EXIT_TERMINATED: "terminated by SIGTERM (outputs intact)",
 }
 
-#: what each output folder holds (outputs.write_estimate, as `convert` writes, less the sheet)
-MAP_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
-             "glossy.exr", "glossy.png", "alpha.exr", "alpha.png", "frame.png", "estimate.json")
+#: what each output folder holds by default: the lighting only (outputs.write_estimate with
+#: camera_images False); none of these is a picture of what the camera faced
+MAP_FILES = ("known.png", "diffuse.exr", "diffuse.png", "glossy.exr", "glossy.png", "alpha.exr",
+             "alpha.png", "estimate.json")
+#: added with --keep-frames (LiveOptions.keep_frames): the frame and the virtual mirror ball
+FRAME_FILES = ("angular.exr", "angular.png", "frame.png")
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,8 @@ class LiveOptions:
     quiet : no status line or notes on stderr (errors are still reported by the caller).
     write_hz : the latest maps are rewritten at most this often (a folder costs ~50 ms);
         0 = as often as the writer keeps up. Numbered folders (`every`) are never skipped.
+    keep_frames : also write the camera's images (FRAME_FILES: the frame, the virtual mirror
+        ball). Off by default: a webcam faces the user, and the lighting needs no picture.
     """
 
     out_dir: Path | None = None
@@ -111,6 +117,7 @@ class LiveOptions:
     realtime: bool | None = None
     quiet: bool = False
     write_hz: float = 10.0
+    keep_frames: bool = False
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
@@ -191,11 +198,14 @@ def dominant_light(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> d
             "rgb": [round(float(c), 7) for c in glossy[row, col]]}
 
 
-def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray) -> None:
+def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray,
+               keep_frames: bool = False) -> None:
     """Write one (smoothed) estimate to `folder` as `camlight convert` does
-    (`outputs.write_estimate`, without the sheet): every file moved into place whole, the
-    frame's record (frame index, time, dominant light, exposure) added to estimate.json."""
-    write_estimate(estimate, frame_linear, folder, extra=record, sheet=False)
+    (`outputs.write_estimate`, without the sheet, and without the camera's images unless
+    `keep_frames`): every file moved into place whole, the frame's record (frame index, time,
+    dominant light, exposure) added to estimate.json."""
+    write_estimate(estimate, frame_linear, folder, extra=record, sheet=False,
+                   camera_images=keep_frames)
 
 
 # -- threads -------------------------------------------------------------------------------
@@ -283,8 +293,10 @@ class _Writer:
     """Writes estimates on its own thread: the newest one (latest mode), or every one handed
     over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
 
-    def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0):
+    def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0,
+                 keep_frames: bool = False):
         self.out_dir = out_dir
+        self.keep_frames = keep_frames
         self.numbered = numbered
         self.min_period_s = 1.0 / max_hz if max_hz > 0 and not numbered else 0.0
         self.error: BaseException | None = None
@@ -338,12 +350,12 @@ class _Writer:
                     return
                 last = time.perf_counter()
                 record, estimate, frame_linear, pipeline = item
-                if estimate.angular is None:  # processed maps_only: the mirror ball, now
+                if estimate.angular is None and self.keep_frames:  # the mirror ball, now
                     estimate = replace(estimate, angular=EnvMap(
                         pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
-                write_maps(folder, record, estimate, frame_linear)
+                write_maps(folder, record, estimate, frame_linear, self.keep_frames)
                 self.written += 1
         except BaseException as exc:
             self.error = exc
@@ -427,7 +439,8 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
             raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
         if not os.access(out, os.W_OK):
             raise InputError(f"--out {out}: permission denied")
-        writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz)
+        writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz,
+                         keep_frames=options.keep_frames)
     n_out = pipeline.settings.output_size
     out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)
     smoother = ExponentialSmoother(options.smooth_half_life_s)

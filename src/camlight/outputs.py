@@ -24,10 +24,12 @@ from .colour import auto_exposure, to_preview
 from .coverage import camera_coverage
 from .io import write_hdr_image, write_json, write_png
 from .pipeline import Estimate
+from .projections import get_projection
 from .render import render_sphere
 from .render.labels import draw_label
 
-__all__ = ["SHEET_LABELS", "estimate_summary", "make_sheet", "write_estimate"]
+__all__ = ["CAMERA_IMAGE_FILES", "SHEET_LABELS", "estimate_summary", "known_mask", "make_sheet",
+           "write_estimate"]
 
 PANEL = 256
 
@@ -87,6 +89,17 @@ def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) ->
     return np.concatenate(row[:-1], axis=1)
 
 
+def known_mask(estimate: Estimate) -> np.ndarray:
+    """The M x M angular mask of the directions the camera saw (from the estimate's angular
+    map, or from its camera where the estimate was made without one)."""
+    if estimate.angular is not None and estimate.angular.known is not None:
+        return estimate.angular.known
+    m = estimate.settings.angular_size
+    dirs, valid = get_projection("angular").pixel_directions(m, m)
+    _, _, seen = estimate.camera.direction_to_pixel(dirs)
+    return valid & seen
+
+
 def _preview_exposure(frame_linear: np.ndarray) -> float:
     """One exposure for every preview of an estimate, from the frame: an 8-bit frame is shown
     as it was recorded; a linear HDR frame is brought to a mean luminance of 0.18."""
@@ -95,23 +108,34 @@ def _preview_exposure(frame_linear: np.ndarray) -> float:
     return auto_exposure(frame_linear)
 
 
+#: the files that show what the camera saw (a webcam faces the user: their face, their room)
+CAMERA_IMAGE_FILES = ("angular.exr", "angular.png", "frame.png", "sheet.png")
+
+
 def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | os.PathLike,
-                   extra: dict | None = None, sheet: bool = True) -> list[Path]:
-    """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths."""
+                   extra: dict | None = None, sheet: bool = True,
+                   camera_images: bool = True) -> list[Path]:
+    """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths.
+
+    With `camera_images` False only the lighting is written: none of CAMERA_IMAGE_FILES (the
+    frame, the virtual mirror ball and the sheet that shows both), so the folder holds no
+    picture of what the camera faced; the filtered maps are blurred by their lobes."""
     out_dir = Path(out_dir)
     exposure = _preview_exposure(frame_linear)
-    known = estimate.angular.known
     summary = estimate_summary(estimate)
     summary["preview_exposure"] = exposure
     summary.update(extra or {})
-    sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet else None
+    sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet and camera_images \
+        else None
 
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
-        write_hdr_image(tmp / "angular.exr", estimate.angular.data)
-        write_png(tmp / "angular.png", estimate.angular.data, exposure)
-        write_png(tmp / "known.png", (known.astype(np.uint8) * 255))
+        if camera_images:
+            write_hdr_image(tmp / "angular.exr", estimate.angular.data)
+            write_png(tmp / "angular.png", estimate.angular.data, exposure)
+            write_png(tmp / "frame.png", frame_linear, exposure)
+        write_png(tmp / "known.png", (known_mask(estimate).astype(np.uint8) * 255))
         write_hdr_image(tmp / "diffuse.exr", estimate.diffuse)
         write_png(tmp / "diffuse.png", estimate.diffuse, exposure)
         write_hdr_image(tmp / "glossy.exr", estimate.glossy)
@@ -119,7 +143,6 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
         alpha = np.repeat(estimate.alpha[..., None], 3, axis=-1)
         write_hdr_image(tmp / "alpha.exr", alpha)
         write_png(tmp / "alpha.png", np.round(np.clip(estimate.alpha, 0, 1) * 255).astype(np.uint8))
-        write_png(tmp / "frame.png", frame_linear, exposure)
         if sheet_img is not None:
             write_png(tmp / "sheet.png", sheet_img)
         write_json(tmp / "estimate.json", summary)

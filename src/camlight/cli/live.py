@@ -68,6 +68,10 @@ def add_parser(subparsers) -> None:
 
     out = p.add_argument_group("output")
     out.add_argument("-o", "--out", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("--keep-frames", action="store_true",
+                     help="also write the camera's images into DIR (frame.png, angular.exr/.png:"
+                          " the frame and the virtual mirror ball). Off by default: a webcam "
+                          "faces you, and DIR then holds the lighting only")
     out.add_argument("--every", type=positive_int, metavar="N",
                      help="write every Nth frame to DIR/frame_NNNNNN/ instead of the latest")
     out.add_argument("--jsonl", action="store_true",
@@ -168,7 +172,8 @@ def run(args) -> int:
                          "sim:PANORAMA), or set `source` in the config file")
     options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
                           smooth_half_life_s=args.smooth, frames=args.frames,
-                          realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz)
+                          realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz,
+                          keep_frames=args.keep_frames)
     source_options = _source_options(args, config)
     settings = settings_from_args(args)
     hook = _addition(args, settings)
