@@ -215,14 +215,18 @@ def test_config_file_states_the_camera_once(tmp_path):
 def test_config_file_mistakes_are_named(tmp_path, monkeypatch):
     path = tmp_path / "camera.toml"
     path.write_text('fov = "78x44"\nzoom = 2\n')
-    with pytest.raises(UsageError, match="unknown key 'zoom'; valid keys: " + ", ".join(CONFIG_KEYS)):
+    # bad input, exit 1 as docs/live.md says, naming the file
+    with pytest.raises(InputError, match="unknown key 'zoom'; valid keys: " + ", ".join(CONFIG_KEYS)):
         load_config(path)
     path.write_text("mirrored = 1\n")
-    with pytest.raises(UsageError, match="mirrored should be bool"):
+    with pytest.raises(InputError, match="mirrored should be bool"):
         load_config(path)
     path.write_text("fov = [\n")
-    with pytest.raises(UsageError, match="not valid TOML"):
+    with pytest.raises(InputError, match="not valid TOML"):
         load_config(path)
+    path.write_text('fov = "78"\n')
+    with pytest.raises(InputError, match=f"{path}: fov: give the horizontal"):
+        options_from_config(load_config(path))
     with pytest.raises(InputError, match="no such config file"):
         load_config(tmp_path / "absent.toml")
     # no file at the default place is no config

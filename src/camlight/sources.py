@@ -211,7 +211,7 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
         exposure_lock = true
 
     Returns the checked key -> value table, plus "_path". Unknown keys and wrong types are a
-    `UsageError` that names the file and the valid keys.
+    `InputError` (exit 1, bad input) that names the file and the valid keys.
     """
     explicit = path is not None
     path = Path(path) if explicit else default_config_path()
@@ -223,15 +223,15 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
         with open(path, "rb") as f:
             table = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
-        raise UsageError(f"{path}: not valid TOML ({exc})") from None
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
     except OSError as exc:
         raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
     for key, value in table.items():
         if key not in CONFIG_KEYS:
-            raise UsageError(f"{path}: unknown key {key!r}; valid keys: {', '.join(CONFIG_KEYS)}")
+            raise InputError(f"{path}: unknown key {key!r}; valid keys: {', '.join(CONFIG_KEYS)}")
         types = CONFIG_KEYS[key]
         if not isinstance(value, types) or (isinstance(value, bool) and bool not in types):
-            raise UsageError(f"{path}: {key} should be {' or '.join(t.__name__ for t in types)}, "
+            raise InputError(f"{path}: {key} should be {' or '.join(t.__name__ for t in types)}, "
                              f"got {value!r}")
     return {**table, "_path": str(path)}
 
@@ -252,10 +252,14 @@ def parse_resolution(text: str) -> tuple[int, int]:
 def options_from_config(config: dict) -> dict:
     """Config-file values as `SourceOptions` fields."""
     out: dict = {}
-    if "fov" in config:
-        out["fov_deg"] = parse_fov(str(config["fov"]))
-    if "resolution" in config:
-        out["width"], out["height"] = parse_resolution(config["resolution"])
+    where = config.get("_path", "the config file")
+    try:  # a bad value in the file is bad input (exit 1) that names the file, not a flag
+        if "fov" in config:
+            out["fov_deg"] = parse_fov(str(config["fov"]))
+        if "resolution" in config:
+            out["width"], out["height"] = parse_resolution(config["resolution"])
+    except UsageError as exc:
+        raise InputError(f"{where}: {str(exc).replace('--', '', 1)}") from None
     if "fps" in config:
         out["fps"] = float(config["fps"])
     for key in ("mirrored", "exposure_lock"):
@@ -263,7 +267,7 @@ def options_from_config(config: dict) -> dict:
             out[key] = bool(config[key])
     if "projection" in config:
         if config["projection"] not in CAMERA_MODELS:
-            raise UsageError(f"{config['_path']}: projection should be one of "
+            raise InputError(f"{config['_path']}: projection should be one of "
                              f"{', '.join(CAMERA_MODELS)}, got {config['projection']!r}")
         out["projection"] = config["projection"]
     for key in ("widen", "yaw", "pitch"):
