@@ -175,7 +175,7 @@ def test_unreadable_video_is_one_clear_line(tmp_path):
     assert not (tmp_path / "out").exists()  # nothing half-written
 
 
-def test_bad_options_and_config_are_usage_errors(tmp_path):
+def test_bad_options_are_usage_errors_and_a_bad_config_bad_input(tmp_path):
     r = live("--source", "sim:demo", "--smooth", "-1")
     assert r.returncode == 2 and "--smooth" in r.stderr
     r = live("--source", "sim:demo", "--filter", "nope")
@@ -185,7 +185,7 @@ def test_bad_options_and_config_are_usage_errors(tmp_path):
     cfg = tmp_path / "camera.toml"
     cfg.write_text("zoom = 3\n")
     r = live("--config", cfg, "--source", "sim:demo")
-    assert r.returncode == 2 and "unknown key 'zoom'" in r.stderr
+    assert r.returncode == 1 and f"{cfg}: unknown key 'zoom'" in r.stderr  # docs/live.md
     assert "Traceback" not in r.stderr
 
 
