@@ -108,7 +108,7 @@ class LightingDesign:
             "dominant": self.dominant.to_dict(),
             "ambient_sh": np.asarray(self.ambient_sh, dtype=float).tolist(),
             "integral": [float(v) for v in self.integral],
-            "about": "world frame: x right, y up, z toward the user (docs/conventions.md); "
+            "about": "world frame: x right, y up, z toward the user (camlight help conventions); "
                      "directions point from the object toward the light; rgb are sum L * Omega "
                      "(map radiance x sr); ambient_sh: three.js/WebXR basis and order, radiance, "
                      "the dominant light removed",

@@ -26,7 +26,7 @@ stream stopped delivering (last outputs kept); 130 Ctrl-C, 143 SIGTERM (outputs 
 
 The camera can be stated once in a config file (TOML; --config, $CAMLIGHT_CONFIG or
 ~/.config/camlight/camera.toml): source, fov, resolution, fps, mirrored, projection, widen,
-exposure_lock. Options on the command line win. See docs/live.md.
+exposure_lock. Options on the command line win. More: camlight help live.
 """
 
 
@@ -42,7 +42,7 @@ def add_parser(subparsers) -> None:
     src.add_argument("--config", type=Path, help="camera config file (TOML)")
     fov = src.add_mutually_exclusive_group()
     fov.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
-                     "common webcam; see docs/live.md for others)")
+                     "common webcam; camlight help live lists others)")
     add_fov_diagonal_argument(fov)
     src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                      help="the feed is mirrored (a selfie view)")
@@ -183,7 +183,7 @@ def run(args) -> int:
     if source_options.fov_deg is None and args.fov_diagonal is None:
         say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
             f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
-            f"docs/live.md for yours")
+            f"'camlight help live' for yours")
     source = open_source(spec, source_options, loop=args.loop)
     try:  # run_live closes the source; before it, an error must close it here
         for note in source.notes:

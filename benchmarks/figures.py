@@ -1,0 +1,171 @@
+"""Regenerate every figure the docs show, numbers and pictures, from camlight's own commands.
+
+    python benchmarks/figures.py --out figures/                       # everything, into figures/
+    python benchmarks/figures.py --out figures/ --skip-eval --frames 50   # a quick run
+    python benchmarks/figures.py --out figures/ --envmaps PANORAMAS/ --update-docs
+
+What it runs (each a `camlight` command, so the figures are what a user gets):
+
+- `camlight bench --json` -> bench.json, bench.png: the timing table of docs/filtering.md;
+- `camlight eval --json --widen 2 --hdr-camera --out` -> eval.json and a picture per panorama:
+  the results table of docs/evaluation.md and its pictures;
+- `camlight demo` -> the README's sheet (docs/images/demo-sheet.png);
+- `camlight render` with the recipe in docs/rendering.md -> docs/images/render.png;
+- `camlight lights --preview` on blender_city -> docs/images/lights-blender-city.png.
+
+Numbers in the docs live between markers, ``<!-- figures:NAME -->`` and
+``<!-- /figures:NAME -->``; this script writes those blocks from the JSON (BLOCKS below), and
+tests/test_figures.py checks that the tracked docs hold exactly what the tracked JSON gives, so
+no number goes stale. By default everything goes into --out; --update-docs also copies the
+JSON, the pictures and the rewritten blocks over the tracked files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: the tracked JSON each generated block is made from
+BENCH_JSON = ROOT / "benchmarks" / "results.json"
+EVAL_JSON = ROOT / "docs" / "eval_shared_envmaps.json"
+
+#: the render recipe of docs/rendering.md (the picture at its top)
+RENDER_ARGS = ["--mesh", "builtin:knot", "--size", "1024x640", "--yaw", "25", "--pitch", "15",
+               "--albedo", "0.7,0.42,0.25", "--f0", "0.05"]
+
+
+def bench_table(results: dict) -> str:
+    """The timing table of docs/filtering.md from `camlight bench --json`."""
+    def met(value, target, higher=False):
+        ok = value >= target if higher else value <= target
+        return f"{'>=' if higher else '<='} {target:g} ({'met' if ok else 'MISSED'})"
+
+    rows = [
+        "| | ms/frame | target |",
+        "|---|---|---|",
+        f"| (a) Monte Carlo, 50 samples | {results['mc_ms']:.1f} | |",
+        f"| (b) fast, with the 600 x 600 angular map | {results['fast_ms']:.2f} | "
+        f"{met(results['fast_ms'], 2.0)} |",
+        f"| (c) fast, maps + SH only | {results['fast_maps_only_ms']:.2f} | "
+        f"{met(results['fast_maps_only_ms'], 0.5)} |",
+    ]
+    if "default_maps_only_ms" in results:
+        rows.append(f"| (d) maps + SH, default extrapolation | "
+                    f"{results['default_maps_only_ms']:.2f} | |")
+    rows.append(f"| speed-up (a)/(b), (a)/(c) | {results['speedup_vs_mc']:.0f} x, "
+                f"{results['speedup_maps_only_vs_mc']:.0f} x | "
+                f"{met(results['speedup_vs_mc'], 20.0, higher=True)} |")
+    machine = results.get("machine", {})
+    rows += ["", f"{results['frames']} frames per mode, medians; load average "
+                 f"{machine.get('load_average_1min', float('nan')):.2f} on "
+                 f"{machine.get('cpus', '?')} cores; {results['seconds']:.0f} s in all."]
+    return "\n".join(rows)
+
+
+def eval_table(doc: dict) -> str:
+    """The results table of docs/evaluation.md from `camlight eval --json`."""
+    from camlight.cli.eval import markdown_table
+
+    return markdown_table(doc["modes"], doc["default_mode"])
+
+
+#: name -> (the doc holding the block, the JSON it is made from, how)
+BLOCKS = {
+    "bench": ("docs/filtering.md", BENCH_JSON, bench_table),
+    "eval": ("docs/evaluation.md", EVAL_JSON, eval_table),
+}
+
+_BLOCK = re.compile(r"(<!-- figures:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(\n<!-- /figures:(?P=name) -->)",
+                    re.S)
+
+
+def blocks_in(text: str) -> dict[str, str]:
+    """{name: body} of every generated block in a page."""
+    return {m.group("name"): m.group("body") for m in _BLOCK.finditer(text)}
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    """`text` with the block NAME's body replaced (ValueError if the page has none)."""
+    pattern = re.compile(rf"(<!-- figures:{re.escape(name)} -->\n).*?(\n<!-- /figures:"
+                         rf"{re.escape(name)} -->)", re.S)
+    if not pattern.search(text):
+        raise ValueError(f"no <!-- figures:{name} --> block")
+    return pattern.sub(lambda m: m.group(1) + body + m.group(2), text, count=1)
+
+
+def render_block(name: str, json_path: Path | None = None) -> str:
+    doc, default_json, make = BLOCKS[name]
+    return make(json.loads(Path(json_path or default_json).read_text()))
+
+
+def _camlight(*args: str) -> None:
+    cmd = [sys.executable, "-m", "camlight", *map(str, args)]
+    print("+ camlight " + " ".join(map(str, args)), file=sys.stderr, flush=True)
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    subprocess.run(cmd, check=True, env=env)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-o", "--out", type=Path, required=True, help="folder for every output")
+    ap.add_argument("--envmaps", type=Path, default=ROOT / "tests" / "data" / "envmaps",
+                    help="panoramas for bench's accuracy and for eval (default tests/data/"
+                         "envmaps; the docs' tables used 11 real panoramas)")
+    ap.add_argument("--frames", type=int, default=200, help="bench frames per mode")
+    ap.add_argument("--skip-bench", action="store_true")
+    ap.add_argument("--skip-eval", action="store_true", help="eval takes minutes a panorama")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="also copy the results over the tracked docs, pictures and JSON")
+    args = ap.parse_args(argv)
+    out = args.out
+    images = out / "images"
+    images.mkdir(parents=True, exist_ok=True)
+
+    _camlight("demo", "-o", out / "demo", "--seed", "0", "-q")
+    shutil.copy(out / "demo" / "sheet.png", images / "demo-sheet.png")
+    _camlight("render", *RENDER_ARGS, "--maps", out / "demo", "-o", images / "render.png", "-q")
+    city = args.envmaps / "blender_city.exr"
+    if city.exists():
+        _camlight("lights", city, "--count", "16", "--preview",
+                  images / "lights-blender-city.png", "-q")
+    jsons = {}
+    if not args.skip_bench:
+        _camlight("bench", "--frames", args.frames, "--envmaps", args.envmaps,
+                  "--json", out / "bench.json", "--picture", out / "bench.png")
+        jsons["bench"] = out / "bench.json"
+    if not args.skip_eval:
+        _camlight("eval", "--envmaps", args.envmaps, "--widen", "2", "--hdr-camera",
+                  "--json", out / "eval.json", "--out", images / "eval")
+        jsons["eval"] = out / "eval.json"
+    tables = [f"## {name}\n\n{render_block(name, path)}\n" for name, path in jsons.items()]
+    (out / "tables.md").write_text("\n".join(tables))
+    print(f"wrote {out}/ (tables.md: the docs' generated blocks)", file=sys.stderr)
+
+    if args.update_docs:
+        for picture in images.glob("*.png"):
+            shutil.copy(picture, ROOT / "docs" / "images" / picture.name)
+        if (images / "eval").is_dir():
+            for picture in (images / "eval").glob("*.png"):
+                shutil.copy(picture, ROOT / "docs" / "images" / "eval" / picture.name)
+        if "bench" in jsons:
+            shutil.copy(jsons["bench"], BENCH_JSON)
+            shutil.copy(out / "bench.png", ROOT / "benchmarks" / "bench.png")
+        if "eval" in jsons:
+            shutil.copy(jsons["eval"], EVAL_JSON)
+        for name in jsons:
+            page = ROOT / BLOCKS[name][0]
+            page.write_text(replace_block(page.read_text(), name, render_block(name)))
+        print("updated docs/, docs/images/ and the tracked JSON", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
