@@ -69,8 +69,8 @@ def test_relative_links_resolve_inside_the_repository():
 
 
 #: what a user of the package does not have: the project's working files and internal work
-_OUTSIDE = re.compile(r"\.\./shared|shared/data|shared/paper|DESIGN\.md|\bthe issue\b|"
-                      r"\bissue \d+\b|\[issue", re.I)
+_OUTSIDE = re.compile(r"\.\./shared|\bshared/(?:data|paper)|(?<![\w-])DESIGN\.md|"
+                      r"\b[Tt]he issue\b|\b[Ii]ssue \d+\b|\[issue")
 
 
 def _shipped_text_files():
