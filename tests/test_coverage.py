@@ -47,7 +47,7 @@ def test_turned_camera_turns_its_axis_and_keeps_its_fractions():
 
 def test_cone_seen_fraction_in_front_behind_and_on_the_edge():
     cam = Camera.from_degrees(800, 600, 62, 48)
-    assert cone_seen_fraction(cam, [0, 0, 1], 0.2) == 1.0           # well inside the frame
+    assert cone_seen_fraction(cam, [0, 0, 1], 0.2) == pytest.approx(1.0, abs=5e-3)  # inside
     assert cone_seen_fraction(cam, [0, 0, -2], 0.2) == 0.0          # behind the display
     edge = [-math.sin(math.radians(31)), 0, math.cos(math.radians(31))]  # the right edge
     assert cone_seen_fraction(cam, edge, 0.1) == pytest.approx(0.5, abs=0.02)

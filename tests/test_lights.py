@@ -253,7 +253,7 @@ def test_sheet_panels_have_distinct_letters_and_labels_without_a_ghost():
     from camlight.render.labels import draw_label, label_image
 
     letters = [label[1] for label in SHEET_LABELS]
-    assert letters == list("abcdef"[:len(SHEET_LABELS)])
+    assert letters == list("abcdefg"[:len(SHEET_LABELS)])
     label = label_image("(a) frame")
     assert label.min() == 24 and label.max() == 255
     assert (label[..., 0] == label[..., 1]).all() and (label[..., 1] == label[..., 2]).all()

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -60,7 +61,19 @@ def infer_projection(height: int, width: int, projection: str | None = None) -> 
 
 
 def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMap:
-    """Read an .exr or .hdr environment map; the projection is inferred (see module docs)."""
+    """Read an .exr or .hdr environment map; the projection is inferred (see module docs).
+
+    A folder is an estimate (what `camlight convert` and `camlight live` write): its filled
+    full-sphere radiance, DIR/radiance.exr (lat-long), is the map."""
+    if Path(path).is_dir():
+        radiance = Path(path) / "radiance.exr"
+        if not radiance.is_file():
+            raise InputError(f"{path}: a folder, but no radiance.exr in it (expected an estimate "
+                             "folder from 'camlight convert' or 'camlight live', or a map file)")
+        if projection not in (None, "latlong"):
+            raise UsageError(f"{path}: an estimate folder's radiance.exr is lat-long, not "
+                             f"{projection}")
+        return EnvMap(read_hdr_image(radiance), "latlong")
     data = read_hdr_image(path)
     name = infer_projection(data.shape[0], data.shape[1], projection)
     if name == "cross":
@@ -179,6 +192,7 @@ def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None
                        glossy=estimate.glossy + glossy,
                        sh_radiance=estimate.sh_radiance + sh, sh_irradiance=None)
 
+    add.radiance = fixed  # the added radiance itself (lat-long), for the filled radiance map
     return add
 
 

@@ -3,7 +3,7 @@
 A webcam of 62 x 48 degrees sees 6.7% of the sphere's solid angle (the fraction of the angular
 map's *pixels* it covers, 2.2%, is a different and misleading figure: the angular map's pixels
 are not of equal solid angle). Three figures, each a solid-angle integral over the directions
-the camera sees (S), computed on a fine angular grid and cached per camera:
+the camera sees (S), integrated over the camera's image plane and cached per camera:
 
 - ``seen_solid_angle_fraction`` = |S| / (4 pi);
 - ``view_axis_diffuse_seen_fraction`` = (1/pi) int_S max(0, a.w) dw, the share of the cosine
@@ -24,13 +24,11 @@ import numpy as np
 
 from ._checks import as_directions
 from .camera import Camera
-from .projections import get_projection
 
 __all__ = ["Coverage", "camera_coverage", "cone_seen_fraction"]
 
-#: side of the angular grid the integrals are taken on: the solid angle of 62 x 48 degrees
-#: comes out within 0.1% of the closed form 4 asin(sin(gx/2) sin(gy/2))
-GRID = 1024
+#: cells across the frame (and in proportion down it) of the quadrature over the image plane
+GRID_COLUMNS = 512
 
 
 @dataclass(frozen=True)
@@ -47,30 +45,47 @@ class Coverage:
                 "view_axis": list(self.view_axis)}
 
 
-@functools.lru_cache(maxsize=2)
-def _grid() -> tuple[np.ndarray, np.ndarray]:
-    proj = get_projection("angular")
-    dirs, valid = proj.pixel_directions(GRID, GRID)
-    omega = proj.solid_angles(GRID, GRID)
-    return dirs[valid], omega[valid]
-
-
 @functools.lru_cache(maxsize=8)
-def _seen(camera: Camera) -> np.ndarray:
-    dirs, _ = _grid()
-    _, _, seen = camera.direction_to_pixel(dirs)
-    return seen
+def _frame_quadrature(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """(world directions (K, 3), solid angles (K,)) of a midpoint grid over the camera's image
+    plane: the integrand is smooth there and the frame's edge is the grid's, so the sums are
+    exact to O(cell^2).
+
+    Notes
+    -----
+    In normalized coordinates p, q in [-1, 1]: a pinhole camera has a = p tan(gx/2),
+    b = q tan(gy/2) and dw = da db / (1 + a^2 + b^2)^(3/2); an equidistant one alpha = p gx/2,
+    beta = q gy/2, theta = hypot(alpha, beta) and dw = (sin theta / theta) dalpha dbeta.
+    """
+    nx = GRID_COLUMNS
+    ny = max(1, int(round(nx * camera.height / camera.width)))
+    p = (np.arange(nx) + 0.5) / nx * 2 - 1
+    q = (np.arange(ny) + 0.5) / ny * 2 - 1
+    pp, qq = np.meshgrid(p, q)
+    gx, gy = camera.fov_x_eff, camera.fov_y_eff
+    if camera.model == "pinhole":
+        tx, ty = math.tan(gx / 2), math.tan(gy / 2)
+        a, b = pp * tx, qq * ty
+        omega = (2 * tx / nx) * (2 * ty / ny) / (1 + a * a + b * b) ** 1.5
+    else:
+        alpha, beta = pp * gx / 2, qq * gy / 2
+        theta = np.hypot(alpha, beta)
+        omega = (gx / nx) * (gy / ny) * np.sinc(theta / math.pi)  # sin(theta) / theta
+    # pixel coordinates of the same points (centres at integers, edges at -1/2 and W - 1/2)
+    cols = (pp + 1) / 2 * camera.width - 0.5
+    rows = (1 - qq) / 2 * camera.height - 0.5
+    dirs = camera.pixel_to_direction(rows, cols)
+    return dirs.reshape(-1, 3), omega.ravel()
 
 
 def camera_coverage(camera: Camera) -> Coverage:
     """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`."""
-    dirs, omega = _grid()
-    seen = _seen(camera)
+    dirs, omega = _frame_quadrature(camera)
     axis = camera.world_from_camera @ np.array([0.0, 0.0, 1.0])
-    cos = np.maximum(dirs[seen] @ axis, 0.0)
+    cos = np.maximum(dirs @ axis, 0.0)
     return Coverage(
-        seen_solid_angle_fraction=float(omega[seen].sum() / (4 * math.pi)),
-        view_axis_diffuse_seen_fraction=float(min(1.0, (cos * omega[seen]).sum() / math.pi)),
+        seen_solid_angle_fraction=float(min(1.0, omega.sum() / (4 * math.pi))),
+        view_axis_diffuse_seen_fraction=float(min(1.0, (cos * omega).sum() / math.pi)),
         view_axis=tuple(float(v) for v in axis))
 
 
@@ -79,10 +94,6 @@ def cone_seen_fraction(camera: Camera, direction, cone_rad: float) -> float:
     that `camera` sees, by solid angle, in [0, 1]."""
     d = as_directions(direction, "direction").reshape(3)
     d = d / np.linalg.norm(d)
-    dirs, omega = _grid()
-    inside = dirs @ d >= math.cos(cone_rad)
-    total = omega[inside].sum()
-    if total <= 0:  # a cone narrower than the grid: the direction itself
-        _, _, seen = camera.direction_to_pixel(d[None])
-        return float(seen[0])
-    return float(omega[inside & _seen(camera)].sum() / total)
+    dirs, omega = _frame_quadrature(camera)
+    cone = 2 * math.pi * (1 - math.cos(cone_rad))
+    return float(min(1.0, omega[dirs @ d >= math.cos(cone_rad)].sum() / cone))

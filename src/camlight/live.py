@@ -46,6 +46,7 @@ from .errors import CamlightError, InputError, UsageError
 from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
+from .radiance import radiance_map
 from .sources import Frame, Source, SourceLostError
 
 __all__ = [
@@ -84,7 +85,7 @@ EXIT_CODES = {
 #: what each output folder holds by default: the lighting only (outputs.write_estimate with
 #: camera_images False); none of these is a picture of what the camera faced
 MAP_FILES = ("known.png", "diffuse.exr", "diffuse.png", "glossy.exr", "glossy.png", "alpha.exr",
-             "alpha.png", "estimate.json")
+             "alpha.png", "radiance.exr", "radiance.png", "estimate.json")
 #: added with --keep-frames (LiveOptions.keep_frames): the frame and the virtual mirror ball
 FRAME_FILES = ("angular.exr", "angular.png", "frame.png")
 
@@ -199,13 +200,13 @@ def dominant_light(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> d
 
 
 def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray,
-               keep_frames: bool = False) -> None:
+               keep_frames: bool = False, radiance: EnvMap | None = None) -> None:
     """Write one (smoothed) estimate to `folder` as `camlight convert` does
     (`outputs.write_estimate`, without the sheet, and without the camera's images unless
     `keep_frames`): every file moved into place whole, the frame's record (frame index, time,
     dominant light, exposure) added to estimate.json."""
     write_estimate(estimate, frame_linear, folder, extra=record, sheet=False,
-                   camera_images=keep_frames)
+                   camera_images=keep_frames, radiance=radiance)
 
 
 # -- threads -------------------------------------------------------------------------------
@@ -294,9 +295,11 @@ class _Writer:
     over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
 
     def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0,
-                 keep_frames: bool = False):
+                 keep_frames: bool = False, added_radiance: EnvMap | None = None):
         self.out_dir = out_dir
         self.keep_frames = keep_frames
+        #: the lat-long radiance of maps added to every estimate (combine.live_addition)
+        self.added_radiance = added_radiance
         self.numbered = numbered
         self.min_period_s = 1.0 / max_hz if max_hz > 0 and not numbered else 0.0
         self.error: BaseException | None = None
@@ -355,7 +358,13 @@ class _Writer:
                         pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
-                write_maps(folder, record, estimate, frame_linear, self.keep_frames)
+                # the written frame's filled radiance (not smoothed: it is made here, for the
+                # frames written, at most write_hz a second), plus any added maps
+                radiance = radiance_map(pipeline, frame_linear, estimate)
+                if self.added_radiance is not None:
+                    added = self.added_radiance.convert("latlong", radiance.shape[0])
+                    radiance = EnvMap(radiance.data + added.data, "latlong")
+                write_maps(folder, record, estimate, frame_linear, self.keep_frames, radiance)
                 self.written += 1
         except BaseException as exc:
             self.error = exc
@@ -440,7 +449,8 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
         if not os.access(out, os.W_OK):
             raise InputError(f"--out {out}: permission denied")
         writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz,
-                         keep_frames=options.keep_frames)
+                         keep_frames=options.keep_frames,
+                         added_radiance=getattr(hook, "radiance", None))
     n_out = pipeline.settings.output_size
     out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)
     smoother = ExponentialSmoother(options.smooth_half_life_s)

@@ -21,7 +21,8 @@ import cv2
 import numpy as np
 
 from .colour import auto_exposure, to_preview
-from .coverage import camera_coverage
+from .coverage import camera_coverage, cone_seen_fraction
+from .envmap import EnvMap
 from .io import write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .projections import get_projection
@@ -35,7 +36,7 @@ PANEL = 256
 
 #: the sheet's panels, left to right, one letter each
 SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glossy",
-                "(e) diffuse sphere", "(f) glossy sphere")
+                "(e) diffuse sphere", "(f) glossy sphere", "(g) filled radiance")
 
 
 def estimate_summary(estimate: Estimate) -> dict:
@@ -71,9 +72,12 @@ def _panel(image_rgb8: np.ndarray, label: str, height: int = PANEL,
     return draw_label(np.ascontiguousarray(panel), label)
 
 
-def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) -> np.ndarray:
+def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float,
+               radiance: EnvMap | None = None, dominant: dict | None = None) -> np.ndarray:
     """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
-    (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them."""
+    (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them, and with a
+    radiance map (g) the filled radiance, its dominant light ringed and labelled with how much
+    of it the camera saw (red: invented by the fill)."""
     diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
     glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
     nearest = cv2.INTER_NEAREST
@@ -82,11 +86,26 @@ def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) ->
               (diffuse_sphere, cv2.INTER_AREA), (glossy_sphere, cv2.INTER_AREA)]
     panels = [_panel(to_preview(image, exposure), label, interpolation=interpolation)
               for (image, interpolation), label in zip(images, SHEET_LABELS)]
+    if radiance is not None:
+        panels.append(_radiance_panel(radiance, exposure, dominant))
     gap = np.full((PANEL, 4, 3), 32, dtype=np.uint8)
     row = []
     for p in panels:
         row += [p, gap]
     return np.concatenate(row[:-1], axis=1)
+
+
+def dominant_light_summary(radiance: EnvMap, camera) -> dict:
+    """The dominant light of the filled radiance (camlight.lights.dominant_light) and how much
+    of its cone the camera saw: 0 means the fill invented it (behind the display, say)."""
+    from .lights import DEFAULT_CONE_RAD, dominant_light
+
+    light = dominant_light(radiance, DEFAULT_CONE_RAD)
+    seen = cone_seen_fraction(camera, light.direction, light.cone_rad)
+    out = light.to_dict()
+    out["seen_fraction"] = round(seen, 4)
+    out["source"] = "seen" if seen >= 0.5 else "fill"
+    return out
 
 
 def known_mask(estimate: Estimate) -> np.ndarray:
@@ -98,6 +117,23 @@ def known_mask(estimate: Estimate) -> np.ndarray:
     dirs, valid = get_projection("angular").pixel_directions(m, m)
     _, _, seen = estimate.camera.direction_to_pixel(dirs)
     return valid & seen
+
+
+def _radiance_panel(radiance: EnvMap, exposure: float, dominant: dict | None) -> np.ndarray:
+    from .lights import direction_to_latlong_pixel
+
+    panel = _panel(to_preview(radiance.data, exposure), SHEET_LABELS[6],
+                   interpolation=cv2.INTER_LINEAR)
+    if dominant is not None:
+        h, w = panel.shape[:2]
+        row, col = direction_to_latlong_pixel(np.asarray(dominant["direction"]), h, w)
+        seen = dominant["seen_fraction"]
+        colour = (60, 220, 60) if dominant["source"] == "seen" else (255, 50, 50)
+        cv2.circle(panel, (int(round(col)), int(round(row))), 10, colour, 2, cv2.LINE_AA)
+        text = (f"dominant light: {100 * seen:.0f}% seen" if dominant["source"] == "seen"
+                else f"dominant light: {100 * seen:.0f}% seen, invented by the fill")
+        draw_label(panel, text, (4, h - 24))
+    return panel
 
 
 def _preview_exposure(frame_linear: np.ndarray) -> float:
@@ -114,19 +150,29 @@ CAMERA_IMAGE_FILES = ("angular.exr", "angular.png", "frame.png", "sheet.png")
 
 def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | os.PathLike,
                    extra: dict | None = None, sheet: bool = True,
-                   camera_images: bool = True) -> list[Path]:
+                   camera_images: bool = True, radiance: EnvMap | None = None) -> list[Path]:
     """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths.
 
     With `camera_images` False only the lighting is written: none of CAMERA_IMAGE_FILES (the
     frame, the virtual mirror ball and the sheet that shows both), so the folder holds no
-    picture of what the camera faced; the filtered maps are blurred by their lobes."""
+    picture of what the camera faced; the filtered maps are blurred by their lobes.
+
+    `radiance` (camlight.radiance.radiance_map: the seen part and the fill, lat-long) is
+    written as radiance.exr and radiance.png, with its dominant light in estimate.json."""
     out_dir = Path(out_dir)
     exposure = _preview_exposure(frame_linear)
     summary = estimate_summary(estimate)
     summary["preview_exposure"] = exposure
     summary.update(extra or {})
-    sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet and camera_images \
-        else None
+    dominant = None
+    if radiance is not None:
+        summary["radiance"] = {"file": "radiance.exr", "projection": "latlong",
+                               "size": [radiance.shape[1], radiance.shape[0]],
+                               "what": "the seen radiance and the fill's, full sphere, linear"}
+        # the filled map's dominant light, with how much of it the camera saw
+        summary["dominant_light"] = dominant = dominant_light_summary(radiance, estimate.camera)
+    sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
+        if sheet and camera_images else None
 
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
@@ -145,6 +191,9 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
         write_png(tmp / "alpha.png", np.round(np.clip(estimate.alpha, 0, 1) * 255).astype(np.uint8))
         if sheet_img is not None:
             write_png(tmp / "sheet.png", sheet_img)
+        if radiance is not None:
+            write_hdr_image(tmp / "radiance.exr", radiance.data)
+            write_png(tmp / "radiance.png", radiance.data, exposure)
         write_json(tmp / "estimate.json", summary)
         out_dir.mkdir(parents=True, exist_ok=True)
         written = []

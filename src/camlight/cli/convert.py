@@ -9,6 +9,7 @@ from pathlib import Path
 from ..io import read_frame
 from ..outputs import write_estimate
 from ..pipeline import Pipeline
+from ..radiance import radiance_map
 from ._common import add_camera_arguments, add_pipeline_arguments, camera_from_args, \
     settings_from_args
 
@@ -31,7 +32,8 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0])
     pipeline = Pipeline(camera, settings_from_args(args))
     estimate = pipeline.process(frame_linear)
-    return write_estimate(estimate, frame_linear, out, extra)
+    radiance = radiance_map(pipeline, frame_linear, estimate)
+    return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -26,7 +26,8 @@ def add_parser(subparsers) -> None:
                     "angle), the dominant light (direction, colour, intensity) and the ambient "
                     "SH with the dominant light removed. Prints a summary; --json, --gltf "
                     "(KHR_lights_punctual directional lights) and --preview write files.")
-    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
+    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr), or an estimate "
+                   "folder (what convert and live write: its filled radiance.exr)")
     add_projection_argument(p)
     p.add_argument("--count", type=positive_int, default=16,
                    help="number of median-cut lights (default 16)")
@@ -76,10 +77,17 @@ def run(args: argparse.Namespace) -> int:
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
+    doc = design.to_dict()
+    seen = _seen_fraction(args.map, dom)
+    if seen is not None:  # an estimate folder: how much of the dominant light the camera saw
+        doc["dominant"]["seen_fraction"] = seen
+        print(f"dominant light: {100 * seen:.0f}% of its cone seen by the camera"
+              f"{'' if seen >= 0.5 else '; the rest is the fill of unseen directions'}",
+              file=summary)
     if args.json == "-":
-        write_json_stdout(design.to_dict())
+        write_json_stdout(doc)
     elif args.json:
-        write_json(args.json, design.to_dict())
+        write_json(args.json, doc)
         print(f"wrote {args.json}", file=sys.stderr)
     if args.gltf:
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
@@ -91,6 +99,34 @@ def run(args: argparse.Namespace) -> int:
         write_png(args.preview, lights_preview(to_latlong(envmap), design))
         print(f"wrote {args.preview}", file=sys.stderr)
     return 0
+
+
+def _seen_fraction(path, dominant) -> float | None:
+    """For an estimate folder, the share of the dominant light's cone its camera saw."""
+    from pathlib import Path
+
+    meta = Path(path) / "estimate.json"
+    if not meta.is_file():
+        return None
+    from ..camera import Camera
+    from ..coverage import cone_seen_fraction
+    import json
+
+    try:
+        cam = json.loads(meta.read_text()).get("camera")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(cam, dict):
+        return None
+    try:
+        camera = Camera.from_degrees(
+            cam["width"], cam["height"], cam["fov_x_deg"], cam["fov_y_deg"],
+            model=cam.get("model", "pinhole"), mirrored=bool(cam.get("mirrored", False)),
+            widen=float(cam.get("widen", 1.0)), yaw_deg=float(cam.get("yaw_deg", 0.0)),
+            pitch_deg=float(cam.get("pitch_deg", 0.0)), roll_deg=float(cam.get("roll_deg", 0.0)))
+    except (KeyError, TypeError, ValueError):
+        return None
+    return round(cone_seen_fraction(camera, dominant.direction, dominant.cone_rad), 4)
 
 
 def _fmt(v) -> str:

@@ -1,0 +1,140 @@
+"""The estimate's full-sphere radiance: what the camera saw, and the fill everywhere else.
+
+`radiance_map(pipeline, frame)` gives the filled environment map an engine takes (cube faces,
+GGX mips, SH, lights): a lat-long map (docs/conventions.md: centre +z, right toward -x), 256 x
+128 by default, linear RGB in the frame's units. Each pixel is the mean radiance over its solid
+angle, computed on a SUPERSAMPLE x SUPERSAMPLE grid of sub-directions:
+
+    R(pixel) = (1/S) sum_s  [ L_frame(w_s)   if the camera sees w_s
+                              F(w_s)         otherwise ]
+
+with L_frame the frame read bilinearly (as the pipeline reads it) and F the fill's radiance, the
+same F whose lobe integrals make the fill's X (camlight.extrapolation): a constant for
+``average`` and ``constant``, the frame's nearest border pixel for ``border``, an elevation
+profile for ``elevation``, the predicted order-2 SH (floored as the fill floors it) for
+``prior``. Filtering R with the diffuse and glossy lobes gives back the estimate's diffuse and
+glossy maps (tests/test_radiance.py states by how much: the fills' X(d) integrate F over the
+whole lobe where R holds it only on the unseen part).
+
+256 x 128 pixels are 1.4 degrees wide, about a tenth of the glossy lobe's half width (12
+degrees at the half maximum of cos^32): enough for the maps and a GGX chain down to roughness
+~0.1, and small enough to write ten times a second. Larger: `height`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Callable
+
+import cv2
+import numpy as np
+
+from .camera import Camera
+from .envmap import EnvMap
+from .projections import get_projection
+
+__all__ = ["RADIANCE_HEIGHT", "SUPERSAMPLE", "fill_radiance", "radiance_map"]
+
+#: rows of the lat-long radiance map (twice as many columns)
+RADIANCE_HEIGHT = 128
+#: sub-directions per pixel side
+SUPERSAMPLE = 4
+
+#: F(dirs (K, 3)) -> (K, 3) float32 linear RGB
+FillRadiance = Callable[[np.ndarray], np.ndarray]
+
+
+class _Grid:
+    """Per camera and size: the sub-directions, where the frame is read at each (or -16 where
+    the camera does not see it), the border pixel read there instead, and the seen share."""
+
+    def __init__(self, camera: Camera, height: int):
+        ss = SUPERSAMPLE
+        h, w = height, 2 * height
+        latlong = get_projection("latlong")
+        sub, _ = latlong.pixel_directions(h * ss, w * ss)
+        rows, cols, seen = camera.direction_to_pixel(sub)
+        cw, ch = camera.width, camera.height
+        self.map_x = np.where(seen, np.clip(cols, 0, cw - 1), -16).astype(np.float32)
+        self.map_y = np.where(seen, np.clip(rows, 0, ch - 1), -16).astype(np.float32)
+        b_rows, b_cols = camera.border_pixel(sub)
+        self.border_x = np.where(seen, -16, b_cols).astype(np.float32)
+        self.border_y = np.where(seen, -16, b_rows).astype(np.float32)
+        self.seen_fraction = seen.reshape(h, ss, w, ss).mean(axis=(1, 3)).astype(np.float32)
+        self.dirs, _ = latlong.pixel_directions(h, w)
+        self.shape = (h, w)
+
+
+@functools.lru_cache(maxsize=4)
+def _grid(camera: Camera, height: int) -> _Grid:
+    return _Grid(camera, height)
+
+
+def _area_mean(sub_rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The mean of each SUPERSAMPLE x SUPERSAMPLE block (INTER_AREA at an integer factor)."""
+    h, w = shape
+    return cv2.resize(sub_rgb, (w, h), interpolation=cv2.INTER_AREA)
+
+
+def radiance_map(pipeline, frame_linear: np.ndarray, estimate=None,
+                 height: int = RADIANCE_HEIGHT) -> EnvMap:
+    """The full-sphere radiance of `pipeline`'s estimate of `frame_linear`: a lat-long EnvMap
+    (height x 2 height, float32, linear RGB in the frame's units).
+
+    Parameters
+    ----------
+    pipeline : the camlight.pipeline.Pipeline that made (or makes) the estimate; its camera and
+        fill say what was seen and what fills the rest.
+    frame_linear : the linear frame (H, W, 3) the estimate was made from.
+    estimate : that estimate (its filter result gives the ``average`` fill's colour); None
+        makes it.
+    height : rows of the map (default RADIANCE_HEIGHT, 128).
+    """
+    frame = pipeline.check_frame(frame_linear)
+    if estimate is None:
+        estimate = pipeline.process(frame, maps_only=True)
+    grid = _grid(pipeline.camera, int(height))
+    seen_part = _area_mean(cv2.remap(frame, grid.map_x, grid.map_y, cv2.INTER_LINEAR,
+                                     borderMode=cv2.BORDER_CONSTANT, borderValue=0), grid.shape)
+    fill = fill_radiance(pipeline, frame, estimate)
+    if fill is None:  # a prefill (border) fill: the frame's border pixel, per sub-direction
+        unseen_part = _area_mean(cv2.remap(frame, grid.border_x, grid.border_y,
+                                           cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                                           borderValue=0), grid.shape)
+    else:
+        f = np.asarray(fill(grid.dirs.reshape(-1, 3)), np.float32).reshape(grid.shape + (3,))
+        unseen_part = (1.0 - grid.seen_fraction)[..., None] * f
+    return EnvMap((seen_part + unseen_part).astype(np.float32), "latlong")
+
+
+def fill_radiance(pipeline, frame_linear: np.ndarray, estimate) -> FillRadiance | None:
+    """F, the radiance the pipeline's fill gives the unseen directions of this frame, as a
+    function of directions; None for a fill that completes the frame from its border."""
+    from .extrapolation import (PRIOR_FLOOR, LightingPrior, elevation_profile, frame_features)
+
+    ext = pipeline.settings.extrapolation
+    if ext.prefill:
+        return None
+    angular, known = pipeline.angular_map(frame_linear)
+    if ext.mode in ("average", "constant"):
+        x = ext.fill_value(estimate.filtered, angular, known)
+        return lambda dirs: np.broadcast_to(x, (len(dirs), 3))
+    if ext.mode == "elevation":
+        profile = np.asarray(elevation_profile(angular, known), np.float32)
+        bins = profile.shape[0]
+
+        def by_elevation(dirs):
+            elev = np.arcsin(np.clip(dirs[:, 1], -1, 1))
+            i = np.clip(((elev + math.pi / 2) / math.pi * bins).astype(int), 0, bins - 1)
+            return profile[i]
+        return by_elevation
+    prior = ext.prior if ext.prior is not None else LightingPrior.shipped()
+    features = frame_features(angular, known)
+    coeffs = prior.coefficients(*features)
+    floor = PRIOR_FLOOR * features[1]
+
+    def by_sh(dirs):
+        from .sh import sh_basis
+        return np.maximum(sh_basis(dirs) @ coeffs, floor).astype(np.float32)
+    return by_sh

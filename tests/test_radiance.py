@@ -1,0 +1,143 @@
+"""The filled radiance map: the seen part is the frame's radiance, the rest the fill's, and
+filtering it gives back the estimate's diffuse and glossy maps."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from camlight import cli
+from camlight.camera import Camera
+from camlight.capture import simulate_webcam
+from camlight.envmap import EnvMap
+from camlight.extrapolation import parse_extrapolation
+from camlight.filtering.reference import exact_maps
+from camlight.io import read_hdr_image
+from camlight.outputs import dominant_light_summary
+from camlight.pipeline import Pipeline, Settings
+from camlight.projections import get_projection
+from camlight.radiance import radiance_map
+
+N = 32
+CAMERA = Camera.from_degrees(400, 300, 62, 48)
+
+#: rel. RMSE of filtered(radiance) against the estimate's maps, (diffuse, glossy), per fill.
+#: The constant fills agree up to quadrature (measured 1e-4..5e-4 at 800x600 / 64 px); border
+#: up to its border pixels' bilinear reads (2e-3 / 9e-3); the directional fills' X(d) integrate
+#: F over the whole lobe, where the radiance holds F only on the unseen part (2-3% measured).
+TOLERANCES = {"average": (2e-3, 4e-3), "constant:0.3,0.2,0.1": (2e-3, 4e-3),
+              "border": (1e-2, 3e-2), "elevation": (5e-2, 5e-2), "prior": (6e-2, 5e-2)}
+
+
+@pytest.fixture(scope="module")
+def frame(apartment):
+    return simulate_webcam(apartment, CAMERA, yaw_rad=math.radians(40)).linear
+
+
+def _rel_rmse(a, b, valid):
+    return float(np.sqrt(((a[valid] - b[valid]) ** 2).mean() / (b[valid] ** 2).mean()))
+
+
+@pytest.mark.parametrize("mode", list(TOLERANCES))
+def test_filtered_radiance_equals_the_estimates_maps(frame, mode):
+    pipe = Pipeline(CAMERA, Settings(angular_size=300, output_size=N,
+                                     extrapolation=parse_extrapolation(mode)))
+    estimate = pipe.process(frame)
+    radiance = radiance_map(pipe, frame, estimate)
+    assert radiance.projection == "latlong" and radiance.shape == (128, 256)
+    assert radiance.data.dtype == np.float32 and np.isfinite(radiance.data).all()
+    diffuse, glossy = exact_maps(radiance, N, 32.0)
+    _, valid = get_projection("angular").pixel_directions(N, N)
+    tol_d, tol_g = TOLERANCES[mode]
+    assert _rel_rmse(diffuse, estimate.diffuse, valid) < tol_d
+    assert _rel_rmse(glossy, estimate.glossy, valid) < tol_g
+
+
+def test_seen_part_is_the_scene_and_the_rest_the_fill(apartment):
+    """An HDR (unclipped) frame: where the camera sees a whole pixel the radiance is the
+    panorama's own (turned by the yaw, times the exposure); where it sees nothing, the constant
+    fill exactly."""
+    yaw = math.radians(-30)
+    sim = simulate_webcam(apartment, CAMERA, yaw_rad=yaw, hdr=True, supersample=4)
+    pipe = Pipeline(CAMERA, Settings(angular_size=300, output_size=N,
+                                     extrapolation=parse_extrapolation("constant:0.5,0.25,2")))
+    radiance = radiance_map(pipe, sim.linear)
+    truth = apartment.rotated(yaw).convert("latlong", 128).data * sim.exposure
+    dirs, _ = get_projection("latlong").pixel_directions(128, 256)
+    # pixels well inside the frame (every sub-direction seen) and well outside it
+    inside = np.ones((128, 256), bool)
+    outside = np.zeros((128, 256), bool)
+    for dy in (-1, 0, 1):  # 0.03 rad: more than a pixel (0.025 rad) each way
+        for dx in (-1, 0, 1):
+            off = dirs + 0.03 * np.array([dx, dy, 0.0])
+            seen = CAMERA.direction_to_pixel(off / np.linalg.norm(off, axis=-1, keepdims=True))[2]
+            inside &= seen
+            outside |= seen
+    outside = ~outside
+    assert inside.sum() > 200 and outside.sum() > 20000
+    def rel(reference):
+        return np.abs(radiance.data[inside] - reference[inside]).mean() / truth[inside].mean()
+    # sampling differs (the frame's pixels against the panorama's area mean): a few percent;
+    # the mirrored scene (a flipped convention) is several times further off
+    assert rel(truth) < 0.06
+    assert rel(apartment.rotated(-yaw).convert("latlong", 128).data * sim.exposure) > 3 * rel(truth)
+    assert rel(truth[:, ::-1]) > 3 * rel(truth)
+    np.testing.assert_allclose(radiance.data[outside], np.broadcast_to([0.5, 0.25, 2.0],
+                                                                       (outside.sum(), 3)),
+                               rtol=1e-6)
+
+
+def test_dominant_light_says_whether_the_camera_saw_it():
+    """A lamp in front of the camera is seen; one behind the display was invented by a fill."""
+    ll = get_projection("latlong")
+    dirs, _ = ll.pixel_directions(64, 128)
+    for lamp, seen in (([0.0, 0.1, 1.0], True), ([0.0, 0.2, -1.0], False)):
+        lamp = np.asarray(lamp) / np.linalg.norm(lamp)
+        data = np.full((64, 128, 3), 0.1, np.float32)
+        data[dirs @ lamp > math.cos(math.radians(6))] = 50.0
+        light = dominant_light_summary(EnvMap(data, "latlong"), CAMERA)
+        assert np.degrees(np.arccos(np.clip(np.dot(light["direction"], lamp), -1, 1))) < 5
+        assert (light["seen_fraction"] > 0.9) if seen else (light["seen_fraction"] == 0.0)
+        assert light["source"] == ("seen" if seen else "fill")
+
+
+def test_estimate_folder_goes_to_an_engine(tmp_path, frame, capsys):
+    """convert writes radiance.exr; export, lights and combine read the folder itself."""
+    from camlight.io import write_png
+    from camlight.colour import to_preview
+
+    write_png(tmp_path / "f.png", to_preview(frame, 1.0))
+    out = tmp_path / "est"
+    assert cli.main(["convert", str(tmp_path / "f.png"), "--fov", "62x48", "-o", str(out),
+                     "--size", "16", "-q"]) == 0
+    radiance = read_hdr_image(out / "radiance.exr")
+    assert radiance.shape == (128, 256, 3)
+    meta = json.loads((out / "estimate.json").read_text())
+    assert meta["radiance"]["projection"] == "latlong"
+    assert {"direction", "seen_fraction", "source"} <= set(meta["dominant_light"])
+    faces = tmp_path / "faces"
+    assert cli.main(["export", str(out), "--format", "cube-faces", "-o", str(faces), "-q"]) == 0
+    assert sorted(p.name for p in faces.glob("*.exr")) == [
+        "nx.exr", "ny.exr", "nz.exr", "px.exr", "py.exr", "pz.exr"]
+    assert cli.main(["export", str(out), "--format", "sh-json", "-o",
+                     str(tmp_path / "sh.json"), "-q"]) == 0
+    sh = json.loads((tmp_path / "sh.json").read_text())["threejs"]["coefficients"]
+    # the SH of the filled map, not of the mostly-black mirror ball: within a few % of the
+    # estimate's own (the fill's X(d) approximation)
+    np.testing.assert_allclose(sh[0], meta["sh_radiance"][0], rtol=0.05)
+    assert cli.main(["lights", str(out), "--count", "4", "-o", "-", "-q"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert 0.0 <= doc["dominant"]["seen_fraction"] <= 1.0
+    assert cli.main(["combine", str(out), str(out), "--weights", "0.5,0.5", "-o",
+                     str(tmp_path / "c.exr"), "-q"]) == 0
+    np.testing.assert_allclose(read_hdr_image(tmp_path / "c.exr"), radiance, rtol=1e-5,
+                               atol=1e-7)
+    # a folder without radiance.exr: one line, exit 1
+    (tmp_path / "empty").mkdir()
+    assert cli.main(["export", str(tmp_path / "empty"), "--format", "cube-faces", "-o",
+                     str(tmp_path / "f2")]) == 1
+    err = capsys.readouterr().err
+    assert "no radiance.exr" in err and err.count("\n") == 1
