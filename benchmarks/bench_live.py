@@ -1,5 +1,5 @@
 """Frames per second and latency of the live loop on a 640x480 video file, as fast as
-possible, smoothing on, decoding included (issue 5's target: at least 200 fps).
+possible, smoothing on, decoding included (the target: at least 200 fps).
 
     python benchmarks/bench_live.py [--video PATH] [--filter NAME] [--frames N] [--out DIR]
 

@@ -1,4 +1,4 @@
-"""Frames in: still images, and a webcam simulated from a panorama (DESIGN.md, "Evaluation",
+"""Frames in: still images, and a webcam simulated from a panorama (docs/evaluation.md, "Protocol",
 step 2). Live sources (cameras, video files, image sequences) build on these."""
 
 from __future__ import annotations

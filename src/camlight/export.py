@@ -2,7 +2,7 @@
 
 Cube faces
     Six square images named px nx py ny pz nz (+X, -X, +Y, -Y, +Z, -Z), each in the OpenGL
-    cube-map orientation of DESIGN.md's table (projections/cube.py): uploaded to a GL cube
+    cube-map orientation of the GL specification's table (docs/conventions.md, projections/cube.py): uploaded to a GL cube
     texture as they are, top row first, and sampled with a world direction w they return L(w).
     `flip_x` mirrors the world's x axis, L'(x, y, z) = L(-x, y, z), for engines that mirror
     (left-handed frames such as DirectX-style engines, or an engine whose skybox appears
@@ -173,7 +173,7 @@ def sh_forms(coeffs: np.ndarray) -> dict:
       multiplies ARCore's ambient coefficients by its `sphericalHarmonicFactors`:
       F_k = L_k K_k A_l / pi, with A_l = pi, 2 pi / 3, pi / 4. The shader then computes
       D(n) = sum_k F_k p_k(n) = E(n) / pi, the radiance a white Lambertian surface reflects
-      (DESIGN.md's diffuse map), with no further constants.
+      (the diffuse map D of docs/conventions.md), with no further constants.
     - ``arcore_raw``: s_k L_k, the radiance coefficients in the Condon-Shortley basis s_k Y_k
       (Filament's `CubemapSH::computeSH`, ARCore's `getEnvironmentalHdrAmbientSphericalHarmonics`
       as its sample's factors imply), so that arcore_raw * ARCore's factors = ``filament``.

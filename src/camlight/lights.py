@@ -4,7 +4,7 @@ Paper section 6.3 (the captured lighting as a lighting-design tool, after Cohen 
 2001); docs/lighting-design.md.
 
 Median cut (Debevec 2005, "A Median Cut Algorithm for Light Probe Sampling"), on a lat-long map
-with per-pixel solid angles Omega_ij (DESIGN.md):
+with per-pixel solid angles Omega_ij (docs/conventions.md):
 
 1. The whole map is one region, given N lights.
 2. A region given k >= 2 lights is cut along its longer side -- the height is (rows) pi / H, the

@@ -8,7 +8,7 @@
 
 Coefficients are of radiance, shape (9, 3) (RGB interleaved per coefficient). Irradiance
 E(n) = sum_l A_l L_lm Y_lm(n) with A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4 (Ramamoorthi and
-Hanrahan 2001); the Lambertian diffuse map of DESIGN.md is D(n) = E(n) / pi.
+Hanrahan 2001); the Lambertian diffuse map of docs/conventions.md is D(n) = E(n) / pi.
 White furnace: a constant L0 gives L_00 = 4 pi 0.282095 L0 = 2 sqrt(pi) L0 and zeros elsewhere.
 """
 

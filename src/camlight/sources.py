@@ -626,7 +626,7 @@ class SimulatedSource(Source):
         self._pano = np.ascontiguousarray(np.concatenate([data[:, -1:], data, data[:, :1]], 1))
         self._pano_w = w
         dirs = self.camera.pixel_directions()
-        # lat-long (DESIGN.md): azimuth phi = atan2(-x, z) = 2 pi (u - 1/2), e = asin(y)
+        # lat-long (docs/conventions.md): azimuth phi = atan2(-x, z) = 2 pi (u - 1/2), e = asin(y)
         phi = np.arctan2(-dirs[..., 0], dirs[..., 2])
         elev = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
         self._cols = ((phi / (2 * np.pi) + 0.5) * w - 0.5).astype(np.float32)

@@ -6,7 +6,7 @@ reflected view direction r = 2 (n.v) n - v (the maps' conventions: docs/conventi
     L_out = albedo * D(n) + specular * F(n.v) * G(r)
     F(c)  = F0 + (1 - F0) (1 - max(c, 0))^5           (Schlick 1994)
 
-D and G are the diffuse and glossy maps (DESIGN.md: D(n) = (1/pi) int L max(0, n.w) dw, G the
+D and G are the diffuse and glossy maps (docs/conventions.md: D(n) = (1/pi) int L max(0, n.w) dw, G the
 normalized Phong lobe), so a white Lambertian surface (albedo 1) reflects exactly D(n). F0 is
 the reflectance at normal incidence: 0.04 for a dielectric (plastic, skin: the default), the
 metal's colour for a metal, and F0 = 1 switches the Fresnel factor off (F = 1), which gives
