@@ -83,8 +83,8 @@ BLOCKS = {
     "eval": ("docs/evaluation.md", EVAL_JSON, eval_table),
 }
 
-_BLOCK = re.compile(r"(<!-- figures:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(\n<!-- /figures:(?P=name) -->)",
-                    re.S)
+_BLOCK = re.compile(r"(<!-- figures:(?P<name>[\w-]+) -->\n)(?P<body>.*?)"
+                    r"(\n<!-- /figures:(?P=name) -->)", re.S)
 
 
 def blocks_in(text: str) -> dict[str, str]:

@@ -2,8 +2,9 @@
 
 Cube faces
     Six square images named px nx py ny pz nz (+X, -X, +Y, -Y, +Z, -Z), each in the OpenGL
-    cube-map orientation of the GL specification's table (docs/conventions.md, projections/cube.py): uploaded to a GL cube
-    texture as they are, top row first, and sampled with a world direction w they return L(w).
+    cube-map orientation of the GL specification's table (docs/conventions.md,
+    projections/cube.py): uploaded to a GL cube texture as they are, top row first, and
+    sampled with a world direction w they return L(w).
     `flip_x` mirrors the world's x axis, L'(x, y, z) = L(-x, y, z), for engines that mirror
     (left-handed frames such as DirectX-style engines, or an engine whose skybox appears
     mirrored): faces px and nx swap and every face is flipped left-right, an exact permutation of
