@@ -73,8 +73,15 @@ def bench_table(results: dict) -> str:
 def eval_table(doc: dict) -> str:
     """The results table of docs/evaluation.md from `camlight eval --json`."""
     from camlight.cli.eval import markdown_table
+    from camlight.extrapolation import Extrapolation
 
-    return markdown_table(doc["modes"], doc["default_mode"])
+    table = markdown_table(doc["modes"], str(Extrapolation()))  # bold: today's default mode
+    notes = [f"{len(doc['panoramas'])} panoramas x {len(doc['yaws_deg'])} yaws, truth on "
+             f"{doc['truth']}; average is the paper's mode."]
+    if any(row.get("prior_loo") for row in doc.get("rows", [])):
+        notes.append("prior: the panoramas the shipped prior was fitted on are scored "
+                     "leave-one-out.")
+    return table + "\n\n" + " ".join(notes)
 
 
 #: name -> (the doc holding the block, the JSON it is made from, how)
