@@ -44,6 +44,7 @@ from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .extrapolation import Extrapolation, parse_extrapolation
 from .filtering import FilterResult
+from .filtering.kernels import lobe_kernel, output_directions
 from .io import read_hdr_image
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
@@ -64,28 +65,6 @@ PANORAMA_SUFFIXES = (".exr", ".hdr")
 
 # ----------------------------------------------------------------------------------------------
 # exact lobe integrals
-
-
-def lobe_kernel(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
-                glossy_exponent: float | None) -> np.ndarray:
-    """Unnormalized lobe weights (K, S) float32: Omega_j max(0, a_i . w_j)^e.
-
-    e = 1 (the clamped cosine) when `glossy_exponent` is None, else the Phong exponent s.
-    Dividing a row by its sum gives the discrete version of D(n) = (1/pi) int L max(0, n.w) dw
-    or G(r) = ((s+1)/2pi) int L max(0, r.w)^s dw; normalizing by the sum rather than by the
-    analytic constant makes a constant map come out exactly constant (white furnace).
-    """
-    w = axes.astype(np.float32) @ dirs.astype(np.float32).T
-    np.maximum(w, 0.0, out=w)
-    if glossy_exponent is not None:
-        e = float(glossy_exponent)
-        if e.is_integer() and e >= 1 and (int(e) & (int(e) - 1)) == 0:  # a power of two
-            for _ in range(int(e).bit_length() - 1):
-                np.multiply(w, w, out=w)
-        else:
-            np.power(w, np.float32(e), out=w)
-    w *= omega.astype(np.float32)[None, :]
-    return w
 
 
 def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -185,8 +164,7 @@ class ExactFilter:
         self._keep = omega_b.ravel() > 0
         bd = mean_dir.reshape(-1, 3)[self._keep]
         bd /= np.linalg.norm(bd, axis=1, keepdims=True)
-        axes, self._valid, _ = _output_axes(self.output_size)
-        self._axes = np.concatenate([axes, [[0.0, 0.0, 1.0]]])
+        self._axes, self._valid = output_directions(self.output_size)
         ob = omega_b.ravel()[self._keep]
         self._w = {}
         for key, exponent in (("d", None), ("g", self.glossy_exponent)):

@@ -46,6 +46,7 @@ import numpy as np
 
 from .errors import InputError, UsageError
 from .filtering import FilterResult
+from .filtering.kernels import lobe_kernel, output_directions
 from .projections import get_projection
 from .sh import sh_basis
 
@@ -161,10 +162,7 @@ def _output_valid(n: int) -> np.ndarray:
 def _lobe_weights(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
                   exponent: float | None) -> np.ndarray:
     """Rows normalized to 1: Omega_j max(0, a_i . w_j)^e (e = 1 for the cosine lobe)."""
-    w = np.clip(axes @ dirs.T, 0.0, None)
-    if exponent is not None:
-        w = w ** exponent
-    w = w * omega[None, :]
+    w = lobe_kernel(axes, dirs, omega, exponent, dtype=np.float64)
     return w / np.maximum(w.sum(axis=1, keepdims=True), 1e-30)
 
 
@@ -183,8 +181,7 @@ def _elevation_operator(n: int, exponent: float | None) -> np.ndarray:
     onehot = np.zeros((rows, ELEVATION_BINS))
     onehot[np.arange(rows), bins] = 1.0
     onehot = np.repeat(onehot[:, None, :], 2 * rows, axis=1).reshape(-1, ELEVATION_BINS)
-    axes = get_projection("angular").pixel_directions(n, n)
-    axes = axes[0][axes[1]]
+    axes = output_directions(n)[0][:-1]  # the valid output pixels, without +z
     w = _lobe_weights(axes, dirs.reshape(-1, 3), omega.ravel(), exponent)
     return (w @ onehot).astype(np.float32)
 
@@ -244,8 +241,7 @@ def _seen_bins(m: int, known: np.ndarray):
 @lru_cache(maxsize=8)
 def _sh_operator(n: int, exponent: float | None) -> np.ndarray:
     """(K, 9): lobe integrals of the 9 SH basis functions at the K valid output directions."""
-    axes = get_projection("angular").pixel_directions(n, n)
-    axes = axes[0][axes[1]]
+    axes = output_directions(n)[0][:-1]  # the valid output pixels, without +z
     band = np.array([0, 1, 1, 1, 2, 2, 2, 2, 2])
     if exponent is None:
         factors = np.array([1.0, 2.0 / 3.0, 0.25])

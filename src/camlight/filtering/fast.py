@@ -43,7 +43,8 @@ import numpy as np
 
 from ..errors import InputError
 from ._base import FilterResult
-from .reference import _lobe_power, _source_geometry, output_directions
+from .kernels import lobe_norm, lobe_power, output_directions
+from .reference import source_geometry
 
 __all__ = [
     "DEFAULT_TOLERANCE",
@@ -89,17 +90,17 @@ def _operators(axes: np.ndarray, dirs, weight, cell, n_cells: int, exponent: flo
     dirs, weight, cell = dirs[order], weight[order], cell[order]
     g_d = np.zeros((axes.shape[0], n_cells))
     g_g = np.zeros_like(g_d)
-    norm_d = 1.0 / math.pi
-    norm_g = (exponent + 1.0) / (2.0 * math.pi)
+    norm_d = lobe_norm(None)
+    norm_g = lobe_norm(exponent)
     axes32 = axes.astype(np.float32)
     for start in range(0, dirs.shape[0], _CHUNK):
         sl = slice(start, start + _CHUNK)
         c = cell[sl]
         bounds = np.flatnonzero(np.r_[True, c[1:] != c[:-1]])
         w32 = weight[sl].astype(np.float32)
-        cosines = _lobe_power(axes32 @ dirs[sl].T.astype(np.float32), 1.0)
+        cosines = lobe_power(axes32 @ dirs[sl].T.astype(np.float32), 1.0)
         g_d[:, c[bounds]] += np.add.reduceat(cosines * w32, bounds, axis=1) * norm_d
-        g_g[:, c[bounds]] += np.add.reduceat(_lobe_power(cosines, exponent) * w32, bounds,
+        g_g[:, c[bounds]] += np.add.reduceat(lobe_power(cosines, exponent) * w32, bounds,
                                              axis=1) * norm_g
     return g_d, g_g
 
@@ -335,7 +336,7 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
 
 def _angular_geometry(m: int):
     """Directions (M, M, 3), valid mask and solid angles of an M x M angular map (cached)."""
-    flat_dirs, flat_omega = _source_geometry("angular", m, m)
+    flat_dirs, flat_omega = source_geometry("angular", m, m)
     return flat_dirs.reshape(m, m, 3), flat_omega.reshape(m, m) > 0, flat_omega.reshape(m, m)
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from ..projections import get_projection
 from ..sampling import sample_cosine, sample_phong
 from ._base import FilterResult
+from .kernels import output_directions
 
 __all__ = ["MonteCarloFilter"]
 
@@ -35,10 +36,8 @@ class MonteCarloFilter:
         self.samples = int(samples)
         self.glossy_exponent = float(glossy_exponent)
         self._angular = get_projection("angular")
-        dirs, valid = self._angular.pixel_directions(self.output_size, self.output_size)
-        self._valid = valid
         # the output pixels first, then the centre direction +z for the paper's L_avg
-        self._axes = np.concatenate([dirs[valid], [[0.0, 0.0, 1.0]]])
+        self._axes, self._valid = output_directions(self.output_size)
 
     def _lookup(self, image: np.ndarray, known: np.ndarray, dirs: np.ndarray):
         """Nearest-pixel radiance and known flag of an angular image at directions (..., 3)."""

@@ -39,8 +39,9 @@ from ..envmap import EnvMap
 from ..errors import InputError
 from ..projections import get_projection
 from ._base import FilterResult
+from .kernels import lobe_norm, lobe_power, output_directions
 
-__all__ = ["ReferenceFilter", "exact_filter", "exact_maps"]
+__all__ = ["ReferenceFilter", "exact_filter", "exact_maps", "source_geometry"]
 
 #: the largest temporary (output directions x source chunk, float32) built at once
 _CHUNK_BYTES = 64 * 2**20
@@ -53,7 +54,7 @@ _GLOSSY_CUTOFF = 1e-12
 
 
 @lru_cache(maxsize=8)
-def _source_geometry(projection: str, height: int, width: int):
+def source_geometry(projection: str, height: int, width: int):
     """Flattened directions (P, 3) and solid angles (P,) of a map's pixels, read-only."""
     proj = get_projection(projection)
     dirs, valid = proj.pixel_directions(height, width)
@@ -63,35 +64,6 @@ def _source_geometry(projection: str, height: int, width: int):
     dirs.setflags(write=False)
     omega.setflags(write=False)
     return dirs, omega
-
-
-@lru_cache(maxsize=8)
-def output_directions(output_size: int):
-    """Directions of the valid pixels of an N x N angular map, then +z, and the valid mask."""
-    dirs, valid = get_projection("angular").pixel_directions(output_size, output_size)
-    axes = np.concatenate([dirs[valid], [[0.0, 0.0, 1.0]]])
-    axes.setflags(write=False)
-    valid.setflags(write=False)
-    return axes, valid
-
-
-def _lobe_power(cosines: np.ndarray, exponent: float) -> np.ndarray:
-    """max(0, c)^s in place; repeated squaring for whole exponents (exact and ~5x faster)."""
-    np.maximum(cosines, 0.0, out=cosines)
-    if exponent == 1.0:
-        return cosines
-    if float(exponent).is_integer() and exponent <= 1024:
-        n = int(exponent)
-        result = None
-        base = cosines
-        while n:
-            if n & 1:
-                result = base.copy() if result is None else np.multiply(result, base, out=result)
-            n >>= 1
-            if n:
-                base = base * base if base is cosines else np.multiply(base, base, out=base)
-        return result
-    return np.power(cosines, exponent, out=cosines)
 
 
 def _lobe_sums(axes: np.ndarray, dirs: np.ndarray, columns: np.ndarray, exponent: float):
@@ -125,12 +97,12 @@ def _lobe_sums(axes: np.ndarray, dirs: np.ndarray, columns: np.ndarray, exponent
             keep_g = np.ones(axes.shape[0], bool)
         if rows_d.size == 0:
             continue
-        cosines = _lobe_power(axes32[rows_d] @ d.T.astype(np.float32), 1.0)
+        cosines = lobe_power(axes32[rows_d] @ d.T.astype(np.float32), 1.0)
         diffuse[rows_d] += cosines @ cols
         if keep_g.all():
-            glossy[rows_d] += _lobe_power(cosines, exponent) @ cols
+            glossy[rows_d] += lobe_power(cosines, exponent) @ cols
         elif keep_g.any():
-            glossy[rows_d[keep_g]] += _lobe_power(cosines[keep_g], exponent) @ cols
+            glossy[rows_d[keep_g]] += lobe_power(cosines[keep_g], exponent) @ cols
     return diffuse, glossy
 
 
@@ -148,7 +120,7 @@ def _lobes(axes, dirs, omega, radiance, glossy_exponent):
     columns = np.concatenate([radiance * omega[:, None], omega[:, None]], axis=1)
     s = float(glossy_exponent)
     sums = dict(zip(("diffuse", "glossy"), _lobe_sums(axes, dirs, columns, s)))
-    norms = {"diffuse": 1.0 / math.pi, "glossy": (s + 1.0) / (2.0 * math.pi)}
+    norms = {"diffuse": lobe_norm(None), "glossy": lobe_norm(s)}
     out = {}
     for lobe, total in sums.items():
         weight = total[:, 3]
@@ -192,7 +164,7 @@ def exact_filter(envmap: EnvMap, output_size: int = 64, glossy_exponent: float =
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (h, w):
             raise InputError(f"known mask: expected shape {(h, w)}, got {mask.shape}")
-    dirs, omega = _source_geometry(envmap.projection, h, w)
+    dirs, omega = source_geometry(envmap.projection, h, w)
     keep = omega > 0
     if mask is not None:
         keep = keep & mask.reshape(-1)
