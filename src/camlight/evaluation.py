@@ -42,7 +42,7 @@ from .capture import default_webcam, simulate_webcam
 from .colour import luminance
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation, parse_extrapolation
+from .extrapolation import Extrapolation, parse_extrapolation, sample_features
 from .filtering import FilterResult
 from .filtering.kernels import lobe_kernel, output_directions
 from .io import read_hdr_image
@@ -342,8 +342,11 @@ class EvalResult:
 class _Runner:
     """Pipelines per (camera, prefill or not), sharing one filter; estimates per config.
 
-    `filter_name` None: the evaluation's own ExactFilter stands in for the pipeline's filter
-    (independent of the filters under test, deterministic); else a name of FILTERS."""
+    Every estimate goes through the public Pipeline the CLI ships: one projection and one
+    filter call per frame and prefill kind, then `Pipeline.estimate` with each config's fill.
+    `filter_name` None: the evaluation's own ExactFilter is the pipeline's filter
+    (independent of the filters under test, deterministic); else a name of FILTERS, run as
+    `convert` and `live` run it (the fast filter as its camera operator)."""
 
     def __init__(self, settings: Settings, filter_name: str | None = None):
         self.settings = settings
@@ -357,8 +360,7 @@ class _Runner:
         if key not in self._pipelines:
             settings = replace(self.settings, extrapolation=ext)
             if self.filter is not None:
-                pipe = Pipeline(camera, replace(settings, filter="montecarlo", samples=1))
-                pipe.filter = self.filter
+                pipe = Pipeline(camera, settings, filter=self.filter)
             else:
                 pipe = Pipeline(camera, replace(settings, filter=self.filter_name))
             self._pipelines[key] = pipe
@@ -371,13 +373,11 @@ class _Runner:
         for ext in exts:
             pipe = self.pipeline(camera, ext)
             if ext.prefill not in results:
-                angular, mask = pipe.angular_map(frame)
-                results[ext.prefill] = (angular, mask, pipe.filter.filter(angular, mask))
-            angular, mask, result = results[ext.prefill]
-            diffuse, glossy = ext.apply(result, angular, mask)
-            diffuse[~pipe._out_valid] = 0.0
-            glossy[~pipe._out_valid] = 0.0
-            out.append((diffuse, glossy, result.alpha_diffuse))
+                projected = pipe.project(frame)
+                results[ext.prefill] = (projected, pipe.filter_projected(projected))
+            projected, filtered = results[ext.prefill]
+            est = pipe.estimate(projected, filtered, fill=ext.fill(), maps_only=True)
+            out.append((est.diffuse, est.glossy, est.alpha))
         return out
 
 
@@ -492,13 +492,13 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     protocol's own error is linear in W, and LightingPrior.solve minimizes its scale-invariant
     form. The per-frame statistics are kept, so that leave-one-out refits are exact and cheap.
     """
-    from .extrapolation import FEATURES, LightingPrior, _sh_operator, frame_features
+    from .extrapolation import FEATURES, LightingPrior, _sh_operator
 
     settings = settings or Settings()
     camera = (camera or default_webcam()).with_size(200, 150)
     filt = ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)
-    pipe = Pipeline(camera, replace(settings, filter="montecarlo", samples=1,
-                                    extrapolation=Extrapolation("average")))
+    pipe = Pipeline(camera, replace(settings, extrapolation=Extrapolation("average")),
+                    filter=filt)
     n = settings.output_size
     axes, valid, omega = _output_axes(n)
     w_px = (omega[valid] * (axes[:, 2] >= 0)).astype(np.float64)
@@ -523,9 +523,9 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
                 frame = simulate_webcam(full, camera, yaw_rad=yaw)
                 true_d, _ = exact_lobe_maps(small, n, settings.glossy_exponent, yaw)
                 y_true = luminance(true_d[valid] * frame.exposure).astype(np.float64)
-                angular, mask = pipe.angular_map(frame.linear)
-                res = filt.filter(angular, mask)
-                mu, _, f = frame_features(angular, mask)
+                projected = pipe.project(frame.linear)
+                res = pipe.filter_projected(projected)
+                mu, _, f = sample_features(projected.seen)
                 alpha = res.alpha_diffuse[valid].astype(np.float64)
                 y_seen = (1.0 - alpha) * luminance(res.p_diffuse[valid]).astype(np.float64)
                 x = ((alpha * mu)[:, None, None] * basis[:, :, None] * f[None, None, :]) \

@@ -37,109 +37,309 @@ paper's reference mode.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
-from typing import Literal
+from typing import Callable, ClassVar, Literal
 
 import numpy as np
 
+from .colour import LUMA_WEIGHTS
 from .errors import InputError, UsageError
 from .filtering import FilterResult
-from .filtering.kernels import lobe_kernel, output_directions
+from .filtering.kernels import blend, lobe_kernel, output_directions
 from .projections import get_projection
 from .sh import sh_basis
 
-__all__ = ["EXTRAPOLATIONS", "Extrapolation", "ExtrapolationName", "LightingPrior",
-           "frame_features", "parse_extrapolation"]
+__all__ = ["EXTRAPOLATIONS", "FILLS", "AverageFill", "BorderFill", "ConstantFill",
+           "ElevationFill", "Extrapolation", "ExtrapolationName", "Fill", "LightingPrior",
+           "PriorFill", "Seen", "SeenGeometry", "elevation_profile", "frame_features",
+           "parse_extrapolation", "register_fill", "sample_elevation_profile",
+           "sample_features"]
 
 ExtrapolationName = Literal["average", "constant", "border", "elevation", "prior"]
+#: the modes camlight ships, in the order `camlight live` cycles them (FILLS may hold more)
 EXTRAPOLATIONS = ("average", "constant", "border", "elevation", "prior")
-#: modes that give X per output direction (a post-filter X(d))
-DIRECTIONAL_MODES = ("elevation", "prior")
-#: modes that fill the angular map before filtering rather than blending after it
-PREFILL_MODES = ("border",)
+#: luminance weights (camlight.colour), in float64 for the features' sums
+LUMINANCE_WEIGHTS = LUMA_WEIGHTS.astype(np.float64)
+
+
+# ----------------------------------------------------------------------------------------------
+# the seen directions, as every fill reads them
+
+
+class SeenGeometry:
+    """The seen sample directions of one camera configuration, constant from frame to frame.
+
+    The samples are the seen pixels of the pipeline's M x M angular map (known and of solid
+    angle > 0), in row-major order: the directions the fast filter's operator reads the frame
+    at, and the pixels the map filters read. Fills keep what they precompute per camera in
+    :meth:`memo`, so that a frame costs only its own arithmetic.
+
+    Parameters
+    ----------
+    known : (M, M) bool, the known mask of the angular map.
+    output_size : N, the side of the output angular maps.
+    glossy_exponent : s, the Phong exponent of the glossy lobe.
+    """
+
+    def __init__(self, known: np.ndarray, output_size: int = 64, glossy_exponent: float = 32.0,
+                 order: np.ndarray | None = None):
+        self.known = np.asarray(known, dtype=bool)
+        self.output_size = int(output_size)
+        self.glossy_exponent = float(glossy_exponent)
+        dirs, w, index = _seen_pixels(self.known.shape[0], self.known)
+        self._size = int(index.size)
+        if order is not None and index.size:
+            # another layout of the same samples (a filter's own), -1 for padding of weight 0
+            order = np.asarray(order, dtype=np.int64)
+            real = order >= 0
+            index = index[np.where(real, order, 0)]
+            w_seen = np.where(real, w[index], 0.0).astype(np.float32)
+        else:
+            w_seen = w[index]
+        #: (n,) flat indices of the samples' pixels in the M x M map
+        self.index = index
+        #: (n, 3) float32 world unit directions of the samples
+        self.directions = dirs.reshape(-1, 3)[index]
+        #: (n,) float32 solid angles of the samples, steradians (0: padding)
+        self.solid_angles = w_seen
+        self._memo: dict = {}
+
+    @property
+    def size(self) -> int:
+        """The number of seen directions (padding not counted)."""
+        return self._size
+
+    def memo(self, key, build: Callable[[], object]):
+        """The value cached under `key` for this geometry, built once by `build()`."""
+        if key not in self._memo:
+            self._memo[key] = build()
+        return self._memo[key]
+
+
+class Seen:
+    """What one frame shows of the seen directions: their radiance, and the paper's fallback.
+
+    Parameters
+    ----------
+    geometry : the samples' SeenGeometry.
+    radiance : (n, 3) float32 linear RGB at the samples (the angular map's values there).
+    mean : a callable giving (3,) float32, the plain mean radiance the filter saw (the paper's
+        fallback X where the centre lobe sees nothing); computed at most once, when asked.
+    """
+
+    def __init__(self, geometry: SeenGeometry, radiance: np.ndarray,
+                 mean: Callable[[], np.ndarray]):
+        self.geometry = geometry
+        self.radiance = radiance
+        self._mean_fn = mean
+        self._mean: np.ndarray | None = None
+
+    @property
+    def mean(self) -> np.ndarray:
+        if self._mean is None:
+            self._mean = np.asarray(self._mean_fn(), dtype=np.float32)
+        return self._mean
+
+    @classmethod
+    def from_map(cls, geometry: SeenGeometry, angular_rgb: np.ndarray,
+                 mask: np.ndarray | None = None) -> "Seen":
+        """The seen samples of an angular map (M, M, 3); the fallback mean is over `mask`
+        (default the geometry's known mask), as the filter saw it."""
+        mask = geometry.known if mask is None else mask
+        radiance = angular_rgb.reshape(-1, 3)[geometry.index]
+
+        def mean():
+            return angular_rgb[mask].mean(axis=0) if np.any(mask) else np.zeros(3)
+        return cls(geometry, radiance, mean)
+
+
+# ----------------------------------------------------------------------------------------------
+# fills: the X of final = X + (1 - alpha) (P - X), one small registered object a mode
+
+
+class Fill:
+    """The radiance X given to the unseen part of every lobe (a mode of paper section 5).
+
+    A fill's :meth:`values` returns (X of the diffuse lobes, X of the glossy lobes), each
+    either one linear RGB colour (3,) or one per output direction, an (N, N, 3) angular map;
+    the pipeline blends them with the filter's P and alpha (`camlight.filtering.kernels.blend`).
+    A fill with ``prefill = True`` instead completes the frame before filtering (the projection
+    gives every direction a value; nothing is unknown), and its X only serves where rounding
+    leaves alpha above 0. Register a new one with :func:`register_fill`.
+    """
+
+    name: ClassVar[str] = ""
+    prefill: ClassVar[bool] = False
+
+    @classmethod
+    def from_extrapolation(cls, ext: "Extrapolation") -> "Fill":
+        """The fill an Extrapolation (the Settings' spec) names."""
+        return cls()
+
+    def values(self, seen: Seen, filtered: FilterResult) -> tuple[np.ndarray, np.ndarray]:
+        """(X diffuse, X glossy), each (3,) or (N, N, 3) float32, linear RGB."""
+        raise NotImplementedError
+
+
+#: fills by mode name (see Fill); camlight's are below
+FILLS: dict[str, type[Fill]] = {}
+
+
+def register_fill(cls: type[Fill]) -> type[Fill]:
+    """Class decorator: register a Fill subclass under its ``name``."""
+    if not cls.name:
+        raise ValueError(f"{cls.__name__} has no name")
+    FILLS[cls.name] = cls
+    return cls
+
+
+@register_fill
+class AverageFill(Fill):
+    """The paper's choice: X = L_avg, the P of the diffuse lobe about +z; if that lobe saw
+    nothing, the mean radiance of the seen directions."""
+
+    name = "average"
+
+    def values(self, seen, filtered):
+        if filtered.centre_alpha < 1.0:
+            x = np.asarray(filtered.centre_p, dtype=np.float32)
+        else:
+            x = seen.mean
+        return x, x
+
+
+@register_fill
+class ConstantFill(Fill):
+    """Paper figure 3b: X = a given linear RGB colour."""
+
+    name = "constant"
+
+    def __init__(self, rgb=(0.18, 0.18, 0.18)):
+        self.rgb = np.asarray(rgb, dtype=np.float32)
+
+    @classmethod
+    def from_extrapolation(cls, ext):
+        return cls(ext.rgb)
+
+    def values(self, seen, filtered):
+        return self.rgb, self.rgb
+
+
+@register_fill
+class BorderFill(Fill):
+    """Paper figure 3a, "no extrapolation": every unknown direction takes the frame's border
+    pixel nearest in image space before filtering (`Camera.border_pixel`)."""
+
+    name = "border"
+    prefill = True
+
+    def values(self, seen, filtered):
+        return seen.mean, seen.mean
+
+
+def _on_map(operator: np.ndarray, values: np.ndarray, n: int, floor=0.0) -> np.ndarray:
+    """An (N*N, K) operator applied to values (K, 3) as an (N, N, 3) float32 map, at least
+    `floor` (pixels outside the disk are the blend's to zero)."""
+    return np.maximum(operator @ values, floor).reshape(n, n, 3)
+
+
+@lru_cache(maxsize=16)
+def _full_grid(kind: str, n: int, exponent: float | None) -> np.ndarray:
+    """The operator `kind` ('sh' or 'elevation') on every pixel of the N x N map, rows outside
+    the disk 0: one product gives the map, no scatter."""
+    op = _sh_operator(n, exponent) if kind == "sh" else _elevation_operator(n, exponent)
+    full = np.zeros((n * n, op.shape[1]), np.float32)
+    full[_output_valid(n).ravel()] = op
+    return full
+
+
+@register_fill
+class ElevationFill(Fill):
+    """camlight's: F depends on elevation only (the seen mean per 5-degree elevation bin, the
+    highest and lowest repeated beyond the frame); X(d) is F's lobe integral."""
+
+    name = "elevation"
+
+    def values(self, seen, filtered):
+        geo = seen.geometry
+        n = geo.output_size
+        profile = sample_elevation_profile(seen)
+        return (_on_map(_full_grid("elevation", n, None), profile, n),
+                _on_map(_full_grid("elevation", n, geo.glossy_exponent), profile, n))
+
+
+@register_fill
+class PriorFill(Fill):
+    """camlight's default: F an order-2 SH expansion predicted by the learned LightingPrior
+    from the frame's features (:func:`sample_features`); X(d) its analytic lobe integral."""
+
+    name = "prior"
+
+    def __init__(self, prior: "LightingPrior | None" = None):
+        self.prior = prior
+
+    @classmethod
+    def from_extrapolation(cls, ext):
+        return cls(ext.prior)
+
+    def values(self, seen, filtered):
+        geo = seen.geometry
+        n = geo.output_size
+        prior = self.prior if self.prior is not None else LightingPrior.shipped()
+        features = sample_features(seen)
+        coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
+        # an order-2 expansion rings below 0 opposite a bright region: no fill is darker
+        # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
+        floor = np.maximum(PRIOR_FLOOR * features[1], 0.0).astype(np.float32)
+        return (_on_map(_full_grid("sh", n, None), coeffs, n, floor),
+                _on_map(_full_grid("sh", n, geo.glossy_exponent), coeffs, n, floor))
 
 
 @dataclass(frozen=True)
 class Extrapolation:
-    """An extrapolation mode (default ``prior``) and, for ``constant``, its linear RGB colour."""
+    """An extrapolation mode by name (default ``prior``; any of FILLS) and, for ``constant``,
+    its linear RGB colour: the spec Settings carries; :meth:`fill` makes the Fill."""
 
     mode: ExtrapolationName = "prior"
     rgb: tuple[float, float, float] = (0.18, 0.18, 0.18)
     #: for ``prior``: the learned model; None loads the shipped one
     prior: "LightingPrior | None" = field(default=None, compare=False, repr=False)
-    #: the Phong exponent of the glossy map, for the directional modes' X(d) (the pipeline's
-    #: Settings.glossy_exponent; 32 by default)
+    #: the Phong exponent of the glossy map for `apply` (the pipeline uses its Settings')
     glossy_exponent: float = 32.0
 
     def __post_init__(self) -> None:
-        if self.mode not in EXTRAPOLATIONS:
+        if self.mode not in FILLS:
             raise UsageError(f"unknown extrapolation {self.mode!r}; expected one of: "
-                             f"{', '.join(EXTRAPOLATIONS)}, constant:R,G,B")
+                             f"{', '.join(FILLS)}, constant:R,G,B")
         if len(self.rgb) != 3 or not all(math.isfinite(c) and c >= 0 for c in self.rgb):
             raise UsageError(f"constant colour must be three finite values >= 0, got {self.rgb}")
 
     @property
     def prefill(self) -> bool:
-        return self.mode in PREFILL_MODES
+        return FILLS[self.mode].prefill
 
     def __str__(self) -> str:
         return f"constant:{','.join(f'{c:g}' for c in self.rgb)}" if self.mode == "constant" \
             else self.mode
 
-    def fill_value(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
-                   ) -> np.ndarray:
-        """X, the radiance given to unknown directions: (3,) float32."""
-        if self.mode == "constant":
-            return np.asarray(self.rgb, dtype=np.float32)
-        if self.mode == "average" and result.centre_alpha < 1.0:
-            return np.asarray(result.centre_p, dtype=np.float32)
-        if np.any(known):
-            return angular_rgb[known].mean(axis=0).astype(np.float32)
-        return np.zeros(3, dtype=np.float32)
+    def fill(self) -> Fill:
+        """The registered Fill this spec names."""
+        return FILLS[self.mode].from_extrapolation(self)
 
     def apply(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
-        """Final (diffuse, glossy) maps: X + (1 - alpha) (P - X)."""
-        if self.mode in DIRECTIONAL_MODES:
-            x_d, x_g = self.fill_maps(result, angular_rgb, known)
-            diffuse = x_d + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x_d)
-            glossy = x_g + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x_g)
-            return diffuse.astype(np.float32), glossy.astype(np.float32)
-        x = self.fill_value(result, angular_rgb, known)
-        diffuse = x + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x)
-        glossy = x + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x)
-        valid = result.alpha_diffuse >= 0  # every pixel; invalid ones are zeroed by the caller
-        return diffuse.astype(np.float32) * valid[..., None], glossy.astype(np.float32)
-
-
-    def fill_maps(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
-        """X(d) of a directional mode: the (diffuse, glossy) lobe integrals of F, (N, N, 3)."""
+        """Final (diffuse, glossy) maps of a filtered angular map (M, M, 3) with the mask the
+        filter saw: X + (1 - alpha) (P - X), invalid pixels 0. For a prefill mode `known` is
+        every valid direction, and the fill reads the map as the filter did."""
         n = result.p_diffuse.shape[0]
-        exponent = float(self.glossy_exponent)
-        if self.mode == "elevation":
-            profile = elevation_profile(angular_rgb, known)
-            x_d = _elevation_operator(n, None) @ profile
-            x_g = _elevation_operator(n, exponent) @ profile
-        else:
-            prior = self.prior if self.prior is not None else LightingPrior.shipped()
-            features = frame_features(angular_rgb, known)
-            coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
-            x_d = _sh_operator(n, None) @ coeffs
-            x_g = _sh_operator(n, exponent) @ coeffs
-            # an order-2 expansion rings below 0 opposite a bright region: no fill is darker
-            # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
-            floor = PRIOR_FLOOR * features[1]
-            x_d, x_g = np.maximum(x_d, floor), np.maximum(x_g, floor)
-        out = []
+        geometry = SeenGeometry(known, n, self.glossy_exponent)
+        x_d, x_g = self.fill().values(Seen.from_map(geometry, angular_rgb, known), result)
         valid = _output_valid(n)
-        for x in (x_d, x_g):
-            m = np.zeros((n, n, 3), dtype=np.float32)
-            m[valid] = np.maximum(x, 0.0)
-            out.append(m)
-        return out[0], out[1]
+        return (blend(result.p_diffuse, result.alpha_diffuse, x_d, valid),
+                blend(result.p_glossy, result.alpha_glossy, x_g, valid))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -186,25 +386,42 @@ def _elevation_operator(n: int, exponent: float | None) -> np.ndarray:
     return (w @ onehot).astype(np.float32)
 
 
-def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
-    """(B, 3): mean seen RGB per elevation bin; unseen bins repeat the nearest seen one."""
-    geo = _seen_bins(angular_rgb.shape[0], np.asarray(known, dtype=bool))
+def sample_elevation_profile(seen: Seen) -> np.ndarray:
+    """(B, 3): solid-angle weighted mean seen RGB per elevation bin; an unseen bin repeats the
+    nearest seen one (below the lowest the lowest, above the highest the highest)."""
+    geo = seen.geometry.memo("elevation_bins", lambda: _elevation_bins(seen.geometry))
     if geo is None:
         return np.zeros((ELEVATION_BINS, 3), dtype=np.float32)
-    index, b, w, weights, idx = geo
-    rgb = angular_rgb.reshape(-1, 3)[index]
+    b, w, weights, idx = geo
+    rgb = seen.radiance
     sums = np.stack([np.bincount(b, w * rgb[:, c], minlength=ELEVATION_BINS)
                      for c in range(3)], axis=-1)
     profile = sums / np.maximum(weights, 1e-300)[:, None]
     return profile[idx].astype(np.float32)
 
 
-_BINS_CACHE: dict = {}
+def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """:func:`sample_elevation_profile` of the seen pixels of an angular map (M, M, 3)."""
+    return sample_elevation_profile(Seen.from_map(_geometry_of(known), angular_rgb))
 
 
-def _mask_key(m: int, known: np.ndarray) -> tuple:
-    """A cache key for a camera's known mask on the M x M angular map."""
-    return m, hash(np.packbits(known).tobytes())
+def _mask_key(known: np.ndarray) -> tuple:
+    """A cache key for a known mask."""
+    return known.shape, hash(np.packbits(known).tobytes())
+
+
+#: SeenGeometry by known mask, for the map-level helpers (a camera's mask is constant)
+_GEOMETRIES: OrderedDict = OrderedDict()
+
+
+def _geometry_of(known: np.ndarray) -> SeenGeometry:
+    known = np.asarray(known, dtype=bool)
+    key = _mask_key(known)
+    if key not in _GEOMETRIES:
+        _GEOMETRIES[key] = SeenGeometry(known)
+        while len(_GEOMETRIES) > 8:
+            _GEOMETRIES.popitem(last=False)
+    return _GEOMETRIES[key]
 
 
 def _seen_pixels(m: int, known: np.ndarray):
@@ -214,28 +431,19 @@ def _seen_pixels(m: int, known: np.ndarray):
     return dirs, w, np.nonzero(w > 0)[0]
 
 
-def _seen_bins(m: int, known: np.ndarray):
-    """Per known mask (cached by its bits): the seen pixels' flat indices, elevation bins and
-    solid angles, each bin's total, and for every bin the seen bin it takes its value from:
-    below the lowest seen bin the lowest, above the highest the highest, a gap the next one."""
-    key = _mask_key(m, known)
-    if key in _BINS_CACHE:
-        return _BINS_CACHE[key]
-    dirs, w, index = _seen_pixels(m, known)
-    geo = None
-    if index.size:
-        e = np.arcsin(np.clip(dirs.reshape(-1, 3)[index, 1], -1.0, 1.0))
-        b = np.clip(((e + np.pi / 2) / np.pi * ELEVATION_BINS).astype(np.int64), 0,
-                    ELEVATION_BINS - 1)
-        w = w[index].astype(np.float64)
-        weights = np.bincount(b, w, minlength=ELEVATION_BINS)
-        seen = np.nonzero(weights > 0)[0]
-        idx = seen[np.clip(np.searchsorted(seen, np.arange(ELEVATION_BINS)), 0, seen.size - 1)]
-        geo = (index, b, w, weights, idx)
-    if len(_BINS_CACHE) > 8:
-        _BINS_CACHE.clear()
-    _BINS_CACHE[key] = geo
-    return geo
+def _elevation_bins(geo: SeenGeometry):
+    """The seen samples' elevation bins and solid angles, each bin's total, and for every bin
+    the seen bin it takes its value from; None when nothing is seen."""
+    if not geo.size:
+        return None
+    e = np.arcsin(np.clip(geo.directions[:, 1], -1.0, 1.0))
+    b = np.clip(((e + np.pi / 2) / np.pi * ELEVATION_BINS).astype(np.int64), 0,
+                ELEVATION_BINS - 1)
+    w = geo.solid_angles.astype(np.float64)
+    weights = np.bincount(b, w, minlength=ELEVATION_BINS)
+    seen = np.nonzero(weights > 0)[0]
+    idx = seen[np.clip(np.searchsorted(seen, np.arange(ELEVATION_BINS)), 0, seen.size - 1)]
+    return b, w, weights, idx
 
 
 @lru_cache(maxsize=8)
@@ -261,9 +469,8 @@ PRIOR_FLOOR = 0.1
 FEATURES = ("one", "u", "v", "uu", "vv", "uv", "log_contrast", "log_u", "log_v")
 
 
-def frame_features(angular_rgb: np.ndarray, known: np.ndarray
-                   ) -> tuple[float, np.ndarray, np.ndarray]:
-    """(mu, mean RGB (3,), features (9,)) of the seen directions of an angular map.
+def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mu, mean RGB (3,), features (9,)) of the seen samples of a frame.
 
     With Y the luminance, Omega the solid angle and E[.] the Omega-weighted mean over the seen
     directions, u = (w_x - E[w_x]) / sd(w_x) and v = (w_y - E[w_y]) / sd(w_y) are the seen
@@ -275,49 +482,48 @@ def frame_features(angular_rgb: np.ndarray, known: np.ndarray
     """
     nf = len(FEATURES)
     none = np.array([1.0] + [0.0] * (nf - 1))
-    geo = _seen_geometry(angular_rgb.shape[0], np.asarray(known, dtype=bool))
+    geo = seen.geometry.memo("features", lambda: _feature_geometry(seen.geometry))
     if geo is None:
         return 0.0, np.zeros(3), none
-    index, w, u, v, uv = geo
-    rgb = angular_rgb.reshape(-1, 3)[index].astype(np.float64)
-    mean_rgb = w @ rgb
-    mu = float(mean_rgb @ np.array([0.2126, 0.7152, 0.0722]))
+    bw, uv, eu, ev = geo
+    # two small matrix products over the samples carry every sum: bw holds the rows w, w u,
+    # w v, w u^2, w v^2, w u v (w the normalized solid angles)
+    rgb = seen.radiance
+    sums = bw @ rgb.astype(np.float64)  # (6, 3): E[rgb], E[rgb u], ...
+    mean_rgb = sums[0]
+    mu = float(mean_rgb @ LUMINANCE_WEIGHTS)
     if mu <= 0:
         return 0.0, mean_rgb, none
-    yn = rgb @ (np.array([0.2126, 0.7152, 0.0722]) / mu)
-    wy = w * yn
+    m = sums[1:] @ LUMINANCE_WEIGHTS / mu  # E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu, ...
+    yn = (rgb @ LUMINANCE_WEIGHTS.astype(np.float32)).astype(np.float64) / mu
     ly = np.log(np.maximum(yn, 1e-4))
-    ly -= w @ ly
-    wl = w * ly
-    f = np.array([1.0, wy @ u, wy @ v, wy @ (u * u) - 1.0, wy @ (v * v) - 1.0, wy @ (u * v) - uv,
-                  math.log(max(wy @ yn, 1e-12)), wl @ u, wl @ v])
+    t = bw[:3] @ np.stack([yn * yn, ly], axis=1)  # E[yn^2], E[l]; E[l u], E[l v]
+    e_l = t[0, 1]
+    f = np.array([1.0, m[0], m[1], m[2] - 1.0, m[3] - 1.0, m[4] - uv,
+                  math.log(max(t[0, 0], 1e-12)), t[1, 1] - e_l * eu, t[2, 1] - e_l * ev])
     return mu, mean_rgb, f
 
 
-_SEEN_CACHE: dict = {}
+def frame_features(angular_rgb: np.ndarray, known: np.ndarray
+                   ) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`sample_features` of the seen pixels of an angular map (M, M, 3)."""
+    return sample_features(Seen.from_map(_geometry_of(known), angular_rgb))
 
 
-def _seen_geometry(m: int, known: np.ndarray):
-    """Per known mask (a camera's, constant from frame to frame; cached by its bits): the seen
-    pixels' flat indices, normalized solid-angle weights, standardized u, v and E[u v]."""
-    key = _mask_key(m, known)
-    if key in _SEEN_CACHE:
-        return _SEEN_CACHE[key]
-    dirs, w, index = _seen_pixels(m, known)
-    geo = None
-    if index.size:
-        w = w[index].astype(np.float64)
-        w /= w.sum()
-        d = dirs.reshape(-1, 3)[index].astype(np.float64)
-        u = d[:, 0] - w @ d[:, 0]
-        v = d[:, 1] - w @ d[:, 1]
-        u /= max(math.sqrt(w @ (u * u)), 1e-9)
-        v /= max(math.sqrt(w @ (v * v)), 1e-9)
-        geo = (index, w, u, v, float(w @ (u * v)))
-    if len(_SEEN_CACHE) > 8:
-        _SEEN_CACHE.clear()
-    _SEEN_CACHE[key] = geo
-    return geo
+def _feature_geometry(geo: SeenGeometry):
+    """The rows w, w u, w v, w u^2, w v^2, w u v (6, n) of the seen samples (w their normalized
+    solid angles, u and v their standardized coordinates), and E[u v], E[u], E[v]."""
+    if not geo.size:
+        return None
+    w = geo.solid_angles.astype(np.float64)
+    w /= w.sum()
+    d = geo.directions.astype(np.float64)
+    u = d[:, 0] - w @ d[:, 0]
+    v = d[:, 1] - w @ d[:, 1]
+    u /= max(math.sqrt(w @ (u * u)), 1e-9)
+    v /= max(math.sqrt(w @ (v * v)), 1e-9)
+    bw = np.stack([w, w * u, w * v, w * u * u, w * v * v, w * u * v])
+    return bw, float(w @ (u * v)), float(w @ u), float(w @ v)
 
 
 @dataclass(frozen=True, eq=False)
@@ -341,7 +547,7 @@ class LightingPrior:
     stats: dict | None = None  # per training frame: panorama, a, gy, gs, tt, ts, ss
 
     def predict(self, angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
-        """(9, 3) radiance SH of the fill F for this frame."""
+        """(9, 3) radiance SH of the fill F for the frame an angular map (M, M, 3) holds."""
         return self.coefficients(*frame_features(angular_rgb, known))
 
     def coefficients(self, mu: float, mean_rgb: np.ndarray, f: np.ndarray) -> np.ndarray:

@@ -1,22 +1,29 @@
 """Frame -> estimate: the paper's pipeline, with everything that depends only on the camera
-precomputed once (DESIGN.md, "The paper's pipeline").
+precomputed once (DESIGN.md, "The paper's pipeline"). `Pipeline.process` is one straight line:
 
-1. The frame's linear radiance is pulled onto an M x M angular map (600 by default, bilinear),
-   with the known mask: 1 where a frame pixel covers the direction. Unknown directions are 0.
-2. A filter gives P and alpha of the diffuse and glossy lobes on an N x N angular map.
-3. The extrapolation mode gives the final maps, final = (1 - alpha) P + alpha X.
+0. Frame stages (optional): callables frame -> linear frame, in order (e.g. an HDR merge of a
+   bracket); the last must give the camera's (H, W, 3) linear RGB.
+1. Project: the frame's linear radiance on the M x M angular map's directions (600 by default,
+   bilinear), with the known mask: 1 where a frame pixel covers the direction. The seen samples
+   (`camlight.extrapolation.Seen`) are what the fill reads.
+2. Filter: P and alpha of the diffuse and glossy lobes on an N x N angular map.
+3. Fill: X, the radiance of the unseen part of every lobe (`camlight.extrapolation.Fill`).
+4. Blend, once: final = X + (1 - alpha) (P - X) (`camlight.filtering.kernels.blend`).
+5. SH of the final diffuse map, and the Estimate.
 
 With the default filter, ``fast`` (docs/filtering.md), steps 1 and 2 are one precomputed linear
-operator of the frame: the frame is read only at the angular map's sample points, and the
-angular map itself is built only for the estimate's picture of it (skip it with
-``process(frame, maps_only=True)``). The ``montecarlo`` (the paper's) and ``reference`` (exact,
-slow) filters take the angular map.
+operator of the camera's frames: the frame is read only at the angular map's sample points, and
+the fills read those same samples, so the M x M map itself is made only for the estimate's
+picture of it (skip it with ``process(frame, maps_only=True)``). The ``montecarlo`` (the
+paper's) and ``reference`` (exact, slow) filters, and any filter object with a
+``filter(angular_rgb, known, rng)`` method, take the angular map.
 """
 
 from __future__ import annotations
 
-from collections import OrderedDict
-from dataclasses import asdict, dataclass, field, replace
+import copy
+from dataclasses import asdict, dataclass, field
+from typing import Callable, Sequence
 
 import cv2
 import numpy as np
@@ -25,13 +32,16 @@ from ._checks import as_image
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import DIRECTIONAL_MODES, Extrapolation
-from .filtering import FilterResult, make_filter
-from .filtering.fast import LinearFilterOperator, build_operator, camera_quadrature
+from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry
+from .filtering import FILTERS, FilterResult, make_filter
+from .filtering.kernels import blend
 from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
 
-__all__ = ["Estimate", "Pipeline", "Settings"]
+__all__ = ["Estimate", "FrameStage", "Pipeline", "Projected", "Settings"]
+
+#: a frame stage: anything -> the next stage's input; the last gives a linear (H, W, 3) frame
+FrameStage = Callable[[object], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -53,7 +63,6 @@ class Settings:
                 raise UsageError(f"{name} must be at least 1, got {getattr(self, name)}")
         if not self.glossy_exponent > 0:
             raise UsageError(f"the glossy exponent must be > 0, got {self.glossy_exponent}")
-        from .filtering import FILTERS
         if self.filter not in FILTERS:
             raise UsageError(f"unknown filter {self.filter!r}; expected one of: "
                              f"{', '.join(FILTERS)}")
@@ -102,52 +111,63 @@ class Estimate:
         return EnvMap(self.glossy, "angular")
 
 
-#: fast operators by (camera, angular size, output size, exponent, prefill): building one takes
-#: a second or two, and live sessions or tests rebuild pipelines for the same camera
-_OPERATORS: OrderedDict[tuple, LinearFilterOperator] = OrderedDict()
-_OPERATORS_KEPT = 4
+class Projected:
+    """A frame on the pipeline's sample directions (step 1): what the filter and fill read.
 
+    frame : the checked linear frame (H, W, 3) float32.
+    seen : the seen samples (`camlight.extrapolation.Seen`).
+    angular, mask : the M x M angular map and the mask the filter sees (map filters; else None).
+    cells : the fast operator's cell inputs (the fast filter; else None).
+    """
 
-def fast_operator(camera: Camera, settings: Settings) -> LinearFilterOperator:
-    """The fast filter's operator for a camera and settings (cached, the last few kept)."""
-    key = (camera, settings.angular_size, settings.output_size,
-           float(settings.glossy_exponent), settings.extrapolation.prefill)
-    op = _OPERATORS.get(key)
-    if op is None:
-        quad, _, mean_points = camera_quadrature(camera, settings.angular_size,
-                                                 settings.extrapolation.prefill)
-        op = build_operator(quad, settings.output_size, settings.glossy_exponent,
-                            mean_points=mean_points, complete=settings.extrapolation.prefill)
-        _OPERATORS[key] = op
-        while len(_OPERATORS) > _OPERATORS_KEPT:
-            _OPERATORS.popitem(last=False)
-    _OPERATORS.move_to_end(key)
-    return op
+    __slots__ = ("frame", "seen", "angular", "mask", "cells")
+
+    def __init__(self, frame, seen, angular=None, mask=None, cells=None):
+        self.frame, self.seen, self.angular, self.mask, self.cells = \
+            frame, seen, angular, mask, cells
 
 
 class Pipeline:
-    """The pipeline for one camera configuration; call `process(frame)` for every frame."""
+    """The pipeline for one camera configuration; call `process(frame)` for every frame.
 
-    def __init__(self, camera: Camera, settings: Settings | None = None):
+    Parameters
+    ----------
+    camera : the camera model and orientation (camlight.camera.Camera).
+    settings : everything else (Settings); its `filter` and `extrapolation` name the filter and
+        the fill unless given here.
+    filter : a filter object instead of the one Settings names: either with
+        ``for_camera(camera, angular_size, prefill)`` giving a camera operator (the fast filter)
+        or with ``filter(angular_rgb, known, rng) -> FilterResult`` on the angular map.
+    fill : a `camlight.extrapolation.Fill` instead of the one Settings names.
+    frame_stages : callables applied in order to what `process` is given, before projection
+        (e.g. an HDR merge of a bracket of LDR frames); the last returns the linear frame.
+    """
+
+    def __init__(self, camera: Camera, settings: Settings | None = None, *, filter=None,
+                 fill: Fill | None = None, frame_stages: Sequence[FrameStage] = ()):
         self.camera = camera
         self.settings = settings or Settings()
         s = self.settings
-        self.fast = s.filter == "fast"
-        self.filter = make_filter(s.filter, output_size=s.output_size, samples=s.samples,
-                                  glossy_exponent=s.glossy_exponent)
+        self.fill = fill if fill is not None else s.extrapolation.fill()
+        self.frame_stages = tuple(frame_stages)
+        self.filter = filter if filter is not None else make_filter(
+            s.filter, output_size=s.output_size, samples=s.samples,
+            glossy_exponent=s.glossy_exponent)
         self.rng = np.random.default_rng(s.seed)
+        prefill = self.fill.prefill
         m = s.angular_size
         dirs, valid = get_projection("angular").pixel_directions(m, m)
         rows, cols, seen = camera.direction_to_pixel(dirs)
         self.known = valid & seen
+        omega_m = get_projection("angular").solid_angles(m, m)
         self._valid = valid
         # Remap tables. Known directions read the frame at clamped coordinates (what
         # BORDER_REPLICATE reads); the others point outside it and read BORDER_CONSTANT's 0, so
-        # no masking pass is needed. A prefill mode reads the border pixel there instead.
+        # no masking pass is needed. A prefill fill reads the border pixel there instead.
         w, h = camera.width, camera.height
         self._show_x = np.where(self.known, np.clip(cols, 0, w - 1), -16).astype(np.float32)
         self._show_y = np.where(self.known, np.clip(rows, 0, h - 1), -16).astype(np.float32)
-        if s.extrapolation.prefill:
+        if prefill:
             b_rows, b_cols = camera.border_pixel(dirs)
             self._map_x = np.where(valid, np.where(self.known, np.clip(cols, 0, w - 1), b_cols),
                                    -16).astype(np.float32)
@@ -155,18 +175,38 @@ class Pipeline:
                                    -16).astype(np.float32)
         else:
             self._map_x, self._map_y = self._show_x, self._show_y
-        out_dirs, self._out_valid = get_projection("angular").pixel_directions(s.output_size,
-                                                                               s.output_size)
+        out_dirs, self.output_valid = get_projection("angular").pixel_directions(s.output_size,
+                                                                                 s.output_size)
         omega = get_projection("angular").solid_angles(s.output_size, s.output_size)
         # radiance SH from the diffuse map: (9, N*N) weights, D_lm scaled by pi / A_l
         self._sh_from_diffuse = ((sh_basis(out_dirs) * omega[..., None]).reshape(-1, 9).T
                                  * (np.pi / IRRADIANCE_FACTORS)[:, None]).astype(np.float32)
-        self.operator = fast_operator(camera, s) if self.fast else None
+        for_camera = getattr(self.filter, "for_camera", None)
+        self.operator = for_camera(camera, m, prefill) if for_camera is not None else None
+        order = None
         if self.operator is not None:
-            self._points_x = self.operator.point_cols
-            self._points_y = self.operator.point_rows
-            self._sh_from_compact = self.operator.diffuse.compact_weights(
-                self._sh_from_diffuse.astype(np.float64)).astype(np.float32)
+            # the fill reads the samples in the operator's own layout: its first points are
+            # the seen pixels in row-major order; border points and padding weigh 0
+            order = self.operator.point_index.ravel()
+            order = np.where(order < int(np.count_nonzero(self.known & (omega_m > 0))), order, -1)
+        #: the seen samples' geometry, in the layout the projection gives them
+        self.geometry = SeenGeometry(self.known, s.output_size, s.glossy_exponent, order)
+
+    @property
+    def fast(self) -> bool:
+        """Whether the filter runs as a camera operator (reads the frame at sample points)."""
+        return self.operator is not None
+
+    def with_fill(self, fill: Fill) -> "Pipeline":
+        """This pipeline with another fill, sharing the precomputation when the projection
+        is the same (the fill's `prefill` unchanged); else a new one."""
+        if fill.prefill != self.fill.prefill:
+            filt = None if isinstance(self.filter, tuple(FILTERS.values())) else self.filter
+            return Pipeline(self.camera, self.settings, filter=filt, fill=fill,
+                            frame_stages=self.frame_stages)
+        other = copy.copy(self)
+        other.fill = fill
+        return other
 
     def _check_size(self, frame: np.ndarray) -> None:
         if frame.shape[:2] != (self.camera.height, self.camera.width):
@@ -174,6 +214,7 @@ class Pipeline:
                              f"{self.camera.width}x{self.camera.height}")
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
+        """The frame as (H, W, 3) float32 linear RGB, checked (shape, size, finite)."""
         frame = as_image(frame, "frame")
         self._check_size(frame)
         return frame
@@ -192,11 +233,11 @@ class Pipeline:
 
     def angular_map(self, frame_linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(angular RGB (M, M, 3), mask) of a linear frame. The mask is the known mask, or, for
-        a prefill mode, every valid direction (the unknown ones were filled from the border)."""
+        a prefill fill, every valid direction (the unknown ones were filled from the border)."""
         frame = self.check_frame(frame_linear)
         angular = cv2.remap(frame, self._map_x, self._map_y, cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-        mask = self._valid if self.settings.extrapolation.prefill else self.known
+        mask = self._valid if self.fill.prefill else self.known
         return angular, mask
 
     def shown_angular(self, frame_linear: np.ndarray) -> np.ndarray:
@@ -206,97 +247,72 @@ class Pipeline:
         return cv2.remap(frame, self._show_x, self._show_y, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
-    def fast_compact(self, frame_linear: np.ndarray):
-        """The fast filter on a frame: (compact P of the diffuse and glossy lobes, the cell
-        inputs). Reads the frame only at the angular map's sample points (bilinear, as the map
-        would); see camlight.filtering.fast."""
+    # -- the straight line: project -> filter -> fill -> blend + SH -> Estimate ---------------
+
+    def project(self, frame) -> Projected:
+        """Step 0 and 1: the frame stages, then the frame on the sample directions."""
+        for stage in self.frame_stages:
+            frame = stage(frame)
         op = self.operator
         if op is None:
-            raise UsageError(f"the fast path needs the 'fast' filter, not {self.settings.filter!r}")
-        frame = self._frame_shape_only(frame_linear)
-        if self._points_x.size:
-            values = cv2.remap(frame, self._points_x, self._points_y, cv2.INTER_LINEAR,
+            frame = self.check_frame(frame)
+            angular, mask = self.angular_map(frame)
+            return Projected(frame, Seen.from_map(self.geometry, angular, mask), angular, mask)
+        frame = self._frame_shape_only(frame)
+        if op.point_rows.size:
+            values = cv2.remap(frame, op.point_cols, op.point_rows, cv2.INTER_LINEAR,
                                borderMode=cv2.BORDER_REPLICATE)
         else:  # the camera covers no pixel of the angular map: nothing is known
-            values = np.zeros(self._points_x.shape + (3,), np.float32)
+            values = np.zeros(op.point_rows.shape + (3,), np.float32)
         cells = op.cell_means(values)
         if not np.isfinite(cells).all():
             raise InputError("frame: NaN or infinite values where the camera sees; expected "
                              "finite radiance")
-        p_d, p_g = op.compact(cells)
-        return p_d, p_g, cells
+        radiance = values.reshape(-1, 3)
+        return Projected(frame, Seen(self.geometry, radiance, lambda: op.known_mean(cells)),
+                         cells=cells)
 
-    def fast_filter(self, frame_linear: np.ndarray) -> FilterResult:
-        """P and alpha of the fast filter for a frame, as angular maps."""
-        p_d, p_g, _ = self.fast_compact(frame_linear)
-        return self.operator.result(p_d, p_g)
+    def filter_projected(self, projected: Projected,
+                         rng: np.random.Generator | None = None) -> FilterResult:
+        """Step 2: P and alpha of both lobes (N x N angular maps)."""
+        if self.operator is not None:
+            op = self.operator
+            return op.result(*op.compact(projected.cells))
+        return self.filter.filter(projected.angular, projected.mask,
+                                  self.rng if rng is None else rng)
 
-    def _fill_value(self, centre_p: np.ndarray, cells: np.ndarray) -> np.ndarray:
-        """X of the extrapolation for the fast path (Extrapolation.fill_value without the map)."""
-        ext = self.settings.extrapolation
-        if ext.mode == "constant":
-            return np.asarray(ext.rgb, dtype=np.float32)
-        if ext.mode == "average" and self.operator.centre_alpha < 1.0:
-            return centre_p.astype(np.float32)
-        return self.operator.known_mean(cells)
-
-    def _process_fast(self, frame_linear: np.ndarray, maps_only: bool) -> Estimate:
-        op = self.operator
-        p_d, p_g, cells = self.fast_compact(frame_linear)
-        result = op.result(p_d, p_g)
-        x = self._fill_value(result.centre_p, cells)
-        final_d = op.diffuse.compact_final(p_d, x)
-        final_g = op.glossy.compact_final(p_g, x)
-        sh = (self._sh_from_compact @ final_d).astype(np.float64)
+    def estimate(self, projected: Projected, filtered: FilterResult, *,
+                 fill: Fill | None = None, maps_only: bool = False) -> Estimate:
+        """Steps 3 to 5: the fill's X (this pipeline's, or `fill`, which must share its
+        `prefill`), the blend, the SH, and the Estimate."""
+        fill = self.fill if fill is None else fill
+        if fill.prefill != self.fill.prefill:
+            raise UsageError(f"fill {fill.name!r} projects the frame differently from this "
+                             f"pipeline's {self.fill.name!r}; use Pipeline.with_fill")
+        x_d, x_g = fill.values(projected.seen, filtered)
+        # a filter gives P = 0 and alpha = 0 outside the disk, so the blend is 0 there
+        diffuse = blend(filtered.p_diffuse, filtered.alpha_diffuse, x_d)
+        glossy = blend(filtered.p_glossy, filtered.alpha_glossy, x_g)
+        sh = (self._sh_from_diffuse @ diffuse.reshape(-1, 3)).astype(np.float64)
         angular = None
         if not maps_only:
-            angular = EnvMap(self.shown_angular(frame_linear), "angular", known=self.known)
-        return Estimate(
-            angular=angular, diffuse=op.diffuse.to_map(final_d), glossy=op.glossy.to_map(final_g),
-            alpha=result.alpha_diffuse, alpha_glossy=result.alpha_glossy, filtered=result,
-            sh_radiance=sh, camera=self.camera, settings=self.settings,
-            sh_irradiance=sh_irradiance(sh),
-        )
-
-    def _finish(self, result: FilterResult, diffuse: np.ndarray, glossy: np.ndarray,
-                angular: EnvMap | None) -> Estimate:
-        diffuse[~self._out_valid] = 0.0
-        glossy[~self._out_valid] = 0.0
-        sh = (self._sh_from_diffuse @ diffuse.reshape(-1, 3)).astype(np.float64)
+            angular = EnvMap(self.shown_angular(projected.frame), "angular", known=self.known)
         return Estimate(
             angular=angular, diffuse=diffuse, glossy=glossy,
-            alpha=result.alpha_diffuse, alpha_glossy=result.alpha_glossy, filtered=result,
+            alpha=filtered.alpha_diffuse, alpha_glossy=filtered.alpha_glossy, filtered=filtered,
             sh_radiance=sh, camera=self.camera, settings=self.settings,
             sh_irradiance=sh_irradiance(sh),
         )
 
-    def process(self, frame_linear: np.ndarray, rng: np.random.Generator | None = None,
+    def process(self, frame, rng: np.random.Generator | None = None,
                 maps_only: bool = False) -> Estimate:
-        """Estimate the lighting from one linear RGB frame (H, W, 3).
+        """Estimate the lighting from one frame: a linear RGB frame (H, W, 3), or what the
+        first frame stage takes.
 
         `rng` draws the Monte Carlo filter's directions (default: the pipeline's own, seeded by
         `Settings.seed`); other filters ignore it. With `maps_only` the estimate's `angular` is
         None: the fast filter then never builds the M x M map (the live path).
         """
-        ext = self.settings.extrapolation
-        if ext.mode in DIRECTIONAL_MODES:
-            # [issue 4 hook] a directional mode's X(d) (camlight.extrapolation) reads the seen
-            # part of the angular map: the filter's P and alpha, then Extrapolation.apply.
-            angular = self.shown_angular(frame_linear)
-            result = self.fast_filter(frame_linear) if self.fast else \
-                self.filter.filter(angular, self.known, self.rng if rng is None else rng)
-            ext = replace(ext, glossy_exponent=self.settings.glossy_exponent)
-            diffuse, glossy = ext.apply(result, angular, self.known)
-            shown = None if maps_only else EnvMap(angular, "angular", known=self.known)
-            return self._finish(result, diffuse, glossy, shown)
-        if self.fast:
-            return self._process_fast(frame_linear, maps_only)
-        angular, mask = self.angular_map(frame_linear)
-        result = self.filter.filter(angular, mask, self.rng if rng is None else rng)
-        diffuse, glossy = self.settings.extrapolation.apply(result, angular, mask)
-        shown = None
-        if not maps_only:
-            data = angular if not self.settings.extrapolation.prefill else \
-                self.shown_angular(frame_linear)
-            shown = EnvMap(data, "angular", known=self.known)
-        return self._finish(result, diffuse, glossy, shown)
+        projected = self.project(frame)
+        return self.estimate(projected, self.filter_projected(projected, rng),
+                             maps_only=maps_only)

@@ -35,7 +35,8 @@ from ..resample import resampler
 from . import positive_int
 
 #: the issue's targets, checked and printed
-TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "speedup_vs_mc": 20.0,
+TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "default_maps_only_ms": 0.5,
+           "speedup_vs_mc": 20.0,
            "fast_rel_rmse_diffuse": 0.005, "fast_rel_rmse_glossy": 0.02,
            "convert_speedup_vs_skylibs": 50.0}
 
@@ -148,9 +149,9 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     mc_total = _median_ms(_time(lambda: mc.process(frame), frames))
     ext = paper.extrapolation
     mc_stages, _ = _stages([
-        ("angular_map", lambda _: mc.angular_map(frame)),
-        ("filter", lambda am: (am, mc.filter.filter(am[0], am[1], mc.rng))),
-        ("extrapolate_sh", lambda r: mc._finish(r[1], *ext.apply(r[1], r[0][0], r[0][1]), None)),
+        ("angular_map", lambda _: mc.project(frame)),
+        ("filter", lambda p: (p, mc.filter_projected(p))),
+        ("extrapolate_sh", lambda r: mc.estimate(*r, maps_only=True)),
     ], min(frames, 30))
 
     _say(f"timing the fast mode ({frames} frames)...")
@@ -158,26 +159,22 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     fast_total = _median_ms(_time(lambda: fast.process(frame), frames))
     maps_only = _median_ms(_time(lambda: fast.process(frame, maps_only=True), frames))
     default.process(frame)
+    default_total = _median_ms(_time(lambda: default.process(frame), frames))
     default_maps_only = _median_ms(_time(lambda: default.process(frame, maps_only=True), frames))
     op = fast.operator
 
-    def final(p):
-        result = op.result(p[0], p[1])
-        x = fast._fill_value(result.centre_p, p[2])
-        return result, op.diffuse.compact_final(p[0], x), op.glossy.compact_final(p[1], x)
+    def stages(pipe):
+        """The public stages of Pipeline.process, each on the previous one's result."""
+        return [
+            ("project", lambda _: pipe.project(frame)),
+            ("filter", lambda p: (p, pipe.filter_projected(p))),
+            ("fill_blend_sh", lambda r: pipe.estimate(*r, maps_only=True)),
+            ("angular_map_600", lambda _: EnvMap(pipe.shown_angular(frame), "angular",
+                                                 known=pipe.known)),
+        ]
 
-    fast_stages, _ = _stages([
-        ("read_frame_points", lambda _: cv2.remap(
-            frame, fast._points_x, fast._points_y, cv2.INTER_LINEAR,
-            borderMode=cv2.BORDER_REPLICATE)),
-        ("cell_means", lambda v: op.cell_means(v)),
-        ("operator", lambda c: (*op.compact(c), c)),
-        ("maps_extrapolate", final),
-        ("sh", lambda f: (f, fast._sh_from_compact @ f[1])),
-        ("to_maps", lambda f: (op.diffuse.to_map(f[0][1]), op.glossy.to_map(f[0][2]))),
-        ("angular_map_600", lambda _: EnvMap(fast.shown_angular(frame), "angular",
-                                             known=fast.known)),
-    ], frames)
+    fast_stages, _ = _stages(stages(fast), frames)
+    default_stages, _ = _stages(stages(default), frames)
 
     _say("accuracy against the exact reference...")
     folder = envmaps if envmaps is not None else _default_envmaps()
@@ -249,6 +246,7 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         "fast_ms": fast_total,
         "fast_maps_only_ms": maps_only,
         "default_maps_only_ms": default_maps_only,
+        "default_ms": default_total,
         "default_extrapolation": str(default.settings.extrapolation),
         "speedup_vs_mc": mc_total / fast_total,
         "speedup_maps_only_vs_mc": mc_total / maps_only,
@@ -270,6 +268,7 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
                                                    for m in fast_static),
         "stages_mc_ms": mc_stages,
         "stages_fast_ms": fast_stages,
+        "stages_default_ms": default_stages,
         "fast_setup_ms": setup_ms,
         "fast_rank": op.rank,
         "accuracy": per_pano,
@@ -355,11 +354,15 @@ def report(r: dict) -> str:
         f"{mark('speedup_vs_mc', r['speedup_vs_mc'], True)}",
         f"    speed-up (a)/(c)             {r['speedup_maps_only_vs_mc']:9.1f} x",
         f"(d) fast, maps + SH, with camlight's default extrapolation "
-        f"({r['default_extrapolation']}): {r['default_maps_only_ms']:.3f} ms/frame",
+        f"({r['default_extrapolation']}): {r['default_maps_only_ms']:.3f} ms/frame"
+        f"{mark('default_maps_only_ms', r['default_maps_only_ms'])}; with 600x600 angular "
+        f"{r['default_ms']:.3f} ms/frame",
         "",
         "stages, Monte Carlo: " + ", ".join(f"{k} {v:.3f}" for k, v in r["stages_mc_ms"].items()),
         "stages, fast:        " + ", ".join(f"{k} {v:.3f}" for k, v in
                                             r["stages_fast_ms"].items()),
+        "stages, default:     " + ", ".join(f"{k} {v:.3f}" for k, v in
+                                            r["stages_default_ms"].items()),
         f"fast operator: built in {r['fast_setup_ms']:.0f} ms, ranks {r['fast_rank']}",
         "",
         f"accuracy vs exact reference, worst of {len(r['accuracy'])} panoramas (rel. RMSE):",

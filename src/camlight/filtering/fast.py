@@ -37,6 +37,7 @@ interface): the map itself is the source, cells are blocks of its pixels.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +54,7 @@ __all__ = [
     "Quadrature",
     "angular_quadrature",
     "build_operator",
+    "camera_operator",
     "camera_quadrature",
     "default_cells",
 ]
@@ -210,6 +212,8 @@ def _compress(g: np.ndarray, mu_weights: np.ndarray, tolerance: float, rng,
     else:
         left, right = None, (dense * inv).astype(np.float32)
     alpha = np.zeros(g.shape[0]) if complete else np.clip(1.0 - g1, 0.0, 1.0)
+    if not complete:
+        alpha[g1 <= _NEGLIGIBLE] = 1.0  # the rows not computed see nothing: P = 0, alpha = 1
     n_valid = int(valid.sum())
     compact_of_row = np.full(g.shape[0], rows.size)
     compact_of_row[rows] = np.arange(rows.size)
@@ -239,6 +243,7 @@ class LinearFilterOperator:
     point_rows: np.ndarray     # (used cells, per cell) float32 source coordinates
     point_cols: np.ndarray
     point_share: np.ndarray    # (used cells, per cell, 1) float32 share of the cell's mean
+    point_index: np.ndarray    # (used cells, per cell) the quadrature's point there; -1: padding
     cells_used: np.ndarray | None  # the cells of the rows above; None: all, in order
     n_cells: int
     centre_alpha: float
@@ -329,6 +334,7 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
         point_rows=np.ascontiguousarray(quad.point_rows[order][take], dtype=np.float32),
         point_cols=np.ascontiguousarray(quad.point_cols[order][take], dtype=np.float32),
         point_share=share.astype(np.float32)[..., None],
+        point_index=np.where(slot < counts[:, None], order[take], -1),
         cells_used=None if all_cells else used, n_cells=n_cells,
         centre_alpha=0.0 if complete else float(np.clip(1.0 - g_d[-1].sum(), 0.0, 1.0)),
     )
@@ -443,6 +449,31 @@ def angular_quadrature(known: np.ndarray, block: int) -> Quadrature:
                       rows.astype(np.float64), cols.astype(np.float64), cell, nc * nc)
 
 
+#: camera operators by (camera, angular size, output size, exponent, prefill): building one
+#: takes a second or two, and live sessions or tests rebuild pipelines for the same camera
+_CAMERA_OPERATORS: OrderedDict[tuple, LinearFilterOperator] = OrderedDict()
+_CAMERA_OPERATORS_KEPT = 4
+
+
+def camera_operator(camera, angular_size: int, output_size: int = 64,
+                    glossy_exponent: float = 32.0, prefill: bool = False,
+                    tolerance: float = DEFAULT_TOLERANCE) -> LinearFilterOperator:
+    """The operator from a camera's frames to P and alpha of an M x M angular map's lobes
+    (`camera_quadrature`, `build_operator`); the last few are cached."""
+    key = (camera, int(angular_size), int(output_size), float(glossy_exponent), bool(prefill),
+           float(tolerance))
+    op = _CAMERA_OPERATORS.get(key)
+    if op is None:
+        quad, _, mean_points = camera_quadrature(camera, angular_size, prefill)
+        op = build_operator(quad, output_size, glossy_exponent, tolerance,
+                            mean_points=mean_points, complete=prefill)
+        _CAMERA_OPERATORS[key] = op
+        while len(_CAMERA_OPERATORS) > _CAMERA_OPERATORS_KEPT:
+            _CAMERA_OPERATORS.popitem(last=False)
+    _CAMERA_OPERATORS.move_to_end(key)
+    return op
+
+
 class FastFilter:
     """The exact, noise-free filter behind the registry's interface, for a given angular map.
 
@@ -461,6 +492,13 @@ class FastFilter:
         self.block = int(block)
         self.tolerance = float(tolerance)
         self._cache: tuple[bytes, LinearFilterOperator] | None = None
+
+    def for_camera(self, camera, angular_size: int, prefill: bool = False
+                   ) -> LinearFilterOperator:
+        """The operator of this filter for a camera's frames: what `Pipeline` runs, reading the
+        frame only at the angular map's sample points (`camera_operator`)."""
+        return camera_operator(camera, angular_size, self.output_size, self.glossy_exponent,
+                               prefill, self.tolerance)
 
     def operator(self, known: np.ndarray) -> LinearFilterOperator:
         key = np.packbits(known).tobytes() + bytes(str(known.shape), "ascii")
