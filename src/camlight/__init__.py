@@ -10,7 +10,9 @@ from __future__ import annotations
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
+from .pipeline import Estimate, Pipeline, Settings
 
-__all__ = ["Camera", "CamlightError", "EnvMap", "InputError", "UsageError", "__version__"]
+__all__ = ["Camera", "CamlightError", "EnvMap", "Estimate", "InputError", "Pipeline",
+           "Settings", "UsageError", "__version__"]
 
 __version__ = "0.1.0"

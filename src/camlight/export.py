@@ -42,7 +42,7 @@ from .envmap import EnvMap, sample_image
 from .errors import UsageError
 from .io import write_hdr_image, write_json
 from .projections import FACE_NAMES, get_projection
-from .sh import IRRADIANCE_FACTORS, sh_project_envmap
+from .sh import IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_project_envmap
 
 __all__ = [
     "CUBE_FORMATS",
@@ -137,13 +137,8 @@ def flip_x(envmap: EnvMap) -> EnvMap:
 
 # -- spherical harmonics in engine forms --------------------------------------------------------
 
-#: |K_k|, the constants of the three.js / WebXR basis Y_k = K_k p_k(w) (sh.py)
-SH_BASIS_CONSTANTS = np.array([0.282095, 0.488603, 0.488603, 0.488603, 1.092548, 1.092548,
-                               0.315392, 1.092548, 0.546274])
 #: Condon-Shortley signs: Filament's and ARCore's basis is s_k Y_k (m = -1 and +1 negated)
 CONDON_SHORTLEY_SIGNS = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1], dtype=np.float64)
-#: the polynomials p_k(x, y, z) every form is evaluated with, in the shared order
-SH_POLYNOMIALS = ("1", "y", "z", "x", "x*y", "y*z", "3*z*z - 1", "x*z", "x*x - y*y")
 
 
 def sh_prescale_factors() -> np.ndarray:

@@ -23,6 +23,8 @@ from ._checks import as_directions
 __all__ = [
     "BAND_OF",
     "IRRADIANCE_FACTORS",
+    "SH_BASIS_CONSTANTS",
+    "SH_POLYNOMIALS",
     "sh_basis",
     "sh_evaluate",
     "sh_irradiance",
@@ -35,17 +37,23 @@ __all__ = [
 BAND_OF = np.array([0, 1, 1, 1, 2, 2, 2, 2, 2])
 #: A_l per coefficient, for irradiance from radiance
 IRRADIANCE_FACTORS = np.array([math.pi, 2 * math.pi / 3, math.pi / 4])[BAND_OF]
+#: |K_k|, the constants of the basis Y_k = K_k p_k(w)
+SH_BASIS_CONSTANTS = np.array([0.282095, 0.488603, 0.488603, 0.488603, 1.092548, 1.092548,
+                               0.315392, 1.092548, 0.546274])
+#: the polynomials p_k(x, y, z) of the basis, in its order
+SH_POLYNOMIALS = ("1", "y", "z", "x", "x*y", "y*z", "3*z*z - 1", "x*z", "x*x - y*y")
 
 
 def sh_basis(dirs) -> np.ndarray:
     """The nine basis functions at unit directions (..., 3) -> (..., 9), float64."""
     d = as_directions(dirs)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
+    k = SH_BASIS_CONSTANTS
     return np.stack([
-        np.full_like(x, 0.282095),
-        0.488603 * y, 0.488603 * z, 0.488603 * x,
-        1.092548 * x * y, 1.092548 * y * z, 0.315392 * (3 * z * z - 1),
-        1.092548 * x * z, 0.546274 * (x * x - y * y),
+        np.full_like(x, k[0]),
+        k[1] * y, k[2] * z, k[3] * x,
+        k[4] * x * y, k[5] * y * z, k[6] * (3 * z * z - 1),
+        k[7] * x * z, k[8] * (x * x - y * y),
     ], axis=-1)
 
 
