@@ -1,7 +1,12 @@
 """Extrapolation of the directions the camera never sees (paper section 5).
 
 Every mode gives the final filtered maps as final(d) = (1 - alpha(d)) P(d) + alpha(d) X(d),
-computed as X + (1 - alpha) (P - X) so that P = X gives X exactly (white furnace). Modes:
+computed as X + (1 - alpha) (P - X) so that P = X gives X exactly (white furnace); the blend
+is the pipeline's (`camlight.filtering.kernels.blend`). Each mode is a small registered `Fill`
+(`FILLS`, `register_fill`) that gives X from the frame's seen samples (`Seen`: the radiance
+the filter read at the seen directions, with their `SeenGeometry`), so that the fast filter's
+sample points serve the fills as they are and no angular map is built. `Extrapolation`
+is the spec `Settings` carries; `Extrapolation.fill()` makes its Fill. Modes:
 
 - ``average`` (the paper's choice): X = L_avg, the P of the diffuse lobe about +z (the centre of
   the virtual mirror ball). If the camera saw nothing of that lobe, the mean of the known
@@ -240,20 +245,28 @@ class BorderFill(Fill):
         return seen.mean, seen.mean
 
 
-def _on_map(operator: np.ndarray, values: np.ndarray, n: int, floor=0.0) -> np.ndarray:
-    """An (N*N, K) operator applied to values (K, 3) as an (N, N, 3) float32 map, at least
-    `floor` (pixels outside the disk are the blend's to zero)."""
-    return np.maximum(operator @ values, floor).reshape(n, n, 3)
+def _on_maps(kind: str, values: np.ndarray, n: int, exponent: float, floor=0.0
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """The diffuse and glossy lobe integrals of F (the operator `kind` applied to its values
+    (K, 3)) as two (N, N, 3) float32 maps, at least `floor`; one product for both."""
+    both = np.maximum(_full_grid(kind, n, exponent) @ values, floor)
+    return both[:n * n].reshape(n, n, 3), both[n * n:].reshape(n, n, 3)
 
 
 @lru_cache(maxsize=16)
-def _full_grid(kind: str, n: int, exponent: float | None) -> np.ndarray:
-    """The operator `kind` ('sh' or 'elevation') on every pixel of the N x N map, rows outside
-    the disk 0: one product gives the map, no scatter."""
-    op = _sh_operator(n, exponent) if kind == "sh" else _elevation_operator(n, exponent)
-    full = np.zeros((n * n, op.shape[1]), np.float32)
-    full[_output_valid(n).ravel()] = op
-    return full
+def _full_grid(kind: str, n: int, exponent: float) -> np.ndarray:
+    """The operator `kind` ('sh' or 'elevation') of the diffuse lobe then of the glossy one of
+    exponent s on every pixel of the N x N map, (2 N N, K), rows outside the disk 0: one
+    product gives both maps, no scatter."""
+    build = _sh_operator if kind == "sh" else _elevation_operator
+    valid = _output_valid(n).ravel()
+    parts = []
+    for e in (None, exponent):
+        op = build(n, e)
+        full = np.zeros((n * n, op.shape[1]), np.float32)
+        full[valid] = op
+        parts.append(full)
+    return np.concatenate(parts)
 
 
 @register_fill
@@ -267,8 +280,7 @@ class ElevationFill(Fill):
         geo = seen.geometry
         n = geo.output_size
         profile = sample_elevation_profile(seen)
-        return (_on_map(_full_grid("elevation", n, None), profile, n),
-                _on_map(_full_grid("elevation", n, geo.glossy_exponent), profile, n))
+        return _on_maps("elevation", profile, n, geo.glossy_exponent)
 
 
 @register_fill
@@ -294,8 +306,7 @@ class PriorFill(Fill):
         # an order-2 expansion rings below 0 opposite a bright region: no fill is darker
         # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
         floor = np.maximum(PRIOR_FLOOR * features[1], 0.0).astype(np.float32)
-        return (_on_map(_full_grid("sh", n, None), coeffs, n, floor),
-                _on_map(_full_grid("sh", n, geo.glossy_exponent), coeffs, n, floor))
+        return _on_maps("sh", coeffs, n, geo.glossy_exponent, floor)
 
 
 @dataclass(frozen=True)

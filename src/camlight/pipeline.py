@@ -201,8 +201,7 @@ class Pipeline:
         """This pipeline with another fill, sharing the precomputation when the projection
         is the same (the fill's `prefill` unchanged); else a new one."""
         if fill.prefill != self.fill.prefill:
-            filt = None if isinstance(self.filter, tuple(FILTERS.values())) else self.filter
-            return Pipeline(self.camera, self.settings, filter=filt, fill=fill,
+            return Pipeline(self.camera, self.settings, filter=self.filter, fill=fill,
                             frame_stages=self.frame_stages)
         other = copy.copy(self)
         other.fill = fill

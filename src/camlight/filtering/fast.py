@@ -174,27 +174,9 @@ class _Lobe:
         out[k:] = 0.0  # P is 0 where the lobe sees nothing, as in the reference
         return out
 
-    def compact_final(self, p: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """(k + 2, 3) final = X + (1 - alpha) (P - X); X where the lobe sees nothing."""
-        k = self.rows.size
-        out = np.empty_like(p)
-        np.subtract(p[:k], x, out=out[:k])
-        out[:k] *= self.keep
-        out[:k] += x
-        out[k] = x
-        out[k + 1] = 0.0
-        return out
-
     def to_map(self, compact: np.ndarray) -> np.ndarray:
         n = math.isqrt(self.map_index.size)
         return np.take(compact, self.map_index, axis=0).reshape(n, n, 3)
-
-    def compact_weights(self, weights: np.ndarray) -> np.ndarray:
-        """Per-pixel weights (m, N * N) of a linear functional of the map -> (m, k + 2) on the
-        compact rows, so that weights @ map = result @ compact."""
-        out = np.zeros((weights.shape[0], self.rows.size + 2))
-        np.add.at(out.T, self.map_index, weights.T)
-        return out
 
 
 def _compress(g: np.ndarray, mu_weights: np.ndarray, tolerance: float, rng,
