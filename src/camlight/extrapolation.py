@@ -249,15 +249,17 @@ def _on_maps(kind: str, values: np.ndarray, n: int, exponent: float, floor=0.0
              ) -> tuple[np.ndarray, np.ndarray]:
     """The diffuse and glossy lobe integrals of F (the operator `kind` applied to its values
     (K, 3)) as two (N, N, 3) float32 maps, at least `floor`; one product for both."""
-    both = np.maximum(_full_grid(kind, n, exponent) @ values, floor)
-    return both[:n * n].reshape(n, n, 3), both[n * n:].reshape(n, n, 3)
+    # (3, K) @ (K, 2 N N): the wide product is the fast one; the maps are views of it
+    both = values.T.astype(np.float32) @ _full_grid(kind, n, exponent)
+    np.maximum(both, np.asarray(floor, np.float32).reshape(-1, 1), out=both)
+    return both[:, :n * n].T.reshape(n, n, 3), both[:, n * n:].T.reshape(n, n, 3)
 
 
 @lru_cache(maxsize=16)
 def _full_grid(kind: str, n: int, exponent: float) -> np.ndarray:
     """The operator `kind` ('sh' or 'elevation') of the diffuse lobe then of the glossy one of
-    exponent s on every pixel of the N x N map, (2 N N, K), rows outside the disk 0: one
-    product gives both maps, no scatter."""
+    exponent s on every pixel of the N x N map, stored as (K, 2 N N), pixels outside the disk
+    0: one product gives both maps, no scatter."""
     build = _sh_operator if kind == "sh" else _elevation_operator
     valid = _output_valid(n).ravel()
     parts = []
@@ -266,7 +268,7 @@ def _full_grid(kind: str, n: int, exponent: float) -> np.ndarray:
         full = np.zeros((n * n, op.shape[1]), np.float32)
         full[valid] = op
         parts.append(full)
-    return np.concatenate(parts)
+    return np.ascontiguousarray(np.concatenate(parts).T)  # (K, 2 N N)
 
 
 @register_fill
