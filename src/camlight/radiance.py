@@ -32,9 +32,11 @@ import numpy as np
 
 from .camera import Camera
 from .envmap import EnvMap
+from .errors import UsageError
 from .projections import get_projection
 
-__all__ = ["RADIANCE_HEIGHT", "SUPERSAMPLE", "fill_radiance", "radiance_map"]
+__all__ = ["FILL_RADIANCE", "RADIANCE_HEIGHT", "SUPERSAMPLE", "fill_radiance",
+           "radiance_map"]
 
 #: rows of the lat-long radiance map (twice as many columns)
 RADIANCE_HEIGHT = 128
@@ -77,29 +79,30 @@ def _area_mean(sub_rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return cv2.resize(sub_rgb, (w, h), interpolation=cv2.INTER_AREA)
 
 
-def radiance_map(pipeline, frame_linear: np.ndarray, estimate=None,
-                 height: int = RADIANCE_HEIGHT) -> EnvMap:
-    """The full-sphere radiance of `pipeline`'s estimate of `frame_linear`: a lat-long EnvMap
+def radiance_map(pipeline, frame, estimate=None, height: int = RADIANCE_HEIGHT) -> EnvMap:
+    """The full-sphere radiance of `pipeline`'s estimate of `frame`: a lat-long EnvMap
     (height x 2 height, float32, linear RGB in the frame's units).
 
     Parameters
     ----------
     pipeline : the camlight.pipeline.Pipeline that made (or makes) the estimate; its camera and
         fill say what was seen and what fills the rest.
-    frame_linear : the linear frame (H, W, 3) the estimate was made from.
-    estimate : that estimate (its filter result gives the ``average`` fill's colour); None
-        makes it.
+    frame : what the estimate was made from (the linear frame (H, W, 3), or what the
+        pipeline's first frame stage takes).
+    estimate : that estimate (its filter result serves the fills that read it, e.g.
+        ``average``); None filters the frame again.
     height : rows of the map (default RADIANCE_HEIGHT, 128).
     """
-    frame = pipeline.check_frame(frame_linear)
-    if estimate is None:
-        estimate = pipeline.process(frame, maps_only=True)
+    projected = pipeline.project(frame)
+    filtered = estimate.filtered if estimate is not None else \
+        pipeline.filter_projected(projected)
+    linear = projected.frame
     grid = _grid(pipeline.camera, int(height))
-    seen_part = _area_mean(cv2.remap(frame, grid.map_x, grid.map_y, cv2.INTER_LINEAR,
+    seen_part = _area_mean(cv2.remap(linear, grid.map_x, grid.map_y, cv2.INTER_LINEAR,
                                      borderMode=cv2.BORDER_CONSTANT, borderValue=0), grid.shape)
-    fill = fill_radiance(pipeline, frame, estimate)
+    fill = fill_radiance(pipeline, projected, filtered)
     if fill is None:  # a prefill (border) fill: the frame's border pixel, per sub-direction
-        unseen_part = _area_mean(cv2.remap(frame, grid.border_x, grid.border_y,
+        unseen_part = _area_mean(cv2.remap(linear, grid.border_x, grid.border_y,
                                            cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                                            borderValue=0), grid.shape)
     else:
@@ -108,33 +111,55 @@ def radiance_map(pipeline, frame_linear: np.ndarray, estimate=None,
     return EnvMap((seen_part + unseen_part).astype(np.float32), "latlong")
 
 
-def fill_radiance(pipeline, frame_linear: np.ndarray, estimate) -> FillRadiance | None:
+def fill_radiance(pipeline, projected, filtered) -> FillRadiance | None:
     """F, the radiance the pipeline's fill gives the unseen directions of this frame, as a
-    function of directions; None for a fill that completes the frame from its border."""
-    from .extrapolation import (PRIOR_FLOOR, LightingPrior, elevation_profile, frame_features)
+    function of directions; None for a fill that completes the frame from its border.
 
-    ext = pipeline.settings.extrapolation
-    if ext.prefill:
+    A fill states its own F with a method ``radiance(seen, filtered, dirs) -> (K, 3)``;
+    camlight's fills are in FILL_RADIANCE."""
+    fill = pipeline.fill
+    own = getattr(fill, "radiance", None)
+    if callable(own):
+        return lambda dirs: own(projected.seen, filtered, dirs)
+    if fill.prefill:
         return None
-    angular, known = pipeline.angular_map(frame_linear)
-    if ext.mode in ("average", "constant"):
-        x = ext.fill_value(estimate.filtered, angular, known)
-        return lambda dirs: np.broadcast_to(x, (len(dirs), 3))
-    if ext.mode == "elevation":
-        profile = np.asarray(elevation_profile(angular, known), np.float32)
-        bins = profile.shape[0]
+    make = FILL_RADIANCE.get(fill.name)
+    if make is None:
+        raise UsageError(f"fill {fill.name!r} states no radiance (a radiance(seen, filtered, "
+                         f"dirs) method); fills with one: {', '.join(FILL_RADIANCE)}")
+    return make(fill, projected.seen, filtered)
 
-        def by_elevation(dirs):
-            elev = np.arcsin(np.clip(dirs[:, 1], -1, 1))
-            i = np.clip(((elev + math.pi / 2) / math.pi * bins).astype(int), 0, bins - 1)
-            return profile[i]
-        return by_elevation
-    prior = ext.prior if ext.prior is not None else LightingPrior.shipped()
-    features = frame_features(angular, known)
-    coeffs = prior.coefficients(*features)
-    floor = PRIOR_FLOOR * features[1]
 
-    def by_sh(dirs):
-        from .sh import sh_basis
-        return np.maximum(sh_basis(dirs) @ coeffs, floor).astype(np.float32)
-    return by_sh
+def _constant(fill, seen, filtered) -> FillRadiance:
+    x, _ = fill.values(seen, filtered)
+    x = np.asarray(x, np.float32).reshape(3)
+    return lambda dirs: np.broadcast_to(x, (len(dirs), 3))
+
+
+def _elevation(fill, seen, filtered) -> FillRadiance:
+    from .extrapolation import sample_elevation_profile
+
+    profile = np.asarray(sample_elevation_profile(seen), np.float32)
+    bins = profile.shape[0]
+
+    def by_elevation(dirs):
+        elev = np.arcsin(np.clip(dirs[:, 1], -1, 1))
+        return profile[np.clip(((elev + math.pi / 2) / math.pi * bins).astype(int), 0,
+                               bins - 1)]
+    return by_elevation
+
+
+def _prior(fill, seen, filtered) -> FillRadiance:
+    from .extrapolation import PRIOR_FLOOR, LightingPrior, sample_features
+    from .sh import sh_basis
+
+    prior = fill.prior if fill.prior is not None else LightingPrior.shipped()
+    features = sample_features(seen)
+    coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
+    floor = np.maximum(PRIOR_FLOOR * np.asarray(features[1]), 0.0).astype(np.float32)
+    return lambda dirs: np.maximum(sh_basis(dirs) @ coeffs, floor).astype(np.float32)
+
+
+#: F of camlight's fills, by name: (fill, seen, filtered) -> F(dirs)
+FILL_RADIANCE: dict[str, Callable] = {"average": _constant, "constant": _constant,
+                                      "elevation": _elevation, "prior": _prior}
