@@ -1,4 +1,4 @@
-"""CPU time per frame of `camlight live` on a 1280x720 video paced at 30 fps (issue 11's
+"""CPU time per frame of `camlight live` on a 1280x720 video paced at 30 fps (the
 target: at most 10% of one core end to end, decoding included).
 
     python benchmarks/bench_live_cpu.py [--seconds S] [--fps F] [--extrapolation MODE]

@@ -32,6 +32,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT / "src") not in sys.path:  # run from a checkout, installed or not
+    sys.path.insert(0, str(ROOT / "src"))
 
 #: the tracked JSON each generated block is made from
 BENCH_JSON = ROOT / "benchmarks" / "results.json"

@@ -1,4 +1,4 @@
-"""Plausibility measured against real ground truth (DESIGN.md, "Evaluation against ground truth";
+"""Plausibility measured against real ground truth (docs/evaluation.md;
 the paper's figure 4, measured instead of shown).
 
 For every panorama E (a full-sphere HDR lat-long capture) and yaw:

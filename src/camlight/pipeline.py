@@ -1,5 +1,5 @@
 """Frame -> estimate: the paper's pipeline, with everything that depends only on the camera
-precomputed once (DESIGN.md, "The paper's pipeline"). `Pipeline.process` is one straight line:
+precomputed once (docs/filtering.md). `Pipeline.process` is one straight line:
 
 0. Frame stages (optional): callables frame -> linear frame, in order (e.g. an HDR merge of a
    bracket); the last must give the camera's (H, W, 3) linear RGB.

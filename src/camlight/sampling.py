@@ -1,4 +1,4 @@
-"""Sampling the lobes of DESIGN.md's filtered maps around an axis, with their densities.
+"""Sampling the lobes of the filtered maps (docs/conventions.md) around an axis, with their densities.
 
 Diffuse: pdf(w) = max(0, n.w) / pi (cosine-weighted hemisphere about n).
 Glossy:  pdf(w) = (s + 1) / (2 pi) max(0, r.w)^s (normalized Phong lobe about r).

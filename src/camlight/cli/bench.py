@@ -34,7 +34,7 @@ from ..projections import get_projection
 from ..resample import resampler
 from . import positive_int
 
-#: the issue's targets, checked and printed
+#: the targets, checked and printed
 TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "default_maps_only_ms": 0.5,
            "speedup_vs_mc": 20.0,
            "fast_rel_rmse_diffuse": 0.005, "fast_rel_rmse_glossy": 0.02,
@@ -42,9 +42,9 @@ TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "default_maps_only_ms": 0.5
 
 
 def _default_envmaps() -> Path | None:
-    """../shared/data/envmaps beside a source checkout, if it is there."""
+    """A source checkout's tests/data/envmaps (5 real panoramas), if it is there."""
     root = Path(__file__).resolve().parents[3]
-    folder = root.parent / "shared" / "data" / "envmaps"
+    folder = root / "tests" / "data" / "envmaps"
     return folder if folder.is_dir() else None
 
 
@@ -64,7 +64,7 @@ def add_parser(subparsers) -> None:
                    help="write bench.json and bench.png (the --picture) into DIR")
     p.add_argument("--envmaps", metavar="DIR", default=None,
                    help="folder of .exr/.hdr lat-long panoramas for the accuracy check "
-                        "(default: ../shared/data/envmaps beside a checkout, else the demo "
+                        "(default: tests/data/envmaps in a checkout, else the demo "
                         "panorama)")
     p.add_argument("--panoramas", type=positive_int, default=None, metavar="K",
                    help="check only the first K panoramas (default all)")

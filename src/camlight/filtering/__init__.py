@@ -1,5 +1,5 @@
 """Filters: from an angular map and its known mask to P and alpha of the diffuse and glossy
-lobes (DESIGN.md, "The paper's pipeline"). One registry; the error lists the valid names."""
+lobes (docs/filtering.md). One registry; the error lists the valid names."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""What a filter computes (DESIGN.md, "The paper's pipeline", steps 2 and 3).
+"""What a filter computes (docs/filtering.md: the filter's P and alpha, before the fill).
 
 For every output direction d of an N x N angular map and each lobe (diffuse: the cosine lobe
 about the normal d; glossy: the Phong lobe of exponent s about the reflected direction d):

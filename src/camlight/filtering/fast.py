@@ -1,7 +1,7 @@
 """The fast, exact filter: the lobe integrals as one precomputed linear operator
 (docs/filtering.md).
 
-DESIGN.md's key fact: for a fixed camera (and fixed settings) every step from a frame's linear
+The key fact: for a fixed camera (and fixed settings) every step from a frame's linear
 radiance f to Q = (1 - alpha) P, and alpha itself, is linear and constant. The angular map is a
 bilinear lookup of the frame, so over its known pixels i (direction w_i, solid angle Omega_i)
 

@@ -6,7 +6,7 @@ and a source direction w with solid angle Omega, the unnormalized lobe weight is
     K(a, w) = Omega max(0, a . w)^e,    e = 1 (clamped cosine) or s (Phong),
 
 whose normalized integrals over the sphere are D(n) = (1/pi) int L max(0, n.w) dw and
-G(r) = ((s + 1) / 2 pi) int L max(0, r.w)^s dw (DESIGN.md, "The paper's pipeline").
+G(r) = ((s + 1) / 2 pi) int L max(0, r.w)^s dw (docs/conventions.md).
 
 Every extrapolation gives the final map of a lobe from the filter's P and alpha and a fill X
 (paper section 5) with :func:`blend`, written here once:

@@ -12,10 +12,10 @@ pixels j (direction w_j, solid angle Omega_j from the projection, known flag k_j
     P(d)           = sum_j W(d, w_j) k_j Omega_j L_j / sum_j W(d, w_j) k_j Omega_j,
 
 the lobe-weighted mean radiance over the known directions, and the lobe-weighted unknown
-fraction, exactly as DESIGN.md defines them ("The paper's pipeline", step 3). alpha is clipped
+fraction, exactly as the paper's pipeline defines them (docs/filtering.md). alpha is clipped
 to [0, 1] (the quadrature of the whole lobe differs from 1 by the discretization error, < 1e-4
 at 600 x 600) and is exactly 0 where every source pixel is known; P is 0 where alpha = 1. With
-everything known, P is the filtered map itself, D(n) or G(r) of DESIGN.md, normalized by the
+everything known, P is the filtered map itself, D(n) or G(r) of docs/conventions.md, normalized by the
 quadrature sum so that a constant map gives back its constant exactly (white furnace).
 
 Cost: (N^2 + 1) x (known source pixels) lobe evaluations at most, one cosine matrix shared by
