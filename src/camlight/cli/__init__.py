@@ -56,10 +56,15 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f".{name}", __name__).add_parser(subparsers)
-    for sub in subparsers.choices.values():  # one habit everywhere: -q/--quiet
-        if "--quiet" not in sub._option_string_actions:
+    for sub in subparsers.choices.values():  # one habit everywhere: -q/--quiet, -o/--out
+        options = sub._option_string_actions
+        if "--quiet" not in options:
             sub.add_argument("-q", "--quiet", action="store_true",
                              help="no messages on stderr but errors (data still goes to stdout)")
+        if "--out" in options and "-o" not in options:
+            action = options["--out"]
+            action.option_strings.insert(0, "-o")
+            options["-o"] = action
     return parser
 
 
