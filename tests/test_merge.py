@@ -116,3 +116,26 @@ def test_accumulator_equals_the_bracket_merge_and_keeps_what_it_never_saw_at_zer
     assert np.all(rad[:, 1] == 0) and acc.seen.reshape(-1, 2)[:, 0].all()
     assert not acc.seen.reshape(-1, 2)[:, 1].any()
     np.testing.assert_array_equal(acc.clipped.reshape(-1, 2)[:, 0], merged.clipped.ravel())
+
+
+def test_compiled_merge_gives_the_same_floats_as_the_opencv_merge(hdr_scene, rng):
+    """The numba pass and the OpenCV lookups sum in the same order: equal to the last bit,
+    clipped floors and near-black fallbacks included, per-channel gains and a custom response."""
+    import camlight.merge as merge
+
+    kernel = merge._numba_kernel()
+    if kernel is None:
+        pytest.skip("numba is not installed (pip install 'camlight[fast]')")
+    gains = 2.0 ** np.array([[-6.0, -6.2, -5.9], [-3.0, -3.0, -3.1], [0.0, 0.1, 0.0]])
+    frames = [encode(hdr_scene, g[None, None, :], rng, noise=0.5 / 255) for g in gains]
+    for f in frames:
+        f[:2] = 0  # black in every exposure somewhere
+    response = Response(srgb_to_linear(np.arange(256) / 255.0) ** 1.1, "test")
+    codes = [merge._as_codes(f) for f in frames]
+    k = merge._as_gains(gains, 3)
+    a = merge._merge_numba(kernel, codes, k, response)
+    b = merge._merge_opencv(codes, k, response)
+    assert b.clipped.any() and (b.weight == 0).any()
+    np.testing.assert_array_equal(a.radiance, b.radiance)
+    np.testing.assert_array_equal(a.weight, b.weight)
+    np.testing.assert_array_equal(a.clipped, b.clipped)

@@ -154,8 +154,24 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
     """Merge 8-bit frames of one view taken at the relative gains `gains` (2^EV; per channel
     with shape (n, 3)) into linear radiance in the units of gain 1 (module docstring).
 
-    Each frame is one table lookup of w(z) f⁻¹(z) / k and one of w(z), so three 800 x 600 frames
-    merge in a few milliseconds.
+    Parameters
+    ----------
+    frames : n frames (H, W, 3) uint8 RGB codes of one view, any order.
+    gains : (n,) or (n, 3) relative gains k_i > 0 (2^EV_i for EV stops).
+    response : the camera's response (default sRGB).
+
+    Returns
+    -------
+    MergedFrame with radiance (H, W, 3) float32 in the units of gain 1.
+
+    Notes
+    -----
+    Every frame contributes w(z) f⁻¹(z) / k to the numerator and w(z) to the denominator, each
+    one lookup in a 256-entry table per channel. With numba installed (``camlight[fast]``) the
+    lookups, sums, division and the clipped-floor rule run as one pass over the pixels (three
+    800 x 600 frames in a few milliseconds, benchmarks/bench_merge.py); without it the same
+    arithmetic runs as OpenCV table lookups and additions, in the same order, so both give the
+    same floats.
     """
     response = response or _SRGB
     if len(frames) == 0:
@@ -165,11 +181,29 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
         sizes = ", ".join(f"{c.shape[1]}x{c.shape[0]}" for c in codes)
         raise InputError(f"the frames differ in size ({sizes}); a bracket is one view")
     k = _as_gains(gains, len(codes))
+    kernel = _numba_kernel()
+    if kernel is not None:
+        return _merge_numba(kernel, codes, k, response)
+    return _merge_opencv(codes, k, response)
+
+
+def _merge_tables(k: np.ndarray, response: Response):
+    """The per-frame tables of the merge: w f⁻¹ / k (float32, as the sums use it), and f⁻¹ / k
+    (float64, for the clipped floor)."""
     trust = np.repeat(_TRUST[:, None], 3, axis=1)
-    num = np.zeros(codes[0].shape, np.float32)
-    den = np.zeros(codes[0].shape, np.float32)
-    for c, ki in zip(codes, k):
-        cv2.add(num, _lookup(c, trust * response.table / ki), dst=num)
+    num = np.stack([(trust * response.table / ki).astype(np.float32) for ki in k])
+    lin = np.stack([response.table / ki for ki in k])
+    return num, lin
+
+
+def _merge_opencv(codes: list[np.ndarray], k: np.ndarray, response: Response) -> MergedFrame:
+    """The merge as OpenCV table lookups and additions (the reference the kernel matches)."""
+    num_tables, lin_tables = _merge_tables(k, response)
+    trust = np.repeat(_TRUST[:, None], 3, axis=1)
+    num = _lookup(codes[0], num_tables[0])
+    den = _lookup(codes[0], trust)
+    for c, table in zip(codes[1:], num_tables[1:]):
+        cv2.add(num, _lookup(c, table), dst=num)
         cv2.add(den, _lookup(c, trust), dst=den)
     radiance = np.zeros_like(num)
     np.divide(num, den, out=radiance, where=den > 0)
@@ -178,7 +212,7 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
     if unknown.any():
         at = np.nonzero(unknown.any(axis=-1))
         obs = np.stack([c[at] for c in codes])                        # (n, m, 3)
-        lin = response.table[obs, np.arange(3)] / k[:, None, :]
+        lin = lin_tables[np.arange(len(codes))[:, None, None], obs, np.arange(3)]
         hot = obs >= CLIP_CODE
         bound = np.where(hot, lin, 0.0).max(axis=0)
         brightest = lin[int(np.argmax(k.mean(axis=1)))]
@@ -187,6 +221,75 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
         radiance[at] = np.where(unknown[at], fill, sub)
         clipped[at] = (unknown[at] & hot.any(axis=0)).any(axis=-1)
     return MergedFrame(radiance, den, clipped)
+
+
+def _merge_numba(kernel, codes: list[np.ndarray], k: np.ndarray,
+                 response: Response) -> MergedFrame:
+    num_tables, lin_tables = _merge_tables(k, response)
+    shape = codes[0].shape
+    stacked = np.stack([c.reshape(-1, 3) for c in codes])
+    radiance = np.empty(stacked.shape[1:], np.float32)
+    weight = np.empty_like(radiance)
+    clipped = np.empty(stacked.shape[1], np.bool_)
+    kernel(stacked, num_tables, _TRUST, lin_tables, int(np.argmax(k.mean(axis=1))), CLIP_CODE,
+           radiance, weight, clipped)
+    return MergedFrame(radiance.reshape(shape), weight.reshape(shape), clipped.reshape(shape[:2]))
+
+
+_KERNEL: list = []
+
+
+def _numba_kernel():
+    """The merge as one compiled pass (numba), or None without numba or with
+    CAMLIGHT_NO_NUMBA=1. Compiled on first use and cached on disk by numba."""
+    if _KERNEL:
+        return _KERNEL[0]
+    import os
+    kernel = None
+    if os.environ.get("CAMLIGHT_NO_NUMBA", "") in ("", "0"):
+        try:
+            import numba
+        except ImportError:
+            numba = None
+        if numba is not None:
+            kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
+                                error_model="numpy")(_merge_pass)
+    _KERNEL.append(kernel)
+    return kernel
+
+
+def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radiance, weight,
+                clipped):  # pragma: no cover - compiled by numba; tested against _merge_opencv
+    """One pass of the merge over P pixels: codes (n, P, 3) uint8, num_tables (n, 256, 3)
+    float32, trust (256,) float32, lin_tables (n, 256, 3) float64; writes radiance and weight
+    (P, 3) float32 and clipped (P,) bool. Sums in frame order in float32, as _merge_opencv."""
+    n = codes.shape[0]
+    for p in range(codes.shape[1]):
+        flagged = False
+        for ch in range(3):
+            num = np.float32(0.0)
+            den = np.float32(0.0)
+            for i in range(n):
+                z = codes[i, p, ch]
+                num += num_tables[i, z, ch]
+                den += trust[z]
+            weight[p, ch] = den
+            if den > 0:
+                radiance[p, ch] = num / den
+            else:  # no trusted observation: the clipped floor, else the most exposed value
+                hot = False
+                bound = 0.0
+                for i in range(n):
+                    z = codes[i, p, ch]
+                    if z >= clip_code:
+                        bound = max(bound, lin_tables[i, z, ch])
+                        hot = True
+                if hot:
+                    radiance[p, ch] = bound
+                    flagged = True
+                else:
+                    radiance[p, ch] = lin_tables[brightest, codes[brightest, p, ch], ch]
+        clipped[p] = flagged
 
 
 def relative_gain(linear: np.ndarray, weight: np.ndarray, reference: np.ndarray,
