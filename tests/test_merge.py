@@ -127,7 +127,9 @@ def test_compiled_merge_gives_the_same_floats_as_the_opencv_merge(hdr_scene, rng
     if kernel is None:
         pytest.skip("numba is not installed (pip install 'camlight[fast]')")
     gains = 2.0 ** np.array([[-6.0, -6.2, -5.9], [-3.0, -3.0, -3.1], [0.0, 0.1, 0.0]])
-    frames = [encode(hdr_scene, g[None, None, :], rng, noise=0.5 / 255) for g in gains]
+    scene = hdr_scene.copy()
+    scene[10:14, 10:20] *= 1000.0  # a lamp: clipped in every exposure
+    frames = [encode(scene, g[None, None, :], rng, noise=0.5 / 255) for g in gains]
     for f in frames:
         f[:2] = 0  # black in every exposure somewhere
     response = Response(srgb_to_linear(np.arange(256) / 255.0) ** 1.1, "test")
