@@ -27,6 +27,7 @@ scalars or (3,) per channel.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -42,10 +43,16 @@ __all__ = [
     "MergedFrame",
     "RadianceAccumulator",
     "Response",
+    "calibrate_response",
+    "gains_from_ev",
     "merge_exposures",
+    "merge_with_motion",
+    "parse_ev",
+    "read_response",
     "relative_gain",
     "trust_table",
     "trust_weights",
+    "write_response",
 ]
 
 #: codes at or above this are taken as clipped (weight 0); the trust ramps down over the 20
@@ -147,6 +154,14 @@ class MergedFrame:
     radiance: np.ndarray
     weight: np.ndarray
     clipped: np.ndarray
+    #: (H, W) bool where the exposures disagreed (motion) and the newest frame alone was kept;
+    #: None when the merge did not look for motion (`merge_exposures`)
+    motion: np.ndarray | None = None
+
+    @property
+    def measured(self) -> np.ndarray:
+        """(H, W) bool: every channel has a trusted observation (the seen window)."""
+        return self.weight.min(axis=-1) > 0
 
 
 def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.ndarray,
@@ -290,6 +305,208 @@ def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radi
                 else:
                     radiance[p, ch] = lin_tables[brightest, codes[brightest, p, ch], ch]
         clipped[p] = flagged
+
+
+#: the scale of a calibrated response: code 128 maps to sRGB's linear value there, so a frame
+#: linearized by its own curve comes out in the units the sRGB assumption would have given it
+#: at mid grey (docs/hdr.md, "Response curve")
+ANCHOR_CODE = 128
+
+
+def parse_ev(text: str | Sequence[float], count: int | None = None) -> np.ndarray:
+    """EV stops of a bracket, e.g. ``"-4,-2,0"``, darkest first: (n,) float64.
+
+    The stops are relative exposures (EV 0 is the reference whose units the merge keeps; a
+    frame at EV e had 2^e times its exposure). They must be finite and strictly increasing;
+    with `count` there must be one per frame. Raises `UsageError` otherwise.
+    """
+    if isinstance(text, str):
+        parts = [p.strip() for p in text.split(",")]
+        try:
+            values = [float(p) for p in parts if p]
+        except ValueError:
+            raise UsageError(f"--ev: expected comma-separated EV stops such as -4,-2,0, got "
+                             f"{text!r}") from None
+        if len(values) != len(parts):
+            raise UsageError(f"--ev: an empty value in {text!r}")
+    else:
+        values = [float(v) for v in text]
+    ev = np.asarray(values, np.float64)
+    if ev.size == 0:
+        raise UsageError("--ev: no EV stops given")
+    if not np.all(np.isfinite(ev)):
+        raise UsageError(f"--ev: EV stops must be finite numbers, got {text!r}")
+    if np.any(np.abs(ev) > 30):
+        raise UsageError(f"--ev: EV stops must lie within +-30 (2^30 is a billion), got {text!r}")
+    if np.any(np.diff(ev) <= 0):
+        raise UsageError(f"--ev: EV stops must increase strictly, darkest first (one per frame, "
+                         f"in the frames' order), got {text!r}")
+    if count is not None and ev.size != count:
+        raise UsageError(f"--ev: {ev.size} EV stops for {count} frames; give one per frame")
+    return ev
+
+
+def gains_from_ev(ev: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Relative gains k = 2^EV, (n,) float64."""
+    return np.exp2(np.asarray(ev, np.float64))
+
+
+def merge_with_motion(frames: Sequence[np.ndarray], gains: Sequence[float] | np.ndarray,
+                      response: Response | None = None, *, newest: int = -1,
+                      tolerance: float = 0.3) -> MergedFrame:
+    """`merge_exposures`, but where an older frame disagrees with the newest one (something
+    moved between the exposures) the newest frame alone is kept there.
+
+    Parameters
+    ----------
+    frames, gains, response : as for `merge_exposures`.
+    newest : index of the newest frame in `frames` (default the last).
+    tolerance : relative disagreement that counts as motion: |L_i - L_new| > tolerance *
+        max(L_i, L_new) where both observations are trusted, in any channel. Where the newest
+        is clipped (or black), an older trusted value that predicts a code well below clipping
+        (above black) in the newest exposure is a disagreement too.
+
+    Returns
+    -------
+    MergedFrame with `motion` (H, W) bool set.
+    """
+    response = response or _SRGB
+    merged = merge_exposures(frames, gains, response)
+    n = len(frames)
+    newest = int(newest) % n
+    k = _as_gains(gains, n)
+    codes = [np.asarray(f) for f in frames]
+    table = response.table
+    z_new = codes[newest]
+    lin_new = response.linearize(z_new) / k[newest].astype(np.float32)
+    w_new = trust_weights(z_new) > 0
+    hot_new = z_new >= CLIP_CODE
+    dark_new = (~w_new) & ~hot_new
+    # a value below this (in the newest frame's own linear units) would not have clipped, one
+    # above the other would not have been black
+    clip_low = np.float32(0.5) * table[CLIP_CODE - _RAMP_HIGH]
+    dark_high = np.float32(2.0) * table[DARK_CODE + _RAMP_LOW]
+    motion = np.zeros(z_new.shape[:2], bool)
+    for i in range(n):
+        if i == newest:
+            continue
+        lin_i = response.linearize(codes[i]) / k[i].astype(np.float32)
+        w_i = trust_weights(codes[i]) > 0
+        big = np.maximum(lin_i, lin_new)
+        differ = w_i & w_new & (np.abs(lin_i - lin_new) > np.float32(tolerance) * big)
+        predicted = lin_i * k[newest].astype(np.float32)  # what the newest frame should see
+        differ |= w_i & hot_new & (predicted < clip_low)
+        differ |= w_i & dark_new & (predicted > dark_high)
+        motion |= differ.any(axis=-1)
+    if not motion.any():
+        return MergedFrame(merged.radiance, merged.weight, merged.clipped, motion)
+    alone = merge_exposures([codes[newest]], k[newest:newest + 1], response)
+    m3 = motion[..., None]
+    return MergedFrame(np.where(m3, alone.radiance, merged.radiance),
+                       np.where(m3, alone.weight, merged.weight),
+                       np.where(motion, alone.clipped, merged.clipped), motion)
+
+
+def calibrate_response(frames: Sequence[np.ndarray], ev: Sequence[float] | np.ndarray, *,
+                       samples: int = 256, smoothness: float = 10.0,
+                       name: str = "calibrated") -> Response:
+    """Recover a camera's response from a bracketed capture of a static scene.
+
+    Debevec and Malik 1997 ("Recovering High Dynamic Range Radiance Maps from Photographs",
+    section 2.1) through OpenCV's `CalibrateDebevec`: the log inverse response g(z) = ln f⁻¹(z)
+    and the log radiances of `samples` pixels are solved for together by least squares, with
+    the smoothness term `smoothness` * g''(z), weighted by a hat function of z.
+
+    Parameters
+    ----------
+    frames : n >= 2 frames (H, W, 3) uint8 RGB of one static view.
+    ev : their EV stops (relative exposure 2^EV), one per frame.
+
+    Returns
+    -------
+    Response whose table is f⁻¹ per channel, made non-decreasing (least squares can dip where a
+    code is rare) and scaled by one factor for all channels so that the mean over channels at
+    code 128 (`ANCHOR_CODE`) equals the sRGB decoding's (0.2159): the curve's own scale is
+    arbitrary (g is known up to a constant), and this keeps frames in the units the sRGB
+    assumption gives them at mid grey and keeps the white balance the channels measured.
+    """
+    if len(frames) < 2:
+        raise UsageError(f"calibrating a response needs at least 2 exposures, got {len(frames)}")
+    codes = [_as_codes(f, f"frame {i + 1}") for i, f in enumerate(frames)]
+    if any(c.shape != codes[0].shape or c.ndim != 3 for c in codes):
+        sizes = ", ".join(f"{c.shape[1]}x{c.shape[0]}" for c in codes)
+        raise InputError(f"the frames differ in size ({sizes}); a bracket is one view")
+    ev = parse_ev(list(ev), len(codes))
+    if np.ptp(ev) < 1.0:
+        raise UsageError("calibrating a response needs exposures at least 1 EV apart in all")
+    spread = [float(np.std(c[::4, ::4])) for c in codes]
+    if max(spread) < 1.0:
+        raise InputError("the frames are flat (one value everywhere): nothing to calibrate on")
+    times = gains_from_ev(ev).astype(np.float32)
+    picked = _stratified_pixels(codes, int(samples))
+    side = int(math.ceil(math.sqrt(picked.size)))
+    picked = np.resize(picked, side * side)  # repeat a few to fill the square
+    # OpenCV samples a regular grid; on a side x side image of the chosen pixels with
+    # side^2 samples that grid is every pixel, so the samples cover the codes evenly
+    calib = cv2.createCalibrateDebevec(samples=side * side, lambda_=float(smoothness),
+                                       random=False)
+    bgr = [np.ascontiguousarray(c.reshape(-1, 3)[picked].reshape(side, side, 3)[..., ::-1])
+           for c in codes]
+    curve = calib.process(bgr, times).reshape(256, 3)[:, ::-1].astype(np.float64)  # RGB
+    if not np.all(np.isfinite(curve)) or np.any(curve <= 0):
+        raise InputError("the response could not be recovered from these frames (too few "
+                         "distinct codes; use a scene with dark and bright parts)")
+    curve = np.maximum.accumulate(curve, axis=0)
+    scale = float(SRGB_DECODE_LUT[ANCHOR_CODE]) / float(curve[ANCHOR_CODE].mean())
+    return Response(curve * scale, name)
+
+
+def _stratified_pixels(codes: list[np.ndarray], count: int) -> np.ndarray:
+    """Flat indices of about `count` pixels whose codes cover the range in every exposure:
+    for each frame, an equal share from each of 16 bins of its green code (seeded, so a
+    calibration is repeatable). A grid of pixels would mostly sample the common dark and mid
+    codes and leave the bright end of the curve to the smoothness term."""
+    rng = np.random.default_rng(0)
+    bins = 16
+    share = max(1, count // (bins * len(codes)))
+    chosen = []
+    for c in codes:
+        g = c[..., 1].ravel()
+        for b in range(bins):
+            at = np.flatnonzero((g >= 256 * b // bins) & (g < 256 * (b + 1) // bins))
+            if at.size:
+                chosen.append(rng.choice(at, min(share, at.size), replace=False))
+    return np.unique(np.concatenate(chosen))
+
+
+def write_response(path, response: Response, extra: dict | None = None):
+    """Write a response curve as JSON (atomically): name, table (256 x [r, g, b]), and
+    `extra` (how it was made)."""
+    from .io import write_json
+
+    return write_json(path, {**response.to_dict(), "anchor_code": ANCHOR_CODE,
+                             **(extra or {})})
+
+
+def read_response(path) -> Response:
+    """Read a response curve written by `write_response` (or any JSON with a 256-entry
+    "table"); `InputError` for a missing, unreadable or non-monotonic file."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such response file")
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: not a JSON response curve ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: not a camlight response curve (expected a JSON object)")
+    try:
+        return Response.from_dict({**data, "name": data.get("name", path.stem)})
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
 
 
 def relative_gain(linear: np.ndarray, weight: np.ndarray, reference: np.ndarray,
