@@ -34,6 +34,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--widen", default="", metavar="W,...",
                    help="add rows for the paper's widening (section 6.4): the frame read as an "
                         "equidistant camera with apertures x W, every mode (e.g. 1.5,2)")
+    p.add_argument("--bracket", action="append", default=[], metavar="E1,E2,...",
+                   help="add rows for an exposure bracket at these EV stops (e.g. -4,-2,0; "
+                        "repeatable): the webcam looks at each panorama's brightest region and "
+                        "delivers 8-bit frames at every stop, merged to HDR (docs/hdr.md)")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="write a picture per panorama (truth against every row) here")
     p.add_argument("--json", default=None, metavar="FILE", help="write every number as JSON")
@@ -139,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
         configs += [ev.Config(m, hdr=True) for m in merged]
     prior = LightingPrior.load(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
+    from ..merge import parse_ev
+    brackets = [parse_ev(b) for b in args.bracket]  # checked before minutes of work
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
                          truth_rows=args.truth_rows, keep_maps=out_dir is not None,
                          prior=prior, filter_name=args.filter, progress=_Progress("eval"))
@@ -155,12 +161,17 @@ def run(args: argparse.Namespace) -> int:
         for name, maps in result.maps.items():
             write_png(out_dir / f"{name}.png", ev.panorama_figure(maps, labels))
         print(f"wrote {len(result.maps)} pictures to {out_dir}")
+    bracket = None
+    if brackets:
+        from .eval_bracket import run_bracket
+        bracket = run_bracket(files, brackets, settings, args.truth_rows, out_dir, _Progress)
     if args.json:
         write_json(args.json, {"modes": summary, "default_mode": default_mode,
                                "panoramas": [f.name for f in files],
                                "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
                                "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long",
-                               "rows": result.rows})
+                               "rows": result.rows,
+                               **({"bracket": bracket} if bracket is not None else {})})
     return 0
 
 

@@ -1,0 +1,227 @@
+"""Exposure bracketing measured against real ground truth (issue 13; docs/hdr.md).
+
+The evaluation's webcam (camlight.capture.simulate_webcam: 800 x 600, 62 x 48 degrees, exposure
+k to mean luminance 0.18) looks at the brightest region of each panorama (a lamp, a window, the
+sun: the yaw is chosen so, see `brightest_yaw`) and delivers 8-bit sRGB frames at the EV stops
+of a bracket; the EV 0 frame is the protocol's LDR frame. The frames are merged
+(camlight.merge.merge_exposures) and compared with the truth, the unclipped exposed radiance
+k E of the same view:
+
+- ``seen_median_rel_error``: the median of |Y_est / Y_true - 1| over the seen window, the
+  pixels where one of the exposures is unclipped in every channel (Y the luminance);
+- ``light_power_fraction``: the recovered fraction sum Y_est Omega / sum Y_true Omega of the
+  brightest light in view, the connected region around the brightest true pixel where
+  Y_true >= Y_peak / 10, Omega the pixel's solid angle (pinhole: proportional to cos^3 of the
+  angle from the optical axis); ``darkest_clips_light`` says whether the darkest exposure
+  clipped any of it (then only a lower bound can come back);
+- the pipeline as shipped (`Pipeline` with default `Settings`) on the merged frame, against the
+  exact lobe maps of k E (camlight.evaluation.metrics: diffuse and glossy rel-RMSE in absolute
+  scale, scale-invariant RMSE, light angle);
+- ``dominant_intensity_error``: the dominant light (camlight.lights.dominant_light) of the
+  estimate's seen mirror-ball map against that of the truth panorama, est / true - 1, with
+  ``dominant_angle_deg`` between their directions (a large angle: the truth's dominant light
+  is out of view, and the error says nothing about the merge).
+
+The same rows for the EV 0 frame alone (``ldr``) show what bracketing changes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .camera import Camera
+from .capture import default_webcam, simulate_webcam
+from .colour import linear_to_srgb, luminance
+from .envmap import EnvMap
+from .evaluation import TRUTH_ROWS, PanoramaTruth, exact_lobe_maps, metrics
+from .lights import dominant_light
+from .merge import MergedFrame, gains_from_ev, merge_exposures, parse_ev
+from .pipeline import Pipeline, Settings
+
+__all__ = ["BRACKET_METRICS", "BracketResult", "bracket_figure", "brightest_yaw",
+           "encode_bracket", "evaluate_bracket", "light_region"]
+
+BRACKET_METRICS = ("seen_fraction", "seen_median_rel_error", "light_power_fraction",
+                   "rel_rmse_diffuse", "rel_rmse_glossy", "si_rmse_diffuse",
+                   "dominant_intensity_error")
+
+
+def brightest_yaw(panorama: EnvMap, camera: Camera | None = None) -> float:
+    """The yaw (radians, a whole number of pixel columns of `panorama`) that turns the
+    brightest region within the camera's vertical reach to the centre of its view.
+
+    The region's power is the luminance times solid angle, summed over the rows the camera
+    sees at pitch 0 and over a box of a third of its horizontal aperture."""
+    camera = camera or default_webcam()
+    h, w = panorama.shape
+    dirs, _ = panorama.directions()
+    elev = np.arcsin(np.clip(dirs[..., 1], -1, 1))
+    reach = np.abs(elev) < 0.45 * camera.fov_y_eff
+    power = (luminance(panorama.data) * panorama.solid_angles() * reach).sum(axis=0)
+    box = max(1, int(round(camera.fov_x_eff / 3 / (2 * math.pi) * w)))
+    smooth = np.convolve(np.concatenate([power[-box:], power, power[:box]]),
+                         np.ones(box), "same")[box:-box]
+    col = int(np.argmax(smooth))
+    # turning by +yaw moves the panorama's columns toward lower ones (EnvMap.rotated): the
+    # column col reaches the view's centre column w/2 after a shift of col - w/2 + 1/2
+    shift = round(col - w / 2 + 0.5)
+    return 2 * math.pi * shift / w
+
+
+def encode_bracket(radiance: np.ndarray, ev: Sequence[float]) -> list[np.ndarray]:
+    """What an 8-bit sRGB webcam records of linear `radiance` (H, W, 3) at each EV stop:
+    radiance * 2^EV clipped to [0, 1], sRGB-encoded, rounded to codes (H, W, 3) uint8."""
+    return [np.round(linear_to_srgb(np.clip(radiance * np.float32(g), 0, 1)) * 255)
+            .astype(np.uint8) for g in gains_from_ev(ev)]
+
+
+def light_region(true_luminance: np.ndarray, fraction: float = 0.1) -> np.ndarray:
+    """(H, W) bool: the 8-connected region around the brightest pixel where the luminance is
+    at least `fraction` of its peak."""
+    peak = float(true_luminance.max())
+    bright = (true_luminance >= fraction * peak).astype(np.uint8)
+    _, labels = cv2.connectedComponents(bright, connectivity=8)
+    at = np.unravel_index(int(np.argmax(true_luminance)), true_luminance.shape)
+    return labels == labels[at]
+
+
+def _pixel_solid_angles(camera: Camera) -> np.ndarray:
+    """Relative solid angle of each pixel of a pinhole camera: cos^3 of the angle from the
+    optical axis (the centre's direction)."""
+    dirs = camera.pixel_directions()
+    axis = camera.pixel_to_direction(np.array(camera.height / 2 - 0.5),
+                                     np.array(camera.width / 2 - 0.5))
+    return np.clip(dirs @ np.asarray(axis).reshape(3), 0, 1) ** 3
+
+
+@dataclass
+class BracketResult:
+    """Rows of `evaluate_bracket`, one per (panorama, config), and pictures' inputs."""
+
+    rows: list[dict] = field(default_factory=list)
+    labels: list[str] = field(default_factory=list)
+    frames: dict = field(default_factory=dict)  # panorama -> (truth, ldr, merged) radiance
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """Median of every metric per config label (the seen error is a median already)."""
+        out = {}
+        for label in self.labels:
+            rows = [r for r in self.rows if r["config"] == label]
+            out[label] = {m: float(np.median([r[m] for r in rows])) for m in BRACKET_METRICS}
+        return out
+
+
+def evaluate_bracket(panoramas: Sequence[str | Path], brackets: Sequence[Sequence[float]], *,
+                     settings: Settings | None = None, camera: Camera | None = None,
+                     truth_rows: int = TRUTH_ROWS, keep_frames: bool = False,
+                     progress: Callable[[int, int, str], None] | None = None
+                     ) -> BracketResult:
+    """Run the protocol of the module docstring on each panorama for the EV 0 frame alone
+    (``ldr``) and each bracket (a list of EV stops, e.g. [-4, -2, 0])."""
+    settings = settings or Settings()
+    camera = camera or default_webcam()
+    brackets = [parse_ev(list(b)) for b in brackets]
+    pipeline = Pipeline(camera, settings)
+    omega = _pixel_solid_angles(camera)
+    result = BracketResult(labels=["ldr"] + [_label(b) for b in brackets])
+    for step, path in enumerate(panoramas):
+        pano = PanoramaTruth.load(path, truth_rows)
+        if progress:
+            progress(step, len(panoramas), pano.name)
+        yaw = brightest_yaw(pano.small, camera)
+        shot = simulate_webcam(pano.full, camera, yaw_rad=yaw, hdr=True)
+        truth, k = shot.linear, shot.exposure
+        y_true = luminance(truth)
+        region = light_region(y_true)
+        true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
+                                         settings.glossy_exponent, yaw)
+        true_light = dominant_light(EnvMap(pano.small.rotated(yaw).data * np.float32(k),
+                                           "latlong"))
+        for label, ev in [("ldr", np.array([0.0]))] + [(_label(b), b) for b in brackets]:
+            frames = encode_bracket(truth, ev)
+            merged = merge_exposures(frames, gains_from_ev(ev))
+            row = {"panorama": pano.name, "config": label, "ev": ev.tolist(),
+                   "yaw_deg": round(math.degrees(yaw), 6), "exposure_k": k}
+            row.update(_frame_metrics(merged, truth, y_true, region, omega, ev))
+            estimate = pipeline.process(merged.radiance)
+            row.update(metrics(estimate.diffuse, estimate.glossy, true_d * k, true_g * k))
+            est_light = dominant_light(estimate.angular)
+            row["dominant_intensity"] = est_light.intensity
+            row["true_dominant_intensity"] = true_light.intensity
+            row["dominant_intensity_error"] = (est_light.intensity / true_light.intensity - 1
+                                               if true_light.intensity > 0 else float("nan"))
+            cos = float(np.clip(np.dot(est_light.direction, true_light.direction), -1, 1))
+            row["dominant_angle_deg"] = math.degrees(math.acos(cos))
+            result.rows.append(row)
+            if keep_frames:
+                result.frames.setdefault(pano.name, {"truth": truth})[label] = merged
+    if progress:
+        progress(len(panoramas), len(panoramas), "done")
+    return result
+
+
+def _label(ev: np.ndarray) -> str:
+    return "bracket " + ",".join(f"{e:g}" for e in ev)
+
+
+def _frame_metrics(merged: MergedFrame, truth: np.ndarray, y_true: np.ndarray,
+                   region: np.ndarray, omega: np.ndarray, ev: np.ndarray) -> dict:
+    y_est = luminance(merged.radiance)
+    seen = merged.measured & (y_true > 0)
+    rel = np.abs(y_est[seen] / y_true[seen] - 1) if seen.any() else np.array([np.nan])
+    darkest = float(gains_from_ev(ev[:1])[0])
+    return {
+        "seen_fraction": float(seen.mean()),
+        "seen_median_rel_error": float(np.median(rel)),
+        "seen_p90_rel_error": float(np.percentile(rel, 90)),
+        "light_pixels": int(region.sum()),
+        "light_power_fraction": float((y_est * omega)[region].sum()
+                                      / (y_true * omega)[region].sum()),
+        "darkest_clips_light": bool((truth[region] * darkest >= 1.0).any()),
+        "clipped_fraction": float(merged.clipped.mean()),
+    }
+
+
+def bracket_figure(truth: np.ndarray, ldr: MergedFrame, merged: MergedFrame,
+                   labels: Sequence[str] = ("truth (unclipped)", "8-bit LDR (EV 0)",
+                                            "merged bracket"),
+                   width: int = 400, decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
+    """Truth, LDR and merged frames side by side in false colour: log10 luminance in the EV 0
+    units from `decades`[0] to [1] on OpenCV's TURBO map (black below, white hatching where
+    the value is a clipped lower bound), with a colour bar. (H, W, 3) uint8 RGB."""
+    lo, hi = decades
+    h = int(round(truth.shape[0] * width / truth.shape[1]))
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    panels = []
+    for data, clipped, text in ((truth, None, labels[0]), (ldr.radiance, ldr.clipped, labels[1]),
+                                (merged.radiance, merged.clipped, labels[2])):
+        y = np.log10(np.maximum(luminance(data), 1e-12))
+        t = np.clip((y - lo) / (hi - lo), 0, 1)
+        rgb = cv2.applyColorMap(np.round(t * 255).astype(np.uint8), cv2.COLORMAP_TURBO)[..., ::-1]
+        rgb = rgb.copy()
+        rgb[y < lo] = 0
+        if clipped is not None:
+            hatch = ((np.add.outer(np.arange(data.shape[0]), np.arange(data.shape[1])) // 3) % 2
+                     ).astype(bool)
+            rgb[clipped & hatch] = 255
+        rgb = cv2.resize(rgb, (width, h), interpolation=cv2.INTER_AREA)
+        head = np.full((26, width, 3), 255, np.uint8)
+        cv2.putText(head, text, (6, 18), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+        panels.append(np.concatenate([head, rgb], axis=0))
+        panels.append(np.full((h + 26, 6, 3), 255, np.uint8))
+    row = np.concatenate(panels[:-1], axis=1)
+    bar_w = row.shape[1]
+    ramp = np.linspace(0, 255, bar_w - 120).astype(np.uint8)[None, :].repeat(14, axis=0)
+    bar = np.full((40, bar_w, 3), 255, np.uint8)
+    bar[4:18, 60:bar_w - 60] = cv2.applyColorMap(ramp, cv2.COLORMAP_TURBO)[..., ::-1]
+    for d in np.arange(lo, hi + 1):
+        x = int(60 + (d - lo) / (hi - lo) * (bar_w - 121))
+        cv2.putText(bar, f"1e{int(d)}", (x - 12, 34), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(bar, "Y (EV 0 units)", (bar_w - 58, 15), font, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
+    return np.concatenate([row, bar], axis=0)
