@@ -238,27 +238,35 @@ def _merge_opencv(codes: list[np.ndarray], k: np.ndarray, response: Response) ->
     return MergedFrame(radiance, den, clipped)
 
 
-def _merge_numba(kernel, codes: list[np.ndarray], k: np.ndarray,
-                 response: Response) -> MergedFrame:
+_NO_MASK = np.zeros(0, np.bool_)
+
+
+def _merge_numba(kernel, codes: list[np.ndarray], k: np.ndarray, response: Response,
+                 alone: np.ndarray | None = None, newest: int = -1,
+                 stacked: np.ndarray | None = None) -> MergedFrame:
+    """The compiled merge; where `alone` (H, W) is True only frame `newest` counts."""
     num_tables, lin_tables = _merge_tables(k, response)
     shape = codes[0].shape
-    stacked = np.stack([c.reshape(-1, 3) for c in codes])
+    if stacked is None:
+        stacked = np.stack([c.reshape(-1, 3) for c in codes])
     radiance = np.empty(stacked.shape[1:], np.float32)
     weight = np.empty_like(radiance)
     clipped = np.empty(stacked.shape[1], np.bool_)
+    mask = _NO_MASK if alone is None else np.ascontiguousarray(alone, np.bool_).ravel()
     kernel(stacked, num_tables, _TRUST, lin_tables, int(np.argmax(k.mean(axis=1))), CLIP_CODE,
-           radiance, weight, clipped)
-    return MergedFrame(radiance.reshape(shape), weight.reshape(shape), clipped.reshape(shape[:2]))
+           mask, int(newest) % len(codes), radiance, weight, clipped)
+    return MergedFrame(radiance.reshape(shape), weight.reshape(shape), clipped.reshape(shape[:2]),
+                       None if alone is None else np.asarray(alone, bool).reshape(shape[:2]))
 
 
-_KERNEL: list = []
+_KERNELS: dict = {}
 
 
-def _numba_kernel():
-    """The merge as one compiled pass (numba), or None without numba or with
-    CAMLIGHT_NO_NUMBA=1. Compiled on first use and cached on disk by numba."""
-    if _KERNEL:
-        return _KERNEL[0]
+def _compiled(name: str):
+    """A compiled pass (numba) by name, or None without numba or with CAMLIGHT_NO_NUMBA=1.
+    Compiled on first use and cached on disk by numba."""
+    if name in _KERNELS:
+        return _KERNELS[name]
     import os
     kernel = None
     if os.environ.get("CAMLIGHT_NO_NUMBA", "") in ("", "0"):
@@ -268,23 +276,33 @@ def _numba_kernel():
             numba = None
         if numba is not None:
             kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
-                                error_model="numpy")(_merge_pass)
-    _KERNEL.append(kernel)
+                                error_model="numpy")(globals()[name])
+    _KERNELS[name] = kernel
     return kernel
 
 
-def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radiance, weight,
-                clipped):  # pragma: no cover - compiled by numba; tested against _merge_opencv
+def _numba_kernel():
+    """The compiled merge pass, or None (see `_compiled`)."""
+    return _compiled("_merge_pass")
+
+
+def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, alone, newest,
+                radiance, weight, clipped):  # pragma: no cover - numba; tested against OpenCV
     """One pass of the merge over P pixels: codes (n, P, 3) uint8, num_tables (n, 256, 3)
-    float32, trust (256,) float32, lin_tables (n, 256, 3) float64; writes radiance and weight
-    (P, 3) float32 and clipped (P,) bool. Sums in frame order in float32, as _merge_opencv."""
+    float32, trust (256,) float32, lin_tables (n, 256, 3) float64, alone (P,) or (0,) bool
+    (where True only frame `newest` counts); writes radiance and weight (P, 3) float32 and
+    clipped (P,) bool. Sums in frame order in float32, as _merge_opencv does."""
     n = codes.shape[0]
+    masked = alone.size > 0
     for p in range(codes.shape[1]):
+        first, last, best = 0, n, brightest
+        if masked and alone[p]:
+            first, last, best = newest, newest + 1, newest
         flagged = False
         for ch in range(3):
             num = np.float32(0.0)
             den = np.float32(0.0)
-            for i in range(n):
+            for i in range(first, last):
                 z = codes[i, p, ch]
                 num += num_tables[i, z, ch]
                 den += trust[z]
@@ -294,7 +312,7 @@ def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radi
             else:  # no trusted observation: the clipped floor, else the most exposed value
                 hot = False
                 bound = 0.0
-                for i in range(n):
+                for i in range(first, last):
                     z = codes[i, p, ch]
                     if z >= clip_code:
                         bound = max(bound, lin_tables[i, z, ch])
@@ -303,8 +321,39 @@ def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radi
                     radiance[p, ch] = bound
                     flagged = True
                 else:
-                    radiance[p, ch] = lin_tables[brightest, codes[brightest, p, ch], ch]
+                    radiance[p, ch] = lin_tables[best, codes[best, p, ch], ch]
         clipped[p] = flagged
+
+
+def _motion_pass(codes, lin32, trust, newest, tolerance, k_newest, clip_low, dark_high,
+                 clip_code, motion):  # pragma: no cover - numba; tested against numpy
+    """Where an exposure disagrees with the newest one (merge_with_motion): codes (n, P, 3)
+    uint8, lin32 (n, 256, 3) float32 f⁻¹/k, k_newest, clip_low, dark_high (3,) float32;
+    writes motion (P,) bool."""
+    n = codes.shape[0]
+    for p in range(codes.shape[1]):
+        moved = False
+        for ch in range(3):
+            zn = codes[newest, p, ch]
+            ln = lin32[newest, zn, ch]
+            wn = trust[zn] > 0
+            hot = zn >= clip_code
+            dark = (not wn) and (not hot)
+            for i in range(n):
+                if i == newest:
+                    continue
+                zi = codes[i, p, ch]
+                if not trust[zi] > 0:
+                    continue
+                li = lin32[i, zi, ch]
+                if wn and abs(li - ln) > tolerance * max(li, ln):
+                    moved = True
+                predicted = li * k_newest[ch]
+                if hot and predicted < clip_low[ch]:
+                    moved = True
+                if dark and predicted > dark_high[ch]:
+                    moved = True
+        motion[p] = moved
 
 
 #: the scale of a calibrated response: code 128 maps to sRGB's linear value there, so a frame
@@ -313,7 +362,8 @@ def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, radi
 ANCHOR_CODE = 128
 
 
-def parse_ev(text: str | Sequence[float], count: int | None = None) -> np.ndarray:
+def parse_ev(text: str | Sequence[float], count: int | None = None, option: str = "--ev"
+             ) -> np.ndarray:
     """EV stops of a bracket, e.g. ``"-4,-2,0"``, darkest first: (n,) float64.
 
     The stops are relative exposures (EV 0 is the reference whose units the merge keeps; a
@@ -325,24 +375,24 @@ def parse_ev(text: str | Sequence[float], count: int | None = None) -> np.ndarra
         try:
             values = [float(p) for p in parts if p]
         except ValueError:
-            raise UsageError(f"--ev: expected comma-separated EV stops such as -4,-2,0, got "
+            raise UsageError(f"{option}: expected comma-separated EV stops such as -4,-2,0, got "
                              f"{text!r}") from None
         if len(values) != len(parts):
-            raise UsageError(f"--ev: an empty value in {text!r}")
+            raise UsageError(f"{option}: an empty value in {text!r}")
     else:
         values = [float(v) for v in text]
     ev = np.asarray(values, np.float64)
     if ev.size == 0:
-        raise UsageError("--ev: no EV stops given")
+        raise UsageError(f"{option}: no EV stops given")
     if not np.all(np.isfinite(ev)):
-        raise UsageError(f"--ev: EV stops must be finite numbers, got {text!r}")
+        raise UsageError(f"{option}: EV stops must be finite numbers, got {text!r}")
     if np.any(np.abs(ev) > 30):
-        raise UsageError(f"--ev: EV stops must lie within +-30 (2^30 is a billion), got {text!r}")
+        raise UsageError(f"{option}: EV stops must lie within +-30 (2^30 is a billion), got {text!r}")
     if np.any(np.diff(ev) <= 0):
-        raise UsageError(f"--ev: EV stops must increase strictly, darkest first (one per frame, "
+        raise UsageError(f"{option}: EV stops must increase strictly, darkest first (one per frame, "
                          f"in the frames' order), got {text!r}")
     if count is not None and ev.size != count:
-        raise UsageError(f"--ev: {ev.size} EV stops for {count} frames; give one per frame")
+        raise UsageError(f"{option}: {ev.size} EV stops for {count} frames; give one per frame")
     return ev
 
 
@@ -371,40 +421,61 @@ def merge_with_motion(frames: Sequence[np.ndarray], gains: Sequence[float] | np.
     MergedFrame with `motion` (H, W) bool set.
     """
     response = response or _SRGB
-    merged = merge_exposures(frames, gains, response)
     n = len(frames)
-    newest = int(newest) % n
+    if n == 0:
+        raise UsageError("merge_with_motion: no frames")
+    codes = [_as_codes(f, f"frame {i + 1}") for i, f in enumerate(frames)]
+    if any(c.shape != codes[0].shape for c in codes):
+        sizes = ", ".join(f"{c.shape[1]}x{c.shape[0]}" for c in codes)
+        raise InputError(f"the frames differ in size ({sizes}); a bracket is one view")
     k = _as_gains(gains, n)
-    codes = [np.asarray(f) for f in frames]
+    newest = int(newest) % n
     table = response.table
-    z_new = codes[newest]
-    lin_new = response.linearize(z_new) / k[newest].astype(np.float32)
-    w_new = trust_weights(z_new) > 0
-    hot_new = z_new >= CLIP_CODE
-    dark_new = (~w_new) & ~hot_new
-    # a value below this (in the newest frame's own linear units) would not have clipped, one
-    # above the other would not have been black
-    clip_low = np.float32(0.5) * table[CLIP_CODE - _RAMP_HIGH]
-    dark_high = np.float32(2.0) * table[DARK_CODE + _RAMP_LOW]
-    motion = np.zeros(z_new.shape[:2], bool)
-    for i in range(n):
-        if i == newest:
-            continue
-        lin_i = response.linearize(codes[i]) / k[i].astype(np.float32)
-        w_i = trust_weights(codes[i]) > 0
-        big = np.maximum(lin_i, lin_new)
-        differ = w_i & w_new & (np.abs(lin_i - lin_new) > np.float32(tolerance) * big)
-        predicted = lin_i * k[newest].astype(np.float32)  # what the newest frame should see
-        differ |= w_i & hot_new & (predicted < clip_low)
-        differ |= w_i & dark_new & (predicted > dark_high)
-        motion |= differ.any(axis=-1)
+    # a value below clip_low (in the newest frame's own linear units) would not have clipped,
+    # one above dark_high would not have been black
+    clip_low = (np.float32(0.5) * table[CLIP_CODE - _RAMP_HIGH]).astype(np.float32)
+    dark_high = (np.float32(2.0) * table[DARK_CODE + _RAMP_LOW]).astype(np.float32)
+    k32 = k.astype(np.float32)
+    detect, merge = _compiled("_motion_pass"), _numba_kernel()
+    if detect is not None and merge is not None:
+        stacked = np.stack([c.reshape(-1, 3) for c in codes])
+        lin32 = np.stack([table / ki for ki in k32]).astype(np.float32)
+        motion = np.empty(stacked.shape[1], np.bool_)
+        detect(stacked, lin32, _TRUST, newest, np.float32(tolerance), k32[newest], clip_low,
+               dark_high, CLIP_CODE, motion)
+        return _merge_numba(merge, codes, k, response, motion.reshape(codes[0].shape[:2]),
+                            newest, stacked)
+    motion = _motion_numpy(codes, k32, response, newest, tolerance, clip_low, dark_high)
+    merged = _merge_opencv(codes, k, response)
     if not motion.any():
         return MergedFrame(merged.radiance, merged.weight, merged.clipped, motion)
-    alone = merge_exposures([codes[newest]], k[newest:newest + 1], response)
+    alone = _merge_opencv([codes[newest]], k[newest:newest + 1], response)
     m3 = motion[..., None]
     return MergedFrame(np.where(m3, alone.radiance, merged.radiance),
                        np.where(m3, alone.weight, merged.weight),
                        np.where(motion, alone.clipped, merged.clipped), motion)
+
+
+def _motion_numpy(codes, k32, response, newest, tolerance, clip_low, dark_high) -> np.ndarray:
+    """`_motion_pass` in numpy (without numba)."""
+    z_new = codes[newest]
+    lin_new = response.linearize(z_new) / k32[newest]
+    w_new = trust_weights(z_new) > 0
+    hot_new = z_new >= CLIP_CODE
+    dark_new = (~w_new) & ~hot_new
+    motion = np.zeros(z_new.shape[:2], bool)
+    for i in range(len(codes)):
+        if i == newest:
+            continue
+        lin_i = response.linearize(codes[i]) / k32[i]
+        w_i = trust_weights(codes[i]) > 0
+        big = np.maximum(lin_i, lin_new)
+        differ = w_i & w_new & (np.abs(lin_i - lin_new) > np.float32(tolerance) * big)
+        predicted = lin_i * k32[newest]  # what the newest frame should have seen
+        differ |= w_i & hot_new & (predicted < clip_low)
+        differ |= w_i & dark_new & (predicted > dark_high)
+        motion |= differ.any(axis=-1)
+    return motion
 
 
 def calibrate_response(frames: Sequence[np.ndarray], ev: Sequence[float] | np.ndarray, *,

@@ -106,6 +106,10 @@ class Frame:
     exposure : statistics of the frame as delivered: mean linear luminance, the fraction of
         pixels with a channel at full scale (clipped; None for HDR frames), the fraction of
         pixels with every channel at most 4/255 (crushed to black).
+    codes : the 8-bit RGB codes (H, W, 3) uint8 as delivered, before decoding; None for linear
+        (HDR) frames. Exposure bracketing merges these (camlight.bracketing).
+    exposure_ev : the exposure asked of the camera for this frame, EV stops relative to the
+        level it had when bracketing started; None when nothing was asked.
     """
 
     index: int
@@ -113,10 +117,18 @@ class Frame:
     captured_at: float
     linear: np.ndarray
     exposure: dict
+    codes: np.ndarray | None = None
+    exposure_ev: float | None = None
 
 
 def _decode_bgr8(bgr: np.ndarray) -> tuple[np.ndarray, dict]:
     """An 8-bit BGR (or grey, or BGRA) frame -> linear RGB float32 and exposure statistics."""
+    linear, stats, _ = _decode_bgr8_codes(bgr)
+    return linear, stats
+
+
+def _decode_bgr8_codes(bgr: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
+    """`_decode_bgr8`, and the RGB codes (H, W, 3) uint8 it decoded."""
     if bgr.ndim == 2:
         rgb8 = cv2.cvtColor(bgr, cv2.COLOR_GRAY2RGB)
     elif bgr.shape[2] == 4:
@@ -130,7 +142,7 @@ def _decode_bgr8(bgr: np.ndarray) -> tuple[np.ndarray, dict]:
         "clipped_fraction": float(np.count_nonzero(sub8 == 255) / sub8.size),
         "dark_fraction": float(np.count_nonzero(sub8 <= 4) / sub8.size),
     }
-    return linear, stats
+    return linear, stats, rgb8
 
 
 def _linear_stats(linear: np.ndarray) -> dict:
@@ -187,6 +199,7 @@ CONFIG_KEYS = {
     "source": (str, int), "fov": (str, int, float), "resolution": (str,), "fps": (int, float),
     "mirrored": (bool,), "projection": (str,), "widen": (int, float), "exposure_lock": (bool,),
     "yaw": (int, float), "pitch": (int, float),
+    "response": (str,), "bracket": (str,),
 }
 
 
@@ -289,6 +302,17 @@ class Source:
 
     def read(self) -> Frame | None:  # pragma: no cover - interface
         raise NotImplementedError
+
+    #: what `set_exposure_ev` changes, in the backend's own words (docs/hdr.md)
+    exposure_control: str = "none"
+
+    def set_exposure_ev(self, ev: float) -> bool:
+        """Ask for an exposure `ev` stops from the level the source had at the first call (auto
+        exposure is turned off then), for the frames read after it. Returns False where the
+        source cannot (files, streams, a backend without the property); a camera may also
+        accept the request and ignore it, which only its frames tell (camlight.bracketing
+        probes them)."""
+        return False
 
     def close(self) -> None:
         pass
@@ -397,8 +421,9 @@ class _CaptureSource(Source):
         if bgr.shape[:2] != (self.height, self.width):
             raise SourceLostError(f"{self.describe()} changed its frame size from "
                                   f"{self.width}x{self.height} to {bgr.shape[1]}x{bgr.shape[0]}")
-        linear, stats = _decode_bgr8(bgr)
-        frame = Frame(self.index, time_s, captured_at, linear, stats)
+        linear, stats, codes = _decode_bgr8_codes(bgr)
+        frame = Frame(self.index, time_s, captured_at, linear, stats, codes,
+                      getattr(self, "_exposure_ev", None))
         self.index += 1
         return frame
 
@@ -457,6 +482,38 @@ class CameraSource(_CaptureSource):
             else:
                 self.notes.append(f"exposure lock is not supported by {self.backend_name} for "
                                   f"camera {self.device}; auto exposure stays on")
+
+    @property
+    def exposure_control(self) -> str:
+        if self.backend_name == "V4L2":
+            return "V4L2 exposure_time_absolute, in 100 us steps (ev: base x 2^ev)"
+        if self.backend_name in ("Media Foundation", "DirectShow"):
+            return f"{self.backend_name} exposure, in log2 seconds (ev: base + ev)"
+        return f"{self.backend_name} CAP_PROP_EXPOSURE (units unknown; treated as log2 s)"
+
+    def set_exposure_ev(self, ev: float) -> bool:
+        """CAP_PROP_AUTO_EXPOSURE to manual, then CAP_PROP_EXPOSURE relative to the level auto
+        exposure had found: V4L2 counts exposure time in 100 us steps (multiply by 2^ev),
+        DirectShow and Media Foundation in log2 seconds (add ev)."""
+        cap = self.cap
+        if cap is None:
+            return False
+        if getattr(self, "_exposure_base", None) is None:
+            base = cap.get(cv2.CAP_PROP_EXPOSURE)
+            manual = 1 if self.backend_name == "V4L2" else 0.25
+            if not cap.set(cv2.CAP_PROP_AUTO_EXPOSURE, manual) or not math.isfinite(base):
+                return False
+            if self.backend_name == "V4L2" and base <= 0:
+                base = 156.0  # 15.6 ms, a common default, where the driver reports none
+            self._exposure_base = float(base)
+        base = self._exposure_base
+        value = base * 2.0 ** ev if self.backend_name == "V4L2" else base + ev
+        if self.backend_name == "V4L2":
+            value = max(1.0, round(value))
+        ok = bool(cap.set(cv2.CAP_PROP_EXPOSURE, value))
+        if ok:
+            self._exposure_ev = float(ev)
+        return ok
 
     def read(self) -> Frame | None:
         deadline = time.perf_counter() + _CAMERA_LOST_S
@@ -631,6 +688,14 @@ class SimulatedSource(Source):
         radiance = self._radiance(0.0)
         mean = float(luminance(radiance).mean())
         self.exposure = 0.18 / mean if mean > 0 else 1.0
+        #: the EV asked with set_exposure_ev (the simulated webcam honours it exactly)
+        self.exposure_ev: float | None = None
+
+    exposure_control = "simulated: the frame's exposure k times 2^ev, exactly"
+
+    def set_exposure_ev(self, ev: float) -> bool:
+        self.exposure_ev = float(ev)
+        return True
 
     def _radiance(self, yaw_rad: float) -> np.ndarray:
         # the turned panorama seen along w is the panorama at R_y(yaw)^T w: azimuth + yaw
@@ -645,6 +710,8 @@ class SimulatedSource(Source):
     def encoded(self, index: int) -> np.ndarray:
         """The 8-bit RGB frame `index` as the simulated camera delivers it."""
         linear = self._radiance(self.frame_yaw(index))
+        if self.exposure_ev:
+            linear *= np.float32(2.0 ** self.exposure_ev)
         codes = (np.clip(linear, 0.0, 1.0) * np.float32(65535) + np.float32(0.5))
         encoded = _ENCODE_LUT[codes.astype(np.uint16)]  # sRGB encoding by table (16-bit input)
         if self.noise > 0:
@@ -656,7 +723,8 @@ class SimulatedSource(Source):
         rgb8 = self.encoded(self.index)
         captured_at = time.perf_counter()
         linear, stats = _decode_bgr8(rgb8[..., ::-1])
-        frame = Frame(self.index, self.index / self.nominal_fps, captured_at, linear, stats)
+        frame = Frame(self.index, self.index / self.nominal_fps, captured_at, linear, stats,
+                      rgb8, self.exposure_ev)
         self.index += 1
         return frame
 

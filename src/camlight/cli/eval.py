@@ -144,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
     prior = LightingPrior.load(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     from ..merge import parse_ev
-    brackets = [parse_ev(b) for b in args.bracket]  # checked before minutes of work
+    brackets = [parse_ev(b, option="--bracket") for b in args.bracket]  # checked before minutes of work
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
                          truth_rows=args.truth_rows, keep_maps=out_dir is not None,
                          prior=prior, filter_name=args.filter, progress=_Progress("eval"))

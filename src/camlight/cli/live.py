@@ -24,7 +24,7 @@ stream stopped delivering (last outputs kept); 130 Ctrl-C, 143 SIGTERM (outputs 
 
 The camera can be stated once in a config file (TOML; --config, $CAMLIGHT_CONFIG or
 ~/.config/camlight/camera.toml): source, fov, resolution, fps, mirrored, projection, widen,
-exposure_lock. Options on the command line win. See docs/live.md.
+exposure_lock, response, bracket. Options on the command line win. See docs/live.md.
 """
 
 
@@ -57,6 +57,13 @@ def add_parser(subparsers) -> None:
     src.add_argument("--exposure-lock", action=argparse.BooleanOptionalAction, default=None,
                      help="turn the camera's auto exposure off (where the backend can)")
     src.add_argument("--loop", action="store_true", help="loop a video file")
+    src.add_argument("--bracket", metavar="E1,E2,...", default=None,
+                     help="HDR by exposure bracketing: cycle the camera's exposure through these "
+                          "EV stops frame by frame (auto exposure off) and merge each cycle into "
+                          "one linear frame in EV 0 units, e.g. -4,-2,0 (docs/hdr.md)")
+    src.add_argument("--response", metavar="FILE", default=None,
+                     help="the camera's response curve for --bracket (camlight "
+                          "calibrate-response; default sRGB, or the config file's)")
     src.add_argument("--sim-turn", type=finite_float, default=10.0, metavar="DEG_PER_S",
                      help="simulated webcam: turning speed (default 10 deg/s)")
     src.add_argument("--sim-noise", type=finite_float, default=0.0, metavar="STD",
@@ -121,6 +128,23 @@ def _source_options(args, config: dict):
                          seed=args.seed)
 
 
+def _bracket_options(args, config: dict):
+    """(EV stops or None, Response or None) from --bracket/--response or the config file."""
+    from ..merge import parse_ev, read_response
+
+    text = args.bracket if args.bracket is not None else config.get("bracket")
+    path = args.response if args.response is not None else config.get("response")
+    if text is None:
+        if args.response is not None:
+            raise UsageError("--response needs --bracket (the curve linearizes the bracket's "
+                             "frames)")
+        return None, None
+    ev = parse_ev(str(text), option="--bracket")
+    if ev.size < 2:
+        raise UsageError(f"--bracket: expected at least 2 EV stops such as -4,-2,0, got {text!r}")
+    return ev, read_response(path) if path else None
+
+
 def _addition(args, settings):
     """The hook that adds --add-map maps to every estimate (combine.live_addition), or None."""
     if not args.add_map:
@@ -167,6 +191,7 @@ def run(args) -> int:
     source_options = _source_options(args, config)
     settings = settings_from_args(args)
     hook = _addition(args, settings)
+    bracket, response = _bracket_options(args, config)
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
@@ -175,6 +200,15 @@ def run(args) -> int:
             f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
             f"docs/live.md for yours")
     source = open_source(spec, source_options, loop=args.loop)
+    if bracket is not None:
+        from ..bracketing import BracketedSource
+        try:
+            source = BracketedSource(source, bracket, response,
+                                     warn=lambda text: print(f"camlight live: warning: {text}",
+                                                             file=err))
+        except BaseException:
+            source.close()
+            raise
     try:  # run_live closes the source; before it, an error must close it here
         for note in source.notes:
             say(note)
