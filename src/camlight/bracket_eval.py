@@ -45,7 +45,7 @@ from .merge import MergedFrame, gains_from_ev, merge_exposures, parse_ev
 from .pipeline import Pipeline, Settings
 
 __all__ = ["BRACKET_METRICS", "BracketResult", "bracket_figure", "brightest_yaw",
-           "encode_bracket", "evaluate_bracket", "light_region"]
+           "encode_bracket", "evaluate_bracket", "false_colour", "light_region"]
 
 BRACKET_METRICS = ("seen_fraction", "seen_median_rel_error", "light_power_fraction",
                    "rel_rmse_diffuse", "rel_rmse_glossy", "si_rmse_diffuse",
@@ -188,19 +188,28 @@ def _frame_metrics(merged: MergedFrame, truth: np.ndarray, y_true: np.ndarray,
     }
 
 
-def bracket_figure(truth: np.ndarray, ldr: MergedFrame, merged: MergedFrame,
+def bracket_figure(truth: np.ndarray | None, ldr: MergedFrame, merged: MergedFrame,
                    labels: Sequence[str] = ("truth (unclipped)", "8-bit LDR (EV 0)",
                                             "merged bracket"),
                    width: int = 400, decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
-    """Truth, LDR and merged frames side by side in false colour: log10 luminance in the EV 0
-    units from `decades`[0] to [1] on OpenCV's TURBO map (black below, white hatching where
-    the value is a clipped lower bound), with a colour bar. (H, W, 3) uint8 RGB."""
+    """Truth (if given), LDR and merged frames side by side in false colour (`false_colour`)."""
+    panels = [] if truth is None else [(labels[0], truth, None)]
+    panels += [(labels[-2], ldr.radiance, ldr.clipped), (labels[-1], merged.radiance,
+                                                         merged.clipped)]
+    return false_colour(panels, width, decades)
+
+
+def false_colour(panels: Sequence[tuple[str, np.ndarray, np.ndarray | None]], width: int = 400,
+                 decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
+    """Linear frames side by side in false colour: log10 luminance from `decades`[0] to [1]
+    on OpenCV's TURBO map (black below), white hatching where a value is a clipped lower bound
+    (the panel's mask, (H, W) bool, or None), a colour bar below. `panels` holds
+    (label, radiance (H, W, 3), clipped). Returns (H, W, 3) uint8 RGB."""
     lo, hi = decades
-    h = int(round(truth.shape[0] * width / truth.shape[1]))
     font = cv2.FONT_HERSHEY_SIMPLEX
-    panels = []
-    for data, clipped, text in ((truth, None, labels[0]), (ldr.radiance, ldr.clipped, labels[1]),
-                                (merged.radiance, merged.clipped, labels[2])):
+    out = []
+    for text, data, clipped in panels:
+        h = int(round(data.shape[0] * width / data.shape[1]))
         y = np.log10(np.maximum(luminance(data), 1e-12))
         t = np.clip((y - lo) / (hi - lo), 0, 1)
         rgb = cv2.applyColorMap(np.round(t * 255).astype(np.uint8), cv2.COLORMAP_TURBO)[..., ::-1]
@@ -213,15 +222,16 @@ def bracket_figure(truth: np.ndarray, ldr: MergedFrame, merged: MergedFrame,
         rgb = cv2.resize(rgb, (width, h), interpolation=cv2.INTER_AREA)
         head = np.full((26, width, 3), 255, np.uint8)
         cv2.putText(head, text, (6, 18), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
-        panels.append(np.concatenate([head, rgb], axis=0))
-        panels.append(np.full((h + 26, 6, 3), 255, np.uint8))
-    row = np.concatenate(panels[:-1], axis=1)
+        out.append(np.concatenate([head, rgb], axis=0))
+        out.append(np.full((h + 26, 6, 3), 255, np.uint8))
+    row = np.concatenate(out[:-1], axis=1)
     bar_w = row.shape[1]
-    ramp = np.linspace(0, 255, bar_w - 120).astype(np.uint8)[None, :].repeat(14, axis=0)
+    ramp = np.linspace(0, 255, bar_w - 170).astype(np.uint8)[None, :].repeat(14, axis=0)
     bar = np.full((40, bar_w, 3), 255, np.uint8)
-    bar[4:18, 60:bar_w - 60] = cv2.applyColorMap(ramp, cv2.COLORMAP_TURBO)[..., ::-1]
+    bar[4:18, 60:bar_w - 110] = cv2.applyColorMap(ramp, cv2.COLORMAP_TURBO)[..., ::-1]
     for d in np.arange(lo, hi + 1):
-        x = int(60 + (d - lo) / (hi - lo) * (bar_w - 121))
+        x = int(60 + (d - lo) / (hi - lo) * (bar_w - 171))
         cv2.putText(bar, f"1e{int(d)}", (x - 12, 34), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(bar, "Y (EV 0 units)", (bar_w - 58, 15), font, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(bar, "luminance,", (bar_w - 82, 14), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(bar, "EV 0 units", (bar_w - 82, 30), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
     return np.concatenate([row, bar], axis=0)

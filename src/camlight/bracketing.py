@@ -32,6 +32,10 @@ __all__ = ["BracketedSource", "probe_gains"]
 PROBE_TOLERANCE_EV = 0.25
 #: a camera whose darkest exposure comes back within this of the reference ignores exposure
 IGNORED_EV = 0.3
+#: the gains are probed on the first cycles, then on every PROBE_EVERY-th (a camera that
+#: follows the requests keeps doing so; a probe costs about as much as the merge)
+PROBE_FIRST = 3
+PROBE_EVERY = 15
 
 
 def probe_gains(frames: Sequence[np.ndarray], reference: int, response: Response,
@@ -92,6 +96,9 @@ class BracketedSource(Source):
         self.ldr = False
         self.reason = ""
         self.cycle_s: list[float] = []
+        #: seconds per cycle spent reading the frames, probing the gains, merging
+        self.timings: dict[str, list[float]] = {"read": [], "probe": [], "merge": []}
+        self._cycles = 0
         self._warned_gains = False
         self._pending: Frame | None = None
         if not inner.set_exposure_ev(float(self.ev[0])):
@@ -133,13 +140,21 @@ class BracketedSource(Source):
             frames.append(frame)
         self.inner.set_exposure_ev(float(self.ev[0]))  # the next cycle starts dark
         codes = [f.codes for f in frames]
-        self._probe(codes)
+        t_read = time.perf_counter()
+        if self._cycles < PROBE_FIRST or self._cycles % PROBE_EVERY == 0:
+            self._probe(codes)
+        self._cycles += 1
+        t_probe = time.perf_counter()
         if self.ldr:
             return frames[self.reference]
         newest = frames[-1]
         merged = merge_with_motion(codes, self.gains, self.response, newest=len(codes) - 1,
                                    tolerance=self.tolerance)
-        self.cycle_s.append(time.perf_counter() - started)
+        done = time.perf_counter()
+        self.cycle_s.append(done - started)
+        for key, (a, b) in (("read", (started, t_read)), ("probe", (t_read, t_probe)),
+                            ("merge", (t_probe, done))):
+            self.timings[key].append(b - a)
         sub = merged.radiance[::4, ::4]  # statistics on every 16th pixel, as sources do
         clipped = merged.clipped[::4, ::4]
         unmeasured = merged.weight[::4, ::4].max(axis=-1) <= 0

@@ -6,7 +6,9 @@ import argparse
 import sys
 
 from ..errors import InputError
-from ..io import write_hdr_image
+import numpy as np
+
+from ..io import write_hdr_image, write_png
 from ..merge import gains_from_ev, merge_exposures, read_response
 from ._hdr import check_suffix, read_bracket
 
@@ -29,11 +31,16 @@ def add_parser(subparsers) -> None:
                    "(camlight calibrate-response; default: the sRGB decoding)")
     p.add_argument("--out", required=True, metavar="FRAME.exr",
                    help="the merged linear frame (.exr or .hdr)")
-    p.set_defaults(outputs={"out": "file"}, func=run)
+    p.add_argument("--preview", metavar="PNG", help="also write a false-colour picture: the "
+                   "EV 0 (or nearest) frame as 8 bits give it, and the merged frame, log "
+                   "luminance, clipped lower bounds hatched")
+    p.set_defaults(outputs={"out": "file", "preview": "file"}, func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     check_suffix(args.out, (".exr", ".hdr"), "--out")
+    if args.preview:
+        check_suffix(args.preview, (".png",), "--preview")
     frames, ev = read_bracket(args.frames, args.ev)
     response = read_response(args.response) if args.response else None
     merged = merge_exposures(frames, gains_from_ev(ev), response)
@@ -41,10 +48,20 @@ def run(args: argparse.Namespace) -> int:
     if not measured.any():
         raise InputError("no pixel has a usable exposure: every frame is clipped or black "
                          "everywhere (check the exposures and --ev)")
+    picture = None
+    if args.preview:
+        from ..bracket_eval import false_colour
+        ref = int(np.argmin(np.abs(ev)))
+        ldr = merge_exposures([frames[ref]], gains_from_ev(ev[ref:ref + 1]), response)
+        picture = false_colour([(f"8-bit frame at EV {ev[ref]:g}", ldr.radiance, ldr.clipped),
+                                (f"merged, EV {','.join(f'{e:g}' for e in ev)}",
+                                 merged.radiance, merged.clipped)])
     write_hdr_image(args.out, merged.radiance)
+    if picture is not None:
+        write_png(args.preview, picture)
     print(f"merged {len(frames)} frames (EV {','.join(f'{e:g}' for e in ev)}, response "
           f"{(response.name if response else 'srgb')}): {100 * measured.mean():.1f}% of pixels "
           f"measured, {100 * merged.clipped.mean():.2f}% clipped in every exposure (kept as "
           f"lower bounds); peak {float(merged.radiance.max()):.4g} in EV 0 units; wrote "
-          f"{args.out}", file=sys.stderr)
+          f"{args.out}{' and ' + args.preview if args.preview else ''}", file=sys.stderr)
     return 0
