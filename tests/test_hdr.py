@@ -5,7 +5,6 @@ simulated webcam, the absolute scale of linear frames, and the bracket evaluatio
 from __future__ import annotations
 
 import json
-import math
 import os
 import subprocess
 import sys
@@ -17,7 +16,7 @@ import pytest
 from camlight import io
 from camlight.colour import linear_to_srgb, luminance, srgb_to_linear
 from camlight.errors import InputError, UsageError
-from camlight.merge import (Response, calibrate_response, gains_from_ev, merge_exposures,
+from camlight.merge import (calibrate_response, gains_from_ev, merge_exposures,
                             merge_with_motion, parse_ev, read_response, trust_weights,
                             write_response)
 

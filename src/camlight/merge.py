@@ -21,6 +21,11 @@ measurement: if any observation clipped, L is at least the largest f⁻¹(zᵢ)/
 ones (the darkest exposure's value), kept and marked ``clipped``; otherwise (all near black) the
 most exposed observation's value is kept.
 
+Also here: EV stops (`parse_ev`, `gains_from_ev`: k = 2^EV, darkest first), the merge that
+keeps the newest frame where the exposures disagree (`merge_with_motion`, for live
+bracketing), and the response curve from a bracket (`calibrate_response`, Debevec-Malik through
+OpenCV; `read_response` / `write_response`). See docs/hdr.md.
+
 Shapes: codes (..., 3) uint8, RGB; linear values float32 (..., 3); weights (..., 3); gains are
 scalars or (3,) per channel.
 """
