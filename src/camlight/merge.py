@@ -247,19 +247,22 @@ _NO_MASK = np.zeros(0, np.bool_)
 
 
 def _merge_numba(kernel, codes: list[np.ndarray], k: np.ndarray, response: Response,
-                 alone: np.ndarray | None = None, newest: int = -1,
-                 stacked: np.ndarray | None = None) -> MergedFrame:
+                 alone: np.ndarray | None = None, newest: int = -1) -> MergedFrame:
     """The compiled merge; where `alone` (H, W) is True only frame `newest` counts."""
     num_tables, lin_tables = _merge_tables(k, response)
+    # (n, 256, 3, 2): w f⁻¹ / k and w side by side, one load for both
+    tables = np.ascontiguousarray(np.stack(
+        [num_tables, np.broadcast_to(_TRUST[None, :, None], num_tables.shape)], axis=-1),
+        dtype=np.float32)
     shape = codes[0].shape
-    if stacked is None:
-        stacked = np.stack([c.reshape(-1, 3) for c in codes])
-    radiance = np.empty(stacked.shape[1:], np.float32)
+    flat = tuple(np.ascontiguousarray(c).reshape(-1, 3) for c in codes)
+    radiance = np.empty(flat[0].shape, np.float32)
     weight = np.empty_like(radiance)
-    clipped = np.empty(stacked.shape[1], np.bool_)
+    clipped = np.empty(flat[0].shape[0], np.bool_)
+    pending = np.empty(radiance.size, np.int64)
     mask = _NO_MASK if alone is None else np.ascontiguousarray(alone, np.bool_).ravel()
-    kernel(stacked, num_tables, _TRUST, lin_tables, int(np.argmax(k.mean(axis=1))), CLIP_CODE,
-           mask, int(newest) % len(codes), radiance, weight, clipped)
+    kernel(flat, tables, lin_tables, int(np.argmax(k.mean(axis=1))), CLIP_CODE, mask,
+           int(newest) % len(codes), radiance, weight, clipped, pending)
     return MergedFrame(radiance.reshape(shape), weight.reshape(shape), clipped.reshape(shape[:2]),
                        None if alone is None else np.asarray(alone, bool).reshape(shape[:2]))
 
@@ -291,55 +294,77 @@ def _numba_kernel():
     return _compiled("_merge_pass")
 
 
-def _merge_pass(codes, num_tables, trust, lin_tables, brightest, clip_code, alone, newest,
-                radiance, weight, clipped):  # pragma: no cover - numba; tested against OpenCV
-    """One pass of the merge over P pixels: codes (n, P, 3) uint8, num_tables (n, 256, 3)
-    float32, trust (256,) float32, lin_tables (n, 256, 3) float64, alone (P,) or (0,) bool
-    (where True only frame `newest` counts); writes radiance and weight (P, 3) float32 and
-    clipped (P,) bool. Sums in frame order in float32, as _merge_opencv does."""
-    n = codes.shape[0]
-    masked = alone.size > 0
-    for p in range(codes.shape[1]):
-        first, last, best = 0, n, brightest
-        if masked and alone[p]:
-            first, last, best = newest, newest + 1, newest
-        flagged = False
+def _merge_pass(codes, tables, lin_tables, brightest, clip_code, alone, newest, radiance,
+                weight, clipped, pending):  # pragma: no cover - numba; tested against OpenCV
+    """The merge over P pixels. codes: a tuple of n (P, 3) uint8 arrays (a tuple, so that numba
+    compiles one loop per n with the frames unrolled: 2-3x faster than a loop over a stacked
+    array); tables (n, 256, 3, 2) float32, w f⁻¹/k and w; lin_tables (n, 256, 3) float64 f⁻¹/k;
+    alone (P,) or (0,) bool, where True only frame `newest` counts; writes radiance and weight
+    (P, 3) float32 and clipped (P,) bool; pending (3P,) int64 scratch. Sums in frame order in
+    float32, as _merge_opencv does, so the floats are the same."""
+    n = len(codes)
+    count = 0
+    for p in range(codes[0].shape[0]):
         for ch in range(3):
             num = np.float32(0.0)
             den = np.float32(0.0)
-            for i in range(first, last):
-                z = codes[i, p, ch]
-                num += num_tables[i, z, ch]
-                den += trust[z]
+            for i in range(n):
+                z = codes[i][p, ch]
+                num += tables[i, z, ch, 0]
+                den += tables[i, z, ch, 1]
             weight[p, ch] = den
             if den > 0:
                 radiance[p, ch] = num / den
-            else:  # no trusted observation: the clipped floor, else the most exposed value
-                hot = False
-                bound = 0.0
-                for i in range(first, last):
-                    z = codes[i, p, ch]
-                    if z >= clip_code:
-                        bound = max(bound, lin_tables[i, z, ch])
-                        hot = True
-                if hot:
-                    radiance[p, ch] = bound
-                    flagged = True
-                else:
-                    radiance[p, ch] = lin_tables[best, codes[best, p, ch], ch]
-        clipped[p] = flagged
+            else:
+                radiance[p, ch] = 0.0
+                pending[count] = 3 * p + ch
+                count += 1
+        clipped[p] = False
+    if alone.size > 0:  # pixels that moved: the newest frame alone
+        for p in range(alone.size):
+            if alone[p]:
+                for ch in range(3):
+                    z = codes[newest][p, ch]
+                    num = np.float32(0.0) + tables[newest, z, ch, 0]
+                    den = np.float32(0.0) + tables[newest, z, ch, 1]
+                    weight[p, ch] = den
+                    if den > 0:
+                        radiance[p, ch] = num / den
+                    else:
+                        pending[count] = 3 * p + ch
+                        count += 1
+    for j in range(count):  # no trusted observation: the clipped floor, else the most exposed
+        p = pending[j] // 3
+        ch = pending[j] - 3 * p
+        if weight[p, ch] > 0:
+            continue  # measured after all (a moved pixel, redone with the newest frame)
+        first, last, best = 0, n, brightest
+        if alone.size > 0 and alone[p]:
+            first, last, best = newest, newest + 1, newest
+        hot = False
+        bound = 0.0
+        for i in range(first, last):
+            z = codes[i][p, ch]
+            if z >= clip_code:
+                bound = max(bound, lin_tables[i, z, ch])
+                hot = True
+        if hot:
+            radiance[p, ch] = bound
+            clipped[p] = True
+        else:
+            radiance[p, ch] = lin_tables[best, codes[best][p, ch], ch]
 
 
 def _motion_pass(codes, lin32, trust, newest, tolerance, k_newest, clip_low, dark_high,
                  clip_code, motion):  # pragma: no cover - numba; tested against numpy
-    """Where an exposure disagrees with the newest one (merge_with_motion): codes (n, P, 3)
-    uint8, lin32 (n, 256, 3) float32 f⁻¹/k, k_newest, clip_low, dark_high (3,) float32;
-    writes motion (P,) bool."""
-    n = codes.shape[0]
-    for p in range(codes.shape[1]):
+    """Where an exposure disagrees with the newest one (merge_with_motion): codes a tuple of n
+    (P, 3) uint8 arrays, lin32 (n, 256, 3) float32 f⁻¹/k, k_newest, clip_low, dark_high (3,)
+    float32; writes motion (P,) bool."""
+    n = len(codes)
+    for p in range(codes[0].shape[0]):
         moved = False
         for ch in range(3):
-            zn = codes[newest, p, ch]
+            zn = codes[newest][p, ch]
             ln = lin32[newest, zn, ch]
             wn = trust[zn] > 0
             hot = zn >= clip_code
@@ -347,7 +372,7 @@ def _motion_pass(codes, lin32, trust, newest, tolerance, k_newest, clip_low, dar
             for i in range(n):
                 if i == newest:
                     continue
-                zi = codes[i, p, ch]
+                zi = codes[i][p, ch]
                 if not trust[zi] > 0:
                     continue
                 li = lin32[i, zi, ch]
@@ -443,13 +468,13 @@ def merge_with_motion(frames: Sequence[np.ndarray], gains: Sequence[float] | np.
     k32 = k.astype(np.float32)
     detect, merge = _compiled("_motion_pass"), _numba_kernel()
     if detect is not None and merge is not None:
-        stacked = np.stack([c.reshape(-1, 3) for c in codes])
+        flat = tuple(np.ascontiguousarray(c).reshape(-1, 3) for c in codes)
         lin32 = np.stack([table / ki for ki in k32]).astype(np.float32)
-        motion = np.empty(stacked.shape[1], np.bool_)
-        detect(stacked, lin32, _TRUST, newest, np.float32(tolerance), k32[newest], clip_low,
+        motion = np.empty(flat[0].shape[0], np.bool_)
+        detect(flat, lin32, _TRUST, newest, np.float32(tolerance), k32[newest], clip_low,
                dark_high, CLIP_CODE, motion)
         return _merge_numba(merge, codes, k, response, motion.reshape(codes[0].shape[:2]),
-                            newest, stacked)
+                            newest)
     motion = _motion_numpy(codes, k32, response, newest, tolerance, clip_low, dark_high)
     merged = _merge_opencv(codes, k, response)
     if not motion.any():
