@@ -314,3 +314,29 @@ def test_bracket_evaluation_meets_the_targets_on_a_lamp(tmp_path):
     assert hdr["light_power_fraction"] == pytest.approx(1.0, abs=0.2)
     assert ldr["darkest_clips_light"] and ldr["light_power_fraction"] < 0.5
     assert abs(hdr["dominant_intensity_error"]) < abs(ldr["dominant_intensity_error"])
+
+
+def test_the_config_file_names_the_bracket_and_the_response(tmp_path, studio_view):
+    import argparse
+
+    from camlight.cli.live import _bracket_options
+    from camlight.sources import load_config
+
+    frames = [encode(studio_view, g) for g in gains_from_ev([-2, 0])]
+    write_response(tmp_path / "cam.json", calibrate_response(frames, [-2, 0], name="cam"))
+    (tmp_path / "camera.toml").write_text(f'bracket = "-4,-2,0"\nresponse = "{tmp_path}/cam.json"\n')
+    config = load_config(tmp_path / "camera.toml")
+    args = argparse.Namespace(bracket=None, response=None)
+    ev, response = _bracket_options(args, config)
+    np.testing.assert_array_equal(ev, [-4, -2, 0])
+    assert response.name == "cam"
+    args = argparse.Namespace(bracket="-1,0", response=None)  # the command line wins
+    np.testing.assert_array_equal(_bracket_options(args, config)[0], [-1, 0])
+
+
+def test_calibrate_response_refuses_flat_frames_and_writes_nothing(tmp_path):
+    paths = [io.write_png(tmp_path / f"f{i}.png", np.full((20, 30, 3), v, np.uint8))
+             for i, v in enumerate((40, 120))]
+    r = camlight("calibrate-response", *paths, "--ev", "-2,0", "--out", tmp_path / "r.json")
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "flat" in r.stderr, r.stderr
+    assert not (tmp_path / "r.json").exists() and not (tmp_path / "r.png").exists()
