@@ -340,3 +340,17 @@ def test_calibrate_response_refuses_flat_frames_and_writes_nothing(tmp_path):
     r = camlight("calibrate-response", *paths, "--ev", "-2,0", "--out", tmp_path / "r.json")
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and "flat" in r.stderr, r.stderr
     assert not (tmp_path / "r.json").exists() and not (tmp_path / "r.png").exists()
+
+
+def test_bracket_merge_stage_gives_the_merge_and_checks_its_input(studio_view):
+    from camlight.merge import BracketMerge
+
+    stage = BracketMerge("-4,-2,0")
+    frames = [encode(studio_view, g) for g in gains_from_ev([-4, -2, 0])]
+    np.testing.assert_array_equal(stage(frames),
+                                  merge_exposures(frames, gains_from_ev([-4, -2, 0])).radiance)
+    assert stage.last.clipped.shape == studio_view.shape[:2]
+    with pytest.raises(InputError, match="2 frames for 3 EV stops"):
+        stage(frames[:2])
+    with pytest.raises(InputError, match="not one frame"):
+        stage(frames[0])
