@@ -251,6 +251,11 @@ def run(args) -> int:
     summary = (f"{result.frames} frames in {result.elapsed_s:.2f} s ({result.fps:.1f} fps), "
                f"latency median {result.latency_ms(50):.1f} ms, p95 {result.latency_ms(95):.1f} "
                f"ms, dropped {result.dropped}")
+    if bracket is not None and not getattr(source, "ldr", True) and source.cycle_s:
+        n = len(source.ev)
+        gains = ", ".join(f"{g:.4g}" for g in source.gains.mean(axis=1))
+        summary += (f"; bracketing: {n} frames per HDR frame ({n * result.fps:.1f} camera "
+                    f"frames/s), gains {gains}, cycle median {source.cycle_ms:.0f} ms")
     if result.exit_code:
         print(f"camlight live: error: {result.message}; {summary}", file=err)
     else:
