@@ -109,6 +109,7 @@ class BracketedSource(Source):
     def _fall_back(self, reason: str) -> None:
         self.ldr, self.reason = True, reason
         self.warn(reason)
+        self.inner.set_exposure_ev(float(self.ev[self.reference]))  # back to the EV 0 level
 
     def describe(self) -> str:
         stops = ",".join(f"{e:g}" for e in self.ev)
