@@ -171,7 +171,8 @@ class MergedFrame:
 
 
 def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.ndarray,
-                    response: Response | None = None) -> MergedFrame:
+                    response: Response | None = None, *, compiled: bool | None = None
+                    ) -> MergedFrame:
     """Merge 8-bit frames of one view taken at the relative gains `gains` (2^EV; per channel
     with shape (n, 3)) into linear radiance in the units of gain 1 (module docstring).
 
@@ -180,6 +181,9 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
     frames : n frames (H, W, 3) uint8 RGB codes of one view, any order.
     gains : (n,) or (n, 3) relative gains k_i > 0 (2^EV_i for EV stops).
     response : the camera's response (default sRGB).
+    compiled : False for the OpenCV path; otherwise the compiled pass where numba is installed
+        (the same floats either way). Loading numba costs
+        about 0.7 s of CPU once per process: a one-off merge is quicker without it.
 
     Returns
     -------
@@ -202,7 +206,7 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
         sizes = ", ".join(f"{c.shape[1]}x{c.shape[0]}" for c in codes)
         raise InputError(f"the frames differ in size ({sizes}); a bracket is one view")
     k = _as_gains(gains, len(codes))
-    kernel = _numba_kernel()
+    kernel = _numba_kernel() if compiled is None or compiled else None
     if kernel is not None:
         return _merge_numba(kernel, codes, k, response)
     return _merge_opencv(codes, k, response)

@@ -43,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
         check_suffix(args.preview, (".png",), "--preview")
     frames, ev = read_bracket(args.frames, args.ev)
     response = read_response(args.response) if args.response else None
-    merged = merge_exposures(frames, gains_from_ev(ev), response)
+    # one merge: the OpenCV path, same floats, without loading numba (merge.merge_exposures)
+    merged = merge_exposures(frames, gains_from_ev(ev), response, compiled=False)
     measured = merged.measured
     if not measured.any():
         raise InputError("no pixel has a usable exposure: every frame is clipped or black "
@@ -52,7 +53,8 @@ def run(args: argparse.Namespace) -> int:
     if args.preview:
         from ..bracket_eval import false_colour
         ref = int(np.argmin(np.abs(ev)))
-        ldr = merge_exposures([frames[ref]], gains_from_ev(ev[ref:ref + 1]), response)
+        ldr = merge_exposures([frames[ref]], gains_from_ev(ev[ref:ref + 1]), response,
+                              compiled=False)
         picture = false_colour([(f"8-bit frame at EV {ev[ref]:g}", ldr.radiance, ldr.clipped),
                                 (f"merged, EV {','.join(f'{e:g}' for e in ev)}",
                                  merged.radiance, merged.clipped)])
