@@ -181,9 +181,9 @@ def merge_exposures(frames: Sequence[np.ndarray], gains: Sequence[float] | np.nd
     frames : n frames (H, W, 3) uint8 RGB codes of one view, any order.
     gains : (n,) or (n, 3) relative gains k_i > 0 (2^EV_i for EV stops).
     response : the camera's response (default sRGB).
-    compiled : False for the OpenCV path; otherwise the compiled pass where numba is installed
-        (the same floats either way). Loading numba costs
-        about 0.7 s of CPU once per process: a one-off merge is quicker without it.
+    compiled : False for the OpenCV path; otherwise the compiled pass where numba is
+        installed (the same floats either way). Loading numba costs about 0.7 s of CPU once
+        per process: a one-off merge is quicker without it.
 
     Returns
     -------
