@@ -354,3 +354,21 @@ def test_bracket_merge_stage_gives_the_merge_and_checks_its_input(studio_view):
         stage(frames[:2])
     with pytest.raises(InputError, match="not one frame"):
         stage(frames[0])
+
+
+def test_the_merge_plugs_into_the_pipeline_as_a_frame_stage(studio_view):
+    from camlight.capture import default_webcam
+    from camlight.merge import BracketMerge
+    from camlight.pipeline import Pipeline, Settings
+
+    camera = default_webcam().with_size(200, 150)
+    settings = Settings(output_size=16, angular_size=120)
+    frames = [encode(studio_view, g) for g in gains_from_ev([-4, -2, 0])]
+    staged = Pipeline(camera, settings, frame_stages=(BracketMerge("-4,-2,0"),))
+    plain = Pipeline(camera, settings)
+    a = staged.process(frames)
+    b = plain.process(merge_exposures(frames, gains_from_ev([-4, -2, 0])).radiance)
+    np.testing.assert_array_equal(a.diffuse, b.diffuse)
+    np.testing.assert_array_equal(a.sh_radiance, b.sh_radiance)
+    ldr = plain.process(merge_exposures(frames[-1:], [1.0]).radiance)
+    assert a.sh_radiance[0].mean() > 1.2 * ldr.sh_radiance[0].mean()  # the lamp's power counts

@@ -14,7 +14,8 @@ k E of the same view:
   Y_true >= Y_peak / 10, Omega the pixel's solid angle (pinhole: proportional to cos^3 of the
   angle from the optical axis); ``darkest_clips_light`` says whether the darkest exposure
   clipped any of it (then only a lower bound can come back);
-- the pipeline as shipped (`Pipeline` with default `Settings`) on the merged frame, against the
+- the pipeline as shipped (`Pipeline` with default `Settings`, the merge as its frame stage:
+  `process` takes the bracket), against the
   exact lobe maps of k E (camlight.evaluation.metrics: diffuse and glossy rel-RMSE in absolute
   scale, scale-invariant RMSE, light angle);
 - ``dominant_intensity_error``: the dominant light (camlight.lights.dominant_light) of the
@@ -41,7 +42,7 @@ from .colour import linear_to_srgb, luminance
 from .envmap import EnvMap
 from .evaluation import TRUTH_ROWS, PanoramaTruth, exact_lobe_maps, metrics
 from .lights import dominant_light
-from .merge import MergedFrame, gains_from_ev, merge_exposures, parse_ev
+from .merge import BracketMerge, MergedFrame, gains_from_ev, parse_ev
 from .pipeline import Pipeline, Settings
 
 __all__ = ["BRACKET_METRICS", "BracketResult", "bracket_figure", "brightest_yaw",
@@ -127,9 +128,15 @@ def evaluate_bracket(panoramas: Sequence[str | Path], brackets: Sequence[Sequenc
     settings = settings or Settings()
     camera = camera or default_webcam()
     brackets = [parse_ev(list(b)) for b in brackets]
-    pipeline = Pipeline(camera, settings)
+    base = Pipeline(camera, settings)
+    configs = [("ldr", np.array([0.0]))] + [(_label(b), b) for b in brackets]
+    # the shipped pipeline with the bracket merge as its frame stage: process(frames) merges,
+    # projects, filters, fills (docs/layout.md, "Frame stage")
+    stages = {label: BracketMerge(ev) for label, ev in configs}
+    pipelines = {label: Pipeline(camera, settings, filter=base.filter, frame_stages=(stage,))
+                 for label, stage in stages.items()}
     omega = _pixel_solid_angles(camera)
-    result = BracketResult(labels=["ldr"] + [_label(b) for b in brackets])
+    result = BracketResult(labels=[label for label, _ in configs])
     for step, path in enumerate(panoramas):
         pano = PanoramaTruth.load(path, truth_rows)
         if progress:
@@ -143,13 +150,13 @@ def evaluate_bracket(panoramas: Sequence[str | Path], brackets: Sequence[Sequenc
                                          settings.glossy_exponent, yaw)
         true_light = dominant_light(EnvMap(pano.small.rotated(yaw).data * np.float32(k),
                                            "latlong"))
-        for label, ev in [("ldr", np.array([0.0]))] + [(_label(b), b) for b in brackets]:
+        for label, ev in configs:
             frames = encode_bracket(truth, ev)
-            merged = merge_exposures(frames, gains_from_ev(ev))
+            estimate = pipelines[label].process(frames)
+            merged = stages[label].last
             row = {"panorama": pano.name, "config": label, "ev": ev.tolist(),
                    "yaw_deg": round(math.degrees(yaw), 6), "exposure_k": k}
             row.update(_frame_metrics(merged, truth, y_true, region, omega, ev))
-            estimate = pipeline.process(merged.radiance)
             row.update(metrics(estimate.diffuse, estimate.glossy, true_d * k, true_g * k))
             est_light = dominant_light(estimate.angular)
             row["dominant_intensity"] = est_light.intensity
