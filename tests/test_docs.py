@@ -92,15 +92,18 @@ def test_no_reference_to_files_or_work_outside_the_repository():
     assert not bad, "\n".join(bad)
 
 
-#: the paper camlight implements, as the README cites it
-PAPER_AUTHORS = ("Pascal Gautron", "Jean-Eudes Marvie")
+#: what the README's paper section must say of the paper (its copy has no title page: the
+#: section cites the abstract and the patent of the same method, never a path)
+PAPER_CITATION = ("Realistic lighting of virtual scenes", "US patent 9,449,428")
 
 
-def test_the_paper_is_cited_by_its_authors_not_a_path():
+def test_the_paper_is_cited_by_what_identifies_it_not_a_path():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("## The paper", 1)
     assert len(section) == 2, "README: no '## The paper' section"
-    assert all(a in section[1].split("\n## ")[0] for a in PAPER_AUTHORS)
+    text = " ".join(section[1].split("\n## ")[0].split())
+    assert all(c in text for c in PAPER_CITATION)
+    assert "shared/" not in text and "paper/" not in text
 
 
 def test_help_topics_are_the_docs_pages(capsys):
