@@ -1,4 +1,5 @@
-"""`camlight export MAP --format F --out PATH`: a map in the formats engines read."""
+"""`camlight export MAP --format F --out PATH [--for ENGINE]`: a map in the formats engines
+read, in the engine's own conventions with --for (camlight.engines, docs/engines.md)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import engines
 from .. import export as ex
 from ..colour import auto_exposure, to_preview
 from ..combine import load_envmap
@@ -26,21 +28,30 @@ def add_parser(subparsers) -> None:
                     "sh-json: SH coefficients in the three.js/WebXR form and Filament's "
                     "pre-scaled form (also ARCore's); ggx-mips: a folder of GGX-prefiltered "
                     "cube faces m<level>_<face>.<ext>, roughness level/(levels-1) (or Filament's "
-                    "quadratic), with a manifest.json. No KTX2: no libktx Python binding installs here.")
+                    "quadratic), with a manifest.json. No KTX2: no libktx Python binding installs "
+                    "here. --for ENGINE writes what that engine's plain loader expects (flips, "
+                    "rolls, row order, SH form; docs/engines.md): "
+                    + "; ".join(f"{e.name}: {', '.join(e.formats) or 'lights only'}"
+                                for e in engines.ENGINES.values()) + ".")
     p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
     add_projection_argument(p)
     p.add_argument("--format", required=True, choices=ex.EXPORT_FORMATS, help="what to write")
+    p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default=None,
+                   metavar="ENGINE",
+                   help="write for this engine's plain loader: " + ", ".join(engines.ENGINES)
+                        + " (default: camlight's own conventions, OpenGL cube faces)")
     p.add_argument("--out", required=True, metavar="PATH",
                    help="output file (cross, latlong, angular: .exr/.hdr; sh-json: .json) or "
                         "folder (cube-faces, ggx-mips)")
     p.add_argument("--size", type=size_int, default=None,
                    help="output height; the face size for cube formats (default: from the map; "
                         "ggx-mips: 128)")
-    p.add_argument("--ext", choices=("exr", "hdr"), default="exr",
-                   help="file type of the faces in a folder (default exr)")
+    p.add_argument("--ext", choices=("exr", "hdr"), default=None,
+                   help="file type of the faces in a folder (default exr; with --for, the "
+                        "engine's: hdr for three, for its HDRCubeTextureLoader)")
     p.add_argument("--flip-x", action="store_true",
-                   help="mirror the world's x axis, L'(x,y,z) = L(-x,y,z), for engines that "
-                        "mirror (left-handed frames)")
+                   help="mirror the world's x axis, L'(x,y,z) = L(-x,y,z). Not needed for any "
+                        "engine --for knows (three.js mirrors cube maps itself: use --for three)")
     p.add_argument("--levels", type=positive_int, default=None,
                    help="ggx-mips: number of levels (default log2(size) - 1)")
     p.add_argument("--roughness-mapping", choices=ex.ROUGHNESS_MAPPINGS, default="linear",
@@ -66,20 +77,29 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--preview {args.preview}: expected a .png file name")
     if args.format == "ggx-mips" and args.size is not None and args.size & (args.size - 1):
         raise UsageError(f"--size {args.size}: ggx-mips needs a power-of-two face size")
+    engine = engines.get_engine(args.engine) if args.engine else None
+    if engine is not None:
+        if args.flip_x:
+            raise UsageError(f"--flip-x with --for {engine.name}: the preset already sets the "
+                             "orientation; drop --flip-x")
+        engines.check_format(engine, args.format)
+    ext = args.ext or (engine.face_ext if engine is not None else "exr")
     envmap = load_envmap(args.map, args.projection)
     if args.flip_x:
         envmap = ex.flip_x(envmap)
     preview = None
-    if args.format == "cube-faces":
+    if engine is not None and args.format in ("cube-faces", "latlong", "sh-json"):
+        preview, what = _run_engine(args, engine, envmap, out, ext)
+    elif args.format == "cube-faces":
         faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
         n = faces["px"].shape[0]
 
         def fill(tmp: Path) -> None:
-            ex.write_faces(tmp, faces, args.ext)
+            ex.write_faces(tmp, faces, ext)
             ex.write_manifest(tmp, ex.describe_cube_export(n, args.flip_x))
         ex.write_directory(out, fill)
         preview = ex.faces_to_cross(faces)
-        what = f"6 faces {n}x{n} .{args.ext}"
+        what = f"6 faces {n}x{n} .{ext}"
     elif args.format == "cross":
         faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
         preview = ex.faces_to_cross(faces)
@@ -110,8 +130,10 @@ def run(args: argparse.Namespace) -> int:
 
         def fill(tmp: Path) -> None:
             for k, level in enumerate(mips):
-                ex.write_faces(tmp, ex.strip_to_faces(level.data), args.ext, prefix=f"m{k}_")
+                ex.write_faces(tmp, ex.strip_to_faces(level.data), ext, prefix=f"m{k}_")
             manifest = ex.describe_cube_export(size, args.flip_x)
+            if engine is not None:
+                manifest["engine"] = engine.to_dict()
             manifest.update({
                 "files": "m<level>_<face>.<ext>",
                 "levels": [{"level": k, "size": int(level.shape[1]), "roughness": r,
@@ -134,6 +156,42 @@ def run(args: argparse.Namespace) -> int:
         write_png(args.preview, to_preview(preview, auto_exposure(preview)))
         print(f"wrote {args.preview}", file=sys.stderr)
     return 0
+
+
+def _run_engine(args, engine, envmap, out: Path, ext: str):
+    """cube-faces, latlong and sh-json for an engine preset: (preview image, summary)."""
+    if args.format == "cube-faces":
+        n = args.size or _face_size(envmap)
+        faces = engines.engine_cube_faces(envmap, engine, n, ext)
+
+        def fill(tmp: Path) -> None:
+            ex.write_faces(tmp, faces, ext)
+            manifest = ex.describe_cube_export(n, False)
+            manifest["engine"] = engine.to_dict()
+            manifest["orientation"] = (
+                f"as {engine.title} reads them: {engine.loaders}"
+                + ("; EXR faces bottom row first, as three.js's EXRLoader hands them back"
+                   if ext == "exr" and engine.exr_faces_bottom_first else ""))
+            ex.write_manifest(tmp, manifest)
+        ex.write_directory(out, fill)
+        shown = {k: (v[::-1] if ext == "exr" and engine.exr_faces_bottom_first else v)
+                 for k, v in faces.items()}
+        return ex.faces_to_cross(shown), f"6 faces {n}x{n} .{ext} for {engine.title}"
+    if args.format == "latlong":
+        image = engines.engine_latlong(envmap, engine, args.size or _height(envmap))
+        write_hdr_image(out, image)
+        return image, f"latlong {image.shape[1]}x{image.shape[0]} for {engine.title}"
+    doc = ex.sh_json(envmap)
+    form = engines.engine_sh(sh_project_envmap(envmap), engine)
+    doc["engine"] = {**engine.to_dict(), "axes": form["axes"],
+                     "coefficients": form["coefficients"].tolist(),
+                     "flat": form["coefficients"].ravel().tolist()}
+    write_json(out, doc)
+    from ..projections import get_projection
+    dirs, _ = get_projection("latlong").pixel_directions(128, 256)
+    coeffs = sh_project_envmap(envmap)
+    preview = np.maximum(ex.sh_polynomials(dirs) @ ex.sh_forms(coeffs)["filament"], 0)
+    return preview.astype(np.float32), f"SH (9, 3) in {engine.sh_form} form for {engine.title}"
 
 
 def _face_size(envmap) -> int:

@@ -1,0 +1,293 @@
+"""Engine presets: what each engine's plain loader expects, so that camlight's exports come out
+right with no extra settings (docs/engines.md).
+
+camlight's world is right-handed, +x right, +y up, +z toward the user, and its cube faces are
+OpenGL's (docs/conventions.md). An engine differs from it in up to four ways, each stated here
+once and applied by the export functions below:
+
+- ``engine_from_world`` (3 x 3): the engine's world axes in camlight's. A direction w in
+  camlight's world is ``engine_from_world @ w`` in the engine's (a mirror, det -1, for the
+  left-handed engines).
+- ``cube_sampling``: the matrix the engine applies to its own world direction before it reads a
+  cube texture with the GL face table. three.js mirrors x there (``flipEnvMap`` in
+  ``WebGLMaterials``, ``PMREMGenerator`` and ``LightProbeGenerator``); the others sample as GL.
+- ``latlong_uv``: the engine's own equirectangular formula, direction (engine world) -> (u, v),
+  v = 0 at the image's top row as the file stores it.
+- row order and units: three.js's EXRLoader hands back rows bottom-first, so its EXR cube faces
+  are written bottom row first; glTF light intensity per map irradiance unit (``lux_per_unit``).
+
+Every exported texel is pulled: for each texel of the engine's layout, its direction in the
+engine's world is mapped back to camlight's world and the map is read there (`EnvMap`'s
+bilinear lookup, exact where the texel grids coincide: every preset here is a signed axis
+permutation with quarter-turn rolls, so texel centres land on texel centres).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._checks import choose
+from .envmap import EnvMap, sample_image
+from .errors import UsageError
+from .projections import FACE_NAMES, get_projection
+from .sh import sh_basis
+
+__all__ = [
+    "ENGINES",
+    "EnginePreset",
+    "engine_cube_faces",
+    "engine_directions",
+    "engine_latlong",
+    "engine_sh",
+    "get_engine",
+]
+
+
+def _three_uv(d: np.ndarray) -> np.ndarray:
+    # three.js equirectUv (common.glsl.js): u = atan(d.z, d.x) / 2pi + 0.5, v = asin(d.y) / pi
+    # + 0.5 counted from the bottom (flipY textures): from the top, 0.5 - asin(d.y) / pi
+    u = np.arctan2(d[..., 2], d[..., 0]) / (2 * math.pi) + 0.5
+    v = 0.5 - np.arcsin(np.clip(d[..., 1], -1, 1)) / math.pi
+    return np.stack([u, v], axis=-1)
+
+
+def _blender_uv(d: np.ndarray) -> np.ndarray:
+    # Cycles/EEVEE direction_to_equirectangular (z up): u = 0.5 - atan2(d.y, d.x) / 2pi,
+    # v from the bottom = 0.5 + asin(d.z) / pi; from the top, 0.5 - asin(d.z) / pi
+    u = 0.5 - np.arctan2(d[..., 1], d[..., 0]) / (2 * math.pi)
+    v = 0.5 - np.arcsin(np.clip(d[..., 2], -1, 1)) / math.pi
+    return np.stack([u, v], axis=-1)
+
+
+def _unity_uv(d: np.ndarray) -> np.ndarray:
+    # Unity Skybox/Panoramic ToRadialCoords: (0.5 - atan2(d.z, d.x) / 2pi, 1 - acos(d.y) / pi),
+    # v from the bottom; from the top, acos(d.y) / pi
+    u = 0.5 - np.arctan2(d[..., 2], d[..., 0]) / (2 * math.pi)
+    v = np.arccos(np.clip(d[..., 1], -1, 1)) / math.pi
+    return np.stack([u, v], axis=-1)
+
+
+def _camlight_uv(d: np.ndarray) -> np.ndarray:
+    return get_projection("latlong").direction_to_uv(d)
+
+
+_I3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class EnginePreset:
+    """What one engine's plain loader expects (module docstring; docs/engines.md).
+
+    formats : the `camlight export --format` names this engine takes.
+    sh_form : the key of `camlight.export.sh_forms` this engine takes ("threejs", "filament"),
+        or None where the engine has no SH input.
+    """
+
+    name: str
+    title: str
+    loaders: str
+    engine_from_world: tuple = _I3
+    cube_sampling: tuple = _I3
+    latlong_uv: Callable[[np.ndarray], np.ndarray] | None = _camlight_uv
+    exr_faces_bottom_first: bool = False
+    sh_form: str | None = "threejs"
+    lux_per_unit: float = 683.0
+    formats: tuple[str, ...] = ()
+    face_ext: str = "exr"
+    verified: str = ""
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """engine_from_world as a (3, 3) array."""
+        return np.asarray(self.engine_from_world, dtype=np.float64)
+
+    def to_dict(self) -> dict:
+        return {"engine": self.name, "title": self.title, "loaders": self.loaders,
+                "engine_from_world": [list(r) for r in self.engine_from_world],
+                "sh_form": self.sh_form, "lux_per_unit": self.lux_per_unit,
+                "verified": self.verified}
+
+
+ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
+    EnginePreset(
+        "three", "three.js (r187)",
+        "HDRCubeTextureLoader (.hdr faces) or EXRLoader faces in a CubeTexture; HDRLoader / "
+        "EXRLoader with EquirectangularReflectionMapping; LightProbe(SphericalHarmonics3)",
+        cube_sampling=((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+        latlong_uv=_three_uv, exr_faces_bottom_first=True, sh_form="threejs", lux_per_unit=1.0,
+        formats=("cube-faces", "latlong", "sh-json"), face_ext="hdr",
+        verified="real three.js 0.187.0 in headless Chromium (tests/test_engines_browser.py)",
+        notes=("three.js lights are not physically exposed: 1 unit per lux keeps them in the "
+               "environment's units",)),
+    EnginePreset(
+        "filament", "Filament (1.53)",
+        "Texture (SAMPLER_CUBEMAP) faces in GL order; IndirectLight.Builder().irradiance(3, sh)"
+        "; Skybox",
+        latlong_uv=None, sh_form="filament", lux_per_unit=1.0,
+        formats=("cube-faces", "sh-json", "ggx-mips"), face_ext="exr",
+        verified="real Filament 1.53.4 (npm) in headless Chromium (tests/test_engines_browser.py)",
+        notes=("SH in Filament's pre-scaled form (also ARCore's sample's)",
+               "lights at 1 lux per unit match an IndirectLight of intensity 1; scale both "
+               "together")),
+    EnginePreset(
+        "gltf", "glTF 2.0 (KHR_lights_punctual)",
+        "any glTF loader: glTF's frame is camlight's (right-handed, +Y up, front +Z)",
+        latlong_uv=None, sh_form=None, lux_per_unit=683.0, formats=(),
+        verified="gltf-validator 2.0.0-dev: 0 errors, 0 warnings (DESIGN.md)",
+        notes=("683 lm/W: map radiance read as W/m^2/sr, light intensity in lux",)),
+    EnginePreset(
+        "blender", "Blender (3.4, Cycles/EEVEE world)",
+        "World > Environment Texture (equirectangular) for the map; File > Import > glTF for "
+        "the lights (the importer turns +Y up into +Z up and lux into W/m^2 by 683)",
+        engine_from_world=((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0)),
+        latlong_uv=_blender_uv, sh_form=None, lux_per_unit=683.0, formats=("latlong",),
+        verified="real Blender 3.4.1 (Debian) rendering a sphere in Cycles, when installed "
+                 "(tests/test_engines_blender.py); numerically otherwise",
+        notes=("Blender's world: x right, y away from the viewer, z up (glTF importer's frame)",)),
+    EnginePreset(
+        "unity", "Unity (left-handed, y up, z forward)",
+        "a Cubemap texture: Latitude-Longitude layout for the lat-long, or six faces "
+        "(+X -X +Y -Y +Z -Z)",
+        engine_from_world=((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0)),
+        latlong_uv=_unity_uv, sh_form="threejs", lux_per_unit=683.0,
+        formats=("cube-faces", "latlong", "sh-json"), face_ext="exr",
+        verified="numerically, against the documented conventions (Skybox/Panoramic shader's "
+                 "ToRadialCoords; left-handed world); not run in Unity",
+        notes=("the viewer looks along +z: camlight's +z (toward the user) is Unity's -z",
+               "SH in the three.js basis over Unity's axes (not Unity's SphericalHarmonicsL2 "
+               "packing)")),
+    EnginePreset(
+        "unreal", "Unreal Engine (left-handed, x forward, y right, z up)",
+        "light directions and SH over Unreal's axes (JSON); maps: not offered",
+        engine_from_world=((0.0, 0.0, -1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+        latlong_uv=None, sh_form="threejs", lux_per_unit=683.0, formats=("sh-json",),
+        verified="numerically, against the documented axes; not run in Unreal",
+        notes=("the viewer looks along +x: camlight's +z is Unreal's -x, +x is +y, +y is +z",
+               "Unreal's long-lat cube import orientation is not verified here, so camlight "
+               "writes no maps for it")),
+)}
+
+
+def get_engine(name: str) -> EnginePreset:
+    """The preset of an engine name; an unknown name lists the valid ones."""
+    return ENGINES[choose(name, ENGINES, "engine")]
+
+
+def check_format(engine: EnginePreset, fmt: str) -> None:
+    """Raise a UsageError when `engine` does not take `fmt` from `camlight export`."""
+    if fmt not in engine.formats:
+        offered = ", ".join(engine.formats) or "none (use camlight lights --for for lights)"
+        raise UsageError(f"--for {engine.name} --format {fmt}: not an {engine.title} input; "
+                         f"formats for {engine.name}: {offered}")
+
+
+def engine_directions(dirs_world: np.ndarray, engine: EnginePreset) -> np.ndarray:
+    """Directions (..., 3) in camlight's world expressed in the engine's world."""
+    return np.asarray(dirs_world, dtype=np.float64) @ engine.matrix.T
+
+
+def engine_cube_faces(envmap: EnvMap, engine: EnginePreset, size: int, ext: str = "exr"
+                      ) -> dict[str, np.ndarray]:
+    """The six faces {px..nz: (N, N, 3)} as `engine` reads them from files of type `ext`.
+
+    The engine reads face texel w_tex (GL table) for its world direction u when
+    w_tex = cube_sampling @ u, and u = engine_from_world @ w: texel w_tex holds
+    L(w = engine_from_world^-1 cube_sampling^-1 w_tex). EXR faces for an engine whose loader
+    hands back rows bottom-first are written bottom row first.
+    """
+    cube = get_projection("cube")
+    dirs_tex, _ = cube.pixel_directions(6 * size, size)
+    back = np.linalg.inv(np.asarray(engine.cube_sampling, dtype=np.float64) @ engine.matrix)
+    data = _lookup(envmap, dirs_tex @ back.T)
+    faces = {name: data[i * size:(i + 1) * size] for i, name in enumerate(FACE_NAMES)}
+    if ext == "exr" and engine.exr_faces_bottom_first:
+        faces = {k: np.ascontiguousarray(v[::-1]) for k, v in faces.items()}
+    return faces
+
+
+def engine_latlong(envmap: EnvMap, engine: EnginePreset, height: int) -> np.ndarray:
+    """The 2H x H lat-long image (H, 2H, 3), top row first, as `engine`'s own equirectangular
+    formula reads it: pixel (i, j) holds L(w) for the camlight direction w whose engine
+    direction has latlong_uv = ((j + 1/2) / 2H, (i + 1/2) / H)."""
+    if engine.latlong_uv is None:
+        raise UsageError(f"--for {engine.name}: no lat-long input is verified for "
+                         f"{engine.title}")
+    width = 2 * height
+    dirs_engine = _invert_uv(engine, height, width)
+    return _lookup(envmap, dirs_engine @ np.linalg.inv(engine.matrix).T)
+
+
+def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
+    """Radiance SH (9, 3) (three.js basis, camlight's axes) in the engine's form and axes.
+
+    Returns {"form", "axes", "coefficients" (9, 3)}. Over the engine's axes the coefficients c'
+    satisfy sum c'_k Y_k(u) = sum c_k Y_k(w), u = engine_from_world w (exact: the 9-dimensional
+    space is closed under orthogonal maps, mirrors included; solved by least squares on 64
+    directions).
+    """
+    from .export import sh_forms
+
+    if engine.sh_form is None:
+        raise UsageError(f"--for {engine.name}: {engine.title} takes no SH")
+    c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)
+    m = engine.matrix
+    if not np.allclose(m, np.eye(3)):
+        rng = np.random.default_rng(0)
+        w = rng.normal(size=(64, 3))
+        w /= np.linalg.norm(w, axis=1, keepdims=True)
+        c = np.linalg.lstsq(sh_basis(w @ m.T), sh_basis(w) @ c, rcond=None)[0]
+    return {"form": engine.sh_form, "axes": _axes_text(engine),
+            "coefficients": sh_forms(c)[engine.sh_form]}
+
+
+def _axes_text(engine: EnginePreset) -> str:
+    if engine.name in ("three", "filament", "gltf"):
+        return "camlight's world = the engine's: x right, y up, z toward the user"
+    return f"{engine.title}: engine = engine_from_world @ camlight direction"
+
+
+def _lookup(envmap: EnvMap, dirs_world: np.ndarray) -> np.ndarray:
+    return sample_image(envmap.data, envmap.proj, dirs_world).astype(np.float32)
+
+
+def _invert_uv(engine: EnginePreset, height: int, width: int) -> np.ndarray:
+    """Engine-world directions (H, W, 3) of every pixel centre of an engine lat-long image,
+    from the analytic inverse of its uv formula (tests check each round trip)."""
+    return _INVERSES[engine.latlong_uv](_pixel_uv(height, width))
+
+
+def _pixel_uv(height: int, width: int) -> np.ndarray:
+    j = (np.arange(width) + 0.5) / width
+    i = (np.arange(height) + 0.5) / height
+    return np.stack(np.broadcast_arrays(j[None, :], i[:, None]), axis=-1)
+
+
+def _three_dir(uv):
+    a = (uv[..., 0] - 0.5) * 2 * math.pi  # atan2(z, x)
+    e = (0.5 - uv[..., 1]) * math.pi      # asin(y)
+    return np.stack([np.cos(a) * np.cos(e), np.sin(e), np.sin(a) * np.cos(e)], axis=-1)
+
+
+def _blender_dir(uv):
+    a = (0.5 - uv[..., 0]) * 2 * math.pi  # atan2(y, x)
+    e = (0.5 - uv[..., 1]) * math.pi      # asin(z)
+    return np.stack([np.cos(a) * np.cos(e), np.sin(a) * np.cos(e), np.sin(e)], axis=-1)
+
+
+def _unity_dir(uv):
+    a = (0.5 - uv[..., 0]) * 2 * math.pi  # atan2(z, x)
+    t = uv[..., 1] * math.pi              # acos(y)
+    return np.stack([np.cos(a) * np.sin(t), np.cos(t), np.sin(a) * np.sin(t)], axis=-1)
+
+
+def _camlight_dir(uv):
+    return get_projection("latlong").uv_to_direction(uv)[0]
+
+
+_INVERSES = {_three_uv: _three_dir, _blender_uv: _blender_dir, _unity_uv: _unity_dir,
+             _camlight_uv: _camlight_dir}

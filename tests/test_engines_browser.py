@@ -1,0 +1,114 @@
+"""The engine presets, verified in the real engines: three.js r187 and Filament 1.53 in headless
+Chromium (tests/browser_support.py). A white sphere lit by camlight's exports, loaded the way a
+user of each engine would, must be brightest where camlight's own render of the same sphere
+is (within 2 degrees); without the preset (camlight's GL conventions as they are) three.js gets
+it wrong, which shows the test can tell."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from browser_support import (angle_deg, bright_direction, browser, site, sphere_normals,
+                             static_server)
+from camlight.cli import main
+from camlight.io import read_hdr_image, write_hdr_image
+from camlight.projections import get_projection
+
+#: the sun: off every axis, so that any flip or quarter turn moves it by tens of degrees
+SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
+TOLERANCE_DEG = 2.0
+
+
+def sun_latlong(h: int = 64) -> np.ndarray:
+    """A lat-long map: ambient 0.05 and a 7-degree disc of radiance 20 around SUN."""
+    dirs, _ = get_projection("latlong").pixel_directions(h, 2 * h)
+    image = np.full((h, 2 * h, 3), 0.05, np.float32)
+    image[dirs @ SUN > math.cos(math.radians(7))] = 20.0
+    return image
+
+
+def camlight_sphere(envmap: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """camlight's own render of the white sphere: D(n) = (1/pi) int L max(0, n.w) dw, summed
+    exactly over the map's pixels; with its normals and disc mask (row 0 at the top)."""
+    proj = get_projection("latlong")
+    h, w = envmap.shape[:2]
+    dirs, _ = proj.pixel_directions(h, w)
+    omega = proj.solid_angles(h, w)
+    normals, valid = sphere_normals(n)
+    weights = np.maximum(normals.reshape(-1, 3) @ dirs.reshape(-1, 3).T, 0) * omega.ravel()
+    image = (weights @ envmap.reshape(-1, 3) / math.pi).reshape(n, n, 3)
+    return image, normals, valid
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("engines")
+    env = sun_latlong()
+    write_hdr_image(tmp / "sun.exr", env)
+    return tmp, env
+
+
+def _export(tmp, *args):
+    assert main(["export", str(tmp / "sun.exr"), *args]) == 0
+
+
+def _three(tmp, specs):
+    """Render each spec in the three.js page; returns {name: (image rows top first)}."""
+    out = {}
+    with browser() as b, static_server(site(tmp)) as url:
+        page = b.new_page()
+        page.goto(f"{url}/pages/three_sphere.html")
+        page.wait_for_function("window.camlightReady === true", timeout=60_000)
+        for name, spec in specs.items():
+            res = page.evaluate("spec => window.renderSphere(spec)", spec)
+            n = res["n"]
+            out[name] = np.array(res["pixels"], np.float32).reshape(n, n, 4)[::-1, :, :3]
+    return out
+
+
+def test_three_presets_light_the_sphere_where_camlight_does(scene):
+    tmp, env = scene
+    _export(tmp, "--for", "three", "--format", "sh-json", "--out", str(tmp / "sh.json"))
+    _export(tmp, "--for", "three", "--format", "cube-faces", "--size", "32",
+            "--out", str(tmp / "cube_hdr"))
+    _export(tmp, "--for", "three", "--format", "cube-faces", "--size", "32", "--ext", "exr",
+            "--out", str(tmp / "cube_exr"))
+    _export(tmp, "--for", "three", "--format", "latlong", "--out", str(tmp / "three_ll.hdr"))
+    _export(tmp, "--for", "three", "--format", "latlong", "--out", str(tmp / "three_ll.exr"))
+    # without the preset: camlight's own GL faces and lat-long, as a user would load them
+    _export(tmp, "--format", "cube-faces", "--size", "32", "--ext", "hdr",
+            "--out", str(tmp / "cube_gl"))
+    _export(tmp, "--format", "cube-faces", "--size", "32", "--ext", "exr", "--flip-x",
+            "--out", str(tmp / "cube_flipx_exr"))
+    faces = ("px", "nx", "py", "ny", "pz", "nz")
+    sh = json.loads((tmp / "sh.json").read_text())["engine"]["flat"]
+    specs = {
+        "sh": {"kind": "sh", "sh": sh},
+        "cube-hdr": {"kind": "cube-hdr", "urls": [f"/cube_hdr/{f}.hdr" for f in faces]},
+        "cube-exr": {"kind": "cube-exr", "urls": [f"/cube_exr/{f}.exr" for f in faces]},
+        "latlong-hdr": {"kind": "latlong", "url": "/three_ll.hdr"},
+        "latlong-exr": {"kind": "latlong", "url": "/three_ll.exr"},
+        "unpreset-cube": {"kind": "cube-hdr", "urls": [f"/cube_gl/{f}.hdr" for f in faces]},
+        "unpreset-latlong": {"kind": "latlong", "url": "/sun.exr"},
+        "flipx-exr": {"kind": "cube-exr", "urls": [f"/cube_flipx_exr/{f}.exr" for f in faces]},
+    }
+    images = _three(tmp, specs)
+    n = next(iter(images.values())).shape[0]
+    ours, normals, valid = camlight_sphere(env, n)
+    expected = bright_direction(ours, normals, valid)
+    assert angle_deg(expected, SUN) < 3.0  # the estimator itself finds the sun
+    errors = {k: angle_deg(bright_direction(im, normals, valid), expected)
+              for k, im in images.items()}
+    print("three.js bright-side error vs camlight's render (deg):",
+          {k: round(v, 2) for k, v in errors.items()})
+    for name in ("sh", "cube-hdr", "cube-exr", "latlong-hdr", "latlong-exr"):
+        assert errors[name] < TOLERANCE_DEG, (name, str({k: round(v, 2) for k, v in errors.items()}))
+        lit = images[name][valid].mean()
+        assert 0.5 < lit / ours[valid].mean() < 2.0, (name, lit)  # lit, and at the right level
+    # camlight's GL conventions as they are: the cube mirrored, the lat-long turned
+    # and EXR faces top row first (as camlight writes them) come out wrong through EXRLoader
+    assert min(errors["unpreset-cube"], errors["unpreset-latlong"], errors["flipx-exr"]) > 20
