@@ -88,7 +88,7 @@ def site(tmp: Path) -> Path:
 
 
 def bright_direction(image: np.ndarray, dirs: np.ndarray, valid: np.ndarray,
-                     level: float = 0.8) -> np.ndarray:
+                     level: float = 0.8, weights: np.ndarray | None = None) -> np.ndarray:
     """Where a lit sphere (or sky) is brightest: the solid-angle-weighted centroid of the
     directions whose luminance is at least `level` of the way from the darkest to the brightest
     valid pixel, normalized.
@@ -100,7 +100,7 @@ def bright_direction(image: np.ndarray, dirs: np.ndarray, valid: np.ndarray,
     lum = image[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
     lo, hi = lum[valid].min(), lum[valid].max()
     sel = valid & (lum >= lo + level * (hi - lo))
-    w = 1.0 / np.maximum(np.abs(dirs[..., 2]), 0.05)
+    w = 1.0 / np.maximum(np.abs(dirs[..., 2]), 0.05) if weights is None else weights
     c = (dirs[sel] * w[sel, None]).sum(axis=0)
     return c / np.linalg.norm(c)
 

@@ -112,3 +112,66 @@ def test_three_presets_light_the_sphere_where_camlight_does(scene):
     # camlight's GL conventions as they are: the cube mirrored, the lat-long turned
     # and EXR faces top row first (as camlight writes them) come out wrong through EXRLoader
     assert min(errors["unpreset-cube"], errors["unpreset-latlong"], errors["flipx-exr"]) > 20
+
+
+def _sphere_glb(path):
+    """A white, fully rough, non-metallic unit sphere as glTF binary (trimesh)."""
+    trimesh = pytest.importorskip("trimesh")
+    mesh = trimesh.creation.icosphere(subdivisions=5, radius=1.0)
+    mesh.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
+        baseColorFactor=[255, 255, 255, 255], metallicFactor=0.0, roughnessFactor=1.0))
+    path.write_bytes(mesh.export(file_type="glb", include_normals=True))
+    return path
+
+
+def _filament(tmp, spec):
+    """Render one spec in the Filament page; the canvas screenshot as float RGB, rows top
+    first (8-bit, display-encoded: the direction estimator needs no linear values)."""
+    import cv2
+
+    with browser() as b, static_server(site(tmp)) as url:
+        page = b.new_page(viewport={"width": 96, "height": 96})
+        page.goto(f"{url}/pages/filament_sphere.html")
+        page.wait_for_function("window.camlightReady === true", timeout=60_000)
+        page.evaluate("spec => window.setupFilament(spec)", spec)
+        page.wait_for_function("(window.filamentFrames || 0) > 5", timeout=60_000)
+        png = page.locator("#c").screenshot()
+    image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    return image.astype(np.float32) / 255.0
+
+
+def _view_directions(n: int) -> np.ndarray:
+    """World directions of the pixel centres (rows top first) of a 90-degree camera at the
+    origin looking along +z with +y up: image right is -x."""
+    c = (np.arange(n) + 0.5) / n * 2 - 1
+    x, y = np.meshgrid(c, -c)
+    d = np.stack([-x, y, np.ones_like(x)], axis=-1)
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def test_filament_preset_skybox_and_sh_land_where_camlight_puts_them(scene):
+    tmp, env = scene
+    _export(tmp, "--for", "filament", "--format", "cube-faces", "--size", "32",
+            "--out", str(tmp / "fil_cube"))
+    _export(tmp, "--for", "filament", "--format", "sh-json", "--out", str(tmp / "fil_sh.json"))
+    faces = np.concatenate([read_hdr_image(tmp / "fil_cube" / f"{f}.exr")
+                            for f in ("px", "nx", "py", "ny", "pz", "nz")])
+    sky = _filament(tmp, {"kind": "skybox", "size": 32,
+                          "faces": faces.astype(np.float32).ravel().tolist()})
+    dirs = _view_directions(sky.shape[0])
+    seen = bright_direction(sky, dirs, np.ones(sky.shape[:2], bool), level=0.5,
+                            weights=np.ones(sky.shape[:2]))
+    sky_error = angle_deg(seen, SUN)
+    mirrored = bright_direction(sky[:, ::-1], dirs, np.ones(sky.shape[:2], bool), level=0.5,
+                                weights=np.ones(sky.shape[:2]))
+    sh = json.loads((tmp / "fil_sh.json").read_text())["engine"]["flat"]
+    glb = _sphere_glb(tmp / "sphere.glb")
+    lit = _filament(tmp, {"kind": "sh", "sh": sh, "glb": f"/{glb.name}"})
+    ours, normals, valid = camlight_sphere(env, lit.shape[0])
+    sh_error = angle_deg(bright_direction(lit, normals, valid),
+                         bright_direction(ours, normals, valid))
+    print(f"Filament: skybox sun {sky_error:.2f} deg off, SH-lit sphere {sh_error:.2f} deg off")
+    assert sky_error < TOLERANCE_DEG
+    assert angle_deg(mirrored, SUN) > 20  # a mirrored sky would be caught
+    assert sh_error < TOLERANCE_DEG
+    assert lit[valid].mean() > 2 * lit[~valid].mean()  # the sphere is lit, the background not
