@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 
+from .. import engines
 from ..colour import LUMA_WEIGHTS
 from ..combine import load_envmap
 from ..errors import UsageError
@@ -40,9 +41,17 @@ def add_parser(subparsers) -> None:
     p.add_argument("--gltf", metavar="FILE", default=None,
                    help="write a glTF 2.0 scene (.gltf or .glb) with one directional light per "
                         "median-cut light")
-    p.add_argument("--lux-per-unit", type=finite_float, default=LUX_PER_UNIT, metavar="K",
+    p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default=None,
+                   metavar="ENGINE",
+                   help="write for this engine: " + ", ".join(
+                       f"{e.name} ({e.lux_per_unit:g} lux per unit)"
+                       for e in engines.ENGINES.values())
+                        + "; --json directions and SH then also in the engine's axes "
+                          "(docs/engines.md)")
+    p.add_argument("--lux-per-unit", type=finite_float, default=None, metavar="K",
                    help=f"glTF intensity (lux) per map irradiance unit (default {LUX_PER_UNIT:g}:"
-                        " map radiance read as W/m^2/sr; 1 keeps the map's units)")
+                        " map radiance read as W/m^2/sr; 1 keeps the map's units, which three.js "
+                        "wants; --for sets the engine's)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
     p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"}, func=run)
@@ -56,6 +65,9 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--{name} {path}: expected a {' or '.join(want)} file name")
     if not 0 < args.cone < 45:
         raise UsageError(f"--cone: expected a half-angle in (0, 45) degrees, got {args.cone:g}")
+    engine = engines.get_engine(args.engine) if args.engine else None
+    if args.lux_per_unit is None:
+        args.lux_per_unit = engine.lux_per_unit if engine is not None else LUX_PER_UNIT
     if args.lux_per_unit <= 0:
         raise UsageError(f"--lux-per-unit: expected a positive number, got {args.lux_per_unit:g}")
     envmap = load_envmap(args.map, args.projection)
@@ -76,11 +88,14 @@ def run(args: argparse.Namespace) -> int:
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
+    record = design.to_dict()
+    if engine is not None:
+        record["engine"] = _engine_record(design, engine, args.lux_per_unit)
     if args.json == "-":
-        json.dump(design.to_dict(), sys.stdout, indent=2)
+        json.dump(record, sys.stdout, indent=2)
         print()
     elif args.json:
-        write_json(args.json, design.to_dict())
+        write_json(args.json, record)
         print(f"wrote {args.json}", file=sys.stderr)
     if args.gltf:
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
@@ -92,6 +107,19 @@ def run(args: argparse.Namespace) -> int:
         write_png(args.preview, lights_preview(to_latlong(envmap), design))
         print(f"wrote {args.preview}", file=sys.stderr)
     return 0
+
+
+def _engine_record(design, engine, lux_per_unit: float) -> dict:
+    """The lights in the engine's axes and units (camlight.engines)."""
+    out = {**engine.to_dict(), "lux_per_unit": lux_per_unit,
+           "dominant_direction": engines.engine_directions(design.dominant.direction,
+                                                           engine).tolist(),
+           "lights": [{"direction": engines.engine_directions(light.direction, engine).tolist(),
+                       "lux": (lux_per_unit * np.asarray(light.rgb, dtype=np.float64)).tolist()}
+                      for light in design.lights]}
+    if engine.sh_form is not None:
+        out["ambient_sh"] = engines.engine_sh(design.ambient_sh, engine)["coefficients"].tolist()
+    return out
 
 
 def _fmt(v) -> str:

@@ -1,0 +1,140 @@
+"""`camlight serve`: the live pipeline behind a local HTTP + WebSocket server and the studio."""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import secrets
+import sys
+from pathlib import Path
+
+from .. import engines
+from ..errors import UsageError
+from . import finite_float
+from ._common import add_pipeline_arguments, settings_from_args
+
+_EPILOG = """\
+endpoints: / (studio page), /latest.json, /ws (JSON per estimate; binary maps on request),
+/maps/diffuse.exr?for=three, POST /snapshot, /healthz. See docs/serve.md.
+
+Loopback only by default. Any other --host needs a token: --token T, or one is generated and
+printed once. The token goes in 'Authorization: Bearer T' or '?token=T'.
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "serve", help="serve the live lighting over HTTP/WebSocket, with a browser studio",
+        description="Run the live pipeline and serve each estimate: /latest.json, a "
+                    "WebSocket /ws, maps in engine presets, snapshots, and the studio page.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--source", "-s", default="sim:demo",
+                   help="camera index, video, stream URL, image glob, sim:PANORAMA, or "
+                        "'browser' (the studio page's own camera, sent over the WebSocket); "
+                        "default sim:demo")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1, loopback only)")
+    p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0: any free)")
+    p.add_argument("--token", default=None,
+                   help="token every request must carry (required off loopback; generated "
+                        "and printed once if not given there)")
+    p.add_argument("--allow-origin", action="append", default=[], metavar="ORIGIN",
+                   help="another page origin allowed to open the WebSocket (repeatable)")
+    p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default="three",
+                   metavar="ENGINE", help="engine preset of the stream's SH and maps: "
+                   + ", ".join(engines.ENGINES) + " (default three)")
+    p.add_argument("--fov", default="62x48", metavar="HxV",
+                   help="the camera's full field of view in degrees (default 62x48)")
+    p.add_argument("--mirrored", action="store_true", help="the feed is mirrored (selfie)")
+    p.add_argument("--resolution", default="640x480",
+                   help="camera resolution, WxH (the browser camera's frames are resized to "
+                        "it; default 640x480)")
+    p.add_argument("--fps", type=finite_float, default=30.0,
+                   help="frame rate to ask for (cameras, the simulation; default 30)")
+    p.add_argument("--smooth", type=finite_float, default=0.1, metavar="SECONDS",
+                   help="smoothing half-life in seconds (default 0.1; 0 = off)")
+    p.add_argument("--snapshots", type=Path, default=None, metavar="DIR",
+                   help="folder POST /snapshot writes estimate folders into (default: off)")
+    p.add_argument("--loop", action="store_true", help="loop a video file")
+    add_pipeline_arguments(p)
+    p.set_defaults(outputs={"snapshots": "folder"}, func=run)
+
+
+def _loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def run(args) -> int:
+    try:
+        from ..serve import require_serve
+        require_serve()
+    except ImportError as exc:
+        raise UsageError(str(exc)) from None
+    import uvicorn
+
+    from ..camera import parse_fov
+    from ..pipeline import Pipeline
+    from ..serve.app import create_app
+    from ..serve.hub import BrowserSource, Hub
+    from ..sources import SourceOptions, open_source, parse_resolution
+
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"--port: expected 0..65535, got {args.port}")
+    token = args.token
+    if not _loopback(args.host) and not token:
+        token = secrets.token_urlsafe(24)
+        print(f"camlight serve: --host {args.host} is not loopback; token (shown once): "
+              f"{token}", file=sys.stderr)
+    width, height = parse_resolution(args.resolution)
+    options = SourceOptions(width=width, height=height, fps=args.fps,
+                            fov_deg=parse_fov(args.fov), mirrored=args.mirrored)
+    settings = settings_from_args(args)
+    engine = engines.get_engine(args.engine)
+    browser = None
+    if args.source == "browser":
+        browser = source = BrowserSource(width, height)
+    else:
+        source = open_source(args.source, options, loop=args.loop)
+    camera = options.camera(source.width, source.height)
+    pipeline = Pipeline(camera, settings)
+    hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine))
+    app = create_app(hub, token=token, allowed_origins=tuple(args.allow_origin),
+                     snapshot_dir=args.snapshots, engine=engine, browser_source=browser)
+    import warnings
+    # the websockets (legacy) protocol awaits the socket's drain on every send, so a client that
+    # stops reading holds one message, not a queue; uvicorn marks it deprecated in 0.57
+    warnings.filterwarnings("ignore", message=".*websockets.* implementation is deprecated")
+    config = uvicorn.Config(app, host=args.host, port=args.port, ws="websockets",
+                            log_level="warning", ws_max_size=4 << 20, lifespan="on")
+    server = uvicorn.Server(config)
+    print(f"camlight serve: {source.describe()} -> http://{args.host}:{args.port}/ "
+          f"(engine preset {engine.name}; Ctrl-C stops)", file=sys.stderr, flush=True)
+    server.run()
+    return 0
+
+
+def _decorator(engine):
+    """Adds the engine's SH form and axes to each record (camlight.engines)."""
+    import numpy as np
+
+    def decorate(record: dict) -> dict:
+        if engine.sh_form is not None:
+            form = engines.engine_sh(np.asarray(record["sh_radiance"]), engine)
+            record["engine"] = {"name": engine.name, "sh_form": form["form"],
+                                "axes": form["axes"],
+                                "sh": np.round(form["coefficients"], 7).tolist()}
+        d = np.asarray(record["dominant_light"]["direction"], dtype=np.float64)
+        record["lights"] = [{"type": "directional", "direction": d.tolist(),
+                             "engine_direction": engines.engine_directions(d, engine).tolist(),
+                             "rgb": record["dominant_light"]["rgb"],
+                             "lux": (engine.lux_per_unit
+                                     * np.asarray(record["dominant_light"]["rgb"])).tolist()}]
+        return record
+    return decorate
+
+

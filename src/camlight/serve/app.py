@@ -1,0 +1,340 @@
+"""The HTTP and WebSocket server of `camlight serve` (Starlette on uvicorn; docs/serve.md).
+
+    GET  /              the studio page (three.js vendored in static/, works offline)
+    GET  /latest.json   the newest estimate, as `camlight live --jsonl` writes it, plus the
+                        engine's SH form
+    WS   /ws            one text message of that JSON per estimate; ask for binary maps and a
+                        rate with {"type": "subscribe", ...}; send JPEG frames as binary
+                        messages when the source is the browser's camera
+    GET  /maps/NAME     NAME = diffuse|glossy . exr|hdr|png, ?for=ENGINE&layout=latlong|angular
+    POST /snapshot      the current lighting as an estimate folder in the snapshot folder
+    GET  /healthz       {"ok", "frames", "clients", "source", "error"}
+
+Security: a token (when set) is checked on every HTTP request and WebSocket connect
+(``Authorization: Bearer T`` or ``?token=T``); a WebSocket's Origin must be the server's own
+or one given with --allow-origin; files are served only from the package's static folder
+(Starlette's StaticFiles, which refuses paths outside it) and snapshots are written only
+under the snapshot folder, with names the server makes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hmac
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import engines
+from ..errors import CamlightError
+from .hub import Hub, estimate_maps
+
+__all__ = ["STATIC_DIR", "create_app", "encode_maps"]
+
+STATIC_DIR = Path(__file__).with_name("static")
+#: largest map side a client may ask for over the WebSocket or /maps
+MAX_MAP_SIZE = 512
+#: largest WebSocket message a client may send (a JPEG frame)
+MAX_MESSAGE_BYTES = 4 << 20
+
+
+def encode_maps(estimate, which: str, layout: str, size: int, engine: engines.EnginePreset
+                ) -> tuple[dict, bytes]:
+    """A map of an estimate in an engine's layout as (header, float16 RGB bytes).
+
+    layout "cube": six faces (6 N, N, 3) in px nx py ny pz nz order as the engine reads them
+    (camlight.engines.engine_cube_faces, top row first); "latlong": (N, 2N, 3) in the engine's
+    equirectangular formula; "angular": camlight's (N, N, 3) as it is."""
+    envmap = estimate_maps(estimate, which)
+    if layout == "cube":
+        faces = engines.engine_cube_faces(envmap, engine, size, "hdr")
+        data = np.concatenate([faces[name] for name in ("px", "nx", "py", "ny", "pz", "nz")])
+    elif layout == "latlong":
+        if engine.latlong_uv is None:
+            data = envmap.convert("latlong", size).data
+        else:
+            data = engines.engine_latlong(envmap, engine, size)
+    elif layout == "angular":
+        data = envmap.data if envmap.shape[0] == size else envmap.convert("angular", size).data
+    else:
+        raise ValueError(f"layout {layout!r}: expected cube, latlong or angular")
+    data = np.ascontiguousarray(np.clip(data, 0, 65504), dtype=np.float16)
+    header = {"type": "maps", "map": which, "layout": layout, "engine": engine.name,
+              "shape": list(data.shape), "dtype": "float16", "order": "rows top first, RGB"}
+    return header, data.tobytes()
+
+
+def _bad(reason: str) -> ValueError:
+    return ValueError(reason)
+
+
+def parse_subscription(message: dict) -> dict:
+    """Check a client's {"type": "subscribe", ...}; raise ValueError with the reason."""
+    out = {"rate": None, "maps": None}
+    rate = message.get("rate")
+    if rate is not None:
+        if not isinstance(rate, (int, float)) or not math.isfinite(rate) or not 0 < rate <= 240:
+            raise _bad("rate: expected estimates per second in (0, 240]")
+        out["rate"] = float(rate)
+    maps = message.get("maps")
+    if maps is not None:
+        if not isinstance(maps, dict):
+            raise _bad("maps: expected an object {map, layout, size, for}")
+        which = maps.get("map", "diffuse")
+        layout = maps.get("layout", "cube")
+        size = maps.get("size", 16)
+        engine = maps.get("for", "three")
+        if which not in ("diffuse", "glossy"):
+            raise _bad("maps.map: expected diffuse or glossy")
+        if layout not in ("cube", "latlong", "angular"):
+            raise _bad("maps.layout: expected cube, latlong or angular")
+        if not isinstance(size, int) or not 1 <= size <= MAX_MAP_SIZE:
+            raise _bad(f"maps.size: expected a whole number 1..{MAX_MAP_SIZE}")
+        if engine not in engines.ENGINES:
+            raise _bad(f"maps.for: expected one of {', '.join(engines.ENGINES)}")
+        out["maps"] = {"map": which, "layout": layout, "size": size,
+                       "engine": engines.get_engine(engine)}
+    return out
+
+
+def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str, ...] = (),
+               snapshot_dir: Path | None = None, engine: engines.EnginePreset | None = None,
+               browser_source=None):
+    """The Starlette application around a running (or to-be-started) `Hub`."""
+    from starlette.applications import Starlette
+    from starlette.responses import FileResponse, JSONResponse, Response
+    from starlette.routing import Mount, Route, WebSocketRoute
+    from starlette.staticfiles import StaticFiles
+    from starlette.websockets import WebSocket, WebSocketDisconnect
+
+    engine = engine or engines.get_engine("three")
+    snapshot_dir = Path(snapshot_dir) if snapshot_dir is not None else None
+
+    def token_ok(scope) -> bool:
+        if not token:
+            return True
+        from urllib.parse import parse_qs
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1")
+                   for k, v in scope.get("headers", [])}
+        given = ""
+        auth = headers.get("authorization", "")
+        if auth.lower().startswith("bearer "):
+            given = auth[7:].strip()
+        if not given:
+            given = parse_qs(scope.get("query_string", b"").decode("latin-1")).get(
+                "token", [""])[0]
+        return hmac.compare_digest(given.encode(), token.encode())
+
+    def origin_ok(websocket) -> bool:
+        origin = websocket.headers.get("origin")
+        if origin is None:  # not a browser: the token (if any) is the check
+            return True
+        host = websocket.headers.get("host", "")
+        return origin in (f"http://{host}", f"https://{host}", *allowed_origins)
+
+    async def homepage(request):
+        return FileResponse(STATIC_DIR / "studio.html", media_type="text/html")
+
+    async def latest(request):
+        snap = hub.snapshot()
+        if snap.record is None:
+            return JSONResponse({"error": "no estimate yet", "frames": hub.frames},
+                                status_code=503)
+        return JSONResponse(snap.record)
+
+    async def healthz(request):
+        return JSONResponse({"ok": hub.error is None, "frames": hub.frames,
+                             "clients": hub.clients, "source": hub.source.describe(),
+                             "error": hub.error})
+
+    async def maps(request):
+        name = request.path_params["name"]
+        stem, _, ext = name.partition(".")
+        if stem not in ("diffuse", "glossy") or ext not in ("exr", "hdr", "png"):
+            return JSONResponse({"error": "expected /maps/diffuse|glossy.exr|hdr|png"},
+                                status_code=404)
+        layout = request.query_params.get("layout", "latlong")
+        for_name = request.query_params.get("for", engine.name)
+        try:
+            size = int(request.query_params.get("size", "64"))
+        except ValueError:
+            size = -1
+        if layout not in ("latlong", "angular") or for_name not in engines.ENGINES \
+                or not 1 <= size <= MAX_MAP_SIZE:
+            return JSONResponse({"error": "layout: latlong|angular; for: an engine; size: "
+                                 f"1..{MAX_MAP_SIZE}"}, status_code=400)
+        snap = hub.snapshot()
+        if snap.estimate is None:
+            return JSONResponse({"error": "no estimate yet"}, status_code=503)
+        preset = engines.get_engine(for_name)
+        header, blob = await asyncio.to_thread(encode_maps, snap.estimate, stem, layout, size,
+                                               preset)
+        image = np.frombuffer(blob, np.float16).reshape(header["shape"]).astype(np.float32)
+        body = await asyncio.to_thread(_encode_file, image, ext)
+        media = {"exr": "image/x-exr", "hdr": "image/vnd.radiance", "png": "image/png"}[ext]
+        return Response(body, media_type=media,
+                        headers={"Content-Disposition": f'attachment; filename="{name}"'})
+
+    async def snapshot(request):
+        if snapshot_dir is None:
+            return JSONResponse({"error": "snapshots are off (no --snapshots DIR)"},
+                                status_code=404)
+        snap = hub.snapshot()
+        if snap.estimate is None:
+            return JSONResponse({"error": "no estimate yet"}, status_code=503)
+        folder = snapshot_dir / time.strftime(f"snapshot_%Y%m%d_%H%M%S_{snap.version:06d}")
+        await asyncio.to_thread(_write_snapshot, folder, snap)
+        return JSONResponse({"path": str(folder), "frame": snap.record.get("frame")})
+
+    async def ws_endpoint(websocket: WebSocket):
+        if not origin_ok(websocket):
+            await websocket.close(code=1008, reason="origin not allowed")
+            return
+        await websocket.accept()
+        state = {"rate": None, "maps": None}
+        event = hub.waiter()
+        event.set()
+        sender = asyncio.create_task(_send_loop(websocket, event, state))
+        try:
+            while True:
+                message = await websocket.receive()
+                if message["type"] == "websocket.disconnect":
+                    break
+                reason = None
+                if message.get("bytes") is not None:
+                    reason = _frame(message["bytes"])
+                else:
+                    reason = _control(message.get("text") or "", state, event)
+                if reason:
+                    await websocket.close(code=1003 if reason.startswith("binary") else 1008,
+                                          reason=reason[:120])
+                    break
+        except WebSocketDisconnect:
+            pass
+        finally:
+            sender.cancel()
+            with contextlib.suppress(BaseException):
+                await sender
+            hub.drop(event)
+
+    def _frame(data: bytes) -> str | None:
+        if browser_source is None:
+            return "binary frames: this server's source is not the browser's camera"
+        if len(data) > MAX_MESSAGE_BYTES:
+            return "binary frame too large"
+        try:
+            browser_source.push_jpeg(data)
+        except CamlightError as exc:
+            return f"binary frame: {exc}"
+        return None
+
+    def _control(text: str, state: dict, event) -> str | None:
+        try:
+            message = json.loads(text)
+        except ValueError:
+            return "malformed message: expected JSON"
+        if not isinstance(message, dict) or message.get("type") not in ("subscribe",):
+            return "unknown message: expected {\"type\": \"subscribe\", ...}"
+        try:
+            state.update(parse_subscription(message))
+        except ValueError as exc:
+            return f"bad subscribe: {exc}"
+        event.set()
+        return None
+
+    async def _send_loop(websocket, event, state):
+        seen = 0
+        while True:
+            await event.wait()
+            event.clear()
+            snap = hub.snapshot()
+            if snap.record is None or snap.version == seen:
+                continue
+            seen = snap.version
+            started = time.perf_counter()
+            await websocket.send_text(json.dumps({**snap.record, "sent_at": time.time()},
+                                                 separators=(",", ":")))
+            sub = state.get("maps")
+            if sub is not None:
+                header, blob = await asyncio.to_thread(encode_maps, snap.estimate, sub["map"],
+                                                       sub["layout"], sub["size"],
+                                                       sub["engine"])
+                header["frame"] = snap.record.get("frame")
+                await websocket.send_text(json.dumps(header))
+                await websocket.send_bytes(blob)
+            rate = state.get("rate")
+            if rate:
+                wait = 1.0 / rate - (time.perf_counter() - started)
+                if wait > 0:
+                    await asyncio.sleep(wait)
+
+    class Guard:
+        """Token on every request and WebSocket connect (before any route runs)."""
+
+        def __init__(self, app):
+            self.app = app
+
+        async def __call__(self, scope, receive, send):
+            if scope["type"] in ("http", "websocket") and not token_ok(scope):
+                if scope["type"] == "http":
+                    await JSONResponse({"error": "a valid token is needed"},
+                                       status_code=401)(scope, receive, send)
+                else:
+                    await send({"type": "websocket.close", "code": 1008,
+                                "reason": "a valid token is needed"})
+                return
+            await self.app(scope, receive, send)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app):
+        hub.start(asyncio.get_running_loop())
+        yield
+        hub.stop()
+
+    routes = [
+        Route("/", homepage),
+        Route("/latest.json", latest),
+        Route("/healthz", healthz),
+        Route("/maps/{name}", maps),
+        Route("/snapshot", snapshot, methods=["POST"]),
+        WebSocketRoute("/ws", ws_endpoint),
+        Mount("/static", app=StaticFiles(directory=str(STATIC_DIR)), name="static"),
+    ]
+    from starlette.middleware import Middleware
+    return Starlette(routes=routes, lifespan=lifespan, middleware=[Middleware(Guard)])
+
+
+def _encode_file(image: np.ndarray, ext: str) -> bytes:
+    import tempfile
+
+    from ..colour import auto_exposure, to_preview
+    from ..io import write_hdr_image, write_png
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"map.{ext}"
+        if ext == "png":
+            write_png(path, to_preview(image, auto_exposure(image)))
+        else:
+            write_hdr_image(path, image)
+        return path.read_bytes()
+
+
+def _write_snapshot(folder: Path, snap) -> None:
+    from ..export import write_directory
+    from ..io import write_hdr_image, write_json, write_png
+
+    est = snap.estimate
+
+    def fill(tmp: Path) -> None:
+        for name in ("diffuse", "glossy"):
+            data = getattr(est, name)
+            write_hdr_image(tmp / f"{name}.exr", data)
+            write_png(tmp / f"{name}.png", data)
+        write_json(tmp / "estimate.json", {**snap.record, "maps": "diffuse.exr, glossy.exr: "
+                                           "angular maps (docs/conventions.md), unsmoothed"})
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    write_directory(folder, fill, marker="estimate.json")
