@@ -79,7 +79,7 @@ def run(args) -> int:
 
     from ..camera import parse_fov
     from ..pipeline import Pipeline
-    from ..serve.app import create_app
+    from ..serve.app import create_app, listening_socket
     from ..serve.hub import BrowserSource, Hub
     from ..sources import SourceOptions, open_source, parse_resolution
 
@@ -112,9 +112,17 @@ def run(args) -> int:
     config = uvicorn.Config(app, host=args.host, port=args.port, ws="websockets",
                             log_level="warning", ws_max_size=4 << 20, lifespan="on")
     server = uvicorn.Server(config)
-    print(f"camlight serve: {source.describe()} -> http://{args.host}:{args.port}/ "
+    try:
+        sock = listening_socket(args.host, args.port)
+    except OSError as exc:
+        raise UsageError(f"--host {args.host} --port {args.port}: cannot listen there "
+                         f"({exc.strerror or exc})") from None
+    print(f"camlight serve: {source.describe()} -> http://{args.host}:{sock.getsockname()[1]}/ "
           f"(engine preset {engine.name}; Ctrl-C stops)", file=sys.stderr, flush=True)
-    server.run()
+    try:
+        server.run(sockets=[sock])
+    finally:
+        sock.close()
     return 0
 
 

@@ -338,3 +338,22 @@ def _write_snapshot(folder: Path, snap) -> None:
                                            "angular maps (docs/conventions.md), unsmoothed"})
     folder.parent.mkdir(parents=True, exist_ok=True)
     write_directory(folder, fill, marker="estimate.json")
+
+
+def listening_socket(host: str, port: int):
+    """The server's listening socket, with a small unsent-data limit (TCP_NOTSENT_LOWAT,
+    inherited by every accepted connection): a client that stops reading leaves at most a few
+    kB unsent in the kernel, the server's send then waits, and the client is handed the newest
+    estimate when it reads again, rather than seconds of old ones."""
+    import socket
+
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    lowat = getattr(socket, "TCP_NOTSENT_LOWAT", 25)  # Linux's number where Python lacks it
+    with contextlib.suppress(OSError):
+        sock.setsockopt(socket.IPPROTO_TCP, lowat, 16384)
+    sock.bind((host, port))
+    sock.listen(128)
+    sock.setblocking(False)
+    return sock

@@ -117,6 +117,7 @@ class Hub:
         self._loop: asyncio.AbstractEventLoop | None = None
         self._waiters: set[asyncio.Event] = set()
         self._thread: threading.Thread | None = None
+        self._stop = False
 
     # -- the live thread ----------------------------------------------------------------
     def start(self, loop: asyncio.AbstractEventLoop) -> None:
@@ -125,14 +126,17 @@ class Hub:
                                         daemon=True)
         self._thread.start()
 
-    def stop(self) -> None:
-        self.source.close()
+    def stop(self, timeout: float = 10.0) -> None:
+        """End the live loop (at its next frame) and wait for its thread."""
         self._stop = True
+        if isinstance(self.source, BrowserSource):
+            self.source.close()
+        if self._thread is not None:
+            self._thread.join(timeout)
 
     def _run(self) -> None:
         from ..live import LiveOptions, run_live
 
-        self._stop = False
         try:
             run_live(self.source, self.pipeline,
                      LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
@@ -145,6 +149,8 @@ class Hub:
             self._wake()
 
     def _hook(self, estimate):
+        if self._stop:  # run_live ends on Ctrl-C the same way, outputs intact
+            raise KeyboardInterrupt
         self._pending = estimate
         return estimate
 

@@ -1,0 +1,71 @@
+"""A real `camlight serve` server (uvicorn on a free loopback port, in a thread) for the tests."""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+import threading
+import time
+import warnings
+
+import pytest
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
+                   allowed_origins=(), engine: str = "three", fps: float = 30.0):
+    """Start the server around a live pipeline; yields (base URL, hub)."""
+    pytest.importorskip("starlette")
+    uvicorn = pytest.importorskip("uvicorn")
+    from camlight import engines
+    from camlight.cli.serve import _decorator
+    from camlight.pipeline import Pipeline, Settings
+    from camlight.serve.app import create_app
+    from camlight.serve.hub import BrowserSource, Hub
+    from camlight.sources import SourceOptions, open_source
+
+    options = SourceOptions(width=160, height=120, fps=fps, fov_deg=(62.0, 48.0))
+    browser = None
+    if source == "browser":
+        browser = src = BrowserSource(160, 120)
+    else:
+        src = open_source(source, options)
+    pipeline = Pipeline(options.camera(src.width, src.height),
+                        Settings(angular_size=128, output_size=32))
+    preset = engines.get_engine(engine)
+    hub = Hub(src, pipeline, 0.1, decorate=_decorator(preset))
+    app = create_app(hub, token=token, allowed_origins=tuple(allowed_origins),
+                     snapshot_dir=snapshot_dir, engine=preset, browser_source=browser)
+    from camlight.serve.app import listening_socket
+
+    sock = listening_socket("127.0.0.1", 0)
+    port = sock.getsockname()[1]
+    warnings.filterwarnings("ignore", message=".*websockets.* implementation is deprecated")
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, ws="websockets",
+                                           log_level="error", lifespan="on"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not server.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            raise RuntimeError("the test server did not start")
+        time.sleep(0.05)
+    try:
+        yield f"http://127.0.0.1:{port}", hub
+    finally:
+        server.should_exit = True
+        thread.join(timeout=10)
+
+
+def wait_for_frames(hub, n: int = 1, timeout: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout
+    while hub.frames < n:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"no estimate within {timeout} s ({hub.error})")
+        time.sleep(0.02)
