@@ -1,0 +1,55 @@
+"""The studio page of `camlight serve` in headless Chromium: estimates arrive over the
+WebSocket and light a model (pixels asserted), and the browser's own camera (chromium's fake
+device) feeds the server's pipeline."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from browser_support import FAKE_CAMERA_ARGS, browser
+from serve_support import running_server, wait_for_frames
+
+
+def _canvas(page) -> np.ndarray:
+    png = page.locator("#view").screenshot()
+    return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+
+
+def test_studio_page_lights_a_model_with_the_live_estimates():
+    with running_server() as (url, hub), browser() as b:
+        wait_for_frames(hub)
+        page = b.new_page(viewport={"width": 800, "height": 600})
+        errors = []
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.goto(f"{url}/")
+        page.wait_for_function("window.camlightStudio && window.camlightStudio.estimates >= 3",
+                               timeout=60_000)
+        image = _canvas(page).astype(np.float64)
+        state = page.evaluate("window.camlightStudio.last")
+    assert not errors, errors
+    h, w = image.shape[:2]
+    background = image[: h // 10, : w // 10].reshape(-1, 3).mean(axis=0)
+    model = image[h // 2 - 20: h // 2 + 20, w // 2 - 60: w // 2 + 60].reshape(-1, 3)
+    # the background is the page's 0x202020; the knot, black until the first estimate, is lit
+    np.testing.assert_allclose(background, 32, atol=3)
+    lit = model.max(axis=1) > 80
+    assert lit.mean() > 0.2, lit.mean()
+    assert np.ptp(model.mean(axis=1)) > 40  # shaded, not a flat fill
+    assert np.asarray(state["sh_radiance"]).shape == (9, 3)
+
+
+def test_browser_camera_frames_feed_the_server():
+    with running_server("browser") as (url, hub), browser(FAKE_CAMERA_ARGS) as b:
+        context = b.new_context()
+        context.grant_permissions(["camera"])
+        page = context.new_page()
+        page.goto(f"{url}/?camera=1")
+        page.wait_for_function("window.camlightStudio && window.camlightStudio.framesSent >= 3",
+                               timeout=60_000)
+        wait_for_frames(hub, 3)
+        page.wait_for_function("window.camlightStudio.estimates >= 2", timeout=60_000)
+        error = page.evaluate("window.camlightStudio.error")
+    assert error is None
+    assert hub.source.received >= 3
+    assert "browser camera" in hub.source.describe()
