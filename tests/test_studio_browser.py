@@ -53,3 +53,29 @@ def test_browser_camera_frames_feed_the_server():
     assert error is None
     assert hub.source.received >= 3
     assert "browser camera" in hub.source.describe()
+
+
+def test_threejs_example_connects_to_the_stream(tmp_path):
+    """examples/threejs/index.html, served from its own origin as its README says."""
+    from browser_support import static_server
+    from conftest import ROOT
+
+    example = ROOT / "examples" / "threejs"
+    with static_server(example) as page_url:
+        with running_server(allowed_origins=(page_url,)) as (url, hub), browser() as b:
+            wait_for_frames(hub)
+            page = b.new_page()
+            errors = []
+            page.on("pageerror", lambda exc: errors.append(str(exc)))
+            host = url.removeprefix("http://")
+            # the page imports three.js from the camlight server: point it at this test's port
+            page.route("http://127.0.0.1:8765/**", lambda route: route.continue_(
+                url=route.request.url.replace("127.0.0.1:8765", host)))
+            page.goto(f"{page_url}/index.html?server={host}")
+            page.wait_for_function("window.camlightExample && window.camlightExample.estimates"
+                                   " >= 3", timeout=60_000)
+            png = page.screenshot()
+    assert not errors, errors
+    image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
+    h, w = image.shape[:2]
+    assert image[h // 2 - 10: h // 2 + 10, w // 2 - 10: w // 2 + 10].mean() > 40  # lit sphere

@@ -287,7 +287,21 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                     await send({"type": "websocket.close", "code": 1008,
                                 "reason": "a valid token is needed"})
                 return
-            await self.app(scope, receive, send)
+            if scope["type"] != "http" or not allowed_origins:
+                await self.app(scope, receive, send)
+                return
+            origin = dict(scope.get("headers", [])).get(b"origin", b"").decode("latin-1")
+
+            async def send_with_cors(message):
+                # a page of an allowed origin may load the vendored three.js (module scripts
+                # are fetched with CORS) and read the JSON endpoints
+                if message["type"] == "http.response.start" and origin in allowed_origins:
+                    message = {**message, "headers": [
+                        *message.get("headers", []),
+                        (b"access-control-allow-origin", origin.encode("latin-1")),
+                        (b"vary", b"Origin")]}
+                await send(message)
+            await self.app(scope, receive, send_with_cors)
 
     @contextlib.asynccontextmanager
     async def lifespan(app):
