@@ -84,6 +84,12 @@ def test_malformed_message_closes_only_that_client(server):
             for _ in range(100):
                 bad.recv(timeout=10)
         assert "maps.size" in closed.value.rcvd.reason
+    with _ws(url) as bad:
+        bad.send(json.dumps({"type": "subscribe", "maps": {"layout": "cube", "for": "blender"}}))
+        with pytest.raises(ConnectionClosed) as closed:
+            for _ in range(100):
+                bad.recv(timeout=10)
+        assert "not verified for blender" in closed.value.rcvd.reason
     with _ws(url) as bad:  # frames only when the source is the browser's camera
         bad.send(b"\xff\xd8 not a camera")
         with pytest.raises(ConnectionClosed) as closed:
@@ -138,6 +144,9 @@ def test_maps_endpoint_in_engine_presets(server):
     assert httpx.get(f"{url}/maps/diffuse.png").content[:4] == b"\x89PNG"
     assert httpx.get(f"{url}/maps/diffuse.exr", params={"size": "big"}).status_code == 400
     assert httpx.get(f"{url}/maps/secret.exr").status_code == 404
+    # an engine with no verified lat-long loader gets none
+    r = httpx.get(f"{url}/maps/diffuse.exr", params={"for": "unreal"})
+    assert r.status_code == 400 and "not verified for unreal" in r.json()["error"]
 
 
 @pytest.mark.parametrize("path", [

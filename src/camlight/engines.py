@@ -39,6 +39,7 @@ from .sh import sh_basis
 __all__ = [
     "ENGINES",
     "EnginePreset",
+    "check_format",
     "engine_cube_faces",
     "engine_directions",
     "engine_latlong",

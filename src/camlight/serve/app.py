@@ -33,7 +33,8 @@ from .. import engines
 from ..errors import CamlightError
 from .hub import Hub, estimate_maps
 
-__all__ = ["STATIC_DIR", "create_app", "encode_maps"]
+__all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "listening_socket",
+           "parse_subscription"]
 
 STATIC_DIR = Path(__file__).with_name("static")
 #: largest map side a client may ask for over the WebSocket or /maps
@@ -54,10 +55,7 @@ def encode_maps(estimate, which: str, layout: str, size: int, engine: engines.En
         faces = engines.engine_cube_faces(envmap, engine, size, "hdr")
         data = np.concatenate([faces[name] for name in ("px", "nx", "py", "ny", "pz", "nz")])
     elif layout == "latlong":
-        if engine.latlong_uv is None:
-            data = envmap.convert("latlong", size).data
-        else:
-            data = engines.engine_latlong(envmap, engine, size)
+        data = engines.engine_latlong(envmap, engine, size)
     elif layout == "angular":
         data = envmap.data if envmap.shape[0] == size else envmap.convert("angular", size).data
     else:
@@ -70,6 +68,20 @@ def encode_maps(estimate, which: str, layout: str, size: int, engine: engines.En
 
 def _bad(reason: str) -> ValueError:
     return ValueError(reason)
+
+
+#: the export format that stands behind each streamed layout
+_LAYOUT_FORMATS = {"cube": "cube-faces", "latlong": "latlong"}
+
+
+def check_layout(engine: engines.EnginePreset, layout: str) -> None:
+    """Raise ValueError unless `engine` has a verified loader for `layout` ("angular" is
+    camlight's own map and always allowed)."""
+    fmt = _LAYOUT_FORMATS.get(layout)
+    if fmt is not None and fmt not in engine.formats:
+        takes = [k for k, v in _LAYOUT_FORMATS.items() if v in engine.formats] + ["angular"]
+        raise _bad(f"maps.layout {layout}: not verified for {engine.name}; "
+                   f"{engine.name} takes {', '.join(takes)}")
 
 
 def parse_subscription(message: dict) -> dict:
@@ -96,6 +108,7 @@ def parse_subscription(message: dict) -> dict:
             raise _bad(f"maps.size: expected a whole number 1..{MAX_MAP_SIZE}")
         if engine not in engines.ENGINES:
             raise _bad(f"maps.for: expected one of {', '.join(engines.ENGINES)}")
+        check_layout(engines.get_engine(engine), layout)
         out["maps"] = {"map": which, "layout": layout, "size": size,
                        "engine": engines.get_engine(engine)}
     return out
@@ -167,6 +180,10 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                 or not 1 <= size <= MAX_MAP_SIZE:
             return JSONResponse({"error": "layout: latlong|angular; for: an engine; size: "
                                  f"1..{MAX_MAP_SIZE}"}, status_code=400)
+        try:
+            check_layout(engines.get_engine(for_name), layout)
+        except ValueError as exc:
+            return JSONResponse({"error": str(exc)}, status_code=400)
         snap = hub.snapshot()
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
