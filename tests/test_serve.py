@@ -193,3 +193,29 @@ def test_serve_refuses_bad_usage_in_one_line(capsys):
     assert not _loopback("0.0.0.0") and not _loopback("192.168.1.4")
     assert main(["serve", "--port", "70000"]) == 2
     assert "--port" in capsys.readouterr().err
+
+
+def test_settings_message_changes_the_extrapolation_live(server):
+    url, hub, _ = server
+    with _ws(url) as ws:
+        ws.recv(timeout=10)
+        ws.send(json.dumps({"type": "settings", "extrapolation": "constant:0.5,0.5,0.5",
+                            "smoothing_half_life_s": 0}))
+        deadline = time.monotonic() + 30
+        while httpx.get(f"{url}/healthz").json()["settings"]["extrapolation"] != \
+                "constant:0.5,0.5,0.5":
+            assert time.monotonic() < deadline
+            time.sleep(0.1)
+        settings = httpx.get(f"{url}/healthz").json()["settings"]
+        assert settings["smoothing_half_life_s"] == 0
+        frames = hub.frames
+        wait_for_frames(hub, frames + 2)  # the loop runs on with the new pipeline
+        ws.send(json.dumps({"type": "settings", "extrapolation": "nonsense"}))
+        with pytest.raises(ConnectionClosed) as closed:
+            for _ in range(200):
+                ws.recv(timeout=10)
+        assert "bad settings" in closed.value.rcvd.reason
+    with _ws(url) as ws:  # back to the default for the other tests
+        ws.send(json.dumps({"type": "settings", "extrapolation": "average",
+                            "smoothing_half_life_s": 0.1}))
+        ws.recv(timeout=10)

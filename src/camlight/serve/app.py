@@ -162,7 +162,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     async def healthz(request):
         return JSONResponse({"ok": hub.error is None, "frames": hub.frames,
                              "clients": hub.clients, "source": hub.source.describe(),
-                             "error": hub.error})
+                             "error": hub.error, "settings": hub.settings_record})
 
     async def maps(request):
         name = request.path_params["name"]
@@ -225,7 +225,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                 if message.get("bytes") is not None:
                     reason = _frame(message["bytes"])
                 else:
-                    reason = _control(message.get("text") or "", state, event)
+                    reason = await _control(message.get("text") or "", state, event)
                 if reason:
                     await websocket.close(code=1003 if reason.startswith("binary") else 1008,
                                           reason=reason[:120])
@@ -249,18 +249,34 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             return f"binary frame: {exc}"
         return None
 
-    def _control(text: str, state: dict, event) -> str | None:
+    async def _control(text: str, state: dict, event) -> str | None:
         try:
             message = json.loads(text)
         except ValueError:
             return "malformed message: expected JSON"
-        if not isinstance(message, dict) or message.get("type") not in ("subscribe",):
-            return "unknown message: expected {\"type\": \"subscribe\", ...}"
+        if not isinstance(message, dict) or message.get("type") not in ("subscribe",
+                                                                         "settings"):
+            return "unknown message: expected {\"type\": \"subscribe\" or \"settings\", ...}"
+        if message["type"] == "settings":  # builds a pipeline: off the event loop
+            return await asyncio.to_thread(_settings, message)
         try:
             state.update(parse_subscription(message))
         except ValueError as exc:
             return f"bad subscribe: {exc}"
         event.set()
+        return None
+
+    def _settings(message: dict) -> str | None:
+        smooth = message.get("smoothing_half_life_s")
+        mode = message.get("extrapolation")
+        if smooth is not None and not isinstance(smooth, (int, float)):
+            return "bad settings: smoothing_half_life_s: expected seconds"
+        if mode is not None and not isinstance(mode, str):
+            return "bad settings: extrapolation: expected a mode name"
+        try:
+            hub.reconfigure(mode, None if smooth is None else float(smooth))
+        except CamlightError as exc:
+            return f"bad settings: {exc}"
         return None
 
     async def _send_loop(websocket, event, state):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import io
+import math
 import threading
 import time
 from dataclasses import dataclass
@@ -118,6 +119,7 @@ class Hub:
         self._waiters: set[asyncio.Event] = set()
         self._thread: threading.Thread | None = None
         self._stop = False
+        self._next = None
 
     # -- the live thread ----------------------------------------------------------------
     def start(self, loop: asyncio.AbstractEventLoop) -> None:
@@ -134,14 +136,47 @@ class Hub:
         if self._thread is not None:
             self._thread.join(timeout)
 
+    def reconfigure(self, extrapolation: str | None = None,
+                    smooth_half_life_s: float | None = None) -> None:
+        """Change the extrapolation mode (camlight.extrapolation's names, e.g. "border" or
+        "constant:0.2,0.2,0.2") and/or the smoothing half-life. The live loop is restarted
+        with them at its next frame (a new mode rebuilds the per-camera operator: a second or
+        two). Raises UsageError for a bad value."""
+        from dataclasses import replace
+
+        from ..errors import UsageError
+        from ..extrapolation import parse_extrapolation
+        from ..pipeline import Pipeline
+
+        settings = self.pipeline.settings
+        if extrapolation is not None:
+            settings = replace(settings, extrapolation=parse_extrapolation(extrapolation))
+        if smooth_half_life_s is not None:
+            if not (math.isfinite(smooth_half_life_s) and smooth_half_life_s >= 0):
+                raise UsageError(f"smoothing: expected a half-life >= 0 s, got "
+                                 f"{smooth_half_life_s}")
+        pipeline = self.pipeline
+        if settings != pipeline.settings:
+            pipeline = Pipeline(pipeline.camera, settings)  # built here, not in the live loop
+        with self._lock:
+            self._next = (pipeline, smooth_half_life_s)
+
     def _run(self) -> None:
         from ..live import LiveOptions, run_live
 
         try:
-            run_live(self.source, self.pipeline,
-                     LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
-                                 realtime=True),
-                     hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
+            while not self._stop:
+                run_live(self.source, self.pipeline,
+                         LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
+                                     realtime=True),
+                         hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
+                with self._lock:
+                    change, self._next = self._next, None
+                if change is None:
+                    break
+                self.pipeline, smooth = change
+                if smooth is not None:
+                    self.smooth_half_life_s = smooth
         except Exception as exc:  # noqa: BLE001 - reported on /healthz, the server stays up
             self.error = str(exc) or type(exc).__name__
         finally:
@@ -149,10 +184,15 @@ class Hub:
             self._wake()
 
     def _hook(self, estimate):
-        if self._stop:  # run_live ends on Ctrl-C the same way, outputs intact
+        if self._stop or self._next is not None:  # ends run_live as Ctrl-C does
             raise KeyboardInterrupt
         self._pending = estimate
         return estimate
+
+    @property
+    def settings_record(self) -> dict:
+        return {"extrapolation": str(self.pipeline.settings.extrapolation),
+                "smoothing_half_life_s": self.smooth_half_life_s}
 
     def _on_record(self, record: dict) -> None:
         record = self.decorate(dict(record))
