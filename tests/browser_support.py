@@ -2,7 +2,9 @@
 download: `executable_path`), WebGL2 on SwiftShader, and a local static server for the pages.
 
 Without chromium or the playwright package the tests skip and say what to install; CI
-(.ci/run) installs both."""
+(.ci/run) installs both. Pages are opened with `wait_until="commit"` and then waited on for a
+flag the page sets, with long timeouts: on a loaded 2-core machine loading three.js and
+compiling its shaders in SwiftShader can take most of a minute."""
 
 from __future__ import annotations
 

@@ -61,8 +61,8 @@ def _three(tmp, specs):
     out = {}
     with browser() as b, static_server(site(tmp)) as url:
         page = b.new_page()
-        page.goto(f"{url}/pages/three_sphere.html")
-        page.wait_for_function("window.camlightReady === true", timeout=60_000)
+        page.goto(f"{url}/pages/three_sphere.html", wait_until="commit")
+        page.wait_for_function("window.camlightReady === true", timeout=120_000)
         for name, spec in specs.items():
             res = page.evaluate("spec => window.renderSphere(spec)", spec)
             n = res["n"]
@@ -131,10 +131,10 @@ def _filament(tmp, spec):
 
     with browser() as b, static_server(site(tmp)) as url:
         page = b.new_page(viewport={"width": 96, "height": 96})
-        page.goto(f"{url}/pages/filament_sphere.html")
-        page.wait_for_function("window.camlightReady === true", timeout=60_000)
+        page.goto(f"{url}/pages/filament_sphere.html", wait_until="commit")
+        page.wait_for_function("window.camlightReady === true", timeout=120_000)
         page.evaluate("spec => window.setupFilament(spec)", spec)
-        page.wait_for_function("(window.filamentFrames || 0) > 5", timeout=60_000)
+        page.wait_for_function("(window.filamentFrames || 0) > 5", timeout=120_000)
         png = page.locator("#c").screenshot()
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
     return image.astype(np.float32) / 255.0

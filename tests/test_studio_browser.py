@@ -22,9 +22,9 @@ def test_studio_page_lights_a_model_with_the_live_estimates():
         page = b.new_page(viewport={"width": 800, "height": 600})
         errors = []
         page.on("pageerror", lambda exc: errors.append(str(exc)))
-        page.goto(f"{url}/")
+        page.goto(f"{url}/", wait_until="commit")
         page.wait_for_function("window.camlightStudio && window.camlightStudio.estimates >= 3",
-                               timeout=60_000)
+                               timeout=120_000)
         image = _canvas(page).astype(np.float64)
         state = page.evaluate("window.camlightStudio.last")
     assert not errors, errors
@@ -44,11 +44,11 @@ def test_browser_camera_frames_feed_the_server():
         context = b.new_context()
         context.grant_permissions(["camera"])
         page = context.new_page()
-        page.goto(f"{url}/?camera=1")
+        page.goto(f"{url}/?camera=1", wait_until="commit")
         page.wait_for_function("window.camlightStudio && window.camlightStudio.framesSent >= 3",
-                               timeout=60_000)
+                               timeout=120_000)
         wait_for_frames(hub, 3)
-        page.wait_for_function("window.camlightStudio.estimates >= 2", timeout=60_000)
+        page.wait_for_function("window.camlightStudio.estimates >= 2", timeout=120_000)
         error = page.evaluate("window.camlightStudio.error")
     assert error is None
     assert hub.source.received >= 3
@@ -71,9 +71,9 @@ def test_threejs_example_connects_to_the_stream(tmp_path):
             # the page imports three.js from the camlight server: point it at this test's port
             page.route("http://127.0.0.1:8765/**", lambda route: route.continue_(
                 url=route.request.url.replace("127.0.0.1:8765", host)))
-            page.goto(f"{page_url}/index.html?server={host}")
+            page.goto(f"{page_url}/index.html?server={host}", wait_until="commit")
             page.wait_for_function("window.camlightExample && window.camlightExample.estimates"
-                                   " >= 3", timeout=60_000)
+                                   " >= 3", timeout=120_000)
             png = page.screenshot()
     assert not errors, errors
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
