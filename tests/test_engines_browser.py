@@ -135,7 +135,7 @@ def _filament(tmp, spec):
         page.wait_for_function("window.camlightReady === true", timeout=120_000)
         page.evaluate("spec => window.setupFilament(spec)", spec)
         page.wait_for_function("(window.filamentFrames || 0) > 5", timeout=120_000)
-        png = page.locator("#c").screenshot()
+        png = page.locator("#c").screenshot(timeout=120_000)
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
     return image.astype(np.float32) / 255.0
 

@@ -12,7 +12,7 @@ from serve_support import running_server, wait_for_frames
 
 
 def _canvas(page) -> np.ndarray:
-    png = page.locator("#view").screenshot()
+    png = page.locator("#view").screenshot(timeout=120_000)
     return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
 
 
@@ -64,7 +64,7 @@ def test_threejs_example_connects_to_the_stream(tmp_path):
     with static_server(example) as page_url:
         with running_server(allowed_origins=(page_url,)) as (url, hub), browser() as b:
             wait_for_frames(hub)
-            page = b.new_page()
+            page = b.new_page(viewport={"width": 320, "height": 240})  # SwiftShader: keep it small
             errors = []
             page.on("pageerror", lambda exc: errors.append(str(exc)))
             host = url.removeprefix("http://")
@@ -74,7 +74,7 @@ def test_threejs_example_connects_to_the_stream(tmp_path):
             page.goto(f"{page_url}/index.html?server={host}", wait_until="commit")
             page.wait_for_function("window.camlightExample && window.camlightExample.estimates"
                                    " >= 3", timeout=120_000)
-            png = page.screenshot()
+            png = page.screenshot(timeout=120_000)
     assert not errors, errors
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
     h, w = image.shape[:2]
