@@ -13,7 +13,7 @@ import pytest
 from camlight.capture import simulate_webcam
 from camlight.colour import srgb_to_linear
 from camlight.envmap import EnvMap
-from camlight.errors import InputError, UsageError
+from camlight.errors import InputError
 from camlight.io import read_hdr_image
 from camlight.sources import (
     CONFIG_KEYS, DEMO_PANORAMA, SourceOpenError, SourceOptions, list_devices_hint, load_config,
