@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
+
 import pytest
 
 from camlight import export as ex
@@ -305,29 +307,50 @@ def test_bad_export_arguments_write_nothing(linear_file, tmp_path, capsys):
 
 
 def test_write_directory_is_all_or_nothing(tmp_path):
+    manifest = '{"generator": "camlight export"}'
     out = tmp_path / "faces"
-    ex.write_directory(out, lambda d: (d / "manifest.json").write_text("{}"))
+    ex.write_directory(out, lambda d: ((d / "manifest.json").write_text(manifest),
+                                       (d / "m0_px.exr").write_text("a")))
 
     def fail(d):
-        (d / "half.txt").write_text("half")
+        (d / "m0_px.exr").write_text("half")
         raise RuntimeError("disk full")
     with pytest.raises(RuntimeError):
         ex.write_directory(out, fail)
-    assert sorted(p.name for p in out.iterdir()) == ["manifest.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["m0_px.exr", "manifest.json"]
+    assert (out / "m0_px.exr").read_text() == "a"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["faces"]  # no temporary left
+
     def fill(d):
-        (d / "manifest.json").write_text("{}")
-        (d / "new.txt").write_text("new")
-    ex.write_directory(out, fill)
-    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "new.txt"]
+        (d / "manifest.json").write_text(manifest)
+        (d / "px.exr").write_text("new")
+    ex.write_directory(out, fill)  # an earlier export: its files the new one lacks go
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "px.exr"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["faces"]
-    # a folder of someone's other files is never replaced
-    other = tmp_path / "photos"
-    other.mkdir()
-    (other / "keep.jpg").write_text("x")
-    with pytest.raises(ValueError, match="other files"):
-        ex.write_directory(other, lambda d: None)
-    assert sorted(p.name for p in other.iterdir()) == ["keep.jpg"]
+    # a folder of someone's other files is never touched, not even with a manifest.json
+    for extra in ({"keep.jpg": "x"}, {"manifest.json": '{"project": 1}', "keep.jpg": "x"},
+                  {"manifest.json": manifest, "keep.jpg": "x"}):
+        other = tmp_path / "project"
+        shutil.rmtree(other, ignore_errors=True)
+        other.mkdir()
+        for name, text in extra.items():
+            (other / name).write_text(text)
+        with pytest.raises(ValueError, match="other files|did not write"):
+            ex.write_directory(other, lambda d: (d / "px.exr").write_text("x"))
+        assert {p.name: p.read_text() for p in other.iterdir()} == extra
+
+
+def test_write_directory_through_a_symlink_keeps_the_link(tmp_path):
+    """--out LINK writes into the folder the link names (staged inside it: a mount point or a
+    link to another disk works), and the link stays a link."""
+    target = tmp_path / "disk" / "faces"
+    target.mkdir(parents=True)
+    link = tmp_path / "faces"
+    link.symlink_to(target)
+    ex.write_directory(link, lambda d: (d / "manifest.json").write_text(
+        '{"generator": "camlight export"}'))
+    assert link.is_symlink() and (target / "manifest.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["disk", "faces"]
 
 
 def test_exported_faces_in_a_real_gl_cube_sampler(linear_file, tmp_path, vectors):

@@ -8,7 +8,12 @@ import numpy as np
 
 from .errors import InputError, UsageError
 
-__all__ = ["as_directions", "as_image", "choose"]
+__all__ = ["MAX_RADIANCE", "as_directions", "as_image", "check_frame_dtype", "check_non_negative",
+           "choose", "expect_type"]
+
+#: the largest radiance (or weight) camlight takes: its maps are float32 (max 3.4e38), and a
+#: value near that overflows to infinity in the first sum or SH projection
+MAX_RADIANCE = 1e30
 
 
 def as_directions(dirs: np.ndarray, name: str = "dirs") -> np.ndarray:
@@ -47,4 +52,33 @@ def choose(value: str, valid: Iterable[str], what: str) -> str:
     names = list(valid)
     if value not in names:
         raise UsageError(f"unknown {what} {value!r}; expected one of: {', '.join(names)}")
+    return value
+
+
+def check_frame_dtype(frame: np.ndarray, name: str = "frame") -> None:
+    """Refuse integer and boolean frames: a frame is linear float radiance. An 8-bit frame
+    taken as radiance would be 0..255 and, from OpenCV, in BGR order."""
+    dtype = np.asarray(frame).dtype
+    if dtype.kind in "biu":
+        raise InputError(f"{name}: a {dtype} array; expected linear float radiance (H, W, 3) "
+                         "in RGB order: read a file with camlight.io.read_frame, or decode an "
+                         "8-bit sRGB frame with camlight.io.decode_8bit (after converting "
+                         "OpenCV's BGR to RGB)")
+    if dtype.kind not in "f":
+        raise InputError(f"{name}: a {dtype} array; expected linear float radiance")
+
+
+def check_non_negative(values: np.ndarray, name: str = "frame") -> None:
+    """Refuse negative radiance (values are checked finite elsewhere)."""
+    if values.size and float(np.min(values)) < 0:
+        raise InputError(f"{name}: negative values (min {float(np.min(values)):.3g}); expected "
+                         "radiance >= 0")
+
+
+def expect_type(value, kind: type, name: str, hint: str = ""):
+    """`value` if it is a `kind`, else a `UsageError` naming what was given (instead of an
+    AttributeError deep inside)."""
+    if not isinstance(value, kind):
+        raise UsageError(f"{name}: expected a {kind.__module__.split('.')[0]}.{kind.__name__}, "
+                         f"got {type(value).__name__}{'; ' + hint if hint else ''}")
     return value

@@ -97,6 +97,10 @@ class Camera:
             raise UsageError(f"a camera needs at least 2x2 pixels, got {self.width}x{self.height}")
         if not (math.isfinite(self.widen) and self.widen > 0):
             raise UsageError(f"widen must be a positive number, got {self.widen}")
+        for name in ("yaw_rad", "pitch_rad", "roll_rad"):
+            angle = getattr(self, name)
+            if not (isinstance(angle, (int, float, np.number)) and math.isfinite(angle)):
+                raise UsageError(f"{name.split('_')[0]}: expected a finite angle, got {angle!r}")
         limit = math.pi if self.model == "pinhole" else 2 * math.pi
         for name, fov in (("horizontal", self.fov_x_rad), ("vertical", self.fov_y_rad)):
             eff = fov * self.widen

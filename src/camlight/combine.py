@@ -98,6 +98,10 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
     maps = list(maps)
     if not maps:
         raise UsageError("combine needs at least one map")
+    from ._checks import expect_type
+    for i, m in enumerate(maps):
+        expect_type(m, EnvMap, f"maps[{i}]", "wrap an array as EnvMap(data, 'latlong') or read "
+                    "a file with camlight.combine.load_envmap")
     count = len(maps)
     weights = [1.0] * count if weights is None else [float(w) for w in weights]
     yaws_rad = [0.0] * count if yaws_rad is None else [float(y) for y in yaws_rad]

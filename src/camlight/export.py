@@ -30,6 +30,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Callable
@@ -39,8 +40,8 @@ import numpy as np
 
 from ._checks import choose
 from .envmap import EnvMap, sample_image
-from .errors import UsageError
-from .io import write_hdr_image, write_json
+from .errors import InputError, UsageError
+from .io import TEMP_PREFIX, clean_stale_temporaries, temp_prefix, write_hdr_image, write_json
 from .projections import FACE_NAMES, get_projection
 from .sh import IRRADIANCE_FACTORS, sh_project_envmap
 
@@ -64,6 +65,7 @@ __all__ = [
     "ggx_prefilter",
     "ggx_roughness",
     "sh_forms",
+    "check_export_folder",
     "write_directory",
 ]
 
@@ -408,39 +410,85 @@ def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain,
 
 # -- writing folders atomically -----------------------------------------------------------------
 
-def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
-                    marker: str = "manifest.json") -> Path:
-    """Call `fill(tmpdir)` on a fresh folder beside `path`, then move it onto `path`.
+#: what an export folder may hold: its faces (m<level>_ for GGX levels), its manifest
+_EXPORT_FILE = re.compile(r"^(m\d+_)?(px|nx|py|ny|pz|nz)\.(exr|hdr)$")
+#: the manifest's mark of an export folder that camlight wrote
+EXPORT_GENERATOR = "camlight export"
 
-    An existing folder at `path` is replaced only once the new one is complete, and only if it
-    is empty or an earlier export (it holds `marker`): a folder of other files is never wiped.
-    A failure leaves `path` as it was."""
+
+def _is_own_manifest(path: Path) -> bool:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(doc, dict) and (doc.get("generator") == EXPORT_GENERATOR or (
+        doc.get("faces") == list(FACE_NAMES) and "orientation" in doc and "size" in doc))
+
+
+def check_export_folder(path: str | os.PathLike, marker: str = "manifest.json") -> Path:
+    """Raise `UsageError` unless `path` may receive an export folder: it does not exist, is an
+    empty folder, or is an earlier camlight export (its `marker` is camlight's and every file
+    in it is one an export writes). Called before any work: nothing the export did not write
+    is ever replaced or deleted."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UsageError(f"{path}: exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not (path / marker).is_file():
-        raise UsageError(f"{path}: a folder that holds other files (no {marker}); "
+    if not path.is_dir():
+        return path
+    entries = [e for e in path.iterdir() if not e.name.startswith(TEMP_PREFIX)]
+    if not entries:
+        return path
+    if not (path / marker).is_file() or not _is_own_manifest(path / marker):
+        raise UsageError(f"{path}: a folder that holds other files (not a camlight export); "
                          "give a new or empty folder")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    foreign = [e.name for e in entries if e.name != marker
+               and not (e.is_file() and not e.is_symlink() and _EXPORT_FILE.match(e.name))]
+    if foreign:
+        raise UsageError(f"{path}: an earlier export, but it also holds {foreign[0]!r}"
+                         f"{f' and {len(foreign) - 1} more' if len(foreign) > 1 else ''}, "
+                         "which an export did not write; give a new or empty folder")
+    return path
+
+
+def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
+                    marker: str = "manifest.json") -> Path:
+    """Call `fill(tmpdir)` on a fresh temporary folder, then move its files into `path`.
+
+    `path` must pass `check_export_folder` (new, empty, or an earlier export): a folder of other
+    files is never touched. The temporary folder is made inside `path`, so that every move stays
+    on its filesystem (a mount point, a symlink to another disk); the files move in one by one
+    (each atomic, the marker last), then the earlier export's files that the new one did not
+    write are removed. A failure leaves `path` as it was."""
+    path = check_export_folder(path, marker)
+    created = not path.exists()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
+    clean_stale_temporaries(path)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the result is an ordinary folder
+    tmp = None
+    done = False
     try:
+        tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=path))
         fill(tmp)
-        for file in tmp.rglob("*"):  # io.atomic_write's temporaries are 0600
-            if file.is_file():
-                os.chmod(file, 0o666 & ~umask)
-        if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
-            os.replace(path, old / "x")
-            os.replace(tmp, path)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, path)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        new = sorted((f for f in tmp.iterdir() if f.is_file()),
+                     key=lambda f: f.name == marker)  # the marker last
+        for file in new:  # io.atomic_write's temporaries are 0600
+            os.chmod(file, 0o666 & ~umask)
+        old = {e.name for e in path.iterdir() if e.name != tmp.name
+               and (e.name == marker or _EXPORT_FILE.match(e.name))}
+        for file in new:
+            os.replace(file, path / file.name)
+        for name in sorted(old - {f.name for f in new}):
+            (path / name).unlink(missing_ok=True)
+        done = True
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            shutil.rmtree(path, ignore_errors=True) if not any(path.iterdir()) else None
     return path
 
 
@@ -455,6 +503,7 @@ def write_manifest(folder: Path, obj: dict) -> Path:
 
 def describe_cube_export(size: int, flipped: bool) -> dict:
     return {
+        "generator": EXPORT_GENERATOR,
         "faces": list(FACE_NAMES),
         "size": int(size),
         "orientation": "OpenGL cube-map table (GL spec): upload each face as it is, top row first",
@@ -514,15 +563,22 @@ def gltf_document(lights, lux_per_unit: float = LUX_PER_UNIT, extras: dict | Non
     return doc
 
 
-def write_gltf(path: str | os.PathLike, doc: dict) -> Path:
-    """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk)."""
-    from .io import atomic_write
+def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Path:
+    """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk);
+    `atomic=False` writes `path` directly (already a temporary)."""
+    from .io import atomic_write, json_text
+
+    def put(path: Path, write: Callable[[str], None]) -> Path:
+        if atomic:
+            return atomic_write(path, write)
+        write(str(path))
+        return path
 
     path = Path(path)
     ext = path.suffix.lower()
-    text = json.dumps(doc, indent=2)
+    text = json_text(doc, path)
     if ext == ".gltf":
-        return atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
+        return put(path, lambda tmp: Path(tmp).write_text(text + "\n"))
     if ext == ".glb":
         import struct
 
@@ -530,5 +586,5 @@ def write_gltf(path: str | os.PathLike, doc: dict) -> Path:
         body += b" " * (-len(body) % 4)
         blob = (struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(body))
                 + struct.pack("<I4s", len(body), b"JSON") + body)
-        return atomic_write(path, lambda tmp: Path(tmp).write_bytes(blob))
+        return put(path, lambda tmp: Path(tmp).write_bytes(blob))
     raise UsageError(f"{path}: expected a .gltf or .glb file name, got {ext or 'no extension'!r}")

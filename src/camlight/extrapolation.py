@@ -76,8 +76,11 @@ class Extrapolation:
         if self.mode not in EXTRAPOLATIONS:
             raise UsageError(f"unknown extrapolation {self.mode!r}; expected one of: "
                              f"{', '.join(EXTRAPOLATIONS)}, constant:R,G,B")
-        if len(self.rgb) != 3 or not all(math.isfinite(c) and c >= 0 for c in self.rgb):
-            raise UsageError(f"constant colour must be three finite values >= 0, got {self.rgb}")
+        from ._checks import MAX_RADIANCE
+        if len(self.rgb) != 3 or not all(math.isfinite(c) and 0 <= c <= MAX_RADIANCE
+                                         for c in self.rgb):
+            raise UsageError(f"constant colour must be three values from 0 to {MAX_RADIANCE:g}, "
+                             f"got {tuple(self.rgb)}")
 
     @property
     def prefill(self) -> bool:

@@ -7,14 +7,22 @@ half-written file.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import re
+import struct
 import tempfile
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
-import cv2
-import numpy as np
+# A decompression bomb (a header that claims 100000 x 100000 pixels) must be refused, not
+# allocated: OpenCV's own limit, set before its first import (an environment value wins).
+os.environ.setdefault("OPENCV_IO_MAX_IMAGE_PIXELS", str(1 << 27))
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
 
 from ._checks import as_image
 from .colour import SRGB_DECODE_LUT, to_preview
@@ -22,8 +30,13 @@ from .errors import InputError, UsageError
 
 __all__ = [
     "HDR_EXTENSIONS",
+    "MAX_IMAGE_PIXELS",
+    "TEMP_PREFIX",
     "atomic_write",
+    "atomic_write_all",
     "check_writable",
+    "clean_stale_temporaries",
+    "native_stderr_captured",
     "read_frame",
     "read_hdr_image",
     "write_hdr_image",
@@ -33,6 +46,184 @@ __all__ = [
 
 HDR_EXTENSIONS = (".exr", ".hdr")
 LDR_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+
+#: the most pixels an input image may have (128 Mi: a 16384 x 8192 panorama is 1.5 GiB as float)
+MAX_IMAGE_PIXELS = 1 << 27
+
+#: every temporary file or folder camlight makes starts with this, then its process id
+TEMP_PREFIX = ".camlight-tmp-"
+_TEMP_NAME = re.compile(re.escape(TEMP_PREFIX) + r"(\d+)-")
+
+
+def temp_prefix(name: str = "") -> str:
+    """The prefix of a temporary of this process: `.camlight-tmp-<pid>-<name>.`"""
+    return f"{TEMP_PREFIX}{os.getpid()}-{name}."
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def clean_stale_temporaries(folder: str | os.PathLike) -> int:
+    """Remove the temporaries (files and folders named `.camlight-tmp-<pid>-...`) that a camlight
+    process killed mid-write (SIGKILL, power loss) left in `folder`: those whose process is gone.
+    Nothing else is touched. Returns how many were removed."""
+    import shutil
+
+    folder = Path(folder)
+    removed = 0
+    try:
+        entries = list(folder.iterdir())
+    except OSError:
+        return 0
+    for entry in entries:
+        match = _TEMP_NAME.match(entry.name)
+        if not match or _pid_alive(int(match.group(1))):
+            continue
+        try:
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
+            removed += 1
+        except OSError:
+            pass
+    return removed
+
+
+_FD2_LOCK = threading.RLock()
+
+
+class _ThreadStdout:
+    """sys.stdout while native code runs: writes from the threads in `capturing` (the OpenEXR
+    binding prints its warnings through Python's stdout) go to their buffer, every other
+    thread's to the real stdout, so that a --jsonl line written meanwhile is not lost."""
+
+    def __init__(self, real):
+        self.real = real
+        self.capturing: dict[int, list[str]] = {}
+
+    def write(self, text):
+        buf = self.capturing.get(threading.get_ident())
+        if buf is None:
+            return self.real.write(text)
+        buf.append(text)
+        return len(text)
+
+    def __getattr__(self, name):
+        return getattr(self.real, name)
+
+
+@contextlib.contextmanager
+def _python_stdout_captured(into: list[str]) -> Iterator[None]:
+    import sys
+
+    with _FD2_LOCK:
+        proxy = sys.stdout if isinstance(sys.stdout, _ThreadStdout) else None
+        if proxy is None:
+            proxy = _ThreadStdout(sys.stdout)
+            sys.stdout = proxy
+        me = threading.get_ident()
+        proxy.capturing[me] = into
+    try:
+        yield
+    finally:
+        with _FD2_LOCK:
+            proxy.capturing.pop(me, None)
+            if not proxy.capturing and sys.stdout is proxy:
+                sys.stdout = proxy.real
+
+
+@contextlib.contextmanager
+def native_stderr_captured() -> Iterator[list[str]]:
+    """Capture what native libraries (libpng, libjpeg, OpenEXR, FFmpeg) print on file
+    descriptor 2, and what the OpenEXR binding prints through Python's stdout, while the block
+    runs; the list it yields holds that text afterwards. camlight says what failed in one line
+    of its own, so their chatter must not reach the terminal (nor a --jsonl stdout)."""
+    import sys
+
+    captured: list[str] = []
+    printed: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):
+        with _python_stdout_captured(printed):
+            yield captured
+        captured.extend(printed)
+        return
+    with _FD2_LOCK, tempfile.TemporaryFile() as sink, _python_stdout_captured(printed):
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            captured.append(sink.read().decode("utf-8", "replace"))
+            captured.extend(printed)
+
+
+def _native_note(captured: list[str]) -> str:
+    """The first line of native chatter, for an error message ("" if none)."""
+    text = " ".join(line.strip() for line in "".join(captured).splitlines() if line.strip())
+    return f"; {text[:160]}" if text else ""
+
+
+def _check_pixels(path: Path, width: int, height: int) -> None:
+    if width * height > MAX_IMAGE_PIXELS:
+        raise InputError(f"{path}: {width}x{height} pixels is more than camlight reads "
+                         f"({MAX_IMAGE_PIXELS // (1 << 20)} Mi pixels): a corrupt or hostile "
+                         "header, or scale the image down first")
+
+
+def _header_size(path: Path, head: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG or Radiance header, where it is there to read cheaply."""
+    if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR":
+        return struct.unpack(">II", head[16:24])
+    if head[:2] == b"#?":
+        match = re.search(rb"\n([-+][YX]) (\d+) ([-+][YX]) (\d+)\s*\n", head)
+        if match:
+            a, b = int(match.group(2)), int(match.group(4))
+            return (b, a) if match.group(1).endswith(b"Y") else (a, b)
+    return None
+
+
+def decode_image(path: str | os.PathLike, flags: int = cv2.IMREAD_UNCHANGED) -> np.ndarray:
+    """Read an image file with OpenCV (BGR order, its own dtype), refusing bombs and corrupt
+    files with one `InputError` and keeping the codecs' chatter off stderr."""
+    path = Path(path)
+    _check_readable(path)
+    try:
+        data = np.fromfile(str(path), dtype=np.uint8)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    size = _header_size(path, data[:4096].tobytes())
+    if size is not None:
+        _check_pixels(path, *size)
+    image, note = None, ""
+    if data.size:
+        with native_stderr_captured() as chatter:
+            try:
+                image = cv2.imdecode(data, flags)
+            except cv2.error as exc:
+                note = f"; {str(exc).strip().splitlines()[-1][:160]}"
+            except MemoryError:
+                note = "; not enough memory for its size"
+        note = note or _native_note(chatter)
+    if image is None or image.size == 0:
+        raise InputError(f"{path}: not an image OpenCV can decode (empty, truncated or not an "
+                         f"image{note})")
+    _check_pixels(path, image.shape[1], image.shape[0])
+    return image
 
 
 def _read_umask() -> int:
@@ -50,27 +241,66 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
 
     The file gets the permissions a plain open() would give it, so that readers running as
     other users see it too."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    return atomic_write_all([(path, write)])[0]
+
+
+def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], None]]]
+                     ) -> list[Path]:
+    """`atomic_write` for several files, all or nothing: every file is written to its temporary
+    first, and only when all are complete are they renamed into place. A failure (a full disk,
+    a codec's error) leaves every target as it was and raises `InputError` naming the file."""
+    staged: list[tuple[Path, str]] = []
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
-    os.close(fd)
+        for path, write in items:
+            path = Path(path)
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.stem), suffix=path.suffix,
+                                           dir=path.parent)
+            except OSError as exc:
+                raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+            os.close(fd)
+            staged.append((path, tmp))
+            try:
+                with native_stderr_captured() as chatter:
+                    write(tmp)
+                os.chmod(tmp, _FILE_MODE)
+            except InputError:
+                raise
+            except OSError as exc:
+                raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+            except Exception as exc:  # a codec's own error type (OpenEXR raises RuntimeError)
+                text = str(exc).strip().splitlines()[-1][:160] if str(exc).strip() else \
+                    type(exc).__name__
+                if os.path.exists(tmp) and _disk_full(tmp):
+                    text = "no space left on the device"
+                raise InputError(f"{path}: cannot be written ({text}"
+                                 f"{_native_note(chatter) if not str(exc).strip() else ''})"
+                                 ) from None
+        for path, tmp in staged:
+            os.replace(tmp, path)
+        done = [path for path, _ in staged]
+        staged = []
+        return done
+    finally:
+        for _, tmp in staged:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+def _disk_full(tmp: str) -> bool:
     try:
-        write(tmp)
-        os.chmod(tmp, _FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+        st = os.statvfs(os.path.dirname(tmp) or ".")
+    except OSError:
+        return False
+    return st.f_bavail * st.f_frsize < (1 << 20)
 
 
 def check_writable(path: str | os.PathLike, kind: str = "file") -> Path:
     """Raise `InputError` unless `path` can be written as a "file", a "folder", or "either":
     checked before any work, so that a long run does not end by failing to write its result."""
+    if str(path) == "":
+        raise UsageError("an empty output path; give a file or folder name")
     path = Path(path)
     if kind == "folder" and path.exists() and not path.is_dir():
         raise InputError(f"{path}: exists and is not a folder")
@@ -99,7 +329,19 @@ def _read_exr(path: Path) -> np.ndarray:
     import OpenEXR
 
     try:
-        with OpenEXR.File(str(path)) as f:
+        with open(path, "rb") as f:
+            magic = f.read(4)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if magic != b"\x76\x2f\x31\x01":
+        raise InputError(f"{path}: not an OpenEXR file (its first bytes are not EXR's; a file "
+                         "of another type named .exr?)")
+    try:
+        with native_stderr_captured():
+            with OpenEXR.File(str(path), header_only=True) as f:
+                (x0, y0), (x1, y1) = f.header()["dataWindow"]
+        _check_pixels(path, int(x1) - int(x0) + 1, int(y1) - int(y0) + 1)
+        with native_stderr_captured(), OpenEXR.File(str(path)) as f:
             channels = f.channels()
             if "RGB" in channels:
                 rgb = np.asarray(channels["RGB"].pixels)
@@ -116,7 +358,9 @@ def _read_exr(path: Path) -> np.ndarray:
     except InputError:
         raise
     except Exception as exc:  # the binding raises plain exceptions for corrupt files
-        raise InputError(f"{path}: not a readable OpenEXR file ({exc})") from None
+        text = " ".join(str(exc).split())[:160] or type(exc).__name__
+        raise InputError(f"{path}: not a readable OpenEXR file (truncated or corrupt: {text})"
+                         ) from None
     return rgb.astype(np.float32)
 
 
@@ -143,10 +387,19 @@ def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.n
     if ext == ".exr":
         rgb = _read_exr(path)
     elif ext == ".hdr":
-        bgr = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if bgr is None:
-            raise InputError(f"{path}: not a readable Radiance .hdr file")
-        rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).astype(np.float32)
+        with open(path, "rb") as f:
+            magic = f.read(2)
+        if magic != b"#?":
+            raise InputError(f"{path}: not a Radiance .hdr file (no '#?' header; a PNG or JPEG "
+                             "named .hdr would be read as 0-255 radiance)")
+        try:
+            bgr = decode_image(path)
+        except InputError as exc:
+            raise InputError(str(exc).replace("not an image OpenCV can decode",
+                                              "not a readable Radiance .hdr file")) from None
+        if bgr.dtype != np.float32 or bgr.ndim != 3:
+            raise InputError(f"{path}: not a Radiance .hdr file (decoded as {bgr.dtype})")
+        rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
     else:
         raise InputError(f"{path}: expected an .exr or .hdr environment map, got {ext or 'no extension'!r}")
     rgb = as_image(rgb, str(path))
@@ -168,9 +421,11 @@ def write_hdr_image(path: str | os.PathLike, rgb: np.ndarray) -> Path:
     raise UsageError(f"{path}: expected an .exr or .hdr file name, got {ext or 'no extension'!r}")
 
 
-def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None = None) -> Path:
+def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None = None, *,
+              atomic: bool = True) -> Path:
     """Write an RGB image as PNG. uint8 data is written as it is; float data is linear radiance,
-    shown with `exposure` (1 if None) and the sRGB encoding."""
+    shown with `exposure` (1 if None) and the sRGB encoding. `atomic=False` writes `path`
+    directly (it is already a temporary, as `atomic_write_all` hands out)."""
     image = np.asarray(image)
     if image.dtype != np.uint8:
         image = to_preview(image, 1.0 if exposure is None else exposure)
@@ -182,13 +437,26 @@ def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None
     def write(tmp: str) -> None:
         if not cv2.imwrite(tmp, bgr):
             raise InputError(f"{path}: OpenCV could not write the PNG file")
+    if not atomic:
+        write(str(path))
+        return Path(path)
     return atomic_write(path, write)
 
 
 def write_json(path: str | os.PathLike, obj) -> Path:
     """Write `obj` as indented JSON, atomically."""
-    text = json.dumps(obj, indent=2, default=_json_default)
+    text = json_text(obj, path)
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
+
+
+def json_text(obj, path: str | os.PathLike = "JSON") -> str:
+    """`obj` as indented JSON; a NaN or infinite number (which JSON cannot hold) is an
+    `InputError` rather than an invalid file."""
+    try:
+        return json.dumps(obj, indent=2, default=_json_default, allow_nan=False)
+    except ValueError:
+        raise InputError(f"{path}: the values to write are NaN or infinite (an input or option "
+                         "too large or not finite)") from None
 
 
 def _json_default(obj):
@@ -215,10 +483,12 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
     ext = path.suffix.lower()
     if ext in HDR_EXTENSIONS:
         return read_hdr_image(path)
-    data = np.fromfile(str(path), dtype=np.uint8)
-    bgr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
-    if bgr is None:
-        raise InputError(f"{path}: not an image OpenCV can decode (expected PNG, JPEG, EXR or HDR)")
+    # ANYDEPTH | ANYCOLOR keeps 16-bit and grey images as they are and, unlike UNCHANGED,
+    # turns the picture as its EXIF orientation says (a phone's portrait photo stands upright)
+    bgr = decode_image(path, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+    if bgr.dtype not in (np.uint8, np.uint16):
+        raise InputError(f"{path}: a {bgr.dtype} image; expected an 8- or 16-bit picture, or "
+                         "an .exr/.hdr file for linear values")
     if bgr.ndim == 2:
         bgr = cv2.cvtColor(bgr, cv2.COLOR_GRAY2BGR)
     elif bgr.shape[2] == 4:

@@ -279,6 +279,9 @@ def ambient_sh(envmap: EnvMap, dominant: DominantLight) -> np.ndarray:
 def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CONE_RAD
                    ) -> LightingDesign:
     """Median-cut lights, the dominant light and the ambient SH of one map."""
+    from ._checks import expect_type
+    expect_type(envmap, EnvMap, "envmap", "wrap an array as EnvMap(data, 'latlong') or read a "
+                "file with camlight.combine.load_envmap")
     latlong = to_latlong(envmap)
     if not np.any(latlong.data > 0):
         raise InputError("the map is black: there are no lights to extract")

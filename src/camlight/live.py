@@ -43,6 +43,7 @@ import numpy as np
 from .colour import luminance
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
+from .io import clean_stale_temporaries
 from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
@@ -427,6 +428,7 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
             raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
         if not os.access(out, os.W_OK):
             raise InputError(f"--out {out}: permission denied")
+        clean_stale_temporaries(out)  # what a run killed mid-write (SIGKILL) left here
         writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz)
     n_out = pipeline.settings.output_size
     out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)

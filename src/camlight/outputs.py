@@ -1,8 +1,10 @@
 """Writing an estimate as a folder of standard files, all or nothing.
 
-Everything is computed in memory first, written into a temporary folder beside the target, and
-only then moved into place file by file (each move atomic). A failure before the move leaves the
-target untouched; a reader polling the folder never sees a half-written file.
+Everything is computed in memory first, written into a temporary folder inside the target (so
+that the moves stay on the target's own filesystem: a mount point, a Docker volume, a symlink to
+a USB disk), and only then moved into place file by file (each move atomic). A failure before the
+move leaves the target untouched; a reader polling the folder never sees a half-written file.
+Temporaries that a killed run left behind are removed by the next run.
 
 Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
 glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
@@ -21,13 +23,18 @@ import cv2
 import numpy as np
 
 from .colour import auto_exposure, to_preview
-from .io import write_hdr_image, write_json, write_png
+from .io import clean_stale_temporaries, temp_prefix, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .render import render_sphere
 
-__all__ = ["estimate_summary", "make_sheet", "write_estimate"]
+__all__ = ["ESTIMATE_FILES", "estimate_summary", "make_sheet", "write_estimate"]
 
 PANEL = 256
+
+#: the files `write_estimate` writes into its folder
+ESTIMATE_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
+                  "glossy.exr", "glossy.png", "alpha.exr", "alpha.png", "frame.png",
+                  "sheet.png", "estimate.json")
 
 
 def estimate_summary(estimate: Estimate) -> dict:
@@ -103,8 +110,14 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
     summary.update(extra or {})
     sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet else None
 
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    if out_dir.exists() and not out_dir.is_dir():
+        from .errors import InputError
+        raise InputError(f"{out_dir}: exists and is not a folder")
+    created = not out_dir.exists()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    clean_stale_temporaries(out_dir)
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=out_dir))
+    done = False
     try:
         write_hdr_image(tmp / "angular.exr", estimate.angular.data)
         write_png(tmp / "angular.png", estimate.angular.data, exposure)
@@ -120,11 +133,16 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
         if sheet_img is not None:
             write_png(tmp / "sheet.png", sheet_img)
         write_json(tmp / "estimate.json", summary)
-        out_dir.mkdir(parents=True, exist_ok=True)
         written = []
         for path in sorted(tmp.iterdir()):
             os.replace(path, out_dir / path.name)
             written.append(out_dir / path.name)
+        done = True
         return written
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            try:
+                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
+            except OSError:
+                pass

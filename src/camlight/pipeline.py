@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, field, replace
 import cv2
 import numpy as np
 
-from ._checks import as_image
+from ._checks import as_image, check_frame_dtype, check_non_negative, expect_type
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import InputError, UsageError
@@ -32,6 +32,11 @@ from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
 
 __all__ = ["Estimate", "Pipeline", "Settings"]
+
+
+#: the largest Phong exponent of the glossy lobe: a lobe of about 0.2 degrees, far narrower
+#: than a pixel of the maps (beyond it the lobe's normalization overflows float32)
+MAX_EXPONENT = 1e5
 
 
 @dataclass(frozen=True)
@@ -49,10 +54,21 @@ class Settings:
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be at least 1, got {getattr(self, name)}")
-        if not self.glossy_exponent > 0:
-            raise UsageError(f"the glossy exponent must be > 0, got {self.glossy_exponent}")
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise UsageError(f"{name} must be a whole number >= 1, got {value!r}")
+        if not (isinstance(self.glossy_exponent, (int, float, np.number))
+                and 0 < self.glossy_exponent <= MAX_EXPONENT):
+            raise UsageError(f"the glossy exponent must be in (0, {MAX_EXPONENT:g}], got "
+                             f"{self.glossy_exponent}")
+        if isinstance(self.extrapolation, str):  # Settings(extrapolation="average")
+            from .extrapolation import parse_extrapolation
+            object.__setattr__(self, "extrapolation", parse_extrapolation(self.extrapolation))
+        expect_type(self.extrapolation, Extrapolation, "extrapolation",
+                    "a name such as 'average' or camlight.extrapolation.Extrapolation('average')")
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(
+                self.seed, (int, np.integer)) or self.seed < 0):
+            raise UsageError(f"seed must be a whole number >= 0 or None, got {self.seed!r}")
         from .filtering import FILTERS
         if self.filter not in FILTERS:
             raise UsageError(f"unknown filter {self.filter!r}; expected one of: "
@@ -129,8 +145,10 @@ class Pipeline:
     """The pipeline for one camera configuration; call `process(frame)` for every frame."""
 
     def __init__(self, camera: Camera, settings: Settings | None = None):
-        self.camera = camera
-        self.settings = settings or Settings()
+        self.camera = expect_type(camera, Camera, "camera",
+                                  "e.g. camlight.Camera.from_degrees(640, 480, 62, 48)")
+        self.settings = expect_type(settings if settings is not None else Settings(), Settings,
+                                    "settings")
         s = self.settings
         self.fast = s.filter == "fast"
         self.filter = make_filter(s.filter, output_size=s.output_size, samples=s.samples,
@@ -174,13 +192,16 @@ class Pipeline:
                              f"{self.camera.width}x{self.camera.height}")
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
+        check_frame_dtype(frame)
         frame = as_image(frame, "frame")
         self._check_size(frame)
+        check_non_negative(frame)
         return frame
 
     def _frame_shape_only(self, frame: np.ndarray) -> np.ndarray:
         """The fast path's check: shape and dtype here; finiteness on what is read of it."""
         frame = np.asarray(frame)
+        check_frame_dtype(frame)
         if frame.ndim != 3 or frame.shape[2] not in (3, 4):
             return self.check_frame(frame)
         self._check_size(frame)
@@ -223,6 +244,7 @@ class Pipeline:
         if not np.isfinite(cells).all():
             raise InputError("frame: NaN or infinite values where the camera sees; expected "
                              "finite radiance")
+        check_non_negative(cells, "frame")
         p_d, p_g = op.compact(cells)
         return p_d, p_g, cells
 

@@ -41,7 +41,7 @@ import numpy as np
 from .camera import CAMERA_MODELS, Camera, parse_fov
 from .colour import SRGB_DECODE_LUT, linear_to_srgb, luminance
 from .errors import CamlightError, InputError, UsageError
-from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, read_frame, read_hdr_image
+from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_hdr_image
 
 
 # FFmpeg's own decoder chatter ("[h264 @ 0x...] A non-intra slice ...") would break the
@@ -52,6 +52,7 @@ os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 __all__ = [
     "CONFIG_KEYS",
     "DEFAULT_FOV_DEG",
+    "FPS_RANGE",
     "Frame",
     "Source",
     "SourceKind",
@@ -59,6 +60,7 @@ __all__ = [
     "SourceOpenError",
     "SourceOptions",
     "camera_backend",
+    "check_fps",
     "default_config_path",
     "list_devices_hint",
     "load_config",
@@ -77,6 +79,8 @@ _ENCODE_LUT = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32)).ast
 _STATS_STEP = 4  # exposure statistics on every 4th pixel of every 4th row
 _CAMERA_FIRST_FRAME_S = 5.0
 _CAMERA_LOST_S = 3.0
+#: the frame rates a source may be asked for or paced at (a frame a millisecond .. one in 1000 s)
+FPS_RANGE = (1e-3, 1000.0)
 
 
 class SourceOpenError(InputError):
@@ -224,6 +228,9 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
             table = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise UsageError(f"{path}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8"
+                         ) from None
     except OSError as exc:
         raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
     for key, value in table.items():
@@ -233,6 +240,8 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
         if not isinstance(value, types) or (isinstance(value, bool) and bool not in types):
             raise UsageError(f"{path}: {key} should be {' or '.join(t.__name__ for t in types)}, "
                              f"got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise UsageError(f"{path}: {key} should be a finite number, got {value!r}")
     return {**table, "_path": str(path)}
 
 
@@ -246,7 +255,18 @@ def parse_resolution(text: str) -> tuple[int, int]:
             from None
     if w < 2 or h < 2:
         raise UsageError(f"resolution: expected at least 2x2, got {text!r}")
+    if w * h > 8192 * 8192:
+        raise UsageError(f"resolution: expected at most 8192x8192 pixels, got {text!r}")
     return w, h
+
+
+def check_fps(fps: float, what: str = "--fps") -> float:
+    """`fps` if it is a frame rate a source can be paced at (`FPS_RANGE`), else `UsageError`."""
+    low, high = FPS_RANGE
+    if not (math.isfinite(fps) and low <= fps <= high):
+        raise UsageError(f"{what}: expected a frame rate from {low:g} to {high:g} frames per "
+                         f"second, got {fps:g}")
+    return fps
 
 
 def options_from_config(config: dict) -> dict:
@@ -257,7 +277,7 @@ def options_from_config(config: dict) -> dict:
     if "resolution" in config:
         out["width"], out["height"] = parse_resolution(config["resolution"])
     if "fps" in config:
-        out["fps"] = float(config["fps"])
+        out["fps"] = check_fps(float(config["fps"]), f"fps in {config.get('_path', 'the config')}")
     for key in ("mirrored", "exposure_lock"):
         if key in config:
             out[key] = bool(config[key])
@@ -333,9 +353,13 @@ def list_devices_hint() -> str:
 
 
 def _quiet_opencv():
-    """OpenCV logs its own warnings for a device that does not open; camlight says it better."""
+    """OpenCV logs its own warnings for a device that does not open or a stream that times out
+    ("[ WARN:0@30.0] ..."); camlight says what failed itself, in one line. Set OPENCV_LOG_LEVEL
+    in the environment to see OpenCV's messages again."""
+    if "OPENCV_LOG_LEVEL" in os.environ:
+        return None
     try:
-        return cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+        return cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
     except AttributeError:  # pragma: no cover - older builds
         return None
 
@@ -355,20 +379,32 @@ class _CaptureSource(Source):
         self._pending: np.ndarray | None = None
         self._t0 = time.perf_counter()
 
-    def _open_capture(self, target, backend: int) -> None:
-        """cv2.VideoCapture(target, backend), without OpenCV's own warning lines for a target
-        that does not open: camlight says what failed, in one line."""
+    def _open_capture(self, target, backend: int, params: list[int] | None = None) -> None:
+        """cv2.VideoCapture(target, backend[, params]), without OpenCV's own warning lines for
+        a target that does not open: camlight says what failed, in one line."""
         level = _quiet_opencv()
         try:
-            self.cap = cv2.VideoCapture(target, backend)
+            self.cap = (cv2.VideoCapture(target, backend, params) if params
+                        else cv2.VideoCapture(target, backend))
         finally:
             _restore_opencv(level)
+
+    def _read_bgr(self) -> np.ndarray | None:
+        """One cap.read(), quietly (see `_quiet_opencv`); None if it delivered nothing."""
+        level = _quiet_opencv()
+        try:
+            ok, bgr = self.cap.read()
+        except cv2.error:
+            ok, bgr = False, None
+        finally:
+            _restore_opencv(level)
+        return bgr if ok and bgr is not None and bgr.size else None
 
     def _first(self, timeout_s: float) -> np.ndarray | None:
         deadline = time.perf_counter() + timeout_s
         while True:
-            ok, bgr = self.cap.read()
-            if ok and bgr is not None and bgr.size:
+            bgr = self._read_bgr()
+            if bgr is not None:
                 return bgr
             if time.perf_counter() >= deadline:
                 return None
@@ -389,8 +425,7 @@ class _CaptureSource(Source):
         if self._pending is not None:
             bgr, self._pending = self._pending, None
             return bgr
-        ok, bgr = self.cap.read() if self.cap is not None else (False, None)
-        return bgr if ok and bgr is not None and bgr.size else None
+        return self._read_bgr() if self.cap is not None else None
 
     def _frame(self, bgr: np.ndarray, time_s: float) -> Frame:
         captured_at = time.perf_counter()
@@ -483,15 +518,27 @@ class StreamSource(_CaptureSource):
     def __init__(self, url: str, options: SourceOptions):
         super().__init__()
         self.url = url
-        self._open_capture(url, cv2.CAP_FFMPEG)
-        self._open_first(_CAMERA_FIRST_FRAME_S, SourceOpenError(
+        started = time.perf_counter()
+        # FFmpeg's own timeouts (its default waits 30 s for a server that never answers and
+        # blocks a read of a stalled stream for longer): the ones docs/live.md states
+        self._open_capture(url, cv2.CAP_FFMPEG, [
+            cv2.CAP_PROP_OPEN_TIMEOUT_MSEC, int(_CAMERA_FIRST_FRAME_S * 1000),
+            cv2.CAP_PROP_READ_TIMEOUT_MSEC, int(_CAMERA_LOST_S * 1000)])
+        left = max(0.0, _CAMERA_FIRST_FRAME_S - (time.perf_counter() - started))
+        self._open_first(left, SourceOpenError(
             f"{url}: the stream could not be opened or sent no frame within "
             f"{_CAMERA_FIRST_FRAME_S:g} s"))
         self._t0 = time.perf_counter()
 
     def read(self) -> Frame | None:
+        started = time.perf_counter()
         bgr = self._next_bgr()
         if bgr is None:
+            waited = time.perf_counter() - started
+            if waited >= 0.8 * _CAMERA_LOST_S:
+                raise SourceLostError(f"{self.url}: the stream stopped delivering frames (none "
+                                      f"for {_CAMERA_LOST_S:g} s) after {self.index} frames; "
+                                      f"the last outputs are kept")
             raise SourceLostError(f"{self.url}: the stream ended after {self.index} frames; "
                                   f"the last outputs are kept")
         return self._frame(bgr, time.perf_counter() - self._t0)
@@ -550,7 +597,7 @@ class ImageSequenceSource(Source):
         self.what = what
         self.notes = []
         self.index = 0
-        self.nominal_fps = options.fps or 30.0
+        self.nominal_fps = check_fps(options.fps) if options.fps else 30.0
         first = self._load(paths[0])
         self.height, self.width = first[0].shape[:2]
         self._pending = first
@@ -559,11 +606,10 @@ class ImageSequenceSource(Source):
         if path.suffix.lower() in HDR_EXTENSIONS:
             linear = read_frame(path)
             return linear, _linear_stats(linear)
-        data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else np.zeros(0, np.uint8)
-        bgr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
-        if bgr is None:
-            raise InputError(f"{path}: not an image OpenCV can decode (frame {self.index} of "
-                             f"{self.what})")
+        try:
+            bgr = decode_image(path, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+        except InputError as exc:
+            raise InputError(f"{exc} (frame {self.index} of {self.what})") from None
         if bgr.dtype != np.uint8:
             linear = read_frame(path)  # 16-bit and float images: the general reader
             return linear, _linear_stats(linear)
@@ -613,7 +659,7 @@ class SimulatedSource(Source):
                              f"(2:1), got {w}x{h}")
         self.width, self.height = options.width or 640, options.height or 480
         self.camera = options.camera(self.width, self.height)
-        self.nominal_fps = options.fps or 30.0
+        self.nominal_fps = check_fps(options.fps) if options.fps else 30.0
         self.turn_rad_s = math.radians(options.sim_turn_deg_s)
         self.noise = float(options.sim_noise)
         self.rng = np.random.default_rng(options.seed)

@@ -12,7 +12,7 @@ import importlib
 import re
 import sys
 
-from ..errors import CamlightError
+from ..errors import CamlightError, UsageError
 
 __all__ = ["main"]
 
@@ -20,6 +20,9 @@ __all__ = ["main"]
 COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
             "eval", "bench")
 
+
+#: the largest count (frames, samples, lights, levels) the commands accept: 2^31 - 1
+MAX_COUNT = 2**31 - 1
 
 #: the largest map side the commands accept: a 16384 x 16384 float RGB map is 3 GiB
 MAX_SIZE = 16384
@@ -65,8 +68,42 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
     for dest, kind in getattr(args, "outputs", {}).items():
         value = getattr(args, dest, None)
+        if value is not None and str(value) == "":
+            raise UsageError(f"--{dest.replace('_', '-')}: an empty path; give a "
+                             f"{'folder' if kind == 'folder' else 'file'} name")
         if value and str(value) != "-":
             check_writable(value, kind)
+    _check_inputs_are_not_outputs(args)
+
+
+def _check_inputs_are_not_outputs(args: argparse.Namespace) -> None:
+    """An input that an output would replace (`convert out/frame.png --out out`: the frame's
+    preview is out/frame.png) is refused before any work: the command would destroy its input."""
+    from pathlib import Path
+
+    from ..outputs import ESTIMATE_FILES
+
+    inputs = []
+    for dest in getattr(args, "inputs", ()):
+        value = getattr(args, dest, None)
+        for item in value if isinstance(value, list) else [value]:
+            text = str(item or "")
+            if text.startswith("sim:"):
+                text = text[4:]
+            if text and Path(text).is_file():
+                inputs.append(Path(text).resolve())
+    if not inputs:
+        return
+    for dest, kind in getattr(args, "outputs", {}).items():
+        value = getattr(args, dest, None)
+        if not value or str(value) == "-":
+            continue
+        out = Path(value).resolve()
+        targets = {out} if kind == "file" else {out} | {out / n for n in ESTIMATE_FILES}
+        for path in inputs:
+            if path in targets or (kind == "either" and path.parent == out):
+                raise UsageError(f"--{dest.replace('_', '-')} {value}: would overwrite the input "
+                                 f"{path.name}; write somewhere else")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -103,6 +140,8 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    if value > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_COUNT}, got {text!r}")
     return value
 
 
@@ -114,8 +153,13 @@ def size_int(text: str) -> int:
     return value
 
 
+#: the largest magnitude an option value may have: the maps are float32 (max 3.4e38), and a
+#: value near that limit overflows to infinity in the first sum
+MAX_VALUE = 1e30
+
+
 def finite_float(text: str) -> float:
-    """argparse type: a finite float."""
+    """argparse type: a finite float of magnitude at most MAX_VALUE."""
     import math
     try:
         value = float(text)
@@ -123,6 +167,27 @@ def finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    if abs(value) > MAX_VALUE:
+        raise argparse.ArgumentTypeError(f"expected a number of magnitude at most "
+                                         f"{MAX_VALUE:g}, got {text!r}")
+    return value
+
+
+def output_path(text: str) -> str:
+    """argparse type: a non-empty output path (an empty one would mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path; give a file or folder name")
+    return text
+
+
+def seed_int(text: str) -> int:
+    """argparse type: a random seed, a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {value}")
     return value
 
 

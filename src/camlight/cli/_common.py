@@ -10,18 +10,21 @@ from ..errors import UsageError
 from ..extrapolation import parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
-from . import finite_float, positive_int, size_int
+from . import finite_float, positive_int, seed_int, size_int
 
-__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
+__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args", "fov_notes",
            "settings_from_args"]
 
 
-def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | None = "62x48"
-                         ) -> None:
+#: the field of view assumed, with a note, when none is given
+DEFAULT_FOV = "62x48"
+
+
+def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("camera")
-    g.add_argument("--fov", default=fov_default, metavar="HxV",
+    g.add_argument("--fov", default=None, metavar="HxV",
                    help="full horizontal x vertical field of view in degrees "
-                        f"(default {fov_default}, a common webcam)")
+                        f"(default {DEFAULT_FOV}, a common webcam, with a note)")
     g.add_argument("--mirrored", action="store_true",
                    help="the feed is mirrored (selfie preview): image right is the user's right")
     g.add_argument("--projection", choices=CAMERA_MODELS, default="pinhole",
@@ -50,19 +53,49 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    help=f"side of the virtual mirror ball map (default {default.angular_size})")
     g.add_argument("--exponent", type=finite_float, default=default.glossy_exponent,
                    help=f"Phong exponent of the glossy lobe (default {default.glossy_exponent:g})")
-    g.add_argument("--seed", type=int, default=None,
+    g.add_argument("--seed", type=seed_int, default=None,
                    help="seed of the Monte Carlo directions (default: fresh every run)")
 
 
-def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camera:
-    if args.fov is None:
+def camera_from_args(args: argparse.Namespace, width: int, height: int,
+                     default_fov: str | None = None) -> Camera:
+    """The camera of `args`; with no --fov, `default_fov` if given (the caller says so)."""
+    text = args.fov if args.fov is not None else default_fov
+    if text is None:
         raise UsageError("--fov is required for this source (e.g. --fov 62x48)")
-    fov_x, fov_y = parse_fov(args.fov)
+    fov_x, fov_y = parse_fov(text)
     if not (math.isfinite(fov_x) and math.isfinite(fov_y)):
-        raise UsageError(f"--fov: expected finite degrees, got {args.fov!r}")
+        raise UsageError(f"--fov: expected finite degrees, got {text!r}")
     return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
                                mirrored=args.mirrored, widen=args.widen, yaw_deg=args.yaw,
                                pitch_deg=args.pitch)
+
+
+def fov_notes(camera: Camera, fov_given: bool, where: str = "") -> list[str]:
+    """Notes on a field of view that is likely wrong for the frame: assumed (no --fov), or of
+    another shape than the frame (a 16:9 frame taken with a 4:3 webcam's apertures, a 2:1
+    panorama taken for a webcam frame). Square pixels: a pinhole camera's frame has the aspect
+    tan(fov_x / 2) / tan(fov_y / 2); an equidistant one fov_x / fov_y."""
+    notes = []
+    fx, fy = camera.fov_x_rad, camera.fov_y_rad
+    fov = f"{math.degrees(fx):g}x{math.degrees(fy):g}"
+    if not fov_given:
+        notes.append(f"no --fov given{where}: assuming {fov} deg, a common webcam's; see "
+                     "docs/live.md for yours")
+    aspect = camera.width / camera.height
+    if camera.model == "pinhole":
+        fov_aspect = math.tan(fx / 2) / math.tan(fy / 2)
+    else:
+        fov_aspect = fx / fy
+    if abs(aspect - 2.0) < 0.02 and camera.width >= 256:
+        notes.append(f"the frame is {camera.width}x{camera.height}, 2:1 like a lat-long "
+                     "panorama; convert takes a webcam frame (for a panorama: camlight "
+                     "convert-map, or live --source sim:PANORAMA)")
+    elif abs(math.log(aspect / fov_aspect)) > math.log(1.1):
+        notes.append(f"the frame is {camera.width}x{camera.height} ({aspect:.2f}:1) but the "
+                     f"field of view {fov} deg is {fov_aspect:.2f}:1; give the apertures of "
+                     "this camera and mode with --fov HxV")
+    return notes
 
 
 def settings_from_args(args: argparse.Namespace) -> Settings:

@@ -29,8 +29,10 @@ def parse_list(text: str | None, what: str) -> list[float] | None:
         values = [float(v) for v in text.split(",")]
     except ValueError:
         raise UsageError(f"{what}: expected comma-separated numbers, got {text!r}") from None
-    if not all(math.isfinite(v) for v in values):
-        raise UsageError(f"{what}: expected finite numbers, got {text!r}")
+    from .._checks import MAX_RADIANCE
+    if not all(math.isfinite(v) and abs(v) <= MAX_RADIANCE for v in values):
+        raise UsageError(f"{what}: expected finite numbers of magnitude at most "
+                         f"{MAX_RADIANCE:g}, got {text!r}")
     return values
 
 

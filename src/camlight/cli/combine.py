@@ -37,6 +37,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--spheres", metavar="FILE", default=None,
                    help="also write a PNG of a diffuse and a glossy sphere lit by the result, "
                         "filtered as the pipeline filters a capture")
+    p.set_defaults(inputs=("maps",))
     p.set_defaults(outputs={"out": "file", "preview": "file", "spheres": "file"}, func=run)
 
 

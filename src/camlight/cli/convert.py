@@ -9,8 +9,8 @@ from pathlib import Path
 from ..io import read_frame
 from ..outputs import write_estimate
 from ..pipeline import Pipeline
-from ._common import add_camera_arguments, add_pipeline_arguments, camera_from_args, \
-    settings_from_args
+from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
+    camera_from_args, fov_notes, settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -20,15 +20,21 @@ def add_parser(subparsers) -> None:
                     "and glossy maps, extrapolate the unseen directions, and write the maps "
                     "(EXR), previews (PNG), estimate.json and sheet.png into DIR.")
     p.add_argument("frame", metavar="FRAME", help="the frame: PNG/JPEG (sRGB) or EXR/HDR (linear)")
+    p.set_defaults(inputs=("frame",))
     add_camera_arguments(p)
     add_pipeline_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
-def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict) -> list[Path]:
-    """The shared body of `convert` and `demo`: camera and settings from args, then write."""
-    camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0])
+def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict,
+                  notes: bool = False) -> list[Path]:
+    """The shared body of `convert` and `demo`: camera and settings from args, then write.
+    `notes`: say on stderr when the field of view is assumed or does not fit the frame."""
+    camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0], DEFAULT_FOV)
+    if notes:
+        for note in fov_notes(camera, args.fov is not None):
+            print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     pipeline = Pipeline(camera, settings_from_args(args))
     estimate = pipeline.process(frame_linear)
     return write_estimate(estimate, frame_linear, out, extra)
@@ -37,6 +43,6 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
 def run(args: argparse.Namespace) -> int:
     settings_from_args(args)  # check every argument before reading anything
     frame = read_frame(args.frame)
-    paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)})
+    paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)}, notes=True)
     print(f"wrote {len(paths)} files to {args.out}/ (see sheet.png)", file=sys.stderr)
     return 0

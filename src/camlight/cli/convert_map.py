@@ -28,6 +28,7 @@ def add_parser(subparsers) -> None:
                         "strip, 4:3 horizontal cross, 1:1 angular)")
     p.add_argument("--size", type=size_int, default=None,
                    help="output height in pixels (face size for a cube; default: like the input)")
+    p.set_defaults(inputs=("input",))
     p.set_defaults(outputs={"output": "file"}, func=run)
 
 

@@ -50,6 +50,7 @@ def add_parser(subparsers) -> None:
                    help="ggx-mips: GGX importance samples per texel where a level is not "
                         "integrated exactly (default 256)")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
+    p.set_defaults(inputs=("map",))
     p.set_defaults(outputs={"out": "either", "preview": "file"}, func=run)
 
 
@@ -62,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: {args.format} writes an .exr or .hdr file")
     if folder and out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: {args.format} writes a folder; a file is in the way")
+    if folder:
+        ex.check_export_folder(out)  # before any work: ggx-mips computes for seconds
     if args.preview and not args.preview.lower().endswith(".png"):
         raise UsageError(f"--preview {args.preview}: expected a .png file name")
     if args.format == "ggx-mips" and args.size is not None and args.size & (args.size - 1):

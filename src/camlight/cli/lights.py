@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -13,7 +13,7 @@ from ..colour import LUMA_WEIGHTS
 from ..combine import load_envmap
 from ..errors import UsageError
 from ..export import LUX_PER_UNIT, gltf_document, write_gltf
-from ..io import write_json, write_png
+from ..io import atomic_write_all, json_text, write_png
 from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
 from . import finite_float, positive_int
 from ._maps import add_projection_argument
@@ -45,6 +45,7 @@ def add_parser(subparsers) -> None:
                         " map radiance read as W/m^2/sr; 1 keeps the map's units)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
+    p.set_defaults(inputs=("map",))
     p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"}, func=run)
 
 
@@ -76,21 +77,25 @@ def run(args: argparse.Namespace) -> int:
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
-    if args.json == "-":
-        json.dump(design.to_dict(), sys.stdout, indent=2)
-        print()
-    elif args.json:
-        write_json(args.json, design.to_dict())
-        print(f"wrote {args.json}", file=sys.stderr)
+    # every file's bytes first, then all written together: a failure leaves none behind
+    files = []
+    if args.json and args.json != "-":
+        text = json_text(design.to_dict(), args.json) + "\n"
+        files.append((args.json, lambda tmp, t=text: Path(tmp).write_text(t)))
     if args.gltf:
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
             "camlight": {"dominant": dom.to_dict(), "ambient_sh": design.ambient_sh.tolist(),
                          "lux_per_unit": args.lux_per_unit}})
-        write_gltf(args.gltf, doc)
-        print(f"wrote {args.gltf}", file=sys.stderr)
+        json_text(doc, args.gltf)  # no NaN or Infinity (an overflowing --lux-per-unit)
+        files.append((args.gltf, lambda tmp, d=doc: write_gltf(tmp, d, atomic=False)))
     if args.preview:
-        write_png(args.preview, lights_preview(to_latlong(envmap), design))
-        print(f"wrote {args.preview}", file=sys.stderr)
+        picture = lights_preview(to_latlong(envmap), design)
+        files.append((args.preview, lambda tmp, a=picture: write_png(tmp, a, atomic=False)))
+    if args.json == "-":
+        print(json_text(design.to_dict()))
+    atomic_write_all(files)
+    for path, _ in files:
+        print(f"wrote {path}", file=sys.stderr)
     return 0
 
 

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
-from . import finite_float, positive_int
+from . import finite_float, output_path, positive_int
 from ._common import add_pipeline_arguments, settings_from_args
 
 _EPILOG = """\
@@ -63,7 +63,8 @@ def add_parser(subparsers) -> None:
                      help="simulated webcam: Gaussian sensor noise in encoded units (0..1)")
 
     out = p.add_argument_group("output")
-    out.add_argument("--out", "-o", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("--out", "-o", type=output_path, metavar="DIR",
+                     help="write the latest maps here")
     out.add_argument("--every", type=positive_int, metavar="N",
                      help="write every Nth frame to DIR/frame_NNNNNN/ instead of the latest")
     out.add_argument("--jsonl", action="store_true",
@@ -92,12 +93,13 @@ def add_parser(subparsers) -> None:
                      help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
+    p.set_defaults(inputs=("source", "add_map"))
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
 def _source_options(args, config: dict):
     from ..camera import parse_fov
-    from ..sources import SourceOptions, options_from_config, parse_resolution
+    from ..sources import SourceOptions, check_fps, options_from_config, parse_resolution
 
     fields = options_from_config(config)
     if args.fov is not None:
@@ -112,9 +114,9 @@ def _source_options(args, config: dict):
         if getattr(args, name) is not None:
             fields[f"{name}_deg"] = getattr(args, name)
     fps = fields.get("fps")
-    if fps is not None and not (math.isfinite(fps) and fps > 0):
-        where = "--fps" if args.fps is not None else f"fps in {config.get('_path', 'the config')}"
-        raise UsageError(f"{where}: expected a rate > 0, got {fps:g}")
+    if fps is not None:
+        check_fps(fps, "--fps" if args.fps is not None
+                  else f"fps in {config.get('_path', 'the config')}")
     if args.sim_noise < 0:
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
@@ -170,12 +172,13 @@ def run(args) -> int:
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
-    if source_options.fov_deg is None:
-        say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
-            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
-            f"docs/live.md for yours")
     source = open_source(spec, source_options, loop=args.loop)
     try:  # run_live closes the source; before it, an error must close it here
+        # notes once the source is open: an error opening it is the one line on stderr
+        if source_options.fov_deg is None:
+            say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
+                f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
+                f"docs/live.md for yours")
         for note in source.notes:
             say(note)
         camera = source_options.camera(source.width, source.height)
@@ -197,21 +200,26 @@ def run(args) -> int:
             f"{'; writing ' + str(args.out) if args.out else ''}")
         terminated = []
 
-        def on_term(signum, frame):
+        def on_stop(signum, frame):
+            """The first SIGTERM or Ctrl-C stops the loop (the pending outputs are written);
+            one during that shutdown is noted, not raised: it would abort the writing."""
+            first = not terminated
             terminated.append(signum)
-            raise KeyboardInterrupt
+            if first:
+                raise KeyboardInterrupt
 
-        previous = signal.signal(signal.SIGTERM, on_term)
+        previous = {sig: signal.signal(sig, on_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             result = run_live(source, pipeline, options, hook=hook, preview=preview)
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             if preview is not None:
                 preview.close()
     except BaseException:
         source.close()
         raise
-    if terminated and result.reason == "interrupted":
+    if terminated and terminated[0] == signal.SIGTERM and result.reason == "interrupted":
         result.reason, result.exit_code = "terminated", EXIT_TERMINATED
         result.message = "terminated; the outputs are intact"
     summary = (f"{result.frames} frames in {result.elapsed_s:.2f} s ({result.fps:.1f} fps), "

@@ -145,13 +145,21 @@ def run(args) -> int:
         diffuse = EnvMap(diffuse, "angular").convert("cube", face).data
         glossy = EnvMap(glossy, "angular").convert("cube", face).data
     width, height = args.size
-    with Renderer(width, height, samples=args.samples) as renderer:
-        renderer.set_mesh(mesh)
-        renderer.set_maps(diffuse, glossy, args.projection)
-        image = renderer.render(
-            math.radians(args.yaw), math.radians(args.pitch),
-            material=Material(args.albedo, args.specular, args.f0), exposure=exposure,
-            tonemap=args.tonemap, fov_y_rad=math.radians(args.fov), background=args.background)
+    import moderngl
+    try:
+        with Renderer(width, height, samples=args.samples) as renderer:
+            renderer.set_mesh(mesh)
+            renderer.set_maps(diffuse, glossy, args.projection)
+            image = renderer.render(
+                math.radians(args.yaw), math.radians(args.pitch),
+                material=Material(args.albedo, args.specular, args.f0), exposure=exposure,
+                tonemap=args.tonemap, fov_y_rad=math.radians(args.fov),
+                background=args.background)
+    except moderngl.Error as exc:  # the driver's refusal (out of memory, a limit)
+        text = " ".join(str(exc).split())[:160]
+        raise InputError(f"the GL driver could not render {width}x{height} with "
+                         f"{args.samples} MSAA samples ({text}); try a smaller --size or "
+                         f"--samples") from None
     write_png(out, image)
     print(f"wrote {out} ({width}x{height}, {mesh.name}: {mesh.triangle_count} triangles, "
           f"exposure {exposure:.3g}, {args.tonemap})")

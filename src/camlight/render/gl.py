@@ -279,6 +279,12 @@ class Renderer:
         self.ctx = ctx if ctx is not None else create_context()
         self._own_ctx = ctx is None
         self.samples = int(samples)
+        try:
+            self._check_limits()
+        except BaseException:
+            if self._own_ctx:
+                self.ctx.release()
+            raise
         self._programs = {}
         self._vao = None
         self._buffers = []
@@ -287,6 +293,23 @@ class Renderer:
         self._albedo_texture = self._texture_2d(np.ones((1, 1, 3), np.float32))
         self._fbos = {}
         self.mesh: Mesh | None = None
+
+    def _check_limits(self) -> None:
+        """Refuse what this GL driver cannot do, naming its limit (llvmpipe: 4 MSAA samples,
+        8192 or 16384 pixels a side), before a framebuffer fails with a bare GL error."""
+        info = self.ctx.info
+        renderer = info.get("GL_RENDERER", "this GL driver")
+        side = min(int(info.get("GL_MAX_TEXTURE_SIZE", 16384) or 16384),
+                   int(info.get("GL_MAX_RENDERBUFFER_SIZE", 16384) or 16384))
+        viewport = info.get("GL_MAX_VIEWPORT_DIMS") or (side, side)
+        side = min(side, int(viewport[0]), int(viewport[1]))
+        if self.width > side or self.height > side:
+            raise UsageError(f"--size {self.width}x{self.height}: {renderer} renders at most "
+                             f"{side} pixels a side")
+        max_samples = int(info.get("GL_MAX_SAMPLES", 0) or 0)
+        if self.samples > max_samples:
+            raise UsageError(f"--samples {self.samples}: {renderer} supports at most "
+                             f"{max_samples} MSAA samples")
 
     # -- resources --------------------------------------------------------------------------
     def _texture_2d(self, data: np.ndarray):
