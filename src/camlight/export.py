@@ -472,7 +472,10 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
     done = False
     try:
         tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=path))
-        fill(tmp)
+        try:
+            fill(tmp)
+        except InputError as exc:
+            raise InputError(str(exc).replace(str(tmp), str(path))) from None
         new = sorted((f for f in tmp.iterdir() if f.is_file()),
                      key=lambda f: f.name == marker)  # the marker last
         for file in new:  # io.atomic_write's temporaries are 0600

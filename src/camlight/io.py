@@ -270,7 +270,7 @@ def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], No
             except OSError as exc:
                 raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
             except Exception as exc:  # a codec's own error type (OpenEXR raises RuntimeError)
-                text = str(exc).strip().splitlines()[-1][:160] if str(exc).strip() else \
+                text = " ".join(str(exc).replace(tmp, str(path)).split())[:160] or \
                     type(exc).__name__
                 if os.path.exists(tmp) and _disk_full(tmp):
                     text = "no space left on the device"

@@ -119,6 +119,27 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
     tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=out_dir))
     done = False
     try:
+        _write_files(tmp, out_dir, estimate, frame_linear, exposure, known, sheet_img, summary)
+        written = []
+        for path in sorted(tmp.iterdir()):
+            os.replace(path, out_dir / path.name)
+            written.append(out_dir / path.name)
+        done = True
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            try:
+                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
+            except OSError:
+                pass
+
+
+def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.ndarray,
+                 exposure: float, known: np.ndarray, sheet_img, summary: dict) -> None:
+    """Every file of the folder into `tmp`; an error names the file in `out_dir`."""
+    from .errors import InputError
+    try:
         write_hdr_image(tmp / "angular.exr", estimate.angular.data)
         write_png(tmp / "angular.png", estimate.angular.data, exposure)
         write_png(tmp / "known.png", (known.astype(np.uint8) * 255))
@@ -133,16 +154,5 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
         if sheet_img is not None:
             write_png(tmp / "sheet.png", sheet_img)
         write_json(tmp / "estimate.json", summary)
-        written = []
-        for path in sorted(tmp.iterdir()):
-            os.replace(path, out_dir / path.name)
-            written.append(out_dir / path.name)
-        done = True
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if created and not done:
-            try:
-                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
-            except OSError:
-                pass
+    except InputError as exc:
+        raise InputError(str(exc).replace(str(tmp), str(out_dir))) from None
