@@ -80,8 +80,8 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     def boom(tmp):
         open(tmp, "w").write("partial")
         raise RuntimeError("disk full")
-    with pytest.raises(RuntimeError):
-        io.atomic_write(tmp_path / "out.json", boom)
+    with pytest.raises(InputError, match=r"out.json: cannot be written \(disk full\)"):
+        io.atomic_write(tmp_path / "out.json", boom)  # a codec's error, said as one line
     assert list(tmp_path.iterdir()) == []
 
 

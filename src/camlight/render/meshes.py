@@ -216,6 +216,8 @@ def load_mesh(source: str | os.PathLike) -> Mesh:
         import trimesh
     except ImportError:  # pragma: no cover - trimesh is in the gl extra
         raise InputError("loading mesh files needs trimesh: pip install 'camlight[gl]'") from None
+    if ext == ".stl":
+        _check_stl(path)
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds for a corrupt file
@@ -225,6 +227,31 @@ def load_mesh(source: str | os.PathLike) -> Mesh:
     if ext == ".stl":  # STL stores each triangle on its own: share vertices for smooth normals
         loaded.merge_vertices()
     return _from_trimesh(loaded, path.stem)
+
+
+def _check_stl(path: Path) -> None:
+    """A binary STL holds 84 + 50 n bytes for the n triangles its header states; one that does
+    not, and is no ASCII STL either ("solid ..."), is refused here with what is wrong (trimesh
+    would try it as text and fail on a missing text-encoding module)."""
+    import struct
+
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        head = f.read(84)
+    if len(head) == 84:
+        (count,) = struct.unpack("<I", head[80:84])
+        if size == 84 + 50 * count:
+            return
+    else:
+        count = None
+    if head[:5].lower() == b"solid" and b"\0" not in head[:80]:
+        return  # ASCII STL
+    if count is None:
+        raise InputError(f"{path}: not an STL file ({size} bytes, less than a binary STL's "
+                         "header)")
+    raise InputError(f"{path}: a binary STL whose header states {count} triangles "
+                     f"({84 + 50 * count} bytes) but the file holds {size} bytes: truncated or "
+                     "corrupt")
 
 
 def _from_trimesh(tm, name: str) -> Mesh:
