@@ -41,9 +41,10 @@ TARGETS = {"fast_ms": 2.0, "fast_maps_only_ms": 0.5, "speedup_vs_mc": 20.0,
 
 
 def _default_envmaps() -> Path | None:
-    """../shared/data/envmaps beside a source checkout, if it is there."""
+    """The repository's own test panoramas (tests/data/envmaps) in a source checkout, if it is
+    one; None otherwise (an installed package: the demo panorama)."""
     root = Path(__file__).resolve().parents[3]
-    folder = root.parent / "shared" / "data" / "envmaps"
+    folder = root / "tests" / "data" / "envmaps"
     return folder if folder.is_dir() else None
 
 
@@ -59,8 +60,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", metavar="FILE", help="also write the figures to FILE (JSON)")
     p.add_argument("--envmaps", metavar="DIR", default=None,
                    help="folder of .exr/.hdr lat-long panoramas for the accuracy check "
-                        "(default: ../shared/data/envmaps beside a checkout, else the demo "
-                        "panorama)")
+                        "(default: the repository's tests/data/envmaps in a source checkout, "
+                        "else the demo panorama)")
     p.add_argument("--panoramas", type=positive_int, default=None, metavar="K",
                    help="check only the first K panoramas (default all)")
     p.add_argument("--picture", metavar="PNG", default=None,
