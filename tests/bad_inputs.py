@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ALLOWED_CODES", "BASE", "EXTRA", "cases", "make_corpus", "make_output_folder", "problems",
-           "snapshot"]
+__all__ = ["ALLOWED_CODES", "BASE", "EXTRA", "cases", "make_corpus", "make_output_folder",
+           "problems", "run_in_process", "snapshot"]
 
 
 # -- the files -------------------------------------------------------------------------------
@@ -62,8 +62,6 @@ def _encode(ext: str, image: np.ndarray) -> bytes:
 
 def make_corpus(folder: Path) -> Path:
     """Write the bad inputs (and the few good ones the cases need) into `folder`."""
-    import cv2
-
     c = Path(folder)
     c.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(10)
@@ -499,7 +497,7 @@ def run_in_process(argv: list[str]) -> tuple[object, BaseException | None]:
         return None, exc
 
 
-def _tally(only: str = "", limit_s: int = 30) -> None:  # pragma: no cover - `python tests/bad_inputs.py`
+def _tally(only: str = "", limit_s: int = 30) -> None:  # pragma: no cover - a script
     """Run every case here, print one line per case and the counts per category (the figures of
     the issue's closing note). Each case runs in a fresh temporary folder, in this process."""
     import collections

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from bad_inputs import ALLOWED_CODES, cases, make_corpus, make_output_folder, problems, run_in_process, snapshot
+from bad_inputs import (ALLOWED_CODES, cases, make_corpus, make_output_folder, problems,
+                        run_in_process, snapshot)
 
 CASES = cases()
 

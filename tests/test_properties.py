@@ -210,9 +210,8 @@ def test_config_files_give_valid_options_or_one_camlight_error(tmp_path, table, 
             return str(v)
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     path = tmp_path / "camera.toml"
-    path.write_bytes("".join(f"{k} = {toml(v)}\n" for k, v in table.items()).encode("utf-8",
-                                                                                     "surrogatepass")
-                     + junk)
+    text = "".join(f"{k} = {toml(v)}\n" for k, v in table.items())
+    path.write_bytes(text.encode("utf-8", "surrogatepass") + junk)
     config = _camlight_parse(load_config, path)
     if config is None:
         return
