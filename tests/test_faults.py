@@ -151,7 +151,8 @@ def test_a_full_disk_leaves_the_old_outputs_intact(tmp_path, command):
     write_hdr_image(pano, np.random.default_rng(2).random((64, 128, 3)).astype(np.float32) + .1)
     out = tmp_path / "out"
     out.mkdir()
-    argv = {"convert": ["convert", frame, "--fov", "62x48", "--out", out],
+    argv = {"convert": ["convert", frame, "--fov", "62x48", "--size", "8", "--angular-size",
+                        "96", "--out", out],
             "combine": ["combine", pano, pano, "--out", out / "diffuse.exr"],
             "export": ["export", pano, "--format", "latlong", "--out", out / "diffuse.exr"],
             "export-folder": ["export", pano, "--format", "cube-faces", "--size", "128",

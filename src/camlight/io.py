@@ -416,7 +416,8 @@ def write_hdr_image(path: str | os.PathLike, rgb: np.ndarray) -> Path:
     if ext == ".hdr":
         def write(tmp: str) -> None:
             if not cv2.imwrite(tmp, cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
-                raise InputError(f"{path}: OpenCV could not write the .hdr file")
+                raise InputError(f"{path}: cannot be written (OpenCV could not write the .hdr "
+                                 "file: a full disk?)")
         return atomic_write(path, write)
     raise UsageError(f"{path}: expected an .exr or .hdr file name, got {ext or 'no extension'!r}")
 
@@ -436,7 +437,8 @@ def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None
 
     def write(tmp: str) -> None:
         if not cv2.imwrite(tmp, bgr):
-            raise InputError(f"{path}: OpenCV could not write the PNG file")
+            raise InputError(f"{path}: cannot be written (OpenCV could not write the PNG "
+                             "file: a full disk?)")
     if not atomic:
         write(str(path))
         return Path(path)
