@@ -195,6 +195,22 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
              {"{C}/panoramas": ("no_panoramas", "one_bad_panorama", "nan_panorama",
                                 "missing_folder", "good.exr")}),
     "bench": (["--frames", "1", "--envmaps", "{C}/no_panoramas"], {}),
+    # commands on their way in from other branches (their command lines as of this writing;
+    # a table for a command that is not registered is not used)
+    "capture": (["--source", "{C}/good.png", "--frames", "1", "--out", "{OUT}/room.exr",
+                 "--quiet"], {"{C}/good.png": BAD_FRAMES}),
+    "merge-hdr": (["{C}/good.png", "{C}/good.png", "--ev", "0,1", "--out", "{OUT}/diffuse.exr"],
+                  {"{C}/good.png": BAD_IMAGES}),
+    "calibrate-response": (["{C}/good.png", "{C}/good.png", "{C}/good.png", "--ev", "0,1,2",
+                            "--out", "{OUT}/estimate.json"], {"{C}/good.png": BAD_IMAGES}),
+    "serve": (["--source", "{C}/good.png", "--port", "0", "--snapshots", "{OUT}"],
+              {"{C}/good.png": BAD_FRAMES}),
+    "help": (["conventions"], {}),
+    "dataset": (["{C}/panoramas", "--out", "{OUT}"],
+                {"{C}/panoramas": ("no_panoramas", "one_bad_panorama", "nan_panorama",
+                                   "missing_folder", "good.png")}),
+    "batch": (["convert-map", "{C}/good.exr", "--out", "{OUT}", "--to", "angular"],
+              {"{C}/good.exr": BAD_MAPS}),
 }
 
 #: explicit cases: the semantic limits no option type states
@@ -360,6 +376,9 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("json-is-folder", ["--frames", "1", "--json", "{OUT}/sub"]),
         ("envmaps-missing", ["--frames", "1", "--envmaps", "{C}/missing_folder"]),
     ],
+    "help": [("unknown-topic", ["no-such-topic"])],
+    "serve": [("port-negative", ["--source", "{C}/good.png", "--port", "-1"]),
+              ("port-huge", ["--source", "{C}/good.png", "--port", "70000"])],
 }
 
 #: impossible values for every option of these argparse types (however a new command uses them)

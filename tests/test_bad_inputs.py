@@ -4,12 +4,17 @@ folder and the folder around them left exactly as they were."""
 
 from __future__ import annotations
 
+import signal
+
 import pytest
 
 from bad_inputs import (ALLOWED_CODES, cases, make_corpus, make_output_folder, problems,
                         run_in_process, snapshot)
 
 CASES = cases()
+#: seconds a case may take (each is refused in well under one; the alarm only keeps a hang from
+#: stopping the suite)
+LIMIT_S = 60
 
 
 @pytest.fixture(scope="session")
@@ -40,7 +45,16 @@ def test_bad_input_is_refused_cleanly(command, case_id, argv, corpus, tmp_path, 
     words = [w.replace("{C}", str(corpus)).replace("{OUT}", str(out)) for w in argv]
     before = snapshot(tmp_path)
     capfd.readouterr()
-    code, escaped = run_in_process([command, *words])
+
+    def too_long(signum, frame):  # a bad input taken for a good one may run for ever
+        raise TimeoutError(f"still running after {LIMIT_S} s: the bad input was accepted")
+    previous = signal.signal(signal.SIGALRM, too_long)
+    signal.alarm(LIMIT_S)
+    try:
+        code, escaped = run_in_process([command, *words])
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
     captured = capfd.readouterr()
     found = problems(code, captured.err, escaped, before, snapshot(tmp_path),
                      (1, 2) + ALLOWED_CODES.get((command, case_id), ()))
