@@ -576,7 +576,8 @@ def _tally(only: str = "", limit_s: int = 30) -> None:  # pragma: no cover - a s
                   + (f" | {err.strip().splitlines()[-1][:150] if err.strip() else ''}"
                      if found else ""), flush=True)
             os.chdir(top)
-    print(f"\n{len(all_cases)} cases; " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
+    print(f"\n{len(all_cases)} cases; "
+          + (", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) or "no problems"))
 
 
 if __name__ == "__main__":  # pragma: no cover
