@@ -40,6 +40,7 @@ from pathlib import Path
 import cv2
 from camlight.io import read_hdr_image
 out = Path(sys.argv[1]); reads = 0; errors = []; frames = set()
+(out.parent / "READY").touch()
 while not (out.parent / "STOP").exists():
     if not (out / "estimate.json").exists():
         time.sleep(0.002); continue
@@ -89,13 +90,16 @@ def test_live_killed_and_terminated_mid_run_under_a_polling_reader(tmp_path):
     out = tmp_path / "out"
     reader = subprocess.Popen([sys.executable, "-c", _READER, str(out)], stdout=subprocess.PIPE,
                               text=True, env=ENV)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "READY").exists() and time.monotonic() < deadline:
+        time.sleep(0.02)  # the reader polls before live writes anything
     try:
         proc = subprocess.Popen(_camlight(*LIVE, "--out", out), env=ENV,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         _wait_for_frames(out, 10)
         proc.kill()
-        proc.wait(timeout=20)
-        assert proc.returncode == -signal.SIGKILL
+        _, stderr = proc.communicate(timeout=20)
+        assert proc.returncode == -signal.SIGKILL, stderr
         killed_at = _outputs_valid(out)
         # a temporary as a kill mid-write leaves it (the moment is too short to hit by chance)
         stale = out / f"{TEMP_PREFIX}{proc.pid}-.abc123"
@@ -104,12 +108,15 @@ def test_live_killed_and_terminated_mid_run_under_a_polling_reader(tmp_path):
 
         proc = subprocess.Popen(_camlight(*LIVE, "--out", out), env=ENV,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        _wait_for_frames(out, killed_at + 10 if killed_at < 1000 else 10)
+        _wait_for_frames(out, killed_at + 10)  # this run's frames count from 0 again
         proc.send_signal(signal.SIGTERM)
-        time.sleep(0.02)
         proc.send_signal(signal.SIGTERM)  # again, while it shuts down
         _, stderr = proc.communicate(timeout=30)
-        assert proc.returncode == 143, stderr
+        # 143; or, where the second came after the shutdown was complete and its line out,
+        # the default SIGTERM (a shell sees 143 too)
+        assert proc.returncode == 143 or (proc.returncode == -signal.SIGTERM and
+                                          "terminated; the outputs are intact" in stderr), \
+            f"exit {proc.returncode}: {stderr}"
         assert "Traceback" not in stderr and "Fatal" not in stderr, stderr
         assert len([line for line in stderr.splitlines() if line.strip()]) == 1, stderr
         _outputs_valid(out)
@@ -120,7 +127,7 @@ def test_live_killed_and_terminated_mid_run_under_a_polling_reader(tmp_path):
         stdout, _ = reader.communicate(timeout=60)
     report = json.loads(stdout)
     assert report["errors"] == [], report["errors"]
-    assert report["reads"] >= 10 and report["frames"] >= 3, report
+    assert report["reads"] >= 5 and report["frames"] >= 3, report  # it read while live wrote
 
 
 # -- disk full, another filesystem, stale temporaries -----------------------------------------

@@ -153,7 +153,7 @@ def _preview_window():
 
 
 def run(args) -> int:
-    from ..live import EXIT_TERMINATED, LiveOptions, run_live
+    from ..live import LiveOptions, run_live
     from ..pipeline import Pipeline
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
 
@@ -210,14 +210,29 @@ def run(args) -> int:
         previous = {sig: signal.signal(sig, on_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             result = run_live(source, pipeline, options, hook=hook, preview=preview)
+        except BaseException:
+            _restore(previous)
+            raise
         finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
             if preview is not None:
                 preview.close()
     except BaseException:
         source.close()
         raise
+    try:  # a signal now, until the summary is out, is noted too (it would cut the line off)
+        return _finish(result, terminated, options, say, err)
+    finally:
+        _restore(previous)
+
+
+def _restore(handlers: dict) -> None:
+    for sig, handler in handlers.items():
+        signal.signal(sig, handler)
+
+
+def _finish(result, terminated: list, options, say, err) -> int:
+    """The run's summary line and exit code (143 when SIGTERM stopped it)."""
+    from ..live import EXIT_TERMINATED
     if terminated and terminated[0] == signal.SIGTERM and result.reason == "interrupted":
         result.reason, result.exit_code = "terminated", EXIT_TERMINATED
         result.message = "terminated; the outputs are intact"
