@@ -18,7 +18,7 @@ __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
 COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
-            "eval", "bench")
+            "eval", "bench", "merge_hdr", "calibrate_response")
 
 
 #: the largest count (frames, samples, lights, levels) the commands accept: 2^31 - 1
