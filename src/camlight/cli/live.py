@@ -254,7 +254,7 @@ def run(args) -> int:
         source.close()
         raise
     try:  # a signal now, until the summary is out, is noted too (it would cut the line off)
-        return _finish(result, terminated, options, say, err)
+        return _finish(result, terminated, say, err, source if bracket is not None else None)
     finally:
         _restore(previous)
 
@@ -264,8 +264,9 @@ def _restore(handlers: dict) -> None:
         signal.signal(sig, handler)
 
 
-def _finish(result, terminated: list, options, say, err) -> int:
-    """The run's summary line and exit code (143 when SIGTERM stopped it)."""
+def _finish(result, terminated: list, say, err, bracketed=None) -> int:
+    """The run's summary line and exit code (143 when SIGTERM stopped it); `bracketed`: the
+    BracketedSource of a --bracket run, for its figures."""
     from ..live import EXIT_TERMINATED
     if terminated and terminated[0] == signal.SIGTERM and result.reason == "interrupted":
         result.reason, result.exit_code = "terminated", EXIT_TERMINATED
@@ -273,7 +274,8 @@ def _finish(result, terminated: list, options, say, err) -> int:
     summary = (f"{result.frames} frames in {result.elapsed_s:.2f} s ({result.fps:.1f} fps), "
                f"latency median {result.latency_ms(50):.1f} ms, p95 {result.latency_ms(95):.1f} "
                f"ms, dropped {result.dropped}")
-    if bracket is not None and not getattr(source, "ldr", True) and source.cycle_s:
+    source = bracketed
+    if source is not None and not getattr(source, "ldr", True) and source.cycle_s:
         n = len(source.ev)
         gains = ", ".join(f"{g:.4g}" for g in source.gains.mean(axis=1))
         summary += (f"; bracketing: {n} frames per HDR frame ({n * result.fps:.1f} camera "
