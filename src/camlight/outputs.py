@@ -1,8 +1,10 @@
 """Writing an estimate as a folder of standard files, all or nothing.
 
-Everything is computed in memory first, written into a temporary folder beside the target, and
-only then moved into place file by file (each move atomic). A failure before the move leaves the
-target untouched; a reader polling the folder never sees a half-written file.
+Everything is computed in memory first, written into a temporary folder inside the target (so
+that the moves stay on the target's own filesystem: a mount point, a Docker volume, a symlink to
+a USB disk), and only then moved into place file by file (each move atomic). A failure before the
+move leaves the target untouched; a reader polling the folder never sees a half-written file.
+Temporaries that a killed run left behind are removed by the next run.
 
 Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
 glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
@@ -23,20 +25,25 @@ import numpy as np
 from .colour import auto_exposure, to_preview
 from .coverage import camera_coverage, cone_seen_fraction
 from .envmap import EnvMap
-from .io import write_hdr_image, write_json, write_png
+from .io import clean_stale_temporaries, temp_prefix, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .projections import get_projection
 from .render import render_sphere
 from .render.labels import draw_label
 
-__all__ = ["CAMERA_IMAGE_FILES", "SHEET_LABELS", "estimate_summary", "known_mask", "make_sheet",
-           "write_estimate"]
+__all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "SHEET_LABELS", "estimate_summary",
+           "known_mask", "make_sheet", "write_estimate"]
 
 PANEL = 256
 
 #: the sheet's panels, left to right, one letter each
 SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glossy",
                 "(e) diffuse sphere", "(f) glossy sphere", "(g) filled radiance")
+
+#: the files `write_estimate` writes into its folder
+ESTIMATE_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
+                  "glossy.exr", "glossy.png", "alpha.exr", "alpha.png", "radiance.exr",
+                  "radiance.png", "frame.png", "sheet.png", "estimate.json")
 
 
 def estimate_summary(estimate: Estimate) -> dict:
@@ -174,8 +181,37 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
     sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
         if sheet and camera_images else None
 
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    if out_dir.exists() and not out_dir.is_dir():
+        from .errors import InputError
+        raise InputError(f"{out_dir}: exists and is not a folder")
+    created = not out_dir.exists()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    clean_stale_temporaries(out_dir)
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=out_dir))
+    done = False
+    try:
+        _write_files(tmp, out_dir, estimate, frame_linear, exposure, sheet_img, summary,
+                     camera_images, radiance)
+        written = []
+        for path in sorted(tmp.iterdir()):
+            os.replace(path, out_dir / path.name)
+            written.append(out_dir / path.name)
+        done = True
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            try:
+                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
+            except OSError:
+                pass
+
+
+def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.ndarray,
+                 exposure: float, sheet_img, summary: dict, camera_images: bool,
+                 radiance: EnvMap | None) -> None:
+    """Every file of the folder into `tmp`; an error names the file in `out_dir`."""
+    from .errors import InputError
     try:
         if camera_images:
             write_hdr_image(tmp / "angular.exr", estimate.angular.data)
@@ -195,11 +231,5 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
             write_hdr_image(tmp / "radiance.exr", radiance.data)
             write_png(tmp / "radiance.png", radiance.data, exposure)
         write_json(tmp / "estimate.json", summary)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
-        for path in sorted(tmp.iterdir()):
-            os.replace(path, out_dir / path.name)
-            written.append(out_dir / path.name)
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    except InputError as exc:
+        raise InputError(str(exc).replace(str(tmp), str(out_dir))) from None

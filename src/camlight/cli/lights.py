@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -13,9 +14,9 @@ from ..colour import LUMA_WEIGHTS
 from ..combine import load_envmap
 from ..errors import UsageError
 from ..export import LUX_PER_UNIT, gltf_document, write_gltf
-from ..io import write_json, write_png
+from ..io import atomic_write_all, json_text, write_png
 from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
-from . import finite_float, positive_int, write_json_stdout
+from . import finite_float, positive_int
 from ._maps import add_projection_argument
 
 
@@ -54,6 +55,7 @@ def add_parser(subparsers) -> None:
                         "wants; --for sets the engine's)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
+    p.set_defaults(inputs=("map",))
     p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"},
                    stdout_outputs=("json",), func=run)
 
@@ -98,20 +100,25 @@ def run(args: argparse.Namespace) -> int:
         print(f"dominant light: {100 * seen:.0f}% of its cone seen by the camera"
               f"{'' if seen >= 0.5 else '; the rest is the fill of unseen directions'}",
               file=summary)
-    if args.json == "-":
-        write_json_stdout(record)
-    elif args.json:
-        write_json(args.json, record)
-        print(f"wrote {args.json}", file=sys.stderr)
+    # every file's bytes first, then all written together: a failure leaves none behind
+    files = []
+    if args.json and args.json != "-":
+        text = json_text(record, args.json) + "\n"
+        files.append((args.json, lambda tmp, t=text: Path(tmp).write_text(t)))
     if args.gltf:
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
             "camlight": {"dominant": dom.to_dict(), "ambient_sh": design.ambient_sh.tolist(),
                          "lux_per_unit": args.lux_per_unit}})
-        write_gltf(args.gltf, doc)
-        print(f"wrote {args.gltf}", file=sys.stderr)
+        json_text(doc, args.gltf)  # no NaN or Infinity (an overflowing --lux-per-unit)
+        files.append((args.gltf, lambda tmp, d=doc: write_gltf(tmp, d, atomic=False)))
     if args.preview:
-        write_png(args.preview, lights_preview(to_latlong(envmap), design))
-        print(f"wrote {args.preview}", file=sys.stderr)
+        picture = lights_preview(to_latlong(envmap), design)
+        files.append((args.preview, lambda tmp, a=picture: write_png(tmp, a, atomic=False)))
+    if args.json == "-":
+        print(json_text(record))
+    atomic_write_all(files)
+    for path, _ in files:
+        print(f"wrote {path}", file=sys.stderr)
     return 0
 
 

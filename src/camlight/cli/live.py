@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import signal
 import sys
 import time
@@ -11,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
-from . import finite_float, positive_int
+from . import error_stream, finite_float, output_path, positive_int
 from ._common import add_fov_diagonal_argument, add_pipeline_arguments, \
     fov_deg_from_diagonal, settings_from_args
 
@@ -74,7 +73,8 @@ def add_parser(subparsers) -> None:
                      help="simulated webcam: Gaussian sensor noise in encoded units (0..1)")
 
     out = p.add_argument_group("output")
-    out.add_argument("-o", "--out", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("-o", "--out", type=output_path, metavar="DIR",
+                     help="write the latest maps here")
     out.add_argument("--keep-frames", action="store_true",
                      help="also write the camera's images into DIR (frame.png, angular.exr/.png:"
                           " the frame and the virtual mirror ball). Off by default: a webcam "
@@ -108,12 +108,13 @@ def add_parser(subparsers) -> None:
                      help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
+    p.set_defaults(inputs=("source", "add_map"))
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
 def _source_options(args, config: dict):
     from ..camera import parse_fov
-    from ..sources import SourceOptions, options_from_config, parse_resolution
+    from ..sources import SourceOptions, check_fps, options_from_config, parse_resolution
 
     fields = options_from_config(config)
     if args.fov is not None:
@@ -128,9 +129,9 @@ def _source_options(args, config: dict):
         if getattr(args, name) is not None:
             fields[f"{name}_deg"] = getattr(args, name)
     fps = fields.get("fps")
-    if fps is not None and not (math.isfinite(fps) and fps > 0):
-        where = "--fps" if args.fps is not None else f"fps in {config.get('_path', 'the config')}"
-        raise UsageError(f"{where}: expected a rate > 0, got {fps:g}")
+    if fps is not None:
+        check_fps(fps, "--fps" if args.fps is not None
+                  else f"fps in {config.get('_path', 'the config')}")
     if args.sim_noise < 0:
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
@@ -185,7 +186,7 @@ def _preview_window():
 
 
 def run(args) -> int:
-    from ..live import EXIT_TERMINATED, LiveOptions, run_live
+    from ..live import LiveOptions, run_live
     from ..pipeline import Pipeline
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
 
@@ -202,13 +203,9 @@ def run(args) -> int:
     settings = settings_from_args(args)
     hook = _addition(args, settings)
     bracket, response = _bracket_options(args, config)
-    err = sys.stderr
+    err = error_stream()  # errors and warnings: stderr even under --quiet
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
-    if source_options.fov_deg is None and args.fov_diagonal is None:
-        say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
-            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
-            f"'camlight help live' for yours")
     source = open_source(spec, source_options, loop=args.loop)
     if bracket is not None:
         from ..bracketing import BracketedSource
@@ -220,6 +217,11 @@ def run(args) -> int:
             source.close()
             raise
     try:  # run_live closes the source; before it, an error must close it here
+        # notes once the source is open: an error opening it is the one line on stderr
+        if source_options.fov_deg is None and args.fov_diagonal is None:
+            say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
+                f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
+                f"'camlight help live' for yours")
         for note in source.notes:
             say(note)
         if args.fov_diagonal is not None:
@@ -244,27 +246,49 @@ def run(args) -> int:
             f"{'; writing ' + str(args.out) if args.out else ''}")
         terminated = []
 
-        def on_term(signum, frame):
+        def on_stop(signum, frame):
+            """The first SIGTERM or Ctrl-C stops the loop (the pending outputs are written);
+            one during that shutdown is noted, not raised: it would abort the writing."""
+            first = not terminated
             terminated.append(signum)
-            raise KeyboardInterrupt
+            if first:
+                raise KeyboardInterrupt
 
-        previous = signal.signal(signal.SIGTERM, on_term)
+        previous = {sig: signal.signal(sig, on_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             result = run_live(source, pipeline, options, hook=hook, preview=preview)
+        except BaseException:
+            _restore(previous)
+            raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
             if preview is not None:
                 preview.close()
     except BaseException:
         source.close()
         raise
-    if terminated and result.reason == "interrupted":
+    try:  # a signal now, until the summary is out, is noted too (it would cut the line off)
+        return _finish(result, terminated, say, err, source if bracket is not None else None)
+    finally:
+        _restore(previous)
+
+
+def _restore(handlers: dict) -> None:
+    for sig, handler in handlers.items():
+        signal.signal(sig, handler)
+
+
+def _finish(result, terminated: list, say, err, bracketed=None) -> int:
+    """The run's summary line and exit code (143 when SIGTERM stopped it); `bracketed`: the
+    BracketedSource of a --bracket run, for its figures."""
+    from ..live import EXIT_TERMINATED
+    if terminated and terminated[0] == signal.SIGTERM and result.reason == "interrupted":
         result.reason, result.exit_code = "terminated", EXIT_TERMINATED
         result.message = "terminated; the outputs are intact"
     summary = (f"{result.frames} frames in {result.elapsed_s:.2f} s ({result.fps:.1f} fps), "
                f"latency median {result.latency_ms(50):.1f} ms, p95 {result.latency_ms(95):.1f} "
                f"ms, dropped {result.dropped}")
-    if bracket is not None and not getattr(source, "ldr", True) and source.cycle_s:
+    source = bracketed
+    if source is not None and not getattr(source, "ldr", True) and source.cycle_s:
         n = len(source.ev)
         gains = ", ".join(f"{g:.4g}" for g in source.gains.mean(axis=1))
         summary += (f"; bracketing: {n} frames per HDR frame ({n * result.fps:.1f} camera "

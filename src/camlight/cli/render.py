@@ -149,17 +149,24 @@ def run(args) -> int:
         diffuse = EnvMap(diffuse, "angular").convert("cube", face).data
         glossy = EnvMap(glossy, "angular").convert("cube", face).data
     width, height = args.size
-    with Renderer(width, height, samples=args.samples) as renderer:
-        renderer.set_mesh(mesh)
-        renderer.set_maps(diffuse, glossy, args.projection)
-        view = dict(material=Material(args.albedo, args.specular, args.f0),
-                    fov_y_rad=math.radians(args.fov), background=args.background)
-        if out.suffix.lower() == ".exr":
-            image, _ = renderer.render_linear(math.radians(args.yaw), math.radians(args.pitch),
-                                              **view)
-        else:
-            image = renderer.render(math.radians(args.yaw), math.radians(args.pitch),
-                                    exposure=exposure, tonemap=args.tonemap, **view)
+    import moderngl
+    try:
+        with Renderer(width, height, samples=args.samples) as renderer:
+            renderer.set_mesh(mesh)
+            renderer.set_maps(diffuse, glossy, args.projection)
+            view = dict(material=Material(args.albedo, args.specular, args.f0),
+                        fov_y_rad=math.radians(args.fov), background=args.background)
+            if out.suffix.lower() == ".exr":
+                image, _ = renderer.render_linear(math.radians(args.yaw),
+                                                  math.radians(args.pitch), **view)
+            else:
+                image = renderer.render(math.radians(args.yaw), math.radians(args.pitch),
+                                        exposure=exposure, tonemap=args.tonemap, **view)
+    except moderngl.Error as exc:  # the driver's refusal (out of memory, a limit)
+        text = " ".join(str(exc).split())[:160]
+        raise InputError(f"the GL driver could not render {width}x{height} with "
+                         f"{args.samples} MSAA samples ({text}); try a smaller --size or "
+                         f"--samples") from None
     if out.suffix.lower() == ".exr":
         write_hdr_image(out, image)
         how = "linear radiance, no exposure or tone mapping"

@@ -53,8 +53,9 @@ def add_parser(subparsers) -> None:
                    help="frame rate to ask for (cameras, the simulation; default 30)")
     p.add_argument("--smooth", type=finite_float, default=0.1, metavar="SECONDS",
                    help="smoothing half-life in seconds (default 0.1; 0 = off)")
-    p.add_argument("--snapshots", type=Path, default=None, metavar="DIR",
-                   help="folder POST /snapshot writes estimate folders into (default: off)")
+    p.add_argument("-o", "--out", "--snapshots", dest="snapshots", type=Path, default=None,
+                   metavar="DIR", help="folder POST /snapshot writes estimate folders into "
+                                       "(default: off)")
     p.add_argument("--loop", action="store_true", help="loop a video file")
     add_pipeline_arguments(p)
     p.set_defaults(outputs={"snapshots": "folder"}, func=run)
