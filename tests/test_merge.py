@@ -116,3 +116,17 @@ def test_accumulator_equals_the_bracket_merge_and_keeps_what_it_never_saw_at_zer
     assert np.all(rad[:, 1] == 0) and acc.seen.reshape(-1, 2)[:, 0].all()
     assert not acc.seen.reshape(-1, 2)[:, 1].any()
     np.testing.assert_array_equal(acc.clipped.reshape(-1, 2)[:, 0], merged.clipped.ravel())
+
+
+def test_radiance_at_is_the_map_read_at_those_samples(hdr_scene, rng):
+    gains = 2.0 ** np.array([-6.0, 0.0])
+    acc = RadianceAccumulator(hdr_scene.shape[:2] + (2,))
+    n = hdr_scene.shape[0] * hdr_scene.shape[1]
+    for g in gains:
+        acc.add(np.arange(n) * 2, encode(hdr_scene, g, rng).reshape(-1, 3), g)
+    acc.add(np.arange(n) * 2 + 1, encode(hdr_scene, 64.0, rng).reshape(-1, 3), 64.0)
+    pick = rng.choice(2 * n, size=500, replace=False)  # merged, clipped-only and bound samples
+    rad, w = acc.radiance_at(pick)
+    np.testing.assert_array_equal(rad, acc.radiance.reshape(-1, 3)[pick])
+    np.testing.assert_array_equal(w, acc.weight.reshape(-1, 3)[pick])
+    assert acc.clipped.reshape(-1)[pick].any() and (w == 0).any() and (w > 0).any()

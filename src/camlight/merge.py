@@ -268,6 +268,18 @@ class RadianceAccumulator:
         """(*shape) bool: seen, and some channel clipped every time (its value is a floor)."""
         return ((self._den <= 0) & (self._bound > 0)).any(axis=-1).reshape(self.shape)
 
+    def radiance_at(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(radiance (k, 3) float32, weight (k, 3) float32) at the flat sample indices `index`
+        (k,): what `radiance` and `weight` hold there, without building the whole map (a room
+        capture compares every frame with the few thousand samples it overlaps)."""
+        idx = np.asarray(index, np.intp).ravel()
+        num, den = self._num[idx], self._den[idx]
+        out = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
+        none = (den <= 0) & self._seen[idx, None]
+        out = np.where(none, np.where(self._bound[idx] > 0, self._bound[idx], self._dark[idx]),
+                       out)
+        return out.astype(np.float32), den.astype(np.float32)
+
     @property
     def radiance(self) -> np.ndarray:
         """(*shape, 3) float32 merged radiance in the reference's units; 0 where never seen."""
