@@ -17,7 +17,7 @@ from ..errors import CamlightError
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
-COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
+COMMANDS = ("demo", "convert", "convert_map", "live", "capture", "render", "lights", "combine", "export",
             "eval", "bench")
 
 

@@ -51,6 +51,12 @@ def add_parser(subparsers) -> None:
                         "independent of the filters under test; or a registered one, e.g. fast)")
     p.add_argument("--exponent", type=finite_float, default=32.0,
                    help="Phong exponent of the glossy lobe (default 32)")
+    p.add_argument("--sweep", action="store_true",
+                   help="instead, score the room capture: a simulated 10 s sweep of each "
+                        "panorama, captured from its frames alone, then the home view lit from "
+                        "the room against the single-frame prior (docs/room-capture.md)")
+    p.add_argument("--sweep-seconds", type=finite_float, default=10.0, metavar="S",
+                   help="length of the simulated sweep at 30 frames/s (default 10)")
     p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file"}, func=run)
 
 
@@ -110,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
     for f in files:  # every file readable before minutes of work, not after
         ev.load_panorama(f)
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
+    if args.sweep:
+        from .eval_sweep import run_sweep
+        return run_sweep(args, files, settings)
     if args.fit_prior:
         out = Path(args.fit_prior)
         if out.suffix != ".npz":

@@ -1,0 +1,144 @@
+"""`camlight capture --source SRC --out ROOM.exr`: sweep the webcam once, keep the whole room
+(docs/room-capture.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UsageError
+from . import finite_float, positive_int
+
+_EPILOG = """\
+How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
+sit), then turn slowly left and right while nodding up to the ceiling and down, and come back
+home; 10-30 s. Pivot about the lens, do not walk.
+
+Writes ROOM.exr (lat-long, linear, the home pose's world frame, the home frame's exposure),
+ROOM.json (camera, per-frame rotation and gain, frames used/skipped, coverage) and
+ROOM.coverage.png (white: seen), all or nothing. Then: camlight live --room ROOM.exr.
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "capture", help="sweep the webcam around the room once: a full-sphere HDR room map",
+        description="Register every frame of a sweep (rotation from the video alone), merge "
+                    "the frames into an HDR lat-long room map despite the auto exposure, and "
+                    "fill what was never seen with the learned prior.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
+                   "sim:PANORAMA (default: the config file's)")
+    p.add_argument("--config", type=Path, help="camera config file (TOML), as for live")
+    p.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48)")
+    p.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
+                   help="the feed is mirrored (a selfie view)")
+    p.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
+                   help="camera model (default pinhole)")
+    p.add_argument("--resolution", help="camera resolution to ask for, WxH")
+    p.add_argument("--fps", type=finite_float, help="camera frame rate to ask for")
+    p.add_argument("--seconds", type=finite_float, default=None, metavar="S",
+                   help="stop after S seconds of the source's time (default: until it ends, "
+                        "or 30 s for a camera)")
+    p.add_argument("--frames", type=positive_int, default=None, metavar="N",
+                   help="stop after N frames")
+    p.add_argument("--rows", type=positive_int, default=128,
+                   help="rows of the lat-long room map (default 128: 256x128, 1.4 deg a pixel)")
+    p.add_argument("--preview", action="store_true",
+                   help="show the frame and the room map filling in (needs camlight[gl])")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
+    p.add_argument("--out", "-o", required=True, metavar="ROOM.exr",
+                   help="the room map; ROOM.json and ROOM.coverage.png go beside it")
+    p.set_defaults(outputs={"out": "file"}, func=run, widen=None, yaw=None, pitch=None,
+                   exposure_lock=None, sim_turn=10.0, sim_noise=0.0, seed=None)
+
+
+def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linear):
+    """8-bit codes of the source's frames until it ends or a limit is reached."""
+    first = None
+    n = 0
+    while True:
+        frame = source.read()
+        if frame is None:
+            return
+        if first is None:
+            first = frame.time_s
+        if limit_s is not None and frame.time_s - first > limit_s:
+            return
+        yield codes_from_linear(frame.linear)
+        n += 1
+        if limit_n is not None and n >= limit_n:
+            return
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..room.capture import capture_room, codes_from_linear
+    from ..sources import DEFAULT_FOV_DEG, load_config, open_source
+    from .live import _preview_window, _source_options
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".exr":
+        raise UsageError(f"--out: a room map is written as .exr, got {out}")
+    if args.seconds is not None and not args.seconds > 0:
+        raise UsageError(f"--seconds: expected a duration > 0, got {args.seconds:g}")
+    config = load_config(args.config)
+    spec = args.source if args.source is not None else config.get("source")
+    if spec is None:
+        raise UsageError("--source is required (a camera index, a video, an image glob or "
+                         "sim:PANORAMA), or set `source` in the config file")
+    options = _source_options(args, config)
+    err = sys.stderr
+    say = (lambda text: None) if args.quiet else \
+        (lambda text: print(f"camlight capture: {text}", file=err))
+    if options.fov_deg is None:
+        say(f"no --fov given: assuming {DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a "
+            "common webcam's")
+    source = open_source(spec, options)
+    preview = None
+    try:
+        camera = options.camera(source.width, source.height)
+        limit_s = args.seconds
+        if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
+                                                                        "sim"):
+            limit_s = 30.0
+        preview = _preview_window() if args.preview else None
+        say(f"{source.describe()}: {source.width}x{source.height}; sweep slowly left and right "
+            "while nodding up and down, then come back home")
+        started = time.perf_counter()
+        last = [0.0]
+
+        def progress(p, acc):
+            now = time.perf_counter()
+            if preview is not None:
+                from ..colour import auto_exposure, to_preview
+                rad = acc.merge.radiance
+                preview.update(None, angular_map=to_preview(rad, auto_exposure(rad, 0.3)))
+                preview.set_status(f"{100 * p.coverage_sphere:.0f}% of the sphere")
+                if preview.poll() is None:
+                    raise KeyboardInterrupt
+            if not args.quiet and (now - last[0] > 0.25 or p.status == "skipped"):
+                last[0] = now
+                err.write(f"\rcamlight capture: frame {p.frame}, registered {p.registered}, "
+                          f"skipped {p.skipped}; seen {100 * p.coverage_sphere:4.1f}% of the "
+                          f"sphere, {100 * p.coverage_view_diffuse:4.1f}% of the view's "
+                          "diffuse weight ")
+                err.flush()
+
+        room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
+                            rows=args.rows, progress=progress)
+    finally:
+        if not args.quiet:
+            err.write("\n")
+        source.close()
+        if preview is not None:
+            preview.close()
+    paths = room.save(out)
+    info = room.info
+    say(f"{info['frames_used']} of {info['frames']} frames registered ({info['frames_skipped']} "
+        f"skipped, {info['loop_closures']} loop closures) in {time.perf_counter() - started:.1f}"
+        f" s; seen {100 * info['coverage_sphere']:.1f}% of the sphere, "
+        f"{100 * info['coverage_view_diffuse']:.1f}% of the view's diffuse weight; wrote "
+        f"{', '.join(str(p) for p in paths)}")
+    return 0

@@ -1,0 +1,144 @@
+"""Radiance accumulation of a room sweep onto a lat-long map (camlight.merge does the merge).
+
+Every registered frame is reduced to about the map's resolution (an area average of its linear
+radiance, re-encoded to codes so that camlight.merge's trust weights and clipping rule apply;
+a reduced pixel that covers any clipped pixel counts as clipped), then pulled onto the map
+pixels it covers (nearest reduced pixel; the rotation of the frame picks them) and added to a
+`RadianceAccumulator` at the frame's gain. The gain (per channel: exposure and white balance)
+comes from the frame's overlap with what is already accumulated (`relative_gain`), so the map
+stays in the units of the home frame (gain 1), whatever the auto exposure did.
+
+Map: lat-long (docs/conventions.md), `rows` x 2 `rows`, in the home pose's world frame. The
+default 128 rows (1.4 degrees a pixel) is what the lighting resolves: the glossy lobe (Phong
+32) is about 20 degrees wide and the evaluation's truth is computed on the same grid; a pixel
+four times smaller costs four times as much per frame and changes no figure we measured.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+
+from ..camera import Camera
+from ..colour import SRGB_DECODE_LUT, linear_to_srgb
+from ..merge import CLIP_CODE, RadianceAccumulator, relative_gain, trust_weights
+from ..projections import get_projection
+
+__all__ = ["RoomAccumulator", "coverage_figures"]
+
+_DECODE = SRGB_DECODE_LUT.astype(np.float32)
+
+
+def coverage_figures(seen: np.ndarray) -> dict[str, float]:
+    """Coverage of a lat-long `seen` mask (H, W) (or weights in [0, 1]): the seen fraction of
+    the sphere (solid angle), and of the diffuse (cosine) weight about the home view axis +z,
+    the hemisphere a viewer's object faces."""
+    h, w = seen.shape
+    ll = get_projection("latlong")
+    omega = ll.solid_angles(h, w)
+    dirs, _ = ll.pixel_directions(h, w)
+    s = np.asarray(seen, np.float64)
+    cos = np.maximum(dirs[..., 2], 0.0) * omega
+    return {"sphere": float((omega * s).sum() / omega.sum()),
+            "view_diffuse": float((cos * s).sum() / cos.sum())}
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    dirs: np.ndarray          # (N, 3) float32 map pixel directions
+    sample_camera: Camera     # the reduced frame's camera
+    cos_limit: float          # map pixels farther than this from the axis cannot be in view
+
+
+class RoomAccumulator:
+    """Frames in (8-bit codes and world_from_camera), a lat-long room map out.
+
+    Parameters
+    ----------
+    camera : the webcam at the home pose (its orientation is ignored).
+    rows : map height; the map is rows x 2 rows.
+    """
+
+    def __init__(self, camera: Camera, rows: int = 128):
+        self.camera = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+        self.rows = int(rows)
+        self.shape = (self.rows, 2 * self.rows)
+        ll = get_projection("latlong")
+        dirs, _ = ll.pixel_directions(*self.shape)
+        px = 2 * math.pi / self.shape[1]
+        sw = max(int(math.ceil(camera.fov_x_eff / px * 1.25)), 4)
+        sh = max(int(round(sw * camera.height / camera.width)), 3)
+        sample = self.camera.with_size(min(sw, camera.width), min(sh, camera.height))
+        corner = sample.pixel_to_direction(np.array([0.0]), np.array([0.0]))[0]
+        half_diag = math.acos(float(np.clip(corner[2], -1, 1))) if camera.model == "pinhole" \
+            else math.pi
+        self.geometry = _Geometry(dirs.reshape(-1, 3).astype(np.float32), sample,
+                                  math.cos(min(half_diag + 2 * px, math.pi)))
+        self.merge = RadianceAccumulator(self.shape)
+        self.gains: list[np.ndarray] = []
+
+    @property
+    def sample_size(self) -> tuple[int, int]:
+        """(width, height) frames are reduced to before accumulation."""
+        cam = self.geometry.sample_camera
+        return cam.width, cam.height
+
+    def reduce(self, codes: np.ndarray) -> np.ndarray:
+        """A full frame's codes (H, W, 3) uint8 -> the reduced frame's codes (h, w, 3) uint8:
+        the area average of the linear radiance, re-encoded; 255 where any pixel clipped."""
+        w, h = self.sample_size
+        codes = np.ascontiguousarray(codes)
+        if codes.shape[:2] == (h, w):
+            return codes.copy()
+        lin = cv2.LUT(codes, _DECODE)
+        small = cv2.resize(lin, (w, h), interpolation=cv2.INTER_AREA)
+        below = cv2.inRange(codes, (0, 0, 0), (CLIP_CODE - 1,) * 3)  # 255 where none clipped
+        hot = cv2.resize(below, (w, h), interpolation=cv2.INTER_AREA) < 255
+        out = np.clip(np.round(linear_to_srgb(np.clip(small, 0.0, 1.0)) * 255.0), 0, 255
+                      ).astype(np.uint8)
+        out[hot] = 255
+        return out
+
+    def footprint(self, world_from_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(flat map indices, flat reduced-frame pixel indices) of the map pixels a frame at
+        this rotation sees."""
+        g = self.geometry
+        r = np.asarray(world_from_camera, np.float32)
+        near = np.nonzero(g.dirs @ r[:, 2] > g.cos_limit)[0]
+        cam_dirs = g.dirs[near] @ r  # R^T w, as rows
+        rows, cols, valid = g.sample_camera.direction_to_pixel(cam_dirs)
+        rows = np.clip(np.round(rows[valid]), 0, g.sample_camera.height - 1).astype(np.intp)
+        cols = np.clip(np.round(cols[valid]), 0, g.sample_camera.width - 1).astype(np.intp)
+        return near[valid], rows * g.sample_camera.width + cols
+
+    def add(self, reduced_codes: np.ndarray, world_from_camera: np.ndarray,
+            gain: np.ndarray | None = None) -> np.ndarray:
+        """Accumulate one reduced frame (see `reduce`); the gain is estimated from the overlap
+        unless given. Returns the gain used, (3,)."""
+        index, pix = self.footprint(world_from_camera)
+        codes = reduced_codes.reshape(-1, 3)[pix]
+        if gain is None:
+            gain = self._gain(index, codes)
+        gain = np.asarray(gain, np.float64) * np.ones(3)
+        if index.size:
+            self.merge.add(index, codes, gain)
+        self.gains.append(gain)
+        return gain
+
+    def _gain(self, index: np.ndarray, codes: np.ndarray) -> np.ndarray:
+        if not self.gains:
+            return np.ones(3)  # the home frame defines the units
+        prev = self.gains[-1]
+        ref, ref_w = self.merge.radiance_at(index)
+        seen = ref_w.min(axis=-1) > 0
+        if np.count_nonzero(seen) < 50:
+            return prev
+        c = codes[seen]
+        g = relative_gain(_DECODE[c], trust_weights(c), ref[seen], ref_w[seen])
+        return prev if g is None else g
+
+    def coverage(self) -> dict[str, float]:
+        return coverage_figures(self.merge.seen)

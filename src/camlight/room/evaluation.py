@@ -1,0 +1,198 @@
+"""`camlight eval --sweep`: the room capture scored against real ground truth.
+
+For each panorama (docs/room-capture.md):
+
+1. A simulated sweep from the home pose (camlight.room.sweep: yaw out to +-160 degrees and
+   back while nodding from -40 to +70, 10 s at 30 frames/s, lagging auto exposure, noise,
+   8-bit sRGB), given to `capture_room` as frames only.
+2. Rotation error of every registered frame against the true rotation (which the capture never
+   reads), coverage, frames skipped, capture speed.
+3. The home view scored as the single-frame protocol scores it (camlight.evaluation: the
+   800 x 600 webcam, the exact filter, the metrics over the visible hemisphere), in three
+   configs: ``prior`` (the single frame, learned prior fill, leave-one-out), ``room`` (the live
+   window plus the captured room), and ``room-true-rotations`` (the same frames accumulated at
+   the true rotations: what is left when registration is perfect).
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..camera import Camera
+from ..capture import default_webcam, simulate_webcam
+from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
+                          exact_lobe_maps, metrics)
+from ..pipeline import Settings
+from .accumulate import RoomAccumulator
+from .capture import capture_room, prior_fill
+from .fill import RoomFill, window_mean
+from .registration import angle_between_rad
+from .roommap import RoomMap
+from .sweep import SweepPath, simulate_sweep
+
+__all__ = ["SWEEP_CONFIGS", "SweepEvalResult", "default_sweep_camera", "evaluate_sweep"]
+
+SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
+
+
+def default_sweep_camera() -> Camera:
+    """The sweep's webcam: 62 x 48 degrees like the evaluation's, at 320 x 240 pixels (the
+    capture tracks at 320 wide and accumulates at about the map's resolution, so a larger
+    frame changes nothing but the time to simulate it)."""
+    return Camera.from_degrees(320, 240, 62.0, 48.0)
+
+
+@dataclass
+class SweepEvalResult:
+    rows: list[dict] = field(default_factory=list)       # one per (panorama, config)
+    sweeps: list[dict] = field(default_factory=list)     # one per panorama
+    rotation_errors_deg: dict = field(default_factory=dict)  # panorama -> (n,) registered
+    maps: dict = field(default_factory=dict)             # panorama -> figure maps
+    rooms: dict = field(default_factory=dict)            # panorama -> (truth lat-long, RoomMap)
+
+    def summary(self) -> dict:
+        """Mean metrics per config; pooled rotation error percentiles; mean coverage."""
+        out: dict = {"configs": {}}
+        for c in SWEEP_CONFIGS:
+            rows = [r for r in self.rows if r["config"] == c]
+            if rows:
+                out["configs"][c] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+        errs = np.concatenate([np.asarray(v) for v in self.rotation_errors_deg.values()]) \
+            if self.rotation_errors_deg else np.zeros(0)
+        if errs.size:
+            out["rotation_median_deg"] = float(np.median(errs))
+            out["rotation_p95_deg"] = float(np.percentile(errs, 95))
+            out["rotation_max_deg"] = float(errs.max())
+        if self.sweeps:
+            for key in ("coverage_sphere", "coverage_view_diffuse", "frames_skipped",
+                        "capture_fps"):
+                out[f"mean_{key}"] = float(np.mean([s[key] for s in self.sweeps]))
+            out["frames_skipped_total"] = int(sum(s["frames_skipped"] for s in self.sweeps))
+            out["frames_total"] = int(sum(s["frames"] for s in self.sweeps))
+        return out
+
+
+def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
+                   sweep_camera: Camera | None = None, settings: Settings | None = None,
+                   truth_rows: int = TRUTH_ROWS, rows: int = 128, prior=None,
+                   keep_maps: bool = True,
+                   progress: Callable[[int, int, str], None] | None = None) -> SweepEvalResult:
+    """Run the protocol of the module docstring on every panorama."""
+    path = path or SweepPath()
+    sweep_camera = sweep_camera or default_sweep_camera()
+    settings = settings or Settings()
+    camera = default_webcam()
+    runner = _Runner(settings)
+    result = SweepEvalResult()
+    cfg = Config("prior")
+    steps = len(panoramas) * 3
+    step = 0
+    for file in panoramas:
+        pano = PanoramaTruth.load(file, truth_rows)
+        if progress:
+            progress(step, steps, f"{pano.name} sweep")
+        sweep = simulate_sweep(pano.full, sweep_camera, path,
+                               rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+        step += 1
+        if progress:
+            progress(step, steps, f"{pano.name} capture")
+        t0 = time.perf_counter()
+        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior)
+        capture_s = time.perf_counter() - t0
+        est = [f.get("rotation") for f in room.info["per_frame"]]
+        errs = [math.degrees(angle_between_rad(np.asarray(r), t))
+                for r, t in zip(est, sweep.world_from_camera) if r is not None]
+        result.rotation_errors_deg[pano.name] = np.asarray(errs)
+        true_room = _true_rotation_room(sweep, rows, prior)
+        step += 1
+        if progress:
+            progress(step, steps, f"{pano.name} score")
+        frame = simulate_webcam(pano.full, camera)
+        k = frame.exposure
+        true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
+                                         settings.glossy_exponent)
+        true_d, true_g = true_d * k, true_g * k
+        exts, loo = _extrapolations([cfg], file, prior, settings)
+        pipe = runner.pipeline(camera, exts[cfg])
+        angular, known = pipe.angular_map(frame.linear)
+        filt = pipe.filter.filter(angular, known)
+        (d_p, g_p, a_p), = runner.estimate(camera, frame.linear, [exts[cfg]])
+        live = window_mean(angular, known)
+        estimates = {"prior": (d_p, g_p, a_p)}
+        for label, r in (("room", room), ("room-true-rotations", true_room)):
+            d, g = RoomFill(r, camera, settings.output_size, settings.glossy_exponent
+                            ).apply(filt, live)
+            estimates[label] = (d, g, np.zeros_like(a_p))
+        for label, (d, g, _) in estimates.items():
+            row = {"panorama": pano.name, "config": label, "prior_loo": loo}
+            row.update(metrics(d, g, true_d, true_g))
+            result.rows.append(row)
+        info = room.info
+        result.sweeps.append({
+            "panorama": pano.name, "frames": info["frames"],
+            "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
+            "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
+            "coverage_sphere": info["coverage_sphere"],
+            "coverage_view_diffuse": info["coverage_view_diffuse"],
+            "rotation_median_deg": float(np.median(errs)) if errs else None,
+            "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
+            "rotation_max_deg": float(np.max(errs)) if errs else None,
+            "capture_fps": info["frames"] / max(capture_s, 1e-9),
+            "room_scale": RoomFill(room, camera, 8).scale(live).tolist(),
+        })
+        if keep_maps:
+            result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}
+            truth_ll = pano.small.data * np.float32(k)
+            result.rooms[pano.name] = (truth_ll, room)
+        step += 1
+    if progress:
+        progress(steps, steps, "done")
+    return result
+
+
+def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
+    """The sweep accumulated at its true rotations (gains still estimated from the overlap)."""
+    acc = RoomAccumulator(sweep.camera, rows)
+    for codes, r in zip(sweep.codes, sweep.world_from_camera):
+        acc.add(acc.reduce(codes), r)
+    m = acc.merge
+    coverage = m.seen.astype(np.float32)
+    fill = prior_fill(sweep.codes[0], sweep.camera, acc.shape, prior)
+    radiance = coverage[..., None] * m.radiance + (1 - coverage[..., None]) * fill
+    return RoomMap(radiance, coverage, sweep.camera, {})
+
+
+def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int = 128
+                 ) -> np.ndarray:
+    """One panorama's picture: the true panorama, the room map and its coverage (top), then
+    the evaluation's rows of lit spheres and maps for prior, room and truth (uint8 RGB)."""
+    import cv2
+
+    from ..colour import auto_exposure, to_preview
+    from ..evaluation import panorama_figure
+
+    spheres = panorama_figure(maps, [c for c in SWEEP_CONFIGS if c in maps], cell)
+    width = spheres.shape[1]
+    exposure = auto_exposure(truth_latlong, key=0.3)
+    h = max(int(round(width / 3 / 2)), 8)
+    tiles = []
+    for img, label in ((to_preview(truth_latlong, exposure), "true panorama"),
+                       (to_preview(room.radiance, exposure), "room map"),
+                       (np.repeat(np.round(room.coverage[..., None] * 255).astype(np.uint8), 3,
+                                  axis=-1), "coverage (white: seen)")):
+        tile = cv2.resize(img, (width // 3, h), interpolation=cv2.INTER_AREA)
+        tile = np.ascontiguousarray(tile)
+        cv2.putText(tile, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 64, 64), 1,
+                    cv2.LINE_AA)
+        tiles.append(tile)
+    top = np.concatenate(tiles, axis=1)
+    if top.shape[1] < width:
+        top = np.pad(top, ((0, 0), (0, width - top.shape[1]), (0, 0)), constant_values=255)
+    return np.concatenate([top, spheres], axis=0)

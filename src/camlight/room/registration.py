@@ -1,0 +1,684 @@
+"""Orientation from video alone: each frame's rotation relative to the first (the home pose),
+for a webcam pivoting in place (DESIGN.md, "Room capture and HDR: frames and units").
+
+Model. With pure rotation, a world direction seen at camera ray r_i in frame i is seen at
+r_j = R_ji r_i in frame j, whatever the scene's depth; rays come from the known intrinsics of
+`Camera` (any model, mirrored feeds included), so there is no homography to decompose and a
+wide or equidistant camera works the same way. world_from_camera of frame i is R_i, R_0 = I.
+
+Method (a keyframe tracker with loop closure, after the rotation-only mosaicking of Szeliski
+and Shum 1997, "Creating full view panoramic image mosaics and environment maps"):
+
+1. Track corners (Shi-Tomasi) of the current keyframe from frame to frame with pyramidal
+   Lucas-Kanade on a downscaled grey frame, checked forward and backward.
+2. Fit keyframe_from_frame to the tracked rays with RANSAC over minimal two-ray rotations and
+   a weighted Kabsch (SVD) refit on the inliers. A frame with too few inliers, or too small an
+   inlier fraction, is *skipped* (counted, never stitched): blur, a blank wall, a hand in front.
+3. When too few tracks survive, the frame becomes a keyframe: fresh corners, and ORB features
+   for matching. Each new keyframe is matched (ORB, Hamming, ratio test, the same RANSAC)
+   against the older keyframes whose optical axes lie near its own - the first frame when the
+   camera comes home - and every accepted match is one more edge of the keyframe graph.
+4. Rotation averaging over the graph (Gauss-Newton on so(3), the home keyframe fixed, edges
+   weighted by their inliers; an edge that disagrees with the rest by more than a few degrees
+   is dropped as a false match) closes the drift; a frame's rotation is its keyframe's
+   times its own measured keyframe_from_frame.
+5. After a skipped stretch, tracking restarts by matching the frame's ORB features against the
+   keyframes near the last pose (and then all of them).
+
+Shapes: rays (..., 3) unit vectors in the camera frame (docs/conventions.md: a camera at the
+home pose is the world frame, looking along +z); rotations (3, 3) float64.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import cv2
+import numpy as np
+
+from ..camera import Camera
+from ..colour import SRGB_DECODE_LUT
+
+__all__ = [
+    "FrameRegistration",
+    "RegistrationOptions",
+    "RotationTracker",
+    "angle_between_rad",
+    "kabsch_rotation",
+    "ransac_rotation",
+    "rotation_exp",
+    "rotation_log",
+]
+
+
+# ----------------------------------------------------------------------------------------------
+# rotation algebra
+
+
+def rotation_log(r: np.ndarray) -> np.ndarray:
+    """The axis-angle vector (3,) (radians) of a rotation matrix (3, 3)."""
+    vec, _ = cv2.Rodrigues(np.asarray(r, np.float64))
+    return vec.ravel()
+
+
+def rotation_exp(w: np.ndarray) -> np.ndarray:
+    """The rotation matrix (3, 3) of an axis-angle vector (3,) (radians)."""
+    mat, _ = cv2.Rodrigues(np.asarray(w, np.float64).reshape(3, 1))
+    return mat
+
+
+def angle_between_rad(a: np.ndarray, b: np.ndarray) -> float:
+    """The angle of the rotation a^T b, radians (how far apart two orientations are)."""
+    c = (np.trace(np.asarray(a).T @ np.asarray(b)) - 1.0) / 2.0
+    return math.acos(float(np.clip(c, -1.0, 1.0)))
+
+
+def kabsch_rotation(a: np.ndarray, b: np.ndarray, weights: np.ndarray | None = None
+                    ) -> np.ndarray:
+    """The rotation R (3, 3) minimizing sum w |R a_k - b_k|^2 over rays a, b (k, 3).
+
+    Kabsch's SVD solution, about the origin (rays, not points): H = sum w a b^T = U S V^T,
+    R = V diag(1, 1, det(V U^T)) U^T. Batched: a, b (m, k, 3) give (m, 3, 3).
+    """
+    a = np.asarray(a, np.float64)
+    b = np.asarray(b, np.float64)
+    if weights is not None:
+        a = a * np.asarray(weights, np.float64)[..., None]
+    h = np.swapaxes(a, -1, -2) @ b
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
+    d = np.where(d == 0, 1.0, d)
+    fix = np.ones(h.shape[:-2] + (3,))
+    fix[..., 2] = d
+    return np.swapaxes(vt, -1, -2) @ (fix[..., :, None] * np.swapaxes(u, -1, -2))
+
+
+def ransac_rotation(a: np.ndarray, b: np.ndarray, threshold_rad: float,
+                    rng: np.random.Generator, iterations: int = 64
+                    ) -> tuple[np.ndarray | None, np.ndarray]:
+    """A robust rotation with b ~ R a for matched rays a, b (k, 3): (R or None, inlier mask).
+
+    Minimal samples of two rays (one rotation each, batched), the hypothesis with the most rays
+    within `threshold_rad` kept, then refitted on its inliers twice (Kabsch).
+    """
+    k = a.shape[0]
+    if k < 3:
+        return None, np.zeros(k, bool)
+    pick = rng.integers(0, k, size=(iterations, 2))
+    pick = pick[pick[:, 0] != pick[:, 1]]
+    if pick.size == 0:
+        return None, np.zeros(k, bool)
+    hyp = kabsch_rotation(a[pick], b[pick])                      # (m, 3, 3)
+    pred = np.einsum("mij,kj->mki", hyp, a)                       # (m, k, 3)
+    cos_t = math.cos(threshold_rad)
+    score = (np.einsum("mki,ki->mk", pred, b) > cos_t)
+    best = int(np.argmax(score.sum(axis=1)))
+    inliers = score[best]
+    if np.count_nonzero(inliers) < 3:
+        return None, inliers
+    r = hyp[best]
+    for _ in range(2):
+        r = kabsch_rotation(a[inliers], b[inliers])
+        inliers = np.einsum("ij,kj->ki", r, a).__mul__(b).sum(axis=1) > cos_t
+        if np.count_nonzero(inliers) < 3:
+            return None, inliers
+    return r, inliers
+
+
+# ----------------------------------------------------------------------------------------------
+# the tracker
+
+#: grey code -> log linear value (floored at 1e-3, below which codes are noise)
+_LOG_LUT = np.log(np.maximum(SRGB_DECODE_LUT, 1e-3)).astype(np.float32)
+#: codes above this in any channel are near clipping; corners there are not tracked
+_CLIP_TRACK = 240
+#: log units -> tracking-image codes (0.5 in log = 60 codes)
+_HIGH_PASS_GAIN = 120.0
+#: pyramidal Lucas-Kanade: 15 x 15 windows on 4 levels (motions up to about 60 pixels)
+_LK = dict(winSize=(15, 15), maxLevel=3, minEigThreshold=1.5e-4,
+           criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01))
+#: the least corner strength (OpenCV's normalized minimum eigenvalue) worth tracking: the
+#: noise of a blank ceiling in the tracking frame reaches 1e-4, real corners 2e-4 to 0.1
+_MIN_CORNER_EIGEN = 1.3e-4
+
+
+@dataclass(frozen=True)
+class RegistrationOptions:
+    """Settings of the tracker (defaults measured on the simulated sweeps, docs/room-capture.md).
+
+    track_width : width in pixels of the grey frame features are tracked on.
+    corners : Shi-Tomasi corners per keyframe. min_inliers / min_inlier_fraction: below either,
+        a frame is skipped. keyframe_tracks: a new keyframe when fewer inliers remain.
+    threshold_px : RANSAC inlier threshold, in tracking pixels (converted to an angle).
+    loop_axis_deg : older keyframes whose optical axis is within this of the new one's are
+        tried for loop closure; loop_tries of them, nearest first (the home keyframe always).
+    """
+
+    track_width: int = 320
+    corners: int = 200
+    min_inliers: int = 12
+    min_inlier_fraction: float = 0.4
+    keyframe_tracks: int = 90
+    threshold_px: float = 1.5
+    loop_axis_deg: float = 30.0
+    loop_tries: int = 3
+    loop_gap: int = 4
+    link_tries: int = 4
+    segment_corners: int = 40
+    orb_features: int = 600
+    loop_min_inliers: int = 25
+    edge_reject_deg: float = 3.0
+    direct_min_correlation: float = 0.0
+    seed: int = 0
+
+
+@dataclass
+class _Keyframe:
+    frame: int
+    grey: np.ndarray
+    points: np.ndarray        # (k, 2) float32 corners (x, y) in tracking pixels
+    rays: np.ndarray          # (k, 3) their camera rays
+    orb_rays: np.ndarray      # (m, 3) ORB keypoints' rays
+    descriptors: np.ndarray | None
+    rotation: np.ndarray      # world_from_camera, current estimate
+    segment: int = 0          # 0: anchored to home; others float until linked to it
+
+
+@dataclass(frozen=True)
+class FrameRegistration:
+    """One frame's result: its rotation (None if skipped), the keyframe it was measured
+    against and keyframe_from_frame, and how many tracked rays agreed."""
+
+    index: int
+    rotation: np.ndarray | None
+    keyframe: int | None
+    keyframe_from_frame: np.ndarray | None
+    inliers: int
+    status: str  # "home", "tracked", "keyframe", "relocalized", "direct", "skipped"
+    floating: bool = False  # tracked, in a stretch not (yet) linked to the home pose
+
+
+@dataclass
+class _Edge:
+    a: int
+    b: int
+    a_from_b: np.ndarray
+    weight: float
+    kind: str = "track"
+
+
+class RotationTracker:
+    """Registers frames one at a time (`add`), then `rotations()` gives the refined rotation
+    of every frame (loop closures applied). See the module docstring."""
+
+    def __init__(self, camera: Camera, options: RegistrationOptions | None = None):
+        self.options = options or RegistrationOptions()
+        o = self.options
+        home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+        tw = int(min(o.track_width, camera.width))
+        th = max(int(round(camera.height * tw / camera.width)), 2)
+        self.camera = home
+        self.track_camera = home.with_size(tw, th)
+        self.track_size = (tw, th)
+        # threshold as an angle: one tracking pixel at the image centre
+        self.threshold_rad = o.threshold_px * camera.fov_x_eff / tw
+        self._blur_px = max(tw / 50.0, 1.0)
+        self._min_distance = max(tw / 60.0, 3.0)
+        self._erode = np.ones((5, 5), np.uint8)
+        self._trackable: np.ndarray | None = None
+        self._velocity = np.eye(3)  # prev_from_frame of the last step: the motion predicted
+        self.rng = np.random.default_rng(o.seed)
+        # small patches and a low FAST threshold: a 320-pixel frame of a room has few strong
+        # corners, and the default 31-pixel patch leaves out a fifth of the frame
+        self.orb = cv2.ORB_create(nfeatures=o.orb_features, fastThreshold=5, edgeThreshold=11,
+                                  patchSize=15)
+        self.matcher = cv2.BFMatcher(cv2.NORM_HAMMING)
+        self.keyframes: list[_Keyframe] = []
+        self.edges: list[_Edge] = []
+        self.frames: list[FrameRegistration] = []
+        self._prev_grey: np.ndarray | None = None
+        self._tracks: np.ndarray | None = None   # (k, 2) positions in the previous frame
+        self._track_ids: np.ndarray | None = None  # indices into the keyframe's points
+        self._last_rotation = np.eye(3)
+        self._lost = False
+        self._prev_result: FrameRegistration | None = None
+        self._last_index = 0
+        self._relocalize_turn = 0
+        self._segment = 0
+        self._next_segment = 1
+        self.loop_closures = 0
+        self.links = 0
+
+    # -- inputs ----------------------------------------------------------------------------
+
+    def grey(self, codes_rgb: np.ndarray) -> np.ndarray:
+        """The tracking frame of 8-bit RGB codes (H, W, 3): (th, tw) uint8.
+
+        The grey codes, area-averaged to the tracking size, are turned into log luminance and
+        high-passed (minus a Gaussian blur of a fiftieth of the width): a change of exposure
+        multiplies the luminance, so it adds a constant to its log, which the high-pass
+        removes. Lucas-Kanade assumes constant brightness; the auto exposure of a turning
+        webcam changes it by up to 10% from one frame to the next, which biased plain grey
+        tracks by half a pixel on the simulated sweeps and this removes.
+        """
+        codes_rgb = np.ascontiguousarray(codes_rgb)
+        g = cv2.cvtColor(codes_rgb, cv2.COLOR_RGB2GRAY)
+        unclipped = cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3)
+        if g.shape[::-1] != self.track_size:
+            g = cv2.resize(g, self.track_size, interpolation=cv2.INTER_AREA)
+            unclipped = cv2.resize(unclipped, self.track_size, interpolation=cv2.INTER_AREA)
+        # corners on the edge of a clipped region move when the exposure changes: not tracked
+        self._trackable = cv2.erode((unclipped == 255).astype(np.uint8), self._erode) > 0
+        log = _LOG_LUT[g]
+        high = log - cv2.GaussianBlur(log, (0, 0), self._blur_px)
+        return np.clip(high * _HIGH_PASS_GAIN + 128.0, 0, 255).astype(np.uint8)
+
+    def _rays(self, points: np.ndarray) -> np.ndarray:
+        """Camera rays (k, 3) of tracking-pixel points (k, 2) (x = col, y = row)."""
+        p = np.asarray(points, np.float64).reshape(-1, 2)
+        return self.track_camera.pixel_to_direction(p[:, 1], p[:, 0])
+
+    # -- keyframes -------------------------------------------------------------------------
+
+    def _make_keyframe(self, index: int, grey: np.ndarray, rotation: np.ndarray) -> _Keyframe:
+        o = self.options
+        mask = None if self._trackable is None else self._trackable.astype(np.uint8)
+        pts = cv2.goodFeaturesToTrack(grey, o.corners, 1e-4, self._min_distance, blockSize=5,
+                                      mask=mask)
+        pts = np.zeros((0, 2), np.float32) if pts is None else pts.reshape(-1, 2)
+        if len(pts):  # an absolute floor: on a blank wall the "best" corners are sensor noise
+            eig = cv2.cornerMinEigenVal(grey, 5)
+            at = np.round(pts).astype(np.intp)
+            pts = pts[eig[at[:, 1], at[:, 0]] >= _MIN_CORNER_EIGEN]
+        kps, desc = self.orb.detectAndCompute(grey, None)
+        orb_pts = np.array([k.pt for k in kps], np.float32).reshape(-1, 2)
+        kf = _Keyframe(index, grey, pts, self._rays(pts), self._rays(orb_pts), desc,
+                       rotation.copy(), self._segment)
+        self.keyframes.append(kf)
+        self._tracks = pts.copy()
+        self._track_ids = np.arange(pts.shape[0])
+        return kf
+
+    def _match(self, kf: _Keyframe, desc: np.ndarray | None, rays: np.ndarray,
+               predicted: np.ndarray | None) -> tuple[np.ndarray | None, int]:
+        """kf_from_frame from ORB matches (or None), and its inlier count. With `predicted`
+        (kf_from_frame expected from the current estimates), a result far from it is refused."""
+        if desc is None or kf.descriptors is None or len(desc) < 8 or len(kf.descriptors) < 8:
+            return None, 0
+        pairs = self.matcher.knnMatch(desc, kf.descriptors, k=2)
+        good = [m[0] for m in pairs if len(m) == 2 and m[0].distance < 0.8 * m[1].distance]
+        if len(good) < self.options.loop_min_inliers:
+            return None, 0
+        a = rays[[m.queryIdx for m in good]]
+        b = kf.orb_rays[[m.trainIdx for m in good]]
+        r, inl = ransac_rotation(a, b, 2.0 * self.threshold_rad, self.rng, iterations=128)
+        n = int(np.count_nonzero(inl))
+        if r is None or n < self.options.loop_min_inliers or n < 0.25 * len(good):
+            return None, n
+        if predicted is not None and angle_between_rad(r, predicted) > math.radians(15.0):
+            return None, n
+        return r, n
+
+    def _guided(self, old: _Keyframe, new: _Keyframe) -> tuple[np.ndarray | None, int]:
+        """old_from_new by tracking the old keyframe's corners into the new one, starting where
+        the current estimates put them (Lucas-Kanade on the exposure-free tracking frames,
+        checked backward, then the RANSAC fit): the loop closure's match."""
+        if len(old.points) < self.options.loop_min_inliers:
+            return None, 0
+        new_from_old = new.rotation.T @ old.rotation
+        rows, cols, ok = self.track_camera.direction_to_pixel(old.rays @ new_from_old.T)
+        if np.count_nonzero(ok) < self.options.loop_min_inliers:
+            return None, 0
+        p0 = old.points[ok].reshape(-1, 1, 2)
+        guess = np.stack([cols[ok], rows[ok]], axis=-1).astype(np.float32).reshape(-1, 1, 2)
+        p1, st, _ = cv2.calcOpticalFlowPyrLK(old.grey, new.grey, p0, guess,
+                                             flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **_LK)
+        p0b, stb, _ = cv2.calcOpticalFlowPyrLK(new.grey, old.grey, p1, p0.copy(),
+                                               flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **_LK)
+        good = (st.ravel() == 1) & (stb.ravel() == 1) & \
+            (np.linalg.norm((p0b - p0).reshape(-1, 2), axis=1) < 1.0)
+        if np.count_nonzero(good) < self.options.loop_min_inliers:
+            return None, 0
+        a = self._rays(p1.reshape(-1, 2)[good])
+        b = old.rays[ok][good]
+        r, inl = ransac_rotation(a, b, self.threshold_rad, self.rng)
+        n = int(np.count_nonzero(inl))
+        if r is None or n < self.options.loop_min_inliers or n < 0.5 * np.count_nonzero(good):
+            return None, n
+        return r, n
+
+    def _close_loops(self, kf: _Keyframe) -> None:
+        """Match a new keyframe against older ones whose optical axes lie near its own (the
+        nearest few among those at least `loop_gap` keyframes back, and the home keyframe),
+        and re-optimize the graph when one matched."""
+        o = self.options
+        me = len(self.keyframes) - 1
+        if me < 2:
+            return
+        axis = kf.rotation[:, 2]
+        self._link_segments(kf)
+        near = []
+        for j, other in enumerate(self.keyframes[:max(me - o.loop_gap, 0)]):
+            if other.segment != kf.segment:
+                continue
+            ang = math.acos(float(np.clip(other.rotation[:, 2] @ axis, -1, 1)))
+            if ang < math.radians(o.loop_axis_deg):
+                near.append((ang, j))
+        near.sort()
+        tried = [j for _, j in near[:o.loop_tries]]
+        if 0 not in tried and any(j == 0 for _, j in near):
+            tried.append(0)
+        added = False
+        for j in tried:
+            r, n = self._guided(self.keyframes[j], kf)
+            if r is not None:
+                self.edges.append(_Edge(j, me, r, float(n), "loop"))
+                self.loop_closures += 1
+                added = True
+        if added:
+            self._optimize()
+
+    def _anchors(self) -> list[int]:
+        """The first keyframe of every stretch: fixed in the optimization (home: the world)."""
+        first: dict[int, int] = {}
+        for j, k in enumerate(self.keyframes):
+            first.setdefault(k.segment, j)
+        return list(first.values())
+
+    def _link_segments(self, kf: _Keyframe) -> None:
+        """Join a floating stretch to another (the home one first) when the new keyframe's ORB
+        features match a keyframe of the other: the floating stretch is turned as a whole so
+        that the match holds, then both are one, and the graph optimization refines them."""
+        me = len(self.keyframes) - 1
+        others = [(float(k.rotation[:, 2] @ kf.rotation[:, 2]), j)
+                  for j, k in enumerate(self.keyframes[:-1]) if k.segment != kf.segment]
+        if not others:
+            return
+        others.sort(reverse=True)
+        for _, j in others[:self.options.link_tries]:
+            other = self.keyframes[j]
+            if other.segment == kf.segment:
+                continue
+            r, n = self._match(other, kf.descriptors, kf.orb_rays, None)  # other_from_kf
+            if r is None:
+                continue
+            a, b = sorted((other.segment, kf.segment))  # b joins a
+            if kf.segment == b:
+                delta = other.rotation @ r @ kf.rotation.T
+            else:
+                delta = kf.rotation @ r.T @ other.rotation.T
+            for k in self.keyframes:
+                if k.segment == b:
+                    k.rotation = delta @ k.rotation
+                    k.segment = a
+            if self._segment == b:
+                self._segment = a
+                self._last_rotation = delta @ self._last_rotation
+            self.edges.append(_Edge(j, me, r, float(n), "link"))
+            self.links += 1
+            self._optimize()
+            return
+
+    def _optimize(self, iterations: int = 4) -> None:
+        """Rotation averaging over the keyframe graph (module docstring, step 4)."""
+        n = len(self.keyframes)
+        if n < 2 or not self.edges:
+            return
+        rot = np.stack([k.rotation for k in self.keyframes])
+        for _ in range(2):  # a second pass without the edges the first found inconsistent
+            for _ in range(iterations):
+                lap = np.zeros((n, n))
+                rhs = np.zeros((n, 3))
+                for e in self.edges:
+                    err = rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T)
+                    w = e.weight
+                    lap[e.a, e.a] += w
+                    lap[e.b, e.b] += w
+                    lap[e.a, e.b] -= w
+                    lap[e.b, e.a] -= w
+                    # minimize w |w_a - w_b + err|^2
+                    rhs[e.a] -= w * err
+                    rhs[e.b] += w * err
+                for anchor in self._anchors():
+                    lap[anchor, :] = 0.0
+                    lap[anchor, anchor] = 1.0
+                    rhs[anchor] = 0.0
+                try:
+                    delta = np.linalg.solve(lap + 1e-9 * np.eye(n), rhs)
+                except np.linalg.LinAlgError:
+                    return
+                for i in range(n):
+                    rot[i] = rotation_exp(delta[i]) @ rot[i]
+            bad = [e for e in self.edges if e.kind == "loop" and
+                   np.linalg.norm(rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T))
+                   > math.radians(self.options.edge_reject_deg)]
+            if not bad:
+                break
+            self.edges = [e for e in self.edges if e not in bad]
+            self.loop_closures -= len(bad)
+            rot = np.stack([k.rotation for k in self.keyframes])
+        shift = rot[-1] @ self.keyframes[-1].rotation.T
+        for k, r in zip(self.keyframes, rot):
+            k.rotation = r
+        self._last_rotation = shift @ self._last_rotation
+
+    # -- frames ----------------------------------------------------------------------------
+
+    def add(self, codes_rgb: np.ndarray | None = None, *, grey: np.ndarray | None = None
+            ) -> FrameRegistration:
+        """Register the next frame (8-bit RGB codes, or its tracking grey frame)."""
+        index = len(self.frames)
+        g = self.grey(codes_rgb) if grey is None else grey
+        if not self.keyframes:
+            kf = self._make_keyframe(index, g, np.eye(3))
+            self._prev_grey = g
+            res = self._keep(FrameRegistration(index, np.eye(3), 0, np.eye(3), len(kf.points),
+                                               "home"))
+            self.frames.append(res)
+            return res
+        res = self._lost_frame(index, g) if self._lost else self._track(index, g)
+        self.frames.append(res)
+        return res
+
+    def _track(self, index: int, g: np.ndarray) -> FrameRegistration:
+        o = self.options
+        kf = self.keyframes[-1]
+        kf_i = len(self.keyframes) - 1
+        if self._tracks is None or len(self._tracks) < o.min_inliers:
+            return self._direct(index, g, 0)
+        p0 = self._tracks.reshape(-1, 1, 2)
+        # constant angular velocity: the keyframe's rays where the predicted rotation puts them
+        prev_rot = self._last_rotation
+        predicted = prev_rot @ self._velocity
+        rows, cols, _ = self.track_camera.direction_to_pixel(
+            kf.rays[self._track_ids] @ (predicted.T @ kf.rotation).T)
+        guess = np.stack([cols, rows], axis=-1).astype(np.float32).reshape(-1, 1, 2)
+        p1, st, _ = cv2.calcOpticalFlowPyrLK(self._prev_grey, g, p0, guess,
+                                             flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **_LK)
+        p0b, stb, _ = cv2.calcOpticalFlowPyrLK(g, self._prev_grey, p1, p0.copy(),
+                                               flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **_LK)
+        fb = np.linalg.norm((p0b - p0).reshape(-1, 2), axis=1)
+        ok = (st.ravel() == 1) & (stb.ravel() == 1) & (fb < 1.0)
+        tw, th = self.track_size
+        p1 = p1.reshape(-1, 2)
+        ok &= (p1[:, 0] >= 0) & (p1[:, 0] <= tw - 1) & (p1[:, 1] >= 0) & (p1[:, 1] <= th - 1)
+        if self._trackable is not None:
+            at = np.clip(np.round(p1), 0, [tw - 1, th - 1]).astype(np.intp)
+            ok &= self._trackable[at[:, 1], at[:, 0]]
+        ids = self._track_ids[ok]
+        pts = p1[ok]
+        if len(pts) < o.min_inliers:
+            return self._direct(index, g, len(pts))
+        r, inl = ransac_rotation(self._rays(pts), kf.rays[ids], self.threshold_rad, self.rng)
+        n = int(np.count_nonzero(inl))
+        if r is None or n < o.min_inliers or n < o.min_inlier_fraction * len(pts) or \
+                not self._spread(pts[inl]):
+            return self._direct(index, g, n)
+        self._tracks, self._track_ids = pts[inl], ids[inl]
+        self._prev_grey = g
+        rotation = kf.rotation @ r
+        self._velocity = prev_rot.T @ rotation
+        self._last_rotation = rotation
+        status = "tracked"
+        if n < min(o.keyframe_tracks, 0.6 * len(kf.points)):
+            new = self._make_keyframe(index, g, rotation)
+            self.edges.append(_Edge(kf_i, len(self.keyframes) - 1, r, float(n)))
+            self._close_loops(new)
+            return self._keep(FrameRegistration(index, new.rotation.copy(),
+                                                len(self.keyframes) - 1, np.eye(3), n, "keyframe"))
+        return self._keep(FrameRegistration(index, rotation, kf_i, r, n, status))
+
+    def _spread(self, points: np.ndarray) -> bool:
+        """Whether tracked points constrain all three angles: a small cluster (the last
+        corners on a blank ceiling) leaves the roll about it free, and such fits were seen
+        wrong by 4 degrees. The points' spread must reach a tenth of the frame each way."""
+        if len(points) >= 60:
+            return True
+        tw, th = self.track_size
+        sd = points.std(axis=0)
+        return bool(sd[0] >= 0.1 * tw and sd[1] >= 0.1 * th)
+
+    def _keep(self, res: FrameRegistration) -> FrameRegistration:
+        if self._segment != 0 and not res.floating:
+            res = replace(res, floating=True)
+        self._prev_result = res
+        self._last_index = res.index
+        return res
+
+    def _direct(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
+        """Fallback when too few corners track (a ceiling, a blank wall with a few edges):
+        align the whole previous tracking frame to this one (OpenCV's ECC, a homography, which
+        edges in two directions constrain; its correlation coefficient ignores exposure),
+        starting from the predicted rotation, and read the rotation off the homography
+        (Kabsch on a grid of rays). The frame then becomes a keyframe."""
+        prev = self._prev_result
+        if prev is None or prev.rotation is None or prev.keyframe is None:
+            return self._fail(index, g, n)
+        tw, th = self.track_size
+        s = 0.5
+        small = self.track_camera.with_size(max(int(tw * s), 2), max(int(th * s), 2))
+        grid_c, grid_r = np.meshgrid(np.linspace(0, small.width - 1, 8),
+                                     np.linspace(0, small.height - 1, 6))
+        src = np.stack([grid_c.ravel(), grid_r.ravel()], axis=-1)
+        rays_prev = small.pixel_to_direction(src[:, 1], src[:, 0])
+        cur_from_prev = self._velocity.T
+        rr, cc, ok = small.direction_to_pixel(rays_prev @ cur_from_prev.T)
+        if np.count_nonzero(ok) < 8:
+            return self._fail(index, g, n)
+        dst = np.stack([cc, rr], axis=-1)
+        h0, _ = cv2.findHomography(src[ok].astype(np.float32), dst[ok].astype(np.float32), 0)
+        if h0 is None:
+            return self._fail(index, g, n)
+        a = cv2.resize(self._prev_grey, (small.width, small.height), interpolation=cv2.INTER_AREA)
+        b = cv2.resize(g, (small.width, small.height), interpolation=cv2.INTER_AREA)
+        try:
+            cc_score, h = cv2.findTransformECC(a, b, h0.astype(np.float32), cv2.MOTION_HOMOGRAPHY,
+                                               (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT,
+                                                50, 1e-4), None, 3)
+        except cv2.error:
+            return self._fail(index, g, n)
+        if not cc_score > self.options.direct_min_correlation:
+            return self._fail(index, g, n)
+        mapped = cv2.perspectiveTransform(src.reshape(-1, 1, 2).astype(np.float32),
+                                          h.astype(np.float64)).reshape(-1, 2)
+        inside = (mapped[:, 0] >= -0.5) & (mapped[:, 0] <= small.width - 0.5) & \
+            (mapped[:, 1] >= -0.5) & (mapped[:, 1] <= small.height - 0.5)
+        if np.count_nonzero(inside) < 8:
+            return self._fail(index, g, n)
+        rays_cur = small.pixel_to_direction(mapped[inside, 1], mapped[inside, 0])
+        prev_from_cur = kabsch_rotation(rays_cur, rays_prev[inside])
+        fit = np.einsum("ij,kj->ki", prev_from_cur, rays_cur) * rays_prev[inside]
+        if np.degrees(np.arccos(np.clip(fit.sum(axis=1), -1, 1))).max() > 0.5:
+            return self._fail(index, g, n)  # not a rotation: parallax, a moving hand
+        kf_prev = prev.keyframe
+        rotation = self.keyframes[kf_prev].rotation @ prev.keyframe_from_frame @ prev_from_cur
+        self._velocity = prev_from_cur
+        self._last_rotation = rotation
+        self._prev_grey = g
+        new = self._make_keyframe(index, g, rotation)
+        self.edges.append(_Edge(kf_prev, len(self.keyframes) - 1,
+                                prev.keyframe_from_frame @ prev_from_cur, 20.0, "direct"))
+        self._close_loops(new)
+        return self._keep(FrameRegistration(index, new.rotation.copy(), len(self.keyframes) - 1,
+                                            np.eye(3), 0, "direct"))
+
+
+
+    def _fail(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
+        self._lost = True
+        self._prev_result = None
+        self._prev_grey = g
+        return FrameRegistration(index, None, None, None, n, "skipped")
+
+    def _lost_frame(self, index: int, g: np.ndarray) -> FrameRegistration:
+        """Relocalize: ORB-match the frame against keyframes near the last pose, then all."""
+        kps, desc = self.orb.detectAndCompute(g, None)
+        if desc is None or len(kps) < self.options.loop_min_inliers:
+            return self._fail(index, g, 0)
+        rays = self._rays(np.array([k.pt for k in kps], np.float32))
+        # keyframes near the last pose and near where the last motion would have carried it
+        elapsed = max(index - self._last_index, 1)
+        drift = rotation_exp(rotation_log(self._velocity) * min(elapsed, 30))
+        order = []
+        for axis in (self._last_rotation[:, 2], (self._last_rotation @ drift)[:, 2]):
+            near = sorted(range(len(self.keyframes)),
+                          key=lambda j: -float(self.keyframes[j].rotation[:, 2] @ axis))
+            order += [j for j in near[:5] if j not in order]
+        # and a few others in turn: after a long gap the camera may be anywhere it has been
+        count = len(self.keyframes)
+        for step in range(6):
+            j = (self._relocalize_turn + step) % count
+            if j not in order:
+                order.append(j)
+        self._relocalize_turn = (self._relocalize_turn + 6) % max(count, 1)
+        for j in order:
+            kf = self.keyframes[j]
+            r, n = self._match(kf, desc, rays, None)
+            if r is None:
+                continue
+            rotation = kf.rotation @ r
+            self._lost = False
+            self._segment = kf.segment
+            new = self._make_keyframe(index, g, rotation)
+            self.edges.append(_Edge(j, len(self.keyframes) - 1, r, float(n), "reloc"))
+            self._prev_grey = g
+            self._velocity = rotation_exp(rotation_log(self._last_rotation.T @ rotation) / elapsed)
+            self._last_rotation = rotation
+            return self._keep(FrameRegistration(index, rotation, len(self.keyframes) - 1,
+                                                np.eye(3), n, "relocalized"))
+        # nothing known in view (new ground after a blank sky): start a floating stretch at
+        # the pose the last motion predicts, tracked as usual and joined to the rest when a
+        # later keyframe matches one of it (_link_segments); never used before that
+        guess = self._last_rotation @ drift
+        self._segment, self._next_segment = self._next_segment, self._next_segment + 1
+        new = self._make_keyframe(index, g, guess)
+        if len(new.points) < self.options.segment_corners or not self._spread(new.points):
+            self.keyframes.pop()
+            self._segment = self.keyframes[-1].segment if self.keyframes else 0
+            return self._fail(index, g, 0)
+        self._lost = False
+        self._prev_grey = g
+        self._velocity = np.eye(3)
+        self._last_rotation = guess
+        self._link_segments(new)
+        return self._keep(FrameRegistration(index, new.rotation.copy(), len(self.keyframes) - 1,
+                                            np.eye(3), len(new.points), "floating"))
+
+    # -- results ---------------------------------------------------------------------------
+
+    def rotations(self) -> list[np.ndarray | None]:
+        """world_from_camera of every frame added, with the refined keyframes (None: skipped)."""
+        self._optimize()
+        out = []
+        for f in self.frames:
+            if f.rotation is None or f.keyframe is None or \
+                    self.keyframes[f.keyframe].segment != 0:
+                out.append(None)
+            else:
+                out.append(self.keyframes[f.keyframe].rotation @ f.keyframe_from_frame)
+        return out
+
+    @property
+    def skipped(self) -> int:
+        return sum(1 for f in self.frames if f.rotation is None)

@@ -1,0 +1,129 @@
+"""A captured room: the lat-long radiance map, its coverage weight, the camera that made it and
+what the capture did; written as ROOM.exr + ROOM.json + ROOM.coverage.png, all or nothing.
+
+Frames and units (DESIGN.md, "Room capture and HDR"): lat-long (docs/conventions.md) in the
+world frame of the home pose (the webcam on the display, looking along +z); radiance in the
+units of the home frame's exposure, so a live frame at the home pose compares with it without a
+scale unless the light changed. Directions the sweep never saw hold the fill (the learned
+prior); `coverage` is 1 where measured, 0 where filled.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..camera import Camera
+from ..errors import InputError
+from ..io import read_hdr_image, write_hdr_image, write_json, write_png
+
+__all__ = ["RoomMap", "room_paths"]
+
+
+def room_paths(path: str | os.PathLike) -> tuple[Path, Path, Path]:
+    """(ROOM.exr, ROOM.json, ROOM.coverage.png) for a room map path ROOM.exr."""
+    path = Path(path)
+    base = path.with_suffix("")
+    return path, base.with_suffix(".json"), Path(f"{base}.coverage.png")
+
+
+@dataclass(frozen=True, eq=False)
+class RoomMap:
+    """radiance (H, 2H, 3) float32; coverage (H, 2H) float32 in [0, 1]; camera at the home
+    pose; info: the capture's record (JSON-ready)."""
+
+    radiance: np.ndarray
+    coverage: np.ndarray
+    camera: Camera
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        rad = np.asarray(self.radiance, np.float32)
+        h = rad.shape[0] if rad.ndim == 3 else 0
+        if rad.ndim != 3 or rad.shape != (h, 2 * h, 3) or h < 4:
+            raise InputError(f"a room map is a lat-long RGB map, 2H x H; got shape {rad.shape}")
+        if not np.all(np.isfinite(rad)):
+            raise InputError("the room map has NaN or infinite values")
+        cov = np.asarray(self.coverage, np.float32)
+        if cov.shape != rad.shape[:2]:
+            raise InputError(f"room coverage: expected shape {rad.shape[:2]}, got {cov.shape}")
+        object.__setattr__(self, "radiance", np.maximum(rad, 0.0))
+        object.__setattr__(self, "coverage", np.clip(cov, 0.0, 1.0))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.radiance.shape[:2]
+
+    def save(self, path: str | os.PathLike) -> list[Path]:
+        """Write ROOM.exr, ROOM.json and ROOM.coverage.png: each to a hidden temporary name
+        first, then all renamed into place, so a failure leaves none of them half-written."""
+        exr, js, png = room_paths(path)
+        if exr.suffix.lower() != ".exr":
+            raise InputError(f"{exr}: a room map is written as .exr")
+        for final in (exr, js, png):
+            if final.is_dir():
+                raise InputError(f"{final}: is a folder; the room map's files go there")
+        temps = [p.with_name(f".{p.name}.part{p.suffix}") for p in (exr, js, png)]
+        try:
+            write_hdr_image(temps[0], self.radiance)
+            write_json(temps[1], {**self.info, "camera": self.camera.to_dict(),
+                                  "map": {"projection": "latlong", "width": self.shape[1],
+                                          "height": self.shape[0],
+                                          "frame": "home pose (webcam on the display, +z)",
+                                          "units": "radiance x the home frame's exposure"}})
+            write_png(temps[2], np.round(self.coverage * 255).astype(np.uint8))
+            for tmp, final in zip(temps, (exr, js, png)):
+                os.replace(tmp, final)
+        finally:
+            for tmp in temps:
+                if tmp.exists():
+                    tmp.unlink()
+        return [exr, js, png]
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "RoomMap":
+        """Read a room map written by `save` (ROOM.json and ROOM.coverage.png beside it)."""
+        exr, js, png = room_paths(path)
+        radiance = read_hdr_image(exr)
+        h, w = radiance.shape[:2]
+        if w != 2 * h:
+            raise InputError(f"{exr}: {w}x{h} is not a room map (a lat-long map, 2H x H)")
+        if not js.is_file():
+            raise InputError(f"{exr}: {js.name} is missing beside it (the camera the room was "
+                             "captured with); capture it again with 'camlight capture'")
+        try:
+            info = json.loads(js.read_text())
+            cam = info.pop("camera")
+            camera = Camera.from_degrees(cam["width"], cam["height"], cam["fov_x_deg"],
+                                         cam["fov_y_deg"], model=cam.get("model", "pinhole"),
+                                         mirrored=bool(cam.get("mirrored", False)),
+                                         widen=float(cam.get("widen", 1.0)))
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"{js}: not a camlight room description ({exc})") from None
+        coverage = np.ones((h, w), np.float32)
+        if png.is_file():
+            img = cv2.imread(str(png), cv2.IMREAD_GRAYSCALE)
+            if img is None or img.shape != (h, w):
+                raise InputError(f"{png}: expected a {w}x{h} grey coverage picture")
+            coverage = img.astype(np.float32) / 255.0
+        return cls(radiance, coverage, camera, info)
+
+    def check_camera(self, camera: Camera, what: str = "--room") -> None:
+        """Refuse a live camera whose field of view differs from the capture's: the room's
+        geometry and the live window would not line up."""
+        a, b = self.camera, camera
+        if abs(a.fov_x_eff - b.fov_x_eff) > math.radians(0.5) or \
+                abs(a.fov_y_eff - b.fov_y_eff) > math.radians(0.5) or a.model != b.model or \
+                a.mirrored != b.mirrored:
+            raise InputError(
+                f"{what}: the room was captured with a {math.degrees(a.fov_x_eff):.1f}x"
+                f"{math.degrees(a.fov_y_eff):.1f} deg {a.model}{' mirrored' if a.mirrored else ''}"
+                f" camera, this one is {math.degrees(b.fov_x_eff):.1f}x"
+                f"{math.degrees(b.fov_y_eff):.1f} deg {b.model}{' mirrored' if b.mirrored else ''}"
+                "; capture the room with this camera")

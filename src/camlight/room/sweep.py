@@ -1,0 +1,130 @@
+"""The simulated room sweep of the evaluation (docs/room-capture.md): a webcam held at the
+display, turned out to about +-160 degrees of yaw and back while nodding from -40 up to +70
+degrees of pitch, about 10 s at 30 frames/s, with the lagging auto exposure, sensor noise and
+8-bit sRGB encoding of a real webcam.
+
+Every frame is rendered by :func:`camlight.capture.simulate_webcam` (the evaluation's webcam
+simulator, as an unclipped float frame) from a `Camera` turned to the frame's orientation; this
+module only adds the path, the exposure controller and the encoding. The true orientations are
+returned for scoring; the capture never reads them.
+
+Path (t in [0, 1] over the sweep, angles in radians):
+
+    yaw(t)   = yaw_max sin(2 pi t)                        (out to +yaw_max, back, to -yaw_max, home)
+    pitch(t) = r(t) (c + a cos(2 pi n t)),  c = (up + down) / 2,  a = (up - down) / 2
+
+with n = 3 nods starting toward the ceiling and r(t) a ramp from 0 to 1 over the first
+`ramp` fraction of the sweep (the first frame is the home pose). Each azimuth is passed twice;
+with 3 nods the second pass nods a quarter period out of phase with the first, so it crosses
+the middle heights where the first one turns: 93% of the sphere is seen, every direction
+from -30 to +60 degrees of elevation (measured on a 128 x 64 grid). An even number of nods
+puts both passes' middle crossings at the same azimuths and leaves holes at lamp height
+(4 nods: 93% of the sphere but 98% of that band, diamonds at +20 degrees).
+
+Auto exposure: a lagging controller in log space aims the frame's mean luminance at `key`,
+log k_(i+1) = log k_i + rate (log key - log(k_i m_i)), with m_i the mean luminance of frame i's
+radiance; the home frame is exposed exactly (k_0 = key / m_0), so the room map's units are
+those of the evaluation's single home frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..camera import Camera
+from ..capture import simulate_webcam
+from ..colour import linear_to_srgb, luminance
+from ..envmap import EnvMap
+from ..errors import UsageError
+
+__all__ = ["SweepPath", "SweepFrames", "simulate_sweep", "sweep_path"]
+
+
+@dataclass(frozen=True)
+class SweepPath:
+    """The evaluation's sweep: timing, extent of the path and the camera's behaviour."""
+
+    seconds: float = 10.0
+    fps: float = 30.0
+    yaw_max_deg: float = 160.0
+    pitch_up_deg: float = 70.0
+    pitch_down_deg: float = -40.0
+    nods: int = 3
+    ramp: float = 0.08
+    key: float = 0.18
+    exposure_rate: float = 0.15
+    noise_std: float = 1.0 / 255.0
+
+    def __post_init__(self) -> None:
+        if not (self.seconds > 0 and self.fps > 0):
+            raise UsageError(f"a sweep needs a positive length and rate, got {self.seconds} s "
+                             f"at {self.fps} frames/s")
+        if self.nods < 0:
+            raise UsageError(f"nods must be >= 0, got {self.nods}")
+
+    @property
+    def frames(self) -> int:
+        return max(int(round(self.seconds * self.fps)), 1)
+
+
+def sweep_path(path: SweepPath) -> tuple[np.ndarray, np.ndarray]:
+    """(yaw_rad, pitch_rad), each (n,), of every frame of the sweep."""
+    t = np.arange(path.frames) / path.frames
+    yaw = math.radians(path.yaw_max_deg) * np.sin(2 * math.pi * t)
+    up, down = math.radians(path.pitch_up_deg), math.radians(path.pitch_down_deg)
+    c, a = (up + down) / 2, (up - down) / 2
+    ramp = np.clip(t / path.ramp, 0.0, 1.0) if path.ramp > 0 else np.ones_like(t)
+    pitch = ramp * (c + a * np.cos(2 * math.pi * path.nods * t))
+    return yaw, pitch
+
+
+@dataclass(frozen=True, eq=False)
+class SweepFrames:
+    """A simulated sweep: what the camera delivered and, for scoring only, the truth.
+
+    codes : (n, H, W, 3) uint8 sRGB RGB frames, as a webcam delivers them.
+    world_from_camera : (n, 3, 3) true rotations (the home pose's world frame).
+    exposure : (n,) the true gain k_i of each frame (radiance x k_i before encoding).
+    camera : the webcam at the home pose (no orientation).
+    """
+
+    codes: np.ndarray
+    world_from_camera: np.ndarray
+    exposure: np.ndarray
+    camera: Camera
+    path: SweepPath
+
+
+def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = None, *,
+                   rng: np.random.Generator | None = None, progress=None) -> SweepFrames:
+    """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored)."""
+    path = path or SweepPath()
+    rng = rng if rng is not None else np.random.default_rng(0)
+    home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+    yaws, pitches = sweep_path(path)
+    n = yaws.size
+    codes = np.empty((n, camera.height, camera.width, 3), np.uint8)
+    rotations = np.empty((n, 3, 3))
+    gains = np.empty(n)
+    log_k = None
+    for i, (yaw, pitch) in enumerate(zip(yaws, pitches)):
+        cam = replace(home, yaw_rad=float(yaw), pitch_rad=float(pitch))
+        frame = simulate_webcam(panorama, cam, supersample=1, hdr=True)
+        radiance = frame.linear / np.float32(frame.exposure)
+        mean = max(float(luminance(radiance).mean()), 1e-12)
+        if log_k is None:  # the home frame: exposed as the evaluation's single frame is
+            log_k = math.log(path.key / mean)
+        k = math.exp(log_k)
+        encoded = linear_to_srgb(np.clip(radiance * np.float32(k), 0.0, 1.0))
+        if path.noise_std > 0:
+            encoded = encoded + rng.normal(0.0, path.noise_std, encoded.shape).astype(np.float32)
+        codes[i] = np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8)
+        rotations[i] = cam.world_from_camera
+        gains[i] = k
+        log_k += path.exposure_rate * (math.log(path.key) - math.log(k * mean))
+        if progress:
+            progress(i + 1, n)
+    return SweepFrames(codes, rotations, gains, home, path)

@@ -1,0 +1,327 @@
+"""Room capture: rotation from frames alone, the HDR room map, live from the room, the files
+and the command line, on simulated sweeps of real panoramas (tests/data) and a real clip."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camlight.camera import Camera
+from camlight.errors import InputError
+from camlight.evaluation import exact_lobe_maps, load_panorama
+from camlight.filtering import FilterResult
+from camlight.room.accumulate import RoomAccumulator, coverage_figures
+from camlight.room.capture import capture_room, codes_from_linear
+from camlight.room.fill import RoomFill
+from camlight.room.registration import (RotationTracker, angle_between_rad, kabsch_rotation,
+                                        ransac_rotation, rotation_exp)
+from camlight.room.roommap import RoomMap, room_paths
+from camlight.room.sweep import SweepPath, simulate_sweep, sweep_path
+
+from conftest import TEST_DATA, VIDEOS, envmap_path
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = Camera.from_degrees(200, 150, 62.0, 48.0)
+
+
+def camlight(*args):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    return subprocess.run([sys.executable, "-m", "camlight", *map(str, args)],
+                          capture_output=True, text=True, env=env, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def lobby_sweep():
+    """The evaluation's 10 s sweep of the lobby, at 200 x 150 pixels (faster to simulate)."""
+    pano = load_panorama(envmap_path("pmndrs_lobby"))
+    return pano, simulate_sweep(pano, SMALL, SweepPath())
+
+
+# -- rotation algebra --------------------------------------------------------------------------
+
+def test_kabsch_and_ransac_recover_a_rotation_despite_noise_and_outliers(rng):
+    truth = rotation_exp(rng.normal(size=3) * 0.4)
+    a = rng.normal(size=(200, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = a @ truth.T + rng.normal(scale=1e-4, size=a.shape)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    assert math.degrees(angle_between_rad(kabsch_rotation(a, b), truth)) < 0.01
+    b[:60] = rng.normal(size=(60, 3))  # 30% outliers
+    b[:60] /= np.linalg.norm(b[:60], axis=1, keepdims=True)
+    r, inliers = ransac_rotation(a, b, math.radians(0.1), rng)
+    assert math.degrees(angle_between_rad(r, truth)) < 0.01
+    assert not inliers[:60].any() and inliers[60:].all()
+    batched = kabsch_rotation(np.stack([a[60:], a[60:]]), np.stack([b[60:], a[60:]]))
+    assert batched.shape == (2, 3, 3) and np.allclose(batched[1], np.eye(3), atol=1e-9)
+    assert np.allclose(np.linalg.det(batched), 1.0)
+
+
+# -- the sweep ---------------------------------------------------------------------------------
+
+def test_sweep_path_starts_home_and_covers_about_ninety_percent():
+    path = SweepPath()
+    yaw, pitch = sweep_path(path)
+    assert path.frames == 300 and yaw[0] == 0 and pitch[0] == 0
+    assert math.degrees(yaw.max()) == pytest.approx(160, abs=0.5)
+    assert math.degrees(yaw.min()) == pytest.approx(-160, abs=0.5)
+    assert math.degrees(pitch.max()) == pytest.approx(70, abs=0.5)
+    assert math.degrees(pitch.min()) == pytest.approx(-40, abs=0.5)
+    seen = np.zeros((64, 128), bool)
+    from camlight.projections import get_projection
+    dirs, _ = get_projection("latlong").pixel_directions(64, 128)
+    cam = Camera.from_degrees(64, 48, 62.0, 48.0)
+    for y, p in zip(yaw, pitch):
+        seen |= replace(cam, yaw_rad=float(y), pitch_rad=float(p)).direction_to_pixel(dirs)[2]
+    cov = coverage_figures(seen)
+    assert 0.9 < cov["sphere"] < 0.96  # DESIGN.md: about 90%, the floor below unseen
+    assert not seen[-3:].any() and seen[:8].all()  # the floor unseen, the ceiling all seen
+
+
+def test_sweep_frames_follow_the_lagging_exposure(lobby_sweep):
+    _, sweep = lobby_sweep
+    assert sweep.codes.shape == (300, 150, 200, 3) and sweep.codes.dtype == np.uint8
+    assert np.allclose(sweep.world_from_camera[0], np.eye(3))
+    k = sweep.exposure
+    assert k.max() / k.min() > 1.5  # the exposure follows the scene...
+    assert np.abs(np.diff(np.log(k))).max() < 0.3  # ...lagging, not jumping
+
+
+# -- registration ------------------------------------------------------------------------------
+
+def test_rotations_from_frames_alone_match_the_truth(lobby_sweep):
+    _, sweep = lobby_sweep
+    tracker = RotationTracker(sweep.camera)
+    for codes in sweep.codes:
+        tracker.add(codes)
+    est = tracker.rotations()
+    errs = [math.degrees(angle_between_rad(r, t))
+            for r, t in zip(est, sweep.world_from_camera) if r is not None]
+    # the lobby's blank ceiling (at 200 px) cannot be registered: skipped, never misplaced
+    assert len(errs) >= 0.7 * len(est)
+    assert np.median(errs) < 0.5 and np.percentile(errs, 95) < 2.0 and max(errs) < 3.0, \
+        (np.median(errs), np.percentile(errs, 95), max(errs))
+    assert tracker.loop_closures > 0 and est[0] is not None and np.allclose(est[0], np.eye(3))
+
+
+def test_a_blank_frame_is_skipped_not_stitched(lobby_sweep):
+    _, sweep = lobby_sweep
+    tracker = RotationTracker(sweep.camera)
+    for codes in sweep.codes[:5]:
+        tracker.add(codes)
+    blank = tracker.add(np.full_like(sweep.codes[5], 128))
+    assert blank.rotation is None and blank.status == "skipped"
+    later = [tracker.add(c) for c in sweep.codes[6:30]]
+    assert any(r.rotation is not None for r in later)  # relocalized
+    for r, t in zip(later, sweep.world_from_camera[6:30]):
+        if r.rotation is not None:
+            assert math.degrees(angle_between_rad(r.rotation, t)) < 2.0
+
+
+# -- accumulation: units, gains, HDR ----------------------------------------------------------
+
+def test_accumulated_map_is_the_panorama_in_home_units(lobby_sweep):
+    pano, sweep = lobby_sweep
+    acc = RoomAccumulator(sweep.camera, rows=64)
+    for codes, r in zip(sweep.codes, sweep.world_from_camera):
+        acc.add(acc.reduce(codes), r)
+    gains = np.array(acc.gains)[:, 1]
+    np.testing.assert_allclose(gains, sweep.exposure / sweep.exposure[0], rtol=0.03)
+    truth = pano.convert("latlong", 64).data * sweep.exposure[0]
+    m = acc.merge
+    ok = m.seen & ~m.clipped & (m.weight.min(axis=-1) > 1) & (truth.max(axis=-1) < 0.8) & \
+        (truth.min(axis=-1) > 0.02)
+    ratio = m.radiance[ok].sum(axis=0) / truth[ok].sum(axis=0)
+    np.testing.assert_allclose(ratio, 1.0, atol=0.04)  # the home frame's units, every channel
+    assert acc.coverage()["sphere"] > 0.9
+
+
+def test_a_lamp_clipped_at_home_is_recovered_from_a_darker_frame():
+    cam = Camera.from_degrees(120, 90, 62.0, 48.0)
+    acc = RoomAccumulator(cam, rows=64)
+    base = np.full((90, 120, 3), 0.2, np.float32)
+    base[30:60, 45:75] = 6.0  # a lamp (15 degrees) six times the home exposure's clip level
+    rng = np.random.default_rng(3)
+
+    def codes(gain):
+        from camlight.colour import linear_to_srgb
+        enc = linear_to_srgb(np.clip(base * gain, 0, 1)) + rng.normal(0, 0.5 / 255, base.shape)
+        return np.clip(np.round(enc * 255), 0, 255).astype(np.uint8)
+
+    acc.add(acc.reduce(codes(1.0)), np.eye(3))
+    assert acc.merge.clipped.any()
+    used = acc.add(acc.reduce(codes(0.1)), np.eye(3))  # the exposure dropped toward the lamp
+    np.testing.assert_allclose(used, 0.1, rtol=0.03)
+    rad = acc.merge.radiance
+    assert rad.max() == pytest.approx(6.0, rel=0.05) and not acc.merge.clipped.any()
+
+
+# -- the room map: capture, files, bad input ---------------------------------------------------
+
+@pytest.fixture(scope="module")
+def lobby_room(lobby_sweep):
+    _, sweep = lobby_sweep
+    return capture_room(list(sweep.codes), sweep.camera, rows=64)
+
+
+def test_capture_records_frames_rotations_gains_and_coverage(lobby_room, lobby_sweep):
+    info = lobby_room.info
+    assert info["frames"] == 300 and info["frames_used"] >= 210
+    assert info["frames_used"] + info["frames_skipped"] == 300
+    assert 0.6 < info["coverage_sphere"] < 0.97
+    assert lobby_room.coverage.min() == 0 and lobby_room.coverage.max() == 1
+    unseen = lobby_room.coverage == 0
+    assert np.all(lobby_room.radiance[unseen] > 0)  # the prior's fill, never black
+    frame = info["per_frame"][60]
+    r = np.asarray(frame["rotation"])
+    assert math.degrees(angle_between_rad(r, lobby_sweep[1].world_from_camera[60])) < 2.0
+    assert len(frame["gain"]) == 3
+
+
+def test_room_files_round_trip_all_or_nothing(lobby_room, tmp_path):
+    paths = lobby_room.save(tmp_path / "ROOM.exr")
+    assert [p.name for p in paths] == ["ROOM.exr", "ROOM.json", "ROOM.coverage.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
+    back = RoomMap.load(tmp_path / "ROOM.exr")
+    np.testing.assert_allclose(back.radiance, lobby_room.radiance, rtol=1e-6)
+    np.testing.assert_array_equal(back.coverage, lobby_room.coverage)
+    assert back.camera.to_dict() == pytest.approx(lobby_room.camera.to_dict())
+    assert json.loads(paths[1].read_text())["map"]["frame"].startswith("home pose")
+    blocked = tmp_path / "blocked"
+    blocked.mkdir()
+    (blocked / "ROOM.coverage.png").mkdir()  # the last of the three cannot be written
+    with pytest.raises(Exception):
+        lobby_room.save(blocked / "ROOM.exr")
+    assert sorted(p.name for p in blocked.iterdir()) == ["ROOM.coverage.png"]
+
+
+def test_bad_room_maps_are_refused_with_a_clear_error(lobby_room, tmp_path):
+    from conftest import write_unchecked_exr
+
+    lobby_room.save(tmp_path / "ok.exr")
+    nan = lobby_room.radiance.copy()
+    nan[3, 3] = np.nan
+    for name, data in (("nan", nan), ("square", lobby_room.radiance[:, :64])):
+        write_unchecked_exr(tmp_path / f"{name}.exr", data)
+        (tmp_path / f"{name}.json").write_text((tmp_path / "ok.json").read_text())
+        with pytest.raises(InputError):
+            RoomMap.load(tmp_path / f"{name}.exr")
+    (tmp_path / "alone.exr").write_bytes((tmp_path / "ok.exr").read_bytes())
+    with pytest.raises(InputError, match="alone.json is missing"):
+        RoomMap.load(tmp_path / "alone.exr")
+    room = RoomMap.load(tmp_path / "ok.exr")
+    with pytest.raises(InputError, match="capture the room with this camera"):
+        room.check_camera(Camera.from_degrees(640, 480, 78.0, 58.0))
+    room.check_camera(Camera.from_degrees(640, 480, 62.0, 48.0))  # another size is fine
+
+
+def test_a_sweep_that_covers_almost_nothing_is_refused(lobby_sweep):
+    _, sweep = lobby_sweep
+    still = [sweep.codes[0]] * 30
+    with pytest.raises(InputError, match=r"covered 7% of the sphere \(30 of 30 frames"):
+        capture_room(still, sweep.camera, rows=64)
+    with pytest.raises(InputError, match="no frames"):
+        capture_room([], sweep.camera)
+
+
+def test_codes_from_linear_inverts_the_sources_decoding():
+    from camlight.colour import SRGB_DECODE_LUT
+    codes = np.arange(256, dtype=np.uint8).reshape(16, 16)[..., None].repeat(3, -1)
+    np.testing.assert_array_equal(codes_from_linear(SRGB_DECODE_LUT[codes]), codes)
+
+
+# -- live from the room -----------------------------------------------------------------------
+
+def _result(value, alpha_d, alpha_g):
+    p = np.full(alpha_d.shape + (3,), value, np.float32)
+    return FilterResult(p, alpha_d, p.copy(), alpha_g, np.full(3, value, np.float32),
+                        float(alpha_d[alpha_d.shape[0] // 2, alpha_d.shape[1] // 2]))
+
+
+def test_room_fill_white_furnace_and_scaling():
+    """A uniform room seen through a window of the same radiance: every lobe is that radiance
+    (the window's part, (1 - alpha) P, plus the room's, X_u), and a brighter window scales
+    the room's part with it."""
+    cam = Camera.from_degrees(320, 240, 62.0, 48.0)
+    room = RoomMap(np.full((32, 64, 3), 0.5, np.float32), np.ones((32, 64), np.float32), cam)
+    fill = RoomFill(room, cam, output_size=16)
+    alpha_d, alpha_g = fill.x_diffuse[..., 0] / 0.5, fill.x_glossy[..., 0] / 0.5
+    assert 0.5 < alpha_d[8, 8] < 0.9 and alpha_g[8, 8] < 0.5  # the window covers the centre
+    d, g = fill.apply(_result(0.5, alpha_d, alpha_g), np.full(3, 0.5))
+    valid = fill._valid
+    np.testing.assert_allclose(d[valid], 0.5, rtol=1e-5)
+    np.testing.assert_allclose(g[valid], 0.5, rtol=1e-5)
+    d2, _ = fill.apply(_result(1.0, alpha_d, alpha_g), np.full(3, 1.0))
+    np.testing.assert_allclose(d2[valid], 2 * d[valid], rtol=1e-5)
+
+
+def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_sweep):
+    """The lobby's true diffuse and glossy maps at the home view: room fill against the
+    single-frame prior, both through the same exact filter of the live frame."""
+    from camlight.capture import simulate_webcam
+    from camlight.evaluation import Config, ExactFilter, _extrapolations, metrics
+    from camlight.pipeline import Pipeline, Settings
+    from camlight.room.fill import window_mean
+
+    pano, sweep = lobby_sweep
+    cam = SMALL
+    frame = simulate_webcam(pano, cam)
+    pipe = Pipeline(cam, Settings(filter="montecarlo", samples=1, angular_size=200))
+    angular, known = pipe.angular_map(frame.linear)
+    result = ExactFilter(32, 32.0, 200).filter(angular, known)
+    true_d, true_g = exact_lobe_maps(pano.convert("latlong", 64), 32)
+    d, g = RoomFill(lobby_room, cam, 32).apply(result, window_mean(angular, known))
+    room = metrics(d, g, true_d * frame.exposure, true_g * frame.exposure)
+    ext = _extrapolations([Config("prior")], envmap_path("pmndrs_lobby"), None,
+                          Settings())[0][Config("prior")]
+    pd, pg = ext.apply(result, angular, known)
+    single = metrics(pd, pg, true_d * frame.exposure, true_g * frame.exposure)
+    # measured: diffuse 0.09 against 0.13, rel-RMSE 0.24 against 0.47, glossy 0.43 against
+    # 0.60, light 17 against 38 degrees (this small sweep loses the blank ceiling's frames)
+    assert room["si_rmse_diffuse"] < 0.8 * single["si_rmse_diffuse"]
+    assert room["si_rmse_glossy"] < 0.8 * single["si_rmse_glossy"]
+    assert room["rel_rmse_diffuse"] < 0.6 * single["rel_rmse_diffuse"]
+    assert room["light_angle_deg"] < 0.6 * single["light_angle_deg"]
+
+
+# -- the command line --------------------------------------------------------------------------
+
+def test_capture_command_from_an_image_sequence(lobby_sweep, tmp_path):
+    from camlight.io import write_png
+
+    _, sweep = lobby_sweep
+    shots = tmp_path / "shots"
+    for i, codes in enumerate(sweep.codes[:90]):
+        write_png(shots / f"{i:04d}.png", codes)
+    r = camlight("capture", "--source", shots / "*.png", "--fov", "62x48", "--out",
+                 tmp_path / "room" / "ROOM.exr")
+    assert r.returncode == 0, r.stderr
+    exr, js, png = room_paths(tmp_path / "room" / "ROOM.exr")
+    assert exr.is_file() and js.is_file() and png.is_file()
+    info = json.loads(js.read_text())
+    assert info["frames"] == 90 and info["frames_used"] >= 85
+    assert "of the sphere" in r.stderr and r.stderr.strip().splitlines()[-1].count("wrote") == 1
+
+
+def test_capture_of_a_handheld_clip_with_translation_reports_and_writes_nothing(tmp_path):
+    box = next(p for p in VIDEOS if p.name == "box.mp4")
+    r = camlight("capture", "--source", box, "--out", tmp_path / "ROOM.exr", "--quiet")
+    last = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(last) == 1, r.stderr
+    assert "frames registered" in last[0] and "of the sphere" in last[0]
+    assert "Traceback" not in r.stderr and not list(tmp_path.iterdir())
+
+
+def test_capture_command_refuses_bad_arguments(tmp_path):
+    r = camlight("capture", "--source", "nothing.mp4", "--out", tmp_path / "ROOM.png")
+    assert r.returncode == 2 and "written as .exr" in r.stderr
+    r = camlight("capture", "--source", tmp_path / "none.mp4", "--out", tmp_path / "ROOM.exr")
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert not list(tmp_path.iterdir())
