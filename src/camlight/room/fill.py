@@ -2,18 +2,19 @@
 rest (docs/room-capture.md).
 
 For an output direction d of a lobe K (the diffuse clamped cosine or the glossy Phong lobe),
-the final map is the lobe integral of the live radiance over the window plus that of the room
-over everything else:
+the room's fill value is the mean of the room map R over the part of the lobe the camera does
+not see,
 
-    final(d) = (1 - alpha(d)) P(d) + s * X_u(d),
-    X_u(d) = sum_(w unknown) K(d, w) R(w) Omega(w) / sum_w K(d, w) Omega(w),
+    X(d) = s * sum_(w unknown) K(d, w) R(w) Omega(w) / sum_(w unknown) K(d, w) Omega(w),
 
-with P and alpha the filter's (the live window), R the room map and s (per channel) the ratio
-of live to room radiance over the window, so that a lamp switched off or daylight fading
-changes the whole estimate consistently. X_u depends only on the room and the camera: it is
-computed once (two matrix products over the room's pixels), and a frame costs a ratio and an
-axpy on the N x N maps. The room's window mean is taken with the room clipped at the home
-frame's clip level (radiance 1 in home units), as a live frame at the home exposure records it.
+and the pipeline's blend final = X + (1 - alpha) (P - X) = (1 - alpha) P + alpha X is then the
+lobe integral of the live radiance over the window plus that of the room over everything
+else. s (per channel) is the ratio of live to room radiance over the window, so that a lamp
+switched off or daylight fading changes the whole estimate consistently. X / s depends only on
+the room and the camera: it is computed once (two matrix products over the room's pixels), and
+a frame costs the ratio and a scale of two N x N maps. The room's window mean is taken with
+the room clipped at the home frame's clip level (radiance 1 in home units), as a live frame at
+the home exposure records it.
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ class RoomFill:
         omega = ll.solid_angles(h, w).ravel()
         _, _, known = camera.direction_to_pixel(dirs)
         values = room.radiance.reshape(-1, 3).astype(np.float32)
-        unknown_values = values * (~known)[:, None]
+        unknown = (~known).astype(np.float32)
         om_known = omega * known
         clipped = np.minimum(values, 1.0)
         self.room_window_mean = ((om_known @ clipped) / max(float(om_known.sum()), 1e-30)
@@ -73,13 +74,19 @@ class RoomFill:
         axes, valid = ang.pixel_directions(self.output_size, self.output_size)
         self._valid = valid
         axes = axes[valid]
+        weighted = np.concatenate([values * unknown[:, None], unknown[:, None], values], axis=1)
         maps = []
         for exponent in (None, float(glossy_exponent)):
             x = np.zeros((axes.shape[0], 3), np.float32)
             for start in range(0, axes.shape[0], 256):
                 k = lobe_kernel(axes[start:start + 256], dirs, omega, exponent)
-                x[start:start + 256] = (k @ unknown_values) / np.maximum(
-                    k.sum(axis=1, keepdims=True), 1e-30)
+                sums = k @ weighted  # (k, 7): unknown-weighted R, unknown weight, all of R
+                total = np.maximum(k.sum(axis=1, keepdims=True), 1e-30)
+                part = sums[:, 3:4]
+                # where the whole lobe is seen, alpha is 0 and X is not used: the lobe's mean
+                x[start:start + 256] = np.where(part > 1e-6 * total,
+                                                sums[:, :3] / np.maximum(part, 1e-30),
+                                                sums[:, 4:] / total)
             m = np.zeros((self.output_size, self.output_size, 3), np.float32)
             m[valid] = x
             maps.append(m)
@@ -92,12 +99,18 @@ class RoomFill:
         s = np.where(room > 1e-12, live / np.maximum(room, 1e-12), 1.0)
         return np.clip(s, 1.0 / RATIO_LIMIT, RATIO_LIMIT).astype(np.float32)
 
+    def values(self, live_window_mean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """X of both lobes, (N, N, 3) each, for a frame whose window mean is given."""
+        s = self.scale(live_window_mean)
+        return self.x_diffuse * s, self.x_glossy * s
+
     def apply(self, result: FilterResult, live_window_mean: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
-        """Final (diffuse, glossy) N x N maps from the filter's result on the live frame."""
-        s = self.scale(live_window_mean)
-        d = (1.0 - result.alpha_diffuse[..., None]) * result.p_diffuse + s * self.x_diffuse
-        g = (1.0 - result.alpha_glossy[..., None]) * result.p_glossy + s * self.x_glossy
+        """Final (diffuse, glossy) N x N maps from the filter's result on the live frame:
+        X + (1 - alpha) (P - X) with X from `values`."""
+        x_d, x_g = self.values(live_window_mean)
+        d = x_d + (1.0 - result.alpha_diffuse[..., None]) * (result.p_diffuse - x_d)
+        g = x_g + (1.0 - result.alpha_glossy[..., None]) * (result.p_glossy - x_g)
         d[~self._valid] = 0.0
         g[~self._valid] = 0.0
         return d.astype(np.float32), g.astype(np.float32)

@@ -95,7 +95,7 @@ def kabsch_rotation(a: np.ndarray, b: np.ndarray, weights: np.ndarray | None = N
 
 
 def ransac_rotation(a: np.ndarray, b: np.ndarray, threshold_rad: float,
-                    rng: np.random.Generator, iterations: int = 64
+                    rng: np.random.Generator, iterations: int = 40
                     ) -> tuple[np.ndarray | None, np.ndarray]:
     """A robust rotation with b ~ R a for matched rays a, b (k, 3): (R or None, inlier mask).
 
@@ -166,7 +166,7 @@ class RegistrationOptions:
     loop_gap: int = 4
     link_tries: int = 4
     segment_corners: int = 40
-    orb_features: int = 600
+    orb_features: int = 400
     loop_min_inliers: int = 25
     edge_reject_deg: float = 3.0
     direct_min_correlation: float = 0.0
@@ -263,15 +263,19 @@ class RotationTracker:
         tracks by half a pixel on the simulated sweeps and this removes.
         """
         codes_rgb = np.ascontiguousarray(codes_rgb)
+        if codes_rgb.shape[1::-1] != self.track_size:
+            codes_rgb = cv2.resize(codes_rgb, self.track_size, interpolation=cv2.INTER_AREA)
         g = cv2.cvtColor(codes_rgb, cv2.COLOR_RGB2GRAY)
-        unclipped = cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3)
-        if g.shape[::-1] != self.track_size:
-            g = cv2.resize(g, self.track_size, interpolation=cv2.INTER_AREA)
-            unclipped = cv2.resize(unclipped, self.track_size, interpolation=cv2.INTER_AREA)
         # corners on the edge of a clipped region move when the exposure changes: not tracked
-        self._trackable = cv2.erode((unclipped == 255).astype(np.uint8), self._erode) > 0
+        unclipped = cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3)
+        self._trackable = cv2.erode(unclipped, self._erode) > 0
         log = _LOG_LUT[g]
-        high = log - cv2.GaussianBlur(log, (0, 0), self._blur_px)
+        # the wide blur on a quarter-size copy (a sixth of the time, the same low-pass)
+        tw, th = self.track_size
+        small = cv2.resize(log, (max(tw // 4, 1), max(th // 4, 1)), interpolation=cv2.INTER_AREA)
+        low = cv2.resize(cv2.GaussianBlur(small, (0, 0), self._blur_px / 4), (tw, th),
+                         interpolation=cv2.INTER_LINEAR)
+        high = log - low
         return np.clip(high * _HIGH_PASS_GAIN + 128.0, 0, 255).astype(np.uint8)
 
     def _rays(self, points: np.ndarray) -> np.ndarray:
@@ -575,7 +579,7 @@ class RotationTracker:
         try:
             cc_score, h = cv2.findTransformECC(a, b, h0.astype(np.float32), cv2.MOTION_HOMOGRAPHY,
                                                (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT,
-                                                50, 1e-4), None, 3)
+                                                30, 1e-4), None, 3)
         except cv2.error:
             return self._fail(index, g, n)
         if not cc_score > self.options.direct_min_correlation:

@@ -14,10 +14,11 @@ Path (t in [0, 1] over the sweep, angles in radians):
     pitch(t) = r(t) (c + a cos(2 pi n t)),  c = (up + down) / 2,  a = (up - down) / 2
 
 with n = 3 nods starting toward the ceiling and r(t) a ramp from 0 to 1 over the first
-`ramp` fraction of the sweep (the first frame is the home pose). Each azimuth is passed twice;
+`ramp` fraction of the sweep and back to 0 over the last (the first and last frames are the
+home pose: the camera comes back to the display). Each azimuth is passed twice;
 with 3 nods the second pass nods a quarter period out of phase with the first, so it crosses
-the middle heights where the first one turns: 93% of the sphere is seen, every direction
-from -30 to +60 degrees of elevation (measured on a 128 x 64 grid). An even number of nods
+the middle heights where the first one turns: 91.5% of the sphere is seen, 99.6% of the
+directions from -30 to +60 degrees of elevation (measured on a 128 x 64 grid). An even number of nods
 puts both passes' middle crossings at the same azimuths and leaves holes at lamp height
 (4 nods: 93% of the sphere but 98% of that band, diamonds at +20 degrees).
 
@@ -53,7 +54,7 @@ class SweepPath:
     pitch_up_deg: float = 70.0
     pitch_down_deg: float = -40.0
     nods: int = 3
-    ramp: float = 0.08
+    ramp: float = 0.06
     key: float = 0.18
     exposure_rate: float = 0.15
     noise_std: float = 1.0 / 255.0
@@ -76,7 +77,9 @@ def sweep_path(path: SweepPath) -> tuple[np.ndarray, np.ndarray]:
     yaw = math.radians(path.yaw_max_deg) * np.sin(2 * math.pi * t)
     up, down = math.radians(path.pitch_up_deg), math.radians(path.pitch_down_deg)
     c, a = (up + down) / 2, (up - down) / 2
-    ramp = np.clip(t / path.ramp, 0.0, 1.0) if path.ramp > 0 else np.ones_like(t)
+    end = (path.frames - 1 - np.arange(path.frames)) / path.frames
+    ramp = np.clip(np.minimum(t, end) / path.ramp, 0.0, 1.0) if path.ramp > 0 \
+        else np.ones_like(t)
     pitch = ramp * (c + a * np.cos(2 * math.pi * path.nods * t))
     return yaw, pitch
 
