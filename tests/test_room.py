@@ -250,6 +250,17 @@ def _result(value, alpha_d, alpha_g):
                         float(alpha_d[alpha_d.shape[0] // 2, alpha_d.shape[1] // 2]))
 
 
+def alpha_of_centre(fill):
+    """The unseen fraction of the diffuse lobe about +z for the fill's camera, by brute force."""
+    from camlight.projections import get_projection
+    ll = get_projection("latlong")
+    dirs = ll.pixel_directions(256, 512)[0].reshape(-1, 3)
+    omega = ll.solid_angles(256, 512).ravel()
+    k = np.maximum(dirs[:, 2], 0) * omega
+    seen = fill.camera.direction_to_pixel(dirs)[2]
+    return float((k * ~seen).sum() / k.sum())
+
+
 def test_room_fill_white_furnace_and_scaling():
     """A uniform room: its fill is that radiance in every lobe; seen through a window of the
     same radiance every final lobe is it too, and a brighter window scales the room's part."""
@@ -259,6 +270,9 @@ def test_room_fill_white_furnace_and_scaling():
     valid = fill._valid
     np.testing.assert_allclose(fill.x_diffuse[valid], 0.5, rtol=1e-5)
     np.testing.assert_allclose(fill.x_glossy[valid], 0.5, rtol=1e-5)
+    assert fill.unmeasured.max() == 0  # every direction measured
+    half = RoomFill(replace(room, coverage=np.zeros((32, 64), np.float32)), cam, output_size=16)
+    np.testing.assert_allclose(half.unmeasured[8, 8], alpha_of_centre(fill), rtol=0.05)
     alpha = np.where(valid, 0.6, 0.0).astype(np.float32)
     d, g = fill.apply(_result(0.5, alpha, alpha), np.full(3, 0.5))
     np.testing.assert_allclose(d[valid], 0.5, rtol=1e-5)
@@ -331,7 +345,8 @@ def test_capture_command_from_an_image_sequence(lobby_sweep, tmp_path):
 
 def test_capture_of_a_handheld_clip_with_translation_reports_and_writes_nothing(tmp_path):
     box = next(p for p in VIDEOS if p.name == "box.mp4")
-    r = camlight("capture", "--source", box, "--out", tmp_path / "ROOM.exr", "--quiet")
+    r = camlight("capture", "--source", box, "--frames", "120", "--out", tmp_path / "ROOM.exr",
+                 "--quiet")
     last = r.stderr.strip().splitlines()
     assert r.returncode == 1 and len(last) == 1, r.stderr
     assert "frames registered" in last[0] and "of the sphere" in last[0]

@@ -127,9 +127,9 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         live = window_mean(angular, known)
         estimates = {"prior": (d_p, g_p, a_p)}
         for label, r in (("room", room), ("room-true-rotations", true_room)):
-            d, g = RoomFill(r, camera, settings.output_size, settings.glossy_exponent
-                            ).apply(filt, live)
-            estimates[label] = (d, g, np.zeros_like(a_p))
+            fill = RoomFill(r, camera, settings.output_size, settings.glossy_exponent)
+            d, g = fill.apply(filt, live)
+            estimates[label] = (d, g, fill.unmeasured)  # shown as the unmeasured fraction
         for label, (d, g, _) in estimates.items():
             row = {"panorama": pano.name, "config": label, "prior_loo": loo}
             row.update(metrics(d, g, true_d, true_g))

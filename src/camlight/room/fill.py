@@ -74,19 +74,27 @@ class RoomFill:
         axes, valid = ang.pixel_directions(self.output_size, self.output_size)
         self._valid = valid
         axes = axes[valid]
-        weighted = np.concatenate([values * unknown[:, None], unknown[:, None], values], axis=1)
+        unmeasured = unknown * (1.0 - room.coverage.ravel())
+        weighted = np.concatenate([values * unknown[:, None], unknown[:, None], values,
+                                   unmeasured[:, None]], axis=1)
         maps = []
+        #: (N, N) the fraction of each diffuse lobe the room map fills from the prior
+        self.unmeasured = np.zeros((self.output_size, self.output_size), np.float32)
+        rows_v, cols_v = np.nonzero(valid)
         for exponent in (None, float(glossy_exponent)):
             x = np.zeros((axes.shape[0], 3), np.float32)
             for start in range(0, axes.shape[0], 256):
                 k = lobe_kernel(axes[start:start + 256], dirs, omega, exponent)
-                sums = k @ weighted  # (k, 7): unknown-weighted R, unknown weight, all of R
-                total = np.maximum(k.sum(axis=1, keepdims=True), 1e-30)
+                sums = k @ weighted  # (k, 8): unknown-weighted R, unknown weight, all of R,
+                total = np.maximum(k.sum(axis=1, keepdims=True), 1e-30)  # unmeasured weight
                 part = sums[:, 3:4]
                 # where the whole lobe is seen, alpha is 0 and X is not used: the lobe's mean
                 x[start:start + 256] = np.where(part > 1e-6 * total,
                                                 sums[:, :3] / np.maximum(part, 1e-30),
-                                                sums[:, 4:] / total)
+                                                sums[:, 4:7] / total)
+                if exponent is None:  # the prior-filled fraction of each diffuse lobe
+                    self.unmeasured[rows_v[start:start + 256], cols_v[start:start + 256]] = \
+                        sums[:, 7] / total[:, 0]
             m = np.zeros((self.output_size, self.output_size, 3), np.float32)
             m[valid] = x
             maps.append(m)
