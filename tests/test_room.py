@@ -17,10 +17,9 @@ import pytest
 from camlight.camera import Camera
 from camlight.errors import InputError
 from camlight.evaluation import exact_lobe_maps, load_panorama
-from camlight.filtering import FilterResult
 from camlight.room.accumulate import RoomAccumulator, coverage_figures
 from camlight.room.capture import capture_room, codes_from_linear
-from camlight.room.fill import RoomFill
+from camlight.room.fill import RoomMapFill
 from camlight.room.registration import (RotationTracker, angle_between_rad, kabsch_rotation,
                                         ransac_rotation, rotation_exp)
 from camlight.room.roommap import RoomMap, room_paths
@@ -244,78 +243,84 @@ def test_codes_from_linear_inverts_the_sources_decoding():
 
 # -- live from the room -----------------------------------------------------------------------
 
-def _result(value, alpha_d, alpha_g):
-    p = np.full(alpha_d.shape + (3,), value, np.float32)
-    return FilterResult(p, alpha_d, p.copy(), alpha_g, np.full(3, value, np.float32),
-                        float(alpha_d[alpha_d.shape[0] // 2, alpha_d.shape[1] // 2]))
+def _pipeline(room, camera, n=16, m=200):
+    """The public pipeline with the room fill (the evaluation's exact filter, small sizes)."""
+    from camlight.evaluation import ExactFilter
+    from camlight.pipeline import Pipeline, Settings
+    settings = Settings(output_size=n, angular_size=m, room=room)
+    return Pipeline(camera, settings, filter=ExactFilter(n, 32.0, m))
 
 
-def alpha_of_centre(fill):
-    """The unseen fraction of the diffuse lobe about +z for the fill's camera, by brute force."""
+def alpha_of_centre(camera):
+    """The unseen fraction of the diffuse lobe about +z for `camera`, by brute force."""
     from camlight.projections import get_projection
     ll = get_projection("latlong")
     dirs = ll.pixel_directions(256, 512)[0].reshape(-1, 3)
     omega = ll.solid_angles(256, 512).ravel()
     k = np.maximum(dirs[:, 2], 0) * omega
-    seen = fill.camera.direction_to_pixel(dirs)[2]
+    seen = camera.direction_to_pixel(dirs)[2]
     return float((k * ~seen).sum() / k.sum())
 
 
 def test_room_fill_white_furnace_and_scaling():
-    """A uniform room: its fill is that radiance in every lobe; seen through a window of the
-    same radiance every final lobe is it too, and a brighter window scales the room's part."""
+    """A uniform room seen through a window of the same radiance: every final lobe is that
+    radiance; a brighter window scales the room's part with it (the lamp switched on)."""
     cam = Camera.from_degrees(320, 240, 62.0, 48.0)
     room = RoomMap(np.full((32, 64, 3), 0.5, np.float32), np.ones((32, 64), np.float32), cam)
-    fill = RoomFill(room, cam, output_size=16)
-    valid = fill._valid
-    np.testing.assert_allclose(fill.x_diffuse[valid], 0.5, rtol=1e-5)
-    np.testing.assert_allclose(fill.x_glossy[valid], 0.5, rtol=1e-5)
-    assert fill.unmeasured.max() == 0  # every direction measured
-    half = RoomFill(replace(room, coverage=np.zeros((32, 64), np.float32)), cam, output_size=16)
-    np.testing.assert_allclose(half.unmeasured[8, 8], alpha_of_centre(fill), rtol=0.05)
-    alpha = np.where(valid, 0.6, 0.0).astype(np.float32)
-    d, g = fill.apply(_result(0.5, alpha, alpha), np.full(3, 0.5))
-    np.testing.assert_allclose(d[valid], 0.5, rtol=1e-5)
-    d2, _ = fill.apply(_result(1.0, alpha, alpha), np.full(3, 1.0))
-    np.testing.assert_allclose(d2[valid], 1.0, rtol=1e-5)
+    pipe = _pipeline(room, cam)
+    assert pipe.fill.name == "room" and pipe.settings.to_dict()["room"]["shape"] == [32, 64]
+    valid = pipe.output_valid
+    est = pipe.process(np.full((240, 320, 3), 0.5, np.float32))
+    np.testing.assert_allclose(est.diffuse[valid], 0.5, rtol=2e-3)
+    np.testing.assert_allclose(est.glossy[valid], 0.5, rtol=2e-3)
+    pre = pipe.fill.precomputed(pipe.geometry)
+    assert pre.unmeasured.max() == 0  # every direction measured
+    twice = pipe.process(np.full((240, 320, 3), 1.0, np.float32))
+    np.testing.assert_allclose(twice.diffuse[valid], 1.0, rtol=2e-3)
+    unmeasured = RoomMapFill(replace(room, coverage=np.zeros((32, 64), np.float32)))
+    assert unmeasured.precomputed(pipe.geometry).unmeasured[8, 8] == \
+        pytest.approx(alpha_of_centre(cam), abs=0.03)
 
 
 def test_room_fill_is_the_room_over_the_unseen_part_of_each_lobe():
-    """A room bright behind the display (z < 0) and dark in front: the fill of the lobe about
-    -z is the bright radiance; the lobe about +z, whose unseen part reaches behind, gets some."""
+    """A room bright behind the display (z < 0) and dark in front: the lobes about -z are the
+    bright radiance; the lobe about +z, whose unseen part reaches behind, gets some of it."""
     from camlight.projections import get_projection
     cam = Camera.from_degrees(320, 240, 62.0, 48.0)
     dirs, _ = get_projection("latlong").pixel_directions(64, 128)
     rad = np.where(dirs[..., 2:] < 0, 2.0, 0.1).repeat(3, -1).astype(np.float32)
-    fill = RoomFill(RoomMap(rad, np.ones((64, 128), np.float32), cam), cam, output_size=32)
+    pipe = _pipeline(RoomMap(rad, np.ones((64, 128), np.float32), cam), cam, n=32)
+    est = pipe.process(np.full((240, 320, 3), 0.1, np.float32))
     axes, valid = get_projection("angular").pixel_directions(32, 32)
     back = valid & (axes[..., 2] < -0.9)
-    assert np.all(fill.x_glossy[back] > 1.9)
-    front = fill.x_diffuse[16, 16, 0]
-    assert 0.1 < front < 2.0
+    assert np.all(est.glossy[back] > 1.9)
+    assert 0.1 < est.diffuse[16, 16, 0] < 1.0
+
+
+def test_a_room_from_another_camera_is_refused(lobby_room):
+    with pytest.raises(InputError, match="capture the room with this camera"):
+        _pipeline(lobby_room, Camera.from_degrees(640, 480, 78.0, 58.0))
 
 
 def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_sweep):
-    """The lobby's true diffuse and glossy maps at the home view: room fill against the
-    single-frame prior, both through the same exact filter of the live frame."""
+    """The lobby's true diffuse and glossy maps at the home view: the room fill against the
+    single-frame prior, both through the same pipeline and exact filter."""
     from camlight.capture import simulate_webcam
-    from camlight.evaluation import Config, ExactFilter, _extrapolations, metrics
-    from camlight.pipeline import Pipeline, Settings
-    from camlight.room.fill import window_mean
+    from camlight.evaluation import Config, _extrapolations, metrics
+    from camlight.pipeline import Settings
 
-    pano, sweep = lobby_sweep
-    cam = SMALL
-    frame = simulate_webcam(pano, cam)
-    pipe = Pipeline(cam, Settings(filter="montecarlo", samples=1, angular_size=200))
-    angular, known = pipe.angular_map(frame.linear)
-    result = ExactFilter(32, 32.0, 200).filter(angular, known)
+    pano, _ = lobby_sweep
+    frame = simulate_webcam(pano, SMALL)
     true_d, true_g = exact_lobe_maps(pano.convert("latlong", 64), 32)
-    d, g = RoomFill(lobby_room, cam, 32).apply(result, window_mean(angular, known))
-    room = metrics(d, g, true_d * frame.exposure, true_g * frame.exposure)
+    pipe = _pipeline(lobby_room, SMALL, n=32)
+    est = pipe.process(frame.linear)
+    room = metrics(est.diffuse, est.glossy, true_d * frame.exposure, true_g * frame.exposure)
     ext = _extrapolations([Config("prior")], envmap_path("pmndrs_lobby"), None,
                           Settings())[0][Config("prior")]
-    pd, pg = ext.apply(result, angular, known)
-    single = metrics(pd, pg, true_d * frame.exposure, true_g * frame.exposure)
+    projected = pipe.project(frame.linear)
+    single = pipe.estimate(projected, pipe.filter_projected(projected), fill=ext.fill())
+    single = metrics(single.diffuse, single.glossy, true_d * frame.exposure,
+                     true_g * frame.exposure)
     # measured: diffuse 0.09 against 0.13, rel-RMSE 0.24 against 0.47, glossy 0.43 against
     # 0.60, light 17 against 38 degrees (this small sweep loses the blank ceiling's frames)
     assert room["si_rmse_diffuse"] < 0.8 * single["si_rmse_diffuse"]

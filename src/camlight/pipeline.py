@@ -22,8 +22,8 @@ paper's) and ``reference`` (exact, slow) filters, and any filter object with a
 from __future__ import annotations
 
 import copy
-from dataclasses import asdict, dataclass, field
-from typing import Callable, Sequence
+from dataclasses import asdict, dataclass, field, replace
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import cv2
 import numpy as np
@@ -37,6 +37,9 @@ from .filtering import FILTERS, FilterResult, make_filter
 from .filtering.kernels import blend
 from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
+
+if TYPE_CHECKING:
+    from .room.roommap import RoomMap
 
 __all__ = ["Estimate", "FrameStage", "Pipeline", "Projected", "Settings"]
 
@@ -56,6 +59,9 @@ class Settings:
     glossy_exponent: float = 32.0
     extrapolation: Extrapolation = field(default_factory=Extrapolation)
     seed: int | None = None
+    #: a captured room (camlight.room.RoomMap): the live window plus the room replace the
+    #: extrapolation (docs/room-capture.md); None: the extrapolation fills the unseen
+    room: "RoomMap | None" = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
@@ -68,8 +74,12 @@ class Settings:
                              f"{', '.join(FILTERS)}")
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d["extrapolation"] = str(self.extrapolation)
+        room = self.room
+        d = asdict(replace(self, room=None))
+        d["extrapolation"] = str(self.extrapolation) if room is None else "room"
+        d["room"] = None if room is None else {
+            "shape": list(room.shape), "coverage_sphere": room.info.get("coverage_sphere"),
+            "frames_used": room.info.get("frames_used")}
         return d
 
 
@@ -148,6 +158,10 @@ class Pipeline:
         self.camera = camera
         self.settings = settings or Settings()
         s = self.settings
+        if fill is None and s.room is not None:
+            from .room.fill import RoomMapFill
+            s.room.check_camera(camera, "the room map")
+            fill = RoomMapFill(s.room)
         self.fill = fill if fill is not None else s.extrapolation.fill()
         self.frame_stages = tuple(frame_stages)
         self.filter = filter if filter is not None else make_filter(

@@ -12,8 +12,8 @@ from ..filtering import FILTERS
 from ..pipeline import Settings
 from . import finite_float, positive_int, size_int
 
-__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
-           "settings_from_args"]
+__all__ = ["add_camera_arguments", "add_pipeline_arguments", "add_room_arguments",
+           "camera_from_args", "room_from_args", "settings_from_args"]
 
 
 def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | None = "62x48"
@@ -54,6 +54,30 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    help="seed of the Monte Carlo directions (default: fresh every run)")
 
 
+def add_room_arguments(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("room (docs/room-capture.md)")
+    g.add_argument("--room", metavar="ROOM.exr", default=None,
+                   help="a room made by 'camlight capture': the camera's window plus the room "
+                        "map light the scene (instead of --extrapolation)")
+    g.add_argument("--register", action="store_true",
+                   help="with --room: find the camera's rotation against the room map from the "
+                        "first frame (default: the home pose the sweep started from)")
+
+
+def room_from_args(args: argparse.Namespace):
+    """The --room map (loaded once per run), or None; --register without it is refused."""
+    if getattr(args, "room", None) is None:
+        if getattr(args, "register", False):
+            raise UsageError("--register needs --room ROOM.exr")
+        return None
+    room = getattr(args, "_room_map", None)
+    if room is None:
+        from ..room.roommap import RoomMap
+        room = RoomMap.load(args.room)
+        args._room_map = room
+    return room
+
+
 def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camera:
     if args.fov is None:
         raise UsageError("--fov is required for this source (e.g. --fov 62x48)")
@@ -68,4 +92,5 @@ def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camer
 def settings_from_args(args: argparse.Namespace) -> Settings:
     return Settings(angular_size=args.angular_size, output_size=args.size, filter=args.filter,
                     samples=args.samples, glossy_exponent=args.exponent,
-                    extrapolation=parse_extrapolation(args.extrapolation), seed=args.seed)
+                    extrapolation=parse_extrapolation(args.extrapolation), seed=args.seed,
+                    room=room_from_args(args))

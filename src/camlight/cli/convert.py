@@ -9,8 +9,8 @@ from pathlib import Path
 from ..io import read_frame
 from ..outputs import write_estimate
 from ..pipeline import Pipeline
-from ._common import add_camera_arguments, add_pipeline_arguments, camera_from_args, \
-    settings_from_args
+from ._common import add_camera_arguments, add_pipeline_arguments, add_room_arguments, \
+    camera_from_args, settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -22,6 +22,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("frame", metavar="FRAME", help="the frame: PNG/JPEG (sRGB) or EXR/HDR (linear)")
     add_camera_arguments(p)
     add_pipeline_arguments(p)
+    add_room_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
@@ -29,7 +30,11 @@ def add_parser(subparsers) -> None:
 def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict) -> list[Path]:
     """The shared body of `convert` and `demo`: camera and settings from args, then write."""
     camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0])
-    pipeline = Pipeline(camera, settings_from_args(args))
+    settings = settings_from_args(args)
+    if getattr(args, "register", False):
+        from ..room.register import register_camera
+        camera = register_camera(settings.room, camera, frame_linear)
+    pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
     return write_estimate(estimate, frame_linear, out, extra)
 

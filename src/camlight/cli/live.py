@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..errors import CamlightError, UsageError
 from . import finite_float, positive_int
-from ._common import add_pipeline_arguments, settings_from_args
+from ._common import add_pipeline_arguments, add_room_arguments, settings_from_args
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -92,6 +92,7 @@ def add_parser(subparsers) -> None:
                      help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
+    add_room_arguments(p)
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
@@ -179,6 +180,15 @@ def run(args) -> int:
         for note in source.notes:
             say(note)
         camera = source_options.camera(source.width, source.height)
+        if args.register:  # the first frame finds the camera's rotation in the room
+            from ..room.register import register_camera
+            first = source.read()
+            if first is None:
+                raise UsageError("--register: the source delivered no frame")
+            camera = register_camera(settings.room, camera, first.linear)
+            say(f"registered against the room: yaw {math.degrees(camera.yaw_rad):.1f}, pitch "
+                f"{math.degrees(camera.pitch_rad):.1f}, roll {math.degrees(camera.roll_rad):.1f}"
+                " deg")
         preview = _preview_window() if args.preview else None  # fails fast without a display
         started = time.perf_counter()
         try:

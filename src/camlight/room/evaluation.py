@@ -32,7 +32,7 @@ from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapola
 from ..pipeline import Settings
 from .accumulate import RoomAccumulator
 from .capture import capture_room, prior_fill
-from .fill import RoomFill, window_mean
+from .fill import RoomMapFill
 from .registration import angle_between_rad
 from .roommap import RoomMap
 from .sweep import SweepPath, simulate_sweep
@@ -120,16 +120,21 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                                          settings.glossy_exponent)
         true_d, true_g = true_d * k, true_g * k
         exts, loo = _extrapolations([cfg], file, prior, settings)
+        # the public pipeline's steps, as convert and live run them: one projection and one
+        # filter call, then each fill's estimate
         pipe = runner.pipeline(camera, exts[cfg])
-        angular, known = pipe.angular_map(frame.linear)
-        filt = pipe.filter.filter(angular, known)
-        (d_p, g_p, a_p), = runner.estimate(camera, frame.linear, [exts[cfg]])
-        live = window_mean(angular, known)
-        estimates = {"prior": (d_p, g_p, a_p)}
+        projected = pipe.project(frame.linear)
+        filtered = pipe.filter_projected(projected)
+        est = pipe.estimate(projected, filtered, fill=exts[cfg].fill(), maps_only=True)
+        estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
+        scales = {}
         for label, r in (("room", room), ("room-true-rotations", true_room)):
-            fill = RoomFill(r, camera, settings.output_size, settings.glossy_exponent)
-            d, g = fill.apply(filt, live)
-            estimates[label] = (d, g, fill.unmeasured)  # shown as the unmeasured fraction
+            r.check_camera(camera)
+            fill = RoomMapFill(r)
+            est = pipe.estimate(projected, filtered, fill=fill, maps_only=True)
+            pre = fill.precomputed(pipe.geometry)
+            scales[label] = pre.scale(projected.seen.radiance)
+            estimates[label] = (est.diffuse, est.glossy, pre.unmeasured)  # what the prior fills
         for label, (d, g, _) in estimates.items():
             row = {"panorama": pano.name, "config": label, "prior_loo": loo}
             row.update(metrics(d, g, true_d, true_g))
@@ -145,7 +150,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
             "rotation_max_deg": float(np.max(errs)) if errs else None,
             "capture_fps": info["frames"] / max(capture_s, 1e-9),
-            "room_scale": RoomFill(room, camera, 8).scale(live).tolist(),
+            "room_scale": scales["room"].tolist(),
         })
         if keep_maps:
             result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}

@@ -1,0 +1,50 @@
+"""`--register`: the live camera's rotation against the room map, once at start."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..camera import Camera
+from ..errors import InputError
+from .roommap import RoomMap
+
+__all__ = ["register_camera"]
+
+
+def register_camera(room: RoomMap, camera: Camera, frame_linear: np.ndarray) -> Camera:
+    """`camera` turned to where `frame_linear` shows it looks in the room: the room map seen
+    from the home pose (rendered at the frame's exposure) is the first frame of a tracker, the
+    live frame the second. Raises InputError when they do not match (no rotation found)."""
+    from ..capture import simulate_webcam
+    from ..colour import luminance
+    from ..envmap import EnvMap
+    from .capture import codes_from_linear
+    from .registration import RotationTracker
+
+    home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+    view = simulate_webcam(EnvMap(room.radiance, "latlong"), home, supersample=1, hdr=True)
+    live = np.asarray(frame_linear, np.float32)
+    scale = float(luminance(live).mean()) / max(float(luminance(view.linear).mean()), 1e-12)
+    tracker = RotationTracker(home)
+    tracker.add(codes_from_linear(np.clip(view.linear * scale, 0.0, 1.0)))
+    res = tracker.add(codes_from_linear(np.clip(live, 0.0, 1.0)))
+    if res.rotation is None:
+        raise InputError("--register: the live frame does not match the room map seen from the "
+                         "home pose (is the webcam back on the display, in the same room?)")
+    yaw, pitch, roll = _angles(res.rotation)
+    return replace(camera, yaw_rad=yaw, pitch_rad=pitch, roll_rad=roll)
+
+
+def _angles(world_from_camera: np.ndarray) -> tuple[float, float, float]:
+    """(yaw, pitch, roll) of world_from_camera = R_y(yaw) R_x(-pitch) R_z(roll)."""
+    r = np.asarray(world_from_camera)
+    # the optical axis R e_z = (sin yaw cos pitch, sin pitch, cos yaw cos pitch)
+    pitch = math.asin(float(np.clip(r[1, 2], -1.0, 1.0)))
+    yaw = math.atan2(float(r[0, 2]), float(r[2, 2]))
+    # R e_x = R_y(yaw) R_x(-pitch) (cos roll, sin roll, 0): its y component is
+    # cos(pitch) sin(roll), and R e_y's is cos(pitch) cos(roll)
+    roll = math.atan2(float(r[1, 0]), float(r[1, 1]))
+    return yaw, pitch, roll
