@@ -105,7 +105,9 @@ def memory_child(seconds: float) -> None:
                       "frames": room.info["frames"], "frames_used": room.info["frames_used"]}))
 
 
-def bench_live(room_path: Path | None = None) -> dict:
+def bench_live(room_path: Path) -> dict:
+    """The live path (fast filter, maps only) per 640x480 frame, with and without the room,
+    interleaved frame by frame so that the shared machine's load falls on both alike."""
     from camlight.capture import default_webcam, simulate_webcam
     from camlight.evaluation import load_panorama
     from camlight.pipeline import Pipeline, Settings
@@ -113,21 +115,18 @@ def bench_live(room_path: Path | None = None) -> dict:
 
     cam = default_webcam().with_size(640, 480)
     frame = simulate_webcam(load_panorama(LOBBY), cam).linear
-    room = RoomMap.load(room_path) if room_path else None
-    out = {}
-    for label, settings in (("without", Settings()), ("with_room", Settings(room=room))):
-        if label == "with_room" and room is None:
-            continue
-        pipe = Pipeline(cam, settings)
-        pipe.process(frame, maps_only=True)
-        times = []
-        for _ in range(60):
+    room = RoomMap.load(room_path)
+    pipes = {"without": Pipeline(cam, Settings()), "with_room": Pipeline(cam, Settings(room=room))}
+    for pipe in pipes.values():
+        pipe.process(frame, maps_only=True)  # the per-camera precomputation, once
+    times: dict[str, list[float]] = {k: [] for k in pipes}
+    for _ in range(100):
+        for label, pipe in pipes.items():
             t = time.perf_counter()
             pipe.process(frame, maps_only=True)
-            times.append(time.perf_counter() - t)
-        out[f"{label}_ms"] = 1e3 * float(np.median(times))
-    if "with_room_ms" in out:
-        out["extra_ms"] = out["with_room_ms"] - out["without_ms"]
+            times[label].append(time.perf_counter() - t)
+    out = {f"{k}_ms": 1e3 * float(np.median(v)) for k, v in times.items()}
+    out["extra_ms"] = out["with_room_ms"] - out["without_ms"]
     return out
 
 
@@ -136,6 +135,7 @@ def main() -> None:
     ap.add_argument("--panorama", type=Path, default=LOBBY)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--skip-memory", action="store_true")
+    ap.add_argument("--live-only", action="store_true", help="only the live figure (--room)")
     ap.add_argument("--memory-child", type=float, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--room", type=Path, default=None,
                     help="a ROOM.exr for the live figure (default: the one captured here)")
@@ -144,6 +144,11 @@ def main() -> None:
         memory_child(args.memory_child)
         return
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if args.live_only:
+        live = bench_live(args.room)
+        print(f"live fast path per 640x480 frame: {live['without_ms']:.2f} ms without, "
+              f"{live['with_room_ms']:.2f} ms with the room ({live['extra_ms']:+.2f} ms)")
+        return
     codes, _ = sweep_frames(args.panorama, args.seconds)
     cap = bench_capture(codes)
     print(f"capture of {cap['frames']} frames at 640x480: {cap['capture_fps']:.1f} frames/s in "
@@ -169,10 +174,7 @@ def main() -> None:
         room = capture_room(list(codes), Camera.from_degrees(640, 480, 62.0, 48.0))
         room_path = Path(tempfile.mkdtemp()) / "ROOM.exr"
         room.save(room_path)
-    try:
-        live = bench_live(room_path)
-    except TypeError:  # a pipeline without Settings(room=...)
-        live = {}
+    live = bench_live(room_path)
     if live:
         print(f"live fast path per 640x480 frame: {live['without_ms']:.2f} ms without, "
               f"{live['with_room_ms']:.2f} ms with the room ({live['extra_ms']:+.2f} ms)")

@@ -364,3 +364,39 @@ def test_capture_command_refuses_bad_arguments(tmp_path):
     r = camlight("capture", "--source", tmp_path / "none.mp4", "--out", tmp_path / "ROOM.exr")
     assert r.returncode == 1 and "Traceback" not in r.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_register_angles_round_trip(rng):
+    from camlight.room.register import _angles
+    for _ in range(20):
+        yaw, pitch, roll = rng.uniform(-3, 3), rng.uniform(-1.4, 1.4), rng.uniform(-3, 3)
+        cam = Camera(64, 48, 1.0, 0.8, yaw_rad=yaw, pitch_rad=pitch, roll_rad=roll)
+        back = replace(cam, **dict(zip(("yaw_rad", "pitch_rad", "roll_rad"),
+                                       _angles(cam.world_from_camera))))
+        np.testing.assert_allclose(back.world_from_camera, cam.world_from_camera, atol=1e-9)
+
+
+def test_convert_with_the_room_and_its_mistakes(lobby_room, lobby_sweep, tmp_path):
+    from camlight.capture import simulate_webcam
+    from camlight.io import write_png
+
+    pano, _ = lobby_sweep
+    lobby_room.save(tmp_path / "room" / "ROOM.exr")
+    turned = replace(SMALL, yaw_rad=math.radians(4.0), pitch_rad=math.radians(-2.0))
+    write_png(tmp_path / "frame.png", simulate_webcam(pano, turned).encoded)
+    r = camlight("convert", tmp_path / "frame.png", "--fov", "62x48", "--room",
+                 tmp_path / "room" / "ROOM.exr", "--register", "--size", "32", "--out",
+                 tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    est = json.loads((tmp_path / "out" / "estimate.json").read_text())
+    assert est["settings"]["room"]["shape"] == [64, 128]
+    # the webcam sat 4 degrees right and 2 down of the home pose: --register finds it
+    assert est["camera"]["yaw_deg"] == pytest.approx(4.0, abs=1.0)
+    assert est["camera"]["pitch_deg"] == pytest.approx(-2.0, abs=1.0)
+    r = camlight("convert", tmp_path / "frame.png", "--fov", "62x48", "--register", "--out",
+                 tmp_path / "no")
+    assert r.returncode == 2 and "--register needs --room" in r.stderr
+    r = camlight("convert", tmp_path / "frame.png", "--fov", "78x58", "--room",
+                 tmp_path / "room" / "ROOM.exr", "--out", tmp_path / "other")
+    assert r.returncode == 1 and "capture the room with this camera" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "other").exists()

@@ -22,13 +22,16 @@ def register_camera(room: RoomMap, camera: Camera, frame_linear: np.ndarray) -> 
     from ..colour import luminance
     from ..envmap import EnvMap
     from .capture import codes_from_linear
-    from .registration import RotationTracker
+    from .registration import RegistrationOptions, RotationTracker
 
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     view = simulate_webcam(EnvMap(room.radiance, "latlong"), home, supersample=1, hdr=True)
     live = np.asarray(frame_linear, np.float32)
     scale = float(luminance(live).mean()) / max(float(luminance(view.linear).mean()), 1e-12)
-    tracker = RotationTracker(home)
+    # the room map is coarser than the frame: track at two pixels per room pixel
+    room_px = 2 * math.pi / room.shape[1]
+    width = int(np.clip(round(2 * camera.fov_x_eff / room_px), 64, 320))
+    tracker = RotationTracker(home, RegistrationOptions(track_width=width))
     tracker.add(codes_from_linear(np.clip(view.linear * scale, 0.0, 1.0)))
     res = tracker.add(codes_from_linear(np.clip(live, 0.0, 1.0)))
     if res.rotation is None:
