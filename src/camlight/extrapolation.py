@@ -630,7 +630,7 @@ class LightingPrior:
     @staticmethod
     @lru_cache(maxsize=1)
     def shipped() -> "LightingPrior":
-        """The prior fitted on the 11 panoramas of data/envmaps (docs/evaluation.md)."""
+        """The prior fitted on the 19 panoramas of data/envmaps (docs/evaluation.md)."""
         path = resources.files("camlight") / "data" / "lighting_prior.npz"
         if not path.is_file():
             raise InputError("the shipped lighting prior (camlight/data/lighting_prior.npz) is "

@@ -105,7 +105,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         final.add(small, r)
         used.append(index)
     cov = final.coverage()
-    if len(used) <= 1:
+    if len(used) <= 1 and min_coverage > 0:
         raise InputError(f"no frame after the first registered ({n} frames, {tracker.skipped} "
                          "skipped): turn the camera slowly, facing more than a blank wall")
     if cov["sphere"] < min_coverage:

@@ -104,7 +104,10 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         if progress:
             progress(step, steps, f"{pano.name} capture")
         t0 = time.perf_counter()
-        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior)
+        # min_coverage 0: a sweep that registers little still gives its room (mostly the
+        # prior's fill), scored as it is, rather than ending the evaluation
+        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior,
+                            min_coverage=0.0)
         capture_s = time.perf_counter() - t0
         est = [f.get("rotation") for f in room.info["per_frame"]]
         errs = [math.degrees(angle_between_rad(np.asarray(r), t))
