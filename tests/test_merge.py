@@ -130,3 +130,28 @@ def test_radiance_at_is_the_map_read_at_those_samples(hdr_scene, rng):
     np.testing.assert_array_equal(rad, acc.radiance.reshape(-1, 3)[pick])
     np.testing.assert_array_equal(w, acc.weight.reshape(-1, 3)[pick])
     assert acc.clipped.reshape(-1)[pick].any() and (w == 0).any() and (w > 0).any()
+
+
+def test_compiled_merge_gives_the_same_floats_as_the_opencv_merge(hdr_scene, rng):
+    """The numba pass and the OpenCV lookups sum in the same order: equal to the last bit,
+    clipped floors and near-black fallbacks included, per-channel gains and a custom response."""
+    import camlight.merge as merge
+
+    kernel = merge._numba_kernel()
+    if kernel is None:
+        pytest.skip("numba is not installed (pip install 'camlight[fast]')")
+    gains = 2.0 ** np.array([[-6.0, -6.2, -5.9], [-3.0, -3.0, -3.1], [0.0, 0.1, 0.0]])
+    scene = hdr_scene.copy()
+    scene[10:14, 10:20] *= 1000.0  # a lamp: clipped in every exposure
+    frames = [encode(scene, g[None, None, :], rng, noise=0.5 / 255) for g in gains]
+    for f in frames:
+        f[:2] = 0  # black in every exposure somewhere
+    response = Response(srgb_to_linear(np.arange(256) / 255.0) ** 1.1, "test")
+    codes = [merge._as_codes(f) for f in frames]
+    k = merge._as_gains(gains, 3)
+    a = merge._merge_numba(kernel, codes, k, response)
+    b = merge._merge_opencv(codes, k, response)
+    assert b.clipped.any() and (b.weight == 0).any()
+    np.testing.assert_array_equal(a.radiance, b.radiance)
+    np.testing.assert_array_equal(a.weight, b.weight)
+    np.testing.assert_array_equal(a.clipped, b.clipped)

@@ -40,8 +40,10 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     from ..room.evaluation import evaluate_sweep, sweep_figure
     from .eval import _Progress
 
-    if args.hdr_camera or args.widen or args.fit_prior or args.filter:
-        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter")
+    if args.hdr_camera or args.widen or args.fit_prior or args.filter or \
+            getattr(args, "bracket", None):
+        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter, "
+                         "--bracket")
     from ..room.sweep import SweepPath
 
     if not args.sweep_seconds > 0:
