@@ -400,3 +400,23 @@ def test_convert_with_the_room_and_its_mistakes(lobby_room, lobby_sweep, tmp_pat
                  tmp_path / "room" / "ROOM.exr", "--out", tmp_path / "other")
     assert r.returncode == 1 and "capture the room with this camera" in r.stderr
     assert "Traceback" not in r.stderr and not (tmp_path / "other").exists()
+
+
+def test_eval_sweep_command_rows_pictures_and_json(tmp_path):
+    """`camlight eval --sweep` on one panorama with a short (3 s) sweep: the table, a picture,
+    and the JSON with rotation errors, coverage and the three configs."""
+    pano = tmp_path / "pano"
+    pano.mkdir()
+    (pano / "pmndrs_lobby.exr").write_bytes(envmap_path("pmndrs_lobby").read_bytes())
+    r = camlight("eval", "--sweep", "--sweep-seconds", "3", "--envmaps", pano, "--size", "32",
+                 "--out", tmp_path / "pics", "--json", tmp_path / "sweep.json")
+    assert r.returncode == 0, r.stderr
+    assert "| **room** (sweep + live window) |" in r.stdout and "rotation error" in r.stdout
+    assert (tmp_path / "pics" / "pmndrs_lobby.sweep.png").is_file()
+    data = json.loads((tmp_path / "sweep.json").read_text())
+    assert {row["config"] for row in data["rows"]} == {"prior", "room", "room-true-rotations"}
+    sweep = data["sweeps"][0]
+    assert sweep["frames"] == 90 and len(sweep["rotation_errors_deg"]) == sweep["frames_used"]
+    assert sweep["rotation_median_deg"] < 1.0
+    r = camlight("eval", "--sweep", "--widen", "2", "--envmaps", pano)
+    assert r.returncode == 2 and "--sweep takes none of" in r.stderr

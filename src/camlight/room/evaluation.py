@@ -152,6 +152,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "rotation_median_deg": float(np.median(errs)) if errs else None,
             "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
             "rotation_max_deg": float(np.max(errs)) if errs else None,
+            "rotation_errors_deg": [round(e, 4) for e in errs],
             "capture_fps": info["frames"] / max(capture_s, 1e-9),
             "room_scale": scales["room"].tolist(),
         })
