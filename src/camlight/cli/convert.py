@@ -9,6 +9,7 @@ from pathlib import Path
 from ..io import read_frame
 from ..outputs import write_estimate
 from ..pipeline import Pipeline
+from ..radiance import radiance_map
 from ._common import add_camera_arguments, add_pipeline_arguments, add_room_arguments, \
     camera_from_args, settings_from_args
 
@@ -23,7 +24,7 @@ def add_parser(subparsers) -> None:
     add_camera_arguments(p)
     add_pipeline_arguments(p)
     add_room_arguments(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
 
@@ -36,7 +37,8 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
         camera = register_camera(settings.room, camera, frame_linear)
     pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
-    return write_estimate(estimate, frame_linear, out, extra)
+    radiance = radiance_map(pipeline, frame_linear, estimate)
+    return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
 
 
 def run(args: argparse.Namespace) -> int:

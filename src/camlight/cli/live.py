@@ -7,11 +7,13 @@ import math
 import signal
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
 from . import finite_float, positive_int
-from ._common import add_pipeline_arguments, add_room_arguments, settings_from_args
+from ._common import add_fov_diagonal_argument, add_pipeline_arguments, add_room_arguments, \
+    fov_deg_from_diagonal, settings_from_args
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -24,7 +26,7 @@ stream stopped delivering (last outputs kept); 130 Ctrl-C, 143 SIGTERM (outputs 
 
 The camera can be stated once in a config file (TOML; --config, $CAMLIGHT_CONFIG or
 ~/.config/camlight/camera.toml): source, fov, resolution, fps, mirrored, projection, widen,
-exposure_lock, response, bracket. Options on the command line win. See docs/live.md.
+exposure_lock, response, bracket. Options on the command line win. More: camlight help live.
 """
 
 
@@ -38,8 +40,10 @@ def add_parser(subparsers) -> None:
     src.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
                      "sim:PANORAMA (default: the config file's)")
     src.add_argument("--config", type=Path, help="camera config file (TOML)")
-    src.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
-                     "common webcam; see docs/live.md for others)")
+    fov = src.add_mutually_exclusive_group()
+    fov.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
+                     "common webcam; camlight help live lists others)")
+    add_fov_diagonal_argument(fov)
     src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                      help="the feed is mirrored (a selfie view)")
     src.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
@@ -60,7 +64,7 @@ def add_parser(subparsers) -> None:
     src.add_argument("--bracket", metavar="E1,E2,...", default=None,
                      help="HDR by exposure bracketing: cycle the camera's exposure through these "
                           "EV stops frame by frame (auto exposure off) and merge each cycle into "
-                          "one linear frame in EV 0 units, e.g. -4,-2,0 (docs/hdr.md)")
+                          "one linear frame in EV 0 units, e.g. -4,-2,0 (camlight help hdr)")
     src.add_argument("--response", metavar="FILE", default=None,
                      help="the camera's response curve for --bracket (camlight "
                           "calibrate-response; default sRGB, or the config file's)")
@@ -70,7 +74,11 @@ def add_parser(subparsers) -> None:
                      help="simulated webcam: Gaussian sensor noise in encoded units (0..1)")
 
     out = p.add_argument_group("output")
-    out.add_argument("--out", "-o", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("-o", "--out", type=Path, metavar="DIR", help="write the latest maps here")
+    out.add_argument("--keep-frames", action="store_true",
+                     help="also write the camera's images into DIR (frame.png, angular.exr/.png:"
+                          " the frame and the virtual mirror ball). Off by default: a webcam "
+                          "faces you, and DIR then holds the lighting only")
     out.add_argument("--every", type=positive_int, metavar="N",
                      help="write every Nth frame to DIR/frame_NNNNNN/ instead of the latest")
     out.add_argument("--jsonl", action="store_true",
@@ -86,7 +94,8 @@ def add_parser(subparsers) -> None:
                       default=None, help="pace files at their frame rate (cameras' default)")
     pace.add_argument("--as-fast-as-possible", dest="realtime", action="store_const",
                       const=False, help="process frames as fast as possible (files' default)")
-    out.add_argument("--quiet", "-q", action="store_true", help="no status line")
+    out.add_argument("-q", "--quiet", action="store_true",
+                     help="no status line or other messages on stderr but errors")
     out.add_argument("--preview", action="store_true",
                      help="show the frame and maps in a window (needs camlight[gl])")
     add = p.add_argument_group("lighting design: fixed maps added to every frame")
@@ -188,7 +197,8 @@ def run(args) -> int:
                          "sim:PANORAMA), or set `source` in the config file")
     options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
                           smooth_half_life_s=args.smooth, frames=args.frames,
-                          realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz)
+                          realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz,
+                          keep_frames=args.keep_frames)
     source_options = _source_options(args, config)
     settings = settings_from_args(args)
     hook = _addition(args, settings)
@@ -196,10 +206,10 @@ def run(args) -> int:
     err = sys.stderr
     say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
                                                                       file=err))
-    if source_options.fov_deg is None:
+    if source_options.fov_deg is None and args.fov_diagonal is None:
         say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
             f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
-            f"docs/live.md for yours")
+            f"'camlight help live' for yours")
     source = open_source(spec, source_options, loop=args.loop)
     if bracket is not None:
         from ..bracketing import BracketedSource
@@ -213,6 +223,9 @@ def run(args) -> int:
     try:  # run_live closes the source; before it, an error must close it here
         for note in source.notes:
             say(note)
+        if args.fov_diagonal is not None:
+            source_options = replace(source_options, fov_deg=fov_deg_from_diagonal(
+                args.fov_diagonal, source.width, source.height, source_options.projection))
         camera = source_options.camera(source.width, source.height)
         if args.register:  # the first frame finds the camera's rotation in the room
             from ..room.register import register_camera
