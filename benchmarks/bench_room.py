@@ -1,4 +1,4 @@
-"""Room capture speed and memory (issue 12's targets: registration + accumulation at least
+"""Room capture speed and memory (the targets: registration + accumulation at least
 30 frames/s on 640x480; a 60 s capture at 30 fps under 500 MB resident; live --room at most
 0.5 ms a frame more than without).
 

@@ -80,7 +80,7 @@ def test_sweep_path_starts_home_and_covers_about_ninety_percent():
     for y, p in zip(yaw, pitch):
         seen |= replace(cam, yaw_rad=float(y), pitch_rad=float(p)).direction_to_pixel(dirs)[2]
     cov = coverage_figures(seen)
-    assert 0.9 < cov["sphere"] < 0.96  # DESIGN.md: about 90%, the floor below unseen
+    assert 0.9 < cov["sphere"] < 0.96  # about 90%, the floor below unseen
     elevation = np.degrees(np.arcsin(dirs[..., 1]))
     band = (elevation > -30) & (elevation < 60)
     assert not seen[-3:].any() and seen[band].mean() > 0.99  # the floor unseen, the walls seen

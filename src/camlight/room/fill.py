@@ -137,3 +137,10 @@ class RoomMapFill(Fill):
         pre = self.precomputed(seen.geometry)
         s = pre.scale(seen.radiance)
         return pre.x_diffuse * s, pre.x_glossy * s
+
+    def radiance(self, seen, filtered, dirs: np.ndarray) -> np.ndarray:
+        """F at world directions (K, 3): the room map there, scaled as `values` scales it
+        (the filled radiance map of every capture, camlight.radiance)."""
+        pre = self.precomputed(seen.geometry)
+        return (EnvMap(self.room.radiance, "latlong").sample(dirs) * pre.scale(seen.radiance)
+                ).astype(np.float32)

@@ -1,5 +1,5 @@
 """Orientation from video alone: each frame's rotation relative to the first (the home pose),
-for a webcam pivoting in place (DESIGN.md, "Room capture and HDR: frames and units").
+for a webcam pivoting in place (docs/room-capture.md).
 
 Model. With pure rotation, a world direction seen at camera ray r_i in frame i is seen at
 r_j = R_ji r_i in frame j, whatever the scene's depth; rays come from the known intrinsics of

@@ -1,7 +1,7 @@
 """A captured room: the lat-long radiance map, its coverage weight, the camera that made it and
 what the capture did; written as ROOM.exr + ROOM.json + ROOM.coverage.png, all or nothing.
 
-Frames and units (DESIGN.md, "Room capture and HDR"): lat-long (docs/conventions.md) in the
+Frames and units (docs/room-capture.md): lat-long (docs/conventions.md) in the
 world frame of the home pose (the webcam on the display, looking along +z); radiance in the
 units of the home frame's exposure, so a live frame at the home pose compares with it without a
 scale unless the light changed. Directions the sweep never saw hold the fill (the learned
