@@ -19,8 +19,8 @@ from ..errors import CamlightError, UsageError
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
-COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
-            "eval", "bench", "merge_hdr", "calibrate_response", "serve", "help")
+COMMANDS = ("demo", "convert", "convert_map", "live", "capture", "render", "lights", "combine",
+            "export", "eval", "bench", "merge_hdr", "calibrate_response", "serve", "help")
 
 
 #: the largest count (frames, samples, lights, levels) the commands accept: 2^31 - 1

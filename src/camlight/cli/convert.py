@@ -11,7 +11,7 @@ from ..outputs import write_estimate
 from ..pipeline import Pipeline
 from ..radiance import radiance_map
 from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
-    camera_from_args, fov_given, fov_notes, settings_from_args
+    add_room_arguments, camera_from_args, fov_given, fov_notes, settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -24,6 +24,7 @@ def add_parser(subparsers) -> None:
     p.set_defaults(inputs=("frame",))
     add_camera_arguments(p)
     add_pipeline_arguments(p)
+    add_room_arguments(p)
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
@@ -36,7 +37,11 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     if notes:
         for note in fov_notes(camera, fov_given(args)):
             print(f"camlight {args.command}: note: {note}", file=sys.stderr)
-    pipeline = Pipeline(camera, settings_from_args(args))
+    settings = settings_from_args(args)
+    if getattr(args, "register", False):
+        from ..room.register import register_camera
+        camera = register_camera(settings.room, camera, frame_linear)
+    pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
     radiance = radiance_map(pipeline, frame_linear, estimate)
     return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)

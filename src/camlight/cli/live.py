@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import math
 import signal
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
-from ._common import add_fov_diagonal_argument, add_pipeline_arguments, \
+from ._common import add_fov_diagonal_argument, add_pipeline_arguments, add_room_arguments, \
     fov_deg_from_diagonal, settings_from_args
 
 _EPILOG = """\
@@ -108,6 +108,7 @@ def add_parser(subparsers) -> None:
                      help="turn each --add-map about +y first (default 0)")
 
     add_pipeline_arguments(p)
+    add_room_arguments(p)
     p.set_defaults(inputs=("source", "add_map"))
     p.set_defaults(outputs={"out": "folder"}, func=run)
 
@@ -228,6 +229,15 @@ def run(args) -> int:
             source_options = replace(source_options, fov_deg=fov_deg_from_diagonal(
                 args.fov_diagonal, source.width, source.height, source_options.projection))
         camera = source_options.camera(source.width, source.height)
+        if args.register:  # the first frame finds the camera's rotation in the room
+            from ..room.register import register_camera
+            first = source.read()
+            if first is None:
+                raise UsageError("--register: the source delivered no frame")
+            camera = register_camera(settings.room, camera, first.linear)
+            say(f"registered against the room: yaw {math.degrees(camera.yaw_rad):.1f}, pitch "
+                f"{math.degrees(camera.pitch_rad):.1f}, roll {math.degrees(camera.roll_rad):.1f}"
+                " deg")
         preview = _preview_window() if args.preview else None  # fails fast without a display
         started = time.perf_counter()
         try:
