@@ -18,7 +18,7 @@ __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
 COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
-            "eval", "bench")
+            "eval", "bench", "dataset", "batch")
 
 
 #: the largest map side the commands accept: a 16384 x 16384 float RGB map is 3 GiB

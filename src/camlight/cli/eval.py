@@ -83,6 +83,31 @@ class _Progress:
         sys.stderr.flush()
 
 
+def parse_configs(modes_text: str, widen_text: str, hdr_camera: bool) -> list:
+    """The evaluation's rows from --modes, --widen and --hdr-camera (shared with
+    `camlight batch eval`): every mode, then every mode per widening, then the HDR camera's."""
+    from .. import evaluation as ev
+
+    modes = [m.strip() for m in modes_text.split(",") if m.strip()]
+    # constant:R,G,B contains commas: glue the values back onto their mode
+    merged: list[str] = []
+    for m in modes:
+        if merged and merged[-1].startswith("constant:") and _is_number(m):
+            merged[-1] += "," + m
+        else:
+            merged.append(m)
+    if not merged:
+        raise UsageError(f"--modes: expected some of {', '.join(EXTRAPOLATIONS)}")
+    for m in merged:
+        parse_extrapolation(m)  # a clear error for an unknown mode
+    widen = _parse_widen(widen_text)
+    configs = [ev.Config(m) for m in merged]
+    configs += [ev.Config(m, widen=w) for w in widen for m in merged]
+    if hdr_camera:
+        configs += [ev.Config(m, hdr=True) for m in merged]
+    return configs
+
+
 def markdown_table(summary: dict, default_mode: str, baseline: str = "average") -> str:
     lines = ["| config | diffuse SI-RMSE | vs average | diffuse rel-RMSE | glossy SI-RMSE "
              "| glossy rel-RMSE | light angle (deg) |",
@@ -120,23 +145,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {out}: fitted on {len(files)} panoramas")
         return 0
     yaws = ev.parse_yaws(args.yaws)
-    modes = [m.strip() for m in args.modes.split(",") if m.strip()]
-    # constant:R,G,B contains commas: glue the values back onto their mode
-    merged: list[str] = []
-    for m in modes:
-        if merged and merged[-1].startswith("constant:") and _is_number(m):
-            merged[-1] += "," + m
-        else:
-            merged.append(m)
-    if not merged:
-        raise UsageError(f"--modes: expected some of {', '.join(EXTRAPOLATIONS)}")
-    for m in merged:
-        parse_extrapolation(m)  # a clear error for an unknown mode
-    widen = _parse_widen(args.widen)
-    configs = [ev.Config(m) for m in merged]
-    configs += [ev.Config(m, widen=w) for w in widen for m in merged]
-    if args.hdr_camera:
-        configs += [ev.Config(m, hdr=True) for m in merged]
+    configs = parse_configs(args.modes, args.widen, args.hdr_camera)
     prior = LightingPrior.load(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,

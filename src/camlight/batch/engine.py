@@ -1,0 +1,327 @@
+"""The Dask side of a batch run: a cluster to run on, items submitted, records kept as they end.
+
+``connect`` gives a local cluster of worker processes (one thread each: the work is numpy,
+which holds the GIL between calls) or a client of an existing cluster (``dask scheduler`` /
+``dask worker``). ``run_items`` submits every item not already done, writes each record the
+moment its item finishes (so a killed worker, a lost client or Ctrl-C loses no finished item),
+records failures with their one-line reason while the rest go on, and stops with a clear
+message when the cluster has had no worker for `stall_s` seconds.
+
+Memory per worker stays bounded because a task is given a path, not data: the worker reads the
+panorama, computes its truth, returns a small result (rows, statistics, a manifest entry) and
+drops the rest before the next item. Each worker keeps only its per-geometry caches (the truth
+operator, the evaluation's filter), whose size does not grow with the number of panoramas.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import socket
+import time
+import traceback
+import uuid
+from dataclasses import dataclass, field
+from typing import Callable
+
+from ..errors import CamlightError, InputError, UsageError
+from .store import Item, ResultStore
+
+__all__ = ["BatchReport", "BatchStopped", "Cluster", "connect", "require_distributed",
+           "run_items", "run_task"]
+
+INSTALL_HINT = "pip install 'camlight[batch]'"
+
+
+def require_distributed():
+    """The `distributed` module, or a UsageError that says what to install."""
+    try:
+        import distributed
+    except ImportError:
+        raise UsageError(f"camlight batch runs on Dask: {INSTALL_HINT} (the dask and "
+                         f"distributed packages)") from None
+    return distributed
+
+
+class BatchStopped(CamlightError):
+    """The run could not go on (no workers left); finished items are kept."""
+
+    exit_code = 1
+
+
+@dataclass
+class Cluster:
+    """A client and, for a local cluster, the cluster it owns. Use as a context manager."""
+
+    client: object
+    local: object | None = None
+    address: str = ""
+
+    @property
+    def dashboard_link(self) -> str | None:
+        """The dashboard's address where the scheduler serves one (bokeh installed), else None."""
+        try:
+            services = self.client.scheduler_info().get("services", {})
+        except Exception:  # noqa: BLE001 - an informational lookup only
+            return None
+        return self.client.dashboard_link if "dashboard" in services else None
+
+    def worker_count(self) -> int:
+        return len(self.client.nthreads())
+
+    def close(self) -> None:
+        try:
+            self.client.close()
+        finally:
+            if self.local is not None:
+                self.local.close()
+
+    def __enter__(self) -> "Cluster":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def default_workers() -> int:
+    """Workers for a local cluster: one per core this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def connect(scheduler: str | None = None, workers: int | None = None,
+            memory_limit: str = "auto", dashboard: bool = True,
+            timeout_s: float = 8.0) -> Cluster:
+    """A local cluster of `workers` processes (default: one per core), or the cluster whose
+    scheduler listens at `scheduler` ("tcp://HOST:PORT"). An unreachable scheduler raises
+    InputError within `timeout_s` seconds. `memory_limit` is per worker (Dask's "auto": the
+    machine's memory shared out)."""
+    distributed = require_distributed()
+    for name in ("distributed", "distributed.nanny", "distributed.scheduler",
+                 "distributed.worker", "distributed.core", "distributed.http.proxy",
+                 "bokeh", "tornado"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    if scheduler is not None:
+        if "://" not in scheduler:
+            scheduler = f"tcp://{scheduler}"
+        proto, _, hostport = scheduler.partition("://")
+        host, _, port = hostport.rpartition(":")
+        if proto not in ("tcp", "tls", "ws", "wss", "inproc") or not host or not port.isdigit():
+            raise UsageError(f"--scheduler expects tcp://HOST:PORT, got {scheduler!r}")
+        try:
+            client = distributed.Client(scheduler, timeout=f"{timeout_s}s",
+                                        set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler} ({reason[:160]}); "
+                             f"is 'dask scheduler' running there?") from None
+        return Cluster(client, None, scheduler)
+    n = int(workers) if workers else default_workers()
+    dash = ":0" if dashboard and _has_bokeh() else None
+    local = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address=dash,
+                                     memory_limit=memory_limit, silence_logs=logging.ERROR)
+    client = distributed.Client(local, set_as_default=False)
+    return Cluster(client, local, local.scheduler_address)
+
+
+def _has_bokeh() -> bool:
+    try:
+        import bokeh  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+# ----------------------------------------------------------------------------------------------
+# the worker side
+
+
+#: task name -> function(item_path, item_name, options) -> (result, arrays or None, outputs)
+TASKS: dict[str, Callable] = {}
+
+
+def run_task(task: str, path: str, name: str, options: dict) -> dict:
+    """Run one item on a worker; never raises for the item's own failure.
+
+    Returns {"status": "ok", "result", "arrays", "outputs", "seconds", "worker"} or
+    {"status": "failed", "reason": one line, ...}. The reason is camlight's own message for a
+    bad input (CamlightError), else the exception's type and first line."""
+    from .tasks import TASKS as registry
+
+    _single_threaded()
+    start = time.perf_counter()
+    where = f"{socket.gethostname()}:{os.getpid()}"
+    try:
+        result, arrays, outputs = registry[task](path, name, options)
+    except CamlightError as exc:
+        return {"status": "failed", "reason": _one_line(str(exc)), "worker": where}
+    except MemoryError:
+        return {"status": "failed", "reason": "out of memory on the worker", "worker": where}
+    except Exception as exc:  # noqa: BLE001 - one item's bug must not stop the others
+        tb = traceback.extract_tb(exc.__traceback__)
+        at = f" at {os.path.basename(tb[-1].filename)}:{tb[-1].lineno}" if tb else ""
+        return {"status": "failed", "reason": _one_line(f"{type(exc).__name__}: {exc}{at}"),
+                "worker": where}
+    return {"status": "ok", "result": result, "arrays": arrays, "outputs": outputs,
+            "seconds": round(time.perf_counter() - start, 3), "worker": where}
+
+
+def _one_line(text: str) -> str:
+    line = " ".join(text.split())
+    return line if len(line) <= 300 else line[:297] + "..."
+
+
+_PINNED = False
+
+
+def _single_threaded() -> None:
+    """One OpenCV thread per worker process: the workers are the parallelism (Dask's nanny
+    already sets OMP/MKL/OpenBLAS to one thread before a worker starts)."""
+    global _PINNED
+    if not _PINNED:
+        import cv2
+        try:
+            from distributed import get_worker
+            get_worker()
+        except (ImportError, ValueError):
+            return  # not on a Dask worker: leave the process as it is
+        cv2.setNumThreads(1)
+        _PINNED = True
+
+
+# ----------------------------------------------------------------------------------------------
+# the client side
+
+
+@dataclass
+class BatchReport:
+    """What a run did: records of every finished item (this run's and earlier), failures."""
+
+    items: list[Item]
+    records: dict[int, dict] = field(default_factory=dict)   # item index -> record
+    failures: dict[int, str] = field(default_factory=dict)   # item index -> one-line reason
+    skipped: int = 0            # items done by an earlier run
+    computed: int = 0           # items finished by this run
+    seconds: float = 0.0
+    workers: int = 0
+
+    @property
+    def ok(self) -> list[Item]:
+        return [it for it in self.items if it.index in self.records]
+
+    def summary(self) -> dict:
+        return {"inputs": len(self.items), "done": len(self.records), "skipped": self.skipped,
+                "computed": self.computed, "failed": len(self.failures),
+                "seconds": round(self.seconds, 3), "workers": self.workers,
+                "failures": [{"input": str(self.items[i].path), "reason": r}
+                             for i, r in sorted(self.failures.items())]}
+
+
+def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], task: str,
+              options: dict, progress: Callable[[int, int, str], None] | None = None,
+              stall_s: float = 60.0) -> BatchReport:
+    """Run `task` on every item not already done in `store`.
+
+    `cluster` None runs the items one after another in this process (the single-process
+    commands: the same task functions, the same records). Records are written as each item
+    ends; the returned report lists every done item's record in input order."""
+    report = BatchReport(items)
+    start = time.monotonic()
+    pending = []
+    for it in items:
+        if it.error:
+            report.failures[it.index] = it.error
+            continue
+        record = store.done(it)
+        if record is not None:
+            report.records[it.index] = record
+            report.skipped += 1
+        else:
+            pending.append(it)
+    total = len(items)
+    finished = len(report.records) + len(report.failures)
+
+    def step(text: str) -> None:
+        if progress:
+            progress(finished, total, text)
+
+    step(f"{report.skipped} done before" if report.skipped else "starting")
+
+    def accept(it: Item, out: dict) -> None:
+        nonlocal finished
+        finished += 1
+        if out.get("status") == "ok":
+            record = {"status": "ok", "result": out["result"], "outputs": out["outputs"],
+                      "seconds": out["seconds"], "worker": out["worker"]}
+            store.record(it, record, out.get("arrays"))
+            report.records[it.index] = record
+            report.computed += 1
+            step(it.name)
+        else:
+            report.failures[it.index] = out.get("reason", "failed")
+            step(f"{it.name} FAILED")
+
+    if cluster is None:
+        report.workers = 1
+        for it in pending:
+            accept(it, run_task(task, str(it.path), it.name, options))
+        report.seconds = time.monotonic() - start
+        return report
+
+    distributed = require_distributed()
+    client = cluster.client
+    report.workers = cluster.worker_count()
+    run_id = uuid.uuid4().hex[:8]
+    futures = {client.submit(run_task, task, str(it.path), it.name, options, pure=False,
+                             key=f"camlight-{task}-{it.name}-{run_id}"): it for it in pending}
+    remaining = set(futures)
+    queue = distributed.as_completed(list(futures), loop=client.loop)
+    no_workers_since: float | None = None
+    try:
+        while remaining:
+            done = queue.next_batch(block=False)
+            if not done:
+                time.sleep(0.25)
+            for fut in done:
+                remaining.discard(fut)
+                it = futures[fut]
+                if fut.status == "finished":
+                    out = fut.result()
+                else:
+                    exc = fut.exception()
+                    reason = ("a worker died while running it (Dask KilledWorker: too big "
+                              "for a worker's memory?)"
+                              if type(exc).__name__ == "KilledWorker"
+                              else f"{type(exc).__name__}: {exc}")
+                    out = {"status": "failed", "reason": _one_line(reason)}
+                fut.release()
+                accept(it, out)
+            if remaining and not done:
+                count = cluster.worker_count()
+                report.workers = max(report.workers, count)
+                if count == 0:
+                    no_workers_since = no_workers_since or time.monotonic()
+                    if time.monotonic() - no_workers_since > stall_s:
+                        raise BatchStopped(
+                            f"no Dask worker for {stall_s:g} s; {len(report.records)} finished "
+                            f"items are kept in {store.folder}; rerun the same command to "
+                            f"complete the {len(remaining)} missing")
+                else:
+                    no_workers_since = None
+    finally:
+        for fut in remaining:
+            fut.cancel()
+        report.seconds = time.monotonic() - start
+    return report
+
+
+def format_seconds(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.1f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h" if math.isfinite(seconds) else "-"

@@ -1,0 +1,209 @@
+"""Inputs and results of a batch run: which files, their content hashes, what is done.
+
+A batch run's output folder is also its cache: every finished item leaves a record
+``items/<key>.json`` (and, for some commands, ``items/<key>.npz``), written atomically when the
+item completes. The key is a hash of the command, its settings and the input file's content, so
+that a rerun of the same command skips every item already done (wherever the file now lives),
+and a changed setting or a changed file is computed again. Failed items leave no record: they
+are tried again on the next run.
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, UsageError
+from ..io import atomic_write, write_json
+
+__all__ = ["Item", "ResultStore", "content_digest", "find_inputs", "STORE_VERSION"]
+
+#: bumped when the records' meaning changes, so that old records are not taken as done
+STORE_VERSION = 1
+_GLOB_CHARS = set("*?[")
+LIST_SUFFIXES = (".txt", ".lst", ".list")
+
+
+def find_inputs(specs: list[str], suffixes: tuple[str, ...]) -> list[Path]:
+    """The files named by `specs`, in order, each once.
+
+    Each spec is a folder (its files with one of `suffixes`, sorted), a glob pattern (quoted
+    on the shell: ``'panos/*.exr'``, ``'**'`` recursive), a list file (.txt/.lst/.list: one
+    path a line, relative to the list file; blank lines and ``#`` comments skipped), or a file.
+    """
+    out: list[Path] = []
+    for spec in specs:
+        path = Path(spec)
+        if any(c in spec for c in _GLOB_CHARS) and not path.exists():
+            found = sorted(Path(p) for p in glob.glob(spec, recursive=True)
+                           if Path(p).is_file() and Path(p).suffix.lower() in suffixes)
+            if not found:
+                raise InputError(f"{spec}: the pattern matches no {'/'.join(suffixes)} file")
+            out += found
+        elif path.is_dir():
+            found = sorted(p for p in path.iterdir()
+                           if p.is_file() and p.suffix.lower() in suffixes)
+            if not found:
+                raise InputError(f"{spec}: no {'/'.join(suffixes)} files in this folder")
+            out += found
+        elif path.is_file() and path.suffix.lower() in LIST_SUFFIXES:
+            try:
+                lines = path.read_text().splitlines()
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(f"{spec}: cannot read this list file ({exc})") from None
+            entries = [ln.strip() for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+            if not entries:
+                raise InputError(f"{spec}: the list file names no input")
+            out += [p if p.is_absolute() else path.parent / p for p in map(Path, entries)]
+        elif path.exists():
+            out.append(path)
+        else:
+            raise InputError(f"{spec}: no such file, folder or matching pattern")
+    seen: set[Path] = set()
+    unique = []
+    for p in out:
+        key = p.resolve()
+        if key not in seen:
+            seen.add(key)
+            unique.append(p)
+    return unique
+
+
+def content_digest(path: str | os.PathLike) -> str:
+    """SHA-256 (hex) of a file's content, read in 1 MiB blocks (an unreadable file: InputError)."""
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class Item:
+    """One input of a batch run.
+
+    index : its position among the inputs (results are reported in this order).
+    path : the input file. name : a short name, unique in the run (the stem, or stem-digest
+    where two inputs share a stem). digest : SHA-256 of its content ("" if unreadable).
+    key : the record key (command, settings, content). error : why it cannot be read, if so.
+    """
+
+    index: int
+    path: Path
+    name: str
+    digest: str
+    key: str
+    error: str = ""
+
+
+class ResultStore:
+    """The output folder of a batch run: item records, the hash cache, the final report."""
+
+    def __init__(self, folder: str | os.PathLike, command: str, settings: dict):
+        self.folder = Path(folder)
+        self.items_dir = self.folder / "items"
+        self.command = command
+        self.settings = settings
+        self._settings_text = json.dumps({"command": command, "settings": settings,
+                                          "version": STORE_VERSION}, sort_keys=True)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise InputError(f"{self.folder}: exists and is not a folder")
+        self.items_dir.mkdir(parents=True, exist_ok=True)
+
+    # -- inputs ----------------------------------------------------------------------------
+
+    def items(self, paths: list[Path]) -> list[Item]:
+        """Items for `paths`: content hashed (a hash cache keyed by path, size and mtime keeps
+        reruns from reading every file again), names made unique, keys derived."""
+        cache_path = self.folder / "hashes.json"
+        try:
+            cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
+        except (OSError, ValueError):
+            cache = {}
+        digests, errors = [], []
+        for p in paths:
+            try:
+                st = p.stat()
+                stamp = f"{p.resolve()}|{st.st_size}|{st.st_mtime_ns}"
+                digest = cache.get(stamp) or content_digest(p)
+                cache[stamp] = digest
+                digests.append(digest)
+                errors.append("")
+            except (OSError, InputError) as exc:
+                digests.append("")
+                errors.append(str(exc) if isinstance(exc, InputError)
+                              else f"{p}: cannot be read ({exc.strerror or exc})")
+        write_json(cache_path, cache)
+        stems = [p.stem for p in paths]
+        out = []
+        for i, (p, d, e) in enumerate(zip(paths, digests, errors)):
+            name = p.stem if stems.count(p.stem) == 1 else f"{p.stem}-{(d or str(i))[:8]}"
+            key = hashlib.sha256((self._settings_text + "|" + (d or str(p))).encode()) \
+                .hexdigest()[:32]
+            out.append(Item(i, p, name, d, key, e))
+        return out
+
+    # -- records ---------------------------------------------------------------------------
+
+    def _json(self, key: str) -> Path:
+        return self.items_dir / f"{key}.json"
+
+    def _npz(self, key: str) -> Path:
+        return self.items_dir / f"{key}.npz"
+
+    def done(self, item: Item) -> dict | None:
+        """The record of `item` if it finished in an earlier run (its files intact), else None."""
+        path = self._json(item.key)
+        if not path.exists():
+            return None
+        try:
+            record = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+        if record.get("status") != "ok":
+            return None
+        for out in record.get("outputs", []):  # files the task wrote itself must still be there
+            if not (self.folder / out).exists():
+                return None
+        if record.get("has_arrays") and not self._npz(item.key).exists():
+            return None
+        return record
+
+    def arrays(self, item: Item) -> dict[str, np.ndarray]:
+        with np.load(self._npz(item.key), allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+
+    def record(self, item: Item, record: dict, arrays: dict | None = None) -> None:
+        """Keep a finished item: its arrays first, then the record that says it is done."""
+        record = {**record, "input": str(item.path), "name": item.name, "digest": item.digest,
+                  "index": item.index, "command": self.command,
+                  "has_arrays": bool(arrays)}
+        if arrays:
+            atomic_write(self._npz(item.key), lambda tmp: _save_npz(tmp, arrays))
+        write_json(self._json(item.key), record)
+
+
+def _save_npz(tmp: str, arrays: dict) -> None:
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
+
+
+def check_out_folder(folder: str | os.PathLike) -> Path:
+    """The batch output folder, created; a clear error where it cannot be."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"--out {folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {folder}: cannot be created ({exc.strerror or exc})") from None
+    return folder
