@@ -57,10 +57,13 @@ class Cluster:
     client: object
     local: object | None = None
     address: str = ""
+    dashboard: bool = True
 
     @property
     def dashboard_link(self) -> str | None:
         """The dashboard's address where the scheduler serves one (bokeh installed), else None."""
+        if not self.dashboard:
+            return None
         try:
             services = self.client.scheduler_info().get("services", {})
         except Exception:  # noqa: BLE001 - an informational lookup only
@@ -94,7 +97,7 @@ def default_workers() -> int:
 
 def connect(scheduler: str | None = None, workers: int | None = None,
             memory_limit: str = "auto", dashboard: bool = True,
-            timeout_s: float = 8.0) -> Cluster:
+            timeout_s: float = 5.0) -> Cluster:
     """A local cluster of `workers` processes (default: one per core), or the cluster whose
     scheduler listens at `scheduler` ("tcp://HOST:PORT"). An unreachable scheduler raises
     InputError within `timeout_s` seconds. `memory_limit` is per worker (Dask's "auto": the
@@ -120,12 +123,12 @@ def connect(scheduler: str | None = None, workers: int | None = None,
                              f"is 'dask scheduler' running there?") from None
         return Cluster(client, None, scheduler)
     n = int(workers) if workers else default_workers()
-    dash = ":0" if dashboard and _has_bokeh() else None
+    # a free port, always: the scheduler's HTTP server starts even without the dashboard
     local = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                     host="127.0.0.1", dashboard_address=dash,
+                                     host="127.0.0.1", dashboard_address=":0",
                                      memory_limit=memory_limit, silence_logs=logging.ERROR)
     client = distributed.Client(local, set_as_default=False)
-    return Cluster(client, local, local.scheduler_address)
+    return Cluster(client, local, local.scheduler_address, dashboard and _has_bokeh())
 
 
 def _has_bokeh() -> bool:
@@ -223,7 +226,7 @@ class BatchReport:
 
 def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], task: str,
               options: dict, progress: Callable[[int, int, str], None] | None = None,
-              stall_s: float = 60.0) -> BatchReport:
+              stall_s: float = 60.0, fetch_s: float = 5.0) -> BatchReport:
     """Run `task` on every item not already done in `store`.
 
     `cluster` None runs the items one after another in this process (the single-process
@@ -286,11 +289,16 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
             done = queue.next_batch(block=False)
             if not done:
                 time.sleep(0.25)
+            lost = False
             for fut in done:
-                remaining.discard(fut)
                 it = futures[fut]
                 if fut.status == "finished":
-                    out = fut.result()
+                    try:  # the result lives on its worker until fetched: it may die first
+                        out = fut.result(timeout=fetch_s)
+                    except (TimeoutError, OSError):
+                        lost = True  # the scheduler recomputes it once a worker is there
+                        queue.add(fut)
+                        continue
                 else:
                     exc = fut.exception()
                     reason = ("a worker died while running it (Dask KilledWorker: too big "
@@ -298,9 +306,10 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
                               if type(exc).__name__ == "KilledWorker"
                               else f"{type(exc).__name__}: {exc}")
                     out = {"status": "failed", "reason": _one_line(reason)}
+                remaining.discard(fut)
                 fut.release()
                 accept(it, out)
-            if remaining and not done:
+            if remaining and (lost or not done):
                 count = cluster.worker_count()
                 report.workers = max(report.workers, count)
                 if count == 0:

@@ -206,9 +206,7 @@ def run(args: argparse.Namespace) -> int:
 def _prepare(command: str, args) -> dict:
     from ..batch.store import ResultStore, check_out_folder, find_inputs
 
-    suffixes = PANORAMA_SUFFIXES if command in ("eval", "fit-prior", "dataset") \
-        else PANORAMA_SUFFIXES + (".png",)
-    paths = find_inputs(args.inputs, suffixes)
+    paths = find_inputs(args.inputs, PANORAMA_SUFFIXES)
     out = check_out_folder(args.out)
     options, key_settings = _settings(command, args, out)
     store = ResultStore(out, command, key_settings)
