@@ -22,7 +22,7 @@ import pytest
 pytest.importorskip("distributed", reason="camlight batch needs pip install 'camlight[batch]'")
 
 from camlight import evaluation as ev  # noqa: E402
-from camlight.batch import find_inputs  # noqa: E402
+from camlight.batch import ResultStore, find_inputs  # noqa: E402
 from camlight.cli import main  # noqa: E402
 from camlight.dataset import DatasetSpec, TrainingSet, read_shard, write_panorama_shard  # noqa: E402
 from camlight.envmap import EnvMap, rotation_y  # noqa: E402
@@ -66,8 +66,18 @@ def test_inputs_from_folder_glob_and_list(tiny, tmp_path):
         ["blender_courtyard", "blender_studio"]
     listed = find_inputs([str(listing)], (".exr",))
     assert [p.stem for p in listed] == ["pmndrs_lobby", "blender_studio"]
-    # the same file named twice is one input
+    # the same file named twice is one input; a copy of one is computed once, under one key
     assert len(find_inputs([str(tiny), str(listing)], (".exr",))) == 3
+    copy = tmp_path / "copy.exr"
+    copy.write_bytes((tiny / "pmndrs_lobby.exr").read_bytes())
+    store = ResultStore(tmp_path / "out", "eval", {"x": 1})
+    items = store.items([*folder, copy])
+    assert [it.name for it in items] == sorted(NAMES)
+    assert store.duplicates == [(copy, tiny / "pmndrs_lobby.exr")]
+    # the key follows the content and the settings, not the path
+    moved = ResultStore(tmp_path / "out2", "eval", {"x": 1}).items([copy])[0]
+    other = ResultStore(tmp_path / "out3", "eval", {"x": 2}).items([copy])[0]
+    assert moved.key == items[-1].key != other.key
 
 
 def test_batch_eval_equals_eval_resumes_and_records_a_corrupt_panorama(tiny, tmp_path, capsys):

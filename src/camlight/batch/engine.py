@@ -279,8 +279,13 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
     client = cluster.client
     report.workers = cluster.worker_count()
     run_id = uuid.uuid4().hex[:8]
+    # largest inputs first (Dask runs them about in submission order): the last item to end
+    # is then a small one, and no worker idles long at the end of the run
+    pending.sort(key=lambda it: -_size(it.path))
     futures = {client.submit(run_task, task, str(it.path), it.name, options, pure=False,
-                             key=f"camlight-{task}-{it.name}-{run_id}"): it for it in pending}
+                             key=f"camlight-{task}-{it.name}-{run_id}",
+                             priority=len(pending) - rank): it
+               for rank, it in enumerate(pending)}
     remaining = set(futures)
     queue = distributed.as_completed(list(futures), loop=client.loop)
     no_workers_since: float | None = None
@@ -326,6 +331,13 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
             fut.cancel()
         report.seconds = time.monotonic() - start
     return report
+
+
+def _size(path) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
 
 
 def format_seconds(seconds: float) -> str:

@@ -118,6 +118,7 @@ class ResultStore:
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder}: exists and is not a folder")
         self.items_dir.mkdir(parents=True, exist_ok=True)
+        self.duplicates: list[tuple[Path, Path]] = []  # (input, the earlier one it repeats)
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -143,9 +144,21 @@ class ResultStore:
                 errors.append(str(exc) if isinstance(exc, InputError)
                               else f"{p}: cannot be read ({exc.strerror or exc})")
         write_json(cache_path, cache)
+        # a file whose content came earlier is the same item: computed once, reported once
+        first: dict[str, Path] = {}
+        self.duplicates = []
+        keep = []
+        for p, d, e in zip(paths, digests, errors):
+            if d and d in first:
+                self.duplicates.append((p, first[d]))
+                continue
+            if d:
+                first[d] = p
+            keep.append((p, d, e))
+        paths = [p for p, _, _ in keep]
         stems = [p.stem for p in paths]
         out = []
-        for i, (p, d, e) in enumerate(zip(paths, digests, errors)):
+        for i, (p, d, e) in enumerate(keep):
             name = p.stem if stems.count(p.stem) == 1 else f"{p.stem}-{(d or str(i))[:8]}"
             key = hashlib.sha256((self._settings_text + "|" + (d or str(p))).encode()) \
                 .hexdigest()[:32]

@@ -222,11 +222,14 @@ def run_command(command: str, args, cluster, prepared: dict | None = None) -> in
 
     prepared = prepared or _prepare(command, args)
     items, store, options, out = (prepared[k] for k in ("items", "store", "options", "out"))
+    prefix = f"camlight {'batch ' if cluster is not None else ''}{command}"
+    for dup, orig in store.duplicates:
+        print(f"{prefix}: note: {dup} has the same content as {orig}; taken once",
+              file=sys.stderr)
     report = run_items(cluster, store, items, command, options,
                        progress=_Progress(command), stall_s=getattr(args, "stall_timeout", 60))
     ok = report.ok
     results = [report.records[it.index]["result"] for it in ok]
-    prefix = f"camlight {'batch ' if cluster is not None else ''}{command}"
     if ok:
         _finish(command, args, store, ok, results, out)
     summary = report.summary()
@@ -273,6 +276,11 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         from ..dataset import DatasetSpec, write_manifest
         spec = DatasetSpec.from_dict(store.settings["spec"])
         write_manifest(out, spec, results)
+        from ..dataset import TrainingSet, preview_sheet
+        from ..io import write_png
+        first = [next(iter(TrainingSet(out).samples([p])), None) for p in
+                 [r["panorama"] for r in results][:6]]
+        write_png(out / "preview.png", preview_sheet([s for s in first if s is not None]))
         print(f"wrote {out / 'manifest.json'}: {sum(r['samples'] for r in results)} samples "
               f"in {len(results)} shards", file=sys.stderr)
     else:
