@@ -89,6 +89,16 @@ class DaskCluster:
         with Client(self.address, timeout="30s") as c:
             c.wait_for_workers(n, timeout=60)
 
+    def peak_rss_gb(self) -> list[float]:
+        """Each worker process's peak resident memory so far, GB."""
+        from distributed import Client
+
+        def peak() -> float:
+            import resource
+            return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB -> GB
+        with Client(self.address, timeout="30s") as c:
+            return [round(v, 2) for v in c.run(peak).values()]
+
     def close(self) -> None:
         for p in reversed(self.procs):
             _stop(p)
@@ -121,6 +131,7 @@ def bench_scheduler(envmaps: Path, yaws: str, tmp: Path, out: dict) -> None:
         load = _load()
         seconds, _ = _run(["batch", "eval", envmaps, "--yaws", yaws, "--out", folder,
                            "--scheduler", cluster.address])
+        rss = cluster.peak_rss_gb()
     finally:
         cluster.close()
     same = (tmp / "eval2").exists() and _rows(folder) == _rows(tmp / "eval2")
@@ -128,7 +139,10 @@ def bench_scheduler(envmaps: Path, yaws: str, tmp: Path, out: dict) -> None:
     print(f"batch eval, dask scheduler + 2 dask workers: {seconds:.1f} s wall "
           f"({report['seconds']:.1f} s running items), load {load} -> {_load()}; "
           f"rows identical to the local run: {same}", flush=True)
+    print(f"  peak memory of each worker after the whole run: "
+          f"{', '.join(f'{v:.2f}' for v in rss)} GB (bounded: one panorama at a time)")
     out["scheduler"] = {"wall_s": round(seconds, 1), "run_s": report["seconds"],
+                        "worker_peak_rss_gb": rss,
                         "load_before": load, "load_after": _load(), "rows_identical": same}
     if "eval" in out:
         out["scheduler"]["speedup_vs_1_local"] = round(out["eval"]["workers"][1]["wall_s"]

@@ -286,3 +286,24 @@ def test_unreachable_scheduler_is_one_line_within_ten_seconds(tiny, tmp_path):
     assert len(lines) == 1 and "cannot reach the Dask scheduler" in lines[0], result.stderr
     bad = _cli("batch", "eval", tiny, "--out", tmp_path / "out", "--scheduler", "nonsense:x")
     assert bad.returncode == 2 and "tcp://HOST:PORT" in bad.stderr
+
+
+def test_batch_convert_map_and_export_equal_the_single_commands(tiny, tmp_path, capsys):
+    out = tmp_path / "angular"
+    assert main(["batch", "convert-map", str(tiny), "--to", "angular", "--size", "24",
+                 "--out", str(out), "--workers", "2", "--no-dashboard"]) == 0
+    faces = tmp_path / "faces"
+    assert main(["batch", "export", str(tiny / "pmndrs_lobby.exr"), str(tiny / "blender_*.exr"),
+                 "--format", "sh-json", "--out", str(faces), "--workers", "1",
+                 "--no-dashboard"]) == 0
+    for name in NAMES:
+        single = tmp_path / f"{name}.exr"
+        assert main(["convert-map", str(tiny / f"{name}.exr"), str(single), "--to", "angular",
+                     "--size", "24"]) == 0
+        assert (out / f"{name}.exr").read_bytes() == single.read_bytes()
+        sh = tmp_path / f"{name}.json"
+        assert main(["export", str(tiny / f"{name}.exr"), "--format", "sh-json",
+                     "--out", str(sh)]) == 0
+        assert json.loads((faces / f"{name}.json").read_text()) == json.loads(sh.read_text())
+    listed = json.loads((out / "outputs.json").read_text())
+    assert [e["output"] for e in listed] == [f"{n}.exr" for n in sorted(NAMES)]

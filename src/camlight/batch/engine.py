@@ -97,7 +97,7 @@ def default_workers() -> int:
 
 def connect(scheduler: str | None = None, workers: int | None = None,
             memory_limit: str = "auto", dashboard: bool = True,
-            timeout_s: float = 5.0) -> Cluster:
+            timeout_s: float = 4.0) -> Cluster:
     """A local cluster of `workers` processes (default: one per core), or the cluster whose
     scheduler listens at `scheduler` ("tcp://HOST:PORT"). An unreachable scheduler raises
     InputError within `timeout_s` seconds. `memory_limit` is per worker (Dask's "auto": the

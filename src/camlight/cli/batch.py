@@ -193,9 +193,20 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler and args.workers:
         raise UsageError("--workers sizes a local cluster; with --scheduler the cluster's own "
                          "workers run the items")
-    prepared = _prepare(command, args)
-    with connect(args.scheduler, args.workers, args.memory_per_worker,
-                 dashboard=not args.no_dashboard) as cluster:
+    def start():
+        return connect(args.scheduler, args.workers, args.memory_per_worker,
+                       dashboard=not args.no_dashboard)
+
+    # a remote scheduler is tried first (an unreachable one fails in seconds, before thousands
+    # of inputs are hashed); a local cluster is started only for inputs that check out
+    cluster = start() if args.scheduler else None
+    try:
+        prepared = _prepare(command, args)
+    except BaseException:
+        if cluster is not None:
+            cluster.close()
+        raise
+    with cluster or start() as cluster:
         where = args.scheduler or f"a local cluster of {cluster.worker_count()} workers"
         link = cluster.dashboard_link
         print(f"camlight batch {command}: {len(prepared['items'])} inputs on {where}"
