@@ -35,10 +35,21 @@ def _load() -> float:
     return round(os.getloadavg()[0], 2)
 
 
+def _children_cpu() -> float:
+    import resource
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+#: CPU seconds of the last _run's processes (the command and its local workers)
+LAST_CPU = [0.0]
+
+
 def _run(args, **kw) -> tuple[float, subprocess.CompletedProcess]:
-    start = time.monotonic()
+    start, cpu = time.monotonic(), _children_cpu()
     result = subprocess.run([*CAMLIGHT, *map(str, args)], capture_output=True, text=True, **kw)
     seconds = time.monotonic() - start
+    LAST_CPU[0] = _children_cpu() - cpu
     if result.returncode != 0:
         raise SystemExit(f"{' '.join(map(str, args))} failed:\n{result.stderr[-2000:]}")
     return seconds, result
@@ -113,9 +124,13 @@ def bench_eval(envmaps: Path, yaws: str, tmp: Path, out: dict) -> None:
                            "--workers", workers, "--no-dashboard"])
         report = json.loads((folder / "report.json").read_text())
         figures[workers] = {"wall_s": round(seconds, 1), "run_s": report["seconds"],
+                            "cpu_s": round(LAST_CPU[0], 1),
+                            "cores_obtained": round(LAST_CPU[0] / seconds, 2),
                             "load_before": load, "load_after": _load()}
         print(f"batch eval, {workers} local worker(s): {seconds:.1f} s wall "
-              f"({report['seconds']:.1f} s running items), load {load} -> {_load()}", flush=True)
+              f"({report['seconds']:.1f} s running items), {LAST_CPU[0]:.0f} CPU s "
+              f"({LAST_CPU[0] / seconds:.2f} cores obtained), load {load} -> {_load()}",
+              flush=True)
     same = _rows(tmp / "eval1") == _rows(tmp / "eval2")
     speedup = figures[1]["wall_s"] / figures[2]["wall_s"]
     print(f"  speed-up 2 vs 1 workers: {speedup:.2f}x (target >= 1.7x); rows identical: {same}")

@@ -223,7 +223,7 @@ def _free_port() -> int:
 
 def _dask(*args, log: Path) -> subprocess.Popen:
     exe = Path(sys.executable).with_name("dask")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "distributed.cli.dask_spec"]
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "dask"]
     return subprocess.Popen([*cmd, *map(str, args)], stdout=log.open("w"),
                             stderr=subprocess.STDOUT, start_new_session=True)
 

@@ -182,8 +182,7 @@ def _settings(command: str, args, out: Path) -> tuple[dict, dict]:
         return {"spec": spec, "out": str(out.resolve())}, {"spec": spec}
     argv = _passthrough(args)
     ext = getattr(args, "ext", "exr")
-    return ({"argv": argv, "ext": ext, "out": str(out.resolve()), "command": command},
-            {"argv": argv, "ext": ext, "out": str(out.resolve())})
+    return {"argv": argv, "ext": ext, "out": str(out.resolve())}, {"argv": argv, "ext": ext}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -193,6 +192,7 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler and args.workers:
         raise UsageError("--workers sizes a local cluster; with --scheduler the cluster's own "
                          "workers run the items")
+
     def start():
         return connect(args.scheduler, args.workers, args.memory_per_worker,
                        dashboard=not args.no_dashboard)
@@ -255,6 +255,7 @@ def run_command(command: str, args, cluster, prepared: dict | None = None) -> in
 
 
 def _finish(command, args, store, ok, results, out: Path) -> None:
+    """The command's own results from the finished items' records, in input order."""
     from ..io import write_json
 
     if command == "eval":
@@ -279,16 +280,17 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         print(f"wrote {out / 'eval.json'}", file=sys.stderr)
     elif command == "fit-prior":
         from ..batch.tasks import solve_prior
-        model = solve_prior([(r, store.arrays(it)) for r, it in zip(results, ok)])
         from ..io import atomic_write
+
+        model = solve_prior([(r, store.arrays(it)) for r, it in zip(results, ok)])
         atomic_write(out / "prior.npz", lambda tmp: model.save(tmp))
         print(f"wrote {out / 'prior.npz'}: fitted on {len(ok)} panoramas")
     elif command == "dataset":
-        from ..dataset import DatasetSpec, write_manifest
-        spec = DatasetSpec.from_dict(store.settings["spec"])
-        write_manifest(out, spec, results)
-        from ..dataset import TrainingSet, preview_sheet
+        from ..dataset import DatasetSpec, TrainingSet, preview_sheet, write_manifest
         from ..io import write_png
+
+        write_manifest(out, DatasetSpec.from_dict(store.settings["spec"]), results)
+        # a picture to look at: the first view of the first panoramas
         first = [next(iter(TrainingSet(out).samples([p])), None) for p in
                  [r["panorama"] for r in results][:6]]
         write_png(out / "preview.png", preview_sheet([s for s in first if s is not None]))
