@@ -410,16 +410,16 @@ class TrainingSet:
 
 
 def preview_sheet(samples: Sequence[dict], cell: int = 128) -> np.ndarray:
-    """A picture of samples, one row each: the webcam frame, the diffuse and glossy truth (shown
-    at the frame's own exposure: the maps are in its units), and alpha (white: unseen).
+    """A picture of samples, one row each: the webcam frame, the diffuse and glossy truth (both
+    at one exposure per row, chosen from the diffuse map), and alpha (white: unseen).
     uint8 RGB."""
     import cv2
 
-    from .colour import to_preview
+    from .colour import auto_exposure, to_preview
 
     def fit(img: np.ndarray, width: int) -> np.ndarray:
-        h = max(1, round(img.shape[0] * cell / img.shape[1])) if width > cell else cell
-        out = cv2.resize(img, (width, min(h, cell)), interpolation=cv2.INTER_AREA
+        h = min(cell, max(1, round(img.shape[0] * width / img.shape[1])))
+        out = cv2.resize(img, (width, h), interpolation=cv2.INTER_AREA
                          if img.shape[1] > width else cv2.INTER_NEAREST)
         pad = np.zeros((cell, width, 3), np.uint8)
         pad[:out.shape[0]] = out
@@ -443,8 +443,10 @@ def preview_sheet(samples: Sequence[dict], cell: int = 128) -> np.ndarray:
                 f"pitch {m['pitch_deg']:.0f}\nroll {m['roll_deg']:.0f} fov {m['fov_x_deg']:.0f}"
                 f"\nkey {m['key']:.2f} noise {m['noise_std']:.3f}")
         alpha = np.repeat(np.clip(s["alpha"], 0, 1)[..., None], 3, axis=-1)
+        inside = s["diffuse"].reshape(-1, 3)[np.any(s["diffuse"].reshape(-1, 3) > 0, axis=1)]
+        k = auto_exposure(inside, key=0.3) if len(inside) else 1.0
         cells = [label(text, 150, cell), fit(s["frame"], frame_w),
-                 fit(to_preview(s["diffuse"], 1.0), cell), fit(to_preview(s["glossy"], 1.0), cell),
+                 fit(to_preview(s["diffuse"], k), cell), fit(to_preview(s["glossy"], k), cell),
                  fit(np.round(alpha * 255).astype(np.uint8), cell)]
         rows.append(np.concatenate(cells, axis=1))
     return np.concatenate(rows, axis=0)
