@@ -1,4 +1,4 @@
-"""Live exposure bracketing on the simulated webcam (issue 13's target: bracketing at the
+"""Live exposure bracketing on the simulated webcam (the target: bracketing at the
 camera's frame rate, one HDR estimate per bracket cycle).
 
     python benchmarks/bench_bracket.py [--resolution 640x480] [--ev -4,-2,0] [--cycles N]

@@ -1,4 +1,4 @@
-"""Time of merging a bracket of three 800 x 600 frames into radiance (issue 13's target: at most
+"""Time of merging a bracket of three 800 x 600 frames into radiance (the target: at most
 3 ms), before and after the one-pass merge, in one process on the same frames.
 
     python benchmarks/bench_merge.py [--panorama PATH] [--ev -4,-2,0] [--repeats N]

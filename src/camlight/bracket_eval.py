@@ -1,4 +1,4 @@
-"""Exposure bracketing measured against real ground truth (issue 13; docs/hdr.md).
+"""Exposure bracketing measured against real ground truth (docs/hdr.md).
 
 The evaluation's webcam (camlight.capture.simulate_webcam: 800 x 600, 62 x 48 degrees, exposure
 k to mean luminance 0.18) looks at the brightest region of each panorama (a lamp, a window, the

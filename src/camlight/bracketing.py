@@ -1,5 +1,5 @@
 """Live exposure bracketing: a source whose frames cycle through EV stops, merged into one HDR
-frame per cycle (issue 13; docs/hdr.md).
+frame per cycle (docs/hdr.md).
 
     camera ──EV -4──EV -2──EV 0──EV -4── ...   (set_exposure_ev before each read)
               └──────┬──────┘

@@ -4,7 +4,7 @@ Paper section 6.3 (the captured lighting as a lighting-design tool, after Cohen 
 2001); docs/lighting-design.md.
 
 Median cut (Debevec 2005, "A Median Cut Algorithm for Light Probe Sampling"), on a lat-long map
-with per-pixel solid angles Omega_ij (DESIGN.md):
+with per-pixel solid angles Omega_ij (docs/conventions.md):
 
 1. The whole map is one region, given N lights.
 2. A region given k >= 2 lights is cut along its longer side -- the height is (rows) pi / H, the
@@ -108,7 +108,7 @@ class LightingDesign:
             "dominant": self.dominant.to_dict(),
             "ambient_sh": np.asarray(self.ambient_sh, dtype=float).tolist(),
             "integral": [float(v) for v in self.integral],
-            "about": "world frame: x right, y up, z toward the user (docs/conventions.md); "
+            "about": "world frame: x right, y up, z toward the user (camlight help conventions); "
                      "directions point from the object toward the light; rgb are sum L * Omega "
                      "(map radiance x sr); ambient_sh: three.js/WebXR basis and order, radiance, "
                      "the dominant light removed",
@@ -279,6 +279,9 @@ def ambient_sh(envmap: EnvMap, dominant: DominantLight) -> np.ndarray:
 def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CONE_RAD
                    ) -> LightingDesign:
     """Median-cut lights, the dominant light and the ambient SH of one map."""
+    from ._checks import expect_type
+    expect_type(envmap, EnvMap, "envmap", "wrap an array as EnvMap(data, 'latlong') or read a "
+                "file with camlight.combine.load_envmap")
     latlong = to_latlong(envmap)
     if not np.any(latlong.data > 0):
         raise InputError("the map is black: there are no lights to extract")
@@ -322,7 +325,8 @@ def lights_preview(latlong: EnvMap, design: LightingDesign, width: int = 1024) -
                       (150, 150, 150), 1)
         row, col = direction_to_latlong_pixel(light.direction, h, w)
         radius = max(2, int(round(6 * math.sqrt(power / top))))
-        cv2.circle(img, (int(col), int(row)), radius, (0, 255, 255), -1, cv2.LINE_AA)
+        cv2.circle(img, (int(col), int(row)), radius, (255, 220, 0), -1,  # yellow (RGB)
+                   cv2.LINE_AA)
         cv2.circle(img, (int(col), int(row)), radius, (0, 0, 0), 1, cv2.LINE_AA)
     row, col = direction_to_latlong_pixel(design.dominant.direction, h, w)
     ring = max(4, int(round(design.dominant.cone_rad / math.pi * h)))

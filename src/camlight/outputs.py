@@ -1,8 +1,10 @@
 """Writing an estimate as a folder of standard files, all or nothing.
 
-Everything is computed in memory first, written into a temporary folder beside the target, and
-only then moved into place file by file (each move atomic). A failure before the move leaves the
-target untouched; a reader polling the folder never sees a half-written file.
+Everything is computed in memory first, written into a temporary folder inside the target (so
+that the moves stay on the target's own filesystem: a mount point, a Docker volume, a symlink to
+a USB disk), and only then moved into place file by file (each move atomic). A failure before the
+move leaves the target untouched; a reader polling the folder never sees a half-written file.
+Temporaries that a killed run left behind are removed by the next run.
 
 Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
 glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
@@ -21,24 +23,41 @@ import cv2
 import numpy as np
 
 from .colour import auto_exposure, to_preview
-from .io import write_hdr_image, write_json, write_png
+from .coverage import camera_coverage, cone_seen_fraction
+from .envmap import EnvMap
+from .io import clean_stale_temporaries, temp_prefix, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
+from .projections import get_projection
 from .render import render_sphere
+from .render.labels import draw_label
 
-__all__ = ["estimate_summary", "make_sheet", "write_estimate"]
+__all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "SHEET_LABELS", "estimate_summary",
+           "known_mask", "make_sheet", "write_estimate"]
 
 PANEL = 256
+
+#: the sheet's panels, left to right, one letter each
+SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glossy",
+                "(e) diffuse sphere", "(f) glossy sphere", "(g) filled radiance")
+
+#: the files `write_estimate` writes into its folder
+ESTIMATE_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
+                  "glossy.exr", "glossy.png", "alpha.exr", "alpha.png", "radiance.exr",
+                  "radiance.png", "frame.png", "sheet.png", "estimate.json")
 
 
 def estimate_summary(estimate: Estimate) -> dict:
     """The JSON-ready description of an estimate (settings, camera, SH)."""
+    coverage = camera_coverage(estimate.camera)
     summary = {
         "camera": estimate.camera.to_dict(),
         "settings": estimate.settings.to_dict(),
         "extrapolation": str(estimate.settings.extrapolation),
         "filter": estimate.settings.filter,
-        "known_fraction": float(estimate.angular.known.mean()) if estimate.angular.known
-        is not None else 1.0,
+        # the solid-angle fraction of the sphere the camera saw (not of the angular map's
+        # pixels) and the seen share of the diffuse lobe at its view axis: camlight.coverage
+        "known_fraction": coverage.seen_solid_angle_fraction,
+        "view_axis_diffuse_seen_fraction": coverage.view_axis_diffuse_seen_fraction,
         "sh_basis": "three.js SphericalHarmonics3 / WebXR order, camlight world axes "
                     "(x right, y up, z toward the user); radiance coefficients, (9, 3) RGB",
         "sh_radiance": np.asarray(estimate.sh_radiance).tolist(),
@@ -57,31 +76,71 @@ def _panel(image_rgb8: np.ndarray, label: str, height: int = PANEL,
     h, w = image_rgb8.shape[:2]
     width = max(1, int(round(w * height / h)))
     panel = cv2.resize(image_rgb8, (width, height), interpolation=interpolation)
-    panel = np.ascontiguousarray(panel)
-    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 3, cv2.LINE_AA)
-    cv2.putText(panel, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1,
-                cv2.LINE_AA)
-    return panel
+    return draw_label(np.ascontiguousarray(panel), label)
 
 
-def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float) -> np.ndarray:
+def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float,
+               radiance: EnvMap | None = None, dominant: dict | None = None) -> np.ndarray:
     """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
-    (c) diffuse, (d) glossy, (e) a diffuse and a glossy sphere lit by them."""
+    (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them, and with a
+    radiance map (g) the filled radiance, its dominant light ringed and labelled with how much
+    of it the camera saw (red: invented by the fill)."""
     diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
     glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
-    panels = [
-        _panel(to_preview(frame_linear, exposure), "(a) frame"),
-        _panel(to_preview(estimate.angular.data, exposure), "(b) virtual mirror ball"),
-        _panel(to_preview(estimate.diffuse, exposure), "(c) diffuse", interpolation=cv2.INTER_NEAREST),
-        _panel(to_preview(estimate.glossy, exposure), "(d) glossy", interpolation=cv2.INTER_NEAREST),
-        _panel(to_preview(diffuse_sphere, exposure), "(e) diffuse sphere"),
-        _panel(to_preview(glossy_sphere, exposure), "(e) glossy sphere"),
-    ]
+    nearest = cv2.INTER_NEAREST
+    images = [(frame_linear, cv2.INTER_AREA), (estimate.angular.data, cv2.INTER_AREA),
+              (estimate.diffuse, nearest), (estimate.glossy, nearest),
+              (diffuse_sphere, cv2.INTER_AREA), (glossy_sphere, cv2.INTER_AREA)]
+    panels = [_panel(to_preview(image, exposure), label, interpolation=interpolation)
+              for (image, interpolation), label in zip(images, SHEET_LABELS)]
+    if radiance is not None:
+        panels.append(_radiance_panel(radiance, exposure, dominant))
     gap = np.full((PANEL, 4, 3), 32, dtype=np.uint8)
     row = []
     for p in panels:
         row += [p, gap]
     return np.concatenate(row[:-1], axis=1)
+
+
+def dominant_light_summary(radiance: EnvMap, camera) -> dict:
+    """The dominant light of the filled radiance (camlight.lights.dominant_light) and how much
+    of its cone the camera saw: 0 means the fill invented it (behind the display, say)."""
+    from .lights import DEFAULT_CONE_RAD, dominant_light
+
+    light = dominant_light(radiance, DEFAULT_CONE_RAD)
+    seen = cone_seen_fraction(camera, light.direction, light.cone_rad)
+    out = light.to_dict()
+    out["seen_fraction"] = round(seen, 4)
+    out["source"] = "seen" if seen >= 0.5 else "fill"
+    return out
+
+
+def known_mask(estimate: Estimate) -> np.ndarray:
+    """The M x M angular mask of the directions the camera saw (from the estimate's angular
+    map, or from its camera where the estimate was made without one)."""
+    if estimate.angular is not None and estimate.angular.known is not None:
+        return estimate.angular.known
+    m = estimate.settings.angular_size
+    dirs, valid = get_projection("angular").pixel_directions(m, m)
+    _, _, seen = estimate.camera.direction_to_pixel(dirs)
+    return valid & seen
+
+
+def _radiance_panel(radiance: EnvMap, exposure: float, dominant: dict | None) -> np.ndarray:
+    from .lights import direction_to_latlong_pixel
+
+    panel = _panel(to_preview(radiance.data, exposure), SHEET_LABELS[6],
+                   interpolation=cv2.INTER_LINEAR)
+    if dominant is not None:
+        h, w = panel.shape[:2]
+        row, col = direction_to_latlong_pixel(np.asarray(dominant["direction"]), h, w)
+        seen = dominant["seen_fraction"]
+        colour = (60, 220, 60) if dominant["source"] == "seen" else (255, 50, 50)
+        cv2.circle(panel, (int(round(col)), int(round(row))), 10, colour, 2, cv2.LINE_AA)
+        text = (f"dominant light: {100 * seen:.0f}% seen" if dominant["source"] == "seen"
+                else f"dominant light: {100 * seen:.0f}% seen, invented by the fill")
+        draw_label(panel, text, (4, h - 24))
+    return panel
 
 
 def _preview_exposure(frame_linear: np.ndarray) -> float:
@@ -92,23 +151,73 @@ def _preview_exposure(frame_linear: np.ndarray) -> float:
     return auto_exposure(frame_linear)
 
 
+#: the files that show what the camera saw (a webcam faces the user: their face, their room)
+CAMERA_IMAGE_FILES = ("angular.exr", "angular.png", "frame.png", "sheet.png")
+
+
 def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | os.PathLike,
-                   extra: dict | None = None, sheet: bool = True) -> list[Path]:
-    """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths."""
+                   extra: dict | None = None, sheet: bool = True,
+                   camera_images: bool = True, radiance: EnvMap | None = None) -> list[Path]:
+    """Write `estimate` (and previews of `frame_linear`) into `out_dir`; returns the paths.
+
+    With `camera_images` False only the lighting is written: none of CAMERA_IMAGE_FILES (the
+    frame, the virtual mirror ball and the sheet that shows both), so the folder holds no
+    picture of what the camera faced; the filtered maps are blurred by their lobes.
+
+    `radiance` (camlight.radiance.radiance_map: the seen part and the fill, lat-long) is
+    written as radiance.exr and radiance.png, with its dominant light in estimate.json."""
     out_dir = Path(out_dir)
     exposure = _preview_exposure(frame_linear)
-    known = estimate.angular.known
     summary = estimate_summary(estimate)
     summary["preview_exposure"] = exposure
     summary.update(extra or {})
-    sheet_img = make_sheet(frame_linear, estimate, exposure) if sheet else None
+    dominant = None
+    if radiance is not None:
+        summary["radiance"] = {"file": "radiance.exr", "projection": "latlong",
+                               "size": [radiance.shape[1], radiance.shape[0]],
+                               "what": "the seen radiance and the fill's, full sphere, linear"}
+        # the filled map's dominant light, with how much of it the camera saw
+        summary["dominant_light"] = dominant = dominant_light_summary(radiance, estimate.camera)
+    sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
+        if sheet and camera_images else None
 
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    if out_dir.exists() and not out_dir.is_dir():
+        from .errors import InputError
+        raise InputError(f"{out_dir}: exists and is not a folder")
+    created = not out_dir.exists()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    clean_stale_temporaries(out_dir)
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=out_dir))
+    done = False
     try:
-        write_hdr_image(tmp / "angular.exr", estimate.angular.data)
-        write_png(tmp / "angular.png", estimate.angular.data, exposure)
-        write_png(tmp / "known.png", (known.astype(np.uint8) * 255))
+        _write_files(tmp, out_dir, estimate, frame_linear, exposure, sheet_img, summary,
+                     camera_images, radiance)
+        written = []
+        for path in sorted(tmp.iterdir()):
+            os.replace(path, out_dir / path.name)
+            written.append(out_dir / path.name)
+        done = True
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            try:
+                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
+            except OSError:
+                pass
+
+
+def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.ndarray,
+                 exposure: float, sheet_img, summary: dict, camera_images: bool,
+                 radiance: EnvMap | None) -> None:
+    """Every file of the folder into `tmp`; an error names the file in `out_dir`."""
+    from .errors import InputError
+    try:
+        if camera_images:
+            write_hdr_image(tmp / "angular.exr", estimate.angular.data)
+            write_png(tmp / "angular.png", estimate.angular.data, exposure)
+            write_png(tmp / "frame.png", frame_linear, exposure)
+        write_png(tmp / "known.png", (known_mask(estimate).astype(np.uint8) * 255))
         write_hdr_image(tmp / "diffuse.exr", estimate.diffuse)
         write_png(tmp / "diffuse.png", estimate.diffuse, exposure)
         write_hdr_image(tmp / "glossy.exr", estimate.glossy)
@@ -116,15 +225,11 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
         alpha = np.repeat(estimate.alpha[..., None], 3, axis=-1)
         write_hdr_image(tmp / "alpha.exr", alpha)
         write_png(tmp / "alpha.png", np.round(np.clip(estimate.alpha, 0, 1) * 255).astype(np.uint8))
-        write_png(tmp / "frame.png", frame_linear, exposure)
         if sheet_img is not None:
             write_png(tmp / "sheet.png", sheet_img)
+        if radiance is not None:
+            write_hdr_image(tmp / "radiance.exr", radiance.data)
+            write_png(tmp / "radiance.png", radiance.data, exposure)
         write_json(tmp / "estimate.json", summary)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
-        for path in sorted(tmp.iterdir()):
-            os.replace(path, out_dir / path.name)
-            written.append(out_dir / path.name)
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    except InputError as exc:
+        raise InputError(str(exc).replace(str(tmp), str(out_dir))) from None

@@ -1,5 +1,5 @@
 """Frame -> estimate: the paper's pipeline, with everything that depends only on the camera
-precomputed once (DESIGN.md, "The paper's pipeline"). `Pipeline.process` is one straight line:
+precomputed once (docs/filtering.md). `Pipeline.process` is one straight line:
 
 0. Frame stages (optional): callables frame -> linear frame, in order (e.g. an HDR merge of a
    bracket); the last must give the camera's (H, W, 3) linear RGB.
@@ -28,7 +28,7 @@ from typing import Callable, Sequence
 import cv2
 import numpy as np
 
-from ._checks import as_image
+from ._checks import as_image, check_frame_dtype, check_non_negative, expect_type
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import InputError, UsageError
@@ -42,6 +42,11 @@ __all__ = ["Estimate", "FrameStage", "Pipeline", "Projected", "Settings"]
 
 #: a frame stage: anything -> the next stage's input; the last gives a linear (H, W, 3) frame
 FrameStage = Callable[[object], np.ndarray]
+
+
+#: the largest Phong exponent of the glossy lobe: a lobe of about 0.2 degrees, far narrower
+#: than a pixel of the maps (beyond it the lobe's normalization overflows float32)
+MAX_EXPONENT = 1e5
 
 
 @dataclass(frozen=True)
@@ -59,10 +64,21 @@ class Settings:
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be at least 1, got {getattr(self, name)}")
-        if not self.glossy_exponent > 0:
-            raise UsageError(f"the glossy exponent must be > 0, got {self.glossy_exponent}")
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise UsageError(f"{name} must be a whole number >= 1, got {value!r}")
+        if not (isinstance(self.glossy_exponent, (int, float, np.number))
+                and 0 < self.glossy_exponent <= MAX_EXPONENT):
+            raise UsageError(f"the glossy exponent must be in (0, {MAX_EXPONENT:g}], got "
+                             f"{self.glossy_exponent}")
+        if isinstance(self.extrapolation, str):  # Settings(extrapolation="average")
+            from .extrapolation import parse_extrapolation
+            object.__setattr__(self, "extrapolation", parse_extrapolation(self.extrapolation))
+        expect_type(self.extrapolation, Extrapolation, "extrapolation",
+                    "a name such as 'average' or camlight.extrapolation.Extrapolation('average')")
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(
+                self.seed, (int, np.integer)) or self.seed < 0):
+            raise UsageError(f"seed must be a whole number >= 0 or None, got {self.seed!r}")
         if self.filter not in FILTERS:
             raise UsageError(f"unknown filter {self.filter!r}; expected one of: "
                              f"{', '.join(FILTERS)}")
@@ -145,8 +161,10 @@ class Pipeline:
 
     def __init__(self, camera: Camera, settings: Settings | None = None, *, filter=None,
                  fill: Fill | None = None, frame_stages: Sequence[FrameStage] = ()):
-        self.camera = camera
-        self.settings = settings or Settings()
+        self.camera = expect_type(camera, Camera, "camera",
+                                  "e.g. camlight.Camera.from_degrees(640, 480, 62, 48)")
+        self.settings = expect_type(settings if settings is not None else Settings(), Settings,
+                                    "settings")
         s = self.settings
         self.fill = fill if fill is not None else s.extrapolation.fill()
         self.frame_stages = tuple(frame_stages)
@@ -214,13 +232,16 @@ class Pipeline:
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
         """The frame as (H, W, 3) float32 linear RGB, checked (shape, size, finite)."""
+        check_frame_dtype(frame)
         frame = as_image(frame, "frame")
         self._check_size(frame)
+        check_non_negative(frame)
         return frame
 
     def _frame_shape_only(self, frame: np.ndarray) -> np.ndarray:
         """The fast path's check: shape and dtype here; finiteness on what is read of it."""
         frame = np.asarray(frame)
+        check_frame_dtype(frame)
         if frame.ndim != 3 or frame.shape[2] not in (3, 4):
             return self.check_frame(frame)
         self._check_size(frame)
@@ -267,6 +288,7 @@ class Pipeline:
         if not np.isfinite(cells).all():
             raise InputError("frame: NaN or infinite values where the camera sees; expected "
                              "finite radiance")
+        check_non_negative(cells, "frame")
         radiance = values.reshape(-1, 3)
         return Projected(frame, Seen(self.geometry, radiance, lambda: op.known_mean(cells)),
                          cells=cells)

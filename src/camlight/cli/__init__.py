@@ -8,18 +8,24 @@ non-zero exit code (2 for bad usage), never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import re
 import sys
 
-from ..errors import CamlightError
+from ..errors import CamlightError, UsageError
 
 __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
 COMMANDS = ("demo", "convert", "convert_map", "live", "render", "lights", "combine", "export",
-            "eval", "bench", "merge_hdr", "calibrate_response", "dataset", "batch")
+            "eval", "bench", "merge_hdr", "calibrate_response", "serve", "help", "dataset",
+            "batch")
 
+
+#: the largest count (frames, samples, lights, levels) the commands accept: 2^31 - 1
+MAX_COUNT = 2**31 - 1
 
 #: the largest map side the commands accept: a 16384 x 16384 float RGB map is 3 GiB
 MAX_SIZE = 16384
@@ -54,19 +60,80 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f".{name}", __name__).add_parser(subparsers)
+    for sub in subparsers.choices.values():  # one habit everywhere: -q/--quiet, -o/--out
+        options = sub._option_string_actions
+        if "--quiet" not in options:
+            sub.add_argument("-q", "--quiet", action="store_true",
+                             help="no messages on stderr but errors (data still goes to stdout)")
+        if "--out" in options and "-o" not in options:
+            action = options["--out"]
+            action.option_strings.insert(0, "-o")
+            options["-o"] = action
     return parser
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
     """Check every output path a command declared (`set_defaults(outputs={dest: kind})`, kind
     "file", "folder" or "either") before it does any work: a bad path is one line, and nothing is left
-    half-written because a second output failed after the first was written."""
+    half-written because a second output failed after the first was written.
+
+    '-' means stdout, for the outputs a command lists in `set_defaults(stdout_outputs=...)`;
+    everywhere else it is refused (never a file named '-')."""
     from ..io import check_writable
 
     for dest, kind in getattr(args, "outputs", {}).items():
         value = getattr(args, dest, None)
-        if value and str(value) != "-":
+        if value is not None and str(value) == "":
+            raise UsageError(f"--{dest.replace('_', '-')}: an empty path; give a "
+                             f"{'folder' if kind == 'folder' else 'file'} name")
+        if value is not None and str(value) == "-":
+            if dest not in getattr(args, "stdout_outputs", ()):
+                flag = "OUT" if dest == "output" else "--" + dest.replace("_", "-")
+                raise UsageError(f"{flag}: '-' (stdout) is not possible for this output; give "
+                                 "a file or folder name")
+        elif value:
             check_writable(value, kind)
+    _check_inputs_are_not_outputs(args)
+
+
+def _check_inputs_are_not_outputs(args: argparse.Namespace) -> None:
+    """An input that an output would replace (`convert out/frame.png --out out`: the frame's
+    preview is out/frame.png) is refused before any work: the command would destroy its input."""
+    from pathlib import Path
+
+    from ..outputs import ESTIMATE_FILES
+
+    inputs = []
+    for dest in getattr(args, "inputs", ()):
+        value = getattr(args, dest, None)
+        for item in value if isinstance(value, list) else [value]:
+            text = str(item or "")
+            if text.startswith("sim:"):
+                text = text[4:]
+            if text and Path(text).is_file():
+                inputs.append(Path(text).resolve())
+    if not inputs:
+        return
+    for dest, kind in getattr(args, "outputs", {}).items():
+        value = getattr(args, dest, None)
+        if not value or str(value) == "-":
+            continue
+        out = Path(value).resolve()
+        targets = {out} if kind == "file" else {out} | {out / n for n in ESTIMATE_FILES}
+        for path in inputs:
+            if path in targets or (kind == "either" and path.parent == out):
+                raise UsageError(f"--{dest.replace('_', '-')} {value}: would overwrite the input "
+                                 f"{path.name}; write somewhere else")
+
+
+#: where errors go while a command runs: the stderr `main` was called with, even when --quiet
+#: silences everything else
+_ERRORS = sys.stderr
+
+
+def error_stream():
+    """The stream for a command's own error and warning lines: stderr, even under --quiet."""
+    return _ERRORS
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -76,23 +143,37 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     say = f"camlight {args.command}: error:"
+    global _ERRORS
+    stderr = _ERRORS = sys.stderr  # errors go here even with --quiet
     try:
         _check_outputs(args)
+        if getattr(args, "quiet", False):
+            with open(os.devnull, "w") as devnull, contextlib.redirect_stderr(devnull):
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except CamlightError as exc:
-        print(f"{say} {exc}", file=sys.stderr)
+        print(f"{say} {exc}", file=stderr)
         return exc.exit_code
     except OSError as exc:  # an output (or input) path the system refuses: say which and why
         where = exc.filename if exc.filename is not None else ""
-        print(f"{say} {where}{': ' if where else ''}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{say} {where}{': ' if where else ''}{exc.strerror or exc}", file=stderr)
         return 1
     except MemoryError:
         print(f"{say} not enough memory for these sizes; try a smaller --size or --samples",
-              file=sys.stderr)
+              file=stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"camlight {args.command}: interrupted", file=sys.stderr)
+        print(f"camlight {args.command}: interrupted", file=stderr)
         return 130
+
+
+def write_json_stdout(obj) -> None:
+    """Data on stdout: `obj` as indented JSON (the form `io.write_json` writes to files)."""
+    import json
+
+    from ..io import _json_default
+    sys.stdout.write(json.dumps(obj, indent=2, default=_json_default) + "\n")
+    sys.stdout.flush()
 
 
 def positive_int(text: str) -> int:
@@ -103,6 +184,8 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    if value > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_COUNT}, got {text!r}")
     return value
 
 
@@ -114,8 +197,13 @@ def size_int(text: str) -> int:
     return value
 
 
+#: the largest magnitude an option value may have: the maps are float32 (max 3.4e38), and a
+#: value near that limit overflows to infinity in the first sum
+MAX_VALUE = 1e30
+
+
 def finite_float(text: str) -> float:
-    """argparse type: a finite float."""
+    """argparse type: a finite float of magnitude at most MAX_VALUE."""
     import math
     try:
         value = float(text)
@@ -123,6 +211,27 @@ def finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    if abs(value) > MAX_VALUE:
+        raise argparse.ArgumentTypeError(f"expected a number of magnitude at most "
+                                         f"{MAX_VALUE:g}, got {text!r}")
+    return value
+
+
+def output_path(text: str) -> str:
+    """argparse type: a non-empty output path (an empty one would mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path; give a file or folder name")
+    return text
+
+
+def seed_int(text: str) -> int:
+    """argparse type: a random seed, a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {value}")
     return value
 
 

@@ -5,23 +5,29 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..camera import CAMERA_MODELS, Camera, parse_fov
+from ..camera import CAMERA_MODELS, Camera, apertures_from_diagonal, parse_fov
 from ..errors import UsageError
-from ..extrapolation import parse_extrapolation
+from ..extrapolation import EXTRAPOLATIONS, parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
-from . import finite_float, positive_int, size_int
+from . import finite_float, positive_int, seed_int, size_int
 
-__all__ = ["add_camera_arguments", "add_pipeline_arguments", "camera_from_args",
+__all__ = ["add_camera_arguments", "add_fov_diagonal_argument", "add_pipeline_arguments",
+           "camera_from_args", "extrapolation_choices", "fov_deg_from_diagonal", "fov_given", "fov_notes",
            "settings_from_args"]
 
 
-def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | None = "62x48"
-                         ) -> None:
+#: the field of view assumed, with a note, when none is given
+DEFAULT_FOV = "62x48"
+
+
+def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("camera")
-    g.add_argument("--fov", default=fov_default, metavar="HxV",
-                   help="full horizontal x vertical field of view in degrees "
-                        f"(default {fov_default}, a common webcam)")
+    fov = g.add_mutually_exclusive_group()
+    fov.add_argument("--fov", default=None, metavar="HxV",
+                     help="full horizontal x vertical field of view in degrees "
+                          f"(default {DEFAULT_FOV}, a common webcam, with a note)")
+    add_fov_diagonal_argument(fov)
     g.add_argument("--mirrored", action="store_true",
                    help="the feed is mirrored (selfie preview): image right is the user's right")
     g.add_argument("--projection", choices=CAMERA_MODELS, default="pinhole",
@@ -34,14 +40,28 @@ def add_camera_arguments(parser: argparse.ArgumentParser, fov_default: str | Non
                    help="camera pitch in degrees, positive looks up (default 0)")
 
 
+def add_fov_diagonal_argument(group) -> None:
+    """--fov-diagonal D: the one figure printed on webcam boxes."""
+    group.add_argument("--fov-diagonal", type=finite_float, default=None, metavar="D",
+                       help="instead of --fov: the full diagonal field of view in degrees, the "
+                            "figure on webcam boxes; the frame's aspect gives the two apertures")
+
+
+def fov_deg_from_diagonal(diagonal_deg: float, width: int, height: int,
+                          model: str = "pinhole") -> tuple[float, float]:
+    """(horizontal, vertical) full apertures in degrees from --fov-diagonal and the frame."""
+    fov_x, fov_y = apertures_from_diagonal(math.radians(diagonal_deg), width, height, model)
+    return math.degrees(fov_x), math.degrees(fov_y)
+
+
 def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("pipeline")
     default = Settings()
     g.add_argument("--filter", choices=sorted(FILTERS), default=default.filter,
                    help=f"filtering method (default {default.filter})")
     g.add_argument("--extrapolation", default=str(default.extrapolation),
-                   metavar="MODE", help="how to fill unseen directions: average, border, "
-                   f"constant:R,G,B, ... (default {default.extrapolation})")
+                   metavar="MODE", help="how to fill unseen directions: "
+                   f"{extrapolation_choices()} (default {default.extrapolation})")
     g.add_argument("--samples", type=positive_int, default=default.samples,
                    help=f"Monte Carlo samples per pixel and lobe (default {default.samples})")
     g.add_argument("--size", type=size_int, default=default.output_size,
@@ -50,19 +70,65 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    help=f"side of the virtual mirror ball map (default {default.angular_size})")
     g.add_argument("--exponent", type=finite_float, default=default.glossy_exponent,
                    help=f"Phong exponent of the glossy lobe (default {default.glossy_exponent:g})")
-    g.add_argument("--seed", type=int, default=None,
+    g.add_argument("--seed", type=seed_int, default=None,
                    help="seed of the Monte Carlo directions (default: fresh every run)")
 
 
-def camera_from_args(args: argparse.Namespace, width: int, height: int) -> Camera:
-    if args.fov is None:
+def extrapolation_choices() -> str:
+    """Every extrapolation mode as --help lists it: 'average, border, constant:R,G,B, ...'."""
+    return ", ".join("constant:R,G,B" if m == "constant" else m for m in EXTRAPOLATIONS)
+
+
+def camera_from_args(args: argparse.Namespace, width: int, height: int,
+                     default_fov: str | None = None) -> Camera:
+    """The camera of `args`: --fov-diagonal split by the frame's aspect, else --fov, else
+    `default_fov` if given (the caller says so with `fov_notes`)."""
+    if getattr(args, "fov_diagonal", None) is not None:
+        fov_x, fov_y = fov_deg_from_diagonal(args.fov_diagonal, width, height, args.projection)
+        return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
+                                   mirrored=args.mirrored, widen=args.widen, yaw_deg=args.yaw,
+                                   pitch_deg=args.pitch)
+    text = args.fov if args.fov is not None else default_fov
+    if text is None:
         raise UsageError("--fov is required for this source (e.g. --fov 62x48)")
-    fov_x, fov_y = parse_fov(args.fov)
+    fov_x, fov_y = parse_fov(text)
     if not (math.isfinite(fov_x) and math.isfinite(fov_y)):
-        raise UsageError(f"--fov: expected finite degrees, got {args.fov!r}")
+        raise UsageError(f"--fov: expected finite degrees, got {text!r}")
     return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
                                mirrored=args.mirrored, widen=args.widen, yaw_deg=args.yaw,
                                pitch_deg=args.pitch)
+
+
+def fov_given(args: argparse.Namespace) -> bool:
+    """Whether the user gave the field of view (--fov or --fov-diagonal)."""
+    return args.fov is not None or getattr(args, "fov_diagonal", None) is not None
+
+
+def fov_notes(camera: Camera, fov_given: bool, where: str = "") -> list[str]:
+    """Notes on a field of view that is likely wrong for the frame: assumed (no --fov), or of
+    another shape than the frame (a 16:9 frame taken with a 4:3 webcam's apertures, a 2:1
+    panorama taken for a webcam frame). Square pixels: a pinhole camera's frame has the aspect
+    tan(fov_x / 2) / tan(fov_y / 2); an equidistant one fov_x / fov_y."""
+    notes = []
+    fx, fy = camera.fov_x_rad, camera.fov_y_rad
+    fov = f"{math.degrees(fx):g}x{math.degrees(fy):g}"
+    if not fov_given:
+        notes.append(f"no --fov given{where}: assuming {fov} deg, a common webcam's; see "
+                     "docs/live.md for yours")
+    aspect = camera.width / camera.height
+    if camera.model == "pinhole":
+        fov_aspect = math.tan(fx / 2) / math.tan(fy / 2)
+    else:
+        fov_aspect = fx / fy
+    if abs(aspect - 2.0) < 0.02 and camera.width >= 256:
+        notes.append(f"the frame is {camera.width}x{camera.height}, 2:1 like a lat-long "
+                     "panorama; convert takes a webcam frame (for a panorama: camlight "
+                     "convert-map, or live --source sim:PANORAMA)")
+    elif abs(math.log(aspect / fov_aspect)) > math.log(1.1):
+        notes.append(f"the frame is {camera.width}x{camera.height} ({aspect:.2f}:1) but the "
+                     f"field of view {fov} deg is {fov_aspect:.2f}:1; give the apertures of "
+                     "this camera and mode with --fov HxV")
+    return notes
 
 
 def settings_from_args(args: argparse.Namespace) -> Settings:

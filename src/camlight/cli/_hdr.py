@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from ..errors import InputError, UsageError
-from ..io import HDR_EXTENSIONS
+from ..io import HDR_EXTENSIONS, decode_image
 from ..merge import Response, parse_ev
 
 __all__ = ["read_bracket", "read_codes", "response_plot"]
@@ -26,10 +26,9 @@ def read_codes(path: str | Path) -> np.ndarray:
     if path.suffix.lower() in HDR_EXTENSIONS:
         raise InputError(f"{path}: a linear HDR frame; bracket merging takes the camera's 8-bit "
                          f"frames (PNG, JPEG)")
-    data = np.fromfile(str(path), dtype=np.uint8)
-    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
-    if img is None:
-        raise InputError(f"{path}: not an image OpenCV can decode (expected PNG or JPEG)")
+    # io's decoder: bombs refused from the header, the codecs' chatter kept off stderr, EXIF
+    # orientation applied (ANYCOLOR drops an alpha channel)
+    img = decode_image(path, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
     if img.dtype != np.uint8:
         raise InputError(f"{path}: a {img.dtype} image; bracket merging takes 8-bit frames")
     if img.ndim == 2:

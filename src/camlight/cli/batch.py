@@ -23,7 +23,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="inputs: folders, quoted glob patterns ('panos/**/*.exr'), list files "
                         "(.txt, one path a line) or files")
-    p.add_argument("--out", required=True, metavar="DIR",
+    p.add_argument("-o", "--out", required=True, metavar="DIR",
                    help="results folder; also the cache: a rerun skips the items done")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="an existing Dask cluster's scheduler (default: a local cluster)")

@@ -24,7 +24,7 @@ def add_parser(subparsers) -> None:
                     "Malik's method (OpenCV's CalibrateDebevec). Writes the curve as JSON, for "
                     "`merge-hdr --response`, `live --response` or the config file's `response` "
                     "key, and a plot. The curve is scaled so that code 128 has sRGB's linear "
-                    "value (docs/hdr.md).")
+                    "value (camlight help hdr).")
     p.add_argument("frames", nargs="+", metavar="FRAME", help="8-bit frames (PNG, JPEG), at "
                    "least 2, one per EV stop, in the order of --ev")
     p.add_argument("--ev", required=True, metavar="E1,E2,...",

@@ -84,7 +84,7 @@ def add_parser(subparsers) -> None:
                     "panoramas already done. `camlight batch dataset` does the same on Dask.")
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="panoramas: folders, quoted glob patterns, list files (.txt) or files")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     add_dataset_arguments(p)
     p.set_defaults(outputs={"out": "folder"}, func=run)
 

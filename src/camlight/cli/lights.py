@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
+from .. import engines
 from ..colour import LUMA_WEIGHTS
 from ..combine import load_envmap
 from ..errors import UsageError
 from ..export import LUX_PER_UNIT, gltf_document, write_gltf
-from ..io import write_json, write_png
+from ..io import atomic_write_all, json_text, write_png
 from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
 from . import finite_float, positive_int
 from ._maps import add_projection_argument
@@ -27,25 +28,36 @@ def add_parser(subparsers) -> None:
                     "angle), the dominant light (direction, colour, intensity) and the ambient "
                     "SH with the dominant light removed. Prints a summary; --json, --gltf "
                     "(KHR_lights_punctual directional lights) and --preview write files.")
-    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr)")
+    p.add_argument("map", metavar="MAP", help="environment map (.exr or .hdr), or an estimate "
+                   "folder (what convert and live write: its filled radiance.exr)")
     add_projection_argument(p)
     p.add_argument("--count", type=positive_int, default=16,
                    help="number of median-cut lights (default 16)")
     p.add_argument("--cone", type=finite_float, default=math.degrees(DEFAULT_CONE_RAD),
                    metavar="DEG", help="half-angle of the dominant light's cone in degrees "
                    f"(default {math.degrees(DEFAULT_CONE_RAD):g})")
-    p.add_argument("--json", metavar="FILE", default=None,
+    p.add_argument("-o", "--out", "--json", dest="json", metavar="FILE", default=None,
                    help="write the lights as JSON ('-': to stdout, the summary then goes to "
                         "stderr)")
     p.add_argument("--gltf", metavar="FILE", default=None,
                    help="write a glTF 2.0 scene (.gltf or .glb) with one directional light per "
                         "median-cut light")
-    p.add_argument("--lux-per-unit", type=finite_float, default=LUX_PER_UNIT, metavar="K",
+    p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default=None,
+                   metavar="ENGINE",
+                   help="write for this engine: " + ", ".join(
+                       f"{e.name} ({e.lux_per_unit:g} lux per unit)"
+                       for e in engines.ENGINES.values())
+                        + "; --json directions and SH then also in the engine's axes "
+                          "(docs/engines.md)")
+    p.add_argument("--lux-per-unit", type=finite_float, default=None, metavar="K",
                    help=f"glTF intensity (lux) per map irradiance unit (default {LUX_PER_UNIT:g}:"
-                        " map radiance read as W/m^2/sr; 1 keeps the map's units)")
+                        " map radiance read as W/m^2/sr; 1 keeps the map's units, which three.js "
+                        "wants; --for sets the engine's)")
     p.add_argument("--preview", metavar="FILE", default=None,
                    help="write a PNG of the lat-long map with the lights and their regions")
-    p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"}, func=run)
+    p.set_defaults(inputs=("map",))
+    p.set_defaults(outputs={"json": "file", "gltf": "file", "preview": "file"},
+                   stdout_outputs=("json",), func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -56,6 +68,9 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--{name} {path}: expected a {' or '.join(want)} file name")
     if not 0 < args.cone < 45:
         raise UsageError(f"--cone: expected a half-angle in (0, 45) degrees, got {args.cone:g}")
+    engine = engines.get_engine(args.engine) if args.engine else None
+    if args.lux_per_unit is None:
+        args.lux_per_unit = engine.lux_per_unit if engine is not None else LUX_PER_UNIT
     if args.lux_per_unit <= 0:
         raise UsageError(f"--lux-per-unit: expected a positive number, got {args.lux_per_unit:g}")
     envmap = load_envmap(args.map, args.projection)
@@ -76,22 +91,76 @@ def run(args: argparse.Namespace) -> int:
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
-    if args.json == "-":
-        json.dump(design.to_dict(), sys.stdout, indent=2)
-        print()
-    elif args.json:
-        write_json(args.json, design.to_dict())
-        print(f"wrote {args.json}", file=sys.stderr)
+    record = design.to_dict()
+    if engine is not None:
+        record["engine"] = _engine_record(design, engine, args.lux_per_unit)
+    seen = _seen_fraction(args.map, dom)
+    if seen is not None:  # an estimate folder: how much of the dominant light the camera saw
+        record["dominant"]["seen_fraction"] = seen
+        print(f"dominant light: {100 * seen:.0f}% of its cone seen by the camera"
+              f"{'' if seen >= 0.5 else '; the rest is the fill of unseen directions'}",
+              file=summary)
+    # every file's bytes first, then all written together: a failure leaves none behind
+    files = []
+    if args.json and args.json != "-":
+        text = json_text(record, args.json) + "\n"
+        files.append((args.json, lambda tmp, t=text: Path(tmp).write_text(t)))
     if args.gltf:
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
             "camlight": {"dominant": dom.to_dict(), "ambient_sh": design.ambient_sh.tolist(),
                          "lux_per_unit": args.lux_per_unit}})
-        write_gltf(args.gltf, doc)
-        print(f"wrote {args.gltf}", file=sys.stderr)
+        json_text(doc, args.gltf)  # no NaN or Infinity (an overflowing --lux-per-unit)
+        files.append((args.gltf, lambda tmp, d=doc: write_gltf(tmp, d, atomic=False)))
     if args.preview:
-        write_png(args.preview, lights_preview(to_latlong(envmap), design))
-        print(f"wrote {args.preview}", file=sys.stderr)
+        picture = lights_preview(to_latlong(envmap), design)
+        files.append((args.preview, lambda tmp, a=picture: write_png(tmp, a, atomic=False)))
+    if args.json == "-":
+        print(json_text(record))
+    atomic_write_all(files)
+    for path, _ in files:
+        print(f"wrote {path}", file=sys.stderr)
     return 0
+
+
+def _seen_fraction(path, dominant) -> float | None:
+    """For an estimate folder, the share of the dominant light's cone its camera saw."""
+    from pathlib import Path
+
+    meta = Path(path) / "estimate.json"
+    if not meta.is_file():
+        return None
+    from ..camera import Camera
+    from ..coverage import cone_seen_fraction
+    import json
+
+    try:
+        cam = json.loads(meta.read_text()).get("camera")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(cam, dict):
+        return None
+    try:
+        camera = Camera.from_degrees(
+            cam["width"], cam["height"], cam["fov_x_deg"], cam["fov_y_deg"],
+            model=cam.get("model", "pinhole"), mirrored=bool(cam.get("mirrored", False)),
+            widen=float(cam.get("widen", 1.0)), yaw_deg=float(cam.get("yaw_deg", 0.0)),
+            pitch_deg=float(cam.get("pitch_deg", 0.0)), roll_deg=float(cam.get("roll_deg", 0.0)))
+    except (KeyError, TypeError, ValueError):
+        return None
+    return round(cone_seen_fraction(camera, dominant.direction, dominant.cone_rad), 4)
+
+
+def _engine_record(design, engine, lux_per_unit: float) -> dict:
+    """The lights in the engine's axes and units (camlight.engines)."""
+    out = {**engine.to_dict(), "lux_per_unit": lux_per_unit,
+           "dominant_direction": engines.engine_directions(design.dominant.direction,
+                                                           engine).tolist(),
+           "lights": [{"direction": engines.engine_directions(light.direction, engine).tolist(),
+                       "lux": (lux_per_unit * np.asarray(light.rgb, dtype=np.float64)).tolist()}
+                      for light in design.lights]}
+    if engine.sh_form is not None:
+        out["ambient_sh"] = engines.engine_sh(design.ambient_sh, engine)["coefficients"].tolist()
+    return out
 
 
 def _fmt(v) -> str:

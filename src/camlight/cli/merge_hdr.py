@@ -22,7 +22,7 @@ def add_parser(subparsers) -> None:
                     "weighted mean of the exposures' linear values (clipped and near-black "
                     "codes drop out); where every exposure clipped, the darkest one's value is "
                     "kept as a lower bound. Linearized with sRGB unless --response names a "
-                    "calibrated curve (camlight calibrate-response). See docs/hdr.md.")
+                    "calibrated curve (camlight calibrate-response). More: camlight help hdr.")
     p.add_argument("frames", nargs="+", metavar="FRAME", help="8-bit frames (PNG, JPEG), one "
                    "per EV stop, in the order of --ev")
     p.add_argument("--ev", required=True, metavar="E1,E2,...",

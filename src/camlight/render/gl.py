@@ -6,7 +6,7 @@ reflected view direction r = 2 (n.v) n - v (the maps' conventions: docs/conventi
     L_out = albedo * D(n) + specular * F(n.v) * G(r)
     F(c)  = F0 + (1 - F0) (1 - max(c, 0))^5           (Schlick 1994)
 
-D and G are the diffuse and glossy maps (DESIGN.md: D(n) = (1/pi) int L max(0, n.w) dw, G the
+D and G are the diffuse and glossy maps (docs/conventions.md: D(n) = (1/pi) int L max(0, n.w) dw, G the
 normalized Phong lobe), so a white Lambertian surface (albedo 1) reflects exactly D(n). F0 is
 the reflectance at normal incidence: 0.04 for a dielectric (plastic, skin: the default), the
 metal's colour for a metal, and F0 = 1 switches the Fresnel factor off (F = 1), which gives
@@ -57,6 +57,7 @@ __all__ = [
     "TONEMAPS",
     "create_context",
     "orbit_view",
+    "pad_angular",
     "perspective",
     "render_mesh",
     "sample_map",
@@ -224,6 +225,35 @@ void main() {{
 """
 
 
+@functools.lru_cache(maxsize=8)
+def _angular_fill_index(n: int) -> np.ndarray:
+    """(n * n,) flat index of the texel each texel of an n x n angular map is read from: itself
+    inside the disc, the nearest texel inside it outside. See `pad_angular`."""
+    import cv2
+
+    from ..projections import get_projection
+
+    _, valid = get_projection("angular").pixel_directions(n, n)
+    if valid.all() or not valid.any():
+        return np.arange(n * n)
+    _, labels = cv2.distanceTransformWithLabels((~valid).astype(np.uint8), cv2.DIST_L2, 5,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    inside = np.flatnonzero(valid.ravel())   # labels number the zero (valid) pixels in scan order
+    return inside[labels.ravel() - 1]
+
+
+def pad_angular(data: np.ndarray) -> np.ndarray:
+    """An angular map (N, N, 3) with the texels outside the unit disc set to the nearest texel
+    inside it.
+
+    Near -z every direction maps to the disc's rim, where a bilinear lookup mixes the rim's
+    texels with those outside it; camlight writes 0 there, which showed as a dark star-shaped
+    speck where reflections reach -z. Padded, the lookup reads rim values only.
+    """
+    n = data.shape[0]
+    return np.ascontiguousarray(data.reshape(-1, 3)[_angular_fill_index(n)].reshape(n, n, 3))
+
+
 def _map_array(value, what: str) -> np.ndarray:
     data = getattr(value, "data", value)  # an EnvMap or an array
     data = np.ascontiguousarray(data, dtype=np.float32)
@@ -279,6 +309,12 @@ class Renderer:
         self.ctx = ctx if ctx is not None else create_context()
         self._own_ctx = ctx is None
         self.samples = int(samples)
+        try:
+            self._check_limits()
+        except BaseException:
+            if self._own_ctx:
+                self.ctx.release()
+            raise
         self._programs = {}
         self._vao = None
         self._buffers = []
@@ -287,6 +323,23 @@ class Renderer:
         self._albedo_texture = self._texture_2d(np.ones((1, 1, 3), np.float32))
         self._fbos = {}
         self.mesh: Mesh | None = None
+
+    def _check_limits(self) -> None:
+        """Refuse what this GL driver cannot do, naming its limit (llvmpipe: 4 MSAA samples,
+        8192 or 16384 pixels a side), before a framebuffer fails with a bare GL error."""
+        info = self.ctx.info
+        renderer = info.get("GL_RENDERER", "this GL driver")
+        side = min(int(info.get("GL_MAX_TEXTURE_SIZE", 16384) or 16384),
+                   int(info.get("GL_MAX_RENDERBUFFER_SIZE", 16384) or 16384))
+        viewport = info.get("GL_MAX_VIEWPORT_DIMS") or (side, side)
+        side = min(side, int(viewport[0]), int(viewport[1]))
+        if self.width > side or self.height > side:
+            raise UsageError(f"--size {self.width}x{self.height}: {renderer} renders at most "
+                             f"{side} pixels a side")
+        max_samples = int(info.get("GL_MAX_SAMPLES", 0) or 0)
+        if self.samples > max_samples:
+            raise UsageError(f"--samples {self.samples}: {renderer} supports at most "
+                             f"{max_samples} MSAA samples")
 
     # -- resources --------------------------------------------------------------------------
     def _texture_2d(self, data: np.ndarray):
@@ -321,7 +374,7 @@ class Renderer:
                 if data.shape[0] != data.shape[1]:
                     raise UsageError(f"{what} map: an angular map is square, got "
                                      f"{data.shape[1]}x{data.shape[0]}")
-                textures.append(self._texture_2d(data))
+                textures.append(self._texture_2d(pad_angular(data)))
         self._release_maps()
         self._maps = tuple(textures)
         self._projection = projection
@@ -338,7 +391,7 @@ class Renderer:
             if (data.shape[1], data.shape[0]) != tex.size:
                 self.set_maps(diffuse, glossy)
                 return
-            tex.write(data.tobytes())
+            tex.write(pad_angular(data).tobytes())
 
     @_in_context
     def set_mesh(self, mesh: Mesh) -> None:
@@ -586,6 +639,8 @@ def _sample_map(ctx, data, projection, dirs, nearest, seamless):
         header = "uniform samplerCube u_map;\nvec3 lookup(samplerCube m, vec3 w) " \
                  "{ return texture(m, w).rgb; }\n"
     elif projection == "angular":
+        if data.shape[0] == data.shape[1]:
+            data = pad_angular(data)
         tex = ctx.texture((data.shape[1], data.shape[0]), 3, data.tobytes(), dtype="f4")
         tex.repeat_x = tex.repeat_y = False
         fragment = _FRAGMENT.format(cube=0)
