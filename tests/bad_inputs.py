@@ -206,11 +206,13 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
     "serve": (["--source", "{C}/good.png", "--port", "0", "--snapshots", "{OUT}"],
               {"{C}/good.png": BAD_FRAMES}),
     "help": (["conventions"], {}),
+    # dataset and batch refuse what they can before any work (no inputs at all, a missing
+    # folder); a bad file among the inputs is, by design (issue 16), one failed item recorded
+    # in OUT/report.json while the others complete, exit 1: tests/test_batch.py tests that
     "dataset": (["{C}/panoramas", "--out", "{OUT}"],
-                {"{C}/panoramas": ("no_panoramas", "one_bad_panorama", "nan_panorama",
-                                   "missing_folder", "good.png")}),
+                {"{C}/panoramas": ("no_panoramas", "missing_folder")}),
     "batch": (["convert-map", "{C}/good.exr", "--out", "{OUT}", "--to", "angular"],
-              {"{C}/good.exr": BAD_MAPS}),
+              {"{C}/good.exr": ("missing_folder",)}),
 }
 
 #: explicit cases: the semantic limits no option type states
