@@ -207,7 +207,7 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
               {"{C}/good.png": BAD_FRAMES}),
     "help": (["conventions"], {}),
     # dataset and batch refuse what they can before any work (no inputs at all, a missing
-    # folder); a bad file among the inputs is, by design (issue 16), one failed item recorded
+    # folder); a bad file among the inputs is, by design, one failed item recorded
     # in OUT/report.json while the others complete, exit 1: tests/test_batch.py tests that
     "dataset": (["{C}/panoramas", "--out", "{OUT}"],
                 {"{C}/panoramas": ("no_panoramas", "missing_folder")}),

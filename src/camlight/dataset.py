@@ -5,7 +5,7 @@ comes from the run's seed and the file's content hash, so it does not depend on 
 inputs or on which worker runs it). A view draws:
 
 - yaw: the panorama turned about +y by a whole number of columns of the truth grid (exact),
-  uniform over the full turn; the room turns, the webcam stays on the display (DESIGN.md's
+  uniform over the full turn; the room turns, the webcam stays on the display (the project's
   world frame), as in the evaluation protocol;
 - pitch and roll of the webcam (Camera orientation), uniform in ``pitch_deg`` / ``roll_deg``;
 - the horizontal field of view, uniform in ``fov_x_deg`` (square pixels: the vertical one

@@ -23,8 +23,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="inputs: folders, quoted glob patterns ('panos/**/*.exr'), list files "
                         "(.txt, one path a line) or files")
-    p.add_argument("-o", "--out", required=True, metavar="DIR",
-                   help="results folder; also the cache: a rerun skips the items done")
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
+                   help="results folder; also the cache: a rerun skips the items done "
+                        "(required, here or before the command)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="an existing Dask cluster's scheduler (default: a local cluster)")
     p.add_argument("--workers", type=positive_int, default=None,
@@ -66,6 +67,8 @@ def add_parser(subparsers) -> None:
                     "to the single-process command, resumable (the --out folder is the cache), "
                     "failures recorded per input while the rest go on (exit 1 at the end). "
                     "Needs: pip install 'camlight[batch]'.")
+    p.add_argument("-o", "--out", dest="batch_out", default=None, metavar="DIR",
+                   help="the results folder, as the command's own --out")
     sub = p.add_subparsers(dest="batch_command", metavar="COMMAND", parser_class=_Parser,
                            required=True)
 
@@ -189,6 +192,11 @@ def run(args: argparse.Namespace) -> int:
     from ..batch.engine import connect
 
     command = args.batch_command
+    args.out = args.out or getattr(args, "batch_out", None)
+    if not args.out:
+        raise UsageError("--out DIR is required: the results folder (also the cache)")
+    from ..io import check_writable
+    check_writable(args.out, "folder")
     if args.scheduler and args.workers:
         raise UsageError("--workers sizes a local cluster; with --scheduler the cluster's own "
                          "workers run the items")
