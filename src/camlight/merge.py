@@ -273,6 +273,11 @@ def _merge_numba(kernel, codes: list[np.ndarray], k: np.ndarray, response: Respo
 
 
 _KERNELS: dict = {}
+#: passes whose pixels are independent: compiled with numba's parallel loops
+_PARALLEL = ("_merge_pass",)
+
+#: range() in plain Python; numba's parallel range once numba is loaded (`_compiled`)
+prange = range
 
 
 def _compiled(name: str):
@@ -288,8 +293,9 @@ def _compiled(name: str):
         except ImportError:
             numba = None
         if numba is not None:
-            kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
-                                error_model="numpy")(globals()[name])
+            globals()["prange"] = numba.prange  # the parallel loops of the _PARALLEL passes
+            kernel = numba.njit(cache=True, nogil=True, boundscheck=False, error_model="numpy",
+                                parallel=name in _PARALLEL)(globals()[name])
     _KERNELS[name] = kernel
     return kernel
 
@@ -305,59 +311,42 @@ def _merge_pass(codes, tables, lin_tables, brightest, clip_code, alone, newest, 
     compiles one loop per n with the frames unrolled: 2-3x faster than a loop over a stacked
     array); tables (n, 256, 3, 2) float32, w f⁻¹/k and w; lin_tables (n, 256, 3) float64 f⁻¹/k;
     alone (P,) or (0,) bool, where True only frame `newest` counts; writes radiance and weight
-    (P, 3) float32 and clipped (P,) bool; pending (3P,) int64 scratch. Sums in frame order in
-    float32, as _merge_opencv does, so the floats are the same."""
+    (P, 3) float32 and clipped (P,) bool; `pending` is unused (kept for the signature). Sums in
+    frame order in float32, as _merge_opencv does, so the floats are the same. Every pixel is
+    independent of the others, so the loop runs on every core (numba's prange)."""
     n = len(codes)
-    count = 0
-    for p in range(codes[0].shape[0]):
+    moved = alone.size > 0
+    for p in prange(codes[0].shape[0]):
+        solo = moved and alone[p]
+        first, last, best = 0, n, brightest
+        if solo:  # a pixel that moved: the newest frame alone
+            first, last, best = newest, newest + 1, newest
+        clipped[p] = False
         for ch in range(3):
             num = np.float32(0.0)
             den = np.float32(0.0)
             for i in range(n):
-                z = codes[i][p, ch]
-                num += tables[i, z, ch, 0]
-                den += tables[i, z, ch, 1]
+                if i >= first and i < last:
+                    z = codes[i][p, ch]
+                    num += tables[i, z, ch, 0]
+                    den += tables[i, z, ch, 1]
             weight[p, ch] = den
             if den > 0:
                 radiance[p, ch] = num / den
+                continue
+            # no trusted observation: the clipped floor, else the most exposed frame's value
+            hot = False
+            bound = 0.0
+            for i in range(first, last):
+                z = codes[i][p, ch]
+                if z >= clip_code:
+                    bound = max(bound, lin_tables[i, z, ch])
+                    hot = True
+            if hot:
+                radiance[p, ch] = bound
+                clipped[p] = True
             else:
-                radiance[p, ch] = 0.0
-                pending[count] = 3 * p + ch
-                count += 1
-        clipped[p] = False
-    if alone.size > 0:  # pixels that moved: the newest frame alone
-        for p in range(alone.size):
-            if alone[p]:
-                for ch in range(3):
-                    z = codes[newest][p, ch]
-                    num = np.float32(0.0) + tables[newest, z, ch, 0]
-                    den = np.float32(0.0) + tables[newest, z, ch, 1]
-                    weight[p, ch] = den
-                    if den > 0:
-                        radiance[p, ch] = num / den
-                    else:
-                        pending[count] = 3 * p + ch
-                        count += 1
-    for j in range(count):  # no trusted observation: the clipped floor, else the most exposed
-        p = pending[j] // 3
-        ch = pending[j] - 3 * p
-        if weight[p, ch] > 0:
-            continue  # measured after all (a moved pixel, redone with the newest frame)
-        first, last, best = 0, n, brightest
-        if alone.size > 0 and alone[p]:
-            first, last, best = newest, newest + 1, newest
-        hot = False
-        bound = 0.0
-        for i in range(first, last):
-            z = codes[i][p, ch]
-            if z >= clip_code:
-                bound = max(bound, lin_tables[i, z, ch])
-                hot = True
-        if hot:
-            radiance[p, ch] = bound
-            clipped[p] = True
-        else:
-            radiance[p, ch] = lin_tables[best, codes[best][p, ch], ch]
+                radiance[p, ch] = lin_tables[best, codes[best][p, ch], ch]
 
 
 def _motion_pass(codes, lin32, trust, newest, tolerance, k_newest, clip_low, dark_high,
