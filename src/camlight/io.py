@@ -36,6 +36,7 @@ __all__ = [
     "atomic_write_all",
     "check_writable",
     "clean_stale_temporaries",
+    "make_out_folder",
     "native_stderr_captured",
     "read_frame",
     "read_hdr_image",
@@ -294,6 +295,20 @@ def _disk_full(tmp: str) -> bool:
     except OSError:
         return False
     return st.f_bavail * st.f_frsize < (1 << 20)
+
+
+def make_out_folder(folder: str | os.PathLike, flag: str = "--out") -> Path:
+    """The output folder `folder`, created with its parents if needed; a path that is a file,
+    or a folder the system refuses to make, is one `UsageError` / `InputError` naming `flag`."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{flag} {folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{flag} {folder}: cannot create the folder ({exc.strerror or exc})"
+                         ) from None
+    return folder
 
 
 def check_writable(path: str | os.PathLike, kind: str = "file") -> Path:

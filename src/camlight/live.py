@@ -43,7 +43,7 @@ import numpy as np
 from .colour import luminance
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
-from .io import clean_stale_temporaries
+from .io import clean_stale_temporaries, make_out_folder
 from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
@@ -440,13 +440,7 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
     handoff = _Handoff(lossless)
     writer = None
     if options.out_dir is not None:
-        out = Path(options.out_dir)
-        if out.exists() and not out.is_dir():
-            raise UsageError(f"--out {out}: exists and is not a folder")
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+        out = make_out_folder(options.out_dir)
         if not os.access(out, os.W_OK):
             raise InputError(f"--out {out}: permission denied")
         clean_stale_temporaries(out)  # what a run killed mid-write (SIGKILL) left here

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, UsageError
-from ..io import atomic_write, write_json
+from ..errors import InputError
+from ..io import atomic_write, make_out_folder, write_json
 
 __all__ = ["Item", "ResultStore", "content_digest", "find_inputs", "STORE_VERSION"]
 
@@ -212,11 +212,4 @@ def _save_npz(tmp: str, arrays: dict) -> None:
 
 def check_out_folder(folder: str | os.PathLike) -> Path:
     """The batch output folder, created; a clear error where it cannot be."""
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"--out {folder}: exists and is not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {folder}: cannot be created ({exc.strerror or exc})") from None
-    return folder
+    return make_out_folder(folder)
