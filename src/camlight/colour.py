@@ -6,10 +6,13 @@ decoded at the boundary.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 __all__ = [
     "LUMA_WEIGHTS",
+    "SRGB_DECODE_LUT",
+    "EncodedFrame",
     "auto_exposure",
     "linear_to_srgb",
     "luminance",
@@ -51,6 +54,85 @@ def _srgb_lut() -> np.ndarray:
 
 #: Linear value of each 8-bit sRGB code, for decoding frames by table lookup.
 SRGB_DECODE_LUT = _srgb_lut()
+
+
+_DECODE_LUT32 = SRGB_DECODE_LUT.astype(np.float32)
+
+
+class EncodedFrame:
+    """An 8-bit sRGB frame as a camera delivers it, decoded to linear only where it is read.
+
+    Decoding a whole 1280 x 720 frame (channel swap and table lookup) costs about twice what
+    the video decoder does; the fast filter reads a few thousand points of it
+    (`camlight.pipeline.Pipeline.project` takes an EncodedFrame and decodes only the pixels
+    around its sample points, bit-identical to reading `linear`). Everything else is computed
+    on first use and kept.
+
+    Parameters
+    ----------
+    codes : (H, W, 3) uint8 sRGB codes (grey (H, W) and 4-channel frames are made 3-channel).
+    order : ``"bgr"`` (OpenCV's, the default) or ``"rgb"``: the channel order of `codes`.
+
+    Examples
+    --------
+    >>> frame = EncodedFrame(np.full((2, 3, 3), 255, np.uint8))
+    >>> frame.shape, float(frame.linear.max()), frame.rgb8.dtype.name
+    ((2, 3, 3), 1.0, 'uint8')
+    """
+
+    __slots__ = ("codes", "order", "_rgb8", "_linear")
+
+    def __init__(self, codes: np.ndarray, order: str = "bgr"):
+        codes = np.asarray(codes)
+        if codes.dtype != np.uint8:
+            raise TypeError(f"EncodedFrame: expected uint8 codes, got {codes.dtype}")
+        if order not in ("bgr", "rgb"):
+            raise ValueError(f"EncodedFrame: order must be 'bgr' or 'rgb', got {order!r}")
+        if codes.ndim == 2:
+            codes, order = cv2.cvtColor(codes, cv2.COLOR_GRAY2BGR), "bgr"
+        elif codes.ndim == 3 and codes.shape[2] == 4:
+            codes = cv2.cvtColor(codes, cv2.COLOR_BGRA2BGR if order == "bgr"
+                                 else cv2.COLOR_RGBA2RGB)
+        if codes.ndim != 3 or codes.shape[2] != 3:
+            raise ValueError(f"EncodedFrame: expected (H, W, 3) codes, got {codes.shape}")
+        self.codes = np.ascontiguousarray(codes)
+        self.order = order
+        self._rgb8: np.ndarray | None = None
+        self._linear: np.ndarray | None = None
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return self.codes.shape
+
+    @property
+    def rgb8(self) -> np.ndarray:
+        """(H, W, 3) uint8 codes in RGB order."""
+        if self._rgb8 is None:
+            self._rgb8 = self.codes if self.order == "rgb" else \
+                cv2.cvtColor(self.codes, cv2.COLOR_BGR2RGB)
+        return self._rgb8
+
+    @property
+    def linear(self) -> np.ndarray:
+        """(H, W, 3) float32 linear RGB, decoded by table (`SRGB_DECODE_LUT`)."""
+        if self._linear is None:
+            self._linear = cv2.LUT(self.rgb8, _DECODE_LUT32)  # OpenCV releases the GIL here
+        return self._linear
+
+    def decode(self, codes: np.ndarray) -> np.ndarray:
+        """Linear RGB float32 of some of this frame's codes (..., 3) in its channel order:
+        the same table lookup as `linear`, on fewer pixels."""
+        codes = np.asarray(codes, dtype=np.uint8)
+        if not codes.size or codes.shape[-1] != 3:
+            raise ValueError(f"EncodedFrame.decode: expected (..., 3) codes, got {codes.shape}")
+        image = np.ascontiguousarray(codes.reshape(-1, 1, 3) if codes.ndim != 3 else codes)
+        if self.order == "bgr":
+            image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+        return cv2.LUT(image, _DECODE_LUT32).reshape(codes.shape)
+
+    def __repr__(self) -> str:
+        h, w = self.codes.shape[:2]
+        return f"EncodedFrame({w}x{h}, {self.order})"
 
 
 def luminance(rgb: np.ndarray) -> np.ndarray:

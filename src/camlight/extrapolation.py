@@ -48,6 +48,7 @@ from functools import lru_cache
 from importlib import resources
 from typing import Callable, ClassVar, Literal
 
+import cv2
 import numpy as np
 
 from .colour import LUMA_WEIGHTS
@@ -68,6 +69,7 @@ ExtrapolationName = Literal["average", "constant", "border", "elevation", "prior
 EXTRAPOLATIONS = ("average", "constant", "border", "elevation", "prior")
 #: luminance weights (camlight.colour), in float64 for the features' sums
 LUMINANCE_WEIGHTS = LUMA_WEIGHTS.astype(np.float64)
+LUMINANCE_WEIGHTS_32 = LUMA_WEIGHTS.astype(np.float32)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -249,10 +251,12 @@ def _on_maps(kind: str, values: np.ndarray, n: int, exponent: float, floor=0.0
              ) -> tuple[np.ndarray, np.ndarray]:
     """The diffuse and glossy lobe integrals of F (the operator `kind` applied to its values
     (K, 3)) as two (N, N, 3) float32 maps, at least `floor`; one product for both."""
-    # (3, K) @ (K, 2 N N): the wide product is the fast one; the maps are views of it
-    both = values.T.astype(np.float32) @ _full_grid(kind, n, exponent)
-    np.maximum(both, np.asarray(floor, np.float32).reshape(-1, 1), out=both)
-    return both[:, :n * n].T.reshape(n, n, 3), both[:, n * n:].T.reshape(n, n, 3)
+    # (3, K) @ (K, 2 N N), the wide product (3x faster than the tall one), then one transpose
+    # to two contiguous (N, N, 3) halves (the blend reads them at full speed)
+    both = cv2.transpose(values.T.astype(np.float32) @ _full_grid(kind, n, exponent))
+    np.maximum(both, np.asarray(floor, np.float32).reshape(1, -1), out=both)
+    both = both.reshape(2, n, n, 3)
+    return both[0], both[1]
 
 
 @lru_cache(maxsize=16)
@@ -504,6 +508,10 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
     bw, uv, eu, ev = geo
     # two small matrix products over the samples carry every sum: bw holds the rows w, w u,
     # w v, w u^2, w v^2, w u v (w the normalized solid angles)
+    # two small matrix products over the samples carry every sum: bw holds the rows w, w u,
+    # w v, w u^2, w v^2, w u v (w the normalized solid angles). (Matrix-matrix products only:
+    # OpenBLAS runs a matrix-vector or dot product over this many samples on its threads,
+    # which costs milliseconds a frame when the cores are busy.)
     rgb = seen.radiance
     sums = bw @ rgb.astype(np.float64)  # (6, 3): E[rgb], E[rgb u], ...
     mean_rgb = sums[0]
@@ -511,7 +519,7 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
     if mu <= 0:
         return 0.0, mean_rgb, none
     m = sums[1:] @ LUMINANCE_WEIGHTS / mu  # E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu, ...
-    yn = (rgb @ LUMINANCE_WEIGHTS.astype(np.float32)).astype(np.float64) / mu
+    yn = (rgb @ LUMINANCE_WEIGHTS_32).astype(np.float64) / mu
     ly = np.log(np.maximum(yn, 1e-4))
     t = bw[:3] @ np.stack([yn * yn, ly], axis=1)  # E[yn^2], E[l]; E[l u], E[l v]
     e_l = t[0, 1]

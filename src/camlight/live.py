@@ -281,8 +281,7 @@ def _capture(source: Source, handoff: _Handoff, realtime: bool, fps: float | Non
                 delay = start + frame.time_s - time.perf_counter()
                 if delay > 0:
                     time.sleep(delay)
-                frame = Frame(frame.index, frame.time_s, time.perf_counter(), frame.linear,
-                              frame.exposure)
+                frame = replace(frame, captured_at=time.perf_counter())
             if not handoff.put(frame, read_s):
                 break
     except BaseException as exc:  # handed to the loop, which reports it
@@ -353,7 +352,9 @@ class _Writer:
                 if item is None:
                     return
                 last = time.perf_counter()
-                record, estimate, frame_linear, pipeline = item
+                record, estimate, pixels, pipeline = item
+                # an 8-bit frame is decoded here, on this thread, for the frames written only
+                frame_linear = getattr(pixels, "linear", pixels)
                 if estimate.angular is None and self.keep_frames:  # the mirror ball, now
                     estimate = replace(estimate, angular=EnvMap(
                         pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
@@ -472,7 +473,8 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 break
             # the M x M angular map only where it is shown; the writer builds it for the frames
             # it writes (at most write_hz a second), so the fast filter skips it on the others
-            estimate = pipeline.process(frame.linear, maps_only=preview is None)
+            # an 8-bit frame stays encoded: the fast filter decodes only its sample points
+            estimate = pipeline.process(frame.pixels, maps_only=preview is None)
             if hook is not None:
                 estimate = hook(estimate)
             smooth = smoother.update(frame.time_s, {"sh": estimate.sh_radiance,
@@ -504,7 +506,7 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                                        or frame.index % options.every == 0):
                 smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
                                    diffuse=smooth["diffuse"], glossy=smooth["glossy"])
-                writer.submit({**record, **context}, smoothed, frame.linear, pipeline)
+                writer.submit({**record, **context}, smoothed, frame.pixels, pipeline)
             result.frames += 1
             result.latencies_ms.append(latency_ms)
             status.update(now, frame.index, latency_ms, handoff.dropped)

@@ -22,6 +22,8 @@ paper's) and ``reference`` (exact, slow) filters, and any filter object with a
 from __future__ import annotations
 
 import copy
+import math
+import threading
 from dataclasses import asdict, dataclass, field, replace
 from typing import TYPE_CHECKING, Callable, Sequence
 
@@ -30,10 +32,12 @@ import numpy as np
 
 from ._checks import as_image, check_frame_dtype, check_non_negative, expect_type
 from .camera import Camera
+from .colour import EncodedFrame
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry
 from .filtering import FILTERS, FilterResult, make_filter
+from .filtering.fast import on_subpixel_grid
 from .filtering.kernels import blend
 from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
@@ -153,6 +157,52 @@ class Projected:
             frame, seen, angular, mask, cells
 
 
+class _EncodedReader:
+    """Reads an 8-bit frame (`EncodedFrame`) at the fast operator's sample points, decoding
+    only the 2 x 2 pixels around each: those are gathered into a small image of 2 x 2 blocks
+    (one nearest-pixel remap of the codes), decoded there, and read by the same bilinear remap
+    at the same fractions. The points are multiples of 1/4096 pixel (`filtering.fast`), so
+    their block coordinates are exact and the values are bit-identical to remapping the whole
+    decoded frame (a test holds it); for a 1280 x 720 frame, 2% of its pixels are decoded."""
+
+    def __init__(self, cols: np.ndarray, rows: np.ndarray, width: int, height: int):
+        x = cols.astype(np.float64).ravel()
+        y = rows.astype(np.float64).ravel()
+        ax, ay = np.floor(x), np.floor(y)
+        # a block is the pixels (clamp(ax), clamp(ax + 1)) x (clamp(ay), clamp(ay + 1)):
+        # anchors beyond -1 or the last pixel read the same (BORDER_REPLICATE) pixels
+        kx = np.clip(ax, -1, width - 1).astype(np.int64)
+        ky = np.clip(ay, -1, height - 1).astype(np.int64)
+        keys, inverse = np.unique((ky + 1) * (width + 1) + (kx + 1), return_inverse=True)
+        n = keys.size
+        g = max(1, math.isqrt(max(n - 1, 0)) + 1)  # g x g blocks, and one spare row/column
+        gh = (n + g - 1) // g
+        bx, by = 2 * (np.arange(n) % g), 2 * (np.arange(n) // g)
+        src_x = np.zeros((2 * gh + 2, 2 * g + 2), np.float32)
+        src_y = np.zeros_like(src_x)
+        key_x, key_y = keys % (width + 1) - 1, keys // (width + 1) - 1
+        for dy in (0, 1):
+            for dx in (0, 1):
+                src_x[by + dy, bx + dx] = np.clip(key_x + dx, 0, width - 1)
+                src_y[by + dy, bx + dx] = np.clip(key_y + dy, 0, height - 1)
+        self.src_x, self.src_y = src_x, src_y
+        inverse = inverse.ravel()
+        self.cols = (bx[inverse] + (x - ax)).astype(np.float32).reshape(cols.shape)
+        self.rows = (by[inverse] + (y - ay)).astype(np.float32).reshape(rows.shape)
+        # exact only where the fraction survived the move (points on the 1/4096 grid)
+        self.exact = bool(np.array_equal(self.cols.astype(np.float64).ravel() - bx[inverse],
+                                         x - ax) and
+                          np.array_equal(self.rows.astype(np.float64).ravel() - by[inverse],
+                                         y - ay))
+
+    def read(self, frame: EncodedFrame) -> np.ndarray:
+        """(points..., 3) float32 linear RGB at the points, as remapping `frame.linear`."""
+        codes = cv2.remap(frame.codes, self.src_x, self.src_y, cv2.INTER_NEAREST)
+        linear = frame.decode(codes)
+        return cv2.remap(linear, self.cols, self.rows, cv2.INTER_LINEAR,
+                         borderMode=cv2.BORDER_REPLICATE)
+
+
 class Pipeline:
     """The pipeline for one camera configuration; call `process(frame)` for every frame.
 
@@ -197,14 +247,15 @@ class Pipeline:
         # BORDER_REPLICATE reads); the others point outside it and read BORDER_CONSTANT's 0, so
         # no masking pass is needed. A prefill fill reads the border pixel there instead.
         w, h = camera.width, camera.height
-        self._show_x = np.where(self.known, np.clip(cols, 0, w - 1), -16).astype(np.float32)
-        self._show_y = np.where(self.known, np.clip(rows, 0, h - 1), -16).astype(np.float32)
+        # (on the fast operator's 1/4096-pixel grid, so that both read the same coordinates)
+        self._show_x = on_subpixel_grid(np.where(self.known, np.clip(cols, 0, w - 1), -16))
+        self._show_y = on_subpixel_grid(np.where(self.known, np.clip(rows, 0, h - 1), -16))
         if prefill:
             b_rows, b_cols = camera.border_pixel(dirs)
-            self._map_x = np.where(valid, np.where(self.known, np.clip(cols, 0, w - 1), b_cols),
-                                   -16).astype(np.float32)
-            self._map_y = np.where(valid, np.where(self.known, np.clip(rows, 0, h - 1), b_rows),
-                                   -16).astype(np.float32)
+            self._map_x = on_subpixel_grid(
+                np.where(valid, np.where(self.known, np.clip(cols, 0, w - 1), b_cols), -16))
+            self._map_y = on_subpixel_grid(
+                np.where(valid, np.where(self.known, np.clip(rows, 0, h - 1), b_rows), -16))
         else:
             self._map_x, self._map_y = self._show_x, self._show_y
         out_dirs, self.output_valid = get_projection("angular").pixel_directions(s.output_size,
@@ -223,6 +274,8 @@ class Pipeline:
             order = np.where(order < int(np.count_nonzero(self.known & (omega_m > 0))), order, -1)
         #: the seen samples' geometry, in the layout the projection gives them
         self.geometry = SeenGeometry(self.known, s.output_size, s.glossy_exponent, order)
+        self._reader: _EncodedReader | None = None
+        self._reader_lock = threading.Lock()
 
     @property
     def fast(self) -> bool:
@@ -239,13 +292,27 @@ class Pipeline:
         other.fill = fill
         return other
 
+    def _encoded_reader(self, frame: EncodedFrame) -> _EncodedReader | None:
+        """The reader of 8-bit frames at the operator's points (built on the first one); None
+        where it would not be exact (then the frame is decoded whole)."""
+        if self._reader is None:
+            with self._reader_lock:
+                if self._reader is None:
+                    op = self.operator
+                    self._reader = _EncodedReader(op.point_cols, op.point_rows,
+                                                  self.camera.width, self.camera.height)
+        return self._reader if self._reader.exact else None
+
     def _check_size(self, frame: np.ndarray) -> None:
         if frame.shape[:2] != (self.camera.height, self.camera.width):
             raise InputError(f"frame is {frame.shape[1]}x{frame.shape[0]}, the camera "
                              f"{self.camera.width}x{self.camera.height}")
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
-        """The frame as (H, W, 3) float32 linear RGB, checked (shape, size, finite)."""
+        """The frame as (H, W, 3) float32 linear RGB, checked (shape, size, finite); an
+        `EncodedFrame` is decoded."""
+        if isinstance(frame, EncodedFrame):
+            frame = frame.linear
         check_frame_dtype(frame)
         frame = as_image(frame, "frame")
         self._check_size(frame)
@@ -254,6 +321,8 @@ class Pipeline:
 
     def _frame_shape_only(self, frame: np.ndarray) -> np.ndarray:
         """The fast path's check: shape and dtype here; finiteness on what is read of it."""
+        if isinstance(frame, EncodedFrame):
+            frame = frame.linear
         frame = np.asarray(frame)
         check_frame_dtype(frame)
         if frame.ndim != 3 or frame.shape[2] not in (3, 4):
@@ -292,8 +361,14 @@ class Pipeline:
             frame = self.check_frame(frame)
             angular, mask = self.angular_map(frame)
             return Projected(frame, Seen.from_map(self.geometry, angular, mask), angular, mask)
-        frame = self._frame_shape_only(frame)
-        if op.point_rows.size:
+        reader = self._encoded_reader(frame) if isinstance(frame, EncodedFrame) else None
+        if reader is not None:  # 8-bit: decode only around the points; the frame stays encoded
+            self._check_size(frame)
+        else:
+            frame = self._frame_shape_only(frame)
+        if reader is not None and op.point_rows.size:
+            values = reader.read(frame)
+        elif op.point_rows.size:
             values = cv2.remap(frame, op.point_cols, op.point_rows, cv2.INTER_LINEAR,
                                borderMode=cv2.BORDER_REPLICATE)
         else:  # the camera covers no pixel of the angular map: nothing is known

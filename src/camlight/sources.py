@@ -39,7 +39,7 @@ import cv2
 import numpy as np
 
 from .camera import CAMERA_MODELS, Camera, parse_fov
-from .colour import SRGB_DECODE_LUT, linear_to_srgb, luminance
+from .colour import EncodedFrame, linear_to_srgb, luminance
 from .errors import CamlightError, InputError, UsageError
 from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_hdr_image
 
@@ -73,7 +73,6 @@ SourceKind = Literal["camera", "stream", "video", "images", "sim"]
 DEFAULT_FOV_DEG = (62.0, 48.0)
 DEMO_PANORAMA = Path(__file__).parent / "data" / "pmndrs_apartment.exr"
 
-_LUT = SRGB_DECODE_LUT.astype(np.float32)
 #: linear [0, 1] in 65536 steps -> sRGB-encoded value; the step (1.5e-5) is far below 1/255
 _ENCODE_LUT = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32)).astype(np.float32)
 _STATS_STEP = 4  # exposure statistics on every 4th pixel of every 4th row
@@ -106,12 +105,13 @@ class Frame:
     time_s : the frame's time in seconds: position in the video for files, the capture clock
         (seconds since the source opened) for cameras. Temporal smoothing runs on this clock.
     captured_at : `time.perf_counter()` when the frame was read (latency is measured from it).
-    linear : linear RGB, float32 (H, W, 3).
+    pixels : what the pipeline reads (`Pipeline.process(frame.pixels)`): linear RGB float32
+        (H, W, 3) for HDR frames, or, for 8-bit ones, the `camlight.colour.EncodedFrame` as
+        delivered, which the fast filter decodes only around its sample points.
     exposure : statistics of the frame as delivered: mean linear luminance, the fraction of
         pixels with a channel at full scale (clipped; None for HDR frames), the fraction of
         pixels with every channel at most 4/255 (crushed to black).
-    codes : the 8-bit RGB codes (H, W, 3) uint8 as delivered, before decoding; None for linear
-        (HDR) frames. Exposure bracketing merges these (camlight.bracketing).
+    given_codes : 8-bit RGB codes of a linear frame made from them (else None; see `codes`).
     exposure_ev : the exposure asked of the camera for this frame, EV stops relative to the
         level it had when bracketing started; None when nothing was asked.
     """
@@ -119,34 +119,59 @@ class Frame:
     index: int
     time_s: float
     captured_at: float
-    linear: np.ndarray
+    pixels: "np.ndarray | EncodedFrame"
     exposure: dict
-    codes: np.ndarray | None = None
+    given_codes: np.ndarray | None = None
     exposure_ev: float | None = None
+
+    @property
+    def linear(self) -> np.ndarray:
+        """Linear RGB, float32 (H, W, 3); an 8-bit frame is decoded (by table) when first
+        asked for."""
+        p = self.pixels
+        return p.linear if isinstance(p, EncodedFrame) else p
+
+    @property
+    def codes(self) -> np.ndarray | None:
+        """The 8-bit RGB codes (H, W, 3) uint8 as delivered, before decoding; None for linear
+        (HDR) frames. Exposure bracketing merges these (camlight.bracketing)."""
+        if self.given_codes is not None:
+            return self.given_codes
+        p = self.pixels
+        return p.rgb8 if isinstance(p, EncodedFrame) else None
 
 
 def _decode_bgr8(bgr: np.ndarray) -> tuple[np.ndarray, dict]:
     """An 8-bit BGR (or grey, or BGRA) frame -> linear RGB float32 and exposure statistics."""
-    linear, stats, _ = _decode_bgr8_codes(bgr)
-    return linear, stats
+    encoded, stats = _encoded_bgr8(bgr)
+    return encoded.linear, stats
 
 
 def _decode_bgr8_codes(bgr: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
     """`_decode_bgr8`, and the RGB codes (H, W, 3) uint8 it decoded."""
-    if bgr.ndim == 2:
-        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_GRAY2RGB)
-    elif bgr.shape[2] == 4:
-        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_BGRA2RGB)
+    encoded, stats = _encoded_bgr8(bgr)
+    return encoded.linear, stats, encoded.rgb8
+
+
+def _encoded_bgr8(codes: np.ndarray, order: str = "bgr") -> tuple[EncodedFrame, dict]:
+    """An 8-bit frame (BGR, grey or BGRA; or RGB) kept encoded, and its exposure statistics,
+    computed on every 4th pixel of every 4th row: nothing of the whole frame is decoded."""
+    encoded = EncodedFrame(codes, order)
+    full = encoded.codes
+    h, w = full.shape[:2]
+    if h % _STATS_STEP == 0 and w % _STATS_STEP == 0:  # the same pixels, 5x faster than numpy
+        sub8 = cv2.resize(full, (w // _STATS_STEP, h // _STATS_STEP),
+                          interpolation=cv2.INTER_NEAREST)
     else:
-        rgb8 = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
-    linear = cv2.LUT(rgb8, _LUT)  # the sRGB decoding table; OpenCV releases the GIL here
-    sub8 = rgb8[::_STATS_STEP, ::_STATS_STEP].max(axis=-1)
+        sub8 = np.ascontiguousarray(full[::_STATS_STEP, ::_STATS_STEP])
+    # (numpy's max over a last axis of 3 is 20x slower than two elementwise maxima)
+    sub_max = np.maximum(np.maximum(sub8[..., 0], sub8[..., 1]), sub8[..., 2])
     stats = {
-        "mean_luminance": float(luminance(linear[::_STATS_STEP, ::_STATS_STEP]).mean()),
-        "clipped_fraction": float(np.count_nonzero(sub8 == 255) / sub8.size),
-        "dark_fraction": float(np.count_nonzero(sub8 <= 4) / sub8.size),
+        "mean_luminance": float(luminance(encoded.decode(sub8)).mean()),
+        "clipped_fraction": float(np.count_nonzero(sub_max == 255) / sub_max.size),
+        "dark_fraction": float(np.count_nonzero(sub_max <= 4) / sub_max.size),
     }
-    return linear, stats, rgb8
+    return encoded, stats
 
 
 def _linear_stats(linear: np.ndarray) -> dict:
@@ -460,8 +485,8 @@ class _CaptureSource(Source):
         if bgr.shape[:2] != (self.height, self.width):
             raise SourceLostError(f"{self.describe()} changed its frame size from "
                                   f"{self.width}x{self.height} to {bgr.shape[1]}x{bgr.shape[0]}")
-        linear, stats, codes = _decode_bgr8_codes(bgr)
-        frame = Frame(self.index, time_s, captured_at, linear, stats, codes,
+        encoded, stats = _encoded_bgr8(bgr)
+        frame = Frame(self.index, time_s, captured_at, encoded, stats, None,
                       getattr(self, "_exposure_ev", None))
         self.index += 1
         return frame
@@ -663,7 +688,7 @@ class ImageSequenceSource(Source):
         self.height, self.width = first[0].shape[:2]
         self._pending = first
 
-    def _load(self, path: Path) -> tuple[np.ndarray, dict]:
+    def _load(self, path: Path) -> tuple[np.ndarray | EncodedFrame, dict]:
         if path.suffix.lower() in HDR_EXTENSIONS:
             linear = read_frame(path)
             return linear, _linear_stats(linear)
@@ -674,20 +699,20 @@ class ImageSequenceSource(Source):
         if bgr.dtype != np.uint8:
             linear = read_frame(path)  # 16-bit and float images: the general reader
             return linear, _linear_stats(linear)
-        return _decode_bgr8(bgr)
+        return _encoded_bgr8(bgr)
 
     def read(self) -> Frame | None:
         if self._pending is not None:
-            (linear, stats), self._pending = self._pending, None
+            (pixels, stats), self._pending = self._pending, None
         elif self.index >= len(self.paths):
             return None
         else:
-            linear, stats = self._load(self.paths[self.index])
-            if linear.shape[:2] != (self.height, self.width):
-                raise InputError(f"{self.paths[self.index]}: {linear.shape[1]}x"
-                                 f"{linear.shape[0]}, but {self.what} started at "
+            pixels, stats = self._load(self.paths[self.index])
+            if pixels.shape[:2] != (self.height, self.width):
+                raise InputError(f"{self.paths[self.index]}: {pixels.shape[1]}x"
+                                 f"{pixels.shape[0]}, but {self.what} started at "
                                  f"{self.width}x{self.height}")
-        frame = Frame(self.index, self.index / self.nominal_fps, time.perf_counter(), linear,
+        frame = Frame(self.index, self.index / self.nominal_fps, time.perf_counter(), pixels,
                       stats)
         self.index += 1
         return frame
@@ -772,9 +797,9 @@ class SimulatedSource(Source):
     def read(self) -> Frame | None:
         rgb8 = self.encoded(self.index)
         captured_at = time.perf_counter()
-        linear, stats = _decode_bgr8(rgb8[..., ::-1])
-        frame = Frame(self.index, self.index / self.nominal_fps, captured_at, linear, stats,
-                      rgb8, self.exposure_ev)
+        encoded, stats = _encoded_bgr8(rgb8, "rgb")
+        frame = Frame(self.index, self.index / self.nominal_fps, captured_at, encoded, stats,
+                      None, self.exposure_ev)
         self.index += 1
         return frame
 

@@ -51,12 +51,14 @@ __all__ = [
     "DEFAULT_TOLERANCE",
     "FastFilter",
     "LinearFilterOperator",
+    "POINT_GRID",
     "Quadrature",
     "angular_quadrature",
     "build_operator",
     "camera_operator",
     "camera_quadrature",
     "default_cells",
+    "on_subpixel_grid",
 ]
 
 #: relative Frobenius residual allowed in the truncated SVD of the (mean-free) operators
@@ -212,9 +214,10 @@ def _compress(g: np.ndarray, mu_weights: np.ndarray, tolerance: float, rng,
 class LinearFilterOperator:
     """Precomputed source -> (P, alpha) of both lobes for one source geometry.
 
-    Per frame: read the source at (`point_rows`, `point_cols`) (bilinear; arrays shaped (cells,
-    points per cell), padded with points of weight 0), `cell_means`, `compact`, then `result`
-    and `final_maps`.
+    Per frame: read the source at (`point_rows`, `point_cols`) (bilinear), `cell_means`,
+    `compact`, then `result`. The points are sorted by cell and laid out row-major in a
+    (rows, width) array (a remap map stays under OpenCV's 32767 columns), the last row padded
+    with copies of the first point at weight 0.
     """
 
     output_size: int
@@ -222,11 +225,12 @@ class LinearFilterOperator:
     glossy: _Lobe
     mean_weights: np.ndarray   # (cells,) the mean radiance of the known map from cell means
     mu_weights: np.ndarray     # (cells,) float64, mu = mu_weights @ cell means
-    point_rows: np.ndarray     # (used cells, per cell) float32 source coordinates
+    point_rows: np.ndarray     # (rows, width) float32 source coordinates, sorted by cell
     point_cols: np.ndarray
-    point_share: np.ndarray    # (used cells, per cell, 1) float32 share of the cell's mean
-    point_index: np.ndarray    # (used cells, per cell) the quadrature's point there; -1: padding
-    cells_used: np.ndarray | None  # the cells of the rows above; None: all, in order
+    point_share: np.ndarray    # (rows * width, 1) float32 share of its cell's mean; 0: padding
+    point_index: np.ndarray    # (rows, width) the quadrature's point there; -1: padding
+    cell_starts: np.ndarray    # (used cells,) where each used cell's points start (flat)
+    cells_used: np.ndarray | None  # the cells of `cell_starts`; None: all, in order
     n_cells: int
     centre_alpha: float
 
@@ -236,12 +240,17 @@ class LinearFilterOperator:
                 for name, lobe in (("diffuse", self.diffuse), ("glossy", self.glossy))}
 
     def cell_means(self, point_values: np.ndarray) -> np.ndarray:
-        """(cells, 3) float32 inputs from the radiance read at the points (cells, per cell, 3)."""
-        means = np.einsum("cpk,cpj->cj", self.point_share, point_values)
-        if self.cells_used is None:
-            return means
+        """(cells, 3) float32 inputs from the radiance read at the points (rows, width, 3); one
+        channel is taken as grey."""
         out = np.zeros((self.n_cells, 3), np.float32)
-        out[self.cells_used] = means
+        if not self.cell_starts.size:
+            return out
+        weighted = point_values.reshape(-1, point_values.shape[-1]) * self.point_share
+        # the padding (weight 0) adds exactly 0 to the last cell
+        means = np.add.reduceat(weighted, self.cell_starts, axis=0)
+        if self.cells_used is None and means.shape[1] == 3:
+            return means
+        out[slice(None) if self.cells_used is None else self.cells_used] = means
         return out
 
     def compact(self, cell_means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -295,16 +304,21 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
     rng = np.random.default_rng(0)  # the sketch is seeded: the operator is deterministic
     diffuse = _compress(g_d, mu_w, tolerance, rng, valid, complete)
     glossy = _compress(g_g, mu_w, tolerance, rng, valid, complete)
-    # points laid out (used cells, points per cell), padded with a copy of the cell's first
-    # point at weight 0, so that one remap reads them all and one sum makes the cell means
+    # points sorted by cell, laid out (rows, width), the last row padded with copies of the
+    # first point at weight 0: one remap reads them all, one reduceat makes the cell means
     order = np.argsort(quad.point_cell, kind="stable")
     cell_sorted = quad.point_cell[order]
-    used, starts, counts = np.unique(cell_sorted, return_index=True, return_counts=True)
-    width = int(counts.max()) if counts.size else 1
-    slot = np.arange(width)[None, :]
-    take = np.where(slot < counts[:, None], starts[:, None] + slot, starts[:, None])
+    used, starts = np.unique(cell_sorted, return_index=True)
     share = point_weight[order] / np.where(cell_weight > 0, cell_weight, 1)[cell_sorted]
-    share = np.where(slot < counts[:, None], share[take], 0.0)
+    p = int(order.size)
+    rows = max(1, -(-p // _POINTS_PER_ROW))
+    width = max(1, -(-p // rows))
+    pad = rows * width - p if p else 0
+    take = np.concatenate([order, np.full(pad, order[0] if p else 0, order.dtype)])
+
+    def laid_out(coords):
+        return on_subpixel_grid(coords[take] if p else np.zeros(0)).reshape(-1, width)
+
     mean_mask = np.ones(n_points, bool) if mean_points is None else np.asarray(mean_points)
     mean_w = np.zeros(n_cells)
     # the mean of the fallback points, expressed on cell means (exact when cells are uniform)
@@ -313,13 +327,30 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
     return LinearFilterOperator(
         output_size=int(output_size), diffuse=diffuse, glossy=glossy,
         mean_weights=mean_w.astype(np.float32), mu_weights=mu_w,
-        point_rows=np.ascontiguousarray(quad.point_rows[order][take], dtype=np.float32),
-        point_cols=np.ascontiguousarray(quad.point_cols[order][take], dtype=np.float32),
-        point_share=share.astype(np.float32)[..., None],
-        point_index=np.where(slot < counts[:, None], order[take], -1),
-        cells_used=None if all_cells else used, n_cells=n_cells,
+        point_rows=laid_out(quad.point_rows), point_cols=laid_out(quad.point_cols),
+        point_share=np.concatenate([share, np.zeros(pad)]).astype(np.float32)[:, None],
+        point_index=np.concatenate([order, np.full(pad, -1, order.dtype)]).reshape(-1, width)
+        if p else np.zeros((0, 1), np.int64),
+        cell_starts=starts.astype(np.intp), cells_used=None if all_cells else used,
+        n_cells=n_cells,
         centre_alpha=0.0 if complete else float(np.clip(1.0 - g_d[-1].sum(), 0.0, 1.0)),
     )
+
+
+#: the width of the operator's point layout (OpenCV's remap takes maps under 32767 columns)
+_POINTS_PER_ROW = 8192
+
+#: frame coordinates are multiples of 1 / POINT_GRID pixel (a shift of at most 1/8192 pixel):
+#: then a point's fraction within its pixel stays exact in float32 when its 2 x 2 pixels are
+#: moved to any position under 4096 (camlight.pipeline reads 8-bit frames that way, decoding
+#: only those pixels); the pipeline's own remap tables are on the same grid
+POINT_GRID = 4096
+
+
+def on_subpixel_grid(coords: np.ndarray) -> np.ndarray:
+    """Coordinates rounded to multiples of 1 / POINT_GRID pixel, float32, contiguous."""
+    c = np.asarray(coords, dtype=np.float64)
+    return np.ascontiguousarray(np.round(c * POINT_GRID) / POINT_GRID, dtype=np.float32)
 
 
 def _angular_geometry(m: int):
