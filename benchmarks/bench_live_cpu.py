@@ -9,8 +9,11 @@ deleted afterwards), so nothing big is committed. The live loop then runs in rea
 source paced at the clip's rate, as `camlight live VIDEO --realtime`) with the default pipeline
 and smoothing, no outputs. CPU time is the process's user + system time over every thread
 (resource.getrusage), measured around the loop only: building the camera's operator happens
-before. The baseline in the same process is decoding alone, paced the same way: the part of
-the cost camlight does not own. Prints CPU ms per frame and the share of one core.
+before. Two baselines run in the same process, paced the same way: OpenCV's decoding alone
+(`cv2.VideoCapture.read`, the floor camlight cannot remove), and the source alone (decoding,
+plus camlight's exposure statistics and its 8-bit frame kept encoded). Prints CPU ms per frame,
+the share of one core, and the shares of the live total that each baseline is; `--json FILE`
+keeps the figures.
 """
 
 from __future__ import annotations
@@ -63,18 +66,34 @@ def make_clip(path: Path, seconds: float, fps: float, size=(1280, 720)) -> int:
 
 
 def paced_decode(path: Path, fps: float) -> tuple[int, float, float]:
-    """Decode the clip paced at `fps` as the live source does (frames, CPU s, wall s)."""
+    """Read the clip through camlight's source, paced at `fps` as the live loop does
+    (frames, CPU s, wall s)."""
     src = open_source(str(path))
+    try:
+        return _paced(src.read, fps, lambda f: f is not None)
+    finally:
+        src.close()
+
+
+def paced_opencv(path: Path, fps: float) -> tuple[int, float, float]:
+    """OpenCV's decoding alone (`VideoCapture.read`, BGR frames), paced at `fps`."""
+    cap = cv2.VideoCapture(str(path), cv2.CAP_FFMPEG)
+    try:
+        return _paced(cap.read, fps, lambda r: bool(r[0]))
+    finally:
+        cap.release()
+
+
+def _paced(read, fps: float, ok) -> tuple[int, float, float]:
     period = 1.0 / fps
     n = 0
     c0, t0 = cpu_s(), time.perf_counter()
-    while src.read() is not None:
+    while ok(read()):
         n += 1
         delay = t0 + n * period - time.perf_counter()
         if delay > 0:
             time.sleep(delay)
     c1, t1 = cpu_s(), time.perf_counter()
-    src.close()
     return n, c1 - c0, t1 - t0
 
 
@@ -83,6 +102,7 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0, help="clip length (default 10)")
     ap.add_argument("--fps", type=float, default=30.0, help="clip rate (default 30)")
     ap.add_argument("--extrapolation", default=None, help="default: Settings()'s (prior)")
+    ap.add_argument("--json", metavar="FILE", default=None, help="also write the figures here")
     args = ap.parse_args()
     settings = Settings() if args.extrapolation is None else \
         Settings(extrapolation=parse_extrapolation(args.extrapolation))
@@ -96,9 +116,12 @@ def main() -> None:
         src.close()
         pipeline = Pipeline(camera, settings)  # the per-camera precomputation, not timed
 
+        frames_o, cpu_o, wall_o = paced_opencv(clip, args.fps)
+        print(f"OpenCV decode, paced: {cpu_o / frames_o * 1e3:6.2f} ms CPU/frame, "
+              f"{cpu_o / wall_o:6.1%} of one core ({frames_o} frames in {wall_o:.1f} s)")
         frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
-        print(f"decode alone, paced : {cpu_d / frames_d * 1e3:6.2f} ms CPU/frame, "
-              f"{cpu_d / wall_d:6.1%} of one core ({frames_d} frames in {wall_d:.1f} s)")
+        print(f"source alone, paced : {cpu_d / frames_d * 1e3:6.2f} ms CPU/frame, "
+              f"{cpu_d / wall_d:6.1%} of one core (decode + exposure statistics)")
 
         src = open_source(str(clip))
         c0, t0 = cpu_s(), time.perf_counter()
@@ -110,8 +133,21 @@ def main() -> None:
         print(f"live end to end     : {cpu_l / max(frames_l, 1) * 1e3:6.2f} ms CPU/frame, "
               f"{share:6.1%} of one core ({frames_l} frames processed, {result.dropped} "
               f"dropped, in {wall_l:.1f} s; extrapolation {settings.extrapolation})")
-        print(f"live / decode alone : {cpu_l / max(cpu_d, 1e-9):6.2f} x CPU; target <= 10% of "
-              f"one core: {'met' if share <= 0.10 else 'MISSED'}")
+        decode_share = cpu_o / wall_o
+        print(f"live / OpenCV decode: {cpu_l / max(cpu_o, 1e-9):6.2f} x CPU (decode is "
+              f"{decode_share / share:.0%} of the live total); target <= 10% of one core: "
+              f"{'met' if share <= 0.10 else 'MISSED'}")
+        if args.json:
+            import json
+            Path(args.json).write_text(json.dumps({
+                "opencv_decode_ms_per_frame": cpu_o / frames_o * 1e3,
+                "opencv_decode_core_share": decode_share,
+                "source_ms_per_frame": cpu_d / frames_d * 1e3,
+                "source_core_share": cpu_d / wall_d,
+                "live_ms_per_frame": cpu_l / max(frames_l, 1) * 1e3,
+                "live_core_share": share, "frames": frames_l, "dropped": result.dropped,
+                "target_core_share": 0.10, "load_average_1min": os.getloadavg()[0],
+                "cpus": os.cpu_count()}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -519,9 +519,12 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
     if mu <= 0:
         return 0.0, mean_rgb, none
     m = sums[1:] @ LUMINANCE_WEIGHTS / mu  # E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu, ...
-    yn = (rgb @ LUMINANCE_WEIGHTS_32).astype(np.float64) / mu
-    ly = np.log(np.maximum(yn, 1e-4))
-    t = bw[:3] @ np.stack([yn * yn, ly], axis=1)  # E[yn^2], E[l]; E[l u], E[l v]
+    yn = (rgb @ LUMINANCE_WEIGHTS_32).astype(np.float64)
+    yn /= mu
+    z = np.empty((yn.size, 2))
+    np.multiply(yn, yn, out=z[:, 0])
+    np.log(np.maximum(yn, 1e-4, out=yn), out=z[:, 1])
+    t = bw[:3] @ z  # E[yn^2], E[l]; E[l u], E[l v]
     e_l = t[0, 1]
     f = np.array([1.0, m[0], m[1], m[2] - 1.0, m[3] - 1.0, m[4] - uv,
                   math.log(max(t[0, 0], 1e-12)), t[1, 1] - e_l * eu, t[2, 1] - e_l * ev])

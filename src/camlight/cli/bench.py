@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 
 from ..capture import default_webcam, simulate_webcam
-from ..colour import luminance
+from ..colour import EncodedFrame, luminance
 from ..envmap import EnvMap
 from ..errors import InputError
 from ..extrapolation import Extrapolation
@@ -149,7 +149,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     mc = Pipeline(cam, paper)
     _, valid = get_projection("angular").pixel_directions(64, 64)
     demo = _load_panorama_env(demo_panorama())
-    frame = simulate_webcam(demo, cam).linear
+    shot = simulate_webcam(demo, cam)
+    frame = shot.linear
 
     _say(f"timing the Monte Carlo mode ({frames} frames)...")
     mc_total = _median_ms(_time(lambda: mc.process(frame), frames))
@@ -167,6 +168,13 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     default.process(frame)
     default_total = _median_ms(_time(lambda: default.process(frame), frames))
     default_maps_only = _median_ms(_time(lambda: default.process(frame, maps_only=True), frames))
+    # the live path: the 8-bit frame as a camera delivers it, decoded only where it is read,
+    # against decoding the whole frame first (what a source did before)
+    codes = shot.encoded
+    default.process(EncodedFrame(codes, "rgb"), maps_only=True)
+    encoded_maps_only = _median_ms(_time(
+        lambda: default.process(EncodedFrame(codes, "rgb"), maps_only=True), frames))
+    full_decode = _median_ms(_time(lambda: EncodedFrame(codes, "rgb").linear, frames))
     op = fast.operator
 
     def stages(pipe):
@@ -254,6 +262,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         "default_maps_only_ms": default_maps_only,
         "default_ms": default_total,
         "default_extrapolation": str(default.settings.extrapolation),
+        "default_encoded_maps_only_ms": encoded_maps_only,
+        "full_frame_decode_ms": full_decode,
         "speedup_vs_mc": mc_total / fast_total,
         "speedup_maps_only_vs_mc": mc_total / maps_only,
         "fast_rel_rmse_diffuse": fast_d,
@@ -363,6 +373,9 @@ def report(r: dict) -> str:
         f"({r['default_extrapolation']}): {r['default_maps_only_ms']:.3f} ms/frame"
         f"{mark('default_maps_only_ms', r['default_maps_only_ms'])}; with 600x600 angular "
         f"{r['default_ms']:.3f} ms/frame",
+        f"(e) (d) from the 8-bit frame, decoded only around the sample points (the live path): "
+        f"{r['default_encoded_maps_only_ms']:.3f} ms/frame; decoding the whole 8-bit frame "
+        f"alone costs {r['full_frame_decode_ms']:.3f} ms",
         "",
         "stages, Monte Carlo: " + ", ".join(f"{k} {v:.3f}" for k, v in r["stages_mc_ms"].items()),
         "stages, fast:        " + ", ".join(f"{k} {v:.3f}" for k, v in
