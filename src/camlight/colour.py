@@ -12,6 +12,7 @@ import numpy as np
 __all__ = [
     "LUMA_WEIGHTS",
     "SRGB_DECODE_LUT",
+    "SRGB_ENCODE_LUT_16",
     "EncodedFrame",
     "auto_exposure",
     "linear_to_srgb",
@@ -52,11 +53,11 @@ def _srgb_lut() -> np.ndarray:
     return srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
 
 
-#: Linear value of each 8-bit sRGB code, for decoding frames by table lookup.
+#: Linear value of each 8-bit sRGB code, for decoding frames by table lookup (float32).
 SRGB_DECODE_LUT = _srgb_lut()
-
-
-_DECODE_LUT32 = SRGB_DECODE_LUT.astype(np.float32)
+#: sRGB-encoded value of linear [0, 1] in 65536 steps, for encoding frames by table lookup
+#: (index round(linear * 65535)); the step (1.5e-5) is far below 1/255
+SRGB_ENCODE_LUT_16 = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32))
 
 
 class EncodedFrame:
@@ -116,7 +117,7 @@ class EncodedFrame:
     def linear(self) -> np.ndarray:
         """(H, W, 3) float32 linear RGB, decoded by table (`SRGB_DECODE_LUT`)."""
         if self._linear is None:
-            self._linear = cv2.LUT(self.rgb8, _DECODE_LUT32)  # OpenCV releases the GIL here
+            self._linear = cv2.LUT(self.rgb8, SRGB_DECODE_LUT)  # OpenCV releases the GIL here
         return self._linear
 
     def decode(self, codes: np.ndarray) -> np.ndarray:
@@ -128,7 +129,7 @@ class EncodedFrame:
         image = np.ascontiguousarray(codes.reshape(-1, 1, 3) if codes.ndim != 3 else codes)
         if self.order == "bgr":
             image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-        return cv2.LUT(image, _DECODE_LUT32).reshape(codes.shape)
+        return cv2.LUT(image, SRGB_DECODE_LUT).reshape(codes.shape)
 
     def __repr__(self) -> str:
         h, w = self.codes.shape[:2]

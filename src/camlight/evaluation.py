@@ -37,6 +37,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ._cache import KeyedCache
 from .camera import Camera
 from .capture import default_webcam, simulate_webcam
 from .colour import luminance
@@ -117,7 +118,8 @@ class TruthOperator:
         return out[0], out[1]
 
 
-_TRUTH_CACHE: dict = {}
+#: the last truth operator (one panorama size at a time, as the evaluation runs them)
+_TRUTH_OPERATORS: KeyedCache = KeyedCache(maxsize=1)
 
 
 def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
@@ -125,10 +127,9 @@ def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: floa
     """Exact (brute-force) diffuse and glossy N x N angular maps of the lat-long `envmap`
     turned by `yaw_rad` (see TruthOperator; the last operator is cached). Invalid pixels 0."""
     key = (envmap.shape, int(output_size), float(glossy_exponent))
-    if key not in _TRUTH_CACHE:
-        _TRUTH_CACHE.clear()
-        _TRUTH_CACHE[key] = TruthOperator(envmap.shape, output_size, glossy_exponent)
-    return _TRUTH_CACHE[key].maps(envmap, yaw_rad)
+    op = _TRUTH_OPERATORS.get(key, lambda: TruthOperator(envmap.shape, output_size,
+                                                         glossy_exponent))
+    return op.maps(envmap, yaw_rad)
 
 
 class ExactFilter:

@@ -44,7 +44,8 @@ from .envmap import EnvMap, sample_image
 from .errors import InputError, UsageError
 from .io import TEMP_PREFIX, clean_stale_temporaries, temp_prefix, write_hdr_image, write_json
 from .projections import FACE_NAMES, get_projection
-from .sh import IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_project_envmap
+from .sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
+                 sh_project_envmap)
 
 __all__ = [
     "CUBE_FORMATS",
@@ -150,14 +151,6 @@ def sh_prescale_factors() -> np.ndarray:
     Equal to ARCore's sample factors (0.282095, -0.325735, 0.325735, -0.325735, 0.273137,
     -0.273137, 0.078848, -0.273137, 0.136569) up to the Condon-Shortley signs of its basis."""
     return SH_BASIS_CONSTANTS * IRRADIANCE_FACTORS / math.pi
-
-
-def sh_polynomials(dirs: np.ndarray) -> np.ndarray:
-    """p_k(w) (..., 9) at unit directions: 1, y, z, x, xy, yz, 3z^2 - 1, xz, x^2 - y^2."""
-    d = np.asarray(dirs, dtype=np.float64)
-    x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    return np.stack([np.ones_like(x), y, z, x, x * y, y * z, 3 * z * z - 1, x * z, x * x - y * y],
-                    axis=-1)
 
 
 def sh_forms(coeffs: np.ndarray) -> dict:

@@ -42,7 +42,6 @@ paper's reference mode.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -51,6 +50,7 @@ from typing import Callable, ClassVar, Literal
 import cv2
 import numpy as np
 
+from ._cache import KeyedCache
 from .colour import LUMA_WEIGHTS
 from .errors import InputError, UsageError
 from .filtering import FilterResult
@@ -431,17 +431,12 @@ def _mask_key(known: np.ndarray) -> tuple:
 
 
 #: SeenGeometry by known mask, for the map-level helpers (a camera's mask is constant)
-_GEOMETRIES: OrderedDict = OrderedDict()
+_GEOMETRIES: KeyedCache[SeenGeometry] = KeyedCache(maxsize=8)
 
 
 def _geometry_of(known: np.ndarray) -> SeenGeometry:
     known = np.asarray(known, dtype=bool)
-    key = _mask_key(known)
-    if key not in _GEOMETRIES:
-        _GEOMETRIES[key] = SeenGeometry(known)
-        while len(_GEOMETRIES) > 8:
-            _GEOMETRIES.popitem(last=False)
-    return _GEOMETRIES[key]
+    return _GEOMETRIES.get(_mask_key(known), lambda: SeenGeometry(known))
 
 
 def _seen_pixels(m: int, known: np.ndarray):

@@ -50,6 +50,7 @@ __all__ = [
     "Light",
     "LightingDesign",
     "ambient_sh",
+    "brightest_direction",
     "dominant_light",
     "extract_lights",
     "median_cut",
@@ -222,6 +223,25 @@ def median_cut(envmap: EnvMap, count: int = 16, height: int | None = None) -> li
 
 
 # -- the dominant light ----------------------------------------------------------------------
+
+def brightest_direction(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> dict:
+    """The brightest direction of a glossy map (the radiance filtered by the Phong lobe, a
+    smoothed radiance estimate) and its linear RGB radiance there: the live JSON lines'
+    ``dominant_light`` (cheap, every frame; `dominant_light` is the full analysis of a map).
+
+    Parameters
+    ----------
+    glossy : (N, N, 3) linear RGB angular map.
+    dirs, valid : (N, N, 3) world unit directions of its pixels and (N, N) the disk mask.
+
+    Returns {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b]}.
+    """
+    y = np.where(valid, np.asarray(glossy, np.float32) @ LUMA_WEIGHTS, -np.inf)
+    i = int(np.argmax(y))
+    row, col = divmod(i, glossy.shape[1])
+    return {"direction": [round(float(c), 6) for c in dirs[row, col]],
+            "rgb": [round(float(c), 7) for c in glossy[row, col]]}
+
 
 def dominant_light(envmap: EnvMap, cone_rad: float = DEFAULT_CONE_RAD,
                    height: int | None = None) -> DominantLight:

@@ -40,10 +40,10 @@ from typing import IO
 
 import numpy as np
 
-from .colour import luminance
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
 from .io import clean_stale_temporaries, make_out_folder
+from .lights import brightest_direction
 from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
@@ -60,7 +60,6 @@ __all__ = [
     "FRAME_FILES",
     "LiveOptions",
     "LiveResult",
-    "dominant_light",
     "run_live",
     "write_maps",
 ]
@@ -185,19 +184,6 @@ class ExponentialSmoother:
                            for k, s in self._state.items()}
         self._time = time_s
         return self._state
-
-
-def dominant_light(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray) -> dict:
-    """The brightest direction of the glossy map (the radiance filtered by the Phong lobe, a
-    smoothed radiance estimate) and its linear RGB radiance there.
-
-    Returns {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b]}.
-    """
-    y = np.where(valid, luminance(glossy), -np.inf)
-    i = int(np.argmax(y))
-    row, col = divmod(i, glossy.shape[1])
-    return {"direction": [round(float(c), 6) for c in dirs[row, col]],
-            "rgb": [round(float(c), 7) for c in glossy[row, col]]}
 
 
 def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray,
@@ -487,7 +473,7 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
                 "frame": frame.index,
                 "time_s": round(frame.time_s, 6),
                 "sh_radiance": _rounded(smooth["sh"]),
-                "dominant_light": dominant_light(smooth["glossy"], out_dirs, out_valid),
+                "dominant_light": brightest_direction(smooth["glossy"], out_dirs, out_valid),
                 "exposure": frame.exposure,
                 "latency_ms": round(latency_ms, 3),
                 "dropped": handoff.dropped,

@@ -277,6 +277,15 @@ class Pipeline:
         self._reader: _EncodedReader | None = None
         self._reader_lock = threading.Lock()
 
+    def __getstate__(self) -> dict:  # the reader and its lock are rebuilt where it is used
+        state = self.__dict__.copy()
+        state["_reader"], state["_reader_lock"] = None, None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._reader_lock = threading.Lock()
+
     @property
     def fast(self) -> bool:
         """Whether the filter runs as a camera operator (reads the frame at sample points)."""

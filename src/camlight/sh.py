@@ -28,6 +28,7 @@ __all__ = [
     "sh_basis",
     "sh_evaluate",
     "sh_irradiance",
+    "sh_polynomials",
     "sh_project",
     "sh_project_envmap",
     "sh_rotate",
@@ -44,17 +45,27 @@ SH_BASIS_CONSTANTS = np.array([0.282095, 0.488603, 0.488603, 0.488603, 1.092548,
 SH_POLYNOMIALS = ("1", "y", "z", "x", "x*y", "y*z", "3*z*z - 1", "x*z", "x*x - y*y")
 
 
-def sh_basis(dirs) -> np.ndarray:
-    """The nine basis functions at unit directions (..., 3) -> (..., 9), float64."""
-    d = as_directions(dirs)
+def sh_polynomials(dirs) -> np.ndarray:
+    """p_k(w) (..., 9) at unit directions: 1, y, z, x, xy, yz, 3z^2 - 1, xz, x^2 - y^2, float64
+    (`SH_POLYNOMIALS`; the basis is Y_k = K_k p_k, engines' pre-scaled forms use p_k alone).
+
+    >>> sh_polynomials([0.0, 0.0, 1.0]).tolist()
+    [1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0]
+    """
+    d = np.asarray(dirs, dtype=np.float64)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    k = SH_BASIS_CONSTANTS
-    return np.stack([
-        np.full_like(x, k[0]),
-        k[1] * y, k[2] * z, k[3] * x,
-        k[4] * x * y, k[5] * y * z, k[6] * (3 * z * z - 1),
-        k[7] * x * z, k[8] * (x * x - y * y),
-    ], axis=-1)
+    return np.stack([np.ones_like(x), y, z, x, x * y, y * z, 3 * z * z - 1, x * z, x * x - y * y],
+                    axis=-1)
+
+
+def sh_basis(dirs) -> np.ndarray:
+    """The nine basis functions Y_k = K_k p_k at unit directions (..., 3) -> (..., 9), float64
+    (three.js / WebXR order and signs, docs/conventions.md).
+
+    >>> [round(v, 6) for v in sh_basis([0.0, 1.0, 0.0])[:4]]
+    [0.282095, 0.488603, 0.0, 0.0]
+    """
+    return sh_polynomials(as_directions(dirs)) * SH_BASIS_CONSTANTS
 
 
 def sh_project(dirs, radiance, solid_angles) -> np.ndarray:

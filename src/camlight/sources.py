@@ -39,15 +39,10 @@ import cv2
 import numpy as np
 
 from .camera import CAMERA_MODELS, Camera, parse_fov
-from .colour import EncodedFrame, linear_to_srgb, luminance
+from .colour import SRGB_ENCODE_LUT_16, EncodedFrame, luminance
 from .errors import CamlightError, InputError, UsageError
 from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_hdr_image
 
-
-# FFmpeg's own decoder chatter ("[h264 @ 0x...] A non-intra slice ...") would break the
-# one-line stderr promise; camlight reports what fails itself. Set it in the environment to
-# see FFmpeg's messages again (e.g. OPENCV_FFMPEG_LOGLEVEL=24 for warnings).
-os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
 __all__ = [
     "CONFIG_KEYS",
@@ -73,8 +68,6 @@ SourceKind = Literal["camera", "stream", "video", "images", "sim"]
 DEFAULT_FOV_DEG = (62.0, 48.0)
 DEMO_PANORAMA = Path(__file__).parent / "data" / "pmndrs_apartment.exr"
 
-#: linear [0, 1] in 65536 steps -> sRGB-encoded value; the step (1.5e-5) is far below 1/255
-_ENCODE_LUT = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32)).astype(np.float32)
 _STATS_STEP = 4  # exposure statistics on every 4th pixel of every 4th row
 _CAMERA_FIRST_FRAME_S = 5.0
 _CAMERA_LOST_S = 3.0
@@ -417,6 +410,14 @@ def _quiet_opencv():
         return None
 
 
+def _quiet_ffmpeg() -> None:
+    """FFmpeg's own decoder chatter ("[h264 @ 0x...] A non-intra slice ...") would break the
+    one-line stderr promise; camlight reports what fails itself. OpenCV reads the level when
+    it first opens a capture, so it is set then (not on import); set OPENCV_FFMPEG_LOGLEVEL in
+    the environment to see FFmpeg's messages again (e.g. 24 for warnings)."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+
 def _restore_opencv(level) -> None:
     if level is not None:
         cv2.utils.logging.setLogLevel(level)
@@ -435,6 +436,7 @@ class _CaptureSource(Source):
     def _open_capture(self, target, backend: int, params: list[int] | None = None) -> None:
         """cv2.VideoCapture(target, backend[, params]), without OpenCV's own warning lines for
         a target that does not open: camlight says what failed, in one line."""
+        _quiet_ffmpeg()
         level = _quiet_opencv()
         try:
             self.cap = (cv2.VideoCapture(target, backend, params) if params
@@ -788,7 +790,7 @@ class SimulatedSource(Source):
         if self.exposure_ev:
             linear *= np.float32(2.0 ** self.exposure_ev)
         codes = (np.clip(linear, 0.0, 1.0) * np.float32(65535) + np.float32(0.5))
-        encoded = _ENCODE_LUT[codes.astype(np.uint16)]  # sRGB encoding by table (16-bit input)
+        encoded = SRGB_ENCODE_LUT_16[codes.astype(np.uint16)]  # sRGB by table (16-bit input)
         if self.noise > 0:
             encoded += self.rng.standard_normal(encoded.shape, dtype=np.float32) \
                 * np.float32(self.noise)

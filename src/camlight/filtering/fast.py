@@ -37,11 +37,11 @@ interface): the map itself is the source, cells are blocks of its pixels.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._cache import KeyedCache
 from ..errors import InputError
 from ._base import FilterResult
 from .kernels import lobe_norm, lobe_power, output_directions
@@ -464,8 +464,7 @@ def angular_quadrature(known: np.ndarray, block: int) -> Quadrature:
 
 #: camera operators by (camera, angular size, output size, exponent, prefill): building one
 #: takes a second or two, and live sessions or tests rebuild pipelines for the same camera
-_CAMERA_OPERATORS: OrderedDict[tuple, LinearFilterOperator] = OrderedDict()
-_CAMERA_OPERATORS_KEPT = 4
+_CAMERA_OPERATORS: KeyedCache[LinearFilterOperator] = KeyedCache(maxsize=4)
 
 
 def camera_operator(camera, angular_size: int, output_size: int = 64,
@@ -475,16 +474,12 @@ def camera_operator(camera, angular_size: int, output_size: int = 64,
     (`camera_quadrature`, `build_operator`); the last few are cached."""
     key = (camera, int(angular_size), int(output_size), float(glossy_exponent), bool(prefill),
            float(tolerance))
-    op = _CAMERA_OPERATORS.get(key)
-    if op is None:
+
+    def build() -> LinearFilterOperator:
         quad, _, mean_points = camera_quadrature(camera, angular_size, prefill)
-        op = build_operator(quad, output_size, glossy_exponent, tolerance,
-                            mean_points=mean_points, complete=prefill)
-        _CAMERA_OPERATORS[key] = op
-        while len(_CAMERA_OPERATORS) > _CAMERA_OPERATORS_KEPT:
-            _CAMERA_OPERATORS.popitem(last=False)
-    _CAMERA_OPERATORS.move_to_end(key)
-    return op
+        return build_operator(quad, output_size, glossy_exponent, tolerance,
+                              mean_points=mean_points, complete=prefill)
+    return _CAMERA_OPERATORS.get(key, build)
 
 
 class FastFilter:
@@ -504,7 +499,7 @@ class FastFilter:
         self.glossy_exponent = float(glossy_exponent)
         self.block = int(block)
         self.tolerance = float(tolerance)
-        self._cache: tuple[bytes, LinearFilterOperator] | None = None
+        self._operators: KeyedCache[LinearFilterOperator] = KeyedCache(maxsize=1)
 
     def for_camera(self, camera, angular_size: int, prefill: bool = False
                    ) -> LinearFilterOperator:
@@ -515,13 +510,13 @@ class FastFilter:
 
     def operator(self, known: np.ndarray) -> LinearFilterOperator:
         key = np.packbits(known).tobytes() + bytes(str(known.shape), "ascii")
-        if self._cache is None or self._cache[0] != key:
+
+        def build() -> LinearFilterOperator:
             _, valid, _ = _angular_geometry(known.shape[0])
-            op = build_operator(angular_quadrature(known, self.block), self.output_size,
-                                self.glossy_exponent, self.tolerance,
-                                complete=bool(np.all(known[valid])))
-            self._cache = (key, op)
-        return self._cache[1]
+            return build_operator(angular_quadrature(known, self.block), self.output_size,
+                                  self.glossy_exponent, self.tolerance,
+                                  complete=bool(np.all(known[valid])))
+        return self._operators.get(key, build)
 
     def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
                rng: np.random.Generator | None = None) -> FilterResult:
