@@ -46,7 +46,7 @@ from .errors import InputError, UsageError
 from .extrapolation import Extrapolation, parse_extrapolation, sample_features
 from .filtering import FilterResult
 from .filtering.kernels import lobe_kernel, output_directions
-from .io import read_hdr_image
+from .io import read_panorama
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
 
@@ -269,20 +269,9 @@ def find_panoramas(folder: str | Path) -> list[Path]:
 
 
 def load_panorama(path: str | Path) -> EnvMap:
-    """A lat-long panorama from .exr/.hdr, checked: 2:1-ish, finite, not all black."""
-    path = Path(path)
-    try:
-        data = read_hdr_image(path)
-    except InputError:
-        raise
-    except Exception as exc:  # a corrupt file: the readers' own errors vary by format
-        raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
-    h, w = data.shape[:2]
-    if not 1.5 <= w / h <= 2.5 or h < 8:
-        raise InputError(f"{path}: {w}x{h} is not a lat-long panorama (expected width = 2 x height)")
-    if not np.any(luminance(data) > 0):
-        raise InputError(f"{path}: the panorama is black everywhere")
-    return EnvMap(data, "latlong")
+    """A lat-long panorama from .exr/.hdr, checked: 2:1-ish, finite, not all black
+    (`camlight.io.read_panorama`)."""
+    return read_panorama(path)
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,6 +16,7 @@ import tempfile
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 # A decompression bomb (a header that claims 100000 x 100000 pixels) must be refused, not
 # allocated: OpenCV's own limit, set before its first import (an environment value wins).
@@ -25,8 +26,11 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ._checks import as_image
-from .colour import SRGB_DECODE_LUT, to_preview
+from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, to_preview
 from .errors import InputError, UsageError
+
+if TYPE_CHECKING:
+    from .envmap import EnvMap
 
 __all__ = [
     "HDR_EXTENSIONS",
@@ -40,6 +44,7 @@ __all__ = [
     "native_stderr_captured",
     "read_frame",
     "read_hdr_image",
+    "read_panorama",
     "write_hdr_image",
     "write_json",
     "write_png",
@@ -389,6 +394,38 @@ def _write_exr(path: str, rgb: np.ndarray) -> None:
 
 
 # -- public --------------------------------------------------------------------------------
+
+def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> "EnvMap":
+    """A lat-long panorama from an .exr or .hdr file, checked: the one panorama loader.
+
+    Parameters
+    ----------
+    path : the file.
+    exact_ratio : refuse anything but width = 2 x height (what the simulated webcam's turning
+        and the bench's resampling assume); otherwise 1.5 to 2.5 is read as lat-long.
+
+    Returns an `EnvMap` ("latlong") of linear RGB float32 (H, W, 3). An unreadable or corrupt
+    file, a shape that is not a panorama, or a panorama black everywhere is an `InputError`.
+    """
+    from .envmap import EnvMap
+
+    path = Path(path)
+    try:
+        data = read_hdr_image(path)
+    except InputError:
+        raise
+    except Exception as exc:  # a corrupt file: the readers' own errors vary by format
+        raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
+    h, w = data.shape[:2]
+    if exact_ratio and w != 2 * h:
+        raise InputError(f"{path}: {w}x{h} is not a 2:1 lat-long panorama (expected width = "
+                         f"2 x height)")
+    if not 1.5 <= w / h <= 2.5 or h < 8:
+        raise InputError(f"{path}: {w}x{h} is not a lat-long panorama (expected width = 2 x height)")
+    if not np.any(data @ LUMA_WEIGHTS > 0):
+        raise InputError(f"{path}: the panorama is black everywhere")
+    return EnvMap(data, "latlong")
+
 
 def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.ndarray:
     """Read an .exr or .hdr (Radiance RGBE) file as linear float32 RGB, shape (H, W, 3).

@@ -41,7 +41,7 @@ import numpy as np
 from .camera import CAMERA_MODELS, Camera, parse_fov
 from .colour import SRGB_ENCODE_LUT_16, EncodedFrame, luminance
 from .errors import CamlightError, InputError, UsageError
-from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_hdr_image
+from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_panorama
 
 
 __all__ = [
@@ -740,11 +740,8 @@ class SimulatedSource(Source):
     def __init__(self, panorama: str | os.PathLike, options: SourceOptions):
         self.path = DEMO_PANORAMA if str(panorama) in ("", "demo") else Path(panorama)
         self.notes = []
-        data = read_hdr_image(self.path)
+        data = read_panorama(self.path, exact_ratio=True).data  # the turning assumes 2:1
         h, w = data.shape[:2]
-        if w != 2 * h:
-            raise InputError(f"{self.path}: a simulated webcam needs a lat-long panorama "
-                             f"(2:1), got {w}x{h}")
         self.width, self.height = options.width or 640, options.height or 480
         self.camera = options.camera(self.width, self.height)
         self.nominal_fps = check_fps(options.fps) if options.fps else 30.0

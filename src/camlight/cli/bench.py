@@ -28,7 +28,7 @@ from ..envmap import EnvMap
 from ..errors import InputError
 from ..extrapolation import Extrapolation
 from ..filtering import exact_filter
-from ..io import decode_8bit, read_hdr_image
+from ..io import decode_8bit, read_panorama
 from ..pipeline import Pipeline, Settings
 from ..projections import get_projection
 from ..resample import resampler
@@ -120,13 +120,7 @@ def _flicker(maps, valid) -> float:
 
 
 def _load_panorama(path: Path) -> EnvMap:
-    data = read_hdr_image(path)
-    if data.shape[1] != 2 * data.shape[0]:
-        raise InputError(f"{path}: expected a 2:1 lat-long panorama, got "
-                         f"{data.shape[1]}x{data.shape[0]}")
-    if data.shape[1] > 1024:  # the webcam's 0.08-degree pixels need no more than 1024 x 512
-        data = cv2.resize(data, (1024, 512), interpolation=cv2.INTER_AREA)
-    return EnvMap(data)
+    return _load_panorama_env(read_panorama(path, exact_ratio=True))
 
 
 def _say(text: str) -> None:
