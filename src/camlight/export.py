@@ -32,8 +32,6 @@ import json
 import math
 import os
 import re
-import shutil
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -41,8 +39,8 @@ import numpy as np
 
 from ._checks import choose
 from .envmap import EnvMap, sample_image
-from .errors import InputError, UsageError
-from .io import TEMP_PREFIX, clean_stale_temporaries, temp_prefix, write_hdr_image, write_json
+from .errors import UsageError
+from .io import TEMP_PREFIX, write_folder, write_hdr_image, write_json
 from .projections import FACE_NAMES, get_projection
 from .sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
                  sh_project_envmap)
@@ -449,38 +447,8 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
     (each atomic, the marker last), then the earlier export's files that the new one did not
     write are removed. A failure leaves `path` as it was."""
     path = check_export_folder(path, marker)
-    created = not path.exists()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
-    clean_stale_temporaries(path)
-    umask = os.umask(0)
-    os.umask(umask)
-    tmp = None
-    done = False
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=path))
-        try:
-            fill(tmp)
-        except InputError as exc:
-            raise InputError(str(exc).replace(str(tmp), str(path))) from None
-        new = sorted((f for f in tmp.iterdir() if f.is_file()),
-                     key=lambda f: f.name == marker)  # the marker last
-        for file in new:  # io.atomic_write's temporaries are 0600
-            os.chmod(file, 0o666 & ~umask)
-        old = {e.name for e in path.iterdir() if e.name != tmp.name
-               and (e.name == marker or _EXPORT_FILE.match(e.name))}
-        for file in new:
-            os.replace(file, path / file.name)
-        for name in sorted(old - {f.name for f in new}):
-            (path / name).unlink(missing_ok=True)
-        done = True
-    finally:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
-        if created and not done:
-            shutil.rmtree(path, ignore_errors=True) if not any(path.iterdir()) else None
+    write_folder(path, fill, last=marker, shared_permissions=True,
+                 stale=lambda name: name == marker or bool(_EXPORT_FILE.match(name)))
     return path
 
 

@@ -11,6 +11,7 @@ import contextlib
 import json
 import os
 import re
+import shutil
 import struct
 import tempfile
 import threading
@@ -45,6 +46,7 @@ __all__ = [
     "read_frame",
     "read_hdr_image",
     "read_panorama",
+    "write_folder",
     "write_hdr_image",
     "write_json",
     "write_png",
@@ -82,8 +84,6 @@ def clean_stale_temporaries(folder: str | os.PathLike) -> int:
     """Remove the temporaries (files and folders named `.camlight-tmp-<pid>-...`) that a camlight
     process killed mid-write (SIGKILL, power loss) left in `folder`: those whose process is gone.
     Nothing else is touched. Returns how many were removed."""
-    import shutil
-
     folder = Path(folder)
     removed = 0
     try:
@@ -300,6 +300,64 @@ def _disk_full(tmp: str) -> bool:
     except OSError:
         return False
     return st.f_bavail * st.f_frsize < (1 << 20)
+
+
+def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
+                 last: str | None = None, stale: Callable[[str], bool] | None = None,
+                 shared_permissions: bool = False) -> list[Path]:
+    """Write a folder's files all or nothing: the one folder writer (estimates, exports).
+
+    `fill(tmp)` writes the files into a fresh temporary folder made inside `path` (so that
+    every move stays on its filesystem); they then move into `path` one by one, each atomic,
+    in name order with `last` (a marker file) last. Earlier files `stale(name)` selects that
+    the new set did not write are removed after. A failure leaves `path` as it was (a folder
+    this call made is removed again if still empty). With `shared_permissions` the files get
+    the usual 0666 & ~umask instead of the 0600 of `atomic_write`'s temporaries.
+
+    Returns the files written, in the order they moved.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: exists and is not a folder")
+    created = not path.exists()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
+    clean_stale_temporaries(path)
+    umask = os.umask(0)
+    os.umask(umask)
+    tmp = None
+    done = False
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=path))
+        try:
+            fill(tmp)
+        except InputError as exc:
+            raise InputError(str(exc).replace(str(tmp), str(path))) from None
+        new = sorted((f for f in tmp.iterdir() if f.is_file()),
+                     key=lambda f: (f.name == last, f.name))
+        if shared_permissions:
+            for file in new:
+                os.chmod(file, 0o666 & ~umask)
+        old = set() if stale is None else {e.name for e in path.iterdir()
+                                            if e.name != tmp.name and stale(e.name)}
+        written = []
+        for file in new:
+            os.replace(file, path / file.name)
+            written.append(path / file.name)
+        for name in sorted(old - {f.name for f in new}):
+            (path / name).unlink(missing_ok=True)
+        done = True
+        return written
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if created and not done:
+            try:
+                path.rmdir()  # only if still empty
+            except OSError:
+                pass
 
 
 def make_out_folder(folder: str | os.PathLike, flag: str = "--out") -> Path:

@@ -15,8 +15,6 @@ Figure 1 as one picture.
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import cv2
@@ -25,7 +23,7 @@ import numpy as np
 from .colour import auto_exposure, to_preview
 from .coverage import camera_coverage, cone_seen_fraction
 from .envmap import EnvMap
-from .io import clean_stale_temporaries, temp_prefix, write_hdr_image, write_json, write_png
+from .io import write_folder, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .projections import get_projection
 from .render import render_sphere
@@ -181,30 +179,9 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
     sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
         if sheet and camera_images else None
 
-    if out_dir.exists() and not out_dir.is_dir():
-        from .errors import InputError
-        raise InputError(f"{out_dir}: exists and is not a folder")
-    created = not out_dir.exists()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    clean_stale_temporaries(out_dir)
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(), dir=out_dir))
-    done = False
-    try:
-        _write_files(tmp, out_dir, estimate, frame_linear, exposure, sheet_img, summary,
-                     camera_images, radiance)
-        written = []
-        for path in sorted(tmp.iterdir()):
-            os.replace(path, out_dir / path.name)
-            written.append(out_dir / path.name)
-        done = True
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if created and not done:
-            try:
-                out_dir.rmdir()  # only if still empty: a folder this call made and left unused
-            except OSError:
-                pass
+    return write_folder(out_dir, lambda tmp: _write_files(
+        tmp, out_dir, estimate, frame_linear, exposure, sheet_img, summary, camera_images,
+        radiance))
 
 
 def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.ndarray,
