@@ -24,6 +24,7 @@ import numpy as np
 
 from ._checks import as_directions
 from .camera import Camera
+from .filtering.kernels import lobe_kernel, lobe_norm
 
 __all__ = ["Coverage", "camera_coverage", "cone_seen_fraction"]
 
@@ -82,10 +83,11 @@ def camera_coverage(camera: Camera) -> Coverage:
     """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`."""
     dirs, omega = _frame_quadrature(camera)
     axis = camera.world_from_camera @ np.array([0.0, 0.0, 1.0])
-    cos = np.maximum(dirs @ axis, 0.0)
+    # the diffuse lobe about the view axis over the seen directions (the lobe core's kernel)
+    seen_lobe = lobe_kernel(axis[None, :], dirs, omega, None, dtype=np.float64).sum()
     return Coverage(
         seen_solid_angle_fraction=float(min(1.0, omega.sum() / (4 * math.pi))),
-        view_axis_diffuse_seen_fraction=float(min(1.0, (cos * omega).sum() / math.pi)),
+        view_axis_diffuse_seen_fraction=float(min(1.0, seen_lobe * lobe_norm(None))),
         view_axis=tuple(float(v) for v in axis))
 
 
