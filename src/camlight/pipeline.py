@@ -431,6 +431,35 @@ class Pipeline:
         `rng` draws the Monte Carlo filter's directions (default: the pipeline's own, seeded by
         `Settings.seed`); other filters ignore it. With `maps_only` the estimate's `angular` is
         None: the fast filter then never builds the M x M map (the live path).
+
+        Parameters
+        ----------
+        frame : (H, W, 3) float32 linear RGB of the camera's size, an `EncodedFrame` (8-bit
+            sRGB as delivered; the fast filter decodes only its sample points), or what the
+            first frame stage takes.
+        rng : numpy Generator for the Monte Carlo filter, or None.
+        maps_only : skip the M x M angular map of the estimate (`Estimate.angular` None).
+
+        Returns
+        -------
+        Estimate : N x N angular diffuse and glossy maps (linear RGB, world frame: +z toward
+            the viewer, docs/conventions.md), the unseen fractions, and (9, 3) SH.
+
+        Examples
+        --------
+        A grey frame lights every direction it sees with its own radiance; the fill gives the
+        rest a plausible value, so the diffuse map is grey too:
+
+        >>> import numpy as np
+        >>> from camlight import Camera, Pipeline, Settings
+        >>> pipe = Pipeline(Camera.from_degrees(64, 48, 62, 48),
+        ...                 Settings(angular_size=120, output_size=16, extrapolation="average"))
+        >>> est = pipe.process(np.full((48, 64, 3), 0.5, np.float32), maps_only=True)
+        >>> est.diffuse.shape, est.sh_radiance.shape, est.angular is None
+        ((16, 16, 3), (9, 3), True)
+        >>> centre = est.diffuse[8, 8]
+        >>> bool(np.allclose(centre, 0.5, rtol=1e-4))
+        True
         """
         projected = self.project(frame)
         return self.estimate(projected, self.filter_projected(projected, rng),

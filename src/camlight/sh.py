@@ -62,7 +62,7 @@ def sh_basis(dirs) -> np.ndarray:
     """The nine basis functions Y_k = K_k p_k at unit directions (..., 3) -> (..., 9), float64
     (three.js / WebXR order and signs, docs/conventions.md).
 
-    >>> [round(v, 6) for v in sh_basis([0.0, 1.0, 0.0])[:4]]
+    >>> [round(float(v), 6) for v in sh_basis([0.0, 1.0, 0.0])[:4]]
     [0.282095, 0.488603, 0.0, 0.0]
     """
     return sh_polynomials(as_directions(dirs)) * SH_BASIS_CONSTANTS

@@ -1,0 +1,20 @@
+"""The examples in the public modules' docstrings run as tests (numpydoc "Examples")."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+
+import pytest
+
+#: modules whose docstrings carry examples (each must have at least one)
+MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
+           "camlight.pipeline", "camlight._cache"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_run(name):
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE, verbose=False)
+    assert result.attempted > 0, f"{name} has no examples"
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples of {name} failed"
