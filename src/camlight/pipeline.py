@@ -185,7 +185,8 @@ class _EncodedReader:
             for dx in (0, 1):
                 src_x[by + dy, bx + dx] = np.clip(key_x + dx, 0, width - 1)
                 src_y[by + dy, bx + dx] = np.clip(key_y + dy, 0, height - 1)
-        self.src_x, self.src_y = src_x, src_y
+        # the gather's integer coordinates as OpenCV's fixed-point pairs: half the memory
+        self.gather_map, _ = cv2.convertMaps(src_x, src_y, cv2.CV_16SC2, nninterpolation=True)
         inverse = inverse.ravel()
         self.cols = (bx[inverse] + (x - ax)).astype(np.float32).reshape(cols.shape)
         self.rows = (by[inverse] + (y - ay)).astype(np.float32).reshape(rows.shape)
@@ -197,7 +198,7 @@ class _EncodedReader:
 
     def read(self, frame: EncodedFrame) -> np.ndarray:
         """(points..., 3) float32 linear RGB at the points, as remapping `frame.linear`."""
-        codes = cv2.remap(frame.codes, self.src_x, self.src_y, cv2.INTER_NEAREST)
+        codes = cv2.remap(frame.codes, self.gather_map, None, cv2.INTER_NEAREST)
         linear = frame.decode(codes)
         return cv2.remap(linear, self.cols, self.rows, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
