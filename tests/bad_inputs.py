@@ -372,6 +372,10 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("filter-unknown", ["--envmaps", "{C}/panoramas", "--filter", "magic"]),
         ("prior-corrupt", ["--envmaps", "{C}/panoramas", "--prior", "{C}/text.npz"]),
         ("fit-prior-txt", ["--envmaps", "{C}/panoramas", "--fit-prior", "{OUT}/x.txt"]),
+        ("fit-highlights-no-sweep", ["--envmaps", "{C}/panoramas", "--fit-highlights",
+                                     "{OUT}/h.json"]),
+        ("fit-highlights-txt", ["--envmaps", "{C}/panoramas", "--sweep", "--fit-highlights",
+                                "{OUT}/h.txt"]),
         ("json-is-folder", ["--envmaps", "{C}/panoramas", "--json", "{OUT}/sub"]),
     ],
     "bench": [

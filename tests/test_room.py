@@ -20,6 +20,7 @@ from camlight.evaluation import exact_lobe_maps, load_panorama
 from camlight.room.accumulate import RoomAccumulator, coverage_figures
 from camlight.room.capture import capture_room, codes_from_linear
 from camlight.room.fill import RoomMapFill
+from camlight.room.highlights import HighlightModel
 from camlight.room.registration import (RotationTracker, angle_between_rad, kabsch_rotation,
                                         ransac_rotation, rotation_exp)
 from camlight.room.roommap import RoomMap, room_paths
@@ -170,9 +171,16 @@ def test_a_lamp_clipped_at_home_is_recovered_from_a_darker_frame():
 # -- the room map: capture, files, bad input ---------------------------------------------------
 
 @pytest.fixture(scope="module")
-def lobby_room(lobby_sweep):
+def lobby_floors(lobby_sweep):
+    """The lobby's room with the lights that clipped in every frame kept at their floors."""
     _, sweep = lobby_sweep
-    return capture_room(list(sweep.codes), sweep.camera, rows=64)
+    return capture_room(list(sweep.codes), sweep.camera, rows=64, highlights=False)
+
+
+@pytest.fixture(scope="module")
+def lobby_room(lobby_floors):
+    """The same capture as `capture_room` makes it by default: clipped lights raised."""
+    return lobby_floors.raised(HighlightModel.shipped())
 
 
 def test_capture_records_frames_rotations_gains_and_coverage(lobby_room, lobby_sweep):
@@ -302,7 +310,8 @@ def test_a_room_from_another_camera_is_refused(lobby_room):
         _pipeline(lobby_room, Camera.from_degrees(640, 480, 78.0, 58.0))
 
 
-def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_sweep):
+def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_floors,
+                                                            lobby_sweep):
     """The lobby's true diffuse and glossy maps at the home view: the room fill against the
     single-frame prior, both through the same pipeline and exact filter."""
     from camlight.capture import simulate_webcam
@@ -321,12 +330,20 @@ def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_s
     single = pipe.estimate(projected, pipe.filter_projected(projected), fill=ext.fill())
     single = metrics(single.diffuse, single.glossy, true_d * frame.exposure,
                      true_g * frame.exposure)
-    # measured: diffuse 0.09 against 0.13, rel-RMSE 0.24 against 0.47, glossy 0.43 against
-    # 0.60, light 17 against 38 degrees (this small sweep loses the blank ceiling's frames)
+    # measured: diffuse 0.063 against 0.13, rel-RMSE 0.15 against 0.41, glossy 0.28 against
+    # 0.60, light 9 against 38 degrees (this small sweep loses the blank ceiling's frames)
     assert room["si_rmse_diffuse"] < 0.8 * single["si_rmse_diffuse"]
     assert room["si_rmse_glossy"] < 0.8 * single["si_rmse_glossy"]
     assert room["rel_rmse_diffuse"] < 0.6 * single["rel_rmse_diffuse"]
     assert room["light_angle_deg"] < 0.6 * single["light_angle_deg"]
+    # the ceiling's lamps clip in every frame: raised from their floors (gains 3-55 here) they
+    # give the lighting its shape and scale back (floors: glossy 0.45, rel-RMSE 0.22, 11 deg)
+    lights = lobby_room.info["clipped_lights"]
+    assert lights and all(r["gain"] >= 1 for r in lights) and max(r["gain"] for r in lights) > 3
+    est = _pipeline(lobby_floors, SMALL, n=32).process(frame.linear)
+    floors = metrics(est.diffuse, est.glossy, true_d * frame.exposure, true_g * frame.exposure)
+    assert room["si_rmse_glossy"] < 0.8 * floors["si_rmse_glossy"]
+    assert room["rel_rmse_diffuse"] < 0.8 * floors["rel_rmse_diffuse"]
 
 
 # -- the command line --------------------------------------------------------------------------

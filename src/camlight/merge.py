@@ -683,9 +683,14 @@ class RadianceAccumulator:
         self._seen = np.zeros(n, bool)
 
     def add(self, index: np.ndarray, codes: np.ndarray, gain: float | np.ndarray,
-            response: Response | None = None) -> None:
+            response: Response | None = None, floor: np.ndarray | None = None) -> None:
         """Add one frame's observations: `codes` (k, 3) uint8 at the flat sample indices
-        `index` (k,), each index at most once, taken at the gain `gain` (scalar or (3,))."""
+        `index` (k,), each index at most once, taken at the gain `gain` (scalar or (3,)).
+
+        `floor` (k, 3), optional: for clipped observations, the lower bound of the linear value
+        (before the gain) when it is tighter than the clipped code's own value, e.g. the area
+        mean of a reduced pixel only part of which clipped (camlight.room.accumulate); ignored
+        where the code did not clip."""
         response = response or _SRGB
         idx = np.asarray(index, np.intp).ravel()
         c = _as_codes(np.asarray(codes).reshape(-1, 3)[None])[0]
@@ -697,7 +702,8 @@ class RadianceAccumulator:
         self._num[idx] += w * lin
         self._den[idx] += w
         hot = c >= CLIP_CODE
-        self._bound[idx] = np.where(hot, np.maximum(self._bound[idx], lin), self._bound[idx])
+        bound = lin if floor is None else np.asarray(floor, np.float64).reshape(-1, 3) / k
+        self._bound[idx] = np.where(hot, np.maximum(self._bound[idx], bound), self._bound[idx])
         black = (w == 0) & ~hot
         better = black & (k > self._dark_gain[idx])
         self._dark[idx] = np.where(better, lin, self._dark[idx])
@@ -715,9 +721,15 @@ class RadianceAccumulator:
         return self._den.reshape(*self.shape, 3).astype(np.float32)
 
     @property
+    def clipped_channels(self) -> np.ndarray:
+        """(*shape, 3) bool: the channels that clipped every time they were seen (their value is
+        a floor)."""
+        return ((self._den <= 0) & (self._bound > 0)).reshape(*self.shape, 3)
+
+    @property
     def clipped(self) -> np.ndarray:
         """(*shape) bool: seen, and some channel clipped every time (its value is a floor)."""
-        return ((self._den <= 0) & (self._bound > 0)).any(axis=-1).reshape(self.shape)
+        return self.clipped_channels.any(axis=-1)
 
     def radiance_at(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(radiance (k, 3) float32, weight (k, 3) float32) at the flat sample indices `index`

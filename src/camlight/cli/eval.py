@@ -67,7 +67,12 @@ def add_parser(subparsers) -> None:
                         "the room against the single-frame prior (docs/room-capture.md)")
     p.add_argument("--sweep-seconds", type=finite_float, default=10.0, metavar="S",
                    help="length of the simulated sweep at 30 frames/s (default 10)")
-    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file"},
+    p.add_argument("--fit-highlights", default=None, metavar="FILE",
+                   help="with --sweep, instead of evaluating: fit the model that raises lights "
+                        "clipped in every frame of a sweep and write it (.json); "
+                        "camlight/data/highlight_model.json was made this way")
+    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file",
+                            "fit_highlights": "file"},
                    stdout_outputs=("json",), func=run)
 
 
@@ -153,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
     for f in files:  # every file readable before minutes of work, not after
         ev.load_panorama(f)
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
+    if args.fit_highlights and not args.sweep:
+        raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
     if args.sweep:
         from .eval_sweep import run_sweep
         return run_sweep(args, files, settings)

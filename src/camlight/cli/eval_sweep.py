@@ -48,6 +48,8 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
 
     if not args.sweep_seconds > 0:
         raise UsageError(f"--sweep-seconds: expected a duration > 0, got {args.sweep_seconds:g}")
+    if args.fit_highlights:
+        return _fit_highlights(args, files)
     prior = LightingPrior.load(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     result = evaluate_sweep(files, path=SweepPath(seconds=args.sweep_seconds),
@@ -66,4 +68,23 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     if args.json:
         write_json(args.json, {"summary": summary, "sweeps": result.sweeps, "rows": result.rows,
                                "panoramas": [f.name for f in files]})
+    return 0
+
+
+def _fit_highlights(args: argparse.Namespace, files: list[Path]) -> int:
+    from ..room.evaluation import sweep_highlight_samples
+    from ..room.highlights import fit_highlight_model
+    from ..room.sweep import SweepPath
+    from .eval import _Progress
+
+    out = Path(args.fit_highlights)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"--fit-highlights writes a .json file, got {out}")
+    samples = sweep_highlight_samples(files, path=SweepPath(seconds=args.sweep_seconds),
+                                      truth_rows=args.truth_rows, progress=_Progress("sweep"))
+    model = fit_highlight_model(samples)
+    model.save(out)
+    print(f"fitted on {len(samples)} clipped lights of {len(model.trained_on)} panoramas: "
+          f"gain = max(1, exp({model.intercept:.3f} {model.slope:+.3f} ln(solid angle, sr))); "
+          f"wrote {out}")
     return 0

@@ -2,7 +2,8 @@
 
 Every registered frame is reduced to about the map's resolution (an area average of its linear
 radiance, re-encoded to codes so that camlight.merge's trust weights and clipping rule apply;
-a reduced pixel that covers any clipped pixel counts as clipped), then pulled onto the map
+a reduced pixel that covers any clipped pixel counts as clipped, with the area mean of its
+clipped linear values as its floor: a true lower bound of its radiance), then pulled onto the map
 pixels it covers (nearest reduced pixel; the rotation of the frame picks them) and added to a
 `RadianceAccumulator` at the frame's gain. The gain (per channel: exposure and white balance)
 comes from the frame's overlap with what is already accumulated (`relative_gain`), so the map
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -27,7 +29,7 @@ from ..colour import SRGB_DECODE_LUT, linear_to_srgb
 from ..merge import CLIP_CODE, RadianceAccumulator, relative_gain, trust_weights
 from ..projections import get_projection
 
-__all__ = ["RoomAccumulator", "coverage_figures"]
+__all__ = ["ReducedFrame", "RoomAccumulator", "coverage_figures"]
 
 _DECODE = SRGB_DECODE_LUT.astype(np.float32)
 
@@ -44,6 +46,36 @@ def coverage_figures(seen: np.ndarray) -> dict[str, float]:
     cos = np.maximum(dirs[..., 2], 0.0) * omega
     return {"sphere": float((omega * s).sum() / omega.sum()),
             "view_diffuse": float((cos * s).sum() / cos.sum())}
+
+
+class ReducedFrame(NamedTuple):
+    """A frame reduced to about the map's resolution (`RoomAccumulator.reduce`).
+
+    codes : (h, w, 3) uint8 sRGB codes; 255 in every channel where any pixel under the reduced
+        pixel clipped.
+    hot : (m,) int32 flat indices of those clipped reduced pixels.
+    floor : (m, 3) float32 their area-mean linear value, clipped pixels counted at 1: a lower
+        bound of the radiance there (the code 255 alone would claim the whole reduced pixel
+        at least 1, more than a small lamp inside it proves).
+    """
+
+    codes: np.ndarray
+    hot: np.ndarray
+    floor: np.ndarray
+
+    @classmethod
+    def of_codes(cls, codes: np.ndarray) -> "ReducedFrame":
+        """Codes already at the reduced size: every clipped code's floor is its own value."""
+        codes = np.ascontiguousarray(codes, np.uint8)
+        hot = np.flatnonzero((codes >= CLIP_CODE).any(axis=-1)).astype(np.int32)
+        return cls(codes, hot, _DECODE[codes.reshape(-1, 3)[hot]])
+
+    def floors(self) -> np.ndarray:
+        """(h w, 3) float32 linear floor of every reduced pixel (the decoded code where nothing
+        clipped)."""
+        out = _DECODE[self.codes.reshape(-1, 3)]
+        out[self.hot] = self.floor
+        return out
 
 
 @dataclass(frozen=True)
@@ -86,13 +118,13 @@ class RoomAccumulator:
         cam = self.geometry.sample_camera
         return cam.width, cam.height
 
-    def reduce(self, codes: np.ndarray) -> np.ndarray:
-        """A full frame's codes (H, W, 3) uint8 -> the reduced frame's codes (h, w, 3) uint8:
-        the area average of the linear radiance, re-encoded; 255 where any pixel clipped."""
+    def reduce(self, codes: np.ndarray) -> ReducedFrame:
+        """A full frame's codes (H, W, 3) uint8 -> the reduced frame: the area average of the
+        linear radiance, re-encoded; 255 where any pixel clipped, with its floor."""
         w, h = self.sample_size
         codes = np.ascontiguousarray(codes)
         if codes.shape[:2] == (h, w):
-            return codes.copy()
+            return ReducedFrame.of_codes(codes.copy())
         lin = cv2.LUT(codes, _DECODE)
         small = cv2.resize(lin, (w, h), interpolation=cv2.INTER_AREA)
         below = cv2.inRange(codes, (0, 0, 0), (CLIP_CODE - 1,) * 3)  # 255 where none clipped
@@ -100,7 +132,8 @@ class RoomAccumulator:
         out = np.clip(np.round(linear_to_srgb(np.clip(small, 0.0, 1.0)) * 255.0), 0, 255
                       ).astype(np.uint8)
         out[hot] = 255
-        return out
+        flat = np.flatnonzero(hot).astype(np.int32)
+        return ReducedFrame(out, flat, small.reshape(-1, 3)[flat].astype(np.float32))
 
     def footprint(self, world_from_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat map indices, flat reduced-frame pixel indices) of the map pixels a frame at
@@ -114,17 +147,21 @@ class RoomAccumulator:
         cols = np.clip(np.round(cols[valid]), 0, g.sample_camera.width - 1).astype(np.intp)
         return near[valid], rows * g.sample_camera.width + cols
 
-    def add(self, reduced_codes: np.ndarray, world_from_camera: np.ndarray,
+    def add(self, reduced: ReducedFrame | np.ndarray, world_from_camera: np.ndarray,
             gain: np.ndarray | None = None) -> np.ndarray:
-        """Accumulate one reduced frame (see `reduce`); the gain is estimated from the overlap
-        unless given. Returns the gain used, (3,)."""
+        """Accumulate one reduced frame (see `reduce`; plain codes at the reduced size are
+        taken as they are); the gain is estimated from the overlap unless given. Returns the
+        gain used, (3,)."""
+        if not isinstance(reduced, ReducedFrame):
+            reduced = ReducedFrame.of_codes(reduced)
         index, pix = self.footprint(world_from_camera)
-        codes = reduced_codes.reshape(-1, 3)[pix]
+        codes = reduced.codes.reshape(-1, 3)[pix]
         if gain is None:
             gain = self._gain(index, codes)
         gain = np.asarray(gain, np.float64) * np.ones(3)
         if index.size:
-            self.merge.add(index, codes, gain)
+            floor = reduced.floors()[pix] if reduced.hot.size else None
+            self.merge.add(index, codes, gain, floor=floor)
         self.gains.append(gain)
         return gain
 

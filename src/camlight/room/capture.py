@@ -7,7 +7,8 @@ map's resolution, a few kB each) are kept. At the end the keyframe graph is opti
 more and the map is accumulated again from the kept frames at the refined rotations, so loop
 closures found late correct every frame. Directions never seen take the learned prior's fill
 F (camlight.extrapolation, ``prior`` mode, predicted from the home frame), blended by the
-coverage weight c: L = c X + (1 - c) F.
+coverage weight c: L = c X + (1 - c) F. Lights that clipped in every frame are raised from
+their floors by the learned highlight model (camlight.room.highlights).
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ from ..errors import InputError
 from ..extrapolation import PRIOR_FLOOR, LightingPrior
 from ..projections import get_projection
 from ..sh import sh_basis
-from .accumulate import RoomAccumulator
+from .accumulate import ReducedFrame, RoomAccumulator
+from .highlights import HighlightModel
 from .registration import RegistrationOptions, RotationTracker, rotation_log
 from .roommap import RoomMap
 
@@ -62,15 +64,19 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
                  options: RegistrationOptions | None = None,
                  prior: LightingPrior | None = None,
                  progress: Callable[[CaptureProgress, RoomAccumulator], None] | None = None,
-                 min_coverage: float = MIN_COVERAGE) -> RoomMap:
+                 min_coverage: float = MIN_COVERAGE,
+                 highlights: HighlightModel | bool = True) -> RoomMap:
     """Build the room map of a sweep: `frames` are 8-bit sRGB RGB codes (H, W, 3) uint8 of
     `camera`, the first at the home pose. Raises InputError when nothing registers or the
     sweep covers less than `min_coverage` of the sphere (saying how many frames registered and
-    what they covered)."""
+    what they covered).
+
+    `highlights`: the lights that clipped in every frame are raised from their floors by this
+    model (camlight.room.highlights; True: the shipped one; False: kept as floors)."""
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     tracker = RotationTracker(home, options)
     acc = RoomAccumulator(home, rows)
-    kept: list[tuple[int, np.ndarray]] = []
+    kept: list[tuple[int, ReducedFrame]] = []
     home_codes = None
     t0 = time.perf_counter()
     n = 0
@@ -139,7 +145,11 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         "seconds_processing": round(elapsed, 3),
         "fill": "prior", "per_frame": per_frame,
     }
-    return RoomMap(radiance.astype(np.float32), coverage, home, info)
+    room = RoomMap(radiance.astype(np.float32), coverage, home, info,
+                   clipped=merged.clipped_channels)
+    if highlights is False:
+        return room
+    return room.raised(HighlightModel.shipped() if highlights is True else highlights)
 
 
 def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],

@@ -33,11 +33,13 @@ from ..pipeline import Settings
 from .accumulate import RoomAccumulator
 from .capture import capture_room, prior_fill
 from .fill import RoomMapFill
+from .highlights import HighlightModel, HighlightSample, fit_highlight_model, highlight_samples
 from .registration import angle_between_rad
 from .roommap import RoomMap
 from .sweep import SweepPath, simulate_sweep
 
-__all__ = ["SWEEP_CONFIGS", "SweepEvalResult", "default_sweep_camera", "evaluate_sweep"]
+__all__ = ["HIGHLIGHT_LOO_MIN", "SWEEP_CONFIGS", "SweepEvalResult", "default_sweep_camera",
+           "evaluate_sweep", "sweep_highlight_samples"]
 
 SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
 
@@ -79,12 +81,32 @@ class SweepEvalResult:
         return out
 
 
+#: with at least this many panoramas the highlight model is refitted leaving each one out
+HIGHLIGHT_LOO_MIN = 5
+
+
+@dataclass
+class _Captured:
+    """Pass 1 of `evaluate_sweep` for one panorama: the rooms with their clipped floors."""
+
+    file: str | Path
+    name: str
+    room: RoomMap
+    true_room: RoomMap
+    capture_s: float
+    errors_deg: list
+
+
 def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
                    sweep_camera: Camera | None = None, settings: Settings | None = None,
                    truth_rows: int = TRUTH_ROWS, rows: int = 128, prior=None,
-                   keep_maps: bool = True,
+                   highlights: HighlightModel | None = None, keep_maps: bool = True,
                    progress: Callable[[int, int, str], None] | None = None) -> SweepEvalResult:
-    """Run the protocol of the module docstring on every panorama."""
+    """Run the protocol of the module docstring on every panorama.
+
+    `highlights`: the model that raises the lights clipped in every frame (camlight.room.
+    highlights). None: refitted on the other panoramas' sweeps, leaving each one out, when at
+    least HIGHLIGHT_LOO_MIN panoramas are evaluated; the shipped model otherwise."""
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     settings = settings or Settings()
@@ -94,7 +116,9 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     cfg = Config("prior")
     steps = len(panoramas) * 3
     step = 0
-    for file in panoramas:
+    captured: list[_Captured] = []
+    samples: list[HighlightSample] = []
+    for file in panoramas:  # pass 1: sweep and capture, floors kept
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} sweep")
@@ -107,22 +131,34 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         # min_coverage 0: a sweep that registers little still gives its room (mostly the
         # prior's fill), scored as it is, rather than ending the evaluation
         room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior,
-                            min_coverage=0.0)
+                            min_coverage=0.0, highlights=False)
         capture_s = time.perf_counter() - t0
         est = [f.get("rotation") for f in room.info["per_frame"]]
         errs = [math.degrees(angle_between_rad(np.asarray(r), t))
                 for r, t in zip(est, sweep.world_from_camera) if r is not None]
-        result.rotation_errors_deg[pano.name] = np.asarray(errs)
         true_room = _true_rotation_room(sweep, rows, prior)
+        truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
+        samples += highlight_samples(pano.name, truth, true_room.radiance, true_room.clipped)
+        captured.append(_Captured(file, pano.name, room, true_room, capture_s, errs))
         step += 1
+        del sweep
+    loo = highlights is None and len(panoramas) >= HIGHLIGHT_LOO_MIN
+    shipped = HighlightModel.shipped() if highlights is None else highlights
+    for cap in captured:  # pass 2: the clipped lights raised, the home view scored
+        pano = PanoramaTruth.load(cap.file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} score")
+        model = fit_highlight_model([s for s in samples if s.panorama != cap.name]) if loo \
+            else shipped
+        room, true_room = cap.room.raised(model), cap.true_room.raised(model)
+        errs = cap.errors_deg
+        result.rotation_errors_deg[pano.name] = np.asarray(errs)
         frame = simulate_webcam(pano.full, camera)
         k = frame.exposure
         true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
                                          settings.glossy_exponent)
         true_d, true_g = true_d * k, true_g * k
-        exts, loo = _extrapolations([cfg], file, prior, settings)
+        exts, prior_loo = _extrapolations([cfg], cap.file, prior, settings)
         # the public pipeline's steps, as convert and live run them: one projection and one
         # filter call, then each fill's estimate
         pipe = runner.pipeline(camera, exts[cfg])
@@ -139,7 +175,9 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             scales[label] = pre.scale(projected.seen.radiance)
             estimates[label] = (est.diffuse, est.glossy, pre.unmeasured)  # what the prior fills
         for label, (d, g, _) in estimates.items():
-            row = {"panorama": pano.name, "config": label, "prior_loo": loo}
+            row = {"panorama": pano.name, "config": label, "prior_loo": prior_loo}
+            if label != "prior":
+                row["highlight_loo"] = loo
             row.update(metrics(d, g, true_d, true_g))
             result.rows.append(row)
         info = room.info
@@ -153,8 +191,10 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
             "rotation_max_deg": float(np.max(errs)) if errs else None,
             "rotation_errors_deg": [round(e, 4) for e in errs],
-            "capture_fps": info["frames"] / max(capture_s, 1e-9),
+            "capture_fps": info["frames"] / max(cap.capture_s, 1e-9),
             "room_scale": scales["room"].tolist(),
+            "clipped_lights": info.get("clipped_lights", []),
+            "highlight_model": info.get("highlight_model"),
         })
         if keep_maps:
             result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}
@@ -166,6 +206,41 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     return result
 
 
+def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
+                            sweep_camera: Camera | None = None, rows: int = 128,
+                            truth_rows: int = TRUTH_ROWS,
+                            progress: Callable[[int, int, str], None] | None = None
+                            ) -> list[HighlightSample]:
+    """The clipped lights of every panorama's simulated sweep, accumulated at the true
+    rotations (registration left out of the fit), against the truth: what
+    `fit_highlight_model` fits (``camlight eval --sweep --fit-highlights``)."""
+    path = path or SweepPath()
+    sweep_camera = sweep_camera or default_sweep_camera()
+    out: list[HighlightSample] = []
+    for i, file in enumerate(panoramas):
+        pano = PanoramaTruth.load(file, truth_rows)
+        if progress:
+            progress(i, len(panoramas), pano.name)
+        sweep = simulate_sweep(pano.full, sweep_camera, path,
+                               rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+        acc = RoomAccumulator(sweep.camera, rows)
+        for codes, r in zip(sweep.codes, sweep.world_from_camera):
+            acc.add(acc.reduce(codes), r)
+        truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
+        out += highlight_samples(pano.name, truth, acc.merge.radiance,
+                                 acc.merge.clipped_channels)
+    if progress:
+        progress(len(panoramas), len(panoramas), "done")
+    return out
+
+
+def _latlong(env, rows: int) -> np.ndarray:
+    """The panorama as a rows x 2 rows lat-long map (H, W, 3) float32, the room map's grid."""
+    small = env if env.projection == "latlong" and env.shape[0] == rows else \
+        env.convert("latlong", rows)
+    return np.asarray(small.data, np.float32)
+
+
 def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
     """The sweep accumulated at its true rotations (gains still estimated from the overlap)."""
     acc = RoomAccumulator(sweep.camera, rows)
@@ -175,7 +250,7 @@ def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
     coverage = m.seen.astype(np.float32)
     fill = prior_fill(sweep.codes[0], sweep.camera, acc.shape, prior)
     radiance = coverage[..., None] * m.radiance + (1 - coverage[..., None]) * fill
-    return RoomMap(radiance, coverage, sweep.camera, {})
+    return RoomMap(radiance, coverage, sweep.camera, {}, clipped=m.clipped_channels)
 
 
 def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int = 128

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import cv2
@@ -42,6 +42,9 @@ class RoomMap:
     coverage: np.ndarray
     camera: Camera
     info: dict = field(default_factory=dict)
+    #: (H, 2H, 3) bool or None: the channels that clipped in every frame of the capture (their
+    #: radiance is a floor, raised by `raised`); kept in memory only, not written
+    clipped: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         rad = np.asarray(self.radiance, np.float32)
@@ -59,6 +62,19 @@ class RoomMap:
     @property
     def shape(self) -> tuple[int, int]:
         return self.radiance.shape[:2]
+
+    def raised(self, model) -> "RoomMap":
+        """The lights that clipped in every frame raised from their floors by `model` (a
+        camlight.room.highlights.HighlightModel); the same map when nothing clipped or the
+        clipped channels are not known (a map read from disk)."""
+        if self.clipped is None or not self.clipped.any():
+            return replace(self, info={**self.info, "clipped_lights": []})
+        radiance, lights = model.apply(self.radiance, self.clipped)
+        return replace(self, radiance=radiance,
+                       info={**self.info, "clipped_lights": lights,
+                             "highlight_model": {"intercept": round(model.intercept, 5),
+                                                 "slope": round(model.slope, 5),
+                                                 "group_deg": model.group_deg}})
 
     def save(self, path: str | os.PathLike) -> list[Path]:
         """Write ROOM.exr, ROOM.json and ROOM.coverage.png: each to a hidden temporary name

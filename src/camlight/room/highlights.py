@@ -1,0 +1,213 @@
+"""Lights clipped in every frame of a sweep: their floors raised to a learned estimate.
+
+A webcam's auto exposure meters the whole frame, so a lamp, the sun or a small bright window
+stays clipped in every frame of a sweep: the merge knows only a floor, the largest lower bound
+any frame gave (camlight.merge). On the project's 19 panoramas those floors hold 45-85% of the
+true energy of the scenes with such lights and show 7-40% of it, which is most of what is left
+of a room capture's error once the rotations are right (docs/room-capture.md).
+
+No frame says how much brighter a clipped light is, so camlight estimates it from what lights
+of that size are like. The clipped map pixels are grouped into lights (pixels closer than
+`group_deg` to each other are one light: a cluster of clipped leaves or a window's panes is one
+bright area, not many lamps), and each light's floor is multiplied by
+
+    g(omega) = max(1, exp(a + b ln omega))
+
+with omega the light's solid angle (steradians). On the panoramas the true energy over the
+floor energy falls with size: 20-160 for a light of a few map pixels (the sun, a bulb), 4-12
+for one of about 0.03 sr (a softbox), about 1 for a sky of 0.2 sr that barely clipped. `a` and
+`b` are a least-squares fit of ln(true / floor) over the lights of simulated sweeps of the
+panoramas (`fit_highlight_model`), weighted by the square root of each light's share of its
+scene's energy (the large lights are what the lighting shows); g is never below 1: the floor is
+a lower bound. The shipped fit is `camlight/data/highlight_model.json`; the sweep evaluation
+refits it leaving each panorama out.
+
+Only the channels that clipped every time are raised; the others were measured.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..errors import InputError
+from ..projections import get_projection
+
+__all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "clipped_lights",
+           "fit_highlight_model", "highlight_samples"]
+
+#: clipped map pixels closer than this (degrees) are one light
+GROUP_DEG = 28.0
+
+
+@dataclass(frozen=True)
+class ClippedLight:
+    """One group of clipped map pixels: mask (H, W) bool, solid angle (sr), and its unit
+    direction (the floor-energy-weighted mean, world frame)."""
+
+    mask: np.ndarray
+    solid_angle_sr: float
+    direction: np.ndarray
+
+
+def clipped_lights(clipped: np.ndarray, radiance: np.ndarray,
+                   group_deg: float = GROUP_DEG) -> list[ClippedLight]:
+    """The lights of a lat-long map: `clipped` (H, 2H) bool (a channel clipped every time),
+    `radiance` (H, 2H, 3) its floors; pixels within `group_deg` of each other are grouped."""
+    clipped = np.asarray(clipped, bool)
+    h, w = clipped.shape
+    if not clipped.any():
+        return []
+    ll = get_projection("latlong")
+    omega = ll.solid_angles(h, w)
+    dirs, _ = ll.pixel_directions(h, w)
+    radius = max(int(round(group_deg / (180.0 / h) / 2)), 0)
+    grown = clipped.astype(np.uint8)
+    if radius:
+        grown = cv2.dilate(grown, np.ones((2 * radius + 1, 2 * radius + 1), np.uint8))
+    # the lat-long's left and right edges are one meridian: label a copy padded with the
+    # other edge's columns, then join the two labels every edge pixel got (its own, and its
+    # copy's in the other side's padding)
+    pad = radius + 1
+    wrapped = np.concatenate([grown[:, -pad:], grown, grown[:, :pad]], axis=1)
+    _, lab = cv2.connectedComponents(wrapped, connectivity=8)
+    parent: dict[int, int] = {}
+
+    def root(i: int) -> int:
+        while parent.get(i, i) != i:
+            i = parent[i]
+        return i
+
+    for copy_col, own_col in ((pad - 1, pad + w - 1), (pad + w, pad)):
+        for a, b in zip(lab[:, copy_col], lab[:, own_col]):
+            if a and b:
+                ra, rb = root(int(a)), root(int(b))
+                if ra != rb:
+                    parent[max(ra, rb)] = min(ra, rb)
+    labels = lab[:, pad:pad + w]
+    if parent:
+        table = np.arange(int(lab.max()) + 1)
+        for i in range(table.size):
+            table[i] = root(i)
+        labels = table[labels]
+    lum = np.asarray(radiance, np.float64).mean(axis=-1)
+    out = []
+    for j in np.unique(labels[clipped]):
+        if j == 0:
+            continue
+        mask = clipped & (labels == j)
+        e = (lum * omega)[mask]
+        d = (dirs[mask] * e[:, None]).sum(axis=0)
+        n = float(np.linalg.norm(d))
+        out.append(ClippedLight(mask, float(omega[mask].sum()),
+                                d / n if n > 0 else dirs[mask][0]))
+    return out
+
+
+@dataclass(frozen=True)
+class HighlightModel:
+    """g(omega) = max(1, exp(intercept + slope ln omega)) (module docstring)."""
+
+    intercept: float
+    slope: float
+    group_deg: float = GROUP_DEG
+    trained_on: tuple[str, ...] = field(default_factory=tuple)
+
+    def gain(self, solid_angle_sr: float) -> float:
+        """The factor a light of this solid angle (sr) gets over its floor, >= 1."""
+        return max(1.0, math.exp(self.intercept + self.slope * math.log(max(solid_angle_sr,
+                                                                            1e-12))))
+
+    def apply(self, radiance: np.ndarray, clipped_channels: np.ndarray
+              ) -> tuple[np.ndarray, list[dict]]:
+        """Raise the clipped channels of a lat-long map. `radiance` (H, 2H, 3) float32 with
+        floors where `clipped_channels` (H, 2H, 3) is True. Returns the new map and one record
+        per light (direction, solid angle, gain; JSON-ready)."""
+        rad = np.array(radiance, np.float32, copy=True)
+        cc = np.asarray(clipped_channels, bool)
+        records = []
+        for light in clipped_lights(cc.any(axis=-1), rad, self.group_deg):
+            g = self.gain(light.solid_angle_sr)
+            sel = light.mask[..., None] & cc
+            rad[sel] *= np.float32(g)
+            records.append({"direction": np.round(light.direction, 5).tolist(),
+                            "solid_angle_sr": round(light.solid_angle_sr, 6),
+                            "gain": round(g, 4)})
+        return rad, records
+
+    def to_dict(self) -> dict:
+        return {"intercept": self.intercept, "slope": self.slope, "group_deg": self.group_deg,
+                "trained_on": list(self.trained_on)}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "HighlightModel":
+        try:
+            return cls(float(data["intercept"]), float(data["slope"]),
+                       float(data.get("group_deg", GROUP_DEG)),
+                       tuple(str(n) for n in data.get("trained_on", ())))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"a highlight model needs intercept and slope: {exc}") from None
+
+    @classmethod
+    def shipped(cls) -> "HighlightModel":
+        """The fit on the project's 19 panoramas (docs/room-capture.md)."""
+        path = resources.files("camlight") / "data" / "highlight_model.json"
+        return cls.from_dict(json.loads(path.read_text()))
+
+    def save(self, path: str | Path) -> None:
+        from ..io import write_json
+
+        write_json(path, self.to_dict())
+
+
+@dataclass(frozen=True)
+class HighlightSample:
+    """One clipped light of a simulated sweep, for the fit: where from, its solid angle (sr),
+    the energies (radiance x solid angle, mean of RGB) of its floor and of the truth, and the
+    truth's share of its scene's energy."""
+
+    panorama: str
+    solid_angle_sr: float
+    floor_energy: float
+    true_energy: float
+    energy_share: float
+
+
+def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
+                      clipped_channels: np.ndarray, group_deg: float = GROUP_DEG
+                      ) -> list[HighlightSample]:
+    """The lights of one sweep's merged map `floors` (H, 2H, 3) against the true panorama
+    `truth` (H, 2H, 3) in the same units and frame."""
+    h, w = floors.shape[:2]
+    if truth.shape != floors.shape:
+        raise InputError(f"truth {truth.shape} and map {floors.shape} differ")
+    omega = get_projection("latlong").solid_angles(h, w)
+    t = np.asarray(truth, np.float64).mean(axis=-1) * omega
+    f = np.asarray(floors, np.float64).mean(axis=-1) * omega
+    total = max(float(t.sum()), 1e-30)
+    out = []
+    for light in clipped_lights(np.asarray(clipped_channels).any(axis=-1), floors, group_deg):
+        fe, te = float(f[light.mask].sum()), float(t[light.mask].sum())
+        if fe > 0 and te > 0:
+            out.append(HighlightSample(panorama, light.solid_angle_sr, fe, te, te / total))
+    return out
+
+
+def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP_DEG
+                        ) -> HighlightModel:
+    """Weighted least squares of ln(true / floor) on (1, ln omega) (module docstring)."""
+    if len(samples) < 2:
+        raise InputError(f"fitting the highlight model needs at least 2 clipped lights, got "
+                         f"{len(samples)}")
+    x = np.array([[1.0, math.log(s.solid_angle_sr)] for s in samples])
+    y = np.array([math.log(s.true_energy / s.floor_energy) for s in samples])
+    wt = np.sqrt([s.energy_share for s in samples]) + 1e-3
+    coef, *_ = np.linalg.lstsq(x * wt[:, None], y * wt, rcond=None)
+    names = tuple(sorted({s.panorama for s in samples}))
+    return HighlightModel(float(coef[0]), float(coef[1]), group_deg, names)

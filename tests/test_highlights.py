@@ -1,0 +1,122 @@
+"""Lights clipped in every frame of a sweep (camlight.room.highlights, the floors of
+camlight.room.accumulate): honest floors, grouping, the gain model and its fit."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from camlight.camera import Camera
+from camlight.colour import linear_to_srgb
+from camlight.errors import InputError
+from camlight.projections import get_projection
+from camlight.room.accumulate import RoomAccumulator
+from camlight.room.highlights import (HighlightModel, HighlightSample, clipped_lights,
+                                      fit_highlight_model, highlight_samples)
+
+
+def _codes(linear: np.ndarray) -> np.ndarray:
+    return np.clip(np.round(linear_to_srgb(np.clip(linear, 0, 1)) * 255), 0, 255).astype(
+        np.uint8)
+
+
+def test_a_small_clipped_lamp_keeps_a_floor_that_is_a_lower_bound():
+    """One 8x8-pixel lamp at 50x the clip level inside a dim frame: the reduced pixel over it
+    clips, and its floor is the area mean of the clipped frame (lamp counted at 1): at most the
+    true mean there, where the code 255 alone would claim 1 for the whole reduced pixel."""
+    cam = Camera.from_degrees(320, 240, 62.0, 48.0)
+    acc = RoomAccumulator(cam, rows=128)
+    scene = np.full((240, 320, 3), 0.05, np.float32)
+    scene[116:124, 156:164] = 50.0
+    reduced = acc.reduce(_codes(scene))
+    assert reduced.hot.size >= 1
+    w, h = acc.sample_size
+    true_mean = cv2.resize(scene, (w, h), interpolation=cv2.INTER_AREA).reshape(-1, 3)
+    floors = reduced.floors()[reduced.hot]
+    assert np.all(floors < 0.9)  # below the 1.0 of a clipped code: only part of it clipped
+    assert np.all(floors > 0.05)  # above the dim surroundings: the lamp's clipped part counts
+    assert np.all(floors <= true_mean[reduced.hot])  # a lower bound (the lamp is 50)
+    acc.add(reduced, np.eye(3))
+    clipped = acc.merge.clipped_channels
+    assert clipped.any() and clipped.any(axis=-1).sum() == clipped.all(axis=-1).sum()
+    assert acc.merge.radiance[clipped].max() < 0.9
+
+
+def test_clipped_pixels_group_into_lights_across_the_seam_and_by_distance():
+    h, w = 64, 128
+    clipped = np.zeros((h, w), bool)
+    clipped[30:32, 0:2] = True          # one lamp straddling the lat-long's seam ...
+    clipped[30:32, w - 2:w] = True      # ... its other half
+    clipped[10, 60] = clipped[10, 63] = True   # two bulbs 8 degrees apart: one light
+    clipped[50, 100] = True             # far from both
+    rad = np.ones((h, w, 3), np.float32)
+    lights = clipped_lights(clipped, rad, group_deg=14.0)
+    assert len(lights) == 3
+    sizes = sorted(int(light.mask.sum()) for light in lights)
+    assert sizes == [1, 2, 8]
+    seam = next(light for light in lights if light.mask.sum() == 8)
+    # lat-long centre +z, right toward -x: the seam is the -z meridian
+    assert seam.direction[2] < -0.99
+    omega = get_projection("latlong").solid_angles(h, w)
+    assert seam.solid_angle_sr == pytest.approx(float(omega[seam.mask].sum()))
+    assert len(clipped_lights(clipped, rad, group_deg=1.0)) == 4
+
+
+def test_the_model_raises_only_channels_that_clipped_and_never_below_the_floor():
+    h, w = 32, 64
+    rad = np.full((h, w, 3), 0.5, np.float32)
+    cc = np.zeros((h, w, 3), bool)
+    cc[16, 20, 0] = True                 # a red lamp: red clipped, green and blue measured
+    cc[5:15, 40:60, :] = True            # a big clipped sky (about 0.3 sr)
+    model = HighlightModel(intercept=-1.0, slope=-0.8, group_deg=5.0)
+    out, lights = model.apply(rad, cc)
+    assert len(lights) == 2
+    small = min(lights, key=lambda r: r["solid_angle_sr"])
+    big = max(lights, key=lambda r: r["solid_angle_sr"])
+    assert small["gain"] == pytest.approx(math.exp(-1.0 - 0.8 * math.log(small["solid_angle_sr"])),
+                                          rel=1e-3)
+    assert big["gain"] == 1.0 and model.gain(10.0) == 1.0  # never below the floor
+    assert out[16, 20, 0] == pytest.approx(0.5 * small["gain"], rel=1e-5)
+    np.testing.assert_array_equal(out[16, 20, 1:], 0.5)
+    np.testing.assert_array_equal(out[~cc.any(axis=-1)], rad[~cc.any(axis=-1)])
+
+
+def test_the_fit_recovers_a_known_law_and_the_samples_measure_energy():
+    rng = np.random.default_rng(1)
+    omegas = np.exp(rng.uniform(-7, -1, 40))
+    samples = [HighlightSample(f"p{i % 5}", float(o), 1.0, float(np.exp(-0.7 - 0.9 * np.log(o))),
+                               0.1) for i, o in enumerate(omegas)]
+    model = fit_highlight_model(samples, group_deg=10.0)
+    assert model.intercept == pytest.approx(-0.7, abs=1e-6)
+    assert model.slope == pytest.approx(-0.9, abs=1e-6)
+    assert model.trained_on == ("p0", "p1", "p2", "p3", "p4")
+    with pytest.raises(InputError):
+        fit_highlight_model(samples[:1])
+    # a lamp 20x its floor, on the map grid
+    h, w = 32, 64
+    truth = np.full((h, w, 3), 0.1, np.float32)
+    floors = truth.copy()
+    truth[10, 10] = 20.0
+    floors[10, 10] = 1.0
+    cc = np.zeros((h, w, 3), bool)
+    cc[10, 10] = True
+    (s,) = highlight_samples("x", truth, floors, cc)
+    assert s.true_energy / s.floor_energy == pytest.approx(20.0)
+    omega = get_projection("latlong").solid_angles(h, w)
+    assert s.energy_share == pytest.approx(20 * omega[10, 10] / float(
+        (truth.mean(-1) * omega).sum()), rel=1e-5)
+
+
+def test_the_shipped_model_raises_a_bulb_more_than_a_window():
+    model = HighlightModel.shipped()
+    assert len(model.trained_on) == 19
+    bulb, softbox, sky = model.gain(0.002), model.gain(0.03), model.gain(0.5)
+    assert bulb > softbox > sky >= 1.0
+    assert 10 < bulb < 200
+    round_trip = HighlightModel.from_dict(model.to_dict())
+    assert round_trip == model
+    with pytest.raises(InputError, match="intercept"):
+        HighlightModel.from_dict({"slope": 1})
