@@ -153,6 +153,7 @@ class RegistrationOptions:
     threshold_px : RANSAC inlier threshold, in tracking pixels (converted to an angle).
     loop_axis_deg : older keyframes whose optical axis is within this of the new one's are
         tried for loop closure; loop_tries of them, nearest first (the home keyframe always).
+    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches.
     """
 
     track_width: int = 320
@@ -165,6 +166,7 @@ class RegistrationOptions:
     loop_tries: int = 3
     loop_gap: int = 4
     link_tries: int = 4
+    final_link_tries: int = 600
     segment_corners: int = 40
     orb_features: int = 400
     loop_min_inliers: int = 25
@@ -249,6 +251,7 @@ class RotationTracker:
         self._next_segment = 1
         self.loop_closures = 0
         self.links = 0
+        self._finished = False
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -390,17 +393,20 @@ class RotationTracker:
             first.setdefault(k.segment, j)
         return list(first.values())
 
-    def _link_segments(self, kf: _Keyframe) -> None:
+    def _link_segments(self, kf: _Keyframe, me: int | None = None,
+                       tries: int | None = None) -> bool:
         """Join a floating stretch to another (the home one first) when the new keyframe's ORB
         features match a keyframe of the other: the floating stretch is turned as a whole so
-        that the match holds, then both are one, and the graph optimization refines them."""
-        me = len(self.keyframes) - 1
+        that the match holds, then both are one, and the graph optimization refines them.
+        `me`: the keyframe's index (default the newest); `tries`: how many of the other
+        stretches' keyframes to try, nearest axis first (default options.link_tries)."""
+        me = len(self.keyframes) - 1 if me is None else me
         others = [(float(k.rotation[:, 2] @ kf.rotation[:, 2]), j)
-                  for j, k in enumerate(self.keyframes[:-1]) if k.segment != kf.segment]
+                  for j, k in enumerate(self.keyframes) if k.segment != kf.segment]
         if not others:
-            return
+            return False
         others.sort(reverse=True)
-        for _, j in others[:self.options.link_tries]:
+        for _, j in others[:self.options.link_tries if tries is None else tries]:
             other = self.keyframes[j]
             if other.segment == kf.segment:
                 continue
@@ -422,7 +428,44 @@ class RotationTracker:
             self.edges.append(_Edge(j, me, r, float(n), "link"))
             self.links += 1
             self._optimize()
+            return True
+        return False
+
+    def finish(self) -> None:
+        """Once, after the last frame: join what still floats. A sweep ends where it began
+        (the camera comes back to the display), so a last frame that floats becomes a keyframe;
+        then every floating keyframe's ORB features are tried against every keyframe of the
+        other stretches (not only those its guessed axis is near: a floating stretch's pose is
+        a guess until it is linked), newest first, until nothing more joins."""
+        if self._finished or not self.keyframes:
             return
+        self._finished = True
+        last = self.frames[-1] if self.frames else None
+        if last is not None and last.rotation is not None and last.floating and \
+                last.keyframe_from_frame is not None and \
+                angle_between_rad(last.keyframe_from_frame, np.eye(3)) > 1e-9 and \
+                self._prev_grey is not None:
+            kf = self._make_keyframe(last.index, self._prev_grey, last.rotation)
+            kf.segment = self.keyframes[last.keyframe].segment
+            self.edges.append(_Edge(last.keyframe, len(self.keyframes) - 1,
+                                    last.keyframe_from_frame, float(last.inliers)))
+            self.frames[-1] = replace(last, keyframe=len(self.keyframes) - 1,
+                                      keyframe_from_frame=np.eye(3))
+        budget = self.options.final_link_tries
+        joined = True
+        while joined and budget > 0:
+            joined = False
+            for me in range(len(self.keyframes) - 1, -1, -1):
+                kf = self.keyframes[me]
+                if kf.segment == 0:
+                    continue
+                tries = min(budget, len(self.keyframes))
+                budget -= tries
+                if self._link_segments(kf, me, tries):
+                    joined = True
+                    break
+                if budget <= 0:
+                    break
 
     def _optimize(self, iterations: int = 4) -> None:
         """Rotation averaging over the keyframe graph (module docstring, step 4)."""
@@ -672,7 +715,9 @@ class RotationTracker:
     # -- results ---------------------------------------------------------------------------
 
     def rotations(self) -> list[np.ndarray | None]:
-        """world_from_camera of every frame added, with the refined keyframes (None: skipped)."""
+        """world_from_camera of every frame added, with the refined keyframes (None: skipped,
+        or in a stretch never linked to the home pose); runs `finish` first."""
+        self.finish()
         self._optimize()
         out = []
         for f in self.frames:
