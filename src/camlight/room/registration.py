@@ -153,7 +153,8 @@ class RegistrationOptions:
     threshold_px : RANSAC inlier threshold, in tracking pixels (converted to an angle).
     loop_axis_deg : older keyframes whose optical axis is within this of the new one's are
         tried for loop closure; loop_tries of them, nearest first (the home keyframe always).
-    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches.
+    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches;
+        final_min_inliers: the least inliers of a match it takes when another confirms it.
     """
 
     track_width: int = 320
@@ -166,7 +167,8 @@ class RegistrationOptions:
     loop_tries: int = 3
     loop_gap: int = 4
     link_tries: int = 4
-    final_link_tries: int = 600
+    final_link_tries: int = 800
+    final_min_inliers: int = 15
     segment_corners: int = 40
     orb_features: int = 400
     loop_min_inliers: int = 25
@@ -308,20 +310,23 @@ class RotationTracker:
         return kf
 
     def _match(self, kf: _Keyframe, desc: np.ndarray | None, rays: np.ndarray,
-               predicted: np.ndarray | None) -> tuple[np.ndarray | None, int]:
-        """kf_from_frame from ORB matches (or None), and its inlier count. With `predicted`
-        (kf_from_frame expected from the current estimates), a result far from it is refused."""
+               predicted: np.ndarray | None, min_inliers: int | None = None
+               ) -> tuple[np.ndarray | None, int]:
+        """kf_from_frame from ORB matches (or None), and its inlier count (at least
+        `min_inliers`, default options.loop_min_inliers). With `predicted` (kf_from_frame
+        expected from the current estimates), a result far from it is refused."""
+        least = self.options.loop_min_inliers if min_inliers is None else min_inliers
         if desc is None or kf.descriptors is None or len(desc) < 8 or len(kf.descriptors) < 8:
             return None, 0
         pairs = self.matcher.knnMatch(desc, kf.descriptors, k=2)
         good = [m[0] for m in pairs if len(m) == 2 and m[0].distance < 0.8 * m[1].distance]
-        if len(good) < self.options.loop_min_inliers:
+        if len(good) < least:
             return None, 0
         a = rays[[m.queryIdx for m in good]]
         b = kf.orb_rays[[m.trainIdx for m in good]]
         r, inl = ransac_rotation(a, b, 2.0 * self.threshold_rad, self.rng, iterations=128)
         n = int(np.count_nonzero(inl))
-        if r is None or n < self.options.loop_min_inliers or n < 0.25 * len(good):
+        if r is None or n < least or n < 0.25 * len(good):
             return None, n
         if predicted is not None and angle_between_rad(r, predicted) > math.radians(15.0):
             return None, n
@@ -451,21 +456,71 @@ class RotationTracker:
                                     last.keyframe_from_frame, float(last.inliers)))
             self.frames[-1] = replace(last, keyframe=len(self.keyframes) - 1,
                                       keyframe_from_frame=np.eye(3))
-        budget = self.options.final_link_tries
-        joined = True
-        while joined and budget > 0:
-            joined = False
-            for me in range(len(self.keyframes) - 1, -1, -1):
-                kf = self.keyframes[me]
-                if kf.segment == 0:
-                    continue
-                tries = min(budget, len(self.keyframes))
-                budget -= tries
-                if self._link_segments(kf, me, tries):
-                    joined = True
-                    break
+        self._link_all()
+
+    def _link_all(self) -> None:
+        """`finish`'s search. ORB matching does not depend on the poses, so every pair of a
+        floating keyframe and a keyframe of another stretch is matched once (up to
+        options.final_link_tries pairs). A match joins two stretches when it is strong
+        (loop_min_inliers) or, down to final_min_inliers, when another pair of keyframes of the
+        same two stretches implies the same turn between them within 1 degree: two independent
+        matches do not agree by chance. Stronger links join first."""
+        o = self.options
+        kfs = self.keyframes
+        budget = o.final_link_tries
+        found = []  # (inliers, i, j, r: kf_j_from_kf_i)
+        for i in range(len(kfs) - 1, -1, -1):
+            if kfs[i].segment == 0:
+                continue
+            for j in range(len(kfs)):
+                if kfs[j].segment == kfs[i].segment or (kfs[j].segment != 0 and j > i):
+                    continue  # a floating-floating pair is tried once, from its newer end
                 if budget <= 0:
                     break
+                budget -= 1
+                r, n = self._match(kfs[j], kfs[i].descriptors, kfs[i].orb_rays, None,
+                                   min_inliers=o.final_min_inliers)
+                if r is not None:
+                    found.append((n, i, j, r))
+        if not found:
+            return
+
+        def turn(n_i_j_r) -> tuple[tuple[int, int], np.ndarray]:
+            """(segment pair, the turn of the first relative to the second) a match implies."""
+            _, i, j, r = n_i_j_r
+            a, b = kfs[i].segment, kfs[j].segment
+            d = kfs[j].rotation @ r @ kfs[i].rotation.T  # turns segment a onto segment b
+            return ((a, b), d) if a < b else ((b, a), d.T)
+
+        turns = [turn(f) for f in found]
+        accepted = []
+        for k, f in enumerate(found):
+            ok = f[0] >= o.loop_min_inliers
+            for m, g in enumerate(found):
+                if ok:
+                    break
+                if m != k and turns[m][0] == turns[k][0] and g[1] != f[1] and g[2] != f[2] and \
+                        angle_between_rad(turns[m][1], turns[k][1]) < math.radians(1.0):
+                    ok = True
+            if ok:
+                accepted.append(f)
+        for n, i, j, r in sorted(accepted, key=lambda f: -f[0]):
+            a, b = kfs[i].segment, kfs[j].segment
+            if a != b:  # join the larger-numbered stretch to the other (home is 0)
+                if a > b:
+                    delta, gone, keep = kfs[j].rotation @ r @ kfs[i].rotation.T, a, b
+                else:
+                    delta, gone, keep = kfs[i].rotation @ r.T @ kfs[j].rotation.T, b, a
+                for k in kfs:
+                    if k.segment == gone:
+                        k.rotation = delta @ k.rotation
+                        k.segment = keep
+                if self._segment == gone:
+                    self._segment = keep
+                    self._last_rotation = delta @ self._last_rotation
+                self.links += 1
+            self.edges.append(_Edge(j, i, r, float(n), "link"))
+        self._optimize()
 
     def _optimize(self, iterations: int = 4) -> None:
         """Rotation averaging over the keyframe graph (module docstring, step 4)."""
