@@ -363,6 +363,16 @@ def test_capture_command_from_an_image_sequence(lobby_sweep, tmp_path):
     info = json.loads(js.read_text())
     assert info["frames"] == 90 and info["frames_used"] >= 85
     assert "of the sphere" in r.stderr and r.stderr.strip().splitlines()[-1].count("wrote") == 1
+    # the lobby's lamps clip in every frame: raised by default, kept as floors on request
+    assert info["clipped_lights"] and "raised from their floors" in r.stderr
+    r = camlight("capture", "--source", shots / "*.png", "--fov", "62x48", "--clipped",
+                 "floor", "--quiet", "--out", tmp_path / "floor" / "ROOM.exr")
+    assert r.returncode == 0, r.stderr
+    assert "clipped_lights" not in json.loads((tmp_path / "floor" / "ROOM.json").read_text())
+    raised, floor = (RoomMap.load(tmp_path / d / "ROOM.exr").radiance for d in ("room", "floor"))
+    lamp = max(info["clipped_lights"], key=lambda r: r["gain"])
+    assert raised.max() > 2 * floor.max() and lamp["gain"] > 2
+    np.testing.assert_array_equal(raised.min(axis=-1) >= floor.min(axis=-1) - 1e-6, True)
 
 
 def test_capture_of_a_handheld_clip_with_translation_reports_and_writes_nothing(tmp_path):

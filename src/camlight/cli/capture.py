@@ -46,6 +46,9 @@ def add_parser(subparsers) -> None:
                    help="stop after N frames")
     p.add_argument("--rows", type=positive_int, default=128,
                    help="rows of the lat-long room map (default 128: 256x128, 1.4 deg a pixel)")
+    p.add_argument("--clipped", choices=("raise", "floor"), default="raise",
+                   help="lights clipped in every frame: raise them from their floors by the "
+                        "learned highlight model (default), or keep the floors (a lower bound)")
     p.add_argument("--preview", action="store_true",
                    help="show the frame and the room map filling in (needs camlight[gl])")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
@@ -127,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
                 err.flush()
 
         room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
-                            rows=args.rows, progress=progress)
+                            rows=args.rows, progress=progress,
+                            highlights=args.clipped == "raise")
     finally:
         if not args.quiet:
             err.write("\n")
@@ -136,6 +140,11 @@ def run(args: argparse.Namespace) -> int:
             preview.close()
     paths = room.save(out)
     info = room.info
+    lights = info.get("clipped_lights", [])
+    if lights:
+        say(f"{len(lights)} lights clipped in every frame, raised from their floors by "
+            f"{min(r['gain'] for r in lights):.3g}-{max(r['gain'] for r in lights):.3g}x "
+            "(--clipped floor keeps the floors)")
     say(f"{info['frames_used']} of {info['frames']} frames registered ({info['frames_skipped']} "
         f"skipped, {info['loop_closures']} loop closures) in {time.perf_counter() - started:.1f}"
         f" s; seen {100 * info['coverage_sphere']:.1f}% of the sphere, "
