@@ -69,7 +69,8 @@ def test_the_model_raises_only_channels_that_clipped_and_never_below_the_floor()
     h, w = 32, 64
     rad = np.full((h, w, 3), 0.5, np.float32)
     cc = np.zeros((h, w, 3), bool)
-    cc[16, 20, 0] = True                 # a red lamp: red clipped, green and blue measured
+    cc[16, 20:22, 0] = True              # a red lamp: red clipped, green and blue measured
+    cc[28, 5, :] = True                  # an isolated one-pixel glint: left at its floor
     cc[5:15, 40:60, :] = True            # a big clipped sky (about 0.3 sr)
     model = HighlightModel(intercept=-1.0, slope=-0.8, group_deg=5.0)
     out, lights = model.apply(rad, cc)
@@ -79,8 +80,9 @@ def test_the_model_raises_only_channels_that_clipped_and_never_below_the_floor()
     assert small["gain"] == pytest.approx(math.exp(-1.0 - 0.8 * math.log(small["solid_angle_sr"])),
                                           rel=1e-3)
     assert big["gain"] == 1.0 and model.gain(10.0) == 1.0  # never below the floor
-    assert out[16, 20, 0] == pytest.approx(0.5 * small["gain"], rel=1e-5)
-    np.testing.assert_array_equal(out[16, 20, 1:], 0.5)
+    np.testing.assert_allclose(out[16, 20:22, 0], 0.5 * small["gain"], rtol=1e-5)
+    np.testing.assert_array_equal(out[16, 20:22, 1:], 0.5)
+    np.testing.assert_array_equal(out[28, 5], 0.5)
     np.testing.assert_array_equal(out[~cc.any(axis=-1)], rad[~cc.any(axis=-1)])
 
 
@@ -99,14 +101,15 @@ def test_the_fit_recovers_a_known_law_and_the_samples_measure_energy():
     h, w = 32, 64
     truth = np.full((h, w, 3), 0.1, np.float32)
     floors = truth.copy()
-    truth[10, 10] = 20.0
-    floors[10, 10] = 1.0
+    truth[10, 10:12] = 20.0
+    floors[10, 10:12] = 1.0
     cc = np.zeros((h, w, 3), bool)
-    cc[10, 10] = True
+    cc[10, 10:12] = True
+    cc[25, 40] = True  # a one-pixel glint: not a light, not a sample
     (s,) = highlight_samples("x", truth, floors, cc)
     assert s.true_energy / s.floor_energy == pytest.approx(20.0)
     omega = get_projection("latlong").solid_angles(h, w)
-    assert s.energy_share == pytest.approx(20 * omega[10, 10] / float(
+    assert s.energy_share == pytest.approx(40 * omega[10, 10] / float(
         (truth.mean(-1) * omega).sum()), rel=1e-5)
 
 

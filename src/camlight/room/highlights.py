@@ -22,7 +22,8 @@ scene's energy (the large lights are what the lighting shows); g is never below 
 a lower bound. The shipped fit is `camlight/data/highlight_model.json`; the sweep evaluation
 refits it leaving each panorama out.
 
-Only the channels that clipped every time are raised; the others were measured.
+Only the channels that clipped every time are raised; the others were measured. A light of a
+single map pixel, with no other clipped pixel near, is a glint and keeps its floor.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ __all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "clipped_lights"
 
 #: clipped map pixels closer than this (degrees) are one light
 GROUP_DEG = 28.0
+#: a light of fewer map pixels is a glint, left at its floor: on the 19 panoramas' sweeps every
+#: isolated one-pixel clipped spot had a true energy at most its floor's
+MIN_PIXELS = 2
 
 
 @dataclass(frozen=True)
@@ -118,6 +122,7 @@ class HighlightModel:
     slope: float
     group_deg: float = GROUP_DEG
     trained_on: tuple[str, ...] = field(default_factory=tuple)
+    min_pixels: int = MIN_PIXELS
 
     def gain(self, solid_angle_sr: float) -> float:
         """The factor a light of this solid angle (sr) gets over its floor, >= 1."""
@@ -133,6 +138,8 @@ class HighlightModel:
         cc = np.asarray(clipped_channels, bool)
         records = []
         for light in clipped_lights(cc.any(axis=-1), rad, self.group_deg):
+            if int(light.mask.sum()) < self.min_pixels:
+                continue
             g = self.gain(light.solid_angle_sr)
             sel = light.mask[..., None] & cc
             rad[sel] *= np.float32(g)
@@ -143,14 +150,15 @@ class HighlightModel:
 
     def to_dict(self) -> dict:
         return {"intercept": self.intercept, "slope": self.slope, "group_deg": self.group_deg,
-                "trained_on": list(self.trained_on)}
+                "min_pixels": self.min_pixels, "trained_on": list(self.trained_on)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "HighlightModel":
         try:
             return cls(float(data["intercept"]), float(data["slope"]),
                        float(data.get("group_deg", GROUP_DEG)),
-                       tuple(str(n) for n in data.get("trained_on", ())))
+                       tuple(str(n) for n in data.get("trained_on", ())),
+                       int(data.get("min_pixels", MIN_PIXELS)))
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"a highlight model needs intercept and slope: {exc}") from None
 
@@ -180,8 +188,8 @@ class HighlightSample:
 
 
 def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
-                      clipped_channels: np.ndarray, group_deg: float = GROUP_DEG
-                      ) -> list[HighlightSample]:
+                      clipped_channels: np.ndarray, group_deg: float = GROUP_DEG,
+                      min_pixels: int = MIN_PIXELS) -> list[HighlightSample]:
     """The lights of one sweep's merged map `floors` (H, 2H, 3) against the true panorama
     `truth` (H, 2H, 3) in the same units and frame."""
     h, w = floors.shape[:2]
@@ -193,6 +201,8 @@ def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
     total = max(float(t.sum()), 1e-30)
     out = []
     for light in clipped_lights(np.asarray(clipped_channels).any(axis=-1), floors, group_deg):
+        if int(light.mask.sum()) < min_pixels:
+            continue
         fe, te = float(f[light.mask].sum()), float(t[light.mask].sum())
         if fe > 0 and te > 0:
             out.append(HighlightSample(panorama, light.solid_angle_sr, fe, te, te / total))

@@ -74,7 +74,8 @@ class RoomMap:
                        info={**self.info, "clipped_lights": lights,
                              "highlight_model": {"intercept": round(model.intercept, 5),
                                                  "slope": round(model.slope, 5),
-                                                 "group_deg": model.group_deg}})
+                                                 "group_deg": model.group_deg,
+                                                 "min_pixels": model.min_pixels}})
 
     def save(self, path: str | os.PathLike) -> list[Path]:
         """Write ROOM.exr, ROOM.json and ROOM.coverage.png: each to a hidden temporary name
