@@ -398,43 +398,48 @@ class RotationTracker:
             first.setdefault(k.segment, j)
         return list(first.values())
 
-    def _link_segments(self, kf: _Keyframe, me: int | None = None,
-                       tries: int | None = None) -> bool:
+    def _link_segments(self, kf: _Keyframe) -> bool:
         """Join a floating stretch to another (the home one first) when the new keyframe's ORB
         features match a keyframe of the other: the floating stretch is turned as a whole so
-        that the match holds, then both are one, and the graph optimization refines them.
-        `me`: the keyframe's index (default the newest); `tries`: how many of the other
-        stretches' keyframes to try, nearest axis first (default options.link_tries)."""
-        me = len(self.keyframes) - 1 if me is None else me
+        that the match holds, then both are one, and the graph optimization refines them."""
+        me = len(self.keyframes) - 1
         others = [(float(k.rotation[:, 2] @ kf.rotation[:, 2]), j)
                   for j, k in enumerate(self.keyframes) if k.segment != kf.segment]
         if not others:
             return False
         others.sort(reverse=True)
-        for _, j in others[:self.options.link_tries if tries is None else tries]:
+        for _, j in others[:self.options.link_tries]:
             other = self.keyframes[j]
             if other.segment == kf.segment:
                 continue
             r, n = self._match(other, kf.descriptors, kf.orb_rays, None)  # other_from_kf
             if r is None:
                 continue
-            a, b = sorted((other.segment, kf.segment))  # b joins a
-            if kf.segment == b:
-                delta = other.rotation @ r @ kf.rotation.T
-            else:
-                delta = kf.rotation @ r.T @ other.rotation.T
-            for k in self.keyframes:
-                if k.segment == b:
-                    k.rotation = delta @ k.rotation
-                    k.segment = a
-            if self._segment == b:
-                self._segment = a
-                self._last_rotation = delta @ self._last_rotation
+            self._join(me, j, r)
             self.edges.append(_Edge(j, me, r, float(n), "link"))
-            self.links += 1
             self._optimize()
             return True
         return False
+
+    def _join(self, i: int, j: int, r: np.ndarray) -> None:
+        """Make keyframes i and j's stretches one, given r = kf_j_from_kf_i: the
+        larger-numbered stretch is turned as a whole onto the other (home is 0)."""
+        kfs = self.keyframes
+        a, b = kfs[i].segment, kfs[j].segment
+        if a == b:
+            return
+        if a > b:
+            delta, gone, keep = kfs[j].rotation @ r @ kfs[i].rotation.T, a, b
+        else:
+            delta, gone, keep = kfs[i].rotation @ r.T @ kfs[j].rotation.T, b, a
+        for k in kfs:
+            if k.segment == gone:
+                k.rotation = delta @ k.rotation
+                k.segment = keep
+        if self._segment == gone:
+            self._segment = keep
+            self._last_rotation = delta @ self._last_rotation
+        self.links += 1
 
     def finish(self) -> None:
         """Once, after the last frame: join what still floats. A sweep ends where it began
@@ -505,20 +510,7 @@ class RotationTracker:
             if ok:
                 accepted.append(f)
         for n, i, j, r in sorted(accepted, key=lambda f: -f[0]):
-            a, b = kfs[i].segment, kfs[j].segment
-            if a != b:  # join the larger-numbered stretch to the other (home is 0)
-                if a > b:
-                    delta, gone, keep = kfs[j].rotation @ r @ kfs[i].rotation.T, a, b
-                else:
-                    delta, gone, keep = kfs[i].rotation @ r.T @ kfs[j].rotation.T, b, a
-                for k in kfs:
-                    if k.segment == gone:
-                        k.rotation = delta @ k.rotation
-                        k.segment = keep
-                if self._segment == gone:
-                    self._segment = keep
-                    self._last_rotation = delta @ self._last_rotation
-                self.links += 1
+            self._join(i, j, r)
             self.edges.append(_Edge(j, i, r, float(n), "link"))
         self._optimize()
 
