@@ -75,3 +75,52 @@ def test_border_pixel_is_radial_clamp():
     d = cam.pixel_to_direction(10, 20)
     rows, cols = cam.border_pixel(d[None])
     assert rows[0] == pytest.approx(10) and cols[0] == pytest.approx(20)
+
+
+def test_camera_models_are_registered_objects_with_project_and_unproject():
+    """Pinhole and equidistant are LensModels in CAMERA_MODELS; a new one plugs in by
+    registering (here the stereographic lens, r = 2 tan(theta / 2)) and round-trips."""
+    import math as _math
+
+    from camlight.camera import CAMERA_MODELS, LensModel, register_camera_model
+
+    assert set(CAMERA_MODELS) >= {"pinhole", "equidistant"}
+    for name, lens in CAMERA_MODELS.items():
+        assert lens.name == name
+        sx, sy = lens.scale(1.0), lens.scale(0.8)
+        p, q = np.meshgrid(np.linspace(-1, 1, 7), np.linspace(-1, 1, 5))
+        d = lens.unproject(p, q, sx, sy)
+        np.testing.assert_allclose(np.linalg.norm(d, axis=-1), 1.0, atol=1e-12)
+        p2, q2, front = lens.project(d[..., 0], d[..., 1], d[..., 2], sx, sy)
+        assert front.all()
+        np.testing.assert_allclose(p2, p, atol=1e-12)
+        np.testing.assert_allclose(q2, q, atol=1e-12)
+
+    class Stereographic(LensModel):
+        name = "stereographic-test"
+        max_aperture = 2 * _math.pi
+
+        def scale(self, fov_rad):
+            return 2 * _math.tan(fov_rad / 4)
+
+        def unproject(self, p, q, sx, sy):
+            a, b = p * sx, q * sy
+            r2 = a * a + b * b
+            return np.stack([4 * a, 4 * b, 4 - r2], axis=-1) / (4 + r2)[..., None]
+
+        def project(self, x, y, z, sx, sy):
+            k = 2 / (1 + z)
+            return x * k / sx, y * k / sy, z > -1 + 1e-12
+
+    register_camera_model(Stereographic())
+    try:
+        cam = Camera.from_degrees(64, 48, 150, 120, model="stereographic-test")
+        rows, cols = np.mgrid[0:48:7, 0:64:9]
+        r2, c2, ok = cam.direction_to_pixel(cam.pixel_to_direction(rows, cols))
+        assert ok.all()
+        np.testing.assert_allclose(r2, rows, atol=1e-9)
+        np.testing.assert_allclose(c2, cols, atol=1e-9)
+    finally:
+        del CAMERA_MODELS["stereographic-test"]
+    with pytest.raises(UsageError, match="pinhole, equidistant"):
+        Camera.from_degrees(64, 48, 60, 45, model="fisheye-unknown")

@@ -26,10 +26,136 @@ import numpy as np
 from ._checks import as_directions, choose
 from .errors import UsageError
 
-__all__ = ["CAMERA_MODELS", "Camera", "CameraModel", "apertures_from_diagonal", "parse_fov"]
+__all__ = ["CAMERA_MODELS", "Camera", "CameraModel", "EquidistantModel", "LensModel",
+           "PinholeModel", "apertures_from_diagonal", "parse_fov", "register_camera_model"]
 
 CameraModel = Literal["pinhole", "equidistant"]
-CAMERA_MODELS = ("pinhole", "equidistant")
+
+
+class LensModel:
+    """A camera model: how normalized image coordinates (p, q) in [-1, 1] (p to the image
+    right, q up) map to directions in the camera frame (x the image right, y up, z the optical
+    axis) and back, for full apertures (gx, gy) in radians. Register one with
+    :func:`register_camera_model`; `Camera.model` names it.
+
+    A model gives `scale(fov)`, the half extent of the image in its own plane (tan(fov / 2)
+    for a pinhole, fov / 2 for an equidistant lens); `unproject(p, q, sx, sy)` and
+    `project(x, y, z, sx, sy) -> (p, q, in_front)` with sx, sy the scales of both apertures.
+    """
+
+    name: str = ""
+    #: the largest full aperture the model can represent, radians (exclusive for a pinhole)
+    max_aperture: float = math.pi
+    #: whether an aperture may equal `max_aperture`
+    max_inclusive: bool = False
+
+    def scale(self, fov_rad: float) -> float:
+        raise NotImplementedError
+
+    def unproject(self, p: np.ndarray, q: np.ndarray, sx: float, sy: float) -> np.ndarray:
+        """(..., 3) unit camera-frame directions, x toward the image right."""
+        raise NotImplementedError
+
+    def project(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, sx: float, sy: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, q, in_front) of unit camera-frame directions, x toward the image right."""
+        raise NotImplementedError
+
+    def pixel_solid_angle(self, p: np.ndarray, q: np.ndarray, gx: float, gy: float,
+                          nx: int, ny: int) -> np.ndarray:
+        """Solid angle (steradians) of the cells of an nx x ny grid over the frame at their
+        centres (p, q)."""
+        raise NotImplementedError
+
+    def apertures_from_diagonal(self, diagonal_rad: float, width: int, height: int
+                                ) -> tuple[float, float]:
+        raise NotImplementedError
+
+
+#: camera models by name (`Camera.model`); camlight's are below
+CAMERA_MODELS: dict[str, LensModel] = {}
+
+
+def register_camera_model(model: LensModel) -> LensModel:
+    """Register a `LensModel` instance under its `name`."""
+    if not model.name:
+        raise ValueError(f"{type(model).__name__} has no name")
+    CAMERA_MODELS[model.name] = model
+    return model
+
+
+class PinholeModel(LensModel):
+    """Rectilinear: (a, b) = (p tan(gx / 2), q tan(gy / 2)), w = normalize(a, b, 1); apertures
+    below 180 degrees."""
+
+    name = "pinhole"
+    max_aperture = math.pi
+
+    def scale(self, fov_rad):
+        return math.tan(fov_rad / 2)
+
+    def unproject(self, p, q, sx, sy):
+        a = p * sx
+        b = q * sy
+        dirs = np.stack([a, b, np.ones_like(a)], axis=-1)
+        dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+        return dirs
+
+    def project(self, x, y, z, sx, sy):
+        in_front = z > 1e-12
+        zs = np.where(in_front, z, 1.0)
+        return x / zs / sx, y / zs / sy, in_front
+
+    def pixel_solid_angle(self, p, q, gx, gy, nx, ny):
+        tx, ty = math.tan(gx / 2), math.tan(gy / 2)
+        a, b = p * tx, q * ty
+        return (2 * tx / nx) * (2 * ty / ny) / (1 + a * a + b * b) ** 1.5
+
+    def apertures_from_diagonal(self, diagonal_rad, width, height):
+        half_diag = math.hypot(width, height) / 2
+        t = math.tan(diagonal_rad / 2) / half_diag
+        return 2 * math.atan(t * width / 2), 2 * math.atan(t * height / 2)
+
+
+class EquidistantModel(LensModel):
+    """The angle from the optical axis proportional to the distance from the image centre
+    (the paper's widening, section 6.4): (alpha, beta) = (p gx / 2, q gy / 2),
+    theta = |(alpha, beta)|; apertures up to 360 degrees."""
+
+    name = "equidistant"
+    max_aperture = 2 * math.pi
+    max_inclusive = True
+
+    def scale(self, fov_rad):
+        return fov_rad / 2
+
+    def unproject(self, p, q, sx, sy):
+        alpha = p * sx
+        beta = q * sy
+        theta = np.hypot(alpha, beta)
+        phi = np.arctan2(beta, alpha)
+        s = np.sin(theta)
+        return np.stack([s * np.cos(phi), s * np.sin(phi), np.cos(theta)], axis=-1)
+
+    def project(self, x, y, z, sx, sy):
+        theta = np.arccos(np.clip(z, -1.0, 1.0))
+        rho = np.hypot(x, y)
+        safe = rho > 1e-300
+        inv = np.where(safe, theta / np.where(safe, rho, 1.0), 0.0)
+        return x * inv / sx, y * inv / sy, np.ones(np.shape(z), dtype=bool)
+
+    def pixel_solid_angle(self, p, q, gx, gy, nx, ny):
+        alpha, beta = p * gx / 2, q * gy / 2
+        theta = np.hypot(alpha, beta)
+        return (gx / nx) * (gy / ny) * np.sinc(theta / math.pi)  # sin(theta) / theta
+
+    def apertures_from_diagonal(self, diagonal_rad, width, height):
+        half_diag = math.hypot(width, height) / 2
+        return diagonal_rad * width / (2 * half_diag), diagonal_rad * height / (2 * half_diag)
+
+
+register_camera_model(PinholeModel())
+register_camera_model(EquidistantModel())
 
 
 def _rot_x(a: float) -> np.ndarray:
@@ -82,19 +208,14 @@ def apertures_from_diagonal(diagonal_rad: float, width: int, height: int,
     >>> [round(math.degrees(a), 1) for a in apertures_from_diagonal(math.radians(78), 16, 9)]
     [70.4, 43.3]
     """
-    choose(model, CAMERA_MODELS, "camera model")
-    if not (math.isfinite(diagonal_rad) and 0 < diagonal_rad < (math.pi if model == "pinhole"
-                                                                 else 2 * math.pi)):
-        limit = 180 if model == "pinhole" else 360
+    lens = CAMERA_MODELS[choose(model, CAMERA_MODELS, "camera model")]
+    if not (math.isfinite(diagonal_rad) and 0 < diagonal_rad < lens.max_aperture):
+        limit = round(math.degrees(lens.max_aperture))
         raise UsageError(f"--fov-diagonal: expected degrees in (0, {limit}) for a {model} "
                          f"camera, got {math.degrees(diagonal_rad):g}")
     if width < 1 or height < 1:
         raise UsageError(f"expected a frame size >= 1x1, got {width}x{height}")
-    half_diag = math.hypot(width, height) / 2
-    if model == "pinhole":
-        t = math.tan(diagonal_rad / 2) / half_diag
-        return 2 * math.atan(t * width / 2), 2 * math.atan(t * height / 2)
-    return diagonal_rad * width / (2 * half_diag), diagonal_rad * height / (2 * half_diag)
+    return lens.apertures_from_diagonal(diagonal_rad, width, height)
 
 
 @dataclass(frozen=True)
@@ -105,7 +226,7 @@ class Camera:
     ----------
     width, height : frame size in pixels.
     fov_x_rad, fov_y_rad : full apertures before widening, radians.
-    model : "pinhole" or "equidistant".
+    model : a registered camera model's name (`CAMERA_MODELS`): "pinhole" or "equidistant".
     mirrored : True for a selfie feed (column grows toward +x).
     widen : factor applied to both apertures (paper section 6.4).
     yaw_rad, pitch_rad, roll_rad : orientation of the camera in the world.
@@ -132,14 +253,17 @@ class Camera:
             angle = getattr(self, name)
             if not (isinstance(angle, (int, float, np.number)) and math.isfinite(angle)):
                 raise UsageError(f"{name.split('_')[0]}: expected a finite angle, got {angle!r}")
-        limit = math.pi if self.model == "pinhole" else 2 * math.pi
+        lens = self.lens
+        limit = lens.max_aperture
+        bound = (f"at most {math.degrees(limit):.0f}" if lens.max_inclusive
+                 else f"less than {math.degrees(limit):.0f}")
         for name, fov in (("horizontal", self.fov_x_rad), ("vertical", self.fov_y_rad)):
             eff = fov * self.widen
-            if not (math.isfinite(fov) and 0 < eff < limit + (1e-12 if self.model != "pinhole" else 0)):
+            if not (math.isfinite(fov) and 0 < eff < limit + (1e-12 if lens.max_inclusive
+                                                             else 0)):
                 raise UsageError(
                     f"{name} field of view {math.degrees(eff):.4g} deg is impossible for a "
-                    f"{self.model} camera: expected more than 0 and "
-                    f"{'less than 180' if self.model == 'pinhole' else 'at most 360'} deg"
+                    f"{self.model} camera: expected more than 0 and {bound} deg"
                 )
 
     @classmethod
@@ -158,6 +282,17 @@ class Camera:
     @property
     def fov_y_eff(self) -> float:
         return self.fov_y_rad * self.widen
+
+    @property
+    def lens(self) -> LensModel:
+        """The registered camera model `model` names (`CAMERA_MODELS`)."""
+        return CAMERA_MODELS[self.model]
+
+    @property
+    def image_scales(self) -> tuple[float, float]:
+        """(sx, sy): the lens model's half extents of the image for both apertures."""
+        lens = self.lens
+        return lens.scale(self.fov_x_eff), lens.scale(self.fov_y_eff)
 
     @property
     def world_from_camera(self) -> np.ndarray:
@@ -187,18 +322,7 @@ class Camera:
     def pixel_to_direction(self, rows, cols) -> np.ndarray:
         """World directions (..., 3) of pixels at (row, col); fractional pixels allowed."""
         p, q = self._normalized(cols, rows)
-        if self.model == "pinhole":
-            a = p * math.tan(self.fov_x_eff / 2)
-            b = q * math.tan(self.fov_y_eff / 2)
-            dirs = np.stack([a, b, np.ones_like(a)], axis=-1)
-            dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
-        else:
-            alpha = p * self.fov_x_eff / 2
-            beta = q * self.fov_y_eff / 2
-            theta = np.hypot(alpha, beta)
-            phi = np.arctan2(beta, alpha)
-            s = np.sin(theta)
-            dirs = np.stack([s * np.cos(phi), s * np.sin(phi), np.cos(theta)], axis=-1)
+        dirs = self.lens.unproject(p, q, *self.image_scales)
         if not self.mirrored:
             dirs[..., 0] = -dirs[..., 0]
         return dirs @ self.world_from_camera.T
@@ -214,19 +338,7 @@ class Camera:
         dirs = as_directions(dirs_world, "dirs_world") @ self.world_from_camera
         x = dirs[..., 0] if self.mirrored else -dirs[..., 0]
         y, z = dirs[..., 1], dirs[..., 2]
-        if self.model == "pinhole":
-            in_front = z > 1e-12
-            zs = np.where(in_front, z, 1.0)
-            p = x / zs / math.tan(self.fov_x_eff / 2)
-            q = y / zs / math.tan(self.fov_y_eff / 2)
-        else:
-            theta = np.arccos(np.clip(z, -1.0, 1.0))
-            rho = np.hypot(x, y)
-            safe = rho > 1e-300
-            inv = np.where(safe, theta / np.where(safe, rho, 1.0), 0.0)
-            p = x * inv / (self.fov_x_eff / 2)
-            q = y * inv / (self.fov_y_eff / 2)
-            in_front = np.ones(np.shape(z), dtype=bool)
+        p, q, in_front = self.lens.project(x, y, z, *self.image_scales)
         cols = (p + 1.0) * self.width / 2 - 0.5
         rows = (1.0 - q) * self.height / 2 - 0.5
         valid = in_front & (np.abs(p) <= 1.0) & (np.abs(q) <= 1.0)
@@ -243,10 +355,7 @@ class Camera:
         y = dirs[..., 1]
         # Azimuth in normalized image space: scale by the aperture so that radial lines in the
         # image stay radial; directions behind the camera keep their azimuth (no division by z).
-        if self.model == "pinhole":
-            sx, sy = math.tan(self.fov_x_eff / 2), math.tan(self.fov_y_eff / 2)
-        else:
-            sx, sy = self.fov_x_eff / 2, self.fov_y_eff / 2
+        sx, sy = self.image_scales
         px, py = x / sx, y / sy
         scale = np.maximum(np.abs(px), np.abs(py))
         scale = np.where(scale > 0, scale, 1.0)

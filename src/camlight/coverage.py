@@ -64,14 +64,7 @@ def _frame_quadrature(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
     q = (np.arange(ny) + 0.5) / ny * 2 - 1
     pp, qq = np.meshgrid(p, q)
     gx, gy = camera.fov_x_eff, camera.fov_y_eff
-    if camera.model == "pinhole":
-        tx, ty = math.tan(gx / 2), math.tan(gy / 2)
-        a, b = pp * tx, qq * ty
-        omega = (2 * tx / nx) * (2 * ty / ny) / (1 + a * a + b * b) ** 1.5
-    else:
-        alpha, beta = pp * gx / 2, qq * gy / 2
-        theta = np.hypot(alpha, beta)
-        omega = (gx / nx) * (gy / ny) * np.sinc(theta / math.pi)  # sin(theta) / theta
+    omega = camera.lens.pixel_solid_angle(pp, qq, gx, gy, nx, ny)
     # pixel coordinates of the same points (centres at integers, edges at -1/2 and W - 1/2)
     cols = (pp + 1) / 2 * camera.width - 0.5
     rows = (1 - qq) / 2 * camera.height - 0.5

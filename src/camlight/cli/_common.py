@@ -141,10 +141,7 @@ def fov_notes(camera: Camera, fov_given: bool, where: str = "") -> list[str]:
         notes.append(f"no --fov given{where}: assuming {fov} deg, a common webcam's; see "
                      "docs/live.md for yours")
     aspect = camera.width / camera.height
-    if camera.model == "pinhole":
-        fov_aspect = math.tan(fx / 2) / math.tan(fy / 2)
-    else:
-        fov_aspect = fx / fy
+    fov_aspect = camera.lens.scale(fx) / camera.lens.scale(fy)
     if abs(aspect - 2.0) < 0.02 and camera.width >= 256:
         notes.append(f"the frame is {camera.width}x{camera.height}, 2:1 like a lat-long "
                      "panorama; convert takes a webcam frame (for a panorama: camlight "
