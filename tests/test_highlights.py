@@ -63,6 +63,12 @@ def test_clipped_pixels_group_into_lights_across_the_seam_and_by_distance():
     omega = get_projection("latlong").solid_angles(h, w)
     assert seam.solid_angle_sr == pytest.approx(float(omega[seam.mask].sum()))
     assert len(clipped_lights(clipped, rad, group_deg=1.0)) == 4
+    # 4 pixels (11 degrees) apart across the seam, on one edge and three pixels in from the
+    # other: one light at 14 degrees (each grows 2 pixels, across the seam too), two at 5
+    two = np.zeros((h, w), bool)
+    two[20, 0] = two[20, w - 4] = True
+    assert len(clipped_lights(two, rad, group_deg=14.0)) == 1
+    assert len(clipped_lights(two, rad, group_deg=5.0)) == 2
 
 
 def test_the_model_raises_only_channels_that_clipped_and_never_below_the_floor():

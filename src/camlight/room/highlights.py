@@ -72,14 +72,14 @@ def clipped_lights(clipped: np.ndarray, radiance: np.ndarray,
     omega = ll.solid_angles(h, w)
     dirs, _ = ll.pixel_directions(h, w)
     radius = max(int(round(group_deg / (180.0 / h) / 2)), 0)
-    grown = clipped.astype(np.uint8)
-    if radius:
-        grown = cv2.dilate(grown, np.ones((2 * radius + 1, 2 * radius + 1), np.uint8))
-    # the lat-long's left and right edges are one meridian: label a copy padded with the
-    # other edge's columns, then join the two labels every edge pixel got (its own, and its
+    # the lat-long's left and right edges are one meridian: grow and label a copy padded with
+    # the other edge's columns, then join the two labels every edge pixel got (its own, and its
     # copy's in the other side's padding)
     pad = radius + 1
-    wrapped = np.concatenate([grown[:, -pad:], grown, grown[:, :pad]], axis=1)
+    m = clipped.astype(np.uint8)
+    wrapped = np.concatenate([m[:, -pad:], m, m[:, :pad]], axis=1)
+    if radius:
+        wrapped = cv2.dilate(wrapped, np.ones((2 * radius + 1, 2 * radius + 1), np.uint8))
     _, lab = cv2.connectedComponents(wrapped, connectivity=8)
     parent: dict[int, int] = {}
 
