@@ -19,27 +19,31 @@ def free_port() -> int:
 
 @contextlib.contextmanager
 def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
-                   allowed_origins=(), engine: str = "three", fps: float = 30.0):
-    """Start the server around a live pipeline; yields (base URL, hub)."""
+                   allowed_origins=(), engine: str = "three", fps: float = 30.0, room=None,
+                   added_maps=(), smooth: float = 0.1, sim_turn_deg_s: float = 10.0):
+    """Start the server around a live pipeline; yields (base URL, hub). `room`: a RoomMap the
+    pipeline starts with (the studio can switch it off); `added_maps`: EnvMaps added to every
+    estimate (`serve --add-map`)."""
     pytest.importorskip("starlette")
     uvicorn = pytest.importorskip("uvicorn")
     from camlight import engines
     from camlight.cli.serve import _decorator
-    from camlight.pipeline import Pipeline, Settings
+    from camlight.pipeline import Pipeline
     from camlight.serve.app import create_app
     from camlight.serve.hub import BrowserSource, Hub
     from camlight.sources import SourceOptions, open_source
 
-    options = SourceOptions(width=160, height=120, fps=fps, fov_deg=(62.0, 48.0))
+    options = SourceOptions(width=160, height=120, fps=fps, fov_deg=(62.0, 48.0),
+                            sim_turn_deg_s=sim_turn_deg_s)
     browser = None
     if source == "browser":
         browser = src = BrowserSource(160, 120)
     else:
         src = open_source(source, options)
-    pipeline = Pipeline(options.camera(src.width, src.height),
-                        Settings(angular_size=128, output_size=32))
+    pipeline = Pipeline(options.camera(src.width, src.height), server_settings(room))
     preset = engines.get_engine(engine)
-    hub = Hub(src, pipeline, 0.1, decorate=_decorator(preset))
+    hub = Hub(src, pipeline, smooth, decorate=_decorator(preset), room=room,
+              added_maps=tuple(added_maps))
     app = create_app(hub, token=token, allowed_origins=tuple(allowed_origins),
                      snapshot_dir=snapshot_dir, engine=preset, browser_source=browser)
     from camlight.serve.app import listening_socket
@@ -61,6 +65,13 @@ def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
     finally:
         server.should_exit = True
         thread.join(timeout=10)
+
+
+def server_settings(room=None):
+    """The small pipeline settings of the test servers (a library reference uses the same)."""
+    from camlight.pipeline import Settings
+
+    return Settings(angular_size=128, output_size=32, room=room)
 
 
 def wait_for_frames(hub, n: int = 1, timeout: float = 30.0) -> None:

@@ -57,7 +57,20 @@ def add_parser(subparsers) -> None:
                    metavar="DIR", help="folder POST /snapshot writes estimate folders into "
                                        "(default: off)")
     p.add_argument("--loop", action="store_true", help="loop a video file")
+    p.add_argument("--room", metavar="ROOM.exr", default=None,
+                   help="a room made by 'camlight capture': the camera's window plus the room "
+                        "map light the scene (instead of --extrapolation); the studio switches "
+                        "it on and off")
+    p.add_argument("--add-map", action="append", default=[], metavar="MAP",
+                   help="an environment map (.exr/.hdr, any projection) added to the live "
+                        "lighting, e.g. a key light, as in camlight live; repeatable; the "
+                        "studio scales it")
+    p.add_argument("--add-weights", metavar="W,W,...",
+                   help="one weight per --add-map (default 1)")
+    p.add_argument("--add-yaws", metavar="DEG,DEG,...",
+                   help="turn each --add-map about +y first (default 0)")
     add_pipeline_arguments(p)
+    p.set_defaults(inputs=("source", "room", "add_map"))
     p.set_defaults(outputs={"snapshots": "folder"}, func=run)
 
 
@@ -94,7 +107,8 @@ def run(args) -> int:
     width, height = parse_resolution(args.resolution)
     options = SourceOptions(width=width, height=height, fps=args.fps,
                             fov_deg=parse_fov(args.fov), mirrored=args.mirrored)
-    settings = settings_from_args(args)
+    settings = settings_from_args(args)  # loads --room (one line and exit 1 if unusable)
+    added = _added_maps(args)
     engine = engines.get_engine(args.engine)
     browser = None
     if args.source == "browser":
@@ -102,8 +116,13 @@ def run(args) -> int:
     else:
         source = open_source(args.source, options, loop=args.loop)
     camera = options.camera(source.width, source.height)
-    pipeline = Pipeline(camera, settings)
-    hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine))
+    try:
+        pipeline = Pipeline(camera, settings)  # a room of another camera is refused here
+    except BaseException:
+        source.close()
+        raise
+    hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine), room=settings.room,
+              added_maps=added[0], added_weights=added[1], added_yaws_rad=added[2])
     app = create_app(hub, token=token, allowed_origins=tuple(args.allow_origin),
                      snapshot_dir=args.snapshots, engine=engine, browser_source=browser)
     import warnings
@@ -125,6 +144,20 @@ def run(args) -> int:
     finally:
         sock.close()
     return 0
+
+
+def _added_maps(args):
+    """(maps, weights, yaws in radians) of --add-map/--add-weights/--add-yaws, read and checked
+    as `camlight live` does (cli._maps.weighted_maps)."""
+    if not args.add_map:
+        if args.add_weights or args.add_yaws:
+            raise UsageError("--add-weights/--add-yaws need --add-map")
+        return (), None, None
+    from ._maps import weighted_maps
+
+    maps, weights, yaws_rad = weighted_maps(args.add_map, args.add_weights, args.add_yaws,
+                                            what="--add-weights/--add-yaws")
+    return tuple(maps), weights, yaws_rad
 
 
 def _decorator(engine):

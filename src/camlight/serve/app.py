@@ -3,12 +3,18 @@
     GET  /              the studio page (three.js vendored in static/, works offline)
     GET  /latest.json   the newest estimate, as `camlight live --jsonl` writes it, plus the
                         engine's SH form
-    WS   /ws            one text message of that JSON per estimate; ask for binary maps and a
-                        rate with {"type": "subscribe", ...}; send JPEG frames as binary
-                        messages when the source is the browser's camera
+    WS   /ws            one text message of that JSON per estimate; ask for binary maps, the
+                        camera preview and a rate with {"type": "subscribe", ...}; send JPEG
+                        frames as binary messages when the source is the browser's camera
     GET  /maps/NAME     NAME = diffuse|glossy . exr|hdr|png, ?for=ENGINE&layout=latlong|angular
+    GET  /export/ENGINE.zip  the current lighting as that engine takes it (its preset's maps,
+                        SH and lights)
     POST /snapshot      the current lighting as an estimate folder in the snapshot folder
     GET  /healthz       {"ok", "frames", "clients", "source", "error"}
+
+Privacy: camera frames are never written anywhere, and sent only to a client that asks for
+the preview (``"preview": {"width": W}`` in its subscription); while no client asks, no frame
+is kept past its estimate.
 
 Security: a token (when set) is checked on every HTTP request and WebSocket connect
 (``Authorization: Bearer T`` or ``?token=T``); a WebSocket's Origin must be the server's own
@@ -33,14 +39,16 @@ from .. import engines
 from ..errors import CamlightError
 from .hub import Hub, estimate_maps
 
-__all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "listening_socket",
-           "parse_subscription"]
+__all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "export_zip",
+           "listening_socket", "parse_subscription"]
 
 STATIC_DIR = Path(__file__).with_name("static")
 #: largest map side a client may ask for over the WebSocket or /maps
 MAX_MAP_SIZE = 512
 #: largest WebSocket message a client may send (a JPEG frame)
 MAX_MESSAGE_BYTES = 4 << 20
+#: most maps one subscription may ask for with each estimate
+MAX_MAPS = 4
 
 
 def encode_maps(estimate, which: str, layout: str, size: int, engine: engines.EnginePreset
@@ -84,9 +92,37 @@ def check_layout(engine: engines.EnginePreset, layout: str) -> None:
                    f"{engine.name} takes {', '.join(takes)}")
 
 
+def _parse_map_request(maps) -> dict:
+    if not isinstance(maps, dict):
+        raise _bad("maps: expected an object {map, layout, size, for} or a list of them")
+    which = maps.get("map", "diffuse")
+    layout = maps.get("layout", "cube")
+    size = maps.get("size", 16)
+    engine = maps.get("for", "three")
+    if which not in ("diffuse", "glossy"):
+        raise _bad("maps.map: expected diffuse or glossy")
+    if layout not in ("cube", "latlong", "angular"):
+        raise _bad("maps.layout: expected cube, latlong or angular")
+    if not isinstance(size, int) or not 1 <= size <= MAX_MAP_SIZE:
+        raise _bad(f"maps.size: expected a whole number 1..{MAX_MAP_SIZE}")
+    if engine not in engines.ENGINES:
+        raise _bad(f"maps.for: expected one of {', '.join(engines.ENGINES)}")
+    check_layout(engines.get_engine(engine), layout)
+    return {"map": which, "layout": layout, "size": size, "engine": engines.get_engine(engine)}
+
+
 def parse_subscription(message: dict) -> dict:
-    """Check a client's {"type": "subscribe", ...}; raise ValueError with the reason."""
-    out = {"rate": None, "maps": None}
+    """Check a client's {"type": "subscribe", ...}; raise ValueError with the reason.
+
+    Fields (each optional; a subscription replaces the previous one):
+    rate : estimates per second, at most.
+    maps : {map, layout, size, for} or a list of up to MAX_MAPS of them: binary maps after
+        each estimate.
+    preview : {"width": W} (8..MAX_PREVIEW_WIDTH): the camera frame, W wide, and the frame on
+        the virtual mirror ball, W x W, as JPEG after each estimate; null or absent: none."""
+    from .hub import MAX_PREVIEW_WIDTH
+
+    out = {"rate": None, "maps": None, "preview": None}
     rate = message.get("rate")
     if rate is not None:
         if not isinstance(rate, (int, float)) or not math.isfinite(rate) or not 0 < rate <= 240:
@@ -94,23 +130,20 @@ def parse_subscription(message: dict) -> dict:
         out["rate"] = float(rate)
     maps = message.get("maps")
     if maps is not None:
-        if not isinstance(maps, dict):
-            raise _bad("maps: expected an object {map, layout, size, for}")
-        which = maps.get("map", "diffuse")
-        layout = maps.get("layout", "cube")
-        size = maps.get("size", 16)
-        engine = maps.get("for", "three")
-        if which not in ("diffuse", "glossy"):
-            raise _bad("maps.map: expected diffuse or glossy")
-        if layout not in ("cube", "latlong", "angular"):
-            raise _bad("maps.layout: expected cube, latlong or angular")
-        if not isinstance(size, int) or not 1 <= size <= MAX_MAP_SIZE:
-            raise _bad(f"maps.size: expected a whole number 1..{MAX_MAP_SIZE}")
-        if engine not in engines.ENGINES:
-            raise _bad(f"maps.for: expected one of {', '.join(engines.ENGINES)}")
-        check_layout(engines.get_engine(engine), layout)
-        out["maps"] = {"map": which, "layout": layout, "size": size,
-                       "engine": engines.get_engine(engine)}
+        if isinstance(maps, list):
+            if not 1 <= len(maps) <= MAX_MAPS:
+                raise _bad(f"maps: expected 1..{MAX_MAPS} map requests")
+            out["maps"] = [_parse_map_request(m) for m in maps]
+        else:
+            out["maps"] = [_parse_map_request(maps)]
+    preview = message.get("preview")
+    if preview is not None and preview is not False:
+        width = preview.get("width", 160) if isinstance(preview, dict) else None
+        if isinstance(width, bool) or not isinstance(width, int) \
+                or not 8 <= width <= MAX_PREVIEW_WIDTH:
+            raise _bad(f"preview: expected {{\"width\": W}}, W a whole number "
+                       f"8..{MAX_PREVIEW_WIDTH}")
+        out["preview"] = {"width": width}
     return out
 
 
@@ -162,7 +195,10 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     async def healthz(request):
         return JSONResponse({"ok": hub.error is None, "frames": hub.frames,
                              "clients": hub.clients, "source": hub.source.describe(),
-                             "error": hub.error, "settings": hub.settings_record})
+                             "error": hub.error, "settings": hub.settings_record,
+                             "preview": {"clients": hub.preview_clients,
+                                         "images_sent": hub.preview_sent,
+                                         "frames_kept": hub.frames_kept}})
 
     async def maps(request):
         name = request.path_params["name"]
@@ -196,6 +232,19 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         return Response(body, media_type=media,
                         headers={"Content-Disposition": f'attachment; filename="{name}"'})
 
+    async def export(request):
+        name = request.path_params["name"]
+        for_name = name.removesuffix(".zip")
+        if not name.endswith(".zip") or for_name not in engines.ENGINES:
+            return JSONResponse({"error": "expected /export/ENGINE.zip, ENGINE one of "
+                                 + ", ".join(engines.ENGINES)}, status_code=404)
+        snap = hub.snapshot()
+        if snap.estimate is None:
+            return JSONResponse({"error": "no estimate yet"}, status_code=503)
+        body = await asyncio.to_thread(export_zip, snap, engines.get_engine(for_name))
+        return Response(body, media_type="application/zip", headers={
+            "Content-Disposition": f'attachment; filename="camlight_{for_name}.zip"'})
+
     async def snapshot(request):
         if snapshot_dir is None:
             return JSONResponse({"error": "snapshots are off (no --snapshots DIR)"},
@@ -212,7 +261,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             await websocket.close(code=1008, reason="origin not allowed")
             return
         await websocket.accept()
-        state = {"rate": None, "maps": None}
+        state = {"rate": None, "maps": None, "preview": None}
         event = hub.waiter()
         event.set()
         sender = asyncio.create_task(_send_loop(websocket, event, state))
@@ -237,6 +286,8 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             with contextlib.suppress(BaseException):
                 await sender
             hub.drop(event)
+            if state.get("preview") is not None:
+                hub.want_preview(False)
 
     def _frame(data: bytes) -> str | None:
         if browser_source is None:
@@ -260,21 +311,33 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         if message["type"] == "settings":  # builds a pipeline: off the event loop
             return await asyncio.to_thread(_settings, message)
         try:
-            state.update(parse_subscription(message))
+            sub = parse_subscription(message)
         except ValueError as exc:
             return f"bad subscribe: {exc}"
+        was, now = state.get("preview") is not None, sub["preview"] is not None
+        if now != was:
+            hub.want_preview(now)
+        state.update(sub)
         event.set()
         return None
 
     def _settings(message: dict) -> str | None:
         smooth = message.get("smoothing_half_life_s")
         mode = message.get("extrapolation")
+        room = message.get("room")
+        weight = message.get("added_weight")
+        constant = message.get("added_constant")
         if smooth is not None and not isinstance(smooth, (int, float)):
             return "bad settings: smoothing_half_life_s: expected seconds"
         if mode is not None and not isinstance(mode, str):
             return "bad settings: extrapolation: expected a mode name"
+        if room is not None and not isinstance(room, bool):
+            return "bad settings: room: expected true or false"
         try:
-            hub.reconfigure(mode, None if smooth is None else float(smooth))
+            if weight is not None or constant is not None:
+                hub.set_added(weight, constant)
+            if mode is not None or smooth is not None or room is not None:
+                hub.reconfigure(mode, None if smooth is None else float(smooth), room)
         except CamlightError as exc:
             return f"bad settings: {exc}"
         return None
@@ -291,14 +354,20 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             started = time.perf_counter()
             await websocket.send_text(json.dumps({**snap.record, "sent_at": time.time()},
                                                  separators=(",", ":")))
-            sub = state.get("maps")
-            if sub is not None:
+            for sub in state.get("maps") or ():
                 header, blob = await asyncio.to_thread(encode_maps, snap.estimate, sub["map"],
                                                        sub["layout"], sub["size"],
                                                        sub["engine"])
                 header["frame"] = snap.record.get("frame")
                 await websocket.send_text(json.dumps(header))
                 await websocket.send_bytes(blob)
+            preview = state.get("preview")
+            if preview is not None:  # only for a client that asked (privacy: module docstring)
+                for header, blob in await asyncio.to_thread(hub.preview, snap,
+                                                            preview["width"]):
+                    await websocket.send_text(json.dumps(header))
+                    await websocket.send_bytes(blob)
+                    hub.preview_sent += 1
             rate = state.get("rate")
             if rate:
                 wait = 1.0 / rate - (time.perf_counter() - started)
@@ -347,6 +416,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         Route("/latest.json", latest),
         Route("/healthz", healthz),
         Route("/maps/{name}", maps),
+        Route("/export/{name}", export),
         Route("/snapshot", snapshot, methods=["POST"]),
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", app=StaticFiles(directory=str(STATIC_DIR)), name="static"),
@@ -368,6 +438,79 @@ def _encode_file(image: np.ndarray, ext: str) -> bytes:
         else:
             write_hdr_image(path, image)
         return path.read_bytes()
+
+
+def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
+    """The lighting of a snapshot as `engine` takes it, as one zip file (in memory):
+
+    - diffuse and glossy maps in each map format the preset has a verified loader for:
+      lat-long (`latlong_diffuse.hdr`, `latlong_glossy.hdr`, size x 2 size) and cube faces
+      (`cube_diffuse/px.hdr` ..., size / 2 a side, the preset's face type);
+    - `sh.json`: the SH in the engine's form and axes (where the engine takes SH);
+    - `lights.json`: the dominant light in the engine's axes and lux; `lights.gltf` (glTF
+      KHR_lights_punctual) for the engines that import lights as glTF (gltf, blender);
+    - `manifest.json`: the preset and what each file is."""
+    import io as _io
+    import tempfile
+    import zipfile
+
+    from .. import export as ex
+    from ..io import write_hdr_image
+
+    record = snap.record
+    d = np.asarray(record["dominant_light"]["direction"], np.float64)
+    rgb = np.asarray(record["dominant_light"]["rgb"], np.float64)
+    files: dict[str, bytes] = {}
+    manifest = {"engine": engine.to_dict(), "frame": record.get("frame"),
+                "timestamp": record.get("timestamp"), "files": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for which in ("diffuse", "glossy"):
+            envmap = estimate_maps(snap.estimate, which)
+            if "latlong" in engine.formats:
+                path = tmp / f"latlong_{which}.hdr"
+                write_hdr_image(path, engines.engine_latlong(envmap, engine, size))
+                files[path.name] = path.read_bytes()
+                manifest["files"][path.name] = f"{which} lat-long for {engine.loaders}"
+            if "cube-faces" in engine.formats:
+                ext = engine.face_ext
+                faces = engines.engine_cube_faces(envmap, engine, max(1, size // 2), ext)
+                folder = tmp / f"cube_{which}"
+                folder.mkdir()
+                for path in ex.write_faces(folder, faces, ext):
+                    files[f"{folder.name}/{path.name}"] = path.read_bytes()
+                manifest["files"][f"cube_{which}/"] = (
+                    f"{which} cube faces px nx py ny pz nz .{ext} as {engine.title} reads them"
+                    + ("; EXR faces bottom row first" if ext == "exr"
+                       and engine.exr_faces_bottom_first else ""))
+    if engine.sh_form is not None:
+        form = engines.engine_sh(np.asarray(record["sh_radiance"]), engine)
+        files["sh.json"] = json.dumps({
+            "form": form["form"], "axes": form["axes"],
+            "coefficients": np.round(form["coefficients"], 7).tolist(),
+            "flat": np.round(form["coefficients"], 7).ravel().tolist()}, indent=1).encode()
+        manifest["files"]["sh.json"] = f"SH (9, 3) in {engine.sh_form} form over the engine's axes"
+    lights = {"dominant": {"direction": engines.engine_directions(d, engine).tolist(),
+                           "rgb": rgb.tolist(), "lux": (engine.lux_per_unit * rgb).tolist()},
+              "lux_per_unit": engine.lux_per_unit}
+    files["lights.json"] = json.dumps(lights, indent=1).encode()
+    manifest["files"]["lights.json"] = "the dominant light in the engine's axes and lux"
+    if engine.name in ("gltf", "blender"):
+        from types import SimpleNamespace
+
+        # glTF's frame is camlight's (docs/engines.md): the light in camlight's axes
+        glight = SimpleNamespace(direction=d, rgb=rgb, name="camlight_dominant_light")
+        doc = ex.gltf_document([glight], engine.lux_per_unit,
+                               extras={"camlight": {"frame": record.get("frame")}})
+        files["lights.gltf"] = json.dumps(doc, indent=1).encode()
+        manifest["files"]["lights.gltf"] = ("the dominant light as a glTF KHR_lights_punctual "
+                                            "directional light")
+    files["manifest.json"] = json.dumps(manifest, indent=1).encode()
+    buf = _io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in files.items():
+            z.writestr(name, data)
+    return buf.getvalue()
 
 
 def _write_snapshot(folder: Path, snap) -> None:

@@ -23,14 +23,18 @@ from ..errors import InputError
 from ..io import decode_8bit
 from ..sources import Frame, Source
 
-__all__ = ["BrowserSource", "Hub", "Snapshot"]
+__all__ = ["BrowserSource", "Hub", "Snapshot", "preview_images"]
+
+#: the largest preview width a client may ask for (the frame; the mirror ball is W x W)
+MAX_PREVIEW_WIDTH = 640
 
 
 @dataclass(frozen=True)
 class Snapshot:
     """The newest estimate: its JSON record (smoothed, as `camlight live --jsonl` prints it),
-    the estimate itself (its maps unsmoothed), no frame (frames are never kept), and a counter
-    that grows by one per estimate."""
+    the estimate itself (its maps unsmoothed), its camera frame (linear RGB, only while a
+    client has asked for the preview; else None: frames are not kept), and a counter that
+    grows by one per estimate."""
 
     record: dict | None
     estimate: object | None
@@ -92,6 +96,69 @@ class BrowserSource(Source):
         return f"browser camera {self.width}x{self.height}"
 
 
+class _FrameTap(Source):
+    """The hub's source as the live loop sees it: reads pass through, and while a client asks
+    for the preview the newest few frames are kept in memory (never written), so that each
+    estimate can be paired with the frame it was made from. `close` is left to the hub: the
+    live loop is restarted on the same source when the settings change."""
+
+    def __init__(self, source: Source, wanted):
+        self._source = source
+        self._wanted = wanted
+        self._lock = threading.Lock()
+        self._frames: dict[int, np.ndarray] = {}
+
+    def __getattr__(self, name):
+        return getattr(self._source, name)
+
+    @property
+    def kind(self):
+        return self._source.kind
+
+    @property
+    def realtime_default(self):
+        return self._source.realtime_default
+
+    @property
+    def nominal_fps(self):
+        return self._source.nominal_fps
+
+    def read(self) -> Frame | None:
+        frame = self._source.read()
+        with self._lock:
+            if frame is not None and self._wanted():
+                self._frames[frame.index] = frame.linear
+                for old in sorted(self._frames)[:-4]:  # the capture thread reads ahead
+                    del self._frames[old]
+            elif self._frames and not self._wanted():
+                self._frames.clear()
+        return frame
+
+    def take(self, index: int) -> np.ndarray | None:
+        """The frame of this index if it is kept (and the preview still wanted), else None."""
+        with self._lock:
+            if not self._wanted():
+                self._frames.clear()
+                return None
+            return self._frames.get(index)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._frames.clear()
+
+    @property
+    def kept(self) -> int:
+        """How many frames are held in memory now (0 unless a client asks for the preview)."""
+        with self._lock:
+            return len(self._frames)
+
+    def describe(self) -> str:
+        return self._source.describe()
+
+    def close(self) -> None:  # the hub closes the source itself (Hub.stop)
+        pass
+
+
 class Hub:
     """Runs the live loop on a thread and keeps the newest estimate for the clients.
 
@@ -101,10 +168,18 @@ class Hub:
     smooth_half_life_s : the live loop's smoothing half-life.
     decorate : called with each record (dict) before it is published; returns the record to
         publish (the server adds its engine's SH form there).
+    room : the captured room (camlight.room.RoomMap) the studio may switch on and off; None
+        when the server has none. The pipeline starts with it if its settings hold it.
+    added_maps : fixed maps (camlight.EnvMap) added to every estimate, as `camlight live
+        --add-map` does (`combine.live_addition`), with their weights and yaws (radians).
+
+    Camera frames: the newest frame is kept in memory only while some client asks for the
+    preview (`want_preview`); otherwise no frame outlives its estimate.
     """
 
     def __init__(self, source: Source, pipeline, smooth_half_life_s: float = 0.1,
-                 decorate=None):
+                 decorate=None, room=None, added_maps=(), added_weights=None,
+                 added_yaws_rad=None):
         self.source = source
         self.pipeline = pipeline
         self.smooth_half_life_s = smooth_half_life_s
@@ -120,6 +195,21 @@ class Hub:
         self._thread: threading.Thread | None = None
         self._stop = False
         self._next = None
+        self.room = room if room is not None else pipeline.settings.room
+        self._preview_clients = 0
+        self._tap = _FrameTap(source, lambda: self._preview_clients > 0)
+        #: preview images sent to clients (frame and mirror ball each count one)
+        self.preview_sent = 0
+        self._preview_cache: tuple | None = None
+        self.added_maps = tuple(added_maps)
+        self._added_weights = list(added_weights) if added_weights is not None \
+            else [1.0] * len(self.added_maps)
+        self._added_yaws = list(added_yaws_rad) if added_yaws_rad is not None \
+            else [0.0] * len(self.added_maps)
+        self.added = {"weight": 1.0 if self.added_maps else 0.0, "constant": [0.0, 0.0, 0.0]}
+        self._addition = None
+        if self.added_maps:
+            self._addition = self._make_addition(self.added)
 
     # -- the live thread ----------------------------------------------------------------
     def start(self, loop: asyncio.AbstractEventLoop) -> None:
@@ -129,17 +219,61 @@ class Hub:
         self._thread.start()
 
     def stop(self, timeout: float = 10.0) -> None:
-        """End the live loop (at its next frame) and wait for its thread."""
+        """End the live loop (at its next frame), wait for its thread, close the source."""
         self._stop = True
         if isinstance(self.source, BrowserSource):
             self.source.close()
         if self._thread is not None:
             self._thread.join(timeout)
+        if self._thread is None or not self._thread.is_alive():
+            self.source.close()
+        self._tap.clear()
+
+    # -- the camera preview (only while a client asks) -------------------------------------
+    def want_preview(self, on: bool) -> None:
+        """A client starts (True) or stops (False) asking for the camera preview."""
+        with self._lock:
+            self._preview_clients = max(0, self._preview_clients + (1 if on else -1))
+            if self._preview_clients == 0:
+                self._preview_cache = None
+        if not on:
+            self._tap.take(-1)  # drops the kept frames when nobody asks any more
+
+    @property
+    def preview_clients(self) -> int:
+        """How many clients ask for the camera preview now."""
+        return self._preview_clients
+
+    @property
+    def frames_kept(self) -> int:
+        """Camera frames held in memory now: 0 unless a client asks for the preview."""
+        return self._tap.kept
+
+    def preview(self, snap: Snapshot, width: int) -> list[tuple[dict, bytes]]:
+        """The preview images of a snapshot (its frame, `width` wide, and its mirror ball,
+        width x width) as (header, JPEG bytes); [] when the snapshot holds no frame. Made once
+        per estimate and width, whichever client asks first."""
+        if snap.frame_linear is None:
+            return []
+        key = (snap.version, width)
+        cached = self._preview_cache
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        images = preview_images(snap.frame_linear, self.pipeline, width)
+        frame = snap.record.get("frame") if snap.record else None
+        out = [({"type": "preview", "image": name, "format": "jpeg", "frame": frame,
+                 "width": int(img.shape[1]), "height": int(img.shape[0])}, data)
+               for name, img, data in images]
+        with self._lock:
+            if self._preview_clients > 0:
+                self._preview_cache = (key, out)
+        return out
 
     def reconfigure(self, extrapolation: str | None = None,
-                    smooth_half_life_s: float | None = None) -> None:
+                    smooth_half_life_s: float | None = None, room: bool | None = None) -> None:
         """Change the extrapolation mode (camlight.extrapolation's names, e.g. "border" or
-        "constant:0.2,0.2,0.2") and/or the smoothing half-life. The live loop is restarted
+        "constant:0.2,0.2,0.2"), the smoothing half-life and/or whether the room map fills the
+        unseen directions (`room`, only when the hub has one). The live loop is restarted
         with them at its next frame (a new mode rebuilds the per-camera operator: a second or
         two). Raises UsageError for a bad value."""
         from dataclasses import replace
@@ -151,12 +285,18 @@ class Hub:
         settings = self.pipeline.settings
         if extrapolation is not None:
             settings = replace(settings, extrapolation=parse_extrapolation(extrapolation))
+        if room is not None:
+            if room and self.room is None:
+                raise UsageError("room: this server has no room map (camlight serve --room "
+                                 "ROOM.exr)")
+            settings = replace(settings, room=self.room if room else None)
         if smooth_half_life_s is not None:
             if not (math.isfinite(smooth_half_life_s) and smooth_half_life_s >= 0):
                 raise UsageError(f"smoothing: expected a half-life >= 0 s, got "
                                  f"{smooth_half_life_s}")
         pipeline = self.pipeline
-        if settings != pipeline.settings:
+        # Settings.room is left out of Settings' equality: compare it by identity here
+        if settings != pipeline.settings or settings.room is not pipeline.settings.room:
             pipeline = Pipeline(pipeline.camera, settings)  # built here, not in the live loop
         with self._lock:
             self._next = (pipeline, smooth_half_life_s)
@@ -166,7 +306,7 @@ class Hub:
 
         try:
             while not self._stop:
-                run_live(self.source, self.pipeline,
+                run_live(self._tap, self.pipeline,
                          LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
                                      realtime=True),
                          hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
@@ -186,20 +326,73 @@ class Hub:
     def _hook(self, estimate):
         if self._stop or self._next is not None:  # ends run_live as Ctrl-C does
             raise KeyboardInterrupt
+        addition = self._addition
+        if addition is not None:
+            estimate = addition(estimate)
         self._pending = estimate
         return estimate
+
+    # -- maps added to the estimate (lighting design) -------------------------------------
+    def _make_addition(self, added: dict):
+        """combine.live_addition of the --add-map maps times `weight` plus a constant map of
+        radiance `constant` (RGB), or None when nothing is added."""
+        from ..combine import live_addition
+
+        weight = float(added["weight"])
+        rgb = np.asarray(added["constant"], np.float32)
+        maps = list(self.added_maps) if weight > 0 else []
+        weights = [weight * w for w in self._added_weights] if maps else []
+        yaws = list(self._added_yaws) if maps else []
+        if rgb.max() > 0:
+            maps.append(EnvMap(np.broadcast_to(rgb, (8, 16, 3)).copy(), "latlong"))
+            weights.append(1.0)
+            yaws.append(0.0)
+        if not maps:
+            return None
+        s = self.pipeline.settings
+        return live_addition(maps, weights, yaws, s.output_size, s.glossy_exponent)
+
+    def set_added(self, weight: float | None = None, constant=None) -> None:
+        """Scale the --add-map maps by `weight` (0: off) and/or add a constant map of linear
+        RGB radiance `constant` (0, 0, 0: none) to every estimate from the next frame on.
+        Raises UsageError for a bad value."""
+        from ..errors import UsageError
+
+        added = dict(self.added)
+        if weight is not None:
+            if not (isinstance(weight, (int, float)) and math.isfinite(weight)
+                    and 0 <= weight <= 1e3):
+                raise UsageError("added_weight: expected a weight in [0, 1000]")
+            if weight > 0 and not self.added_maps:
+                raise UsageError("added_weight: this server has no added maps (camlight serve "
+                                 "--add-map MAP)")
+            added["weight"] = float(weight)
+        if constant is not None:
+            if not (isinstance(constant, (list, tuple)) and len(constant) == 3
+                    and all(isinstance(c, (int, float)) and math.isfinite(c) and 0 <= c <= 1e3
+                            for c in constant)):
+                raise UsageError("added_constant: expected [r, g, b] radiance in [0, 1000]")
+            added["constant"] = [float(c) for c in constant]
+        addition = self._make_addition(added)  # filtered once, off the live loop
+        self.added, self._addition = added, addition
 
     @property
     def settings_record(self) -> dict:
         return {"extrapolation": str(self.pipeline.settings.extrapolation),
-                "smoothing_half_life_s": self.smooth_half_life_s}
+                "smoothing_half_life_s": self.smooth_half_life_s,
+                "room": self.pipeline.settings.room is not None,
+                "room_available": self.room is not None,
+                "added_maps": len(self.added_maps),
+                "added_weight": self.added["weight"],
+                "added_constant": self.added["constant"]}
 
     def _on_record(self, record: dict) -> None:
         record = self.decorate(dict(record))
         estimate = self._pending
+        frame = self._tap.take(record["frame"]) if self._preview_clients > 0 else None
         with self._lock:
             self.frames += 1
-            self._snapshot = Snapshot(record, estimate, None, self._snapshot.version + 1)
+            self._snapshot = Snapshot(record, estimate, frame, self._snapshot.version + 1)
         self._wake()
 
     def _wake(self) -> None:
@@ -227,6 +420,32 @@ class Hub:
     @property
     def clients(self) -> int:
         return len(self._waiters)
+
+
+def preview_images(frame_linear: np.ndarray, pipeline, width: int
+                   ) -> list[tuple[str, np.ndarray, bytes]]:
+    """The camera preview of one frame: [("frame", image, JPEG), ("mirror_ball", image,
+    JPEG)]. The frame is resized to `width` (its aspect kept); the mirror ball is the frame on
+    the virtual mirror ball as the pipeline maps it (`Pipeline.shown_angular`: the angular map,
+    unseen directions black), width x width. Both in 8-bit sRGB at the camera's own exposure
+    (a webcam's frame comes back as it was delivered)."""
+    from ..colour import to_preview
+
+    width = int(width)
+    h, w = frame_linear.shape[:2]
+    height = max(1, round(h * width / w))
+    small = cv2.resize(frame_linear, (width, height), interpolation=cv2.INTER_AREA)
+    ball = cv2.resize(pipeline.shown_angular(frame_linear), (width, width),
+                      interpolation=cv2.INTER_AREA)
+    out = []
+    for name, image in (("frame", small), ("mirror_ball", ball)):
+        rgb8 = to_preview(image, 1.0)
+        ok, buf = cv2.imencode(".jpg", np.ascontiguousarray(rgb8[..., ::-1]),
+                               [cv2.IMWRITE_JPEG_QUALITY, 85])
+        if not ok:  # pragma: no cover - OpenCV encodes any 8-bit RGB image
+            raise InputError(f"preview: cannot encode the {name} as JPEG")
+        out.append((name, rgb8, buf.tobytes()))
+    return out
 
 
 def estimate_maps(estimate, which: str) -> EnvMap:
