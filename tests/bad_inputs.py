@@ -153,6 +153,24 @@ def make_corpus(folder: Path) -> Path:
     for name, text in configs.items():
         (c / name).write_bytes(text)
     (c / "text.npz").write_bytes(b"not a numpy archive")
+    # room maps (camlight capture's ROOM.exr + ROOM.json) for --room: one good (the 62x48
+    # webcam the commands assume), the others each wrong in one way
+    import json
+
+    def room(name: str, rgb: np.ndarray | None, fov=(62.0, 48.0), text: str | None = None):
+        if rgb is not None:
+            _write_exr(c / f"{name}.exr", rgb)
+        cam = {"width": 64, "height": 48, "fov_x_deg": fov[0], "fov_y_deg": fov[1],
+               "model": "pinhole", "mirrored": False, "widen": 1.0}
+        (c / f"{name}.json").write_text(text if text is not None
+                                        else json.dumps({"camera": cam, "frames_used": 3}))
+    room("room", latlong)
+    room("room_other_camera", latlong, fov=(90.0, 70.0))
+    room("room_bad_json", latlong, text="{")
+    room("room_nan", bad)
+    room("room_square", np.full((16, 16, 3), 0.5, np.float32))
+    (c / "room_truncated.exr").write_bytes(good_exr[: len(good_exr) // 2])
+    room("room_truncated", None)
     return c
 
 
@@ -167,6 +185,11 @@ BAD_HDR = ("missing.exr", "empty.exr", "truncated.exr", "text.exr", "nan.exr", "
 NOT_MAPS = ("good.png", "grey16.png", "grey.png", "rgba.png")
 BAD_MAPS = BAD_HDR + NOT_MAPS + ("bomb.png",)
 BAD_FRAMES = BAD_IMAGES + BAD_HDR
+#: room maps --room refuses: missing, corrupt, not 2:1, no ROOM.json beside it, a broken
+#: ROOM.json, NaN, another camera's room
+BAD_ROOMS = ("missing.exr", "room_truncated.exr", "room_square.exr", "good.exr",
+             "room_bad_json.exr", "room_nan.exr", "room_other_camera.exr", "text.exr",
+             "folder.exr")
 
 
 # -- the cases -------------------------------------------------------------------------------
@@ -380,8 +403,23 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
     ],
     "help": [("unknown-topic", ["no-such-topic"])],
     "serve": [("port-negative", ["--source", "{C}/good.png", "--port", "-1"]),
-              ("port-huge", ["--source", "{C}/good.png", "--port", "70000"])],
+              ("port-huge", ["--source", "{C}/good.png", "--port", "70000"]),
+              *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--room",
+                                   f"{{C}}/{name}"]) for name in BAD_ROOMS],
+              ("add-map-bad", ["--source", "{C}/good.png", "--port", "0", "--add-map",
+                               "{C}/truncated.exr"]),
+              ("add-map-nan", ["--source", "{C}/good.png", "--port", "0", "--add-map",
+                               "{C}/nan.exr"]),
+              ("add-map-not-a-map", ["--source", "{C}/good.png", "--port", "0", "--add-map",
+                                     "{C}/good.png"]),
+              ("add-weights-count", ["--source", "{C}/good.png", "--port", "0", "--add-map",
+                                     "{C}/good.exr", "--add-weights", "1,2"]),
+              ("add-weights-alone", ["--source", "{C}/good.png", "--port", "0",
+                                     "--add-weights", "1"])],
 }
+# --room on live too (the same loader)
+EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--room",
+                                     f"{{C}}/{name}", "--quiet"]) for name in BAD_ROOMS]
 
 #: impossible values for every option of these argparse types (however a new command uses them)
 _BAD_NUMBERS = ("nan", "inf", "-inf", "1e400", "abc", "")
