@@ -31,10 +31,9 @@ def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
     from camlight.pipeline import Pipeline
     from camlight.serve.app import create_app
     from camlight.serve.hub import BrowserSource, Hub
-    from camlight.sources import SourceOptions, open_source
+    from camlight.sources import open_source
 
-    options = SourceOptions(width=160, height=120, fps=fps, fov_deg=(62.0, 48.0),
-                            sim_turn_deg_s=sim_turn_deg_s)
+    options = source_options(fps, sim_turn_deg_s)
     browser = None
     if source == "browser":
         browser = src = BrowserSource(160, 120)
@@ -65,6 +64,15 @@ def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
     finally:
         server.should_exit = True
         thread.join(timeout=10)
+
+
+def source_options(fps: float = 30.0, sim_turn_deg_s: float = 10.0):
+    """The test servers' source options (160 x 120, 62 x 48 degrees): a library reference
+    opens the same simulated webcam with them."""
+    from camlight.sources import SourceOptions
+
+    return SourceOptions(width=160, height=120, fps=fps, fov_deg=(62.0, 48.0),
+                         sim_turn_deg_s=sim_turn_deg_s)
 
 
 def server_settings(room=None):

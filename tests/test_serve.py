@@ -219,3 +219,223 @@ def test_settings_message_changes_the_extrapolation_live(server):
         ws.send(json.dumps({"type": "settings", "extrapolation": "average",
                             "smoothing_half_life_s": 0.1}))
         ws.recv(timeout=10)
+
+
+def _collect(ws, estimates: int, timeout: float = 30.0) -> list:
+    """Messages until `estimates` estimates have come: JSON as dicts, binary as bytes."""
+    got, n = [], 0
+    deadline = time.monotonic() + timeout
+    while n < estimates:
+        assert time.monotonic() < deadline, f"{n} estimates in {timeout} s"
+        msg = ws.recv(timeout=10)
+        if isinstance(msg, bytes):
+            got.append(msg)
+        else:
+            m = json.loads(msg)
+            got.append(m)
+            n += "sh_radiance" in m
+    return got
+
+
+def _previews(messages) -> list[tuple[dict, bytes]]:
+    return [(m, messages[i + 1]) for i, m in enumerate(messages[:-1])
+            if isinstance(m, dict) and m.get("type") == "preview"]
+
+
+def test_camera_preview_is_sent_only_to_a_client_that_asks(server):
+    """The privacy rule: no client gets camera frames unless it asks, and while none asks the
+    server keeps no frame past its estimate. The frame and mirror ball it sends are the
+    simulated webcam's frame of that index, downscaled, and that frame on the virtual mirror
+    ball as the pipeline maps it."""
+    import cv2
+
+    from camlight.colour import to_preview
+    from camlight.pipeline import Pipeline
+    from camlight.sources import open_source
+    from serve_support import server_settings, source_options
+
+    url, hub, _ = server
+    sent = hub.preview_sent
+    with _ws(url) as quiet, _ws(url) as viewer:
+        quiet.send(json.dumps({"type": "subscribe",
+                               "maps": {"map": "diffuse", "layout": "latlong", "size": 8}}))
+        got = _collect(quiet, 12)
+        assert not _previews(got) and hub.preview_sent == sent
+        assert hub.frames_kept == 0 and hub.preview_clients == 0
+        assert httpx.get(f"{url}/healthz").json()["preview"]["frames_kept"] == 0
+
+        viewer.send(json.dumps({"type": "subscribe", "preview": {"width": 80}}))
+        shown = _previews(_collect(viewer, 40))  # (the first were sent before it asked)
+        assert hub.preview_clients == 1 and hub.preview_sent > sent
+        quiet_later = _collect(quiet, 40)
+        assert not _previews(quiet_later)  # the other client still gets none
+
+        options = source_options()
+        source = open_source("sim:demo", options)
+        pipeline = Pipeline(options.camera(160, 120), server_settings())
+        names = [h["image"] for h, _ in shown]
+        assert {"frame", "mirror_ball"} <= set(names)
+        for header, blob in shown[-2:]:
+            image = cv2.imdecode(np.frombuffer(blob, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+            source.index = header["frame"]
+            frame = source.read()
+            if header["image"] == "frame":
+                assert image.shape == (60, 80, 3) and (header["width"], header["height"]) == (80, 60)
+                want = cv2.resize(frame.codes, (80, 60), interpolation=cv2.INTER_AREA)
+            else:
+                assert image.shape == (80, 80, 3)
+                ball = cv2.resize(pipeline.shown_angular(frame.linear), (80, 80),
+                                  interpolation=cv2.INTER_AREA)
+                want = to_preview(ball)
+                known = cv2.resize(pipeline.known.astype(np.float32), (80, 80),
+                                   interpolation=cv2.INTER_AREA)
+                assert image[known == 0].max() < 16  # unseen: black on the mirror ball
+                assert image[known == 1].mean() > 20
+            err = np.abs(image.astype(np.float64) - want).mean()
+            assert err < 4, (header["image"], err)  # JPEG at quality 85
+
+        viewer.send(json.dumps({"type": "subscribe"}))  # no preview any more
+        deadline = time.monotonic() + 10
+        while hub.preview_clients:
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+        sent, newest = hub.preview_sent, hub.frames
+        wait_for_frames(hub, newest + 10)
+        assert hub.preview_sent == sent and hub.frames_kept == 0
+    # a client that asked and went away leaves no frame behind
+    with _ws(url) as viewer:
+        viewer.send(json.dumps({"type": "subscribe", "preview": {"width": 16}}))
+        assert _previews(_collect(viewer, 20))
+    deadline = time.monotonic() + 10
+    while hub.preview_clients or hub.frames_kept:
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+
+
+@pytest.mark.parametrize("message,reason", [
+    ({"type": "subscribe", "preview": {"width": 4}}, "preview"),
+    ({"type": "subscribe", "preview": {"width": 10**6}}, "preview"),
+    ({"type": "subscribe", "preview": {"width": "big"}}, "preview"),
+    ({"type": "subscribe", "preview": 3}, "preview"),
+    ({"type": "subscribe", "maps": []}, "maps"),
+    ({"type": "subscribe", "maps": [{"map": "diffuse"}] * 5}, "maps"),
+    ({"type": "settings", "room": True}, "no room map"),
+    ({"type": "settings", "room": "yes"}, "room"),
+    ({"type": "settings", "added_weight": 1}, "no added maps"),
+    ({"type": "settings", "added_constant": [1, 2]}, "added_constant"),
+    ({"type": "settings", "added_constant": [1, float("nan"), 1]}, "added_constant"),
+])
+def test_bad_subscriptions_and_settings_close_the_client(server, message, reason):
+    url, hub, _ = server
+    with _ws(url) as bad:
+        bad.send(json.dumps(message))
+        with pytest.raises(ConnectionClosed) as closed:
+            for _ in range(200):
+                bad.recv(timeout=10)
+        assert reason in closed.value.rcvd.reason, closed.value.rcvd.reason
+    assert hub.preview_clients == 0 and hub.settings_record["added_constant"] == [0, 0, 0]
+
+
+def test_export_zip_per_engine_holds_what_its_preset_takes(server):
+    import io
+    import zipfile
+
+    from camlight import engines
+
+    url, _, _ = server
+    cube = {f"cube_{m}/{f}" for m in ("diffuse", "glossy") for f in
+            ("px", "nx", "py", "ny", "pz", "nz")}
+    latlong = {"latlong_diffuse.hdr", "latlong_glossy.hdr"}
+    want = {"three": latlong | {c + ".hdr" for c in cube} | {"sh.json"},
+            "filament": {c + ".exr" for c in cube} | {"sh.json"},
+            "gltf": {"lights.gltf"},
+            "blender": latlong | {"lights.gltf"},
+            "unity": latlong | {c + ".exr" for c in cube} | {"sh.json"},
+            "unreal": {"sh.json"}}
+    assert set(want) == set(engines.ENGINES)
+    for name, files in want.items():
+        r = httpx.get(f"{url}/export/{name}.zip")
+        assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
+        z = zipfile.ZipFile(io.BytesIO(r.content))
+        assert set(z.namelist()) == files | {"lights.json", "manifest.json"}, name
+        manifest = json.loads(z.read("manifest.json"))
+        assert manifest["engine"]["engine"] == name
+        lights = json.loads(z.read("lights.json"))
+        rgb = np.asarray(lights["dominant"]["rgb"])
+        np.testing.assert_allclose(lights["dominant"]["lux"],
+                                   engines.get_engine(name).lux_per_unit * rgb, rtol=1e-12)
+        if "lights.gltf" in files:  # glTF's axes are camlight's; 683 lux per unit
+            doc = json.loads(z.read("lights.gltf"))
+            light = doc["extensions"]["KHR_lights_punctual"]["lights"][0]
+            assert light["type"] == "directional"
+            assert light["intensity"] == pytest.approx(683 * rgb.max(), rel=1e-9)
+        if name == "three":
+            head = z.read("latlong_glossy.hdr")[:200]
+            assert head.startswith(b"#?") and b"-Y 64 +X 128" in head
+    assert httpx.get(f"{url}/export/unknown.zip").status_code == 404
+    assert httpx.get(f"{url}/export/three.tar").status_code == 404
+
+
+def test_serve_room_and_added_maps_from_the_command_line(tmp_path):
+    """`camlight serve --room ROOM.exr --add-map MAP` starts with the room filling the unseen
+    directions and the map added (what /healthz reports), as the studio's controls show."""
+    import os
+    import subprocess
+    import sys
+
+    from camlight.camera import Camera
+    from camlight.io import write_hdr_image
+    from camlight.room.roommap import RoomMap
+
+    RoomMap(np.full((16, 32, 3), 0.3, np.float32), np.ones((16, 32), np.float32),
+            Camera.from_degrees(160, 120, 62, 48)).save(tmp_path / "room.exr")
+    write_hdr_image(tmp_path / "lamp.exr", np.full((16, 32, 3), 0.1, np.float32))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "camlight", "serve", "--port", "0", "--resolution", "160x120",
+         "--size", "16", "--angular-size", "64", "--room", str(tmp_path / "room.exr"),
+         "--add-map", str(tmp_path / "lamp.exr"), "--add-weights", "2"],
+        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    try:
+        line = proc.stderr.readline()
+        assert "http://127.0.0.1:" in line, line
+        url = line.split("-> ")[1].split("/ ")[0]
+        deadline = time.monotonic() + 60
+        while True:
+            assert time.monotonic() < deadline and proc.poll() is None
+            try:
+                health = httpx.get(f"{url}/healthz").json()
+            except httpx.HTTPError:
+                health = {"frames": 0}
+            if health["frames"] >= 1:
+                break
+            time.sleep(0.1)
+        settings = health["settings"]
+        assert settings["room"] and settings["room_available"]
+        assert settings["added_maps"] == 1 and settings["added_weight"] == 1.0
+        # the added map (0.1 x weight 2, a constant) is in every estimate: L00 >= 2 sqrt(pi) 0.2
+        rec = httpx.get(f"{url}/latest.json").json()
+        assert rec["sh_radiance"][0][0] > 2 * np.sqrt(np.pi) * 0.2
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def test_a_settings_change_does_not_stall_the_stream(server):
+    """The live loop restarts with new settings on the same source: the frames' clock starts
+    again, so a simulated webcam (or a video) paced in real time goes on at once rather than
+    waiting as long as it had already run."""
+    url, hub, _ = server
+    time.sleep(2.0)  # the source has run for a while
+    with _ws(url) as ws:
+        ws.send(json.dumps({"type": "settings", "extrapolation": "border"}))
+        deadline = time.monotonic() + 30
+        while hub.settings_record["extrapolation"] != "border":
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        frames = hub.frames
+        wait_for_frames(hub, frames + 3, timeout=30)
+        record = hub.snapshot().record
+        ws.send(json.dumps({"type": "settings", "extrapolation": "average"}))
+    # the restarted loop's clock began at its first frame, not at the source's first
+    assert record["frame"] >= 60
+    assert record["time_s"] < 0.5 * record["frame"] / 30.0, record

@@ -100,13 +100,22 @@ class _FrameTap(Source):
     """The hub's source as the live loop sees it: reads pass through, and while a client asks
     for the preview the newest few frames are kept in memory (never written), so that each
     estimate can be paired with the frame it was made from. `close` is left to the hub: the
-    live loop is restarted on the same source when the settings change."""
+    live loop is restarted on the same source when the settings change.
+
+    Each restart (`restart`) counts the frames' times from 0 again: the live loop paces files
+    and the simulation by a frame's time since the loop started, so a restarted loop would
+    otherwise wait as long as the source had already run."""
 
     def __init__(self, source: Source, wanted):
         self._source = source
         self._wanted = wanted
         self._lock = threading.Lock()
         self._frames: dict[int, np.ndarray] = {}
+        self._time_offset_s: float | None = None
+
+    def restart(self) -> None:
+        """The next frame read starts the clock again (time 0)."""
+        self._time_offset_s = None
 
     def __getattr__(self, name):
         return getattr(self._source, name)
@@ -124,7 +133,13 @@ class _FrameTap(Source):
         return self._source.nominal_fps
 
     def read(self) -> Frame | None:
+        from dataclasses import replace
+
         frame = self._source.read()
+        if frame is not None:
+            if self._time_offset_s is None:
+                self._time_offset_s = frame.time_s
+            frame = replace(frame, time_s=frame.time_s - self._time_offset_s)
         with self._lock:
             if frame is not None and self._wanted():
                 self._frames[frame.index] = frame.linear
@@ -306,6 +321,7 @@ class Hub:
 
         try:
             while not self._stop:
+                self._tap.restart()
                 run_live(self._tap, self.pipeline,
                          LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
                                      realtime=True),
