@@ -439,3 +439,28 @@ def test_a_settings_change_does_not_stall_the_stream(server):
     # the restarted loop's clock began at its first frame, not at the source's first
     assert record["frame"] >= 60
     assert record["time_s"] < 0.5 * record["frame"] / 30.0, record
+
+
+def test_streamed_maps_have_no_dark_spot_behind_the_display():
+    """An estimate's angular maps are 0 outside their disc; an engine's lat-long looked up
+    bilinearly near -z (the rim) read those zeros (a dark spot behind the display). The server
+    hands out maps whose corners repeat the rim: a map constant on the disc stays constant."""
+    from camlight import engines
+    from camlight.projections import get_projection
+    from camlight.serve.hub import rim_extended
+
+    for n in (16, 32, 33, 64):
+        _, valid = get_projection("angular").pixel_directions(n, n)
+        disc = np.repeat(valid[..., None], 3, -1).astype(np.float32) * 0.7
+        from camlight.envmap import EnvMap
+        raw = engines.engine_latlong(EnvMap(disc, "angular"), engines.get_engine("three"), n)
+        if n in (32, 64):  # where pixel centres fall next to -z: the spot, without the fix
+            assert raw.min() < 0.69
+        extended = rim_extended(disc)
+        np.testing.assert_array_equal(extended[valid], disc[valid])  # the disc is untouched
+        for name in ("three", "blender", "unity"):
+            ll = engines.engine_latlong(EnvMap(extended, "angular"), engines.get_engine(name), n)
+            np.testing.assert_allclose(ll, 0.7, rtol=1e-6)
+        faces = engines.engine_cube_faces(EnvMap(extended, "angular"),
+                                          engines.get_engine("filament"), n // 2)
+        np.testing.assert_allclose(np.stack(list(faces.values())), 0.7, rtol=1e-6)

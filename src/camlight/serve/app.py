@@ -365,9 +365,11 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             if preview is not None:  # only for a client that asked (privacy: module docstring)
                 for header, blob in await asyncio.to_thread(hub.preview, snap,
                                                             preview["width"]):
+                    if state.get("preview") is None:  # it stopped asking meanwhile
+                        break
+                    hub.preview_sent += 1  # counted where it is decided, on the event loop
                     await websocket.send_text(json.dumps(header))
                     await websocket.send_bytes(blob)
-                    hub.preview_sent += 1
             rate = state.get("rate")
             if rate:
                 wait = 1.0 / rate - (time.perf_counter() - started)

@@ -8,6 +8,7 @@ it is ready for one, and the estimates it missed are simply gone.
 from __future__ import annotations
 
 import asyncio
+import functools
 import io
 import math
 import threading
@@ -222,6 +223,7 @@ class Hub:
         self._added_yaws = list(added_yaws_rad) if added_yaws_rad is not None \
             else [0.0] * len(self.added_maps)
         self.added = {"weight": 1.0 if self.added_maps else 0.0, "constant": [0.0, 0.0, 0.0]}
+        self._parts = None
         self._addition = None
         if self.added_maps:
             self._addition = self._make_addition(self.added)
@@ -349,24 +351,49 @@ class Hub:
         return estimate
 
     # -- maps added to the estimate (lighting design) -------------------------------------
-    def _make_addition(self, added: dict):
-        """combine.live_addition of the --add-map maps times `weight` plus a constant map of
-        radiance `constant` (RGB), or None when nothing is added."""
-        from ..combine import live_addition
+    def _added_parts(self):
+        """The --add-map maps (with their command-line weights and yaws) filtered once:
+        (diffuse, glossy, SH), as `combine.live_addition` makes them. Filtering is linear, so
+        the studio's weight scales these."""
+        if self._parts is None:
+            from ..combine import combine_maps, filtered_maps
+            from ..sh import sh_project_envmap
 
-        weight = float(added["weight"])
+            s = self.pipeline.settings
+            fixed = combine_maps(self.added_maps, self._added_weights, self._added_yaws,
+                                 "latlong", 128)
+            diffuse, glossy = filtered_maps(fixed, s.output_size, s.glossy_exponent)
+            self._parts = (diffuse.astype(np.float32), glossy.astype(np.float32),
+                           sh_project_envmap(fixed))
+        return self._parts
+
+    def _make_addition(self, added: dict):
+        """The hook adding the --add-map maps times `weight` and a constant map of radiance
+        `constant` (RGB) to an estimate, or None when nothing is added. A constant L0 filters
+        to L0 in both maps (the lobes are normalized) and has the SH L00 = 2 sqrt(pi) L0, the
+        rest 0 (the white furnace, docs/filtering.md)."""
+        from dataclasses import replace
+
+        weight = float(added["weight"]) if self.added_maps else 0.0
         rgb = np.asarray(added["constant"], np.float32)
-        maps = list(self.added_maps) if weight > 0 else []
-        weights = [weight * w for w in self._added_weights] if maps else []
-        yaws = list(self._added_yaws) if maps else []
-        if rgb.max() > 0:
-            maps.append(EnvMap(np.broadcast_to(rgb, (8, 16, 3)).copy(), "latlong"))
-            weights.append(1.0)
-            yaws.append(0.0)
-        if not maps:
+        if weight == 0 and not rgb.any():
             return None
-        s = self.pipeline.settings
-        return live_addition(maps, weights, yaws, s.output_size, s.glossy_exponent)
+        n = self.pipeline.settings.output_size
+        diffuse = np.broadcast_to(rgb, (n, n, 3)).astype(np.float32)
+        glossy = diffuse.copy()
+        sh = np.zeros((9, 3))
+        sh[0] = 2.0 * math.sqrt(math.pi) * rgb
+        if weight:
+            d, g, c = self._added_parts()
+            diffuse = diffuse + np.float32(weight) * d
+            glossy = glossy + np.float32(weight) * g
+            sh = sh + weight * np.asarray(c, np.float64)
+
+        def add(estimate):
+            return replace(estimate, diffuse=estimate.diffuse + diffuse,
+                           glossy=estimate.glossy + glossy,
+                           sh_radiance=estimate.sh_radiance + sh, sh_irradiance=None)
+        return add
 
     def set_added(self, weight: float | None = None, constant=None) -> None:
         """Scale the --add-map maps by `weight` (0: off) and/or add a constant map of linear
@@ -465,9 +492,38 @@ def preview_images(frame_linear: np.ndarray, pipeline, width: int
 
 
 def estimate_maps(estimate, which: str) -> EnvMap:
-    """The diffuse or glossy map of an estimate as an angular EnvMap."""
+    """The diffuse or glossy map of an estimate as an angular EnvMap, its corners (outside
+    the disc, 0 in the estimate) holding the rim's values (`rim_extended`)."""
     if which == "diffuse":
-        return EnvMap(estimate.diffuse, "angular")
+        return EnvMap(rim_extended(estimate.diffuse), "angular")
     if which == "glossy":
-        return EnvMap(estimate.glossy, "angular")
+        return EnvMap(rim_extended(estimate.glossy), "angular")
     raise InputError(f"map {which!r}: expected diffuse or glossy")
+
+
+@functools.lru_cache(maxsize=8)
+def _rim_source(n: int) -> np.ndarray:
+    """For each pixel of an n x n angular map, the flat index of the pixel it takes: itself
+    inside the disc, the rim pixel on the same radius outside it."""
+    from ..projections import get_projection
+
+    _, valid = get_projection("angular").pixel_directions(n, n)
+    c = (np.arange(n) + 0.5) / n * 2 - 1
+    x, y = np.meshgrid(c, -c)  # (x right, y up), as docs/conventions.md
+    r = np.hypot(x, y)
+    index = np.arange(n * n).reshape(n, n)
+    for shrink in (1.0, 2.0, 3.0):  # the rim pixel on the radius, a little further in if needed
+        k = np.where(r > 0, (1 - shrink / n) / np.maximum(r, 1e-12), 1.0)
+        col = np.clip(np.round((x * k + 1) / 2 * n - 0.5).astype(int), 0, n - 1)
+        row = np.clip(np.round((1 - y * k) / 2 * n - 0.5).astype(int), 0, n - 1)
+        take = ~valid & (index == np.arange(n * n).reshape(n, n)) & valid[row, col]
+        index = np.where(take, row * n + col, index)
+    return index.ravel()
+
+
+def rim_extended(angular: np.ndarray) -> np.ndarray:
+    """An angular map (N, N, 3) whose pixels outside the disc repeat the rim's: a bilinear
+    lookup near -z (the rim, behind the display) then reads the rim, not the zeros beyond it
+    (in an engine's lat-long that was a dark spot at -z)."""
+    n = angular.shape[0]
+    return angular.reshape(-1, angular.shape[-1])[_rim_source(n)].reshape(angular.shape)
