@@ -256,7 +256,8 @@ def test_camera_preview_is_sent_only_to_a_client_that_asks(server):
 
     url, hub, _ = server
     sent = hub.preview_sent
-    with _ws(url) as quiet, _ws(url) as viewer:
+    # unbounded client queues: a client that stops reading would hold the close handshake
+    with _ws(url, max_queue=None) as quiet, _ws(url, max_queue=None) as viewer:
         quiet.send(json.dumps({"type": "subscribe",
                                "maps": {"map": "diffuse", "layout": "latlong", "size": 8}}))
         got = _collect(quiet, 12)
@@ -265,9 +266,13 @@ def test_camera_preview_is_sent_only_to_a_client_that_asks(server):
         assert httpx.get(f"{url}/healthz").json()["preview"]["frames_kept"] == 0
 
         viewer.send(json.dumps({"type": "subscribe", "preview": {"width": 80}}))
-        shown = _previews(_collect(viewer, 40))  # (the first were sent before it asked)
+        shown = []
+        for _ in range(60):  # the first estimates were on their way before it asked
+            shown += _previews(_collect(viewer, 1))
+            if len(shown) >= 4:
+                break
         assert hub.preview_clients == 1 and hub.preview_sent > sent
-        quiet_later = _collect(quiet, 40)
+        quiet_later = _collect(quiet, 10)
         assert not _previews(quiet_later)  # the other client still gets none
 
         options = source_options()
@@ -289,7 +294,8 @@ def test_camera_preview_is_sent_only_to_a_client_that_asks(server):
                 want = to_preview(ball)
                 known = cv2.resize(pipeline.known.astype(np.float32), (80, 80),
                                    interpolation=cv2.INTER_AREA)
-                assert image[known == 0].max() < 16  # unseen: black on the mirror ball
+                seen = cv2.dilate(known, np.ones((5, 5), np.uint8)) > 0  # JPEG rings at edges
+                assert image[~seen].max() < 16  # unseen: black on the mirror ball
                 assert image[known == 1].mean() > 20
             err = np.abs(image.astype(np.float64) - want).mean()
             assert err < 4, (header["image"], err)  # JPEG at quality 85
@@ -425,17 +431,17 @@ def test_a_settings_change_does_not_stall_the_stream(server):
     again, so a simulated webcam (or a video) paced in real time goes on at once rather than
     waiting as long as it had already run."""
     url, hub, _ = server
-    time.sleep(2.0)  # the source has run for a while
+    wait_for_frames(hub, 60)  # the source has run for a while
     with _ws(url) as ws:
-        ws.send(json.dumps({"type": "settings", "extrapolation": "border"}))
+        ws.send(json.dumps({"type": "settings", "smoothing_half_life_s": 0.2}))
         deadline = time.monotonic() + 30
-        while hub.settings_record["extrapolation"] != "border":
+        while hub.settings_record["smoothing_half_life_s"] != 0.2:
             assert time.monotonic() < deadline
             time.sleep(0.01)
         frames = hub.frames
         wait_for_frames(hub, frames + 3, timeout=30)
         record = hub.snapshot().record
-        ws.send(json.dumps({"type": "settings", "extrapolation": "average"}))
+        ws.send(json.dumps({"type": "settings", "smoothing_half_life_s": 0.1}))
     # the restarted loop's clock began at its first frame, not at the source's first
     assert record["frame"] >= 60
     assert record["time_s"] < 0.5 * record["frame"] / 30.0, record

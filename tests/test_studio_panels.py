@@ -189,7 +189,8 @@ def test_camera_preview_only_while_the_page_asks(studio):
     assert ball.shape == (160, 160, 3)
     known = cv2.resize(ref.pipelines[True].known.astype(np.float32), (160, 160),
                        interpolation=cv2.INTER_AREA)
-    assert ball[known == 0].max() < 24 and ball[known == 1].mean() > 30
+    seen = cv2.dilate(known, np.ones((5, 5), np.uint8)) > 0  # JPEG rings at the disc's edge
+    assert ball[~seen].max() < 16 and ball[known == 1].mean() > 30
     # the camera turns (10 degrees a second): the frame panel follows it
     page.wait_for_function(f"window.camlightStudio.previewFrame.frame >= {index + 30}",
                            timeout=60_000)
