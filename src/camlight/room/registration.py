@@ -153,6 +153,8 @@ class RegistrationOptions:
     threshold_px : RANSAC inlier threshold, in tracking pixels (converted to an angle).
     loop_axis_deg : older keyframes whose optical axis is within this of the new one's are
         tried for loop closure; loop_tries of them, nearest first (the home keyframe always).
+    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches;
+        final_min_inliers: the least inliers of a match it takes when another confirms it.
     """
 
     track_width: int = 320
@@ -165,6 +167,8 @@ class RegistrationOptions:
     loop_tries: int = 3
     loop_gap: int = 4
     link_tries: int = 4
+    final_link_tries: int = 800
+    final_min_inliers: int = 15
     segment_corners: int = 40
     orb_features: int = 400
     loop_min_inliers: int = 25
@@ -249,6 +253,7 @@ class RotationTracker:
         self._next_segment = 1
         self.loop_closures = 0
         self.links = 0
+        self._finished = False
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -305,20 +310,23 @@ class RotationTracker:
         return kf
 
     def _match(self, kf: _Keyframe, desc: np.ndarray | None, rays: np.ndarray,
-               predicted: np.ndarray | None) -> tuple[np.ndarray | None, int]:
-        """kf_from_frame from ORB matches (or None), and its inlier count. With `predicted`
-        (kf_from_frame expected from the current estimates), a result far from it is refused."""
+               predicted: np.ndarray | None, min_inliers: int | None = None
+               ) -> tuple[np.ndarray | None, int]:
+        """kf_from_frame from ORB matches (or None), and its inlier count (at least
+        `min_inliers`, default options.loop_min_inliers). With `predicted` (kf_from_frame
+        expected from the current estimates), a result far from it is refused."""
+        least = self.options.loop_min_inliers if min_inliers is None else min_inliers
         if desc is None or kf.descriptors is None or len(desc) < 8 or len(kf.descriptors) < 8:
             return None, 0
         pairs = self.matcher.knnMatch(desc, kf.descriptors, k=2)
         good = [m[0] for m in pairs if len(m) == 2 and m[0].distance < 0.8 * m[1].distance]
-        if len(good) < self.options.loop_min_inliers:
+        if len(good) < least:
             return None, 0
         a = rays[[m.queryIdx for m in good]]
         b = kf.orb_rays[[m.trainIdx for m in good]]
         r, inl = ransac_rotation(a, b, 2.0 * self.threshold_rad, self.rng, iterations=128)
         n = int(np.count_nonzero(inl))
-        if r is None or n < self.options.loop_min_inliers or n < 0.25 * len(good):
+        if r is None or n < least or n < 0.25 * len(good):
             return None, n
         if predicted is not None and angle_between_rad(r, predicted) > math.radians(15.0):
             return None, n
@@ -390,17 +398,20 @@ class RotationTracker:
             first.setdefault(k.segment, j)
         return list(first.values())
 
-    def _link_segments(self, kf: _Keyframe) -> None:
+    def _link_segments(self, kf: _Keyframe, me: int | None = None,
+                       tries: int | None = None) -> bool:
         """Join a floating stretch to another (the home one first) when the new keyframe's ORB
         features match a keyframe of the other: the floating stretch is turned as a whole so
-        that the match holds, then both are one, and the graph optimization refines them."""
-        me = len(self.keyframes) - 1
+        that the match holds, then both are one, and the graph optimization refines them.
+        `me`: the keyframe's index (default the newest); `tries`: how many of the other
+        stretches' keyframes to try, nearest axis first (default options.link_tries)."""
+        me = len(self.keyframes) - 1 if me is None else me
         others = [(float(k.rotation[:, 2] @ kf.rotation[:, 2]), j)
-                  for j, k in enumerate(self.keyframes[:-1]) if k.segment != kf.segment]
+                  for j, k in enumerate(self.keyframes) if k.segment != kf.segment]
         if not others:
-            return
+            return False
         others.sort(reverse=True)
-        for _, j in others[:self.options.link_tries]:
+        for _, j in others[:self.options.link_tries if tries is None else tries]:
             other = self.keyframes[j]
             if other.segment == kf.segment:
                 continue
@@ -422,7 +433,94 @@ class RotationTracker:
             self.edges.append(_Edge(j, me, r, float(n), "link"))
             self.links += 1
             self._optimize()
+            return True
+        return False
+
+    def finish(self) -> None:
+        """Once, after the last frame: join what still floats. A sweep ends where it began
+        (the camera comes back to the display), so a last frame that floats becomes a keyframe;
+        then every floating keyframe's ORB features are tried against every keyframe of the
+        other stretches (not only those its guessed axis is near: a floating stretch's pose is
+        a guess until it is linked), newest first, until nothing more joins."""
+        if self._finished or not self.keyframes:
             return
+        self._finished = True
+        last = self.frames[-1] if self.frames else None
+        if last is not None and last.rotation is not None and last.floating and \
+                last.keyframe_from_frame is not None and \
+                angle_between_rad(last.keyframe_from_frame, np.eye(3)) > 1e-9 and \
+                self._prev_grey is not None:
+            kf = self._make_keyframe(last.index, self._prev_grey, last.rotation)
+            kf.segment = self.keyframes[last.keyframe].segment
+            self.edges.append(_Edge(last.keyframe, len(self.keyframes) - 1,
+                                    last.keyframe_from_frame, float(last.inliers)))
+            self.frames[-1] = replace(last, keyframe=len(self.keyframes) - 1,
+                                      keyframe_from_frame=np.eye(3))
+        self._link_all()
+
+    def _link_all(self) -> None:
+        """`finish`'s search. ORB matching does not depend on the poses, so every pair of a
+        floating keyframe and a keyframe of another stretch is matched once (up to
+        options.final_link_tries pairs). A match joins two stretches when it is strong
+        (loop_min_inliers) or, down to final_min_inliers, when another pair of keyframes of the
+        same two stretches implies the same turn between them within 1 degree: two independent
+        matches do not agree by chance. Stronger links join first."""
+        o = self.options
+        kfs = self.keyframes
+        budget = o.final_link_tries
+        found = []  # (inliers, i, j, r: kf_j_from_kf_i)
+        for i in range(len(kfs) - 1, -1, -1):
+            if kfs[i].segment == 0:
+                continue
+            for j in range(len(kfs)):
+                if kfs[j].segment == kfs[i].segment or (kfs[j].segment != 0 and j > i):
+                    continue  # a floating-floating pair is tried once, from its newer end
+                if budget <= 0:
+                    break
+                budget -= 1
+                r, n = self._match(kfs[j], kfs[i].descriptors, kfs[i].orb_rays, None,
+                                   min_inliers=o.final_min_inliers)
+                if r is not None:
+                    found.append((n, i, j, r))
+        if not found:
+            return
+
+        def turn(n_i_j_r) -> tuple[tuple[int, int], np.ndarray]:
+            """(segment pair, the turn of the first relative to the second) a match implies."""
+            _, i, j, r = n_i_j_r
+            a, b = kfs[i].segment, kfs[j].segment
+            d = kfs[j].rotation @ r @ kfs[i].rotation.T  # turns segment a onto segment b
+            return ((a, b), d) if a < b else ((b, a), d.T)
+
+        turns = [turn(f) for f in found]
+        accepted = []
+        for k, f in enumerate(found):
+            ok = f[0] >= o.loop_min_inliers
+            for m, g in enumerate(found):
+                if ok:
+                    break
+                if m != k and turns[m][0] == turns[k][0] and g[1] != f[1] and g[2] != f[2] and \
+                        angle_between_rad(turns[m][1], turns[k][1]) < math.radians(1.0):
+                    ok = True
+            if ok:
+                accepted.append(f)
+        for n, i, j, r in sorted(accepted, key=lambda f: -f[0]):
+            a, b = kfs[i].segment, kfs[j].segment
+            if a != b:  # join the larger-numbered stretch to the other (home is 0)
+                if a > b:
+                    delta, gone, keep = kfs[j].rotation @ r @ kfs[i].rotation.T, a, b
+                else:
+                    delta, gone, keep = kfs[i].rotation @ r.T @ kfs[j].rotation.T, b, a
+                for k in kfs:
+                    if k.segment == gone:
+                        k.rotation = delta @ k.rotation
+                        k.segment = keep
+                if self._segment == gone:
+                    self._segment = keep
+                    self._last_rotation = delta @ self._last_rotation
+                self.links += 1
+            self.edges.append(_Edge(j, i, r, float(n), "link"))
+        self._optimize()
 
     def _optimize(self, iterations: int = 4) -> None:
         """Rotation averaging over the keyframe graph (module docstring, step 4)."""
@@ -672,7 +770,9 @@ class RotationTracker:
     # -- results ---------------------------------------------------------------------------
 
     def rotations(self) -> list[np.ndarray | None]:
-        """world_from_camera of every frame added, with the refined keyframes (None: skipped)."""
+        """world_from_camera of every frame added, with the refined keyframes (None: skipped,
+        or in a stretch never linked to the home pose); runs `finish` first."""
+        self.finish()
         self._optimize()
         out = []
         for f in self.frames:
