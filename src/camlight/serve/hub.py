@@ -249,10 +249,13 @@ class Hub:
     # -- the camera preview (only while a client asks) -------------------------------------
     def want_preview(self, on: bool) -> None:
         """A client starts (True) or stops (False) asking for the camera preview."""
+        from dataclasses import replace
+
         with self._lock:
             self._preview_clients = max(0, self._preview_clients + (1 if on else -1))
-            if self._preview_clients == 0:
+            if self._preview_clients == 0:  # nobody asks: no frame is held, not even the last
                 self._preview_cache = None
+                self._snapshot = replace(self._snapshot, frame_linear=None)
         if not on:
             self._tap.take(-1)  # drops the kept frames when nobody asks any more
 
@@ -264,7 +267,7 @@ class Hub:
     @property
     def frames_kept(self) -> int:
         """Camera frames held in memory now: 0 unless a client asks for the preview."""
-        return self._tap.kept
+        return self._tap.kept + (self.snapshot().frame_linear is not None)
 
     def preview(self, snap: Snapshot, width: int) -> list[tuple[dict, bytes]]:
         """The preview images of a snapshot (its frame, `width` wide, and its mirror ball,
