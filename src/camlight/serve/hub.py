@@ -168,6 +168,9 @@ class _FrameTap(Source):
         with self._lock:
             return len(self._frames)
 
+    def set_exposure_ev(self, ev: float) -> bool:
+        return self._source.set_exposure_ev(ev)
+
     def describe(self) -> str:
         return self._source.describe()
 
