@@ -46,6 +46,7 @@ __all__ = [
     "read_frame",
     "read_hdr_image",
     "read_panorama",
+    "write_exr_file",
     "write_folder",
     "write_hdr_image",
     "write_json",
@@ -442,13 +443,15 @@ def _read_exr(path: Path) -> np.ndarray:
     return rgb.astype(np.float32)
 
 
-def _write_exr(path: str, rgb: np.ndarray) -> None:
+def write_exr_file(path: str | os.PathLike, rgb: np.ndarray) -> None:
+    """Write linear float RGB (H, W, 3) to `path` as .exr (float32, ZIP), directly: for a
+    temporary that `atomic_write_all` hands out (write_hdr_image is the atomic one)."""
     import OpenEXR
 
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     channels = {"RGB": np.ascontiguousarray(rgb, dtype=np.float32)}
     with OpenEXR.File(header, channels) as f:
-        f.write(path)
+        f.write(str(path))
 
 
 # -- public --------------------------------------------------------------------------------
@@ -522,7 +525,7 @@ def write_hdr_image(path: str | os.PathLike, rgb: np.ndarray) -> Path:
     rgb = np.ascontiguousarray(as_image(rgb, str(path), min_size=1))
     ext = path.suffix.lower()
     if ext == ".exr":
-        return atomic_write(path, lambda tmp: _write_exr(tmp, rgb))
+        return atomic_write(path, lambda tmp: write_exr_file(tmp, rgb))
     if ext == ".hdr":
         def write(tmp: str) -> None:
             if not cv2.imwrite(tmp, cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..camera import Camera
 from ..errors import InputError
-from ..io import read_hdr_image, write_hdr_image, write_json, write_png
+from ..io import atomic_write_all, json_text, read_hdr_image, write_exr_file, write_png
 
 __all__ = ["RoomMap", "room_paths"]
 
@@ -78,30 +78,26 @@ class RoomMap:
                                                  "min_pixels": model.min_pixels}})
 
     def save(self, path: str | os.PathLike) -> list[Path]:
-        """Write ROOM.exr, ROOM.json and ROOM.coverage.png: each to a hidden temporary name
-        first, then all renamed into place, so a failure leaves none of them half-written."""
+        """Write ROOM.exr, ROOM.json and ROOM.coverage.png, all or nothing (io.atomic_write_all:
+        each to a temporary first, renamed into place only when all three are complete)."""
         exr, js, png = room_paths(path)
         if exr.suffix.lower() != ".exr":
             raise InputError(f"{exr}: a room map is written as .exr")
         for final in (exr, js, png):
             if final.is_dir():
                 raise InputError(f"{final}: is a folder; the room map's files go there")
-        temps = [p.with_name(f".{p.name}.part{p.suffix}") for p in (exr, js, png)]
-        try:
-            write_hdr_image(temps[0], self.radiance)
-            write_json(temps[1], {**self.info, "camera": self.camera.to_dict(),
-                                  "map": {"projection": "latlong", "width": self.shape[1],
-                                          "height": self.shape[0],
-                                          "frame": "home pose (webcam on the display, +z)",
-                                          "units": "radiance x the home frame's exposure"}})
-            write_png(temps[2], np.round(self.coverage * 255).astype(np.uint8))
-            for tmp, final in zip(temps, (exr, js, png)):
-                os.replace(tmp, final)
-        finally:
-            for tmp in temps:
-                if tmp.exists():
-                    tmp.unlink()
-        return [exr, js, png]
+        text = json_text({**self.info, "camera": self.camera.to_dict(),
+                          "map": {"projection": "latlong", "width": self.shape[1],
+                                  "height": self.shape[0],
+                                  "frame": "home pose (webcam on the display, +z)",
+                                  "units": "radiance x the home frame's exposure"}}, js)
+        rgb = np.ascontiguousarray(self.radiance, np.float32)
+        coverage = np.round(self.coverage * 255).astype(np.uint8)
+        return atomic_write_all([
+            (exr, lambda tmp: write_exr_file(tmp, rgb)),
+            (js, lambda tmp: Path(tmp).write_text(text + "\n")),
+            (png, lambda tmp: write_png(tmp, coverage, atomic=False)),
+        ])
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "RoomMap":
