@@ -452,16 +452,21 @@ def test_streamed_maps_have_no_dark_spot_behind_the_display():
     bilinearly near -z (the rim) read those zeros (a dark spot behind the display). The server
     hands out maps whose corners repeat the rim: a map constant on the disc stays constant."""
     from camlight import engines
+    from camlight.envmap import EnvMap, sample_image
     from camlight.projections import get_projection
-    from camlight.serve.hub import rim_extended
+    from camlight.engines import rim_extended
 
     for n in (16, 32, 33, 64):
         _, valid = get_projection("angular").pixel_directions(n, n)
         disc = np.repeat(valid[..., None], 3, -1).astype(np.float32) * 0.7
-        from camlight.envmap import EnvMap
-        raw = engines.engine_latlong(EnvMap(disc, "angular"), engines.get_engine("three"), n)
-        if n in (32, 64):  # where pixel centres fall next to -z: the spot, without the fix
-            assert raw.min() < 0.69
+        if n in (32, 64):  # where pixel centres fall next to -z: the spot, read plainly
+            three = engines.get_engine("three")
+            dirs = engines._invert_uv(three, n, 2 * n) @ np.linalg.inv(three.matrix).T
+            assert sample_image(disc, get_projection("angular"), dirs).min() < 0.69
+        # camlight export's engine maps read the rim too (engines._lookup), not only the server's
+        for name in ("three", "blender"):
+            ll = engines.engine_latlong(EnvMap(disc, "angular"), engines.get_engine(name), n)
+            np.testing.assert_allclose(ll, 0.7, rtol=1e-6)
         extended = rim_extended(disc)
         np.testing.assert_array_equal(extended[valid], disc[valid])  # the disc is untouched
         for name in ("three", "blender", "unity"):

@@ -24,6 +24,7 @@ permutation with quarter-turn rolls, so texel centres land on texel centres).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -45,6 +46,7 @@ __all__ = [
     "engine_latlong",
     "engine_sh",
     "get_engine",
+    "rim_extended",
 ]
 
 
@@ -253,7 +255,36 @@ def _axes_text(engine: EnginePreset) -> str:
 
 
 def _lookup(envmap: EnvMap, dirs_world: np.ndarray) -> np.ndarray:
-    return sample_image(envmap.data, envmap.proj, dirs_world).astype(np.float32)
+    data = envmap.data
+    if envmap.projection == "angular" and data.shape[0] == data.shape[1]:
+        data = rim_extended(data)  # a bilinear read near -z must not blend in the corners' 0
+    return sample_image(data, envmap.proj, dirs_world).astype(np.float32)
+
+
+@functools.lru_cache(maxsize=8)
+def _rim_source(n: int) -> np.ndarray:
+    """For each pixel of an n x n angular map, the flat index of the pixel it takes: itself
+    inside the disc, the rim pixel on the same radius outside it."""
+    _, valid = get_projection("angular").pixel_directions(n, n)
+    c = (np.arange(n) + 0.5) / n * 2 - 1
+    x, y = np.meshgrid(c, -c)  # (x right, y up), as docs/conventions.md
+    r = np.hypot(x, y)
+    index = np.arange(n * n).reshape(n, n)
+    for shrink in (1.0, 2.0, 3.0):  # the rim pixel on the radius, a little further in if needed
+        k = np.where(r > 0, (1 - shrink / n) / np.maximum(r, 1e-12), 1.0)
+        col = np.clip(np.round((x * k + 1) / 2 * n - 0.5).astype(int), 0, n - 1)
+        row = np.clip(np.round((1 - y * k) / 2 * n - 0.5).astype(int), 0, n - 1)
+        take = ~valid & (index == np.arange(n * n).reshape(n, n)) & valid[row, col]
+        index = np.where(take, row * n + col, index)
+    return index.ravel()
+
+
+def rim_extended(angular: np.ndarray) -> np.ndarray:
+    """An angular map (N, N, 3) whose pixels outside the disc repeat the rim's: a bilinear
+    lookup near -z (the rim, behind the display) then reads the rim, not the zeros beyond it
+    (in an engine's lat-long that was a dark spot at -z)."""
+    n = angular.shape[0]
+    return angular.reshape(-1, angular.shape[-1])[_rim_source(n)].reshape(angular.shape)
 
 
 def _invert_uv(engine: EnginePreset, height: int, width: int) -> np.ndarray:
