@@ -142,8 +142,10 @@ def run(args: argparse.Namespace) -> int:
     info = room.info
     lights = info.get("clipped_lights", [])
     if lights:
-        say(f"{len(lights)} lights clipped in every frame, raised from their floors by "
-            f"{min(r['gain'] for r in lights):.3g}-{max(r['gain'] for r in lights):.3g}x "
+        lo, hi = min(r["gain"] for r in lights), max(r["gain"] for r in lights)
+        gains = f"{lo:.3g}x" if f"{lo:.3g}" == f"{hi:.3g}" else f"{lo:.3g}-{hi:.3g}x"
+        say(f"{len(lights)} light{'s' if len(lights) != 1 else ''} clipped in every frame, "
+            f"raised from {'their floors' if len(lights) != 1 else 'its floor'} by {gains} "
             "(--clipped floor keeps the floors)")
     say(f"{info['frames_used']} of {info['frames']} frames registered ({info['frames_skipped']} "
         f"skipped, {info['loop_closures']} loop closures) in {time.perf_counter() - started:.1f}"
