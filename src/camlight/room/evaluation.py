@@ -122,8 +122,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} sweep")
-        sweep = simulate_sweep(pano.full, sweep_camera, path,
-                               rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+        sweep = _sweep_of(pano, sweep_camera, path)
         step += 1
         if progress:
             progress(step, steps, f"{pano.name} capture")
@@ -221,14 +220,10 @@ def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath 
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(i, len(panoramas), pano.name)
-        sweep = simulate_sweep(pano.full, sweep_camera, path,
-                               rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
-        acc = RoomAccumulator(sweep.camera, rows)
-        for codes, r in zip(sweep.codes, sweep.world_from_camera):
-            acc.add(acc.reduce(codes), r)
+        sweep = _sweep_of(pano, sweep_camera, path)
+        merged = _true_rotation_merge(sweep, rows)
         truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
-        out += highlight_samples(pano.name, truth, acc.merge.radiance,
-                                 acc.merge.clipped_channels)
+        out += highlight_samples(pano.name, truth, merged.radiance, merged.clipped_channels)
     if progress:
         progress(len(panoramas), len(panoramas), "done")
     return out
@@ -241,14 +236,26 @@ def _latlong(env, rows: int) -> np.ndarray:
     return np.asarray(small.data, np.float32)
 
 
-def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
-    """The sweep accumulated at its true rotations (gains still estimated from the overlap)."""
+def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath):
+    """The evaluation's simulated sweep of a panorama (its noise seeded by the name)."""
+    return simulate_sweep(pano.full, sweep_camera, path,
+                          rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+
+
+def _true_rotation_merge(sweep, rows: int):
+    """The sweep accumulated at its true rotations (gains still estimated from the overlap):
+    the accumulator's RadianceAccumulator."""
     acc = RoomAccumulator(sweep.camera, rows)
     for codes, r in zip(sweep.codes, sweep.world_from_camera):
         acc.add(acc.reduce(codes), r)
-    m = acc.merge
+    return acc.merge
+
+
+def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
+    """`_true_rotation_merge` as a room map, the prior filling what was never seen."""
+    m = _true_rotation_merge(sweep, rows)
     coverage = m.seen.astype(np.float32)
-    fill = prior_fill(sweep.codes[0], sweep.camera, acc.shape, prior)
+    fill = prior_fill(sweep.codes[0], sweep.camera, m.shape, prior)
     radiance = coverage[..., None] * m.radiance + (1 - coverage[..., None]) * fill
     return RoomMap(radiance, coverage, sweep.camera, {}, clipped=m.clipped_channels)
 
