@@ -60,10 +60,11 @@ class ClippedLight:
     direction: np.ndarray
 
 
-def clipped_lights(clipped: np.ndarray, radiance: np.ndarray,
-                   group_deg: float = GROUP_DEG) -> list[ClippedLight]:
+def clipped_lights(clipped: np.ndarray, radiance: np.ndarray, group_deg: float = GROUP_DEG,
+                   min_pixels: int = 1) -> list[ClippedLight]:
     """The lights of a lat-long map: `clipped` (H, 2H) bool (a channel clipped every time),
-    `radiance` (H, 2H, 3) its floors; pixels within `group_deg` of each other are grouped."""
+    `radiance` (H, 2H, 3) its floors; pixels within `group_deg` of each other are grouped, and
+    a group of fewer than `min_pixels` map pixels is no light."""
     clipped = np.asarray(clipped, bool)
     h, w = clipped.shape
     if not clipped.any():
@@ -106,6 +107,8 @@ def clipped_lights(clipped: np.ndarray, radiance: np.ndarray,
         if j == 0:
             continue
         mask = clipped & (labels == j)
+        if int(mask.sum()) < min_pixels:
+            continue
         e = (lum * omega)[mask]
         d = (dirs[mask] * e[:, None]).sum(axis=0)
         n = float(np.linalg.norm(d))
@@ -137,9 +140,7 @@ class HighlightModel:
         rad = np.array(radiance, np.float32, copy=True)
         cc = np.asarray(clipped_channels, bool)
         records = []
-        for light in clipped_lights(cc.any(axis=-1), rad, self.group_deg):
-            if int(light.mask.sum()) < self.min_pixels:
-                continue
+        for light in clipped_lights(cc.any(axis=-1), rad, self.group_deg, self.min_pixels):
             g = self.gain(light.solid_angle_sr)
             sel = light.mask[..., None] & cc
             rad[sel] *= np.float32(g)
@@ -200,9 +201,8 @@ def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
     f = np.asarray(floors, np.float64).mean(axis=-1) * omega
     total = max(float(t.sum()), 1e-30)
     out = []
-    for light in clipped_lights(np.asarray(clipped_channels).any(axis=-1), floors, group_deg):
-        if int(light.mask.sum()) < min_pixels:
-            continue
+    for light in clipped_lights(np.asarray(clipped_channels).any(axis=-1), floors, group_deg,
+                                min_pixels):
         fe, te = float(f[light.mask].sum()), float(t[light.mask].sum())
         if fe > 0 and te > 0:
             out.append(HighlightSample(panorama, light.solid_angle_sr, fe, te, te / total))
