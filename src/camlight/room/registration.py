@@ -398,15 +398,15 @@ class RotationTracker:
             first.setdefault(k.segment, j)
         return list(first.values())
 
-    def _link_segments(self, kf: _Keyframe) -> bool:
+    def _link_segments(self, kf: _Keyframe) -> None:
         """Join a floating stretch to another (the home one first) when the new keyframe's ORB
         features match a keyframe of the other: the floating stretch is turned as a whole so
         that the match holds, then both are one, and the graph optimization refines them."""
         me = len(self.keyframes) - 1
         others = [(float(k.rotation[:, 2] @ kf.rotation[:, 2]), j)
-                  for j, k in enumerate(self.keyframes) if k.segment != kf.segment]
+                  for j, k in enumerate(self.keyframes[:-1]) if k.segment != kf.segment]
         if not others:
-            return False
+            return
         others.sort(reverse=True)
         for _, j in others[:self.options.link_tries]:
             other = self.keyframes[j]
@@ -418,8 +418,7 @@ class RotationTracker:
             self._join(me, j, r)
             self.edges.append(_Edge(j, me, r, float(n), "link"))
             self._optimize()
-            return True
-        return False
+            return
 
     def _join(self, i: int, j: int, r: np.ndarray) -> None:
         """Make keyframes i and j's stretches one, given r = kf_j_from_kf_i: the
@@ -446,15 +445,14 @@ class RotationTracker:
         (the camera comes back to the display), so a last frame that floats becomes a keyframe;
         then every floating keyframe's ORB features are tried against every keyframe of the
         other stretches (not only those its guessed axis is near: a floating stretch's pose is
-        a guess until it is linked), newest first, until nothing more joins."""
+        a guess until it is linked), `_link_all`."""
         if self._finished or not self.keyframes:
             return
         self._finished = True
         last = self.frames[-1] if self.frames else None
         if last is not None and last.rotation is not None and last.floating and \
-                last.keyframe_from_frame is not None and \
-                angle_between_rad(last.keyframe_from_frame, np.eye(3)) > 1e-9 and \
-                self._prev_grey is not None:
+                last.keyframe is not None and self.keyframes[last.keyframe].frame != last.index \
+                and self._prev_grey is not None:
             kf = self._make_keyframe(last.index, self._prev_grey, last.rotation)
             kf.segment = self.keyframes[last.keyframe].segment
             self.edges.append(_Edge(last.keyframe, len(self.keyframes) - 1,
