@@ -104,6 +104,24 @@ def test_dominant_light_says_whether_the_camera_saw_it():
         assert light["source"] == ("seen" if seen else "fill")
 
 
+def test_a_light_behind_the_display_comes_from_the_room_where_the_sweep_measured_it():
+    """With a captured room, a dominant light the camera cannot see is the room's where the
+    sweep covered its cone, and still the fill's where it did not."""
+    from camlight.room.roommap import RoomMap
+
+    ll = get_projection("latlong")
+    dirs, _ = ll.pixel_directions(64, 128)
+    lamp = np.array([0.0, 0.2, -1.0]) / np.linalg.norm([0.0, 0.2, -1.0])
+    data = np.full((64, 128, 3), 0.1, np.float32)
+    data[dirs @ lamp > math.cos(math.radians(6))] = 50.0
+    behind = (dirs[..., 2] < 0).astype(np.float32)
+    for coverage, source in ((behind, "room"), (1 - behind, "fill")):
+        room = RoomMap(data, coverage, CAMERA)
+        light = dominant_light_summary(EnvMap(data, "latlong"), CAMERA, room)
+        assert light["seen_fraction"] == 0.0 and light["source"] == source
+        assert light["room_measured_fraction"] == pytest.approx(1.0 if source == "room" else 0.0)
+
+
 def test_estimate_folder_goes_to_an_engine(tmp_path, frame, capsys):
     """convert writes radiance.exr; export, lights and combine read the folder itself."""
     from camlight.io import write_png

@@ -14,6 +14,7 @@ Figure 1 as one picture.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -100,9 +101,11 @@ def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float,
     return np.concatenate(row[:-1], axis=1)
 
 
-def dominant_light_summary(radiance: EnvMap, camera) -> dict:
+def dominant_light_summary(radiance: EnvMap, camera, room=None) -> dict:
     """The dominant light of the filled radiance (camlight.lights.dominant_light) and how much
-    of its cone the camera saw: 0 means the fill invented it (behind the display, say)."""
+    of its cone the camera saw: 0 means the fill invented it (behind the display, say). With a
+    captured `room` (camlight.room.RoomMap) filling the unseen, a light the camera does not see
+    but the sweep measured (half or more of its cone's solid angle) comes from the room."""
     from .lights import DEFAULT_CONE_RAD, dominant_light
 
     light = dominant_light(radiance, DEFAULT_CONE_RAD)
@@ -110,6 +113,15 @@ def dominant_light_summary(radiance: EnvMap, camera) -> dict:
     out = light.to_dict()
     out["seen_fraction"] = round(seen, 4)
     out["source"] = "seen" if seen >= 0.5 else "fill"
+    if room is not None and seen < 0.5:
+        ll = get_projection("latlong")
+        dirs, _ = ll.pixel_directions(*room.shape)
+        omega = ll.solid_angles(*room.shape) * (dirs @ np.asarray(light.direction) >=
+                                                 math.cos(light.cone_rad))
+        measured = float((omega * room.coverage).sum() / max(omega.sum(), 1e-30))
+        out["room_measured_fraction"] = round(measured, 4)
+        if measured >= 0.5:
+            out["source"] = "room"
     return out
 
 
@@ -133,10 +145,12 @@ def _radiance_panel(radiance: EnvMap, exposure: float, dominant: dict | None) ->
         h, w = panel.shape[:2]
         row, col = direction_to_latlong_pixel(np.asarray(dominant["direction"]), h, w)
         seen = dominant["seen_fraction"]
-        colour = (60, 220, 60) if dominant["source"] == "seen" else (255, 50, 50)
+        source = dominant["source"]
+        colour = (255, 50, 50) if source == "fill" else (60, 220, 60)
         cv2.circle(panel, (int(round(col)), int(round(row))), 10, colour, 2, cv2.LINE_AA)
-        text = (f"dominant light: {100 * seen:.0f}% seen" if dominant["source"] == "seen"
-                else f"dominant light: {100 * seen:.0f}% seen, invented by the fill")
+        text = {"seen": f"dominant light: {100 * seen:.0f}% seen",
+                "room": f"dominant light: {100 * seen:.0f}% seen, measured by the room sweep",
+                }.get(source, f"dominant light: {100 * seen:.0f}% seen, invented by the fill")
         draw_label(panel, text, (4, h - 24))
     return panel
 
@@ -175,7 +189,8 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
                                "size": [radiance.shape[1], radiance.shape[0]],
                                "what": "the seen radiance and the fill's, full sphere, linear"}
         # the filled map's dominant light, with how much of it the camera saw
-        summary["dominant_light"] = dominant = dominant_light_summary(radiance, estimate.camera)
+        summary["dominant_light"] = dominant = dominant_light_summary(
+            radiance, estimate.camera, estimate.settings.room)
     sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
         if sheet and camera_images else None
 
