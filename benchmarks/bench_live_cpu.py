@@ -9,9 +9,11 @@ deleted afterwards), so nothing big is committed. The live loop then runs in rea
 source paced at the clip's rate, as `camlight live VIDEO --realtime`) with the default pipeline
 and smoothing, no outputs. CPU time is the process's user + system time over every thread
 (resource.getrusage), measured around the loop only: building the camera's operator happens
-before. Two baselines run in the same process, paced the same way: OpenCV's decoding alone
-(`cv2.VideoCapture.read`, the floor camlight cannot remove), and the source alone (decoding,
-plus camlight's exposure statistics and its 8-bit frame kept encoded). Prints CPU ms per frame,
+before. Three baselines run in the same process, paced the same way: OpenCV's decoding alone
+(`cv2.VideoCapture.read`, BGR frames: what camlight's video source cost before it used PyAV),
+PyAV's decoding alone (one thread, the 4:2:0 planes as decoded: the floor of camlight's video
+source), and the source alone (decoding, plus camlight's exposure statistics and its 8-bit
+frame kept encoded). Prints CPU ms per frame,
 the share of one core, and the shares of the live total that each baseline is; `--json FILE`
 keeps the figures.
 """
@@ -86,6 +88,23 @@ def paced_opencv(path: Path, fps: float) -> tuple[int, float, float]:
         cap.release()
 
 
+def paced_pyav(path: Path, fps: float) -> tuple[int, float, float] | None:
+    """PyAV's decoding alone (one thread, the 4:2:0 planes as decoded, no conversion), paced
+    at `fps`: the floor of camlight's video source; None without PyAV."""
+    try:
+        import av
+    except ImportError:
+        return None
+    container = av.open(str(path))
+    stream = container.streams.video[0]
+    stream.thread_type, stream.thread_count = "SLICE", 1
+    frames = container.decode(stream)
+    try:
+        return _paced(lambda: next(frames, None), fps, lambda f: f is not None)
+    finally:
+        container.close()
+
+
 def _paced(read, fps: float, ok) -> tuple[int, float, float]:
     period = 1.0 / fps
     n = 0
@@ -121,6 +140,11 @@ def main() -> None:
         frames_o, cpu_o, wall_o = paced_opencv(clip, args.fps)
         print(f"OpenCV decode, paced: {cpu_o / frames_o * 1e3:6.2f} ms CPU/frame, "
               f"{cpu_o / wall_o:6.1%} of one core ({frames_o} frames in {wall_o:.1f} s)")
+        pyav = paced_pyav(clip, args.fps)
+        if pyav is not None:
+            frames_p, cpu_p, wall_p = pyav
+            print(f"PyAV decode, paced  : {cpu_p / frames_p * 1e3:6.2f} ms CPU/frame, "
+                  f"{cpu_p / wall_p:6.1%} of one core (one thread, 4:2:0 planes unconverted)")
         frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
         print(f"source alone, paced : {cpu_d / frames_d * 1e3:6.2f} ms CPU/frame, "
               f"{cpu_d / wall_d:6.1%} of one core (decode + exposure statistics)")
@@ -144,6 +168,8 @@ def main() -> None:
             Path(args.json).write_text(json.dumps({
                 "opencv_decode_ms_per_frame": cpu_o / frames_o * 1e3,
                 "opencv_decode_core_share": decode_share,
+                "pyav_decode_ms_per_frame": pyav and pyav[1] / pyav[0] * 1e3,
+                "pyav_decode_core_share": pyav and pyav[1] / pyav[2],
                 "source_ms_per_frame": cpu_d / frames_d * 1e3,
                 "source_core_share": cpu_d / wall_d,
                 "live_ms_per_frame": cpu_l / max(frames_l, 1) * 1e3,

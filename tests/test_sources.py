@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from camlight.capture import simulate_webcam
-from camlight.colour import srgb_to_linear
+from camlight import sources
+from camlight.colour import YUV420Frame, srgb_to_linear
 from camlight.envmap import EnvMap
 from camlight.errors import InputError
 from camlight.io import read_hdr_image
@@ -46,10 +47,13 @@ def sim_frames(n: int, size=(160, 120), turn=0.0) -> list[np.ndarray]:
 # -- video files -------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name", ["box.mp4", "cup.mp4"])
-def test_real_video_decodes_to_linear_rgb_matching_opencv(name):
+def test_real_video_decodes_to_linear_rgb_matching_opencv(name, monkeypatch):
+    """Without PyAV, OpenCV decodes: the frames are OpenCV's own, decoded by table."""
+    monkeypatch.setattr(sources._PyAVDecoder, "open", classmethod(lambda cls, path: None))
     path = DATA / "video" / name
     src = open_source(str(path))
-    assert (src.kind, src.width, src.height) == ("video", 640, 480)
+    assert (src.kind, src.width, src.height, src.backend_name) == ("video", 640, 480,
+                                                                   "OpenCV FFmpeg")
     frames = [src.read() for _ in range(5)]
     src.close()
     # an independent decode: OpenCV's BGR -> RGB, the sRGB formula (not the table)
@@ -64,6 +68,46 @@ def test_real_video_decodes_to_linear_rgb_matching_opencv(name):
         assert frame.time_s == pytest.approx(i / src.nominal_fps)
         assert 0 < frame.exposure["mean_luminance"] < 1
     cap.release()
+
+
+@pytest.mark.parametrize("name", ["box.mp4", "cup.mp4"])
+def test_real_video_through_pyav_stays_planar_and_matches_opencv(name):
+    """PyAV keeps 4:2:0 frames planar (converted only where read). Luma is the same stream's;
+    only the chroma upsampling differs from OpenCV's (nearest here, FFmpeg's bicubic there),
+    so every frame agrees with OpenCV's to a code or two on average, with no drift, and the
+    frame count and rate are the same."""
+    path = DATA / "video" / name
+    src = open_source(str(path))
+    assert src.backend_name == "PyAV"
+    cap = cv2.VideoCapture(str(path))
+    n = 0
+    while True:
+        frame = src.read()
+        ok, bgr = cap.read()
+        assert (frame is None) == (not ok), f"frame counts differ at {n}"
+        if frame is None:
+            break
+        assert isinstance(frame.pixels, YUV420Frame)
+        assert frame.index == n and frame.time_s == pytest.approx(n / src.nominal_fps)
+        diff = np.abs(frame.pixels.rgb8.astype(np.int16)
+                      - cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).astype(np.int16))
+        assert diff.mean() < 2.0 and np.percentile(diff, 99) <= 8, (n, diff.mean())
+        n += 1
+    assert src.nominal_fps == pytest.approx(cap.get(cv2.CAP_PROP_FPS))
+    src.close()
+    cap.release()
+    assert n > 100
+
+
+def test_pyav_video_loops_and_rewinds():
+    src = open_source(str(DATA / "video" / "cup.mp4"), loop=True)
+    first = src.read().pixels.rgb8.copy()
+    while src.index < 217:
+        assert src.read() is not None
+    again = src.read()  # the loop starts over: the first frame again
+    assert again is not None and again.index == 217
+    np.testing.assert_array_equal(again.pixels.rgb8, first)
+    src.close()
 
 
 def test_written_video_ends_with_none_after_every_frame(tmp_path):

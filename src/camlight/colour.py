@@ -14,6 +14,8 @@ __all__ = [
     "SRGB_DECODE_LUT",
     "SRGB_ENCODE_LUT_16",
     "EncodedFrame",
+    "YUV420Frame",
+    "bt601_rgb8",
     "auto_exposure",
     "linear_to_srgb",
     "luminance",
@@ -120,6 +122,32 @@ class EncodedFrame:
             self._linear = cv2.LUT(self.rgb8, SRGB_DECODE_LUT)  # OpenCV releases the GIL here
         return self._linear
 
+    def gather(self, gather_map: np.ndarray, chroma_map: np.ndarray | None = None
+               ) -> np.ndarray:
+        """Linear RGB float32 (h, w, 3) of the pixels a nearest-pixel remap map picks.
+
+        Parameters
+        ----------
+        gather_map : (h, w, 2) int16 pixel coordinates (x, y) of this frame (OpenCV's fixed
+            point map pairs, `cv2.convertMaps(..., nninterpolation=True)`).
+        chroma_map : ignored (the same coordinates halved, for `YUV420Frame`).
+
+        Returns
+        -------
+        (h, w, 3) float32 linear RGB: `linear` at those pixels, bit for bit.
+        """
+        return self.decode(cv2.remap(self.codes, gather_map, None, cv2.INTER_NEAREST))
+
+    def sample_rgb8(self, step: int) -> np.ndarray:
+        """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
+        every `step`-th row (the exposure statistics' pixels)."""
+        h, w = self.codes.shape[:2]
+        if h % step == 0 and w % step == 0:  # the same pixels, 5x faster than numpy's slicing
+            sub = cv2.resize(self.codes, (w // step, h // step), interpolation=cv2.INTER_NEAREST)
+        else:
+            sub = np.ascontiguousarray(self.codes[::step, ::step])
+        return sub if self.order == "rgb" else cv2.cvtColor(sub, cv2.COLOR_BGR2RGB)
+
     def decode(self, codes: np.ndarray) -> np.ndarray:
         """Linear RGB float32 of some of this frame's codes (..., 3) in its channel order:
         the same table lookup as `linear`, on fewer pixels."""
@@ -134,6 +162,141 @@ class EncodedFrame:
     def __repr__(self) -> str:
         h, w = self.codes.shape[:2]
         return f"EncodedFrame({w}x{h}, {self.order})"
+
+
+# BT.601 limited range ("video levels") to RGB in OpenCV's fixed point (20 fractional bits):
+# the arithmetic of cv2.cvtColor(..., COLOR_YUV2RGB_I420), held bit for bit by a test over
+# every (Y, U, V); tables per code, so that a conversion is lookups, adds and a shift
+_BT601_SHIFT = 20
+_BT601_Y = (np.maximum(np.arange(256) - 16, 0) * 1220542 + (1 << 19)).astype(np.int32)
+_BT601_RV = ((np.arange(256) - 128) * 1673527).astype(np.int32)
+_BT601_GV = ((np.arange(256) - 128) * -852492).astype(np.int32)
+_BT601_GU = ((np.arange(256) - 128) * -409993).astype(np.int32)
+_BT601_BU = ((np.arange(256) - 128) * 2116026).astype(np.int32)
+
+
+def bt601_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """8-bit RGB codes (..., 3) of 8-bit BT.601 limited-range Y, U (Cb), V (Cr) codes, each
+    (...), as OpenCV's I420 conversion computes them (bit for bit).
+
+    >>> bt601_rgb8(np.array([16, 235]), np.array([128, 128]), np.array([128, 128])).tolist()
+    [[0, 0, 0], [255, 255, 255]]
+    """
+    yt = _BT601_Y[y]
+    u = np.asarray(u)
+    v = np.asarray(v)
+    out = np.empty(yt.shape + (3,), np.int32)
+    np.add(yt, _BT601_RV[v], out=out[..., 0])
+    np.add(yt, _BT601_GV[v], out=out[..., 1])
+    out[..., 1] += _BT601_GU[u]
+    np.add(yt, _BT601_BU[u], out=out[..., 2])
+    out >>= _BT601_SHIFT
+    return np.clip(out, 0, 255).astype(np.uint8)
+
+
+def _yuv444_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """`bt601_rgb8` of three (h, w) uint8 planes of one shape, through OpenCV's vectorized
+    I420 conversion (4x faster than the tables): each pixel becomes a 2 x 2 luma block with
+    its own chroma sample, and one pixel of each converted block is kept."""
+    h, w = y.shape
+    big = cv2.resize(y, (2 * w, 2 * h), interpolation=cv2.INTER_NEAREST)
+    i420 = np.concatenate([big.ravel(), u.ravel(), v.ravel()]).reshape(3 * h, 2 * w)
+    rgb = cv2.cvtColor(i420, cv2.COLOR_YUV2RGB_I420)
+    return cv2.resize(rgb, (w, h), interpolation=cv2.INTER_NEAREST)  # pixels (2i, 2j)
+
+
+class YUV420Frame(EncodedFrame):
+    """An 8-bit frame as most video files hold it: planar YUV 4:2:0 (I420), BT.601 limited
+    range, converted to RGB only where it is read (the video decoder's own conversion of the
+    whole frame costs a third of decoding it).
+
+    An `EncodedFrame` (`shape`, `rgb8`, `linear`, `gather`, `sample_rgb8`; `codes` is the
+    whole frame's RGB codes, converted when first asked for, in the order ``"rgb"``). A
+    pixel (x, y) takes the chroma sample (x // 2, y // 2) (no chroma interpolation, as OpenCV's
+    conversion), so that any pixel converts alone exactly as it does in the whole frame.
+
+    Parameters
+    ----------
+    y : (H, W) uint8 luma.
+    u, v : (ceil(H / 2), ceil(W / 2)) uint8 chroma (Cb, Cr). Row-strided views (a decoder's
+        padded planes) are fine.
+    """
+
+    __slots__ = ("y", "u", "v")
+    order = "rgb"
+
+    def __init__(self, y: np.ndarray, u: np.ndarray, v: np.ndarray):
+        h, w = y.shape
+        half = ((h + 1) // 2, (w + 1) // 2)
+        if y.dtype != np.uint8 or u.dtype != np.uint8 or v.dtype != np.uint8:
+            raise TypeError("YUV420Frame: expected uint8 planes")
+        if u.shape != half or v.shape != half:
+            raise ValueError(f"YUV420Frame: chroma planes of a {w}x{h} frame must be "
+                             f"{half[1]}x{half[0]}, got {u.shape[::-1]} and {v.shape[::-1]}")
+        self.y, self.u, self.v = y, u, v
+        self._rgb8: np.ndarray | None = None
+        self._linear: np.ndarray | None = None
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return self.y.shape + (3,)
+
+    @property
+    def codes(self) -> np.ndarray:  # type: ignore[override]
+        """(H, W, 3) uint8 RGB codes of the whole frame (`rgb8`)."""
+        return self.rgb8
+
+    @property
+    def rgb8(self) -> np.ndarray:
+        """(H, W, 3) uint8 RGB codes of the whole frame (converted on first use)."""
+        if self._rgb8 is None:
+            h, w = self.y.shape
+            if h % 2 == 0 and w % 2 == 0:  # OpenCV's vectorized conversion (even sizes only)
+                i420 = np.concatenate([self.y.ravel(), self.u.ravel(), self.v.ravel()])
+                self._rgb8 = cv2.cvtColor(i420.reshape(h * 3 // 2, w), cv2.COLOR_YUV2RGB_I420)
+            if self._rgb8 is None:
+                rows, cols = np.arange(h) // 2, np.arange(w) // 2
+                self._rgb8 = bt601_rgb8(self.y, self.u[rows][:, cols], self.v[rows][:, cols])
+        return self._rgb8
+
+    @property
+    def linear(self) -> np.ndarray:
+        """(H, W, 3) float32 linear RGB, decoded by table (`SRGB_DECODE_LUT`)."""
+        if self._linear is None:
+            self._linear = cv2.LUT(self.rgb8, SRGB_DECODE_LUT)
+        return self._linear
+
+    def gather(self, gather_map: np.ndarray, chroma_map: np.ndarray | None = None
+               ) -> np.ndarray:
+        """Linear RGB float32 (h, w, 3) of the pixels a nearest-pixel remap map picks (see
+        `EncodedFrame.gather`); `chroma_map` holds the same pixels' chroma coordinates
+        (x // 2, y // 2) in the same form, and is required."""
+        if chroma_map is None:
+            raise ValueError("YUV420Frame.gather needs the chroma map")
+        y = cv2.remap(self.y, gather_map, None, cv2.INTER_NEAREST)
+        u = cv2.remap(self.u, chroma_map, None, cv2.INTER_NEAREST)
+        v = cv2.remap(self.v, chroma_map, None, cv2.INTER_NEAREST)
+        return cv2.LUT(_yuv444_rgb8(y, u, v), SRGB_DECODE_LUT)
+
+    def sample_rgb8(self, step: int) -> np.ndarray:
+        """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
+        every `step`-th row; `step` even, so that the chroma of pixel (x, y) is that of the
+        whole frame's."""
+        if step % 2:
+            return np.ascontiguousarray(self.rgb8[::step, ::step])
+        h, w = self.y.shape
+        if h % step == 0 and w % step == 0:  # the same pixels as slicing, 5x faster
+            size = (w // step, h // step)
+            y, u, v = (cv2.resize(p, size, interpolation=cv2.INTER_NEAREST)
+                       for p in (self.y, self.u, self.v))
+            return _yuv444_rgb8(y, u, v)
+        half = step // 2
+        return bt601_rgb8(self.y[::step, ::step], self.u[::half, ::half],
+                          self.v[::half, ::half])
+
+    def __repr__(self) -> str:
+        h, w = self.y.shape
+        return f"YUV420Frame({w}x{h})"
 
 
 def luminance(rgb: np.ndarray) -> np.ndarray:

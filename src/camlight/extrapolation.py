@@ -501,25 +501,23 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
     if geo is None:
         return 0.0, np.zeros(3), none
     bw, uv, eu, ev = geo
-    # two small matrix products over the samples carry every sum: bw holds the rows w, w u,
-    # w v, w u^2, w v^2, w u v (w the normalized solid angles)
-    # two small matrix products over the samples carry every sum: bw holds the rows w, w u,
-    # w v, w u^2, w v^2, w u v (w the normalized solid angles). (Matrix-matrix products only:
-    # OpenBLAS runs a matrix-vector or dot product over this many samples on its threads,
+    # two small float32 matrix products over the samples carry every sum: bw holds the rows
+    # w, w u, w v, w u^2, w v^2, w u v (w the normalized solid angles). (Matrix-matrix products
+    # only: OpenBLAS runs a matrix-vector or dot product over this many samples on its threads,
     # which costs milliseconds a frame when the cores are busy.)
     rgb = seen.radiance
-    sums = bw @ rgb.astype(np.float64)  # (6, 3): E[rgb], E[rgb u], ...
+    sums = (bw @ rgb).astype(np.float64)  # (6, 3): E[rgb], E[rgb u], ...
     mean_rgb = sums[0]
     mu = float(mean_rgb @ LUMINANCE_WEIGHTS)
     if mu <= 0:
         return 0.0, mean_rgb, none
     m = sums[1:] @ LUMINANCE_WEIGHTS / mu  # E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu, ...
-    yn = (rgb @ LUMINANCE_WEIGHTS_32).astype(np.float64)
-    yn /= mu
-    z = np.empty((yn.size, 2))
-    np.multiply(yn, yn, out=z[:, 0])
-    np.log(np.maximum(yn, 1e-4, out=yn), out=z[:, 1])
-    t = bw[:3] @ z  # E[yn^2], E[l]; E[l u], E[l v]
+    yn = rgb @ LUMINANCE_WEIGHTS_32
+    yn *= np.float32(1.0 / mu)
+    z = np.empty((2, yn.size), np.float32)
+    np.multiply(yn, yn, out=z[0])
+    np.log(np.maximum(yn, np.float32(1e-4), out=yn), out=z[1])
+    t = (bw[:3] @ z.T).astype(np.float64)  # E[yn^2], E[l]; E[l u], E[l v]
     e_l = t[0, 1]
     f = np.array([1.0, m[0], m[1], m[2] - 1.0, m[3] - 1.0, m[4] - uv,
                   math.log(max(t[0, 0], 1e-12)), t[1, 1] - e_l * eu, t[2, 1] - e_l * ev])
@@ -544,7 +542,7 @@ def _feature_geometry(geo: SeenGeometry):
     v = d[:, 1] - w @ d[:, 1]
     u /= max(math.sqrt(w @ (u * u)), 1e-9)
     v /= max(math.sqrt(w @ (v * v)), 1e-9)
-    bw = np.stack([w, w * u, w * v, w * u * u, w * v * v, w * u * v])
+    bw = np.stack([w, w * u, w * v, w * u * u, w * v * v, w * u * v]).astype(np.float32)
     return bw, float(w @ (u * v)), float(w @ u), float(w @ v)
 
 

@@ -158,9 +158,10 @@ class Projected:
 
 
 class _EncodedReader:
-    """Reads an 8-bit frame (`EncodedFrame`) at the fast operator's sample points, decoding
-    only the 2 x 2 pixels around each: those are gathered into a small image of 2 x 2 blocks
-    (one nearest-pixel remap of the codes), decoded there, and read by the same bilinear remap
+    """Reads an 8-bit frame (`EncodedFrame`, or `YUV420Frame`, whose gather converts the
+    gathered pixels from YUV) at the fast operator's sample points, decoding only the 2 x 2
+    pixels around each: those are gathered into a small image of 2 x 2 blocks (one
+    nearest-pixel remap of the codes), decoded there, and read by the same bilinear remap
     at the same fractions. The points are multiples of 1/4096 pixel (`filtering.fast`), so
     their block coordinates are exact and the values are bit-identical to remapping the whole
     decoded frame (a test holds it); for a 1280 x 720 frame, 2% of its pixels are decoded."""
@@ -187,6 +188,8 @@ class _EncodedReader:
                 src_y[by + dy, bx + dx] = np.clip(key_y + dy, 0, height - 1)
         # the gather's integer coordinates as OpenCV's fixed-point pairs: half the memory
         self.gather_map, _ = cv2.convertMaps(src_x, src_y, cv2.CV_16SC2, nninterpolation=True)
+        # the same pixels' chroma samples in a 4:2:0 frame (camlight.colour.YUV420Frame)
+        self.chroma_map = self.gather_map // 2
         inverse = inverse.ravel()
         self.cols = (bx[inverse] + (x - ax)).astype(np.float32).reshape(cols.shape)
         self.rows = (by[inverse] + (y - ay)).astype(np.float32).reshape(rows.shape)
@@ -198,8 +201,7 @@ class _EncodedReader:
 
     def read(self, frame: EncodedFrame) -> np.ndarray:
         """(points..., 3) float32 linear RGB at the points, as remapping `frame.linear`."""
-        codes = cv2.remap(frame.codes, self.gather_map, None, cv2.INTER_NEAREST)
-        linear = frame.decode(codes)
+        linear = frame.gather(self.gather_map, self.chroma_map)
         return cv2.remap(linear, self.cols, self.rows, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
 

@@ -39,7 +39,7 @@ import cv2
 import numpy as np
 
 from .camera import CAMERA_MODELS, Camera, parse_fov
-from .colour import SRGB_ENCODE_LUT_16, EncodedFrame, luminance
+from .colour import SRGB_DECODE_LUT, SRGB_ENCODE_LUT_16, EncodedFrame, YUV420Frame, luminance
 from .errors import CamlightError, InputError, UsageError
 from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_panorama
 
@@ -147,24 +147,22 @@ def _decode_bgr8_codes(bgr: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
 
 
 def _encoded_bgr8(codes: np.ndarray, order: str = "bgr") -> tuple[EncodedFrame, dict]:
-    """An 8-bit frame (BGR, grey or BGRA; or RGB) kept encoded, and its exposure statistics,
-    computed on every 4th pixel of every 4th row: nothing of the whole frame is decoded."""
+    """An 8-bit frame (BGR, grey or BGRA; or RGB) kept encoded, and its exposure statistics."""
     encoded = EncodedFrame(codes, order)
-    full = encoded.codes
-    h, w = full.shape[:2]
-    if h % _STATS_STEP == 0 and w % _STATS_STEP == 0:  # the same pixels, 5x faster than numpy
-        sub8 = cv2.resize(full, (w // _STATS_STEP, h // _STATS_STEP),
-                          interpolation=cv2.INTER_NEAREST)
-    else:
-        sub8 = np.ascontiguousarray(full[::_STATS_STEP, ::_STATS_STEP])
+    return encoded, _encoded_stats(encoded)
+
+
+def _encoded_stats(encoded: EncodedFrame) -> dict:
+    """Exposure statistics of an 8-bit frame (an `EncodedFrame` or a `YUV420Frame`), computed
+    on every 4th pixel of every 4th row: nothing of the whole frame is decoded."""
+    sub8 = encoded.sample_rgb8(_STATS_STEP)
     # (numpy's max over a last axis of 3 is 20x slower than two elementwise maxima)
     sub_max = np.maximum(np.maximum(sub8[..., 0], sub8[..., 1]), sub8[..., 2])
-    stats = {
-        "mean_luminance": float(luminance(encoded.decode(sub8)).mean()),
+    return {
+        "mean_luminance": float(luminance(cv2.LUT(sub8, SRGB_DECODE_LUT)).mean()),
         "clipped_fraction": float(np.count_nonzero(sub_max == 255) / sub_max.size),
         "dark_fraction": float(np.count_nonzero(sub_max <= 4) / sub_max.size),
     }
-    return encoded, stats
 
 
 def _linear_stats(linear: np.ndarray) -> dict:
@@ -483,12 +481,15 @@ class _CaptureSource(Source):
         return self._read_bgr() if self.cap is not None else None
 
     def _frame(self, bgr: np.ndarray, time_s: float) -> Frame:
+        return self._encoded_frame(EncodedFrame(bgr, "bgr"), time_s)
+
+    def _encoded_frame(self, encoded: EncodedFrame, time_s: float) -> Frame:
         captured_at = time.perf_counter()
-        if bgr.shape[:2] != (self.height, self.width):
+        h, w = encoded.shape[:2]
+        if (h, w) != (self.height, self.width):
             raise SourceLostError(f"{self.describe()} changed its frame size from "
-                                  f"{self.width}x{self.height} to {bgr.shape[1]}x{bgr.shape[0]}")
-        encoded, stats = _encoded_bgr8(bgr)
-        frame = Frame(self.index, time_s, captured_at, encoded, stats, None,
+                                  f"{self.width}x{self.height} to {w}x{h}")
+        frame = Frame(self.index, time_s, captured_at, encoded, _encoded_stats(encoded), None,
                       getattr(self, "_exposure_ev", None))
         self.index += 1
         return frame
@@ -635,8 +636,67 @@ class StreamSource(_CaptureSource):
         return self.url
 
 
+class _PyAVDecoder:
+    """A video file decoded by PyAV (FFmpeg's libraries), one thread, frames as decoded: 4:2:0
+    video-level frames stay planar (`YUV420Frame`, converted to RGB only where read), any
+    other pixel format is converted to RGB by FFmpeg. Where PyAV is not installed or cannot
+    read the file, `open` gives None and OpenCV decodes instead."""
+
+    def __init__(self, container, stream):
+        self.container, self.stream = container, stream
+        self._frames = container.decode(stream)
+
+    @classmethod
+    def open(cls, path: Path) -> "_PyAVDecoder | None":
+        try:
+            import av
+        except ImportError:
+            return None
+        try:
+            container = av.open(str(path))
+        except (av.error.FFmpegError, OSError, ValueError):
+            return None
+        if not container.streams.video:
+            container.close()
+            return None
+        stream = container.streams.video[0]
+        # frame threads cost CPU time to hand frames around, and a live source decodes at
+        # the clip's pace anyway; one thread decodes a 1280 x 720 frame in about 1.3 ms
+        stream.thread_type = "SLICE"
+        stream.thread_count = 1
+        return cls(container, stream)
+
+    @property
+    def fps(self) -> float:
+        rate = self.stream.average_rate or self.stream.guessed_rate
+        return float(rate) if rate else 0.0
+
+    def read(self) -> EncodedFrame | None:
+        import av
+        try:
+            frame = next(self._frames)
+        except (StopIteration, av.error.FFmpegError):
+            return None
+        # video levels (colour range 1, or 0: unspecified) with BT.601's matrix, as OpenCV's
+        # own conversion assumes; full range (2, JPEG) and other formats go through FFmpeg
+        if frame.format.name == "yuv420p" and int(frame.color_range or 0) != 2:
+            y, u, v = (np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, :p.width]
+                       for p in frame.planes)
+            return YUV420Frame(y, u, v)
+        return EncodedFrame(frame.to_ndarray(format="rgb24"), "rgb")
+
+    def rewind(self) -> None:
+        self.container.seek(0)
+        self._frames = self.container.decode(self.stream)
+
+    def close(self) -> None:
+        self.container.close()
+
+
 class VideoSource(_CaptureSource):
-    """A video file, decoded by OpenCV's FFmpeg backend. Frame times are index / fps."""
+    """A video file, decoded by PyAV where it is installed (one thread; 4:2:0 frames converted
+    to RGB only where they are read), else by OpenCV's FFmpeg backend. Frame times are
+    index / fps."""
 
     kind = "video"
 
@@ -650,26 +710,57 @@ class VideoSource(_CaptureSource):
             raise InputError(f"{self.path}: not a file")
         if not os.access(self.path, os.R_OK):
             raise InputError(f"{self.path}: permission denied")
-        self._open_capture(str(self.path), cv2.CAP_FFMPEG)
-        self._open_first(0.0, InputError(
-            f"{self.path}: not a video OpenCV can decode (corrupt, empty, or a codec this "
-            f"OpenCV build lacks; try `ffprobe {self.path}`)"))
-        fps = self.cap.get(cv2.CAP_PROP_FPS)
+        self._decoder = _PyAVDecoder.open(self.path)
+        first = self._decoder.read() if self._decoder is not None else None
+        if first is not None:
+            self.backend_name = "PyAV"
+            self._pending_encoded = first
+            self.height, self.width = first.shape[:2]
+            fps = self._decoder.fps
+        else:
+            if self._decoder is not None:  # PyAV opened it but decodes nothing: OpenCV tries
+                self._decoder.close()
+                self._decoder = None
+            self.backend_name = "OpenCV FFmpeg"
+            self._open_capture(str(self.path), cv2.CAP_FFMPEG, [cv2.CAP_PROP_N_THREADS, 1])
+            self._open_first(0.0, InputError(
+                f"{self.path}: not a video OpenCV can decode (corrupt, empty, or a codec this "
+                f"OpenCV build lacks; try `ffprobe {self.path}`)"))
+            fps = self.cap.get(cv2.CAP_PROP_FPS)
         self.nominal_fps = fps if fps and math.isfinite(fps) and 0 < fps < 1000 else 30.0
         if not (fps and 0 < fps < 1000):
             self.notes.append(f"{self.path.name}: no frame rate in the file, assuming 30 fps")
         self._offset_s = 0.0
 
-    def read(self) -> Frame | None:
-        bgr = self._next_bgr()
-        if bgr is None:
-            if not (self.loop and self.index > 0 and self.cap is not None):
-                return None
-            self.cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
+    def _next_encoded(self) -> EncodedFrame | None:
+        if self._decoder is None:
             bgr = self._next_bgr()
-            if bgr is None:
+            return None if bgr is None else EncodedFrame(bgr, "bgr")
+        if self._pending_encoded is not None:
+            frame, self._pending_encoded = self._pending_encoded, None
+            return frame
+        return self._decoder.read()
+
+    def read(self) -> Frame | None:
+        encoded = self._next_encoded()
+        if encoded is None:
+            if not (self.loop and self.index > 0 and (self.cap is not None
+                                                      or self._decoder is not None)):
                 return None
-        return self._frame(bgr, self.index / self.nominal_fps)
+            if self._decoder is not None:
+                self._decoder.rewind()
+            else:
+                self.cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
+            encoded = self._next_encoded()
+            if encoded is None:
+                return None
+        return self._encoded_frame(encoded, self.index / self.nominal_fps)
+
+    def close(self) -> None:
+        if getattr(self, "_decoder", None) is not None:
+            self._decoder.close()
+            self._decoder = None
+        super().close()
 
     def describe(self) -> str:
         return str(self.path)
