@@ -168,41 +168,30 @@ class EncodedFrame:
 # the arithmetic of cv2.cvtColor(..., COLOR_YUV2RGB_I420), held bit for bit by a test over
 # every (Y, U, V); tables per code, so that a conversion is lookups, adds and a shift
 _BT601_SHIFT = 20
-_BT601_Y = (np.maximum(np.arange(256) - 16, 0) * 1220542 + (1 << 19)).astype(np.int32)
-_BT601_RV = ((np.arange(256) - 128) * 1673527).astype(np.int32)
-_BT601_GV = ((np.arange(256) - 128) * -852492).astype(np.int32)
-_BT601_GU = ((np.arange(256) - 128) * -409993).astype(np.int32)
-_BT601_BU = ((np.arange(256) - 128) * 2116026).astype(np.int32)
+_BT601_Y = (np.maximum(np.arange(256) - 16, 0) * 1220542 + (1 << 19)).astype(np.int32)[None]
+_BT601_RV = ((np.arange(256) - 128) * 1673527).astype(np.int32)[None]
+_BT601_GV = ((np.arange(256) - 128) * -852492).astype(np.int32)[None]
+_BT601_GU = ((np.arange(256) - 128) * -409993).astype(np.int32)[None]
+_BT601_BU = ((np.arange(256) - 128) * 2116026).astype(np.int32)[None]
 
 
 def bt601_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """8-bit RGB codes (..., 3) of 8-bit BT.601 limited-range Y, U (Cb), V (Cr) codes, each
-    (...), as OpenCV's I420 conversion computes them (bit for bit).
+    (...) of one shape, as OpenCV's I420 conversion computes them (bit for bit).
 
     >>> bt601_rgb8(np.array([16, 235]), np.array([128, 128]), np.array([128, 128])).tolist()
     [[0, 0, 0], [255, 255, 255]]
     """
-    yt = _BT601_Y[y]
-    u = np.asarray(u)
-    v = np.asarray(v)
-    out = np.empty(yt.shape + (3,), np.int32)
-    np.add(yt, _BT601_RV[v], out=out[..., 0])
-    np.add(yt, _BT601_GV[v], out=out[..., 1])
-    out[..., 1] += _BT601_GU[u]
-    np.add(yt, _BT601_BU[u], out=out[..., 2])
-    out >>= _BT601_SHIFT
-    return np.clip(out, 0, 255).astype(np.uint8)
-
-
-def _yuv444_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """`bt601_rgb8` of three (h, w) uint8 planes of one shape, through OpenCV's vectorized
-    I420 conversion (4x faster than the tables): each pixel becomes a 2 x 2 luma block with
-    its own chroma sample, and one pixel of each converted block is kept."""
-    h, w = y.shape
-    big = cv2.resize(y, (2 * w, 2 * h), interpolation=cv2.INTER_NEAREST)
-    i420 = np.concatenate([big.ravel(), u.ravel(), v.ravel()]).reshape(3 * h, 2 * w)
-    rgb = cv2.cvtColor(i420, cv2.COLOR_YUV2RGB_I420)
-    return cv2.resize(rgb, (w, h), interpolation=cv2.INTER_NEAREST)  # pixels (2i, 2j)
+    shape = np.shape(y)
+    y, u, v = (np.ascontiguousarray(p, dtype=np.uint8).reshape(-1, 1) if np.ndim(p) != 2
+               else np.ascontiguousarray(p, dtype=np.uint8) for p in (y, u, v))
+    yt = cv2.LUT(y, _BT601_Y)  # OpenCV's tables and adds: 4x faster than numpy's indexing
+    rgb = cv2.merge([cv2.add(yt, cv2.LUT(v, _BT601_RV)),
+                     cv2.add(cv2.add(yt, cv2.LUT(v, _BT601_GV)), cv2.LUT(u, _BT601_GU)),
+                     cv2.add(yt, cv2.LUT(u, _BT601_BU))])
+    np.right_shift(rgb, _BT601_SHIFT, out=rgb)
+    np.clip(rgb, 0, 255, out=rgb)
+    return rgb.astype(np.uint8).reshape(shape + (3,))
 
 
 class YUV420Frame(EncodedFrame):
@@ -276,7 +265,7 @@ class YUV420Frame(EncodedFrame):
         y = cv2.remap(self.y, gather_map, None, cv2.INTER_NEAREST)
         u = cv2.remap(self.u, chroma_map, None, cv2.INTER_NEAREST)
         v = cv2.remap(self.v, chroma_map, None, cv2.INTER_NEAREST)
-        return cv2.LUT(_yuv444_rgb8(y, u, v), SRGB_DECODE_LUT)
+        return cv2.LUT(bt601_rgb8(y, u, v), SRGB_DECODE_LUT)
 
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
@@ -289,7 +278,7 @@ class YUV420Frame(EncodedFrame):
             size = (w // step, h // step)
             y, u, v = (cv2.resize(p, size, interpolation=cv2.INTER_NEAREST)
                        for p in (self.y, self.u, self.v))
-            return _yuv444_rgb8(y, u, v)
+            return bt601_rgb8(y, u, v)
         half = step // 2
         return bt601_rgb8(self.y[::step, ::step], self.u[::half, ::half],
                           self.v[::half, ::half])
