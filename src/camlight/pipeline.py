@@ -59,7 +59,28 @@ MAX_EXPONENT = 1e5
 @dataclass(frozen=True)
 class Settings:
     """Everything about the pipeline that is not the camera. Defaults are the paper's, except
-    the filter: ``fast`` computes the paper's integrals exactly, without its noise."""
+    the filter: ``fast`` computes the paper's integrals exactly, without its noise.
+
+    Attributes
+    ----------
+    angular_size : M, the side in pixels of the angular map the frame is projected on (600).
+    output_size : N, the side in pixels of the diffuse and glossy angular maps (64).
+    filter : the filter's name in `camlight.filtering.FILTERS`: ``fast`` (default),
+        ``montecarlo`` (the paper's) or ``reference`` (exact, slow).
+    samples : directions drawn per output pixel and lobe by the ``montecarlo`` filter (50).
+    glossy_exponent : the Phong exponent s of the glossy lobe, in (0, 1e5] (32).
+    extrapolation : the fill of the unseen directions (`camlight.extrapolation.Extrapolation`);
+        a name such as ``"average"`` is parsed into one.
+    seed : the seed of the pipeline's random generator (the Monte Carlo filter's directions),
+        a whole number >= 0; None draws fresh entropy.
+    room : a captured room (`camlight.room.RoomMap`) that replaces the extrapolation, or None.
+
+    Raises
+    ------
+    UsageError
+        If a size or the sample count is not a whole number >= 1, the exponent or the seed is
+        out of range, or the filter or extrapolation is not a known one.
+    """
 
     angular_size: int = 600
     output_size: int = 64
@@ -94,6 +115,14 @@ class Settings:
                              f"{', '.join(FILTERS)}")
 
     def to_dict(self) -> dict:
+        """The settings as plain JSON-ready values (the estimate folder's ``settings``).
+
+        Returns
+        -------
+        dict : the fields by name; ``extrapolation`` is its text form (``"room"`` with a room),
+            and ``room`` is None or a summary of the room map (its shape, sphere coverage and
+            the frames it used), not its pixels.
+        """
         room = self.room
         d = asdict(replace(self, room=None))
         d["extrapolation"] = str(self.extrapolation) if room is None else "room"
@@ -107,14 +136,24 @@ class Settings:
 class Estimate:
     """The lighting estimated from one frame.
 
-    angular : the M x M angular map of the frame (unknown directions 0) with its known mask;
-        None when the estimate was made with ``maps_only=True``.
-    diffuse, glossy : final N x N angular maps, linear RGB, float32.
-    alpha, alpha_glossy : the unknown fraction of the diffuse and glossy lobes, (N, N).
-    filtered : P and alpha before extrapolation.
+    All maps are angular maps in the world frame (centre +z, toward the viewer; image right
+    +x, up +y; docs/conventions.md); pixels outside the disk are 0.
+
+    Attributes
+    ----------
+    angular : the M x M angular map of the frame (`camlight.EnvMap`, linear RGB, unknown
+        directions 0) with its known mask; None when the estimate was made with
+        ``maps_only=True``.
+    diffuse, glossy : final (N, N, 3) angular maps, linear RGB, float32: D(n) indexed by the
+        normal, G(r) by the reflected direction.
+    alpha, alpha_glossy : (N, N) the unknown fraction of the diffuse and glossy lobes, in [0, 1].
+    filtered : P and alpha before the fill (`camlight.filtering.FilterResult`).
     sh_radiance : (9, 3) radiance SH in the three.js/WebXR basis (camlight.sh), from the diffuse
         map: D = E / pi, so L_lm = (pi / A_l) D_lm.
-    sh_irradiance : (9, 3) irradiance SH, E_lm = A_l L_lm (Ramamoorthi and Hanrahan 2001).
+    camera : the camera the frame came from (`camlight.Camera`).
+    settings : the pipeline's `Settings`.
+    sh_irradiance : (9, 3) irradiance SH, E_lm = A_l L_lm (Ramamoorthi and Hanrahan 2001);
+        computed from `sh_radiance` when None is given.
     """
 
     angular: EnvMap | None
@@ -134,20 +173,28 @@ class Estimate:
 
     @property
     def diffuse_map(self) -> EnvMap:
+        """The diffuse map as an N x N angular `camlight.EnvMap` (linear RGB, no mask)."""
         return EnvMap(self.diffuse, "angular")
 
     @property
     def glossy_map(self) -> EnvMap:
+        """The glossy map as an N x N angular `camlight.EnvMap` (linear RGB, no mask)."""
         return EnvMap(self.glossy, "angular")
 
 
 class Projected:
     """A frame on the pipeline's sample directions (step 1): what the filter and fill read.
 
-    frame : the checked linear frame (H, W, 3) float32.
+    Made by `Pipeline.project`; the parameters are kept as attributes of the same names.
+
+    Parameters
+    ----------
+    frame : the checked linear frame (H, W, 3) float32 (an 8-bit `EncodedFrame` stays
+        encoded on the fast path).
     seen : the seen samples (`camlight.extrapolation.Seen`).
-    angular, mask : the M x M angular map and the mask the filter sees (map filters; else None).
-    cells : the fast operator's cell inputs (the fast filter; else None).
+    angular, mask : the (M, M, 3) linear RGB angular map and the (M, M) bool mask the filter
+        sees (map filters; else None).
+    cells : the fast operator's cell means, (cells, 3) float32 (the fast filter; else None).
     """
 
     __slots__ = ("frame", "seen", "angular", "mask", "cells")
@@ -296,7 +343,17 @@ class Pipeline:
 
     def with_fill(self, fill: Fill) -> "Pipeline":
         """This pipeline with another fill, sharing the precomputation when the projection
-        is the same (the fill's `prefill` unchanged); else a new one."""
+        is the same (the fill's `prefill` unchanged); else a new one. This one is unchanged.
+
+        Parameters
+        ----------
+        fill : the `camlight.extrapolation.Fill` of the new pipeline.
+
+        Returns
+        -------
+        Pipeline : a shallow copy with `fill` (same camera, settings, filter and operator), or,
+            when `fill.prefill` differs, a pipeline built anew.
+        """
         if fill.prefill != self.fill.prefill:
             return Pipeline(self.camera, self.settings, filter=self.filter, fill=fill,
                             frame_stages=self.frame_stages)
@@ -322,7 +379,22 @@ class Pipeline:
 
     def check_frame(self, frame: np.ndarray) -> np.ndarray:
         """The frame as (H, W, 3) float32 linear RGB, checked (shape, size, finite); an
-        `EncodedFrame` is decoded."""
+        `EncodedFrame` is decoded.
+
+        Parameters
+        ----------
+        frame : (H, W, 3) or (H, W, 4) linear RGB (alpha dropped) of the camera's size, float,
+            or an `EncodedFrame`.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W, 3) float32 linear RGB.
+
+        Raises
+        ------
+        InputError
+            If the shape, dtype or size is wrong, or a value is NaN, infinite or negative.
+        """
         if isinstance(frame, EncodedFrame):
             frame = frame.linear
         check_frame_dtype(frame)
@@ -347,8 +419,21 @@ class Pipeline:
         return frame
 
     def angular_map(self, frame_linear: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(angular RGB (M, M, 3), mask) of a linear frame. The mask is the known mask, or, for
-        a prefill fill, every valid direction (the unknown ones were filled from the border)."""
+        """The frame projected on the M x M angular map (bilinear), with the mask a map
+        filter reads.
+
+        Parameters
+        ----------
+        frame_linear : (H, W, 3) linear RGB frame of the camera's size (checked as
+            `check_frame` does).
+
+        Returns
+        -------
+        angular : (M, M, 3) float32 linear RGB; unknown directions 0, or, for a prefill fill,
+            the frame's border pixel along their azimuth (docs/conventions.md).
+        mask : (M, M) bool: the known mask, or, for a prefill fill, every valid direction (the
+            unknown ones were filled from the border).
+        """
         frame = self.check_frame(frame_linear)
         angular = cv2.remap(frame, self._map_x, self._map_y, cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_CONSTANT, borderValue=0)
@@ -357,7 +442,17 @@ class Pipeline:
 
     def shown_angular(self, frame_linear: np.ndarray) -> np.ndarray:
         """The angular map of the known directions only (unknown 0), as the estimate shows it:
-        one remap, no masking pass."""
+        one remap, no masking pass.
+
+        Parameters
+        ----------
+        frame_linear : (H, W, 3) linear RGB frame of the camera's size, or an `EncodedFrame`
+            (decoded whole); only its shape and dtype are checked here.
+
+        Returns
+        -------
+        numpy.ndarray : (M, M, 3) float32 linear RGB angular map, world frame.
+        """
         frame = self._frame_shape_only(frame_linear)
         return cv2.remap(frame, self._show_x, self._show_y, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
@@ -365,7 +460,28 @@ class Pipeline:
     # -- the straight line: project -> filter -> fill -> blend + SH -> Estimate ---------------
 
     def project(self, frame) -> Projected:
-        """Step 0 and 1: the frame stages, then the frame on the sample directions."""
+        """Step 0 and 1: the frame stages, then the frame on the sample directions.
+
+        With the fast filter the frame is read at the operator's sample points only (an 8-bit
+        `EncodedFrame` is decoded at the 2 x 2 pixels around them); else it is checked and
+        projected on the M x M angular map.
+
+        Parameters
+        ----------
+        frame : what the first frame stage takes, or, without stages, an (H, W, 3) linear RGB
+            frame of the camera's size or an `EncodedFrame`.
+
+        Returns
+        -------
+        Projected : the checked frame and its seen samples (plus the angular map and mask for
+            map filters, the cell means for the fast one).
+
+        Raises
+        ------
+        InputError
+            If the frame's size or shape is wrong, or it is NaN, infinite or negative where
+            the camera sees.
+        """
         for stage in self.frame_stages:
             frame = stage(frame)
         op = self.operator
@@ -396,7 +512,19 @@ class Pipeline:
 
     def filter_projected(self, projected: Projected,
                          rng: np.random.Generator | None = None) -> FilterResult:
-        """Step 2: P and alpha of both lobes (N x N angular maps)."""
+        """Step 2: P and alpha of both lobes (N x N angular maps).
+
+        Parameters
+        ----------
+        projected : the frame from `project`.
+        rng : the Monte Carlo filter's generator (default: the pipeline's own, seeded by
+            `Settings.seed`); other filters ignore it.
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha of the diffuse and glossy lobes, float32,
+            and those of the diffuse lobe about +z (the paper's L_avg).
+        """
         if self.operator is not None:
             op = self.operator
             return op.result(*op.compact(projected.cells))
@@ -405,8 +533,26 @@ class Pipeline:
 
     def estimate(self, projected: Projected, filtered: FilterResult, *,
                  fill: Fill | None = None, maps_only: bool = False) -> Estimate:
-        """Steps 3 to 5: the fill's X (this pipeline's, or `fill`, which must share its
-        `prefill`), the blend, the SH, and the Estimate."""
+        """Steps 3 to 5: the fill's X, the blend X + (1 - alpha) (P - X), the SH, and the
+        Estimate.
+
+        Parameters
+        ----------
+        projected : the frame from `project`.
+        filtered : its P and alpha from `filter_projected`.
+        fill : a fill instead of this pipeline's; it must share its `prefill` (else use
+            `with_fill`).
+        maps_only : leave `Estimate.angular` None (no M x M map is made).
+
+        Returns
+        -------
+        Estimate : the final maps, their unseen fractions and the (9, 3) SH.
+
+        Raises
+        ------
+        UsageError
+            If `fill` projects the frame differently (another `prefill`).
+        """
         fill = self.fill if fill is None else fill
         if fill.prefill != self.fill.prefill:
             raise UsageError(f"fill {fill.name!r} projects the frame differently from this "
