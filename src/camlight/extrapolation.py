@@ -89,6 +89,15 @@ class SeenGeometry:
     known : (M, M) bool, the known mask of the angular map.
     output_size : N, the side of the output angular maps.
     glossy_exponent : s, the Phong exponent of the glossy lobe.
+    order : another layout of the same samples (a filter's own, e.g. the fast operator's
+        points): for each position, the index of its sample among the row-major seen pixels,
+        or -1 for padding (solid angle 0); None keeps the row-major order.
+
+    Attributes
+    ----------
+    index : (n,) flat indices of the samples' pixels in the M x M map.
+    directions : (n, 3) float32 world unit directions of the samples.
+    solid_angles : (n,) float32 solid angles of the samples, steradians (0: padding).
     """
 
     def __init__(self, known: np.ndarray, output_size: int = 64, glossy_exponent: float = 32.0,
@@ -120,7 +129,17 @@ class SeenGeometry:
         return self._size
 
     def memo(self, key, build: Callable[[], object]):
-        """The value cached under `key` for this geometry, built once by `build()`."""
+        """The value cached under `key` for this geometry, built once by `build()`.
+
+        Parameters
+        ----------
+        key : any hashable name of the value (a fill's own, e.g. ``"features"``).
+        build : called with no arguments the first time `key` is asked for.
+
+        Returns
+        -------
+        object : what `build()` returned, the same object every later call.
+        """
         if key not in self._memo:
             self._memo[key] = build()
         return self._memo[key]
@@ -146,6 +165,7 @@ class Seen:
 
     @property
     def mean(self) -> np.ndarray:
+        """(3,) float32 linear RGB: the plain mean radiance the filter saw (computed once)."""
         if self._mean is None:
             self._mean = np.asarray(self._mean_fn(), dtype=np.float32)
         return self._mean
@@ -154,7 +174,18 @@ class Seen:
     def from_map(cls, geometry: SeenGeometry, angular_rgb: np.ndarray,
                  mask: np.ndarray | None = None) -> "Seen":
         """The seen samples of an angular map (M, M, 3); the fallback mean is over `mask`
-        (default the geometry's known mask), as the filter saw it."""
+        (default the geometry's known mask), as the filter saw it.
+
+        Parameters
+        ----------
+        geometry : the samples' SeenGeometry (its known mask is the map's).
+        angular_rgb : (M, M, 3) linear RGB angular map.
+        mask : (M, M) bool, the pixels the fallback mean is taken over, or None.
+
+        Returns
+        -------
+        Seen : the map's values at the geometry's samples, (n, 3).
+        """
         mask = geometry.known if mask is None else mask
         radiance = angular_rgb.reshape(-1, 3)[geometry.index]
 
@@ -183,11 +214,31 @@ class Fill:
 
     @classmethod
     def from_extrapolation(cls, ext: "Extrapolation") -> "Fill":
-        """The fill an Extrapolation (the Settings' spec) names."""
+        """The fill an Extrapolation (the Settings' spec) names.
+
+        Parameters
+        ----------
+        ext : the spec; a fill reads what it needs of it (``constant`` its colour, ``prior``
+            its model).
+
+        Returns
+        -------
+        Fill : a new fill of this class (the base reads nothing of `ext`).
+        """
         return cls()
 
     def values(self, seen: Seen, filtered: FilterResult) -> tuple[np.ndarray, np.ndarray]:
-        """(X diffuse, X glossy), each (3,) or (N, N, 3) float32, linear RGB."""
+        """The fill X of the diffuse and of the glossy lobes.
+
+        Parameters
+        ----------
+        seen : the frame's seen samples.
+        filtered : the filter's P and alpha (``centre_p`` and ``centre_alpha`` give L_avg).
+
+        Returns
+        -------
+        x_diffuse, x_glossy : each (3,) or (N, N, 3) float32, linear RGB.
+        """
         raise NotImplementedError
 
 
@@ -196,7 +247,20 @@ FILLS: dict[str, type[Fill]] = {}
 
 
 def register_fill(cls: type[Fill]) -> type[Fill]:
-    """Class decorator: register a Fill subclass under its ``name``."""
+    """Class decorator: register a Fill subclass under its ``name``.
+
+    The class (its one argument) must have a non-empty ``name``; it replaces any fill
+    registered under that name.
+
+    Returns
+    -------
+    type : `cls` itself.
+
+    Raises
+    ------
+    ValueError
+        If `cls` has no name.
+    """
     if not cls.name:
         raise ValueError(f"{cls.__name__} has no name")
     FILLS[cls.name] = cls
@@ -211,6 +275,16 @@ class AverageFill(Fill):
     name = "average"
 
     def values(self, seen, filtered):
+        """X = L_avg (the diffuse P about +z), or the seen mean when that lobe saw nothing.
+
+        Parameters
+        ----------
+        seen, filtered : as in `Fill.values`.
+
+        Returns
+        -------
+        x_diffuse, x_glossy : the same (3,) float32 linear RGB colour.
+        """
         if filtered.centre_alpha < 1.0:
             x = np.asarray(filtered.centre_p, dtype=np.float32)
         else:
@@ -220,7 +294,12 @@ class AverageFill(Fill):
 
 @register_fill
 class ConstantFill(Fill):
-    """Paper figure 3b: X = a given linear RGB colour."""
+    """Paper figure 3b: X = a given linear RGB colour.
+
+    Parameters
+    ----------
+    rgb : the colour, linear RGB (3,) (18% grey by default).
+    """
 
     name = "constant"
 
@@ -229,9 +308,29 @@ class ConstantFill(Fill):
 
     @classmethod
     def from_extrapolation(cls, ext):
+        """The fill of ``ext.rgb``.
+
+        Parameters
+        ----------
+        ext : an Extrapolation of mode ``constant``.
+
+        Returns
+        -------
+        ConstantFill
+        """
         return cls(ext.rgb)
 
     def values(self, seen, filtered):
+        """X = the colour, for both lobes.
+
+        Parameters
+        ----------
+        seen, filtered : as in `Fill.values` (unused).
+
+        Returns
+        -------
+        x_diffuse, x_glossy : the colour, (3,) float32 linear RGB.
+        """
         return self.rgb, self.rgb
 
 
@@ -244,6 +343,17 @@ class BorderFill(Fill):
     prefill = True
 
     def values(self, seen, filtered):
+        """X only where rounding leaves alpha above 0 (the frame was completed before
+        filtering): the mean of the filled map.
+
+        Parameters
+        ----------
+        seen, filtered : as in `Fill.values`.
+
+        Returns
+        -------
+        x_diffuse, x_glossy : the seen mean, (3,) float32 linear RGB.
+        """
         return seen.mean, seen.mean
 
 
@@ -283,6 +393,17 @@ class ElevationFill(Fill):
     name = "elevation"
 
     def values(self, seen, filtered):
+        """X(d), the lobe integrals of the elevation profile F (`sample_elevation_profile`).
+
+        Parameters
+        ----------
+        seen, filtered : as in `Fill.values` (`filtered` unused).
+
+        Returns
+        -------
+        x_diffuse, x_glossy : (N, N, 3) float32 linear RGB angular maps, >= 0, 0 outside the
+            disk.
+        """
         geo = seen.geometry
         n = geo.output_size
         profile = sample_elevation_profile(seen)
@@ -292,7 +413,12 @@ class ElevationFill(Fill):
 @register_fill
 class PriorFill(Fill):
     """camlight's default: F an order-2 SH expansion predicted by the learned LightingPrior
-    from the frame's features (:func:`sample_features`); X(d) its analytic lobe integral."""
+    from the frame's features (:func:`sample_features`); X(d) its analytic lobe integral.
+
+    Parameters
+    ----------
+    prior : the model; None uses the shipped one (`LightingPrior.shipped`).
+    """
 
     name = "prior"
 
@@ -301,9 +427,31 @@ class PriorFill(Fill):
 
     @classmethod
     def from_extrapolation(cls, ext):
+        """The fill of ``ext.prior`` (None: the shipped model).
+
+        Parameters
+        ----------
+        ext : an Extrapolation of mode ``prior``.
+
+        Returns
+        -------
+        PriorFill
+        """
         return cls(ext.prior)
 
     def values(self, seen, filtered):
+        """X(d), the analytic lobe integrals of the predicted SH fill F, at least
+        `PRIOR_FLOOR` times the seen mean per channel.
+
+        Parameters
+        ----------
+        seen, filtered : as in `Fill.values` (`filtered` unused).
+
+        Returns
+        -------
+        x_diffuse, x_glossy : (N, N, 3) float32 linear RGB angular maps (outside the disk
+            the floor; the blend's P and alpha are 0 there).
+        """
         geo = seen.geometry
         n = geo.output_size
         prior = self.prior if self.prior is not None else LightingPrior.shipped()
@@ -318,7 +466,31 @@ class PriorFill(Fill):
 @dataclass(frozen=True)
 class Extrapolation:
     """An extrapolation mode by name (default ``prior``; any of FILLS) and, for ``constant``,
-    its linear RGB colour: the spec Settings carries; :meth:`fill` makes the Fill."""
+    its linear RGB colour: the spec Settings carries; :meth:`fill` makes the Fill.
+
+    Attributes
+    ----------
+    mode : the fill's name in `FILLS` (``average``, ``constant``, ``border``, ``elevation``,
+        ``prior`` and any registered since).
+    rgb : for ``constant``: the linear RGB colour, each in [0, MAX_RADIANCE].
+    prior : for ``prior``: the learned model (`LightingPrior`); None loads the shipped one.
+    glossy_exponent : the Phong exponent of the glossy map for `apply` (the pipeline uses its
+        Settings').
+
+    Raises
+    ------
+    UsageError
+        If the mode is not registered, or the colour is not three finite values in range.
+
+    Examples
+    --------
+    >>> from camlight.extrapolation import parse_extrapolation
+    >>> ext = parse_extrapolation("constant:0.5")
+    >>> ext.mode, ext.rgb, str(ext)
+    ('constant', (0.5, 0.5, 0.5), 'constant:0.5,0.5,0.5')
+    >>> type(ext.fill()).__name__, ext.prefill, parse_extrapolation("border").prefill
+    ('ConstantFill', False, True)
+    """
 
     mode: ExtrapolationName = "prior"
     rgb: tuple[float, float, float] = (0.18, 0.18, 0.18)
@@ -339,6 +511,7 @@ class Extrapolation:
 
     @property
     def prefill(self) -> bool:
+        """Whether the mode completes the frame before filtering (``border``)."""
         return FILLS[self.mode].prefill
 
     def __str__(self) -> str:
@@ -346,14 +519,30 @@ class Extrapolation:
             else self.mode
 
     def fill(self) -> Fill:
-        """The registered Fill this spec names."""
+        """The registered Fill this spec names.
+
+        Returns
+        -------
+        Fill : a new fill of the mode's class, made from this spec.
+        """
         return FILLS[self.mode].from_extrapolation(self)
 
     def apply(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
         """Final (diffuse, glossy) maps of a filtered angular map (M, M, 3) with the mask the
         filter saw: X + (1 - alpha) (P - X), invalid pixels 0. For a prefill mode `known` is
-        every valid direction, and the fill reads the map as the filter did."""
+        every valid direction, and the fill reads the map as the filter did.
+
+        Parameters
+        ----------
+        result : the filter's P and alpha of the map (N x N).
+        angular_rgb : (M, M, 3) linear RGB angular map the filter read.
+        known : (M, M) bool, the mask the filter saw.
+
+        Returns
+        -------
+        diffuse, glossy : (N, N, 3) float32 linear RGB angular maps, 0 outside the disk.
+        """
         n = result.p_diffuse.shape[0]
         geometry = SeenGeometry(known, n, self.glossy_exponent)
         x_d, x_g = self.fill().values(Seen.from_map(geometry, angular_rgb, known), result)
@@ -408,7 +597,17 @@ def _elevation_operator(n: int, exponent: float | None) -> np.ndarray:
 
 def sample_elevation_profile(seen: Seen) -> np.ndarray:
     """(B, 3): solid-angle weighted mean seen RGB per elevation bin; an unseen bin repeats the
-    nearest seen one (below the lowest the lowest, above the highest the highest)."""
+    nearest seen one (below the lowest the lowest, above the highest the highest).
+
+    Parameters
+    ----------
+    seen : the frame's seen samples.
+
+    Returns
+    -------
+    numpy.ndarray : (ELEVATION_BINS, 3) float32 linear RGB, bin 0 from -90 to -85 degrees of
+        elevation (asin of the world y) up to the last, 85 to 90; zeros when nothing is seen.
+    """
     geo = seen.geometry.memo("elevation_bins", lambda: _elevation_bins(seen.geometry))
     if geo is None:
         return np.zeros((ELEVATION_BINS, 3), dtype=np.float32)
@@ -421,7 +620,17 @@ def sample_elevation_profile(seen: Seen) -> np.ndarray:
 
 
 def elevation_profile(angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
-    """:func:`sample_elevation_profile` of the seen pixels of an angular map (M, M, 3)."""
+    """:func:`sample_elevation_profile` of the seen pixels of an angular map (M, M, 3).
+
+    Parameters
+    ----------
+    angular_rgb : (M, M, 3) linear RGB angular map.
+    known : (M, M) bool, its known mask.
+
+    Returns
+    -------
+    numpy.ndarray : (ELEVATION_BINS, 3) float32 linear RGB, lowest elevation first.
+    """
     return sample_elevation_profile(Seen.from_map(_geometry_of(known), angular_rgb))
 
 
@@ -494,6 +703,16 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
     1, E[Y u]/mu, E[Y v]/mu, E[Y u^2]/mu - 1, E[Y v^2]/mu - 1, E[Y u v]/mu - E[u v],
     log(E[Y^2]/mu^2), E[(l - E[l]) u], E[(l - E[l]) v]: where in the frame the light is (in
     linear and in log terms), and how peaked it is. All are unchanged when the frame is scaled.
+
+    Parameters
+    ----------
+    seen : the frame's seen samples.
+
+    Returns
+    -------
+    mu : E[Y], the seen mean luminance (0 when nothing is seen or everything is black).
+    mean_rgb : (3,) E[rgb], linear RGB.
+    f : (9,) the features, in the order of `FEATURES` (1 then zeros when mu is 0).
     """
     nf = len(FEATURES)
     none = np.array([1.0] + [0.0] * (nf - 1))
@@ -526,7 +745,18 @@ def sample_features(seen: Seen) -> tuple[float, np.ndarray, np.ndarray]:
 
 def frame_features(angular_rgb: np.ndarray, known: np.ndarray
                    ) -> tuple[float, np.ndarray, np.ndarray]:
-    """:func:`sample_features` of the seen pixels of an angular map (M, M, 3)."""
+    """:func:`sample_features` of the seen pixels of an angular map (M, M, 3).
+
+    Parameters
+    ----------
+    angular_rgb : (M, M, 3) linear RGB angular map.
+    known : (M, M) bool, its known mask.
+
+    Returns
+    -------
+    mu, mean_rgb, f : as `sample_features`: the seen mean luminance, (3,) mean RGB, (9,)
+        features.
+    """
     return sample_features(Seen.from_map(_geometry_of(known), angular_rgb))
 
 
@@ -557,6 +787,15 @@ class LightingPrior:
     Fitting minimizes the scale-invariant error of the final diffuse map over the visible
     hemisphere, sum_i min_s_i ||s_i y_i(W) - t_i||^2 / ||t_i||^2, by alternating: solve W for
     fixed scales s_i (a ridge least squares), then set each s_i to its best fit, `iters` times.
+
+    Attributes
+    ----------
+    weights : (9, F) W, F = len(FEATURES): SH coefficients (three.js order) per feature.
+    ridge : the ridge strength, relative to the mean diagonal of the normal matrix.
+    iters : the alternations of the fit.
+    names, digests : the training panoramas' names and content digests, in panorama order.
+    stats : per training frame, arrays keyed ``panorama`` (its index), ``a``, ``gy``, ``gs``,
+        ``tt``, ``ts``, ``ss`` (see `solve`); None for a model without them (no `without`).
     """
 
     weights: np.ndarray
@@ -567,11 +806,33 @@ class LightingPrior:
     stats: dict | None = None  # per training frame: panorama, a, gy, gs, tt, ts, ss
 
     def predict(self, angular_rgb: np.ndarray, known: np.ndarray) -> np.ndarray:
-        """(9, 3) radiance SH of the fill F for the frame an angular map (M, M, 3) holds."""
+        """(9, 3) radiance SH of the fill F for the frame an angular map (M, M, 3) holds.
+
+        Parameters
+        ----------
+        angular_rgb : (M, M, 3) linear RGB angular map of the frame.
+        known : (M, M) bool, its known mask.
+
+        Returns
+        -------
+        numpy.ndarray : (9, 3) float32 radiance SH (three.js order, world frame), linear RGB.
+        """
         return self.coefficients(*frame_features(angular_rgb, known))
 
     def coefficients(self, mu: float, mean_rgb: np.ndarray, f: np.ndarray) -> np.ndarray:
-        """(9, 3) radiance SH of F from the frame's features (frame_features)."""
+        """(9, 3) radiance SH of F from the frame's features (frame_features):
+        mu t c_rgb with t = W f and c_rgb = mean_rgb / mu.
+
+        Parameters
+        ----------
+        mu : the seen mean luminance.
+        mean_rgb : (3,) the seen mean linear RGB.
+        f : (F,) the features.
+
+        Returns
+        -------
+        numpy.ndarray : (9, 3) float32 radiance SH, linear RGB; zeros when mu <= 0.
+        """
         if mu <= 0:
             return np.zeros((9, 3), dtype=np.float32)
         t = self.weights @ f
@@ -579,7 +840,21 @@ class LightingPrior:
         return (mu * t[:, None] * chroma[None, :]).astype(np.float32)
 
     def without(self, index: int) -> "LightingPrior":
-        """The model refitted on every panorama but number `index` (same ridge, iterations)."""
+        """The model refitted on every panorama but number `index` (same ridge, iterations).
+
+        Parameters
+        ----------
+        index : the panorama's position in `names`.
+
+        Returns
+        -------
+        LightingPrior : fitted on the other panoramas' frames (their indices renumbered).
+
+        Raises
+        ------
+        InputError
+            If the model keeps no training statistics.
+        """
         if self.stats is None:
             raise InputError("this prior has no training statistics to refit")
         keep = self.stats["panorama"] != index
@@ -596,7 +871,20 @@ class LightingPrior:
         """Fit W from per-frame statistics: with X_i the frame's design matrix (the fill's
         contribution per weight), w the visible-hemisphere solid angles, t_i the truth and
         y_s,i the seen part: a = X^T w X / ||t||^2, gy = X^T w t / ||t||^2,
-        gs = X^T w y_s / ||t||^2, tt = 1, ts = <t, y_s>_w / ||t||^2, ss = <y_s, y_s>_w / ||t||^2."""
+        gs = X^T w y_s / ||t||^2, tt = 1, ts = <t, y_s>_w / ||t||^2, ss = <y_s, y_s>_w / ||t||^2.
+
+        Parameters
+        ----------
+        stats : per-frame arrays keyed ``a`` (S, K, K), ``gy``, ``gs`` (S, K), ``ts``, ``ss``
+            (S,), and ``panorama`` (S,), kept in the model; K = 9 F.
+        ridge : the ridge strength, relative to the mean diagonal of the normal matrix.
+        iters : the alternations of W and the scales after the first solve.
+        names, digests : the training panoramas' names and digests, kept in the model.
+
+        Returns
+        -------
+        LightingPrior : W (9, F) and what it was fitted from.
+        """
         a, gy, gs = stats["a"].astype(np.float64), stats["gy"].astype(np.float64), \
             stats["gs"].astype(np.float64)
         ts, ss = stats["ts"].astype(np.float64), stats["ss"].astype(np.float64)
@@ -615,6 +903,12 @@ class LightingPrior:
                    stats)
 
     def save(self, path) -> None:
+        """Write the model, with its statistics (packed) and feature names, to `path`.
+
+        Parameters
+        ----------
+        path : the file, a compressed ``.npz`` (numpy adds the suffix when it is missing).
+        """
         np.savez_compressed(path, weights=self.weights, ridge=self.ridge, iters=self.iters,
                             names=np.array(self.names), digests=np.array(self.digests),
                             features=np.array(FEATURES),
@@ -622,6 +916,21 @@ class LightingPrior:
 
     @classmethod
     def load(cls, path) -> "LightingPrior":
+        """Read a model that `save` wrote.
+
+        Parameters
+        ----------
+        path : the ``.npz`` file (a path or a file-like object).
+
+        Returns
+        -------
+        LightingPrior
+
+        Raises
+        ------
+        InputError
+            If the file cannot be read, is not a prior, or was made for other features.
+        """
         try:
             with np.load(path, allow_pickle=False) as z:
                 if tuple(z["features"]) != FEATURES:
@@ -637,7 +946,19 @@ class LightingPrior:
     @staticmethod
     @lru_cache(maxsize=1)
     def shipped() -> "LightingPrior":
-        """The prior fitted on the 19 panoramas of data/envmaps (docs/evaluation.md)."""
+        """The prior fitted on the 19 panoramas of data/envmaps (docs/evaluation.md).
+
+        Loaded once (cached).
+
+        Returns
+        -------
+        LightingPrior : the package's camlight/data/lighting_prior.npz.
+
+        Raises
+        ------
+        InputError
+            If the package lacks the file.
+        """
         path = resources.files("camlight") / "data" / "lighting_prior.npz"
         if not path.is_file():
             raise InputError("the shipped lighting prior (camlight/data/lighting_prior.npz) is "
@@ -665,7 +986,23 @@ def _unpack(key: str, value: np.ndarray) -> np.ndarray:
 
 
 def parse_extrapolation(text: str) -> Extrapolation:
-    """'average' | 'border' | 'elevation' | 'prior' | 'constant' | 'constant:R,G,B' (linear)."""
+    """The Extrapolation that a mode's text names, as ``--extrapolation`` takes it.
+
+    Parameters
+    ----------
+    text : 'average' | 'border' | 'elevation' | 'prior' (or any registered fill) | 'constant'
+        | 'constant:V' (grey) | 'constant:R,G,B' (linear RGB).
+
+    Returns
+    -------
+    Extrapolation
+
+    Raises
+    ------
+    UsageError
+        If the mode is unknown, a mode other than ``constant`` is given a value, or the colour
+        is not 1 or 3 numbers in range.
+    """
     name, _, arg = text.partition(":")
     if name != "constant":
         if arg:
