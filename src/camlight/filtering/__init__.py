@@ -31,5 +31,27 @@ FILTERS = {"fast": FastFilter, "montecarlo": MonteCarloFilter, "reference": Refe
 
 
 def make_filter(name: str, **kwargs):
-    """Build the filter registered under `name` with its settings."""
+    """Build the filter registered under `name` with its settings.
+
+    Parameters
+    ----------
+    name : one of `FILTERS`: ``fast``, ``montecarlo``, ``reference``.
+    **kwargs : the filter's settings (``output_size``, ``samples``, ``glossy_exponent``; the
+        fast one also ``block``, ``tolerance``).
+
+    Returns
+    -------
+    FastFilter, MonteCarloFilter or ReferenceFilter
+
+    Raises
+    ------
+    UsageError
+        If `name` is not registered (the message lists the valid names).
+
+    Examples
+    --------
+    >>> from camlight.filtering import make_filter
+    >>> make_filter("montecarlo", output_size=32).output_size
+    32
+    """
     return FILTERS[choose(name, FILTERS, "filter")](**kwargs)

@@ -22,7 +22,19 @@ __all__ = ["FilterResult"]
 
 @dataclass(frozen=True, eq=False)
 class FilterResult:
-    """P and alpha of both lobes on the output angular map, float32; invalid pixels are 0."""
+    """P and alpha of both lobes on the output angular map, float32; invalid pixels are 0.
+
+    The maps are N x N angular maps in the world frame (docs/conventions.md).
+
+    Attributes
+    ----------
+    p_diffuse : (N, N, 3) linear RGB, P of the cosine lobe about each normal.
+    alpha_diffuse : (N, N) the unseen fraction of the cosine lobe, in [0, 1].
+    p_glossy : (N, N, 3) linear RGB, P of the Phong lobe about each reflected direction.
+    alpha_glossy : (N, N) the unseen fraction of the Phong lobe, in [0, 1].
+    centre_p : (3,) linear RGB, P of the cosine lobe about +z (the paper's L_avg).
+    centre_alpha : alpha of that lobe.
+    """
 
     p_diffuse: np.ndarray      # (N, N, 3)
     alpha_diffuse: np.ndarray  # (N, N)

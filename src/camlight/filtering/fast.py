@@ -75,9 +75,16 @@ class Quadrature:
 
         Q(d) = sum_e W(d, dirs_e) weight_e v_{point_e},   v_i = source radiance at point i.
 
-    dirs (n, 3) unit, weight (n,) solid angle times interpolation weight, point (n,) int;
-    point_rows, point_cols (p,) continuous source pixel coordinates (bilinear, clamped), and
-    point_cell (p,) the cell each point is averaged into."""
+    Attributes
+    ----------
+    dirs : (n, 3) world unit directions of the entries.
+    weight : (n,) solid angle (steradians) times interpolation weight of each entry.
+    point : (n,) int, the source point each entry reads.
+    point_rows, point_cols : (p,) continuous source pixel coordinates (row, column; bilinear,
+        clamped) of the points.
+    point_cell : (p,) int, the cell each point is averaged into.
+    n_cells : the number of cells.
+    """
 
     dirs: np.ndarray
     weight: np.ndarray
@@ -218,6 +225,25 @@ class LinearFilterOperator:
     `compact`, then `result`. The points are sorted by cell and laid out row-major in a
     (rows, width) array (a remap map stays under OpenCV's 32767 columns), the last row padded
     with copies of the first point at weight 0.
+
+    Made by `build_operator` (or `camera_operator`); the fields are its precomputation.
+
+    Attributes
+    ----------
+    output_size : N, the side of the output angular maps.
+    diffuse, glossy : each lobe's compact operator (the diffuse one's rows: the valid output
+        pixels, then +z for L_avg).
+    mean_weights : (cells,) float32, the mean radiance of the known map from the cell means
+        (the fills' fallback).
+    mu_weights : (cells,) float64, mu = mu_weights @ cell means, the solid-angle weighted mean.
+    point_rows, point_cols : (rows, width) float32 source coordinates (row, column) of the
+        points, sorted by cell, on the 1/POINT_GRID pixel grid.
+    point_share : (rows * width, 1) float32, each point's share of its cell's mean; 0: padding.
+    point_index : (rows, width) int, the quadrature's point at each place; -1: padding.
+    cell_starts : (used cells,) where each used cell's points start (flat index).
+    cells_used : the cells of `cell_starts`; None when all are used, in order.
+    n_cells : the number of cells.
+    centre_alpha : alpha of the diffuse lobe about +z (the paper's L_avg), in [0, 1].
     """
 
     output_size: int
@@ -236,12 +262,24 @@ class LinearFilterOperator:
 
     @property
     def rank(self) -> dict:
+        """{"diffuse": r, "glossy": r}: each lobe's factored rank, or "dense k" for k dense
+        rows."""
         return {name: (f"dense {lobe.rows.size}" if lobe.left is None else lobe.left.shape[1])
                 for name, lobe in (("diffuse", self.diffuse), ("glossy", self.glossy))}
 
     def cell_means(self, point_values: np.ndarray) -> np.ndarray:
         """(cells, 3) float32 inputs from the radiance read at the points (rows, width, 3); one
-        channel is taken as grey."""
+        channel is taken as grey.
+
+        Parameters
+        ----------
+        point_values : (rows, width, 3) or (rows, width, 1) linear radiance read at
+            (`point_rows`, `point_cols`).
+
+        Returns
+        -------
+        numpy.ndarray : (n_cells, 3) float32, each cell's share-weighted mean (unused cells 0).
+        """
         out = np.zeros((self.n_cells, 3), np.float32)
         if not self.cell_starts.size:
             return out
@@ -254,7 +292,18 @@ class LinearFilterOperator:
         return out
 
     def compact(self, cell_means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Compact P of the diffuse and glossy lobes (see `_Lobe`), float32."""
+        """Compact P of the diffuse and glossy lobes (see `_Lobe`), float32.
+
+        Parameters
+        ----------
+        cell_means : (n_cells, 3) from `cell_means`.
+
+        Returns
+        -------
+        p_diffuse, p_glossy : (k + 2, 3) float32 linear RGB each: the computed rows, then a
+            0 row for lobes that see nothing and one for invalid pixels (`result` spreads them
+            on the map).
+        """
         f = cell_means.reshape(-1, 3)
         mu = self.mu_weights @ f.astype(np.float64)  # float64: a constant frame gives it exactly
         mu32 = mu.astype(np.float32)
@@ -262,7 +311,16 @@ class LinearFilterOperator:
         return self.diffuse.compact_p(dev, mu32), self.glossy.compact_p(dev, mu32)
 
     def centre_p(self, p_diffuse: np.ndarray) -> np.ndarray:
-        """P of the diffuse lobe about +z (the paper's L_avg), (3,)."""
+        """P of the diffuse lobe about +z (the paper's L_avg), (3,).
+
+        Parameters
+        ----------
+        p_diffuse : the compact diffuse P from `compact`.
+
+        Returns
+        -------
+        numpy.ndarray : (3,) float32 linear RGB (0 when that lobe sees nothing), a copy.
+        """
         return p_diffuse[self._centre_row].copy()
 
     @property
@@ -272,7 +330,16 @@ class LinearFilterOperator:
         return rows.size if rows.size == 0 or rows[-1] != last else rows.size - 1
 
     def result(self, p_diffuse: np.ndarray, p_glossy: np.ndarray) -> FilterResult:
-        """The FilterResult as angular maps; the alpha maps are shared and read-only."""
+        """The FilterResult as angular maps; the alpha maps are shared and read-only.
+
+        Parameters
+        ----------
+        p_diffuse, p_glossy : the compact P from `compact`.
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha of both lobes, float32, and L_avg.
+        """
         return FilterResult(
             p_diffuse=self.diffuse.to_map(p_diffuse), alpha_diffuse=self.diffuse.alpha_map,
             p_glossy=self.glossy.to_map(p_glossy), alpha_glossy=self.glossy.alpha_map,
@@ -280,7 +347,17 @@ class LinearFilterOperator:
         )
 
     def known_mean(self, cell_means: np.ndarray) -> np.ndarray:
-        """The mean radiance over the known pixels of the angular map, (3,)."""
+        """The mean radiance over the known pixels of the angular map, (3,).
+
+        Parameters
+        ----------
+        cell_means : (n_cells, 3) from `cell_means`.
+
+        Returns
+        -------
+        numpy.ndarray : (3,) float32 linear RGB, the plain (unweighted) mean of the fallback
+            points (exact when the cells are uniform).
+        """
         return (self.mean_weights @ cell_means.reshape(-1, 3)).astype(np.float32)
 
 
@@ -289,9 +366,24 @@ def build_operator(quad: Quadrature, output_size: int = 64, glossy_exponent: flo
                    complete: bool = False) -> LinearFilterOperator:
     """Precompute the operator of a quadrature. Each cell's input is the weighted mean of its
     points' radiance, each point weighted by the total entry weight it carries (so a cell over
-    which W is constant is integrated exactly). `mean_points` (bool (p,), default all) are the
-    points whose plain mean is the extrapolation's fallback radiance. `complete`: the entries
-    cover the whole sphere (nothing unknown), so alpha is exactly 0, as in the reference."""
+    which W is constant is integrated exactly). The low-rank sketch is seeded: the operator is
+    deterministic.
+
+    Parameters
+    ----------
+    quad : the quadrature (entries, points, cells).
+    output_size : N, the side of the output angular maps.
+    glossy_exponent : s, the Phong exponent of the glossy lobe.
+    tolerance : the relative Frobenius residual allowed in each lobe's truncated SVD.
+    mean_points : (p,) bool, the points whose plain mean is the extrapolation's fallback
+        radiance; None: all.
+    complete : the entries cover the whole sphere (nothing unknown), so alpha is exactly 0,
+        as in the reference.
+
+    Returns
+    -------
+    LinearFilterOperator
+    """
     n_cells = quad.n_cells
     n_points = quad.point_rows.size
     point_weight = np.bincount(quad.point, quad.weight, minlength=n_points)
@@ -348,7 +440,22 @@ POINT_GRID = 4096
 
 
 def on_subpixel_grid(coords: np.ndarray) -> np.ndarray:
-    """Coordinates rounded to multiples of 1 / POINT_GRID pixel, float32, contiguous."""
+    """Coordinates rounded to multiples of 1 / POINT_GRID pixel, float32, contiguous.
+
+    Parameters
+    ----------
+    coords : pixel coordinates, any shape.
+
+    Returns
+    -------
+    numpy.ndarray : the same shape, float32, C-contiguous (a remap table as OpenCV takes it).
+
+    Examples
+    --------
+    >>> from camlight.filtering.fast import on_subpixel_grid
+    >>> on_subpixel_grid([0.1, 2.5]) * 4096
+    array([  410., 10240.], dtype=float32)
+    """
     c = np.asarray(coords, dtype=np.float64)
     return np.ascontiguousarray(np.round(c * POINT_GRID) / POINT_GRID, dtype=np.float32)
 
@@ -373,7 +480,16 @@ def _merge(dirs, weight, group, point):
 
 def default_cells(camera) -> tuple[int, int]:
     """About 2 degrees per cell across the frame, at least 2 and at most one per 2 pixels:
-    the glossy lobe of s = 32 is ~10 degrees wide, the diffuse one 90."""
+    the glossy lobe of s = 32 is ~10 degrees wide, the diffuse one 90.
+
+    Parameters
+    ----------
+    camera : the camera (`camlight.Camera`); its effective apertures (after widening) count.
+
+    Returns
+    -------
+    hc, wc : the cells down and across the frame.
+    """
     deg = 2.0
     wc = math.ceil(math.degrees(camera.fov_x_eff) / deg)
     hc = math.ceil(math.degrees(camera.fov_y_eff) / deg)
@@ -393,8 +509,21 @@ def camera_quadrature(camera, angular_size: int, prefill: bool = False,
     `coarse` blocks of angular pixels (default: about 1.2 degrees, M / 150) are merged per
     perimeter pixel.
 
-    Returns (Quadrature, known mask (M, M), mean_points): the points whose mean is the
-    fallback radiance of the extrapolation (the known ones).
+    Parameters
+    ----------
+    camera : the camera (`camlight.Camera`).
+    angular_size : M, the side of the angular map.
+    prefill : add the border mode's perimeter points for the unknown directions.
+    cells : (hc, wc) frame cells; None: `default_cells`.
+    coarse : the side, in angular pixels, of the blocks merged per perimeter pixel; None:
+        max(1, M // 150).
+
+    Returns
+    -------
+    quad : the Quadrature (points in frame pixel coordinates).
+    known : (M, M) bool, the angular pixels the camera sees.
+    mean_points : (p,) bool, the points whose mean is the fallback radiance of the
+        extrapolation (the known ones).
     """
     m = int(angular_size)
     coarse = max(1, m // 150) if coarse is None else int(coarse)
@@ -452,7 +581,18 @@ def camera_quadrature(camera, angular_size: int, prefill: bool = False,
 
 def angular_quadrature(known: np.ndarray, block: int) -> Quadrature:
     """The quadrature of an M x M angular map's known pixels, read from that map, averaged
-    into `block` x `block` cells."""
+    into `block` x `block` cells.
+
+    Parameters
+    ----------
+    known : (M, M) bool, the known mask of the map.
+    block : the cells' side in pixels.
+
+    Returns
+    -------
+    Quadrature : one entry and one point per known pixel of solid angle > 0 (points at the
+        pixels' integer row and column).
+    """
     m = known.shape[0]
     dirs, _, omega = _angular_geometry(m)
     rows, cols = np.nonzero(known & (omega > 0))
@@ -471,7 +611,21 @@ def camera_operator(camera, angular_size: int, output_size: int = 64,
                     glossy_exponent: float = 32.0, prefill: bool = False,
                     tolerance: float = DEFAULT_TOLERANCE) -> LinearFilterOperator:
     """The operator from a camera's frames to P and alpha of an M x M angular map's lobes
-    (`camera_quadrature`, `build_operator`); the last few are cached."""
+    (`camera_quadrature`, `build_operator`); the last few are cached.
+
+    Parameters
+    ----------
+    camera : the camera (`camlight.Camera`).
+    angular_size : M, the side of the angular map whose quadrature it computes.
+    output_size : N, the side of the output angular maps.
+    glossy_exponent : s, the Phong exponent of the glossy lobe.
+    prefill : the border mode: unknown directions read the frame's border pixel, alpha 0.
+    tolerance : the relative Frobenius residual allowed in the truncated SVDs.
+
+    Returns
+    -------
+    LinearFilterOperator : reads the frame at its points (frame pixel coordinates).
+    """
     key = (camera, int(angular_size), int(output_size), float(glossy_exponent), bool(prefill),
            float(tolerance))
 
@@ -488,6 +642,14 @@ class FastFilter:
     The operator is built once per (map size, known mask) and cached; cells are `block` x `block`
     pixels of the angular map. `samples` is ignored. For frames, `camlight.pipeline.Pipeline`
     builds the operator from the camera instead and never needs the angular map.
+
+    Parameters
+    ----------
+    output_size : N, the side of the output angular maps.
+    samples : accepted for the registry's interface, ignored.
+    glossy_exponent : s, the Phong exponent of the glossy lobe.
+    block : the cells' side in pixels of the angular map.
+    tolerance : the relative Frobenius residual allowed in the truncated SVDs.
     """
 
     name = "fast"
@@ -504,11 +666,33 @@ class FastFilter:
     def for_camera(self, camera, angular_size: int, prefill: bool = False
                    ) -> LinearFilterOperator:
         """The operator of this filter for a camera's frames: what `Pipeline` runs, reading the
-        frame only at the angular map's sample points (`camera_operator`)."""
+        frame only at the angular map's sample points (`camera_operator`).
+
+        Parameters
+        ----------
+        camera : the camera (`camlight.Camera`).
+        angular_size : M, the side of the angular map.
+        prefill : the border mode (unknown directions read the frame's border pixel).
+
+        Returns
+        -------
+        LinearFilterOperator
+        """
         return camera_operator(camera, angular_size, self.output_size, self.glossy_exponent,
                                prefill, self.tolerance)
 
     def operator(self, known: np.ndarray) -> LinearFilterOperator:
+        """The operator for angular maps with this known mask (the last one is cached).
+
+        Parameters
+        ----------
+        known : (M, M) bool, the known mask.
+
+        Returns
+        -------
+        LinearFilterOperator : reads the angular map at its pixels; alpha exactly 0 where
+            every valid pixel is known.
+        """
         key = np.packbits(known).tobytes() + bytes(str(known.shape), "ascii")
 
         def build() -> LinearFilterOperator:
@@ -520,7 +704,23 @@ class FastFilter:
 
     def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
                rng: np.random.Generator | None = None) -> FilterResult:
-        """Filter an angular map (M, M, 3) with its known mask (M, M); `rng` is unused."""
+        """Filter an angular map with its known mask.
+
+        Parameters
+        ----------
+        angular_rgb : (M, M, 3) linear RGB angular map, world frame.
+        known : (M, M) bool, its known mask.
+        rng : unused (the filter is deterministic).
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha of both lobes, float32, and L_avg.
+
+        Raises
+        ------
+        InputError
+            If the map is not square or the mask is not of its shape.
+        """
         known = np.asarray(known, dtype=bool)
         if angular_rgb.shape[:2] != known.shape or known.shape[0] != known.shape[1]:
             raise InputError(f"expected a square angular map and a mask of its shape, got "

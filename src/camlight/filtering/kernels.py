@@ -69,6 +69,10 @@ def lobe_kernel(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
     glossy_exponent : None for the clamped cosine (e = 1), else the Phong exponent s.
     dtype : the arithmetic's dtype (float32 by default).
 
+    Returns
+    -------
+    numpy.ndarray : (K, S) of `dtype`, >= 0.
+
     Notes
     -----
     Dividing a row by its sum gives the discrete D(n) or G(r); normalizing by the sum rather
@@ -82,7 +86,23 @@ def lobe_kernel(axes: np.ndarray, dirs: np.ndarray, omega: np.ndarray,
 
 def lobe_norm(glossy_exponent: float | None) -> float:
     """The constant that makes a lobe integrate to 1 over the sphere: 1/pi (cosine) or
-    (s + 1) / (2 pi) (Phong of exponent s)."""
+    (s + 1) / (2 pi) (Phong of exponent s).
+
+    Parameters
+    ----------
+    glossy_exponent : None for the clamped cosine, else the Phong exponent s.
+
+    Returns
+    -------
+    float : per steradian.
+
+    Examples
+    --------
+    >>> import math
+    >>> from camlight.filtering.kernels import lobe_norm
+    >>> lobe_norm(None) == 1 / math.pi, lobe_norm(32.0) == 33 / (2 * math.pi)
+    (True, True)
+    """
     if glossy_exponent is None:
         return 1.0 / math.pi
     return (float(glossy_exponent) + 1.0) / (2.0 * math.pi)
@@ -109,6 +129,24 @@ def blend(p: np.ndarray, alpha: np.ndarray, x: np.ndarray,
     alpha : (N, N) the unseen fraction of each lobe.
     x : the fill X, (3,) for one colour or (N, N, 3) per direction.
     valid : (N, N) bool, the pixels inside the angular disk; outside them the result is 0.
+
+    Returns
+    -------
+    numpy.ndarray : (N, N, 3) float32 linear RGB, a new array.
+
+    Examples
+    --------
+    Where P equals X the fill changes nothing, whatever alpha is (the white furnace):
+
+    >>> import numpy as np
+    >>> from camlight.filtering.kernels import blend
+    >>> p = np.full((2, 2, 3), 0.5, np.float32)
+    >>> alpha = np.array([[0.0, 0.25], [0.75, 1.0]], np.float32)
+    >>> bool(np.all(blend(p, alpha, np.float32([0.5, 0.5, 0.5])) == 0.5))
+    True
+    >>> blend(p, alpha, np.zeros(3, np.float32))[..., 0]
+    array([[0.5  , 0.375],
+           [0.125, 0.   ]], dtype=float32)
     """
     out = np.subtract(p, x, dtype=np.float32)
     out *= (1.0 - alpha)[..., None]

@@ -64,7 +64,19 @@ class MonteCarloFilter:
                rng: np.random.Generator | None = None) -> FilterResult:
         """Filter an angular map (M, M, 3) with its known mask (M, M).
 
-        `rng` draws this frame's directions; a fresh unseeded generator when None.
+        Each output pixel's lobes draw `samples` directions each (the diffuse one also about
+        +z, for L_avg), read at the nearest pixel: P is the mean of the known samples, alpha
+        the fraction of unknown ones (a multiple of 1 / samples).
+
+        Parameters
+        ----------
+        angular_rgb : (M, M, 3) linear RGB angular map, world frame.
+        known : (M, M) bool, its known mask.
+        rng : draws this frame's directions; a fresh unseeded generator when None.
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha of both lobes, float32, and L_avg.
         """
         rng = np.random.default_rng() if rng is None else rng
         diffuse_dirs = sample_cosine(self._axes, self.samples, rng)

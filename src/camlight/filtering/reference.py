@@ -190,6 +190,22 @@ def exact_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 3
     """The exact diffuse D(n) and glossy G(r) angular maps (N, N, 3) of a fully known map.
 
     The known mask of `envmap`, if any, is ignored: every pixel counts.
+
+    Parameters
+    ----------
+    envmap : any projection (`camlight.EnvMap`); each pixel counts with its own solid angle.
+    output_size : N, the side of the output angular maps.
+    glossy_exponent : s of the normalized Phong lobe.
+
+    Returns
+    -------
+    diffuse, glossy : (N, N, 3) float32 linear RGB angular maps, world frame, 0 outside the
+        disk: D indexed by the normal, G by the reflected direction.
+
+    Raises
+    ------
+    InputError
+        If `output_size` < 1 or the exponent is not > 0.
     """
     result = exact_filter(envmap, output_size, glossy_exponent,
                           known=np.ones(envmap.shape, dtype=bool))
@@ -199,7 +215,11 @@ def exact_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 3
 class ReferenceFilter:
     """The exact filter behind the registry's interface (slow: the oracle for the others).
 
-    Parameters are those of `MonteCarloFilter`; `samples` is accepted and ignored.
+    Parameters
+    ----------
+    output_size : N, the side of the output angular maps.
+    samples : accepted for the registry's interface, ignored.
+    glossy_exponent : s, the Phong exponent of the glossy lobe.
     """
 
     name = "reference"
@@ -211,6 +231,17 @@ class ReferenceFilter:
 
     def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
                rng: np.random.Generator | None = None) -> FilterResult:
-        """Filter an angular map (M, M, 3) with its known mask (M, M); `rng` is unused."""
+        """Filter an angular map by brute-force quadrature (`exact_filter`).
+
+        Parameters
+        ----------
+        angular_rgb : (M, M, 3) linear RGB angular map, world frame.
+        known : (M, M) bool, its known mask.
+        rng : unused (the filter is deterministic).
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha of both lobes, float32, and L_avg.
+        """
         return exact_filter(EnvMap(angular_rgb, "angular"), self.output_size,
                             self.glossy_exponent, known=known)
