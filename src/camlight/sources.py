@@ -93,6 +93,8 @@ class SourceLostError(CamlightError):
 class Frame:
     """One frame from a source.
 
+    Attributes
+    ----------
     index : 0, 1, ... in the source's order (a camera's frames that the live loop dropped
         still count).
     time_s : the frame's time in seconds: position in the video for files, the capture clock
@@ -181,14 +183,19 @@ def _linear_stats(linear: np.ndarray) -> dict:
 class SourceOptions:
     """What a user states about a source (command line over config file over defaults).
 
+    Attributes
+    ----------
     width, height : requested camera resolution (cameras, the simulated webcam).
     fps : requested camera frame rate; the pace of an image sequence and of the simulation.
     exposure_lock : ask the camera to stop auto exposure (where the backend supports it).
     fov_deg : (horizontal, vertical) full apertures in degrees; None = not stated.
     projection, mirrored, widen, yaw_deg, pitch_deg : the camera model and orientation, as in
-        `camlight convert`.
-    sim_turn_deg_s, sim_noise : the simulated webcam's turning speed and sensor noise (in
-        8-bit encoded units / 255, Gaussian).
+        `camlight convert`: the model's name (``pinhole``, ``equidistant``), whether the feed
+        is mirrored, the aperture widening factor, and the yaw and pitch in degrees
+        (docs/conventions.md).
+    sim_turn_deg_s, sim_noise : the simulated webcam's turning speed (degrees per second,
+        about +y) and sensor noise (the standard deviation of a Gaussian on the sRGB-encoded
+        value, full scale 1: 1/255 is one 8-bit code).
     seed : the simulated noise's seed.
     """
 
@@ -207,7 +214,17 @@ class SourceOptions:
     seed: int | None = None
 
     def camera(self, width: int, height: int) -> Camera:
-        """The camera model of a `width` x `height` source."""
+        """The camera model of a `width` x `height` source.
+
+        Parameters
+        ----------
+        width, height : the source's frame size in pixels.
+
+        Returns
+        -------
+        Camera : with these options' model, mirroring, widening and orientation, and their
+            apertures (`DEFAULT_FOV_DEG` when none is stated).
+        """
         fov = self.fov_deg or DEFAULT_FOV_DEG
         return Camera.from_degrees(width, height, fov[0], fov[1], model=self.projection,
                                    mirrored=self.mirrored, widen=self.widen,
@@ -224,7 +241,12 @@ CONFIG_KEYS = {
 
 
 def default_config_path() -> Path:
-    """$CAMLIGHT_CONFIG, else $XDG_CONFIG_HOME/camlight/camera.toml (~/.config by default)."""
+    """$CAMLIGHT_CONFIG, else $XDG_CONFIG_HOME/camlight/camera.toml (~/.config by default).
+
+    Returns
+    -------
+    Path : where the config file is looked for (it need not exist).
+    """
     if os.environ.get("CAMLIGHT_CONFIG"):
         return Path(os.environ["CAMLIGHT_CONFIG"])
     base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
@@ -243,8 +265,22 @@ def load_config(path: str | os.PathLike | None = None) -> dict:
         mirrored = true
         exposure_lock = true
 
-    Returns the checked key -> value table, plus "_path". Unknown keys and wrong types are a
-    `InputError` (exit 1, bad input) that names the file and the valid keys.
+    Parameters
+    ----------
+    path : the TOML file; None: `default_config_path`, and no error where it is absent.
+
+    Returns
+    -------
+    dict : the checked key -> value table (keys of `CONFIG_KEYS`), plus "_path", the file's
+        path as text; {} when no path was given and the default file does not exist.
+
+    Raises
+    ------
+    InputError
+        Unknown keys and wrong types (exit 1, bad input), naming the file and the valid keys;
+        a given file that is missing, unreadable, not UTF-8 or not TOML.
+    UsageError
+        A number that is not finite.
     """
     explicit = path is not None
     path = Path(path) if explicit else default_config_path()
@@ -290,7 +326,22 @@ def parse_resolution(text: str) -> tuple[int, int]:
 
 
 def check_fps(fps: float, what: str = "--fps") -> float:
-    """`fps` if it is a frame rate a source can be paced at (`FPS_RANGE`), else `UsageError`."""
+    """`fps` if it is a frame rate a source can be paced at (`FPS_RANGE`), else `UsageError`.
+
+    Parameters
+    ----------
+    fps : frames per second.
+    what : the name the message gives the value (a flag or a config key).
+
+    Returns
+    -------
+    float : `fps` itself.
+
+    Raises
+    ------
+    UsageError
+        If it is not finite or outside `FPS_RANGE`.
+    """
     low, high = FPS_RANGE
     if not (math.isfinite(fps) and low <= fps <= high):
         raise UsageError(f"{what}: expected a frame rate from {low:g} to {high:g} frames per "
@@ -341,6 +392,17 @@ class Source:
     notes: list[str]
 
     def read(self) -> Frame | None:  # pragma: no cover - interface
+        """The next frame (linear RGB or 8-bit encoded pixels, its time and statistics).
+
+        Returns
+        -------
+        Frame or None : None at the normal end (a file or sequence exhausted).
+
+        Raises
+        ------
+        SourceLostError
+            If a camera or stream stops delivering.
+        """
         raise NotImplementedError
 
     #: what `set_exposure_ev` changes, in the backend's own words (docs/hdr.md)
@@ -351,13 +413,29 @@ class Source:
         exposure is turned off then), for the frames read after it. Returns False where the
         source cannot (files, streams, a backend without the property); a camera may also
         accept the request and ignore it, which only its frames tell (camlight.bracketing
-        probes them)."""
+        probes them).
+
+        Parameters
+        ----------
+        ev : the exposure in EV stops (a factor of 2^ev) relative to that first level.
+
+        Returns
+        -------
+        bool : whether the request was made (this base: False).
+        """
         return False
 
     def close(self) -> None:
+        """Release the device or file (also on leaving a ``with`` block; this base: nothing)."""
         pass
 
     def describe(self) -> str:  # pragma: no cover - interface
+        """What the source is, in a few words, for messages and the live status line.
+
+        Returns
+        -------
+        str
+        """
         raise NotImplementedError
 
     def __enter__(self) -> "Source":
@@ -368,7 +446,13 @@ class Source:
 
 
 def camera_backend() -> tuple[int, str]:
-    """(OpenCV backend id, name) of the platform's camera API."""
+    """(OpenCV backend id, name) of the platform's camera API.
+
+    Returns
+    -------
+    backend : the ``cv2.CAP_*`` id (V4L2, AVFoundation, Media Foundation, else CAP_ANY).
+    name : its name, as messages give it.
+    """
     if sys.platform.startswith("linux"):
         return cv2.CAP_V4L2, "V4L2"
     if sys.platform == "darwin":
@@ -379,7 +463,12 @@ def camera_backend() -> tuple[int, str]:
 
 
 def list_devices_hint() -> str:
-    """How to list the cameras on this platform."""
+    """How to list the cameras on this platform.
+
+    Returns
+    -------
+    str : one clause for an error message (on Linux, also which /dev/video* are present).
+    """
     if sys.platform.startswith("linux"):
         found = sorted(_glob.glob("/dev/video*"))
         present = (f"present here: {', '.join(found)}" if found
@@ -907,7 +996,30 @@ def _image_paths(spec: str) -> list[Path]:
 
 def open_source(spec: str | int, options: SourceOptions | None = None, *,
                 loop: bool = False) -> Source:
-    """Open the source that `spec` names (see the module docstring)."""
+    """Open the source that `spec` names (see the module docstring).
+
+    Parameters
+    ----------
+    spec : a camera index (``0``), a URL (``rtsp://...``), a video file, an image glob or a
+        folder, an image file, or ``sim:PANORAMA`` (``sim:demo``).
+    options : what the user states about the source (size, frame rate, camera model); None:
+        the defaults.
+    loop : a video file starts over at its end instead of ending.
+
+    Returns
+    -------
+    Source : opened, its `width` and `height` known (a camera, stream, video or image
+        sequence has read its first frame to learn them).
+
+    Raises
+    ------
+    UsageError
+        If `spec` is empty.
+    InputError
+        A file or glob that is missing or cannot be decoded.
+    SourceOpenError
+        A camera or stream that does not open or sends no first frame.
+    """
     options = options or SourceOptions()
     spec = str(spec).strip()
     if not spec:
