@@ -10,7 +10,8 @@ import pytest
 #: modules whose docstrings carry examples (each must have at least one)
 MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
            "camlight.pipeline", "camlight._cache", "camlight.extrapolation",
-           "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast"]
+           "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
+           "camlight.live"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -94,6 +94,8 @@ FRAME_FILES = ("angular.exr", "angular.png", "frame.png")
 class LiveOptions:
     """How the live loop runs.
 
+    Attributes
+    ----------
     out_dir : where the maps go (None: nowhere).
     every : None for the latest maps in `out_dir`; N to write every Nth frame to its own folder
         `out_dir/frame_000120/` instead.
@@ -108,6 +110,12 @@ class LiveOptions:
         0 = as often as the writer keeps up. Numbered folders (`every`) are never skipped.
     keep_frames : also write the camera's images (FRAME_FILES: the frame, the virtual mirror
         ball). Off by default: a webcam faces the user, and the lighting needs no picture.
+
+    Raises
+    ------
+    UsageError
+        A negative or non-finite half-life or write rate, `every` below 1, or `every`
+        without `out_dir`.
     """
 
     out_dir: Path | None = None
@@ -134,8 +142,18 @@ class LiveOptions:
 
 @dataclass
 class LiveResult:
-    """What a live run did. `reason`: frames, end, lost, interrupted, terminated, closed,
-    stdout-closed."""
+    """What a live run did.
+
+    Attributes
+    ----------
+    frames : the frames processed.
+    dropped : the frames the source delivered that the loop had no time for.
+    elapsed_s : the run's wall-clock time, seconds.
+    latencies_ms : per processed frame, milliseconds from the frame's capture to its record.
+    reason : why it ended: frames, end, lost, interrupted, terminated, closed, stdout-closed.
+    message : that reason in one line, for stderr ("" when --frames was reached).
+    exit_code : the command's status (`EXIT_CODES`).
+    """
 
     frames: int = 0
     dropped: int = 0
@@ -147,9 +165,20 @@ class LiveResult:
 
     @property
     def fps(self) -> float:
+        """Processed frames per second of wall-clock time (0 for an empty run)."""
         return self.frames / self.elapsed_s if self.elapsed_s > 0 else 0.0
 
     def latency_ms(self, q: float = 50.0) -> float:
+        """A percentile of the frames' latencies.
+
+        Parameters
+        ----------
+        q : the percentile, 0 to 100 (50: the median).
+
+        Returns
+        -------
+        float : milliseconds; NaN when no frame was processed.
+        """
         return float(np.percentile(self.latencies_ms, q)) if self.latencies_ms else float("nan")
 
 
@@ -160,6 +189,22 @@ class ExponentialSmoother:
     a video loops), else s <- s + w (x - s) with w = 1 - 2^(-(t - t_prev) / h). h = 0 turns
     smoothing off (w = 1). The weight of a frame seen dt seconds ago is proportional to
     2^(-dt/h), independent of the frame rate.
+
+    Parameters
+    ----------
+    half_life_s : h, the half-life in seconds of the frame clock; 0 (or less): no smoothing.
+
+    Examples
+    --------
+    One half-life after the first frame, a step from 0 to 1 is half-way:
+
+    >>> import numpy as np
+    >>> from camlight.live import ExponentialSmoother
+    >>> s = ExponentialSmoother(0.5)
+    >>> s.update(0.0, {"x": np.float32([0.0])})["x"]
+    array([0.], dtype=float32)
+    >>> s.update(0.5, {"x": np.float32([1.0])})["x"]
+    array([0.5], dtype=float32)
     """
 
     def __init__(self, half_life_s: float):
@@ -168,13 +213,35 @@ class ExponentialSmoother:
         self._time: float | None = None
 
     def weight(self, dt: float) -> float:
+        """w = 1 - 2^(-dt / h), the weight of a new value `dt` seconds after the last one.
+
+        Parameters
+        ----------
+        dt : seconds since the previous value, on the frame clock.
+
+        Returns
+        -------
+        float : in [0, 1) for dt >= 0; 1 when smoothing is off.
+        """
         if self.half_life_s <= 0:
             return 1.0
         return 1.0 - 2.0 ** (-dt / self.half_life_s)
 
     def update(self, time_s: float, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Smoothed copies of `values` (new arrays every call: safe to hand to another
-        thread)."""
+        thread).
+
+        Parameters
+        ----------
+        time_s : the frame's time in seconds on the frame clock; a time before the last one
+            (a video that looped) starts over.
+        values : name -> array, the same names and shapes every call (e.g. the (9, 3) SH and
+            the (N, N, 3) maps); float32 arrays stay float32, others become float64.
+
+        Returns
+        -------
+        dict : name -> the smoothed array.
+        """
         if self._state is None or self._time is None or time_s < self._time:
             self._state = {k: np.array(v, dtype=np.float32 if v.dtype == np.float32
                                        else np.float64) for k, v in values.items()}
@@ -191,7 +258,20 @@ def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.
     """Write one (smoothed) estimate to `folder` as `camlight convert` does
     (`outputs.write_estimate`, without the sheet, and without the camera's images unless
     `keep_frames`): every file moved into place whole, the frame's record (frame index, time,
-    dominant light, exposure) added to estimate.json."""
+    dominant light, exposure) added to estimate.json.
+
+    Parameters
+    ----------
+    folder : the output folder, made if needed; each file moves into place whole
+        (`camlight.io.write_folder`).
+    record : the frame's JSON record (as `--jsonl` prints it), merged into estimate.json.
+    estimate : the estimate to write (its maps smoothed, as the live loop hands it over).
+    frame_linear : (H, W, 3) float32 linear RGB camera frame: it sets the PNG previews'
+        exposure, and is written only with `keep_frames`.
+    keep_frames : also write the camera's images (`FRAME_FILES`).
+    radiance : the filled lat-long radiance map (`camlight.radiance.radiance_map`), written
+        as radiance.exr and radiance.png; None: none is written.
+    """
     write_estimate(estimate, frame_linear, folder, extra=record, sheet=False,
                    camera_images=keep_frames, radiance=radiance)
 
@@ -415,10 +495,32 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
              on_record: Callable[[dict], None] | None = None) -> LiveResult:
     """Run the live loop until --frames, the end of the source, a fault or Ctrl-C.
 
-    Returns a `LiveResult`; a source that is lost mid-run, Ctrl-C and SIGTERM (raised as
-    KeyboardInterrupt by the caller's handler) end the run with their exit code rather than an
-    exception, after the pending outputs are written. Errors in the outputs or the pipeline
-    propagate as `CamlightError`.
+    A source that is lost mid-run, Ctrl-C and SIGTERM (raised as KeyboardInterrupt by the
+    caller's handler) end the run with their exit code rather than an exception, after the
+    pending outputs are written. The source is closed at the end.
+
+    Parameters
+    ----------
+    source : the opened frame source (`camlight.sources.open_source`).
+    pipeline : the pipeline of the source's camera.
+    options : how the loop runs (outputs, smoothing, pacing, frame count).
+    hook : applied to every estimate before smoothing (e.g. combining it with stored maps;
+        a ``radiance`` attribute, a lat-long EnvMap, is added to the written radiance map).
+    preview : a window with ``update(frame_linear, angular, diffuse, glossy)`` and ``poll()``
+        (the set of events, "quit" and "next_extrapolation", or None once closed); None: no
+        window, and the M x M angular map is not built.
+    stdout : where the --jsonl lines go (default sys.stdout).
+    stderr : where the status line and notes go (default sys.stderr; none when quiet).
+    on_record : called with each frame's JSON record (a dict; the estimate's SH smoothed).
+
+    Returns
+    -------
+    LiveResult : the frame count, drops, latencies, and why the run ended with its exit code.
+
+    Raises
+    ------
+    CamlightError
+        Errors in the outputs (an unwritable folder: InputError) or the pipeline.
     """
     stdout = stdout if stdout is not None else sys.stdout
     notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)
