@@ -267,6 +267,21 @@ class Pipeline:
     fill : a `camlight.extrapolation.Fill` instead of the one Settings names.
     frame_stages : callables applied in order to what `process` is given, before projection
         (e.g. an HDR merge of a bracket of LDR frames); the last returns the linear frame.
+
+    Attributes
+    ----------
+    camera, settings, filter, fill, frame_stages : as given (or made from `settings`).
+    rng : the Monte Carlo filter's numpy Generator, seeded by ``settings.seed``.
+    known : (M, M) bool, the angular map's directions a frame pixel covers.
+    output_valid : (N, N) bool, the output maps' pixels inside the angular disk.
+    operator : the fast filter's camera operator
+        (`camlight.filtering.fast.LinearFilterOperator`), or None for a map filter.
+    geometry : the seen samples' `camlight.extrapolation.SeenGeometry`, which the fill reads.
+
+    Raises
+    ------
+    UsageError
+        If `camera` or `settings` is not of its type.
     """
 
     def __init__(self, camera: Camera, settings: Settings | None = None, *, filter=None,

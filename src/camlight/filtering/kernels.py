@@ -110,8 +110,18 @@ def lobe_norm(glossy_exponent: float | None) -> float:
 
 @lru_cache(maxsize=8)
 def output_directions(output_size: int) -> tuple[np.ndarray, np.ndarray]:
-    """The lobe axes of an N x N angular output map: (the K valid pixels' directions then +z,
-    (K + 1, 3)), and the valid mask (N, N); read-only. +z is the axis of the paper's L_avg."""
+    """The lobe axes of an N x N angular output map, and its valid mask; read-only (cached).
+
+    Parameters
+    ----------
+    output_size : N, the side of the output angular map.
+
+    Returns
+    -------
+    axes : (K + 1, 3) world unit directions: the K valid pixels' (row-major), then +z, the
+        axis of the paper's L_avg.
+    valid : (N, N) bool, the pixels inside the angular disk.
+    """
     dirs, valid = get_projection("angular").pixel_directions(output_size, output_size)
     axes = np.concatenate([dirs[valid], [[0.0, 0.0, 1.0]]])
     axes.setflags(write=False)

@@ -55,7 +55,18 @@ _GLOSSY_CUTOFF = 1e-12
 
 @lru_cache(maxsize=8)
 def source_geometry(projection: str, height: int, width: int):
-    """Flattened directions (P, 3) and solid angles (P,) of a map's pixels, read-only."""
+    """Flattened directions (P, 3) and solid angles (P,) of a map's pixels, read-only (cached).
+
+    Parameters
+    ----------
+    projection : the map's projection name (``angular``, ``latlong``, ...).
+    height, width : its size in pixels.
+
+    Returns
+    -------
+    dirs : (H W, 3) world unit directions of the pixels, row-major.
+    omega : (H W,) solid angles in steradians, 0 for pixels outside the projection.
+    """
     proj = get_projection(projection)
     dirs, valid = proj.pixel_directions(height, width)
     omega = proj.solid_angles(height, width) * valid
