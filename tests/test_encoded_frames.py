@@ -126,6 +126,9 @@ def test_yuv420_frames_convert_alone_as_in_the_whole_frame(h, w, rng):
     assert np.array_equal(frame.sample_rgb8(4), ref[::4, ::4])
     with pytest.raises(ValueError, match="chroma planes"):
         YUV420Frame(y, u[:-1], v)
+    import pickle  # frames travel to other processes (e.g. batch workers) whole
+    again = pickle.loads(pickle.dumps(frame))
+    assert isinstance(again, YUV420Frame) and np.array_equal(again.rgb8, ref)
 
 
 @pytest.mark.parametrize("camera, mode", [

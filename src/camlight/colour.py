@@ -230,6 +230,10 @@ class YUV420Frame(EncodedFrame):
     def shape(self) -> tuple[int, int, int]:
         return self.y.shape + (3,)
 
+    def __reduce__(self):  # the planes travel (a decoder's padded views are copied)
+        return YUV420Frame, (np.ascontiguousarray(self.y), np.ascontiguousarray(self.u),
+                             np.ascontiguousarray(self.v))
+
     @property
     def codes(self) -> np.ndarray:  # type: ignore[override]
         """(H, W, 3) uint8 RGB codes of the whole frame (`rgb8`)."""
