@@ -9,7 +9,8 @@ from camlight.cli import main
 
 KEYS = ("mc_ms", "fast_ms", "fast_maps_only_ms", "speedup_vs_mc", "fast_rel_rmse_diffuse",
         "fast_rel_rmse_glossy", "mc_rel_rmse_diffuse", "mc_rel_rmse_glossy", "convert_ms",
-        "skylibs_convert_ms")
+        "skylibs_convert_ms", "default_maps_only_ms", "default_encoded_maps_only_ms",
+        "default_yuv420_maps_only_ms", "full_frame_yuv420_decode_ms")
 
 
 def test_bench_smoke(tmp_path, capsys, apartment):

@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 
 from ..capture import default_webcam, simulate_webcam
-from ..colour import EncodedFrame, luminance
+from ..colour import EncodedFrame, YUV420Frame, luminance
 from ..envmap import EnvMap
 from ..errors import InputError
 from ..extrapolation import Extrapolation
@@ -169,6 +169,15 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     encoded_maps_only = _median_ms(_time(
         lambda: default.process(EncodedFrame(codes, "rgb"), maps_only=True), frames))
     full_decode = _median_ms(_time(lambda: EncodedFrame(codes, "rgb").linear, frames))
+    # a video file's frame: planar 4:2:0 as decoded, converted to RGB only where it is read
+    h, w = codes.shape[:2]
+    i420 = cv2.cvtColor(codes, cv2.COLOR_RGB2YUV_I420)
+    planes = (i420[:h], i420[h:h + h // 4].reshape(h // 2, w // 2),
+              i420[h + h // 4:].reshape(h // 2, w // 2))
+    default.process(YUV420Frame(*planes), maps_only=True)
+    yuv_maps_only = _median_ms(_time(
+        lambda: default.process(YUV420Frame(*planes), maps_only=True), frames))
+    yuv_full = _median_ms(_time(lambda: YUV420Frame(*planes).linear, frames))
     op = fast.operator
 
     def stages(pipe):
@@ -258,6 +267,8 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         "default_extrapolation": str(default.settings.extrapolation),
         "default_encoded_maps_only_ms": encoded_maps_only,
         "full_frame_decode_ms": full_decode,
+        "default_yuv420_maps_only_ms": yuv_maps_only,
+        "full_frame_yuv420_decode_ms": yuv_full,
         "speedup_vs_mc": mc_total / fast_total,
         "speedup_maps_only_vs_mc": mc_total / maps_only,
         "fast_rel_rmse_diffuse": fast_d,
@@ -370,6 +381,9 @@ def report(r: dict) -> str:
         f"(e) (d) from the 8-bit frame, decoded only around the sample points (the live path): "
         f"{r['default_encoded_maps_only_ms']:.3f} ms/frame; decoding the whole 8-bit frame "
         f"alone costs {r['full_frame_decode_ms']:.3f} ms",
+        f"(f) (d) from a 4:2:0 video frame, converted only around the sample points: "
+        f"{r['default_yuv420_maps_only_ms']:.3f} ms/frame; converting and decoding the whole "
+        f"frame alone costs {r['full_frame_yuv420_decode_ms']:.3f} ms",
         "",
         "stages, Monte Carlo: " + ", ".join(f"{k} {v:.3f}" for k, v in r["stages_mc_ms"].items()),
         "stages, fast:        " + ", ".join(f"{k} {v:.3f}" for k, v in
