@@ -28,8 +28,20 @@ LUMA_WEIGHTS = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
     """sRGB decoding: encoded values in [0, 1] -> linear values in [0, 1].
 
-    Notes: L = E / 12.92 for E <= 0.04045, else ((E + 0.055) / 1.055) ** 2.4.
+    Parameters
+    ----------
+    encoded : array_like of sRGB-encoded values, any shape (channels need not be last).
 
+    Returns
+    -------
+    float32 linear values of the same shape.
+
+    Notes
+    -----
+    L = E / 12.92 for E <= 0.04045, else ((E + 0.055) / 1.055) ** 2.4.
+
+    Examples
+    --------
     >>> float(srgb_to_linear(np.float32(1.0)))
     1.0
     """
@@ -41,6 +53,20 @@ def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
     """sRGB encoding: linear values (clipped to [0, 1]) -> encoded values in [0, 1].
 
+    Parameters
+    ----------
+    linear : array_like of linear values, any shape; clipped to [0, 1] first.
+
+    Returns
+    -------
+    float32 encoded values of the same shape, in [0, 1].
+
+    Notes
+    -----
+    E = 12.92 L for L <= 0.0031308, else 1.055 L ** (1 / 2.4) - 0.055.
+
+    Examples
+    --------
     >>> round(float(linear_to_srgb(np.float32(0.18))), 4)
     0.4614
     """
@@ -103,6 +129,7 @@ class EncodedFrame:
 
     @property
     def shape(self) -> tuple[int, int, int]:
+        """(H, W, 3), the frame's shape (as `linear` has it)."""
         return self.codes.shape
 
     @property
@@ -122,7 +149,21 @@ class EncodedFrame:
 
     def decode(self, codes: np.ndarray) -> np.ndarray:
         """Linear RGB float32 of some of this frame's codes (..., 3) in its channel order:
-        the same table lookup as `linear`, on fewer pixels."""
+        the same table lookup as `linear`, on fewer pixels.
+
+        Parameters
+        ----------
+        codes : (..., 3) uint8 codes taken from `codes` (so in this frame's `order`).
+
+        Returns
+        -------
+        (..., 3) float32 linear RGB (always R, G, B order).
+
+        Raises
+        ------
+        ValueError
+            If `codes` is empty or its last axis is not 3.
+        """
         codes = np.asarray(codes, dtype=np.uint8)
         if not codes.size or codes.shape[-1] != 3:
             raise ValueError(f"EncodedFrame.decode: expected (..., 3) codes, got {codes.shape}")
@@ -137,18 +178,53 @@ class EncodedFrame:
 
 
 def luminance(rgb: np.ndarray) -> np.ndarray:
-    """Linear luminance Y of linear RGB (..., 3) -> (...)."""
+    """Linear luminance Y of linear RGB (..., 3) -> (...).
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB.
+
+    Returns
+    -------
+    (...) float32 Y = 0.2126 R + 0.7152 G + 0.0722 B (`LUMA_WEIGHTS`, Rec. 709).
+
+    Examples
+    --------
+    >>> float(luminance(np.ones(3, np.float32)))
+    1.0
+    """
     return np.asarray(rgb, dtype=np.float32) @ LUMA_WEIGHTS
 
 
 def auto_exposure(rgb: np.ndarray, key: float = 0.18, weights: np.ndarray | None = None) -> float:
-    """The scale that brings the (weighted) mean luminance of `rgb` to `key`; 1 for a black map."""
+    """The scale that brings the (weighted) mean luminance of `rgb` to `key`; 1 for a black map.
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB.
+    key : the target mean luminance (0.18: middle grey).
+    weights : (...) optional weights of the mean (e.g. solid angles, 0 outside a disk).
+
+    Returns
+    -------
+    float : key / mean luminance, or 1.0 when the mean is not positive.
+    """
     y = luminance(rgb)
     mean = float(np.average(y, weights=weights)) if weights is not None else float(y.mean())
     return key / mean if mean > 0 else 1.0
 
 
 def to_preview(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
-    """Linear radiance -> 8-bit sRGB (H, W, 3) uint8, RGB order, after scaling by `exposure`."""
+    """Linear radiance -> 8-bit sRGB (H, W, 3) uint8, RGB order, after scaling by `exposure`.
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB (usually an (H, W, 3) image).
+    exposure : the scale applied before encoding; values above 1 after it clip to white.
+
+    Returns
+    -------
+    uint8 sRGB codes of the same shape, RGB order (not OpenCV's BGR).
+    """
     return np.round(linear_to_srgb(np.asarray(rgb, dtype=np.float32) * exposure) * 255.0
                     ).astype(np.uint8)

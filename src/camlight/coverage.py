@@ -34,13 +34,27 @@ GRID_COLUMNS = 512
 
 @dataclass(frozen=True)
 class Coverage:
-    """What a camera sees, as fractions in [0, 1] (see the module's docstring)."""
+    """What a camera sees, as fractions in [0, 1] (see the module's docstring).
+
+    Attributes
+    ----------
+    seen_solid_angle_fraction : |S| / (4 pi), the share of the sphere's solid angle seen.
+    view_axis_diffuse_seen_fraction : the share of the cosine lobe about the view axis that
+        was seen, (1/pi) int_S max(0, a.w) dw.
+    view_axis : (x, y, z) the camera's optical axis, a unit vector in the world frame.
+    """
 
     seen_solid_angle_fraction: float
     view_axis_diffuse_seen_fraction: float
     view_axis: tuple[float, float, float]
 
     def to_dict(self) -> dict:
+        """The three figures as JSON-ready values (``view_axis`` as a list), keyed by name.
+
+        Returns
+        -------
+        dict : {"seen_solid_angle_fraction", "view_axis_diffuse_seen_fraction", "view_axis"}.
+        """
         return {"seen_solid_angle_fraction": self.seen_solid_angle_fraction,
                 "view_axis_diffuse_seen_fraction": self.view_axis_diffuse_seen_fraction,
                 "view_axis": list(self.view_axis)}
@@ -73,7 +87,23 @@ def _frame_quadrature(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
 
 
 def camera_coverage(camera: Camera) -> Coverage:
-    """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`."""
+    """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`.
+
+    Parameters
+    ----------
+    camera : the camera (its size, apertures, lens model and orientation count).
+
+    Returns
+    -------
+    Coverage : both fractions in [0, 1] and the view axis (world frame).
+
+    Examples
+    --------
+    >>> from camlight import Camera
+    >>> cov = camera_coverage(Camera.from_degrees(640, 480, 62, 48))
+    >>> round(cov.seen_solid_angle_fraction, 3), cov.view_axis
+    (0.067, (0.0, 0.0, 1.0))
+    """
     dirs, omega = _frame_quadrature(camera)
     axis = camera.world_from_camera @ np.array([0.0, 0.0, 1.0])
     # the diffuse lobe about the view axis over the seen directions (the lobe core's kernel)
@@ -86,7 +116,23 @@ def camera_coverage(camera: Camera) -> Coverage:
 
 def cone_seen_fraction(camera: Camera, direction, cone_rad: float) -> float:
     """The fraction of the cone of half-angle `cone_rad` about the unit `direction` (world)
-    that `camera` sees, by solid angle, in [0, 1]."""
+    that `camera` sees, by solid angle, in [0, 1].
+
+    Parameters
+    ----------
+    camera : the camera.
+    direction : (3,) the cone's axis in the world frame (normalized here).
+    cone_rad : the cone's half-angle, radians.
+
+    Returns
+    -------
+    float : seen solid angle inside the cone / the cone's solid angle 2 pi (1 - cos), in [0, 1].
+
+    Raises
+    ------
+    UsageError
+        If `direction`'s last axis does not hold three components.
+    """
     d = as_directions(direction, "direction").reshape(3)
     d = d / np.linalg.norm(d)
     dirs, omega = _frame_quadrature(camera)

@@ -92,6 +92,12 @@ def radiance_map(pipeline, frame, estimate=None, height: int = RADIANCE_HEIGHT) 
     estimate : that estimate (its filter result serves the fills that read it, e.g.
         ``average``); None filters the frame again.
     height : rows of the map (default RADIANCE_HEIGHT, 128).
+
+    Returns
+    -------
+    EnvMap : lat-long (height, 2 height, 3) float32; each pixel is the seen share of its
+        SUPERSAMPLE^2 sub-directions read from the frame (bilinear) plus the unseen share
+        filled with F (or, for a border fill, the frame's border pixel).
     """
     projected = pipeline.project(frame)
     filtered = estimate.filtered if estimate is not None else \
@@ -116,7 +122,24 @@ def fill_radiance(pipeline, projected, filtered) -> FillRadiance | None:
     function of directions; None for a fill that completes the frame from its border.
 
     A fill states its own F with a method ``radiance(seen, filtered, dirs) -> (K, 3)``;
-    camlight's fills are in FILL_RADIANCE."""
+    camlight's fills are in FILL_RADIANCE.
+
+    Parameters
+    ----------
+    pipeline : the camlight.pipeline.Pipeline whose ``fill`` is asked.
+    projected : that pipeline's projection of the frame (`Pipeline.project`).
+    filtered : the filter result of it (`Pipeline.filter_projected`).
+
+    Returns
+    -------
+    callable or None : F(dirs (K, 3) world unit directions) -> (K, 3) float32 linear RGB;
+        None for a prefill (border) fill.
+
+    Raises
+    ------
+    UsageError
+        If the fill has neither a ``radiance`` method nor an entry in FILL_RADIANCE.
+    """
     fill = pipeline.fill
     own = getattr(fill, "radiance", None)
     if callable(own):

@@ -49,6 +49,16 @@ def sh_polynomials(dirs) -> np.ndarray:
     """p_k(w) (..., 9) at unit directions: 1, y, z, x, xy, yz, 3z^2 - 1, xz, x^2 - y^2, float64
     (`SH_POLYNOMIALS`; the basis is Y_k = K_k p_k, engines' pre-scaled forms use p_k alone).
 
+    Parameters
+    ----------
+    dirs : (..., 3) unit directions, world frame (not checked or normalized here).
+
+    Returns
+    -------
+    (..., 9) float64 polynomial values, in the basis's order.
+
+    Examples
+    --------
     >>> sh_polynomials([0.0, 0.0, 1.0]).tolist()
     [1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0]
     """
@@ -62,6 +72,21 @@ def sh_basis(dirs) -> np.ndarray:
     """The nine basis functions Y_k = K_k p_k at unit directions (..., 3) -> (..., 9), float64
     (three.js / WebXR order and signs, docs/conventions.md).
 
+    Parameters
+    ----------
+    dirs : (..., 3) unit directions, world frame.
+
+    Returns
+    -------
+    (..., 9) float64 basis values.
+
+    Raises
+    ------
+    UsageError
+        If the last axis of `dirs` is not 3.
+
+    Examples
+    --------
     >>> [round(float(v), 6) for v in sh_basis([0.0, 1.0, 0.0])[:4]]
     [0.282095, 0.488603, 0.0, 0.0]
     """
@@ -69,7 +94,31 @@ def sh_basis(dirs) -> np.ndarray:
 
 
 def sh_project(dirs, radiance, solid_angles) -> np.ndarray:
-    """Coefficients (9, 3) of radiance (N, 3) seen at directions (N, 3) with weights (N,) sr."""
+    """Coefficients (9, 3) of radiance (N, 3) seen at directions (N, 3) with weights (N,) sr.
+
+    The quadrature c_k = sum_i L_i Y_k(w_i) dw_i; any leading shape is flattened, so an
+    (H, W, 3) map with (H, W) solid angles works as is.
+
+    Parameters
+    ----------
+    dirs : (..., 3) unit directions, world frame.
+    radiance : (..., 3) linear RGB radiance at them.
+    solid_angles : (...) weights in steradians (0 drops a sample).
+
+    Returns
+    -------
+    (9, 3) float64 radiance coefficients.
+
+    Examples
+    --------
+    White furnace: a constant radiance of 1 over the sphere (six axis samples of 4 pi / 6 sr)
+    gives L_00 = 2 sqrt(pi) and nothing in bands 1 and 2:
+
+    >>> axes = np.vstack([np.eye(3), -np.eye(3)])
+    >>> c = sh_project(axes, np.ones((6, 3)), np.full(6, 4 * np.pi / 6))
+    >>> round(float(c[0, 0]), 4), round(2 * math.sqrt(math.pi), 4), bool(np.allclose(c[1:4], 0))
+    (3.5449, 3.5449, True)
+    """
     basis = sh_basis(dirs).reshape(-1, 9)
     w = np.asarray(solid_angles, dtype=np.float64).reshape(-1)
     rad = np.asarray(radiance, dtype=np.float64).reshape(-1, 3)
@@ -77,19 +126,48 @@ def sh_project(dirs, radiance, solid_angles) -> np.ndarray:
 
 
 def sh_project_envmap(envmap) -> np.ndarray:
-    """Radiance coefficients (9, 3) of an `EnvMap`, integrated over its pixels' solid angles."""
+    """Radiance coefficients (9, 3) of an `EnvMap`, integrated over its pixels' solid angles.
+
+    Parameters
+    ----------
+    envmap : any projection's `EnvMap` (its invalid pixels weigh 0).
+
+    Returns
+    -------
+    (9, 3) float64 radiance coefficients.
+    """
     dirs, valid = envmap.directions()
     omega = envmap.solid_angles() * valid
     return sh_project(dirs, envmap.data, omega)
 
 
 def sh_evaluate(coeffs, dirs) -> np.ndarray:
-    """sum_k c_k Y_k(dirs): coefficients (9, 3) at directions (..., 3) -> (..., 3)."""
+    """sum_k c_k Y_k(dirs): coefficients (9, 3) at directions (..., 3) -> (..., 3).
+
+    Parameters
+    ----------
+    coeffs : (9, 3) coefficients (of radiance, or of irradiance after `sh_irradiance`).
+    dirs : (..., 3) unit directions, world frame.
+
+    Returns
+    -------
+    (..., 3) float64 linear RGB values.
+    """
     return sh_basis(dirs) @ np.asarray(coeffs, dtype=np.float64)
 
 
 def sh_irradiance(coeffs) -> np.ndarray:
-    """Irradiance coefficients (9, 3) from radiance coefficients: multiply band l by A_l."""
+    """Irradiance coefficients (9, 3) from radiance coefficients: multiply band l by A_l.
+
+    Parameters
+    ----------
+    coeffs : (9, 3) radiance coefficients.
+
+    Returns
+    -------
+    (9, 3) float64 irradiance coefficients (A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4); divided
+    by pi and evaluated they give the Lambertian diffuse map D(n).
+    """
     return np.asarray(coeffs, dtype=np.float64) * IRRADIANCE_FACTORS[:, None]
 
 
@@ -99,6 +177,20 @@ def sh_rotate(coeffs, rotation) -> np.ndarray:
     The turned environment is L'(w) = L(R^T w). Each band is closed under rotation, so the
     9 x 9 block-diagonal matrix M with sum_k c_k Y_k(R^T w) = sum_k (M c)_k Y_k(w) follows
     exactly from the basis at a few directions (least squares on 64 well-spread ones).
+
+    Parameters
+    ----------
+    coeffs : (9, 3) coefficients.
+    rotation : (3, 3) rotation matrix R in the world frame (the environment turns by it).
+
+    Returns
+    -------
+    (9, 3) float64 coefficients of L'(w) = L(R^T w).
+
+    Raises
+    ------
+    ValueError
+        If `rotation` is not 3 x 3.
     """
     r = np.asarray(rotation, dtype=np.float64)
     if r.shape != (3, 3):
