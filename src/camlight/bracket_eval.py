@@ -58,7 +58,19 @@ def brightest_yaw(panorama: EnvMap, camera: Camera | None = None) -> float:
     brightest region within the camera's vertical reach to the centre of its view.
 
     The region's power is the luminance times solid angle, summed over the rows the camera
-    sees at pitch 0 and over a box of a third of its horizontal aperture."""
+    sees at pitch 0 and over a box of a third of its horizontal aperture.
+
+    Parameters
+    ----------
+    panorama : the lat-long truth panorama.
+    camera : the webcam (its apertures give the reach and the box); default the evaluation's
+        (camlight.capture.default_webcam).
+
+    Returns
+    -------
+    float : the yaw in radians, 2 pi k / W for a whole number of columns k (positive turns the
+        view toward +x, camlight.envmap.EnvMap.rotated).
+    """
     camera = camera or default_webcam()
     h, w = panorama.shape
     dirs, _ = panorama.directions()
@@ -77,14 +89,40 @@ def brightest_yaw(panorama: EnvMap, camera: Camera | None = None) -> float:
 
 def encode_bracket(radiance: np.ndarray, ev: Sequence[float]) -> list[np.ndarray]:
     """What an 8-bit sRGB webcam records of linear `radiance` (H, W, 3) at each EV stop:
-    radiance * 2^EV clipped to [0, 1], sRGB-encoded, rounded to codes (H, W, 3) uint8."""
+    radiance * 2^EV clipped to [0, 1], sRGB-encoded, rounded to codes (H, W, 3) uint8.
+
+    Parameters
+    ----------
+    radiance : (H, W, 3) float32 linear RGB, exposed so that 1 is the EV 0 clip level.
+    ev : the EV stops (camlight.merge.gains_from_ev orders and checks them).
+
+    Returns
+    -------
+    list of (H, W, 3) uint8 : one frame per stop, RGB order, in the order of `gains_from_ev`.
+    """
     return [np.round(linear_to_srgb(np.clip(radiance * np.float32(g), 0, 1)) * 255)
             .astype(np.uint8) for g in gains_from_ev(ev)]
 
 
 def light_region(true_luminance: np.ndarray, fraction: float = 0.1) -> np.ndarray:
     """(H, W) bool: the 8-connected region around the brightest pixel where the luminance is
-    at least `fraction` of its peak."""
+    at least `fraction` of its peak.
+
+    Parameters
+    ----------
+    true_luminance : (H, W) linear luminance.
+    fraction : the threshold as a share of the peak (0.1: a tenth).
+
+    Returns
+    -------
+    (H, W) bool mask of that region.
+
+    Examples
+    --------
+    >>> y = np.array([[0.0, 5.0, 0.0, 2.0], [0.0, 10.0, 0.0, 9.0]], np.float32)
+    >>> light_region(y).astype(int).tolist()
+    [[0, 1, 0, 0], [0, 1, 0, 0]]
+    """
     peak = float(true_luminance.max())
     bright = (true_luminance >= fraction * peak).astype(np.uint8)
     _, labels = cv2.connectedComponents(bright, connectivity=8)
@@ -103,14 +141,27 @@ def _pixel_solid_angles(camera: Camera) -> np.ndarray:
 
 @dataclass
 class BracketResult:
-    """Rows of `evaluate_bracket`, one per (panorama, config), and pictures' inputs."""
+    """Rows of `evaluate_bracket`, one per (panorama, config), and pictures' inputs.
+
+    Attributes
+    ----------
+    rows : one dict per (panorama, config): the module docstring's metrics and more.
+    labels : the config labels, ``"ldr"`` first, then ``"bracket -4,-2,0"`` and so on.
+    frames : with ``keep_frames``: panorama name -> {"truth": (H, W, 3) linear radiance,
+        label: its `MergedFrame`}.
+    """
 
     rows: list[dict] = field(default_factory=list)
     labels: list[str] = field(default_factory=list)
     frames: dict = field(default_factory=dict)  # panorama -> (truth, ldr, merged) radiance
 
     def summary(self) -> dict[str, dict[str, float]]:
-        """Median of every metric per config label (the seen error is a median already)."""
+        """Median of every metric per config label (the seen error is a median already).
+
+        Returns
+        -------
+        dict : label -> {metric of BRACKET_METRICS: median over the panoramas}.
+        """
         out = {}
         for label in self.labels:
             rows = [r for r in self.rows if r["config"] == label]
@@ -124,7 +175,27 @@ def evaluate_bracket(panoramas: Sequence[str | Path], brackets: Sequence[Sequenc
                      progress: Callable[[int, int, str], None] | None = None
                      ) -> BracketResult:
     """Run the protocol of the module docstring on each panorama for the EV 0 frame alone
-    (``ldr``) and each bracket (a list of EV stops, e.g. [-4, -2, 0])."""
+    (``ldr``) and each bracket (a list of EV stops, e.g. [-4, -2, 0]).
+
+    Parameters
+    ----------
+    panoramas : paths of the truth panoramas (lat-long HDR files).
+    brackets : the brackets, each a list of EV stops.
+    settings : the pipeline's settings (default `Settings()`, the shipped pipeline).
+    camera : the webcam (default camlight.capture.default_webcam).
+    truth_rows : rows of the reduced truth panorama the exact lobe maps are made from.
+    keep_frames : keep each panorama's truth and merged frames in ``result.frames``.
+    progress : called (done, total, panorama name) before each panorama and at the end.
+
+    Returns
+    -------
+    BracketResult : one row per (panorama, config).
+
+    Raises
+    ------
+    UsageError
+        If a bracket's EV stops are unusable (camlight.merge.parse_ev).
+    """
     settings = settings or Settings()
     camera = camera or default_webcam()
     brackets = [parse_ev(list(b)) for b in brackets]
@@ -199,7 +270,20 @@ def bracket_figure(truth: np.ndarray | None, ldr: MergedFrame, merged: MergedFra
                    labels: Sequence[str] = ("truth (unclipped)", "8-bit LDR (EV 0)",
                                             "merged bracket"),
                    width: int = 400, decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
-    """Truth (if given), LDR and merged frames side by side in false colour (`false_colour`)."""
+    """Truth (if given), LDR and merged frames side by side in false colour (`false_colour`).
+
+    Parameters
+    ----------
+    truth : (H, W, 3) linear truth radiance, or None to leave it out.
+    ldr, merged : the EV 0 frame and the bracket's, merged (their clipped pixels hatched).
+    labels : the panels' titles (truth, LDR, merged; the last two when `truth` is None).
+    width : each panel's width in pixels.
+    decades : (low, high) log10 luminance range of the colour map.
+
+    Returns
+    -------
+    (H, W, 3) uint8 RGB picture.
+    """
     panels = [] if truth is None else [(labels[0], truth, None)]
     panels += [(labels[-2], ldr.radiance, ldr.clipped), (labels[-1], merged.radiance,
                                                          merged.clipped)]
@@ -211,7 +295,18 @@ def false_colour(panels: Sequence[tuple[str, np.ndarray, np.ndarray | None]], wi
     """Linear frames side by side in false colour: log10 luminance from `decades`[0] to [1]
     on OpenCV's TURBO map (black below), white hatching where a value is a clipped lower bound
     (the panel's mask, (H, W) bool, or None), a colour bar below. `panels` holds
-    (label, radiance (H, W, 3), clipped). Returns (H, W, 3) uint8 RGB."""
+    (label, radiance (H, W, 3), clipped).
+
+    Parameters
+    ----------
+    panels : (label, linear radiance (H, W, 3), clipped (H, W) bool or None) per panel.
+    width : each panel's width in pixels (its height keeps the aspect).
+    decades : (low, high) log10 luminance mapped to the ends of the colour map.
+
+    Returns
+    -------
+    (H, W, 3) uint8 RGB picture: titled panels with 6-pixel gaps, the colour bar below.
+    """
     lo, hi = decades
     font = cv2.FONT_HERSHEY_SIMPLEX
     out = []

@@ -46,7 +46,18 @@ ESTIMATE_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "dif
 
 
 def estimate_summary(estimate: Estimate) -> dict:
-    """The JSON-ready description of an estimate (settings, camera, SH)."""
+    """The JSON-ready description of an estimate (settings, camera, SH).
+
+    Parameters
+    ----------
+    estimate : the pipeline's estimate.
+
+    Returns
+    -------
+    dict : camera, settings, extrapolation and filter names, ``known_fraction`` (the seen
+        share of the sphere's solid angle), ``view_axis_diffuse_seen_fraction``, and the
+        (9, 3) radiance and irradiance SH as nested lists (three.js order, world frame).
+    """
     coverage = camera_coverage(estimate.camera)
     summary = {
         "camera": estimate.camera.to_dict(),
@@ -83,7 +94,21 @@ def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float,
     """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
     (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them, and with a
     radiance map (g) the filled radiance, its dominant light ringed and labelled with how much
-    of it the camera saw (red: invented by the fill)."""
+    of it the camera saw (red: invented by the fill).
+
+    Parameters
+    ----------
+    frame_linear : (H, W, 3) float32 linear RGB frame.
+    estimate : its estimate, with its angular map (``maps_only`` False).
+    exposure : the scale every panel's linear radiance gets before sRGB encoding.
+    radiance : the filled lat-long radiance (camlight.radiance.radiance_map), or None for six
+        panels.
+    dominant : `dominant_light_summary` of `radiance` (the ring and its label), or None.
+
+    Returns
+    -------
+    (256, W, 3) uint8 sRGB picture, RGB order: the panels 256 pixels high, 4-pixel gaps.
+    """
     diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
     glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
     nearest = cv2.INTER_NEAREST
@@ -127,7 +152,16 @@ def dominant_light_summary(radiance: EnvMap, camera, room=None) -> dict:
 
 def known_mask(estimate: Estimate) -> np.ndarray:
     """The M x M angular mask of the directions the camera saw (from the estimate's angular
-    map, or from its camera where the estimate was made without one)."""
+    map, or from its camera where the estimate was made without one).
+
+    Parameters
+    ----------
+    estimate : the estimate (M is its ``settings.angular_size``).
+
+    Returns
+    -------
+    (M, M) bool : True inside the angular disk where the camera sees the pixel's direction.
+    """
     if estimate.angular is not None and estimate.angular.known is not None:
         return estimate.angular.known
     m = estimate.settings.angular_size
@@ -177,7 +211,28 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
     picture of what the camera faced; the filtered maps are blurred by their lobes.
 
     `radiance` (camlight.radiance.radiance_map: the seen part and the fill, lat-long) is
-    written as radiance.exr and radiance.png, with its dominant light in estimate.json."""
+    written as radiance.exr and radiance.png, with its dominant light in estimate.json.
+
+    Parameters
+    ----------
+    estimate : the estimate; with `camera_images` it needs its angular map.
+    frame_linear : (H, W, 3) float32 linear RGB frame it was made from (previews, exposure).
+    out_dir : the folder, created if needed and written all or nothing (module docstring).
+    extra : more keys for estimate.json (they override the summary's).
+    sheet : write sheet.png (only with `camera_images`).
+    camera_images : write the files that show what the camera saw (CAMERA_IMAGE_FILES).
+    radiance : the filled lat-long radiance, or None.
+
+    Returns
+    -------
+    list of Path : the files written, in `out_dir`.
+
+    Raises
+    ------
+    InputError
+        If a file cannot be written (the message names it in `out_dir`); the folder is then
+        left as it was.
+    """
     out_dir = Path(out_dir)
     exposure = _preview_exposure(frame_linear)
     summary = estimate_summary(estimate)
