@@ -73,7 +73,27 @@ class DatasetSpec:
 
     Angles in degrees (as the command line takes them); `key` is the mean frame luminance the
     exposure brings the frame to; `noise` the sensor noise's standard deviation in encoded
-    (sRGB, 0..1) units."""
+    (sRGB, 0..1) units. Each range is (low, high), drawn uniformly (`key` log-uniformly).
+
+    Attributes
+    ----------
+    views : views per panorama (>= 1).
+    seed : the run's seed (with each panorama's content hash it seeds that panorama's views).
+    width, height : the webcam frame's size in pixels (>= 8 each).
+    fov_x_deg : range of the horizontal field of view, degrees, within (0, 180).
+    pitch_deg, roll_deg : ranges of the webcam's pitch and roll, degrees.
+    key : range of the exposure key (mean frame luminance), > 0.
+    noise : range of the noise's standard deviation, sRGB-encoded units, >= 0.
+    output_size : N of the (N, N) angular truth maps.
+    glossy_exponent : the Phong exponent of the glossy truth.
+    truth_rows : rows of the lat-long grid the truth is integrated over.
+    alpha_angular_size : M of the M x M angular map on which alpha is computed.
+
+    Raises
+    ------
+    UsageError
+        On construction, for a value outside the ranges above.
+    """
 
     views: int = 100
     seed: int = 0
@@ -105,10 +125,32 @@ class DatasetSpec:
             raise UsageError("key must be > 0 and noise >= 0")
 
     def to_dict(self) -> dict:
+        """The spec as JSON-ready values (ranges as lists), keyed by field name.
+
+        Returns
+        -------
+        dict : field name -> value; `from_dict` reads it back.
+        """
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
     @classmethod
     def from_dict(cls, d: dict) -> "DatasetSpec":
+        """The spec `to_dict` wrote (unknown keys are ignored, missing ones take defaults).
+
+        Parameters
+        ----------
+        d : field name -> value (lists become tuples).
+
+        Returns
+        -------
+        DatasetSpec
+
+        Examples
+        --------
+        >>> spec = DatasetSpec(views=3, fov_x_deg=(60.0, 70.0))
+        >>> DatasetSpec.from_dict(spec.to_dict()) == spec
+        True
+        """
         names = {f.name for f in fields(cls)}
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()
                       if k in names})
@@ -119,7 +161,20 @@ def view_parameters(spec: DatasetSpec, digest: str, truth_width: int) -> list[di
 
     Deterministic in (spec.seed, digest): the same panorama gets the same views wherever and
     whenever it is processed. Each view: panorama_yaw_deg (the panorama's turn, a whole
-    number `panorama_yaw_columns` of truth-grid columns), the webcam's pitch_deg, roll_deg, fov_x_deg, fov_y_deg, key, noise_std, noise_seed."""
+    number `panorama_yaw_columns` of truth-grid columns), the webcam's pitch_deg, roll_deg,
+    fov_x_deg, fov_y_deg, key, noise_std, noise_seed.
+
+    Parameters
+    ----------
+    spec : the ranges and the seed.
+    digest : the panorama's content hash, hex (its first 16 digits seed the stream).
+    truth_width : columns of the truth grid (the yaw's step is 360 / truth_width degrees).
+
+    Returns
+    -------
+    list of dict : `spec.views` views, angles in degrees (fov_y_deg follows from fov_x_deg and
+        the frame's aspect, square pixels).
+    """
     rng = np.random.default_rng(np.random.SeedSequence([int(spec.seed), int(digest[:16], 16)]))
     aspect = spec.height / spec.width
     out = []
@@ -245,8 +300,26 @@ def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
                          out_dir: str | os.PathLike, chunk: int = 32) -> dict:
     """Generate the views of one panorama into ``out_dir/shards/<name>.tar`` (atomically).
 
-    Returns the manifest entry: path (relative to `out_dir`), panorama, digest, samples, bytes,
-    sha256 of the shard. Memory: the panorama, its truth-grid copy and `chunk` turned copies."""
+    Memory: the panorama, its truth-grid copy and `chunk` turned copies.
+
+    Parameters
+    ----------
+    path : the panorama file (lat-long HDR).
+    name : the panorama's name (the shard's and the samples' key, dots and slashes replaced).
+    spec : what to generate.
+    out_dir : the training set's folder.
+    chunk : turned copies whose truth is computed in one product.
+
+    Returns
+    -------
+    dict : the manifest entry: path (relative to `out_dir`), panorama, digest, samples, bytes,
+        sha256 of the shard.
+
+    Raises
+    ------
+    InputError
+        If the panorama cannot be read or the shard cannot be written.
+    """
     from .camera import Camera
     from .capture import simulate_webcam
     from .envmap import EnvMap, rotation_y
@@ -308,7 +381,18 @@ def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
 
 def write_manifest(out_dir: str | os.PathLike, spec: DatasetSpec, entries: Sequence[dict]
                    ) -> Path:
-    """``out_dir/manifest.json``: the format, the spec, the fields, every shard (input order)."""
+    """``out_dir/manifest.json``: the format, the spec, the fields, every shard (input order).
+
+    Parameters
+    ----------
+    out_dir : the training set's folder.
+    spec : the spec the shards were made with.
+    entries : the shards' manifest entries (`write_panorama_shard`'s), in input order.
+
+    Returns
+    -------
+    Path : the manifest written (atomically).
+    """
     return write_json(Path(out_dir) / "manifest.json", {
         "format": FORMAT,
         "spec": spec.to_dict(),
@@ -338,7 +422,22 @@ def _decode(field: str, data: bytes):
 
 def read_shard(path: str | os.PathLike) -> Iterator[dict]:
     """The samples of one shard, in order: dicts {"key", "frame", "diffuse", "glossy",
-    "alpha", "sh", "meta"} (frame uint8 RGB; see the module docstring for the rest)."""
+    "alpha", "sh", "meta"} (frame uint8 RGB; see the module docstring for the rest).
+
+    Parameters
+    ----------
+    path : a shard (.tar) of a training set.
+
+    Yields
+    ------
+    dict : one sample: frame (H, W, 3) uint8 RGB, diffuse and glossy (N, N, 3) float32,
+        alpha (N, N) float32, sh (9, 3) float32, meta (the view's JSON).
+
+    Raises
+    ------
+    InputError
+        If the shard is not a readable tar file, or a frame is not a readable PNG.
+    """
     names = {"frame.png": "frame", "diffuse.npy": "diffuse", "glossy.npy": "glossy",
              "alpha.npy": "alpha", "sh.npy": "sh", "json": "meta"}
     try:
@@ -366,7 +465,23 @@ class TrainingSet:
     """A generated set of training pairs (a folder with manifest.json and shards/).
 
     ``samples()`` iterates over every sample in manifest order; ``panoramas`` /``exclude``
-    select shards by panorama name (leave-one-panorama-out: ``exclude=[name]``)."""
+    select shards by panorama name (leave-one-panorama-out: ``exclude=[name]``).
+
+    Parameters
+    ----------
+    folder : the set's folder, or its manifest.json.
+
+    Attributes
+    ----------
+    manifest : the manifest as read (dict).
+    folder : the folder the shards' paths are relative to (Path).
+    spec : the `DatasetSpec` the set was made with.
+
+    Raises
+    ------
+    InputError
+        If the manifest cannot be read or is not of this `FORMAT`.
+    """
 
     def __init__(self, folder: str | os.PathLike):
         folder = Path(folder)
@@ -383,6 +498,7 @@ class TrainingSet:
 
     @property
     def panoramas(self) -> list[str]:
+        """The panorama names of the shards, in manifest order."""
         return [s["panorama"] for s in self.manifest["shards"]]
 
     def __len__(self) -> int:
@@ -390,12 +506,34 @@ class TrainingSet:
 
     def shard_paths(self, panoramas: Sequence[str] | None = None,
                     exclude: Sequence[str] = ()) -> list[Path]:
+        """The shards of the selected panoramas, in manifest order.
+
+        Parameters
+        ----------
+        panoramas : names to keep (None: all).
+        exclude : names to leave out.
+
+        Returns
+        -------
+        list of Path
+        """
         return [self.folder / s["path"] for s in self.manifest["shards"]
                 if (panoramas is None or s["panorama"] in panoramas)
                 and s["panorama"] not in exclude]
 
     def samples(self, panoramas: Sequence[str] | None = None, exclude: Sequence[str] = ()
                 ) -> Iterator[dict]:
+        """Every sample of the selected shards (`read_shard`'s dicts), in manifest order.
+
+        Parameters
+        ----------
+        panoramas : names to keep (None: all).
+        exclude : names to leave out.
+
+        Yields
+        ------
+        dict : one sample.
+        """
         for path in self.shard_paths(panoramas, exclude):
             yield from read_shard(path)
 
@@ -412,7 +550,16 @@ class TrainingSet:
 def preview_sheet(samples: Sequence[dict], cell: int = 128) -> np.ndarray:
     """A picture of samples, one row each: the webcam frame, the diffuse and glossy truth (both
     at one exposure per row, chosen from the diffuse map), and alpha (white: unseen).
-    uint8 RGB."""
+
+    Parameters
+    ----------
+    samples : samples as `read_shard` yields them.
+    cell : each map's cell size in pixels (the frame's cell is 4/3 as wide).
+
+    Returns
+    -------
+    (24 + cell * len(samples), W, 3) uint8 RGB picture, a header row first.
+    """
     import cv2
 
     from .colour import auto_exposure, to_preview
