@@ -47,7 +47,7 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
-    "camlight.dataset", "camlight.errors", "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.room", "camlight.sampling", "camlight.sh",
+    "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.room", "camlight.sampling", "camlight.sh",
 )
 
 SECTION_ALIASES = {

@@ -74,10 +74,18 @@ _RAMP_LOW = 12
 class Response:
     """A camera's response curve: the relative linear value f⁻¹(z) of each 8-bit code z.
 
+    Attributes
+    ----------
     table : (256, 3) float32, per channel, non-decreasing, finite, with table[255] > table[0];
         a (256,) table is used for every channel. The units are the frame's (sRGB: code 255 is
         1.0); a calibrated curve may have any positive scale.
     name : what it is, for messages and JSON (``"srgb"`` for the default).
+
+    Raises
+    ------
+    InputError
+        On construction, for a table of the wrong shape, with negative or non-finite values,
+        or falling anywhere as the code rises.
     """
 
     table: np.ndarray
@@ -101,22 +109,63 @@ class Response:
 
     @classmethod
     def srgb(cls) -> Response:
-        """The sRGB transfer function (IEC 61966-2-1), the default for webcams."""
+        """The sRGB transfer function (IEC 61966-2-1), the default for webcams.
+
+        Returns
+        -------
+        Response : named ``"srgb"``; code 255 is 1.0.
+        """
         return _SRGB
 
     def linearize(self, codes: np.ndarray) -> np.ndarray:
         """8-bit codes (..., 3) uint8 -> relative linear values (..., 3) float32.
 
+        Parameters
+        ----------
+        codes : (..., 3) uint8 RGB codes.
+
+        Returns
+        -------
+        (..., 3) float32 f⁻¹(z) per channel, in the table's units.
+
+        Raises
+        ------
+        InputError
+            If `codes` is not uint8 with three channels last.
+
+        Examples
+        --------
         >>> float(Response.srgb().linearize(np.full((1, 1, 3), 255, np.uint8))[0, 0, 0])
         1.0
         """
         return _lookup(_as_codes(codes), self.table)
 
     def to_dict(self) -> dict:
+        """The curve as JSON-ready values.
+
+        Returns
+        -------
+        dict : {"name": str, "table": 256 lists [r, g, b]}.
+        """
         return {"name": self.name, "table": self.table.tolist()}
 
     @classmethod
     def from_dict(cls, data: dict) -> Response:
+        """The curve `to_dict` wrote (any mapping with a 256-entry "table").
+
+        Parameters
+        ----------
+        data : {"table": (256, 3) or (256,) values, "name": optional str}.
+
+        Returns
+        -------
+        Response
+
+        Raises
+        ------
+        InputError
+            If "table" is missing or not a valid response table.
+        """
         try:
             return cls(np.asarray(data["table"], dtype=np.float64), str(data.get("name", "custom")))
         except (KeyError, TypeError, ValueError) as exc:
@@ -130,7 +179,28 @@ _SRGB = Response(np.repeat(SRGB_DECODE_LUT[:, None], 3, axis=1), "srgb")
 
 def trust_table(low: int = DARK_CODE, high: int = CLIP_CODE) -> np.ndarray:
     """The trust w(z) of each 8-bit code, (256,) float32 in [0, 1]: 0 at z <= low and z >= high,
-    1 in the middle, linear ramps of 12 codes above `low` and 20 codes below `high`."""
+    1 in the middle, linear ramps of 12 codes above `low` and 20 codes below `high`.
+
+    Parameters
+    ----------
+    low : the darkest code, and below, taken as black (default DARK_CODE, 3).
+    high : the lowest code taken as clipped (default CLIP_CODE, 250).
+
+    Returns
+    -------
+    (256,) float32 trust per code.
+
+    Raises
+    ------
+    UsageError
+        Unless 0 <= low < high <= 255.
+
+    Examples
+    --------
+    >>> w = trust_table()
+    >>> float(w[3]), float(w[9]), float(w[128]), float(w[240]), float(w[250])
+    (0.0, 0.5, 1.0, 0.5, 0.0)
+    """
     if not 0 <= low < high <= 255:
         raise UsageError(f"trust codes must satisfy 0 <= low < high <= 255, got {low}, {high}")
     z = np.arange(256, dtype=np.float32)
@@ -143,7 +213,16 @@ _TRUST = trust_table()
 
 
 def trust_weights(codes: np.ndarray) -> np.ndarray:
-    """The trust of every code, (..., 3) uint8 -> (..., 3) float32 in [0, 1]."""
+    """The trust of every code, (..., 3) uint8 -> (..., 3) float32 in [0, 1].
+
+    Parameters
+    ----------
+    codes : (..., 3) uint8 RGB codes.
+
+    Returns
+    -------
+    (..., 3) float32 w(z) of the default `trust_table`.
+    """
     return _lookup(_as_codes(codes), np.repeat(_TRUST[:, None], 3, axis=1))
 
 
@@ -151,10 +230,14 @@ def trust_weights(codes: np.ndarray) -> np.ndarray:
 class MergedFrame:
     """Exposures of one view merged into linear radiance.
 
+    Attributes
+    ----------
     radiance : (H, W, 3) float32, in the units of the reference exposure (gain 1).
     weight : (H, W, 3) float32, the summed trust of the observations (0: a bound, not measured).
     clipped : (H, W) bool, True where some channel clipped in every exposure: the value there is
         a lower bound (the darkest exposure's).
+    motion : (H, W) bool where the exposures disagreed (motion) and the newest frame alone was
+        kept; None when the merge did not look for motion (`merge_exposures`).
     """
 
     radiance: np.ndarray
@@ -392,7 +475,28 @@ def parse_ev(text: str | Sequence[float], count: int | None = None, option: str 
 
     The stops are relative exposures (EV 0 is the reference whose units the merge keeps; a
     frame at EV e had 2^e times its exposure). They must be finite and strictly increasing;
-    with `count` there must be one per frame. Raises `UsageError` otherwise.
+    with `count` there must be one per frame.
+
+    Parameters
+    ----------
+    text : the stops as a comma-separated string or a sequence of numbers.
+    count : the number of frames the stops must match, or None.
+    option : the command-line option named in messages.
+
+    Returns
+    -------
+    (n,) float64 EV stops, strictly increasing, each within +-30.
+
+    Raises
+    ------
+    UsageError
+        For an unparsable, empty, non-finite, out-of-range or non-increasing list, or one whose
+        length is not `count`.
+
+    Examples
+    --------
+    >>> parse_ev("-4,-2,0").tolist(), gains_from_ev([-2, 0, 1]).tolist()
+    ([-4.0, -2.0, 0.0], [0.25, 1.0, 2.0])
     """
     if isinstance(text, str):
         parts = [p.strip() for p in text.split(",")]
@@ -421,7 +525,16 @@ def parse_ev(text: str | Sequence[float], count: int | None = None, option: str 
 
 
 def gains_from_ev(ev: Sequence[float] | np.ndarray) -> np.ndarray:
-    """Relative gains k = 2^EV, (n,) float64."""
+    """Relative gains k = 2^EV, (n,) float64.
+
+    Parameters
+    ----------
+    ev : (n,) EV stops.
+
+    Returns
+    -------
+    (n,) float64 gains.
+    """
     return np.exp2(np.asarray(ev, np.float64))
 
 
@@ -511,6 +624,7 @@ class BracketMerge:
     ev : EV stops of the frames, darkest first (e.g. "-4,-2,0"); gains 2^EV.
     response : the camera's response (default sRGB).
     motion : keep the newest (last) frame where the exposures disagree (`merge_with_motion`).
+    tolerance : the relative disagreement that counts as motion (`merge_with_motion`).
 
     The last merge is kept as `last` (a `MergedFrame`: weights, clipped floors, motion).
     """
@@ -552,6 +666,9 @@ def calibrate_response(frames: Sequence[np.ndarray], ev: Sequence[float] | np.nd
     ----------
     frames : n >= 2 frames (H, W, 3) uint8 RGB of one static view.
     ev : their EV stops (relative exposure 2^EV), one per frame.
+    samples : pixels the least squares solves for (picked to cover the codes of every frame).
+    smoothness : the weight lambda of the smoothness term.
+    name : the curve's name.
 
     Returns
     -------
@@ -560,6 +677,13 @@ def calibrate_response(frames: Sequence[np.ndarray], ev: Sequence[float] | np.nd
     code 128 (`ANCHOR_CODE`) equals the sRGB decoding's (0.2159): the curve's own scale is
     arbitrary (g is known up to a constant), and this keeps frames in the units the sRGB
     assumption gives them at mid grey and keeps the white balance the channels measured.
+
+    Raises
+    ------
+    UsageError
+        For fewer than two frames, or stops spanning less than 1 EV (or unusable, `parse_ev`).
+    InputError
+        For frames of different sizes, flat frames, or a curve that cannot be recovered.
     """
     if len(frames) < 2:
         raise UsageError(f"calibrating a response needs at least 2 exposures, got {len(frames)}")
@@ -612,7 +736,18 @@ def _stratified_pixels(codes: list[np.ndarray], count: int) -> np.ndarray:
 
 def write_response(path, response: Response, extra: dict | None = None):
     """Write a response curve as JSON (atomically): name, table (256 x [r, g, b]), and
-    `extra` (how it was made)."""
+    `extra` (how it was made).
+
+    Parameters
+    ----------
+    path : the JSON file to write.
+    response : the curve.
+    extra : more keys (they override the curve's).
+
+    Returns
+    -------
+    Path : the file written (camlight.io.write_json).
+    """
     from .io import write_json
 
     return write_json(path, {**response.to_dict(), "anchor_code": ANCHOR_CODE,
@@ -621,7 +756,21 @@ def write_response(path, response: Response, extra: dict | None = None):
 
 def read_response(path) -> Response:
     """Read a response curve written by `write_response` (or any JSON with a 256-entry
-    "table"); `InputError` for a missing, unreadable or non-monotonic file."""
+    "table").
+
+    Parameters
+    ----------
+    path : the JSON file.
+
+    Returns
+    -------
+    Response : named by the file's "name", else by the file's stem.
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable or non-monotonic file.
+    """
     import json
     from pathlib import Path
 
@@ -649,6 +798,16 @@ def relative_gain(linear: np.ndarray, weight: np.ndarray, reference: np.ndarray,
     of log(linear / reference). Used to find a frame's exposure and white balance from what is
     already accumulated (room capture) and what a camera really did with a requested exposure
     (live bracketing).
+
+    Parameters
+    ----------
+    linear, weight : (..., 3) a frame's linear values (before any gain) and their trust.
+    reference, reference_weight : (..., 3) the same samples as accumulated so far, and theirs.
+    min_samples : the fewest samples trusted in both, per channel, for an answer.
+
+    Returns
+    -------
+    (3,) float64 or None : k per channel (R, G, B).
     """
     lin = np.asarray(linear, np.float64).reshape(-1, 3)
     ref = np.asarray(reference, np.float64).reshape(-1, 3)
@@ -690,7 +849,23 @@ class RadianceAccumulator:
         `floor` (k, 3), optional: for clipped observations, the lower bound of the linear value
         (before the gain) when it is tighter than the clipped code's own value, e.g. the area
         mean of a reduced pixel only part of which clipped (camlight.room.accumulate); ignored
-        where the code did not clip."""
+        where the code did not clip.
+
+        Parameters
+        ----------
+        index : (k,) flat indices into the samples, distinct.
+        codes : (k, 3) uint8 RGB codes observed there.
+        gain : the frame's gain relative to the reference, scalar or (3,) per channel.
+        response : the camera's response (default sRGB).
+        floor : (k, 3) linear lower bounds for clipped codes, or None.
+
+        Raises
+        ------
+        UsageError
+            If `index` and `codes` differ in length, or the gain is not finite and > 0.
+        InputError
+            If `codes` are not uint8 RGB.
+        """
         response = response or _SRGB
         idx = np.asarray(index, np.intp).ravel()
         c = _as_codes(np.asarray(codes).reshape(-1, 3)[None])[0]
@@ -734,7 +909,16 @@ class RadianceAccumulator:
     def radiance_at(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(radiance (k, 3) float32, weight (k, 3) float32) at the flat sample indices `index`
         (k,): what `radiance` and `weight` hold there, without building the whole map (a room
-        capture compares every frame with the few thousand samples it overlaps)."""
+        capture compares every frame with the few thousand samples it overlaps).
+
+        Parameters
+        ----------
+        index : (k,) flat sample indices.
+
+        Returns
+        -------
+        radiance, weight : (k, 3) float32 each.
+        """
         idx = np.asarray(index, np.intp).ravel()
         num, den = self._num[idx], self._den[idx]
         out = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
