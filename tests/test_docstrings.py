@@ -47,7 +47,9 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
-    "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.room", "camlight.sampling", "camlight.sh",
+    "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.room",
+    "camlight.room.accumulate", "camlight.room.fill", "camlight.room.register",
+    "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.sh",
 )
 
 SECTION_ALIASES = {

@@ -10,7 +10,8 @@ import pytest
 #: modules whose docstrings carry examples (each must have at least one)
 MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
-           "camlight.merge", "camlight.bracket_eval", "camlight.dataset"]
+           "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
+           "camlight.room.accumulate", "camlight.room.roommap", "camlight.room.sweep"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -37,7 +37,27 @@ _DECODE = SRGB_DECODE_LUT.astype(np.float32)
 def coverage_figures(seen: np.ndarray) -> dict[str, float]:
     """Coverage of a lat-long `seen` mask (H, W) (or weights in [0, 1]): the seen fraction of
     the sphere (solid angle), and of the diffuse (cosine) weight about the home view axis +z,
-    the hemisphere a viewer's object faces."""
+    the hemisphere a viewer's object faces.
+
+    Parameters
+    ----------
+    seen : (H, W) bool mask or weights in [0, 1] over a lat-long map (docs/conventions.md).
+
+    Returns
+    -------
+    dict : {"sphere": fraction of 4 pi sr seen, "view_diffuse": seen share of the cosine
+        weight max(0, w_z) dw}, both in [0, 1].
+
+    Examples
+    --------
+    The front half of the map (|phi| < 90 degrees: the hemisphere about +z) is half the sphere
+    and all of the cosine lobe about +z:
+
+    >>> seen = np.zeros((64, 128), bool)
+    >>> seen[:, 32:96] = True
+    >>> {k: round(v, 6) for k, v in coverage_figures(seen).items()}
+    {'sphere': 0.5, 'view_diffuse': 1.0}
+    """
     h, w = seen.shape
     ll = get_projection("latlong")
     omega = ll.solid_angles(h, w)
@@ -51,6 +71,8 @@ def coverage_figures(seen: np.ndarray) -> dict[str, float]:
 class ReducedFrame(NamedTuple):
     """A frame reduced to about the map's resolution (`RoomAccumulator.reduce`).
 
+    Attributes
+    ----------
     codes : (h, w, 3) uint8 sRGB codes; 255 in every channel where any pixel under the reduced
         pixel clipped.
     hot : (m,) int32 flat indices of those clipped reduced pixels.
@@ -65,14 +87,28 @@ class ReducedFrame(NamedTuple):
 
     @classmethod
     def of_codes(cls, codes: np.ndarray) -> "ReducedFrame":
-        """Codes already at the reduced size: every clipped code's floor is its own value."""
+        """Codes already at the reduced size: every clipped code's floor is its own value.
+
+        Parameters
+        ----------
+        codes : (h, w, 3) uint8 sRGB codes.
+
+        Returns
+        -------
+        ReducedFrame
+        """
         codes = np.ascontiguousarray(codes, np.uint8)
         hot = np.flatnonzero((codes >= CLIP_CODE).any(axis=-1)).astype(np.int32)
         return cls(codes, hot, _DECODE[codes.reshape(-1, 3)[hot]])
 
     def floors(self) -> np.ndarray:
         """(h w, 3) float32 linear floor of every reduced pixel (the decoded code where nothing
-        clipped)."""
+        clipped).
+
+        Returns
+        -------
+        (h w, 3) float32 linear RGB, flat in row-major order.
+        """
         out = _DECODE[self.codes.reshape(-1, 3)]
         out[self.hot] = self.floor
         return out
@@ -120,7 +156,16 @@ class RoomAccumulator:
 
     def reduce(self, codes: np.ndarray) -> ReducedFrame:
         """A full frame's codes (H, W, 3) uint8 -> the reduced frame: the area average of the
-        linear radiance, re-encoded; 255 where any pixel clipped, with its floor."""
+        linear radiance, re-encoded; 255 where any pixel clipped, with its floor.
+
+        Parameters
+        ----------
+        codes : (H, W, 3) uint8 sRGB codes of the full frame (already at `sample_size`: kept).
+
+        Returns
+        -------
+        ReducedFrame : at `sample_size`.
+        """
         w, h = self.sample_size
         codes = np.ascontiguousarray(codes)
         if codes.shape[:2] == (h, w):
@@ -137,7 +182,16 @@ class RoomAccumulator:
 
     def footprint(self, world_from_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat map indices, flat reduced-frame pixel indices) of the map pixels a frame at
-        this rotation sees."""
+        this rotation sees.
+
+        Parameters
+        ----------
+        world_from_camera : (3, 3) rotation of the frame's camera (camera to home world frame).
+
+        Returns
+        -------
+        map_index, pixel_index : (k,) intp each, the nearest reduced pixel of each map pixel.
+        """
         g = self.geometry
         r = np.asarray(world_from_camera, np.float32)
         near = np.nonzero(g.dirs @ r[:, 2] > g.cos_limit)[0]
@@ -150,8 +204,20 @@ class RoomAccumulator:
     def add(self, reduced: ReducedFrame | np.ndarray, world_from_camera: np.ndarray,
             gain: np.ndarray | None = None) -> np.ndarray:
         """Accumulate one reduced frame (see `reduce`; plain codes at the reduced size are
-        taken as they are); the gain is estimated from the overlap unless given. Returns the
-        gain used, (3,)."""
+        taken as they are); the gain is estimated from the overlap unless given.
+
+        Parameters
+        ----------
+        reduced : the reduced frame, or its (h, w, 3) uint8 codes at `sample_size`.
+        world_from_camera : (3, 3) rotation of the frame's camera in the home world frame.
+        gain : (3,) or scalar gain relative to the home frame, or None to estimate it
+            (`relative_gain` against the map so far; the first frame gets 1, a frame that
+            overlaps too little the previous frame's gain).
+
+        Returns
+        -------
+        (3,) float64 : the gain used, per channel.
+        """
         if not isinstance(reduced, ReducedFrame):
             reduced = ReducedFrame.of_codes(reduced)
         index, pix = self.footprint(world_from_camera)
@@ -178,4 +244,10 @@ class RoomAccumulator:
         return prev if g is None else g
 
     def coverage(self) -> dict[str, float]:
+        """`coverage_figures` of the pixels seen so far.
+
+        Returns
+        -------
+        dict : {"sphere", "view_diffuse"} fractions in [0, 1].
+        """
         return coverage_figures(self.merge.seen)

@@ -38,11 +38,19 @@ RATIO_LIMIT = 1e3
 class RoomPrecomputed:
     """What a room fill needs for one camera geometry.
 
+    Parameters
+    ----------
+    room : the captured room (lat-long, home-pose world frame).
+    geometry : the camera's seen samples (camlight.extrapolation.SeenGeometry: its known
+        mask, output size N and glossy exponent).
+
+    Attributes
+    ----------
     x_diffuse, x_glossy : (N, N, 3) the room's mean over the unseen part of every lobe (s = 1).
     unmeasured : (N, N) the fraction of each diffuse lobe that the room map fills from the
         prior (unseen by the live camera and by the sweep).
-    weights : (n,) the seen samples' normalized solid angles; room_window_mean (3,) the room's
-        (clipped) mean over them.
+    weights : (n,) the seen samples' normalized solid angles.
+    room_window_mean : (3,) the room's mean over the seen samples, clipped at 1 (home units).
     """
 
     def __init__(self, room: RoomMap, geometry):
@@ -104,7 +112,17 @@ class RoomPrecomputed:
         self.room_window_mean = (self.weights @ np.minimum(at_seen, 1.0)).astype(np.float64)
 
     def scale(self, radiance: np.ndarray) -> np.ndarray:
-        """s (3,) float32 for the seen samples' live radiance (n, 3)."""
+        """s (3,) float32 for the seen samples' live radiance (n, 3).
+
+        Parameters
+        ----------
+        radiance : (n, 3) linear RGB of this frame's seen samples (the geometry's order).
+
+        Returns
+        -------
+        (3,) float32 live / room ratio per channel over the window, within
+        [1 / RATIO_LIMIT, RATIO_LIMIT]; 1 where the room is black there.
+        """
         room = self.room_window_mean
         live = (self.weights @ radiance).astype(np.float64) if self.weights.size else room
         s = np.where(room > 1e-12, live / np.maximum(room, 1e-12), 1.0)
@@ -114,7 +132,17 @@ class RoomPrecomputed:
 @register_fill
 class RoomMapFill(Fill):
     """X from a captured room map (module docstring). Build it with a `RoomMap`; the pipeline
-    builds it for `Settings(room=...)`."""
+    builds it for `Settings(room=...)`.
+
+    Parameters
+    ----------
+    room : the captured room; None raises (a fill named without its room).
+
+    Raises
+    ------
+    InputError
+        If `room` is None.
+    """
 
     name = "room"
 
@@ -126,21 +154,62 @@ class RoomMapFill(Fill):
 
     @classmethod
     def from_extrapolation(cls, ext):
+        """Always raises: a mode name alone does not say which room (pass `Settings(room=...)`).
+
+        Parameters
+        ----------
+        ext : the Settings' extrapolation spec (unused).
+
+        Returns
+        -------
+        RoomMapFill : never; `InputError` is raised.
+        """
         return cls(None)  # the error above: a mode name alone does not say which room
 
     def precomputed(self, geometry) -> RoomPrecomputed:
-        """The per-camera part (built once per geometry and room)."""
+        """The per-camera part (built once per geometry and room).
+
+        Parameters
+        ----------
+        geometry : the camera's seen samples (camlight.extrapolation.SeenGeometry).
+
+        Returns
+        -------
+        RoomPrecomputed : memoized on `geometry` by the room's id.
+        """
         return geometry.memo(("room", id(self.room)), lambda: RoomPrecomputed(self.room,
                                                                                geometry))
 
     def values(self, seen, filtered):
+        """(X diffuse, X glossy) of this frame: the room's unseen-lobe means times s.
+
+        Parameters
+        ----------
+        seen : the frame's seen samples (camlight.extrapolation.Seen).
+        filtered : the filter's result (unused: the room gives X).
+
+        Returns
+        -------
+        x_diffuse, x_glossy : (N, N, 3) float32 linear RGB angular maps each.
+        """
         pre = self.precomputed(seen.geometry)
         s = pre.scale(seen.radiance)
         return pre.x_diffuse * s, pre.x_glossy * s
 
     def radiance(self, seen, filtered, dirs: np.ndarray) -> np.ndarray:
         """F at world directions (K, 3): the room map there, scaled as `values` scales it
-        (the filled radiance map of every capture, camlight.radiance)."""
+        (the filled radiance map of every capture, camlight.radiance).
+
+        Parameters
+        ----------
+        seen : the frame's seen samples (their radiance gives s).
+        filtered : the filter's result (unused).
+        dirs : (K, 3) unit directions, world frame.
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB.
+        """
         pre = self.precomputed(seen.geometry)
         return (EnvMap(self.room.radiance, "latlong").sample(dirs) * pre.scale(seen.radiance)
                 ).astype(np.float32)

@@ -17,7 +17,24 @@ __all__ = ["register_camera"]
 def register_camera(room: RoomMap, camera: Camera, frame_linear: np.ndarray) -> Camera:
     """`camera` turned to where `frame_linear` shows it looks in the room: the room map seen
     from the home pose (rendered at the frame's exposure) is the first frame of a tracker, the
-    live frame the second. Raises InputError when they do not match (no rotation found)."""
+    live frame the second.
+
+    Parameters
+    ----------
+    room : the captured room (lat-long, home-pose world frame).
+    camera : the live webcam (its orientation is replaced).
+    frame_linear : (H, W, 3) float32 linear RGB live frame, any exposure (it is matched to the
+        room's mean luminance).
+
+    Returns
+    -------
+    Camera : `camera` with the yaw, pitch and roll (radians) the tracker found.
+
+    Raises
+    ------
+    InputError
+        When the frames do not match (no rotation found).
+    """
     from ..capture import simulate_webcam
     from ..colour import luminance
     from ..envmap import EnvMap

@@ -27,7 +27,21 @@ __all__ = ["RoomMap", "room_paths"]
 
 
 def room_paths(path: str | os.PathLike) -> tuple[Path, Path, Path]:
-    """(ROOM.exr, ROOM.json, ROOM.coverage.png) for a room map path ROOM.exr."""
+    """(ROOM.exr, ROOM.json, ROOM.coverage.png) for a room map path ROOM.exr.
+
+    Parameters
+    ----------
+    path : the room map's .exr path.
+
+    Returns
+    -------
+    exr, json, coverage_png : Path each, side by side.
+
+    Examples
+    --------
+    >>> [p.name for p in room_paths("captures/den.exr")]
+    ['den.exr', 'den.json', 'den.coverage.png']
+    """
     path = Path(path)
     base = path.with_suffix("")
     return path, base.with_suffix(".json"), Path(f"{base}.coverage.png")
@@ -35,8 +49,24 @@ def room_paths(path: str | os.PathLike) -> tuple[Path, Path, Path]:
 
 @dataclass(frozen=True, eq=False)
 class RoomMap:
-    """radiance (H, 2H, 3) float32; coverage (H, 2H) float32 in [0, 1]; camera at the home
-    pose; info: the capture's record (JSON-ready)."""
+    """A captured room (the module docstring gives its frame and units).
+
+    Attributes
+    ----------
+    radiance : (H, 2H, 3) float32 linear RGB, lat-long, home-pose world frame, >= 0 (negative
+        values are clamped on construction), in the home frame's exposure units.
+    coverage : (H, 2H) float32 in [0, 1]: 1 where the sweep measured, 0 where filled.
+    camera : the webcam at the home pose.
+    info : the capture's record (JSON-ready).
+    clipped : (H, 2H, 3) bool or None: the channels that clipped in every frame of the capture
+        (their radiance is a floor, raised by `raised`); kept in memory only, not written.
+
+    Raises
+    ------
+    InputError
+        On construction, for a map that is not (H, 2H, 3) with H >= 4, has NaN or infinite
+        values, or whose coverage has another shape.
+    """
 
     radiance: np.ndarray
     coverage: np.ndarray
@@ -61,12 +91,23 @@ class RoomMap:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(H, 2H): the map's rows and columns."""
         return self.radiance.shape[:2]
 
     def raised(self, model) -> "RoomMap":
         """The lights that clipped in every frame raised from their floors by `model` (a
         camlight.room.highlights.HighlightModel); the same map when nothing clipped or the
-        clipped channels are not known (a map read from disk)."""
+        clipped channels are not known (a map read from disk).
+
+        Parameters
+        ----------
+        model : the trained highlight model (its ``apply`` raises each clipped light).
+
+        Returns
+        -------
+        RoomMap : a new map; ``info["clipped_lights"]`` lists each light raised (an empty list
+            when none), with the model's parameters beside it.
+        """
         if self.clipped is None or not self.clipped.any():
             return replace(self, info={**self.info, "clipped_lights": []})
         radiance, lights = model.apply(self.radiance, self.clipped)
@@ -79,7 +120,21 @@ class RoomMap:
 
     def save(self, path: str | os.PathLike) -> list[Path]:
         """Write ROOM.exr, ROOM.json and ROOM.coverage.png, all or nothing (io.atomic_write_all:
-        each to a temporary first, renamed into place only when all three are complete)."""
+        each to a temporary first, renamed into place only when all three are complete).
+
+        Parameters
+        ----------
+        path : the .exr path (`room_paths` names the other two).
+
+        Returns
+        -------
+        list of Path : the three files written.
+
+        Raises
+        ------
+        InputError
+            If `path` is not an .exr, one of the three paths is a folder, or a write fails.
+        """
         exr, js, png = room_paths(path)
         if exr.suffix.lower() != ".exr":
             raise InputError(f"{exr}: a room map is written as .exr")
@@ -101,7 +156,24 @@ class RoomMap:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "RoomMap":
-        """Read a room map written by `save` (ROOM.json and ROOM.coverage.png beside it)."""
+        """Read a room map written by `save` (ROOM.json and ROOM.coverage.png beside it).
+
+        A missing coverage picture reads as coverage 1 everywhere; ``clipped`` is None.
+
+        Parameters
+        ----------
+        path : the .exr path.
+
+        Returns
+        -------
+        RoomMap
+
+        Raises
+        ------
+        InputError
+            If the map is unreadable or not 2H x H, ROOM.json is missing or not a room
+            description, or the coverage picture has the wrong size.
+        """
         exr, js, png = room_paths(path)
         radiance = read_hdr_image(exr)
         h, w = radiance.shape[:2]
@@ -129,7 +201,19 @@ class RoomMap:
 
     def check_camera(self, camera: Camera, what: str = "--room") -> None:
         """Refuse a live camera whose field of view differs from the capture's: the room's
-        geometry and the live window would not line up."""
+        geometry and the live window would not line up.
+
+        Parameters
+        ----------
+        camera : the live camera.
+        what : the option named in the message.
+
+        Raises
+        ------
+        InputError
+            If the effective apertures differ by more than 0.5 degrees, or the lens model or
+            mirroring differ.
+        """
         a, b = self.camera, camera
         if abs(a.fov_x_eff - b.fov_x_eff) > math.radians(0.5) or \
                 abs(a.fov_y_eff - b.fov_y_eff) > math.radians(0.5) or a.model != b.model or \

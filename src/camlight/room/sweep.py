@@ -46,7 +46,25 @@ __all__ = ["SweepPath", "SweepFrames", "simulate_sweep", "sweep_path"]
 
 @dataclass(frozen=True)
 class SweepPath:
-    """The evaluation's sweep: timing, extent of the path and the camera's behaviour."""
+    """The evaluation's sweep: timing, extent of the path and the camera's behaviour.
+
+    Attributes
+    ----------
+    seconds, fps : the sweep's length (s) and frame rate (frames/s), both > 0.
+    yaw_max_deg : the yaw reached on either side, degrees.
+    pitch_up_deg, pitch_down_deg : the nods' highest and lowest pitch, degrees (up positive).
+    nods : nods over the sweep (>= 0; 3 by default, see the module docstring).
+    ramp : the fraction of the sweep over which the pitch ramps in from the home pose, and
+        back out at its end.
+    key : the mean frame luminance the auto exposure aims at.
+    exposure_rate : the controller's rate per frame in log space (1: no lag).
+    noise_std : the sensor noise's standard deviation, sRGB-encoded units (1/255: one code).
+
+    Raises
+    ------
+    UsageError
+        On construction, for a non-positive length or rate, or negative nods.
+    """
 
     seconds: float = 10.0
     fps: float = 30.0
@@ -68,11 +86,28 @@ class SweepPath:
 
     @property
     def frames(self) -> int:
+        """The number of frames, round(seconds x fps), at least 1."""
         return max(int(round(self.seconds * self.fps)), 1)
 
 
 def sweep_path(path: SweepPath) -> tuple[np.ndarray, np.ndarray]:
-    """(yaw_rad, pitch_rad), each (n,), of every frame of the sweep."""
+    """(yaw_rad, pitch_rad), each (n,), of every frame of the sweep.
+
+    Parameters
+    ----------
+    path : the sweep.
+
+    Returns
+    -------
+    yaw_rad, pitch_rad : (n,) float64 radians each (n = ``path.frames``): the module
+        docstring's yaw(t) and pitch(t) at t = i / n; the first frame is the home pose.
+
+    Examples
+    --------
+    >>> yaw, pitch = sweep_path(SweepPath(seconds=1.0, fps=4.0))
+    >>> np.degrees(yaw).round(3).tolist(), float(pitch[0])
+    ([0.0, 160.0, 0.0, -160.0], 0.0)
+    """
     t = np.arange(path.frames) / path.frames
     yaw = math.radians(path.yaw_max_deg) * np.sin(2 * math.pi * t)
     up, down = math.radians(path.pitch_up_deg), math.radians(path.pitch_down_deg)
@@ -88,10 +123,13 @@ def sweep_path(path: SweepPath) -> tuple[np.ndarray, np.ndarray]:
 class SweepFrames:
     """A simulated sweep: what the camera delivered and, for scoring only, the truth.
 
+    Attributes
+    ----------
     codes : (n, H, W, 3) uint8 sRGB RGB frames, as a webcam delivers them.
     world_from_camera : (n, 3, 3) true rotations (the home pose's world frame).
     exposure : (n,) the true gain k_i of each frame (radiance x k_i before encoding).
     camera : the webcam at the home pose (no orientation).
+    path : the sweep it followed.
     """
 
     codes: np.ndarray
@@ -103,7 +141,20 @@ class SweepFrames:
 
 def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = None, *,
                    rng: np.random.Generator | None = None, progress=None) -> SweepFrames:
-    """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored)."""
+    """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored).
+
+    Parameters
+    ----------
+    panorama : the room's radiance (any projection; the evaluation's lat-long truth).
+    camera : the webcam (size, apertures, lens); turned per frame from the home pose.
+    path : the sweep (default `SweepPath()`).
+    rng : the sensor noise's generator (default seeded with 0).
+    progress : called (frames done, total) after each frame, or None.
+
+    Returns
+    -------
+    SweepFrames : the 8-bit frames, their true rotations and gains, the home camera.
+    """
     path = path or SweepPath()
     rng = rng if rng is not None else np.random.default_rng(0)
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
