@@ -48,7 +48,8 @@ import camlight
 DONE = (
     "camlight", "camlight.batch", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
     "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.room",
-    "camlight.room.accumulate", "camlight.room.fill", "camlight.room.register",
+    "camlight.room.accumulate", "camlight.room.evaluation", "camlight.room.fill",
+    "camlight.room.highlights", "camlight.room.register", "camlight.room.registration",
     "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.sh",
 )
 
@@ -202,6 +203,9 @@ def check_class(cls, where: str, owner: str) -> list[str]:
     """What `cls` and its public members defined in `owner` (or a private module) lack."""
     root = owner.split(".")[0]
     doc = inspect.getdoc(cls) if cls.__doc__ else None
+    if doc and doc.startswith(f"{cls.__name__}(") and (dataclasses.is_dataclass(cls)
+                                                      or hasattr(cls, "_fields")):
+        doc = None  # the signature that dataclass / NamedTuple write when there is no docstring
     if not doc or not doc.strip():
         return [f"{where}: no docstring"]
     problems = []
@@ -371,6 +375,11 @@ def _bare(a):
     return a
 
 
+@dataclasses.dataclass
+class _Bare:
+    x: float
+
+
 @dataclasses.dataclass(frozen=True)
 class _Point:
     """A point.
@@ -411,6 +420,10 @@ def test_checker_catches_dataclass_fields_and_methods():
     assert problems == ["m._Point: fields not under Parameters/Attributes: y",
                         "m._Point.norm: no Parameters section (takes p)",
                         "m._Point.norm: no Returns section"]
+
+
+def test_checker_sees_through_the_dataclass_signature():
+    assert check_class(_Bare, "m._Bare", __name__) == ["m._Bare: no docstring"]
 
 
 def test_checker_reports_a_module():

@@ -11,7 +11,8 @@ import pytest
 MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
            "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
-           "camlight.room.accumulate", "camlight.room.roommap", "camlight.room.sweep"]
+           "camlight.room.accumulate", "camlight.room.highlights",
+           "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep"]
 
 
 @pytest.mark.parametrize("name", MODULES)

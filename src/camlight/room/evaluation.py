@@ -47,12 +47,31 @@ SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
 def default_sweep_camera() -> Camera:
     """The sweep's webcam: 62 x 48 degrees like the evaluation's, at 320 x 240 pixels (the
     capture tracks at 320 wide and accumulates at about the map's resolution, so a larger
-    frame changes nothing but the time to simulate it)."""
+    frame changes nothing but the time to simulate it).
+
+    Returns
+    -------
+    Camera : pinhole, 320 x 240, 62 x 48 degrees, at the home pose.
+    """
     return Camera.from_degrees(320, 240, 62.0, 48.0)
 
 
 @dataclass
 class SweepEvalResult:
+    """What `evaluate_sweep` measured.
+
+    Attributes
+    ----------
+    rows : one dict per (panorama, config of SWEEP_CONFIGS): the evaluation's metrics.
+    sweeps : one dict per panorama: frames used and skipped, keyframes, loop closures,
+        coverage, rotation error percentiles (degrees), capture speed, the room's scale, the
+        clipped lights raised.
+    rotation_errors_deg : panorama -> (n,) angle between each registered frame's rotation
+        and the true one, degrees.
+    maps : with ``keep_maps``: panorama -> the (N, N, 3) truth and estimated maps per config.
+    rooms : with ``keep_maps``: panorama -> (true lat-long radiance, captured RoomMap).
+    """
+
     rows: list[dict] = field(default_factory=list)       # one per (panorama, config)
     sweeps: list[dict] = field(default_factory=list)     # one per panorama
     rotation_errors_deg: dict = field(default_factory=dict)  # panorama -> (n,) registered
@@ -60,7 +79,15 @@ class SweepEvalResult:
     rooms: dict = field(default_factory=dict)            # panorama -> (truth lat-long, RoomMap)
 
     def summary(self) -> dict:
-        """Mean metrics per config; pooled rotation error percentiles; mean coverage."""
+        """Mean metrics per config; pooled rotation error percentiles; mean coverage.
+
+        Returns
+        -------
+        dict : "configs" (config -> metric -> mean), rotation_median/p95/max_deg (pooled over
+            the panoramas, when any frame registered), mean_coverage_sphere,
+            mean_coverage_view_diffuse, mean_frames_skipped, mean_capture_fps,
+            frames_skipped_total, frames_total.
+        """
         out: dict = {"configs": {}}
         for c in SWEEP_CONFIGS:
             rows = [r for r in self.rows if r["config"] == c]
@@ -106,7 +133,27 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
 
     `highlights`: the model that raises the lights clipped in every frame (camlight.room.
     highlights). None: refitted on the other panoramas' sweeps, leaving each one out, when at
-    least HIGHLIGHT_LOO_MIN panoramas are evaluated; the shipped model otherwise."""
+    least HIGHLIGHT_LOO_MIN panoramas are evaluated; the shipped model otherwise.
+
+    Parameters
+    ----------
+    panoramas : paths of the truth panoramas.
+    path : the sweep (default `SweepPath()`).
+    sweep_camera : the sweep's webcam (default `default_sweep_camera`).
+    settings : the pipeline's settings for the home view (default `Settings()`).
+    truth_rows : rows of the reduced truth panorama.
+    rows : rows of the room map (2 rows columns).
+    prior : the camlight.extrapolation.LightingPrior of the ``prior`` config and of the
+        rooms' fill of what the sweep never saw (None: the shipped one); the ``prior`` config
+        leaves out the panorama when the prior was trained on it.
+    highlights : the highlight model, or None (above).
+    keep_maps : keep the maps and rooms for figures.
+    progress : called (step, steps, what) as it goes, three steps a panorama.
+
+    Returns
+    -------
+    SweepEvalResult
+    """
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     settings = settings or Settings()
@@ -212,7 +259,21 @@ def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath 
                             ) -> list[HighlightSample]:
     """The clipped lights of every panorama's simulated sweep, accumulated at the true
     rotations (registration left out of the fit), against the truth: what
-    `fit_highlight_model` fits (``camlight eval --sweep --fit-highlights``)."""
+    `fit_highlight_model` fits (``camlight eval --sweep --fit-highlights``).
+
+    Parameters
+    ----------
+    panoramas : paths of the truth panoramas.
+    path : the sweep (default `SweepPath()`).
+    sweep_camera : the sweep's webcam (default `default_sweep_camera`).
+    rows : rows of the accumulated map.
+    truth_rows : rows of the reduced truth panorama.
+    progress : called (done, total, panorama name) before each panorama and at the end.
+
+    Returns
+    -------
+    list of HighlightSample : every panorama's lights, in input order.
+    """
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     out: list[HighlightSample] = []

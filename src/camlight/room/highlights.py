@@ -52,8 +52,15 @@ MIN_PIXELS = 2
 
 @dataclass(frozen=True)
 class ClippedLight:
-    """One group of clipped map pixels: mask (H, W) bool, solid angle (sr), and its unit
-    direction (the floor-energy-weighted mean, world frame)."""
+    """One group of clipped map pixels (`clipped_lights`).
+
+    Attributes
+    ----------
+    mask : (H, W) bool, the group's pixels of the lat-long map.
+    solid_angle_sr : their solid angle, steradians.
+    direction : (3,) unit direction toward the light, world frame: the floor-energy-weighted
+        mean of its pixels' directions.
+    """
 
     mask: np.ndarray
     solid_angle_sr: float
@@ -64,7 +71,32 @@ def clipped_lights(clipped: np.ndarray, radiance: np.ndarray, group_deg: float =
                    min_pixels: int = 1) -> list[ClippedLight]:
     """The lights of a lat-long map: `clipped` (H, 2H) bool (a channel clipped every time),
     `radiance` (H, 2H, 3) its floors; pixels within `group_deg` of each other are grouped, and
-    a group of fewer than `min_pixels` map pixels is no light."""
+    a group of fewer than `min_pixels` map pixels is no light.
+
+    The grouping wraps around the map's left and right edges (one meridian).
+
+    Parameters
+    ----------
+    clipped : (H, 2H) bool, lat-long (docs/conventions.md).
+    radiance : (H, 2H, 3) linear floors (they weight each light's direction).
+    group_deg : pixels closer than about this (degrees) are one light: each pixel is grown by
+        a square of half that size (in map rows' degrees) and touching groups join.
+    min_pixels : the fewest map pixels of a light.
+
+    Returns
+    -------
+    list of ClippedLight : in label order; empty when nothing clipped.
+
+    Examples
+    --------
+    Two clipped pixels on either side of the seam are one light:
+
+    >>> clipped = np.zeros((16, 32), bool)
+    >>> clipped[8, 0] = clipped[8, 31] = True
+    >>> lights = clipped_lights(clipped, np.ones((16, 32, 3), np.float32))
+    >>> len(lights), int(lights[0].mask.sum())
+    (1, 2)
+    """
     clipped = np.asarray(clipped, bool)
     h, w = clipped.shape
     if not clipped.any():
@@ -119,7 +151,15 @@ def clipped_lights(clipped: np.ndarray, radiance: np.ndarray, group_deg: float =
 
 @dataclass(frozen=True)
 class HighlightModel:
-    """g(omega) = max(1, exp(intercept + slope ln omega)) (module docstring)."""
+    """g(omega) = max(1, exp(intercept + slope ln omega)) (module docstring).
+
+    Attributes
+    ----------
+    intercept, slope : a and b of the fit (omega in steradians).
+    group_deg : the grouping distance of `clipped_lights`, degrees.
+    trained_on : the panoramas the fit saw.
+    min_pixels : lights of fewer map pixels keep their floor (glints).
+    """
 
     intercept: float
     slope: float
@@ -128,15 +168,41 @@ class HighlightModel:
     min_pixels: int = MIN_PIXELS
 
     def gain(self, solid_angle_sr: float) -> float:
-        """The factor a light of this solid angle (sr) gets over its floor, >= 1."""
+        """The factor a light of this solid angle (sr) gets over its floor, >= 1.
+
+        Parameters
+        ----------
+        solid_angle_sr : the light's solid angle, steradians (floored at 1e-12).
+
+        Returns
+        -------
+        float : g(omega) >= 1.
+
+        Examples
+        --------
+        >>> model = HighlightModel(intercept=0.0, slope=-1.0)
+        >>> model.gain(0.25), model.gain(4.0)
+        (4.0, 1.0)
+        """
         return max(1.0, math.exp(self.intercept + self.slope * math.log(max(solid_angle_sr,
                                                                             1e-12))))
 
     def apply(self, radiance: np.ndarray, clipped_channels: np.ndarray
               ) -> tuple[np.ndarray, list[dict]]:
         """Raise the clipped channels of a lat-long map. `radiance` (H, 2H, 3) float32 with
-        floors where `clipped_channels` (H, 2H, 3) is True. Returns the new map and one record
-        per light (direction, solid angle, gain; JSON-ready)."""
+        floors where `clipped_channels` (H, 2H, 3) is True.
+
+        Parameters
+        ----------
+        radiance : (H, 2H, 3) float32 linear lat-long map (not changed: a copy is raised).
+        clipped_channels : (H, 2H, 3) bool, the channels that clipped every time.
+
+        Returns
+        -------
+        radiance : (H, 2H, 3) float32, each light's clipped channels times its gain.
+        records : one JSON-ready dict per light raised: direction (world, unit),
+            solid_angle_sr, gain.
+        """
         rad = np.array(radiance, np.float32, copy=True)
         cc = np.asarray(clipped_channels, bool)
         records = []
@@ -150,11 +216,32 @@ class HighlightModel:
         return rad, records
 
     def to_dict(self) -> dict:
+        """The model as JSON-ready values.
+
+        Returns
+        -------
+        dict : intercept, slope, group_deg, min_pixels, trained_on (a list).
+        """
         return {"intercept": self.intercept, "slope": self.slope, "group_deg": self.group_deg,
                 "min_pixels": self.min_pixels, "trained_on": list(self.trained_on)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "HighlightModel":
+        """The model `to_dict` wrote (group_deg, trained_on, min_pixels optional).
+
+        Parameters
+        ----------
+        data : a mapping with at least "intercept" and "slope".
+
+        Returns
+        -------
+        HighlightModel
+
+        Raises
+        ------
+        InputError
+            If intercept or slope is missing, or a value is not a number.
+        """
         try:
             return cls(float(data["intercept"]), float(data["slope"]),
                        float(data.get("group_deg", GROUP_DEG)),
@@ -165,11 +252,22 @@ class HighlightModel:
 
     @classmethod
     def shipped(cls) -> "HighlightModel":
-        """The fit on the project's 19 panoramas (docs/room-capture.md)."""
+        """The fit on the project's 19 panoramas (docs/room-capture.md).
+
+        Returns
+        -------
+        HighlightModel : read from the package's data/highlight_model.json.
+        """
         path = resources.files("camlight") / "data" / "highlight_model.json"
         return cls.from_dict(json.loads(path.read_text()))
 
     def save(self, path: str | Path) -> None:
+        """Write `to_dict` as JSON (atomically).
+
+        Parameters
+        ----------
+        path : the JSON file.
+        """
         from ..io import write_json
 
         write_json(path, self.to_dict())
@@ -179,7 +277,16 @@ class HighlightModel:
 class HighlightSample:
     """One clipped light of a simulated sweep, for the fit: where from, its solid angle (sr),
     the energies (radiance x solid angle, mean of RGB) of its floor and of the truth, and the
-    truth's share of its scene's energy."""
+    truth's share of its scene's energy.
+
+    Attributes
+    ----------
+    panorama : the panorama's name.
+    solid_angle_sr : the light's solid angle, steradians.
+    floor_energy, true_energy : sum of mean-RGB radiance x solid angle over the light, of the
+        floors and of the truth.
+    energy_share : true_energy over the truth's energy on the whole sphere.
+    """
 
     panorama: str
     solid_angle_sr: float
@@ -192,7 +299,25 @@ def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
                       clipped_channels: np.ndarray, group_deg: float = GROUP_DEG,
                       min_pixels: int = MIN_PIXELS) -> list[HighlightSample]:
     """The lights of one sweep's merged map `floors` (H, 2H, 3) against the true panorama
-    `truth` (H, 2H, 3) in the same units and frame."""
+    `truth` (H, 2H, 3) in the same units and frame.
+
+    Parameters
+    ----------
+    panorama : the panorama's name (kept in each sample).
+    truth : (H, 2H, 3) linear truth radiance, lat-long.
+    floors : (H, 2H, 3) the sweep's merged map (floors where clipped).
+    clipped_channels : (H, 2H, 3) bool, the channels that clipped every time.
+    group_deg, min_pixels : as for `clipped_lights`.
+
+    Returns
+    -------
+    list of HighlightSample : the lights whose floor and true energy are both positive.
+
+    Raises
+    ------
+    InputError
+        If `truth` and `floors` differ in shape.
+    """
     h, w = floors.shape[:2]
     if truth.shape != floors.shape:
         raise InputError(f"truth {truth.shape} and map {floors.shape} differ")
@@ -211,7 +336,24 @@ def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
 
 def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP_DEG
                         ) -> HighlightModel:
-    """Weighted least squares of ln(true / floor) on (1, ln omega) (module docstring)."""
+    """Weighted least squares of ln(true / floor) on (1, ln omega) (module docstring).
+
+    Each light's row is scaled by sqrt(energy share) + 1e-3.
+
+    Parameters
+    ----------
+    samples : the lights of the training sweeps.
+    group_deg : the grouping distance they were found with (kept in the model).
+
+    Returns
+    -------
+    HighlightModel : ``trained_on`` the samples' panoramas, sorted.
+
+    Raises
+    ------
+    InputError
+        For fewer than 2 samples.
+    """
     if len(samples) < 2:
         raise InputError(f"fitting the highlight model needs at least 2 clipped lights, got "
                          f"{len(samples)}")

@@ -57,19 +57,55 @@ __all__ = [
 
 
 def rotation_log(r: np.ndarray) -> np.ndarray:
-    """The axis-angle vector (3,) (radians) of a rotation matrix (3, 3)."""
+    """The axis-angle vector (3,) (radians) of a rotation matrix (3, 3).
+
+    Parameters
+    ----------
+    r : (3, 3) rotation matrix.
+
+    Returns
+    -------
+    (3,) float64 : the unit axis times the angle in radians, in [0, pi] (OpenCV's Rodrigues).
+    """
     vec, _ = cv2.Rodrigues(np.asarray(r, np.float64))
     return vec.ravel()
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:
-    """The rotation matrix (3, 3) of an axis-angle vector (3,) (radians)."""
+    """The rotation matrix (3, 3) of an axis-angle vector (3,) (radians).
+
+    Parameters
+    ----------
+    w : (3,) axis times angle, radians (right-handed: counter-clockwise about the axis seen
+        from its tip).
+
+    Returns
+    -------
+    (3, 3) float64 rotation; `rotation_log` inverts it for angles below pi.
+
+    Examples
+    --------
+    A quarter turn about +y takes +z to +x (a positive yaw, docs/conventions.md):
+
+    >>> r = rotation_exp([0.0, np.pi / 2, 0.0])
+    >>> (r @ [0.0, 0.0, 1.0]).round(6).tolist(), round(angle_between_rad(np.eye(3), r), 6)
+    ([1.0, 0.0, 0.0], 1.570796)
+    """
     mat, _ = cv2.Rodrigues(np.asarray(w, np.float64).reshape(3, 1))
     return mat
 
 
 def angle_between_rad(a: np.ndarray, b: np.ndarray) -> float:
-    """The angle of the rotation a^T b, radians (how far apart two orientations are)."""
+    """The angle of the rotation a^T b, radians (how far apart two orientations are).
+
+    Parameters
+    ----------
+    a, b : (3, 3) rotations.
+
+    Returns
+    -------
+    float : the angle in [0, pi], radians.
+    """
     c = (np.trace(np.asarray(a).T @ np.asarray(b)) - 1.0) / 2.0
     return math.acos(float(np.clip(c, -1.0, 1.0)))
 
@@ -80,6 +116,15 @@ def kabsch_rotation(a: np.ndarray, b: np.ndarray, weights: np.ndarray | None = N
 
     Kabsch's SVD solution, about the origin (rays, not points): H = sum w a b^T = U S V^T,
     R = V diag(1, 1, det(V U^T)) U^T. Batched: a, b (m, k, 3) give (m, 3, 3).
+
+    Parameters
+    ----------
+    a, b : (k, 3) or (m, k, 3) matched unit rays, b ~ R a.
+    weights : (k,) or (m, k) non-negative weights, or None for 1.
+
+    Returns
+    -------
+    (3, 3) or (m, 3, 3) float64 rotation (a proper rotation: det +1).
     """
     a = np.asarray(a, np.float64)
     b = np.asarray(b, np.float64)
@@ -101,6 +146,18 @@ def ransac_rotation(a: np.ndarray, b: np.ndarray, threshold_rad: float,
 
     Minimal samples of two rays (one rotation each, batched), the hypothesis with the most rays
     within `threshold_rad` kept, then refitted on its inliers twice (Kabsch).
+
+    Parameters
+    ----------
+    a, b : (k, 3) matched unit rays.
+    threshold_rad : the inlier threshold: the angle between R a and b, radians.
+    rng : draws the minimal samples.
+    iterations : minimal samples drawn (pairs of one ray twice are dropped).
+
+    Returns
+    -------
+    rotation : (3, 3) float64 R, or None with fewer than 3 rays or 3 inliers.
+    inliers : (k,) bool, the rays within the threshold of the result.
     """
     k = a.shape[0]
     if k < 3:
@@ -147,14 +204,30 @@ _MIN_CORNER_EIGEN = 1.3e-4
 class RegistrationOptions:
     """Settings of the tracker (defaults measured on the simulated sweeps, docs/room-capture.md).
 
+    Attributes
+    ----------
     track_width : width in pixels of the grey frame features are tracked on.
-    corners : Shi-Tomasi corners per keyframe. min_inliers / min_inlier_fraction: below either,
-        a frame is skipped. keyframe_tracks: a new keyframe when fewer inliers remain.
+    corners : Shi-Tomasi corners per keyframe.
+    min_inliers, min_inlier_fraction : below either, a frame is skipped.
+    keyframe_tracks : a new keyframe when fewer tracks remain (or fewer than 60% of the
+        keyframe's corners).
     threshold_px : RANSAC inlier threshold, in tracking pixels (converted to an angle).
-    loop_axis_deg : older keyframes whose optical axis is within this of the new one's are
-        tried for loop closure; loop_tries of them, nearest first (the home keyframe always).
-    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches;
-        final_min_inliers: the least inliers of a match it takes when another confirms it.
+    loop_axis_deg : older keyframes whose optical axis is within this (degrees) of the new
+        one's are tried for loop closure.
+    loop_tries : how many of them, nearest first (the home keyframe always).
+    loop_gap : keyframes this close to the new one (in keyframe count) are not tried for loop
+        closure (tracking links them already).
+    link_tries : keyframes of other stretches, nearest in axis first, that a new keyframe is
+        ORB-matched against to join a floating stretch.
+    final_link_tries : ORB matches `RotationTracker.finish` may try to join floating stretches.
+    final_min_inliers : the least inliers of such a match it takes when another confirms it.
+    segment_corners : the fewest corners a new floating stretch's first keyframe needs.
+    orb_features : ORB features per keyframe.
+    loop_min_inliers : the least inliers of a loop-closure or ORB match.
+    edge_reject_deg : a loop edge that disagrees with the optimized graph by more than this
+        (degrees) is dropped as a false match.
+    direct_min_correlation : the least ECC correlation of the whole-frame fallback.
+    seed : seeds the RANSAC samples.
     """
 
     track_width: int = 320
@@ -192,7 +265,19 @@ class _Keyframe:
 @dataclass(frozen=True)
 class FrameRegistration:
     """One frame's result: its rotation (None if skipped), the keyframe it was measured
-    against and keyframe_from_frame, and how many tracked rays agreed."""
+    against and keyframe_from_frame, and how many tracked rays agreed.
+
+    Attributes
+    ----------
+    index : the frame's number, from 0 (the home frame).
+    rotation : (3, 3) world_from_camera as estimated when the frame was added (before loop
+        closures refine it), or None if skipped.
+    keyframe : the index of its keyframe, or None.
+    keyframe_from_frame : (3, 3) its rotation relative to that keyframe, or None.
+    inliers : how many tracked rays agreed.
+    status : "home", "tracked", "keyframe", "relocalized", "direct" or "skipped".
+    floating : tracked, in a stretch not (yet) linked to the home pose.
+    """
 
     index: int
     rotation: np.ndarray | None
@@ -214,7 +299,13 @@ class _Edge:
 
 class RotationTracker:
     """Registers frames one at a time (`add`), then `rotations()` gives the refined rotation
-    of every frame (loop closures applied). See the module docstring."""
+    of every frame (loop closures applied). See the module docstring.
+
+    Parameters
+    ----------
+    camera : the webcam (its orientation is ignored: the first frame is the home pose).
+    options : the tracker's settings (default `RegistrationOptions()`).
+    """
 
     def __init__(self, camera: Camera, options: RegistrationOptions | None = None):
         self.options = options or RegistrationOptions()
@@ -260,12 +351,22 @@ class RotationTracker:
     def grey(self, codes_rgb: np.ndarray) -> np.ndarray:
         """The tracking frame of 8-bit RGB codes (H, W, 3): (th, tw) uint8.
 
+        Also records which of its pixels are far enough from clipping to track.
+
         The grey codes, area-averaged to the tracking size, are turned into log luminance and
         high-passed (minus a Gaussian blur of a fiftieth of the width): a change of exposure
         multiplies the luminance, so it adds a constant to its log, which the high-pass
         removes. Lucas-Kanade assumes constant brightness; the auto exposure of a turning
         webcam changes it by up to 10% from one frame to the next, which biased plain grey
         tracks by half a pixel on the simulated sweeps and this removes.
+
+        Parameters
+        ----------
+        codes_rgb : (H, W, 3) uint8 sRGB codes, RGB order.
+
+        Returns
+        -------
+        (th, tw) uint8 : 128 + 120 x (high-passed log luminance), clipped to [0, 255].
         """
         codes_rgb = np.ascontiguousarray(codes_rgb)
         if codes_rgb.shape[1::-1] != self.track_size:
@@ -559,7 +660,17 @@ class RotationTracker:
 
     def add(self, codes_rgb: np.ndarray | None = None, *, grey: np.ndarray | None = None
             ) -> FrameRegistration:
-        """Register the next frame (8-bit RGB codes, or its tracking grey frame)."""
+        """Register the next frame (8-bit RGB codes, or its tracking grey frame).
+
+        Parameters
+        ----------
+        codes_rgb : (H, W, 3) uint8 sRGB codes, RGB order (ignored when `grey` is given).
+        grey : the frame's `grey` tracking frame, when already made.
+
+        Returns
+        -------
+        FrameRegistration : the first frame is the home pose (identity rotation).
+        """
         index = len(self.frames)
         g = self.grey(codes_rgb) if grey is None else grey
         if not self.keyframes:
@@ -761,7 +872,12 @@ class RotationTracker:
 
     def rotations(self) -> list[np.ndarray | None]:
         """world_from_camera of every frame added, with the refined keyframes (None: skipped,
-        or in a stretch never linked to the home pose); runs `finish` first."""
+        or in a stretch never linked to the home pose); runs `finish` first.
+
+        Returns
+        -------
+        list of (3, 3) float64 or None : one per frame, in order.
+        """
         self.finish()
         self._optimize()
         out = []
@@ -775,4 +891,5 @@ class RotationTracker:
 
     @property
     def skipped(self) -> int:
+        """The number of frames added that were skipped (no rotation)."""
         return sum(1 for f in self.frames if f.rotation is None)
