@@ -12,7 +12,8 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
            "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
            "camlight.room.accumulate", "camlight.room.highlights",
-           "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep"]
+           "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
+           "camlight.render.meshes"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -32,7 +32,28 @@ MESH_EXTENSIONS = (".obj", ".ply", ".stl", ".gltf", ".glb", ".off")
 
 @dataclass(frozen=True, eq=False)
 class Mesh:
-    """An indexed triangle mesh with per-vertex normals (and optionally colours / uv + texture)."""
+    """An indexed triangle mesh with per-vertex normals (and optionally colours / uv + texture).
+
+    Attributes
+    ----------
+    positions : (V, 3) float32 vertex positions (object space; the renderer's world frame once
+        placed: +x right, +y up, +z toward the viewer).
+    normals : (V, 3) float32 unit vertex normals.
+    faces : (F, 3) uint32 vertex indices, counter-clockwise seen from outside.
+    colours : (V, 3) float32 linear RGB albedo per vertex, or None.
+    uv : (V, 2) float32 texture coordinates (v = 0 at the image's bottom row), or None.
+    texture : (H, W, 3) float32 linear RGB albedo texture, row 0 = top, or None (uv and
+        texture are kept only together).
+    name : for messages.
+    closed : a closed surface wound counter-clockwise seen from outside: back faces may be
+        culled.
+
+    Raises
+    ------
+    InputError
+        On construction, for arrays of the wrong shape, an index past the last vertex, or NaN
+        or infinite vertex data.
+    """
 
     positions: np.ndarray
     normals: np.ndarray
@@ -75,11 +96,22 @@ class Mesh:
 
     @property
     def triangle_count(self) -> int:
+        """F, the number of triangles."""
         return int(self.faces.shape[0])
 
     def normalized(self) -> "Mesh":
         """The mesh moved so that its bounding-box centre is the origin, scaled to fit the
-        unit sphere (the largest vertex distance from the centre becomes 1)."""
+        unit sphere (the largest vertex distance from the centre becomes 1).
+
+        Returns
+        -------
+        Mesh : a new mesh (normals, faces and albedo unchanged).
+
+        Raises
+        ------
+        InputError
+            If every vertex is at one point.
+        """
         centre = 0.5 * (self.positions.min(axis=0) + self.positions.max(axis=0))
         p = self.positions - centre
         radius = float(np.sqrt((p * p).sum(axis=1).max()))
@@ -182,7 +214,26 @@ BUILTINS = {"sphere": _sphere, "torus": _torus, "knot": _knot}
 
 
 def builtin_mesh(name: str) -> Mesh:
-    """One of the generated meshes in `BUILTINS`, by name."""
+    """One of the generated meshes in `BUILTINS`, by name.
+
+    Parameters
+    ----------
+    name : "sphere", "torus" or "knot" (without the ``builtin:`` prefix).
+
+    Returns
+    -------
+    Mesh : generated afresh, closed, with exact or analytic normals.
+
+    Raises
+    ------
+    UsageError
+        For another name (the message lists the built-ins).
+
+    Examples
+    --------
+    >>> builtin_mesh("knot").triangle_count
+    40960
+    """
     if name not in BUILTINS:
         raise UsageError(f"unknown built-in mesh {name!r}; choose one of "
                          f"{', '.join('builtin:' + k for k in BUILTINS)}")
@@ -198,6 +249,21 @@ def load_mesh(source: str | os.PathLike) -> Mesh:
     has them, else trimesh's area-weighted vertex normals (an STL's triangles are first joined at
     shared vertices, so it is shaded smooth). Vertex colours and a base-colour
     texture (with uv) are kept as albedo, decoded from sRGB to linear.
+
+    Parameters
+    ----------
+    source : ``builtin:NAME`` or a path with one of MESH_EXTENSIONS.
+
+    Returns
+    -------
+    Mesh : in the file's own units and placement (see `Mesh.normalized`).
+
+    Raises
+    ------
+    InputError
+        For a missing, unsupported, corrupt or empty file, or without trimesh installed.
+    UsageError
+        For an unknown ``builtin:`` name.
     """
     text = os.fspath(source)
     if text.startswith("builtin:"):

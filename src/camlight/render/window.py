@@ -112,8 +112,21 @@ def _window_context(glfw, window):
 class PreviewWindow:
     """A window showing frame, mirror ball, diffuse and glossy maps, and the lit object.
 
-    Parameters: the window's size in pixels, the mesh (a `Mesh` or `builtin:NAME` / a path), the
-    turning speed in radians per second, `visible` False for an offscreen window (tests).
+    Parameters
+    ----------
+    width, height : the window's size in pixels (>= 64 each).
+    title : the title bar's text (`set_status` appends to it).
+    mesh : the object: a `Mesh`, or ``builtin:NAME`` / a mesh file path (`load_mesh`).
+    spin_rad_per_s : the object's turning speed (its yaw), radians per second.
+    material : the object's material (default albedo (0.75, 0.55, 0.4) linear, F0 0.05).
+    visible : False for an offscreen window (tests).
+
+    Raises
+    ------
+    UsageError
+        For a window smaller than 64 x 64.
+    GLUnavailableError
+        Without a display, glfw, or an OpenGL 3.3 context.
     """
 
     def __init__(self, width: int = 1280, height: int = 720, *, title: str = "camlight live",
@@ -194,7 +207,12 @@ class PreviewWindow:
 
     def poll(self) -> set[str] | None:
         """Process window events: the set of key events since the last poll (see KEY_EVENTS),
-        or None once the window was closed (then call `close`)."""
+        or None once the window was closed (then call `close`).
+
+        Returns
+        -------
+        set of str or None : events of KEY_EVENTS, or None once closed.
+        """
         if self._closed:
             return None
         self._glfw.poll_events()
@@ -204,7 +222,12 @@ class PreviewWindow:
         return events
 
     def set_status(self, text: str) -> None:
-        """Show a line (mode, fps) in the window's title bar after the title."""
+        """Show a line (mode, fps) in the window's title bar after the title.
+
+        Parameters
+        ----------
+        text : the line; empty shows the title alone.
+        """
         if not self._closed:
             self._glfw.set_window_title(self._window, f"{self.title} - {text}" if text
                                         else self.title)
@@ -241,7 +264,22 @@ class PreviewWindow:
     def update(self, frame, angular_map=None, diffuse=None, glossy=None) -> None:
         """Show a new frame (uint8 sRGB or float linear, (H, W, 3)), the angular map (the mirror
         ball), and the diffuse and glossy angular maps (linear), and redraw. Any may be None
-        (that panel keeps what it showed)."""
+        (that panel keeps what it showed).
+
+        Parameters
+        ----------
+        frame : (H, W, 3) webcam frame: uint8 sRGB shown as is, float linear RGB encoded with
+            the window's exposure (2^stops).
+        angular_map : (M, M, 3) linear RGB angular map (an `EnvMap` works too), or uint8.
+        diffuse, glossy : (N, N, 3) linear RGB angular maps (world frame, docs/conventions.md);
+            given together they light the object. The first pair sets the object's automatic
+            exposure (the diffuse map's centre, the +z direction, shown at 0.4).
+
+        Raises
+        ------
+        UsageError
+            For a float image that is not (H, W, 3).
+        """
         if self._closed:
             return
         self._glfw.make_context_current(self._window)
@@ -267,7 +305,12 @@ class PreviewWindow:
         self.draw()
 
     def draw(self, swap: bool = True) -> None:
-        """Redraw with the data shown last (the object keeps turning)."""
+        """Redraw with the data shown last (the object keeps turning).
+
+        Parameters
+        ----------
+        swap : show the picture (swap buffers); False leaves it in the back buffer.
+        """
         if self._closed:
             return
         import moderngl
@@ -315,7 +358,13 @@ class PreviewWindow:
 
     def read_pixels(self) -> np.ndarray:
         """Redraw, read the picture back from the window's framebuffer before it is shown,
-        then show it: (H, W, 3) uint8, row 0 at the top."""
+        then show it: (H, W, 3) uint8, row 0 at the top.
+
+        Returns
+        -------
+        (H, W, 3) uint8 RGB, the framebuffer's size (which may differ from the window's on a
+        scaled display).
+        """
         self.draw(swap=False)
         fw, fh = self._glfw.get_framebuffer_size(self._window)
         data = self.ctx.screen.read(viewport=(0, 0, fw, fh), components=3)
