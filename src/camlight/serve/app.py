@@ -57,7 +57,26 @@ def encode_maps(estimate, which: str, layout: str, size: int, engine: engines.En
 
     layout "cube": six faces (6 N, N, 3) in px nx py ny pz nz order as the engine reads them
     (camlight.engines.engine_cube_faces, top row first); "latlong": (N, 2N, 3) in the engine's
-    equirectangular formula; "angular": camlight's (N, N, 3) as it is."""
+    equirectangular formula; "angular": camlight's (N, N, 3) as it is.
+
+    Parameters
+    ----------
+    estimate : the estimate whose map is sent.
+    which : "diffuse" or "glossy".
+    layout : "cube", "latlong" or "angular".
+    size : N (a cube face's side, the lat-long's height, the angular map's side).
+    engine : the preset whose axes and layout the map is given in.
+
+    Returns
+    -------
+    header : {"type": "maps", "map", "layout", "engine", "shape", "dtype": "float16", "order"}.
+    data : the map's bytes: float16 linear RGB, rows top first, clipped to [0, 65504].
+
+    Raises
+    ------
+    ValueError
+        For another layout.
+    """
     envmap = estimate_maps(estimate, which)
     if layout == "cube":
         faces = engines.engine_cube_faces(envmap, engine, size, "hdr")
@@ -84,7 +103,18 @@ _LAYOUT_FORMATS = {"cube": "cube-faces", "latlong": "latlong"}
 
 def check_layout(engine: engines.EnginePreset, layout: str) -> None:
     """Raise ValueError unless `engine` has a verified loader for `layout` ("angular" is
-    camlight's own map and always allowed)."""
+    camlight's own map and always allowed).
+
+    Parameters
+    ----------
+    engine : the engine preset.
+    layout : "cube", "latlong" or "angular" (other names pass: the caller checks them).
+
+    Raises
+    ------
+    ValueError
+        Naming the layouts `engine` takes.
+    """
     fmt = _LAYOUT_FORMATS.get(layout)
     if fmt is not None and fmt not in engine.formats:
         takes = [k for k, v in _LAYOUT_FORMATS.items() if v in engine.formats] + ["angular"]
@@ -119,7 +149,27 @@ def parse_subscription(message: dict) -> dict:
     maps : {map, layout, size, for} or a list of up to MAX_MAPS of them: binary maps after
         each estimate.
     preview : {"width": W} (8..MAX_PREVIEW_WIDTH): the camera frame, W wide, and the frame on
-        the virtual mirror ball, W x W, as JPEG after each estimate; null or absent: none."""
+        the virtual mirror ball, W x W, as JPEG after each estimate; null or absent: none.
+
+    Parameters
+    ----------
+    message : the client's JSON message, decoded.
+
+    Returns
+    -------
+    dict : {"rate": float or None, "maps": list of {map, layout, size, engine (a preset)} or
+        None, "preview": {"width": W} or None}.
+
+    Raises
+    ------
+    ValueError
+        Naming the field that is wrong and what it expects.
+
+    Examples
+    --------
+    >>> parse_subscription({"type": "subscribe", "rate": 10, "preview": {"width": 64}})
+    {'rate': 10.0, 'maps': None, 'preview': {'width': 64}}
+    """
     from .hub import MAX_PREVIEW_WIDTH
 
     out = {"rate": None, "maps": None, "preview": None}
@@ -150,7 +200,26 @@ def parse_subscription(message: dict) -> dict:
 def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str, ...] = (),
                snapshot_dir: Path | None = None, engine: engines.EnginePreset | None = None,
                browser_source=None):
-    """The Starlette application around a running (or to-be-started) `Hub`."""
+    """The Starlette application around a running (or to-be-started) `Hub`.
+
+    The routes are the module docstring's; the application's lifespan starts and stops the hub.
+
+    Parameters
+    ----------
+    hub : the hub that runs the pipeline and holds the newest estimate.
+    token : when set, every HTTP request and WebSocket connect must carry it (``Authorization:
+        Bearer T`` or ``?token=T``); None or empty: no token.
+    allowed_origins : origins besides the server's own whose pages may open the WebSocket
+        (and get CORS headers on HTTP responses).
+    snapshot_dir : the folder POST /snapshot writes into; None turns snapshots off (404).
+    engine : the default engine of /maps and /export (default three.js).
+    browser_source : the source that takes the browser's JPEG frames (binary WebSocket
+        messages), or None when the server's source is another.
+
+    Returns
+    -------
+    starlette.applications.Starlette
+    """
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, JSONResponse, Response
     from starlette.routing import Mount, Route, WebSocketRoute
@@ -451,7 +520,18 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
     - `sh.json`: the SH in the engine's form and axes (where the engine takes SH);
     - `lights.json`: the dominant light in the engine's axes and lux; `lights.gltf` (glTF
       KHR_lights_punctual) for the engines that import lights as glTF (gltf, blender);
-    - `manifest.json`: the preset and what each file is."""
+    - `manifest.json`: the preset and what each file is.
+
+    Parameters
+    ----------
+    snap : the hub's snapshot (its record and estimate).
+    engine : the preset.
+    size : the lat-long maps' height; the cube faces get size / 2 (at least 1).
+
+    Returns
+    -------
+    bytes : the zip file.
+    """
     import io as _io
     import tempfile
     import zipfile
@@ -536,7 +616,17 @@ def listening_socket(host: str, port: int):
     """The server's listening socket, with a small unsent-data limit (TCP_NOTSENT_LOWAT,
     inherited by every accepted connection): a client that stops reading leaves at most a few
     kB unsent in the kernel, the server's send then waits, and the client is handed the newest
-    estimate when it reads again, rather than seconds of old ones."""
+    estimate when it reads again, rather than seconds of old ones.
+
+    Parameters
+    ----------
+    host : the address to bind (IPv6 when it holds a colon).
+    port : the TCP port (0: any free one).
+
+    Returns
+    -------
+    socket.socket : bound, listening, non-blocking.
+    """
     import socket
 
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
