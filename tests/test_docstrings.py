@@ -46,13 +46,14 @@ import camlight
 
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
-    "camlight", "camlight.batch", "camlight.bracket_eval", "camlight.colour",
-    "camlight.coverage", "camlight.dataset", "camlight.errors", "camlight.merge",
-    "camlight.outputs", "camlight.radiance", "camlight.render", "camlight.render.meshes",
-    "camlight.render.window", "camlight.room", "camlight.room.accumulate",
-    "camlight.room.evaluation", "camlight.room.fill", "camlight.room.highlights",
-    "camlight.room.register", "camlight.room.registration", "camlight.room.roommap",
-    "camlight.room.sweep", "camlight.sampling", "camlight.serve.app", "camlight.sh",
+    "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
+    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
+    "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs",
+    "camlight.radiance", "camlight.render", "camlight.render.meshes", "camlight.render.window",
+    "camlight.room", "camlight.room.accumulate", "camlight.room.evaluation",
+    "camlight.room.fill", "camlight.room.highlights", "camlight.room.register",
+    "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
+    "camlight.sampling", "camlight.serve.app", "camlight.sh",
 )
 
 SECTION_ALIASES = {

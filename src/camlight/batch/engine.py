@@ -35,7 +35,17 @@ INSTALL_HINT = "pip install 'camlight[batch]'"
 
 
 def require_distributed():
-    """The `distributed` module, or a UsageError that says what to install."""
+    """The `distributed` module, or a UsageError that says what to install.
+
+    Returns
+    -------
+    module : ``distributed``, imported.
+
+    Raises
+    ------
+    UsageError
+        Without dask's distributed installed (the message gives the pip command).
+    """
     try:
         import distributed
     except ImportError:
@@ -52,7 +62,17 @@ class BatchStopped(CamlightError):
 
 @dataclass
 class Cluster:
-    """A client and, for a local cluster, the cluster it owns. Use as a context manager."""
+    """A client and, for a local cluster, the cluster it owns. Use as a context manager.
+
+    Attributes
+    ----------
+    client : the ``distributed.Client``.
+    local : the ``distributed.LocalCluster`` it owns (closed with it), or None for a client
+        of an existing cluster.
+    address : the scheduler's address.
+    dashboard : whether to report a dashboard link (bokeh installed, the user did not turn it
+        off).
+    """
 
     client: object
     local: object | None = None
@@ -71,9 +91,16 @@ class Cluster:
         return self.client.dashboard_link if "dashboard" in services else None
 
     def worker_count(self) -> int:
+        """The workers the scheduler knows now.
+
+        Returns
+        -------
+        int
+        """
         return len(self.client.nthreads())
 
     def close(self) -> None:
+        """Close the client, then the local cluster if this owns one."""
         try:
             self.client.close()
         finally:
@@ -101,7 +128,28 @@ def connect(scheduler: str | None = None, workers: int | None = None,
     """A local cluster of `workers` processes (default: one per core), or the cluster whose
     scheduler listens at `scheduler` ("tcp://HOST:PORT"). An unreachable scheduler raises
     InputError within `timeout_s` seconds. `memory_limit` is per worker (Dask's "auto": the
-    machine's memory shared out)."""
+    machine's memory shared out).
+
+    Parameters
+    ----------
+    scheduler : "tcp://HOST:PORT" (or "HOST:PORT") of a running scheduler, or None for a
+        local cluster.
+    workers : local worker processes, one thread each (default `default_workers`).
+    memory_limit : per local worker, as Dask takes it ("auto", "4GB").
+    dashboard : report the dashboard link of a local cluster (where bokeh is installed).
+    timeout_s : how long to try to reach `scheduler`, seconds.
+
+    Returns
+    -------
+    Cluster
+
+    Raises
+    ------
+    UsageError
+        For a malformed scheduler address, or without distributed installed.
+    InputError
+        If the scheduler cannot be reached in time.
+    """
     distributed = require_distributed()
     for name in ("distributed", "distributed.nanny", "distributed.scheduler",
                  "distributed.worker", "distributed.core", "distributed.http.proxy",
@@ -152,7 +200,19 @@ def run_task(task: str, path: str, name: str, options: dict) -> dict:
 
     Returns {"status": "ok", "result", "arrays", "outputs", "seconds", "worker"} or
     {"status": "failed", "reason": one line, ...}. The reason is camlight's own message for a
-    bad input (CamlightError), else the exception's type and first line."""
+    bad input (CamlightError), else the exception's type and first line.
+
+    Parameters
+    ----------
+    task : a name in camlight.batch.tasks.TASKS.
+    path : the input file.
+    name : the item's name (unique in the run).
+    options : the task's options (JSON-ready).
+
+    Returns
+    -------
+    dict : as above; "seconds" is the task's wall time, "worker" "HOST:PID".
+    """
     from .tasks import TASKS as registry
 
     _single_threaded()
@@ -202,7 +262,18 @@ def _single_threaded() -> None:
 
 @dataclass
 class BatchReport:
-    """What a run did: records of every finished item (this run's and earlier), failures."""
+    """What a run did: records of every finished item (this run's and earlier), failures.
+
+    Attributes
+    ----------
+    items : every item of the run, in input order.
+    records : item index -> record, for the items done (this run or an earlier one).
+    failures : item index -> one-line reason.
+    skipped : items done by an earlier run.
+    computed : items finished by this run.
+    seconds : the run's wall time.
+    workers : the most workers seen during the run.
+    """
 
     items: list[Item]
     records: dict[int, dict] = field(default_factory=dict)   # item index -> record
@@ -214,9 +285,17 @@ class BatchReport:
 
     @property
     def ok(self) -> list[Item]:
+        """The items with a record, in input order."""
         return [it for it in self.items if it.index in self.records]
 
     def summary(self) -> dict:
+        """The counts and failures, JSON-ready.
+
+        Returns
+        -------
+        dict : inputs, done, skipped, computed, failed, seconds, workers, and failures (one
+            {"input", "reason"} per failed item, in input order).
+        """
         return {"inputs": len(self.items), "done": len(self.records), "skipped": self.skipped,
                 "computed": self.computed, "failed": len(self.failures),
                 "seconds": round(self.seconds, 3), "workers": self.workers,
@@ -231,7 +310,29 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
 
     `cluster` None runs the items one after another in this process (the single-process
     commands: the same task functions, the same records). Records are written as each item
-    ends; the returned report lists every done item's record in input order."""
+    ends; the returned report lists every done item's record in input order.
+
+    Parameters
+    ----------
+    cluster : where to run, or None for this process.
+    store : the run's output folder (records, the done check).
+    items : the run's items (`ResultStore.items`); one with an ``error`` fails at once.
+    task : a name in camlight.batch.tasks.TASKS.
+    options : the task's options.
+    progress : called (finished, total, what) as items end, or None.
+    stall_s : give up after this many seconds without any worker.
+    fetch_s : how long to wait for a finished item's result from its worker before asking
+        the scheduler again, seconds.
+
+    Returns
+    -------
+    BatchReport
+
+    Raises
+    ------
+    BatchStopped
+        When the cluster has had no worker for `stall_s` seconds (finished items are kept).
+    """
     report = BatchReport(items)
     start = time.monotonic()
     pending = []

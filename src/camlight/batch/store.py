@@ -36,6 +36,21 @@ def find_inputs(specs: list[str], suffixes: tuple[str, ...]) -> list[Path]:
     Each spec is a folder (its files with one of `suffixes`, sorted), a glob pattern (quoted
     on the shell: ``'panos/*.exr'``, ``'**'`` recursive), a list file (.txt/.lst/.list: one
     path a line, relative to the list file; blank lines and ``#`` comments skipped), or a file.
+
+    Parameters
+    ----------
+    specs : folders, patterns, list files or files, as given on the command line.
+    suffixes : lower-case file suffixes a folder or pattern selects (e.g. (".exr", ".hdr")).
+
+    Returns
+    -------
+    list of Path : in spec order, a file named twice (after resolving) kept the first time.
+
+    Raises
+    ------
+    InputError
+        For a spec that names nothing: a pattern or folder without such files, an empty or
+        unreadable list file, a missing path.
     """
     out: list[Path] = []
     for spec in specs:
@@ -76,7 +91,21 @@ def find_inputs(specs: list[str], suffixes: tuple[str, ...]) -> list[Path]:
 
 
 def content_digest(path: str | os.PathLike) -> str:
-    """SHA-256 (hex) of a file's content, read in 1 MiB blocks (an unreadable file: InputError)."""
+    """SHA-256 (hex) of a file's content, read in 1 MiB blocks.
+
+    Parameters
+    ----------
+    path : the file.
+
+    Returns
+    -------
+    str : 64 hex digits.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read.
+    """
     h = hashlib.sha256()
     try:
         with open(path, "rb") as f:
@@ -91,10 +120,15 @@ def content_digest(path: str | os.PathLike) -> str:
 class Item:
     """One input of a batch run.
 
+    Attributes
+    ----------
     index : its position among the inputs (results are reported in this order).
-    path : the input file. name : a short name, unique in the run (the stem, or stem-digest
-    where two inputs share a stem). digest : SHA-256 of its content ("" if unreadable).
-    key : the record key (command, settings, content). error : why it cannot be read, if so.
+    path : the input file.
+    name : a short name, unique in the run (the stem, or stem-digest where two inputs share a
+        stem).
+    digest : SHA-256 of its content ("" if unreadable).
+    key : the record key (command, settings, content).
+    error : why it cannot be read, if so ("" otherwise).
     """
 
     index: int
@@ -106,7 +140,19 @@ class Item:
 
 
 class ResultStore:
-    """The output folder of a batch run: item records, the hash cache, the final report."""
+    """The output folder of a batch run: item records, the hash cache, the final report.
+
+    Parameters
+    ----------
+    folder : the output folder (created with its ``items/`` folder).
+    command : the batch command's name (part of every record key).
+    settings : the command's settings, JSON-ready (part of every record key).
+
+    Raises
+    ------
+    InputError
+        If `folder` exists and is not a folder.
+    """
 
     def __init__(self, folder: str | os.PathLike, command: str, settings: dict):
         self.folder = Path(folder)
@@ -124,7 +170,19 @@ class ResultStore:
 
     def items(self, paths: list[Path]) -> list[Item]:
         """Items for `paths`: content hashed (a hash cache keyed by path, size and mtime keeps
-        reruns from reading every file again), names made unique, keys derived."""
+        reruns from reading every file again), names made unique, keys derived.
+
+        A file whose content repeats an earlier one's is left out and listed in
+        ``duplicates`` as (input, the earlier one).
+
+        Parameters
+        ----------
+        paths : the inputs (`find_inputs`).
+
+        Returns
+        -------
+        list of Item : in input order, indexed from 0; an unreadable file gets its ``error``.
+        """
         cache_path = self.folder / "hashes.json"
         try:
             cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
@@ -174,7 +232,17 @@ class ResultStore:
         return self.items_dir / f"{key}.npz"
 
     def done(self, item: Item) -> dict | None:
-        """The record of `item` if it finished in an earlier run (its files intact), else None."""
+        """The record of `item` if it finished in an earlier run (its files intact), else None.
+
+        Parameters
+        ----------
+        item : the item.
+
+        Returns
+        -------
+        dict or None : the record (status "ok"), or None when it is missing, unreadable, not
+            ok, or an output or array file it names is gone.
+        """
         path = self._json(item.key)
         if not path.exists():
             return None
@@ -192,11 +260,31 @@ class ResultStore:
         return record
 
     def arrays(self, item: Item) -> dict[str, np.ndarray]:
+        """The arrays a finished item kept (``items/<key>.npz``).
+
+        Parameters
+        ----------
+        item : an item whose record says ``has_arrays``.
+
+        Returns
+        -------
+        dict : name -> array.
+        """
         with np.load(self._npz(item.key), allow_pickle=False) as z:
             return {k: z[k] for k in z.files}
 
     def record(self, item: Item, record: dict, arrays: dict | None = None) -> None:
-        """Keep a finished item: its arrays first, then the record that says it is done."""
+        """Keep a finished item: its arrays first, then the record that says it is done.
+
+        Both are written atomically; the record gains input, name, digest, index, command and
+        has_arrays.
+
+        Parameters
+        ----------
+        item : the item.
+        record : the task's JSON-ready record (with "status": "ok" to count as done).
+        arrays : name -> array to keep beside it, or None.
+        """
         record = {**record, "input": str(item.path), "name": item.name, "digest": item.digest,
                   "index": item.index, "command": self.command,
                   "has_arrays": bool(arrays)}

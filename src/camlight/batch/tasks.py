@@ -35,11 +35,32 @@ __all__ = ["TASKS", "eval_configs", "eval_settings", "solve_prior"]
 
 
 def eval_settings(options: dict):
+    """The pipeline Settings of a batch ``eval`` or ``fit-prior`` run.
+
+    Parameters
+    ----------
+    options : the run's options: "size" (N of the output maps) and "exponent" (the glossy
+        Phong exponent).
+
+    Returns
+    -------
+    camlight.pipeline.Settings : the defaults otherwise.
+    """
     from ..pipeline import Settings
     return Settings(output_size=int(options["size"]), glossy_exponent=float(options["exponent"]))
 
 
 def eval_configs(options: dict) -> list:
+    """The evaluation configs of a batch ``eval`` run.
+
+    Parameters
+    ----------
+    options : the run's options: "configs", a list of {"mode", "hdr", "widen"}.
+
+    Returns
+    -------
+    list of camlight.evaluation.Config : in the given order.
+    """
     from ..evaluation import Config
     return [Config(c["mode"], hdr=bool(c["hdr"]), widen=float(c["widen"]))
             for c in options["configs"]]
@@ -79,7 +100,18 @@ def _fit_prior(path: str, name: str, options: dict):
 def solve_prior(per_panorama: list[tuple[dict, dict]]):
     """The LightingPrior of several panoramas from their per-panorama statistics (in order):
     the per-frame statistics concatenated, each frame's panorama numbered by its place, and
-    the same solve (ridge, iterations) that ``fit_prior`` runs over all of them at once."""
+    the same solve (ridge, iterations) that ``fit_prior`` runs over all of them at once.
+
+    Parameters
+    ----------
+    per_panorama : one (result, arrays) per panorama, as the ``fit-prior`` task returned
+        them: result {"name", "digest", ...}, arrays the per-frame statistics.
+
+    Returns
+    -------
+    camlight.extrapolation.LightingPrior : trained on all of them, with their names and
+        digests (so that an evaluation can leave each out).
+    """
     from .. import evaluation as ev
     from ..extrapolation import LightingPrior
 
