@@ -48,7 +48,7 @@ import camlight
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
     "camlight.batch.tasks", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
-    "camlight.dataset", "camlight.errors", "camlight.merge", "camlight.outputs",
+    "camlight.dataset", "camlight.errors", "camlight.io", "camlight.merge", "camlight.outputs",
     "camlight.radiance", "camlight.render", "camlight.render.meshes", "camlight.render.window",
     "camlight.room", "camlight.room.accumulate", "camlight.room.evaluation",
     "camlight.room.fill", "camlight.room.highlights", "camlight.room.register",

@@ -84,7 +84,16 @@ def _pid_alive(pid: int) -> bool:
 def clean_stale_temporaries(folder: str | os.PathLike) -> int:
     """Remove the temporaries (files and folders named `.camlight-tmp-<pid>-...`) that a camlight
     process killed mid-write (SIGKILL, power loss) left in `folder`: those whose process is gone.
-    Nothing else is touched. Returns how many were removed."""
+    Nothing else is touched.
+
+    Parameters
+    ----------
+    folder : the folder to clean (not recursed into; an unreadable one is left alone).
+
+    Returns
+    -------
+    int : how many were removed.
+    """
     folder = Path(folder)
     removed = 0
     try:
@@ -154,7 +163,12 @@ def native_stderr_captured() -> Iterator[list[str]]:
     """Capture what native libraries (libpng, libjpeg, OpenEXR, FFmpeg) print on file
     descriptor 2, and what the OpenEXR binding prints through Python's stdout, while the block
     runs; the list it yields holds that text afterwards. camlight says what failed in one line
-    of its own, so their chatter must not reach the terminal (nor a --jsonl stdout)."""
+    of its own, so their chatter must not reach the terminal (nor a --jsonl stdout).
+
+    Yields
+    ------
+    list of str : empty inside the block; the captured text once it ends.
+    """
     import sys
 
     captured: list[str] = []
@@ -247,7 +261,22 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     """Call `write(tmp_path)` on a temporary file beside `path`, then rename it onto `path`.
 
     The file gets the permissions a plain open() would give it, so that readers running as
-    other users see it too."""
+    other users see it too.
+
+    Parameters
+    ----------
+    path : the file to write (its folder is created if needed).
+    write : writes the content to the temporary path it is given.
+
+    Returns
+    -------
+    Path : `path`.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be written (`path` is then as it was).
+    """
     return atomic_write_all([(path, write)])[0]
 
 
@@ -255,7 +284,21 @@ def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], No
                      ) -> list[Path]:
     """`atomic_write` for several files, all or nothing: every file is written to its temporary
     first, and only when all are complete are they renamed into place. A failure (a full disk,
-    a codec's error) leaves every target as it was and raises `InputError` naming the file."""
+    a codec's error) leaves every target as it was and raises `InputError` naming the file.
+
+    Parameters
+    ----------
+    items : (path, write) pairs, as for `atomic_write`.
+
+    Returns
+    -------
+    list of Path : the paths, in order.
+
+    Raises
+    ------
+    InputError
+        Naming the file that could not be written.
+    """
     staged: list[tuple[Path, str]] = []
     try:
         for path, write in items:
@@ -315,7 +358,25 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
     this call made is removed again if still empty). With `shared_permissions` the files get
     the usual 0666 & ~umask instead of the 0600 of `atomic_write`'s temporaries.
 
-    Returns the files written, in the order they moved.
+    Parameters
+    ----------
+    path : the folder (created with its parents if needed).
+    fill : writes the files into the temporary folder it is given (sub-folders are not
+        moved).
+    last : the name of the file to move last (a marker that the set is complete), or None.
+    stale : selects the names of earlier files to remove when the new set lacks them, or None
+        to remove nothing.
+    shared_permissions : give the files 0666 & ~umask.
+
+    Returns
+    -------
+    list of Path : the files written, in the order they moved.
+
+    Raises
+    ------
+    InputError
+        If `path` is a file or cannot be created, or `fill` fails with an `InputError` (its
+        message names the file in `path`, not in the temporary).
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -363,7 +424,24 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
 
 def make_out_folder(folder: str | os.PathLike, flag: str = "--out") -> Path:
     """The output folder `folder`, created with its parents if needed; a path that is a file,
-    or a folder the system refuses to make, is one `UsageError` / `InputError` naming `flag`."""
+    or a folder the system refuses to make, is one `UsageError` / `InputError` naming `flag`.
+
+    Parameters
+    ----------
+    folder : the folder.
+    flag : the command-line option named in messages.
+
+    Returns
+    -------
+    Path : `folder`, existing.
+
+    Raises
+    ------
+    UsageError
+        If `folder` exists and is not a folder.
+    InputError
+        If it cannot be created.
+    """
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"{flag} {folder}: exists and is not a folder")
@@ -377,7 +455,27 @@ def make_out_folder(folder: str | os.PathLike, flag: str = "--out") -> Path:
 
 def check_writable(path: str | os.PathLike, kind: str = "file") -> Path:
     """Raise `InputError` unless `path` can be written as a "file", a "folder", or "either":
-    checked before any work, so that a long run does not end by failing to write its result."""
+    checked before any work, so that a long run does not end by failing to write its result.
+
+    Nothing is created: the nearest existing ancestor must be a writable folder.
+
+    Parameters
+    ----------
+    path : the output path.
+    kind : "file", "folder" or "either".
+
+    Returns
+    -------
+    Path : `path`.
+
+    Raises
+    ------
+    UsageError
+        For an empty path.
+    InputError
+        If `path` is of the other kind, or its nearest existing ancestor is not a writable
+        folder.
+    """
     if str(path) == "":
         raise UsageError("an empty output path; give a file or folder name")
     path = Path(path)
@@ -445,7 +543,13 @@ def _read_exr(path: Path) -> np.ndarray:
 
 def write_exr_file(path: str | os.PathLike, rgb: np.ndarray) -> None:
     """Write linear float RGB (H, W, 3) to `path` as .exr (float32, ZIP), directly: for a
-    temporary that `atomic_write_all` hands out (write_hdr_image is the atomic one)."""
+    temporary that `atomic_write_all` hands out (write_hdr_image is the atomic one).
+
+    Parameters
+    ----------
+    path : the file to write (its name need not end in .exr).
+    rgb : (H, W, 3) linear RGB, written as float32.
+    """
     import OpenEXR
 
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
@@ -465,8 +569,15 @@ def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> "Env
     exact_ratio : refuse anything but width = 2 x height (what the simulated webcam's turning
         and the bench's resampling assume); otherwise 1.5 to 2.5 is read as lat-long.
 
-    Returns an `EnvMap` ("latlong") of linear RGB float32 (H, W, 3). An unreadable or corrupt
-    file, a shape that is not a panorama, or a panorama black everywhere is an `InputError`.
+    Returns
+    -------
+    EnvMap : "latlong", linear RGB float32 (H, W, 3) (docs/conventions.md: centre +z).
+
+    Raises
+    ------
+    InputError
+        For an unreadable or corrupt file, a shape that is not a panorama (or smaller than 8
+        rows), or a panorama black everywhere.
     """
     from .envmap import EnvMap
 
@@ -493,6 +604,23 @@ def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.n
 
     Lossy EXR compression leaves small negative values: they are clamped to 0 unless
     `clamp_negative` is False. NaN or infinite values are an error.
+
+    An EXR needs R, G, B (or RGB/RGBA) or Y channels; a Y-only file is made grey RGB.
+
+    Parameters
+    ----------
+    path : an .exr or .hdr file.
+    clamp_negative : clamp negative values to 0.
+
+    Returns
+    -------
+    (H, W, 3) float32 linear RGB.
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable, corrupt or too large file, another extension, a file whose
+        content is not of its extension's type, or NaN or infinite values.
     """
     path = Path(path)
     _check_readable(path)
@@ -520,7 +648,24 @@ def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.n
 
 
 def write_hdr_image(path: str | os.PathLike, rgb: np.ndarray) -> Path:
-    """Write linear float RGB (H, W, 3) to .exr (float32, ZIP) or .hdr (RGBE), atomically."""
+    """Write linear float RGB (H, W, 3) to .exr (float32, ZIP) or .hdr (RGBE), atomically.
+
+    Parameters
+    ----------
+    path : the file; its extension picks the format.
+    rgb : (H, W, 3) linear RGB (grey (H, W) is made RGB), finite.
+
+    Returns
+    -------
+    Path : `path`.
+
+    Raises
+    ------
+    UsageError
+        For another extension.
+    InputError
+        For an image of the wrong shape or with NaN or infinite values, or a failed write.
+    """
     path = Path(path)
     rgb = np.ascontiguousarray(as_image(rgb, str(path), min_size=1))
     ext = path.suffix.lower()
@@ -539,7 +684,24 @@ def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None
               atomic: bool = True) -> Path:
     """Write an RGB image as PNG. uint8 data is written as it is; float data is linear radiance,
     shown with `exposure` (1 if None) and the sRGB encoding. `atomic=False` writes `path`
-    directly (it is already a temporary, as `atomic_write_all` hands out)."""
+    directly (it is already a temporary, as `atomic_write_all` hands out).
+
+    Parameters
+    ----------
+    path : the .png file.
+    image : (H, W, 3) RGB or (H, W) grey: uint8 codes, or float linear radiance.
+    exposure : the scale of float data before encoding (None: 1).
+    atomic : write through a temporary and rename.
+
+    Returns
+    -------
+    Path : `path`.
+
+    Raises
+    ------
+    InputError
+        If OpenCV cannot write the file.
+    """
     image = np.asarray(image)
     if image.dtype != np.uint8:
         image = to_preview(image, 1.0 if exposure is None else exposure)
@@ -559,7 +721,24 @@ def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None
 
 
 def write_json(path: str | os.PathLike, obj) -> Path:
-    """Write `obj` as indented JSON, atomically."""
+    """Write `obj` as indented JSON, atomically.
+
+    numpy arrays and scalars are written as lists and numbers.
+
+    Parameters
+    ----------
+    path : the file.
+    obj : JSON-ready data.
+
+    Returns
+    -------
+    Path : `path`.
+
+    Raises
+    ------
+    InputError
+        If a value is NaN or infinite (JSON cannot hold them), or the write fails.
+    """
     text = json_text(obj, path)
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
 
@@ -592,6 +771,21 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
 
     8-bit and 16-bit images (PNG, JPEG, ...) are sRGB-encoded and decoded here; .exr and .hdr
     frames are already linear.
+
+    Grey images are made RGB, an alpha channel is dropped, EXIF orientation is applied.
+
+    Parameters
+    ----------
+    path : an image file.
+
+    Returns
+    -------
+    (H, W, 3) float32 linear RGB, rows top first.
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable, corrupt or too large file, or an image of another depth.
     """
     path = Path(path)
     _check_readable(path)
