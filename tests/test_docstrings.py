@@ -19,7 +19,8 @@ What is checked, per module (a small parser here, no numpydoc dependency):
 - properties need a docstring only (numpydoc documents them as attributes).
 
 Skipped, on purpose: private ``_``-modules (implementation; their public names are checked
-where a public module re-exports them), ``camlight.__main__`` (importing it runs the CLI) and
+where a public module re-exports them; ``PRIVATE_CHECKED`` names the shared helpers other
+modules import directly, checked too), ``camlight.__main__`` (importing it runs the CLI) and
 ``camlight.cli`` with its submodules. The command line's public surface is its commands and
 flags, documented by argparse's ``--help``, ``camlight help`` and docs/; the Python functions
 in ``cli/`` take argparse namespaces and exist only to serve ``camlight.cli.main``, so they are
@@ -53,8 +54,11 @@ DONE = (
     "camlight.room", "camlight.room.accumulate", "camlight.room.evaluation",
     "camlight.room.fill", "camlight.room.highlights", "camlight.room.register",
     "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
-    "camlight.sampling", "camlight.serve.app", "camlight.sh",
+    "camlight.sampling", "camlight.serve", "camlight.serve.app", "camlight.sh",
 )
+
+#: private modules held to the same standard: shared helpers the other modules import by name
+PRIVATE_CHECKED = ("camlight._cache",)
 
 SECTION_ALIASES = {
     "parameters": {"Parameters", "Other Parameters"},
@@ -294,7 +298,7 @@ def test_done_modules_are_real_public_modules():
     assert not unknown, f"not public camlight modules: {unknown}"
 
 
-@pytest.mark.parametrize("name", DONE)
+@pytest.mark.parametrize("name", DONE + PRIVATE_CHECKED)
 def test_module_docstrings(name):
     module = importlib.import_module(name)
     assert public_callables(module) or hasattr(module, "__path__"), f"{name}: nothing to check"

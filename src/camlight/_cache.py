@@ -21,8 +21,20 @@ class KeyedCache(Generic[V]):
     """The last `maxsize` values by key, each built once by `get(key, build)`.
 
     Thread-safe: a value is built outside the lock (two threads asking at once may both build
-    it; the first one stored is kept), so a slow build never blocks other keys.
+    it; the first one stored is kept), so a slow build never blocks other keys. A copy
+    pickled to another process starts empty.
 
+    Parameters
+    ----------
+    maxsize : how many values are kept (>= 1).
+
+    Raises
+    ------
+    ValueError
+        If `maxsize` < 1.
+
+    Examples
+    --------
     >>> cache = KeyedCache(maxsize=2)
     >>> cache.get("a", lambda: 1), cache.get("b", lambda: 2), cache.get("a", lambda: 99)
     (1, 2, 1)
@@ -39,6 +51,17 @@ class KeyedCache(Generic[V]):
         self._lock = threading.Lock()
 
     def get(self, key: Hashable, build: Callable[[], V]) -> V:
+        """The value of `key`, built by `build()` if it is not kept; now the most recent.
+
+        Parameters
+        ----------
+        key : any hashable key.
+        build : makes the value (called without the lock held).
+
+        Returns
+        -------
+        The kept value (another thread's, if it stored one first).
+        """
         with self._lock:
             if key in self._items:
                 self._items.move_to_end(key)
@@ -65,5 +88,6 @@ class KeyedCache(Generic[V]):
         return len(self._items)
 
     def clear(self) -> None:
+        """Drop every value."""
         with self._lock:
             self._items.clear()
