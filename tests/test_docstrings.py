@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import functools
 import importlib
 import inspect
 import pkgutil
@@ -241,7 +242,7 @@ def check_class(cls, where: str, owner: str) -> list[str]:
                 continue
             seen.add(name)
             qual = f"{where}.{name}"
-            if isinstance(member, property):
+            if isinstance(member, (property, functools.cached_property)):
                 if not (member.__doc__ or "").strip():
                     problems.append(f"{qual}: no docstring (property)")
                 continue
