@@ -23,6 +23,10 @@ def label_image(text: str, scale: float = 0.5, pad_px: int = 4) -> np.ndarray:
     text : one line.
     scale : OpenCV font scale (0.5 is about 12 pixels of capital height).
     pad_px : margin around the text, pixels.
+
+    Returns
+    -------
+    (h, w, 3) uint8 RGB: the box is grey 24, the glyphs white (anti-aliased).
     """
     (w, h), base = cv2.getTextSize(text, _FONT, scale, 1)
     img = np.full((h + base + 2 * pad_px, w + 2 * pad_px, 3), 24, np.uint8)
@@ -34,7 +38,20 @@ def draw_label(image_rgb8: np.ndarray, text: str, origin_px: tuple[int, int] = (
                scale: float = 0.5, opacity: float = 0.7) -> np.ndarray:
     """Draw `text` into `image_rgb8` (H, W, 3) uint8 in place, its box's top-left corner at
     `origin_px` (x, y from the image's top-left), the box blended at `opacity`; returns the
-    image. The label is cut where it runs past the image's edge."""
+    image. The label is cut where it runs past the image's edge.
+
+    Parameters
+    ----------
+    image_rgb8 : (H, W, 3) uint8 RGB, changed in place.
+    text : one line.
+    origin_px : (x, y) of the box's top-left corner, pixels.
+    scale : OpenCV font scale.
+    opacity : the box's opacity over the picture in [0, 1]; the glyphs are opaque.
+
+    Returns
+    -------
+    (H, W, 3) uint8 : `image_rgb8` itself.
+    """
     label = label_image(text, scale)
     x, y = origin_px
     h = max(0, min(label.shape[0], image_rgb8.shape[0] - y))

@@ -22,7 +22,24 @@ __all__ = ["render_sphere", "sphere_normals"]
 
 
 def sphere_normals(size: int) -> tuple[np.ndarray, np.ndarray]:
-    """Normals (size, size, 3) of the sphere's visible half and the mask of sphere pixels."""
+    """Normals (size, size, 3) of the sphere's visible half and the mask of sphere pixels.
+
+    Parameters
+    ----------
+    size : the image's side in pixels (pixel centres at (i + 0.5) / size across [-1, 1]).
+
+    Returns
+    -------
+    normals : (size, size, 3) float64 unit normals (x, y, sqrt(1 - r^2)), world frame (+x
+        right, +y up, +z toward the viewer); (0, 0, 1) outside the sphere.
+    mask : (size, size) bool, True where r <= 1.
+
+    Examples
+    --------
+    >>> n, mask = sphere_normals(4)
+    >>> bool(mask[0, 0]), bool(mask[1, 1]), n[1, 1].round(3).tolist()
+    (False, True, [-0.25, 0.25, 0.935])
+    """
     c = 2.0 * (np.arange(size) + 0.5) / size - 1.0
     x, y = np.meshgrid(c, -c)
     r2 = x * x + y * y
@@ -39,7 +56,20 @@ def render_sphere(diffuse: np.ndarray | None = None, glossy: np.ndarray | None =
     """Linear RGB image (size, size, 3) of a sphere shaded by `albedo * D(n) + specular * G(r)`.
 
     `diffuse` and `glossy` are maps in `projection` (angular by default); either may be None.
-    Returns the image and the sphere mask.
+
+    Parameters
+    ----------
+    diffuse : the diffuse map D (linear RGB, world frame), or None.
+    glossy : the glossy map G, or None.
+    size : the image's side in pixels.
+    albedo : linear RGB factor of D(n).
+    specular : linear RGB factor of G(r) (0 by default: a glossy map needs a specular given).
+    projection : the maps' projection name (camlight.projections).
+
+    Returns
+    -------
+    image : (size, size, 3) float32 linear RGB, 0 outside the sphere.
+    mask : (size, size) bool, the sphere's pixels.
     """
     proj = get_projection(projection)
     n, mask = sphere_normals(size)
