@@ -49,13 +49,15 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
-    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.colour", "camlight.coverage",
-    "camlight.dataset", "camlight.errors", "camlight.io", "camlight.merge", "camlight.outputs",
-    "camlight.radiance", "camlight.render", "camlight.render.meshes", "camlight.render.window",
-    "camlight.room", "camlight.room.accumulate", "camlight.room.evaluation",
-    "camlight.room.fill", "camlight.room.highlights", "camlight.room.register",
-    "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
-    "camlight.sampling", "camlight.serve", "camlight.serve.app", "camlight.sh",
+    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour",
+    "camlight.coverage", "camlight.dataset", "camlight.errors", "camlight.io",
+    "camlight.merge", "camlight.outputs", "camlight.radiance", "camlight.render",
+    "camlight.render.labels", "camlight.render.meshes", "camlight.render.sphere",
+    "camlight.render.window", "camlight.room", "camlight.room.accumulate",
+    "camlight.room.capture", "camlight.room.evaluation", "camlight.room.fill",
+    "camlight.room.highlights", "camlight.room.register", "camlight.room.registration",
+    "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.serve",
+    "camlight.serve.app", "camlight.sh",
 )
 
 #: private modules held to the same standard: shared helpers the other modules import by name

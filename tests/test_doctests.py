@@ -13,7 +13,8 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
-           "camlight.render.meshes", "camlight.serve.app"]
+           "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
+           "camlight.serve.app"]
 
 
 @pytest.mark.parametrize("name", MODULES)

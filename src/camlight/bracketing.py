@@ -42,7 +42,20 @@ def probe_gains(frames: Sequence[np.ndarray], reference: int, response: Response
                 min_samples: int = 200) -> np.ndarray:
     """The per-channel gains (n, 3) of 8-bit frames of one view relative to frame `reference`,
     from their brightness where both are well exposed (merge.relative_gain); NaN for a frame
-    that overlaps the reference too little to tell."""
+    that overlaps the reference too little to tell.
+
+    Parameters
+    ----------
+    frames : n frames (H, W, 3) uint8 RGB codes of one view.
+    reference : the index of the frame the gains are relative to (its gain is 1).
+    response : the camera's response (linearizes the codes).
+    min_samples : the fewest trusted samples in both frames, per channel (on every 4th row
+        and column).
+
+    Returns
+    -------
+    (n, 3) float64 gains per channel; a row of NaN where a frame could not be measured.
+    """
     ref = np.asarray(frames[reference])
     ref_lin = response.linearize(ref)
     ref_w = trust_weights(ref)
@@ -112,14 +125,35 @@ class BracketedSource(Source):
         self.inner.set_exposure_ev(float(self.ev[self.reference]))  # back to the EV 0 level
 
     def describe(self) -> str:
+        """The inner source's description and the bracket ("LDR ..." once it fell back).
+
+        Returns
+        -------
+        str : one line.
+        """
         stops = ",".join(f"{e:g}" for e in self.ev)
         return f"{self.inner.describe()}, " + ("LDR (exposure control ignored)" if self.ldr
                                                 else f"bracketed at EV {stops}")
 
     def close(self) -> None:
+        """Close the inner source."""
         self.inner.close()
 
     def read(self) -> Frame | None:
+        """The next merged frame: one cycle of the bracket's exposures, read and merged.
+
+        Each cycle reads one frame per EV stop (asking the inner source for each exposure),
+        probes the gains the camera applied on the first cycles and every PROBE_EVERY-th,
+        and merges with `merge_with_motion` (the newest frame kept where they disagree). In
+        LDR (exposure control refused or ignored, or linear frames) the inner source's frames
+        pass through.
+
+        Returns
+        -------
+        Frame or None : its pixels (H, W, 3) float32 linear RGB in the units of the reference
+            stop, its time the newest exposure's, its exposure statistics with the bracket's
+            stops, gains and motion fraction; None when the inner source ends.
+        """
         if self.ldr:
             frame = self.inner.read()
             if frame is not None:

@@ -43,14 +43,39 @@ _ENCODE = np.searchsorted(_MID, (np.arange(65536) + 0.5) / 65536).astype(np.uint
 
 def codes_from_linear(linear: np.ndarray) -> np.ndarray:
     """Linear [0, 1] RGB (H, W, 3) decoded from 8-bit sRGB -> those codes again, uint8 (values
-    above 1, from an HDR frame, become 255)."""
+    above 1, from an HDR frame, become 255).
+
+    Parameters
+    ----------
+    linear : (H, W, 3) linear RGB (any shape works: the lookup is per value).
+
+    Returns
+    -------
+    uint8 codes of the same shape: the nearest sRGB code of each value.
+
+    Examples
+    --------
+    >>> codes = np.array([0, 1, 128, 254, 255], np.uint8)
+    >>> codes_from_linear(SRGB_DECODE_LUT[codes]).tolist()
+    [0, 1, 128, 254, 255]
+    """
     idx = np.clip(np.asarray(linear, np.float32) * 65536.0, 0, 65535).astype(np.uint16)
     return _ENCODE[idx]
 
 
 @dataclass(frozen=True)
 class CaptureProgress:
-    """What a capture reports after every frame."""
+    """What a capture reports as it goes (`capture_room`'s ``progress``).
+
+    Attributes
+    ----------
+    frame : frames read so far (from 1).
+    registered : frames registered so far.
+    skipped : frames the tracker skipped so far.
+    coverage_sphere : the seen fraction of the sphere's solid angle, in [0, 1].
+    coverage_view_diffuse : the seen share of the cosine lobe about the home view axis +z.
+    status : the last frame's registration status ("home", "tracked", "skipped", ...).
+    """
 
     frame: int
     registered: int
@@ -72,7 +97,32 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     what they covered).
 
     `highlights`: the lights that clipped in every frame are raised from their floors by this
-    model (camlight.room.highlights; True: the shipped one; False: kept as floors)."""
+    model (camlight.room.highlights; True: the shipped one; False: kept as floors).
+
+    Parameters
+    ----------
+    frames : the sweep's frames, (H, W, 3) uint8 sRGB RGB codes of `camera`'s size, in order.
+    camera : the webcam (its orientation is ignored: the first frame is the home pose).
+    rows : the room map's rows (2 rows columns).
+    options : the tracker's settings (default `RegistrationOptions()`).
+    prior : the lighting prior whose fill F takes the directions never seen (None: shipped).
+    progress : called (CaptureProgress, the online accumulator) after the first frame, every
+        10th and every skipped one, or None.
+    min_coverage : the least seen fraction of the sphere accepted (0 accepts any sweep).
+    highlights : the highlight model, True or False (above).
+
+    Returns
+    -------
+    RoomMap : lat-long, home-pose world frame, in the home frame's exposure units; its info
+        records frames used and skipped, keyframes, loop closures, coverage, timing and each
+        frame's rotation and gain.
+
+    Raises
+    ------
+    InputError
+        For a frame of another size or type, no frames, no frame registered after the first
+        (with `min_coverage` > 0), or coverage below `min_coverage`.
+    """
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     tracker = RotationTracker(home, options)
     acc = RoomAccumulator(home, rows)
