@@ -35,7 +35,15 @@ class Snapshot:
     """The newest estimate: its JSON record (smoothed, as `camlight live --jsonl` prints it),
     the estimate itself (its maps unsmoothed), its camera frame (linear RGB, only while a
     client has asked for the preview; else None: frames are not kept), and a counter that
-    grows by one per estimate."""
+    grows by one per estimate.
+
+    Attributes
+    ----------
+    record : the JSON record, or None before the first estimate.
+    estimate : the camlight.pipeline.Estimate (maps unsmoothed), or None.
+    frame_linear : (H, W, 3) float32 linear RGB camera frame, or None.
+    version : 0 before the first estimate, then 1, 2, ...
+    """
 
     record: dict | None
     estimate: object | None
@@ -46,7 +54,12 @@ class Snapshot:
 class BrowserSource(Source):
     """Frames a browser sends over the WebSocket (getUserMedia), decoded and resized to the
     camera's width x height. Only the newest frame is kept; `read` waits for it. Frames are
-    never written anywhere: they are decoded, used, and dropped."""
+    never written anywhere: they are decoded, used, and dropped.
+
+    Parameters
+    ----------
+    width, height : the camera's frame size in pixels; frames of another size are resized.
+    """
 
     kind = "camera"
     realtime_default = True
@@ -63,7 +76,19 @@ class BrowserSource(Source):
         self._start = time.perf_counter()
 
     def push_jpeg(self, data: bytes) -> None:
-        """Decode one JPEG or PNG frame; raise InputError if it is not an image."""
+        """Decode one JPEG or PNG frame; raise InputError if it is not an image.
+
+        The frame replaces any not yet read; its pixels are decoded from sRGB to linear.
+
+        Parameters
+        ----------
+        data : the encoded image.
+
+        Raises
+        ------
+        InputError
+            If OpenCV cannot decode it.
+        """
         bgr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
         if bgr is None:
             raise InputError("frame: not a JPEG or PNG image")
@@ -82,6 +107,12 @@ class BrowserSource(Source):
             self._cond.notify_all()
 
     def read(self) -> Frame | None:
+        """The newest frame pushed, waiting for one (linear RGB pixels, (H, W, 3) float32).
+
+        Returns
+        -------
+        Frame or None : None once closed with no frame waiting.
+        """
         with self._cond:
             while self._frame is None and not self._closed:
                 self._cond.wait(0.1)
@@ -89,11 +120,18 @@ class BrowserSource(Source):
             return frame
 
     def close(self) -> None:
+        """End `read`'s wait: it returns None from now on."""
         with self._cond:
             self._closed = True
             self._cond.notify_all()
 
     def describe(self) -> str:
+        """One line: "browser camera WxH".
+
+        Returns
+        -------
+        str
+        """
         return f"browser camera {self.width}x{self.height}"
 
 
@@ -190,7 +228,9 @@ class Hub:
     room : the captured room (camlight.room.RoomMap) the studio may switch on and off; None
         when the server has none. The pipeline starts with it if its settings hold it.
     added_maps : fixed maps (camlight.EnvMap) added to every estimate, as `camlight live
-        --add-map` does (`combine.live_addition`), with their weights and yaws (radians).
+        --add-map` does (`combine.live_addition`).
+    added_weights, added_yaws_rad : one weight and one yaw (radians) per added map (default
+        1 and 0 each).
 
     Camera frames: the newest frame is kept in memory only while some client asks for the
     preview (`want_preview`); otherwise no frame outlives its estimate.
@@ -233,13 +273,25 @@ class Hub:
 
     # -- the live thread ----------------------------------------------------------------
     def start(self, loop: asyncio.AbstractEventLoop) -> None:
+        """Start the live loop's thread; `loop` is the event loop whose waiters it wakes.
+
+        Parameters
+        ----------
+        loop : the server's asyncio event loop.
+        """
         self._loop = loop
         self._thread = threading.Thread(target=self._run, name="camlight-serve-live",
                                         daemon=True)
         self._thread.start()
 
     def stop(self, timeout: float = 10.0) -> None:
-        """End the live loop (at its next frame), wait for its thread, close the source."""
+        """End the live loop (at its next frame), wait for its thread, close the source.
+
+        Parameters
+        ----------
+        timeout : the longest wait for the thread, seconds (the source is closed only if it
+            ended).
+        """
         self._stop = True
         if isinstance(self.source, BrowserSource):
             self.source.close()
@@ -251,7 +303,14 @@ class Hub:
 
     # -- the camera preview (only while a client asks) -------------------------------------
     def want_preview(self, on: bool) -> None:
-        """A client starts (True) or stops (False) asking for the camera preview."""
+        """A client starts (True) or stops (False) asking for the camera preview.
+
+        When the last client stops, every kept frame is dropped at once.
+
+        Parameters
+        ----------
+        on : True when a client starts asking, False when it stops.
+        """
         from dataclasses import replace
 
         with self._lock:
@@ -275,7 +334,18 @@ class Hub:
     def preview(self, snap: Snapshot, width: int) -> list[tuple[dict, bytes]]:
         """The preview images of a snapshot (its frame, `width` wide, and its mirror ball,
         width x width) as (header, JPEG bytes); [] when the snapshot holds no frame. Made once
-        per estimate and width, whichever client asks first."""
+        per estimate and width, whichever client asks first.
+
+        Parameters
+        ----------
+        snap : the snapshot.
+        width : the frame preview's width in pixels.
+
+        Returns
+        -------
+        list of (dict, bytes) : ({"type": "preview", "image": "frame" or "mirror_ball",
+            "format": "jpeg", "frame", "width", "height"}, the JPEG).
+        """
         if snap.frame_linear is None:
             return []
         key = (snap.version, width)
@@ -298,7 +368,20 @@ class Hub:
         "constant:0.2,0.2,0.2"), the smoothing half-life and/or whether the room map fills the
         unseen directions (`room`, only when the hub has one). The live loop is restarted
         with them at its next frame (a new mode rebuilds the per-camera operator: a second or
-        two). Raises UsageError for a bad value."""
+        two).
+
+        Parameters
+        ----------
+        extrapolation : the new mode's name, or None to keep it.
+        smooth_half_life_s : the new half-life in seconds (>= 0), or None to keep it.
+        room : True to fill from the hub's room map, False to stop, None to keep it.
+
+        Raises
+        ------
+        UsageError
+            For an unknown mode, a negative or non-finite half-life, or `room` True without a
+            room map.
+        """
         from dataclasses import replace
 
         from ..errors import UsageError
@@ -404,7 +487,17 @@ class Hub:
     def set_added(self, weight: float | None = None, constant=None) -> None:
         """Scale the --add-map maps by `weight` (0: off) and/or add a constant map of linear
         RGB radiance `constant` (0, 0, 0: none) to every estimate from the next frame on.
-        Raises UsageError for a bad value."""
+
+        Parameters
+        ----------
+        weight : the added maps' weight in [0, 1000], or None to keep it.
+        constant : [r, g, b] linear radiance, each in [0, 1000], or None to keep it.
+
+        Raises
+        ------
+        UsageError
+            For a value out of range, or a positive weight without added maps.
+        """
         from ..errors import UsageError
 
         added = dict(self.added)
@@ -427,6 +520,7 @@ class Hub:
 
     @property
     def settings_record(self) -> dict:
+        """The live settings the studio shows (mode, smoothing, room, added maps), JSON-ready."""
         return {"extrapolation": str(self.pipeline.settings.extrapolation),
                 "smoothing_half_life_s": self.smooth_half_life_s,
                 "room": self.pipeline.settings.room is not None,
@@ -455,19 +549,38 @@ class Hub:
 
     # -- the clients' side (event loop) -------------------------------------------------
     def snapshot(self) -> Snapshot:
+        """The newest estimate's snapshot (a consistent copy: one lock).
+
+        Returns
+        -------
+        Snapshot
+        """
         with self._lock:
             return self._snapshot
 
     def waiter(self) -> asyncio.Event:
+        """A client's event, set whenever a new estimate is published (clear it after each).
+
+        Returns
+        -------
+        asyncio.Event : registered until `drop`.
+        """
         event = asyncio.Event()
         self._waiters.add(event)
         return event
 
     def drop(self, event: asyncio.Event) -> None:
+        """Forget a client's event (`waiter`).
+
+        Parameters
+        ----------
+        event : the event `waiter` gave.
+        """
         self._waiters.discard(event)
 
     @property
     def clients(self) -> int:
+        """How many clients wait for estimates now (their `waiter` events)."""
         return len(self._waiters)
 
 
@@ -477,7 +590,18 @@ def preview_images(frame_linear: np.ndarray, pipeline, width: int
     JPEG)]. The frame is resized to `width` (its aspect kept); the mirror ball is the frame on
     the virtual mirror ball as the pipeline maps it (`Pipeline.shown_angular`: the angular map,
     unseen directions black), width x width. Both in 8-bit sRGB at the camera's own exposure
-    (a webcam's frame comes back as it was delivered)."""
+    (a webcam's frame comes back as it was delivered).
+
+    Parameters
+    ----------
+    frame_linear : (H, W, 3) float32 linear RGB camera frame.
+    pipeline : the camlight.pipeline.Pipeline that maps it.
+    width : the frame preview's width in pixels (and the mirror ball's side).
+
+    Returns
+    -------
+    list of (str, ndarray, bytes) : (name, the uint8 RGB image, its JPEG at quality 85).
+    """
     from ..colour import to_preview
 
     width = int(width)
