@@ -167,7 +167,16 @@ class EncodedFrame:
 
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
-        every `step`-th row (the exposure statistics' pixels)."""
+        every `step`-th row (the exposure statistics' pixels).
+
+        Parameters
+        ----------
+        step : the stride in pixels, >= 1, along rows and columns.
+
+        Returns
+        -------
+        (ceil(H / step), ceil(W / step), 3) uint8 RGB codes (pixels (step i, step j)).
+        """
         h, w = self.codes.shape[:2]
         if h % step == 0 and w % step == 0:  # the same pixels, 5x faster than numpy's slicing
             sub = cv2.resize(self.codes, (w // step, h // step), interpolation=cv2.INTER_NEAREST)
@@ -220,6 +229,16 @@ def bt601_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """8-bit RGB codes (..., 3) of 8-bit BT.601 limited-range Y, U (Cb), V (Cr) codes, each
     (...) of one shape, as OpenCV's I420 conversion computes them (bit for bit).
 
+    Parameters
+    ----------
+    y, u, v : (...) uint8 luma, Cb and Cr codes, one per pixel (chroma already upsampled).
+
+    Returns
+    -------
+    (..., 3) uint8 RGB codes (sRGB-encoded, as the video holds them).
+
+    Examples
+    --------
     >>> bt601_rgb8(np.array([16, 235]), np.array([128, 128]), np.array([128, 128])).tolist()
     [[0, 0, 0], [255, 255, 255]]
     """
@@ -269,6 +288,7 @@ class YUV420Frame(EncodedFrame):
 
     @property
     def shape(self) -> tuple[int, int, int]:
+        """(H, W, 3), the frame's shape (the luma plane's size)."""
         return self.y.shape + (3,)
 
     def __reduce__(self):  # the planes travel (a decoder's padded views are copied)
@@ -304,7 +324,22 @@ class YUV420Frame(EncodedFrame):
                ) -> np.ndarray:
         """Linear RGB float32 (h, w, 3) of the pixels a nearest-pixel remap map picks (see
         `EncodedFrame.gather`); `chroma_map` holds the same pixels' chroma coordinates
-        (x // 2, y // 2) in the same form, and is required."""
+        (x // 2, y // 2) in the same form, and is required.
+
+        Parameters
+        ----------
+        gather_map : (h, w, 2) int16 pixel coordinates (x, y) of the luma plane.
+        chroma_map : (h, w, 2) int16 coordinates of the same pixels in the chroma planes.
+
+        Returns
+        -------
+        (h, w, 3) float32 linear RGB: `linear` at those pixels, bit for bit.
+
+        Raises
+        ------
+        ValueError
+            If `chroma_map` is None.
+        """
         if chroma_map is None:
             raise ValueError("YUV420Frame.gather needs the chroma map")
         y = cv2.remap(self.y, gather_map, None, cv2.INTER_NEAREST)
@@ -315,7 +350,16 @@ class YUV420Frame(EncodedFrame):
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
         every `step`-th row; `step` even, so that the chroma of pixel (x, y) is that of the
-        whole frame's."""
+        whole frame's.
+
+        Parameters
+        ----------
+        step : the stride in pixels; an odd one converts the whole frame first.
+
+        Returns
+        -------
+        (ceil(H / step), ceil(W / step), 3) uint8 RGB codes.
+        """
         if step % 2:
             return np.ascontiguousarray(self.rgb8[::step, ::step])
         h, w = self.y.shape
