@@ -30,31 +30,34 @@ import numpy as np
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .io import read_hdr_image
-from .projections import get_projection
+from .projections import cross_to_faces, faces_to_strip, get_projection
 
 __all__ = ["INPUT_PROJECTIONS", "combine_maps", "filtered_maps", "infer_projection", "live_addition",
            "load_envmap", "spheres_picture"]
 
 #: the projections a map file may be read as ("cross" is turned into "cube")
 INPUT_PROJECTIONS = ("latlong", "angular", "mirrorball", "cube", "cross")
+#: the projections told by their aspect, in the order tried (a 1:1 map is read as angular)
+_INFERRED = ("latlong", "angular", "cube", "cross")
 
 
 def infer_projection(height: int, width: int, projection: str | None = None) -> str:
     """The projection of an H x W map file: `projection` if given (checked), else by aspect."""
-    shapes = {"latlong": width == 2 * height, "angular": width == height,
-              "mirrorball": width == height, "cube": height == 6 * width,
-              "cross": 3 * width == 4 * height and height % 3 == 0}
+    def fits(name: str) -> bool:
+        if name == "cross":
+            return 3 * width == 4 * height and height % 3 == 0
+        return get_projection(name).fits(height, width)
+
     if projection is not None:
-        if projection not in shapes:
+        if projection not in INPUT_PROJECTIONS:
             raise UsageError(f"unknown projection {projection!r}; expected one of: "
                              f"{', '.join(INPUT_PROJECTIONS)}")
-        if not shapes[projection]:
-            need = {"latlong": "2:1", "angular": "1:1", "mirrorball": "1:1", "cube": "1:6 "
-                    "(faces stacked vertically)", "cross": "4:3"}[projection]
+        if not fits(projection):
+            need = "4:3" if projection == "cross" else get_projection(projection).ratio_text
             raise InputError(f"a {projection} map is {need} (width:height), got {width}x{height}")
         return projection
-    for name in ("latlong", "angular", "cube", "cross"):
-        if shapes[name]:
+    for name in _INFERRED:
+        if fits(name):
             return name
     raise InputError(f"cannot tell the projection of a {width}x{height} map: expected 2:1 "
                      f"lat-long, 1:1 angular, 1:6 cube strip or 4:3 horizontal cross")
@@ -77,8 +80,6 @@ def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMa
     data = read_hdr_image(path)
     name = infer_projection(data.shape[0], data.shape[1], projection)
     if name == "cross":
-        from .export import cross_to_faces, faces_to_strip
-
         return EnvMap(faces_to_strip(cross_to_faces(data)), "cube")
     try:
         return EnvMap(data, name)
@@ -100,7 +101,9 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
         is clamped at 0, radiance being non-negative.
     yaws_rad : one yaw per map, radians about +y (default 0).
     projection : the result's projection (default: the first map's).
-    size : the result's height (a cube's face size; default: the first map's).
+    size : the result's height (a cube's face size; default: the first map's size when it is in
+        `projection`, else the height it stands for, `Projection.nominal_height`: its own, a
+        cube's 2 N).
     progress : called as progress(i, count) after the i-th map (1-based) is added.
 
     For live use (a capture combined with a fixed key-light map every frame) convert the fixed
@@ -126,9 +129,9 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
         raise UsageError("weights and yaws must be finite numbers")
     first = maps[0]
     projection = first.projection if projection is None else projection
-    if size is None:
-        size = first.shape[1] if first.projection == "cube" and projection == "cube" else (
-            first.shape[0] if first.projection != "cube" else first.shape[1] * 2)
+    if size is None:  # the first map's size, or the height it stands for in another projection
+        size = first.size if first.projection == projection else \
+            first.proj.nominal_height(*first.shape)
     size = int(size)
     if size < 1:
         raise UsageError(f"size must be at least 1, got {size}")

@@ -55,13 +55,10 @@ class EnvMap:
         data = as_image(self.data, "environment map", min_size=1)
         proj = get_projection(self.projection)
         h, w = data.shape[:2]
-        expected = proj.shape_for(h) if proj.name != "cube" else (6 * w, w)
+        expected = proj.shape_for(proj.size_of(h, w))
         if (h, w) != expected:
-            raise InputError(
-                f"a {proj.name} map of height {h} must be {expected[1]} wide "
-                f"({'6N x N, faces stacked' if proj.name == 'cube' else f'aspect {proj.aspect:g}'}),"
-                f" got {w}x{h}"
-            )
+            raise InputError(f"a {proj.name} map of height {h} must be {expected[1]} wide "
+                             f"({proj.shape_note}), got {w}x{h}")
         object.__setattr__(self, "data", data)
         if self.known is not None:
             known = np.asarray(self.known, dtype=bool)
@@ -76,6 +73,12 @@ class EnvMap:
     @property
     def shape(self) -> tuple[int, int]:
         return self.data.shape[:2]
+
+    @property
+    def size(self) -> int:
+        """The map's size as `convert` and `Projection.shape_for` take it: its height (a cube's
+        face size)."""
+        return self.proj.size_of(*self.shape)
 
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
         """Directions of every pixel centre (H, W, 3) and the valid mask (H, W)."""
@@ -105,6 +108,14 @@ class EnvMap:
     def scaled(self, factor: float) -> "EnvMap":
         return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
 
+    def as_projection(self, projection: str, size: int | None = None) -> "EnvMap":
+        """This map when it already is in `projection` and of `size` (or `size` is None), else
+        `convert(projection, size)`."""
+        target = get_projection(projection)
+        if self.projection == target.name and size in (None, self.size):
+            return self
+        return self.convert(projection, size)
+
     def convert(self, projection: str, size: int | None = None) -> "EnvMap":
         """Resample into `projection`, `size` pixels high (the face size for a cube).
 
@@ -115,8 +126,8 @@ class EnvMap:
         few sub-pixels landed) are pulled instead: 8 x 8 bilinear sub-samples of the source.
         """
         target = get_projection(projection)
-        if size is None:
-            size = self.shape[0] if target.name != "cube" else max(self.shape[0] // 2, 1)
+        if size is None:  # the stored height (a cube source's 6 N rows) as `target` reads it
+            size = target.size_for_height(self.shape[0])
         if int(size) < 1:
             raise InputError(f"size must be at least 1, got {size}")
         h, w = target.shape_for(int(size))

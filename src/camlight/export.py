@@ -41,11 +41,13 @@ from ._checks import choose
 from .envmap import EnvMap, sample_image
 from .errors import UsageError
 from .io import TEMP_PREFIX, write_folder, write_hdr_image, write_json
-from .projections import FACE_NAMES, get_projection
+from .projections import (CROSS_CELLS, FACE_NAMES, cross_to_faces, faces_to_cross,
+                          faces_to_strip, flip_faces_x, get_projection, strip_to_faces)
 from .sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
                  sh_project_envmap)
 
 __all__ = [
+    "CROSS_CELLS",
     "CUBE_FORMATS",
     "EXPORT_FORMATS",
     "cross_to_faces",
@@ -72,69 +74,39 @@ __all__ = [
 EXPORT_FORMATS = ("cube-faces", "cross", "latlong", "angular", "sh-json", "ggx-mips")
 CUBE_FORMATS = ("cube-faces", "cross", "ggx-mips")
 
+#: the projection of the cube formats
+_CUBE = get_projection("cube")
+
 
 # -- cube faces, the cross, mirroring -----------------------------------------------------------
+# The face layouts (strip_to_faces, faces_to_strip, flip_faces_x, the cross) are the cube
+# projection's (projections/cube.py), re-exported here.
 
 def cube_faces(envmap: EnvMap, size: int | None = None) -> dict[str, np.ndarray]:
-    """The six GL faces {name: (N, N, 3)} of a map, resampled area-correctly (EnvMap.convert)."""
-    cube = envmap if envmap.projection == "cube" and size in (None, envmap.shape[1]) \
-        else envmap.convert("cube", size)
-    n = cube.shape[1]
-    return {name: cube.data[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
+    """The six GL faces of a map, resampled area-correctly (`EnvMap.convert`) unless it already
+    is a cube of faces `size`.
 
+    Parameters
+    ----------
+    envmap : the map, any projection.
+    size : the face size N in pixels (default: a cube map's own; another map's
+        `EnvMap.convert` default, half its height).
 
-def faces_to_strip(faces: dict[str, np.ndarray]) -> np.ndarray:
-    """Faces stacked vertically in the order px nx py ny pz nz: camlight's cube layout."""
-    return np.concatenate([faces[name] for name in FACE_NAMES], axis=0)
-
-
-def strip_to_faces(strip: np.ndarray) -> dict[str, np.ndarray]:
-    n = strip.shape[1]
-    return {name: strip[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
-
-
-#: (row, col) cell of each face in the horizontal cross, in face units
-CROSS_CELLS = {"py": (0, 1), "nx": (1, 0), "pz": (1, 1), "px": (1, 2), "nz": (1, 3),
-               "ny": (2, 1)}
-
-
-def faces_to_cross(faces: dict[str, np.ndarray]) -> np.ndarray:
-    """The horizontal cross (3N, 4N, 3) of six GL faces; empty cells black."""
-    n = faces["px"].shape[0]
-    cross = np.zeros((3 * n, 4 * n, 3), dtype=np.float32)
-    for name, (r, c) in CROSS_CELLS.items():
-        cross[r * n:(r + 1) * n, c * n:(c + 1) * n] = faces[name]
-    return cross
-
-
-def cross_to_faces(cross: np.ndarray) -> dict[str, np.ndarray]:
-    """The six faces of a horizontal cross (3N, 4N, 3)."""
-    h, w = cross.shape[:2]
-    if 3 * w != 4 * h or h % 3:
-        raise UsageError(f"a horizontal cross is 4N x 3N, got {w}x{h}")
-    n = h // 3
-    return {name: cross[r * n:(r + 1) * n, c * n:(c + 1) * n].copy()
-            for name, (r, c) in CROSS_CELLS.items()}
-
-
-def flip_faces_x(faces: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """GL faces of the mirrored map L'(x, y, z) = L(-x, y, z): swap px/nx, flip each face."""
-    source = {"px": "nx", "nx": "px", "py": "py", "ny": "ny", "pz": "pz", "nz": "nz"}
-    return {name: faces[source[name]][:, ::-1].copy() for name in FACE_NAMES}
+    Returns
+    -------
+    {name: (N, N, 3) float32} in `FACE_NAMES` order, each face in the GL orientation, top row
+    first (views of the cube map's stacked image).
+    """
+    return strip_to_faces(envmap.as_projection(_CUBE.name, size).data)
 
 
 def flip_x(envmap: EnvMap) -> EnvMap:
     """The map mirrored in the world's x axis, L'(x, y, z) = L(-x, y, z), by permuting texels
-    exactly (lat-long, angular and mirror ball: a left-right flip; cube: `flip_faces_x`)."""
-    if envmap.projection == "cube":
-        data = faces_to_strip(flip_faces_x(strip_to_faces(envmap.data)))
-    else:
-        data = envmap.data[:, ::-1]
-    known = None if envmap.known is None else (
-        faces_to_strip({k: v[..., None] for k, v in flip_faces_x(
-            {k: v[..., 0] for k, v in strip_to_faces(envmap.known[..., None]).items()}).items()}
-        )[..., 0] if envmap.projection == "cube" else envmap.known[:, ::-1])
-    return EnvMap(np.ascontiguousarray(data), envmap.projection, known)
+    exactly (`Projection.mirror_x`: lat-long, angular and mirror ball a left-right flip, the
+    cube `flip_faces_x`); the known mask goes along."""
+    proj = envmap.proj
+    known = None if envmap.known is None else proj.mirror_x(envmap.known)
+    return EnvMap(np.ascontiguousarray(proj.mirror_x(envmap.data)), envmap.projection, known)
 
 
 # -- spherical harmonics in engine forms --------------------------------------------------------
@@ -297,21 +269,19 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
         raise UsageError(f"--levels must be 1..{max_levels} for faces of {size}, got {levels}")
     if samples < 1:
         raise UsageError(f"samples must be >= 1, got {samples}")
-    cube = get_projection("cube")
-    base = envmap if envmap.projection == "cube" and envmap.shape[1] == size \
-        else envmap.convert("cube", size)
+    base = envmap.as_projection(_CUBE.name, size)
     chain = [base.data.astype(np.float32)]
-    omegas = [cube.solid_angles(6 * size, size)]
+    omegas = [_CUBE.solid_angles(*_CUBE.shape_for(size))]
     while chain[-1].shape[1] > 1:
         data, omega = _box_down(chain[-1], omegas[-1])
         chain.append(data)
         omegas.append(omega)
     omega_texel = 4 * math.pi / (6 * size * size)
     xi = _hammersley(samples)
-    out = [EnvMap(chain[0].copy(), "cube")]
+    out = [EnvMap(chain[0].copy(), _CUBE.name)]
     for k, (_, alpha) in enumerate(ggx_roughness(levels, mapping)[1:], start=1):
         n = size >> k
-        dirs, _ = cube.pixel_directions(6 * n, n)
+        dirs, _ = _CUBE.pixel_directions(*_CUBE.shape_for(n))
         dirs = dirs.reshape(-1, 3)
         # the source mip whose texels are a quarter of the lobe's half-width (~1.3 alpha in l)
         m = min(size, max(8, 1 << math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))))
@@ -320,7 +290,7 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
             data = _prefilter_brute(dirs, alpha, chain[j], omegas[j])
         else:
             data = _prefilter_sampled(dirs, alpha, xi, chain, omega_texel)
-        out.append(EnvMap(data.reshape(6 * n, n, 3), "cube"))
+        out.append(EnvMap(data.reshape(*_CUBE.shape_for(n), 3), _CUBE.name))
         if progress:
             progress(k, levels - 1)
     return out
@@ -337,8 +307,7 @@ def _prefilter_brute(normals: np.ndarray, alpha: float, source: np.ndarray, omeg
                      ) -> np.ndarray:
     """The level's integral summed over every source texel: with n = v, n.h = sqrt((1 + n.l) / 2),
     so the weight D(h) max(0, n.l) Omega is a function of n.l alone."""
-    cube = get_projection("cube")
-    src_dirs, _ = cube.pixel_directions(*source.shape[:2])
+    src_dirs, _ = _CUBE.pixel_directions(*source.shape[:2])
     src_dirs = src_dirs.reshape(-1, 3).astype(np.float32)
     rad = source.reshape(-1, 3).astype(np.float32)
     om = omega.ravel().astype(np.float32)
@@ -356,7 +325,6 @@ def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain,
                      ) -> np.ndarray:
     from .sampling import orthonormal_frame
 
-    cube = get_projection("cube")
     alpha = max(alpha, 1e-4)
     a2 = alpha * alpha
     cos_h = np.sqrt((1.0 - xi[:, 0]) / (1.0 + (a2 - 1.0) * xi[:, 0]))
@@ -386,10 +354,10 @@ def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain,
         for sel in groups:
             level = int(lo[sel[0]])
             d = world[:, sel]
-            c = sample_image(chain[level], cube, d).astype(np.float64)
+            c = sample_image(chain[level], _CUBE, d).astype(np.float64)
             if level + 1 < len(chain):
                 f = frac[sel][None, :, None]
-                c = (1 - f) * c + f * sample_image(chain[level + 1], cube, d)
+                c = (1 - f) * c + f * sample_image(chain[level + 1], _CUBE, d)
             acc += np.einsum("s,nsc->nc", n_dot_l[sel], c)
         result[start:start + chunk] = acc / total_w
     return result.astype(np.float32)

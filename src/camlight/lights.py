@@ -118,14 +118,24 @@ class LightingDesign:
 
 def to_latlong(envmap: EnvMap, height: int | None = None) -> EnvMap:
     """The map as lat-long: as it is when it already is one (and `height` is None or its own),
-    else resampled area-correctly (EnvMap.convert) to `height` rows (default: half the source's
-    height for cube strips' 6N rows, the source's height for disks, at least 64)."""
-    if envmap.projection == "latlong" and (height is None or height == envmap.shape[0]):
+    else resampled area-correctly (EnvMap.convert).
+
+    Parameters
+    ----------
+    envmap : the map, any projection.
+    height : rows of the lat-long result (default: the map's own for a lat-long; otherwise the
+        lat-long of about the source's resolution, half its `Projection.great_circle_pixels`:
+        2 N for a cube of faces N, half the width of a disk; at least 64).
+
+    Returns
+    -------
+    EnvMap, lat-long (height, 2 height, 3).
+    """
+    if height is None and envmap.projection == "latlong":
         return envmap
     if height is None:
-        h = envmap.shape[0]
-        height = max(64, envmap.shape[1] * 2 if envmap.projection == "cube" else h // 2)
-    return envmap.convert("latlong", int(height))
+        height = max(64, envmap.proj.great_circle_pixels(*envmap.shape) // 2)
+    return envmap.as_projection("latlong", int(height))
 
 
 # -- median cut ------------------------------------------------------------------------------

@@ -12,9 +12,11 @@ Data of 3 or 4 channels: OpenCV's remap has a much faster path for 4 channels, s
 (say, radiance with the known mask as alpha, which then comes out as the known fraction)
 converts about twice as fast as an RGB one.
 
-Seams: a lat-long source wraps in azimuth (its first and last columns are neighbours), a cube
-source is read within each face (taps clamped to the face), a disk source (angular, mirror
-ball) is clamped to the image. Target pixels outside the target's valid domain are 0.
+Seams are the source projection's (`Projection.remap_pixels`, `remap_pad`): a lat-long source
+wraps in azimuth (its first and last columns are neighbours, two wrapped columns padded on each
+side), a cube source is read within each face (taps clamped to the face), a disk source
+(angular, mirror ball) is clamped to the image. Target pixels outside the target's valid domain
+are 0.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ class Resampler:
     supersample: int
     _maps: tuple  # ((map_x, map_y) float32 per sub-sample)
     _valid: np.ndarray
-    _pad: int     # columns of wrap padding added to a lat-long source
+    _pad: int     # columns of wrap padding added on each side of the source (remap_pad)
 
     def __call__(self, data) -> np.ndarray:
         if isinstance(data, EnvMap):
@@ -86,24 +88,11 @@ class Resampler:
 
 
 def _source_pixels(source, shape, dirs):
-    """Continuous source pixel coordinates (x, y) of directions, seams handled per projection;
-    returns also the wrap padding used for a lat-long source."""
-    h, w = shape
+    """Continuous source pixel coordinates (x, y) of directions, the seams kept by the source's
+    projection (`Projection.remap_pixels`), and the wrap padding they expect."""
     proj = get_projection(source)
-    uv = proj.direction_to_uv(dirs)
-    x = uv[..., 0] * w - 0.5
-    y = uv[..., 1] * h - 0.5
-    pad = 0
-    if proj.name == "latlong":
-        pad = 2
-        x = np.mod(x, w) + pad  # the padded source has columns -2, -1 and w, w + 1 beside it
-        y = np.clip(y, 0, h - 1)
-    elif proj.name == "cube":
-        face = np.clip(np.floor(uv[..., 1] * 6), 0, 5)
-        n = w
-        y = np.clip(y, face * n, face * n + n - 1)
-        x = np.clip(x, 0, n - 1)
-    return x.astype(np.float32), y.astype(np.float32), pad
+    x, y = proj.remap_pixels(proj.direction_to_uv(dirs), *shape)
+    return x.astype(np.float32), y.astype(np.float32), proj.remap_pad
 
 
 @lru_cache(maxsize=16)

@@ -16,17 +16,24 @@ from typing import Literal
 from .._checks import choose
 from ._base import Projection, pixel_centres_uv
 from .angular import Angular
-from .cube import FACE_NAMES, Cube
+from .cube import (CROSS_CELLS, FACE_NAMES, Cube, cross_to_faces, faces_to_cross,
+                   faces_to_strip, flip_faces_x, strip_to_faces)
 from .latlong import LatLong
 from .mirrorball import MirrorBall
 
 __all__ = [
+    "CROSS_CELLS",
     "FACE_NAMES",
     "PROJECTIONS",
     "Projection",
     "ProjectionName",
+    "cross_to_faces",
+    "faces_to_cross",
+    "faces_to_strip",
+    "flip_faces_x",
     "get_projection",
     "pixel_centres_uv",
+    "strip_to_faces",
 ]
 
 ProjectionName = Literal["angular", "latlong", "cube", "mirrorball"]

@@ -49,9 +49,71 @@ class Projection(ABC):
     def solid_angles(self, height: int, width: int) -> np.ndarray:
         """Solid angle (sr) of every pixel, shape (H, W); 0 for invalid pixels. Sums to 4 pi."""
 
+    #: columns of wrapped padding `remap_pixels` expects on each side of the source (0: none)
+    remap_pad: int = 0
+
     def shape_for(self, size: int) -> tuple[int, int]:
         """(H, W) of a map `size` pixels high (a face size for the cube)."""
         return size, int(round(size * self.aspect))
+
+    def size_of(self, height: int, width: int) -> int:
+        """The size of an H x W map, as `shape_for` takes it: its height (the cube: its width,
+        the face size)."""
+        return int(height)
+
+    def fits(self, height: int, width: int) -> bool:
+        """Whether an H x W image is a map of this projection: `shape_for(size_of(H, W))`."""
+        return self.shape_for(self.size_of(height, width)) == (height, width)
+
+    @property
+    def shape_note(self) -> str:
+        """The shape rule, as an error message states it (e.g. "aspect 2")."""
+        return f"aspect {self.aspect:g}"
+
+    @property
+    def ratio_text(self) -> str:
+        """The shape as width:height, as a message to a user writes it (e.g. "2:1")."""
+        w, h = self.shape_for(1)[::-1]
+        return f"{w}:{h}"
+
+    def nominal_height(self, height: int, width: int) -> int:
+        """The height an H x W map stands for where a size carries over to another projection
+        (a default size): its own height; a cube's two faces (2 N, the rows of the lat-long map
+        of a face's resolution). `size_for_height` is the inverse."""
+        return int(height)
+
+    def size_for_height(self, height: int) -> int:
+        """The size of a map in this projection that stands for `height` rows (the inverse of
+        `nominal_height`): `height`; the cube's face size, max(height // 2, 1)."""
+        return int(height)
+
+    def great_circle_pixels(self, height: int, width: int) -> int:
+        """Pixels along a great circle through the map's centre direction on an H x W map:
+        by default the width, which spans one (the lat-long's equator; a disk's horizontal
+        diameter, rim to rim through +z); the cube's four faces round its equator (+-X, +-Z).
+        Half of it is the height of the lat-long map of about the same resolution."""
+        return int(width)
+
+    def mirror_x(self, data: np.ndarray) -> np.ndarray:
+        """The map of L'(x, y, z) = L(-x, y, z) as an exact permutation of texels, for an image
+        (H, W, ...) (a mask (H, W) too); a view where it can be one.
+
+        The default flips left-right: right where u -> 1 - u takes x to -x and keeps y and z
+        (lat-long, angular map, mirror ball); the cube swaps +X and -X and flips each face.
+        """
+        return data[:, ::-1]
+
+    def remap_pixels(self, uv: np.ndarray, height: int, width: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Continuous pixel coordinates (x, y) (..., float64) at which `cv2.remap` (bilinear,
+        BORDER_REPLICATE) reads an H x W map at image coordinates uv (..., 2), the source padded
+        with `remap_pad` wrapped columns on each side; the seams kept.
+
+        The default leaves x = u W - 1/2, y = v H - 1/2 as they are (BORDER_REPLICATE clamps to
+        the image); the lat-long wraps x into its padding, the cube clamps within each face.
+        """
+        uv = np.asarray(uv)
+        return uv[..., 0] * width - 0.5, uv[..., 1] * height - 0.5
 
     def pixel_directions(self, height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
         """Direction of every pixel centre, (H, W, 3), and the valid mask (H, W)."""

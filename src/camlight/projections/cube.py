@@ -14,17 +14,30 @@ with the column and t with the row. For a direction w, the major axis picks the 
 
 s = (sc / |ma| + 1) / 2, t = (tc / |ma| + 1) / 2. In the stacked image u = s and
 v = (face + t) / 6.
+
+The cube's own cases live here, so that callers ask the projection instead of testing its name:
+its size is the face size N (`size_of`), it stands for 2 N rows where a size carries over to
+another projection (`nominal_height`, `size_for_height`), a bilinear tap or a cv2.remap
+coordinate stays within its face (`clamp_pixel`, `remap_pixels`), and the mirror in x swaps +X
+and -X (`mirror_x`). The face layouts: `strip_to_faces` / `faces_to_strip` (views of the
+stacked image by name) and the horizontal cross (`faces_to_cross`, `cross_to_faces`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..errors import UsageError
 from ._base import Projection, bilinear_split
 
-__all__ = ["Cube", "FACE_NAMES"]
+__all__ = ["CROSS_CELLS", "Cube", "FACE_NAMES", "cross_to_faces", "faces_to_cross",
+           "faces_to_strip", "flip_faces_x", "strip_to_faces"]
 
 FACE_NAMES = ("px", "nx", "py", "ny", "pz", "nz")
+
+#: (row, col) cell of each face in the horizontal cross, in face units
+CROSS_CELLS = {"py": (0, 1), "nx": (1, 0), "pz": (1, 1), "px": (1, 2), "nz": (1, 3),
+               "ny": (2, 1)}
 
 # For each face: (major axis index, sign), then sc and tc as (axis index, sign).
 _FACES = (
@@ -76,6 +89,35 @@ class Cube(Projection):
     def shape_for(self, size):
         return 6 * size, size
 
+    def size_of(self, height, width):
+        return int(width)
+
+    @property
+    def shape_note(self):
+        return "6N x N, faces stacked"
+
+    @property
+    def ratio_text(self):
+        return "1:6 (faces stacked vertically)"
+
+    def nominal_height(self, height, width):
+        return 2 * int(width)
+
+    def size_for_height(self, height):
+        return max(int(height) // 2, 1)
+
+    def great_circle_pixels(self, height, width):
+        return 4 * int(width)
+
+    def mirror_x(self, data):
+        return faces_to_strip(flip_faces_x(strip_to_faces(data)))
+
+    def remap_pixels(self, uv, height, width):
+        x, y = super().remap_pixels(uv, height, width)
+        n = width
+        face = np.clip(np.floor(np.asarray(uv)[..., 1] * 6), 0, 5)
+        return np.clip(x, 0, n - 1), np.clip(y, face * n, face * n + n - 1)
+
     def uv_to_direction(self, uv):
         uv = np.asarray(uv, dtype=np.float64)
         fv = uv[..., 1] * 6.0
@@ -116,3 +158,43 @@ class Cube(Projection):
         y1 = np.clip(y0 + 1, lo, lo + n - 1)
         y0 = np.clip(y0, lo, lo + n - 1)
         return x0, x1, y0, y1, fx, fy
+
+
+# -- face layouts -------------------------------------------------------------------------------
+
+def strip_to_faces(strip: np.ndarray) -> dict[str, np.ndarray]:
+    """Views {name: (N, N, ...)} of the six faces of a stacked image (6 N, N, ...), by name."""
+    n = strip.shape[1]
+    return {name: strip[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
+
+
+def faces_to_strip(faces: dict[str, np.ndarray]) -> np.ndarray:
+    """Faces stacked vertically in the order px nx py ny pz nz: camlight's cube layout."""
+    return np.concatenate([faces[name] for name in FACE_NAMES], axis=0)
+
+
+def flip_faces_x(faces: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """GL faces of the mirrored map L'(x, y, z) = L(-x, y, z): swap px/nx, flip each face.
+
+    From the face table: +X (s, t) <- -X (1 - s, t), and +-Y, +-Z (s, t) <- (1 - s, t)."""
+    source = {"px": "nx", "nx": "px", "py": "py", "ny": "ny", "pz": "pz", "nz": "nz"}
+    return {name: faces[source[name]][:, ::-1].copy() for name in FACE_NAMES}
+
+
+def faces_to_cross(faces: dict[str, np.ndarray]) -> np.ndarray:
+    """The horizontal cross (3N, 4N, 3) of six GL faces; empty cells black."""
+    n = faces["px"].shape[0]
+    cross = np.zeros((3 * n, 4 * n, 3), dtype=np.float32)
+    for name, (r, c) in CROSS_CELLS.items():
+        cross[r * n:(r + 1) * n, c * n:(c + 1) * n] = faces[name]
+    return cross
+
+
+def cross_to_faces(cross: np.ndarray) -> dict[str, np.ndarray]:
+    """The six faces of a horizontal cross (3N, 4N, 3)."""
+    h, w = cross.shape[:2]
+    if 3 * w != 4 * h or h % 3:
+        raise UsageError(f"a horizontal cross is 4N x 3N, got {w}x{h}")
+    n = h // 3
+    return {name: cross[r * n:(r + 1) * n, c * n:(c + 1) * n].copy()
+            for name, (r, c) in CROSS_CELLS.items()}

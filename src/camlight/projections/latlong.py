@@ -33,6 +33,13 @@ class LatLong(Projection):
         e = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
         return np.stack([phi / (2.0 * np.pi) + 0.5, 0.5 - e / np.pi], axis=-1)
 
+    #: two wrapped columns each side: a bilinear tap at x in [-1/2, W - 1/2) reads them
+    remap_pad = 2
+
+    def remap_pixels(self, uv, height, width):
+        x, y = super().remap_pixels(uv, height, width)
+        return np.mod(x, width) + self.remap_pad, np.clip(y, 0, height - 1)
+
     def solid_angles(self, height, width):
         i = np.arange(height)
         rows = (np.cos(np.pi * i / height) - np.cos(np.pi * (i + 1) / height)) * 2.0 * np.pi / width

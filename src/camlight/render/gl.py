@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -68,7 +69,6 @@ GL_INSTALL_HINT = ("pip install 'camlight[gl]' and, for headless EGL on Mesa's l
                    "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1")
 
 TONEMAPS = ("clip", "reinhard", "aces")
-MAP_PROJECTIONS = ("angular", "cube")
 Tonemap = Literal["clip", "reinhard", "aces"]
 
 
@@ -166,26 +166,8 @@ void main() {
 
 _FRAGMENT = """
 #version 330
-#define CUBE_MAPS {cube}
 const float PI = 3.14159265358979323846;
-#if CUBE_MAPS
-uniform samplerCube u_diffuse;
-uniform samplerCube u_glossy;
-vec3 lookup(samplerCube map, vec3 w) {{ return texture(map, w).rgb; }}
-#else
-uniform sampler2D u_diffuse;
-uniform sampler2D u_glossy;
-// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
-vec2 angular_uv(vec3 w) {{
-    float rho = length(w.xy);
-    float r = atan(rho, w.z) / PI;
-    vec2 cs = rho > 1e-30 ? w.xy / rho : vec2(1.0, 0.0);
-    vec2 xy = r * cs;
-    return vec2((xy.x + 1.0) * 0.5, (1.0 - xy.y) * 0.5);
-}}
-vec3 lookup(sampler2D map, vec3 w) {{ return texture(map, angular_uv(w)).rgb; }}
-#endif
-uniform sampler2D u_albedo_texture;
+{maps}uniform sampler2D u_albedo_texture;
 uniform vec3 u_albedo;
 uniform vec3 u_specular;
 uniform float u_f0;
@@ -261,6 +243,80 @@ def _map_array(value, what: str) -> np.ndarray:
         raise UsageError(f"{what} map: expected finite linear RGB (H, W, 3), got shape "
                          f"{data.shape}")
     return data
+
+
+def _texture_2d(ctx, data: np.ndarray):
+    """A float RGB 2D texture of an (H, W, 3) image, bilinear, clamped at its edges."""
+    import moderngl
+
+    h, w = data.shape[:2]
+    tex = ctx.texture((w, h), 3, np.ascontiguousarray(data, np.float32).tobytes(), dtype="f4")
+    tex.repeat_x = tex.repeat_y = False
+    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    return tex
+
+
+@dataclass(frozen=True)
+class _MapKind:
+    """How the renderer holds and reads the maps of one projection.
+
+    `sampler` is the GLSL sampler type, `functions` the GLSL the lookup needs, `lookup` the
+    GLSL expression of `map` and the unit world direction `w` that gives the map's RGB there;
+    `texture(ctx, data)` uploads an (H, W, 3) float32 map, `check(data, what)` refuses a shape
+    the upload cannot take, and `texels(data)`, where given, is what `Renderer.update_maps`
+    writes into the texture in place (else the maps are uploaded anew).
+    """
+
+    sampler: str
+    functions: str
+    lookup: str
+    texture: Callable
+    check: Callable | None = None
+    texels: Callable | None = None
+
+    def glsl(self, uniforms: tuple[str, ...]) -> str:
+        """The uniforms' declarations and `vec3 lookup(<sampler> map, vec3 w)`."""
+        return ("".join(f"uniform {self.sampler} {name};\n" for name in uniforms)
+                + self.functions
+                + f"vec3 lookup({self.sampler} map, vec3 w) {{ return {self.lookup}; }}\n")
+
+
+def _angular_texture(ctx, data: np.ndarray):
+    return _texture_2d(ctx, pad_angular(data) if data.shape[0] == data.shape[1] else data)
+
+
+def _check_square(data: np.ndarray, what: str) -> None:
+    if data.shape[0] != data.shape[1]:
+        raise UsageError(f"{what} map: an angular map is square, got "
+                         f"{data.shape[1]}x{data.shape[0]}")
+
+
+#: the GL map of each projection the renderer takes (MAP_PROJECTIONS)
+_MAP_KINDS = {
+    "angular": _MapKind(
+        sampler="sampler2D",
+        functions="""// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
+vec2 angular_uv(vec3 w) {
+    float rho = length(w.xy);
+    float r = atan(rho, w.z) / PI;
+    vec2 cs = rho > 1e-30 ? w.xy / rho : vec2(1.0, 0.0);
+    vec2 xy = r * cs;
+    return vec2((xy.x + 1.0) * 0.5, (1.0 - xy.y) * 0.5);
+}
+""",
+        lookup="texture(map, angular_uv(w)).rgb",
+        texture=_angular_texture, check=_check_square, texels=pad_angular),
+    "cube": _MapKind(sampler="samplerCube", functions="", lookup="texture(map, w).rgb",
+                     texture=lambda ctx, data: cube_texture(ctx, data)),
+}
+MAP_PROJECTIONS = tuple(_MAP_KINDS)
+
+
+def _map_kind(projection: str) -> _MapKind:
+    if projection not in _MAP_KINDS:
+        raise UsageError(f"unknown map projection {projection!r}; choose one of "
+                         f"{', '.join(MAP_PROJECTIONS)}")
+    return _MAP_KINDS[projection]
 
 
 def _tonemap_code(tonemap: str) -> int:
@@ -343,38 +399,26 @@ class Renderer:
 
     # -- resources --------------------------------------------------------------------------
     def _texture_2d(self, data: np.ndarray):
-        h, w = data.shape[:2]
-        tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(data, np.float32).tobytes(),
-                               dtype="f4")
-        tex.repeat_x = tex.repeat_y = False
-        import moderngl
-        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        return tex
+        return _texture_2d(self.ctx, data)
 
     def _program(self, projection: str):
         if projection not in self._programs:
+            maps = _map_kind(projection).glsl(("u_diffuse", "u_glossy"))
             self._programs[projection] = self.ctx.program(
-                vertex_shader=_VERTEX,
-                fragment_shader=_FRAGMENT.format(cube=int(projection == "cube")))
+                vertex_shader=_VERTEX, fragment_shader=_FRAGMENT.format(maps=maps))
         return self._programs[projection]
 
     @_in_context
     def set_maps(self, diffuse, glossy, projection: str = "angular") -> None:
         """Upload the diffuse and glossy maps (arrays (H, W, 3) or EnvMaps) in `projection`:
         ``angular`` (N, N, 3) or ``cube`` (6N, N, 3) faces px nx py ny pz nz stacked."""
-        if projection not in MAP_PROJECTIONS:
-            raise UsageError(f"unknown map projection {projection!r}; choose one of "
-                             f"{', '.join(MAP_PROJECTIONS)}")
+        kind = _map_kind(projection)
         textures = []
         for value, what in ((diffuse, "diffuse"), (glossy, "glossy")):
             data = _map_array(value, what)
-            if projection == "cube":
-                textures.append(cube_texture(self.ctx, data))
-            else:
-                if data.shape[0] != data.shape[1]:
-                    raise UsageError(f"{what} map: an angular map is square, got "
-                                     f"{data.shape[1]}x{data.shape[0]}")
-                textures.append(self._texture_2d(pad_angular(data)))
+            if kind.check is not None:
+                kind.check(data, what)
+            textures.append(kind.texture(self.ctx, data))
         self._release_maps()
         self._maps = tuple(textures)
         self._projection = projection
@@ -382,16 +426,19 @@ class Renderer:
 
     @_in_context
     def update_maps(self, diffuse, glossy) -> None:
-        """Replace the maps' texels in place (same shapes as before): cheap, for live use."""
-        if self._maps is None or self._projection != "angular":
-            self.set_maps(diffuse, glossy)
+        """Replace the maps' texels in place (same shapes as before): cheap, for live use.
+        Maps of another shape, or of a projection whose texture is not rewritten in place
+        (the cube), are uploaded anew in the same projection."""
+        kind = _map_kind(self._projection)
+        if self._maps is None or kind.texels is None:
+            self.set_maps(diffuse, glossy, self._projection)
             return
         for tex, value, what in zip(self._maps, (diffuse, glossy), ("diffuse", "glossy")):
             data = _map_array(value, what)
             if (data.shape[1], data.shape[0]) != tex.size:
-                self.set_maps(diffuse, glossy)
+                self.set_maps(diffuse, glossy, self._projection)
                 return
-            tex.write(pad_angular(data).tobytes())
+            tex.write(kind.texels(data).tobytes())
 
     @_in_context
     def set_mesh(self, mesh: Mesh) -> None:
@@ -634,23 +681,9 @@ def _sample_map(ctx, data, projection, dirs, nearest, seamless):
     padded[:count] = flat
     padded[count:] = (0.0, 0.0, 1.0)
     data = _map_array(data, "sampled")
-    if projection == "cube":
-        tex = cube_texture(ctx, data)
-        header = "uniform samplerCube u_map;\nvec3 lookup(samplerCube m, vec3 w) " \
-                 "{ return texture(m, w).rgb; }\n"
-    elif projection == "angular":
-        if data.shape[0] == data.shape[1]:
-            data = pad_angular(data)
-        tex = ctx.texture((data.shape[1], data.shape[0]), 3, data.tobytes(), dtype="f4")
-        tex.repeat_x = tex.repeat_y = False
-        fragment = _FRAGMENT.format(cube=0)
-        start = fragment.index("vec2 angular_uv")
-        end = fragment.index("#endif")
-        header = ("const float PI = 3.14159265358979323846;\nuniform sampler2D u_map;\n"
-                  + fragment[start:end])
-    else:
-        raise UsageError(f"unknown map projection {projection!r}; choose one of "
-                         f"{', '.join(MAP_PROJECTIONS)}")
+    kind = _map_kind(projection)
+    tex = kind.texture(ctx, data)
+    header = "const float PI = 3.14159265358979323846;\n" + kind.glsl(("u_map",))
     filt = moderngl.NEAREST if nearest else moderngl.LINEAR
     tex.filter = (filt, filt)
     source = _SAMPLE_FRAGMENT.replace("out vec4 f_colour;", header + "out vec4 f_colour;")
