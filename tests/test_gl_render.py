@@ -223,6 +223,26 @@ def test_cube_path_renders_like_angular_path(ctx, real_maps):
     assert rel < 0.02
 
 
+def test_update_maps_keeps_a_cube_renderer_on_cube_maps(ctx):
+    """A cube texture is not rewritten in place: update_maps uploads the new faces as a cube
+    again (the picture equals set_maps with them), not as an angular map."""
+    from camlight.projections import get_projection
+
+    dirs, _ = get_projection("cube").pixel_directions(6 * 8, 8)
+    first = (0.5 + 0.5 * dirs).astype(np.float32)
+    second = (0.5 - 0.25 * dirs).astype(np.float32)
+    with Renderer(48, 48, ctx=ctx) as r:
+        r.set_mesh(builtin_mesh("sphere"))
+        r.set_maps(first, first, "cube")
+        old, mask = r.render_linear(orthographic=True)
+        r.update_maps(second, second)
+        updated, _ = r.render_linear(orthographic=True)
+        r.set_maps(second, second, "cube")
+        fresh, _ = r.render_linear(orthographic=True)
+    np.testing.assert_array_equal(updated, fresh)
+    assert np.abs(updated[mask] - old[mask]).mean() > 0.1
+
+
 def test_albedo_texture_orientation(ctx):
     """uv follow OBJ's convention (v = 0 at the image's bottom row); texture row 0 is the top."""
     from camlight.render.meshes import Mesh
