@@ -23,6 +23,9 @@ The maps are uploaded as float textures and looked up with bilinear filtering:
   texel of a face's edge GL blends across the seam where camlight's CPU `EnvMap.sample` clamps
   within the face; everywhere else (and everywhere with seamless filtering off) the two agree.
 
+Each projection's texture and GLSL lookup is one `_MapKind` in `_MAP_KINDS` (`MAP_PROJECTIONS`
+names them): the renderer and `sample_map` ask it, and branch on no projection's name.
+
 Camera: an orbit around the object at the origin (normalized to the unit sphere), yaw about +y
 (yaw > 0 moves the camera from +z toward +x, as `rotation_y`), pitch up toward +y, perspective
 with a vertical field of view (30 degrees by default) and the object filling the frame; or an
