@@ -42,7 +42,20 @@ _INFERRED = ("latlong", "angular", "cube", "cross")
 
 
 def infer_projection(height: int, width: int, projection: str | None = None) -> str:
-    """The projection of an H x W map file: `projection` if given (checked), else by aspect."""
+    """The projection of an H x W map file: `projection` if given (checked), else by aspect.
+
+    Parameters
+    ----------
+    height, width : the image's shape in pixels.
+    projection : one of `INPUT_PROJECTIONS`, or None to infer it: 2:1 lat-long, 1:1 angular,
+        1:6 cube strip, 4:3 horizontal cross (`Projection.fits`; the cross is the cube's layout).
+
+    Returns
+    -------
+    str : the projection's name ("cross" for a horizontal cross).
+
+    Raises `UsageError` for an unknown name, `InputError` for a shape that does not fit.
+    """
     def fits(name: str) -> bool:
         if name == "cross":
             return 3 * width == 4 * height and height % 3 == 0

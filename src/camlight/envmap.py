@@ -109,8 +109,18 @@ class EnvMap:
         return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
 
     def as_projection(self, projection: str, size: int | None = None) -> "EnvMap":
-        """This map when it already is in `projection` and of `size` (or `size` is None), else
-        `convert(projection, size)`."""
+        """This map when it already is in `projection` and of `size`, else `convert`.
+
+        Parameters
+        ----------
+        projection : a registered projection's name.
+        size : the size wanted, as `Projection.shape_for` takes it (a cube's face size); None
+            takes the map as it is when it is in `projection`, else `convert`'s default.
+
+        Returns
+        -------
+        EnvMap : `self` (the same object, no copy) or the area-correct conversion.
+        """
         target = get_projection(projection)
         if self.projection == target.name and size in (None, self.size):
             return self
@@ -119,6 +129,20 @@ class EnvMap:
     def convert(self, projection: str, size: int | None = None) -> "EnvMap":
         """Resample into `projection`, `size` pixels high (the face size for a cube).
 
+        Parameters
+        ----------
+        projection : a registered projection's name.
+        size : the output's size as `Projection.shape_for` takes it (default: this map's
+            stored height as the target reads it, `Projection.size_for_height`: the height
+            itself, half of it for a cube's faces).
+
+        Returns
+        -------
+        EnvMap : float32 (H, W, 3) linear radiance in `projection`; no known mask; 0 outside
+        the projection's valid pixels.
+
+        Notes
+        -----
         Area-correct in both directions: every source pixel, split into sub-pixels, is pushed
         into the output pixels around it (bilinear splatting), weighted by its solid angle, so that an output
         pixel coarser than the source gets the solid-angle-weighted mean of all it covers and

@@ -103,7 +103,16 @@ def cube_faces(envmap: EnvMap, size: int | None = None) -> dict[str, np.ndarray]
 def flip_x(envmap: EnvMap) -> EnvMap:
     """The map mirrored in the world's x axis, L'(x, y, z) = L(-x, y, z), by permuting texels
     exactly (`Projection.mirror_x`: lat-long, angular and mirror ball a left-right flip, the
-    cube `flip_faces_x`); the known mask goes along."""
+    cube `flip_faces_x`).
+
+    Parameters
+    ----------
+    envmap : the map, any projection, with or without a known mask.
+
+    Returns
+    -------
+    EnvMap : the same projection and shape, data C-contiguous, the known mask mirrored alike.
+    """
     proj = envmap.proj
     known = None if envmap.known is None else proj.mirror_x(envmap.known)
     return EnvMap(np.ascontiguousarray(proj.mirror_x(envmap.data)), envmap.projection, known)
