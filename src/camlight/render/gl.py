@@ -294,11 +294,8 @@ def _check_square(data: np.ndarray, what: str) -> None:
                          f"{data.shape[1]}x{data.shape[0]}")
 
 
-#: the GL map of each projection the renderer takes (MAP_PROJECTIONS)
-_MAP_KINDS = {
-    "angular": _MapKind(
-        sampler="sampler2D",
-        functions="""// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
+_ANGULAR_UV = """\
+// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
 vec2 angular_uv(vec3 w) {
     float rho = length(w.xy);
     float r = atan(rho, w.z) / PI;
@@ -306,9 +303,13 @@ vec2 angular_uv(vec3 w) {
     vec2 xy = r * cs;
     return vec2((xy.x + 1.0) * 0.5, (1.0 - xy.y) * 0.5);
 }
-""",
-        lookup="texture(map, angular_uv(w)).rgb",
-        texture=_angular_texture, check=_check_square, texels=pad_angular),
+"""
+
+#: the GL map of each projection the renderer takes (MAP_PROJECTIONS)
+_MAP_KINDS = {
+    "angular": _MapKind(sampler="sampler2D", functions=_ANGULAR_UV,
+                        lookup="texture(map, angular_uv(w)).rgb", texture=_angular_texture,
+                        check=_check_square, texels=pad_angular),
     "cube": _MapKind(sampler="samplerCube", functions="", lookup="texture(map, w).rgb",
                      texture=lambda ctx, data: cube_texture(ctx, data)),
 }
