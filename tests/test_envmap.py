@@ -62,3 +62,13 @@ def test_shape_checks():
         EnvMap(np.zeros((1024, 1000, 3), np.float32), "latlong")
     with pytest.raises(InputError, match="known mask"):
         EnvMap(np.zeros((8, 8, 3), np.float32), "angular", known=np.ones((4, 4), bool))
+
+
+def test_default_conversion_size_is_the_resolution_the_map_stands_for():
+    """With no size, a map keeps its resolution: a cube of 16-pixel faces stands for 32 rows
+    (a lat-long map of 32 x 64, whose pixels are about a face's), and back to a cube of 16."""
+    cube = EnvMap(np.ones((6 * 16, 16, 3), np.float32), "cube")
+    assert cube.convert("latlong").shape == (32, 64)
+    assert cube.convert("cube").shape == (96, 16)
+    assert cube.convert("angular").shape == (32, 32)
+    assert EnvMap(np.ones((32, 64, 3), np.float32), "latlong").convert("cube").shape == (96, 16)

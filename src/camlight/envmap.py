@@ -132,9 +132,9 @@ class EnvMap:
         Parameters
         ----------
         projection : a registered projection's name.
-        size : the output's size as `Projection.shape_for` takes it (default: this map's
-            stored height as the target reads it, `Projection.size_for_height`: the height
-            itself, half of it for a cube's faces).
+        size : the output's size as `Projection.shape_for` takes it (default: the height this
+            map stands for, `Projection.nominal_height` (a cube of faces N: 2 N rows), as the
+            target reads it, `Projection.size_for_height` (a cube's faces: half of it)).
 
         Returns
         -------
@@ -150,8 +150,8 @@ class EnvMap:
         few sub-pixels landed) are pulled instead: 8 x 8 bilinear sub-samples of the source.
         """
         target = get_projection(projection)
-        if size is None:  # the stored height (a cube source's 6 N rows) as `target` reads it
-            size = target.size_for_height(self.shape[0])
+        if size is None:  # the resolution the map stands for (a cube's 2 N rows), in `target`
+            size = target.size_for_height(self.proj.nominal_height(*self.shape[:2]))
         if int(size) < 1:
             raise InputError(f"size must be at least 1, got {size}")
         h, w = target.shape_for(int(size))
