@@ -55,13 +55,10 @@ class EnvMap:
         data = as_image(self.data, "environment map", min_size=1)
         proj = get_projection(self.projection)
         h, w = data.shape[:2]
-        expected = proj.shape_for(h) if proj.name != "cube" else (6 * w, w)
+        expected = proj.shape_for(proj.size_of(h, w))
         if (h, w) != expected:
-            raise InputError(
-                f"a {proj.name} map of height {h} must be {expected[1]} wide "
-                f"({'6N x N, faces stacked' if proj.name == 'cube' else f'aspect {proj.aspect:g}'}),"
-                f" got {w}x{h}"
-            )
+            raise InputError(f"a {proj.name} map of height {h} must be {expected[1]} wide "
+                             f"({proj.shape_note}), got {w}x{h}")
         object.__setattr__(self, "data", data)
         if self.known is not None:
             known = np.asarray(self.known, dtype=bool)
@@ -76,6 +73,12 @@ class EnvMap:
     @property
     def shape(self) -> tuple[int, int]:
         return self.data.shape[:2]
+
+    @property
+    def size(self) -> int:
+        """The map's size as `convert` and `Projection.shape_for` take it: its height (a cube's
+        face size)."""
+        return self.proj.size_of(*self.shape)
 
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
         """Directions of every pixel centre (H, W, 3) and the valid mask (H, W)."""
@@ -105,9 +108,41 @@ class EnvMap:
     def scaled(self, factor: float) -> "EnvMap":
         return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
 
+    def as_projection(self, projection: str, size: int | None = None) -> "EnvMap":
+        """This map when it already is in `projection` and of `size`, else `convert`.
+
+        Parameters
+        ----------
+        projection : a registered projection's name.
+        size : the size wanted, as `Projection.shape_for` takes it (a cube's face size); None
+            takes the map as it is when it is in `projection`, else `convert`'s default.
+
+        Returns
+        -------
+        EnvMap : `self` (the same object, no copy) or the area-correct conversion.
+        """
+        target = get_projection(projection)
+        if self.projection == target.name and size in (None, self.size):
+            return self
+        return self.convert(projection, size)
+
     def convert(self, projection: str, size: int | None = None) -> "EnvMap":
         """Resample into `projection`, `size` pixels high (the face size for a cube).
 
+        Parameters
+        ----------
+        projection : a registered projection's name.
+        size : the output's size as `Projection.shape_for` takes it (default: the height this
+            map stands for, `Projection.nominal_height` (a cube of faces N: 2 N rows), as the
+            target reads it, `Projection.size_for_height` (a cube's faces: half of it)).
+
+        Returns
+        -------
+        EnvMap : float32 (H, W, 3) linear radiance in `projection`; no known mask; 0 outside
+        the projection's valid pixels.
+
+        Notes
+        -----
         Area-correct in both directions: every source pixel, split into sub-pixels, is pushed
         into the output pixels around it (bilinear splatting), weighted by its solid angle, so that an output
         pixel coarser than the source gets the solid-angle-weighted mean of all it covers and
@@ -115,8 +150,8 @@ class EnvMap:
         few sub-pixels landed) are pulled instead: 8 x 8 bilinear sub-samples of the source.
         """
         target = get_projection(projection)
-        if size is None:
-            size = self.shape[0] if target.name != "cube" else max(self.shape[0] // 2, 1)
+        if size is None:  # the resolution the map stands for (a cube's 2 N rows), in `target`
+            size = target.size_for_height(self.proj.nominal_height(*self.shape[:2]))
         if int(size) < 1:
             raise InputError(f"size must be at least 1, got {size}")
         h, w = target.shape_for(int(size))
