@@ -9,9 +9,13 @@ import pytest
 
 #: modules whose docstrings carry examples (each must have at least one)
 MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
-           "camlight.pipeline", "camlight._cache", "camlight.extrapolation",
-           "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
-           "camlight.live"]
+           "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
+           "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
+           "camlight.room.accumulate", "camlight.room.highlights",
+           "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
+           "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
+           "camlight.serve.app", "camlight.extrapolation", "camlight.filtering",
+           "camlight.filtering.kernels", "camlight.filtering.fast", "camlight.live"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -30,8 +30,20 @@ LUMA_WEIGHTS = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
     """sRGB decoding: encoded values in [0, 1] -> linear values in [0, 1].
 
-    Notes: L = E / 12.92 for E <= 0.04045, else ((E + 0.055) / 1.055) ** 2.4.
+    Parameters
+    ----------
+    encoded : array_like of sRGB-encoded values, any shape (channels need not be last).
 
+    Returns
+    -------
+    float32 linear values of the same shape.
+
+    Notes
+    -----
+    L = E / 12.92 for E <= 0.04045, else ((E + 0.055) / 1.055) ** 2.4.
+
+    Examples
+    --------
     >>> float(srgb_to_linear(np.float32(1.0)))
     1.0
     """
@@ -43,6 +55,20 @@ def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
     """sRGB encoding: linear values (clipped to [0, 1]) -> encoded values in [0, 1].
 
+    Parameters
+    ----------
+    linear : array_like of linear values, any shape; clipped to [0, 1] first.
+
+    Returns
+    -------
+    float32 encoded values of the same shape, in [0, 1].
+
+    Notes
+    -----
+    E = 12.92 L for L <= 0.0031308, else 1.055 L ** (1 / 2.4) - 0.055.
+
+    Examples
+    --------
     >>> round(float(linear_to_srgb(np.float32(0.18))), 4)
     0.4614
     """
@@ -105,6 +131,7 @@ class EncodedFrame:
 
     @property
     def shape(self) -> tuple[int, int, int]:
+        """(H, W, 3), the frame's shape (as `linear` has it)."""
         return self.codes.shape
 
     @property
@@ -140,7 +167,16 @@ class EncodedFrame:
 
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
-        every `step`-th row (the exposure statistics' pixels)."""
+        every `step`-th row (the exposure statistics' pixels).
+
+        Parameters
+        ----------
+        step : the stride in pixels, >= 1, along rows and columns.
+
+        Returns
+        -------
+        (ceil(H / step), ceil(W / step), 3) uint8 RGB codes (pixels (step i, step j)).
+        """
         h, w = self.codes.shape[:2]
         if h % step == 0 and w % step == 0:  # the same pixels, 5x faster than numpy's slicing
             sub = cv2.resize(self.codes, (w // step, h // step), interpolation=cv2.INTER_NEAREST)
@@ -150,7 +186,21 @@ class EncodedFrame:
 
     def decode(self, codes: np.ndarray) -> np.ndarray:
         """Linear RGB float32 of some of this frame's codes (..., 3) in its channel order:
-        the same table lookup as `linear`, on fewer pixels."""
+        the same table lookup as `linear`, on fewer pixels.
+
+        Parameters
+        ----------
+        codes : (..., 3) uint8 codes taken from `codes` (so in this frame's `order`).
+
+        Returns
+        -------
+        (..., 3) float32 linear RGB (always R, G, B order).
+
+        Raises
+        ------
+        ValueError
+            If `codes` is empty or its last axis is not 3.
+        """
         codes = np.asarray(codes, dtype=np.uint8)
         if not codes.size or codes.shape[-1] != 3:
             raise ValueError(f"EncodedFrame.decode: expected (..., 3) codes, got {codes.shape}")
@@ -179,6 +229,16 @@ def bt601_rgb8(y: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """8-bit RGB codes (..., 3) of 8-bit BT.601 limited-range Y, U (Cb), V (Cr) codes, each
     (...) of one shape, as OpenCV's I420 conversion computes them (bit for bit).
 
+    Parameters
+    ----------
+    y, u, v : (...) uint8 luma, Cb and Cr codes, one per pixel (chroma already upsampled).
+
+    Returns
+    -------
+    (..., 3) uint8 RGB codes (sRGB-encoded, as the video holds them).
+
+    Examples
+    --------
     >>> bt601_rgb8(np.array([16, 235]), np.array([128, 128]), np.array([128, 128])).tolist()
     [[0, 0, 0], [255, 255, 255]]
     """
@@ -228,6 +288,7 @@ class YUV420Frame(EncodedFrame):
 
     @property
     def shape(self) -> tuple[int, int, int]:
+        """(H, W, 3), the frame's shape (the luma plane's size)."""
         return self.y.shape + (3,)
 
     def __reduce__(self):  # the planes travel (a decoder's padded views are copied)
@@ -263,7 +324,22 @@ class YUV420Frame(EncodedFrame):
                ) -> np.ndarray:
         """Linear RGB float32 (h, w, 3) of the pixels a nearest-pixel remap map picks (see
         `EncodedFrame.gather`); `chroma_map` holds the same pixels' chroma coordinates
-        (x // 2, y // 2) in the same form, and is required."""
+        (x // 2, y // 2) in the same form, and is required.
+
+        Parameters
+        ----------
+        gather_map : (h, w, 2) int16 pixel coordinates (x, y) of the luma plane.
+        chroma_map : (h, w, 2) int16 coordinates of the same pixels in the chroma planes.
+
+        Returns
+        -------
+        (h, w, 3) float32 linear RGB: `linear` at those pixels, bit for bit.
+
+        Raises
+        ------
+        ValueError
+            If `chroma_map` is None.
+        """
         if chroma_map is None:
             raise ValueError("YUV420Frame.gather needs the chroma map")
         y = cv2.remap(self.y, gather_map, None, cv2.INTER_NEAREST)
@@ -274,16 +350,31 @@ class YUV420Frame(EncodedFrame):
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of
         every `step`-th row; `step` even, so that the chroma of pixel (x, y) is that of the
-        whole frame's."""
+        whole frame's.
+
+        Parameters
+        ----------
+        step : the stride in pixels; an odd one converts the whole frame first.
+
+        Returns
+        -------
+        (ceil(H / step), ceil(W / step), 3) uint8 RGB codes.
+        """
         if step % 2:
             return np.ascontiguousarray(self.rgb8[::step, ::step])
         h, w = self.y.shape
-        if h % step == 0 and w % step == 0:  # the same pixels as slicing, 5x faster
-            size = (w // step, h // step)
-            y, u, v = (cv2.resize(p, size, interpolation=cv2.INTER_NEAREST)
-                       for p in (self.y, self.u, self.v))
-            return bt601_rgb8(y, u, v)
         half = step // 2
+        if h % step == 0 and w % step == 0:
+            # pixel (step i, step j) and its chroma sample (half i, half j), each pixel made a
+            # 2 x 2 luma block with its own chroma: a small 4:2:0 frame that OpenCV converts
+            # exactly (3x faster than the tables); its pixels (2i, 2j) are the ones asked for
+            n, m = h // step, w // step
+            y, u, v = (cv2.resize(p, (m, n), interpolation=cv2.INTER_NEAREST)
+                       for p in (self.y, self.u, self.v))
+            luma = cv2.resize(y, (2 * m, 2 * n), interpolation=cv2.INTER_NEAREST)
+            i420 = np.concatenate([luma.ravel(), u.ravel(), v.ravel()]).reshape(3 * n, 2 * m)
+            rgb = cv2.cvtColor(i420, cv2.COLOR_YUV2RGB_I420)
+            return cv2.resize(rgb, (m, n), interpolation=cv2.INTER_NEAREST)
         return bt601_rgb8(self.y[::step, ::step], self.u[::half, ::half],
                           self.v[::half, ::half])
 
@@ -293,18 +384,53 @@ class YUV420Frame(EncodedFrame):
 
 
 def luminance(rgb: np.ndarray) -> np.ndarray:
-    """Linear luminance Y of linear RGB (..., 3) -> (...)."""
+    """Linear luminance Y of linear RGB (..., 3) -> (...).
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB.
+
+    Returns
+    -------
+    (...) float32 Y = 0.2126 R + 0.7152 G + 0.0722 B (`LUMA_WEIGHTS`, Rec. 709).
+
+    Examples
+    --------
+    >>> float(luminance(np.ones(3, np.float32)))
+    1.0
+    """
     return np.asarray(rgb, dtype=np.float32) @ LUMA_WEIGHTS
 
 
 def auto_exposure(rgb: np.ndarray, key: float = 0.18, weights: np.ndarray | None = None) -> float:
-    """The scale that brings the (weighted) mean luminance of `rgb` to `key`; 1 for a black map."""
+    """The scale that brings the (weighted) mean luminance of `rgb` to `key`; 1 for a black map.
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB.
+    key : the target mean luminance (0.18: middle grey).
+    weights : (...) optional weights of the mean (e.g. solid angles, 0 outside a disk).
+
+    Returns
+    -------
+    float : key / mean luminance, or 1.0 when the mean is not positive.
+    """
     y = luminance(rgb)
     mean = float(np.average(y, weights=weights)) if weights is not None else float(y.mean())
     return key / mean if mean > 0 else 1.0
 
 
 def to_preview(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
-    """Linear radiance -> 8-bit sRGB (H, W, 3) uint8, RGB order, after scaling by `exposure`."""
+    """Linear radiance -> 8-bit sRGB (H, W, 3) uint8, RGB order, after scaling by `exposure`.
+
+    Parameters
+    ----------
+    rgb : (..., 3) linear RGB (usually an (H, W, 3) image).
+    exposure : the scale applied before encoding; values above 1 after it clip to white.
+
+    Returns
+    -------
+    uint8 sRGB codes of the same shape, RGB order (not OpenCV's BGR).
+    """
     return np.round(linear_to_srgb(np.asarray(rgb, dtype=np.float32) * exposure) * 255.0
                     ).astype(np.uint8)
