@@ -64,5 +64,5 @@ def test_apertures_from_diagonal():
     assert (math.degrees(gx), math.degrees(gy)) == pytest.approx((90, 120), abs=1e-9)
     from camlight.errors import UsageError
     for bad in (0.0, math.pi, float("nan")):
-        with pytest.raises(UsageError, match="--fov-diagonal"):
+        with pytest.raises(UsageError, match="^diagonal_rad: "):
             apertures_from_diagonal(bad, 640, 480)

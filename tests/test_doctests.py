@@ -9,7 +9,7 @@ import pytest
 
 #: modules whose docstrings carry examples (each must have at least one)
 MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
-           "camlight.pipeline", "camlight._cache"]
+           "camlight.pipeline", "camlight._cache", "camlight.errors"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -163,6 +163,37 @@ def test_simulated_webcam_matches_simulate_webcam(mirrored):
     assert math.degrees(src.frame_yaw(5)) == pytest.approx(200)
 
 
+def test_one_simulator_gives_the_protocol_frames_and_the_live_ones():
+    """capture.WebcamSimulator is the one simulated webcam: simulate_webcam is one of its
+    frames, the LDR and HDR frames of one lookup are those of two separate calls (what the
+    evaluation now does), and sim:PANORAMA's frames are its fast lookup's codes."""
+    from camlight.camera import Camera
+    from camlight.capture import WebcamSimulator
+    from camlight.errors import UsageError
+
+    pano = EnvMap(read_hdr_image(DEMO_PANORAMA), "latlong")
+    cam = Camera.from_degrees(64, 48, 62.0, 48.0, mirrored=True, pitch_deg=8)
+    sim = WebcamSimulator(pano, cam)
+    radiance = sim.radiance(0.9)
+    for hdr in (False, True):
+        want = simulate_webcam(pano, cam, yaw_rad=0.9, hdr=hdr)
+        got = sim.frame(0.9, hdr=hdr, radiance=radiance)
+        np.testing.assert_array_equal(got.encoded, want.encoded)
+        np.testing.assert_array_equal(got.linear, want.linear)
+        assert got.exposure == want.exposure
+    src = open_source("sim:demo", SourceOptions(width=64, height=48, sim_turn_deg_s=300))
+    fast = src.simulator
+    assert fast.fast and fast.camera == src.camera
+    for index in (0, 3):
+        exposed = fast.radiance(src.frame_yaw(index)) * np.float32(src.exposure)
+        np.testing.assert_array_equal(src.encoded(index), fast.codes(exposed))
+    with pytest.raises(UsageError, match="^fast: "):
+        WebcamSimulator(pano, cam, supersample=2, fast=True)
+    with pytest.raises(UsageError, match="^fast: "):
+        WebcamSimulator(EnvMap(np.ones((8, 8, 3), np.float32), "angular"), cam, supersample=1,
+                        fast=True)
+
+
 def test_simulated_webcam_noise_is_seeded_and_frames_are_8_bit():
     a = open_source("sim:demo", SourceOptions(width=64, height=48, sim_noise=0.02, seed=3))
     b = open_source("sim:demo", SourceOptions(width=64, height=48, sim_noise=0.02, seed=3))

@@ -79,7 +79,7 @@ class BracketedSource(Source):
         self.inner = inner
         self.ev = parse_ev(ev) if isinstance(ev, str) else parse_ev(list(ev))
         if self.ev.size < 2:
-            raise UsageError("--bracket: expected at least 2 EV stops, e.g. -4,-2,0")
+            raise UsageError("expected at least 2 EV stops, e.g. -4,-2,0", param="ev")
         self.response = response or Response.srgb()
         self.tolerance = float(tolerance)
         self.warn = warn or (lambda text: None)

@@ -183,12 +183,13 @@ def parse_fov(text: str) -> tuple[float, float]:
     try:
         values = [float(p) for p in parts]
     except ValueError:
-        raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}") from None
+        raise UsageError(f"expected DEGxDEG such as 62x48, got {text!r}", param="fov") from None
     if len(values) == 1:
-        raise UsageError(f"--fov: give the horizontal and vertical apertures, HxV such as 62x48 "
-                         f"(got {text!r}; a webcam's single figure is often its diagonal)")
+        raise UsageError(f"give the horizontal and vertical apertures, HxV such as 62x48 "
+                         f"(got {text!r}; a webcam's single figure is often its diagonal)",
+                         param="fov")
     if len(values) != 2:
-        raise UsageError(f"--fov: expected DEGxDEG such as 62x48, got {text!r}")
+        raise UsageError(f"expected DEGxDEG such as 62x48, got {text!r}", param="fov")
     return values[0], values[1]
 
 
@@ -211,8 +212,9 @@ def apertures_from_diagonal(diagonal_rad: float, width: int, height: int,
     lens = CAMERA_MODELS[choose(model, CAMERA_MODELS, "camera model")]
     if not (math.isfinite(diagonal_rad) and 0 < diagonal_rad < lens.max_aperture):
         limit = round(math.degrees(lens.max_aperture))
-        raise UsageError(f"--fov-diagonal: expected degrees in (0, {limit}) for a {model} "
-                         f"camera, got {math.degrees(diagonal_rad):g}")
+        raise UsageError(f"expected an aperture in (0, {lens.max_aperture:.4g}) radians "
+                         f"(0 to {limit} degrees) for a {model} camera, got {diagonal_rad:g}",
+                         param="diagonal_rad")
     if width < 1 or height < 1:
         raise UsageError(f"expected a frame size >= 1x1, got {width}x{height}")
     return lens.apertures_from_diagonal(diagonal_rad, width, height)

@@ -185,8 +185,8 @@ def check_format(engine: EnginePreset, fmt: str) -> None:
     """Raise a UsageError when `engine` does not take `fmt` from `camlight export`."""
     if fmt not in engine.formats:
         offered = ", ".join(engine.formats) or "none (use camlight lights --for for lights)"
-        raise UsageError(f"--for {engine.name} --format {fmt}: not an {engine.title} input; "
-                         f"formats for {engine.name}: {offered}")
+        raise UsageError(f"not an {engine.title} input; formats for {engine.name}: {offered}",
+                         param=("engine", "fmt"), value=(engine.name, fmt))
 
 
 def engine_directions(dirs_world: np.ndarray, engine: EnginePreset) -> np.ndarray:
@@ -218,8 +218,8 @@ def engine_latlong(envmap: EnvMap, engine: EnginePreset, height: int) -> np.ndar
     formula reads it: pixel (i, j) holds L(w) for the camlight direction w whose engine
     direction has latlong_uv = ((j + 1/2) / 2H, (i + 1/2) / H)."""
     if engine.latlong_uv is None:
-        raise UsageError(f"--for {engine.name}: no lat-long input is verified for "
-                         f"{engine.title}")
+        raise UsageError(f"no lat-long input is verified for {engine.title}", param="engine",
+                         value=engine.name)
     width = 2 * height
     dirs_engine = _invert_uv(engine, height, width)
     return _lookup(envmap, dirs_engine @ np.linalg.inv(engine.matrix).T)
@@ -236,7 +236,7 @@ def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
     from .export import sh_forms
 
     if engine.sh_form is None:
-        raise UsageError(f"--for {engine.name}: {engine.title} takes no SH")
+        raise UsageError(f"{engine.title} takes no SH", param="engine", value=engine.name)
     c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)
     m = engine.matrix
     if not np.allclose(m, np.eye(3)):

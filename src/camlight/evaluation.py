@@ -39,7 +39,7 @@ import numpy as np
 
 from ._cache import KeyedCache
 from .camera import Camera
-from .capture import default_webcam, simulate_webcam
+from .capture import WebcamSimulator, default_webcam
 from .colour import luminance
 from .envmap import EnvMap
 from .errors import InputError, UsageError
@@ -54,7 +54,7 @@ __all__ = [
     "Config", "EvalResult", "ExactFilter", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
     "TruthOperator", "dominant_direction", "error_map", "evaluate", "exact_lobe_maps",
     "file_digest", "find_panoramas", "fit_prior", "load_panorama", "lobe_kernel", "metrics",
-    "panorama_figure", "parse_yaws",
+    "panorama_figure",
 ]
 
 #: rows of the lat-long copy the truth is computed on (256 x 128 pixels)
@@ -400,15 +400,17 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     for path in panoramas:
         pano = PanoramaTruth.load(path, truth_rows)
         exts, loo = _extrapolations(configs, path, prior, settings)
+        sim = WebcamSimulator(pano.full, camera)  # the camera's sample directions, once
         for yi, yaw in enumerate(yaws_rad):
             if progress:
                 progress(step, total, f"{pano.name} yaw {math.degrees(yaw):.0f}")
             true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
                                              settings.glossy_exponent, yaw)
-            frames = {}
+            frames, radiance = {}, None
             for (hdr, widen), cs in groups.items():
-                if hdr not in frames:
-                    frames[hdr] = simulate_webcam(pano.full, camera, yaw_rad=yaw, hdr=hdr)
+                if hdr not in frames:  # the LDR and HDR frames of a view: one lookup
+                    radiance = sim.radiance(yaw) if radiance is None else radiance
+                    frames[hdr] = sim.frame(yaw, hdr=hdr, radiance=radiance)
                 frame = frames[hdr]
                 cam = camera if widen == 1.0 else replace(camera, model="equidistant",
                                                           widen=float(widen))
@@ -445,17 +447,6 @@ def _extrapolations(configs, path, prior, settings):
             ext = replace(ext, prior=model)
         exts[c] = ext
     return exts, loo
-
-
-def parse_yaws(text: str) -> list[float]:
-    """'0,90,180,270' (degrees) -> radians."""
-    try:
-        values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise UsageError(f"--yaws expects comma-separated degrees, got {text!r}") from None
-    if not values or not all(math.isfinite(v) for v in values):
-        raise UsageError(f"--yaws expects comma-separated degrees, got {text!r}")
-    return [math.radians(v) for v in values]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -505,12 +496,13 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
                 else pano.full
             small = EnvMap(np.ascontiguousarray(pano.small.data[:, ::-1]), "latlong") if flip \
                 else pano.small
+            sim = WebcamSimulator(full, camera)
             for i in range(yaws):
                 if progress:
                     progress(step, total, pano.name)
                 step += 1
                 yaw = 2 * math.pi * i / yaws
-                frame = simulate_webcam(full, camera, yaw_rad=yaw)
+                frame = sim.frame(yaw)
                 true_d, _ = exact_lobe_maps(small, n, settings.glossy_exponent, yaw)
                 y_true = luminance(true_d[valid] * frame.exposure).astype(np.float64)
                 projected = pipe.project(frame.linear)

@@ -294,7 +294,8 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     max_levels = int(math.log2(size)) + 1
     levels = max(1, max_levels - 2) if levels is None else int(levels)
     if not 1 <= levels <= max_levels:
-        raise UsageError(f"--levels must be 1..{max_levels} for faces of {size}, got {levels}")
+        raise UsageError(f"must be 1..{max_levels} for faces of {size}, got {levels}",
+                         param="levels")
     if samples < 1:
         raise UsageError(f"samples must be >= 1, got {samples}")
     cube = get_projection("cube")
@@ -453,7 +454,7 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
 
 
 def write_faces(folder: Path, faces: dict[str, np.ndarray], ext: str, prefix: str = "") -> list[Path]:
-    ext = choose(ext.lstrip("."), ("exr", "hdr"), "--ext")
+    ext = choose(ext.lstrip("."), ("exr", "hdr"), "ext")
     return [write_hdr_image(folder / f"{prefix}{name}.{ext}", faces[name]) for name in FACE_NAMES]
 
 

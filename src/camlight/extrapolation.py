@@ -678,9 +678,11 @@ def parse_extrapolation(text: str) -> Extrapolation:
     try:
         values = tuple(float(v) for v in arg.split(","))
     except ValueError:
-        raise UsageError(f"--extrapolation constant:R,G,B expects numbers, got {arg!r}") from None
+        raise UsageError(f"constant:R,G,B expects numbers, got {arg!r}",
+                         param="extrapolation") from None
     if len(values) == 1:
         values = values * 3
     if len(values) != 3:
-        raise UsageError(f"--extrapolation constant:R,G,B expects 1 or 3 values, got {arg!r}")
+        raise UsageError(f"constant:R,G,B expects 1 or 3 values, got {arg!r}",
+                         param="extrapolation")
     return Extrapolation("constant", values)  # type: ignore[arg-type]

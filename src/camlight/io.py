@@ -361,17 +361,18 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
                 pass
 
 
-def make_out_folder(folder: str | os.PathLike, flag: str = "--out") -> Path:
+def make_out_folder(folder: str | os.PathLike, param: str = "folder") -> Path:
     """The output folder `folder`, created with its parents if needed; a path that is a file,
-    or a folder the system refuses to make, is one `UsageError` / `InputError` naming `flag`."""
+    or a folder the system refuses to make, is one `UsageError` / `InputError` naming `param`
+    (the caller's name for the folder: ``"out_dir"``) and the path."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{flag} {folder}: exists and is not a folder")
+        raise UsageError("exists and is not a folder", param=param, value=folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(f"{flag} {folder}: cannot create the folder ({exc.strerror or exc})"
-                         ) from None
+        raise InputError(f"cannot create the folder ({exc.strerror or exc})", param=param,
+                         value=folder) from None
     return folder
 
 

@@ -73,7 +73,8 @@ EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT); 143 for SIGTERM. Outputs intact.
 EXIT_TERMINATED = 143
 
 EXIT_CODES = {
-    EXIT_OK: "done: --frames reached, the video or image sequence ended, or the preview closed",
+    EXIT_OK: "done: the frame limit reached, the video or image sequence ended, or the preview "
+             "closed",
     EXIT_INPUT: "bad input: an unreadable video or image, a bad config file, an unwritable DIR",
     EXIT_USAGE: "bad usage: an impossible option",
     EXIT_SOURCE_OPEN: "the camera or stream could not be opened",
@@ -122,14 +123,15 @@ class LiveOptions:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
-            raise UsageError(f"--smooth: expected a half-life >= 0 seconds, got "
-                             f"{self.smooth_half_life_s}")
+            raise UsageError(f"expected a half-life >= 0 seconds, got {self.smooth_half_life_s}",
+                             param="smooth_half_life_s")
         if self.every is not None and self.every < 1:
-            raise UsageError(f"--every: expected a number >= 1, got {self.every}")
+            raise UsageError(f"expected a number >= 1, got {self.every}", param="every")
         if not (math.isfinite(self.write_hz) and self.write_hz >= 0):
-            raise UsageError(f"--write-hz: expected a rate >= 0, got {self.write_hz}")
+            raise UsageError(f"expected a rate >= 0, got {self.write_hz}", param="write_hz")
         if self.every is not None and self.out_dir is None:
-            raise UsageError("--every needs --out DIR")
+            raise UsageError("needs out_dir, the folder the numbered folders go in",
+                             param="every")
 
 
 @dataclass
@@ -427,9 +429,9 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
     handoff = _Handoff(lossless)
     writer = None
     if options.out_dir is not None:
-        out = make_out_folder(options.out_dir)
+        out = make_out_folder(options.out_dir, "out_dir")
         if not os.access(out, os.W_OK):
-            raise InputError(f"--out {out}: permission denied")
+            raise InputError("permission denied", param="out_dir", value=out)
         clean_stale_temporaries(out)  # what a run killed mid-write (SIGKILL) left here
         writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz,
                          keep_frames=options.keep_frames,

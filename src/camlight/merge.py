@@ -386,7 +386,7 @@ def _motion_pass(codes, lin32, trust, newest, tolerance, k_newest, clip_low, dar
 ANCHOR_CODE = 128
 
 
-def parse_ev(text: str | Sequence[float], count: int | None = None, option: str = "--ev"
+def parse_ev(text: str | Sequence[float], count: int | None = None, option: str = "ev"
              ) -> np.ndarray:
     """EV stops of a bracket, e.g. ``"-4,-2,0"``, darkest first: (n,) float64.
 

@@ -39,7 +39,8 @@ import cv2
 import numpy as np
 
 from .camera import CAMERA_MODELS, Camera, parse_fov
-from .colour import SRGB_ENCODE_LUT_16, EncodedFrame, luminance
+from .capture import WebcamSimulator
+from .colour import EncodedFrame, luminance
 from .errors import CamlightError, InputError, UsageError
 from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_panorama
 
@@ -291,12 +292,12 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return w, h
 
 
-def check_fps(fps: float, what: str = "--fps") -> float:
+def check_fps(fps: float, what: str = "fps") -> float:
     """`fps` if it is a frame rate a source can be paced at (`FPS_RANGE`), else `UsageError`."""
     low, high = FPS_RANGE
     if not (math.isfinite(fps) and low <= fps <= high):
-        raise UsageError(f"{what}: expected a frame rate from {low:g} to {high:g} frames per "
-                         f"second, got {fps:g}")
+        raise UsageError(f"expected a frame rate from {low:g} to {high:g} frames per "
+                         f"second, got {fps:g}", param=what)
     return fps
 
 
@@ -310,7 +311,7 @@ def options_from_config(config: dict) -> dict:
         if "resolution" in config:
             out["width"], out["height"] = parse_resolution(config["resolution"])
     except UsageError as exc:
-        raise InputError(f"{where}: {str(exc).replace('--', '', 1)}") from None
+        raise InputError(f"{where}: {exc}") from None
     if "fps" in config:
         out["fps"] = check_fps(float(config["fps"]), f"fps in {config.get('_path', 'the config')}")
     for key in ("mirrored", "exposure_lock"):
@@ -726,12 +727,11 @@ class ImageSequenceSource(Source):
 class SimulatedSource(Source):
     """A webcam looking around a lat-long panorama, turning about +y at `sim_turn_deg_s`.
 
-    Frame n shows the panorama turned by yaw = turn * n / fps, as `capture.simulate_webcam`
-    renders it (one sample per pixel): turning about +y shifts a lat-long map sideways, so the
-    pixel -> panorama lookup is computed once and each frame is one `cv2.remap` with the column
-    shifted by yaw * W / 2 pi. The exposure k is fixed at the first frame's (mean luminance
-    0.18, as a camera with its exposure locked); frames are clipped, sRGB-encoded, given
-    optional Gaussian noise and quantized to 8 bits, then decoded like a real camera's.
+    Frame n shows the panorama turned by yaw = turn * n / fps, as `capture.WebcamSimulator`
+    renders it with its `fast` lookup (one sample per pixel, one `cv2.remap` a frame). The
+    exposure k is fixed at the first frame's (mean luminance 0.18, as a camera with its exposure
+    locked); frames are clipped, sRGB-encoded, given optional Gaussian noise and quantized to 8
+    bits by the simulator, then decoded like a real camera's.
     """
 
     kind = "sim"
@@ -740,8 +740,7 @@ class SimulatedSource(Source):
     def __init__(self, panorama: str | os.PathLike, options: SourceOptions):
         self.path = DEMO_PANORAMA if str(panorama) in ("", "demo") else Path(panorama)
         self.notes = []
-        data = read_panorama(self.path, exact_ratio=True).data  # the turning assumes 2:1
-        h, w = data.shape[:2]
+        panorama = read_panorama(self.path, exact_ratio=True)  # the turning assumes 2:1
         self.width, self.height = options.width or 640, options.height or 480
         self.camera = options.camera(self.width, self.height)
         self.nominal_fps = check_fps(options.fps) if options.fps else 30.0
@@ -749,19 +748,9 @@ class SimulatedSource(Source):
         self.noise = float(options.sim_noise)
         self.rng = np.random.default_rng(options.seed)
         self.index = 0
-        # one wrapped column on each side so that bilinear lookups across the seam are right
-        self._pano = np.ascontiguousarray(np.concatenate([data[:, -1:], data, data[:, :1]], 1))
-        self._pano_w = w
-        dirs = self.camera.pixel_directions()
-        # lat-long (docs/conventions.md): azimuth phi = atan2(-x, z) = 2 pi (u - 1/2), e = asin(y)
-        phi = np.arctan2(-dirs[..., 0], dirs[..., 2])
-        elev = np.arcsin(np.clip(dirs[..., 1], -1.0, 1.0))
-        self._cols = ((phi / (2 * np.pi) + 0.5) * w - 0.5).astype(np.float32)
-        self._rows = ((0.5 - elev / np.pi) * h - 0.5).astype(np.float32)
-        self.exposure = 1.0
-        radiance = self._radiance(0.0)
-        mean = float(luminance(radiance).mean())
-        self.exposure = 0.18 / mean if mean > 0 else 1.0
+        self.simulator = WebcamSimulator(panorama, self.camera, supersample=1,
+                                         noise_std=self.noise, fast=True)
+        self.exposure = self.simulator.exposure_for(self.simulator.radiance(0.0))
         #: the EV asked with set_exposure_ev (the simulated webcam honours it exactly)
         self.exposure_ev: float | None = None
 
@@ -772,11 +761,7 @@ class SimulatedSource(Source):
         return True
 
     def _radiance(self, yaw_rad: float) -> np.ndarray:
-        # the turned panorama seen along w is the panorama at R_y(yaw)^T w: azimuth + yaw
-        shift = yaw_rad / (2 * np.pi) * self._pano_w
-        cols = np.mod(self._cols + np.float32(shift) + 0.5, self._pano_w) + 0.5
-        return cv2.remap(self._pano, cols, self._rows, cv2.INTER_LINEAR,
-                         borderMode=cv2.BORDER_REPLICATE) * np.float32(self.exposure)
+        return self.simulator.radiance(yaw_rad) * np.float32(self.exposure)
 
     def frame_yaw(self, index: int) -> float:
         return self.turn_rad_s * index / self.nominal_fps
@@ -786,12 +771,7 @@ class SimulatedSource(Source):
         linear = self._radiance(self.frame_yaw(index))
         if self.exposure_ev:
             linear *= np.float32(2.0 ** self.exposure_ev)
-        codes = (np.clip(linear, 0.0, 1.0) * np.float32(65535) + np.float32(0.5))
-        encoded = SRGB_ENCODE_LUT_16[codes.astype(np.uint16)]  # sRGB by table (16-bit input)
-        if self.noise > 0:
-            encoded += self.rng.standard_normal(encoded.shape, dtype=np.float32) \
-                * np.float32(self.noise)
-        return np.clip(np.round(encoded * np.float32(255)), 0, 255).astype(np.uint8)
+        return self.simulator.codes(linear, self.rng)
 
     def read(self) -> Frame | None:
         rgb8 = self.encoded(self.index)
@@ -820,8 +800,8 @@ def open_source(spec: str | int, options: SourceOptions | None = None, *,
     options = options or SourceOptions()
     spec = str(spec).strip()
     if not spec:
-        raise UsageError("--source: empty; expected a camera index, a video, an image glob or "
-                         "sim:PANORAMA")
+        raise UsageError("empty; expected a camera index, a video, an image glob or "
+                         "sim:PANORAMA", param="spec")
     if spec.isdigit():
         return CameraSource(int(spec), options)
     if spec.startswith("sim:"):

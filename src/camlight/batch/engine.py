@@ -113,7 +113,7 @@ def connect(scheduler: str | None = None, workers: int | None = None,
         proto, _, hostport = scheduler.partition("://")
         host, _, port = hostport.rpartition(":")
         if proto not in ("tcp", "tls", "ws", "wss", "inproc") or not host or not port.isdigit():
-            raise UsageError(f"--scheduler expects tcp://HOST:PORT, got {scheduler!r}")
+            raise UsageError(f"expects tcp://HOST:PORT, got {scheduler!r}", param="scheduler")
         try:
             client = distributed.Client(scheduler, timeout=f"{timeout_s}s",
                                         set_as_default=False)

@@ -55,8 +55,9 @@ def _prior(path: str | None):
 
 def _eval(path: str, name: str, options: dict):
     from .. import evaluation as ev
+    from ..cli._parsers import parse_yaws  # checked on the client: the text is well-formed
 
-    result = ev.evaluate([path], yaws_rad=ev.parse_yaws(options["yaws"]),
+    result = ev.evaluate([path], yaws_rad=parse_yaws(options["yaws"]),
                          configs=eval_configs(options), settings=eval_settings(options),
                          truth_rows=int(options["truth_rows"]), keep_maps=False,
                          prior=_prior(options.get("prior")), filter_name=options.get("filter"))

@@ -152,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
                 return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except CamlightError as exc:
-        print(f"{say} {exc}", file=stderr)
+        from ._flags import named
+        print(f"{say} {named(exc, parser, args.command)}", file=stderr)
         return exc.exit_code
     except OSError as exc:  # an output (or input) path the system refuses: say which and why
         where = exc.filename if exc.filename is not None else ""

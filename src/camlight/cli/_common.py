@@ -51,6 +51,11 @@ def add_fov_diagonal_argument(group) -> None:
 def fov_deg_from_diagonal(diagonal_deg: float, width: int, height: int,
                           model: str = "pinhole") -> tuple[float, float]:
     """(horizontal, vertical) full apertures in degrees from --fov-diagonal and the frame."""
+    lens = CAMERA_MODELS[model]
+    if not (math.isfinite(diagonal_deg) and 0 < math.radians(diagonal_deg) < lens.max_aperture):
+        raise UsageError(f"--fov-diagonal: expected degrees in (0, "
+                         f"{round(math.degrees(lens.max_aperture))}) for a {model} camera, got "
+                         f"{diagonal_deg:g}")
     fov_x, fov_y = apertures_from_diagonal(math.radians(diagonal_deg), width, height, model)
     return math.degrees(fov_x), math.degrees(fov_y)
 

@@ -41,7 +41,7 @@ def read_codes(path: str | Path) -> np.ndarray:
 def read_bracket(paths: list[str], ev_text: str) -> tuple[list[np.ndarray], np.ndarray]:
     """The frames of a bracket and their EV stops, checked: one EV per frame, increasing,
     finite, frames of one size."""
-    ev = parse_ev(ev_text, len(paths))
+    ev = parse_ev(ev_text, len(paths), option="--ev")
     frames = [read_codes(p) for p in paths]
     sizes = {f.shape[:2] for f in frames}
     if len(sizes) > 1:

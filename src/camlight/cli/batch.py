@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import finite_float, positive_int, size_int
+from ._parsers import parse_yaws
 
 __all__ = ["add_parser", "run", "run_command"]
 
@@ -144,7 +145,7 @@ def _eval_options(args) -> dict:
     from .. import evaluation as ev
     from .eval import parse_configs
 
-    ev.parse_yaws(args.yaws)  # a clear error now, not on every worker
+    parse_yaws(args.yaws)  # a clear error now, not on every worker
     if args.filter is not None:
         from .._checks import choose
         from ..filtering import FILTERS
@@ -276,7 +277,7 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         rows = [row for r in results for row in r["rows"]]
         summary = ev.EvalResult(rows=rows, configs=configs).summary()
         default_mode = str(Extrapolation())
-        yaws = ev.parse_yaws(args.yaws)
+        yaws = parse_yaws(args.yaws)
         print(f"{len(ok)} panoramas x {len(yaws)} yaws; mean over all; the visible hemisphere "
               f"(n_z >= 0); truth on {2 * args.truth_rows}x{args.truth_rows} lat-long")
         print(markdown_table(summary, default_mode))

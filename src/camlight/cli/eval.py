@@ -13,6 +13,7 @@ from ..extrapolation import EXTRAPOLATIONS, Extrapolation, LightingPrior, parse_
 from ..filtering import FILTERS
 from . import finite_float, size_int
 from ._common import extrapolation_choices
+from ._parsers import parse_yaws
 
 DEFAULT_MODES = "average,constant,border,elevation,prior"
 
@@ -172,7 +173,7 @@ def run(args: argparse.Namespace) -> int:
         model.save(out)
         print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
         return 0
-    yaws = ev.parse_yaws(args.yaws)
+    yaws = parse_yaws(args.yaws)
     configs = parse_configs(args.modes, args.widen, args.hdr_camera)
     prior = LightingPrior.load(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None

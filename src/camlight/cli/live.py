@@ -196,6 +196,8 @@ def run(args) -> int:
     if spec is None:
         raise UsageError("--source is required (a camera index, a video, an image glob or "
                          "sim:PANORAMA), or set `source` in the config file")
+    if args.every is not None and args.out is None:
+        raise UsageError("--every needs --out DIR")
     options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
                           smooth_half_life_s=args.smooth, frames=args.frames,
                           realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz,

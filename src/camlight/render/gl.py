@@ -334,12 +334,12 @@ class Renderer:
         viewport = info.get("GL_MAX_VIEWPORT_DIMS") or (side, side)
         side = min(side, int(viewport[0]), int(viewport[1]))
         if self.width > side or self.height > side:
-            raise UsageError(f"--size {self.width}x{self.height}: {renderer} renders at most "
-                             f"{side} pixels a side")
+            raise UsageError(f"{renderer} renders at most {side} pixels a side",
+                             param=("width", "height"), value=(self.width, self.height))
         max_samples = int(info.get("GL_MAX_SAMPLES", 0) or 0)
         if self.samples > max_samples:
-            raise UsageError(f"--samples {self.samples}: {renderer} supports at most "
-                             f"{max_samples} MSAA samples")
+            raise UsageError(f"{renderer} supports at most {max_samples} MSAA samples",
+                             param="samples", value=self.samples)
 
     # -- resources --------------------------------------------------------------------------
     def _texture_2d(self, data: np.ndarray):

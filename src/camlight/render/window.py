@@ -124,7 +124,7 @@ class PreviewWindow:
             raise UsageError(f"the preview window must be at least 64x64, got {width}x{height}")
         if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
             raise GLUnavailableError("the preview window needs a display (DISPLAY is not set); "
-                                     "run under xvfb-run, or without --preview")
+                                     "run under xvfb-run, or go without it", param="preview")
         glfw = _import_glfw()
         self._glfw = glfw
         if not glfw.init():

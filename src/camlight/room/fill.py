@@ -120,8 +120,8 @@ class RoomMapFill(Fill):
 
     def __init__(self, room: RoomMap | None = None):
         if room is None:
-            raise InputError("the 'room' fill needs a room map: Settings(room=RoomMap.load(...))"
-                             " or --room ROOM.exr")
+            raise InputError("the 'room' fill needs a room map, a capture's ROOM.exr "
+                             "(RoomMap.load)", param="room")
         self.room = room
 
     @classmethod

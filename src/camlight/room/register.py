@@ -35,8 +35,9 @@ def register_camera(room: RoomMap, camera: Camera, frame_linear: np.ndarray) -> 
     tracker.add(codes_from_linear(np.clip(view.linear * scale, 0.0, 1.0)))
     res = tracker.add(codes_from_linear(np.clip(live, 0.0, 1.0)))
     if res.rotation is None:
-        raise InputError("--register: the live frame does not match the room map seen from the "
-                         "home pose (is the webcam back on the display, in the same room?)")
+        raise InputError("the live frame does not match the room map seen from the home pose "
+                         "(is the webcam back on the display, in the same room?)",
+                         param="frame_linear")
     yaw, pitch, roll = _angles(res.rotation)
     return replace(camera, yaw_rad=yaw, pitch_rad=pitch, roll_rad=roll)
 

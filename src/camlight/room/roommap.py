@@ -127,7 +127,7 @@ class RoomMap:
             coverage = img.astype(np.float32) / 255.0
         return cls(radiance, coverage, camera, info)
 
-    def check_camera(self, camera: Camera, what: str = "--room") -> None:
+    def check_camera(self, camera: Camera, what: str = "room") -> None:
         """Refuse a live camera whose field of view differs from the capture's: the room's
         geometry and the live window would not line up."""
         a, b = self.camera, camera

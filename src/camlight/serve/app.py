@@ -247,8 +247,8 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
 
     async def snapshot(request):
         if snapshot_dir is None:
-            return JSONResponse({"error": "snapshots are off (no --snapshots DIR)"},
-                                status_code=404)
+            return JSONResponse({"error": "snapshots are off (camlight serve --snapshots DIR "
+                                          "turns them on)"}, status_code=404)
         snap = hub.snapshot()
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
