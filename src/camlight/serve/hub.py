@@ -21,7 +21,7 @@ from ..colour import luminance
 from ..envmap import EnvMap
 from ..errors import InputError
 from ..engines import rim_extended
-from ..io import decode_8bit
+from ..io import check_image_data, decode_8bit
 from ..sources import Frame, Source
 
 __all__ = ["BrowserSource", "Hub", "Snapshot", "preview_images"]
@@ -63,7 +63,9 @@ class BrowserSource(Source):
         self._start = time.perf_counter()
 
     def push_jpeg(self, data: bytes) -> None:
-        """Decode one JPEG or PNG frame; raise InputError if it is not an image."""
+        """Decode one JPEG or PNG frame; raise InputError if it is not an image (or claims
+        more pixels than camlight reads: a decompression bomb is refused from its header)."""
+        check_image_data(data, "frame")
         bgr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
         if bgr is None:
             raise InputError("frame: not a JPEG or PNG image")
