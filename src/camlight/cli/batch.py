@@ -142,7 +142,6 @@ def _map_options(p: argparse.ArgumentParser) -> None:
 
 
 def _eval_options(args) -> dict:
-    from .. import evaluation as ev
     from .eval import parse_configs
 
     parse_yaws(args.yaws)  # a clear error now, not on every worker
