@@ -207,7 +207,18 @@ def _check_pixels(path: Path | str, width: int, height: int) -> None:
 def check_image_data(data: bytes | np.ndarray, name: str | os.PathLike = "image") -> None:
     """Refuse (`InputError` naming `name`) encoded image bytes whose header claims more than
     MAX_IMAGE_PIXELS, before a decoder allocates them: the decompression-bomb guard that
-    `decode_image` applies, for bytes that come from elsewhere (a server's upload)."""
+    `decode_image` applies, for bytes that come from elsewhere (a server's upload).
+
+    Parameters
+    ----------
+    data : the encoded image (bytes, or a uint8 array of them).
+    name : what the messages call it (a path, or ``"frame"``).
+
+    Raises
+    ------
+    InputError
+        If the header claims more than MAX_IMAGE_PIXELS pixels.
+    """
     size = image_header_size(data)
     if size is not None:
         _check_pixels(name, *size)
@@ -226,6 +237,15 @@ def image_header_size(data: bytes | np.ndarray) -> tuple[int, int] | None:
 
     Read ourselves rather than by setting OPENCV_IO_MAX_IMAGE_PIXELS, which OpenCV reads once
     when it loads and which would change the environment of every program importing camlight.
+
+    Parameters
+    ----------
+    data : the encoded image (bytes, or a uint8 array of them); its first 4 KiB are read,
+        more only where a format puts its size further in (TIFF's directory).
+
+    Returns
+    -------
+    tuple[int, int] | None : (width, height) in pixels, or None.
     """
     buf = memoryview(np.ascontiguousarray(data, dtype=np.uint8).reshape(-1)) \
         if isinstance(data, np.ndarray) else memoryview(data)
