@@ -15,6 +15,7 @@ from ..colour import auto_exposure, to_preview
 from ..combine import load_envmap
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_json, write_png
+from ..projections import get_projection
 from ..sh import sh_project_envmap
 from . import positive_int, size_int
 from ._maps import add_projection_argument
@@ -117,7 +118,6 @@ def run(args: argparse.Namespace) -> int:
     elif args.format == "sh-json":
         write_json(out, ex.sh_json(envmap))
         coeffs = sh_project_envmap(envmap)
-        from ..projections import get_projection
         dirs, _ = get_projection("latlong").pixel_directions(128, 256)
         forms = ex.sh_forms(coeffs)
         preview = np.maximum(ex.sh_polynomials(dirs) @ forms["filament"], 0).astype(np.float32)
@@ -190,7 +190,6 @@ def _run_engine(args, engine, envmap, out: Path, ext: str):
                      "coefficients": form["coefficients"].tolist(),
                      "flat": form["coefficients"].ravel().tolist()}
     write_json(out, doc)
-    from ..projections import get_projection
     dirs, _ = get_projection("latlong").pixel_directions(128, 256)
     coeffs = sh_project_envmap(envmap)
     preview = np.maximum(ex.sh_polynomials(dirs) @ ex.sh_forms(coeffs)["filament"], 0)
@@ -198,13 +197,13 @@ def _run_engine(args, engine, envmap, out: Path, ext: str):
 
 
 def _face_size(envmap) -> int:
-    if envmap.projection == "cube":
-        return envmap.shape[1]
-    return max(1, envmap.shape[0] // 2)
+    """The cube face size a map stands for (a cube's own; half another map's height)."""
+    return get_projection("cube").size_for_height(_height(envmap))
 
 
 def _height(envmap) -> int:
-    return envmap.shape[1] * 2 if envmap.projection == "cube" else envmap.shape[0]
+    """The height a map stands for (a cube of faces N: 2 N rows)."""
+    return envmap.proj.nominal_height(*envmap.shape)
 
 
 def _mip_preview(mips) -> np.ndarray:

@@ -145,7 +145,8 @@ def run(args) -> int:
     mesh = load_mesh(args.mesh)
     if args.projection == "cube":
         from ..envmap import EnvMap
-        face = max(diffuse.shape[0] // 2, 1)
+        from ..projections import get_projection
+        face = get_projection("cube").size_for_height(diffuse.shape[0])
         diffuse = EnvMap(diffuse, "angular").convert("cube", face).data
         glossy = EnvMap(glossy, "angular").convert("cube", face).data
     width, height = args.size
