@@ -1,4 +1,4 @@
-"""Writing an estimate as a folder of standard files, all or nothing.
+"""An estimate as a folder of standard files: written all or nothing, and read back.
 
 Everything is computed in memory first, written into a temporary folder inside the target (so
 that the moves stay on the target's own filesystem: a mount point, a Docker volume, a symlink to
@@ -9,11 +9,14 @@ Temporaries that a killed run left behind are removed by the next run.
 Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
 glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
 estimate.json (settings, camera, mode, SH), PNG previews of each, and sheet.png: the paper's
-Figure 1 as one picture.
+Figure 1 as one picture. Readers of such a folder (`camlight render`, `camlight lights`,
+`camlight combine` and `serve --add-map`) go through `read_estimate_maps`,
+`read_estimate_radiance` and `read_estimate_camera`.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
@@ -21,17 +24,20 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from .camera import Camera
 from .colour import auto_exposure, to_preview
 from .coverage import camera_coverage, cone_seen_fraction
 from .envmap import EnvMap
-from .io import write_folder, write_hdr_image, write_json, write_png
+from .errors import InputError, UsageError
+from .io import read_hdr_image, write_folder, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .projections import get_projection
 from .render import render_sphere
 from .render.labels import draw_label
 
 __all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "SHEET_LABELS", "estimate_summary",
-           "known_mask", "make_sheet", "write_estimate"]
+           "known_mask", "make_sheet", "read_estimate_camera", "read_estimate_maps",
+           "read_estimate_radiance", "write_estimate"]
 
 PANEL = 256
 
@@ -280,3 +286,104 @@ def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.
         write_json(tmp / "estimate.json", summary)
     except InputError as exc:
         raise InputError(str(exc).replace(str(tmp), str(out_dir))) from None
+
+
+# -- reading an estimate folder back ----------------------------------------------------------
+
+def _estimate_folder(folder: str | os.PathLike, what: str) -> Path:
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputError(f"{folder}: no such estimate folder (expected the output folder of "
+                         f"'camlight convert' or 'camlight live', with {what})")
+    return folder
+
+
+def read_estimate_maps(folder: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """The filtered maps of an estimate folder: DIR/diffuse.exr and DIR/glossy.exr.
+
+    Parameters
+    ----------
+    folder : what `write_estimate` (``camlight convert``, ``camlight live``) wrote.
+
+    Returns
+    -------
+    (diffuse, glossy) : two (N, N, 3) float32 angular maps of linear radiance (world frame).
+
+    Raises
+    ------
+    InputError
+        If the folder or a map is missing, unreadable or not square.
+    """
+    folder = _estimate_folder(folder, "diffuse.exr and glossy.exr")
+    maps = []
+    for name in ("diffuse", "glossy"):
+        path = folder / f"{name}.exr"
+        if not path.exists():
+            raise InputError(f"{folder}: no {name}.exr in the maps folder")
+        data = read_hdr_image(path)
+        if data.shape[0] != data.shape[1]:
+            raise InputError(f"{path}: an angular map is square, got "
+                             f"{data.shape[1]}x{data.shape[0]}")
+        maps.append(data)
+    return maps[0], maps[1]
+
+
+def read_estimate_radiance(folder: str | os.PathLike, projection: str | None = None) -> EnvMap:
+    """The filled full-sphere radiance of an estimate folder: DIR/radiance.exr (lat-long).
+
+    Parameters
+    ----------
+    folder : what `write_estimate` wrote.
+    projection : the projection the caller expects, or None; anything but ``"latlong"`` is
+        refused (the file is lat-long).
+
+    Returns
+    -------
+    EnvMap : (H, 2 H, 3) float32 lat-long linear radiance.
+
+    Raises
+    ------
+    InputError
+        If there is no radiance.exr, or it cannot be read.
+    UsageError
+        If `projection` names another projection.
+    """
+    radiance = Path(folder) / "radiance.exr"
+    if not radiance.is_file():
+        raise InputError(f"{folder}: a folder, but no radiance.exr in it (expected an estimate "
+                         "folder from 'camlight convert' or 'camlight live', or a map file)")
+    if projection not in (None, "latlong"):
+        raise UsageError(f"{folder}: an estimate folder's radiance.exr is lat-long, not "
+                         f"{projection}")
+    return EnvMap(read_hdr_image(radiance), "latlong")
+
+
+def read_estimate_camera(folder: str | os.PathLike) -> Camera | None:
+    """The camera an estimate folder was made with, from DIR/estimate.json's ``camera``.
+
+    Parameters
+    ----------
+    folder : what `write_estimate` wrote.
+
+    Returns
+    -------
+    Camera | None : the camera (size, apertures, model, mirroring, widening, orientation), or
+        None where there is no estimate.json or its camera cannot be read.
+    """
+    meta = Path(folder) / "estimate.json"
+    if not meta.is_file():
+        return None
+    try:
+        cam = json.loads(meta.read_text()).get("camera")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(cam, dict):
+        return None
+    try:
+        return Camera.from_degrees(
+            cam["width"], cam["height"], cam["fov_x_deg"], cam["fov_y_deg"],
+            model=cam.get("model", "pinhole"), mirrored=bool(cam.get("mirrored", False)),
+            widen=float(cam.get("widen", 1.0)), yaw_deg=float(cam.get("yaw_deg", 0.0)),
+            pitch_deg=float(cam.get("pitch_deg", 0.0)), roll_deg=float(cam.get("roll_deg", 0.0)))
+    except (KeyError, TypeError, ValueError):  # a CamlightError is a ValueError too
+        return None

@@ -124,28 +124,11 @@ def run(args: argparse.Namespace) -> int:
 
 def _seen_fraction(path, dominant) -> float | None:
     """For an estimate folder, the share of the dominant light's cone its camera saw."""
-    from pathlib import Path
-
-    meta = Path(path) / "estimate.json"
-    if not meta.is_file():
-        return None
-    from ..camera import Camera
     from ..coverage import cone_seen_fraction
-    import json
+    from ..outputs import read_estimate_camera
 
-    try:
-        cam = json.loads(meta.read_text()).get("camera")
-    except (OSError, ValueError, AttributeError):
-        return None
-    if not isinstance(cam, dict):
-        return None
-    try:
-        camera = Camera.from_degrees(
-            cam["width"], cam["height"], cam["fov_x_deg"], cam["fov_y_deg"],
-            model=cam.get("model", "pinhole"), mirrored=bool(cam.get("mirrored", False)),
-            widen=float(cam.get("widen", 1.0)), yaw_deg=float(cam.get("yaw_deg", 0.0)),
-            pitch_deg=float(cam.get("pitch_deg", 0.0)), roll_deg=float(cam.get("roll_deg", 0.0)))
-    except (KeyError, TypeError, ValueError):
+    camera = read_estimate_camera(path)
+    if camera is None:
         return None
     return round(cone_seen_fraction(camera, dominant.direction, dominant.cone_rad), 4)
 

@@ -45,23 +45,8 @@ def _rgb(text: str) -> tuple[float, float, float]:
 
 def load_maps(folder: str | Path):
     """(diffuse, glossy) float32 arrays from DIR/diffuse.exr and DIR/glossy.exr (angular)."""
-    from ..io import read_hdr_image
-
-    folder = Path(folder)
-    if not folder.is_dir():
-        raise InputError(f"{folder}: no such maps folder (expected the output folder of "
-                         f"'camlight convert' or 'camlight live', with diffuse.exr and glossy.exr)")
-    maps = []
-    for name in ("diffuse", "glossy"):
-        path = folder / f"{name}.exr"
-        if not path.exists():
-            raise InputError(f"{folder}: no {name}.exr in the maps folder")
-        data = read_hdr_image(path)
-        if data.shape[0] != data.shape[1]:
-            raise InputError(f"{path}: an angular map is square, got "
-                             f"{data.shape[1]}x{data.shape[0]}")
-        maps.append(data)
-    return maps[0], maps[1]
+    from ..outputs import read_estimate_maps
+    return read_estimate_maps(folder)
 
 
 def add_parser(subparsers) -> None:
