@@ -14,8 +14,9 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
-           "camlight.serve.app", "camlight.extrapolation", "camlight.filtering",
-           "camlight.filtering.kernels", "camlight.filtering.fast", "camlight.live"]
+           "camlight.serve.app", "camlight.errors", "camlight.extrapolation",
+           "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
+           "camlight.live"]
 
 
 @pytest.mark.parametrize("name", MODULES)
