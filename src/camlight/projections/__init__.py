@@ -44,7 +44,22 @@ PROJECTIONS: dict[str, Projection] = {
 
 
 def get_projection(name: str | Projection) -> Projection:
-    """The projection registered under `name`; the error lists the valid names."""
+    """The projection registered under `name`; the error lists the valid names.
+
+    Parameters
+    ----------
+    name : str or Projection, a registered name ("angular", "latlong", "cube", "mirrorball")
+        or a projection, given back as it is.
+
+    Returns
+    -------
+    Projection : the shared instance of `PROJECTIONS`.
+
+    Raises
+    ------
+    UsageError
+        For an unknown name; the message lists the registered ones.
+    """
     if isinstance(name, Projection):
         return name
     return PROJECTIONS[choose(name, PROJECTIONS, "projection")]

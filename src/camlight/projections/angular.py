@@ -18,6 +18,13 @@ __all__ = ["Angular"]
 
 
 class Angular(Projection):
+    """The angular map, N x N: centre +z, rim -z, image right +x, up +y; theta = pi r.
+
+    Registered as "angular". Valid inside the inscribed disk r <= 1; solid angles
+    pi sin(pi r) / r dx dy per pixel, integrated with 8 x 8 sub-samples (0 outside the disk).
+    The methods are `Projection`'s; see the module docstring and docs/conventions.md.
+    """
+
     name = "angular"
     aspect = 1.0
 

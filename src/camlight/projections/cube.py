@@ -83,6 +83,14 @@ def _area(x, y):
 
 
 class Cube(Projection):
+    """The cube map, (6 N, N): faces +X, -X, +Y, -Y, +Z, -Z stacked top to bottom, each in the
+    GL cube-map orientation (the module docstring's table; docs/conventions.md).
+
+    Registered as "cube". Its size is the face size N; exact solid angles (the arctan area
+    formula); bilinear taps and remap coordinates stay within a face. The methods are
+    `Projection`'s.
+    """
+
     name = "cube"
     aspect = 1.0 / 6.0
 
@@ -94,10 +102,12 @@ class Cube(Projection):
 
     @property
     def shape_note(self):
+        """The shape rule, as an error message states it: "6N x N, faces stacked"."""
         return "6N x N, faces stacked"
 
     @property
     def ratio_text(self):
+        """The shape as width:height for a message to a user: "1:6 (faces stacked vertically)"."""
         return "1:6 (faces stacked vertically)"
 
     def nominal_height(self, height, width):
@@ -163,26 +173,67 @@ class Cube(Projection):
 # -- face layouts -------------------------------------------------------------------------------
 
 def strip_to_faces(strip: np.ndarray) -> dict[str, np.ndarray]:
-    """Views {name: (N, N, ...)} of the six faces of a stacked image (6 N, N, ...), by name."""
+    """Views of the six faces of a stacked image, by name.
+
+    Parameters
+    ----------
+    strip : numpy.ndarray (6 N, N, ...), a cube map in camlight's layout (faces px nx py ny
+        pz nz, top to bottom).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray : {"px", "nx", "py", "ny", "pz", "nz": (N, N, ...) views of
+        `strip`}, each in GL orientation, top row first.
+    """
     n = strip.shape[1]
     return {name: strip[i * n:(i + 1) * n] for i, name in enumerate(FACE_NAMES)}
 
 
 def faces_to_strip(faces: dict[str, np.ndarray]) -> np.ndarray:
-    """Faces stacked vertically in the order px nx py ny pz nz: camlight's cube layout."""
+    """Faces stacked vertically in the order px nx py ny pz nz: camlight's cube layout.
+
+    Parameters
+    ----------
+    faces : dict of str to numpy.ndarray, the six faces {"px", ..., "nz": (N, N, ...)} in GL
+        orientation.
+
+    Returns
+    -------
+    numpy.ndarray : (6 N, N, ...), a new array (the inverse of `strip_to_faces`).
+    """
     return np.concatenate([faces[name] for name in FACE_NAMES], axis=0)
 
 
 def flip_faces_x(faces: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """GL faces of the mirrored map L'(x, y, z) = L(-x, y, z): swap px/nx, flip each face.
 
-    From the face table: +X (s, t) <- -X (1 - s, t), and +-Y, +-Z (s, t) <- (1 - s, t)."""
+    From the face table: +X (s, t) <- -X (1 - s, t), and +-Y, +-Z (s, t) <- (1 - s, t).
+
+    Parameters
+    ----------
+    faces : dict of str to numpy.ndarray, the six GL faces {"px", ..., "nz": (N, N, ...)}.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray : the six faces of the mirrored map, (N, N, ...) copies.
+    """
     source = {"px": "nx", "nx": "px", "py": "py", "ny": "ny", "pz": "pz", "nz": "nz"}
     return {name: faces[source[name]][:, ::-1].copy() for name in FACE_NAMES}
 
 
 def faces_to_cross(faces: dict[str, np.ndarray]) -> np.ndarray:
-    """The horizontal cross (3N, 4N, 3) of six GL faces; empty cells black."""
+    """The horizontal cross of six GL faces; empty cells black.
+
+    Parameters
+    ----------
+    faces : dict of str to numpy.ndarray, the six faces {"px", ..., "nz": (N, N, 3)} in GL
+        orientation.
+
+    Returns
+    -------
+    numpy.ndarray : (3 N, 4 N, 3) float32, the faces at `CROSS_CELLS` (+Y above, -X +Z +X -Z
+        across the middle, -Y below: the cube seen from inside).
+    """
     n = faces["px"].shape[0]
     cross = np.zeros((3 * n, 4 * n, 3), dtype=np.float32)
     for name, (r, c) in CROSS_CELLS.items():
@@ -191,7 +242,21 @@ def faces_to_cross(faces: dict[str, np.ndarray]) -> np.ndarray:
 
 
 def cross_to_faces(cross: np.ndarray) -> dict[str, np.ndarray]:
-    """The six faces of a horizontal cross (3N, 4N, 3)."""
+    """The six faces of a horizontal cross (the inverse of `faces_to_cross`).
+
+    Parameters
+    ----------
+    cross : numpy.ndarray (3 N, 4 N, ...), a horizontal cross laid out as `CROSS_CELLS`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray : {"px", ..., "nz": (N, N, ...) copies}, GL orientation.
+
+    Raises
+    ------
+    UsageError
+        Where the image is not 4 N x 3 N.
+    """
     h, w = cross.shape[:2]
     if 3 * w != 4 * h or h % 3:
         raise UsageError(f"a horizontal cross is 4N x 3N, got {w}x{h}")

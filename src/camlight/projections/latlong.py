@@ -15,6 +15,14 @@ __all__ = ["LatLong"]
 
 
 class LatLong(Projection):
+    """The lat-long (equirectangular) map, W x H = 2 : 1, seen from inside.
+
+    Registered as "latlong". phi = 2 pi (u - 1/2), elevation e = pi (1/2 - v);
+    w = (-sin phi cos e, sin e, cos phi cos e): image centre +z, moving right turns toward -x,
+    top row +y. Every pixel is valid; u wraps (`clamp_pixel` and `remap_pixels` wrap in x, with
+    `remap_pad` = 2 wrapped columns). The methods are `Projection`'s; see docs/conventions.md.
+    """
+
     name = "latlong"
     aspect = 2.0
 

@@ -25,6 +25,13 @@ __all__ = ["MirrorBall"]
 
 
 class MirrorBall(Projection):
+    """The mirror ball (sphere map), N x N: a mirrored sphere seen orthographically from +z.
+
+    Registered as "mirrorball". Normal n = (x, y, sqrt(1 - r^2)), w = (2 n_z x, 2 n_z y,
+    2 n_z^2 - 1), theta = 2 asin(r): centre +z, rim -z, image right +x. Valid inside the disk;
+    d(omega) = 4 dx dy. The methods are `Projection`'s; see docs/conventions.md.
+    """
+
     name = "mirrorball"
     aspect = 1.0
 
