@@ -21,13 +21,37 @@ __all__ = ["EnvMap", "rotation_y", "sample_image"]
 
 
 def rotation_y(yaw_rad: float) -> np.ndarray:
-    """Rotation about +y by `yaw_rad` (right-handed: +z turns toward +x)."""
+    """Rotation about +y by `yaw_rad` (right-handed: +z turns toward +x).
+
+    Parameters
+    ----------
+    yaw_rad : float, the angle in radians; positive turns +z toward +x (seen from +y,
+        counter-clockwise).
+
+    Returns
+    -------
+    numpy.ndarray : (3, 3) float64 rotation matrix R, acting on column vectors (R @ w), world
+        frame.
+    """
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=np.float64)
 
 
 def sample_image(data: np.ndarray, projection: Projection, dirs: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of an image `data` (H, W, C) in `projection` at unit directions (..., 3)."""
+    """Bilinear lookup of an image in `projection` at unit directions.
+
+    Parameters
+    ----------
+    data : numpy.ndarray (H, W, C), a map in `projection` (float32 linear RGB for radiance).
+    projection : Projection, the map's projection; taps clamp (or wrap) as its `clamp_pixel`
+        does.
+    dirs : numpy.ndarray (..., 3), unit directions, world frame.
+
+    Returns
+    -------
+    numpy.ndarray : (..., C), the bilinear mix of the four texels around each direction, in
+        `data`'s dtype (float32 for float32 maps).
+    """
     h, w = data.shape[:2]
     uv = projection.direction_to_uv(dirs)
     x = uv[..., 0] * w - 0.5
@@ -45,6 +69,23 @@ class EnvMap:
     """Incoming radiance L(w), float32 linear RGB (H, W, 3), in a named projection.
 
     `known` (H, W) is True where the radiance was observed; None means everything is known.
+
+    Parameters
+    ----------
+    data : array_like (H, W, 3), linear RGB radiance, stored as float32 (a grey (H, W) is
+        repeated to three channels, a fourth channel dropped); the shape must be a map of
+        `projection` (`Projection.fits`).
+    projection : str, a registered projection's name ("latlong", "angular", "cube",
+        "mirrorball"); directions are world frame (docs/conventions.md).
+    known : array_like (H, W) of bool, or None, where the radiance was observed.
+
+    Raises
+    ------
+    InputError
+        For data that is not an (H, W, 3) finite image of the projection's shape, or a mask
+        of another shape.
+    UsageError
+        For an unknown projection name.
     """
 
     data: np.ndarray
@@ -68,10 +109,12 @@ class EnvMap:
 
     @property
     def proj(self) -> Projection:
+        """The `Projection` object named by `projection`."""
         return get_projection(self.projection)
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(H, W): rows and columns of the map."""
         return self.data.shape[:2]
 
     @property
@@ -81,23 +124,60 @@ class EnvMap:
         return self.proj.size_of(*self.shape)
 
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
-        """Directions of every pixel centre (H, W, 3) and the valid mask (H, W)."""
+        """Directions of every pixel centre and the valid mask.
+
+        Returns
+        -------
+        dirs : (H, W, 3) float64 unit directions, world frame.
+        valid : (H, W) bool, the pixels that lie on the map (the disk of a disk projection).
+        """
         return self.proj.pixel_directions(*self.shape)
 
     def solid_angles(self) -> np.ndarray:
+        """Solid angle of every pixel.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W) float64, steradians; 0 outside the valid pixels; sums to 4 pi.
+        """
         return self.proj.solid_angles(*self.shape)
 
     def energy(self) -> np.ndarray:
-        """Sum over pixels of L * Omega, per channel (the integral of L over the sphere)."""
+        """Sum over pixels of L * Omega, per channel (the integral of L over the sphere).
+
+        Returns
+        -------
+        numpy.ndarray : (3,) float64, RGB, radiance times steradians (4 pi L0 for a constant
+            L0). The `known` mask is not applied.
+        """
         omega = self.solid_angles()
         return np.einsum("hw,hwc->c", omega, self.data.astype(np.float64))
 
     def sample(self, dirs) -> np.ndarray:
-        """Bilinear radiance at unit world directions (..., 3) -> (..., 3) float32."""
+        """Bilinear radiance at unit world directions.
+
+        Parameters
+        ----------
+        dirs : array_like (..., 3), unit directions, world frame.
+
+        Returns
+        -------
+        numpy.ndarray : (..., 3) float32 linear RGB radiance.
+        """
         return sample_image(self.data, self.proj, as_directions(dirs))
 
     def rotated(self, yaw_rad: float) -> "EnvMap":
-        """The same lighting turned about +y by `yaw_rad` (a light at +z moves toward +x)."""
+        """The same lighting turned about +y by `yaw_rad` (a light at +z moves toward +x).
+
+        Parameters
+        ----------
+        yaw_rad : float, radians, as `rotation_y` takes it.
+
+        Returns
+        -------
+        EnvMap : a map of the same projection and shape, float32, pulled bilinearly; 0 outside
+            the valid pixels; no known mask. `self` when `yaw_rad` is 0.
+        """
         if yaw_rad == 0:
             return self
         dirs, valid = self.directions()
@@ -106,6 +186,16 @@ class EnvMap:
         return EnvMap(data, self.projection)
 
     def scaled(self, factor: float) -> "EnvMap":
+        """The map with its radiance multiplied by `factor`.
+
+        Parameters
+        ----------
+        factor : float, the scale (unitless).
+
+        Returns
+        -------
+        EnvMap : float32 data times `factor`; the projection and known mask kept.
+        """
         return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
 
     def as_projection(self, projection: str, size: int | None = None) -> "EnvMap":
