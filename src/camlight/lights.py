@@ -65,7 +65,19 @@ DEFAULT_CONE_RAD = math.radians(10.0)
 class Light:
     """One median-cut light: unit `direction` (3,) toward it (world frame), `rgb` (3,) power
     sum L Omega, `solid_angle` sr, and its `region` (row0, row1, col0, col1) on the lat-long grid
-    of shape `grid` (H, W), half-open."""
+    of shape `grid` (H, W), half-open.
+
+    Attributes
+    ----------
+    direction : numpy.ndarray (3,) float64, unit vector from the object toward the light, world
+        frame (+x right, +y up, +z toward the viewer): the region's energy-weighted mean
+        direction (its centre where it holds no energy).
+    rgb : numpy.ndarray (3,) float64, sum of L Omega over the region: linear RGB map radiance
+        times steradians (the irradiance a surface facing it receives).
+    solid_angle : float, the region's solid angle in steradians.
+    region : tuple of int, (row0, row1, col0, col1) on the lat-long grid, half-open.
+    grid : tuple of int, (H, W) of the lat-long map the region lies on.
+    """
 
     direction: np.ndarray
     rgb: np.ndarray
@@ -74,6 +86,12 @@ class Light:
     grid: tuple[int, int]
 
     def to_dict(self) -> dict:
+        """The light as JSON-ready floats.
+
+        Returns
+        -------
+        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b], "solid_angle": sr}.
+        """
         return {"direction": [float(v) for v in self.direction],
                 "rgb": [float(v) for v in self.rgb], "solid_angle": float(self.solid_angle)}
 
@@ -81,7 +99,16 @@ class Light:
 @dataclass(frozen=True, eq=False)
 class DominantLight:
     """The dominant light: unit `direction` (3,) toward it, `rgb` (3,) its irradiance on a surface
-    facing it (map units x sr), `intensity` = luminance of `rgb`, `cone_rad` its cone."""
+    facing it (map units x sr), `intensity` = luminance of `rgb`, `cone_rad` its cone.
+
+    Attributes
+    ----------
+    direction : numpy.ndarray (3,) float64, unit vector toward the light, world frame.
+    rgb : numpy.ndarray (3,) float64, E_d: the radiance above the background integrated over
+        the cone (linear RGB map radiance times steradians).
+    intensity : float, the luminance of `rgb` (Rec. 709 weights, `colour.LUMA_WEIGHTS`).
+    cone_rad : float, the cone's half-angle in radians.
+    """
 
     direction: np.ndarray
     rgb: np.ndarray
@@ -89,6 +116,12 @@ class DominantLight:
     cone_rad: float
 
     def to_dict(self) -> dict:
+        """The light as JSON-ready floats.
+
+        Returns
+        -------
+        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b], "intensity": luminance}.
+        """
         return {"direction": [float(v) for v in self.direction],
                 "rgb": [float(v) for v in self.rgb], "intensity": float(self.intensity)}
 
@@ -96,7 +129,16 @@ class DominantLight:
 @dataclass(frozen=True, eq=False)
 class LightingDesign:
     """What `camlight lights` reports: the median-cut lights, the dominant light, the ambient SH
-    (9, 3) with the dominant light removed, and the map's integral (3,) sum L Omega."""
+    (9, 3) with the dominant light removed, and the map's integral (3,) sum L Omega.
+
+    Attributes
+    ----------
+    lights : list of Light, the median-cut lights in region order (top-left first).
+    dominant : DominantLight, the compact source carrying the most power.
+    ambient_sh : numpy.ndarray (9, 3), radiance SH (three.js / WebXR basis and order, world
+        axes, interleaved RGB) with the dominant light removed.
+    integral : numpy.ndarray (3,) float64, the map's sum L Omega (RGB, radiance times sr).
+    """
 
     lights: list[Light]
     dominant: DominantLight
@@ -104,6 +146,14 @@ class LightingDesign:
     integral: np.ndarray
 
     def to_dict(self) -> dict:
+        """The design as JSON-ready lists (the base of what ``camlight lights --json`` writes).
+
+        Returns
+        -------
+        dict : {"lights": [Light.to_dict ...], "dominant": DominantLight.to_dict,
+            "ambient_sh": (9, 3) nested list, "integral": [r, g, b], "about": the frame and
+            units in words}.
+        """
         return {
             "lights": [light.to_dict() for light in self.lights],
             "dominant": self.dominant.to_dict(),
@@ -210,7 +260,23 @@ def median_cut(envmap: EnvMap, count: int = 16, height: int | None = None) -> li
     """Debevec's median cut into `count` lights (see the module docstring).
 
     The map is taken as lat-long (resampled with `to_latlong` if it is another projection or
-    `height` asks for another size). Returns the lights in region order (top-left first).
+    `height` asks for another size).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance).
+    count : int, the number of lights N >= 1 (a one-pixel region keeps all it was given, so a
+        very small map may give fewer).
+    height : int or None, rows of the lat-long map cut (default: `to_latlong`'s).
+
+    Returns
+    -------
+    list of Light : in region order (top-left first); their rgb sum to the map's integral.
+
+    Raises
+    ------
+    UsageError
+        For a `count` that is not a whole number >= 1.
     """
     if int(count) != count or count < 1:
         raise UsageError(f"the number of lights must be a whole number >= 1, got {count}")
@@ -244,7 +310,11 @@ def brightest_direction(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray)
     glossy : (N, N, 3) linear RGB angular map.
     dirs, valid : (N, N, 3) world unit directions of its pixels and (N, N) the disk mask.
 
-    Returns {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b]}.
+    Returns
+    -------
+    dict : {"direction": [x, y, z] (unit, world frame, rounded to 6 decimals), "rgb":
+        [r, g, b] (the glossy map's linear RGB there, 7 decimals)}, at the valid pixel of
+        highest luminance (Rec. 709 weights).
     """
     y = np.where(valid, np.asarray(glossy, np.float32) @ LUMA_WEIGHTS, -np.inf)
     i = int(np.argmax(y))
@@ -255,7 +325,25 @@ def brightest_direction(glossy: np.ndarray, dirs: np.ndarray, valid: np.ndarray)
 
 def dominant_light(envmap: EnvMap, cone_rad: float = DEFAULT_CONE_RAD,
                    height: int | None = None) -> DominantLight:
-    """The compact source carrying the most power (see the module docstring)."""
+    """The compact source carrying the most power (see the module docstring).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (taken as lat-long with `to_latlong`).
+    cone_rad : float, the cone's half-angle in radians, in (0, pi / 4); the background is the
+        median radiance in the ring `cone_rad` .. 2 `cone_rad`.
+    height : int or None, rows of the lat-long map analysed (default: `to_latlong`'s).
+
+    Returns
+    -------
+    DominantLight : direction (world frame), rgb E_d (radiance times sr), its luminance and the
+        cone; for a black map, direction +y and zero rgb.
+
+    Raises
+    ------
+    UsageError
+        For a cone outside (0, 45) degrees.
+    """
     if not (0 < cone_rad < math.pi / 4):
         raise UsageError(f"the dominant light's cone half-angle must be in (0, 45) degrees, "
                          f"got {math.degrees(cone_rad):g}")
@@ -301,14 +389,45 @@ def dominant_light(envmap: EnvMap, cone_rad: float = DEFAULT_CONE_RAD,
 
 
 def ambient_sh(envmap: EnvMap, dominant: DominantLight) -> np.ndarray:
-    """Radiance SH (9, 3) of the map with the dominant light removed: L_k - E_d Y_k(d)."""
+    """Radiance SH of the map with the dominant light removed: L_k - E_d Y_k(d).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection.
+    dominant : DominantLight, from `dominant_light` of the same map.
+
+    Returns
+    -------
+    numpy.ndarray : (9, 3) float64 radiance SH coefficients, three.js / WebXR basis and order
+        over camlight's world axes, interleaved RGB.
+    """
     coeffs = sh_project_envmap(envmap)
     return coeffs - np.outer(sh_basis(as_directions(dominant.direction)), dominant.rgb)
 
 
 def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CONE_RAD
                    ) -> LightingDesign:
-    """Median-cut lights, the dominant light and the ambient SH of one map."""
+    """Median-cut lights, the dominant light and the ambient SH of one map.
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance).
+    count : int, the number of median-cut lights.
+    cone_rad : float, the dominant light's cone half-angle in radians.
+
+    Returns
+    -------
+    LightingDesign : the lights, the dominant light, the ambient SH (9, 3) and the map's
+        integral (3,).
+
+    Raises
+    ------
+    UsageError
+        Where `envmap` is not an EnvMap, `count` is not a whole number >= 1 or the cone is out
+        of range.
+    InputError
+        For a black map (no positive radiance).
+    """
     from ._checks import expect_type
     expect_type(envmap, EnvMap, "envmap", "wrap an array as EnvMap(data, 'latlong') or read a "
                 "file with camlight.combine.load_envmap")
