@@ -49,13 +49,13 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
-    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour",
+    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour", "camlight.combine",
     "camlight.coverage", "camlight.dataset", "camlight.envmap", "camlight.errors", "camlight.io", "camlight.lights",
     "camlight.merge", "camlight.outputs", "camlight.projections",
     "camlight.projections.angular", "camlight.projections.cube", "camlight.projections.latlong",
     "camlight.projections.mirrorball", "camlight.radiance", "camlight.render",
     "camlight.render.labels", "camlight.render.meshes", "camlight.render.sphere",
-    "camlight.render.window", "camlight.room", "camlight.room.accumulate",
+    "camlight.render.window", "camlight.resample", "camlight.room", "camlight.room.accumulate",
     "camlight.room.capture", "camlight.room.evaluation", "camlight.room.fill",
     "camlight.room.highlights", "camlight.room.register", "camlight.room.registration",
     "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.serve",

@@ -54,7 +54,12 @@ def infer_projection(height: int, width: int, projection: str | None = None) -> 
     -------
     str : the projection's name ("cross" for a horizontal cross).
 
-    Raises `UsageError` for an unknown name, `InputError` for a shape that does not fit.
+    Raises
+    ------
+    UsageError
+        For an unknown projection name.
+    InputError
+        For a shape that does not fit.
     """
     def fits(name: str) -> bool:
         if name == "cross":
@@ -80,7 +85,28 @@ def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMa
     """Read an .exr or .hdr environment map; the projection is inferred (see module docs).
 
     A folder is an estimate (what `camlight convert` and `camlight live` write): its filled
-    full-sphere radiance, DIR/radiance.exr (lat-long), is the map."""
+    full-sphere radiance, DIR/radiance.exr (lat-long), is the map.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, an .exr or .hdr file (linear RGB radiance), or an estimate
+        folder.
+    projection : str or None, one of `INPUT_PROJECTIONS`, or None to infer it from the aspect
+        (`infer_projection`); a "cross" is turned into a cube strip.
+
+    Returns
+    -------
+    EnvMap : float32 (H, W, 3) linear radiance, world frame, in the projection read (a cross
+        becomes "cube", (6 N, N, 3)); no known mask.
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable or corrupt file, a folder without radiance.exr, or a shape
+        that fits no projection.
+    UsageError
+        For an unknown projection, or one other than lat-long for an estimate folder.
+    """
     if Path(path).is_dir():
         radiance = Path(path) / "radiance.exr"
         if not radiance.is_file():
@@ -123,6 +149,18 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
     map once, ``fixed = combine_maps([key], [1], [yaw], "angular", n)``, then call
     ``combine_maps([capture, fixed], weights, None, "angular", n)``: no resampling, one
     multiply-add per pixel.
+
+    Returns
+    -------
+    EnvMap : float32 (H, W, 3) linear radiance in `projection`, `size`, clamped at 0; its known
+        mask the AND of the inputs' masks where every input already was in that projection and
+        size, else None.
+
+    Raises
+    ------
+    UsageError
+        For no maps, a map that is not an EnvMap, weights or yaws of the wrong count or not
+        finite, or a size below 1.
     """
     maps = list(maps)
     if not maps:
@@ -176,7 +214,21 @@ def filtered_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float 
     2 `working_size` x `working_size` lat-long (energy kept; finer detail than the lobes need).
 
     Filtering is linear, so the filtered maps of a combination are the same combination of the
-    filtered maps (tests/test_combine.py)."""
+    filtered maps (tests/test_combine.py).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection, fully known (the mask is not used).
+    output_size : int, N of the N x N angular maps.
+    glossy_exponent : float, the normalized Phong exponent s of the glossy map.
+    working_size : int, rows of the lat-long map the quadrature runs over (a lat-long map at
+        most this high is taken as it is).
+
+    Returns
+    -------
+    diffuse, glossy : (N, N, 3) angular maps, linear RGB (world frame, docs/conventions.md):
+        D(n) indexed by the normal, G(r) by the reflected view direction.
+    """
     from .filtering.reference import exact_maps
 
     work = envmap if envmap.projection == "latlong" and envmap.shape[0] <= working_size \
@@ -194,6 +246,21 @@ def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None
     since filtering is linear, filtered(capture + sum w_i M_i) = filtered(capture) +
     filtered(sum w_i M_i). The SH are added the same way. The weights are in the live
     estimate's units (the camera's exposure-scaled radiance).
+
+    Parameters
+    ----------
+    maps : sequence of EnvMap, the fixed maps (any projections), combined with `combine_maps`
+        into a 256 x 128 lat-long.
+    weights : sequence of float or None, one per map (default 1 each).
+    yaws_rad : sequence of float or None, one yaw per map, radians about +y (default 0).
+    output_size : int, N of the live estimate's N x N diffuse and glossy maps.
+    glossy_exponent : float, the live pipeline's Phong exponent.
+
+    Returns
+    -------
+    callable : add(estimate) -> the `Estimate` with the filtered maps and the (9, 3) radiance
+        SH added (sh_irradiance reset to None); raises UsageError for an estimate of another
+        size. Its attribute ``radiance`` is the added lat-long radiance (EnvMap).
     """
     from dataclasses import replace
 
@@ -218,7 +285,17 @@ def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None
 
 def spheres_picture(diffuse: np.ndarray, glossy: np.ndarray, size: int = 256) -> np.ndarray:
     """8-bit picture: a white diffuse sphere and a glossy (Phong) sphere side by side, lit by
-    the filtered maps and exposed together (the diffuse sphere's mean at 0.5)."""
+    the filtered maps and exposed together (the diffuse sphere's mean at 0.5).
+
+    Parameters
+    ----------
+    diffuse, glossy : (N, N, 3) angular maps, linear RGB (as `filtered_maps` gives them).
+    size : int, each sphere's picture size in pixels.
+
+    Returns
+    -------
+    numpy.ndarray : (size, 2 size, 3) uint8 sRGB: the diffuse sphere left, the glossy right.
+    """
     from .colour import luminance, to_preview
     from .render import render_sphere
 

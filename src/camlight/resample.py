@@ -40,7 +40,19 @@ class Resampler:
 
     Build it with `resampler(source, source_shape, target, size, supersample)`; call it on an
     (H, W, 3) or (H, W, 4) float32 array of the source shape (or an EnvMap) to get the target
-    array with as many channels.
+    array with as many channels: (H', W', C) float32, 0 outside the target's valid pixels.
+
+    Attributes
+    ----------
+    source : str, the source projection's name.
+    source_shape : tuple of int, (H, W) of the source maps it reads.
+    target : str, the target projection's name.
+    target_shape : tuple of int, (H', W') of the maps it gives.
+    supersample : int, s: s x s sub-pixel samples averaged per target pixel.
+    _maps : tuple of (map_x, map_y) float32 (H', W') arrays, one pair per sub-sample: the
+        continuous source pixel coordinates `cv2.remap` reads (padding columns counted).
+    _valid : (H', W') bool, read-only, the target projection's valid pixels.
+    _pad : int, columns of wrapped padding added on each side of the source (`remap_pad`).
     """
 
     source: str
@@ -83,7 +95,21 @@ class Resampler:
         return bool(self._valid.all())
 
     def envmap(self, env: EnvMap) -> EnvMap:
-        """Resample an EnvMap (its known mask is not carried)."""
+        """Resample an EnvMap (its known mask is not carried).
+
+        Parameters
+        ----------
+        env : EnvMap, a map of the `source` projection and `source_shape`.
+
+        Returns
+        -------
+        EnvMap : float32 linear RGB in the `target` projection, `target_shape`.
+
+        Raises
+        ------
+        InputError
+            For a map of another projection or shape.
+        """
         return EnvMap(self(env), self.target)
 
 
@@ -99,7 +125,28 @@ def _source_pixels(source, shape, dirs):
 def resampler(source: str, source_shape: tuple[int, int], target: str, size: int,
               supersample: int = 1) -> Resampler:
     """The cached Resampler from a `source` map of `source_shape` to `target`, `size` pixels
-    high (the face size for a cube)."""
+    high (the face size for a cube).
+
+    Parameters
+    ----------
+    source : str, the source projection's name.
+    source_shape : tuple of int, (H, W) of the source maps (hashable: the cache key).
+    target : str, the target projection's name.
+    size : int, the target's size as `Projection.shape_for` takes it (a cube's face size).
+    supersample : int, s >= 1: s x s sub-pixel samples per target pixel (use s > 1 where the
+        target is coarser than the source).
+
+    Returns
+    -------
+    Resampler : built once per argument tuple (an LRU cache of 16).
+
+    Raises
+    ------
+    InputError
+        For a size or supersample below 1.
+    UsageError
+        For an unknown projection name.
+    """
     src = get_projection(source)
     dst = get_projection(target)
     if int(size) < 1 or int(supersample) < 1:
@@ -127,6 +174,19 @@ def resampler(source: str, source_shape: tuple[int, int], target: str, size: int
 
 
 def resample(env: EnvMap, projection: str, size: int, supersample: int = 1) -> EnvMap:
-    """`env` in `projection`, `size` pixels high, by a cached bilinear pull (fast)."""
+    """`env` in `projection`, `size` pixels high, by a cached bilinear pull (fast).
+
+    Parameters
+    ----------
+    env : EnvMap, any projection (its known mask is not carried).
+    projection : str, the target projection's name.
+    size : int, the target's size as `Projection.shape_for` takes it (a cube's face size).
+    supersample : int, s x s sub-pixel samples per target pixel.
+
+    Returns
+    -------
+    EnvMap : float32 linear RGB in `projection`; 0 outside its valid pixels. Not area-correct
+        (`EnvMap.convert` is); energy is kept only approximately.
+    """
     return resampler(env.projection, env.shape, projection, int(size), int(supersample)
                      ).envmap(env)
