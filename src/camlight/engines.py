@@ -75,6 +75,16 @@ def _unity_uv(d: np.ndarray) -> np.ndarray:
 
 
 def _camlight_uv(d: np.ndarray) -> np.ndarray:
+    """camlight's own lat-long formula (docs/conventions.md): the default `latlong_uv`.
+
+    Parameters
+    ----------
+    d : numpy.ndarray (..., 3), unit directions in the engine's world (here camlight's).
+
+    Returns
+    -------
+    numpy.ndarray : (..., 2) image coordinates (u right, v down from the top row), in [0, 1].
+    """
     return get_projection("latlong").direction_to_uv(d)
 
 
@@ -85,9 +95,29 @@ _I3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 class EnginePreset:
     """What one engine's plain loader expects (module docstring; docs/engines.md).
 
-    formats : the `camlight export --format` names this engine takes.
-    sh_form : the key of `camlight.export.sh_forms` this engine takes ("threejs", "filament"),
-        or None where the engine has no SH input.
+    Attributes
+    ----------
+    name : str, the registry name (`--for NAME`).
+    title : str, the engine and version, for messages and docs.
+    loaders : str, the engine's loaders that take camlight's files, in words.
+    engine_from_world : tuple, 3 x 3 nested tuple: the engine's world axes in camlight's, so
+        that a camlight world direction w is ``engine_from_world @ w`` in the engine's world
+        (det -1 for the left-handed engines).
+    cube_sampling : tuple, 3 x 3 nested tuple the engine applies to its own world direction
+        before reading a cube texture with the GL face table (three.js mirrors x).
+    latlong_uv : callable or None, the engine's equirectangular formula: engine-world unit
+        directions (..., 3) -> (u, v) (..., 2), v = 0 at the top row as the file stores it;
+        None where no lat-long input is verified.
+    exr_faces_bottom_first : bool, whether EXR cube faces are written bottom row first (the
+        engine's EXR loader hands rows back bottom-first: three.js).
+    sh_form : str or None, the key of `camlight.export.sh_forms` this engine takes
+        ("threejs", "filament"), or None where the engine has no SH input.
+    lux_per_unit : float, glTF light intensity (lux) per unit of map irradiance (683 lm/W where
+        map radiance is read as W/m^2/sr; 1 to keep the environment's units).
+    formats : tuple of str, the `camlight export --format` names this engine takes.
+    face_ext : str, the file type of its cube faces ("exr" or "hdr").
+    verified : str, how the preset was checked (which real engine, or numerically).
+    notes : tuple of str, remarks for docs and ``--help``.
     """
 
     name: str
@@ -110,6 +140,13 @@ class EnginePreset:
         return np.asarray(self.engine_from_world, dtype=np.float64)
 
     def to_dict(self) -> dict:
+        """The preset as JSON-ready values (what exports record of the engine).
+
+        Returns
+        -------
+        dict : {"engine", "title", "loaders", "engine_from_world" (3 x 3 nested list),
+            "sh_form", "lux_per_unit", "verified"}.
+        """
         return {"engine": self.name, "title": self.title, "loaders": self.loaders,
                 "engine_from_world": [list(r) for r in self.engine_from_world],
                 "sh_form": self.sh_form, "lux_per_unit": self.lux_per_unit,
@@ -177,12 +214,39 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
 
 
 def get_engine(name: str) -> EnginePreset:
-    """The preset of an engine name; an unknown name lists the valid ones."""
+    """The preset of an engine name; an unknown name lists the valid ones.
+
+    Parameters
+    ----------
+    name : str, a key of `ENGINES` ("three", "filament", "gltf", "blender", "unity",
+        "unreal").
+
+    Returns
+    -------
+    EnginePreset : the registered preset.
+
+    Raises
+    ------
+    UsageError
+        For an unknown name; the message lists the registered ones.
+    """
     return ENGINES[choose(name, ENGINES, "engine")]
 
 
 def check_format(engine: EnginePreset, fmt: str) -> None:
-    """Raise a UsageError when `engine` does not take `fmt` from `camlight export`."""
+    """Raise a UsageError when `engine` does not take `fmt` from `camlight export`.
+
+    Parameters
+    ----------
+    engine : EnginePreset, the target engine.
+    fmt : str, a `camlight export --format` name ("cube-faces", "latlong", "sh-json",
+        "ggx-mips").
+
+    Raises
+    ------
+    UsageError
+        Where `fmt` is not in ``engine.formats``; the message lists the formats it takes.
+    """
     if fmt not in engine.formats:
         offered = ", ".join(engine.formats) or "none (use camlight lights --for for lights)"
         raise UsageError(f"--for {engine.name} --format {fmt}: not an {engine.title} input; "
@@ -190,7 +254,18 @@ def check_format(engine: EnginePreset, fmt: str) -> None:
 
 
 def engine_directions(dirs_world: np.ndarray, engine: EnginePreset) -> np.ndarray:
-    """Directions (..., 3) in camlight's world expressed in the engine's world."""
+    """Directions in camlight's world expressed in the engine's world.
+
+    Parameters
+    ----------
+    dirs_world : array_like (..., 3), directions in camlight's world (+x right, +y up, +z
+        toward the viewer).
+    engine : EnginePreset, the target engine.
+
+    Returns
+    -------
+    numpy.ndarray : (..., 3) float64, ``engine_from_world @ w`` for each direction w.
+    """
     return np.asarray(dirs_world, dtype=np.float64) @ engine.matrix.T
 
 
@@ -202,6 +277,21 @@ def engine_cube_faces(envmap: EnvMap, engine: EnginePreset, size: int, ext: str 
     w_tex = cube_sampling @ u, and u = engine_from_world @ w: texel w_tex holds
     L(w = engine_from_world^-1 cube_sampling^-1 w_tex). EXR faces for an engine whose loader
     hands back rows bottom-first are written bottom row first.
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance, camlight's world); an angular map is
+        read with its rim extended (`rim_extended`).
+    engine : EnginePreset, the target engine.
+    size : int, the face size N in pixels.
+    ext : str, the faces' file type ("exr" or "hdr"): only EXR faces are flipped for an
+        engine with `exr_faces_bottom_first`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray : {"px", "nx", "py", "ny", "pz", "nz": (N, N, 3) float32},
+        GL face order and orientation in the engine's sampling, top row first (bottom row
+        first for flipped EXR faces).
     """
     cube = get_projection("cube")
     dirs_tex, _ = cube.pixel_directions(6 * size, size)
@@ -216,7 +306,23 @@ def engine_cube_faces(envmap: EnvMap, engine: EnginePreset, size: int, ext: str 
 def engine_latlong(envmap: EnvMap, engine: EnginePreset, height: int) -> np.ndarray:
     """The 2H x H lat-long image (H, 2H, 3), top row first, as `engine`'s own equirectangular
     formula reads it: pixel (i, j) holds L(w) for the camlight direction w whose engine
-    direction has latlong_uv = ((j + 1/2) / 2H, (i + 1/2) / H)."""
+    direction has latlong_uv = ((j + 1/2) / 2H, (i + 1/2) / H).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance, camlight's world).
+    engine : EnginePreset, the target engine (with a `latlong_uv`).
+    height : int, H, the image's rows.
+
+    Returns
+    -------
+    numpy.ndarray : (H, 2 H, 3) float32 linear RGB, top row first.
+
+    Raises
+    ------
+    UsageError
+        For an engine without a verified lat-long input (``latlong_uv`` None).
+    """
     if engine.latlong_uv is None:
         raise UsageError(f"--for {engine.name}: no lat-long input is verified for "
                          f"{engine.title}")
@@ -228,10 +334,25 @@ def engine_latlong(envmap: EnvMap, engine: EnginePreset, height: int) -> np.ndar
 def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
     """Radiance SH (9, 3) (three.js basis, camlight's axes) in the engine's form and axes.
 
-    Returns {"form", "axes", "coefficients" (9, 3)}. Over the engine's axes the coefficients c'
-    satisfy sum c'_k Y_k(u) = sum c_k Y_k(w), u = engine_from_world w (exact: the 9-dimensional
-    space is closed under orthogonal maps, mirrors included; solved by least squares on 64
-    directions).
+    Over the engine's axes the coefficients c' satisfy sum c'_k Y_k(u) = sum c_k Y_k(w),
+    u = engine_from_world w (exact: the 9-dimensional space is closed under orthogonal maps,
+    mirrors included; solved by least squares on 64 directions).
+
+    Parameters
+    ----------
+    coeffs : array_like (9, 3), radiance SH in the three.js / WebXR basis and order over
+        camlight's world axes, interleaved RGB.
+    engine : EnginePreset, the target engine (with an `sh_form`).
+
+    Returns
+    -------
+    dict : {"form": the engine's `sh_form`, "axes": the axes in words, "coefficients": (9, 3)
+        float64 array in that form (`camlight.export.sh_forms`) over the engine's axes}.
+
+    Raises
+    ------
+    UsageError
+        For an engine that takes no SH.
     """
     from .export import sh_forms
 
@@ -282,7 +403,17 @@ def _rim_source(n: int) -> np.ndarray:
 def rim_extended(angular: np.ndarray) -> np.ndarray:
     """An angular map (N, N, 3) whose pixels outside the disc repeat the rim's: a bilinear
     lookup near -z (the rim, behind the display) then reads the rim, not the zeros beyond it
-    (in an engine's lat-long that was a dark spot at -z)."""
+    (in an engine's lat-long that was a dark spot at -z).
+
+    Parameters
+    ----------
+    angular : numpy.ndarray (N, N, C), an angular map (centre +z, rim -z).
+
+    Returns
+    -------
+    numpy.ndarray : (N, N, C), a copy: inside the disc the same, each pixel outside it the rim
+        pixel on its radius.
+    """
     n = angular.shape[0]
     return angular.reshape(-1, angular.shape[-1])[_rim_source(n)].reshape(angular.shape)
 
