@@ -50,7 +50,7 @@ import camlight
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
     "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour", "camlight.combine",
-    "camlight.coverage", "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors", "camlight.io", "camlight.lights",
+    "camlight.coverage", "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors", "camlight.export", "camlight.io", "camlight.lights",
     "camlight.merge", "camlight.outputs", "camlight.projections",
     "camlight.projections.angular", "camlight.projections.cube", "camlight.projections.latlong",
     "camlight.projections.mirrorball", "camlight.radiance", "camlight.render",

@@ -128,7 +128,13 @@ def sh_prescale_factors() -> np.ndarray:
     """f_k = K_k A_l / pi: radiance coefficient (three.js basis) -> Filament's pre-scaled one.
 
     Equal to ARCore's sample factors (0.282095, -0.325735, 0.325735, -0.325735, 0.273137,
-    -0.273137, 0.078848, -0.273137, 0.136569) up to the Condon-Shortley signs of its basis."""
+    -0.273137, 0.078848, -0.273137, 0.136569) up to the Condon-Shortley signs of its basis.
+
+    Returns
+    -------
+    numpy.ndarray : (9,) float64, one factor per coefficient in three.js / WebXR order
+        (K_k the basis constants, A_l = pi, 2 pi / 3, pi / 4 by band).
+    """
     return SH_BASIS_CONSTANTS * IRRADIANCE_FACTORS / math.pi
 
 
@@ -150,6 +156,15 @@ def sh_forms(coeffs: np.ndarray) -> dict:
 
     All three over camlight's world axes (x right, y up, z toward the user): a right-handed,
     y-up frame like three.js's, Filament's and ARCore's world; nothing is permuted.
+
+    Parameters
+    ----------
+    coeffs : array_like (9, 3) (or 27 values), radiance SH L_k, three.js / WebXR basis and
+        order, interleaved RGB.
+
+    Returns
+    -------
+    dict : {"threejs", "filament", "arcore_raw": (9, 3) float64 arrays}.
     """
     c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)
     return {
@@ -160,7 +175,20 @@ def sh_forms(coeffs: np.ndarray) -> dict:
 
 
 def sh_json(envmap: EnvMap) -> dict:
-    """The SH JSON document `camlight export --format sh-json` writes."""
+    """The SH JSON document `camlight export --format sh-json` writes.
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance, camlight's world frame); projected
+        with `camlight.sh.sh_project_envmap`.
+
+    Returns
+    -------
+    dict : JSON-ready: "axes", "order" (the nine names), "polynomials", and the three forms of
+        `sh_forms` ("threejs" with its constants "K", "filament", "arcore_raw" with its
+        "factors"), each with "about", "coefficients" (9 x 3 nested list) and "flat" (27,
+        interleaved RGB).
+    """
     forms = sh_forms(sh_project_envmap(envmap))
     factors = sh_prescale_factors() * CONDON_SHORTLEY_SIGNS
     return {
@@ -204,6 +232,20 @@ def ggx_roughness(levels: int, mapping: str = "linear") -> list[tuple[float, flo
     "linear": r = t (a shader samples lod = r (L - 1)). "filament": t = r (2 - r), i.e.
     r = 1 - sqrt(1 - t), the quadratic fit Filament's cmgen and its shaders use today
     (`lodToPerceptualRoughness`; lod = (L - 1) r (2 - r)).
+
+    Parameters
+    ----------
+    levels : int, L >= 1, the levels of the mip chain.
+    mapping : str, "linear" or "filament" (`ROUGHNESS_MAPPINGS`).
+
+    Returns
+    -------
+    list of tuple of float : L pairs (r_k, alpha_k), level 0 first; [(0, 0)] for one level.
+
+    Raises
+    ------
+    UsageError
+        For an unknown mapping or fewer than 1 level.
     """
     choose(mapping, ROUGHNESS_MAPPINGS, "roughness mapping")
     if levels < 1:
@@ -268,6 +310,28 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     (their bias b = 1 blurs more than the integral; camlight uses b = 0).
     The weights are normalized, so a constant map stays constant at every level (white furnace).
     `levels` defaults to log2(size) - 1 (the last faces 4 x 4).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance); taken as a cube of faces `size`
+        (`EnvMap.as_projection`).
+    size : int, the face size of level 0, a power of two.
+    levels : int or None, the number of levels, 1 .. log2(size) + 1 (default log2(size) - 1,
+        at least 1).
+    samples : int, Hammersley samples per texel where a level is estimated (not summed).
+    progress : callable or None, called as progress(k, levels - 1) after level k >= 1.
+    mapping : str, the roughness mapping, as `ggx_roughness` takes it.
+
+    Returns
+    -------
+    list of EnvMap : `levels` cube maps, level k of shape (6 N_k, N_k, 3), N_k = size / 2^k,
+        float32 linear radiance, GL face order and orientation; level 0 the map itself.
+
+    Raises
+    ------
+    UsageError
+        For a size that is not a power of two, levels out of range, samples < 1 or an unknown
+        mapping.
     """
     size = int(size)
     if size < 1 or size & (size - 1):
@@ -393,7 +457,22 @@ def check_export_folder(path: str | os.PathLike, marker: str = "manifest.json") 
     """Raise `UsageError` unless `path` may receive an export folder: it does not exist, is an
     empty folder, or is an earlier camlight export (its `marker` is camlight's and every file
     in it is one an export writes). Called before any work: nothing the export did not write
-    is ever replaced or deleted."""
+    is ever replaced or deleted.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, the export folder to be.
+    marker : str, the file name of the manifest that marks a camlight export.
+
+    Returns
+    -------
+    pathlib.Path : `path`, checked.
+
+    Raises
+    ------
+    UsageError
+        Where `path` is a file, or a folder that holds anything but an earlier export's files.
+    """
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UsageError(f"{path}: exists and is not a folder")
@@ -422,7 +501,24 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
     files is never touched. The temporary folder is made inside `path`, so that every move stays
     on its filesystem (a mount point, a symlink to another disk); the files move in one by one
     (each atomic, the marker last), then the earlier export's files that the new one did not
-    write are removed. A failure leaves `path` as it was."""
+    write are removed. A failure leaves `path` as it was.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, the export folder.
+    fill : callable, fill(tmpdir: pathlib.Path) writes the export's files into the temporary
+        folder (the marker among them).
+    marker : str, the manifest's file name, moved in last.
+
+    Returns
+    -------
+    pathlib.Path : `path`.
+
+    Raises
+    ------
+    UsageError
+        Where `path` may not receive an export (`check_export_folder`).
+    """
     path = check_export_folder(path, marker)
     write_folder(path, fill, last=marker, shared_permissions=True,
                  stale=lambda name: name == marker or bool(_EXPORT_FILE.match(name)))
@@ -430,6 +526,25 @@ def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
 
 
 def write_faces(folder: Path, faces: dict[str, np.ndarray], ext: str, prefix: str = "") -> list[Path]:
+    """Write six cube faces as images named ``<prefix><face>.<ext>``, px nx py ny pz nz.
+
+    Parameters
+    ----------
+    folder : pathlib.Path, an existing folder (usually `write_directory`'s temporary one).
+    faces : dict of str to numpy.ndarray, {"px", ..., "nz": (N, N, 3)} float linear RGB, each
+        written as it is (top row first as stored).
+    ext : str, "exr" (float32) or "hdr" (RGBE); a leading dot is dropped.
+    prefix : str, put before each face name (``m<level>_`` for GGX levels).
+
+    Returns
+    -------
+    list of pathlib.Path : the six files written, in `FACE_NAMES` order.
+
+    Raises
+    ------
+    UsageError
+        For another extension.
+    """
     ext = choose(ext.lstrip("."), ("exr", "hdr"), "--ext")
     return [write_hdr_image(folder / f"{prefix}{name}.{ext}", faces[name]) for name in FACE_NAMES]
 
@@ -458,7 +573,17 @@ LUX_PER_UNIT = 683.0
 
 def quaternion_from_z(direction: np.ndarray) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of the shortest rotation taking +z onto `direction`, so
-    that a node's -Z axis (where a glTF directional light shines) points along -direction."""
+    that a node's -Z axis (where a glTF directional light shines) points along -direction.
+
+    Parameters
+    ----------
+    direction : array_like (3,), a direction (normalized here), camlight's world frame = glTF's.
+
+    Returns
+    -------
+    numpy.ndarray : (4,) float64 unit quaternion (x, y, z, w), glTF's order; a half turn about
+        +x for direction -z.
+    """
     d = np.asarray(direction, dtype=np.float64)
     d = d / np.linalg.norm(d)
     if d[2] < -1 + 1e-12:
@@ -476,6 +601,19 @@ def gltf_document(lights, lux_per_unit: float = LUX_PER_UNIT, extras: dict | Non
     color x intensity = lux_per_unit rgb. The node's rotation turns its -Z axis onto -direction:
     the light travels from the light toward the object at the origin. glTF's frame (right-handed,
     +Y up, an asset's front facing +Z) is camlight's world frame: no axis change.
+
+    Parameters
+    ----------
+    lights : iterable of lights (`Light`, `DominantLight` or alike), each with `direction` (3,)
+        (unit, world frame, toward the light) and `rgb` (3,) (irradiance: map radiance x sr);
+        an optional `name`.
+    lux_per_unit : float, lux per map irradiance unit (683 reads radiance as W m^-2 sr^-1).
+    extras : dict or None, put under the scene's "extras".
+
+    Returns
+    -------
+    dict : the glTF 2.0 JSON document (asset, KHR_lights_punctual lights, one scene, one node
+        per light).
     """
     gl_lights, nodes = [], []
     for i, light in enumerate(lights):
@@ -502,7 +640,26 @@ def gltf_document(lights, lux_per_unit: float = LUX_PER_UNIT, extras: dict | Non
 
 def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Path:
     """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk);
-    `atomic=False` writes `path` directly (already a temporary)."""
+    `atomic=False` writes `path` directly (already a temporary).
+
+    Parameters
+    ----------
+    path : str or os.PathLike, the file to write, ending in .gltf or .glb.
+    doc : dict, a glTF document (as `gltf_document` gives it).
+    atomic : bool, write through a temporary file and rename (default), or write `path`
+        directly.
+
+    Returns
+    -------
+    pathlib.Path : `path`.
+
+    Raises
+    ------
+    UsageError
+        For another extension.
+    InputError
+        For a document with NaN or infinite numbers (`camlight.io.json_text`).
+    """
     from .io import atomic_write, json_text
 
     def put(path: Path, write: Callable[[str], None]) -> Path:
