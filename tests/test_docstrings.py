@@ -53,7 +53,7 @@ DONE = (
     "camlight.coverage", "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors", "camlight.export", "camlight.io", "camlight.lights",
     "camlight.merge", "camlight.outputs", "camlight.projections",
     "camlight.projections.angular", "camlight.projections.cube", "camlight.projections.latlong",
-    "camlight.projections.mirrorball", "camlight.radiance", "camlight.render",
+    "camlight.projections.mirrorball", "camlight.radiance", "camlight.render", "camlight.render.gl",
     "camlight.render.labels", "camlight.render.meshes", "camlight.render.sphere",
     "camlight.render.window", "camlight.resample", "camlight.room", "camlight.room.accumulate",
     "camlight.room.capture", "camlight.room.evaluation", "camlight.room.fill",

@@ -84,7 +84,20 @@ class GLUnavailableError(CamlightError):
 def create_context(backend: str | None = "egl"):
     """A standalone (headless) moderngl context, OpenGL >= 3.3, through EGL by default.
 
-    Raises GLUnavailableError, with what to install, where there is none.
+    Parameters
+    ----------
+    backend : str or None, moderngl's context backend ("egl": headless; None: the platform's
+        default).
+
+    Returns
+    -------
+    moderngl.Context : a standalone context, OpenGL 3.3 core or later.
+
+    Raises
+    ------
+    GLUnavailableError
+        Where moderngl is missing or no context can be created; the message says what to
+        install.
     """
     try:
         import moderngl
@@ -101,7 +114,21 @@ def create_context(backend: str | None = "egl"):
 
 @dataclass(frozen=True)
 class Material:
-    """Surface reflectance: linear RGB albedo and specular weight, Schlick's F0 (see module)."""
+    """Surface reflectance: linear RGB albedo and specular weight, Schlick's F0 (see module).
+
+    Attributes
+    ----------
+    albedo : tuple of float, linear RGB diffuse reflectance (each >= 0; 1 reflects exactly
+        D(n)), multiplied by the mesh's vertex colours and texture.
+    specular : tuple of float, linear RGB weight of the glossy term (each >= 0).
+    f0 : float, Schlick's reflectance at normal incidence in [0, 1] (0.04 a dielectric; 1 turns
+        the Fresnel factor off).
+
+    Raises
+    ------
+    UsageError
+        For values out of range or not finite.
+    """
 
     albedo: tuple[float, float, float] = (0.8, 0.8, 0.8)
     specular: tuple[float, float, float] = (1.0, 1.0, 1.0)
@@ -120,7 +147,19 @@ class Material:
 # -- camera matrices (row-major numpy; transposed when written to GL) -------------------------
 
 def perspective(fov_y_rad: float, aspect: float, near: float, far: float) -> np.ndarray:
-    """The GL perspective projection (clip space from view space, looking along -z)."""
+    """The GL perspective projection (clip space from view space, looking along -z).
+
+    Parameters
+    ----------
+    fov_y_rad : float, the vertical field of view in radians, in (0, pi).
+    aspect : float, width / height of the image.
+    near, far : float, the clip planes' distances along -z (view units), 0 < near < far.
+
+    Returns
+    -------
+    numpy.ndarray : (4, 4) float64, row-major (transpose before writing it to GL), acting on
+        column vectors: clip = P @ (x, y, z, 1).
+    """
     f = 1.0 / math.tan(fov_y_rad / 2.0)
     return np.array([[f / aspect, 0, 0, 0], [0, f, 0, 0],
                      [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
@@ -131,6 +170,19 @@ def orbit_view(yaw_rad: float, pitch_rad: float, distance: float) -> tuple[np.nd
     """(view matrix, camera position) of a camera at `distance` looking at the origin, up +y.
 
     The position is distance * (sin yaw cos pitch, sin pitch, cos yaw cos pitch).
+
+    Parameters
+    ----------
+    yaw_rad : float, radians about +y; > 0 moves the camera from +z toward +x.
+    pitch_rad : float, radians; > 0 raises the camera toward +y (straight above or below, the
+        up hint becomes -z or +z).
+    distance : float, from the origin, in world units (> 0).
+
+    Returns
+    -------
+    view : (4, 4) float64, row-major, view from world: the camera looks along its -z at the
+        origin, its +x is the image's right, +y up.
+    eye : (3,) float64, the camera's position in the world frame.
     """
     eye = distance * np.array([math.sin(yaw_rad) * math.cos(pitch_rad), math.sin(pitch_rad),
                                math.cos(yaw_rad) * math.cos(pitch_rad)])
@@ -234,6 +286,14 @@ def pad_angular(data: np.ndarray) -> np.ndarray:
     Near -z every direction maps to the disc's rim, where a bilinear lookup mixes the rim's
     texels with those outside it; camlight writes 0 there, which showed as a dark star-shaped
     speck where reflections reach -z. Padded, the lookup reads rim values only.
+
+    Parameters
+    ----------
+    data : numpy.ndarray (N, N, 3), an angular map (centre +z, rim -z).
+
+    Returns
+    -------
+    numpy.ndarray : (N, N, 3), C-contiguous, a copy: the disc's texels as they are.
     """
     n = data.shape[0]
     return np.ascontiguousarray(data.reshape(-1, 3)[_angular_fill_index(n)].reshape(n, n, 3))
@@ -359,6 +419,20 @@ class Renderer:
 
     `ctx` may be an existing moderngl context (a window's); by default a headless EGL one.
     `samples` > 0 renders the pictures of `render` with that many MSAA samples.
+
+    Parameters
+    ----------
+    width, height : int, the image size in pixels, 1 .. 16384 (and the driver's limit).
+    ctx : moderngl.Context or None, a context to render in (not released by `release`);
+        None creates a headless one (`create_context`), released with the renderer.
+    samples : int, MSAA samples of the pictures (`render`, `draw_picture`); 0 none.
+
+    Raises
+    ------
+    UsageError
+        For a size or a sample count this driver cannot render.
+    GLUnavailableError
+        Where no context can be created.
     """
 
     def __init__(self, width: int, height: int, ctx=None, samples: int = 0) -> None:
@@ -415,7 +489,21 @@ class Renderer:
     @_in_context
     def set_maps(self, diffuse, glossy, projection: str = "angular") -> None:
         """Upload the diffuse and glossy maps (arrays (H, W, 3) or EnvMaps) in `projection`:
-        ``angular`` (N, N, 3) or ``cube`` (6N, N, 3) faces px nx py ny pz nz stacked."""
+        ``angular`` (N, N, 3) or ``cube`` (6N, N, 3) faces px nx py ny pz nz stacked.
+
+        Parameters
+        ----------
+        diffuse : array (H, W, 3) or EnvMap, finite linear RGB D(n), indexed by the normal.
+        glossy : array (H, W, 3) or EnvMap, finite linear RGB G(r), indexed by the reflected
+            view direction.
+        projection : str, one of `MAP_PROJECTIONS`: "angular" (N, N, 3), or "cube" (6N, N, 3)
+            faces in GL order and orientation (docs/conventions.md).
+
+        Raises
+        ------
+        UsageError
+            For maps of the wrong shape, not finite, or an unknown projection.
+        """
         kind = _map_kind(projection)
         textures = []
         for value, what in ((diffuse, "diffuse"), (glossy, "glossy")):
@@ -432,7 +520,13 @@ class Renderer:
     def update_maps(self, diffuse, glossy) -> None:
         """Replace the maps' texels in place (same shapes as before): cheap, for live use.
         Maps of another shape, or of a projection whose texture is not rewritten in place
-        (the cube), are uploaded anew in the same projection."""
+        (the cube), are uploaded anew in the same projection.
+
+        Parameters
+        ----------
+        diffuse, glossy : arrays (H, W, 3) or EnvMaps, finite linear RGB, in the projection
+            of the last `set_maps`.
+        """
         kind = _map_kind(self._projection)
         if self._maps is None or kind.texels is None:
             self.set_maps(diffuse, glossy, self._projection)
@@ -446,7 +540,13 @@ class Renderer:
 
     @_in_context
     def set_mesh(self, mesh: Mesh) -> None:
-        """Upload a mesh, normalized to the unit sphere around the origin."""
+        """Upload a mesh, normalized to the unit sphere around the origin.
+
+        Parameters
+        ----------
+        mesh : Mesh, positions and normals in the world frame (+y up); its vertex colours, uv
+            and texture, where it has them, multiply the material's albedo.
+        """
         mesh = mesh.normalized()
         v = mesh.positions.shape[0]
         colours = mesh.colours if mesh.colours is not None else np.ones((v, 3), np.float32)
@@ -542,7 +642,29 @@ class Renderer:
                       material: Material | None = None, fov_y_rad: float = math.radians(30),
                       orthographic: bool = False, background=(0.0, 0.0, 0.0)
                       ) -> tuple[np.ndarray, np.ndarray]:
-        """Linear radiance (H, W, 3) float32, row 0 at the top, and the object's mask (H, W)."""
+        """Linear radiance (H, W, 3) float32, row 0 at the top, and the object's mask (H, W).
+
+        Parameters
+        ----------
+        yaw_rad, pitch_rad : float, the camera's orbit in radians: yaw about +y (> 0 moves it
+            from +z toward +x), pitch up toward +y (`orbit_view`).
+        material : Material or None, the surface (default `Material()`).
+        fov_y_rad : float, the perspective's vertical field of view in radians; the object
+            (the unit sphere) fills the frame.
+        orthographic : bool, an orthographic view instead, [-1, 1] across the shorter side.
+        background : sequence of 3 floats, linear RGB behind the object.
+
+        Returns
+        -------
+        image : (H, W, 3) float32 linear RGB radiance, row 0 at the top, image right the
+            camera's right (+x at yaw 0).
+        mask : (H, W) bool, the object's pixels.
+
+        Raises
+        ------
+        UsageError
+            Before `set_mesh` and `set_maps`.
+        """
         fbo = self._framebuffer("linear")
         self._draw(fbo, yaw_rad, pitch_rad, material, 1.0, 0, fov_y_rad, orthographic,
                    tuple(float(c) for c in background))
@@ -558,7 +680,26 @@ class Renderer:
         """Draw the tone-mapped picture into `picture_texture` without reading it back.
 
         `background` is the linear display colour behind the object (not exposed or tone
-        mapped), sRGB-encoded like the rest."""
+        mapped), sRGB-encoded like the rest.
+
+        Parameters
+        ----------
+        yaw_rad, pitch_rad : float, the camera's orbit in radians: yaw about +y (> 0 moves it
+            from +z toward +x), pitch up toward +y (`orbit_view`).
+        material : Material or None, the surface (default `Material()`).
+        exposure : float, > 0, the scale applied to radiance before tone mapping.
+        tonemap : str, one of `TONEMAPS` ("clip", "reinhard", "aces").
+        fov_y_rad : float, the perspective's vertical field of view in radians; the object
+            (the unit sphere) fills the frame.
+        orthographic : bool, an orthographic view instead, [-1, 1] across the shorter side.
+        background : sequence of 3 floats, linear display RGB behind the object.
+
+        Raises
+        ------
+        UsageError
+            For an exposure that is not finite and > 0, an unknown tonemap, or before
+            `set_mesh` and `set_maps`.
+        """
         code = _tonemap_code(tonemap)
         if not (math.isfinite(exposure) and exposure > 0):
             raise UsageError(f"exposure must be a finite number > 0, got {exposure}")
@@ -575,7 +716,19 @@ class Renderer:
 
     @_in_context
     def render(self, yaw_rad: float = 0.0, pitch_rad: float = 0.0, **kwargs) -> np.ndarray:
-        """The picture (H, W, 3) uint8, sRGB-encoded, row 0 at the top (see `draw_picture`)."""
+        """The picture (H, W, 3) uint8, sRGB-encoded, row 0 at the top (see `draw_picture`).
+
+        Parameters
+        ----------
+        yaw_rad, pitch_rad : float, the camera's orbit in radians (`orbit_view`).
+        **kwargs
+            `draw_picture`'s keywords: material, exposure, tonemap, fov_y_rad, orthographic,
+            background.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W, 3) uint8 sRGB, RGB order, row 0 at the top.
+        """
         self.draw_picture(yaw_rad, pitch_rad, **kwargs)
         data = self._framebuffer("picture").read(components=3)
         return np.frombuffer(data, np.uint8).reshape(self.height, self.width, 3)[::-1].copy()
@@ -633,7 +786,22 @@ def cube_texture(ctx, faces: np.ndarray):
 def render_mesh(mesh: Mesh, diffuse, glossy, width: int = 1024, height: int = 768,
                 yaw_rad: float = 0.0, pitch_rad: float = 0.0, projection: str = "angular",
                 **kwargs) -> np.ndarray:
-    """One picture (uint8 sRGB) of `mesh` lit by the maps, in a headless context."""
+    """One picture (uint8 sRGB) of `mesh` lit by the maps, in a headless context.
+
+    Parameters
+    ----------
+    mesh : Mesh, the object (normalized to the unit sphere).
+    diffuse, glossy : arrays or EnvMaps, linear RGB maps in `projection` (`Renderer.set_maps`).
+    width, height : int, the picture's size in pixels.
+    yaw_rad, pitch_rad : float, the camera's orbit in radians (`orbit_view`).
+    projection : str, the maps' projection, one of `MAP_PROJECTIONS`.
+    **kwargs
+        ``samples`` (MSAA, for the `Renderer`) and `Renderer.draw_picture`'s keywords.
+
+    Returns
+    -------
+    numpy.ndarray : (height, width, 3) uint8 sRGB, row 0 at the top.
+    """
     samples = kwargs.pop("samples", 0)
     with Renderer(width, height, samples=samples) as r:
         r.set_mesh(mesh)
@@ -668,6 +836,19 @@ def sample_map(ctx, data: np.ndarray, projection: str, dirs: np.ndarray,
     The GL counterpart of `EnvMap.sample`, for checking the conventions against a real GL
     implementation. `nearest` switches the texture filter to GL_NEAREST; `seamless` False turns
     GL_TEXTURE_CUBE_MAP_SEAMLESS off for this lookup (moderngl's default is on).
+
+    Parameters
+    ----------
+    ctx : moderngl.Context, made current for the lookup.
+    data : array (H, W, 3) or EnvMap, finite linear RGB map in `projection`.
+    projection : str, one of `MAP_PROJECTIONS` ("angular", or "cube" (6N, N, 3) GL faces).
+    dirs : array_like (..., 3), unit directions, world frame.
+    nearest : bool, GL_NEAREST instead of bilinear filtering.
+    seamless : bool, keep seamless cube filtering on (False: each face clamps at its edges).
+
+    Returns
+    -------
+    numpy.ndarray : (..., 3) float32 linear RGB, as GL's sampler read it.
     """
     _make_current(ctx)
     return _sample_map(ctx, data, projection, dirs, nearest, seamless)
