@@ -49,17 +49,18 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
-    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour", "camlight.combine",
-    "camlight.coverage", "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors", "camlight.export", "camlight.io", "camlight.lights",
-    "camlight.merge", "camlight.outputs", "camlight.projections",
-    "camlight.projections.angular", "camlight.projections.cube", "camlight.projections.latlong",
-    "camlight.projections.mirrorball", "camlight.radiance", "camlight.render", "camlight.render.gl",
-    "camlight.render.labels", "camlight.render.meshes", "camlight.render.sphere",
-    "camlight.render.window", "camlight.resample", "camlight.room", "camlight.room.accumulate",
-    "camlight.room.capture", "camlight.room.evaluation", "camlight.room.fill",
-    "camlight.room.highlights", "camlight.room.register", "camlight.room.registration",
-    "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.serve",
-    "camlight.serve.app", "camlight.serve.hub", "camlight.sh",
+    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour",
+    "camlight.combine", "camlight.coverage", "camlight.dataset", "camlight.engines",
+    "camlight.envmap", "camlight.errors", "camlight.export", "camlight.io", "camlight.lights",
+    "camlight.merge", "camlight.outputs", "camlight.projections", "camlight.projections.angular",
+    "camlight.projections.cube", "camlight.projections.latlong", "camlight.projections.mirrorball",
+    "camlight.radiance", "camlight.render", "camlight.render.gl", "camlight.render.labels",
+    "camlight.render.meshes", "camlight.render.sphere", "camlight.render.window",
+    "camlight.resample", "camlight.room", "camlight.room.accumulate", "camlight.room.capture",
+    "camlight.room.evaluation", "camlight.room.fill", "camlight.room.highlights",
+    "camlight.room.register", "camlight.room.registration", "camlight.room.roommap",
+    "camlight.room.sweep", "camlight.sampling", "camlight.serve", "camlight.serve.app",
+    "camlight.serve.hub", "camlight.sh",
 )
 
 #: private modules held to the same standard: shared helpers the other modules import by name

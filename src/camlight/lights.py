@@ -90,7 +90,8 @@ class Light:
 
         Returns
         -------
-        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b], "solid_angle": sr}.
+        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b],
+            "solid_angle": sr}.
         """
         return {"direction": [float(v) for v in self.direction],
                 "rgb": [float(v) for v in self.rgb], "solid_angle": float(self.solid_angle)}
@@ -120,7 +121,8 @@ class DominantLight:
 
         Returns
         -------
-        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b], "intensity": luminance}.
+        dict : {"direction": [x, y, z] (unit, world frame), "rgb": [r, g, b],
+            "intensity": luminance}.
         """
         return {"direction": [float(v) for v in self.direction],
                 "rgb": [float(v) for v in self.rgb], "intensity": float(self.intensity)}
