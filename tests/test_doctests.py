@@ -14,7 +14,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
-           "camlight.serve.app", "camlight.errors"]
+           "camlight.serve.app", "camlight.errors", "camlight.capture"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -23,7 +23,18 @@ __all__ = ["SimulatedFrame", "WebcamSimulator", "simulate_webcam", "default_webc
 
 
 def default_webcam(mirrored: bool = False) -> Camera:
-    """The evaluation's webcam: 800 x 600, 62 x 48 degrees, pinhole, looking along +z."""
+    """The evaluation's webcam: 800 x 600, 62 x 48 degrees, pinhole, looking along +z.
+
+    Parameters
+    ----------
+    mirrored : whether its frames are mirrored ("selfie"): the image column grows toward world
+        +x instead of -x (docs/conventions.md).
+
+    Returns
+    -------
+    Camera : W 800 x H 600 pixels, full apertures 62 x 48 degrees (held in radians), no
+        rotation: the optical axis is world +z, toward the viewer.
+    """
     return Camera.from_degrees(800, 600, 62.0, 48.0, mirrored=mirrored)
 
 
@@ -31,9 +42,14 @@ def default_webcam(mirrored: bool = False) -> Camera:
 class SimulatedFrame:
     """A simulated webcam frame.
 
-    encoded : what the camera delivers: uint8 sRGB RGB (LDR) or float32 linear (HDR variant).
-    linear : the linear radiance the pipeline sees (the decoded frame), float32 (H, W, 3).
-    exposure : k, the scale applied to the panorama's radiance (mean frame luminance 0.18).
+    Attributes
+    ----------
+    encoded : (H, W, 3) what the camera delivers: uint8 sRGB RGB codes (LDR) or, for the HDR
+        variant, float32 linear RGB (then the same array as `linear`).
+    linear : (H, W, 3) float32 linear RGB, the radiance the pipeline sees (the decoded frame
+        for LDR: `io.decode_8bit` of `encoded`, so within [0, 1]; unclipped for HDR).
+    exposure : k, the dimensionless scale applied to the panorama's radiance before clipping
+        (it brings the mean frame luminance to the simulator's key, 0.18 by default).
     """
 
     encoded: np.ndarray
@@ -110,8 +126,20 @@ class WebcamSimulator:
                           for dy in offsets for dx in offsets]
 
     def radiance(self, yaw_rad: float = 0.0) -> np.ndarray:
-        """(H, W, 3) float32: the linear radiance the camera sees of the panorama turned by
-        `yaw_rad` about +y, before exposure."""
+        """The linear radiance the camera sees of the panorama turned by `yaw_rad` about +y,
+        before exposure.
+
+        Parameters
+        ----------
+        yaw_rad : the panorama's turn about world +y, radians (right-handed: positive turns
+            +z toward +x); the camera stays put.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W, 3) float32 linear RGB of the camera's size, in the panorama's
+            radiance units; each pixel the mean of its supersample^2 bilinear samples (one
+            `cv2.remap` lookup for `fast`).
+        """
         if self.fast:
             # the turned panorama seen along w is the panorama at R_y(yaw)^T w: azimuth + yaw
             shift = yaw_rad / (2 * np.pi) * self._pano_w
@@ -126,13 +154,35 @@ class WebcamSimulator:
         return (acc / (n * n)).astype(np.float32)
 
     def exposure_for(self, radiance: np.ndarray) -> float:
-        """k = key / mean luminance of `radiance` (1 for a black frame)."""
+        """The auto exposure: k = key / mean luminance of `radiance` (1 for a black frame).
+
+        Parameters
+        ----------
+        radiance : (H, W, 3) linear RGB, the frame before exposure (`radiance`).
+
+        Returns
+        -------
+        float : k, dimensionless; `radiance` * k has mean Rec. 709 luminance `key`.
+        """
         mean = float(luminance(radiance).mean())
         return self.key / mean if mean > 0 else 1.0
 
     def codes(self, exposed: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
-        """The 8-bit sRGB RGB codes (H, W, 3) uint8 of exposed linear radiance: clipped to
-        [0, 1], sRGB-encoded, given the sensor noise (from `rng`), quantized."""
+        """The 8-bit sRGB RGB codes of exposed linear radiance: clipped to [0, 1],
+        sRGB-encoded, given the sensor noise (from `rng`), quantized.
+
+        Parameters
+        ----------
+        exposed : (H, W, 3) linear RGB, already scaled by the exposure (1 is the sensor's
+            white).
+        rng : numpy Generator for the Gaussian noise of `noise_std` (encoded units, added
+            before rounding), or None for a fresh unseeded one; unused when `noise_std` is 0.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W, 3) uint8 sRGB codes, round(255 * encoded) clipped to [0, 255]
+            (for `fast` the encoding is by 16-bit table).
+        """
         if self.fast:
             index = np.clip(exposed, 0.0, 1.0) * np.float32(65535) + np.float32(0.5)
             encoded = SRGB_ENCODE_LUT_16[index.astype(np.uint16)]  # sRGB by table (16-bit)
@@ -153,7 +203,21 @@ class WebcamSimulator:
               ) -> SimulatedFrame:
         """The frame at `yaw_rad`, auto-exposed to `key`: 8-bit (decoded as a camera's frame
         is) or, with `hdr`, linear and unclipped. `radiance` (from `radiance(yaw_rad)`) saves
-        the lookup when one view is wanted both ways."""
+        the lookup when one view is wanted both ways.
+
+        Parameters
+        ----------
+        yaw_rad : the panorama's turn about world +y, radians (as in `radiance`).
+        hdr : keep the frame linear and unclipped (no encoding, no noise, no quantizing).
+        rng : numpy Generator for the sensor noise (see `codes`), or None.
+        radiance : (H, W, 3) linear RGB, the unexposed view `radiance(yaw_rad)` if already
+            made; None looks it up. Not checked against `yaw_rad`.
+
+        Returns
+        -------
+        SimulatedFrame : the encoded frame (uint8 sRGB, or float32 linear with `hdr`), its
+            linear RGB decoding, and the exposure k.
+        """
         radiance = self.radiance(yaw_rad) if radiance is None else radiance
         k = self.exposure_for(radiance)
         exposed = radiance * np.float32(k)
@@ -175,6 +239,22 @@ def simulate_webcam(panorama: EnvMap, camera: Camera | None = None, *, yaw_rad: 
     (with optional Gaussian sensor noise of `noise_std`, in encoded units, before quantizing).
     With `hdr` the frame stays linear and unclipped. For several yaws of one camera, make one
     `WebcamSimulator` and call its `frame`.
+
+    Parameters
+    ----------
+    panorama : the environment (any projection), linear RGB radiance.
+    camera : the webcam (default `default_webcam`: 800 x 600, 62 x 48 degrees, raw).
+    yaw_rad : the panorama's turn about world +y, radians (positive turns +z toward +x).
+    supersample : s, a whole number >= 1; each pixel averages s^2 bilinear samples.
+    key : the mean frame luminance the auto exposure aims at (linear, 0.18 by default).
+    hdr : return the exposed frame linear and unclipped instead of 8-bit sRGB.
+    noise_std : Gaussian sensor noise, in encoded sRGB units [0, 1], before quantizing.
+    rng : numpy Generator for the noise, or None for a fresh unseeded one.
+
+    Returns
+    -------
+    SimulatedFrame : `encoded` (H, W, 3) uint8 sRGB (float32 linear with `hdr`), `linear`
+        (H, W, 3) float32 linear RGB, and the exposure k, for the camera's H x W.
     """
     sim = WebcamSimulator(panorama, camera, supersample=supersample, key=key,
                           noise_std=noise_std)
