@@ -50,25 +50,86 @@ class LensModel:
     max_inclusive: bool = False
 
     def scale(self, fov_rad: float) -> float:
+        """The half extent of the image in the model's own plane for a full aperture.
+
+        Parameters
+        ----------
+        fov_rad : a full aperture (horizontal or vertical, widening applied), radians.
+
+        Returns
+        -------
+        float : s with p = 1 at the image edge: tan(fov / 2) for a pinhole (tangent-plane
+            units), fov / 2 for an equidistant lens (radians off the axis).
+        """
         raise NotImplementedError
 
     def unproject(self, p: np.ndarray, q: np.ndarray, sx: float, sy: float) -> np.ndarray:
-        """(..., 3) unit camera-frame directions, x toward the image right."""
+        """Directions in the camera frame of normalized image coordinates.
+
+        Parameters
+        ----------
+        p, q : (...) normalized image coordinates, p in [-1, 1] left to right, q in [-1, 1]
+            bottom to top (outside [-1, 1] extends the frame).
+        sx, sy : `scale` of the full horizontal and vertical apertures.
+
+        Returns
+        -------
+        numpy.ndarray : (..., 3) float64 unit directions in the lens's camera frame: x toward
+            the image right, y up, z along the optical axis. (`Camera` negates x for a raw
+            feed, whose image right is world -x.)
+        """
         raise NotImplementedError
 
     def project(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, sx: float, sy: float
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, q, in_front) of unit camera-frame directions, x toward the image right."""
+        """Normalized image coordinates of unit camera-frame directions (`unproject`'s inverse).
+
+        Parameters
+        ----------
+        x, y, z : (...) components of unit directions in the lens's camera frame (x toward the
+            image right, y up, z along the optical axis).
+        sx, sy : `scale` of the full horizontal and vertical apertures.
+
+        Returns
+        -------
+        p, q : (...) float64 normalized image coordinates (|p|, |q| <= 1 inside the frame).
+        in_front : (...) bool, whether the model can image the direction at all (a pinhole:
+            z > 0, p and q meaningless otherwise; an equidistant lens: always True).
+        """
         raise NotImplementedError
 
     def pixel_solid_angle(self, p: np.ndarray, q: np.ndarray, gx: float, gy: float,
                           nx: int, ny: int) -> np.ndarray:
         """Solid angle (steradians) of the cells of an nx x ny grid over the frame at their
-        centres (p, q)."""
+        centres (p, q): the cell's area in the image plane times the model's Jacobian there.
+
+        Parameters
+        ----------
+        p, q : (...) normalized image coordinates of the cell centres, in [-1, 1].
+        gx, gy : full horizontal and vertical apertures (widening applied), radians.
+        nx, ny : the grid's cells across and down (the frame's width and height in pixels
+            for one cell per pixel).
+
+        Returns
+        -------
+        numpy.ndarray : (...) float64 steradians per cell (a first-order value at the centre).
+        """
         raise NotImplementedError
 
     def apertures_from_diagonal(self, diagonal_rad: float, width: int, height: int
                                 ) -> tuple[float, float]:
+        """The full apertures of a frame whose full diagonal aperture is `diagonal_rad`
+        (square pixels); the public entry is :func:`apertures_from_diagonal`, which checks.
+
+        Parameters
+        ----------
+        diagonal_rad : the full diagonal aperture, radians.
+        width, height : the frame's size in pixels (only their ratio matters).
+
+        Returns
+        -------
+        fov_x_rad, fov_y_rad : the full horizontal and vertical apertures, radians.
+        """
         raise NotImplementedError
 
 
@@ -77,7 +138,21 @@ CAMERA_MODELS: dict[str, LensModel] = {}
 
 
 def register_camera_model(model: LensModel) -> LensModel:
-    """Register a `LensModel` instance under its `name`."""
+    """Register a `LensModel` instance under its `name`, replacing any model of that name.
+
+    Parameters
+    ----------
+    model : the instance; its `name` is what `Camera.model` and the commands' camera flag
+        ``--projection`` take.
+
+    Returns
+    -------
+    LensModel : `model` itself (so that registering can wrap the construction).
+
+    Raises
+    ------
+    ValueError : `model` has an empty `name`.
+    """
     if not model.name:
         raise ValueError(f"{type(model).__name__} has no name")
     CAMERA_MODELS[model.name] = model
@@ -178,6 +253,19 @@ def parse_fov(text: str) -> tuple[float, float]:
 
     A single number is refused: webcam sheets often give a diagonal field of view, and taking it
     for both apertures would quietly light the object from wrong directions.
+
+    Parameters
+    ----------
+    text : "HxV" in degrees, the separator ``x``, ``X`` or ``*`` (the ``--fov`` flag's form).
+        The values are not range-checked here; `Camera` checks them against its model.
+
+    Returns
+    -------
+    fov_x_deg, fov_y_deg : the horizontal and vertical full apertures, degrees.
+
+    Raises
+    ------
+    UsageError : not two numbers (``param="fov"``).
     """
     parts = text.lower().replace("*", "x").split("x")
     try:
@@ -197,6 +285,21 @@ def apertures_from_diagonal(diagonal_rad: float, width: int, height: int,
                             model: str = "pinhole") -> tuple[float, float]:
     """The full horizontal and vertical apertures (radians) of a camera whose full diagonal
     aperture is `diagonal_rad`, for a `width` x `height` frame (square pixels).
+
+    Parameters
+    ----------
+    diagonal_rad : the full diagonal aperture, radians, in (0, the model's `max_aperture`).
+    width, height : the frame's size in pixels, each >= 1.
+    model : a registered camera model's name (`CAMERA_MODELS`), "pinhole" by default.
+
+    Returns
+    -------
+    fov_x_rad, fov_y_rad : the full horizontal and vertical apertures, radians (for `Camera`'s
+        ``fov_x_rad`` and ``fov_y_rad``).
+
+    Raises
+    ------
+    UsageError : an unknown model, an aperture out of range or a frame smaller than 1 x 1.
 
     Notes
     -----
@@ -272,17 +375,38 @@ class Camera:
     def from_degrees(cls, width: int, height: int, fov_x_deg: float, fov_y_deg: float, *,
                      yaw_deg: float = 0.0, pitch_deg: float = 0.0, roll_deg: float = 0.0,
                      **kwargs) -> "Camera":
-        """Build a camera from apertures and orientation in degrees (command-line units)."""
+        """Build a camera from apertures and orientation in degrees (command-line units).
+
+        Parameters
+        ----------
+        width, height : frame size in pixels (made whole numbers).
+        fov_x_deg, fov_y_deg : full horizontal and vertical apertures before widening, degrees.
+        yaw_deg, pitch_deg, roll_deg : the orientation in degrees (see `world_from_camera`):
+            positive yaw turns the optical axis toward world +x, positive pitch turns it up.
+        **kwargs : the other `Camera` fields (``model``, ``mirrored``, ``widen``).
+
+        Returns
+        -------
+        Camera : the same camera with every angle held in radians.
+
+        Examples
+        --------
+        >>> cam = Camera.from_degrees(800, 600, 62, 48, yaw_deg=90)
+        >>> round(cam.fov_x_rad, 4), round(cam.yaw_rad, 4)
+        (1.0821, 1.5708)
+        """
         return cls(int(width), int(height), math.radians(fov_x_deg), math.radians(fov_y_deg),
                    yaw_rad=math.radians(yaw_deg), pitch_rad=math.radians(pitch_deg),
                    roll_rad=math.radians(roll_deg), **kwargs)
 
     @property
     def fov_x_eff(self) -> float:
+        """The full horizontal aperture with widening applied, radians: fov_x_rad * widen."""
         return self.fov_x_rad * self.widen
 
     @property
     def fov_y_eff(self) -> float:
+        """The full vertical aperture with widening applied, radians: fov_y_rad * widen."""
         return self.fov_y_rad * self.widen
 
     @property
@@ -298,13 +422,36 @@ class Camera:
 
     @property
     def world_from_camera(self) -> np.ndarray:
+        """(3, 3) float64 rotation taking camera-frame directions to the world frame:
+        R_y(yaw) R_x(-pitch) R_z(roll), all right-handed. The camera frame is the world frame
+        of an unturned camera (optical axis +z toward the viewer, +y up); a positive yaw turns
+        the axis toward world +x, a positive pitch turns it up (toward +y)."""
         return _rot_y(self.yaw_rad) @ _rot_x(-self.pitch_rad) @ _rot_z(self.roll_rad)
 
     def with_size(self, width: int, height: int) -> "Camera":
+        """The same camera (apertures, model, feed, orientation) at another frame size.
+
+        Parameters
+        ----------
+        width, height : the new frame size in pixels (made whole numbers). The apertures are
+            kept, so a frame resized with another aspect ratio changes the pixels' shape.
+
+        Returns
+        -------
+        Camera : a new camera; this one is unchanged (frozen).
+        """
         from dataclasses import replace
         return replace(self, width=int(width), height=int(height))
 
     def to_dict(self) -> dict:
+        """The camera as JSON-ready settings, angles in degrees (the command line's units).
+
+        Returns
+        -------
+        dict : keys width, height, fov_x_deg, fov_y_deg (before widening), model, mirrored,
+            widen, yaw_deg, pitch_deg, roll_deg; ``Camera.from_degrees(**d)`` rebuilds it (to
+            rounding).
+        """
         return {
             "width": self.width, "height": self.height,
             "fov_x_deg": math.degrees(self.fov_x_rad), "fov_y_deg": math.degrees(self.fov_y_rad),
@@ -322,7 +469,21 @@ class Camera:
         return p, q
 
     def pixel_to_direction(self, rows, cols) -> np.ndarray:
-        """World directions (..., 3) of pixels at (row, col); fractional pixels allowed."""
+        """World directions of pixels at (row, col); fractional pixels allowed.
+
+        Parameters
+        ----------
+        rows, cols : (...) pixel coordinates, broadcast together: row 0 is the frame's top,
+            column 0 its left; pixel centres at whole numbers, edges at -1/2 and H - 1/2
+            (W - 1/2). Coordinates outside the frame extend the lens model.
+
+        Returns
+        -------
+        numpy.ndarray : (..., 3) float64 unit directions in the world frame (+x right, +y up,
+            +z toward the viewer), each the direction the pixel sees: for an unturned raw
+            camera the columns grow toward world -x, for a mirrored one toward +x; the rows
+            grow toward -y.
+        """
         p, q = self._normalized(cols, rows)
         dirs = self.lens.unproject(p, q, *self.image_scales)
         if not self.mirrored:
@@ -330,13 +491,30 @@ class Camera:
         return dirs @ self.world_from_camera.T
 
     def pixel_directions(self) -> np.ndarray:
-        """World direction of every pixel centre, shape (H, W, 3)."""
+        """World direction of every pixel centre.
+
+        Returns
+        -------
+        numpy.ndarray : (H, W, 3) float64 unit world-frame directions, indexed [row, col]
+            (`pixel_to_direction` of the whole-number grid).
+        """
         rows, cols = np.meshgrid(np.arange(self.height), np.arange(self.width), indexing="ij")
         return self.pixel_to_direction(rows, cols)
 
     def direction_to_pixel(self, dirs_world) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(row, col, valid) of world directions: continuous pixel coordinates and whether the
-        direction falls inside the frame (pixel centres at integers, edges at -1/2 and W - 1/2)."""
+        direction falls inside the frame (pixel centres at integers, edges at -1/2 and W - 1/2).
+
+        Parameters
+        ----------
+        dirs_world : (..., 3) unit directions in the world frame (not normalized here).
+
+        Returns
+        -------
+        rows, cols : (...) float64 continuous pixel coordinates, `pixel_to_direction`'s
+            inverse (meaningless where a pinhole cannot image the direction).
+        valid : (...) bool, in front of the lens and within the frame's edges.
+        """
         dirs = as_directions(dirs_world, "dirs_world") @ self.world_from_camera
         x = dirs[..., 0] if self.mirrored else -dirs[..., 0]
         y, z = dirs[..., 1], dirs[..., 2]
@@ -350,7 +528,19 @@ class Camera:
         """(row, col) of the frame's border pixel nearest in image space to each direction: the
         radial clamp from the image centre along the direction's azimuth about the optical axis
         (the paper's "no extrapolation", figure 3a). Directions inside the frame map to
-        themselves."""
+        themselves.
+
+        Parameters
+        ----------
+        dirs_world : (..., 3) unit directions in the world frame. Directions behind the camera
+            keep their azimuth (the clamp does not divide by z); the optical axis's own
+            direction backwards maps to the centre.
+
+        Returns
+        -------
+        rows, cols : (...) float64 continuous pixel coordinates, clipped to [0, H - 1] and
+            [0, W - 1] (pixel centres), for a bilinear lookup of the frame.
+        """
         rows, cols, valid = self.direction_to_pixel(dirs_world)
         dirs = as_directions(dirs_world) @ self.world_from_camera
         x = dirs[..., 0] if self.mirrored else -dirs[..., 0]
