@@ -82,6 +82,13 @@ class TruthOperator:
     n_i and the lat-long pixel centres w_j (each pixel a point light of its solid angle). A yaw
     that is a whole number of pixel columns turns the lat-long map by rolling its columns
     (exact); any other yaw resamples it (EnvMap.rotated, bilinear).
+
+    Parameters
+    ----------
+    shape : (H, W) of the lat-long maps it takes (the truth copy, 128 x 256 by default).
+    output_size : N, the side of the angular output maps (pixels).
+    glossy_exponent : s, the normalized Phong lobe's exponent of the glossy map (the diffuse
+        map is the clamped cosine).
     """
 
     def __init__(self, shape: tuple[int, int], output_size: int = 64,
@@ -98,7 +105,24 @@ class TruthOperator:
             self._w.append(w)
 
     def maps(self, envmap: EnvMap, yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(diffuse, glossy) N x N angular maps of `envmap` turned by `yaw_rad`."""
+        """(diffuse, glossy) N x N angular maps of `envmap` turned by `yaw_rad`.
+
+        Parameters
+        ----------
+        envmap : a lat-long map of the operator's `shape`, linear RGB radiance.
+        yaw_rad : the turn about world +y, radians (right-handed: a light at +z moves toward
+            +x), as `EnvMap.rotated`.
+
+        Returns
+        -------
+        diffuse, glossy : (N, N, 3) float32 angular maps in world frame (docs/conventions.md),
+            linear RGB in the map's radiance units: D(n) indexed by the normal n, G(r) by the
+            reflection direction r; pixels outside the disk 0.
+
+        Raises
+        ------
+        InputError : `envmap` is not lat-long of the operator's shape.
+        """
         if envmap.projection != "latlong" or envmap.shape != self.shape:
             raise InputError(f"expected a {self.shape} lat-long map, got {envmap.shape} "
                              f"{envmap.projection}")
@@ -125,7 +149,21 @@ _TRUTH_OPERATORS: KeyedCache = KeyedCache(maxsize=1)
 def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
                     yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Exact (brute-force) diffuse and glossy N x N angular maps of the lat-long `envmap`
-    turned by `yaw_rad` (see TruthOperator; the last operator is cached). Invalid pixels 0."""
+    turned by `yaw_rad` (see TruthOperator; the last operator is cached). Invalid pixels 0.
+
+    Parameters
+    ----------
+    envmap : a lat-long map, linear RGB radiance (the truth copy: its size sets the cost,
+        K x H W per lobe).
+    output_size : N, the side of the angular output maps (pixels).
+    glossy_exponent : s, the glossy lobe's Phong exponent.
+    yaw_rad : the turn about world +y, radians (a light at +z moves toward +x).
+
+    Returns
+    -------
+    diffuse, glossy : (N, N, 3) float32 world-frame angular maps, D(n) and G(r), linear RGB in
+        the map's units, each lobe's weights normalized to sum 1.
+    """
     key = (envmap.shape, int(output_size), float(glossy_exponent))
     op = _TRUTH_OPERATORS.get(key, lambda: TruthOperator(envmap.shape, output_size,
                                                          glossy_exponent))
@@ -145,6 +183,15 @@ class ExactFilter:
     kept per camera-independent block grid (built once), so a frame costs two matrix products.
     This is the evaluation's own exact filter, independent of the filters it may be compared
     with; with blocks of 5 pixels of 600 its lobe integrals agree with a full-resolution sum to < 0.5%.
+
+    Parameters
+    ----------
+    output_size : N, the side of the angular output maps (pixels).
+    glossy_exponent : s, the glossy lobe's Phong exponent.
+    angular_size : M, the side of the pipeline's angular map it filters (pixels), a multiple
+        of `block`.
+    block : b, the side of the pixel blocks the M x M map is reduced by.
+    samples : unused: an exact filter draws no samples (the other filters take it).
     """
 
     name = "exact-eval"
@@ -178,6 +225,25 @@ class ExactFilter:
 
     def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
                rng: np.random.Generator | None = None) -> FilterResult:
+        """The lobe integrals of one angular map over its known part (the pipeline's filter).
+
+        Parameters
+        ----------
+        angular_rgb : (M, M, 3) the pipeline's angular map of the frame, linear RGB, world
+            frame (docs/conventions.md).
+        known : (M, M) where the camera saw: bool, or weights in [0, 1].
+        rng : ignored (the filter is deterministic; the pipeline passes one to every filter).
+
+        Returns
+        -------
+        FilterResult : (N, N, 3) P and (N, N) alpha (the unseen fraction of each lobe) for the
+            diffuse and glossy lobes, float32, 0 outside the disk; `centre_p` and
+            `centre_alpha` those of the diffuse lobe about +z (the paper's L_avg).
+
+        Raises
+        ------
+        InputError : the map is not M x M.
+        """
         if angular_rgb.shape[:2] != (self.m, self.m):
             raise InputError(f"angular map is {angular_rgb.shape[:2]}, expected {self.m}")
         wk = (self._omega_px * known)[..., None]
@@ -209,7 +275,18 @@ class ExactFilter:
 
 
 def dominant_direction(diffuse: np.ndarray) -> np.ndarray:
-    """normalize(sum Omega Y(n) n) over the whole sphere of an N x N angular diffuse map."""
+    """normalize(sum Omega Y(n) n) over the whole sphere of an N x N angular diffuse map.
+
+    Parameters
+    ----------
+    diffuse : (N, N, 3) angular diffuse map, linear RGB, world frame; pixels outside the disk
+        are ignored.
+
+    Returns
+    -------
+    numpy.ndarray : (3,) float64 unit world direction (+x right, +y up, +z toward the viewer),
+        the first moment of the map's luminance; +z for a black map.
+    """
     n = diffuse.shape[0]
     dirs, valid = get_projection("angular").pixel_directions(n, n)
     w = get_projection("angular").solid_angles(n, n) * luminance(diffuse) * valid
@@ -219,7 +296,20 @@ def dominant_direction(diffuse: np.ndarray) -> np.ndarray:
 
 
 def metrics(est_diffuse, est_glossy, true_diffuse, true_glossy) -> dict[str, float]:
-    """The metrics of the module docstring for one estimate against its truth."""
+    """The metrics of the module docstring for one estimate against its truth.
+
+    Parameters
+    ----------
+    est_diffuse, est_glossy : (N, N, 3) the estimate's angular diffuse and glossy maps, linear
+        RGB, world frame.
+    true_diffuse, true_glossy : (N, N, 3) the truth's, of the same N and exposure.
+
+    Returns
+    -------
+    dict : `METRICS` -> float: ``si_rmse_diffuse``, ``rel_rmse_diffuse``, ``si_rmse_glossy``,
+        ``rel_rmse_glossy`` (dimensionless ratios over the visible hemisphere n_z >= 0,
+        solid-angle weighted) and ``light_angle_deg`` (degrees, in [0, 180]).
+    """
     n = true_diffuse.shape[0]
     dirs, valid = get_projection("angular").pixel_directions(n, n)
     w = (get_projection("angular").solid_angles(n, n) * (valid & (dirs[..., 2] >= 0))).ravel()
@@ -239,7 +329,20 @@ def metrics(est_diffuse, est_glossy, true_diffuse, true_glossy) -> dict[str, flo
 
 
 def error_map(est: np.ndarray, true: np.ndarray) -> np.ndarray:
-    """Per-pixel luminance error after the best scalar fit, relative to the truth's RMS: (N, N)."""
+    """Per-pixel luminance error after the best scalar fit, relative to the truth's RMS: (N, N).
+
+    The scale s and the RMS are those of `metrics` (solid-angle weighted over n_z >= 0); the
+    map itself covers the whole disk.
+
+    Parameters
+    ----------
+    est, true : (N, N, 3) angular maps (estimate, truth), linear RGB, world frame.
+
+    Returns
+    -------
+    numpy.ndarray : (N, N) float32 (s Y_est - Y_true) / RMS(Y_true): positive where the
+        estimate is too bright; 0 outside the disk.
+    """
     n = true.shape[0]
     dirs, valid = get_projection("angular").pixel_directions(n, n)
     w = get_projection("angular").solid_angles(n, n) * (valid & (dirs[..., 2] >= 0))
@@ -255,7 +358,20 @@ def error_map(est: np.ndarray, true: np.ndarray) -> np.ndarray:
 
 
 def find_panoramas(folder: str | Path) -> list[Path]:
-    """The .exr and .hdr files of a folder, sorted; a clear error for a bad folder."""
+    """The .exr and .hdr files of a folder, sorted; a clear error for a bad folder.
+
+    Parameters
+    ----------
+    folder : the folder (not searched recursively; the suffix matched in any case).
+
+    Returns
+    -------
+    list of pathlib.Path : the panorama files, sorted by path.
+
+    Raises
+    ------
+    InputError : no such folder, not a folder, or no .exr/.hdr file in it.
+    """
     folder = Path(folder)
     if not folder.exists():
         raise InputError(f"{folder}: no such folder")
@@ -270,13 +386,34 @@ def find_panoramas(folder: str | Path) -> list[Path]:
 
 def load_panorama(path: str | Path) -> EnvMap:
     """A lat-long panorama from .exr/.hdr, checked: 2:1-ish, finite, not all black
-    (`camlight.io.read_panorama`)."""
+    (`camlight.io.read_panorama`).
+
+    Parameters
+    ----------
+    path : the .exr or .hdr file.
+
+    Returns
+    -------
+    EnvMap : "latlong", (H, W, 3) float32 linear RGB (centre +z, docs/conventions.md).
+
+    Raises
+    ------
+    InputError : an unreadable or corrupt file, a shape that is not a panorama, or all black.
+    """
     return read_panorama(path)
 
 
 @dataclass(frozen=True, eq=False)
 class PanoramaTruth:
-    """A panorama and the downsampled copy its truth is computed on."""
+    """A panorama and the downsampled copy its truth is computed on.
+
+    Attributes
+    ----------
+    name : the file's stem (the panorama's name in rows and pictures).
+    full : the panorama as read, lat-long linear RGB: what the simulated webcam sees.
+    small : the area-correct lat-long copy of at most `TRUTH_ROWS` rows (`full` itself when it
+        is no larger): what the truth is computed on.
+    """
 
     name: str
     full: EnvMap
@@ -284,6 +421,18 @@ class PanoramaTruth:
 
     @classmethod
     def load(cls, path: str | Path, truth_rows: int = TRUTH_ROWS) -> "PanoramaTruth":
+        """Read a panorama and make its truth copy.
+
+        Parameters
+        ----------
+        path : the .exr or .hdr lat-long file (`load_panorama` checks it).
+        truth_rows : rows of the truth copy (`EnvMap.convert` to lat-long, area-correct);
+            a panorama with no more rows is kept as it is.
+
+        Returns
+        -------
+        PanoramaTruth : name, full map and truth copy.
+        """
         full = load_panorama(path)
         small = full if full.shape[0] <= truth_rows else full.convert("latlong", truth_rows)
         return cls(Path(path).stem, full, small)
@@ -295,7 +444,16 @@ class PanoramaTruth:
 
 @dataclass(frozen=True)
 class Config:
-    """One row of the table: an extrapolation mode, a camera variant."""
+    """One row of the table: an extrapolation mode, a camera variant.
+
+    Attributes
+    ----------
+    mode : an extrapolation mode as `parse_extrapolation` reads it (e.g. "average", "border",
+        "prior").
+    hdr : the camera delivers the unclipped linear frame instead of 8-bit sRGB.
+    widen : factor on both apertures of the equidistant camera the pipeline believes in (paper
+        section 6.4); 1 keeps the simulated webcam's own pinhole model.
+    """
 
     mode: str
     hdr: bool = False
@@ -303,17 +461,30 @@ class Config:
 
     @property
     def label(self) -> str:
+        """The row's name: the mode, then ``+widenW`` and ``+hdr`` where they apply."""
         return self.mode + (f"+widen{self.widen:g}" if self.widen != 1.0 else "") + \
             ("+hdr" if self.hdr else "")
 
     @property
     def extrapolation(self) -> Extrapolation:
+        """The `Extrapolation` that `mode` names (`parse_extrapolation`)."""
         return parse_extrapolation(self.mode)
 
 
 @dataclass
 class EvalResult:
-    """Everything `evaluate` measured: one row per (panorama, yaw, config), and maps to show."""
+    """Everything `evaluate` measured: one row per (panorama, yaw, config), and maps to show.
+
+    Attributes
+    ----------
+    rows : one dict per (panorama, yaw, config): ``panorama``, ``yaw_deg`` (degrees),
+        ``config`` (its label), ``mode``, ``hdr``, ``widen``, ``prior_loo`` and the `METRICS`.
+    configs : the configs, in the table's order.
+    maps : panorama name -> {"truth": (diffuse, glossy), label: (diffuse, glossy, alpha)} at
+        the first yaw: (N, N, 3) linear RGB angular maps in world frame at the camera's
+        exposure, alpha (N, N) the unseen fraction of the diffuse lobe.
+    truth_rows : rows of the lat-long copy the truth was computed on.
+    """
 
     rows: list[dict] = field(default_factory=list)
     configs: list[Config] = field(default_factory=list)
@@ -321,7 +492,13 @@ class EvalResult:
     truth_rows: int = TRUTH_ROWS
 
     def summary(self) -> dict[str, dict[str, float]]:
-        """Mean of every metric per config label over all rows."""
+        """Mean of every metric per config label over all rows.
+
+        Returns
+        -------
+        dict : config label -> {metric name: mean over the panoramas and yaws}, in `configs`
+            order (NaN for a config with no rows).
+        """
         out = {}
         for c in self.configs:
             rows = [r for r in self.rows if r["config"] == c.label]
@@ -387,6 +564,31 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     The ``prior`` mode uses `prior` (default: the shipped LightingPrior); a panorama that prior
     was fitted on (same file digest) is scored by the prior refitted without it (leave-one-out),
     never by a model that has seen it; such rows say ``"prior_loo": true``.
+
+    Parameters
+    ----------
+    panoramas : paths of lat-long .exr/.hdr panoramas (e.g. `find_panoramas`).
+    yaws_rad : the turns of each panorama about world +y, radians (a light at +z moves toward
+        +x); the camera stays put, looking along +z.
+    configs : the table's rows: mode and camera variant each.
+    settings : the pipeline's `Settings` (default `Settings()`); its extrapolation is replaced
+        by each config's.
+    camera : the simulated webcam (default `default_webcam`: 800 x 600, 62 x 48 degrees); a
+        config's widening reads its frame as equidistant with both apertures x widen.
+    truth_rows : rows of the lat-long copy the truth is computed on.
+    keep_maps : keep the first yaw's maps in `EvalResult.maps` (for `panorama_figure`).
+    prior : the LightingPrior of the ``prior`` mode, or None for the shipped one.
+    filter_name : None for `ExactFilter`, else a name of the filter registry.
+    progress : called as progress(done, total, text) before each (panorama, yaw) and once at
+        the end with done == total.
+
+    Returns
+    -------
+    EvalResult : the rows (metrics per panorama, yaw and config), the configs, the kept maps.
+
+    Raises
+    ------
+    InputError : an unreadable or unusable panorama (before that panorama's work).
     """
     settings = settings or Settings()
     camera = camera or default_webcam()
@@ -454,7 +656,16 @@ def _extrapolations(configs, path, prior, settings):
 
 
 def file_digest(path: str | Path) -> str:
-    """First 16 hex digits of the SHA-256 of a file: how a prior knows its training panoramas."""
+    """First 16 hex digits of the SHA-256 of a file: how a prior knows its training panoramas.
+
+    Parameters
+    ----------
+    path : the file (read whole).
+
+    Returns
+    -------
+    str : 16 lowercase hex digits.
+    """
     import hashlib
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
@@ -472,6 +683,26 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     the seen part and X = alpha mu B_j(d) f_k the fill's (B_j the cosine-filtered SH basis): the
     protocol's own error is linear in W, and LightingPrior.solve minimizes its scale-invariant
     form. The per-frame statistics are kept, so that leave-one-out refits are exact and cheap.
+
+    Parameters
+    ----------
+    panoramas : paths of the training lat-long .exr/.hdr panoramas.
+    yaws : how many yaws, evenly spaced over 2 pi about world +y, each panorama is seen at.
+    ridge : the ridge regularization of the solve, relative to the mean diagonal of its normal
+        matrix (see `LightingPrior.solve`).
+    iters : rounds of re-solving with each frame's best scale (the scale-invariant
+        refinement; 0 solves once).
+    settings : the pipeline's `Settings` (default `Settings()`): output size, glossy exponent,
+        angular size; the extrapolation is "average" (the prior's features and seen part).
+    camera : the webcam (default `default_webcam`), used at 200 x 150 pixels.
+    truth_rows : rows of the lat-long copy the truth is computed on.
+    progress : called as progress(done, total, panorama name) before each frame and once at
+        the end; total = panoramas x yaws x 2.
+
+    Returns
+    -------
+    LightingPrior : the fitted prior, with the names, file digests and per-frame statistics
+        of its training panoramas.
     """
     from .extrapolation import FEATURES, LightingPrior, _sh_operator
 
@@ -549,6 +780,19 @@ def panorama_figure(maps: dict, labels: Sequence[str], cell: int = 128) -> np.nd
     best scalar fit (white 0, red too bright, blue too dark, saturated at the truth's RMS; the
     scored region n_z >= 0 is the inner half of the disk). Every row shares the truth's exposure.
     `maps` holds "truth": (diffuse, glossy) and label: (diffuse, glossy, alpha). uint8 RGB.
+
+    Parameters
+    ----------
+    maps : one panorama's entry of `EvalResult.maps`: "truth" -> (diffuse, glossy) and
+        label -> (diffuse, glossy, alpha), (N, N, 3) linear RGB angular maps in world frame,
+        alpha (N, N).
+    labels : the estimates' rows, in order, under the truth's; labels not in `maps` are left out.
+    cell : the side of each picture cell, pixels (the label column is 150 wide).
+
+    Returns
+    -------
+    numpy.ndarray : (30 + rows x cell, 150 + 6 cell, 3) uint8 sRGB RGB: a title row, then the
+        truth and one row per estimate.
     """
     import cv2
 
