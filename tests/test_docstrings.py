@@ -57,8 +57,8 @@ DONE = (
     "camlight.room.capture", "camlight.room.evaluation", "camlight.room.fill",
     "camlight.room.highlights", "camlight.room.register", "camlight.room.registration",
     "camlight.room.roommap", "camlight.room.sweep", "camlight.sampling", "camlight.serve",
-    "camlight.serve.app", "camlight.serve.hub", "camlight.sh", "camlight.capture", "camlight.camera",
-    "camlight.evaluation",
+    "camlight.serve.app", "camlight.serve.hub", "camlight.sh",
+    "camlight.camera", "camlight.capture", "camlight.evaluation",
 )
 
 #: private modules held to the same standard: shared helpers the other modules import by name
