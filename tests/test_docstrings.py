@@ -49,10 +49,11 @@ import camlight
 #: modules whose public callables are fully documented (the checker holds them there)
 DONE = (
     "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
-    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.colour",
-    "camlight.combine", "camlight.coverage", "camlight.dataset", "camlight.engines",
-    "camlight.envmap", "camlight.errors", "camlight.export", "camlight.io", "camlight.lights",
-    "camlight.merge", "camlight.outputs", "camlight.projections", "camlight.projections.angular",
+    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.camera",
+    "camlight.capture", "camlight.colour", "camlight.combine", "camlight.coverage",
+    "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors",
+    "camlight.evaluation", "camlight.export", "camlight.io", "camlight.lights", "camlight.merge",
+    "camlight.outputs", "camlight.projections", "camlight.projections.angular",
     "camlight.projections.cube", "camlight.projections.latlong", "camlight.projections.mirrorball",
     "camlight.radiance", "camlight.render", "camlight.render.gl", "camlight.render.labels",
     "camlight.render.meshes", "camlight.render.sphere", "camlight.render.window",
