@@ -107,15 +107,9 @@ def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMa
     UsageError
         For an unknown projection, or one other than lat-long for an estimate folder.
     """
-    if Path(path).is_dir():
-        radiance = Path(path) / "radiance.exr"
-        if not radiance.is_file():
-            raise InputError(f"{path}: a folder, but no radiance.exr in it (expected an estimate "
-                             "folder from 'camlight convert' or 'camlight live', or a map file)")
-        if projection not in (None, "latlong"):
-            raise UsageError(f"{path}: an estimate folder's radiance.exr is lat-long, not "
-                             f"{projection}")
-        return EnvMap(read_hdr_image(radiance), "latlong")
+    if Path(path).is_dir():  # the estimate folder's reader (outputs imports what combine does)
+        from .outputs import read_estimate_radiance
+        return read_estimate_radiance(path, projection)
     data = read_hdr_image(path)
     name = infer_projection(data.shape[0], data.shape[1], projection)
     if name == "cross":
