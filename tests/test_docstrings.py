@@ -26,8 +26,8 @@ flags, documented by argparse's ``--help``, ``camlight help`` and docs/; the Pyt
 in ``cli/`` take argparse namespaces and exist only to serve ``camlight.cli.main``, so they are
 not an API anyone calls and numpydoc sections there would restate the ``--help`` text.
 
-Modules are checked as they are brought into line: ``DONE`` lists them. When every public
-module is done, ``DONE`` becomes ``public_modules()``.
+Every public module is checked (``DONE``, the same walk as ``public_modules``): a new module
+or a new public callable without its sections fails here.
 """
 
 from __future__ import annotations
@@ -46,27 +46,12 @@ import pytest
 
 import camlight
 
-#: modules whose public callables are fully documented (the checker holds them there)
-DONE = (
-    "camlight", "camlight.batch", "camlight.batch.engine", "camlight.batch.store",
-    "camlight.batch.tasks", "camlight.bracket_eval", "camlight.bracketing", "camlight.camera",
-    "camlight.capture", "camlight.colour", "camlight.combine", "camlight.coverage",
-    "camlight.dataset", "camlight.engines", "camlight.envmap", "camlight.errors",
-    "camlight.evaluation", "camlight.export", "camlight.io", "camlight.lights", "camlight.merge",
-    "camlight.outputs", "camlight.projections", "camlight.projections.angular",
-    "camlight.projections.cube", "camlight.projections.latlong", "camlight.projections.mirrorball",
-    "camlight.radiance", "camlight.render", "camlight.render.gl", "camlight.render.labels",
-    "camlight.render.meshes", "camlight.render.sphere", "camlight.render.window",
-    "camlight.resample", "camlight.room", "camlight.room.accumulate", "camlight.room.capture",
-    "camlight.room.evaluation", "camlight.room.fill", "camlight.room.highlights",
-    "camlight.room.register", "camlight.room.registration", "camlight.room.roommap",
-    "camlight.room.sweep", "camlight.sampling", "camlight.serve", "camlight.serve.app",
-    "camlight.serve.hub", "camlight.sh",
-    # d11b: the pipeline, its fills and filters, the live loop and the sources
-    "camlight.extrapolation", "camlight.filtering", "camlight.filtering.fast",
-    "camlight.filtering.kernels", "camlight.filtering.montecarlo",
-    "camlight.filtering.reference", "camlight.live", "camlight.pipeline", "camlight.sources",
-)
+#: the modules held to it: every public module (the list grew module by module; now all)
+DONE = tuple(
+    ["camlight"] + sorted(info.name for info in pkgutil.walk_packages(camlight.__path__,
+                                                                     "camlight.")
+                          if not any(p.startswith("_") for p in info.name.split(".")[1:])
+                          and info.name.split(".")[1] != "cli"))
 
 #: private modules held to the same standard: shared helpers the other modules import by name
 PRIVATE_CHECKED = ("camlight._cache",)
@@ -258,16 +243,24 @@ def check_class(cls, where: str, owner: str) -> list[str]:
                 continue
             if isinstance(member, (staticmethod, classmethod)):
                 member = member.__func__
+            member = _unwrapped(member)
             if isinstance(member, types.FunctionType) and _in_camlight(member, root):
                 problems += check_function(member, qual)
     return problems
+
+
+def _unwrapped(obj):
+    """A functools-wrapped function (``lru_cache``, ``wraps``) as the function it wraps."""
+    while not inspect.isclass(obj) and callable(obj) and hasattr(obj, "__wrapped__"):
+        obj = obj.__wrapped__
+    return obj
 
 
 def public_callables(module) -> list[tuple[str, object]]:
     """(qualified name, object) for the functions and classes a module makes public."""
     out = []
     for name in getattr(module, "__all__", ()):
-        obj = getattr(module, name, None)
+        obj = _unwrapped(getattr(module, name, None))
         if not (inspect.isfunction(obj) or inspect.isclass(obj)) or not _in_camlight(obj):
             continue
         home = obj.__module__
