@@ -294,7 +294,8 @@ def test_camera_preview_is_sent_only_to_a_client_that_asks(server):
                 want = to_preview(ball)
                 known = cv2.resize(pipeline.known.astype(np.float32), (80, 80),
                                    interpolation=cv2.INTER_AREA)
-                seen = cv2.dilate(known, np.ones((5, 5), np.uint8)) > 0  # JPEG rings at edges
+                seen = cv2.dilate(known, np.ones((15, 15), np.uint8)) > 0  # JPEG's 8x8 blocks ring
+                assert np.count_nonzero(~seen) > 500  # a band of the ball the camera never sees
                 assert image[~seen].max() < 16  # unseen: black on the mirror ball
                 assert image[known == 1].mean() > 20
             err = np.abs(image.astype(np.float64) - want).mean()

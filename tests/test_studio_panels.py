@@ -189,7 +189,9 @@ def test_camera_preview_only_while_the_page_asks(studio):
     assert ball.shape == (160, 160, 3)
     known = cv2.resize(ref.pipelines[True].known.astype(np.float32), (160, 160),
                        interpolation=cv2.INTER_AREA)
-    seen = cv2.dilate(known, np.ones((5, 5), np.uint8)) > 0  # JPEG rings at the disc's edge
+    # JPEG rings within an 8 x 8 block of the disc's edge: 7 pixels from the seen area at most
+    seen = cv2.dilate(known, np.ones((15, 15), np.uint8)) > 0
+    assert np.count_nonzero(~seen) > 2000  # most of the ball: the camera sees 7% of the room
     assert ball[~seen].max() < 16 and ball[known == 1].mean() > 30
     # the camera turns (10 degrees a second): the frame panel follows it
     page.wait_for_function(f"window.camlightStudio.previewFrame.frame >= {index + 30}",
