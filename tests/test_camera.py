@@ -124,3 +124,20 @@ def test_camera_models_are_registered_objects_with_project_and_unproject():
         del CAMERA_MODELS["stereographic-test"]
     with pytest.raises(UsageError, match="pinhole, equidistant"):
         Camera.from_degrees(64, 48, 60, 45, model="fisheye-unknown")
+
+
+def test_camera_dict_round_trip():
+    """`Camera.from_dict` reads back what `to_dict` wrote (the files' camera: estimate.json,
+    ROOM.json): the same pixels for the same directions, mirroring and orientation kept."""
+    cam = Camera.from_degrees(96, 54, 78, 44, model="equidistant", mirrored=True, widen=1.5,
+                              yaw_deg=30, pitch_deg=-10, roll_deg=5)
+    back = Camera.from_dict(cam.to_dict())
+    assert (back.width, back.height, back.model, back.mirrored, back.widen) == \
+        (96, 54, "equidistant", True, 1.5)
+    dirs = cam.pixel_directions().reshape(-1, 3)[::97]
+    np.testing.assert_allclose(back.direction_to_pixel(dirs)[0], cam.direction_to_pixel(dirs)[0],
+                               atol=1e-6)
+    np.testing.assert_allclose(back.direction_to_pixel(dirs)[1], cam.direction_to_pixel(dirs)[1],
+                               atol=1e-6)
+    with pytest.raises(KeyError):
+        Camera.from_dict({"width": 4, "height": 3, "fov_x_deg": 60})

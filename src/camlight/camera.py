@@ -460,6 +460,31 @@ class Camera:
             "roll_deg": math.degrees(self.roll_rad),
         }
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "Camera":
+        """The camera `to_dict` describes, as a file stored it (estimate.json, ROOM.json).
+
+        Parameters
+        ----------
+        d : width, height, fov_x_deg, fov_y_deg (required); model (default pinhole),
+            mirrored, widen, yaw_deg, pitch_deg, roll_deg (default 0 / False / 1).
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        KeyError, TypeError, ValueError
+            Where a required key is missing or a value is not a number (a `CamlightError`,
+            itself a ValueError, where the camera is impossible).
+        """
+        return cls.from_degrees(
+            d["width"], d["height"], d["fov_x_deg"], d["fov_y_deg"],
+            model=d.get("model", "pinhole"), mirrored=bool(d.get("mirrored", False)),
+            widen=float(d.get("widen", 1.0)), yaw_deg=float(d.get("yaw_deg", 0.0)),
+            pitch_deg=float(d.get("pitch_deg", 0.0)), roll_deg=float(d.get("roll_deg", 0.0)))
+
     # -- pixel <-> direction -------------------------------------------------------------
 
     def _normalized(self, cols, rows):

@@ -308,17 +308,10 @@ class YUV420Frame(EncodedFrame):
             if h % 2 == 0 and w % 2 == 0:  # OpenCV's vectorized conversion (even sizes only)
                 i420 = np.concatenate([self.y.ravel(), self.u.ravel(), self.v.ravel()])
                 self._rgb8 = cv2.cvtColor(i420.reshape(h * 3 // 2, w), cv2.COLOR_YUV2RGB_I420)
-            if self._rgb8 is None:
+            else:
                 rows, cols = np.arange(h) // 2, np.arange(w) // 2
                 self._rgb8 = bt601_rgb8(self.y, self.u[rows][:, cols], self.v[rows][:, cols])
         return self._rgb8
-
-    @property
-    def linear(self) -> np.ndarray:
-        """(H, W, 3) float32 linear RGB, decoded by table (`SRGB_DECODE_LUT`)."""
-        if self._linear is None:
-            self._linear = cv2.LUT(self.rgb8, SRGB_DECODE_LUT)
-        return self._linear
 
     def gather(self, gather_map: np.ndarray, chroma_map: np.ndarray | None = None
                ) -> np.ndarray:

@@ -380,10 +380,6 @@ def read_estimate_camera(folder: str | os.PathLike) -> Camera | None:
     if not isinstance(cam, dict):
         return None
     try:
-        return Camera.from_degrees(
-            cam["width"], cam["height"], cam["fov_x_deg"], cam["fov_y_deg"],
-            model=cam.get("model", "pinhole"), mirrored=bool(cam.get("mirrored", False)),
-            widen=float(cam.get("widen", 1.0)), yaw_deg=float(cam.get("yaw_deg", 0.0)),
-            pitch_deg=float(cam.get("pitch_deg", 0.0)), roll_deg=float(cam.get("roll_deg", 0.0)))
+        return Camera.from_dict(cam)
     except (KeyError, TypeError, ValueError):  # a CamlightError is a ValueError too
         return None

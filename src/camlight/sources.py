@@ -137,14 +137,9 @@ class Frame:
         return p.rgb8 if isinstance(p, EncodedFrame) else None
 
 
-def _decode_bgr8(bgr: np.ndarray) -> tuple[np.ndarray, dict]:
-    """An 8-bit BGR (or grey, or BGRA) frame -> linear RGB float32 and exposure statistics."""
-    encoded, stats = _encoded_bgr8(bgr)
-    return encoded.linear, stats
-
-
 def _decode_bgr8_codes(bgr: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
-    """`_decode_bgr8`, and the RGB codes (H, W, 3) uint8 it decoded."""
+    """An 8-bit BGR (or grey, or BGRA) frame decoded whole: linear RGB float32, its exposure
+    statistics, and the RGB codes (H, W, 3) uint8 it decoded."""
     encoded, stats = _encoded_bgr8(bgr)
     return encoded.linear, stats, encoded.rgb8
 
@@ -733,8 +728,9 @@ class _PyAVDecoder:
     other pixel format is converted to RGB by FFmpeg. Where PyAV is not installed or cannot
     read the file, `open` gives None and OpenCV decodes instead."""
 
-    def __init__(self, container, stream):
+    def __init__(self, container, stream, error: type[Exception]):
         self.container, self.stream = container, stream
+        self._error = error  # av.error.FFmpegError: a read that fails ends the file
         self._frames = container.decode(stream)
 
     @classmethod
@@ -755,7 +751,7 @@ class _PyAVDecoder:
         # the clip's pace anyway; one thread decodes a 1280 x 720 frame in about 1.3 ms
         stream.thread_type = "SLICE"
         stream.thread_count = 1
-        return cls(container, stream)
+        return cls(container, stream, av.error.FFmpegError)
 
     @property
     def fps(self) -> float:
@@ -763,10 +759,9 @@ class _PyAVDecoder:
         return float(rate) if rate else 0.0
 
     def read(self) -> EncodedFrame | None:
-        import av
         try:
             frame = next(self._frames)
-        except (StopIteration, av.error.FFmpegError):
+        except (StopIteration, self._error):
             return None
         # video levels (colour range 1, or 0: unspecified) with BT.601's matrix, as OpenCV's
         # own conversion assumes; full range (2, JPEG) and other formats go through FFmpeg

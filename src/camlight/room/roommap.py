@@ -185,10 +185,8 @@ class RoomMap:
         try:
             info = json.loads(js.read_text())
             cam = info.pop("camera")
-            camera = Camera.from_degrees(cam["width"], cam["height"], cam["fov_x_deg"],
-                                         cam["fov_y_deg"], model=cam.get("model", "pinhole"),
-                                         mirrored=bool(cam.get("mirrored", False)),
-                                         widen=float(cam.get("widen", 1.0)))
+            # the room is held at its home pose: the capture camera's lens, no orientation
+            camera = Camera.from_dict({**cam, "yaw_deg": 0.0, "pitch_deg": 0.0, "roll_deg": 0.0})
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputError(f"{js}: not a camlight room description ({exc})") from None
         coverage = np.ones((h, w), np.float32)
