@@ -405,13 +405,21 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
                         lost = True  # the scheduler recomputes it once a worker is there
                         queue.add(fut)
                         continue
-                else:
-                    exc = fut.exception()
+                elif fut.status == "error":
+                    exc = fut.exception(timeout=fetch_s)
                     reason = ("a worker died while running it (Dask KilledWorker: too big "
                               "for a worker's memory?)"
                               if type(exc).__name__ == "KilledWorker"
                               else f"{type(exc).__name__}: {exc}")
                     out = {"status": "failed", "reason": _one_line(reason)}
+                elif fut.status in ("lost", "pending"):
+                    # done a moment ago, and its worker died since: asking for its exception
+                    # would block until a worker recomputes it, maybe never
+                    lost = True
+                    queue.add(fut)
+                    continue
+                else:  # cancelled (by the scheduler: this client did not ask)
+                    out = {"status": "failed", "reason": f"Dask {fut.status} it"}
                 remaining.discard(fut)
                 fut.release()
                 accept(it, out)
