@@ -49,6 +49,7 @@ import numpy as np
 
 from .errors import InputError, UsageError
 from .io import atomic_write, write_json
+from .threads import one_thread_per_call
 
 __all__ = ["DatasetSpec", "TrainingSet", "preview_sheet", "read_shard", "view_parameters",
            "write_manifest", "write_panorama_shard", "FORMAT"]
@@ -296,6 +297,7 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
     tar.addfile(info, io.BytesIO(data))
 
 
+@one_thread_per_call()  # the same shard from one process and from batch's workers, byte for byte
 def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
                          out_dir: str | os.PathLike, chunk: int = 32) -> dict:
     """Generate the views of one panorama into ``out_dir/shards/<name>.tar`` (atomically).
