@@ -13,7 +13,9 @@ before. Three baselines run in the same process, paced the same way: OpenCV's de
 (`cv2.VideoCapture.read`, BGR frames: what camlight's video source cost before it used PyAV),
 PyAV's decoding alone (one thread, the 4:2:0 planes as decoded: the floor of camlight's video
 source), and the source alone (decoding, plus camlight's exposure statistics and its 8-bit
-frame kept encoded). Prints CPU ms per frame,
+frame kept encoded). The live loop runs twice: as `run_live` alone runs it (OpenCV's and BLAS's
+thread pools as they come), and as `camlight live` runs it (inside
+`camlight.threads.one_thread_per_call`, the figure the target is about). Prints CPU ms per frame,
 the share of one core, and the shares of the live total that each baseline is; `--json FILE`
 keeps the figures.
 """
@@ -21,6 +23,7 @@ keeps the figures.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import os
 import resource
@@ -39,6 +42,7 @@ from camlight.extrapolation import parse_extrapolation  # noqa: E402
 from camlight.live import LiveOptions, run_live  # noqa: E402
 from camlight.pipeline import Pipeline, Settings  # noqa: E402
 from camlight.sources import SourceOptions, open_source  # noqa: E402
+from camlight.threads import one_thread_per_call  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BOX = ROOT / "tests" / "data" / "video" / "box.mp4"
@@ -145,23 +149,34 @@ def main() -> None:
             frames_p, cpu_p, wall_p = pyav
             print(f"PyAV decode, paced  : {cpu_p / frames_p * 1e3:6.2f} ms CPU/frame, "
                   f"{cpu_p / wall_p:6.1%} of one core (one thread, 4:2:0 planes unconverted)")
-        frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
+        with one_thread_per_call():
+            frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
         print(f"source alone, paced : {cpu_d / frames_d * 1e3:6.2f} ms CPU/frame, "
               f"{cpu_d / wall_d:6.1%} of one core (decode + exposure statistics)")
 
-        src = open_source(str(clip))
-        c0, t0 = cpu_s(), time.perf_counter()
-        result = run_live(src, pipeline, LiveOptions(realtime=True, quiet=True),
-                          stdout=io.StringIO())
-        cpu_l, wall_l = cpu_s() - c0, time.perf_counter() - t0
+        def live(one_thread: bool) -> tuple[float, float, object]:
+            src = open_source(str(clip))
+            c0, t0 = cpu_s(), time.perf_counter()
+            with one_thread_per_call() if one_thread else contextlib.nullcontext():
+                result = run_live(src, pipeline, LiveOptions(realtime=True, quiet=True),
+                                  stdout=io.StringIO())
+            return cpu_s() - c0, time.perf_counter() - t0, result
+
+        cpu_t, wall_t, result_t = live(False)
+        share_t = cpu_t / wall_t
+        print(f"live, thread pools  : {cpu_t / max(result_t.frames, 1) * 1e3:6.2f} ms CPU/frame, "
+              f"{share_t:6.1%} of one core (OpenCV's and BLAS's pools as they come: run_live "
+              f"alone)")
+        cpu_l, wall_l, result = live(True)
         frames_l = result.frames
         share = cpu_l / wall_l
         print(f"live end to end     : {cpu_l / max(frames_l, 1) * 1e3:6.2f} ms CPU/frame, "
               f"{share:6.1%} of one core ({frames_l} frames processed, {result.dropped} "
-              f"dropped, in {wall_l:.1f} s; extrapolation {settings.extrapolation})")
+              f"dropped, in {wall_l:.1f} s; extrapolation {settings.extrapolation}; as "
+              f"`camlight live` runs it, one thread per call)")
         decode_share = cpu_o / wall_o
-        print(f"live / OpenCV decode: {cpu_l / max(cpu_o, 1e-9):6.2f} x CPU (decode is "
-              f"{decode_share / share:.0%} of the live total); target <= 10% of one core: "
+        print(f"live / thread pools : {cpu_l / max(cpu_t, 1e-9):6.2f} x CPU; live / OpenCV decode: "
+              f"{cpu_l / max(cpu_o, 1e-9):.2f} x; target <= 10% of one core: "
               f"{'met' if share <= 0.10 else 'MISSED'}")
         if args.json:
             import json
@@ -173,6 +188,8 @@ def main() -> None:
                 "source_ms_per_frame": cpu_d / frames_d * 1e3,
                 "source_core_share": cpu_d / wall_d,
                 "live_ms_per_frame": cpu_l / max(frames_l, 1) * 1e3,
+                "live_thread_pools_ms_per_frame": cpu_t / max(result_t.frames, 1) * 1e3,
+                "live_thread_pools_core_share": share_t,
                 "live_core_share": share, "frames": frames_l, "dropped": result.dropped,
                 "target_core_share": 0.10, "load_average_1min": os.getloadavg()[0],
                 "cpus": os.cpu_count()}, indent=2) + "\n")

@@ -432,3 +432,39 @@ def test_live_adds_a_key_light_map(tmp_path):
                         "--add-map", str(tmp_path / "key.exr"), "--add-weights", "1,2"],
                        capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 2 and "one per map" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_one_thread_per_call_inside_and_what_was_there_after(video, monkeypatch):
+    """`camlight live` runs its loop with OpenCV and every BLAS on one thread each (seen from
+    the loop's records, on its own thread), and the process has what it had before once the
+    block ends (here: 2 threads each, set on purpose, so that the test sees a change)."""
+    import cv2
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    import camlight.live as live_module
+    from camlight.cli import main
+    from camlight.threads import one_thread_per_call
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+    real_run_live = live_module.run_live
+
+    def spying_run_live(*args, **kwargs):  # the real loop; its records note the settings
+        kwargs["on_record"] = lambda r: seen.append((cv2.getNumThreads(), blas_threads()))
+        return real_run_live(*args, **kwargs)
+
+    before_cv = cv2.getNumThreads()
+    with threadpool_limits(limits=2, user_api="blas"):
+        cv2.setNumThreads(2)
+        try:
+            monkeypatch.setattr(live_module, "run_live", spying_run_live)
+            assert main(["live", "--source", str(video), "--frames", "3", *FAST]) == 0
+            assert seen == [(1, {1})] * 3
+            assert (cv2.getNumThreads(), blas_threads()) == (2, {2})
+            with one_thread_per_call():
+                assert (cv2.getNumThreads(), blas_threads()) == (1, {1})
+            assert (cv2.getNumThreads(), blas_threads()) == (2, {2})
+        finally:
+            cv2.setNumThreads(before_cv)

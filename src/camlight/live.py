@@ -523,6 +523,11 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
     ------
     CamlightError
         Errors in the outputs (an unwritable folder: InputError) or the pipeline.
+
+    Notes
+    -----
+    Run it inside `camlight.threads.one_thread_per_call()`, as `camlight live` does, to spend
+    the least CPU time per frame (a quarter less on a 1280 x 720 video at 30 fps).
     """
     stdout = stdout if stdout is not None else sys.stdout
     notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)

@@ -188,6 +188,7 @@ def _preview_window():
 
 def run(args) -> int:
     from ..live import LiveOptions, run_live
+    from ..threads import one_thread_per_call
     from ..pipeline import Pipeline
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
 
@@ -268,7 +269,8 @@ def run(args) -> int:
 
         previous = {sig: signal.signal(sig, on_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
-            result = run_live(source, pipeline, options, hook=hook, preview=preview)
+            with one_thread_per_call():  # small calls at 30 fps: pools cost more than they save
+                result = run_live(source, pipeline, options, hook=hook, preview=preview)
         except BaseException:
             _restore(previous)
             raise
