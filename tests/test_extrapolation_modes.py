@@ -11,7 +11,7 @@ import pytest
 from camlight import evaluation as ev
 from camlight.capture import default_webcam, simulate_webcam
 from camlight.envmap import EnvMap
-from camlight.io import read_hdr_image
+from camlight.io import read_hdr_image, shipped_prior
 from camlight.extrapolation import (ELEVATION_BINS, FEATURES, Extrapolation, LightingPrior,
                                     elevation_profile, frame_features, parse_extrapolation)
 from camlight.pipeline import Pipeline, Settings
@@ -94,7 +94,7 @@ def _mirror(img):
 
 
 def test_prior_is_left_right_equivariant_and_loo_refits():
-    prior = LightingPrior.shipped()
+    prior = shipped_prior()
     assert len(prior.names) >= 2 and prior.weights.shape == (9, len(FEATURES))
     rng = np.random.default_rng(4)
     dirs = get_projection("angular").pixel_directions(M, M)[0]

@@ -44,7 +44,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import resources
 from typing import Callable, ClassVar, Literal
 
 import cv2
@@ -417,7 +416,7 @@ class PriorFill(Fill):
 
     Parameters
     ----------
-    prior : the model; None uses the shipped one (`LightingPrior.shipped`).
+    prior : the model; None uses the shipped one (camlight.io.shipped_prior).
     """
 
     name = "prior"
@@ -787,6 +786,8 @@ class LightingPrior:
     Fitting minimizes the scale-invariant error of the final diffuse map over the visible
     hemisphere, sum_i min_s_i ||s_i y_i(W) - t_i||^2 / ||t_i||^2, by alternating: solve W for
     fixed scales s_i (a ridge least squares), then set each s_i to its best fit, `iters` times.
+    Its file is camlight.io's (read_prior, write_prior, shipped_prior); `to_arrays` and
+    `from_arrays` are the model as named arrays.
 
     Attributes
     ----------
@@ -902,25 +903,29 @@ class LightingPrior:
         return cls(x.reshape(9, -1), float(ridge), int(iters), tuple(names), tuple(digests),
                    stats)
 
-    def save(self, path) -> None:
-        """Write the model, with its statistics (packed) and feature names, to `path`.
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The model as named arrays, the inverse of `from_arrays` (what
+        camlight.io.write_prior stores).
 
-        Parameters
-        ----------
-        path : the file, a compressed ``.npz`` (numpy adds the suffix when it is missing).
+        Returns
+        -------
+        dict of str to numpy.ndarray : ``weights`` (9, F), ``ridge`` and ``iters`` (0-d),
+            ``names`` and ``digests`` (str, one per panorama), ``features`` (the names of
+            `FEATURES` it was fitted for) and ``stats_<key>`` for each training statistic.
         """
-        np.savez_compressed(path, weights=self.weights, ridge=self.ridge, iters=self.iters,
-                            names=np.array(self.names), digests=np.array(self.digests),
-                            features=np.array(FEATURES),
-                            **{f"stats_{k}": _pack(k, v) for k, v in (self.stats or {}).items()})
+        return {"weights": self.weights, "ridge": np.asarray(self.ridge),
+                "iters": np.asarray(self.iters), "names": np.array(self.names),
+                "digests": np.array(self.digests), "features": np.array(FEATURES),
+                **{f"stats_{k}": v for k, v in (self.stats or {}).items()}}
 
     @classmethod
-    def load(cls, path) -> "LightingPrior":
-        """Read a model that `save` wrote.
+    def from_arrays(cls, arrays) -> "LightingPrior":
+        """The model of the named arrays `to_arrays` gives, checked.
 
         Parameters
         ----------
-        path : the ``.npz`` file (a path or a file-like object).
+        arrays : a mapping of str to array, with the keys of `to_arrays` (``stats_<key>``
+            optional: without them the model has no `without`).
 
         Returns
         -------
@@ -929,60 +934,42 @@ class LightingPrior:
         Raises
         ------
         InputError
-            If the file cannot be read, is not a prior, or was made for other features.
+            If an array is missing or malformed, the model was fitted for other features, or
+            the weights are not (9, F) finite numbers.
         """
         try:
-            with np.load(path, allow_pickle=False) as z:
-                if tuple(z["features"]) != FEATURES:
-                    raise InputError(f"{path}: a prior for other features {tuple(z['features'])}")
-                stats = {k[6:]: _unpack(k[6:], z[k]) for k in z.files
-                         if k.startswith("stats_")} or None
-                return cls(z["weights"], float(z["ridge"]), int(z["iters"]),
-                           tuple(str(n) for n in z["names"]),
-                           tuple(str(d) for d in z["digests"]), stats)
-        except (OSError, KeyError, ValueError) as exc:
-            raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+            features = tuple(str(f) for f in np.atleast_1d(arrays["features"]))
+            if features != FEATURES:
+                raise InputError(f"a prior for other features {features}")
+            weights = arrays["weights"]
+            if weights.shape != (9, len(FEATURES)) or weights.dtype.kind not in "fiu" \
+                    or not np.all(np.isfinite(weights)):
+                raise InputError(f"not a camlight lighting prior (weights of shape "
+                                 f"{weights.shape}, {weights.dtype}; expected (9, "
+                                 f"{len(FEATURES)}) finite numbers)")
+            stats = {k[6:]: v for k, v in arrays.items() if k.startswith("stats_")} or None
+            return cls(weights, float(arrays["ridge"]), int(arrays["iters"]),
+                       tuple(str(n) for n in arrays["names"]),
+                       tuple(str(d) for d in arrays["digests"]), stats)
+        except InputError:
+            raise
+        except KeyError as exc:
+            raise InputError(f"not a camlight lighting prior (no {exc} array)") from None
+        except (AttributeError, TypeError, ValueError) as exc:
+            raise InputError(f"not a camlight lighting prior ({exc})") from None
 
     @staticmethod
-    @lru_cache(maxsize=1)
     def shipped() -> "LightingPrior":
-        """The prior fitted on the 19 panoramas of data/envmaps (docs/evaluation.md).
-
-        Loaded once (cached).
+        """The shipped prior: the same as camlight.io.shipped_prior, kept for the callers that
+        still name it here.
 
         Returns
         -------
-        LightingPrior : the package's camlight/data/lighting_prior.npz.
-
-        Raises
-        ------
-        InputError
-            If the package lacks the file.
+        LightingPrior : the package's camlight/data/lighting_prior.npz (loaded once).
         """
-        path = resources.files("camlight") / "data" / "lighting_prior.npz"
-        if not path.is_file():
-            raise InputError("the shipped lighting prior (camlight/data/lighting_prior.npz) is "
-                             "missing; regenerate it with 'camlight eval --fit-prior'")
-        return LightingPrior.load(path)
+        from .io import shipped_prior  # local: cycle (camlight.io builds LightingPrior)
 
-
-def _pack(key: str, value: np.ndarray) -> np.ndarray:
-    """The symmetric (S, K, K) matrices as their upper triangles (S, K (K + 1) / 2)."""
-    if key != "a":
-        return value
-    rows, cols = np.triu_indices(value.shape[1])
-    return value[:, rows, cols].astype(np.float32)
-
-
-def _unpack(key: str, value: np.ndarray) -> np.ndarray:
-    if key != "a":
-        return value
-    k = int((math.isqrt(8 * value.shape[1] + 1) - 1) // 2)
-    out = np.zeros((value.shape[0], k, k), dtype=np.float32)
-    rows, cols = np.triu_indices(k)
-    out[:, rows, cols] = value
-    out[:, cols, rows] = value
-    return out
+        return shipped_prior()
 
 
 def parse_extrapolation(text: str) -> Extrapolation:

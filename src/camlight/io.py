@@ -1,4 +1,5 @@
-"""Reading and writing images and environment maps: .hdr, .exr, .png, .jpg, .json.
+"""Reading and writing images and environment maps: .hdr, .exr, .png, .jpg, .json; the
+prior extrapolation's model (.npz) and the package's data files.
 
 Arrays in memory are RGB; OpenCV's BGR order is converted here and nowhere else. Every write
 goes to a temporary file in the same folder and is renamed into place, so a reader never sees a
@@ -9,15 +10,20 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import re
 import shutil
 import struct
 import tempfile
 import threading
+import zipfile
+import zlib
 from collections.abc import Callable, Iterator, Sequence
+from functools import lru_cache
+from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, BinaryIO
 
 import cv2
 import numpy as np
@@ -25,30 +31,38 @@ import numpy as np
 from ._checks import as_image
 from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, to_preview
 from .errors import InputError, UsageError
+from .extrapolation import LightingPrior
 
 if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+
     from .envmap import EnvMap
 
 __all__ = [
     "HDR_EXTENSIONS",
     "MAX_IMAGE_PIXELS",
+    "PRIOR_FILE",
     "TEMP_PREFIX",
     "atomic_write",
     "atomic_write_all",
     "check_image_data",
     "check_writable",
     "clean_stale_temporaries",
+    "data_file",
     "image_header_size",
     "make_out_folder",
     "native_stderr_captured",
     "read_frame",
     "read_hdr_image",
     "read_panorama",
+    "read_prior",
+    "shipped_prior",
     "write_exr_file",
     "write_folder",
     "write_hdr_image",
     "write_json",
     "write_png",
+    "write_prior",
 ]
 
 HDR_EXTENSIONS = (".exr", ".hdr")
@@ -955,3 +969,138 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
         from .colour import srgb_to_linear
         return srgb_to_linear(rgb.astype(np.float32) / 65535.0)
     return as_image(rgb, str(path))
+
+
+# -- the package's data and the prior extrapolation's model ----------------------------------
+
+#: the shipped LightingPrior's file among the package data (how it was made: its README.md)
+PRIOR_FILE = "lighting_prior.npz"
+
+
+def data_file(name: str) -> "Traversable":
+    """A file of the package's data folder, camlight/data (what each is: its README.md): the
+    one place the package data is looked up.
+
+    Parameters
+    ----------
+    name : the file's name, e.g. ``pmndrs_apartment.exr``.
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable : the file (a Path in a source tree or an unpacked
+        install; `importlib.resources.as_file` gives a real path in every case).
+    """
+    return resources.files("camlight") / "data" / name
+
+
+def write_prior(prior: LightingPrior, path: str | os.PathLike) -> Path:
+    """Write a LightingPrior as a compressed ``.npz``, atomically: the arrays of
+    `LightingPrior.to_arrays`, the symmetric per-frame matrices ``stats_a`` (S, K, K) as their
+    upper triangles (S, K (K + 1) / 2) in float32.
+
+    Parameters
+    ----------
+    prior : the model.
+    path : the file; ``.npz`` is added when the name does not end with it (as numpy does).
+
+    Returns
+    -------
+    Path : the file written.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be written (it is then as it was).
+    """
+    path = Path(path)
+    if not path.name.endswith(".npz"):
+        path = path.with_name(path.name + ".npz")
+    arrays = {k: _upper_triangles(v) if k == "stats_a" else v
+              for k, v in prior.to_arrays().items()}
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:  # a file object: numpy adds no suffix to the temporary
+            np.savez_compressed(f, **arrays)
+    return atomic_write(path, write)
+
+
+def read_prior(path: str | os.PathLike | BinaryIO) -> LightingPrior:
+    """Read a LightingPrior that `write_prior` wrote.
+
+    Parameters
+    ----------
+    path : the ``.npz`` file (a path or a binary file object).
+
+    Returns
+    -------
+    LightingPrior
+
+    Raises
+    ------
+    InputError
+        If the file is missing or cannot be read, is not a prior, was made for other features
+        or holds weights of another shape.
+    """
+    if isinstance(path, (str, os.PathLike)):
+        _check_readable(Path(path))
+    try:
+        loaded = np.load(path, allow_pickle=False)
+    except (ValueError, EOFError):  # numpy's word for anything but .npy/.npz is about pickles
+        loaded = None
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+    if not isinstance(loaded, np.lib.npyio.NpzFile):
+        raise InputError(f"{path}: not a camlight lighting prior (not an .npz archive)")
+    try:
+        with loaded as z:
+            arrays = {k: z[k] for k in z.files}
+        if "stats_a" in arrays:
+            arrays["stats_a"] = _symmetric(arrays["stats_a"])
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
+        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+    try:
+        return LightingPrior.from_arrays(arrays)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+@lru_cache(maxsize=1)
+def shipped_prior() -> LightingPrior:
+    """The prior the ``prior`` extrapolation uses by default: camlight/data/lighting_prior.npz,
+    fitted on the 19 panoramas of data/envmaps (docs/evaluation.md). Read once (cached).
+
+    Returns
+    -------
+    LightingPrior
+
+    Raises
+    ------
+    InputError
+        If the package lacks the file.
+    """
+    file = data_file(PRIOR_FILE)
+    if not file.is_file():
+        raise InputError(f"the shipped lighting prior (camlight/data/{PRIOR_FILE}) is "
+                         "missing; regenerate it with 'camlight eval --fit-prior'")
+    with resources.as_file(file) as path:
+        return read_prior(path)
+
+
+def _upper_triangles(value: np.ndarray) -> np.ndarray:
+    """Symmetric (S, K, K) matrices as their upper triangles (S, K (K + 1) / 2), float32."""
+    rows, cols = np.triu_indices(value.shape[1])
+    return value[:, rows, cols].astype(np.float32)
+
+
+def _symmetric(value: np.ndarray) -> np.ndarray:
+    """The inverse of `_upper_triangles`: (S, T) upper triangles as (S, K, K) float32."""
+    if value.ndim != 2:
+        raise ValueError(f"stats_a of shape {value.shape}, expected (S, K (K + 1) / 2)")
+    k = int((math.isqrt(8 * value.shape[1] + 1) - 1) // 2)
+    if k * (k + 1) // 2 != value.shape[1]:
+        raise ValueError(f"stats_a rows of {value.shape[1]}, not a triangle's K (K + 1) / 2")
+    out = np.zeros((value.shape[0], k, k), dtype=np.float32)
+    rows, cols = np.triu_indices(k)
+    out[:, rows, cols] = value
+    out[:, cols, rows] = value
+    return out

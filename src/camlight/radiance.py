@@ -173,10 +173,11 @@ def _elevation(fill, seen, filtered) -> FillRadiance:
 
 
 def _prior(fill, seen, filtered) -> FillRadiance:
-    from .extrapolation import PRIOR_FLOOR, LightingPrior, sample_features
+    from .extrapolation import PRIOR_FLOOR, sample_features
+    from .io import shipped_prior
     from .sh import sh_basis
 
-    prior = fill.prior if fill.prior is not None else LightingPrior.shipped()
+    prior = fill.prior if fill.prior is not None else shipped_prior()
     features = sample_features(seen)
     coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
     floor = np.maximum(PRIOR_FLOOR * np.asarray(features[1]), 0.0).astype(np.float32)

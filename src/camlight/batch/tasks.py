@@ -70,8 +70,8 @@ def eval_configs(options: dict) -> list:
 def _prior(path: str | None):
     if path is None:
         return None
-    from ..extrapolation import LightingPrior
-    return LightingPrior.load(path)
+    from ..io import read_prior
+    return read_prior(path)
 
 
 def _eval(path: str, name: str, options: dict):

@@ -152,8 +152,8 @@ def _eval_options(args) -> dict:
     configs = parse_configs(args.modes, args.widen, args.hdr_camera)
     prior = None
     if args.prior:
-        from ..extrapolation import LightingPrior
-        LightingPrior.load(args.prior)
+        from ..io import read_prior
+        read_prior(args.prior)
         prior = str(Path(args.prior).resolve())
     return {"yaws": args.yaws, "size": args.size, "exponent": args.exponent,
             "truth_rows": args.truth_rows, "prior": prior, "filter": args.filter,
@@ -288,10 +288,10 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         print(f"wrote {out / 'eval.json'}", file=sys.stderr)
     elif command == "fit-prior":
         from ..batch.tasks import solve_prior
-        from ..io import atomic_write
+        from ..io import write_prior
 
         model = solve_prior([(r, store.arrays(it)) for r, it in zip(results, ok)])
-        atomic_write(out / "prior.npz", lambda tmp: model.save(tmp))
+        write_prior(model, out / "prior.npz")
         print(f"wrote {out / 'prior.npz'}: fitted on {len(ok)} panoramas")
     elif command == "dataset":
         from ..dataset import DatasetSpec, TrainingSet, preview_sheet, write_manifest

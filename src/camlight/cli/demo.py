@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..capture import default_webcam, simulate_webcam
 from ..envmap import EnvMap
-from ..io import read_panorama
+from ..io import data_file, read_panorama
 from . import finite_float
 from ._common import add_pipeline_arguments
 from .convert import convert_frame
@@ -33,7 +33,7 @@ def add_parser(subparsers) -> None:
 
 def demo_panorama() -> EnvMap:
     """The built-in panorama (CC0, see camlight/data/README.md)."""
-    with resources.as_file(resources.files("camlight") / "data" / DEMO_PANORAMA) as path:
+    with resources.as_file(data_file(DEMO_PANORAMA)) as path:
         return read_panorama(path)
 
 

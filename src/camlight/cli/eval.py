@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from ..errors import UsageError
-from ..extrapolation import EXTRAPOLATIONS, Extrapolation, LightingPrior, parse_extrapolation
+from ..extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
 from ..filtering import FILTERS
 from . import finite_float, size_int
 from ._common import extrapolation_choices
@@ -147,7 +147,7 @@ def markdown_table(summary: dict, default_mode: str, baseline: str = "average") 
 
 def run(args: argparse.Namespace) -> int:
     from .. import evaluation as ev
-    from ..io import write_json, write_png
+    from ..io import read_prior, write_json, write_png, write_prior
     from . import write_json_stdout
     from ..pipeline import Settings
 
@@ -170,12 +170,12 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--fit-prior writes a .npz file, got {out}")
         model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
                              progress=_Progress("fitting"))
-        model.save(out)
+        write_prior(model, out)
         print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
         return 0
     yaws = parse_yaws(args.yaws)
     configs = parse_configs(args.modes, args.widen, args.hdr_camera)
-    prior = LightingPrior.load(args.prior) if args.prior else None
+    prior = read_prior(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     from ..merge import parse_ev
     brackets = [parse_ev(b, option="--bracket") for b in args.bracket]  # checked before minutes of work

@@ -35,8 +35,7 @@ def sweep_table(summary: dict) -> str:
 
 
 def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
-    from ..extrapolation import LightingPrior
-    from ..io import write_json, write_png
+    from ..io import read_prior, write_json, write_png
     from ..room.evaluation import evaluate_sweep, sweep_figure
     from .eval import _Progress
 
@@ -50,7 +49,7 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
         raise UsageError(f"--sweep-seconds: expected a duration > 0, got {args.sweep_seconds:g}")
     if args.fit_highlights:
         return _fit_highlights(args, files)
-    prior = LightingPrior.load(args.prior) if args.prior else None
+    prior = read_prior(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     result = evaluate_sweep(files, path=SweepPath(seconds=args.sweep_seconds),
                             settings=settings, truth_rows=args.truth_rows, prior=prior,

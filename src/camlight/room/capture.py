@@ -24,6 +24,7 @@ from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
 from ..errors import InputError
 from ..extrapolation import PRIOR_FLOOR, LightingPrior
+from ..io import shipped_prior
 from ..projections import get_projection
 from ..sh import sh_basis
 from .accumulate import ReducedFrame, RoomAccumulator
@@ -211,7 +212,7 @@ def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],
 
     pipe = Pipeline(camera, Settings(filter="montecarlo", samples=1, angular_size=200))
     angular = pipe.shown_angular(SRGB_DECODE_LUT[home_codes].astype(np.float32))
-    model = prior if prior is not None else LightingPrior.shipped()
+    model = prior if prior is not None else shipped_prior()
     mu, mean_rgb, f = frame_features(angular, pipe.known)
     coeffs = model.coefficients(mu, mean_rgb, f)
     dirs, _ = get_projection("latlong").pixel_directions(*shape)

@@ -31,13 +31,13 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from ..errors import InputError
+from ..io import data_file, write_json
 from ..projections import get_projection
 
 __all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "clipped_lights",
@@ -258,8 +258,7 @@ class HighlightModel:
         -------
         HighlightModel : read from the package's data/highlight_model.json.
         """
-        path = resources.files("camlight") / "data" / "highlight_model.json"
-        return cls.from_dict(json.loads(path.read_text()))
+        return cls.from_dict(json.loads(data_file("highlight_model.json").read_text()))
 
     def save(self, path: str | Path) -> None:
         """Write `to_dict` as JSON (atomically).
@@ -268,8 +267,6 @@ class HighlightModel:
         ----------
         path : the JSON file.
         """
-        from ..io import write_json
-
         write_json(path, self.to_dict())
 
 
