@@ -34,6 +34,7 @@ import numpy as np
 from ._checks import choose
 from .envmap import EnvMap, sample_image
 from .errors import UsageError
+from .export import sh_forms
 from .projections import FACE_NAMES, get_projection
 from .sh import sh_basis
 
@@ -354,8 +355,6 @@ def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
     UsageError
         For an engine that takes no SH.
     """
-    from .export import sh_forms
-
     if engine.sh_form is None:
         raise UsageError(f"{engine.title} takes no SH", param="engine", value=engine.name)
     c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)

@@ -40,9 +40,10 @@ import numpy as np
 from ._checks import choose
 from .envmap import EnvMap, sample_image
 from .errors import UsageError
-from .io import TEMP_PREFIX, write_folder, write_hdr_image, write_json
+from .io import TEMP_PREFIX, atomic_write, json_text, write_folder, write_hdr_image, write_json
 from .projections import (CROSS_CELLS, FACE_NAMES, cross_to_faces, faces_to_cross,
                           faces_to_strip, flip_faces_x, get_projection, strip_to_faces)
+from .sampling import orthonormal_frame
 from .sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
                  sh_project_envmap)
 
@@ -397,8 +398,6 @@ def _prefilter_brute(normals: np.ndarray, alpha: float, source: np.ndarray, omeg
 
 def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain, omega_texel
                      ) -> np.ndarray:
-    from .sampling import orthonormal_frame
-
     alpha = max(alpha, 1e-4)
     a2 = alpha * alpha
     cos_h = np.sqrt((1.0 - xi[:, 0]) / (1.0 + (a2 - 1.0) * xi[:, 0]))
@@ -661,7 +660,6 @@ def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Pa
     InputError
         For a document with NaN or infinite numbers (`camlight.io.json_text`).
     """
-    from .io import atomic_write, json_text
 
     def put(path: Path, write: Callable[[str], None]) -> Path:
         if atomic:

@@ -50,6 +50,7 @@ import cv2
 import numpy as np
 
 from ._cache import KeyedCache
+from ._checks import MAX_RADIANCE
 from .colour import LUMA_WEIGHTS
 from .errors import InputError, UsageError
 from .filtering import FilterResult
@@ -502,7 +503,6 @@ class Extrapolation:
         if self.mode not in FILLS:
             raise UsageError(f"unknown extrapolation {self.mode!r}; expected one of: "
                              f"{', '.join(FILLS)}, constant:R,G,B")
-        from ._checks import MAX_RADIANCE
         if len(self.rgb) != 3 or not all(math.isfinite(c) and 0 <= c <= MAX_RADIANCE
                                          for c in self.rgb):
             raise UsageError(f"constant colour must be three values from 0 to {MAX_RADIANCE:g}, "

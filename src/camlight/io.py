@@ -29,14 +29,13 @@ import cv2
 import numpy as np
 
 from ._checks import as_image
-from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, to_preview
+from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, srgb_to_linear, to_preview
+from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .extrapolation import LightingPrior
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
-
-    from .envmap import EnvMap
 
 __all__ = [
     "HDR_EXTENSIONS",
@@ -719,7 +718,7 @@ def write_exr_file(path: str | os.PathLike, rgb: np.ndarray) -> None:
 
 # -- public --------------------------------------------------------------------------------
 
-def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> "EnvMap":
+def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvMap:
     """A lat-long panorama from an .exr or .hdr file, checked: the one panorama loader.
 
     Parameters
@@ -738,8 +737,6 @@ def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> "Env
         For an unreadable or corrupt file, a shape that is not a panorama (or smaller than 8
         rows), or a panorama black everywhere.
     """
-    from .envmap import EnvMap
-
     path = Path(path)
     try:
         data = read_hdr_image(path)
@@ -966,7 +963,6 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
     if rgb.dtype == np.uint8:
         return decode_8bit(rgb)
     if rgb.dtype == np.uint16:
-        from .colour import srgb_to_linear
         return srgb_to_linear(rgb.astype(np.float32) / 65535.0)
     return as_image(rgb, str(path))
 

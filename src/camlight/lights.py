@@ -38,8 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_directions
-from .colour import LUMA_WEIGHTS
+from ._checks import as_directions, expect_type
+from .colour import LUMA_WEIGHTS, auto_exposure, to_preview
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .projections import get_projection
@@ -430,7 +430,6 @@ def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CO
     InputError
         For a black map (no positive radiance).
     """
-    from ._checks import expect_type
     expect_type(envmap, EnvMap, "envmap", "wrap an array as EnvMap(data, 'latlong') or read a "
                 "file with camlight.combine.load_envmap")
     latlong = to_latlong(envmap)
@@ -455,8 +454,6 @@ def lights_preview(latlong: EnvMap, design: LightingDesign, width: int = 1024) -
     outlines), each light (a dot whose area grows with its power) and the dominant light (a red
     ring of its cone's size with a cross)."""
     import cv2
-
-    from .colour import auto_exposure, to_preview
 
     latlong = to_latlong(latlong)
     h0, w0 = latlong.shape

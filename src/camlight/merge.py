@@ -41,6 +41,7 @@ import numpy as np
 
 from .colour import SRGB_DECODE_LUT
 from .errors import InputError, UsageError
+from .io import write_json
 
 __all__ = [
     "BracketMerge",
@@ -748,8 +749,6 @@ def write_response(path, response: Response, extra: dict | None = None):
     -------
     Path : the file written (camlight.io.write_json).
     """
-    from .io import write_json
-
     return write_json(path, {**response.to_dict(), "anchor_code": ANCHOR_CODE,
                              **(extra or {})})
 

@@ -33,7 +33,10 @@ import numpy as np
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import UsageError
+from .extrapolation import PRIOR_FLOOR, sample_elevation_profile, sample_features
+from .io import shipped_prior
 from .projections import get_projection
+from .sh import sh_basis
 
 __all__ = ["FILL_RADIANCE", "RADIANCE_HEIGHT", "SUPERSAMPLE", "fill_radiance",
            "radiance_map"]
@@ -160,8 +163,6 @@ def _constant(fill, seen, filtered) -> FillRadiance:
 
 
 def _elevation(fill, seen, filtered) -> FillRadiance:
-    from .extrapolation import sample_elevation_profile
-
     profile = np.asarray(sample_elevation_profile(seen), np.float32)
     bins = profile.shape[0]
 
@@ -173,10 +174,6 @@ def _elevation(fill, seen, filtered) -> FillRadiance:
 
 
 def _prior(fill, seen, filtered) -> FillRadiance:
-    from .extrapolation import PRIOR_FLOOR, sample_features
-    from .io import shipped_prior
-    from .sh import sh_basis
-
     prior = fill.prior if fill.prior is not None else shipped_prior()
     features = sample_features(seen)
     coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F

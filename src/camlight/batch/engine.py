@@ -27,6 +27,7 @@ from typing import Callable
 
 from ..errors import CamlightError, InputError, UsageError
 from .store import Item, ResultStore
+from .tasks import TASKS
 
 __all__ = ["BatchReport", "BatchStopped", "Cluster", "connect", "require_distributed",
            "run_items", "run_task"]
@@ -191,10 +192,6 @@ def _has_bokeh() -> bool:
 # the worker side
 
 
-#: task name -> function(item_path, item_name, options) -> (result, arrays or None, outputs)
-TASKS: dict[str, Callable] = {}
-
-
 def run_task(task: str, path: str, name: str, options: dict) -> dict:
     """Run one item on a worker; never raises for the item's own failure.
 
@@ -213,13 +210,11 @@ def run_task(task: str, path: str, name: str, options: dict) -> dict:
     -------
     dict : as above; "seconds" is the task's wall time, "worker" "HOST:PID".
     """
-    from .tasks import TASKS as registry
-
     _single_threaded()
     start = time.perf_counter()
     where = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        result, arrays, outputs = registry[task](path, name, options)
+        result, arrays, outputs = TASKS[task](path, name, options)
     except CamlightError as exc:
         return {"status": "failed", "reason": _one_line(str(exc)), "worker": where}
     except MemoryError:

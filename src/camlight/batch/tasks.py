@@ -25,7 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import evaluation as ev
+from ..cli import _check_outputs, build_parser
+from ..cli._parsers import parse_yaws  # checked on the client: the text is well-formed
+from ..dataset import DatasetSpec, write_panorama_shard
 from ..errors import InputError
+from ..extrapolation import LightingPrior
+from ..io import read_prior
+from ..pipeline import Settings
 
 __all__ = ["TASKS", "eval_configs", "eval_settings", "solve_prior"]
 
@@ -46,7 +53,6 @@ def eval_settings(options: dict):
     -------
     camlight.pipeline.Settings : the defaults otherwise.
     """
-    from ..pipeline import Settings
     return Settings(output_size=int(options["size"]), glossy_exponent=float(options["exponent"]))
 
 
@@ -61,8 +67,7 @@ def eval_configs(options: dict) -> list:
     -------
     list of camlight.evaluation.Config : in the given order.
     """
-    from ..evaluation import Config
-    return [Config(c["mode"], hdr=bool(c["hdr"]), widen=float(c["widen"]))
+    return [ev.Config(c["mode"], hdr=bool(c["hdr"]), widen=float(c["widen"]))
             for c in options["configs"]]
 
 
@@ -70,14 +75,10 @@ def eval_configs(options: dict) -> list:
 def _prior(path: str | None):
     if path is None:
         return None
-    from ..io import read_prior
     return read_prior(path)
 
 
 def _eval(path: str, name: str, options: dict):
-    from .. import evaluation as ev
-    from ..cli._parsers import parse_yaws  # checked on the client: the text is well-formed
-
     result = ev.evaluate([path], yaws_rad=parse_yaws(options["yaws"]),
                          configs=eval_configs(options), settings=eval_settings(options),
                          truth_rows=int(options["truth_rows"]), keep_maps=False,
@@ -90,8 +91,6 @@ def _eval(path: str, name: str, options: dict):
 
 
 def _fit_prior(path: str, name: str, options: dict):
-    from .. import evaluation as ev
-
     model = ev.fit_prior([path], settings=eval_settings(options),
                          truth_rows=int(options["truth_rows"]))
     return {"name": model.names[0], "digest": model.digests[0],
@@ -113,9 +112,6 @@ def solve_prior(per_panorama: list[tuple[dict, dict]]):
     camlight.extrapolation.LightingPrior : trained on all of them, with their names and
         digests (so that an evaluation can leave each out).
     """
-    from .. import evaluation as ev
-    from ..extrapolation import LightingPrior
-
     defaults = inspect.signature(ev.fit_prior).parameters
     keys = [k for k in per_panorama[0][1] if k != "panorama"]
     stats = {k: np.concatenate([arrays[k] for _, arrays in per_panorama]) for k in keys}
@@ -132,8 +128,6 @@ def solve_prior(per_panorama: list[tuple[dict, dict]]):
 
 
 def _dataset(path: str, name: str, options: dict):
-    from ..dataset import DatasetSpec, write_panorama_shard
-
     spec = DatasetSpec.from_dict(options["spec"])
     entry = write_panorama_shard(path, name, spec, options["out"])
     return entry, None, [entry["path"]]
@@ -172,8 +166,6 @@ def single_command_argv(command: str, path: str, out_path: str, options: dict) -
 
 def _subcommand(command: str):
     def run(path: str, name: str, options: dict):
-        from ..cli import _check_outputs, build_parser
-
         rel = output_for(command, name, options)
         argv = single_command_argv(command, path, str(Path(options["out"]) / rel), options)
         err = io.StringIO()

@@ -23,8 +23,9 @@ import numpy as np
 from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
 from ..errors import InputError
-from ..extrapolation import PRIOR_FLOOR, LightingPrior
+from ..extrapolation import PRIOR_FLOOR, LightingPrior, frame_features
 from ..io import shipped_prior
+from ..pipeline import Pipeline, Settings
 from ..projections import get_projection
 from ..sh import sh_basis
 from .accumulate import ReducedFrame, RoomAccumulator
@@ -207,9 +208,6 @@ def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],
                prior: LightingPrior | None = None) -> np.ndarray:
     """The ``prior`` mode's fill F(w) (camlight.extrapolation) predicted from the home frame,
     on a lat-long map of `shape`: (H, W, 3) float32, in the home frame's units."""
-    from ..extrapolation import frame_features
-    from ..pipeline import Pipeline, Settings
-
     pipe = Pipeline(camera, Settings(filter="montecarlo", samples=1, angular_size=200))
     angular = pipe.shown_angular(SRGB_DECODE_LUT[home_codes].astype(np.float32))
     model = prior if prior is not None else shipped_prior()

@@ -26,6 +26,7 @@ import numpy as np
 from ..envmap import EnvMap
 from ..errors import InputError
 from ..extrapolation import Fill, register_fill
+from ..filtering.kernels import lobe_kernel
 from ..projections import get_projection
 from .roommap import RoomMap
 
@@ -54,8 +55,6 @@ class RoomPrecomputed:
     """
 
     def __init__(self, room: RoomMap, geometry):
-        from ..evaluation import lobe_kernel
-
         self.room = room  # kept alive with the cache entry that names it by id
         h, w = room.shape
         ll = get_projection("latlong")

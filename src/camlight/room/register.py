@@ -8,7 +8,12 @@ from dataclasses import replace
 import numpy as np
 
 from ..camera import Camera
+from ..capture import simulate_webcam
+from ..colour import luminance
+from ..envmap import EnvMap
 from ..errors import InputError
+from .capture import codes_from_linear
+from .registration import RegistrationOptions, RotationTracker
 from .roommap import RoomMap
 
 __all__ = ["register_camera"]
@@ -35,12 +40,6 @@ def register_camera(room: RoomMap, camera: Camera, frame_linear: np.ndarray) -> 
     InputError
         When the frames do not match (no rotation found).
     """
-    from ..capture import simulate_webcam
-    from ..colour import luminance
-    from ..envmap import EnvMap
-    from .capture import codes_from_linear
-    from .registration import RegistrationOptions, RotationTracker
-
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     view = simulate_webcam(EnvMap(room.radiance, "latlong"), home, supersample=1, hdr=True)
     live = np.asarray(frame_linear, np.float32)

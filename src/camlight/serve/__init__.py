@@ -19,9 +19,9 @@ def require_serve() -> None:
 
 def __getattr__(name):
     if name in ("Hub", "BrowserSource"):
-        from . import hub
+        from . import hub  # local: lazy package attribute (hub loads sources, live, outputs)
         return getattr(hub, name)
     if name == "create_app":
-        from .app import create_app
+        from .app import create_app  # local: lazy package attribute (as hub)
         return create_app
     raise AttributeError(name)

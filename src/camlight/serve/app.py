@@ -36,8 +36,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import engines
+from .. import export as ex
+from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
-from .hub import Hub, estimate_maps
+from ..io import write_hdr_image, write_json, write_png
+from .hub import MAX_PREVIEW_WIDTH, Hub, estimate_maps
 
 __all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "export_zip",
            "listening_socket", "parse_subscription"]
@@ -170,8 +173,6 @@ def parse_subscription(message: dict) -> dict:
     >>> parse_subscription({"type": "subscribe", "rate": 10, "preview": {"width": 64}})
     {'rate': 10.0, 'maps': None, 'preview': {'width': 64}}
     """
-    from .hub import MAX_PREVIEW_WIDTH
-
     out = {"rate": None, "maps": None, "preview": None}
     rate = message.get("rate")
     if rate is not None:
@@ -499,9 +500,6 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
 def _encode_file(image: np.ndarray, ext: str) -> bytes:
     import tempfile
 
-    from ..colour import auto_exposure, to_preview
-    from ..io import write_hdr_image, write_png
-
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / f"map.{ext}"
         if ext == "png":
@@ -535,9 +533,6 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
     import io as _io
     import tempfile
     import zipfile
-
-    from .. import export as ex
-    from ..io import write_hdr_image
 
     record = snap.record
     d = np.asarray(record["dominant_light"]["direction"], np.float64)
@@ -596,9 +591,6 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
 
 
 def _write_snapshot(folder: Path, snap) -> None:
-    from ..export import write_directory
-    from ..io import write_hdr_image, write_json, write_png
-
     est = snap.estimate
 
     def fill(tmp: Path) -> None:
@@ -609,7 +601,7 @@ def _write_snapshot(folder: Path, snap) -> None:
         write_json(tmp / "estimate.json", {**snap.record, "maps": "diffuse.exr, glossy.exr: "
                                            "angular maps (docs/conventions.md), unsmoothed"})
     folder.parent.mkdir(parents=True, exist_ok=True)
-    write_directory(folder, fill, marker="estimate.json")
+    ex.write_directory(folder, fill, marker="estimate.json")
 
 
 def listening_socket(host: str, port: int):

@@ -12,16 +12,21 @@ import io
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
 
-from ..colour import luminance
+from ..colour import luminance, to_preview
+from ..combine import combine_maps, filtered_maps
 from ..envmap import EnvMap
-from ..errors import InputError
+from ..errors import InputError, UsageError
 from ..engines import rim_extended
+from ..extrapolation import parse_extrapolation
 from ..io import check_image_data, decode_8bit
+from ..live import LiveOptions, run_live
+from ..pipeline import Pipeline
+from ..sh import sh_project_envmap
 from ..sources import Frame, Source
 
 __all__ = ["BrowserSource", "Hub", "Snapshot", "preview_images"]
@@ -174,8 +179,6 @@ class _FrameTap(Source):
         return self._source.nominal_fps
 
     def read(self) -> Frame | None:
-        from dataclasses import replace
-
         frame = self._source.read()
         if frame is not None:
             if self._time_offset_s is None:
@@ -313,8 +316,6 @@ class Hub:
         ----------
         on : True when a client starts asking, False when it stops.
         """
-        from dataclasses import replace
-
         with self._lock:
             self._preview_clients = max(0, self._preview_clients + (1 if on else -1))
             if self._preview_clients == 0:  # nobody asks: no frame is held, not even the last
@@ -384,12 +385,6 @@ class Hub:
             For an unknown mode, a negative or non-finite half-life, or `room` True without a
             room map.
         """
-        from dataclasses import replace
-
-        from ..errors import UsageError
-        from ..extrapolation import parse_extrapolation
-        from ..pipeline import Pipeline
-
         settings = self.pipeline.settings
         if extrapolation is not None:
             settings = replace(settings, extrapolation=parse_extrapolation(extrapolation))
@@ -410,8 +405,6 @@ class Hub:
             self._next = (pipeline, smooth_half_life_s)
 
     def _run(self) -> None:
-        from ..live import LiveOptions, run_live
-
         try:
             while not self._stop:
                 self._tap.restart()
@@ -447,9 +440,6 @@ class Hub:
         (diffuse, glossy, SH), as `combine.live_addition` makes them. Filtering is linear, so
         the studio's weight scales these."""
         if self._parts is None:
-            from ..combine import combine_maps, filtered_maps
-            from ..sh import sh_project_envmap
-
             s = self.pipeline.settings
             fixed = combine_maps(self.added_maps, self._added_weights, self._added_yaws,
                                  "latlong", 128)
@@ -463,8 +453,6 @@ class Hub:
         `constant` (RGB) to an estimate, or None when nothing is added. A constant L0 filters
         to L0 in both maps (the lobes are normalized) and has the SH L00 = 2 sqrt(pi) L0, the
         rest 0 (the white furnace, docs/filtering.md)."""
-        from dataclasses import replace
-
         weight = float(added["weight"]) if self.added_maps else 0.0
         rgb = np.asarray(added["constant"], np.float32)
         if weight == 0 and not rgb.any():
@@ -500,8 +488,6 @@ class Hub:
         UsageError
             For a value out of range, or a positive weight without added maps.
         """
-        from ..errors import UsageError
-
         added = dict(self.added)
         if weight is not None:
             if not (isinstance(weight, (int, float)) and math.isfinite(weight)
@@ -604,8 +590,6 @@ def preview_images(frame_linear: np.ndarray, pipeline, width: int
     -------
     list of (str, ndarray, bytes) : (name, the uint8 RGB image, its JPEG at quality 85).
     """
-    from ..colour import to_preview
-
     width = int(width)
     h, w = frame_linear.shape[:2]
     height = max(1, round(h * width / w))
