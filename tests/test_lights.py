@@ -226,7 +226,8 @@ def test_cli_writes_json_gltf_and_preview(sky_file, tmp_path, capsys):
 
 def test_preview_draws_lights_yellow_and_the_dominant_light_red():
     """The colours docs/lighting-design.md names: yellow dots at the lights, a red ring."""
-    from camlight.lights import direction_to_latlong_pixel, lights_preview
+    from camlight.lights import direction_to_latlong_pixel
+    from camlight.render.figures import lights_preview
 
     envmap, _ = sky(64, SUNS[0])
     design = extract_lights(envmap, 8)
@@ -249,7 +250,7 @@ def test_preview_draws_lights_yellow_and_the_dominant_light_red():
 def test_sheet_panels_have_distinct_letters_and_labels_without_a_ghost():
     """Each sheet panel has its own letter, in order; a label is white text on a dark box with
     nothing darker than the box (the old black outline left a ghost copy of the last letter)."""
-    from camlight.outputs import SHEET_LABELS
+    from camlight.render.figures import SHEET_LABELS
     from camlight.render.labels import draw_label, label_image
 
     letters = [label[1] for label in SHEET_LABELS]

@@ -45,8 +45,8 @@ from .lights import dominant_light
 from .merge import BracketMerge, MergedFrame, gains_from_ev, parse_ev
 from .pipeline import Pipeline, Settings
 
-__all__ = ["BRACKET_METRICS", "BracketResult", "bracket_figure", "brightest_yaw",
-           "encode_bracket", "evaluate_bracket", "false_colour", "light_region"]
+__all__ = ["BRACKET_METRICS", "BracketResult", "brightest_yaw", "encode_bracket",
+           "evaluate_bracket", "light_region"]
 
 BRACKET_METRICS = ("seen_fraction", "seen_median_rel_error", "light_power_fraction",
                    "rel_rmse_diffuse", "rel_rmse_glossy", "si_rmse_diffuse",
@@ -264,76 +264,3 @@ def _frame_metrics(merged: MergedFrame, truth: np.ndarray, y_true: np.ndarray,
         "darkest_clips_light": bool((truth[region] * darkest >= 1.0).any()),
         "clipped_fraction": float(merged.clipped.mean()),
     }
-
-
-def bracket_figure(truth: np.ndarray | None, ldr: MergedFrame, merged: MergedFrame,
-                   labels: Sequence[str] = ("truth (unclipped)", "8-bit LDR (EV 0)",
-                                            "merged bracket"),
-                   width: int = 400, decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
-    """Truth (if given), LDR and merged frames side by side in false colour (`false_colour`).
-
-    Parameters
-    ----------
-    truth : (H, W, 3) linear truth radiance, or None to leave it out.
-    ldr, merged : the EV 0 frame and the bracket's, merged (their clipped pixels hatched).
-    labels : the panels' titles (truth, LDR, merged; the last two when `truth` is None).
-    width : each panel's width in pixels.
-    decades : (low, high) log10 luminance range of the colour map.
-
-    Returns
-    -------
-    (H, W, 3) uint8 RGB picture.
-    """
-    panels = [] if truth is None else [(labels[0], truth, None)]
-    panels += [(labels[-2], ldr.radiance, ldr.clipped), (labels[-1], merged.radiance,
-                                                         merged.clipped)]
-    return false_colour(panels, width, decades)
-
-
-def false_colour(panels: Sequence[tuple[str, np.ndarray, np.ndarray | None]], width: int = 400,
-                 decades: tuple[float, float] = (-3.0, 3.0)) -> np.ndarray:
-    """Linear frames side by side in false colour: log10 luminance from `decades`[0] to [1]
-    on OpenCV's TURBO map (black below), white hatching where a value is a clipped lower bound
-    (the panel's mask, (H, W) bool, or None), a colour bar below. `panels` holds
-    (label, radiance (H, W, 3), clipped).
-
-    Parameters
-    ----------
-    panels : (label, linear radiance (H, W, 3), clipped (H, W) bool or None) per panel.
-    width : each panel's width in pixels (its height keeps the aspect).
-    decades : (low, high) log10 luminance mapped to the ends of the colour map.
-
-    Returns
-    -------
-    (H, W, 3) uint8 RGB picture: titled panels with 6-pixel gaps, the colour bar below.
-    """
-    lo, hi = decades
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    out = []
-    for text, data, clipped in panels:
-        h = int(round(data.shape[0] * width / data.shape[1]))
-        y = np.log10(np.maximum(luminance(data), 1e-12))
-        t = np.clip((y - lo) / (hi - lo), 0, 1)
-        rgb = cv2.applyColorMap(np.round(t * 255).astype(np.uint8), cv2.COLORMAP_TURBO)[..., ::-1]
-        rgb = rgb.copy()
-        rgb[y < lo] = 0
-        if clipped is not None:
-            hatch = ((np.add.outer(np.arange(data.shape[0]), np.arange(data.shape[1])) // 3) % 2
-                     ).astype(bool)
-            rgb[clipped & hatch] = 255
-        rgb = cv2.resize(rgb, (width, h), interpolation=cv2.INTER_AREA)
-        head = np.full((26, width, 3), 255, np.uint8)
-        cv2.putText(head, text, (6, 18), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
-        out.append(np.concatenate([head, rgb], axis=0))
-        out.append(np.full((h + 26, 6, 3), 255, np.uint8))
-    row = np.concatenate(out[:-1], axis=1)
-    bar_w = row.shape[1]
-    ramp = np.linspace(0, 255, bar_w - 170).astype(np.uint8)[None, :].repeat(14, axis=0)
-    bar = np.full((40, bar_w, 3), 255, np.uint8)
-    bar[4:18, 60:bar_w - 110] = cv2.applyColorMap(ramp, cv2.COLORMAP_TURBO)[..., ::-1]
-    for d in np.arange(lo, hi + 1):
-        x = int(60 + (d - lo) / (hi - lo) * (bar_w - 171))
-        cv2.putText(bar, f"1e{int(d)}", (x - 12, 34), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(bar, "luminance,", (bar_w - 82, 14), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(bar, "EV 0 units", (bar_w - 82, 30), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    return np.concatenate([row, bar], axis=0)

@@ -33,7 +33,7 @@ from .io import read_hdr_image
 from .projections import cross_to_faces, faces_to_strip, get_projection
 
 __all__ = ["INPUT_PROJECTIONS", "combine_maps", "filtered_maps", "infer_projection", "live_addition",
-           "load_envmap", "spheres_picture"]
+           "load_envmap"]
 
 #: the projections a map file may be read as ("cross" is turned into "cube")
 INPUT_PROJECTIONS = ("latlong", "angular", "mirrorball", "cube", "cross")
@@ -275,26 +275,3 @@ def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None
 
     add.radiance = fixed  # the added radiance itself (lat-long), for the filled radiance map
     return add
-
-
-def spheres_picture(diffuse: np.ndarray, glossy: np.ndarray, size: int = 256) -> np.ndarray:
-    """8-bit picture: a white diffuse sphere and a glossy (Phong) sphere side by side, lit by
-    the filtered maps and exposed together (the diffuse sphere's mean at 0.5).
-
-    Parameters
-    ----------
-    diffuse, glossy : (N, N, 3) angular maps, linear RGB (as `filtered_maps` gives them).
-    size : int, each sphere's picture size in pixels.
-
-    Returns
-    -------
-    numpy.ndarray : (size, 2 size, 3) uint8 sRGB: the diffuse sphere left, the glossy right.
-    """
-    from .colour import luminance, to_preview
-    from .render import render_sphere
-
-    matte, mask = render_sphere(diffuse, None, size, albedo=(1.0, 1.0, 1.0))
-    shiny, _ = render_sphere(None, glossy, size, specular=(1.0, 1.0, 1.0))
-    mean = float(luminance(matte)[mask].mean())
-    exposure = 0.5 / mean if mean > 0 else 1.0
-    return np.concatenate([to_preview(matte, exposure), to_preview(shiny, exposure)], axis=1)

@@ -50,8 +50,8 @@ import numpy as np
 from .errors import InputError, UsageError
 from .io import atomic_write, write_json
 
-__all__ = ["DatasetSpec", "TrainingSet", "preview_sheet", "read_shard", "view_parameters",
-           "write_manifest", "write_panorama_shard", "FORMAT"]
+__all__ = ["DatasetSpec", "TrainingSet", "read_shard", "view_parameters", "write_manifest",
+           "write_panorama_shard", "FORMAT"]
 
 FORMAT = "camlight-pairs/webdataset-1"
 #: the fields of a sample, in the order they are written into a shard
@@ -544,56 +544,3 @@ class TrainingSet:
             p = self.folder / s["path"]
             if not p.exists() or p.stat().st_size != s["bytes"] or content_digest(p) != s["sha256"]:
                 raise InputError(f"{p}: missing or changed since the manifest was written")
-
-
-
-def preview_sheet(samples: Sequence[dict], cell: int = 128) -> np.ndarray:
-    """A picture of samples, one row each: the webcam frame, the diffuse and glossy truth (both
-    at one exposure per row, chosen from the diffuse map), and alpha (white: unseen).
-
-    Parameters
-    ----------
-    samples : samples as `read_shard` yields them.
-    cell : each map's cell size in pixels (the frame's cell is 4/3 as wide).
-
-    Returns
-    -------
-    (24 + cell * len(samples), W, 3) uint8 RGB picture, a header row first.
-    """
-    import cv2
-
-    from .colour import auto_exposure, to_preview
-
-    def fit(img: np.ndarray, width: int) -> np.ndarray:
-        h = min(cell, max(1, round(img.shape[0] * width / img.shape[1])))
-        out = cv2.resize(img, (width, h), interpolation=cv2.INTER_AREA
-                         if img.shape[1] > width else cv2.INTER_NEAREST)
-        pad = np.zeros((cell, width, 3), np.uint8)
-        pad[:out.shape[0]] = out
-        return pad
-
-    def label(text: str, width: int, height: int) -> np.ndarray:
-        img = np.full((height, width, 3), 255, np.uint8)
-        for i, line in enumerate(text.split("\n")):
-            cv2.putText(img, line, (4, 16 + 15 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1,
-                        cv2.LINE_AA)
-        return img
-
-    frame_w = round(cell * 4 / 3)
-    head = [label("", 150, 24), label("webcam frame (8-bit)", frame_w, 24),
-            label("diffuse (exact)", cell, 24), label("glossy (exact)", cell, 24),
-            label("alpha (unseen)", cell, 24)]
-    rows = [np.concatenate(head, axis=1)]
-    for s in samples:
-        m = s["meta"]
-        text = (f"{m['panorama'][:20]}\nview {m['view']}\nyaw {m['panorama_yaw_deg']:.0f} "
-                f"pitch {m['pitch_deg']:.0f}\nroll {m['roll_deg']:.0f} fov {m['fov_x_deg']:.0f}"
-                f"\nkey {m['key']:.2f} noise {m['noise_std']:.3f}")
-        alpha = np.repeat(np.clip(s["alpha"], 0, 1)[..., None], 3, axis=-1)
-        inside = s["diffuse"].reshape(-1, 3)[np.any(s["diffuse"].reshape(-1, 3) > 0, axis=1)]
-        k = auto_exposure(inside, key=0.3) if len(inside) else 1.0
-        cells = [label(text, 150, cell), fit(s["frame"], frame_w),
-                 fit(to_preview(s["diffuse"], k), cell), fit(to_preview(s["glossy"], k), cell),
-                 fit(np.round(alpha * 255).astype(np.uint8), cell)]
-        rows.append(np.concatenate(cells, axis=1))
-    return np.concatenate(rows, axis=0)

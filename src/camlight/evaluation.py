@@ -54,7 +54,6 @@ __all__ = [
     "Config", "EvalResult", "ExactFilter", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
     "TruthOperator", "dominant_direction", "error_map", "evaluate", "exact_lobe_maps",
     "file_digest", "find_panoramas", "fit_prior", "load_panorama", "lobe_kernel", "metrics",
-    "panorama_figure",
 ]
 
 #: rows of the lat-long copy the truth is computed on (256 x 128 pixels)
@@ -576,7 +575,8 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     camera : the simulated webcam (default `default_webcam`: 800 x 600, 62 x 48 degrees); a
         config's widening reads its frame as equidistant with both apertures x widen.
     truth_rows : rows of the lat-long copy the truth is computed on.
-    keep_maps : keep the first yaw's maps in `EvalResult.maps` (for `panorama_figure`).
+    keep_maps : keep the first yaw's maps in `EvalResult.maps` (for
+        `camlight.render.figures.panorama_figure`).
     prior : the LightingPrior of the ``prior`` mode, or None for the shipped one.
     filter_name : None for `ExactFilter`, else a name of the filter registry.
     progress : called as progress(done, total, text) before each (panorama, yaw) and once at
@@ -757,89 +757,3 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     arrays = {k: np.asarray(v, dtype=np.int32 if k == "panorama" else np.float32)
               for k, v in stats.items()}
     return LightingPrior.solve(arrays, ridge, iters, names, digests)
-
-
-# ----------------------------------------------------------------------------------------------
-# pictures
-
-
-def _error_colours(err: np.ndarray, valid: np.ndarray) -> np.ndarray:
-    """Signed error -> uint8 RGB: white 0, red where the estimate is too bright, blue too dark,
-    full colour at |err| >= 1 (the truth's RMS over the visible hemisphere)."""
-    e = np.clip(err, -1.0, 1.0)
-    rgb = np.stack([1 - np.maximum(-e, 0), 1 - np.abs(e), 1 - np.maximum(e, 0)], axis=-1)
-    rgb[~valid] = 0.0
-    return np.round(rgb * 255).astype(np.uint8)
-
-
-def panorama_figure(maps: dict, labels: Sequence[str], cell: int = 128) -> np.ndarray:
-    """The paper's figures 3 and 4, measured: one row per estimate under the truth's row.
-
-    Columns: diffuse sphere (albedo 0.8), glossy sphere (a chrome-like Phong sphere), the
-    diffuse and glossy angular maps, the unknown fraction alpha, and the diffuse error after the
-    best scalar fit (white 0, red too bright, blue too dark, saturated at the truth's RMS; the
-    scored region n_z >= 0 is the inner half of the disk). Every row shares the truth's exposure.
-    `maps` holds "truth": (diffuse, glossy) and label: (diffuse, glossy, alpha). uint8 RGB.
-
-    Parameters
-    ----------
-    maps : one panorama's entry of `EvalResult.maps`: "truth" -> (diffuse, glossy) and
-        label -> (diffuse, glossy, alpha), (N, N, 3) linear RGB angular maps in world frame,
-        alpha (N, N).
-    labels : the estimates' rows, in order, under the truth's; labels not in `maps` are left out.
-    cell : the side of each picture cell, pixels (the label column is 150 wide).
-
-    Returns
-    -------
-    numpy.ndarray : (30 + rows x cell, 150 + 6 cell, 3) uint8 sRGB RGB: a title row, then the
-        truth and one row per estimate.
-    """
-    import cv2
-
-    from .colour import auto_exposure, to_preview
-    from .render.sphere import render_sphere
-
-    true_d, true_g = maps["truth"]
-    n = true_d.shape[0]
-    dirs, valid = get_projection("angular").pixel_directions(n, n)
-    exposure = auto_exposure(true_d[valid], key=0.3)
-    head = 150
-    cols = ("diffuse sphere", "glossy sphere", "diffuse map", "glossy map", "alpha (unseen)",
-            "diffuse error")
-    rows_out = []
-
-    def up(img):
-        return cv2.resize(img, (cell, cell), interpolation=cv2.INTER_NEAREST)
-
-    def label_cell(text, width, height):
-        img = np.full((height, width, 3), 255, np.uint8)
-        for i, line in enumerate(text.split("\n")):
-            cv2.putText(img, line, (6, 22 + 18 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
-                        (0, 0, 0), 1, cv2.LINE_AA)
-        return img
-
-    title = np.concatenate([label_cell("", head, 30)] + [label_cell(c, cell, 30) for c in cols],
-                           axis=1)
-    rows_out.append(title)
-    for label in ["truth", *labels]:
-        if label not in maps:
-            continue
-        entry = maps[label]
-        d, g = entry[0], entry[1]
-        alpha = entry[2] if len(entry) > 2 else np.zeros((n, n), np.float32)
-        sd, _ = render_sphere(d, None, cell, albedo=(0.8, 0.8, 0.8))
-        sg, _ = render_sphere(None, g, cell, specular=(1.0, 1.0, 1.0))
-        a = np.repeat((alpha * valid)[..., None], 3, axis=-1)
-        err = error_map(d, true_d)
-        text = "truth (exact)" if label == "truth" else label.replace("+", "\n+")
-        if label != "truth":
-            m = metrics(d, g, true_d, true_g)
-            text += f"\nSI-RMSE D {m['si_rmse_diffuse']:.2f}\nSI-RMSE G {m['si_rmse_glossy']:.2f}" \
-                    f"\nlight {m['light_angle_deg']:.0f} deg"
-        cells = [label_cell(text, head, cell), to_preview(sd, exposure), to_preview(sg, exposure),
-                 up(to_preview(d, exposure)), up(to_preview(g, exposure)),
-                 up(np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)),
-                 up(_error_colours(err, valid)) if label != "truth"
-                 else np.full((cell, cell, 3), 255, np.uint8)]
-        rows_out.append(np.concatenate(cells, axis=1))
-    return np.concatenate(rows_out, axis=0)

@@ -9,9 +9,9 @@ Temporaries that a killed run left behind are removed by the next run.
 Files: angular.exr (M x M, linear, unknown directions 0), known.png (the mask), diffuse.exr,
 glossy.exr (N x N angular, extrapolated), alpha.exr (unknown fraction of the diffuse lobe),
 estimate.json (settings, camera, mode, SH), PNG previews of each, and sheet.png: the paper's
-Figure 1 as one picture. Readers of such a folder (`camlight render`, `camlight lights`,
-`camlight combine` and `serve --add-map`) go through `read_estimate_maps`,
-`read_estimate_radiance` and `read_estimate_camera`.
+Figure 1 as one picture (drawn by camlight.render.figures.make_sheet). Readers of such a
+folder (`camlight render`, `camlight lights`, `camlight combine` and `serve --add-map`) go
+through `read_estimate_maps`, `read_estimate_radiance` and `read_estimate_camera`.
 """
 
 from __future__ import annotations
@@ -21,29 +21,21 @@ import math
 import os
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from .camera import Camera
-from .colour import auto_exposure, to_preview
+from .colour import auto_exposure
 from .coverage import camera_coverage, cone_seen_fraction
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .io import read_hdr_image, write_folder, write_hdr_image, write_json, write_png
 from .pipeline import Estimate
 from .projections import get_projection
-from .render import render_sphere
-from .render.labels import draw_label
+from .render.figures import make_sheet
 
-__all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "SHEET_LABELS", "estimate_summary",
-           "known_mask", "make_sheet", "read_estimate_camera", "read_estimate_maps",
-           "read_estimate_radiance", "write_estimate"]
-
-PANEL = 256
-
-#: the sheet's panels, left to right, one letter each
-SHEET_LABELS = ("(a) frame", "(b) virtual mirror ball", "(c) diffuse", "(d) glossy",
-                "(e) diffuse sphere", "(f) glossy sphere", "(g) filled radiance")
+__all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "estimate_summary", "known_mask",
+           "read_estimate_camera", "read_estimate_maps", "read_estimate_radiance",
+           "write_estimate"]
 
 #: the files `write_estimate` writes into its folder
 ESTIMATE_FILES = ("angular.exr", "angular.png", "known.png", "diffuse.exr", "diffuse.png",
@@ -85,51 +77,6 @@ def estimate_summary(estimate: Estimate) -> dict:
         from .sh import sh_irradiance
         summary["sh_irradiance"] = sh_irradiance(estimate.sh_radiance).tolist()
     return summary
-
-
-def _panel(image_rgb8: np.ndarray, label: str, height: int = PANEL,
-           interpolation: int = cv2.INTER_AREA) -> np.ndarray:
-    h, w = image_rgb8.shape[:2]
-    width = max(1, int(round(w * height / h)))
-    panel = cv2.resize(image_rgb8, (width, height), interpolation=interpolation)
-    return draw_label(np.ascontiguousarray(panel), label)
-
-
-def make_sheet(frame_linear: np.ndarray, estimate: Estimate, exposure: float,
-               radiance: EnvMap | None = None, dominant: dict | None = None) -> np.ndarray:
-    """The paper's Figure 1 as one uint8 RGB picture: (a) frame, (b) virtual mirror ball,
-    (c) diffuse, (d) glossy, (e) a diffuse and (f) a glossy sphere lit by them, and with a
-    radiance map (g) the filled radiance, its dominant light ringed and labelled with how much
-    of it the camera saw (red: invented by the fill).
-
-    Parameters
-    ----------
-    frame_linear : (H, W, 3) float32 linear RGB frame.
-    estimate : its estimate, with its angular map (``maps_only`` False).
-    exposure : the scale every panel's linear radiance gets before sRGB encoding.
-    radiance : the filled lat-long radiance (camlight.radiance.radiance_map), or None for six
-        panels.
-    dominant : `dominant_light_summary` of `radiance` (the ring and its label), or None.
-
-    Returns
-    -------
-    (256, W, 3) uint8 sRGB picture, RGB order: the panels 256 pixels high, 4-pixel gaps.
-    """
-    diffuse_sphere, _ = render_sphere(estimate.diffuse, None, PANEL, albedo=(1.0, 1.0, 1.0))
-    glossy_sphere, _ = render_sphere(None, estimate.glossy, PANEL, specular=(1.0, 1.0, 1.0))
-    nearest = cv2.INTER_NEAREST
-    images = [(frame_linear, cv2.INTER_AREA), (estimate.angular.data, cv2.INTER_AREA),
-              (estimate.diffuse, nearest), (estimate.glossy, nearest),
-              (diffuse_sphere, cv2.INTER_AREA), (glossy_sphere, cv2.INTER_AREA)]
-    panels = [_panel(to_preview(image, exposure), label, interpolation=interpolation)
-              for (image, interpolation), label in zip(images, SHEET_LABELS)]
-    if radiance is not None:
-        panels.append(_radiance_panel(radiance, exposure, dominant))
-    gap = np.full((PANEL, 4, 3), 32, dtype=np.uint8)
-    row = []
-    for p in panels:
-        row += [p, gap]
-    return np.concatenate(row[:-1], axis=1)
 
 
 def dominant_light_summary(radiance: EnvMap, camera, room=None) -> dict:
@@ -174,25 +121,6 @@ def known_mask(estimate: Estimate) -> np.ndarray:
     dirs, valid = get_projection("angular").pixel_directions(m, m)
     _, _, seen = estimate.camera.direction_to_pixel(dirs)
     return valid & seen
-
-
-def _radiance_panel(radiance: EnvMap, exposure: float, dominant: dict | None) -> np.ndarray:
-    from .lights import direction_to_latlong_pixel
-
-    panel = _panel(to_preview(radiance.data, exposure), SHEET_LABELS[6],
-                   interpolation=cv2.INTER_LINEAR)
-    if dominant is not None:
-        h, w = panel.shape[:2]
-        row, col = direction_to_latlong_pixel(np.asarray(dominant["direction"]), h, w)
-        seen = dominant["seen_fraction"]
-        source = dominant["source"]
-        colour = (255, 50, 50) if source == "fill" else (60, 220, 60)
-        cv2.circle(panel, (int(round(col)), int(round(row))), 10, colour, 2, cv2.LINE_AA)
-        text = {"seen": f"dominant light: {100 * seen:.0f}% seen",
-                "room": f"dominant light: {100 * seen:.0f}% seen, measured by the room sweep",
-                }.get(source, f"dominant light: {100 * seen:.0f}% seen, invented by the fill")
-        draw_label(panel, text, (4, h - 24))
-    return panel
 
 
 def _preview_exposure(frame_linear: np.ndarray) -> float:

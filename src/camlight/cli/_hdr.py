@@ -1,5 +1,5 @@
 """What `merge-hdr` and `calibrate-response` share: reading 8-bit frames as codes, the frames'
-and --ev checks, and the response curve's plot."""
+and --ev checks (the response curve's plot is camlight.render.figures.response_plot)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import numpy as np
 
 from ..errors import InputError, UsageError
 from ..io import HDR_EXTENSIONS, decode_image
-from ..merge import Response, parse_ev
+from ..merge import parse_ev
 
-__all__ = ["read_bracket", "read_codes", "response_plot"]
+__all__ = ["read_bracket", "read_codes"]
 
 
 def read_codes(path: str | Path) -> np.ndarray:
@@ -48,47 +48,6 @@ def read_bracket(paths: list[str], ev_text: str) -> tuple[list[np.ndarray], np.n
         listed = ", ".join(f"{Path(p).name} {f.shape[1]}x{f.shape[0]}" for p, f in zip(paths, frames))
         raise InputError(f"the frames differ in size ({listed}); a bracket is one view")
     return frames, ev
-
-
-def response_plot(response: Response, width: int = 640, height: int = 420) -> np.ndarray:
-    """The response curve as a picture (H, W, 3) uint8 RGB: log10 of the linear value f⁻¹(z)
-    against the code z, one line per channel, sRGB's decoding in grey for comparison."""
-    from ..colour import SRGB_DECODE_LUT
-
-    img = np.full((height, width, 3), 255, np.uint8)
-    left, right, top, bottom = 70, 20, 30, 50
-    table = response.table.astype(np.float64)
-    z = np.arange(1, 256)
-    curves = [(np.log10(np.maximum(SRGB_DECODE_LUT[1:], 1e-6)), (170, 170, 170))]
-    colours = ((220, 40, 40), (30, 160, 30), (40, 70, 220))
-    curves += [(np.log10(np.maximum(table[1:, c], 1e-6)), colours[c]) for c in range(3)]
-    lo = min(float(c.min()) for c, _ in curves)
-    hi = max(float(c.max()) for c, _ in curves)
-    lo, hi = np.floor(lo), np.ceil(hi)
-
-    def xy(code, value):
-        x = left + (code - 1) / 254 * (width - left - right)
-        y = top + (hi - value) / max(hi - lo, 1e-9) * (height - top - bottom)
-        return np.stack([x, y], axis=-1)
-
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    for decade in np.arange(lo, hi + 1):
-        (x0, y0), (x1, _) = xy(np.array([1, 255]), np.array([decade, decade]))
-        cv2.line(img, (int(x0), int(y0)), (int(x1), int(y0)), (230, 230, 230), 1)
-        cv2.putText(img, f"1e{int(decade)}", (8, int(y0) + 5), font, 0.45, (0, 0, 0), 1,
-                    cv2.LINE_AA)
-    for code in (1, 64, 128, 192, 255):
-        x, y = xy(np.array([code]), np.array([lo]))[0]
-        cv2.putText(img, str(code), (int(x) - 10, int(y) + 20), font, 0.45, (0, 0, 0), 1,
-                    cv2.LINE_AA)
-    for values, colour in curves:
-        pts = xy(z, values).round().astype(np.int32).reshape(-1, 1, 2)
-        cv2.polylines(img, [pts], False, colour, 2, cv2.LINE_AA)
-    cv2.putText(img, f"response {response.name!r}: linear value (log) vs 8-bit code",
-                (left, 20), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, "R G B measured; grey: sRGB", (left, height - 10), font, 0.45,
-                (90, 90, 90), 1, cv2.LINE_AA)
-    return img
 
 
 def check_suffix(path: str, allowed: tuple[str, ...], option: str) -> None:

@@ -294,8 +294,9 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         atomic_write(out / "prior.npz", lambda tmp: model.save(tmp))
         print(f"wrote {out / 'prior.npz'}: fitted on {len(ok)} panoramas")
     elif command == "dataset":
-        from ..dataset import DatasetSpec, TrainingSet, preview_sheet, write_manifest
+        from ..dataset import DatasetSpec, TrainingSet, write_manifest
         from ..io import write_png
+        from ..render.figures import preview_sheet
 
         write_manifest(out, DatasetSpec.from_dict(store.settings["spec"]), results)
         # a picture to look at: the first view of the first panoramas

@@ -307,43 +307,24 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
 
 
 def _write_picture(path, fast, mc, frame, fast_maps, mc_maps, valid) -> None:
-    """Rows: diffuse, glossy. Columns: exact, fast, Monte Carlo, |fast - exact| x 10,
-    |MC - exact| x 10; a third row: temporal flicker of fast and MC (std/mean, x 2 grey)."""
-    from ..colour import auto_exposure, to_preview
+    """The exact, fast and Monte Carlo maps of `frame` and the two filters' temporal flicker
+    over `fast_maps` / `mc_maps` (std/mean of the luminance) as a picture
+    (camlight.render.figures.filter_comparison)."""
+    from ..colour import auto_exposure
     from ..io import write_png
+    from ..render.figures import filter_comparison
     ang, mask = mc.angular_map(frame)
     exact = exact_filter(EnvMap(ang, "angular"), 64, mc.settings.glossy_exponent, known=mask)
     ref = mc.settings.extrapolation.apply(exact, ang, mask)
     e_fast = fast.process(frame, maps_only=True)
     e_mc = mc.process(frame, maps_only=True)
-    k = auto_exposure(ref[0][valid])
-    size = 192
-
-    def tile(img, exposure=k):
-        img = np.where(valid[..., None], img, 0).astype(np.float32)
-        return cv2.resize(to_preview(img, exposure), (size, size),
-                          interpolation=cv2.INTER_NEAREST)
-
-    rows = []
-    for i, lobe in enumerate(("diffuse", "glossy")):
-        f, m = getattr(e_fast, lobe), getattr(e_mc, lobe)
-        rows.append(np.hstack([tile(ref[i]), tile(f), tile(m), tile(10 * np.abs(f - ref[i])),
-                               tile(10 * np.abs(m - ref[i]))]))
-    flick = []
+    flicker = []
     for maps in (fast_maps, mc_maps):
         lum = np.stack([luminance(x) for x in maps])
-        rel = lum.std(axis=0) / np.maximum(lum.mean(axis=0), 1e-6)
-        flick.append(tile(np.repeat(2 * rel[..., None], 3, -1), 1.0))
-    blank = np.zeros_like(flick[0])
-    rows.append(np.hstack([blank, flick[0], flick[1], blank, blank]))
-    sheet = np.vstack(rows)
-    labels = ["exact", "fast", "Monte Carlo", "|fast-exact| x10", "|MC-exact| x10"]
-    for j, text in enumerate(labels):
-        cv2.putText(sheet, text, (j * size + 6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
-                    (255, 255, 255), 1, cv2.LINE_AA)
-    cv2.putText(sheet, "flicker (std/mean) x2", (size + 6, 2 * size + 18),
-                cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
-    write_png(path, sheet)
+        flicker.append(lum.std(axis=0) / np.maximum(lum.mean(axis=0), 1e-6))
+    write_png(path, filter_comparison(ref, (e_fast.diffuse, e_fast.glossy),
+                                      (e_mc.diffuse, e_mc.glossy), flicker, valid,
+                                      auto_exposure(ref[0][valid])))
 
 
 def _load_panorama_env(env: EnvMap) -> EnvMap:

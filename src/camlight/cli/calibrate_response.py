@@ -12,8 +12,9 @@ import numpy as np
 from ..colour import SRGB_DECODE_LUT
 from ..io import write_png
 from ..merge import ANCHOR_CODE, calibrate_response, write_response
+from ..render.figures import response_plot
 from . import positive_int
-from ._hdr import check_suffix, read_bracket, response_plot
+from ._hdr import check_suffix, read_bracket
 
 
 def add_parser(subparsers) -> None:

@@ -7,10 +7,11 @@ import sys
 from pathlib import Path
 
 from ..colour import auto_exposure
-from ..combine import combine_maps, filtered_maps, spheres_picture
+from ..combine import combine_maps, filtered_maps
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_png
 from ..projections import PROJECTIONS
+from ..render.figures import spheres_picture
 from . import size_int
 from ._maps import add_projection_argument, weighted_maps
 

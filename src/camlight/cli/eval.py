@@ -148,6 +148,7 @@ def markdown_table(summary: dict, default_mode: str, baseline: str = "average") 
 def run(args: argparse.Namespace) -> int:
     from .. import evaluation as ev
     from ..io import write_json, write_png
+    from ..render.figures import panorama_figure
     from . import write_json_stdout
     from ..pipeline import Settings
 
@@ -195,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
         out_dir.mkdir(parents=True, exist_ok=True)
         labels = [c.label for c in configs]
         for name, maps in result.maps.items():
-            write_png(out_dir / f"{name}.png", ev.panorama_figure(maps, labels))
+            write_png(out_dir / f"{name}.png", panorama_figure(maps, labels))
         print(f"wrote {len(result.maps)} pictures to {out_dir}", file=sys.stderr)
     bracket = None
     if brackets:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..bracket_eval import bracket_figure, evaluate_bracket
+from ..bracket_eval import evaluate_bracket
 from ..io import write_png
+from ..render.figures import bracket_figure
 
 __all__ = ["bracket_table", "run_bracket"]
 

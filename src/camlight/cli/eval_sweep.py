@@ -37,7 +37,8 @@ def sweep_table(summary: dict) -> str:
 def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     from ..extrapolation import LightingPrior
     from ..io import write_json, write_png
-    from ..room.evaluation import evaluate_sweep, sweep_figure
+    from ..render.figures import sweep_figure
+    from ..room.evaluation import evaluate_sweep
     from .eval import _Progress
 
     if args.hdr_camera or args.widen or args.fit_prior or args.filter or \

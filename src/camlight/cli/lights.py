@@ -15,7 +15,8 @@ from ..combine import load_envmap
 from ..errors import UsageError
 from ..export import LUX_PER_UNIT, gltf_document, write_gltf
 from ..io import atomic_write_all, json_text, write_png
-from ..lights import DEFAULT_CONE_RAD, extract_lights, lights_preview, to_latlong
+from ..lights import DEFAULT_CONE_RAD, extract_lights, to_latlong
+from ..render.figures import lights_preview
 from . import finite_float, positive_int
 from ._maps import add_projection_argument
 

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
                          "everywhere (check the exposures and --ev)")
     picture = None
     if args.preview:
-        from ..bracket_eval import false_colour
+        from ..render.figures import false_colour
         ref = int(np.argmin(np.abs(ev)))
         ldr = merge_exposures([frames[ref]], gains_from_ev(ev[ref:ref + 1]), response,
                               compiled=False)

@@ -1,5 +1,7 @@
 """Rendering objects lit by camlight's maps: a numpy sphere renderer (previews, tests), a GPU
-renderer (moderngl; headless through EGL), meshes, and the live preview window.
+renderer (moderngl; headless through EGL), meshes, and the live preview window; and the
+pictures camlight draws for a person (`camlight.render.figures`, imported on its own: it
+draws what the evaluation computes), with their text labels (`camlight.render.labels`).
 
 moderngl, trimesh and glfw (the `gl` extra) are imported only when used. docs/rendering.md.
 """

@@ -319,32 +319,3 @@ def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
     fill = prior_fill(sweep.codes[0], sweep.camera, m.shape, prior)
     radiance = coverage[..., None] * m.radiance + (1 - coverage[..., None]) * fill
     return RoomMap(radiance, coverage, sweep.camera, {}, clipped=m.clipped_channels)
-
-
-def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int = 128
-                 ) -> np.ndarray:
-    """One panorama's picture: the true panorama, the room map and its coverage (top), then
-    the evaluation's rows of lit spheres and maps for prior, room and truth (uint8 RGB)."""
-    import cv2
-
-    from ..colour import auto_exposure, to_preview
-    from ..evaluation import panorama_figure
-
-    spheres = panorama_figure(maps, [c for c in SWEEP_CONFIGS if c in maps], cell)
-    width = spheres.shape[1]
-    exposure = auto_exposure(truth_latlong, key=0.3)
-    h = max(int(round(width / 3 / 2)), 8)
-    tiles = []
-    for img, label in ((to_preview(truth_latlong, exposure), "true panorama"),
-                       (to_preview(room.radiance, exposure), "room map"),
-                       (np.repeat(np.round(room.coverage[..., None] * 255).astype(np.uint8), 3,
-                                  axis=-1), "coverage (white: seen)")):
-        tile = cv2.resize(img, (width // 3, h), interpolation=cv2.INTER_AREA)
-        tile = np.ascontiguousarray(tile)
-        cv2.putText(tile, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 64, 64), 1,
-                    cv2.LINE_AA)
-        tiles.append(tile)
-    top = np.concatenate(tiles, axis=1)
-    if top.shape[1] < width:
-        top = np.pad(top, ((0, 0), (0, width - top.shape[1]), (0, 0)), constant_values=255)
-    return np.concatenate([top, spheres], axis=0)
