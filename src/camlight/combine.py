@@ -23,14 +23,18 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from ._checks import expect_type
 from .envmap import EnvMap
 from .errors import InputError, UsageError
+from .filtering.reference import exact_maps
 from .io import read_hdr_image
 from .projections import cross_to_faces, faces_to_strip, get_projection
+from .sh import sh_project_envmap
 
 __all__ = ["INPUT_PROJECTIONS", "combine_maps", "filtered_maps", "infer_projection", "live_addition",
            "load_envmap"]
@@ -107,8 +111,8 @@ def load_envmap(path: str | os.PathLike, projection: str | None = None) -> EnvMa
     UsageError
         For an unknown projection, or one other than lat-long for an estimate folder.
     """
-    if Path(path).is_dir():  # the estimate folder's reader (outputs imports what combine does)
-        from .outputs import read_estimate_radiance
+    if Path(path).is_dir():  # an estimate folder: outputs' reader
+        from .outputs import read_estimate_radiance  # local: heavy (the sheet's figures stack)
         return read_estimate_radiance(path, projection)
     data = read_hdr_image(path)
     name = infer_projection(data.shape[0], data.shape[1], projection)
@@ -159,7 +163,6 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
     maps = list(maps)
     if not maps:
         raise UsageError("combine needs at least one map")
-    from ._checks import expect_type
     for i, m in enumerate(maps):
         expect_type(m, EnvMap, f"maps[{i}]", "wrap an array as EnvMap(data, 'latlong') or read "
                     "a file with camlight.combine.load_envmap")
@@ -223,8 +226,6 @@ def filtered_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float 
     diffuse, glossy : (N, N, 3) angular maps, linear RGB (world frame, docs/conventions.md):
         D(n) indexed by the normal, G(r) by the reflected view direction.
     """
-    from .filtering.reference import exact_maps
-
     work = envmap if envmap.projection == "latlong" and envmap.shape[0] <= working_size \
         else envmap.convert("latlong", working_size)
     return exact_maps(EnvMap(work.data, "latlong"), output_size, glossy_exponent)
@@ -256,10 +257,6 @@ def live_addition(maps: Sequence[EnvMap], weights: Sequence[float] | None = None
         SH added (sh_irradiance reset to None); raises UsageError for an estimate of another
         size. Its attribute ``radiance`` is the added lat-long radiance (EnvMap).
     """
-    from dataclasses import replace
-
-    from .sh import sh_project_envmap
-
     fixed = combine_maps(maps, weights, yaws_rad, "latlong", 128)
     diffuse, glossy = (m.astype(np.float32) for m in filtered_maps(fixed, output_size,
                                                                       glossy_exponent))

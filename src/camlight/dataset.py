@@ -47,8 +47,17 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from .batch.store import content_digest
+from .camera import Camera
+from .capture import simulate_webcam
+from .envmap import EnvMap, rotation_y
 from .errors import InputError, UsageError
+from .evaluation import ExactFilter, PanoramaTruth
+from .filtering.kernels import lobe_kernel
 from .io import atomic_write, write_json
+from .lights import dominant_light
+from .projections import get_projection
+from .sh import sh_project_envmap
 
 __all__ = ["DatasetSpec", "TrainingSet", "read_shard", "view_parameters", "write_manifest",
            "write_panorama_shard", "FORMAT"]
@@ -206,9 +215,6 @@ class _TruthBatch:
     lobe_kernel rows over the truth grid), applied to many turned copies in one product."""
 
     def __init__(self, shape, output_size, glossy_exponent):
-        from .evaluation import lobe_kernel
-        from .projections import get_projection
-
         ang = get_projection("angular")
         dirs_out, self.valid = ang.pixel_directions(output_size, output_size)
         axes = dirs_out[self.valid]
@@ -251,9 +257,6 @@ def _truth_batch(shape, output_size, glossy_exponent) -> _TruthBatch:
 
 def _alpha(camera, spec: DatasetSpec) -> np.ndarray:
     """The unseen fraction of each diffuse lobe for `camera` (depends on the camera only)."""
-    from .evaluation import ExactFilter
-    from .projections import get_projection
-
     m = int(spec.alpha_angular_size)
     key = (m, spec.output_size, spec.glossy_exponent)
     if key not in _ALPHA:
@@ -320,14 +323,6 @@ def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
     InputError
         If the panorama cannot be read or the shard cannot be written.
     """
-    from .camera import Camera
-    from .capture import simulate_webcam
-    from .envmap import EnvMap, rotation_y
-    from .evaluation import PanoramaTruth
-    from .lights import dominant_light
-    from .sh import sh_project_envmap
-    from .batch.store import content_digest
-
     digest = content_digest(path)
     pano = PanoramaTruth.load(path, spec.truth_rows)
     small = pano.small.data
@@ -539,7 +534,6 @@ class TrainingSet:
 
     def verify(self) -> None:
         """Check every shard's size and SHA-256 against the manifest (InputError if not)."""
-        from .batch.store import content_digest
         for s in self.manifest["shards"]:
             p = self.folder / s["path"]
             if not p.exists() or p.stat().st_size != s["bytes"] or content_digest(p) != s["sha256"]:

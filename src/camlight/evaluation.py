@@ -43,7 +43,8 @@ from .capture import WebcamSimulator, default_webcam
 from .colour import luminance
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation, parse_extrapolation, sample_features
+from .extrapolation import (FEATURES, Extrapolation, LightingPrior, _sh_operator,
+                            parse_extrapolation, sample_features)
 from .filtering import FilterResult
 from .filtering.kernels import lobe_kernel, output_directions
 from .io import read_panorama
@@ -636,8 +637,6 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
 
 def _extrapolations(configs, path, prior, settings):
     """Each config's Extrapolation for one panorama, and whether the prior left it out."""
-    from .extrapolation import LightingPrior
-
     exts, loo = {}, False
     for c in configs:
         ext = replace(c.extrapolation, glossy_exponent=settings.glossy_exponent)
@@ -704,8 +703,6 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
     LightingPrior : the fitted prior, with the names, file digests and per-frame statistics
         of its training panoramas.
     """
-    from .extrapolation import FEATURES, LightingPrior, _sh_operator
-
     settings = settings or Settings()
     camera = (camera or default_webcam()).with_size(200, 150)
     filt = ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_directions
+from ._checks import as_directions, expect_type
 from .colour import LUMA_WEIGHTS
 from .envmap import EnvMap
 from .errors import InputError, UsageError
@@ -430,7 +430,6 @@ def extract_lights(envmap: EnvMap, count: int = 16, cone_rad: float = DEFAULT_CO
     InputError
         For a black map (no positive radiance).
     """
-    from ._checks import expect_type
     expect_type(envmap, EnvMap, "envmap", "wrap an array as EnvMap(data, 'latlong') or read a "
                 "file with camlight.combine.load_envmap")
     latlong = to_latlong(envmap)

@@ -29,9 +29,11 @@ from .coverage import camera_coverage, cone_seen_fraction
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .io import read_hdr_image, write_folder, write_hdr_image, write_json, write_png
+from .lights import DEFAULT_CONE_RAD, dominant_light
 from .pipeline import Estimate
 from .projections import get_projection
 from .render.figures import make_sheet
+from .sh import sh_irradiance
 
 __all__ = ["CAMERA_IMAGE_FILES", "ESTIMATE_FILES", "estimate_summary", "known_mask",
            "read_estimate_camera", "read_estimate_maps", "read_estimate_radiance",
@@ -74,7 +76,6 @@ def estimate_summary(estimate: Estimate) -> dict:
     if sh_irr is not None:
         summary["sh_irradiance"] = np.asarray(sh_irr).tolist()
     else:
-        from .sh import sh_irradiance
         summary["sh_irradiance"] = sh_irradiance(estimate.sh_radiance).tolist()
     return summary
 
@@ -84,8 +85,6 @@ def dominant_light_summary(radiance: EnvMap, camera, room=None) -> dict:
     of its cone the camera saw: 0 means the fill invented it (behind the display, say). With a
     captured `room` (camlight.room.RoomMap) filling the unseen, a light the camera does not see
     but the sweep measured (half or more of its cone's solid angle) comes from the room."""
-    from .lights import DEFAULT_CONE_RAD, dominant_light
-
     light = dominant_light(radiance, DEFAULT_CONE_RAD)
     seen = cone_seen_fraction(camera, light.direction, light.cone_rad)
     out = light.to_dict()
@@ -192,7 +191,6 @@ def _write_files(tmp: Path, out_dir: Path, estimate: Estimate, frame_linear: np.
                  exposure: float, sheet_img, summary: dict, camera_images: bool,
                  radiance: EnvMap | None) -> None:
     """Every file of the folder into `tmp`; an error names the file in `out_dir`."""
-    from .errors import InputError
     try:
         if camera_images:
             write_hdr_image(tmp / "angular.exr", estimate.angular.data)

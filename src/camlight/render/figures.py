@@ -25,25 +25,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from ..colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, auto_exposure, luminance, to_preview
+from ..envmap import EnvMap
 from ..evaluation import error_map, metrics
-from ..lights import direction_to_latlong_pixel, to_latlong
+from ..lights import LightingDesign, direction_to_latlong_pixel, to_latlong
+from ..merge import MergedFrame, Response
+from ..pipeline import Estimate
 from ..projections import get_projection
 from ..room.evaluation import SWEEP_CONFIGS
+from ..room.roommap import RoomMap
 from .labels import draw_label
 from .sphere import render_sphere
-
-if TYPE_CHECKING:
-    from ..envmap import EnvMap
-    from ..lights import LightingDesign
-    from ..merge import MergedFrame, Response
-    from ..pipeline import Estimate
-    from ..room.roommap import RoomMap
 
 __all__ = ["SHEET_LABELS", "bracket_figure", "false_colour", "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",

@@ -49,7 +49,9 @@ from typing import Literal
 
 import numpy as np
 
+from ..colour import linear_to_srgb
 from ..errors import CamlightError, UsageError
+from ..projections import get_projection
 from .meshes import Mesh
 
 __all__ = [
@@ -268,8 +270,6 @@ def _angular_fill_index(n: int) -> np.ndarray:
     inside the disc, the nearest texel inside it outside. See `pad_angular`."""
     import cv2
 
-    from ..projections import get_projection
-
     _, valid = get_projection("angular").pixel_directions(n, n)
     if valid.all() or not valid.any():
         return np.arange(n * n)
@@ -390,8 +390,6 @@ def _tonemap_code(tonemap: str) -> int:
 
 
 def _encode_background(rgb_display) -> np.ndarray:
-    from ..colour import linear_to_srgb
-
     return linear_to_srgb(np.asarray(rgb_display, dtype=np.float32))
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..colour import srgb_to_linear
 from ..errors import InputError, UsageError
 
 __all__ = ["BUILTINS", "MESH_EXTENSIONS", "Mesh", "builtin_mesh", "load_mesh"]
@@ -321,8 +322,6 @@ def _check_stl(path: Path) -> None:
 
 
 def _from_trimesh(tm, name: str) -> Mesh:
-    from ..colour import srgb_to_linear
-
     positions = np.asarray(tm.vertices, dtype=np.float64)
     normals = np.asarray(tm.vertex_normals, dtype=np.float64)
     length = np.linalg.norm(normals, axis=1, keepdims=True)

@@ -37,6 +37,7 @@ import time
 
 import numpy as np
 
+from ..colour import luminance, to_preview
 from ..errors import UsageError
 from .gl import GL_INSTALL_HINT, GLUnavailableError, Material, Renderer
 from .labels import label_image
@@ -252,8 +253,6 @@ class PreviewWindow:
             tex.write(image.tobytes())
 
     def _encode(self, image, exposure: float) -> np.ndarray:
-        from ..colour import to_preview
-
         data = np.asarray(getattr(image, "data", image))
         if data.dtype == np.uint8:
             return data
@@ -296,7 +295,6 @@ class PreviewWindow:
             d = np.asarray(getattr(diffuse, "data", diffuse), dtype=np.float32)
             g = np.asarray(getattr(glossy, "data", glossy), dtype=np.float32)
             if not self._has_maps:
-                from ..colour import luminance
                 n = d.shape[0]
                 y = float(luminance(d[n // 2, n // 2]))
                 self._auto_exposure = 0.4 / y if y > 0 else 1.0
