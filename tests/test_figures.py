@@ -1,0 +1,76 @@
+"""camlight.render.figures: the one module that draws pictures for a person.
+
+It draws what the maths modules compute and none of them imports it; it needs no ``gl`` extra
+(moderngl, glfw and trimesh are refused here, in a fresh interpreter); each picture has the
+shape its docstring gives.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+from camlight.projections import get_projection
+from camlight.render import figures
+
+#: the modules whose pictures figures draws: none of them may import it
+MATHS = ("camlight.evaluation", "camlight.bracket_eval", "camlight.room.evaluation",
+         "camlight.dataset", "camlight.combine", "camlight.lights")
+
+
+def _run(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_figures_need_no_gl_extra():
+    run = _run("""
+        import sys
+        class Refuse:
+            def find_spec(self, name, path=None, target=None):
+                if name.split(".")[0] in ("moderngl", "glfw", "trimesh"):
+                    raise ImportError(f"{name} refused")
+        sys.meta_path.insert(0, Refuse())
+        import numpy as np
+        from camlight.render.figures import spheres_picture
+        maps = np.ones((8, 8, 3), np.float32)
+        assert spheres_picture(maps, maps, 16).shape == (16, 32, 3)
+    """)
+    assert run.returncode == 0, run.stderr
+
+
+def test_the_maths_modules_do_not_import_the_figures():
+    run = _run(f"""
+        import importlib, sys
+        for name in {MATHS!r}:
+            importlib.import_module(name)
+        assert "camlight.render.figures" not in sys.modules
+    """)
+    assert run.returncode == 0, run.stderr
+
+
+def _angular(rng, n: int) -> np.ndarray:
+    _, valid = get_projection("angular").pixel_directions(n, n)
+    return rng.gamma(2.0, 0.3, (n, n, 3)).astype(np.float32) * valid[..., None]
+
+
+def test_panorama_figure_rows_and_columns(rng):
+    n, cell = 16, 32
+    maps = {"truth": (_angular(rng, n), _angular(rng, n)),
+            "average": (_angular(rng, n), _angular(rng, n), rng.random((n, n)))}
+    img = figures.panorama_figure(maps, ["average", "not there"], cell)
+    assert img.dtype == np.uint8
+    assert img.shape == (30 + 2 * cell, 150 + 6 * cell, 3)  # title, truth, one estimate
+
+
+def test_preview_sheet_one_row_per_sample(rng):
+    n, cell = 16, 40
+    sample = {"meta": {"panorama": "p", "view": 0, "panorama_yaw_deg": 0.0, "pitch_deg": 0.0,
+                       "roll_deg": 0.0, "fov_x_deg": 62.0, "key": 0.18, "noise_std": 0.0},
+              "frame": np.zeros((30, 40, 3), np.uint8), "diffuse": _angular(rng, n),
+              "glossy": _angular(rng, n), "alpha": np.zeros((n, n), np.float32)}
+    img = figures.preview_sheet([sample, sample], cell)
+    assert img.shape[0] == 24 + 2 * cell and img.dtype == np.uint8
