@@ -9,6 +9,7 @@ half-written file.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import math
 import os
@@ -47,6 +48,7 @@ __all__ = [
     "check_image_data",
     "check_writable",
     "clean_stale_temporaries",
+    "content_digest",
     "data_file",
     "image_header_size",
     "make_out_folder",
@@ -971,6 +973,32 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
 
 #: the shipped LightingPrior's file among the package data (how it was made: its README.md)
 PRIOR_FILE = "lighting_prior.npz"
+
+
+def content_digest(path: str | os.PathLike) -> str:
+    """SHA-256 (hex) of a file's content, read in 1 MiB blocks.
+
+    Parameters
+    ----------
+    path : the file.
+
+    Returns
+    -------
+    str : 64 hex digits.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read.
+    """
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    return h.hexdigest()
 
 
 def data_file(name: str) -> "Traversable":

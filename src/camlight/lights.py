@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._checks import as_directions, expect_type
-from .colour import LUMA_WEIGHTS, auto_exposure, to_preview
+from .colour import LUMA_WEIGHTS
 from .envmap import EnvMap
 from .errors import InputError, UsageError
 from .projections import get_projection
@@ -447,38 +447,3 @@ def direction_to_latlong_pixel(direction: np.ndarray, height: int, width: int
     map of height x width: for previews."""
     uv = get_projection("latlong").direction_to_uv(as_directions(direction))
     return float(uv[1] * height), float(uv[0] * width)
-
-
-def lights_preview(latlong: EnvMap, design: LightingDesign, width: int = 1024) -> np.ndarray:
-    """An 8-bit picture of the lat-long map (auto-exposed) with the median-cut regions (grey
-    outlines), each light (a dot whose area grows with its power) and the dominant light (a red
-    ring of its cone's size with a cross)."""
-    import cv2
-
-    latlong = to_latlong(latlong)
-    h0, w0 = latlong.shape
-    scale = width / w0
-    h, w = int(round(h0 * scale)), int(width)
-    img = cv2.resize(latlong.data, (w, h), interpolation=cv2.INTER_AREA if scale < 1
-                     else cv2.INTER_NEAREST)
-    img = np.ascontiguousarray(to_preview(img, auto_exposure(img)))
-    powers = np.array([float(light.rgb @ LUMA_WEIGHTS.astype(np.float64))
-                       for light in design.lights])
-    top = max(float(powers.max()), 1e-300) if powers.size else 1.0
-    for light, power in zip(design.lights, powers):
-        r0, r1, c0, c1 = light.region
-        gh, gw = light.grid
-        sy, sx = h / gh, w / gw
-        cv2.rectangle(img, (int(c0 * sx), int(r0 * sy)), (int(c1 * sx) - 1, int(r1 * sy) - 1),
-                      (150, 150, 150), 1)
-        row, col = direction_to_latlong_pixel(light.direction, h, w)
-        radius = max(2, int(round(6 * math.sqrt(power / top))))
-        cv2.circle(img, (int(col), int(row)), radius, (255, 220, 0), -1,  # yellow (RGB)
-                   cv2.LINE_AA)
-        cv2.circle(img, (int(col), int(row)), radius, (0, 0, 0), 1, cv2.LINE_AA)
-    row, col = direction_to_latlong_pixel(design.dominant.direction, h, w)
-    ring = max(4, int(round(design.dominant.cone_rad / math.pi * h)))
-    centre = (int(round(col)), int(round(row)))
-    cv2.circle(img, centre, ring, (255, 40, 40), 2, cv2.LINE_AA)
-    cv2.drawMarker(img, centre, (255, 40, 40), cv2.MARKER_CROSS, 2 * ring, 1, cv2.LINE_AA)
-    return img

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..io import atomic_write, make_out_folder, write_json
+from ..io import atomic_write, content_digest, make_out_folder, write_json
 
 __all__ = ["Item", "ResultStore", "content_digest", "find_inputs", "STORE_VERSION"]
 
@@ -89,31 +89,6 @@ def find_inputs(specs: list[str], suffixes: tuple[str, ...]) -> list[Path]:
             unique.append(p)
     return unique
 
-
-def content_digest(path: str | os.PathLike) -> str:
-    """SHA-256 (hex) of a file's content, read in 1 MiB blocks.
-
-    Parameters
-    ----------
-    path : the file.
-
-    Returns
-    -------
-    str : 64 hex digits.
-
-    Raises
-    ------
-    InputError
-        If the file cannot be read.
-    """
-    h = hashlib.sha256()
-    try:
-        with open(path, "rb") as f:
-            for block in iter(lambda: f.read(1 << 20), b""):
-                h.update(block)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-    return h.hexdigest()
 
 
 @dataclass(frozen=True)
