@@ -16,22 +16,6 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "camlight"
 MARK = re.compile(r"#\s*local:\s*\S")
 
-#: (file, count): unmarked local imports in files being moved by the figures/pipeline work; a
-#: file may have at most this many until that work lands (then this set goes)
-ALLOWED = {
-    ("combine.py", 6),
-    ("dataset.py", 13),
-    ("evaluation.py", 4),
-    ("live.py", 1),
-    ("outputs.py", 4),
-    ("pipeline.py", 2),
-    ("render/gl.py", 2),
-    ("render/meshes.py", 1),
-    ("render/window.py", 2),
-    ("room/evaluation.py", 2),
-}
-
-
 def _imports_camlight(node: ast.Import | ast.ImportFrom) -> bool:
     if isinstance(node, ast.ImportFrom):
         return node.level > 0 or (node.module or "").split(".")[0] == "camlight"
@@ -77,19 +61,10 @@ def test_the_walk_finds_local_imports(tmp_path):
 
 
 def test_local_imports_of_camlight_say_why():
-    allowed = {PACKAGE / name: count for name, count in ALLOWED}
-    problems = []
-    for path in _modules():
-        unmarked = [(line, text) for line, text, marked in local_imports(path) if not marked]
-        if len(unmarked) > allowed.get(path, 0):
-            rel = path.relative_to(PACKAGE.parent)
-            problems += [f"{rel}:{line}: {text}" for line, text in unmarked]
+    problems = [f"{path.relative_to(PACKAGE.parent)}:{line}: {text}"
+                for path in _modules() for line, text, marked in local_imports(path)
+                if not marked]
     assert not problems, (
         "imports of camlight's own modules inside functions: move them to the module's top, "
         "or say why not with a trailing '# local: <reason>' (an import cycle, an optional "
         "extra, weight at import camlight time):\n" + "\n".join(problems))
-
-
-def test_allow_list_names_existing_files():
-    for name, _ in ALLOWED:
-        assert (PACKAGE / name).is_file(), name

@@ -42,6 +42,7 @@ import numpy as np
 
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
+from .extrapolation import EXTRAPOLATIONS, Extrapolation
 from .io import clean_stale_temporaries, make_out_folder
 from .lights import brightest_direction
 from .outputs import write_estimate
@@ -634,8 +635,6 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
 
 def _next_extrapolation(pipeline: Pipeline) -> Pipeline:
     """The same pipeline with the next extrapolation mode (average -> constant -> border)."""
-    from .extrapolation import EXTRAPOLATIONS, Extrapolation
-
     s = pipeline.settings
     mode = EXTRAPOLATIONS[(EXTRAPOLATIONS.index(s.extrapolation.mode) + 1) % len(EXTRAPOLATIONS)]
     return Pipeline(pipeline.camera, replace(s, extrapolation=Extrapolation(mode)))

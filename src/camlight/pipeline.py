@@ -35,7 +35,7 @@ from .camera import Camera
 from .colour import EncodedFrame
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry
+from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
 from .filtering import FILTERS, FilterResult, make_filter
 from .filtering.fast import on_subpixel_grid
 from .filtering.kernels import blend
@@ -103,7 +103,6 @@ class Settings:
             raise UsageError(f"the glossy exponent must be in (0, {MAX_EXPONENT:g}], got "
                              f"{self.glossy_exponent}")
         if isinstance(self.extrapolation, str):  # Settings(extrapolation="average")
-            from .extrapolation import parse_extrapolation
             object.__setattr__(self, "extrapolation", parse_extrapolation(self.extrapolation))
         expect_type(self.extrapolation, Extrapolation, "extrapolation",
                     "a name such as 'average' or camlight.extrapolation.Extrapolation('average')")
@@ -292,7 +291,7 @@ class Pipeline:
                                     "settings")
         s = self.settings
         if fill is None and s.room is not None:
-            from .room.fill import RoomMapFill
+            from .room.fill import RoomMapFill  # local: cycle (room.capture imports pipeline)
             s.room.check_camera(camera, "the room map")
             fill = RoomMapFill(s.room)
         self.fill = fill if fill is not None else s.extrapolation.fill()
