@@ -47,6 +47,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from ._cache import KeyedCache
 from .camera import Camera
 from .capture import simulate_webcam
 from .envmap import EnvMap, rotation_y
@@ -243,28 +244,26 @@ class _TruthBatch:
         return list(zip(out[0], out[1]))
 
 
-_TRUTH: dict = {}
-_ALPHA: dict = {}
+# one geometry at a time: bounded memory per worker
+_TRUTH: KeyedCache[_TruthBatch] = KeyedCache(maxsize=1)
+_ALPHA: KeyedCache[tuple] = KeyedCache(maxsize=1)
 
 
 def _truth_batch(shape, output_size, glossy_exponent) -> _TruthBatch:
     key = (tuple(shape), int(output_size), float(glossy_exponent))
-    if key not in _TRUTH:
-        _TRUTH.clear()  # one geometry at a time: bounded memory per worker
-        _TRUTH[key] = _TruthBatch(shape, output_size, glossy_exponent)
-    return _TRUTH[key]
+    return _TRUTH.get(key, lambda: _TruthBatch(shape, output_size, glossy_exponent))
 
 
 def _alpha(camera, spec: DatasetSpec) -> np.ndarray:
     """The unseen fraction of each diffuse lobe for `camera` (depends on the camera only)."""
     m = int(spec.alpha_angular_size)
-    key = (m, spec.output_size, spec.glossy_exponent)
-    if key not in _ALPHA:
-        _ALPHA.clear()
+
+    def build() -> tuple:
         dirs, valid = get_projection("angular").pixel_directions(m, m)
-        _ALPHA[key] = (ExactFilter(spec.output_size, spec.glossy_exponent, angular_size=m),
-                       dirs, valid, np.zeros((m, m, 3), np.float32))
-    filt, dirs, valid, zeros = _ALPHA[key]
+        return (ExactFilter(spec.output_size, spec.glossy_exponent, angular_size=m), dirs,
+                valid, np.zeros((m, m, 3), np.float32))
+
+    filt, dirs, valid, zeros = _ALPHA.get((m, spec.output_size, spec.glossy_exponent), build)
     _, _, seen = camera.direction_to_pixel(dirs)
     return filt.filter(zeros, (valid & seen).astype(np.float32)).alpha_diffuse
 

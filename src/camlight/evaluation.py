@@ -520,18 +520,16 @@ class _Runner:
         self.filter_name = filter_name
         self.filter = ExactFilter(settings.output_size, settings.glossy_exponent,
                                   settings.angular_size) if filter_name is None else None
-        self._pipelines: dict = {}
+        self._pipelines: KeyedCache[Pipeline] = KeyedCache(maxsize=64)
 
     def pipeline(self, camera: Camera, ext: Extrapolation) -> Pipeline:
-        key = (camera, ext.prefill)
-        if key not in self._pipelines:
+        def build() -> Pipeline:
             settings = replace(self.settings, extrapolation=ext)
             if self.filter is not None:
-                pipe = Pipeline(camera, settings, filter=self.filter)
-            else:
-                pipe = Pipeline(camera, replace(settings, filter=self.filter_name))
-            self._pipelines[key] = pipe
-        return self._pipelines[key]
+                return Pipeline(camera, settings, filter=self.filter)
+            return Pipeline(camera, replace(settings, filter=self.filter_name))
+
+        return self._pipelines.get((camera, ext.prefill), build)
 
     def estimate(self, camera: Camera, frame: np.ndarray, exts: Sequence[Extrapolation]):
         """(diffuse, glossy, alpha) per extrapolation; one filter call per prefill kind."""
