@@ -52,7 +52,8 @@ from .camera import Camera
 from .capture import simulate_webcam
 from .envmap import EnvMap, rotation_y
 from .errors import InputError, UsageError
-from .evaluation import ExactFilter, PanoramaTruth
+from .evaluation import PanoramaTruth
+from .filtering.exact import ExactFilter
 from .filtering.kernels import lobe_kernel
 from .io import atomic_write, content_digest, write_json
 from .lights import dominant_light

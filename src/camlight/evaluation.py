@@ -42,17 +42,17 @@ from .camera import Camera
 from .capture import WebcamSimulator, default_webcam
 from .colour import luminance
 from .envmap import EnvMap
-from .errors import InputError, UsageError
+from .errors import InputError
 from .extrapolation import (FEATURES, Extrapolation, LightingPrior, _sh_operator,
                             parse_extrapolation, sample_features)
-from .filtering import FilterResult
-from .filtering.kernels import lobe_kernel, output_directions
-from .io import read_panorama
+from .filtering.exact import ExactFilter
+from .filtering.kernels import lobe_kernel
+from .io import content_digest, read_panorama
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
 
 __all__ = [
-    "Config", "EvalResult", "ExactFilter", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
+    "Config", "EvalResult", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
     "TruthOperator", "dominant_direction", "error_map", "evaluate", "exact_lobe_maps",
     "file_digest", "find_panoramas", "fit_prior", "load_panorama", "lobe_kernel", "metrics",
 ]
@@ -168,106 +168,6 @@ def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: floa
     op = _TRUTH_OPERATORS.get(key, lambda: TruthOperator(envmap.shape, output_size,
                                                          glossy_exponent))
     return op.maps(envmap, yaw_rad)
-
-
-class ExactFilter:
-    """A noise-free filter for the pipeline: the lobe integrals of its angular map, exactly.
-
-    The M x M angular map is first reduced by `block` x `block` pixels (solid-angle weighted
-    sums of L * known, known and Omega, at the blocks' mean directions), then every output
-    lobe is summed over the blocks with the weights of :func:`lobe_kernel`:
-
-        (1 - alpha) P = sum_b W_b S_b / sum_b W_b Omega_b,   alpha = 1 - sum_b W_b K_b / sum_b W_b Omega_b
-
-    with S_b = sum over the block of Omega L known and K_b = sum of Omega known. The weights are
-    kept per camera-independent block grid (built once), so a frame costs two matrix products.
-    This is the evaluation's own exact filter, independent of the filters it may be compared
-    with; with blocks of 5 pixels of 600 its lobe integrals agree with a full-resolution sum to < 0.5%.
-
-    Parameters
-    ----------
-    output_size : N, the side of the angular output maps (pixels).
-    glossy_exponent : s, the glossy lobe's Phong exponent.
-    angular_size : M, the side of the pipeline's angular map it filters (pixels), a multiple
-        of `block`.
-    block : b, the side of the pixel blocks the M x M map is reduced by.
-    samples : unused: an exact filter draws no samples (the other filters take it).
-    """
-
-    name = "exact-eval"
-
-    def __init__(self, output_size: int = 64, glossy_exponent: float = 32.0,
-                 angular_size: int = 600, block: int = 5, samples: int = 0):
-        if angular_size % block:
-            raise UsageError(f"angular size {angular_size} is not a multiple of block {block}")
-        self.output_size, self.block, self.m = int(output_size), int(block), int(angular_size)
-        self.glossy_exponent = float(glossy_exponent)
-        ang = get_projection("angular")
-        dirs, _ = ang.pixel_directions(self.m, self.m)
-        self._omega_px = ang.solid_angles(self.m, self.m).astype(np.float32)
-        g = self.m // self.block
-        om = self._omega_px.reshape(g, block, g, block)
-        omega_b = om.sum(axis=(1, 3))
-        mean_dir = np.einsum("abcdk,abcd->ack", dirs.reshape(g, block, g, block, 3), om)
-        self._keep = omega_b.ravel() > 0
-        bd = mean_dir.reshape(-1, 3)[self._keep]
-        bd /= np.linalg.norm(bd, axis=1, keepdims=True)
-        self._axes, self._valid = output_directions(self.output_size)
-        ob = omega_b.ravel()[self._keep]
-        self._w = {}
-        for key, exponent in (("d", None), ("g", self.glossy_exponent)):
-            w = lobe_kernel(self._axes, bd, np.ones_like(ob), exponent)
-            self._w[key] = (w, w @ ob)
-
-    def _blocks(self, image: np.ndarray) -> np.ndarray:
-        g, b = self.m // self.block, self.block
-        return image.reshape(g, b, g, b, -1).sum(axis=(1, 3)).reshape(g * g, -1)[self._keep]
-
-    def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
-               rng: np.random.Generator | None = None) -> FilterResult:
-        """The lobe integrals of one angular map over its known part (the pipeline's filter).
-
-        Parameters
-        ----------
-        angular_rgb : (M, M, 3) the pipeline's angular map of the frame, linear RGB, world
-            frame (docs/conventions.md).
-        known : (M, M) where the camera saw: bool, or weights in [0, 1].
-        rng : ignored (the filter is deterministic; the pipeline passes one to every filter).
-
-        Returns
-        -------
-        FilterResult : (N, N, 3) P and (N, N) alpha (the unseen fraction of each lobe) for the
-            diffuse and glossy lobes, float32, 0 outside the disk; `centre_p` and
-            `centre_alpha` those of the diffuse lobe about +z (the paper's L_avg).
-
-        Raises
-        ------
-        InputError : the map is not M x M.
-        """
-        if angular_rgb.shape[:2] != (self.m, self.m):
-            raise InputError(f"angular map is {angular_rgb.shape[:2]}, expected {self.m}")
-        wk = (self._omega_px * known)[..., None]
-        stacked = np.concatenate([angular_rgb * wk, wk], axis=-1).astype(np.float32)
-        blocks = self._blocks(stacked)
-        n = self.output_size
-        out = {}
-        for key in ("d", "g"):
-            w, total = self._w[key]
-            s = w @ blocks
-            seen = s[:, 3]
-            p = np.where(seen[:, None] > 0, s[:, :3] / np.maximum(seen, 1e-30)[:, None], 0.0)
-            alpha = np.clip(1.0 - seen / np.maximum(total, 1e-30), 0.0, 1.0)
-            out[key] = (p.astype(np.float32), alpha.astype(np.float32))
-
-        def to_map(values, channels):
-            m = np.zeros((n, n) + channels, dtype=np.float32)
-            m[self._valid] = values
-            return m
-
-        (p_d, a_d), (p_g, a_g) = out["d"], out["g"]
-        return FilterResult(p_diffuse=to_map(p_d[:-1], (3,)), alpha_diffuse=to_map(a_d[:-1], ()),
-                            p_glossy=to_map(p_g[:-1], (3,)), alpha_glossy=to_map(a_g[:-1], ()),
-                            centre_p=p_d[-1], centre_alpha=float(a_d[-1]))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -657,14 +557,18 @@ def file_digest(path: str | Path) -> str:
 
     Parameters
     ----------
-    path : the file (read whole).
+    path : the file.
 
     Returns
     -------
-    str : 16 lowercase hex digits.
+    str : 16 lowercase hex digits (of `camlight.io.content_digest`).
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read.
     """
-    import hashlib
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    return content_digest(path)[:16]
 
 
 def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float = 1e-2,

@@ -7,11 +7,13 @@ from typing import Literal
 
 from .._checks import choose
 from ._base import FilterResult
+from .exact import ExactFilter
 from .fast import FastFilter
 from .montecarlo import MonteCarloFilter
 from .reference import ReferenceFilter, exact_filter, exact_maps
 
 __all__ = [
+    "ExactFilter",
     "FILTERS",
     "FastFilter",
     "FilterName",
@@ -23,11 +25,13 @@ __all__ = [
     "make_filter",
 ]
 
-FilterName = Literal["fast", "montecarlo", "reference"]
+FilterName = Literal["exact", "fast", "montecarlo", "reference"]
 
 #: fast: exact and noise-free, precomputed (the default); montecarlo: the paper's, noisy;
-#: reference: brute-force quadrature, slow (the oracle)
-FILTERS = {"fast": FastFilter, "montecarlo": MonteCarloFilter, "reference": ReferenceFilter}
+#: reference: brute-force quadrature, slow (the oracle); exact: the lobe integrals over 5 x 5
+#: pixel blocks (the evaluation's own, deterministic)
+FILTERS = {"exact": ExactFilter, "fast": FastFilter, "montecarlo": MonteCarloFilter,
+           "reference": ReferenceFilter}
 
 
 def make_filter(name: str, **kwargs):
@@ -35,13 +39,13 @@ def make_filter(name: str, **kwargs):
 
     Parameters
     ----------
-    name : one of `FILTERS`: ``fast``, ``montecarlo``, ``reference``.
+    name : one of `FILTERS`: ``exact``, ``fast``, ``montecarlo``, ``reference``.
     **kwargs : the filter's settings (``output_size``, ``samples``, ``glossy_exponent``; the
         fast one also ``block``, ``tolerance``).
 
     Returns
     -------
-    FastFilter, MonteCarloFilter or ReferenceFilter
+    ExactFilter, FastFilter, MonteCarloFilter or ReferenceFilter
 
     Raises
     ------

@@ -1,0 +1,81 @@
+"""The block-exact filter as a registered strategy (`--filter exact`): the same numbers whether
+built for its map size or on its first map, its integrals against the per-pixel reference, and
+the white furnace."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from camlight.errors import InputError, UsageError
+from camlight.filtering import FILTERS, ExactFilter, ReferenceFilter, make_filter
+from camlight.pipeline import Pipeline, Settings
+from camlight.camera import Camera
+
+
+def _scene(m: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    angular = rng.uniform(0.0, 2.0, (m, m, 3)).astype(np.float32)
+    known = np.zeros((m, m), np.float32)
+    known[: m // 2] = 1.0  # the upper half of the angular map seen
+    return angular, known
+
+
+def test_registered_and_built_lazily_gives_the_same_bits_as_built_for_its_size():
+    assert FILTERS["exact"] is ExactFilter
+    angular, known = _scene(120)
+    eager = ExactFilter(16, 32.0, angular_size=120).filter(angular, known)
+    lazy = make_filter("exact", output_size=16, glossy_exponent=32.0).filter(angular, known)
+    for field in ("p_diffuse", "alpha_diffuse", "p_glossy", "alpha_glossy"):
+        np.testing.assert_array_equal(getattr(lazy, field), getattr(eager, field))
+
+
+def test_against_the_per_pixel_reference_and_the_white_furnace():
+    """On a smooth 600 x 600 map, half seen (a bright lobe toward +x+y and a gradient), the
+    lobes agree with the reference's per-pixel quadrature to 0.5% (the stated bound of 5 x 5
+    blocks of 600); a white, fully known map gives 1 and alpha 0 everywhere."""
+    from camlight.projections import get_projection
+
+    m = 600
+    dirs, valid = get_projection("angular").pixel_directions(m, m)
+    lobe = np.maximum(dirs @ np.array([0.6, 0.64, 0.48]), 0.0) ** 8
+    angular = (0.2 + 0.1 * dirs[..., 1:2] + 3.0 * lobe[..., None] * [1.0, 0.8, 0.6])
+    angular = (angular * valid[..., None]).astype(np.float32)
+    known = (valid & (dirs[..., 1] > -0.2)).astype(np.float32)
+    exact = ExactFilter(16, 32.0).filter(angular, known)
+    ref = ReferenceFilter(16, glossy_exponent=32.0).filter(angular, known)
+    for lobe_name in ("diffuse", "glossy"):
+        seen = getattr(ref, f"alpha_{lobe_name}") < 0.9
+        np.testing.assert_allclose(getattr(exact, f"p_{lobe_name}")[seen],
+                                   getattr(ref, f"p_{lobe_name}")[seen], rtol=5e-3)
+        np.testing.assert_allclose(getattr(exact, f"alpha_{lobe_name}"),
+                                   getattr(ref, f"alpha_{lobe_name}"), atol=5e-3)
+    white = ExactFilter(16, 32.0).filter(np.ones((120, 120, 3), np.float32),
+                                         np.ones((120, 120), np.float32))
+    inside = np.linalg.norm(np.indices((16, 16)) - 7.5, axis=0) < 7
+    np.testing.assert_allclose(white.p_diffuse[inside], 1.0, rtol=1e-5)
+    np.testing.assert_allclose(white.alpha_diffuse[inside], 0.0, atol=1e-5)
+
+
+def test_a_size_its_block_does_not_divide():
+    """Built for a size: refused, one line. Built lazily: the largest divisor below the block
+    (96 px: 4 x 4 blocks), the same numbers as asking for that block."""
+    with pytest.raises(UsageError, match="not a multiple of block 5"):
+        ExactFilter(16, angular_size=96)
+    angular, known = _scene(96, seed=2)
+    lazy = ExactFilter(16).filter(angular, known)
+    four = ExactFilter(16, angular_size=96, block=4).filter(angular, known)
+    np.testing.assert_array_equal(lazy.p_glossy, four.p_glossy)
+    with pytest.raises(InputError, match="expected 96"):
+        ExactFilter(16, angular_size=96, block=4).filter(*_scene(120))
+
+
+def test_a_pipeline_names_it():
+    """Settings(filter="exact") runs the frame through it (the same maps as passing the object)."""
+    camera = Camera.from_degrees(80, 60, 62, 48)
+    frame = np.random.default_rng(3).uniform(0, 1, (60, 80, 3)).astype(np.float32)
+    settings = Settings(angular_size=120, output_size=16, filter="exact")
+    named = Pipeline(camera, settings).process(frame)
+    given = Pipeline(camera, settings, filter=ExactFilter(16, 32.0, 120)).process(frame)
+    np.testing.assert_array_equal(named.diffuse, given.diffuse)
+    np.testing.assert_array_equal(named.glossy, given.glossy)
