@@ -46,7 +46,7 @@ from .errors import InputError
 from .extrapolation import (FEATURES, Extrapolation, LightingPrior, _sh_operator,
                             parse_extrapolation, sample_features)
 from .filtering.exact import ExactFilter
-from .filtering.kernels import lobe_kernel
+from .filtering.kernels import lobe_kernel, output_directions
 from .io import content_digest, read_panorama
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
@@ -69,10 +69,10 @@ PANORAMA_SUFFIXES = (".exr", ".hdr")
 
 
 def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Valid directions (K, 3) of the N x N angular output map, its mask, solid angles (N, N)."""
-    ang = get_projection("angular")
-    dirs, valid = ang.pixel_directions(output_size, output_size)
-    return dirs[valid], valid, ang.solid_angles(output_size, output_size)
+    """Valid directions (K, 3) of the N x N angular output map (`output_directions` without
+    its +z), its mask, solid angles (N, N)."""
+    axes, valid = output_directions(output_size)
+    return axes[:-1], valid, get_projection("angular").solid_angles(output_size, output_size)
 
 
 class TruthOperator:
