@@ -34,18 +34,20 @@ import numpy as np
 from ._checks import choose
 from .envmap import EnvMap, sample_image
 from .errors import UsageError
-from .export import sh_forms
+from .export.forms import describe_cube_export, sh_forms, sh_json
 from .projections import FACE_NAMES, get_projection
-from .sh import sh_basis
+from .sh import sh_basis, sh_project_envmap
 
 __all__ = [
     "ENGINES",
     "EnginePreset",
     "check_format",
     "engine_cube_faces",
+    "engine_cube_manifest",
     "engine_directions",
     "engine_latlong",
     "engine_sh",
+    "engine_sh_json",
     "get_engine",
     "rim_extended",
 ]
@@ -304,6 +306,29 @@ def engine_cube_faces(envmap: EnvMap, engine: EnginePreset, size: int, ext: str 
     return faces
 
 
+def engine_cube_manifest(engine: EnginePreset, size: int, ext: str = "exr") -> dict:
+    """The manifest.json of a folder of `engine_cube_faces`: camlight's cube manifest
+    (`camlight.export.describe_cube_export`) with the engine's record, and the faces'
+    orientation as the engine's loaders read them.
+
+    Parameters
+    ----------
+    engine : EnginePreset, the target engine.
+    size : int, the face size N in pixels.
+    ext : str, the faces' file type ("exr" or "hdr"); EXR faces of an engine with
+        `exr_faces_bottom_first` are said to be stored bottom row first.
+
+    Returns
+    -------
+    dict : JSON-ready {"generator", "faces", "size", "orientation", "world", "engine"
+        (`EnginePreset.to_dict`)}.
+    """
+    return describe_cube_export(size, False, engine.to_dict(), orientation=(
+        f"as {engine.title} reads them: {engine.loaders}"
+        + ("; EXR faces bottom row first, as three.js's EXRLoader hands them back"
+           if ext == "exr" and engine.exr_faces_bottom_first else "")))
+
+
 def engine_latlong(envmap: EnvMap, engine: EnginePreset, height: int) -> np.ndarray:
     """The 2H x H lat-long image (H, 2H, 3), top row first, as `engine`'s own equirectangular
     formula reads it: pixel (i, j) holds L(w) for the camlight direction w whose engine
@@ -366,6 +391,35 @@ def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
         c = np.linalg.lstsq(sh_basis(w @ m.T), sh_basis(w) @ c, rcond=None)[0]
     return {"form": engine.sh_form, "axes": _axes_text(engine),
             "coefficients": sh_forms(c)[engine.sh_form]}
+
+
+def engine_sh_json(envmap: EnvMap, engine: EnginePreset) -> dict:
+    """The SH JSON document of a map for `engine`: camlight's (`camlight.export.sh_json`, all
+    three forms over camlight's axes) with an "engine" entry holding the engine's form over its
+    own axes (`engine_sh`).
+
+    Parameters
+    ----------
+    envmap : EnvMap, any projection (linear RGB radiance, camlight's world).
+    engine : EnginePreset, the target engine (with an `sh_form`).
+
+    Returns
+    -------
+    dict : JSON-ready: `sh_json`'s document, and "engine": the preset's record
+        (`EnginePreset.to_dict`) with "axes", "coefficients" (9 x 3 nested list) and "flat"
+        (27, interleaved RGB).
+
+    Raises
+    ------
+    UsageError
+        For an engine that takes no SH.
+    """
+    doc = sh_json(envmap)
+    form = engine_sh(sh_project_envmap(envmap), engine)
+    doc["engine"] = {**engine.to_dict(), "axes": form["axes"],
+                     "coefficients": form["coefficients"].tolist(),
+                     "flat": form["coefficients"].ravel().tolist()}
+    return doc
 
 
 def _axes_text(engine: EnginePreset) -> str:

@@ -7,8 +7,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from .. import engines
 from .. import export as ex
 from ..colour import auto_exposure, to_preview
@@ -97,11 +95,7 @@ def run(args: argparse.Namespace) -> int:
     elif args.format == "cube-faces":
         faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
         n = faces["px"].shape[0]
-
-        def fill(tmp: Path) -> None:
-            ex.write_faces(tmp, faces, ext)
-            ex.write_manifest(tmp, ex.describe_cube_export(n, args.flip_x))
-        ex.write_directory(out, fill)
+        ex.write_cube_folder(out, faces, ext, ex.describe_cube_export(n, args.flip_x))
         preview = ex.faces_to_cross(faces)
         what = f"6 faces {n}x{n} .{ext}"
     elif args.format == "cross":
@@ -117,10 +111,7 @@ def run(args: argparse.Namespace) -> int:
         what = f"{args.format} {result.shape[1]}x{result.shape[0]}"
     elif args.format == "sh-json":
         write_json(out, ex.sh_json(envmap))
-        coeffs = sh_project_envmap(envmap)
-        dirs, _ = get_projection("latlong").pixel_directions(128, 256)
-        forms = ex.sh_forms(coeffs)
-        preview = np.maximum(ex.sh_polynomials(dirs) @ forms["filament"], 0).astype(np.float32)
+        preview = ex.sh_diffuse_latlong(sh_project_envmap(envmap))
         what = "SH (9, 3): threejs, filament, arcore_raw"
     else:
         size = args.size or 128
@@ -129,30 +120,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"  ggx level {k}/{total}", file=sys.stderr, flush=True)
         mips = ex.ggx_prefilter(envmap, size, args.levels, args.samples, progress,
                                 args.roughness_mapping)
-        rough = ex.ggx_roughness(len(mips), args.roughness_mapping)
-
-        def fill(tmp: Path) -> None:
-            for k, level in enumerate(mips):
-                ex.write_faces(tmp, ex.strip_to_faces(level.data), ext, prefix=f"m{k}_")
-            manifest = ex.describe_cube_export(size, args.flip_x)
-            if engine is not None:
-                manifest["engine"] = engine.to_dict()
-            manifest.update({
-                "files": "m<level>_<face>.<ext>",
-                "levels": [{"level": k, "size": int(level.shape[1]), "roughness": r,
-                            "alpha": a} for k, (level, (r, a)) in enumerate(zip(mips, rough))],
-                "roughness": ("perceptual roughness r = level / (levels - 1), GGX alpha = r^2;"
-                              " a shader samples lod = r * (levels - 1)")
-                if args.roughness_mapping == "linear" else
-                ("perceptual roughness r with r (2 - r) = level / (levels - 1) (Filament's "
-                 "cmgen), GGX alpha = r^2; a shader samples lod = (levels - 1) r (2 - r)"),
-                "integral": "P(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,"
-                            " h = normalize(r + l) (split sum, n = v = r)",
-                "ktx2": "not written: no libktx Python binding installs here",
-            })
-            ex.write_manifest(tmp, manifest)
-        ex.write_directory(out, fill)
-        preview = _mip_preview(mips)
+        manifest = ex.describe_ggx_export(mips, args.roughness_mapping, args.flip_x,
+                                          engine.to_dict() if engine is not None else None)
+        ex.write_ggx_folder(out, mips, ext, manifest)
+        preview = ex.mip_chain_cross(mips)
         what = f"{len(mips)} GGX levels, faces {size} .. {mips[-1].shape[1]}"
     print(f"wrote {out}: {what}", file=sys.stderr)
     if args.preview:
@@ -166,17 +137,7 @@ def _run_engine(args, engine, envmap, out: Path, ext: str):
     if args.format == "cube-faces":
         n = args.size or _face_size(envmap)
         faces = engines.engine_cube_faces(envmap, engine, n, ext)
-
-        def fill(tmp: Path) -> None:
-            ex.write_faces(tmp, faces, ext)
-            manifest = ex.describe_cube_export(n, False)
-            manifest["engine"] = engine.to_dict()
-            manifest["orientation"] = (
-                f"as {engine.title} reads them: {engine.loaders}"
-                + ("; EXR faces bottom row first, as three.js's EXRLoader hands them back"
-                   if ext == "exr" and engine.exr_faces_bottom_first else ""))
-            ex.write_manifest(tmp, manifest)
-        ex.write_directory(out, fill)
+        ex.write_cube_folder(out, faces, ext, engines.engine_cube_manifest(engine, n, ext))
         shown = {k: (v[::-1] if ext == "exr" and engine.exr_faces_bottom_first else v)
                  for k, v in faces.items()}
         return ex.faces_to_cross(shown), f"6 faces {n}x{n} .{ext} for {engine.title}"
@@ -184,16 +145,9 @@ def _run_engine(args, engine, envmap, out: Path, ext: str):
         image = engines.engine_latlong(envmap, engine, args.size or _height(envmap))
         write_hdr_image(out, image)
         return image, f"latlong {image.shape[1]}x{image.shape[0]} for {engine.title}"
-    doc = ex.sh_json(envmap)
-    form = engines.engine_sh(sh_project_envmap(envmap), engine)
-    doc["engine"] = {**engine.to_dict(), "axes": form["axes"],
-                     "coefficients": form["coefficients"].tolist(),
-                     "flat": form["coefficients"].ravel().tolist()}
-    write_json(out, doc)
-    dirs, _ = get_projection("latlong").pixel_directions(128, 256)
-    coeffs = sh_project_envmap(envmap)
-    preview = np.maximum(ex.sh_polynomials(dirs) @ ex.sh_forms(coeffs)["filament"], 0)
-    return preview.astype(np.float32), f"SH (9, 3) in {engine.sh_form} form for {engine.title}"
+    write_json(out, engines.engine_sh_json(envmap, engine))
+    preview = ex.sh_diffuse_latlong(sh_project_envmap(envmap))
+    return preview, f"SH (9, 3) in {engine.sh_form} form for {engine.title}"
 
 
 def _face_size(envmap) -> int:
@@ -204,14 +158,3 @@ def _face_size(envmap) -> int:
 def _height(envmap) -> int:
     """The height a map stands for (a cube of faces N: 2 N rows)."""
     return envmap.proj.nominal_height(*envmap.shape)
-
-
-def _mip_preview(mips) -> np.ndarray:
-    """Every level's cross, scaled up (nearest) to the first's size, side by side."""
-    n = mips[0].shape[1]
-    tiles = []
-    for level in mips:
-        cross = ex.faces_to_cross(ex.strip_to_faces(level.data))
-        k = n // level.shape[1]
-        tiles.append(np.repeat(np.repeat(cross, k, axis=0), k, axis=1))
-    return np.concatenate(tiles, axis=0)

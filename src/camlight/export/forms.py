@@ -1,4 +1,6 @@
-"""Environment maps in the formats engines and content tools read (docs/lighting-design.md).
+"""The maths of camlight's exports: maps, coefficients and documents in the forms engines and
+content tools read (docs/lighting-design.md), as arrays and JSON-ready dicts; no file is
+opened here (`camlight.export.files` writes them).
 
 Cube faces
     Six square images named px nx py ny pz nz (+X, -X, +Y, -Y, +Z, -Z), each in the OpenGL
@@ -19,57 +21,68 @@ SH JSON
     `sh_forms` gives the nine RGB coefficients in three forms: three.js / WebXR radiance,
     Filament's pre-scaled irradiance (also what ARCore's sample feeds its shader), and the
     Condon-Shortley-signed radiance of Filament's and ARCore's raw coefficients (formulas there).
+    `sh_json` is the document that holds all three; `sh_diffuse_latlong` draws the diffuse map
+    they stand for.
 
 GGX mip chain
     `ggx_prefilter`: level k of L has faces N / 2^k, perceptual roughness r_k = k / (L - 1) and
     GGX alpha_k = r_k^2 (a shader picks lod = r (L - 1)); or, with mapping "filament", the
     quadratic r_k (2 - r_k) = k / (L - 1) of today's Filament cmgen. Level 0 is the map itself.
+
+Manifests
+    `describe_cube_export` and `describe_ggx_export`: the manifest.json of a folder of faces
+    (what the files are, their orientation, the levels' roughness), marked with
+    `EXPORT_GENERATOR` so that a later export may replace the folder.
+
+glTF lights
+    `gltf_document`: a glTF 2.0 scene of KHR_lights_punctual directional lights (one per light,
+    its node turned by `quaternion_from_z`), in camlight's world frame, which is glTF's.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import re
-from collections.abc import Callable
-from pathlib import Path
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ._checks import choose
-from .envmap import EnvMap, sample_image
-from .errors import UsageError
-from .io import TEMP_PREFIX, atomic_write, json_text, write_folder, write_hdr_image, write_json
-from .projections import (CROSS_CELLS, FACE_NAMES, cross_to_faces, faces_to_cross,
-                          faces_to_strip, flip_faces_x, get_projection, strip_to_faces)
-from .sampling import orthonormal_frame
-from .sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
-                 sh_project_envmap)
+from .._checks import choose
+from ..envmap import EnvMap, sample_image
+from ..errors import UsageError
+from ..projections import (CROSS_CELLS, FACE_NAMES, cross_to_faces, faces_to_cross,
+                           faces_to_strip, flip_faces_x, get_projection, strip_to_faces)
+from ..sampling import orthonormal_frame
+from ..sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_polynomials,
+                  sh_project_envmap)
 
 __all__ = [
+    "CONDON_SHORTLEY_SIGNS",
     "CROSS_CELLS",
     "CUBE_FORMATS",
     "EXPORT_FORMATS",
+    "EXPORT_GENERATOR",
+    "LUX_PER_UNIT",
+    "ROUGHNESS_MAPPINGS",
     "cross_to_faces",
     "cube_faces",
+    "describe_cube_export",
+    "describe_ggx_export",
     "faces_to_cross",
     "faces_to_strip",
     "flip_faces_x",
+    "flip_x",
+    "ggx_d",
+    "ggx_prefilter",
+    "ggx_roughness",
     "gltf_document",
+    "mip_chain_cross",
     "quaternion_from_z",
+    "sh_diffuse_latlong",
+    "sh_forms",
     "sh_json",
     "sh_polynomials",
     "sh_prescale_factors",
     "strip_to_faces",
-    "write_faces",
-    "write_gltf",
-    "flip_x",
-    "ggx_prefilter",
-    "ggx_roughness",
-    "sh_forms",
-    "check_export_folder",
-    "write_directory",
 ]
 
 EXPORT_FORMATS = ("cube-faces", "cross", "latlong", "angular", "sh-json", "ggx-mips")
@@ -221,6 +234,26 @@ def sh_json(envmap: EnvMap) -> dict:
     }
 
 
+def sh_diffuse_latlong(coeffs: np.ndarray, height: int = 128) -> np.ndarray:
+    """The diffuse map D(n) = E(n) / pi that radiance SH stand for, as a lat-long image: the
+    ``filament`` form of `sh_forms` evaluated, D(n) = sum_k F_k p_k(n), clamped at 0 (the
+    picture of an SH export).
+
+    Parameters
+    ----------
+    coeffs : array_like (9, 3) (or 27 values), radiance SH L_k, three.js / WebXR basis and
+        order, interleaved RGB.
+    height : int, the image's rows H.
+
+    Returns
+    -------
+    numpy.ndarray : (H, 2 H, 3) float32 linear RGB, >= 0, top row first (camlight's lat-long,
+        docs/conventions.md).
+    """
+    dirs, _ = get_projection("latlong").pixel_directions(height, 2 * height)
+    return np.maximum(sh_polynomials(dirs) @ sh_forms(coeffs)["filament"], 0).astype(np.float32)
+
+
 # -- GGX prefiltered radiance -------------------------------------------------------------------
 
 #: how a level's perceptual roughness follows from t = level / (levels - 1)
@@ -284,7 +317,17 @@ def _hammersley(count: int) -> np.ndarray:
 
 
 def ggx_d(cos_h: np.ndarray, alpha: float) -> np.ndarray:
-    """GGX / Trowbridge-Reitz normal distribution D(h) = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2)."""
+    """GGX / Trowbridge-Reitz normal distribution D(h) = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2).
+
+    Parameters
+    ----------
+    cos_h : numpy.ndarray, n.h, the cosine between the normal and the half vector, any shape.
+    alpha : float, the GGX alpha a (perceptual roughness squared).
+
+    Returns
+    -------
+    numpy.ndarray : D(h) per element, the shape of `cos_h` (per steradian of h).
+    """
     a2 = alpha * alpha
     t = cos_h * cos_h * (a2 - 1) + 1
     return a2 / (np.float32(math.pi) * t * t)
@@ -436,132 +479,108 @@ def _prefilter_sampled(normals: np.ndarray, alpha: float, xi: np.ndarray, chain,
     return result.astype(np.float32)
 
 
-# -- writing folders atomically -----------------------------------------------------------------
+def mip_chain_cross(mips: Sequence[EnvMap]) -> np.ndarray:
+    """The picture of a mip chain: every level's horizontal cross (`faces_to_cross`), scaled up
+    (nearest) to level 0's size, one under another, level 0 on top.
 
-#: what an export folder may hold: its faces (m<level>_ for GGX levels), its manifest
-_EXPORT_FILE = re.compile(r"^(m\d+_)?(px|nx|py|ny|pz|nz)\.(exr|hdr)$")
+    Parameters
+    ----------
+    mips : sequence of EnvMap, cube maps of faces N, N / 2, N / 4, ... (level 0 first), as
+        `ggx_prefilter` gives them.
+
+    Returns
+    -------
+    numpy.ndarray : (3 N L, 4 N, 3) for L levels, the maps' dtype; level k's cross with each
+        texel repeated 2^k times down and across.
+    """
+    n = mips[0].shape[1]
+    tiles = []
+    for level in mips:
+        cross = faces_to_cross(strip_to_faces(level.data))
+        k = n // level.shape[1]
+        tiles.append(np.repeat(np.repeat(cross, k, axis=0), k, axis=1))
+    return np.concatenate(tiles, axis=0)
+
+
+# -- the manifests of folders of faces ----------------------------------------------------------
+
 #: the manifest's mark of an export folder that camlight wrote
 EXPORT_GENERATOR = "camlight export"
+#: the orientation of camlight's own faces, in a manifest's words
+_GL_ORIENTATION = "OpenGL cube-map table (GL spec): upload each face as it is, top row first"
 
 
-def _is_own_manifest(path: Path) -> bool:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False
-    return isinstance(doc, dict) and (doc.get("generator") == EXPORT_GENERATOR or (
-        doc.get("faces") == list(FACE_NAMES) and "orientation" in doc and "size" in doc))
-
-
-def check_export_folder(path: str | os.PathLike, marker: str = "manifest.json") -> Path:
-    """Raise `UsageError` unless `path` may receive an export folder: it does not exist, is an
-    empty folder, or is an earlier camlight export (its `marker` is camlight's and every file
-    in it is one an export writes). Called before any work: nothing the export did not write
-    is ever replaced or deleted.
+def describe_cube_export(size: int, flipped: bool, engine: dict | None = None,
+                         orientation: str | None = None) -> dict:
+    """The manifest.json of a folder of cube faces: what the six files are and how to read them.
 
     Parameters
     ----------
-    path : str or os.PathLike, the export folder to be.
-    marker : str, the file name of the manifest that marks a camlight export.
+    size : int, the face size N in pixels.
+    flipped : bool, whether the faces are mirrored in x (`flip_x`); the world's description
+        says so.
+    engine : dict or None, the engine preset's record (`EnginePreset.to_dict`), stored under
+        "engine" (last); None for camlight's own conventions.
+    orientation : str or None, how the faces are oriented, in words (default: the OpenGL
+        cube-map table, upload as they are, top row first).
 
     Returns
     -------
-    pathlib.Path : `path`, checked.
-
-    Raises
-    ------
-    UsageError
-        Where `path` is a file, or a folder that holds anything but an earlier export's files.
+    dict : JSON-ready {"generator": `EXPORT_GENERATOR`, "faces" (the six names in
+        `FACE_NAMES` order), "size", "orientation", "world"[, "engine"]}.
     """
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise UsageError(f"{path}: exists and is not a folder")
-    if not path.is_dir():
-        return path
-    entries = [e for e in path.iterdir() if not e.name.startswith(TEMP_PREFIX)]
-    if not entries:
-        return path
-    if not (path / marker).is_file() or not _is_own_manifest(path / marker):
-        raise UsageError(f"{path}: a folder that holds other files (not a camlight export); "
-                         "give a new or empty folder")
-    foreign = [e.name for e in entries if e.name != marker
-               and not (e.is_file() and not e.is_symlink() and _EXPORT_FILE.match(e.name))]
-    if foreign:
-        raise UsageError(f"{path}: an earlier export, but it also holds {foreign[0]!r}"
-                         f"{f' and {len(foreign) - 1} more' if len(foreign) > 1 else ''}, "
-                         "which an export did not write; give a new or empty folder")
-    return path
-
-
-def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],
-                    marker: str = "manifest.json") -> Path:
-    """Call `fill(tmpdir)` on a fresh temporary folder, then move its files into `path`.
-
-    `path` must pass `check_export_folder` (new, empty, or an earlier export): a folder of other
-    files is never touched. The temporary folder is made inside `path`, so that every move stays
-    on its filesystem (a mount point, a symlink to another disk); the files move in one by one
-    (each atomic, the marker last), then the earlier export's files that the new one did not
-    write are removed. A failure leaves `path` as it was.
-
-    Parameters
-    ----------
-    path : str or os.PathLike, the export folder.
-    fill : callable, fill(tmpdir: pathlib.Path) writes the export's files into the temporary
-        folder (the marker among them).
-    marker : str, the manifest's file name, moved in last.
-
-    Returns
-    -------
-    pathlib.Path : `path`.
-
-    Raises
-    ------
-    UsageError
-        Where `path` may not receive an export (`check_export_folder`).
-    """
-    path = check_export_folder(path, marker)
-    write_folder(path, fill, last=marker, shared_permissions=True,
-                 stale=lambda name: name == marker or bool(_EXPORT_FILE.match(name)))
-    return path
-
-
-def write_faces(folder: Path, faces: dict[str, np.ndarray], ext: str, prefix: str = "") -> list[Path]:
-    """Write six cube faces as images named ``<prefix><face>.<ext>``, px nx py ny pz nz.
-
-    Parameters
-    ----------
-    folder : pathlib.Path, an existing folder (usually `write_directory`'s temporary one).
-    faces : dict of str to numpy.ndarray, {"px", ..., "nz": (N, N, 3)} float linear RGB, each
-        written as it is (top row first as stored).
-    ext : str, "exr" (float32) or "hdr" (RGBE); a leading dot is dropped.
-    prefix : str, put before each face name (``m<level>_`` for GGX levels).
-
-    Returns
-    -------
-    list of pathlib.Path : the six files written, in `FACE_NAMES` order.
-
-    Raises
-    ------
-    UsageError
-        For another extension.
-    """
-    ext = choose(ext.lstrip("."), ("exr", "hdr"), "ext")
-    return [write_hdr_image(folder / f"{prefix}{name}.{ext}", faces[name]) for name in FACE_NAMES]
-
-
-def write_manifest(folder: Path, obj: dict) -> Path:
-    return write_json(folder / "manifest.json", obj)
-
-
-def describe_cube_export(size: int, flipped: bool) -> dict:
-    return {
+    doc = {
         "generator": EXPORT_GENERATOR,
         "faces": list(FACE_NAMES),
         "size": int(size),
-        "orientation": "OpenGL cube-map table (GL spec): upload each face as it is, top row first",
+        "orientation": _GL_ORIENTATION if orientation is None else orientation,
         "world": "camlight world frame (x right, y up, z toward the user)"
                  + ("; mirrored: L'(x,y,z) = L(-x,y,z) (--flip-x)" if flipped else ""),
     }
+    if engine is not None:
+        doc["engine"] = engine
+    return doc
+
+
+def describe_ggx_export(mips: Sequence[EnvMap], mapping: str, flipped: bool,
+                        engine: dict | None = None) -> dict:
+    """The manifest.json of a folder of GGX levels (files ``m<level>_<face>.<ext>``): the cube
+    manifest (`describe_cube_export`, size that of level 0) and each level's size, perceptual
+    roughness and GGX alpha, the mapping between them in words, and the integral.
+
+    Parameters
+    ----------
+    mips : sequence of EnvMap, the levels as `ggx_prefilter` gives them (level 0 first).
+    mapping : str, the roughness mapping they were made with (`ROUGHNESS_MAPPINGS`).
+    flipped : bool, whether the map was mirrored in x before (`flip_x`).
+    engine : dict or None, the engine preset's record (`EnginePreset.to_dict`), or None.
+
+    Returns
+    -------
+    dict : JSON-ready: the cube manifest's keys, then "files", "levels" (one {"level", "size",
+        "roughness", "alpha"} per level), "roughness", "integral" and "ktx2".
+
+    Raises
+    ------
+    UsageError
+        For an unknown mapping (`ggx_roughness`).
+    """
+    rough = ggx_roughness(len(mips), mapping)
+    doc = describe_cube_export(int(mips[0].shape[1]), flipped, engine)
+    doc.update({
+        "files": "m<level>_<face>.<ext>",
+        "levels": [{"level": k, "size": int(level.shape[1]), "roughness": r, "alpha": a}
+                   for k, (level, (r, a)) in enumerate(zip(mips, rough))],
+        "roughness": ("perceptual roughness r = level / (levels - 1), GGX alpha = r^2;"
+                      " a shader samples lod = r * (levels - 1)")
+        if mapping == "linear" else
+        ("perceptual roughness r with r (2 - r) = level / (levels - 1) (Filament's "
+         "cmgen), GGX alpha = r^2; a shader samples lod = (levels - 1) r (2 - r)"),
+        "integral": "P(r) = int L(l) D(h) max(0, r.l) dl / int D(h) max(0, r.l) dl,"
+                    " h = normalize(r + l) (split sum, n = v = r)",
+        "ktx2": "not written: no libktx Python binding installs here",
+    })
+    return doc
 
 
 # -- glTF 2.0 with KHR_lights_punctual ------------------------------------------------------------
@@ -636,48 +655,3 @@ def gltf_document(lights, lux_per_unit: float = LUX_PER_UNIT, extras: dict | Non
     if extras:
         doc["scenes"][0]["extras"] = extras
     return doc
-
-
-def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Path:
-    """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk);
-    `atomic=False` writes `path` directly (already a temporary).
-
-    Parameters
-    ----------
-    path : str or os.PathLike, the file to write, ending in .gltf or .glb.
-    doc : dict, a glTF document (as `gltf_document` gives it).
-    atomic : bool, write through a temporary file and rename (default), or write `path`
-        directly.
-
-    Returns
-    -------
-    pathlib.Path : `path`.
-
-    Raises
-    ------
-    UsageError
-        For another extension.
-    InputError
-        For a document with NaN or infinite numbers (`camlight.io.json_text`).
-    """
-
-    def put(path: Path, write: Callable[[str], None]) -> Path:
-        if atomic:
-            return atomic_write(path, write)
-        write(str(path))
-        return path
-
-    path = Path(path)
-    ext = path.suffix.lower()
-    text = json_text(doc, path)
-    if ext == ".gltf":
-        return put(path, lambda tmp: Path(tmp).write_text(text + "\n"))
-    if ext == ".glb":
-        import struct
-
-        body = text.encode("utf-8")
-        body += b" " * (-len(body) % 4)
-        blob = (struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(body))
-                + struct.pack("<I4s", len(body), b"JSON") + body)
-        return put(path, lambda tmp: Path(tmp).write_bytes(blob))
-    raise UsageError(f"{path}: expected a .gltf or .glb file name, got {ext or 'no extension'!r}")
