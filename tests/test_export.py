@@ -3,6 +3,7 @@ against direct integration, the GGX mip chain against brute force, and `camlight
 
 from __future__ import annotations
 
+import ast
 import json
 import math
 import shutil
@@ -396,3 +397,51 @@ def test_ggx_filament_roughness_mapping():
         assert alpha == pytest.approx(r * r)
     with pytest.raises(ValueError, match="roughness mapping"):
         ex.ggx_roughness(5, "pmrem")
+
+
+#: modules whose import would mean file I/O in the export maths
+FILE_IO = {"camlight.io", "os", "pathlib", "json", "shutil", "tempfile", "struct", "io"}
+
+
+def _imports_of(module: str) -> set[str]:
+    """The modules a camlight module's source imports (relative imports resolved; for
+    ``from PKG import NAME``, PKG.NAME where that is a module of camlight)."""
+    src = ROOT / "src" / Path(*module.split("."))
+    path = src / "__init__.py" if src.is_dir() else src.with_suffix(".py")
+    package = module if src.is_dir() else module.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parent = package.split(".")[:len(package.split(".")) - node.level + 1]
+                base = ".".join(parent + ([base] if base else []))
+            found.add(base)
+            for alias in node.names:
+                name = f"{base}.{alias.name}"
+                sub = ROOT / "src" / Path(*name.split("."))
+                if sub.is_dir() or sub.with_suffix(".py").is_file():
+                    found.add(name)
+    return found
+
+
+def test_the_export_maths_touches_no_file():
+    """export.forms and every camlight module it imports, transitively, import no file I/O:
+    the writers are export.files's (camlight's own package __init__, which Python runs first
+    for any submodule, is not followed: it is the whole library's front door)."""
+    seen, todo = set(), ["camlight.export.forms"]
+    while todo:
+        module = todo.pop()
+        if module in seen:
+            continue
+        seen.add(module)
+        for name in _imports_of(module):
+            if name.split(".")[0] == "camlight" and name != "camlight":
+                todo.append(name)
+            else:
+                seen.add(name)
+    assert {"camlight.envmap", "camlight.sh", "camlight.projections.cube"} <= seen
+    assert not seen & FILE_IO, sorted(seen & FILE_IO)
+    assert {"camlight.io", "camlight.export.forms"} <= _imports_of("camlight.export.files")
