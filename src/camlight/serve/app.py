@@ -39,7 +39,8 @@ from .. import engines
 from .. import export as ex
 from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
-from ..io import write_hdr_image, write_json, write_png
+
+from ..io import write_folder, write_hdr_image, write_json, write_png
 from .hub import MAX_PREVIEW_WIDTH, Hub, estimate_maps
 
 __all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "export_zip",
@@ -600,8 +601,9 @@ def _write_snapshot(folder: Path, snap) -> None:
             write_png(tmp / f"{name}.png", data)
         write_json(tmp / "estimate.json", {**snap.record, "maps": "diffuse.exr, glossy.exr: "
                                            "angular maps (docs/conventions.md), unsmoothed"})
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    ex.write_directory(folder, fill, marker="estimate.json")
+    # a new folder each time (its name is the snapshot's time): the estimate folder's writer,
+    # all or nothing, estimate.json last
+    write_folder(folder, fill, last="estimate.json", shared_permissions=True)
 
 
 def listening_socket(host: str, port: int):
