@@ -30,6 +30,7 @@ from camlight.io import write_hdr_image  # noqa: E402
 from camlight.projections import get_projection  # noqa: E402
 
 from conftest import envmap_path  # noqa: E402
+from tolerances import F32_FLOOR_ATOL, F32_LONG_RTOL  # noqa: E402
 
 NAMES = ("blender_studio", "pmndrs_lobby", "blender_courtyard")
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -165,8 +166,8 @@ def test_dataset_truth_and_conventions(tmp_path):
         yaw = math.radians(meta["panorama_yaw_deg"])
         d, g = ev.exact_lobe_maps(envmap, 32, 32.0, yaw)
         k = meta["exposure"]
-        np.testing.assert_allclose(s["diffuse"], d * k, rtol=1e-4, atol=1e-7)
-        np.testing.assert_allclose(s["glossy"], g * k, rtol=1e-4, atol=1e-7)
+        np.testing.assert_allclose(s["diffuse"], d * k, rtol=F32_LONG_RTOL, atol=F32_FLOOR_ATOL)
+        np.testing.assert_allclose(s["glossy"], g * k, rtol=F32_LONG_RTOL, atol=F32_FLOOR_ATOL)
         turned = rotation_y(yaw) @ lamp  # a light at +z turns toward +x
         assert np.degrees(np.arccos(np.clip(np.dot(meta["light"]["direction"], turned), -1, 1))) < 4
         from camlight.camera import Camera

@@ -9,6 +9,7 @@ import pytest
 
 from camlight.camera import Camera, parse_fov
 from camlight.errors import UsageError
+from tolerances import F64_ATOL, F64_CHAIN_ATOL, PIXEL_ATOL
 
 
 @pytest.mark.parametrize("model,widen", [("pinhole", 1.0), ("pinhole", 1.5),
@@ -19,26 +20,26 @@ def test_pixel_direction_round_trip(model, widen, mirrored):
                               yaw_deg=20, pitch_deg=-10, roll_deg=5)
     rows, cols = np.meshgrid(np.arange(48), np.arange(64), indexing="ij")
     dirs = cam.pixel_to_direction(rows, cols)
-    np.testing.assert_allclose(np.linalg.norm(dirs, axis=-1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(dirs, axis=-1), 1.0, atol=F64_ATOL)
     r, c, valid = cam.direction_to_pixel(dirs)
     assert valid.all()
-    np.testing.assert_allclose(r, rows, atol=1e-7)
-    np.testing.assert_allclose(c, cols, atol=1e-7)
+    np.testing.assert_allclose(r, rows, atol=1e-7)  # own tolerance: pixels via a lens
+    np.testing.assert_allclose(c, cols, atol=1e-7)  # own tolerance: as above
 
 
 def test_equidistant_edge_angle_is_half_the_widened_aperture():
     cam = Camera.from_degrees(100, 100, 60, 60, model="equidistant", widen=3.0)
     # the left edge of the frame (column -1/2) is 90 degrees off axis: 3 x 60 / 2
     d = cam.pixel_to_direction(49.5, -0.5)
-    assert math.degrees(math.acos(d[2])) == pytest.approx(90.0, abs=1e-9)
+    assert math.degrees(math.acos(d[2])) == pytest.approx(90.0, abs=F64_CHAIN_ATOL)
     assert d[0] > 0.99  # raw frame: the left edge looks toward +x
 
 
 def test_orientation_signs():
     d = Camera.from_degrees(101, 101, 60, 60, yaw_deg=90).pixel_to_direction(50, 50)
-    np.testing.assert_allclose(d, [1, 0, 0], atol=1e-12)     # positive yaw turns toward +x
+    np.testing.assert_allclose(d, [1, 0, 0], atol=F64_ATOL)     # positive yaw turns toward +x
     d = Camera.from_degrees(101, 101, 60, 60, pitch_deg=90).pixel_to_direction(50, 50)
-    np.testing.assert_allclose(d, [0, 1, 0], atol=1e-12)     # positive pitch looks up
+    np.testing.assert_allclose(d, [0, 1, 0], atol=F64_ATOL)     # positive pitch looks up
 
 
 @pytest.mark.parametrize("fov", [0.0, -10.0, 180.0, 200.0, float("nan")])
@@ -90,11 +91,11 @@ def test_camera_models_are_registered_objects_with_project_and_unproject():
         sx, sy = lens.scale(1.0), lens.scale(0.8)
         p, q = np.meshgrid(np.linspace(-1, 1, 7), np.linspace(-1, 1, 5))
         d = lens.unproject(p, q, sx, sy)
-        np.testing.assert_allclose(np.linalg.norm(d, axis=-1), 1.0, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(d, axis=-1), 1.0, atol=F64_ATOL)
         p2, q2, front = lens.project(d[..., 0], d[..., 1], d[..., 2], sx, sy)
         assert front.all()
-        np.testing.assert_allclose(p2, p, atol=1e-12)
-        np.testing.assert_allclose(q2, q, atol=1e-12)
+        np.testing.assert_allclose(p2, p, atol=F64_ATOL)
+        np.testing.assert_allclose(q2, q, atol=F64_ATOL)
 
     class Stereographic(LensModel):
         name = "stereographic-test"
@@ -118,8 +119,8 @@ def test_camera_models_are_registered_objects_with_project_and_unproject():
         rows, cols = np.mgrid[0:48:7, 0:64:9]
         r2, c2, ok = cam.direction_to_pixel(cam.pixel_to_direction(rows, cols))
         assert ok.all()
-        np.testing.assert_allclose(r2, rows, atol=1e-9)
-        np.testing.assert_allclose(c2, cols, atol=1e-9)
+        np.testing.assert_allclose(r2, rows, atol=F64_CHAIN_ATOL)
+        np.testing.assert_allclose(c2, cols, atol=F64_CHAIN_ATOL)
     finally:
         del CAMERA_MODELS["stereographic-test"]
     with pytest.raises(UsageError, match="pinhole, equidistant"):
@@ -136,8 +137,8 @@ def test_camera_dict_round_trip():
         (96, 54, "equidistant", True, 1.5)
     dirs = cam.pixel_directions().reshape(-1, 3)[::97]
     np.testing.assert_allclose(back.direction_to_pixel(dirs)[0], cam.direction_to_pixel(dirs)[0],
-                               atol=1e-6)
+                               atol=PIXEL_ATOL)
     np.testing.assert_allclose(back.direction_to_pixel(dirs)[1], cam.direction_to_pixel(dirs)[1],
-                               atol=1e-6)
+                               atol=PIXEL_ATOL)
     with pytest.raises(KeyError):
         Camera.from_dict({"width": 4, "height": 3, "fov_x_deg": 60})

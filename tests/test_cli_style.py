@@ -15,6 +15,7 @@ from camlight.extrapolation import EXTRAPOLATIONS
 from camlight.filtering import FILTERS
 
 from conftest import APARTMENT
+from tolerances import F64_CHAIN_RTOL, JSON_ATOL
 
 
 def _subparsers():
@@ -89,9 +90,9 @@ def test_fov_diagonal_uses_the_frames_aspect(tmp_path, capsys):
     assert cli.main(["convert", str(frame), "--fov-diagonal", f"{d:.9f}", "-o",
                      str(tmp_path / "d"), "--size", "16", "-q"]) == 0
     meta = json.loads((tmp_path / "d" / "estimate.json").read_text())
-    assert meta["camera"]["fov_x_deg"] == pytest.approx(62, abs=1e-6)
+    assert meta["camera"]["fov_x_deg"] == pytest.approx(62, abs=JSON_ATOL)
     assert math.tan(math.radians(meta["camera"]["fov_y_deg"] / 2)) == pytest.approx(
-        0.75 * math.tan(math.radians(31)), rel=1e-9)
+        0.75 * math.tan(math.radians(31)), rel=F64_CHAIN_RTOL)
     # the solid-angle fraction seen, beside the diffuse lobe's at the view axis
     assert 0.05 < meta["known_fraction"] < 0.09
     assert 0.15 < meta["view_axis_diffuse_seen_fraction"] < 0.35

@@ -12,14 +12,16 @@ from camlight.colour import linear_to_srgb, srgb_to_linear, to_preview
 from camlight.errors import InputError
 
 from conftest import write_unchecked_exr
+from tolerances import F32_ATOL, F32_RTOL, REFERENCE_ATOL
 
 
 def test_srgb_reference_values():
     # IEC 61966-2-1: 0.5 encoded is 0.21404 linear; the linear segment below 0.04045
-    assert float(srgb_to_linear(np.float32(0.5))) == pytest.approx(0.214041, abs=1e-6)
-    assert float(srgb_to_linear(np.float32(0.04))) == pytest.approx(0.04 / 12.92, rel=1e-6)
+    assert float(srgb_to_linear(np.float32(0.5))) == pytest.approx(0.214041, abs=REFERENCE_ATOL)
+    assert float(srgb_to_linear(np.float32(0.04))) == pytest.approx(0.04 / 12.92, rel=F32_RTOL)
     x = np.linspace(0, 1, 1001, dtype=np.float32)
-    np.testing.assert_allclose(srgb_to_linear(linear_to_srgb(x)), x, atol=2e-6)
+    np.testing.assert_allclose(srgb_to_linear(linear_to_srgb(x)), x,
+                               atol=2e-6)  # own tolerance: float32 pow, both ways
 
 
 def test_frame_is_decoded_from_srgb_and_rgb_order(tmp_path):
@@ -31,7 +33,7 @@ def test_frame_is_decoded_from_srgb_and_rgb_order(tmp_path):
     assert bgr[0, 0, 2] == 255 and bgr[0, 0, 0] == 128
     lin = io.read_frame(tmp_path / "red.png")
     assert lin[0, 0, 0] == pytest.approx(1.0)
-    assert lin[0, 0, 2] == pytest.approx(float(srgb_to_linear(np.float32(128 / 255))), abs=1e-6)
+    assert lin[0, 0, 2] == pytest.approx(float(srgb_to_linear(np.float32(128 / 255))), abs=F32_ATOL)
 
 
 @pytest.mark.parametrize("ext,tol", [(".exr", 0.0), (".hdr", 0.01)])
@@ -51,7 +53,9 @@ def test_hdr_written_by_opencv_reads_in_rgb(tmp_path):
     bgr[..., 2] = 5.0  # red, in OpenCV's BGR
     cv2.imwrite(str(tmp_path / "cv.hdr"), bgr)
     rgb = io.read_hdr_image(tmp_path / "cv.hdr")
-    assert rgb[0, 0, 0] == pytest.approx(5.0, rel=0.01) and rgb[0, 0, 2] == 0
+    # Radiance's RGBE keeps an 8-bit mantissa
+    assert rgb[0, 0, 0] == pytest.approx(5.0, rel=0.01)  # own tolerance: RGBE
+    assert rgb[0, 0, 2] == 0
 
 
 def test_shared_exr_reads(test_data):

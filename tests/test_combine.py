@@ -16,6 +16,7 @@ from camlight.lights import dominant_light
 from camlight.projections import get_projection
 
 from conftest import write_unchecked_exr
+from tolerances import ENERGY_RTOL, F32, F32_CHAIN_RTOL, F32_RTOL, ZERO_FLOOR_ATOL
 
 
 def lamp_map(direction, height=64, projection="latlong", radiance=2000.0, radius_deg=3.0):
@@ -60,7 +61,7 @@ def test_energy_adds_up_across_projections_and_sizes():
     out = combine_maps([a, b, c], weights, None, "latlong", 96)
     assert out.projection == "latlong" and out.shape == (96, 192)
     expected = sum(w * m.energy() for w, m in zip(weights, [a, b, c]))
-    np.testing.assert_allclose(out.energy(), expected, rtol=0.01)
+    np.testing.assert_allclose(out.energy(), expected, rtol=ENERGY_RTOL)
 
 
 def test_yaw_turns_plus_z_toward_plus_x():
@@ -68,7 +69,7 @@ def test_yaw_turns_plus_z_toward_plus_x():
     out = combine_maps([lamp], None, [math.radians(90)], "latlong", 128)
     expected = np.array([1, 0.3, 0])  # R_y(90 deg) (0, 0.3, 1) = (1, 0.3, 0)
     assert angle_deg(dominant_light(out).direction, expected) < 1.5
-    np.testing.assert_allclose(out.energy(), lamp.energy(), rtol=0.01)
+    np.testing.assert_allclose(out.energy(), lamp.energy(), rtol=ENERGY_RTOL)
 
 
 def test_same_grid_is_an_exact_weighted_sum_and_masks_and():
@@ -81,7 +82,7 @@ def test_same_grid_is_an_exact_weighted_sum_and_masks_and():
     a = EnvMap(a.data, "angular", known_a)
     b = EnvMap(b.data, "angular", known_b)
     out = combine_maps([a, b], [0.25, 2.0], None, "angular", 32)
-    np.testing.assert_allclose(out.data, 0.25 * a.data + 2.0 * b.data, rtol=1e-6)
+    np.testing.assert_allclose(out.data, 0.25 * a.data + 2.0 * b.data, rtol=F32_RTOL)
     np.testing.assert_array_equal(out.known, known_a & known_b)
 
 
@@ -89,7 +90,7 @@ def test_negative_weights_subtract_and_clamp():
     lamp_on = lamp_map([0, 0, 1], 32, radius_deg=8.0)
     lamp_off = lamp_map([0, 0, 1], 32, radiance=0.0)
     lamp = combine_maps([lamp_on, lamp_off], [1.0, -1.0])  # the lamp alone
-    assert lamp.data.max() == pytest.approx(2000.0, rel=1e-5)
+    assert lamp.data.max() == pytest.approx(2000.0, rel=F32_CHAIN_RTOL)
     assert np.count_nonzero(lamp.data.max(axis=-1)) == np.count_nonzero(
         lamp_on.data.max(axis=-1) > 1)
     negative = combine_maps([lamp_off, lamp_on], [1.0, -1.0])  # would be negative: clamped
@@ -128,6 +129,7 @@ def test_cli_combines_files(files, tmp_path):
     result = load_envmap(out)
     assert result.projection == "angular" and result.shape == (96, 96)
     expected = 0.5 * load_envmap(a).energy() + 0.5 * load_envmap(b).energy()
+    # a little beyond ENERGY_RTOL: a map turned by 90 degrees, both resampled to 96 px angular
     np.testing.assert_allclose(result.energy(), expected, rtol=0.015)
     assert (tmp_path / "sum.png").is_file()
 
@@ -167,6 +169,7 @@ def test_the_combination_filters_like_its_parts():
     d_ab, g_ab = filtered_maps(both, **kw)
     d_a, g_a = filtered_maps(a, **kw)
     d_b, g_b = filtered_maps(b, **kw)
+    # filtering is linear: what is left is round-off on lamps of radiance 20-50
     np.testing.assert_allclose(d_ab, 0.5 * d_a + 2.0 * d_b, rtol=1e-3, atol=1e-4)
     np.testing.assert_allclose(g_ab, 0.5 * g_a + 2.0 * g_b, rtol=1e-3, atol=1e-4)
     assert d_b[8, 12].sum() > 3 * d_b[8, 3].sum()  # (angular: +x at radius 1/2, right)
@@ -186,11 +189,12 @@ def test_live_addition_adds_the_filtered_key_light():
     est = pipe.process(np.full((60, 80, 3), 0.1, np.float32))
     lit = hook(est)
     d_key, g_key = filtered_maps(combine_maps([key], [2.0], None, "latlong", 128), 16)
-    np.testing.assert_allclose(lit.diffuse - est.diffuse, d_key, rtol=1e-5, atol=1e-6)
-    np.testing.assert_allclose(lit.glossy - est.glossy, g_key, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(lit.diffuse - est.diffuse, d_key, **F32)
+    np.testing.assert_allclose(lit.glossy - est.glossy, g_key, **F32)
     np.testing.assert_allclose(lit.sh_radiance - est.sh_radiance,
                                sh_project_envmap(combine_maps([key], [2.0], None, "latlong",
-                                                              128)), rtol=1e-6, atol=1e-9)
+                                                              128)),
+                               rtol=F32_RTOL, atol=ZERO_FLOOR_ATOL)
     np.testing.assert_allclose(lit.sh_irradiance[1:4], lit.sh_radiance[1:4] * 2 * np.pi / 3)
     plus_x, minus_x = lit.diffuse[8, 12].sum(), lit.diffuse[8, 3].sum()  # +x, -x at r = 1/2
     assert plus_x > 3 * minus_x  # the key light at +x lights the +x side

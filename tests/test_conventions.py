@@ -13,9 +13,7 @@ import pytest
 from camlight.camera import Camera
 from camlight.projections import FACE_NAMES, PROJECTIONS, get_projection
 from camlight.sh import sh_basis
-
-
-TOL = 1e-6
+from tolerances import REFERENCE_ATOL
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +26,7 @@ def test_pinhole_raw_and_mirrored_match_reference(vectors):
         cam = Camera.from_degrees(e["width"], e["height"], e["fov_x_deg"], e["fov_y_deg"],
                                   mirrored=e["mirrored"])
         got = cam.pixel_to_direction(e["row"], e["col"])
-        np.testing.assert_allclose(got, e["direction"], atol=TOL)
+        np.testing.assert_allclose(got, e["direction"], atol=REFERENCE_ATOL)
         rows, cols, valid = cam.direction_to_pixel(np.array(e["direction"]))
         assert valid and abs(rows - e["row"]) < 1e-4 and abs(cols - e["col"]) < 1e-4
 
@@ -46,14 +44,14 @@ def test_angular_matches_reference(vectors):
     for e in vectors["angular"]:
         dirs, valid = proj.pixel_directions(e["size"], e["size"])
         assert valid[e["row"], e["col"]] == e["valid"]
-        np.testing.assert_allclose(dirs[e["row"], e["col"]], e["direction"], atol=TOL)
+        np.testing.assert_allclose(dirs[e["row"], e["col"]], e["direction"], atol=REFERENCE_ATOL)
 
 
 def test_latlong_matches_reference(vectors):
     proj = get_projection("latlong")
     for e in vectors["latlong"]:
         dirs, _ = proj.pixel_directions(e["height"], e["width"])
-        np.testing.assert_allclose(dirs[e["row"], e["col"]], e["direction"], atol=TOL)
+        np.testing.assert_allclose(dirs[e["row"], e["col"]], e["direction"], atol=REFERENCE_ATOL)
 
 
 def test_cube_faces_match_gl_table(vectors):
@@ -62,12 +60,13 @@ def test_cube_faces_match_gl_table(vectors):
         n = e["size"]
         dirs, _ = proj.pixel_directions(6 * n, n)
         face = FACE_NAMES.index(e["face"])
-        np.testing.assert_allclose(dirs[face * n + e["row"], e["col"]], e["direction"], atol=TOL)
+        np.testing.assert_allclose(dirs[face * n + e["row"], e["col"]], e["direction"],
+                                   atol=REFERENCE_ATOL)
 
 
 def test_sh_basis_matches_reference(vectors):
     for e in vectors["sh_basis"]:
-        np.testing.assert_allclose(sh_basis(np.array(e["direction"])), e["Y"], atol=1e-6)
+        np.testing.assert_allclose(sh_basis(np.array(e["direction"])), e["Y"], atol=REFERENCE_ATOL)
 
 
 def test_landmarks():
@@ -144,8 +143,10 @@ def test_latlong_solid_angle_formula_is_exact():
 def test_angular_solid_angle_matches_density_at_centre():
     n = 600
     omega = get_projection("angular").solid_angles(n, n)
-    # d(omega) = pi sin(pi r) / r dx dy -> pi^2 (2 / N)^2 near the centre
-    assert omega[n // 2, n // 2] == pytest.approx(math.pi ** 2 * (2 / n) ** 2, rel=1e-4)
+    # d(omega) = pi sin(pi r) / r dx dy -> pi^2 (2 / N)^2 near the centre; the pixel's own
+    # extent off the limit is the difference
+    assert omega[n // 2, n // 2] == pytest.approx(math.pi ** 2 * (2 / n) ** 2,
+                                                  rel=1e-4)  # own tolerance: a limit
 
 
 def test_unknown_projection_lists_choices():

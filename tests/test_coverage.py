@@ -9,6 +9,7 @@ import pytest
 
 from camlight.camera import Camera, apertures_from_diagonal
 from camlight.coverage import camera_coverage, cone_seen_fraction
+from tolerances import F64_ATOL, F64_CHAIN_ATOL
 
 
 def _pinhole_fractions(fov_x_deg, fov_y_deg):
@@ -40,7 +41,7 @@ def test_62x48_sees_6_7_percent_of_the_sphere_not_the_2_2_percent_of_pixels():
 def test_turned_camera_turns_its_axis_and_keeps_its_fractions():
     straight = camera_coverage(Camera.from_degrees(640, 480, 62, 48))
     turned = camera_coverage(Camera.from_degrees(640, 480, 62, 48, yaw_deg=90))
-    np.testing.assert_allclose(turned.view_axis, [1, 0, 0], atol=1e-12)   # yaw > 0: toward +x
+    np.testing.assert_allclose(turned.view_axis, [1, 0, 0], atol=F64_ATOL)   # yaw > 0: toward +x
     assert turned.seen_solid_angle_fraction == pytest.approx(
         straight.seen_solid_angle_fraction, rel=5e-3)
 
@@ -58,10 +59,10 @@ def test_apertures_from_diagonal():
     d = 2 * math.atan(math.hypot(math.tan(math.radians(31)), math.tan(math.radians(24))))
     gx, gy = apertures_from_diagonal(d, 800, 800 * math.tan(math.radians(24))
                                      / math.tan(math.radians(31)))
-    assert (math.degrees(gx), math.degrees(gy)) == pytest.approx((62, 48), abs=1e-9)
+    assert (math.degrees(gx), math.degrees(gy)) == pytest.approx((62, 48), abs=F64_CHAIN_ATOL)
     # equidistant: angles split in proportion to the sides
     gx, gy = apertures_from_diagonal(math.radians(150), 300, 400, "equidistant")
-    assert (math.degrees(gx), math.degrees(gy)) == pytest.approx((90, 120), abs=1e-9)
+    assert (math.degrees(gx), math.degrees(gy)) == pytest.approx((90, 120), abs=F64_CHAIN_ATOL)
     from camlight.errors import UsageError
     for bad in (0.0, math.pi, float("nan")):
         with pytest.raises(UsageError, match="^diagonal_rad: "):

@@ -15,6 +15,7 @@ from camlight.envmap import EnvMap
 from camlight.io import read_hdr_image, write_hdr_image
 from camlight.projections import get_projection
 from camlight.sh import sh_basis, sh_project_envmap
+from tolerances import F32_CHAIN_ATOL, F64_CHAIN_ATOL
 
 SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
 
@@ -93,7 +94,7 @@ def test_unity_cube_faces_mirror_z_and_three_mirror_x():
         from camlight.envmap import sample_image
         got = sample_image(strip, cube, sample_dir(w))
         want = sample_image(env.data, env.proj, w)
-        np.testing.assert_allclose(got, want, atol=1e-5, err_msg=name)
+        np.testing.assert_allclose(got, want, atol=F32_CHAIN_ATOL, err_msg=name)
 
 
 def test_engine_sh_evaluates_the_same_radiance_in_the_engines_axes():
@@ -105,7 +106,7 @@ def test_engine_sh_evaluates_the_same_radiance_in_the_engines_axes():
         preset = engines.get_engine(name)
         got = engines.engine_sh(c, preset)["coefficients"]
         np.testing.assert_allclose(sh_basis(w @ preset.matrix.T) @ got, sh_basis(w) @ c,
-                                   atol=1e-9, err_msg=name)
+                                   atol=F64_CHAIN_ATOL, err_msg=name)
     # Unreal: the viewer looks along +x; camlight's +z (toward the user) is Unreal's -x
     np.testing.assert_allclose(engines.engine_directions([0, 0, 1], engines.get_engine(
         "unreal")), [-1, 0, 0])
@@ -131,7 +132,8 @@ def test_export_for_engines_on_the_command_line(tmp_path, capsys):
     doc = json.loads((tmp_path / "u.json").read_text())
     assert doc["engine"]["engine"] == "unity" and len(doc["engine"]["flat"]) == 27
     c = sh_project_envmap(sun_map())
-    np.testing.assert_allclose(np.asarray(doc["engine"]["coefficients"])[2], -c[2], atol=1e-5)
+    np.testing.assert_allclose(np.asarray(doc["engine"]["coefficients"])[2], -c[2],
+                               atol=F32_CHAIN_ATOL)
     assert main(["export", src, "--for", "three", "--format", "cube-faces", "--size", "8",
                  "--out", str(tmp_path / "faces")]) == 0
     assert {p.name for p in (tmp_path / "faces").iterdir()} == {

@@ -17,10 +17,10 @@ from browser_support import (angle_deg, bright_direction, browser, site, sphere_
 from camlight.cli import main
 from camlight.io import read_hdr_image, write_hdr_image
 from camlight.projections import get_projection
+from tolerances import LIGHT_DIRECTION_DEG
 
 #: the sun: off every axis, so that any flip or quarter turn moves it by tens of degrees
 SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
-TOLERANCE_DEG = 2.0
 
 
 def sun_latlong(h: int = 64) -> np.ndarray:
@@ -106,7 +106,8 @@ def test_three_presets_light_the_sphere_where_camlight_does(scene):
     print("three.js bright-side error vs camlight's render (deg):",
           {k: round(v, 2) for k, v in errors.items()})
     for name in ("sh", "cube-hdr", "cube-exr", "latlong-hdr", "latlong-exr"):
-        assert errors[name] < TOLERANCE_DEG, (name, str({k: round(v, 2) for k, v in errors.items()}))
+        assert errors[name] < LIGHT_DIRECTION_DEG, (name, str({k: round(v, 2)
+                                                               for k, v in errors.items()}))
         lit = images[name][valid].mean()
         assert 0.5 < lit / ours[valid].mean() < 2.0, (name, lit)  # lit, and at the right level
     # camlight's GL conventions as they are: the cube mirrored, the lat-long turned
@@ -171,7 +172,7 @@ def test_filament_preset_skybox_and_sh_land_where_camlight_puts_them(scene):
     sh_error = angle_deg(bright_direction(lit, normals, valid),
                          bright_direction(ours, normals, valid))
     print(f"Filament: skybox sun {sky_error:.2f} deg off, SH-lit sphere {sh_error:.2f} deg off")
-    assert sky_error < TOLERANCE_DEG
+    assert sky_error < LIGHT_DIRECTION_DEG
     assert angle_deg(mirrored, SUN) > 20  # a mirrored sky would be caught
-    assert sh_error < TOLERANCE_DEG
+    assert sh_error < LIGHT_DIRECTION_DEG
     assert lit[valid].mean() > 2 * lit[~valid].mean()  # the sphere is lit, the background not

@@ -13,6 +13,7 @@ from camlight.envmap import EnvMap
 from camlight.errors import InputError
 
 from conftest import ENVMAPS
+from tolerances import F32_CHAIN_RTOL
 
 #: (projection, size): coarser and finer than the 1024x512 / 512x256 sources
 CONVERSIONS = [("angular", 64), ("cube", 96), ("mirrorball", 128), ("latlong", 128)]
@@ -45,7 +46,7 @@ def test_constant_map_converts_to_constant():
     for projection, size in CONVERSIONS:
         out = src.convert(projection, size)
         _, valid = out.directions()
-        np.testing.assert_allclose(out.data[valid], 2.5, rtol=1e-5)
+        np.testing.assert_allclose(out.data[valid], 2.5, rtol=F32_CHAIN_RTOL)
         assert np.all(out.data[~valid] == 0)
 
 

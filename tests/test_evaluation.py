@@ -19,6 +19,7 @@ from camlight.pipeline import Settings
 from camlight.projections import get_projection
 
 from conftest import APARTMENT, TEST_DATA
+from tolerances import F32_CHAIN_RTOL, LIGHT_DIRECTION_DEG
 
 ENVMAPS = TEST_DATA / "envmaps"
 SMALL = Settings(output_size=32, angular_size=300)
@@ -39,7 +40,8 @@ def test_truth_white_furnace_and_point_light():
     const = EnvMap(np.full((32, 64, 3), 0.7, np.float32), "latlong")
     d, g = ev.exact_lobe_maps(const, 32, 32.0)
     valid = get_projection("angular").pixel_directions(32, 32)[1]
-    assert np.allclose(d[valid], 0.7, rtol=1e-5) and np.allclose(g[valid], 0.7, rtol=1e-5)
+    assert np.allclose(d[valid], 0.7, rtol=F32_CHAIN_RTOL)
+    assert np.allclose(g[valid], 0.7, rtol=F32_CHAIN_RTOL)
     assert np.all(d[~valid] == 0)
     # a light at +x, +y: the dominant direction finds it (within the 64-row map's resolution)
     light = np.array([1.0, 1.0, 0.2]) / np.linalg.norm([1.0, 1.0, 0.2])
@@ -77,7 +79,7 @@ def test_exact_filter_matches_truth_and_alpha_of_a_hemisphere():
     assert res.centre_alpha < 1e-3
     out_dirs = get_projection("angular").pixel_directions(32, 32)[0]
     side = valid & (np.abs(out_dirs[..., 2]) < 0.05)
-    assert np.allclose(res.alpha_diffuse[side], 0.5, atol=0.05)
+    assert np.allclose(res.alpha_diffuse[side], 0.5, atol=0.05)  # the rim band is 0.05 wide
     assert np.all(res.alpha_diffuse[valid & (out_dirs[..., 2] < -0.999)] > 0.99)
 
 
@@ -88,8 +90,8 @@ def test_metrics_known_values():
     assert m["si_rmse_diffuse"] < 1e-6 and m["rel_rmse_diffuse"] < 1e-6
     m = ev.metrics(2 * true, 3 * true, true, true)  # scale only: SI 0, rel = factor - 1
     assert m["si_rmse_diffuse"] < 1e-5 and m["si_rmse_glossy"] < 1e-5
-    assert m["rel_rmse_diffuse"] == pytest.approx(1.0, rel=1e-5)
-    assert m["rel_rmse_glossy"] == pytest.approx(2.0, rel=1e-5)
+    assert m["rel_rmse_diffuse"] == pytest.approx(1.0, rel=F32_CHAIN_RTOL)
+    assert m["rel_rmse_glossy"] == pytest.approx(2.0, rel=F32_CHAIN_RTOL)
     assert m["light_angle_deg"] < 1e-3
     # only n_z >= 0 counts: an error on the back half of the map changes nothing
     dirs = get_projection("angular").pixel_directions(32, 32)[0]
@@ -113,7 +115,8 @@ def test_protocol_end_to_end_on_a_camera_that_sees_everything():
         assert row["si_rmse_diffuse"] < 0.01, row
         assert row["rel_rmse_diffuse"] < 0.01, row
         assert row["si_rmse_glossy"] < 0.03, row
-        assert row["light_angle_deg"] < 2.0, row  # ill-conditioned for a uniform room
+        # ill-conditioned for a uniform room
+        assert row["light_angle_deg"] < LIGHT_DIRECTION_DEG, row
 
 
 def test_eval_command_table_json_pictures(tmp_path, capsys):

@@ -20,6 +20,7 @@ from camlight.projections import FACE_NAMES, get_projection
 from camlight.sh import sh_project_envmap
 
 from conftest import APARTMENT, TEST_DATA
+from tolerances import ENERGY_RTOL, F32_CHAIN_RTOL, REFERENCE_RTOL
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -79,6 +80,7 @@ def test_exported_faces_follow_the_gl_table(linear_file, tmp_path, vectors, flip
         d = np.array(e["direction"])
         if flip:
             d = d * [-1, 1, 1]
+        # the analytic map's pixels, resampled onto the face
         np.testing.assert_allclose(faces[e["face"]][e["row"], e["col"]], linear_radiance(d),
                                    atol=2e-3, err_msg=str(e))
 
@@ -146,7 +148,7 @@ def test_cross_file_loads_back_as_a_cube(linear_file, tmp_path):
     cube = load_envmap(out)
     assert cube.projection == "cube" and cube.shape == (96, 16)
     d = np.array([[0.3, -0.2, 0.9]]) / np.linalg.norm([0.3, -0.2, 0.9])
-    np.testing.assert_allclose(cube.sample(d), linear_radiance(d), atol=0.01)
+    np.testing.assert_allclose(cube.sample(d), linear_radiance(d), atol=0.01)  # a 16 px cube
 
 
 # -- spherical harmonics ------------------------------------------------------------------------
@@ -175,6 +177,8 @@ def test_sh_forms_against_direct_integration(rng):
     normals = rng.normal(size=(40, 3))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     reference = direct_diffuse(envmap, normals)
+    # below, 2e-4: the shaders' six-digit constants and the SH projection's quadrature of the
+    # 128 px map, against the direct sum over its pixels
     # three.js: radiance coefficients; its shader gives irradiance E = pi D
     np.testing.assert_allclose(threejs_irradiance(forms["threejs"], normals) / math.pi,
                                reference, rtol=2e-4)
@@ -187,15 +191,15 @@ def test_sh_forms_against_direct_integration(rng):
                                rtol=2e-4)
     # ARCore's sample multiplies its raw ambient coefficients by its factors to get the same
     np.testing.assert_allclose(forms["arcore_raw"] * ARCORE_SAMPLE_FACTORS[:, None],
-                               forms["filament"], rtol=1e-5)  # its factors have 6 digits
+                               forms["filament"], rtol=REFERENCE_RTOL)  # its factors have 6 digits
 
 
 def test_sh_white_furnace():
     # (pixel-centre quadrature of the 256-row lat-long leaves ~3e-6 in the band-2 terms)
     forms = ex.sh_forms(sh_project_envmap(EnvMap(np.full((256, 512, 3), 0.5, np.float32))))
-    assert forms["threejs"][0, 0] == pytest.approx(2 * math.sqrt(math.pi) * 0.5, rel=1e-5)
+    assert forms["threejs"][0, 0] == pytest.approx(2 * math.sqrt(math.pi) * 0.5, rel=F32_CHAIN_RTOL)
     # a constant L0 reflects D = L0: the pre-scaled L00 is L0 itself
-    assert forms["filament"][0, 0] == pytest.approx(0.5, rel=1e-5)
+    assert forms["filament"][0, 0] == pytest.approx(0.5, rel=F32_CHAIN_RTOL)
     assert np.abs(forms["filament"][1:]).max() < 1e-5
 
 
@@ -224,7 +228,7 @@ def test_ggx_white_furnace():
     mips = ex.ggx_prefilter(EnvMap(np.full((32, 64, 3), 0.7, np.float32)), 32, samples=32)
     assert [m.shape[1] for m in mips] == [32, 16, 8, 4]
     for level in mips:
-        np.testing.assert_allclose(level.data, 0.7, rtol=1e-5)
+        np.testing.assert_allclose(level.data, 0.7, rtol=F32_CHAIN_RTOL)
 
 
 def test_ggx_levels_match_brute_force(rng):
@@ -283,7 +287,7 @@ def test_latlong_and_angular_exports_keep_energy(linear_file, tmp_path):
                      "--size", str(size)]) == 0
         data = read_hdr_image(out)
         envmap = EnvMap(data, fmt)
-        np.testing.assert_allclose(envmap.energy(), source.energy(), rtol=0.01)
+        np.testing.assert_allclose(envmap.energy(), source.energy(), rtol=ENERGY_RTOL)
 
 
 def test_bad_export_arguments_write_nothing(linear_file, tmp_path, capsys):
@@ -385,6 +389,7 @@ def test_exported_faces_in_a_real_gl_cube_sampler(linear_file, tmp_path, vectors
     vao.render(moderngl.TRIANGLES)
     got = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32).reshape(-1, 4)
     ctx.release()
+    # the GPU's own sampling of the cube texture
     np.testing.assert_allclose(got[:, :3], linear_radiance(dirs), atol=5e-3)
 
 

@@ -18,6 +18,7 @@ from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 
 from conftest import TEST_DATA
+from tolerances import F32_ATOL, F32_CHAIN_RTOL, F32_LONG_RTOL
 
 M, N = 300, 32
 ENVMAPS = TEST_DATA / "envmaps"
@@ -58,7 +59,8 @@ def test_elevation_white_furnace_and_profile():
     ang, known = _seen(const)
     d, g = _final("elevation", ang, known)
     valid = get_projection("angular").pixel_directions(N, N)[1]
-    assert np.allclose(d[valid], 0.4, rtol=1e-4) and np.allclose(g[valid], 0.4, rtol=1e-4)
+    assert np.allclose(d[valid], 0.4, rtol=F32_LONG_RTOL)
+    assert np.allclose(g[valid], 0.4, rtol=F32_LONG_RTOL)
     # a sky that depends on elevation only: bins inside the frame are read back, bins above and
     # below repeat the highest and lowest seen ones
     dirs = get_projection("angular").pixel_directions(M, M)[0]
@@ -67,6 +69,7 @@ def test_elevation_white_furnace_and_profile():
     profile = elevation_profile(ang, known)[:, 0]
     centres = -90 + (np.arange(ELEVATION_BINS) + 0.5) * 180 / ELEVATION_BINS
     inside = np.abs(centres) < 20
+    # each elevation bin averages its band of the sky
     assert np.allclose(profile[inside], 1 + np.sin(np.radians(centres[inside])), atol=0.03)
     # the frame's corners reach about +-24 degrees: above and below, the extreme seen bins
     assert np.all(profile[centres > 30] == profile.max()) and profile.max() > 1.35
@@ -84,8 +87,8 @@ def test_frame_features_do_not_depend_on_the_scale():
     ang, known = _seen(img)
     mu, mean_rgb, f = frame_features(ang, known)
     mu2, _, f2 = frame_features(4.0 * ang, known)
-    assert mu2 == pytest.approx(4 * mu, rel=1e-5)
-    assert np.allclose(f, f2, atol=1e-6) and f[0] == 1.0
+    assert mu2 == pytest.approx(4 * mu, rel=F32_CHAIN_RTOL)
+    assert np.allclose(f, f2, atol=F32_ATOL) and f[0] == 1.0
 
 
 def _mirror(img):
@@ -104,7 +107,9 @@ def test_prior_is_left_right_equivariant_and_loo_refits():
     d, g = _final("prior", ang, known)
     ang_m, known_m = _mirror(ang), _mirror(known)
     d_m, g_m = _final("prior", ang_m, known_m)
-    assert np.allclose(_mirror(d_m), d, rtol=0.02, atol=1e-3 * d.max())
+    # own tolerance: left-right equivariance of the prior's maps, to 2 % (and 1e-3 of the peak)
+    assert np.allclose(_mirror(d_m), d, rtol=0.02,  # own tolerance: as above
+                       atol=1e-3 * d.max())
     # the lamp at +x: the predicted fill lights +x more than -x
     valid = get_projection("angular").pixel_directions(N, N)[1]
     assert np.all(d[valid] >= 0)
@@ -139,10 +144,10 @@ def test_paper_modes_unchanged():
     a = res.alpha_diffuse[..., None]
     valid = get_projection("angular").pixel_directions(N, N)[1]
     expect = (1 - a) * res.p_diffuse + a * np.array([0.1, 0.2, 0.3], np.float32)
-    assert np.allclose(d[valid], expect[valid], atol=1e-6)
+    assert np.allclose(d[valid], expect[valid], atol=F32_ATOL)
     d, _ = Extrapolation("average").apply(res, ang, known)
     expect = (1 - a) * res.p_diffuse + a * res.centre_p
-    assert np.allclose(d[valid], expect[valid], atol=1e-6)
+    assert np.allclose(d[valid], expect[valid], atol=F32_ATOL)
     assert Extrapolation("border").prefill and not Extrapolation("elevation").prefill
 
 

@@ -343,7 +343,8 @@ def test_an_opencv_frame_read_through_read_frame_is_linear_rgb(tmp_path, pipelin
     cv2.imwrite(str(tmp_path / "f.png"), rgb8[..., ::-1])
     frame = read_frame(tmp_path / "f.png")
     assert frame.dtype == np.float32 and frame.max() <= 1.0
-    assert frame[..., 0].mean() == pytest.approx(((200 / 255 + 0.055) / 1.055) ** 2.4, rel=1e-4)
+    assert frame[..., 0].mean() == pytest.approx(((200 / 255 + 0.055) / 1.055) ** 2.4,
+                                                    rel=1e-4)  # own tolerance: linear, not BGR
     assert frame[..., 2].max() == 0.0
     est = pipeline.process(frame)
     assert est.diffuse[..., 0].max() > 0 and est.diffuse[..., 2].max() == 0

@@ -17,6 +17,7 @@ from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 
 from conftest import ENVMAPS
+from tolerances import F32_CHAIN_ATOL, F32_RTOL, FAST_ALPHA_ATOL
 
 ANG = get_projection("angular")
 
@@ -53,10 +54,11 @@ def test_fast_matches_reference_in_every_mode(extrapolation, mirrored):
     # coarser map and the border mode's large extrapolated area are harder
     assert rel_rmse(fast.diffuse, ref.diffuse, valid) < 2e-3
     assert rel_rmse(fast.glossy, ref.glossy, valid) < 1e-2
-    np.testing.assert_allclose(fast.alpha, ref.alpha, atol=1e-5)
-    np.testing.assert_allclose(fast.alpha_glossy, ref.alpha_glossy, atol=1e-5)
+    np.testing.assert_allclose(fast.alpha, ref.alpha, atol=FAST_ALPHA_ATOL)
+    np.testing.assert_allclose(fast.alpha_glossy, ref.alpha_glossy, atol=FAST_ALPHA_ATOL)
     np.testing.assert_allclose(fast.filtered.centre_p, ref.filtered.centre_p, rtol=1e-3)
-    assert fast.filtered.centre_alpha == pytest.approx(ref.filtered.centre_alpha, abs=1e-5)
+    assert fast.filtered.centre_alpha == pytest.approx(ref.filtered.centre_alpha,
+                                                       abs=FAST_ALPHA_ATOL)
     np.testing.assert_allclose(fast.sh_radiance, ref.sh_radiance, rtol=2e-3, atol=2e-3)
     if extrapolation.prefill:
         assert np.all(fast.alpha == 0)
@@ -79,7 +81,7 @@ def test_real_panoramas_at_the_papers_settings(index):
     assert rel_rmse(est.diffuse, diffuse, valid) < 1e-3
     assert rel_rmse(est.glossy, glossy, valid) < 4e-3
     # the shown angular map is the paper's one on the known directions
-    np.testing.assert_allclose(est.angular.data[mask], ang[mask], atol=1e-5)
+    np.testing.assert_allclose(est.angular.data[mask], ang[mask], atol=F32_CHAIN_ATOL)
     assert np.all(est.angular.data[~mask] == 0)
 
 
@@ -111,8 +113,8 @@ def test_fast_filter_on_an_angular_map_matches_reference():
     fast = make_filter("fast", output_size=16, glossy_exponent=16.0).filter(image, known)
     ref = exact_filter(EnvMap(image, "angular"), 16, 16.0, known=known)
     _, out_valid = ANG.pixel_directions(16, 16)
-    np.testing.assert_allclose(fast.alpha_diffuse, ref.alpha_diffuse, atol=1e-5)
-    np.testing.assert_allclose(fast.alpha_glossy, ref.alpha_glossy, atol=1e-5)
+    np.testing.assert_allclose(fast.alpha_diffuse, ref.alpha_diffuse, atol=FAST_ALPHA_ATOL)
+    np.testing.assert_allclose(fast.alpha_glossy, ref.alpha_glossy, atol=FAST_ALPHA_ATOL)
     for lobe in ("diffuse", "glossy"):  # compare (1 - alpha) P: P alone is ill-posed at alpha ~ 1
         q_fast, q_ref = ((1 - getattr(r, f"alpha_{lobe}"))[..., None] * getattr(r, f"p_{lobe}")
                          for r in (fast, ref))
@@ -147,6 +149,6 @@ def test_fast_filter_white_furnace_on_a_full_map():
     image = np.where(valid[..., None], np.float32(0.8), 0).astype(np.float32)
     res = make_filter("fast", output_size=16).filter(image, valid)
     _, out_valid = ANG.pixel_directions(16, 16)
-    np.testing.assert_allclose(res.p_diffuse[out_valid], 0.8, rtol=1e-6)
-    np.testing.assert_allclose(res.p_glossy[out_valid], 0.8, rtol=1e-6)
+    np.testing.assert_allclose(res.p_diffuse[out_valid], 0.8, rtol=F32_RTOL)
+    np.testing.assert_allclose(res.p_glossy[out_valid], 0.8, rtol=F32_RTOL)
     assert np.all(res.alpha_diffuse == 0) and res.centre_alpha == 0.0

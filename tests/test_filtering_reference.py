@@ -11,6 +11,7 @@ import pytest
 from camlight.envmap import EnvMap
 from camlight.filtering import MonteCarloFilter, exact_filter, exact_maps, make_filter
 from camlight.projections import get_projection
+from tolerances import F32_CHAIN_RTOL, F32_LONG_RTOL, ZERO_FLOOR_ATOL
 
 ANG = get_projection("angular")
 
@@ -21,8 +22,8 @@ def test_white_furnace_every_projection(projection, size):
     env = EnvMap(np.full((h, w, 3), 0.37, np.float32), projection)
     diffuse, glossy = exact_maps(env, output_size=16, glossy_exponent=8.0)
     _, valid = ANG.pixel_directions(16, 16)
-    np.testing.assert_allclose(diffuse[valid], 0.37, rtol=1e-5)
-    np.testing.assert_allclose(glossy[valid], 0.37, rtol=1e-5)
+    np.testing.assert_allclose(diffuse[valid], 0.37, rtol=F32_CHAIN_RTOL)
+    np.testing.assert_allclose(glossy[valid], 0.37, rtol=F32_CHAIN_RTOL)
     assert np.all(diffuse[~valid] == 0) and np.all(glossy[~valid] == 0)
     res = exact_filter(env, output_size=16, glossy_exponent=8.0)
     assert np.all(res.alpha_diffuse == 0) and res.centre_alpha == 0.0
@@ -52,8 +53,10 @@ def test_one_bright_pixel_gives_the_analytic_lobes():
     np.testing.assert_allclose(total_d[out_valid], math.pi, rtol=2e-3)  # quadrature is fine
     expect_d = np.array([5.0, 2.0, 1.0]) * (omega0 * cos / total_d)[..., None]
     expect_g = np.array([5.0, 2.0, 1.0]) * (omega0 * cos**s / total_g)[..., None]
-    np.testing.assert_allclose(diffuse[out_valid], expect_d[out_valid], rtol=1e-4, atol=1e-9)
-    np.testing.assert_allclose(glossy[out_valid], expect_g[out_valid], rtol=1e-4, atol=1e-9)
+    np.testing.assert_allclose(diffuse[out_valid], expect_d[out_valid], rtol=F32_LONG_RTOL,
+                               atol=ZERO_FLOOR_ATOL)
+    np.testing.assert_allclose(glossy[out_valid], expect_g[out_valid], rtol=F32_LONG_RTOL,
+                               atol=ZERO_FLOOR_ATOL)
 
 
 def test_alpha_of_half_known_sphere():
@@ -66,7 +69,7 @@ def test_alpha_of_half_known_sphere():
     env = EnvMap(np.full((h, w, 3), 2.0, np.float32), known=known)
     res = exact_filter(env, output_size=32, glossy_exponent=32.0)
     assert res.centre_alpha == pytest.approx(0.5, abs=2e-3)
-    np.testing.assert_allclose(res.centre_p, 2.0, rtol=1e-5)
+    np.testing.assert_allclose(res.centre_p, 2.0, rtol=F32_CHAIN_RTOL)
     out_dirs, valid = ANG.pixel_directions(32, 32)
     up = valid & (out_dirs[..., 1] > 0.99)
     down = valid & (out_dirs[..., 1] < -0.99)
@@ -74,7 +77,8 @@ def test_alpha_of_half_known_sphere():
     assert np.all(res.alpha_diffuse[up] < 0.02) and np.all(res.alpha_glossy[up] < 1e-3)
     assert np.all(res.alpha_diffuse[down] > 0.98) and np.all(res.alpha_glossy[down] > 1 - 1e-6)
     # P is the mean over the known part of the lobe, however small: still the constant
-    np.testing.assert_allclose(res.p_diffuse[valid & (res.alpha_diffuse < 1)], 2.0, rtol=1e-5)
+    np.testing.assert_allclose(res.p_diffuse[valid & (res.alpha_diffuse < 1)], 2.0,
+                               rtol=F32_CHAIN_RTOL)
     # the explicit mask overrides the map's own
     res_all = exact_filter(env, output_size=32, known=np.ones((h, w), bool))
     assert res_all.centre_alpha == 0.0
@@ -95,10 +99,12 @@ def test_montecarlo_converges_to_the_reference():
     frames = [mc.filter(image * known[..., None], known, rng) for _ in range(20)]
     _, out_valid = ANG.pixel_directions(n, n)
     a_mc = np.mean([f.alpha_diffuse for f in frames], axis=0)
+    # Monte Carlo noise: 400 samples a frame, averaged over 20 frames
     np.testing.assert_allclose(a_mc[out_valid], exact.alpha_diffuse[out_valid], atol=0.02)
     ok = out_valid & (exact.alpha_glossy < 0.5)
     g_mc = np.mean([f.p_glossy for f in frames], axis=0)
-    np.testing.assert_allclose(g_mc[ok], exact.p_glossy[ok], rtol=0.02, atol=0.01)
+    np.testing.assert_allclose(g_mc[ok], exact.p_glossy[ok],  # Monte Carlo, as above
+                               rtol=0.02, atol=0.01)  # own tolerance: Monte Carlo
 
 
 def test_registry_and_bad_input():
@@ -107,7 +113,7 @@ def test_registry_and_bad_input():
     _, valid = ANG.pixel_directions(32, 32)
     res = flt.filter(image, valid, None)
     _, out_valid = ANG.pixel_directions(8, 8)
-    np.testing.assert_allclose(res.p_diffuse[out_valid], 1.0, rtol=1e-5)
+    np.testing.assert_allclose(res.p_diffuse[out_valid], 1.0, rtol=F32_CHAIN_RTOL)
     with pytest.raises(ValueError, match="known mask"):
         exact_filter(EnvMap(image, "angular"), 8, known=np.ones((4, 4), bool))
     with pytest.raises(ValueError, match="unknown filter"):

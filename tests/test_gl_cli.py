@@ -12,6 +12,7 @@ import camlight.cli as cli
 from camlight.io import write_hdr_image
 
 from gl_support import gl_context, lamp_maps
+from tolerances import F32, F32_RTOL
 
 
 @pytest.fixture(scope="module")
@@ -61,14 +62,14 @@ def test_render_writes_linear_radiance_as_exr(gl, tmp_path, maps_dir, capsys):
     assert code == 0, err
     image = read_hdr_image(out)
     assert image.shape == (120, 160, 3) and image.dtype == np.float32
-    np.testing.assert_allclose(image[0, 0], 0.25, rtol=1e-6)   # the background, not exposed
+    np.testing.assert_allclose(image[0, 0], 0.25, rtol=F32_RTOL)   # the background, not exposed
     diffuse, glossy = read_hdr_image(maps_dir / "diffuse.exr"), read_hdr_image(maps_dir / "glossy.exr")
     with Renderer(160, 120) as r:
         r.set_mesh(builtin_mesh("torus"))
         r.set_maps(diffuse, glossy)
         expected, _ = r.render_linear(0.0, 0.0, material=Material((0.8,) * 3, (1.0,) * 3, 0.04),
                                       fov_y_rad=math.radians(30), background=(0.25,) * 3)
-    np.testing.assert_allclose(image, expected, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(image, expected, **F32)
 
 
 def test_render_what_demo_writes(gl, tmp_path, capsys):

@@ -7,6 +7,7 @@ import pytest
 
 from camlight.errors import InputError, UsageError
 from camlight.render.meshes import BUILTINS, Mesh, builtin_mesh, load_mesh
+from tolerances import F32_ATOL, F32_CHAIN_ATOL
 
 trimesh = pytest.importorskip("trimesh", reason="pip install 'camlight[gl]' (trimesh)")
 
@@ -21,7 +22,7 @@ def test_builtins_closed_outward_and_unit_normals(name):
     mesh = builtin_mesh(name)
     assert mesh.name == name
     n = np.linalg.norm(mesh.normals, axis=1)
-    np.testing.assert_allclose(n, 1.0, atol=1e-5)
+    np.testing.assert_allclose(n, 1.0, atol=F32_CHAIN_ATOL)
     assert _signed_volume(mesh) > 0  # counter-clockwise seen from outside
     # vertex normals agree with the winding of every triangle
     p0, p1, p2 = (mesh.positions[mesh.faces[:, k]] for k in range(3))
@@ -35,8 +36,8 @@ def test_builtin_sizes_and_exact_sphere():
     knot = builtin_mesh("knot")
     assert knot.triangle_count >= 40_000  # the paper's 40K-polygon model
     sphere = builtin_mesh("sphere")
-    np.testing.assert_allclose(np.linalg.norm(sphere.positions, axis=1), 1.0, atol=1e-6)
-    np.testing.assert_allclose(sphere.normals, sphere.positions, atol=1e-6)
+    np.testing.assert_allclose(np.linalg.norm(sphere.positions, axis=1), 1.0, atol=F32_ATOL)
+    np.testing.assert_allclose(sphere.normals, sphere.positions, atol=F32_ATOL)
     # The torus volume 2 pi^2 R r^2 (R = 1, r = 0.4), to the tessellation's accuracy.
     assert _signed_volume(builtin_mesh("torus")) == pytest.approx(2 * np.pi**2 * 0.16, rel=2e-3)
     a, b = builtin_mesh("knot"), builtin_mesh("knot")
@@ -48,8 +49,8 @@ def test_normalized_fits_the_unit_sphere():
     moved = Mesh(mesh.positions * 3.0 + [5, -2, 1], mesh.normals, mesh.faces)
     norm = moved.normalized()
     centre = 0.5 * (norm.positions.min(0) + norm.positions.max(0))
-    np.testing.assert_allclose(centre, 0.0, atol=1e-6)
-    assert np.linalg.norm(norm.positions, axis=1).max() == pytest.approx(1.0, abs=1e-6)
+    np.testing.assert_allclose(centre, 0.0, atol=F32_ATOL)
+    assert np.linalg.norm(norm.positions, axis=1).max() == pytest.approx(1.0, abs=F32_ATOL)
 
 
 @pytest.mark.parametrize("ext", ["obj", "ply", "stl", "glb", "off"])
@@ -62,7 +63,7 @@ def test_files_round_trip_through_trimesh(tmp_path, ext):
     mesh = load_mesh(path)
     assert mesh.triangle_count == source.triangle_count
     np.testing.assert_allclose(np.sort(mesh.positions, axis=0), np.sort(source.positions, axis=0),
-                               atol=1e-5)
+                               atol=F32_CHAIN_ATOL)
     assert _signed_volume(mesh) > 0
     # Normals (from the file or recomputed by trimesh) point outward like the built-in's.
     c = 0.5 * (mesh.positions.min(0) + mesh.positions.max(0))

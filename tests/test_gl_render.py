@@ -21,6 +21,7 @@ from camlight.render.gl import Material, Renderer, pad_angular, sample_map
 from camlight.render.meshes import builtin_mesh
 
 from gl_support import TEST_DATA, constant_maps, gl_context, lamp_maps
+from tolerances import F32_LONG_RTOL
 
 
 @pytest.fixture(scope="module")
@@ -258,6 +259,7 @@ def test_albedo_texture_orientation(ctx):
         r.set_mesh(mesh)
         r.set_maps(d, g)
         image, _ = r.render_linear(orthographic=True, material=Material((1, 1, 1), (0, 0, 0)))
+    # texture colours read back from a GL render (atol 1e-3: the GPU's float32 and filtering)
     np.testing.assert_allclose(image[16, 16], [1, 0, 0], atol=1e-3)   # top left
     np.testing.assert_allclose(image[16, 47], [0, 1, 0], atol=1e-3)   # top right (+x)
     np.testing.assert_allclose(image[47, 16], [0, 0, 1], atol=1e-3)
@@ -304,4 +306,4 @@ def test_uniform_glossy_map_reflects_evenly_up_to_minus_z(ctx, yaw_deg):
         out, mask = r.render_linear(math.radians(yaw_deg), 0.0, orthographic=True,
                                     material=Material(albedo=(0, 0, 0), f0=1.0))
     assert mask.sum() > 0.7 * mask.size * math.pi / 4
-    np.testing.assert_allclose(out[mask], 2.0, rtol=1e-4)
+    np.testing.assert_allclose(out[mask], 2.0, rtol=F32_LONG_RTOL)

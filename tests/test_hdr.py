@@ -21,6 +21,7 @@ from camlight.merge import (calibrate_response, gains_from_ev, merge_exposures,
                             write_response)
 
 from conftest import envmap_path
+from tolerances import F32_ATOL, F32_LONG_RTOL, F32_RTOL, GAIN_RTOL
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -131,8 +132,10 @@ def test_calibration_recovers_a_gamma_camera_and_round_trips(studio_view, tmp_pa
     z = np.arange(24, 245)
     truth = (z / 255.0) ** gamma
     truth = truth * (srgb_to_linear(128 / 255) / (128 / 255) ** gamma)  # the documented scale
+    # a response curve recovered from the brackets' 8-bit codes alone
     np.testing.assert_allclose(response.table[z].mean(axis=1), truth, rtol=0.05)
-    assert response.table[128].mean() == pytest.approx(float(srgb_to_linear(128 / 255)), 1e-6)
+    assert response.table[128].mean() == pytest.approx(float(srgb_to_linear(128 / 255)),
+                                                       rel=F32_RTOL)
     path = write_response(tmp_path / "r.json", response, {"ev": ev})
     back = read_response(path)
     np.testing.assert_array_equal(back.table, response.table)
@@ -240,7 +243,7 @@ def test_bracketed_simulation_merges_in_ev0_units_and_a_deaf_camera_falls_back_t
     frame = src.read()
     assert not warnings and frame.exposure["hdr"] and frame.codes is None
     np.testing.assert_allclose(src.measured, np.repeat([[1 / 16], [1 / 4], [1]], 3, axis=1),
-                               rtol=0.02)
+                               rtol=GAIN_RTOL)
     truth = src.inner._radiance(0.0)
     seen = frame.linear.min(axis=-1) > 0.01
     assert np.median(np.abs(frame.linear[seen] / truth[seen] - 1)) < 0.01
@@ -291,12 +294,12 @@ def test_linear_frames_keep_their_absolute_scale_through_convert_and_lights(tmp_
         assert r.returncode == 0, r.stderr
         outs.append(out)
     a, b = (io.read_hdr_image(o / "diffuse.exr") for o in outs)
-    np.testing.assert_allclose(b, 100 * a, rtol=1e-4, atol=1e-6 * b.max())
+    np.testing.assert_allclose(b, 100 * a, rtol=F32_LONG_RTOL, atol=F32_ATOL * b.max())
     sa, sb = (np.asarray(json.loads((o / "estimate.json").read_text())["sh_radiance"])
               for o in outs)
-    np.testing.assert_allclose(sb, 100 * sa, rtol=1e-4, atol=1e-6 * np.abs(sb).max())
+    np.testing.assert_allclose(sb, 100 * sa, rtol=F32_LONG_RTOL, atol=F32_ATOL * np.abs(sb).max())
     la, lb = (json.loads((o / "lights.json").read_text())["dominant"]["intensity"] for o in outs)
-    assert lb == pytest.approx(100 * la, rel=1e-4)
+    assert lb == pytest.approx(100 * la, rel=F32_LONG_RTOL)
 
 
 def test_bracket_evaluation_meets_the_targets_on_a_lamp(tmp_path):

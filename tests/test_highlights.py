@@ -16,6 +16,7 @@ from camlight.projections import get_projection
 from camlight.room.accumulate import RoomAccumulator
 from camlight.room.highlights import (HighlightModel, HighlightSample, clipped_lights,
                                       fit_highlight_model, highlight_samples)
+from tolerances import F32_CHAIN_RTOL
 
 
 def _codes(linear: np.ndarray) -> np.ndarray:
@@ -86,7 +87,7 @@ def test_the_model_raises_only_channels_that_clipped_and_never_below_the_floor()
     assert small["gain"] == pytest.approx(math.exp(-1.0 - 0.8 * math.log(small["solid_angle_sr"])),
                                           rel=1e-3)
     assert big["gain"] == 1.0 and model.gain(10.0) == 1.0  # never below the floor
-    np.testing.assert_allclose(out[16, 20:22, 0], 0.5 * small["gain"], rtol=1e-5)
+    np.testing.assert_allclose(out[16, 20:22, 0], 0.5 * small["gain"], rtol=F32_CHAIN_RTOL)
     np.testing.assert_array_equal(out[16, 20:22, 1:], 0.5)
     np.testing.assert_array_equal(out[28, 5], 0.5)
     np.testing.assert_array_equal(out[~cc.any(axis=-1)], rad[~cc.any(axis=-1)])
@@ -98,8 +99,8 @@ def test_the_fit_recovers_a_known_law_and_the_samples_measure_energy():
     samples = [HighlightSample(f"p{i % 5}", float(o), 1.0, float(np.exp(-0.7 - 0.9 * np.log(o))),
                                0.1) for i, o in enumerate(omegas)]
     model = fit_highlight_model(samples, group_deg=10.0)
-    assert model.intercept == pytest.approx(-0.7, abs=1e-6)
-    assert model.slope == pytest.approx(-0.9, abs=1e-6)
+    assert model.intercept == pytest.approx(-0.7, abs=1e-6)  # own tolerance: a fit
+    assert model.slope == pytest.approx(-0.9, abs=1e-6)  # own tolerance: a fit
     assert model.trained_on == ("p0", "p1", "p2", "p3", "p4")
     with pytest.raises(InputError):
         fit_highlight_model(samples[:1])
@@ -116,7 +117,7 @@ def test_the_fit_recovers_a_known_law_and_the_samples_measure_energy():
     assert s.true_energy / s.floor_energy == pytest.approx(20.0)
     omega = get_projection("latlong").solid_angles(h, w)
     assert s.energy_share == pytest.approx(40 * omega[10, 10] / float(
-        (truth.mean(-1) * omega).sum()), rel=1e-5)
+        (truth.mean(-1) * omega).sum()), rel=F32_CHAIN_RTOL)
 
 
 def test_the_shipped_model_raises_a_bulb_more_than_a_window():

@@ -20,6 +20,8 @@ from camlight.projections import get_projection
 from camlight.sh import sh_project_envmap
 
 from conftest import envmap_path, write_unchecked_exr
+from tolerances import (ENERGY_RTOL, F64_ATOL, F64_CHAIN_ATOL, F64_CHAIN_RTOL, JSON_ATOL,
+                        LIGHT_DIRECTION_DEG)
 
 ROOT = Path(__file__).resolve().parents[1]
 SUN_RGB = np.array([5000.0, 4500.0, 4000.0])
@@ -68,7 +70,7 @@ SUNS = [unit([0.4, 0.6, -0.5]), unit([-0.7, 0.15, 0.2]), unit([0.05, 0.2, -1.0])
 def test_dominant_light_finds_the_sun_within_2_degrees(sun):
     envmap, _ = sky(256, sun)
     dom = dominant_light(envmap)
-    assert angle_deg(dom.direction, sun) < 2.0
+    assert angle_deg(dom.direction, sun) < LIGHT_DIRECTION_DEG
     # the sun's power above the sky: pi r^2 (small-angle) times its radiance
     sun_power = SUN_RGB * 2 * math.pi * (1 - math.cos(math.radians(SUN_RADIUS_DEG)))
     np.testing.assert_allclose(dom.rgb, sun_power, rtol=0.03)
@@ -82,7 +84,7 @@ def test_dominant_light_beats_a_brighter_but_tiny_glint():
     data = envmap.data.copy()
     data[200, 40] = 8_000.0  # a ground glint: radiance 1.7x the sun's, power about 1/4 of it
     dom = dominant_light(EnvMap(data))
-    assert angle_deg(dom.direction, sun) < 2.0
+    assert angle_deg(dom.direction, sun) < LIGHT_DIRECTION_DEG
 
 
 def test_ambient_sh_removes_the_dominant_light():
@@ -97,7 +99,7 @@ def test_ambient_sh_removes_the_dominant_light():
     # and ambient + a directional light of rgb along d is the whole map's SH again
     from camlight.sh import sh_basis
     np.testing.assert_allclose(ambient + np.outer(sh_basis(dom.direction), dom.rgb), full,
-                               rtol=1e-9, atol=1e-9)
+                               rtol=F64_CHAIN_RTOL, atol=F64_CHAIN_ATOL)
 
 
 @pytest.mark.parametrize("count", [1, 8, 13, 64])
@@ -106,8 +108,9 @@ def test_median_cut_keeps_the_maps_power_and_splits_it_evenly(count):
     lights = median_cut(envmap, count)
     assert len(lights) == count
     total = sum(light.rgb for light in lights)
-    np.testing.assert_allclose(total, envmap.energy(), rtol=1e-9)
-    assert sum(light.solid_angle for light in lights) == pytest.approx(4 * math.pi, rel=1e-9)
+    np.testing.assert_allclose(total, envmap.energy(), rtol=F64_CHAIN_RTOL)
+    assert sum(light.solid_angle for light in lights) == pytest.approx(4 * math.pi,
+                                                                       rel=F64_CHAIN_RTOL)
     # every region holds about 1/count of the luminance power (cuts fall on pixel edges; an
     # odd count splits k : k + 1 in that ratio, so 13 regions hold 1/13 each too)
     powers = np.array([light.rgb @ LUMA_WEIGHTS.astype(np.float64) for light in lights])
@@ -142,7 +145,7 @@ def test_power_is_kept_from_an_angular_map_within_1_percent():
     angular = envmap.convert("angular", 192)
     lights = median_cut(angular, 16)
     total = sum(light.rgb for light in lights)
-    np.testing.assert_allclose(total, angular.energy(), rtol=0.01)
+    np.testing.assert_allclose(total, angular.energy(), rtol=ENERGY_RTOL)
 
 
 def test_bad_counts_and_black_maps_are_refused():
@@ -167,7 +170,7 @@ def rotate(q, v):
 def test_quaternion_points_the_node_minus_z_along_minus_direction(d):
     q = quaternion_from_z(d)
     assert np.linalg.norm(q) == pytest.approx(1.0)
-    np.testing.assert_allclose(rotate(q, [0, 0, -1]), -unit(d), atol=1e-12)
+    np.testing.assert_allclose(rotate(q, [0, 0, -1]), -unit(d), atol=F64_ATOL)
 
 
 @pytest.mark.parametrize("suffix", [".gltf", ".glb"])
@@ -186,10 +189,10 @@ def test_gltf_reads_back_with_pygltflib(tmp_path, suffix):
         assert gl["type"] == "directional"
         # the light shines along the node's -Z: from the light toward the object
         np.testing.assert_allclose(rotate(node.rotation, [0, 0, -1]), -light.direction,
-                                   atol=1e-6)
+                                   atol=JSON_ATOL)
         assert max(gl["color"]) == pytest.approx(1.0)
         np.testing.assert_allclose(np.array(gl["color"]) * gl["intensity"], 683.0 * light.rgb,
-                                   rtol=1e-9)
+                                   rtol=F64_CHAIN_RTOL)
 
 
 # -- the command ---------------------------------------------------------------------------
@@ -212,10 +215,10 @@ def test_cli_writes_json_gltf_and_preview(sky_file, tmp_path, capsys):
     assert set(doc["lights"][0]) == {"direction", "rgb", "solid_angle"}
     assert set(doc["dominant"]) == {"direction", "rgb", "intensity"}
     assert np.asarray(doc["ambient_sh"]).shape == (9, 3)
-    assert angle_deg(doc["dominant"]["direction"], SUNS[0]) < 2.0
+    assert angle_deg(doc["dominant"]["direction"], SUNS[0]) < LIGHT_DIRECTION_DEG
     envmap = EnvMap(read_hdr_image(sky_file))
     np.testing.assert_allclose(np.sum([l["rgb"] for l in doc["lights"]], axis=0),
-                               envmap.energy(), rtol=0.01)
+                               envmap.energy(), rtol=ENERGY_RTOL)
     gltf = json.loads((out / "l.gltf").read_text())
     assert len(gltf["nodes"]) == 16
     import cv2
@@ -295,6 +298,7 @@ def test_real_suns(name):
     hot = lum >= 0.5 * lum.max()
     sun = ((lum * envmap.solid_angles())[hot] @ dirs[hot])
     dom = dominant_light(envmap)
-    assert angle_deg(dom.direction, sun) < 2.0
+    assert angle_deg(dom.direction, sun) < LIGHT_DIRECTION_DEG
     lights = median_cut(envmap, 32)
-    np.testing.assert_allclose(sum(light.rgb for light in lights), envmap.energy(), rtol=1e-9)
+    np.testing.assert_allclose(sum(light.rgb for light in lights), envmap.energy(),
+                               rtol=F64_CHAIN_RTOL)

@@ -27,6 +27,7 @@ from camlight.pipeline import Pipeline, Settings
 from camlight.sources import Source, SourceLostError, SourceOptions, open_source
 
 from test_sources import BOX, sim_frames, write_video
+from tolerances import F32_CHAIN_RTOL, F64_ATOL, JSON_ATOL
 
 SRC = Path(__file__).parents[1] / "src"
 # The loop, not the filter: small Monte Carlo maps need no per-camera preparation (the fast
@@ -67,7 +68,7 @@ def test_jsonl_is_one_json_line_per_frame_and_nothing_else(video, tmp_path):
     for rec in records:
         assert np.asarray(rec["sh_radiance"]).shape == (9, 3)
         d = np.asarray(rec["dominant_light"]["direction"])
-        assert np.linalg.norm(d) == pytest.approx(1, abs=1e-5)
+        assert np.linalg.norm(d) == pytest.approx(1, abs=1e-5)  # own tolerance: 7 decimals
         assert len(rec["dominant_light"]["rgb"]) == 3
         assert {"mean_luminance", "clipped_fraction", "dark_fraction"} <= rec["exposure"].keys()
         assert rec["dropped"] == 0 and rec["latency_ms"] > 0
@@ -75,7 +76,7 @@ def test_jsonl_is_one_json_line_per_frame_and_nothing_else(video, tmp_path):
     # end of the video: exit 0 and the last frame's outputs in place, whole
     est = json.loads((out / "estimate.json").read_text())
     assert est["frame"] == 11
-    np.testing.assert_allclose(est["sh_radiance"], records[-1]["sh_radiance"], atol=1e-6)
+    np.testing.assert_allclose(est["sh_radiance"], records[-1]["sh_radiance"], atol=JSON_ATOL)
     for name in MAP_FILES:
         assert (out / name).stat().st_size > 0
     # private by default: no picture of what the camera faced
@@ -281,7 +282,7 @@ def test_the_hook_is_applied_to_every_estimate(video):
              on_record=doubled.append)
     for a, b in zip(plain, doubled):
         np.testing.assert_allclose(b["sh_radiance"], 2 * np.asarray(a["sh_radiance"]),
-                                   rtol=1e-5, atol=1e-6)
+                                   rtol=F32_CHAIN_RTOL, atol=JSON_ATOL)
 
 
 def test_smoothing_lowers_flicker_on_a_noisy_static_scene():
@@ -316,7 +317,7 @@ def test_smoother_half_life_is_in_seconds_whatever_the_frame_rate():
         value = None
         for i in range(1, int(0.2 * fps) + 1):  # a step to 1, followed for one half-life
             value = s.update(i / fps, {"x": np.ones(1)})["x"][0]
-        assert value == pytest.approx(0.5, abs=1e-12)
+        assert value == pytest.approx(0.5, abs=F64_ATOL)
     off = ExponentialSmoother(0.0)
     off.update(0.0, {"x": np.zeros(2)})
     np.testing.assert_array_equal(off.update(0.01, {"x": np.ones(2)})["x"], [1, 1])

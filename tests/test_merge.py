@@ -9,6 +9,7 @@ from camlight.colour import linear_to_srgb, srgb_to_linear
 from camlight.errors import InputError, UsageError
 from camlight.merge import (CLIP_CODE, RadianceAccumulator, Response, merge_exposures,
                             relative_gain, trust_table, trust_weights)
+from tolerances import F32_CHAIN_RTOL, F32_RTOL, GAIN_RTOL, ZERO_FLOOR_ATOL
 
 
 def encode(radiance, gain, rng=None, noise=0.0):
@@ -28,7 +29,7 @@ def hdr_scene(rng):
 def test_srgb_response_is_the_srgb_decoding():
     codes = np.arange(256, dtype=np.uint8).reshape(1, 256, 1).repeat(3, axis=2)
     lin = Response.srgb().linearize(codes)
-    np.testing.assert_allclose(lin[0, :, 1], srgb_to_linear(np.arange(256) / 255.0), rtol=1e-6)
+    np.testing.assert_allclose(lin[0, :, 1], srgb_to_linear(np.arange(256) / 255.0), rtol=F32_RTOL)
     assert lin[0, 255, 0] == 1.0 and lin[0, 0, 2] == 0.0
 
 
@@ -71,9 +72,9 @@ def test_bracket_recovers_radiance_where_one_exposure_is_unclipped(hdr_scene, rn
 def test_one_ldr_frame_merges_to_its_own_linear_values(rng):
     frame = rng.integers(20, 230, (8, 9, 3)).astype(np.uint8)
     merged = merge_exposures([frame], [1.0])
-    np.testing.assert_allclose(merged.radiance, Response.srgb().linearize(frame), rtol=1e-6)
+    np.testing.assert_allclose(merged.radiance, Response.srgb().linearize(frame), rtol=F32_RTOL)
     half = merge_exposures([frame], [0.5])  # the same codes at half the gain: twice the radiance
-    np.testing.assert_allclose(half.radiance, 2 * merged.radiance, rtol=1e-6)
+    np.testing.assert_allclose(half.radiance, 2 * merged.radiance, rtol=F32_RTOL)
 
 
 def test_bad_brackets_are_refused():
@@ -96,7 +97,7 @@ def test_relative_gain_finds_exposure_and_white_balance_despite_outliers(hdr_sce
     ref_lin = Response.srgb().linearize(ref_codes) / 0.05
     gain = relative_gain(Response.srgb().linearize(codes), trust_weights(codes), ref_lin,
                          trust_weights(ref_codes))
-    np.testing.assert_allclose(gain, true, rtol=0.02)
+    np.testing.assert_allclose(gain, true, rtol=GAIN_RTOL)
     assert relative_gain(ref_lin[:2, :2], np.ones((2, 2, 3)), ref_lin[:2, :2],
                          np.ones((2, 2, 3))) is None  # too few samples to tell
 
@@ -112,7 +113,8 @@ def test_accumulator_equals_the_bracket_merge_and_keeps_what_it_never_saw_at_zer
     for f, g in zip(frames, gains):
         acc.add(index, f.reshape(-1, 3), g)
     rad = acc.radiance.reshape(-1, 2, 3)
-    np.testing.assert_allclose(rad[:, 0], merged.radiance.reshape(-1, 3), rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(rad[:, 0], merged.radiance.reshape(-1, 3), rtol=F32_CHAIN_RTOL,
+                               atol=ZERO_FLOOR_ATOL)
     assert np.all(rad[:, 1] == 0) and acc.seen.reshape(-1, 2)[:, 0].all()
     assert not acc.seen.reshape(-1, 2)[:, 1].any()
     np.testing.assert_array_equal(acc.clipped.reshape(-1, 2)[:, 0], merged.clipped.ravel())

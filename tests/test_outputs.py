@@ -19,6 +19,7 @@ from camlight.outputs import (
     write_estimate,
 )
 from camlight.radiance import radiance_map
+from tolerances import F64_CHAIN_ATOL, PIXEL_ATOL
 
 
 def test_estimate_folder_round_trip(tmp_path, rng):
@@ -34,10 +35,11 @@ def test_estimate_folder_round_trip(tmp_path, rng):
     back = read_estimate_camera(tmp_path / "est")
     assert back is not None
     assert (back.width, back.height, back.mirrored) == (64, 48, True)
-    np.testing.assert_allclose(back.world_from_camera, camera.world_from_camera, atol=1e-9)
+    np.testing.assert_allclose(back.world_from_camera, camera.world_from_camera,
+                               atol=F64_CHAIN_ATOL)
     dirs = np.array([[0.0, 0.0, -1.0], [0.3, 0.1, -0.9]])
     np.testing.assert_allclose(back.direction_to_pixel(dirs)[:2],
-                               camera.direction_to_pixel(dirs)[:2], atol=1e-6)
+                               camera.direction_to_pixel(dirs)[:2], atol=PIXEL_ATOL)
     radiance = read_estimate_radiance(tmp_path / "est")
     assert radiance.projection == "latlong" and radiance.shape[1] == 2 * radiance.shape[0]
 

@@ -14,6 +14,7 @@ from camlight.filtering import MonteCarloFilter, make_filter
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 from camlight.render import render_sphere
+from tolerances import F32, F32_CHAIN_RTOL, F32_RTOL
 
 ANG = get_projection("angular")
 
@@ -56,8 +57,8 @@ def test_white_furnace_constant_frame(seed, widen, model):
                                   extrapolation=Extrapolation("average")))
     est = pipe.process(np.full((60, 80, 3), 0.37, np.float32))
     _, valid = ANG.pixel_directions(32, 32)
-    np.testing.assert_allclose(est.diffuse[valid], 0.37, rtol=1e-6)
-    np.testing.assert_allclose(est.glossy[valid], 0.37, rtol=1e-6)
+    np.testing.assert_allclose(est.diffuse[valid], 0.37, rtol=F32_RTOL)
+    np.testing.assert_allclose(est.glossy[valid], 0.37, rtol=F32_RTOL)
     assert np.all(est.diffuse[~valid] == 0)
 
 
@@ -69,8 +70,8 @@ def test_constant_environment_gives_the_constant():
     image = np.where(valid[..., None], np.float32(1.7), np.float32(0)).astype(np.float32)
     res = flt.filter(image, valid, np.random.default_rng(0))
     _, out_valid = ANG.pixel_directions(16, 16)
-    np.testing.assert_allclose(res.p_diffuse[out_valid], 1.7, rtol=1e-6)
-    np.testing.assert_allclose(res.p_glossy[out_valid], 1.7, rtol=1e-6)
+    np.testing.assert_allclose(res.p_diffuse[out_valid], 1.7, rtol=F32_RTOL)
+    np.testing.assert_allclose(res.p_glossy[out_valid], 1.7, rtol=F32_RTOL)
     assert np.all(res.alpha_diffuse[out_valid] == 0)
 
 
@@ -128,7 +129,7 @@ def test_blend_with_known_split():
     _, valid = ANG.pixel_directions(24, 24)
     a = res.alpha_diffuse[..., None]
     np.testing.assert_allclose(est.diffuse[valid], ((1 - a) * res.p_diffuse + a * x)[valid],
-                               rtol=1e-5, atol=1e-6)
+                               **F32)
     assert 0 < res.alpha_diffuse[valid].min() < 0.6 and res.alpha_diffuse[valid].max() == 1.0
     # directions behind the display see nothing: their maps are exactly X
     behind = valid & (ANG.pixel_directions(24, 24)[0][..., 2] < -0.9)
@@ -144,8 +145,8 @@ def test_average_mode_uses_diffuse_p_at_plus_z():
     est = pipe.process(frame)
     behind = ANG.pixel_directions(24, 24)[0][..., 2] < -0.95
     np.testing.assert_allclose(est.diffuse[behind & (est.alpha == 1)][0],
-                               est.filtered.centre_p, rtol=1e-6)
-    np.testing.assert_allclose(est.filtered.centre_p, [0.6, 0.2, 0.2], rtol=1e-5)
+                               est.filtered.centre_p, rtol=F32_RTOL)
+    np.testing.assert_allclose(est.filtered.centre_p, [0.6, 0.2, 0.2], rtol=F32_CHAIN_RTOL)
 
 
 def test_border_mode_fills_from_frame_border():

@@ -15,6 +15,7 @@ from camlight.extrapolation import (FILLS, Extrapolation, Fill, Seen, frame_feat
                                     register_fill, sample_features)
 from camlight.filtering import MonteCarloFilter, exact_filter
 from camlight.envmap import EnvMap
+from tolerances import F32_CHAIN_RTOL, F32_FLOOR_ATOL, F32_RTOL
 
 CAM = Camera.from_degrees(80, 60, 62, 48)
 SMALL = dict(angular_size=120, output_size=16)
@@ -44,8 +45,10 @@ def test_fast_path_equals_the_map_path_of_the_same_filter(mode):
     ext = Extrapolation(mode, glossy_exponent=pipe.settings.glossy_exponent)
     d, g = ext.apply(filtered, angular, mask)
     scale = float(np.abs(d).max())
-    np.testing.assert_allclose(est.diffuse, d, atol=2e-6 * scale)
-    np.testing.assert_allclose(est.glossy, g, atol=2e-6 * float(np.abs(g).max()))
+    # "to float rounding" (the docstring), as a fraction of each map's peak
+    np.testing.assert_allclose(est.diffuse, d, atol=2e-6 * scale)  # own tolerance: above
+    np.testing.assert_allclose(est.glossy, g,
+                               atol=2e-6 * float(np.abs(g).max()))  # own tolerance: above
 
 
 def test_sample_features_match_the_map_features():
@@ -54,9 +57,9 @@ def test_sample_features_match_the_map_features():
     seen = pipe.project(frame).seen
     mu, rgb, f = sample_features(seen)
     mu_m, rgb_m, f_m = frame_features(pipe.shown_angular(frame), pipe.known)
-    assert mu == pytest.approx(mu_m, rel=1e-6)
-    np.testing.assert_allclose(rgb, rgb_m, rtol=1e-6)
-    np.testing.assert_allclose(f, f_m, rtol=1e-5, atol=1e-7)
+    assert mu == pytest.approx(mu_m, rel=F32_RTOL)
+    np.testing.assert_allclose(rgb, rgb_m, rtol=F32_RTOL)
+    np.testing.assert_allclose(f, f_m, rtol=F32_CHAIN_RTOL, atol=F32_FLOOR_ATOL)
     assert abs(f[1]) > 0.05  # the patch is off-centre: the feature is not trivially 0
 
 
@@ -99,7 +102,7 @@ def test_a_registered_fill_plugs_in_without_touching_the_core():
         np.testing.assert_allclose(ground, np.broadcast_to([0.1, 0.05, 0.0], ground.shape),
                                    atol=2e-3)
         if seen_all.any():
-            np.testing.assert_allclose(est.diffuse[seen_all], f.p_diffuse[seen_all], rtol=1e-6)
+            np.testing.assert_allclose(est.diffuse[seen_all], f.p_diffuse[seen_all], rtol=F32_RTOL)
         # the same fill as an instance, without the registry naming it
         other = Pipeline(CAM, Settings(**SMALL), fill=_SkyFill()).process(scene(),
                                                                          maps_only=True)
@@ -120,8 +123,8 @@ def test_a_frame_stage_runs_before_projection():
     plain = Pipeline(CAM, Settings(**SMALL))
     a = staged.process([(frame * 0.5, 0.5), (frame * 2.0, 2.0)])
     b = plain.process(frame)
-    np.testing.assert_allclose(a.diffuse, b.diffuse, rtol=1e-5)
-    np.testing.assert_allclose(a.sh_radiance, b.sh_radiance, rtol=1e-5)
+    np.testing.assert_allclose(a.diffuse, b.diffuse, rtol=F32_CHAIN_RTOL)
+    np.testing.assert_allclose(a.sh_radiance, b.sh_radiance, rtol=F32_CHAIN_RTOL)
 
 
 def test_a_given_filter_replaces_the_named_one():
@@ -144,7 +147,8 @@ def test_map_filter_path_matches_exact_filter_and_blend():
     x = res.centre_p
     want = x + (1 - res.alpha_diffuse[..., None]) * (res.p_diffuse - x)
     valid = res.alpha_diffuse >= 0
-    np.testing.assert_allclose(est.diffuse[valid], want[valid], rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(est.diffuse[valid], want[valid], rtol=F32_CHAIN_RTOL,
+                               atol=F32_FLOOR_ATOL)
 
 
 def test_with_fill_shares_the_projection_or_rebuilds_it():
@@ -167,4 +171,5 @@ def test_seen_mean_is_lazy_and_the_papers_fallback():
     seen = pipe.project(frame).seen
     assert isinstance(seen, Seen)
     angular = pipe.shown_angular(frame)
-    np.testing.assert_allclose(seen.mean, angular[pipe.known].mean(axis=0), rtol=2e-2)
+    np.testing.assert_allclose(seen.mean, angular[pipe.known].mean(axis=0),
+                               rtol=2e-2)  # own tolerance: samples, not pixels

@@ -20,6 +20,7 @@ from camlight.outputs import dominant_light_summary
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 from camlight.radiance import radiance_map
+from tolerances import F32_CHAIN_RTOL, F32_FLOOR_ATOL, F32_RTOL
 
 N = 32
 CAMERA = Camera.from_degrees(400, 300, 62, 48)
@@ -87,7 +88,7 @@ def test_seen_part_is_the_scene_and_the_rest_the_fill(apartment):
     assert rel(truth[:, ::-1]) > 3 * rel(truth)
     np.testing.assert_allclose(radiance.data[outside], np.broadcast_to([0.5, 0.25, 2.0],
                                                                        (outside.sum(), 3)),
-                               rtol=1e-6)
+                               rtol=F32_RTOL)
 
 
 def test_dominant_light_says_whether_the_camera_saw_it():
@@ -151,8 +152,8 @@ def test_estimate_folder_goes_to_an_engine(tmp_path, frame, capsys):
     assert 0.0 <= doc["dominant"]["seen_fraction"] <= 1.0
     assert cli.main(["combine", str(out), str(out), "--weights", "0.5,0.5", "-o",
                      str(tmp_path / "c.exr"), "-q"]) == 0
-    np.testing.assert_allclose(read_hdr_image(tmp_path / "c.exr"), radiance, rtol=1e-5,
-                               atol=1e-7)
+    np.testing.assert_allclose(read_hdr_image(tmp_path / "c.exr"), radiance, rtol=F32_CHAIN_RTOL,
+                               atol=F32_FLOOR_ATOL)
     # a folder without radiance.exr: one line, exit 1
     (tmp_path / "empty").mkdir()
     assert cli.main(["export", str(tmp_path / "empty"), "--format", "cube-faces", "-o",

@@ -10,6 +10,7 @@ from camlight.envmap import EnvMap
 from camlight.errors import InputError
 from camlight.projections import get_projection
 from camlight.resample import resample, resampler
+from tolerances import F32_ATOL
 
 
 def direction_map(projection, size):
@@ -48,7 +49,7 @@ def test_agrees_with_accurate_convert_and_carries_a_mask_channel():
     rgba = np.dstack([env.data, np.ones((64, 128), np.float32)])
     out = r(rgba)
     assert out.shape == (128, 128, 4)
-    np.testing.assert_allclose(out[valid][:, 3], 1.0, atol=1e-6)
+    np.testing.assert_allclose(out[valid][:, 3], 1.0, atol=F32_ATOL)
     assert r is resampler("latlong", (64, 128), "angular", 128)
 
 

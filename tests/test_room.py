@@ -27,6 +27,7 @@ from camlight.room.roommap import RoomMap, room_paths
 from camlight.room.sweep import SweepPath, simulate_sweep, sweep_path
 
 from conftest import VIDEOS, envmap_path
+from tolerances import F32_RTOL, F64_CHAIN_ATOL
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = Camera.from_degrees(200, 150, 62.0, 48.0)
@@ -60,7 +61,7 @@ def test_kabsch_and_ransac_recover_a_rotation_despite_noise_and_outliers(rng):
     assert math.degrees(angle_between_rad(r, truth)) < 0.01
     assert not inliers[:60].any() and inliers[60:].all()
     batched = kabsch_rotation(np.stack([a[60:], a[60:]]), np.stack([b[60:], a[60:]]))
-    assert batched.shape == (2, 3, 3) and np.allclose(batched[1], np.eye(3), atol=1e-9)
+    assert batched.shape == (2, 3, 3) and np.allclose(batched[1], np.eye(3), atol=F64_CHAIN_ATOL)
     assert np.allclose(np.linalg.det(batched), 1.0)
 
 
@@ -85,7 +86,8 @@ def test_sweep_path_starts_home_and_covers_about_ninety_percent():
     elevation = np.degrees(np.arcsin(dirs[..., 1]))
     band = (elevation > -30) & (elevation < 60)
     assert not seen[-3:].any() and seen[band].mean() > 0.99  # the floor unseen, the walls seen
-    assert math.degrees(pitch[-1]) == pytest.approx(0, abs=3) and abs(yaw[-1]) < 0.1  # home
+    assert math.degrees(pitch[-1]) == pytest.approx(0, abs=3)  # own tolerance: degrees; home
+    assert abs(yaw[-1]) < 0.1
 
 
 def test_sweep_frames_follow_the_lagging_exposure(lobby_sweep):
@@ -136,6 +138,7 @@ def test_accumulated_map_is_the_panorama_in_home_units(lobby_sweep):
     for codes, r in zip(sweep.codes, sweep.world_from_camera):
         acc.add(acc.reduce(codes), r)
     gains = np.array(acc.gains)[:, 1]
+    # each frame's gain is found against the map built so far (its errors add up: below)
     np.testing.assert_allclose(gains, sweep.exposure / sweep.exposure[0], rtol=0.03)
     truth = pano.convert("latlong", 64).data * sweep.exposure[0]
     m = acc.merge
@@ -202,7 +205,7 @@ def test_room_files_round_trip_all_or_nothing(lobby_room, tmp_path):
     assert [p.name for p in paths] == ["ROOM.exr", "ROOM.json", "ROOM.coverage.png"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
     back = RoomMap.load(tmp_path / "ROOM.exr")
-    np.testing.assert_allclose(back.radiance, lobby_room.radiance, rtol=1e-6)
+    np.testing.assert_allclose(back.radiance, lobby_room.radiance, rtol=F32_RTOL)
     np.testing.assert_array_equal(back.coverage, lobby_room.coverage)
     assert back.camera.to_dict() == pytest.approx(lobby_room.camera.to_dict())
     assert json.loads(paths[1].read_text())["map"]["frame"].startswith("home pose")
@@ -279,6 +282,7 @@ def test_room_fill_white_furnace_and_scaling():
     assert pipe.fill.name == "room" and pipe.settings.to_dict()["room"]["shape"] == [32, 64]
     valid = pipe.output_valid
     est = pipe.process(np.full((240, 320, 3), 0.5, np.float32))
+    # a white furnace through the room fill and its 32 x 64 map, to 0.2 %
     np.testing.assert_allclose(est.diffuse[valid], 0.5, rtol=2e-3)
     np.testing.assert_allclose(est.glossy[valid], 0.5, rtol=2e-3)
     pre = pipe.fill.precomputed(pipe.geometry)
@@ -400,7 +404,8 @@ def test_register_angles_round_trip(rng):
         cam = Camera(64, 48, 1.0, 0.8, yaw_rad=yaw, pitch_rad=pitch, roll_rad=roll)
         back = replace(cam, **dict(zip(("yaw_rad", "pitch_rad", "roll_rad"),
                                        _angles(cam.world_from_camera))))
-        np.testing.assert_allclose(back.world_from_camera, cam.world_from_camera, atol=1e-9)
+        np.testing.assert_allclose(back.world_from_camera, cam.world_from_camera,
+                                   atol=F64_CHAIN_ATOL)
 
 
 def test_convert_with_the_room_and_its_mistakes(lobby_room, lobby_sweep, tmp_path):

@@ -13,6 +13,7 @@ from serve_support import running_server, wait_for_frames
 httpx = pytest.importorskip("httpx")
 ws_client = pytest.importorskip("websockets.sync.client")
 from websockets.exceptions import ConnectionClosed, InvalidStatus  # noqa: E402
+from tolerances import F32_RTOL, F64_CHAIN_RTOL, JSON_ATOL  # noqa: E402
 
 
 def _ws(url: str, **kw):
@@ -39,7 +40,7 @@ def test_latest_json_is_the_estimate_in_its_json_form(server):
     assert {"frame", "timestamp", "exposure", "lights"} <= rec.keys()
     # three.js takes camlight's SH as it is (docs/engines.md)
     assert rec["engine"]["name"] == "three"
-    np.testing.assert_allclose(rec["engine"]["sh"], rec["sh_radiance"], atol=1e-6)
+    np.testing.assert_allclose(rec["engine"]["sh"], rec["sh_radiance"], atol=JSON_ATOL)
 
 
 def test_websocket_sends_json_per_estimate_and_binary_maps_on_request(server):
@@ -370,12 +371,13 @@ def test_export_zip_per_engine_holds_what_its_preset_takes(server):
         lights = json.loads(z.read("lights.json"))
         rgb = np.asarray(lights["dominant"]["rgb"])
         np.testing.assert_allclose(lights["dominant"]["lux"],
-                                   engines.get_engine(name).lux_per_unit * rgb, rtol=1e-12)
+                                   engines.get_engine(name).lux_per_unit * rgb,
+                                   rtol=1e-12)  # one float64 product
         if "lights.gltf" in files:  # glTF's axes are camlight's; 683 lux per unit
             doc = json.loads(z.read("lights.gltf"))
             light = doc["extensions"]["KHR_lights_punctual"]["lights"][0]
             assert light["type"] == "directional"
-            assert light["intensity"] == pytest.approx(683 * rgb.max(), rel=1e-9)
+            assert light["intensity"] == pytest.approx(683 * rgb.max(), rel=F64_CHAIN_RTOL)
         if name == "three":
             head = z.read("latlong_glossy.hdr")[:200]
             assert head.startswith(b"#?") and b"-Y 64 +X 128" in head
@@ -467,12 +469,12 @@ def test_streamed_maps_have_no_dark_spot_behind_the_display():
         # camlight export's engine maps read the rim too (engines._lookup), not only the server's
         for name in ("three", "blender"):
             ll = engines.engine_latlong(EnvMap(disc, "angular"), engines.get_engine(name), n)
-            np.testing.assert_allclose(ll, 0.7, rtol=1e-6)
+            np.testing.assert_allclose(ll, 0.7, rtol=F32_RTOL)
         extended = rim_extended(disc)
         np.testing.assert_array_equal(extended[valid], disc[valid])  # the disc is untouched
         for name in ("three", "blender", "unity"):
             ll = engines.engine_latlong(EnvMap(extended, "angular"), engines.get_engine(name), n)
-            np.testing.assert_allclose(ll, 0.7, rtol=1e-6)
+            np.testing.assert_allclose(ll, 0.7, rtol=F32_RTOL)
         faces = engines.engine_cube_faces(EnvMap(extended, "angular"),
                                           engines.get_engine("filament"), n // 2)
-        np.testing.assert_allclose(np.stack(list(faces.values())), 0.7, rtol=1e-6)
+        np.testing.assert_allclose(np.stack(list(faces.values())), 0.7, rtol=F32_RTOL)

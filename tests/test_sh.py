@@ -15,6 +15,8 @@ from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 from camlight.sh import (IRRADIANCE_FACTORS, sh_basis, sh_evaluate, sh_irradiance, sh_project,
                          sh_project_envmap, sh_rotate)
+from tolerances import (F32_LONG_RTOL, F32_RTOL, F64_ATOL, F64_CHAIN_ATOL, REFERENCE_ATOL,
+                        REFERENCE_RTOL)
 
 ANG = get_projection("angular")
 BLACK = Extrapolation("constant", (0.0, 0.0, 0.0))
@@ -32,7 +34,7 @@ def test_basis_values_and_order():
                     1.092548 / 3, 0, 1.092548 / 3, 0],
     }
     for d, y in expect.items():
-        np.testing.assert_allclose(sh_basis(np.array(d, float)), y, atol=1e-6)
+        np.testing.assert_allclose(sh_basis(np.array(d, float)), y, atol=REFERENCE_ATOL)
     assert sh_basis(np.zeros((4, 5, 3)) + [0, 0, 1]).shape == (4, 5, 9)
 
 
@@ -41,11 +43,11 @@ def test_white_furnace(projection, size):
     h, w = get_projection(projection).shape_for(size)
     env = EnvMap(np.full((h, w, 3), 0.6, np.float32), projection)
     c = sh_project_envmap(env)
-    np.testing.assert_allclose(c[0], 2 * math.sqrt(math.pi) * 0.6, rtol=1e-4)
+    np.testing.assert_allclose(c[0], 2 * math.sqrt(math.pi) * 0.6, rtol=F32_LONG_RTOL)
     np.testing.assert_allclose(c[1:], 0, atol=1e-3)  # pixel-centre quadrature of Y_2m
     # irradiance of a constant L0 is pi L0 everywhere: E(n) = sum E_lm Y_lm(n)
     e = sh_evaluate(sh_irradiance(c), np.array([[0.3, -0.4, 0.866]]))
-    np.testing.assert_allclose(e, math.pi * 0.6, rtol=1e-4)
+    np.testing.assert_allclose(e, math.pi * 0.6, rtol=F32_LONG_RTOL)
 
 
 def test_pipeline_white_furnace_and_irradiance_pair():
@@ -53,6 +55,7 @@ def test_pipeline_white_furnace_and_irradiance_pair():
     est = Pipeline(cam, Settings(angular_size=120, output_size=48,
                                  extrapolation=Extrapolation("average"))).process(
         np.full((60, 80, 3), 0.25, np.float32))
+    # the estimate's SH: a quadrature over its 48 x 48 diffuse map, coarser than the maps above
     np.testing.assert_allclose(est.sh_radiance[0], 2 * math.sqrt(math.pi) * 0.25, rtol=2e-3)
     np.testing.assert_allclose(est.sh_radiance[1:], 0, atol=2e-3)
     assert est.sh_radiance.shape == (9, 3) and est.sh_irradiance.shape == (9, 3)
@@ -69,7 +72,8 @@ def test_one_bright_direction_gives_the_basis():
     data[20, 45] = (3.0, 1.0, 0.5)
     phi = data[20, 45] * proj.solid_angles(h, w)[20, 45]
     c = sh_project_envmap(EnvMap(data))
-    np.testing.assert_allclose(c, np.outer(sh_basis(dirs[20, 45]), phi), rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(c, np.outer(sh_basis(dirs[20, 45]), phi), rtol=F32_RTOL,
+                               atol=F64_ATOL)
 
     # through the pipeline: a bright patch in the frame, seen at the raw frame's left (+x)
     cam = Camera.from_degrees(160, 120, 62, 48)
@@ -98,14 +102,16 @@ def test_rotation_consistency():
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     # L'(w) = L(R^T w): evaluating the turned coefficients at w is the original at R^T w
     np.testing.assert_allclose(sh_evaluate(sh_rotate(c, r), dirs), sh_evaluate(c, dirs @ r),
-                               atol=1e-9)
+                               atol=F64_CHAIN_ATOL)
     # bands do not mix; band 0 is invariant; the rotation preserves each band's energy (to the
     # six digits of the basis constants)
     turned = sh_rotate(c, r)
-    np.testing.assert_allclose(turned[0], c[0], atol=1e-12)
+    np.testing.assert_allclose(turned[0], c[0], atol=F64_ATOL)
     for band in (slice(1, 4), slice(4, 9)):
-        np.testing.assert_allclose((turned[band] ** 2).sum(0), (c[band] ** 2).sum(0), rtol=1e-5)
-    # a map turned by EnvMap.rotated projects onto the turned coefficients
+        np.testing.assert_allclose((turned[band] ** 2).sum(0), (c[band] ** 2).sum(0),
+                                   rtol=REFERENCE_RTOL)
+    # a map turned by EnvMap.rotated projects onto the turned coefficients (atol 5e-3: the
+    # turned map is resampled, and each side is a pixel-centre quadrature)
     proj = get_projection("latlong")
     d, _ = proj.pixel_directions(64, 128)
     data = (1.0 + 0.5 * d[..., 0] - 0.3 * d[..., 1] * d[..., 2] + 0.2 * d[..., 2] ** 2)

@@ -22,6 +22,7 @@ from camlight.sources import (
 )
 
 from conftest import TEST_DATA as DATA
+from tolerances import F32_ATOL, F32_CHAIN_RTOL
 
 BOX = DATA / "video" / "box.mp4"
 
@@ -64,7 +65,7 @@ def test_real_video_decodes_to_linear_rgb_matching_opencv(name, monkeypatch):
         ref = srgb_to_linear(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).astype(np.float32) / 255)
         assert frame.index == i
         assert frame.linear.dtype == np.float32 and frame.linear.shape == (480, 640, 3)
-        np.testing.assert_allclose(frame.linear, ref, atol=1e-6)
+        np.testing.assert_allclose(frame.linear, ref, atol=F32_ATOL)
         assert frame.time_s == pytest.approx(i / src.nominal_fps)
         assert 0 < frame.exposure["mean_luminance"] < 1
     cap.release()
@@ -131,7 +132,7 @@ def test_looped_video_restarts_and_its_clock_keeps_going(tmp_path):
     frames = [src.read() for _ in range(7)]
     assert all(f is not None for f in frames)
     assert [f.index for f in frames] == list(range(7))
-    np.testing.assert_allclose(frames[3].linear, frames[0].linear, atol=1e-6)
+    np.testing.assert_allclose(frames[3].linear, frames[0].linear, atol=F32_ATOL)
 
 
 def test_unreadable_and_missing_videos_say_so(tmp_path):
@@ -159,7 +160,8 @@ def test_image_glob_reads_files_in_sorted_order(tmp_path):
     while (f := src.read()) is not None:
         values.append(float(f.linear[0, 0, 0]))
         assert f.time_s == pytest.approx(f.index / 5)
-    np.testing.assert_allclose(values, srgb_to_linear(np.array(levels) / 255.0), rtol=1e-5)
+    np.testing.assert_allclose(values, srgb_to_linear(np.array(levels) / 255.0),
+                               rtol=F32_CHAIN_RTOL)
     # a folder is the same sequence
     assert open_source(str(tmp_path)).describe().endswith("(3 images)")
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from browser_support import FAKE_CAMERA_ARGS, browser
 from serve_support import running_server, wait_for_frames
+from tolerances import BACKGROUND_CODES_ATOL
 
 
 def _canvas(page) -> np.ndarray:
@@ -32,7 +33,7 @@ def test_studio_page_lights_a_model_with_the_live_estimates():
     background = image[: h // 10, : w // 10].reshape(-1, 3).mean(axis=0)
     model = image[h // 2 - 20: h // 2 + 20, w // 2 - 60: w // 2 + 60].reshape(-1, 3)
     # the background is the page's 0x202020; the knot, black until the first estimate, is lit
-    np.testing.assert_allclose(background, 32, atol=3)
+    np.testing.assert_allclose(background, 32, atol=BACKGROUND_CODES_ATOL)
     lit = model.max(axis=1) > 80
     assert lit.mean() > 0.2, lit.mean()
     assert np.ptp(model.mean(axis=1)) > 40  # shaded, not a flat fill

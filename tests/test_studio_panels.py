@@ -23,6 +23,8 @@ from serve_support import (
     source_options,
     wait_for_frames,
 )
+from tolerances import (BACKGROUND_CODES_ATOL, PANEL_CODES_ATOL, RECORD_SH_ADDED_ATOL,
+                        RECORD_SH_ATOL)
 
 httpx = pytest.importorskip("httpx")
 
@@ -164,12 +166,13 @@ def test_panels_show_the_estimates_maps_and_no_camera_until_asked(studio):
         image, frame = _panel(page, name)
         assert image.shape == (size, 2 * size, 3)
         want = _map_pixels(ref.estimate(frame, room=True), name, size)
-        assert np.abs(image - want).max() <= 2, name
+        assert np.abs(image - want).max() <= PANEL_CODES_ATOL, name
         assert image.std() > 5, name  # not a flat fill
     # the model and the chrome ball are lit; the background is the page's 0x202020
     view = _view(page)
     h, w = view.shape[:2]
-    np.testing.assert_allclose(view[: h // 10, : w // 10].reshape(-1, 3).mean(0), 32, atol=3)
+    np.testing.assert_allclose(view[: h // 10, : w // 10].reshape(-1, 3).mean(0), 32,
+                               atol=BACKGROUND_CODES_ATOL)
     assert (view[h // 2 - 20: h // 2 + 20, w // 2 - 60: w // 2 + 60].max(-1) > 80).mean() > 0.2
     ball = view[int(h * 0.80): int(h * 0.90), int(w * 0.86): int(w * 0.94)]
     assert ball.std() > 5 and ball.mean() > 40  # the glossy map, reflected
@@ -218,7 +221,7 @@ def test_room_toggle_changes_the_estimate_as_the_library_does(studio):
     assert page.is_enabled("#room") and page.is_checked("#room")  # the server has --room
     rec = _latest(url)
     with_room = ref.estimate(rec["frame"], room=True).sh_radiance
-    np.testing.assert_allclose(_sh(rec), with_room, atol=2e-6)
+    np.testing.assert_allclose(_sh(rec), with_room, atol=RECORD_SH_ATOL)
     without = ref.estimate(rec["frame"], room=False).sh_radiance
     assert np.abs(with_room - without).max() > 0.02  # the room's fill is not the prior's
     before, _ = _panel(page, "diffuse")
@@ -229,12 +232,12 @@ def test_room_toggle_changes_the_estimate_as_the_library_does(studio):
     wait_for_frames(hub, switched + 2)
     rec = _latest(url)
     np.testing.assert_allclose(_sh(rec), ref.estimate(rec["frame"], room=False).sh_radiance,
-                               atol=2e-6)
+                               atol=RECORD_SH_ATOL)
     page.wait_for_function(f"window.camlightStudio.mapFrame.diffuse > {rec['frame']}",
                            timeout=60_000)
     after, frame = _panel(page, "diffuse")
     np.testing.assert_allclose(after, _map_pixels(ref.estimate(frame, room=False), "diffuse",
-                                                  32), atol=2)
+                                                  32), atol=PANEL_CODES_ATOL)
     assert np.abs(after - before).mean() > 1  # the panel shows the change
 
     _click(page, "#room", True)
@@ -242,7 +245,7 @@ def test_room_toggle_changes_the_estimate_as_the_library_does(studio):
     wait_for_frames(hub, hub.frames + 2)
     rec = _latest(url)
     np.testing.assert_allclose(_sh(rec), ref.estimate(rec["frame"], room=True).sh_radiance,
-                               atol=2e-6)
+                               atol=RECORD_SH_ATOL)
 
 
 def _click(page, selector: str, checked: bool) -> None:
@@ -274,13 +277,13 @@ def test_added_constant_map_and_added_maps(studio):
     rec = _latest(url)
     want = ref.estimate(rec["frame"], room=True).sh_radiance.astype(np.float64)
     want[0] += 2 * np.sqrt(np.pi)
-    np.testing.assert_allclose(_sh(rec), want, atol=2e-5)
+    np.testing.assert_allclose(_sh(rec), want, atol=RECORD_SH_ADDED_ATOL)
     page.wait_for_function(f"window.camlightStudio.mapFrame.glossy > {rec['frame']}",
                            timeout=60_000)
     glossy, frame = _panel(page, "glossy")
     est = ref.estimate(frame, room=True)
     est = replace(est, glossy=est.glossy + np.float32(1.0))
-    np.testing.assert_allclose(glossy, _map_pixels(est, "glossy", 64), atol=2)
+    np.testing.assert_allclose(glossy, _map_pixels(est, "glossy", 64), atol=PANEL_CODES_ATOL)
     assert glossy.mean() > glossy_before + 10
     env = page.evaluate("window.camlightStudio.environments")
     page.wait_for_function(f"window.camlightStudio.environments > {env}", timeout=60_000)
@@ -295,7 +298,7 @@ def test_added_constant_map_and_added_maps(studio):
     wait_for_frames(hub, hub.frames + 2)
     rec = _latest(url)
     np.testing.assert_allclose(_sh(rec), ref.estimate(rec["frame"], True, 2.0).sh_radiance,
-                               atol=2e-5)
+                               atol=RECORD_SH_ADDED_ATOL)
     assert np.abs(_sh(rec) - ref.estimate(rec["frame"], True, 1.0).sh_radiance).max() > 0.05
     _set_range(page, "#addweight", 0)
     _wait(lambda: _health(url)["settings"]["added_weight"] == 0.0, "the added maps off")
@@ -324,7 +327,8 @@ def test_export_buttons_download_each_engines_files(studio, tmp_path):
         if preset.sh_form is not None:
             sh = json.loads(z.read("sh.json"))
             want = engines.engine_sh(est.sh_radiance.astype(np.float64), preset)
-            np.testing.assert_allclose(sh["coefficients"], want["coefficients"], atol=2e-5)
+            np.testing.assert_allclose(sh["coefficients"], want["coefficients"],
+                                       atol=RECORD_SH_ADDED_ATOL)
         if "latlong" in preset.formats:
             (tmp_path / "g.hdr").write_bytes(z.read("latlong_glossy.hdr"))
             got = read_hdr_image(tmp_path / "g.hdr")
