@@ -7,10 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from camlight.camera import Camera
 from camlight.errors import InputError, UsageError
 from camlight.filtering import FILTERS, ExactFilter, ReferenceFilter, make_filter
 from camlight.pipeline import Pipeline, Settings
-from camlight.camera import Camera
+
+from tolerances import F32_CHAIN_ATOL, F32_CHAIN_RTOL
 
 
 def _scene(m: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -44,7 +46,7 @@ def test_against_the_per_pixel_reference_and_the_white_furnace():
     known = (valid & (dirs[..., 1] > -0.2)).astype(np.float32)
     exact = ExactFilter(16, 32.0).filter(angular, known)
     ref = ReferenceFilter(16, glossy_exponent=32.0).filter(angular, known)
-    for lobe_name in ("diffuse", "glossy"):
+    for lobe_name in ("diffuse", "glossy"):  # 5e-3: the block rule's stated bound
         seen = getattr(ref, f"alpha_{lobe_name}") < 0.9
         np.testing.assert_allclose(getattr(exact, f"p_{lobe_name}")[seen],
                                    getattr(ref, f"p_{lobe_name}")[seen], rtol=5e-3)
@@ -53,8 +55,8 @@ def test_against_the_per_pixel_reference_and_the_white_furnace():
     white = ExactFilter(16, 32.0).filter(np.ones((120, 120, 3), np.float32),
                                          np.ones((120, 120), np.float32))
     inside = np.linalg.norm(np.indices((16, 16)) - 7.5, axis=0) < 7
-    np.testing.assert_allclose(white.p_diffuse[inside], 1.0, rtol=1e-5)
-    np.testing.assert_allclose(white.alpha_diffuse[inside], 0.0, atol=1e-5)
+    np.testing.assert_allclose(white.p_diffuse[inside], 1.0, rtol=F32_CHAIN_RTOL)
+    np.testing.assert_allclose(white.alpha_diffuse[inside], 0.0, atol=F32_CHAIN_ATOL)
 
 
 def test_a_size_its_block_does_not_divide():
