@@ -52,9 +52,8 @@ from .camera import Camera
 from .capture import simulate_webcam
 from .envmap import EnvMap, rotation_y
 from .errors import InputError, UsageError
-from .evaluation import PanoramaTruth
+from .evaluation import PanoramaTruth, truth_operator
 from .filtering.exact import ExactFilter
-from .filtering.kernels import lobe_kernel
 from .io import atomic_write, content_digest, write_json
 from .lights import dominant_light
 from .projections import get_projection
@@ -209,50 +208,11 @@ def view_parameters(spec: DatasetSpec, digest: str, truth_width: int) -> list[di
 
 
 # ----------------------------------------------------------------------------------------------
-# the exact truth of many turned copies at once
+# the unseen fraction of a camera (the exact truth of many turned copies at once:
+# evaluation.TruthOperator.maps_many, one panorama size kept at a time)
 
-
-class _TruthBatch:
-    """The lobe integrals of camlight.evaluation.TruthOperator (the same normalized
-    lobe_kernel rows over the truth grid), applied to many turned copies in one product."""
-
-    def __init__(self, shape, output_size, glossy_exponent):
-        ang = get_projection("angular")
-        dirs_out, self.valid = ang.pixel_directions(output_size, output_size)
-        axes = dirs_out[self.valid]
-        ll = get_projection("latlong")
-        dirs, _ = ll.pixel_directions(*shape)
-        omega = ll.solid_angles(*shape)
-        self.key = (tuple(shape), int(output_size), float(glossy_exponent))
-        self.w = []
-        for exponent in (None, float(glossy_exponent)):
-            w = lobe_kernel(axes, dirs.reshape(-1, 3), omega.ravel(), exponent)
-            w /= np.maximum(w.sum(axis=1, keepdims=True), 1e-30)
-            self.w.append(w)
-
-    def maps(self, stacked: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(diffuse, glossy) per map of `stacked` (V, H, W, 3) lat-long -> (N, N, 3) each."""
-        v = stacked.shape[0]
-        values = np.ascontiguousarray(stacked.reshape(v, -1, 3).transpose(1, 0, 2)
-                                      .reshape(-1, v * 3), dtype=np.float32)
-        n = self.valid.shape[0]
-        out = []
-        for w in self.w:
-            res = (w @ values).reshape(-1, v, 3)
-            maps = np.zeros((v, n, n, 3), dtype=np.float32)
-            maps[:, self.valid] = res.transpose(1, 0, 2)
-            out.append(maps)
-        return list(zip(out[0], out[1]))
-
-
-# one geometry at a time: bounded memory per worker
-_TRUTH: KeyedCache[_TruthBatch] = KeyedCache(maxsize=1)
+#: one geometry at a time: bounded memory per worker
 _ALPHA: KeyedCache[tuple] = KeyedCache(maxsize=1)
-
-
-def _truth_batch(shape, output_size, glossy_exponent) -> _TruthBatch:
-    key = (tuple(shape), int(output_size), float(glossy_exponent))
-    return _TRUTH.get(key, lambda: _TruthBatch(shape, output_size, glossy_exponent))
 
 
 def _alpha(camera, spec: DatasetSpec) -> np.ndarray:
@@ -328,7 +288,7 @@ def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
     pano = PanoramaTruth.load(path, spec.truth_rows)
     small = pano.small.data
     shape = pano.small.shape
-    truth = _truth_batch(shape, spec.output_size, spec.glossy_exponent)
+    truth = truth_operator(shape, spec.output_size, spec.glossy_exponent)
     views = view_parameters(spec, digest, shape[1])
     light = dominant_light(pano.small)
     key = _safe_key(name)
@@ -341,7 +301,7 @@ def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
                 # turning by +yaw moves a light at +z toward +x: toward lower columns
                 turned = np.stack([np.roll(small, -v["panorama_yaw_columns"], axis=1)
                                    for v in part])
-                maps = truth.maps(turned)
+                maps = truth.maps_many(turned)
                 for v, data, (true_d, true_g) in zip(part, turned, maps):
                     yaw = math.radians(v["panorama_yaw_deg"])
                     cam = Camera.from_degrees(spec.width, spec.height, v["fov_x_deg"],

@@ -55,6 +55,7 @@ __all__ = [
     "Config", "EvalResult", "METRICS", "PanoramaTruth", "TRUTH_ROWS",
     "TruthOperator", "dominant_direction", "error_map", "evaluate", "exact_lobe_maps",
     "file_digest", "find_panoramas", "fit_prior", "load_panorama", "lobe_kernel", "metrics",
+    "truth_operator",
 ]
 
 #: rows of the lat-long copy the truth is computed on (256 x 128 pixels)
@@ -141,6 +142,32 @@ class TruthOperator:
             out.append(m)
         return out[0], out[1]
 
+    def maps_many(self, stacked: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(diffuse, glossy) of many lat-long maps at once, in one product per lobe (the
+        training set's turned copies).
+
+        Parameters
+        ----------
+        stacked : (V, H, W, 3) lat-long maps of the operator's `shape`, linear RGB radiance,
+            already turned as wanted.
+
+        Returns
+        -------
+        list of (diffuse, glossy) : per map, (N, N, 3) float32 angular maps as `maps` gives
+            them.
+        """
+        v = stacked.shape[0]
+        values = np.ascontiguousarray(stacked.reshape(v, -1, 3).transpose(1, 0, 2)
+                                      .reshape(-1, v * 3), dtype=np.float32)
+        n = self.output_size
+        out = []
+        for w_ in self._w:
+            res = (w_ @ values).reshape(-1, v, 3)
+            maps = np.zeros((v, n, n, 3), dtype=np.float32)
+            maps[:, self.valid] = res.transpose(1, 0, 2)
+            out.append(maps)
+        return list(zip(out[0], out[1]))
+
 
 #: the last truth operator (one panorama size at a time, as the evaluation runs them)
 _TRUTH_OPERATORS: KeyedCache = KeyedCache(maxsize=1)
@@ -164,10 +191,26 @@ def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: floa
     diffuse, glossy : (N, N, 3) float32 world-frame angular maps, D(n) and G(r), linear RGB in
         the map's units, each lobe's weights normalized to sum 1.
     """
-    key = (envmap.shape, int(output_size), float(glossy_exponent))
-    op = _TRUTH_OPERATORS.get(key, lambda: TruthOperator(envmap.shape, output_size,
-                                                         glossy_exponent))
-    return op.maps(envmap, yaw_rad)
+    return truth_operator(envmap.shape, output_size, glossy_exponent).maps(envmap, yaw_rad)
+
+
+def truth_operator(shape: tuple[int, int], output_size: int = 64,
+                   glossy_exponent: float = 32.0) -> TruthOperator:
+    """The `TruthOperator` of lat-long maps of one shape, the last one kept (one panorama size
+    at a time, as the evaluation and the training set use them).
+
+    Parameters
+    ----------
+    shape : (H, W) of the lat-long maps.
+    output_size : N, the side of the angular output maps (pixels).
+    glossy_exponent : s, the glossy lobe's Phong exponent.
+
+    Returns
+    -------
+    TruthOperator
+    """
+    key = (tuple(shape), int(output_size), float(glossy_exponent))
+    return _TRUTH_OPERATORS.get(key, lambda: TruthOperator(shape, output_size, glossy_exponent))
 
 
 # ----------------------------------------------------------------------------------------------
