@@ -142,3 +142,23 @@ def test_camera_dict_round_trip():
                                atol=PIXEL_ATOL)
     with pytest.raises(KeyError):
         Camera.from_dict({"width": 4, "height": 3, "fov_x_deg": 60})
+
+
+@pytest.mark.parametrize("model,fov", [("pinhole", (62, 48)), ("pinhole", (150, 120)),
+                                       ("equidistant", (62, 48)), ("equidistant", (340, 300))])
+def test_corners_bound_view_is_true_only_where_it_holds(model, fov):
+    """A model that says its corners bound the view (the room capture skips directions outside
+    that cone) must see nothing beyond the corner pixel's angle off the axis; the equidistant
+    lens whose half diagonal passes 180 degrees really does see beyond it (the corner direction
+    folds back), so it must not say so."""
+    cam = Camera.from_degrees(64, 48, *fov, model=model)
+    rows, cols = np.mgrid[0:48, 0:64]
+    dirs = cam.pixel_to_direction(rows.ravel().astype(float), cols.ravel().astype(float))
+    axis = cam.pixel_to_direction(np.array([23.5]), np.array([31.5]))[0]
+    angles = np.arccos(np.clip(dirs @ axis, -1, 1))
+    corner = np.arccos(np.clip(dirs[0] @ axis, -1, 1))
+    bounded = bool(angles.max() <= corner + 1e-9)
+    if cam.lens.corners_bound_view:
+        assert bounded
+    if model == "equidistant" and fov[0] > 180:
+        assert not bounded and not cam.lens.corners_bound_view

@@ -48,6 +48,10 @@ class LensModel:
     max_aperture: float = math.pi
     #: whether an aperture may equal `max_aperture`
     max_inclusive: bool = False
+    #: whether every direction the frame sees lies within the cone of its corners' directions
+    #: about the optical axis (a pinhole: less than a hemisphere, widest at the corners); False
+    #: (the safe default) for a lens that may see a hemisphere or more
+    corners_bound_view: bool = False
 
     def scale(self, fov_rad: float) -> float:
         """The half extent of the image in the model's own plane for a full aperture.
@@ -165,6 +169,7 @@ class PinholeModel(LensModel):
 
     name = "pinhole"
     max_aperture = math.pi
+    corners_bound_view = True
 
     def scale(self, fov_rad):
         return math.tan(fov_rad / 2)

@@ -141,8 +141,8 @@ class RoomAccumulator:
         sh = max(int(round(sw * camera.height / camera.width)), 3)
         sample = self.camera.with_size(min(sw, camera.width), min(sh, camera.height))
         corner = sample.pixel_to_direction(np.array([0.0]), np.array([0.0]))[0]
-        half_diag = math.acos(float(np.clip(corner[2], -1, 1))) if camera.model == "pinhole" \
-            else math.pi
+        half_diag = math.acos(float(np.clip(corner[2], -1, 1))) \
+            if camera.lens.corners_bound_view else math.pi
         self.geometry = _Geometry(dirs.reshape(-1, 3).astype(np.float32), sample,
                                   math.cos(min(half_diag + 2 * px, math.pi)))
         self.merge = RadianceAccumulator(self.shape)
