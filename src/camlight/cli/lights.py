@@ -66,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
         path = getattr(args, name)
         want = {"json": (".json",), "gltf": (".gltf", ".glb"), "preview": (".png",)}[name]
         if path is not None and path != "-" * (name == "json") and not path.lower().endswith(want):
-            raise UsageError(f"--{name} {path}: expected a {' or '.join(want)} file name")
+            flag = "-o/--out/--json" if name == "json" else f"--{name}"  # one option, 3 names
+            raise UsageError(f"{flag} {path}: expected a {' or '.join(want)} file name")
     if not 0 < args.cone < 45:
         raise UsageError(f"--cone: expected a half-angle in (0, 45) degrees, got {args.cone:g}")
     engine = engines.get_engine(args.engine) if args.engine else None
