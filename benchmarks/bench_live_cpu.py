@@ -9,8 +9,10 @@ deleted afterwards), so nothing big is committed. The live loop then runs in rea
 source paced at the clip's rate, as `camlight live VIDEO --realtime`) with the default pipeline
 and smoothing, no outputs. CPU time is the process's user + system time over every thread
 (resource.getrusage), measured around the loop only: building the camera's operator happens
-before. Three baselines run in the same process, paced the same way: OpenCV's decoding alone
-(`cv2.VideoCapture.read`, BGR frames: what camlight's video source cost before it used PyAV),
+before, and one frame warms the pipeline. Three baselines run in the same process, paced the
+same way and, like the live figure, with OpenCV and BLAS on one thread per call: OpenCV's
+decoding alone (`cv2.VideoCapture.read`, BGR frames: what camlight's video source cost before
+it used PyAV),
 PyAV's decoding alone (one thread, the 4:2:0 planes as decoded: the floor of camlight's video
 source), and the source alone (decoding, plus camlight's exposure statistics and its 8-bit
 frame kept encoded). The live loop runs twice: as `run_live` alone runs it (OpenCV's and BLAS's
@@ -140,17 +142,21 @@ def main() -> None:
         camera = SourceOptions().camera(src.width, src.height)
         src.close()
         pipeline = Pipeline(camera, settings)  # the per-camera precomputation, not timed
+        src = open_source(str(clip))
+        pipeline.process(src.read().pixels, maps_only=True)  # warm: neither loop pays for it
+        src.close()
 
-        frames_o, cpu_o, wall_o = paced_opencv(clip, args.fps)
+        # the baselines as the live figure runs: OpenCV and BLAS one thread per call
+        with one_thread_per_call():
+            frames_o, cpu_o, wall_o = paced_opencv(clip, args.fps)
+            pyav = paced_pyav(clip, args.fps)
+            frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
         print(f"OpenCV decode, paced: {cpu_o / frames_o * 1e3:6.2f} ms CPU/frame, "
               f"{cpu_o / wall_o:6.1%} of one core ({frames_o} frames in {wall_o:.1f} s)")
-        pyav = paced_pyav(clip, args.fps)
         if pyav is not None:
             frames_p, cpu_p, wall_p = pyav
             print(f"PyAV decode, paced  : {cpu_p / frames_p * 1e3:6.2f} ms CPU/frame, "
                   f"{cpu_p / wall_p:6.1%} of one core (one thread, 4:2:0 planes unconverted)")
-        with one_thread_per_call():
-            frames_d, cpu_d, wall_d = paced_decode(clip, args.fps)
         print(f"source alone, paced : {cpu_d / frames_d * 1e3:6.2f} ms CPU/frame, "
               f"{cpu_d / wall_d:6.1%} of one core (decode + exposure statistics)")
 

@@ -60,16 +60,19 @@ def test_against_the_per_pixel_reference_and_the_white_furnace():
 
 
 def test_a_size_its_block_does_not_divide():
-    """Built for a size: refused, one line. Built lazily: the largest divisor below the block
-    (96 px: 4 x 4 blocks), the same numbers as asking for that block."""
-    with pytest.raises(UsageError, match="not a multiple of block 5"):
+    """Refused, one line naming the parameter: built for that size at once, built lazily on
+    its first map (a smaller block would multiply the weights' memory: 25 x at block 1)."""
+    with pytest.raises(UsageError, match="multiple of 5, got 96") as built:
         ExactFilter(16, angular_size=96)
-    angular, known = _scene(96, seed=2)
-    lazy = ExactFilter(16).filter(angular, known)
-    four = ExactFilter(16, angular_size=96, block=4).filter(angular, known)
-    np.testing.assert_array_equal(lazy.p_glossy, four.p_glossy)
+    assert built.value.param == "angular_size"
+    with pytest.raises(UsageError, match="multiple of 5, got 96"):
+        ExactFilter(16).filter(*_scene(96))
+    with pytest.raises(UsageError, match="got 0"):
+        ExactFilter(16, angular_size=0)
+    four = ExactFilter(16, angular_size=96, block=4)
+    assert four.filter(*_scene(96)).p_glossy.shape == (16, 16, 3)
     with pytest.raises(InputError, match="expected 96"):
-        ExactFilter(16, angular_size=96, block=4).filter(*_scene(120))
+        four.filter(*_scene(120))
 
 
 def test_a_pipeline_names_it():

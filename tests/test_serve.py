@@ -478,3 +478,44 @@ def test_streamed_maps_have_no_dark_spot_behind_the_display():
         faces = engines.engine_cube_faces(EnvMap(extended, "angular"),
                                           engines.get_engine("filament"), n // 2)
         np.testing.assert_allclose(np.stack(list(faces.values())), 0.7, rtol=F32_RTOL)
+
+
+def test_the_hub_runs_its_live_loop_one_thread_per_call():
+    """The hub's thread (the one that runs the live loop, not the server's) has OpenCV and
+    BLAS on one thread each, as `camlight live` does; they are put back when the hub stops."""
+    import asyncio
+
+    import cv2
+    from threadpoolctl import threadpool_info
+
+    from camlight.pipeline import Pipeline
+    from camlight.serve.hub import Hub
+    from camlight.sources import open_source
+    from serve_support import server_settings, source_options
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+
+    def decorate(record):  # called on the hub's thread, for every frame
+        seen.append((cv2.getNumThreads(), blas_threads()))
+        return record
+
+    before = (cv2.getNumThreads(), blas_threads())
+    options = source_options()
+    src = open_source("sim:demo", options)
+    hub = Hub(src, Pipeline(options.camera(src.width, src.height), server_settings()), 0.1,
+              decorate=decorate)
+    loop = asyncio.new_event_loop()
+    try:
+        hub.start(loop)
+        deadline = time.monotonic() + 60
+        while len(seen) < 3 and time.monotonic() < deadline and not hub.finished.is_set():
+            time.sleep(0.05)
+        hub.stop()
+    finally:
+        loop.close()
+    assert hub.error is None and len(seen) >= 3
+    assert all(cv == 1 and b == {1} for cv, b in seen), seen
+    assert (cv2.getNumThreads(), blas_threads()) == before

@@ -58,7 +58,6 @@ from .io import atomic_write, content_digest, write_json
 from .lights import dominant_light
 from .projections import get_projection
 from .sh import sh_project_envmap
-from .threads import one_thread_per_call
 
 __all__ = ["DatasetSpec", "TrainingSet", "read_shard", "view_parameters", "write_manifest",
            "write_panorama_shard", "FORMAT"]
@@ -259,12 +258,14 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
     tar.addfile(info, io.BytesIO(data))
 
 
-@one_thread_per_call()  # the same shard from one process and from batch's workers, byte for byte
 def write_panorama_shard(path: str | os.PathLike, name: str, spec: DatasetSpec,
                          out_dir: str | os.PathLike, chunk: int = 32) -> dict:
     """Generate the views of one panorama into ``out_dir/shards/<name>.tar`` (atomically).
 
-    Memory: the panorama, its truth-grid copy and `chunk` turned copies.
+    Memory: the panorama, its truth-grid copy and `chunk` turned copies. The same shard byte
+    for byte on any machine needs OpenCV and BLAS on one thread (a product split over threads
+    may sum in another order): `camlight dataset` and `camlight batch dataset` run it inside
+    `camlight.threads.one_thread_per_call`.
 
     Parameters
     ----------

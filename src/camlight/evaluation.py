@@ -155,7 +155,14 @@ class TruthOperator:
         -------
         list of (diffuse, glossy) : per map, (N, N, 3) float32 angular maps as `maps` gives
             them.
+
+        Raises
+        ------
+        InputError : `stacked` is not (V, H, W, 3) of the operator's shape.
         """
+        if stacked.ndim != 4 or stacked.shape[1:] != self.shape + (3,):
+            raise InputError(f"expected (V, {self.shape[0]}, {self.shape[1]}, 3) lat-long maps, "
+                             f"got {stacked.shape}")
         v = stacked.shape[0]
         values = np.ascontiguousarray(stacked.reshape(v, -1, 3).transpose(1, 0, 2)
                                       .reshape(-1, v * 3), dtype=np.float32)
@@ -461,8 +468,10 @@ class _Runner:
     def __init__(self, settings: Settings, filter_name: str | None = None):
         self.settings = settings
         self.filter_name = filter_name
+        # the exact filter (the default, or named) is built once and shared by every pipeline
         self.filter = ExactFilter(settings.output_size, settings.glossy_exponent,
-                                  settings.angular_size) if filter_name is None else None
+                                  settings.angular_size) if filter_name in (None, "exact") \
+            else None
         self._pipelines: KeyedCache[Pipeline] = KeyedCache(maxsize=64)
 
     def pipeline(self, camera: Camera, ext: Extrapolation) -> Pipeline:

@@ -7,7 +7,8 @@ points every 33 ms) waking a pool's threads, and OpenBLAS's spin while they wait
 cost more CPU time than they save. And a product split over threads sums in another order on
 some CPUs, so the last bits of a result can depend on the thread count: `camlight dataset`
 promises the same shard byte for byte from one process or from `camlight batch`'s
-single-threaded workers. Both run their work inside `one_thread_per_call`.
+single-threaded workers. `camlight live` (its loop), `camlight serve` (its hub's thread) and
+the dataset task run their work inside `one_thread_per_call`.
 """
 
 from __future__ import annotations
@@ -26,9 +27,11 @@ def one_thread_per_call() -> Iterator[None]:
     """Run OpenCV and BLAS calls on the calling thread while the block runs (also usable as a
     decorator: ``@one_thread_per_call()``).
 
-    Both settings are process-wide and are put back when the block ends. Enter it on the
+    Both settings are process-wide and are put back when the block ends. Enter it once, on the
     thread that runs the work: BLAS limits belong to the thread that set them (threadpoolctl's
-    rule; another thread's limits are ignored while that one holds them).
+    rule; another thread's limits are ignored while that one holds them), and blocks that
+    overlap on several threads are not supported (the first to end puts back the settings while
+    the others still run).
 
     Yields
     ------

@@ -33,6 +33,7 @@ from ..errors import InputError
 from ..extrapolation import LightingPrior
 from ..io import read_prior
 from ..pipeline import Settings
+from ..threads import one_thread_per_call
 
 __all__ = ["TASKS", "eval_configs", "eval_settings", "solve_prior"]
 
@@ -129,7 +130,8 @@ def solve_prior(per_panorama: list[tuple[dict, dict]]):
 
 def _dataset(path: str, name: str, options: dict):
     spec = DatasetSpec.from_dict(options["spec"])
-    entry = write_panorama_shard(path, name, spec, options["out"])
+    with one_thread_per_call():  # the same shard in one process as on batch's workers
+        entry = write_panorama_shard(path, name, spec, options["out"])
     return entry, None, [entry["path"]]
 
 

@@ -139,10 +139,8 @@ def run(args) -> int:
                          f"({exc.strerror or exc})") from None
     print(f"camlight serve: {source.describe()} -> http://{args.host}:{sock.getsockname()[1]}/ "
           f"(engine preset {engine.name}; Ctrl-C stops)", file=sys.stderr, flush=True)
-    from ..threads import one_thread_per_call
     try:
-        with one_thread_per_call():  # the hub's live loop, as `camlight live` runs it
-            server.run(sockets=[sock])
+        server.run(sockets=[sock])
     finally:
         sock.close()
     return 0

@@ -39,15 +39,14 @@ class ExactFilter:
     glossy_exponent : s, the glossy lobe's Phong exponent.
     angular_size : M, the side of the angular maps it filters (pixels), a multiple of `block`;
         None: the size of each map it is given (the block weights are built for a size on its
-        first map, then kept).
-    block : b, the side of the pixel blocks the M x M map is reduced by; with `angular_size`
-        None and an M that `block` does not divide, the largest divisor of M below it.
+        first map, then kept; a size `block` does not divide is refused then).
+    block : b, the side of the pixel blocks the M x M map is reduced by.
     samples : unused: an exact filter draws no samples (the other filters take it).
 
     Raises
     ------
     UsageError
-        If `angular_size` is given and `block` does not divide it, or `block` < 1.
+        If `block` < 1, or `angular_size` is given and is below 1 or not a multiple of `block`.
     """
 
     name = "exact"
@@ -56,8 +55,8 @@ class ExactFilter:
                  angular_size: int | None = None, block: int = 5, samples: int = 0):
         if int(block) < 1:
             raise UsageError(f"expected a block of at least 1 pixel, got {block}", param="block")
-        if angular_size is not None and int(angular_size) % int(block):
-            raise UsageError(f"angular size {angular_size} is not a multiple of block {block}")
+        if angular_size is not None:
+            self._check_size(int(angular_size), int(block))
         self.output_size, self.block = int(output_size), int(block)
         self.glossy_exponent = float(glossy_exponent)
         self.m = None if angular_size is None else int(angular_size)
@@ -66,16 +65,19 @@ class ExactFilter:
         if self.m is not None:
             self._grid(self.m)
 
-    def _block_for(self, m: int) -> int:
-        if self.m is not None or m % self.block == 0:
-            return self.block
-        return max(d for d in range(1, self.block + 1) if m % d == 0)
+    @staticmethod
+    def _check_size(m: int, block: int) -> None:
+        if m < 1 or m % block:
+            raise UsageError(f"the exact filter reduces the angular map by {block} x {block} "
+                             f"pixel blocks: expected a size that is a multiple of {block}, got "
+                             f"{m}", param="angular_size")
 
     def _grid(self, m: int) -> tuple:
         """(block, solid angles (M, M), kept blocks, {lobe: (weights, weights @ Omega)}) of the
         M x M angular map."""
         def build() -> tuple:
-            block = self._block_for(m)
+            block = self.block
+            self._check_size(m, block)
             ang = get_projection("angular")
             dirs, _ = ang.pixel_directions(m, m)
             omega_px = ang.solid_angles(m, m).astype(np.float32)
@@ -115,6 +117,7 @@ class ExactFilter:
         Raises
         ------
         InputError : the map is not square, or not M x M for a filter built for M.
+        UsageError : a size `block` does not divide (a filter built lazily).
         """
         m = angular_rgb.shape[0]
         if angular_rgb.shape[:2] != (m, m) or (self.m is not None and m != self.m):

@@ -28,6 +28,7 @@ from ..live import LiveOptions, run_live
 from ..pipeline import Pipeline
 from ..sh import sh_project_envmap
 from ..sources import Frame, Source
+from ..threads import one_thread_per_call
 
 __all__ = ["BrowserSource", "Hub", "Snapshot", "preview_images"]
 
@@ -406,24 +407,29 @@ class Hub:
 
     def _run(self) -> None:
         try:
-            while not self._stop:
-                self._tap.restart()
-                run_live(self._tap, self.pipeline,
-                         LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
-                                     realtime=True),
-                         hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
-                with self._lock:
-                    change, self._next = self._next, None
-                if change is None:
-                    break
-                self.pipeline, smooth = change
-                if smooth is not None:
-                    self.smooth_half_life_s = smooth
+            with one_thread_per_call():  # the live loop's small calls, as `camlight live`
+                self._run_loops()
         except Exception as exc:  # noqa: BLE001 - reported on /healthz, the server stays up
             self.error = str(exc) or type(exc).__name__
         finally:
             self.finished.set()
             self._wake()
+
+    def _run_loops(self) -> None:
+        """run_live until the hub stops; a settings change restarts it with the new pipeline."""
+        while not self._stop:
+            self._tap.restart()
+            run_live(self._tap, self.pipeline,
+                     LiveOptions(smooth_half_life_s=self.smooth_half_life_s, quiet=True,
+                                 realtime=True),
+                     hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
+            with self._lock:
+                change, self._next = self._next, None
+            if change is None:
+                break
+            self.pipeline, smooth = change
+            if smooth is not None:
+                self.smooth_half_life_s = smooth
 
     def _hook(self, estimate):
         if self._stop or self._next is not None:  # ends run_live as Ctrl-C does
