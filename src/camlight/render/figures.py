@@ -25,21 +25,22 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from ..colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, auto_exposure, luminance, to_preview
 from ..envmap import EnvMap
-from ..evaluation import error_map, metrics
 from ..lights import LightingDesign, direction_to_latlong_pixel, to_latlong
-from ..merge import MergedFrame, Response
 from ..pipeline import Estimate
 from ..projections import get_projection
-from ..room.evaluation import SWEEP_CONFIGS
-from ..room.roommap import RoomMap
 from .labels import draw_label
 from .sphere import render_sphere
+
+if TYPE_CHECKING:  # only named in signatures: the estimate's sheet loads none of them
+    from ..merge import MergedFrame, Response
+    from ..room.roommap import RoomMap
 
 __all__ = ["SHEET_LABELS", "bracket_figure", "false_colour", "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",
@@ -101,6 +102,8 @@ def panorama_figure(maps: dict, labels: Sequence[str], cell: int = 128) -> np.nd
     numpy.ndarray : (30 + rows x cell, 150 + 6 cell, 3) uint8 sRGB RGB: a title row, then the
         truth and one row per estimate.
     """
+    from ..evaluation import error_map, metrics  # local: heavy (outputs' sheet needs none)
+
     true_d, true_g = maps["truth"]
     n = true_d.shape[0]
     dirs, valid = get_projection("angular").pixel_directions(n, n)
@@ -162,6 +165,8 @@ def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int
     numpy.ndarray : (h + the lower rows' height, 150 + 6 cell, 3) uint8 sRGB RGB, the three
         top tiles each a third of the width, h = width / 6 (at least 8).
     """
+    from ..room.evaluation import SWEEP_CONFIGS  # local: heavy (the room capture's stack)
+
     spheres = panorama_figure(maps, [c for c in SWEEP_CONFIGS if c in maps], cell)
     width = spheres.shape[1]
     exposure = auto_exposure(truth_latlong, key=0.3)
