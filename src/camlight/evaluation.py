@@ -47,7 +47,7 @@ from .extrapolation import (FEATURES, Extrapolation, LightingPrior, _sh_operator
                             parse_extrapolation, sample_features)
 from .filtering.exact import ExactFilter
 from .filtering.kernels import lobe_kernel, output_directions
-from .io import content_digest, read_panorama
+from .io import content_digest, read_panorama, shipped_prior
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
 
@@ -134,13 +134,7 @@ class TruthOperator:
             data = np.roll(envmap.data, -int(round(shift)), axis=1)
         else:
             data = envmap.rotated(yaw_rad).data
-        values = data.reshape(-1, 3).astype(np.float32)
-        out = []
-        for w_ in self._w:
-            m = np.zeros((self.output_size, self.output_size, 3), dtype=np.float32)
-            m[self.valid] = w_ @ values
-            out.append(m)
-        return out[0], out[1]
+        return self.maps_many(data[None])[0]
 
     def maps_many(self, stacked: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """(diffuse, glossy) of many lat-long maps at once, in one product per lobe (the
@@ -591,7 +585,7 @@ def _extrapolations(configs, path, prior, settings):
     for c in configs:
         ext = replace(c.extrapolation, glossy_exponent=settings.glossy_exponent)
         if ext.mode == "prior":
-            model = prior if prior is not None else LightingPrior.shipped()
+            model = prior if prior is not None else shipped_prior()
             digest = file_digest(path)
             if digest in model.digests:
                 model, loo = model.without(model.digests.index(digest)), True
