@@ -41,6 +41,7 @@ if TYPE_CHECKING:
 __all__ = [
     "HDR_EXTENSIONS",
     "MAX_IMAGE_PIXELS",
+    "DEMO_PANORAMA_FILE",
     "PRIOR_FILE",
     "TEMP_PREFIX",
     "atomic_write",
@@ -973,6 +974,8 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
 
 #: the shipped LightingPrior's file among the package data (how it was made: its README.md)
 PRIOR_FILE = "lighting_prior.npz"
+#: the demo panorama among the package data (CC0; `camlight demo`, ``sim:demo``)
+DEMO_PANORAMA_FILE = "pmndrs_apartment.exr"
 
 
 def content_digest(path: str | os.PathLike) -> str:

@@ -42,7 +42,8 @@ from .camera import CAMERA_MODELS, Camera, parse_fov
 from .capture import WebcamSimulator
 from .colour import SRGB_DECODE_LUT, EncodedFrame, YUV420Frame, luminance
 from .errors import CamlightError, InputError, UsageError
-from .io import HDR_EXTENSIONS, LDR_EXTENSIONS, decode_image, read_frame, read_panorama
+from .io import (DEMO_PANORAMA_FILE, HDR_EXTENSIONS, LDR_EXTENSIONS, data_file, decode_image,
+                 read_frame, read_panorama)
 
 
 __all__ = [
@@ -67,7 +68,8 @@ SourceKind = Literal["camera", "stream", "video", "images", "sim"]
 
 #: a common webcam's field of view, used (with a note) when none is given
 DEFAULT_FOV_DEG = (62.0, 48.0)
-DEMO_PANORAMA = Path(__file__).parent / "data" / "pmndrs_apartment.exr"
+#: the demo panorama's file (``sim:demo``), found where the package data is (`io.data_file`)
+DEMO_PANORAMA = Path(data_file(DEMO_PANORAMA_FILE))
 
 _STATS_STEP = 4  # exposure statistics on every 4th pixel of every 4th row
 _CAMERA_FIRST_FRAME_S = 5.0

@@ -10,12 +10,10 @@ from pathlib import Path
 
 from ..capture import default_webcam, simulate_webcam
 from ..envmap import EnvMap
-from ..io import data_file, read_panorama
+from ..io import DEMO_PANORAMA_FILE, data_file, read_panorama
 from . import finite_float
 from ._common import add_pipeline_arguments
 from .convert import convert_frame
-
-DEMO_PANORAMA = "pmndrs_apartment.exr"
 
 
 def add_parser(subparsers) -> None:
@@ -33,7 +31,7 @@ def add_parser(subparsers) -> None:
 
 def demo_panorama() -> EnvMap:
     """The built-in panorama (CC0, see camlight/data/README.md)."""
-    with resources.as_file(data_file(DEMO_PANORAMA)) as path:
+    with resources.as_file(data_file(DEMO_PANORAMA_FILE)) as path:
         return read_panorama(path)
 
 
@@ -45,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     args.fov_diagonal = None
     out = Path(args.out)
     paths = convert_frame(sim.linear, args, out, {
-        "source": f"simulated webcam in built-in panorama {DEMO_PANORAMA}",
+        "source": f"simulated webcam in built-in panorama {DEMO_PANORAMA_FILE}",
         "simulated_exposure": sim.exposure,
     })
     print(f"camlight demo: wrote {len(paths)} files to {out}/", file=sys.stderr)
