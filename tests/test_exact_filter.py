@@ -84,3 +84,20 @@ def test_a_pipeline_names_it():
     given = Pipeline(camera, settings, filter=ExactFilter(16, 32.0, 120)).process(frame)
     np.testing.assert_array_equal(named.diffuse, given.diffuse)
     np.testing.assert_array_equal(named.glossy, given.glossy)
+
+
+def test_settings_refuse_a_size_the_exact_filter_cannot_read_before_any_work(tmp_path):
+    """Settings(filter="exact") with a size 5 does not divide fails where it is made, so that
+    the command line says so (naming its flag) before it writes anything."""
+    from camlight.cli import main
+
+    with pytest.raises(UsageError, match="multiple of 5, got 598"):
+        Settings(filter="exact", angular_size=598)
+    Settings(filter="exact", angular_size=600)
+    frame = tmp_path / "frame.png"
+    import cv2
+    cv2.imwrite(str(frame), np.full((48, 64, 3), 128, np.uint8))
+    out = tmp_path / "out"
+    assert main(["live", "--source", str(frame), "--fov", "62x48", "--filter", "exact",
+                 "--angular-size", "598", "--frames", "1", "-q", "-o", str(out)]) == 2
+    assert not out.exists()

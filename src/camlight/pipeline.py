@@ -79,7 +79,8 @@ class Settings:
     ------
     UsageError
         If a size or the sample count is not a whole number >= 1, the exponent or the seed is
-        out of range, or the filter or extrapolation is not a known one.
+        out of range, the filter or extrapolation is not a known one, or the filter cannot read
+        an angular map of that size (the exact filter: a multiple of 5).
     """
 
     angular_size: int = 600
@@ -112,6 +113,9 @@ class Settings:
         if self.filter not in FILTERS:
             raise UsageError(f"unknown filter {self.filter!r}; expected one of: "
                              f"{', '.join(FILTERS)}")
+        check = getattr(FILTERS[self.filter], "check_angular_size", None)
+        if check is not None:  # a filter that reads the angular map by blocks: before any work
+            check(self.angular_size)
 
     def to_dict(self) -> dict:
         """The settings as plain JSON-ready values (the estimate folder's ``settings``).

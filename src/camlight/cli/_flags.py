@@ -26,6 +26,7 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "fov": "--fov",                     # camera.parse_fov
     "extrapolation": "--extrapolation",  # extrapolation.parse_extrapolation, Settings
     "room": "--room",                   # Settings.room, room.fill.RoomMapFill
+    "angular_size": "--angular-size",   # Settings, filtering.exact.ExactFilter
     "engine": "--for",                  # engines
     "fmt": "--format",
     "levels": "--levels",               # export.ggx_mips

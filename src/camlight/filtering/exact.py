@@ -56,7 +56,7 @@ class ExactFilter:
         if int(block) < 1:
             raise UsageError(f"expected a block of at least 1 pixel, got {block}", param="block")
         if angular_size is not None:
-            self._check_size(int(angular_size), int(block))
+            self.check_angular_size(int(angular_size), int(block))
         self.output_size, self.block = int(output_size), int(block)
         self.glossy_exponent = float(glossy_exponent)
         self.m = None if angular_size is None else int(angular_size)
@@ -66,7 +66,20 @@ class ExactFilter:
             self._grid(self.m)
 
     @staticmethod
-    def _check_size(m: int, block: int) -> None:
+    def check_angular_size(m: int, block: int = 5) -> None:
+        """Refuse an angular map size the block does not divide (`Settings` asks every
+        registered filter that has this check, so that a pipeline fails before any work).
+
+        Parameters
+        ----------
+        m : M, the side of the angular map, pixels.
+        block : b, the side of the pixel blocks (the default filter's 5).
+
+        Raises
+        ------
+        UsageError
+            If `m` < 1 or `block` does not divide it.
+        """
         if m < 1 or m % block:
             raise UsageError(f"the exact filter reduces the angular map by {block} x {block} "
                              f"pixel blocks: expected a size that is a multiple of {block}, got "
@@ -77,7 +90,7 @@ class ExactFilter:
         M x M angular map."""
         def build() -> tuple:
             block = self.block
-            self._check_size(m, block)
+            self.check_angular_size(m, block)
             ang = get_projection("angular")
             dirs, _ = ang.pixel_directions(m, m)
             omega_px = ang.solid_angles(m, m).astype(np.float32)
