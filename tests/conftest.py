@@ -25,6 +25,24 @@ def envmap_path(name: str) -> Path:
     return path
 
 
+@pytest.fixture(scope="session", autouse=True)
+def private_disk_cache(tmp_path_factory) -> Path:
+    """Every test, and every command a test runs, keeps camlight's disk cache (the fast filter's
+    operators, camlight._cache) in a folder of this session, never in the user's own."""
+    import os
+
+    from camlight._cache import CACHE_DIR_ENV
+
+    folder = tmp_path_factory.mktemp("camlight-cache")
+    old = os.environ.get(CACHE_DIR_ENV)
+    os.environ[CACHE_DIR_ENV] = str(folder)
+    yield folder
+    if old is None:
+        os.environ.pop(CACHE_DIR_ENV, None)
+    else:
+        os.environ[CACHE_DIR_ENV] = old
+
+
 @pytest.fixture(scope="session")
 def test_data() -> Path:
     return TEST_DATA

@@ -63,12 +63,21 @@ class _Grid:
         cw, ch = camera.width, camera.height
         self.map_x = np.where(seen, np.clip(cols, 0, cw - 1), -16).astype(np.float32)
         self.map_y = np.where(seen, np.clip(rows, 0, ch - 1), -16).astype(np.float32)
-        b_rows, b_cols = camera.border_pixel(sub)
-        self.border_x = np.where(seen, -16, b_cols).astype(np.float32)
-        self.border_y = np.where(seen, -16, b_rows).astype(np.float32)
+        self._camera, self._height = camera, height
         self.seen_fraction = seen.reshape(h, ss, w, ss).mean(axis=(1, 3)).astype(np.float32)
         self.dirs, _ = latlong.pixel_directions(h, w)
         self.shape = (h, w)
+
+    @functools.cached_property
+    def border(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) remap tables of the border pixel read at the unseen sub-directions (a border
+        fill's): built only where one asks."""
+        ss, h = SUPERSAMPLE, self._height
+        sub, _ = get_projection("latlong").pixel_directions(h * ss, 2 * h * ss)
+        seen = self._camera.direction_to_pixel(sub)[2]
+        b_rows, b_cols = self._camera.border_pixel(sub)
+        return (np.where(seen, -16, b_cols).astype(np.float32),
+                np.where(seen, -16, b_rows).astype(np.float32))
 
 
 @functools.lru_cache(maxsize=4)
@@ -111,7 +120,7 @@ def radiance_map(pipeline, frame, estimate=None, height: int = RADIANCE_HEIGHT) 
                                      borderMode=cv2.BORDER_CONSTANT, borderValue=0), grid.shape)
     fill = fill_radiance(pipeline, projected, filtered)
     if fill is None:  # a prefill (border) fill: the frame's border pixel, per sub-direction
-        unseen_part = _area_mean(cv2.remap(linear, grid.border_x, grid.border_y,
+        unseen_part = _area_mean(cv2.remap(linear, *grid.border,
                                            cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                                            borderValue=0), grid.shape)
     else:

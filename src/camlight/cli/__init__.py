@@ -51,15 +51,47 @@ def _join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _wanted_commands(argv: list[str] | None) -> set[str] | None:
+    """The subcommand modules a command line needs: the one it names, none for a bare
+    `--version`, or None (all of them: `--help`, a mistyped name, no argv given)."""
+    if argv is None:
+        return None
+    for arg in argv:
+        if arg in ("-h", "--help"):
+            return None
+        if not arg.startswith("-"):
+            name = arg.replace("-", "_")
+            return {name} if name in COMMANDS else None
+        if arg not in ("-V", "--version"):
+            return None
+    return set() if argv else None
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The command line's parser. Given the `argv` it will parse, only the named subcommand's
+    module is imported (each brings its own machinery): `camlight --version` loads no numpy,
+    `camlight convert` no server; the other commands get a bare entry, enough to be named.
+
+    Parameters
+    ----------
+    argv : the arguments to be parsed, or None for the full parser (every subcommand's help).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     from .. import __version__
 
     parser = _Parser(prog="camlight", description="An ordinary webcam as a live light probe: "
                      "environment maps, filtered for rendering, from every frame.")
-    parser.add_argument("--version", action="version", version=f"camlight {__version__}")
+    parser.add_argument("-V", "--version", action="version", version=f"camlight {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    wanted = _wanted_commands(argv)
     for name in COMMANDS:
-        importlib.import_module(f".{name}", __name__).add_parser(subparsers)
+        if wanted is None or name in wanted:
+            importlib.import_module(f".{name}", __name__).add_parser(subparsers)
+        else:
+            subparsers.add_parser(name.replace("_", "-"))
     for sub in subparsers.choices.values():  # one habit everywhere: -q/--quiet, -o/--out
         options = sub._option_string_actions
         if "--quiet" not in options:
@@ -137,14 +169,18 @@ def error_stream():
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
+    argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2
     say = f"camlight {args.command}: error:"
     global _ERRORS
     stderr = _ERRORS = sys.stderr  # errors go here even with --quiet
+    if getattr(args, "no_cache", False):
+        from .._cache import use_disk_cache
+        use_disk_cache(False)
     try:
         _check_outputs(args)
         if getattr(args, "quiet", False):

@@ -78,6 +78,10 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
                    help=f"Phong exponent of the glossy lobe (default {default.glossy_exponent:g})")
     g.add_argument("--seed", type=seed_int, default=None,
                    help="seed of the Monte Carlo directions (default: fresh every run)")
+    g.add_argument("--no-cache", action="store_true",
+                   help="build the fast filter for this camera afresh, reading and writing no "
+                        "disk cache (default: kept in the user cache folder, or "
+                        "$CAMLIGHT_CACHE_DIR; docs/layout.md)")
 
 
 def add_room_arguments(parser: argparse.ArgumentParser) -> None:

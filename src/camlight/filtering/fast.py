@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._cache import KeyedCache
+from .._cache import KeyedCache, persistent
 from ..errors import InputError
 from ._base import FilterResult
 from .kernels import lobe_norm, lobe_power, output_directions
@@ -59,6 +59,8 @@ __all__ = [
     "camera_quadrature",
     "default_cells",
     "on_subpixel_grid",
+    "operator_arrays",
+    "operator_from_arrays",
 ]
 
 #: relative Frobenius residual allowed in the truncated SVD of the (mean-free) operators
@@ -633,7 +635,77 @@ def camera_operator(camera, angular_size: int, output_size: int = 64,
         quad, _, mean_points = camera_quadrature(camera, angular_size, prefill)
         return build_operator(quad, output_size, glossy_exponent, tolerance,
                               mean_points=mean_points, complete=prefill)
-    return _CAMERA_OPERATORS.get(key, build)
+    # kept on disk too (camlight._cache.persistent): a later run for this camera starts at once
+    return _CAMERA_OPERATORS.get(key, lambda: persistent(
+        "fast-operator", repr(key), build, operator_arrays, operator_from_arrays))
+
+
+_LOBE_FIELDS = ("g1", "rows", "left", "right", "keep", "map_index", "alpha_map")
+_OPERATOR_ARRAYS = ("mean_weights", "mu_weights", "point_rows", "point_cols", "point_share",
+                    "point_index", "cell_starts", "cells_used")
+
+
+def operator_arrays(op: LinearFilterOperator) -> dict[str, np.ndarray]:
+    """A LinearFilterOperator as named arrays, bit for bit (`operator_from_arrays` inverts it):
+    the form the disk cache stores.
+
+    Parameters
+    ----------
+    op : the operator.
+
+    Returns
+    -------
+    dict of name -> numpy.ndarray : fields that are None are left out.
+    """
+    arrays = {"output_size": np.array(op.output_size), "n_cells": np.array(op.n_cells),
+              "centre_alpha": np.array(op.centre_alpha, np.float64)}
+    for name in _OPERATOR_ARRAYS:
+        if getattr(op, name) is not None:
+            arrays[name] = getattr(op, name)
+    for lobe in ("diffuse", "glossy"):
+        for name in _LOBE_FIELDS:
+            value = getattr(getattr(op, lobe), name)
+            if value is not None:
+                arrays[f"{lobe}.{name}"] = value
+    return arrays
+
+
+def operator_from_arrays(arrays: dict[str, np.ndarray]) -> LinearFilterOperator:
+    """The LinearFilterOperator of `operator_arrays`, checked for consistency.
+
+    Parameters
+    ----------
+    arrays : as `operator_arrays` gives them.
+
+    Returns
+    -------
+    LinearFilterOperator
+
+    Raises
+    ------
+    KeyError, ValueError
+        If an array is missing or the arrays do not fit together.
+    """
+    n = int(arrays["output_size"])
+
+    def lobe(prefix: str) -> _Lobe:
+        parts = {name: arrays.get(f"{prefix}.{name}") for name in _LOBE_FIELDS}
+        alpha_map = np.array(parts["alpha_map"], np.float32)
+        alpha_map.setflags(write=False)  # shared and read-only, as built
+        k = parts["rows"].size
+        width = parts["right"].shape[1] if parts["right"].ndim == 2 else -1
+        if alpha_map.shape != (n, n) or parts["map_index"].shape != (n * n,) \
+                or parts["keep"].shape != (k, 1) or width != int(arrays["n_cells"]) \
+                or (parts["left"] is None and parts["right"].shape[0] != k) \
+                or (parts["left"] is not None and parts["left"].shape != (k, parts["right"].shape[0])):
+            raise ValueError("the stored operator's arrays do not fit together")
+        return _Lobe(parts["g1"], parts["rows"], parts["left"], parts["right"], parts["keep"],
+                     parts["map_index"], alpha_map)
+
+    return LinearFilterOperator(
+        output_size=n, diffuse=lobe("diffuse"), glossy=lobe("glossy"),
+        **{name: arrays.get(name) for name in _OPERATOR_ARRAYS},
+        n_cells=int(arrays["n_cells"]), centre_alpha=float(arrays["centre_alpha"]))
 
 
 class FastFilter:

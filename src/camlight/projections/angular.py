@@ -11,6 +11,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._cache import persistent
 from ._base import Projection
 from ._disk import azimuth_unit, disk_solid_angles, disk_to_uv, uv_to_disk
 
@@ -50,10 +51,26 @@ class Angular(Projection):
         return _solid_angles(height, width).copy()
 
 
+#: maps at least this large keep their solid angles in the disk cache (the pipeline's 600 x 600
+#: mirror ball takes a few tenths of a second to integrate)
+_PERSIST_PIXELS = 256 * 256
+
+
 @lru_cache(maxsize=8)
 def _solid_angles(height: int, width: int) -> np.ndarray:
     # d(omega) = sin(theta) d(theta) d(phi) with theta = pi r, and dx dy = r dr d(phi):
     # d(omega) = pi sin(pi r) / r dx dy  (-> pi^2 at the centre, 0 at the rim).
-    omega = disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+    def build() -> np.ndarray:
+        return disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+
+    if height * width >= _PERSIST_PIXELS:
+        def unpack(arrays: dict) -> np.ndarray:
+            if arrays["omega"].shape != (height, width):
+                raise ValueError("a stored map of another size")
+            return arrays["omega"]
+        omega = persistent("angular-solid-angles", f"{height}x{width}", build,
+                           lambda o: {"omega": o}, unpack)
+    else:
+        omega = build()
     omega.setflags(write=False)
     return omega
