@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -123,6 +124,62 @@ class EnvMap:
         face size)."""
         return self.proj.size_of(*self.shape)
 
+    def write(self, path) -> Path:
+        """Save the map's radiance as a linear .exr (float32, exact) or .hdr (RGBE, about 1%
+        per channel), atomically (`camlight.io.write_hdr_image`). The projection is not stored
+        in the file: `EnvMap.read(path, projection)` names it again; `known` is not saved.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, the file; its extension (.exr or .hdr) picks the format.
+
+        Returns
+        -------
+        pathlib.Path : `path`.
+
+        Raises
+        ------
+        UsageError
+            For another extension.
+        InputError
+            When the file cannot be written (nothing is left half-written).
+
+        Examples
+        --------
+        >>> import tempfile, numpy as np
+        >>> from camlight import EnvMap
+        >>> m = EnvMap(np.full((8, 16, 3), 0.5, np.float32))
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     back = EnvMap.read(m.write(f"{tmp}/room.exr"))
+        >>> bool(np.array_equal(back.data, m.data)), back.projection
+        (True, 'latlong')
+        """
+        from .io import write_hdr_image  # local: cycle (io builds EnvMaps)
+
+        return write_hdr_image(path, self.data)
+
+    @classmethod
+    def read(cls, path, projection: str = "latlong") -> "EnvMap":
+        """A map read from a linear .exr or .hdr file (negative values clamped to 0).
+
+        Parameters
+        ----------
+        path : str or os.PathLike, the .exr or .hdr file.
+        projection : the map's projection (the file does not say it; default "latlong").
+
+        Returns
+        -------
+        EnvMap
+
+        Raises
+        ------
+        InputError
+            For a missing or unreadable file, or an image that is not a map of `projection`.
+        """
+        from .io import read_hdr_image  # local: cycle (io builds EnvMaps)
+
+        return cls(read_hdr_image(path), projection)
+
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
         """Directions of every pixel centre and the valid mask.
 
@@ -198,7 +255,8 @@ class EnvMap:
         """
         return replace(self, data=(self.data * np.float32(factor)).astype(np.float32))
 
-    def as_projection(self, projection: str, size: int | None = None) -> "EnvMap":
+    def as_projection(self, projection: str, size: int | None = None, *,
+                      progress=None) -> "EnvMap":
         """This map when it already is in `projection` and of `size`, else `convert`.
 
         Parameters
@@ -206,6 +264,7 @@ class EnvMap:
         projection : a registered projection's name.
         size : the size wanted, as `Projection.shape_for` takes it (a cube's face size); None
             takes the map as it is when it is in `projection`, else `convert`'s default.
+        progress : as for `convert`.
 
         Returns
         -------
@@ -214,9 +273,10 @@ class EnvMap:
         target = get_projection(projection)
         if self.projection == target.name and size in (None, self.size):
             return self
-        return self.convert(projection, size)
+        return self.convert(projection, size, progress=progress)
 
-    def convert(self, projection: str, size: int | None = None) -> "EnvMap":
+    def convert(self, projection: str, size: int | None = None, *,
+                progress=None) -> "EnvMap":
         """Resample into `projection`, `size` pixels high (the face size for a cube).
 
         Parameters
@@ -225,6 +285,9 @@ class EnvMap:
         size : the output's size as `Projection.shape_for` takes it (default: the height this
             map stands for, `Projection.nominal_height` (a cube of faces N: 2 N rows), as the
             target reads it, `Projection.size_for_height` (a cube's faces: half of it)).
+        progress : None, or called (done, total) as the conversion goes (a large map finer
+            than its source takes tens of seconds): after the push, then per row of pulled
+            sub-samples.
 
         Returns
         -------
@@ -249,9 +312,13 @@ class EnvMap:
         out = sums / np.maximum(weights, 1e-300)[..., None]
         dirs, valid = target.pixel_directions(h, w)
         pull = valid & (counts < _MIN_PUSHED)
+        steps = 1 + (_PULL_SUBSAMPLES if np.any(pull) else 0)
+        if progress is not None:
+            progress(1, steps)
         if np.any(pull):
             rows, cols = np.nonzero(pull)
-            out[rows, cols] = _pull(self, target, h, w, rows, cols)
+            out[rows, cols] = _pull(self, target, h, w, rows, cols, progress=None if
+                                    progress is None else lambda i: progress(1 + i, steps))
         out[~valid] = 0.0
         return EnvMap(out.astype(np.float32), target.name)
 
@@ -295,17 +362,25 @@ def _push(source: EnvMap, target: Projection, h: int, w: int):
     return sums.reshape(h, w, 3), weights.reshape(h, w), counts.reshape(h, w)
 
 
-def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols, s: int = 8):
-    """Mean of s x s bilinear sub-samples of the source in the given output pixels."""
+#: the pull's sub-samples per pixel side
+_PULL_SUBSAMPLES = 8
+
+
+def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
+          s: int = _PULL_SUBSAMPLES, progress=None):
+    """Mean of s x s bilinear sub-samples of the source in the given output pixels;
+    `progress(i)` after each of the s rows of sub-samples."""
     acc = np.zeros((rows.size, 3))
     count = np.zeros(rows.size)
     offsets = (np.arange(s) + 0.5) / s - 0.5
-    for dy in offsets:
+    for i, dy in enumerate(offsets):
         for dx in offsets:
             uv = np.stack([(cols + 0.5 + dx) / w, (rows + 0.5 + dy) / h], axis=-1)
             dirs, ok = target.uv_to_direction(uv)
             acc += np.where(ok[:, None], source.sample(dirs), 0.0)
             count += ok
+        if progress is not None:
+            progress(i + 1)
     empty = count == 0  # a rim pixel that only grazes a disk: its centre's (clamped) direction
     if np.any(empty):
         dirs, _ = target.pixel_directions(h, w)

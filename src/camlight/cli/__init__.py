@@ -86,6 +86,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                      "environment maps, filtered for rendering, from every frame.")
     parser.add_argument("-V", "--version", action="version", version=f"camlight {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    parser.commands = subparsers  # main names a subcommand's own parser in its errors
     wanted = _wanted_commands(argv)
     for name in COMMANDS:
         if wanted is None or name in wanted:
@@ -171,7 +172,10 @@ def error_stream():
 def main(argv: list[str] | None = None) -> int:
     argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
     parser = build_parser(argv)
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # said by the subcommand's parser: "camlight capture: error: ..."
+        sub = parser.commands.choices.get((getattr(args, "command", None) or ""), parser)
+        sub.error(f"unrecognized arguments: {' '.join(extra)}")
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import finite_float, positive_int
+from ._progress import ProgressLine
 
 _EPILOG = """\
 How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
@@ -100,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
             "common webcam's")
     source = open_source(spec, options)
     preview = None
+    line = ProgressLine(err)
     try:
         camera = options.camera(source.width, source.height)
         limit_s = args.seconds
@@ -110,7 +112,6 @@ def run(args: argparse.Namespace) -> int:
         say(f"{source.describe()}: {source.width}x{source.height}; sweep slowly left and right "
             "while nodding up and down, then come back home")
         started = time.perf_counter()
-        last = [0.0]
 
         def progress(p, acc):
             now = time.perf_counter()
@@ -121,20 +122,18 @@ def run(args: argparse.Namespace) -> int:
                 preview.set_status(f"{100 * p.coverage_sphere:.0f}% of the sphere")
                 if preview.poll() is None:
                     raise KeyboardInterrupt
-            if not args.quiet and (now - last[0] > 0.25 or p.status == "skipped"):
-                last[0] = now
-                err.write(f"\rcamlight capture: frame {p.frame}, registered {p.registered}, "
+            if not args.quiet:  # redrawn on a terminal, whole lines in a log (_progress)
+                line.show(f"camlight capture: frame {p.frame}, registered {p.registered}, "
                           f"skipped {p.skipped}; seen {100 * p.coverage_sphere:4.1f}% of the "
                           f"sphere, {100 * p.coverage_view_diffuse:4.1f}% of the view's "
-                          "diffuse weight ")
-                err.flush()
+                          "diffuse weight", force=p.status == "skipped" and line.tty)
 
         room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
                             rows=args.rows, progress=progress,
                             highlights=args.clipped == "raise")
     finally:
         if not args.quiet:
-            err.write("\n")
+            line.end()
         source.close()
         if preview is not None:
             preview.close()

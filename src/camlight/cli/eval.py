@@ -11,6 +11,7 @@ from pathlib import Path
 from ..errors import UsageError
 from ..extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
 from ..filtering import FILTERS
+from ._progress import ProgressLine
 from . import finite_float, size_int
 from ._common import extrapolation_choices
 from ._parsers import parse_yaws
@@ -90,20 +91,21 @@ def _parse_widen(text: str) -> list[float]:
 
 
 class _Progress:
-    """A one-line progress bar on stderr."""
+    """A progress bar on stderr (cli/_progress.py: redrawn on a terminal, whole lines in a
+    log)."""
 
     def __init__(self, what: str):
         self.what, self.start = what, time.monotonic()
+        self.line = ProgressLine()
 
     def __call__(self, step: int, total: int, text: str) -> None:
         width = 30
         done = int(width * step / max(total, 1))
         elapsed = time.monotonic() - self.start
         eta = elapsed / step * (total - step) if step else 0.0
-        end = "\n" if step >= total else ""
-        sys.stderr.write(f"\r{self.what} [{'#' * done}{'.' * (width - done)}] {step}/{total} "
-                         f"{elapsed:4.0f}s (eta {eta:3.0f}s) {text[:28]:<28}{end}")
-        sys.stderr.flush()
+        self.line.show(f"{self.what} [{'#' * done}{'.' * (width - done)}] {step}/{total} "
+                       f"{elapsed:4.0f}s (eta {eta:3.0f}s) {text[:28]:<28}",
+                       final=step >= total)
 
 
 def parse_configs(modes_text: str, widen_text: str, hdr_camera: bool) -> list:

@@ -17,6 +17,7 @@ from ..projections import get_projection
 from ..sh import sh_project_envmap
 from . import positive_int, size_int
 from ._maps import add_projection_argument
+from ._progress import ProgressLine
 
 
 def add_parser(subparsers) -> None:
@@ -93,7 +94,10 @@ def run(args: argparse.Namespace) -> int:
     if engine is not None and args.format in ("cube-faces", "latlong", "sh-json"):
         preview, what = _run_engine(args, engine, envmap, out, ext)
     elif args.format == "cube-faces":
-        faces = ex.cube_faces(envmap, args.size or _face_size(envmap))
+        line = ProgressLine()  # a face larger than the map's pixels takes a while
+        faces = ex.cube_faces(envmap, args.size or _face_size(envmap), progress=lambda k, total:
+                              line.show(f"camlight export: resampling {k}/{total}",
+                                        final=k == total))
         n = faces["px"].shape[0]
         ex.write_cube_folder(out, faces, ext, ex.describe_cube_export(n, args.flip_x))
         preview = ex.faces_to_cross(faces)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import io
 import math
 import sys
 from pathlib import Path
@@ -83,7 +84,8 @@ def run(args: argparse.Namespace) -> int:
     elevation = math.degrees(math.asin(max(-1.0, min(1.0, dom.direction[1]))))
     azimuth = math.degrees(math.atan2(dom.direction[0], dom.direction[2]))
     lum = float(integral @ LUMA_WEIGHTS.astype(np.float64))
-    summary = sys.stderr if args.json == "-" else sys.stdout
+    # the summary is a message (-q: none); data goes to stdout only with --json -
+    summary = io.StringIO() if args.quiet else sys.stderr if args.json == "-" else sys.stdout
     if len(design.lights) < args.count:
         print(f"camlight lights: note: {len(design.lights)} lights, not {args.count}: a region "
               "of one pixel cannot be split further", file=sys.stderr)

@@ -114,7 +114,7 @@ def _exposure(text: str, diffuse) -> float:
 
 def run(args) -> int:
     from ..io import write_hdr_image, write_png
-    from ..render.gl import Material, Renderer
+    from ..render.gl import GL_INSTALL_HINT, GLUnavailableError, Material, Renderer
     from ..render.meshes import load_mesh
 
     out = Path(args.out)
@@ -125,6 +125,10 @@ def run(args) -> int:
         raise UsageError(f"--f0: expected a number in [0, 1], got {args.f0}")
     if not (0.0 < args.fov < 180.0):
         raise UsageError(f"--fov: expected degrees in (0, 180), got {args.fov}")
+    try:  # the `gl` extra: said in one line before any work, not as a traceback at the end
+        import moderngl
+    except ImportError:
+        raise GLUnavailableError(f"rendering needs moderngl: {GL_INSTALL_HINT}") from None
     diffuse, glossy = load_maps(args.maps)
     exposure = _exposure(args.exposure, diffuse)
     mesh = load_mesh(args.mesh)
@@ -135,7 +139,6 @@ def run(args) -> int:
         diffuse = EnvMap(diffuse, "angular").convert("cube", face).data
         glossy = EnvMap(glossy, "angular").convert("cube", face).data
     width, height = args.size
-    import moderngl
     try:
         with Renderer(width, height, samples=args.samples) as renderer:
             renderer.set_mesh(mesh)

@@ -96,7 +96,8 @@ _CUBE = get_projection("cube")
 # The face layouts (strip_to_faces, faces_to_strip, flip_faces_x, the cross) are the cube
 # projection's (projections/cube.py), re-exported here.
 
-def cube_faces(envmap: EnvMap, size: int | None = None) -> dict[str, np.ndarray]:
+def cube_faces(envmap: EnvMap, size: int | None = None, *,
+               progress=None) -> dict[str, np.ndarray]:
     """The six GL faces of a map, resampled area-correctly (`EnvMap.convert`) unless it already
     is a cube of faces `size`.
 
@@ -105,13 +106,14 @@ def cube_faces(envmap: EnvMap, size: int | None = None) -> dict[str, np.ndarray]
     envmap : the map, any projection.
     size : the face size N in pixels (default: a cube map's own; another map's
         `EnvMap.convert` default, half its height).
+    progress : None, or called (done, total) as the conversion goes (`EnvMap.convert`).
 
     Returns
     -------
     {name: (N, N, 3) float32} in `FACE_NAMES` order, each face in the GL orientation, top row
     first (views of the cube map's stacked image).
     """
-    return strip_to_faces(envmap.as_projection(_CUBE.name, size).data)
+    return strip_to_faces(envmap.as_projection(_CUBE.name, size, progress=progress).data)
 
 
 def flip_x(envmap: EnvMap) -> EnvMap:

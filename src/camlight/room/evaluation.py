@@ -148,7 +148,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         leaves out the panorama when the prior was trained on it.
     highlights : the highlight model, or None (above).
     keep_maps : keep the maps and rooms for figures.
-    progress : called (step, steps, what) as it goes, three steps a panorama.
+    progress : called (step, steps, what) as it goes, three steps a panorama, and during a
+        sweep's capture every 10th frame (the same step, `what` naming the frame).
 
     Returns
     -------
@@ -176,8 +177,12 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         t0 = time.perf_counter()
         # min_coverage 0: a sweep that registers little still gives its room (mostly the
         # prior's fill), scored as it is, rather than ending the evaluation
+        def frames(p, acc, name=pano.name, at=step, n=len(sweep.codes)):
+            # a sweep's capture takes a while: say how far it is, every 10th frame
+            progress(at, steps, f"{name} frame {p.frame}/{n}")
         room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior,
-                            min_coverage=0.0, highlights=False)
+                            min_coverage=0.0, highlights=False,
+                            progress=frames if progress else None)
         capture_s = time.perf_counter() - t0
         est = [f.get("rotation") for f in room.info["per_frame"]]
         errs = [math.degrees(angle_between_rad(np.asarray(r), t))
