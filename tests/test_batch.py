@@ -119,6 +119,13 @@ def test_batch_eval_equals_eval_resumes_and_records_a_corrupt_panorama(tiny, tmp
     assert code == 1 and "2 of 3 done (2 from earlier runs, 0 now)" in err
     assert _records(out) == before
     assert json.loads((out / "eval.json").read_text())["rows"] == expected["rows"]
+    # a fully cached rerun computes nothing: no cluster is started for it, same results
+    code = main(["batch", "eval", str(good), *flags, "--out", str(out), "--workers", "1",
+                 "--no-dashboard"])
+    err = capsys.readouterr().err
+    assert code == 0 and "no cluster started" in err, err
+    assert "2 of 2 done (2 from earlier runs, 0 now)" in err and "local cluster" not in err
+    assert json.loads((out / "eval.json").read_text())["rows"] == expected["rows"]
 
 
 def test_batch_fit_prior_equals_the_single_process_fit(tiny, tmp_path, capsys):

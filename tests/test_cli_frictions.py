@@ -176,3 +176,46 @@ def test_envmap_write_refuses_other_formats(tmp_path):
     with pytest.raises(UsageError, match="expected an .exr or .hdr"):
         EnvMap(np.ones((4, 8, 3), np.float32)).write(tmp_path / "map.png")
     assert not (tmp_path / "map.png").exists()
+
+
+def test_help_of_a_command_is_its_own_parser(capsys):
+    """`camlight help convert` builds convert's parser (the command line parsed for `help`
+    holds only help's own)."""
+    assert main(["help", "convert"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: camlight convert") and "--fov" in out
+
+
+def test_plain_markdown_for_a_terminal():
+    from camlight.cli.help import plain_markdown
+
+    page = ("# Title\n\nSee [live](live.md) and ![a sheet](images/s.png).\n<!-- figures:x -->\n"
+            "## Part\n\n```bash\ncamlight demo\n```\n**Bold** `code`.\n")
+    assert plain_markdown(page).splitlines() == [
+        "Title", "=====", "", "See live (live.md) and [picture: a sheet].", "", "Part", "----",
+        "", "    camlight demo", "Bold code."]
+
+
+def test_help_on_a_terminal_pages_plain_text(tmp_path):
+    """stdout a terminal: the page goes through $PAGER as plain text; into a pipe it stays
+    markdown."""
+    import pty
+
+    paged = tmp_path / "paged.txt"
+    env = dict(ENV, PAGER=f"cat > {paged}", TERM="xterm")
+    env.pop("MANPAGER", None)
+    leader, follower = pty.openpty()
+    try:
+        run = subprocess.run([sys.executable, "-m", "camlight", "help", "layout"], env=env,
+                             stdin=follower, stdout=follower, stderr=subprocess.PIPE,
+                             timeout=120)
+    finally:
+        os.close(follower)
+        os.close(leader)
+    assert run.returncode == 0, run.stderr
+    text = paged.read_text()
+    assert text.startswith("Code layout\n===========\n")
+    assert "`" not in text and "\n## " not in text
+    piped = subprocess.run([sys.executable, "-m", "camlight", "help", "layout"], env=env,
+                           capture_output=True, text=True, timeout=120)
+    assert piped.stdout.startswith("# Code layout")

@@ -25,6 +25,7 @@ from typing import Generic, TypeVar
 
 import numpy as np
 
+from . import __version__
 from .errors import InputError
 
 __all__ = ["CACHE_DIR_ENV", "DISK_CACHE_LIMIT", "KeyedCache", "disk_cache_folder", "load_arrays",
@@ -168,8 +169,6 @@ def _cache_path(folder: Path, kind: str, key: str) -> Path:
 
 
 def _full_key(kind: str, key: str) -> str:
-    from . import __version__  # local: the package's own version, set before any import
-
     return f"{kind}|format {_FORMAT}|camlight {__version__}|numpy {np.__version__}|{key}"
 
 

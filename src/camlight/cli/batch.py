@@ -214,6 +214,12 @@ def run(args: argparse.Namespace) -> int:
         if cluster is not None:
             cluster.close()
         raise
+    if cluster is None and all(prepared["store"].done(it) is not None
+                               for it in prepared["items"]):
+        # a fully cached rerun: nothing to compute, so no cluster is started for it
+        print(f"camlight batch {command}: all {len(prepared['items'])} inputs done in earlier "
+              "runs; no cluster started", file=sys.stderr)
+        return run_command(command, args, None, prepared, batch=True)
     with cluster or start() as cluster:
         where = args.scheduler or f"a local cluster of {cluster.worker_count()} workers"
         link = cluster.dashboard_link
@@ -232,16 +238,19 @@ def _prepare(command: str, args) -> dict:
     return {"items": store.items(paths), "store": store, "options": options, "out": out}
 
 
-def run_command(command: str, args, cluster, prepared: dict | None = None) -> int:
+def run_command(command: str, args, cluster, prepared: dict | None = None,
+                batch: bool | None = None) -> int:
     """Run `command` over the inputs (on `cluster`, or in this process when it is None),
-    then write its results; 1 if any item failed, else 0."""
+    then write its results; 1 if any item failed, else 0. `batch`: say "camlight batch" in
+    messages (default: when a cluster runs it)."""
     from ..batch.engine import format_seconds, run_items
     from ..io import write_json
     from .eval import _Progress
 
     prepared = prepared or _prepare(command, args)
     items, store, options, out = (prepared[k] for k in ("items", "store", "options", "out"))
-    prefix = f"camlight {'batch ' if cluster is not None else ''}{command}"
+    batch = cluster is not None if batch is None else batch
+    prefix = f"camlight {'batch ' if batch else ''}{command}"
     for dup, orig in store.duplicates:
         print(f"{prefix}: note: {dup} has the same content as {orig}; taken once",
               file=sys.stderr)

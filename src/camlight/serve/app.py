@@ -11,6 +11,7 @@
                         SH and lights)
     POST /snapshot      the current lighting as an estimate folder in the snapshot folder
     GET  /healthz       {"ok", "frames", "clients", "source", "error"}
+    GET  /client/camlight-three.js  the three.js client module (clients/three/)
 
 Privacy: camera frames are never written anywhere, and sent only to a client that asks for
 the preview (``"preview": {"width": W}`` in its subscription); while no client asks, no frame
@@ -47,6 +48,8 @@ __all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "export_zi
            "listening_socket", "parse_subscription"]
 
 STATIC_DIR = Path(__file__).with_name("static")
+#: the three.js client (npm package `camlight-three`, clients/three/ in the repository)
+CLIENT_MODULE = STATIC_DIR / "client" / "camlight-three.js"
 #: largest map side a client may ask for over the WebSocket or /maps
 MAX_MAP_SIZE = 512
 #: largest WebSocket message a client may send (a JPEG frame)
@@ -255,6 +258,9 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
 
     async def homepage(request):
         return FileResponse(STATIC_DIR / "studio.html", media_type="text/html")
+
+    async def client_module(request):  # the three.js client, importable without a build step
+        return FileResponse(CLIENT_MODULE, media_type="text/javascript")
 
     async def latest(request):
         snap = hub.snapshot()
@@ -487,6 +493,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     routes = [
         Route("/", homepage),
         Route("/latest.json", latest),
+        Route("/client/camlight-three.js", client_module),
         Route("/healthz", healthz),
         Route("/maps/{name}", maps),
         Route("/export/{name}", export),
