@@ -92,15 +92,18 @@ def test_the_module_lights_a_sphere_as_camlight_does_and_double_counting_shows(r
     reference = EnvMap(estimate.diffuse, "angular").sample(normals)  # white: D(n)
     ref = _sides(reference, normals, valid)
     got = _sides(images["module"][0], normals, valid)
+    directional = _sides(images["directional"][0], normals, valid)
+    doubled = _sides(images["doubled"][0], normals, valid)
+    for name, sides in (("module", got), ("directional", directional), ("doubled", doubled)):
+        print(f"{name}: " + ", ".join(f"{side} {100 * (sides[side] / ref[side] - 1):+.1f}%"
+                                      for side in ref))
     for side in ref:
         assert got[side] == pytest.approx(ref[side], rel=SIDE_RTOL), (side, got, ref)
     # the dominant light as a DirectionalLight, taken out of the probe: the same energy
-    directional = _sides(images["directional"][0], normals, valid)
     for side in ref:
         assert directional[side] == pytest.approx(ref[side], rel=0.05), (side, directional, ref)
     # the double-counted wiring: measurably wrong where the light comes from
     lit = max(ref, key=ref.get)
-    doubled = _sides(images["doubled"][0], normals, valid)
     assert doubled[lit] > (1 + DOUBLED_AT_LEAST) * ref[lit], (lit, doubled, ref)
 
 
@@ -117,5 +120,7 @@ def test_the_environment_gives_the_glossy_reflections(rendered):
                                                                               keepdims=True))
     ref = _sides(reference, normals, valid & (normals[..., 2] > 0.3))
     got = _sides(image, normals, valid & (normals[..., 2] > 0.3))
+    print("chrome: " + ", ".join(f"{side} {100 * (got[side] / ref[side] - 1):+.1f}%"
+                                 for side in ref))
     for side in ref:  # PMREM resamples the lat-long to a cube: a few percent
         assert got[side] == pytest.approx(ref[side], rel=0.1), (side, got, ref)
