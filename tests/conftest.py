@@ -28,10 +28,10 @@ def envmap_path(name: str) -> Path:
 @pytest.fixture(scope="session", autouse=True)
 def private_disk_cache(tmp_path_factory) -> Path:
     """Every test, and every command a test runs, keeps camlight's disk cache (the fast filter's
-    operators, camlight._cache) in a folder of this session, never in the user's own."""
+    operators, camlight._diskcache) in a folder of this session, never in the user's own."""
     import os
 
-    from camlight._cache import CACHE_DIR_ENV
+    from camlight._diskcache import CACHE_DIR_ENV
 
     folder = tmp_path_factory.mktemp("camlight-cache")
     old = os.environ.get(CACHE_DIR_ENV)

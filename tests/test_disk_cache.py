@@ -1,4 +1,4 @@
-"""The disk cache (camlight._cache): what a first estimate needs is built once per camera and
+"""The disk cache (camlight._diskcache): what a first estimate needs is built once per camera and
 kept between runs, and a run that reads it gives bit for bit what a run that builds gives.
 A cache file is trusted only when it proves itself whole; the folder stays within its size."""
 
@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import camlight
-from camlight import Camera, Pipeline, Settings, _cache
+from camlight import Camera, Pipeline, Settings
+from camlight import _diskcache as _cache
 from camlight.filtering import fast
 from camlight.projections import angular
 

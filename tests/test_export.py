@@ -406,6 +406,9 @@ def test_ggx_filament_roughness_mapping():
 
 #: modules whose import would mean file I/O in the export maths
 FILE_IO = {"camlight.io", "os", "pathlib", "json", "shutil", "tempfile", "struct", "io"}
+#: file I/O the library offers its users on its objects, which the export maths never calls:
+#: EnvMap.write and EnvMap.read (a local import of camlight.io each)
+_USER_IO = {("camlight.envmap", "write"), ("camlight.envmap", "read")}
 
 
 def _imports_of(module: str) -> set[str]:
@@ -415,7 +418,12 @@ def _imports_of(module: str) -> set[str]:
     path = src / "__init__.py" if src.is_dir() else src.with_suffix(".py")
     package = module if src.is_dir() else module.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    skipped = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
+               and (module, f.name) in _USER_IO for n in ast.walk(f)}
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):

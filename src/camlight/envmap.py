@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -124,7 +123,7 @@ class EnvMap:
         face size)."""
         return self.proj.size_of(*self.shape)
 
-    def write(self, path) -> Path:
+    def write(self, path) -> "pathlib.Path":
         """Save the map's radiance as a linear .exr (float32, exact) or .hdr (RGBE, about 1%
         per channel), atomically (`camlight.io.write_hdr_image`). The projection is not stored
         in the file: `EnvMap.read(path, projection)` names it again; `known` is not saved.

@@ -183,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     global _ERRORS
     stderr = _ERRORS = sys.stderr  # errors go here even with --quiet
     if getattr(args, "no_cache", False):
-        from .._cache import use_disk_cache
+        from .._diskcache import use_disk_cache
         use_disk_cache(False)
     try:
         _check_outputs(args)

@@ -41,7 +41,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._cache import KeyedCache, persistent
+from .._cache import KeyedCache
+from .._diskcache import persistent
+from ..projections import angular as _angular_projection
 from ..errors import InputError
 from ._base import FilterResult
 from .kernels import lobe_norm, lobe_power, output_directions
@@ -635,7 +637,7 @@ def camera_operator(camera, angular_size: int, output_size: int = 64,
         quad, _, mean_points = camera_quadrature(camera, angular_size, prefill)
         return build_operator(quad, output_size, glossy_exponent, tolerance,
                               mean_points=mean_points, complete=prefill)
-    # kept on disk too (camlight._cache.persistent): a later run for this camera starts at once
+    # kept on disk too (camlight._diskcache): a later run for this camera starts at once
     return _CAMERA_OPERATORS.get(key, lambda: persistent(
         "fast-operator", repr(key), build, operator_arrays, operator_from_arrays))
 
@@ -801,3 +803,19 @@ class FastFilter:
         values = np.asarray(angular_rgb, np.float32)[op.point_rows.astype(np.int64),
                                                      op.point_cols.astype(np.int64)]
         return op.result(*op.compact(op.cell_means(values)))
+
+
+def _stored_solid_angles(height: int, width: int, build):
+    """A large mirror ball's solid angles through the disk cache (the projection, which does no
+    file I/O, asks through `projections.angular.solid_angle_store`)."""
+    def unpack(arrays: dict) -> np.ndarray:
+        if arrays["omega"].shape != (height, width):
+            raise ValueError("a stored map of another size")
+        return arrays["omega"]
+    return persistent("angular-solid-angles", f"{height}x{width}", build,
+                      lambda omega: {"omega": omega}, unpack)
+
+
+# the pipeline's 600 x 600 mirror ball takes a few tenths of a second to integrate: kept between
+# runs once the fast filter is loaded
+_angular_projection.solid_angle_store = _stored_solid_angles

@@ -11,7 +11,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from .._cache import persistent
 from ._base import Projection
 from ._disk import azimuth_unit, disk_solid_angles, disk_to_uv, uv_to_disk
 
@@ -51,9 +50,12 @@ class Angular(Projection):
         return _solid_angles(height, width).copy()
 
 
-#: maps at least this large keep their solid angles in the disk cache (the pipeline's 600 x 600
-#: mirror ball takes a few tenths of a second to integrate)
+#: maps at least this large get their solid angles through `solid_angle_store` when one is set
 _PERSIST_PIXELS = 256 * 256
+
+#: None, or store(height, width, build) -> the (H, W) solid angles, build() when not stored: the
+#: disk cache's, set by camlight.filtering.fast (this layer does no file I/O)
+solid_angle_store = None
 
 
 @lru_cache(maxsize=8)
@@ -63,14 +65,8 @@ def _solid_angles(height: int, width: int) -> np.ndarray:
     def build() -> np.ndarray:
         return disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
 
-    if height * width >= _PERSIST_PIXELS:
-        def unpack(arrays: dict) -> np.ndarray:
-            if arrays["omega"].shape != (height, width):
-                raise ValueError("a stored map of another size")
-            return arrays["omega"]
-        omega = persistent("angular-solid-angles", f"{height}x{width}", build,
-                           lambda o: {"omega": o}, unpack)
-    else:
-        omega = build()
+    store = solid_angle_store
+    omega = store(height, width, build) if store is not None and \
+        height * width >= _PERSIST_PIXELS else build()
     omega.setflags(write=False)
     return omega
