@@ -17,7 +17,9 @@ estimate), with the targets of the start-up issue:
 Cold runs each get an empty ``CAMLIGHT_CACHE_DIR``; warm runs share one that a discarded run
 filled. Python's bytecode is written once by a discarded run first (a user's installed package
 has it), so that neither figure counts compiling camlight's sources. The machine's load counts:
-run it on an idle machine for the figures the targets are about (the load average is printed).
+run it on an idle machine for the figures the targets are about (the load average is printed);
+on a busy one the CPU time (user + system) of each process is printed beside its wall time,
+which is what the wall time would be on an idle core (the work is single-threaded but for BLAS).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,10 +44,10 @@ import sys, time
 from camlight import Camera, Pipeline, Settings
 from camlight.io import read_frame
 frame = read_frame(sys.argv[1])
-start = time.perf_counter()
+start, cpu = time.perf_counter(), time.process_time()
 camera = Camera.from_degrees(frame.shape[1], frame.shape[0], 62, 48)
 Pipeline(camera, Settings()).process(frame, maps_only=True)
-print(time.perf_counter() - start)
+print(time.perf_counter() - start, time.process_time() - cpu)
 """
 
 TARGETS = {"convert_warm_s": 1.0, "convert_cold_s": 3.0, "version_s": 0.2,
@@ -58,17 +61,24 @@ def _env(cache: Path) -> dict:
     return env
 
 
-def _camlight(args: list[str], cache: Path) -> float:
-    start = time.perf_counter()
+def _children_cpu() -> float:
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
+def _camlight(args: list[str], cache: Path) -> tuple[float, float]:
+    """(wall, CPU) seconds of one `camlight ARGS` process."""
+    start, cpu = time.perf_counter(), _children_cpu()
     subprocess.run([sys.executable, "-m", "camlight", *args], env=_env(cache), check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, _children_cpu() - cpu
 
 
-def _first_estimate(frame: Path, cache: Path) -> float:
+def _first_estimate(frame: Path, cache: Path) -> tuple[float, float]:
     out = subprocess.run([sys.executable, "-c", FIRST_ESTIMATE, str(frame)], env=_env(cache),
                          check=True, capture_output=True, text=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    wall, cpu = out.stdout.strip().splitlines()[-1].split()
+    return float(wall), float(cpu)
 
 
 def main() -> int:
@@ -93,17 +103,21 @@ def main() -> int:
             "first_estimate_warm_s": [_first_estimate(frame, warm) for _ in range(n)],
         }
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    medians = {name: statistics.median(values) for name, values in figures.items()}
+    medians = {name: statistics.median(w for w, _ in runs) for name, runs in figures.items()}
+    cpu = {name: statistics.median(c for _, c in runs) for name, runs in figures.items()}
     print(f"camlight start-up, medians of {n} fresh processes (load average {load:.1f}, "
-          f"{os.cpu_count()} CPUs)")
+          f"{os.cpu_count()} CPUs); CPU: user + system seconds, what the wall time is on an "
+          "idle core (the work is single-threaded but for BLAS)")
     for name, value in medians.items():
         target = TARGETS.get(name)
         verdict = "" if target is None else \
-            f"  target <= {target:g} s: {'met' if value <= target else 'NOT met'}"
-        print(f"  {name:24s} {value:6.3f} s  (min {min(figures[name]):.3f}){verdict}")
+            f"  target <= {target:g} s: wall {'met' if value <= target else 'NOT met'}, " \
+            f"CPU {'met' if cpu[name] <= target else 'NOT met'}"
+        print(f"  {name:24s} wall {value:6.3f} s  CPU {cpu[name]:6.3f} s{verdict}")
     if args.json:
-        args.json.write_text(json.dumps({"medians_s": medians, "runs_s": figures,
-                                         "load_average": load, "repeats": n}, indent=2) + "\n")
+        args.json.write_text(json.dumps({"medians_s": medians, "cpu_medians_s": cpu,
+                                         "runs_s": figures, "load_average": load,
+                                         "repeats": n}, indent=2) + "\n")
     return 0
 
 
