@@ -72,7 +72,9 @@ def test_threejs_example_connects_to_the_stream(tmp_path):
             # the page imports three.js from the camlight server: point it at this test's port
             page.route("http://127.0.0.1:8765/**", lambda route: route.continue_(
                 url=route.request.url.replace("127.0.0.1:8765", host)))
-            page.goto(f"{page_url}/index.html?server={host}", wait_until="commit")
+            # one PMREM update in ten seconds: SwiftShader takes about a second for each
+            page.goto(f"{page_url}/index.html?server={host}&environmentRate=0.1",
+                      wait_until="commit")
             page.wait_for_function("window.camlightExample && window.camlightExample.estimates"
                                    " >= 3", timeout=120_000)
             png = page.screenshot(timeout=120_000)

@@ -66,7 +66,7 @@ export class CamlightLighting {
    * @param {number} [options.smoothing=0] - half-life in seconds of the client-side smoothing.
    * @param {number} [options.rate=30] - estimates a second asked of the server.
    * @param {number} [options.environmentSize=64] - rows of the glossy lat-long streamed.
-   * @param {number} [options.environmentRate=5] - PMREM updates a second at most.
+   * @param {number} [options.environmentRate=1] - PMREM updates a second at most.
    * @param {boolean} [options.connect=true] - connect at once.
    */
   constructor(options = {}) {
@@ -77,7 +77,7 @@ export class CamlightLighting {
     this.smoothing = options.smoothing || 0;
     this.rate = options.rate || 30;
     this.environmentSize = options.environmentSize || 64;
-    this.environmentRate = options.environmentRate || 5;
+    this.environmentRate = options.environmentRate || 1;
     this.probe = new THREE.LightProbe();
     this.light = options.directional ? new THREE.DirectionalLight(0xffffff, 0) : null;
     if (this.scene) {
