@@ -443,6 +443,7 @@ def test_eval_sweep_command_rows_pictures_and_json(tmp_path):
     r = camlight("eval", "--sweep", "--sweep-seconds", "3", "--envmaps", pano, "--size", "32",
                  "--out", tmp_path / "pics", "--json", tmp_path / "sweep.json")
     assert r.returncode == 0, r.stderr
+    assert "\r" not in r.stderr  # progress into a pipe: whole lines (cli/_progress.py)
     assert "| **room** (sweep + live window) |" in r.stdout and "rotation error" in r.stdout
     assert (tmp_path / "pics" / "pmndrs_lobby.sweep.png").is_file()
     data = json.loads((tmp_path / "sweep.json").read_text())
