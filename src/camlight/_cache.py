@@ -3,6 +3,9 @@
 camlight keeps per-geometry precomputation (a camera's filter operator, the truth operator of a
 panorama size, the seen samples of a mask) so that a frame costs only its own arithmetic; every
 such cache is a `KeyedCache`. (Pure functions of hashable arguments use `functools.lru_cache`.)
+
+What must outlive the process (the fast filter's camera operators) is kept on disk by
+`camlight._diskcache`.
 """
 
 from __future__ import annotations

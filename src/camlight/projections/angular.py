@@ -50,10 +50,23 @@ class Angular(Projection):
         return _solid_angles(height, width).copy()
 
 
+#: maps at least this large get their solid angles through `solid_angle_store` when one is set
+_PERSIST_PIXELS = 256 * 256
+
+#: None, or store(height, width, build) -> the (H, W) solid angles, build() when not stored: the
+#: disk cache's, set by camlight.filtering.fast (this layer does no file I/O)
+solid_angle_store = None
+
+
 @lru_cache(maxsize=8)
 def _solid_angles(height: int, width: int) -> np.ndarray:
     # d(omega) = sin(theta) d(theta) d(phi) with theta = pi r, and dx dy = r dr d(phi):
     # d(omega) = pi sin(pi r) / r dx dy  (-> pi^2 at the centre, 0 at the rim).
-    omega = disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+    def build() -> np.ndarray:
+        return disk_solid_angles(height, width, lambda r: np.pi * np.sinc(r) * np.pi)
+
+    store = solid_angle_store
+    omega = store(height, width, build) if store is not None and \
+        height * width >= _PERSIST_PIXELS else build()
     omega.setflags(write=False)
     return omega
