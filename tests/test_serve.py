@@ -519,3 +519,16 @@ def test_the_hub_runs_its_live_loop_one_thread_per_call():
     assert hub.error is None and len(seen) >= 3
     assert all(cv == 1 and b == {1} for cv, b in seen), seen
     assert (cv2.getNumThreads(), blas_threads()) == before
+
+
+def test_capabilities_are_the_export_registry(server):
+    """/capabilities serves camlight.export.formats.capabilities(): what the studio builds its
+    export buttons from (one per engine preset)."""
+    from camlight import engines
+    from camlight.export.formats import capabilities
+
+    url, _, _ = server
+    r = httpx.get(f"{url}/capabilities")
+    assert r.status_code == 200
+    assert r.json() == json.loads(json.dumps(capabilities()))
+    assert [e["name"] for e in r.json()["engines"]] == list(engines.ENGINES)

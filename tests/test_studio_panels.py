@@ -16,6 +16,8 @@ import cv2
 import numpy as np
 import pytest
 from browser_support import browser
+
+from camlight.engines import ENGINES
 from conftest import envmap_path
 from serve_support import (
     running_server,
@@ -28,7 +30,8 @@ from tolerances import (BACKGROUND_CODES_ATOL, PANEL_CODES_ATOL, RECORD_SH_ADDED
 
 httpx = pytest.importorskip("httpx")
 
-ENGINE_NAMES = ("three", "filament", "gltf", "blender", "unity", "unreal")
+#: the studio's export buttons come from the registry (/capabilities): one per preset
+ENGINE_NAMES = tuple(ENGINES)
 
 
 def _room():

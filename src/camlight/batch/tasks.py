@@ -30,6 +30,7 @@ from ..cli import _check_outputs, build_parser
 from ..cli._parsers import parse_yaws  # checked on the client: the text is well-formed
 from ..dataset import DatasetSpec, write_panorama_shard
 from ..errors import InputError
+from ..export.formats import EXPORT_FORMATS
 from ..extrapolation import LightingPrior
 from ..io import read_prior
 from ..pipeline import Settings
@@ -141,14 +142,11 @@ def _dataset(path: str, name: str, options: dict):
 
 def output_for(command: str, name: str, options: dict) -> str:
     """Where a per-input output goes, relative to the run's folder: ``<name>.<ext>`` for a
-    file, ``<name>`` (a folder) for the export formats that write one, ``<name>.json`` for
-    sh-json."""
-    if command == "export":
-        fmt = _option(options["argv"], "--format")
-        if fmt in ("cube-faces", "ggx-mips"):
-            return name
-        if fmt == "sh-json":
-            return f"{name}.json"
+    file, what the export format says for an export (`ExportFormat.output_name`: ``<name>``
+    for a folder, ``<name>.json`` for sh-json)."""
+    fmt = EXPORT_FORMATS.get(_option(options["argv"], "--format"))
+    if command == "export" and fmt is not None:
+        return fmt.output_name(name, options["ext"])
     return f"{name}.{options['ext']}"
 
 

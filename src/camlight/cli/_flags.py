@@ -21,6 +21,8 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "every": "--every",
     "write_hz": "--write-hz",
     "out_dir": "--out",                 # live.LiveOptions, run_live, io.make_out_folder
+    "out": "--out",                     # export.formats (an export's file or folder)
+    "size": "--size",                   # export.formats
     "spec": "--source",                 # sources.open_source
     "fps": "--fps",                     # sources.check_fps
     "fov": "--fov",                     # camera.parse_fov

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UsageError
+from ..export.formats import EXPORT_FORMATS
 from . import finite_float, positive_int, size_int
 from ._parsers import parse_yaws
 
@@ -123,8 +124,11 @@ def add_parser(subparsers) -> None:
 
     x = sub.add_parser("export", help="camlight export over many maps",
                        description="Each input exported as 'camlight export' does, into "
-                                   "OUT/<name>.<ext> (or OUT/<name>/ for cube-faces and "
-                                   "ggx-mips, OUT/<name>.json for sh-json).")
+                                   "OUT/<name>.<ext> (" + "; ".join(
+                                       f"{f.output_name('OUT/<name>', '<ext>')}"
+                                       + ("/" if f.folder else "") + f" for {f.name}"
+                                       for f in EXPORT_FORMATS.values()
+                                       if f.output_name("n", "e") != "n.e") + ").")
     _common(x)
     x.set_defaults(outputs={"out": "folder"}, func=run, borrowed=_borrow(x, "export", "export"))
 

@@ -58,8 +58,6 @@ from ..sh import (IRRADIANCE_FACTORS, SH_BASIS_CONSTANTS, SH_POLYNOMIALS, sh_pol
 __all__ = [
     "CONDON_SHORTLEY_SIGNS",
     "CROSS_CELLS",
-    "CUBE_FORMATS",
-    "EXPORT_FORMATS",
     "EXPORT_GENERATOR",
     "LUX_PER_UNIT",
     "ROUGHNESS_MAPPINGS",
@@ -84,9 +82,6 @@ __all__ = [
     "sh_prescale_factors",
     "strip_to_faces",
 ]
-
-EXPORT_FORMATS = ("cube-faces", "cross", "latlong", "angular", "sh-json", "ggx-mips")
-CUBE_FORMATS = ("cube-faces", "cross", "ggx-mips")
 
 #: the projection of the cube formats
 _CUBE = get_projection("cube")

@@ -9,6 +9,8 @@
     GET  /maps/NAME     NAME = diffuse|glossy . exr|hdr|png, ?for=ENGINE&layout=latlong|angular
     GET  /export/ENGINE.zip  the current lighting as that engine takes it (its preset's maps,
                         SH and lights)
+    GET  /capabilities  the export formats and engine presets (camlight.export.formats), from
+                        which the studio builds its export buttons
     POST /snapshot      the current lighting as an estimate folder in the snapshot folder
     GET  /healthz       {"ok", "frames", "clients", "source", "error"}
 
@@ -37,6 +39,7 @@ import numpy as np
 
 from .. import engines
 from .. import export as ex
+from ..export import formats as export_formats
 from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
 
@@ -303,6 +306,9 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         return Response(body, media_type=media,
                         headers={"Content-Disposition": f'attachment; filename="{name}"'})
 
+    async def capabilities(request):
+        return JSONResponse(export_formats.capabilities())
+
     async def export(request):
         name = request.path_params["name"]
         for_name = name.removesuffix(".zip")
@@ -490,6 +496,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         Route("/healthz", healthz),
         Route("/maps/{name}", maps),
         Route("/export/{name}", export),
+        Route("/capabilities", capabilities),
         Route("/snapshot", snapshot, methods=["POST"]),
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", app=StaticFiles(directory=str(STATIC_DIR)), name="static"),
