@@ -358,7 +358,9 @@ def test_export_zip_per_engine_holds_what_its_preset_takes(server):
             "filament": {c + ".exr" for c in cube} | {"sh.json"},
             "gltf": {"lights.gltf"},
             "blender": latlong | {"lights.gltf"},
+            "godot": latlong,
             "unity": latlong | {c + ".exr" for c in cube} | {"sh.json"},
+            "unity-hdrp": latlong | {c + ".exr" for c in cube},
             "unreal": {"sh.json"}}
     assert set(want) == set(engines.ENGINES)
     for name, files in want.items():
@@ -378,6 +380,20 @@ def test_export_zip_per_engine_holds_what_its_preset_takes(server):
             light = doc["extensions"]["KHR_lights_punctual"]["lights"][0]
             assert light["type"] == "directional"
             assert light["intensity"] == pytest.approx(683 * rgb.max(), rel=F64_CHAIN_RTOL)
+        # each file's own loader, not the preset's whole sentence (the lat-long is not for the
+        # cube loader)
+        preset = engines.get_engine(name)
+        for file, words in manifest["files"].items():
+            if file.startswith("latlong_"):
+                assert preset.how_to_load("latlong") in words
+            if file.startswith("cube_"):
+                assert preset.how_to_load("cube-faces") in words
+        if name == "unity":  # Unity's own layouts beside the coefficients
+            sh = json.loads(z.read("sh.json"))
+            assert set(sh["shader_constants"]) == {f"unity_SH{k}" for k in (
+                "Ar", "Ag", "Ab", "Br", "Bg", "Bb", "C")}
+            np.testing.assert_allclose(np.asarray(sh["SphericalHarmonicsL2"]).T,
+                                       sh["coefficients"], rtol=0, atol=JSON_ATOL)
         if name == "three":
             head = z.read("latlong_glossy.hdr")[:200]
             assert head.startswith(b"#?") and b"-Y 64 +X 128" in head

@@ -340,6 +340,6 @@ def test_export_buttons_download_each_engines_files(studio, tmp_path):
             assert (np.abs(got - want) <= want.max(-1, keepdims=True) / 128 + 1e-6).all()
         if "cube-faces" in preset.formats:
             assert len([n for n in z.namelist() if n.startswith("cube_glossy/")]) == 6
-        if name in ("gltf", "blender"):
+        if preset.gltf_lights:
             doc = json.loads(z.read("lights.gltf"))
             assert doc["extensionsUsed"] == ["KHR_lights_punctual"]

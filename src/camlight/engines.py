@@ -34,7 +34,7 @@ import numpy as np
 from ._checks import choose
 from .envmap import EnvMap, sample_image
 from .errors import UsageError
-from .export.forms import describe_cube_export, sh_forms, sh_json
+from .export.forms import describe_cube_export, sh_forms, sh_json, unity_sh_document
 from .projections import FACE_NAMES, get_projection
 from .sh import sh_basis, sh_project_envmap
 
@@ -77,6 +77,15 @@ def _unity_uv(d: np.ndarray) -> np.ndarray:
     return np.stack([u, v], axis=-1)
 
 
+def _godot_uv(d: np.ndarray) -> np.ndarray:
+    # Godot 4 sky.glsl (renderer_rd and gles3): SKY_COORDS = (atan(d.x, -d.z) wrapped to
+    # [0, 2pi), acos(d.y)) / (2pi, pi), which PanoramaSkyMaterial reads as the texture's uv,
+    # v = 0 at the image's top row
+    u = np.mod(np.arctan2(d[..., 0], -d[..., 2]), 2 * math.pi) / (2 * math.pi)
+    v = np.arccos(np.clip(d[..., 1], -1, 1)) / math.pi
+    return np.stack([u, v], axis=-1)
+
+
 def _camlight_uv(d: np.ndarray) -> np.ndarray:
     """camlight's own lat-long formula (docs/conventions.md): the default `latlong_uv`.
 
@@ -114,13 +123,16 @@ class EnginePreset:
     exr_faces_bottom_first : bool, whether EXR cube faces are written bottom row first (the
         engine's EXR loader hands rows back bottom-first: three.js).
     sh_form : str or None, the key of `camlight.export.sh_forms` this engine takes
-        ("threejs", "filament"), or None where the engine has no SH input.
+        ("threejs", "filament", "unity"), or None where the engine has no SH input.
     lux_per_unit : float, glTF light intensity (lux) per unit of map irradiance (683 lm/W where
         map radiance is read as W/m^2/sr; 1 to keep the environment's units).
     formats : tuple of str, the `camlight export --format` names this engine takes.
     face_ext : str, the file type of its cube faces ("exr" or "hdr").
     verified : str, how the preset was checked (which real engine, or numerically).
     notes : tuple of str, remarks for docs and ``--help``.
+    load : tuple of (str, str), per export format (and "lights"): how the engine loads it.
+    gltf_lights : bool, whether the engine imports lights as glTF (serve's zip then holds a
+        ``lights.gltf``).
     """
 
     name: str
@@ -136,6 +148,21 @@ class EnginePreset:
     face_ext: str = "exr"
     verified: str = ""
     notes: tuple[str, ...] = field(default_factory=tuple)
+    load: tuple[tuple[str, str], ...] = ()
+    gltf_lights: bool = False
+
+    def how_to_load(self, what: str) -> str:
+        """How this engine loads one kind of export, in words (a zip's manifest, docs).
+
+        Parameters
+        ----------
+        what : str, an export format name ("latlong", "cube-faces", ...) or "lights".
+
+        Returns
+        -------
+        str : the engine's loader and its settings for it; `loaders` where none is given.
+        """
+        return dict(self.load).get(what, self.loaders)
 
     @property
     def matrix(self) -> np.ndarray:
@@ -156,6 +183,12 @@ class EnginePreset:
                 "verified": self.verified}
 
 
+_UNITY_AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0))
+_UNITY_LATLONG = ("a 2D texture (Texture Shape 2D, not Cube) on a Skybox/Panoramic material, "
+                  "Mapping Latitude Longitude Layout, 360 degrees, Exposure 1")
+_UNITY_CUBE = ("six faces in the importer's order +X -X +Y -Y +Z -Z: a Legacy Cubemap "
+               "asset's slots Right, Left, Top, Bottom, Front, Back")
+
 ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
     EnginePreset(
         "three", "three.js (r187)",
@@ -166,7 +199,13 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         formats=("cube-faces", "latlong", "sh-json"), face_ext="hdr",
         verified="real three.js 0.187.0 in headless Chromium (tests/test_engines_browser.py)",
         notes=("three.js lights are not physically exposed: 1 unit per lux keeps them in the "
-               "environment's units",)),
+               "environment's units",),
+        load=(("latlong", "HDRLoader (.hdr) or EXRLoader (.exr), texture.mapping = "
+                          "EquirectangularReflectionMapping"),
+              ("cube-faces", "HDRCubeTextureLoader with the six .hdr faces px nx py ny pz nz, "
+                             "or EXRLoader faces in a CubeTexture"),
+              ("sh-json", "new LightProbe(new SphericalHarmonics3().fromArray(engine.flat))"),
+              ("lights", "GLTFLoader (KHR_lights_punctual)"))),
     EnginePreset(
         "filament", "Filament (1.53)",
         "Texture (SAMPLER_CUBEMAP) faces in GL order; IndirectLight.Builder().irradiance(3, sh)"
@@ -176,13 +215,21 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         verified="real Filament 1.53.4 (npm) in headless Chromium (tests/test_engines_browser.py)",
         notes=("SH in Filament's pre-scaled form (also ARCore's sample's)",
                "lights at 1 lux per unit match an IndirectLight of intensity 1; scale both "
-               "together")),
+               "together"),
+        load=(("cube-faces", "a Texture with Sampler SAMPLER_CUBEMAP, faces in GL order "
+                             "(setImage with a FaceOffsets), for a Skybox or "
+                             "IndirectLight.Builder().reflections"),
+              ("sh-json", "IndirectLight.Builder().irradiance(3, engine.flat)"),
+              ("ggx-mips", "one SAMPLER_CUBEMAP texture with a level per m<level>_ file set, "
+                           "IndirectLight.Builder().reflections"),
+              ("lights", "gltfio (KHR_lights_punctual)"))),
     EnginePreset(
         "gltf", "glTF 2.0 (KHR_lights_punctual)",
         "any glTF loader: glTF's frame is camlight's (right-handed, +Y up, front +Z)",
         latlong_uv=None, sh_form=None, lux_per_unit=683.0, formats=(),
         verified="gltf-validator 2.0.0-dev: 0 errors, 0 warnings (checked when the glTF export was written)",
-        notes=("683 lm/W: map radiance read as W/m^2/sr, light intensity in lux",)),
+        notes=("683 lm/W: map radiance read as W/m^2/sr, light intensity in lux",),
+        load=(("lights", "any glTF 2.0 loader with KHR_lights_punctual"),), gltf_lights=True),
     EnginePreset(
         "blender", "Blender (3.4, Cycles/EEVEE world)",
         "World > Environment Texture (equirectangular) for the map; File > Import > glTF for "
@@ -191,19 +238,64 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         latlong_uv=_blender_uv, sh_form=None, lux_per_unit=683.0, formats=("latlong",),
         verified="real Blender 3.4.1 (Debian) rendering a sphere in Cycles, when installed "
                  "(tests/test_engines_blender.py); numerically otherwise",
-        notes=("Blender's world: x right, y away from the viewer, z up (glTF importer's frame)",)),
+        notes=("Blender's world: x right, y away from the viewer, z up (glTF importer's frame)",),
+        load=(("latlong", "World > Surface > Color: Environment Texture, Equirectangular, "
+                          "default vector"),
+              ("lights", "File > Import > glTF 2.0 (needs numpy: python3-numpy on Debian); "
+                         "the importer turns +Y up into +Z up and lux into W/m^2 by 683")),
+        gltf_lights=True),
     EnginePreset(
-        "unity", "Unity (left-handed, y up, z forward)",
-        "a Cubemap texture: Latitude-Longitude layout for the lat-long, or six faces "
-        "(+X -X +Y -Y +Z -Z)",
-        engine_from_world=((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0)),
-        latlong_uv=_unity_uv, sh_form="threejs", lux_per_unit=683.0,
+        "godot", "Godot 4 (Forward+, Mobile, Compatibility)",
+        "a PanoramaSkyMaterial in the WorldEnvironment's Sky for the lat-long",
+        latlong_uv=_godot_uv, sh_form=None, lux_per_unit=1.0, formats=("latlong",),
+        verified="numerically, against Godot 4's sky shader formula (sky.glsl: SKY_COORDS = "
+                 "(atan(x, -z), acos(y)) / (2 pi, pi)); not run in Godot",
+        notes=("Godot's world is camlight's: right-handed, y up, the camera looking along -z",
+               "Godot's lights are not physically exposed unless the project enables physical "
+               "light units: 1 energy per lux keeps them in the sky's units"),
+        load=(("latlong", "WorldEnvironment > Environment > Background: Sky, Sky > "
+                          "PanoramaSkyMaterial, Panorama: the .hdr or .exr (imported as "
+                          "Texture2D), Energy Multiplier 1"),
+              ("lights", "lights.json: a DirectionalLight3D looking along -direction, "
+                         "light_energy = lux"))),
+    EnginePreset(
+        "unity", "Unity (Built-in and URP render pipelines)",
+        "Skybox/Panoramic (lat-long) or a cubemap of six faces; SphericalHarmonicsL2 for "
+        "ambient light and light probes",
+        engine_from_world=_UNITY_AXES,
+        latlong_uv=_unity_uv, sh_form="unity", lux_per_unit=1.0 / math.pi,
         formats=("cube-faces", "latlong", "sh-json"), face_ext="exr",
-        verified="numerically, against the documented conventions (Skybox/Panoramic shader's "
-                 "ToRadialCoords; left-handed world); not run in Unity",
+        verified="numerically: the lat-long against the Skybox/Panoramic shader's "
+                 "ToRadialCoords, the SH against ShadeSH9 (UnityCG.cginc) evaluated from the "
+                 "exported unity_SH* constants (tests/test_engines.py); not run in Unity",
         notes=("the viewer looks along +z: camlight's +z (toward the user) is Unity's -z",
-               "SH in the three.js basis over Unity's axes (not Unity's SphericalHarmonicsL2 "
-               "packing)")),
+               "SH in SphericalHarmonicsL2's order and scaling over Unity's axes: ShadeSH9 "
+               "gives E/pi",
+               "the Built-in and URP Lambert has no 1/pi: a directional light of intensity "
+               "E/pi matches the sky's E (1/pi per unit)"),
+        load=(("latlong", _UNITY_LATLONG),
+              ("cube-faces", _UNITY_CUBE),
+              ("sh-json", "SphericalHarmonicsL2 sh; sh[c, k] = engine.SphericalHarmonicsL2[c][k]"
+                          "; RenderSettings.ambientMode = Custom, RenderSettings.ambientProbe = "
+                          "sh (or a LightProbes' bakedProbes)"),
+              ("lights", "lights.json: a Directional Light rotated to look along -direction, "
+                         "Intensity = lux (1/pi per unit)"))),
+    EnginePreset(
+        "unity-hdrp", "Unity HDRP (physical light units)",
+        "HDRI Sky (a cubemap of six faces) or a lat-long on Skybox/Panoramic",
+        engine_from_world=_UNITY_AXES,
+        latlong_uv=_unity_uv, sh_form=None, lux_per_unit=683.0,
+        formats=("cube-faces", "latlong"), face_ext="exr",
+        verified="numerically, as unity (the same axes, faces and lat-long formula); not run "
+                 "in Unity",
+        notes=("HDRP's units are physical: map radiance read as W/m^2/sr is 683 nits per unit; "
+               "a directional light's Intensity in lux is 683 per unit of irradiance",
+               "HDRP computes its ambient probe from the sky itself: no SH to set"),
+        load=(("latlong", _UNITY_LATLONG),
+              ("cube-faces", _UNITY_CUBE + "; on an HDRI Sky, Intensity Mode Multiplier 683 "
+                             "(or Lux: the upper hemisphere's irradiance times 683)"),
+              ("lights", "lights.json: a Directional Light looking along -direction, Intensity "
+                         "(Lux) = lux"))),
     EnginePreset(
         "unreal", "Unreal Engine (left-handed, x forward, y right, z up)",
         "light directions and SH over Unreal's axes (JSON); maps: not offered",
@@ -212,7 +304,10 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         verified="numerically, against the documented axes; not run in Unreal",
         notes=("the viewer looks along +x: camlight's +z is Unreal's -x, +x is +y, +y is +z",
                "Unreal's long-lat cube import orientation is not verified here, so camlight "
-               "writes no maps for it")),
+               "writes no maps for it"),
+        load=(("sh-json", "engine.coefficients over Unreal's axes (three.js basis): for a "
+                          "custom material or Blueprint"),
+              ("lights", "lights.json: a Directional Light looking along -direction"))),
 )}
 
 
@@ -221,8 +316,8 @@ def get_engine(name: str) -> EnginePreset:
 
     Parameters
     ----------
-    name : str, a key of `ENGINES` ("three", "filament", "gltf", "blender", "unity",
-        "unreal").
+    name : str, a key of `ENGINES` ("three", "filament", "gltf", "blender", "godot",
+        "unity", "unity-hdrp", "unreal").
 
     Returns
     -------
@@ -373,7 +468,9 @@ def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
     Returns
     -------
     dict : {"form": the engine's `sh_form`, "axes": the axes in words, "coefficients": (9, 3)
-        float64 array in that form (`camlight.export.sh_forms`) over the engine's axes}.
+        float64 array in that form (`camlight.export.sh_forms`) over the engine's axes,
+        "layouts": the form's own JSON layouts (Unity's: `export.forms.unity_sh_document`;
+        {} for the others)}.
 
     Raises
     ------
@@ -389,8 +486,11 @@ def engine_sh(coeffs: np.ndarray, engine: EnginePreset) -> dict:
         w = rng.normal(size=(64, 3))
         w /= np.linalg.norm(w, axis=1, keepdims=True)
         c = np.linalg.lstsq(sh_basis(w @ m.T), sh_basis(w) @ c, rcond=None)[0]
-    return {"form": engine.sh_form, "axes": _axes_text(engine),
-            "coefficients": sh_forms(c)[engine.sh_form]}
+    coefficients = sh_forms(c)[engine.sh_form]
+    # Unity's own layouts: the C# array and the shader's float4s
+    layouts = unity_sh_document(coefficients) if engine.sh_form == "unity" else {}
+    return {"form": engine.sh_form, "axes": _axes_text(engine), "coefficients": coefficients,
+            "layouts": layouts}
 
 
 def engine_sh_json(envmap: EnvMap, engine: EnginePreset) -> dict:
@@ -407,7 +507,8 @@ def engine_sh_json(envmap: EnvMap, engine: EnginePreset) -> dict:
     -------
     dict : JSON-ready: `sh_json`'s document, and "engine": the preset's record
         (`EnginePreset.to_dict`) with "axes", "coefficients" (9 x 3 nested list) and "flat"
-        (27, interleaved RGB).
+        (27, interleaved RGB); for Unity also "SphericalHarmonicsL2" and "shader_constants"
+        (`camlight.export.forms.unity_sh_document`).
 
     Raises
     ------
@@ -419,11 +520,12 @@ def engine_sh_json(envmap: EnvMap, engine: EnginePreset) -> dict:
     doc["engine"] = {**engine.to_dict(), "axes": form["axes"],
                      "coefficients": form["coefficients"].tolist(),
                      "flat": form["coefficients"].ravel().tolist()}
+    doc["engine"].update(form["layouts"])
     return doc
 
 
 def _axes_text(engine: EnginePreset) -> str:
-    if engine.name in ("three", "filament", "gltf"):
+    if np.array_equal(engine.matrix, np.eye(3)):
         return "camlight's world = the engine's: x right, y up, z toward the user"
     return f"{engine.title}: engine = engine_from_world @ camlight direction"
 
@@ -501,9 +603,15 @@ def _unity_dir(uv):
     return np.stack([np.cos(a) * np.sin(t), np.cos(t), np.sin(a) * np.sin(t)], axis=-1)
 
 
+def _godot_dir(uv):
+    a = uv[..., 0] * 2 * math.pi  # atan2(x, -z)
+    t = uv[..., 1] * math.pi      # acos(y)
+    return np.stack([np.sin(a) * np.sin(t), np.cos(t), -np.cos(a) * np.sin(t)], axis=-1)
+
+
 def _camlight_dir(uv):
     return get_projection("latlong").uv_to_direction(uv)[0]
 
 
 _INVERSES = {_three_uv: _three_dir, _blender_uv: _blender_dir, _unity_uv: _unity_dir,
-             _camlight_uv: _camlight_dir}
+             _godot_uv: _godot_dir, _camlight_uv: _camlight_dir}

@@ -32,7 +32,8 @@ from .forms import (CONDON_SHORTLEY_SIGNS, CROSS_CELLS, EXPORT_GENERATOR, LUX_PE
                     ROUGHNESS_MAPPINGS, cross_to_faces, cube_faces, describe_cube_export, describe_ggx_export, faces_to_cross,
                     faces_to_strip, flip_faces_x, flip_x, ggx_d, ggx_prefilter, ggx_roughness,
                     gltf_document, mip_chain_cross, quaternion_from_z, sh_diffuse_latlong,
-                    sh_forms, sh_json, sh_polynomials, sh_prescale_factors, strip_to_faces)
+                    sh_forms, sh_json, sh_polynomials, sh_prescale_factors, strip_to_faces,
+                    unity_sh_document)
 
 __all__ = [
     # the maths (forms)
@@ -61,6 +62,7 @@ __all__ = [
     "sh_polynomials",
     "sh_prescale_factors",
     "strip_to_faces",
+    "unity_sh_document",
     # the writers (files)
     "MANIFEST",
     "check_export_folder",

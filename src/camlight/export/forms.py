@@ -81,6 +81,7 @@ __all__ = [
     "sh_polynomials",
     "sh_prescale_factors",
     "strip_to_faces",
+    "unity_sh_document",
 ]
 
 #: the projection of the cube formats
@@ -163,7 +164,11 @@ def sh_forms(coeffs: np.ndarray) -> dict:
       (Filament's `CubemapSH::computeSH`, ARCore's `getEnvironmentalHdrAmbientSphericalHarmonics`
       as its sample's factors imply), so that arcore_raw * ARCore's factors = ``filament``.
 
-    All three over camlight's world axes (x right, y up, z toward the user): a right-handed,
+    - ``unity``: the numbers of ``filament`` (F_k = L_k K_k A_l / pi, no Condon-Shortley
+      signs), which is Unity's `SphericalHarmonicsL2` scaling and order; `camlight.engines`
+      gives it over Unity's left-handed axes, `unity_sh_document` in Unity's layouts.
+
+    All four over camlight's world axes (x right, y up, z toward the user): a right-handed,
     y-up frame like three.js's, Filament's and ARCore's world; nothing is permuted.
 
     Parameters
@@ -173,14 +178,61 @@ def sh_forms(coeffs: np.ndarray) -> dict:
 
     Returns
     -------
-    dict : {"threejs", "filament", "arcore_raw": (9, 3) float64 arrays}.
+    dict : {"threejs", "filament", "arcore_raw", "unity": (9, 3) float64 arrays}.
     """
     c = np.asarray(coeffs, dtype=np.float64).reshape(9, 3)
     return {
         "threejs": c,
         "filament": c * sh_prescale_factors()[:, None],
         "arcore_raw": c * CONDON_SHORTLEY_SIGNS[:, None],
+        "unity": c * sh_prescale_factors()[:, None],
     }
+
+
+def unity_sh_document(unity: np.ndarray) -> dict:
+    """Unity's SH of a light probe in the forms a Unity script and shader take.
+
+    Unity's `SphericalHarmonicsL2` holds, per colour channel, nine coefficients in the order
+    of three.js (1; y, z, x; xy, yz, 3z^2 - 1, xz, x^2 - y^2) with the basis constants and the
+    Lambertian convolution over pi already multiplied in, ``sh[rgb, k] = L_k K_k A_l / pi``,
+    over Unity's (left-handed) axes: ``ShadeSH9(n)`` then returns E(n) / pi, what a white
+    Lambertian surface reflects, with no further constants (sh_forms' ``unity``). The
+    built-in shaders read it as seven float4 constants (UnityShaderVariables.cginc), set by
+    the engine from SphericalHarmonicsL2 as
+
+        unity_SHA{r,g,b} = (sh[c,3], sh[c,1], sh[c,2], sh[c,0] - sh[c,6])
+        unity_SHB{r,g,b} = (sh[c,4], sh[c,5], 3 sh[c,6], sh[c,7])
+        unity_SHC        = (sh[0,8], sh[1,8], sh[2,8], 1)
+
+    and evaluated by ``ShadeSH9`` (UnityCG.cginc: ``SHEvalLinearL0L1`` dots SHA with
+    (n, 1), ``SHEvalLinearL2`` dots SHB with n.xyzz * n.yzzx and adds SHC (x^2 - y^2)).
+
+    Parameters
+    ----------
+    unity : array_like (9, 3), the ``unity`` form of `sh_forms` over Unity's axes.
+
+    Returns
+    -------
+    dict : JSON-ready {"SphericalHarmonicsL2": 3 x 9 nested list, sh[rgb][k] (assign
+        ``sh[c, k] = value`` in C#), "shader_constants": {"unity_SHAr", "unity_SHAg",
+        "unity_SHAb", "unity_SHBr", "unity_SHBg", "unity_SHBb", "unity_SHC": 4 floats each}}.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> doc = unity_sh_document(np.eye(9, 3))
+    >>> doc["shader_constants"]["unity_SHAr"]
+    [0.0, 0.0, 0.0, 1.0]
+    """
+    sh = np.asarray(unity, dtype=np.float64).reshape(9, 3).T  # [rgb, k]
+    constants = {}
+    for c, channel in enumerate("rgb"):
+        constants[f"unity_SHA{channel}"] = [sh[c, 3], sh[c, 1], sh[c, 2], sh[c, 0] - sh[c, 6]]
+    for c, channel in enumerate("rgb"):
+        constants[f"unity_SHB{channel}"] = [sh[c, 4], sh[c, 5], 3 * sh[c, 6], sh[c, 7]]
+    constants["unity_SHC"] = [sh[0, 8], sh[1, 8], sh[2, 8], 1.0]
+    return {"SphericalHarmonicsL2": sh.tolist(),
+            "shader_constants": {k: [float(x) for x in v] for k, v in constants.items()}}
 
 
 def sh_json(envmap: EnvMap) -> dict:

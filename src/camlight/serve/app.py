@@ -556,7 +556,8 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
                 path = tmp / f"latlong_{which}.hdr"
                 write_hdr_image(path, engines.engine_latlong(envmap, engine, size))
                 files[path.name] = path.read_bytes()
-                manifest["files"][path.name] = f"{which} lat-long for {engine.loaders}"
+                manifest["files"][path.name] = (f"{which} lat-long: "
+                                                 f"{engine.how_to_load('latlong')}")
             if "cube-faces" in engine.formats:
                 ext = engine.face_ext
                 faces = engines.engine_cube_faces(envmap, engine, max(1, size // 2), ext)
@@ -565,7 +566,8 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
                 for path in ex.write_faces(folder, faces, ext):
                     files[f"{folder.name}/{path.name}"] = path.read_bytes()
                 manifest["files"][f"cube_{which}/"] = (
-                    f"{which} cube faces px nx py ny pz nz .{ext} as {engine.title} reads them"
+                    f"{which} cube faces px nx py ny pz nz .{ext}: "
+                    f"{engine.how_to_load('cube-faces')}"
                     + ("; EXR faces bottom row first" if ext == "exr"
                        and engine.exr_faces_bottom_first else ""))
     if engine.sh_form is not None:
@@ -573,14 +575,15 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
         files["sh.json"] = json.dumps({
             "form": form["form"], "axes": form["axes"],
             "coefficients": np.round(form["coefficients"], 7).tolist(),
-            "flat": np.round(form["coefficients"], 7).ravel().tolist()}, indent=1).encode()
+            "flat": np.round(form["coefficients"], 7).ravel().tolist(), **form["layouts"]},
+            indent=1).encode()
         manifest["files"]["sh.json"] = f"SH (9, 3) in {engine.sh_form} form over the engine's axes"
     lights = {"dominant": {"direction": engines.engine_directions(d, engine).tolist(),
                            "rgb": rgb.tolist(), "lux": (engine.lux_per_unit * rgb).tolist()},
               "lux_per_unit": engine.lux_per_unit}
     files["lights.json"] = json.dumps(lights, indent=1).encode()
     manifest["files"]["lights.json"] = "the dominant light in the engine's axes and lux"
-    if engine.name in ("gltf", "blender"):
+    if engine.gltf_lights:
         from types import SimpleNamespace
 
         # glTF's frame is camlight's (docs/engines.md): the light in camlight's axes
