@@ -142,3 +142,7 @@ PANEL_CODES_ATOL = 2
 #: bright side of a sphere an engine lit) against where it is, in degrees: a lat-long pixel is
 #: 0.7-1.4 degrees at the sizes the tests use.
 LIGHT_DIRECTION_DEG = 2.0
+
+#: a value stored as a half float (IEEE binary16: KTX2 RGBA16F) and read back: 11 significant
+#: bits, relative rounding at most 2^-11 (well inside the 0.5 % the exports promise)
+HALF_RTOL = 2.0 ** -11

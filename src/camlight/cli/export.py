@@ -12,7 +12,7 @@ from .. import export as ex
 from ..colour import auto_exposure, to_preview
 from ..combine import load_envmap
 from ..errors import UsageError
-from ..export.formats import EXPORT_FORMATS, ExportRequest, get_format
+from ..export.formats import EXPORT_FORMATS, VK_FORMATS, ExportRequest, get_format
 from ..io import write_png
 from . import positive_int, size_int
 from ._maps import add_projection_argument
@@ -34,11 +34,12 @@ def add_parser(subparsers) -> None:
                    help="write for this engine's plain loader: " + ", ".join(engines.ENGINES)
                         + " (default: camlight's own conventions, OpenGL cube faces)")
     p.add_argument("-o", "--out", required=True, metavar="PATH",
-                   help="output file (cross, latlong, angular: .exr/.hdr; sh-json: .json) or "
-                        "folder (cube-faces, ggx-mips)")
+                   help="output file or folder: " + "; ".join(
+                       f"{f.name}: {'a folder' if f.folder else '/'.join(f.extensions)}"
+                       for f in EXPORT_FORMATS.values()))
     p.add_argument("--size", type=size_int, default=None,
                    help="output height; the face size for cube formats (default: from the map; "
-                        "ggx-mips: 128)")
+                        "ggx-mips, ktx2: 128)")
     p.add_argument("--ext", choices=("exr", "hdr"), default=None,
                    help="file type of the faces in a folder (default exr; with --for, the "
                         "engine's: hdr for three, for its HDRCubeTextureLoader)")
@@ -46,13 +47,16 @@ def add_parser(subparsers) -> None:
                    help="mirror the world's x axis, L'(x,y,z) = L(-x,y,z). Not needed for any "
                         "engine --for knows (three.js mirrors cube maps itself: use --for three)")
     p.add_argument("--levels", type=positive_int, default=None,
-                   help="ggx-mips: number of levels (default log2(size) - 1)")
+                   help="ggx-mips, ktx2: number of levels (default log2(size) - 1)")
     p.add_argument("--roughness-mapping", choices=ex.ROUGHNESS_MAPPINGS, default="linear",
-                   help="ggx-mips: perceptual roughness of level k: linear, r = k/(levels-1) "
+                   help="ggx-mips, ktx2: perceptual roughness of level k: linear, r = k/(levels-1) "
                         "(default); filament, r(2-r) = k/(levels-1) as Filament's cmgen")
     p.add_argument("--samples", type=positive_int, default=256,
-                   help="ggx-mips: GGX importance samples per texel where a level is not "
+                   help="ggx-mips, ktx2: GGX importance samples per texel where a level is not "
                         "integrated exactly (default 256)")
+    p.add_argument("--vk-format", choices=VK_FORMATS, default="rgba16f",
+                   help="ktx2, ktx2-latlong: the texels' format, rgba16f (half floats, the "
+                        "default) or rgba32f")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
     p.set_defaults(inputs=("map",))
     p.set_defaults(outputs={"out": "either", "preview": "file"}, func=run)
@@ -72,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     preview, what = fmt.write(ExportRequest(
         envmap, out, engine, args.size,
         args.ext or (engine.face_ext if engine is not None else "exr"), args.flip_x,
-        args.levels, args.roughness_mapping, args.samples, _progress))
+        args.levels, args.roughness_mapping, args.samples, _progress, args.vk_format))
     print(f"wrote {out}: {what}", file=sys.stderr)
     if args.preview:
         write_png(args.preview, to_preview(preview, auto_exposure(preview)))

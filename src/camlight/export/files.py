@@ -13,6 +13,11 @@ is ever replaced or deleted.
 
 A glTF scene (`forms.gltf_document`) is written as .gltf (the JSON) or .glb (the binary
 container with one JSON chunk) by `write_gltf`.
+
+A KTX 2.0 texture (`ktx2_bytes`, `write_ktx2`): a cube (six faces, a mip chain such as the
+GGX levels) or a 2D image (a lat-long), uncompressed RGBA16F or RGBA32F, written to the
+Khronos KTX 2.0 specification with the container laid out by hand (no libktx binding installs
+here); npm's ktx-parse and three.js' KTX2Loader read it back in the tests.
 """
 
 from __future__ import annotations
@@ -41,7 +46,10 @@ __all__ = [
     "write_faces",
     "write_ggx_folder",
     "write_gltf",
+    "write_ktx2",
     "write_manifest",
+    "KTX2_VK_FORMATS",
+    "ktx2_bytes",
 ]
 
 #: the manifest's file name: the marker of a folder of faces, moved in last
@@ -277,3 +285,128 @@ def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Pa
                 + struct.pack("<I4s", len(body), b"JSON") + body)
         return put(path, lambda tmp: Path(tmp).write_bytes(blob))
     raise UsageError(f"{path}: expected a .gltf or .glb file name, got {ext or 'no extension'!r}")
+
+
+#: the KTX2 pixel formats camlight writes: name -> (VkFormat, bytes per channel, numpy dtype)
+KTX2_VK_FORMATS = {"rgba16f": (97, 2, np.float16),    # VK_FORMAT_R16G16B16A16_SFLOAT
+                   "rgba32f": (109, 4, np.float32)}   # VK_FORMAT_R32G32B32A32_SFLOAT
+_KTX2_IDENTIFIER = b"\xabKTX 20\xbb\r\n\x1a\n"
+
+
+def _ktx2_dfd(type_size: int) -> bytes:
+    """The Data Format Descriptor of linear RGBA floats (KTX 2.0 section 3.10, Khronos Data
+    Format 1.3 basic block): RGBSDA model, BT.709 primaries, linear transfer, four signed
+    float samples R, G, B, A of `type_size` bytes each, range [-1, 1] as the spec asks for
+    floats."""
+    bits = 8 * type_size
+    block_size = 24 + 16 * 4
+    head = struct.pack("<IHH4B4B8B", 0, 2, block_size,
+                       1, 1, 1, 0,            # KHR_DF_MODEL_RGBSDA, BT709, LINEAR, straight alpha
+                       0, 0, 0, 0,            # texel block 1 x 1 x 1 x 1
+                       4 * type_size, 0, 0, 0, 0, 0, 0, 0)
+    samples = b"".join(
+        struct.pack("<HBB4BII", i * bits, bits - 1, channel | 0xC0,  # FLOAT | SIGNED
+                    0, 0, 0, 0, 0xBF800000, 0x3F800000)
+        for i, channel in enumerate((0, 1, 2, 15)))
+    body = head + samples
+    return struct.pack("<I", 4 + len(body)) + body
+
+
+def _ktx2_kvd(pairs: dict[str, str]) -> bytes:
+    out = b""
+    for key in sorted(pairs):  # the spec sorts keys by their bytes
+        kv = key.encode("utf-8") + b"\0" + pairs[key].encode("utf-8") + b"\0"
+        entry = struct.pack("<I", len(kv)) + kv
+        out += entry + b"\0" * (-len(entry) % 4)
+    return out
+
+
+def ktx2_bytes(levels: Sequence[np.ndarray], vk_format: str = "rgba16f", cube: bool = True,
+               writer: str = "camlight") -> bytes:
+    """A KTX 2.0 file of uncompressed linear RGBA floats, as bytes.
+
+    Layout (KTX 2.0 specification, section 3): the identifier, the header (vkFormat,
+    typeSize, width, height, depth 0, layers 0, faces 6 or 1, levels, no supercompression),
+    the index (DFD, key/value data, no supercompression data), the level index (level 0
+    first), the DFD (`_ktx2_dfd`), the key/value data (KTXwriter; KTXorientation "rd" for a
+    2D image: rows top first), then the levels' images from the smallest level to the
+    largest, each aligned to lcm(texel size, 4) bytes, a cube's faces in the order +X -X +Y
+    -Y +Z -Z (px nx py ny pz nz, top row first: the GL/Vulkan cube-map table, as camlight's
+    faces are). Alpha is 1.
+
+    Parameters
+    ----------
+    levels : sequence of numpy.ndarray, level 0 first: for a cube (6, N_k, N_k, 3) (faces in
+        px nx py ny pz nz order), for a 2D image (H_k, W_k, 3); linear RGB.
+    vk_format : str, a key of `KTX2_VK_FORMATS` ("rgba16f" or "rgba32f").
+    cube : bool, whether the levels are cube faces.
+    writer : str, the KTXwriter value.
+
+    Returns
+    -------
+    bytes : the file's content.
+
+    Raises
+    ------
+    ValueError
+        For levels of the wrong shape, or whose sizes do not halve (floor, at least 1).
+    """
+    vk, type_size, dtype = KTX2_VK_FORMATS[choose(vk_format, KTX2_VK_FORMATS, "KTX2 format")]
+    arrays = [np.asarray(a, dtype=np.float32) for a in levels]
+    want_ndim = 4 if cube else 3
+    if not arrays or any(a.ndim != want_ndim or a.shape[-1] != 3 for a in arrays) or (
+            cube and any(a.shape[0] != 6 or a.shape[1] != a.shape[2] for a in arrays)):
+        raise ValueError(f"ktx2 levels: expected {'(6, N, N, 3)' if cube else '(H, W, 3)'} "
+                         f"arrays, got {[a.shape for a in arrays]}")
+    height, width = arrays[0].shape[-3:-1]
+    for k, a in enumerate(arrays):
+        if a.shape[-3:-1] != (max(1, height >> k), max(1, width >> k)):
+            raise ValueError(f"ktx2 level {k}: {a.shape[-3:-1]}, expected half of level {k - 1}")
+    images = []
+    for a in arrays:
+        if type_size == 2:  # the largest finite half float, not inf, for a very bright texel
+            a = np.minimum(a, float(np.finfo(np.float16).max))
+        rgba = np.concatenate([a, np.ones(a.shape[:-1] + (1,), np.float32)], axis=-1)
+        images.append(np.ascontiguousarray(rgba.astype(dtype).astype(f"<f{type_size}")).tobytes())
+    dfd = _ktx2_dfd(type_size)
+    kvd = _ktx2_kvd({"KTXwriter": writer, **({} if cube else {"KTXorientation": "rd"})})
+    n = len(images)
+    header = _KTX2_IDENTIFIER + struct.pack("<9I", vk, type_size, width, height, 0, 0,
+                                            6 if cube else 1, n, 0)
+    index_size = 4 * 4 + 8 * 2
+    dfd_offset = len(header) + index_size + 24 * n
+    kvd_offset = dfd_offset + len(dfd)
+    align = int(np.lcm(4 * type_size, 4))
+    offset = kvd_offset + len(kvd)
+    data = b""
+    placed = [0] * n
+    for k in reversed(range(n)):  # the smallest level first
+        pad = -offset % align
+        data += b"\0" * pad
+        offset += pad
+        placed[k] = offset
+        data += images[k]
+        offset += len(images[k])
+    index = struct.pack("<IIIIQQ", dfd_offset, len(dfd), kvd_offset, len(kvd), 0, 0)
+    level_index = b"".join(struct.pack("<QQQ", placed[k], len(images[k]), len(images[k]))
+                           for k in range(n))
+    return header + index + level_index + dfd + kvd + data
+
+
+def write_ktx2(path: str | os.PathLike, levels: Sequence[np.ndarray], vk_format: str = "rgba16f",
+               cube: bool = True) -> Path:
+    """Write `ktx2_bytes` to `path` atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, the .ktx2 file.
+    levels : sequence of numpy.ndarray, as `ktx2_bytes` takes them.
+    vk_format : str, "rgba16f" or "rgba32f".
+    cube : bool, whether the levels are cube faces.
+
+    Returns
+    -------
+    pathlib.Path : `path`.
+    """
+    blob = ktx2_bytes(levels, vk_format, cube)
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(blob))

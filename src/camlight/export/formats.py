@@ -38,13 +38,15 @@ from .._checks import choose
 from ..envmap import EnvMap
 from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, write_hdr_image, write_json
-from ..projections import faces_to_cross, get_projection
+from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
 from . import forms
-from .files import check_export_folder, write_cube_folder, write_ggx_folder
+from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
+                    write_ktx2)
 
 __all__ = [
     "EXPORT_FORMATS",
+    "VK_FORMATS",
     "ExportFormat",
     "ExportRequest",
     "capabilities",
@@ -72,6 +74,7 @@ class ExportRequest:
     roughness_mapping : str, a key of `forms.ROUGHNESS_MAPPINGS`.
     samples : int, GGX importance samples per texel.
     progress : callable or None, ``progress(level, levels)`` for long formats.
+    vk_format : str, a KTX2 pixel format: "rgba16f" or "rgba32f" (`files.KTX2_VK_FORMATS`).
     """
 
     envmap: EnvMap
@@ -84,6 +87,7 @@ class ExportRequest:
     roughness_mapping: str = "linear"
     samples: int = 256
     progress: Callable[[int, int], None] | None = None
+    vk_format: str = "rgba16f"
 
     @property
     def height(self) -> int:
@@ -393,3 +397,65 @@ class GgxMips(ExportFormat):
         write_ggx_folder(request.out, mips, request.ext, manifest)
         return (forms.mip_chain_cross(mips),
                 f"{len(mips)} GGX levels, faces {size} .. {mips[-1].shape[1]}")
+
+
+def _ggx_levels(request: ExportRequest, size: int) -> list[EnvMap]:
+    return forms.ggx_prefilter(request.envmap, size, request.levels, request.samples,
+                               request.progress, request.roughness_mapping)
+
+
+def _faces_array(level: EnvMap, engine: engines.EnginePreset | None) -> np.ndarray:
+    """(6, N, N, 3) faces of a cube EnvMap, px nx py ny pz nz, in the engine's sampling."""
+    n = level.shape[1]
+    if engine is None:
+        return level.data.reshape(6, n, n, 3)
+    faces = engines.engine_cube_faces(level, engine, n, "hdr")  # rows top first
+    return np.stack([faces[f] for f in FACE_NAMES])
+
+
+@register_format
+class Ktx2Cube(ExportFormat):
+    """A KTX 2.0 cube: the GGX mip chain (as ggx-mips) in one file, RGBA16F or RGBA32F."""
+
+    name = "ktx2"
+    summary = ("a KTX 2.0 cube map .ktx2, uncompressed RGBA16F (or RGBA32F), with the GGX mip "
+               "chain of ggx-mips as its levels (faces +X -X +Y -Y +Z -Z, the GL/Vulkan table)")
+    extensions = (".ktx2",)
+    cube = True
+    options = ("size", "levels", "roughness_mapping", "samples", "vk_format")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        EXPORT_FORMATS["ggx-mips"].check_request(size)
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        size = request.size or 128
+        mips = _ggx_levels(request, size)
+        write_ktx2(request.out, [_faces_array(m, request.engine) for m in mips],
+                   request.vk_format, cube=True)
+        return (forms.mip_chain_cross(mips),
+                f"KTX2 cube {request.vk_format}, {len(mips)} GGX levels, faces {size} .. "
+                f"{mips[-1].shape[1]}")
+
+
+@register_format
+class Ktx2LatLong(ExportFormat):
+    """A KTX 2.0 2D texture holding the lat-long, one level."""
+
+    name = "ktx2-latlong"
+    summary = ("a KTX 2.0 2D texture .ktx2 of the 2:1 lat-long, uncompressed RGBA16F (or "
+               "RGBA32F), rows top first (KTXorientation rd)")
+    extensions = (".ktx2",)
+    options = ("size", "vk_format")
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        envmap = request.envmap
+        image = (engines.engine_latlong(envmap, request.engine, request.height)
+                 if request.engine is not None else
+                 (envmap if envmap.projection == "latlong" and request.size in (
+                     None, envmap.shape[0]) else envmap.convert("latlong", request.height)).data)
+        write_ktx2(request.out, [image], request.vk_format, cube=False)
+        return image, f"KTX2 lat-long {request.vk_format} {image.shape[1]}x{image.shape[0]}"
+
+
+#: the KTX2 pixel formats (``--vk-format``)
+VK_FORMATS = tuple(KTX2_VK_FORMATS)
