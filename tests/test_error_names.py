@@ -192,8 +192,12 @@ CLI_CASES = [
      "--extrapolation: constant:R,G,B expects numbers, got 'a'"),
     ("engine-format", ["export", "{EXR}", "--for", "blender", "--format", "sh-json",
                        "--out", "{OUT}/sh.json"],
-     "--for blender --format sh-json: not an Blender (3.4, Cycles/EEVEE world) input; "
-     "formats for blender: latlong"),
+     "--for blender --format sh-json: no checked loader of Blender (3.4, Cycles/EEVEE world) "
+     "takes it; formats for blender: latlong"),
+    ("engine-lights-only", ["export", "{EXR}", "--for", "gltf", "--format", "latlong",
+                            "--out", "{OUT}/x.hdr"],
+     "--for gltf --format latlong: no checked loader of glTF 2.0 (KHR_lights_punctual) takes "
+     "it; formats for gltf: none: it takes lights (camlight lights --for)"),
     ("levels", ["export", "{EXR}", "--format", "ggx-mips", "--size", "16", "--levels", "9",
                 "--out", "{OUT}/mips"], "--levels: must be 1..5 for faces of 16, got 9"),
 ]

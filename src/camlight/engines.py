@@ -346,9 +346,10 @@ def check_format(engine: EnginePreset, fmt: str) -> None:
         Where `fmt` is not in ``engine.formats``; the message lists the formats it takes.
     """
     if fmt not in engine.formats:
-        offered = ", ".join(engine.formats) or "none (use camlight lights --for for lights)"
-        raise UsageError(f"not an {engine.title} input; formats for {engine.name}: {offered}",
-                         param=("engine", "fmt"), value=(engine.name, fmt))
+        offered = ", ".join(engine.formats) or "none: it takes lights (camlight lights --for)"
+        raise UsageError(f"no checked loader of {engine.title} takes it; formats for "
+                         f"{engine.name}: {offered}", param=("engine", "fmt"),
+                         value=(engine.name, fmt))
 
 
 def engine_directions(dirs_world: np.ndarray, engine: EnginePreset) -> np.ndarray:
