@@ -24,6 +24,8 @@ from conftest import ROOT
 THREE_DIR = ROOT / "src" / "camlight" / "serve" / "static" / "vendor" / "three"
 #: Filament's npm build, vendored for the tests only (tests/vendor/README.md)
 FILAMENT_DIR = ROOT / "tests" / "vendor" / "filament-1.53.4"
+#: three.js' KTX2Loader and what it imports, from the same npm release (tests/vendor/README.md)
+THREE_KTX2_DIR = ROOT / "tests" / "vendor" / "three-0.187.0-ktx2"
 PAGES_DIR = ROOT / "tests" / "browser"
 
 CHROMIUM_ARGS = ["--headless=new", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -59,7 +61,8 @@ def browser(extra_args=()):
 class _Handler(http.server.SimpleHTTPRequestHandler):
     extensions_map = {**http.server.SimpleHTTPRequestHandler.extensions_map,
                       ".js": "text/javascript", ".wasm": "application/wasm",
-                      ".hdr": "application/octet-stream", ".exr": "application/octet-stream"}
+                      ".hdr": "application/octet-stream", ".exr": "application/octet-stream",
+                      ".ktx2": "image/ktx2"}
 
     def log_message(self, *args):  # quiet
         pass
@@ -82,7 +85,8 @@ def static_server(root: Path):
 def site(tmp: Path) -> Path:
     """A folder to serve: the test pages, three.js and Filament linked in, files added by the
     test beside them."""
-    for name, target in (("three", THREE_DIR), ("filament", FILAMENT_DIR), ("pages", PAGES_DIR)):
+    for name, target in (("three", THREE_DIR), ("filament", FILAMENT_DIR), ("pages", PAGES_DIR),
+                         ("three-ktx2", THREE_KTX2_DIR)):
         link = tmp / name
         if not link.exists():
             link.symlink_to(target, target_is_directory=True)

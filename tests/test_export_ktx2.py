@@ -111,3 +111,35 @@ def test_ktx2_levels_are_checked():
         ktx2_bytes([np.ones((4, 4, 3))])
     big = ktx2_bytes([np.full((1, 2, 3), 1e6)], cube=False)  # clipped to the largest half
     assert np.isfinite(np.frombuffer(big[-16:], "<f2")).all()
+
+
+def test_three_ktx2loader_reads_the_exports(sun):
+    """three.js r187's KTX2Loader (vendored from the same npm release as the studio's three.js)
+    parses both files in Chromium: half floats, RGBA, linear sRGB primaries, every level at its
+    size with camlight's values. r187 hands an uncompressed cube back as a DataTexture (its
+    createRawTexture builds a CompressedCubeTexture for block-compressed formats only): each
+    level's data still holds the six faces in order, which is what is checked here; a three.js
+    user uploads them as a cube (or uses the PMREM-ready cube-faces export)."""
+    from browser_support import browser, site, static_server
+
+    tmp, image = sun
+    assert main(["export", str(tmp / "sun.exr"), "--format", "ktx2-latlong", "--size", "16",
+                 "--out", str(tmp / "three_ll.ktx2")]) == 0
+    assert main(["export", str(tmp / "sun.exr"), "--format", "ktx2", "--size", "8",
+                 "--levels", "3", "--samples", "16", "--out", str(tmp / "three_cube.ktx2")]) == 0
+    with browser() as b, static_server(site(tmp)) as url:
+        page = b.new_page()
+        page.goto(f"{url}/pages/three_ktx2.html", wait_until="commit")
+        page.wait_for_function("window.camlightReady === true", timeout=120_000)
+        ll = page.evaluate("u => window.readKtx2(u)", f"{url}/three_ll.ktx2")
+        cube = page.evaluate("u => window.readKtx2(u)", f"{url}/three_cube.ktx2")
+    want = EnvMap(image, "latlong").convert("latlong", 16).data
+    assert (ll["type"], ll["format"], ll["colorSpace"]) == ("half", "RGBA", "srgb-linear")
+    assert (ll["width"], ll["height"], len(ll["mipmaps"])) == (32, 16, 1)
+    got = np.asarray(ll["mipmaps"][0]["data"], np.float32).reshape(16, 32, 4)
+    np.testing.assert_allclose(got[..., :3], want, rtol=HALF_RTOL, atol=F32_CHAIN_ATOL)
+    doc = ktx_parse(tmp / "three_cube.ktx2")
+    assert [(m["width"], m["height"]) for m in cube["mipmaps"]] == [(8, 8), (4, 4), (2, 2)]
+    for k, m in enumerate(cube["mipmaps"]):
+        np.testing.assert_array_equal(np.asarray(m["data"], np.float32).reshape(-1, 4),
+                                      _level(doc, k, "<f2"))  # all six faces, bit for bit
