@@ -24,6 +24,8 @@ from conftest import ROOT
 THREE_DIR = ROOT / "src" / "camlight" / "serve" / "static" / "vendor" / "three"
 #: Filament's npm build, vendored for the tests only (tests/vendor/README.md)
 FILAMENT_DIR = ROOT / "tests" / "vendor" / "filament-1.53.4"
+#: Babylon.js' UMD build from npm (tests/vendor/README.md)
+BABYLON_DIR = ROOT / "tests" / "vendor" / "babylonjs-9.28.0"
 #: three.js' KTX2Loader and what it imports, from the same npm release (tests/vendor/README.md)
 THREE_KTX2_DIR = ROOT / "tests" / "vendor" / "three-0.187.0-ktx2"
 PAGES_DIR = ROOT / "tests" / "browser"
@@ -86,7 +88,7 @@ def site(tmp: Path) -> Path:
     """A folder to serve: the test pages, three.js and Filament linked in, files added by the
     test beside them."""
     for name, target in (("three", THREE_DIR), ("filament", FILAMENT_DIR), ("pages", PAGES_DIR),
-                         ("three-ktx2", THREE_KTX2_DIR)):
+                         ("three-ktx2", THREE_KTX2_DIR), ("babylon", BABYLON_DIR)):
         link = tmp / name
         if not link.exists():
             link.symlink_to(target, target_is_directory=True)

@@ -55,6 +55,10 @@ def godot_sky(d):  # Godot 4 sky.glsl: (atan(x, -z) in [0, 2pi), acos(y)) / (2pi
     return (a + 2 * math.pi if a < 0 else a) / (2 * math.pi), math.acos(d[1]) / math.pi
 
 
+def babylon_hdr_cube(d):  # Babylon HDRCubeTexture as measured in Babylon 9.28 (left-handed)
+    return (math.atan2(d[0], d[2]) / (2 * math.pi) + 0.5) % 1, math.acos(d[1]) / math.pi
+
+
 def three_equirect(d):  # three.js equirectUv, flipY texture: v = 1 at the top
     u = math.atan2(d[2], d[0])
     return (u / (2 * math.pi) + 0.5) % 1, 1 - (math.asin(d[1]) / math.pi + 0.5)
@@ -65,6 +69,7 @@ def three_equirect(d):  # three.js equirectUv, flipY texture: v = 1 at the top
     ("blender", blender_equirect, lambda w: np.array([w[0], -w[2], w[1]])),
     ("three", three_equirect, lambda w: w),
     ("godot", godot_sky, lambda w: w),
+    ("babylon", babylon_hdr_cube, lambda w: np.array([w[0], w[1], -w[2]])),
     ("unity-hdrp", unity_panoramic, lambda w: np.array([w[0], w[1], -w[2]])),
 ])
 def test_latlong_lands_the_sun_where_the_engines_formula_reads_it(name, formula,
@@ -82,7 +87,7 @@ def test_latlong_lands_the_sun_where_the_engines_formula_reads_it(name, formula,
 
 def test_presets_are_exact_texel_permutations():
     env = sun_map()
-    for name in ("three", "blender", "unity", "godot"):
+    for name in ("three", "blender", "unity", "godot", "babylon"):
         image = engines.engine_latlong(env, engines.get_engine(name), 64)
         assert sorted(np.unique(image)) == sorted(np.unique(env.data))  # no blur
         assert math.isclose(image.sum(), env.data.sum(), rel_tol=1e-6)

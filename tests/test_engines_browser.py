@@ -1,5 +1,5 @@
-"""The engine presets, verified in the real engines: three.js r187 and Filament 1.53 in headless
-Chromium (tests/browser_support.py). A white sphere lit by camlight's exports, loaded the way a
+"""The engine presets, verified in the real engines: three.js r187, Filament 1.53 and
+Babylon.js 9.28 in headless Chromium (tests/browser_support.py). A white sphere lit by camlight's exports, loaded the way a
 user of each engine would, must be brightest where camlight's own render of the same sphere
 is (within 2 degrees); without the preset (camlight's GL conventions as they are) three.js gets
 it wrong, which shows the test can tell."""
@@ -176,3 +176,61 @@ def test_filament_preset_skybox_and_sh_land_where_camlight_puts_them(scene):
     assert angle_deg(mirrored, SUN) > 20  # a mirrored sky would be caught
     assert sh_error < LIGHT_DIRECTION_DEG
     assert lit[valid].mean() > 2 * lit[~valid].mean()  # the sphere is lit, the background not
+
+
+def _babylon(tmp, calls):
+    """Run each (function, spec) of the Babylon page; returns their results in order."""
+    out = []
+    with browser() as b, static_server(site(tmp)) as url:
+        page = b.new_page()
+        page.goto(f"{url}/pages/babylon_sphere.html", wait_until="commit")
+        page.wait_for_function("window.camlightReady === true", timeout=120_000)
+        for name, spec in calls:
+            spec = {k: (f"{url}/{v}" if k == "hdr" else v) for k, v in spec.items()}
+            out.append(page.evaluate(f"spec => window.{name}(spec)", spec))
+    return out
+
+
+def test_babylon_preset_lights_where_camlight_does(tmp_path):
+    """`--for babylon --format latlong` loaded with Babylon's plain HDRCubeTexture: the
+    irradiance Babylon computes from it (its spherical polynomial, what PBRMaterial's diffuse
+    reads) is brightest within 1 degree of the sun (in Babylon's left-handed axes, camlight's z
+    mirrored) for four suns; a white PBR sphere it lights is brightest near the sun as seen
+    from camlight's +z; camlight's own lat-long is tens of degrees off. Babylon reads the
+    nearest pixel of its own (rounded) coordinate, half a pixel off: 1.1 degrees at 128 rows,
+    0.5-0.6 at 256, so the map here has 256."""
+    h = 256
+    dirs, _ = get_projection("latlong").pixel_directions(h, 2 * h)
+    suns = [np.array(s) / np.linalg.norm(s) for s in
+            ([0.55, 0.45, 0.70], [0.1, 0.9, -0.3], [-0.6, -0.2, 0.4], [0.3, -0.1, -0.9])]
+    calls = []
+    for i, sun in enumerate(suns):
+        image = np.full((h, 2 * h, 3), 0.05, np.float32)
+        image[dirs @ sun > math.cos(math.radians(7))] = 20.0
+        write_hdr_image(tmp_path / f"sun{i}.exr", image)
+        assert main(["export", str(tmp_path / f"sun{i}.exr"), "--for", "babylon", "--format",
+                     "latlong", "--out", str(tmp_path / f"sun{i}.hdr")]) == 0
+        calls.append(("irradiance", {"hdr": f"sun{i}.hdr", "size": h}))
+    assert main(["export", str(tmp_path / "sun0.exr"), "--format", "latlong",
+                 "--out", str(tmp_path / "own.hdr")]) == 0
+    calls += [("irradiance", {"hdr": "own.hdr", "size": h}),
+              ("renderSphere", {"hdr": "sun0.hdr", "size": h})]
+    *polys, own, lit = _babylon(site(tmp_path), calls)
+    to_babylon = np.array([1.0, 1.0, -1.0])
+    errors = []
+    for sun, p in zip(suns, polys):
+        d = np.array([p["x"][0], p["y"][0], p["z"][0]])  # red channel's linear terms
+        errors.append(angle_deg(d / np.linalg.norm(d), sun * to_babylon))
+    d = np.array([own["x"][0], own["y"][0], own["z"][0]])
+    own_error = angle_deg(d / np.linalg.norm(d), suns[0] * to_babylon)
+    n = lit["n"]
+    image = np.array(lit["pixels"], np.float32).reshape(n, n, 4)[::-1, :, :3]  # GL rows
+    normals, valid = sphere_normals(n)
+    sphere_error = angle_deg(bright_direction(image, normals, valid), suns[0])
+    print(f"Babylon: irradiance {max(errors):.2f} deg off (worst of 4 suns), white sphere "
+          f"{sphere_error:.2f} deg; camlight's own lat-long {own_error:.0f} deg off")
+    assert max(errors) < 1.0
+    assert own_error > 20
+    # the canvas is 8-bit sRGB and the sphere a mesh: a looser bound than Babylon's own numbers
+    assert sphere_error < 1.5 * LIGHT_DIRECTION_DEG
+    assert image[valid].mean() > 2 * image[~valid].mean()

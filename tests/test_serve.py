@@ -358,6 +358,7 @@ def test_export_zip_per_engine_holds_what_its_preset_takes(server):
             "filament": {c + ".exr" for c in cube} | {"sh.json"},
             "gltf": {"lights.gltf"},
             "blender": latlong | {"lights.gltf"},
+            "babylon": latlong,
             "godot": latlong,
             "unity": latlong | {c + ".exr" for c in cube} | {"sh.json"},
             "unity-hdrp": latlong | {c + ".exr" for c in cube},

@@ -86,6 +86,16 @@ def _godot_uv(d: np.ndarray) -> np.ndarray:
     return np.stack([u, v], axis=-1)
 
 
+def _babylon_uv(d: np.ndarray) -> np.ndarray:
+    # Babylon.js HDRCubeTexture (PanoramaToCubeMapTools, then its cube faces as Babylon samples
+    # them), as measured in Babylon 9.28 (tests/test_engines_browser.py): in Babylon's
+    # left-handed world the direction d reads u = atan2(d.x, d.z) / 2pi + 1/2,
+    # v = acos(d.y) / pi from the top row
+    u = np.arctan2(d[..., 0], d[..., 2]) / (2 * math.pi) + 0.5
+    v = np.arccos(np.clip(d[..., 1], -1, 1)) / math.pi
+    return np.stack([u, v], axis=-1)
+
+
 def _camlight_uv(d: np.ndarray) -> np.ndarray:
     """camlight's own lat-long formula (docs/conventions.md): the default `latlong_uv`.
 
@@ -244,6 +254,21 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
               ("lights", "File > Import > glTF 2.0 (needs numpy: python3-numpy on Debian); "
                          "the importer turns +Y up into +Z up and lux into W/m^2 by 683")),
         gltf_lights=True),
+    EnginePreset(
+        "babylon", "Babylon.js (9.28, left-handed default scene)",
+        "scene.environmentTexture = new HDRCubeTexture(url, scene, size) for the lat-long",
+        engine_from_world=_UNITY_AXES,
+        latlong_uv=_babylon_uv, sh_form=None, lux_per_unit=1.0, formats=("latlong",),
+        verified="real Babylon.js 9.28.0 (npm) in headless Chromium "
+                 "(tests/test_engines_browser.py)",
+        notes=("Babylon's default scene is left-handed, y up, the camera looking along +z: "
+               "camlight's +z (toward the user) is Babylon's -z",
+               "Babylon's lights are not physically exposed by default: 1 unit per lux keeps "
+               "them in the environment's units"),
+        load=(("latlong", "scene.environmentTexture = new HDRCubeTexture(url, scene, 256) with "
+                          "the .hdr (HDRCubeTexture reads Radiance files only)"),
+              ("lights", "lights.json: a DirectionalLight with direction = -direction, "
+                         "intensity = lux"))),
     EnginePreset(
         "godot", "Godot 4 (Forward+, Mobile, Compatibility)",
         "a PanoramaSkyMaterial in the WorldEnvironment's Sky for the lat-long",
@@ -610,9 +635,15 @@ def _godot_dir(uv):
     return np.stack([np.sin(a) * np.sin(t), np.cos(t), -np.cos(a) * np.sin(t)], axis=-1)
 
 
+def _babylon_dir(uv):
+    a = (uv[..., 0] - 0.5) * 2 * math.pi  # atan2(x, z)
+    t = uv[..., 1] * math.pi              # acos(y)
+    return np.stack([np.sin(a) * np.sin(t), np.cos(t), np.cos(a) * np.sin(t)], axis=-1)
+
+
 def _camlight_dir(uv):
     return get_projection("latlong").uv_to_direction(uv)[0]
 
 
 _INVERSES = {_three_uv: _three_dir, _blender_uv: _blender_dir, _unity_uv: _unity_dir,
-             _godot_uv: _godot_dir, _camlight_uv: _camlight_dir}
+             _godot_uv: _godot_dir, _babylon_uv: _babylon_dir, _camlight_uv: _camlight_dir}
