@@ -352,6 +352,24 @@ def ktx2_bytes(levels: Sequence[np.ndarray], vk_format: str = "rgba16f", cube: b
         For levels of the wrong shape, or whose sizes do not halve (floor, at least 1).
     """
     vk, type_size, dtype = KTX2_VK_FORMATS[choose(vk_format, KTX2_VK_FORMATS, "KTX2 format")]
+    arrays = _ktx2_checked_levels(levels, cube)
+    height, width = arrays[0].shape[-3:-1]
+    images = [_ktx2_texels(a, type_size, dtype) for a in arrays]
+    dfd = _ktx2_dfd(type_size)
+    kvd = _ktx2_kvd({"KTXwriter": writer, **({} if cube else {"KTXorientation": "rd"})})
+    n = len(images)
+    header = _KTX2_IDENTIFIER + struct.pack("<9I", vk, type_size, width, height, 0, 0,
+                                            6 if cube else 1, n, 0)
+    dfd_offset = len(header) + (4 * 4 + 8 * 2) + 24 * n  # after the index and level index
+    kvd_offset = dfd_offset + len(dfd)
+    placed, data = _ktx2_place(images, kvd_offset + len(kvd), int(np.lcm(4 * type_size, 4)))
+    index = struct.pack("<IIIIQQ", dfd_offset, len(dfd), kvd_offset, len(kvd), 0, 0)
+    level_index = b"".join(struct.pack("<QQQ", placed[k], len(images[k]), len(images[k]))
+                           for k in range(n))
+    return header + index + level_index + dfd + kvd + data
+
+
+def _ktx2_checked_levels(levels: Sequence[np.ndarray], cube: bool) -> list[np.ndarray]:
     arrays = [np.asarray(a, dtype=np.float32) for a in levels]
     want_ndim = 4 if cube else 3
     if not arrays or any(a.ndim != want_ndim or a.shape[-1] != 3 for a in arrays) or (
@@ -362,35 +380,29 @@ def ktx2_bytes(levels: Sequence[np.ndarray], vk_format: str = "rgba16f", cube: b
     for k, a in enumerate(arrays):
         if a.shape[-3:-1] != (max(1, height >> k), max(1, width >> k)):
             raise ValueError(f"ktx2 level {k}: {a.shape[-3:-1]}, expected half of level {k - 1}")
-    images = []
-    for a in arrays:
-        if type_size == 2:  # the largest finite half float, not inf, for a very bright texel
-            a = np.minimum(a, float(np.finfo(np.float16).max))
-        rgba = np.concatenate([a, np.ones(a.shape[:-1] + (1,), np.float32)], axis=-1)
-        images.append(np.ascontiguousarray(rgba.astype(dtype).astype(f"<f{type_size}")).tobytes())
-    dfd = _ktx2_dfd(type_size)
-    kvd = _ktx2_kvd({"KTXwriter": writer, **({} if cube else {"KTXorientation": "rd"})})
-    n = len(images)
-    header = _KTX2_IDENTIFIER + struct.pack("<9I", vk, type_size, width, height, 0, 0,
-                                            6 if cube else 1, n, 0)
-    index_size = 4 * 4 + 8 * 2
-    dfd_offset = len(header) + index_size + 24 * n
-    kvd_offset = dfd_offset + len(dfd)
-    align = int(np.lcm(4 * type_size, 4))
-    offset = kvd_offset + len(kvd)
+    return arrays
+
+
+def _ktx2_texels(rgb: np.ndarray, type_size: int, dtype) -> bytes:
+    """RGB (..., 3) as little-endian RGBA texels of `type_size` bytes a channel, alpha 1."""
+    if type_size == 2:  # the largest finite half float, not inf, for a very bright texel
+        rgb = np.minimum(rgb, float(np.finfo(np.float16).max))
+    rgba = np.concatenate([rgb, np.ones(rgb.shape[:-1] + (1,), np.float32)], axis=-1)
+    return np.ascontiguousarray(rgba.astype(dtype).astype(f"<f{type_size}")).tobytes()
+
+
+def _ktx2_place(images: list[bytes], offset: int, align: int) -> tuple[list[int], bytes]:
+    """The levels' data from the smallest level to the largest, each aligned to `align`
+    bytes, starting at file offset `offset`: (each level's offset, the bytes)."""
     data = b""
-    placed = [0] * n
-    for k in reversed(range(n)):  # the smallest level first
+    placed = [0] * len(images)
+    for k in reversed(range(len(images))):
         pad = -offset % align
         data += b"\0" * pad
-        offset += pad
-        placed[k] = offset
+        placed[k] = offset + pad
         data += images[k]
-        offset += len(images[k])
-    index = struct.pack("<IIIIQQ", dfd_offset, len(dfd), kvd_offset, len(kvd), 0, 0)
-    level_index = b"".join(struct.pack("<QQQ", placed[k], len(images[k]), len(images[k]))
-                           for k in range(n))
-    return header + index + level_index + dfd + kvd + data
+        offset += pad + len(images[k])
+    return placed, data
 
 
 def write_ktx2(path: str | os.PathLike, levels: Sequence[np.ndarray], vk_format: str = "rgba16f",
