@@ -16,6 +16,8 @@ import cv2
 import numpy as np
 import pytest
 from browser_support import browser
+
+from camlight.engines import ENGINES
 from conftest import envmap_path
 from serve_support import (
     running_server,
@@ -28,7 +30,8 @@ from tolerances import (BACKGROUND_CODES_ATOL, PANEL_CODES_ATOL, RECORD_SH_ADDED
 
 httpx = pytest.importorskip("httpx")
 
-ENGINE_NAMES = ("three", "filament", "gltf", "blender", "unity", "unreal")
+#: the studio's export buttons come from the registry (/capabilities): one per preset
+ENGINE_NAMES = tuple(ENGINES)
 
 
 def _room():
@@ -337,6 +340,6 @@ def test_export_buttons_download_each_engines_files(studio, tmp_path):
             assert (np.abs(got - want) <= want.max(-1, keepdims=True) / 128 + 1e-6).all()
         if "cube-faces" in preset.formats:
             assert len([n for n in z.namelist() if n.startswith("cube_glossy/")]) == 6
-        if name in ("gltf", "blender"):
+        if preset.gltf_lights:
             doc = json.loads(z.read("lights.gltf"))
             assert doc["extensionsUsed"] == ["KHR_lights_punctual"]
