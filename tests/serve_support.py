@@ -6,7 +6,6 @@ import contextlib
 import socket
 import threading
 import time
-import warnings
 
 import pytest
 
@@ -20,10 +19,12 @@ def free_port() -> int:
 @contextlib.contextmanager
 def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
                    allowed_origins=(), engine: str = "three", fps: float = 30.0, room=None,
-                   added_maps=(), smooth: float = 0.1, sim_turn_deg_s: float = 10.0):
+                   added_maps=(), smooth: float = 0.1, sim_turn_deg_s: float = 10.0,
+                   allowed_hosts=(), ws_ping_interval_s: float = 20.0):
     """Start the server around a live pipeline; yields (base URL, hub). `room`: a RoomMap the
     pipeline starts with (the studio can switch it off); `added_maps`: EnvMaps added to every
-    estimate (`serve --add-map`)."""
+    estimate (`serve --add-map`). The server runs with `camlight serve`'s own uvicorn
+    configuration (`server_config`)."""
     pytest.importorskip("starlette")
     uvicorn = pytest.importorskip("uvicorn")
     from camlight import engines
@@ -44,14 +45,14 @@ def running_server(source: str = "sim:demo", *, token=None, snapshot_dir=None,
     hub = Hub(src, pipeline, smooth, decorate=_decorator(preset), room=room,
               added_maps=tuple(added_maps))
     app = create_app(hub, token=token, allowed_origins=tuple(allowed_origins),
-                     snapshot_dir=snapshot_dir, engine=preset, browser_source=browser)
-    from camlight.serve.app import listening_socket
+                     snapshot_dir=snapshot_dir, engine=preset, browser_source=browser,
+                     host="127.0.0.1", allowed_hosts=tuple(allowed_hosts))
+    from camlight.serve.app import listening_socket, server_config
 
     sock = listening_socket("127.0.0.1", 0)
     port = sock.getsockname()[1]
-    warnings.filterwarnings("ignore", message=".*websockets.* implementation is deprecated")
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, ws="websockets",
-                                           log_level="error", lifespan="on"))
+    server = uvicorn.Server(server_config(app, "127.0.0.1", port, log_level="error",
+                                          ws_ping_interval_s=ws_ping_interval_s))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
     thread.start()
     deadline = time.monotonic() + 30

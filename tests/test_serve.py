@@ -17,7 +17,15 @@ from tolerances import F32_RTOL, F64_CHAIN_RTOL, JSON_ATOL  # noqa: E402
 
 
 def _ws(url: str, **kw):
+    """A WebSocket client as the studio page is one: its Origin is the server's own page
+    (settings messages need one); origin=None for a client that is no browser."""
+    kw.setdefault("origin", url)
     return ws_client.connect(url.replace("http://", "ws://") + "/ws", open_timeout=10, **kw)
+
+
+#: what a page's fetch of POST /snapshot sends (a JSON request from the server's own page)
+def _post_headers(url: str) -> dict:
+    return {"Origin": url, "Content-Type": "application/json"}
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +136,7 @@ def test_slow_client_gets_the_newest_estimate_not_a_queue(server):
 
 def test_snapshot_freezes_the_lighting_as_a_folder(server):
     url, _, snaps = server
-    res = httpx.post(f"{url}/snapshot").json()
+    res = httpx.post(f"{url}/snapshot", headers=_post_headers(url), content=b"{}").json()
     from pathlib import Path
     folder = Path(res["path"])
     assert folder.parent == snaps

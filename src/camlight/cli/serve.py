@@ -19,6 +19,9 @@ endpoints: / (studio page), /latest.json, /ws (JSON per estimate; binary maps on
 
 Loopback only by default. Any other --host needs a token: --token T, or one is generated and
 printed once. The token goes in 'Authorization: Bearer T' or '?token=T'.
+Every request must name the server in its Host header (the bound address, localhost,
+127.0.0.1, [::1], or an --allow-host name) and come from an allowed page when it carries an
+Origin; POST needs an allowed Origin and Content-Type: application/json.
 """
 
 
@@ -39,7 +42,12 @@ def add_parser(subparsers) -> None:
                    help="token every request must carry (required off loopback; generated "
                         "and printed once if not given there)")
     p.add_argument("--allow-origin", action="append", default=[], metavar="ORIGIN",
-                   help="another page origin allowed to open the WebSocket (repeatable)")
+                   help="another page origin (scheme://host[:port]) allowed to use the "
+                        "server: the WebSocket, POST /snapshot, CORS reads (repeatable)")
+    p.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                   help="another name the server answers to in the Host header, besides "
+                        "the bound address, localhost, 127.0.0.1 and [::1] (repeatable; "
+                        "e.g. the machine's name on the network)")
     p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default="three",
                    metavar="ENGINE", help="engine preset of the stream's SH and maps: "
                    + ", ".join(engines.ENGINES) + " (default three)")
@@ -93,12 +101,20 @@ def run(args) -> int:
 
     from ..camera import parse_fov
     from ..pipeline import Pipeline
-    from ..serve.app import create_app, listening_socket
+    from ..serve.app import create_app, listening_socket, server_config
+    from ..serve.guard import normalize_host_name, normalize_origin
     from ..serve.hub import BrowserSource, Hub
     from ..sources import SourceOptions, open_source, parse_resolution
 
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port: expected 0..65535, got {args.port}")
+    for flag, values, check in (("--allow-host", args.allow_host, normalize_host_name),
+                                ("--allow-origin", args.allow_origin, normalize_origin)):
+        for value in values:
+            try:
+                check(value)
+            except ValueError as exc:
+                raise UsageError(f"{flag}: {exc}") from None
     token = args.token
     if not _loopback(args.host) and not token:
         token = secrets.token_urlsafe(24)
@@ -124,14 +140,9 @@ def run(args) -> int:
     hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine), room=settings.room,
               added_maps=added[0], added_weights=added[1], added_yaws_rad=added[2])
     app = create_app(hub, token=token, allowed_origins=tuple(args.allow_origin),
-                     snapshot_dir=args.snapshots, engine=engine, browser_source=browser)
-    import warnings
-    # the websockets (legacy) protocol awaits the socket's drain on every send, so a client that
-    # stops reading holds one message, not a queue; uvicorn marks it deprecated in 0.57
-    warnings.filterwarnings("ignore", message=".*websockets.* implementation is deprecated")
-    config = uvicorn.Config(app, host=args.host, port=args.port, ws="websockets",
-                            log_level="warning", ws_max_size=4 << 20, lifespan="on")
-    server = uvicorn.Server(config)
+                     snapshot_dir=args.snapshots, engine=engine, browser_source=browser,
+                     host=args.host, allowed_hosts=tuple(args.allow_host))
+    server = uvicorn.Server(server_config(app, args.host, args.port))
     try:
         sock = listening_socket(args.host, args.port)
     except OSError as exc:

@@ -16,21 +16,30 @@ Privacy: camera frames are never written anywhere, and sent only to a client tha
 the preview (``"preview": {"width": W}`` in its subscription); while no client asks, no frame
 is kept past its estimate.
 
-Security: a token (when set) is checked on every HTTP request and WebSocket connect
-(``Authorization: Bearer T`` or ``?token=T``); a WebSocket's Origin must be the server's own
-or one given with --allow-origin; files are served only from the package's static folder
-(Starlette's StaticFiles, which refuses paths outside it) and snapshots are written only
+Security: every HTTP request and WebSocket handshake must name this server in its Host
+header and, when it carries an Origin, come from a page of an allowed origin; state changes
+need an allowed Origin and a non-simple request (camlight.serve.guard: DNS rebinding and
+cross-site requests). A token (when set) is checked on every HTTP request and WebSocket connect
+(``Authorization: Bearer T`` or ``?token=T``); files are served only from the package's static
+folder (Starlette's StaticFiles, which refuses paths outside it) and snapshots are written only
 under the snapshot folder, with names the server makes.
+
+Cost: a map request is capped in size per layout (MAX_MAP_SIZES), each map is made once per
+estimate whoever asks (a cache shared by every client and route), on one worker thread
+(so no number of requests takes more than one core from the live loop); a connection that
+sends nothing is closed after IDLE_TIMEOUT_S.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import errno
 import hmac
 import json
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -41,16 +50,27 @@ from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
 
 from ..io import write_folder, write_hdr_image, write_json, write_png
+from .guard import RequestPolicy
 from .hub import MAX_PREVIEW_WIDTH, Hub, estimate_maps
 
-__all__ = ["STATIC_DIR", "check_layout", "create_app", "encode_maps", "export_zip",
-           "listening_socket", "parse_subscription"]
+__all__ = ["IDLE_TIMEOUT_S", "MAX_MAP_SIZES", "STATIC_DIR", "MapCache", "check_layout",
+           "check_map_size",
+           "create_app", "encode_maps", "export_zip", "listening_socket", "parse_message",
+           "parse_settings", "parse_subscription", "server_config"]
 
 STATIC_DIR = Path(__file__).with_name("static")
-#: largest map side a client may ask for over the WebSocket or /maps
-MAX_MAP_SIZE = 512
+#: largest map side a client may ask for over the WebSocket or /maps, per layout: each costs
+#: at most about a tenth of a second of one core (a cube of 6 x 128 x 128 faces ~35 ms, a
+#: 512 x 256 lat-long ~30 ms, a 128 x 128 angular map resampled ~0.13 s; docs/serve.md)
+MAX_MAP_SIZES = {"cube": 128, "latlong": 256, "angular": 128}
 #: largest WebSocket message a client may send (a JPEG frame)
 MAX_MESSAGE_BYTES = 4 << 20
+#: deepest nesting of a client's JSON message (a subscription is three levels deep)
+MAX_MESSAGE_DEPTH = 8
+#: seconds a connection may stay open without a request (also between keep-alive requests)
+IDLE_TIMEOUT_S = 5.0
+#: most connections and requests at once; more are answered 503
+MAX_CONNECTIONS = 128
 #: most maps one subscription may ask for with each estimate
 MAX_MAPS = 4
 
@@ -126,6 +146,34 @@ def check_layout(engine: engines.EnginePreset, layout: str) -> None:
                    f"{engine.name} takes {', '.join(takes)}")
 
 
+def check_map_size(layout: str, size, name: str = "size") -> None:
+    """Raise ValueError unless `size` is a whole number 1..MAX_MAP_SIZES[layout] (the cap that
+    keeps one map request to a fraction of a second of CPU).
+
+    Parameters
+    ----------
+    layout : "cube", "latlong" or "angular".
+    size : the requested side (any JSON value).
+    name : what the message calls it.
+
+    Raises
+    ------
+    ValueError
+        Naming the layout's largest size.
+
+    Examples
+    --------
+    >>> check_map_size("cube", 16)
+    >>> check_map_size("angular", 512)
+    Traceback (most recent call last):
+    ...
+    ValueError: size: expected a whole number 1..128 for the angular layout
+    """
+    top = MAX_MAP_SIZES[layout]
+    if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= top:
+        raise _bad(f"{name}: expected a whole number 1..{top} for the {layout} layout")
+
+
 def _parse_map_request(maps) -> dict:
     if not isinstance(maps, dict):
         raise _bad("maps: expected an object {map, layout, size, for} or a list of them")
@@ -133,13 +181,12 @@ def _parse_map_request(maps) -> dict:
     layout = maps.get("layout", "cube")
     size = maps.get("size", 16)
     engine = maps.get("for", "three")
-    if which not in ("diffuse", "glossy"):
+    if not isinstance(which, str) or which not in ("diffuse", "glossy"):
         raise _bad("maps.map: expected diffuse or glossy")
-    if layout not in ("cube", "latlong", "angular"):
+    if not isinstance(layout, str) or layout not in MAX_MAP_SIZES:
         raise _bad("maps.layout: expected cube, latlong or angular")
-    if not isinstance(size, int) or not 1 <= size <= MAX_MAP_SIZE:
-        raise _bad(f"maps.size: expected a whole number 1..{MAX_MAP_SIZE}")
-    if engine not in engines.ENGINES:
+    check_map_size(layout, size, "maps.size")
+    if not isinstance(engine, str) or engine not in engines.ENGINES:
         raise _bad(f"maps.for: expected one of {', '.join(engines.ENGINES)}")
     check_layout(engines.get_engine(engine), layout)
     return {"map": which, "layout": layout, "size": size, "engine": engines.get_engine(engine)}
@@ -177,7 +224,8 @@ def parse_subscription(message: dict) -> dict:
     out = {"rate": None, "maps": None, "preview": None}
     rate = message.get("rate")
     if rate is not None:
-        if not isinstance(rate, (int, float)) or not math.isfinite(rate) or not 0 < rate <= 240:
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) \
+                or not math.isfinite(rate) or not 0 < rate <= 240:
             raise _bad("rate: expected estimates per second in (0, 240]")
         out["rate"] = float(rate)
     maps = message.get("maps")
@@ -199,9 +247,164 @@ def parse_subscription(message: dict) -> dict:
     return out
 
 
+def _depth(value) -> int:
+    """How deeply a decoded JSON value nests (a scalar: 0), walked without recursion."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        children = item.values() if isinstance(item, dict) else item \
+            if isinstance(item, list) else ()
+        for child in children:
+            if isinstance(child, (dict, list)):
+                stack.append((child, level + 1))
+        if isinstance(item, (dict, list)):
+            deepest = max(deepest, level)
+    return deepest
+
+
+def parse_message(text: str) -> dict:
+    """A client's text message decoded and checked: a JSON object of type "subscribe" or
+    "settings", at most MAX_MESSAGE_DEPTH deep; raise ValueError with the reason otherwise.
+
+    Parameters
+    ----------
+    text : the message as received.
+
+    Returns
+    -------
+    dict : the decoded message (its fields are checked by `parse_subscription` or
+        `parse_settings`).
+
+    Raises
+    ------
+    ValueError
+        For text that is not JSON, nests too deeply (also one that would exhaust Python's
+        recursion), or is not such an object.
+
+    Examples
+    --------
+    >>> parse_message('{"type": "subscribe", "rate": 5}')
+    {'type': 'subscribe', 'rate': 5}
+    >>> parse_message("[" * 100000)
+    Traceback (most recent call last):
+    ...
+    ValueError: malformed message: nested too deeply (at most 8 levels)
+    """
+    deep = ValueError(f"malformed message: nested too deeply (at most {MAX_MESSAGE_DEPTH} "
+                      "levels)")
+    try:
+        message = json.loads(text)
+    except RecursionError:
+        raise deep from None
+    except ValueError:
+        raise ValueError("malformed message: expected JSON") from None
+    if _depth(message) > MAX_MESSAGE_DEPTH:
+        raise deep
+    if not isinstance(message, dict) or message.get("type") not in ("subscribe", "settings"):
+        raise ValueError("unknown message: expected {\"type\": \"subscribe\" or "
+                         "\"settings\", ...}")
+    return message
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def parse_settings(message: dict) -> dict:
+    """Check the types of a client's {"type": "settings", ...} (the hub checks the ranges);
+    raise ValueError with the reason.
+
+    Fields (each optional): extrapolation (a mode name), smoothing_half_life_s (seconds),
+    room (true or false), added_weight (a number), added_constant ([r, g, b] numbers).
+
+    Parameters
+    ----------
+    message : the decoded message.
+
+    Returns
+    -------
+    dict : {"extrapolation", "smoothing_half_life_s", "room", "added_weight",
+        "added_constant"}, None for each field not given.
+
+    Raises
+    ------
+    ValueError
+        Naming the field that is wrong.
+
+    Examples
+    --------
+    >>> parse_settings({"type": "settings", "room": False})["room"]
+    False
+    """
+    out = {name: message.get(name) for name in ("extrapolation", "smoothing_half_life_s",
+                                                "room", "added_weight", "added_constant")}
+    if out["smoothing_half_life_s"] is not None and not _number(out["smoothing_half_life_s"]):
+        raise _bad("bad settings: smoothing_half_life_s: expected seconds")
+    if out["extrapolation"] is not None and not isinstance(out["extrapolation"], str):
+        raise _bad("bad settings: extrapolation: expected a mode name")
+    if out["room"] is not None and not isinstance(out["room"], bool):
+        raise _bad("bad settings: room: expected true or false")
+    if out["added_weight"] is not None and not _number(out["added_weight"]):
+        raise _bad("bad settings: added_weight: expected a weight in [0, 1000]")
+    constant = out["added_constant"]
+    if constant is not None and not (isinstance(constant, list) and len(constant) == 3
+                                     and all(_number(c) for c in constant)):
+        raise _bad("bad settings: added_constant: expected [r, g, b] radiance in [0, 1000]")
+    return out
+
+
+class MapCache:
+    """Maps made once per estimate, whoever asks: each (estimate version, what) is computed
+    once on the cache's one worker thread, and every request for it while it is the newest
+    estimate's shares that result (the WebSocket subscriptions of every client, /maps,
+    /export). Entries of older estimates are dropped as new ones come. One worker: however
+    many requests come at once, the maps take at most one core from the live loop.
+
+    Used on the server's event loop.
+    """
+
+    def __init__(self):
+        self._executor = ThreadPoolExecutor(max_workers=1,
+                                            thread_name_prefix="camlight-serve-maps")
+        self._entries: dict[tuple, asyncio.Future] = {}
+        self._newest = 0
+        #: maps computed (each once per estimate and key)
+        self.computed = 0
+
+    async def get(self, version: int, key: tuple, fn, *args):
+        """The result of `fn(*args)` for this estimate version and key, computed once.
+
+        Parameters
+        ----------
+        version : the estimate's version (Snapshot.version).
+        key : what is computed (hashable), besides the version.
+        fn, *args : the computation, run on the worker thread.
+
+        Returns
+        -------
+        object : what `fn` returns (an exception it raises is raised to every caller).
+        """
+        loop = asyncio.get_running_loop()
+        if version > self._newest:
+            self._newest = version
+            self._entries = {k: f for k, f in self._entries.items() if k[0] >= version - 1}
+        future = self._entries.get((version, key))
+        if future is None:
+            self.computed += 1
+            future = loop.run_in_executor(self._executor, fn, *args)
+            if version >= self._newest - 1:
+                self._entries[(version, key)] = future
+        return await asyncio.shield(future)
+
+    def close(self) -> None:
+        """Stop the worker thread (after the computation it runs, if any)."""
+        self._executor.shutdown(wait=False, cancel_futures=True)
+
+
 def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str, ...] = (),
                snapshot_dir: Path | None = None, engine: engines.EnginePreset | None = None,
-               browser_source=None):
+               browser_source=None, host: str = "127.0.0.1",
+               allowed_hosts: tuple[str, ...] = ()):
     """The Starlette application around a running (or to-be-started) `Hub`.
 
     The routes are the module docstring's; the application's lifespan starts and stops the hub.
@@ -211,16 +414,23 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     hub : the hub that runs the pipeline and holds the newest estimate.
     token : when set, every HTTP request and WebSocket connect must carry it (``Authorization:
         Bearer T`` or ``?token=T``); None or empty: no token.
-    allowed_origins : origins besides the server's own whose pages may open the WebSocket
-        (and get CORS headers on HTTP responses).
+    allowed_origins : origins besides the server's own whose pages may use it (and get CORS
+        headers on HTTP responses), "scheme://host[:port]".
     snapshot_dir : the folder POST /snapshot writes into; None turns snapshots off (404).
     engine : the default engine of /maps and /export (default three.js).
     browser_source : the source that takes the browser's JPEG frames (binary WebSocket
         messages), or None when the server's source is another.
+    host : the address the server listens on (a Host header may name it).
+    allowed_hosts : more names a Host header may hold (camlight.serve.guard).
 
     Returns
     -------
     starlette.applications.Starlette
+
+    Raises
+    ------
+    ValueError
+        For an allowed host or origin that is none.
     """
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, JSONResponse, Response
@@ -230,6 +440,12 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
 
     engine = engine or engines.get_engine("three")
     snapshot_dir = Path(snapshot_dir) if snapshot_dir is not None else None
+    policy = RequestPolicy.make(host, allowed_hosts, allowed_origins)
+    cache = MapCache()
+
+    async def cached_maps(snap, which, layout, size, preset):
+        return await cache.get(snap.version, ("maps", which, layout, size, preset.name),
+                               encode_maps, snap.estimate, which, layout, size, preset)
 
     def token_ok(scope) -> bool:
         if not token:
@@ -245,13 +461,6 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             given = parse_qs(scope.get("query_string", b"").decode("latin-1")).get(
                 "token", [""])[0]
         return hmac.compare_digest(given.encode(), token.encode())
-
-    def origin_ok(websocket) -> bool:
-        origin = websocket.headers.get("origin")
-        if origin is None:  # not a browser: the token (if any) is the check
-            return True
-        host = websocket.headers.get("host", "")
-        return origin in (f"http://{host}", f"https://{host}", *allowed_origins)
 
     async def homepage(request):
         return FileResponse(STATIC_DIR / "studio.html", media_type="text/html")
@@ -279,15 +488,14 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                                 status_code=404)
         layout = request.query_params.get("layout", "latlong")
         for_name = request.query_params.get("for", engine.name)
-        try:
-            size = int(request.query_params.get("size", "64"))
-        except ValueError:
-            size = -1
-        if layout not in ("latlong", "angular") or for_name not in engines.ENGINES \
-                or not 1 <= size <= MAX_MAP_SIZE:
+        size_text = request.query_params.get("size", "64")
+        size = int(size_text) if size_text.isdigit() and len(size_text) < 6 else -1
+        if layout not in ("latlong", "angular") or for_name not in engines.ENGINES:
             return JSONResponse({"error": "layout: latlong|angular; for: an engine; size: "
-                                 f"1..{MAX_MAP_SIZE}"}, status_code=400)
+                                 f"1..{MAX_MAP_SIZES['latlong']} (angular: "
+                                 f"1..{MAX_MAP_SIZES['angular']})"}, status_code=400)
         try:
+            check_map_size(layout, size)
             check_layout(engines.get_engine(for_name), layout)
         except ValueError as exc:
             return JSONResponse({"error": str(exc)}, status_code=400)
@@ -295,10 +503,10 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
         preset = engines.get_engine(for_name)
-        header, blob = await asyncio.to_thread(encode_maps, snap.estimate, stem, layout, size,
-                                               preset)
+        header, blob = await cached_maps(snap, stem, layout, size, preset)
         image = np.frombuffer(blob, np.float16).reshape(header["shape"]).astype(np.float32)
-        body = await asyncio.to_thread(_encode_file, image, ext)
+        body = await cache.get(snap.version, ("file", stem, layout, size, preset.name, ext),
+                               _encode_file, image, ext)
         media = {"exr": "image/x-exr", "hdr": "image/vnd.radiance", "png": "image/png"}[ext]
         return Response(body, media_type=media,
                         headers={"Content-Disposition": f'attachment; filename="{name}"'})
@@ -312,7 +520,8 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         snap = hub.snapshot()
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
-        body = await asyncio.to_thread(export_zip, snap, engines.get_engine(for_name))
+        body = await cache.get(snap.version, ("export", for_name), export_zip, snap,
+                               engines.get_engine(for_name))
         return Response(body, media_type="application/zip", headers={
             "Content-Disposition": f'attachment; filename="camlight_{for_name}.zip"'})
 
@@ -324,13 +533,19 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
         folder = snapshot_dir / time.strftime(f"snapshot_%Y%m%d_%H%M%S_{snap.version:06d}")
-        await asyncio.to_thread(_write_snapshot, folder, snap)
+        try:
+            await asyncio.to_thread(_write_snapshot, folder, snap)
+        except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
+            full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
+                or "No space left" in str(exc)
+            return JSONResponse({"error": f"snapshot not written: {_one_line(exc)}"},
+                                status_code=507 if full else 500)
         return JSONResponse({"path": str(folder), "frame": snap.record.get("frame")})
 
     async def ws_endpoint(websocket: WebSocket):
-        if not origin_ok(websocket):
-            await websocket.close(code=1008, reason="origin not allowed")
-            return
+        # the Guard has checked the Host, the Origin (if any) and the token; a page's
+        # settings need an Origin (browsers always send one): a client without one may watch
+        browser_page = websocket.headers.get("origin") is not None
         await websocket.accept()
         state = {"rate": None, "maps": None, "preview": None}
         event = hub.waiter()
@@ -345,7 +560,8 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                 if message.get("bytes") is not None:
                     reason = _frame(message["bytes"])
                 else:
-                    reason = await _control(message.get("text") or "", state, event)
+                    reason = await _control(message.get("text") or "", state, event,
+                                            browser_page)
                 if reason:
                     await websocket.close(code=1003 if reason.startswith("binary") else 1008,
                                           reason=reason[:120])
@@ -371,16 +587,20 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             return f"binary frame: {exc}"
         return None
 
-    async def _control(text: str, state: dict, event) -> str | None:
+    async def _control(text: str, state: dict, event, browser_page: bool) -> str | None:
         try:
-            message = json.loads(text)
-        except ValueError:
-            return "malformed message: expected JSON"
-        if not isinstance(message, dict) or message.get("type") not in ("subscribe",
-                                                                         "settings"):
-            return "unknown message: expected {\"type\": \"subscribe\" or \"settings\", ...}"
-        if message["type"] == "settings":  # builds a pipeline: off the event loop
-            return await asyncio.to_thread(_settings, message)
+            message = parse_message(text)
+        except ValueError as exc:
+            return str(exc)
+        if message["type"] == "settings":
+            if not browser_page:
+                return ("settings need an Origin header naming an allowed page (a settings "
+                        "change is a state change)")
+            try:
+                fields = parse_settings(message)
+            except ValueError as exc:
+                return str(exc)
+            return await asyncio.to_thread(_settings, fields)  # builds a pipeline: off the loop
         try:
             sub = parse_subscription(message)
         except ValueError as exc:
@@ -392,18 +612,10 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         event.set()
         return None
 
-    def _settings(message: dict) -> str | None:
-        smooth = message.get("smoothing_half_life_s")
-        mode = message.get("extrapolation")
-        room = message.get("room")
-        weight = message.get("added_weight")
-        constant = message.get("added_constant")
-        if smooth is not None and not isinstance(smooth, (int, float)):
-            return "bad settings: smoothing_half_life_s: expected seconds"
-        if mode is not None and not isinstance(mode, str):
-            return "bad settings: extrapolation: expected a mode name"
-        if room is not None and not isinstance(room, bool):
-            return "bad settings: room: expected true or false"
+    def _settings(fields: dict) -> str | None:
+        smooth, mode, room = (fields["smoothing_half_life_s"], fields["extrapolation"],
+                              fields["room"])
+        weight, constant = fields["added_weight"], fields["added_constant"]
         try:
             if weight is not None or constant is not None:
                 hub.set_added(weight, constant)
@@ -426,10 +638,9 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             await websocket.send_text(json.dumps({**snap.record, "sent_at": time.time()},
                                                  separators=(",", ":")))
             for sub in state.get("maps") or ():
-                header, blob = await asyncio.to_thread(encode_maps, snap.estimate, sub["map"],
-                                                       sub["layout"], sub["size"],
-                                                       sub["engine"])
-                header["frame"] = snap.record.get("frame")
+                header, blob = await cached_maps(snap, sub["map"], sub["layout"], sub["size"],
+                                                 sub["engine"])
+                header = {**header, "frame": snap.record.get("frame")}
                 await websocket.send_text(json.dumps(header))
                 await websocket.send_bytes(blob)
             preview = state.get("preview")
@@ -448,41 +659,59 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                     await asyncio.sleep(wait)
 
     class Guard:
-        """Token on every request and WebSocket connect (before any route runs)."""
+        """Host, Origin and request kind (camlight.serve.guard), then the token, on every
+        request and WebSocket connect, before any route runs."""
 
         def __init__(self, app):
             self.app = app
 
         async def __call__(self, scope, receive, send):
-            if scope["type"] in ("http", "websocket") and not token_ok(scope):
-                if scope["type"] == "http":
-                    await JSONResponse({"error": "a valid token is needed"},
-                                       status_code=401)(scope, receive, send)
-                else:
-                    await send({"type": "websocket.close", "code": 1008,
-                                "reason": "a valid token is needed"})
-                return
-            if scope["type"] != "http" or not allowed_origins:
+            if scope["type"] not in ("http", "websocket"):
                 await self.app(scope, receive, send)
                 return
-            origin = dict(scope.get("headers", [])).get(b"origin", b"").decode("latin-1")
+            origin = next((v.decode("latin-1") for k, v in scope.get("headers", [])
+                           if k.lower() == b"origin"), None)
+            cors = origin is not None and policy.cors_origin(origin)
+            if scope["type"] == "http" and scope.get("method") == "OPTIONS" and cors \
+                    and policy.refusal(scope) is None:
+                await Response(status_code=204, headers=_cors_headers(origin, preflight=True)
+                               )(scope, receive, send)  # a CORS preflight of an added page
+                return
+            reason = policy.refusal(scope)
+            status = 403
+            if reason is None and not token_ok(scope):
+                reason, status = "a valid token is needed", 401
+            if reason is not None:
+                if scope["type"] == "http":
+                    await JSONResponse({"error": reason}, status_code=status)(scope, receive,
+                                                                              send)
+                else:  # refused at the handshake: the connection never opens (HTTP 403)
+                    await send({"type": "websocket.close", "code": 1008,
+                                "reason": reason[:120]})
+                return
+            if scope["type"] != "http" or not cors:
+                await self.app(scope, receive, send)
+                return
 
             async def send_with_cors(message):
                 # a page of an allowed origin may load the vendored three.js (module scripts
                 # are fetched with CORS) and read the JSON endpoints
-                if message["type"] == "http.response.start" and origin in allowed_origins:
+                if message["type"] == "http.response.start":
                     message = {**message, "headers": [
                         *message.get("headers", []),
-                        (b"access-control-allow-origin", origin.encode("latin-1")),
-                        (b"vary", b"Origin")]}
+                        *((k.lower().encode("latin-1"), v.encode("latin-1"))
+                          for k, v in _cors_headers(origin).items())]}
                 await send(message)
             await self.app(scope, receive, send_with_cors)
 
     @contextlib.asynccontextmanager
     async def lifespan(app):
         hub.start(asyncio.get_running_loop())
-        yield
-        hub.stop()
+        try:
+            yield
+        finally:
+            hub.stop()
+            cache.close()
 
     routes = [
         Route("/", homepage),
@@ -496,6 +725,22 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     ]
     from starlette.middleware import Middleware
     return Starlette(routes=routes, lifespan=lifespan, middleware=[Middleware(Guard)])
+
+
+def _cors_headers(origin: str, preflight: bool = False) -> dict[str, str]:
+    headers = {"Access-Control-Allow-Origin": origin, "Vary": "Origin"}
+    if preflight:
+        headers.update({"Access-Control-Allow-Methods": "GET, POST",
+                        "Access-Control-Allow-Headers": "Authorization, Content-Type",
+                        "Access-Control-Max-Age": "600"})
+    return headers
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    if isinstance(exc, OSError) and exc.strerror:
+        text = f"{exc.filename or ''}: {exc.strerror}".lstrip(": ")
+    return text
 
 
 def _encode_file(image: np.ndarray, ext: str) -> bytes:
@@ -604,6 +849,69 @@ def _write_snapshot(folder: Path, snap) -> None:
     # a new folder each time (its name is the snapshot's time): the estimate folder's writer,
     # all or nothing, estimate.json last
     write_folder(folder, fill, last="estimate.json", shared_permissions=True)
+
+
+def server_config(app, host: str, port: int, *, log_level: str = "warning",
+                  ws_ping_interval_s: float = 20.0):
+    """The uvicorn configuration `camlight serve` runs `app` with (and the tests too).
+
+    - WebSocket messages up to MAX_MESSAGE_BYTES, on the websockets (legacy) protocol, which
+      awaits the socket's drain on every send (a client that stops reading holds one message,
+      not a queue), with its drain shared by the sender and the keep-alive ping (the library
+      allows one waiter and failed an assertion, with a traceback in the log, when a ping met
+      a send waiting on a slow client);
+    - a connection that sends nothing for IDLE_TIMEOUT_S is closed, from its first byte on
+      (uvicorn starts its keep-alive timer only after a first response), and at most
+      MAX_CONNECTIONS connections and requests are served at once (503 beyond).
+
+    Parameters
+    ----------
+    app : the ASGI application (`create_app`).
+    host, port : what the server reports it listens on (the socket is `listening_socket`'s).
+    log_level : uvicorn's log level.
+    ws_ping_interval_s : seconds between keep-alive pings on each WebSocket.
+
+    Returns
+    -------
+    uvicorn.Config
+    """
+    import warnings
+
+    # uvicorn marks the websockets (legacy) protocol deprecated in 0.57 (on import)
+    warnings.filterwarnings("ignore", message=".*websockets.* implementation is deprecated")
+    import uvicorn
+    from uvicorn.protocols.http.h11_impl import H11Protocol
+    from uvicorn.protocols.websockets.websockets_impl import WebSocketProtocol
+
+    class IdleTimeoutH11(H11Protocol):
+        """uvicorn's h11 protocol whose idle timer also runs before the first request."""
+
+        def connection_made(self, transport) -> None:
+            super().connection_made(transport)
+            if self.timeout_keep_alive_task is None:
+                self.timeout_keep_alive_task = self.loop.call_later(
+                    self.timeout_keep_alive, self.timeout_keep_alive_handler)
+
+    class SharedDrainWebSocket(WebSocketProtocol):
+        """uvicorn's websockets protocol whose drain any number of tasks may await."""
+
+        async def _drain_helper(self) -> None:
+            if self.connection_lost_waiter.done():
+                raise ConnectionResetError("Connection lost")
+            if not self._paused:
+                return
+            waiter = self._drain_waiter
+            if waiter is None or waiter.cancelled():
+                waiter = self.loop.create_future()
+                self._drain_waiter = waiter
+            # shielded: one waiter cancelled (a client task ending) leaves the others waiting
+            await asyncio.shield(waiter)
+
+    return uvicorn.Config(app, host=host, port=port, ws=SharedDrainWebSocket,
+                          http=IdleTimeoutH11, log_level=log_level,
+                          ws_max_size=MAX_MESSAGE_BYTES, ws_ping_interval=ws_ping_interval_s,
+                          timeout_keep_alive=IDLE_TIMEOUT_S, limit_concurrency=MAX_CONNECTIONS,
+                          lifespan="on")
 
 
 def listening_socket(host: str, port: int):
