@@ -442,6 +442,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
     snapshot_dir = Path(snapshot_dir) if snapshot_dir is not None else None
     policy = RequestPolicy.make(host, allowed_hosts, allowed_origins)
     cache = MapCache()
+    snapshot_lock = asyncio.Lock()
 
     async def cached_maps(snap, which, layout, size, preset):
         return await cache.get(snap.version, ("maps", which, layout, size, preset.name),
@@ -476,6 +477,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         return JSONResponse({"ok": hub.error is None, "frames": hub.frames,
                              "clients": hub.clients, "source": hub.source.describe(),
                              "error": hub.error, "settings": hub.settings_record,
+                             "maps_made": cache.computed,
                              "preview": {"clients": hub.preview_clients,
                                          "images_sent": hub.preview_sent,
                                          "frames_kept": hub.frames_kept}})
@@ -532,14 +534,20 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         snap = hub.snapshot()
         if snap.estimate is None:
             return JSONResponse({"error": "no estimate yet"}, status_code=503)
-        folder = snapshot_dir / time.strftime(f"snapshot_%Y%m%d_%H%M%S_{snap.version:06d}")
-        try:
-            await asyncio.to_thread(_write_snapshot, folder, snap)
-        except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
-            full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
-                or "No space left" in str(exc)
-            return JSONResponse({"error": f"snapshot not written: {_one_line(exc)}"},
-                                status_code=507 if full else 500)
+        async with snapshot_lock:  # one at a time, each in a folder of its own
+            base = time.strftime(f"snapshot_%Y%m%d_%H%M%S_{snap.version:06d}")
+            folder = snapshot_dir / base
+            n = 1
+            while folder.exists():
+                n += 1
+                folder = snapshot_dir / f"{base}_{n}"
+            try:
+                await asyncio.to_thread(_write_snapshot, folder, snap)
+            except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
+                full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
+                    or "No space left" in str(exc)
+                return JSONResponse({"error": f"snapshot not written: {_one_line(exc)}"},
+                                    status_code=507 if full else 500)
         return JSONResponse({"path": str(folder), "frame": snap.record.get("frame")})
 
     async def ws_endpoint(websocket: WebSocket):
