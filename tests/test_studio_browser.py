@@ -4,6 +4,8 @@ device) feeds the server's pipeline."""
 
 from __future__ import annotations
 
+import time
+
 import cv2
 import numpy as np
 
@@ -80,3 +82,57 @@ def test_threejs_example_connects_to_the_stream(tmp_path):
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
     h, w = image.shape[:2]
     assert image[h // 2 - 10: h // 2 + 10, w // 2 - 10: w // 2 + 10].mean() > 40  # lit sphere
+
+
+def test_the_studio_page_writes_snapshots_and_a_foreign_page_cannot(tmp_path):
+    """The studio's own snapshot button works (a JSON POST from the server's page); a page of
+    another origin, in the same browser, gets nothing from the stream and writes nothing:
+    its WebSocket is refused, its text/plain POST (sent without a preflight) is refused, its
+    JSON POST fails the preflight, and its fetch of /latest.json is not readable."""
+    from browser_support import static_server
+
+    snaps = tmp_path / "snapshots"
+    snaps.mkdir()
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "attack.html").write_text("""<!doctype html><script>
+const server = new URLSearchParams(location.search).get('server');
+window.result = {messages: 0};
+(async () => {
+  const ws = new WebSocket(`ws://${server}/ws`);
+  ws.onmessage = () => { window.result.messages += 1; };
+  const closed = new Promise(done => { ws.onclose = done; ws.onerror = done; });
+  try { await fetch(`http://${server}/snapshot`, {method: 'POST', mode: 'no-cors',
+          headers: {'Content-Type': 'text/plain'}, body: '{}'}); } catch (e) {}
+  try { await fetch(`http://${server}/snapshot`, {method: 'POST',
+          headers: {'Content-Type': 'application/json'}, body: '{}'});
+        window.result.json_post = 'answered'; } catch (e) { window.result.json_post = 'failed'; }
+  try { await (await fetch(`http://${server}/latest.json`)).json();
+        window.result.read = 'read'; } catch (e) { window.result.read = 'failed'; }
+  await closed;
+  await new Promise(done => setTimeout(done, 1000));
+  window.result.done = true;
+})();
+</script>""")
+    with running_server(snapshot_dir=snaps) as (url, hub), browser() as b, \
+            static_server(site) as other:
+        wait_for_frames(hub)
+        page = b.new_page(viewport={"width": 320, "height": 240})
+        page.goto(f"{url}/", wait_until="commit")
+        page.wait_for_function("window.camlightStudio && window.camlightStudio.estimates >= 1",
+                               timeout=120_000)
+        page.click("#snapshot")
+        deadline = time.monotonic() + 60
+        while not list(snaps.glob("*/estimate.json")):  # the status line moves on at once
+            assert time.monotonic() < deadline, "the studio's snapshot was not written"
+            time.sleep(0.1)
+        written = sorted(snaps.iterdir())
+        attacker = b.new_page()
+        attacker.goto(f"{other}/attack.html?server={url.removeprefix('http://')}")
+        attacker.wait_for_function("window.result && window.result.done", timeout=60_000)
+        result = attacker.evaluate("window.result")
+        after = sorted(snaps.iterdir())
+    assert len(written) == 1
+    assert (written[0] / "estimate.json").is_file()
+    assert result == {"messages": 0, "json_post": "failed", "read": "failed", "done": True}
+    assert after == written  # the foreign page wrote nothing
