@@ -8,12 +8,44 @@ import numpy as np
 
 from .errors import InputError, UsageError
 
-__all__ = ["MAX_RADIANCE", "as_directions", "as_image", "check_frame_dtype", "check_non_negative",
-           "choose", "expect_type"]
+__all__ = ["MAX_RADIANCE", "NEGATIVE_NOISE", "as_directions", "as_image", "check_frame_dtype",
+           "check_non_negative", "choose", "expect_type", "radiance_clamped"]
 
 #: the largest radiance (or weight) camlight takes: its maps are float32 (max 3.4e38), and a
 #: value near that overflows to infinity in the first sum or SH projection
 MAX_RADIANCE = 1e30
+
+
+#: how much negative "radiance" a map read from a file may hold and still be radiance (its
+#: negatives clamped to 0): the ringing that resampling, filtering and lossy compression
+#: leave in real HDR panoramas; of the 19 evaluation panoramas the worst hold 1.7% of their
+#: pixels negative (pmndrs_workshop) and negatives of 8.9% of their positive sum
+#: (pmndrs_park). A map past either bound (a quarter) is refused, not clamped.
+NEGATIVE_NOISE = 0.25
+
+
+def radiance_clamped(rgb: np.ndarray, name: str = "map") -> np.ndarray:
+    """A map read from a file as radiance, its ringing negatives clamped to 0: finite values
+    (checked by `as_image`) up to MAX_RADIANCE; an `InputError` for a map of negative
+    radiance (more than NEGATIVE_NOISE of its values negative, or negatives summing to more
+    than NEGATIVE_NOISE of its positive sum) or values so large that the pipeline's sums
+    overflow."""
+    arr = np.asarray(rgb, np.float32)
+    if not arr.size:
+        return arr
+    lo, hi = float(arr.min()), float(arr.max())
+    if hi > MAX_RADIANCE or lo < -MAX_RADIANCE:
+        raise InputError(f"{name}: values up to {max(hi, -lo):.3g}, more than camlight takes "
+                         f"(radiance up to {MAX_RADIANCE:g}: larger overflows float32 sums)")
+    if lo < 0:
+        negative = arr < 0
+        share = float(np.count_nonzero(negative)) / arr.size
+        below = -float(arr[negative].sum(dtype=np.float64))
+        above = float(arr[arr > 0].sum(dtype=np.float64))
+        if share > NEGATIVE_NOISE or below > NEGATIVE_NOISE * above:
+            raise InputError(f"{name}: negative radiance ({100 * share:.0f}% of the values "
+                             f"below 0, min {lo:.3g}); expected radiance >= 0")
+    return np.maximum(arr, 0.0)
 
 
 def as_directions(dirs: np.ndarray, name: str = "dirs") -> np.ndarray:

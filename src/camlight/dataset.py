@@ -54,7 +54,7 @@ from .envmap import EnvMap, rotation_y
 from .errors import InputError, UsageError
 from .evaluation import PanoramaTruth, truth_operator
 from .filtering.exact import ExactFilter
-from .io import atomic_write, content_digest, write_json
+from .io import atomic_write, content_digest, read_json, write_json
 from .lights import dominant_light
 from .projections import get_projection
 from .sh import sh_project_envmap
@@ -443,10 +443,7 @@ class TrainingSet:
     def __init__(self, folder: str | os.PathLike):
         folder = Path(folder)
         manifest = folder / "manifest.json" if folder.is_dir() else folder
-        try:
-            self.manifest = json.loads(manifest.read_text())
-        except (OSError, ValueError) as exc:
-            raise InputError(f"{manifest}: not a camlight training-set manifest ({exc})") from None
+        self.manifest = read_json(manifest, "a camlight training-set manifest")
         if self.manifest.get("format") != FORMAT:
             raise InputError(f"{manifest}: format {self.manifest.get('format')!r}, "
                              f"expected {FORMAT!r}")

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, BinaryIO
 import cv2
 import numpy as np
 
-from ._checks import as_image
+from ._checks import as_image, radiance_clamped
 from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, srgb_to_linear, to_preview
 from .envmap import EnvMap
 from .errors import InputError, UsageError
@@ -52,10 +52,12 @@ __all__ = [
     "content_digest",
     "data_file",
     "image_header_size",
+    "json_depth",
     "make_out_folder",
     "native_stderr_captured",
     "read_frame",
     "read_hdr_image",
+    "read_json",
     "read_panorama",
     "read_prior",
     "shipped_prior",
@@ -738,15 +740,17 @@ def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvM
     ------
     InputError
         For an unreadable or corrupt file, a shape that is not a panorama (or smaller than 8
-        rows), or a panorama black everywhere.
+        rows), a panorama black everywhere, negative radiance (beyond a lossy EXR's small
+        negatives, which are clamped) or values above MAX_RADIANCE.
     """
     path = Path(path)
     try:
-        data = read_hdr_image(path)
+        data = read_hdr_image(path, clamp_negative=False)
     except InputError:
         raise
     except Exception as exc:  # a corrupt file: the readers' own errors vary by format
         raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
+    data = radiance_clamped(data, str(path))
     h, w = data.shape[:2]
     if exact_ratio and w != 2 * h:
         raise InputError(f"{path}: {w}x{h} is not a 2:1 lat-long panorama (expected width = "
@@ -877,6 +881,92 @@ def write_png(path: str | os.PathLike, image: np.ndarray, exposure: float | None
         write(str(path))
         return Path(path)
     return atomic_write(path, write)
+
+
+#: the deepest nesting a JSON input may have (camlight's own files are a few levels deep)
+MAX_JSON_DEPTH = 64
+
+
+def read_json(path: str | os.PathLike, what: str = "a JSON file", kind: type = dict):
+    """A JSON input file, decoded and checked: the one reader of the JSON files a user hands
+    camlight (a room's ROOM.json, a response curve, a training set's manifest).
+
+    Parameters
+    ----------
+    path : the file.
+    what : what the file should be, for the message ("a camlight room description").
+    kind : the type its top-level value must have (dict: a JSON object; list: an array).
+
+    Returns
+    -------
+    dict or list : the decoded value.
+
+    Raises
+    ------
+    InputError
+        One line naming `path`: missing or unreadable, not UTF-8, not JSON, nested more than
+        MAX_JSON_DEPTH levels (also so deep that Python's own decoder would run out of
+        stack), or of another top-level type (null, a string, a number).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file ({what} was expected)") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a folder, not {what}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not UTF-8 text, not {what}") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    deep = InputError(f"{path}: not {what} (nested more than {MAX_JSON_DEPTH} levels deep)")
+    try:
+        value = json.loads(text)
+    except RecursionError:
+        raise deep from None
+    except ValueError as exc:
+        raise InputError(f"{path}: not {what} (invalid JSON: {exc})") from None
+    if json_depth(value) > MAX_JSON_DEPTH:
+        raise deep
+    if not isinstance(value, kind):
+        names = {dict: "a JSON object", list: "a JSON array"}
+        raise InputError(f"{path}: not {what} (expected {names.get(kind, kind.__name__)}, got "
+                         f"{_json_kind(value)})")
+    return value
+
+
+def _json_kind(value) -> str:
+    if value is None:
+        return "null"
+    return {bool: "true/false", str: "a string", int: "a number", float: "a number",
+            list: "an array", dict: "an object"}.get(type(value), type(value).__name__)
+
+
+def json_depth(value) -> int:
+    """How deeply a decoded JSON value nests, walked without recursion.
+
+    Parameters
+    ----------
+    value : a decoded JSON value.
+
+    Returns
+    -------
+    int : 0 for a scalar, 1 for a flat object or array, one more per level inside.
+
+    Examples
+    --------
+    >>> json_depth(3), json_depth({"a": [1, {"b": 2}]})
+    (0, 3)
+    """
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, (dict, list)):
+            deepest = max(deepest, level)
+            for child in (item.values() if isinstance(item, dict) else item):
+                if isinstance(child, (dict, list)):
+                    stack.append((child, level + 1))
+    return deepest
 
 
 def write_json(path: str | os.PathLike, obj) -> Path:

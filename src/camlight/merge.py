@@ -41,7 +41,7 @@ import numpy as np
 
 from .colour import SRGB_DECODE_LUT
 from .errors import InputError, UsageError
-from .io import write_json
+from .io import read_json, write_json
 
 __all__ = [
     "BracketMerge",
@@ -770,22 +770,18 @@ def read_response(path) -> Response:
     InputError
         For a missing, unreadable or non-monotonic file.
     """
-    import json
     from pathlib import Path
 
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such response file")
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: not a JSON response curve ({exc})") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: not a camlight response curve (expected a JSON object)")
+    data = read_json(path, "a camlight response curve")
     try:
         return Response.from_dict({**data, "name": data.get("name", path.stem)})
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
+    except (TypeError, ValueError, KeyError, AttributeError) as exc:
+        raise InputError(f"{path}: not a camlight response curve ({exc})") from None
 
 
 def relative_gain(linear: np.ndarray, weight: np.ndarray, reference: np.ndarray,

@@ -10,7 +10,6 @@ prior); `coverage` is 1 where measured, 0 where filled.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field, replace
@@ -20,8 +19,10 @@ import cv2
 import numpy as np
 
 from ..camera import Camera
+from .._checks import radiance_clamped
 from ..errors import InputError
-from ..io import atomic_write_all, json_text, read_hdr_image, write_exr_file, write_png
+from ..io import (atomic_write_all, decode_image, json_text, read_hdr_image, read_json,
+                  write_exr_file, write_png)
 
 __all__ = ["RoomMap", "room_paths"]
 
@@ -171,28 +172,34 @@ class RoomMap:
         Raises
         ------
         InputError
-            If the map is unreadable or not 2H x H, ROOM.json is missing or not a room
-            description, or the coverage picture has the wrong size.
+            If the map is unreadable or not 2H x H, holds negative radiance, values above
+            MAX_RADIANCE or only zeros, ROOM.json is missing or not a room description (not
+            a JSON object, nested too deeply), or the coverage picture is unreadable or has
+            the wrong size.
         """
         exr, js, png = room_paths(path)
-        radiance = read_hdr_image(exr)
+        radiance = radiance_clamped(read_hdr_image(exr, clamp_negative=False), str(exr))
         h, w = radiance.shape[:2]
         if w != 2 * h:
             raise InputError(f"{exr}: {w}x{h} is not a room map (a lat-long map, 2H x H)")
+        if not radiance.any():
+            raise InputError(f"{exr}: the room map is black everywhere (all zeros); capture "
+                             "it again with 'camlight capture'")
         if not js.is_file():
             raise InputError(f"{exr}: {js.name} is missing beside it (the camera the room was "
                              "captured with); capture it again with 'camlight capture'")
+        info = read_json(js, "a camlight room description")
         try:
-            info = json.loads(js.read_text())
             cam = info.pop("camera")
             # the room is held at its home pose: the capture camera's lens, no orientation
             camera = Camera.from_dict({**cam, "yaw_deg": 0.0, "pitch_deg": 0.0, "roll_deg": 0.0})
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
             raise InputError(f"{js}: not a camlight room description ({exc})") from None
         coverage = np.ones((h, w), np.float32)
         if png.is_file():
-            img = cv2.imread(str(png), cv2.IMREAD_GRAYSCALE)
-            if img is None or img.shape != (h, w):
+            # camlight's decoder: its bomb check, and libpng's complaints kept off stderr
+            img = decode_image(png, cv2.IMREAD_GRAYSCALE)
+            if img.ndim != 2 or img.shape != (h, w) or img.dtype != np.uint8:
                 raise InputError(f"{png}: expected a {w}x{h} grey coverage picture")
             coverage = img.astype(np.float32) / 255.0
         return cls(radiance, coverage, camera, info)

@@ -49,7 +49,7 @@ from .. import export as ex
 from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
 
-from ..io import write_folder, write_hdr_image, write_json, write_png
+from ..io import json_depth, write_folder, write_hdr_image, write_json, write_png
 from .guard import RequestPolicy
 from .hub import MAX_PREVIEW_WIDTH, Hub, estimate_maps
 
@@ -247,21 +247,6 @@ def parse_subscription(message: dict) -> dict:
     return out
 
 
-def _depth(value) -> int:
-    """How deeply a decoded JSON value nests (a scalar: 0), walked without recursion."""
-    deepest, stack = 0, [(value, 1)]
-    while stack:
-        item, level = stack.pop()
-        children = item.values() if isinstance(item, dict) else item \
-            if isinstance(item, list) else ()
-        for child in children:
-            if isinstance(child, (dict, list)):
-                stack.append((child, level + 1))
-        if isinstance(item, (dict, list)):
-            deepest = max(deepest, level)
-    return deepest
-
-
 def parse_message(text: str) -> dict:
     """A client's text message decoded and checked: a JSON object of type "subscribe" or
     "settings", at most MAX_MESSAGE_DEPTH deep; raise ValueError with the reason otherwise.
@@ -298,7 +283,7 @@ def parse_message(text: str) -> dict:
         raise deep from None
     except ValueError:
         raise ValueError("malformed message: expected JSON") from None
-    if _depth(message) > MAX_MESSAGE_DEPTH:
+    if json_depth(message) > MAX_MESSAGE_DEPTH:
         raise deep
     if not isinstance(message, dict) or message.get("type") not in ("subscribe", "settings"):
         raise ValueError("unknown message: expected {\"type\": \"subscribe\" or "
