@@ -443,3 +443,67 @@ def test_convert_says_when_the_field_of_view_is_assumed_or_does_not_fit(tmp_path
                  "--out", str(tmp_path / "out2")]) == 0
     notes = [line for line in capfd.readouterr().err.splitlines() if "note:" in line]
     assert len(notes) == (0 if size == (64, 48) else 1), notes
+
+
+def _bracket(tmp_path: Path, n: int) -> list[Path]:
+    """n frames of one view at EV -n+1 .. 0 (the same noise, scaled): a bracket to merge."""
+    rng = np.random.default_rng(4)
+    scene = rng.random((96, 128, 3)) * 0.9 + 0.05
+    frames = []
+    for k in range(n):
+        codes = np.clip(255 * (scene * 2.0 ** (k - n + 1)) ** 0.45, 0, 255).astype(np.uint8)
+        frames.append(tmp_path / f"f{k}.png")
+        cv2.imwrite(str(frames[-1]), codes)
+    return frames
+
+
+@pytest.mark.parametrize("command", ["merge-hdr", "calibrate-response"])
+def test_a_disk_that_fills_between_two_outputs_leaves_neither(tmp_path, command):
+    """merge-hdr --out --preview and calibrate-response --out --plot write two files; a disk
+    (a real tmpfs, ENOSPC) with room for the first but not the second leaves neither, says so
+    in one line, and leaves no temporary."""
+    from disk_support import filled, small_disk
+
+    frames = _bracket(tmp_path, 3)
+    ev = "-2,-1,0"
+
+    def argv(folder: Path) -> list:
+        if command == "merge-hdr":
+            return ["merge-hdr", *frames, "--ev", ev, "--out", folder / "m.exr",
+                    "--preview", folder / "m.png"]
+        return ["calibrate-response", *frames, "--ev", ev, "--out", folder / "r.json",
+                "--plot", folder / "r.png"]
+    roomy = tmp_path / "roomy"
+    roomy.mkdir()
+    r = subprocess.run(_camlight(*argv(roomy)), env=ENV, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    first, second = (sorted(roomy.iterdir(), key=lambda p: p.suffix != suffix)[0].stat().st_size
+                     for suffix in ((".exr", ".png") if command == "merge-hdr"
+                                    else (".json", ".png")))
+    with small_disk(tmp_path / "disk", 4 << 20) as disk:
+        out = disk / "out"
+        out.mkdir()
+        filled(disk, first + second // 2 + 8192)
+        r = subprocess.run(_camlight(*argv(out)), env=ENV, capture_output=True, text=True,
+                           timeout=120)
+        left = sorted(p.name for p in out.iterdir())
+    lines = [line for line in r.stderr.splitlines() if line.strip()]
+    assert r.returncode == 1 and len(lines) == 1, r.stderr
+    assert "no space left" in lines[0].lower() or "cannot be written" in lines[0], lines
+    assert "Traceback" not in r.stderr and TEMP_PREFIX not in lines[0]
+    assert left == [], left  # neither output, no temporary
+
+
+@pytest.mark.parametrize("how", ["directly", "through sub/../"])
+def test_merge_hdr_preview_may_not_name_one_of_its_frames(tmp_path, how):
+    frames = _bracket(tmp_path, 2)
+    (tmp_path / "sub").mkdir()
+    target = frames[1] if how == "directly" else tmp_path / "sub" / ".." / frames[1].name
+    before = frames[1].read_bytes()
+    for extra in (["--out", tmp_path / "m.exr", "--preview", target],):
+        r = subprocess.run(_camlight("merge-hdr", *frames, "--ev", "-1,0", *extra), env=ENV,
+                           capture_output=True, text=True, timeout=120)
+        lines = [line for line in r.stderr.splitlines() if line.strip()]
+        assert r.returncode == 2 and len(lines) == 1 and "overwrite" in lines[0], r.stderr
+    assert frames[1].read_bytes() == before and not (tmp_path / "m.exr").exists()

@@ -321,3 +321,38 @@ def test_a_client_that_stops_reading_leaves_no_traceback_in_the_log():
             log.removeHandler(handler)
     failed = [r for r in records if r.exc_info or "keepalive" in r.getMessage()]
     assert not failed, [(r.getMessage(), r.exc_info) for r in failed]
+
+
+def test_a_snapshot_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path):
+    """POST /snapshot on a disk that is full (a real tmpfs, ENOSPC): 507 with one line, no
+    traceback in the server's log, nothing half-written; the server goes on."""
+    from disk_support import filled, small_disk
+
+    records = []
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            records.append(record)
+
+    with small_disk(tmp_path / "disk", 1 << 20) as disk:
+        snaps = disk / "snaps"
+        snaps.mkdir()
+        filled(disk, 8192)
+        with running_server(snapshot_dir=snaps) as (url, hub):
+            handler = Keep(level=logging.DEBUG)
+            logging.getLogger("uvicorn.error").addHandler(handler)
+            try:
+                wait_for_frames(hub, 1)
+                r = httpx.post(f"{url}/snapshot", headers={"Origin": url, **JSON},
+                               content=b"{}")
+                later = httpx.get(f"{url}/latest.json")
+            finally:
+                logging.getLogger("uvicorn.error").removeHandler(handler)
+            left = sorted(p.name for p in snaps.rglob("*"))
+    assert r.status_code == 507, (r.status_code, r.text)
+    error = r.json()["error"]
+    assert "\n" not in error and "space" in error.lower(), error
+    assert ".camlight-tmp" not in error
+    assert left == [], left
+    assert not [rec for rec in records if rec.exc_info or rec.levelno >= logging.ERROR]
+    assert later.status_code == 200

@@ -476,8 +476,8 @@ def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], No
                 with native_stderr_captured() as chatter:
                     write(tmp)
                 os.chmod(tmp, _FILE_MODE)
-            except InputError:
-                raise
+            except InputError as exc:  # named after the file, not its temporary
+                raise InputError(str(exc).replace(tmp, str(path))) from None
             except OSError as exc:
                 raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
             except Exception as exc:  # a codec's own error type (OpenEXR raises RuntimeError)

@@ -57,6 +57,7 @@ __all__ = [
     "parse_ev",
     "read_response",
     "relative_gain",
+    "response_document",
     "trust_table",
     "trust_weights",
     "write_response",
@@ -735,9 +736,24 @@ def _stratified_pixels(codes: list[np.ndarray], count: int) -> np.ndarray:
     return np.unique(np.concatenate(chosen))
 
 
+def response_document(response: Response, extra: dict | None = None) -> dict:
+    """A response curve as its JSON file holds it: name, table (256 x [r, g, b]), the anchor
+    code, and `extra` (how it was made).
+
+    Parameters
+    ----------
+    response : the curve.
+    extra : more keys (they override the curve's).
+
+    Returns
+    -------
+    dict : JSON-ready.
+    """
+    return {**response.to_dict(), "anchor_code": ANCHOR_CODE, **(extra or {})}
+
+
 def write_response(path, response: Response, extra: dict | None = None):
-    """Write a response curve as JSON (atomically): name, table (256 x [r, g, b]), and
-    `extra` (how it was made).
+    """Write a response curve as JSON (atomically; `response_document`).
 
     Parameters
     ----------
@@ -749,8 +765,7 @@ def write_response(path, response: Response, extra: dict | None = None):
     -------
     Path : the file written (camlight.io.write_json).
     """
-    return write_json(path, {**response.to_dict(), "anchor_code": ANCHOR_CODE,
-                             **(extra or {})})
+    return write_json(path, response_document(response, extra))
 
 
 def read_response(path) -> Response:

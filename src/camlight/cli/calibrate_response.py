@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from ..colour import SRGB_DECODE_LUT
-from ..io import write_png
-from ..merge import ANCHOR_CODE, calibrate_response, write_response
+from ..errors import UsageError
+from ..io import atomic_write_all, json_text, write_png
+from ..merge import ANCHOR_CODE, calibrate_response, response_document
 from ..render.figures import response_plot
 from . import positive_int
 from ._hdr import check_suffix, read_bracket
@@ -35,7 +36,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="response.json", help="the curve (JSON)")
     p.add_argument("--plot", metavar="PNG", help="the curve's plot (default: beside --out, "
                    "response.png for response.json)")
-    p.set_defaults(outputs={"out": "file", "plot": "file"}, func=run)
+    p.set_defaults(outputs={"out": "file", "plot": "file"}, inputs=("frames",), func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -45,16 +46,21 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is None:  # the default path was not checked with the declared outputs
         from ..io import check_writable
         check_writable(plot, "file")
+        if any(Path(f).resolve() == Path(plot).resolve() for f in args.frames):
+            raise UsageError(f"--plot {plot} (beside --out): would overwrite the input "
+                             f"{Path(plot).name}; give --plot somewhere else")
     frames, ev = read_bracket(args.frames, args.ev)
     name = Path(args.out).stem
     response = calibrate_response(frames, ev, samples=args.samples, name=name)
     picture = response_plot(response)
-    write_response(args.out, response, {
+    text = json_text(response_document(response, {
         "method": "Debevec-Malik (OpenCV CalibrateDebevec)", "ev": ev.tolist(),
         "frames": [Path(f).name for f in args.frames], "samples": args.samples,
         "scale": f"code {ANCHOR_CODE} has the sRGB decoding's value "
-                 f"{float(SRGB_DECODE_LUT[ANCHOR_CODE]):.6f} (mean over channels)"})
-    write_png(plot, picture)
+                 f"{float(SRGB_DECODE_LUT[ANCHOR_CODE]):.6f} (mean over channels)"}), args.out)
+    # the curve and its plot all or nothing (a full disk leaves neither)
+    atomic_write_all([(args.out, lambda tmp: Path(tmp).write_text(text + "\n")),
+                      (plot, lambda tmp: write_png(tmp, picture, atomic=False))])
     t = response.table
     ratio = t[[32, 128, 224]].mean(axis=1) / SRGB_DECODE_LUT[[32, 128, 224]]
     print(f"response from {len(frames)} frames (EV {','.join(f'{e:g}' for e in ev)}): relative "

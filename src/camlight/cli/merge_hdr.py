@@ -8,7 +8,7 @@ import sys
 from ..errors import InputError
 import numpy as np
 
-from ..io import write_hdr_image, write_png
+from ..io import atomic_write_all, write_hdr_image, write_png
 from ..merge import gains_from_ev, merge_exposures, read_response
 from ._hdr import check_suffix, read_bracket
 
@@ -34,7 +34,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--preview", metavar="PNG", help="also write a false-colour picture: the "
                    "EV 0 (or nearest) frame as 8 bits give it, and the merged frame, log "
                    "luminance, clipped lower bounds hatched")
-    p.set_defaults(outputs={"out": "file", "preview": "file"}, func=run)
+    p.set_defaults(outputs={"out": "file", "preview": "file"}, inputs=("frames", "response"),
+                   func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,9 +59,10 @@ def run(args: argparse.Namespace) -> int:
         picture = false_colour([(f"8-bit frame at EV {ev[ref]:g}", ldr.radiance, ldr.clipped),
                                 (f"merged, EV {','.join(f'{e:g}' for e in ev)}",
                                  merged.radiance, merged.clipped)])
-    write_hdr_image(args.out, merged.radiance)
-    if picture is not None:
-        write_png(args.preview, picture)
+    # the frame and its picture all or nothing (a full disk leaves neither)
+    atomic_write_all([(args.out, lambda tmp: write_hdr_image(tmp, merged.radiance)),
+                      *([(args.preview, lambda tmp: write_png(tmp, picture, atomic=False))]
+                        if picture is not None else [])])
     print(f"merged {len(frames)} frames (EV {','.join(f'{e:g}' for e in ev)}, response "
           f"{(response.name if response else 'srgb')}): {100 * measured.mean():.1f}% of pixels "
           f"measured, {100 * merged.clipped.mean():.2f}% clipped in every exposure (kept as "

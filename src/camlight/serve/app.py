@@ -530,7 +530,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                 await asyncio.to_thread(_write_snapshot, folder, snap)
             except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
                 full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
-                    or "No space left" in str(exc)
+                    or "no space left" in str(exc).lower()
                 return JSONResponse({"error": f"snapshot not written: {_one_line(exc)}"},
                                     status_code=507 if full else 500)
         return JSONResponse({"path": str(folder), "frame": snap.record.get("frame")})
