@@ -308,3 +308,89 @@ def test_batch_convert_map_and_export_equal_the_single_commands(tiny, tmp_path, 
         assert json.loads((faces / f"{name}.json").read_text()) == json.loads(sh.read_text())
     listed = json.loads((out / "outputs.json").read_text())
     assert [e["output"] for e in listed] == [f"{n}.exr" for n in sorted(NAMES)]
+
+
+def test_a_scheduler_killed_mid_run_is_one_line_and_keeps_what_finished(tiny, tmp_path):
+    """The scheduler itself dies mid-run: the run stops with one line (no traceback from
+    distributed's threads), exit 1, every finished item kept for the rerun."""
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [_dask("scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard",
+                   log=tmp_path / "scheduler.log")]
+    try:
+        procs.append(_dask("worker", address, "--nworkers", "1", "--nthreads", "1",
+                           "--no-dashboard", "--host", "127.0.0.1",
+                           log=tmp_path / "worker.log"))
+        out = tmp_path / "out"
+        args = ["batch", "dataset", str(tiny), *DATASET_ARGS, "--views", "12", "--out", out,
+                "--scheduler", address, "--stall-timeout", "3"]
+        run = subprocess.Popen([sys.executable, "-m", "camlight", *map(str, args)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 90
+        while not list((out / "items").glob("*.json")) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        _stop(procs[0])  # the scheduler dies mid-run
+        _, err = run.communicate(timeout=90)
+    finally:
+        for p in reversed(procs):
+            _stop(p)
+    lines = [line for line in err.splitlines() if line.strip()]
+    # the run's own first line (inputs on the scheduler) and progress may come before
+    errors = [line for line in lines if "camlight batch" in line and "error" in line]
+    assert run.returncode == 1 and "Traceback" not in err, err
+    assert len(errors) == 1 and errors == lines[-1:], err
+    assert "scheduler" in errors[0] and "rerun" in errors[0], errors
+    assert len(lines) <= 4, err  # the start line, a progress line or two, the error
+    kept = _records(out)
+    assert 1 <= len(kept) <= 3
+
+
+@pytest.mark.parametrize("address", ["tcp://[::1", "tcp://127.0.0.1:99999", "tcp://[::1]x:5",
+                                     "tcp://:8786", "nonsense:x", "tcp://a b:1",
+                                     "tcp://127.0.0.1:0"])
+def test_malformed_scheduler_addresses_are_usage_errors(tiny, tmp_path, address, capfd):
+    code = main(["batch", "eval", str(tiny), "--out", str(tmp_path / "out"), "--scheduler",
+                 address])
+    err = capfd.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2 and len(lines) == 1 and "--scheduler" in lines[0], err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("server", ["silent", "garbage", "closes"])
+def test_a_tcp_server_that_is_not_dask_is_one_line_within_ten_seconds(tiny, tmp_path, server):
+    import threading
+
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(8)
+    held = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = listener.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if server == "garbage":
+                try:
+                    conn.recv(100)
+                    conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 20)
+                except OSError:
+                    pass
+            elif server == "closes":
+                conn.close()
+    threading.Thread(target=serve, daemon=True).start()
+    start = time.monotonic()
+    try:
+        result = _cli("batch", "eval", tiny, "--out", tmp_path / "out", "--scheduler",
+                      f"tcp://127.0.0.1:{listener.getsockname()[1]}", timeout=60)
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
+    assert time.monotonic() - start < 10 + 5  # the stated 10 s, and Python's start-up
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.returncode == 1 and len(lines) == 1, result.stderr
+    assert "Dask" in lines[0] and "Traceback" not in result.stderr

@@ -15,6 +15,8 @@ operator, the evaluation's filter), whose size does not grow with the number of 
 
 from __future__ import annotations
 
+import contextlib
+import ipaddress
 import logging
 import math
 import os
@@ -29,8 +31,8 @@ from ..errors import CamlightError, InputError, UsageError
 from .store import Item, ResultStore
 from .tasks import TASKS
 
-__all__ = ["BatchReport", "BatchStopped", "Cluster", "connect", "require_distributed",
-           "run_items", "run_task"]
+__all__ = ["BatchReport", "BatchStopped", "Cluster", "check_scheduler_address", "connect",
+           "require_distributed", "run_items", "run_task"]
 
 INSTALL_HINT = "pip install 'camlight[batch]'"
 
@@ -101,9 +103,15 @@ class Cluster:
         return len(self.client.nthreads())
 
     def close(self) -> None:
-        """Close the client, then the local cluster if this owns one."""
+        """Close the client, then the local cluster if this owns one. A client whose
+        scheduler is gone is dropped without waiting on it (its error is the run's, already
+        reported)."""
         try:
-            self.client.close()
+            if getattr(self.client, "status", "running") == "running":
+                self.client.close()
+            else:
+                with contextlib.suppress(Exception):
+                    self.client.close(timeout=2)
         finally:
             if self.local is not None:
                 self.local.close()
@@ -157,12 +165,10 @@ def connect(scheduler: str | None = None, workers: int | None = None,
                  "bokeh", "tornado"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler is not None:
-        if "://" not in scheduler:
-            scheduler = f"tcp://{scheduler}"
-        proto, _, hostport = scheduler.partition("://")
-        host, _, port = hostport.rpartition(":")
-        if proto not in ("tcp", "tls", "ws", "wss", "inproc") or not host or not port.isdigit():
-            raise UsageError(f"expects tcp://HOST:PORT, got {scheduler!r}", param="scheduler")
+        scheduler = check_scheduler_address(scheduler)
+        # the handshake first, with a deadline: distributed's own connect waits for the
+        # server's handshake without one (a TCP server that is not Dask held it for ever)
+        _probe_scheduler(scheduler, timeout_s)
         try:
             client = distributed.Client(scheduler, timeout=f"{timeout_s}s",
                                         set_as_default=False)
@@ -178,6 +184,85 @@ def connect(scheduler: str | None = None, workers: int | None = None,
                                      memory_limit=memory_limit, silence_logs=logging.ERROR)
     client = distributed.Client(local, set_as_default=False)
     return Cluster(client, local, local.scheduler_address, dashboard and _has_bokeh())
+
+
+def check_scheduler_address(scheduler: str) -> str:
+    """A scheduler address as Dask takes it ("tcp://HOST:PORT"; "HOST:PORT" gets tcp://),
+    checked: a known protocol, a host (an IPv6 literal in brackets) and a port 1..65535.
+
+    Parameters
+    ----------
+    scheduler : the address given.
+
+    Returns
+    -------
+    str : the address with its protocol.
+
+    Raises
+    ------
+    UsageError
+        For anything else (``tcp://[::1``, ``tcp://127.0.0.1:99999``, ``nonsense:x``).
+
+    Examples
+    --------
+    >>> check_scheduler_address("127.0.0.1:8786"), check_scheduler_address("tcp://[::1]:8786")
+    ('tcp://127.0.0.1:8786', 'tcp://[::1]:8786')
+    """
+    text = scheduler.strip()
+    if "://" not in text:
+        text = f"tcp://{text}"
+    proto, _, hostport = text.partition("://")
+    host, _, port = hostport.rpartition(":")
+    bad = UsageError(f"expects tcp://HOST:PORT (PORT 1..65535, an IPv6 host in brackets), "
+                     f"got {scheduler!r}", param="scheduler")
+    if proto not in ("tcp", "tls", "ws", "wss") or not host or not port.isdigit() \
+            or len(port) > 5 or not 0 < int(port) <= 65535:
+        raise bad
+    if host.startswith("[") or host.endswith("]") or ":" in host:
+        inner = host[1:-1] if host.startswith("[") and host.endswith("]") else None
+        try:
+            if inner is None or ipaddress.ip_address(inner).version != 6:
+                raise ValueError(host)
+        except ValueError:
+            raise bad from None
+    elif any(c in host for c in "/@?# ") or host.startswith("."):
+        raise bad
+    return f"{proto}://{host}:{int(port)}"
+
+
+def _probe_scheduler(address: str, timeout_s: float) -> None:
+    """Connect to `address` and ask for its identity, all within `timeout_s` (plus a second
+    for the reply); an InputError unless a Dask scheduler answers."""
+    import asyncio
+
+    from distributed.comm import connect as comm_connect
+
+    async def identity():
+        comm = await comm_connect(address, timeout=f"{timeout_s}s")
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    try:
+        reply = asyncio.run(asyncio.wait_for(identity(), timeout_s + 1.0))
+    except asyncio.TimeoutError:  # connected (its own connect has a shorter deadline), mute
+        raise InputError(f"no Dask handshake from {address} within {timeout_s + 1.0:g} s (a "
+                         "server that is not Dask?); is 'dask scheduler' running there?"
+                         ) from None
+    except (OSError, TimeoutError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"cannot reach the Dask scheduler at {address} ({reason[:160]}); "
+                         "is 'dask scheduler' running there?") from None
+    except Exception as exc:  # noqa: BLE001 - what a server that is not Dask makes it raise
+        raise InputError(f"{address} does not answer as a Dask scheduler "
+                         f"({type(exc).__name__}: {_one_line(str(exc))[:120]}); is "
+                         "'dask scheduler' running there?") from None
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise InputError(f"{address} answers, but not as a Dask scheduler (it says it is "
+                         f"{reply.get('type') if isinstance(reply, dict) else 'nothing Dask knows'}"
+                         "); is 'dask scheduler' running there?")
 
 
 def _has_bokeh() -> bool:
@@ -384,57 +469,84 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
                for rank, it in enumerate(pending)}
     remaining = set(futures)
     queue = distributed.as_completed(list(futures), loop=client.loop)
-    no_workers_since: float | None = None
     try:
-        while remaining:
-            done = queue.next_batch(block=False)
-            if not done:
-                time.sleep(0.25)
-            lost = False
-            for fut in done:
-                it = futures[fut]
-                if fut.status == "finished":
-                    try:  # the result lives on its worker until fetched: it may die first
-                        out = fut.result(timeout=fetch_s)
-                    except (TimeoutError, OSError):
-                        lost = True  # the scheduler recomputes it once a worker is there
-                        queue.add(fut)
-                        continue
-                elif fut.status == "error":
-                    exc = fut.exception(timeout=fetch_s)
-                    reason = ("a worker died while running it (Dask KilledWorker: too big "
-                              "for a worker's memory?)"
-                              if type(exc).__name__ == "KilledWorker"
-                              else f"{type(exc).__name__}: {exc}")
-                    out = {"status": "failed", "reason": _one_line(reason)}
-                elif fut.status in ("lost", "pending"):
-                    # done a moment ago, and its worker died since: asking for its exception
-                    # would block until a worker recomputes it, maybe never
-                    lost = True
-                    queue.add(fut)
-                    continue
-                else:  # cancelled (by the scheduler: this client did not ask)
-                    out = {"status": "failed", "reason": f"Dask {fut.status} it"}
-                remaining.discard(fut)
-                fut.release()
-                accept(it, out)
-            if remaining and (lost or not done):
-                count = cluster.worker_count()
-                report.workers = max(report.workers, count)
-                if count == 0:
-                    no_workers_since = no_workers_since or time.monotonic()
-                    if time.monotonic() - no_workers_since > stall_s:
-                        raise BatchStopped(
-                            f"no Dask worker for {stall_s:g} s; {len(report.records)} finished "
-                            f"items are kept in {store.folder}; rerun the same command to "
-                            f"complete the {len(remaining)} missing")
-                else:
-                    no_workers_since = None
+        _wait_for_items(cluster, store, report, futures, remaining, queue, accept, stall_s,
+                        fetch_s)
+    except BatchStopped:
+        raise
+    except Exception as exc:  # noqa: BLE001 - sorted below: a lost scheduler, or re-raised
+        if not _scheduler_lost(client, exc):
+            raise
+        reason = _one_line(str(exc)) or type(exc).__name__
+        raise BatchStopped(
+            f"lost the Dask scheduler at {cluster.address} ({reason[:120]}); "
+            f"{len(report.records)} finished items are kept in {store.folder}; rerun the same "
+            f"command with a running scheduler to complete the {len(remaining)} missing"
+        ) from None
     finally:
         for fut in remaining:
-            fut.cancel()
+            with contextlib.suppress(Exception):  # a scheduler gone takes no cancellation
+                fut.cancel()
         report.seconds = time.monotonic() - start
     return report
+
+
+def _scheduler_lost(client, exc: BaseException) -> bool:
+    """Whether `exc`, raised while waiting on a cluster's items, says its scheduler is gone."""
+    return isinstance(exc, (OSError, TimeoutError)) or \
+        getattr(client, "status", "running") != "running" or \
+        "ConnectionPool" in str(exc) or type(exc).__name__ == "CommClosedError"
+
+
+def _wait_for_items(cluster, store, report, futures, remaining, queue, accept, stall_s,
+                    fetch_s) -> None:
+    """`run_items`' loop over a cluster: each item's result as it ends (`accept`), until none
+    remains; BatchStopped when no worker has been there for `stall_s` seconds."""
+    no_workers_since: float | None = None
+    while remaining:
+        done = queue.next_batch(block=False)
+        if not done:
+            time.sleep(0.25)
+        lost = False
+        for fut in done:
+            it = futures[fut]
+            if fut.status == "finished":
+                try:  # the result lives on its worker until fetched: it may die first
+                    out = fut.result(timeout=fetch_s)
+                except (TimeoutError, OSError):
+                    lost = True  # the scheduler recomputes it once a worker is there
+                    queue.add(fut)
+                    continue
+            elif fut.status == "error":
+                exc = fut.exception(timeout=fetch_s)
+                reason = ("a worker died while running it (Dask KilledWorker: too big "
+                          "for a worker's memory?)"
+                          if type(exc).__name__ == "KilledWorker"
+                          else f"{type(exc).__name__}: {exc}")
+                out = {"status": "failed", "reason": _one_line(reason)}
+            elif fut.status in ("lost", "pending"):
+                # done a moment ago, and its worker died since: asking for its exception
+                # would block until a worker recomputes it, maybe never
+                lost = True
+                queue.add(fut)
+                continue
+            else:  # cancelled (by the scheduler: this client did not ask)
+                out = {"status": "failed", "reason": f"Dask {fut.status} it"}
+            remaining.discard(fut)
+            fut.release()
+            accept(it, out)
+        if remaining and (lost or not done):
+            count = cluster.worker_count()
+            report.workers = max(report.workers, count)
+            if count == 0:
+                no_workers_since = no_workers_since or time.monotonic()
+                if time.monotonic() - no_workers_since > stall_s:
+                    raise BatchStopped(
+                        f"no Dask worker for {stall_s:g} s; {len(report.records)} finished "
+                        f"items are kept in {store.folder}; rerun the same command to "
+                        f"complete the {len(remaining)} missing")
+            else:
+                no_workers_since = None
 
 
 def _size(path) -> int:
