@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ALLOWED_CODES", "BASE", "EXTRA", "cases", "make_corpus", "make_output_folder",
+__all__ = ["ALLOWED_CODES", "BASE", "EXTRA", "LOUD", "cases", "make_corpus", "make_output_folder",
            "problems", "run_in_process", "snapshot"]
 
 
@@ -69,6 +69,7 @@ def make_corpus(folder: Path) -> Path:
     latlong = (rng.random((16, 32, 3)) + 0.1).astype(np.float32)
     # good inputs, for the cases where only an option is bad
     (c / "good.png").write_bytes(_encode(".png", frame8))
+    (c / "frame2.png").write_bytes(_encode(".png", frame8[::-1]))
     _write_exr(c / "good.exr", latlong)
     maps = c / "maps"
     maps.mkdir(exist_ok=True)
@@ -171,7 +172,49 @@ def make_corpus(folder: Path) -> Path:
     room("room_square", np.full((16, 16, 3), 0.5, np.float32))
     (c / "room_truncated.exr").write_bytes(good_exr[: len(good_exr) // 2])
     room("room_truncated", None)
+    # rooms whose values are no radiance: negative, all zeros, so large the sums overflow
+    room("room_negative", latlong - 0.6)
+    room("room_zero", np.zeros_like(latlong))
+    room("room_huge", np.full_like(latlong, 3e38))
+    # ROOM.json as JSON of the wrong type, and nested deeply
+    for name, text in _WRONG_JSON.items():
+        room(f"room_json_{name}", latlong, text=text)
+    room("room_json_camera_text", latlong, text=json.dumps({"camera": "webcam"}))
+    room("room_json_camera_list", latlong, text=json.dumps({"camera": [62, 48]}))
+    room("room_json_camera_deep", latlong, text=json.dumps({"camera": {"width": [[[64]]]}}))
+    # a coverage picture beside the room that is no PNG, and a PNG bomb
+    room("room_coverage_text", latlong)
+    (c / "room_coverage_text.coverage.png").write_bytes(b"not a png\n" * 8)
+    room("room_coverage_bomb", latlong)
+    (c / "room_coverage_bomb.coverage.png").write_bytes(_png_bomb(100_000, 100_000))
+    # response curves (merge-hdr --response) as JSON of the wrong type and nested deeply
+    for name, text in _WRONG_JSON.items():
+        (c / f"response_{name}.json").write_text(text)
+    (c / "response_table_text.json").write_text(json.dumps({"table": "linear"}))
+    (c / "response_table_short.json").write_text(json.dumps({"table": [[0, 0, 0]] * 3}))
+    (c / "response_table_deep.json").write_text(json.dumps({"table": [[[[0.5]]]] * 256}))
+    # panorama folders for eval: negative radiance, a FIFO and a dangling link named .exr
+    neg = c / "negative_panorama"
+    neg.mkdir(exist_ok=True)
+    _write_exr(neg / "negative.exr", -latlong)
+    fifo = c / "fifo_panorama"
+    fifo.mkdir(exist_ok=True)
+    _write_exr(fifo / "a.exr", latlong)
+    if not (fifo / "b.exr").exists():
+        os.mkfifo(fifo / "b.exr")
+    dangling = c / "dangling_panorama"
+    dangling.mkdir(exist_ok=True)
+    _write_exr(dangling / "a.exr", latlong)
+    if not os.path.lexists(dangling / "b.exr"):
+        os.symlink(c / "no_such_panorama.exr", dangling / "b.exr")
     return c
+
+
+#: JSON files of the wrong type (a command takes a JSON object) and nested 100k levels deep
+_WRONG_JSON = {"null": "null", "string": '"room"', "number": "3", "array": "[1, 2]",
+               "true": "true", "deep_array": "[" * 100_000 + "]" * 100_000,
+               "deep_object": '{"a": ' * 100_000 + "1" + "}" * 100_000,
+               "deep_unclosed": "[" * 100_000}
 
 
 #: the bad files an image or map input is given (every command that reads one gets each)
@@ -189,7 +232,20 @@ BAD_FRAMES = BAD_IMAGES + BAD_HDR
 #: ROOM.json, NaN, another camera's room
 BAD_ROOMS = ("missing.exr", "room_truncated.exr", "room_square.exr", "good.exr",
              "room_bad_json.exr", "room_nan.exr", "room_other_camera.exr", "text.exr",
-             "folder.exr")
+             "folder.exr", "room_negative.exr", "room_zero.exr", "room_huge.exr",
+             "room_json_null.exr", "room_json_string.exr", "room_json_number.exr",
+             "room_json_array.exr", "room_json_true.exr", "room_json_deep_array.exr",
+             "room_json_deep_object.exr", "room_json_deep_unclosed.exr",
+             "room_json_camera_text.exr", "room_json_camera_list.exr",
+             "room_json_camera_deep.exr", "room_coverage_text.exr", "room_coverage_bomb.exr")
+#: response curves merge-hdr --response refuses: JSON of the wrong type, nested deeply, a
+#: table of the wrong type or shape
+BAD_RESPONSES = tuple(f"response_{name}.json" for name in (
+    "null", "string", "number", "array", "true", "deep_array", "deep_object", "deep_unclosed",
+    "table_text", "table_short", "table_deep")) + ("missing.json", "text.png")
+#: panorama folders eval refuses (with --sweep and --bracket too)
+BAD_PANORAMA_FOLDERS = ("no_panoramas", "one_bad_panorama", "nan_panorama", "missing_folder",
+                        "good.exr", "negative_panorama", "fifo_panorama", "dangling_panorama")
 
 
 # -- the cases -------------------------------------------------------------------------------
@@ -215,8 +271,7 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
     "export": (["{C}/good.exr", "--format", "latlong", "--out", "{OUT}/diffuse.exr"],
                {"{C}/good.exr": BAD_MAPS}),
     "eval": (["--envmaps", "{C}/panoramas", "--yaws", "0", "--modes", "average"],
-             {"{C}/panoramas": ("no_panoramas", "one_bad_panorama", "nan_panorama",
-                                "missing_folder", "good.exr")}),
+             {"{C}/panoramas": BAD_PANORAMA_FOLDERS}),
     "bench": (["--frames", "1", "--envmaps", "{C}/no_panoramas"], {}),
     # commands on their way in from other branches (their command lines as of this writing;
     # a table for a command that is not registered is not used)
@@ -421,9 +476,43 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
               ("add-weights-alone", ["--source", "{C}/good.png", "--port", "0",
                                      "--add-weights", "1"])],
 }
-# --room on live too (the same loader)
+# --room on live and convert too (the same loader)
 EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--room",
                                      f"{{C}}/{name}", "--quiet"]) for name in BAD_ROOMS]
+EXTRA["convert"] += [(f"room<-{name}", ["{C}/good.png", "--room", f"{{C}}/{name}",
+                                        "--out", "{OUT}"]) for name in BAD_ROOMS]
+# eval's simulated sweeps and brackets read the same folders
+EXTRA["eval"] += [(f"{flag.strip('-')}:panoramas<-{name}",
+                   ["--envmaps", f"{{C}}/{name}", "--yaws", "0", flag, *value])
+                  for flag, value in (("--sweep", ()), ("--bracket", ("-2,0",)))
+                  for name in BAD_PANORAMA_FOLDERS]
+EXTRA["merge-hdr"] = [(f"response<-{name}", ["{C}/good.png", "{C}/good.png", "--ev", "0,1",
+                                             "--response", f"{{C}}/{name}",
+                                             "--out", "{OUT}/diffuse.exr"])
+                      for name in BAD_RESPONSES]
+EXTRA["merge-hdr"] += [
+    ("preview-is-a-frame", ["{C}/good.png", "{C}/frame2.png", "--ev", "0,1",
+                            "--out", "{OUT}/m.exr", "--preview", "{C}/frame2.png"]),
+    ("preview-is-a-frame-through-dotdot", ["{C}/good.png", "{C}/frame2.png", "--ev", "0,1",
+                                           "--out", "{OUT}/m.exr", "--preview",
+                                           "{C}/maps/../frame2.png"]),
+    ("out-is-a-frame", ["{C}/good.png", "{C}/frame2.png", "--ev", "0,1", "--out",
+                        "{C}/frame2.png"]),
+]
+EXTRA["calibrate-response"] = [
+    ("out-is-a-frame", ["{C}/good.png", "{C}/frame2.png", "{C}/good.png", "--ev", "0,1,2",
+                        "--out", "{OUT}/r.json", "--plot", "{C}/frame2.png"]),
+]
+# scheduler addresses no Dask client can use (a non-Dask server and a dying scheduler need
+# servers: tests/test_batch.py)
+EXTRA["batch"] = [(f"scheduler={address}", ["convert-map", "{C}/good.exr", "--out", "{OUT}",
+                                            "--to", "angular", "--scheduler", address])
+                  for address in ("tcp://[::1", "tcp://127.0.0.1:99999", "tcp://127.0.0.1:0",
+                                  "nonsense:x", "tcp://:8786", "udp://127.0.0.1:8786",
+                                  "tcp://a b:8786", "tcp://[::1]x:8786")]
+#: the commands whose base runs with --quiet: every slot case runs without it too (a refused
+#: command prints its error line alone, with or without -q)
+LOUD = ("live", "capture")
 
 #: impossible values for every option of these argparse types (however a new command uses them)
 _BAD_NUMBERS = ("nan", "inf", "-inf", "1e400", "abc", "")
@@ -472,6 +561,9 @@ def cases() -> list[tuple[str, str, list[str]]]:
             for name in files:
                 argv = [f"{{C}}/{name}" if w == slot else w for w in base]
                 out.append((command, f"{slot.rsplit('/', 1)[-1]}<-{name}", argv))
+                if command in LOUD:  # the same without --quiet: still the error line alone
+                    out.append((command, f"{slot.rsplit('/', 1)[-1]}<-{name}:loud",
+                                [w for w in argv if w != "--quiet"]))
         for case_id, argv in _typed_option_cases(command, parser, base):
             out.append((command, case_id, argv))
         for case_id, argv in EXTRA.get(command, []):

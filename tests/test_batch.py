@@ -394,3 +394,26 @@ def test_a_tcp_server_that_is_not_dask_is_one_line_within_ten_seconds(tiny, tmp_
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert result.returncode == 1 and len(lines) == 1, result.stderr
     assert "Dask" in lines[0] and "Traceback" not in result.stderr
+
+
+def test_dead_temporaries_in_a_datasets_shards_are_cleaned_on_the_next_run(tiny, tmp_path):
+    """A run killed mid-write leaves its shard's temporary in shards/ (named after its
+    process); the next run removes those whose process is gone, and nothing else."""
+    from camlight.io import TEMP_PREFIX
+
+    out = tmp_path / "set"
+    argv = ["dataset", str(tiny), *DATASET_ARGS, "--out", str(out)]
+    assert main(argv) == 0
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = out / "shards" / f"{TEMP_PREFIX}{dead.pid}-pmndrs_lobby.abc123.tar"
+    stale.write_bytes(b"half a shard")
+    stale_record = out / "items" / f"{TEMP_PREFIX}{dead.pid}-x.json"
+    stale_record.write_text("{")
+    alive = out / "shards" / f"{TEMP_PREFIX}{os.getpid()}-busy.tar"  # a live writer's
+    alive.write_bytes(b"being written")
+    mine = out / "shards" / "notes.txt"
+    mine.write_text("the user's\n")
+    assert main(argv) == 0
+    assert not stale.exists() and not stale_record.exists()
+    assert alive.exists() and mine.read_text() == "the user's\n"

@@ -31,6 +31,8 @@ For every panorama E (a full-sphere HDR lat-long capture) and yaw:
 from __future__ import annotations
 
 import math
+import os
+import stat
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Sequence
@@ -314,15 +316,29 @@ def find_panoramas(folder: str | Path) -> list[Path]:
 
     Raises
     ------
-    InputError : no such folder, not a folder, or no .exr/.hdr file in it.
+    InputError : no such folder, not a folder, no .exr/.hdr file in it, or a name with a
+        panorama's suffix that is no file (a FIFO, a socket, a device, a symbolic link to
+        nothing, a folder): it is named rather than skipped without a word.
     """
     folder = Path(folder)
     if not folder.exists():
         raise InputError(f"{folder}: no such folder")
     if not folder.is_dir():
         raise InputError(f"{folder}: not a folder (expected a folder of .exr/.hdr panoramas)")
-    files = sorted(p for p in folder.iterdir()
-                   if p.is_file() and p.suffix.lower() in PANORAMA_SUFFIXES)
+    named = sorted(p for p in folder.iterdir() if p.suffix.lower() in PANORAMA_SUFFIXES)
+    for p in named:
+        if p.is_file():
+            continue
+        if p.is_symlink() and not p.exists():
+            what = f"a symbolic link to {os.readlink(p)}, which does not exist"
+        else:
+            mode = p.stat().st_mode
+            what = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a folder"
+                    if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+                    else "not a regular file")
+        raise InputError(f"{p}: {what}, not a panorama file; move it out of the folder")
+    files = [p for p in named if p.is_file()]
     if not files:
         raise InputError(f"{folder}: no .exr or .hdr panoramas in this folder")
     return files

@@ -301,7 +301,7 @@ def read_estimate_camera(folder: str | os.PathLike) -> Camera | None:
         return None
     try:
         cam = json.loads(meta.read_text()).get("camera")
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, RecursionError):  # RecursionError: too deep
         return None
     if not isinstance(cam, dict):
         return None

@@ -225,8 +225,13 @@ def run(args: argparse.Namespace) -> int:
 def _prepare(command: str, args) -> dict:
     from ..batch.store import ResultStore, check_out_folder, find_inputs
 
+    from ..io import clean_stale_temporaries
+
     paths = find_inputs(args.inputs, PANORAMA_SUFFIXES)
     out = check_out_folder(args.out)
+    # what a run killed mid-write left (a worker's shard, a record): its process is gone
+    for folder in (out, out / "items", out / "shards"):
+        clean_stale_temporaries(folder)
     options, key_settings = _settings(command, args, out)
     store = ResultStore(out, command, key_settings)
     return {"items": store.items(paths), "store": store, "options": options, "out": out}

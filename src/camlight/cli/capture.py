@@ -93,8 +93,21 @@ def run(args: argparse.Namespace) -> int:
                          "sim:PANORAMA), or set `source` in the config file")
     options = _source_options(args, config)
     err = sys.stderr
-    say = (lambda text: None) if args.quiet else \
-        (lambda text: print(f"camlight capture: {text}", file=err))
+    # notes wait for the first frame: a run refused before it (a bad file, no camera, an
+    # impossible option) prints its one error line and nothing else
+    held: list[str] = []
+    begun = [False]
+
+    def say(text: str) -> None:
+        if not args.quiet:
+            (print if begun[0] else lambda line, file: held.append(line))(
+                f"camlight capture: {text}", file=err)
+
+    def begin() -> None:
+        if not begun[0]:
+            begun[0] = True
+            for line in held:
+                print(line, file=err)
     if options.fov_deg is None:
         say(f"no --fov given: assuming {DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a "
             "common webcam's")
@@ -113,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
         last = [0.0]
 
         def progress(p, acc):
+            begin()
             now = time.perf_counter()
             if preview is not None:
                 from ..colour import auto_exposure, to_preview
@@ -132,8 +146,9 @@ def run(args: argparse.Namespace) -> int:
         room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
                             rows=args.rows, progress=progress,
                             highlights=args.clipped == "raise")
+        begin()
     finally:
-        if not args.quiet:
+        if not args.quiet and begun[0]:
             err.write("\n")
         source.close()
         if preview is not None:

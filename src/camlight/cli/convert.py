@@ -34,15 +34,15 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     """The shared body of `convert` and `demo`: camera and settings from args, then write.
     `notes`: say on stderr when the field of view is assumed or does not fit the frame."""
     camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0], DEFAULT_FOV)
-    if notes:
-        for note in fov_notes(camera, fov_given(args)):
-            print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     settings = settings_from_args(args)
     if getattr(args, "register", False):
         from ..room.register import register_camera
         camera = register_camera(settings.room, camera, frame_linear)
     pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
+    if notes:  # once nothing can refuse the input: a refusal is its error line alone
+        for note in fov_notes(camera, fov_given(args)):
+            print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     radiance = radiance_map(pipeline, frame_linear, estimate)
     return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
 

@@ -208,8 +208,17 @@ def run(args) -> int:
     hook = _addition(args, settings)
     bracket, response = _bracket_options(args, config)
     err = error_stream()  # errors and warnings: stderr even under --quiet
-    say = (lambda text: None) if args.quiet else (lambda text: print(f"camlight live: {text}",
-                                                                      file=err))
+    # notes wait until the pipeline is built: a run refused before it (a frame too small for
+    # a camera, a room of another camera) prints its one error line and nothing else
+    held: list[str] = []
+
+    def say(text: str) -> None:
+        if args.quiet:
+            return
+        if held is None:
+            print(f"camlight live: {text}", file=err)
+        else:
+            held.append(f"camlight live: {text}")
     source = open_source(spec, source_options, loop=args.loop)
     if bracket is not None:
         from ..bracketing import BracketedSource
@@ -249,6 +258,9 @@ def run(args) -> int:
             if preview is not None:
                 preview.close()
             raise
+        for line in held:
+            print(line, file=err)
+        held = None
         if time.perf_counter() - started > 1.0:
             say(f"prepared the {settings.filter} filter for this camera in "
                 f"{time.perf_counter() - started:.1f} s")

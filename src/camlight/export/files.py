@@ -53,7 +53,7 @@ _EXPORT_FILE = re.compile(r"^(m\d+_)?(px|nx|py|ny|pz|nz)\.(exr|hdr)$")
 def _is_own_manifest(path: Path) -> bool:
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):  # RecursionError: nested too deeply
         return False
     return isinstance(doc, dict) and (doc.get("generator") == EXPORT_GENERATOR or (
         doc.get("faces") == list(FACE_NAMES) and "orientation" in doc and "size" in doc))
