@@ -222,3 +222,86 @@ def test_config_files_give_valid_options_or_one_camlight_error(tmp_path, table, 
     camera = _camlight_parse(options.camera, 64, 48)
     if camera is not None:
         assert all(math.isfinite(a) for a in (camera.yaw_rad, camera.pitch_rad, camera.widen))
+
+
+# -- the server's WebSocket message parser (camlight.serve.app) ---------------------------------
+
+#: any JSON value, a few levels deep, with the field names the parser looks for
+_JSON_KEYS = st.sampled_from(["type", "rate", "maps", "map", "layout", "size", "for",
+                              "preview", "width", "extrapolation", "smoothing_half_life_s",
+                              "room", "added_weight", "added_constant", "x"])
+_JSON_LEAVES = (st.none() | st.booleans() | st.integers(-2**70, 2**70)
+                | st.floats(allow_nan=True, allow_infinity=True)
+                | st.sampled_from(["subscribe", "settings", "diffuse", "glossy", "cube",
+                                   "latlong", "angular", "three", "blender", "unreal",
+                                   "border", "constant:1,1,1", "", "nonsense"]))
+_JSON = st.recursive(_JSON_LEAVES, lambda inner: st.lists(inner, max_size=5)
+                     | st.dictionaries(_JSON_KEYS, inner, max_size=6), max_leaves=20)
+
+
+def _message(kind: str):
+    return st.fixed_dictionaries({"type": st.just(kind)},
+                                 optional={k: _JSON for k in ("rate", "maps", "preview",
+                                                              "extrapolation",
+                                                              "smoothing_half_life_s", "room",
+                                                              "added_weight",
+                                                              "added_constant")})
+
+
+@SETTINGS
+@given(text=st.text(max_size=200) | st.builds(
+    lambda n, c: c * n, st.integers(0, 200_000), st.sampled_from(["[", "{\"a\":", "[[{\"b\":"])))
+def test_the_message_parser_takes_any_text(text):
+    """Any text: a message dict of a known type, or ValueError with a one-line reason (deep
+    nesting included, which Python's own decoder answers with RecursionError)."""
+    from camlight.serve.app import MAX_MESSAGE_DEPTH, parse_message
+    from camlight.io import json_depth
+
+    try:
+        message = parse_message(text)
+    except ValueError as exc:
+        assert str(exc) and "\n" not in str(exc)
+        return
+    assert isinstance(message, dict) and message["type"] in ("subscribe", "settings")
+    assert json_depth(message) <= MAX_MESSAGE_DEPTH
+
+
+@SETTINGS
+@given(message=_message("subscribe"))
+def test_a_subscription_is_checked_or_refused_never_an_exception(message):
+    """Whatever the fields hold: a subscription whose every value is in range, or a
+    ValueError that names the field."""
+    from camlight.serve.app import MAX_MAP_SIZES, MAX_MAPS, parse_subscription
+    from camlight.serve.hub import MAX_PREVIEW_WIDTH
+
+    try:
+        sub = parse_subscription(message)
+    except ValueError as exc:
+        assert str(exc).split(":")[0].split(".")[0] in ("rate", "maps", "preview"), str(exc)
+        return
+    assert sub["rate"] is None or (isinstance(sub["rate"], float) and 0 < sub["rate"] <= 240)
+    for m in sub["maps"] or ():
+        assert m["map"] in ("diffuse", "glossy") and m["layout"] in MAX_MAP_SIZES
+        assert type(m["size"]) is int and 1 <= m["size"] <= MAX_MAP_SIZES[m["layout"]]
+    assert sub["maps"] is None or 1 <= len(sub["maps"]) <= MAX_MAPS
+    width = (sub["preview"] or {}).get("width", 8)
+    assert type(width) is int and 8 <= width <= MAX_PREVIEW_WIDTH
+
+
+@SETTINGS
+@given(message=_message("settings"))
+def test_settings_are_typed_or_refused_never_an_exception(message):
+    from camlight.serve.app import parse_settings
+
+    try:
+        fields = parse_settings(message)
+    except ValueError as exc:
+        assert str(exc).startswith("bad settings: ")
+        return
+    assert fields["room"] in (None, True, False)
+    for name in ("smoothing_half_life_s", "added_weight"):
+        assert fields[name] is None or type(fields[name]) in (int, float)
+    assert fields["extrapolation"] is None or isinstance(fields["extrapolation"], str)
+    constant = fields["added_constant"]
+    assert constant is None or (len(constant) == 3 and all(type(c) in (int, float)
+                                                           for c in constant))

@@ -356,3 +356,25 @@ def test_a_snapshot_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path):
     assert left == [], left
     assert not [rec for rec in records if rec.exc_info or rec.levelno >= logging.ERROR]
     assert later.status_code == 200
+
+
+@pytest.mark.parametrize("text", ["[" * 100_000,
+                                  '{"type": "subscribe", "maps": ' + "[" * 50 + "]" * 50 + "}",
+                                  '{"a":' * 100_000 + "1" + "}" * 100_000])
+def test_a_deeply_nested_message_closes_that_client_with_1008(server, text):
+    """Python's JSON decoder answers 100k levels with RecursionError: the client is closed
+    with 1008 and a reason (not dropped with 1006), and the others go on."""
+    url, hub, _, _ = server
+    with ws_client.connect(url.replace("http", "ws") + "/ws", open_timeout=10,
+                           max_size=None) as good, \
+            ws_client.connect(url.replace("http", "ws") + "/ws", open_timeout=10) as bad:
+        good.recv(timeout=10)
+        bad.send(text)
+        with pytest.raises(ConnectionClosed) as closed:
+            for _ in range(200):
+                bad.recv(timeout=10)
+        assert closed.value.rcvd is not None, "dropped without a close frame (1006)"
+        assert closed.value.rcvd.code == 1008 and "deep" in closed.value.rcvd.reason
+        frames = hub.frames
+        assert "sh_radiance" in good.recv(timeout=10)
+        wait_for_frames(hub, frames + 2)
