@@ -220,7 +220,7 @@ def test_map_sizes_are_capped_per_layout(server):
 
     url, _, _, _ = server
     r = httpx.get(f"{url}/maps/glossy.exr", params={"size": 512, "layout": "angular"})
-    assert r.status_code == 400 and "1..128" in r.json()["error"]
+    assert r.status_code == 400 and "1..64" in r.json()["error"]
     for layout, top in (("latlong", MAX_MAP_SIZES["latlong"]),
                         ("angular", MAX_MAP_SIZES["angular"])):
         assert httpx.get(f"{url}/maps/glossy.hdr", params={"size": top + 1, "layout": layout}

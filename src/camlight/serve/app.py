@@ -60,9 +60,9 @@ __all__ = ["IDLE_TIMEOUT_S", "MAX_MAP_SIZES", "STATIC_DIR", "MapCache", "check_l
 
 STATIC_DIR = Path(__file__).with_name("static")
 #: largest map side a client may ask for over the WebSocket or /maps, per layout: each costs
-#: at most about a tenth of a second of one core (a cube of 6 x 128 x 128 faces ~35 ms, a
-#: 512 x 256 lat-long ~30 ms, a 128 x 128 angular map resampled ~0.13 s; docs/serve.md)
-MAX_MAP_SIZES = {"cube": 128, "latlong": 256, "angular": 128}
+#: at most about 40 ms of one core, a few estimates' worth (a cube of 6 x 128 x 128 faces
+#: ~35 ms, a 512 x 256 lat-long ~30 ms, a 64 x 64 angular map resampled ~37 ms; docs/serve.md)
+MAX_MAP_SIZES = {"cube": 128, "latlong": 256, "angular": 64}
 #: largest WebSocket message a client may send (a JPEG frame)
 MAX_MESSAGE_BYTES = 4 << 20
 #: deepest nesting of a client's JSON message (a subscription is three levels deep)
@@ -167,7 +167,7 @@ def check_map_size(layout: str, size, name: str = "size") -> None:
     >>> check_map_size("angular", 512)
     Traceback (most recent call last):
     ...
-    ValueError: size: expected a whole number 1..128 for the angular layout
+    ValueError: size: expected a whole number 1..64 for the angular layout
     """
     top = MAX_MAP_SIZES[layout]
     if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= top:
@@ -349,12 +349,24 @@ class MapCache:
     """
 
     def __init__(self):
-        self._executor = ThreadPoolExecutor(max_workers=1,
+        self._executor = ThreadPoolExecutor(max_workers=1, initializer=_lower_priority,
                                             thread_name_prefix="camlight-serve-maps")
         self._entries: dict[tuple, asyncio.Future] = {}
         self._newest = 0
         #: maps computed (each once per estimate and key)
         self.computed = 0
+        #: CPU seconds the worker spent on them, in all and at most on one
+        self.cpu_s = 0.0
+        self.max_cpu_s = 0.0
+
+    def _timed(self, fn, *args):
+        started = time.thread_time()
+        try:
+            return fn(*args)
+        finally:
+            spent = time.thread_time() - started
+            self.cpu_s += spent
+            self.max_cpu_s = max(self.max_cpu_s, spent)
 
     async def get(self, version: int, key: tuple, fn, *args):
         """The result of `fn(*args)` for this estimate version and key, computed once.
@@ -376,7 +388,7 @@ class MapCache:
         future = self._entries.get((version, key))
         if future is None:
             self.computed += 1
-            future = loop.run_in_executor(self._executor, fn, *args)
+            future = loop.run_in_executor(self._executor, self._timed, fn, *args)
             if version >= self._newest - 1:
                 self._entries[(version, key)] = future
         return await asyncio.shield(future)
@@ -384,6 +396,16 @@ class MapCache:
     def close(self) -> None:
         """Stop the worker thread (after the computation it runs, if any)."""
         self._executor.shutdown(wait=False, cancel_futures=True)
+
+
+def _lower_priority() -> None:
+    """The map worker's thread runs at a lower priority (nice +10) than the live loop: under
+    load the estimates come first."""
+    import os
+    import threading
+
+    with contextlib.suppress(OSError, AttributeError):
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 10)
 
 
 def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str, ...] = (),
@@ -463,6 +485,8 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                              "clients": hub.clients, "source": hub.source.describe(),
                              "error": hub.error, "settings": hub.settings_record,
                              "maps_made": cache.computed,
+                             "maps_cpu_s": round(cache.cpu_s, 4),
+                             "maps_max_cpu_s": round(cache.max_cpu_s, 4),
                              "preview": {"clients": hub.preview_clients,
                                          "images_sent": hub.preview_sent,
                                          "frames_kept": hub.frames_kept}})
