@@ -202,6 +202,13 @@ def make_corpus(folder: Path) -> Path:
     _write_exr(fifo / "a.exr", latlong)
     if not (fifo / "b.exr").exists():
         os.mkfifo(fifo / "b.exr")
+    # an export folder whose manifest is JSON of the wrong type or nested deeply: not an
+    # earlier camlight export, so nothing in it may be replaced
+    for name, text in _WRONG_JSON.items():
+        folder = c / f"export_manifest_{name}"
+        folder.mkdir(exist_ok=True)
+        (folder / "manifest.json").write_text(text)
+        (folder / "px.exr").write_bytes(good_exr)
     dangling = c / "dangling_panorama"
     dangling.mkdir(exist_ok=True)
     _write_exr(dangling / "a.exr", latlong)
@@ -425,6 +432,10 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("out-is-folder", ["{C}/good.exr", "--out", "{OUT}/sub"]),
     ],
     "export": [
+        *[(f"out<-export_manifest_{name}", ["{C}/good.exr", "--format", "cube-faces", "--out",
+                                             f"{{C}}/export_manifest_{name}"])
+          for name in ("null", "string", "number", "array", "true", "deep_array",
+                       "deep_object", "deep_unclosed")],
         ("cube-faces-into-a-project", ["{C}/good.exr", "--format", "cube-faces", "--out",
                                        "{OUT}"]),
         ("ggx-mips-into-a-project", ["{C}/good.exr", "--format", "ggx-mips", "--out", "{OUT}"]),

@@ -507,3 +507,14 @@ def test_merge_hdr_preview_may_not_name_one_of_its_frames(tmp_path, how):
         lines = [line for line in r.stderr.splitlines() if line.strip()]
         assert r.returncode == 2 and len(lines) == 1 and "overwrite" in lines[0], r.stderr
     assert frames[1].read_bytes() == before and not (tmp_path / "m.exr").exists()
+
+
+def test_an_estimate_json_nested_deeply_reads_as_no_camera(tmp_path):
+    """read_estimate_camera is a tolerant reader (a folder without a readable camera is a
+    folder without one): 100k nested brackets, which Python's decoder answers with
+    RecursionError, are no exception either."""
+    from camlight.outputs import read_estimate_camera
+
+    for text in ("[" * 100_000 + "]" * 100_000, '{"camera": ' * 100_000, "null", '"x"'):
+        (tmp_path / "estimate.json").write_text(text)
+        assert read_estimate_camera(tmp_path) is None
