@@ -195,6 +195,11 @@ def test_wildcard_binds_take_ip_literals_not_names():
     named = RequestPolicy.make("192.168.1.4", allowed_hosts=("Studio.Lan",))
     assert named.host_header_ok("192.168.1.4:80", 80) and named.host_header_ok("studio.lan", 80)
     assert not named.host_header_ok("192.168.1.5:80", 80)
+    forwarded = RequestPolicy.make(allowed_hosts=("localhost:9000",))  # docker -p 9000:8765
+    assert forwarded.host_header_ok("localhost:9000", 8765)
+    assert forwarded.origin_ok("http://localhost:9000", 8765)
+    assert not forwarded.host_header_ok("localhost:9001", 8765)
+    assert not forwarded.host_header_ok("evil.example:9000", 8765)
     with pytest.raises(ValueError):
         RequestPolicy.make(allowed_hosts=("http://studio.lan",))
     with pytest.raises(ValueError):

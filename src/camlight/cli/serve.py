@@ -47,7 +47,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--allow-host", action="append", default=[], metavar="NAME",
                    help="another name the server answers to in the Host header, besides "
                         "the bound address, localhost, 127.0.0.1 and [::1] (repeatable; "
-                        "e.g. the machine's name on the network)")
+                        "e.g. the machine's name on the network; NAME:PORT for a forwarded "
+                        "port)")
     p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default="three",
                    metavar="ENGINE", help="engine preset of the stream's SH and maps: "
                    + ", ".join(engines.ENGINES) + " (default three)")
@@ -102,14 +103,15 @@ def run(args) -> int:
     from ..camera import parse_fov
     from ..pipeline import Pipeline
     from ..serve.app import create_app, listening_socket, server_config
-    from ..serve.guard import normalize_host_name, normalize_origin
+    from ..serve.guard import RequestPolicy, normalize_origin
     from ..serve.hub import BrowserSource, Hub
     from ..sources import SourceOptions, open_source, parse_resolution
 
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port: expected 0..65535, got {args.port}")
-    for flag, values, check in (("--allow-host", args.allow_host, normalize_host_name),
-                                ("--allow-origin", args.allow_origin, normalize_origin)):
+    for flag, values, check in (
+            ("--allow-host", args.allow_host, lambda v: RequestPolicy.make(allowed_hosts=[v])),
+            ("--allow-origin", args.allow_origin, normalize_origin)):
         for value in values:
             try:
                 check(value)

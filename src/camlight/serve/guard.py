@@ -163,20 +163,23 @@ class RequestPolicy:
     Parameters
     ----------
     bound_host : the address the server listens on (its --host).
-    allowed_hosts : more names the Host header may hold (with the server's port).
+    allowed_hosts : more names the Host header may hold: NAME (with the server's port) or
+        NAME:PORT (with that port only: the server behind a forwarded port).
     allowed_origins : more page origins allowed (scheme://host[:port], exactly).
 
     Attributes
     ----------
     hosts : frozenset of normalized names (the bound address, the loopback names, the added
-        ones).
+        ones), valid with the port a request came in on.
     origins : frozenset of the added origins, normalized.
     any_ip : True on a wildcard address: any IP literal is a valid Host too.
+    host_ports : frozenset of (name, port) added with their own port.
     """
 
     hosts: frozenset
     origins: frozenset
     any_ip: bool
+    host_ports: frozenset = frozenset()
 
     @classmethod
     def make(cls, bound_host: str = "127.0.0.1", allowed_hosts=(), allowed_origins=()
@@ -186,7 +189,7 @@ class RequestPolicy:
         Parameters
         ----------
         bound_host : the address the server listens on.
-        allowed_hosts : more Host names (`normalize_host_name` each).
+        allowed_hosts : more Host names, NAME or NAME:PORT (`split_host` each).
         allowed_origins : more origins (`normalize_origin` each).
 
         Returns
@@ -199,11 +202,22 @@ class RequestPolicy:
             For a name or an origin that is none.
         """
         any_ip = bound_host.strip().lower() in _WILDCARDS
-        hosts = set(LOOPBACK_NAMES) | {normalize_host_name(h) for h in allowed_hosts}
+        hosts = set(LOOPBACK_NAMES)
+        host_ports = set()
+        for given in allowed_hosts:
+            parsed = split_host(given) if given and "/" not in given else None
+            if parsed is None:
+                raise ValueError(f"{given!r}: expected a host name or an IP address, with a "
+                                 "port or without (no scheme or path)")
+            name, port = parsed
+            if port is None:
+                hosts.add(name)
+            else:
+                host_ports.add((name, port))
         if not any_ip:
             hosts.add(normalize_host_name(bound_host))
         return cls(frozenset(hosts), frozenset(normalize_origin(o) for o in allowed_origins),
-                   any_ip)
+                   any_ip, frozenset(host_ports))
 
     def host_ok(self, name: str, port: int | None, server_port: int | None) -> bool:
         """Whether a (name, port) may be this server's: a listed name (or, on a wildcard
@@ -219,6 +233,8 @@ class RequestPolicy:
         -------
         bool
         """
+        if (name, 80 if port is None else port) in self.host_ports:
+            return True
         if server_port is not None and (80 if port is None else port) != server_port:
             return False
         if name in self.hosts:
