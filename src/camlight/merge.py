@@ -41,7 +41,7 @@ import numpy as np
 
 from .colour import SRGB_DECODE_LUT
 from .errors import InputError, UsageError
-from .io import write_json
+from .io import read_json, write_json
 
 __all__ = [
     "BracketMerge",
@@ -57,6 +57,7 @@ __all__ = [
     "parse_ev",
     "read_response",
     "relative_gain",
+    "response_document",
     "trust_table",
     "trust_weights",
     "write_response",
@@ -735,9 +736,24 @@ def _stratified_pixels(codes: list[np.ndarray], count: int) -> np.ndarray:
     return np.unique(np.concatenate(chosen))
 
 
+def response_document(response: Response, extra: dict | None = None) -> dict:
+    """A response curve as its JSON file holds it: name, table (256 x [r, g, b]), the anchor
+    code, and `extra` (how it was made).
+
+    Parameters
+    ----------
+    response : the curve.
+    extra : more keys (they override the curve's).
+
+    Returns
+    -------
+    dict : JSON-ready.
+    """
+    return {**response.to_dict(), "anchor_code": ANCHOR_CODE, **(extra or {})}
+
+
 def write_response(path, response: Response, extra: dict | None = None):
-    """Write a response curve as JSON (atomically): name, table (256 x [r, g, b]), and
-    `extra` (how it was made).
+    """Write a response curve as JSON (atomically; `response_document`).
 
     Parameters
     ----------
@@ -749,8 +765,7 @@ def write_response(path, response: Response, extra: dict | None = None):
     -------
     Path : the file written (camlight.io.write_json).
     """
-    return write_json(path, {**response.to_dict(), "anchor_code": ANCHOR_CODE,
-                             **(extra or {})})
+    return write_json(path, response_document(response, extra))
 
 
 def read_response(path) -> Response:
@@ -770,22 +785,18 @@ def read_response(path) -> Response:
     InputError
         For a missing, unreadable or non-monotonic file.
     """
-    import json
     from pathlib import Path
 
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such response file")
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: not a JSON response curve ({exc})") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: not a camlight response curve (expected a JSON object)")
+    data = read_json(path, "a camlight response curve")
     try:
         return Response.from_dict({**data, "name": data.get("name", path.stem)})
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
+    except (TypeError, ValueError, KeyError, AttributeError) as exc:
+        raise InputError(f"{path}: not a camlight response curve ({exc})") from None
 
 
 def relative_gain(linear: np.ndarray, weight: np.ndarray, reference: np.ndarray,
