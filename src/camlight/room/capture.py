@@ -9,20 +9,29 @@ closures found late correct every frame. Directions never seen take the learned 
 F (camlight.extrapolation, ``prior`` mode, predicted from the home frame), blended by the
 coverage weight c: L = c X + (1 - c) F. Lights that clipped in every frame are raised from
 their floors by the learned highlight model (camlight.room.highlights).
+
+A bracketed sweep (`SweepBracket`, ``capture --bracket``): the camera's own exposure (EV 0,
+its auto exposure or the level it was locked at) alternates frame by frame with darker stops,
+down to its shortest exposure. Only the EV 0 frames are registered (a frame 6 stops darker
+shows little but its lights); each darker frame takes the rotation interpolated between the
+EV 0 frames on either side of it (spherical linear interpolation: the sweep turns smoothly
+over a frame) and the gain of the EV 0 frame before it times 2^ev, and all of them are merged
+per direction by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured
+wherever some darker frame unclipped it.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
-from ..errors import InputError
+from ..errors import InputError, UsageError
 from ..extrapolation import PRIOR_FLOOR, LightingPrior, frame_features
 from ..io import shipped_prior
 from ..pipeline import Pipeline, Settings
@@ -30,10 +39,11 @@ from ..projections import get_projection
 from ..sh import sh_basis
 from .accumulate import ReducedFrame, RoomAccumulator
 from .highlights import HighlightModel
-from .registration import RegistrationOptions, RotationTracker, rotation_log
+from .registration import RegistrationOptions, RotationTracker, rotation_exp, rotation_log
 from .roommap import RoomMap
 
-__all__ = ["CaptureProgress", "MIN_COVERAGE", "capture_room", "codes_from_linear"]
+__all__ = ["CaptureProgress", "MIN_COVERAGE", "SweepBracket", "capture_room", "codes_from_linear",
+           "parse_bracket", "slerp_rotation"]
 
 #: a sweep that sees less of the sphere than this is refused (the home frame alone sees 7%)
 MIN_COVERAGE = 0.10
@@ -65,6 +75,162 @@ def codes_from_linear(linear: np.ndarray) -> np.ndarray:
     return _ENCODE[idx]
 
 
+#: auto bracketing: the darker stops are this many EV apart (the trust weights' range of codes
+#: spans about 6 EV, so 3 EV steps overlap well)
+AUTO_STEP_EV = 3.0
+#: auto bracketing: a darker frame with at least this fraction of clipped pixels asks for a stop
+#: further down (a lamp small in the frame is a few hundred pixels of 640 x 480)
+AUTO_CLIPPED = 2e-4
+#: auto bracketing: after this many frames at the deepest stop without clipping, it goes up
+AUTO_RELAX_FRAMES = 8
+
+
+def parse_bracket(text: str) -> tuple[float, ...] | str:
+    """``--bracket``'s value: "auto", or EV stops "EV,EV,..." (any order, at least 2 distinct),
+    given back relative to the one nearest 0 (the reference, the camera's own exposure), the
+    others sorted from the brightest down.
+
+    Parameters
+    ----------
+    text : "auto" or comma-separated EV stops.
+
+    Returns
+    -------
+    "auto", or a tuple of EV stops (0 first).
+
+    Raises
+    ------
+    UsageError
+        For anything else, a stop that is not finite, or fewer than 2 distinct stops.
+
+    Examples
+    --------
+    >>> parse_bracket("-6,0,-3"), parse_bracket("-7,-1"), parse_bracket("auto")
+    ((0.0, -3.0, -6.0), (0.0, -6.0), 'auto')
+    """
+    text = str(text).strip()
+    if text.lower() == "auto":
+        return "auto"
+    try:
+        stops = sorted({float(v) for v in text.split(",") if v.strip()}, reverse=True)
+    except ValueError:
+        raise UsageError(f"expected auto or EV stops like 0,-3,-6, got {text!r}",
+                         param="bracket") from None
+    if len(stops) < 2 or not all(math.isfinite(v) for v in stops):
+        raise UsageError(f"expected auto or at least 2 finite EV stops like 0,-3,-6, got "
+                         f"{text!r}", param="bracket")
+    ref = min(stops, key=abs)
+    return (0.0,) + tuple(v - ref for v in stops if v != ref)
+
+
+class SweepBracket:
+    """The exposures of a bracketed sweep: the reference (EV 0) every other frame, the darker
+    stops in turn between them (0, s1, 0, s2, ..., 0, s1, ...): the tracker sees every other
+    frame, and every direction the sweep passes is seen at every stop.
+
+    ``auto`` starts with one darker stop at -AUTO_STEP_EV and chooses the rest from what clips:
+    a darker frame at the deepest stop with clipped pixels (AUTO_CLIPPED of the frame) adds a
+    stop AUTO_STEP_EV further down, until the camera's shortest exposure (a frame that came
+    back brighter than asked: the stop it got is the last); AUTO_RELAX_FRAMES frames at the
+    deepest stop with nothing clipped remove it again (never the first).
+
+    Parameters
+    ----------
+    stops : "auto" or the EV stops of `parse_bracket` (0 first).
+
+    Attributes
+    ----------
+    requested, received : the EV asked for and the EV got, one per frame so far.
+    """
+
+    def __init__(self, stops: str | Sequence[float] = "auto"):
+        self.auto = stops == "auto"
+        self.stops = [-AUTO_STEP_EV] if self.auto else [float(v) for v in stops if v != 0]
+        if not self.stops:
+            raise UsageError("a bracket needs a stop other than 0", param="bracket")
+        self.requested: list[float] = []
+        self.received: list[float] = []
+        self.shortest: float | None = None
+        self._turn = 0
+        self._quiet = 0
+
+    @property
+    def deepest(self) -> float:
+        """The darkest stop now in the cycle, EV."""
+        return min(self.stops)
+
+    def next_ev(self) -> float:
+        """The EV to ask for the next frame.
+
+        Returns
+        -------
+        float : 0 for a reference frame, a darker stop between them.
+        """
+        if len(self.requested) % 2 == 0:
+            ev = 0.0
+        else:
+            ev = self.stops[self._turn % len(self.stops)]
+            self._turn += 1
+        self.requested.append(ev)
+        return ev
+
+    def observe(self, codes: np.ndarray, ev: float | None) -> None:
+        """What the frame asked for with the last `next_ev` came back as.
+
+        Parameters
+        ----------
+        codes : (H, W, 3) uint8, the frame.
+        ev : the EV it really got (None: what was asked).
+        """
+        asked = self.requested[-1] if self.requested else 0.0
+        got = asked if ev is None else float(ev)
+        self.received.append(got)
+        if not self.auto or asked == 0.0:
+            return
+        if got > asked + 0.25:  # the camera's shortest exposure
+            self.shortest = got
+            self.stops = sorted({s for s in self.stops if s > got + 0.25} | {got}, reverse=True)
+        if asked != self.deepest:
+            return
+        sub = np.asarray(codes)[::2, ::2]
+        clipped = float((sub.max(axis=-1) >= 255).mean())
+        if clipped >= AUTO_CLIPPED:
+            self._quiet = 0
+            floor = self.shortest if self.shortest is not None else -math.inf
+            nxt = max(self.deepest - AUTO_STEP_EV, floor)
+            if nxt < self.deepest - 0.25:
+                self.stops.append(nxt)
+        else:
+            self._quiet += 1
+            if self._quiet >= AUTO_RELAX_FRAMES and len(self.stops) > 1:
+                self.stops.remove(self.deepest)
+                self._quiet = 0
+
+
+def slerp_rotation(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """The rotation a fraction `t` of the way from `a` to `b` (both (3, 3)), along the
+    shortest arc: a exp(t log(a^T b)).
+
+    Parameters
+    ----------
+    a, b : (3, 3) rotation matrices.
+    t : the fraction, 0 gives `a`, 1 gives `b`.
+
+    Returns
+    -------
+    (3, 3) float64 rotation.
+
+    Examples
+    --------
+    >>> from camlight.room.registration import rotation_exp
+    >>> half = slerp_rotation(np.eye(3), rotation_exp(np.array([0.0, 0.4, 0.0])), 0.5)
+    >>> np.allclose(half, rotation_exp(np.array([0.0, 0.2, 0.0])))
+    True
+    """
+    a = np.asarray(a, np.float64)
+    return a @ rotation_exp(t * rotation_log(a.T @ np.asarray(b, np.float64)))
+
+
 @dataclass(frozen=True)
 class CaptureProgress:
     """What a capture reports as it goes (`capture_room`'s ``progress``).
@@ -92,14 +258,21 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
                  prior: LightingPrior | None = None,
                  progress: Callable[[CaptureProgress, RoomAccumulator], None] | None = None,
                  min_coverage: float = MIN_COVERAGE,
-                 highlights: HighlightModel | bool = True) -> RoomMap:
+                 highlights: HighlightModel | bool = True,
+                 exposure_ev: Sequence[float] | None = None) -> RoomMap:
     """Build the room map of a sweep: `frames` are 8-bit sRGB RGB codes (H, W, 3) uint8 of
     `camera`, the first at the home pose. Raises InputError when nothing registers or the
     sweep covers less than `min_coverage` of the sphere (saying how many frames registered and
     what they covered).
 
     `highlights`: the lights that clipped in every frame are raised from their floors by this
-    model (camlight.room.highlights; True: the shipped one; False: kept as floors).
+    model (camlight.room.highlights; True: the shipped one; False: kept as floors), or by
+    any object with the same ``apply`` (camlight.room.highlights.ProfileEstimate).
+
+    `exposure_ev`: a bracketed sweep (module docstring): frame i's exposure in EV relative to
+    the camera's own level (0: a reference frame, registered; below 0: a darker frame, placed
+    between its neighbours). It is read for frame i once frame i was delivered, so a list the
+    frames' generator appends to works.
 
     Parameters
     ----------
@@ -112,6 +285,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         10th and every skipped one, or None.
     min_coverage : the least seen fraction of the sphere accepted (0 accepts any sweep).
     highlights : the highlight model, True or False (above).
+    exposure_ev : each frame's EV stop, or None (every frame a reference).
 
     Returns
     -------
@@ -129,6 +303,8 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     tracker = RotationTracker(home, options)
     acc = RoomAccumulator(home, rows)
     kept: list[tuple[int, ReducedFrame]] = []
+    darker: list[tuple[int, float, ReducedFrame]] = []  # (frame, ev, reduced) of a bracket
+    order: list[int] = []  # the sweep's frame of each tracked frame
     home_codes = None
     t0 = time.perf_counter()
     n = 0
@@ -137,7 +313,12 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         if codes.shape != (home.height, home.width, 3) or codes.dtype != np.uint8:
             raise InputError(f"frame {n}: expected {home.width}x{home.height} 8-bit RGB, got "
                              f"shape {codes.shape} {codes.dtype}")
+        ev = float(exposure_ev[n - 1]) if exposure_ev is not None else 0.0
+        if home_codes is not None and ev != 0.0:
+            darker.append((n - 1, ev, acc.reduce(codes)))
+            continue
         res = tracker.add(codes)
+        order.append(n - 1)
         if home_codes is None:
             home_codes = codes.copy()
         if res.rotation is not None:
@@ -155,13 +336,25 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     elapsed = time.perf_counter() - t0
     rotations = tracker.rotations()
     final = RoomAccumulator(home, rows)
+    placed = _place_darker(darker, order, rotations)
     used = []
+    used_darker = 0
+    pending = iter(placed)
+    nxt = next(pending, None)
     for index, small in kept:
         r = rotations[index]
         if r is None:
             continue
         final.add(small, r)
         used.append(index)
+        gain = final.gains[-1]
+        while nxt is not None and nxt[0] < (order[index + 1] if index + 1 < len(order)
+                                            else math.inf):
+            if nxt[0] > order[index]:  # a darker frame after this reference: its gain
+                final.add(nxt[3], nxt[2], gain * 2.0 ** nxt[1])
+                used_darker += 1
+                final.gains.pop()  # per_frame below lists the references' gains
+            nxt = next(pending, None)
     cov = final.coverage()
     if len(used) <= 1 and min_coverage > 0:
         raise InputError(f"no frame after the first registered ({n} frames, {tracker.skipped} "
@@ -189,7 +382,8 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
             entry["gain"] = np.round(next(gains), 6).tolist()
         per_frame.append(entry)
     info = {
-        "frames": n, "frames_used": len(used), "frames_skipped": n - len(used),
+        "frames": n, "frames_used": len(used) + used_darker,
+        "frames_skipped": n - len(used) - used_darker,
         "keyframes": len(tracker.keyframes), "loop_closures": tracker.loop_closures,
         "coverage_sphere": round(cov["sphere"], 4),
         "coverage_view_diffuse": round(cov["view_diffuse"], 4),
@@ -197,11 +391,34 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         "seconds_processing": round(elapsed, 3),
         "fill": "prior", "per_frame": per_frame,
     }
+    if darker:
+        evs = sorted({round(d[1], 3) for d in darker}, reverse=True)
+        info["bracket"] = {"stops_ev": [0.0] + evs, "darker_frames": len(darker),
+                           "darker_frames_used": used_darker}
     room = RoomMap(radiance.astype(np.float32), coverage, home, info,
                    clipped=merged.clipped_channels)
     if highlights is False:
         return room
     return room.raised(HighlightModel.shipped() if highlights is True else highlights)
+
+
+def _place_darker(darker, order, rotations):
+    """(frame, ev, rotation, reduced) of each darker frame of a bracket whose EV 0 neighbours
+    on both sides registered: the rotation interpolated between theirs (module docstring)."""
+    if not darker:
+        return []
+    frame_of = np.asarray(order)
+    out = []
+    for frame, ev, small in darker:
+        j = int(np.searchsorted(frame_of, frame))  # the tracked frame after it
+        if j == 0 or j >= frame_of.size:
+            continue
+        ra, rb = rotations[j - 1], rotations[j]
+        if ra is None or rb is None:
+            continue
+        t = (frame - frame_of[j - 1]) / (frame_of[j] - frame_of[j - 1])
+        out.append((frame, ev, slerp_rotation(ra, rb, t), small))
+    return out
 
 
 def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],

@@ -19,29 +19,80 @@ from __future__ import annotations
 import math
 import zlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Sequence
 
+import cv2
 import numpy as np
 
 from ..camera import Camera
 from ..capture import default_webcam, simulate_webcam
 from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
                           exact_lobe_maps, metrics)
+from ..errors import UsageError
+from ..io import shipped_prior
 from ..pipeline import Settings
+from ..projections import get_projection
 from .accumulate import RoomAccumulator
 from .capture import capture_room, prior_fill
 from .fill import RoomMapFill
-from .highlights import HighlightModel, HighlightSample, fit_highlight_model, highlight_samples
+from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, fit_highlight_model,
+                         highlight_samples)
 from .registration import angle_between_rad
 from .roommap import RoomMap
 from .sweep import SweepPath, simulate_sweep
 
-__all__ = ["HIGHLIGHT_LOO_MIN", "SWEEP_CONFIGS", "SweepEvalResult", "default_sweep_camera",
-           "evaluate_sweep", "sweep_highlight_samples"]
+__all__ = ["BRIGHTEST_TOLERANCE", "HIGHLIGHT_LOO_MIN", "HIGHLIGHT_METHODS", "SWEEP_CONFIGS",
+           "SweepEvalResult", "brightest_light", "config_label", "default_sweep_camera",
+           "evaluate_sweep", "panorama_source", "sweep_highlight_samples"]
 
 SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
+
+#: how the lights clipped in every frame are raised (`evaluate_sweep`'s ``highlights``):
+#: kept as floors; the shipped law; the law refitted leaving the panorama out; the law fitted
+#: on the other source's panoramas only (blender_* for pmndrs_*, and the reverse); the light's
+#: own measured profile (camlight.room.highlights.ProfileEstimate, fitted to nothing)
+HIGHLIGHT_METHODS = ("floor", "shipped", "loo", "split", "profile")
+
+
+def panorama_source(name: str) -> str:
+    """The source a panorama comes from, by its name's prefix (the by-source split).
+
+    Parameters
+    ----------
+    name : e.g. "blender_studio".
+
+    Returns
+    -------
+    str : the part before the first "_" ("blender", "pmndrs"), the whole name without one.
+
+    Examples
+    --------
+    >>> panorama_source("pmndrs_studio"), panorama_source("room")
+    ('pmndrs', 'room')
+    """
+    return name.split("_", 1)[0]
+
+
+def config_label(config: str, method: str) -> str:
+    """The row label of a room config raised by a highlight method: "room[profile]".
+
+    Parameters
+    ----------
+    config : "room" or "room-true-rotations".
+    method : one of HIGHLIGHT_METHODS, or "file".
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> config_label("room", "loo")
+    'room[loo]'
+    """
+    return f"{config}[{method}]"
 
 
 def default_sweep_camera() -> Camera:
@@ -62,10 +113,13 @@ class SweepEvalResult:
 
     Attributes
     ----------
-    rows : one dict per (panorama, config of SWEEP_CONFIGS): the evaluation's metrics.
+    rows : one dict per (panorama, config): the evaluation's metrics. Configs: "prior" (the
+        single frame, its prior leave-one-out), "prior-split" (its prior fitted on the other
+        source's panoramas, with ``split``), and per highlight method m "room[m]" and
+        "room-true-rotations[m]".
     sweeps : one dict per panorama: frames used and skipped, keyframes, loop closures,
         coverage, rotation error percentiles (degrees), capture speed, the room's scale, the
-        clipped lights raised.
+        bracket's stops, the brightest light's recovered power per method.
     rotation_errors_deg : panorama -> (n,) angle between each registered frame's rotation
         and the true one, degrees.
     maps : with ``keep_maps``: panorama -> the (N, N, 3) truth and estimated maps per config.
@@ -78,21 +132,32 @@ class SweepEvalResult:
     maps: dict = field(default_factory=dict)             # panorama -> figure maps
     rooms: dict = field(default_factory=dict)            # panorama -> (truth lat-long, RoomMap)
 
+    def configs(self) -> list[str]:
+        """The configs of the rows, in the order they first appear.
+
+        Returns
+        -------
+        list of str
+        """
+        return list(dict.fromkeys(r["config"] for r in self.rows))
+
     def summary(self) -> dict:
-        """Mean metrics per config; pooled rotation error percentiles; mean coverage.
+        """Mean metrics per config; pooled rotation error percentiles; mean coverage; the
+        brightest light's recovered power.
 
         Returns
         -------
         dict : "configs" (config -> metric -> mean), rotation_median/p95/max_deg (pooled over
             the panoramas, when any frame registered), mean_coverage_sphere,
             mean_coverage_view_diffuse, mean_frames_skipped, mean_capture_fps,
-            frames_skipped_total, frames_total.
+            frames_skipped_total, frames_total, and "brightest" (method -> the fraction of the
+            panoramas whose brightest light, unclipped at the shortest exposure, came within
+            25% of its true power, and their count).
         """
         out: dict = {"configs": {}}
-        for c in SWEEP_CONFIGS:
+        for c in self.configs():
             rows = [r for r in self.rows if r["config"] == c]
-            if rows:
-                out["configs"][c] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+            out["configs"][c] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
         errs = np.concatenate([np.asarray(v) for v in self.rotation_errors_deg.values()]) \
             if self.rotation_errors_deg else np.zeros(0)
         if errs.size:
@@ -105,11 +170,22 @@ class SweepEvalResult:
                 out[f"mean_{key}"] = float(np.mean([s[key] for s in self.sweeps]))
             out["frames_skipped_total"] = int(sum(s["frames_skipped"] for s in self.sweeps))
             out["frames_total"] = int(sum(s["frames"] for s in self.sweeps))
+            unclipped = [s for s in self.sweeps if s["brightest"]["unclipped"]]
+            out["brightest"] = {"unclipped_panoramas": len(unclipped)}
+            for m in self.sweeps[0]["brightest"]["ratio"]:
+                ok = [abs(s["brightest"]["ratio"][m] - 1.0) <= BRIGHTEST_TOLERANCE
+                      for s in unclipped]
+                out["brightest"][m] = float(np.mean(ok)) if ok else None
         return out
 
 
 #: with at least this many panoramas the highlight model is refitted leaving each one out
 HIGHLIGHT_LOO_MIN = 5
+#: the brightest light's power counts as recovered within this relative error (the issue's 25%)
+BRIGHTEST_TOLERANCE = 0.25
+#: the brightest light of the truth: its pixels above this fraction of the truth's brightest
+#: pixel, connected to it, grown by one map pixel (the accumulation's blur)
+BRIGHTEST_LEVEL = 0.1
 
 
 @dataclass
@@ -120,20 +196,88 @@ class _Captured:
     name: str
     room: RoomMap
     true_room: RoomMap
+    home_codes: np.ndarray
     capture_s: float
     errors_deg: list
+    bracket: dict | None
+
+
+def brightest_light(truth: np.ndarray) -> np.ndarray:
+    """The brightest light of a lat-long truth (H, 2H, 3): the pixels above BRIGHTEST_LEVEL of
+    its brightest one (mean RGB) connected to it (8 neighbours, across the seam), grown by one
+    pixel. (H, 2H) bool.
+
+    Parameters
+    ----------
+    truth : (H, 2H, 3) linear lat-long radiance.
+
+    Returns
+    -------
+    (H, 2H) bool mask.
+
+    Examples
+    --------
+    >>> truth = np.full((8, 16, 3), 0.1, np.float32); truth[3, 5] = 10.0; truth[3, 6] = 5.0
+    >>> int(brightest_light(truth).sum())     # two pixels and the ring around them
+    12
+    """
+    from .highlights import _component_holding
+
+    lum = np.asarray(truth, np.float64).mean(axis=-1)
+    seed = np.zeros(lum.shape, bool)
+    seed[np.unravel_index(int(np.argmax(lum)), lum.shape)] = True
+    region = _component_holding(lum >= BRIGHTEST_LEVEL * lum.max(), seed).astype(np.uint8)
+    grown = cv2.dilate(np.concatenate([region[:, -1:], region, region[:, :1]], axis=1),
+                       np.ones((3, 3), np.uint8))[:, 1:-1]
+    return grown.astype(bool)
+
+
+def _power(radiance: np.ndarray, mask: np.ndarray) -> float:
+    h, w = mask.shape
+    omega = get_projection("latlong").solid_angles(h, w)
+    return float((np.asarray(radiance, np.float64).mean(axis=-1) * omega)[mask].sum())
+
+
+def _prior_without(prior, names) -> object:
+    """The lighting prior refitted without the training panoramas named (those it knows)."""
+    model = prior if prior is not None else shipped_prior()
+    for name in names:
+        if name in model.names:
+            model = model.without(model.names.index(name))
+    return model
+
+
+def _refilled(room: RoomMap, home_codes: np.ndarray, prior, base_prior) -> RoomMap:
+    """The room with what the sweep never saw filled by `prior` instead of `base_prior`."""
+    if prior is base_prior:
+        return room
+    old = prior_fill(home_codes, room.camera, room.radiance.shape[:2], base_prior)
+    new = prior_fill(home_codes, room.camera, room.radiance.shape[:2], prior)
+    c = 1.0 - np.asarray(room.coverage, np.float32)[..., None]
+    return replace(room, radiance=(room.radiance + c * (new - old)).astype(np.float32))
 
 
 def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
                    sweep_camera: Camera | None = None, settings: Settings | None = None,
                    truth_rows: int = TRUTH_ROWS, rows: int = 128, prior=None,
-                   highlights: HighlightModel | None = None, keep_maps: bool = True,
+                   highlights: Sequence[str | HighlightModel] | str | HighlightModel | None
+                   = None, bracket: str | Sequence[float] | None = None,
+                   keep_maps: bool = True,
                    progress: Callable[[int, int, str], None] | None = None) -> SweepEvalResult:
     """Run the protocol of the module docstring on every panorama.
 
-    `highlights`: the model that raises the lights clipped in every frame (camlight.room.
-    highlights). None: refitted on the other panoramas' sweeps, leaving each one out, when at
-    least HIGHLIGHT_LOO_MIN panoramas are evaluated; the shipped model otherwise.
+    `highlights`: how the lights that clipped in every frame are raised, one method or
+    several (each gives its rows): names of HIGHLIGHT_METHODS or a HighlightModel (rows
+    "room[file]"). None: ("loo",) when at least HIGHLIGHT_LOO_MIN panoramas are evaluated,
+    ("shipped",) otherwise. ``loo`` and ``split`` fit the law on the other panoramas' sweeps
+    (all of them, or those of the other source) accumulated at the true rotations, and refit
+    the prior that fills what the sweep never saw the same way: with ``split`` the prior is
+    refitted without every panorama of the scored one's source (a "prior-split" row then
+    scores the single frame with it too).
+
+    `bracket`: None, an LDR sweep (the auto exposure only); "auto" or EV stops (of
+    camlight.room.capture.parse_bracket): a bracketed sweep (camlight.room.capture.
+    SweepBracket) down to the simulated camera's shortest exposure.
 
     Parameters
     ----------
@@ -144,61 +288,87 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     truth_rows : rows of the reduced truth panorama.
     rows : rows of the room map (2 rows columns).
     prior : the camlight.extrapolation.LightingPrior of the ``prior`` config and of the
-        rooms' fill of what the sweep never saw (None: the shipped one); the ``prior`` config
-        leaves out the panorama when the prior was trained on it.
-    highlights : the highlight model, or None (above).
-    keep_maps : keep the maps and rooms for figures.
+        rooms' fill of what the sweep never saw (None: the shipped one), left out as above.
+    highlights : the highlight methods (above).
+    bracket : the bracket (above).
+    keep_maps : keep the maps and rooms for figures (of the first method's room).
     progress : called (step, steps, what) as it goes, three steps a panorama.
 
     Returns
     -------
     SweepEvalResult
     """
+    from .capture import SweepBracket
+
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     settings = settings or Settings()
+    if highlights is None:
+        highlights = ("loo",) if len(panoramas) >= HIGHLIGHT_LOO_MIN else ("shipped",)
+    elif isinstance(highlights, (str, HighlightModel)):
+        highlights = (highlights,)
+    methods = []
+    for h in highlights:
+        if isinstance(h, HighlightModel):
+            methods.append(("file", h))
+        elif h in HIGHLIGHT_METHODS:
+            methods.append((h, None))
+        else:
+            raise UsageError(f"expected {', '.join(HIGHLIGHT_METHODS)} or a model file, got "
+                             f"{h!r}", param="highlights")
     camera = default_webcam()
     runner = _Runner(settings)
     result = SweepEvalResult()
     cfg = Config("prior")
     steps = len(panoramas) * 3
     step = 0
+    base_prior = prior if prior is not None else shipped_prior()
     captured: list[_Captured] = []
     samples: list[HighlightSample] = []
     for file in panoramas:  # pass 1: sweep and capture, floors kept
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} sweep")
-        sweep = _sweep_of(pano, sweep_camera, path)
+        schedule = SweepBracket(bracket) if bracket is not None else None
+        sweep = _sweep_of(pano, sweep_camera, path, schedule)
         step += 1
         if progress:
             progress(step, steps, f"{pano.name} capture")
+        loo_prior = _prior_without(base_prior, [pano.name])
         t0 = time.perf_counter()
         # min_coverage 0: a sweep that registers little still gives its room (mostly the
         # prior's fill), scored as it is, rather than ending the evaluation
-        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=prior,
-                            min_coverage=0.0, highlights=False)
+        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=loo_prior,
+                            min_coverage=0.0, highlights=False,
+                            exposure_ev=None if schedule is None else sweep.exposure_ev)
         capture_s = time.perf_counter() - t0
-        est = [f.get("rotation") for f in room.info["per_frame"]]
-        errs = [math.degrees(angle_between_rad(np.asarray(r), t))
-                for r, t in zip(est, sweep.world_from_camera) if r is not None]
-        true_room = _true_rotation_room(sweep, rows, prior)
+        evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
+        est = {f["index"]: f.get("rotation") for f in room.info["per_frame"]}
+        reference = np.flatnonzero(evs == 0.0)  # the tracked frames, in tracker order
+        errs = [math.degrees(angle_between_rad(np.asarray(est[i]), sweep.world_from_camera[j]))
+                for i, j in enumerate(reference) if est.get(i) is not None]
+        true_room = _true_rotation_room(sweep, rows, loo_prior)
         truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
         samples += highlight_samples(pano.name, truth, true_room.radiance, true_room.clipped)
-        captured.append(_Captured(file, pano.name, room, true_room, capture_s, errs))
+        info = None
+        if schedule is not None:
+            info = {"stops_ev": sorted({round(float(e), 3) for e in evs}, reverse=True),
+                    "darker_frames": int(np.count_nonzero(evs != 0)),
+                    "shortest_ev": round(float(evs.min()), 3)}
+        captured.append(_Captured(file, pano.name, room, true_room, sweep.codes[0].copy(),
+                                  capture_s, errs, info))
         step += 1
         del sweep
-    loo = highlights is None and len(panoramas) >= HIGHLIGHT_LOO_MIN
-    shipped = HighlightModel.shipped() if highlights is None else highlights
+    split_priors: dict[str, object] = {}
     for cap in captured:  # pass 2: the clipped lights raised, the home view scored
         pano = PanoramaTruth.load(cap.file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} score")
-        model = fit_highlight_model([s for s in samples if s.panorama != cap.name]) if loo \
-            else shipped
-        room, true_room = cap.room.raised(model), cap.true_room.raised(model)
-        errs = cap.errors_deg
-        result.rotation_errors_deg[pano.name] = np.asarray(errs)
+        source = panorama_source(cap.name)
+        if source not in split_priors:
+            split_priors[source] = _prior_without(
+                base_prior, [n for n in base_prior.names if panorama_source(n) == source])
+        result.rotation_errors_deg[pano.name] = np.asarray(cap.errors_deg)
         frame = simulate_webcam(pano.full, camera)
         k = frame.exposure
         true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
@@ -212,23 +382,66 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         filtered = pipe.filter_projected(projected)
         est = pipe.estimate(projected, filtered, fill=exts[cfg].fill(), maps_only=True)
         estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
-        scales = {}
-        for label, r in (("room", room), ("room-true-rotations", true_room)):
-            r.check_camera(camera)
-            fill = RoomMapFill(r)
-            est = pipe.estimate(projected, filtered, fill=fill, maps_only=True)
-            pre = fill.precomputed(pipe.geometry)
-            scales[label] = pre.scale(projected.seen.radiance)
-            estimates[label] = (est.diffuse, est.glossy, pre.unmeasured)  # what the prior fills
+        loos = {"prior": prior_loo}
+        if any(m == "split" for m, _ in methods):
+            ext = replace(exts[cfg], prior=split_priors[source])
+            est = pipe.estimate(projected, filtered, fill=ext.fill(), maps_only=True)
+            estimates["prior-split"] = (est.diffuse, est.glossy, est.alpha)
+            loos["prior-split"] = "split"
+        truth_ll = _latlong(pano.small, rows) * np.float32(k)
+        bright = brightest_light(truth_ll)
+        true_power = _power(truth_ll, bright)
+        ratios, true_ratios, scales = {}, {}, {}
+        records, first_room = {}, None
+        for method, given in methods:
+            others = [s for s in samples if s.panorama != cap.name] if method == "loo" else \
+                [s for s in samples if panorama_source(s.panorama) != source] \
+                if method == "split" else []
+            fill_prior = split_priors[source] if method == "split" else \
+                _prior_without(base_prior, [cap.name])
+            loo_prior = _prior_without(base_prior, [cap.name])
+            if method == "floor":
+                model = None
+            elif method == "profile":
+                model = ProfileEstimate()
+            elif method in ("loo", "split") and len({s.panorama for s in others}) >= 1 \
+                    and len(others) >= 2:
+                model = fit_highlight_model(others)
+            elif method == "file":
+                model = given
+            else:  # shipped, or too few other lights to fit
+                model = HighlightModel.shipped()
+            pair = {}
+            for label, base in (("room", cap.room), ("room-true-rotations", cap.true_room)):
+                r = _refilled(base, cap.home_codes, fill_prior, loo_prior)
+                r = r.raised(model) if model is not None else \
+                    replace(r, info={**r.info, "clipped_lights": []})
+                pair[label] = r
+                r.check_camera(camera)
+                fill = RoomMapFill(r)
+                est = pipe.estimate(projected, filtered, fill=fill, maps_only=True)
+                pre = fill.precomputed(pipe.geometry)
+                name = config_label(label, method)
+                scales[name] = pre.scale(projected.seen.radiance).tolist()
+                estimates[name] = (est.diffuse, est.glossy, pre.unmeasured)
+                loos[name] = method
+            ratios[method] = _power(pair["room"].radiance, bright) / max(true_power, 1e-30)
+            true_ratios[method] = _power(pair["room-true-rotations"].radiance, bright) / \
+                max(true_power, 1e-30)
+            records[method] = pair["room"].info.get("clipped_lights", [])
+            if first_room is None:
+                first_room = pair["room"]
         for label, (d, g, _) in estimates.items():
-            row = {"panorama": pano.name, "config": label, "prior_loo": prior_loo}
-            if label != "prior":
-                row["highlight_loo"] = loo
+            row = {"panorama": pano.name, "config": label, "source": source,
+                   "prior_loo": prior_loo if label == "prior" else True,
+                   "fitted": loos[label]}
             row.update(metrics(d, g, true_d, true_g))
             result.rows.append(row)
-        info = room.info
+        info = cap.room.info
+        errs = cap.errors_deg
+        clipped = cap.room.clipped
         result.sweeps.append({
-            "panorama": pano.name, "frames": info["frames"],
+            "panorama": pano.name, "source": source, "frames": info["frames"],
             "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
             "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
             "coverage_sphere": info["coverage_sphere"],
@@ -238,14 +451,22 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "rotation_max_deg": float(np.max(errs)) if errs else None,
             "rotation_errors_deg": [round(e, 4) for e in errs],
             "capture_fps": info["frames"] / max(cap.capture_s, 1e-9),
-            "room_scale": scales["room"].tolist(),
-            "clipped_lights": info.get("clipped_lights", []),
-            "highlight_model": info.get("highlight_model"),
+            "room_scale": scales,
+            "bracket": cap.bracket,
+            "brightest": {
+                "solid_angle_sr": round(float(get_projection("latlong").solid_angles(
+                    *bright.shape)[bright].sum()), 6),
+                "energy_share": round(true_power / max(_power(truth_ll, np.ones_like(bright)),
+                                                       1e-30), 4),
+                "unclipped": bool(clipped is None or not clipped[bright].any()),
+                "ratio": {m: round(v, 4) for m, v in ratios.items()},
+                "ratio_true_rotations": {m: round(v, 4) for m, v in true_ratios.items()},
+            },
+            "clipped_lights": records,
         })
         if keep_maps:
             result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}
-            truth_ll = pano.small.data * np.float32(k)
-            result.rooms[pano.name] = (truth_ll, room)
+            result.rooms[pano.name] = (pano.small.data * np.float32(k), first_room)
         step += 1
     if progress:
         progress(steps, steps, "done")
@@ -255,6 +476,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
 def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
                             sweep_camera: Camera | None = None, rows: int = 128,
                             truth_rows: int = TRUTH_ROWS,
+                            bracket: str | Sequence[float] | None = None,
                             progress: Callable[[int, int, str], None] | None = None
                             ) -> list[HighlightSample]:
     """The clipped lights of every panorama's simulated sweep, accumulated at the true
@@ -268,12 +490,15 @@ def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath 
     sweep_camera : the sweep's webcam (default `default_sweep_camera`).
     rows : rows of the accumulated map.
     truth_rows : rows of the reduced truth panorama.
+    bracket : None (an LDR sweep), or the bracket of `evaluate_sweep`.
     progress : called (done, total, panorama name) before each panorama and at the end.
 
     Returns
     -------
     list of HighlightSample : every panorama's lights, in input order.
     """
+    from .capture import SweepBracket
+
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     out: list[HighlightSample] = []
@@ -281,7 +506,8 @@ def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath 
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(i, len(panoramas), pano.name)
-        sweep = _sweep_of(pano, sweep_camera, path)
+        sweep = _sweep_of(pano, sweep_camera, path,
+                          SweepBracket(bracket) if bracket is not None else None)
         merged = _true_rotation_merge(sweep, rows)
         truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
         out += highlight_samples(pano.name, truth, merged.radiance, merged.clipped_channels)
@@ -297,18 +523,26 @@ def _latlong(env, rows: int) -> np.ndarray:
     return np.asarray(small.data, np.float32)
 
 
-def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath):
+def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposure=None):
     """The evaluation's simulated sweep of a panorama (its noise seeded by the name)."""
     return simulate_sweep(pano.full, sweep_camera, path,
-                          rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+                          rng=np.random.default_rng(zlib.crc32(pano.name.encode())),
+                          exposure=exposure)
 
 
 def _true_rotation_merge(sweep, rows: int):
-    """The sweep accumulated at its true rotations (gains still estimated from the overlap):
-    the accumulator's RadianceAccumulator."""
+    """The sweep accumulated at its true rotations (the EV 0 frames' gains still estimated
+    from the overlap, a darker frame's the EV 0 frame's before it times 2^ev, as
+    `capture_room` does): the accumulator's RadianceAccumulator."""
     acc = RoomAccumulator(sweep.camera, rows)
-    for codes, r in zip(sweep.codes, sweep.world_from_camera):
-        acc.add(acc.reduce(codes), r)
+    evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
+    gain = None
+    for codes, r, ev in zip(sweep.codes, sweep.world_from_camera, evs):
+        if ev == 0.0 or gain is None:
+            gain = acc.add(acc.reduce(codes), r)
+        else:
+            acc.add(acc.reduce(codes), r, gain * 2.0 ** float(ev))
+            acc.gains.pop()
     return acc.merge
 
 

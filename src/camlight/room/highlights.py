@@ -40,7 +40,7 @@ from ..errors import InputError
 from ..io import data_file, write_json
 from ..projections import get_projection
 
-__all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "clipped_lights",
+__all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "ProfileEstimate", "clipped_lights",
            "fit_highlight_model", "highlight_samples"]
 
 #: clipped map pixels closer than this (degrees) are one light
@@ -215,6 +215,17 @@ class HighlightModel:
                             "gain": round(g, 4)})
         return rad, records
 
+    def summary(self) -> dict:
+        """What a room map records of the model that raised its lights.
+
+        Returns
+        -------
+        dict : kind ("law"), intercept, slope (rounded), group_deg, min_pixels.
+        """
+        return {"kind": "law", "intercept": round(self.intercept, 5),
+                "slope": round(self.slope, 5), "group_deg": self.group_deg,
+                "min_pixels": self.min_pixels}
+
     def to_dict(self) -> dict:
         """The model as JSON-ready values.
 
@@ -360,3 +371,146 @@ def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP
     coef, *_ = np.linalg.lstsq(x * wt[:, None], y * wt, rcond=None)
     names = tuple(sorted({s.panorama for s in samples}))
     return HighlightModel(float(coef[0]), float(coef[1]), group_deg, names)
+
+
+#: the profile's thresholds: from the light's clip level down to 1/PROFILE_DEPTH of it
+PROFILE_DEPTH = 32.0
+#: the largest gain the profile gives a light over its floor (a survival exponent beta <= 1
+#: has no finite energy above the clip level: its glow says only that the light is steep)
+PROFILE_MAX_GAIN = 10.0
+
+
+@dataclass(frozen=True)
+class ProfileEstimate:
+    """What still clips at the shortest exposure, estimated from the light's own profile,
+    fitted to nothing: no panorama's truth enters it.
+
+    Each light is one connected region of clipped pixels at the map's own resolution (8
+    neighbours, across the seam; no grouping distance). Its clip level T is the median floor
+    of its pixels (the darkest exposure's clip level where a bracket reached it). The glow
+    around it is the connected region of pixels brighter than T / PROFILE_DEPTH that holds
+    it; over it the area above a level, A(L) (steradians), is what the sweep measured: the
+    clipped area at T (where the light clipped in every frame, what each exposure's clipped
+    extent narrowed it to) and the measured pixels below. A power law A(L) = A(T) (L / T)^-beta
+    is fitted to ln A against ln L over the levels T 2^(-j/2), j = 0..10, and continued above
+    T: the energy above the floor's level is then A(T) T beta / (beta - 1), so every clipped
+    channel of the light is multiplied by g = beta / (beta - 1), at most PROFILE_MAX_GAIN (a
+    beta near or below 1, a steep light with a faint halo, gets the cap), at least 1.
+
+    Attributes
+    ----------
+    depth : PROFILE_DEPTH.
+    max_gain : PROFILE_MAX_GAIN.
+    min_pixels : lights of fewer map pixels keep their floor (glints).
+    """
+
+    depth: float = PROFILE_DEPTH
+    max_gain: float = PROFILE_MAX_GAIN
+    min_pixels: int = 1
+
+    def summary(self) -> dict:
+        """What a room map records of the estimate that raised its lights.
+
+        Returns
+        -------
+        dict : kind ("profile"), depth, max_gain, min_pixels.
+        """
+        return {"kind": "profile", "depth": self.depth, "max_gain": self.max_gain,
+                "min_pixels": self.min_pixels}
+
+    def gain(self, lum: np.ndarray, omega: np.ndarray, light: np.ndarray,
+             region: np.ndarray) -> tuple[float, float]:
+        """(gain, beta) of one light: `lum` (H, W) the map's mean-RGB radiance (floors where
+        clipped), `omega` (H, W) the pixels' solid angles, `light` (H, W) bool its clipped
+        pixels, `region` (H, W) bool its glow (the light included).
+
+        Parameters
+        ----------
+        lum, omega : (H, W) float arrays.
+        light, region : (H, W) bool masks.
+
+        Returns
+        -------
+        gain : in [1, max_gain].
+        beta : the fitted survival exponent (nan when the glow gave fewer than 2 levels).
+
+        Examples
+        --------
+        A light whose area halves with every doubling of the level (beta = 1) has no finite
+        energy above its clip level: it gets the cap; one whose area falls as L^-3 gets 1.5:
+
+        >>> levels = 2.0 ** -np.arange(0, 6)          # a ring per level, brightest inside
+        >>> def rings(beta):
+        ...     area = levels ** -beta                # A(L) of the levels
+        ...     omega = np.diff(np.concatenate([[0.0], area]))
+        ...     return levels[None], omega[None]
+        >>> lum, om = rings(3.0)
+        >>> light = np.zeros((1, 6), bool); light[0, 0] = True
+        >>> g, beta = ProfileEstimate(depth=32.0).gain(lum * 1.0001, om, light, lum > 0)
+        >>> round(beta, 2), round(g, 2)
+        (3.0, 1.5)
+        """
+        t = float(np.median(lum[light]))
+        if not t > 0:
+            return 1.0, math.nan
+        levels = t * 2.0 ** (-np.arange(0, 11) / 2.0)
+        levels = levels[levels >= t / self.depth]
+        area = np.array([float(omega[region & ((lum >= lv) | light)].sum()) for lv in levels])
+        ok = area > 0
+        if np.count_nonzero(ok) < 2 or np.ptp(area[ok]) <= 0:
+            return self.max_gain, math.nan
+        slope = np.polyfit(np.log(levels[ok]), np.log(area[ok]), 1)[0]
+        beta = float(-slope)
+        g = beta / (beta - 1.0) if beta > 1.0 else math.inf
+        return float(min(max(g, 1.0), self.max_gain)), beta
+
+    def apply(self, radiance: np.ndarray, clipped_channels: np.ndarray
+              ) -> tuple[np.ndarray, list[dict]]:
+        """Raise every light's clipped channels by its profile's gain (class docstring).
+
+        Parameters
+        ----------
+        radiance : (H, 2H, 3) float32 linear lat-long map, floors where clipped (a copy is
+            raised).
+        clipped_channels : (H, 2H, 3) bool, the channels that clipped every time.
+
+        Returns
+        -------
+        radiance : (H, 2H, 3) float32.
+        records : one JSON-ready dict per light: direction, solid_angle_sr, gain, beta.
+        """
+        rad = np.array(radiance, np.float32, copy=True)
+        cc = np.asarray(clipped_channels, bool)
+        clipped = cc.any(axis=-1)
+        h, w = clipped.shape
+        omega = get_projection("latlong").solid_angles(h, w)
+        lum = np.asarray(radiance, np.float64).mean(axis=-1)
+        records = []
+        for light in clipped_lights(clipped, rad, 0.0, self.min_pixels):
+            t = float(np.median(lum[light.mask]))
+            region = _component_holding(lum >= t / self.depth, light.mask)
+            g, beta = self.gain(lum, omega, light.mask, region)
+            rad[light.mask[..., None] & cc] *= np.float32(g)
+            records.append({"direction": np.round(light.direction, 5).tolist(),
+                            "solid_angle_sr": round(light.solid_angle_sr, 6),
+                            "gain": round(g, 4),
+                            "beta": None if math.isnan(beta) else round(beta, 4)})
+        return rad, records
+
+
+def _component_holding(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """The 8-connected regions of `mask` (H, W) that hold a pixel of `seed`, across the seam
+    (the map's left and right columns are neighbours)."""
+    m = (np.asarray(mask, bool) | seed).astype(np.uint8)
+    w = m.shape[1]
+    wrapped = np.concatenate([m, m[:, :1]], axis=1)
+    _, lab = cv2.connectedComponents(wrapped, connectivity=8)
+    labels = set(np.unique(lab[:, :w][seed]).tolist()) - {0}
+    joined = True
+    while joined:  # labels meeting across the seam are one region
+        joined = False
+        for a, b in zip(lab[:, 0], lab[:, w]):
+            if a and b and (a in labels) != (b in labels):
+                labels |= {int(a), int(b)}
+                joined = True
+    return np.isin(lab[:, :w], list(labels))

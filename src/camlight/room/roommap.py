@@ -101,7 +101,8 @@ class RoomMap:
 
         Parameters
         ----------
-        model : the trained highlight model (its ``apply`` raises each clipped light).
+        model : the trained highlight model, or camlight.room.highlights.ProfileEstimate (its
+            ``apply`` raises each clipped light, its ``summary`` is recorded).
 
         Returns
         -------
@@ -113,10 +114,7 @@ class RoomMap:
         radiance, lights = model.apply(self.radiance, self.clipped)
         return replace(self, radiance=radiance,
                        info={**self.info, "clipped_lights": lights,
-                             "highlight_model": {"intercept": round(model.intercept, 5),
-                                                 "slope": round(model.slope, 5),
-                                                 "group_deg": model.group_deg,
-                                                 "min_pixels": model.min_pixels}})
+                             "highlight_model": model.summary()})
 
     def save(self, path: str | os.PathLike) -> list[Path]:
         """Write ROOM.exr, ROOM.json and ROOM.coverage.png, all or nothing (io.atomic_write_all:

@@ -26,6 +26,14 @@ Auto exposure: a lagging controller in log space aims the frame's mean luminance
 log k_(i+1) = log k_i + rate (log key - log(k_i m_i)), with m_i the mean luminance of frame i's
 radiance; the home frame is exposed exactly (k_0 = key / m_0), so the room map's units are
 those of the evaluation's single home frame.
+
+Exposure range (a bracketed sweep, `exposure`): the home frame's auto exposure is
+`home_exposure` (1/60 s; units of 100 us, V4L2's exposure_time_absolute, as the camera backends
+count it) and the shortest the camera can take `shortest_exposure` (1 unit: 1/10,000 s), 7.4
+EV below it. A frame asked for `ev` stops gets the auto exposure's level times 2^ev, never
+below the shortest (the auto exposure itself is held there too; above the longest, 1/30 s, a
+webcam's analogue gain takes over, so the level is not limited there); only the frames at
+EV 0 meter the scene, so the auto exposure keeps its lag between the darker frames.
 """
 
 from __future__ import annotations
@@ -76,6 +84,9 @@ class SweepPath:
     key: float = 0.18
     exposure_rate: float = 0.15
     noise_std: float = 1.0 / 255.0
+    home_exposure: float = 10_000.0 / 60.0
+    shortest_exposure: float = 1.0
+    longest_exposure: float = 10_000.0 / 30.0
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.fps > 0):
@@ -130,6 +141,9 @@ class SweepFrames:
     exposure : (n,) the true gain k_i of each frame (radiance x k_i before encoding).
     camera : the webcam at the home pose (no orientation).
     path : the sweep it followed.
+    exposure_ev : (n,) the exposure each frame really got, EV stops relative to the auto
+        exposure's level (0 for every frame of a sweep without `exposure`; a darker frame
+        asked beyond the shortest exposure gets the shortest's).
     """
 
     codes: np.ndarray
@@ -137,10 +151,12 @@ class SweepFrames:
     exposure: np.ndarray
     camera: Camera
     path: SweepPath
+    exposure_ev: np.ndarray | None = None
 
 
 def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = None, *,
-                   rng: np.random.Generator | None = None, progress=None) -> SweepFrames:
+                   rng: np.random.Generator | None = None, progress=None,
+                   exposure=None) -> SweepFrames:
     """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored).
 
     Parameters
@@ -150,6 +166,9 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     path : the sweep (default `SweepPath()`).
     rng : the sensor noise's generator (default seeded with 0).
     progress : called (frames done, total) after each frame, or None.
+    exposure : the bracket (camlight.room.capture.SweepBracket, anything with ``next_ev()``
+        and ``observe(codes, ev)``): asked for each frame's EV before it is rendered, told the
+        codes and the EV the frame really got; None: every frame at the auto exposure.
 
     Returns
     -------
@@ -164,6 +183,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     rotations = np.empty((n, 3, 3))
     gains = np.empty(n)
     log_k = None
+    evs = np.zeros(n)
     for i, (yaw, pitch) in enumerate(zip(yaws, pitches)):
         cam = replace(home, yaw_rad=float(yaw), pitch_rad=float(pitch))
         frame = simulate_webcam(panorama, cam, supersample=1, hdr=True)
@@ -171,14 +191,22 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
         mean = max(float(luminance(radiance).mean()), 1e-12)
         if log_k is None:  # the home frame: exposed as the evaluation's single frame is
             log_k = math.log(path.key / mean)
-        k = math.exp(log_k)
+            log_short = log_k + math.log(path.shortest_exposure / path.home_exposure)
+        log_k = max(log_k, log_short)
+        ev = 0.0
+        if exposure is not None:
+            ev = max(float(exposure.next_ev()), (log_short - log_k) / math.log(2.0))
+        k = math.exp(log_k + ev * math.log(2.0))
         encoded = linear_to_srgb(np.clip(radiance * np.float32(k), 0.0, 1.0))
         if path.noise_std > 0:
             encoded = encoded + rng.normal(0.0, path.noise_std, encoded.shape).astype(np.float32)
         codes[i] = np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8)
         rotations[i] = cam.world_from_camera
-        gains[i] = k
-        log_k += path.exposure_rate * (math.log(path.key) - math.log(k * mean))
+        gains[i], evs[i] = k, ev
+        if exposure is not None:
+            exposure.observe(codes[i], ev)
+        if ev == 0.0:  # only the auto exposure's own frames meter the scene
+            log_k += path.exposure_rate * (math.log(path.key) - math.log(k * mean))
         if progress:
             progress(i + 1, n)
-    return SweepFrames(codes, rotations, gains, home, path)
+    return SweepFrames(codes, rotations, gains, home, path, evs)
