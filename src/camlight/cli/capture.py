@@ -49,6 +49,13 @@ def add_parser(subparsers) -> None:
     p.add_argument("--clipped", choices=("raise", "floor"), default="raise",
                    help="lights clipped in every frame: raise them from their floors by the "
                         "learned highlight model (default), or keep the floors (a lower bound)")
+    p.add_argument("--bracket", default=None, metavar="auto|EV,EV,...",
+                   help="a bracketed sweep: the camera's exposure alternates frame by frame "
+                        "with darker stops, so lights that clip are measured where a darker "
+                        "frame unclips them; auto chooses the stops from what clips, down to "
+                        "the camera's shortest exposure. A recorded video or image sequence "
+                        "takes the stops it was recorded with (0, then each darker stop in "
+                        "turn between frames at 0)")
     p.add_argument("--preview", action="store_true",
                    help="show the frame and the room map filling in (needs camlight[gl])")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
@@ -58,11 +65,20 @@ def add_parser(subparsers) -> None:
                    exposure_lock=None, sim_turn=10.0, sim_noise=0.0, seed=None)
 
 
-def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linear):
-    """8-bit codes of the source's frames until it ends or a limit is reached."""
+def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linear,
+            bracket=None, control: bool = False, evs: list | None = None):
+    """8-bit codes of the source's frames until it ends or a limit is reached. With a
+    `bracket` (camlight.room.capture.SweepBracket) each frame's EV is appended to `evs`:
+    asked of the source first where it takes exposure control (`control`), else the
+    recording's pattern."""
     first = None
     n = 0
     while True:
+        ev = bracket.next_ev() if bracket is not None else 0.0
+        if control and not source.set_exposure_ev(ev):
+            from ..sources import SourceLostError
+            raise SourceLostError(f"{source.describe()} refused exposure {ev:g} EV in the "
+                                  f"middle of the sweep; nothing written")
         frame = source.read()
         if frame is None:
             return
@@ -70,14 +86,41 @@ def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linea
             first = frame.time_s
         if limit_s is not None and frame.time_s - first > limit_s:
             return
-        yield codes_from_linear(frame.linear)
+        codes = codes_from_linear(frame.linear)
+        if bracket is not None:
+            got = frame.exposure_ev if control and frame.exposure_ev is not None else ev
+            bracket.observe(codes, got)
+            evs.append(got)
+        yield codes
         n += 1
         if limit_n is not None and n >= limit_n:
             return
 
 
+def _bracket(source, stops, say):
+    """(SweepBracket or None, whether the source takes exposure control) for --bracket."""
+    from ..room.capture import SweepBracket
+
+    if source.kind in ("video", "images"):
+        if stops == "auto":
+            raise UsageError(f"--bracket auto chooses the stops as the camera turns; "
+                             f"{source.describe()} is a recording: give the stops it was "
+                             "recorded with, e.g. --bracket 0,-3,-6")
+        say(f"bracketed recording: frames alternate EV 0 with "
+            f"{', '.join(f'{e:g}' for e in stops[1:])} EV in turn")
+        return SweepBracket(stops), False
+    if not source.set_exposure_ev(0.0):
+        how = "" if source.exposure_control == "none" else f" ({source.exposure_control})"
+        say(f"{source.describe()} takes no exposure control{how}; the sweep goes on in LDR, "
+            "without bracketing")
+        return None, False
+    which = "auto" if stops == "auto" else ",".join(f"{e:g}" for e in stops)
+    say(f"bracketed sweep ({which}): {source.exposure_control}")
+    return SweepBracket(stops), True
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..room.capture import capture_room, codes_from_linear
+    from ..room.capture import capture_room, codes_from_linear, parse_bracket
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
     from .live import _preview_window, _source_options
 
@@ -98,9 +141,13 @@ def run(args: argparse.Namespace) -> int:
     if options.fov_deg is None:
         say(f"no --fov given: assuming {DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a "
             "common webcam's")
+    stops = parse_bracket(args.bracket) if args.bracket is not None else None
     source = open_source(spec, options)
     preview = None
+    bracket, control = None, False
     try:
+        if stops is not None:
+            bracket, control = _bracket(source, stops, say)
         camera = options.camera(source.width, source.height)
         limit_s = args.seconds
         if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
@@ -129,9 +176,12 @@ def run(args: argparse.Namespace) -> int:
                           "diffuse weight ")
                 err.flush()
 
-        room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
-                            rows=args.rows, progress=progress,
-                            highlights=args.clipped == "raise")
+        evs: list[float] = []
+        frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
+                         evs)
+        room = capture_room(frames, camera, rows=args.rows, progress=progress,
+                            highlights=args.clipped == "raise",
+                            exposure_ev=evs if bracket is not None else None)
     finally:
         if not args.quiet:
             err.write("\n")

@@ -68,6 +68,13 @@ def add_parser(subparsers) -> None:
                         "the room against the single-frame prior (docs/room-capture.md)")
     p.add_argument("--sweep-seconds", type=finite_float, default=10.0, metavar="S",
                    help="length of the simulated sweep at 30 frames/s (default 10)")
+    p.add_argument("--highlights", default=None, metavar="METHOD[,METHOD]",
+                   help="with --sweep: how the lights clipped in every frame are raised, one "
+                        "or several (rows each): shipped (the shipped law), loo (the law "
+                        "refitted without the panorama scored), split (fitted on the other "
+                        "source's panoramas: blender_* for pmndrs_*, and the reverse), floor "
+                        "(kept as floors), profile (the light's measured profile), or a model "
+                        "FILE.json (default: loo from 5 panoramas on, shipped below)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
                    help="with --sweep, instead of evaluating: fit the model that raises lights "
                         "clipped in every frame of a sweep and write it (.json); "

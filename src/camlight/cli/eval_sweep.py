@@ -7,10 +7,22 @@ from pathlib import Path
 
 from ..errors import UsageError
 
-__all__ = ["run_sweep", "sweep_table"]
+__all__ = ["panorama_table", "run_sweep", "sweep_table"]
 
-_LABELS = {"prior": "single frame, `prior`", "room": "**room** (sweep + live window)",
-           "room-true-rotations": "room, true rotations"}
+_LABELS = {"prior": "single frame, `prior` (leave-one-out)",
+           "prior-split": "single frame, `prior` (by-source split)"}
+_ROOM = {"room": "room", "room-true-rotations": "room, true rotations"}
+_METHOD = {"floor": "floors kept", "shipped": "shipped law", "loo": "law, leave-one-out",
+           "split": "law, by-source split", "profile": "measured profile", "file": "law from file"}
+
+
+def _label(config: str) -> str:
+    if config in _LABELS:
+        return _LABELS[config]
+    room, _, method = config.partition("[")
+    method = method.rstrip("]")
+    text = f"{_ROOM.get(room, room)}: {_METHOD.get(method, method)}"
+    return f"**{text}**" if room == "room" else text
 
 
 def sweep_table(summary: dict) -> str:
@@ -18,7 +30,7 @@ def sweep_table(summary: dict) -> str:
     lines = ["| config | diffuse SI-RMSE | diffuse rel-RMSE | glossy SI-RMSE | glossy rel-RMSE "
              "| light angle (deg) |", "|---|---|---|---|---|---|"]
     for label, m in summary["configs"].items():
-        lines.append(f"| {_LABELS.get(label, label)} | {m['si_rmse_diffuse']:.3f} "
+        lines.append(f"| {_label(label)} | {m['si_rmse_diffuse']:.3f} "
                      f"| {m['rel_rmse_diffuse']:.3f} | {m['si_rmse_glossy']:.3f} "
                      f"| {m['rel_rmse_glossy']:.3f} | {m['light_angle_deg']:.1f} |")
     if "rotation_median_deg" in summary:
@@ -31,35 +43,106 @@ def sweep_table(summary: dict) -> str:
                      f"{100 * summary['mean_coverage_sphere']:.1f}% of the sphere, "
                      f"{100 * summary['mean_coverage_view_diffuse']:.1f}% of the view's "
                      f"diffuse weight; capture {summary['mean_capture_fps']:.0f} frames/s")
+    bright = summary.get("brightest")
+    if bright:
+        n = bright["unclipped_panoramas"]
+        within = ", ".join(f"{_METHOD.get(m, m)} {100 * v:.0f}%" for m, v in bright.items()
+                           if m != "unclipped_panoramas" and v is not None)
+        lines.append(f"brightest light unclipped at the shortest exposure in {n} panoramas"
+                     + (f"; its power within 25%: {within}" if within else ""))
     return "\n".join(lines)
+
+
+def panorama_table(sweeps: list[dict], rows: list[dict]) -> str:
+    """Per panorama: frames registered and skipped, coverage, the brightest light's power over
+    the truth per method, and the diffuse SI-RMSE with the estimated and the true rotations."""
+    methods = list(sweeps[0]["brightest"]["ratio"]) if sweeps else []
+    head = ("| panorama | registered | skipped | coverage | shortest EV | brightest light "
+            "(share, unclipped) | " + " | ".join(f"power {_METHOD.get(m, m)}" for m in methods)
+            + " | " + " | ".join(f"diffuse {m} (true rot.)" for m in methods) + " |")
+    lines = [head, "|" + "---|" * (6 + 2 * len(methods))]
+    by = {(r["panorama"], r["config"]): r for r in rows}
+    for s in sweeps:
+        b = s["brightest"]
+        shortest = s["bracket"]["shortest_ev"] if s.get("bracket") else 0.0
+        cells = [s["panorama"], str(s["frames_used"]), str(s["frames_skipped"]),
+                 f"{100 * s['coverage_sphere']:.0f}%", f"{shortest:g}",
+                 f"{100 * b['energy_share']:.0f}%, {'yes' if b['unclipped'] else 'no'}"]
+        cells += [f"{b['ratio'][m]:.2f}" for m in methods]
+        for m in methods:
+            est = by.get((s["panorama"], f"room[{m}]"))
+            true = by.get((s["panorama"], f"room-true-rotations[{m}]"))
+            cells.append(f"{est['si_rmse_diffuse']:.3f} ({true['si_rmse_diffuse']:.3f})"
+                         if est and true else "-")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _highlights(text: str | None):
+    """--highlights: method names and at most one model file."""
+    from ..room.evaluation import HIGHLIGHT_METHODS
+    from ..room.highlights import HighlightModel
+
+    if text is None:
+        return None
+    out = []
+    for item in (t.strip() for t in text.split(",")):
+        if not item:
+            continue
+        if item in HIGHLIGHT_METHODS:
+            out.append(item)
+        elif item.lower().endswith(".json"):
+            import json
+            path = Path(item)
+            try:
+                data = json.loads(path.read_text())
+            except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+                from ..errors import InputError
+                raise InputError(f"--highlights {path}: not a highlight model ({exc})") from None
+            out.append(HighlightModel.from_dict(data if isinstance(data, dict) else {}))
+        else:
+            raise UsageError(f"--highlights: expected {', '.join(HIGHLIGHT_METHODS)} or a "
+                             f"model .json, got {item!r}")
+    if not out:
+        raise UsageError("--highlights: expected at least one method")
+    return out
 
 
 def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     from ..io import read_prior, write_json, write_png
     from ..render.figures import sweep_figure
+    from ..room.capture import parse_bracket
     from ..room.evaluation import evaluate_sweep
     from .eval import _Progress
 
-    if args.hdr_camera or args.widen or args.fit_prior or args.filter or \
-            getattr(args, "bracket", None):
-        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter, "
-                         "--bracket")
+    if args.hdr_camera or args.widen or args.fit_prior or args.filter:
+        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter")
+    brackets = getattr(args, "bracket", None) or []
+    if len(brackets) > 1:
+        raise UsageError("--sweep takes one --bracket (auto or EV stops)")
+    bracket = parse_bracket(brackets[0]) if brackets else None
     from ..room.sweep import SweepPath
 
     if not args.sweep_seconds > 0:
         raise UsageError(f"--sweep-seconds: expected a duration > 0, got {args.sweep_seconds:g}")
+    highlights = _highlights(getattr(args, "highlights", None))
     if args.fit_highlights:
-        return _fit_highlights(args, files)
+        return _fit_highlights(args, files, bracket)
     prior = read_prior(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
     result = evaluate_sweep(files, path=SweepPath(seconds=args.sweep_seconds),
                             settings=settings, truth_rows=args.truth_rows, prior=prior,
+                            highlights=highlights, bracket=bracket,
                             keep_maps=out_dir is not None, progress=_Progress("sweep"))
     summary = result.summary()
-    print(f"{len(files)} panoramas, one simulated {args.sweep_seconds:g} s sweep each; the "
-          f"home view scored over the visible hemisphere (n_z >= 0); truth on "
+    what = "LDR (auto exposure only)" if bracket is None else \
+        f"bracketed ({'auto' if bracket == 'auto' else ','.join(f'{e:g}' for e in bracket)})"
+    print(f"{len(files)} panoramas, one simulated {args.sweep_seconds:g} s {what} sweep each; "
+          f"the home view scored over the visible hemisphere (n_z >= 0); truth on "
           f"{2 * args.truth_rows}x{args.truth_rows}")
     print(sweep_table(summary))
+    print()
+    print(panorama_table(result.sweeps, result.rows))
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         for name, (truth, room) in result.rooms.items():
@@ -67,11 +150,13 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
         print(f"wrote {len(result.rooms)} pictures to {out_dir}")
     if args.json:
         write_json(args.json, {"summary": summary, "sweeps": result.sweeps, "rows": result.rows,
-                               "panoramas": [f.name for f in files]})
+                               "panoramas": [f.name for f in files],
+                               "bracket": bracket if bracket is None or bracket == "auto"
+                               else list(bracket)})
     return 0
 
 
-def _fit_highlights(args: argparse.Namespace, files: list[Path]) -> int:
+def _fit_highlights(args: argparse.Namespace, files: list[Path], bracket=None) -> int:
     from ..room.evaluation import sweep_highlight_samples
     from ..room.highlights import fit_highlight_model
     from ..room.sweep import SweepPath
@@ -81,7 +166,8 @@ def _fit_highlights(args: argparse.Namespace, files: list[Path]) -> int:
     if out.suffix.lower() != ".json":
         raise UsageError(f"--fit-highlights writes a .json file, got {out}")
     samples = sweep_highlight_samples(files, path=SweepPath(seconds=args.sweep_seconds),
-                                      truth_rows=args.truth_rows, progress=_Progress("sweep"))
+                                      truth_rows=args.truth_rows, bracket=bracket,
+                                      progress=_Progress("sweep"))
     model = fit_highlight_model(samples)
     model.save(out)
     print(f"fitted on {len(samples)} clipped lights of {len(model.trained_on)} panoramas: "

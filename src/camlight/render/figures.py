@@ -150,7 +150,8 @@ def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int
                  ) -> np.ndarray:
     """One panorama's picture of the room capture's evaluation: the true panorama, the room
     map and its coverage (top), then `panorama_figure`'s rows of lit spheres and maps for the
-    configs of `camlight.room.evaluation.SWEEP_CONFIGS` present in `maps`, under the truth's.
+    single frame and the first two room configs in `maps` (the first highlight method's room,
+    with the estimated and the true rotations), under the truth's.
 
     Parameters
     ----------
@@ -165,9 +166,8 @@ def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int
     numpy.ndarray : (h + the lower rows' height, 150 + 6 cell, 3) uint8 sRGB RGB, the three
         top tiles each a third of the width, h = width / 6 (at least 8).
     """
-    from ..room.evaluation import SWEEP_CONFIGS  # local: heavy (the room capture's stack)
-
-    spheres = panorama_figure(maps, [c for c in SWEEP_CONFIGS if c in maps], cell)
+    rooms = [c for c in maps if c.startswith("room")][:2]  # the first method's two rows
+    spheres = panorama_figure(maps, [c for c in ("prior",) if c in maps] + rooms, cell)
     width = spheres.shape[1]
     exposure = auto_exposure(truth_latlong, key=0.3)
     h = max(int(round(width / 3 / 2)), 8)

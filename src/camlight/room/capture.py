@@ -12,11 +12,14 @@ their floors by the learned highlight model (camlight.room.highlights).
 
 A bracketed sweep (`SweepBracket`, ``capture --bracket``): the camera's own exposure (EV 0,
 its auto exposure or the level it was locked at) alternates frame by frame with darker stops,
-down to its shortest exposure. Only the EV 0 frames are registered (a frame 6 stops darker
+down to its shortest exposure. The frames at most TRACK_EV below the camera's own level are
+registered, their gains found from the overlap as an LDR sweep's are (a frame 6 stops darker
 shows little but its lights); each darker frame takes the rotation interpolated between the
-EV 0 frames on either side of it (spherical linear interpolation: the sweep turns smoothly
-over a frame) and the gain of the EV 0 frame before it times 2^ev, and all of them are merged
-per direction by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured
+registered frames on either side of it (spherical linear interpolation: the sweep turns
+smoothly over a frame) and the gain of the registered frame after it times 2^(its ev - that
+frame's) (the camera's level is the one its last metering set, which the next frame keeps),
+and all of them are merged per
+direction by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured
 wherever some darker frame unclipped it.
 """
 
@@ -75,6 +78,9 @@ def codes_from_linear(linear: np.ndarray) -> np.ndarray:
     return _ENCODE[idx]
 
 
+#: frames of a bracket this many EV below the camera's own exposure or less are registered (a
+#: frame 3 EV darker still shows the room's texture); darker ones are placed between them
+TRACK_EV = 3.0
 #: auto bracketing: the darker stops are this many EV apart (the trust weights' range of codes
 #: spans about 6 EV, so 3 EV steps overlap well)
 AUTO_STEP_EV = 3.0
@@ -136,7 +142,7 @@ class SweepBracket:
 
     Parameters
     ----------
-    stops : "auto" or the EV stops of `parse_bracket` (0 first).
+    stops : "auto", the EV stops of `parse_bracket` (0 first), or a text it parses.
 
     Attributes
     ----------
@@ -144,6 +150,8 @@ class SweepBracket:
     """
 
     def __init__(self, stops: str | Sequence[float] = "auto"):
+        if isinstance(stops, str):
+            stops = parse_bracket(stops)
         self.auto = stops == "auto"
         self.stops = [-AUTO_STEP_EV] if self.auto else [float(v) for v in stops if v != 0]
         if not self.stops:
@@ -305,6 +313,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     kept: list[tuple[int, ReducedFrame]] = []
     darker: list[tuple[int, float, ReducedFrame]] = []  # (frame, ev, reduced) of a bracket
     order: list[int] = []  # the sweep's frame of each tracked frame
+    order_ev: list[float] = []  # and its EV
     home_codes = None
     t0 = time.perf_counter()
     n = 0
@@ -314,11 +323,12 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
             raise InputError(f"frame {n}: expected {home.width}x{home.height} 8-bit RGB, got "
                              f"shape {codes.shape} {codes.dtype}")
         ev = float(exposure_ev[n - 1]) if exposure_ev is not None else 0.0
-        if home_codes is not None and ev != 0.0:
+        if home_codes is not None and ev < -TRACK_EV:
             darker.append((n - 1, ev, acc.reduce(codes)))
             continue
         res = tracker.add(codes)
         order.append(n - 1)
+        order_ev.append(ev)
         if home_codes is None:
             home_codes = codes.copy()
         if res.rotation is not None:
@@ -348,12 +358,10 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         final.add(small, r)
         used.append(index)
         gain = final.gains[-1]
-        while nxt is not None and nxt[0] < (order[index + 1] if index + 1 < len(order)
-                                            else math.inf):
-            if nxt[0] > order[index]:  # a darker frame after this reference: its gain
-                final.add(nxt[3], nxt[2], gain * 2.0 ** nxt[1])
-                used_darker += 1
-                final.gains.pop()  # per_frame below lists the references' gains
+        while nxt is not None and nxt[0] < order[index]:  # the darker frames before it
+            final.add(nxt[3], nxt[2], gain * 2.0 ** (nxt[1] - order_ev[index]))
+            used_darker += 1
+            final.gains.pop()  # per_frame below lists the references' gains
             nxt = next(pending, None)
     cov = final.coverage()
     if len(used) <= 1 and min_coverage > 0:
@@ -391,10 +399,11 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         "seconds_processing": round(elapsed, 3),
         "fill": "prior", "per_frame": per_frame,
     }
-    if darker:
-        evs = sorted({round(d[1], 3) for d in darker}, reverse=True)
-        info["bracket"] = {"stops_ev": [0.0] + evs, "darker_frames": len(darker),
-                           "darker_frames_used": used_darker}
+    if exposure_ev is not None:
+        evs = sorted({round(float(e), 3) for e in list(exposure_ev)[:n]}, reverse=True)
+        info["bracket"] = {"stops_ev": evs, "frames_below_0": sum(
+            1 for e in list(exposure_ev)[:n] if e < 0), "darker_frames": len(darker),
+            "darker_frames_used": used_darker}
     room = RoomMap(radiance.astype(np.float32), coverage, home, info,
                    clipped=merged.clipped_channels)
     if highlights is False:
@@ -403,8 +412,9 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
 
 
 def _place_darker(darker, order, rotations):
-    """(frame, ev, rotation, reduced) of each darker frame of a bracket whose EV 0 neighbours
-    on both sides registered: the rotation interpolated between theirs (module docstring)."""
+    """(frame, ev, rotation, reduced) of each darker frame of a bracket whose registered
+    neighbours on both sides have rotations: the rotation interpolated between theirs (module
+    docstring)."""
     if not darker:
         return []
     frame_of = np.asarray(order)

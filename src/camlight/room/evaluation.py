@@ -298,7 +298,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     -------
     SweepEvalResult
     """
-    from .capture import SweepBracket
+    from .capture import TRACK_EV, SweepBracket
 
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
@@ -344,7 +344,9 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         capture_s = time.perf_counter() - t0
         evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
         est = {f["index"]: f.get("rotation") for f in room.info["per_frame"]}
-        reference = np.flatnonzero(evs == 0.0)  # the tracked frames, in tracker order
+        tracked = evs >= -TRACK_EV
+        tracked[0] = True
+        reference = np.flatnonzero(tracked)  # the registered frames, in the tracker's order
         errs = [math.degrees(angle_between_rad(np.asarray(est[i]), sweep.world_from_camera[j]))
                 for i, j in enumerate(reference) if est.get(i) is not None]
         true_room = _true_rotation_room(sweep, rows, loo_prior)
@@ -532,17 +534,20 @@ def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposu
 
 def _true_rotation_merge(sweep, rows: int):
     """The sweep accumulated at its true rotations (the EV 0 frames' gains still estimated
-    from the overlap, a darker frame's the EV 0 frame's before it times 2^ev, as
+    from the overlap, a darker frame's the EV 0 frame's after it times 2^ev, as
     `capture_room` does): the accumulator's RadianceAccumulator."""
     acc = RoomAccumulator(sweep.camera, rows)
     evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
-    gain = None
+    waiting = []
     for codes, r, ev in zip(sweep.codes, sweep.world_from_camera, evs):
-        if ev == 0.0 or gain is None:
-            gain = acc.add(acc.reduce(codes), r)
-        else:
-            acc.add(acc.reduce(codes), r, gain * 2.0 ** float(ev))
+        if ev != 0.0 and acc.gains:
+            waiting.append((codes, r, float(ev)))
+            continue
+        gain = acc.add(acc.reduce(codes), r)
+        for c, rd, e in waiting:  # the darker frames before it, at its level
+            acc.add(acc.reduce(c), rd, gain * 2.0 ** e)
             acc.gains.pop()
+        waiting = []
     return acc.merge
 
 

@@ -401,12 +401,13 @@ class ProfileEstimate:
     ----------
     depth : PROFILE_DEPTH.
     max_gain : PROFILE_MAX_GAIN.
-    min_pixels : lights of fewer map pixels keep their floor (glints).
+    min_pixels : lights of fewer map pixels keep their floor (glints; MIN_PIXELS, the law's
+        rule).
     """
 
     depth: float = PROFILE_DEPTH
     max_gain: float = PROFILE_MAX_GAIN
-    min_pixels: int = 1
+    min_pixels: int = MIN_PIXELS
 
     def summary(self) -> dict:
         """What a room map records of the estimate that raised its lights.
