@@ -443,10 +443,13 @@ def test_eval_sweep_command_rows_pictures_and_json(tmp_path):
     r = camlight("eval", "--sweep", "--sweep-seconds", "3", "--envmaps", pano, "--size", "32",
                  "--out", tmp_path / "pics", "--json", tmp_path / "sweep.json")
     assert r.returncode == 0, r.stderr
-    assert "| **room** (sweep + live window) |" in r.stdout and "rotation error" in r.stdout
+    assert "| **room: shipped law** |" in r.stdout and "rotation error" in r.stdout
+    assert "| pmndrs_lobby | " in r.stdout  # the per-panorama table
     assert (tmp_path / "pics" / "pmndrs_lobby.sweep.png").is_file()
     data = json.loads((tmp_path / "sweep.json").read_text())
-    assert {row["config"] for row in data["rows"]} == {"prior", "room", "room-true-rotations"}
+    # one panorama: nothing to leave it out of, the shipped highlight law
+    assert {row["config"] for row in data["rows"]} == {"prior", "room[shipped]",
+                                                       "room-true-rotations[shipped]"}
     sweep = data["sweeps"][0]
     assert sweep["frames"] == 90 and len(sweep["rotation_errors_deg"]) == sweep["frames_used"]
     assert sweep["rotation_median_deg"] < 1.0

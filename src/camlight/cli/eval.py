@@ -73,7 +73,8 @@ def add_parser(subparsers) -> None:
                         "or several (rows each): shipped (the shipped law), loo (the law "
                         "refitted without the panorama scored), split (fitted on the other "
                         "source's panoramas: blender_* for pmndrs_*, and the reverse), floor "
-                        "(kept as floors), profile (the light's measured profile), or a model "
+                        "(kept as floors), profile (the light's measured profile; profile-split: "
+                        "with the prior by source too), or a model "
                         "FILE.json (default: loo from 5 panoramas on, shipped below)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
                    help="with --sweep, instead of evaluating: fit the model that raises lights "

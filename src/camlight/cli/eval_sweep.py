@@ -13,7 +13,8 @@ _LABELS = {"prior": "single frame, `prior` (leave-one-out)",
            "prior-split": "single frame, `prior` (by-source split)"}
 _ROOM = {"room": "room", "room-true-rotations": "room, true rotations"}
 _METHOD = {"floor": "floors kept", "shipped": "shipped law", "loo": "law, leave-one-out",
-           "split": "law, by-source split", "profile": "measured profile", "file": "law from file"}
+           "split": "law, by-source split", "profile": "measured profile",
+           "profile-split": "measured profile, prior by-source split", "file": "law from file"}
 
 
 def _label(config: str) -> str:

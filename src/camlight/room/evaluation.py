@@ -35,10 +35,10 @@ from ..io import shipped_prior
 from ..pipeline import Settings
 from ..projections import get_projection
 from .accumulate import RoomAccumulator
-from .capture import capture_room, prior_fill
+from .capture import TRACK_EV, SweepBracket, capture_room, prior_fill
 from .fill import RoomMapFill
-from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, fit_highlight_model,
-                         highlight_samples)
+from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, _component_holding,
+                         fit_highlight_model, highlight_samples)
 from .registration import angle_between_rad
 from .roommap import RoomMap
 from .sweep import SweepPath, simulate_sweep
@@ -52,8 +52,10 @@ SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
 #: how the lights clipped in every frame are raised (`evaluate_sweep`'s ``highlights``):
 #: kept as floors; the shipped law; the law refitted leaving the panorama out; the law fitted
 #: on the other source's panoramas only (blender_* for pmndrs_*, and the reverse); the light's
-#: own measured profile (camlight.room.highlights.ProfileEstimate, fitted to nothing)
-HIGHLIGHT_METHODS = ("floor", "shipped", "loo", "split", "profile")
+#: own measured profile (camlight.room.highlights.ProfileEstimate, fitted to nothing), with the
+#: prior that fills what the sweep never saw left out of the panorama ("profile") or of its
+#: source ("profile-split")
+HIGHLIGHT_METHODS = ("floor", "shipped", "loo", "split", "profile", "profile-split")
 
 
 def panorama_source(name: str) -> str:
@@ -221,8 +223,6 @@ def brightest_light(truth: np.ndarray) -> np.ndarray:
     >>> int(brightest_light(truth).sum())     # two pixels and the ring around them
     12
     """
-    from .highlights import _component_holding
-
     lum = np.asarray(truth, np.float64).mean(axis=-1)
     seed = np.zeros(lum.shape, bool)
     seed[np.unravel_index(int(np.argmax(lum)), lum.shape)] = True
@@ -298,8 +298,6 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     -------
     SweepEvalResult
     """
-    from .capture import TRACK_EV, SweepBracket
-
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     settings = settings or Settings()
@@ -370,6 +368,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         if source not in split_priors:
             split_priors[source] = _prior_without(
                 base_prior, [n for n in base_prior.names if panorama_source(n) == source])
+        loo_prior = _prior_without(base_prior, [cap.name])
         result.rotation_errors_deg[pano.name] = np.asarray(cap.errors_deg)
         frame = simulate_webcam(pano.full, camera)
         k = frame.exposure
@@ -385,7 +384,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         est = pipe.estimate(projected, filtered, fill=exts[cfg].fill(), maps_only=True)
         estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
         loos = {"prior": prior_loo}
-        if any(m == "split" for m, _ in methods):
+        if any(m.endswith("split") for m, _ in methods):
             ext = replace(exts[cfg], prior=split_priors[source])
             est = pipe.estimate(projected, filtered, fill=ext.fill(), maps_only=True)
             estimates["prior-split"] = (est.diffuse, est.glossy, est.alpha)
@@ -399,12 +398,10 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             others = [s for s in samples if s.panorama != cap.name] if method == "loo" else \
                 [s for s in samples if panorama_source(s.panorama) != source] \
                 if method == "split" else []
-            fill_prior = split_priors[source] if method == "split" else \
-                _prior_without(base_prior, [cap.name])
-            loo_prior = _prior_without(base_prior, [cap.name])
+            fill_prior = split_priors[source] if method.endswith("split") else loo_prior
             if method == "floor":
                 model = None
-            elif method == "profile":
+            elif method.startswith("profile"):
                 model = ProfileEstimate()
             elif method in ("loo", "split") and len({s.panorama for s in others}) >= 1 \
                     and len(others) >= 2:
@@ -499,8 +496,6 @@ def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath 
     -------
     list of HighlightSample : every panorama's lights, in input order.
     """
-    from .capture import SweepBracket
-
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     out: list[HighlightSample] = []

@@ -397,6 +397,14 @@ class ProfileEstimate:
     channel of the light is multiplied by g = beta / (beta - 1), at most PROFILE_MAX_GAIN (a
     beta near or below 1, a steep light with a faint halo, gets the cap), at least 1.
 
+    A clipped spot with a measured neighbour brighter than its floor is no peak: it was seen
+    only at the brighter exposures of a sweep whose darker frames measured the light beside
+    it (a bracket's edge, a direction passed once). Its gain is that neighbour's value over
+    its floor (at most the cap): the light is as bright as what was measured next to it.
+
+    PROFILE_DEPTH and PROFILE_MAX_GAIN were set once, before any panorama was scored with
+    them, and not tuned.
+
     Attributes
     ----------
     depth : PROFILE_DEPTH.
@@ -478,7 +486,8 @@ class ProfileEstimate:
         Returns
         -------
         radiance : (H, 2H, 3) float32.
-        records : one JSON-ready dict per light: direction, solid_angle_sr, gain, beta.
+        records : one JSON-ready dict per light: direction, solid_angle_sr, gain, beta, and
+            "from" ("profile", or "neighbours" where a measured neighbour was brighter).
         """
         rad = np.array(radiance, np.float32, copy=True)
         cc = np.asarray(clipped_channels, bool)
@@ -489,14 +498,27 @@ class ProfileEstimate:
         records = []
         for light in clipped_lights(clipped, rad, 0.0, self.min_pixels):
             t = float(np.median(lum[light.mask]))
-            region = _component_holding(lum >= t / self.depth, light.mask)
-            g, beta = self.gain(lum, omega, light.mask, region)
+            ring = _ring(light.mask) & ~clipped
+            brighter = float(lum[ring].max()) if ring.any() else 0.0
+            if brighter >= t:  # measured beside it, brighter than its floor: no peak
+                g, beta, how = float(min(brighter / t, self.max_gain)), math.nan, "neighbours"
+            else:
+                region = _component_holding(lum >= t / self.depth, light.mask)
+                (g, beta), how = self.gain(lum, omega, light.mask, region), "profile"
             rad[light.mask[..., None] & cc] *= np.float32(g)
             records.append({"direction": np.round(light.direction, 5).tolist(),
                             "solid_angle_sr": round(light.solid_angle_sr, 6),
-                            "gain": round(g, 4),
+                            "gain": round(g, 4), "from": how,
                             "beta": None if math.isnan(beta) else round(beta, 4)})
         return rad, records
+
+
+def _ring(mask: np.ndarray) -> np.ndarray:
+    """The pixels 8-adjacent to `mask` (H, W) and not in it, across the seam."""
+    m = np.asarray(mask, np.uint8)
+    grown = cv2.dilate(np.concatenate([m[:, -1:], m, m[:, :1]], axis=1),
+                       np.ones((3, 3), np.uint8))[:, 1:-1]
+    return grown.astype(bool) & ~np.asarray(mask, bool)
 
 
 def _component_holding(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:

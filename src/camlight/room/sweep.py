@@ -31,8 +31,8 @@ Exposure range (a bracketed sweep, `exposure`): the home frame's auto exposure i
 `home_exposure` (1/60 s; units of 100 us, V4L2's exposure_time_absolute, as the camera backends
 count it) and the shortest the camera can take `shortest_exposure` (1 unit: 1/10,000 s), 7.4
 EV below it. A frame asked for `ev` stops gets the auto exposure's level times 2^ev, never
-below the shortest (the auto exposure itself is held there too; above the longest, 1/30 s, a
-webcam's analogue gain takes over, so the level is not limited there); only the frames at
+below the shortest (the auto exposure itself is held there too; above a webcam's longest,
+1/30 s, its analogue gain takes over, so the level is not limited there); only the frames at
 EV 0 meter the scene, so the auto exposure keeps its lag between the darker frames.
 """
 
@@ -67,6 +67,8 @@ class SweepPath:
     key : the mean frame luminance the auto exposure aims at.
     exposure_rate : the controller's rate per frame in log space (1: no lag).
     noise_std : the sensor noise's standard deviation, sRGB-encoded units (1/255: one code).
+    home_exposure, shortest_exposure : the home frame's auto exposure and the camera's
+        shortest, in 100 us units (V4L2's; 1/60 s and 1/10,000 s: module docstring).
 
     Raises
     ------
@@ -86,7 +88,6 @@ class SweepPath:
     noise_std: float = 1.0 / 255.0
     home_exposure: float = 10_000.0 / 60.0
     shortest_exposure: float = 1.0
-    longest_exposure: float = 10_000.0 / 30.0
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.fps > 0):
