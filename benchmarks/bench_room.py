@@ -3,6 +3,7 @@
 0.5 ms a frame more than without).
 
     python benchmarks/bench_room.py [--panorama PATH] [--seconds S] [--skip-memory]
+    python benchmarks/bench_room.py --bracket auto --skip-memory    # a bracketed sweep
 
 1. A simulated sweep (camlight.room.sweep) of a test panorama at 640x480, rendered once.
 2. capture_room on its frames, timed: frames/s of the whole capture (registration, online
@@ -11,6 +12,9 @@
    reports its peak resident set size, and its size before the capture.
 4. Live: the pipeline's fast path per frame with and without the room fill (medians, same
    process, the same frame).
+With --bracket the sweep alternates the camera's exposure with darker stops
+(camlight.room.capture.SweepBracket) and the capture places the darker frames: its frames/s in
+all are those of a bracketed capture.
 Prints the load average beside the figures: the machine is shared.
 """
 
@@ -34,25 +38,30 @@ LOBBY = ROOT / "tests" / "data" / "envmaps" / "pmndrs_lobby.exr"
 CACHE = Path(os.environ.get("TMPDIR", "/tmp")) / "camlight_bench_room_sweep.npz"
 
 
-def sweep_frames(panorama: Path, seconds: float):
+def sweep_frames(panorama: Path, seconds: float, bracket: str | None = None):
     from camlight.camera import Camera
     from camlight.evaluation import load_panorama
+    from camlight.room.capture import SweepBracket
     from camlight.room.sweep import SweepPath, simulate_sweep
 
-    if CACHE.is_file():
-        z = np.load(CACHE)
-        if str(z["panorama"]) == str(panorama) and float(z["seconds"]) == seconds:
-            return z["codes"], z["rotations"]
+    cache = CACHE if bracket is None else CACHE.with_suffix(".bracket.npz")
+    if cache.is_file():
+        z = np.load(cache)
+        if str(z["panorama"]) == str(panorama) and float(z["seconds"]) == seconds and \
+                str(z["bracket"]) == str(bracket):
+            return z["codes"], z["rotations"], z["exposure_ev"]
     cam = Camera.from_degrees(640, 480, 62.0, 48.0)
     t = time.perf_counter()
-    sweep = simulate_sweep(load_panorama(panorama), cam, SweepPath(seconds=seconds))
+    sweep = simulate_sweep(load_panorama(panorama), cam, SweepPath(seconds=seconds),
+                           exposure=SweepBracket(bracket) if bracket else None)
     print(f"rendered the {seconds:g} s sweep at 640x480 in {time.perf_counter() - t:.0f} s")
-    np.savez(CACHE, codes=sweep.codes, rotations=sweep.world_from_camera,
-             panorama=str(panorama), seconds=seconds)
-    return sweep.codes, sweep.world_from_camera
+    np.savez(cache, codes=sweep.codes, rotations=sweep.world_from_camera,
+             exposure_ev=sweep.exposure_ev, panorama=str(panorama), seconds=seconds,
+             bracket=str(bracket))
+    return sweep.codes, sweep.world_from_camera, sweep.exposure_ev
 
 
-def bench_capture(codes) -> dict:
+def bench_capture(codes, exposure_ev=None) -> dict:
     from camlight.camera import Camera
     from camlight.room.accumulate import RoomAccumulator
     from camlight.room.capture import capture_room
@@ -61,7 +70,7 @@ def bench_capture(codes) -> dict:
     cam = Camera.from_degrees(640, 480, 62.0, 48.0)
     frames = list(codes)
     t, c0 = time.perf_counter(), time.process_time()
-    room = capture_room(frames, cam)
+    room = capture_room(frames, cam, exposure_ev=exposure_ev)
     total, total_cpu = time.perf_counter() - t, time.process_time() - c0
     tracker = RotationTracker(cam)
     t, c0 = time.perf_counter(), time.process_time()
@@ -135,6 +144,7 @@ def main() -> None:
     ap.add_argument("--panorama", type=Path, default=LOBBY)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--skip-memory", action="store_true")
+    ap.add_argument("--bracket", default=None, help="auto or EV stops: a bracketed sweep")
     ap.add_argument("--live-only", action="store_true", help="only the live figure (--room)")
     ap.add_argument("--memory-child", type=float, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--room", type=Path, default=None,
@@ -149,8 +159,10 @@ def main() -> None:
         print(f"live fast path per 640x480 frame: {live['without_ms']:.2f} ms without, "
               f"{live['with_room_ms']:.2f} ms with the room ({live['extra_ms']:+.2f} ms)")
         return
-    codes, _ = sweep_frames(args.panorama, args.seconds)
-    cap = bench_capture(codes)
+    codes, _, evs = sweep_frames(args.panorama, args.seconds, args.bracket)
+    cap = bench_capture(codes, evs if args.bracket else None)
+    if args.bracket:
+        print(f"bracketed sweep ({args.bracket}): EV {sorted(set(np.round(evs, 2)))}")
     print(f"capture of {cap['frames']} frames at 640x480: {cap['capture_fps']:.1f} frames/s in "
           f"all (registration alone {cap['registration_fps']:.1f}, accumulation alone "
           f"{cap['accumulation_fps']:.1f}); {cap['frames_used']} registered, "

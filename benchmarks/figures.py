@@ -11,7 +11,10 @@ What it runs (each a `camlight` command, so the figures are what a user gets):
   the results table of docs/evaluation.md and its pictures;
 - `camlight demo` -> the README's sheet (docs/images/demo-sheet.png);
 - `camlight render` with the recipe in docs/rendering.md -> docs/images/render.png;
-- `camlight lights --preview` on blender_city -> docs/images/lights-blender-city.png.
+- `camlight lights --preview` on blender_city -> docs/images/lights-blender-city.png;
+- with --sweep: `camlight eval --sweep` of an LDR and a bracketed (auto) sweep, every highlight
+  method -> the tables of docs/room-capture.md and docs/images/room-sweep-methods.png (an hour
+  for 19 panoramas on two shared cores).
 
 Numbers in the docs live between markers, ``<!-- figures:NAME -->`` and
 ``<!-- /figures:NAME -->``; this script writes those blocks from the JSON (BLOCKS below), and
@@ -86,10 +89,44 @@ def eval_table(doc: dict) -> str:
     return table + "\n\n" + " ".join(notes)
 
 
+def sweep_block(doc: dict) -> str:
+    """The tables of docs/room-capture.md from `camlight eval --sweep --json`: the configs'
+    means, leave-one-out against the by-source split, and every panorama."""
+    from camlight.cli.eval_sweep import panorama_table, split_table, sweep_table
+
+    summary = doc["summary"]
+    parts = [sweep_table(summary)]
+    if "prior-split" in summary["configs"]:
+        parts.append(split_table(summary))
+    parts.append(panorama_table(doc["sweeps"], doc["rows"]))
+    kind = "LDR (auto exposure only)" if doc.get("bracket") is None else \
+        f"bracketed ({doc['bracket'] if isinstance(doc['bracket'], str) else doc['bracket']})"
+    parts.append(f"{len(doc['panoramas'])} panoramas, one simulated {kind} sweep each.")
+    return "\n\n".join(parts)
+
+
+def sweep_picture(ldr: dict, bracket: dict):
+    """docs/images/room-sweep-methods.png: both sweeps' configs as bars (render.figures)."""
+    from camlight.cli.eval_sweep import _label
+    from camlight.render.figures import sweep_methods_figure
+
+    configs = list(dict.fromkeys(c for doc in (ldr, bracket) for c in doc["summary"]["configs"]
+                                 if not c.startswith("room-true-rotations")))
+    return sweep_methods_figure({"LDR sweep": ldr["summary"],
+                                 "bracketed sweep (auto)": bracket["summary"]},
+                                [(c, _label(c).replace("*", "").replace("`", ""))
+                                 for c in configs])
+
+
+SWEEP_LDR_JSON = ROOT / "docs" / "room_sweep_ldr.json"
+SWEEP_BRACKET_JSON = ROOT / "docs" / "room_sweep_bracket.json"
+
 #: name -> (the doc holding the block, the JSON it is made from, how)
 BLOCKS = {
     "bench": ("docs/filtering.md", BENCH_JSON, bench_table),
     "eval": ("docs/evaluation.md", EVAL_JSON, eval_table),
+    "sweep-ldr": ("docs/room-capture.md", SWEEP_LDR_JSON, sweep_block),
+    "sweep-bracket": ("docs/room-capture.md", SWEEP_BRACKET_JSON, sweep_block),
 }
 
 _BLOCK = re.compile(r"(<!-- figures:(?P<name>[\w-]+) -->\n)(?P<body>.*?)"
@@ -131,6 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=200, help="bench frames per mode")
     ap.add_argument("--skip-bench", action="store_true")
     ap.add_argument("--skip-eval", action="store_true", help="eval takes minutes a panorama")
+    ap.add_argument("--sweep", action="store_true",
+                    help="also the room sweep's evaluation, LDR and bracketed")
     ap.add_argument("--update-docs", action="store_true",
                     help="also copy the results over the tracked docs, pictures and JSON")
     args = ap.parse_args(argv)
@@ -154,6 +193,16 @@ def main(argv: list[str] | None = None) -> int:
         _camlight("eval", "--envmaps", args.envmaps, "--widen", "2", "--hdr-camera",
                   "--json", out / "eval.json", "--out", images / "eval")
         jsons["eval"] = out / "eval.json"
+    if args.sweep:
+        from camlight.io import write_png
+        methods = "floor,shipped,loo,split,profile,profile-split"
+        for name, extra in (("sweep-ldr", []), ("sweep-bracket", ["--bracket", "auto"])):
+            _camlight("eval", "--sweep", "--envmaps", args.envmaps, *extra, "--highlights",
+                      methods, "--json", out / f"{name}.json")
+            jsons[name] = out / f"{name}.json"
+        write_png(images / "room-sweep-methods.png", sweep_picture(
+            json.loads(jsons["sweep-ldr"].read_text()),
+            json.loads(jsons["sweep-bracket"].read_text())))
     tables = [f"## {name}\n\n{render_block(name, path)}\n" for name, path in jsons.items()]
     (out / "tables.md").write_text("\n".join(tables))
     print(f"wrote {out}/ (tables.md: the docs' generated blocks)", file=sys.stderr)
@@ -169,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
             shutil.copy(out / "bench.png", ROOT / "benchmarks" / "bench.png")
         if "eval" in jsons:
             shutil.copy(jsons["eval"], EVAL_JSON)
+        for name in ("sweep-ldr", "sweep-bracket"):
+            if name in jsons:
+                shutil.copy(jsons[name], BLOCKS[name][1])
         for name in jsons:
             page = ROOT / BLOCKS[name][0]
             page.write_text(replace_block(page.read_text(), name, render_block(name)))

@@ -74,3 +74,22 @@ def test_preview_sheet_one_row_per_sample(rng):
               "glossy": _angular(rng, n), "alpha": np.zeros((n, n), np.float32)}
     img = figures.preview_sheet([sample, sample], cell)
     assert img.shape[0] == 24 + 2 * cell and img.dtype == np.uint8
+
+
+def test_sweep_methods_figure_draws_a_bar_per_sweep_and_config():
+    configs = {"prior": {"si_rmse_diffuse": 0.3, "si_rmse_glossy": 0.6, "light_angle_deg": 40},
+               "room[loo]": {"si_rmse_diffuse": 0.08, "si_rmse_glossy": 0.2,
+                             "light_angle_deg": 9},
+               "room-true-rotations[loo]": {"si_rmse_diffuse": 0.07, "si_rmse_glossy": 0.19,
+                                            "light_angle_deg": 7}}
+    rows = [("prior", "single frame"), ("room[loo]", "room"), ("room[none]", "missing")]
+    pic = figures.sweep_methods_figure({"LDR": {"configs": configs},
+                                        "bracketed": {"configs": {"prior": configs["prior"]}}},
+                                       rows, row_px=20, panel_px=200)
+    assert pic.dtype == np.uint8 and pic.shape == (46 + 40 + 3 * 20, 250 + 3 * 230 + 10, 3)
+    for colour, bars in (((70, 110, 190), 2), ((230, 130, 30), 1)):
+        rows_with = {int(y) for y, x in zip(*np.nonzero((pic == colour).all(axis=-1)))
+                     if 250 < x < 250 + 200}
+        # LDR: the prior's and the room's bar in the first panel; bracketed: the prior's only
+        spans = (np.diff(sorted(rows_with)) > 1).sum() + 1 if rows_with else 0
+        assert spans == bars

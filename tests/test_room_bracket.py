@@ -189,7 +189,9 @@ def test_capture_bracket_auto_drives_the_simulated_camera(tmp_path):
     assert r.returncode == 0, r.stderr
     info = json.loads(out.with_suffix(".json").read_text())
     assert "bracketed sweep (auto)" in r.stderr
-    assert info["bracket"]["darker_frames"] == 60 and min(info["bracket"]["stops_ev"]) < 0
+    assert info["bracket"]["frames_below_0"] == 60
+    # the lobby's lamps clip at -3 EV: auto went further down, the deeper frames were placed
+    assert min(info["bracket"]["stops_ev"]) <= -6 and info["bracket"]["darker_frames"] > 0
 
 
 # -- what still clips: the light's profile -----------------------------------------------------

@@ -35,6 +35,8 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "preview": "--preview",             # render.window.PreviewWindow
     "ev": "--ev",                       # merge.parse_ev
     "scheduler": "--scheduler",         # batch.engine
+    "bracket": "--bracket",             # room.capture.parse_bracket, SweepBracket
+    "highlights": "--highlights",       # room.evaluation.evaluate_sweep
 }
 
 #: where a command's flag for a name differs from FLAGS

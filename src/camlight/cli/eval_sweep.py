@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 
-__all__ = ["panorama_table", "run_sweep", "sweep_table"]
+__all__ = ["SPLIT_PAIRS", "panorama_table", "run_sweep", "split_table", "sweep_table"]
 
 _LABELS = {"prior": "single frame, `prior` (leave-one-out)",
            "prior-split": "single frame, `prior` (by-source split)"}
@@ -79,6 +79,34 @@ def panorama_table(sweeps: list[dict], rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+#: the learned configs and the config that scores them on the by-source split instead
+SPLIT_PAIRS = (("prior", "prior-split", "single frame, `prior`"),
+               ("room[loo]", "room[split]", "room, highlight law"),
+               ("room-true-rotations[loo]", "room-true-rotations[split]",
+                "room, highlight law, true rotations"),
+               ("room[profile]", "room[profile-split]", "room, measured profile"),
+               ("room-true-rotations[profile]", "room-true-rotations[profile-split]",
+                "room, measured profile, true rotations"))
+
+
+def split_table(summary: dict) -> str:
+    """Leave-one-out against the by-source split (fit on blender_* score on pmndrs_*, and the
+    reverse) for every learned config both ran: each metric and how much worse the split is."""
+    configs = summary["configs"]
+    lines = ["| config | diffuse SI-RMSE LOO / split | glossy SI-RMSE LOO / split "
+             "| light angle LOO / split (deg) |", "|---|---|---|---|"]
+    for loo, split, label in SPLIT_PAIRS:
+        if loo not in configs or split not in configs:
+            continue
+        cells = []
+        for key, fmt in (("si_rmse_diffuse", ".3f"), ("si_rmse_glossy", ".3f"),
+                         ("light_angle_deg", ".1f")):
+            a, b = configs[loo][key], configs[split][key]
+            cells.append(f"{a:{fmt}} / {b:{fmt}} ({100 * (b / a - 1):+.0f}%)" if a else "-")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _highlights(text: str | None):
     """--highlights: method names and at most one model file."""
     from ..room.evaluation import HIGHLIGHT_METHODS
@@ -143,6 +171,9 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
           f"{2 * args.truth_rows}x{args.truth_rows}")
     print(sweep_table(summary))
     print()
+    if "prior-split" in summary["configs"]:
+        print(split_table(summary))
+        print()
     print(panorama_table(result.sweeps, result.rows))
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)

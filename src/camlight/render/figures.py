@@ -6,6 +6,8 @@ shapes on uint8 RGB arrays) and none of them imports it. The pictures, and who w
 
 - `panorama_figure`: one panorama's estimates against the truth (`camlight eval`);
 - `sweep_figure`: the room capture's rows above it (`camlight eval --sweep`);
+- `sweep_methods_figure`: the sweep evaluation's configs as bars, LDR against bracketed
+  sweeps, leave-one-out against the by-source split (docs/room-capture.md);
 - `bracket_figure` / `false_colour`: frames in false-colour luminance (`camlight eval
   --bracket`, `camlight merge-hdr`);
 - `make_sheet`: the paper's Figure 1, an estimate folder's sheet.png (camlight.outputs, for
@@ -44,7 +46,7 @@ if TYPE_CHECKING:  # only named in signatures: the estimate's sheet loads none o
 
 __all__ = ["SHEET_LABELS", "bracket_figure", "false_colour", "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",
-           "spheres_picture", "sweep_figure"]
+           "spheres_picture", "sweep_figure", "sweep_methods_figure"]
 
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
 
@@ -184,6 +186,81 @@ def sweep_figure(truth_latlong: np.ndarray, room: RoomMap, maps: dict, cell: int
     if top.shape[1] < width:
         top = np.pad(top, ((0, 0), (0, width - top.shape[1]), (0, 0)), constant_values=255)
     return np.concatenate([top, spheres], axis=0)
+
+
+#: `sweep_methods_figure`'s metrics: (key, title, target of the bracketed sweep, of the LDR one)
+_SWEEP_METRICS = (("si_rmse_diffuse", "diffuse SI-RMSE", 0.07, 0.09),
+                  ("si_rmse_glossy", "glossy SI-RMSE", 0.20, 0.24),
+                  ("light_angle_deg", "light angle (deg)", 5.0, 7.0))
+_SWEEP_COLOURS = ((70, 110, 190), (230, 130, 30), (120, 170, 90), (170, 80, 160))
+
+
+def sweep_methods_figure(summaries: dict[str, dict], rows: Sequence[tuple[str, str]],
+                         row_px: int = 26, panel_px: int = 300) -> np.ndarray:
+    """The sweep evaluation's mean metrics as bars: one row per config, one bar per sweep
+    (e.g. the LDR and the bracketed sweep), a panel per metric of _SWEEP_METRICS with the
+    issue's targets as lines (solid: the bracketed sweep's, dashed: the LDR sweep's). A black
+    tick on a room config's bar marks the same config with the true rotations.
+
+    Parameters
+    ----------
+    summaries : sweep name -> `SweepEvalResult.summary()` (its "configs"), in bar order.
+    rows : (config, label) per row, top to bottom; a config a summary lacks draws no bar.
+    row_px, panel_px : a row's height and a panel's plot width, pixels.
+
+    Returns
+    -------
+    (H, W, 3) uint8 RGB picture.
+    """
+    label_px, top, bottom, gap = 250, 46, 40, 30
+    height = top + bottom + row_px * len(rows)
+    width = label_px + len(_SWEEP_METRICS) * (panel_px + gap) + 10
+    img = np.full((height, width, 3), 255, np.uint8)
+    names = list(summaries)
+    bar = max((row_px - 6) // max(len(names), 1), 3)
+    for i, (_, label) in enumerate(rows):
+        _text(img, label, (8, top + i * row_px + row_px // 2 + 5), 0.42)
+    for j, (key, title, target, target_ldr) in enumerate(_SWEEP_METRICS):
+        x0 = label_px + j * (panel_px + gap)
+        values = [s["configs"][c][key] for s in summaries.values() for c, _ in rows
+                  if c in s["configs"]]
+        hi = max(values + [target_ldr]) * 1.08 if values else 1.0
+
+        def px(v, x0=x0, hi=hi):
+            return int(round(x0 + min(v, hi) / hi * panel_px))
+
+        _text(img, title, (x0, 18), 0.5)
+        cv2.line(img, (x0, top - 4), (x0, height - bottom), (0, 0, 0), 1)
+        for t, dashed in ((target, False), (target_ldr, True)):
+            x = px(t)
+            for y in range(top - 4, height - bottom, 6 if dashed else 1):
+                cv2.line(img, (x, y), (x, min(y + (3 if dashed else 1), height - bottom)),
+                         (200, 40, 40), 1)
+        for tick in (0.0, hi / 2, hi):
+            _text(img, f"{tick:.2f}" if hi < 5 else f"{tick:.0f}",
+                  (px(tick) - 12, height - bottom + 16), 0.38)
+        for i, (config, _) in enumerate(rows):
+            for k, name in enumerate(names):
+                m = summaries[name]["configs"].get(config)
+                if m is None:
+                    continue
+                y = top + i * row_px + 3 + k * bar
+                colour = _SWEEP_COLOURS[k % len(_SWEEP_COLOURS)]
+                cv2.rectangle(img, (x0 + 1, y), (px(m[key]), y + bar - 2), colour, -1)
+                true = summaries[name]["configs"].get(config.replace("room[",
+                                                                     "room-true-rotations["))
+                if config.startswith("room[") and true is not None:
+                    x = px(true[key])
+                    cv2.line(img, (x, y - 1), (x, y + bar - 1), (0, 0, 0), 2)
+    x = 8
+    for k, name in enumerate(names):
+        colour = _SWEEP_COLOURS[k % len(_SWEEP_COLOURS)]
+        cv2.rectangle(img, (x, height - 18), (x + 14, height - 6), colour, -1)
+        _text(img, name, (x + 20, height - 7), 0.42)
+        x += 30 + 9 * len(name)
+    _text(img, "| true rotations; red: targets (solid bracketed, dashed LDR)",
+          (x + 10, height - 7), 0.42, (90, 90, 90))
+    return img
 
 
 def bracket_figure(truth: np.ndarray | None, ldr: MergedFrame, merged: MergedFrame,
