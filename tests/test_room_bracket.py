@@ -165,6 +165,15 @@ def test_bracketed_capture_from_png_files_measures_the_lamps(bracketed_sweep, lo
     assert ldr.clipped[mask].any() and ldr_got < 0.5 * want
     # measured: within the issue's 25% (the accumulation's blur and the gains' drift)
     assert got == pytest.approx(want, rel=0.25)
+    # what still clipped, raised by its profile: never below the floors
+    r = camlight("capture", "--source", shots / "*.png", "--fov", "62x48", "--rows", "64",
+                 "--bracket", "0,-3,-6", "--clipped", "profile", "--quiet", "--out",
+                 tmp_path / "profile" / "ROOM.exr")
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    prof = json.loads((tmp_path / "profile" / "ROOM.json").read_text())
+    assert prof["highlight_model"]["kind"] == "profile"
+    raised = RoomMap.load(tmp_path / "profile" / "ROOM.exr").radiance
+    assert (raised >= room.radiance * (1 - F32_RTOL)).all()
 
 
 def test_capture_bracket_refusals(tmp_path, bracketed_sweep):

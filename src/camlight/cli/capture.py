@@ -46,9 +46,10 @@ def add_parser(subparsers) -> None:
                    help="stop after N frames")
     p.add_argument("--rows", type=positive_int, default=128,
                    help="rows of the lat-long room map (default 128: 256x128, 1.4 deg a pixel)")
-    p.add_argument("--clipped", choices=("raise", "floor"), default="raise",
+    p.add_argument("--clipped", choices=("raise", "profile", "floor"), default="raise",
                    help="lights clipped in every frame: raise them from their floors by the "
-                        "learned highlight model (default), or keep the floors (a lower bound)")
+                        "learned highlight model (default), by their own measured profile "
+                        "(fitted to no room), or keep the floors (a lower bound)")
     p.add_argument("--bracket", default=None, metavar="auto|EV,EV,...",
                    help="a bracketed sweep: the camera's exposure alternates frame by frame "
                         "with darker stops, so lights that clip are measured where a darker "
@@ -95,6 +96,14 @@ def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linea
         n += 1
         if limit_n is not None and n >= limit_n:
             return
+
+
+def _highlights(clipped: str):
+    """capture_room's ``highlights`` for --clipped."""
+    if clipped == "profile":
+        from ..room.highlights import ProfileEstimate
+        return ProfileEstimate()
+    return clipped == "raise"
 
 
 def _bracket(source, stops, say):
@@ -180,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
         frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
                          evs)
         room = capture_room(frames, camera, rows=args.rows, progress=progress,
-                            highlights=args.clipped == "raise",
+                            highlights=_highlights(args.clipped),
                             exposure_ev=evs if bracket is not None else None)
     finally:
         if not args.quiet:
@@ -194,9 +203,10 @@ def run(args: argparse.Namespace) -> int:
     if lights:
         lo, hi = min(r["gain"] for r in lights), max(r["gain"] for r in lights)
         gains = f"{lo:.3g}x" if f"{lo:.3g}" == f"{hi:.3g}" else f"{lo:.3g}-{hi:.3g}x"
+        how = " (their measured profiles)" if args.clipped == "profile" else ""
         say(f"{len(lights)} light{'s' if len(lights) != 1 else ''} clipped in every frame, "
-            f"raised from {'their floors' if len(lights) != 1 else 'its floor'} by {gains} "
-            "(--clipped floor keeps the floors)")
+            f"raised from {'their floors' if len(lights) != 1 else 'its floor'} by {gains}"
+            f"{how} (--clipped floor keeps the floors)")
     say(f"{info['frames_used']} of {info['frames']} frames registered ({info['frames_skipped']} "
         f"skipped, {info['loop_closures']} loop closures) in {time.perf_counter() - started:.1f}"
         f" s; seen {100 * info['coverage_sphere']:.1f}% of the sphere, "
