@@ -86,10 +86,10 @@ def test_sweep_methods_figure_draws_a_bar_per_sweep_and_config():
     pic = figures.sweep_methods_figure({"LDR": {"configs": configs},
                                         "bracketed": {"configs": {"prior": configs["prior"]}}},
                                        rows, row_px=20, panel_px=200)
-    assert pic.dtype == np.uint8 and pic.shape == (46 + 40 + 3 * 20, 250 + 3 * 230 + 10, 3)
+    assert pic.dtype == np.uint8 and pic.shape == (46 + 40 + 3 * 20, 300 + 3 * 230 + 10, 3)
     for colour, bars in (((70, 110, 190), 2), ((230, 130, 30), 1)):
         rows_with = {int(y) for y, x in zip(*np.nonzero((pic == colour).all(axis=-1)))
-                     if 250 < x < 250 + 200}
+                     if 300 < x < 300 + 200}
         # LDR: the prior's and the room's bar in the first panel; bracketed: the prior's only
         spans = (np.diff(sorted(rows_with)) > 1).sum() + 1 if rows_with else 0
         assert spans == bars

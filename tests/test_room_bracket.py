@@ -201,6 +201,8 @@ def test_capture_bracket_auto_drives_the_simulated_camera(tmp_path):
     assert info["bracket"]["frames_below_0"] == 60
     # the lobby's lamps clip at -3 EV: auto went further down, the deeper frames were placed
     assert min(info["bracket"]["stops_ev"]) <= -6 and info["bracket"]["darker_frames"] > 0
+    # what still clipped is raised by its own profile by default, not by the LDR sweep's law
+    assert info["highlight_model"]["kind"] == "profile"
 
 
 # -- what still clips: the light's profile -----------------------------------------------------

@@ -666,8 +666,9 @@ class CameraSource(_CaptureSource):
         if self.backend_name == "V4L2":
             value = max(1.0, round(value))
         ok = bool(cap.set(cv2.CAP_PROP_EXPOSURE, value))
-        if ok:
-            self._exposure_ev = float(ev)
+        if ok:  # V4L2's steps round (and stop at 1, 100 us): the frames carry the EV applied
+            self._exposure_ev = math.log2(value / base) if self.backend_name == "V4L2" \
+                else float(ev)
         return ok
 
     def read(self) -> Frame | None:

@@ -46,10 +46,11 @@ def add_parser(subparsers) -> None:
                    help="stop after N frames")
     p.add_argument("--rows", type=positive_int, default=128,
                    help="rows of the lat-long room map (default 128: 256x128, 1.4 deg a pixel)")
-    p.add_argument("--clipped", choices=("raise", "profile", "floor"), default="raise",
+    p.add_argument("--clipped", choices=("raise", "profile", "floor"), default=None,
                    help="lights clipped in every frame: raise them from their floors by the "
                         "learned highlight model (default), by their own measured profile "
-                        "(fitted to no room), or keep the floors (a lower bound)")
+                        "(fitted to no room; the default with --bracket, whose residue the "
+                        "model was not fitted on), or keep the floors (a lower bound)")
     p.add_argument("--bracket", default=None, metavar="auto|EV,EV,...",
                    help="a bracketed sweep: the camera's exposure alternates frame by frame "
                         "with darker stops, so lights that clip are measured where a darker "
@@ -157,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         if stops is not None:
             bracket, control = _bracket(source, stops, say)
+        clipped = args.clipped or ("profile" if bracket is not None else "raise")
         camera = options.camera(source.width, source.height)
         limit_s = args.seconds
         if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
@@ -189,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
         frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
                          evs)
         room = capture_room(frames, camera, rows=args.rows, progress=progress,
-                            highlights=_highlights(args.clipped),
+                            highlights=_highlights(clipped),
                             exposure_ev=evs if bracket is not None else None)
     finally:
         if not args.quiet:
@@ -203,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
     if lights:
         lo, hi = min(r["gain"] for r in lights), max(r["gain"] for r in lights)
         gains = f"{lo:.3g}x" if f"{lo:.3g}" == f"{hi:.3g}" else f"{lo:.3g}-{hi:.3g}x"
-        how = " (their measured profiles)" if args.clipped == "profile" else ""
+        how = " (their measured profiles)" if clipped == "profile" else ""
         say(f"{len(lights)} light{'s' if len(lights) != 1 else ''} clipped in every frame, "
             f"raised from {'their floors' if len(lights) != 1 else 'its floor'} by {gains}"
             f"{how} (--clipped floor keeps the floors)")

@@ -212,7 +212,7 @@ def sweep_methods_figure(summaries: dict[str, dict], rows: Sequence[tuple[str, s
     -------
     (H, W, 3) uint8 RGB picture.
     """
-    label_px, top, bottom, gap = 250, 46, 40, 30
+    label_px, top, bottom, gap = 300, 46, 40, 30
     height = top + bottom + row_px * len(rows)
     width = label_px + len(_SWEEP_METRICS) * (panel_px + gap) + 10
     img = np.full((height, width, 3), 255, np.uint8)

@@ -110,7 +110,8 @@ class RoomMap:
             when none), with the model's parameters beside it.
         """
         if self.clipped is None or not self.clipped.any():
-            return replace(self, info={**self.info, "clipped_lights": []})
+            return replace(self, info={**self.info, "clipped_lights": [],
+                                       "highlight_model": model.summary()})
         radiance, lights = model.apply(self.radiance, self.clipped)
         return replace(self, radiance=radiance,
                        info={**self.info, "clipped_lights": lights,
