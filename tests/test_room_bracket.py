@@ -97,8 +97,9 @@ def test_slerp_rotation_is_the_geodesic():
     np.testing.assert_allclose(slerp_rotation(a, b, 0.0), a, atol=F64_CHAIN_ATOL)
     np.testing.assert_allclose(slerp_rotation(a, b, 1.0), b, atol=F64_CHAIN_ATOL)
     mid = slerp_rotation(a, b, 0.5)
-    assert angle_between_rad(a, mid) == pytest.approx(angle_between_rad(mid, b), rel=F64_CHAIN_RTOL)
-    assert angle_between_rad(a, mid) == pytest.approx(angle_between_rad(a, b) / 2, rel=F64_CHAIN_RTOL)
+    half = angle_between_rad(a, mid)
+    assert half == pytest.approx(angle_between_rad(mid, b), rel=F64_CHAIN_RTOL)
+    assert half == pytest.approx(angle_between_rad(a, b) / 2, rel=F64_CHAIN_RTOL)
 
 
 # -- the simulated camera's exposure -----------------------------------------------------------
@@ -163,7 +164,7 @@ def test_bracketed_capture_from_png_files_measures_the_lamps(bracketed_sweep, lo
     (got, want), mask = _lamp_power(room.radiance, truth)
     (ldr_got, _), _ = _lamp_power(ldr.radiance, truth)
     assert ldr.clipped[mask].any() and ldr_got < 0.5 * want
-    # measured: within the issue's 25% (the accumulation's blur and the gains' drift)
+    # measured: within 25%, the room capture's target (the accumulation's blur, the gains' drift)
     assert got == pytest.approx(want, rel=0.25)
     # what still clipped, raised by its profile: never below the floors
     r = camlight("capture", "--source", shots / "*.png", "--fov", "62x48", "--rows", "64",

@@ -199,8 +199,8 @@ def sweep_methods_figure(summaries: dict[str, dict], rows: Sequence[tuple[str, s
                          row_px: int = 26, panel_px: int = 300) -> np.ndarray:
     """The sweep evaluation's mean metrics as bars: one row per config, one bar per sweep
     (e.g. the LDR and the bracketed sweep), a panel per metric of _SWEEP_METRICS with the
-    issue's targets as lines (solid: the bracketed sweep's, dashed: the LDR sweep's). A black
-    tick on a room config's bar marks the same config with the true rotations.
+    room capture's targets as lines (solid: the bracketed sweep's, dashed: the LDR sweep's).
+    A black tick on a room config's bar marks the same config with the true rotations.
 
     Parameters
     ----------

@@ -183,7 +183,7 @@ class SweepEvalResult:
 
 #: with at least this many panoramas the highlight model is refitted leaving each one out
 HIGHLIGHT_LOO_MIN = 5
-#: the brightest light's power counts as recovered within this relative error (the issue's 25%)
+#: the brightest light's power counts as recovered within this relative error (25%)
 BRIGHTEST_TOLERANCE = 0.25
 #: the brightest light of the truth: its pixels above this fraction of the truth's brightest
 #: pixel, connected to it, grown by one map pixel (the accumulation's blur)
