@@ -78,10 +78,14 @@ def _frame_quadrature(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
     q = (np.arange(ny) + 0.5) / ny * 2 - 1
     pp, qq = np.meshgrid(p, q)
     gx, gy = camera.fov_x_eff, camera.fov_y_eff
-    omega = camera.lens.pixel_solid_angle(pp, qq, gx, gy, nx, ny)
     # pixel coordinates of the same points (centres at integers, edges at -1/2 and W - 1/2)
     cols = (pp + 1) / 2 * camera.width - 0.5
     rows = (1 - qq) / 2 * camera.height - 0.5
+    # the lens's own coordinates: about the principal point, with its distortion
+    pp = (cols - camera.cx) * (2.0 / camera.width)
+    qq = (camera.cy - rows) * (2.0 / camera.height)
+    coeffs = (camera.distortion,) if camera.lens.n_coeffs else ()
+    omega = camera.lens.pixel_solid_angle(pp, qq, gx, gy, nx, ny, *coeffs)
     dirs = camera.pixel_to_direction(rows, cols)
     return dirs.reshape(-1, 3), omega.ravel()
 
