@@ -171,8 +171,36 @@ def make_corpus(folder: Path) -> Path:
     room("room_square", np.full((16, 16, 3), 0.5, np.float32))
     (c / "room_truncated.exr").write_bytes(good_exr[: len(good_exr) // 2])
     room("room_truncated", None)
+    # CAMERA.json files for --camera (the good frames are 64 x 48)
+    cam = {"format": "camlight-camera", "version": 1, "model": "opencv", "width": 64,
+           "height": 48, "fx": 50.0, "fy": 50.0, "cx": 31.5, "cy": 23.5,
+           "distortion": [-0.1, 0.0, 0.0, 0.0, 0.0]}
+    cameras = {
+        "camera_ok": cam,
+        "camera_other_size": {**cam, "width": 640, "height": 480},
+        "camera_fx_text": {**cam, "fx": "wide"},
+        "camera_fx_negative": {**cam, "fx": -50.0},
+        "camera_two_coeffs": {**cam, "distortion": [0.1, 0.2]},
+        "camera_newer": {**cam, "version": 99},
+        "camera_model_unknown": {**cam, "model": "magic"},
+        "camera_principal_outside": {**cam, "cx": 500.0},
+        "camera_not_ours": {"camera": {"width": 64}},
+    }
+    for name, doc in cameras.items():
+        (c / f"{name}.json").write_text(json.dumps(doc))
+    (c / "camera_corrupt.json").write_text('{"format": "camlight-camera", ')
+    (c / "camera_list.json").write_text("[1, 2, 3]")
+    (c / "camera_deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    (c / "camera_nan.json").write_text(json.dumps(cam).replace("50.0,", "NaN,", 1))
     return c
 
+
+#: CAMERA.json files --camera refuses (for the 64 x 48 good frames)
+BAD_CAMERAS = ("missing.json", "camera_other_size.json", "camera_fx_text.json",
+               "camera_fx_negative.json", "camera_two_coeffs.json", "camera_newer.json",
+               "camera_model_unknown.json", "camera_principal_outside.json",
+               "camera_not_ours.json", "camera_corrupt.json", "camera_list.json",
+               "camera_deep.json", "camera_nan.json", "good.png", "folder.exr")
 
 #: the bad files an image or map input is given (every command that reads one gets each)
 BAD_IMAGES = ("missing.png", "empty.png", "truncated.png", "text.png", "bomb.png", "one_px.png",
@@ -228,6 +256,9 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
                             "--out", "{OUT}/estimate.json"], {"{C}/good.png": BAD_IMAGES}),
     "serve": (["--source", "{C}/good.png", "--port", "0", "--snapshots", "{OUT}"],
               {"{C}/good.png": BAD_FRAMES}),
+    # random pixels: no board is found in them, a one-line error like every bad picture
+    "calibrate-camera": (["{C}/good.png", "{C}/good.png", "{C}/good.png", "--out",
+                          "{OUT}/camera.json"], {"{C}/good.png": BAD_IMAGES}),
     "help": (["conventions"], {}),
     # dataset and batch refuse what they can before any work (no inputs at all, a missing
     # folder); a bad file among the inputs is, by design, one failed item recorded
@@ -262,6 +293,10 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("out-empty", ["{C}/good.png", "--out", ""]),
         ("out-is-file", ["{C}/good.png", "--out", "{OUT}/diffuse.exr"]),
         ("input-is-an-output", ["{OUT}/frame.png", "--out", "{OUT}"]),
+        *[(f"camera<-{name}", ["{C}/good.png", "--camera", f"{{C}}/{name}", "--out", "{OUT}"])
+          for name in BAD_CAMERAS],
+        ("camera-and-fov", ["{C}/good.png", "--camera", "{C}/camera_ok.json", "--fov",
+                            "62x48", "--out", "{OUT}"]),
     ],
     "convert-map": [
         ("out-txt", ["{C}/good.exr", "{OUT}/notes.txt", "--to", "angular"]),
@@ -311,6 +346,21 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("source-empty", ["--source", "", "--frames", "1"]),
         ("camera-absent", ["--source", "7", "--frames", "1"]),
         ("input-is-an-output", ["--source", "{OUT}/frame.png", "--frames", "1", "--out", "{OUT}"]),
+        *[(f"camera<-{name}", ["--source", "{C}/good.png", "--camera", f"{{C}}/{name}",
+                               "--frames", "1", "--out", "{OUT}", "--quiet"])
+          for name in BAD_CAMERAS],
+        ("camera-and-fov-diagonal", ["--source", "{C}/good.png", "--camera",
+                                     "{C}/camera_ok.json", "--fov-diagonal", "70", "--frames",
+                                     "1"]),
+    ],
+    "capture": [
+        *[(f"camera<-{name}", ["--source", "{C}/good.png", "--camera", f"{{C}}/{name}",
+                               "--frames", "1", "--out", "{OUT}/room.exr", "--quiet"])
+          for name in BAD_CAMERAS],
+        ("fov-diagonal-huge", ["--source", "{C}/good.png", "--fov-diagonal", "200",
+                               "--frames", "1", "--out", "{OUT}/room.exr", "--quiet"]),
+        ("write-camera-txt", ["--source", "{C}/good.png", "--frames", "1", "--out",
+                              "{OUT}/room.exr", "--write-camera", "{OUT}/sub", "--quiet"]),
     ],
     "render": [
         ("out-jpg", ["--mesh", "builtin:sphere", "--maps", "{C}/maps", "--out", "{OUT}/x.jpg"]),
@@ -406,6 +456,21 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("envmaps-missing", ["--frames", "1", "--envmaps", "{C}/missing_folder"]),
     ],
     "help": [("unknown-topic", ["no-such-topic"])],
+    "calibrate-camera": [
+        ("board-text", ["{C}/good.png", "--board", "big", "--out", "{OUT}/camera.json"]),
+        ("board-square", ["{C}/good.png", "--board", "7x7", "--out", "{OUT}/camera.json"]),
+        ("board-one", ["{C}/good.png", "--board", "1x6", "--out", "{OUT}/camera.json"]),
+        ("square-zero", ["{C}/good.png", "--square", "0mm", "--out", "{OUT}/camera.json"]),
+        ("square-text", ["{C}/good.png", "--square", "wide", "--out", "{OUT}/camera.json"]),
+        ("mixed-sizes", ["{C}/good.png", "{C}/grey.png", "{C}/good.png", "--out",
+                         "{OUT}/camera.json"]),
+        ("out-txt", ["{C}/good.png", "--out", "{OUT}/camera.txt"]),
+        ("picture-jpg", ["{C}/good.png", "--out", "{OUT}/camera.json", "--picture",
+                         "{OUT}/c.jpg"]),
+        ("hdr-picture", ["{C}/good.exr", "--out", "{OUT}/camera.json"]),
+        ("no-match", ["{C}/nothing*.png", "--out", "{OUT}/camera.json"]),
+        ("empty-folder", ["{C}/no_panoramas", "--out", "{OUT}/camera.json"]),
+    ],
     "serve": [("port-negative", ["--source", "{C}/good.png", "--port", "-1"]),
               ("port-huge", ["--source", "{C}/good.png", "--port", "70000"]),
               *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--room",
@@ -419,7 +484,11 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
               ("add-weights-count", ["--source", "{C}/good.png", "--port", "0", "--add-map",
                                      "{C}/good.exr", "--add-weights", "1,2"]),
               ("add-weights-alone", ["--source", "{C}/good.png", "--port", "0",
-                                     "--add-weights", "1"])],
+                                     "--add-weights", "1"]),
+              *[(f"camera<-{name}", ["--source", "{C}/good.png", "--port", "0", "--camera",
+                                     f"{{C}}/{name}"]) for name in BAD_CAMERAS],
+              ("fov-diagonal-zero", ["--source", "{C}/good.png", "--port", "0",
+                                     "--fov-diagonal", "0"])],
 }
 # --room on live too (the same loader)
 EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--room",

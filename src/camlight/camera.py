@@ -688,12 +688,13 @@ class Camera:
             raise UsageError(f"distortion: expected finite coefficients, got {coeffs}",
                              param="distortion")
         if lens.n_coeffs == 0 and any(coeffs):
-            raise UsageError(f"a {self.model} camera has no distortion coefficients (got "
-                             f"{len(coeffs)}); use model 'opencv' or 'fisheye'",
+            raise UsageError(f"a camera of model {self.model!r} has no distortion coefficients "
+                             f"(got {len(coeffs)}); use model 'opencv' or 'fisheye'",
                              param="distortion")
         if lens.n_coeffs and coeffs and len(coeffs) != lens.n_coeffs:
-            raise UsageError(f"a {self.model} camera takes {lens.n_coeffs} distortion "
-                             f"coefficients ({', '.join(lens.coeff_names)}), got {len(coeffs)}",
+            raise UsageError(f"a camera of model {self.model!r} takes {lens.n_coeffs} "
+                             f"distortion coefficients ({', '.join(lens.coeff_names)}), got "
+                             f"{len(coeffs)}",
                              param="distortion")
         object.__setattr__(self, "distortion", coeffs if any(coeffs) else ())
         if self.principal is not None:
@@ -882,6 +883,31 @@ class Camera:
             principal = ((self.principal[0] + 0.5) * width / self.width - 0.5,
                          (self.principal[1] + 0.5) * height / self.height - 0.5)
         return replace(self, width=width, height=height, principal=principal)
+
+    def check_frames(self, width: int, height: int, what: str = "the camera") -> "Camera":
+        """This camera, if its frames are `width` x `height`; else a one-line error.
+
+        A calibration holds for the resolution it was made at: another mode of the same
+        webcam is often a crop, whose intrinsics are not a scaled copy.
+
+        Parameters
+        ----------
+        width, height : the size of the frames the camera is used on.
+        what : how the error names the camera (a file's path).
+
+        Returns
+        -------
+        Camera : `self`.
+
+        Raises
+        ------
+        UsageError : the sizes differ (``param="camera_file"``).
+        """
+        if (int(width), int(height)) != (self.width, self.height):
+            raise UsageError(f"{what} is for {self.width}x{self.height} frames, these are "
+                             f"{int(width)}x{int(height)}: calibrate at the resolution in use "
+                             "(or ask the camera for that one)", param="camera_file")
+        return self
 
     def to_dict(self) -> dict:
         """The camera as JSON-ready settings, angles in degrees (the command line's units).

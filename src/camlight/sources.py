@@ -31,7 +31,7 @@ import os
 import sys
 import time
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Literal
 
@@ -191,6 +191,9 @@ class SourceOptions:
         `camlight convert`: the model's name (``pinhole``, ``equidistant``), whether the feed
         is mirrored, the aperture widening factor, and the yaw and pitch in degrees
         (docs/conventions.md).
+    calibrated : a calibrated camera (CAMERA.json, `io.read_camera`) standing for `fov_deg`
+        and `projection`: its model, intrinsics and distortion; None = not given.
+    calibrated_path : where it was read, for messages.
     sim_turn_deg_s, sim_noise : the simulated webcam's turning speed (degrees per second,
         about +y) and sensor noise (the standard deviation of a Gaussian on the sRGB-encoded
         value, full scale 1: 1/255 is one 8-bit code).
@@ -210,6 +213,8 @@ class SourceOptions:
     sim_turn_deg_s: float = 10.0
     sim_noise: float = 0.0
     seed: int | None = None
+    calibrated: Camera | None = None
+    calibrated_path: str | None = None
 
     def camera(self, width: int, height: int) -> Camera:
         """The camera model of a `width` x `height` source.
@@ -221,8 +226,19 @@ class SourceOptions:
         Returns
         -------
         Camera : with these options' model, mirroring, widening and orientation, and their
-            apertures (`DEFAULT_FOV_DEG` when none is stated).
+            apertures (`DEFAULT_FOV_DEG` when none is stated); or the `calibrated` camera's
+            model, intrinsics and distortion (mirrored if it or these options say so).
+
+        Raises
+        ------
+        UsageError : the calibrated camera is for frames of another size.
         """
+        if self.calibrated is not None:
+            cam = self.calibrated.check_frames(width, height, self.calibrated_path or
+                                               "the calibrated camera")
+            return replace(cam, mirrored=cam.mirrored or self.mirrored, widen=self.widen,
+                           yaw_rad=math.radians(self.yaw_deg),
+                           pitch_rad=math.radians(self.pitch_deg))
         fov = self.fov_deg or DEFAULT_FOV_DEG
         return Camera.from_degrees(width, height, fov[0], fov[1], model=self.projection,
                                    mirrored=self.mirrored, widen=self.widen,

@@ -20,8 +20,8 @@ __all__ = ["main"]
 
 #: subcommand modules, in the order `--help` lists them
 COMMANDS = ("demo", "convert", "convert_map", "live", "capture", "render", "lights", "combine",
-            "export", "eval", "bench", "merge_hdr", "calibrate_response", "serve", "dataset",
-            "batch", "help")
+            "export", "eval", "bench", "merge_hdr", "calibrate_response", "calibrate_camera",
+            "serve", "dataset", "batch", "help")
 
 
 #: the largest count (frames, samples, lights, levels) the commands accept: 2^31 - 1

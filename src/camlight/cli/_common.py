@@ -12,8 +12,9 @@ from ..filtering import FILTERS
 from ..pipeline import Settings
 from . import finite_float, positive_int, seed_int, size_int
 
-__all__ = ["add_camera_arguments", "add_fov_diagonal_argument", "add_pipeline_arguments",
-           "add_room_arguments", "camera_from_args", "extrapolation_choices",
+__all__ = ["add_camera_arguments", "add_fov_arguments", "add_fov_diagonal_argument",
+           "add_pipeline_arguments", "add_room_arguments", "camera_file_from_args",
+           "camera_from_args", "extrapolation_choices", "source_camera",
            "fov_deg_from_diagonal", "fov_given", "fov_notes", "room_from_args",
            "settings_from_args"]
 
@@ -24,11 +25,8 @@ DEFAULT_FOV = "62x48"
 
 def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("camera")
-    fov = g.add_mutually_exclusive_group()
-    fov.add_argument("--fov", default=None, metavar="HxV",
-                     help="full horizontal x vertical field of view in degrees "
-                          f"(default {DEFAULT_FOV}, a common webcam, with a note)")
-    add_fov_diagonal_argument(fov)
+    add_fov_arguments(g, "full horizontal x vertical field of view in degrees "
+                         f"(default {DEFAULT_FOV}, a common webcam, with a note)")
     g.add_argument("--mirrored", action="store_true",
                    help="the feed is mirrored (selfie preview): image right is the user's right")
     g.add_argument("--projection", choices=CAMERA_MODELS, default="pinhole",
@@ -39,6 +37,45 @@ def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
                    help="camera yaw in degrees, positive turns toward +x (default 0)")
     g.add_argument("--pitch", type=finite_float, default=0.0, metavar="DEG",
                    help="camera pitch in degrees, positive looks up (default 0)")
+
+
+def add_fov_arguments(group, fov_help: str) -> None:
+    """The three ways to state a camera's field of view, one at most (every command that
+    takes --fov): --fov HxV, --fov-diagonal D, --camera CAMERA.json (docs/camera.md)."""
+    fov = group.add_mutually_exclusive_group()
+    fov.add_argument("--fov", default=None, metavar="HxV", help=fov_help)
+    add_fov_diagonal_argument(fov)
+    fov.add_argument("--camera", default=None, metavar="CAMERA.json",
+                     help="instead of --fov: a calibrated camera (camlight calibrate-camera, "
+                          "or capture --write-camera): its lens model, intrinsics and "
+                          "distortion, for frames of its resolution")
+
+
+def camera_file_from_args(args: argparse.Namespace) -> Camera | None:
+    """The --camera CAMERA.json's camera (read once per run), or None."""
+    path = getattr(args, "camera", None)
+    if path is None:
+        return None
+    cam = getattr(args, "_camera_file", None)
+    if cam is None:
+        from ..io import read_camera
+        cam = read_camera(path)
+        args._camera_file = cam
+    return cam
+
+
+def source_camera(args: argparse.Namespace, options, width: int, height: int) -> Camera:
+    """The camera of a live source (live, capture, serve): `options` (a
+    `sources.SourceOptions`) with --fov-diagonal split by the frame's aspect, or --camera's
+    calibration, applied."""
+    from dataclasses import replace
+    calibrated = camera_file_from_args(args)
+    if calibrated is not None:
+        options = replace(options, calibrated=calibrated, calibrated_path=str(args.camera))
+    elif getattr(args, "fov_diagonal", None) is not None:
+        options = replace(options, fov_deg=fov_deg_from_diagonal(
+            args.fov_diagonal, width, height, options.projection))
+    return options.camera(width, height)
 
 
 def add_fov_diagonal_argument(group) -> None:
@@ -111,8 +148,14 @@ def extrapolation_choices() -> str:
 
 def camera_from_args(args: argparse.Namespace, width: int, height: int,
                      default_fov: str | None = None) -> Camera:
-    """The camera of `args`: --fov-diagonal split by the frame's aspect, else --fov, else
-    `default_fov` if given (the caller says so with `fov_notes`)."""
+    """The camera of `args`: --camera's calibration, --fov-diagonal split by the frame's
+    aspect, else --fov, else `default_fov` if given (the caller says so with `fov_notes`)."""
+    calibrated = camera_file_from_args(args)
+    if calibrated is not None:
+        from dataclasses import replace
+        cam = calibrated.check_frames(width, height, str(args.camera))
+        return replace(cam, mirrored=cam.mirrored or args.mirrored, widen=args.widen,
+                       yaw_rad=math.radians(args.yaw), pitch_rad=math.radians(args.pitch))
     if getattr(args, "fov_diagonal", None) is not None:
         fov_x, fov_y = fov_deg_from_diagonal(args.fov_diagonal, width, height, args.projection)
         return Camera.from_degrees(width, height, fov_x, fov_y, model=args.projection,
@@ -130,8 +173,9 @@ def camera_from_args(args: argparse.Namespace, width: int, height: int,
 
 
 def fov_given(args: argparse.Namespace) -> bool:
-    """Whether the user gave the field of view (--fov or --fov-diagonal)."""
-    return args.fov is not None or getattr(args, "fov_diagonal", None) is not None
+    """Whether the user gave the field of view (--fov, --fov-diagonal or --camera)."""
+    return args.fov is not None or getattr(args, "fov_diagonal", None) is not None or \
+        getattr(args, "camera", None) is not None
 
 
 def fov_notes(camera: Camera, fov_given: bool, where: str = "") -> list[str]:

@@ -24,6 +24,8 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "spec": "--source",                 # sources.open_source
     "fps": "--fps",                     # sources.check_fps
     "fov": "--fov",                     # camera.parse_fov
+    "camera_file": "--camera",          # Camera.check_frames, sources.SourceOptions
+    "distortion": "--camera",           # Camera (a CAMERA.json's coefficients)
     "extrapolation": "--extrapolation",  # extrapolation.parse_extrapolation, Settings
     "room": "--room",                   # Settings.room, room.fill.RoomMapFill
     "angular_size": "--angular-size",   # Settings, filtering.exact.ExactFilter

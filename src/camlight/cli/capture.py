@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import finite_float, positive_int
+from ._common import add_fov_arguments, camera_file_from_args, source_camera
 
 _EPILOG = """\
 How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
@@ -32,7 +33,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
                    "sim:PANORAMA (default: the config file's)")
     p.add_argument("--config", type=Path, help="camera config file (TOML), as for live")
-    p.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48)")
+    add_fov_arguments(p, "full field of view in degrees, HxV (default: found from the sweep "
+                         "itself, docs/camera.md)")
     p.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                    help="the feed is mirrored (a selfie view)")
     p.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
@@ -54,7 +56,12 @@ def add_parser(subparsers) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
     p.add_argument("--out", "-o", required=True, metavar="ROOM.exr",
                    help="the room map; ROOM.json and ROOM.coverage.png go beside it")
-    p.set_defaults(outputs={"out": "file"}, func=run, widen=None, yaw=None, pitch=None,
+    p.add_argument("--write-camera", metavar="CAMERA.json", default=None,
+                   help="also write the camera the capture used (found from the sweep, or "
+                        "the one given) as CAMERA.json, for live --camera")
+    p.set_defaults(inputs=("camera",))
+    p.set_defaults(outputs={"out": "file", "write_camera": "file"}, func=run, widen=None,
+                   yaw=None, pitch=None,
                    exposure_lock=None, sim_turn=10.0, sim_noise=0.0, seed=None)
 
 

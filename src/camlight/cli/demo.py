@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     sim = simulate_webcam(demo_panorama(), camera, yaw_rad=math.radians(args.view_yaw))
     args.fov, args.mirrored, args.projection, args.widen, args.yaw, args.pitch = (
         "62x48", False, "pinhole", 1.0, 0.0, 0.0)
-    args.fov_diagonal = None
+    args.fov_diagonal = args.camera = None
     out = Path(args.out)
     paths = convert_frame(sim.linear, args, out, {
         "source": f"simulated webcam in built-in panorama {DEMO_PANORAMA_FILE}",

@@ -6,13 +6,12 @@ import argparse
 import math
 import signal
 import time
-from dataclasses import replace
 from pathlib import Path
 
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
-from ._common import add_fov_diagonal_argument, add_pipeline_arguments, add_room_arguments, \
-    fov_deg_from_diagonal, settings_from_args
+from ._common import add_fov_arguments, add_pipeline_arguments, add_room_arguments, \
+    settings_from_args, source_camera
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -39,10 +38,8 @@ def add_parser(subparsers) -> None:
     src.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
                      "sim:PANORAMA (default: the config file's)")
     src.add_argument("--config", type=Path, help="camera config file (TOML)")
-    fov = src.add_mutually_exclusive_group()
-    fov.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48, a "
-                     "common webcam; camlight help live lists others)")
-    add_fov_diagonal_argument(fov)
+    add_fov_arguments(src, "full field of view in degrees, HxV (default 62x48, a common "
+                           "webcam; camlight help live lists others)")
     src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                      help="the feed is mirrored (a selfie view)")
     src.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
@@ -222,16 +219,13 @@ def run(args) -> int:
             raise
     try:  # run_live closes the source; before it, an error must close it here
         # notes once the source is open: an error opening it is the one line on stderr
-        if source_options.fov_deg is None and args.fov_diagonal is None:
+        if source_options.fov_deg is None and args.fov_diagonal is None and args.camera is None:
             say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
                 f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
                 f"'camlight help live' for yours")
         for note in source.notes:
             say(note)
-        if args.fov_diagonal is not None:
-            source_options = replace(source_options, fov_deg=fov_deg_from_diagonal(
-                args.fov_diagonal, source.width, source.height, source_options.projection))
-        camera = source_options.camera(source.width, source.height)
+        camera = source_camera(args, source_options, source.width, source.height)
         if args.register:  # the first frame finds the camera's rotation in the room
             from ..room.register import register_camera
             first = source.read()
@@ -252,8 +246,8 @@ def run(args) -> int:
         if time.perf_counter() - started > 1.0:
             say(f"prepared the {settings.filter} filter for this camera in "
                 f"{time.perf_counter() - started:.1f} s")
-        fov = source_options.fov_deg or DEFAULT_FOV_DEG
-        say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:g}x{fov[1]:g} deg "
+        fov = (math.degrees(camera.fov_x_rad), math.degrees(camera.fov_y_rad))
+        say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:.4g}x{fov[1]:.4g} deg "
             f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "
             f"{settings.filter}; smoothing half-life {options.smooth_half_life_s:g} s"
             f"{'; writing ' + str(args.out) if args.out else ''}")

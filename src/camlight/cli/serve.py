@@ -11,7 +11,8 @@ from pathlib import Path
 from .. import engines
 from ..errors import UsageError
 from . import finite_float
-from ._common import add_pipeline_arguments, settings_from_args
+from ._common import add_fov_arguments, add_pipeline_arguments, camera_file_from_args, \
+    settings_from_args, source_camera
 
 _EPILOG = """\
 endpoints: / (studio page), /latest.json, /ws (JSON per estimate; binary maps on request),
@@ -43,8 +44,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--for", dest="engine", choices=tuple(engines.ENGINES), default="three",
                    metavar="ENGINE", help="engine preset of the stream's SH and maps: "
                    + ", ".join(engines.ENGINES) + " (default three)")
-    p.add_argument("--fov", default="62x48", metavar="HxV",
-                   help="the camera's full field of view in degrees (default 62x48)")
+    add_fov_arguments(p, "the camera's full field of view in degrees (default 62x48)")
     p.add_argument("--mirrored", action="store_true", help="the feed is mirrored (selfie)")
     p.add_argument("--resolution", default="640x480",
                    help="camera resolution, WxH (the browser camera's frames are resized to "
@@ -106,7 +106,8 @@ def run(args) -> int:
               f"{token}", file=sys.stderr)
     width, height = parse_resolution(args.resolution)
     options = SourceOptions(width=width, height=height, fps=args.fps,
-                            fov_deg=parse_fov(args.fov), mirrored=args.mirrored)
+                            fov_deg=parse_fov(args.fov or "62x48"), mirrored=args.mirrored)
+    camera_file_from_args(args)  # an unusable CAMERA.json: one line before anything opens
     settings = settings_from_args(args)  # loads --room (one line and exit 1 if unusable)
     added = _added_maps(args)
     engine = engines.get_engine(args.engine)
@@ -115,8 +116,8 @@ def run(args) -> int:
         browser = source = BrowserSource(width, height)
     else:
         source = open_source(args.source, options, loop=args.loop)
-    camera = options.camera(source.width, source.height)
     try:
+        camera = source_camera(args, options, source.width, source.height)
         pipeline = Pipeline(camera, settings)  # a room of another camera is refused here
     except BaseException:
         source.close()

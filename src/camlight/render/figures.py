@@ -14,6 +14,8 @@ shapes on uint8 RGB arrays) and none of them imports it. The pictures, and who w
 - `spheres_picture`: two spheres lit by combined maps (`camlight combine --spheres`);
 - `lights_preview`: a map with its median-cut and dominant lights (`camlight lights`);
 - `response_plot`: a camera's response curve (`camlight calibrate-response`);
+- `calibration_figure`: a camera calibration's corners and residuals (`camlight
+  calibrate-camera`);
 - `filter_comparison`: the filters' maps and flicker (`camlight bench --picture`).
 
 Every picture is (H, W, 3) uint8 RGB (sRGB encoded where it shows radiance). Labels on a
@@ -42,7 +44,8 @@ if TYPE_CHECKING:  # only named in signatures: the estimate's sheet loads none o
     from ..merge import MergedFrame, Response
     from ..room.roommap import RoomMap
 
-__all__ = ["SHEET_LABELS", "bracket_figure", "false_colour", "filter_comparison",
+__all__ = ["SHEET_LABELS", "bracket_figure", "calibration_figure", "false_colour",
+           "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",
            "spheres_picture", "sweep_figure"]
 
@@ -492,6 +495,56 @@ def response_plot(response: Response, width: int = 640, height: int = 420) -> np
         cv2.polylines(img, [pts], False, colour, 2, cv2.LINE_AA)
     _text(img, f"response {response.name!r}: linear value (log) vs 8-bit code", (left, 20), 0.5)
     _text(img, "R G B measured; grey: sRGB", (left, height - 10), 0.45, (90, 90, 90))
+    return img
+
+
+def calibration_figure(views: Sequence[np.ndarray], detected: Sequence[np.ndarray],
+                       projected: Sequence[np.ndarray], labels: Sequence[str], title: str,
+                       cell_width: int = 400, columns: int = 3, max_views: int = 9
+                       ) -> np.ndarray:
+    """A calibration as a picture: each view dimmed, its detected corners (green rings) and the
+    residual vectors from each corner to where the fitted camera puts it (red, magnified by
+    the one factor stated in the title line, so that the largest is about 8% of a cell).
+
+    Parameters
+    ----------
+    views : the views used, (H, W, 3) uint8 RGB each, all one size.
+    detected, projected : per view, (k, 2) corner pixels (x = col, y = row) as found and as
+        reprojected.
+    labels : one line per view (its name and RMS error).
+    title : the first line (the camera and the overall RMS error); the magnification is added.
+    cell_width : each view's width in the picture, pixels.
+    columns : views per row.
+    max_views : views drawn at most (the first ones).
+
+    Returns
+    -------
+    (H, W, 3) uint8 RGB picture.
+    """
+    n = min(len(views), max_views)
+    h0, w0 = views[0].shape[:2]
+    scale = cell_width / w0
+    cell_h = int(round(h0 * scale))
+    rows = max(1, math.ceil(n / columns))
+    head = 28
+    img = np.full((head + rows * cell_h, columns * cell_width, 3), 255, np.uint8)
+    worst = max((float(np.abs(p - d).max()) for d, p in zip(detected[:n], projected[:n])),
+                default=0.0)
+    gain = 10 ** math.floor(math.log10(0.08 * cell_width / max(worst * scale, 1e-6)))
+    _text(img, f"{title}; residuals x{gain:g}", (8, 19), 0.5)
+    for k in range(n):
+        r, c = divmod(k, columns)
+        x0, y0 = c * cell_width, head + r * cell_h
+        cell = cv2.resize(views[k], (cell_width, cell_h), interpolation=cv2.INTER_AREA)
+        cell = (cell.astype(np.float32) * 0.55 + 255 * 0.45).astype(np.uint8)
+        for (dx, dy), (px, py) in zip(detected[k], projected[k]):
+            a = (int(round((dx + 0.5) * scale - 0.5)), int(round((dy + 0.5) * scale - 0.5)))
+            b = (int(round(a[0] + (px - dx) * scale * gain)),
+                 int(round(a[1] + (py - dy) * scale * gain)))
+            cv2.circle(cell, a, 3, (20, 150, 40), 1, cv2.LINE_AA)
+            cv2.line(cell, a, b, (220, 30, 30), 1, cv2.LINE_AA)
+        draw_label(cell, labels[k], (4, 4), 0.45)
+        img[y0:y0 + cell_h, x0:x0 + cell_width] = cell
     return img
 
 
