@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -56,6 +57,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
     p.add_argument("--out", "-o", required=True, metavar="ROOM.exr",
                    help="the room map; ROOM.json and ROOM.coverage.png go beside it")
+    p.add_argument("--self-calibrate", action=argparse.BooleanOptionalAction, default=True,
+                   help="find the focal lengths and the radial distortion k1 from the sweep "
+                        "itself, starting from --fov/--fov-diagonal/--camera where given "
+                        "(default on; the sweep's frames are held in memory until the end)")
     p.add_argument("--write-camera", metavar="CAMERA.json", default=None,
                    help="also write the camera the capture used (found from the sweep, or "
                         "the one given) as CAMERA.json, for live --camera")
@@ -83,6 +88,34 @@ def _frames(source, limit_s: float | None, limit_n: int | None, codes_from_linea
             return
 
 
+def _self_calibrated(frames, camera, stated: bool, say):
+    """(camera, SelfCalibration or None, frames) after calibrating from the sweep: the frames
+    are read into memory first (the capture reads them again). A sweep too poor to calibrate
+    keeps `camera`, with a note."""
+    from dataclasses import replace
+
+    from ..errors import InputError
+    from ..room.selfcal import self_calibrate
+
+    frames = list(frames)
+    say(f"calibrating the camera from the sweep's {len(frames)} frames")
+    try:
+        found = self_calibrate(frames, camera, fov_given=stated)
+    except InputError as exc:
+        say(f"self-calibration: {exc}; keeping {math.degrees(camera.fov_x_rad):.1f}x"
+            f"{math.degrees(camera.fov_y_rad):.1f} deg")
+        return camera, None, frames
+    cam = replace(found.camera, mirrored=camera.mirrored)
+    k = ", ".join(f"{n} {v:+.4f}" for n, v in zip(cam.lens.coeff_names,
+                                                    cam.distortion_coefficients) if v)
+    seen = [math.degrees(a) for a in cam.apertures_seen()]
+    say(f"self-calibration: fx {cam.fx:.1f} fy {cam.fy:.1f} px ({math.degrees(cam.fov_x_rad):.2f}"
+        f"x{math.degrees(cam.fov_y_rad):.2f} deg undistorted, {seen[0]:.2f}x{seen[1]:.2f} seen)"
+        f"{'; ' + k if k else ''}; reprojection {found.rms_px:.2f} px (from "
+        f"{found.rms_start_px:.2f}) over {found.points} points in {found.pairs} frame pairs")
+    return cam, found, frames
+
+
 def run(args: argparse.Namespace) -> int:
     from ..room.capture import capture_room, codes_from_linear
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
@@ -98,17 +131,23 @@ def run(args: argparse.Namespace) -> int:
     if spec is None:
         raise UsageError("--source is required (a camera index, a video, an image glob or "
                          "sim:PANORAMA), or set `source` in the config file")
+    if args.write_camera is not None and Path(args.write_camera).suffix.lower() != ".json":
+        raise UsageError(f"--write-camera {args.write_camera}: expected a .json file name")
     options = _source_options(args, config)
+    camera_file_from_args(args)  # an unusable CAMERA.json: one line before the source opens
+    stated = options.fov_deg is not None or args.fov_diagonal is not None or \
+        args.camera is not None
     err = sys.stderr
     say = (lambda text: None) if args.quiet else \
         (lambda text: print(f"camlight capture: {text}", file=err))
-    if options.fov_deg is None:
-        say(f"no --fov given: assuming {DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a "
-            "common webcam's")
+    if not stated:
+        say(f"no --fov given: {'finding it from the sweep, from ' if args.self_calibrate else ''}"
+            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's")
     source = open_source(spec, options)
     preview = None
+    selfcal = None
     try:
-        camera = options.camera(source.width, source.height)
+        camera = source_camera(args, options, source.width, source.height)
         limit_s = args.seconds
         if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
                                                                         "sim"):
@@ -136,8 +175,10 @@ def run(args: argparse.Namespace) -> int:
                           "diffuse weight ")
                 err.flush()
 
-        room = capture_room(_frames(source, limit_s, args.frames, codes_from_linear), camera,
-                            rows=args.rows, progress=progress,
+        frames = _frames(source, limit_s, args.frames, codes_from_linear)
+        if args.self_calibrate:
+            camera, selfcal, frames = _self_calibrated(frames, camera, stated, say)
+        room = capture_room(frames, camera, rows=args.rows, progress=progress,
                             highlights=args.clipped == "raise")
     finally:
         if not args.quiet:
@@ -145,7 +186,16 @@ def run(args: argparse.Namespace) -> int:
         source.close()
         if preview is not None:
             preview.close()
+    if selfcal is not None:
+        room.info["self_calibration"] = selfcal.to_dict()
+    if args.write_camera is not None:
+        from ..io import camera_document, json_text, write_json
+        doc = camera_document(room.camera, rms_px=None if selfcal is None else selfcal.rms_px,
+                              source="self-calibration" if selfcal is not None else "given")
+        json_text(doc, args.write_camera)  # a value JSON cannot hold: refused before writing
     paths = room.save(out)
+    if args.write_camera is not None:
+        paths = [*paths, write_json(args.write_camera, doc)]
     info = room.info
     lights = info.get("clipped_lights", [])
     if lights:

@@ -1,0 +1,94 @@
+"""Self-calibration on the evaluation's simulated sweeps: how close the field of view and the
+radial distortion found from the sweep alone come to the simulated camera's (docs/camera.md).
+
+    python benchmarks/selfcal_sweeps.py [--envmaps DIR] [--k1 -0.06,0] [--json FILE]
+
+Each panorama's default sweep (`camlight.room.sweep.simulate_sweep`, `SweepPath()`, the
+evaluation's 320 x 240 webcam of 62 x 48 degrees, its noise seeded by the panorama's name as
+`camlight eval --sweep` seeds it) is rendered through an "opencv" lens with the given k1 (the
+simulator reads every pixel's ray through `Camera.pixel_to_direction`, so the distortion is
+the exact model's), and `camlight.room.selfcal.self_calibrate` starts from no field of view
+(`fov_given=False`) and a distortion-free pinhole, as `camlight capture` without --fov does.
+Nothing here is fitted to the panoramas: the method has no learned part, its thresholds are
+stated in pixels in the module.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+from camlight.camera import Camera
+from camlight.evaluation import PanoramaTruth
+from camlight.room.selfcal import self_calibrate, track_matches
+from camlight.room.sweep import SweepPath, simulate_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_ENVMAPS = ROOT / "tests" / "data" / "envmaps"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envmaps", type=Path, default=DEFAULT_ENVMAPS)
+    ap.add_argument("--k1", default="-0.06,0", help="simulated k1 values, comma-separated")
+    ap.add_argument("--json", type=Path, default=None, help="write the rows here")
+    args = ap.parse_args(argv)
+    files = sorted(p for p in args.envmaps.iterdir() if p.suffix.lower() in (".exr", ".hdr"))
+    rows = []
+    for k1 in (float(v) for v in args.k1.split(",")):
+        truth = Camera.from_degrees(320, 240, 62.0, 48.0, model="opencv",
+                                    distortion=(k1, 0.0, 0.0, 0.0, 0.0))
+        start = Camera.from_degrees(320, 240, 62.0, 48.0)
+        for f in files:
+            pano = PanoramaTruth.load(f)
+            t0 = time.perf_counter()
+            sweep = simulate_sweep(pano.full, truth, SweepPath(),
+                                   rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+            t1 = time.perf_counter()
+            matches = track_matches(list(sweep.codes))
+            try:
+                cal = self_calibrate(None, start, fov_given=False, matches=matches)
+            except ValueError as exc:
+                print(f"{pano.name} k1 {k1:g}: {exc}", flush=True)
+                rows.append({"panorama": pano.name, "k1_true": k1, "error": str(exc)})
+                continue
+            t2 = time.perf_counter()
+            cam = cal.camera
+            seen_true = math.degrees(truth.apertures_seen()[0])
+            seen = math.degrees(cam.apertures_seen()[0])
+            row = {"panorama": pano.name, "k1_true": k1, "k1": cam.distortion_coefficients[0],
+                   "fov_x_deg": math.degrees(cam.fov_x_rad), "fov_y_deg": math.degrees(cam.fov_y_rad),
+                   "fov_x_err_deg": math.degrees(cam.fov_x_rad) - 62.0,
+                   "fov_seen_x_err_deg": seen - seen_true,
+                   "k1_err": cam.distortion_coefficients[0] - k1, "rms_px": cal.rms_px,
+                   "pairs": cal.pairs, "points": cal.points, "simulate_s": t1 - t0,
+                   "selfcal_s": t2 - t1}
+            rows.append(row)
+            print(f"{pano.name:20s} k1 {k1:+.3f}: fov {row['fov_x_deg']:.2f}x"
+                  f"{row['fov_y_deg']:.2f} (err {row['fov_x_err_deg']:+.2f} deg, seen "
+                  f"{row['fov_seen_x_err_deg']:+.2f}), k1 {row['k1']:+.4f} (err "
+                  f"{row['k1_err']:+.4f}), rms {cal.rms_px:.2f} px, {cal.pairs} pairs, "
+                  f"{cal.points} points, {t2 - t1:.1f} s", flush=True)
+            if args.json:
+                args.json.write_text(json.dumps(rows, indent=1) + "\n")
+    ok = [r for r in rows if "error" not in r]
+    for k1 in sorted({r["k1_true"] for r in ok}):
+        sel = [r for r in ok if r["k1_true"] == k1]
+        fe = np.array([abs(r["fov_x_err_deg"]) for r in sel])
+        ke = np.array([abs(r["k1_err"]) for r in sel])
+        print(f"k1 {k1:+.3f}: {len(sel)} panoramas; |fov_x error| median {np.median(fe):.2f}, "
+              f"max {fe.max():.2f} deg ({np.count_nonzero(fe <= 1.0)} within 1 deg); |k1 error| "
+              f"median {np.median(ke):.4f}, max {ke.max():.4f} ({np.count_nonzero(ke <= 0.02)} "
+              "within 0.02)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
