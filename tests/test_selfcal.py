@@ -1,0 +1,145 @@
+"""Self-calibration from a sweep (camlight.room.selfcal): the estimator on exact synthetic
+matches of a known camera, the tracker and estimator on a short simulated sweep through a
+distorting lens, and `camlight capture`'s use of it (ROOM.json, --write-camera)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from camlight import cli
+from camlight.camera import Camera
+from camlight.errors import InputError
+from camlight.io import read_panorama, read_camera
+from camlight.room.registration import rotation_exp
+from camlight.room.selfcal import FrameMatches, self_calibrate, track_matches
+from camlight.room.sweep import SweepPath, simulate_sweep
+
+DATA = Path(__file__).parent / "data" / "envmaps"
+#: the evaluation's sweep webcam with a cheap lens's barrel distortion
+TRUE = Camera.from_degrees(320, 240, 62.0, 48.0, model="opencv",
+                           distortion=(-0.06, 0.0, 0.0, 0.0, 0.0))
+START = Camera.from_degrees(320, 240, 62.0, 48.0)
+
+
+def _synthetic_matches(camera: Camera, n_pairs: int = 30, noise_px: float = 0.2,
+                       seed: int = 0) -> list[FrameMatches]:
+    """Points of a turning camera: random rays of frame a, turned by 5-15 degrees, both
+    imaged by `camera` (kept where both land inside), pixel noise added."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n_pairs):
+        rows = rng.uniform(0, camera.height - 1, 200)
+        cols = rng.uniform(0, camera.width - 1, 200)
+        rays = camera.pixel_to_direction(rows, cols)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        turn = rotation_exp(axis * math.radians(rng.uniform(5, 15)))
+        r2, c2, ok = camera.direction_to_pixel(rays @ turn.T)
+        a = np.stack([cols, rows], -1)[ok] + rng.normal(0, noise_px, (ok.sum(), 2))
+        b = np.stack([c2, r2], -1)[ok] + rng.normal(0, noise_px, (ok.sum(), 2))
+        out.append(FrameMatches(i, i + 1, a, b))
+    return out
+
+
+@pytest.mark.parametrize("k1", [-0.06, 0.0, -0.15])
+def test_estimator_recovers_focal_lengths_and_k1_from_exact_matches(k1):
+    true = Camera.from_degrees(320, 240, 62.0, 48.0, model="opencv",
+                               distortion=(k1, 0.0, 0.0, 0.0, 0.0))
+    matches = _synthetic_matches(true)
+    cal = self_calibrate(None, START, fov_given=False, matches=matches)
+    cam = cal.camera
+    # a quarter of the issue's 1 degree: the pairs' rotations come from the rays (Kabsch),
+    # not from the pixels, which leaves a small bias where the distortion is strong
+    assert math.degrees(abs(cam.fov_x_rad - true.fov_x_rad)) < 0.25
+    assert math.degrees(abs(cam.fov_y_rad - true.fov_y_rad)) < 0.25
+    assert abs(cam.distortion_coefficients[0] - k1) < 0.005
+    assert cal.rms_px < 0.45   # 0.2 px per axis on each of two points: 0.4 px of length
+
+
+def test_estimator_finds_the_aperture_without_a_start_and_moves_off_a_wrong_one():
+    true = Camera.from_degrees(320, 240, 78.0, 62.0, model="opencv",
+                               distortion=(-0.1, 0.0, 0.0, 0.0, 0.0))
+    matches = _synthetic_matches(true, seed=4)
+    found = self_calibrate(None, START, fov_given=False, matches=matches).camera
+    assert math.degrees(abs(found.fov_x_rad - true.fov_x_rad)) < 0.2
+    # from a stated field of view 6 degrees off (a box's rounded diagonal figure)
+    wrong = Camera.from_degrees(320, 240, 72.0, 57.0)
+    moved = self_calibrate(None, wrong, fov_given=True, matches=matches).camera
+    assert math.degrees(abs(moved.fov_x_rad - true.fov_x_rad)) < 0.2
+
+
+def test_outlier_matches_are_dropped():
+    matches = _synthetic_matches(TRUE, seed=2)
+    rng = np.random.default_rng(9)
+    bad = []
+    for m in matches:  # a tenth of every pair's points matched to somewhere else
+        b = m.points_b.copy()
+        k = max(1, len(b) // 10)
+        b[:k] = rng.uniform(0, 239, (k, 2))
+        bad.append(FrameMatches(m.frame_a, m.frame_b, m.points_a, b))
+    cal = self_calibrate(None, START, fov_given=False, matches=bad)
+    assert math.degrees(abs(cal.camera.fov_x_rad - TRUE.fov_x_rad)) < 0.15
+    assert abs(cal.camera.distortion[0] - TRUE.distortion[0]) < 0.01
+    assert cal.points < 0.93 * sum(len(m.points_a) for m in bad)
+
+
+def test_too_few_matches_is_one_clear_error():
+    with pytest.raises(InputError, match="pairs of frames matched"):
+        self_calibrate([np.zeros((240, 320, 3), np.uint8)] * 4, START)
+
+
+@pytest.fixture(scope="module")
+def short_sweep():
+    """80 frames of a sweep through the distorting lens (a quarter of the default path's
+    length, its pace and nods kept)."""
+    pano = read_panorama(DATA / sorted(p.name for p in DATA.glob("*.exr"))[0])
+    path = SweepPath(seconds=2.7, fps=30.0, yaw_max_deg=45.0, pitch_up_deg=30,
+                     pitch_down_deg=-25, nods=1, ramp=0.1)
+    return simulate_sweep(pano, TRUE, path, rng=np.random.default_rng(1))
+
+
+def test_tracked_matches_of_a_simulated_sweep_calibrate_the_lens(short_sweep):
+    """The matches tracked through the simulated frames are true (they reproject within a
+    pixel through the true camera and true rotations) and calibrate it (the issue's targets:
+    the horizontal field of view within 1 degree, k1 within 0.02)."""
+    frames = list(short_sweep.codes)
+    matches = track_matches(frames)
+    assert len(matches) >= 10
+    m = matches[len(matches) // 2]
+    ra = TRUE.pixel_to_direction(m.points_a[:, 1], m.points_a[:, 0])
+    turn = short_sweep.world_from_camera[m.frame_b].T @ short_sweep.world_from_camera[m.frame_a]
+    rows, cols, _ = TRUE.direction_to_pixel(ra @ turn.T)
+    err = np.hypot(cols - m.points_b[:, 0], rows - m.points_b[:, 1])
+    assert np.median(err) < 0.5
+    cal = self_calibrate(None, START, fov_given=False, matches=matches)
+    assert math.degrees(abs(cal.camera.fov_x_rad - TRUE.fov_x_rad)) < 1.0
+    assert abs(cal.camera.distortion[0] - TRUE.distortion[0]) < 0.02
+    assert cal.rms_px < cal.rms_start_px
+
+
+def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, capsys):
+    shots = tmp_path / "shots"
+    shots.mkdir()
+    for i, codes in enumerate(short_sweep.codes):
+        cv2.imwrite(str(shots / f"f{i:03d}.png"), cv2.cvtColor(codes, cv2.COLOR_RGB2BGR))
+    out = tmp_path / "room" / "ROOM.exr"
+    cam_file = tmp_path / "room" / "CAMERA.json"
+    code = cli.main(["capture", "--source", str(shots / "*.png"), "-o", str(out),
+                     "--write-camera", str(cam_file)])
+    err = capsys.readouterr().err
+    assert "self-calibration: fx" in err, err
+    assert code == 0, err
+    info = json.loads(out.with_suffix(".json").read_text())
+    cam = Camera.from_dict(info["camera"])
+    assert cam.model == "opencv" and abs(cam.distortion[0] + 0.06) < 0.02
+    assert info["self_calibration"]["pairs"] >= 10
+    written = read_camera(cam_file)
+    np.testing.assert_allclose(written.intrinsic_matrix, cam.intrinsic_matrix, rtol=1e-9)
+    np.testing.assert_allclose(written.distortion, cam.distortion, rtol=1e-9)
+    assert json.loads(cam_file.read_text())["source"] == "self-calibration"
