@@ -18,6 +18,7 @@ from camlight.calibration import (board_corners, calibrate_camera, default_board
 from camlight.camera import Camera
 from camlight.errors import InputError, UsageError
 from camlight.io import read_camera
+from tolerances import JSON_ATOL
 
 BOARD = (9, 6)
 SQUARE_M = 0.025
@@ -81,7 +82,7 @@ def test_fisheye_calibration_recovers_a_fisheye_lens():
     cal = calibrate_camera(images, BOARD, SQUARE_M, model="fisheye")
     assert cal.camera.model == "fisheye"
     assert cal.rms_px <= 0.3
-    assert cal.camera.fx == pytest.approx(260.0, rel=0.01)
+    assert cal.camera.fx == pytest.approx(260.0, rel=0.01)  # own tolerance: 8 views, 1%
 
 
 def test_too_few_views_and_mixed_sizes_are_refused(views):
@@ -129,10 +130,10 @@ def test_calibrate_camera_command_writes_the_camera_and_its_picture(views, tmp_p
     assert doc["rms_reprojection_px"] <= 0.3
     assert len(doc["views_used"]) == 6
     cam = read_camera(out)
-    assert cam.fx == pytest.approx(TRUE.fx, rel=0.01)
+    assert cam.fx == pytest.approx(TRUE.fx, rel=0.01)  # own tolerance: 6 of the views, 1%
     # the fields of view it states are the camera's own, through the distortion
     seen = [math.degrees(a) for a in cam.apertures_seen()]
-    assert doc["fov_seen_deg"]["x"] == pytest.approx(seen[0], abs=1e-6)
+    assert doc["fov_seen_deg"]["x"] == pytest.approx(seen[0], abs=JSON_ATOL)
     picture = cv2.imread(str(out.with_suffix(".png")))
     assert picture is not None and picture.shape[1] == 1200
     # the picture shows the residual vectors in red over dimmed views

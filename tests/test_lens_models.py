@@ -25,7 +25,7 @@ from camlight.errors import UsageError
 
 #: OpenCV's projection is float64 throughout; 1e-7 pixels is its round-off over a chain of
 #: ~20 operations on values of order 1e3, and any wrong sign or term is off by pixels
-PIXEL_ATOL = 1e-7
+OPENCV_PIXEL_ATOL = 1e-7
 
 #: a wide webcam's barrel distortion with some tangential decentring, OpenCV's order
 BROWN = (-0.21, 0.06, 0.0012, -0.0009, -0.008)
@@ -71,8 +71,8 @@ def test_opencv_model_projects_as_cv2_projectPoints(cam):
     uv, _ = cv2.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3),
                               cam.intrinsic_matrix, np.array(cam.distortion_coefficients))
     uv = uv.reshape(-1, 2)
-    np.testing.assert_allclose(uv[:, 0], cols, atol=PIXEL_ATOL)
-    np.testing.assert_allclose(uv[:, 1], rows, atol=PIXEL_ATOL)
+    np.testing.assert_allclose(uv[:, 0], cols, atol=OPENCV_PIXEL_ATOL)
+    np.testing.assert_allclose(uv[:, 1], rows, atol=OPENCV_PIXEL_ATOL)
     rng = np.random.default_rng(3)
     d = rng.normal(size=(500, 3)) * [0.4, 0.3, 0.0] + [0, 0, 1]
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -82,8 +82,8 @@ def test_opencv_model_projects_as_cv2_projectPoints(cam):
                               np.array(cam.distortion_coefficients))
     uv = uv.reshape(-1, 2)
     assert valid.sum() > 100
-    np.testing.assert_allclose(c, uv[:, 0], atol=PIXEL_ATOL)
-    np.testing.assert_allclose(r, uv[:, 1], atol=PIXEL_ATOL)
+    np.testing.assert_allclose(c, uv[:, 0], atol=OPENCV_PIXEL_ATOL)
+    np.testing.assert_allclose(r, uv[:, 1], atol=OPENCV_PIXEL_ATOL)
     inside = (uv[:, 0] >= -0.5) & (uv[:, 0] <= cam.width - 0.5) & (uv[:, 1] >= -0.5) & \
         (uv[:, 1] <= cam.height - 0.5)
     np.testing.assert_array_equal(valid, inside)
@@ -101,7 +101,7 @@ def test_opencv_model_unprojects_as_cv2_undistortPoints(cam):
                               ).reshape(-1, 2)
     pts = _to_opencv(cam.pixel_to_direction(rows, cols), cam.mirrored)
     ab = pts[:, :2] / pts[:, 2:]
-    np.testing.assert_allclose(ab, und, atol=1e-9)  # OpenCV's own iteration stops near 1e-10
+    np.testing.assert_allclose(ab, und, atol=1e-9)  # own tolerance: OpenCV stops near 1e-10
     r, c, valid = cam.direction_to_pixel(cam.pixel_to_direction(rows, cols))
     assert valid.all()
     np.testing.assert_allclose(c, cols, atol=F64_CHAIN_ATOL)
@@ -140,8 +140,8 @@ def test_fisheye_model_against_cv2_fisheye_both_ways(cam):
     uv, _ = cv2.fisheye.projectPoints(pts[front].reshape(1, -1, 3), np.zeros(3), np.zeros(3),
                                       cam.intrinsic_matrix, np.array(cam.distortion_coefficients))
     uv = uv.reshape(-1, 2)
-    np.testing.assert_allclose(uv[:, 0], cols[front], atol=PIXEL_ATOL)
-    np.testing.assert_allclose(uv[:, 1], rows[front], atol=PIXEL_ATOL)
+    np.testing.assert_allclose(uv[:, 0], cols[front], atol=OPENCV_PIXEL_ATOL)
+    np.testing.assert_allclose(uv[:, 1], rows[front], atol=OPENCV_PIXEL_ATOL)
     src = np.stack([cols[front], rows[front]], axis=-1).reshape(1, -1, 2)
     und = cv2.fisheye.undistortPoints(
         src, cam.intrinsic_matrix, np.array(cam.distortion_coefficients),
@@ -230,4 +230,4 @@ def test_distorted_camera_solid_angles_cover_what_it_sees():
         return 2 * np.arctan2(num, den)
     a, b, c, e = d[:-1, :-1], d[:-1, 1:], d[1:, 1:], d[1:, :-1]
     total = float((tri(a, b, c) + tri(a, c, e)).sum())
-    assert omega.sum() == pytest.approx(total, rel=1e-4)  # the quadrature's O(cell^2) error
+    assert omega.sum() == pytest.approx(total, rel=1e-4)  # own tolerance: O(cell^2) quadrature

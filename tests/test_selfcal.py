@@ -19,6 +19,7 @@ from camlight.io import read_panorama, read_camera
 from camlight.room.registration import rotation_exp
 from camlight.room.selfcal import FrameMatches, self_calibrate, track_matches
 from camlight.room.sweep import SweepPath, simulate_sweep
+from tolerances import F64_CHAIN_RTOL
 
 DATA = Path(__file__).parent / "data" / "envmaps"
 #: the evaluation's sweep webcam with a cheap lens's barrel distortion
@@ -140,6 +141,6 @@ def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, ca
     assert cam.model == "opencv" and abs(cam.distortion[0] + 0.06) < 0.02
     assert info["self_calibration"]["pairs"] >= 10
     written = read_camera(cam_file)
-    np.testing.assert_allclose(written.intrinsic_matrix, cam.intrinsic_matrix, rtol=1e-9)
-    np.testing.assert_allclose(written.distortion, cam.distortion, rtol=1e-9)
+    np.testing.assert_allclose(written.intrinsic_matrix, cam.intrinsic_matrix, rtol=F64_CHAIN_RTOL)
+    np.testing.assert_allclose(written.distortion, cam.distortion, rtol=F64_CHAIN_RTOL)
     assert json.loads(cam_file.read_text())["source"] == "self-calibration"

@@ -386,7 +386,7 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int], squar
         missing = ", ".join(names[i] for i in skipped) or "none"
         raise InputError(f"the {board[0]}x{board[1]} board was found in {len(found)} of "
                          f"{len(images)} pictures (not in: {missing}); at least {MIN_VIEWS} "
-                         "are needed: check --board (inner corners, one fewer than squares "
+                         "are needed: check the board's inner corners (one fewer than squares "
                          "each way) and show the whole board, tilted, in several places")
     h, w = size
     try:

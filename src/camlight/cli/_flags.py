@@ -26,6 +26,8 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "fov": "--fov",                     # camera.parse_fov
     "camera_file": "--camera",          # Camera.check_frames, sources.SourceOptions
     "distortion": "--camera",           # Camera (a CAMERA.json's coefficients)
+    "board": "--board",                 # calibration.parse_board
+    "square": "--square",               # calibration.parse_square
     "extrapolation": "--extrapolation",  # extrapolation.parse_extrapolation, Settings
     "room": "--room",                   # Settings.room, room.fill.RoomMapFill
     "angular_size": "--angular-size",   # Settings, filtering.exact.ExactFilter
@@ -45,6 +47,7 @@ COMMAND_FLAGS: dict[str, dict[str | tuple[str, ...], str]] = {
     "convert": {"frame_linear": "--register"},
     "eval": {"ev": "--bracket"},
     "batch": {"folder": "--out"},
+    "calibrate-camera": {"model": "--model"},       # calibration.calibrate_camera
 }
 
 

@@ -298,7 +298,7 @@ def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
     if len(matches) < 5:
         raise InputError(f"self-calibration needs the camera to turn over a textured room: "
                          f"{len(matches)} pairs of frames matched (at least 5 are needed); "
-                         "give the field of view with --fov or --camera")
+                         "state the field of view or a calibrated camera instead")
     problem = _Problem(matches, start, principal)
     base = problem.start
     if not fov_given:
