@@ -231,3 +231,40 @@ def test_distorted_camera_solid_angles_cover_what_it_sees():
     a, b, c, e = d[:-1, :-1], d[:-1, 1:], d[1:, 1:], d[1:, :-1]
     total = float((tri(a, b, c) + tri(a, c, e)).sum())
     assert omega.sum() == pytest.approx(total, rel=1e-4)  # own tolerance: O(cell^2) quadrature
+
+
+def test_the_pipeline_reads_a_distorted_frame_through_its_lens():
+    """End to end: the simulated webcam films a room through a barrel lens; the pipeline with
+    that lens puts the frame on the virtual mirror ball where the undistorted camera's frame
+    lands (the same directions, the same radiance), and diffuse lighting agrees; the same
+    frame taken for a plain pinhole lands bent, most at the frame's edges."""
+    from conftest import APARTMENT
+
+    from camlight.capture import simulate_webcam
+    from camlight.io import read_panorama
+    from camlight.pipeline import Pipeline, Settings
+
+    pano = read_panorama(APARTMENT)
+    plain = Camera.from_degrees(320, 240, 70.0, 55.0)
+    barrel = Camera.from_degrees(320, 240, 70.0, 55.0, model="opencv",
+                                 distortion=(-0.2, 0.03, 0.0, 0.0, 0.0))
+    settings = Settings(angular_size=200, filter="fast")
+    f_plain = simulate_webcam(pano, plain, hdr=True)
+    f_barrel = simulate_webcam(pano, barrel, hdr=True)
+    shown = {}
+    for name, cam, frame in (("plain", plain, f_plain), ("barrel", barrel, f_barrel),
+                             ("wrong", plain, f_barrel)):
+        pipe = Pipeline(cam, settings)
+        shown[name] = (pipe.shown_angular(frame.linear / frame.exposure), pipe.known,
+                       pipe.process(frame.linear / frame.exposure).diffuse)
+    both = shown["plain"][1] & shown["barrel"][1]
+    assert shown["barrel"][1].sum() > 1.05 * shown["plain"][1].sum()  # barrel sees more
+    ref = shown["plain"][0][both]
+
+    def err(name):
+        return float(np.median(np.abs(shown[name][0][both] - ref)) / np.median(ref))
+    # through its own lens: resampling error only (8e-5 measured); taken for a pinhole: 2%
+    assert err("barrel") < 0.002 and err("wrong") > 0.01 + 50 * err("barrel")
+    d_ref = shown["plain"][2]
+    d_err = np.abs(shown["barrel"][2] - d_ref).mean() / d_ref.mean()
+    assert d_err < 0.05
