@@ -148,7 +148,7 @@ def make_corpus(folder: Path) -> Path:
         "config_unknown_key.toml": b"focal = 3\n",
         "config_wrong_type.toml": b"mirrored = \"yes\"\n",
         "config_invalid.toml": b"fov = [\n",
-        "config_projection.toml": b"projection = \"fisheye\"\n",
+        "config_projection.toml": b"projection = \"magic\"\n",
     }
     for name, text in configs.items():
         (c / name).write_bytes(text)

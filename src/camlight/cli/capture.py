@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..camera import CAMERA_MODELS
 from ..errors import UsageError
 from . import finite_float, positive_int
 from ._common import add_fov_arguments, camera_file_from_args, source_camera
@@ -17,6 +18,9 @@ _EPILOG = """\
 How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
 sit), then turn slowly left and right while nodding up to the ceiling and down, and come back
 home; 10-30 s. Pivot about the lens, do not walk.
+
+Without --fov the camera's focal lengths and lens distortion are found from the sweep itself
+(with it, starting from the given values; --no-self-calibrate keeps them): docs/camera.md.
 
 Writes ROOM.exr (lat-long, linear, the home pose's world frame, the home frame's exposure),
 ROOM.json (camera, per-frame rotation and gain, frames used/skipped, coverage) and
@@ -38,7 +42,7 @@ def add_parser(subparsers) -> None:
                          "itself, docs/camera.md)")
     p.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                    help="the feed is mirrored (a selfie view)")
-    p.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
+    p.add_argument("--projection", choices=CAMERA_MODELS, default=None,
                    help="camera model (default pinhole)")
     p.add_argument("--resolution", help="camera resolution to ask for, WxH")
     p.add_argument("--fps", type=finite_float, help="camera frame rate to ask for")

@@ -8,6 +8,7 @@ import signal
 import time
 from pathlib import Path
 
+from ..camera import CAMERA_MODELS
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
 from ._common import add_fov_arguments, add_pipeline_arguments, add_room_arguments, \
@@ -42,7 +43,7 @@ def add_parser(subparsers) -> None:
                            "webcam; camlight help live lists others)")
     src.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                      help="the feed is mirrored (a selfie view)")
-    src.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
+    src.add_argument("--projection", choices=CAMERA_MODELS, default=None,
                      help="camera model (default pinhole)")
     src.add_argument("--widen", type=finite_float, default=None,
                      help="widen the field of view by this factor (paper section 6.4)")
