@@ -144,3 +144,16 @@ def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, ca
     np.testing.assert_allclose(written.intrinsic_matrix, cam.intrinsic_matrix, rtol=F64_CHAIN_RTOL)
     np.testing.assert_allclose(written.distortion, cam.distortion, rtol=F64_CHAIN_RTOL)
     assert json.loads(cam_file.read_text())["source"] == "self-calibration"
+    # the room's camera is the one a later command given the room and no field of view uses
+    frame = shots / "f000.png"
+    assert cli.main(["convert", str(frame), "--room", str(out), "-o", str(tmp_path / "est"),
+                     "--size", "16"]) == 0
+    assert "no --fov given" not in capsys.readouterr().err
+    est = json.loads((tmp_path / "est" / "estimate.json").read_text())
+    assert est["camera"]["model"] == "opencv"
+    assert est["camera"]["fov_x_deg"] == pytest.approx(info["camera"]["fov_x_deg"])
+    # a stated camera is kept unless asked to refine it
+    assert cli.main(["capture", "--source", str(shots / "*.png"), "-o",
+                     str(tmp_path / "given" / "ROOM.exr"), "--fov", "62x48", "-q"]) == 0
+    given = json.loads((tmp_path / "given" / "ROOM.json").read_text())
+    assert given["camera"]["model"] == "pinhole" and "self_calibration" not in given

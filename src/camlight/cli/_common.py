@@ -14,7 +14,7 @@ from . import finite_float, positive_int, seed_int, size_int
 
 __all__ = ["add_camera_arguments", "add_fov_arguments", "add_fov_diagonal_argument",
            "add_pipeline_arguments", "add_room_arguments", "camera_file_from_args",
-           "camera_from_args", "extrapolation_choices", "source_camera",
+           "camera_from_args", "extrapolation_choices", "room_camera", "source_camera",
            "fov_deg_from_diagonal", "fov_given", "fov_notes", "room_from_args",
            "settings_from_args"]
 
@@ -64,13 +64,29 @@ def camera_file_from_args(args: argparse.Namespace) -> Camera | None:
     return cam
 
 
+def room_camera(args: argparse.Namespace, width: int, height: int) -> Camera | None:
+    """The camera a --room was captured with (its lens: a self-calibrated one included), for
+    a command given no field of view, when its frames have the room camera's size; else None.
+    """
+    if getattr(args, "room", None) is None or fov_given(args):
+        return None
+    cam = room_from_args(args).camera
+    return cam if (cam.width, cam.height) == (int(width), int(height)) else None
+
+
 def source_camera(args: argparse.Namespace, options, width: int, height: int) -> Camera:
     """The camera of a live source (live, capture, serve): `options` (a
     `sources.SourceOptions`) with --fov-diagonal split by the frame's aspect, or --camera's
-    calibration, applied."""
+    calibration, applied; with none of them nor a field of view in the config, the --room's
+    own camera where the frames fit it."""
     from dataclasses import replace
     calibrated = camera_file_from_args(args)
-    if calibrated is not None:
+    if calibrated is None and options.fov_deg is None:
+        calibrated = room_camera(args, width, height)
+        if calibrated is not None:
+            options = replace(options, calibrated=calibrated,
+                              calibrated_path=f"the camera of {args.room}")
+    elif calibrated is not None:
         options = replace(options, calibrated=calibrated, calibrated_path=str(args.camera))
     elif getattr(args, "fov_diagonal", None) is not None:
         options = replace(options, fov_deg=fov_deg_from_diagonal(
@@ -151,9 +167,12 @@ def camera_from_args(args: argparse.Namespace, width: int, height: int,
     """The camera of `args`: --camera's calibration, --fov-diagonal split by the frame's
     aspect, else --fov, else `default_fov` if given (the caller says so with `fov_notes`)."""
     calibrated = camera_file_from_args(args)
+    what = str(args.camera)
+    if calibrated is None and default_fov is not None:
+        calibrated, what = room_camera(args, width, height), f"the camera of {args.room}"
     if calibrated is not None:
         from dataclasses import replace
-        cam = calibrated.check_frames(width, height, str(args.camera))
+        cam = calibrated.check_frames(width, height, what)
         return replace(cam, mirrored=cam.mirrored or args.mirrored, widen=args.widen,
                        yaw_rad=math.radians(args.yaw), pitch_rad=math.radians(args.pitch))
     if getattr(args, "fov_diagonal", None) is not None:

@@ -20,7 +20,7 @@ sit), then turn slowly left and right while nodding up to the ceiling and down, 
 home; 10-30 s. Pivot about the lens, do not walk.
 
 Without --fov the camera's focal lengths and lens distortion are found from the sweep itself
-(with it, starting from the given values; --no-self-calibrate keeps them): docs/camera.md.
+(--self-calibrate with --fov or --camera starts from the given values): docs/camera.md.
 
 Writes ROOM.exr (lat-long, linear, the home pose's world frame, the home frame's exposure),
 ROOM.json (camera, per-frame rotation and gain, frames used/skipped, coverage) and
@@ -61,10 +61,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
     p.add_argument("--out", "-o", required=True, metavar="ROOM.exr",
                    help="the room map; ROOM.json and ROOM.coverage.png go beside it")
-    p.add_argument("--self-calibrate", action=argparse.BooleanOptionalAction, default=True,
+    p.add_argument("--self-calibrate", action=argparse.BooleanOptionalAction, default=None,
                    help="find the focal lengths and the radial distortion k1 from the sweep "
                         "itself, starting from --fov/--fov-diagonal/--camera where given "
-                        "(default on; the sweep's frames are held in memory until the end)")
+                        "(default: on without them, off with them; the sweep's frames are held "
+                        "in memory until the end)")
     p.add_argument("--write-camera", metavar="CAMERA.json", default=None,
                    help="also write the camera the capture used (found from the sweep, or "
                         "the one given) as CAMERA.json, for live --camera")
@@ -141,6 +142,8 @@ def run(args: argparse.Namespace) -> int:
     camera_file_from_args(args)  # an unusable CAMERA.json: one line before the source opens
     stated = options.fov_deg is not None or args.fov_diagonal is not None or \
         args.camera is not None
+    if args.self_calibrate is None:  # a stated camera is kept unless asked to refine it
+        args.self_calibrate = not stated
     err = sys.stderr
     say = (lambda text: None) if args.quiet else \
         (lambda text: print(f"camlight capture: {text}", file=err))

@@ -11,7 +11,8 @@ from ..outputs import write_estimate
 from ..pipeline import Pipeline
 from ..radiance import radiance_map
 from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
-    add_room_arguments, camera_from_args, fov_given, fov_notes, settings_from_args
+    add_room_arguments, camera_from_args, fov_given, fov_notes, room_camera, \
+    settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -35,7 +36,8 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     `notes`: say on stderr when the field of view is assumed or does not fit the frame."""
     camera = camera_from_args(args, frame_linear.shape[1], frame_linear.shape[0], DEFAULT_FOV)
     if notes:
-        for note in fov_notes(camera, fov_given(args)):
+        stated = fov_given(args) or room_camera(args, camera.width, camera.height) is not None
+        for note in fov_notes(camera, stated):
             print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     settings = settings_from_args(args)
     if getattr(args, "register", False):

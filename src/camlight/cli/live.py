@@ -12,7 +12,7 @@ from ..camera import CAMERA_MODELS
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
 from ._common import add_fov_arguments, add_pipeline_arguments, add_room_arguments, \
-    settings_from_args, source_camera
+    room_camera, settings_from_args, source_camera
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -220,7 +220,8 @@ def run(args) -> int:
             raise
     try:  # run_live closes the source; before it, an error must close it here
         # notes once the source is open: an error opening it is the one line on stderr
-        if source_options.fov_deg is None and args.fov_diagonal is None and args.camera is None:
+        if source_options.fov_deg is None and args.fov_diagonal is None and \
+                args.camera is None and room_camera(args, source.width, source.height) is None:
             say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
                 f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
                 f"'camlight help live' for yours")

@@ -106,7 +106,8 @@ def run(args) -> int:
               f"{token}", file=sys.stderr)
     width, height = parse_resolution(args.resolution)
     options = SourceOptions(width=width, height=height, fps=args.fps,
-                            fov_deg=parse_fov(args.fov or "62x48"), mirrored=args.mirrored)
+                            fov_deg=parse_fov(args.fov) if args.fov else None,
+                            mirrored=args.mirrored)
     camera_file_from_args(args)  # an unusable CAMERA.json: one line before anything opens
     settings = settings_from_args(args)  # loads --room (one line and exit 1 if unusable)
     added = _added_maps(args)
