@@ -64,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
             seen_true = math.degrees(truth.apertures_seen()[0])
             seen = math.degrees(cam.apertures_seen()[0])
             row = {"panorama": pano.name, "k1_true": k1, "k1": cam.distortion_coefficients[0],
-                   "fov_x_deg": math.degrees(cam.fov_x_rad), "fov_y_deg": math.degrees(cam.fov_y_rad),
+                   "fov_x_deg": math.degrees(cam.fov_x_rad),
+                   "fov_y_deg": math.degrees(cam.fov_y_rad),
                    "fov_x_err_deg": math.degrees(cam.fov_x_rad) - 62.0,
                    "fov_seen_x_err_deg": seen - seen_true,
                    "k1_err": cam.distortion_coefficients[0] - k1, "rms_px": cal.rms_px,

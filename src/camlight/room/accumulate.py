@@ -140,8 +140,10 @@ class RoomAccumulator:
         sw = max(int(math.ceil(camera.fov_x_eff / px * 1.25)), 4)
         sh = max(int(round(sw * camera.height / camera.width)), 3)
         sample = self.camera.with_size(min(sw, camera.width), min(sh, camera.height))
-        corner = sample.pixel_to_direction(np.array([0.0]), np.array([0.0]))[0]
-        half_diag = math.acos(float(np.clip(corner[2], -1, 1))) \
+        # the corner farthest from the axis (a principal point off the centre moves it)
+        corners = sample.pixel_to_direction(np.array([0.0, 0.0, 1.0, 1.0]) * (sample.height - 1),
+                                            np.array([0.0, 1.0, 0.0, 1.0]) * (sample.width - 1))
+        half_diag = math.acos(float(np.clip(corners[:, 2].min(), -1, 1))) \
             if camera.lens.corners_bound_view else math.pi
         self.geometry = _Geometry(dirs.reshape(-1, 3).astype(np.float32), sample,
                                   math.cos(min(half_diag + 2 * px, math.pi)))
