@@ -158,3 +158,35 @@ def test_calibrate_camera_refusals_write_nothing(views, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "found in 2 of 3" in err and "blank.png" in err and len(err.splitlines()) == 1
     assert not out.exists() and not out.with_suffix(".png").exists()
+
+
+def test_charuco_board_calibrates_from_partial_views(tmp_path, capsys):
+    """A ChArUco board's markers name its corners: views that show only part of the board
+    count, and the known lens comes back (command line, --board charuco:7x5)."""
+    from camlight.calibration import Charuco
+
+    board = Charuco((7, 5), 0.03, 0.0225)
+    poses = default_board_poses(TRUE, board, 0.03, 8)
+    images, truth = render_board_views(TRUE, board, 0.03, poses, supersample=2,
+                                       noise_std=1 / 255)
+    # one view with half the board hidden (a hand in front): a checkerboard detector needs
+    # the whole board, a ChArUco one takes the corners it sees
+    images.append(images[0].copy())
+    images[-1][:, 320:] = 115
+    assert find_board_corners(images[-1], (6, 4)) is None
+    for i, img in enumerate(images):
+        cv2.imwrite(str(tmp_path / f"c{i}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    out = tmp_path / "CAMERA.json"
+    assert cli.main(["calibrate-camera", *(str(tmp_path / f"c{i}.png") for i in
+                                           range(len(images))), "--board", "charuco:7x5",
+                     "--square", "30mm", "--marker", "22.5mm", "-o", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert len(doc["views_used"]) == len(images)   # the partial view too
+    assert doc["board"]["dictionary"] == "DICT_4X4_50"
+    assert doc["rms_reprojection_px"] <= 0.3
+    assert doc["fx"] == pytest.approx(TRUE.fx, rel=0.005)
+    assert doc["fy"] == pytest.approx(TRUE.fy, rel=0.005)
+    capsys.readouterr()
+    assert cli.main(["calibrate-camera", str(tmp_path / "c0.png"), "--board", "charuco:7x5",
+                     "--marker", "40mm", "--square", "30mm", "-o", str(tmp_path / "x.json")]) == 2
+    assert "--marker" in capsys.readouterr().err

@@ -11,6 +11,10 @@ calibration"). The result is a `camlight.camera.Camera` in OpenCV's pixel conven
 
 Board: `board` = (columns, rows) of *inner* corners (9 x 6 for a board of 10 x 7 squares), on a
 plane Z = 0 in the board's frame, corner (i, j) at (i s, j s, 0) for the square size s metres.
+A ChArUco board (`Charuco`: squares across and down, ArUco markers in the white squares,
+``cv2.aruco.CharucoDetector``) names every corner it finds, so a view that shows only part of
+the board still counts; its corners are OpenCV's (`CharucoBoard.getChessboardCorners`, the
+board's outer corner at the origin).
 
 Synthetic views (`render_board_views`): for every pixel of a supersampled grid the camera's
 exact ray (`Camera.pixel_to_direction`, so its distortion's exact inverse) meets the board
@@ -31,9 +35,9 @@ from .camera import Camera
 from .colour import linear_to_srgb
 from .errors import InputError, UsageError
 
-__all__ = ["BoardPose", "Calibration", "MIN_VIEWS", "board_corners", "calibrate_camera",
-           "default_board_poses", "find_board_corners", "parse_board", "parse_square",
-           "render_board_views"]
+__all__ = ["BoardPose", "Calibration", "Charuco", "MIN_VIEWS", "board_corners",
+           "calibrate_camera", "default_board_poses", "find_board_corners",
+           "find_charuco_corners", "parse_board", "parse_square", "render_board_views"]
 
 #: the fewest usable views a calibration accepts: OpenCV solves with two, but three or more
 #: poses are what separate the focal length from the distortion and the poses
@@ -112,6 +116,79 @@ def parse_square(text: str) -> float:
     return round(value * scale, 12)
 
 
+@dataclass(frozen=True)
+class Charuco:
+    """A ChArUco board: a checkerboard with ArUco markers in its white squares.
+
+    Attributes
+    ----------
+    squares : (across, down) squares, each >= 2.
+    square_m, marker_m : the side of a square and of a marker, metres (marker < square).
+    dictionary : the ArUco dictionary's name in ``cv2.aruco`` (e.g. "DICT_4X4_50").
+
+    Raises
+    ------
+    UsageError
+        On construction, for too few squares, a marker not smaller than a square, an unknown
+        dictionary, or one with fewer markers than the board's white squares.
+    """
+
+    squares: tuple[int, int]
+    square_m: float
+    marker_m: float
+    dictionary: str = "DICT_4X4_50"
+
+    def __post_init__(self) -> None:
+        if min(self.squares) < 2:
+            raise UsageError(f"a ChArUco board needs at least 2x2 squares, got "
+                             f"{self.squares[0]}x{self.squares[1]}", param="board")
+        if not 0 < self.marker_m < self.square_m:
+            raise UsageError(f"expected a marker smaller than the square ({self.square_m:g} m), "
+                             f"got {self.marker_m:g} m", param="marker")
+        names = sorted(n for n in dir(cv2.aruco) if n.startswith("DICT_") and "APRILTAG" not in n
+                       and "ARUCO_ORIGINAL" not in n and "MIP" not in n)
+        if self.dictionary not in names:
+            raise UsageError(f"expected an ArUco dictionary ({', '.join(names[:4])}, ...), got "
+                             f"{self.dictionary!r}", param="dictionary")
+        size = int(self.dictionary.rsplit("_", 1)[1])
+        if size < (self.squares[0] * self.squares[1]) // 2:
+            raise UsageError(f"{self.dictionary} has {size} markers, a {self.squares[0]}x"
+                             f"{self.squares[1]} board needs "
+                             f"{(self.squares[0] * self.squares[1]) // 2}", param="dictionary")
+
+    def cv_board(self):
+        """The ``cv2.aruco.CharucoBoard``."""
+        d = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, self.dictionary))
+        return cv2.aruco.CharucoBoard(tuple(self.squares), self.square_m, self.marker_m, d)
+
+
+def find_charuco_corners(image: np.ndarray, board: Charuco
+                         ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The ChArUco corners one picture shows (at least 6), or None.
+
+    Parameters
+    ----------
+    image : (H, W, 3) uint8 RGB or (H, W) uint8 grey.
+    board : the board.
+
+    Returns
+    -------
+    (object points (k, 3) float32 in the board's frame, pixels (k, 2) float32), or None.
+    """
+    grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+    if min(grey.shape[:2]) < 16:
+        return None
+    cv_board = board.cv_board()
+    try:
+        corners, ids, _, _ = cv2.aruco.CharucoDetector(cv_board).detectBoard(grey)
+        if corners is None or ids is None or len(ids) < 6:
+            return None
+        obj, img = cv_board.matchImagePoints(corners, ids)
+    except cv2.error:
+        return None
+    return obj.reshape(-1, 3).astype(np.float32), img.reshape(-1, 2).astype(np.float32)
+
+
 def board_corners(board: tuple[int, int], square_m: float) -> np.ndarray:
     """The inner corners in the board's frame, OpenCV's detection order (row by row).
 
@@ -149,7 +226,16 @@ class BoardPose:
     tvec: tuple[float, float, float]
 
 
-def default_board_poses(camera: Camera, board: tuple[int, int], square_m: float,
+def _extent(board: tuple[int, int] | Charuco, square_m: float) -> tuple[float, np.ndarray]:
+    """(the board's width in metres, its centre in the board's frame (3,))."""
+    if isinstance(board, Charuco):
+        sx, sy = board.squares
+        return sx * board.square_m, np.array([sx / 2, sy / 2, 0.0]) * board.square_m
+    cols, rows = board
+    return (cols + 1) * square_m, np.array([(cols - 1) / 2, (rows - 1) / 2, 0.0]) * square_m
+
+
+def default_board_poses(camera: Camera, board: tuple[int, int] | Charuco, square_m: float,
                         n: int = 10) -> list[BoardPose]:
     """`n` poses of the board that a calibration needs: tilted up to 35 degrees about both
     axes and spread over the frame, its corners near the frame's corners included, at a
@@ -158,17 +244,15 @@ def default_board_poses(camera: Camera, board: tuple[int, int], square_m: float,
     Parameters
     ----------
     camera : the camera (its focal length and size set the distance and spread).
-    board, square_m : the board's inner corners and square size.
+    board, square_m : the board's inner corners (or a `Charuco`) and square size.
     n : how many poses (the first is frontal and centred).
 
     Returns
     -------
     list of BoardPose
     """
-    cols, rows = board
-    width_m = (cols + 1) * square_m
+    width_m, centre = _extent(board, square_m)
     dist = camera.fx * width_m / (0.5 * camera.width)
-    centre = np.array([(cols - 1) / 2, (rows - 1) / 2, 0.0]) * square_m
     poses = []
     rng = np.random.default_rng(7)
     spots = [(0.0, 0.0)] + [(math.cos(a), math.sin(a)) for a in
@@ -188,12 +272,20 @@ def default_board_poses(camera: Camera, board: tuple[int, int], square_m: float,
     return poses
 
 
-def _board_texture(board: tuple[int, int], px_per_square: int) -> tuple[np.ndarray, float]:
-    """A float32 grey texture of the board with a one-square white margin, and the texture
-    pixels per board unit's origin offset (squares): (texture, margin in squares)."""
+def _board_texture(board: tuple[int, int] | Charuco, px_per_square: int
+                   ) -> tuple[np.ndarray, float]:
+    """A float32 grey texture of the board with a one-square white margin, and where the
+    board frame's origin is in it, in squares from its top-left corner."""
+    margin = 1
+    if isinstance(board, Charuco):
+        sx, sy = board.squares
+        img = board.cv_board().generateImage((sx * px_per_square, sy * px_per_square),
+                                             marginSize=0)
+        img = cv2.copyMakeBorder(img, px_per_square, px_per_square, px_per_square,
+                                 px_per_square, cv2.BORDER_CONSTANT, value=255)
+        return (0.06 + (0.85 - 0.06) * img.astype(np.float32) / 255.0), float(margin)
     cols, rows = board
     nx, ny = cols + 1, rows + 1       # squares
-    margin = 1
     tex = np.full(((ny + 2 * margin) * px_per_square, (nx + 2 * margin) * px_per_square),
                   0.85, np.float32)
     for j in range(ny):
@@ -201,7 +293,7 @@ def _board_texture(board: tuple[int, int], px_per_square: int) -> tuple[np.ndarr
             if (i + j) % 2 == 0:
                 y0, x0 = (j + margin) * px_per_square, (i + margin) * px_per_square
                 tex[y0:y0 + px_per_square, x0:x0 + px_per_square] = 0.06
-    return tex, float(margin)
+    return tex, float(margin + 1)   # the first inner corner is one square in
 
 
 def render_board_views(camera: Camera, board: tuple[int, int], square_m: float,
@@ -216,7 +308,8 @@ def render_board_views(camera: Camera, board: tuple[int, int], square_m: float,
     ----------
     camera : the camera; its frames as delivered (a mirrored feed's images are mirrored, and
         its calibration is that of the mirrored images).
-    board, square_m : inner corners (columns, rows) and the square's side, metres.
+    board, square_m : inner corners (columns, rows) and the square's side, metres; or a
+        `Charuco` (its own square size counts).
     poses : where the board is in each view (OpenCV's camera frame).
     supersample : rays per pixel along each axis (area-averaged).
     background : the grey (linear, 0..1) behind the board.
@@ -226,8 +319,8 @@ def render_board_views(camera: Camera, board: tuple[int, int], square_m: float,
     Returns
     -------
     images : list of (H, W, 3) uint8 sRGB RGB frames.
-    corners : list of (columns x rows, 2) float64 true corner pixels (x = col, y = row),
-        OpenCV's order, projected through the exact forward model.
+    corners : list of (k, 2) float64 true corner pixels (x = col, y = row), OpenCV's order
+        (every inner corner of the board), projected through the exact forward model.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
     s = int(supersample)
@@ -238,8 +331,12 @@ def render_board_views(camera: Camera, board: tuple[int, int], square_m: float,
     rays = home.pixel_to_direction(rows, cols)
     rays_cv = rays * ([1.0, -1.0, 1.0] if camera.mirrored else [-1.0, -1.0, 1.0])
     px_sq = 48
-    tex, margin = _board_texture(board, px_sq)
-    obj = board_corners(board, square_m).astype(np.float64)
+    tex, origin = _board_texture(board, px_sq)
+    if isinstance(board, Charuco):
+        square_m = board.square_m
+        obj = np.asarray(board.cv_board().getChessboardCorners(), np.float64).reshape(-1, 3)
+    else:
+        obj = board_corners(board, square_m).astype(np.float64)
     images, corners = [], []
     for pose in poses:
         rot, _ = cv2.Rodrigues(np.asarray(pose.rvec, np.float64))
@@ -251,10 +348,9 @@ def render_board_views(camera: Camera, board: tuple[int, int], square_m: float,
         hit = (lam > 0) & (rays_cv[..., 2] > 0)
         xb = o_b[0] + lam * d_b[..., 0]
         yb = o_b[1] + lam * d_b[..., 1]
-        # board units -> texture pixels: corner (0, 0) is one square in from the board's
-        # outer corner, plus the margin
-        map_x = ((xb / square_m + 1.0 + margin) * px_sq - 0.5).astype(np.float32)
-        map_y = ((yb / square_m + 1.0 + margin) * px_sq - 0.5).astype(np.float32)
+        # board units -> texture pixels (the board frame's origin at `origin` squares in)
+        map_x = ((xb / square_m + origin) * px_sq - 0.5).astype(np.float32)
+        map_y = ((yb / square_m + origin) * px_sq - 0.5).astype(np.float32)
         map_x[~hit] = -1e6
         map_y[~hit] = -1e6
         grey = cv2.remap(tex, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
@@ -337,7 +433,8 @@ class Calibration:
                 for d, p in zip(self.detected, self.projected)]
 
 
-def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int], square_m: float, *,
+def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int] | Charuco,
+                     square_m: float, *,
                      model: str = "opencv", mirrored: bool = False,
                      names: Sequence[str] | None = None) -> Calibration:
     """Calibrate a camera from pictures of a checkerboard (module docstring).
@@ -345,8 +442,9 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int], squar
     Parameters
     ----------
     images : the views, (H, W, 3) uint8 RGB or (H, W) uint8 grey, all of one size.
-    board : (columns, rows) of inner corners.
-    square_m : the side of a square, metres (it scales the poses only, not the intrinsics).
+    board : (columns, rows) of inner corners, or a `Charuco` board.
+    square_m : the side of a square, metres (it scales the poses only, not the intrinsics;
+        a `Charuco` board's own counts).
     model : "opencv" (k1, k2, p1, p2, k3) or "fisheye" (k1..k4).
     mirrored : whether the pictures are a mirrored (selfie) feed's; the intrinsics are those
         of the pictures as given either way.
@@ -373,39 +471,46 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int], squar
         if img.shape[:2] != size:
             raise InputError(f"{name} is {img.shape[1]}x{img.shape[0]}, {names[0]} "
                              f"{size[1]}x{size[0]}: calibrate one resolution at a time")
-    obj = board_corners(board, square_m)
-    found, used, skipped = [], [], {}
+    charuco = isinstance(board, Charuco)
+    label = (f"{board.squares[0]}x{board.squares[1]} ChArUco" if charuco
+             else f"{board[0]}x{board[1]}")
+    obj = None if charuco else board_corners(board, square_m)
+    objs, found, used, skipped = [], [], [], {}
     for i, img in enumerate(images):
-        pts = find_board_corners(img, board)
+        if charuco:
+            hit = find_charuco_corners(img, board)
+            view_obj, pts = hit if hit is not None else (None, None)
+        else:
+            view_obj, pts = obj, find_board_corners(img, board)
         if pts is None:
-            skipped[i] = f"no {board[0]}x{board[1]} board found"
+            skipped[i] = f"no {label} board found"
             continue
+        objs.append(view_obj)
         found.append(pts)
         used.append(i)
     if len(found) < MIN_VIEWS:
         missing = ", ".join(names[i] for i in skipped) or "none"
-        raise InputError(f"the {board[0]}x{board[1]} board was found in {len(found)} of "
+        raise InputError(f"the {label} board was found in {len(found)} of "
                          f"{len(images)} pictures (not in: {missing}); at least {MIN_VIEWS} "
                          "are needed: check the board's inner corners (one fewer than squares "
                          "each way) and show the whole board, tilted, in several places")
     h, w = size
     try:
         if model == "opencv":
-            rms, k, dist, rvecs, tvecs = cv2.calibrateCamera(
-                [obj] * len(found), found, (w, h), None, None)
+            rms, k, dist, rvecs, tvecs = cv2.calibrateCamera(objs, found, (w, h), None, None)
             dist = dist.ravel()[:5]
-            projected = [cv2.projectPoints(obj, r, t, k, dist)[0].reshape(-1, 2)
-                         for r, t in zip(rvecs, tvecs)]
+            projected = [cv2.projectPoints(o, r, t, k, dist)[0].reshape(-1, 2)
+                         for o, r, t in zip(objs, rvecs, tvecs)]
         else:
-            objs = [obj.reshape(-1, 1, 3).astype(np.float64)] * len(found)
+            objs = [o.reshape(-1, 1, 3).astype(np.float64) for o in objs]
             imgs = [f.reshape(-1, 1, 2).astype(np.float64) for f in found]
             rms, k, dist, rvecs, tvecs = cv2.fisheye.calibrate(
                 objs, imgs, (w, h), None, None,
                 flags=cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC | cv2.fisheye.CALIB_FIX_SKEW,
                 criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-12))
             dist = dist.ravel()[:4]
-            projected = [cv2.fisheye.projectPoints(objs[0], r, t, k, dist)[0].reshape(-1, 2)
-                         for r, t in zip(rvecs, tvecs)]
+            projected = [cv2.fisheye.projectPoints(o, r, t, k, dist)[0].reshape(-1, 2)
+                         for o, r, t in zip(objs, rvecs, tvecs)]
     except cv2.error as exc:
         raise InputError(f"OpenCV could not fit a {model} camera to the {len(found)} views "
                          f"({str(exc).strip().splitlines()[-1]}): try more views, tilted more"

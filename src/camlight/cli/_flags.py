@@ -47,7 +47,8 @@ COMMAND_FLAGS: dict[str, dict[str | tuple[str, ...], str]] = {
     "convert": {"frame_linear": "--register"},
     "eval": {"ev": "--bracket"},
     "batch": {"folder": "--out"},
-    "calibrate-camera": {"model": "--model"},       # calibration.calibrate_camera
+    "calibrate-camera": {"model": "--model", "marker": "--marker",     # calibration
+                         "dictionary": "--dictionary"},
 }
 
 

@@ -39,8 +39,15 @@ def add_parser(subparsers) -> None:
     p.add_argument("frames", nargs="+", metavar="FRAME",
                    help="pictures of the board (PNG, JPEG; a glob or folder is expanded), all "
                         "of one size, at least 3 in which the board is found")
-    p.add_argument("--board", default="9x6", metavar="CxR",
-                   help="inner corners across x down (default 9x6: a board of 10 x 7 squares)")
+    p.add_argument("--board", default="9x6", metavar="CxR|charuco:SxS",
+                   help="inner corners across x down (default 9x6: a board of 10 x 7 squares), "
+                        "or charuco:7x5 for a ChArUco board of 7 x 5 squares (its markers name "
+                        "each corner: a view of part of the board counts)")
+    p.add_argument("--marker", default=None, metavar="LENGTH",
+                   help="ChArUco: the side of one marker (default 0.75 of --square)")
+    p.add_argument("--dictionary", default="DICT_4X4_50", metavar="NAME",
+                   help="ChArUco: the ArUco dictionary of its markers (default DICT_4X4_50, "
+                        "OpenCV's board generator's)")
     p.add_argument("--square", default="25mm", metavar="LENGTH",
                    help="the side of one square, e.g. 25mm, 2.5cm, 1in (default 25mm; it scales "
                         "the poses, not the intrinsics)")
@@ -91,6 +98,16 @@ def _read(path: Path) -> np.ndarray:
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
 
 
+def _squares(text: str) -> tuple[int, int]:
+    """'7x5' -> (7, 5): a ChArUco board's squares across and down."""
+    try:
+        sx, sy = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--board: expected charuco:SxS such as charuco:7x5, got "
+                         f"'charuco:{text}'") from None
+    return sx, sy
+
+
 def run(args: argparse.Namespace) -> int:
     from ..calibration import calibrate_camera, parse_board, parse_square
     from ..render.figures import calibration_figure
@@ -104,8 +121,19 @@ def run(args: argparse.Namespace) -> int:
     if args.picture is None:  # the default path was not checked with the declared outputs
         from ..io import check_writable
         check_writable(picture, "file")
-    board = parse_board(args.board)
     square_m = parse_square(args.square)
+    if args.board.lower().startswith("charuco:"):
+        from ..calibration import Charuco
+        squares = _squares(args.board.split(":", 1)[1])
+        marker_m = parse_square(args.marker) if args.marker else 0.75 * square_m
+        board = Charuco(squares, square_m, marker_m, args.dictionary)
+        shape = {"charuco_squares": list(squares), "square_m": square_m, "marker_m": marker_m,
+                 "dictionary": args.dictionary}
+    else:
+        if args.marker is not None:
+            raise UsageError("--marker: only a ChArUco board has markers (--board charuco:7x5)")
+        board = parse_board(args.board)
+        shape = {"inner_corners": list(board), "square_m": square_m}
     paths = _expand(args.frames)
     images = [_read(p) for p in paths]
     sizes = {img.shape[:2] for img in images}
@@ -120,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
                            names=[p.name for p in paths])
     cam = cal.camera
     doc = camera_document(cam, rms_px=cal.rms_px, source="calibrate-camera",
-                          board={"inner_corners": list(board), "square_m": square_m},
+                          board=shape,
                           views_used=[paths[i].name for i in cal.views],
                           views_skipped={paths[i].name: why for i, why in cal.skipped.items()},
                           view_rms_px=[round(v, 4) for v in cal.view_rms_px])
