@@ -1,7 +1,8 @@
 """Self-calibration on the evaluation's simulated sweeps: how close the field of view and the
 radial distortion found from the sweep alone come to the simulated camera's (docs/camera.md).
 
-    python benchmarks/selfcal_sweeps.py [--envmaps DIR] [--k1 -0.06,0] [--json FILE]
+    python benchmarks/selfcal_sweeps.py [--envmaps DIR] [--k1 -0.06,0] [--vignetting V]
+                                        [--json FILE]
 
 Each panorama's default sweep (`camlight.room.sweep.simulate_sweep`, `SweepPath()`, the
 evaluation's 320 x 240 webcam of 62 x 48 degrees, its noise seeded by the panorama's name as
@@ -10,7 +11,9 @@ simulator reads every pixel's ray through `Camera.pixel_to_direction`, so the di
 the exact model's), and `camlight.room.selfcal.self_calibrate` starts from no field of view
 (`fov_given=False`) and a distortion-free pinhole, as `camlight capture` without --fov does.
 Nothing here is fitted to the panoramas: the method has no learned part, its thresholds are
-stated in pixels in the module.
+stated in pixels in the module. With --vignetting V the frames are also darkened toward the
+corners, V(rho) = exp(w1 rho^2 + w2 rho^4) with V(1) = V (w1 = 0.8 log V, w2 = 0.2 log V), on
+their linear values before the 8-bit encoding, and `estimate_vignetting` measures it.
 """
 
 from __future__ import annotations
@@ -27,7 +30,9 @@ import numpy as np
 
 from camlight.camera import Camera
 from camlight.evaluation import PanoramaTruth
-from camlight.room.selfcal import self_calibrate, track_matches
+from camlight.colour import SRGB_DECODE_LUT, linear_to_srgb
+from camlight.room.selfcal import (Vignetting, estimate_vignetting, self_calibrate,
+                                   track_matches)
 from camlight.room.sweep import SweepPath, simulate_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,6 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envmaps", type=Path, default=DEFAULT_ENVMAPS)
     ap.add_argument("--k1", default="-0.06,0", help="simulated k1 values, comma-separated")
+    ap.add_argument("--vignetting", type=float, default=None,
+                    help="corner falloff V(1) to put on the frames (e.g. 0.7)")
     ap.add_argument("--json", type=Path, default=None, help="write the rows here")
     args = ap.parse_args(argv)
     files = sorted(p for p in args.envmaps.iterdir() if p.suffix.lower() in (".exr", ".hdr"))
@@ -51,8 +58,17 @@ def main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             sweep = simulate_sweep(pano.full, truth, SweepPath(),
                                    rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+            frames = list(sweep.codes)
+            if args.vignetting is not None:
+                lv = math.log(args.vignetting)
+                law = Vignetting(0.8 * lv, 0.2 * lv, 0)
+                rr, cc = np.meshgrid(np.arange(truth.height), np.arange(truth.width),
+                                     indexing="ij")
+                v = law.factor(truth, rr, cc)[..., None].astype(np.float32)
+                frames = [np.clip(np.round(linear_to_srgb(np.clip(SRGB_DECODE_LUT[c] * v, 0, 1))
+                                           * 255), 0, 255).astype(np.uint8) for c in frames]
             t1 = time.perf_counter()
-            matches = track_matches(list(sweep.codes))
+            matches = track_matches(frames)
             try:
                 cal = self_calibrate(None, start, fov_given=False, matches=matches)
             except ValueError as exc:
@@ -71,11 +87,18 @@ def main(argv: list[str] | None = None) -> int:
                    "k1_err": cam.distortion_coefficients[0] - k1, "rms_px": cal.rms_px,
                    "pairs": cal.pairs, "points": cal.points, "simulate_s": t1 - t0,
                    "selfcal_s": t2 - t1}
+            vig = ""
+            if args.vignetting is not None:
+                found = estimate_vignetting(frames, matches, cam)
+                row["vignetting_true"] = args.vignetting
+                row["vignetting"] = found.corner_falloff
+                row["vignetting_err"] = found.corner_falloff - args.vignetting
+                vig = f", corners {found.corner_falloff:.3f} (err {row['vignetting_err']:+.3f})"
             rows.append(row)
             print(f"{pano.name:20s} k1 {k1:+.3f}: fov {row['fov_x_deg']:.2f}x"
                   f"{row['fov_y_deg']:.2f} (err {row['fov_x_err_deg']:+.2f} deg, seen "
                   f"{row['fov_seen_x_err_deg']:+.2f}), k1 {row['k1']:+.4f} (err "
-                  f"{row['k1_err']:+.4f}), rms {cal.rms_px:.2f} px, {cal.pairs} pairs, "
+                  f"{row['k1_err']:+.4f}){vig}, rms {cal.rms_px:.2f} px, {cal.pairs} pairs, "
                   f"{cal.points} points, {t2 - t1:.1f} s", flush=True)
             if args.json:
                 args.json.write_text(json.dumps(rows, indent=1) + "\n")
@@ -88,6 +111,10 @@ def main(argv: list[str] | None = None) -> int:
               f"max {fe.max():.2f} deg ({np.count_nonzero(fe <= 1.0)} within 1 deg); |k1 error| "
               f"median {np.median(ke):.4f}, max {ke.max():.4f} ({np.count_nonzero(ke <= 0.02)} "
               "within 0.02)")
+        if args.vignetting is not None:
+            ve = np.array([abs(r["vignetting_err"]) for r in sel])
+            print(f"  |corner falloff error| median {np.median(ve):.3f}, max {ve.max():.3f} "
+                  f"({np.count_nonzero(ve <= 0.05)} within 0.05)")
     return 0
 
 

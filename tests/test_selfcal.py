@@ -140,6 +140,8 @@ def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, ca
     cam = Camera.from_dict(info["camera"])
     assert cam.model == "opencv" and abs(cam.distortion[0] + 0.06) < 0.02
     assert info["self_calibration"]["pairs"] >= 10
+    # the vignetting is measured and recorded (this sweep has none)
+    assert info["self_calibration"]["vignetting"]["corner_falloff"] == pytest.approx(1, abs=0.05)
     written = read_camera(cam_file)
     np.testing.assert_allclose(written.intrinsic_matrix, cam.intrinsic_matrix, rtol=F64_CHAIN_RTOL)
     np.testing.assert_allclose(written.distortion, cam.distortion, rtol=F64_CHAIN_RTOL)
@@ -157,3 +159,24 @@ def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, ca
                      str(tmp_path / "given" / "ROOM.exr"), "--fov", "62x48", "-q"]) == 0
     given = json.loads((tmp_path / "given" / "ROOM.json").read_text())
     assert given["camera"]["model"] == "pinhole" and "self_calibration" not in given
+
+
+def test_vignetting_is_measured_from_the_overlaps(short_sweep):
+    """30% corner vignetting (V = exp(w1 rho^2 + w2 rho^4), V(1) = 0.7) put on the simulated
+    sweep's linear frames before their 8-bit encoding comes back within 5% at the corners;
+    the unvignetted sweep gives none."""
+    from camlight.colour import SRGB_DECODE_LUT, linear_to_srgb
+    from camlight.room.selfcal import Vignetting, estimate_vignetting
+
+    law = Vignetting(math.log(0.7) * 0.8, math.log(0.7) * 0.2, 0)
+    rows, cols = np.meshgrid(np.arange(240), np.arange(320), indexing="ij")
+    v = law.factor(TRUE, rows, cols)[..., None].astype(np.float32)
+    assert law.factor(TRUE, np.array([-0.5]), np.array([-0.5]))[0] == pytest.approx(0.7)
+    frames = [np.clip(np.round(linear_to_srgb(np.clip(SRGB_DECODE_LUT[c] * v, 0, 1)) * 255),
+                      0, 255).astype(np.uint8) for c in short_sweep.codes]
+    matches = track_matches(frames)
+    found = estimate_vignetting(frames, matches, TRUE)
+    assert found.corner_falloff == pytest.approx(0.7, abs=0.05)
+    plain = estimate_vignetting(list(short_sweep.codes), track_matches(list(short_sweep.codes)),
+                                TRUE)
+    assert plain.corner_falloff == pytest.approx(1.0, abs=0.05)

@@ -100,7 +100,7 @@ def _self_calibrated(frames, camera, stated: bool, say):
     from dataclasses import replace
 
     from ..errors import InputError
-    from ..room.selfcal import self_calibrate
+    from ..room.selfcal import estimate_vignetting, self_calibrate
 
     frames = list(frames)
     say(f"calibrating the camera from the sweep's {len(frames)} frames")
@@ -111,6 +111,13 @@ def _self_calibrated(frames, camera, stated: bool, say):
             f"{math.degrees(camera.fov_y_rad):.1f} deg")
         return camera, None, frames
     cam = replace(found.camera, mirrored=camera.mirrored)
+    try:  # measured and recorded (ROOM.json), not divided out of the frames
+        vignetting = estimate_vignetting(frames, found.matches, cam)
+        found.extra["vignetting"] = {"w1": round(vignetting.w1, 5), "w2": round(vignetting.w2, 5),
+                                     "corner_falloff": round(vignetting.corner_falloff, 4),
+                                     "points": vignetting.points}
+    except InputError:
+        pass
     k = ", ".join(f"{n} {v:+.4f}" for n, v in zip(cam.lens.coeff_names,
                                                     cam.distortion_coefficients) if v)
     seen = [math.degrees(a) for a in cam.apertures_seen()]
