@@ -154,9 +154,11 @@ def run(args: argparse.Namespace) -> int:
     err = sys.stderr
     say = (lambda text: None) if args.quiet else \
         (lambda text: print(f"camlight capture: {text}", file=err))
+    fov = f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg"
     if not stated:
-        say(f"no --fov given: {'finding it from the sweep, from ' if args.self_calibrate else ''}"
-            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's")
+        say(f"no --fov given: finding the camera from the sweep itself (from {fov}, a common "
+            "webcam's)" if args.self_calibrate else
+            f"no --fov given: assuming {fov}, a common webcam's")
     source = open_source(spec, options)
     preview = None
     selfcal = None
