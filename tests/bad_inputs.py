@@ -488,8 +488,9 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
     ],
     "serve": [("port-negative", ["--source", "{C}/good.png", "--port", "-1"]),
               ("port-huge", ["--source", "{C}/good.png", "--port", "70000"]),
-              *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--room",
-                                   f"{{C}}/{name}"]) for name in BAD_ROOMS],
+              # a stated webcam (given no field of view, a command takes the room's camera)
+              *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--fov", "62x48",
+                                   "--room", f"{{C}}/{name}"]) for name in BAD_ROOMS],
               ("add-map-bad", ["--source", "{C}/good.png", "--port", "0", "--add-map",
                                "{C}/truncated.exr"]),
               ("add-map-nan", ["--source", "{C}/good.png", "--port", "0", "--add-map",
@@ -505,9 +506,11 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
               ("fov-diagonal-zero", ["--source", "{C}/good.png", "--port", "0",
                                      "--fov-diagonal", "0"])],
 }
-# --room on live too (the same loader)
-EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--room",
-                                     f"{{C}}/{name}", "--quiet"]) for name in BAD_ROOMS]
+# --room on live too (the same loader), with a stated webcam: given no field of view, live
+# takes the room's own camera, so another camera's room is refused only against a stated one
+EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--fov",
+                                     "62x48", "--room", f"{{C}}/{name}", "--quiet"])
+                  for name in BAD_ROOMS]
 
 #: impossible values for every option of these argparse types (however a new command uses them)
 _BAD_NUMBERS = ("nan", "inf", "-inf", "1e400", "abc", "")

@@ -104,3 +104,25 @@ def test_fov_diagonal_uses_the_frames_aspect(tmp_path, capsys):
                      str(tmp_path / "e")]) == 2
     assert "--fov-diagonal" in capsys.readouterr().err
     assert not (tmp_path / "e").exists()
+
+
+def test_every_command_with_fov_takes_the_diagonal_and_a_camera_file(tmp_path, capsys):
+    """--fov, --fov-diagonal and --camera are one flag group wherever --fov is (convert,
+    live, capture, serve); live's --fov-diagonal and --camera reach its camera."""
+    subs = _subparsers()
+    for name in ("convert", "live", "capture", "serve"):
+        options = subs[name]._option_string_actions
+        assert {"--fov", "--fov-diagonal", "--camera"} <= set(options), name
+    frame = _frame(tmp_path)
+    d = 2 * math.degrees(math.atan(math.tan(math.radians(31)) * math.hypot(64, 48) / 64))
+    assert cli.main(["live", "--source", str(frame), "--fov-diagonal", f"{d:.9f}", "--frames",
+                     "1", "-q", "-o", str(tmp_path / "a")]) == 0
+    meta = json.loads((tmp_path / "a" / "estimate.json").read_text())
+    assert meta["camera"]["fov_x_deg"] == pytest.approx(62, abs=JSON_ATOL)
+    from camlight.camera import Camera
+    io.write_camera(tmp_path / "cam.json", Camera.from_intrinsics(
+        64, 48, 50.0, 50.0, 31.5, 23.5, distortion=(-0.1, 0, 0, 0, 0)))
+    assert cli.main(["live", "--source", str(frame), "--camera", str(tmp_path / "cam.json"),
+                     "--frames", "1", "-q", "-o", str(tmp_path / "b")]) == 0
+    meta = json.loads((tmp_path / "b" / "estimate.json").read_text())
+    assert meta["camera"]["model"] == "opencv" and meta["camera"]["distortion"][0] == -0.1

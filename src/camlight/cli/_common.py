@@ -81,16 +81,16 @@ def source_camera(args: argparse.Namespace, options, width: int, height: int) ->
     own camera where the frames fit it."""
     from dataclasses import replace
     calibrated = camera_file_from_args(args)
-    if calibrated is None and options.fov_deg is None:
-        calibrated = room_camera(args, width, height)
-        if calibrated is not None:
-            options = replace(options, calibrated=calibrated,
-                              calibrated_path=f"the camera of {args.room}")
-    elif calibrated is not None:
+    if calibrated is not None:
         options = replace(options, calibrated=calibrated, calibrated_path=str(args.camera))
     elif getattr(args, "fov_diagonal", None) is not None:
         options = replace(options, fov_deg=fov_deg_from_diagonal(
             args.fov_diagonal, width, height, options.projection))
+    elif options.fov_deg is None:
+        room = room_camera(args, width, height)
+        if room is not None:
+            options = replace(options, calibrated=room,
+                              calibrated_path=f"the camera of {args.room}")
     return options.camera(width, height)
 
 
