@@ -169,7 +169,8 @@ def camera_from_args(args: argparse.Namespace, width: int, height: int,
     calibrated = camera_file_from_args(args)
     what = str(args.camera)
     if calibrated is None and default_fov is not None:
-        calibrated, what = room_camera(args, width, height), f"the camera of {args.room}"
+        calibrated = room_camera(args, width, height)
+        what = f"the camera of {getattr(args, 'room', None)}"
     if calibrated is not None:
         from dataclasses import replace
         cam = calibrated.check_frames(width, height, what)
