@@ -157,7 +157,12 @@ class Charuco:
                              f"{(self.squares[0] * self.squares[1]) // 2}", param="dictionary")
 
     def cv_board(self):
-        """The ``cv2.aruco.CharucoBoard``."""
+        """The board as OpenCV holds it.
+
+        Returns
+        -------
+        cv2.aruco.CharucoBoard : squares, lengths and dictionary as this one's.
+        """
         d = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, self.dictionary))
         return cv2.aruco.CharucoBoard(tuple(self.squares), self.square_m, self.marker_m, d)
 
