@@ -149,7 +149,7 @@ def make_corpus(folder: Path) -> Path:
         "config_unknown_key.toml": b"focal = 3\n",
         "config_wrong_type.toml": b"mirrored = \"yes\"\n",
         "config_invalid.toml": b"fov = [\n",
-        "config_projection.toml": b"projection = \"fisheye\"\n",
+        "config_projection.toml": b"projection = \"magic\"\n",
     }
     for name, text in configs.items():
         (c / name).write_bytes(text)
@@ -214,7 +214,36 @@ def make_corpus(folder: Path) -> Path:
     _write_exr(dangling / "a.exr", latlong)
     if not os.path.lexists(dangling / "b.exr"):
         os.symlink(c / "no_such_panorama.exr", dangling / "b.exr")
+    # CAMERA.json files for --camera (the good frames are 64 x 48)
+    cam = {"format": "camlight-camera", "version": 1, "model": "opencv", "width": 64,
+           "height": 48, "fx": 50.0, "fy": 50.0, "cx": 31.5, "cy": 23.5,
+           "distortion": [-0.1, 0.0, 0.0, 0.0, 0.0]}
+    cameras = {
+        "camera_ok": cam,
+        "camera_other_size": {**cam, "width": 640, "height": 480},
+        "camera_fx_text": {**cam, "fx": "wide"},
+        "camera_fx_negative": {**cam, "fx": -50.0},
+        "camera_two_coeffs": {**cam, "distortion": [0.1, 0.2]},
+        "camera_newer": {**cam, "version": 99},
+        "camera_model_unknown": {**cam, "model": "magic"},
+        "camera_principal_outside": {**cam, "cx": 500.0},
+        "camera_not_ours": {"camera": {"width": 64}},
+    }
+    for name, doc in cameras.items():
+        (c / f"{name}.json").write_text(json.dumps(doc))
+    (c / "camera_corrupt.json").write_text('{"format": "camlight-camera", ')
+    (c / "camera_list.json").write_text("[1, 2, 3]")
+    (c / "camera_deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    (c / "camera_nan.json").write_text(json.dumps(cam).replace("50.0,", "NaN,", 1))
     return c
+
+
+#: CAMERA.json files --camera refuses (for the 64 x 48 good frames)
+BAD_CAMERAS = ("missing.json", "camera_other_size.json", "camera_fx_text.json",
+               "camera_fx_negative.json", "camera_two_coeffs.json", "camera_newer.json",
+               "camera_model_unknown.json", "camera_principal_outside.json",
+               "camera_not_ours.json", "camera_corrupt.json", "camera_list.json",
+               "camera_deep.json", "camera_nan.json", "good.png", "folder.exr")
 
 
 #: JSON files of the wrong type (a command takes a JSON object) and nested 100k levels deep
@@ -290,6 +319,9 @@ BASE: dict[str, tuple[list[str], dict[str, tuple[str, ...]]]] = {
                             "--out", "{OUT}/estimate.json"], {"{C}/good.png": BAD_IMAGES}),
     "serve": (["--source", "{C}/good.png", "--port", "0", "--snapshots", "{OUT}"],
               {"{C}/good.png": BAD_FRAMES}),
+    # random pixels: no board is found in them, a one-line error like every bad picture
+    "calibrate-camera": (["{C}/good.png", "{C}/good.png", "{C}/good.png", "--out",
+                          "{OUT}/camera.json"], {"{C}/good.png": BAD_IMAGES}),
     "help": (["conventions"], {}),
     # dataset and batch refuse what they can before any work (no inputs at all, a missing
     # folder); a bad file among the inputs is, by design, one failed item recorded
@@ -324,6 +356,10 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("out-empty", ["{C}/good.png", "--out", ""]),
         ("out-is-file", ["{C}/good.png", "--out", "{OUT}/diffuse.exr"]),
         ("input-is-an-output", ["{OUT}/frame.png", "--out", "{OUT}"]),
+        *[(f"camera<-{name}", ["{C}/good.png", "--camera", f"{{C}}/{name}", "--out", "{OUT}"])
+          for name in BAD_CAMERAS],
+        ("camera-and-fov", ["{C}/good.png", "--camera", "{C}/camera_ok.json", "--fov",
+                            "62x48", "--out", "{OUT}"]),
     ],
     "capture": [
         ("bracket-text", ["--source", "{C}/good.png", "--bracket", "bright", "--out",
@@ -383,6 +419,21 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("source-empty", ["--source", "", "--frames", "1"]),
         ("camera-absent", ["--source", "7", "--frames", "1"]),
         ("input-is-an-output", ["--source", "{OUT}/frame.png", "--frames", "1", "--out", "{OUT}"]),
+        *[(f"camera<-{name}", ["--source", "{C}/good.png", "--camera", f"{{C}}/{name}",
+                               "--frames", "1", "--out", "{OUT}", "--quiet"])
+          for name in BAD_CAMERAS],
+        ("camera-and-fov-diagonal", ["--source", "{C}/good.png", "--camera",
+                                     "{C}/camera_ok.json", "--fov-diagonal", "70", "--frames",
+                                     "1"]),
+    ],
+    "capture": [
+        *[(f"camera<-{name}", ["--source", "{C}/good.png", "--camera", f"{{C}}/{name}",
+                               "--frames", "1", "--out", "{OUT}/room.exr", "--quiet"])
+          for name in BAD_CAMERAS],
+        ("fov-diagonal-huge", ["--source", "{C}/good.png", "--fov-diagonal", "200",
+                               "--frames", "1", "--out", "{OUT}/room.exr", "--quiet"]),
+        ("write-camera-txt", ["--source", "{C}/good.png", "--frames", "1", "--out",
+                              "{OUT}/room.exr", "--write-camera", "{OUT}/sub", "--quiet"]),
     ],
     "render": [
         ("out-jpg", ["--mesh", "builtin:sphere", "--maps", "{C}/maps", "--out", "{OUT}/x.jpg"]),
@@ -507,10 +558,41 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("envmaps-missing", ["--frames", "1", "--envmaps", "{C}/missing_folder"]),
     ],
     "help": [("unknown-topic", ["no-such-topic"])],
+    "calibrate-camera": [
+        ("board-text", ["{C}/good.png", "--board", "big", "--out", "{OUT}/camera.json"]),
+        ("board-square", ["{C}/good.png", "--board", "7x7", "--out", "{OUT}/camera.json"]),
+        ("board-one", ["{C}/good.png", "--board", "1x6", "--out", "{OUT}/camera.json"]),
+        ("square-zero", ["{C}/good.png", "--square", "0mm", "--out", "{OUT}/camera.json"]),
+        ("square-text", ["{C}/good.png", "--square", "wide", "--out", "{OUT}/camera.json"]),
+        ("mixed-sizes", ["{C}/good.png", "{C}/grey.png", "{C}/good.png", "--out",
+                         "{OUT}/camera.json"]),
+        ("out-txt", ["{C}/good.png", "--out", "{OUT}/camera.txt"]),
+        ("picture-jpg", ["{C}/good.png", "--out", "{OUT}/camera.json", "--picture",
+                         "{OUT}/c.jpg"]),
+        ("hdr-picture", ["{C}/good.exr", "--out", "{OUT}/camera.json"]),
+        ("no-match", ["{C}/nothing*.png", "--out", "{OUT}/camera.json"]),
+        ("empty-folder", ["{C}/no_panoramas", "--out", "{OUT}/camera.json"]),
+        ("charuco-text", ["{C}/good.png", "--board", "charuco:big", "--out",
+                          "{OUT}/camera.json"]),
+        ("charuco-one", ["{C}/good.png", "--board", "charuco:1x5", "--out",
+                         "{OUT}/camera.json"]),
+        ("charuco-dictionary", ["{C}/good.png", "--board", "charuco:7x5", "--dictionary",
+                                "DICT_MAGIC", "--out", "{OUT}/camera.json"]),
+        ("charuco-dictionary-small", ["{C}/good.png", "--board", "charuco:30x20",
+                                      "--dictionary", "DICT_4X4_50", "--out",
+                                      "{OUT}/camera.json"]),
+        ("charuco-marker-big", ["{C}/good.png", "--board", "charuco:7x5", "--marker", "30mm",
+                                "--out", "{OUT}/camera.json"]),
+        ("marker-without-charuco", ["{C}/good.png", "--marker", "10mm", "--out",
+                                    "{OUT}/camera.json"]),
+        ("charuco-none-found", ["{C}/good.png", "{C}/good.png", "{C}/good.png", "--board",
+                                "charuco:7x5", "--out", "{OUT}/camera.json"]),
+    ],
     "serve": [("port-negative", ["--source", "{C}/good.png", "--port", "-1"]),
               ("port-huge", ["--source", "{C}/good.png", "--port", "70000"]),
-              *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--room",
-                                   f"{{C}}/{name}"]) for name in BAD_ROOMS],
+              # a stated webcam (given no field of view, a command takes the room's camera)
+              *[(f"room<-{name}", ["--source", "{C}/good.png", "--port", "0", "--fov", "62x48",
+                                   "--room", f"{{C}}/{name}"]) for name in BAD_ROOMS],
               ("add-map-bad", ["--source", "{C}/good.png", "--port", "0", "--add-map",
                                "{C}/truncated.exr"]),
               ("add-map-nan", ["--source", "{C}/good.png", "--port", "0", "--add-map",
@@ -520,13 +602,20 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
               ("add-weights-count", ["--source", "{C}/good.png", "--port", "0", "--add-map",
                                      "{C}/good.exr", "--add-weights", "1,2"]),
               ("add-weights-alone", ["--source", "{C}/good.png", "--port", "0",
-                                     "--add-weights", "1"])],
+                                     "--add-weights", "1"]),
+              *[(f"camera<-{name}", ["--source", "{C}/good.png", "--port", "0", "--camera",
+                                     f"{{C}}/{name}"]) for name in BAD_CAMERAS],
+              ("fov-diagonal-zero", ["--source", "{C}/good.png", "--port", "0",
+                                     "--fov-diagonal", "0"])],
 }
-# --room on live and convert too (the same loader)
-EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--room",
-                                     f"{{C}}/{name}", "--quiet"]) for name in BAD_ROOMS]
-EXTRA["convert"] += [(f"room<-{name}", ["{C}/good.png", "--room", f"{{C}}/{name}",
-                                        "--out", "{OUT}"]) for name in BAD_ROOMS]
+# --room on live and convert too (the same loader), with a stated webcam: given no field of
+# view, they take the room's own camera, so another camera's room is refused only against a
+# stated one
+EXTRA["live"] += [(f"room<-{name}", ["--source", "{C}/good.png", "--frames", "1", "--fov",
+                                     "62x48", "--room", f"{{C}}/{name}", "--quiet"])
+                  for name in BAD_ROOMS]
+EXTRA["convert"] += [(f"room<-{name}", ["{C}/good.png", "--fov", "62x48", "--room",
+                                        f"{{C}}/{name}", "--out", "{OUT}"]) for name in BAD_ROOMS]
 # eval's simulated sweeps and brackets read the same folders
 EXTRA["eval"] += [(f"{flag.strip('-')}:panoramas<-{name}",
                    ["--envmaps", f"{{C}}/{name}", "--yaws", "0", flag, *value])

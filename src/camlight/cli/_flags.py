@@ -26,6 +26,10 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "spec": "--source",                 # sources.open_source
     "fps": "--fps",                     # sources.check_fps
     "fov": "--fov",                     # camera.parse_fov
+    "camera_file": "--camera",          # Camera.check_frames, sources.SourceOptions
+    "distortion": "--camera",           # Camera (a CAMERA.json's coefficients)
+    "board": "--board",                 # calibration.parse_board
+    "square": "--square",               # calibration.parse_square
     "extrapolation": "--extrapolation",  # extrapolation.parse_extrapolation, Settings
     "room": "--room",                   # Settings.room, room.fill.RoomMapFill
     "angular_size": "--angular-size",   # Settings, filtering.exact.ExactFilter
@@ -47,6 +51,8 @@ COMMAND_FLAGS: dict[str, dict[str | tuple[str, ...], str]] = {
     "convert": {"frame_linear": "--register"},
     "eval": {"ev": "--bracket"},
     "batch": {"folder": "--out"},
+    "calibrate-camera": {"model": "--model", "marker": "--marker",     # calibration
+                         "dictionary": "--dictionary"},
 }
 
 

@@ -4,18 +4,24 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
 
+from ..camera import CAMERA_MODELS
 from ..errors import UsageError
 from . import finite_float, positive_int
 from ._progress import ProgressLine
+from ._common import add_fov_arguments, camera_file_from_args, source_camera
 
 _EPILOG = """\
 How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
 sit), then turn slowly left and right while nodding up to the ceiling and down, and come back
 home; 10-30 s. Pivot about the lens, do not walk.
+
+Without --fov the camera's focal lengths and lens distortion are found from the sweep itself
+(--self-calibrate with --fov or --camera starts from the given values): docs/camera.md.
 
 Writes ROOM.exr (lat-long, linear, the home pose's world frame, the home frame's exposure),
 ROOM.json (camera, per-frame rotation and gain, frames used/skipped, coverage) and
@@ -33,10 +39,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--source", "-s", help="camera index, video, stream URL, image glob or "
                    "sim:PANORAMA (default: the config file's)")
     p.add_argument("--config", type=Path, help="camera config file (TOML), as for live")
-    p.add_argument("--fov", help="full field of view in degrees, HxV (default 62x48)")
+    add_fov_arguments(p, "full field of view in degrees, HxV (default: found from the sweep "
+                         "itself, docs/camera.md)")
     p.add_argument("--mirrored", action=argparse.BooleanOptionalAction, default=None,
                    help="the feed is mirrored (a selfie view)")
-    p.add_argument("--projection", choices=("pinhole", "equidistant"), default=None,
+    p.add_argument("--projection", choices=CAMERA_MODELS, default=None,
                    help="camera model (default pinhole)")
     p.add_argument("--resolution", help="camera resolution to ask for, WxH")
     p.add_argument("--fps", type=finite_float, help="camera frame rate to ask for")
@@ -64,7 +71,17 @@ def add_parser(subparsers) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
     p.add_argument("--out", "-o", required=True, metavar="ROOM.exr",
                    help="the room map; ROOM.json and ROOM.coverage.png go beside it")
-    p.set_defaults(outputs={"out": "file"}, func=run, widen=None, yaw=None, pitch=None,
+    p.add_argument("--self-calibrate", action=argparse.BooleanOptionalAction, default=None,
+                   help="find the focal lengths and the radial distortion k1 from the sweep "
+                        "itself, starting from --fov/--fov-diagonal/--camera where given "
+                        "(default: on without them, off with them; the sweep's frames are held "
+                        "in memory until the end)")
+    p.add_argument("--write-camera", metavar="CAMERA.json", default=None,
+                   help="also write the camera the capture used (found from the sweep, or "
+                        "the one given) as CAMERA.json, for live --camera")
+    p.set_defaults(inputs=("camera",))
+    p.set_defaults(outputs={"out": "file", "write_camera": "file"}, func=run, widen=None,
+                   yaw=None, pitch=None,
                    exposure_lock=None, sim_turn=10.0, sim_noise=0.0, seed=None)
 
 
@@ -130,6 +147,41 @@ def _bracket(source, stops, say):
     return SweepBracket(stops), True
 
 
+def _self_calibrated(frames, camera, stated: bool, say):
+    """(camera, SelfCalibration or None, frames) after calibrating from the sweep: the frames
+    are read into memory first (the capture reads them again). A sweep too poor to calibrate
+    keeps `camera`, with a note."""
+    from dataclasses import replace
+
+    from ..errors import InputError
+    from ..room.selfcal import estimate_vignetting, self_calibrate
+
+    frames = list(frames)
+    say(f"calibrating the camera from the sweep's {len(frames)} frames")
+    try:
+        found = self_calibrate(frames, camera, fov_given=stated)
+    except InputError as exc:
+        say(f"self-calibration: {exc}; keeping {math.degrees(camera.fov_x_rad):.1f}x"
+            f"{math.degrees(camera.fov_y_rad):.1f} deg")
+        return camera, None, frames
+    cam = replace(found.camera, mirrored=camera.mirrored)
+    try:  # measured and recorded (ROOM.json), not divided out of the frames
+        vignetting = estimate_vignetting(frames, found.matches, cam)
+        found.extra["vignetting"] = {"w1": round(vignetting.w1, 5), "w2": round(vignetting.w2, 5),
+                                     "corner_falloff": round(vignetting.corner_falloff, 4),
+                                     "points": vignetting.points}
+    except InputError:
+        pass
+    k = ", ".join(f"{n} {v:+.4f}" for n, v in zip(cam.lens.coeff_names,
+                                                    cam.distortion_coefficients) if v)
+    seen = [math.degrees(a) for a in cam.apertures_seen()]
+    say(f"self-calibration: fx {cam.fx:.1f} fy {cam.fy:.1f} px ({math.degrees(cam.fov_x_rad):.2f}"
+        f"x{math.degrees(cam.fov_y_rad):.2f} deg undistorted, {seen[0]:.2f}x{seen[1]:.2f} seen)"
+        f"{'; ' + k if k else ''}; reprojection {found.rms_px:.2f} px (from "
+        f"{found.rms_start_px:.2f}) over {found.points} points in {found.pairs} frame pairs")
+    return cam, found, frames
+
+
 def run(args: argparse.Namespace) -> int:
     from ..room.capture import capture_room, codes_from_linear, parse_bracket
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
@@ -145,7 +197,14 @@ def run(args: argparse.Namespace) -> int:
     if spec is None:
         raise UsageError("--source is required (a camera index, a video, an image glob or "
                          "sim:PANORAMA), or set `source` in the config file")
+    if args.write_camera is not None and Path(args.write_camera).suffix.lower() != ".json":
+        raise UsageError(f"--write-camera {args.write_camera}: expected a .json file name")
     options = _source_options(args, config)
+    camera_file_from_args(args)  # an unusable CAMERA.json: one line before the source opens
+    stated = options.fov_deg is not None or args.fov_diagonal is not None or \
+        args.camera is not None
+    if args.self_calibrate is None:  # a stated camera is kept unless asked to refine it
+        args.self_calibrate = not stated
     err = sys.stderr
     # notes wait for the first frame: a run refused before it (a bad file, no camera, an
     # impossible option) prints its one error line and nothing else
@@ -162,19 +221,22 @@ def run(args: argparse.Namespace) -> int:
             begun[0] = True
             for line in held:
                 print(line, file=err)
-    if options.fov_deg is None:
-        say(f"no --fov given: assuming {DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a "
-            "common webcam's")
+    fov = f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg"
+    if not stated:
+        say(f"no --fov given: finding the camera from the sweep itself (from {fov}, a common "
+            "webcam's)" if args.self_calibrate else
+            f"no --fov given: assuming {fov}, a common webcam's")
     stops = parse_bracket(args.bracket) if args.bracket is not None else None
     source = open_source(spec, options)
     preview = None
+    selfcal = None
     line = ProgressLine(err)
     bracket, control = None, False
     try:
         if stops is not None:
             bracket, control = _bracket(source, stops, say)
         clipped = args.clipped or ("profile" if bracket is not None else "raise")
-        camera = options.camera(source.width, source.height)
+        camera = source_camera(args, options, source.width, source.height)
         limit_s = args.seconds
         if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
                                                                         "sim"):
@@ -203,6 +265,10 @@ def run(args: argparse.Namespace) -> int:
         evs: list[float] = []
         frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
                          evs)
+        if args.self_calibrate:
+            frames = list(frames)  # the bracket's EVs are known once every frame is read
+            home = frames if bracket is None else [c for c, ev in zip(frames, evs) if ev == 0]
+            camera, selfcal, _ = _self_calibrated(home, camera, stated, say)
         room = capture_room(frames, camera, rows=args.rows, progress=progress,
                             highlights=_highlights(clipped),
                             exposure_ev=evs if bracket is not None else None)
@@ -213,7 +279,16 @@ def run(args: argparse.Namespace) -> int:
         source.close()
         if preview is not None:
             preview.close()
+    if selfcal is not None:
+        room.info["self_calibration"] = selfcal.to_dict()
+    if args.write_camera is not None:
+        from ..io import camera_document, json_text, write_json
+        doc = camera_document(room.camera, rms_px=None if selfcal is None else selfcal.rms_px,
+                              source="self-calibration" if selfcal is not None else "given")
+        json_text(doc, args.write_camera)  # a value JSON cannot hold: refused before writing
     paths = room.save(out)
+    if args.write_camera is not None:
+        paths = [*paths, write_json(args.write_camera, doc)]
     info = room.info
     lights = info.get("clipped_lights", [])
     if lights:

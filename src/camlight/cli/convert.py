@@ -11,7 +11,8 @@ from ..outputs import write_estimate
 from ..pipeline import Pipeline
 from ..radiance import radiance_map
 from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
-    add_room_arguments, camera_from_args, fov_given, fov_notes, settings_from_args
+    add_room_arguments, camera_from_args, fov_given, fov_notes, room_camera, \
+    settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -41,7 +42,8 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
     if notes:  # once nothing can refuse the input: a refusal is its error line alone
-        for note in fov_notes(camera, fov_given(args)):
+        stated = fov_given(args) or room_camera(args, camera.width, camera.height) is not None
+        for note in fov_notes(camera, stated):
             print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     radiance = radiance_map(pipeline, frame_linear, estimate)
     return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
