@@ -4,10 +4,18 @@ step 2). Live sources (cameras, video files, image sequences) build on these.
 `WebcamSimulator` is the one simulated webcam: the evaluation protocol's supersampled stills
 (`simulate_webcam`) and the live `sim:PANORAMA` source (`sources.SimulatedSource`, its `fast`
 lookup) are both its frames.
+
+`CameraEffects` are a real webcam's defects (docs/room-capture.md, "A real webcam's defects"):
+lens distortion in OpenCV's model, vignetting, JPEG (MJPEG) compression and a lagging
+grey-world auto white balance for any frame, and for a moving camera (the sweep,
+camlight.room.sweep) motion blur over the exposure time and a rolling shutter. Each is
+simulated from its own definition, independent of the capture's code, so that tests can hold
+the capture against it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -19,7 +27,324 @@ from .envmap import EnvMap, rotation_y
 from .errors import UsageError
 from .io import decode_8bit
 
-__all__ = ["SimulatedFrame", "WebcamSimulator", "simulate_webcam", "default_webcam"]
+__all__ = ["CAMERA_EFFECTS", "CameraEffects", "GreyWorldBalance", "REALISTIC_EFFECTS",
+           "SimulatedFrame", "WebcamSimulator", "default_webcam", "simulate_webcam"]
+
+#: the defects ``--camera-effects`` names: name -> (CameraEffects field, its realistic value)
+CAMERA_EFFECTS: dict[str, tuple[str, object]] = {
+    "blur": ("exposure_s", 1.0 / 60.0),
+    "rolling-shutter": ("readout_s", 1.0 / 40.0),
+    "vignetting": ("vignetting", 0.30),
+    "distortion": ("distortion", (-0.06, 0.0, 0.0, 0.0, 0.0)),
+    "jpeg": ("jpeg_quality", 80),
+    "awb": ("awb_rate", 0.15),
+}
+#: the effects of ``--camera-effects realistic`` (a 1/60 s exposure, 30% corner vignetting,
+#: k1 = -0.06, JPEG quality 80, a grey-world white balance lagging at 0.15 a frame)
+REALISTIC_EFFECTS = ("blur", "vignetting", "distortion", "jpeg", "awb")
+
+
+@dataclass(frozen=True)
+class CameraEffects:
+    """A real webcam's defects, each off at its default (docs/room-capture.md).
+
+    Attributes
+    ----------
+    exposure_s : motion blur: the shutter is open this long (seconds), centred on the frame's
+        time; a moving camera (the sweep) integrates sub-frames rendered at the rotations it
+        passes through, about one every half pixel of motion. 0: an instant exposure.
+    readout_s : rolling shutter: row r is exposed (r / (H - 1) - 1/2) readout_s after the
+        frame's time (the middle row at it). 0: a global shutter.
+    vignetting : the fraction of light lost at the image corners, in [0, 1): a cos^n falloff,
+        V = (1 + x^2 + y^2)^(-n/2) in the lens's normalized image coordinates (x, y) (for a
+        pinhole, cos^n of the angle off the axis), with n chosen so that the corner pixels'
+        V is 1 - vignetting. Applied to the radiance before the auto exposure meters it.
+    distortion : OpenCV's (k1, k2, p1, p2, k3) in normalized coordinates (x, y) = ((u - cx) /
+        fx, (v - cy) / fy), fx = W / (2 tan(fov_x / 2)), cx = (W - 1) / 2 (pixel centres at
+        whole numbers): a world ray at undistorted (x, y) is imaged at x (1 + k1 r^2 + k2 r^4
+        + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2), and likewise for y (OpenCV's
+        `projectPoints`). Pinhole cameras only. The capture is not told.
+    jpeg_quality : 0: frames delivered lossless; 1-100: each 8-bit frame goes through
+        OpenCV's JPEG encoder at this quality and back (an MJPEG webcam).
+    awb_rate : 0: a fixed white balance; otherwise a grey-world auto white balance lagging at
+        this rate per frame (`GreyWorldBalance`), in (0, 1] (1: no lag).
+
+    Sensor noise is the simulators' own ``noise_std`` (`WebcamSimulator`, SweepPath).
+
+    Raises
+    ------
+    UsageError
+        On construction, for a negative time, a vignetting outside [0, 1), a distortion that is
+        not five finite numbers, a quality outside 0-100 or a rate outside [0, 1].
+    """
+
+    exposure_s: float = 0.0
+    readout_s: float = 0.0
+    vignetting: float = 0.0
+    distortion: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
+    jpeg_quality: int = 0
+    awb_rate: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("exposure_s", "readout_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise UsageError(f"expected a time >= 0 s, got {v}", param=name)
+        if not (math.isfinite(self.vignetting) and 0 <= self.vignetting < 1):
+            raise UsageError(f"expected a corner loss in [0, 1), got {self.vignetting}",
+                             param="vignetting")
+        d = tuple(float(v) for v in self.distortion)
+        if len(d) != 5 or not all(math.isfinite(v) for v in d):
+            raise UsageError(f"expected OpenCV's five (k1, k2, p1, p2, k3), got "
+                             f"{self.distortion}", param="distortion")
+        object.__setattr__(self, "distortion", d)
+        if int(self.jpeg_quality) != self.jpeg_quality or not 0 <= self.jpeg_quality <= 100:
+            raise UsageError(f"expected a JPEG quality 1-100 (0: none), got "
+                             f"{self.jpeg_quality}", param="jpeg_quality")
+        if not (math.isfinite(self.awb_rate) and 0 <= self.awb_rate <= 1):
+            raise UsageError(f"expected a rate in [0, 1], got {self.awb_rate}",
+                             param="awb_rate")
+
+    @classmethod
+    def parse(cls, text: str) -> "CameraEffects":
+        """``--camera-effects``: "none", "realistic" (`REALISTIC_EFFECTS`) or names of
+        `CAMERA_EFFECTS` separated by commas, each at its realistic value.
+
+        Parameters
+        ----------
+        text : the names.
+
+        Returns
+        -------
+        CameraEffects
+
+        Raises
+        ------
+        UsageError
+            For a name not in `CAMERA_EFFECTS` (the message lists them).
+
+        Examples
+        --------
+        >>> CameraEffects.parse("jpeg,vignetting")
+        CameraEffects(exposure_s=0.0, readout_s=0.0, vignetting=0.3, distortion=(0.0, 0.0, 0.0, 0.0, 0.0), jpeg_quality=80, awb_rate=0.0)
+        >>> CameraEffects.parse("none") == CameraEffects()
+        True
+        """
+        names = [n.strip().lower() for n in str(text).split(",") if n.strip()]
+        if names == ["none"]:
+            return cls()
+        if names == ["realistic"]:
+            names = list(REALISTIC_EFFECTS)
+        values = {}
+        for n in names:
+            if n not in CAMERA_EFFECTS:
+                raise UsageError(f"unknown camera effect {n!r}; expected none, realistic or "
+                                 f"some of: {', '.join(CAMERA_EFFECTS)}",
+                                 param="camera_effects")
+            field, value = CAMERA_EFFECTS[n]
+            values[field] = value
+        return cls(**values)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The `CAMERA_EFFECTS` names of the effects that are on."""
+        return tuple(n for n, (f, _) in CAMERA_EFFECTS.items()
+                     if getattr(self, f) != getattr(CameraEffects, f))
+
+    # -- the lens ------------------------------------------------------------------------------
+
+    def _normalized(self, camera: Camera, rows, cols) -> tuple[np.ndarray, np.ndarray]:
+        """OpenCV's normalized image coordinates (x right, y down) of pixels."""
+        sx, sy = camera.image_scales
+        x = (2.0 * (np.asarray(cols, np.float64) + 0.5) / camera.width - 1.0) * sx
+        y = (2.0 * (np.asarray(rows, np.float64) + 0.5) / camera.height - 1.0) * sy
+        return x, y
+
+    def distort(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """OpenCV's distortion of normalized image coordinates (the class docstring's formula).
+
+        Parameters
+        ----------
+        x, y : (...) undistorted normalized coordinates (x right, y down).
+
+        Returns
+        -------
+        xd, yd : (...) float64 distorted coordinates.
+        """
+        k1, k2, p1, p2, k3 = self.distortion
+        x = np.asarray(x, np.float64)
+        y = np.asarray(y, np.float64)
+        r2 = x * x + y * y
+        radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+        return (x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+                y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y)
+
+    def undistort(self, xd: np.ndarray, yd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """`distort`'s inverse by Newton's method (to 1e-12; the model is smooth and close to
+        the identity over a webcam's image).
+
+        Parameters
+        ----------
+        xd, yd : (...) distorted normalized coordinates.
+
+        Returns
+        -------
+        x, y : (...) float64 undistorted coordinates.
+        """
+        xd = np.asarray(xd, np.float64)
+        yd = np.asarray(yd, np.float64)
+        x, y = xd.copy(), yd.copy()
+        h = 1e-7
+        for _ in range(30):
+            fx, fy = self.distort(x, y)
+            ex, ey = fx - xd, fy - yd
+            if max(float(np.abs(ex).max(initial=0)), float(np.abs(ey).max(initial=0))) < 1e-12:
+                break
+            ax, ay = self.distort(x + h, y)
+            bx, by = self.distort(x, y + h)
+            j11, j21 = (ax - fx) / h, (ay - fy) / h
+            j12, j22 = (bx - fx) / h, (by - fy) / h
+            det = j11 * j22 - j12 * j21
+            x = x - (j22 * ex - j12 * ey) / det
+            y = y - (-j21 * ex + j11 * ey) / det
+        return x, y
+
+    def pixel_rays(self, camera: Camera, rows=None, cols=None) -> np.ndarray:
+        """The world directions the pixels of `camera` (at its own orientation) see through
+        the distorted lens: each pixel's undistorted position, through `camera`'s own model.
+
+        Parameters
+        ----------
+        camera : the webcam (a pinhole when there is distortion).
+        rows, cols : (...) pixel coordinates (default: every pixel centre, (H, W)).
+
+        Returns
+        -------
+        (..., 3) float64 unit directions, world frame (`Camera.pixel_to_direction` where there
+        is no distortion).
+
+        Raises
+        ------
+        UsageError
+            For distortion on a camera that is not a pinhole.
+        """
+        if rows is None:
+            rows, cols = np.meshgrid(np.arange(camera.height), np.arange(camera.width),
+                                     indexing="ij")
+        if not any(self.distortion):
+            return camera.pixel_to_direction(rows, cols)
+        if camera.model != "pinhole":
+            raise UsageError(f"lens distortion is simulated on a pinhole camera, got "
+                             f"{camera.model}", param="distortion")
+        x, y = self.undistort(*self._normalized(camera, rows, cols))
+        sx, sy = camera.image_scales
+        return camera.pixel_to_direction((y / sy + 1.0) * camera.height / 2 - 0.5,
+                                         (x / sx + 1.0) * camera.width / 2 - 0.5)
+
+    def vignette(self, camera: Camera) -> np.ndarray:
+        """The vignetting V of every pixel (H, W) float32 (1 with no vignetting).
+
+        Parameters
+        ----------
+        camera : the webcam.
+
+        Returns
+        -------
+        (H, W) float32 in (0, 1]: the class docstring's cos^n falloff, 1 - vignetting at the
+        corner pixels.
+        """
+        if self.vignetting == 0:
+            return np.ones((camera.height, camera.width), np.float32)
+        rows, cols = np.meshgrid(np.arange(camera.height), np.arange(camera.width),
+                                 indexing="ij")
+        x, y = self._normalized(camera, rows, cols)
+        r2 = x * x + y * y
+        n = -2.0 * math.log1p(-self.vignetting) / math.log1p(float(r2[0, 0]))
+        return ((1.0 + r2) ** (-n / 2)).astype(np.float32)
+
+    def compress(self, codes: np.ndarray) -> np.ndarray:
+        """An 8-bit frame through the webcam's JPEG encoder and back (unchanged when
+        jpeg_quality is 0).
+
+        Parameters
+        ----------
+        codes : (H, W, 3) uint8 sRGB codes, RGB order.
+
+        Returns
+        -------
+        (H, W, 3) uint8 : OpenCV's JPEG decoding of its own encoding at `jpeg_quality`
+        (4:2:0 chroma, 8 x 8 blocks).
+        """
+        if not self.jpeg_quality:
+            return codes
+        ok, data = cv2.imencode(".jpg", np.ascontiguousarray(codes[..., ::-1]),
+                                [cv2.IMWRITE_JPEG_QUALITY, int(self.jpeg_quality)])
+        if not ok:
+            raise UsageError("OpenCV could not JPEG-encode the frame", param="jpeg_quality")
+        return np.ascontiguousarray(cv2.imdecode(data, cv2.IMREAD_COLOR)[..., ::-1])
+
+
+class GreyWorldBalance:
+    """A lagging grey-world auto white balance: per-channel gains that steer the frames' mean
+    colour toward grey, a few frames late, as a webcam's does.
+
+    The target of a frame with mean linear colour m (3,) is g* = Y(m) / m per channel (it
+    makes the mean grey and keeps its luminance). The gains applied to frame i are
+    g_i; then log g_(i+1) = log g_i + rate (log g*_i - log g_i), g_0 = g*_0 (settled at the
+    first frame): after a change of scene the gains close the gap as 1 - (1 - rate)^n.
+
+    Parameters
+    ----------
+    rate : in (0, 1]; 1 balances every frame on itself.
+
+    Examples
+    --------
+    >>> awb = GreyWorldBalance(0.5)
+    >>> red = np.ones((2, 2, 3), np.float32) * np.float32([2.0, 1.0, 1.0])
+    >>> [awb.gains(red).round(3).tolist() for _ in range(2)][1]
+    [0.607, 1.214, 1.214]
+    """
+
+    def __init__(self, rate: float):
+        if not 0 < rate <= 1:
+            raise UsageError(f"expected a rate in (0, 1], got {rate}", param="awb_rate")
+        self.rate = float(rate)
+        self._log_gains: np.ndarray | None = None
+
+    @staticmethod
+    def target(exposed: np.ndarray) -> np.ndarray:
+        """g* of a frame: Y(m) / m per channel, m its mean linear colour (1 for a black one).
+
+        Parameters
+        ----------
+        exposed : (H, W, 3) linear RGB.
+
+        Returns
+        -------
+        (3,) float64 gains.
+        """
+        m = np.asarray(exposed, np.float64).reshape(-1, 3).mean(axis=0)
+        y = float(luminance(m))
+        return np.where(m > 1e-9, y / np.maximum(m, 1e-12), 1.0) if y > 0 else np.ones(3)
+
+    def gains(self, exposed: np.ndarray) -> np.ndarray:
+        """The gains this frame is balanced with (set by the frames before it), then the
+        controller's step toward this frame's target.
+
+        Parameters
+        ----------
+        exposed : (H, W, 3) linear RGB of the frame before balancing.
+
+        Returns
+        -------
+        (3,) float64 gains to multiply the frame by.
+        """
+        t = np.log(self.target(exposed))
+        if self._log_gains is None:
+            self._log_gains = t
+        g = np.exp(self._log_gains)
+        self._log_gains = self._log_gains + self.rate * (t - self._log_gains)
+        return g
 
 
 def default_webcam(mirrored: bool = False) -> Camera:
@@ -79,6 +404,10 @@ class WebcamSimulator:
         the sRGB encoding is by table (`SRGB_ENCODE_LUT_16`) and the noise is drawn in
         float32. It matches the exact lookup within bilinear interpolation and the table's
         rounding (tests/test_sources.py).
+    effects : the webcam's defects (`CameraEffects`; default none): its distortion, vignetting,
+        JPEG compression and white balance (for one still frame, the grey world settled on
+        it). Motion blur and the rolling shutter need a moving camera: the sweep's
+        (camlight.room.sweep), ignored here.
 
     Examples
     --------
@@ -90,8 +419,10 @@ class WebcamSimulator:
     """
 
     def __init__(self, panorama: EnvMap, camera: Camera | None = None, *, supersample: int = 2,
-                 key: float = 0.18, noise_std: float = 0.0, fast: bool = False):
+                 key: float = 0.18, noise_std: float = 0.0, fast: bool = False,
+                 effects: CameraEffects | None = None):
         self.panorama = panorama
+        self.effects = effects = effects or CameraEffects()
         self.camera = camera = camera or default_webcam()
         self.supersample = s = int(supersample)
         self.key = float(key)
@@ -111,7 +442,7 @@ class WebcamSimulator:
             self._pano = np.ascontiguousarray(np.concatenate([data[:, -1:], data, data[:, :1]],
                                                              1))
             self._pano_w = w
-            dirs = camera.pixel_directions()
+            dirs = effects.pixel_rays(camera)
             # lat-long (docs/conventions.md): azimuth phi = atan2(-x, z) = 2 pi (u - 1/2),
             # elevation e = asin(y)
             phi = np.arctan2(-dirs[..., 0], dirs[..., 2])
@@ -122,8 +453,9 @@ class WebcamSimulator:
             offsets = (np.arange(s) + 0.5) / s - 0.5
             rows, cols = np.meshgrid(np.arange(camera.height), np.arange(camera.width),
                                      indexing="ij")
-            self._dirs = [camera.pixel_to_direction(rows + dy, cols + dx)
+            self._dirs = [effects.pixel_rays(camera, rows + dy, cols + dx)
                           for dy in offsets for dx in offsets]
+        self._vignette = effects.vignette(camera)[..., None] if effects.vignetting else None
 
     def radiance(self, yaw_rad: float = 0.0) -> np.ndarray:
         """The linear radiance the camera sees of the panorama turned by `yaw_rad` about +y,
@@ -138,20 +470,22 @@ class WebcamSimulator:
         -------
         numpy.ndarray : (H, W, 3) float32 linear RGB of the camera's size, in the panorama's
             radiance units; each pixel the mean of its supersample^2 bilinear samples (one
-            `cv2.remap` lookup for `fast`).
+            `cv2.remap` lookup for `fast`), times the effects' vignetting.
         """
         if self.fast:
             # the turned panorama seen along w is the panorama at R_y(yaw)^T w: azimuth + yaw
             shift = yaw_rad / (2 * np.pi) * self._pano_w
             cols = np.mod(self._cols + np.float32(shift) + 0.5, self._pano_w) + 0.5
-            return cv2.remap(self._pano, cols, self._rows, cv2.INTER_LINEAR,
-                             borderMode=cv2.BORDER_REPLICATE)
+            out = cv2.remap(self._pano, cols, self._rows, cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_REPLICATE)
+            return out if self._vignette is None else out * self._vignette
         acc = np.zeros((self.camera.height, self.camera.width, 3), dtype=np.float64)
         turn = rotation_y(yaw_rad)
         for dirs in self._dirs:
             acc += self.panorama.sample(dirs @ turn)  # R^T w: the turned panorama seen along w
         n = self.supersample
-        return (acc / (n * n)).astype(np.float32)
+        out = (acc / (n * n)).astype(np.float32)
+        return out if self._vignette is None else out * self._vignette
 
     def exposure_for(self, radiance: np.ndarray) -> float:
         """The auto exposure: k = key / mean luminance of `radiance` (1 for a black frame).
@@ -181,7 +515,7 @@ class WebcamSimulator:
         Returns
         -------
         numpy.ndarray : (H, W, 3) uint8 sRGB codes, round(255 * encoded) clipped to [0, 255]
-            (for `fast` the encoding is by 16-bit table).
+            (for `fast` the encoding is by 16-bit table), then through the effects' JPEG.
         """
         if self.fast:
             index = np.clip(exposed, 0.0, 1.0) * np.float32(65535) + np.float32(0.5)
@@ -196,7 +530,8 @@ class WebcamSimulator:
                 rng = rng if rng is not None else np.random.default_rng()
                 encoded = encoded + rng.normal(0.0, self.noise_std, encoded.shape
                                                ).astype(np.float32)
-        return np.clip(np.round(encoded * np.float32(255)), 0, 255).astype(np.uint8)
+        return self.effects.compress(np.clip(np.round(encoded * np.float32(255)), 0, 255
+                                             ).astype(np.uint8))
 
     def frame(self, yaw_rad: float = 0.0, *, hdr: bool = False,
               rng: np.random.Generator | None = None, radiance: np.ndarray | None = None
@@ -221,6 +556,8 @@ class WebcamSimulator:
         radiance = self.radiance(yaw_rad) if radiance is None else radiance
         k = self.exposure_for(radiance)
         exposed = radiance * np.float32(k)
+        if self.effects.awb_rate > 0:
+            exposed = exposed * GreyWorldBalance.target(exposed).astype(np.float32)
         if hdr:
             return SimulatedFrame(exposed, exposed, k)
         frame = self.codes(exposed, rng)

@@ -3,9 +3,10 @@ display, turned out to about +-160 degrees of yaw and back while nodding from -4
 degrees of pitch, about 10 s at 30 frames/s, with the lagging auto exposure, sensor noise and
 8-bit sRGB encoding of a real webcam.
 
-Every frame is rendered by :func:`camlight.capture.simulate_webcam` (the evaluation's webcam
-simulator, as an unclipped float frame) from a `Camera` turned to the frame's orientation; this
-module only adds the path, the exposure controller and the encoding. The true orientations are
+Every frame is the panorama's radiance along the camera's pixel rays turned to the frame's
+orientation, with the defects of `camlight.capture.CameraEffects` where asked (motion blur
+along the path, rolling shutter, lens distortion, vignetting, a lagging white balance, JPEG);
+this module adds the path, the exposure controller and the encoding. The true orientations are
 returned for scoring; the capture never reads them.
 
 Path (t in [0, 1] over the sweep, angles in radians):
@@ -33,15 +34,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import cv2
 import numpy as np
 
 from ..camera import Camera
-from ..capture import simulate_webcam
+from ..capture import CameraEffects, GreyWorldBalance
 from ..colour import linear_to_srgb, luminance
 from ..envmap import EnvMap
 from ..errors import UsageError
 
-__all__ = ["SweepPath", "SweepFrames", "simulate_sweep", "sweep_path"]
+__all__ = ["SweepPath", "SweepFrames", "simulate_sweep", "sweep_angles", "sweep_path"]
 
 
 @dataclass(frozen=True)
@@ -108,15 +110,88 @@ def sweep_path(path: SweepPath) -> tuple[np.ndarray, np.ndarray]:
     >>> np.degrees(yaw).round(3).tolist(), float(pitch[0])
     ([0.0, 160.0, 0.0, -160.0], 0.0)
     """
-    t = np.arange(path.frames) / path.frames
+    return sweep_angles(path, np.arange(path.frames, dtype=np.float64))
+
+
+def sweep_angles(path: SweepPath, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(yaw_rad, pitch_rad) of the path at any frame times: `sweep_path` between frames (the
+    times a blurred exposure or a rolling shutter passes through).
+
+    Parameters
+    ----------
+    path : the sweep.
+    frame : (...) times in frames (frame i at i; before 0 and after the last the pitch stays
+        home and the yaw goes on along its sine).
+
+    Returns
+    -------
+    yaw_rad, pitch_rad : (...) float64 radians.
+    """
+    n = path.frames
+    f = np.asarray(frame, np.float64)
+    t = f / n
     yaw = math.radians(path.yaw_max_deg) * np.sin(2 * math.pi * t)
     up, down = math.radians(path.pitch_up_deg), math.radians(path.pitch_down_deg)
     c, a = (up + down) / 2, (up - down) / 2
-    end = (path.frames - 1 - np.arange(path.frames)) / path.frames
+    end = (n - 1 - f) / n
     ramp = np.clip(np.minimum(t, end) / path.ramp, 0.0, 1.0) if path.ramp > 0 \
         else np.ones_like(t)
     pitch = ramp * (c + a * np.cos(2 * math.pi * path.nods * t))
     return yaw, pitch
+
+
+def _world_from_camera(yaw: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) R_y(yaw) R_x(-pitch), `Camera.world_from_camera` with no roll, batched."""
+    cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+    z = np.zeros_like(yaw)
+    one = np.ones_like(yaw)
+    ry = np.stack([np.stack([cy, z, sy], -1), np.stack([z, one, z], -1),
+                   np.stack([-sy, z, cy], -1)], -2)
+    rx = np.stack([np.stack([one, z, z], -1), np.stack([z, cp, sp], -1),
+                   np.stack([z, -sp, cp], -1)], -2)
+    return ry @ rx
+
+
+class _Renderer:
+    """Radiance of a panorama along world directions: one `cv2.remap` of a lat-long map (one
+    wrapped column each side), `EnvMap.sample` for other projections."""
+
+    def __init__(self, panorama: EnvMap):
+        self.panorama = panorama
+        self.latlong = panorama.projection == "latlong"
+        if self.latlong:
+            data = panorama.data
+            self._pano = np.ascontiguousarray(np.concatenate([data[:, -1:], data, data[:, :1]],
+                                                             1))
+
+    def __call__(self, dirs: np.ndarray) -> np.ndarray:
+        if not self.latlong:
+            return self.panorama.sample(dirs).astype(np.float32)
+        h, w = self.panorama.data.shape[:2]
+        d = dirs.astype(np.float32)
+        # lat-long (docs/conventions.md): azimuth phi = atan2(-x, z), elevation asin(y)
+        phi = np.arctan2(-d[..., 0], d[..., 2])
+        elev = np.arcsin(np.clip(d[..., 1], -1.0, 1.0))
+        cols = (phi * np.float32(w / (2 * np.pi)) + np.float32(w / 2 + 0.5))
+        rows = (np.float32(h / 2 - 0.5) - elev * np.float32(h / np.pi))
+        return cv2.remap(self._pano, cols, rows, cv2.INTER_LINEAR,
+                         borderMode=cv2.BORDER_REPLICATE)
+
+
+def _sub_frames(path: SweepPath, effects: CameraEffects, index: int, camera: Camera
+                ) -> np.ndarray:
+    """The offsets (frames) from frame `index`'s time of the sub-frames its exposure
+    integrates: the midpoints of m equal parts of the exposure, m such that the camera turns
+    at most a pixel between two (at most 32; the bilinear lookup blends within a pixel);
+    (0,) for an instant exposure."""
+    span = effects.exposure_s * path.fps
+    if span <= 0:
+        return np.zeros(1)
+    yaw, pitch = sweep_angles(path, np.array([index - span / 2, index + span / 2]))
+    r = _world_from_camera(yaw, pitch)
+    turn = math.acos(float(np.clip((np.trace(r[0].T @ r[1]) - 1) / 2, -1, 1)))
+    m = int(np.clip(math.ceil(turn * camera.width / camera.fov_x_eff), 1, 32))
+    return ((np.arange(m) + 0.5) / m - 0.5) * span
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,6 +205,8 @@ class SweepFrames:
     exposure : (n,) the true gain k_i of each frame (radiance x k_i before encoding).
     camera : the webcam at the home pose (no orientation).
     path : the sweep it followed.
+    effects : the camera's defects it was rendered with.
+    white_balance : (n, 3) the auto white balance's gains per frame (ones without it).
     """
 
     codes: np.ndarray
@@ -137,11 +214,23 @@ class SweepFrames:
     exposure: np.ndarray
     camera: Camera
     path: SweepPath
+    effects: CameraEffects = CameraEffects()
+    white_balance: np.ndarray | None = None
 
 
 def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = None, *,
-                   rng: np.random.Generator | None = None, progress=None) -> SweepFrames:
+                   rng: np.random.Generator | None = None, progress=None,
+                   effects: CameraEffects | None = None) -> SweepFrames:
     """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored).
+
+    Each frame is the panorama's radiance along the camera's pixel rays (through the effects'
+    lens distortion) turned to the frame's rotation, integrated over the exposure
+    (`CameraEffects.exposure_s`: sub-frames at the rotations the path passes through, one
+    every pixel of motion, each row at its own time with a rolling shutter), times the vignetting; then exposed by the
+    lagging auto exposure (metered on that radiance), white-balanced (the lagging grey world,
+    with ``awb_rate``), clipped, sRGB-encoded, given the sensor noise, quantized to 8 bits and,
+    with ``jpeg_quality``, JPEG-compressed. The true rotation of a frame is the path's at the
+    frame's time (the middle of its exposure and of its readout).
 
     Parameters
     ----------
@@ -150,35 +239,58 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     path : the sweep (default `SweepPath()`).
     rng : the sensor noise's generator (default seeded with 0).
     progress : called (frames done, total) after each frame, or None.
+    effects : the camera's defects (default none: a perfect pinhole, lossless frames).
 
     Returns
     -------
     SweepFrames : the 8-bit frames, their true rotations and gains, the home camera.
     """
     path = path or SweepPath()
+    effects = effects or CameraEffects()
     rng = rng if rng is not None else np.random.default_rng(0)
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+    render = _Renderer(panorama)
+    rays = effects.pixel_rays(home).astype(np.float32)          # (H, W, 3) camera frame
+    vignette = effects.vignette(home)[..., None] if effects.vignetting else None
+    awb = GreyWorldBalance(effects.awb_rate) if effects.awb_rate > 0 else None
+    h, w = camera.height, camera.width
+    rows_late = ((np.arange(h) / max(h - 1, 1)) - 0.5) * effects.readout_s * path.fps
     yaws, pitches = sweep_path(path)
     n = yaws.size
-    codes = np.empty((n, camera.height, camera.width, 3), np.uint8)
-    rotations = np.empty((n, 3, 3))
+    codes = np.empty((n, h, w, 3), np.uint8)
+    rotations = _world_from_camera(yaws, pitches)
     gains = np.empty(n)
+    balance = np.ones((n, 3))
     log_k = None
-    for i, (yaw, pitch) in enumerate(zip(yaws, pitches)):
-        cam = replace(home, yaw_rad=float(yaw), pitch_rad=float(pitch))
-        frame = simulate_webcam(panorama, cam, supersample=1, hdr=True)
-        radiance = frame.linear / np.float32(frame.exposure)
+    for i in range(n):
+        radiance = np.zeros((h, w, 3), np.float32)
+        offsets = _sub_frames(path, effects, i, home)
+        for off in offsets:
+            if effects.readout_s > 0:  # one rotation per row
+                r = _world_from_camera(*sweep_angles(path, i + off + rows_late)
+                                       ).astype(np.float32)
+                dirs = np.einsum("rij,rwj->rwi", r, rays)
+            else:
+                r = _world_from_camera(*sweep_angles(path, np.array(i + off))).astype(np.float32)
+                dirs = rays @ r.T
+            radiance += render(dirs)
+        radiance *= np.float32(1.0 / len(offsets))
+        if vignette is not None:
+            radiance *= vignette
         mean = max(float(luminance(radiance).mean()), 1e-12)
         if log_k is None:  # the home frame: exposed as the evaluation's single frame is
             log_k = math.log(path.key / mean)
         k = math.exp(log_k)
-        encoded = linear_to_srgb(np.clip(radiance * np.float32(k), 0.0, 1.0))
+        exposed = radiance * np.float32(k)
+        if awb is not None:
+            balance[i] = awb.gains(exposed)
+            exposed *= balance[i].astype(np.float32)
+        encoded = linear_to_srgb(np.clip(exposed, 0.0, 1.0))
         if path.noise_std > 0:
             encoded = encoded + rng.normal(0.0, path.noise_std, encoded.shape).astype(np.float32)
-        codes[i] = np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8)
-        rotations[i] = cam.world_from_camera
+        codes[i] = effects.compress(np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8))
         gains[i] = k
         log_k += path.exposure_rate * (math.log(path.key) - math.log(k * mean))
         if progress:
             progress(i + 1, n)
-    return SweepFrames(codes, rotations, gains, home, path)
+    return SweepFrames(codes, rotations, gains, home, path, effects, balance)
