@@ -1,0 +1,220 @@
+"""A real webcam's defects in the simulators (camlight.capture.CameraEffects, the sweep of
+camlight.room.sweep): each does what its definition says, measured on the frames, with OpenCV
+as the oracle of the lens model and of the JPEG codec."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from camlight.camera import Camera
+from camlight.capture import CameraEffects, GreyWorldBalance, WebcamSimulator
+from camlight.colour import SRGB_DECODE_LUT
+from camlight.envmap import EnvMap
+from camlight.errors import UsageError
+from camlight.evaluation import load_panorama
+from camlight.room.sweep import SweepPath, simulate_sweep
+
+from conftest import envmap_path
+from tolerances import F32_RTOL, PIXEL_ATOL
+
+CAM = Camera.from_degrees(160, 120, 62.0, 48.0)
+#: a yaw-only sweep (no nods): the yaw rate at frame 0 is yaw_max 2 pi / seconds
+YAW_ONLY = SweepPath(seconds=4.0, yaw_max_deg=80.0, pitch_up_deg=0.0, pitch_down_deg=0.0,
+                     nods=0, noise_std=0.0)
+
+
+def _line_panorama(width: int = 4096) -> EnvMap:
+    """Grey 0.5 everywhere but a black meridian 0.9 degrees wide (two pixels of `CAM`) at
+    azimuth 0 (+z)."""
+    data = np.full((width // 2, width, 3), 0.5, np.float32)
+    data[:, width // 2 - 5:width // 2 + 5] = 0.0
+    return EnvMap(data, "latlong")
+
+
+def _dip(codes_row: np.ndarray) -> np.ndarray:
+    """The deficit of light along a row of codes below the grey background (linear)."""
+    lin = SRGB_DECODE_LUT[codes_row[:, 1]]
+    return np.maximum(np.median(lin) - lin, 0.0)
+
+
+def test_parse_names_and_refuse_unknown_ones():
+    real = CameraEffects.parse("realistic")
+    assert set(real.names) == {"blur", "vignetting", "distortion", "jpeg", "awb"}
+    assert real.exposure_s == pytest.approx(1 / 60) and real.distortion[0] == -0.06
+    assert real.jpeg_quality == 80 and real.vignetting == 0.30 and real.awb_rate > 0
+    assert CameraEffects.parse("none").names == ()
+    assert CameraEffects.parse("rolling-shutter").readout_s > 0
+    with pytest.raises(UsageError, match="blur, rolling-shutter"):
+        CameraEffects.parse("blur,fisheye")
+    for bad in (dict(vignetting=1.0), dict(jpeg_quality=101), dict(exposure_s=-1.0),
+                dict(distortion=(0.1, float("nan"), 0, 0, 0)), dict(awb_rate=2.0)):
+        with pytest.raises(UsageError):
+            CameraEffects(**bad)
+
+
+def test_motion_blur_length_is_angular_speed_times_exposure():
+    pano = _line_panorama()
+    exposure = 1 / 30
+    sharp = simulate_sweep(pano, CAM, YAW_ONLY)
+    blurred = simulate_sweep(pano, CAM, YAW_ONLY, effects=CameraEffects(exposure_s=exposure))
+    rate = math.radians(YAW_ONLY.yaw_max_deg) * 2 * math.pi / YAW_ONLY.seconds  # rad/s at t=0
+    fx = CAM.width / (2 * math.tan(CAM.fov_x_rad / 2))  # pixels per radian at the centre
+    expected = rate * exposure * fx
+    row = CAM.height // 2
+    cols = np.arange(CAM.width)
+
+    def spread(dip):  # the variance of the deficit along the row, pixels^2
+        mean = (dip * cols).sum() / dip.sum()
+        return (dip * (cols - mean) ** 2).sum() / dip.sum()
+
+    # a box of length L smeared over the line (a box of width a) has variance (L^2 + a^2) / 12
+    line = spread(_dip(sharp.codes[0, row]))
+    assert 12 * line < 2.5 ** 2  # the line itself, two pixels wide
+    measured = math.sqrt(12 * (spread(_dip(blurred.codes[0, row])) - line))
+    assert expected > 8 and measured == pytest.approx(expected, rel=0.05)
+    # the true rotation of a frame is the middle of its exposure: the smear is centred there
+    dip = _dip(blurred.codes[0, row])
+    centre = (dip * np.arange(dip.size)).sum() / dip.sum()
+    assert abs(centre - (CAM.width - 1) / 2) < 0.5
+
+
+def test_rolling_shutter_slants_a_vertical_line_by_the_readout_time():
+    pano = _line_panorama()
+    readout = 1 / 30
+    sweep = simulate_sweep(pano, CAM, YAW_ONLY, effects=CameraEffects(readout_s=readout))
+    rate = math.radians(YAW_ONLY.yaw_max_deg) * 2 * math.pi / YAW_ONLY.seconds
+    fx = CAM.width / (2 * math.tan(CAM.fov_x_rad / 2))
+    cols = np.arange(CAM.width)
+    centres = []
+    for row in (4, CAM.height - 5):
+        dip = _dip(sweep.codes[0, row])
+        centres.append((dip * cols).sum() / dip.sum())
+    # rows 4 and H - 5 are read (H - 9) / (H - 1) of the readout apart
+    expected = rate * readout * (CAM.height - 9) / (CAM.height - 1) * fx
+    # a positive yaw turns the camera toward +x, so the scene moves toward -x in its frame:
+    # to the image right (a raw frame's columns grow toward -x) in the later (lower) rows
+    assert expected > 5 and centres[1] - centres[0] == pytest.approx(expected, rel=0.05)
+
+
+def test_vignetting_falls_to_its_corner_fraction():
+    flat = EnvMap(np.full((64, 128, 3), 1.0, np.float32), "latlong")
+    effects = CameraEffects(vignetting=0.3)
+    sim = WebcamSimulator(flat, CAM, supersample=1, effects=effects)
+    rad = sim.radiance()[..., 1]
+    for r, c in ((0, 0), (0, -1), (-1, 0), (-1, -1)):
+        assert rad[r, c] == pytest.approx(0.7, rel=F32_RTOL)
+    assert rad[CAM.height // 2, CAM.width // 2] > 0.999
+    # cos^n of the angle off the axis: at the edge's middle it is between the two
+    v = effects.vignette(CAM)
+    x = math.tan(CAM.fov_x_rad / 2) * (CAM.width - 1) / CAM.width
+    corner_cos = 1 / math.sqrt(1 + x * x + (math.tan(CAM.fov_y_rad / 2)
+                                            * (CAM.height - 1) / CAM.height) ** 2)
+    n = math.log(0.7) / math.log(corner_cos)
+    assert v[CAM.height // 2, 0] == pytest.approx((1 / math.sqrt(1 + x * x +
+                                                    (math.tan(CAM.fov_y_rad / 2) / CAM.height)
+                                                    ** 2)) ** n, rel=F32_RTOL)
+    # through the sweep's 8-bit frames, too: the corners 30% darker than the centre
+    sweep = simulate_sweep(flat, CAM, SweepPath(seconds=0.2, noise_std=0.0), effects=effects)
+    lin = SRGB_DECODE_LUT[sweep.codes[0, ..., 1]]
+    assert lin[0, 0] / lin[CAM.height // 2, CAM.width // 2] == pytest.approx(0.7, abs=0.01)
+
+
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_distortion_matches_opencv_project_points(mirrored):
+    cam = Camera.from_degrees(160, 120, 62.0, 48.0, mirrored=mirrored)
+    coeffs = (-0.06, 0.01, 0.002, -0.001, 0.003)
+    effects = CameraEffects(distortion=coeffs)
+    rays = effects.pixel_rays(cam)
+    # OpenCV's camera frame: x toward the image right, y down, z forward
+    pts = np.stack([rays[..., 0] if mirrored else -rays[..., 0], -rays[..., 1], rays[..., 2]],
+                   -1).reshape(-1, 1, 3)
+    fx = cam.width / (2 * math.tan(cam.fov_x_rad / 2))
+    fy = cam.height / (2 * math.tan(cam.fov_y_rad / 2))
+    k = np.array([[fx, 0, (cam.width - 1) / 2], [0, fy, (cam.height - 1) / 2], [0, 0, 1]])
+    uv, _ = cv2.projectPoints(pts, np.zeros(3), np.zeros(3), k, np.array(coeffs))
+    rows, cols = np.meshgrid(np.arange(cam.height), np.arange(cam.width), indexing="ij")
+    np.testing.assert_allclose(uv.reshape(cam.height, cam.width, 2),
+                               np.stack([cols, rows], -1), atol=PIXEL_ATOL)
+    # barrel distortion: the corners see farther off the axis than the pinhole's
+    plain = cam.pixel_directions()
+    assert rays[0, 0, 2] < plain[0, 0, 2]
+    assert np.allclose(rays[cam.height // 2, cam.width // 2], plain[cam.height // 2,
+                                                                    cam.width // 2], atol=1e-3)
+
+
+def test_distorted_frame_shows_a_point_where_opencv_projects_it():
+    h, w = 512, 1024
+    data = np.full((h, w, 3), 0.2, np.float32)
+    # a bright spot at azimuth phi, elevation e (lat-long, docs/conventions.md)
+    j, i = 449, 205
+    data[i - 1:i + 2, j - 1:j + 2] = 50.0
+    pano = EnvMap(data, "latlong")
+    coeffs = (-0.06, 0.0, 0.0, 0.0, 0.0)
+    sim = WebcamSimulator(pano, CAM, supersample=1, effects=CameraEffects(distortion=coeffs))
+    rad = sim.radiance()[..., 1] - 0.2
+    rows, cols = np.nonzero(rad > 0.5)
+    wts = rad[rows, cols]
+    found = np.array([(cols * wts).sum() / wts.sum(), (rows * wts).sum() / wts.sum()])
+    phi = 2 * math.pi * ((j + 0.5) / w - 0.5)
+    e = math.pi * (0.5 - (i + 0.5) / h)
+    d = np.array([-math.sin(phi) * math.cos(e), math.sin(e), math.cos(phi) * math.cos(e)])
+    fx = CAM.width / (2 * math.tan(CAM.fov_x_rad / 2))
+    fy = CAM.height / (2 * math.tan(CAM.fov_y_rad / 2))
+    k = np.array([[fx, 0, (CAM.width - 1) / 2], [0, fy, (CAM.height - 1) / 2], [0, 0, 1]])
+    uv, _ = cv2.projectPoints(np.array([[[-d[0], -d[1], d[2]]]]), np.zeros(3), np.zeros(3), k,
+                              np.array(coeffs))
+    pinhole, _ = cv2.projectPoints(np.array([[[-d[0], -d[1], d[2]]]]), np.zeros(3),
+                                   np.zeros(3), k, np.zeros(5))
+    assert np.linalg.norm(uv.ravel() - pinhole.ravel()) > 1  # the distortion moved it
+    assert np.linalg.norm(found - uv.ravel()) < 0.3
+
+
+def test_jpeg_frames_decode_with_8x8_blocking():
+    pano = load_panorama(envmap_path("pmndrs_lobby"))
+    cam = Camera.from_degrees(320, 240, 62.0, 48.0)
+    plain = simulate_sweep(pano, cam, SweepPath(seconds=0.2))
+    jpeg = simulate_sweep(pano, cam, SweepPath(seconds=0.2),
+                          effects=CameraEffects(jpeg_quality=80))
+    a, b = plain.codes[0].astype(np.float64), jpeg.codes[0].astype(np.float64)
+    assert jpeg.codes.dtype == np.uint8 and jpeg.codes.shape == plain.codes.shape
+    psnr = 10 * math.log10(255 ** 2 / np.mean((a - b) ** 2))
+    assert 28 < psnr < 45  # lossy, as JPEG at quality 80 is, and still the same picture
+    # blocking: the error's jumps across 8 x 8 block edges exceed those inside blocks
+    err = np.abs(np.diff(b - a, axis=1)).mean(axis=(0, 2))
+    edges = err[7::8]
+    inside = np.delete(err, np.arange(7, err.size, 8))
+    assert edges.mean() > 1.2 * inside.mean()
+
+
+def test_grey_world_white_balance_lags_at_its_rate():
+    rate = 0.25
+    awb = GreyWorldBalance(rate)
+    warm = np.ones((4, 4, 3), np.float32) * np.float32([1.5, 1.0, 0.6])
+    cool = np.ones((4, 4, 3), np.float32) * np.float32([0.6, 1.0, 1.5])
+    for _ in range(3):
+        settled = awb.gains(warm)
+    np.testing.assert_allclose(settled, GreyWorldBalance.target(warm), rtol=F32_RTOL)
+    t0, t1 = np.log(GreyWorldBalance.target(warm)), np.log(GreyWorldBalance.target(cool))
+    for n in range(6):  # the gains close the gap as 1 - (1 - rate)^n, not at once
+        g = awb.gains(cool)
+        np.testing.assert_allclose(np.log(g), t1 + (1 - rate) ** n * (t0 - t1), atol=1e-9)
+    # a balanced mean colour is grey with the same luminance
+    balanced = cool[0, 0] * GreyWorldBalance.target(cool)
+    assert np.ptp(balanced) < 1e-6
+    # in the sweep: frame i is the unbalanced frame times its gains (where nothing clipped)
+    pano = load_panorama(envmap_path("blender_sunrise"))
+    path = SweepPath(seconds=1.0, noise_std=0.0)
+    plain = simulate_sweep(pano, CAM, path)
+    wb = simulate_sweep(pano, CAM, path, effects=CameraEffects(awb_rate=0.15))
+    assert np.ptp(wb.white_balance[:, 0]) > 0.01 and np.allclose(plain.white_balance, 1.0)
+    i = 20
+    lin_plain = SRGB_DECODE_LUT[plain.codes[i]]
+    lin_wb = SRGB_DECODE_LUT[wb.codes[i]]
+    ok = (plain.codes[i] > 30).all(-1) & (wb.codes[i] < 240).all(-1) & \
+        (plain.codes[i] < 240).all(-1)
+    ratio = np.median(lin_wb[ok] / lin_plain[ok], axis=0)
+    np.testing.assert_allclose(ratio, wb.white_balance[i], rtol=0.02)
