@@ -42,6 +42,8 @@ from ..colour import SRGB_DECODE_LUT
 
 __all__ = [
     "FrameRegistration",
+    "PhotometricAligner",
+    "PhotometricFit",
     "RegistrationOptions",
     "RotationTracker",
     "angle_between_rad",
@@ -184,8 +186,284 @@ def ransac_rotation(a: np.ndarray, b: np.ndarray, threshold_rad: float,
 
 
 # ----------------------------------------------------------------------------------------------
+# photometric alignment
+
+
+@dataclass(frozen=True)
+class PhotometricFit:
+    """What `PhotometricAligner.align` found.
+
+    Attributes
+    ----------
+    rotation : (3, 3) ref_from_cur, or None when the fit is refused (see `ok`).
+    overlap : the fraction of the current frame's pixels compared (inside the reference, not
+        clipped or black in either).
+    correlation : the normalized cross-correlation of the aligned images over the overlap.
+    sd_deg : the largest standard deviation of the fitted angles (degrees), from the
+        residuals' variance and the fit's normal equations: how well the images constrain
+        the rotation (a blank wall or a sky of one gradient leaves an angle free).
+    iterations : Gauss-Newton steps taken, all levels together.
+    vignetting : the fitted vignetting exponent c (`PhotometricAligner.falloff`).
+    """
+
+    rotation: np.ndarray | None
+    overlap: float
+    correlation: float
+    sd_deg: float
+    iterations: int
+    vignetting: float = 0.0
+
+
+class PhotometricAligner:
+    """Rotation-only direct alignment of two frames of one camera, on a small pyramid of
+    log-luminance images (the frames' whole pixels, where features are few: a sky, a wall,
+    blur, noise).
+
+    Model. The current frame's pixel ray d is seen in the reference frame along R d; with the
+    images' log luminance I and the lens's vignetting V = exp(-c f) (`falloff`),
+    I_ref(pi(R d)) + c f(pi(R d)) = I_cur(d) + c f(d) + b, where b is the difference of the
+    two exposures in log units (an auto exposure multiplies the radiance, which adds to its
+    log). R = ref_from_cur, b and c are fitted by Gauss-Newton (c, the camera's own, pulled
+    weakly toward `vignetting`, the caller's running estimate), R updated as R exp(w) (w in
+    the current frame), on each level from the coarsest (a search range of a few of its
+    pixels) to the finest, with Huber weights (a moving hand, a changing highlight) and the
+    pixels near clipping or black left out. The Jacobian is the reference image's gradient
+    at the warped point times the warp's derivative in w (central differences of the
+    projection, so any lens model works).
+
+    A fit is accepted when the images overlap (`min_overlap`), agree once aligned
+    (normalized cross-correlation `min_correlation`) and constrain every angle: the
+    largest standard deviation of w, sqrt of the largest eigenvalue of
+    sigma^2 (J^T W J)^-1, is below `max_sd_deg`. Otherwise the rotation is None: the frame
+    is not stitched at a guess.
+
+    Parameters
+    ----------
+    camera : the frames' camera at the home pose (its intrinsics; the size of its frames).
+    finest_width : width in pixels of the finest level (at most the camera's).
+    levels : pyramid levels, each half the size of the next.
+    min_overlap, min_correlation, max_sd_deg : the acceptance thresholds above.
+    vignetting_weight : the pull of c toward `vignetting`, per pixel compared (the default
+        holds it there: on smooth images c and the rotation trade off, so the camera's c is
+        measured apart, `vignetting_evidence`, and given).
+    """
+
+    def __init__(self, camera: Camera, *, finest_width: int = 80, levels: int = 3,
+                 min_overlap: float = 0.3, min_correlation: float = 0.6,
+                 max_sd_deg: float = 0.08, vignetting_weight: float = 1e4):
+        self.camera = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
+        self.min_overlap = float(min_overlap)
+        self.min_correlation = float(min_correlation)
+        self.max_sd_rad = math.radians(max_sd_deg)
+        width = int(min(finest_width, camera.width))
+        self.cameras: list[Camera] = []
+        self.rays: list[np.ndarray] = []
+        for k in range(levels):
+            w = max(int(round(width / 2 ** k)), 8)
+            h = max(int(round(camera.height * w / camera.width)), 6)
+            cam = self.camera.with_size(w, h)
+            self.cameras.insert(0, cam)
+            self.rays.insert(0, cam.pixel_directions().reshape(-1, 3))
+        # the angle of one finest pixel: the step of the central differences
+        self._eps = self.cameras[-1].fov_x_eff / self.cameras[-1].width * 0.5
+        self._falloff = []
+        for cam in self.cameras:
+            rows, cols = np.meshgrid(np.arange(cam.height), np.arange(cam.width), indexing="ij")
+            self._falloff.append(self.falloff(cam, rows, cols).reshape(-1))
+        #: the vignetting exponent c the fits start from (and are pulled toward)
+        self.vignetting = 0.0
+        self._vignetting_weight = float(vignetting_weight)
+
+    def images(self, codes_rgb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """A frame's pyramid: per level (coarsest first) its log luminance (h, w) float32 and
+        which pixels are usable (h, w) bool (no pixel under them clipped or black).
+
+        Parameters
+        ----------
+        codes_rgb : (H, W, 3) uint8 sRGB codes, RGB order.
+
+        Returns
+        -------
+        list of (log luminance, usable) per level.
+        """
+        codes_rgb = np.ascontiguousarray(codes_rgb)
+        grey = cv2.cvtColor(codes_rgb, cv2.COLOR_RGB2GRAY)
+        lin = _LINEAR_LUT[grey]
+        good = (cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3) > 0) & (grey > 2)
+        good = good.astype(np.float32)
+        out = []
+        for cam in self.cameras:
+            size = (cam.width, cam.height)
+            small = cv2.resize(lin, size, interpolation=cv2.INTER_AREA)
+            usable = cv2.resize(good, size, interpolation=cv2.INTER_AREA) > 0.999
+            out.append((np.log(np.maximum(small, 1e-3)).astype(np.float32), usable))
+        return out
+
+    def _project(self, level: int, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                               np.ndarray]:
+        rows, cols, ok = self.cameras[level].direction_to_pixel(dirs)
+        return rows, cols, ok
+
+    def align(self, ref: list, cur: list, guess: np.ndarray, *, max_iterations: int = 8
+              ) -> PhotometricFit:
+        """Fit ref_from_cur between two frames' `images`, starting from `guess`.
+
+        Parameters
+        ----------
+        ref, cur : the two frames' `images`.
+        guess : (3, 3) the predicted ref_from_cur (the motion model's).
+        max_iterations : Gauss-Newton steps per level at most.
+
+        Returns
+        -------
+        PhotometricFit : the rotation (None if refused) and the figures it was judged by.
+        """
+        r = np.asarray(guess, np.float64).copy()
+        b = 0.0
+        c = self.vignetting
+        steps = 0
+        stats = (0.0, 0.0, math.inf)
+        eye = np.eye(3)
+        turns = [rotation_exp(self._eps * eye[k]) for k in range(3)]
+        for level, cam in enumerate(self.cameras):
+            img_r, ok_r = ref[level]
+            img_c, ok_c = cur[level]
+            gx = np.zeros_like(img_r)
+            gy = np.zeros_like(img_r)
+            gx[:, 1:-1] = (img_r[:, 2:] - img_r[:, :-2]) * 0.5
+            gy[1:-1] = (img_r[2:] - img_r[:-2]) * 0.5
+            stack = np.dstack([img_r, gx, gy, ok_r.astype(np.float32)])
+            rays = self.rays[level]
+            values = img_c.reshape(-1).astype(np.float64)
+            usable = ok_c.reshape(-1)
+            f_cur = self._falloff[level]
+            for _ in range(max_iterations):
+                steps += 1
+                rows, cols, inside = self._project(level, rays @ r.T)
+                sample = cv2.remap(stack, cols.astype(np.float32).reshape(-1, 1),
+                                   rows.astype(np.float32).reshape(-1, 1), cv2.INTER_LINEAR,
+                                   borderMode=cv2.BORDER_CONSTANT, borderValue=0).reshape(-1, 4)
+                use = usable & inside & (sample[:, 3] > 0.999) & \
+                    (cols > 0.5) & (cols < cam.width - 1.5) & (rows > 0.5) & \
+                    (rows < cam.height - 1.5)
+                n = int(np.count_nonzero(use))
+                if n < 20:
+                    return PhotometricFit(None, n / values.size, 0.0, math.inf, steps, c)
+                f_w, fc_w, fr_w = self._falloff_at(cam, rows[use], cols[use])
+                jac = np.empty((n, 5))
+                gxu = sample[use, 1] + c * fc_w
+                gyu = sample[use, 2] + c * fr_w
+                for k in range(3):
+                    rk, ck, _ = self._project(level, rays[use] @ (r @ turns[k]).T)
+                    jac[:, k] = (gxu * (ck - cols[use]) + gyu * (rk - rows[use])) / self._eps
+                jac[:, 3] = -1.0
+                jac[:, 4] = f_w - f_cur[use]
+                res = sample[use, 0] + c * jac[:, 4] - values[use] - b
+                scale = 1.4826 * float(np.median(np.abs(res - np.median(res)))) + 1e-3
+                huber = np.minimum(1.0, 1.5 * scale / np.maximum(np.abs(res), 1e-12))
+                jw = jac * huber[:, None]
+                normal = jw.T @ jac
+                rhs = jw.T @ res
+                # the falloff is the camera's: a weak pull toward its running estimate keeps
+                # it where a small overlap leaves it free
+                prior = self._vignetting_weight * n
+                normal[4, 4] += prior
+                rhs[4] += prior * (c - self.vignetting)
+                try:
+                    delta = -np.linalg.solve(normal + 1e-9 * np.eye(5), rhs)
+                except np.linalg.LinAlgError:
+                    return PhotometricFit(None, n / values.size, 0.0, math.inf, steps, c)
+                r = r @ rotation_exp(delta[:3])
+                b += float(delta[3])
+                c += float(delta[4])
+                warped = sample[use, 0] + c * f_w
+                seen = values[use] + c * f_cur[use]
+                a_ = warped - warped.mean()
+                c_ = seen - seen.mean()
+                corr = float((a_ * c_).sum() / math.sqrt(max((a_ * a_).sum() * (c_ * c_).sum(),
+                                                             1e-24)))
+                sigma2 = float((huber * res * res).sum() / max(n - 5, 1))
+                try:
+                    cov = sigma2 * np.linalg.inv(normal)[:3, :3]
+                    sd = math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0))
+                except np.linalg.LinAlgError:
+                    sd = math.inf
+                stats = (n / values.size, corr, sd)
+                if np.linalg.norm(delta[:3]) < 1e-3 * self._eps:
+                    break
+        overlap, corr, sd = stats
+        ok = overlap >= self.min_overlap and corr >= self.min_correlation and \
+            sd <= self.max_sd_rad
+        return PhotometricFit(r if ok else None, overlap, corr, math.degrees(sd), steps, c)
+
+    def vignetting_evidence(self, ref: list, cur: list, ref_from_cur: np.ndarray
+                            ) -> tuple[float, float]:
+        """What a pair of frames at a known relative rotation says of the vignetting c, on the
+        finest level: with d = I_ref(pi(R d)) - I_cur(d) = b - c (f(pi(R d)) - f(d)), the
+        least-squares c after removing the mean (b) is -sum(d' df') / sum(df'^2).
+
+        Parameters
+        ----------
+        ref, cur : the two frames' `images`.
+        ref_from_cur : (3, 3) their relative rotation (measured by other means: tracked
+            features, which the high-pass of the tracking frames makes blind to vignetting).
+
+        Returns
+        -------
+        (numerator, denominator) : sums to add over pairs; c = sum of numerators / sum of
+        denominators.
+        """
+        level = len(self.cameras) - 1
+        cam = self.cameras[level]
+        img_r, ok_r = ref[level]
+        img_c, ok_c = cur[level]
+        rows, cols, inside = self._project(level, self.rays[level] @ np.asarray(ref_from_cur).T)
+        stack = np.dstack([img_r, ok_r.astype(np.float32)])
+        sample = cv2.remap(stack, cols.astype(np.float32).reshape(-1, 1),
+                           rows.astype(np.float32).reshape(-1, 1), cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=0).reshape(-1, 2)
+        use = ok_c.reshape(-1) & inside & (sample[:, 1] > 0.999)
+        if np.count_nonzero(use) < 50:
+            return 0.0, 0.0
+        d = sample[use, 0] - img_c.reshape(-1)[use]
+        df = self._falloff_at(cam, rows[use], cols[use])[0] - self._falloff[level][use]
+        keep = np.abs(d - np.median(d)) < 3 * 1.4826 * np.median(np.abs(d - np.median(d))) \
+            + 1e-3  # a moving highlight, a parallax edge
+        d, df = d[keep] - d[keep].mean(), df[keep] - df[keep].mean()
+        return float(-(d * df).sum()), float((df * df).sum())
+
+    def falloff(self, camera: Camera, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """f = log(1 + x^2 + y^2) at pixels of `camera`, (x, y) the lens's normalized image
+        coordinates: the vignetting V = exp(-c f) = (1 + x^2 + y^2)^-c (cos^(2c) of the angle
+        off the axis, for a pinhole).
+
+        Parameters
+        ----------
+        camera : a level's camera (or the full frame's).
+        rows, cols : (...) pixel coordinates.
+
+        Returns
+        -------
+        (...) float64 f.
+        """
+        return self._falloff_at(camera, rows, cols)[0]
+
+    @staticmethod
+    def _falloff_at(camera: Camera, rows, cols):
+        """f and its derivatives in the column and the row."""
+        sx, sy = camera.image_scales
+        ax, ay = 2 * sx / camera.width, 2 * sy / camera.height
+        x = (np.asarray(cols, np.float64) + 0.5) * ax - sx
+        y = (np.asarray(rows, np.float64) + 0.5) * ay - sy
+        q = 1.0 + x * x + y * y
+        return np.log(q), 2 * x * ax / q, 2 * y * ay / q
+
+
+# ----------------------------------------------------------------------------------------------
 # the tracker
 
+#: grey code -> linear value
+_LINEAR_LUT = SRGB_DECODE_LUT.astype(np.float32)
 #: grey code -> log linear value (floored at 1e-3, below which codes are noise)
 _LOG_LUT = np.log(np.maximum(SRGB_DECODE_LUT, 1e-3)).astype(np.float32)
 #: codes above this in any channel are near clipping; corners there are not tracked
@@ -226,7 +504,17 @@ class RegistrationOptions:
     loop_min_inliers : the least inliers of a loop-closure or ORB match.
     edge_reject_deg : a loop edge that disagrees with the optimized graph by more than this
         (degrees) is dropped as a false match.
-    direct_min_correlation : the least ECC correlation of the whole-frame fallback.
+    photo_width : width in pixels of the photometric alignment's finest level (its pyramid
+        has three levels, each half the next).
+    photo_min_correlation : the least correlation of a photometric fit (frame to frame).
+    photo_sd_px : the largest standard deviation of a photometric fit's angles, in pixels of
+        its finest level (converted to an angle): above it the images do not fix the
+        rotation and the frame is skipped.
+    photo_gap : after this many skipped frames the photometric recovery (against the last
+        registered frame, the motion model predicting the turn) is no longer tried.
+    photo_loop_every : photometric loop closures are tried at most once in this many frames.
+    vignetting : the camera's vignetting exponent c (`PhotometricAligner.falloff`) when
+        known (e.g. from a camera file), or None to measure it from the tracked frames.
     seed : seeds the RANSAC samples.
     """
 
@@ -247,6 +535,12 @@ class RegistrationOptions:
     loop_min_inliers: int = 25
     edge_reject_deg: float = 3.0
     direct_min_correlation: float = 0.0
+    photo_width: int = 80
+    photo_min_correlation: float = 0.6
+    photo_sd_px: float = 0.12
+    photo_gap: int = 15
+    photo_loop_every: int = 5
+    vignetting: float | None = None
     seed: int = 0
 
 
@@ -260,6 +554,7 @@ class _Keyframe:
     descriptors: np.ndarray | None
     rotation: np.ndarray      # world_from_camera, current estimate
     segment: int = 0          # 0: anchored to home; others float until linked to it
+    photo: list | None = None  # PhotometricAligner.images of the frame
 
 
 @dataclass(frozen=True)
@@ -275,7 +570,9 @@ class FrameRegistration:
     keyframe : the index of its keyframe, or None.
     keyframe_from_frame : (3, 3) its rotation relative to that keyframe, or None.
     inliers : how many tracked rays agreed.
-    status : "home", "tracked", "keyframe", "relocalized", "direct" or "skipped".
+    status : "home", "tracked", "keyframe", "relocalized", "direct" (photometric, from the
+        previous frame), "recovered" (photometric, after skipped frames), "floating" or
+        "skipped".
     floating : tracked, in a stretch not (yet) linked to the home pose.
     """
 
@@ -284,7 +581,8 @@ class FrameRegistration:
     keyframe: int | None
     keyframe_from_frame: np.ndarray | None
     inliers: int
-    status: str  # "home", "tracked", "keyframe", "relocalized", "direct", "skipped"
+    status: str  # "home", "tracked", "keyframe", "relocalized", "direct", "recovered",
+    # "floating", "skipped"
     floating: bool = False  # tracked, in a stretch not (yet) linked to the home pose
 
 
@@ -345,6 +643,18 @@ class RotationTracker:
         self.loop_closures = 0
         self.links = 0
         self._finished = False
+        pw = int(min(o.photo_width, camera.width))
+        self.photo = PhotometricAligner(home, finest_width=pw, min_correlation=
+                                        o.photo_min_correlation,
+                                        max_sd_deg=math.degrees(o.photo_sd_px *
+                                                                camera.fov_x_eff / pw))
+        self.photo.vignetting = o.vignetting or 0.0
+        self._vignetting_sums = [0.0, 0.0]
+        self._photo: list | None = None        # this frame's pyramid
+        self._prev_photo: list | None = None   # the previous frame's
+        self._good: tuple[list, FrameRegistration] | None = None  # the last registered frame
+        self._last_photo_loop = -10**9
+        self.photometric = 0
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -404,7 +714,7 @@ class RotationTracker:
         kps, desc = self.orb.detectAndCompute(grey, None)
         orb_pts = np.array([k.pt for k in kps], np.float32).reshape(-1, 2)
         kf = _Keyframe(index, grey, pts, self._rays(pts), self._rays(orb_pts), desc,
-                       rotation.copy(), self._segment)
+                       rotation.copy(), self._segment, self._photo)
         self.keyframes.append(kf)
         self._tracks = pts.copy()
         self._track_ids = np.arange(pts.shape[0])
@@ -483,8 +793,19 @@ class RotationTracker:
         if 0 not in tried and any(j == 0 for _, j in near):
             tried.append(0)
         added = False
+        photo_ok = kf.photo is not None and \
+            kf.frame - self._last_photo_loop >= self.options.photo_loop_every
         for j in tried:
-            r, n = self._guided(self.keyframes[j], kf)
+            old = self.keyframes[j]
+            r, n = self._guided(old, kf)
+            if r is None and photo_ok and old.photo is not None:
+                # few corners: the photometric fit from where the estimates put it (drift of
+                # a degree or two is within its coarsest level's reach)
+                self._last_photo_loop = kf.frame
+                photo_ok = False
+                fit = self.photo.align(old.photo, kf.photo, old.rotation.T @ kf.rotation)
+                if fit.rotation is not None:
+                    r, n = fit.rotation, 20
             if r is not None:
                 self.edges.append(_Edge(j, me, r, float(n), "loop"))
                 self.loop_closures += 1
@@ -673,6 +994,8 @@ class RotationTracker:
         """
         index = len(self.frames)
         g = self.grey(codes_rgb) if grey is None else grey
+        self._prev_photo = self._photo
+        self._photo = self.photo.images(codes_rgb) if grey is None else None
         if not self.keyframes:
             kf = self._make_keyframe(index, g, np.eye(3))
             self._prev_grey = g
@@ -722,6 +1045,7 @@ class RotationTracker:
         self._prev_grey = g
         rotation = kf.rotation @ r
         self._velocity = prev_rot.T @ rotation
+        self._measure_vignetting()
         self._last_rotation = rotation
         status = "tracked"
         if n < min(o.keyframe_tracks, 0.6 * len(kf.points)):
@@ -747,66 +1071,58 @@ class RotationTracker:
             res = replace(res, floating=True)
         self._prev_result = res
         self._last_index = res.index
+        if self._photo is not None and res.rotation is not None:
+            self._good = (self._photo, res)
         return res
 
+    def _measure_vignetting(self) -> None:
+        """Add the evidence of this frame and the previous one (their turn measured by the
+        tracked features) to the running estimate of the vignetting, unless it was given."""
+        if self.options.vignetting is not None or self._photo is None or \
+                self._prev_photo is None:
+            return
+        num, den = self.photo.vignetting_evidence(self._prev_photo, self._photo,
+                                                  self._velocity)
+        sums = self._vignetting_sums
+        sums[0] += num
+        sums[1] += den
+        # a few frames' worth of overlap before it is used (a frame's pixels give ~1e-2 each)
+        if sums[1] > 20.0 * len(self.photo.rays[-1]) * 1e-3:
+            self.photo.vignetting = float(np.clip(sums[0] / sums[1], 0.0, 3.0))
+
     def _direct(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
-        """Fallback when too few corners track (a ceiling, a blank wall with a few edges):
-        align the whole previous tracking frame to this one (OpenCV's ECC, a homography, which
-        edges in two directions constrain; its correlation coefficient ignores exposure),
-        starting from the predicted rotation, and read the rotation off the homography
-        (Kabsch on a grid of rays). The frame then becomes a keyframe."""
+        """Fallback when too few corners track (a sky, a blank wall, blur, noise): align the
+        previous frame's log-luminance pyramid to this one's (`PhotometricAligner`),
+        starting from the constant angular velocity the last frames had. A fit the images do
+        not support is refused and the frame skipped. The frame then becomes a keyframe."""
         prev = self._prev_result
-        if prev is None or prev.rotation is None or prev.keyframe is None:
+        if prev is None or prev.rotation is None or prev.keyframe is None or \
+                self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
-        tw, th = self.track_size
-        s = 0.5
-        small = self.track_camera.with_size(max(int(tw * s), 2), max(int(th * s), 2))
-        grid_c, grid_r = np.meshgrid(np.linspace(0, small.width - 1, 8),
-                                     np.linspace(0, small.height - 1, 6))
-        src = np.stack([grid_c.ravel(), grid_r.ravel()], axis=-1)
-        rays_prev = small.pixel_to_direction(src[:, 1], src[:, 0])
-        cur_from_prev = self._velocity.T
-        rr, cc, ok = small.direction_to_pixel(rays_prev @ cur_from_prev.T)
-        if np.count_nonzero(ok) < 8:
+        fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
+        if fit.rotation is None:
             return self._fail(index, g, n)
-        dst = np.stack([cc, rr], axis=-1)
-        h0, _ = cv2.findHomography(src[ok].astype(np.float32), dst[ok].astype(np.float32), 0)
-        if h0 is None:
-            return self._fail(index, g, n)
-        a = cv2.resize(self._prev_grey, (small.width, small.height), interpolation=cv2.INTER_AREA)
-        b = cv2.resize(g, (small.width, small.height), interpolation=cv2.INTER_AREA)
-        try:
-            cc_score, h = cv2.findTransformECC(a, b, h0.astype(np.float32), cv2.MOTION_HOMOGRAPHY,
-                                               (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT,
-                                                30, 1e-4), None, 3)
-        except cv2.error:
-            return self._fail(index, g, n)
-        if not cc_score > self.options.direct_min_correlation:
-            return self._fail(index, g, n)
-        mapped = cv2.perspectiveTransform(src.reshape(-1, 1, 2).astype(np.float32),
-                                          h.astype(np.float64)).reshape(-1, 2)
-        inside = (mapped[:, 0] >= -0.5) & (mapped[:, 0] <= small.width - 0.5) & \
-            (mapped[:, 1] >= -0.5) & (mapped[:, 1] <= small.height - 0.5)
-        if np.count_nonzero(inside) < 8:
-            return self._fail(index, g, n)
-        rays_cur = small.pixel_to_direction(mapped[inside, 1], mapped[inside, 0])
-        prev_from_cur = kabsch_rotation(rays_cur, rays_prev[inside])
-        fit = np.einsum("ij,kj->ki", prev_from_cur, rays_cur) * rays_prev[inside]
-        if np.degrees(np.arccos(np.clip(fit.sum(axis=1), -1, 1))).max() > 0.5:
-            return self._fail(index, g, n)  # not a rotation: parallax, a moving hand
+        return self._photometric(index, g, prev, fit.rotation, "direct")
+
+    def _photometric(self, index: int, g: np.ndarray, prev: FrameRegistration,
+                     prev_from_cur: np.ndarray, status: str, steps: int = 1
+                     ) -> FrameRegistration:
+        """Register a frame `steps` frames after `prev` at prev_from_cur: a new keyframe,
+        an edge from prev's keyframe, loop closures tried."""
+        self.photometric += 1
         kf_prev = prev.keyframe
         rotation = self.keyframes[kf_prev].rotation @ prev.keyframe_from_frame @ prev_from_cur
-        self._velocity = prev_from_cur
+        self._velocity = rotation_exp(rotation_log(prev_from_cur) / max(steps, 1))
         self._last_rotation = rotation
         self._prev_grey = g
+        self._lost = False
+        self._segment = self.keyframes[kf_prev].segment
         new = self._make_keyframe(index, g, rotation)
         self.edges.append(_Edge(kf_prev, len(self.keyframes) - 1,
                                 prev.keyframe_from_frame @ prev_from_cur, 20.0, "direct"))
         self._close_loops(new)
         return self._keep(FrameRegistration(index, new.rotation.copy(), len(self.keyframes) - 1,
-                                            np.eye(3), 0, "direct"))
-
-
+                                            np.eye(3), 0, status))
 
     def _fail(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
         self._lost = True
@@ -815,7 +1131,17 @@ class RotationTracker:
         return FrameRegistration(index, None, None, None, n, "skipped")
 
     def _lost_frame(self, index: int, g: np.ndarray) -> FrameRegistration:
-        """Relocalize: ORB-match the frame against keyframes near the last pose, then all."""
+        """Relocalize: first align the frame photometrically to the last registered one (the
+        motion model carrying the turn over the frames skipped since), then ORB-match it
+        against keyframes near the last pose, then all."""
+        if self._good is not None and self._photo is not None:
+            photo, good = self._good
+            steps = index - good.index
+            if steps <= self.options.photo_gap and good.keyframe is not None:
+                guess = rotation_exp(rotation_log(self._velocity) * steps)
+                fit = self.photo.align(photo, self._photo, guess)
+                if fit.rotation is not None:
+                    return self._photometric(index, g, good, fit.rotation, "recovered", steps)
         kps, desc = self.orb.detectAndCompute(g, None)
         if desc is None or len(kps) < self.options.loop_min_inliers:
             return self._fail(index, g, 0)
@@ -888,6 +1214,13 @@ class RotationTracker:
             else:
                 out.append(self.keyframes[f.keyframe].rotation @ f.keyframe_from_frame)
         return out
+
+    @property
+    def vignetting(self) -> float:
+        """The vignetting exponent c the photometric alignment uses: the one given
+        (options.vignetting), or the one measured from the tracked frames so far (0 until
+        enough overlap was seen)."""
+        return self.photo.vignetting
 
     @property
     def skipped(self) -> int:
