@@ -841,9 +841,11 @@ class RadianceAccumulator:
         self._seen = np.zeros(n, bool)
 
     def add(self, index: np.ndarray, codes: np.ndarray, gain: float | np.ndarray,
-            response: Response | None = None, floor: np.ndarray | None = None) -> None:
+            response: Response | None = None, floor: np.ndarray | None = None,
+            weight: float = 1.0) -> None:
         """Add one frame's observations: `codes` (k, 3) uint8 at the flat sample indices
-        `index` (k,), each index at most once, taken at the gain `gain` (scalar or (3,)).
+        `index` (k,), each index at most once, taken at the gain `gain` (scalar, (3,), or
+        (k, 3) per observation: a frame's gain times its lens's vignetting there).
 
         `floor` (k, 3), optional: for clipped observations, the lower bound of the linear value
         (before the gain) when it is tighter than the clipped code's own value, e.g. the area
@@ -854,9 +856,12 @@ class RadianceAccumulator:
         ----------
         index : (k,) flat indices into the samples, distinct.
         codes : (k, 3) uint8 RGB codes observed there.
-        gain : the frame's gain relative to the reference, scalar or (3,) per channel.
+        gain : the frame's gain relative to the reference, scalar, (3,) per channel or (k, 3)
+            per observation.
         response : the camera's response (default sRGB).
         floor : (k, 3) linear lower bounds for clipped codes, or None.
+        weight : the frame's weight (> 0) beside the codes' trust (e.g. less for a blurred
+            frame).
 
         Raises
         ------
@@ -870,9 +875,12 @@ class RadianceAccumulator:
         c = _as_codes(np.asarray(codes).reshape(-1, 3)[None])[0]
         if c.shape[0] != idx.size:
             raise UsageError(f"{idx.size} indices for {c.shape[0]} observations")
-        k = _as_gains(np.asarray(gain, np.float64)[None], 1)[0]
+        g = np.asarray(gain, np.float64)
+        k = _as_gains(g, idx.size) if g.ndim == 2 else _as_gains(g[None], 1)[0]
+        if not (math.isfinite(weight) and weight > 0):
+            raise UsageError(f"expected a frame weight > 0, got {weight}", param="weight")
         lin = response.table[c, np.arange(3)].astype(np.float64) / k
-        w = _TRUST[c].astype(np.float64)
+        w = _TRUST[c].astype(np.float64) * float(weight)
         self._num[idx] += w * lin
         self._den[idx] += w
         hot = c >= CLIP_CODE

@@ -35,6 +35,7 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "preview": "--preview",             # render.window.PreviewWindow
     "ev": "--ev",                       # merge.parse_ev
     "scheduler": "--scheduler",         # batch.engine
+    "camera_effects": "--camera-effects",  # capture.CameraEffects.parse
 }
 
 #: where a command's flag for a name differs from FLAGS

@@ -68,6 +68,18 @@ def add_parser(subparsers) -> None:
                         "the room against the single-frame prior (docs/room-capture.md)")
     p.add_argument("--sweep-seconds", type=finite_float, default=10.0, metavar="S",
                    help="length of the simulated sweep at 30 frames/s (default 10)")
+    p.add_argument("--camera-effects", default="none", metavar="NAME,...",
+                   help="with --sweep, the simulated webcam's defects: none (default), "
+                        "realistic (blur, vignetting, distortion, jpeg, awb) or some of blur "
+                        "(1/60 s exposure), rolling-shutter, vignetting (30%% at the corners), "
+                        "distortion (k1 -0.06, not told to the capture), jpeg (quality 80), "
+                        "awb (lagging grey world)")
+    p.add_argument("--noise", type=finite_float, default=None, metavar="CODES",
+                   help="with --sweep, the sweep's sensor noise in 8-bit codes (default 1)")
+    p.add_argument("--fov", default=None, metavar="WxH",
+                   help="with --sweep, the sweep camera's apertures in degrees (default 62x48)")
+    p.add_argument("--sweep-size", default=None, metavar="WxH",
+                   help="with --sweep, the sweep camera's frame size (default 320x240)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
                    help="with --sweep, instead of evaluating: fit the model that raises lights "
                         "clipped in every frame of a sweep and write it (.json); "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from ..errors import UsageError
@@ -52,7 +53,8 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
         return _fit_highlights(args, files)
     prior = read_prior(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
-    result = evaluate_sweep(files, path=SweepPath(seconds=args.sweep_seconds),
+    path, camera, effects = _sweep_camera(args)
+    result = evaluate_sweep(files, path=path, sweep_camera=camera, effects=effects,
                             settings=settings, truth_rows=args.truth_rows, prior=prior,
                             keep_maps=out_dir is not None, progress=_Progress("sweep"))
     summary = result.summary()
@@ -69,6 +71,36 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
         write_json(args.json, {"summary": summary, "sweeps": result.sweeps, "rows": result.rows,
                                "panoramas": [f.name for f in files]})
     return 0
+
+
+def _sweep_camera(args: argparse.Namespace):
+    """(SweepPath, sweep camera, CameraEffects) of --sweep-seconds, --noise, --fov,
+    --sweep-size and --camera-effects."""
+    from ..camera import Camera, parse_fov
+    from ..capture import CameraEffects
+    from ..room.evaluation import default_sweep_camera
+    from ..room.sweep import SweepPath
+
+    kw = {"seconds": args.sweep_seconds}
+    noise = getattr(args, "noise", None)
+    if noise is not None:
+        if not noise >= 0:
+            raise UsageError(f"--noise: expected a noise >= 0 codes, got {noise:g}")
+        kw["noise_std"] = noise / 255.0
+    camera = default_sweep_camera()
+    fov = getattr(args, "fov", None)
+    size = getattr(args, "sweep_size", None)
+    if fov or size:
+        fx, fy = (math.radians(v) for v in parse_fov(fov)) if fov else \
+            (camera.fov_x_rad, camera.fov_y_rad)
+        w, h = camera.width, camera.height
+        if size:
+            try:
+                w, h = (int(v) for v in size.lower().split("x"))
+            except ValueError:
+                raise UsageError(f"--sweep-size: expected WxH in pixels, got {size!r}") from None
+        camera = Camera(w, h, fx, fy)
+    return SweepPath(**kw), camera, CameraEffects.parse(getattr(args, "camera_effects", "none"))
 
 
 def _fit_highlights(args: argparse.Namespace, files: list[Path]) -> int:

@@ -28,6 +28,7 @@ from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT, linear_to_srgb
 from ..merge import CLIP_CODE, RadianceAccumulator, relative_gain, trust_weights
 from ..projections import get_projection
+from .registration import vignetting_falloff
 
 __all__ = ["ReducedFrame", "RoomAccumulator", "coverage_figures"]
 
@@ -128,9 +129,11 @@ class RoomAccumulator:
     ----------
     camera : the webcam at the home pose (its orientation is ignored).
     rows : map height; the map is rows x 2 rows.
+    vignetting : the lens's vignetting exponent c (camlight.room.registration.
+        vignetting_falloff: V = (1 + x^2 + y^2)^-c), divided out of every frame (0: none).
     """
 
-    def __init__(self, camera: Camera, rows: int = 128):
+    def __init__(self, camera: Camera, rows: int = 128, vignetting: float = 0.0):
         self.camera = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
         self.rows = int(rows)
         self.shape = (self.rows, 2 * self.rows)
@@ -147,6 +150,11 @@ class RoomAccumulator:
                                   math.cos(min(half_diag + 2 * px, math.pi)))
         self.merge = RadianceAccumulator(self.shape)
         self.gains: list[np.ndarray] = []
+        self.vignetting = float(vignetting)
+        rr, cc = np.meshgrid(np.arange(sample.height), np.arange(sample.width), indexing="ij")
+        #: (h w, 1) the vignetting V of every reduced pixel, or None
+        self._vignette = np.exp(-self.vignetting * vignetting_falloff(sample, rr, cc)
+                                ).reshape(-1, 1) if self.vignetting else None
 
     @property
     def sample_size(self) -> tuple[int, int]:
@@ -202,7 +210,7 @@ class RoomAccumulator:
         return near[valid], rows * g.sample_camera.width + cols
 
     def add(self, reduced: ReducedFrame | np.ndarray, world_from_camera: np.ndarray,
-            gain: np.ndarray | None = None) -> np.ndarray:
+            gain: np.ndarray | None = None, weight: float = 1.0) -> np.ndarray:
         """Accumulate one reduced frame (see `reduce`; plain codes at the reduced size are
         taken as they are); the gain is estimated from the overlap unless given.
 
@@ -213,6 +221,7 @@ class RoomAccumulator:
         gain : (3,) or scalar gain relative to the home frame, or None to estimate it
             (`relative_gain` against the map so far; the first frame gets 1, a frame that
             overlaps too little the previous frame's gain).
+        weight : the frame's weight in the merge (> 0; less for a blurred frame).
 
         Returns
         -------
@@ -222,16 +231,19 @@ class RoomAccumulator:
             reduced = ReducedFrame.of_codes(reduced)
         index, pix = self.footprint(world_from_camera)
         codes = reduced.codes.reshape(-1, 3)[pix]
+        v = None if self._vignette is None else self._vignette[pix]
         if gain is None:
-            gain = self._gain(index, codes)
+            gain = self._gain(index, codes, v)
         gain = np.asarray(gain, np.float64) * np.ones(3)
         if index.size:
             floor = reduced.floors()[pix] if reduced.hot.size else None
-            self.merge.add(index, codes, gain, floor=floor)
+            self.merge.add(index, codes, gain if v is None else gain * v, floor=floor,
+                           weight=weight)
         self.gains.append(gain)
         return gain
 
-    def _gain(self, index: np.ndarray, codes: np.ndarray) -> np.ndarray:
+    def _gain(self, index: np.ndarray, codes: np.ndarray, vignette: np.ndarray | None
+              ) -> np.ndarray:
         if not self.gains:
             return np.ones(3)  # the home frame defines the units
         prev = self.gains[-1]
@@ -240,7 +252,8 @@ class RoomAccumulator:
         if np.count_nonzero(seen) < 50:
             return prev
         c = codes[seen]
-        g = relative_gain(_DECODE[c], trust_weights(c), ref[seen], ref_w[seen])
+        lin = _DECODE[c] if vignette is None else _DECODE[c] / vignette[seen]
+        g = relative_gain(lin, trust_weights(c), ref[seen], ref_w[seen])
         return prev if g is None else g
 
     def coverage(self) -> dict[str, float]:

@@ -33,10 +33,14 @@ from .highlights import HighlightModel
 from .registration import RegistrationOptions, RotationTracker, rotation_log
 from .roommap import RoomMap
 
-__all__ = ["CaptureProgress", "MIN_COVERAGE", "capture_room", "codes_from_linear"]
+__all__ = ["BLUR_FRACTION", "CaptureProgress", "MIN_COVERAGE", "blur_weights", "capture_room",
+           "codes_from_linear"]
 
 #: a sweep that sees less of the sphere than this is refused (the home frame alone sees 7%)
 MIN_COVERAGE = 0.10
+#: the exposure time as a fraction of the frame interval that the blur weighting assumes (a
+#: webcam indoors at 30 frames/s exposes about 1/60 s)
+BLUR_FRACTION = 0.5
 
 #: linear [0, 1] in 65536 steps -> the nearest 8-bit sRGB code (the decode table's inverse)
 _MID = (SRGB_DECODE_LUT[1:] + SRGB_DECODE_LUT[:-1]) / 2
@@ -92,7 +96,8 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
                  prior: LightingPrior | None = None,
                  progress: Callable[[CaptureProgress, RoomAccumulator], None] | None = None,
                  min_coverage: float = MIN_COVERAGE,
-                 highlights: HighlightModel | bool = True) -> RoomMap:
+                 highlights: HighlightModel | bool = True,
+                 blur_fraction: float = BLUR_FRACTION) -> RoomMap:
     """Build the room map of a sweep: `frames` are 8-bit sRGB RGB codes (H, W, 3) uint8 of
     `camera`, the first at the home pose. Raises InputError when nothing registers or the
     sweep covers less than `min_coverage` of the sphere (saying how many frames registered and
@@ -112,6 +117,9 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         10th and every skipped one, or None.
     min_coverage : the least seen fraction of the sphere accepted (0 accepts any sweep).
     highlights : the highlight model, True or False (above).
+    blur_fraction : the exposure time as a fraction of the frame interval (0 turns the blur
+        weighting off): a frame's blur is taken as its registered turn per frame times this,
+        and its weight in the merge is 1 / (1 + (blur / one map pixel)^2).
 
     Returns
     -------
@@ -154,13 +162,15 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         raise InputError("the source delivered no frames")
     elapsed = time.perf_counter() - t0
     rotations = tracker.rotations()
-    final = RoomAccumulator(home, rows)
+    # the vignetting the tracker measured from its tracked frames (or was given) is divided out
+    final = RoomAccumulator(home, rows, vignetting=tracker.vignetting)
     used = []
+    weights = blur_weights(rotations, 2 * math.pi / final.shape[1], blur_fraction)
     for index, small in kept:
         r = rotations[index]
         if r is None:
             continue
-        final.add(small, r)
+        final.add(small, r, weight=weights[index])
         used.append(index)
     cov = final.coverage()
     if len(used) <= 1 and min_coverage > 0:
@@ -195,6 +205,10 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         "coverage_view_diffuse": round(cov["view_diffuse"], 4),
         "clipped_fraction": round(float(merged.clipped.mean()), 4),
         "seconds_processing": round(elapsed, 3),
+        "photometric_frames": tracker.photometric,
+        "vignetting": round(tracker.vignetting, 4),
+        "mean_blur_weight": round(float(np.mean([weights[i] for i in used])), 4)
+        if used else 1.0,
         "fill": "prior", "per_frame": per_frame,
     }
     room = RoomMap(radiance.astype(np.float32), coverage, home, info,
@@ -202,6 +216,48 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     if highlights is False:
         return room
     return room.raised(HighlightModel.shipped() if highlights is True else highlights)
+
+
+def blur_weights(rotations: list, pixel_rad: float, blur_fraction: float = 0.5
+                 ) -> np.ndarray:
+    """Each frame's weight in the merge from its motion blur, estimated from the registration:
+    the blur is the turn per frame interval (half the angle between its neighbours'
+    rotations, or to its one registered neighbour) times the exposure's share of the
+    interval, and the weight 1 / (1 + (blur / pixel)^2): a frame smeared over two map pixels
+    counts a fifth of a still one. Frames without a rotation get 1 (unused).
+
+    Parameters
+    ----------
+    rotations : per frame (3, 3) world_from_camera or None.
+    pixel_rad : the map's pixel, radians.
+    blur_fraction : the exposure time over the frame interval, in [0, 1] (0: all weights 1).
+
+    Returns
+    -------
+    (n,) float64 weights in (0, 1].
+
+    Examples
+    --------
+    >>> from camlight.room.registration import rotation_exp
+    >>> turn = [rotation_exp([0.0, 0.02 * i, 0.0]) for i in range(3)]
+    >>> blur_weights(turn, 0.01, 0.5).round(3).tolist()
+    [0.5, 0.5, 0.5]
+    """
+    n = len(rotations)
+    out = np.ones(n)
+    if blur_fraction <= 0:
+        return out
+    for i, r in enumerate(rotations):
+        if r is None:
+            continue
+        turns = []
+        for j in (i - 1, i + 1):
+            if 0 <= j < n and rotations[j] is not None:
+                turns.append(float(np.linalg.norm(rotation_log(r.T @ rotations[j]))))
+        if turns:
+            blur = np.mean(turns) * blur_fraction / pixel_rad
+            out[i] = 1.0 / (1.0 + blur * blur)
+    return out
 
 
 def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],

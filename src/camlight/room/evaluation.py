@@ -26,7 +26,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..camera import Camera
-from ..capture import default_webcam, simulate_webcam
+from ..capture import CameraEffects, default_webcam, simulate_webcam
 from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
                           exact_lobe_maps, metrics)
 from ..pipeline import Settings
@@ -128,7 +128,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                    sweep_camera: Camera | None = None, settings: Settings | None = None,
                    truth_rows: int = TRUTH_ROWS, rows: int = 128, prior=None,
                    highlights: HighlightModel | None = None, keep_maps: bool = True,
-                   progress: Callable[[int, int, str], None] | None = None) -> SweepEvalResult:
+                   progress: Callable[[int, int, str], None] | None = None,
+                   effects: CameraEffects | None = None) -> SweepEvalResult:
     """Run the protocol of the module docstring on every panorama.
 
     `highlights`: the model that raises the lights clipped in every frame (camlight.room.
@@ -149,6 +150,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     highlights : the highlight model, or None (above).
     keep_maps : keep the maps and rooms for figures.
     progress : called (step, steps, what) as it goes, three steps a panorama.
+    effects : the sweep camera's defects (camlight.capture.CameraEffects; default none).
 
     Returns
     -------
@@ -169,7 +171,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         pano = PanoramaTruth.load(file, truth_rows)
         if progress:
             progress(step, steps, f"{pano.name} sweep")
-        sweep = _sweep_of(pano, sweep_camera, path)
+        sweep = _sweep_of(pano, sweep_camera, path, effects)
         step += 1
         if progress:
             progress(step, steps, f"{pano.name} capture")
@@ -231,6 +233,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "panorama": pano.name, "frames": info["frames"],
             "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
             "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
+            "photometric_frames": info.get("photometric_frames", 0),
+            "vignetting": info.get("vignetting", 0.0),
             "coverage_sphere": info["coverage_sphere"],
             "coverage_view_diffuse": info["coverage_view_diffuse"],
             "rotation_median_deg": float(np.median(errs)) if errs else None,
@@ -297,10 +301,12 @@ def _latlong(env, rows: int) -> np.ndarray:
     return np.asarray(small.data, np.float32)
 
 
-def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath):
+def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath,
+              effects: CameraEffects | None = None):
     """The evaluation's simulated sweep of a panorama (its noise seeded by the name)."""
     return simulate_sweep(pano.full, sweep_camera, path,
-                          rng=np.random.default_rng(zlib.crc32(pano.name.encode())))
+                          rng=np.random.default_rng(zlib.crc32(pano.name.encode())),
+                          effects=effects)
 
 
 def _true_rotation_merge(sweep, rows: int):

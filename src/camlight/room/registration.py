@@ -51,6 +51,7 @@ __all__ = [
     "ransac_rotation",
     "rotation_exp",
     "rotation_log",
+    "vignetting_falloff",
 ]
 
 
@@ -187,6 +188,30 @@ def ransac_rotation(a: np.ndarray, b: np.ndarray, threshold_rad: float,
 
 # ----------------------------------------------------------------------------------------------
 # photometric alignment
+
+
+def vignetting_falloff(camera: Camera, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """f = log(1 + x^2 + y^2) at pixels of `camera`, (x, y) the lens's normalized image
+    coordinates (x = p tan(fov_x / 2) for a pinhole, p in [-1, 1] across the frame): a
+    vignetting V = exp(-c f) = (1 + x^2 + y^2)^-c is cos^(2c) of the angle off the axis for a
+    pinhole, the family camlight.capture.CameraEffects simulates.
+
+    Parameters
+    ----------
+    camera : the camera (any frame size: the coordinates are the lens's).
+    rows, cols : (...) pixel coordinates.
+
+    Returns
+    -------
+    (...) float64 f >= 0 (0 at the image centre).
+
+    Examples
+    --------
+    >>> cam = Camera.from_degrees(4, 2, 90.0, 45.0)
+    >>> round(float(vignetting_falloff(cam, np.array(0.5), np.array(1.5))), 12)
+    0.0
+    """
+    return PhotometricAligner._falloff_at(camera, rows, cols)[0]
 
 
 @dataclass(frozen=True)
@@ -433,9 +458,7 @@ class PhotometricAligner:
         return float(-(d * df).sum()), float((df * df).sum())
 
     def falloff(self, camera: Camera, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """f = log(1 + x^2 + y^2) at pixels of `camera`, (x, y) the lens's normalized image
-        coordinates: the vignetting V = exp(-c f) = (1 + x^2 + y^2)^-c (cos^(2c) of the angle
-        off the axis, for a pinhole).
+        """`vignetting_falloff` (kept here for the fit's callers).
 
         Parameters
         ----------
@@ -446,7 +469,7 @@ class PhotometricAligner:
         -------
         (...) float64 f.
         """
-        return self._falloff_at(camera, rows, cols)[0]
+        return vignetting_falloff(camera, rows, cols)
 
     @staticmethod
     def _falloff_at(camera: Camera, rows, cols):
