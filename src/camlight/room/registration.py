@@ -536,6 +536,11 @@ class RegistrationOptions:
     photo_gap : after this many skipped frames the photometric recovery (against the last
         registered frame, the motion model predicting the turn) is no longer tried.
     photo_loop_every : photometric loop closures are tried at most once in this many frames.
+    photo_max_turn_deg : a photometric fit farther than this (degrees, per frame since the
+        last registered one) from the motion model's prediction is refused: a hand does not
+        change its turn that fast, a biased fit does.
+    photo_primary_width : cameras narrower than this (pixels) are registered photometrically
+        first (a few dozen pixels hold too few corners to track).
     vignetting : the camera's vignetting exponent c (`PhotometricAligner.falloff`) when
         known (e.g. from a camera file), or None to measure it from the tracked frames.
     seed : seeds the RANSAC samples.
@@ -563,6 +568,8 @@ class RegistrationOptions:
     photo_sd_px: float = 0.12
     photo_gap: int = 15
     photo_loop_every: int = 5
+    photo_max_turn_deg: float = 3.0
+    photo_primary_width: int = 160
     vignetting: float | None = None
     seed: int = 0
 
@@ -677,6 +684,7 @@ class RotationTracker:
         self._prev_photo: list | None = None   # the previous frame's
         self._good: tuple[list, FrameRegistration] | None = None  # the last registered frame
         self._last_photo_loop = -10**9
+        self._steady = 0  # frames registered in a row, up to the last
         self.photometric = 0
 
     # -- inputs ----------------------------------------------------------------------------
@@ -818,7 +826,7 @@ class RotationTracker:
         added = False
         photo_ok = kf.photo is not None and \
             kf.frame - self._last_photo_loop >= self.options.photo_loop_every
-        for j in tried:
+        for j in sorted(tried):  # the oldest first: its photometric match undoes most drift
             old = self.keyframes[j]
             r, n = self._guided(old, kf)
             if r is None and photo_ok and old.photo is not None:
@@ -1034,7 +1042,8 @@ class RotationTracker:
         o = self.options
         kf = self.keyframes[-1]
         kf_i = len(self.keyframes) - 1
-        if self._tracks is None or len(self._tracks) < o.min_inliers:
+        if self._tracks is None or len(self._tracks) < o.min_inliers or \
+                self.camera.width < o.photo_primary_width:
             return self._direct(index, g, 0)
         p0 = self._tracks.reshape(-1, 1, 2)
         # constant angular velocity: the keyframe's rays where the predicted rotation puts them
@@ -1092,6 +1101,7 @@ class RotationTracker:
     def _keep(self, res: FrameRegistration) -> FrameRegistration:
         if self._segment != 0 and not res.floating:
             res = replace(res, floating=True)
+        self._steady = self._steady + 1 if res.index == self._last_index + 1 else 1
         self._prev_result = res
         self._last_index = res.index
         if self._photo is not None and res.rotation is not None:
@@ -1109,8 +1119,8 @@ class RotationTracker:
         sums = self._vignetting_sums
         sums[0] += num
         sums[1] += den
-        # a few frames' worth of overlap before it is used (a frame's pixels give ~1e-2 each)
-        if sums[1] > 20.0 * len(self.photo.rays[-1]) * 1e-3:
+        # a few frames' worth of overlap before it is used
+        if sums[1] > 3.0 * len(self.photo.rays[-1]) * 1e-3:
             self.photo.vignetting = float(np.clip(sums[0] / sums[1], 0.0, 3.0))
 
     def _direct(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
@@ -1123,9 +1133,16 @@ class RotationTracker:
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
         fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
-        if fit.rotation is None:
+        if fit.rotation is None or angle_between_rad(fit.rotation, self._velocity) > \
+                math.radians(self._max_turn_deg()):
             return self._fail(index, g, n)
         return self._photometric(index, g, prev, fit.rotation, "direct")
+
+    def _max_turn_deg(self) -> float:
+        """How far a photometric fit may lie from the motion model's prediction: the option
+        once the motion is known (two frames in a row registered), a wide 10 degrees before
+        (the first frame of a sweep, the first after a gap)."""
+        return self.options.photo_max_turn_deg if self._steady >= 2 else 10.0
 
     def _photometric(self, index: int, g: np.ndarray, prev: FrameRegistration,
                      prev_from_cur: np.ndarray, status: str, steps: int = 1
@@ -1163,7 +1180,8 @@ class RotationTracker:
             if steps <= self.options.photo_gap and good.keyframe is not None:
                 guess = rotation_exp(rotation_log(self._velocity) * steps)
                 fit = self.photo.align(photo, self._photo, guess)
-                if fit.rotation is not None:
+                if fit.rotation is not None and angle_between_rad(fit.rotation, guess) <= \
+                        math.radians(self._max_turn_deg() * steps):
                     return self._photometric(index, g, good, fit.rotation, "recovered", steps)
         kps, desc = self.orb.detectAndCompute(g, None)
         if desc is None or len(kps) < self.options.loop_min_inliers:
