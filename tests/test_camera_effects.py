@@ -19,7 +19,7 @@ from camlight.evaluation import load_panorama
 from camlight.room.sweep import SweepPath, simulate_sweep
 
 from conftest import envmap_path
-from tolerances import F32_RTOL, PIXEL_ATOL
+from tolerances import F32_RTOL, F64_CHAIN_ATOL, GAIN_RTOL, PIXEL_ATOL
 
 CAM = Camera.from_degrees(160, 120, 62.0, 48.0)
 #: a yaw-only sweep (no nods): the yaw rate at frame 0 is yaw_max 2 pi / seconds
@@ -201,7 +201,7 @@ def test_grey_world_white_balance_lags_at_its_rate():
     t0, t1 = np.log(GreyWorldBalance.target(warm)), np.log(GreyWorldBalance.target(cool))
     for n in range(6):  # the gains close the gap as 1 - (1 - rate)^n, not at once
         g = awb.gains(cool)
-        np.testing.assert_allclose(np.log(g), t1 + (1 - rate) ** n * (t0 - t1), atol=1e-9)
+        np.testing.assert_allclose(np.log(g), t1 + (1 - rate) ** n * (t0 - t1), atol=F64_CHAIN_ATOL)
     # a balanced mean colour is grey with the same luminance
     balanced = cool[0, 0] * GreyWorldBalance.target(cool)
     assert np.ptp(balanced) < 1e-6
@@ -217,4 +217,46 @@ def test_grey_world_white_balance_lags_at_its_rate():
     ok = (plain.codes[i] > 30).all(-1) & (wb.codes[i] < 240).all(-1) & \
         (plain.codes[i] < 240).all(-1)
     ratio = np.median(lin_wb[ok] / lin_plain[ok], axis=0)
-    np.testing.assert_allclose(ratio, wb.white_balance[i], rtol=0.02)
+    np.testing.assert_allclose(ratio, wb.white_balance[i], rtol=GAIN_RTOL)
+
+
+# -- registration against the defects ------------------------------------------------------------
+
+def test_photometric_alignment_recovers_a_turn_and_refuses_a_blank_wall():
+    from camlight.room.registration import PhotometricAligner, angle_between_rad
+
+    pano = load_panorama(envmap_path("pmndrs_lobby"))
+    cam = Camera.from_degrees(200, 150, 62.0, 48.0)
+    sim = WebcamSimulator(pano, cam, supersample=1)
+    a = sim.frame(0.0, rng=np.random.default_rng(1)).encoded
+    # the panorama turned by -2 degrees: the camera turned by +2 degrees about +y
+    rad = sim.radiance(-math.radians(2.0)) * np.float32(1.3)  # and a brighter exposure
+    b = sim.codes(rad * np.float32(sim.exposure_for(sim.radiance(0.0))),
+                  np.random.default_rng(2))
+    aligner = PhotometricAligner(cam)
+    truth = Camera.from_degrees(200, 150, 62.0, 48.0, yaw_deg=2.0).world_from_camera
+    fit = aligner.align(aligner.images(a), aligner.images(b), np.eye(3))
+    assert fit.rotation is not None
+    assert math.degrees(angle_between_rad(fit.rotation, truth)) < 0.05
+    blank = np.full_like(a, 128)
+    refused = aligner.align(aligner.images(a), aligner.images(blank), np.eye(3))
+    assert refused.rotation is None  # never stitched at a guess
+
+
+def test_vignetting_is_measured_from_tracked_frames():
+    from camlight.room.registration import PhotometricAligner
+
+    pano = load_panorama(envmap_path("pmndrs_lobby"))
+    sweep = simulate_sweep(pano, CAM, SweepPath(seconds=2.0),
+                           effects=CameraEffects(vignetting=0.3))
+    aligner = PhotometricAligner(CAM)
+    ims = [aligner.images(c) for c in sweep.codes[:20]]
+    r = sweep.world_from_camera
+    num = den = 0.0
+    for i in range(1, 20):
+        n, d = aligner.vignetting_evidence(ims[i - 1], ims[i], r[i - 1].T @ r[i])
+        num, den = num + n, den + d
+    # V = (1 + x^2 + y^2)^-c with V = 0.7 at the corner pixels
+    sx, sy = CAM.image_scales
+    corner = ((1 - 1 / CAM.width) * sx) ** 2 + ((1 - 1 / CAM.height) * sy) ** 2
+    assert num / den == pytest.approx(-math.log(0.7) / math.log1p(corner), rel=0.1)

@@ -301,8 +301,13 @@ class GreyWorldBalance:
     --------
     >>> awb = GreyWorldBalance(0.5)
     >>> red = np.ones((2, 2, 3), np.float32) * np.float32([2.0, 1.0, 1.0])
-    >>> [awb.gains(red).round(3).tolist() for _ in range(2)][1]
-    [0.607, 1.214, 1.214]
+    >>> grey = np.ones((2, 2, 3), np.float32)
+    >>> awb.gains(red).round(3).tolist()  # settled on the first frame
+    [0.606, 1.213, 1.213]
+    >>> awb.gains(grey).round(3).tolist()  # the scene turned grey: the gains are late
+    [0.606, 1.213, 1.213]
+    >>> awb.gains(grey).round(3).tolist()  # half of the way there, in log
+    [0.779, 1.101, 1.101]
     """
 
     def __init__(self, rate: float):

@@ -14,7 +14,9 @@ shapes on uint8 RGB arrays) and none of them imports it. The pictures, and who w
 - `spheres_picture`: two spheres lit by combined maps (`camlight combine --spheres`);
 - `lights_preview`: a map with its median-cut and dominant lights (`camlight lights`);
 - `response_plot`: a camera's response curve (`camlight calibrate-response`);
-- `filter_comparison`: the filters' maps and flicker (`camlight bench --picture`).
+- `filter_comparison`: the filters' maps and flicker (`camlight bench --picture`);
+- `camera_effects_figure`: a simulated webcam frame without and with its defects
+  (docs/room-capture.md, benchmarks/bench_sweep_registration.py --picture).
 
 Every picture is (H, W, 3) uint8 RGB (sRGB encoded where it shows radiance). Labels on a
 picture are `camlight.render.labels`'s; black text on a picture's own white cells is drawn here.
@@ -42,7 +44,7 @@ if TYPE_CHECKING:  # only named in signatures: the estimate's sheet loads none o
     from ..merge import MergedFrame, Response
     from ..room.roommap import RoomMap
 
-__all__ = ["SHEET_LABELS", "bracket_figure", "false_colour", "filter_comparison",
+__all__ = ["SHEET_LABELS", "bracket_figure", "camera_effects_figure", "false_colour", "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",
            "spheres_picture", "sweep_figure"]
 
@@ -533,3 +535,31 @@ def filter_comparison(reference: Sequence[np.ndarray], fast: Sequence[np.ndarray
         _text(sheet, text, (j * size + 6, 18), 0.5, (255, 255, 255))
     _text(sheet, "flicker (std/mean) x2", (size + 6, 2 * size + 18), 0.5, (255, 255, 255))
     return sheet
+
+
+def camera_effects_figure(frames: Sequence[tuple[str, np.ndarray]], width: int = 480
+                          ) -> np.ndarray:
+    """Webcam frames side by side, each with its title (e.g. a perfect camera's frame and the
+    same frame with camlight.capture.CameraEffects' defects), a 1-pixel grey gap between.
+
+    Parameters
+    ----------
+    frames : (title, (H, W, 3) uint8 sRGB RGB codes) per panel, all of one size.
+    width : each panel's width in pixels (the frames are resized to it, nearest pixel, so
+        that blocking and blur show as they are).
+
+    Returns
+    -------
+    (H', W', 3) uint8 RGB picture.
+    """
+    panels = []
+    for title, codes in frames:
+        codes = np.asarray(codes, np.uint8)
+        h = int(round(codes.shape[0] * width / codes.shape[1]))
+        big = cv2.resize(codes, (width, h), interpolation=cv2.INTER_NEAREST)
+        panels.append(draw_label(np.ascontiguousarray(big), title))
+    gap = np.full((panels[0].shape[0], 2, 3), 128, np.uint8)
+    out = [panels[0]]
+    for p in panels[1:]:
+        out += [gap, p]
+    return np.concatenate(out, axis=1)

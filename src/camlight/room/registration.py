@@ -562,7 +562,6 @@ class RegistrationOptions:
     orb_features: int = 400
     loop_min_inliers: int = 25
     edge_reject_deg: float = 3.0
-    direct_min_correlation: float = 0.0
     photo_width: int = 80
     photo_min_correlation: float = 0.6
     photo_sd_px: float = 0.12
