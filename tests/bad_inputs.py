@@ -400,6 +400,13 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
         ("fit-highlights-txt", ["--envmaps", "{C}/panoramas", "--sweep", "--fit-highlights",
                                 "{OUT}/h.txt"]),
         ("json-is-folder", ["--envmaps", "{C}/panoramas", "--json", "{OUT}/sub"]),
+        ("camera-effects-unknown", ["--envmaps", "{C}/panoramas", "--sweep",
+                                    "--camera-effects", "blur,fisheye"]),
+        ("camera-effects-no-sweep", ["--envmaps", "{C}/panoramas", "--camera-effects",
+                                     "realistic"]),
+        ("noise-negative", ["--envmaps", "{C}/panoramas", "--sweep", "--noise", "-1"]),
+        ("sweep-fov-impossible", ["--envmaps", "{C}/panoramas", "--sweep", "--fov", "200x48"]),
+        ("sweep-size-text", ["--envmaps", "{C}/panoramas", "--sweep", "--sweep-size", "big"]),
     ],
     "bench": [
         ("json-is-folder", ["--frames", "1", "--json", "{OUT}/sub"]),

@@ -174,6 +174,10 @@ def run(args: argparse.Namespace) -> int:
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
     if args.fit_highlights and not args.sweep:
         raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
+    if not args.sweep and (args.camera_effects != "none" or args.noise is not None or
+                           args.fov or args.sweep_size):
+        raise UsageError("--camera-effects, --noise, --fov and --sweep-size set the simulated "
+                         "sweep's camera: give them with --sweep")
     if args.sweep:
         from .eval_sweep import run_sweep
         return run_sweep(args, files, settings)
