@@ -454,26 +454,23 @@ def test_eval_sweep_command_rows_pictures_and_json(tmp_path):
     assert r.returncode == 2 and "--sweep takes none of" in r.stderr
 
 
-def test_a_sweep_lost_in_the_sky_joins_its_way_home_at_the_end():
-    """blender_sunrise: the first nod goes into a clear sky and the home stretch is lost; the
-    camera comes back to the display at the end. `finish` (run by `rotations`) makes the last
-    frame a keyframe and matches the floating stretches with the home one: the frames coming
-    home are placed, and right."""
+def test_a_sweep_into_a_clear_sky_registers_photometrically():
+    """blender_sunrise: the first nod goes into a clear sky, where corners fail (the feature
+    tracker alone lost the home stretch there and joined only the frames coming home at the
+    end). The photometric alignment of the log-luminance pyramids carries the sweep through:
+    (almost) every frame is placed during the sweep, anchored to home, and right."""
     from camlight.room.evaluation import default_sweep_camera
     pano = load_panorama(envmap_path("blender_sunrise"))
     sweep = simulate_sweep(pano, default_sweep_camera(), SweepPath())
     tracker = RotationTracker(sweep.camera)
     for codes in sweep.codes:
         tracker.add(codes)
-
-    def anchored() -> int:
-        return sum(1 for f in tracker.frames if f.rotation is not None and
+    anchored = sum(1 for f in tracker.frames if f.rotation is not None and
                    f.keyframe is not None and tracker.keyframes[f.keyframe].segment == 0)
-
-    before = anchored()
     est = tracker.rotations()
     placed = [i for i, r in enumerate(est) if r is not None]
-    assert len(placed) == anchored() > before
+    assert anchored >= 0.95 * len(est) and len(placed) >= anchored
+    assert tracker.photometric > 30  # the sky's frames
     assert est[-1] is not None  # home again
     errs = [math.degrees(angle_between_rad(est[i], sweep.world_from_camera[i])) for i in placed]
     assert max(errs) < 1.5, max(errs)
