@@ -1138,10 +1138,14 @@ class RotationTracker:
         return self._photometric(index, g, prev, fit.rotation, "direct")
 
     def _max_turn_deg(self) -> float:
-        """How far a photometric fit may lie from the motion model's prediction: the option
-        once the motion is known (two frames in a row registered), a wide 10 degrees before
-        (the first frame of a sweep, the first after a gap)."""
-        return self.options.photo_max_turn_deg if self._steady >= 2 else 10.0
+        """How far a photometric fit may lie from the motion model's prediction: once the
+        motion is known (two frames in a row registered) the option or three quarters of the
+        turn per frame, whichever is more (a fast sweep changes its turn faster); a wide 10
+        degrees before (the first frame of a sweep, the first after a gap)."""
+        if self._steady < 2:
+            return 10.0
+        speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
+        return max(self.options.photo_max_turn_deg, 0.75 * speed)
 
     def _photometric(self, index: int, g: np.ndarray, prev: FrameRegistration,
                      prev_from_cur: np.ndarray, status: str, steps: int = 1
@@ -1179,8 +1183,11 @@ class RotationTracker:
             if steps <= self.options.photo_gap and good.keyframe is not None:
                 guess = rotation_exp(rotation_log(self._velocity) * steps)
                 fit = self.photo.align(photo, self._photo, guess)
-                if fit.rotation is not None and angle_between_rad(fit.rotation, guess) <= \
-                        math.radians(self._max_turn_deg() * steps):
+                # a gap's turn is predicted less well, and a wrong fit is likelier: a wider
+                # gate but a stricter agreement
+                if fit.rotation is not None and fit.correlation >= 0.8 and \
+                        angle_between_rad(fit.rotation, guess) <= \
+                        math.radians(self._max_turn_deg() * (1 + 0.5 * (steps - 1))):
                     return self._photometric(index, g, good, fit.rotation, "recovered", steps)
         kps, desc = self.orb.detectAndCompute(g, None)
         if desc is None or len(kps) < self.options.loop_min_inliers:
