@@ -74,3 +74,14 @@ def test_preview_sheet_one_row_per_sample(rng):
               "glossy": _angular(rng, n), "alpha": np.zeros((n, n), np.float32)}
     img = figures.preview_sheet([sample, sample], cell)
     assert img.shape[0] == 24 + 2 * cell and img.dtype == np.uint8
+
+
+def test_camera_effects_figure_puts_frames_side_by_side(rng):
+    from camlight.render.figures import camera_effects_figure
+    a = rng.integers(0, 256, (30, 40, 3), dtype=np.uint8)
+    b = np.zeros_like(a)
+    pic = camera_effects_figure([("perfect", a), ("realistic", b)], width=80)
+    assert pic.dtype == np.uint8 and pic.shape == (60, 80 + 2 + 80, 3)
+    # the frames are enlarged by whole pixels (nearest): a frame's pixel is a 2 x 2 block
+    assert np.array_equal(pic[40:, :80], np.repeat(np.repeat(a, 2, 0), 2, 1)[40:])
+    assert np.all(pic[40:, 82:] == 0)
