@@ -1132,20 +1132,25 @@ class RotationTracker:
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
         fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
-        if fit.rotation is None or angle_between_rad(fit.rotation, self._velocity) > \
-                math.radians(self._max_turn_deg()):
+        if fit.rotation is None:
             return self._fail(index, g, n)
+        off = math.degrees(angle_between_rad(fit.rotation, self._velocity))
+        if off > self._max_turn_deg():
+            # a fast sweep changes its turn by more where its nods begin: a fit up to three
+            # quarters of the turn per frame away is taken when the images agree closely
+            speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
+            if self._steady < 2 or off > 0.75 * speed or fit.correlation < 0.95:
+                return self._fail(index, g, n)
         return self._photometric(index, g, prev, fit.rotation, "direct")
 
     def _max_turn_deg(self) -> float:
-        """How far a photometric fit may lie from the motion model's prediction: once the
-        motion is known (two frames in a row registered) the option or three quarters of the
-        turn per frame, whichever is more (a fast sweep changes its turn faster); a wide 10
-        degrees before (the first frame of a sweep, the first after a gap)."""
-        if self._steady < 2:
-            return 10.0
-        speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
-        return max(self.options.photo_max_turn_deg, 0.75 * speed)
+        """How far a photometric fit may lie from the motion model's prediction: the option
+        once the motion is known (two frames in a row registered), a wide 10 degrees before
+        (the first frame of a sweep, the first after a gap). Widened with the sweep's speed
+        it let a 5 s sweep of pmndrs_park take a fit 11 degrees off; at 3 degrees a 5 s sweep
+        of blender_sunrise loses most of its frames where its nods begin (measured,
+        docs/room-capture.md)."""
+        return self.options.photo_max_turn_deg if self._steady >= 2 else 10.0
 
     def _photometric(self, index: int, g: np.ndarray, prev: FrameRegistration,
                      prev_from_cur: np.ndarray, status: str, steps: int = 1
@@ -1180,7 +1185,10 @@ class RotationTracker:
         if self._good is not None and self._photo is not None:
             photo, good = self._good
             steps = index - good.index
-            if steps <= self.options.photo_gap and good.keyframe is not None:
+            # only when the motion was known: from a guess of no motion a gap's turn is a
+            # search, and a wrong minimum looks as good as the right one
+            if steps <= self.options.photo_gap and good.keyframe is not None and \
+                    self._steady >= 2:
                 guess = rotation_exp(rotation_log(self._velocity) * steps)
                 fit = self.photo.align(photo, self._photo, guess)
                 # a gap's turn is predicted less well, and a wrong fit is likelier: a wider
