@@ -1145,12 +1145,12 @@ class RotationTracker:
 
     def _max_turn_deg(self) -> float:
         """How far a photometric fit may lie from the motion model's prediction: the option
-        once the motion is known (two frames in a row registered), a wide 10 degrees before
+        once the motion is known (two frames in a row registered), 5 degrees before
         (the first frame of a sweep, the first after a gap). Widened with the sweep's speed
         it let a 5 s sweep of pmndrs_park take a fit 11 degrees off; at 3 degrees a 5 s sweep
         of blender_sunrise loses most of its frames where its nods begin (measured,
         docs/room-capture.md)."""
-        return self.options.photo_max_turn_deg if self._steady >= 2 else 10.0
+        return self.options.photo_max_turn_deg if self._steady >= 2 else 5.0
 
     def _photometric(self, index: int, g: np.ndarray, prev: FrameRegistration,
                      prev_from_cur: np.ndarray, status: str, steps: int = 1
