@@ -21,6 +21,7 @@ from camlight.colour import LUMA_WEIGHTS
 from camlight.envmap import EnvMap
 from conftest import ROOT
 from serve_support import running_server, wait_for_frames
+from tolerances import F32_CHAIN_RTOL
 
 SCRIPT = Path(__file__).with_name("blender") / "live_link.py"
 #: the issue's target for the World's brightest direction
@@ -67,4 +68,4 @@ def test_the_addon_installs_updates_and_sets_the_world_as_camlight_sees_it(tmp_p
     # the Sun: along the dominant light, its irradiance as strength (the World's units)
     light = snap.record["dominant_light"]
     assert angle_deg(matrix.T @ np.asarray(world["sun_direction"]), light["direction"]) < 0.1
-    assert world["sun_energy"] == pytest.approx(max(light["rgb"]), rel=1e-5)
+    assert world["sun_energy"] == pytest.approx(max(light["rgb"]), rel=F32_CHAIN_RTOL)

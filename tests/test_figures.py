@@ -93,3 +93,14 @@ def test_sweep_methods_figure_draws_a_bar_per_sweep_and_config():
         # LDR: the prior's and the room's bar in the first panel; bracketed: the prior's only
         spans = (np.diff(sorted(rows_with)) > 1).sum() + 1 if rows_with else 0
         assert spans == bars
+
+
+def test_camera_effects_figure_puts_frames_side_by_side(rng):
+    from camlight.render.figures import camera_effects_figure
+    a = rng.integers(0, 256, (30, 40, 3), dtype=np.uint8)
+    b = np.zeros_like(a)
+    pic = camera_effects_figure([("perfect", a), ("realistic", b)], width=80)
+    assert pic.dtype == np.uint8 and pic.shape == (60, 80 + 2 + 80, 3)
+    # the frames are enlarged by whole pixels (nearest): a frame's pixel is a 2 x 2 block
+    assert np.array_equal(pic[40:, :80], np.repeat(np.repeat(a, 2, 0), 2, 1)[40:])
+    assert np.all(pic[40:, 82:] == 0)

@@ -43,6 +43,7 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "scheduler": "--scheduler",         # batch.engine
     "bracket": "--bracket",             # room.capture.parse_bracket, SweepBracket
     "highlights": "--highlights",       # room.evaluation.evaluate_sweep
+    "camera_effects": "--camera-effects",  # capture.CameraEffects.parse
 }
 
 #: where a command's flag for a name differs from FLAGS

@@ -77,6 +77,18 @@ def add_parser(subparsers) -> None:
                         "(kept as floors), profile (the light's measured profile; profile-split: "
                         "with the prior by source too), or a model "
                         "FILE.json (default: loo from 5 panoramas on, shipped below)")
+    p.add_argument("--camera-effects", default="none", metavar="NAME,...",
+                   help="with --sweep, the simulated webcam's defects: none (default), "
+                        "realistic (blur, vignetting, distortion, jpeg, awb) or some of blur "
+                        "(1/60 s exposure), rolling-shutter, vignetting (30%% at the corners), "
+                        "distortion (k1 -0.06, not told to the capture), jpeg (quality 80), "
+                        "awb (lagging grey world)")
+    p.add_argument("--noise", type=finite_float, default=None, metavar="CODES",
+                   help="with --sweep, the sweep's sensor noise in 8-bit codes (default 1)")
+    p.add_argument("--fov", default=None, metavar="WxH",
+                   help="with --sweep, the sweep camera's apertures in degrees (default 62x48)")
+    p.add_argument("--sweep-size", default=None, metavar="WxH",
+                   help="with --sweep, the sweep camera's frame size (default 320x240)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
                    help="with --sweep, instead of evaluating: fit the model that raises lights "
                         "clipped in every frame of a sweep and write it (.json); "
@@ -172,6 +184,10 @@ def run(args: argparse.Namespace) -> int:
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
     if args.fit_highlights and not args.sweep:
         raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
+    if not args.sweep and (args.camera_effects != "none" or args.noise is not None or
+                           args.fov or args.sweep_size):
+        raise UsageError("--camera-effects, --noise, --fov and --sweep-size set the simulated "
+                         "sweep's camera: give them with --sweep")
     if args.sweep:
         from .eval_sweep import run_sweep
         return run_sweep(args, files, settings)

@@ -27,7 +27,7 @@ import cv2
 import numpy as np
 
 from ..camera import Camera
-from ..capture import default_webcam, simulate_webcam
+from ..capture import CameraEffects, default_webcam, simulate_webcam
 from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
                           exact_lobe_maps, metrics)
 from ..errors import UsageError
@@ -263,7 +263,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                    highlights: Sequence[str | HighlightModel] | str | HighlightModel | None
                    = None, bracket: str | Sequence[float] | None = None,
                    keep_maps: bool = True,
-                   progress: Callable[[int, int, str], None] | None = None) -> SweepEvalResult:
+                   progress: Callable[[int, int, str], None] | None = None,
+                   effects: CameraEffects | None = None) -> SweepEvalResult:
     """Run the protocol of the module docstring on every panorama.
 
     `highlights`: how the lights that clipped in every frame are raised, one method or
@@ -294,6 +295,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     keep_maps : keep the maps and rooms for figures (of the first method's room).
     progress : called (step, steps, what) as it goes, three steps a panorama, and during a
         sweep's capture every 10th frame (the same step, `what` naming the frame).
+    effects : the sweep camera's defects (camlight.capture.CameraEffects; default none).
 
     Returns
     -------
@@ -329,7 +331,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         if progress:
             progress(step, steps, f"{pano.name} sweep")
         schedule = SweepBracket(bracket) if bracket is not None else None
-        sweep = _sweep_of(pano, sweep_camera, path, schedule)
+        sweep = _sweep_of(pano, sweep_camera, path, schedule, effects)
         step += 1
         if progress:
             progress(step, steps, f"{pano.name} capture")
@@ -448,6 +450,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "panorama": pano.name, "source": source, "frames": info["frames"],
             "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
             "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
+            "photometric_frames": info.get("photometric_frames", 0),
+            "vignetting": info.get("vignetting", 0.0),
             "coverage_sphere": info["coverage_sphere"],
             "coverage_view_diffuse": info["coverage_view_diffuse"],
             "rotation_median_deg": float(np.median(errs)) if errs else None,
@@ -525,11 +529,12 @@ def _latlong(env, rows: int) -> np.ndarray:
     return np.asarray(small.data, np.float32)
 
 
-def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposure=None):
+def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposure=None,
+              effects: CameraEffects | None = None):
     """The evaluation's simulated sweep of a panorama (its noise seeded by the name)."""
     return simulate_sweep(pano.full, sweep_camera, path,
                           rng=np.random.default_rng(zlib.crc32(pano.name.encode())),
-                          exposure=exposure)
+                          exposure=exposure, effects=effects)
 
 
 def _true_rotation_merge(sweep, rows: int):
