@@ -556,6 +556,7 @@ EXTRA: dict[str, list[tuple[str, list[str]]]] = {
                                     "--camera-effects", "blur,fisheye"]),
         ("camera-effects-no-sweep", ["--envmaps", "{C}/panoramas", "--camera-effects",
                                      "realistic"]),
+        ("self-calibrate-no-sweep", ["--envmaps", "{C}/panoramas", "--self-calibrate"]),
         ("noise-negative", ["--envmaps", "{C}/panoramas", "--sweep", "--noise", "-1"]),
         ("sweep-fov-impossible", ["--envmaps", "{C}/panoramas", "--sweep", "--fov", "200x48"]),
         ("sweep-size-text", ["--envmaps", "{C}/panoramas", "--sweep", "--sweep-size", "big"]),

@@ -260,3 +260,23 @@ def test_vignetting_is_measured_from_tracked_frames():
     sx, sy = CAM.image_scales
     corner = ((1 - 1 / CAM.width) * sx) ** 2 + ((1 - 1 / CAM.height) * sy) ** 2
     assert num / den == pytest.approx(-math.log(0.7) / math.log1p(corner), rel=0.1)
+
+
+def test_eval_sweep_self_calibrates_a_lens_the_capture_is_not_told():
+    """A sweep filmed through a barrel lens (k1 -0.06) that the capture takes for a pinhole
+    registers each turn short; captured with the camera found from the default 10 s sweep
+    itself (as `camlight capture` does without --fov), k1 is recovered and the rotations come
+    out right. Without it the median rotation error is over a degree. (A 6 s sweep of this
+    room is too short to calibrate from: k1 -0.042 there.)"""
+    from camlight.room.evaluation import evaluate_sweep
+
+    lens = CameraEffects.parse("distortion")
+    runs = {sc: evaluate_sweep([envmap_path("pmndrs_lobby")], highlights="shipped",
+                               effects=lens, self_calibrate=sc, keep_maps=False).sweeps[0]
+            for sc in (False, True)}
+    assert runs[False]["capture_camera"] is None
+    found = runs[True]["capture_camera"]
+    assert found["model"] == "opencv"
+    assert found["distortion"][0] == pytest.approx(lens.distortion[0], abs=0.02)
+    assert runs[False]["rotation_median_deg"] > 0.5
+    assert runs[True]["rotation_median_deg"] < 0.5 * runs[False]["rotation_median_deg"]

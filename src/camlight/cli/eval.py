@@ -87,6 +87,10 @@ def add_parser(subparsers) -> None:
                    help="with --sweep, the sweep's sensor noise in 8-bit codes (default 1)")
     p.add_argument("--fov", default=None, metavar="WxH",
                    help="with --sweep, the sweep camera's apertures in degrees (default 62x48)")
+    p.add_argument("--self-calibrate", action="store_true",
+                   help="with --sweep, capture each sweep with the camera found from the sweep "
+                        "itself (fx, fy and k1, as camlight capture does without --fov), "
+                        "starting from the sweep camera's apertures")
     p.add_argument("--sweep-size", default=None, metavar="WxH",
                    help="with --sweep, the sweep camera's frame size (default 320x240)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
@@ -185,9 +189,10 @@ def run(args: argparse.Namespace) -> int:
     if args.fit_highlights and not args.sweep:
         raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
     if not args.sweep and (args.camera_effects != "none" or args.noise is not None or
-                           args.fov or args.sweep_size):
-        raise UsageError("--camera-effects, --noise, --fov and --sweep-size set the simulated "
-                         "sweep's camera: give them with --sweep")
+                           args.fov or args.sweep_size or args.self_calibrate):
+        raise UsageError("--camera-effects, --noise, --fov, --sweep-size and --self-calibrate "
+                         "set the simulated sweep's camera and its capture: give them with "
+                         "--sweep")
     if args.sweep:
         from .eval_sweep import run_sweep
         return run_sweep(args, files, settings)

@@ -164,6 +164,7 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     result = evaluate_sweep(files, path=path, sweep_camera=camera, effects=effects,
                             settings=settings, truth_rows=args.truth_rows, prior=prior,
                             highlights=highlights, bracket=bracket,
+                            self_calibrate=getattr(args, "self_calibrate", False),
                             keep_maps=out_dir is not None, progress=_Progress("sweep"))
     summary = result.summary()
     what = "LDR (auto exposure only)" if bracket is None else \

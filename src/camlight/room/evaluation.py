@@ -30,7 +30,7 @@ from ..camera import Camera
 from ..capture import CameraEffects, default_webcam, simulate_webcam
 from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
                           exact_lobe_maps, metrics)
-from ..errors import UsageError
+from ..errors import InputError, UsageError
 from ..io import shipped_prior
 from ..pipeline import Settings
 from ..projections import get_projection
@@ -41,6 +41,7 @@ from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, _comp
                          fit_highlight_model, highlight_samples)
 from .registration import angle_between_rad
 from .roommap import RoomMap
+from .selfcal import self_calibrate
 from .sweep import SweepPath, simulate_sweep
 
 __all__ = ["BRIGHTEST_TOLERANCE", "HIGHLIGHT_LOO_MIN", "HIGHLIGHT_METHODS", "SWEEP_CONFIGS",
@@ -121,7 +122,9 @@ class SweepEvalResult:
         "room-true-rotations[m]".
     sweeps : one dict per panorama: frames used and skipped, keyframes, loop closures,
         coverage, rotation error percentiles (degrees), capture speed, the room's scale, the
-        bracket's stops, the brightest light's recovered power per method.
+        bracket's stops, the brightest light's recovered power per method, and with
+        ``self_calibrate`` the camera found (``capture_camera``: model, fov_x_deg,
+        distortion; None otherwise).
     rotation_errors_deg : panorama -> (n,) angle between each registered frame's rotation
         and the true one, degrees.
     maps : with ``keep_maps``: panorama -> the (N, N, 3) truth and estimated maps per config.
@@ -264,7 +267,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                    = None, bracket: str | Sequence[float] | None = None,
                    keep_maps: bool = True,
                    progress: Callable[[int, int, str], None] | None = None,
-                   effects: CameraEffects | None = None) -> SweepEvalResult:
+                   effects: CameraEffects | None = None,
+                   self_calibrate: bool = False) -> SweepEvalResult:
     """Run the protocol of the module docstring on every panorama.
 
     `highlights`: how the lights that clipped in every frame are raised, one method or
@@ -296,6 +300,10 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     progress : called (step, steps, what) as it goes, three steps a panorama, and during a
         sweep's capture every 10th frame (the same step, `what` naming the frame).
     effects : the sweep camera's defects (camlight.capture.CameraEffects; default none).
+    self_calibrate : capture each sweep with the camera found from it (fx, fy and k1 by
+        `camlight.room.selfcal.self_calibrate`, from the sweep camera's apertures), as
+        `camlight capture` does when no camera is stated; the room is then scored with the
+        sweep camera's live window.
 
     Returns
     -------
@@ -342,10 +350,20 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         def frames(p, acc, name=pano.name, at=step, n=len(sweep.codes)):
             # a sweep's capture takes a while: say how far it is, every 10th frame
             progress(at, steps, f"{name} frame {p.frame}/{n}")
-        room = capture_room(list(sweep.codes), sweep.camera, rows=rows, prior=loo_prior,
+        capture_camera = sweep.camera
+        if self_calibrate:  # the lens found from the sweep itself, as `camlight capture` does
+            capture_camera = _self_calibrated_camera(sweep)
+        room = capture_room(list(sweep.codes), capture_camera, rows=rows, prior=loo_prior,
                             min_coverage=0.0, highlights=False,
                             exposure_ev=None if schedule is None else sweep.exposure_ev,
                             progress=frames if progress else None)
+        if self_calibrate:  # the live window is the scoring camera's, whatever the sweep's lens
+            found = {"model": capture_camera.model,
+                     "fov_x_deg": round(math.degrees(capture_camera.fov_x_rad), 4),
+                     "distortion": [round(float(v), 5)
+                                    for v in capture_camera.distortion_coefficients]}
+            room = replace(room, camera=sweep.camera,
+                           info={**room.info, "capture_camera": found})
         capture_s = time.perf_counter() - t0
         evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
         est = {f["index"]: f.get("rotation") for f in room.info["per_frame"]}
@@ -454,6 +472,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "vignetting": info.get("vignetting", 0.0),
             "coverage_sphere": info["coverage_sphere"],
             "coverage_view_diffuse": info["coverage_view_diffuse"],
+            "capture_camera": info.get("capture_camera"),
             "rotation_median_deg": float(np.median(errs)) if errs else None,
             "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
             "rotation_max_deg": float(np.max(errs)) if errs else None,
@@ -527,6 +546,17 @@ def _latlong(env, rows: int) -> np.ndarray:
     small = env if env.projection == "latlong" and env.shape[0] == rows else \
         env.convert("latlong", rows)
     return np.asarray(small.data, np.float32)
+
+
+def _self_calibrated_camera(sweep) -> Camera:
+    """The camera `self_calibrate` finds from a sweep's reference (EV 0) frames, starting at
+    the sweep camera; the sweep camera where the sweep is too poor to calibrate."""
+    evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
+    try:
+        return self_calibrate([c for c, ev in zip(sweep.codes, evs) if ev == 0],
+                              sweep.camera, fov_given=True).camera
+    except InputError:
+        return sweep.camera
 
 
 def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposure=None,
