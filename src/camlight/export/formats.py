@@ -359,10 +359,6 @@ class ShJson(ExportFormat):
                "ARCore's), for an engine also in its form over its axes")
     extensions = (".json",)
 
-    def check_out(self, out: Path) -> None:  # noqa: D102
-        if out.suffix.lower() != ".json":
-            raise UsageError("sh-json writes a .json file", param="out", value=out)
-
     def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
         envmap, engine = request.envmap, request.engine
         preview = forms.sh_diffuse_latlong(sh_project_envmap(envmap))
@@ -390,8 +386,7 @@ class GgxMips(ExportFormat):
 
     def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
         size = request.size or 128
-        mips = forms.ggx_prefilter(request.envmap, size, request.levels, request.samples,
-                                   request.progress, request.roughness_mapping)
+        mips = _ggx_levels(request, size)
         engine = request.engine
         manifest = forms.describe_ggx_export(mips, request.roughness_mapping, request.flip_x,
                                              engine.to_dict() if engine is not None else None)
