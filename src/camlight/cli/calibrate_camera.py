@@ -13,8 +13,8 @@ import cv2
 import numpy as np
 
 from ..errors import InputError, UsageError
-from ..io import (HDR_EXTENSIONS, atomic_write_all, camera_document, decode_image, json_text,
-                  write_png)
+from ..io import (HDR_EXTENSIONS, LDR_EXTENSIONS, atomic_write_all, camera_document,
+                  decode_image, json_text, write_png)
 
 _EPILOG = """\
 Print a checkerboard (OpenCV's pattern.png, or any board of squares), count its INNER corners
@@ -72,8 +72,7 @@ def _expand(items: list[str]) -> list[Path]:
     for item in items:
         path = Path(item)
         if path.is_dir():
-            found = sorted(p for p in path.iterdir() if p.suffix.lower() in
-                           (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp"))
+            found = sorted(p for p in path.iterdir() if p.suffix.lower() in LDR_EXTENSIONS)
             if not found:
                 raise InputError(f"{path}: no pictures (PNG, JPEG, ...) in this folder")
             out += found
