@@ -15,6 +15,7 @@ from ._progress import ProgressLine
 from . import finite_float, size_int
 from ._common import extrapolation_choices
 from ._parsers import parse_yaws
+from .render import parse_size
 
 DEFAULT_MODES = "average,constant,border,elevation,prior"
 
@@ -91,7 +92,7 @@ def add_parser(subparsers) -> None:
                    help="with --sweep, capture each sweep with the camera found from the sweep "
                         "itself (fx, fy and k1, as camlight capture does without --fov), "
                         "starting from the sweep camera's apertures")
-    p.add_argument("--sweep-size", default=None, metavar="WxH",
+    p.add_argument("--sweep-size", type=parse_size, default=None, metavar="WxH",
                    help="with --sweep, the sweep camera's frame size (default 320x240)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
                    help="with --sweep, instead of evaluating: fit the model that raises lights "

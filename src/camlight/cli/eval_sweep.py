@@ -211,12 +211,7 @@ def _sweep_camera(args: argparse.Namespace):
     if fov or size:
         fx, fy = (math.radians(v) for v in parse_fov(fov)) if fov else \
             (camera.fov_x_rad, camera.fov_y_rad)
-        w, h = camera.width, camera.height
-        if size:
-            try:
-                w, h = (int(v) for v in size.lower().split("x"))
-            except ValueError:
-                raise UsageError(f"--sweep-size: expected WxH in pixels, got {size!r}") from None
+        w, h = size or (camera.width, camera.height)  # cli.render.parse_size's (W, H)
         camera = Camera(w, h, fx, fy)
     return SweepPath(**kw), camera, CameraEffects.parse(getattr(args, "camera_effects", "none"))
 
