@@ -1319,20 +1319,16 @@ def read_camera(path: str | os.PathLike) -> Camera:
     if not path.is_file():
         raise InputError(f"{path}: no such camera file")
     try:
-        if path.stat().st_size > _CAMERA_MAX_BYTES:
-            raise InputError(f"{path}: not a CAMERA.json ({path.stat().st_size} bytes; one is "
-                             "a few hundred)")
-        data = json.loads(path.read_text())
-    except RecursionError:
-        raise InputError(f"{path}: not a CAMERA.json (nested too deeply)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: not a JSON camera file ({exc})") from None
-    if not isinstance(data, dict) or data.get("format") != CAMERA_FORMAT:
-        kind = type(data).__name__ if not isinstance(data, dict) else \
-            f"format {data.get('format')!r}"
-        raise InputError(f"{path}: not a camlight CAMERA.json (expected an object with "
-                         f"format {CAMERA_FORMAT!r}, got {kind}; make one with camlight "
-                         "calibrate-camera or camlight capture --write-camera)")
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if size > _CAMERA_MAX_BYTES:
+        raise InputError(f"{path}: not a CAMERA.json ({size} bytes; one is a few hundred)")
+    data = read_json(path, "a camlight CAMERA.json")  # a JSON object, not nested deeply
+    if data.get("format") != CAMERA_FORMAT:
+        raise InputError(f"{path}: not a camlight CAMERA.json (expected format "
+                         f"{CAMERA_FORMAT!r}, got {data.get('format')!r}; make one with "
+                         "camlight calibrate-camera or camlight capture --write-camera)")
     version = data.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
         raise InputError(f"{path}: CAMERA.json version must be a whole number >= 1, got "
