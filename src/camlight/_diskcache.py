@@ -112,9 +112,7 @@ def load_arrays(kind: str, key: str) -> dict[str, np.ndarray] | None:
     try:
         with np.load(path, allow_pickle=False) as stored:
             arrays = {name: stored[name] for name in stored.files}
-    except FileNotFoundError:
-        return None
-    except Exception:  # truncated or corrupt (zipfile, numpy's format, OS errors): rebuilt
+    except Exception:  # missing, truncated or corrupt (zipfile, numpy's format, OS errors): rebuilt
         return None
     stored_key = arrays.pop("__key__", None)
     stored_digest = arrays.pop("__digest__", None)

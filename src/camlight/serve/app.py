@@ -701,12 +701,12 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
             origin = next((v.decode("latin-1") for k, v in scope.get("headers", [])
                            if k.lower() == b"origin"), None)
             cors = origin is not None and policy.cors_origin(origin)
+            reason = policy.refusal(scope)
             if scope["type"] == "http" and scope.get("method") == "OPTIONS" and cors \
-                    and policy.refusal(scope) is None:
+                    and reason is None:
                 await Response(status_code=204, headers=_cors_headers(origin, preflight=True)
                                )(scope, receive, send)  # a CORS preflight of an added page
                 return
-            reason = policy.refusal(scope)
             status = 403
             if reason is None and not token_ok(scope):
                 reason, status = "a valid token is needed", 401
