@@ -21,7 +21,8 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus  # noqa: E402
 #: (method, path) of every HTTP route (and the static folder)
 ROUTES = [("GET", "/"), ("GET", "/latest.json"), ("GET", "/healthz"),
           ("GET", "/maps/diffuse.png?size=8"), ("GET", "/export/three.zip"),
-          ("GET", "/static/studio.html"), ("POST", "/snapshot")]
+          ("GET", "/static/studio.html"), ("GET", "/capabilities"),
+          ("GET", "/client/camlight-three.js"), ("POST", "/snapshot")]
 JSON = {"Content-Type": "application/json"}
 
 
