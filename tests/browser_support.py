@@ -28,6 +28,10 @@ FILAMENT_DIR = ROOT / "tests" / "vendor" / "filament-1.53.4"
 BABYLON_DIR = ROOT / "tests" / "vendor" / "babylonjs-9.28.0"
 #: three.js' KTX2Loader and what it imports, from the same npm release (tests/vendor/README.md)
 THREE_KTX2_DIR = ROOT / "tests" / "vendor" / "three-0.187.0-ktx2"
+#: three.js' UltraHDRLoader, from the same npm release (tests/vendor/README.md)
+THREE_ULTRAHDR_DIR = ROOT / "tests" / "vendor" / "three-0.187.0-ultrahdr"
+#: @monogrid/gainmap-js' decoder (tests/vendor/README.md)
+GAINMAP_JS_DIR = ROOT / "tests" / "vendor" / "gainmap-js-3.7.3"
 PAGES_DIR = ROOT / "tests" / "browser"
 
 CHROMIUM_ARGS = ["--headless=new", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -88,7 +92,8 @@ def site(tmp: Path) -> Path:
     """A folder to serve: the test pages, three.js and Filament linked in, files added by the
     test beside them."""
     for name, target in (("three", THREE_DIR), ("filament", FILAMENT_DIR), ("pages", PAGES_DIR),
-                         ("three-ktx2", THREE_KTX2_DIR), ("babylon", BABYLON_DIR)):
+                         ("three-ktx2", THREE_KTX2_DIR), ("babylon", BABYLON_DIR),
+                         ("three-uhdr", THREE_ULTRAHDR_DIR), ("gainmap-js", GAINMAP_JS_DIR)):
         link = tmp / name
         if not link.exists():
             link.symlink_to(target, target_is_directory=True)

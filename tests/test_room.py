@@ -423,8 +423,8 @@ def test_convert_with_the_room_and_its_mistakes(lobby_room, lobby_sweep, tmp_pat
     est = json.loads((tmp_path / "out" / "estimate.json").read_text())
     assert est["settings"]["room"]["shape"] == [64, 128]
     # the webcam sat 4 degrees right and 2 down of the home pose: --register finds it
-    assert est["camera"]["yaw_deg"] == pytest.approx(4.0, abs=1.0)
-    assert est["camera"]["pitch_deg"] == pytest.approx(-2.0, abs=1.0)
+    assert est["camera"]["yaw_deg"] == pytest.approx(4.0, abs=1.0)  # own tolerance: a pose
+    assert est["camera"]["pitch_deg"] == pytest.approx(-2.0, abs=1.0)  # own tolerance: a pose
     r = camlight("convert", tmp_path / "frame.png", "--fov", "62x48", "--register", "--out",
                  tmp_path / "no")
     assert r.returncode == 2 and "--register needs --room" in r.stderr

@@ -146,3 +146,14 @@ LIGHT_DIRECTION_DEG = 2.0
 #: a value stored as a half float (IEEE binary16: KTX2 RGBA16F) and read back: 11 significant
 #: bits, relative rounding at most 2^-11 (well inside the 0.5 % the exports promise)
 HALF_RTOL = 2.0 ** -11
+
+# -- Ultra HDR (gain-map JPEG) exports ----------------------------------------------------------
+
+#: the diffuse irradiance of an Ultra HDR export as its reader decodes it, against the map's, at
+#: every normal: 2% (the issue's target; the 8-bit gain map's quantization and JPEG error).
+ULTRAHDR_IRRADIANCE_RTOL = 0.02
+
+#: the brightest direction of a decoded Ultra HDR (its texels, or a sphere it lit) against the
+#: map's, in degrees (the issue's target; a texel of the 64-row test map is 2.8 degrees, so
+#: this holds only where the centroid of the bright texels is kept).
+ULTRAHDR_DIRECTION_DEG = 1.0

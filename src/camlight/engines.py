@@ -206,7 +206,7 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         "EXRLoader with EquirectangularReflectionMapping; LightProbe(SphericalHarmonics3)",
         cube_sampling=((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
         latlong_uv=_three_uv, exr_faces_bottom_first=True, sh_form="threejs", lux_per_unit=1.0,
-        formats=("cube-faces", "latlong", "sh-json"), face_ext="hdr",
+        formats=("cube-faces", "latlong", "sh-json", "ultrahdr"), face_ext="hdr",
         verified="real three.js 0.187.0 in headless Chromium (tests/test_engines_browser.py)",
         notes=("three.js lights are not physically exposed: 1 unit per lux keeps them in the "
                "environment's units",),
@@ -215,6 +215,8 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
               ("cube-faces", "HDRCubeTextureLoader with the six .hdr faces px nx py ny pz nz, "
                              "or EXRLoader faces in a CubeTexture"),
               ("sh-json", "new LightProbe(new SphericalHarmonics3().fromArray(engine.flat))"),
+              ("ultrahdr", "new UltraHDRLoader().load(url), texture.mapping = "
+                           "EquirectangularReflectionMapping"),
               ("lights", "GLTFLoader (KHR_lights_punctual)"))),
     EnginePreset(
         "filament", "Filament (1.53)",

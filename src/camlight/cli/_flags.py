@@ -37,6 +37,7 @@ FLAGS: dict[str | tuple[str, ...], str] = {
     "fmt": "--format",
     "levels": "--levels",               # export.ggx_mips
     "samples": "--samples",             # render.gl.Renderer
+    "jpeg_quality": "--jpeg-quality",   # export.ultrahdr
     ("width", "height"): "--size",
     "preview": "--preview",             # render.window.PreviewWindow
     "ev": "--ev",                       # merge.parse_ev

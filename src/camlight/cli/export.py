@@ -58,6 +58,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--vk-format", choices=VK_FORMATS, default="rgba16f",
                    help="ktx2, ktx2-latlong: the texels' format, rgba16f (half floats, the "
                         "default) or rgba32f")
+    p.add_argument("--jpeg-quality", type=_quality, default=95,
+                   help="ultrahdr: the JPEG quality of the SDR image, 1..100 (default 95; the "
+                        "gain map, which carries the HDR, is kept at 98)")
     p.add_argument("--preview", metavar="FILE", default=None, help="also write a PNG preview")
     p.set_defaults(inputs=("map",))
     p.set_defaults(outputs={"out": "either", "preview": "file"}, func=run)
@@ -77,12 +80,21 @@ def run(args: argparse.Namespace) -> int:
     preview, what = fmt.write(ExportRequest(
         envmap, out, engine, args.size,
         args.ext or (engine.face_ext if engine is not None else "exr"), args.flip_x,
-        args.levels, args.roughness_mapping, args.samples, _Progress(fmt.name), args.vk_format))
+        args.levels, args.roughness_mapping, args.samples, _Progress(fmt.name), args.vk_format,
+        args.jpeg_quality))
     print(f"wrote {out}: {what}", file=sys.stderr)
     if args.preview:
         write_png(args.preview, to_preview(preview, auto_exposure(preview)))
         print(f"wrote {args.preview}", file=sys.stderr)
     return 0
+
+
+def _quality(text: str) -> int:
+    """argparse type: a JPEG quality, 1..100."""
+    value = positive_int(text)
+    if value > 100:
+        raise argparse.ArgumentTypeError(f"expected a JPEG quality 1..100, got {value}")
+    return value
 
 
 def _engine(args: argparse.Namespace):

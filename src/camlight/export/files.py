@@ -18,6 +18,9 @@ A KTX 2.0 texture (`ktx2_bytes`, `write_ktx2`): a cube (six faces, a mip chain s
 GGX levels) or a 2D image (a lat-long), uncompressed RGBA16F or RGBA32F, written to the
 Khronos KTX 2.0 specification with the container laid out by hand (no libktx binding installs
 here); npm's ktx-parse and three.js' KTX2Loader read it back in the tests.
+
+An Ultra HDR JPEG (`write_ultrahdr`): the bytes `camlight.export.ultrahdr.ultrahdr_bytes`
+lays out, written atomically.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from ..errors import UsageError
 from ..io import TEMP_PREFIX, atomic_write, json_text, write_folder, write_hdr_image, write_json
 from ..projections import FACE_NAMES, strip_to_faces
 from .forms import EXPORT_GENERATOR
+from .ultrahdr import GainMapImage, ultrahdr_bytes
 
 __all__ = [
     "MANIFEST",
@@ -48,6 +52,7 @@ __all__ = [
     "write_gltf",
     "write_ktx2",
     "write_manifest",
+    "write_ultrahdr",
     "KTX2_VK_FORMATS",
     "ktx2_bytes",
 ]
@@ -240,6 +245,22 @@ def write_ggx_folder(path: str | os.PathLike, mips: Sequence[EnvMap], ext: str,
             write_faces(tmp, strip_to_faces(level.data), ext, prefix=f"m{k}_")
         write_manifest(tmp, manifest)
     return write_directory(path, fill)
+
+
+def write_ultrahdr(path: str | os.PathLike, image: GainMapImage) -> Path:
+    """Write an Ultra HDR JPEG (`ultrahdr.ultrahdr_bytes`) to `path` atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, the .jpg file.
+    image : GainMapImage, the SDR base, gain map and metadata (`ultrahdr.encode_gain_map`).
+
+    Returns
+    -------
+    pathlib.Path : `path`.
+    """
+    blob = ultrahdr_bytes(image)
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(blob))
 
 
 # -- glTF 2.0 with KHR_lights_punctual ------------------------------------------------------------

@@ -42,7 +42,8 @@ from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
 from . import forms
 from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
-                    write_ktx2)
+                    write_ktx2, write_ultrahdr)
+from .ultrahdr import check_height, encode_gain_map
 
 __all__ = [
     "EXPORT_FORMATS",
@@ -75,6 +76,7 @@ class ExportRequest:
     samples : int, GGX importance samples per texel.
     progress : callable or None, ``progress(level, levels)`` for long formats.
     vk_format : str, a KTX2 pixel format: "rgba16f" or "rgba32f" (`files.KTX2_VK_FORMATS`).
+    jpeg_quality : int, the JPEG quality of an Ultra HDR's SDR image, 1..100.
     """
 
     envmap: EnvMap
@@ -88,6 +90,7 @@ class ExportRequest:
     samples: int = 256
     progress: Callable[[int, int], None] | None = None
     vk_format: str = "rgba16f"
+    jpeg_quality: int = 95
 
     @property
     def height(self) -> int:
@@ -445,12 +448,52 @@ class Ktx2LatLong(ExportFormat):
 
     def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
         envmap = request.envmap
-        image = (engines.engine_latlong(envmap, request.engine, request.height)
-                 if request.engine is not None else
-                 (envmap if envmap.projection == "latlong" and request.size in (
-                     None, envmap.shape[0]) else envmap.convert("latlong", request.height)).data)
+        image = _latlong_image(request)
         write_ktx2(request.out, [image], request.vk_format, cube=False)
         return image, f"KTX2 lat-long {request.vk_format} {image.shape[1]}x{image.shape[0]}"
+
+
+def _latlong_image(request: ExportRequest) -> np.ndarray:
+    """The request's map as a (H, 2H, 3) lat-long: camlight's, or in the engine's formula."""
+    envmap = request.envmap
+    if request.engine is not None:
+        return engines.engine_latlong(envmap, request.engine, request.height)
+    return (envmap if envmap.projection == "latlong" and request.size in (None, envmap.shape[0])
+            else envmap.convert("latlong", request.height)).data
+
+
+#: the engines whose Ultra HDR reader is not the standard formula: its gain map is solved for
+#: theirs (`ultrahdr.ULTRAHDR_TARGETS`)
+_GAIN_MAP_READERS = {"three": "three"}
+
+
+@register_format
+class UltraHdr(ExportFormat):
+    """An Ultra HDR JPEG of the lat-long: an SDR JPEG and a gain map that restores the map."""
+
+    name = "ultrahdr"
+    summary = ("an Ultra HDR JPEG .jpg of the 2:1 lat-long (Ultra HDR v1: an auto-exposed SDR "
+               "JPEG and a gain map that restores the radiance); for three, solved for its "
+               "UltraHDRLoader")
+    extensions = (".jpg",)
+    options = ("size", "jpeg_quality")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        if size is not None:
+            check_height(size)
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        check_height(request.height)
+        image = _latlong_image(request)
+        engine = request.engine
+        reader = _GAIN_MAP_READERS.get(engine.name, "standard") if engine else "standard"
+        gain_map = encode_gain_map(image, request.jpeg_quality, reader)
+        write_ultrahdr(request.out, gain_map)
+        size = request.out.stat().st_size
+        return image, (f"Ultra HDR {image.shape[1]}x{image.shape[0]}, {size} bytes, SDR "
+                       f"exposure {gain_map.exposure:.3g}, gain 2^{gain_map.gain_map_min:.2f}.."
+                       f"2^{gain_map.gain_map_max:.2f} for {reader} readers"
+                       + (f" ({engine.title})" if engine else ""))
 
 
 #: the KTX2 pixel formats (``--vk-format``)
