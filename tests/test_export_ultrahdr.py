@@ -158,6 +158,19 @@ def test_the_standard_decode_is_the_map_and_wrong_variants_are_not(exports):
     assert irradiance_error(from_three(ultrahdr_read.decode(three_file)), image) > 0.05
 
 
+def test_a_map_of_one_colour_keeps_its_level(tmp_path):
+    """No dynamic range at all (every texel 0.3): the gain is one value, held by a range
+    around it, and both formulas return the map."""
+    from camlight.export.ultrahdr import encode_gain_map, ultrahdr_bytes
+
+    image = np.full((16, 32, 3), 0.3, np.float32)
+    for reader in ("standard", "three"):
+        g = encode_gain_map(image, target=reader)
+        assert g.gain_map_max > g.gain_map_min
+        decoded = ultrahdr_read.decode(ultrahdr_bytes(g), reader)
+        assert np.abs(decoded / image - 1).max() < 0.01, reader
+
+
 @pytest.mark.parametrize("name", ["blender_sunrise", "pmndrs_lobby"])
 def test_real_panoramas_keep_their_irradiance(tmp_path, name):
     """Two real captures: a sunrise (a sun of 3e4 over a 8e5:1 range) and an indoor lobby,

@@ -23,7 +23,9 @@ Gain map
     are the smallest and largest gain (log2 ratios; min is negative where the exposure
     brightened the map), gamma 1, offset_sdr 1/64 (the format's default) and offset_hdr
     offset_sdr / exposure (so the gain is the same, -log2 exposure, wherever the SDR did not
-    clip). HDRCapacityMin 0, HDRCapacityMax max(max, 1/64).
+    clip). HDRCapacityMin 0, HDRCapacityMax max(max, 1/64). Three channels at the image's
+    size (a smaller gain map spreads a small sun's gain over the texels beside it), JPEG
+    quality `GAIN_QUALITY` (98; the SDR's is the caller's, 95 by default), 4:4:4.
 
 Readers (``target``)
     "standard": the formula above, for any conforming reader (Chrome, Android, Adobe's,
