@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 import ultrahdr_read
-from browser_support import angle_deg, bright_direction, browser, site, sphere_normals, static_server
+from browser_support import (angle_deg, bright_direction, browser, site, sphere_normals,
+                             static_server)
 from camlight import engines
 from camlight.cli import main
 from camlight.colour import luminance
@@ -68,7 +69,8 @@ def texel_errors(decoded: np.ndarray, image: np.ndarray) -> dict[str, float]:
     bright, dark = y > 1.0, y < np.median(y)
     return {"bright_median": float(np.median(rel[bright])),
             "bright_p95": float(np.quantile(rel[bright], 0.95)),
-            "dark_median": float(np.median(rel[dark])), "dark_p95": float(np.quantile(rel[dark], 0.95))}
+            "dark_median": float(np.median(rel[dark])),
+            "dark_p95": float(np.quantile(rel[dark], 0.95))}
 
 
 def brightest(image: np.ndarray) -> np.ndarray:
@@ -255,8 +257,9 @@ def test_three_ultrahdrloader_reads_the_map(exports, browser_reads):
     lit = np.asarray(read["sphere"]["pixels"], np.float32).reshape(n, n, 4)[::-1, :, :3]
     normals, valid = sphere_normals(n)
     ours = irradiance(image, normals.reshape(-1, 3)).reshape(n, n)
+    ours_rgb = np.repeat(ours[..., None], 3, axis=2)
     sphere_error = angle_deg(bright_direction(lit, normals, valid),
-                             bright_direction(np.repeat(ours[..., None], 3, axis=2), normals, valid))
+                             bright_direction(ours_rgb, normals, valid))
     print("three.js sphere's bright side vs camlight's (deg):", round(sphere_error, 2))
     assert sphere_error < ULTRAHDR_DIRECTION_DEG
     # wrong variants: the standard file (gain solved for the standard formula), a wrong

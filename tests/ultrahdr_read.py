@@ -62,12 +62,13 @@ def parse(data: bytes) -> UltraHdrFile:
             count = struct.unpack(e + "H", body[ifd:ifd + 2])[0]
             tags = {}
             for k in range(count):
-                tag, typ, n, value = struct.unpack(e + "HHII", body[ifd + 2 + 12 * k:ifd + 14 + 12 * k])
+                at = ifd + 2 + 12 * k
+                tag, typ, n, value = struct.unpack(e + "HHII", body[at:at + 12])
                 tags[tag] = (typ, n, value)
             n_images = tags[0xB001][2]
             entries_at = tags[0xB002][2]
-            entries = [struct.unpack(e + "IIIHH", body[entries_at + 16 * k:entries_at + 16 * k + 16])[:3]
-                       for k in range(n_images)]
+            entries = [struct.unpack(e + "IIIHH", body[at:at + 16])[:3]
+                       for at in range(entries_at, entries_at + 16 * n_images, 16)]
             mpf = {"little_endian": le, "version": struct.pack("<I", tags[0xB000][2]),
                    "entries": entries, "tags": tags}
     assert mpf is not None, "no MPF segment"

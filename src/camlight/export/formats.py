@@ -447,7 +447,6 @@ class Ktx2LatLong(ExportFormat):
     options = ("size", "vk_format")
 
     def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
-        envmap = request.envmap
         image = _latlong_image(request)
         write_ktx2(request.out, [image], request.vk_format, cube=False)
         return image, f"KTX2 lat-long {request.vk_format} {image.shape[1]}x{image.shape[0]}"
