@@ -204,13 +204,13 @@ def encode_gain_map(image: np.ndarray, quality: int = 95, target: str = "standar
     if not np.isfinite(image).all():
         raise UsageError("the map has non-finite values (inf or NaN): an Ultra HDR holds "
                          "finite radiance only")
-    radiance = np.clip(image.astype(np.float64), 0.0, HALF_MAX)
+    radiance = np.clip(image.astype(np.float32), 0.0, HALF_MAX)
     if not (luminance(radiance) > 0).any():
         raise UsageError("the map is black: there is no light to encode in a gain map")
     exposure = sdr_exposure(radiance)
     sdr_codes = np.round(_srgb_encode(radiance * exposure) * 255).astype(np.uint8)
     sdr_jpeg = _jpeg(sdr_codes, quality)
-    decoded = _unjpeg(sdr_jpeg).astype(np.float64)  # what a reader's JPEG decoder returns
+    decoded = _unjpeg(sdr_jpeg).astype(np.float32)  # what a reader's JPEG decoder returns
     offset_sdr, offset_hdr = OFFSET_SDR, OFFSET_SDR / exposure
     if target == "standard":
         gain = np.log2((radiance + offset_hdr) / (_srgb_decode(decoded / 255) + offset_sdr))
