@@ -35,9 +35,9 @@ Readers (``target``)
     2^(w G) - 64 offset_hdr) with c the code and w = (log2(1.8^(HDRCapacityMax / 2)) -
     HDRCapacityMin) / (HDRCapacityMax - HDRCapacityMin) (0.424 here); its sRGB decoding reads
     a table at the code's integer part below 1024. The gain is solved for that formula (aimed
-    half a code high where the table truncates), so three.js returns the map; a standard reader
-    shows that file within a few percent where the SDR clipped (its bright texels) and exactly
-    elsewhere.
+    half a code high where the table truncates), so three.js returns the map. The two formulas
+    differ by 2-15% of irradiance on the test panoramas (benchmarks/bench_ultrahdr.py): a file
+    is for one kind of reader.
 
 Container (Ultra HDR v1): the primary JPEG is SOI, its JFIF APP0, an APP1 XMP with
 ``hdrgm:Version`` and the GContainer directory (Primary; GainMap with its length), an APP2 MPF
