@@ -36,7 +36,7 @@ Readers (``target``)
     HDRCapacityMin) / (HDRCapacityMax - HDRCapacityMin) (0.424 here); its sRGB decoding reads
     a table at the code's integer part below 1024. The gain is solved for that formula (aimed
     half a code high where the table truncates), so three.js returns the map. The two formulas
-    differ by 2-15% of irradiance on the test panoramas (benchmarks/bench_ultrahdr.py): a file
+    differ by 1.8-15% of irradiance on the test panoramas (benchmarks/bench_ultrahdr.py): a file
     is for one kind of reader.
 
 Container (Ultra HDR v1): the primary JPEG is SOI, its JFIF APP0, an APP1 XMP with
