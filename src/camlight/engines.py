@@ -256,9 +256,11 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
         gltf_lights=True),
     EnginePreset(
         "babylon", "Babylon.js (9.28, left-handed default scene)",
-        "scene.environmentTexture = new HDRCubeTexture(url, scene, size) for the lat-long",
+        "scene.environmentTexture = new HDRCubeTexture(url, scene, size) for the lat-long, "
+        "new CubeTexture(url, scene) for the .env",
         engine_from_world=_UNITY_AXES,
-        latlong_uv=_babylon_uv, sh_form=None, lux_per_unit=1.0, formats=("latlong",),
+        latlong_uv=_babylon_uv, sh_form=None, lux_per_unit=1.0,
+        formats=("latlong", "babylon-env"),
         verified="real Babylon.js 9.28.0 (npm) in headless Chromium "
                  "(tests/test_engines_browser.py)",
         notes=("Babylon's default scene is left-handed, y up, the camera looking along +z: "
@@ -267,6 +269,9 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
                "them in the environment's units"),
         load=(("latlong", "scene.environmentTexture = new HDRCubeTexture(url, scene, 256) with "
                           "the .hdr (HDRCubeTexture reads Radiance files only)"),
+              ("babylon-env", "scene.environmentTexture = new CubeTexture(url, scene) with the "
+                              ".env (or CubeTexture.CreateFromPrefilteredData(url, scene)); "
+                              "PBRMaterial reads its mips and its spherical polynomial"),
               ("lights", "lights.json: a DirectionalLight with direction = -direction, "
                          "intensity = lux"))),
     EnginePreset(

@@ -37,10 +37,10 @@ from .. import engines
 from .._checks import choose
 from ..envmap import EnvMap
 from ..errors import UsageError
-from ..io import HDR_EXTENSIONS, write_hdr_image, write_json
+from ..io import HDR_EXTENSIONS, atomic_write, write_hdr_image, write_json
 from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
-from . import forms
+from . import babylon_env, forms
 from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
                     write_ktx2)
 
@@ -451,6 +451,44 @@ class Ktx2LatLong(ExportFormat):
                      None, envmap.shape[0]) else envmap.convert("latlong", request.height)).data)
         write_ktx2(request.out, [image], request.vk_format, cube=False)
         return image, f"KTX2 lat-long {request.vk_format} {image.shape[1]}x{image.shape[0]}"
+
+
+@register_format
+class BabylonEnv(ExportFormat):
+    """Babylon.js' prefiltered environment .env (`export.babylon_env`): the GGX chain on
+    Babylon's roughness law in RGBD PNG faces, and the irradiance as its spherical polynomial.
+
+    A .env has one reader, Babylon, so it is always written in Babylon's axes and face table
+    (the `babylon` preset's), with or without ``--for babylon``.
+    """
+
+    name = "babylon-env"
+    summary = ("Babylon.js' prefiltered environment .env: the GGX mip chain on Babylon's "
+               "roughness law (lod = 0.8 log2(size alpha)) down to 1x1 as RGBD PNG faces, and "
+               "the irradiance as Babylon's spherical polynomial; always in Babylon's axes")
+    extensions = (".env",)
+    cube = True
+    options = ("size", "samples")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        if size is not None and size & (size - 1):
+            raise UsageError("babylon-env needs a power-of-two face size", param="size",
+                             value=size)
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        size = request.size or 128
+        engine = engines.ENGINES["babylon"]
+        mips = forms.ggx_prefilter(request.envmap, size, samples=request.samples,
+                                   progress=request.progress,
+                                   alphas=babylon_env.babylon_alphas(size))
+        polynomial = babylon_env.spherical_polynomial(sh_project_envmap(request.envmap),
+                                                      engine.matrix)
+        blob, clipped = babylon_env.env_bytes([_faces_array(m, engine) for m in mips],
+                                              polynomial)
+        atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
+        note = f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped else ""
+        return (forms.mip_chain_cross(mips),
+                f"Babylon .env, {len(mips)} GGX levels, faces {size} .. 1, RGBD PNG{note}")
 
 
 #: the KTX2 pixel formats (``--vk-format``)

@@ -384,7 +384,8 @@ def ggx_d(cos_h: np.ndarray, alpha: float) -> np.ndarray:
 
 def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
                   samples: int = 256, progress: Callable[[int, int], None] | None = None,
-                  mapping: str = "linear") -> list[EnvMap]:
+                  mapping: str = "linear", alphas: Sequence[float] | None = None
+                  ) -> list[EnvMap]:
     """GGX-prefiltered radiance, one cube map per roughness level (split-sum, n = v = r).
 
     Notes
@@ -414,6 +415,9 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     samples : int, Hammersley samples per texel where a level is estimated (not summed).
     progress : callable or None, called as progress(k, levels - 1) after level k >= 1.
     mapping : str, the roughness mapping, as `ggx_roughness` takes it.
+    alphas : sequence of float or None, each level's GGX alpha instead of the mapping's (an
+        engine's own law, e.g. Babylon's `babylon_env.babylon_alphas`); its length is the
+        number of levels and its first entry is ignored (level 0 is the map itself).
 
     Returns
     -------
@@ -430,6 +434,8 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     if size < 1 or size & (size - 1):
         raise UsageError(f"the GGX mip chain needs a power-of-two face size, got {size}")
     max_levels = int(math.log2(size)) + 1
+    if alphas is not None:
+        levels = len(alphas)
     levels = max(1, max_levels - 2) if levels is None else int(levels)
     if not 1 <= levels <= max_levels:
         raise UsageError(f"must be 1..{max_levels} for faces of {size}, got {levels}",
@@ -446,12 +452,15 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
     omega_texel = 4 * math.pi / (6 * size * size)
     xi = _hammersley(samples)
     out = [EnvMap(chain[0].copy(), _CUBE.name)]
-    for k, (_, alpha) in enumerate(ggx_roughness(levels, mapping)[1:], start=1):
+    if alphas is None:
+        alphas = [a for _, a in ggx_roughness(levels, mapping)]
+    for k, alpha in enumerate(alphas[1:], start=1):
         n = size >> k
         dirs, _ = _CUBE.pixel_directions(*_CUBE.shape_for(n))
         dirs = dirs.reshape(-1, 3)
         # the source mip whose texels are a quarter of the lobe's half-width (~1.3 alpha in l)
-        m = min(size, max(8, 1 << math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))))
+        span = math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))
+        m = min(size, max(8, 1 << max(0, span)))  # alpha > 4.8 (Babylon's roughest): span < 0
         if 36 * (n * n) * (m * m) <= _BRUTE_FORCE_BUDGET:
             j = int(round(math.log2(size // m)))
             data = _prefilter_brute(dirs, alpha, chain[j], omegas[j])
