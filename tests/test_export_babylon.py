@@ -14,7 +14,8 @@ import struct
 import numpy as np
 import pytest
 
-from browser_support import angle_deg, bright_direction, browser, site, static_server
+from browser_support import (angle_deg, bright_direction, browser, site, sphere_normals,
+                             static_server)
 from camlight import engines
 from camlight.cli import main
 from camlight.envmap import EnvMap
@@ -23,7 +24,7 @@ from camlight.export.formats import _faces_array
 from camlight.io import write_hdr_image
 from camlight.projections import get_projection
 from camlight.sh import sh_evaluate, sh_irradiance, sh_project_envmap
-from tolerances import HALF_RTOL
+from tolerances import HALF_RTOL, LIGHT_DIRECTION_DEG
 
 SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
 #: Babylon's axes in camlight's (the preset): z mirrored
@@ -197,6 +198,14 @@ def test_babylon_reads_the_env_where_camlight_puts_it(exported):
     (tmp / "wrong.env").write_bytes(_wrong_env(envmap, 64))
     assert main(["export", str(tmp / "sun.exr"), "--for", "babylon", "--format", "latlong",
                  "--size", "128", "--out", str(tmp / "sun.hdr")]) == 0
+    # for the render, a lobe symmetric about the sun (ambient 0.05, the sun): the bright side's
+    # centroid then points at it whatever Babylon's tone curve (tests/browser_support.py)
+    dirs, _ = get_projection("latlong").pixel_directions(128, 256)
+    sym = np.full((128, 256, 3), 0.05, np.float32)
+    sym[dirs @ SUN > math.cos(math.radians(7))] = 20.0
+    write_hdr_image(tmp / "sym.exr", sym)
+    assert main(["export", str(tmp / "sym.exr"), "--format", "babylon-env", "--size", "32",
+                 "--samples", "32", "--out", str(tmp / "sym.env")]) == 0
     with browser() as b, static_server(site(tmp)) as url:
         page = b.new_page()
         page.goto(f"{url}/pages/babylon_sphere.html", wait_until="commit")
@@ -204,6 +213,7 @@ def test_babylon_reads_the_env_where_camlight_puts_it(exported):
         ours = page.evaluate("s => window.envInfo(s)", {"env": f"{url}/sun.env", "levels": [0, 2]})
         wrong = page.evaluate("s => window.envInfo(s)", {"env": f"{url}/wrong.env", "levels": [0]})
         own = page.evaluate("s => window.hdrPolynomial(s)", {"hdr": f"{url}/sun.hdr", "size": 128})
+        lit = page.evaluate("s => window.renderSphere(s)", {"env": f"{url}/sym.env"})
     assert (ours["width"], ours["lodGenerationScale"]) == (64, pytest.approx(0.8))
     # (a) the irradiance Babylon holds, as its shader evaluates it, against camlight's
     coeffs = sh_project_envmap(envmap)
@@ -243,12 +253,21 @@ def test_babylon_reads_the_env_where_camlight_puts_it(exported):
     back0 = faces.reshape(6, 64, 64, 3)
     bright = expect.max(-1) >= 1
     value_error = float((np.abs(back0 - expect)[bright] / expect[bright]).max())
+    # a white PBR sphere (roughness 1) lit by the .env: brightest toward the sun as seen from +z
+    image = np.array(lit["pixels"], np.float32).reshape(lit["n"], lit["n"], 4)[::-1, :, :3]
+    normals, valid = sphere_normals(lit["n"])
+    sphere_error = angle_deg(bright_direction(image, normals, valid), SUN)
     print(f"Babylon .env: irradiance within {100 * irr_error:.3f} % and {irr_angle:.2f} deg of "
           f"camlight's, {100 * own_error:.2f} % of Babylon's own polynomial; mip 0's sun "
-          f"{sun_error:.2f} deg off (faces' own polynomial {100 * pix_error:.2f} %), bright texels within {100 * value_error:.2f} %; camlight's "
-          f"GL faces: sun {wrong_error:.0f} deg, irradiance {bad_angle:.0f} deg off")
+          f"{sun_error:.2f} deg off (its pixels' polynomial {100 * pix_error:.2f} %), bright "
+          f"texels within {100 * value_error:.2f} %; camlight's "
+          f"GL faces: sun {wrong_error:.0f} deg, irradiance {bad_angle:.0f} deg off; a white PBR "
+          f"sphere {sphere_error:.2f} deg")
     assert irr_error < 0.01 and irr_angle < 1.0
     assert own_error < BABYLON_OWN_RTOL and pix_error < BABYLON_OWN_RTOL
     assert sun_error < 1.0 and value_error < RGBD_BRIGHT_RTOL + 4 * HALF_RTOL
     # (c) the wrong variant fails the same checks
     assert wrong_error > 20 and bad_angle > 20
+    # the canvas is 8-bit sRGB and the sphere a mesh (as tests/test_engines_browser.py)
+    assert sphere_error < 1.5 * LIGHT_DIRECTION_DEG
+    assert image[valid].mean() > 2 * image[~valid].mean()

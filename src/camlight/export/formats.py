@@ -486,7 +486,8 @@ class BabylonEnv(ExportFormat):
         blob, clipped = babylon_env.env_bytes([_faces_array(m, engine) for m in mips],
                                               polynomial)
         atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
-        note = f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped else ""
+        note = (f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped
+                else "")
         return (forms.mip_chain_cross(mips),
                 f"Babylon .env, {len(mips)} GGX levels, faces {size} .. 1, RGBD PNG{note}")
 
