@@ -26,6 +26,8 @@ THREE_DIR = ROOT / "src" / "camlight" / "serve" / "static" / "vendor" / "three"
 FILAMENT_DIR = ROOT / "tests" / "vendor" / "filament-1.53.4"
 #: Babylon.js' UMD build from npm (tests/vendor/README.md)
 BABYLON_DIR = ROOT / "tests" / "vendor" / "babylonjs-9.28.0"
+#: Babylon.js' glTF 2.0 loader (npm babylonjs-loaders, beside babylonjs; tests/vendor/README.md)
+BABYLON_LOADERS_DIR = ROOT / "tests" / "vendor" / "babylonjs-loaders-9.28.0"
 #: three.js' KTX2Loader and what it imports, from the same npm release (tests/vendor/README.md)
 THREE_KTX2_DIR = ROOT / "tests" / "vendor" / "three-0.187.0-ktx2"
 PAGES_DIR = ROOT / "tests" / "browser"
@@ -64,7 +66,8 @@ class _Handler(http.server.SimpleHTTPRequestHandler):
     extensions_map = {**http.server.SimpleHTTPRequestHandler.extensions_map,
                       ".js": "text/javascript", ".wasm": "application/wasm",
                       ".hdr": "application/octet-stream", ".exr": "application/octet-stream",
-                      ".ktx2": "image/ktx2"}
+                      ".ktx2": "image/ktx2", ".glb": "model/gltf-binary",
+                      ".gltf": "model/gltf+json"}
 
     def log_message(self, *args):  # quiet
         pass
@@ -88,7 +91,8 @@ def site(tmp: Path) -> Path:
     """A folder to serve: the test pages, three.js and Filament linked in, files added by the
     test beside them."""
     for name, target in (("three", THREE_DIR), ("filament", FILAMENT_DIR), ("pages", PAGES_DIR),
-                         ("three-ktx2", THREE_KTX2_DIR), ("babylon", BABYLON_DIR)):
+                         ("three-ktx2", THREE_KTX2_DIR), ("babylon", BABYLON_DIR),
+                         ("babylon-loaders", BABYLON_LOADERS_DIR)):
         link = tmp / name
         if not link.exists():
             link.symlink_to(target, target_is_directory=True)

@@ -8,6 +8,7 @@ own GL conventions (no Babylon axes) fails both."""
 
 from __future__ import annotations
 
+import json
 import math
 import struct
 
@@ -19,12 +20,12 @@ from browser_support import (angle_deg, bright_direction, browser, site, sphere_
 from camlight import engines
 from camlight.cli import main
 from camlight.envmap import EnvMap
-from camlight.export import babylon_env
+from camlight.export import babylon_env, gltf_ibl
 from camlight.export.formats import _faces_array
 from camlight.io import write_hdr_image
 from camlight.projections import get_projection
 from camlight.sh import sh_evaluate, sh_irradiance, sh_project_envmap
-from tolerances import HALF_RTOL, LIGHT_DIRECTION_DEG
+from tolerances import F32_RTOL, HALF_RTOL, LIGHT_DIRECTION_DEG
 
 SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
 #: Babylon's axes in camlight's (the preset): z mirrored
@@ -271,3 +272,126 @@ def test_babylon_reads_the_env_where_camlight_puts_it(exported):
     # the canvas is 8-bit sRGB and the sphere a mesh (as tests/test_engines_browser.py)
     assert sphere_error < 1.5 * LIGHT_DIRECTION_DEG
     assert image[valid].mean() > 2 * image[~valid].mean()
+
+
+# -- glTF 2.0 with EXT_lights_image_based ------------------------------------------------------
+
+#: where Babylon's glTF loader puts a file's content: (x, y, z) -> (-x, y, z)
+GLTF_TO_BABYLON = np.asarray(gltf_ibl.BABYLON_FROM_GLTF)
+
+
+def test_gltf_ibl_is_the_extensions_layout(exported):
+    tmp, envmap = exported
+    assert main(["export", str(tmp / "sun.exr"), "--format", "gltf-ibl", "--size", "64",
+                 "--samples", "32", "--out", str(tmp / "sun.glb")]) == 0
+    data = (tmp / "sun.glb").read_bytes()
+    magic, version, total = struct.unpack("<4sII", data[:12])
+    assert (magic, version, total) == (b"glTF", 2, len(data))
+    json_len, kind = struct.unpack("<I4s", data[12:20])
+    assert kind == b"JSON" and json_len % 4 == 0
+    doc = json.loads(data[20:20 + json_len])
+    bin_len, kind = struct.unpack("<I4s", data[20 + json_len:28 + json_len])
+    binary = data[28 + json_len:28 + json_len + bin_len]
+    assert kind == b"BIN\0" and doc["buffers"] == [{"byteLength": bin_len}]
+    assert doc["extensionsUsed"] == ["EXT_lights_image_based"]
+    assert doc["scenes"][doc["scene"]]["extensions"]["EXT_lights_image_based"] == {"light": 0}
+    light = doc["extensions"]["EXT_lights_image_based"]["lights"][0]
+    assert (light["intensity"], light["rotation"], light["specularImageSize"]) == (
+        1.0, [0, 0, 0, 1], 64)
+    assert light["specularImages"] == [list(range(6 * k, 6 * k + 6)) for k in range(3)]
+    # roughness 1 at the last level (faces 16), on the loader's lod scale (3 - 1) / log2(64)
+    alphas = gltf_ibl.gltf_ibl_alphas(64)
+    assert alphas[-1] == pytest.approx(1.0) and len(alphas) == 3
+    want = babylon_env.irradiance_harmonics(sh_project_envmap(envmap), GLTF_TO_BABYLON)
+    np.testing.assert_allclose(light["irradianceCoefficients"], want, rtol=1e-12)
+    view = doc["bufferViews"][doc["images"][0]["bufferView"]]
+    face = babylon_env.read_rgbd_png(binary[view["byteOffset"]:view["byteOffset"]
+                                            + view["byteLength"]], 64)
+    from camlight.export.formats import _GLTF_IN_BABYLON
+    expect = _faces_array(envmap.as_projection("cube", 64), _GLTF_IN_BABYLON)[0]
+    bright = expect.max(-1) >= 1
+    np.testing.assert_allclose(face[bright], expect[bright], rtol=RGBD_BRIGHT_RTOL)
+    # a constant map: only l00, pi x 2 sqrt(pi) L0 (irradiance, A_0 = pi)
+    flat = EnvMap(np.full((32, 64, 3), 2.0, np.float32), "latlong")
+    h = babylon_env.irradiance_harmonics(sh_project_envmap(flat), GLTF_TO_BABYLON)
+    assert h[0] == pytest.approx([math.pi * 2 * math.sqrt(math.pi) * 2.0] * 3, rel=F32_RTOL)
+    assert np.abs(h[1:]).max() < 1e-3 * h[0].max()  # l20: the 32-row quadrature
+
+
+def _with_marker(doc: dict, direction) -> dict:
+    """The exported .gltf with one more node, at 10 x `direction` in the file's frame."""
+    out = json.loads(json.dumps(doc))
+    out["nodes"] = [{"name": "marker", "translation": (10 * np.asarray(direction)).tolist()}]
+    out["scenes"][0]["nodes"] = [0]
+    return out
+
+
+def test_babylon_gltf_loader_lights_where_the_file_says(exported):
+    """Babylon's glTF loader (babylonjs-loaders 9.28, EXT_lights_image_based) sets the scene's
+    environment from the .gltf / .glb: its harmonics are camlight's D(n) over the frame the
+    loader gives the file's content (checked with a node the file places along the sun), and
+    mip 0 read back as pixels shows the sun where that node is; the same file in the Babylon
+    preset's axes (the .env's) puts the sun elsewhere."""
+    tmp, envmap = exported
+    for out in ("ibl.gltf", "ibl.glb"):
+        assert main(["export", str(tmp / "sun.exr"), "--format", "gltf-ibl", "--size", "64",
+                     "--samples", "32", "--out", str(tmp / out)]) == 0
+    doc = json.loads((tmp / "ibl.gltf").read_text())
+    (tmp / "marked.gltf").write_text(json.dumps(_with_marker(doc, SUN)))
+    mips = [envmap.as_projection("cube", 64 >> k) for k in range(3)]
+    preset = engines.ENGINES["babylon"]
+    wrong, binary, _ = gltf_ibl.gltf_ibl_document(
+        [_faces_array(m, preset) for m in mips],
+        babylon_env.irradiance_harmonics(sh_project_envmap(envmap), preset.matrix))
+    (tmp / "wrong.gltf").write_text(json.dumps(_with_marker(gltf_ibl.gltf_embedded(wrong, binary),
+                                                            SUN)))
+    with browser() as b, static_server(site(tmp)) as url:
+        page = b.new_page()
+        page.goto(f"{url}/pages/babylon_sphere.html", wait_until="commit")
+        page.wait_for_function("window.camlightReady === true", timeout=120_000)
+        marked = page.evaluate("s => window.gltfInfo(s)", {"gltf": f"{url}/marked.gltf",
+                                                          "levels": [0]})
+        glb = page.evaluate("s => window.gltfInfo(s)", {"gltf": f"{url}/ibl.glb", "levels": []})
+        bad = page.evaluate("s => window.gltfInfo(s)", {"gltf": f"{url}/wrong.gltf",
+                                                       "levels": [0]})
+    assert (marked["width"], marked["level"]) == (64, 1)
+    assert marked["lodGenerationScale"] == pytest.approx(2 / 6)
+    marker = np.asarray(marked["nodes"]["marker"]) / 10
+    frame_error = angle_deg(marker, GLTF_TO_BABYLON @ SUN)
+    # (a) the environment's irradiance as Babylon's shader evaluates it
+    n = _fibonacci(4000)
+    want = sh_evaluate(sh_irradiance(sh_project_envmap(envmap)), n) / math.pi
+    got = _babylon_d(np.asarray(marked["harmonics"]), n @ GLTF_TO_BABYLON.T)
+    irr_error = float(np.abs(got - want).max() / want.max())
+    irr_angle = angle_deg(_lobe_direction(got, n), _lobe_direction(want, n))
+    glb_error = float(np.abs(np.subtract(glb["harmonics"], marked["harmonics"])).max())
+    # (b) mip 0's sun against the marker (where the file's frame puts the sun)
+    cube = get_projection("cube")
+    dirs, _ = cube.pixel_directions(6 * 64, 64)
+    omega = cube.solid_angles(6 * 64, 64)
+    every = np.ones(omega.shape, bool)
+
+    def sun_of(info):
+        faces = np.asarray(info["levels"]["0"], np.float32).reshape(6 * 64, 64, 4)[..., :3]
+        return bright_direction(faces, dirs, every, level=0.5, weights=omega), faces
+
+    sun, faces = sun_of(marked)
+    sun_error = angle_deg(sun, marker)
+    wrong_sun, _ = sun_of(bad)
+    wrong_error = angle_deg(wrong_sun, marker)
+    wrong_irr = angle_deg(_lobe_direction(_babylon_d(np.asarray(bad["harmonics"]),
+                                                     n @ GLTF_TO_BABYLON.T), n),
+                          _lobe_direction(want, n))
+    from camlight.export.formats import _GLTF_IN_BABYLON
+    expect = _faces_array(mips[0], _GLTF_IN_BABYLON).reshape(6 * 64, 64, 3)
+    bright = expect.max(-1) >= 1
+    value_error = float((np.abs(faces - expect)[bright] / expect[bright]).max())
+    print(f"Babylon glTF EXT_lights_image_based: loader frame {frame_error:.2f} deg; irradiance "
+          f"within {100 * irr_error:.3f} % and {irr_angle:.2f} deg; mip 0's sun {sun_error:.2f} "
+          f"deg from the file's, bright texels within {100 * value_error:.2f} %; .glb = .gltf "
+          f"to {glb_error:.1e}; in the .env's axes: sun {wrong_error:.0f} deg, irradiance "
+          f"{wrong_irr:.0f} deg off")
+    assert frame_error < 1e-3  # the loader's (x, y, z) -> (-x, y, z)
+    assert irr_error < 0.01 and irr_angle < 1.0 and glb_error < 1e-9
+    assert sun_error < 1.0 and value_error < RGBD_BRIGHT_RTOL + 4 * HALF_RTOL
+    assert wrong_error > 20 and wrong_irr > 20  # (c)

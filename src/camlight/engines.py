@@ -257,10 +257,10 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
     EnginePreset(
         "babylon", "Babylon.js (9.28, left-handed default scene)",
         "scene.environmentTexture = new HDRCubeTexture(url, scene, size) for the lat-long, "
-        "new CubeTexture(url, scene) for the .env",
+        "new CubeTexture(url, scene) for the .env, the glTF loader for EXT_lights_image_based",
         engine_from_world=_UNITY_AXES,
         latlong_uv=_babylon_uv, sh_form=None, lux_per_unit=1.0,
-        formats=("latlong", "babylon-env"),
+        formats=("latlong", "babylon-env", "gltf-ibl"),
         verified="real Babylon.js 9.28.0 (npm) in headless Chromium "
                  "(tests/test_engines_browser.py)",
         notes=("Babylon's default scene is left-handed, y up, the camera looking along +z: "
@@ -272,6 +272,8 @@ ENGINES: dict[str, EnginePreset] = {p.name: p for p in (
               ("babylon-env", "scene.environmentTexture = new CubeTexture(url, scene) with the "
                               ".env (or CubeTexture.CreateFromPrefilteredData(url, scene)); "
                               "PBRMaterial reads its mips and its spherical polynomial"),
+              ("gltf-ibl", "SceneLoader.AppendAsync(url, scene) with the babylonjs-loaders glTF "
+                           "loader (EXT_lights_image_based): it sets scene.environmentTexture"),
               ("lights", "lights.json: a DirectionalLight with direction = -direction, "
                          "intensity = lux"))),
     EnginePreset(

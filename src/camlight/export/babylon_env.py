@@ -59,9 +59,12 @@ __all__ = [
     "RGBD_MAX",
     "babylon_alphas",
     "env_bytes",
+    "irradiance_harmonics",
     "read_env",
+    "read_rgbd_png",
     "rgbd_decode",
     "rgbd_encode",
+    "rgbd_pngs",
     "spherical_polynomial",
 ]
 
@@ -125,9 +128,7 @@ def spherical_polynomial(coeffs: np.ndarray, engine_from_world: np.ndarray) -> d
     -------
     dict : {"x", "y", "z", "xx", "yy", "zz", "yz", "zx", "xy": [r, g, b]} (float).
     """
-    m = np.asarray(engine_from_world, dtype=np.float64)
-    # over Babylon's axes: L_b(u) = L(m^T u), Condon-Shortley signed, A_l / pi
-    h = sh_rotate(coeffs, m) * _CS_SIGNS[:, None] * (IRRADIANCE_FACTORS / math.pi)[:, None]
+    h = irradiance_harmonics(coeffs, engine_from_world) / math.pi
     l00, l1_1, l10, l11, l2_2, l2_1, l20, l21, l22 = h
     # SphericalPolynomial.updateFromHarmonics, its constants as Babylon writes them
     poly = {
@@ -138,6 +139,25 @@ def spherical_polynomial(coeffs: np.ndarray, engine_from_world: np.ndarray) -> d
         "yz": -0.858086 * l2_1, "zx": -0.858086 * l21, "xy": 0.858086 * l2_2,
     }
     return {k: (poly[k] / math.pi).tolist() for k in POLYNOMIAL_TERMS}
+
+
+def irradiance_harmonics(coeffs: np.ndarray, engine_from_world: np.ndarray) -> np.ndarray:
+    """Irradiance SH in Babylon's basis over Babylon's axes: Condon-Shortley signed, A_l in
+    (``SphericalHarmonics`` after ``convertIncidentRadianceToIrradiance``; what glTF's
+    ``EXT_lights_image_based`` stores as ``irradianceCoefficients``).
+
+    Parameters
+    ----------
+    coeffs : array_like (9, 3), radiance SH in camlight's basis over camlight's world axes.
+    engine_from_world : array_like (3, 3), Babylon's axes in camlight's (orthogonal).
+
+    Returns
+    -------
+    numpy.ndarray (9, 3) float64, in the order l00, l1-1, l10, l11, l2-2, l2-1, l20, l21, l22.
+    """
+    m = np.asarray(engine_from_world, dtype=np.float64)
+    # over Babylon's axes: L_b(u) = L(m^T u)
+    return sh_rotate(coeffs, m) * _CS_SIGNS[:, None] * IRRADIANCE_FACTORS[:, None]
 
 
 def rgbd_encode(rgb: np.ndarray) -> tuple[np.ndarray, int]:
@@ -206,6 +226,29 @@ def env_bytes(levels: Sequence[np.ndarray], polynomial: dict) -> tuple[bytes, in
     if expect is None or [tuple(a.shape) for a in levels] != expect:
         raise ValueError("levels: expected faces (6, N / 2^k, N / 2^k, 3) for k = 0 .. log2 N, "
                          f"N a power of two; got {[tuple(a.shape) for a in levels]}")
+    images, clipped = rgbd_pngs(levels)
+    mipmaps, position = [], 0
+    for image in images:
+        mipmaps.append({"length": len(image), "position": position})
+        position += len(image)
+    manifest = {"version": 2, "width": n, "imageType": "image/png", "irradiance": polynomial,
+                "specular": {"mipmaps": mipmaps, "lodGenerationScale": LOD_GENERATION_SCALE}}
+    header = json.dumps(manifest, separators=(",", ":")).encode("ascii")
+    return ENV_MAGIC + header + b"\0" + b"".join(images), clipped
+
+
+def rgbd_pngs(levels: Sequence[np.ndarray]) -> tuple[list[bytes], int]:
+    """Every face of every level as an RGBD PNG, bottom row first, as Babylon stores them.
+
+    Parameters
+    ----------
+    levels : sequence of numpy.ndarray (6, N_k, N_k, 3), linear RGB faces top row first.
+
+    Returns
+    -------
+    images : list of bytes, the PNG files, level by level, faces in order.
+    clipped : int, texels brighter than RGBD holds (`rgbd_encode`).
+    """
     images, clipped = [], 0
     for faces in levels:
         for face in faces:
@@ -215,14 +258,30 @@ def env_bytes(levels: Sequence[np.ndarray], polynomial: dict) -> tuple[bytes, in
             if not ok:  # pragma: no cover - OpenCV encodes any uint8 BGRA image
                 raise RuntimeError("OpenCV could not encode a PNG face")
             images.append(png.tobytes())
-    mipmaps, position = [], 0
-    for image in images:
-        mipmaps.append({"length": len(image), "position": position})
-        position += len(image)
-    manifest = {"version": 2, "width": n, "imageType": "image/png", "irradiance": polynomial,
-                "specular": {"mipmaps": mipmaps, "lodGenerationScale": LOD_GENERATION_SCALE}}
-    header = json.dumps(manifest, separators=(",", ":")).encode("ascii")
-    return ENV_MAGIC + header + b"\0" + b"".join(images), clipped
+    return images, clipped
+
+
+def read_rgbd_png(png: bytes, size: int) -> np.ndarray:
+    """One RGBD PNG face back as linear RGB, top row first (Babylon's ``fromRGBD``).
+
+    Parameters
+    ----------
+    png : bytes, the PNG file.
+    size : int, the face size it must have.
+
+    Returns
+    -------
+    numpy.ndarray (size, size, 3) float32.
+
+    Raises
+    ------
+    ValueError
+        For an image that is not an RGBA PNG of that size.
+    """
+    bgra = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
+    if bgra is None or bgra.shape != (size, size, 4):
+        raise ValueError(f"not an RGBA PNG of {size} x {size}")
+    return rgbd_decode(bgra[::-1, :, [2, 1, 0, 3]])
 
 
 def read_env(data: bytes) -> tuple[dict, list[np.ndarray]]:
@@ -260,10 +319,10 @@ def read_env(data: bytes) -> tuple[dict, list[np.ndarray]]:
         faces = []
         for f in range(6):
             entry = images[6 * k + f]
-            png = np.frombuffer(data, np.uint8, entry["length"], base + entry["position"])
-            bgra = cv2.imdecode(png, cv2.IMREAD_UNCHANGED)
-            if bgra is None or bgra.shape != (n >> k, n >> k, 4):
-                raise ValueError(f"image {6 * k + f}: not an RGBA PNG of {n >> k} x {n >> k}")
-            faces.append(rgbd_decode(bgra[::-1, :, [2, 1, 0, 3]]))
+            start = base + entry["position"]
+            try:
+                faces.append(read_rgbd_png(data[start:start + entry["length"]], n >> k))
+            except ValueError as e:
+                raise ValueError(f"image {6 * k + f}: {e}") from None
         levels.append(np.stack(faces))
     return manifest, levels

@@ -27,6 +27,7 @@ is its preset's ``formats`` (`camlight.engines`). A new format is one class here
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,7 +41,7 @@ from ..errors import UsageError
 from ..io import HDR_EXTENSIONS, atomic_write, write_hdr_image, write_json
 from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
-from . import babylon_env, forms
+from . import babylon_env, forms, gltf_ibl
 from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
                     write_ktx2)
 
@@ -490,6 +491,53 @@ class BabylonEnv(ExportFormat):
                 else "")
         return (forms.mip_chain_cross(mips),
                 f"Babylon .env, {len(mips)} GGX levels, faces {size} .. 1, RGBD PNG{note}")
+
+
+#: the frame Babylon's glTF loader gives a file's content (`gltf_ibl.BABYLON_FROM_GLTF`), as a
+#: preset for `_faces_array`: faces in the GL table over it
+_GLTF_IN_BABYLON = engines.EnginePreset("gltf-ibl", "Babylon.js glTF loader", "",
+                                        engine_from_world=gltf_ibl.BABYLON_FROM_GLTF)
+
+
+@register_format
+class GltfIbl(ExportFormat):
+    """glTF 2.0 with EXT_lights_image_based (`export.gltf_ibl`): the irradiance SH and the GGX
+    specular cube (RGBD PNGs) in one .glb or .gltf, for Babylon's glTF loader (the extension's
+    reader), in glTF's frame as that loader places a file's content.
+    """
+
+    name = "gltf-ibl"
+    summary = ("glTF 2.0 .glb/.gltf with EXT_lights_image_based: irradiance SH and the GGX "
+               "specular cube (RGBD PNG faces, roughness 1 at faces 16) as Babylon's glTF "
+               "loader reads them, in the file's own frame")
+    extensions = (".glb", ".gltf")
+    cube = True
+    options = ("size", "samples")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        if size is not None and size & (size - 1):
+            raise UsageError("gltf-ibl needs a power-of-two face size", param="size",
+                             value=size)
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        size = request.size or 128
+        axes = np.asarray(gltf_ibl.BABYLON_FROM_GLTF)
+        mips = forms.ggx_prefilter(request.envmap, size, samples=request.samples,
+                                   progress=request.progress,
+                                   alphas=gltf_ibl.gltf_ibl_alphas(size))
+        harmonics = babylon_env.irradiance_harmonics(sh_project_envmap(request.envmap), axes)
+        doc, binary, clipped = gltf_ibl.gltf_ibl_document(
+            [_faces_array(m, _GLTF_IN_BABYLON) for m in mips], harmonics)
+        if request.out.suffix.lower() == ".glb":
+            blob = gltf_ibl.glb_bytes(doc, binary)
+        else:
+            blob = json.dumps(gltf_ibl.gltf_embedded(doc, binary)).encode("ascii")
+        atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
+        note = (f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped
+                else "")
+        return (forms.mip_chain_cross(mips),
+                f"glTF EXT_lights_image_based, {len(mips)} GGX levels, faces {size} .. "
+                f"{mips[-1].shape[1]}, RGBD PNG{note}")
 
 
 #: the KTX2 pixel formats (``--vk-format``)
