@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import struct
+import subprocess
 
 import numpy as np
 import pytest
@@ -25,7 +27,10 @@ from camlight.export.formats import _faces_array
 from camlight.io import write_hdr_image
 from camlight.projections import get_projection
 from camlight.sh import sh_evaluate, sh_irradiance, sh_project_envmap
+from conftest import ROOT
 from tolerances import F32_RTOL, HALF_RTOL, LIGHT_DIRECTION_DEG
+
+VALIDATOR = ROOT / "tests" / "node" / "gltf_validate.mjs"
 
 SUN = np.array([0.55, 0.45, 0.70]) / np.linalg.norm([0.55, 0.45, 0.70])
 #: Babylon's axes in camlight's (the preset): z mirrored
@@ -395,3 +400,29 @@ def test_babylon_gltf_loader_lights_where_the_file_says(exported):
     assert irr_error < 0.01 and irr_angle < 1.0 and glb_error < 1e-9
     assert sun_error < 1.0 and value_error < RGBD_BRIGHT_RTOL + 4 * HALF_RTOL
     assert wrong_error > 20 and wrong_irr > 20  # (c)
+
+
+def test_gltf_validator_finds_no_error(exported):
+    """The Khronos glTF-Validator (npm 2.0.0-dev.3.10, vendored) on both containers: 0 errors,
+    0 warnings; its infos only say that it does not know the vendor extension (so the images
+    only the extension uses look unused to it)."""
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("glTF validation needs Node.js (Debian: apt-get install nodejs)")
+    tmp, _ = exported
+    for name in ("v.glb", "v.gltf"):
+        assert main(["export", str(tmp / "sun.exr"), "--format", "gltf-ibl", "--size", "32",
+                     "--samples", "16", "--out", str(tmp / name)]) == 0
+        out = subprocess.run([node, str(VALIDATOR), str(tmp / name)], capture_output=True,
+                             text=True, check=True, timeout=120)
+        report = json.loads(out.stdout)
+        assert (report["errors"], report["warnings"]) == (0, 0), report
+        assert {m["code"] for m in report["messages"]} <= {"UNSUPPORTED_EXTENSION",
+                                                          "UNUSED_OBJECT"}
+    # and it can tell: a buffer view running past its buffer is an error
+    doc = json.loads((tmp / "v.gltf").read_text())
+    doc["bufferViews"][-1]["byteLength"] += 64
+    (tmp / "broken.gltf").write_text(json.dumps(doc))
+    out = subprocess.run([node, str(VALIDATOR), str(tmp / "broken.gltf")], capture_output=True,
+                         text=True, check=True, timeout=120)
+    assert json.loads(out.stdout)["errors"] > 0

@@ -59,10 +59,10 @@ def test_batch_output_names_follow_the_format():
         fmt = EXPORT_FORMATS[f]
         if fmt.folder:
             assert rel == "room"
-        elif len(fmt.extensions) == 1:
-            assert rel == "room" + fmt.extensions[0]
+        elif set(fmt.extensions) == {".exr", ".hdr"}:
+            assert rel == "room.exr"  # the run's --ext
         else:
-            assert rel == "room.exr"
+            assert rel == "room" + fmt.extensions[0]  # one type, or the first (gltf-ibl: .glb)
     assert names["sh-json"] == "room.json" and names["cube-faces"] == "room"
     assert output_for("convert-map", "room", {"argv": [], "ext": "hdr"}) == "room.hdr"
 

@@ -519,6 +519,9 @@ class GltfIbl(ExportFormat):
             raise UsageError("gltf-ibl needs a power-of-two face size", param="size",
                              value=size)
 
+    def output_name(self, stem: str, ext: str) -> str:  # noqa: D102
+        return stem + ".glb"  # batch's per-input files: binary glTF, whatever the run's ext
+
     def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
         size = request.size or 128
         axes = np.asarray(gltf_ibl.BABYLON_FROM_GLTF)
