@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import struct
 import subprocess
@@ -148,6 +149,16 @@ def test_env_sizes_and_targets_are_checked(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert words in err and len(err.splitlines()) == 1
     assert not list(tmp_path.glob("x.*"))
+    # a texel above RGBD's 255 is written clipped, and the summary says so
+    hot = sun_map(16)
+    hot[3, 5] = 1000.0
+    write_hdr_image(tmp_path / "hot.exr", hot)
+    for out in ("hot.env", "hot.glb"):
+        fmt = "babylon-env" if out.endswith(".env") else "gltf-ibl"
+        assert main(["export", str(tmp_path / "hot.exr"), "--format", fmt, "--size", "16",
+                     "--samples", "8", "--out", str(tmp_path / out)]) == 0
+        line = capsys.readouterr().err.strip()
+        assert re.search(r"; \d+ texels? above RGBD's 255 clipped$", line)
 
 
 # -- Babylon's own formulas, for reading back what Babylon holds ------------------------------

@@ -487,10 +487,17 @@ class BabylonEnv(ExportFormat):
         blob, clipped = babylon_env.env_bytes([_faces_array(m, engine) for m in mips],
                                               polynomial)
         atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
-        note = (f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped
-                else "")
+        note = _clipped_note(clipped)
         return (forms.mip_chain_cross(mips),
                 f"Babylon .env, {len(mips)} GGX levels, faces {size} .. 1, RGBD PNG{note}")
+
+
+def _clipped_note(clipped: int) -> str:
+    """The summary's note on texels brighter than RGBD holds (none: empty)."""
+    if not clipped:
+        return ""
+    return (f"; {clipped} texel{'s' if clipped != 1 else ''} above RGBD's "
+            f"{babylon_env.RGBD_MAX:g} clipped")
 
 
 #: the frame Babylon's glTF loader gives a file's content (`gltf_ibl.BABYLON_FROM_GLTF`), as a
@@ -536,8 +543,7 @@ class GltfIbl(ExportFormat):
         else:
             blob = json.dumps(gltf_ibl.gltf_embedded(doc, binary)).encode("ascii")
         atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
-        note = (f"; {clipped} texels above RGBD's {babylon_env.RGBD_MAX:g} clipped" if clipped
-                else "")
+        note = _clipped_note(clipped)
         return (forms.mip_chain_cross(mips),
                 f"glTF EXT_lights_image_based, {len(mips)} GGX levels, faces {size} .. "
                 f"{mips[-1].shape[1]}, RGBD PNG{note}")
