@@ -4,7 +4,9 @@ loads it): (a) the irradiance Babylon holds (its spherical polynomial, and the p
 harmonics its PBR shader evaluates) against camlight's SH of the same map, and against
 Babylon's own polynomial of the same map; (b) the brightest direction of mip 0 read back as
 pixels, and the texel values within RGBD's precision; (c) the same file written in camlight's
-own GL conventions (no Babylon axes) fails both."""
+own GL conventions (no Babylon axes) fails both. Then glTF's EXT_lights_image_based
+(`--format gltf-ibl`): its structure, the Khronos glTF-Validator, and Babylon's own glTF loader
+(npm babylonjs-loaders 9.28) with the same checks, over the frame that loader gives the file."""
 
 from __future__ import annotations
 
