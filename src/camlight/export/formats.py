@@ -27,6 +27,7 @@ is its preset's ``formats`` (`camlight.engines`). A new format is one class here
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,10 +38,10 @@ from .. import engines
 from .._checks import choose
 from ..envmap import EnvMap
 from ..errors import UsageError
-from ..io import HDR_EXTENSIONS, write_hdr_image, write_json
+from ..io import HDR_EXTENSIONS, atomic_write, write_hdr_image, write_json
 from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
-from . import forms
+from . import babylon_env, forms, gltf_ibl
 from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
                     write_ktx2, write_ultrahdr)
 from .ultrahdr import check_height, encode_gain_map
@@ -493,6 +494,101 @@ class UltraHdr(ExportFormat):
                        f"exposure {gain_map.exposure:.3g}, gain 2^{gain_map.gain_map_min:.2f}.."
                        f"2^{gain_map.gain_map_max:.2f} for {reader} readers"
                        + (f" ({engine.title})" if engine else ""))
+
+
+@register_format
+class BabylonEnv(ExportFormat):
+    """Babylon.js' prefiltered environment .env (`export.babylon_env`): the GGX chain on
+    Babylon's roughness law in RGBD PNG faces, and the irradiance as its spherical polynomial.
+
+    A .env has one reader, Babylon, so it is always written in Babylon's axes and face table
+    (the `babylon` preset's), with or without ``--for babylon``.
+    """
+
+    name = "babylon-env"
+    summary = ("Babylon.js' prefiltered environment .env: the GGX mip chain on Babylon's "
+               "roughness law (lod = 0.8 log2(size alpha)) down to 1x1 as RGBD PNG faces, and "
+               "the irradiance as Babylon's spherical polynomial; always in Babylon's axes")
+    extensions = (".env",)
+    cube = True
+    options = ("size", "samples")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        if size is not None and size & (size - 1):
+            raise UsageError("babylon-env needs a power-of-two face size", param="size",
+                             value=size)
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        size = request.size or 128
+        engine = engines.ENGINES["babylon"]
+        mips = forms.ggx_prefilter(request.envmap, size, samples=request.samples,
+                                   progress=request.progress,
+                                   alphas=babylon_env.babylon_alphas(size))
+        polynomial = babylon_env.spherical_polynomial(sh_project_envmap(request.envmap),
+                                                      engine.matrix)
+        blob, clipped = babylon_env.env_bytes([_faces_array(m, engine) for m in mips],
+                                              polynomial)
+        atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
+        note = _clipped_note(clipped)
+        return (forms.mip_chain_cross(mips),
+                f"Babylon .env, {len(mips)} GGX levels, faces {size} .. 1, RGBD PNG{note}")
+
+
+def _clipped_note(clipped: int) -> str:
+    """The summary's note on texels brighter than RGBD holds (none: empty)."""
+    if not clipped:
+        return ""
+    return (f"; {clipped} texel{'s' if clipped != 1 else ''} above RGBD's "
+            f"{babylon_env.RGBD_MAX:g} clipped")
+
+
+#: the frame Babylon's glTF loader gives a file's content (`gltf_ibl.BABYLON_FROM_GLTF`), as a
+#: preset for `_faces_array`: faces in the GL table over it
+_GLTF_IN_BABYLON = engines.EnginePreset("gltf-ibl", "Babylon.js glTF loader", "",
+                                        engine_from_world=gltf_ibl.BABYLON_FROM_GLTF)
+
+
+@register_format
+class GltfIbl(ExportFormat):
+    """glTF 2.0 with EXT_lights_image_based (`export.gltf_ibl`): the irradiance SH and the GGX
+    specular cube (RGBD PNGs) in one .glb or .gltf, for Babylon's glTF loader (the extension's
+    reader), in glTF's frame as that loader places a file's content.
+    """
+
+    name = "gltf-ibl"
+    summary = ("glTF 2.0 .glb/.gltf with EXT_lights_image_based: irradiance SH and the GGX "
+               "specular cube (RGBD PNG faces, roughness 1 at faces 16) as Babylon's glTF "
+               "loader reads them, in the file's own frame")
+    extensions = (".glb", ".gltf")
+    cube = True
+    options = ("size", "samples")
+
+    def check_request(self, size: int | None) -> None:  # noqa: D102
+        if size is not None and size & (size - 1):
+            raise UsageError("gltf-ibl needs a power-of-two face size", param="size",
+                             value=size)
+
+    def output_name(self, stem: str, ext: str) -> str:  # noqa: D102
+        return stem + ".glb"  # batch's per-input files: binary glTF, whatever the run's ext
+
+    def write(self, request: ExportRequest) -> tuple[np.ndarray, str]:  # noqa: D102
+        size = request.size or 128
+        axes = np.asarray(gltf_ibl.BABYLON_FROM_GLTF)
+        mips = forms.ggx_prefilter(request.envmap, size, samples=request.samples,
+                                   progress=request.progress,
+                                   alphas=gltf_ibl.gltf_ibl_alphas(size))
+        harmonics = babylon_env.irradiance_harmonics(sh_project_envmap(request.envmap), axes)
+        doc, binary, clipped = gltf_ibl.gltf_ibl_document(
+            [_faces_array(m, _GLTF_IN_BABYLON) for m in mips], harmonics)
+        if request.out.suffix.lower() == ".glb":
+            blob = gltf_ibl.glb_bytes(doc, binary)
+        else:
+            blob = json.dumps(gltf_ibl.gltf_embedded(doc, binary)).encode("ascii")
+        atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
+        note = _clipped_note(clipped)
+        return (forms.mip_chain_cross(mips),
+                f"glTF EXT_lights_image_based, {len(mips)} GGX levels, faces {size} .. "
+                f"{mips[-1].shape[1]}, RGBD PNG{note}")
 
 
 #: the KTX2 pixel formats (``--vk-format``)
