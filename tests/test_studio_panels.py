@@ -314,7 +314,13 @@ def test_export_buttons_download_each_engines_files(studio, tmp_path):
     from camlight.io import read_hdr_image
     from camlight.serve.hub import estimate_maps
 
-    page, _, hub, ref = studio
+    page, url, hub, ref = studio
+    # its own settings (the added maps off, the room on), whichever tests ran before it
+    _set_range(page, "#addstrength", 0)
+    _set_range(page, "#addweight", 0)
+    _click(page, "#room", True)
+    _wait(lambda: (s := _health(url)["settings"])["added_weight"] == 0.0
+          and s["added_constant"] == [0, 0, 0] and s["room"], "the added maps off, the room on")
     wait_for_frames(hub, hub.frames + 2)  # past the last settings change
     for name in ENGINE_NAMES:
         assert page.get_attribute(f"#export-{name}", "href") == f"/export/{name}.zip"
