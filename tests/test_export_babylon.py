@@ -25,7 +25,7 @@ from browser_support import (angle_deg, bright_direction, browser, site, sphere_
 from camlight import engines
 from camlight.cli import main
 from camlight.envmap import EnvMap
-from camlight.export import babylon_env, gltf_ibl
+from camlight.export import babylon_env, gltf_ibl, write_gltf
 from camlight.export.formats import _faces_array
 from camlight.io import write_hdr_image
 from camlight.projections import get_projection
@@ -361,8 +361,7 @@ def test_babylon_gltf_loader_lights_where_the_file_says(exported):
     wrong, binary, _ = gltf_ibl.gltf_ibl_document(
         [_faces_array(m, preset) for m in mips],
         babylon_env.irradiance_harmonics(sh_project_envmap(envmap), preset.matrix))
-    (tmp / "wrong.gltf").write_text(json.dumps(_with_marker(gltf_ibl.gltf_embedded(wrong, binary),
-                                                            SUN)))
+    write_gltf(tmp / "wrong.gltf", _with_marker(wrong, SUN), binary=binary)
     with browser() as b, static_server(site(tmp)) as url:
         page = b.new_page()
         page.goto(f"{url}/pages/babylon_sphere.html", wait_until="commit")

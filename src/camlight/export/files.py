@@ -12,7 +12,8 @@ one did not write: a failure leaves the folder as it was, and nothing an export 
 is ever replaced or deleted.
 
 A glTF scene (`forms.gltf_document`) is written as .gltf (the JSON) or .glb (the binary
-container with one JSON chunk) by `write_gltf`.
+container: a JSON chunk, and a BIN chunk for a document with a binary buffer) by
+`write_gltf`.
 
 A KTX 2.0 texture (`ktx2_bytes`, `write_ktx2`): a cube (six faces, a mip chain such as the
 GGX levels) or a 2D image (a lat-long), uncompressed RGBA16F or RGBA32F, written to the
@@ -25,6 +26,7 @@ lays out, written atomically.
 
 from __future__ import annotations
 
+import base64
 import json
 import os
 import re
@@ -265,14 +267,18 @@ def write_ultrahdr(path: str | os.PathLike, image: GainMapImage) -> Path:
 
 # -- glTF 2.0 with KHR_lights_punctual ------------------------------------------------------------
 
-def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Path:
-    """Write a glTF document as .gltf (JSON) or .glb (binary container, one JSON chunk);
-    `atomic=False` writes `path` directly (already a temporary).
+def write_gltf(path: str | os.PathLike, doc: dict, *, binary: bytes | None = None,
+               atomic: bool = True) -> Path:
+    """Write a glTF document as .gltf (JSON) or .glb (the binary container: a JSON chunk, and a
+    BIN chunk when the document has a binary buffer); `atomic=False` writes `path` directly
+    (already a temporary).
 
     Parameters
     ----------
     path : str or os.PathLike, the file to write, ending in .gltf or .glb.
-    doc : dict, a glTF document (as `gltf_document` gives it).
+    doc : dict, a glTF document (as `gltf_document` or `gltf_ibl.gltf_ibl_document` give it).
+    binary : bytes or None, buffer 0's bytes (its entry in ``doc["buffers"]`` without a uri):
+        the .glb's BIN chunk, or a base64 data URI in a .gltf. None: no binary buffer.
     atomic : bool, write through a temporary file and rename (default), or write `path`
         directly.
 
@@ -296,14 +302,21 @@ def write_gltf(path: str | os.PathLike, doc: dict, *, atomic: bool = True) -> Pa
 
     path = Path(path)
     ext = path.suffix.lower()
-    text = json_text(doc, path)
     if ext == ".gltf":
+        if binary is not None:
+            doc = {**doc, "buffers": [{**doc["buffers"][0], "uri": (
+                "data:application/octet-stream;base64," + base64.b64encode(binary).decode(
+                    "ascii"))}, *doc["buffers"][1:]]}
+        text = json_text(doc, path)
         return put(path, lambda tmp: Path(tmp).write_text(text + "\n"))
     if ext == ".glb":
-        body = text.encode("utf-8")
+        body = json_text(doc, path).encode("utf-8")
         body += b" " * (-len(body) % 4)
-        blob = (struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(body))
-                + struct.pack("<I4s", len(body), b"JSON") + body)
+        chunks = struct.pack("<I4s", len(body), b"JSON") + body
+        if binary is not None:
+            padded = binary + b"\0" * (-len(binary) % 4)
+            chunks += struct.pack("<I4s", len(padded), b"BIN\0") + padded
+        blob = struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
         return put(path, lambda tmp: Path(tmp).write_bytes(blob))
     raise UsageError(f"{path}: expected a .gltf or .glb file name, got {ext or 'no extension'!r}")
 

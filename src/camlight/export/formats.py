@@ -27,7 +27,6 @@ is its preset's ``formats`` (`camlight.engines`). A new format is one class here
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,7 +42,7 @@ from ..projections import FACE_NAMES, faces_to_cross, get_projection
 from ..sh import sh_project_envmap
 from . import babylon_env, forms, gltf_ibl
 from .files import (KTX2_VK_FORMATS, check_export_folder, write_cube_folder, write_ggx_folder,
-                    write_ktx2, write_ultrahdr)
+                    write_gltf, write_ktx2, write_ultrahdr)
 from .ultrahdr import check_height, encode_gain_map
 
 __all__ = [
@@ -580,11 +579,7 @@ class GltfIbl(ExportFormat):
         harmonics = babylon_env.irradiance_harmonics(sh_project_envmap(request.envmap), axes)
         doc, binary, clipped = gltf_ibl.gltf_ibl_document(
             [_faces_array(m, _GLTF_IN_BABYLON) for m in mips], harmonics)
-        if request.out.suffix.lower() == ".glb":
-            blob = gltf_ibl.glb_bytes(doc, binary)
-        else:
-            blob = json.dumps(gltf_ibl.gltf_embedded(doc, binary)).encode("ascii")
-        atomic_write(request.out, lambda tmp: Path(tmp).write_bytes(blob))
+        write_gltf(request.out, doc, binary=binary)
         note = _clipped_note(clipped)
         return (forms.mip_chain_cross(mips),
                 f"glTF EXT_lights_image_based, {len(mips)} GGX levels, faces {size} .. "

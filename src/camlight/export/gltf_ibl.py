@@ -24,18 +24,14 @@ scaling and the frame to its readers; Babylon's loader fixes them:
 
 from __future__ import annotations
 
-import base64
-import json
 import math
-import struct
 from collections.abc import Sequence
 
 import numpy as np
 
 from . import babylon_env
 
-__all__ = ["BABYLON_FROM_GLTF", "LAST_FACE", "glb_bytes", "gltf_embedded", "gltf_ibl_alphas",
-           "gltf_ibl_document"]
+__all__ = ["BABYLON_FROM_GLTF", "LAST_FACE", "gltf_ibl_alphas", "gltf_ibl_document"]
 
 #: where Babylon's glTF loader puts glTF's axes (its __root__ node: a half turn about y after
 #: mirroring z): a glTF direction w is Babylon's BABYLON_FROM_GLTF @ w
@@ -108,41 +104,3 @@ def gltf_ibl_document(levels: Sequence[np.ndarray], harmonics: np.ndarray
         "buffers": [{"byteLength": len(binary)}],
     }
     return doc, binary, clipped
-
-
-def glb_bytes(doc: dict, binary: bytes) -> bytes:
-    """A binary glTF (.glb): the 12-byte header, the JSON chunk (space-padded), the BIN chunk.
-
-    Parameters
-    ----------
-    doc : dict, the glTF JSON, its buffer 0 without a uri.
-    binary : bytes, buffer 0.
-
-    Returns
-    -------
-    bytes : the .glb file.
-    """
-    text = json.dumps(doc, separators=(",", ":")).encode("utf-8")
-    text += b" " * ((-len(text)) % 4)
-    binary += b"\0" * ((-len(binary)) % 4)
-    total = 12 + 8 + len(text) + 8 + len(binary)
-    return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<I4s", len(text), b"JSON")
-            + text + struct.pack("<I4s", len(binary), b"BIN\0") + binary)
-
-
-def gltf_embedded(doc: dict, binary: bytes) -> dict:
-    """The document as a self-contained .gltf: buffer 0 as a base64 data URI.
-
-    Parameters
-    ----------
-    doc : dict, the glTF JSON, its buffer 0 without a uri.
-    binary : bytes, buffer 0.
-
-    Returns
-    -------
-    dict : a copy of `doc` whose buffer 0 carries the data.
-    """
-    out = json.loads(json.dumps(doc))
-    out["buffers"][0]["uri"] = ("data:application/octet-stream;base64,"
-                                + base64.b64encode(binary).decode("ascii"))
-    return out
