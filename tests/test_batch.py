@@ -139,7 +139,7 @@ def test_batch_fit_prior_equals_the_single_process_fit(tiny, tmp_path, capsys):
     out = tmp_path / "batch"
     assert main(["batch", "fit-prior", str(two), "--size", "32", "--out", str(out),
                  "--workers", "2", "--no-dashboard"]) == 0
-    from camlight.io import read_prior
+    from camlight.extrapolation import read_prior
     a, b = read_prior(tmp_path / "single.npz"), read_prior(out / "prior.npz")
     assert a.names == b.names and a.digests == b.digests
     for key in a.stats:

@@ -11,9 +11,10 @@ import pytest
 from camlight import evaluation as ev
 from camlight.capture import default_webcam, simulate_webcam
 from camlight.envmap import EnvMap
-from camlight.io import read_hdr_image, shipped_prior
+from camlight.io import read_hdr_image
 from camlight.extrapolation import (ELEVATION_BINS, FEATURES, Extrapolation, LightingPrior,
-                                    elevation_profile, frame_features, parse_extrapolation)
+                                    elevation_profile, frame_features, parse_extrapolation,
+                                    shipped_prior)
 from camlight.pipeline import Pipeline, Settings
 from camlight.projections import get_projection
 

@@ -241,7 +241,7 @@ def test_the_pipeline_reads_a_distorted_frame_through_its_lens():
     from conftest import APARTMENT
 
     from camlight.capture import simulate_webcam
-    from camlight.io import read_panorama
+    from camlight.envmap import read_panorama
     from camlight.pipeline import Pipeline, Settings
 
     pano = read_panorama(APARTMENT)

@@ -1,4 +1,5 @@
-"""The prior extrapolation's model file (camlight.io.read_prior / write_prior): the shipped file
+"""The prior extrapolation's model file (camlight.extrapolation.read_prior / write_prior,
+beside the model): the shipped file
 reads to the model, a written one holds the very arrays of the shipped format (the same keys,
 dtypes and values), a failed write leaves nothing, and every bad file is one line naming it."""
 
@@ -7,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from camlight import io
+from camlight import extrapolation, io
 from camlight.errors import InputError
 from camlight.extrapolation import FEATURES, LightingPrior
 
@@ -24,29 +25,29 @@ def _shipped_file() -> dict:
 def test_written_prior_holds_the_shipped_files_arrays(tmp_path):
     raw = _shipped_file()
     assert list(raw) == KEYS
-    prior = io.shipped_prior()
-    assert prior is io.shipped_prior() is LightingPrior.shipped()  # read once
+    prior = extrapolation.shipped_prior()
+    assert prior is extrapolation.shipped_prior() is LightingPrior.shipped()  # read once
     assert np.array_equal(prior.weights, raw["weights"]) and prior.weights.shape == (9, 9)
     assert prior.stats["a"].shape[1:] == (81, 81)
     assert np.array_equal(prior.stats["a"], prior.stats["a"].transpose(0, 2, 1))
 
-    written = io.write_prior(prior, tmp_path / "copy")  # numpy's rule: .npz is added
+    written = extrapolation.write_prior(prior, tmp_path / "copy")  # numpy's rule: .npz is added
     assert written == tmp_path / "copy.npz" and sorted(tmp_path.iterdir()) == [written]
     with np.load(written, allow_pickle=False) as z:
         assert z.files == KEYS
         for k in KEYS:
             assert z[k].dtype == raw[k].dtype and np.array_equal(z[k], raw[k]), k
-    again = io.read_prior(written)
+    again = extrapolation.read_prior(written)
     assert again.to_arrays().keys() == prior.to_arrays().keys()
     for k, v in prior.to_arrays().items():
         assert np.array_equal(again.to_arrays()[k], v), k
     with open(written, "rb") as f:  # a file object reads the same
-        assert np.array_equal(io.read_prior(f).weights, prior.weights)
+        assert np.array_equal(extrapolation.read_prior(f).weights, prior.weights)
 
 
 def test_model_without_statistics_round_trips(tmp_path):
     prior = LightingPrior(np.ones((9, len(FEATURES))), 0.5, 2, ("a",), ("0" * 16,))
-    back = io.read_prior(io.write_prior(prior, tmp_path / "p.npz"))
+    back = extrapolation.read_prior(extrapolation.write_prior(prior, tmp_path / "p.npz"))
     assert back.stats is None and (back.ridge, back.iters, back.names) == (0.5, 2, ("a",))
     assert LightingPrior.from_arrays(prior.to_arrays()).digests == ("0" * 16,)
 
@@ -60,13 +61,13 @@ def test_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(np, "savez_compressed", broken)
     with pytest.raises(InputError, match="cannot be written"):
-        io.write_prior(io.shipped_prior(), path)
+        extrapolation.write_prior(extrapolation.shipped_prior(), path)
     assert path.read_bytes() == b"the old file" and sorted(tmp_path.iterdir()) == [path]
 
 
 def _bad(folder, name: str):
-    prior = io.shipped_prior()
-    arrays = {k: io._upper_triangles(v) if k == "stats_a" else v
+    prior = extrapolation.shipped_prior()
+    arrays = {k: extrapolation._upper_triangles(v) if k == "stats_a" else v
               for k, v in prior.to_arrays().items()}
     path = folder / f"{name}.npz"
     if name == "text":
@@ -75,7 +76,7 @@ def _bad(folder, name: str):
         with open(path, "wb") as f:
             np.save(f, np.zeros(3))
     elif name == "truncated":
-        io.write_prior(prior, path)
+        extrapolation.write_prior(prior, path)
         path.write_bytes(path.read_bytes()[:5000])
     elif name == "missing":
         pass
@@ -99,6 +100,6 @@ def _bad(folder, name: str):
 def test_bad_prior_file_is_one_line_naming_it(tmp_path, name):
     path = _bad(tmp_path, name)
     with pytest.raises(InputError) as err:
-        io.read_prior(path)
+        extrapolation.read_prior(path)
     text = str(err.value)
     assert text.startswith(f"{path}: ") and "\n" not in text and len(text) < 240, text

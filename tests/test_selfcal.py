@@ -15,7 +15,8 @@ import pytest
 from camlight import cli
 from camlight.camera import Camera
 from camlight.errors import InputError
-from camlight.io import read_panorama, read_camera
+from camlight.envmap import read_panorama
+from camlight.io import read_camera
 from camlight.room.registration import rotation_exp
 from camlight.room.selfcal import FrameMatches, self_calibrate, track_matches
 from camlight.room.sweep import SweepPath, simulate_sweep

@@ -9,15 +9,19 @@ a map is kept within a fraction of a percent across conversions.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
-from ._checks import as_directions, as_image
+from ._checks import as_directions, as_image, radiance_clamped
+from .colour import LUMA_WEIGHTS
 from .errors import InputError
+from .io import read_hdr_image, write_hdr_image
 from .projections import Projection, get_projection
 
-__all__ = ["EnvMap", "rotation_y", "sample_image"]
+__all__ = ["EnvMap", "read_panorama", "rotation_y", "sample_image"]
 
 
 def rotation_y(yaw_rad: float) -> np.ndarray:
@@ -153,8 +157,6 @@ class EnvMap:
         >>> bool(np.array_equal(back.data, m.data)), back.projection
         (True, 'latlong')
         """
-        from .io import write_hdr_image  # local: cycle (io builds EnvMaps)
-
         return write_hdr_image(path, self.data)
 
     @classmethod
@@ -175,8 +177,6 @@ class EnvMap:
         InputError
             For a missing or unreadable file, or an image that is not a map of `projection`.
         """
-        from .io import read_hdr_image  # local: cycle (io builds EnvMaps)
-
         return cls(read_hdr_image(path), projection)
 
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
@@ -386,3 +386,43 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
         acc[empty] = source.sample(dirs[rows[empty], cols[empty]])
         count[empty] = 1
     return acc / count[:, None]
+
+
+def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvMap:
+    """A lat-long panorama from an .exr or .hdr file, checked: the one panorama loader (its
+    pixels read by `camlight.io.read_hdr_image`).
+
+    Parameters
+    ----------
+    path : the file.
+    exact_ratio : refuse anything but width = 2 x height (what the simulated webcam's turning
+        and the bench's resampling assume); otherwise 1.5 to 2.5 is read as lat-long.
+
+    Returns
+    -------
+    EnvMap : "latlong", linear RGB float32 (H, W, 3) (docs/conventions.md: centre +z).
+
+    Raises
+    ------
+    InputError
+        For an unreadable or corrupt file, a shape that is not a panorama (or smaller than 8
+        rows), a panorama black everywhere, negative radiance (beyond a lossy EXR's small
+        negatives, which are clamped) or values above MAX_RADIANCE.
+    """
+    path = Path(path)
+    try:
+        data = read_hdr_image(path, clamp_negative=False)
+    except InputError:
+        raise
+    except Exception as exc:  # a corrupt file: the readers' own errors vary by format
+        raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
+    data = radiance_clamped(data, str(path))
+    h, w = data.shape[:2]
+    if exact_ratio and w != 2 * h:
+        raise InputError(f"{path}: {w}x{h} is not a 2:1 lat-long panorama (expected width = "
+                         f"2 x height)")
+    if not 1.5 <= w / h <= 2.5 or h < 8:
+        raise InputError(f"{path}: {w}x{h} is not a lat-long panorama (expected width = 2 x height)")
+    if not np.any(data @ LUMA_WEIGHTS > 0):
+        raise InputError(f"{path}: the panorama is black everywhere")
+    return EnvMap(data, "latlong")

@@ -43,13 +43,13 @@ from ._cache import KeyedCache
 from .camera import Camera
 from .capture import WebcamSimulator, default_webcam
 from .colour import luminance
-from .envmap import EnvMap
+from .envmap import EnvMap, read_panorama
 from .errors import InputError
 from .extrapolation import (FEATURES, Extrapolation, LightingPrior, _sh_operator,
-                            parse_extrapolation, sample_features)
+                            parse_extrapolation, sample_features, shipped_prior)
 from .filtering.exact import ExactFilter
 from .filtering.kernels import lobe_kernel, output_directions
-from .io import content_digest, read_panorama, shipped_prior
+from .io import content_digest
 from .pipeline import Pipeline, Settings
 from .projections import get_projection
 
@@ -346,7 +346,7 @@ def find_panoramas(folder: str | Path) -> list[Path]:
 
 def load_panorama(path: str | Path) -> EnvMap:
     """A lat-long panorama from .exr/.hdr, checked: 2:1-ish, finite, not all black
-    (`camlight.io.read_panorama`).
+    (`camlight.envmap.read_panorama`).
 
     Parameters
     ----------

@@ -42,9 +42,14 @@ paper's reference mode.
 from __future__ import annotations
 
 import math
+import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, ClassVar, Literal
+from importlib import resources
+from pathlib import Path
+from typing import BinaryIO, Callable, ClassVar, Literal
 
 import cv2
 import numpy as np
@@ -55,14 +60,15 @@ from .colour import LUMA_WEIGHTS
 from .errors import InputError, UsageError
 from .filtering import FilterResult
 from .filtering.kernels import blend, lobe_kernel, output_directions
+from .io import PRIOR_FILE, atomic_write, check_readable, data_file
 from .projections import get_projection
 from .sh import sh_basis
 
 __all__ = ["EXTRAPOLATIONS", "FILLS", "AverageFill", "BorderFill", "ConstantFill",
            "ElevationFill", "Extrapolation", "ExtrapolationName", "Fill", "LightingPrior",
            "PriorFill", "Seen", "SeenGeometry", "elevation_profile", "frame_features",
-           "parse_extrapolation", "register_fill", "sample_elevation_profile",
-           "sample_features"]
+           "parse_extrapolation", "read_prior", "register_fill", "sample_elevation_profile",
+           "sample_features", "shipped_prior", "write_prior"]
 
 ExtrapolationName = Literal["average", "constant", "border", "elevation", "prior"]
 #: the modes camlight ships, in the order `camlight live` cycles them (FILLS may hold more)
@@ -417,7 +423,7 @@ class PriorFill(Fill):
 
     Parameters
     ----------
-    prior : the model; None uses the shipped one (camlight.io.shipped_prior).
+    prior : the model; None uses the shipped one (`shipped_prior`).
     """
 
     name = "prior"
@@ -786,7 +792,7 @@ class LightingPrior:
     Fitting minimizes the scale-invariant error of the final diffuse map over the visible
     hemisphere, sum_i min_s_i ||s_i y_i(W) - t_i||^2 / ||t_i||^2, by alternating: solve W for
     fixed scales s_i (a ridge least squares), then set each s_i to its best fit, `iters` times.
-    Its file is camlight.io's (read_prior, write_prior, shipped_prior); `to_arrays` and
+    Its file is read and written beside it (read_prior, write_prior, shipped_prior); `to_arrays` and
     `from_arrays` are the model as named arrays.
 
     Attributes
@@ -905,7 +911,7 @@ class LightingPrior:
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The model as named arrays, the inverse of `from_arrays` (what
-        camlight.io.write_prior stores).
+        `write_prior` stores).
 
         Returns
         -------
@@ -960,16 +966,128 @@ class LightingPrior:
 
     @staticmethod
     def shipped() -> "LightingPrior":
-        """The shipped prior: the same as camlight.io.shipped_prior, kept for the callers that
-        still name it here.
+        """The shipped prior: the same as `shipped_prior`.
 
         Returns
         -------
         LightingPrior : the package's camlight/data/lighting_prior.npz (loaded once).
         """
-        from .io import shipped_prior  # local: cycle (camlight.io builds LightingPrior)
-
         return shipped_prior()
+
+
+# -- the prior's file (a compressed .npz; the shipped one among the package data) -----------
+
+def write_prior(prior: LightingPrior, path: str | os.PathLike) -> Path:
+    """Write a LightingPrior as a compressed ``.npz``, atomically: the arrays of
+    `LightingPrior.to_arrays`, the symmetric per-frame matrices ``stats_a`` (S, K, K) as their
+    upper triangles (S, K (K + 1) / 2) in float32.
+
+    Parameters
+    ----------
+    prior : the model.
+    path : the file; ``.npz`` is added when the name does not end with it (as numpy does).
+
+    Returns
+    -------
+    Path : the file written.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be written (it is then as it was).
+    """
+    path = Path(path)
+    if not path.name.endswith(".npz"):
+        path = path.with_name(path.name + ".npz")
+    arrays = {k: _upper_triangles(v) if k == "stats_a" else v
+              for k, v in prior.to_arrays().items()}
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:  # a file object: numpy adds no suffix to the temporary
+            np.savez_compressed(f, **arrays)
+    return atomic_write(path, write)
+
+
+def read_prior(path: str | os.PathLike | BinaryIO) -> LightingPrior:
+    """Read a LightingPrior that `write_prior` wrote.
+
+    Parameters
+    ----------
+    path : the ``.npz`` file (a path or a binary file object).
+
+    Returns
+    -------
+    LightingPrior
+
+    Raises
+    ------
+    InputError
+        If the file is missing or cannot be read, is not a prior, was made for other features
+        or holds weights of another shape.
+    """
+    if isinstance(path, (str, os.PathLike)):
+        check_readable(Path(path))
+    try:
+        loaded = np.load(path, allow_pickle=False)
+    except (ValueError, EOFError):  # numpy's word for anything but .npy/.npz is about pickles
+        loaded = None
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+    if not isinstance(loaded, np.lib.npyio.NpzFile):
+        raise InputError(f"{path}: not a camlight lighting prior (not an .npz archive)")
+    try:
+        with loaded as z:
+            arrays = {k: z[k] for k in z.files}
+        if "stats_a" in arrays:
+            arrays["stats_a"] = _symmetric(arrays["stats_a"])
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
+        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
+    try:
+        return LightingPrior.from_arrays(arrays)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+@lru_cache(maxsize=1)
+def shipped_prior() -> LightingPrior:
+    """The prior the ``prior`` extrapolation uses by default: camlight/data/lighting_prior.npz,
+    fitted on the 19 panoramas of data/envmaps (docs/evaluation.md). Read once (cached).
+
+    Returns
+    -------
+    LightingPrior
+
+    Raises
+    ------
+    InputError
+        If the package lacks the file.
+    """
+    file = data_file(PRIOR_FILE)
+    if not file.is_file():
+        raise InputError(f"the shipped lighting prior (camlight/data/{PRIOR_FILE}) is "
+                         "missing; regenerate it with 'camlight eval --fit-prior'")
+    with resources.as_file(file) as path:
+        return read_prior(path)
+
+
+def _upper_triangles(value: np.ndarray) -> np.ndarray:
+    """Symmetric (S, K, K) matrices as their upper triangles (S, K (K + 1) / 2), float32."""
+    rows, cols = np.triu_indices(value.shape[1])
+    return value[:, rows, cols].astype(np.float32)
+
+
+def _symmetric(value: np.ndarray) -> np.ndarray:
+    """The inverse of `_upper_triangles`: (S, T) upper triangles as (S, K, K) float32."""
+    if value.ndim != 2:
+        raise ValueError(f"stats_a of shape {value.shape}, expected (S, K (K + 1) / 2)")
+    k = int((math.isqrt(8 * value.shape[1] + 1) - 1) // 2)
+    if k * (k + 1) // 2 != value.shape[1]:
+        raise ValueError(f"stats_a rows of {value.shape[1]}, not a triangle's K (K + 1) / 2")
+    out = np.zeros((value.shape[0], k, k), dtype=np.float32)
+    rows, cols = np.triu_indices(k)
+    out[:, rows, cols] = value
+    out[:, cols, rows] = value
+    return out
 
 
 def parse_extrapolation(text: str) -> Extrapolation:

@@ -1,5 +1,7 @@
-"""Reading and writing images and environment maps: .hdr, .exr, .png, .jpg, .json; the
-prior extrapolation's model (.npz) and the package's data files.
+"""Reading and writing images and files: .hdr, .exr, .png, .jpg, .json, CAMERA.json and the
+package's data files; arrays in, arrays out (no module of camlight's models is imported here:
+the panorama loader is `camlight.envmap.read_panorama`, the prior's file
+`camlight.extrapolation.read_prior`).
 
 Arrays in memory are RGB; OpenCV's BGR order is converted here and nowhere else. Every write
 goes to a temporary file in the same folder and is renamed into place, so a reader never sees a
@@ -18,23 +20,18 @@ import shutil
 import struct
 import tempfile
 import threading
-import zipfile
-import zlib
 from collections.abc import Callable, Iterator, Sequence
-from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
-from ._checks import as_image, radiance_clamped
-from .colour import LUMA_WEIGHTS, SRGB_DECODE_LUT, srgb_to_linear, to_preview
-from .envmap import EnvMap
+from ._checks import as_image
+from .colour import SRGB_DECODE_LUT, srgb_to_linear, to_preview
 from .camera import Camera
 from .errors import CamlightError, InputError, UsageError
-from .extrapolation import LightingPrior
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
@@ -51,6 +48,7 @@ __all__ = [
     "atomic_write_all",
     "camera_document",
     "check_image_data",
+    "check_readable",
     "check_writable",
     "clean_stale_temporaries",
     "content_digest",
@@ -63,16 +61,12 @@ __all__ = [
     "read_frame",
     "read_hdr_image",
     "read_json",
-    "read_panorama",
-    "read_prior",
-    "shipped_prior",
     "write_camera",
     "write_exr_file",
     "write_folder",
     "write_hdr_image",
     "write_json",
     "write_png",
-    "write_prior",
 ]
 
 HDR_EXTENSIONS = (".exr", ".hdr")
@@ -391,7 +385,7 @@ def decode_image(path: str | os.PathLike, flags: int = cv2.IMREAD_UNCHANGED) -> 
     """Read an image file with OpenCV (BGR order, its own dtype), refusing bombs and corrupt
     files with one `InputError` and keeping the codecs' chatter off stderr."""
     path = Path(path)
-    _check_readable(path)
+    check_readable(path)
     try:
         data = np.fromfile(str(path), dtype=np.uint8)
     except OSError as exc:
@@ -662,7 +656,18 @@ def check_writable(path: str | os.PathLike, kind: str = "file") -> Path:
     return path
 
 
-def _check_readable(path: Path) -> None:
+def check_readable(path: Path) -> None:
+    """Refuse a path that is not an existing file, before a reader opens it.
+
+    Parameters
+    ----------
+    path : the file.
+
+    Raises
+    ------
+    InputError
+        If nothing is at `path`, or a folder or other non-file is.
+    """
     if not path.exists():
         raise InputError(f"{path}: no such file")
     if not path.is_file():
@@ -729,45 +734,6 @@ def write_exr_file(path: str | os.PathLike, rgb: np.ndarray) -> None:
 
 # -- public --------------------------------------------------------------------------------
 
-def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvMap:
-    """A lat-long panorama from an .exr or .hdr file, checked: the one panorama loader.
-
-    Parameters
-    ----------
-    path : the file.
-    exact_ratio : refuse anything but width = 2 x height (what the simulated webcam's turning
-        and the bench's resampling assume); otherwise 1.5 to 2.5 is read as lat-long.
-
-    Returns
-    -------
-    EnvMap : "latlong", linear RGB float32 (H, W, 3) (docs/conventions.md: centre +z).
-
-    Raises
-    ------
-    InputError
-        For an unreadable or corrupt file, a shape that is not a panorama (or smaller than 8
-        rows), a panorama black everywhere, negative radiance (beyond a lossy EXR's small
-        negatives, which are clamped) or values above MAX_RADIANCE.
-    """
-    path = Path(path)
-    try:
-        data = read_hdr_image(path, clamp_negative=False)
-    except InputError:
-        raise
-    except Exception as exc:  # a corrupt file: the readers' own errors vary by format
-        raise InputError(f"{path}: cannot read as an HDR image ({exc})") from None
-    data = radiance_clamped(data, str(path))
-    h, w = data.shape[:2]
-    if exact_ratio and w != 2 * h:
-        raise InputError(f"{path}: {w}x{h} is not a 2:1 lat-long panorama (expected width = "
-                         f"2 x height)")
-    if not 1.5 <= w / h <= 2.5 or h < 8:
-        raise InputError(f"{path}: {w}x{h} is not a lat-long panorama (expected width = 2 x height)")
-    if not np.any(data @ LUMA_WEIGHTS > 0):
-        raise InputError(f"{path}: the panorama is black everywhere")
-    return EnvMap(data, "latlong")
-
-
 def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.ndarray:
     """Read an .exr or .hdr (Radiance RGBE) file as linear float32 RGB, shape (H, W, 3).
 
@@ -792,7 +758,7 @@ def read_hdr_image(path: str | os.PathLike, clamp_negative: bool = True) -> np.n
         content is not of its extension's type, or NaN or infinite values.
     """
     path = Path(path)
-    _check_readable(path)
+    check_readable(path)
     ext = path.suffix.lower()
     if ext == ".exr":
         rgb = _read_exr(path)
@@ -1043,7 +1009,7 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
         For a missing, unreadable, corrupt or too large file, or an image of another depth.
     """
     path = Path(path)
-    _check_readable(path)
+    check_readable(path)
     ext = path.suffix.lower()
     if ext in HDR_EXTENSIONS:
         return read_hdr_image(path)
@@ -1066,7 +1032,7 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
     return as_image(rgb, str(path))
 
 
-# -- the package's data and the prior extrapolation's model ----------------------------------
+# -- the package's data ----------------------------------------------------------------------
 
 #: the shipped LightingPrior's file among the package data (how it was made: its README.md)
 PRIOR_FILE = "lighting_prior.npz"
@@ -1114,119 +1080,6 @@ def data_file(name: str) -> "Traversable":
         install; `importlib.resources.as_file` gives a real path in every case).
     """
     return resources.files("camlight") / "data" / name
-
-
-def write_prior(prior: LightingPrior, path: str | os.PathLike) -> Path:
-    """Write a LightingPrior as a compressed ``.npz``, atomically: the arrays of
-    `LightingPrior.to_arrays`, the symmetric per-frame matrices ``stats_a`` (S, K, K) as their
-    upper triangles (S, K (K + 1) / 2) in float32.
-
-    Parameters
-    ----------
-    prior : the model.
-    path : the file; ``.npz`` is added when the name does not end with it (as numpy does).
-
-    Returns
-    -------
-    Path : the file written.
-
-    Raises
-    ------
-    InputError
-        If the file cannot be written (it is then as it was).
-    """
-    path = Path(path)
-    if not path.name.endswith(".npz"):
-        path = path.with_name(path.name + ".npz")
-    arrays = {k: _upper_triangles(v) if k == "stats_a" else v
-              for k, v in prior.to_arrays().items()}
-
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as f:  # a file object: numpy adds no suffix to the temporary
-            np.savez_compressed(f, **arrays)
-    return atomic_write(path, write)
-
-
-def read_prior(path: str | os.PathLike | BinaryIO) -> LightingPrior:
-    """Read a LightingPrior that `write_prior` wrote.
-
-    Parameters
-    ----------
-    path : the ``.npz`` file (a path or a binary file object).
-
-    Returns
-    -------
-    LightingPrior
-
-    Raises
-    ------
-    InputError
-        If the file is missing or cannot be read, is not a prior, was made for other features
-        or holds weights of another shape.
-    """
-    if isinstance(path, (str, os.PathLike)):
-        _check_readable(Path(path))
-    try:
-        loaded = np.load(path, allow_pickle=False)
-    except (ValueError, EOFError):  # numpy's word for anything but .npy/.npz is about pickles
-        loaded = None
-    except (OSError, zipfile.BadZipFile) as exc:
-        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
-    if not isinstance(loaded, np.lib.npyio.NpzFile):
-        raise InputError(f"{path}: not a camlight lighting prior (not an .npz archive)")
-    try:
-        with loaded as z:
-            arrays = {k: z[k] for k in z.files}
-        if "stats_a" in arrays:
-            arrays["stats_a"] = _symmetric(arrays["stats_a"])
-    except (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
-        raise InputError(f"{path}: not a camlight lighting prior ({exc})") from None
-    try:
-        return LightingPrior.from_arrays(arrays)
-    except InputError as exc:
-        raise InputError(f"{path}: {exc}") from None
-
-
-@lru_cache(maxsize=1)
-def shipped_prior() -> LightingPrior:
-    """The prior the ``prior`` extrapolation uses by default: camlight/data/lighting_prior.npz,
-    fitted on the 19 panoramas of data/envmaps (docs/evaluation.md). Read once (cached).
-
-    Returns
-    -------
-    LightingPrior
-
-    Raises
-    ------
-    InputError
-        If the package lacks the file.
-    """
-    file = data_file(PRIOR_FILE)
-    if not file.is_file():
-        raise InputError(f"the shipped lighting prior (camlight/data/{PRIOR_FILE}) is "
-                         "missing; regenerate it with 'camlight eval --fit-prior'")
-    with resources.as_file(file) as path:
-        return read_prior(path)
-
-
-def _upper_triangles(value: np.ndarray) -> np.ndarray:
-    """Symmetric (S, K, K) matrices as their upper triangles (S, K (K + 1) / 2), float32."""
-    rows, cols = np.triu_indices(value.shape[1])
-    return value[:, rows, cols].astype(np.float32)
-
-
-def _symmetric(value: np.ndarray) -> np.ndarray:
-    """The inverse of `_upper_triangles`: (S, T) upper triangles as (S, K, K) float32."""
-    if value.ndim != 2:
-        raise ValueError(f"stats_a of shape {value.shape}, expected (S, K (K + 1) / 2)")
-    k = int((math.isqrt(8 * value.shape[1] + 1) - 1) // 2)
-    if k * (k + 1) // 2 != value.shape[1]:
-        raise ValueError(f"stats_a rows of {value.shape[1]}, not a triangle's K (K + 1) / 2")
-    out = np.zeros((value.shape[0], k, k), dtype=np.float32)
-    rows, cols = np.triu_indices(k)
-    out[:, rows, cols] = value
-    out[:, cols, rows] = value
-    return out
 
 
 # -- CAMERA.json: a calibrated camera ------------------------------------------------------------

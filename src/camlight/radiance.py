@@ -33,8 +33,8 @@ import numpy as np
 from .camera import Camera
 from .envmap import EnvMap
 from .errors import UsageError
-from .extrapolation import PRIOR_FLOOR, sample_elevation_profile, sample_features
-from .io import shipped_prior
+from .extrapolation import (PRIOR_FLOOR, sample_elevation_profile, sample_features,
+                            shipped_prior)
 from .projections import get_projection
 from .sh import sh_basis
 

@@ -41,9 +41,10 @@ import numpy as np
 from .camera import CAMERA_MODELS, Camera, parse_fov
 from .capture import WebcamSimulator
 from .colour import SRGB_DECODE_LUT, EncodedFrame, YUV420Frame, luminance
+from .envmap import read_panorama
 from .errors import CamlightError, InputError, UsageError
 from .io import (DEMO_PANORAMA_FILE, HDR_EXTENSIONS, LDR_EXTENSIONS, data_file, decode_image,
-                 read_frame, read_panorama)
+                 read_frame)
 
 
 __all__ = [

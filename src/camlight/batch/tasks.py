@@ -32,7 +32,7 @@ from ..dataset import DatasetSpec, write_panorama_shard
 from ..errors import InputError
 from ..export.formats import EXPORT_FORMATS
 from ..extrapolation import LightingPrior
-from ..io import read_prior
+from ..extrapolation import read_prior
 from ..pipeline import Settings
 from ..threads import one_thread_per_call
 

@@ -156,7 +156,7 @@ def _eval_options(args) -> dict:
     configs = parse_configs(args.modes, args.widen, args.hdr_camera)
     prior = None
     if args.prior:
-        from ..io import read_prior
+        from ..extrapolation import read_prior
         read_prior(args.prior)
         prior = str(Path(args.prior).resolve())
     return {"yaws": args.yaws, "size": args.size, "exponent": args.exponent,
@@ -306,7 +306,7 @@ def _finish(command, args, store, ok, results, out: Path) -> None:
         print(f"wrote {out / 'eval.json'}", file=sys.stderr)
     elif command == "fit-prior":
         from ..batch.tasks import solve_prior
-        from ..io import write_prior
+        from ..extrapolation import write_prior
 
         model = solve_prior([(r, store.arrays(it)) for r, it in zip(results, ok)])
         write_prior(model, out / "prior.npz")

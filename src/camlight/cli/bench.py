@@ -28,7 +28,8 @@ from ..envmap import EnvMap
 from ..errors import InputError
 from ..extrapolation import Extrapolation
 from ..filtering import exact_filter
-from ..io import decode_8bit, read_panorama
+from ..envmap import read_panorama
+from ..io import decode_8bit
 from ..pipeline import Pipeline, Settings
 from ..projections import get_projection
 from ..resample import resampler

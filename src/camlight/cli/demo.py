@@ -10,7 +10,8 @@ from pathlib import Path
 
 from ..capture import default_webcam, simulate_webcam
 from ..envmap import EnvMap
-from ..io import DEMO_PANORAMA_FILE, data_file, read_panorama
+from ..envmap import read_panorama
+from ..io import DEMO_PANORAMA_FILE, data_file
 from . import finite_float
 from ._common import add_pipeline_arguments
 from .convert import convert_frame

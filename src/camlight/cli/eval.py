@@ -174,7 +174,8 @@ def markdown_table(summary: dict, default_mode: str, baseline: str = "average") 
 
 def run(args: argparse.Namespace) -> int:
     from .. import evaluation as ev
-    from ..io import read_prior, write_json, write_png, write_prior
+    from ..extrapolation import read_prior, write_prior
+    from ..io import write_json, write_png
     from ..render.figures import panorama_figure
     from . import write_json_stdout
     from ..pipeline import Settings

@@ -139,7 +139,8 @@ def _highlights(text: str | None):
 
 
 def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
-    from ..io import read_prior, write_json, write_png
+    from ..extrapolation import read_prior
+    from ..io import write_json, write_png
     from ..render.figures import sweep_figure
     from ..room.capture import parse_bracket
     from ..room.evaluation import evaluate_sweep

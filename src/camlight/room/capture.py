@@ -36,7 +36,7 @@ from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
 from ..errors import InputError, UsageError
 from ..extrapolation import PRIOR_FLOOR, LightingPrior, frame_features
-from ..io import shipped_prior
+from ..extrapolation import shipped_prior
 from ..pipeline import Pipeline, Settings
 from ..projections import get_projection
 from ..sh import sh_basis

@@ -31,7 +31,7 @@ from ..capture import CameraEffects, default_webcam, simulate_webcam
 from ..evaluation import (METRICS, Config, PanoramaTruth, TRUTH_ROWS, _extrapolations, _Runner,
                           exact_lobe_maps, metrics)
 from ..errors import InputError, UsageError
-from ..io import shipped_prior
+from ..extrapolation import shipped_prior
 from ..pipeline import Settings
 from ..projections import get_projection
 from .accumulate import RoomAccumulator
