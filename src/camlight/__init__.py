@@ -10,12 +10,11 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
+from ._version import __version__
 from .errors import CamlightError, InputError, UsageError
 
 __all__ = ["Camera", "CamlightError", "EnvMap", "Estimate", "InputError", "Pipeline",
            "Settings", "UsageError", "__version__"]
-
-__version__ = "0.1.0"
 
 #: the public names that live in heavier modules, imported when first asked for (PEP 562), so
 #: that `import camlight` (and `camlight --version`) does not load numpy and OpenCV

@@ -22,8 +22,9 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .errors import InputError
+from .io import atomic_write
 
 __all__ = ["CACHE_DIR_ENV", "DISK_CACHE_LIMIT", "disk_cache_folder", "load_arrays", "persistent",
            "store_arrays", "use_disk_cache"]
@@ -139,8 +140,6 @@ def store_arrays(kind: str, key: str, arrays: dict[str, np.ndarray]) -> Path | N
     -------
     Path or None : the file written; None when the cache is off or could not be written.
     """
-    from .io import atomic_write  # local: cycle (io imports the pipeline's modules)
-
     folder = disk_cache_folder()
     if folder is None:
         return None

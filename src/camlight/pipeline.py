@@ -25,7 +25,7 @@ import copy
 import math
 import threading
 from dataclasses import asdict, dataclass, field, replace
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import Callable, Sequence
 
 import cv2
 import numpy as np
@@ -35,15 +35,12 @@ from .camera import Camera
 from .colour import EncodedFrame
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
+from .extrapolation import FILLS, Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
 from .filtering import FILTERS, FilterResult, make_filter
 from .filtering.fast import on_subpixel_grid
 from .filtering.kernels import blend
 from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
-
-if TYPE_CHECKING:
-    from .room.roommap import RoomMap
 
 __all__ = ["Estimate", "FrameStage", "Pipeline", "Projected", "Settings"]
 
@@ -92,7 +89,8 @@ class Settings:
     seed: int | None = None
     #: a captured room (camlight.room.RoomMap): the live window plus the room replace the
     #: extrapolation (docs/room-capture.md); None: the extrapolation fills the unseen
-    room: "RoomMap | None" = field(default=None, compare=False, repr=False)
+    #: (typed loosely: the room package is built on this module, which does not import it)
+    room: object | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
@@ -295,9 +293,10 @@ class Pipeline:
                                     "settings")
         s = self.settings
         if fill is None and s.room is not None:
-            from .room.fill import RoomMapFill  # local: cycle (room.capture imports pipeline)
+            # the room fill is registered as "room" when camlight.room is imported, which a
+            # RoomMap's existence implies (room.capture imports this module, not the reverse)
             s.room.check_camera(camera, "the room map")
-            fill = RoomMapFill(s.room)
+            fill = FILLS["room"](s.room)
         self.fill = fill if fill is not None else s.extrapolation.fill()
         self.frame_stages = tuple(frame_stages)
         self.filter = filter if filter is not None else make_filter(
