@@ -8,7 +8,7 @@ from __future__ import annotations
 import sys
 import time
 
-__all__ = ["LOG_PERIOD_S", "ProgressLine"]
+__all__ = ["LOG_PERIOD_S", "ProgressBar", "ProgressLine"]
 
 #: seconds between progress lines written to a file or a pipe
 LOG_PERIOD_S = 2.0
@@ -57,3 +57,21 @@ class ProgressLine:
             self.stream.write("\n")
             self.stream.flush()
             self._open = False
+
+
+class ProgressBar:
+    """A progress bar on stderr, ``bar(step, total, text)`` (a `ProgressLine`: redrawn on a
+    terminal, whole lines in a log): eval's, eval --sweep's and batch's."""
+
+    def __init__(self, what: str):
+        self.what, self.start = what, time.monotonic()
+        self.line = ProgressLine()
+
+    def __call__(self, step: int, total: int, text: str) -> None:
+        width = 30
+        done = int(width * step / max(total, 1))
+        elapsed = time.monotonic() - self.start
+        eta = elapsed / step * (total - step) if step else 0.0
+        self.line.show(f"{self.what} [{'#' * done}{'.' * (width - done)}] {step}/{total} "
+                       f"{elapsed:4.0f}s (eta {eta:3.0f}s) {text[:28]:<28}",
+                       final=step >= total)

@@ -5,17 +5,19 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import time
 from pathlib import Path
 
 from ..errors import UsageError
 from ..extrapolation import EXTRAPOLATIONS, Extrapolation, parse_extrapolation
 from ..filtering import FILTERS
-from ._progress import ProgressLine
+from ._progress import ProgressBar
 from . import finite_float, size_int
 from ._common import extrapolation_choices
 from ._parsers import parse_yaws
 from .render import parse_size
+
+#: the name cli/batch.py imports it by
+_Progress = ProgressBar
 
 DEFAULT_MODES = "average,constant,border,elevation,prior"
 
@@ -115,24 +117,6 @@ def _parse_widen(text: str) -> list[float]:
     return values
 
 
-class _Progress:
-    """A progress bar on stderr (cli/_progress.py: redrawn on a terminal, whole lines in a
-    log)."""
-
-    def __init__(self, what: str):
-        self.what, self.start = what, time.monotonic()
-        self.line = ProgressLine()
-
-    def __call__(self, step: int, total: int, text: str) -> None:
-        width = 30
-        done = int(width * step / max(total, 1))
-        elapsed = time.monotonic() - self.start
-        eta = elapsed / step * (total - step) if step else 0.0
-        self.line.show(f"{self.what} [{'#' * done}{'.' * (width - done)}] {step}/{total} "
-                       f"{elapsed:4.0f}s (eta {eta:3.0f}s) {text[:28]:<28}",
-                       final=step >= total)
-
-
 def parse_configs(modes_text: str, widen_text: str, hdr_camera: bool) -> list:
     """The evaluation's rows from --modes, --widen and --hdr-camera (shared with
     `camlight batch eval`): every mode, then every mode per widening, then the HDR camera's."""
@@ -203,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
         if out.suffix != ".npz":
             raise UsageError(f"--fit-prior writes a .npz file, got {out}")
         model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
-                             progress=_Progress("fitting"))
+                             progress=ProgressBar("fitting"))
         write_prior(model, out)
         print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
         return 0
@@ -215,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
     brackets = [parse_ev(b, option="--bracket") for b in args.bracket]  # checked before minutes of work
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
                          truth_rows=args.truth_rows, keep_maps=out_dir is not None,
-                         prior=prior, filter_name=args.filter, progress=_Progress("eval"))
+                         prior=prior, filter_name=args.filter, progress=ProgressBar("eval"))
     summary = result.summary()
     default_mode = str(Extrapolation())
     table = sys.stderr if args.json == "-" else sys.stdout
@@ -234,7 +218,7 @@ def run(args: argparse.Namespace) -> int:
     bracket = None
     if brackets:
         from .eval_bracket import run_bracket
-        bracket = run_bracket(files, brackets, settings, args.truth_rows, out_dir, _Progress)
+        bracket = run_bracket(files, brackets, settings, args.truth_rows, out_dir, ProgressBar)
     if args.json:
         doc = {"modes": summary, "default_mode": default_mode,
                "panoramas": [f.name for f in files],

@@ -144,7 +144,7 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     from ..render.figures import sweep_figure
     from ..room.capture import parse_bracket
     from ..room.evaluation import evaluate_sweep
-    from .eval import _Progress
+    from ._progress import ProgressBar
 
     if args.hdr_camera or args.widen or args.fit_prior or args.filter:
         raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter")
@@ -166,7 +166,7 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
                             settings=settings, truth_rows=args.truth_rows, prior=prior,
                             highlights=highlights, bracket=bracket,
                             self_calibrate=getattr(args, "self_calibrate", False),
-                            keep_maps=out_dir is not None, progress=_Progress("sweep"))
+                            keep_maps=out_dir is not None, progress=ProgressBar("sweep"))
     summary = result.summary()
     what = "LDR (auto exposure only)" if bracket is None else \
         f"bracketed ({'auto' if bracket == 'auto' else ','.join(f'{e:g}' for e in bracket)})"
@@ -221,14 +221,14 @@ def _fit_highlights(args: argparse.Namespace, files: list[Path], bracket=None) -
     from ..room.evaluation import sweep_highlight_samples
     from ..room.highlights import fit_highlight_model
     from ..room.sweep import SweepPath
-    from .eval import _Progress
+    from ._progress import ProgressBar
 
     out = Path(args.fit_highlights)
     if out.suffix.lower() != ".json":
         raise UsageError(f"--fit-highlights writes a .json file, got {out}")
     samples = sweep_highlight_samples(files, path=SweepPath(seconds=args.sweep_seconds),
                                       truth_rows=args.truth_rows, bracket=bracket,
-                                      progress=_Progress("sweep"))
+                                      progress=ProgressBar("sweep"))
     model = fit_highlight_model(samples)
     model.save(out)
     print(f"fitted on {len(samples)} clipped lights of {len(model.trained_on)} panoramas: "
