@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -111,6 +112,17 @@ def command_hashes(work: Path) -> dict[str, str]:
     return hashes
 
 
+def _radiance(pipeline, frame, estimate, height=128):
+    """radiance_map of either signature: (estimate, height) since the estimate carries its
+    frame, seen samples and fill; (pipeline, frame, estimate, height) before."""
+    from camlight.radiance import radiance_map
+
+    if next(iter(inspect.signature(radiance_map).parameters)) == "estimate":
+        return radiance_map(estimate if estimate is not None else pipeline.process(frame),
+                            height=height)
+    return radiance_map(pipeline, frame, estimate, height=height)
+
+
 def array_hashes() -> dict[str, str]:
     """Arrays the library makes: estimates and radiance maps of every fill, the sRGB transfer."""
     from camlight import colour
@@ -120,7 +132,6 @@ def array_hashes() -> dict[str, str]:
     from camlight.io import DEMO_PANORAMA_FILE, data_file, read_hdr_image
     from camlight.pipeline import Pipeline, Settings
     from camlight.extrapolation import parse_extrapolation
-    from camlight.radiance import radiance_map
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "pano.exr"
@@ -138,9 +149,9 @@ def array_hashes() -> dict[str, str]:
             out[f"estimate {fill} {flt} diffuse"] = _array(est.diffuse)
             out[f"estimate {fill} {flt} glossy"] = _array(est.glossy)
             out[f"estimate {fill} {flt} sh"] = _array(est.sh_radiance)
-            out[f"radiance_map {fill} {flt}"] = _array(radiance_map(pipeline, frame, est).data)
+            out[f"radiance_map {fill} {flt}"] = _array(_radiance(pipeline, frame, est).data)
             out[f"radiance_map {fill} {flt} h32 refilter"] = _array(
-                radiance_map(pipeline, frame, height=32).data)
+                _radiance(pipeline, frame, None, height=32).data)
     x = np.linspace(-0.1, 1.2, 1001, dtype=np.float32)
     out["srgb_to_linear"] = _array(colour.srgb_to_linear(x))
     out["linear_to_srgb"] = _array(colour.linear_to_srgb(x))

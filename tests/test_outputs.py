@@ -28,7 +28,7 @@ def test_estimate_folder_round_trip(tmp_path, rng):
     frame = rng.uniform(0.05, 1.0, (48, 64, 3)).astype(np.float32)
     estimate = pipe.process(frame)
     write_estimate(estimate, frame, tmp_path / "est",
-                   radiance=radiance_map(pipe, frame, estimate))
+                   radiance=radiance_map(estimate))
     assert sorted(p.name for p in (tmp_path / "est").iterdir()) == sorted(ESTIMATE_FILES)
     diffuse, glossy = read_estimate_maps(tmp_path / "est")
     assert np.array_equal(diffuse, estimate.diffuse) and np.array_equal(glossy, estimate.glossy)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,7 +14,9 @@ from camlight import cli
 from camlight.camera import Camera
 from camlight.capture import simulate_webcam
 from camlight.envmap import EnvMap
-from camlight.extrapolation import parse_extrapolation
+from camlight.colour import EncodedFrame
+from camlight.errors import UsageError
+from camlight.extrapolation import FILLS, Fill, parse_extrapolation
 from camlight.filtering.reference import exact_maps
 from camlight.io import read_hdr_image
 from camlight.outputs import dominant_light_summary
@@ -47,7 +50,7 @@ def test_filtered_radiance_equals_the_estimates_maps(frame, mode):
     pipe = Pipeline(CAMERA, Settings(angular_size=300, output_size=N,
                                      extrapolation=parse_extrapolation(mode)))
     estimate = pipe.process(frame)
-    radiance = radiance_map(pipe, frame, estimate)
+    radiance = radiance_map(estimate)
     assert radiance.projection == "latlong" and radiance.shape == (128, 256)
     assert radiance.data.dtype == np.float32 and np.isfinite(radiance.data).all()
     diffuse, glossy = exact_maps(radiance, N, 32.0)
@@ -55,6 +58,52 @@ def test_filtered_radiance_equals_the_estimates_maps(frame, mode):
     tol_d, tol_g = TOLERANCES[mode]
     assert _rel_rmse(diffuse, estimate.diffuse, valid) < tol_d
     assert _rel_rmse(glossy, estimate.glossy, valid) < tol_g
+
+
+def test_every_fill_camlight_names_states_its_radiance(frame):
+    """Each registered fill (the room's needs a map: tests/test_room.py) states F itself,
+    (K, 3) float32 at K directions, or None exactly when it is a prefill; TOLERANCES above
+    covers each of them."""
+    names = sorted(set(FILLS) - {"room"})
+    assert sorted(m.split(":")[0] for m in TOLERANCES) == names
+    dirs = get_projection("latlong").pixel_directions(8, 16)[0].reshape(-1, 3)
+    for name in names:
+        assert FILLS[name].radiance is not Fill.radiance, name
+        estimate = Pipeline(CAMERA, Settings(angular_size=120, output_size=8,
+                                             extrapolation=parse_extrapolation(name))
+                            ).process(frame, maps_only=True)
+        f = estimate.fill.radiance(estimate.seen, estimate.filtered, dirs)
+        if FILLS[name].prefill:
+            assert f is None, name
+        else:
+            assert f.shape == (128, 3) and f.dtype == np.float32 and (f >= 0).all(), name
+
+
+def test_a_fill_without_radiance_and_an_estimate_without_its_frame_are_refused(frame):
+    class Flat(Fill):
+        name = "flat-test"
+
+        def values(self, seen, filtered):
+            return np.ones(3, np.float32), np.ones(3, np.float32)
+
+    pipe = Pipeline(CAMERA, Settings(angular_size=120, output_size=8), fill=Flat())
+    estimate = pipe.process(frame, maps_only=True)
+    with pytest.raises(UsageError, match="'flat-test' states no radiance.*prior"):
+        radiance_map(estimate)
+    with pytest.raises(UsageError, match="does not carry its frame"):
+        radiance_map(replace(estimate, frame=None))
+
+
+def test_an_8bit_frames_radiance_is_its_decoded_frames(apartment):
+    """The live loop's estimate of an 8-bit frame keeps it encoded; its radiance map decodes
+    it and is the very map of the decoded frame's estimate."""
+    sim = simulate_webcam(apartment, CAMERA, yaw_rad=math.radians(40))
+    encoded = EncodedFrame(sim.encoded, order="rgb")
+    pipe = Pipeline(CAMERA, Settings(angular_size=120, output_size=8))
+    from_codes = pipe.process(encoded, maps_only=True)
+    assert from_codes.frame is encoded
+    np.testing.assert_array_equal(radiance_map(from_codes).data,
+                                  radiance_map(pipe.process(encoded.linear)).data)
 
 
 def test_seen_part_is_the_scene_and_the_rest_the_fill(apartment):
@@ -65,7 +114,7 @@ def test_seen_part_is_the_scene_and_the_rest_the_fill(apartment):
     sim = simulate_webcam(apartment, CAMERA, yaw_rad=yaw, hdr=True, supersample=4)
     pipe = Pipeline(CAMERA, Settings(angular_size=300, output_size=N,
                                      extrapolation=parse_extrapolation("constant:0.5,0.25,2")))
-    radiance = radiance_map(pipe, sim.linear)
+    radiance = radiance_map(pipe.process(sim.linear))
     truth = apartment.rotated(yaw).convert("latlong", 128).data * sim.exposure
     dirs, _ = get_projection("latlong").pixel_directions(128, 256)
     # pixels well inside the frame (every sub-direction seen) and well outside it

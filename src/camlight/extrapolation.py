@@ -247,6 +247,32 @@ class Fill:
         """
         raise NotImplementedError
 
+    def radiance(self, seen: Seen, filtered: FilterResult, dirs: np.ndarray
+                 ) -> np.ndarray | None:
+        """F, the radiance this fill gives the unseen directions of this frame, at `dirs`: the
+        same F whose lobe integrals make `values`' X (the filled radiance map of every
+        estimate, `camlight.radiance.radiance_map`, reads it).
+
+        Parameters
+        ----------
+        seen : the frame's seen samples.
+        filtered : the filter's P and alpha.
+        dirs : (K, 3) world unit directions.
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB, or None for a ``prefill`` fill, whose F is the frame's own
+        border (the radiance map reads the frame there).
+
+        Raises
+        ------
+        UsageError
+            From this base: the fill states no radiance.
+        """
+        stated = [name for name, cls in FILLS.items() if cls.radiance is not Fill.radiance]
+        raise UsageError(f"fill {self.name!r} states no radiance (a radiance(seen, filtered, "
+                         f"dirs) method); fills with one: {', '.join(stated)}")
+
 
 #: fills by mode name (see Fill); camlight's are below
 FILLS: dict[str, type[Fill]] = {}
@@ -297,6 +323,21 @@ class AverageFill(Fill):
             x = seen.mean
         return x, x
 
+    def radiance(self, seen, filtered, dirs):
+        """F = X everywhere: the one colour of `values`.
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance`.
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB (a read-only broadcast of the colour).
+        """
+        x, _ = self.values(seen, filtered)
+        x = np.asarray(x, np.float32).reshape(3)
+        return np.broadcast_to(x, (len(dirs), 3))
+
 
 @register_fill
 class ConstantFill(Fill):
@@ -339,6 +380,21 @@ class ConstantFill(Fill):
         """
         return self.rgb, self.rgb
 
+    def radiance(self, seen, filtered, dirs):
+        """F = X everywhere: the one colour of `values`.
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance`.
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB (a read-only broadcast of the colour).
+        """
+        x, _ = self.values(seen, filtered)
+        x = np.asarray(x, np.float32).reshape(3)
+        return np.broadcast_to(x, (len(dirs), 3))
+
 
 @register_fill
 class BorderFill(Fill):
@@ -361,6 +417,20 @@ class BorderFill(Fill):
         x_diffuse, x_glossy : the seen mean, (3,) float32 linear RGB.
         """
         return seen.mean, seen.mean
+
+    def radiance(self, seen, filtered, dirs):
+        """None: F is the frame's border pixel nearest in image space, which the frame itself
+        gives (a prefill; the radiance map reads it there).
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance` (unused).
+
+        Returns
+        -------
+        None
+        """
+        return None
 
 
 def _on_maps(kind: str, values: np.ndarray, n: int, exponent: float, floor=0.0
@@ -415,6 +485,23 @@ class ElevationFill(Fill):
         profile = sample_elevation_profile(seen)
         return _on_maps("elevation", profile, n, geo.glossy_exponent)
 
+    def radiance(self, seen, filtered, dirs):
+        """F at `dirs`: the elevation profile's bin of each direction's elevation.
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance` (`filtered` unused).
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB.
+        """
+        profile = np.asarray(sample_elevation_profile(seen), np.float32)
+        bins = profile.shape[0]
+        elev = np.arcsin(np.clip(dirs[:, 1], -1, 1))
+        return profile[np.clip(((elev + math.pi / 2) / math.pi * bins).astype(int), 0,
+                               bins - 1)]
+
 
 @register_fill
 class PriorFill(Fill):
@@ -467,6 +554,24 @@ class PriorFill(Fill):
         # than PRIOR_FLOOR x the seen mean (0.1-0.2 measured best, leave-one-out)
         floor = np.maximum(PRIOR_FLOOR * features[1], 0.0).astype(np.float32)
         return _on_maps("sh", coeffs, n, geo.glossy_exponent, floor)
+
+    def radiance(self, seen, filtered, dirs):
+        """F at `dirs`: the predicted order-2 SH, at least `PRIOR_FLOOR` times the seen mean
+        (floored as `values` floors X).
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance` (`filtered` unused).
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB.
+        """
+        prior = self.prior if self.prior is not None else shipped_prior()
+        features = sample_features(seen)
+        coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
+        floor = np.maximum(PRIOR_FLOOR * np.asarray(features[1]), 0.0).astype(np.float32)
+        return np.maximum(sh_basis(dirs) @ coeffs, floor).astype(np.float32)
 
 
 @dataclass(frozen=True)

@@ -431,7 +431,7 @@ class _Writer:
                           else self.out_dir)
                 # the written frame's filled radiance (not smoothed: it is made here, for the
                 # frames written, at most write_hz a second), plus any added maps
-                radiance = radiance_map(pipeline, frame_linear, estimate)
+                radiance = radiance_map(estimate)
                 if self.added_radiance is not None:
                     added = self.added_radiance.convert("latlong", radiance.shape[0])
                     radiance = EnvMap(radiance.data + added.data, "latlong")

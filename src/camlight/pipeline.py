@@ -155,6 +155,12 @@ class Estimate:
     settings : the pipeline's `Settings`.
     sh_irradiance : (9, 3) irradiance SH, E_lm = A_l L_lm (Ramamoorthi and Hanrahan 2001);
         computed from `sh_radiance` when None is given.
+    frame : the frame it was made from, as the pipeline read it (`Projected.frame`: linear
+        (H, W, 3), or an 8-bit `EncodedFrame` kept encoded), or None.
+    seen : the frame's seen samples (`camlight.extrapolation.Seen`), or None.
+    fill : the fill that gave X (`camlight.extrapolation.Fill`), or None. With `frame` and
+        `seen` it is what the filled radiance map needs (`camlight.radiance.radiance_map`):
+        no pipeline and no second projection.
     """
 
     angular: EnvMap | None
@@ -167,6 +173,9 @@ class Estimate:
     camera: Camera
     settings: Settings
     sh_irradiance: np.ndarray | None = None
+    frame: object = field(default=None, repr=False)
+    seen: Seen | None = field(default=None, repr=False)
+    fill: Fill | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.sh_irradiance is None:
@@ -586,7 +595,8 @@ class Pipeline:
             angular=angular, diffuse=diffuse, glossy=glossy,
             alpha=filtered.alpha_diffuse, alpha_glossy=filtered.alpha_glossy, filtered=filtered,
             sh_radiance=sh, camera=self.camera, settings=self.settings,
-            sh_irradiance=sh_irradiance(sh),
+            sh_irradiance=sh_irradiance(sh), frame=projected.frame, seen=projected.seen,
+            fill=fill,
         )
 
     def process(self, frame, rng: np.random.Generator | None = None,

@@ -45,7 +45,7 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
         stated = fov_given(args) or room_camera(args, camera.width, camera.height) is not None
         for note in fov_notes(camera, stated):
             print(f"camlight {args.command}: note: {note}", file=sys.stderr)
-    radiance = radiance_map(pipeline, frame_linear, estimate)
+    radiance = radiance_map(estimate)
     return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
 
 
