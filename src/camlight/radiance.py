@@ -13,9 +13,10 @@ same F whose lobe integrals make the fill's X, stated by the fill itself (`Fill.
 camlight.extrapolation): a constant for ``average`` and ``constant``, the frame's nearest
 border pixel for ``border``, an elevation profile for ``elevation``, the predicted order-2 SH
 (floored as the fill floors it) for ``prior``. The estimate carries the frame, its seen
-samples and its fill, so that no pipeline is asked and nothing is projected again. Filtering R with the diffuse and glossy lobes gives back the estimate's diffuse and
-glossy maps (tests/test_radiance.py states by how much: the fills' X(d) integrate F over the
-whole lobe where R holds it only on the unseen part).
+samples and its fill, so that no pipeline is asked and nothing is projected again.
+Filtering R with the diffuse and glossy lobes gives back the estimate's diffuse and glossy maps
+(tests/test_radiance.py states by how much: the fills' X(d) integrate F over the whole lobe
+where R holds it only on the unseen part).
 
 256 x 128 pixels are 1.4 degrees wide, about a tenth of the glossy lobe's half width (12
 degrees at the half maximum of cos^32): enough for the maps and a GGX chain down to roughness
