@@ -167,3 +167,19 @@ def test_directional_modes_live_in_the_pipeline(mode):
     valid = get_projection("angular").pixel_directions(N, N)[1]
     assert np.max(np.abs(live.diffuse - d)[valid]) < 0.01 * d.max()
     assert np.max(np.abs(live.glossy - g)[valid]) < 0.03 * g.max()
+
+
+def test_the_mode_names_are_the_registrys():
+    """EXTRAPOLATIONS is the fills camlight registers (derived), the ExtrapolationName Literal
+    (which cannot be derived) is the same names in the same order, and the command line's help
+    lists them from the registry too."""
+    from typing import get_args
+
+    from camlight.cli._common import extrapolation_choices
+    from camlight.extrapolation import EXTRAPOLATIONS, FILLS, ExtrapolationName
+
+    shipped = tuple(n for n, cls in FILLS.items() if cls.__module__ == "camlight.extrapolation")
+    assert get_args(ExtrapolationName) == EXTRAPOLATIONS == shipped
+    assert extrapolation_choices().split(", ") == [
+        f"{n}:{FILLS[n].parameter}" if FILLS[n].parameter else n for n in EXTRAPOLATIONS]
+    assert "constant:R,G,B" in extrapolation_choices()

@@ -268,3 +268,15 @@ def test_the_pipeline_reads_a_distorted_frame_through_its_lens():
     d_ref = shown["plain"][2]
     d_err = np.abs(shown["barrel"][2] - d_ref).mean() / d_ref.mean()
     assert d_err < 0.05
+
+
+def test_the_camera_model_literal_is_the_lens_registry():
+    """`CameraModel` (a Literal, which cannot be derived) names the lens models camera.py
+    registers, in their order (the command line's --projection choices are the registry)."""
+    from typing import get_args
+
+    from camlight.camera import CAMERA_MODELS, CameraModel
+
+    shipped = tuple(n for n, lens in CAMERA_MODELS.items()
+                    if type(lens).__module__ == "camlight.camera")
+    assert get_args(CameraModel) == shipped and len(shipped) >= 4

@@ -11,8 +11,8 @@ import pytest
 from camlight import Estimate, Pipeline, Settings
 from camlight.camera import Camera
 from camlight.errors import UsageError
-from camlight.extrapolation import (FILLS, Extrapolation, Fill, Seen, frame_features,
-                                    register_fill, sample_features)
+from camlight.extrapolation import (EXTRAPOLATIONS, FILLS, Extrapolation, Fill, Seen,
+                                    frame_features, register_fill, sample_features)
 from camlight.filtering import MonteCarloFilter, exact_filter
 from camlight.envmap import EnvMap
 from tolerances import F32_CHAIN_RTOL, F32_FLOOR_ATOL, F32_RTOL
@@ -32,7 +32,8 @@ def scene(seed=0):
     return frame.astype(np.float32)
 
 
-@pytest.mark.parametrize("mode", ["prior", "elevation", "average", "border"])
+#: every fill camlight ships but constant (which reads no sample)
+@pytest.mark.parametrize("mode", [m for m in EXTRAPOLATIONS if m != "constant"])
 def test_fast_path_equals_the_map_path_of_the_same_filter(mode):
     """The fast pipeline's fills read the operator's sample points; the result must be the
     fill of the 600-style angular map it would have built (the old path), to float rounding."""

@@ -547,13 +547,17 @@ def test_the_hub_runs_its_live_loop_one_thread_per_call():
 
 
 def test_capabilities_are_the_export_registry(server):
-    """/capabilities serves camlight.export.formats.capabilities(): what the studio builds its
-    export buttons from (one per engine preset)."""
+    """/capabilities serves camlight.export.formats.capabilities() and the fills: what the
+    studio builds its export buttons (one per engine preset) and its extrapolation menu from."""
     from camlight import engines
     from camlight.export.formats import capabilities
+    from camlight.extrapolation import EXTRAPOLATIONS, FILLS
 
     url, _, _ = server
     r = httpx.get(f"{url}/capabilities")
     assert r.status_code == 200
-    assert r.json() == json.loads(json.dumps(capabilities()))
+    assert r.json() == json.loads(json.dumps({**capabilities(), "fills": [
+        {"name": name, "parameter": FILLS[name].parameter, "prefill": FILLS[name].prefill}
+        for name in EXTRAPOLATIONS]}))
     assert [e["name"] for e in r.json()["engines"]] == list(engines.ENGINES)
+    assert [f["name"] for f in r.json()["fills"]] == list(EXTRAPOLATIONS)

@@ -18,6 +18,7 @@ import pytest
 from browser_support import browser
 
 from camlight.engines import ENGINES
+from camlight.extrapolation import EXTRAPOLATIONS, FILLS
 from conftest import envmap_path
 from serve_support import (
     running_server,
@@ -305,6 +306,20 @@ def test_added_constant_map_and_added_maps(studio):
     assert np.abs(_sh(rec) - ref.estimate(rec["frame"], True, 1.0).sh_radiance).max() > 0.05
     _set_range(page, "#addweight", 0)
     _wait(lambda: _health(url)["settings"]["added_weight"] == 0.0, "the added maps off")
+
+
+def test_extrapolation_menu_is_the_registrys_fills(studio):
+    """The menu's options come from /capabilities (the fills without a parameter first, then
+    constant), and it shows the server's mode once both have arrived."""
+    page, url, _, _ = studio
+    want = [m for m in EXTRAPOLATIONS if not FILLS[m].parameter] + \
+        [m for m in EXTRAPOLATIONS if FILLS[m].parameter]
+    page.wait_for_function(f"document.querySelectorAll('#mode option').length === {len(want)}",
+                           timeout=30_000)
+    assert page.eval_on_selector_all("#mode option", "os => os.map(o => o.value)") == want
+    mode = _health(url)["settings"]["extrapolation"].split(":")[0]
+    page.wait_for_function(f"document.getElementById('mode').value === {json.dumps(mode)}",
+                           timeout=30_000)
 
 
 def test_export_buttons_download_each_engines_files(studio, tmp_path):

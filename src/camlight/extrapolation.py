@@ -66,13 +66,14 @@ from .sh import sh_basis
 
 __all__ = ["EXTRAPOLATIONS", "FILLS", "AverageFill", "BorderFill", "ConstantFill",
            "ElevationFill", "Extrapolation", "ExtrapolationName", "Fill", "LightingPrior",
-           "PriorFill", "Seen", "SeenGeometry", "elevation_profile", "frame_features",
+           "PriorFill", "Seen", "SeenGeometry", "elevation_profile", "fill_capabilities",
+           "frame_features",
            "parse_extrapolation", "read_prior", "register_fill", "sample_elevation_profile",
            "sample_features", "shipped_prior", "write_prior"]
 
+#: the names of the fills camlight ships (a Literal cannot be derived from FILLS:
+#: tests/test_extrapolation_modes.py holds it equal to EXTRAPOLATIONS)
 ExtrapolationName = Literal["average", "constant", "border", "elevation", "prior"]
-#: the modes camlight ships, in the order `camlight live` cycles them (FILLS may hold more)
-EXTRAPOLATIONS = ("average", "constant", "border", "elevation", "prior")
 #: luminance weights (camlight.colour), in float64 for the features' sums
 LUMINANCE_WEIGHTS = LUMA_WEIGHTS.astype(np.float64)
 LUMINANCE_WEIGHTS_32 = LUMA_WEIGHTS.astype(np.float32)
@@ -217,6 +218,9 @@ class Fill:
 
     name: ClassVar[str] = ""
     prefill: ClassVar[bool] = False
+    #: what follows ``name:`` in a mode's text (``constant:R,G,B``), or None for a fill that
+    #: takes nothing: the command line's help and serve's /capabilities show it
+    parameter: ClassVar[str | None] = None
 
     @classmethod
     def from_extrapolation(cls, ext: "Extrapolation") -> "Fill":
@@ -349,6 +353,7 @@ class ConstantFill(Fill):
     """
 
     name = "constant"
+    parameter = "R,G,B"
 
     def __init__(self, rgb=(0.18, 0.18, 0.18)):
         self.rgb = np.asarray(rgb, dtype=np.float32)
@@ -572,6 +577,24 @@ class PriorFill(Fill):
         coeffs = prior.coefficients(*features)  # (9, 3) radiance SH of F
         floor = np.maximum(PRIOR_FLOOR * np.asarray(features[1]), 0.0).astype(np.float32)
         return np.maximum(sh_basis(dirs) @ coeffs, floor).astype(np.float32)
+
+
+#: the modes camlight ships, in the order `camlight live` cycles them: the fills registered
+#: above, in their order (FILLS may hold more: the room's, a user's)
+EXTRAPOLATIONS: tuple[str, ...] = tuple(FILLS)
+
+
+def fill_capabilities() -> list[dict]:
+    """The modes camlight ships as JSON (serve's ``/capabilities``; the studio builds its
+    extrapolation menu from it).
+
+    Returns
+    -------
+    list of dict : {"name", "parameter" (what follows ``name:``, or None), "prefill"} per mode
+        of `EXTRAPOLATIONS`, in its order.
+    """
+    return [{"name": name, "parameter": FILLS[name].parameter, "prefill": FILLS[name].prefill}
+            for name in EXTRAPOLATIONS]
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ import math
 
 from ..camera import CAMERA_MODELS, Camera, apertures_from_diagonal, parse_fov
 from ..errors import UsageError
-from ..extrapolation import EXTRAPOLATIONS, parse_extrapolation
+from ..extrapolation import EXTRAPOLATIONS, FILLS, parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
 from . import finite_float, positive_int, seed_int, size_int
@@ -163,7 +163,8 @@ def room_from_args(args: argparse.Namespace):
 
 def extrapolation_choices() -> str:
     """Every extrapolation mode as --help lists it: 'average, border, constant:R,G,B, ...'."""
-    return ", ".join("constant:R,G,B" if m == "constant" else m for m in EXTRAPOLATIONS)
+    return ", ".join(f"{m}:{FILLS[m].parameter}" if FILLS[m].parameter else m
+                     for m in EXTRAPOLATIONS)
 
 
 def camera_from_args(args: argparse.Namespace, width: int, height: int,

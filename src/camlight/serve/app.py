@@ -9,8 +9,9 @@
     GET  /maps/NAME     NAME = diffuse|glossy . exr|hdr|png, ?for=ENGINE&layout=latlong|angular
     GET  /export/ENGINE.zip  the current lighting as that engine takes it (its preset's maps,
                         SH and lights)
-    GET  /capabilities  the export formats and engine presets (camlight.export.formats), from
-                        which the studio builds its export buttons
+    GET  /capabilities  the export formats and engine presets (camlight.export.formats) and
+                        the fills (camlight.extrapolation.fill_capabilities), from which the
+                        studio builds its export buttons and its extrapolation menu
     POST /snapshot      the current lighting as an estimate folder in the snapshot folder
     GET  /healthz       {"ok", "frames", "clients", "source", "error"}
     GET  /client/camlight-three.js  the three.js client module (clients/three/)
@@ -52,6 +53,7 @@ from .. import export as ex
 from ..export import formats as export_formats
 from ..colour import auto_exposure, to_preview
 from ..errors import CamlightError
+from ..extrapolation import fill_capabilities
 
 from ..io import json_depth, write_folder, write_hdr_image, write_json, write_png
 from .guard import RequestPolicy
@@ -532,7 +534,7 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                         headers={"Content-Disposition": f'attachment; filename="{name}"'})
 
     async def capabilities(request):
-        return JSONResponse(export_formats.capabilities())
+        return JSONResponse({**export_formats.capabilities(), "fills": fill_capabilities()})
 
     async def export(request):
         name = request.path_params["name"]
