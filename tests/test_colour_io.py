@@ -3,6 +3,8 @@ against OpenCV's own reader, corrupt files, NaN."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import cv2
@@ -99,3 +101,47 @@ def test_atomic_write_gives_ordinary_permissions(tmp_path):
     os.umask(mask)
     path = io.write_json(tmp_path / "x.json", {"a": 1})
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+#: the sRGB transfer's numbers as they would be copied (colour.py's constants are their owner)
+_SRGB_LITERALS = re.compile(r"12\.92|0\.04045|0\.0031308|1\.055")
+
+
+def test_srgb_constants_have_one_owner_and_the_copies_follow_it():
+    """camlight.colour states the sRGB constants; the GL renderer's shader is generated from
+    them, and the studio page's two JavaScript copies (the panels' encoding, the added
+    colour's decoding) are these expressions of them. No other file of the package or the
+    clients writes the numbers (three.js, vendored, has its own)."""
+    from pathlib import Path
+
+    from camlight import colour
+    from camlight.render import gl
+
+    t_enc, t_dec = colour.SRGB_ENCODE_THRESHOLD, colour.SRGB_DECODE_THRESHOLD
+    slope, scale = colour.SRGB_LINEAR_SLOPE, colour.SRGB_SCALE
+    offset, exponent = colour.SRGB_OFFSET, colour.SRGB_EXPONENT
+    # the formulas themselves, against the functions (one code each side of both thresholds)
+    e = np.float32([t_dec - 1e-4, t_dec + 1e-4, 0.5])
+    np.testing.assert_allclose(colour.srgb_to_linear(e), np.where(
+        e <= t_dec, e / slope, ((e + offset) / scale) ** exponent), rtol=F32_RTOL)
+    assert abs(scale - offset - 1.0) < 1e-12 and abs(t_dec / slope - t_enc) < 1e-6  # E(1) = 1; the thresholds meet
+
+    assert gl.SRGB_ENCODE_GLSL == (f"mix({slope!r} * x, {scale!r} * pow(x, vec3(1.0 / "
+                                   f"{exponent!r})) - {offset!r}, step({t_enc!r}, x))")
+    assert "{srgb_encode}" in gl._FRAGMENT
+
+    package = Path(colour.__file__).parent
+    page = (package / "serve" / "static" / "studio.html").read_text(encoding="utf-8")
+    encode = f"v <= {t_enc!r} ? {slope!r} * v : {scale!r} * v ** (1 / {exponent!r}) - {offset!r}"
+    decode = f"c <= {t_dec!r} ? c / {slope!r} : ((c + {offset!r}) / {scale!r}) ** {exponent!r}"
+    assert encode in page and decode in page
+    left = page.replace(encode, "").replace(decode, "")
+    assert not _SRGB_LITERALS.search(left), _SRGB_LITERALS.search(left)
+
+    roots = [package, package.parents[1] / "clients"]
+    copies = sorted(str(p.relative_to(package.parents[1])) for root in roots if root.is_dir()
+                    for p in root.rglob("*")
+                    if p.suffix in (".py", ".js", ".html", ".glsl") and "vendor" not in p.parts
+                    and p not in (package / "colour.py", package / "serve/static/studio.html")
+                    and _SRGB_LITERALS.search(p.read_text(encoding="utf-8", errors="replace")))
+    assert not copies, f"sRGB constants copied outside camlight.colour: {copies}"

@@ -12,7 +12,13 @@ import numpy as np
 __all__ = [
     "LUMA_WEIGHTS",
     "SRGB_DECODE_LUT",
+    "SRGB_DECODE_THRESHOLD",
     "SRGB_ENCODE_LUT_16",
+    "SRGB_ENCODE_THRESHOLD",
+    "SRGB_EXPONENT",
+    "SRGB_LINEAR_SLOPE",
+    "SRGB_OFFSET",
+    "SRGB_SCALE",
     "EncodedFrame",
     "YUV420Frame",
     "bt601_rgb8",
@@ -25,6 +31,20 @@ __all__ = [
 
 #: Rec. 709 / sRGB luminance weights for linear R, G, B.
 LUMA_WEIGHTS = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
+
+#: The sRGB transfer function's constants (IEC 61966-2-1): the one place they are written.
+#: The GL renderer's shader (render/gl.py) is generated from them; the studio page's two
+#: JavaScript copies are held to them by tests/test_colour_io.py, which reads the page.
+#: encoded values at or below this are linear: L = E / SRGB_LINEAR_SLOPE
+SRGB_DECODE_THRESHOLD = 0.04045
+#: linear values at or below this are encoded linearly: E = SRGB_LINEAR_SLOPE L
+SRGB_ENCODE_THRESHOLD = 0.0031308
+#: the slope of the linear segment
+SRGB_LINEAR_SLOPE = 12.92
+#: above the thresholds E = SRGB_SCALE L ** (1 / SRGB_EXPONENT) - SRGB_OFFSET
+SRGB_SCALE = 1.055
+SRGB_OFFSET = 0.055
+SRGB_EXPONENT = 2.4
 
 
 def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
@@ -48,7 +68,9 @@ def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
     1.0
     """
     e = np.asarray(encoded, dtype=np.float32)
-    return np.where(e <= 0.04045, e / 12.92, ((np.maximum(e, 0.04045) + 0.055) / 1.055) ** 2.4
+    t = SRGB_DECODE_THRESHOLD
+    return np.where(e <= t, e / SRGB_LINEAR_SLOPE,
+                    ((np.maximum(e, t) + SRGB_OFFSET) / SRGB_SCALE) ** SRGB_EXPONENT
                     ).astype(np.float32)
 
 
@@ -73,8 +95,10 @@ def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
     0.4614
     """
     x = np.clip(np.asarray(linear, dtype=np.float32), 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x,
-                    1.055 * np.power(np.maximum(x, 0.0031308), 1 / 2.4) - 0.055).astype(np.float32)
+    t = SRGB_ENCODE_THRESHOLD
+    return np.where(x <= t, SRGB_LINEAR_SLOPE * x,
+                    SRGB_SCALE * np.power(np.maximum(x, t), 1 / SRGB_EXPONENT) - SRGB_OFFSET
+                    ).astype(np.float32)
 
 
 def _srgb_lut() -> np.ndarray:

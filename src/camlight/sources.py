@@ -40,7 +40,7 @@ import numpy as np
 
 from .camera import CAMERA_MODELS, Camera, parse_fov
 from .capture import WebcamSimulator
-from .colour import SRGB_DECODE_LUT, EncodedFrame, YUV420Frame, luminance
+from .colour import SRGB_DECODE_LUT, SRGB_LINEAR_SLOPE, EncodedFrame, YUV420Frame, luminance
 from .envmap import read_panorama
 from .errors import CamlightError, InputError, UsageError
 from .io import (DEMO_PANORAMA_FILE, HDR_EXTENSIONS, LDR_EXTENSIONS, data_file, decode_image,
@@ -171,7 +171,7 @@ def _linear_stats(linear: np.ndarray) -> dict:
     return {
         "mean_luminance": float(luminance(sub).mean()),
         "clipped_fraction": None,
-        "dark_fraction": float(np.count_nonzero(sub.max(axis=-1) <= 4 / 255 / 12.92)
+        "dark_fraction": float(np.count_nonzero(sub.max(axis=-1) <= 4 / 255 / SRGB_LINEAR_SLOPE)
                                / (sub.shape[0] * sub.shape[1])),
     }
 

@@ -49,7 +49,8 @@ from typing import Literal
 
 import numpy as np
 
-from ..colour import linear_to_srgb
+from ..colour import (SRGB_ENCODE_THRESHOLD, SRGB_EXPONENT, SRGB_LINEAR_SLOPE, SRGB_OFFSET,
+                      SRGB_SCALE, linear_to_srgb)
 from ..errors import CamlightError, UsageError
 from ..projections import get_projection
 from .meshes import Mesh
@@ -60,6 +61,7 @@ __all__ = [
     "MAP_PROJECTIONS",
     "Material",
     "Renderer",
+    "SRGB_ENCODE_GLSL",
     "TONEMAPS",
     "create_context",
     "orbit_view",
@@ -221,6 +223,10 @@ void main() {
 }
 """
 
+#: camlight.colour's sRGB encoding of a clamped vec3 x, as GLSL (generated from its constants)
+SRGB_ENCODE_GLSL = (f"mix({SRGB_LINEAR_SLOPE!r} * x, {SRGB_SCALE!r} * pow(x, vec3(1.0 / "
+                    f"{SRGB_EXPONENT!r})) - {SRGB_OFFSET!r}, step({SRGB_ENCODE_THRESHOLD!r}, x))")
+
 _FRAGMENT = """
 #version 330
 const float PI = 3.14159265358979323846;
@@ -240,7 +246,7 @@ out vec4 f_colour;
 
 vec3 srgb_encode(vec3 x) {{
     x = clamp(x, 0.0, 1.0);
-    return mix(12.92 * x, 1.055 * pow(x, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, x));
+    return {srgb_encode};
 }}
 
 void main() {{
@@ -481,7 +487,8 @@ class Renderer:
         if projection not in self._programs:
             maps = _map_kind(projection).glsl(("u_diffuse", "u_glossy"))
             self._programs[projection] = self.ctx.program(
-                vertex_shader=_VERTEX, fragment_shader=_FRAGMENT.format(maps=maps))
+                vertex_shader=_VERTEX,
+                fragment_shader=_FRAGMENT.format(maps=maps, srgb_encode=SRGB_ENCODE_GLSL))
         return self._programs[projection]
 
     @_in_context
