@@ -69,7 +69,7 @@ def command_hashes(work: Path) -> dict[str, str]:
                  ["demo", "--filter", "exact", "--size", "16", "--angular-size", "125",
                   "--extrapolation", "border", "-o", "OUT"]]
     rc, _ = _camlight("demo", "--seed", "1", "-q", "-o", "frame", cwd=work)
-    frame = str(work / "frame" / "frame.png")
+    frame = "../frame/frame.png"  # relative to each run's folder: estimate.json names it
     for fill in FILLS:
         commands.append(["convert", frame, "--mirrored", "--extrapolation", fill, "-o", "OUT"])
     commands += [["convert", frame, "--projection", "equidistant", "--widen", "2",
