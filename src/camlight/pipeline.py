@@ -25,7 +25,7 @@ import copy
 import math
 import threading
 from dataclasses import asdict, dataclass, field, replace
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import Callable, Sequence
 
 import cv2
 import numpy as np
@@ -35,15 +35,12 @@ from .camera import Camera
 from .colour import EncodedFrame
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
+from .extrapolation import FILLS, Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
 from .filtering import FILTERS, FilterResult, make_filter
 from .filtering.fast import on_subpixel_grid
 from .filtering.kernels import blend
 from .projections import get_projection
 from .sh import IRRADIANCE_FACTORS, sh_basis, sh_irradiance
-
-if TYPE_CHECKING:
-    from .room.roommap import RoomMap
 
 __all__ = ["Estimate", "FrameStage", "Pipeline", "Projected", "Settings"]
 
@@ -92,7 +89,8 @@ class Settings:
     seed: int | None = None
     #: a captured room (camlight.room.RoomMap): the live window plus the room replace the
     #: extrapolation (docs/room-capture.md); None: the extrapolation fills the unseen
-    room: "RoomMap | None" = field(default=None, compare=False, repr=False)
+    #: (typed loosely: the room package is built on this module, which does not import it)
+    room: object | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
@@ -157,6 +155,12 @@ class Estimate:
     settings : the pipeline's `Settings`.
     sh_irradiance : (9, 3) irradiance SH, E_lm = A_l L_lm (Ramamoorthi and Hanrahan 2001);
         computed from `sh_radiance` when None is given.
+    frame : the frame it was made from, as the pipeline read it (`Projected.frame`: linear
+        (H, W, 3), or an 8-bit `EncodedFrame` kept encoded), or None.
+    seen : the frame's seen samples (`camlight.extrapolation.Seen`), or None.
+    fill : the fill that gave X (`camlight.extrapolation.Fill`), or None. With `frame` and
+        `seen` it is what the filled radiance map needs (`camlight.radiance.radiance_map`):
+        no pipeline and no second projection.
     """
 
     angular: EnvMap | None
@@ -169,6 +173,9 @@ class Estimate:
     camera: Camera
     settings: Settings
     sh_irradiance: np.ndarray | None = None
+    frame: object = field(default=None, repr=False)
+    seen: Seen | None = field(default=None, repr=False)
+    fill: Fill | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.sh_irradiance is None:
@@ -295,9 +302,10 @@ class Pipeline:
                                     "settings")
         s = self.settings
         if fill is None and s.room is not None:
-            from .room.fill import RoomMapFill  # local: cycle (room.capture imports pipeline)
+            # the room fill is registered as "room" when camlight.room is imported, which a
+            # RoomMap's existence implies (room.capture imports this module, not the reverse)
             s.room.check_camera(camera, "the room map")
-            fill = RoomMapFill(s.room)
+            fill = FILLS["room"](s.room)
         self.fill = fill if fill is not None else s.extrapolation.fill()
         self.frame_stages = tuple(frame_stages)
         self.filter = filter if filter is not None else make_filter(
@@ -587,7 +595,8 @@ class Pipeline:
             angular=angular, diffuse=diffuse, glossy=glossy,
             alpha=filtered.alpha_diffuse, alpha_glossy=filtered.alpha_glossy, filtered=filtered,
             sh_radiance=sh, camera=self.camera, settings=self.settings,
-            sh_irradiance=sh_irradiance(sh),
+            sh_irradiance=sh_irradiance(sh), frame=projected.frame, seen=projected.seen,
+            fill=fill,
         )
 
     def process(self, frame, rng: np.random.Generator | None = None,

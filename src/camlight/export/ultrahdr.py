@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ..colour import luminance
+from ..colour import linear_to_srgb, luminance, srgb_to_linear
 from ..errors import UsageError
 
 __all__ = [
@@ -136,16 +136,6 @@ def sdr_exposure(image: np.ndarray) -> float:
     return SDR_KEY / log_avg
 
 
-def _srgb_encode(linear: np.ndarray) -> np.ndarray:
-    x = np.clip(linear, 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
-
-
-def _srgb_decode(encoded: np.ndarray) -> np.ndarray:
-    return np.where(encoded <= 0.04045, encoded / 12.92,
-                    np.power((encoded + 0.055) / 1.055, 2.4))
-
-
 def _three_code(linear: np.ndarray) -> np.ndarray:
     """The inverse of three.js r187's sRGB decoding of codes, extended past 255 (its
     ``_srgbToLinear``): c * 0.000303527 below code 10.31475, (c * 0.003717127 +
@@ -208,12 +198,12 @@ def encode_gain_map(image: np.ndarray, quality: int = 95, target: str = "standar
     if not (luminance(radiance) > 0).any():
         raise UsageError("the map is black: there is no light to encode in a gain map")
     exposure = sdr_exposure(radiance)
-    sdr_codes = np.round(_srgb_encode(radiance * exposure) * 255).astype(np.uint8)
+    sdr_codes = np.round(linear_to_srgb(radiance * exposure) * 255).astype(np.uint8)
     sdr_jpeg = _jpeg(sdr_codes, quality)
     decoded = _unjpeg(sdr_jpeg).astype(np.float32)  # what a reader's JPEG decoder returns
     offset_sdr, offset_hdr = OFFSET_SDR, OFFSET_SDR / exposure
     if target == "standard":
-        gain = np.log2((radiance + offset_hdr) / (_srgb_decode(decoded / 255) + offset_sdr))
+        gain = np.log2((radiance + offset_hdr) / (srgb_to_linear(decoded / 255) + offset_sdr))
     else:
         # three.js floors codes in [10.3, 1024) to its table: aim half a code high there
         code = _three_code(radiance)
