@@ -22,10 +22,11 @@ import cv2
 import numpy as np
 
 from .camera import Camera
-from .colour import SRGB_ENCODE_LUT_16, linear_to_srgb, luminance
+from .colour import SRGB_ENCODE_LUT_16, luminance
 from .envmap import EnvMap, rotation_y
 from .errors import UsageError
 from .io import decode_8bit
+from .response import WEBCAM_RESPONSE, ResponseCurve
 
 __all__ = ["CAMERA_EFFECTS", "CameraEffects", "GreyWorldBalance", "REALISTIC_EFFECTS",
            "SimulatedFrame", "WebcamSimulator", "default_webcam", "simulate_webcam"]
@@ -38,6 +39,7 @@ CAMERA_EFFECTS: dict[str, tuple[str, object]] = {
     "distortion": ("distortion", (-0.06, 0.0, 0.0, 0.0, 0.0)),
     "jpeg": ("jpeg_quality", 80),
     "awb": ("awb_rate", 0.15),
+    "response": ("response", WEBCAM_RESPONSE),
 }
 #: the effects of ``--camera-effects realistic`` (a 1/60 s exposure, 30% corner vignetting,
 #: k1 = -0.06, JPEG quality 80, a grey-world white balance lagging at 0.15 a frame)
@@ -68,6 +70,11 @@ class CameraEffects:
         OpenCV's JPEG encoder at this quality and back (an MJPEG webcam).
     awb_rate : 0: a fixed white balance; otherwise a grey-world auto white balance lagging at
         this rate per frame (`GreyWorldBalance`), in (0, 1] (1: no lag).
+    response : the camera's response curve (camlight.response.ResponseCurve), the one its
+        linear values are encoded by before the noise and quantization: sRGB by default;
+        ``--camera-effects response`` takes `camlight.response.WEBCAM_RESPONSE`, a 1.9 power
+        law with a rolled-off shoulder (code 128 is 0.11 of white, sRGB's 0.22). Not in
+        ``realistic`` (whose targets were set with sRGB frames). The capture is not told.
 
     Sensor noise is the simulators' own ``noise_std`` (`WebcamSimulator`, SweepPath).
 
@@ -84,6 +91,7 @@ class CameraEffects:
     distortion: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
     jpeg_quality: int = 0
     awb_rate: float = 0.0
+    response: ResponseCurve = ResponseCurve()
 
     def __post_init__(self) -> None:
         for name in ("exposure_s", "readout_s"):
@@ -104,6 +112,9 @@ class CameraEffects:
         if not (math.isfinite(self.awb_rate) and 0 <= self.awb_rate <= 1):
             raise UsageError(f"expected a rate in [0, 1], got {self.awb_rate}",
                              param="awb_rate")
+        if not isinstance(self.response, ResponseCurve):
+            raise UsageError(f"expected a camlight.response.ResponseCurve, got "
+                             f"{self.response!r}", param="response")
 
     @classmethod
     def parse(cls, text: str) -> "CameraEffects":
@@ -126,7 +137,7 @@ class CameraEffects:
         Examples
         --------
         >>> CameraEffects.parse("jpeg,vignetting")
-        CameraEffects(exposure_s=0.0, readout_s=0.0, vignetting=0.3, distortion=(0.0, 0.0, 0.0, 0.0, 0.0), jpeg_quality=80, awb_rate=0.0)
+        CameraEffects(exposure_s=0.0, readout_s=0.0, vignetting=0.3, distortion=(0.0, 0.0, 0.0, 0.0, 0.0), jpeg_quality=80, awb_rate=0.0, response=ResponseCurve(kind='srgb', params=()))
         >>> CameraEffects.parse("none") == CameraEffects()
         True
         """
@@ -507,8 +518,8 @@ class WebcamSimulator:
         return self.key / mean if mean > 0 else 1.0
 
     def codes(self, exposed: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
-        """The 8-bit sRGB RGB codes of exposed linear radiance: clipped to [0, 1],
-        sRGB-encoded, given the sensor noise (from `rng`), quantized.
+        """The 8-bit RGB codes of exposed linear radiance: clipped to [0, 1], encoded by the
+        effects' response (sRGB by default), given the sensor noise (from `rng`), quantized.
 
         Parameters
         ----------
@@ -522,7 +533,8 @@ class WebcamSimulator:
         numpy.ndarray : (H, W, 3) uint8 sRGB codes, round(255 * encoded) clipped to [0, 255]
             (for `fast` the encoding is by 16-bit table), then through the effects' JPEG.
         """
-        if self.fast:
+        curve = self.effects.response
+        if self.fast and curve.is_srgb:
             index = np.clip(exposed, 0.0, 1.0) * np.float32(65535) + np.float32(0.5)
             encoded = SRGB_ENCODE_LUT_16[index.astype(np.uint16)]  # sRGB by table (16-bit)
             if self.noise_std > 0:
@@ -530,7 +542,7 @@ class WebcamSimulator:
                 encoded += rng.standard_normal(encoded.shape, dtype=np.float32) \
                     * np.float32(self.noise_std)
         else:
-            encoded = linear_to_srgb(np.clip(exposed, 0.0, 1.0))
+            encoded = curve.encode(np.clip(exposed, 0.0, 1.0))
             if self.noise_std > 0:
                 rng = rng if rng is not None else np.random.default_rng()
                 encoded = encoded + rng.normal(0.0, self.noise_std, encoded.shape

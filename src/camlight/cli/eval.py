@@ -83,7 +83,8 @@ def add_parser(subparsers) -> None:
                         "realistic (blur, vignetting, distortion, jpeg, awb) or some of blur "
                         "(1/60 s exposure), rolling-shutter, vignetting (30%% at the corners), "
                         "distortion (k1 -0.06, not told to the capture), jpeg (quality 80), "
-                        "awb (lagging grey world)")
+                        "awb (lagging grey world), response (a webcam's non-sRGB curve, not "
+                        "told to the capture; not in realistic)")
     p.add_argument("--noise", type=finite_float, default=None, metavar="CODES",
                    help="with --sweep, the sweep's sensor noise in 8-bit codes (default 1)")
     p.add_argument("--fov", default=None, metavar="WxH",
@@ -92,6 +93,11 @@ def add_parser(subparsers) -> None:
                    help="with --sweep, capture each sweep with the camera found from the sweep "
                         "itself (fx, fy and k1, as camlight capture does without --fov), "
                         "starting from the sweep camera's apertures")
+    p.add_argument("--sweep-response", choices=("srgb", "fit", "known"), default="srgb",
+                   help="with --sweep, how the capture decodes the sweep's codes: as sRGB "
+                        "(default, whatever the simulated camera's curve), by the response "
+                        "curve fitted from the sweep itself (fit, as camlight capture does "
+                        "without --camera), or by the simulated camera's own (known)")
     p.add_argument("--sweep-size", type=parse_size, default=None, metavar="WxH",
                    help="with --sweep, the sweep camera's frame size (default 320x240)")
     p.add_argument("--fit-highlights", default=None, metavar="FILE",
@@ -190,10 +196,11 @@ def run(args: argparse.Namespace) -> int:
     if args.fit_highlights and not args.sweep:
         raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
     if not args.sweep and (args.camera_effects != "none" or args.noise is not None or
-                           args.fov or args.sweep_size or args.self_calibrate):
-        raise UsageError("--camera-effects, --noise, --fov, --sweep-size and --self-calibrate "
-                         "set the simulated sweep's camera and its capture: give them with "
-                         "--sweep")
+                           args.fov or args.sweep_size or args.self_calibrate or
+                           args.sweep_response != "srgb"):
+        raise UsageError("--camera-effects, --noise, --fov, --sweep-size, --self-calibrate and "
+                         "--sweep-response set the simulated sweep's camera and its capture: "
+                         "give them with --sweep")
     if args.sweep:
         from .eval_sweep import run_sweep
         return run_sweep(args, files, settings)

@@ -165,6 +165,7 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
                             settings=settings, truth_rows=args.truth_rows, prior=prior,
                             highlights=highlights, bracket=bracket,
                             self_calibrate=getattr(args, "self_calibrate", False),
+                            response=getattr(args, "sweep_response", "srgb"),
                             keep_maps=out_dir is not None, progress=_Progress("sweep"))
     summary = result.summary()
     what = "LDR (auto exposure only)" if bracket is None else \

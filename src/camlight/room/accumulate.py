@@ -28,6 +28,7 @@ from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT, linear_to_srgb
 from ..merge import CLIP_CODE, RadianceAccumulator, relative_gain, trust_weights
 from ..projections import get_projection
+from ..response import ResponseCurve
 from .registration import vignetting_falloff
 
 __all__ = ["ReducedFrame", "RoomAccumulator", "coverage_figures"]
@@ -131,9 +132,13 @@ class RoomAccumulator:
     rows : map height; the map is rows x 2 rows.
     vignetting : the lens's vignetting exponent c (camlight.room.registration.
         vignetting_falloff: V = (1 + x^2 + y^2)^-c), divided out of every frame (0: none).
+    response : the camera's response curve the full frames' codes are decoded by
+        (camlight.response; None: sRGB). The reduced frames are re-encoded in sRGB whatever
+        it is, so that everything after `reduce` reads them the one way.
     """
 
-    def __init__(self, camera: Camera, rows: int = 128, vignetting: float = 0.0):
+    def __init__(self, camera: Camera, rows: int = 128, vignetting: float = 0.0,
+                 response: ResponseCurve | None = None):
         self.camera = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
         self.rows = int(rows)
         self.shape = (self.rows, 2 * self.rows)
@@ -153,6 +158,9 @@ class RoomAccumulator:
         self.merge = RadianceAccumulator(self.shape)
         self.gains: list[np.ndarray] = []
         self.vignetting = float(vignetting)
+        self.response = response if response is not None else ResponseCurve()
+        #: the camera's codes -> linear values (the sRGB table unless a curve is known)
+        self._decode = self.response.table()
         rr, cc = np.meshgrid(np.arange(sample.height), np.arange(sample.width), indexing="ij")
         #: (h w, 1) the vignetting V of every reduced pixel, or None
         self._vignette = np.exp(-self.vignetting * vignetting_falloff(sample, rr, cc)
@@ -170,7 +178,8 @@ class RoomAccumulator:
 
         Parameters
         ----------
-        codes : (H, W, 3) uint8 sRGB codes of the full frame (already at `sample_size`: kept).
+        codes : (H, W, 3) uint8 codes of the full frame, in the camera's response (already at
+            `sample_size` with an sRGB camera: kept).
 
         Returns
         -------
@@ -178,9 +187,9 @@ class RoomAccumulator:
         """
         w, h = self.sample_size
         codes = np.ascontiguousarray(codes)
-        if codes.shape[:2] == (h, w):
+        if codes.shape[:2] == (h, w) and self.response.is_srgb:
             return ReducedFrame.of_codes(codes.copy())
-        lin = cv2.LUT(codes, _DECODE)
+        lin = cv2.LUT(codes, self._decode)
         small = cv2.resize(lin, (w, h), interpolation=cv2.INTER_AREA)
         below = cv2.inRange(codes, (0, 0, 0), (CLIP_CODE - 1,) * 3)  # 255 where none clipped
         hot = cv2.resize(below, (w, h), interpolation=cv2.INTER_AREA) < 255

@@ -39,6 +39,7 @@ from ..extrapolation import PRIOR_FLOOR, LightingPrior, frame_features
 from ..io import shipped_prior
 from ..pipeline import Pipeline, Settings
 from ..projections import get_projection
+from ..response import ResponseCurve
 from ..sh import sh_basis
 from .accumulate import ReducedFrame, RoomAccumulator
 from .highlights import HighlightModel
@@ -271,9 +272,10 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
                  min_coverage: float = MIN_COVERAGE,
                  highlights: HighlightModel | bool = True,
                  exposure_ev: Sequence[float] | None = None,
-                 blur_fraction: float = BLUR_FRACTION) -> RoomMap:
-    """Build the room map of a sweep: `frames` are 8-bit sRGB RGB codes (H, W, 3) uint8 of
-    `camera`, the first at the home pose. Raises InputError when nothing registers or the
+                 blur_fraction: float = BLUR_FRACTION,
+                 response: ResponseCurve | None = None) -> RoomMap:
+    """Build the room map of a sweep: `frames` are 8-bit RGB codes (H, W, 3) uint8 of
+    `camera` in its response (`response`; sRGB unless known), the first at the home pose. Raises InputError when nothing registers or the
     sweep covers less than `min_coverage` of the sphere (saying how many frames registered and
     what they covered).
 
@@ -301,6 +303,9 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     blur_fraction : the exposure time as a fraction of the frame interval (0 turns the blur
         weighting off): a frame's blur is taken as its registered turn per frame times this,
         and its weight in the merge is 1 / (1 + (blur / one map pixel)^2).
+    response : the camera's response curve the codes are decoded by (camlight.response;
+        None: sRGB), e.g. the one `camlight.room.selfcal.estimate_response` found; recorded
+        in the info's ``response``.
 
     Returns
     -------
@@ -316,7 +321,8 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     """
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     tracker = RotationTracker(home, options)
-    acc = RoomAccumulator(home, rows)
+    response = response if response is not None else ResponseCurve()
+    acc = RoomAccumulator(home, rows, response=response)
     kept: list[tuple[int, ReducedFrame]] = []
     darker: list[tuple[int, float, ReducedFrame]] = []  # (frame, ev, reduced) of a bracket
     order: list[int] = []  # the sweep's frame of each tracked frame
@@ -353,7 +359,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     elapsed = time.perf_counter() - t0
     rotations = tracker.rotations()
     # the vignetting the tracker measured from its tracked frames (or was given) is divided out
-    final = RoomAccumulator(home, rows, vignetting=tracker.vignetting)
+    final = RoomAccumulator(home, rows, vignetting=tracker.vignetting, response=response)
     weights = blur_weights(rotations, 2 * math.pi / final.shape[1], blur_fraction)
     placed = _place_darker(darker, order, rotations)
     used = []
@@ -386,7 +392,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
     # every seen direction is measured (a clipped one as a floor, a black one as its darkest
     # reading): the trust weights already chose among its observations
     coverage = merged.seen.astype(np.float32)
-    fill = prior_fill(home_codes, home, final.shape, prior)
+    fill = prior_fill(home_codes, home, final.shape, prior, response)
     radiance = coverage[..., None] * merged.radiance + (1.0 - coverage[..., None]) * fill
     per_frame = []
     gains = iter(final.gains)
@@ -411,7 +417,7 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         "vignetting": round(tracker.vignetting, 4),
         "mean_blur_weight": round(float(np.mean([weights[i] for i in used])), 4)
         if used else 1.0,
-        "fill": "prior", "per_frame": per_frame,
+        "fill": "prior", "response": response.to_dict(), "per_frame": per_frame,
     }
     if exposure_ev is not None:
         evs = sorted({round(float(e), 3) for e in list(exposure_ev)[:n]}, reverse=True)
@@ -488,11 +494,14 @@ def blur_weights(rotations: list, pixel_rad: float, blur_fraction: float = 0.5
 
 
 def prior_fill(home_codes: np.ndarray, camera: Camera, shape: tuple[int, int],
-               prior: LightingPrior | None = None) -> np.ndarray:
-    """The ``prior`` mode's fill F(w) (camlight.extrapolation) predicted from the home frame,
-    on a lat-long map of `shape`: (H, W, 3) float32, in the home frame's units."""
+               prior: LightingPrior | None = None, response: ResponseCurve | None = None
+               ) -> np.ndarray:
+    """The ``prior`` mode's fill F(w) (camlight.extrapolation) predicted from the home frame
+    (its codes decoded by `response`, None: sRGB), on a lat-long map of `shape`: (H, W, 3)
+    float32, in the home frame's units."""
     pipe = Pipeline(camera, Settings(filter="montecarlo", samples=1, angular_size=200))
-    angular = pipe.shown_angular(SRGB_DECODE_LUT[home_codes].astype(np.float32))
+    table = SRGB_DECODE_LUT if response is None else response.table()
+    angular = pipe.shown_angular(table[home_codes].astype(np.float32))
     model = prior if prior is not None else shipped_prior()
     mu, mean_rgb, f = frame_features(angular, pipe.known)
     coeffs = model.coefficients(mu, mean_rgb, f)

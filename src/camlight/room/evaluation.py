@@ -34,6 +34,7 @@ from ..errors import InputError, UsageError
 from ..io import shipped_prior
 from ..pipeline import Settings
 from ..projections import get_projection
+from ..response import ResponseCurve, curve_errors
 from .accumulate import RoomAccumulator
 from .capture import TRACK_EV, SweepBracket, capture_room, prior_fill
 from .fill import RoomMapFill
@@ -41,11 +42,11 @@ from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, _comp
                          fit_highlight_model, highlight_samples)
 from .registration import angle_between_rad
 from .roommap import RoomMap
-from .selfcal import self_calibrate
+from .selfcal import response_from_sweep, self_calibrate
 from .sweep import SweepPath, simulate_sweep
 
 __all__ = ["BRIGHTEST_TOLERANCE", "HIGHLIGHT_LOO_MIN", "HIGHLIGHT_METHODS", "SWEEP_CONFIGS",
-           "SweepEvalResult", "brightest_light", "config_label", "default_sweep_camera",
+           "RESPONSE_MODES", "SweepEvalResult", "brightest_light", "config_label", "default_sweep_camera",
            "evaluate_sweep", "panorama_source", "sweep_highlight_samples"]
 
 SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
@@ -205,6 +206,7 @@ class _Captured:
     capture_s: float
     errors_deg: list
     bracket: dict | None
+    response: dict | None = None
 
 
 def brightest_light(truth: np.ndarray) -> np.ndarray:
@@ -254,8 +256,10 @@ def _refilled(room: RoomMap, home_codes: np.ndarray, prior, base_prior) -> RoomM
     """The room with what the sweep never saw filled by `prior` instead of `base_prior`."""
     if prior is base_prior:
         return room
-    old = prior_fill(home_codes, room.camera, room.radiance.shape[:2], base_prior)
-    new = prior_fill(home_codes, room.camera, room.radiance.shape[:2], prior)
+    curve = ResponseCurve.from_dict(room.info["response"]) if room.info.get("response") \
+        else None
+    old = prior_fill(home_codes, room.camera, room.radiance.shape[:2], base_prior, curve)
+    new = prior_fill(home_codes, room.camera, room.radiance.shape[:2], prior, curve)
     c = 1.0 - np.asarray(room.coverage, np.float32)[..., None]
     return replace(room, radiance=(room.radiance + c * (new - old)).astype(np.float32))
 
@@ -268,7 +272,8 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                    keep_maps: bool = True,
                    progress: Callable[[int, int, str], None] | None = None,
                    effects: CameraEffects | None = None,
-                   self_calibrate: bool = False) -> SweepEvalResult:
+                   self_calibrate: bool = False,
+                   response: str = "srgb") -> SweepEvalResult:
     """Run the protocol of the module docstring on every panorama.
 
     `highlights`: how the lights that clipped in every frame are raised, one method or
@@ -304,6 +309,10 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         `camlight.room.selfcal.self_calibrate`, from the sweep camera's apertures), as
         `camlight capture` does when no camera is stated; the room is then scored with the
         sweep camera's live window.
+    response : how the capture decodes the sweep's codes (RESPONSE_MODES): "srgb" (as sRGB,
+        whatever the simulated camera's curve), "fit" (the curve
+        `camlight.room.selfcal.response_from_sweep` finds from the sweep, sRGB where it
+        finds none) or "known" (the effects' own curve, as a CAMERA.json would give it).
 
     Returns
     -------
@@ -312,6 +321,9 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     path = path or SweepPath()
     sweep_camera = sweep_camera or default_sweep_camera()
     settings = settings or Settings()
+    if response not in RESPONSE_MODES:
+        raise UsageError(f"expected one of {', '.join(RESPONSE_MODES)}, got {response!r}",
+                         param="response")
     if highlights is None:
         highlights = ("loo",) if len(panoramas) >= HIGHLIGHT_LOO_MIN else ("shipped",)
     elif isinstance(highlights, (str, HighlightModel)):
@@ -353,10 +365,11 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         capture_camera = sweep.camera
         if self_calibrate:  # the lens found from the sweep itself, as `camlight capture` does
             capture_camera = _self_calibrated_camera(sweep)
+        curve, curve_info = _sweep_response(sweep, capture_camera, response, schedule)
         room = capture_room(list(sweep.codes), capture_camera, rows=rows, prior=loo_prior,
                             min_coverage=0.0, highlights=False,
                             exposure_ev=None if schedule is None else sweep.exposure_ev,
-                            progress=frames if progress else None)
+                            progress=frames if progress else None, response=curve)
         if self_calibrate:  # the live window is the scoring camera's, whatever the sweep's lens
             found = {"model": capture_camera.model,
                      "fov_x_deg": round(math.degrees(capture_camera.fov_x_rad), 4),
@@ -372,7 +385,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         reference = np.flatnonzero(tracked)  # the registered frames, in the tracker's order
         errs = [math.degrees(angle_between_rad(np.asarray(est[i]), sweep.world_from_camera[j]))
                 for i, j in enumerate(reference) if est.get(i) is not None]
-        true_room = _true_rotation_room(sweep, rows, loo_prior)
+        true_room = _true_rotation_room(sweep, rows, loo_prior, curve)
         truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
         samples += highlight_samples(pano.name, truth, true_room.radiance, true_room.clipped)
         info = None
@@ -381,7 +394,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
                     "darker_frames": int(np.count_nonzero(evs != 0)),
                     "shortest_ev": round(float(evs.min()), 3)}
         captured.append(_Captured(file, pano.name, room, true_room, sweep.codes[0].copy(),
-                                  capture_s, errs, info))
+                                  capture_s, errs, info, curve_info))
         step += 1
         del sweep
     split_priors: dict[str, object] = {}
@@ -480,6 +493,7 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
             "capture_fps": info["frames"] / max(cap.capture_s, 1e-9),
             "room_scale": scales,
             "bracket": cap.bracket,
+            "response": cap.response,
             "brightest": {
                 "solid_angle_sr": round(float(get_projection("latlong").solid_angles(
                     *bright.shape)[bright].sum()), 6),
@@ -567,11 +581,12 @@ def _sweep_of(pano: PanoramaTruth, sweep_camera: Camera, path: SweepPath, exposu
                           exposure=exposure, effects=effects)
 
 
-def _true_rotation_merge(sweep, rows: int):
+def _true_rotation_merge(sweep, rows: int, response: ResponseCurve | None = None):
     """The sweep accumulated at its true rotations (the EV 0 frames' gains still estimated
     from the overlap, a darker frame's the EV 0 frame's after it times 2^ev, as
-    `capture_room` does): the accumulator's RadianceAccumulator."""
-    acc = RoomAccumulator(sweep.camera, rows)
+    `capture_room` does), its codes decoded by `response` (None: sRGB): the accumulator's
+    RadianceAccumulator."""
+    acc = RoomAccumulator(sweep.camera, rows, response=response)
     evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
     waiting = []
     for codes, r, ev in zip(sweep.codes, sweep.world_from_camera, evs):
@@ -586,10 +601,37 @@ def _true_rotation_merge(sweep, rows: int):
     return acc.merge
 
 
-def _true_rotation_room(sweep, rows: int, prior) -> RoomMap:
+def _true_rotation_room(sweep, rows: int, prior, response: ResponseCurve | None = None
+                        ) -> RoomMap:
     """`_true_rotation_merge` as a room map, the prior filling what was never seen."""
-    m = _true_rotation_merge(sweep, rows)
+    m = _true_rotation_merge(sweep, rows, response)
     coverage = m.seen.astype(np.float32)
-    fill = prior_fill(sweep.codes[0], sweep.camera, m.shape, prior)
+    fill = prior_fill(sweep.codes[0], sweep.camera, m.shape, prior, response)
     radiance = coverage[..., None] * m.radiance + (1 - coverage[..., None]) * fill
-    return RoomMap(radiance, coverage, sweep.camera, {}, clipped=m.clipped_channels)
+    info = {} if response is None else {"response": response.to_dict()}
+    return RoomMap(radiance, coverage, sweep.camera, info, clipped=m.clipped_channels)
+
+
+#: how `evaluate_sweep` decodes a sweep's codes (its ``response``)
+RESPONSE_MODES = ("srgb", "fit", "known")
+
+
+def _sweep_response(sweep, camera: Camera, mode: str, schedule
+                    ) -> tuple[ResponseCurve | None, dict]:
+    """(the curve the capture decodes by (None: sRGB), what to record of it) for
+    `evaluate_sweep`'s ``response``: the fitted curve's errors against the simulated one."""
+    true = sweep.effects.response
+    if mode == "srgb":
+        curve, info = None, {"mode": mode}
+    elif mode == "known":
+        curve, info = true, {"mode": mode}
+    else:
+        try:
+            fit = response_from_sweep(list(sweep.codes), camera, exposure_ev=None
+                                      if schedule is None else sweep.exposure_ev)
+            curve, info = fit.curve, {"mode": mode, **fit.to_dict()}
+        except InputError as exc:
+            curve, info = None, {"mode": mode, "kept_srgb": str(exc)}
+    used = curve if curve is not None else ResponseCurve()
+    info["errors"] = {k: round(v, 5) for k, v in curve_errors(used, true).items()}
+    return curve, info

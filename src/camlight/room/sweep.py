@@ -47,7 +47,7 @@ import numpy as np
 
 from ..camera import Camera
 from ..capture import CameraEffects, GreyWorldBalance
-from ..colour import linear_to_srgb, luminance
+from ..colour import luminance
 from ..envmap import EnvMap
 from ..errors import UsageError
 
@@ -244,7 +244,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     (`CameraEffects.exposure_s`: sub-frames at the rotations the path passes through, one
     every pixel of motion, each row at its own time with a rolling shutter), times the vignetting; then exposed by the
     lagging auto exposure (metered on that radiance), white-balanced (the lagging grey world,
-    with ``awb_rate``), clipped, sRGB-encoded, given the sensor noise, quantized to 8 bits and,
+    with ``awb_rate``), clipped, encoded by the effects' response curve (sRGB by default), given the sensor noise, quantized to 8 bits and,
     with ``jpeg_quality``, JPEG-compressed. The true rotation of a frame is the path's at the
     frame's time (the middle of its exposure and of its readout).
 
@@ -310,7 +310,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
         if awb is not None:
             balance[i] = awb.gains(exposed)
             exposed *= balance[i].astype(np.float32)
-        encoded = linear_to_srgb(np.clip(exposed, 0.0, 1.0))
+        encoded = effects.response.encode(np.clip(exposed, 0.0, 1.0))
         if path.noise_std > 0:
             encoded = encoded + rng.normal(0.0, path.noise_std, encoded.shape).astype(np.float32)
         codes[i] = effects.compress(np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8))
