@@ -228,6 +228,9 @@ def make_corpus(folder: Path) -> Path:
         "camera_model_unknown": {**cam, "model": "magic"},
         "camera_principal_outside": {**cam, "cx": 500.0},
         "camera_not_ours": {"camera": {"width": 64}},
+        "camera_response_falling": {**cam, "response": {"kind": "polynomial",
+                                                        "params": [3.0, -2.0]}},
+        "camera_response_unknown": {**cam, "response": {"kind": "magic"}},
     }
     for name, doc in cameras.items():
         (c / f"{name}.json").write_text(json.dumps(doc))
@@ -243,7 +246,8 @@ BAD_CAMERAS = ("missing.json", "camera_other_size.json", "camera_fx_text.json",
                "camera_fx_negative.json", "camera_two_coeffs.json", "camera_newer.json",
                "camera_model_unknown.json", "camera_principal_outside.json",
                "camera_not_ours.json", "camera_corrupt.json", "camera_list.json",
-               "camera_deep.json", "camera_nan.json", "good.png", "folder.exr")
+               "camera_deep.json", "camera_nan.json", "camera_response_falling.json",
+               "camera_response_unknown.json", "good.png", "folder.exr")
 
 
 #: JSON files of the wrong type (a command takes a JSON object) and nested 100k levels deep

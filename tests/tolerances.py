@@ -146,3 +146,9 @@ LIGHT_DIRECTION_DEG = 2.0
 #: a value stored as a half float (IEEE binary16: KTX2 RGBA16F) and read back: 11 significant
 #: bits, relative rounding at most 2^-11 (well inside the 0.5 % the exports promise)
 HALF_RTOL = 2.0 ** -11
+
+#: a camera's inverse response fitted from a simulated bracketed sweep against the curve it
+#: was simulated with, RMS over [0, 1] in linear units (1 = the brightest code): measured
+#: 0.0015 on the test sweep, 0.001-0.02 on the 19 panoramas' full sweeps (docs/camera.md);
+#: assuming sRGB instead is off by 0.11 and a fit that ignores the exposure ratios by 0.3.
+RESPONSE_RMS = 0.02

@@ -14,6 +14,7 @@ from . import finite_float, positive_int, seed_int, size_int
 
 __all__ = ["add_camera_arguments", "add_fov_arguments", "add_fov_diagonal_argument",
            "add_pipeline_arguments", "add_room_arguments", "camera_file_from_args",
+           "camera_response_from_args",
            "camera_from_args", "extrapolation_choices", "room_camera", "source_camera",
            "fov_deg_from_diagonal", "fov_given", "fov_notes", "room_from_args",
            "settings_from_args"]
@@ -59,9 +60,20 @@ def camera_file_from_args(args: argparse.Namespace) -> Camera | None:
     cam = getattr(args, "_camera_file", None)
     if cam is None:
         from ..io import read_camera
+        from ..response import camera_response
         cam = read_camera(path)
+        # its response curve is checked with it, whichever command reads the file
+        args._camera_response = camera_response(path)
         args._camera_file = cam
     return cam
+
+
+def camera_response_from_args(args: argparse.Namespace):
+    """The --camera CAMERA.json's response curve (camlight.response.ResponseCurve), or None
+    without --camera or where the file records none (written before curves were: sRGB)."""
+    if camera_file_from_args(args) is None:
+        return None
+    return args._camera_response
 
 
 def room_camera(args: argparse.Namespace, width: int, height: int) -> Camera | None:

@@ -13,7 +13,8 @@ from ..camera import CAMERA_MODELS
 from ..errors import UsageError
 from . import finite_float, positive_int
 from ._progress import ProgressLine
-from ._common import add_fov_arguments, camera_file_from_args, source_camera
+from ._common import (add_fov_arguments, camera_file_from_args, camera_response_from_args,
+                      source_camera)
 
 _EPILOG = """\
 How to sweep: hold the webcam at the display (the first frame is the home pose, where it will
@@ -21,7 +22,9 @@ sit), then turn slowly left and right while nodding up to the ceiling and down, 
 home; 10-30 s. Pivot about the lens, do not walk.
 
 Without --fov the camera's focal lengths and lens distortion are found from the sweep itself
-(--self-calibrate with --fov or --camera starts from the given values): docs/camera.md.
+(--self-calibrate with --fov or --camera starts from the given values), and without --camera
+its response curve too, from the same directions seen at different exposures (a --bracket
+gives it known exposure ratios): docs/camera.md.
 
 Writes ROOM.exr (lat-long, linear, the home pose's world frame, the home frame's exposure),
 ROOM.json (camera, per-frame rotation and gain, frames used/skipped, coverage) and
@@ -76,6 +79,11 @@ def add_parser(subparsers) -> None:
                         "itself, starting from --fov/--fov-diagonal/--camera where given "
                         "(default: on without them, off with them; the sweep's frames are held "
                         "in memory until the end)")
+    p.add_argument("--response", choices=("fit", "srgb"), default=None,
+                   help="how the frames' codes are decoded: by the response curve fitted from "
+                        "the sweep itself (fit, the default without --camera; sRGB, with a "
+                        "note, where the exposure hardly changed) or as sRGB; with --camera "
+                        "the file's curve is used as is (sRGB where it records none)")
     p.add_argument("--write-camera", metavar="CAMERA.json", default=None,
                    help="also write the camera the capture used (found from the sweep, or "
                         "the one given) as CAMERA.json, for live --camera")
@@ -182,6 +190,27 @@ def _self_calibrated(frames, camera, stated: bool, say):
     return cam, found, frames
 
 
+def _fitted_response(frames, camera, evs, matches, say):
+    """(ResponseCurve or None (sRGB), ResponseFit or None) from the sweep's frames, with a
+    line saying what was found or why sRGB is kept."""
+    from ..errors import InputError
+    from ..response import ResponseCurve
+    from ..room.selfcal import response_from_sweep
+
+    try:
+        fit = response_from_sweep(frames, camera, exposure_ev=evs, matches=matches)
+    except InputError as exc:
+        say(f"response curve: {exc}")
+        return None, None
+    mid = float(fit.curve.table()[128])
+    srgb = float(ResponseCurve().table()[128])
+    how = f"{fit.known_pairs} at known stops" if fit.known_pairs else \
+        "at unknown exposure ratios: its exponent taken from sRGB's"
+    say(f"response curve: {fit.curve.describe()} fitted over {fit.pairs + fit.known_pairs} "
+        f"frame pairs ({how}); code 128 decodes to {mid:.3f} of white (sRGB: {srgb:.3f})")
+    return fit.curve, fit
+
+
 def run(args: argparse.Namespace) -> int:
     from ..room.capture import capture_room, codes_from_linear, parse_bracket
     from ..sources import DEFAULT_FOV_DEG, load_config, open_source
@@ -201,6 +230,11 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--write-camera {args.write_camera}: expected a .json file name")
     options = _source_options(args, config)
     camera_file_from_args(args)  # an unusable CAMERA.json: one line before the source opens
+    if args.response is not None and args.camera is not None:
+        raise UsageError("--response: --camera's CAMERA.json gives the response curve (sRGB "
+                         "where it records none); give one of them")
+    given_curve = camera_response_from_args(args)
+    fit_response = args.response == "fit" or (args.response is None and args.camera is None)
     stated = options.fov_deg is not None or args.fov_diagonal is not None or \
         args.camera is not None
     if args.self_calibrate is None:  # a stated camera is kept unless asked to refine it
@@ -265,13 +299,19 @@ def run(args: argparse.Namespace) -> int:
         evs: list[float] = []
         frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
                          evs)
-        if args.self_calibrate:
+        if args.self_calibrate or fit_response:
             frames = list(frames)  # the bracket's EVs are known once every frame is read
+        if args.self_calibrate:
             home = frames if bracket is None else [c for c, ev in zip(frames, evs) if ev == 0]
             camera, selfcal, _ = _self_calibrated(home, camera, stated, say)
+        curve, response_fit = given_curve, None
+        if fit_response:
+            curve, response_fit = _fitted_response(
+                frames, camera, evs if bracket is not None else None,
+                None if selfcal is None else selfcal.matches, say)
         room = capture_room(frames, camera, rows=args.rows, progress=progress,
                             highlights=_highlights(clipped),
-                            exposure_ev=evs if bracket is not None else None)
+                            exposure_ev=evs if bracket is not None else None, response=curve)
         begin()
     finally:
         if not args.quiet and begun[0]:
@@ -281,10 +321,13 @@ def run(args: argparse.Namespace) -> int:
             preview.close()
     if selfcal is not None:
         room.info["self_calibration"] = selfcal.to_dict()
+    if response_fit is not None:
+        room.info["response_fit"] = response_fit.to_dict()
     if args.write_camera is not None:
         from ..io import camera_document, json_text, write_json
         doc = camera_document(room.camera, rms_px=None if selfcal is None else selfcal.rms_px,
-                              source="self-calibration" if selfcal is not None else "given")
+                              source="self-calibration" if selfcal is not None else "given",
+                              response=room.info["response"])
         json_text(doc, args.write_camera)  # a value JSON cannot hold: refused before writing
     paths = room.save(out)
     if args.write_camera is not None:

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -47,7 +48,8 @@ from .capture import slerp_rotation
 from .registration import RegistrationOptions, RotationTracker, kabsch_rotation
 
 __all__ = ["FrameMatches", "MIN_EXPOSURE_SPREAD", "RESPONSE_DEGREE", "ResponseFit",
-           "SelfCalibration", "Vignetting", "estimate_response", "estimate_vignetting",
+           "ResponsePair", "SelfCalibration", "Vignetting", "estimate_response",
+           "estimate_vignetting", "fit_response", "response_pairs",
            "response_from_sweep", "self_calibrate", "track_matches"]
 
 #: Lucas-Kanade settings of the matches (as the tracker's, on the full frame)
@@ -561,6 +563,23 @@ def _pair_samples(frame_a, frame_b, rotation_ba, camera, vignetting, step):
     return za[ia, ja], zb[ib, jb], dv
 
 
+class ResponsePair(NamedTuple):
+    """The same directions seen in two frames (`response_pairs`).
+
+    Attributes
+    ----------
+    codes_a, codes_b : (k, 3) float32 box-mean codes of each direction in frames a and b.
+    log_vignetting : (k,) log V_a - log V_b (0 without vignetting).
+    log_ratio : log of the exposure ratio of a over b where the camera reported it, else None
+        (unknown, per channel).
+    """
+
+    codes_a: np.ndarray
+    codes_b: np.ndarray
+    log_vignetting: np.ndarray
+    log_ratio: float | None
+
+
 def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
                       matches: Sequence[FrameMatches], *,
                       reference: Sequence[int] | None = None,
@@ -610,6 +629,29 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
         exposure variation to say anything of the curve (no known ratio and a spread of the
         pairs' ratios below MIN_EXPOSURE_SPREAD): a sweep at one fixed exposure.
     """
+    return fit_response(response_pairs(frames, camera, matches, reference=reference,
+                                       exposure_ev=exposure_ev, vignetting=vignetting,
+                                       step=step))
+
+
+def response_pairs(frames: Sequence[np.ndarray], camera: Camera,
+                   matches: Sequence[FrameMatches], *,
+                   reference: Sequence[int] | None = None,
+                   exposure_ev: Sequence[float] | None = None,
+                   vignetting: Vignetting | None = None, step: int = 6) -> list[ResponsePair]:
+    """The observations `estimate_response` fits: one `ResponsePair` per pair of `matches`
+    (unknown ratio) and per darker frame of a bracket with the reference frame after it (known
+    ratio 2^ev). The parameters are `estimate_response`'s.
+
+    Parameters
+    ----------
+    frames, camera, matches, reference, exposure_ev, vignetting, step : as
+        `estimate_response`.
+
+    Returns
+    -------
+    list of ResponsePair
+    """
     ref = list(range(len(frames))) if reference is None else [int(i) for i in reference]
     evs = None if exposure_ev is None else np.asarray(exposure_ev, np.float64)
     flat: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -628,7 +670,6 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
         rotations.append((ref[m.frame_a], ref[m.frame_b], r))
         groups.append(_pair_samples(at(ref[m.frame_a]), at(ref[m.frame_b]), r, camera,
                                     vignetting, step) + (None,))
-    known = 0
     if evs is not None:
         shortest = {}  # the darker frame -> the shortest reference pair around it and the next
         for fa, fb, r in rotations:
@@ -641,13 +682,33 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
             rn = slerp_rotation(np.eye(3), r, (j + 1 - fa) / (fb - fa))
             groups.append(_pair_samples(at(j), at(j + 1), rn @ rj.T, camera, vignetting, step)
                           + (float(evs[j]) * math.log(2.0),))
-            known += 1
-    # observations: one per (pixel, channel); group g's channel c has unknown index 256 + 3g + c
+    return [ResponsePair(*g) for g in groups]
+
+
+def fit_response(pairs: Sequence[ResponsePair]) -> ResponseFit:
+    """The least-squares response curve of `response_pairs`' observations (`estimate_response`,
+    whose docstring states the fit).
+
+    Parameters
+    ----------
+    pairs : the frame pairs' observations; a pair with ``log_ratio`` None has its ratio (per
+        channel) among the unknowns.
+
+    Returns
+    -------
+    ResponseFit
+
+    Raises
+    ------
+    InputError : as `estimate_response`.
+    """
+    known = sum(1 for p in pairs if p.log_ratio is not None)
+    # observations: one per (pixel, channel); each unknown ratio (pair, channel) an unknown
     za, zb, dv, unk, rhs0 = [], [], [], [], []
     n_unknown = 0
     spread_logs = []
     srgb = SRGB_DECODE_LUT.astype(np.float64)
-    for a, b, d, log_r in groups:
+    for a, b, d, log_r in pairs:
         if a.shape[0] < 5:
             continue
         for c in range(3):
@@ -717,7 +778,7 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
     hi = int(np.ceil(max(za[keep].max(), zb[keep].max())))
     counts = np.bincount(np.concatenate([ia0[keep], ib0[keep]]), minlength=256)
     curve = _polynomial_curve(np.exp(log_g), counts, lo, hi)
-    return ResponseFit(curve, log_g, (lo, hi), len(groups) - known, known,
+    return ResponseFit(curve, log_g, (lo, hi), len(pairs) - known, known,
                        int(np.count_nonzero(keep)), spread, known == 0)
 
 
