@@ -16,7 +16,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
            "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation",
            "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
-           "camlight.live", "camlight.threads"]
+           "camlight.live", "camlight.threads", "camlight.response"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -73,7 +73,7 @@ class ResponseCurve:
     --------
     >>> ResponseCurve("gamma", (2.2,)).linear(np.array([0.0, 0.5, 1.0])).round(4).tolist()
     [0.0, 0.2176, 1.0]
-    >>> ResponseCurve().table()[128] == SRGB_DECODE_LUT[128]
+    >>> bool(ResponseCurve().table()[128] == SRGB_DECODE_LUT[128])
     True
     """
 
