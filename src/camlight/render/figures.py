@@ -49,6 +49,7 @@ if TYPE_CHECKING:  # only named in signatures: the estimate's sheet loads none o
     from ..room.roommap import RoomMap
 
 __all__ = ["SHEET_LABELS", "bracket_figure", "calibration_figure", "camera_effects_figure",
+           "response_curves_figure",
            "false_colour", "filter_comparison",
            "lights_preview", "make_sheet", "panorama_figure", "preview_sheet", "response_plot",
            "spheres_picture", "sweep_figure", "sweep_methods_figure"]
@@ -574,6 +575,60 @@ def response_plot(response: Response, width: int = 640, height: int = 420) -> np
         cv2.polylines(img, [pts], False, colour, 2, cv2.LINE_AA)
     _text(img, f"response {response.name!r}: linear value (log) vs 8-bit code", (left, 20), 0.5)
     _text(img, "R G B measured; grey: sRGB", (left, height - 10), 0.45, (90, 90, 90))
+    return img
+
+
+def response_curves_figure(curves: Sequence[tuple[str, np.ndarray, tuple[int, int, int], int]],
+                           width: int = 900, height: int = 420) -> np.ndarray:
+    """Inverse response curves side by side, in linear units and in log10: the relative linear
+    value g(z) of every 8-bit code z (docs/camera.md, "The response curve").
+
+    Parameters
+    ----------
+    curves : (label, (256,) g per code, RGB colour, line width) each; a label "" draws the
+        curve without a legend entry (many thin fitted curves under one label).
+    width, height : the picture's size in pixels (two panels).
+
+    Returns
+    -------
+    (height, width, 3) uint8 RGB picture.
+    """
+    img = np.full((height, width, 3), 255, np.uint8)
+    half = width // 2
+    left, right, top, bottom = 60, 15, 30, 70
+    z = np.arange(256)
+    for panel, log in ((0, False), (1, True)):
+        x0 = panel * half + left
+        pw, ph = half - left - right, height - top - bottom
+        lo, hi = (-4.0, 0.0) if log else (0.0, 1.0)
+
+        def xy(code, value, x0=x0, pw=pw, ph=ph, lo=lo, hi=hi):
+            v = np.clip(value, lo, hi)
+            return np.stack([x0 + code / 255 * pw, top + (hi - v) / (hi - lo) * ph], axis=-1)
+
+        ticks = np.arange(lo, hi + 0.5) if log else np.linspace(0, 1, 6)
+        for t in ticks:
+            (ax, ay), (bx, _) = xy(np.array([0, 255]), np.array([t, t]))
+            cv2.line(img, (int(ax), int(ay)), (int(bx), int(ay)), (230, 230, 230), 1)
+            _text(img, f"1e{int(t)}" if log else f"{t:.1f}", (x0 - 50, int(ay) + 5), 0.42)
+        for code in (0, 64, 128, 192, 255):
+            x, y = xy(np.array([code]), np.array([lo]))[0]
+            _text(img, str(code), (int(x) - 10, int(y) + 18), 0.42)
+        for _, table, colour, thick in curves:
+            g = np.asarray(table, np.float64)
+            keep = z >= 1 if log else z >= 0
+            values = np.log10(np.maximum(g[keep], 1e-6)) if log else g[keep]
+            pts = xy(z[keep], values).round().astype(np.int32).reshape(-1, 1, 2)
+            cv2.polylines(img, [pts], False, colour, int(thick), cv2.LINE_AA)
+        _text(img, "linear value (log10) vs 8-bit code" if log else
+              "linear value vs 8-bit code", (x0, 20), 0.5)
+    x = left
+    for label, _, colour, _ in curves:
+        if not label:
+            continue
+        cv2.line(img, (x, height - 22), (x + 24, height - 22), colour, 3, cv2.LINE_AA)
+        _text(img, label, (x + 30, height - 17), 0.45)
+        x += 40 + int(cv2.getTextSize(label, _FONT, 0.45, 1)[0][0])
     return img
 
 
