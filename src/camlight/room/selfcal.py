@@ -477,8 +477,8 @@ _RESPONSE_LOW, _RESPONSE_HIGH = 6, 245
 #: frame pairs) that says anything of the curve when no ratio is known: below it the frames
 #: were taken at one exposure and every pair reads the same codes
 MIN_EXPOSURE_SPREAD = 0.08
-#: weights of the fit's smoothness (of log g'' per code) and of its anchors
-_SMOOTH = 30.0
+#: weights of the fit's smoothness (of (log g - log sRGB)'' per code) and of its anchors
+_SMOOTH = 100.0
 _ANCHOR = 1e4
 #: the degree of the Mitsunaga-Nayar polynomial the curve is stored as (lowered where a
 #: higher one would not be monotonic)
@@ -494,7 +494,7 @@ class ResponseFit:
     curve : the fitted inverse response, a Mitsunaga-Nayar polynomial
         (camlight.response.ResponseCurve).
     log_table : (256,) float64 the least-squares log g per code before the polynomial
-        (codes without data follow the smoothness).
+        (beyond the codes seen, sRGB's shape continued).
     codes_seen : (lo, hi) the range of codes that had data.
     pairs, known_pairs : frame pairs compared at unknown exposure ratios, and at ratios the
         camera reported (a bracket's darker frame and the frame after it).
@@ -602,8 +602,13 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
     reference pair's (`camlight.room.capture.slerp_rotation`). Least squares over log g at
     the 256 codes (linear between them) and the unknown log R (Debevec and Malik 1997,
     "Recovering High Dynamic Range Radiance Maps from Photographs", in ratios rather than
-    radiances), with a smoothness weight on log g'' and log g(255) = 0; observations beyond
-    3 robust standard deviations are dropped twice. With no known ratio the exponent of g is
+    radiances), with a smoothness weight on (log g - log g_sRGB)'' (so that where the data are
+    sparse the curve bends as sRGB's does, not in steps) and log g(255) = 0; observations beyond
+    3 robust standard deviations are dropped twice. Beyond the codes seen the curve is
+    continued with sRGB's shape (above the brightest code seen, with the log slope the fit has
+    over its last 16 codes relative to sRGB's there, within 0.5-2 times), and then scaled to
+    g(255) = 1: the smoothness alone would bend it toward g(255) = 1 and misplace the codes
+    seen. With no known ratio the exponent of g is
     free (`ResponseFit.anchored`) and is set by sRGB's: log g(z90) - log g(z10) is held at
     sRGB's, z10 and z90 the 10th and 90th percentiles of the codes compared. The table is then stored
     as the Mitsunaga-Nayar polynomial of `RESPONSE_DEGREE` (g(0) = 0, g(1) = 1) nearest it
@@ -625,9 +630,11 @@ def estimate_response(frames: Sequence[np.ndarray], camera: Camera,
 
     Raises
     ------
-    InputError : too few flat, unclipped overlaps (under 2000 observations), or too little
+    InputError : too few flat, unclipped overlaps (under 2000 observations), too little
         exposure variation to say anything of the curve (no known ratio and a spread of the
-        pairs' ratios below MIN_EXPOSURE_SPREAD): a sweep at one fixed exposure.
+        pairs' ratios below MIN_EXPOSURE_SPREAD: a sweep at one fixed exposure), or no curve
+        found that explains the observations better than sRGB (their weighted RMS residual,
+        each unknown ratio at its best, no smaller than under sRGB's curve).
     """
     return fit_response(response_pairs(frames, camera, matches, reference=reference,
                                        exposure_ev=exposure_ev, vignetting=vignetting,
@@ -749,8 +756,12 @@ def fit_response(pairs: Sequence[ResponsePair]) -> ResponseFit:
     d2 = np.zeros((254, n))
     idx = np.arange(254)
     d2[idx, idx], d2[idx, idx + 1], d2[idx, idx + 2] = 1.0, -2.0, 1.0
+    # the smoothness is of log g - log sRGB: where the data are sparse (a bracket's single
+    # stop links codes far apart) the curve bends as sRGB's does rather than in steps
+    log_srgb = np.log(np.maximum(srgb, 1e-12))
+    log_srgb[0] = 2 * log_srgb[1] - log_srgb[2]
     prior = d2.T @ d2 * _SMOOTH ** 2
-    prior_rhs = np.zeros(n)
+    prior_rhs = d2.T @ (d2[:, :256] @ log_srgb) * _SMOOTH ** 2
     prior[255, 255] += _ANCHOR ** 2  # log g(255) = 0
     if not known:  # the exponent: sRGB's log ratio between the 10th and 90th percentile codes
         z1, z2 = (int(round(v)) for v in np.percentile(np.concatenate([za, zb]), [10, 90]))
@@ -773,27 +784,52 @@ def fit_response(pairs: Sequence[ResponsePair]) -> ResponseFit:
         res = (vals * x[cols]).sum(axis=1) - rhs
         robust = 1.4826 * float(np.median(np.abs(res[keep])))
         keep = np.abs(res) < 3.0 * max(robust, 1e-3)
-    log_g = x[:256]
-    lo = int(np.floor(min(za[keep].min(), zb[keep].min())))
-    hi = int(np.ceil(max(za[keep].max(), zb[keep].max())))
+    lo = int(np.ceil(min(za[keep].min(), zb[keep].min())))
+    hi = int(np.floor(max(za[keep].max(), zb[keep].max())))
+    # beyond the codes seen the data say nothing: sRGB's shape there (docstring)
+    log_g = x[:256].copy()
+    base = max(hi - 16, lo)  # sRGB's shape at the fitted curve's own log slope there
+    slope = (log_g[hi] - log_g[base]) / max(log_srgb[hi] - log_srgb[base], 1e-9)
+    log_g[hi + 1:] = log_g[hi] + float(np.clip(slope, 0.5, 2.0)) * (log_srgb[hi + 1:] -
+                                                                       log_srgb[hi])
+    log_g[:lo] = log_g[lo] + log_srgb[:lo] - log_srgb[lo]
+    log_g -= log_g[255]
     counts = np.bincount(np.concatenate([ia0[keep], ib0[keep]]), minlength=256)
-    curve = _polynomial_curve(np.exp(log_g), counts, lo, hi)
+    curve = _polynomial_curve(np.maximum.accumulate(np.exp(log_g)), counts, lo, hi)
+
+    def misfit(table: np.ndarray) -> float:
+        """The weighted RMS residual of the observations kept under a curve, each unknown
+        ratio at its best (the weighted mean of its pair's residuals)."""
+        lg = np.log(np.maximum(np.asarray(table, np.float64), 1e-9))
+        r = (vals[:, :4] * lg[cols[:, :4]]).sum(axis=1) - rhs
+        w = trust * keep
+        free = unk >= 0
+        best = np.bincount(unk[free], w[free] * r[free], n_unknown) / \
+            np.maximum(np.bincount(unk[free], w[free], n_unknown), 1e-12)
+        r[free] -= best[unk[free]]
+        return float(np.sqrt(np.sum(w * r * r) / np.sum(w)))
+
+    if curve is None or misfit(curve.table()) >= misfit(srgb):
+        raise InputError("no response curve explains the sweep's overlaps better than sRGB "
+                         "does; keeping sRGB")
     return ResponseFit(curve, log_g, (lo, hi), len(pairs) - known, known,
                        int(np.count_nonzero(keep)), spread, known == 0)
 
 
 def _polynomial_curve(table: np.ndarray, counts: np.ndarray, lo: int, hi: int
-                      ) -> ResponseCurve:
+                      ) -> ResponseCurve | None:
     """The Mitsunaga-Nayar polynomial g(m) = m^N + sum_(n<N) c_n (m^n - m^N) (so that g(1) = 1,
     g(0) = 0) nearest `table` over codes lo..hi, weighted by the square root of each code's
-    observations (and a floor, so that rare codes still count): the highest degree up to
-    RESPONSE_DEGREE that is monotonic."""
+    observations (and a floor, so that rare codes still count) over g there (relative
+    errors, as the fit's log g has them): the highest degree up to
+    RESPONSE_DEGREE, and at least 3, that is monotonic; None if none is."""
     z = np.arange(256)
     m = z / 255.0
-    sel = (z >= lo) & (z <= hi)
-    w = np.sqrt(counts + 0.05 * max(counts.max(), 1))[sel]
+    sel = z >= 0  # every code: beyond those seen, the table's continuation keeps it monotone
     t = table / table[255]
-    for degree in range(RESPONSE_DEGREE, 0, -1):
+    # relative errors (the fit and its check are in log g): each code weighted by 1 / g
+    w = np.sqrt(counts + 0.05 * max(counts.max(), 1)) / np.maximum(t, 1e-3)
+    for degree in range(RESPONSE_DEGREE, 2, -1):
         basis = np.stack([m ** k - m ** degree for k in range(1, degree)], axis=1) \
             if degree > 1 else np.zeros((256, 0))
         target = t - m ** degree
@@ -806,7 +842,7 @@ def _polynomial_curve(table: np.ndarray, counts: np.ndarray, lo: int, hi: int
             return ResponseCurve("polynomial", coeffs)
         except InputError:
             continue
-    return ResponseCurve("polynomial", (1.0,))
+    return None
 
 
 def response_from_sweep(frames: Sequence[np.ndarray], camera: Camera, *,
