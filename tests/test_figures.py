@@ -104,3 +104,19 @@ def test_camera_effects_figure_puts_frames_side_by_side(rng):
     # the frames are enlarged by whole pixels (nearest): a frame's pixel is a 2 x 2 block
     assert np.array_equal(pic[40:, :80], np.repeat(np.repeat(a, 2, 0), 2, 1)[40:])
     assert np.all(pic[40:, 82:] == 0)
+
+
+def test_response_curves_figure_draws_each_curve_where_it_lies():
+    """A straight line g(z) = z / 255 in red runs along the linear panel's diagonal: at code
+    128 the red pixels sit half way up the plot; the legend names the labelled curves only."""
+    from camlight.render.figures import response_curves_figure
+    line = np.arange(256) / 255.0
+    pic = response_curves_figure([("line", line, (255, 0, 0), 2), ("", line ** 2, (0, 0, 255), 1)],
+                                 width=900, height=420)
+    assert pic.dtype == np.uint8 and pic.shape == (420, 900, 3)
+    red = (pic[..., 0] > 200) & (pic[..., 1] < 80) & (pic[..., 2] < 80)
+    x = 60 + round(128 / 255 * (450 - 60 - 15))  # the linear panel's code 128
+    rows = np.flatnonzero(red[:350, x])
+    assert rows.size and abs(rows.mean() - (30 + (1 - 128 / 255) * (420 - 30 - 70))) < 3
+    blue = (pic[..., 2] > 200) & (pic[..., 0] < 80)
+    assert blue[:360].any() and not blue[380:].any()  # drawn, but no legend entry

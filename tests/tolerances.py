@@ -149,6 +149,7 @@ HALF_RTOL = 2.0 ** -11
 
 #: a camera's inverse response fitted from a simulated bracketed sweep against the curve it
 #: was simulated with, RMS over [0, 1] in linear units (1 = the brightest code): measured
-#: 0.0015 on the test sweep, 0.001-0.02 on the 19 panoramas' full sweeps (docs/camera.md);
+#: 0.0015 on the test sweep, a median of 0.008 on the 19 panoramas' bracketed sweeps
+#: (docs/camera.md, "The response curve");
 #: assuming sRGB instead is off by 0.11 and a fit that ignores the exposure ratios by 0.3.
 RESPONSE_RMS = 0.025
