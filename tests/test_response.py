@@ -17,7 +17,8 @@ from camlight.camera import Camera
 from camlight.capture import REALISTIC_EFFECTS, CameraEffects
 from camlight.colour import SRGB_DECODE_LUT
 from camlight.errors import InputError, UsageError
-from camlight.io import camera_document, read_camera, read_panorama, write_json
+from camlight.evaluation import load_panorama
+from camlight.io import camera_document, read_camera, write_json
 from camlight.response import (WEBCAM_RESPONSE, ResponseCurve, camera_response, curve_errors,
                                parse_response)
 from camlight.room.capture import SweepBracket
@@ -37,7 +38,7 @@ WEBCAM = CameraEffects(response=WEBCAM_RESPONSE)
 
 @pytest.fixture(scope="module")
 def lobby():
-    return read_panorama(DATA / "pmndrs_lobby.exr")
+    return load_panorama(DATA / "pmndrs_lobby.exr")
 
 
 @pytest.fixture(scope="module")

@@ -151,5 +151,6 @@ HALF_RTOL = 2.0 ** -11
 #: was simulated with, RMS over [0, 1] in linear units (1 = the brightest code): measured
 #: 0.0015 on the test sweep, a median of 0.008 on the 19 panoramas' bracketed sweeps
 #: (docs/camera.md, "The response curve");
-#: assuming sRGB instead is off by 0.11 and a fit that ignores the exposure ratios by 0.3.
+#: assuming sRGB instead is off by 0.11, and a fit that ignores the exposure ratios finds no
+#: curve better than sRGB.
 RESPONSE_RMS = 0.025
