@@ -17,7 +17,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation",
            "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
            "camlight.live", "camlight.threads", "camlight.export.babylon_env",
-           "camlight.export.gltf_ibl"]
+           "camlight.export.gltf_ibl", "camlight.response"]
 
 
 @pytest.mark.parametrize("name", MODULES)

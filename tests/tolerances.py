@@ -157,3 +157,11 @@ ULTRAHDR_IRRADIANCE_RTOL = 0.02
 #: map's, in degrees (the issue's target; a texel of the 64-row test map is 2.8 degrees, so
 #: this holds only where the centroid of the bright texels is kept).
 ULTRAHDR_DIRECTION_DEG = 1.0
+
+#: a camera's inverse response fitted from a simulated bracketed sweep against the curve it
+#: was simulated with, RMS over [0, 1] in linear units (1 = the brightest code): measured
+#: 0.0015 on the test sweep, a median of 0.008 on the 19 panoramas' bracketed sweeps
+#: (docs/camera.md, "The response curve");
+#: assuming sRGB instead is off by 0.11, and a fit that ignores the exposure ratios finds no
+#: curve better than sRGB.
+RESPONSE_RMS = 0.025
