@@ -508,6 +508,17 @@ class _Runner:
         return out
 
 
+#: the last runner (its exact filter and its pipelines), kept between calls as the truth operator
+#: is: a batch worker evaluates one panorama a call, and building the exact filter's weights
+#: again for each was a quarter of its time
+_RUNNERS: KeyedCache[_Runner] = KeyedCache(maxsize=1)
+
+
+def _runner_for(settings: Settings, filter_name: str | None = None) -> _Runner:
+    """The `_Runner` of `settings` and `filter_name`, the last one kept (see `_RUNNERS`)."""
+    return _RUNNERS.get((settings, filter_name), lambda: _Runner(settings, filter_name))
+
+
 def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.0,),
              configs: Sequence[Config] = (Config("average"),), settings: Settings | None = None,
              camera: Camera | None = None, truth_rows: int = TRUTH_ROWS, keep_maps: bool = True,
@@ -553,7 +564,7 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     """
     settings = settings or Settings()
     camera = camera or default_webcam()
-    runner = _Runner(settings, filter_name)
+    runner = _runner_for(settings, filter_name)
     result = EvalResult(configs=list(configs), truth_rows=truth_rows)
     groups: dict[tuple[bool, float], list[Config]] = {}
     for c in configs:
