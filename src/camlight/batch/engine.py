@@ -36,6 +36,15 @@ __all__ = ["BatchReport", "BatchStopped", "Cluster", "check_scheduler_address", 
 
 INSTALL_HINT = "pip install 'camlight[batch]'"
 
+#: Dask settings for the local cluster's worker processes. Dask's nanny starts every worker
+#: with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the system at once). Setting
+#: it also turns off glibc's sliding mmap threshold, so each of an item's large temporaries
+#: (the truth operator's and the exact filter's lobe weights, hundreds of MB) is a fresh
+#: mapping whose pages fault in again: measured on `batch eval`, ten times the page faults and
+#: about twice the system time of the same work in one process. None unsets it (a value the
+#: user exported is still passed on); a worker's memory stays bounded by one item at a time.
+WORKER_ENVIRON = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
 
 def require_distributed():
     """The `distributed` module, or a UsageError that says what to install.
@@ -178,10 +187,14 @@ def connect(scheduler: str | None = None, workers: int | None = None,
                              f"is 'dask scheduler' running there?") from None
         return Cluster(client, None, scheduler)
     n = int(workers) if workers else default_workers()
-    # a free port, always: the scheduler's HTTP server starts even without the dashboard
-    local = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                     host="127.0.0.1", dashboard_address=":0",
-                                     memory_limit=memory_limit, silence_logs=logging.ERROR)
+    # a free port, always: the scheduler's HTTP server starts even without the dashboard;
+    # the workers without Dask's MALLOC_TRIM_THRESHOLD_ (see WORKER_ENVIRON)
+    import dask.config  # installed with distributed
+
+    with dask.config.set(WORKER_ENVIRON):
+        local = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=":0",
+                                         memory_limit=memory_limit, silence_logs=logging.ERROR)
     client = distributed.Client(local, set_as_default=False)
     return Cluster(client, local, local.scheduler_address, dashboard and _has_bokeh())
 
