@@ -73,3 +73,23 @@ def test_default_conversion_size_is_the_resolution_the_map_stands_for():
     assert cube.convert("cube").shape == (96, 16)
     assert cube.convert("angular").shape == (32, 32)
     assert EnvMap(np.ones((32, 64, 3), np.float32), "latlong").convert("cube").shape == (96, 16)
+
+
+def test_compiled_cube_pull_gives_the_numpy_paths_floats(monkeypatch):
+    """A lat-long map into cube faces finer than it (every face pixel pulled: the export of an
+    estimate at --size 256) runs a compiled kernel; its faces are the numpy path's, bit for bit
+    here (the kernel writes out the same float64 geometry and float32 blend)."""
+    from camlight import envmap as em
+
+    assert em._compiled_pull() is not None  # numba is in the dev extras
+    rng = np.random.default_rng(3)
+    source = EnvMap(rng.random((16, 32, 3)).astype(np.float32) * 4.0, "latlong")
+    compiled = source.convert("cube", 24)
+    monkeypatch.setattr(em, "_PULL_KERNEL", [None])
+    numpy_path = source.convert("cube", 24)
+    assert compiled.data.shape == (144, 24, 3)
+    np.testing.assert_allclose(compiled.data, numpy_path.data, rtol=F32_CHAIN_RTOL, atol=0)
+    assert np.mean(compiled.data == numpy_path.data) > 0.99
+    # the pixels pulled were nearly the whole cube (finer than the 32 x 16 source)
+    _, _, counts = em._push(source, em.get_projection("cube"), 144, 24)
+    assert np.mean(counts < em._MIN_PUSHED) > 0.9

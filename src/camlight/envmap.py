@@ -372,7 +372,14 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
     acc = np.zeros((rows.size, 3))
     count = np.zeros(rows.size)
     offsets = (np.arange(s) + 0.5) / s - 0.5
+    kernel = _compiled_pull() if (target.name, source.projection) == ("cube", "latlong") \
+        else None
     for i, dy in enumerate(offsets):
+        if kernel is not None:  # all s sub-samples of this row in one compiled pass
+            kernel(source.data, rows, cols, w, float(dy), offsets, acc, count)
+            if progress is not None:
+                progress(i + 1)
+            continue
         for dx in offsets:
             uv = np.stack([(cols + 0.5 + dx) / w, (rows + 0.5 + dy) / h], axis=-1)
             dirs, ok = target.uv_to_direction(uv)
@@ -386,3 +393,82 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
         acc[empty] = source.sample(dirs[rows[empty], cols[empty]])
         count[empty] = 1
     return acc / count[:, None]
+
+
+# -- the pull of a lat-long map into cube faces, compiled ---------------------------------------
+# `camlight export --format cube-faces --size 256` of a 256 x 128 map pulls every output pixel
+# (each is finer than the source): 6 x 256^2 pixels x 64 sub-samples, about 70 s in numpy on
+# arrays of (P, 3) and a few ms a row compiled. The kernel below is the numpy path's arithmetic
+# written out for this pair (Cube.uv_to_direction, LatLong.direction_to_uv and clamp_pixel,
+# sample_image's float32 blend, the float64 sums): the same floats up to the last bits of
+# arctan2 / arcsin (libm's against numpy's), tests/test_envmap.py compares the two.
+
+_PULL_KERNEL: list = []
+
+
+def _compiled_pull():
+    """The compiled cube-from-lat-long pull (numba, ``camlight[fast]``), or None without
+    numba or with CAMLIGHT_NO_NUMBA=1 (the numpy path then runs). Compiled on first use and
+    cached on disk by numba."""
+    if not _PULL_KERNEL:
+        import os
+        kernel = None
+        if os.environ.get("CAMLIGHT_NO_NUMBA", "") in ("", "0"):
+            try:
+                import numba
+            except ImportError:
+                numba = None
+            if numba is not None:
+                kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
+                                    error_model="numpy")(_pull_cube_from_latlong)
+        _PULL_KERNEL.append(kernel)
+    return _PULL_KERNEL[0]
+
+
+#: Cube's face table (projections/cube.py `_FACES`), as arrays for the kernel: per face the
+#: major axis and its sign, then the axes and signs of s and t
+_CUBE_AXES = np.array([[0, 2, 1], [0, 2, 1], [1, 0, 2], [1, 0, 2], [2, 0, 1], [2, 0, 1]],
+                      dtype=np.int64)
+_CUBE_SIGNS = np.array([[1, -1, -1], [-1, 1, -1], [1, 1, 1], [-1, 1, -1], [1, 1, -1],
+                        [-1, -1, -1]], dtype=np.float64)
+
+
+def _pull_cube_from_latlong(data, rows, cols, n, dy, offsets, acc,
+                            count):  # pragma: no cover - numba; tested against numpy
+    """One row `dy` of sub-samples: for each output pixel (rows[p], cols[p]) of a cube of
+    faces `n` (6 n x n) and each dx in `offsets`, the bilinear value of the lat-long `data`
+    (H, W, 3) float32 at the sub-sample's direction, added to acc[p] (float64); count[p] += 1
+    per sub-sample (every cube sub-sample is valid)."""
+    h_src, w_src = data.shape[0], data.shape[1]
+    axes, signs = _CUBE_AXES, _CUBE_SIGNS
+    two_pi = 2.0 * np.pi
+    one = np.float32(1.0)
+    vec = np.empty(3)
+    for p in range(rows.shape[0]):
+        v = (rows[p] + 0.5 + dy) / (6 * n)
+        fv = v * 6.0
+        face = min(max(int(np.floor(fv)), 0), 5)
+        tc = 2.0 * (fv - face) - 1.0
+        for k in range(offsets.shape[0]):
+            sc = 2.0 * ((cols[p] + 0.5 + offsets[k]) / n) - 1.0
+            vec[axes[face, 0]] = signs[face, 0]
+            vec[axes[face, 1]] = signs[face, 1] * sc
+            vec[axes[face, 2]] = signs[face, 2] * tc
+            norm = np.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+            x, y, z = vec[0] / norm, vec[1] / norm, vec[2] / norm
+            phi = np.arctan2(-x, z)
+            e = np.arcsin(min(max(y, -1.0), 1.0))
+            px = (phi / two_pi + 0.5) * w_src - 0.5
+            py = (0.5 - e / np.pi) * h_src - 0.5
+            x0f, y0f = np.floor(px), np.floor(py)
+            fx, fy = np.float32(px - x0f), np.float32(py - y0f)
+            x0, y0 = int(x0f), int(y0f)
+            x1 = (x0 + 1) % w_src
+            x0 = x0 % w_src
+            y1 = min(max(y0 + 1, 0), h_src - 1)
+            y0 = min(max(y0, 0), h_src - 1)
+            for c in range(3):
+                top = data[y0, x0, c] * (one - fx) + data[y0, x1, c] * fx
+                bottom = data[y1, x0, c] * (one - fx) + data[y1, x1, c] * fx
+                acc[p, c] += top * (one - fy) + bottom * fy
+            count[p] += 1.0

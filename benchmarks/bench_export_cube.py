@@ -1,0 +1,94 @@
+"""`camlight export --format cube-faces --size 256` of an estimate's radiance (256 x 128 lat-long)
+with the compiled pull (numba, `camlight[fast]`) against the numpy path (CAMLIGHT_NO_NUMBA=1,
+the code before it), in one process, and the largest difference between the faces they write.
+
+    python benchmarks/bench_export_cube.py [--size 256] [--repeats 3] [--json FILE]
+
+Every cube pixel of that export is finer than the source, so `EnvMap.convert` pulls each one
+from 8 x 8 bilinear sub-samples: 25 million lookups. Each figure is the wall time of a fresh
+`camlight export` process (its imports, numba's import and its cached kernel included), median
+of the repeats, interleaved; the demo estimate is made once by `camlight demo`. The load
+average is printed beside the figures: on a shared machine the wall times wait for cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+CAMLIGHT = [sys.executable, "-m", "camlight"]
+
+
+def _load() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+def _export(capture: Path, out: Path, size: int, numba: bool) -> float:
+    env = {**os.environ, "CAMLIGHT_NO_NUMBA": "0" if numba else "1"}
+    start = time.monotonic()
+    result = subprocess.run([*CAMLIGHT, "export", capture, "--format", "cube-faces",
+                             "--size", str(size), "-o", out, "-q"], capture_output=True,
+                            text=True, env=env)
+    seconds = time.monotonic() - start
+    if result.returncode != 0:
+        raise SystemExit(f"export failed:\n{result.stderr[-2000:]}")
+    return seconds
+
+
+def _faces(folder: Path) -> np.ndarray:
+    from camlight.io import read_hdr_image
+    return np.stack([read_hdr_image(folder / f"{name}.exr")
+                     for name in ("px", "nx", "py", "ny", "pz", "nz")])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+    loads = [_load()]
+    times: dict[str, list[float]] = {"numpy": [], "compiled": []}
+    with tempfile.TemporaryDirectory(prefix="camlight-bench-export-cube-") as tmp:
+        tmp = Path(tmp)
+        capture = tmp / "capture"
+        subprocess.run([*CAMLIGHT, "demo", "-o", capture, "-q"], check=True,
+                       capture_output=True)
+        _export(capture, tmp / "warm", args.size, True)  # numba compiles into its cache once
+        for r in range(args.repeats):
+            times["numpy"].append(_export(capture, tmp / f"numpy{r}", args.size, False))
+            times["compiled"].append(_export(capture, tmp / f"compiled{r}", args.size, True))
+            loads.append(_load())
+            print(f"repeat {r + 1}: numpy {times['numpy'][-1]:.1f} s, compiled "
+                  f"{times['compiled'][-1]:.1f} s; load {loads[-1]}", flush=True)
+        a, b = _faces(tmp / "numpy0"), _faces(tmp / "compiled0")
+    diff = np.abs(a.astype(np.float64) - b)
+    out = {"size": args.size, "repeats": args.repeats, "cpus": os.cpu_count(), "loads": loads,
+           "numpy_s": round(statistics.median(times["numpy"]), 2),
+           "compiled_s": round(statistics.median(times["compiled"]), 2),
+           "max_abs_diff": float(diff.max()),
+           "max_rel_diff": float((diff / np.maximum(np.abs(a), 1e-30)).max()),
+           "identical_fraction": float((a == b).mean())}
+    out["speedup"] = round(out["numpy_s"] / out["compiled_s"], 2)
+    print(f"export cube-faces --size {args.size}: numpy path {out['numpy_s']} s, compiled "
+          f"{out['compiled_s']} s (medians of {args.repeats}; {out['speedup']}x); faces: max "
+          f"abs difference {out['max_abs_diff']:.3g}, max relative {out['max_rel_diff']:.3g}, "
+          f"{100 * out['identical_fraction']:.2f}% of values bit-identical; load "
+          f"{loads[0]} -> {loads[-1]}")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
