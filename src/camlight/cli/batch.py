@@ -109,7 +109,7 @@ def add_parser(subparsers) -> None:
                                    "WebDataset shard per panorama, OUT/manifest.json). Workers "
                                    "write the shards: OUT must be on storage every worker sees.")
     _common(d)
-    from .dataset import add_dataset_arguments
+    from ._dataset_args import add_dataset_arguments
     add_dataset_arguments(d)
     d.set_defaults(outputs={"out": "folder"}, func=run)
 
@@ -184,7 +184,7 @@ def _settings(command: str, args, out: Path) -> tuple[dict, dict]:
         opts = {"size": args.size, "exponent": args.exponent, "truth_rows": args.truth_rows}
         return opts, opts
     if command == "dataset":
-        from .dataset import spec_from_args
+        from ._dataset_args import spec_from_args
         spec = spec_from_args(args).to_dict()
         return {"spec": spec, "out": str(out.resolve())}, {"spec": spec}
     argv = _passthrough(args)
