@@ -398,12 +398,15 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
 # -- the pull of a lat-long map into cube faces, compiled ---------------------------------------
 # `camlight export --format cube-faces --size 256` of a 256 x 128 map pulls every output pixel
 # (each is finer than the source): 6 x 256^2 pixels x 64 sub-samples, about 70 s in numpy on
-# arrays of (P, 3) and a few ms a row compiled. The kernel below is the numpy path's arithmetic
-# written out for this pair (Cube.uv_to_direction, LatLong.direction_to_uv and clamp_pixel,
-# sample_image's float32 blend, the float64 sums): the same floats up to the last bits of
-# arctan2 / arcsin (libm's against numpy's), tests/test_envmap.py compares the two.
+# arrays of (P, 3); compiled, one loop over the pixels on every core. The kernel below is the
+# numpy path's arithmetic written out for this pair (Cube.uv_to_direction,
+# LatLong.direction_to_uv and clamp_pixel, sample_image's float32 blend, the float64 sums):
+# the same floats up to the last bits of arctan2 / arcsin (libm's against numpy's; bit for bit
+# on the maps measured), tests/test_envmap.py compares the two.
 
 _PULL_KERNEL: list = []
+#: range() in plain Python; numba's parallel range once numba is loaded (`_compiled_pull`)
+_prange = range
 
 
 def _compiled_pull():
@@ -419,8 +422,9 @@ def _compiled_pull():
             except ImportError:
                 numba = None
             if numba is not None:
+                globals()["_prange"] = numba.prange  # the kernel's loop over pixels
                 kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
-                                    error_model="numpy")(_pull_cube_from_latlong)
+                                    error_model="numpy", parallel=True)(_pull_cube_from_latlong)
         _PULL_KERNEL.append(kernel)
     return _PULL_KERNEL[0]
 
@@ -443,19 +447,20 @@ def _pull_cube_from_latlong(data, rows, cols, n, dy, offsets, acc,
     axes, signs = _CUBE_AXES, _CUBE_SIGNS
     two_pi = 2.0 * np.pi
     one = np.float32(1.0)
-    vec = np.empty(3)
-    for p in range(rows.shape[0]):
+    for p in _prange(rows.shape[0]):  # each pixel's sums alone: the same floats on any core
         v = (rows[p] + 0.5 + dy) / (6 * n)
         fv = v * 6.0
         face = min(max(int(np.floor(fv)), 0), 5)
         tc = 2.0 * (fv - face) - 1.0
         for k in range(offsets.shape[0]):
             sc = 2.0 * ((cols[p] + 0.5 + offsets[k]) / n) - 1.0
-            vec[axes[face, 0]] = signs[face, 0]
-            vec[axes[face, 1]] = signs[face, 1] * sc
-            vec[axes[face, 2]] = signs[face, 2] * tc
-            norm = np.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-            x, y, z = vec[0] / norm, vec[1] / norm, vec[2] / norm
+            # face_st_to_direction: the major axis's sign, the signed s and t on their axes
+            m, a, b = signs[face, 0], signs[face, 1] * sc, signs[face, 2] * tc
+            x = m if axes[face, 0] == 0 else (a if axes[face, 1] == 0 else b)
+            y = m if axes[face, 0] == 1 else (a if axes[face, 1] == 1 else b)
+            z = m if axes[face, 0] == 2 else (a if axes[face, 1] == 2 else b)
+            norm = np.sqrt(x * x + y * y + z * z)
+            x, y, z = x / norm, y / norm, z / norm
             phi = np.arctan2(-x, z)
             e = np.arcsin(min(max(y, -1.0), 1.0))
             px = (phi / two_pi + 0.5) * w_src - 0.5
