@@ -7,7 +7,8 @@ the code before it), in one process, and the largest difference between the face
 Every cube pixel of that export is finer than the source, so `EnvMap.convert` pulls each one
 from 8 x 8 bilinear sub-samples: 25 million lookups. Each figure is the wall time of a fresh
 `camlight export` process (its imports, numba's import and its cached kernel included), median
-of the repeats, interleaved; the demo estimate is made once by `camlight demo`. The load
+of the repeats, interleaved, with its CPU seconds (the compiled loop runs on every core);
+the demo estimate is made once by `camlight demo`. The load
 average is printed beside the figures: on a shared machine the wall times wait for cores.
 """
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -32,13 +34,23 @@ def _load() -> float:
     return round(os.getloadavg()[0], 2)
 
 
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+#: CPU seconds of the last export process (user + system, all its threads)
+LAST_CPU = [0.0]
+
+
 def _export(capture: Path, out: Path, size: int, numba: bool) -> float:
     env = {**os.environ, "CAMLIGHT_NO_NUMBA": "0" if numba else "1"}
-    start = time.monotonic()
+    start, cpu = time.monotonic(), _children_cpu()
     result = subprocess.run([*CAMLIGHT, "export", capture, "--format", "cube-faces",
                              "--size", str(size), "-o", out, "-q"], capture_output=True,
                             text=True, env=env)
     seconds = time.monotonic() - start
+    LAST_CPU[0] = _children_cpu() - cpu
     if result.returncode != 0:
         raise SystemExit(f"export failed:\n{result.stderr[-2000:]}")
     return seconds
@@ -58,6 +70,7 @@ def main() -> int:
     args = ap.parse_args()
     loads = [_load()]
     times: dict[str, list[float]] = {"numpy": [], "compiled": []}
+    cpu: dict[str, list[float]] = {"numpy": [], "compiled": []}
     with tempfile.TemporaryDirectory(prefix="camlight-bench-export-cube-") as tmp:
         tmp = Path(tmp)
         capture = tmp / "capture"
@@ -65,22 +78,27 @@ def main() -> int:
                        capture_output=True)
         _export(capture, tmp / "warm", args.size, True)  # numba compiles into its cache once
         for r in range(args.repeats):
-            times["numpy"].append(_export(capture, tmp / f"numpy{r}", args.size, False))
-            times["compiled"].append(_export(capture, tmp / f"compiled{r}", args.size, True))
+            for name, numba in (("numpy", False), ("compiled", True)):
+                times[name].append(_export(capture, tmp / f"{name}{r}", args.size, numba))
+                cpu[name].append(LAST_CPU[0])
             loads.append(_load())
-            print(f"repeat {r + 1}: numpy {times['numpy'][-1]:.1f} s, compiled "
-                  f"{times['compiled'][-1]:.1f} s; load {loads[-1]}", flush=True)
+            print(f"repeat {r + 1}: numpy {times['numpy'][-1]:.1f} s ({cpu['numpy'][-1]:.1f} CPU "
+                  f"s), compiled {times['compiled'][-1]:.1f} s ({cpu['compiled'][-1]:.1f} CPU s); "
+                  f"load {loads[-1]}", flush=True)
         a, b = _faces(tmp / "numpy0"), _faces(tmp / "compiled0")
     diff = np.abs(a.astype(np.float64) - b)
     out = {"size": args.size, "repeats": args.repeats, "cpus": os.cpu_count(), "loads": loads,
            "numpy_s": round(statistics.median(times["numpy"]), 2),
            "compiled_s": round(statistics.median(times["compiled"]), 2),
+           "numpy_cpu_s": round(statistics.median(cpu["numpy"]), 2),
+           "compiled_cpu_s": round(statistics.median(cpu["compiled"]), 2),
            "max_abs_diff": float(diff.max()),
            "max_rel_diff": float((diff / np.maximum(np.abs(a), 1e-30)).max()),
            "identical_fraction": float((a == b).mean())}
     out["speedup"] = round(out["numpy_s"] / out["compiled_s"], 2)
     print(f"export cube-faces --size {args.size}: numpy path {out['numpy_s']} s, compiled "
-          f"{out['compiled_s']} s (medians of {args.repeats}; {out['speedup']}x); faces: max "
+          f"{out['compiled_s']} s (medians of {args.repeats}; {out['speedup']}x; CPU "
+          f"{out['numpy_cpu_s']} s against {out['compiled_cpu_s']} s); faces: max "
           f"abs difference {out['max_abs_diff']:.3g}, max relative {out['max_rel_diff']:.3g}, "
           f"{100 * out['identical_fraction']:.2f}% of values bit-identical; load "
           f"{loads[0]} -> {loads[-1]}")

@@ -81,10 +81,20 @@ def test_compiled_cube_pull_gives_the_numpy_paths_floats(monkeypatch):
     here (the kernel writes out the same float64 geometry and float32 blend)."""
     from camlight import envmap as em
 
-    assert em._compiled_pull() is not None  # numba is in the dev extras
+    kernel = em._compiled_pull()
+    assert kernel is not None  # numba is in the dev extras
+    calls = []
+
+    def counted(*args):  # the real kernel, its calls counted: the compiled path did run
+        calls.append(1)
+        return kernel(*args)
+
+    monkeypatch.setattr(em, "_COMPILED_PULL_MIN_SAMPLES", 0)  # a small map, compiled too
+    monkeypatch.setattr(em, "_PULL_KERNEL", [counted])
     rng = np.random.default_rng(3)
     source = EnvMap(rng.random((16, 32, 3)).astype(np.float32) * 4.0, "latlong")
     compiled = source.convert("cube", 24)
+    assert len(calls) == em._PULL_SUBSAMPLES  # one pass per row of sub-samples
     monkeypatch.setattr(em, "_PULL_KERNEL", [None])
     numpy_path = source.convert("cube", 24)
     assert compiled.data.shape == (144, 24, 3)

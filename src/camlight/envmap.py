@@ -373,7 +373,7 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
     count = np.zeros(rows.size)
     offsets = (np.arange(s) + 0.5) / s - 0.5
     kernel = _compiled_pull() if (target.name, source.projection) == ("cube", "latlong") \
-        else None
+        and rows.size * s * s >= _COMPILED_PULL_MIN_SAMPLES else None
     for i, dy in enumerate(offsets):
         if kernel is not None:  # all s sub-samples of this row in one compiled pass
             kernel(source.data, rows, cols, w, float(dy), offsets, acc, count)
@@ -405,6 +405,9 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
 # on the maps measured), tests/test_envmap.py compares the two.
 
 _PULL_KERNEL: list = []
+#: sub-samples from which the compiled pull is worth loading numba (about a second of CPU):
+#: fewer take the numpy path a fraction of a second
+_COMPILED_PULL_MIN_SAMPLES = 1 << 21
 #: range() in plain Python; numba's parallel range once numba is loaded (`_compiled_pull`)
 _prange = range
 
