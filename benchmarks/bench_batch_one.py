@@ -1,6 +1,6 @@
 """`camlight batch eval` on one local worker against `camlight eval` on the same panoramas, in
-one process, with a fully cached rerun (issue 24's targets: within about 1.3x of plain eval plus
-a fixed cluster start; a cached rerun starts no cluster).
+one process, with a fully cached rerun (the targets: within about 1.3x of plain eval plus a
+fixed cluster start; a cached rerun starts no cluster).
 
     python benchmarks/bench_batch_one.py [--envmaps DIR] [--yaws 0,90,180,270] [--repeats 3]
                                          [--baseline-src DIR] [--json FILE]
