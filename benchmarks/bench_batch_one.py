@@ -108,8 +108,8 @@ def main() -> int:
                                                      tmp / f"base{r}", args.baseline_src))
             loads.append(_load())
             print(f"repeat {r + 1}: " + ", ".join(
-                f"{k} {v[-1]['wall_s']:.1f} s" for k, v in runs.items()) + f"; load {loads[-1]}",
-                flush=True)
+                f"{k} {v[-1]['wall_s']:.1f} s ({v[-1]['cpu_s']:.1f} CPU s)"
+                for k, v in runs.items()) + f"; load {loads[-1]}", flush=True)
     out = {"envmaps": str(args.envmaps.name), "yaws": args.yaws, "repeats": args.repeats,
            "cpus": os.cpu_count(), "loads": loads, "rows_equal_plain_eval": same}
     for name, rs in runs.items():
@@ -123,6 +123,7 @@ def main() -> int:
                 r["wall_s"] / e["wall_s"] for r, e in zip(rs, runs["eval"])), 3)
             med["cpu_ratio_to_eval"] = round(statistics.median(
                 r["cpu_s"] / e["cpu_s"] for r, e in zip(rs, runs["eval"])), 3)
+        if "items_s" in rs[0]:
             med["items_ratio_to_eval"] = round(statistics.median(
                 r["items_s"] / e["wall_s"] for r, e in zip(rs, runs["eval"])), 3)
             med["no_cluster_started"] = all(r["no_cluster"] for r in rs)
