@@ -19,8 +19,9 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "camlight"
 LAYOUT = ROOT / "docs" / "layout.md"
 
-#: the circles the table names as known exceptions (docs/layout.md), each a set of modules
-KNOWN_CIRCLES = [{"cli.batch", "cli.dataset"}]
+#: the circles the table names as known exceptions (docs/layout.md), each a set of modules:
+#: none (cli/batch <-> cli/dataset, the last, was taken apart by cli/_dataset_args.py)
+KNOWN_CIRCLES: list[set[str]] = []
 
 
 def module_name(path: Path) -> str:
@@ -205,7 +206,7 @@ def test_no_import_runs_up_a_floor():
                         "code, or the module's floor, and say why there):\n" + "\n".join(upward))
 
 
-def test_no_import_circles_but_the_known_one():
+def test_no_import_circles():
     found = circles(import_graph())
     unknown = [sorted(c) for c in found if c not in KNOWN_CIRCLES]
     assert not unknown, f"modules that import each other in a circle: {unknown}"
