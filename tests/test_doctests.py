@@ -14,7 +14,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projec
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
-           "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation",
+           "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation.base",
            "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
            "camlight.live", "camlight.threads", "camlight.export.babylon_env",
            "camlight.export.gltf_ibl"]

@@ -178,7 +178,8 @@ def test_the_mode_names_are_the_registrys():
     from camlight.cli._common import extrapolation_choices
     from camlight.extrapolation import EXTRAPOLATIONS, FILLS, ExtrapolationName
 
-    shipped = tuple(n for n, cls in FILLS.items() if cls.__module__ == "camlight.extrapolation")
+    shipped = tuple(n for n, cls in FILLS.items()
+                    if cls.__module__.startswith("camlight.extrapolation."))
     assert get_args(ExtrapolationName) == EXTRAPOLATIONS == shipped
     assert extrapolation_choices().split(", ") == [
         f"{n}:{FILLS[n].parameter}" if FILLS[n].parameter else n for n in EXTRAPOLATIONS]

@@ -1,0 +1,70 @@
+"""The modes camlight ships, by name: `EXTRAPOLATIONS` (the built-in fills in their order,
+registered first by importing their modules), `fill_capabilities` and `parse_extrapolation`.
+"""
+
+from __future__ import annotations
+
+from ..errors import UsageError
+from . import paper, elevation, prior_fill  # noqa: F401  (registered, in this order, first)
+from .base import Extrapolation, FILLS
+
+__all__ = [
+    "EXTRAPOLATIONS",
+    "fill_capabilities",
+    "parse_extrapolation",
+]
+
+#: the modes camlight ships, in the order `camlight live` cycles them: the fills the modules
+#: imported above register, in their order (FILLS may hold more: the room's, a user's)
+EXTRAPOLATIONS: tuple[str, ...] = tuple(FILLS)
+
+
+def fill_capabilities() -> list[dict]:
+    """The modes camlight ships as JSON (serve's ``/capabilities``; the studio builds its
+    extrapolation menu from it).
+
+    Returns
+    -------
+    list of dict : {"name", "parameter" (what follows ``name:``, or None), "prefill"} per mode
+        of `EXTRAPOLATIONS`, in its order.
+    """
+    return [{"name": name, "parameter": FILLS[name].parameter, "prefill": FILLS[name].prefill}
+            for name in EXTRAPOLATIONS]
+
+
+def parse_extrapolation(text: str) -> Extrapolation:
+    """The Extrapolation that a mode's text names, as ``--extrapolation`` takes it.
+
+    Parameters
+    ----------
+    text : 'average' | 'border' | 'elevation' | 'prior' (or any registered fill) | 'constant'
+        | 'constant:V' (grey) | 'constant:R,G,B' (linear RGB).
+
+    Returns
+    -------
+    Extrapolation
+
+    Raises
+    ------
+    UsageError
+        If the mode is unknown, a mode other than ``constant`` is given a value, or the colour
+        is not 1 or 3 numbers in range.
+    """
+    name, _, arg = text.partition(":")
+    if name != "constant":
+        if arg:
+            raise UsageError(f"extrapolation {name!r} takes no value, got {text!r}")
+        return Extrapolation(name)  # type: ignore[arg-type]
+    if not arg:
+        return Extrapolation("constant")
+    try:
+        values = tuple(float(v) for v in arg.split(","))
+    except ValueError:
+        raise UsageError(f"constant:R,G,B expects numbers, got {arg!r}",
+                         param="extrapolation") from None
+    if len(values) == 1:
+        values = values * 3
+    if len(values) != 3:
+        raise UsageError(f"constant:R,G,B expects 1 or 3 values, got {arg!r}",
+                         param="extrapolation")
+    return Extrapolation("constant", values)  # type: ignore[arg-type]
