@@ -1,0 +1,60 @@
+"""Network streams (anything with ``://``, e.g. ``rtsp://...``), through OpenCV's FFmpeg.
+"""
+
+from __future__ import annotations
+
+import time
+
+import cv2
+
+from ._capture import _CAMERA_FIRST_FRAME_S, _CAMERA_LOST_S, _CaptureSource
+from .base import Frame, SourceLostError, SourceOpenError
+from .options import SourceOptions
+
+__all__ = [
+    "StreamSource",
+]
+
+
+class StreamSource(_CaptureSource):
+    """A network stream (URL), through FFmpeg; its end is a lost stream.
+
+    Parameters
+    ----------
+    url : the stream's address (anything with ``://``).
+    options : the source's options (its camera, resolution, fps).
+    """
+
+    kind = "stream"
+    realtime_default = True
+
+    def __init__(self, url: str, options: SourceOptions):
+        super().__init__()
+        self.url = url
+        started = time.perf_counter()
+        # FFmpeg's own timeouts (its default waits 30 s for a server that never answers and
+        # blocks a read of a stalled stream for longer): the ones docs/live.md states
+        self._open_capture(url, cv2.CAP_FFMPEG, [
+            cv2.CAP_PROP_OPEN_TIMEOUT_MSEC, int(_CAMERA_FIRST_FRAME_S * 1000),
+            cv2.CAP_PROP_READ_TIMEOUT_MSEC, int(_CAMERA_LOST_S * 1000)])
+        left = max(0.0, _CAMERA_FIRST_FRAME_S - (time.perf_counter() - started))
+        self._open_first(left, SourceOpenError(
+            f"{url}: the stream could not be opened or sent no frame within "
+            f"{_CAMERA_FIRST_FRAME_S:g} s"))
+        self._t0 = time.perf_counter()
+
+    def read(self) -> Frame | None:
+        started = time.perf_counter()
+        bgr = self._next_bgr()
+        if bgr is None:
+            waited = time.perf_counter() - started
+            if waited >= 0.8 * _CAMERA_LOST_S:
+                raise SourceLostError(f"{self.url}: the stream stopped delivering frames (none "
+                                      f"for {_CAMERA_LOST_S:g} s) after {self.index} frames; "
+                                      f"the last outputs are kept")
+            raise SourceLostError(f"{self.url}: the stream ended after {self.index} frames; "
+                                  f"the last outputs are kept")
+        return self._frame(bgr, time.perf_counter() - self._t0)
+
+    def describe(self) -> str:
+        return self.url
