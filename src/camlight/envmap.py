@@ -9,16 +9,13 @@ a map is kept within a fraction of a percent across conversions.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
 from ._checks import as_directions, as_image, radiance_clamped
 from .colour import LUMA_WEIGHTS
 from .errors import InputError
-from .io import read_hdr_image, write_hdr_image
 from .projections import Projection, get_projection
 
 __all__ = ["EnvMap", "read_panorama", "rotation_y", "sample_image"]
@@ -157,6 +154,8 @@ class EnvMap:
         >>> bool(np.array_equal(back.data, m.data)), back.projection
         (True, 'latlong')
         """
+        from .io import write_hdr_image  # local: file I/O, which the export maths never reach
+
         return write_hdr_image(path, self.data)
 
     @classmethod
@@ -177,6 +176,8 @@ class EnvMap:
         InputError
             For a missing or unreadable file, or an image that is not a map of `projection`.
         """
+        from .io import read_hdr_image  # local: file I/O, which the export maths never reach
+
         return cls(read_hdr_image(path), projection)
 
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
@@ -395,13 +396,13 @@ def _pull(source: EnvMap, target: Projection, h: int, w: int, rows, cols,
     return acc / count[:, None]
 
 
-def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvMap:
+def read_panorama(path, *, exact_ratio: bool = False) -> EnvMap:
     """A lat-long panorama from an .exr or .hdr file, checked: the one panorama loader (its
     pixels read by `camlight.io.read_hdr_image`).
 
     Parameters
     ----------
-    path : the file.
+    path : str or os.PathLike, the file.
     exact_ratio : refuse anything but width = 2 x height (what the simulated webcam's turning
         and the bench's resampling assume); otherwise 1.5 to 2.5 is read as lat-long.
 
@@ -416,6 +417,10 @@ def read_panorama(path: str | os.PathLike, *, exact_ratio: bool = False) -> EnvM
         rows), a panorama black everywhere, negative radiance (beyond a lossy EXR's small
         negatives, which are clamped) or values above MAX_RADIANCE.
     """
+    from pathlib import Path
+
+    from .io import read_hdr_image  # local: file I/O, which the export maths never reach
+
     path = Path(path)
     try:
         data = read_hdr_image(path, clamp_negative=False)
