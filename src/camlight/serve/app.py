@@ -422,7 +422,10 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
                allowed_hosts: tuple[str, ...] = ()):
     """The Starlette application around a running (or to-be-started) `Hub`.
 
-    The routes are the module docstring's; the application's lifespan starts and stops the hub.
+    The routes are the module docstring's, one function each below, reading what they share
+    from the application's state (``app.state``: hub, engine, cache, snapshot_dir,
+    snapshot_lock, browser_source); the `Guard` middleware checks every request first; the
+    application's lifespan starts and stops the hub.
 
     Parameters
     ----------
@@ -448,302 +451,11 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         For an allowed host or origin that is none.
     """
     from starlette.applications import Starlette
-    from starlette.responses import FileResponse, JSONResponse, Response
+    from starlette.middleware import Middleware
     from starlette.routing import Mount, Route, WebSocketRoute
     from starlette.staticfiles import StaticFiles
-    from starlette.websockets import WebSocket, WebSocketDisconnect
 
-    engine = engine or engines.get_engine("three")
-    snapshot_dir = Path(snapshot_dir) if snapshot_dir is not None else None
     policy = RequestPolicy.make(host, allowed_hosts, allowed_origins)
-    cache = MapCache()
-    snapshot_lock = asyncio.Lock()
-
-    async def cached_maps(snap, which, layout, size, preset):
-        return await cache.get(snap.version, ("maps", which, layout, size, preset.name),
-                               encode_maps, snap.estimate, which, layout, size, preset)
-
-    def token_ok(scope) -> bool:
-        if not token:
-            return True
-        from urllib.parse import parse_qs
-        headers = {k.decode("latin-1").lower(): v.decode("latin-1")
-                   for k, v in scope.get("headers", [])}
-        given = ""
-        auth = headers.get("authorization", "")
-        if auth.lower().startswith("bearer "):
-            given = auth[7:].strip()
-        if not given:
-            given = parse_qs(scope.get("query_string", b"").decode("latin-1")).get(
-                "token", [""])[0]
-        return hmac.compare_digest(given.encode(), token.encode())
-
-    async def homepage(request):
-        return FileResponse(STATIC_DIR / "studio.html", media_type="text/html")
-
-    async def client_module(request):  # the three.js client, importable without a build step
-        return FileResponse(CLIENT_MODULE, media_type="text/javascript")
-
-    async def latest(request):
-        snap = hub.snapshot()
-        if snap.record is None:
-            return JSONResponse({"error": "no estimate yet", "frames": hub.frames},
-                                status_code=503)
-        return JSONResponse(snap.record)
-
-    async def healthz(request):
-        return JSONResponse({"ok": hub.error is None, "frames": hub.frames,
-                             "clients": hub.clients, "source": hub.source.describe(),
-                             "error": hub.error, "settings": hub.settings_record,
-                             "maps_made": cache.computed,
-                             "maps_cpu_s": round(cache.cpu_s, 4),
-                             "maps_max_cpu_s": round(cache.max_cpu_s, 4),
-                             "preview": {"clients": hub.preview_clients,
-                                         "images_sent": hub.preview_sent,
-                                         "frames_kept": hub.frames_kept}})
-
-    async def maps(request):
-        name = request.path_params["name"]
-        stem, _, ext = name.partition(".")
-        if stem not in ("diffuse", "glossy") or ext not in ("exr", "hdr", "png"):
-            return JSONResponse({"error": "expected /maps/diffuse|glossy.exr|hdr|png"},
-                                status_code=404)
-        layout = request.query_params.get("layout", "latlong")
-        for_name = request.query_params.get("for", engine.name)
-        size_text = request.query_params.get("size", "64")
-        size = int(size_text) if size_text.isdigit() and len(size_text) < 6 else -1
-        if layout not in ("latlong", "angular") or for_name not in engines.ENGINES:
-            return JSONResponse({"error": "layout: latlong|angular; for: an engine; size: "
-                                 f"1..{MAX_MAP_SIZES['latlong']} (angular: "
-                                 f"1..{MAX_MAP_SIZES['angular']})"}, status_code=400)
-        try:
-            check_map_size(layout, size)
-            check_layout(engines.get_engine(for_name), layout)
-        except ValueError as exc:
-            return JSONResponse({"error": str(exc)}, status_code=400)
-        snap = hub.snapshot()
-        if snap.estimate is None:
-            return JSONResponse({"error": "no estimate yet"}, status_code=503)
-        preset = engines.get_engine(for_name)
-        header, blob = await cached_maps(snap, stem, layout, size, preset)
-        image = np.frombuffer(blob, np.float16).reshape(header["shape"]).astype(np.float32)
-        body = await cache.get(snap.version, ("file", stem, layout, size, preset.name, ext),
-                               _encode_file, image, ext)
-        media = {"exr": "image/x-exr", "hdr": "image/vnd.radiance", "png": "image/png"}[ext]
-        return Response(body, media_type=media,
-                        headers={"Content-Disposition": f'attachment; filename="{name}"'})
-
-    async def capabilities(request):
-        return JSONResponse({**export_formats.capabilities(), "fills": fill_capabilities()})
-
-    async def export(request):
-        name = request.path_params["name"]
-        for_name = name.removesuffix(".zip")
-        if not name.endswith(".zip") or for_name not in engines.ENGINES:
-            return JSONResponse({"error": "expected /export/ENGINE.zip, ENGINE one of "
-                                 + ", ".join(engines.ENGINES)}, status_code=404)
-        snap = hub.snapshot()
-        if snap.estimate is None:
-            return JSONResponse({"error": "no estimate yet"}, status_code=503)
-        body = await cache.get(snap.version, ("export", for_name), export_zip, snap,
-                               engines.get_engine(for_name))
-        return Response(body, media_type="application/zip", headers={
-            "Content-Disposition": f'attachment; filename="camlight_{for_name}.zip"'})
-
-    async def snapshot(request):
-        if snapshot_dir is None:
-            return JSONResponse({"error": "snapshots are off (camlight serve --snapshots DIR "
-                                          "turns them on)"}, status_code=404)
-        snap = hub.snapshot()
-        if snap.estimate is None:
-            return JSONResponse({"error": "no estimate yet"}, status_code=503)
-        async with snapshot_lock:  # one at a time, each in a folder of its own
-            base = time.strftime(f"snapshot_%Y%m%d_%H%M%S_{snap.version:06d}")
-            folder = snapshot_dir / base
-            n = 1
-            while folder.exists():
-                n += 1
-                folder = snapshot_dir / f"{base}_{n}"
-            try:
-                await asyncio.to_thread(_write_snapshot, folder, snap)
-            except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
-                full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
-                    or "no space left" in str(exc).lower()
-                return JSONResponse({"error": f"snapshot not written: {_one_line(exc)}"},
-                                    status_code=507 if full else 500)
-        return JSONResponse({"path": str(folder), "frame": snap.record.get("frame")})
-
-    async def ws_endpoint(websocket: WebSocket):
-        # the Guard has checked the Host, the Origin (if any) and the token; a page's
-        # settings need an Origin (browsers always send one): a client without one may watch
-        browser_page = websocket.headers.get("origin") is not None
-        await websocket.accept()
-        state = {"rate": None, "maps": None, "preview": None}
-        event = hub.waiter()
-        event.set()
-        sender = asyncio.create_task(_send_loop(websocket, event, state))
-        try:
-            while True:
-                message = await websocket.receive()
-                if message["type"] == "websocket.disconnect":
-                    break
-                reason = None
-                if message.get("bytes") is not None:
-                    reason = _frame(message["bytes"])
-                else:
-                    reason = await _control(message.get("text") or "", state, event,
-                                            browser_page)
-                if reason:
-                    await websocket.close(code=1003 if reason.startswith("binary") else 1008,
-                                          reason=reason[:120])
-                    break
-        except WebSocketDisconnect:
-            pass
-        finally:
-            sender.cancel()
-            with contextlib.suppress(BaseException):
-                await sender
-            hub.drop(event)
-            if state.get("preview") is not None:
-                hub.want_preview(False)
-
-    def _frame(data: bytes) -> str | None:
-        if browser_source is None:
-            return "binary frames: this server's source is not the browser's camera"
-        if len(data) > MAX_MESSAGE_BYTES:
-            return "binary frame too large"
-        try:
-            browser_source.push_jpeg(data)
-        except CamlightError as exc:
-            return f"binary frame: {exc}"
-        return None
-
-    async def _control(text: str, state: dict, event, browser_page: bool) -> str | None:
-        try:
-            message = parse_message(text)
-        except ValueError as exc:
-            return str(exc)
-        if message["type"] == "settings":
-            if not browser_page:
-                return ("settings need an Origin header naming an allowed page (a settings "
-                        "change is a state change)")
-            try:
-                fields = parse_settings(message)
-            except ValueError as exc:
-                return str(exc)
-            return await asyncio.to_thread(_settings, fields)  # builds a pipeline: off the loop
-        try:
-            sub = parse_subscription(message)
-        except ValueError as exc:
-            return f"bad subscribe: {exc}"
-        was, now = state.get("preview") is not None, sub["preview"] is not None
-        if now != was:
-            hub.want_preview(now)
-        state.update(sub)
-        event.set()
-        return None
-
-    def _settings(fields: dict) -> str | None:
-        smooth, mode, room = (fields["smoothing_half_life_s"], fields["extrapolation"],
-                              fields["room"])
-        weight, constant = fields["added_weight"], fields["added_constant"]
-        try:
-            if weight is not None or constant is not None:
-                hub.set_added(weight, constant)
-            if mode is not None or smooth is not None or room is not None:
-                hub.reconfigure(mode, None if smooth is None else float(smooth), room)
-        except CamlightError as exc:
-            return f"bad settings: {exc}"
-        return None
-
-    async def _send_loop(websocket, event, state):
-        seen = 0
-        while True:
-            await event.wait()
-            event.clear()
-            snap = hub.snapshot()
-            if snap.record is None or snap.version == seen:
-                continue
-            seen = snap.version
-            started = time.perf_counter()
-            await websocket.send_text(json.dumps({**snap.record, "sent_at": time.time()},
-                                                 separators=(",", ":")))
-            for sub in state.get("maps") or ():
-                header, blob = await cached_maps(snap, sub["map"], sub["layout"], sub["size"],
-                                                 sub["engine"])
-                header = {**header, "frame": snap.record.get("frame")}
-                await websocket.send_text(json.dumps(header))
-                await websocket.send_bytes(blob)
-            preview = state.get("preview")
-            if preview is not None:  # only for a client that asked (privacy: module docstring)
-                for header, blob in await asyncio.to_thread(hub.preview, snap,
-                                                            preview["width"]):
-                    if state.get("preview") is None:  # it stopped asking meanwhile
-                        break
-                    hub.preview_sent += 1  # counted where it is decided, on the event loop
-                    await websocket.send_text(json.dumps(header))
-                    await websocket.send_bytes(blob)
-            rate = state.get("rate")
-            if rate:
-                wait = 1.0 / rate - (time.perf_counter() - started)
-                if wait > 0:
-                    await asyncio.sleep(wait)
-
-    class Guard:
-        """Host, Origin and request kind (camlight.serve.guard), then the token, on every
-        request and WebSocket connect, before any route runs."""
-
-        def __init__(self, app):
-            self.app = app
-
-        async def __call__(self, scope, receive, send):
-            if scope["type"] not in ("http", "websocket"):
-                await self.app(scope, receive, send)
-                return
-            origin = next((v.decode("latin-1") for k, v in scope.get("headers", [])
-                           if k.lower() == b"origin"), None)
-            cors = origin is not None and policy.cors_origin(origin)
-            reason = policy.refusal(scope)
-            if scope["type"] == "http" and scope.get("method") == "OPTIONS" and cors \
-                    and reason is None:
-                await Response(status_code=204, headers=_cors_headers(origin, preflight=True)
-                               )(scope, receive, send)  # a CORS preflight of an added page
-                return
-            status = 403
-            if reason is None and not token_ok(scope):
-                reason, status = "a valid token is needed", 401
-            if reason is not None:
-                if scope["type"] == "http":
-                    await JSONResponse({"error": reason}, status_code=status)(scope, receive,
-                                                                              send)
-                else:  # refused at the handshake: the connection never opens (HTTP 403)
-                    await send({"type": "websocket.close", "code": 1008,
-                                "reason": reason[:120]})
-                return
-            if scope["type"] != "http" or not cors:
-                await self.app(scope, receive, send)
-                return
-
-            async def send_with_cors(message):
-                # a page of an allowed origin may load the vendored three.js (module scripts
-                # are fetched with CORS) and read the JSON endpoints
-                if message["type"] == "http.response.start":
-                    message = {**message, "headers": [
-                        *message.get("headers", []),
-                        *((k.lower().encode("latin-1"), v.encode("latin-1"))
-                          for k, v in _cors_headers(origin).items())]}
-                await send(message)
-            await self.app(scope, receive, send_with_cors)
-
-    @contextlib.asynccontextmanager
-    async def lifespan(app):
-        hub.start(asyncio.get_running_loop())
-        try:
-            yield
-        finally:
-            hub.stop()
-            cache.close()
-
     routes = [
         Route("/", homepage),
         Route("/latest.json", latest),
@@ -756,8 +468,379 @@ def create_app(hub: Hub, *, token: str | None = None, allowed_origins: tuple[str
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", app=StaticFiles(directory=str(STATIC_DIR)), name="static"),
     ]
-    from starlette.middleware import Middleware
-    return Starlette(routes=routes, lifespan=lifespan, middleware=[Middleware(Guard)])
+    app = Starlette(routes=routes, lifespan=_lifespan,
+                    middleware=[Middleware(Guard, policy=policy, token=token)])
+    app.state.hub = hub
+    app.state.engine = engine or engines.get_engine("three")
+    app.state.cache = MapCache()
+    app.state.snapshot_dir = Path(snapshot_dir) if snapshot_dir is not None else None
+    app.state.snapshot_lock = asyncio.Lock()
+    app.state.browser_source = browser_source
+    return app
+
+
+@contextlib.asynccontextmanager
+async def _lifespan(app):
+    app.state.hub.start(asyncio.get_running_loop())
+    try:
+        yield
+    finally:
+        app.state.hub.stop()
+        app.state.cache.close()
+
+
+def _json(body, status_code: int = 200):
+    from starlette.responses import JSONResponse
+
+    return JSONResponse(body, status_code=status_code)
+
+
+def _attachment(body: bytes, media_type: str, filename: str):
+    from starlette.responses import Response
+
+    return Response(body, media_type=media_type,
+                    headers={"Content-Disposition": f'attachment; filename="{filename}"'})
+
+
+async def _cached_maps(state, snap, which, layout, size, preset):
+    return await state.cache.get(snap.version, ("maps", which, layout, size, preset.name),
+                                 encode_maps, snap.estimate, which, layout, size, preset)
+
+
+# -- the HTTP routes ------------------------------------------------------------------------
+
+async def homepage(request):
+    from starlette.responses import FileResponse
+
+    return FileResponse(STATIC_DIR / "studio.html", media_type="text/html")
+
+
+async def client_module(request):  # the three.js client, importable without a build step
+    from starlette.responses import FileResponse
+
+    return FileResponse(CLIENT_MODULE, media_type="text/javascript")
+
+
+async def latest(request):
+    hub = request.app.state.hub
+    snap = hub.snapshot()
+    if snap.record is None:
+        return _json({"error": "no estimate yet", "frames": hub.frames}, 503)
+    return _json(snap.record)
+
+
+async def healthz(request):
+    hub, cache = request.app.state.hub, request.app.state.cache
+    return _json({"ok": hub.error is None, "frames": hub.frames,
+                  "clients": hub.clients, "source": hub.source.describe(),
+                  "error": hub.error, "settings": hub.settings_record,
+                  "maps_made": cache.computed,
+                  "maps_cpu_s": round(cache.cpu_s, 4),
+                  "maps_max_cpu_s": round(cache.max_cpu_s, 4),
+                  "preview": {"clients": hub.preview_clients,
+                              "images_sent": hub.preview_sent,
+                              "frames_kept": hub.frames_kept}})
+
+
+def _map_query(request) -> tuple[str, int, str] | str:
+    """/maps' layout, size and engine from the query, or the reason they are refused."""
+    layout = request.query_params.get("layout", "latlong")
+    for_name = request.query_params.get("for", request.app.state.engine.name)
+    size_text = request.query_params.get("size", "64")
+    size = int(size_text) if size_text.isdigit() and len(size_text) < 6 else -1
+    if layout not in ("latlong", "angular") or for_name not in engines.ENGINES:
+        return ("layout: latlong|angular; for: an engine; size: "
+                f"1..{MAX_MAP_SIZES['latlong']} (angular: "
+                f"1..{MAX_MAP_SIZES['angular']})")
+    try:
+        check_map_size(layout, size)
+        check_layout(engines.get_engine(for_name), layout)
+    except ValueError as exc:
+        return str(exc)
+    return layout, size, for_name
+
+
+async def maps(request):
+    name = request.path_params["name"]
+    stem, _, ext = name.partition(".")
+    if stem not in ("diffuse", "glossy") or ext not in ("exr", "hdr", "png"):
+        return _json({"error": "expected /maps/diffuse|glossy.exr|hdr|png"}, 404)
+    query = _map_query(request)
+    if isinstance(query, str):
+        return _json({"error": query}, 400)
+    layout, size, for_name = query
+    state = request.app.state
+    snap = state.hub.snapshot()
+    if snap.estimate is None:
+        return _json({"error": "no estimate yet"}, 503)
+    preset = engines.get_engine(for_name)
+    header, blob = await _cached_maps(state, snap, stem, layout, size, preset)
+    image = np.frombuffer(blob, np.float16).reshape(header["shape"]).astype(np.float32)
+    body = await state.cache.get(snap.version, ("file", stem, layout, size, preset.name, ext),
+                                 _encode_file, image, ext)
+    media = {"exr": "image/x-exr", "hdr": "image/vnd.radiance", "png": "image/png"}[ext]
+    return _attachment(body, media, name)
+
+
+async def capabilities(request):
+    return _json({**export_formats.capabilities(), "fills": fill_capabilities()})
+
+
+async def export(request):
+    name = request.path_params["name"]
+    for_name = name.removesuffix(".zip")
+    if not name.endswith(".zip") or for_name not in engines.ENGINES:
+        return _json({"error": "expected /export/ENGINE.zip, ENGINE one of "
+                      + ", ".join(engines.ENGINES)}, 404)
+    state = request.app.state
+    snap = state.hub.snapshot()
+    if snap.estimate is None:
+        return _json({"error": "no estimate yet"}, 503)
+    body = await state.cache.get(snap.version, ("export", for_name), export_zip, snap,
+                                 engines.get_engine(for_name))
+    return _attachment(body, "application/zip", f"camlight_{for_name}.zip")
+
+
+def _new_snapshot_folder(snapshot_dir: Path, version: int) -> Path:
+    base = time.strftime(f"snapshot_%Y%m%d_%H%M%S_{version:06d}")
+    folder = snapshot_dir / base
+    n = 1
+    while folder.exists():
+        n += 1
+        folder = snapshot_dir / f"{base}_{n}"
+    return folder
+
+
+async def snapshot(request):
+    state = request.app.state
+    if state.snapshot_dir is None:
+        return _json({"error": "snapshots are off (camlight serve --snapshots DIR "
+                               "turns them on)"}, 404)
+    snap = state.hub.snapshot()
+    if snap.estimate is None:
+        return _json({"error": "no estimate yet"}, 503)
+    async with state.snapshot_lock:  # one at a time, each in a folder of its own
+        folder = _new_snapshot_folder(state.snapshot_dir, snap.version)
+        try:
+            await asyncio.to_thread(_write_snapshot, folder, snap)
+        except (CamlightError, OSError) as exc:  # a full disk, a folder gone: nothing written
+            full = isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) \
+                or "no space left" in str(exc).lower()
+            return _json({"error": f"snapshot not written: {_one_line(exc)}"},
+                         507 if full else 500)
+    return _json({"path": str(folder), "frame": snap.record.get("frame")})
+
+
+# -- the WebSocket ----------------------------------------------------------------------------
+
+async def ws_endpoint(websocket):
+    """One client: its messages read here (frames, subscriptions, settings), the estimates
+    and what it subscribed to sent by `_send_loop` beside it."""
+    from starlette.websockets import WebSocketDisconnect
+
+    # the Guard has checked the Host, the Origin (if any) and the token; a page's
+    # settings need an Origin (browsers always send one): a client without one may watch
+    browser_page = websocket.headers.get("origin") is not None
+    app_state = websocket.app.state
+    hub = app_state.hub
+    await websocket.accept()
+    state = {"rate": None, "maps": None, "preview": None}
+    event = hub.waiter()
+    event.set()
+    sender = asyncio.create_task(_send_loop(websocket, event, state))
+    try:
+        while True:
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                break
+            if message.get("bytes") is not None:
+                reason = _frame(app_state.browser_source, message["bytes"])
+            else:
+                reason = await _control(hub, message.get("text") or "", state, event,
+                                        browser_page)
+            if reason:
+                await websocket.close(code=1003 if reason.startswith("binary") else 1008,
+                                      reason=reason[:120])
+                break
+    except WebSocketDisconnect:
+        pass
+    finally:
+        sender.cancel()
+        with contextlib.suppress(BaseException):
+            await sender
+        hub.drop(event)
+        if state.get("preview") is not None:
+            hub.want_preview(False)
+
+
+def _frame(browser_source, data: bytes) -> str | None:
+    if browser_source is None:
+        return "binary frames: this server's source is not the browser's camera"
+    if len(data) > MAX_MESSAGE_BYTES:
+        return "binary frame too large"
+    try:
+        browser_source.push_jpeg(data)
+    except CamlightError as exc:
+        return f"binary frame: {exc}"
+    return None
+
+
+async def _control(hub: Hub, text: str, state: dict, event, browser_page: bool) -> str | None:
+    try:
+        message = parse_message(text)
+    except ValueError as exc:
+        return str(exc)
+    if message["type"] == "settings":
+        if not browser_page:
+            return ("settings need an Origin header naming an allowed page (a settings "
+                    "change is a state change)")
+        try:
+            fields = parse_settings(message)
+        except ValueError as exc:
+            return str(exc)
+        return await asyncio.to_thread(_settings, hub, fields)  # builds a pipeline: off the loop
+    try:
+        sub = parse_subscription(message)
+    except ValueError as exc:
+        return f"bad subscribe: {exc}"
+    was, now = state.get("preview") is not None, sub["preview"] is not None
+    if now != was:
+        hub.want_preview(now)
+    state.update(sub)
+    event.set()
+    return None
+
+
+def _settings(hub: Hub, fields: dict) -> str | None:
+    smooth, mode, room = (fields["smoothing_half_life_s"], fields["extrapolation"],
+                          fields["room"])
+    weight, constant = fields["added_weight"], fields["added_constant"]
+    try:
+        if weight is not None or constant is not None:
+            hub.set_added(weight, constant)
+        if mode is not None or smooth is not None or room is not None:
+            hub.reconfigure(mode, None if smooth is None else float(smooth), room)
+    except CamlightError as exc:
+        return f"bad settings: {exc}"
+    return None
+
+
+async def _send_loop(websocket, event, state):
+    app_state = websocket.app.state
+    seen = 0
+    while True:
+        await event.wait()
+        event.clear()
+        snap = app_state.hub.snapshot()
+        if snap.record is None or snap.version == seen:
+            continue
+        seen = snap.version
+        started = time.perf_counter()
+        await websocket.send_text(json.dumps({**snap.record, "sent_at": time.time()},
+                                             separators=(",", ":")))
+        await _send_maps(websocket, app_state, snap, state.get("maps") or ())
+        await _send_preview(websocket, app_state.hub, snap, state)
+        rate = state.get("rate")
+        if rate:
+            wait = 1.0 / rate - (time.perf_counter() - started)
+            if wait > 0:
+                await asyncio.sleep(wait)
+
+
+async def _send_maps(websocket, app_state, snap, subscriptions) -> None:
+    for sub in subscriptions:
+        header, blob = await _cached_maps(app_state, snap, sub["map"], sub["layout"],
+                                          sub["size"], sub["engine"])
+        header = {**header, "frame": snap.record.get("frame")}
+        await websocket.send_text(json.dumps(header))
+        await websocket.send_bytes(blob)
+
+
+async def _send_preview(websocket, hub: Hub, snap, state: dict) -> None:
+    preview = state.get("preview")
+    if preview is None:  # only for a client that asked (privacy: module docstring)
+        return
+    for header, blob in await asyncio.to_thread(hub.preview, snap, preview["width"]):
+        if state.get("preview") is None:  # it stopped asking meanwhile
+            break
+        hub.preview_sent += 1  # counted where it is decided, on the event loop
+        await websocket.send_text(json.dumps(header))
+        await websocket.send_bytes(blob)
+
+
+# -- the guard --------------------------------------------------------------------------------
+
+def token_ok(token: str | None, scope) -> bool:
+    """Whether a request or WebSocket connect carries the token (always, when there is none)."""
+    if not token:
+        return True
+    from urllib.parse import parse_qs
+    headers = {k.decode("latin-1").lower(): v.decode("latin-1")
+               for k, v in scope.get("headers", [])}
+    given = ""
+    auth = headers.get("authorization", "")
+    if auth.lower().startswith("bearer "):
+        given = auth[7:].strip()
+    if not given:
+        given = parse_qs(scope.get("query_string", b"").decode("latin-1")).get(
+            "token", [""])[0]
+    return hmac.compare_digest(given.encode(), token.encode())
+
+
+class Guard:
+    """Host, Origin and request kind (camlight.serve.guard), then the token, on every
+    request and WebSocket connect, before any route runs."""
+
+    def __init__(self, app, policy: RequestPolicy, token: str | None):
+        self.app = app
+        self.policy = policy
+        self.token = token
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] not in ("http", "websocket"):
+            await self.app(scope, receive, send)
+            return
+        origin = next((v.decode("latin-1") for k, v in scope.get("headers", [])
+                       if k.lower() == b"origin"), None)
+        cors = origin is not None and self.policy.cors_origin(origin)
+        reason = self.policy.refusal(scope)
+        if scope["type"] == "http" and scope.get("method") == "OPTIONS" and cors \
+                and reason is None:
+            from starlette.responses import Response
+
+            await Response(status_code=204, headers=_cors_headers(origin, preflight=True)
+                           )(scope, receive, send)  # a CORS preflight of an added page
+            return
+        status = 403
+        if reason is None and not token_ok(self.token, scope):
+            reason, status = "a valid token is needed", 401
+        if reason is not None:
+            await self._refuse(scope, receive, send, reason, status)
+            return
+        if scope["type"] != "http" or not cors:
+            await self.app(scope, receive, send)
+            return
+        await self.app(scope, receive, _with_cors(send, origin))
+
+    @staticmethod
+    async def _refuse(scope, receive, send, reason: str, status: int) -> None:
+        if scope["type"] == "http":
+            await _json({"error": reason}, status)(scope, receive, send)
+        else:  # refused at the handshake: the connection never opens (HTTP 403)
+            await send({"type": "websocket.close", "code": 1008, "reason": reason[:120]})
+
+
+def _with_cors(send, origin: str):
+    async def send_with_cors(message):
+        # a page of an allowed origin may load the vendored three.js (module scripts
+        # are fetched with CORS) and read the JSON endpoints
+        if message["type"] == "http.response.start":
+            message = {**message, "headers": [
+                *message.get("headers", []),
+                *((k.lower().encode("latin-1"), v.encode("latin-1"))
+                  for k, v in _cors_headers(origin).items())]}
+        await send(message)
+    return send_with_cors
 
 
 def _cors_headers(origin: str, preflight: bool = False) -> dict[str, str]:
