@@ -244,15 +244,20 @@ def parse_subscription(message: dict) -> dict:
             out["maps"] = [_parse_map_request(m) for m in maps]
         else:
             out["maps"] = [_parse_map_request(maps)]
-    preview = message.get("preview")
-    if preview is not None and preview is not False:
-        width = preview.get("width", 160) if isinstance(preview, dict) else None
-        if isinstance(width, bool) or not isinstance(width, int) \
-                or not 8 <= width <= MAX_PREVIEW_WIDTH:
-            raise _bad(f"preview: expected {{\"width\": W}}, W a whole number "
-                       f"8..{MAX_PREVIEW_WIDTH}")
-        out["preview"] = {"width": width}
+    out["preview"] = _parse_preview(message.get("preview"))
     return out
+
+
+def _parse_preview(preview) -> dict | None:
+    """A subscription's preview field checked: {"width": W} or None."""
+    if preview is None or preview is False:
+        return None
+    width = preview.get("width", 160) if isinstance(preview, dict) else None
+    if isinstance(width, bool) or not isinstance(width, int) \
+            or not 8 <= width <= MAX_PREVIEW_WIDTH:
+        raise _bad(f"preview: expected {{\"width\": W}}, W a whole number "
+                   f"8..{MAX_PREVIEW_WIDTH}")
+    return {"width": width}
 
 
 def parse_message(text: str) -> dict:
@@ -893,25 +898,41 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
     bytes : the zip file.
     """
     import io as _io
-    import tempfile
     import zipfile
 
     record = snap.record
-    d = np.asarray(record["dominant_light"]["direction"], np.float64)
-    rgb = np.asarray(record["dominant_light"]["rgb"], np.float64)
     files: dict[str, bytes] = {}
     manifest = {"engine": engine.to_dict(), "frame": record.get("frame"),
                 "timestamp": record.get("timestamp"), "files": {}}
+    _zip_maps(snap.estimate, engine, size, files, manifest["files"])
+    if engine.sh_form is not None:
+        files["sh.json"] = _zip_sh(record, engine)
+        manifest["files"]["sh.json"] = f"SH (9, 3) in {engine.sh_form} form over the engine's axes"
+    _zip_lights(record, engine, files, manifest["files"])
+    files["manifest.json"] = json.dumps(manifest, indent=1).encode()
+    buf = _io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in files.items():
+            z.writestr(name, data)
+    return buf.getvalue()
+
+
+def _zip_maps(estimate, engine: engines.EnginePreset, size: int, files: dict,
+              described: dict) -> None:
+    """export_zip's maps: each map format of the preset, diffuse then glossy, into `files`
+    (name -> bytes), each described in `described` (the manifest's files)."""
+    import tempfile
+
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for which in ("diffuse", "glossy"):
-            envmap = estimate_maps(snap.estimate, which)
+            envmap = estimate_maps(estimate, which)
             if "latlong" in engine.formats:
                 path = tmp / f"latlong_{which}.hdr"
                 write_hdr_image(path, engines.engine_latlong(envmap, engine, size))
                 files[path.name] = path.read_bytes()
-                manifest["files"][path.name] = (f"{which} lat-long: "
-                                                 f"{engine.how_to_load('latlong')}")
+                described[path.name] = (f"{which} lat-long: "
+                                        f"{engine.how_to_load('latlong')}")
             if "cube-faces" in engine.formats:
                 ext = engine.face_ext
                 faces = engines.engine_cube_faces(envmap, engine, max(1, size // 2), ext)
@@ -919,24 +940,34 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
                 folder.mkdir()
                 for path in ex.write_faces(folder, faces, ext):
                     files[f"{folder.name}/{path.name}"] = path.read_bytes()
-                manifest["files"][f"cube_{which}/"] = (
+                described[f"cube_{which}/"] = (
                     f"{which} cube faces px nx py ny pz nz .{ext}: "
                     f"{engine.how_to_load('cube-faces')}"
                     + ("; EXR faces bottom row first" if ext == "exr"
                        and engine.exr_faces_bottom_first else ""))
-    if engine.sh_form is not None:
-        form = engines.engine_sh(np.asarray(record["sh_radiance"]), engine)
-        files["sh.json"] = json.dumps({
-            "form": form["form"], "axes": form["axes"],
-            "coefficients": np.round(form["coefficients"], 7).tolist(),
-            "flat": np.round(form["coefficients"], 7).ravel().tolist(), **form["layouts"]},
-            indent=1).encode()
-        manifest["files"]["sh.json"] = f"SH (9, 3) in {engine.sh_form} form over the engine's axes"
+
+
+def _zip_sh(record: dict, engine: engines.EnginePreset) -> bytes:
+    """export_zip's sh.json: the record's SH in the engine's form and axes."""
+    form = engines.engine_sh(np.asarray(record["sh_radiance"]), engine)
+    return json.dumps({
+        "form": form["form"], "axes": form["axes"],
+        "coefficients": np.round(form["coefficients"], 7).tolist(),
+        "flat": np.round(form["coefficients"], 7).ravel().tolist(), **form["layouts"]},
+        indent=1).encode()
+
+
+def _zip_lights(record: dict, engine: engines.EnginePreset, files: dict,
+                described: dict) -> None:
+    """export_zip's lights.json (the dominant light in the engine's axes and lux) and, for
+    the engines that import lights as glTF, lights.gltf."""
+    d = np.asarray(record["dominant_light"]["direction"], np.float64)
+    rgb = np.asarray(record["dominant_light"]["rgb"], np.float64)
     lights = {"dominant": {"direction": engines.engine_directions(d, engine).tolist(),
                            "rgb": rgb.tolist(), "lux": (engine.lux_per_unit * rgb).tolist()},
               "lux_per_unit": engine.lux_per_unit}
     files["lights.json"] = json.dumps(lights, indent=1).encode()
-    manifest["files"]["lights.json"] = "the dominant light in the engine's axes and lux"
+    described["lights.json"] = "the dominant light in the engine's axes and lux"
     if engine.gltf_lights:
         from types import SimpleNamespace
 
@@ -945,14 +976,8 @@ def export_zip(snap, engine: engines.EnginePreset, size: int = 64) -> bytes:
         doc = ex.gltf_document([glight], engine.lux_per_unit,
                                extras={"camlight": {"frame": record.get("frame")}})
         files["lights.gltf"] = json.dumps(doc, indent=1).encode()
-        manifest["files"]["lights.gltf"] = ("the dominant light as a glTF KHR_lights_punctual "
-                                            "directional light")
-    files["manifest.json"] = json.dumps(manifest, indent=1).encode()
-    buf = _io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in files.items():
-            z.writestr(name, data)
-    return buf.getvalue()
+        described["lights.gltf"] = ("the dominant light as a glTF KHR_lights_punctual "
+                                    "directional light")
 
 
 def _write_snapshot(folder: Path, snap) -> None:
