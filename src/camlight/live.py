@@ -530,107 +530,163 @@ def run_live(source: Source, pipeline: Pipeline, options: LiveOptions, *,
     Run it inside `camlight.threads.one_thread_per_call()`, as `camlight live` does, to spend
     the least CPU time per frame (a quarter less on a 1280 x 720 video at 30 fps).
     """
-    stdout = stdout if stdout is not None else sys.stdout
-    notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)
-    realtime = source.realtime_default if options.realtime is None else options.realtime
-    lossless = not realtime and source.kind in ("video", "images", "sim")
-    handoff = _Handoff(lossless)
-    writer = None
-    if options.out_dir is not None:
+    return LiveRun(source, pipeline, options, hook=hook, preview=preview, stdout=stdout,
+                   stderr=stderr, on_record=on_record).run()
+
+
+class LiveRun:
+    """One run of the live loop (`run_live`'s parameters, which it documents): what is set
+    up before the capture thread starts (the outputs' writer, the smoother, the status line,
+    the output map's directions), one method a step of a frame (estimate, record, JSON line,
+    files, window), and the end (the pending outputs written, the source closed)."""
+
+    def __init__(self, source: Source, pipeline: Pipeline, options: LiveOptions, *,
+                 hook=None, preview=None, stdout=None, stderr=None, on_record=None):
+        self.source, self.pipeline, self.options = source, pipeline, options
+        self.hook, self.preview, self.on_record = hook, preview, on_record
+        self.stdout = stdout if stdout is not None else sys.stdout
+        notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)
+        self.realtime = source.realtime_default if options.realtime is None else options.realtime
+        lossless = not self.realtime and source.kind in ("video", "images", "sim")
+        self.handoff = _Handoff(lossless)
+        self.writer = self._make_writer()
+        n_out = pipeline.settings.output_size
+        self.out_dirs, self.out_valid = get_projection("angular").pixel_directions(n_out, n_out)
+        self.smoother = ExponentialSmoother(options.smooth_half_life_s)
+        self.status = _Status(notes)
+        self.result = LiveResult()
+        self.context = _context(source, pipeline, options)
+
+    def _make_writer(self) -> _Writer | None:
+        options = self.options
+        if options.out_dir is None:
+            return None
         out = make_out_folder(options.out_dir, "out_dir")
         if not os.access(out, os.W_OK):
             raise InputError("permission denied", param="out_dir", value=out)
         clean_stale_temporaries(out)  # what a run killed mid-write (SIGKILL) left here
-        writer = _Writer(out, numbered=options.every is not None, max_hz=options.write_hz,
-                         keep_frames=options.keep_frames,
-                         added_radiance=getattr(hook, "radiance", None))
-    n_out = pipeline.settings.output_size
-    out_dirs, out_valid = get_projection("angular").pixel_directions(n_out, n_out)
-    smoother = ExponentialSmoother(options.smooth_half_life_s)
-    status = _Status(notes)
-    result = LiveResult()
-    context = _context(source, pipeline, options)
-    capture = threading.Thread(target=_capture, name="camlight-capture", daemon=True,
-                               args=(source, handoff, realtime, source.nominal_fps))
-    start = time.perf_counter()
-    capture.start()
-    try:
-        while options.frames is None or result.frames < options.frames:
-            frame = handoff.get()
-            if frame is None:
-                if handoff.error is not None:
-                    if isinstance(handoff.error, SourceLostError):
-                        result.reason, result.exit_code = "lost", EXIT_SOURCE_LOST
-                        result.message = str(handoff.error)
-                        break
-                    raise handoff.error
-                result.reason = "end"
-                result.message = f"{source.describe()} ended after {source_frames(source)} frames"
-                break
-            # the M x M angular map only where it is shown; the writer builds it for the frames
-            # it writes (at most write_hz a second), so the fast filter skips it on the others
-            # an 8-bit frame stays encoded: the fast filter decodes only its sample points
-            estimate = pipeline.process(frame.pixels, maps_only=preview is None)
-            if hook is not None:
-                estimate = hook(estimate)
-            smooth = smoother.update(frame.time_s, {"sh": estimate.sh_radiance,
-                                                    "diffuse": estimate.diffuse,
-                                                    "glossy": estimate.glossy})
-            now = time.perf_counter()
-            latency_ms = (now - frame.captured_at) * 1e3
-            record = {
-                "timestamp": time.time(),
-                "frame": frame.index,
-                "time_s": round(frame.time_s, 6),
-                "sh_radiance": _rounded(smooth["sh"]),
-                "dominant_light": brightest_direction(smooth["glossy"], out_dirs, out_valid),
-                "exposure": frame.exposure,
-                "latency_ms": round(latency_ms, 3),
-                "dropped": handoff.dropped,
-            }
-            if options.jsonl:
-                try:
-                    stdout.write(json.dumps(record, separators=(",", ":")) + "\n")
-                    stdout.flush()
-                except BrokenPipeError:
-                    _silence_stdout(stdout)
-                    result.reason, result.message = "stdout-closed", "stdout was closed"
+        return _Writer(out, numbered=options.every is not None, max_hz=options.write_hz,
+                       keep_frames=options.keep_frames,
+                       added_radiance=getattr(self.hook, "radiance", None))
+
+    def run(self) -> LiveResult:
+        """Run until --frames, the end of the source, a fault or Ctrl-C (`run_live`)."""
+        options, result = self.options, self.result
+        capture = threading.Thread(target=_capture, name="camlight-capture", daemon=True,
+                                   args=(self.source, self.handoff, self.realtime,
+                                         self.source.nominal_fps))
+        start = time.perf_counter()
+        capture.start()
+        try:
+            while options.frames is None or result.frames < options.frames:
+                frame = self._next_frame()
+                if frame is None or not self._step(frame):
                     break
-            if on_record is not None:
-                on_record(record)
-            if writer is not None and (options.every is None
-                                       or frame.index % options.every == 0):
-                smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
-                                   diffuse=smooth["diffuse"], glossy=smooth["glossy"])
-                writer.submit({**record, **context}, smoothed, frame.pixels, pipeline)
-            result.frames += 1
-            result.latencies_ms.append(latency_ms)
-            status.update(now, frame.index, latency_ms, handoff.dropped)
-            if preview is not None:
-                preview.update(frame.linear, estimate.angular.data, smooth["diffuse"],
-                               smooth["glossy"])
-                events = preview.poll()
-                if events is None or "quit" in events:
-                    result.reason, result.message = "closed", "the preview window was closed"
-                    break
-                if "next_extrapolation" in events:  # E / Tab in the window
-                    pipeline = _next_extrapolation(pipeline)
+            else:
+                result.reason = "frames"
+        except KeyboardInterrupt:
+            result.reason, result.exit_code = "interrupted", EXIT_INTERRUPTED
+            result.message = "interrupted; the outputs are intact"
+        finally:
+            result.elapsed_s = time.perf_counter() - start
+            result.dropped = self.handoff.dropped
+            self.handoff.close()
+            capture.join(timeout=2.0)
+            self.status.end()
+            if self.writer is not None:
+                self.writer.close()  # writes the pending estimate; raises if writing failed
+            if not capture.is_alive():
+                self.source.close()
+        return result
+
+    def _next_frame(self) -> Frame | None:
+        """The next captured frame, or None at the end of the source (the reason set); a
+        fault of the capture thread other than a lost source is raised here."""
+        frame = self.handoff.get()
+        if frame is not None:
+            return frame
+        result, error = self.result, self.handoff.error
+        if error is not None:
+            if not isinstance(error, SourceLostError):
+                raise error
+            result.reason, result.exit_code = "lost", EXIT_SOURCE_LOST
+            result.message = str(error)
         else:
-            result.reason = "frames"
-    except KeyboardInterrupt:
-        result.reason, result.exit_code = "interrupted", EXIT_INTERRUPTED
-        result.message = "interrupted; the outputs are intact"
-    finally:
-        result.elapsed_s = time.perf_counter() - start
-        result.dropped = handoff.dropped
-        handoff.close()
-        capture.join(timeout=2.0)
-        status.end()
-        if writer is not None:
-            writer.close()  # writes the pending estimate; raises if writing failed
-        if not capture.is_alive():
-            source.close()
-    return result
+            result.reason = "end"
+            result.message = (f"{self.source.describe()} ended after "
+                              f"{source_frames(self.source)} frames")
+        return None
+
+    def _step(self, frame: Frame) -> bool:
+        """One frame: estimate, smooth, record, outputs, window; False ends the run."""
+        # the M x M angular map only where it is shown; the writer builds it for the frames
+        # it writes (at most write_hz a second), so the fast filter skips it on the others
+        # an 8-bit frame stays encoded: the fast filter decodes only its sample points
+        estimate = self.pipeline.process(frame.pixels, maps_only=self.preview is None)
+        if self.hook is not None:
+            estimate = self.hook(estimate)
+        smooth = self.smoother.update(frame.time_s, {"sh": estimate.sh_radiance,
+                                                     "diffuse": estimate.diffuse,
+                                                     "glossy": estimate.glossy})
+        now = time.perf_counter()
+        latency_ms = (now - frame.captured_at) * 1e3
+        record = self._record(frame, smooth, latency_ms)
+        if self.options.jsonl and not self._print(record):
+            return False
+        if self.on_record is not None:
+            self.on_record(record)
+        self._write(frame, estimate, smooth, record)
+        self.result.frames += 1
+        self.result.latencies_ms.append(latency_ms)
+        self.status.update(now, frame.index, latency_ms, self.handoff.dropped)
+        return self.preview is None or self._show(frame, estimate, smooth)
+
+    def _record(self, frame: Frame, smooth: dict, latency_ms: float) -> dict:
+        """The frame's JSON record (--jsonl's line): the smoothed SH and dominant light."""
+        return {
+            "timestamp": time.time(),
+            "frame": frame.index,
+            "time_s": round(frame.time_s, 6),
+            "sh_radiance": _rounded(smooth["sh"]),
+            "dominant_light": brightest_direction(smooth["glossy"], self.out_dirs,
+                                                  self.out_valid),
+            "exposure": frame.exposure,
+            "latency_ms": round(latency_ms, 3),
+            "dropped": self.handoff.dropped,
+        }
+
+    def _print(self, record: dict) -> bool:
+        """The record as a JSON line on stdout; False (the run ends) once stdout is closed."""
+        try:
+            self.stdout.write(json.dumps(record, separators=(",", ":")) + "\n")
+            self.stdout.flush()
+        except BrokenPipeError:
+            _silence_stdout(self.stdout)
+            self.result.reason, self.result.message = "stdout-closed", "stdout was closed"
+            return False
+        return True
+
+    def _write(self, frame: Frame, estimate: Estimate, smooth: dict, record: dict) -> None:
+        """The smoothed estimate handed to the writer thread (every --every'th frame)."""
+        every = self.options.every
+        if self.writer is None or (every is not None and frame.index % every != 0):
+            return
+        smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
+                           diffuse=smooth["diffuse"], glossy=smooth["glossy"])
+        self.writer.submit({**record, **self.context}, smoothed, frame.pixels, self.pipeline)
+
+    def _show(self, frame: Frame, estimate: Estimate, smooth: dict) -> bool:
+        """The frame in the preview window and its events; False once the window closes."""
+        self.preview.update(frame.linear, estimate.angular.data, smooth["diffuse"],
+                            smooth["glossy"])
+        events = self.preview.poll()
+        if events is None or "quit" in events:
+            self.result.reason = "closed"
+            self.result.message = "the preview window was closed"
+            return False
+        if "next_extrapolation" in events:  # E / Tab in the window
+            self.pipeline = _next_extrapolation(self.pipeline)
+        return True
 
 
 def _next_extrapolation(pipeline: Pipeline) -> Pipeline:
