@@ -17,6 +17,7 @@ import os
 import platform
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -130,27 +131,70 @@ def _say(text: str) -> None:
 
 def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | None = None,
             picture: Path | None = None) -> dict:
-    """All the figures, as a JSON-ready dict (and the picture, if asked for)."""
-    from .demo import demo_panorama
-    started = time.perf_counter()
-    cam = default_webcam()
-    # the paper's settings, its extrapolation included, so that both modes compute the same
-    # integrals; camlight's default extrapolation (prior) is timed on its own below
-    paper = Settings(filter="montecarlo", seed=1, extrapolation=Extrapolation("average"))
-    t0 = time.perf_counter()
-    fast = Pipeline(cam, Settings(extrapolation=Extrapolation("average")))
-    setup_ms = (time.perf_counter() - t0) * 1e3
-    default = Pipeline(cam, Settings())
-    mc = Pipeline(cam, paper)
-    _, valid = get_projection("angular").pixel_directions(64, 64)
-    demo = _load_panorama_env(demo_panorama())
-    shot = simulate_webcam(demo, cam)
-    frame = shot.linear
+    """All the figures, as a JSON-ready dict (and the picture, if asked for).
 
+    The steps run in this order (the Monte Carlo pipeline's random stream runs through them):
+    the timings of each mode and stage, the accuracy on the panoramas, the flicker, the
+    picture, the conversion."""
+    started = time.perf_counter()
+    bench = _Bench.make()
+    timings = _timings(bench, frames)
+    per_pano = _accuracy(bench, envmaps, panoramas)
+    flicker = _flicker_runs(bench, frames)
+    if picture is not None:
+        _write_picture(picture, bench.fast, bench.mc, bench.frame, flicker["fast_maps"],
+                       flicker["mc_maps"], bench.valid)
+    conversion = _conversion(bench, frames)
+    out = _figures(bench, timings, per_pano, flicker, conversion, frames)
+    out["seconds"] = time.perf_counter() - started
+    return out
+
+
+@dataclass(frozen=True)
+class _Bench:
+    """What every step of `measure` runs on: the webcam, the three pipelines (the paper's
+    Monte Carlo, the fast filter with the paper's extrapolation, camlight's default), the
+    demo scene and its simulated frame."""
+
+    cam: object
+    paper: Settings
+    fast: Pipeline
+    default: Pipeline
+    mc: Pipeline
+    setup_ms: float
+    valid: np.ndarray
+    demo: EnvMap
+    shot: object
+
+    @property
+    def frame(self) -> np.ndarray:
+        return self.shot.linear
+
+    @classmethod
+    def make(cls) -> _Bench:
+        from .demo import demo_panorama
+        cam = default_webcam()
+        # the paper's settings, its extrapolation included, so that both modes compute the
+        # same integrals; camlight's default extrapolation (prior) is timed on its own below
+        paper = Settings(filter="montecarlo", seed=1, extrapolation=Extrapolation("average"))
+        t0 = time.perf_counter()
+        fast = Pipeline(cam, Settings(extrapolation=Extrapolation("average")))
+        setup_ms = (time.perf_counter() - t0) * 1e3
+        default = Pipeline(cam, Settings())
+        mc = Pipeline(cam, paper)
+        _, valid = get_projection("angular").pixel_directions(64, 64)
+        demo = _load_panorama_env(demo_panorama())
+        shot = simulate_webcam(demo, cam)
+        return cls(cam, paper, fast, default, mc, setup_ms, valid, demo, shot)
+
+
+def _timings(bench: _Bench, frames: int) -> dict:
+    """Median milliseconds of each mode, in total and per stage, and of the live paths
+    (an 8-bit frame, a 4:2:0 video frame) against decoding the whole frame."""
+    mc, fast, default, frame = bench.mc, bench.fast, bench.default, bench.frame
     _say(f"timing the Monte Carlo mode ({frames} frames)...")
-    mc_total = _median_ms(_time(lambda: mc.process(frame), frames))
-    ext = paper.extrapolation
-    mc_stages, _ = _stages([
+    t = {"mc_total": _median_ms(_time(lambda: mc.process(frame), frames))}
+    t["mc_stages"], _ = _stages([
         ("angular_map", lambda _: mc.project(frame)),
         ("filter", lambda p: (p, mc.filter_projected(p))),
         ("extrapolate_sh", lambda r: mc.estimate(*r, maps_only=True)),
@@ -158,42 +202,52 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
 
     _say(f"timing the fast mode ({frames} frames)...")
     fast.process(frame)  # warm caches
-    fast_total = _median_ms(_time(lambda: fast.process(frame), frames))
-    maps_only = _median_ms(_time(lambda: fast.process(frame, maps_only=True), frames))
+    t["fast_total"] = _median_ms(_time(lambda: fast.process(frame), frames))
+    t["maps_only"] = _median_ms(_time(lambda: fast.process(frame, maps_only=True), frames))
     default.process(frame)
-    default_total = _median_ms(_time(lambda: default.process(frame), frames))
-    default_maps_only = _median_ms(_time(lambda: default.process(frame, maps_only=True), frames))
-    # the live path: the 8-bit frame as a camera delivers it, decoded only where it is read,
-    # against decoding the whole frame first (what a source did before)
-    codes = shot.encoded
+    t["default_total"] = _median_ms(_time(lambda: default.process(frame), frames))
+    t["default_maps_only"] = _median_ms(_time(lambda: default.process(frame, maps_only=True),
+                                              frames))
+    t.update(_live_path_timings(default, bench.shot.encoded, frames))
+    t["fast_stages"], _ = _stages(_public_stages(fast, frame), frames)
+    t["default_stages"], _ = _stages(_public_stages(default, frame), frames)
+    return t
+
+
+def _live_path_timings(default: Pipeline, codes: np.ndarray, frames: int) -> dict:
+    """The live path: the 8-bit frame as a camera delivers it, decoded only where it is read,
+    against decoding the whole frame first (what a source did before); and a video file's
+    frame, planar 4:2:0 as decoded, converted to RGB only where it is read."""
+    t = {}
     default.process(EncodedFrame(codes, "rgb"), maps_only=True)
-    encoded_maps_only = _median_ms(_time(
+    t["encoded_maps_only"] = _median_ms(_time(
         lambda: default.process(EncodedFrame(codes, "rgb"), maps_only=True), frames))
-    full_decode = _median_ms(_time(lambda: EncodedFrame(codes, "rgb").linear, frames))
-    # a video file's frame: planar 4:2:0 as decoded, converted to RGB only where it is read
+    t["full_decode"] = _median_ms(_time(lambda: EncodedFrame(codes, "rgb").linear, frames))
     h, w = codes.shape[:2]
     i420 = cv2.cvtColor(codes, cv2.COLOR_RGB2YUV_I420)
     planes = (i420[:h], i420[h:h + h // 4].reshape(h // 2, w // 2),
               i420[h + h // 4:].reshape(h // 2, w // 2))
     default.process(YUV420Frame(*planes), maps_only=True)
-    yuv_maps_only = _median_ms(_time(
+    t["yuv_maps_only"] = _median_ms(_time(
         lambda: default.process(YUV420Frame(*planes), maps_only=True), frames))
-    yuv_full = _median_ms(_time(lambda: YUV420Frame(*planes).linear, frames))
-    op = fast.operator
+    t["yuv_full"] = _median_ms(_time(lambda: YUV420Frame(*planes).linear, frames))
+    return t
 
-    def stages(pipe):
-        """The public stages of Pipeline.process, each on the previous one's result."""
-        return [
-            ("project", lambda _: pipe.project(frame)),
-            ("filter", lambda p: (p, pipe.filter_projected(p))),
-            ("fill_blend_sh", lambda r: pipe.estimate(*r, maps_only=True)),
-            ("angular_map_600", lambda _: EnvMap(pipe.shown_angular(frame), "angular",
-                                                 known=pipe.known)),
-        ]
 
-    fast_stages, _ = _stages(stages(fast), frames)
-    default_stages, _ = _stages(stages(default), frames)
+def _public_stages(pipe: Pipeline, frame: np.ndarray) -> list:
+    """The public stages of Pipeline.process, each on the previous one's result."""
+    return [
+        ("project", lambda _: pipe.project(frame)),
+        ("filter", lambda p: (p, pipe.filter_projected(p))),
+        ("fill_blend_sh", lambda r: pipe.estimate(*r, maps_only=True)),
+        ("angular_map_600", lambda _: EnvMap(pipe.shown_angular(frame), "angular",
+                                             known=pipe.known)),
+    ]
 
+
+def _accuracy(bench: _Bench, envmaps: Path | None, panoramas: int | None) -> dict:
+    """Each panorama's relative RMSE of the fast and Monte Carlo maps against the exact
+    reference (the folder's panoramas, or the demo scene)."""
     _say("accuracy against the exact reference...")
     folder = envmaps if envmaps is not None else _default_envmaps()
     paths = sorted(p for ext_ in ("*.exr", "*.hdr") for p in folder.glob(ext_)) if folder \
@@ -204,13 +258,15 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         paths = paths[:panoramas]
     per_pano = {}
     sources = [(p.name, lambda p=p: _load_panorama(p)) for p in paths] or \
-        [("demo:pmndrs_apartment", lambda: demo)]
+        [("demo:pmndrs_apartment", lambda: bench.demo)]
     acc_rng = np.random.default_rng(7)
+    mc, fast, valid = bench.mc, bench.fast, bench.valid
     for name, load in sources:
-        sim = simulate_webcam(load(), cam).linear
+        sim = simulate_webcam(load(), bench.cam).linear
         ang, mask = mc.angular_map(sim)
-        exact = exact_filter(EnvMap(ang, "angular"), 64, paper.glossy_exponent, known=mask)
-        ref_d, ref_g = ext.apply(exact, ang, mask)
+        exact = exact_filter(EnvMap(ang, "angular"), 64, bench.paper.glossy_exponent,
+                             known=mask)
+        ref_d, ref_g = bench.paper.extrapolation.apply(exact, ang, mask)
         e_fast = fast.process(sim, maps_only=True)
         e_mc = mc.process(sim, rng=acc_rng, maps_only=True)
         per_pano[name] = {
@@ -222,31 +278,41 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
         _say(f"  {name}: fast {per_pano[name]['fast_diffuse']:.4%} / "
              f"{per_pano[name]['fast_glossy']:.4%}, Monte Carlo "
              f"{per_pano[name]['mc_diffuse']:.2%} / {per_pano[name]['mc_glossy']:.2%}")
+    return per_pano
 
+
+def _flicker_runs(bench: _Bench, frames: int) -> dict:
+    """The diffuse maps of noisy frames of a static scene (and of one frame repeated), for
+    the temporal flicker."""
     n_flicker = 30 if frames >= 30 else max(frames, 5)
     _say(f"temporal flicker ({n_flicker} noisy frames of a static scene)...")
-    sim8 = simulate_webcam(demo, cam)
+    sim8 = simulate_webcam(bench.demo, bench.cam)
     noise_rng = np.random.default_rng(11)
     noisy = []
     for _ in range(n_flicker):
         enc = sim8.encoded / 255.0 + noise_rng.normal(0, 2 / 255, sim8.encoded.shape)
         noisy.append(decode_8bit(np.clip(np.round(enc * 255), 0, 255).astype(np.uint8)))
-    fast_maps = [fast.process(f, maps_only=True).diffuse for f in noisy]
-    mc_maps = [mc.process(f, maps_only=True).diffuse for f in noisy]
-    mc_static = [mc.process(noisy[0], maps_only=True).diffuse for _ in range(n_flicker)]
-    fast_static = [fast.process(noisy[0], maps_only=True).diffuse for _ in range(3)]
+    fast, mc = bench.fast, bench.mc
+    return {"n": n_flicker,
+            "fast_maps": [fast.process(f, maps_only=True).diffuse for f in noisy],
+            "mc_maps": [mc.process(f, maps_only=True).diffuse for f in noisy],
+            "mc_static": [mc.process(noisy[0], maps_only=True).diffuse
+                          for _ in range(n_flicker)],
+            "fast_static": [fast.process(noisy[0], maps_only=True).diffuse for _ in range(3)]}
 
-    if picture is not None:
-        _write_picture(picture, fast, mc, frame, fast_maps, mc_maps, valid)
 
+def _conversion(bench: _Bench, frames: int) -> dict:
+    """Milliseconds of the angular -> lat-long conversion (RGB, RGBA), and skylibs' where it
+    is installed."""
     _say("angular -> lat-long conversion, 600 x 600 -> 512 x 256...")
-    angular = EnvMap(fast.shown_angular(frame), "angular").data
+    fast = bench.fast
+    angular = EnvMap(fast.shown_angular(bench.frame), "angular").data
     conv = resampler("angular", (600, 600), "latlong", 256)
     conv(angular)
-    convert_ms = _median_ms(_time(lambda: conv(angular), frames))
+    out = {"convert_ms": _median_ms(_time(lambda: conv(angular), frames))}
     rgba = np.ascontiguousarray(np.dstack([angular, fast.known.astype(np.float32)]))
-    convert_rgba_ms = _median_ms(_time(lambda: conv(rgba), frames))
-    skylibs_ms = None
+    out["convert_rgba_ms"] = _median_ms(_time(lambda: conv(rgba), frames))
+    out["skylibs_ms"] = None
     try:
         from envmap import EnvironmentMap  # skylibs
     except ImportError:
@@ -254,45 +320,51 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
     else:
         sky = EnvironmentMap(angular.astype(np.float64), "angular")
         _time(lambda: sky.copy().convertTo("latlong", 256), 3)  # warm up, as camlight was
-        skylibs_ms = _median_ms(_time(lambda: sky.copy().convertTo("latlong", 256),
-                                      max(10, min(frames, 30))))
+        out["skylibs_ms"] = _median_ms(_time(lambda: sky.copy().convertTo("latlong", 256),
+                                             max(10, min(frames, 30))))
+    return out
 
-    fast_d = max(v["fast_diffuse"] for v in per_pano.values())
-    fast_g = max(v["fast_glossy"] for v in per_pano.values())
-    out = {
-        "mc_ms": mc_total,
-        "fast_ms": fast_total,
-        "fast_maps_only_ms": maps_only,
-        "default_maps_only_ms": default_maps_only,
-        "default_ms": default_total,
-        "default_extrapolation": str(default.settings.extrapolation),
-        "default_encoded_maps_only_ms": encoded_maps_only,
-        "full_frame_decode_ms": full_decode,
-        "default_yuv420_maps_only_ms": yuv_maps_only,
-        "full_frame_yuv420_decode_ms": yuv_full,
-        "speedup_vs_mc": mc_total / fast_total,
-        "speedup_maps_only_vs_mc": mc_total / maps_only,
-        "fast_rel_rmse_diffuse": fast_d,
-        "fast_rel_rmse_glossy": fast_g,
+
+def _figures(bench: _Bench, t: dict, per_pano: dict, flicker: dict, conversion: dict,
+             frames: int) -> dict:
+    """measure's dict: the keys in the order `camlight bench --json` has always written."""
+    valid = bench.valid
+    convert_ms, skylibs_ms = conversion["convert_ms"], conversion["skylibs_ms"]
+    fast_static = flicker["fast_static"]
+    return {
+        "mc_ms": t["mc_total"],
+        "fast_ms": t["fast_total"],
+        "fast_maps_only_ms": t["maps_only"],
+        "default_maps_only_ms": t["default_maps_only"],
+        "default_ms": t["default_total"],
+        "default_extrapolation": str(bench.default.settings.extrapolation),
+        "default_encoded_maps_only_ms": t["encoded_maps_only"],
+        "full_frame_decode_ms": t["full_decode"],
+        "default_yuv420_maps_only_ms": t["yuv_maps_only"],
+        "full_frame_yuv420_decode_ms": t["yuv_full"],
+        "speedup_vs_mc": t["mc_total"] / t["fast_total"],
+        "speedup_maps_only_vs_mc": t["mc_total"] / t["maps_only"],
+        "fast_rel_rmse_diffuse": max(v["fast_diffuse"] for v in per_pano.values()),
+        "fast_rel_rmse_glossy": max(v["fast_glossy"] for v in per_pano.values()),
         "mc_rel_rmse_diffuse": max(v["mc_diffuse"] for v in per_pano.values()),
         "mc_rel_rmse_glossy": max(v["mc_glossy"] for v in per_pano.values()),
         "mc_rel_rmse_diffuse_median": float(np.median([v["mc_diffuse"]
                                                        for v in per_pano.values()])),
         "convert_ms": convert_ms,
-        "convert_rgba_ms": convert_rgba_ms,
+        "convert_rgba_ms": conversion["convert_rgba_ms"],
         "skylibs_convert_ms": skylibs_ms,
         "convert_speedup_vs_skylibs": (skylibs_ms / convert_ms) if skylibs_ms else None,
-        "flicker_frames": n_flicker,
-        "flicker_fast": _flicker(fast_maps, valid),
-        "flicker_mc": _flicker(mc_maps, valid),
-        "flicker_mc_identical_frames": _flicker(mc_static, valid),
+        "flicker_frames": flicker["n"],
+        "flicker_fast": _flicker(flicker["fast_maps"], valid),
+        "flicker_mc": _flicker(flicker["mc_maps"], valid),
+        "flicker_mc_identical_frames": _flicker(flicker["mc_static"], valid),
         "fast_identical_frames_bit_identical": all(np.array_equal(fast_static[0], m)
                                                    for m in fast_static),
-        "stages_mc_ms": mc_stages,
-        "stages_fast_ms": fast_stages,
-        "stages_default_ms": default_stages,
-        "fast_setup_ms": setup_ms,
-        "fast_rank": op.rank,
+        "stages_mc_ms": t["mc_stages"],
+        "stages_fast_ms": t["fast_stages"],
+        "stages_default_ms": t["default_stages"],
+        "fast_setup_ms": bench.setup_ms,
+        "fast_rank": bench.fast.operator.rank,
         "accuracy": per_pano,
         "accuracy_note": "relative RMSE of the final 64 x 64 maps (all valid pixels, RGB) "
                          "against the exact reference filter of the same angular map with "
@@ -303,8 +375,6 @@ def measure(frames: int = 200, envmaps: Path | None = None, panoramas: int | Non
                     "numpy": np.__version__},
         "seconds": None,
     }
-    out["seconds"] = time.perf_counter() - started
-    return out
 
 
 def _write_picture(path, fast, mc, frame, fast_maps, mc_maps, valid) -> None:
