@@ -184,11 +184,33 @@ def _preview_window():
                          f"or with a display (DISPLAY / xvfb-run)") from None
 
 
+class _Notes:
+    """`camlight live: ...` notes on stderr (none under --quiet), held until the pipeline is
+    built: a run refused before it (a frame too small for a camera, a room of another camera)
+    prints its one error line and nothing else."""
+
+    def __init__(self, quiet: bool, err):
+        self.quiet, self.err = quiet, err
+        self.held: list[str] | None = []
+
+    def say(self, text: str) -> None:
+        if self.quiet:
+            return
+        if self.held is None:
+            print(f"camlight live: {text}", file=self.err)
+        else:
+            self.held.append(f"camlight live: {text}")
+
+    def release(self) -> None:
+        """Print the held notes; from now on each note is printed as it comes."""
+        for line in self.held or ():
+            print(line, file=self.err)
+        self.held = None
+
+
 def run(args) -> int:
-    from ..live import LiveOptions, run_live
-    from ..threads import one_thread_per_call
-    from ..pipeline import Pipeline
-    from ..sources import DEFAULT_FOV_DEG, load_config, open_source
+    from ..live import LiveOptions
+    from ..sources import load_config, open_source
 
     config = load_config(args.config)
     spec = args.source if args.source is not None else config.get("source")
@@ -206,92 +228,113 @@ def run(args) -> int:
     hook = _addition(args, settings)
     bracket, response = _bracket_options(args, config)
     err = error_stream()  # errors and warnings: stderr even under --quiet
-    # notes wait until the pipeline is built: a run refused before it (a frame too small for
-    # a camera, a room of another camera) prints its one error line and nothing else
-    held: list[str] = []
-
-    def say(text: str) -> None:
-        if args.quiet:
-            return
-        if held is None:
-            print(f"camlight live: {text}", file=err)
-        else:
-            held.append(f"camlight live: {text}")
+    notes = _Notes(args.quiet, err)
     source = open_source(spec, source_options, loop=args.loop)
     if bracket is not None:
-        from ..bracketing import BracketedSource
-        try:
-            source = BracketedSource(source, bracket, response,
-                                     warn=lambda text: print(f"camlight live: warning: {text}",
-                                                             file=err))
-        except BaseException:
-            source.close()
-            raise
+        source = _bracketed(source, bracket, response, err)
     try:  # run_live closes the source; before it, an error must close it here
-        # notes once the source is open: an error opening it is the one line on stderr
-        if source_options.fov_deg is None and args.fov_diagonal is None and \
-                args.camera is None and room_camera(args, source.width, source.height) is None:
-            say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
-                f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
-                f"'camlight help live' for yours")
-        for note in source.notes:
-            say(note)
-        camera = source_camera(args, source_options, source.width, source.height)
-        if args.register:  # the first frame finds the camera's rotation in the room
-            from ..room.register import register_camera
-            first = source.read()
-            if first is None:
-                raise UsageError("--register: the source delivered no frame")
-            camera = register_camera(settings.room, camera, first.linear)
-            say(f"registered against the room: yaw {math.degrees(camera.yaw_rad):.1f}, pitch "
-                f"{math.degrees(camera.pitch_rad):.1f}, roll {math.degrees(camera.roll_rad):.1f}"
-                " deg")
-        preview = _preview_window() if args.preview else None  # fails fast without a display
-        started = time.perf_counter()
-        try:
-            pipeline = Pipeline(camera, settings)  # the per-camera precomputation
-        except BaseException:
-            if preview is not None:
-                preview.close()
-            raise
-        for line in held:
-            print(line, file=err)
-        held = None
-        if time.perf_counter() - started > 1.0:
-            say(f"prepared the {settings.filter} filter for this camera in "
-                f"{time.perf_counter() - started:.1f} s")
-        fov = (math.degrees(camera.fov_x_rad), math.degrees(camera.fov_y_rad))
-        say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:.4g}x{fov[1]:.4g} deg "
-            f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "
-            f"{settings.filter}; smoothing half-life {options.smooth_half_life_s:g} s"
-            f"{'; writing ' + str(args.out) if args.out else ''}")
-        terminated = []
-
-        def on_stop(signum, frame):
-            """The first SIGTERM or Ctrl-C stops the loop (the pending outputs are written);
-            one during that shutdown is noted, not raised: it would abort the writing."""
-            first = not terminated
-            terminated.append(signum)
-            if first:
-                raise KeyboardInterrupt
-
-        previous = {sig: signal.signal(sig, on_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
-        try:
-            with one_thread_per_call():  # small calls at 30 fps: pools cost more than they save
-                result = run_live(source, pipeline, options, hook=hook, preview=preview)
-        except BaseException:
-            _restore(previous)
-            raise
-        finally:
-            if preview is not None:
-                preview.close()
+        camera = _live_camera(args, config, source_options, settings, source, notes.say)
+        result, terminated, previous = _run_loop(args, options, settings, hook, source, camera,
+                                                 notes)
     except BaseException:
         source.close()
         raise
     try:  # a signal now, until the summary is out, is noted too (it would cut the line off)
-        return _finish(result, terminated, say, err, source if bracket is not None else None)
+        return _finish(result, terminated, notes.say, err,
+                       source if bracket is not None else None)
     finally:
         _restore(previous)
+
+
+def _bracketed(source, bracket, response, err):
+    """The source cycling its exposure (--bracket); the source closed if that fails."""
+    from ..bracketing import BracketedSource
+    try:
+        return BracketedSource(source, bracket, response,
+                               warn=lambda text: print(f"camlight live: warning: {text}",
+                                                       file=err))
+    except BaseException:
+        source.close()
+        raise
+
+
+def _live_camera(args, config, source_options, settings, source, say):
+    """The camera of the opened source (registered against the room with --register), with
+    the notes on how it was chosen."""
+    from ..sources import DEFAULT_FOV_DEG
+
+    # notes once the source is open: an error opening it is the one line on stderr
+    if source_options.fov_deg is None and args.fov_diagonal is None and \
+            args.camera is None and room_camera(args, source.width, source.height) is None:
+        say(f"no --fov given (nor in {config.get('_path', 'a config file')}): assuming "
+            f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg, a common webcam's; see "
+            f"'camlight help live' for yours")
+    for note in source.notes:
+        say(note)
+    camera = source_camera(args, source_options, source.width, source.height)
+    if args.register:  # the first frame finds the camera's rotation in the room
+        from ..room.register import register_camera
+        first = source.read()
+        if first is None:
+            raise UsageError("--register: the source delivered no frame")
+        camera = register_camera(settings.room, camera, first.linear)
+        say(f"registered against the room: yaw {math.degrees(camera.yaw_rad):.1f}, pitch "
+            f"{math.degrees(camera.pitch_rad):.1f}, roll {math.degrees(camera.roll_rad):.1f}"
+            " deg")
+    return camera
+
+
+def _run_loop(args, options, settings, hook, source, camera, notes: _Notes):
+    """Build the pipeline and run the live loop under the stop signals' handler.
+
+    Returns (the LiveResult, the signals received, the previous handlers: restored by the
+    caller once the summary is out, or here if the loop raised)."""
+    from ..live import run_live
+    from ..pipeline import Pipeline
+    from ..threads import one_thread_per_call
+
+    preview = _preview_window() if args.preview else None  # fails fast without a display
+    started = time.perf_counter()
+    try:
+        pipeline = Pipeline(camera, settings)  # the per-camera precomputation
+    except BaseException:
+        if preview is not None:
+            preview.close()
+        raise
+    notes.release()
+    say = notes.say
+    if time.perf_counter() - started > 1.0:
+        say(f"prepared the {settings.filter} filter for this camera in "
+            f"{time.perf_counter() - started:.1f} s")
+    fov = (math.degrees(camera.fov_x_rad), math.degrees(camera.fov_y_rad))
+    say(f"{source.describe()}: {source.width}x{source.height}, {fov[0]:.4g}x{fov[1]:.4g} deg "
+        f"{camera.model}{', mirrored' if camera.mirrored else ''}; filter "
+        f"{settings.filter}; smoothing half-life {options.smooth_half_life_s:g} s"
+        f"{'; writing ' + str(args.out) if args.out else ''}")
+    terminated: list = []
+    previous = {sig: signal.signal(sig, _stopper(terminated))
+                for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        with one_thread_per_call():  # small calls at 30 fps: pools cost more than they save
+            result = run_live(source, pipeline, options, hook=hook, preview=preview)
+    except BaseException:
+        _restore(previous)
+        raise
+    finally:
+        if preview is not None:
+            preview.close()
+    return result, terminated, previous
+
+
+def _stopper(terminated: list):
+    def on_stop(signum, frame):
+        """The first SIGTERM or Ctrl-C stops the loop (the pending outputs are written);
+        one during that shutdown is noted, not raised: it would abort the writing."""
+        first = not terminated
+        terminated.append(signum)
+        if first:
+            raise KeyboardInterrupt
+    return on_stop
 
 
 def _restore(handlers: dict) -> None:
