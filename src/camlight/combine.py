@@ -160,6 +160,30 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
         For no maps, a map that is not an EnvMap, weights or yaws of the wrong count or not
         finite, or a size below 1.
     """
+    maps, weights, yaws_rad = _checked_terms(maps, weights, yaws_rad)
+    first = maps[0]
+    projection = first.projection if projection is None else projection
+    size = _result_size(first, projection, size)
+    total = None
+    known = None
+    for i, (envmap, weight, yaw) in enumerate(zip(maps, weights, yaws_rad), start=1):
+        target = _target_shape(projection, size)
+        if envmap.projection == projection and envmap.shape == target:
+            turned = envmap.rotated(yaw) if yaw else envmap
+            if yaw == 0 and envmap.known is not None:
+                known = envmap.known if known is None else known & envmap.known
+        else:
+            turned = (envmap.rotated(yaw) if yaw else envmap).convert(projection, size)
+        term = turned.data.astype(np.float64) * weight
+        total = term if total is None else total + term
+        if progress:
+            progress(i, len(maps))
+    return EnvMap(np.maximum(total, 0.0).astype(np.float32), projection, known)
+
+
+def _checked_terms(maps, weights, yaws_rad) -> tuple[list, list[float], list[float]]:
+    """combine_maps' maps, weights and yaws checked, as lists (weights 1 and yaws 0 where
+    none are given)."""
     maps = list(maps)
     if not maps:
         raise UsageError("combine needs at least one map")
@@ -175,29 +199,19 @@ def combine_maps(maps: Sequence[EnvMap], weights: Sequence[float] | None = None,
         raise UsageError(f"expected {count} yaws (one per map), got {len(yaws_rad)}")
     if not all(math.isfinite(w) for w in weights + yaws_rad):
         raise UsageError("weights and yaws must be finite numbers")
-    first = maps[0]
-    projection = first.projection if projection is None else projection
-    if size is None:  # the first map's size, or the height it stands for in another projection
+    return maps, weights, yaws_rad
+
+
+def _result_size(first: EnvMap, projection: str, size: int | None) -> int:
+    """The result's size: `size`, else the first map's size, or the height it stands for in
+    another projection."""
+    if size is None:
         size = first.size if first.projection == projection else \
             first.proj.nominal_height(*first.shape)
     size = int(size)
     if size < 1:
         raise UsageError(f"size must be at least 1, got {size}")
-    total = None
-    known = None
-    for i, (envmap, weight, yaw) in enumerate(zip(maps, weights, yaws_rad), start=1):
-        target = _target_shape(projection, size)
-        if envmap.projection == projection and envmap.shape == target:
-            turned = envmap.rotated(yaw) if yaw else envmap
-            if yaw == 0 and envmap.known is not None:
-                known = envmap.known if known is None else known & envmap.known
-        else:
-            turned = (envmap.rotated(yaw) if yaw else envmap).convert(projection, size)
-        term = turned.data.astype(np.float64) * weight
-        total = term if total is None else total + term
-        if progress:
-            progress(i, count)
-    return EnvMap(np.maximum(total, 0.0).astype(np.float32), projection, known)
+    return size
 
 
 def _target_shape(projection: str, size: int) -> tuple[int, int]:
