@@ -63,6 +63,37 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    engine = _checked_args(args)
+    envmap = load_envmap(args.map, args.projection)
+    design = extract_lights(envmap, args.count, math.radians(args.cone))
+    dom = design.dominant
+    # the summary is a message (-q: none); data goes to stdout only with --json -
+    summary = io.StringIO() if args.quiet else sys.stderr if args.json == "-" else sys.stdout
+    if len(design.lights) < args.count:
+        print(f"camlight lights: note: {len(design.lights)} lights, not {args.count}: a region "
+              "of one pixel cannot be split further", file=sys.stderr)
+    _print_summary(design, summary)
+    record = design.to_dict()
+    if engine is not None:
+        record["engine"] = _engine_record(design, engine, args.lux_per_unit)
+    seen = _seen_fraction(args.map, dom)
+    if seen is not None:  # an estimate folder: how much of the dominant light the camera saw
+        record["dominant"]["seen_fraction"] = seen
+        print(f"dominant light: {100 * seen:.0f}% of its cone seen by the camera"
+              f"{'' if seen >= 0.5 else '; the rest is the fill of unseen directions'}",
+              file=summary)
+    files = _output_files(args, record, design, envmap)
+    if args.json == "-":
+        print(json_text(record))
+    atomic_write_all(files)
+    for path, _ in files:
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _checked_args(args: argparse.Namespace):
+    """The output names, --cone and --lux-per-unit checked (--lux-per-unit set from --for
+    where not given); the engine preset of --for, or None."""
     for name in ("json", "gltf", "preview"):
         path = getattr(args, name)
         want = {"json": (".json",), "gltf": (".gltf", ".glb"), "preview": (".png",)}[name]
@@ -76,40 +107,34 @@ def run(args: argparse.Namespace) -> int:
         args.lux_per_unit = engine.lux_per_unit if engine is not None else LUX_PER_UNIT
     if args.lux_per_unit <= 0:
         raise UsageError(f"--lux-per-unit: expected a positive number, got {args.lux_per_unit:g}")
-    envmap = load_envmap(args.map, args.projection)
-    design = extract_lights(envmap, args.count, math.radians(args.cone))
+    return engine
+
+
+def _print_summary(design, summary) -> None:
+    """The lights' total power against the map's integral, and the dominant light."""
     total = sum(light.rgb for light in design.lights)
     integral = design.integral
     dom = design.dominant
     elevation = math.degrees(math.asin(max(-1.0, min(1.0, dom.direction[1]))))
     azimuth = math.degrees(math.atan2(dom.direction[0], dom.direction[2]))
     lum = float(integral @ LUMA_WEIGHTS.astype(np.float64))
-    # the summary is a message (-q: none); data goes to stdout only with --json -
-    summary = io.StringIO() if args.quiet else sys.stderr if args.json == "-" else sys.stdout
-    if len(design.lights) < args.count:
-        print(f"camlight lights: note: {len(design.lights)} lights, not {args.count}: a region "
-              "of one pixel cannot be split further", file=sys.stderr)
     print(f"{len(design.lights)} lights; total power {_fmt(total)} vs the map's integral "
           f"{_fmt(integral)} ({_rel(total, integral)})", file=summary)
     print(f"dominant light: direction {_fmt(dom.direction)} (elevation {elevation:.1f} deg, "
           f"azimuth {azimuth:.1f} deg from +z toward +x), rgb {_fmt(dom.rgb)}, intensity "
           f"{dom.intensity:.4g} ({100 * dom.intensity / lum if lum > 0 else 0:.1f}% of the map's "
           "luminance integral)", file=summary)
-    record = design.to_dict()
-    if engine is not None:
-        record["engine"] = _engine_record(design, engine, args.lux_per_unit)
-    seen = _seen_fraction(args.map, dom)
-    if seen is not None:  # an estimate folder: how much of the dominant light the camera saw
-        record["dominant"]["seen_fraction"] = seen
-        print(f"dominant light: {100 * seen:.0f}% of its cone seen by the camera"
-              f"{'' if seen >= 0.5 else '; the rest is the fill of unseen directions'}",
-              file=summary)
-    # every file's bytes first, then all written together: a failure leaves none behind
+
+
+def _output_files(args: argparse.Namespace, record: dict, design, envmap) -> list:
+    """Every file's bytes first, as (path, writer) pairs, then all written together: a
+    failure leaves none behind."""
     files = []
     if args.json and args.json != "-":
         text = json_text(record, args.json) + "\n"
         files.append((args.json, lambda tmp, t=text: Path(tmp).write_text(t)))
     if args.gltf:
+        dom = design.dominant
         doc = gltf_document(design.lights, args.lux_per_unit, extras={
             "camlight": {"dominant": dom.to_dict(), "ambient_sh": design.ambient_sh.tolist(),
                          "lux_per_unit": args.lux_per_unit}})
@@ -118,12 +143,7 @@ def run(args: argparse.Namespace) -> int:
     if args.preview:
         picture = lights_preview(to_latlong(envmap), design)
         files.append((args.preview, lambda tmp, a=picture: write_png(tmp, a, atomic=False)))
-    if args.json == "-":
-        print(json_text(record))
-    atomic_write_all(files)
-    for path, _ in files:
-        print(f"wrote {path}", file=sys.stderr)
-    return 0
+    return files
 
 
 def _seen_fraction(path, dominant) -> float | None:
