@@ -476,6 +476,18 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int] | Char
         if img.shape[:2] != size:
             raise InputError(f"{name} is {img.shape[1]}x{img.shape[0]}, {names[0]} "
                              f"{size[1]}x{size[0]}: calibrate one resolution at a time")
+    objs, found, used, skipped = _board_views(images, board, square_m, names)
+    h, w = size
+    rms, k, dist, projected = _fit(model, objs, found, (w, h))
+    camera = Camera.from_intrinsics(w, h, float(k[0, 0]), float(k[1, 1]), float(k[0, 2]),
+                                    float(k[1, 2]), model=model,
+                                    distortion=tuple(float(v) for v in dist), mirrored=mirrored)
+    return Calibration(camera, float(rms), used, found, projected, skipped)
+
+
+def _board_views(images, board, square_m: float, names: list[str]):
+    """The board's corners in each picture: (object points, image points, the indices of the
+    views used, {index: why skipped}); InputError where fewer than MIN_VIEWS show it."""
     charuco = isinstance(board, Charuco)
     label = (f"{board.squares[0]}x{board.squares[1]} ChArUco" if charuco
              else f"{board[0]}x{board[1]}")
@@ -499,10 +511,15 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int] | Char
                          f"{len(images)} pictures (not in: {missing}); at least {MIN_VIEWS} "
                          "are needed: check the board's inner corners (one fewer than squares "
                          "each way) and show the whole board, tilted, in several places")
-    h, w = size
+    return objs, found, used, skipped
+
+
+def _fit(model: str, objs: list, found: list, size_wh: tuple[int, int]):
+    """OpenCV's fit of the lens model to the views: (RMS px, K, distortion, each view's
+    corners projected by the fit)."""
     try:
         if model == "opencv":
-            rms, k, dist, rvecs, tvecs = cv2.calibrateCamera(objs, found, (w, h), None, None)
+            rms, k, dist, rvecs, tvecs = cv2.calibrateCamera(objs, found, size_wh, None, None)
             dist = dist.ravel()[:5]
             projected = [cv2.projectPoints(o, r, t, k, dist)[0].reshape(-1, 2)
                          for o, r, t in zip(objs, rvecs, tvecs)]
@@ -510,7 +527,7 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int] | Char
             objs = [o.reshape(-1, 1, 3).astype(np.float64) for o in objs]
             imgs = [f.reshape(-1, 1, 2).astype(np.float64) for f in found]
             rms, k, dist, rvecs, tvecs = cv2.fisheye.calibrate(
-                objs, imgs, (w, h), None, None,
+                objs, imgs, size_wh, None, None,
                 flags=cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC | cv2.fisheye.CALIB_FIX_SKEW,
                 criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-12))
             dist = dist.ravel()[:4]
@@ -520,7 +537,4 @@ def calibrate_camera(images: Sequence[np.ndarray], board: tuple[int, int] | Char
         raise InputError(f"OpenCV could not fit a {model} camera to the {len(found)} views "
                          f"({str(exc).strip().splitlines()[-1]}): try more views, tilted more"
                          ) from None
-    camera = Camera.from_intrinsics(w, h, float(k[0, 0]), float(k[1, 1]), float(k[0, 2]),
-                                    float(k[1, 2]), model=model,
-                                    distortion=tuple(float(v) for v in dist), mirrored=mirrored)
-    return Calibration(camera, float(rms), used, found, projected, skipped)
+    return rms, k, dist, projected
