@@ -108,40 +108,14 @@ def _squares(text: str) -> tuple[int, int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..calibration import calibrate_camera, parse_board, parse_square
+    from ..calibration import calibrate_camera, parse_square
     from ..render.figures import calibration_figure
 
-    out = Path(args.out)
-    if out.suffix.lower() != ".json":
-        raise UsageError(f"--out {out}: expected a .json file name")
-    picture = Path(args.picture) if args.picture else out.with_suffix(".png")
-    if picture.suffix.lower() != ".png":
-        raise UsageError(f"--picture {picture}: expected a .png file name")
-    if args.picture is None:  # the default path was not checked with the declared outputs
-        from ..io import check_writable
-        check_writable(picture, "file")
+    out, picture = _output_paths(args)
     square_m = parse_square(args.square)
-    if args.board.lower().startswith("charuco:"):
-        from ..calibration import Charuco
-        squares = _squares(args.board.split(":", 1)[1])
-        marker_m = parse_square(args.marker) if args.marker else 0.75 * square_m
-        board = Charuco(squares, square_m, marker_m, args.dictionary)
-        shape = {"charuco_squares": list(squares), "square_m": square_m, "marker_m": marker_m,
-                 "dictionary": args.dictionary}
-    else:
-        if args.marker is not None:
-            raise UsageError("--marker: only a ChArUco board has markers (--board charuco:7x5)")
-        board = parse_board(args.board)
-        shape = {"inner_corners": list(board), "square_m": square_m}
+    board, shape = _board(args, square_m)
     paths = _expand(args.frames)
-    images = [_read(p) for p in paths]
-    sizes = {img.shape[:2] for img in images}
-    if len(sizes) > 1:
-        listed = ", ".join(f"{p.name} {img.shape[1]}x{img.shape[0]}"
-                           for p, img in list(zip(paths, images))[:6])
-        more = ", ..." if len(paths) > 6 else ""
-        raise InputError(f"the pictures differ in size ({listed}{more}): calibrate one "
-                         "resolution at a time")
+    images = _pictures(paths)
     model = "opencv" if args.model == "pinhole" else "fisheye"
     cal = calibrate_camera(images, board, square_m, model=model, mirrored=args.mirrored,
                            names=[p.name for p in paths])
@@ -151,9 +125,6 @@ def run(args: argparse.Namespace) -> int:
                           views_used=[paths[i].name for i in cal.views],
                           views_skipped={paths[i].name: why for i, why in cal.skipped.items()},
                           view_rms_px=[round(v, 4) for v in cal.view_rms_px])
-    seen = doc["fov_seen_deg"]
-    k = ", ".join(f"{n} {v:.4g}" for n, v in zip(cam.lens.coeff_names,
-                                                  cam.distortion_coefficients))
     title = (f"{cam.width}x{cam.height} {args.model}: fx {cam.fx:.1f} fy {cam.fy:.1f} cx "
              f"{cam.cx:.1f} cy {cam.cy:.1f}; RMS {cal.rms_px:.3f} px over {len(cal.views)} views")
     figure = calibration_figure([images[i] for i in cal.views], cal.detected, cal.projected,
@@ -163,11 +134,65 @@ def run(args: argparse.Namespace) -> int:
     atomic_write_all([(out, lambda tmp: Path(tmp).write_text(text + "\n")),
                       (picture, lambda tmp: write_png(tmp, figure, atomic=False))])
     if not args.quiet:
-        skipped = f" ({len(cal.skipped)} without the board)" if cal.skipped else ""
-        print(f"camlight calibrate-camera: {len(cal.views)} of {len(paths)} pictures used"
-              f"{skipped}; RMS reprojection error {cal.rms_px:.3f} px; fx {cam.fx:.2f} fy "
-              f"{cam.fy:.2f} cx {cam.cx:.2f} cy {cam.cy:.2f}; {k}; field of view "
-              f"{seen['x']:.2f} x {seen['y']:.2f} deg ({seen['diagonal']:.2f} diagonal; "
-              f"--fov {math.degrees(cam.fov_x_rad):.2f}x{math.degrees(cam.fov_y_rad):.2f} for "
-              f"the undistorted model); wrote {out} and {picture}", file=sys.stderr)
+        _say_done(cal, doc, len(paths), out, picture)
     return 0
+
+
+def _output_paths(args: argparse.Namespace) -> tuple[Path, Path]:
+    """--out (a .json) and --picture (a .png, default beside --out), checked."""
+    out = Path(args.out)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"--out {out}: expected a .json file name")
+    picture = Path(args.picture) if args.picture else out.with_suffix(".png")
+    if picture.suffix.lower() != ".png":
+        raise UsageError(f"--picture {picture}: expected a .png file name")
+    if args.picture is None:  # the default path was not checked with the declared outputs
+        from ..io import check_writable
+        check_writable(picture, "file")
+    return out, picture
+
+
+def _board(args: argparse.Namespace, square_m: float):
+    """The board of --board (a checkerboard's inner corners or a ChArUco board) and its
+    description for CAMERA.json."""
+    from ..calibration import parse_board, parse_square
+
+    if args.board.lower().startswith("charuco:"):
+        from ..calibration import Charuco
+        squares = _squares(args.board.split(":", 1)[1])
+        marker_m = parse_square(args.marker) if args.marker else 0.75 * square_m
+        board = Charuco(squares, square_m, marker_m, args.dictionary)
+        return board, {"charuco_squares": list(squares), "square_m": square_m,
+                       "marker_m": marker_m, "dictionary": args.dictionary}
+    if args.marker is not None:
+        raise UsageError("--marker: only a ChArUco board has markers (--board charuco:7x5)")
+    board = parse_board(args.board)
+    return board, {"inner_corners": list(board), "square_m": square_m}
+
+
+def _pictures(paths: list[Path]) -> list:
+    """The pictures read, all of one size (InputError listing the sizes otherwise)."""
+    images = [_read(p) for p in paths]
+    sizes = {img.shape[:2] for img in images}
+    if len(sizes) > 1:
+        listed = ", ".join(f"{p.name} {img.shape[1]}x{img.shape[0]}"
+                           for p, img in list(zip(paths, images))[:6])
+        more = ", ..." if len(paths) > 6 else ""
+        raise InputError(f"the pictures differ in size ({listed}{more}): calibrate one "
+                         "resolution at a time")
+    return images
+
+
+def _say_done(cal, doc: dict, n_pictures: int, out: Path, picture: Path) -> None:
+    cam = cal.camera
+    seen = doc["fov_seen_deg"]
+    k = ", ".join(f"{n} {v:.4g}" for n, v in zip(cam.lens.coeff_names,
+                                                  cam.distortion_coefficients))
+    skipped = f" ({len(cal.skipped)} without the board)" if cal.skipped else ""
+    print(f"camlight calibrate-camera: {len(cal.views)} of {n_pictures} pictures used"
+          f"{skipped}; RMS reprojection error {cal.rms_px:.3f} px; fx {cam.fx:.2f} fy "
+          f"{cam.fy:.2f} cx {cam.cx:.2f} cy {cam.cy:.2f}; {k}; field of view "
+          f"{seen['x']:.2f} x {seen['y']:.2f} deg ({seen['diagonal']:.2f} diagonal; "
+          f"--fov {math.degrees(cam.fov_x_rad):.2f}x{math.degrees(cam.fov_y_rad):.2f} for "
+          f"the undistorted model); wrote {out} and {picture}", file=sys.stderr)
+
