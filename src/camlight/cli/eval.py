@@ -66,6 +66,14 @@ def add_parser(subparsers) -> None:
                         f"{', '.join(sorted(FILTERS))})")
     p.add_argument("--exponent", type=finite_float, default=32.0,
                    help="Phong exponent of the glossy lobe (default 32)")
+    _add_sweep_arguments(p)
+    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file",
+                            "fit_highlights": "file"},
+                   stdout_outputs=("json",), func=run)
+
+
+def _add_sweep_arguments(p) -> None:
+    """--sweep and the flags of the simulated sweep (camlight.cli.eval_sweep)."""
     p.add_argument("--sweep", action="store_true",
                    help="instead, score the room capture: a simulated 10 s sweep of each "
                         "panorama, captured from its frames alone, then the home view lit from "
@@ -100,9 +108,6 @@ def add_parser(subparsers) -> None:
                    help="with --sweep, instead of evaluating: fit the model that raises lights "
                         "clipped in every frame of a sweep and write it (.json); "
                         "camlight/data/highlight_model.json was made this way")
-    p.set_defaults(outputs={"out": "folder", "json": "file", "fit_prior": "file",
-                            "fit_highlights": "file"},
-                   stdout_outputs=("json",), func=run)
 
 
 def _parse_widen(text: str) -> list[float]:
@@ -158,10 +163,6 @@ def markdown_table(summary: dict, default_mode: str, baseline: str = "average") 
 
 def run(args: argparse.Namespace) -> int:
     from .. import evaluation as ev
-    from ..extrapolation import read_prior, write_prior
-    from ..io import write_json, write_png
-    from ..render.figures import panorama_figure
-    from . import write_json_stdout
     from ..pipeline import Settings
 
     files = ev.find_panoramas(args.envmaps)
@@ -172,6 +173,17 @@ def run(args: argparse.Namespace) -> int:
     for f in files:  # every file readable before minutes of work, not after
         ev.load_panorama(f)
     settings = Settings(output_size=args.size, glossy_exponent=args.exponent)
+    _check_sweep_flags(args)
+    if args.sweep:
+        from .eval_sweep import run_sweep
+        return run_sweep(args, files, settings)
+    if args.fit_prior:
+        return _fit_prior(args, files, settings)
+    return _evaluate(args, files, settings)
+
+
+def _check_sweep_flags(args: argparse.Namespace) -> None:
+    """The flags of the simulated sweep only with --sweep."""
     if args.fit_highlights and not args.sweep:
         raise UsageError("--fit-highlights fits on simulated sweeps: give it with --sweep")
     if not args.sweep and (args.camera_effects != "none" or args.noise is not None or
@@ -179,23 +191,33 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--camera-effects, --noise, --fov, --sweep-size and --self-calibrate "
                          "set the simulated sweep's camera and its capture: give them with "
                          "--sweep")
-    if args.sweep:
-        from .eval_sweep import run_sweep
-        return run_sweep(args, files, settings)
-    if args.fit_prior:
-        out = Path(args.fit_prior)
-        if out.suffix != ".npz":
-            raise UsageError(f"--fit-prior writes a .npz file, got {out}")
-        model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
-                             progress=ProgressBar("fitting"))
-        write_prior(model, out)
-        print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
-        return 0
+
+
+def _fit_prior(args: argparse.Namespace, files: list, settings) -> int:
+    """--fit-prior: fit the learned prior on the panoramas and write its .npz."""
+    from .. import evaluation as ev
+    from ..extrapolation import write_prior
+
+    out = Path(args.fit_prior)
+    if out.suffix != ".npz":
+        raise UsageError(f"--fit-prior writes a .npz file, got {out}")
+    model = ev.fit_prior(files, settings=settings, truth_rows=args.truth_rows,
+                         progress=ProgressBar("fitting"))
+    write_prior(model, out)
+    print(f"wrote {out}: fitted on {len(files)} panoramas", file=sys.stderr)
+    return 0
+
+
+def _evaluate(args: argparse.Namespace, files: list, settings) -> int:
+    """The ground-truth evaluation: the table, the pictures (--out), the brackets, --json."""
+    from .. import evaluation as ev
+    from ..extrapolation import read_prior
+    from ..merge import parse_ev
+
     yaws = parse_yaws(args.yaws)
     configs = parse_configs(args.modes, args.widen, args.hdr_camera)
     prior = read_prior(args.prior) if args.prior else None
     out_dir = Path(args.out) if args.out else None
-    from ..merge import parse_ev
     brackets = [parse_ev(b, option="--bracket") for b in args.bracket]  # checked before minutes of work
     result = ev.evaluate(files, yaws_rad=yaws, configs=configs, settings=settings,
                          truth_rows=args.truth_rows, keep_maps=out_dir is not None,
@@ -210,26 +232,40 @@ def run(args: argparse.Namespace) -> int:
         print("\nprior: panoramas the shipped prior was fitted on were scored leave-one-out.",
               file=table)
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        labels = [c.label for c in configs]
-        for name, maps in result.maps.items():
-            write_png(out_dir / f"{name}.png", panorama_figure(maps, labels))
-        print(f"wrote {len(result.maps)} pictures to {out_dir}", file=sys.stderr)
+        _write_pictures(out_dir, result, configs)
     bracket = None
     if brackets:
         from .eval_bracket import run_bracket
         bracket = run_bracket(files, brackets, settings, args.truth_rows, out_dir, ProgressBar)
     if args.json:
-        doc = {"modes": summary, "default_mode": default_mode,
-               "panoramas": [f.name for f in files],
-               "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
-               "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long", "rows": result.rows,
-               **({"bracket": bracket} if bracket is not None else {})}
-        if args.json == "-":
-            write_json_stdout(doc)
-        else:
-            write_json(args.json, doc)
+        _write_json(args, {"modes": summary, "default_mode": default_mode,
+                           "panoramas": [f.name for f in files],
+                           "yaws_deg": [round(math.degrees(y), 6) for y in yaws],
+                           "truth": f"{2 * args.truth_rows}x{args.truth_rows} lat-long",
+                           "rows": result.rows,
+                           **({"bracket": bracket} if bracket is not None else {})})
     return 0
+
+
+def _write_pictures(out_dir: Path, result, configs: list) -> None:
+    from ..io import write_png
+    from ..render.figures import panorama_figure
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    labels = [c.label for c in configs]
+    for name, maps in result.maps.items():
+        write_png(out_dir / f"{name}.png", panorama_figure(maps, labels))
+    print(f"wrote {len(result.maps)} pictures to {out_dir}", file=sys.stderr)
+
+
+def _write_json(args: argparse.Namespace, doc: dict) -> None:
+    from ..io import write_json
+    from . import write_json_stdout
+
+    if args.json == "-":
+        write_json_stdout(doc)
+    else:
+        write_json(args.json, doc)
 
 
 def _is_number(text: str) -> bool:
