@@ -225,38 +225,10 @@ def sweep_methods_figure(summaries: dict[str, dict], rows: Sequence[tuple[str, s
     bar = max((row_px - 6) // max(len(names), 1), 3)
     for i, (_, label) in enumerate(rows):
         _text(img, label, (8, top + i * row_px + row_px // 2 + 5), 0.42)
-    for j, (key, title, target, target_ldr) in enumerate(_SWEEP_METRICS):
+    for j, metric in enumerate(_SWEEP_METRICS):
         x0 = label_px + j * (panel_px + gap)
-        values = [s["configs"][c][key] for s in summaries.values() for c, _ in rows
-                  if c in s["configs"]]
-        hi = max(values + [target_ldr]) * 1.08 if values else 1.0
-
-        def px(v, x0=x0, hi=hi):
-            return int(round(x0 + min(v, hi) / hi * panel_px))
-
-        _text(img, title, (x0, 18), 0.5)
-        cv2.line(img, (x0, top - 4), (x0, height - bottom), (0, 0, 0), 1)
-        for t, dashed in ((target, False), (target_ldr, True)):
-            x = px(t)
-            for y in range(top - 4, height - bottom, 6 if dashed else 1):
-                cv2.line(img, (x, y), (x, min(y + (3 if dashed else 1), height - bottom)),
-                         (200, 40, 40), 1)
-        for tick in (0.0, hi / 2, hi):
-            _text(img, f"{tick:.2f}" if hi < 5 else f"{tick:.0f}",
-                  (px(tick) - 12, height - bottom + 16), 0.38)
-        for i, (config, _) in enumerate(rows):
-            for k, name in enumerate(names):
-                m = summaries[name]["configs"].get(config)
-                if m is None:
-                    continue
-                y = top + i * row_px + 3 + k * bar
-                colour = _SWEEP_COLOURS[k % len(_SWEEP_COLOURS)]
-                cv2.rectangle(img, (x0 + 1, y), (px(m[key]), y + bar - 2), colour, -1)
-                true = summaries[name]["configs"].get(config.replace("room[",
-                                                                     "room-true-rotations["))
-                if config.startswith("room[") and true is not None:
-                    x = px(true[key])
-                    cv2.line(img, (x, y - 1), (x, y + bar - 1), (0, 0, 0), 2)
+        _sweep_panel(img, summaries, rows, metric, x0, (top, height - bottom), row_px,
+                     panel_px, bar)
     x = 8
     for k, name in enumerate(names):
         colour = _SWEEP_COLOURS[k % len(_SWEEP_COLOURS)]
@@ -266,6 +238,50 @@ def sweep_methods_figure(summaries: dict[str, dict], rows: Sequence[tuple[str, s
     _text(img, "| true rotations; red: targets (solid bracketed, dashed LDR)",
           (x + 10, height - 7), 0.42, (90, 90, 90))
     return img
+
+
+def _sweep_panel(img: np.ndarray, summaries: dict, rows, metric: tuple, x0: int,
+                 span_y: tuple[int, int], row_px: int, panel_px: int, bar: int) -> None:
+    """One metric's panel of `sweep_methods_figure`, drawn into `img` from column x0: its
+    title, axis, targets, ticks and a bar per config and sweep."""
+    key, title, target, target_ldr = metric
+    top, base = span_y
+    values = [s["configs"][c][key] for s in summaries.values() for c, _ in rows
+              if c in s["configs"]]
+    hi = max(values + [target_ldr]) * 1.08 if values else 1.0
+
+    def px(v):
+        return int(round(x0 + min(v, hi) / hi * panel_px))
+
+    _text(img, title, (x0, 18), 0.5)
+    cv2.line(img, (x0, top - 4), (x0, base), (0, 0, 0), 1)
+    for t, dashed in ((target, False), (target_ldr, True)):
+        x = px(t)
+        for y in range(top - 4, base, 6 if dashed else 1):
+            cv2.line(img, (x, y), (x, min(y + (3 if dashed else 1), base)),
+                     (200, 40, 40), 1)
+    for tick in (0.0, hi / 2, hi):
+        _text(img, f"{tick:.2f}" if hi < 5 else f"{tick:.0f}",
+              (px(tick) - 12, base + 16), 0.38)
+    for i, (config, _) in enumerate(rows):
+        _sweep_bars(img, summaries, config, key, px, x0, top + i * row_px + 3, bar)
+
+
+def _sweep_bars(img: np.ndarray, summaries: dict, config: str, key: str, px, x0: int,
+                y0: int, bar: int) -> None:
+    """One config's bars in a panel of `sweep_methods_figure`, a bar per sweep from row y0
+    (`px`: a value's column), with a tick where the same config with true rotations ends."""
+    for k, name in enumerate(summaries):
+        m = summaries[name]["configs"].get(config)
+        if m is None:
+            continue
+        y = y0 + k * bar
+        colour = _SWEEP_COLOURS[k % len(_SWEEP_COLOURS)]
+        cv2.rectangle(img, (x0 + 1, y), (px(m[key]), y + bar - 2), colour, -1)
+        true = summaries[name]["configs"].get(config.replace("room[", "room-true-rotations["))
+        if config.startswith("room[") and true is not None:
+            x = px(true[key])
+            cv2.line(img, (x, y - 1), (x, y + bar - 1), (0, 0, 0), 2)
 
 
 def bracket_figure(truth: np.ndarray | None, ldr: MergedFrame, merged: MergedFrame,
