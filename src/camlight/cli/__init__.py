@@ -136,15 +136,7 @@ def _check_inputs_are_not_outputs(args: argparse.Namespace) -> None:
 
     from ..outputs import ESTIMATE_FILES
 
-    inputs = []
-    for dest in getattr(args, "inputs", ()):
-        value = getattr(args, dest, None)
-        for item in value if isinstance(value, list) else [value]:
-            text = str(item or "")
-            if text.startswith("sim:"):
-                text = text[4:]
-            if text and Path(text).is_file():
-                inputs.append(Path(text).resolve())
+    inputs = _input_files(args)
     if not inputs:
         return
     for dest, kind in getattr(args, "outputs", {}).items():
@@ -157,6 +149,22 @@ def _check_inputs_are_not_outputs(args: argparse.Namespace) -> None:
             if path in targets or (kind == "either" and path.parent == out):
                 raise UsageError(f"--{dest.replace('_', '-')} {value}: would overwrite the input "
                                  f"{path.name}; write somewhere else")
+
+
+def _input_files(args: argparse.Namespace) -> list:
+    """The command's inputs that are files (sim:PANORAMA's panorama too), resolved."""
+    from pathlib import Path
+
+    inputs = []
+    for dest in getattr(args, "inputs", ()):
+        value = getattr(args, dest, None)
+        for item in value if isinstance(value, list) else [value]:
+            text = str(item or "")
+            if text.startswith("sim:"):
+                text = text[4:]
+            if text and Path(text).is_file():
+                inputs.append(Path(text).resolve())
+    return inputs
 
 
 #: where errors go while a command runs: the stderr `main` was called with, even when --quiet
@@ -187,10 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         use_disk_cache(False)
     try:
         _check_outputs(args)
-        if getattr(args, "quiet", False):
-            with open(os.devnull, "w") as devnull, contextlib.redirect_stderr(devnull):
-                return int(args.func(args) or 0)
-        return int(args.func(args) or 0)
+        return _run_command(args)
     except CamlightError as exc:
         from ._flags import named
         print(f"{say} {named(exc, parser, args.command)}", file=stderr)
@@ -206,6 +211,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"camlight {args.command}: interrupted", file=stderr)
         return 130
+
+
+def _run_command(args: argparse.Namespace) -> int:
+    """The subcommand's exit code; under --quiet with stderr silenced (errors still go to
+    `error_stream()`)."""
+    if getattr(args, "quiet", False):
+        with open(os.devnull, "w") as devnull, contextlib.redirect_stderr(devnull):
+            return int(args.func(args) or 0)
+    return int(args.func(args) or 0)
 
 
 def write_json_stdout(obj) -> None:
