@@ -28,10 +28,6 @@ MAX_COMPLEXITY = 15
 
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit
 KNOWN = {
-    "batch/engine.py:check_scheduler_address": (42, 18),
-    "batch/engine.py:run_items": (106, 13),
-    "batch/store.py:ResultStore.items": (54, 18),
-    "batch/store.py:find_inputs": (58, 26),
     "bracketing.py:BracketedSource._probe": (26, 16),
     "bracketing.py:BracketedSource.read": (67, 16),
     "camera.py:Camera._check_intrinsics": (31, 18),

@@ -199,6 +199,28 @@ def connect(scheduler: str | None = None, workers: int | None = None,
     return Cluster(client, local, local.scheduler_address, dashboard and _has_bokeh())
 
 
+#: the protocols a scheduler address may name
+_SCHEDULER_PROTOCOLS = ("tcp", "tls", "ws", "wss")
+
+
+def _port_ok(port: str) -> bool:
+    """Whether a scheduler address's `port` is 1..65535, in at most five digits."""
+    return port.isdigit() and len(port) <= 5 and 0 < int(port) <= 65535
+
+
+def _host_ok(host: str) -> bool:
+    """Whether a scheduler address's `host` is an IPv6 literal in brackets or, with no
+    bracket or colon, a name or IPv4 address (no ``/@?#``, no space, not starting with a dot)."""
+    if host.startswith("[") or host.endswith("]") or ":" in host:
+        if not (host.startswith("[") and host.endswith("]")):
+            return False
+        try:
+            return ipaddress.ip_address(host[1:-1]).version == 6
+        except ValueError:
+            return False
+    return not any(c in host for c in "/@?# ") and not host.startswith(".")
+
+
 def check_scheduler_address(scheduler: str) -> str:
     """A scheduler address as Dask takes it ("tcp://HOST:PORT"; "HOST:PORT" gets tcp://),
     checked: a known protocol, a host (an IPv6 literal in brackets) and a port 1..65535.
@@ -226,20 +248,10 @@ def check_scheduler_address(scheduler: str) -> str:
         text = f"tcp://{text}"
     proto, _, hostport = text.partition("://")
     host, _, port = hostport.rpartition(":")
-    bad = UsageError(f"expects tcp://HOST:PORT (PORT 1..65535, an IPv6 host in brackets), "
-                     f"got {scheduler!r}", param="scheduler")
-    if proto not in ("tcp", "tls", "ws", "wss") or not host or not port.isdigit() \
-            or len(port) > 5 or not 0 < int(port) <= 65535:
-        raise bad
-    if host.startswith("[") or host.endswith("]") or ":" in host:
-        inner = host[1:-1] if host.startswith("[") and host.endswith("]") else None
-        try:
-            if inner is None or ipaddress.ip_address(inner).version != 6:
-                raise ValueError(host)
-        except ValueError:
-            raise bad from None
-    elif any(c in host for c in "/@?# ") or host.startswith("."):
-        raise bad
+    if proto not in _SCHEDULER_PROTOCOLS or not host or not _port_ok(port) \
+            or not _host_ok(host):
+        raise UsageError(f"expects tcp://HOST:PORT (PORT 1..65535, an IPv6 host in brackets), "
+                         f"got {scheduler!r}", param="scheduler")
     return f"{proto}://{host}:{int(port)}"
 
 
@@ -428,6 +440,26 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
     """
     report = BatchReport(items)
     start = time.monotonic()
+    pending = _pending_items(store, items, report)
+    tally = _Tally(store, report, len(items), progress)
+    tally.step(f"{report.skipped} done before" if report.skipped else "starting")
+    if cluster is None:
+        report.workers = 1
+        for it in pending:
+            tally.accept(it, run_task(task, str(it.path), it.name, options))
+        report.seconds = time.monotonic() - start
+        return report
+    try:
+        _run_on_cluster(cluster, store, report, pending, task, options, tally.accept, stall_s,
+                        fetch_s)
+    finally:
+        report.seconds = time.monotonic() - start
+    return report
+
+
+def _pending_items(store: ResultStore, items: list[Item], report: BatchReport) -> list[Item]:
+    """The items `run_items` still has to run, in input order; the others go into `report`
+    (an item with an ``error`` as a failure, one done before as a record and a skip)."""
     pending = []
     for it in items:
         if it.error:
@@ -439,36 +471,42 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
             report.skipped += 1
         else:
             pending.append(it)
-    total = len(items)
-    finished = len(report.records) + len(report.failures)
+    return pending
 
-    def step(text: str) -> None:
-        if progress:
-            progress(finished, total, text)
 
-    step(f"{report.skipped} done before" if report.skipped else "starting")
+class _Tally:
+    """`run_items`' count of finished items: each result as it ends kept (a record written to
+    the store, or a failure with its reason) and told to `progress`."""
 
-    def accept(it: Item, out: dict) -> None:
-        nonlocal finished
-        finished += 1
+    def __init__(self, store: ResultStore, report: BatchReport, total: int,
+                 progress: Callable[[int, int, str], None] | None):
+        self.store, self.report, self.total, self.progress = store, report, total, progress
+        self.finished = len(report.records) + len(report.failures)
+
+    def step(self, text: str) -> None:
+        if self.progress:
+            self.progress(self.finished, self.total, text)
+
+    def accept(self, it: Item, out: dict) -> None:
+        """One item's task result: its record written, or its failure kept."""
+        self.finished += 1
         if out.get("status") == "ok":
             record = {"status": "ok", "result": out["result"], "outputs": out["outputs"],
                       "seconds": out["seconds"], "worker": out["worker"]}
-            store.record(it, record, out.get("arrays"))
-            report.records[it.index] = record
-            report.computed += 1
-            step(it.name)
+            self.store.record(it, record, out.get("arrays"))
+            self.report.records[it.index] = record
+            self.report.computed += 1
+            self.step(it.name)
         else:
-            report.failures[it.index] = out.get("reason", "failed")
-            step(f"{it.name} FAILED")
+            self.report.failures[it.index] = out.get("reason", "failed")
+            self.step(f"{it.name} FAILED")
 
-    if cluster is None:
-        report.workers = 1
-        for it in pending:
-            accept(it, run_task(task, str(it.path), it.name, options))
-        report.seconds = time.monotonic() - start
-        return report
 
+def _run_on_cluster(cluster, store, report, pending, task, options, accept, stall_s,
+                    fetch_s) -> None:
+    """`run_items` on a cluster: the pending items submitted, largest first, and each result
+    given to `accept` as it ends; BatchStopped when the workers or the scheduler are gone
+    (every item not finished is cancelled)."""
     distributed = require_distributed()
     client = cluster.client
     report.workers = cluster.worker_count()
@@ -500,8 +538,6 @@ def run_items(cluster: Cluster | None, store: ResultStore, items: list[Item], ta
         for fut in remaining:
             with contextlib.suppress(Exception):  # a scheduler gone takes no cancellation
                 fut.cancel()
-        report.seconds = time.monotonic() - start
-    return report
 
 
 def _scheduler_lost(client, exc: BaseException) -> bool:

@@ -54,35 +54,59 @@ def find_inputs(specs: list[str], suffixes: tuple[str, ...]) -> list[Path]:
     """
     out: list[Path] = []
     for spec in specs:
-        path = Path(spec)
-        if any(c in spec for c in _GLOB_CHARS) and not path.exists():
-            found = sorted(Path(p) for p in glob.glob(spec, recursive=True)
-                           if Path(p).is_file() and Path(p).suffix.lower() in suffixes)
-            if not found:
-                raise InputError(f"{spec}: the pattern matches no {'/'.join(suffixes)} file")
-            out += found
-        elif path.is_dir():
-            found = sorted(p for p in path.iterdir()
-                           if p.is_file() and p.suffix.lower() in suffixes)
-            if not found:
-                raise InputError(f"{spec}: no {'/'.join(suffixes)} files in this folder")
-            out += found
-        elif path.is_file() and path.suffix.lower() in LIST_SUFFIXES:
-            try:
-                lines = path.read_text().splitlines()
-            except (OSError, UnicodeDecodeError) as exc:
-                raise InputError(f"{spec}: cannot read this list file ({exc})") from None
-            entries = [ln.strip() for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-            if not entries:
-                raise InputError(f"{spec}: the list file names no input")
-            out += [p if p.is_absolute() else path.parent / p for p in map(Path, entries)]
-        elif path.exists():
-            out.append(path)
-        else:
-            raise InputError(f"{spec}: no such file, folder or matching pattern")
+        out += _spec_paths(spec, suffixes)
+    return _first_of_each(out)
+
+
+def _spec_paths(spec: str, suffixes: tuple[str, ...]) -> list[Path]:
+    """The files one spec of `find_inputs` names, in its order."""
+    path = Path(spec)
+    if any(c in spec for c in _GLOB_CHARS) and not path.exists():
+        return _pattern_files(spec, suffixes)
+    if path.is_dir():
+        return _folder_files(spec, path, suffixes)
+    if path.is_file() and path.suffix.lower() in LIST_SUFFIXES:
+        return _list_file_paths(spec, path)
+    if path.exists():
+        return [path]
+    raise InputError(f"{spec}: no such file, folder or matching pattern")
+
+
+def _pattern_files(spec: str, suffixes: tuple[str, ...]) -> list[Path]:
+    """The files a glob pattern matches with one of `suffixes`, sorted (``**`` recursive)."""
+    found = sorted(Path(p) for p in glob.glob(spec, recursive=True)
+                   if Path(p).is_file() and Path(p).suffix.lower() in suffixes)
+    if not found:
+        raise InputError(f"{spec}: the pattern matches no {'/'.join(suffixes)} file")
+    return found
+
+
+def _folder_files(spec: str, path: Path, suffixes: tuple[str, ...]) -> list[Path]:
+    """A folder's files with one of `suffixes`, sorted (not its subfolders')."""
+    found = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in suffixes)
+    if not found:
+        raise InputError(f"{spec}: no {'/'.join(suffixes)} files in this folder")
+    return found
+
+
+def _list_file_paths(spec: str, path: Path) -> list[Path]:
+    """The paths a list file names, one a line, relative to the list file's folder; blank
+    lines and ``#`` comments skipped."""
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{spec}: cannot read this list file ({exc})") from None
+    entries = [ln.strip() for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    if not entries:
+        raise InputError(f"{spec}: the list file names no input")
+    return [p if p.is_absolute() else path.parent / p for p in map(Path, entries)]
+
+
+def _first_of_each(paths: list[Path]) -> list[Path]:
+    """`paths` in order, a file named twice (after resolving) kept the first time."""
     seen: set[Path] = set()
     unique = []
-    for p in out:
+    for p in paths:
         key = p.resolve()
         if key not in seen:
             seen.add(key)
@@ -158,6 +182,21 @@ class ResultStore:
         -------
         list of Item : in input order, indexed from 0; an unreadable file gets its ``error``.
         """
+        digests, errors = self._digests(paths)
+        keep = self._first_of_each_content(paths, digests, errors)
+        stems = [p.stem for p, _, _ in keep]
+        out = []
+        for i, (p, d, e) in enumerate(keep):
+            name = p.stem if stems.count(p.stem) == 1 else f"{p.stem}-{(d or str(i))[:8]}"
+            key = hashlib.sha256((self._settings_text + "|" + (d or str(p))).encode()) \
+                .hexdigest()[:32]
+            out.append(Item(i, p, name, d, key, e))
+        return out
+
+    def _digests(self, paths: list[Path]) -> tuple[list[str], list[str]]:
+        """Each path's content digest ("" where it cannot be read) and its error ("" where it
+        can), through the hash cache (hashes.json: path, size and mtime -> digest), which is
+        written back."""
         cache_path = self.folder / "hashes.json"
         try:
             cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
@@ -177,6 +216,12 @@ class ResultStore:
                 errors.append(str(exc) if isinstance(exc, InputError)
                               else f"{p}: cannot be read ({exc.strerror or exc})")
         write_json(cache_path, cache)
+        return digests, errors
+
+    def _first_of_each_content(self, paths: list[Path], digests: list[str],
+                               errors: list[str]) -> list[tuple[Path, str, str]]:
+        """(path, digest, error) of each input whose content came no earlier; the others go
+        into ``duplicates`` as (input, the earlier one)."""
         # a file whose content came earlier is the same item: computed once, reported once
         first: dict[str, Path] = {}
         self.duplicates = []
@@ -188,15 +233,7 @@ class ResultStore:
             if d:
                 first[d] = p
             keep.append((p, d, e))
-        paths = [p for p, _, _ in keep]
-        stems = [p.stem for p in paths]
-        out = []
-        for i, (p, d, e) in enumerate(keep):
-            name = p.stem if stems.count(p.stem) == 1 else f"{p.stem}-{(d or str(i))[:8]}"
-            key = hashlib.sha256((self._settings_text + "|" + (d or str(p))).encode()) \
-                .hexdigest()[:32]
-            out.append(Item(i, p, name, d, key, e))
-        return out
+        return keep
 
     # -- records ---------------------------------------------------------------------------
 
