@@ -327,21 +327,24 @@ def find_panoramas(folder: str | Path) -> list[Path]:
         raise InputError(f"{folder}: not a folder (expected a folder of .exr/.hdr panoramas)")
     named = sorted(p for p in folder.iterdir() if p.suffix.lower() in PANORAMA_SUFFIXES)
     for p in named:
-        if p.is_file():
-            continue
-        if p.is_symlink() and not p.exists():
-            what = f"a symbolic link to {os.readlink(p)}, which does not exist"
-        else:
-            mode = p.stat().st_mode
-            what = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a folder"
-                    if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode)
-                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
-                    else "not a regular file")
-        raise InputError(f"{p}: {what}, not a panorama file; move it out of the folder")
+        if not p.is_file():
+            raise InputError(f"{p}: {_what_it_is(p)}, not a panorama file; move it out of the "
+                             f"folder")
     files = [p for p in named if p.is_file()]
     if not files:
         raise InputError(f"{folder}: no .exr or .hdr panoramas in this folder")
     return files
+
+
+def _what_it_is(p: Path) -> str:
+    """What a name that is no regular file is, in words (`find_panoramas`' error)."""
+    if p.is_symlink() and not p.exists():
+        return f"a symbolic link to {os.readlink(p)}, which does not exist"
+    mode = p.stat().st_mode
+    return ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a folder"
+            if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode)
+            else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+            else "not a regular file")
 
 
 def load_panorama(path: str | Path) -> EnvMap:
@@ -564,11 +567,8 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
     """
     settings = settings or Settings()
     camera = camera or default_webcam()
-    runner = _runner_for(settings, filter_name)
+    scorer = _Scorer(_runner_for(settings, filter_name), camera, settings, configs)
     result = EvalResult(configs=list(configs), truth_rows=truth_rows)
-    groups: dict[tuple[bool, float], list[Config]] = {}
-    for c in configs:
-        groups.setdefault((c.hdr, c.widen), []).append(c)
     total = len(panoramas) * len(yaws_rad)
     step = 0
     for path in panoramas:
@@ -578,32 +578,57 @@ def evaluate(panoramas: Sequence[str | Path], *, yaws_rad: Sequence[float] = (0.
         for yi, yaw in enumerate(yaws_rad):
             if progress:
                 progress(step, total, f"{pano.name} yaw {math.degrees(yaw):.0f}")
-            true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
-                                             settings.glossy_exponent, yaw)
-            frames, radiance = {}, None
-            for (hdr, widen), cs in groups.items():
-                if hdr not in frames:  # the LDR and HDR frames of a view: one lookup
-                    radiance = sim.radiance(yaw) if radiance is None else radiance
-                    frames[hdr] = sim.frame(yaw, hdr=hdr, radiance=radiance)
-                frame = frames[hdr]
-                cam = camera if widen == 1.0 else replace(camera, model="equidistant",
-                                                          widen=float(widen))
-                k = frame.exposure
-                estimates = runner.estimate(cam, frame.linear, [exts[c] for c in cs])
-                for c, (d, g, a) in zip(cs, estimates):
-                    row = {"panorama": pano.name, "yaw_deg": round(math.degrees(yaw), 6),
-                           "config": c.label, "mode": c.mode, "hdr": c.hdr, "widen": c.widen,
-                           "prior_loo": loo and c.mode == "prior"}
-                    row.update(metrics(d, g, true_d * k, true_g * k))
-                    result.rows.append(row)
-                    if keep_maps and yi == 0:
-                        result.maps.setdefault(pano.name, {})[c.label] = (d, g, a)
-                if keep_maps and yi == 0:
-                    result.maps.setdefault(pano.name, {})["truth"] = (true_d * k, true_g * k)
+            keep = keep_maps and yi == 0
+            rows, maps = scorer.view(pano, sim, exts, loo, yaw, keep)
+            result.rows += rows
+            if keep:
+                result.maps.setdefault(pano.name, {}).update(maps)
             step += 1
     if progress:
         progress(total, total, "done")
     return result
+
+
+class _Scorer:
+    """`evaluate`'s scoring of one view (a panorama at a yaw) in every config: the configs
+    grouped by the frame they read (hdr, widen), each frame made once."""
+
+    def __init__(self, runner: _Runner, camera: Camera, settings: Settings,
+                 configs: Sequence[Config]):
+        self.runner, self.camera, self.settings = runner, camera, settings
+        self.groups: dict[tuple[bool, float], list[Config]] = {}
+        for c in configs:
+            self.groups.setdefault((c.hdr, c.widen), []).append(c)
+
+    def view(self, pano: PanoramaTruth, sim: WebcamSimulator, exts: dict, loo: bool,
+             yaw: float, keep: bool) -> tuple[list[dict], dict]:
+        """The rows of one view, one a config, and (where `keep`) its maps as
+        `EvalResult.maps` holds a panorama's (else {})."""
+        settings = self.settings
+        true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
+                                         settings.glossy_exponent, yaw)
+        rows, maps = [], {}
+        frames, radiance = {}, None
+        for (hdr, widen), cs in self.groups.items():
+            if hdr not in frames:  # the LDR and HDR frames of a view: one lookup
+                radiance = sim.radiance(yaw) if radiance is None else radiance
+                frames[hdr] = sim.frame(yaw, hdr=hdr, radiance=radiance)
+            frame = frames[hdr]
+            cam = self.camera if widen == 1.0 else replace(self.camera, model="equidistant",
+                                                           widen=float(widen))
+            k = frame.exposure
+            estimates = self.runner.estimate(cam, frame.linear, [exts[c] for c in cs])
+            for c, (d, g, a) in zip(cs, estimates):
+                row = {"panorama": pano.name, "yaw_deg": round(math.degrees(yaw), 6),
+                       "config": c.label, "mode": c.mode, "hdr": c.hdr, "widen": c.widen,
+                       "prior_loo": loo and c.mode == "prior"}
+                row.update(metrics(d, g, true_d * k, true_g * k))
+                rows.append(row)
+                if keep:
+                    maps[c.label] = (d, g, a)
+            if keep:
+                maps["truth"] = (true_d * k, true_g * k)
+        return rows, maps
 
 
 def _extrapolations(configs, path, prior, settings):
@@ -679,53 +704,72 @@ def fit_prior(panoramas: Sequence[str | Path], *, yaws: int = 12, ridge: float =
         of its training panoramas.
     """
     settings = settings or Settings()
-    camera = (camera or default_webcam()).with_size(200, 150)
-    filt = ExactFilter(settings.output_size, settings.glossy_exponent, settings.angular_size)
-    pipe = Pipeline(camera, replace(settings, extrapolation=Extrapolation("average")),
-                    filter=filt)
-    n = settings.output_size
-    axes, valid, omega = _output_axes(n)
-    w_px = (omega[valid] * (axes[:, 2] >= 0)).astype(np.float64)
-    basis = _sh_operator(n, None).astype(np.float64)  # (K, 9)
-    nf = len(FEATURES)
+    statistics = _PriorStatistics(settings, (camera or default_webcam()).with_size(200, 150))
     names, digests = [], []
-    stats: dict[str, list] = {k: [] for k in ("panorama", "a", "gy", "gs", "ts", "ss")}
     total = len(panoramas) * yaws * 2
     step = 0
     for index, path in enumerate(panoramas):
         pano = PanoramaTruth.load(path, truth_rows)
         for flip in (False, True):
-            full = EnvMap(np.ascontiguousarray(pano.full.data[:, ::-1]), "latlong") if flip \
-                else pano.full
-            small = EnvMap(np.ascontiguousarray(pano.small.data[:, ::-1]), "latlong") if flip \
-                else pano.small
-            sim = WebcamSimulator(full, camera)
+            small = _mirrored(pano.small, flip)
+            sim = WebcamSimulator(_mirrored(pano.full, flip), statistics.camera)
             for i in range(yaws):
                 if progress:
                     progress(step, total, pano.name)
                 step += 1
                 yaw = 2 * math.pi * i / yaws
-                frame = sim.frame(yaw)
-                true_d, _ = exact_lobe_maps(small, n, settings.glossy_exponent, yaw)
-                y_true = luminance(true_d[valid] * frame.exposure).astype(np.float64)
-                projected = pipe.project(frame.linear)
-                res = pipe.filter_projected(projected)
-                mu, _, f = sample_features(projected.seen)
-                alpha = res.alpha_diffuse[valid].astype(np.float64)
-                y_seen = (1.0 - alpha) * luminance(res.p_diffuse[valid]).astype(np.float64)
-                x = ((alpha * mu)[:, None, None] * basis[:, :, None] * f[None, None, :]) \
-                    .reshape(-1, 9 * nf)
-                wt = w_px / max(float(np.sum(w_px * y_true ** 2)), 1e-30)
-                stats["panorama"].append(index)
-                stats["a"].append(x.T @ (x * wt[:, None]))
-                stats["gy"].append(x.T @ (wt * y_true))
-                stats["gs"].append(x.T @ (wt * y_seen))
-                stats["ts"].append(float(np.sum(wt * y_true * y_seen)))
-                stats["ss"].append(float(np.sum(wt * y_seen * y_seen)))
+                statistics.add(index, sim.frame(yaw), small, yaw)
         names.append(pano.name)
         digests.append(file_digest(path))
     if progress:
         progress(total, total, "done")
-    arrays = {k: np.asarray(v, dtype=np.int32 if k == "panorama" else np.float32)
-              for k, v in stats.items()}
-    return LightingPrior.solve(arrays, ridge, iters, names, digests)
+    return LightingPrior.solve(statistics.arrays(), ridge, iters, names, digests)
+
+
+def _mirrored(envmap: EnvMap, flip: bool) -> EnvMap:
+    """A lat-long map mirrored left-right where `flip`, else the map itself."""
+    return EnvMap(np.ascontiguousarray(envmap.data[:, ::-1]), "latlong") if flip else envmap
+
+
+class _PriorStatistics:
+    """`fit_prior`'s per-frame statistics, one frame at a time: the weighted normal-equation
+    pieces of Y_final = y_s + X W over the visible hemisphere (`LightingPrior.solve` reads
+    them: ``panorama``, ``a``, ``gy``, ``gs``, ``ts``, ``ss``)."""
+
+    def __init__(self, settings: Settings, camera: Camera):
+        self.settings, self.camera = settings, camera
+        filt = ExactFilter(settings.output_size, settings.glossy_exponent,
+                           settings.angular_size)
+        self.pipe = Pipeline(camera, replace(settings, extrapolation=Extrapolation("average")),
+                             filter=filt)
+        axes, self.valid, omega = _output_axes(settings.output_size)
+        self.w_px = (omega[self.valid] * (axes[:, 2] >= 0)).astype(np.float64)
+        self.basis = _sh_operator(settings.output_size, None).astype(np.float64)  # (K, 9)
+        self.stats: dict[str, list] = {k: [] for k in ("panorama", "a", "gy", "gs", "ts", "ss")}
+
+    def add(self, index: int, frame, small: EnvMap, yaw: float) -> None:
+        """One frame's statistics: the webcam's `frame` of panorama `index` (its truth from
+        the lat-long copy `small`) at `yaw`."""
+        valid, w_px, stats = self.valid, self.w_px, self.stats
+        true_d, _ = exact_lobe_maps(small, self.settings.output_size,
+                                    self.settings.glossy_exponent, yaw)
+        y_true = luminance(true_d[valid] * frame.exposure).astype(np.float64)
+        projected = self.pipe.project(frame.linear)
+        res = self.pipe.filter_projected(projected)
+        mu, _, f = sample_features(projected.seen)
+        alpha = res.alpha_diffuse[valid].astype(np.float64)
+        y_seen = (1.0 - alpha) * luminance(res.p_diffuse[valid]).astype(np.float64)
+        x = ((alpha * mu)[:, None, None] * self.basis[:, :, None] * f[None, None, :]) \
+            .reshape(-1, 9 * len(FEATURES))
+        wt = w_px / max(float(np.sum(w_px * y_true ** 2)), 1e-30)
+        stats["panorama"].append(index)
+        stats["a"].append(x.T @ (x * wt[:, None]))
+        stats["gy"].append(x.T @ (wt * y_true))
+        stats["gs"].append(x.T @ (wt * y_seen))
+        stats["ts"].append(float(np.sum(wt * y_true * y_seen)))
+        stats["ss"].append(float(np.sum(wt * y_seen * y_seen)))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The statistics as arrays, one row a frame (``panorama`` int32, the rest float32)."""
+        return {k: np.asarray(v, dtype=np.int32 if k == "panorama" else np.float32)
+                for k, v in self.stats.items()}
