@@ -139,30 +139,9 @@ def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], No
     try:
         for path, write in items:
             path = Path(path)
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.stem), suffix=path.suffix,
-                                           dir=path.parent)
-            except OSError as exc:
-                raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
-            os.close(fd)
+            tmp = _new_temporary(path)
             staged.append((path, tmp))
-            try:
-                with native_stderr_captured() as chatter:
-                    write(tmp)
-                os.chmod(tmp, _FILE_MODE)
-            except InputError as exc:  # named after the file, not its temporary
-                raise InputError(str(exc).replace(tmp, str(path))) from None
-            except OSError as exc:
-                raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
-            except Exception as exc:  # a codec's own error type (OpenEXR raises RuntimeError)
-                text = " ".join(str(exc).replace(tmp, str(path)).split())[:160] or \
-                    type(exc).__name__
-                if os.path.exists(tmp) and _disk_full(tmp):
-                    text = "no space left on the device"
-                raise InputError(f"{path}: cannot be written ({text}"
-                                 f"{_native_note(chatter) if not str(exc).strip() else ''})"
-                                 ) from None
+            _write_temporary(path, tmp, write)
         for path, tmp in staged:
             os.replace(tmp, path)
         done = [path for path, _ in staged]
@@ -172,6 +151,40 @@ def atomic_write_all(items: Sequence[tuple[str | os.PathLike, Callable[[str], No
         for _, tmp in staged:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+
+
+def _new_temporary(path: Path) -> str:
+    """A new empty temporary file beside `path` (its folder made first), to write `path` in."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.stem), suffix=path.suffix,
+                                   dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+    os.close(fd)
+    return tmp
+
+
+def _write_temporary(path: Path, tmp: str, write: Callable[[str], None]) -> None:
+    """`write(tmp)`, the file then given open()'s permissions; any failure an InputError that
+    names `path`, not its temporary (a full disk said so, a codec's silent error told by what
+    the native code printed)."""
+    try:
+        with native_stderr_captured() as chatter:
+            write(tmp)
+        os.chmod(tmp, _FILE_MODE)
+    except InputError as exc:  # named after the file, not its temporary
+        raise InputError(str(exc).replace(tmp, str(path))) from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+    except Exception as exc:  # a codec's own error type (OpenEXR raises RuntimeError)
+        text = " ".join(str(exc).replace(tmp, str(path)).split())[:160] or \
+            type(exc).__name__
+        if os.path.exists(tmp) and _disk_full(tmp):
+            text = "no space left on the device"
+        raise InputError(f"{path}: cannot be written ({text}"
+                         f"{_native_note(chatter) if not str(exc).strip() else ''})"
+                         ) from None
 
 
 def _disk_full(tmp: str) -> bool:
@@ -215,13 +228,7 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
         message names the file in `path`, not in the temporary).
     """
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"{path}: exists and is not a folder")
-    created = not path.exists()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
+    created = _make_folder(path)
     clean_stale_temporaries(path)
     umask = os.umask(0)
     os.umask(umask)
@@ -233,19 +240,8 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
             fill(tmp)
         except InputError as exc:
             raise InputError(str(exc).replace(str(tmp), str(path))) from None
-        new = sorted((f for f in tmp.iterdir() if f.is_file()),
-                     key=lambda f: (f.name == last, f.name))
-        if shared_permissions:
-            for file in new:
-                os.chmod(file, 0o666 & ~umask)
-        old = set() if stale is None else {e.name for e in path.iterdir()
-                                            if e.name != tmp.name and stale(e.name)}
-        written = []
-        for file in new:
-            os.replace(file, path / file.name)
-            written.append(path / file.name)
-        for name in sorted(old - {f.name for f in new}):
-            (path / name).unlink(missing_ok=True)
+        written = _move_in(path, tmp, last, stale,
+                           0o666 & ~umask if shared_permissions else None)
         done = True
         return written
     finally:
@@ -256,6 +252,39 @@ def write_folder(path: str | os.PathLike, fill: Callable[[Path], None], *,
                 path.rmdir()  # only if still empty
             except OSError:
                 pass
+
+
+def _make_folder(path: Path) -> bool:
+    """`write_folder`'s folder made (with its parents) where it is not; whether it was not."""
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: exists and is not a folder")
+    created = not path.exists()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
+    return created
+
+
+def _move_in(path: Path, tmp: Path, last: str | None, stale: Callable[[str], bool] | None,
+             mode: int | None) -> list[Path]:
+    """The files of the filled temporary folder `tmp` moved into `path` (given `mode` unless
+    None), in name order with `last` last; then the earlier files `stale` selects that the new
+    set lacks removed. The files moved, in order."""
+    new = sorted((f for f in tmp.iterdir() if f.is_file()),
+                 key=lambda f: (f.name == last, f.name))
+    if mode is not None:
+        for file in new:
+            os.chmod(file, mode)
+    old = set() if stale is None else {e.name for e in path.iterdir()
+                                        if e.name != tmp.name and stale(e.name)}
+    written = []
+    for file in new:
+        os.replace(file, path / file.name)
+        written.append(path / file.name)
+    for name in sorted(old - {f.name for f in new}):
+        (path / name).unlink(missing_ok=True)
+    return written
 
 
 def make_out_folder(folder: str | os.PathLike, param: str = "folder") -> Path:

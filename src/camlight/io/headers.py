@@ -88,47 +88,80 @@ def _u(fmt: str, head: bytes | memoryview, at: int) -> int:
 
 
 def _header_size(head: bytes, buf: memoryview) -> tuple[int, int] | None:
-    if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR":
-        return struct.unpack(">II", head[16:24])
-    if head[:2] == b"#?":  # Radiance
-        match = re.search(rb"\n([-+][YX]) (\d+) ([-+][YX]) (\d+)\s*\n", head)
-        if match:
-            a, b = int(match.group(2)), int(match.group(4))
-            return (b, a) if match.group(1).endswith(b"Y") else (a, b)
-        return None
-    if head[:2] == b"\xff\xd8":
-        return _jpeg_size(buf)
-    if head[:4] == b"RIFF" and head[8:12] == b"WEBP":
-        chunk = head[12:16]
-        if chunk == b"VP8 " and head[23:26] == b"\x9d\x01\x2a":
-            return _u("<H", head, 26) & 0x3FFF, _u("<H", head, 28) & 0x3FFF
-        if chunk == b"VP8L" and head[20] == 0x2F:
-            bits = _u("<I", head, 21)
-            return (bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1
-        if chunk == b"VP8X":
-            return (int.from_bytes(head[24:27], "little") + 1,
-                    int.from_bytes(head[27:30], "little") + 1)
-        return None
-    if head[:4] in (b"II*\x00", b"MM\x00*", b"II+\x00", b"MM\x00+"):
-        return _tiff_size(buf)
-    if head[:2] == b"BM":
-        if _u("<I", head, 14) == 12:  # BITMAPCOREHEADER
-            return _u("<H", head, 18), _u("<H", head, 20)
-        return abs(_u("<i", head, 18)), abs(_u("<i", head, 22))
-    if head[:6] in (b"GIF87a", b"GIF89a"):
-        return _u("<H", head, 6), _u("<H", head, 8)
-    if head[:1] == b"P" and head[1:2] in b"1234567fF" and head[1:2]:
-        return _pnm_size(head)
-    if head[:4] == b"\x59\xa6\x6a\x95":  # Sun raster
-        return _u(">I", head, 4), _u(">I", head, 8)
-    if head[:12] == b"\x00\x00\x00\x0cjP  \r\n\x87\n":  # JPEG 2000 (JP2): the ihdr box
-        at = head.find(b"ihdr")
-        return (_u(">I", head, at + 8), _u(">I", head, at + 4)) if at >= 0 else None
-    if head[:4] == b"\xff\x4f\xff\x51":  # JPEG 2000 codestream: SIZ
-        return (_u(">I", head, 8) - _u(">I", head, 16), _u(">I", head, 12) - _u(">I", head, 20))
-    if head[4:8] == b"ftyp" and head[8:12] in (b"avif", b"avis", b"mif1", b"msf1"):
-        return _avif_size(bytes(buf[:1 << 16]))
+    """(width, height) from the header of the first format of `_HEADER_READERS` whose
+    signature `head` (the file's first 4 KiB) starts with; None for no such format."""
+    for is_format, read in _HEADER_READERS:
+        if is_format(head):
+            return read(head, buf)
     return None
+
+
+def _radiance_size(head: bytes) -> tuple[int, int] | None:
+    """A Radiance file's resolution line (``-Y 512 +X 1024``; the axis named first is the
+    slower one)."""
+    match = re.search(rb"\n([-+][YX]) (\d+) ([-+][YX]) (\d+)\s*\n", head)
+    if match:
+        a, b = int(match.group(2)), int(match.group(4))
+        return (b, a) if match.group(1).endswith(b"Y") else (a, b)
+    return None
+
+
+def _webp_size(head: bytes) -> tuple[int, int] | None:
+    """A WebP's canvas from its first chunk: lossy (VP8), lossless (VP8L) or extended (VP8X)."""
+    chunk = head[12:16]
+    if chunk == b"VP8 " and head[23:26] == b"\x9d\x01\x2a":
+        return _u("<H", head, 26) & 0x3FFF, _u("<H", head, 28) & 0x3FFF
+    if chunk == b"VP8L" and head[20] == 0x2F:
+        bits = _u("<I", head, 21)
+        return (bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1
+    if chunk == b"VP8X":
+        return (int.from_bytes(head[24:27], "little") + 1,
+                int.from_bytes(head[27:30], "little") + 1)
+    return None
+
+
+def _bmp_size(head: bytes) -> tuple[int, int]:
+    """A BMP's width and height from its info header (a bottom-up one's height is negative)."""
+    if _u("<I", head, 14) == 12:  # BITMAPCOREHEADER
+        return _u("<H", head, 18), _u("<H", head, 20)
+    return abs(_u("<i", head, 18)), abs(_u("<i", head, 22))
+
+
+def _jp2_size(head: bytes) -> tuple[int, int] | None:
+    """A JPEG 2000 file's (JP2's) image header box, ihdr (height first)."""
+    at = head.find(b"ihdr")
+    return (_u(">I", head, at + 8), _u(">I", head, at + 4)) if at >= 0 else None
+
+
+#: (does `head` start a file of this format, its (width, height) from (head, buf)), in the
+#: order tried: the formats of HEADER_FORMATS
+_HEADER_READERS = (
+    (lambda head: head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR",
+     lambda head, buf: struct.unpack(">II", head[16:24])),
+    (lambda head: head[:2] == b"#?",  # Radiance
+     lambda head, buf: _radiance_size(head)),
+    (lambda head: head[:2] == b"\xff\xd8",
+     lambda head, buf: _jpeg_size(buf)),
+    (lambda head: head[:4] == b"RIFF" and head[8:12] == b"WEBP",
+     lambda head, buf: _webp_size(head)),
+    (lambda head: head[:4] in (b"II*\x00", b"MM\x00*", b"II+\x00", b"MM\x00+"),
+     lambda head, buf: _tiff_size(buf)),
+    (lambda head: head[:2] == b"BM",
+     lambda head, buf: _bmp_size(head)),
+    (lambda head: head[:6] in (b"GIF87a", b"GIF89a"),
+     lambda head, buf: (_u("<H", head, 6), _u("<H", head, 8))),
+    (lambda head: head[:1] == b"P" and head[1:2] in b"1234567fF" and head[1:2],
+     lambda head, buf: _pnm_size(head)),
+    (lambda head: head[:4] == b"\x59\xa6\x6a\x95",  # Sun raster
+     lambda head, buf: (_u(">I", head, 4), _u(">I", head, 8))),
+    (lambda head: head[:12] == b"\x00\x00\x00\x0cjP  \r\n\x87\n",  # JPEG 2000 (JP2)
+     lambda head, buf: _jp2_size(head)),
+    (lambda head: head[:4] == b"\xff\x4f\xff\x51",  # JPEG 2000 codestream: SIZ
+     lambda head, buf: (_u(">I", head, 8) - _u(">I", head, 16),
+                        _u(">I", head, 12) - _u(">I", head, 20))),
+    (lambda head: head[4:8] == b"ftyp" and head[8:12] in (b"avif", b"avis", b"mif1", b"msf1"),
+     lambda head, buf: _avif_size(bytes(buf[:1 << 16]))),
+)
 
 
 def _jpeg_size(buf: memoryview) -> tuple[int, int] | None:
