@@ -33,8 +33,6 @@ KNOWN = {
     "camera.py:Camera._check_intrinsics": (31, 18),
     "cli/capture.py:run": (136, 52),
     "cli/eval_sweep.py:run_sweep": (53, 22),
-    "export/files.py:check_export_folder": (38, 16),
-    "export/forms.py:ggx_prefilter": (88, 13),
     "io/camera_file.py:read_camera": (65, 21),
     "response.py:ResponseCurve.__post_init__": (35, 21),
     "room/capture.py:capture_room": (164, 34),

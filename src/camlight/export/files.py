@@ -105,13 +105,19 @@ def check_export_folder(path: str | os.PathLike, marker: str = MANIFEST) -> Path
     if not (path / marker).is_file() or not _is_own_manifest(path / marker):
         raise UsageError(f"{path}: a folder that holds other files (not a camlight export); "
                          "give a new or empty folder")
-    foreign = [e.name for e in entries if e.name != marker
-               and not (e.is_file() and not e.is_symlink() and _EXPORT_FILE.match(e.name))]
+    foreign = _foreign_names(entries, marker)
     if foreign:
         raise UsageError(f"{path}: an earlier export, but it also holds {foreign[0]!r}"
                          f"{f' and {len(foreign) - 1} more' if len(foreign) > 1 else ''}, "
                          "which an export did not write; give a new or empty folder")
     return path
+
+
+def _foreign_names(entries: list[Path], marker: str) -> list[str]:
+    """The names of an earlier export folder's `entries` that no export writes: all but its
+    `marker` and the plain files (no links) whose names an export gives (`_EXPORT_FILE`)."""
+    return [e.name for e in entries if e.name != marker
+            and not (e.is_file() and not e.is_symlink() and _EXPORT_FILE.match(e.name))]
 
 
 def write_directory(path: str | os.PathLike, fill: Callable[[Path], None],

@@ -431,6 +431,24 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
         mapping.
     """
     size = int(size)
+    levels = _ggx_levels(size, levels, alphas, samples)
+    chain, omegas = _source_mips(envmap, size)
+    omega_texel = 4 * math.pi / (6 * size * size)
+    xi = _hammersley(samples)
+    out = [EnvMap(chain[0].copy(), _CUBE.name)]
+    if alphas is None:
+        alphas = [a for _, a in ggx_roughness(levels, mapping)]
+    for k, alpha in enumerate(alphas[1:], start=1):
+        out.append(_ggx_level(size, size >> k, alpha, chain, omegas, xi, omega_texel))
+        if progress:
+            progress(k, levels - 1)
+    return out
+
+
+def _ggx_levels(size: int, levels: int | None, alphas: Sequence[float] | None,
+                samples: int) -> int:
+    """`ggx_prefilter`'s arguments checked: its number of levels (that of `alphas` where they
+    are given, else `levels`, by default log2(size) - 1 and at least 1)."""
     if size < 1 or size & (size - 1):
         raise UsageError(f"the GGX mip chain needs a power-of-two face size, got {size}")
     max_levels = int(math.log2(size)) + 1
@@ -442,6 +460,12 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
                          param="levels")
     if samples < 1:
         raise UsageError(f"samples must be >= 1, got {samples}")
+    return levels
+
+
+def _source_mips(envmap: EnvMap, size: int) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The map as a float32 cube of faces `size` and its box-filtered mips down to 1 x 1, with
+    each one's texel solid angles."""
     base = envmap.as_projection(_CUBE.name, size)
     chain = [base.data.astype(np.float32)]
     omegas = [_CUBE.solid_angles(*_CUBE.shape_for(size))]
@@ -449,27 +473,25 @@ def ggx_prefilter(envmap: EnvMap, size: int = 128, levels: int | None = None,
         data, omega = _box_down(chain[-1], omegas[-1])
         chain.append(data)
         omegas.append(omega)
-    omega_texel = 4 * math.pi / (6 * size * size)
-    xi = _hammersley(samples)
-    out = [EnvMap(chain[0].copy(), _CUBE.name)]
-    if alphas is None:
-        alphas = [a for _, a in ggx_roughness(levels, mapping)]
-    for k, alpha in enumerate(alphas[1:], start=1):
-        n = size >> k
-        dirs, _ = _CUBE.pixel_directions(*_CUBE.shape_for(n))
-        dirs = dirs.reshape(-1, 3)
-        # the source mip whose texels are a quarter of the lobe's half-width (~1.3 alpha in l)
-        span = math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))
-        m = min(size, max(8, 1 << max(0, span)))  # alpha > 4.8 (Babylon's roughest): span < 0
-        if 36 * (n * n) * (m * m) <= _BRUTE_FORCE_BUDGET:
-            j = int(round(math.log2(size // m)))
-            data = _prefilter_brute(dirs, alpha, chain[j], omegas[j])
-        else:
-            data = _prefilter_sampled(dirs, alpha, xi, chain, omega_texel)
-        out.append(EnvMap(data.reshape(*_CUBE.shape_for(n), 3), _CUBE.name))
-        if progress:
-            progress(k, levels - 1)
-    return out
+    return chain, omegas
+
+
+def _ggx_level(size: int, n: int, alpha: float, chain: list[np.ndarray],
+               omegas: list[np.ndarray], xi: np.ndarray, omega_texel: float) -> EnvMap:
+    """One level of `ggx_prefilter`, faces n x n at GGX `alpha` from the source `chain` of
+    faces `size` (`_source_mips`): summed exactly over a source mip where that is cheap, else
+    by filtered importance sampling with the points `xi`."""
+    dirs, _ = _CUBE.pixel_directions(*_CUBE.shape_for(n))
+    dirs = dirs.reshape(-1, 3)
+    # the source mip whose texels are a quarter of the lobe's half-width (~1.3 alpha in l)
+    span = math.ceil(math.log2(4 * (math.pi / 2) / (1.3 * alpha)))
+    m = min(size, max(8, 1 << max(0, span)))  # alpha > 4.8 (Babylon's roughest): span < 0
+    if 36 * (n * n) * (m * m) <= _BRUTE_FORCE_BUDGET:
+        j = int(round(math.log2(size // m)))
+        data = _prefilter_brute(dirs, alpha, chain[j], omegas[j])
+    else:
+        data = _prefilter_sampled(dirs, alpha, xi, chain, omega_texel)
+    return EnvMap(data.reshape(*_CUBE.shape_for(n), 3), _CUBE.name)
 
 
 #: output texels x source texels up to which a level is integrated exactly (brute force)
