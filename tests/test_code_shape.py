@@ -28,8 +28,6 @@ MAX_COMPLEXITY = 15
 
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit
 KNOWN = {
-    "bracketing.py:BracketedSource._probe": (26, 16),
-    "bracketing.py:BracketedSource.read": (67, 16),
     "camera.py:Camera._check_intrinsics": (31, 18),
     "cli/capture.py:run": (136, 52),
     "cli/eval_sweep.py:run_sweep": (53, 22),

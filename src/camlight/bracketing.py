@@ -160,20 +160,9 @@ class BracketedSource(Source):
                 self.index += 1
             return frame
         started = time.perf_counter()
-        frames: list[Frame] = []
-        for i, ev in enumerate(self.ev):
-            if i and not self.inner.set_exposure_ev(float(ev)):
-                self._fall_back(f"{self.inner.describe()} refused exposure {ev:g} EV; live goes "
-                                f"on in LDR")
-                return frames[-1] if frames else self.inner.read()
-            frame = self.inner.read()
-            if frame is None:
-                return None
-            if frame.codes is None:  # a linear frame: nothing to merge
-                self._fall_back(f"{self.inner.describe()} delivers linear frames; no bracketing")
-                return frame
-            frames.append(frame)
-        self.inner.set_exposure_ev(float(self.ev[0]))  # the next cycle starts dark
+        frames, early = self._read_cycle()
+        if frames is None:
+            return early
         codes = [f.codes for f in frames]
         t_read = time.perf_counter()
         if self._cycles < PROBE_FIRST or self._cycles % PROBE_EVERY == 0:
@@ -190,10 +179,39 @@ class BracketedSource(Source):
         for key, (a, b) in (("read", (started, t_read)), ("probe", (t_read, t_probe)),
                             ("merge", (t_probe, done))):
             self.timings[key].append(b - a)
-        sub = merged.radiance[::4, ::4]  # statistics on every 16th pixel, as sources do
+        out = Frame(self.index, newest.time_s, newest.captured_at, merged.radiance,
+                    self._statistics(merged), None, 0.0)
+        self.index += 1
+        return out
+
+    def _read_cycle(self) -> tuple[list[Frame] | None, Frame | None]:
+        """One frame per EV stop, the inner source asked for each exposure and set back to the
+        first (dark) one after: (the frames, None); or (None, what `read` returns instead)
+        where the cycle ends early: the inner source ended (None), refused an exposure or
+        delivers linear frames (bracketing falls back to LDR: a frame of it)."""
+        frames: list[Frame] = []
+        for i, ev in enumerate(self.ev):
+            if i and not self.inner.set_exposure_ev(float(ev)):
+                self._fall_back(f"{self.inner.describe()} refused exposure {ev:g} EV; live goes "
+                                f"on in LDR")
+                return None, (frames[-1] if frames else self.inner.read())
+            frame = self.inner.read()
+            if frame is None:
+                return None, None
+            if frame.codes is None:  # a linear frame: nothing to merge
+                self._fall_back(f"{self.inner.describe()} delivers linear frames; no bracketing")
+                return None, frame
+            frames.append(frame)
+        self.inner.set_exposure_ev(float(self.ev[0]))  # the next cycle starts dark
+        return frames, None
+
+    def _statistics(self, merged) -> dict:
+        """A merged frame's exposure statistics (on every 16th pixel, as sources do) with the
+        bracket's stops, gains and motion fraction."""
+        sub = merged.radiance[::4, ::4]
         clipped = merged.clipped[::4, ::4]
         unmeasured = merged.weight[::4, ::4].max(axis=-1) <= 0
-        stats = {
+        return {
             "mean_luminance": float(luminance(sub).mean()),
             "clipped_fraction": float(clipped.mean()),
             "dark_fraction": float((unmeasured & ~clipped).mean()),
@@ -202,10 +220,6 @@ class BracketedSource(Source):
             "motion_fraction": float(merged.motion[::4, ::4].mean()),
             "hdr": True,
         }
-        out = Frame(self.index, newest.time_s, newest.captured_at, merged.radiance, stats, None,
-                    0.0)
-        self.index += 1
-        return out
 
     def _probe(self, codes: list[np.ndarray]) -> None:
         """Measure the gains the camera applied; fall back to LDR if it ignored them all."""
@@ -224,6 +238,12 @@ class BracketedSource(Source):
             return
         off = [i for i in range(len(codes)) if known[i]
                and abs(measured_ev[i] - requested_ev[i]) > PROBE_TOLERANCE_EV]
+        self._use_measured(measured, measured_ev, off)
+
+    def _use_measured(self, measured: np.ndarray, measured_ev: np.ndarray,
+                      off: list[int]) -> None:
+        """The gains to merge with: those asked for, but the `measured` ones for the stops
+        `off` (the camera did otherwise), said once."""
         gains = np.repeat(self.requested[:, None], 3, axis=1)
         for i in off:  # what the camera did, per channel, where it is not what was asked
             gains[i] = measured[i]
