@@ -18,7 +18,7 @@ from camlight.capture import REALISTIC_EFFECTS, CameraEffects
 from camlight.colour import SRGB_DECODE_LUT
 from camlight.errors import InputError, UsageError
 from camlight.evaluation import load_panorama
-from camlight.io import camera_document, read_camera, write_json
+from camlight.io import CAMERA_VERSION, camera_document, read_camera, write_json
 from camlight.response import (WEBCAM_RESPONSE, ResponseCurve, camera_response, curve_errors,
                                parse_response)
 from camlight.room.capture import SweepBracket
@@ -166,6 +166,25 @@ def test_camera_json_round_trip_with_and_without_a_curve(tmp_path):
     assert camera_response(without) is None  # a file written before curves were: sRGB
 
 
+CAM = Camera.from_degrees(64, 48, 60.0, 46.0)
+
+
+def test_camera_json_with_a_curve_is_version_2(tmp_path):
+    assert CAMERA_VERSION == 2
+    assert camera_document(CAM)["version"] == 1
+    assert camera_document(CAM, response=ResponseCurve().to_dict())["version"] == 1
+    doc = camera_document(CAM, response=WEBCAM_RESPONSE.to_dict())
+    assert doc["version"] == 2
+    read_camera(write_json(tmp_path / "v2.json", doc))  # read back
+    # a version 1 file with a curve (written before version 2 was) keeps its curve
+    old = write_json(tmp_path / "v1.json", {**doc, "version": 1})
+    read_camera(old)
+    assert camera_response(old) == WEBCAM_RESPONSE
+    newer = write_json(tmp_path / "v3.json", {**doc, "version": 3})
+    with pytest.raises(InputError, match="version 3 is newer than this camlight reads"):
+        read_camera(newer)
+
+
 def _shots(sweep, folder: Path) -> str:
     folder.mkdir()
     for i, codes in enumerate(sweep.codes):
@@ -186,6 +205,7 @@ def test_capture_fits_the_curve_uses_it_and_writes_it(bracketed, tmp_path, capsy
     assert curve_errors(found, WEBCAM_RESPONSE)["rms"] < RESPONSE_RMS
     assert info["response_fit"]["known_pairs"] >= 10
     assert camera_response(cam_file) == found
+    assert json.loads(cam_file.read_text())["version"] == 2  # an older camlight refuses it
     # a given CAMERA.json's curve is used as is, and one without a curve means sRGB
     again = tmp_path / "again" / "ROOM.exr"
     assert cli.main(["capture", "--source", shots, "--bracket", "0,-3", "--camera",

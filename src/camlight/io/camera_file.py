@@ -18,10 +18,12 @@ __all__ = [
     "write_camera",
 ]
 
-#: the "format" marker and the version of CAMERA.json this camlight writes (and the newest it
-#: reads)
+#: the "format" marker and the newest version of CAMERA.json this camlight reads and writes:
+#: 2 is a file whose ``response`` is a curve other than sRGB (a camlight that reads only 1
+#: refuses it rather than decode its frames as sRGB); 1 is every other file (no curve, or
+#: sRGB's)
 CAMERA_FORMAT = "camlight-camera"
-CAMERA_VERSION = 1
+CAMERA_VERSION = 2
 #: a CAMERA.json is a few hundred bytes; anything far larger is not one
 _CAMERA_MAX_BYTES = 1 << 20
 
@@ -36,7 +38,9 @@ def camera_document(camera: Camera, *, rms_px: float | None = None,
         not written).
     rms_px : the calibration's RMS reprojection error in pixels, or None (not measured).
     source : what produced it ("calibrate-camera", "self-calibration", ...), or None.
-    **extra : further JSON-ready fields kept in the file (views used, board, ...).
+    **extra : further JSON-ready fields kept in the file (views used, board, ...); a
+        ``response`` (`camlight.response.ResponseCurve.to_dict`) other than sRGB makes the
+        file version 2 (`CAMERA_VERSION`), else it is version 1.
 
     Returns
     -------
@@ -47,8 +51,10 @@ def camera_document(camera: Camera, *, rms_px: float | None = None,
         source, and `extra`.
     """
     seen = [math.degrees(a) for a in camera.apertures_seen()]
+    response = extra.get("response")
+    curve = isinstance(response, dict) and response.get("kind", "srgb") != "srgb"
     doc = {
-        "format": CAMERA_FORMAT, "version": CAMERA_VERSION,
+        "format": CAMERA_FORMAT, "version": CAMERA_VERSION if curve else 1,
         "model": camera.model, "width": camera.width, "height": camera.height,
         "fx": camera.fx, "fy": camera.fy, "cx": camera.cx, "cy": camera.cy,
         "camera_matrix": camera.intrinsic_matrix.tolist(),
