@@ -165,3 +165,9 @@ ULTRAHDR_DIRECTION_DEG = 1.0
 #: assuming sRGB instead is off by 0.11, and a fit that ignores the exposure ratios finds no
 #: curve better than sRGB.
 RESPONSE_RMS = 0.025
+
+#: an estimate (diffuse map, SH) from 8-bit frames encoded by a known non-sRGB response curve
+#: and decoded by that curve's table, against the estimate of the true linear frame, relative
+#: to the map's brightest value: only the 8-bit quantization is left, averaged over each lobe
+#: (measured 2e-4 on the test frame); decoding the same codes as sRGB is off by 0.67.
+LIVE_RESPONSE_RTOL = 0.004

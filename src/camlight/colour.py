@@ -112,8 +112,20 @@ SRGB_DECODE_LUT = _srgb_lut()
 SRGB_ENCODE_LUT_16 = linear_to_srgb(np.linspace(0.0, 1.0, 65536, dtype=np.float32))
 
 
+def _decode_table(table: np.ndarray | None, what: str) -> np.ndarray:
+    """A frame's decode table, checked: (256,) float32 (`SRGB_DECODE_LUT` itself for None)."""
+    if table is None:
+        return SRGB_DECODE_LUT
+    table = np.ascontiguousarray(table, dtype=np.float32)
+    if table.shape != (256,) or not np.all(np.isfinite(table)):
+        raise ValueError(f"{what}: expected a finite (256,) decode table, got {table.shape}")
+    return table
+
+
 class EncodedFrame:
-    """An 8-bit sRGB frame as a camera delivers it, decoded to linear only where it is read.
+    """An 8-bit frame as a camera delivers it, decoded to linear only where it is read, by its
+    decode table (sRGB's, `SRGB_DECODE_LUT`, unless the camera's response curve is known:
+    `camlight.response.ResponseCurve.table`, docs/camera.md).
 
     Decoding a whole 1280 x 720 frame (channel swap and table lookup) costs about twice what
     the video decoder does; the fast filter reads a few thousand points of it
@@ -123,8 +135,10 @@ class EncodedFrame:
 
     Parameters
     ----------
-    codes : (H, W, 3) uint8 sRGB codes (grey (H, W) and 4-channel frames are made 3-channel).
+    codes : (H, W, 3) uint8 codes (grey (H, W) and 4-channel frames are made 3-channel).
     order : ``"bgr"`` (OpenCV's, the default) or ``"rgb"``: the channel order of `codes`.
+    table : (256,) float32, the linear value of each code, one curve for the three channels;
+        None: `SRGB_DECODE_LUT`.
 
     Examples
     --------
@@ -133,9 +147,9 @@ class EncodedFrame:
     ((2, 3, 3), 1.0, 'uint8')
     """
 
-    __slots__ = ("codes", "order", "_rgb8", "_linear")
+    __slots__ = ("codes", "order", "table", "_rgb8", "_linear")
 
-    def __init__(self, codes: np.ndarray, order: str = "bgr"):
+    def __init__(self, codes: np.ndarray, order: str = "bgr", table: np.ndarray | None = None):
         codes = np.asarray(codes)
         if codes.dtype != np.uint8:
             raise TypeError(f"EncodedFrame: expected uint8 codes, got {codes.dtype}")
@@ -150,6 +164,7 @@ class EncodedFrame:
             raise ValueError(f"EncodedFrame: expected (H, W, 3) codes, got {codes.shape}")
         self.codes = np.ascontiguousarray(codes)
         self.order = order
+        self.table = _decode_table(table, "EncodedFrame")
         self._rgb8: np.ndarray | None = None
         self._linear: np.ndarray | None = None
 
@@ -168,9 +183,9 @@ class EncodedFrame:
 
     @property
     def linear(self) -> np.ndarray:
-        """(H, W, 3) float32 linear RGB, decoded by table (`SRGB_DECODE_LUT`)."""
+        """(H, W, 3) float32 linear RGB, decoded by the frame's `table`."""
         if self._linear is None:
-            self._linear = cv2.LUT(self.rgb8, SRGB_DECODE_LUT)  # OpenCV releases the GIL here
+            self._linear = cv2.LUT(self.rgb8, self.table)  # OpenCV releases the GIL here
         return self._linear
 
     def gather(self, gather_map: np.ndarray, chroma_map: np.ndarray | None = None
@@ -231,7 +246,7 @@ class EncodedFrame:
         image = np.ascontiguousarray(codes.reshape(-1, 1, 3) if codes.ndim != 3 else codes)
         if self.order == "bgr":
             image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-        return cv2.LUT(image, SRGB_DECODE_LUT).reshape(codes.shape)
+        return cv2.LUT(image, self.table).reshape(codes.shape)
 
     def __repr__(self) -> str:
         h, w = self.codes.shape[:2]
@@ -293,12 +308,14 @@ class YUV420Frame(EncodedFrame):
     y : (H, W) uint8 luma.
     u, v : (ceil(H / 2), ceil(W / 2)) uint8 chroma (Cb, Cr). Row-strided views (a decoder's
         padded planes) are fine.
+    table : (256,) float32 decode table of the RGB codes (`EncodedFrame`); None: sRGB's.
     """
 
     __slots__ = ("y", "u", "v")
     order = "rgb"
 
-    def __init__(self, y: np.ndarray, u: np.ndarray, v: np.ndarray):
+    def __init__(self, y: np.ndarray, u: np.ndarray, v: np.ndarray,
+                 table: np.ndarray | None = None):
         h, w = y.shape
         half = ((h + 1) // 2, (w + 1) // 2)
         if y.dtype != np.uint8 or u.dtype != np.uint8 or v.dtype != np.uint8:
@@ -307,6 +324,7 @@ class YUV420Frame(EncodedFrame):
             raise ValueError(f"YUV420Frame: chroma planes of a {w}x{h} frame must be "
                              f"{half[1]}x{half[0]}, got {u.shape[::-1]} and {v.shape[::-1]}")
         self.y, self.u, self.v = y, u, v
+        self.table = _decode_table(table, "YUV420Frame")
         self._rgb8: np.ndarray | None = None
         self._linear: np.ndarray | None = None
 
@@ -317,7 +335,7 @@ class YUV420Frame(EncodedFrame):
 
     def __reduce__(self):  # the planes travel (a decoder's padded views are copied)
         return YUV420Frame, (np.ascontiguousarray(self.y), np.ascontiguousarray(self.u),
-                             np.ascontiguousarray(self.v))
+                             np.ascontiguousarray(self.v), self.table)
 
     @property
     def codes(self) -> np.ndarray:  # type: ignore[override]
@@ -362,7 +380,7 @@ class YUV420Frame(EncodedFrame):
         y = cv2.remap(self.y, gather_map, None, cv2.INTER_NEAREST)
         u = cv2.remap(self.u, chroma_map, None, cv2.INTER_NEAREST)
         v = cv2.remap(self.v, chroma_map, None, cv2.INTER_NEAREST)
-        return cv2.LUT(bt601_rgb8(y, u, v), SRGB_DECODE_LUT)
+        return cv2.LUT(bt601_rgb8(y, u, v), self.table)
 
     def sample_rgb8(self, step: int) -> np.ndarray:
         """(ceil(H / step), ceil(W / step), 3) uint8 RGB codes of every `step`-th pixel of

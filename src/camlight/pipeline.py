@@ -611,8 +611,9 @@ class Pipeline:
         Parameters
         ----------
         frame : (H, W, 3) float32 linear RGB of the camera's size, an `EncodedFrame` (8-bit
-            sRGB as delivered; the fast filter decodes only its sample points), or what the
-            first frame stage takes.
+            codes as delivered, decoded by the frame's own table: sRGB's unless the
+            camera's response curve is known; the fast filter decodes only its sample
+            points), or what the first frame stage takes.
         rng : numpy Generator for the Monte Carlo filter, or None.
         maps_only : skip the M x M angular map of the estimate (`Estimate.angular` None).
 

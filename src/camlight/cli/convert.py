@@ -11,8 +11,8 @@ from ..outputs import write_estimate
 from ..pipeline import Pipeline
 from ..radiance import radiance_map
 from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
-    add_room_arguments, camera_from_args, fov_given, fov_notes, room_camera, \
-    settings_from_args
+    add_room_arguments, camera_from_args, camera_response_from_args, fov_given, fov_notes, \
+    room_camera, settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -51,7 +51,7 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
 
 def run(args: argparse.Namespace) -> int:
     settings_from_args(args)  # check every argument before reading anything
-    frame = read_frame(args.frame)
+    frame = read_frame(args.frame, response=camera_response_from_args(args))  # None: sRGB
     paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)}, notes=True)
     print(f"wrote {len(paths)} files to {args.out}/ (see sheet.png)", file=sys.stderr)
     return 0

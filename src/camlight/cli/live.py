@@ -12,7 +12,7 @@ from ..camera import CAMERA_MODELS
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
 from ._common import add_fov_arguments, add_pipeline_arguments, add_room_arguments, \
-    room_camera, settings_from_args, source_camera
+    camera_response_from_args, room_camera, settings_from_args, source_camera
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -133,8 +133,9 @@ def _source_options(args, config: dict):
                   else f"fps in {config.get('_path', 'the config')}")
     if args.sim_noise < 0:
         raise UsageError(f"--sim-noise: expected a standard deviation >= 0, got {args.sim_noise}")
+    # --camera's response curve decodes the 8-bit frames (None: sRGB)
     return SourceOptions(**fields, sim_turn_deg_s=args.sim_turn, sim_noise=args.sim_noise,
-                         seed=args.seed)
+                         seed=args.seed, response=camera_response_from_args(args))
 
 
 def _bracket_options(args, config: dict):

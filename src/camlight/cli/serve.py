@@ -11,7 +11,7 @@ from pathlib import Path
 from .. import engines
 from ..errors import UsageError
 from . import finite_float
-from ._common import add_fov_arguments, add_pipeline_arguments, camera_file_from_args, \
+from ._common import add_fov_arguments, add_pipeline_arguments, camera_response_from_args, \
     settings_from_args, source_camera
 
 _EPILOG = """\
@@ -125,14 +125,15 @@ def run(args) -> int:
     width, height = parse_resolution(args.resolution)
     options = SourceOptions(width=width, height=height, fps=args.fps,
                             fov_deg=parse_fov(args.fov) if args.fov else None,
-                            mirrored=args.mirrored)
-    camera_file_from_args(args)  # an unusable CAMERA.json: one line before anything opens
+                            mirrored=args.mirrored,
+                            # an unusable CAMERA.json: one line before anything opens
+                            response=camera_response_from_args(args))
     settings = settings_from_args(args)  # loads --room (one line and exit 1 if unusable)
     added = _added_maps(args)
     engine = engines.get_engine(args.engine)
     browser = None
     if args.source == "browser":
-        browser = source = BrowserSource(width, height)
+        browser = source = BrowserSource(width, height, options.decode_table)
     else:
         source = open_source(args.source, options, loop=args.loop)
     try:

@@ -249,17 +249,20 @@ def decode_8bit(frame_uint8: np.ndarray) -> np.ndarray:
     return SRGB_DECODE_LUT[frame_uint8]
 
 
-def read_frame(path: str | os.PathLike) -> np.ndarray:
+def read_frame(path: str | os.PathLike, response=None) -> np.ndarray:
     """Read a camera frame as linear float32 RGB (H, W, 3).
 
-    8-bit and 16-bit images (PNG, JPEG, ...) are sRGB-encoded and decoded here; .exr and .hdr
-    frames are already linear.
+    8-bit and 16-bit images (PNG, JPEG, ...) are decoded here, as sRGB unless `response` says
+    otherwise; .exr and .hdr frames are already linear.
 
     Grey images are made RGB, an alpha channel is dropped, EXIF orientation is applied.
 
     Parameters
     ----------
     path : an image file.
+    response : the camera's response curve (a `camlight.response.ResponseCurve`: its
+        ``table()`` decodes 8-bit codes, its ``linear(m)`` 16-bit ones); None or an sRGB
+        curve: sRGB.
 
     Returns
     -------
@@ -287,6 +290,10 @@ def read_frame(path: str | os.PathLike) -> np.ndarray:
         bgr = cv2.cvtColor(bgr, cv2.COLOR_BGRA2BGR)
     rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
     as_image(rgb, str(path))  # size check
+    if response is not None and not response.is_srgb:
+        if rgb.dtype == np.uint8:
+            return response.table()[rgb]
+        return response.linear(rgb / 65535.0).astype(np.float32)
     if rgb.dtype == np.uint8:
         return decode_8bit(rgb)
     if rgb.dtype == np.uint16:

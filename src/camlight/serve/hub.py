@@ -65,14 +65,17 @@ class BrowserSource(Source):
     Parameters
     ----------
     width, height : the camera's frame size in pixels; frames of another size are resized.
+    table : the (256,) float32 table the frames' 8-bit codes are decoded by (the camera's
+        response curve, `sources.SourceOptions.decode_table`); None: sRGB.
     """
 
     kind = "camera"
     realtime_default = True
     nominal_fps = None
 
-    def __init__(self, width: int, height: int):
+    def __init__(self, width: int, height: int, table: np.ndarray | None = None):
         self.width, self.height = int(width), int(height)
+        self.table = table
         self.notes: list[str] = []
         self.index = 0
         self.received = 0
@@ -85,7 +88,8 @@ class BrowserSource(Source):
         """Decode one JPEG or PNG frame; raise InputError if it is not an image (or claims
         more pixels than camlight reads: a decompression bomb is refused from its header).
 
-        The frame replaces any not yet read; its pixels are decoded from sRGB to linear.
+        The frame replaces any not yet read; its pixels are decoded to linear (from sRGB, or
+        by `table`).
 
         Parameters
         ----------
@@ -102,7 +106,8 @@ class BrowserSource(Source):
             raise InputError("frame: not a JPEG or PNG image")
         if bgr.shape[:2] != (self.height, self.width):
             bgr = cv2.resize(bgr, (self.width, self.height), interpolation=cv2.INTER_AREA)
-        linear = decode_8bit(np.ascontiguousarray(bgr[..., ::-1]))
+        rgb = np.ascontiguousarray(bgr[..., ::-1])
+        linear = decode_8bit(rgb) if self.table is None else self.table[rgb]
         now = time.perf_counter()
         lum = luminance(linear)
         exposure = {"mean_luminance": round(float(lum.mean()), 6),

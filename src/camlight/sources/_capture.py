@@ -47,8 +47,10 @@ def _restore_opencv(level) -> None:
 class _CaptureSource(Source):
     """Shared by cameras, streams and video files: an OpenCV VideoCapture."""
 
-    def __init__(self):
+    def __init__(self, table: np.ndarray | None = None):
         self.cap: cv2.VideoCapture | None = None
+        #: the 8-bit frames' decode table (`SourceOptions.decode_table`; None: sRGB)
+        self.table = table
         self.index = 0
         self.notes = []
         self._pending: np.ndarray | None = None
@@ -104,7 +106,7 @@ class _CaptureSource(Source):
         return self._read_bgr() if self.cap is not None else None
 
     def _frame(self, bgr: np.ndarray, time_s: float) -> Frame:
-        return self._encoded_frame(EncodedFrame(bgr, "bgr"), time_s)
+        return self._encoded_frame(EncodedFrame(bgr, "bgr", self.table), time_s)
 
     def _encoded_frame(self, encoded: EncodedFrame, time_s: float) -> Frame:
         captured_at = time.perf_counter()

@@ -11,7 +11,7 @@ from typing import Literal
 import cv2
 import numpy as np
 
-from ..colour import SRGB_DECODE_LUT, SRGB_LINEAR_SLOPE, EncodedFrame, luminance
+from ..colour import SRGB_LINEAR_SLOPE, EncodedFrame, luminance
 from ..errors import CamlightError, InputError
 
 __all__ = [
@@ -94,20 +94,23 @@ def _decode_bgr8_codes(bgr: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
     return encoded.linear, stats, encoded.rgb8
 
 
-def _encoded_bgr8(codes: np.ndarray, order: str = "bgr") -> tuple[EncodedFrame, dict]:
-    """An 8-bit frame (BGR, grey or BGRA; or RGB) kept encoded, and its exposure statistics."""
-    encoded = EncodedFrame(codes, order)
+def _encoded_bgr8(codes: np.ndarray, order: str = "bgr", table: np.ndarray | None = None
+                  ) -> tuple[EncodedFrame, dict]:
+    """An 8-bit frame (BGR, grey or BGRA; or RGB) kept encoded, decoded by `table` (None:
+    sRGB), and its exposure statistics."""
+    encoded = EncodedFrame(codes, order, table)
     return encoded, _encoded_stats(encoded)
 
 
 def _encoded_stats(encoded: EncodedFrame) -> dict:
     """Exposure statistics of an 8-bit frame (an `EncodedFrame` or a `YUV420Frame`), computed
-    on every 4th pixel of every 4th row: nothing of the whole frame is decoded."""
+    on every 4th pixel of every 4th row: nothing of the whole frame is decoded (the mean
+    luminance through the frame's own decode table)."""
     sub8 = encoded.sample_rgb8(_STATS_STEP)
     # (numpy's max over a last axis of 3 is 20x slower than two elementwise maxima)
     sub_max = np.maximum(np.maximum(sub8[..., 0], sub8[..., 1]), sub8[..., 2])
     return {
-        "mean_luminance": float(luminance(cv2.LUT(sub8, SRGB_DECODE_LUT)).mean()),
+        "mean_luminance": float(luminance(cv2.LUT(sub8, encoded.table)).mean()),
         "clipped_fraction": float(np.count_nonzero(sub_max == 255) / sub_max.size),
         "dark_fraction": float(np.count_nonzero(sub_max <= 4) / sub_max.size),
     }

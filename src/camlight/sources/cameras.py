@@ -70,7 +70,7 @@ class CameraSource(_CaptureSource):
     realtime_default = True
 
     def __init__(self, index: int, options: SourceOptions):
-        super().__init__()
+        super().__init__(options.decode_table)
         self.device = int(index)
         backend, self.backend_name = camera_backend()
         if sys.platform.startswith("linux") and not os.path.exists(f"/dev/video{index}"):

@@ -39,6 +39,7 @@ class ImageSequenceSource(Source):
         self.notes = []
         self.index = 0
         self.nominal_fps = check_fps(options.fps) if options.fps else 30.0
+        self.response, self.table = options.response, options.decode_table  # None: sRGB
         first = self._load(paths[0])
         self.height, self.width = first[0].shape[:2]
         self._pending = first
@@ -52,9 +53,10 @@ class ImageSequenceSource(Source):
         except InputError as exc:
             raise InputError(f"{exc} (frame {self.index} of {self.what})") from None
         if bgr.dtype != np.uint8:
-            linear = read_frame(path)  # 16-bit and float images: the general reader
+            # 16-bit and float images: the general reader
+            linear = read_frame(path, response=self.response)
             return linear, _linear_stats(linear)
-        return _encoded_bgr8(bgr)
+        return _encoded_bgr8(bgr, "bgr", self.table)
 
     def read(self) -> Frame | None:
         if self._pending is not None:

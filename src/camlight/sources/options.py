@@ -10,8 +10,11 @@ import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from ..camera import CAMERA_MODELS, Camera, parse_fov
 from ..errors import InputError, UsageError
+from ..response import ResponseCurve
 
 __all__ = [
     "CONFIG_KEYS",
@@ -47,6 +50,9 @@ class SourceOptions:
     calibrated : a calibrated camera (CAMERA.json, `io.read_camera`) standing for `fov_deg`
         and `projection`: its model, intrinsics and distortion; None = not given.
     calibrated_path : where it was read, for messages.
+    response : the camera's response curve (CAMERA.json's ``response``,
+        `camlight.response.camera_response`): its 8-bit frames are decoded by its table (and
+        the simulated webcam encodes by it); None = sRGB.
     sim_turn_deg_s, sim_noise : the simulated webcam's turning speed (degrees per second,
         about +y) and sensor noise (the standard deviation of a Gaussian on the sRGB-encoded
         value, full scale 1: 1/255 is one 8-bit code).
@@ -68,6 +74,14 @@ class SourceOptions:
     seed: int | None = None
     calibrated: Camera | None = None
     calibrated_path: str | None = None
+    response: ResponseCurve | None = None
+
+    @property
+    def decode_table(self) -> np.ndarray | None:
+        """The (256,) float32 table the source's 8-bit frames are decoded by, or None (sRGB's,
+        `camlight.colour.SRGB_DECODE_LUT`: no curve, or an sRGB one)."""
+        curve = self.response
+        return None if curve is None or curve.is_srgb else curve.table()
 
     def camera(self, width: int, height: int) -> Camera:
         """The camera model of a `width` x `height` source.

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..capture import WebcamSimulator
+from ..capture import CameraEffects, WebcamSimulator
 from ..envmap import read_panorama
 from ..io import DEMO_PANORAMA_FILE, data_file
 from .base import Frame, Source, _encoded_bgr8
@@ -33,8 +33,9 @@ class SimulatedSource(Source):
     Frame n shows the panorama turned by yaw = turn * n / fps, as `capture.WebcamSimulator`
     renders it with its `fast` lookup (one sample per pixel, one `cv2.remap` a frame). The
     exposure k is fixed at the first frame's (mean luminance 0.18, as a camera with its exposure
-    locked); frames are clipped, sRGB-encoded, given optional Gaussian noise and quantized to 8
-    bits by the simulator, then decoded like a real camera's.
+    locked); frames are clipped, encoded (sRGB, or by the options' `response`), given optional
+    Gaussian noise and quantized to 8 bits by the simulator, then decoded like a real
+    camera's (by the same curve).
 
     Parameters
     ----------
@@ -56,8 +57,10 @@ class SimulatedSource(Source):
         self.noise = float(options.sim_noise)
         self.rng = np.random.default_rng(options.seed)
         self.index = 0
+        self.table = options.decode_table  # a stated curve: the webcam encodes by it
+        effects = None if self.table is None else CameraEffects(response=options.response)
         self.simulator = WebcamSimulator(panorama, self.camera, supersample=1,
-                                         noise_std=self.noise, fast=True)
+                                         noise_std=self.noise, fast=True, effects=effects)
         self.exposure = self.simulator.exposure_for(self.simulator.radiance(0.0))
         #: the EV asked with set_exposure_ev (the simulated webcam honours it exactly)
         self.exposure_ev: float | None = None
@@ -93,7 +96,7 @@ class SimulatedSource(Source):
 
         Returns
         -------
-        numpy.ndarray : (H, W, 3) uint8 sRGB codes.
+        numpy.ndarray : (H, W, 3) uint8 codes (sRGB, or the stated response curve's).
         """
         linear = self._radiance(self.frame_yaw(index))
         if self.exposure_ev:
@@ -103,7 +106,7 @@ class SimulatedSource(Source):
     def read(self) -> Frame | None:
         rgb8 = self.encoded(self.index)
         captured_at = time.perf_counter()
-        encoded, stats = _encoded_bgr8(rgb8, "rgb")
+        encoded, stats = _encoded_bgr8(rgb8, "rgb", self.table)
         frame = Frame(self.index, self.index / self.nominal_fps, captured_at, encoded, stats,
                       None, self.exposure_ev)
         self.index += 1

@@ -29,7 +29,7 @@ class StreamSource(_CaptureSource):
     realtime_default = True
 
     def __init__(self, url: str, options: SourceOptions):
-        super().__init__()
+        super().__init__(options.decode_table)
         self.url = url
         started = time.perf_counter()
         # FFmpeg's own timeouts (its default waits 30 s for a server that never answers and

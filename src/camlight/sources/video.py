@@ -30,6 +30,8 @@ class _PyAVDecoder:
 
     def __init__(self, container, stream, error: type[Exception]):
         self.container, self.stream = container, stream
+        #: the frames' decode table (the source's `SourceOptions.decode_table`; None: sRGB)
+        self.table: np.ndarray | None = None
         self._error = error  # av.error.FFmpegError: a read that fails ends the file
         self._frames = container.decode(stream)
 
@@ -68,8 +70,8 @@ class _PyAVDecoder:
         if frame.format.name == "yuv420p" and int(frame.color_range or 0) != 2:
             y, u, v = (np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, :p.width]
                        for p in frame.planes)
-            return YUV420Frame(y, u, v)
-        return EncodedFrame(frame.to_ndarray(format="rgb24"), "rgb")
+            return YUV420Frame(y, u, v, self.table)
+        return EncodedFrame(frame.to_ndarray(format="rgb24"), "rgb", self.table)
 
     def rewind(self) -> None:
         self.container.seek(0)
@@ -94,7 +96,7 @@ class VideoSource(_CaptureSource):
     kind = "video"
 
     def __init__(self, path: str | os.PathLike, options: SourceOptions, loop: bool = False):
-        super().__init__()
+        super().__init__(options.decode_table)
         self.path = Path(path)
         self.loop = loop
         if not self.path.exists():
@@ -104,6 +106,8 @@ class VideoSource(_CaptureSource):
         if not os.access(self.path, os.R_OK):
             raise InputError(f"{self.path}: permission denied")
         self._decoder = _PyAVDecoder.open(self.path)
+        if self._decoder is not None:
+            self._decoder.table = self.table
         first = self._decoder.read() if self._decoder is not None else None
         if first is not None:
             self.backend_name = "PyAV"
@@ -128,7 +132,7 @@ class VideoSource(_CaptureSource):
     def _next_encoded(self) -> EncodedFrame | None:
         if self._decoder is None:
             bgr = self._next_bgr()
-            return None if bgr is None else EncodedFrame(bgr, "bgr")
+            return None if bgr is None else EncodedFrame(bgr, "bgr", self.table)
         if self._pending_encoded is not None:
             frame, self._pending_encoded = self._pending_encoded, None
             return frame
