@@ -48,8 +48,6 @@ KNOWN = {
     "io/headers.py:_header_size": (42, 27),
     "response.py:ResponseCurve.__post_init__": (35, 21),
     "room/capture.py:capture_room": (164, 34),
-    "room/evaluation.py:SweepEvalResult.summary": (36, 19),
-    "room/evaluation.py:evaluate_sweep": (248, 63),
     "room/registration.py:PhotometricAligner.align": (91, 12),
     "room/registration.py:RotationTracker._close_loops": (41, 17),
     "room/registration.py:RotationTracker._link_all": (50, 21),

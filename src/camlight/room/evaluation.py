@@ -164,24 +164,43 @@ class SweepEvalResult:
         for c in self.configs():
             rows = [r for r in self.rows if r["config"] == c]
             out["configs"][c] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+        out.update(self._rotation_summary())
+        if self.sweeps:
+            out.update(self._sweep_means())
+            out["brightest"] = self._brightest_summary()
+        return out
+
+    def _rotation_summary(self) -> dict:
+        """rotation_median/p95/max_deg pooled over the panoramas (empty when no frame
+        registered)."""
         errs = np.concatenate([np.asarray(v) for v in self.rotation_errors_deg.values()]) \
             if self.rotation_errors_deg else np.zeros(0)
-        if errs.size:
-            out["rotation_median_deg"] = float(np.median(errs))
-            out["rotation_p95_deg"] = float(np.percentile(errs, 95))
-            out["rotation_max_deg"] = float(errs.max())
-        if self.sweeps:
-            for key in ("coverage_sphere", "coverage_view_diffuse", "frames_skipped",
-                        "capture_fps"):
-                out[f"mean_{key}"] = float(np.mean([s[key] for s in self.sweeps]))
-            out["frames_skipped_total"] = int(sum(s["frames_skipped"] for s in self.sweeps))
-            out["frames_total"] = int(sum(s["frames"] for s in self.sweeps))
-            unclipped = [s for s in self.sweeps if s["brightest"]["unclipped"]]
-            out["brightest"] = {"unclipped_panoramas": len(unclipped)}
-            for m in self.sweeps[0]["brightest"]["ratio"]:
-                ok = [abs(s["brightest"]["ratio"][m] - 1.0) <= BRIGHTEST_TOLERANCE
-                      for s in unclipped]
-                out["brightest"][m] = float(np.mean(ok)) if ok else None
+        if not errs.size:
+            return {}
+        return {"rotation_median_deg": float(np.median(errs)),
+                "rotation_p95_deg": float(np.percentile(errs, 95)),
+                "rotation_max_deg": float(errs.max())}
+
+    def _sweep_means(self) -> dict:
+        """The sweeps' mean coverage, frames skipped and capture speed, and the frame
+        totals."""
+        out = {}
+        for key in ("coverage_sphere", "coverage_view_diffuse", "frames_skipped",
+                    "capture_fps"):
+            out[f"mean_{key}"] = float(np.mean([s[key] for s in self.sweeps]))
+        out["frames_skipped_total"] = int(sum(s["frames_skipped"] for s in self.sweeps))
+        out["frames_total"] = int(sum(s["frames"] for s in self.sweeps))
+        return out
+
+    def _brightest_summary(self) -> dict:
+        """Per method, the fraction of the panoramas whose brightest light (unclipped at the
+        shortest exposure) came within BRIGHTEST_TOLERANCE of its true power."""
+        unclipped = [s for s in self.sweeps if s["brightest"]["unclipped"]]
+        out: dict = {"unclipped_panoramas": len(unclipped)}
+        for m in self.sweeps[0]["brightest"]["ratio"]:
+            ok = [abs(s["brightest"]["ratio"][m] - 1.0) <= BRIGHTEST_TOLERANCE
+                  for s in unclipped]
+            out[m] = float(np.mean(ok)) if ok else None
         return out
 
 
@@ -324,8 +343,60 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
     if response not in RESPONSE_MODES:
         raise UsageError(f"expected one of {', '.join(RESPONSE_MODES)}, got {response!r}",
                          param="response")
+    job = _SweepJob(path=path, sweep_camera=sweep_camera, settings=settings,
+                    truth_rows=truth_rows, rows=rows, prior=prior,
+                    base_prior=prior if prior is not None else shipped_prior(),
+                    methods=_highlight_methods(highlights, len(panoramas)), bracket=bracket,
+                    effects=effects, self_calibrate=self_calibrate, response=response,
+                    keep_maps=keep_maps, progress=progress, steps=len(panoramas) * 3,
+                    camera=default_webcam(), runner=_Runner(settings))
+    result = SweepEvalResult()
+    captured: list[_Captured] = []
+    samples: list[HighlightSample] = []
+    for i, file in enumerate(panoramas):  # pass 1: sweep and capture, floors kept
+        cap, found = _capture_one(job, file, 2 * i)
+        captured.append(cap)
+        samples += found
+    split_priors: dict[str, object] = {}
+    for i, cap in enumerate(captured):  # pass 2: the clipped lights raised, the home view scored
+        _score_one(job, cap, samples, split_priors, 2 * len(captured) + i, result)
+    job.say(job.steps, "done")
+    return result
+
+
+@dataclass
+class _SweepJob:
+    """`evaluate_sweep`'s arguments and what it builds once from them, for its two passes."""
+
+    path: SweepPath
+    sweep_camera: Camera
+    settings: Settings
+    truth_rows: int
+    rows: int
+    prior: object
+    base_prior: object
+    methods: list
+    bracket: str | Sequence[float] | None
+    effects: CameraEffects | None
+    self_calibrate: bool
+    response: str
+    keep_maps: bool
+    progress: Callable[[int, int, str], None] | None
+    steps: int
+    camera: Camera
+    runner: _Runner
+    cfg: Config = field(default_factory=lambda: Config("prior"))
+
+    def say(self, step: int, what: str) -> None:
+        """Report progress, where asked to."""
+        if self.progress:
+            self.progress(step, self.steps, what)
+
+
+def _highlight_methods(highlights, n_panoramas: int) -> list:
+    """`evaluate_sweep`'s ``highlights`` as (method name, HighlightModel or None) pairs."""
     if highlights is None:
-        highlights = ("loo",) if len(panoramas) >= HIGHLIGHT_LOO_MIN else ("shipped",)
+        highlights = ("loo",) if n_panoramas >= HIGHLIGHT_LOO_MIN else ("shipped",)
     elif isinstance(highlights, (str, HighlightModel)):
         highlights = (highlights,)
     methods = []
@@ -337,181 +408,251 @@ def evaluate_sweep(panoramas: Sequence[str | Path], *, path: SweepPath | None = 
         else:
             raise UsageError(f"expected {', '.join(HIGHLIGHT_METHODS)} or a model file, got "
                              f"{h!r}", param="highlights")
-    camera = default_webcam()
-    runner = _Runner(settings)
-    result = SweepEvalResult()
-    cfg = Config("prior")
-    steps = len(panoramas) * 3
-    step = 0
-    base_prior = prior if prior is not None else shipped_prior()
-    captured: list[_Captured] = []
-    samples: list[HighlightSample] = []
-    for file in panoramas:  # pass 1: sweep and capture, floors kept
-        pano = PanoramaTruth.load(file, truth_rows)
-        if progress:
-            progress(step, steps, f"{pano.name} sweep")
-        schedule = SweepBracket(bracket) if bracket is not None else None
-        sweep = _sweep_of(pano, sweep_camera, path, schedule, effects)
-        step += 1
-        if progress:
-            progress(step, steps, f"{pano.name} capture")
-        loo_prior = _prior_without(base_prior, [pano.name])
-        t0 = time.perf_counter()
-        # min_coverage 0: a sweep that registers little still gives its room (mostly the
-        # prior's fill), scored as it is, rather than ending the evaluation
-        def frames(p, acc, name=pano.name, at=step, n=len(sweep.codes)):
-            # a sweep's capture takes a while: say how far it is, every 10th frame
-            progress(at, steps, f"{name} frame {p.frame}/{n}")
-        capture_camera = sweep.camera
-        if self_calibrate:  # the lens found from the sweep itself, as `camlight capture` does
-            capture_camera = _self_calibrated_camera(sweep)
-        curve, curve_info = _sweep_response(sweep, capture_camera, response, schedule)
-        room = capture_room(list(sweep.codes), capture_camera, rows=rows, prior=loo_prior,
-                            min_coverage=0.0, highlights=False,
-                            exposure_ev=None if schedule is None else sweep.exposure_ev,
-                            progress=frames if progress else None, response=curve)
-        if self_calibrate:  # the live window is the scoring camera's, whatever the sweep's lens
-            found = {"model": capture_camera.model,
-                     "fov_x_deg": round(math.degrees(capture_camera.fov_x_rad), 4),
-                     "distortion": [round(float(v), 5)
-                                    for v in capture_camera.distortion_coefficients]}
-            room = replace(room, camera=sweep.camera,
-                           info={**room.info, "capture_camera": found})
-        capture_s = time.perf_counter() - t0
-        evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
-        est = {f["index"]: f.get("rotation") for f in room.info["per_frame"]}
-        tracked = evs >= -TRACK_EV
-        tracked[0] = True
-        reference = np.flatnonzero(tracked)  # the registered frames, in the tracker's order
-        errs = [math.degrees(angle_between_rad(np.asarray(est[i]), sweep.world_from_camera[j]))
-                for i, j in enumerate(reference) if est.get(i) is not None]
-        true_room = _true_rotation_room(sweep, rows, loo_prior, curve)
-        truth = _latlong(pano.small, rows) * np.float32(sweep.exposure[0])
-        samples += highlight_samples(pano.name, truth, true_room.radiance, true_room.clipped)
-        info = None
-        if schedule is not None:
-            info = {"stops_ev": sorted({round(float(e), 3) for e in evs}, reverse=True),
-                    "darker_frames": int(np.count_nonzero(evs != 0)),
-                    "shortest_ev": round(float(evs.min()), 3)}
-        captured.append(_Captured(file, pano.name, room, true_room, sweep.codes[0].copy(),
-                                  capture_s, errs, info, curve_info))
-        step += 1
-        del sweep
-    split_priors: dict[str, object] = {}
-    for cap in captured:  # pass 2: the clipped lights raised, the home view scored
-        pano = PanoramaTruth.load(cap.file, truth_rows)
-        if progress:
-            progress(step, steps, f"{pano.name} score")
-        source = panorama_source(cap.name)
-        if source not in split_priors:
-            split_priors[source] = _prior_without(
-                base_prior, [n for n in base_prior.names if panorama_source(n) == source])
-        loo_prior = _prior_without(base_prior, [cap.name])
-        result.rotation_errors_deg[pano.name] = np.asarray(cap.errors_deg)
-        frame = simulate_webcam(pano.full, camera)
-        k = frame.exposure
-        true_d, true_g = exact_lobe_maps(pano.small, settings.output_size,
-                                         settings.glossy_exponent)
-        true_d, true_g = true_d * k, true_g * k
-        exts, prior_loo = _extrapolations([cfg], cap.file, prior, settings)
-        # the public pipeline's steps, as convert and live run them: one projection and one
-        # filter call, then each fill's estimate
-        pipe = runner.pipeline(camera, exts[cfg])
-        projected = pipe.project(frame.linear)
-        filtered = pipe.filter_projected(projected)
-        est = pipe.estimate(projected, filtered, fill=exts[cfg].fill(), maps_only=True)
-        estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
-        loos = {"prior": prior_loo}
-        if any(m.endswith("split") for m, _ in methods):
-            ext = replace(exts[cfg], prior=split_priors[source])
-            est = pipe.estimate(projected, filtered, fill=ext.fill(), maps_only=True)
-            estimates["prior-split"] = (est.diffuse, est.glossy, est.alpha)
-            loos["prior-split"] = "split"
-        truth_ll = _latlong(pano.small, rows) * np.float32(k)
-        bright = brightest_light(truth_ll)
-        true_power = _power(truth_ll, bright)
-        ratios, true_ratios, scales = {}, {}, {}
-        records, first_room = {}, None
-        for method, given in methods:
-            others = [s for s in samples if s.panorama != cap.name] if method == "loo" else \
-                [s for s in samples if panorama_source(s.panorama) != source] \
-                if method == "split" else []
-            fill_prior = split_priors[source] if method.endswith("split") else loo_prior
-            if method == "floor":
-                model = None
-            elif method.startswith("profile"):
-                model = ProfileEstimate()
-            elif method in ("loo", "split") and len({s.panorama for s in others}) >= 1 \
-                    and len(others) >= 2:
-                model = fit_highlight_model(others)
-            elif method == "file":
-                model = given
-            else:  # shipped, or too few other lights to fit
-                model = HighlightModel.shipped()
-            pair = {}
-            for label, base in (("room", cap.room), ("room-true-rotations", cap.true_room)):
-                r = _refilled(base, cap.home_codes, fill_prior, loo_prior)
-                r = r.raised(model) if model is not None else \
-                    replace(r, info={**r.info, "clipped_lights": []})
-                pair[label] = r
-                r.check_camera(camera)
-                fill = RoomMapFill(r)
-                est = pipe.estimate(projected, filtered, fill=fill, maps_only=True)
-                pre = fill.precomputed(pipe.geometry)
-                name = config_label(label, method)
-                scales[name] = pre.scale(projected.seen.radiance).tolist()
-                estimates[name] = (est.diffuse, est.glossy, pre.unmeasured)
-                loos[name] = method
-            ratios[method] = _power(pair["room"].radiance, bright) / max(true_power, 1e-30)
-            true_ratios[method] = _power(pair["room-true-rotations"].radiance, bright) / \
-                max(true_power, 1e-30)
-            records[method] = pair["room"].info.get("clipped_lights", [])
-            if first_room is None:
-                first_room = pair["room"]
-        for label, (d, g, _) in estimates.items():
-            row = {"panorama": pano.name, "config": label, "source": source,
-                   "prior_loo": prior_loo if label == "prior" else True,
-                   "fitted": loos[label]}
-            row.update(metrics(d, g, true_d, true_g))
-            result.rows.append(row)
-        info = cap.room.info
-        errs = cap.errors_deg
-        clipped = cap.room.clipped
-        result.sweeps.append({
-            "panorama": pano.name, "source": source, "frames": info["frames"],
-            "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
-            "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
-            "photometric_frames": info.get("photometric_frames", 0),
-            "vignetting": info.get("vignetting", 0.0),
-            "coverage_sphere": info["coverage_sphere"],
-            "coverage_view_diffuse": info["coverage_view_diffuse"],
-            "capture_camera": info.get("capture_camera"),
-            "rotation_median_deg": float(np.median(errs)) if errs else None,
-            "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
-            "rotation_max_deg": float(np.max(errs)) if errs else None,
-            "rotation_errors_deg": [round(e, 4) for e in errs],
-            "capture_fps": info["frames"] / max(cap.capture_s, 1e-9),
-            "room_scale": scales,
-            "bracket": cap.bracket,
-            "response": cap.response,
-            "brightest": {
-                "solid_angle_sr": round(float(get_projection("latlong").solid_angles(
-                    *bright.shape)[bright].sum()), 6),
-                "energy_share": round(true_power / max(_power(truth_ll, np.ones_like(bright)),
-                                                       1e-30), 4),
-                "unclipped": bool(clipped is None or not clipped[bright].any()),
-                "ratio": {m: round(v, 4) for m, v in ratios.items()},
-                "ratio_true_rotations": {m: round(v, 4) for m, v in true_ratios.items()},
-            },
-            "clipped_lights": records,
-        })
-        if keep_maps:
-            result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}
-            result.rooms[pano.name] = (pano.small.data * np.float32(k), first_room)
-        step += 1
-    if progress:
-        progress(steps, steps, "done")
-    return result
+    return methods
+
+
+def _capture_one(job: _SweepJob, file, step: int
+                 ) -> tuple[_Captured, list[HighlightSample]]:
+    """Pass 1 for one panorama, from progress step `step`: its sweep simulated and captured,
+    the same frames accumulated at the true rotations, and the clipped lights of the latter
+    against the truth."""
+    pano = PanoramaTruth.load(file, job.truth_rows)
+    job.say(step, f"{pano.name} sweep")
+    schedule = SweepBracket(job.bracket) if job.bracket is not None else None
+    sweep = _sweep_of(pano, job.sweep_camera, job.path, schedule, job.effects)
+    step += 1
+    job.say(step, f"{pano.name} capture")
+    loo_prior = _prior_without(job.base_prior, [pano.name])
+    t0 = time.perf_counter()
+    room, curve, curve_info = _capture_sweep(job, sweep, schedule, loo_prior, pano.name, step)
+    capture_s = time.perf_counter() - t0
+    errs = _rotation_errors_deg(room, sweep)
+    true_room = _true_rotation_room(sweep, job.rows, loo_prior, curve)
+    truth = _latlong(pano.small, job.rows) * np.float32(sweep.exposure[0])
+    samples = highlight_samples(pano.name, truth, true_room.radiance, true_room.clipped)
+    return _Captured(file, pano.name, room, true_room, sweep.codes[0].copy(), capture_s, errs,
+                     _bracket_info(sweep, schedule), curve_info), samples
+
+
+def _capture_sweep(job: _SweepJob, sweep, schedule, loo_prior, name: str, step: int):
+    """(the room `capture_room` makes of the sweep, the curve it decoded by, what to record
+    of that curve)."""
+    # min_coverage 0: a sweep that registers little still gives its room (mostly the
+    # prior's fill), scored as it is, rather than ending the evaluation
+    def frames(p, acc, at=step, n=len(sweep.codes)):
+        # a sweep's capture takes a while: say how far it is, every 10th frame
+        job.progress(at, job.steps, f"{name} frame {p.frame}/{n}")
+    capture_camera = sweep.camera
+    if job.self_calibrate:  # the lens found from the sweep itself, as `camlight capture` does
+        capture_camera = _self_calibrated_camera(sweep)
+    curve, curve_info = _sweep_response(sweep, capture_camera, job.response, schedule)
+    room = capture_room(list(sweep.codes), capture_camera, rows=job.rows, prior=loo_prior,
+                        min_coverage=0.0, highlights=False,
+                        exposure_ev=None if schedule is None else sweep.exposure_ev,
+                        progress=frames if job.progress else None, response=curve)
+    if job.self_calibrate:  # the live window is the scoring camera's, whatever the sweep's lens
+        found = {"model": capture_camera.model,
+                 "fov_x_deg": round(math.degrees(capture_camera.fov_x_rad), 4),
+                 "distortion": [round(float(v), 5)
+                                for v in capture_camera.distortion_coefficients]}
+        room = replace(room, camera=sweep.camera, info={**room.info, "capture_camera": found})
+    return room, curve, curve_info
+
+
+def _sweep_evs(sweep) -> np.ndarray:
+    """The EV of each of the sweep's frames (zeros for an LDR sweep)."""
+    return sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
+
+
+def _rotation_errors_deg(room: RoomMap, sweep) -> list:
+    """The angle between each registered frame's rotation and the true one, degrees."""
+    est = {f["index"]: f.get("rotation") for f in room.info["per_frame"]}
+    tracked = _sweep_evs(sweep) >= -TRACK_EV
+    tracked[0] = True
+    reference = np.flatnonzero(tracked)  # the registered frames, in the tracker's order
+    return [math.degrees(angle_between_rad(np.asarray(est[i]), sweep.world_from_camera[j]))
+            for i, j in enumerate(reference) if est.get(i) is not None]
+
+
+def _bracket_info(sweep, schedule) -> dict | None:
+    """What to record of a bracketed sweep's stops (None for an LDR sweep)."""
+    if schedule is None:
+        return None
+    evs = _sweep_evs(sweep)
+    return {"stops_ev": sorted({round(float(e), 3) for e in evs}, reverse=True),
+            "darker_frames": int(np.count_nonzero(evs != 0)),
+            "shortest_ev": round(float(evs.min()), 3)}
+
+
+@dataclass
+class _HomeView:
+    """The home view of one panorama through the public pipeline, as convert and live run it:
+    one projection and one filter call, then each fill's estimate (`estimate`)."""
+
+    pipe: object
+    projected: object
+    filtered: object
+
+    def estimate(self, fill):
+        """The pipeline's estimate (maps only) with `fill`."""
+        return self.pipe.estimate(self.projected, self.filtered, fill=fill, maps_only=True)
+
+
+def _score_one(job: _SweepJob, cap: _Captured, samples: list, split_priors: dict, step: int,
+               result: SweepEvalResult) -> None:
+    """Pass 2 for one panorama: the home view scored with the single frame's prior and with
+    the rooms raised by every highlight method; its rows and sweep record added to
+    `result`."""
+    pano = PanoramaTruth.load(cap.file, job.truth_rows)
+    job.say(step, f"{pano.name} score")
+    source = panorama_source(cap.name)
+    if source not in split_priors:
+        split_priors[source] = _prior_without(
+            job.base_prior, [n for n in job.base_prior.names if panorama_source(n) == source])
+    loo_prior = _prior_without(job.base_prior, [cap.name])
+    result.rotation_errors_deg[pano.name] = np.asarray(cap.errors_deg)
+    frame = simulate_webcam(pano.full, job.camera)
+    k = frame.exposure
+    true_d, true_g = exact_lobe_maps(pano.small, job.settings.output_size,
+                                     job.settings.glossy_exponent)
+    true_d, true_g = true_d * k, true_g * k
+    exts, prior_loo = _extrapolations([job.cfg], cap.file, job.prior, job.settings)
+    ext = exts[job.cfg]
+    pipe = job.runner.pipeline(job.camera, ext)
+    projected = pipe.project(frame.linear)
+    view = _HomeView(pipe, projected, pipe.filter_projected(projected))
+    estimates, loos = _prior_estimates(job, view, ext, prior_loo, split_priors[source])
+    truth_ll = _latlong(pano.small, job.rows) * np.float32(k)
+    rooms = _room_estimates(job, view, cap, samples, source, split_priors[source], loo_prior,
+                            brightest_light(truth_ll), truth_ll)
+    estimates.update(rooms.estimates)
+    loos.update(rooms.loos)
+    for label, (d, g, _) in estimates.items():
+        row = {"panorama": pano.name, "config": label, "source": source,
+               "prior_loo": prior_loo if label == "prior" else True,
+               "fitted": loos[label]}
+        row.update(metrics(d, g, true_d, true_g))
+        result.rows.append(row)
+    result.sweeps.append(_sweep_record(pano.name, source, cap, rooms, truth_ll))
+    if job.keep_maps:
+        result.maps[pano.name] = {"truth": (true_d, true_g), **estimates}
+        result.rooms[pano.name] = (pano.small.data * np.float32(k), rooms.first_room)
+
+
+def _prior_estimates(job: _SweepJob, view: _HomeView, ext, prior_loo, split_prior
+                     ) -> tuple[dict, dict]:
+    """The single frame's estimates with the prior fill ("prior", and "prior-split" when a
+    method splits by source), and how each prior left the panorama out."""
+    est = view.estimate(ext.fill())
+    estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
+    loos = {"prior": prior_loo}
+    if any(m.endswith("split") for m, _ in job.methods):
+        est = view.estimate(replace(ext, prior=split_prior).fill())
+        estimates["prior-split"] = (est.diffuse, est.glossy, est.alpha)
+        loos["prior-split"] = "split"
+    return estimates, loos
+
+
+@dataclass
+class _RoomScores:
+    """The room configs of one panorama (`_room_estimates`), per config label or method."""
+
+    bright: np.ndarray
+    true_power: float
+    estimates: dict = field(default_factory=dict)
+    loos: dict = field(default_factory=dict)
+    scales: dict = field(default_factory=dict)
+    ratios: dict = field(default_factory=dict)
+    true_ratios: dict = field(default_factory=dict)
+    records: dict = field(default_factory=dict)
+    first_room: RoomMap | None = None
+
+
+def _method_model(method: str, given, others: list):
+    """The highlight model of a method (None: the floors kept), `others` the samples it fits
+    on."""
+    if method == "floor":
+        return None
+    if method.startswith("profile"):
+        return ProfileEstimate()
+    if method in ("loo", "split") and len({s.panorama for s in others}) >= 1 \
+            and len(others) >= 2:
+        return fit_highlight_model(others)
+    if method == "file":
+        return given
+    return HighlightModel.shipped()  # shipped, or too few other lights to fit
+
+
+def _room_estimates(job: _SweepJob, view: _HomeView, cap: _Captured, samples: list,
+                    source: str, split_prior, loo_prior, bright: np.ndarray,
+                    truth_ll: np.ndarray) -> _RoomScores:
+    """The home view's estimates with both rooms (estimated and true rotations) raised by
+    each highlight method, and the brightest light's power each recovers."""
+    out = _RoomScores(bright, _power(truth_ll, bright))
+    for method, given in job.methods:
+        others = [s for s in samples if s.panorama != cap.name] if method == "loo" else \
+            [s for s in samples if panorama_source(s.panorama) != source] \
+            if method == "split" else []
+        fill_prior = split_prior if method.endswith("split") else loo_prior
+        model = _method_model(method, given, others)
+        pair = {}
+        for label, base in (("room", cap.room), ("room-true-rotations", cap.true_room)):
+            r = _refilled(base, cap.home_codes, fill_prior, loo_prior)
+            r = r.raised(model) if model is not None else \
+                replace(r, info={**r.info, "clipped_lights": []})
+            pair[label] = r
+            r.check_camera(job.camera)
+            fill = RoomMapFill(r)
+            est = view.estimate(fill)
+            pre = fill.precomputed(view.pipe.geometry)
+            name = config_label(label, method)
+            out.scales[name] = pre.scale(view.projected.seen.radiance).tolist()
+            out.estimates[name] = (est.diffuse, est.glossy, pre.unmeasured)
+            out.loos[name] = method
+        out.ratios[method] = _power(pair["room"].radiance, bright) / max(out.true_power, 1e-30)
+        out.true_ratios[method] = _power(pair["room-true-rotations"].radiance, bright) / \
+            max(out.true_power, 1e-30)
+        out.records[method] = pair["room"].info.get("clipped_lights", [])
+        if out.first_room is None:
+            out.first_room = pair["room"]
+    return out
+
+
+def _sweep_record(name: str, source: str, cap: _Captured, rooms: _RoomScores,
+                  truth_ll: np.ndarray) -> dict:
+    """One panorama's entry of `SweepEvalResult.sweeps`."""
+    info = cap.room.info
+    errs = cap.errors_deg
+    clipped = cap.room.clipped
+    bright = rooms.bright
+    return {
+        "panorama": name, "source": source, "frames": info["frames"],
+        "frames_used": info["frames_used"], "frames_skipped": info["frames_skipped"],
+        "keyframes": info["keyframes"], "loop_closures": info["loop_closures"],
+        "photometric_frames": info.get("photometric_frames", 0),
+        "vignetting": info.get("vignetting", 0.0),
+        "coverage_sphere": info["coverage_sphere"],
+        "coverage_view_diffuse": info["coverage_view_diffuse"],
+        "capture_camera": info.get("capture_camera"),
+        "rotation_median_deg": float(np.median(errs)) if errs else None,
+        "rotation_p95_deg": float(np.percentile(errs, 95)) if errs else None,
+        "rotation_max_deg": float(np.max(errs)) if errs else None,
+        "rotation_errors_deg": [round(e, 4) for e in errs],
+        "capture_fps": info["frames"] / max(cap.capture_s, 1e-9),
+        "room_scale": rooms.scales,
+        "bracket": cap.bracket,
+        "response": cap.response,
+        "brightest": {
+            "solid_angle_sr": round(float(get_projection("latlong").solid_angles(
+                *bright.shape)[bright].sum()), 6),
+            "energy_share": round(rooms.true_power / max(
+                _power(truth_ll, np.ones_like(bright)), 1e-30), 4),
+            "unclipped": bool(clipped is None or not clipped[bright].any()),
+            "ratio": {m: round(v, 4) for m, v in rooms.ratios.items()},
+            "ratio_true_rotations": {m: round(v, 4) for m, v in rooms.true_ratios.items()},
+        },
+        "clipped_lights": rooms.records,
+    }
 
 
 def sweep_highlight_samples(panoramas: Sequence[str | Path], *, path: SweepPath | None = None,
