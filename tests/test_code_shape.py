@@ -47,7 +47,6 @@ KNOWN = {
     "io/camera_file.py:read_camera": (65, 21),
     "io/headers.py:_header_size": (42, 27),
     "response.py:ResponseCurve.__post_init__": (35, 21),
-    "room/capture.py:capture_room": (164, 34),
     "room/registration.py:PhotometricAligner.align": (91, 12),
     "room/registration.py:RotationTracker._close_loops": (41, 17),
     "room/registration.py:RotationTracker._link_all": (50, 21),

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -320,82 +320,153 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
         (with `min_coverage` > 0), or coverage below `min_coverage`.
     """
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
-    tracker = RotationTracker(home, options)
     response = response if response is not None else ResponseCurve()
-    acc = RoomAccumulator(home, rows, response=response)
-    kept: list[tuple[int, ReducedFrame]] = []
-    darker: list[tuple[int, float, ReducedFrame]] = []  # (frame, ev, reduced) of a bracket
-    order: list[int] = []  # the sweep's frame of each tracked frame
-    order_ev: list[float] = []  # and its EV
-    home_codes = None
     t0 = time.perf_counter()
-    n = 0
+    sweep = _track(frames, home, options, rows, response, exposure_ev, progress)
+    elapsed = time.perf_counter() - t0
+    rotations = sweep.tracker.rotations()
+    # the vignetting the tracker measured from its tracked frames (or was given) is divided out
+    final = RoomAccumulator(home, rows, vignetting=sweep.tracker.vignetting, response=response)
+    weights = blur_weights(rotations, 2 * math.pi / final.shape[1], blur_fraction)
+    used, used_darker = _merge_registered(final, sweep, rotations, weights)
+    cov = final.coverage()
+    _check_registered(len(used), sweep, cov["sphere"], min_coverage)
+    merged = final.merge
+    # every seen direction is measured (a clipped one as a floor, a black one as its darkest
+    # reading): the trust weights already chose among its observations
+    coverage = merged.seen.astype(np.float32)
+    fill = prior_fill(sweep.home_codes, home, final.shape, prior, response)
+    radiance = coverage[..., None] * merged.radiance + (1.0 - coverage[..., None]) * fill
+    info = _capture_info(sweep, final, cov, (used, used_darker), weights, rotations, elapsed)
+    if exposure_ev is not None:
+        info["bracket"] = _bracket_info(exposure_ev, sweep.frames, len(sweep.darker),
+                                        used_darker)
+    room = RoomMap(radiance.astype(np.float32), coverage, home, info,
+                   clipped=merged.clipped_channels)
+    return room if highlights is False else \
+        room.raised(HighlightModel.shipped() if highlights is True else highlights)
+
+
+@dataclass
+class _TrackedSweep:
+    """`capture_room`'s first pass over the frames (`_track`): the tracker, the reduced
+    frames it registered and the darker frames of a bracket set aside."""
+
+    tracker: RotationTracker
+    kept: list[tuple[int, ReducedFrame]] = field(default_factory=list)  # registered
+    darker: list[tuple[int, float, ReducedFrame]] = field(default_factory=list)  # (frame, ev,
+    # reduced) of a bracket
+    order: list = field(default_factory=list)  # the sweep's frame of each tracked frame
+    order_ev: list = field(default_factory=list)  # and its EV
+    home_codes: np.ndarray | None = None
+    frames: int = 0
+
+
+def _track(frames: Iterable[np.ndarray], home: Camera, options, rows: int,
+           response: ResponseCurve, exposure_ev, progress) -> _TrackedSweep:
+    """Every frame checked and tracked (a bracket's darker ones set aside), the registered
+    ones accumulated online for `progress`. Raises InputError for a wrong frame or none."""
+    sweep = _TrackedSweep(RotationTracker(home, options))
+    tracker = sweep.tracker
+    acc = RoomAccumulator(home, rows, response=response)
     for n, codes in enumerate(frames, start=1):
+        sweep.frames = n
         codes = np.asarray(codes)
         if codes.shape != (home.height, home.width, 3) or codes.dtype != np.uint8:
             raise InputError(f"frame {n}: expected {home.width}x{home.height} 8-bit RGB, got "
                              f"shape {codes.shape} {codes.dtype}")
         ev = float(exposure_ev[n - 1]) if exposure_ev is not None else 0.0
-        if home_codes is not None and ev < -TRACK_EV:
-            darker.append((n - 1, ev, acc.reduce(codes)))
+        if sweep.home_codes is not None and ev < -TRACK_EV:
+            sweep.darker.append((n - 1, ev, acc.reduce(codes)))
             continue
         res = tracker.add(codes)
-        order.append(n - 1)
-        order_ev.append(ev)
-        if home_codes is None:
-            home_codes = codes.copy()
+        sweep.order.append(n - 1)
+        sweep.order_ev.append(ev)
+        if sweep.home_codes is None:
+            sweep.home_codes = codes.copy()
         if res.rotation is not None:
             small = acc.reduce(codes)
             if not res.floating:  # a floating stretch waits until it is linked home
                 acc.add(small, res.rotation)
-            kept.append((res.index, small))
-        if progress:
-            cov = acc.coverage() if (n % 10 == 1 or res.rotation is None) else None
-            if cov is not None:
-                progress(CaptureProgress(n, len(kept), tracker.skipped, cov["sphere"],
-                                         cov["view_diffuse"], res.status), acc)
-    if home_codes is None:
+            sweep.kept.append((res.index, small))
+        if progress and (n % 10 == 1 or res.rotation is None):
+            cov = acc.coverage()
+            progress(CaptureProgress(n, len(sweep.kept), tracker.skipped, cov["sphere"],
+                                     cov["view_diffuse"], res.status), acc)
+    if sweep.home_codes is None:
         raise InputError("the source delivered no frames")
-    elapsed = time.perf_counter() - t0
-    rotations = tracker.rotations()
-    # the vignetting the tracker measured from its tracked frames (or was given) is divided out
-    final = RoomAccumulator(home, rows, vignetting=tracker.vignetting, response=response)
-    weights = blur_weights(rotations, 2 * math.pi / final.shape[1], blur_fraction)
-    placed = _place_darker(darker, order, rotations)
+    return sweep
+
+
+def _merge_registered(final: RoomAccumulator, sweep: _TrackedSweep, rotations: list,
+                      weights) -> tuple[list, int]:
+    """The registered frames added to `final` at their final rotations, each bracket's
+    darker frames at the level of the reference frame after them; (the tracked indices
+    used, the darker frames used)."""
     used = []
     used_darker = 0
-    pending = iter(placed)
+    pending = iter(_place_darker(sweep.darker, sweep.order, rotations))
     nxt = next(pending, None)
-    for index, small in kept:
+    for index, small in sweep.kept:
         r = rotations[index]
         if r is None:
             continue
         final.add(small, r, weight=weights[index])
         used.append(index)
         gain = final.gains[-1]
-        while nxt is not None and nxt[0] < order[index]:  # the darker frames before it
-            final.add(nxt[3], nxt[2], gain * 2.0 ** (nxt[1] - order_ev[index]),
+        while nxt is not None and nxt[0] < sweep.order[index]:  # the darker frames before it
+            final.add(nxt[3], nxt[2], gain * 2.0 ** (nxt[1] - sweep.order_ev[index]),
                       weight=weights[index])
             used_darker += 1
             final.gains.pop()  # per_frame below lists the references' gains
             nxt = next(pending, None)
-    cov = final.coverage()
-    if len(used) <= 1 and min_coverage > 0:
-        raise InputError(f"no frame after the first registered ({n} frames, {tracker.skipped} "
+    return used, used_darker
+
+
+def _check_registered(used: int, sweep: _TrackedSweep, sphere: float,
+                      min_coverage: float) -> None:
+    """Raise InputError when no frame after the first registered (with `min_coverage` > 0)
+    or the sweep covered less than `min_coverage` of the sphere."""
+    n, skipped = sweep.frames, sweep.tracker.skipped
+    if used <= 1 and min_coverage > 0:
+        raise InputError(f"no frame after the first registered ({n} frames, {skipped} "
                          "skipped): turn the camera slowly, facing more than a blank wall")
-    if cov["sphere"] < min_coverage:
-        raise InputError(f"the sweep covered {100 * cov['sphere']:.0f}% of the sphere ("
-                         f"{len(used)} of {n} frames registered); at least "
+    if sphere < min_coverage:
+        raise InputError(f"the sweep covered {100 * sphere:.0f}% of the sphere ("
+                         f"{used} of {n} frames registered); at least "
                          f"{100 * min_coverage:.0f}% is needed: turn the camera around the room "
                          "and up to the ceiling")
-    merged = final.merge
-    # every seen direction is measured (a clipped one as a floor, a black one as its darkest
-    # reading): the trust weights already chose among its observations
-    coverage = merged.seen.astype(np.float32)
-    fill = prior_fill(home_codes, home, final.shape, prior, response)
-    radiance = coverage[..., None] * merged.radiance + (1.0 - coverage[..., None]) * fill
+
+
+def _capture_info(sweep: _TrackedSweep, final: RoomAccumulator, cov: dict, used_frames,
+                  weights, rotations: list, elapsed: float) -> dict:
+    """The room's info (`capture_room`'s Returns) but the bracket's, `used_frames` being
+    (the tracked indices used, the darker frames used)."""
+    used, used_darker = used_frames
+    tracker = sweep.tracker
+    n = sweep.frames
+    return {
+        "frames": n, "frames_used": len(used) + used_darker,
+        "frames_skipped": n - len(used) - used_darker,
+        "keyframes": len(tracker.keyframes), "loop_closures": tracker.loop_closures,
+        "coverage_sphere": round(cov["sphere"], 4),
+        "coverage_view_diffuse": round(cov["view_diffuse"], 4),
+        "clipped_fraction": round(float(final.merge.clipped.mean()), 4),
+        "seconds_processing": round(elapsed, 3),
+        "photometric_frames": tracker.photometric,
+        "vignetting": round(tracker.vignetting, 4),
+        "mean_blur_weight": round(float(np.mean([weights[i] for i in used])), 4)
+        if used else 1.0,
+        "fill": "prior", "response": final.response.to_dict(),
+        "per_frame": _per_frame(tracker, rotations, used, final.gains),
+    }
+
+
+def _per_frame(tracker: RotationTracker, rotations: list, used: list, gains: list) -> list:
+    """The info's ``per_frame``: each tracked frame's status, and a used one's rotation and
+    gain."""
     per_frame = []
-    gains = iter(final.gains)
+    gains = iter(gains)
     used_set = set(used)
     for f, r in zip(tracker.frames, rotations):
         entry = {"index": f.index, "status": f.status if f.index in used_set else "skipped"}
@@ -405,30 +476,14 @@ def capture_room(frames: Iterable[np.ndarray], camera: Camera, *, rows: int = 12
                                           4)
             entry["gain"] = np.round(next(gains), 6).tolist()
         per_frame.append(entry)
-    info = {
-        "frames": n, "frames_used": len(used) + used_darker,
-        "frames_skipped": n - len(used) - used_darker,
-        "keyframes": len(tracker.keyframes), "loop_closures": tracker.loop_closures,
-        "coverage_sphere": round(cov["sphere"], 4),
-        "coverage_view_diffuse": round(cov["view_diffuse"], 4),
-        "clipped_fraction": round(float(merged.clipped.mean()), 4),
-        "seconds_processing": round(elapsed, 3),
-        "photometric_frames": tracker.photometric,
-        "vignetting": round(tracker.vignetting, 4),
-        "mean_blur_weight": round(float(np.mean([weights[i] for i in used])), 4)
-        if used else 1.0,
-        "fill": "prior", "response": response.to_dict(), "per_frame": per_frame,
-    }
-    if exposure_ev is not None:
-        evs = sorted({round(float(e), 3) for e in list(exposure_ev)[:n]}, reverse=True)
-        info["bracket"] = {"stops_ev": evs, "frames_below_0": sum(
-            1 for e in list(exposure_ev)[:n] if e < 0), "darker_frames": len(darker),
-            "darker_frames_used": used_darker}
-    room = RoomMap(radiance.astype(np.float32), coverage, home, info,
-                   clipped=merged.clipped_channels)
-    if highlights is False:
-        return room
-    return room.raised(HighlightModel.shipped() if highlights is True else highlights)
+    return per_frame
+
+
+def _bracket_info(exposure_ev: Sequence[float], n: int, darker: int, used_darker: int) -> dict:
+    """The info's ``bracket``: the stops of the first `n` frames and the darker frames."""
+    evs = sorted({round(float(e), 3) for e in list(exposure_ev)[:n]}, reverse=True)
+    return {"stops_ev": evs, "frames_below_0": sum(1 for e in list(exposure_ev)[:n] if e < 0),
+            "darker_frames": darker, "darker_frames_used": used_darker}
 
 
 def _place_darker(darker, order, rotations):
