@@ -212,11 +212,41 @@ def _fitted_response(frames, camera, evs, matches, say):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..room.capture import capture_room, codes_from_linear, parse_bracket
-    from ..sources import DEFAULT_FOV_DEG, load_config, open_source
-    from .live import _preview_window, _source_options
+    from ..room.capture import parse_bracket
+    from ..sources import DEFAULT_FOV_DEG, open_source
 
     out = Path(args.out)
+    spec, options = _checked_source(args, out)
+    given_curve = camera_response_from_args(args)
+    fit_response = args.response == "fit" or (args.response is None and args.camera is None)
+    stated = options.fov_deg is not None or args.fov_diagonal is not None or \
+        args.camera is not None
+    if args.self_calibrate is None:  # a stated camera is kept unless asked to refine it
+        args.self_calibrate = not stated
+    notes = _Notes(args.quiet, sys.stderr)
+    fov = f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg"
+    if not stated:
+        notes.say(f"no --fov given: finding the camera from the sweep itself (from {fov}, a "
+                  "common webcam's)" if args.self_calibrate else
+                  f"no --fov given: assuming {fov}, a common webcam's")
+    stops = parse_bracket(args.bracket) if args.bracket is not None else None
+    source = open_source(spec, options)
+    capture = _CaptureRun(args, notes)
+    try:
+        room = capture.sweep(source, stops, options, given_curve, fit_response, stated)
+    finally:
+        capture.close(source)
+    paths = _write_room(args, out, room, capture.selfcal, capture.response_fit)
+    _report(notes, room.info, capture.clipped, capture.started, paths)
+    return 0
+
+
+def _checked_source(args: argparse.Namespace, out: Path):
+    """(the source's spec, its SourceOptions) once the arguments are checked (UsageError for
+    a wrong one), in the order their mistakes are reported."""
+    from ..sources import load_config
+    from .live import _source_options
+
     if out.suffix.lower() != ".exr":
         raise UsageError(f"--out: a room map is written as .exr, got {out}")
     if args.seconds is not None and not args.seconds > 0:
@@ -233,92 +263,131 @@ def run(args: argparse.Namespace) -> int:
     if args.response is not None and args.camera is not None:
         raise UsageError("--response: --camera's CAMERA.json gives the response curve (sRGB "
                          "where it records none); give one of them")
-    given_curve = camera_response_from_args(args)
-    fit_response = args.response == "fit" or (args.response is None and args.camera is None)
-    stated = options.fov_deg is not None or args.fov_diagonal is not None or \
-        args.camera is not None
-    if args.self_calibrate is None:  # a stated camera is kept unless asked to refine it
-        args.self_calibrate = not stated
-    err = sys.stderr
-    # notes wait for the first frame: a run refused before it (a bad file, no camera, an
-    # impossible option) prints its one error line and nothing else
-    held: list[str] = []
-    begun = [False]
+    return spec, options
 
-    def say(text: str) -> None:
-        if not args.quiet:
-            (print if begun[0] else lambda line, file: held.append(line))(
-                f"camlight capture: {text}", file=err)
 
-    def begin() -> None:
-        if not begun[0]:
-            begun[0] = True
-            for line in held:
-                print(line, file=err)
-    fov = f"{DEFAULT_FOV_DEG[0]:g}x{DEFAULT_FOV_DEG[1]:g} deg"
-    if not stated:
-        say(f"no --fov given: finding the camera from the sweep itself (from {fov}, a common "
-            "webcam's)" if args.self_calibrate else
-            f"no --fov given: assuming {fov}, a common webcam's")
-    stops = parse_bracket(args.bracket) if args.bracket is not None else None
-    source = open_source(spec, options)
-    preview = None
-    selfcal = None
-    line = ProgressLine(err)
-    bracket, control = None, False
-    try:
+class _Notes:
+    """The capture's notes on stderr. They wait for the first frame (`begin`): a run refused
+    before it (a bad file, no camera, an impossible option) prints its one error line and
+    nothing else."""
+
+    def __init__(self, quiet: bool, err):
+        self.quiet = quiet
+        self.err = err
+        self.held: list[str] = []
+        self.begun = False
+
+    def say(self, text: str) -> None:
+        """One note, printed now or held until `begin` (none with --quiet)."""
+        if not self.quiet:
+            line = f"camlight capture: {text}"
+            if self.begun:
+                print(line, file=self.err)
+            else:
+                self.held.append(line)
+
+    def begin(self) -> None:
+        """The first frame came: the notes held so far are printed, and the next ones as
+        they come."""
+        if not self.begun:
+            self.begun = True
+            for line in self.held:
+                print(line, file=self.err)
+
+
+class _CaptureRun:
+    """One `camlight capture` once its source is open: the sweep read, the camera and its
+    response found where asked, the frames merged into the room map with a progress line
+    (and the --preview window)."""
+
+    def __init__(self, args: argparse.Namespace, notes: _Notes):
+        self.args = args
+        self.notes = notes
+        self.line = ProgressLine(notes.err)
+        self.preview = None
+        self.selfcal = None
+        self.response_fit = None
+        self.clipped = None
+        self.started = None
+
+    def sweep(self, source, stops, options, given_curve, fit_response: bool, stated: bool):
+        """The RoomMap of the source's sweep."""
+        from ..room.capture import capture_room, codes_from_linear
+        from .live import _preview_window
+
+        args, say = self.args, self.notes.say
+        bracket, control = None, False
         if stops is not None:
             bracket, control = _bracket(source, stops, say)
-        clipped = args.clipped or ("profile" if bracket is not None else "raise")
+        self.clipped = args.clipped or ("profile" if bracket is not None else "raise")
         camera = source_camera(args, options, source.width, source.height)
         limit_s = args.seconds
         if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
                                                                         "sim"):
             limit_s = 30.0
-        preview = _preview_window() if args.preview else None
+        self.preview = _preview_window() if args.preview else None
         say(f"{source.describe()}: {source.width}x{source.height}; sweep slowly left and right "
             "while nodding up and down, then come back home")
-        started = time.perf_counter()
-
-        def progress(p, acc):
-            begin()
-            now = time.perf_counter()
-            if preview is not None:
-                from ..colour import auto_exposure, to_preview
-                rad = acc.merge.radiance
-                preview.update(None, angular_map=to_preview(rad, auto_exposure(rad, 0.3)))
-                preview.set_status(f"{100 * p.coverage_sphere:.0f}% of the sphere")
-                if preview.poll() is None:
-                    raise KeyboardInterrupt
-            if not args.quiet:  # redrawn on a terminal, whole lines in a log (_progress)
-                line.show(f"camlight capture: frame {p.frame}, registered {p.registered}, "
-                          f"skipped {p.skipped}; seen {100 * p.coverage_sphere:4.1f}% of the "
-                          f"sphere, {100 * p.coverage_view_diffuse:4.1f}% of the view's "
-                          "diffuse weight", force=p.status == "skipped" and line.tty)
-
+        self.started = time.perf_counter()
         evs: list[float] = []
         frames = _frames(source, limit_s, args.frames, codes_from_linear, bracket, control,
                          evs)
         if args.self_calibrate or fit_response:
             frames = list(frames)  # the bracket's EVs are known once every frame is read
-        if args.self_calibrate:
-            home = frames if bracket is None else [c for c, ev in zip(frames, evs) if ev == 0]
-            camera, selfcal, _ = _self_calibrated(home, camera, stated, say)
-        curve, response_fit = given_curve, None
-        if fit_response:
-            curve, response_fit = _fitted_response(
-                frames, camera, evs if bracket is not None else None,
-                None if selfcal is None else selfcal.matches, say)
-        room = capture_room(frames, camera, rows=args.rows, progress=progress,
-                            highlights=_highlights(clipped),
+            camera, curve = self._calibrated(frames, evs if bracket is not None else None,
+                                             camera, stated, given_curve, fit_response)
+        else:
+            curve = given_curve
+        room = capture_room(frames, camera, rows=args.rows, progress=self.progress,
+                            highlights=_highlights(self.clipped),
                             exposure_ev=evs if bracket is not None else None, response=curve)
-        begin()
-    finally:
-        if not args.quiet and begun[0]:
-            line.end()
+        self.notes.begin()
+        return room
+
+    def _calibrated(self, frames: list, evs, camera, stated: bool, given_curve,
+                    fit_response: bool):
+        """(camera, response curve) of the sweep's frames (`evs` their EVs, None for an LDR
+        sweep): found from the frames themselves where asked (--self-calibrate, --response
+        fit), else those given."""
+        say = self.notes.say
+        if self.args.self_calibrate:
+            home = frames if evs is None else [c for c, ev in zip(frames, evs) if ev == 0]
+            camera, self.selfcal, _ = _self_calibrated(home, camera, stated, say)
+        curve = given_curve
+        if fit_response:
+            curve, self.response_fit = _fitted_response(
+                frames, camera, evs, None if self.selfcal is None else self.selfcal.matches,
+                say)
+        return camera, curve
+
+    def progress(self, p, acc) -> None:
+        """capture_room's progress: the preview updated, the progress line redrawn."""
+        self.notes.begin()
+        if self.preview is not None:
+            from ..colour import auto_exposure, to_preview
+            rad = acc.merge.radiance
+            self.preview.update(None, angular_map=to_preview(rad, auto_exposure(rad, 0.3)))
+            self.preview.set_status(f"{100 * p.coverage_sphere:.0f}% of the sphere")
+            if self.preview.poll() is None:
+                raise KeyboardInterrupt
+        if not self.args.quiet:  # redrawn on a terminal, whole lines in a log (_progress)
+            self.line.show(f"camlight capture: frame {p.frame}, registered {p.registered}, "
+                           f"skipped {p.skipped}; seen {100 * p.coverage_sphere:4.1f}% of the "
+                           f"sphere, {100 * p.coverage_view_diffuse:4.1f}% of the view's "
+                           "diffuse weight", force=p.status == "skipped" and self.line.tty)
+
+    def close(self, source) -> None:
+        """The progress line ended, the source and the preview closed."""
+        if not self.args.quiet and self.notes.begun:
+            self.line.end()
         source.close()
-        if preview is not None:
-            preview.close()
+        if self.preview is not None:
+            self.preview.close()
+
+
+def _write_room(args: argparse.Namespace, out: Path, room, selfcal, response_fit) -> list:
+    """The room map and its files written (and --write-camera's CAMERA.json), all or
+    nothing; the paths written."""
     if selfcal is not None:
         room.info["self_calibration"] = selfcal.to_dict()
     if response_fit is not None:
@@ -332,18 +401,21 @@ def run(args: argparse.Namespace) -> int:
     paths = room.save(out)
     if args.write_camera is not None:
         paths = [*paths, write_json(args.write_camera, doc)]
-    info = room.info
+    return paths
+
+
+def _report(notes: _Notes, info: dict, clipped: str, started: float, paths: list) -> None:
+    """The closing notes: the lights raised, the frames registered, the coverage, the files."""
     lights = info.get("clipped_lights", [])
     if lights:
         lo, hi = min(r["gain"] for r in lights), max(r["gain"] for r in lights)
         gains = f"{lo:.3g}x" if f"{lo:.3g}" == f"{hi:.3g}" else f"{lo:.3g}-{hi:.3g}x"
         how = " (their measured profiles)" if clipped == "profile" else ""
-        say(f"{len(lights)} light{'s' if len(lights) != 1 else ''} clipped in every frame, "
-            f"raised from {'their floors' if len(lights) != 1 else 'its floor'} by {gains}"
-            f"{how} (--clipped floor keeps the floors)")
-    say(f"{info['frames_used']} of {info['frames']} frames registered ({info['frames_skipped']} "
-        f"skipped, {info['loop_closures']} loop closures) in {time.perf_counter() - started:.1f}"
-        f" s; seen {100 * info['coverage_sphere']:.1f}% of the sphere, "
-        f"{100 * info['coverage_view_diffuse']:.1f}% of the view's diffuse weight; wrote "
-        f"{', '.join(str(p) for p in paths)}")
-    return 0
+        notes.say(f"{len(lights)} light{'s' if len(lights) != 1 else ''} clipped in every "
+                  f"frame, raised from {'their floors' if len(lights) != 1 else 'its floor'} "
+                  f"by {gains}{how} (--clipped floor keeps the floors)")
+    notes.say(f"{info['frames_used']} of {info['frames']} frames registered "
+              f"({info['frames_skipped']} skipped, {info['loop_closures']} loop closures) in "
+              f"{time.perf_counter() - started:.1f} s; seen {100 * info['coverage_sphere']:.1f}% "
+              f"of the sphere, {100 * info['coverage_view_diffuse']:.1f}% of the view's diffuse "
+              f"weight; wrote {', '.join(str(p) for p in paths)}")
