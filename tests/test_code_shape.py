@@ -35,7 +35,6 @@ KNOWN = {
     "bracketing.py:BracketedSource._probe": (26, 16),
     "bracketing.py:BracketedSource.read": (67, 16),
     "camera.py:Camera._check_intrinsics": (31, 18),
-    "cli/eval_sweep.py:run_sweep": (53, 22),
     "evaluation.py:evaluate": (85, 19),
     "evaluation.py:find_panoramas": (39, 17),
     "evaluation.py:fit_prior": (85, 13),

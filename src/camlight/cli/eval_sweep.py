@@ -140,22 +140,10 @@ def _highlights(text: str | None):
 
 def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
     from ..extrapolation import read_prior
-    from ..io import write_json, write_png
-    from ..render.figures import sweep_figure
-    from ..room.capture import parse_bracket
     from ..room.evaluation import evaluate_sweep
     from ._progress import ProgressBar
 
-    if args.hdr_camera or args.widen or args.fit_prior or args.filter:
-        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter")
-    brackets = getattr(args, "bracket", None) or []
-    if len(brackets) > 1:
-        raise UsageError("--sweep takes one --bracket (auto or EV stops)")
-    bracket = parse_bracket(brackets[0]) if brackets else None
-    from ..room.sweep import SweepPath
-
-    if not args.sweep_seconds > 0:
-        raise UsageError(f"--sweep-seconds: expected a duration > 0, got {args.sweep_seconds:g}")
+    bracket = _checked_bracket(args)
     highlights = _highlights(getattr(args, "highlights", None))
     if args.fit_highlights:
         return _fit_highlights(args, files, bracket)
@@ -169,6 +157,37 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
                             response=getattr(args, "sweep_response", "srgb"),
                             keep_maps=out_dir is not None, progress=ProgressBar("sweep"))
     summary = result.summary()
+    _print_tables(args, files, bracket, summary, result)
+    if out_dir is not None:
+        _write_figures(out_dir, result)
+    if args.json:
+        from ..io import write_json
+        write_json(args.json, {"summary": summary, "sweeps": result.sweeps, "rows": result.rows,
+                               "panoramas": [f.name for f in files],
+                               "bracket": bracket if bracket is None or bracket == "auto"
+                               else list(bracket)})
+    return 0
+
+
+def _checked_bracket(args: argparse.Namespace):
+    """The flags --sweep refuses checked, and its --bracket (None, "auto" or EV stops)."""
+    from ..room.capture import parse_bracket
+
+    if args.hdr_camera or args.widen or args.fit_prior or args.filter:
+        raise UsageError("--sweep takes none of --hdr-camera, --widen, --fit-prior, --filter")
+    brackets = getattr(args, "bracket", None) or []
+    if len(brackets) > 1:
+        raise UsageError("--sweep takes one --bracket (auto or EV stops)")
+    bracket = parse_bracket(brackets[0]) if brackets else None
+    if not args.sweep_seconds > 0:
+        raise UsageError(f"--sweep-seconds: expected a duration > 0, got {args.sweep_seconds:g}")
+    return bracket
+
+
+def _print_tables(args: argparse.Namespace, files: list[Path], bracket, summary: dict,
+                  result) -> None:
+    """What was run, the configs' table, the split table (with a by-source split) and the
+    per-panorama table, on stdout."""
     what = "LDR (auto exposure only)" if bracket is None else \
         f"bracketed ({'auto' if bracket == 'auto' else ','.join(f'{e:g}' for e in bracket)})"
     print(f"{len(files)} panoramas, one simulated {args.sweep_seconds:g} s {what} sweep each; "
@@ -180,17 +199,17 @@ def run_sweep(args: argparse.Namespace, files: list[Path], settings) -> int:
         print(split_table(summary))
         print()
     print(panorama_table(result.sweeps, result.rows))
-    if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        for name, (truth, room) in result.rooms.items():
-            write_png(out_dir / f"{name}.sweep.png", sweep_figure(truth, room, result.maps[name]))
-        print(f"wrote {len(result.rooms)} pictures to {out_dir}")
-    if args.json:
-        write_json(args.json, {"summary": summary, "sweeps": result.sweeps, "rows": result.rows,
-                               "panoramas": [f.name for f in files],
-                               "bracket": bracket if bracket is None or bracket == "auto"
-                               else list(bracket)})
-    return 0
+
+
+def _write_figures(out_dir: Path, result) -> None:
+    """Each panorama's sweep figure (camlight.render.figures.sweep_figure) into `out_dir`."""
+    from ..io import write_png
+    from ..render.figures import sweep_figure
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for name, (truth, room) in result.rooms.items():
+        write_png(out_dir / f"{name}.sweep.png", sweep_figure(truth, room, result.maps[name]))
+    print(f"wrote {len(result.rooms)} pictures to {out_dir}")
 
 
 def _sweep_camera(args: argparse.Namespace):
