@@ -52,7 +52,6 @@ KNOWN = {
     "room/registration.py:RotationTracker._match": (22, 17),
     "room/registration.py:RotationTracker._optimize": (42, 18),
     "room/selfcal.py:fit_response": (122, 22),
-    "room/sweep.py:simulate_sweep": (89, 17),
 }
 
 

@@ -283,18 +283,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     log_k = None
     evs = np.zeros(n)
     for i in range(n):
-        radiance = np.zeros((h, w, 3), np.float32)
-        offsets = _sub_frames(path, effects, i, home)
-        for off in offsets:
-            if effects.readout_s > 0:  # one rotation per row
-                r = _world_from_camera(*sweep_angles(path, i + off + rows_late)
-                                       ).astype(np.float32)
-                dirs = np.einsum("rij,rwj->rwi", r, rays)
-            else:
-                r = _world_from_camera(*sweep_angles(path, np.array(i + off))).astype(np.float32)
-                dirs = rays @ r.T
-            radiance += render(dirs)
-        radiance *= np.float32(1.0 / len(offsets))
+        radiance = _frame_radiance(render, path, effects, home, rays, rows_late, i)
         if vignette is not None:
             radiance *= vignette
         mean = max(float(luminance(radiance).mean()), 1e-12)
@@ -310,10 +299,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
         if awb is not None:
             balance[i] = awb.gains(exposed)
             exposed *= balance[i].astype(np.float32)
-        encoded = effects.response.encode(np.clip(exposed, 0.0, 1.0))
-        if path.noise_std > 0:
-            encoded = encoded + rng.normal(0.0, path.noise_std, encoded.shape).astype(np.float32)
-        codes[i] = effects.compress(np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8))
+        codes[i] = _codes(exposed, effects, path.noise_std, rng)
         gains[i], evs[i] = k, ev
         if exposure is not None:
             exposure.observe(codes[i], ev)
@@ -323,3 +309,34 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
             progress(i + 1, n)
     return SweepFrames(codes, rotations, gains, home, path, exposure_ev=evs, effects=effects,
                        white_balance=balance)
+
+
+def _frame_radiance(render, path: SweepPath, effects: CameraEffects, home: Camera,
+                    rays: np.ndarray, rows_late: np.ndarray, i: int) -> np.ndarray:
+    """Frame `i`'s radiance (H, W, 3) float32 along the camera's pixel `rays`, averaged over
+    its exposure's sub-frames, each row at its own time (`rows_late`, frames) with a rolling
+    shutter."""
+    h, w = home.height, home.width
+    radiance = np.zeros((h, w, 3), np.float32)
+    offsets = _sub_frames(path, effects, i, home)
+    for off in offsets:
+        if effects.readout_s > 0:  # one rotation per row
+            r = _world_from_camera(*sweep_angles(path, i + off + rows_late)
+                                   ).astype(np.float32)
+            dirs = np.einsum("rij,rwj->rwi", r, rays)
+        else:
+            r = _world_from_camera(*sweep_angles(path, np.array(i + off))).astype(np.float32)
+            dirs = rays @ r.T
+        radiance += render(dirs)
+    radiance *= np.float32(1.0 / len(offsets))
+    return radiance
+
+
+def _codes(exposed: np.ndarray, effects: CameraEffects, noise_std: float,
+           rng: np.random.Generator) -> np.ndarray:
+    """An exposed frame's 8-bit codes: clipped, encoded by the effects' response curve, given
+    the sensor noise (`noise_std`, in [0, 1] code units), quantized and compressed."""
+    encoded = effects.response.encode(np.clip(exposed, 0.0, 1.0))
+    if noise_std > 0:
+        encoded = encoded + rng.normal(0.0, noise_std, encoded.shape).astype(np.float32)
+    return effects.compress(np.clip(np.round(encoded * 255.0), 0, 255).astype(np.uint8))
