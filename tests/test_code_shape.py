@@ -51,7 +51,6 @@ KNOWN = {
     "room/registration.py:RotationTracker._lost_frame": (70, 22),
     "room/registration.py:RotationTracker._match": (22, 17),
     "room/registration.py:RotationTracker._optimize": (42, 18),
-    "room/selfcal.py:fit_response": (122, 22),
 }
 
 

@@ -710,11 +710,103 @@ def fit_response(pairs: Sequence[ResponsePair]) -> ResponseFit:
     InputError : as `estimate_response`.
     """
     known = sum(1 for p in pairs if p.log_ratio is not None)
+    srgb = SRGB_DECODE_LUT.astype(np.float64)
+    obs, spread = _response_observations(pairs, srgb)
+    if known == 0 and spread < MIN_EXPOSURE_SPREAD:
+        raise InputError(f"the sweep's exposure hardly changed (the pairs' ratios spread "
+                         f"{spread:.3f} in log, under {MIN_EXPOSURE_SPREAD}): too little to "
+                         "fit its response curve; keeping sRGB")
+    n = 256 + obs.n_unknown
+    # the smoothness is of log g - log sRGB: where the data are sparse (a bracket's single
+    # stop links codes far apart) the curve bends as sRGB's does rather than in steps
+    log_srgb = np.log(np.maximum(srgb, 1e-12))
+    log_srgb[0] = 2 * log_srgb[1] - log_srgb[2]
+    prior, prior_rhs = _response_prior(obs, n, log_srgb, srgb, known)
+    x, keep = obs.solve(prior, prior_rhs)
+    za, zb = obs.za, obs.zb
+    lo = int(np.ceil(min(za[keep].min(), zb[keep].min())))
+    hi = int(np.floor(max(za[keep].max(), zb[keep].max())))
+    # beyond the codes seen the data say nothing: sRGB's shape there (docstring)
+    log_g = x[:256].copy()
+    base = max(hi - 16, lo)  # sRGB's shape at the fitted curve's own log slope there
+    slope = (log_g[hi] - log_g[base]) / max(log_srgb[hi] - log_srgb[base], 1e-9)
+    log_g[hi + 1:] = log_g[hi] + float(np.clip(slope, 0.5, 2.0)) * (log_srgb[hi + 1:] -
+                                                                       log_srgb[hi])
+    log_g[:lo] = log_g[lo] + log_srgb[:lo] - log_srgb[lo]
+    log_g -= log_g[255]
+    counts = np.bincount(np.concatenate([obs.ia0[keep], obs.ib0[keep]]), minlength=256)
+    curve = _polynomial_curve(np.maximum.accumulate(np.exp(log_g)), counts, lo, hi)
+    if curve is None or obs.misfit(curve.table(), keep) >= obs.misfit(srgb, keep):
+        raise InputError("no response curve explains the sweep's overlaps better than sRGB "
+                         "does; keeping sRGB")
+    return ResponseFit(curve, log_g, (lo, hi), len(pairs) - known, known,
+                       int(np.count_nonzero(keep)), spread, known == 0)
+
+
+class _ResponseSystem:
+    """`fit_response`'s observations, one per (pixel, channel) of every pair, as rows of a
+    linear system in log g(0..255) and each unknown ratio (pair, channel): codes `za`, `zb`
+    (linear interpolation between the table's entries), right-hand sides `rhs`, the unknown
+    each row's ratio is (`unk`, -1 for a known ratio) and its trust."""
+
+    def __init__(self, za, zb, dv, unk, rhs0, n_unknown: int):
+        self.za, self.zb, self.unk, self.n_unknown = za, zb, unk, n_unknown
+        self.rhs = rhs0 + dv
+        self.ia0 = np.floor(za).astype(np.intp)
+        fa = za - self.ia0
+        self.ib0 = np.floor(zb).astype(np.intp)
+        fb = zb - self.ib0
+        ia1, ib1 = np.minimum(self.ia0 + 1, 255), np.minimum(self.ib0 + 1, 255)
+        self.cols = np.stack([self.ia0, ia1, self.ib0, ib1, np.where(unk >= 0, 256 + unk, 0)],
+                             axis=1)
+        self.vals = np.stack([1 - fa, fa, -(1 - fb), -fb, np.where(unk >= 0, -1.0, 0.0)],
+                             axis=1)
+        self.trust = np.minimum(np.minimum(za, zb) - _RESPONSE_LOW + 1, _RESPONSE_HIGH + 1 -
+                                np.maximum(za, zb)).clip(1, 20) / 20.0  # a hat, as merge's
+
+    def solve(self, prior: np.ndarray, prior_rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the unknowns, the rows kept): the regularized weighted least squares, solved three
+        times, each time without the rows beyond 3 robust sigmas of the last solution."""
+        cols, vals, rhs = self.cols, self.vals, self.rhs
+        n = prior.shape[0]
+        keep = np.ones(self.za.size, bool)
+        for _ in range(3):
+            w = self.trust * keep
+            ata = np.zeros(n * n)
+            for p in range(5):
+                for q in range(5):
+                    np.add.at(ata, cols[:, p] * n + cols[:, q], w * vals[:, p] * vals[:, q])
+            atb = np.zeros(n)
+            for p in range(5):
+                np.add.at(atb, cols[:, p], w * vals[:, p] * rhs)
+            x = np.linalg.solve(ata.reshape(n, n) + prior, atb + prior_rhs)
+            res = (vals * x[cols]).sum(axis=1) - rhs
+            robust = 1.4826 * float(np.median(np.abs(res[keep])))
+            keep = np.abs(res) < 3.0 * max(robust, 1e-3)
+        return x, keep
+
+    def misfit(self, table: np.ndarray, keep: np.ndarray) -> float:
+        """The weighted RMS residual of the observations kept under a curve, each unknown
+        ratio at its best (the weighted mean of its pair's residuals)."""
+        cols, unk, n_unknown = self.cols, self.unk, self.n_unknown
+        lg = np.log(np.maximum(np.asarray(table, np.float64), 1e-9))
+        r = (self.vals[:, :4] * lg[cols[:, :4]]).sum(axis=1) - self.rhs
+        w = self.trust * keep
+        free = unk >= 0
+        best = np.bincount(unk[free], w[free] * r[free], n_unknown) / \
+            np.maximum(np.bincount(unk[free], w[free], n_unknown), 1e-12)
+        r[free] -= best[unk[free]]
+        return float(np.sqrt(np.sum(w * r * r) / np.sum(w)))
+
+
+def _response_observations(pairs: Sequence[ResponsePair], srgb: np.ndarray
+                           ) -> tuple[_ResponseSystem, float]:
+    """(the pairs' observations as a _ResponseSystem, the spread (std) of the unknown
+    ratios' sRGB log ratios). Raises InputError for too few observations."""
     # observations: one per (pixel, channel); each unknown ratio (pair, channel) an unknown
     za, zb, dv, unk, rhs0 = [], [], [], [], []
     n_unknown = 0
     spread_logs = []
-    srgb = SRGB_DECODE_LUT.astype(np.float64)
     for a, b, d, log_r in pairs:
         if a.shape[0] < 5:
             continue
@@ -737,83 +829,29 @@ def fit_response(pairs: Sequence[ResponsePair]) -> ResponseFit:
                          "measure its response curve; keeping sRGB")
     za, zb, dv, unk, rhs0 = (np.concatenate(v) for v in (za, zb, dv, unk, rhs0))
     spread = float(np.std(spread_logs)) if spread_logs else 0.0
-    if known == 0 and spread < MIN_EXPOSURE_SPREAD:
-        raise InputError(f"the sweep's exposure hardly changed (the pairs' ratios spread "
-                         f"{spread:.3f} in log, under {MIN_EXPOSURE_SPREAD}): too little to "
-                         "fit its response curve; keeping sRGB")
-    rhs = rhs0 + dv
-    n = 256 + n_unknown
-    ia0 = np.floor(za).astype(np.intp)
-    fa = za - ia0
-    ib0 = np.floor(zb).astype(np.intp)
-    fb = zb - ib0
-    ia1, ib1 = np.minimum(ia0 + 1, 255), np.minimum(ib0 + 1, 255)
-    cols = np.stack([ia0, ia1, ib0, ib1, np.where(unk >= 0, 256 + unk, 0)], axis=1)
-    vals = np.stack([1 - fa, fa, -(1 - fb), -fb, np.where(unk >= 0, -1.0, 0.0)], axis=1)
-    trust = np.minimum(np.minimum(za, zb) - _RESPONSE_LOW + 1, _RESPONSE_HIGH + 1 -
-                       np.maximum(za, zb)).clip(1, 20) / 20.0  # a hat, as camlight.merge's
-    # the prior rows: smoothness of log g, log g(255) = 0 and, with no known ratio, log g(128)
+    return _ResponseSystem(za, zb, dv, unk, rhs0, n_unknown), spread
+
+
+def _response_prior(obs: _ResponseSystem, n: int, log_srgb: np.ndarray, srgb: np.ndarray,
+                    known: int) -> tuple[np.ndarray, np.ndarray]:
+    """The prior rows' normal equations (n x n, n): smoothness of log g - log sRGB,
+    log g(255) = 0 and, with no known ratio, sRGB's log ratio between the 10th and 90th
+    percentile codes."""
     d2 = np.zeros((254, n))
     idx = np.arange(254)
     d2[idx, idx], d2[idx, idx + 1], d2[idx, idx + 2] = 1.0, -2.0, 1.0
-    # the smoothness is of log g - log sRGB: where the data are sparse (a bracket's single
-    # stop links codes far apart) the curve bends as sRGB's does rather than in steps
-    log_srgb = np.log(np.maximum(srgb, 1e-12))
-    log_srgb[0] = 2 * log_srgb[1] - log_srgb[2]
     prior = d2.T @ d2 * _SMOOTH ** 2
     prior_rhs = d2.T @ (d2[:, :256] @ log_srgb) * _SMOOTH ** 2
     prior[255, 255] += _ANCHOR ** 2  # log g(255) = 0
     if not known:  # the exponent: sRGB's log ratio between the 10th and 90th percentile codes
-        z1, z2 = (int(round(v)) for v in np.percentile(np.concatenate([za, zb]), [10, 90]))
+        z1, z2 = (int(round(v)) for v in np.percentile(np.concatenate([obs.za, obs.zb]),
+                                                       [10, 90]))
         row = np.zeros(n)
         row[z1], row[z2] = -1.0, 1.0
         prior += _ANCHOR ** 2 * np.outer(row, row)
         prior_rhs += _ANCHOR ** 2 * row * float(np.log(srgb[z2] / srgb[z1]))
     prior[np.arange(n), np.arange(n)] += 1e-9
-    keep = np.ones(za.size, bool)
-    for _ in range(3):
-        w = trust * keep
-        ata = np.zeros(n * n)
-        for p in range(5):
-            for q in range(5):
-                np.add.at(ata, cols[:, p] * n + cols[:, q], w * vals[:, p] * vals[:, q])
-        atb = np.zeros(n)
-        for p in range(5):
-            np.add.at(atb, cols[:, p], w * vals[:, p] * rhs)
-        x = np.linalg.solve(ata.reshape(n, n) + prior, atb + prior_rhs)
-        res = (vals * x[cols]).sum(axis=1) - rhs
-        robust = 1.4826 * float(np.median(np.abs(res[keep])))
-        keep = np.abs(res) < 3.0 * max(robust, 1e-3)
-    lo = int(np.ceil(min(za[keep].min(), zb[keep].min())))
-    hi = int(np.floor(max(za[keep].max(), zb[keep].max())))
-    # beyond the codes seen the data say nothing: sRGB's shape there (docstring)
-    log_g = x[:256].copy()
-    base = max(hi - 16, lo)  # sRGB's shape at the fitted curve's own log slope there
-    slope = (log_g[hi] - log_g[base]) / max(log_srgb[hi] - log_srgb[base], 1e-9)
-    log_g[hi + 1:] = log_g[hi] + float(np.clip(slope, 0.5, 2.0)) * (log_srgb[hi + 1:] -
-                                                                       log_srgb[hi])
-    log_g[:lo] = log_g[lo] + log_srgb[:lo] - log_srgb[lo]
-    log_g -= log_g[255]
-    counts = np.bincount(np.concatenate([ia0[keep], ib0[keep]]), minlength=256)
-    curve = _polynomial_curve(np.maximum.accumulate(np.exp(log_g)), counts, lo, hi)
-
-    def misfit(table: np.ndarray) -> float:
-        """The weighted RMS residual of the observations kept under a curve, each unknown
-        ratio at its best (the weighted mean of its pair's residuals)."""
-        lg = np.log(np.maximum(np.asarray(table, np.float64), 1e-9))
-        r = (vals[:, :4] * lg[cols[:, :4]]).sum(axis=1) - rhs
-        w = trust * keep
-        free = unk >= 0
-        best = np.bincount(unk[free], w[free] * r[free], n_unknown) / \
-            np.maximum(np.bincount(unk[free], w[free], n_unknown), 1e-12)
-        r[free] -= best[unk[free]]
-        return float(np.sqrt(np.sum(w * r * r) / np.sum(w)))
-
-    if curve is None or misfit(curve.table()) >= misfit(srgb):
-        raise InputError("no response curve explains the sweep's overlaps better than sRGB "
-                         "does; keeping sRGB")
-    return ResponseFit(curve, log_g, (lo, hi), len(pairs) - known, known,
-                       int(np.count_nonzero(keep)), spread, known == 0)
+    return prior, prior_rhs
 
 
 def _polynomial_curve(table: np.ndarray, counts: np.ndarray, lo: int, hi: int
