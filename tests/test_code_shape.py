@@ -29,21 +29,14 @@ MAX_COMPLEXITY = 15
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit
 KNOWN = {
     "camera.py:Camera._check_intrinsics": (31, 18),
-    "cli/capture.py:run": (136, 52),
-    "cli/eval_sweep.py:run_sweep": (53, 22),
     "io/camera_file.py:read_camera": (65, 21),
     "response.py:ResponseCurve.__post_init__": (35, 21),
-    "room/capture.py:capture_room": (164, 34),
-    "room/evaluation.py:SweepEvalResult.summary": (36, 19),
-    "room/evaluation.py:evaluate_sweep": (248, 63),
     "room/registration.py:PhotometricAligner.align": (91, 12),
     "room/registration.py:RotationTracker._close_loops": (41, 17),
     "room/registration.py:RotationTracker._link_all": (50, 21),
     "room/registration.py:RotationTracker._lost_frame": (70, 22),
     "room/registration.py:RotationTracker._match": (22, 17),
     "room/registration.py:RotationTracker._optimize": (42, 18),
-    "room/selfcal.py:fit_response": (122, 22),
-    "room/sweep.py:simulate_sweep": (89, 17),
 }
 
 
