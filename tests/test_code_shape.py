@@ -34,7 +34,7 @@ KNOWN = {
     "batch/store.py:find_inputs": (58, 26),
     "bracketing.py:BracketedSource._probe": (26, 16),
     "bracketing.py:BracketedSource.read": (67, 16),
-    "camera.py:Camera._check_intrinsics": (31, 18),
+    "camera/webcam.py:Camera._check_intrinsics": (31, 18),
     "cli/capture.py:run": (136, 52),
     "cli/eval_sweep.py:run_sweep": (53, 22),
     "evaluation.py:evaluate": (85, 19),

@@ -8,7 +8,8 @@ import importlib
 import pytest
 
 #: modules whose docstrings carry examples (each must have at least one)
-MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
+MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.camera.webcam",
+           "camlight.projections",
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
            "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
            "camlight.room.accumulate", "camlight.room.highlights",

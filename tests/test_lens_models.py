@@ -271,12 +271,12 @@ def test_the_pipeline_reads_a_distorted_frame_through_its_lens():
 
 
 def test_the_camera_model_literal_is_the_lens_registry():
-    """`CameraModel` (a Literal, which cannot be derived) names the lens models camera.py
+    """`CameraModel` (a Literal, which cannot be derived) names the lens models camlight.camera
     registers, in their order (the command line's --projection choices are the registry)."""
     from typing import get_args
 
     from camlight.camera import CAMERA_MODELS, CameraModel
 
     shipped = tuple(n for n, lens in CAMERA_MODELS.items()
-                    if type(lens).__module__ == "camlight.camera")
+                    if type(lens).__module__.startswith("camlight.camera."))
     assert get_args(CameraModel) == shipped and len(shipped) >= 4
