@@ -37,23 +37,28 @@ then a tone-mapping operator from `TONEMAPS` (``clip``: none; ``reinhard``: x / 
 ``aces``: Narkowicz's 2015 fit of the ACES filmic curve), then the sRGB encoding.
 
 Headless contexts use EGL (`create_context`): Mesa's llvmpipe where there is no GPU.
+
+Split by concern, each name re-exported here: `gl_context` (contexts, `GLUnavailableError`),
+`_gl_shaders` (the GLSL, `TONEMAPS`), `gl_maps` (map textures and lookups, `sample_map`).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
-from ..colour import (SRGB_ENCODE_THRESHOLD, SRGB_EXPONENT, SRGB_LINEAR_SLOPE, SRGB_OFFSET,
-                      SRGB_SCALE, linear_to_srgb)
-from ..errors import CamlightError, UsageError
-from ..projections import get_projection
+from ..colour import linear_to_srgb
+from ..errors import UsageError
 from .meshes import Mesh
+# every name gl.py had, __all__'s and those tests read (_FRAGMENT), so no caller changes
+from .gl_context import GL_INSTALL_HINT, GLUnavailableError, _make_current, create_context
+from .gl_maps import (MAP_PROJECTIONS, _map_array, _map_kind, _texture_2d, pad_angular,
+                      sample_map)
+from ._gl_shaders import (_FRAGMENT, _VERTEX, SRGB_ENCODE_GLSL, TONEMAPS, Tonemap,
+                         _tonemap_code)
 
 __all__ = [
     "GLUnavailableError",
@@ -70,50 +75,6 @@ __all__ = [
     "render_mesh",
     "sample_map",
 ]
-
-#: What to install when no OpenGL context can be created (Debian / Ubuntu).
-GL_INSTALL_HINT = ("pip install 'camlight[gl]' and, for headless EGL on Mesa's llvmpipe, "
-                   "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1")
-
-TONEMAPS = ("clip", "reinhard", "aces")
-Tonemap = Literal["clip", "reinhard", "aces"]
-
-
-class GLUnavailableError(CamlightError):
-    """No OpenGL 3.3 context could be created (no moderngl, or no EGL / display driver)."""
-
-    exit_code = 1
-
-
-def create_context(backend: str | None = "egl"):
-    """A standalone (headless) moderngl context, OpenGL >= 3.3, through EGL by default.
-
-    Parameters
-    ----------
-    backend : str or None, moderngl's context backend ("egl": headless; None: the platform's
-        default).
-
-    Returns
-    -------
-    moderngl.Context : a standalone context, OpenGL 3.3 core or later.
-
-    Raises
-    ------
-    GLUnavailableError
-        Where moderngl is missing or no context can be created; the message says what to
-        install.
-    """
-    try:
-        import moderngl
-    except ImportError:
-        raise GLUnavailableError(f"GPU rendering needs moderngl: {GL_INSTALL_HINT}") from None
-    try:
-        kwargs = {"backend": backend} if backend else {}
-        return moderngl.create_standalone_context(require=330, **kwargs)
-    except Exception as exc:  # moderngl raises plain Exception when EGL or the driver is missing
-        raise GLUnavailableError(
-            f"no OpenGL 3.3 context ({backend or 'default'} backend: {exc}); {GL_INSTALL_HINT}"
-        ) from None
 
 
 @dataclass(frozen=True)
@@ -203,207 +164,8 @@ def orbit_view(yaw_rad: float, pitch_rad: float, distance: float) -> tuple[np.nd
     return view, eye
 
 
-_VERTEX = """
-#version 330
-uniform mat4 u_clip_from_world;
-in vec3 in_position;
-in vec3 in_normal;
-in vec3 in_colour;
-in vec2 in_uv;
-out vec3 v_position;
-out vec3 v_normal;
-out vec3 v_colour;
-out vec2 v_uv;
-void main() {
-    v_position = in_position;
-    v_normal = in_normal;
-    v_colour = in_colour;
-    v_uv = in_uv;
-    gl_Position = u_clip_from_world * vec4(in_position, 1.0);
-}
-"""
-
-#: camlight.colour's sRGB encoding of a clamped vec3 x, as GLSL (generated from its constants)
-SRGB_ENCODE_GLSL = (f"mix({SRGB_LINEAR_SLOPE!r} * x, {SRGB_SCALE!r} * pow(x, vec3(1.0 / "
-                    f"{SRGB_EXPONENT!r})) - {SRGB_OFFSET!r}, step({SRGB_ENCODE_THRESHOLD!r}, x))")
-
-_FRAGMENT = """
-#version 330
-const float PI = 3.14159265358979323846;
-{maps}uniform sampler2D u_albedo_texture;
-uniform vec3 u_albedo;
-uniform vec3 u_specular;
-uniform float u_f0;
-uniform bool u_orthographic;
-uniform vec3 u_eye;          // camera position (perspective) or direction toward it (ortho)
-uniform float u_exposure;
-uniform int u_output;        // 0 linear, 1 clip, 2 reinhard, 3 aces (then sRGB encoded)
-in vec3 v_position;
-in vec3 v_normal;
-in vec3 v_colour;
-in vec2 v_uv;
-out vec4 f_colour;
-
-vec3 srgb_encode(vec3 x) {{
-    x = clamp(x, 0.0, 1.0);
-    return {srgb_encode};
-}}
-
-void main() {{
-    vec3 n = normalize(v_normal);
-    if (!gl_FrontFacing) n = -n;          // open meshes: light the inside as seen
-    vec3 v = u_orthographic ? normalize(u_eye) : normalize(u_eye - v_position);
-    vec3 r = 2.0 * dot(n, v) * n - v;
-    float c = 1.0 - max(dot(n, v), 0.0);
-    float fresnel = u_f0 + (1.0 - u_f0) * (c * c) * (c * c) * c;
-    vec3 albedo = u_albedo * v_colour * texture(u_albedo_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb;
-    vec3 radiance = albedo * lookup(u_diffuse, n) + u_specular * fresnel * lookup(u_glossy, r);
-    if (u_output == 0) {{
-        f_colour = vec4(radiance, 1.0);
-        return;
-    }}
-    vec3 x = max(radiance * u_exposure, 0.0);
-    if (u_output == 2) x = x / (1.0 + x);
-    if (u_output == 3) x = clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
-    f_colour = vec4(srgb_encode(x), 1.0);
-}}
-"""
-
-
-@functools.lru_cache(maxsize=8)
-def _angular_fill_index(n: int) -> np.ndarray:
-    """(n * n,) flat index of the texel each texel of an n x n angular map is read from: itself
-    inside the disc, the nearest texel inside it outside. See `pad_angular`."""
-    import cv2
-
-    _, valid = get_projection("angular").pixel_directions(n, n)
-    if valid.all() or not valid.any():
-        return np.arange(n * n)
-    _, labels = cv2.distanceTransformWithLabels((~valid).astype(np.uint8), cv2.DIST_L2, 5,
-                                                labelType=cv2.DIST_LABEL_PIXEL)
-    inside = np.flatnonzero(valid.ravel())   # labels number the zero (valid) pixels in scan order
-    return inside[labels.ravel() - 1]
-
-
-def pad_angular(data: np.ndarray) -> np.ndarray:
-    """An angular map (N, N, 3) with the texels outside the unit disc set to the nearest texel
-    inside it.
-
-    Near -z every direction maps to the disc's rim, where a bilinear lookup mixes the rim's
-    texels with those outside it; camlight writes 0 there, which showed as a dark star-shaped
-    speck where reflections reach -z. Padded, the lookup reads rim values only.
-
-    Parameters
-    ----------
-    data : numpy.ndarray (N, N, 3), an angular map (centre +z, rim -z).
-
-    Returns
-    -------
-    numpy.ndarray : (N, N, 3), C-contiguous, a copy: the disc's texels as they are.
-    """
-    n = data.shape[0]
-    return np.ascontiguousarray(data.reshape(-1, 3)[_angular_fill_index(n)].reshape(n, n, 3))
-
-
-def _map_array(value, what: str) -> np.ndarray:
-    data = getattr(value, "data", value)  # an EnvMap or an array
-    data = np.ascontiguousarray(data, dtype=np.float32)
-    if data.ndim != 3 or data.shape[2] != 3 or not np.isfinite(data).all():
-        raise UsageError(f"{what} map: expected finite linear RGB (H, W, 3), got shape "
-                         f"{data.shape}")
-    return data
-
-
-def _texture_2d(ctx, data: np.ndarray):
-    """A float RGB 2D texture of an (H, W, 3) image, bilinear, clamped at its edges."""
-    import moderngl
-
-    h, w = data.shape[:2]
-    tex = ctx.texture((w, h), 3, np.ascontiguousarray(data, np.float32).tobytes(), dtype="f4")
-    tex.repeat_x = tex.repeat_y = False
-    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-    return tex
-
-
-@dataclass(frozen=True)
-class _MapKind:
-    """How the renderer holds and reads the maps of one projection.
-
-    `sampler` is the GLSL sampler type, `functions` the GLSL the lookup needs, `lookup` the
-    GLSL expression of `map` and the unit world direction `w` that gives the map's RGB there;
-    `texture(ctx, data)` uploads an (H, W, 3) float32 map, `check(data, what)` refuses a shape
-    the upload cannot take, and `texels(data)`, where given, is what `Renderer.update_maps`
-    writes into the texture in place (else the maps are uploaded anew).
-    """
-
-    sampler: str
-    functions: str
-    lookup: str
-    texture: Callable
-    check: Callable | None = None
-    texels: Callable | None = None
-
-    def glsl(self, uniforms: tuple[str, ...]) -> str:
-        """The uniforms' declarations and `vec3 lookup(<sampler> map, vec3 w)`."""
-        return ("".join(f"uniform {self.sampler} {name};\n" for name in uniforms)
-                + self.functions
-                + f"vec3 lookup({self.sampler} map, vec3 w) {{ return {self.lookup}; }}\n")
-
-
-def _angular_texture(ctx, data: np.ndarray):
-    return _texture_2d(ctx, pad_angular(data) if data.shape[0] == data.shape[1] else data)
-
-
-def _check_square(data: np.ndarray, what: str) -> None:
-    if data.shape[0] != data.shape[1]:
-        raise UsageError(f"{what} map: an angular map is square, got "
-                         f"{data.shape[1]}x{data.shape[0]}")
-
-
-_ANGULAR_UV = """\
-// camlight.projections.angular direction_to_uv: theta = pi r from +z, image right = +x.
-vec2 angular_uv(vec3 w) {
-    float rho = length(w.xy);
-    float r = atan(rho, w.z) / PI;
-    vec2 cs = rho > 1e-30 ? w.xy / rho : vec2(1.0, 0.0);
-    vec2 xy = r * cs;
-    return vec2((xy.x + 1.0) * 0.5, (1.0 - xy.y) * 0.5);
-}
-"""
-
-#: the GL map of each projection the renderer takes (MAP_PROJECTIONS)
-_MAP_KINDS = {
-    "angular": _MapKind(sampler="sampler2D", functions=_ANGULAR_UV,
-                        lookup="texture(map, angular_uv(w)).rgb", texture=_angular_texture,
-                        check=_check_square, texels=pad_angular),
-    "cube": _MapKind(sampler="samplerCube", functions="", lookup="texture(map, w).rgb",
-                     texture=lambda ctx, data: cube_texture(ctx, data)),
-}
-MAP_PROJECTIONS = tuple(_MAP_KINDS)
-
-
-def _map_kind(projection: str) -> _MapKind:
-    if projection not in _MAP_KINDS:
-        raise UsageError(f"unknown map projection {projection!r}; choose one of "
-                         f"{', '.join(MAP_PROJECTIONS)}")
-    return _MAP_KINDS[projection]
-
-
-def _tonemap_code(tonemap: str) -> int:
-    if tonemap not in TONEMAPS:
-        raise UsageError(f"unknown tone mapping {tonemap!r}; choose one of {', '.join(TONEMAPS)}")
-    return 1 + TONEMAPS.index(tonemap)
-
-
 def _encode_background(rgb_display) -> np.ndarray:
     return linear_to_srgb(np.asarray(rgb_display, dtype=np.float32))
-
-
-def _make_current(ctx) -> None:
-    """Make `ctx` the thread's current context (a process may hold several: headless ones and a
-    window's). It stays current afterwards, as a new moderngl context does: leaving a `with ctx`
-    block would leave no context current at all (glcontext's EGL backend)."""
-    ctx.__enter__()
 
 
 def _in_context(method):
@@ -774,20 +536,6 @@ class Renderer:
         self.release()
 
 
-def cube_texture(ctx, faces: np.ndarray):
-    """A GL cube texture (float RGB, bilinear) from camlight's stacked faces
-    (6N, N, 3), order px nx py ny pz nz, each face's top row first."""
-    import moderngl
-
-    faces = np.ascontiguousarray(faces, dtype=np.float32)
-    n = faces.shape[1]
-    if faces.shape != (6 * n, n, 3):
-        raise UsageError(f"a cube map is (6N, N, 3), faces stacked; got {faces.shape}")
-    tex = ctx.texture_cube((n, n), 3, faces.tobytes(), dtype="f4")
-    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-    return tex
-
-
 def render_mesh(mesh: Mesh, diffuse, glossy, width: int = 1024, height: int = 768,
                 yaw_rad: float = 0.0, pitch_rad: float = 0.0, projection: str = "angular",
                 **kwargs) -> np.ndarray:
@@ -812,92 +560,3 @@ def render_mesh(mesh: Mesh, diffuse, glossy, width: int = 1024, height: int = 76
         r.set_mesh(mesh)
         r.set_maps(diffuse, glossy, projection)
         return r.render(yaw_rad, pitch_rad, **kwargs)
-
-
-_GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
-
-_SAMPLE_VERTEX = """
-#version 330
-in vec2 in_xy;
-void main() { gl_Position = vec4(in_xy, 0.0, 1.0); }
-"""
-
-_SAMPLE_FRAGMENT = """
-#version 330
-uniform sampler2D u_directions;
-out vec4 f_colour;
-void main() {
-    vec3 w = texelFetch(u_directions, ivec2(gl_FragCoord.xy), 0).xyz;
-    f_colour = vec4(lookup(u_map, w), 1.0);
-}
-"""
-
-
-def sample_map(ctx, data: np.ndarray, projection: str, dirs: np.ndarray,
-               nearest: bool = False, seamless: bool = True) -> np.ndarray:
-    """Look a map up on the GPU at directions (..., 3) with the renderer's own GLSL lookup
-    (`texture` on the angular texture or the cube texture): (..., 3) float32.
-
-    The GL counterpart of `EnvMap.sample`, for checking the conventions against a real GL
-    implementation. `nearest` switches the texture filter to GL_NEAREST; `seamless` False turns
-    GL_TEXTURE_CUBE_MAP_SEAMLESS off for this lookup (moderngl's default is on).
-
-    Parameters
-    ----------
-    ctx : moderngl.Context, made current for the lookup.
-    data : array (H, W, 3) or EnvMap, finite linear RGB map in `projection`.
-    projection : str, one of `MAP_PROJECTIONS` ("angular", or "cube" (6N, N, 3) GL faces).
-    dirs : array_like (..., 3), unit directions, world frame.
-    nearest : bool, GL_NEAREST instead of bilinear filtering.
-    seamless : bool, keep seamless cube filtering on (False: each face clamps at its edges).
-
-    Returns
-    -------
-    numpy.ndarray : (..., 3) float32 linear RGB, as GL's sampler read it.
-    """
-    _make_current(ctx)
-    return _sample_map(ctx, data, projection, dirs, nearest, seamless)
-
-
-def _sample_map(ctx, data, projection, dirs, nearest, seamless):
-    import moderngl
-
-    dirs = np.asarray(dirs, dtype=np.float32)
-    flat = dirs.reshape(-1, 3)
-    count = flat.shape[0]
-    width = min(count, 1024)
-    height = -(-count // width)
-    padded = np.zeros((height * width, 3), np.float32)
-    padded[:count] = flat
-    padded[count:] = (0.0, 0.0, 1.0)
-    data = _map_array(data, "sampled")
-    kind = _map_kind(projection)
-    tex = kind.texture(ctx, data)
-    header = "const float PI = 3.14159265358979323846;\n" + kind.glsl(("u_map",))
-    filt = moderngl.NEAREST if nearest else moderngl.LINEAR
-    tex.filter = (filt, filt)
-    source = _SAMPLE_FRAGMENT.replace("out vec4 f_colour;", header + "out vec4 f_colour;")
-    prog = ctx.program(vertex_shader=_SAMPLE_VERTEX, fragment_shader=source)
-    dir_tex = ctx.texture((width, height), 3, padded.tobytes(), dtype="f4")
-    dir_tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-    quad = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
-    vao = ctx.vertex_array(prog, [(quad, "2f", "in_xy")])
-    out = ctx.texture((width, height), 4, dtype="f4")
-    fbo = ctx.framebuffer([out])
-    if not seamless:
-        ctx.disable_direct(_GL_TEXTURE_CUBE_MAP_SEAMLESS)
-    try:
-        prog["u_map"].value = 0
-        prog["u_directions"].value = 1
-        tex.use(0)
-        dir_tex.use(1)
-        fbo.use()
-        ctx.viewport = (0, 0, width, height)
-        ctx.disable(moderngl.DEPTH_TEST)
-        vao.render(moderngl.TRIANGLES)
-        rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
-    finally:
-        ctx.enable_direct(_GL_TEXTURE_CUBE_MAP_SEAMLESS)
-        for obj in (fbo, out, vao, quad, dir_tex, prog, tex):
-            obj.release()
-    return rgba.reshape(-1, 4)[:count, :3].reshape(dirs.shape[:-1] + (3,)).copy()
