@@ -8,14 +8,17 @@ import importlib
 import pytest
 
 #: modules whose docstrings carry examples (each must have at least one)
-MODULES = ["camlight.colour", "camlight.sh", "camlight.camera", "camlight.projections",
+MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.camera.webcam",
+           "camlight.projections",
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
-           "camlight.merge", "camlight.bracket_eval", "camlight.dataset",
+           "camlight.merge.curve", "camlight.merge.trust", "camlight.merge.ev",
+           "camlight.bracket_eval", "camlight.dataset",
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
            "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation.base",
-           "camlight.filtering", "camlight.filtering.kernels", "camlight.filtering.fast",
+           "camlight.filtering", "camlight.filtering.kernels",
+           "camlight.filtering.quadrature",
            "camlight.live", "camlight.threads", "camlight.export.babylon_env",
            "camlight.export.gltf_ibl", "camlight.response"]
 

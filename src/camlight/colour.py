@@ -33,7 +33,7 @@ __all__ = [
 LUMA_WEIGHTS = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
 #: The sRGB transfer function's constants (IEC 61966-2-1): the one place they are written.
-#: The GL renderer's shader (render/gl.py) is generated from them; the studio page's two
+#: The GL renderer's shader (render/_gl_shaders.py) is generated from them; the studio page's two
 #: JavaScript copies are held to them by tests/test_colour_io.py, which reads the page.
 #: encoded values at or below this are linear: L = E / SRGB_LINEAR_SLOPE
 SRGB_DECODE_THRESHOLD = 0.04045
