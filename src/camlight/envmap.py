@@ -462,18 +462,11 @@ def _compiled_pull():
     numba or with CAMLIGHT_NO_NUMBA=1 (the numpy path then runs). Compiled on first use and
     cached on disk by numba."""
     if not _PULL_KERNEL:
-        import os
-        kernel = None
-        if os.environ.get("CAMLIGHT_NO_NUMBA", "") in ("", "0"):
-            try:
-                import numba
-            except ImportError:
-                numba = None
-            if numba is not None:
-                globals()["_prange"] = numba.prange  # the kernel's loop over pixels
-                kernel = numba.njit(cache=True, nogil=True, boundscheck=False,
-                                    error_model="numpy", parallel=True)(_pull_cube_from_latlong)
-        _PULL_KERNEL.append(kernel)
+        # the export maths import envmap and touch no file or environment (tests/test_export.py)
+        from ._numba import compile_pass  # local: it reads the environment
+
+        _PULL_KERNEL.append(compile_pass(_pull_cube_from_latlong, parallel=True,
+                                         prange_name="_prange"))  # the loop over pixels
     return _PULL_KERNEL[0]
 
 

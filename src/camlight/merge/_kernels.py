@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._numba import compile_pass
+
 
 _KERNELS: dict = {}
 #: passes whose pixels are independent: compiled with numba's parallel loops
@@ -19,17 +21,8 @@ def _compiled(name: str):
     Compiled on first use and cached on disk by numba."""
     if name in _KERNELS:
         return _KERNELS[name]
-    import os
-    kernel = None
-    if os.environ.get("CAMLIGHT_NO_NUMBA", "") in ("", "0"):
-        try:
-            import numba
-        except ImportError:
-            numba = None
-        if numba is not None:
-            globals()["prange"] = numba.prange  # the parallel loops of the _PARALLEL passes
-            kernel = numba.njit(cache=True, nogil=True, boundscheck=False, error_model="numpy",
-                                parallel=name in _PARALLEL)(globals()[name])
+    # the parallel loops of the _PARALLEL passes
+    kernel = compile_pass(globals()[name], parallel=name in _PARALLEL, prange_name="prange")
     _KERNELS[name] = kernel
     return kernel
 
