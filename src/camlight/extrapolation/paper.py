@@ -15,8 +15,28 @@ __all__ = [
 ]
 
 
+class _OneColourFill(Fill):
+    """A fill whose X is one colour for every unknown direction (the same for both maps):
+    its radiance is that colour everywhere (not registered: `AverageFill`, `ConstantFill`)."""
+
+    def radiance(self, seen, filtered, dirs):
+        """F = X everywhere: the one colour of `values`.
+
+        Parameters
+        ----------
+        seen, filtered, dirs : as in `Fill.radiance`.
+
+        Returns
+        -------
+        (K, 3) float32 linear RGB (a read-only broadcast of the colour).
+        """
+        x, _ = self.values(seen, filtered)
+        x = np.asarray(x, np.float32).reshape(3)
+        return np.broadcast_to(x, (len(dirs), 3))
+
+
 @register_fill
-class AverageFill(Fill):
+class AverageFill(_OneColourFill):
     """The paper's choice: X = L_avg, the P of the diffuse lobe about +z; if that lobe saw
     nothing, the mean radiance of the seen directions."""
 
@@ -39,24 +59,9 @@ class AverageFill(Fill):
             x = seen.mean
         return x, x
 
-    def radiance(self, seen, filtered, dirs):
-        """F = X everywhere: the one colour of `values`.
-
-        Parameters
-        ----------
-        seen, filtered, dirs : as in `Fill.radiance`.
-
-        Returns
-        -------
-        (K, 3) float32 linear RGB (a read-only broadcast of the colour).
-        """
-        x, _ = self.values(seen, filtered)
-        x = np.asarray(x, np.float32).reshape(3)
-        return np.broadcast_to(x, (len(dirs), 3))
-
 
 @register_fill
-class ConstantFill(Fill):
+class ConstantFill(_OneColourFill):
     """Paper figure 3b: X = a given linear RGB colour.
 
     Parameters
@@ -96,21 +101,6 @@ class ConstantFill(Fill):
         x_diffuse, x_glossy : the colour, (3,) float32 linear RGB.
         """
         return self.rgb, self.rgb
-
-    def radiance(self, seen, filtered, dirs):
-        """F = X everywhere: the one colour of `values`.
-
-        Parameters
-        ----------
-        seen, filtered, dirs : as in `Fill.radiance`.
-
-        Returns
-        -------
-        (K, 3) float32 linear RGB (a read-only broadcast of the colour).
-        """
-        x, _ = self.values(seen, filtered)
-        x = np.asarray(x, np.float32).reshape(3)
-        return np.broadcast_to(x, (len(dirs), 3))
 
 
 @register_fill
