@@ -31,12 +31,6 @@ KNOWN = {
     "camera/webcam.py:Camera._check_intrinsics": (31, 18),
     "io/camera_file.py:read_camera": (65, 21),
     "response.py:ResponseCurve.__post_init__": (35, 21),
-    "room/registration.py:PhotometricAligner.align": (91, 12),
-    "room/registration.py:RotationTracker._close_loops": (41, 17),
-    "room/registration.py:RotationTracker._link_all": (50, 21),
-    "room/registration.py:RotationTracker._lost_frame": (70, 22),
-    "room/registration.py:RotationTracker._match": (22, 17),
-    "room/registration.py:RotationTracker._optimize": (42, 18),
 }
 
 

@@ -239,6 +239,20 @@ class PhotometricFit:
     vignetting: float = 0.0
 
 
+@dataclass
+class _AlignState:
+    """The running estimate of one `PhotometricAligner.align`: the rotation r, the exposure
+    offset b, the vignetting c, the steps taken, the last (overlap, correlation, sd in
+    radians), and the overlap of a refused step."""
+
+    r: np.ndarray
+    b: float
+    c: float
+    steps: int = 0
+    stats: tuple[float, float, float] = (0.0, 0.0, math.inf)
+    refused: float = 0.0
+
+
 class PhotometricAligner:
     """Rotation-only direct alignment of two frames of one camera, on a small pyramid of
     log-luminance images (the frames' whole pixels, where features are few: a sky, a wall,
@@ -343,83 +357,125 @@ class PhotometricAligner:
         -------
         PhotometricFit : the rotation (None if refused) and the figures it was judged by.
         """
-        r = np.asarray(guess, np.float64).copy()
-        b = 0.0
-        c = self.vignetting
-        steps = 0
-        stats = (0.0, 0.0, math.inf)
+        s = _AlignState(np.asarray(guess, np.float64).copy(), 0.0, self.vignetting)
         eye = np.eye(3)
         turns = [rotation_exp(self._eps * eye[k]) for k in range(3)]
-        for level, cam in enumerate(self.cameras):
-            img_r, ok_r = ref[level]
+        for level in range(len(self.cameras)):
+            stack = self._reference_stack(ref[level])
             img_c, ok_c = cur[level]
-            gx = np.zeros_like(img_r)
-            gy = np.zeros_like(img_r)
-            gx[:, 1:-1] = (img_r[:, 2:] - img_r[:, :-2]) * 0.5
-            gy[1:-1] = (img_r[2:] - img_r[:-2]) * 0.5
-            stack = np.dstack([img_r, gx, gy, ok_r.astype(np.float32)])
-            rays = self.rays[level]
             values = img_c.reshape(-1).astype(np.float64)
             usable = ok_c.reshape(-1)
-            f_cur = self._falloff[level]
             for _ in range(max_iterations):
-                steps += 1
-                rows, cols, inside = self._project(level, rays @ r.T)
-                sample = cv2.remap(stack, cols.astype(np.float32).reshape(-1, 1),
-                                   rows.astype(np.float32).reshape(-1, 1), cv2.INTER_LINEAR,
-                                   borderMode=cv2.BORDER_CONSTANT, borderValue=0).reshape(-1, 4)
-                use = usable & inside & (sample[:, 3] > 0.999) & \
-                    (cols > 0.5) & (cols < cam.width - 1.5) & (rows > 0.5) & \
-                    (rows < cam.height - 1.5)
-                n = int(np.count_nonzero(use))
-                if n < 20:
-                    return PhotometricFit(None, n / values.size, 0.0, math.inf, steps, c)
-                f_w, fc_w, fr_w = self._falloff_at(cam, rows[use], cols[use])
-                jac = np.empty((n, 5))
-                gxu = sample[use, 1] + c * fc_w
-                gyu = sample[use, 2] + c * fr_w
-                for k in range(3):
-                    rk, ck, _ = self._project(level, rays[use] @ (r @ turns[k]).T)
-                    jac[:, k] = (gxu * (ck - cols[use]) + gyu * (rk - rows[use])) / self._eps
-                jac[:, 3] = -1.0
-                jac[:, 4] = f_w - f_cur[use]
-                res = sample[use, 0] + c * jac[:, 4] - values[use] - b
-                scale = 1.4826 * float(np.median(np.abs(res - np.median(res)))) + 1e-3
-                huber = np.minimum(1.0, 1.5 * scale / np.maximum(np.abs(res), 1e-12))
-                jw = jac * huber[:, None]
-                normal = jw.T @ jac
-                rhs = jw.T @ res
-                # the falloff is the camera's: a weak pull toward its running estimate keeps
-                # it where a small overlap leaves it free
-                prior = self._vignetting_weight * n
-                normal[4, 4] += prior
-                rhs[4] += prior * (c - self.vignetting)
-                try:
-                    delta = -np.linalg.solve(normal + 1e-9 * np.eye(5), rhs)
-                except np.linalg.LinAlgError:
-                    return PhotometricFit(None, n / values.size, 0.0, math.inf, steps, c)
-                r = r @ rotation_exp(delta[:3])
-                b += float(delta[3])
-                c += float(delta[4])
-                warped = sample[use, 0] + c * f_w
-                seen = values[use] + c * f_cur[use]
-                a_ = warped - warped.mean()
-                c_ = seen - seen.mean()
-                corr = float((a_ * c_).sum() / math.sqrt(max((a_ * a_).sum() * (c_ * c_).sum(),
-                                                             1e-24)))
-                sigma2 = float((huber * res * res).sum() / max(n - 5, 1))
-                try:
-                    cov = sigma2 * np.linalg.inv(normal)[:3, :3]
-                    sd = math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0))
-                except np.linalg.LinAlgError:
-                    sd = math.inf
-                stats = (n / values.size, corr, sd)
-                if np.linalg.norm(delta[:3]) < 1e-3 * self._eps:
+                s.steps += 1
+                moved = self._step(level, stack, values, usable, turns, s)
+                if moved is None:
+                    return PhotometricFit(None, s.refused, 0.0, math.inf, s.steps, s.c)
+                if moved < 1e-3 * self._eps:
                     break
-        overlap, corr, sd = stats
+        overlap, corr, sd = s.stats
         ok = overlap >= self.min_overlap and corr >= self.min_correlation and \
             sd <= self.max_sd_rad
-        return PhotometricFit(r if ok else None, overlap, corr, math.degrees(sd), steps, c)
+        return PhotometricFit(s.r if ok else None, overlap, corr, math.degrees(sd), s.steps, s.c)
+
+    @staticmethod
+    def _reference_stack(level_image: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        """A reference level's log luminance, its central-difference gradients in x and y,
+        and its usable mask, stacked (h, w, 4) for one remap."""
+        img_r, ok_r = level_image
+        gx = np.zeros_like(img_r)
+        gy = np.zeros_like(img_r)
+        gx[:, 1:-1] = (img_r[:, 2:] - img_r[:, :-2]) * 0.5
+        gy[1:-1] = (img_r[2:] - img_r[:-2]) * 0.5
+        return np.dstack([img_r, gx, gy, ok_r.astype(np.float32)])
+
+    def _warp(self, level: int, stack: np.ndarray, r: np.ndarray, usable: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The reference `stack` sampled where r puts the current level's pixels: rows,
+        cols, the pixels compared (usable, inside, off the border) and the samples (n, 4)."""
+        cam = self.cameras[level]
+        rows, cols, inside = self._project(level, self.rays[level] @ r.T)
+        sample = cv2.remap(stack, cols.astype(np.float32).reshape(-1, 1),
+                           rows.astype(np.float32).reshape(-1, 1), cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=0).reshape(-1, 4)
+        use = usable & inside & (sample[:, 3] > 0.999) & \
+            (cols > 0.5) & (cols < cam.width - 1.5) & (rows > 0.5) & \
+            (rows < cam.height - 1.5)
+        return rows, cols, use, sample
+
+    def _step(self, level: int, stack: np.ndarray, values: np.ndarray, usable: np.ndarray,
+              turns: list, s: _AlignState) -> float | None:
+        """One Gauss-Newton step on a level, updating `s`: the size of the rotation's step,
+        or None when refused (too few pixels compared, singular equations; `s.refused` the
+        overlap)."""
+        rows, cols, use, sample = self._warp(level, stack, s.r, usable)
+        n = int(np.count_nonzero(use))
+        if n < 20:
+            s.refused = n / values.size
+            return None
+        f_w, res, huber, normal, rhs = self._normal_equations(level, rows[use], cols[use], use,
+                                                              sample[use], values[use], turns, s)
+        try:
+            delta = -np.linalg.solve(normal + 1e-9 * np.eye(5), rhs)
+        except np.linalg.LinAlgError:
+            s.refused = n / values.size
+            return None
+        s.r = s.r @ rotation_exp(delta[:3])
+        s.b += float(delta[3])
+        s.c += float(delta[4])
+        corr, sd = self._agreement(sample[use, 0] + s.c * f_w,
+                                   values[use] + s.c * self._falloff[level][use],
+                                   huber, res, normal, n)
+        s.stats = (n / values.size, corr, sd)
+        return float(np.linalg.norm(delta[:3]))
+
+    def _normal_equations(self, level: int, rows: np.ndarray, cols: np.ndarray,
+                          use: np.ndarray, sample: np.ndarray, values: np.ndarray, turns: list,
+                          s: _AlignState) -> tuple:
+        """The Huber-weighted normal equations in (w, b, c) over the pixels compared (rows,
+        cols, samples and current values already restricted to them): f at the warped
+        points, the residuals, the Huber weights, J^T W J (with the vignetting's prior) and
+        J^T W r."""
+        n = int(np.count_nonzero(use))
+        f_cur = self._falloff[level][use]
+        f_w, fc_w, fr_w = self._falloff_at(self.cameras[level], rows, cols)
+        jac = np.empty((n, 5))
+        gxu = sample[:, 1] + s.c * fc_w
+        gyu = sample[:, 2] + s.c * fr_w
+        rays = self.rays[level][use]
+        for k in range(3):
+            rk, ck, _ = self._project(level, rays @ (s.r @ turns[k]).T)
+            jac[:, k] = (gxu * (ck - cols) + gyu * (rk - rows)) / self._eps
+        jac[:, 3] = -1.0
+        jac[:, 4] = f_w - f_cur
+        res = sample[:, 0] + s.c * jac[:, 4] - values - s.b
+        scale = 1.4826 * float(np.median(np.abs(res - np.median(res)))) + 1e-3
+        huber = np.minimum(1.0, 1.5 * scale / np.maximum(np.abs(res), 1e-12))
+        jw = jac * huber[:, None]
+        normal = jw.T @ jac
+        rhs = jw.T @ res
+        # the falloff is the camera's: a weak pull toward its running estimate keeps
+        # it where a small overlap leaves it free
+        prior = self._vignetting_weight * n
+        normal[4, 4] += prior
+        rhs[4] += prior * (s.c - self.vignetting)
+        return f_w, res, huber, normal, rhs
+
+    @staticmethod
+    def _agreement(warped: np.ndarray, seen: np.ndarray, huber: np.ndarray, res: np.ndarray,
+                   normal: np.ndarray, n: int) -> tuple[float, float]:
+        """The aligned images' normalized cross-correlation, and the largest standard
+        deviation of the fitted angles (radians)."""
+        a_ = warped - warped.mean()
+        c_ = seen - seen.mean()
+        corr = float((a_ * c_).sum() / math.sqrt(max((a_ * a_).sum() * (c_ * c_).sum(),
+                                                     1e-24)))
+        sigma2 = float((huber * res * res).sum() / max(n - 5, 1))
+        try:
+            cov = sigma2 * np.linalg.inv(normal)[:3, :3]
+            sd = math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0))
+        except np.linalg.LinAlgError:
+            sd = math.inf
+        return corr, sd
 
     def vignetting_evidence(self, ref: list, cur: list, ref_from_cur: np.ndarray
                             ) -> tuple[float, float]:
@@ -757,10 +813,7 @@ class RotationTracker:
         `min_inliers`, default options.loop_min_inliers). With `predicted` (kf_from_frame
         expected from the current estimates), a result far from it is refused."""
         least = self.options.loop_min_inliers if min_inliers is None else min_inliers
-        if desc is None or kf.descriptors is None or len(desc) < 8 or len(kf.descriptors) < 8:
-            return None, 0
-        pairs = self.matcher.knnMatch(desc, kf.descriptors, k=2)
-        good = [m[0] for m in pairs if len(m) == 2 and m[0].distance < 0.8 * m[1].distance]
+        good = self._ratio_matches(kf, desc)
         if len(good) < least:
             return None, 0
         a = rays[[m.queryIdx for m in good]]
@@ -772,6 +825,14 @@ class RotationTracker:
         if predicted is not None and angle_between_rad(r, predicted) > math.radians(15.0):
             return None, n
         return r, n
+
+    def _ratio_matches(self, kf: _Keyframe, desc: np.ndarray | None) -> list:
+        """The ORB matches of `desc` into the keyframe's that pass Lowe's ratio test (none
+        when either side has fewer than 8 descriptors)."""
+        if desc is None or kf.descriptors is None or len(desc) < 8 or len(kf.descriptors) < 8:
+            return []
+        pairs = self.matcher.knnMatch(desc, kf.descriptors, k=2)
+        return [m[0] for m in pairs if len(m) == 2 and m[0].distance < 0.8 * m[1].distance]
 
     def _guided(self, old: _Keyframe, new: _Keyframe) -> tuple[np.ndarray | None, int]:
         """old_from_new by tracking the old keyframe's corners into the new one, starting where
@@ -805,27 +866,15 @@ class RotationTracker:
         """Match a new keyframe against older ones whose optical axes lie near its own (the
         nearest few among those at least `loop_gap` keyframes back, and the home keyframe),
         and re-optimize the graph when one matched."""
-        o = self.options
         me = len(self.keyframes) - 1
         if me < 2:
             return
-        axis = kf.rotation[:, 2]
         self._link_segments(kf)
-        near = []
-        for j, other in enumerate(self.keyframes[:max(me - o.loop_gap, 0)]):
-            if other.segment != kf.segment:
-                continue
-            ang = math.acos(float(np.clip(other.rotation[:, 2] @ axis, -1, 1)))
-            if ang < math.radians(o.loop_axis_deg):
-                near.append((ang, j))
-        near.sort()
-        tried = [j for _, j in near[:o.loop_tries]]
-        if 0 not in tried and any(j == 0 for _, j in near):
-            tried.append(0)
         added = False
         photo_ok = kf.photo is not None and \
             kf.frame - self._last_photo_loop >= self.options.photo_loop_every
-        for j in sorted(tried):  # the oldest first: its photometric match undoes most drift
+        # the oldest first: its photometric match undoes most drift
+        for j in sorted(self._loop_candidates(kf, me)):
             old = self.keyframes[j]
             r, n = self._guided(old, kf)
             if r is None and photo_ok and old.photo is not None:
@@ -842,6 +891,25 @@ class RotationTracker:
                 added = True
         if added:
             self._optimize()
+
+    def _loop_candidates(self, kf: _Keyframe, me: int) -> list[int]:
+        """The keyframes a new one (number `me`) is tried against for a loop: of its stretch,
+        at least `loop_gap` back, with axes within `loop_axis_deg`, the nearest
+        `loop_tries` (and home when it is near)."""
+        o = self.options
+        axis = kf.rotation[:, 2]
+        near = []
+        for j, other in enumerate(self.keyframes[:max(me - o.loop_gap, 0)]):
+            if other.segment != kf.segment:
+                continue
+            ang = math.acos(float(np.clip(other.rotation[:, 2] @ axis, -1, 1)))
+            if ang < math.radians(o.loop_axis_deg):
+                near.append((ang, j))
+        near.sort()
+        tried = [j for _, j in near[:o.loop_tries]]
+        if 0 not in tried and any(j == 0 for _, j in near):
+            tried.append(0)
+        return tried
 
     def _anchors(self) -> list[int]:
         """The first keyframe of every stretch: fixed in the optimization (home: the world)."""
@@ -920,10 +988,22 @@ class RotationTracker:
         (loop_min_inliers) or, down to final_min_inliers, when another pair of keyframes of the
         same two stretches implies the same turn between them within 1 degree: two independent
         matches do not agree by chance. Stronger links join first."""
+        found = self._final_matches()
+        if not found:
+            return
+        for n, i, j, r in sorted(self._agreed(found), key=lambda f: -f[0]):
+            self._join(i, j, r)
+            self.edges.append(_Edge(j, i, r, float(n), "link"))
+        self._optimize()
+
+    def _final_matches(self) -> list[tuple[int, int, int, np.ndarray]]:
+        """`_link_all`'s ORB matches: (inliers, i, j, r = kf_j_from_kf_i) for each pair of a
+        floating keyframe i and a keyframe j of another stretch that matched, within the
+        budget of options.final_link_tries pairs."""
         o = self.options
         kfs = self.keyframes
         budget = o.final_link_tries
-        found = []  # (inliers, i, j, r: kf_j_from_kf_i)
+        found = []
         for i in range(len(kfs) - 1, -1, -1):
             if kfs[i].segment == 0:
                 continue
@@ -937,20 +1017,24 @@ class RotationTracker:
                                    min_inliers=o.final_min_inliers)
                 if r is not None:
                     found.append((n, i, j, r))
-        if not found:
-            return
+        return found
 
-        def turn(n_i_j_r) -> tuple[tuple[int, int], np.ndarray]:
-            """(segment pair, the turn of the first relative to the second) a match implies."""
-            _, i, j, r = n_i_j_r
-            a, b = kfs[i].segment, kfs[j].segment
-            d = kfs[j].rotation @ r @ kfs[i].rotation.T  # turns segment a onto segment b
-            return ((a, b), d) if a < b else ((b, a), d.T)
+    def _segment_turn(self, i: int, j: int, r: np.ndarray
+                      ) -> tuple[tuple[int, int], np.ndarray]:
+        """(segment pair, the turn of the first relative to the second) that a match
+        r = kf_j_from_kf_i implies."""
+        kfs = self.keyframes
+        a, b = kfs[i].segment, kfs[j].segment
+        d = kfs[j].rotation @ r @ kfs[i].rotation.T  # turns segment a onto segment b
+        return ((a, b), d) if a < b else ((b, a), d.T)
 
-        turns = [turn(f) for f in found]
+    def _agreed(self, found: list) -> list:
+        """The matches of `found` that join: strong ones, and weaker ones another pair of
+        keyframes of the same two stretches agrees with (within 1 degree)."""
+        turns = [self._segment_turn(i, j, r) for _, i, j, r in found]
         accepted = []
         for k, f in enumerate(found):
-            ok = f[0] >= o.loop_min_inliers
+            ok = f[0] >= self.options.loop_min_inliers
             for m, g in enumerate(found):
                 if ok:
                     break
@@ -959,10 +1043,7 @@ class RotationTracker:
                     ok = True
             if ok:
                 accepted.append(f)
-        for n, i, j, r in sorted(accepted, key=lambda f: -f[0]):
-            self._join(i, j, r)
-            self.edges.append(_Edge(j, i, r, float(n), "link"))
-        self._optimize()
+        return accepted
 
     def _optimize(self, iterations: int = 4) -> None:
         """Rotation averaging over the keyframe graph (module docstring, step 4)."""
@@ -972,31 +1053,12 @@ class RotationTracker:
         rot = np.stack([k.rotation for k in self.keyframes])
         for _ in range(2):  # a second pass without the edges the first found inconsistent
             for _ in range(iterations):
-                lap = np.zeros((n, n))
-                rhs = np.zeros((n, 3))
-                for e in self.edges:
-                    err = rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T)
-                    w = e.weight
-                    lap[e.a, e.a] += w
-                    lap[e.b, e.b] += w
-                    lap[e.a, e.b] -= w
-                    lap[e.b, e.a] -= w
-                    # minimize w |w_a - w_b + err|^2
-                    rhs[e.a] -= w * err
-                    rhs[e.b] += w * err
-                for anchor in self._anchors():
-                    lap[anchor, :] = 0.0
-                    lap[anchor, anchor] = 1.0
-                    rhs[anchor] = 0.0
-                try:
-                    delta = np.linalg.solve(lap + 1e-9 * np.eye(n), rhs)
-                except np.linalg.LinAlgError:
+                delta = self._averaging_step(rot, n)
+                if delta is None:
                     return
                 for i in range(n):
                     rot[i] = rotation_exp(delta[i]) @ rot[i]
-            bad = [e for e in self.edges if e.kind == "loop" and
-                   np.linalg.norm(rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T))
-                   > math.radians(self.options.edge_reject_deg)]
+            bad = self._inconsistent_loops(rot)
             if not bad:
                 break
             self.edges = [e for e in self.edges if e not in bad]
@@ -1006,6 +1068,37 @@ class RotationTracker:
         for k, r in zip(self.keyframes, rot):
             k.rotation = r
         self._last_rotation = shift @ self._last_rotation
+
+    def _inconsistent_loops(self, rot: np.ndarray) -> list[_Edge]:
+        """The loop edges the rotations `rot` leave more than options.edge_reject_deg off."""
+        return [e for e in self.edges if e.kind == "loop" and
+                np.linalg.norm(rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T))
+                > math.radians(self.options.edge_reject_deg)]
+
+    def _averaging_step(self, rot: np.ndarray, n: int) -> np.ndarray | None:
+        """One linearized step of `_optimize`: the (n, 3) corrections w minimizing the sum
+        over edges of weight |w_a - w_b + err|^2 with the anchors held, or None when the
+        system is singular."""
+        lap = np.zeros((n, n))
+        rhs = np.zeros((n, 3))
+        for e in self.edges:
+            err = rotation_log(rot[e.a] @ e.a_from_b @ rot[e.b].T)
+            w = e.weight
+            lap[e.a, e.a] += w
+            lap[e.b, e.b] += w
+            lap[e.a, e.b] -= w
+            lap[e.b, e.a] -= w
+            # minimize w |w_a - w_b + err|^2
+            rhs[e.a] -= w * err
+            rhs[e.b] += w * err
+        for anchor in self._anchors():
+            lap[anchor, :] = 0.0
+            lap[anchor, anchor] = 1.0
+            rhs[anchor] = 0.0
+        try:
+            return np.linalg.solve(lap + 1e-9 * np.eye(n), rhs)
+        except np.linalg.LinAlgError:
+            return None
 
     # -- frames ----------------------------------------------------------------------------
 
@@ -1182,58 +1275,84 @@ class RotationTracker:
         """Relocalize: first align the frame photometrically to the last registered one (the
         motion model carrying the turn over the frames skipped since), then ORB-match it
         against keyframes near the last pose, then all."""
-        if self._good is not None and self._photo is not None:
-            photo, good = self._good
-            steps = index - good.index
-            # only when the motion was known: from a guess of no motion a gap's turn is a
-            # search, and a wrong minimum looks as good as the right one
-            if steps <= self.options.photo_gap and good.keyframe is not None and \
-                    self._steady >= 2:
-                guess = rotation_exp(rotation_log(self._velocity) * steps)
-                fit = self.photo.align(photo, self._photo, guess)
-                # a gap's turn is predicted less well, and a wrong fit is likelier: a wider
-                # gate but a stricter agreement
-                if fit.rotation is not None and fit.correlation >= 0.8 and \
-                        angle_between_rad(fit.rotation, guess) <= \
-                        math.radians(self._max_turn_deg() * (1 + 0.5 * (steps - 1))):
-                    return self._photometric(index, g, good, fit.rotation, "recovered", steps)
+        res = self._recover(index, g)
+        if res is not None:
+            return res
         kps, desc = self.orb.detectAndCompute(g, None)
         if desc is None or len(kps) < self.options.loop_min_inliers:
             return self._fail(index, g, 0)
         rays = self._rays(np.array([k.pt for k in kps], np.float32))
-        # keyframes near the last pose and near where the last motion would have carried it
         elapsed = max(index - self._last_index, 1)
         drift = rotation_exp(rotation_log(self._velocity) * min(elapsed, 30))
-        order = []
+        for j in self._relocalize_order(drift):
+            res = self._relocalize(index, g, j, desc, rays, elapsed)
+            if res is not None:
+                return res
+        return self._float(index, g, drift)
+
+    def _recover(self, index: int, g: np.ndarray) -> FrameRegistration | None:
+        """`_lost_frame`'s first try: the photometric fit to the last registered frame from
+        the turn the motion model predicts over the gap, when the gap is short and the
+        motion was known (None when not tried or refused)."""
+        if self._good is None or self._photo is None:
+            return None
+        photo, good = self._good
+        steps = index - good.index
+        # only when the motion was known: from a guess of no motion a gap's turn is a
+        # search, and a wrong minimum looks as good as the right one
+        if steps > self.options.photo_gap or good.keyframe is None or self._steady < 2:
+            return None
+        guess = rotation_exp(rotation_log(self._velocity) * steps)
+        fit = self.photo.align(photo, self._photo, guess)
+        # a gap's turn is predicted less well, and a wrong fit is likelier: a wider
+        # gate but a stricter agreement
+        if fit.rotation is not None and fit.correlation >= 0.8 and \
+                angle_between_rad(fit.rotation, guess) <= \
+                math.radians(self._max_turn_deg() * (1 + 0.5 * (steps - 1))):
+            return self._photometric(index, g, good, fit.rotation, "recovered", steps)
+        return None
+
+    def _relocalize_order(self, drift: np.ndarray) -> list[int]:
+        """The keyframes a lost frame is ORB-matched against, in turn: those near the last
+        pose and near where the last motion (`drift`) would have carried it, then a few
+        others in turn (after a long gap the camera may be anywhere it has been)."""
+        order: list[int] = []
         for axis in (self._last_rotation[:, 2], (self._last_rotation @ drift)[:, 2]):
             near = sorted(range(len(self.keyframes)),
                           key=lambda j: -float(self.keyframes[j].rotation[:, 2] @ axis))
             order += [j for j in near[:5] if j not in order]
-        # and a few others in turn: after a long gap the camera may be anywhere it has been
         count = len(self.keyframes)
         for step in range(6):
             j = (self._relocalize_turn + step) % count
             if j not in order:
                 order.append(j)
         self._relocalize_turn = (self._relocalize_turn + 6) % max(count, 1)
-        for j in order:
-            kf = self.keyframes[j]
-            r, n = self._match(kf, desc, rays, None)
-            if r is None:
-                continue
-            rotation = kf.rotation @ r
-            self._lost = False
-            self._segment = kf.segment
-            new = self._make_keyframe(index, g, rotation)
-            self.edges.append(_Edge(j, len(self.keyframes) - 1, r, float(n), "reloc"))
-            self._prev_grey = g
-            self._velocity = rotation_exp(rotation_log(self._last_rotation.T @ rotation) / elapsed)
-            self._last_rotation = rotation
-            return self._keep(FrameRegistration(index, rotation, len(self.keyframes) - 1,
-                                                np.eye(3), n, "relocalized"))
-        # nothing known in view (new ground after a blank sky): start a floating stretch at
-        # the pose the last motion predicts, tracked as usual and joined to the rest when a
-        # later keyframe matches one of it (_link_segments); never used before that
+        return order
+
+    def _relocalize(self, index: int, g: np.ndarray, j: int, desc: np.ndarray,
+                    rays: np.ndarray, elapsed: int) -> FrameRegistration | None:
+        """A lost frame registered by its ORB features' match to keyframe j (a new keyframe,
+        the motion model restarted from the turn over the `elapsed` frames), or None."""
+        kf = self.keyframes[j]
+        r, n = self._match(kf, desc, rays, None)
+        if r is None:
+            return None
+        rotation = kf.rotation @ r
+        self._lost = False
+        self._segment = kf.segment
+        self._make_keyframe(index, g, rotation)
+        self.edges.append(_Edge(j, len(self.keyframes) - 1, r, float(n), "reloc"))
+        self._prev_grey = g
+        self._velocity = rotation_exp(rotation_log(self._last_rotation.T @ rotation) / elapsed)
+        self._last_rotation = rotation
+        return self._keep(FrameRegistration(index, rotation, len(self.keyframes) - 1,
+                                            np.eye(3), n, "relocalized"))
+
+    def _float(self, index: int, g: np.ndarray, drift: np.ndarray) -> FrameRegistration:
+        """Nothing known in view (new ground after a blank sky): start a floating stretch at
+        the pose the last motion predicts, tracked as usual and joined to the rest when a
+        later keyframe matches one of it (`_link_segments`); never used before that. A frame
+        with too few corners, or corners bunched, is skipped instead."""
         guess = self._last_rotation @ drift
         self._segment, self._next_segment = self._next_segment, self._next_segment + 1
         new = self._make_keyframe(index, g, guess)
