@@ -6,6 +6,7 @@ it decodes, CAMERA.json with and without a curve, and `camlight capture`'s use o
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import cv2
@@ -25,6 +26,7 @@ from camlight.room.capture import SweepBracket
 from camlight.room.evaluation import _latlong, _true_rotation_merge
 from camlight.room.selfcal import (estimate_vignetting, fit_response, response_from_sweep,
                                    response_pairs, track_matches)
+from camlight.room.registration import PhotometricAligner, RotationTracker, angle_between_rad
 from camlight.room.sweep import SweepPath, simulate_sweep
 from tolerances import F64_CHAIN_ATOL, RESPONSE_RMS
 
@@ -225,3 +227,32 @@ def test_capture_refuses_a_falling_curve_in_camera_json(tmp_path, capsys):
     assert code == 1 and err.count("\n") == 1, err
     assert "not monotonic" in err and str(bad) in err
     assert not (tmp_path / "room").exists()
+
+
+def test_registration_decodes_by_the_known_curve_no_worse_than_by_srgb(lobby):
+    """A 128x96 sweep (below photo_primary_width: every frame after the first registered by
+    the photometric alignment) of a webcam with a non-sRGB curve, tracked with the frames
+    decoded by the true curve and as sRGB: every frame registers either way, and the rotation
+    errors by the curve are no worse (measured median 0.192 deg, p95 0.429 deg by the curve;
+    0.193 and 0.429 as sRGB). The sRGB curve's table is the tracker's default, so a capture
+    with no curve tracks as before."""
+    cam = CAMERA.with_size(128, 96)
+    path = SweepPath(**{**PATH.__dict__, "seconds": 3.0})
+    sweep = simulate_sweep(lobby, cam, path, rng=np.random.default_rng(1), effects=WEBCAM)
+
+    def errors(decode):
+        tracker = RotationTracker(cam, decode=decode)
+        for codes in sweep.codes:
+            tracker.add(codes)
+        assert tracker.photometric == len(sweep.codes) - 1
+        rot = tracker.rotations()
+        assert all(r is not None for r in rot)
+        err = [math.degrees(angle_between_rad(r, t))
+               for r, t in zip(rot, sweep.world_from_camera)]
+        return float(np.median(err)), float(np.percentile(err, 95))
+
+    known, srgb = errors(WEBCAM_RESPONSE.table()), errors(None)
+    assert known[0] <= srgb[0] + 0.005 and known[1] <= srgb[1] + 0.005, (known, srgb)
+    assert np.array_equal(PhotometricAligner(cam, decode=ResponseCurve().table())
+                          .images(sweep.codes[5])[-1][0],
+                          PhotometricAligner(cam).images(sweep.codes[5])[-1][0])

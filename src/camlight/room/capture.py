@@ -366,7 +366,7 @@ def _track(frames: Iterable[np.ndarray], home: Camera, options, rows: int,
            response: ResponseCurve, exposure_ev, progress) -> _TrackedSweep:
     """Every frame checked and tracked (a bracket's darker ones set aside), the registered
     ones accumulated online for `progress`. Raises InputError for a wrong frame or none."""
-    sweep = _TrackedSweep(RotationTracker(home, options))
+    sweep = _TrackedSweep(RotationTracker(home, options, decode=response.table()))
     tracker = sweep.tracker
     acc = RoomAccumulator(home, rows, response=response)
     for n, codes in enumerate(frames, start=1):

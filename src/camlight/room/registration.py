@@ -285,11 +285,15 @@ class PhotometricAligner:
     vignetting_weight : the pull of c toward `vignetting`, per pixel compared (the default
         holds it there: on smooth images c and the rotation trade off, so the camera's c is
         measured apart, `vignetting_evidence`, and given).
+    decode : (256,) the camera's codes -> linear values (`ResponseCurve.table`), which the
+        log luminance is taken of; None: sRGB. Codes of another curve read as sRGB turn an
+        exposure's factor into more than the offset b the model fits.
     """
 
     def __init__(self, camera: Camera, *, finest_width: int = 80, levels: int = 3,
                  min_overlap: float = 0.3, min_correlation: float = 0.6,
-                 max_sd_deg: float = 0.08, vignetting_weight: float = 1e4):
+                 max_sd_deg: float = 0.08, vignetting_weight: float = 1e4,
+                 decode: np.ndarray | None = None):
         self.camera = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
         self.min_overlap = float(min_overlap)
         self.min_correlation = float(min_correlation)
@@ -312,6 +316,7 @@ class PhotometricAligner:
         #: the vignetting exponent c the fits start from (and are pulled toward)
         self.vignetting = 0.0
         self._vignetting_weight = float(vignetting_weight)
+        self._decode = _LINEAR_LUT if decode is None else np.asarray(decode, np.float32)
 
     def images(self, codes_rgb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """A frame's pyramid: per level (coarsest first) its log luminance (h, w) float32 and
@@ -319,7 +324,7 @@ class PhotometricAligner:
 
         Parameters
         ----------
-        codes_rgb : (H, W, 3) uint8 sRGB codes, RGB order.
+        codes_rgb : (H, W, 3) uint8 codes in the camera's response (`decode`), RGB order.
 
         Returns
         -------
@@ -327,7 +332,7 @@ class PhotometricAligner:
         """
         codes_rgb = np.ascontiguousarray(codes_rgb)
         grey = cv2.cvtColor(codes_rgb, cv2.COLOR_RGB2GRAY)
-        lin = _LINEAR_LUT[grey]
+        lin = self._decode[grey]
         good = (cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3) > 0) & (grey > 2)
         good = good.astype(np.float32)
         out = []
@@ -688,9 +693,13 @@ class RotationTracker:
     ----------
     camera : the webcam (its orientation is ignored: the first frame is the home pose).
     options : the tracker's settings (default `RegistrationOptions()`).
+    decode : (256,) the camera's codes -> linear values (`ResponseCurve.table`) the
+        photometric alignment decodes by; None: sRGB. (The tracking frames are high-passed
+        log luminance read as sRGB: what they track is edges, not levels.)
     """
 
-    def __init__(self, camera: Camera, options: RegistrationOptions | None = None):
+    def __init__(self, camera: Camera, options: RegistrationOptions | None = None, *,
+                 decode: np.ndarray | None = None):
         self.options = options or RegistrationOptions()
         o = self.options
         home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
@@ -732,7 +741,8 @@ class RotationTracker:
         self.photo = PhotometricAligner(home, finest_width=pw, min_correlation=
                                         o.photo_min_correlation,
                                         max_sd_deg=math.degrees(o.photo_sd_px *
-                                                                camera.fov_x_eff / pw))
+                                                                camera.fov_x_eff / pw),
+                                        decode=decode)
         self.photo.vignetting = o.vignetting or 0.0
         self._vignetting_sums = [0.0, 0.0]
         self._photo: list | None = None        # this frame's pyramid
