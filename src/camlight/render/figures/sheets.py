@@ -95,6 +95,7 @@ def _radiance_panel(radiance: EnvMap, exposure: float, dominant: dict | None) ->
         draw_label(panel, text, (4, h - 24))
     return panel
 
+
 def preview_sheet(samples: Sequence[dict], cell: int = 128) -> np.ndarray:
     """A picture of training samples, one row each: the webcam frame, the diffuse and glossy
     truth (both at one exposure per row, chosen from the diffuse map), and alpha (white: unseen).
