@@ -33,7 +33,7 @@ COMMAND_HINT = re.compile(r"(?:\bcamlight (?:%s)|\bv4l2-ctl)\s[^'`]*$"
 #: the cube export's manifest text (a description of the files, written with the flag's name)
 NOT_MESSAGES = {
     ("batch/tasks.py", "--out"), ("batch/tasks.py", "--format"),
-    ("export/forms.py", "; mirrored: L'(x,y,z) = L(-x,y,z) (--flip-x)"),
+    ("export/_manifests.py", "; mirrored: L'(x,y,z) = L(-x,y,z) (--flip-x)"),
 }
 
 
