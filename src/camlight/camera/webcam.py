@@ -96,6 +96,11 @@ class Camera:
                 )
 
     def _check_intrinsics(self) -> None:
+        self._check_distortion()
+        if self.principal is not None:
+            self._check_principal()
+
+    def _check_distortion(self) -> None:
         lens = CAMERA_MODELS[self.model]
         try:
             coeffs = tuple(float(v) for v in self.distortion)
@@ -115,17 +120,18 @@ class Camera:
                              f"{len(coeffs)}",
                              param="distortion")
         object.__setattr__(self, "distortion", coeffs if any(coeffs) else ())
-        if self.principal is not None:
-            try:
-                cx, cy = (float(v) for v in self.principal)
-            except (TypeError, ValueError):
-                raise UsageError(f"principal: expected (cx, cy) in pixels, got "
-                                 f"{self.principal!r}", param="principal") from None
-            if not (math.isfinite(cx) and math.isfinite(cy) and -0.5 <= cx <= self.width - 0.5
-                    and -0.5 <= cy <= self.height - 0.5):
-                raise UsageError(f"principal: expected a point inside the {self.width}x"
-                                 f"{self.height} frame, got ({cx:g}, {cy:g})", param="principal")
-            object.__setattr__(self, "principal", (cx, cy))
+
+    def _check_principal(self) -> None:
+        try:
+            cx, cy = (float(v) for v in self.principal)
+        except (TypeError, ValueError):
+            raise UsageError(f"principal: expected (cx, cy) in pixels, got "
+                             f"{self.principal!r}", param="principal") from None
+        if not (math.isfinite(cx) and math.isfinite(cy) and -0.5 <= cx <= self.width - 0.5
+                and -0.5 <= cy <= self.height - 0.5):
+            raise UsageError(f"principal: expected a point inside the {self.width}x"
+                             f"{self.height} frame, got ({cx:g}, {cy:g})", param="principal")
+        object.__setattr__(self, "principal", (cx, cy))
 
     @classmethod
     def from_intrinsics(cls, width: int, height: int, fx: float, fy: float, cx: float,
