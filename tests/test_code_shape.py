@@ -28,7 +28,6 @@ MAX_COMPLEXITY = 15
 
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit
 KNOWN = {
-    "io/camera_file.py:read_camera": (65, 21),
     "response.py:ResponseCurve.__post_init__": (35, 21),
     "room/registration.py:PhotometricAligner.align": (91, 12),
     "room/registration.py:RotationTracker._close_loops": (41, 17),

@@ -109,6 +109,20 @@ def read_camera(path: str | os.PathLike) -> Camera:
         another kind or a newer version, or impossible values, each in one line naming it.
     """
     path = Path(path)
+    data = _read_camera_json(path)
+    _check_camera_fields(path, data)
+    fx, fy, cx, cy = (_camera_number(path, data, key) for key in ("fx", "fy", "cx", "cy"))
+    try:
+        return Camera.from_intrinsics(data["width"], data["height"], fx, fy, cx, cy,
+                                      model=data["model"],
+                                      distortion=tuple(data.get("distortion", [])),
+                                      mirrored=bool(data.get("mirrored", False)))
+    except CamlightError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def _read_camera_json(path: Path) -> dict:
+    """The JSON object of a CAMERA.json file of a version this camlight reads."""
     if not path.is_file():
         raise InputError(f"{path}: no such camera file")
     try:
@@ -129,14 +143,11 @@ def read_camera(path: str | os.PathLike) -> Camera:
     if version > CAMERA_VERSION:
         raise InputError(f"{path}: CAMERA.json version {version} is newer than this camlight "
                          f"reads ({CAMERA_VERSION}): upgrade camlight")
+    return data
 
-    def number(key: str) -> float:
-        value = data.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                not math.isfinite(value):
-            raise InputError(f"{path}: {key} must be a finite number, got {value!r}")
-        return float(value)
 
+def _check_camera_fields(path: Path, data: dict) -> None:
+    """Check a CAMERA.json's size, distortion and model, in that order."""
     for key in ("width", "height"):
         value = data.get(key)
         if isinstance(value, bool) or not isinstance(value, int) or value < 2:
@@ -149,10 +160,12 @@ def read_camera(path: str | os.PathLike) -> Camera:
     model = data.get("model")
     if not isinstance(model, str):
         raise InputError(f"{path}: model must be a camera model's name, got {model!r}")
-    fx, fy, cx, cy = (number(key) for key in ("fx", "fy", "cx", "cy"))
-    try:
-        return Camera.from_intrinsics(data["width"], data["height"], fx, fy, cx, cy, model=model,
-                                      distortion=tuple(coeffs),
-                                      mirrored=bool(data.get("mirrored", False)))
-    except CamlightError as exc:
-        raise InputError(f"{path}: {exc}") from None
+
+
+def _camera_number(path: Path, data: dict, key: str) -> float:
+    """A CAMERA.json's finite number under key."""
+    value = data.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not math.isfinite(value):
+        raise InputError(f"{path}: {key} must be a finite number, got {value!r}")
+    return float(value)
