@@ -28,7 +28,6 @@ MAX_COMPLEXITY = 15
 
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit
 KNOWN = {
-    "response.py:ResponseCurve.__post_init__": (35, 21),
     "room/registration.py:PhotometricAligner.align": (91, 12),
     "room/registration.py:RotationTracker._close_loops": (41, 17),
     "room/registration.py:RotationTracker._link_all": (50, 21),

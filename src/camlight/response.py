@@ -84,12 +84,19 @@ class ResponseCurve:
         if self.kind not in RESPONSE_KINDS:
             raise InputError(f"unknown response curve {self.kind!r}; expected one of "
                              f"{', '.join(RESPONSE_KINDS)}")
+        object.__setattr__(self, "params", self._numbers())
+        self._check_params()
+        self._check_curve()
+
+    def _numbers(self) -> tuple[float, ...]:
         try:
-            params = tuple(float(v) for v in self.params)
+            return tuple(float(v) for v in self.params)
         except (TypeError, ValueError):
             raise InputError(f"response curve {self.kind}: parameters must be numbers, got "
                              f"{self.params!r}") from None
-        object.__setattr__(self, "params", params)
+
+    def _check_params(self) -> None:
+        params = self.params
         want = {"srgb": 0, "gamma": 1, "gamma-shoulder": 2}.get(self.kind)
         if (want is not None and len(params) != want) or (want is None and not params):
             raise InputError(f"response curve {self.kind}: expected "
@@ -103,6 +110,8 @@ class ResponseCurve:
                 self.kind == "gamma-shoulder" and not (params[0] > 0 and params[1] > 0):
             raise InputError(f"response curve {self.kind}: gamma and shoulder must be > 0, "
                              f"got {list(params)}")
+
+    def _check_curve(self) -> None:
         g = self.linear(_GRID)
         if not np.all(np.isfinite(g)):
             raise InputError(f"response curve {self.kind}: not finite on [0, 1]")
