@@ -20,7 +20,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.ca
            "camlight.extrapolation.base",
            "camlight.filtering", "camlight.filtering.kernels",
            "camlight.filtering.quadrature",
-           "camlight.live", "camlight.threads", "camlight.export.babylon_env",
+           "camlight.smoothing", "camlight.threads", "camlight.export.babylon_env",
            "camlight.export.gltf_ibl", "camlight.response"]
 
 

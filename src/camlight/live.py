@@ -25,7 +25,6 @@ Exit codes (`LiveResult.exit_code`, the command's status): see `EXIT_CODES`.
 
 from __future__ import annotations
 
-import collections
 import json
 import math
 import os
@@ -40,6 +39,7 @@ from typing import IO
 
 import numpy as np
 
+from ._live_threads import _capture, _Handoff, _Status
 from .envmap import EnvMap
 from .errors import CamlightError, InputError, UsageError
 from .extrapolation import EXTRAPOLATIONS, Extrapolation
@@ -49,6 +49,7 @@ from .outputs import write_estimate
 from .pipeline import Estimate, Pipeline
 from .projections import get_projection
 from .radiance import radiance_map
+from .smoothing import ExponentialSmoother
 from .sources import Frame, Source, SourceLostError
 
 __all__ = [
@@ -185,77 +186,6 @@ class LiveResult:
         return float(np.percentile(self.latencies_ms, q)) if self.latencies_ms else float("nan")
 
 
-class ExponentialSmoother:
-    """Exponential smoothing with a half-life on the frame clock.
-
-    For each value x at time t: s <- x at the first frame (or when the clock goes back, as when
-    a video loops), else s <- s + w (x - s) with w = 1 - 2^(-(t - t_prev) / h). h = 0 turns
-    smoothing off (w = 1). The weight of a frame seen dt seconds ago is proportional to
-    2^(-dt/h), independent of the frame rate.
-
-    Parameters
-    ----------
-    half_life_s : h, the half-life in seconds of the frame clock; 0 (or less): no smoothing.
-
-    Examples
-    --------
-    One half-life after the first frame, a step from 0 to 1 is half-way:
-
-    >>> import numpy as np
-    >>> from camlight.live import ExponentialSmoother
-    >>> s = ExponentialSmoother(0.5)
-    >>> s.update(0.0, {"x": np.float32([0.0])})["x"]
-    array([0.], dtype=float32)
-    >>> s.update(0.5, {"x": np.float32([1.0])})["x"]
-    array([0.5], dtype=float32)
-    """
-
-    def __init__(self, half_life_s: float):
-        self.half_life_s = float(half_life_s)
-        self._state: dict[str, np.ndarray] | None = None
-        self._time: float | None = None
-
-    def weight(self, dt: float) -> float:
-        """w = 1 - 2^(-dt / h), the weight of a new value `dt` seconds after the last one.
-
-        Parameters
-        ----------
-        dt : seconds since the previous value, on the frame clock.
-
-        Returns
-        -------
-        float : in [0, 1) for dt >= 0; 1 when smoothing is off.
-        """
-        if self.half_life_s <= 0:
-            return 1.0
-        return 1.0 - 2.0 ** (-dt / self.half_life_s)
-
-    def update(self, time_s: float, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """Smoothed copies of `values` (new arrays every call: safe to hand to another
-        thread).
-
-        Parameters
-        ----------
-        time_s : the frame's time in seconds on the frame clock; a time before the last one
-            (a video that looped) starts over.
-        values : name -> array, the same names and shapes every call (e.g. the (9, 3) SH and
-            the (N, N, 3) maps); float32 arrays stay float32, others become float64.
-
-        Returns
-        -------
-        dict : name -> the smoothed array.
-        """
-        if self._state is None or self._time is None or time_s < self._time:
-            self._state = {k: np.array(v, dtype=np.float32 if v.dtype == np.float32
-                                       else np.float64) for k, v in values.items()}
-        else:
-            w = self.weight(time_s - self._time)
-            self._state = {k: s + (np.asarray(values[k], s.dtype) - s) * s.dtype.type(w)
-                           for k, s in self._state.items()}
-        self._time = time_s
-        return self._state
-
-
 def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.ndarray,
                keep_frames: bool = False, radiance: EnvMap | None = None) -> None:
     """Write one (smoothed) estimate to `folder` as `camlight convert` does
@@ -280,84 +210,6 @@ def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.
 
 
 # -- threads -------------------------------------------------------------------------------
-
-class _Handoff:
-    """One slot between the capture thread and the loop. `lossless`: the producer waits for
-    the slot to empty; otherwise a new frame replaces an untaken one (counted as dropped)."""
-
-    def __init__(self, lossless: bool):
-        self.lossless = lossless
-        self.cond = threading.Condition()
-        self.slot: Frame | None = None
-        self.dropped = 0
-        self.finished = False
-        self.error: BaseException | None = None
-        self.closed = False
-        self.read_s: dict[int, float] = {}  # frame index -> seconds its read took (lossless)
-
-    def put(self, frame: Frame, read_s: float = 0.0) -> bool:
-        with self.cond:
-            while self.lossless and self.slot is not None and not self.closed:
-                self.cond.wait(0.1)
-            if self.closed:
-                return False
-            if self.slot is not None:
-                self.dropped += 1
-            if self.lossless:
-                self.read_s[frame.index] = read_s
-            self.slot = frame
-            self.cond.notify_all()
-            return True
-
-    def finish(self, error: BaseException | None = None) -> None:
-        with self.cond:
-            self.finished, self.error = True, error
-            self.cond.notify_all()
-
-    def get(self) -> Frame | None:
-        """The newest frame, or None when the source has finished (see `error`).
-
-        Lossless (a file as fast as possible): the decoder reads one frame ahead, so the
-        frame's latency clock starts when the loop takes it, less the time its reading and
-        decoding took; otherwise it starts when the frame was read."""
-        with self.cond:
-            while self.slot is None and not self.finished:
-                self.cond.wait(0.1)
-            frame, self.slot = self.slot, None
-            self.cond.notify_all()
-        if frame is not None and self.lossless:
-            read_s = self.read_s.pop(frame.index, 0.0)
-            frame = replace(frame, captured_at=time.perf_counter() - read_s)
-        return frame
-
-    def close(self) -> None:
-        with self.cond:
-            self.closed = True
-            self.cond.notify_all()
-
-
-def _capture(source: Source, handoff: _Handoff, realtime: bool, fps: float | None) -> None:
-    """The capture thread: read, decode, pace (files in real time), hand over."""
-    start = time.perf_counter()
-    try:
-        while not handoff.closed:
-            t0 = time.perf_counter()
-            frame = source.read()
-            read_s = time.perf_counter() - t0
-            if frame is None:
-                break
-            if realtime and source.kind in ("video", "images", "sim") and fps:
-                delay = start + frame.time_s - time.perf_counter()
-                if delay > 0:
-                    time.sleep(delay)
-                frame = replace(frame, captured_at=time.perf_counter())
-            if not handoff.put(frame, read_s):
-                break
-    except BaseException as exc:  # handed to the loop, which reports it
-        handoff.finish(exc)
-        return
-    handoff.finish(None)
-
 
 class _Writer:
     """Writes estimates on its own thread: the newest one (latest mode), or every one handed
@@ -454,36 +306,6 @@ class _Writer:
             self._cond.notify_all()
         self._thread.join()
         self.check()
-
-
-class _Status:
-    """The status line on stderr: fps over the last second, latency, drops."""
-
-    def __init__(self, stream: IO[str] | None):
-        self.stream = stream
-        self.tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
-        self.times: collections.deque = collections.deque()
-        self.last = 0.0
-        self.period = 0.25 if self.tty else 5.0
-
-    def update(self, now: float, frame: int, latency_ms: float, dropped: int) -> None:
-        self.times.append(now)
-        while self.times and self.times[0] < now - 1.0:
-            self.times.popleft()
-        if self.stream is None or now - self.last < self.period:
-            return
-        self.last = now
-        span = self.times[-1] - self.times[0]
-        fps = (len(self.times) - 1) / span if span > 0 else 0.0
-        text = (f"camlight live: frame {frame} | {fps:6.1f} fps | latency {latency_ms:6.1f} ms "
-                f"| dropped {dropped}")
-        self.stream.write(f"\r{text}\033[K" if self.tty else text + "\n")
-        self.stream.flush()
-
-    def end(self) -> None:
-        if self.stream is not None and self.tty and self.last:
-            self.stream.write("\n")
-            self.stream.flush()
 
 
 # -- the loop ----------------------------------------------------------------------------------
