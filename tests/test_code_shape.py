@@ -26,12 +26,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "camlight"
 MAX_LINES = 80
 MAX_COMPLEXITY = 15
 
-#: "file:qualified name" -> (lines, complexity) of the functions still over a limit
-KNOWN = {
-    "camera/webcam.py:Camera._check_intrinsics": (31, 18),
-    "io/camera_file.py:read_camera": (65, 21),
-    "response.py:ResponseCurve.__post_init__": (35, 21),
-}
+#: "file:qualified name" -> (lines, complexity) of the functions still over a limit: none
+#: left (the last nine went on 2026-12-24); a function that goes over must be taken apart
+KNOWN: dict[str, tuple[int, int]] = {}
 
 
 def _complexity(node: ast.AST) -> int:
