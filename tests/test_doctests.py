@@ -16,7 +16,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.ca
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
-           "camlight.serve.app", "camlight.errors", "camlight.capture", "camlight.extrapolation.base",
+           "camlight.serve.messages", "camlight.errors", "camlight.capture", "camlight.extrapolation.base",
            "camlight.filtering", "camlight.filtering.kernels",
            "camlight.filtering.quadrature",
            "camlight.live", "camlight.threads", "camlight.export.babylon_env",
