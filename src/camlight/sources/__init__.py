@@ -25,7 +25,8 @@ stops delivering is `SourceLostError` (exit 4). The end of a file or sequence is
 One concern a module, each name re-exported here: `base` (`Source`, `Frame`, the faults),
 `options` (`SourceOptions`, the config file), `cameras` (with their exposure controls), `streams`,
 `video`, `files` (image globs and folders), `simulated` (``sim:PANORAMA``), `opening`
-(`open_source`); `_capture` is the OpenCV capture under cameras, streams and videos.
+(`open_source`), `browser` (`BrowserSource`: the frames a browser sends `camlight serve`);
+`_capture` is the OpenCV capture under cameras, streams and videos.
 """
 
 from __future__ import annotations
@@ -39,8 +40,10 @@ from .video import VideoSource, _PyAVDecoder
 from .files import ImageSequenceSource
 from .simulated import DEMO_PANORAMA, SimulatedSource
 from .opening import open_source
+from .browser import BrowserSource
 
 __all__ = [
+    "BrowserSource",
     "CONFIG_KEYS",
     "DEFAULT_FOV_DEG",
     "FPS_RANGE",
