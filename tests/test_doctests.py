@@ -15,6 +15,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.ca
            "camlight.bracket_eval", "camlight.dataset",
            "camlight.room.accumulate", "camlight.room.highlights",
            "camlight.room.registration", "camlight.room.roommap", "camlight.room.sweep",
+           "camlight.room.sweep_result",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
            "camlight.serve.messages", "camlight.errors", "camlight.capture",
            "camlight.white_balance", "camlight.extrapolation.base",
