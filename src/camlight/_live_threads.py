@@ -78,7 +78,8 @@ def _capture(source: Source, handoff: _Handoff, realtime: bool, fps: float | Non
             read_s = time.perf_counter() - t0
             if frame is None:
                 break
-            if realtime and source.kind in ("video", "images", "sim") and fps:
+            # a source that waits for its reader would run ahead of its frames' times
+            if realtime and source.lossless and fps:
                 delay = start + frame.time_s - time.perf_counter()
                 if delay > 0:
                     time.sleep(delay)

@@ -96,7 +96,8 @@ class BracketedSource(Source):
         self.response = response or Response.srgb()
         self.tolerance = float(tolerance)
         self.warn = warn or (lambda text: None)
-        self.kind = inner.kind
+        self.kind = inner.kind  # what the inner source is, it declares (sources.Source)
+        self.finite, self.lossless, self.recorded = inner.finite, inner.lossless, inner.recorded
         self.realtime_default = inner.realtime_default
         self.nominal_fps = inner.nominal_fps
         self.width, self.height = inner.width, inner.height

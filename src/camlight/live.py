@@ -369,8 +369,7 @@ class LiveRun:
         self.stdout = stdout if stdout is not None else sys.stdout
         notes = None if options.quiet else (stderr if stderr is not None else sys.stderr)
         self.realtime = source.realtime_default if options.realtime is None else options.realtime
-        lossless = not self.realtime and source.kind in ("video", "images", "sim")
-        self.handoff = _Handoff(lossless)
+        self.handoff = _Handoff(not self.realtime and source.lossless)
         self.writer = self._make_writer()
         n_out = pipeline.settings.output_size
         self.out_dirs, self.out_valid = get_projection("angular").pixel_directions(n_out, n_out)

@@ -137,7 +137,7 @@ def _bracket(source, stops, say):
     """(SweepBracket or None, whether the source takes exposure control) for --bracket."""
     from ..room.capture import SweepBracket
 
-    if source.kind in ("video", "images"):
+    if source.recorded:
         if stops == "auto":
             raise UsageError(f"--bracket auto chooses the stops as the camera turns; "
                              f"{source.describe()} is a recording: give the stops it was "
@@ -322,8 +322,7 @@ class _CaptureRun:
         self.clipped = args.clipped or ("profile" if bracket is not None else "raise")
         camera = source_camera(args, options, source.width, source.height)
         limit_s = args.seconds
-        if limit_s is None and args.frames is None and source.kind in ("camera", "stream",
-                                                                        "sim"):
+        if limit_s is None and args.frames is None and not source.finite:
             limit_s = 30.0
         self.preview = _preview_window() if args.preview else None
         say(f"{source.describe()}: {source.width}x{source.height}; sweep slowly left and right "

@@ -83,6 +83,20 @@ class _FrameTap(Source):
     def kind(self):
         return self._source.kind
 
+    # what the source declares (sources.Source) is its own: Source's class defaults would
+    # otherwise hide it from __getattr__
+    @property
+    def finite(self):
+        return self._source.finite
+
+    @property
+    def lossless(self):
+        return self._source.lossless
+
+    @property
+    def recorded(self):
+        return self._source.recorded
+
     @property
     def realtime_default(self):
         return self._source.realtime_default

@@ -26,7 +26,9 @@ One concern a module, each name re-exported here: `base` (`Source`, `Frame`, the
 `options` (`SourceOptions`, the config file), `cameras` (with their exposure controls), `streams`,
 `video`, `files` (image globs and folders), `simulated` (``sim:PANORAMA``), `opening`
 (`open_source`), `browser` (`BrowserSource`: the frames a browser sends `camlight serve`);
-`_capture` is the OpenCV capture under cameras, streams and videos.
+`_capture` is the OpenCV capture under cameras, streams and videos. What a source is (`finite`,
+`lossless`, `recorded`) it declares on itself (`Source`); the live loop and the commands decide
+on that, never on its `kind`.
 """
 
 from __future__ import annotations

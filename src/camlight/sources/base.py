@@ -128,12 +128,42 @@ def _linear_stats(linear: np.ndarray) -> dict:
 
 class Source:
     """A source of frames. `read()` returns the next `Frame`, or None at the normal end (a
-    file or sequence exhausted); a camera or stream that fails raises `SourceLostError`."""
+    file or sequence exhausted); a camera or stream that fails raises `SourceLostError`.
+
+    A source declares what it is, and the live loop and the commands decide on that alone
+    (never on `kind`): every concrete source sets `finite`, `lossless` and `recorded`, and a
+    source that wraps another (`camlight.bracketing.BracketedSource`) forwards its inner
+    source's. The defaults are a live device's (a camera: none of the three).
+
+    Attributes
+    ----------
+    kind : a label for messages ("camera", "stream", "video", "images", "sim"); nothing is
+        decided on it.
+    finite : whether it ends on its own (`read` returns None): a video file that is not
+        looped, an image sequence. A capture given neither ``--frames`` nor ``--seconds``
+        stops one that does not (a camera, a stream, the simulated webcam) after 30 s.
+    lossless : whether it waits for its reader: its frames are made when read (a video file,
+        an image sequence, the simulated webcam). Out of real time the live loop then hands
+        over every frame (none is dropped); in real time it paces them by their
+        `Frame.time_s`. A source that runs at its own pace (a camera, a stream, a browser)
+        does not: the frames the pipeline has no time for are dropped.
+    recorded : whether its frames were taken before it was opened (a video file, image
+        files): no exposure can be asked of it, so a bracketed sweep's stops are the ones it
+        was recorded with (``camlight capture --bracket``).
+    realtime_default : whether the live loop runs it in real time unless told otherwise:
+        cameras and streams run at their own pace, files go as fast as the pipeline.
+    nominal_fps : the pace of a file in real-time mode (frames per second), None if unknown.
+    width, height : the frame size in pixels.
+    notes : what the user should know about how it opened (one line each).
+    exposure_control : what `set_exposure_ev` changes, in the backend's own words
+        (docs/hdr.md); "none" where nothing.
+    """
 
     kind: SourceKind
-    #: cameras and streams run at their own pace; files can go as fast as the pipeline
+    finite: bool = False
+    lossless: bool = False
+    recorded: bool = False
     realtime_default: bool = False
-    #: the pace of a file in real-time mode (frames per second), None if unknown
     nominal_fps: float | None = None
     width: int
     height: int
@@ -153,7 +183,6 @@ class Source:
         """
         raise NotImplementedError
 
-    #: what `set_exposure_ev` changes, in the backend's own words (docs/hdr.md)
     exposure_control: str = "none"
 
     def set_exposure_ev(self, ev: float) -> bool:

@@ -32,6 +32,9 @@ class BrowserSource(Source):
     """
 
     kind = "camera"
+    finite = False  # it ends when closed, not on its own
+    lossless = False  # the browser sends at its own pace; only the newest frame is kept
+    recorded = False
     realtime_default = True
     nominal_fps = None
 

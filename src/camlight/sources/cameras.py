@@ -67,6 +67,9 @@ class CameraSource(_CaptureSource):
     """A camera by index, through the platform's backend (`camera_backend`)."""
 
     kind = "camera"
+    finite = False
+    lossless = False
+    recorded = False
     realtime_default = True
 
     def __init__(self, index: int, options: SourceOptions):

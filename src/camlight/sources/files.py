@@ -32,6 +32,9 @@ class ImageSequenceSource(Source):
     """
 
     kind = "images"
+    finite = True
+    lossless = True
+    recorded = True
 
     def __init__(self, paths: list[Path], options: SourceOptions, what: str):
         self.paths = paths

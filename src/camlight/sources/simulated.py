@@ -44,6 +44,9 @@ class SimulatedSource(Source):
     """
 
     kind = "sim"
+    finite = False  # it turns for as long as it is read
+    lossless = True  # a frame is rendered when read
+    recorded = False  # it honours set_exposure_ev
     realtime_default = True
 
     def __init__(self, panorama: str | os.PathLike, options: SourceOptions):

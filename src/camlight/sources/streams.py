@@ -26,6 +26,9 @@ class StreamSource(_CaptureSource):
     """
 
     kind = "stream"
+    finite = False  # its end is a fault (SourceLostError), not the normal end
+    lossless = False
+    recorded = False
     realtime_default = True
 
     def __init__(self, url: str, options: SourceOptions):

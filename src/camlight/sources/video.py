@@ -94,11 +94,15 @@ class VideoSource(_CaptureSource):
     """
 
     kind = "video"
+    finite = True  # unless looped (then False, set when opened)
+    lossless = True
+    recorded = True
 
     def __init__(self, path: str | os.PathLike, options: SourceOptions, loop: bool = False):
         super().__init__(options.decode_table)
         self.path = Path(path)
         self.loop = loop
+        self.finite = not loop
         if not self.path.exists():
             raise InputError(f"{self.path}: no such file")
         if not self.path.is_file():
