@@ -6,12 +6,17 @@ One `--source` argument names them all (`open_source`):
 ``0``, ``1``, ...      a camera index, opened with OpenCV's VideoCapture and the platform's
                        backend (V4L2 on Linux, AVFoundation on macOS, Media Foundation on
                        Windows)
-``rtsp://...``         a network stream (anything with ``://``), through FFmpeg
+``rtsp://...``         a network stream (a scheme of `STREAM_SCHEMES`: rtsp, http, udp, ...),
+                       through FFmpeg
 ``clip.mp4``           a video file (anything OpenCV's FFmpeg decodes)
 ``shots/*.png``        an image glob (or a folder): the files in sorted order
 ``sim:PANORAMA``       a simulated webcam slowly turning around a lat-long panorama
                        (``sim:demo`` is the shipped one)
 =====================  ==============================================================
+
+An address that starts with a registered prefix (`SOURCE_SCHEMES`; ``sim:`` is one) goes to
+that prefix's opener first: a new source claims its own (``webrtc://``) with
+`register_source_scheme`, in its own module imported below.
 
 Every source delivers `Frame` objects: linear float32 RGB (8-bit frames are decoded from sRGB
 with a table), the time of the frame (media time for files, capture clock for cameras), the
@@ -37,11 +42,11 @@ from .base import Frame, Source, SourceKind, SourceLostError, SourceOpenError, _
 from .options import (CONFIG_KEYS, DEFAULT_FOV_DEG, FPS_RANGE, SourceOptions, check_fps,
     default_config_path, load_config, options_from_config, parse_resolution)
 from .cameras import CameraSource, camera_backend, list_devices_hint
-from .streams import StreamSource
+from .streams import STREAM_SCHEMES, StreamSource
 from .video import VideoSource, _PyAVDecoder
 from .files import ImageSequenceSource
 from .simulated import DEMO_PANORAMA, SimulatedSource
-from .opening import open_source
+from .opening import SOURCE_SCHEMES, SourceOpener, open_source, register_source_scheme
 from .browser import BrowserSource
 
 __all__ = [
@@ -50,10 +55,13 @@ __all__ = [
     "DEFAULT_FOV_DEG",
     "FPS_RANGE",
     "Frame",
+    "SOURCE_SCHEMES",
+    "STREAM_SCHEMES",
     "Source",
     "SourceKind",
     "SourceLostError",
     "SourceOpenError",
+    "SourceOpener",
     "SourceOptions",
     "camera_backend",
     "check_fps",
@@ -61,5 +69,6 @@ __all__ = [
     "list_devices_hint",
     "load_config",
     "open_source",
+    "register_source_scheme",
 ]
 

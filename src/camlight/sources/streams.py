@@ -1,4 +1,5 @@
-"""Network streams (anything with ``://``, e.g. ``rtsp://...``), through OpenCV's FFmpeg.
+"""Network streams (``rtsp://...``, ``http://...``: the schemes of `STREAM_SCHEMES`), through
+OpenCV's FFmpeg.
 """
 
 from __future__ import annotations
@@ -12,8 +13,15 @@ from .base import Frame, SourceLostError, SourceOpenError
 from .options import SourceOptions
 
 __all__ = [
+    "STREAM_SCHEMES",
     "StreamSource",
 ]
+
+
+#: the URL schemes read as a network stream: FFmpeg's protocols that carry a live stream (srt
+#: only where FFmpeg was built with libsrt); `open_source` refuses another ``scheme://`` that
+#: no registered source claims (`opening.SOURCE_SCHEMES`), naming these
+STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp", "rtp", "srt")
 
 
 class StreamSource(_CaptureSource):
@@ -21,7 +29,7 @@ class StreamSource(_CaptureSource):
 
     Parameters
     ----------
-    url : the stream's address (anything with ``://``).
+    url : the stream's address (``scheme://...``, a scheme of `STREAM_SCHEMES`).
     options : the source's options (its camera, resolution, fps).
     """
 
