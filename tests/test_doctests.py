@@ -19,6 +19,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.ca
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",
            "camlight.serve.messages", "camlight.errors", "camlight.capture",
            "camlight.white_balance", "camlight.extrapolation.base",
+           "camlight.extrapolation.options",
            "camlight.filtering", "camlight.filtering.kernels",
            "camlight.filtering.quadrature",
            "camlight.smoothing", "camlight.threads", "camlight.export.babylon_env",

@@ -141,7 +141,7 @@ def test_paper_modes_unchanged():
     img = rng.uniform(0.0, 1.0, (M, M, 3)).astype(np.float32)
     ang, known = _seen(img)
     res = _filter().filter(ang, known)
-    d, _ = Extrapolation("constant", (0.1, 0.2, 0.3)).apply(res, ang, known)
+    d, _ = Extrapolation("constant", {"rgb": (0.1, 0.2, 0.3)}).apply(res, ang, known)
     a = res.alpha_diffuse[..., None]
     valid = get_projection("angular").pixel_directions(N, N)[1]
     expect = (1 - a) * res.p_diffuse + a * np.array([0.1, 0.2, 0.3], np.float32)

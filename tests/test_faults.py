@@ -384,7 +384,8 @@ def test_impossible_library_arguments_are_camlight_errors_not_attribute_errors()
         with pytest.raises(UsageError):
             Settings(**kw)
     assert Settings(extrapolation="average").extrapolation == Extrapolation("average")
-    assert Settings(extrapolation="constant:1,2,3").extrapolation.rgb == (1.0, 2.0, 3.0)
+    assert Settings(extrapolation="constant:1,2,3").extrapolation.options["rgb"] \
+        == (1.0, 2.0, 3.0)
     assert isinstance(EnvMap(np.ones((8, 16, 3), np.float32), "latlong"), EnvMap)
 
 

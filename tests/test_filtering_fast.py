@@ -39,7 +39,7 @@ def textured_frame(h, w, seed=7):
 
 
 @pytest.mark.parametrize("extrapolation", [Extrapolation("average"),
-                                           Extrapolation("constant", (0.3, 0.1, 0.05)),
+                                           Extrapolation("constant", {"rgb": (0.3, 0.1, 0.05)}),
                                            Extrapolation("border")])
 @pytest.mark.parametrize("mirrored", [False, True])
 def test_fast_matches_reference_in_every_mode(extrapolation, mirrored):

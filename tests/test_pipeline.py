@@ -37,7 +37,7 @@ def halves(image):
 def test_lamp_at_left_of_raw_frame_lights_plus_x(mirrored, filter_name):
     cam = Camera.from_degrees(160, 120, 62, 48, mirrored=mirrored)
     pipe = Pipeline(cam, Settings(filter=filter_name, samples=200, seed=3, angular_size=200,
-                                  extrapolation=Extrapolation("constant", (0.0, 0.0, 0.0))))
+                                  extrapolation=Extrapolation("constant", {"rgb": (0.0, 0.0, 0.0)})))
     est = pipe.process(lamp_frame(left=True))
     right, left = halves(est.angular.data)
     sphere, _ = render_sphere(est.diffuse, None, 64)

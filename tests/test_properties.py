@@ -183,7 +183,7 @@ def test_fov_resolution_list_and_extrapolation_parsers(text):
     assert values is None or all(math.isfinite(v) and abs(v) <= 1e30 for v in values)
     ext = _camlight_parse(parse_extrapolation, f"constant:{text}")
     assert ext is None or (isinstance(ext, Extrapolation)
-                           and all(0 <= c <= 1e30 for c in ext.rgb))
+                           and all(0 <= c <= 1e30 for c in ext.options["rgb"]))
     ext = _camlight_parse(parse_extrapolation, text)
     assert ext is None or isinstance(ext, Extrapolation)
 

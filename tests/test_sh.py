@@ -19,7 +19,7 @@ from tolerances import (F32_LONG_RTOL, F32_RTOL, F64_ATOL, F64_CHAIN_ATOL, REFER
                         REFERENCE_RTOL)
 
 ANG = get_projection("angular")
-BLACK = Extrapolation("constant", (0.0, 0.0, 0.0))
+BLACK = Extrapolation("constant", {"rgb": (0.0, 0.0, 0.0)})
 
 
 def test_basis_values_and_order():

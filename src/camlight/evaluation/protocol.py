@@ -260,6 +260,6 @@ def _extrapolations(configs, path, prior, settings):
             digest = file_digest(path)
             if digest in model.digests:
                 model, loo = model.without(model.digests.index(digest)), True
-            ext = replace(ext, prior=model)
+            ext = ext.with_options(prior=model)
         exts[c] = ext
     return exts, loo

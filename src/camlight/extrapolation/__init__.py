@@ -6,7 +6,9 @@ is the pipeline's (`camlight.filtering.kernels.blend`). Each mode is a small reg
 (`FILLS`, `register_fill`) that gives X from the frame's seen samples (`Seen`: the radiance
 the filter read at the seen directions, with their `SeenGeometry`), so that the fast filter's
 sample points serve the fills as they are and no angular map is built. `Extrapolation`
-is the spec `Settings` carries; `Extrapolation.fill()` makes its Fill. Modes:
+is the spec `Settings` carries, a mode and that fill's own options
+(``Extrapolation("constant", {"rgb": (0.5, 0.5, 0.5)})``), which the fill declares
+(`Fill.options`, `FillOption`) and reads; `Extrapolation.fill()` makes its Fill. Modes:
 
 - ``average`` (the paper's choice): X = L_avg, the P of the diffuse lobe about +z (the centre of
   the virtual mirror ball). If the camera saw nothing of that lobe, the mean of the known
@@ -39,9 +41,10 @@ diffuse error of all modes, scored leave-one-out (docs/evaluation.md). ``average
 paper's reference mode.
 
 One concern a module, each name re-exported here: `base` (`Fill`, `FILLS`, `register_fill`,
-`Extrapolation`), `seen` (what a fill reads), `_lobes` (the lobe operators the directional fills
-share), `paper` (``average``, ``constant``, ``border``), `elevation`, `prior_fill` and `prior` (the
-learned model with its file), `modes` (`EXTRAPOLATIONS`, `parse_extrapolation`).
+`Extrapolation`), `options` (`FillOption`, `FillOptions`: what a fill takes), `seen` (what a
+fill reads), `_lobes` (the lobe operators the directional fills share), `paper` (``average``,
+``constant``, ``border``), `elevation`, `prior_fill` and `prior` (the learned model with its
+file), `modes` (`EXTRAPOLATIONS`, `parse_extrapolation`).
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ from __future__ import annotations
 # the built-in fills register in FILLS in the order their modules are imported: average,
 # constant, border (paper), elevation, prior (prior_fill); EXTRAPOLATIONS (modes) keeps it
 from .base import Extrapolation, ExtrapolationName, FILLS, Fill, register_fill
+from .options import FillOption, FillOptions
 from .seen import Seen, SeenGeometry
 from ._lobes import ELEVATION_BINS, _sh_operator
 from .paper import AverageFill, BorderFill, ConstantFill
@@ -59,7 +63,8 @@ from .prior_fill import PriorFill
 from .modes import EXTRAPOLATIONS, fill_capabilities, parse_extrapolation
 
 __all__ = ["EXTRAPOLATIONS", "FILLS", "AverageFill", "BorderFill", "ConstantFill",
-           "ElevationFill", "Extrapolation", "ExtrapolationName", "Fill", "LightingPrior",
+           "ElevationFill", "Extrapolation", "ExtrapolationName", "Fill", "FillOption",
+           "FillOptions", "LightingPrior",
            "PriorFill", "Seen", "SeenGeometry", "elevation_profile", "fill_capabilities",
            "frame_features",
            "parse_extrapolation", "read_prior", "register_fill", "sample_elevation_profile",

@@ -4,21 +4,18 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Literal
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import ClassVar, Literal
 
 import numpy as np
 
-from .._checks import MAX_RADIANCE
 from ..errors import UsageError
 from ..filtering import FilterResult
 from ..filtering.kernels import blend
 from ._lobes import _output_valid
+from .options import FillOption, FillOptions, read_options
 from .seen import Seen, SeenGeometry
-
-if TYPE_CHECKING:
-    from .prior import LightingPrior
 
 __all__ = [
     "FILLS",
@@ -53,21 +50,85 @@ class Fill:
     #: what follows ``name:`` in a mode's text (``constant:R,G,B``), or None for a fill that
     #: takes nothing: the command line's help and serve's /capabilities show it
     parameter: ClassVar[str | None] = None
+    #: the options this fill takes (`FillOption`: name, default, check), each a keyword of
+    #: its constructor: an `Extrapolation` naming the fill carries them, and only the fill
+    #: reads them
+    options: ClassVar[tuple[FillOption, ...]] = ()
 
     @classmethod
-    def from_extrapolation(cls, ext: "Extrapolation") -> "Fill":
-        """The fill an Extrapolation (the Settings' spec) names.
+    def read_options(cls, given: Mapping[str, object] | None = None) -> FillOptions:
+        """This fill's options from those given: each one it declares checked, the others
+        their defaults.
 
         Parameters
         ----------
-        ext : the spec; a fill reads what it needs of it (``constant`` its colour, ``prior``
-            its model).
+        given : option names to values (None: all defaults).
 
         Returns
         -------
-        Fill : a new fill of this class (the base reads nothing of `ext`).
+        FillOptions : every option of `options`, checked.
+
+        Raises
+        ------
+        UsageError
+            If an option is not one this fill takes, or its check refuses the value.
         """
-        return cls()
+        return read_options(cls.name, cls.options, given)
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, object] | None = None) -> "Fill":
+        """The fill these options make (an `Extrapolation`'s, or given here).
+
+        Parameters
+        ----------
+        options : option names to values, checked by `read_options` (None: the defaults).
+
+        Returns
+        -------
+        Fill : ``cls(**options)``, a new fill of this class.
+
+        Raises
+        ------
+        UsageError
+            As `read_options`.
+        """
+        return cls(**cls.read_options(options))
+
+    @classmethod
+    def parse_parameter(cls, text: str) -> dict:
+        """The options that a mode's text gives after ``name:`` (``constant:0.5``), for a fill
+        whose `parameter` is not None; the base reads none.
+
+        Parameters
+        ----------
+        text : what follows ``name:``, not empty.
+
+        Returns
+        -------
+        dict : option names to values (checked later, by `read_options`).
+
+        Raises
+        ------
+        UsageError
+            From this base: the fill takes no value.
+        """
+        raise UsageError(f"extrapolation {cls.name!r} takes no value, got "
+                         f"{cls.name + ':' + text!r}")
+
+    @classmethod
+    def format_parameter(cls, options: Mapping[str, object]) -> str | None:
+        """What follows ``name:`` in the text of a spec with these options, the inverse of
+        `parse_parameter`; None (the base): the text is the name alone.
+
+        Parameters
+        ----------
+        options : the fill's checked options.
+
+        Returns
+        -------
+        str or None
+        """
+        return None
 
     def values(self, seen: Seen, filtered: FilterResult) -> tuple[np.ndarray, np.ndarray]:
         """The fill X of the diffuse and of the glossy lobes.
@@ -137,37 +198,48 @@ def register_fill(cls: type[Fill]) -> type[Fill]:
 
 @dataclass(frozen=True)
 class Extrapolation:
-    """An extrapolation mode by name (default ``prior``; any of FILLS) and, for ``constant``,
-    its linear RGB colour: the spec Settings carries; :meth:`fill` makes the Fill.
+    """An extrapolation mode by name (default ``prior``; any of FILLS) and that fill's own
+    options: the spec Settings carries; :meth:`fill` makes the Fill.
+
+    The spec reads none of the options: the fill `mode` names declares them (`Fill.options`),
+    checks them (`Fill.read_options`) and builds itself from them (`Fill.from_options`).
 
     Attributes
     ----------
     mode : the fill's name in `FILLS` (``average``, ``constant``, ``border``, ``elevation``,
         ``prior`` and any registered since).
-    rgb : for ``constant``: the linear RGB colour, each in [0, MAX_RADIANCE].
-    prior : for ``prior``: the learned model (`LightingPrior`); None loads the shipped one.
+    options : the fill's options by name (a mapping; kept as checked `FillOptions`, every
+        option the fill declares, defaults filled in): ``constant`` takes ``rgb`` (a linear
+        RGB colour, each in [0, MAX_RADIANCE]), ``prior`` takes ``prior`` (the learned
+        `LightingPrior`; None loads the shipped one; kept out of equality and repr).
     glossy_exponent : the Phong exponent of the glossy map for `apply` (the pipeline uses its
         Settings').
 
     Raises
     ------
     UsageError
-        If the mode is not registered, or the colour is not three finite values in range.
+        If the mode is not registered, or the options are not ones its fill takes (the
+        constant colour not three finite values in range, say).
 
     Examples
     --------
     >>> from camlight.extrapolation import parse_extrapolation
     >>> ext = parse_extrapolation("constant:0.5")
-    >>> ext.mode, ext.rgb, str(ext)
+    >>> ext.mode, ext.options["rgb"], str(ext)
     ('constant', (0.5, 0.5, 0.5), 'constant:0.5,0.5,0.5')
+    >>> ext == Extrapolation("constant", {"rgb": (0.5, 0.5, 0.5)})
+    True
     >>> type(ext.fill()).__name__, ext.prefill, parse_extrapolation("border").prefill
     ('ConstantFill', False, True)
+    >>> Extrapolation("average", {"rgb": (1, 1, 1)})
+    Traceback (most recent call last):
+    ...
+    camlight.errors.UsageError: fill 'average' takes no option 'rgb'; it takes none
     """
 
     mode: ExtrapolationName = "prior"
-    rgb: tuple[float, float, float] = (0.18, 0.18, 0.18)
-    #: for ``prior``: the learned model; None loads the shipped one
-    prior: "LightingPrior | None" = field(default=None, compare=False, repr=False)
+    #: the fill's options (checked by it, as FillOptions); only the fill reads them
+    options: Mapping[str, object] = field(default_factory=FillOptions)
     #: the Phong exponent of the glossy map for `apply` (the pipeline uses its Settings')
     glossy_exponent: float = 32.0
 
@@ -175,10 +247,7 @@ class Extrapolation:
         if self.mode not in FILLS:
             raise UsageError(f"unknown extrapolation {self.mode!r}; expected one of: "
                              f"{', '.join(FILLS)}, constant:R,G,B")
-        if len(self.rgb) != 3 or not all(math.isfinite(c) and 0 <= c <= MAX_RADIANCE
-                                         for c in self.rgb):
-            raise UsageError(f"constant colour must be three values from 0 to {MAX_RADIANCE:g}, "
-                             f"got {tuple(self.rgb)}")
+        object.__setattr__(self, "options", FILLS[self.mode].read_options(self.options))
 
     @property
     def prefill(self) -> bool:
@@ -186,23 +255,41 @@ class Extrapolation:
         return FILLS[self.mode].prefill
 
     def __str__(self) -> str:
-        return f"constant:{','.join(f'{c:g}' for c in self.rgb)}" if self.mode == "constant" \
-            else self.mode
+        parameter = FILLS[self.mode].format_parameter(self.options)
+        return self.mode if parameter is None else f"{self.mode}:{parameter}"
+
+    def with_options(self, **changes: object) -> "Extrapolation":
+        """This spec with some of its fill's options changed (e.g. ``prior=model``).
+
+        Parameters
+        ----------
+        **changes : option names to new values, checked by the fill.
+
+        Returns
+        -------
+        Extrapolation : a new spec; this one is unchanged.
+        """
+        return replace(self, options={**self.options, **changes})
 
     def fill(self) -> Fill:
         """The registered Fill this spec names.
 
         Returns
         -------
-        Fill : a new fill of the mode's class, made from this spec.
+        Fill : a new fill of the mode's class, made from this spec's options.
         """
-        return FILLS[self.mode].from_extrapolation(self)
+        return FILLS[self.mode].from_options(self.options)
 
     def apply(self, result: FilterResult, angular_rgb: np.ndarray, known: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
         """Final (diffuse, glossy) maps of a filtered angular map (M, M, 3) with the mask the
         filter saw: X + (1 - alpha) (P - X), invalid pixels 0. For a prefill mode `known` is
         every valid direction, and the fill reads the map as the filter did.
+
+        The pipeline's fill-and-blend step (`Pipeline.estimate`) on an angular map, for a
+        reference made without a pipeline (``camlight bench``'s): the fill gives X, and the
+        blend is this spec's, `camlight.filtering.kernels.blend`, as it is the pipeline's (a
+        fill never blends).
 
         Parameters
         ----------

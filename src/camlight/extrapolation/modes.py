@@ -38,7 +38,9 @@ def parse_extrapolation(text: str) -> Extrapolation:
     Parameters
     ----------
     text : 'average' | 'border' | 'elevation' | 'prior' (or any registered fill) | 'constant'
-        | 'constant:V' (grey) | 'constant:R,G,B' (linear RGB).
+        | 'constant:V' (grey) | 'constant:R,G,B' (linear RGB): a fill's name, and after
+        ``name:`` the value of a fill that takes one (its `Fill.parameter`), which the fill
+        reads (`Fill.parse_parameter`).
 
     Returns
     -------
@@ -47,24 +49,13 @@ def parse_extrapolation(text: str) -> Extrapolation:
     Raises
     ------
     UsageError
-        If the mode is unknown, a mode other than ``constant`` is given a value, or the colour
-        is not 1 or 3 numbers in range.
+        If the mode is unknown, a mode that takes no value (all but ``constant``) is given
+        one, or the fill refuses it (the colour not 1 or 3 numbers in range).
     """
     name, _, arg = text.partition(":")
-    if name != "constant":
-        if arg:
-            raise UsageError(f"extrapolation {name!r} takes no value, got {text!r}")
-        return Extrapolation(name)  # type: ignore[arg-type]
+    cls = FILLS.get(name)
     if not arg:
-        return Extrapolation("constant")
-    try:
-        values = tuple(float(v) for v in arg.split(","))
-    except ValueError:
-        raise UsageError(f"constant:R,G,B expects numbers, got {arg!r}",
-                         param="extrapolation") from None
-    if len(values) == 1:
-        values = values * 3
-    if len(values) != 3:
-        raise UsageError(f"constant:R,G,B expects 1 or 3 values, got {arg!r}",
-                         param="extrapolation")
-    return Extrapolation("constant", values)  # type: ignore[arg-type]
+        return Extrapolation(name)  # type: ignore[arg-type]
+    if cls is None or cls.parameter is None:
+        raise UsageError(f"extrapolation {name!r} takes no value, got {text!r}")
+    return Extrapolation(name, cls.parse_parameter(arg))  # type: ignore[arg-type]

@@ -4,9 +4,15 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
+
 import numpy as np
 
+from .._checks import MAX_RADIANCE
+from ..errors import UsageError
 from .base import Fill, register_fill
+from .options import FillOption
 
 __all__ = [
     "AverageFill",
@@ -60,34 +66,89 @@ class AverageFill(_OneColourFill):
         return x, x
 
 
+#: the ``constant`` fill's colour when none is given: 18% grey, linear RGB
+DEFAULT_RGB = (0.18, 0.18, 0.18)
+
+
+def _check_rgb(rgb) -> tuple[float, float, float]:
+    """The constant colour as three floats, each finite in [0, MAX_RADIANCE]; a `UsageError`
+    otherwise."""
+    try:
+        values = tuple(float(c) for c in rgb)
+    except (TypeError, ValueError):
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(c) and 0 <= c <= MAX_RADIANCE
+                                   for c in values):
+        shown = tuple(rgb) if isinstance(rgb, Iterable) else rgb
+        raise UsageError(f"constant colour must be three values from 0 to {MAX_RADIANCE:g}, "
+                         f"got {shown}")
+    return values  # type: ignore[return-value]
+
+
 @register_fill
 class ConstantFill(_OneColourFill):
     """Paper figure 3b: X = a given linear RGB colour.
 
     Parameters
     ----------
-    rgb : the colour, linear RGB (3,) (18% grey by default).
+    rgb : the colour, linear RGB (3,), each in [0, MAX_RADIANCE] (18% grey by default): the
+        fill's one option, ``constant:R,G,B`` (``constant:V`` a grey).
+
+    Raises
+    ------
+    UsageError
+        If the colour is not three finite values in range.
     """
 
     name = "constant"
     parameter = "R,G,B"
+    options = (FillOption("rgb", DEFAULT_RGB, _check_rgb),)
 
-    def __init__(self, rgb=(0.18, 0.18, 0.18)):
-        self.rgb = np.asarray(rgb, dtype=np.float32)
+    def __init__(self, rgb=DEFAULT_RGB):
+        self.rgb = np.asarray(_check_rgb(rgb), dtype=np.float32)
 
     @classmethod
-    def from_extrapolation(cls, ext):
-        """The fill of ``ext.rgb``.
+    def parse_parameter(cls, text):
+        """``{"rgb": (R, G, B)}`` from ``R,G,B`` or ``V`` (a grey).
 
         Parameters
         ----------
-        ext : an Extrapolation of mode ``constant``.
+        text : what follows ``constant:``.
 
         Returns
         -------
-        ConstantFill
+        dict : the colour, checked later by the option's check.
+
+        Raises
+        ------
+        UsageError
+            If `text` is not 1 or 3 comma-separated numbers.
         """
-        return cls(ext.rgb)
+        try:
+            values = tuple(float(v) for v in text.split(","))
+        except ValueError:
+            raise UsageError(f"constant:R,G,B expects numbers, got {text!r}",
+                             param="extrapolation") from None
+        if len(values) == 1:
+            values = values * 3
+        if len(values) != 3:
+            raise UsageError(f"constant:R,G,B expects 1 or 3 values, got {text!r}",
+                             param="extrapolation")
+        return {"rgb": values}
+
+    @classmethod
+    def format_parameter(cls, options):
+        """``R,G,B``, each channel as ``%g``.
+
+        Parameters
+        ----------
+        options : the fill's checked options.
+
+        Returns
+        -------
+        str
+        """
+        return ",".join(f"{c:g}" for c in options["rgb"])
 
     def values(self, seen, filtered):
         """X = the colour, for both lobes.

@@ -6,14 +6,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import expect_type
 from ..sh import sh_basis
 from .base import Fill, register_fill
+from .options import FillOption
 from ._lobes import _on_maps
 from .prior import LightingPrior, PRIOR_FLOOR, sample_features, shipped_prior
 
 __all__ = [
     "PriorFill",
 ]
+
+
+def _check_prior(model: "LightingPrior | None") -> "LightingPrior | None":
+    """The ``prior`` option: a LightingPrior, or None (the shipped one, loaded when used)."""
+    return None if model is None else expect_type(model, LightingPrior, "prior")
 
 
 @register_fill
@@ -23,27 +30,21 @@ class PriorFill(Fill):
 
     Parameters
     ----------
-    prior : the model; None uses the shipped one (`shipped_prior`).
+    prior : the model (`LightingPrior`); None uses the shipped one (`shipped_prior`): the
+        fill's one option, kept out of an Extrapolation's equality and repr.
+
+    Raises
+    ------
+    UsageError
+        If `prior` is neither a LightingPrior nor None.
     """
 
     name = "prior"
+    #: the model, kept out of the spec's equality and repr (a large object)
+    options = (FillOption("prior", None, _check_prior, compare=False),)
 
     def __init__(self, prior: "LightingPrior | None" = None):
-        self.prior = prior
-
-    @classmethod
-    def from_extrapolation(cls, ext):
-        """The fill of ``ext.prior`` (None: the shipped model).
-
-        Parameters
-        ----------
-        ext : an Extrapolation of mode ``prior``.
-
-        Returns
-        -------
-        PriorFill
-        """
-        return cls(ext.prior)
+        self.prior = _check_prior(prior)
 
     def values(self, seen, filtered):
         """X(d), the analytic lobe integrals of the predicted SH fill F, at least

@@ -263,7 +263,7 @@ def _prior_estimates(job: _SweepJob, view: _HomeView, ext, prior_loo, split_prio
     estimates = {"prior": (est.diffuse, est.glossy, est.alpha)}
     loos = {"prior": prior_loo}
     if any(m.endswith("split") for m, _ in job.methods):
-        est = view.estimate(replace(ext, prior=split_prior).fill())
+        est = view.estimate(ext.with_options(prior=split_prior).fill())
         estimates["prior-split"] = (est.diffuse, est.glossy, est.alpha)
         loos["prior-split"] = "split"
     return estimates, loos

@@ -152,17 +152,18 @@ class RoomMapFill(Fill):
         self.room = room
 
     @classmethod
-    def from_extrapolation(cls, ext):
+    def from_options(cls, options=None):
         """Always raises: a mode name alone does not say which room (pass `Settings(room=...)`).
 
         Parameters
         ----------
-        ext : the Settings' extrapolation spec (unused).
+        options : the Settings' extrapolation spec's options (the room fill takes none).
 
         Returns
         -------
         RoomMapFill : never; `InputError` is raised.
         """
+        cls.read_options(options)  # an option given to the room fill: refused as for any fill
         return cls(None)  # the error above: a mode name alone does not say which room
 
     def precomputed(self, geometry) -> RoomPrecomputed:
