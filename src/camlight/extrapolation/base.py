@@ -42,7 +42,10 @@ class Fill:
     the pipeline blends them with the filter's P and alpha (`camlight.filtering.kernels.blend`).
     A fill with ``prefill = True`` instead completes the frame before filtering (the projection
     gives every direction a value; nothing is unknown), and its X only serves where rounding
-    leaves alpha above 0. Register a new one with :func:`register_fill`.
+    leaves alpha above 0. Its parameters are its own: it declares them in `options` (each a
+    keyword of its constructor, with its default and check), and `from_options` builds it
+    from an `Extrapolation`'s. It never blends: the pipeline does, once. Register a new one
+    with :func:`register_fill`.
     """
 
     name: ClassVar[str] = ""
