@@ -66,8 +66,9 @@ class Settings:
         ``montecarlo`` (the paper's) or ``reference`` (exact, slow).
     samples : directions drawn per output pixel and lobe by the ``montecarlo`` filter (50).
     glossy_exponent : the Phong exponent s of the glossy lobe, in (0, 1e5] (32).
-    extrapolation : the fill of the unseen directions (`camlight.extrapolation.Extrapolation`);
-        a name such as ``"average"`` is parsed into one.
+    extrapolation : the fill of the unseen directions (`camlight.extrapolation.Extrapolation`:
+        a fill's name and that fill's own options); a mode's text such as ``"average"`` or
+        ``"constant:0.5"`` is parsed into one.
     seed : the seed of the pipeline's random generator (the Monte Carlo filter's directions),
         a whole number >= 0; None draws fresh entropy.
     room : a captured room (`camlight.room.RoomMap`) that replaces the extrapolation, or None.
