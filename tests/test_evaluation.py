@@ -19,7 +19,7 @@ from camlight.pipeline import Settings
 from camlight.projections import get_projection
 
 from conftest import APARTMENT, TEST_DATA
-from tolerances import F32_CHAIN_RTOL, LIGHT_DIRECTION_DEG
+from tolerances import F32, F32_CHAIN_RTOL, LIGHT_DIRECTION_DEG
 
 ENVMAPS = TEST_DATA / "envmaps"
 SMALL = Settings(output_size=32, angular_size=300)
@@ -47,6 +47,22 @@ def test_truth_white_furnace_and_point_light():
     light = np.array([1.0, 1.0, 0.2]) / np.linalg.norm([1.0, 1.0, 0.2])
     d, _ = ev.exact_lobe_maps(_spot_map(light), 32, 32.0)
     assert math.degrees(math.acos(ev.dominant_direction(d) @ light)) < 3.0
+
+
+def test_truth_is_the_brute_force_reference_of_the_fully_known_map():
+    """One quantity, two arithmetics: the truth's dense float32 matrix (`exact_lobe_maps`) and
+    the brute-force reference (`filtering.exact_maps`, float32 within chunks, float64 across)
+    give the same D and G to float32 rounding (measured 1.4e-6 relative on the demo panorama);
+    they are not the same bits, so neither calls the other (camlight.evaluation.truth)."""
+    from camlight.filtering import exact_maps
+
+    pano = _spot_map([0.3, 0.5, 0.8], rows=32)
+    pano = EnvMap(pano.data * np.linspace(0.5, 1.5, 64, dtype=np.float32)[None, :, None],
+                  "latlong")
+    truth = ev.exact_lobe_maps(pano, 32, 32.0)
+    reference = exact_maps(pano, 32, 32.0)
+    for t, r in zip(truth, reference):
+        np.testing.assert_allclose(t, r, **F32)
 
 
 def test_truth_yaw_turns_like_envmap_rotated():

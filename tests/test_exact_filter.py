@@ -101,3 +101,20 @@ def test_settings_refuse_a_size_the_exact_filter_cannot_read_before_any_work(tmp
     assert main(["live", "--source", str(frame), "--fov", "62x48", "--filter", "exact",
                  "--angular-size", "598", "--frames", "1", "-q", "-o", str(out)]) == 2
     assert not out.exists()
+
+
+def test_blocks_of_one_pixel_are_the_per_pixel_reference_but_for_the_lobe_norm():
+    """With b = 1 the block filter sums what the brute-force reference sums: the same P to
+    float32 rounding. alpha differs by the quadrature's error in the lobe's total (the
+    reference divides by the analytic norm, this filter by the pixels' own sum of the lobe):
+    measured 8e-5 diffuse and 1.2e-3 glossy at 120 x 120, hence 2e-3 here."""
+    angular, known = _scene(120)
+    blocks = ExactFilter(16, 32.0, block=1).filter(angular, known)
+    ref = ReferenceFilter(16, glossy_exponent=32.0).filter(angular, known)
+    inside = np.linalg.norm(np.indices((16, 16)) - 7.5, axis=0) < 7
+    for lobe_name in ("diffuse", "glossy"):
+        seen = inside & (getattr(ref, f"alpha_{lobe_name}") < 0.9)
+        np.testing.assert_allclose(getattr(blocks, f"p_{lobe_name}")[seen],
+                                   getattr(ref, f"p_{lobe_name}")[seen], rtol=F32_CHAIN_RTOL)
+        np.testing.assert_allclose(getattr(blocks, f"alpha_{lobe_name}"),
+                                   getattr(ref, f"alpha_{lobe_name}"), atol=2e-3)

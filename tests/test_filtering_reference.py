@@ -118,3 +118,26 @@ def test_registry_and_bad_input():
         exact_filter(EnvMap(image, "angular"), 8, known=np.ones((4, 4), bool))
     with pytest.raises(ValueError, match="unknown filter"):
         make_filter("nope")
+
+
+def test_exact_maps_and_the_reference_filter_are_exact_filter_itself():
+    """One owner of the brute-force quadrature: `exact_maps` is `exact_filter` with every pixel
+    known (whatever mask the map carries), `ReferenceFilter` is it on an angular map and its
+    mask: the same bits."""
+    rng = np.random.default_rng(4)
+    data = rng.uniform(0.0, 3.0, (16, 32, 3)).astype(np.float32)
+    mask = np.zeros((16, 32), bool)
+    mask[:8] = True
+    env = EnvMap(data, "latlong", known=mask)
+    diffuse, glossy = exact_maps(env, output_size=16, glossy_exponent=8.0)
+    every = exact_filter(env, 16, 8.0, known=np.ones((16, 32), bool))
+    np.testing.assert_array_equal(diffuse, every.p_diffuse)
+    np.testing.assert_array_equal(glossy, every.p_glossy)
+    angular = rng.uniform(0.0, 3.0, (40, 40, 3)).astype(np.float32)
+    known = np.zeros((40, 40), bool)
+    known[:, :25] = True
+    by_name = make_filter("reference", output_size=16, glossy_exponent=8.0).filter(angular, known)
+    direct = exact_filter(EnvMap(angular, "angular"), 16, 8.0, known=known)
+    for field in ("p_diffuse", "alpha_diffuse", "p_glossy", "alpha_glossy", "centre_p"):
+        np.testing.assert_array_equal(getattr(by_name, field), getattr(direct, field))
+    assert by_name.centre_alpha == direct.centre_alpha

@@ -1,6 +1,14 @@
 """The truth of the protocol and its metrics: the exact diffuse and glossy lobe maps of a
 panorama (brute force over an area-correct lat-long copy, one operator a panorama size
-kept) and the numbers an estimate is scored by (docs/evaluation.md)."""
+kept) and the numbers an estimate is scored by (docs/evaluation.md).
+
+The truth is the quantity `camlight.filtering.exact_maps` (the brute-force reference) defines,
+computed here as one dense matrix per lat-long shape, so that many maps of one size (the
+yaws of a panorama, the training set's copies) cost one product each and a whole-column yaw
+is a roll. Its float32 row-normalized weights are not the reference's bits (float32 within
+chunks, float64 across): the two agree to float32 rounding (about 1e-6 relative,
+tests/test_evaluation.py), and neither calls the other, since either way some table's numbers
+would change in their last bits."""
 
 from __future__ import annotations
 
@@ -33,7 +41,8 @@ def _output_axes(output_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 class TruthOperator:
-    """Exact lobe integrals of every lat-long map of one shape: two (K, S) matrices, built once.
+    """Exact lobe integrals of every lat-long map of one shape: two (K, S) matrices, built once
+    (the brute-force reference's D and G, `filtering.exact_maps`, as a matrix).
 
     Row i of each holds lobe_kernel(n_i, w_j) / sum_j of it for the N x N angular output axes
     n_i and the lat-long pixel centres w_j (each pixel a point light of its solid angle). A yaw
@@ -134,6 +143,9 @@ def exact_lobe_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: floa
                     yaw_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Exact (brute-force) diffuse and glossy N x N angular maps of the lat-long `envmap`
     turned by `yaw_rad` (see TruthOperator; the last operator is cached). Invalid pixels 0.
+
+    At yaw 0 these are `filtering.exact_maps(envmap, ...)` to float32 rounding (the module
+    docstring: the same integral, another arithmetic).
 
     Parameters
     ----------

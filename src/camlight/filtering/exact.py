@@ -1,4 +1,5 @@
-"""The block-exact filter: the lobe integrals of an angular map over pixel blocks, noise-free.
+"""The filter exact over pixel blocks (registered as ``exact``): the lobe integrals of an
+angular map summed over b x b pixel blocks, noise-free.
 
 The M x M angular map is first reduced by b x b pixels (solid-angle weighted sums of L * known,
 known and Omega, at the blocks' mean directions), then every output lobe is summed over the
@@ -12,8 +13,16 @@ its lobe integrals agree with a full-resolution sum to < 0.5%.
 
 It is the evaluation's own filter (`camlight eval`'s default): independent of the fast
 filter's precomputed operator and of the Monte Carlo filter it scores, and deterministic.
-Registered as ``exact`` (`FILTERS`), so any pipeline may use it; the reference filter
-(`reference`) is the per-pixel oracle, far slower.
+Registered as ``exact`` (`FILTERS`), so any pipeline may use it; the brute-force reference
+(`reference`, `exact_filter`) is the per-pixel oracle, far slower.
+
+How it relates to the reference: with blocks of one pixel its P is the reference's P of the
+same angular map to float32 rounding, and its alpha differs by the quadrature's error in the
+lobe's total (the reference divides by the analytic norm, 1/pi or (s + 1) / 2 pi; this one by
+the blocks' own sum of the lobe, so that alpha is 0 where every block is known): 8e-5 for the
+diffuse lobe and 1.2e-3 for the narrower glossy one at 120 x 120 pixels, a quarter of that at
+each doubling of M (tests/test_exact_filter.py). It keeps its own sums rather than calling
+the reference because they are not its bits, and the evaluation's tables are made with them.
 """
 
 from __future__ import annotations
@@ -30,8 +39,8 @@ __all__ = ["ExactFilter"]
 
 
 class ExactFilter:
-    """A noise-free filter for the pipeline: the lobe integrals of its angular map over b x b
-    pixel blocks (see the module docstring).
+    """A noise-free filter for the pipeline, exact over pixel blocks: the lobe integrals of its
+    angular map over b x b pixel blocks (see the module docstring).
 
     Parameters
     ----------

@@ -1,5 +1,5 @@
-"""The fast, exact filter: the lobe integrals as one precomputed linear operator
-(docs/filtering.md).
+"""The fast filter, noise-free and precomputed: the brute-force reference's quadrature as one
+low-rank linear operator (docs/filtering.md).
 
 The key fact: for a fixed camera (and fixed settings) every step from a frame's linear
 radiance f to Q = (1 - alpha) P, and alpha itself, is linear and constant. The angular map is a
@@ -28,7 +28,10 @@ The border mode (a prefill) adds the frame's perimeter pixels as points: each un
 pixel reads the border pixel nearest in image space, i.e. bilinear taps on the perimeter.
 
 A frame then costs one small remap (the points) and a few small matrix products; the result is
-deterministic (identical frames give bit-identical outputs) and noise-free.
+deterministic (identical frames give bit-identical outputs) and noise-free. It is not called
+exact: the cells and the truncation leave it within 0.06 % RMS of the reference at worst
+(docs/filtering.md, "Measured"); the registry's ``exact`` is the block filter
+(`camlight.filtering.exact`).
 
 The same machinery filters a given angular map with its mask (`FastFilter`, the registry's
 interface): the map itself is the source, cells are blocks of its pixels.
@@ -108,7 +111,7 @@ def camera_operator(camera, angular_size: int, output_size: int = 64,
 
 
 class FastFilter:
-    """The exact, noise-free filter behind the registry's interface, for a given angular map.
+    """The fast, noise-free filter behind the registry's interface, for a given angular map.
 
     The operator is built once per (map size, known mask) and cached; cells are `block` x `block`
     pixels of the angular map. `samples` is ignored. For frames, `camlight.pipeline.Pipeline`

@@ -4,7 +4,7 @@ For each output direction, N directions are drawn from the lobe's own distributi
 the normal for diffuse, Phong about the reflected direction for glossy), fresh every frame, and
 looked up in the angular map (nearest pixel) and its known mask. P is the mean radiance of the
 known samples, alpha the fraction of unknown ones. This mode keeps the paper's noise and
-flicker on purpose: the exact filters are measured against it.
+flicker on purpose: the noise-free filters are measured against it.
 """
 
 from __future__ import annotations

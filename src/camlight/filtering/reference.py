@@ -1,4 +1,4 @@
-"""The exact reference filter: brute-force quadrature over every pixel of a map.
+"""The brute-force reference: the exact lobe integrals, a quadrature over every pixel of a map.
 
 For every output direction d of an N x N angular map, and each lobe
 
@@ -26,6 +26,13 @@ below any tolerance it serves), float64 across chunks. Only known pixels are vis
 Directions and solid angles are cached per (projection, shape), output directions per N. A
 256 x 128 lat-long map takes 1-2 s here; downsample larger panoramas first for speed (the
 glossy lobe of s = 32 is ~10 degrees wide: 1.4-degree pixels integrate it to ~0.1 %).
+
+`exact_filter` owns this quadrature; `exact_maps` (every pixel known) and `ReferenceFilter`
+(the registry's ``reference``) only call it. `camlight.evaluation.exact_lobe_maps` computes the
+same D and G of a lat-long map its own way (one dense float32 matrix per map shape, for many
+maps at once) and agrees with `exact_maps` to float32 rounding, not bit for bit; the
+registry's ``exact`` (`ExactFilter`) is exact over pixel blocks, not per pixel (the package
+docstring's table).
 """
 
 from __future__ import annotations
@@ -150,7 +157,8 @@ def _to_map(values: np.ndarray, valid: np.ndarray, channels: tuple) -> np.ndarra
 
 def exact_filter(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 32.0,
                  known: np.ndarray | None = None) -> FilterResult:
-    """P and alpha of the diffuse and glossy lobes of `envmap`, by brute-force quadrature.
+    """P and alpha of the diffuse and glossy lobes of `envmap`: the brute-force reference, a
+    quadrature over every known pixel (the module docstring).
 
     Parameters
     ----------
@@ -200,7 +208,10 @@ def exact_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 3
                ) -> tuple[np.ndarray, np.ndarray]:
     """The exact diffuse D(n) and glossy G(r) angular maps (N, N, 3) of a fully known map.
 
-    The known mask of `envmap`, if any, is ignored: every pixel counts.
+    `exact_filter` with every pixel known, its P maps (the same bits): the brute-force
+    reference. The known mask of `envmap`, if any, is ignored: every pixel counts. For many
+    lat-long maps of one size, `camlight.evaluation.exact_lobe_maps` gives the same maps to
+    float32 rounding, faster.
 
     Parameters
     ----------
@@ -224,7 +235,8 @@ def exact_maps(envmap: EnvMap, output_size: int = 64, glossy_exponent: float = 3
 
 
 class ReferenceFilter:
-    """The exact filter behind the registry's interface (slow: the oracle for the others).
+    """The brute-force reference (`exact_filter`) behind the registry's interface, as
+    ``reference`` (slow: the oracle for the others).
 
     Parameters
     ----------
@@ -242,7 +254,7 @@ class ReferenceFilter:
 
     def filter(self, angular_rgb: np.ndarray, known: np.ndarray,
                rng: np.random.Generator | None = None) -> FilterResult:
-        """Filter an angular map by brute-force quadrature (`exact_filter`).
+        """Filter an angular map by the brute-force reference (`exact_filter`).
 
         Parameters
         ----------
