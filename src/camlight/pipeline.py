@@ -15,8 +15,8 @@ With the default filter, ``fast`` (docs/filtering.md), steps 1 and 2 are one pre
 operator of the camera's frames: the frame is read only at the angular map's sample points, and
 the fills read those same samples, so the M x M map itself is made only for the estimate's
 picture of it (skip it with ``process(frame, maps_only=True)``). The ``montecarlo`` (the
-paper's) and ``reference`` (exact, slow) filters, and any filter object with a
-``filter(angular_rgb, known, rng)`` method, take the angular map.
+paper's), ``reference`` (brute force, slow) and ``exact`` (over pixel blocks) filters, and any
+filter object with a ``filter(angular_rgb, known, rng)`` method, take the angular map.
 """
 
 from __future__ import annotations
@@ -63,7 +63,8 @@ class Settings:
     angular_size : M, the side in pixels of the angular map the frame is projected on (600).
     output_size : N, the side in pixels of the diffuse and glossy angular maps (64).
     filter : the filter's name in `camlight.filtering.FILTERS`: ``fast`` (default),
-        ``montecarlo`` (the paper's) or ``reference`` (exact, slow).
+        ``montecarlo`` (the paper's), ``reference`` (brute force, slow) or ``exact`` (exact
+        over pixel blocks; docs/layout.md, "What each filter computes").
     samples : directions drawn per output pixel and lobe by the ``montecarlo`` filter (50).
     glossy_exponent : the Phong exponent s of the glossy lobe, in (0, 1e5] (32).
     extrapolation : the fill of the unseen directions (`camlight.extrapolation.Extrapolation`);
@@ -77,7 +78,7 @@ class Settings:
     UsageError
         If a size or the sample count is not a whole number >= 1, the exponent or the seed is
         out of range, the filter or extrapolation is not a known one, or the filter cannot read
-        an angular map of that size (the exact filter: a multiple of 5).
+        an angular map of that size (the ``exact`` filter's blocks: a multiple of 5).
     """
 
     angular_size: int = 600

@@ -129,7 +129,8 @@ def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("pipeline")
     default = Settings()
     g.add_argument("--filter", choices=sorted(FILTERS), default=default.filter,
-                   help=f"filtering method (default {default.filter})")
+                   help=f"filtering method (default {default.filter}): " + "; ".join(
+                       f"{name}: {FILTERS[name].summary}" for name in sorted(FILTERS)))
     g.add_argument("--extrapolation", default=str(default.extrapolation),
                    metavar="MODE", help="how to fill unseen directions: "
                    f"{extrapolation_choices()} (default {default.extrapolation})")

@@ -90,7 +90,8 @@ def add_parser(subparsers) -> None:
     e.add_argument("--prior", default=None, metavar="FILE",
                    help="lighting prior for the 'prior' mode (default: the shipped one)")
     e.add_argument("--filter", default=None, metavar="NAME",
-                   help="the pipeline's filter (default: the evaluation's own exact filter)")
+                   help="the pipeline's filter (default: the evaluation's own, exact over pixel "
+                        "blocks)")
     _map_options(e)
     e.set_defaults(outputs={"out": "folder"}, func=run)
 

@@ -61,7 +61,8 @@ def add_parser(subparsers) -> None:
                    help="instead of evaluating, fit the 'prior' mode's model on the folder and "
                         "write it (.npz); camlight/data/lighting_prior.npz was made this way")
     p.add_argument("--filter", default=None, metavar="NAME",
-                   help="the pipeline's filter (default: the evaluation's own exact filter, "
+                   help="the pipeline's filter (default: the evaluation's own, exact over 5 x 5-pixel "
+                        "blocks, "
                         "independent of the filters under test; or one of "
                         f"{', '.join(sorted(FILTERS))})")
     p.add_argument("--exponent", type=finite_float, default=32.0,

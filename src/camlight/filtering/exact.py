@@ -59,6 +59,8 @@ class ExactFilter:
     """
 
     name = "exact"
+    #: what it computes, in a phrase (the command line's --filter help reads it)
+    summary = "exact over 5 x 5-pixel blocks, the evaluation's own"
 
     def __init__(self, output_size: int = 64, glossy_exponent: float = 32.0,
                  angular_size: int | None = None, block: int = 5, samples: int = 0):

@@ -127,6 +127,8 @@ class FastFilter:
     """
 
     name = "fast"
+    #: what it computes, in a phrase (the command line's --filter help reads it)
+    summary = "noise-free, precomputed per camera"
 
     def __init__(self, output_size: int = 64, samples: int = 50, glossy_exponent: float = 32.0,
                  block: int = 4, tolerance: float = DEFAULT_TOLERANCE):

@@ -30,6 +30,8 @@ class MonteCarloFilter:
     """
 
     name = "montecarlo"
+    #: what it computes, in a phrase (the command line's --filter help reads it)
+    summary = "the paper's Monte Carlo estimator, noisy"
 
     def __init__(self, output_size: int = 64, samples: int = 50, glossy_exponent: float = 32.0):
         self.output_size = int(output_size)

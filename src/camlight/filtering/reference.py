@@ -246,6 +246,8 @@ class ReferenceFilter:
     """
 
     name = "reference"
+    #: what it computes, in a phrase (the command line's --filter help reads it)
+    summary = "the brute-force reference over every pixel, slow"
 
     def __init__(self, output_size: int = 64, samples: int = 50, glossy_exponent: float = 32.0):
         self.output_size = int(output_size)
