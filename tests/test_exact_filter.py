@@ -118,3 +118,19 @@ def test_blocks_of_one_pixel_are_the_per_pixel_reference_but_for_the_lobe_norm()
                                    getattr(ref, f"p_{lobe_name}")[seen], rtol=F32_CHAIN_RTOL)
         np.testing.assert_allclose(getattr(blocks, f"alpha_{lobe_name}"),
                                    getattr(ref, f"alpha_{lobe_name}"), atol=2e-3)
+
+
+def test_every_registered_filter_says_what_it_computes_in_the_help(capsys):
+    """--filter's help names each registered filter with its summary (the block filter's says
+    it is exact over pixel blocks, the fast one's that it is noise-free: no two different
+    things both called plainly exact)."""
+    import re
+
+    from camlight.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["convert", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for name, cls in FILTERS.items():
+        assert re.sub(r"\s", "", f"{name}: {cls.summary}") in re.sub(r"\s", "", text), name
+    assert "over" in FILTERS["exact"].summary and "exact" not in FILTERS["fast"].summary
