@@ -4,7 +4,7 @@ For each output direction, N directions are drawn from the lobe's own distributi
 the normal for diffuse, Phong about the reflected direction for glossy), fresh every frame, and
 looked up in the angular map (nearest pixel) and its known mask. P is the mean radiance of the
 known samples, alpha the fraction of unknown ones. This mode keeps the paper's noise and
-flicker on purpose: the exact filters are measured against it.
+flicker on purpose: the noise-free filters are measured against it.
 """
 
 from __future__ import annotations
@@ -30,6 +30,8 @@ class MonteCarloFilter:
     """
 
     name = "montecarlo"
+    #: what it computes, in a phrase (the command line's --filter help reads it)
+    summary = "the paper's Monte Carlo estimator, noisy"
 
     def __init__(self, output_size: int = 64, samples: int = 50, glossy_exponent: float = 32.0):
         self.output_size = int(output_size)
