@@ -1,9 +1,11 @@
 """Behaviour unchanged, byte for byte: hashes of camlight's outputs before and after a refactor.
 
 Runs a fixed set of command lines (demo and convert with every fill and several filters and
-cameras, export in every format and for several engines, lights, convert-map, render) on the
-bundled demo panorama and its simulated webcam frame, and hashes every file each writes, its
-exit code and its stdout; then hashes arrays made through the library (radiance maps of every
+cameras, export in every format and for several engines, lights, convert-map, render; convert
+and live from a captured room, live with and without the camera's images) on the bundled demo
+panorama and its simulated webcam frame, and hashes every file each writes, its exit code and
+its stdout (a live record's wall-clock fields left out); then hashes arrays made through the
+library (radiance maps of every
 fill, estimates, the sRGB transfer and its tables, the GL renderer's shader text). Run it on the
 tree before the change and after it, and compare:
 
@@ -41,12 +43,46 @@ def _camlight(*args: str, cwd: Path) -> tuple[int, str]:
     return done.returncode, done.stdout
 
 
+#: a live record's fields that tell the wall clock, not the result
+_CLOCK_FIELDS = ("timestamp", "latency_ms")
+
+
+def _bytes(p: Path) -> bytes:
+    """A file's bytes; a live estimate.json without its wall-clock fields."""
+    data = p.read_bytes()
+    if p.name == "estimate.json":
+        record = json.loads(data)
+        if "latency_ms" in record:
+            data = json.dumps({k: v for k, v in record.items() if k not in _CLOCK_FIELDS}
+                              ).encode()
+    return data
+
+
 def _files(folder: Path) -> dict[str, str]:
     out = {}
     for p in sorted(folder.rglob("*")):
         if p.is_file() and ".cache" not in p.relative_to(folder).parts:
-            out[str(p.relative_to(folder))] = hashlib.sha256(p.read_bytes()).hexdigest()
+            out[str(p.relative_to(folder))] = hashlib.sha256(_bytes(p)).hexdigest()
     return out
+
+
+def _room(work: Path, pano: Path) -> str:
+    """A captured room for the demo frame's camera (800 x 600, 62 x 48 degrees) and the live
+    source's (320 x 240), as a capture writes it: the panorama at 64 x 128, the sweep's
+    coverage falling off behind the display."""
+    from camlight.camera import Camera
+    from camlight.envmap import EnvMap
+    from camlight.io import read_hdr_image
+    from camlight.projections import get_projection
+    from camlight.room.roommap import RoomMap
+
+    radiance = EnvMap(read_hdr_image(pano), "latlong").convert("latlong", 64).data
+    dirs = get_projection("latlong").pixel_directions(64, 128)[0]
+    coverage = np.clip(0.5 + dirs[..., 2], 0, 1).astype(np.float32)
+    for name, (w, h) in (("room", (800, 600)), ("room_live", (320, 240))):
+        RoomMap(radiance, coverage, Camera.from_degrees(w, h, 62, 48),
+                {"coverage_sphere": 0.75, "frames_used": 12}).save(work / name / "ROOM.exr")
+    return str(work / "room" / "ROOM.exr")
 
 
 def _array(a) -> str:
@@ -76,6 +112,16 @@ def command_hashes(work: Path) -> dict[str, str]:
                   "--yaw", "20", "-o", "OUT"],
                  ["convert", frame, "--fov-diagonal", "78", "--extrapolation", "elevation",
                   "-o", "OUT"]]
+    room = _room(work, pano)
+    live_room = str(work / "room_live" / "ROOM.exr")
+    commands += [["convert", frame, "--room", room, "-o", "OUT"],
+                 ["convert", frame, "--room", room, "--extrapolation", "border", "-o", "OUT"],
+                 ["convert", frame, "--room", room, "--register", "-o", "OUT"]]
+    live = ["live", "--source", f"sim:{pano}", "--resolution", "320x240", "--frames", "3",
+            "--as-fast-as-possible", "--size", "16", "--angular-size", "125", "--out", "OUT"]
+    commands += [live, live + ["--keep-frames"], live + ["--every", "1", "--keep-frames"],
+                 live + ["--room", live_room], live + ["--room", live_room, "--keep-frames"],
+                 live + ["--extrapolation", "border", "--keep-frames"]]
     rc, _ = _camlight("convert-map", str(pano), "small.exr", "--to", "latlong", "--size", "64",
                       "-q", cwd=work)
     small = str(work / "small.exr")
@@ -106,7 +152,7 @@ def command_hashes(work: Path) -> dict[str, str]:
             print(f"exit {rc}: camlight {' '.join(cmd)}", file=sys.stderr)
         files = _files(run)
         key = "camlight " + " ".join(cmd).replace(frame, "FRAME").replace(small, "SMALL") \
-            .replace(str(pano), "PANO")
+            .replace(live_room, "LIVE_ROOM").replace(room, "ROOM").replace(str(pano), "PANO")
         hashes[key] = hashlib.sha256(json.dumps([rc, stdout.replace(str(run), "RUN"), files],
                                                 sort_keys=True).encode()).hexdigest()
     return hashes
@@ -152,10 +198,45 @@ def array_hashes() -> dict[str, str]:
             out[f"radiance_map {fill} {flt}"] = _array(_radiance(pipeline, frame, est).data)
             out[f"radiance_map {fill} {flt} h32 refilter"] = _array(
                 _radiance(pipeline, frame, None, height=32).data)
+    out.update(_room_arrays(pano, camera, frame))
     x = np.linspace(-0.1, 1.2, 1001, dtype=np.float32)
     out["srgb_to_linear"] = _array(colour.srgb_to_linear(x))
     out["linear_to_srgb"] = _array(colour.linear_to_srgb(x))
     out["SRGB_DECODE_LUT"] = _array(colour.SRGB_DECODE_LUT)
+    return out
+
+
+def _room_settings(room, **fields):
+    """Settings whose fill is the room's, of either API: the room fill's own option
+    (``Extrapolation("room", {"room": room})``), or ``Settings(room=...)`` before."""
+    from camlight.extrapolation import Extrapolation
+    from camlight.pipeline import Settings
+
+    if "room" in Settings.__dataclass_fields__:
+        return Settings(room=room, **fields)
+    return Settings(extrapolation=Extrapolation("room", {"room": room}), **fields)
+
+
+def _room_arrays(pano, camera, frame) -> dict[str, str]:
+    """The room fill's estimates and radiance map through the library, and its settings'
+    JSON (estimate.json's ``settings``)."""
+    from camlight.pipeline import Pipeline
+    from camlight.projections import get_projection
+    from camlight.room.roommap import RoomMap
+
+    dirs = get_projection("latlong").pixel_directions(32, 64)[0]
+    room = RoomMap(pano.convert("latlong", 32).data, np.clip(0.5 + dirs[..., 2], 0, 1
+                                                            ).astype(np.float32), camera,
+                   {"coverage_sphere": 0.75, "frames_used": 12})
+    out = {}
+    for flt in ("fast", "exact"):
+        settings = _room_settings(room, filter=flt, output_size=16, angular_size=125)
+        est = Pipeline(camera, settings).process(frame)
+        for name in ("diffuse", "glossy", "sh_radiance"):
+            out[f"estimate room {flt} {name}"] = _array(getattr(est, name))
+        out[f"radiance_map room {flt}"] = _array(_radiance(None, frame, est).data)
+        out[f"settings room {flt}"] = hashlib.sha256(json.dumps(settings.to_dict()).encode()
+                                                     ).hexdigest()
     return out
 
 
