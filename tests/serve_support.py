@@ -77,10 +77,13 @@ def source_options(fps: float = 30.0, sim_turn_deg_s: float = 10.0):
 
 
 def server_settings(room=None):
-    """The small pipeline settings of the test servers (a library reference uses the same)."""
+    """The small pipeline settings of the test servers (a library reference uses the same);
+    with `room` the room fill's spec, as serve's room switch builds it."""
+    from camlight.extrapolation import Extrapolation
     from camlight.pipeline import Settings
 
-    return Settings(angular_size=128, output_size=32, room=room)
+    spec = Extrapolation() if room is None else Extrapolation("room", {"room": room})
+    return Settings(angular_size=128, output_size=32, extrapolation=spec)
 
 
 def wait_for_frames(hub, n: int = 1, timeout: float = 30.0) -> None:

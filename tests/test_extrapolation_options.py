@@ -144,14 +144,25 @@ def test_fill_options_compare_by_their_shown_values():
     assert dict(a) == {"rgb": (1.0, 1.0, 1.0), "model": a["model"]}
 
 
-def test_the_room_fill_takes_no_option_and_needs_its_room():
+def test_the_room_is_the_room_fills_one_option():
+    """A room is chosen one way: the room fill's own option, kept out of the spec's equality,
+    hash and repr as the prior's model is; a spec without its room makes no fill."""
+    from camlight.camera import Camera
     from camlight.errors import InputError
     from camlight.room.fill import RoomMapFill
+    from camlight.room.roommap import RoomMap
 
     assert FILLS["room"] is RoomMapFill
     with pytest.raises(InputError, match="needs a room map"):
         Extrapolation("room").fill()
-    with pytest.raises(UsageError, match="fill 'room' takes no option 'rgb'; it takes none"):
+    with pytest.raises(UsageError, match="fill 'room' takes no option 'rgb'; it takes 'room'"):
         Extrapolation("room", {"rgb": (0.5, 0.5, 0.5)})
-    with pytest.raises(UsageError, match="fill 'room' takes no option 'room'"):
-        RoomMapFill.from_options({"room": None})
+    with pytest.raises(UsageError, match="room: expected a camlight.RoomMap, got str"):
+        Extrapolation("room", {"room": "ROOM.exr"})
+    cam = Camera.from_degrees(64, 48, 62, 48)
+    rooms = [RoomMap(np.full((8, 16, 3), v, np.float32), np.ones((8, 16), np.float32), cam)
+             for v in (0.2, 0.7)]
+    a, b = (Extrapolation("room", {"room": r}) for r in rooms)
+    assert a.options["room"] is rooms[0] and a.fill().room is rooms[0]
+    assert a == b and hash(a) == hash(b) and repr(a) == repr(b) and str(a) == "room"
+    assert "RoomMap" not in repr(a) and a != Extrapolation("prior")

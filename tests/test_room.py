@@ -257,8 +257,10 @@ def test_codes_from_linear_inverts_the_sources_decoding():
 def _pipeline(room, camera, n=16, m=200):
     """The public pipeline with the room fill (the evaluation's exact filter, small sizes)."""
     from camlight.evaluation import ExactFilter
+    from camlight.extrapolation import Extrapolation
     from camlight.pipeline import Pipeline, Settings
-    settings = Settings(output_size=n, angular_size=m, room=room)
+    settings = Settings(output_size=n, angular_size=m,
+                        extrapolation=Extrapolation("room", {"room": room}))
     return Pipeline(camera, settings, filter=ExactFilter(n, 32.0, m))
 
 
@@ -312,6 +314,88 @@ def test_room_fill_is_the_room_over_the_unseen_part_of_each_lobe():
 def test_a_room_from_another_camera_is_refused(lobby_room):
     with pytest.raises(InputError, match="capture the room with this camera"):
         _pipeline(lobby_room, Camera.from_degrees(640, 480, 78.0, 58.0))
+
+
+# -- one way to choose a room: the room fill's own option -------------------------------------
+
+def _small_room(cam, value=0.5):
+    return RoomMap(np.full((16, 32, 3), value, np.float32), np.ones((16, 32), np.float32), cam,
+                   {"coverage_sphere": 0.5, "frames_used": 3})
+
+
+def test_the_pipeline_has_no_room_case_only_each_fills_camera_check():
+    """The pipeline asks every fill it builds or is given to check the camera
+    (`Fill.check_camera`): the room's refuses another camera, and nothing in the pipeline
+    names a room (no Settings field, no special case)."""
+    import inspect
+
+    from camlight.extrapolation import AverageFill, Extrapolation
+    from camlight.pipeline import Pipeline, Settings
+
+    checked = []
+
+    class Checked(AverageFill):
+        def check_camera(self, camera):
+            checked.append(camera)
+
+    cam = Camera.from_degrees(64, 48, 62.0, 48.0)
+    pipe = Pipeline(cam, Settings(angular_size=60, output_size=8), fill=Checked())
+    pipe.with_fill(Checked())
+    projected = pipe.project(np.full((48, 64, 3), 0.5, np.float32))
+    pipe.estimate(projected, pipe.filter_projected(projected), fill=Checked(), maps_only=True)
+    assert checked == [cam, cam, cam]  # built with, swapped in, handed to one estimate
+    assert "room" not in Settings.__dataclass_fields__
+    with pytest.raises(TypeError):
+        Settings(room=_small_room(cam))  # the second way is gone
+    source = inspect.getsource(Pipeline)
+    assert "FILLS" not in source and ".room" not in source
+    spec = Extrapolation("room", {"room": _small_room(cam)})
+    small = Settings(angular_size=60, output_size=8, extrapolation=spec)
+    assert Pipeline(cam, small).fill.room is spec.options["room"]
+    with pytest.raises(InputError, match="the room map: .*capture the room with this camera"):
+        Pipeline(Camera.from_degrees(64, 48, 78.0, 58.0), small)
+    with pytest.raises(InputError, match="capture the room with this camera"):
+        pipe.estimate(projected, pipe.filter_projected(projected),
+                      fill=RoomMapFill(_small_room(Camera.from_degrees(64, 48, 40.0, 30.0))))
+
+
+def test_room_flag_and_serve_room_switch_build_the_one_spec(tmp_path):
+    """`--room` (convert, live, serve) and serve's room switch build the same spec, the room
+    fill with the map as its option; estimate.json's settings say ``room`` with its summary
+    after the fields, and the studio still shows the mode the room replaces."""
+    from camlight.cli import build_parser
+    from camlight.cli._common import settings_from_args
+    from camlight.extrapolation import Extrapolation
+    from camlight.pipeline import Pipeline
+    from camlight.serve.hub import Hub
+
+    cam = Camera.from_degrees(64, 48, 62.0, 48.0)
+    _small_room(cam).save(tmp_path / "ROOM.exr")
+    argv = ["--extrapolation", "border", "--size", "8", "--angular-size", "60"]
+    args = build_parser().parse_args(["convert", "f.png", "-o", "o", "--room",
+                                      str(tmp_path / "ROOM.exr"), *argv])
+    flag = settings_from_args(args)
+    room = flag.extrapolation.options["room"]
+    assert flag.extrapolation == Extrapolation("room", {"room": room})
+    assert str(flag.extrapolation) == "room"
+    d = flag.to_dict()
+    assert d["extrapolation"] == "room" and list(d)[-1] == "room"
+    assert d["room"] == {"shape": [16, 32], "coverage_sphere": 0.5, "frames_used": 3}
+    plain = settings_from_args(build_parser().parse_args(["convert", "f.png", "-o", "o", *argv]))
+    assert str(plain.extrapolation) == "border" and plain.to_dict()["room"] is None
+    hub = Hub(None, Pipeline(cam, plain), room=room)
+    assert hub.settings_record["extrapolation"] == "border" and not hub.settings_record["room"]
+    hub.reconfigure(room=True)
+    switched, _, mode = hub._next
+    assert switched.settings == flag and switched.settings.extrapolation.options["room"] is room
+    assert switched.fill.room is room and str(mode) == "border"
+    hub.pipeline, hub.mode = switched, mode  # the live loop's restart
+    assert hub.settings_record["extrapolation"] == "border" and hub.settings_record["room"]
+    hub.reconfigure(room=False)
+    assert hub._next[0].settings == plain and hub._next[0].settings.extrapolation.mode == "border"
+    started = Hub(None, Pipeline(cam, flag))  # serve --room: the room is the pipeline's
+    assert started.room is room and started.settings_record["room"]
+    assert started.settings_record["extrapolation"] == "prior"
 
 
 def test_the_room_lights_the_home_view_better_than_one_frame(lobby_room, lobby_floors,

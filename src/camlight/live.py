@@ -32,7 +32,7 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import IO
@@ -113,6 +113,9 @@ class LiveOptions:
         0 = as often as the writer keeps up. Numbered folders (`every`) are never skipped.
     keep_frames : also write the camera's images (FRAME_FILES: the frame, the virtual mirror
         ball). Off by default: a webcam faces the user, and the lighting needs no picture.
+    estimate_extra : more keys for every estimate.json written, over the summary's (as
+        `outputs.write_estimate`'s `extra`; ``camlight live --room`` records there the
+        --extrapolation mode the room replaces).
 
     Raises
     ------
@@ -130,6 +133,7 @@ class LiveOptions:
     quiet: bool = False
     write_hz: float = 10.0
     keep_frames: bool = False
+    estimate_extra: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
@@ -512,8 +516,11 @@ class LiveRun:
 
 
 def _next_extrapolation(pipeline: Pipeline) -> Pipeline:
-    """The same pipeline with the next extrapolation mode (average -> constant -> border)."""
+    """The same pipeline with the next extrapolation mode (average -> constant -> border); a
+    fill outside that cycle (the room's, a user's) is kept."""
     s = pipeline.settings
+    if s.extrapolation.mode not in EXTRAPOLATIONS:
+        return pipeline
     mode = EXTRAPOLATIONS[(EXTRAPOLATIONS.index(s.extrapolation.mode) + 1) % len(EXTRAPOLATIONS)]
     return Pipeline(pipeline.camera, replace(s, extrapolation=Extrapolation(mode)))
 
@@ -528,6 +535,7 @@ def _context(source: Source, pipeline: Pipeline, options: LiveOptions) -> dict:
         "smoothing_half_life_s": options.smooth_half_life_s,
         "smoothed": ("sh_radiance, sh_irradiance, diffuse and glossy are smoothed; angular, "
                      "alpha and frame are this frame's"),
+        **options.estimate_extra,
     }
 
 

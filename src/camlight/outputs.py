@@ -177,8 +177,9 @@ def write_estimate(estimate: Estimate, frame_linear: np.ndarray, out_dir: str | 
                                "size": [radiance.shape[1], radiance.shape[0]],
                                "what": "the seen radiance and the fill's, full sphere, linear"}
         # the filled map's dominant light, with how much of it the camera saw
+        # (once per written estimate; the room is the room fill's option, or None)
         summary["dominant_light"] = dominant = dominant_light_summary(
-            radiance, estimate.camera, estimate.settings.room)
+            radiance, estimate.camera, estimate.settings.extrapolation.options.get("room"))
     sheet_img = make_sheet(frame_linear, estimate, exposure, radiance, dominant) \
         if sheet and camera_images else None
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import copy
 import threading
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from typing import Callable, Sequence
 
 import cv2
@@ -35,7 +35,7 @@ from .camera import Camera
 from .colour import EncodedFrame
 from .envmap import EnvMap
 from .errors import InputError, UsageError
-from .extrapolation import FILLS, Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
+from .extrapolation import Extrapolation, Fill, Seen, SeenGeometry, parse_extrapolation
 from .filtering import FILTERS, FilterResult, make_filter
 from .filtering.fast import on_subpixel_grid
 from .filtering.kernels import blend
@@ -67,11 +67,10 @@ class Settings:
     samples : directions drawn per output pixel and lobe by the ``montecarlo`` filter (50).
     glossy_exponent : the Phong exponent s of the glossy lobe, in (0, 1e5] (32).
     extrapolation : the fill of the unseen directions (`camlight.extrapolation.Extrapolation`:
-        a fill's name and that fill's own options); a mode's text such as ``"average"`` or
-        ``"constant:0.5"`` is parsed into one.
+        a fill's name and its own options; a mode's text, ``"constant:0.5"``, is parsed); a
+        room is chosen here only: ``Extrapolation("room", {"room": room_map})``.
     seed : the seed of the pipeline's random generator (the Monte Carlo filter's directions),
         a whole number >= 0; None draws fresh entropy.
-    room : a captured room (`camlight.room.RoomMap`) that replaces the extrapolation, or None.
 
     Raises
     ------
@@ -88,10 +87,6 @@ class Settings:
     glossy_exponent: float = 32.0
     extrapolation: Extrapolation = field(default_factory=Extrapolation)
     seed: int | None = None
-    #: a captured room (camlight.room.RoomMap): the live window plus the room replace the
-    #: extrapolation (docs/room-capture.md); None: the extrapolation fills the unseen
-    #: (typed loosely: the room package is built on this module, which does not import it)
-    room: object | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("angular_size", "output_size", "samples"):
@@ -121,17 +116,12 @@ class Settings:
 
         Returns
         -------
-        dict : the fields by name; ``extrapolation`` is its text form (``"room"`` with a room),
-            and ``room`` is None or a summary of the room map (its shape, sphere coverage and
-            the frames it used), not its pixels.
+        dict : the fields by name, ``extrapolation`` as its text (``"room"`` with a room), then
+            ``room``: None, or the room fill's room summarized (`RoomMap.summary`).
         """
-        room = self.room
-        d = asdict(replace(self, room=None))
-        d["extrapolation"] = str(self.extrapolation) if room is None else "room"
-        d["room"] = None if room is None else {
-            "shape": list(room.shape), "coverage_sphere": room.info.get("coverage_sphere"),
-            "frames_used": room.info.get("frames_used")}
-        return d
+        room = self.extrapolation.options.get("room")  # the room fill's option, or none
+        return {**asdict(self), "extrapolation": str(self.extrapolation),
+                "room": None if room is None else room.summary()}
 
 
 @dataclass(frozen=True, eq=False)
@@ -244,21 +234,18 @@ class Pipeline:
     ------
     UsageError
         If `camera` or `settings` is not of its type.
+    InputError
+        If the fill refuses the camera (`Fill.check_camera`; the room's: any but its capture's).
     """
 
     def __init__(self, camera: Camera, settings: Settings | None = None, *, filter=None,
                  fill: Fill | None = None, frame_stages: Sequence[FrameStage] = ()):
         self.camera = expect_type(camera, Camera, "camera",
                                   "e.g. camlight.Camera.from_degrees(640, 480, 62, 48)")
-        self.settings = expect_type(settings if settings is not None else Settings(), Settings,
-                                    "settings")
-        s = self.settings
-        if fill is None and s.room is not None:
-            # the room fill is registered as "room" when camlight.room is imported, which a
-            # RoomMap's existence implies (room.capture imports this module, not the reverse)
-            s.room.check_camera(camera, "the room map")
-            fill = FILLS["room"](s.room)
+        s = self.settings = expect_type(settings if settings is not None else Settings(),
+                                        Settings, "settings")
         self.fill = fill if fill is not None else s.extrapolation.fill()
+        self.fill.check_camera(camera)  # a fill bound to one camera refuses the others
         self.frame_stages = tuple(frame_stages)
         self.filter = filter if filter is not None else make_filter(
             s.filter, output_size=s.output_size, samples=s.samples,
@@ -335,6 +322,7 @@ class Pipeline:
         if fill.prefill != self.fill.prefill:
             return Pipeline(self.camera, self.settings, filter=self.filter, fill=fill,
                             frame_stages=self.frame_stages)
+        fill.check_camera(self.camera)
         other = copy.copy(self)
         other.fill = fill
         return other
@@ -530,11 +518,15 @@ class Pipeline:
         ------
         UsageError
             If `fill` projects the frame differently (another `prefill`).
+        InputError
+            If `fill` refuses the camera (`Fill.check_camera`).
         """
         fill = self.fill if fill is None else fill
         if fill.prefill != self.fill.prefill:
             raise UsageError(f"fill {fill.name!r} projects the frame differently from this "
                              f"pipeline's {self.fill.name!r}; use Pipeline.with_fill")
+        if fill is not self.fill:
+            fill.check_camera(self.camera)
         x_d, x_g = fill.values(projected.seen, filtered)
         # a filter gives P = 0 and alpha = 0 outside the disk, so the blend is 0 there
         diffuse = blend(filtered.p_diffuse, filtered.alpha_diffuse, x_d)

@@ -7,7 +7,7 @@ import math
 
 from ..camera import CAMERA_MODELS, Camera, apertures_from_diagonal, parse_fov
 from ..errors import UsageError
-from ..extrapolation import EXTRAPOLATIONS, FILLS, parse_extrapolation
+from ..extrapolation import EXTRAPOLATIONS, FILLS, Extrapolation, parse_extrapolation
 from ..filtering import FILTERS
 from ..pipeline import Settings
 from . import finite_float, positive_int, seed_int, size_int
@@ -15,9 +15,9 @@ from . import finite_float, positive_int, seed_int, size_int
 __all__ = ["add_camera_arguments", "add_fov_arguments", "add_fov_diagonal_argument",
            "add_pipeline_arguments", "add_room_arguments", "camera_file_from_args",
            "camera_response_from_args",
-           "camera_from_args", "extrapolation_choices", "room_camera", "source_camera",
-           "fov_deg_from_diagonal", "fov_given", "fov_notes", "room_from_args",
-           "settings_from_args"]
+           "camera_from_args", "extrapolation_choices", "extrapolation_from_args",
+           "room_camera", "source_camera", "fov_deg_from_diagonal", "fov_given", "fov_notes",
+           "replaced_extrapolation", "room_from_args", "settings_from_args"]
 
 
 #: the field of view assumed, with a note, when none is given
@@ -239,8 +239,24 @@ def fov_notes(camera: Camera, fov_given: bool, where: str = "") -> list[str]:
     return notes
 
 
+def extrapolation_from_args(args: argparse.Namespace) -> Extrapolation:
+    """The fill of the unseen: --room's (the room fill with the map as its option: the one
+    way a room is chosen), else --extrapolation's mode (checked either way)."""
+    mode = parse_extrapolation(args.extrapolation)
+    room = room_from_args(args)
+    return mode if room is None else Extrapolation("room", {"room": room})
+
+
+def replaced_extrapolation(args: argparse.Namespace) -> dict:
+    """estimate.json's top-level ``extrapolation`` under --room: the --extrapolation mode the
+    room replaces, as convert and live have always recorded it there (its ``settings`` say
+    ``room``); {} without --room."""
+    if getattr(args, "room", None) is None:
+        return {}
+    return {"extrapolation": str(parse_extrapolation(args.extrapolation))}
+
+
 def settings_from_args(args: argparse.Namespace) -> Settings:
     return Settings(angular_size=args.angular_size, output_size=args.size, filter=args.filter,
                     samples=args.samples, glossy_exponent=args.exponent,
-                    extrapolation=parse_extrapolation(args.extrapolation), seed=args.seed,
-                    room=room_from_args(args))
+                    extrapolation=extrapolation_from_args(args), seed=args.seed)

@@ -12,7 +12,7 @@ from ..pipeline import Pipeline
 from ..radiance import radiance_map
 from ._common import DEFAULT_FOV, add_camera_arguments, add_pipeline_arguments, \
     add_room_arguments, camera_from_args, camera_response_from_args, fov_given, fov_notes, \
-    room_camera, settings_from_args
+    replaced_extrapolation, room_camera, room_from_args, settings_from_args
 
 
 def add_parser(subparsers) -> None:
@@ -38,7 +38,7 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
     settings = settings_from_args(args)
     if getattr(args, "register", False):
         from ..room.register import register_camera
-        camera = register_camera(settings.room, camera, frame_linear)
+        camera = register_camera(room_from_args(args), camera, frame_linear)
     pipeline = Pipeline(camera, settings)
     estimate = pipeline.process(frame_linear)
     if notes:  # once nothing can refuse the input: a refusal is its error line alone
@@ -46,7 +46,8 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
         for note in fov_notes(camera, stated):
             print(f"camlight {args.command}: note: {note}", file=sys.stderr)
     radiance = radiance_map(estimate)
-    return write_estimate(estimate, frame_linear, out, extra, radiance=radiance)
+    return write_estimate(estimate, frame_linear, out, {**extra, **replaced_extrapolation(args)},
+                          radiance=radiance)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -12,7 +12,8 @@ from ..camera import CAMERA_MODELS
 from ..errors import CamlightError, UsageError
 from . import error_stream, finite_float, output_path, positive_int
 from ._common import add_fov_arguments, add_pipeline_arguments, add_room_arguments, \
-    camera_response_from_args, room_camera, settings_from_args, source_camera
+    camera_response_from_args, replaced_extrapolation, room_camera, room_from_args, \
+    settings_from_args, source_camera
 
 _EPILOG = """\
 sources: 0, 1, ... (camera index), rtsp://... (stream), clip.mp4 (video), 'shots/*.png'
@@ -223,7 +224,8 @@ def run(args) -> int:
     options = LiveOptions(out_dir=args.out, every=args.every, jsonl=args.jsonl,
                           smooth_half_life_s=args.smooth, frames=args.frames,
                           realtime=args.realtime, quiet=args.quiet, write_hz=args.write_hz,
-                          keep_frames=args.keep_frames)
+                          keep_frames=args.keep_frames,
+                          estimate_extra=replaced_extrapolation(args))
     source_options = _source_options(args, config)
     settings = settings_from_args(args)
     hook = _addition(args, settings)
@@ -234,7 +236,7 @@ def run(args) -> int:
     if bracket is not None:
         source = _bracketed(source, bracket, response, err)
     try:  # run_live closes the source; before it, an error must close it here
-        camera = _live_camera(args, config, source_options, settings, source, notes.say)
+        camera = _live_camera(args, config, source_options, source, notes.say)
         result, terminated, previous = _run_loop(args, options, settings, hook, source, camera,
                                                  notes)
     except BaseException:
@@ -259,7 +261,7 @@ def _bracketed(source, bracket, response, err):
         raise
 
 
-def _live_camera(args, config, source_options, settings, source, say):
+def _live_camera(args, config, source_options, source, say):
     """The camera of the opened source (registered against the room with --register), with
     the notes on how it was chosen."""
     from ..sources import DEFAULT_FOV_DEG
@@ -278,7 +280,7 @@ def _live_camera(args, config, source_options, settings, source, say):
         first = source.read()
         if first is None:
             raise UsageError("--register: the source delivered no frame")
-        camera = register_camera(settings.room, camera, first.linear)
+        camera = register_camera(room_from_args(args), camera, first.linear)
         say(f"registered against the room: yaw {math.degrees(camera.yaw_rad):.1f}, pitch "
             f"{math.degrees(camera.pitch_rad):.1f}, roll {math.degrees(camera.roll_rad):.1f}"
             " deg")

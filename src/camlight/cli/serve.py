@@ -10,9 +10,10 @@ from pathlib import Path
 
 from .. import engines
 from ..errors import UsageError
+from ..extrapolation import parse_extrapolation
 from . import finite_float
 from ._common import add_fov_arguments, add_pipeline_arguments, camera_response_from_args, \
-    settings_from_args, source_camera
+    room_from_args, settings_from_args, source_camera
 
 _EPILOG = """\
 endpoints: / (studio page), /latest.json, /ws (JSON per estimate; binary maps on request),
@@ -142,8 +143,10 @@ def run(args) -> int:
     except BaseException:
         source.close()
         raise
-    hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine), room=settings.room,
-              added_maps=added[0], added_weights=added[1], added_yaws_rad=added[2])
+    # the room (the room fill's option where --room gave one) and the mode it replaces
+    hub = Hub(source, pipeline, args.smooth, decorate=_decorator(engine),
+              room=room_from_args(args), added_maps=added[0], added_weights=added[1],
+              added_yaws_rad=added[2], extrapolation=parse_extrapolation(args.extrapolation))
     app = create_app(hub, token=token, allowed_origins=tuple(args.allow_origin),
                      snapshot_dir=args.snapshots, engine=engine, browser_source=browser,
                      host=args.host, allowed_hosts=tuple(args.allow_host))

@@ -44,8 +44,9 @@ class Fill:
     gives every direction a value; nothing is unknown), and its X only serves where rounding
     leaves alpha above 0. Its parameters are its own: it declares them in `options` (each a
     keyword of its constructor, with its default and check), and `from_options` builds it
-    from an `Extrapolation`'s. It never blends: the pipeline does, once. Register a new one
-    with :func:`register_fill`.
+    from an `Extrapolation`'s. A fill bound to one camera refuses others in
+    :meth:`check_camera`, which the pipeline calls. It never blends: the pipeline does, once.
+    Register a new one with :func:`register_fill`.
     """
 
     name: ClassVar[str] = ""
@@ -133,6 +134,21 @@ class Fill:
         """
         return None
 
+    def check_camera(self, camera) -> None:
+        """Refuse a camera this fill cannot serve; the pipeline asks every fill it is given or
+        builds, before any frame (the base serves every camera).
+
+        Parameters
+        ----------
+        camera : the pipeline's camera (`camlight.Camera`).
+
+        Raises
+        ------
+        InputError
+            From a fill bound to one camera (the room's: the camera the room was captured
+            with); never from this base.
+        """
+
     def values(self, seen: Seen, filtered: FilterResult) -> tuple[np.ndarray, np.ndarray]:
         """The fill X of the diffuse and of the glossy lobes.
 
@@ -214,7 +230,9 @@ class Extrapolation:
     options : the fill's options by name (a mapping; kept as checked `FillOptions`, every
         option the fill declares, defaults filled in): ``constant`` takes ``rgb`` (a linear
         RGB colour, each in [0, MAX_RADIANCE]), ``prior`` takes ``prior`` (the learned
-        `LightingPrior`; None loads the shipped one; kept out of equality and repr).
+        `LightingPrior`; None loads the shipped one; kept out of equality and repr), ``room``
+        (registered by `camlight.room`) takes ``room`` (the captured `camlight.room.RoomMap`,
+        the one way to choose a room; kept out of equality and repr).
     glossy_exponent : the Phong exponent of the glossy map for `apply` (the pipeline uses its
         Settings').
 

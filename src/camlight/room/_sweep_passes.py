@@ -19,13 +19,12 @@ from ..camera import Camera
 from ..capture import CameraEffects, simulate_webcam
 from ..evaluation import Config, PanoramaTruth, _extrapolations, _Runner, exact_lobe_maps, metrics
 from ..errors import InputError, UsageError
-from ..extrapolation import shipped_prior
+from ..extrapolation import Extrapolation, shipped_prior
 from ..pipeline import Settings
 from ..projections import get_projection
 from ..response import ResponseCurve, curve_errors
 from .accumulate import RoomAccumulator
 from .capture import TRACK_EV, SweepBracket, capture_room, prior_fill
-from .fill import RoomMapFill
 from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, fit_highlight_model,
                          highlight_samples)
 from .registration import angle_between_rad
@@ -317,8 +316,9 @@ def _room_estimates(job: _SweepJob, view: _HomeView, cap: _Captured, samples: li
             r = r.raised(model) if model is not None else \
                 replace(r, info={**r.info, "clipped_lights": []})
             pair[label] = r
-            r.check_camera(job.camera)
-            fill = RoomMapFill(r)
+            # the room chosen as any room is, the fill checked against the camera by the
+            # pipeline's estimate
+            fill = Extrapolation("room", {"room": r}).fill()
             est = view.estimate(fill)
             pre = fill.precomputed(view.pipe.geometry)
             name = config_label(label, method)

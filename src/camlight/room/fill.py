@@ -1,6 +1,8 @@
 """Live from the room: the live window replaces its part every frame, the room map supplies the
 rest (docs/room-capture.md). `RoomMapFill` is the pipeline's fill for it (a registered
-`camlight.extrapolation.Fill`, name ``room``; `Settings(room=...)`, `--room`).
+`camlight.extrapolation.Fill`, name ``room``), and its one option is the room: the spec
+``Extrapolation("room", {"room": room})`` is the one way to choose a room (``--room`` and
+serve's room switch build it).
 
 For an output direction d of a lobe K (the diffuse clamped cosine or the glossy Phong lobe),
 the room's fill value is the mean of the room map R over the part of the lobe the camera does
@@ -23,9 +25,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import expect_type
 from ..envmap import EnvMap
 from ..errors import InputError
-from ..extrapolation import Fill, register_fill
+from ..extrapolation import Fill, FillOption, register_fill
 from ..filtering.kernels import lobe_kernel
 from ..projections import get_projection
 from .roommap import RoomMap
@@ -128,43 +131,55 @@ class RoomPrecomputed:
         return np.clip(s, 1.0 / RATIO_LIMIT, RATIO_LIMIT).astype(np.float32)
 
 
+def _check_room(room: "RoomMap | None") -> "RoomMap | None":
+    """The ``room`` option: a RoomMap, or None (refused when the fill is made: a mode name
+    alone does not say which room)."""
+    return None if room is None else expect_type(room, RoomMap, "room",
+                                                 "a capture's ROOM.exr (RoomMap.load)")
+
+
 @register_fill
 class RoomMapFill(Fill):
-    """X from a captured room map (module docstring). Build it with a `RoomMap`; the pipeline
-    builds it for `Settings(room=...)`.
+    """X from a captured room map (module docstring). The pipeline builds it from the spec
+    ``Extrapolation("room", {"room": room})``, and asks it to check its camera.
 
     Parameters
     ----------
-    room : the captured room; None raises (a fill named without its room).
+    room : the captured room, the fill's one option (kept out of an Extrapolation's equality
+        and repr, as the prior's model is); None raises (a fill named without its room).
 
     Raises
     ------
     InputError
         If `room` is None.
+    UsageError
+        If `room` is not a RoomMap.
     """
 
     name = "room"
+    #: the room, kept out of the spec's equality and repr (a large object)
+    options = (FillOption("room", None, _check_room, compare=False),)
 
     def __init__(self, room: RoomMap | None = None):
         if room is None:
             raise InputError("the 'room' fill needs a room map, a capture's ROOM.exr "
                              "(RoomMap.load)", param="room")
-        self.room = room
+        self.room = _check_room(room)
 
-    @classmethod
-    def from_options(cls, options=None):
-        """Always raises: a mode name alone does not say which room (pass `Settings(room=...)`).
+    def check_camera(self, camera) -> None:
+        """Refuse a live camera other than the one the room was captured with
+        (`RoomMap.check_camera`): the room's geometry and the live window would not line up.
 
         Parameters
         ----------
-        options : the Settings' extrapolation spec's options (the room fill takes none).
+        camera : the pipeline's camera.
 
-        Returns
-        -------
-        RoomMapFill : never; `InputError` is raised.
+        Raises
+        ------
+        InputError
+            If the apertures differ by more than 0.5 degrees, or the lens model or mirroring.
         """
-        cls.read_options(options)  # an option given to the room fill: refused as for any fill
-        return cls(None)  # the error above: a mode name alone does not say which room
+        self.room.check_camera(camera, "the room map")
 
     def precomputed(self, geometry) -> RoomPrecomputed:
         """The per-camera part (built once per geometry and room).

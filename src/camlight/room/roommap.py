@@ -95,6 +95,17 @@ class RoomMap:
         """(H, 2H): the map's rows and columns."""
         return self.radiance.shape[:2]
 
+    def summary(self) -> dict:
+        """What an estimate records of the room it was lit by (`Settings.to_dict`'s ``room``).
+
+        Returns
+        -------
+        dict : {"shape": [H, 2H], "coverage_sphere", "frames_used"} (the last two from
+            `info`, None where it has none).
+        """
+        return {"shape": list(self.shape), "coverage_sphere": self.info.get("coverage_sphere"),
+                "frames_used": self.info.get("frames_used")}
+
     def raised(self, model) -> "RoomMap":
         """The lights that clipped in every frame raised from their floors by `model` (a
         camlight.room.highlights.HighlightModel); the same map when nothing clipped or the

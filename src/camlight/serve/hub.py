@@ -21,7 +21,7 @@ from ..combine import combine_maps, filtered_maps
 from ..envmap import EnvMap
 from ..errors import InputError, UsageError
 from ..engines import rim_extended
-from ..extrapolation import parse_extrapolation
+from ..extrapolation import Extrapolation, parse_extrapolation
 from ..live import LiveOptions, run_live
 from ..pipeline import Pipeline
 from ..sh import sh_project_envmap
@@ -144,11 +144,15 @@ class Hub:
     decorate : called with each record (dict) before it is published; returns the record to
         publish (the server adds its engine's SH form there).
     room : the captured room (camlight.room.RoomMap) the studio may switch on and off; None
-        when the server has none. The pipeline starts with it if its settings hold it.
+        when the server has none (or the pipeline's, when its fill is the room's). The room is
+        switched on as every room is chosen: the spec ``Extrapolation("room", {"room": room})``.
     added_maps : fixed maps (camlight.EnvMap) added to every estimate, as `camlight live
         --add-map` does (`combine.live_addition`).
     added_weights, added_yaws_rad : one weight and one yaw (radians) per added map (default
         1 and 0 each).
+    extrapolation : the mode the studio shows and returns to when the room is switched off
+        (`camlight.extrapolation.Extrapolation`); None: the pipeline's own, or the default
+        mode where the pipeline starts from the room.
 
     Camera frames: the newest frame is kept in memory only while some client asks for the
     preview (`want_preview`); otherwise no frame outlives its estimate.
@@ -156,7 +160,7 @@ class Hub:
 
     def __init__(self, source: Source, pipeline, smooth_half_life_s: float = 0.1,
                  decorate=None, room=None, added_maps=(), added_weights=None,
-                 added_yaws_rad=None):
+                 added_yaws_rad=None, extrapolation: Extrapolation | None = None):
         self.source = source
         self.pipeline = pipeline
         self.smooth_half_life_s = smooth_half_life_s
@@ -172,7 +176,11 @@ class Hub:
         self._thread: threading.Thread | None = None
         self._stop = False
         self._next = None
-        self.room = room if room is not None else pipeline.settings.room
+        started = _room_of(pipeline)
+        self.room = room if room is not None else started
+        #: the mode the studio shows (its ``extrapolation``), and the fill when the room is off
+        self.mode = extrapolation if extrapolation is not None else \
+            pipeline.settings.extrapolation if started is None else Extrapolation()
         self._preview_clients = 0
         self._tap = _FrameTap(source, lambda: self._preview_clients > 0)
         #: preview images sent to clients (frame and mirror ball each count one)
@@ -298,24 +306,23 @@ class Hub:
             For an unknown mode, a negative or non-finite half-life, or `room` True without a
             room map.
         """
-        settings = self.pipeline.settings
-        if extrapolation is not None:
-            settings = replace(settings, extrapolation=parse_extrapolation(extrapolation))
+        pipeline = self.pipeline
+        mode = self.mode if extrapolation is None else parse_extrapolation(extrapolation)
+        room_on = was_on = _room_of(pipeline) is not None
         if room is not None:
             if room and self.room is None:
                 raise UsageError("room: this server has no room map (camlight serve --room "
                                  "ROOM.exr)")
-            settings = replace(settings, room=self.room if room else None)
+            room_on = room
         if smooth_half_life_s is not None:
             if not (math.isfinite(smooth_half_life_s) and smooth_half_life_s >= 0):
                 raise UsageError(f"smoothing: expected a half-life >= 0 s, got "
                                  f"{smooth_half_life_s}")
-        pipeline = self.pipeline
-        # Settings.room is left out of Settings' equality: compare it by identity here
-        if settings != pipeline.settings or settings.room is not pipeline.settings.room:
-            pipeline = Pipeline(pipeline.camera, settings)  # built here, not in the live loop
+        if mode != self.mode or room_on != was_on:  # built here, not in the live loop
+            spec = Extrapolation("room", {"room": self.room}) if room_on else mode
+            pipeline = Pipeline(pipeline.camera, replace(pipeline.settings, extrapolation=spec))
         with self._lock:
-            self._next = (pipeline, smooth_half_life_s)
+            self._next = (pipeline, smooth_half_life_s, mode)
 
     def _run(self) -> None:
         try:
@@ -337,9 +344,10 @@ class Hub:
                      hook=self._hook, on_record=self._on_record, stdout=io.StringIO())
             with self._lock:
                 change, self._next = self._next, None
+                if change is not None:  # the pipeline and the mode shown change together
+                    self.pipeline, smooth, self.mode = change
             if change is None:
                 break
-            self.pipeline, smooth = change
             if smooth is not None:
                 self.smooth_half_life_s = smooth
 
@@ -427,9 +435,11 @@ class Hub:
     @property
     def settings_record(self) -> dict:
         """The live settings the studio shows (mode, smoothing, room, added maps), JSON-ready."""
-        return {"extrapolation": str(self.pipeline.settings.extrapolation),
+        with self._lock:  # the pipeline and the mode shown, of one settings change
+            mode, room = self.mode, _room_of(self.pipeline)
+        return {"extrapolation": str(mode),
                 "smoothing_half_life_s": self.smooth_half_life_s,
-                "room": self.pipeline.settings.room is not None,
+                "room": room is not None,
                 "room_available": self.room is not None,
                 "added_maps": len(self.added_maps),
                 "added_weight": self.added["weight"],
@@ -488,6 +498,11 @@ class Hub:
     def clients(self) -> int:
         """How many clients wait for estimates now (their `waiter` events)."""
         return len(self._waiters)
+
+
+def _room_of(pipeline):
+    """The room the pipeline's fill reads (the room fill's option), or None."""
+    return pipeline.settings.extrapolation.options.get("room")
 
 
 def preview_images(frame_linear: np.ndarray, pipeline, width: int
