@@ -469,3 +469,16 @@ def test_one_thread_per_call_inside_and_what_was_there_after(video, monkeypatch)
             assert (cv2.getNumThreads(), blas_threads()) == (2, {2})
         finally:
             cv2.setNumThreads(before_cv)
+
+
+def test_the_writer_thread_is_handed_no_pipeline():
+    """The writer gets each estimate (it carries its frame, seen samples and fill: the
+    radiance map needs nothing more) and, for the camera's images, the pipeline's mirror ball
+    alone (`Pipeline.mirror_ball`), never the pipeline (issue 27)."""
+    import inspect
+
+    from camlight.live import LiveRun, _Writer
+
+    params = inspect.signature(_Writer.submit).parameters
+    assert "pipeline" not in params and list(params)[-1] == "mirror_ball"
+    assert "self.pipeline)" not in inspect.getsource(LiveRun._write)

@@ -217,7 +217,11 @@ def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.
 
 class _Writer:
     """Writes estimates on its own thread: the newest one (latest mode), or every one handed
-    over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
+    over (numbered mode, a short queue that makes the loop wait when the disk is slow).
+
+    It is handed no pipeline: an estimate carries its frame's seen samples and fill (its
+    radiance map needs nothing more), and for the camera's images a frame's mirror ball is
+    made by the callable handed with it (`Pipeline.mirror_ball`)."""
 
     def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0,
                  keep_frames: bool = False, added_radiance: EnvMap | None = None):
@@ -237,9 +241,9 @@ class _Writer:
         self._thread.start()
 
     def submit(self, record: dict, estimate: Estimate, frame_linear: np.ndarray,
-               pipeline: Pipeline) -> None:
+               mirror_ball: Callable[[np.ndarray], EnvMap]) -> None:
         self.check()
-        item = (record, estimate, frame_linear, pipeline)
+        item = (record, estimate, frame_linear, mirror_ball)
         if self.numbered:
             while True:
                 try:
@@ -277,12 +281,11 @@ class _Writer:
                 if item is None:
                     return
                 last = time.perf_counter()
-                record, estimate, pixels, pipeline = item
+                record, estimate, pixels, mirror_ball = item
                 # an 8-bit frame is decoded here, on this thread, for the frames written only
                 frame_linear = getattr(pixels, "linear", pixels)
                 if estimate.angular is None and self.keep_frames:  # the mirror ball, now
-                    estimate = replace(estimate, angular=EnvMap(
-                        pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
+                    estimate = replace(estimate, angular=mirror_ball(frame_linear))
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
                 # the written frame's filled radiance (not smoothed: it is made here, for the
@@ -499,7 +502,8 @@ class LiveRun:
             return
         smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
                            diffuse=smooth["diffuse"], glossy=smooth["glossy"])
-        self.writer.submit({**record, **self.context}, smoothed, frame.pixels, self.pipeline)
+        self.writer.submit({**record, **self.context}, smoothed, frame.pixels,
+                           self.pipeline.mirror_ball)
 
     def _show(self, frame: Frame, estimate: Estimate, smooth: dict) -> bool:
         """The frame in the preview window and its events; False once the window closes."""

@@ -423,6 +423,19 @@ class Pipeline:
         return cv2.remap(frame, self._show_x, self._show_y, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
+    def mirror_ball(self, frame_linear: np.ndarray) -> EnvMap:
+        """`Estimate.angular` of a frame: `shown_angular` with the known mask (the live writer's).
+
+        Parameters
+        ----------
+        frame_linear : as `shown_angular` takes it.
+
+        Returns
+        -------
+        EnvMap : the (M, M, 3) angular map, linear RGB, world frame, with `known`.
+        """
+        return EnvMap(self.shown_angular(frame_linear), "angular", known=self.known)
+
     # -- the straight line: project -> filter -> fill -> blend + SH -> Estimate ---------------
 
     def project(self, frame) -> Projected:
@@ -534,7 +547,7 @@ class Pipeline:
         sh = (self._sh_from_diffuse @ diffuse.reshape(-1, 3)).astype(np.float64)
         angular = None
         if not maps_only:
-            angular = EnvMap(self.shown_angular(projected.frame), "angular", known=self.known)
+            angular = self.mirror_ball(projected.frame)
         return Estimate(
             angular=angular, diffuse=diffuse, glossy=glossy,
             alpha=filtered.alpha_diffuse, alpha_glossy=filtered.alpha_glossy, filtered=filtered,
