@@ -67,3 +67,12 @@ def test_apertures_from_diagonal():
     for bad in (0.0, math.pi, float("nan")):
         with pytest.raises(UsageError, match="^diagonal_rad: "):
             apertures_from_diagonal(bad, 640, 480)
+
+
+def test_coverage_is_computed_once_per_camera():
+    """estimate.json reports the camera's coverage with every estimate a live run writes: it
+    is computed once per camera (an equal camera included), not per write."""
+    cam = Camera.from_degrees(320, 240, 58, 44)
+    first = camera_coverage(cam)
+    assert camera_coverage(Camera.from_degrees(320, 240, 58, 44)) is first
+    assert camera_coverage(Camera.from_degrees(320, 240, 58, 45)) is not first

@@ -3,7 +3,8 @@
 A webcam of 62 x 48 degrees sees 6.7% of the sphere's solid angle (the fraction of the angular
 map's *pixels* it covers, 2.2%, is a different and misleading figure: the angular map's pixels
 are not of equal solid angle). Three figures, each a solid-angle integral over the directions
-the camera sees (S), integrated over the camera's image plane and cached per camera:
+the camera sees (S), integrated over the camera's image plane, the first two cached per camera
+(`camera_coverage`: a live run writes them with every estimate):
 
 - ``seen_solid_angle_fraction`` = |S| / (4 pi);
 - ``view_axis_diffuse_seen_fraction`` = (1/pi) int_S max(0, a.w) dw, the share of the cosine
@@ -90,8 +91,10 @@ def _frame_quadrature(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
     return dirs.reshape(-1, 3), omega.ravel()
 
 
+@functools.lru_cache(maxsize=8)
 def camera_coverage(camera: Camera) -> Coverage:
-    """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`.
+    """The seen solid-angle fraction and the view axis's diffuse-lobe fraction of `camera`,
+    computed once per camera (cached: every estimate folder of a live run reports them).
 
     Parameters
     ----------

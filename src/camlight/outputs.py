@@ -58,7 +58,7 @@ def estimate_summary(estimate: Estimate) -> dict:
         share of the sphere's solid angle), ``view_axis_diffuse_seen_fraction``, and the
         (9, 3) radiance and irradiance SH as nested lists (three.js order, world frame).
     """
-    coverage = camera_coverage(estimate.camera)
+    coverage = camera_coverage(estimate.camera)  # computed once per camera (cached)
     summary = {
         "camera": estimate.camera.to_dict(),
         "settings": estimate.settings.to_dict(),
