@@ -32,7 +32,7 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import IO
@@ -113,6 +113,9 @@ class LiveOptions:
         0 = as often as the writer keeps up. Numbered folders (`every`) are never skipped.
     keep_frames : also write the camera's images (FRAME_FILES: the frame, the virtual mirror
         ball). Off by default: a webcam faces the user, and the lighting needs no picture.
+    estimate_extra : more keys for every estimate.json written, over the summary's (as
+        `outputs.write_estimate`'s `extra`; ``camlight live --room`` records there the
+        --extrapolation mode the room replaces).
 
     Raises
     ------
@@ -130,6 +133,7 @@ class LiveOptions:
     quiet: bool = False
     write_hz: float = 10.0
     keep_frames: bool = False
+    estimate_extra: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.smooth_half_life_s) and self.smooth_half_life_s >= 0):
@@ -213,7 +217,11 @@ def write_maps(folder: Path, record: dict, estimate: Estimate, frame_linear: np.
 
 class _Writer:
     """Writes estimates on its own thread: the newest one (latest mode), or every one handed
-    over (numbered mode, a short queue that makes the loop wait when the disk is slow)."""
+    over (numbered mode, a short queue that makes the loop wait when the disk is slow).
+
+    It is handed no pipeline: an estimate carries its frame's seen samples and fill (its
+    radiance map needs nothing more), and for the camera's images a frame's mirror ball is
+    made by the callable handed with it (`Pipeline.mirror_ball`)."""
 
     def __init__(self, out_dir: Path, numbered: bool, max_hz: float = 0.0,
                  keep_frames: bool = False, added_radiance: EnvMap | None = None):
@@ -233,9 +241,9 @@ class _Writer:
         self._thread.start()
 
     def submit(self, record: dict, estimate: Estimate, frame_linear: np.ndarray,
-               pipeline: Pipeline) -> None:
+               mirror_ball: Callable[[np.ndarray], EnvMap]) -> None:
         self.check()
-        item = (record, estimate, frame_linear, pipeline)
+        item = (record, estimate, frame_linear, mirror_ball)
         if self.numbered:
             while True:
                 try:
@@ -273,12 +281,11 @@ class _Writer:
                 if item is None:
                     return
                 last = time.perf_counter()
-                record, estimate, pixels, pipeline = item
+                record, estimate, pixels, mirror_ball = item
                 # an 8-bit frame is decoded here, on this thread, for the frames written only
                 frame_linear = getattr(pixels, "linear", pixels)
                 if estimate.angular is None and self.keep_frames:  # the mirror ball, now
-                    estimate = replace(estimate, angular=EnvMap(
-                        pipeline.shown_angular(frame_linear), "angular", known=pipeline.known))
+                    estimate = replace(estimate, angular=mirror_ball(frame_linear))
                 folder = (self.out_dir / f"frame_{record['frame']:06d}" if self.numbered
                           else self.out_dir)
                 # the written frame's filled radiance (not smoothed: it is made here, for the
@@ -494,7 +501,8 @@ class LiveRun:
             return
         smoothed = replace(estimate, sh_radiance=smooth["sh"], sh_irradiance=None,
                            diffuse=smooth["diffuse"], glossy=smooth["glossy"])
-        self.writer.submit({**record, **self.context}, smoothed, frame.pixels, self.pipeline)
+        self.writer.submit({**record, **self.context}, smoothed, frame.pixels,
+                           self.pipeline.mirror_ball)
 
     def _show(self, frame: Frame, estimate: Estimate, smooth: dict) -> bool:
         """The frame in the preview window and its events; False once the window closes."""
@@ -511,8 +519,11 @@ class LiveRun:
 
 
 def _next_extrapolation(pipeline: Pipeline) -> Pipeline:
-    """The same pipeline with the next extrapolation mode (average -> constant -> border)."""
+    """The same pipeline with the next extrapolation mode (average -> constant -> border); a
+    fill outside that cycle (the room's, a user's) is kept."""
     s = pipeline.settings
+    if s.extrapolation.mode not in EXTRAPOLATIONS:
+        return pipeline
     mode = EXTRAPOLATIONS[(EXTRAPOLATIONS.index(s.extrapolation.mode) + 1) % len(EXTRAPOLATIONS)]
     return Pipeline(pipeline.camera, replace(s, extrapolation=Extrapolation(mode)))
 
@@ -527,6 +538,7 @@ def _context(source: Source, pipeline: Pipeline, options: LiveOptions) -> dict:
         "smoothing_half_life_s": options.smooth_half_life_s,
         "smoothed": ("sh_radiance, sh_irradiance, diffuse and glossy are smoothed; angular, "
                      "alpha and frame are this frame's"),
+        **options.estimate_extra,
     }
 
 
