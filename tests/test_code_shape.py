@@ -1,6 +1,6 @@
-"""The size of camlight's functions, read from the code (docs/layout.md states the figures):
-no function or method of src/camlight longer than MAX_LINES lines, none of cyclomatic
-complexity over MAX_COMPLEXITY.
+"""The size of camlight's functions and files, read from the code (docs/layout.md states the
+figures): no function or method of src/camlight longer than MAX_LINES lines, none of cyclomatic
+complexity over MAX_COMPLEXITY, no source file longer than MAX_FILE_LINES lines.
 
 Length counts the lines from the ``def`` (decorators not included) to the last line of the
 body, docstring included. Complexity is McCabe's, counted as radon counts it (``radon cc``),
@@ -25,6 +25,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "camlight"
 
 MAX_LINES = 80
 MAX_COMPLEXITY = 15
+#: a module longer than this holds more than one concern: split it (docs/layout.md)
+MAX_FILE_LINES = 600
 
 #: "file:qualified name" -> (lines, complexity) of the functions still over a limit: none
 #: left (the last nine went on 2026-12-24); a function that goes over must be taken apart
@@ -135,3 +137,10 @@ def test_the_known_list_only_shrinks():
              if figures[name][0] > max(KNOWN[name][0], MAX_LINES)
              or figures[name][1] > max(KNOWN[name][1], MAX_COMPLEXITY)}
     assert not grown, f"grown past their listed figures (listed, now): {grown}"
+
+
+def test_no_source_file_over_the_limit():
+    long = {str(p.relative_to(PACKAGE)): n for p in sorted(PACKAGE.rglob("*.py"))
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_FILE_LINES}
+    assert not long, (f"source files over {MAX_FILE_LINES} lines: {long}; split them into "
+                      "modules of one concern")

@@ -14,9 +14,8 @@ precomputed once (docs/filtering.md). `Pipeline.process` is one straight line:
 With the default filter, ``fast`` (docs/filtering.md), steps 1 and 2 are one precomputed linear
 operator of the camera's frames: the frame is read only at the angular map's sample points, and
 the fills read those same samples, so the M x M map itself is made only for the estimate's
-picture of it (skip it with ``process(frame, maps_only=True)``). The ``montecarlo`` (the
-paper's), ``reference`` (brute force, slow) and ``exact`` (over pixel blocks) filters, and any
-filter object with a ``filter(angular_rgb, known, rng)`` method, take the angular map.
+picture of it (skip it with ``process(frame, maps_only=True)``). The other filters (and any
+object with a ``filter(angular_rgb, known, rng)`` method) take the angular map.
 """
 
 from __future__ import annotations
