@@ -13,7 +13,7 @@ MODULES = ["camlight.colour", "camlight.sh", "camlight.camera.fov", "camlight.ca
            "camlight.pipeline", "camlight._cache", "camlight.sampling", "camlight.coverage",
            "camlight.merge.curve", "camlight.merge.trust", "camlight.merge.ev",
            "camlight.bracket_eval", "camlight.dataset",
-           "camlight.room.accumulate", "camlight.room.highlights",
+           "camlight.room.accumulate", "camlight.room.highlights", "camlight.room._clipped",
            "camlight.room._rotations", "camlight.room._photometric", "camlight.room.roommap",
            "camlight.room.sweep", "camlight.room.sweep_result",
            "camlight.render.meshes", "camlight.render.sphere", "camlight.room.capture",

@@ -130,3 +130,48 @@ def test_the_shipped_model_raises_a_bulb_more_than_a_window():
     assert round_trip == model
     with pytest.raises(InputError, match="intercept"):
         HighlightModel.from_dict({"slope": 1})
+
+
+def test_the_level_form_is_chosen_inside_the_training_set_and_recovers_its_law():
+    """Lights whose true gain grows with their clip level over the map's median (T / m) as
+    well as with their size: the fit's leave-one-panorama-out choice takes the level form and
+    recovers all three coefficients; lights that all sit at the map's median keep the size
+    law (level_slope 0, and no level_slope in the summary a ROOM.json records)."""
+    rng = np.random.default_rng(2)
+    omegas = np.exp(rng.uniform(-7, -1, 60))
+    ratios = np.exp(rng.uniform(1, 7, 60))
+    samples = [HighlightSample(f"p{i % 6}", float(o), 1.0,
+                               float(np.exp(-2.5 - 0.7 * np.log(o) + 0.5 * np.log(r))), 0.1,
+                               float(r)) for i, (o, r) in enumerate(zip(omegas, ratios))]
+    model = fit_highlight_model(samples)
+    assert (model.intercept, model.slope, model.level_slope) == pytest.approx(
+        (-2.5, -0.7, 0.5), abs=1e-6)  # own tolerance: a noise-free fit
+    size_only = fit_highlight_model(samples, forms=("size",))
+    assert size_only.level_slope == 0.0 and "level_slope" not in size_only.summary()
+    assert HighlightModel.from_dict(model.to_dict()) == model
+    rounded = model.summary()["level_slope"]
+    assert rounded == pytest.approx(0.5, abs=1e-5)  # own tolerance: the summary's 5 places
+    with pytest.raises(InputError, match="form"):
+        fit_highlight_model(samples, forms=("size", "colour"))
+    # an old model file (no level_slope) reads as the size law
+    old = {k: v for k, v in model.to_dict().items() if k != "level_slope"}
+    assert HighlightModel.from_dict(old).level_slope == 0.0
+
+
+def test_the_level_form_raises_a_light_that_clipped_far_above_the_room_more():
+    """Two lights of the same size, one whose floor sits 16x higher above the map's median:
+    with level_slope 0.5 it gets 4x the gain of the other; the size law gives both the same."""
+    h, w = 32, 64
+    rad = np.full((h, w, 3), 0.1, np.float32)
+    cc = np.zeros((h, w, 3), bool)
+    rad[16, 10:12], cc[16, 10:12] = 1.0, True
+    rad[16, 40:42], cc[16, 40:42] = 16.0, True
+    law = HighlightModel(intercept=1.0, slope=0.0, group_deg=2.0, level_slope=0.5)
+    out, records = law.apply(rad, cc)
+    low, high = sorted(records, key=lambda r: r["gain"])
+    assert high["gain"] / low["gain"] == pytest.approx(4.0, rel=1e-3)  # own: rounded records
+    assert low["gain"] == pytest.approx(math.e * math.sqrt(1.0 / 0.1), rel=1e-3)
+    np.testing.assert_allclose(out[16, 40, 0], 16.0 * high["gain"], rtol=1e-3)
+    size = HighlightModel(intercept=1.0, slope=0.0, group_deg=2.0)
+    _, recs = size.apply(rad, cc)
+    assert [r["gain"] for r in recs] == [round(math.e, 4)] * 2

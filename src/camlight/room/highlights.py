@@ -19,8 +19,13 @@ for one of about 0.03 sr (a softbox), about 1 for a sky of 0.2 sr that barely cl
 `b` are a least-squares fit of ln(true / floor) over the lights of simulated sweeps of the
 panoramas (`fit_highlight_model`), weighted by the square root of each light's share of its
 scene's energy (the large lights are what the lighting shows); g is never below 1: the floor is
-a lower bound. The shipped fit is `camlight/data/highlight_model.json`; the sweep evaluation
-refits it leaving each panorama out.
+a lower bound. A second form adds c ln(T / m), T the light's clip level and m the map's median
+radiance (how far above the room the camera's clip sat where it clipped: an LDR sweep's auto
+exposure drops for a frame full of bright light, so a light that still clipped there is
+brighter); `fit_highlight_model` chooses between the forms by leaving each of its own training
+panoramas out in turn, so the form, like a and b, is never chosen on the panorama scored. The
+shipped fit is `camlight/data/highlight_model.json`; the sweep evaluation refits it leaving
+each panorama out.
 
 Only the channels that clipped every time are raised; the others were measured. A light of a
 single map pixel, with no other clipped pixel near, is a glint and keeps its floor.
@@ -33,125 +38,26 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ..errors import InputError
 from ..io import data_file, write_json
 from ..projections import get_projection
+from ._clipped import (GROUP_DEG, MIN_PIXELS, ClippedLight, _component_holding, _ring,
+                       clipped_lights)
 
-__all__ = ["ClippedLight", "HighlightModel", "HighlightSample", "ProfileEstimate", "clipped_lights",
-           "fit_highlight_model", "highlight_samples"]
-
-#: clipped map pixels closer than this (degrees) are one light
-GROUP_DEG = 28.0
-#: a light of fewer map pixels is a glint, left at its floor: on the 19 panoramas' sweeps every
-#: isolated one-pixel clipped spot had a true energy at most its floor's
-MIN_PIXELS = 2
-
-
-@dataclass(frozen=True)
-class ClippedLight:
-    """One group of clipped map pixels (`clipped_lights`).
-
-    Attributes
-    ----------
-    mask : (H, W) bool, the group's pixels of the lat-long map.
-    solid_angle_sr : their solid angle, steradians.
-    direction : (3,) unit direction toward the light, world frame: the floor-energy-weighted
-        mean of its pixels' directions.
-    """
-
-    mask: np.ndarray
-    solid_angle_sr: float
-    direction: np.ndarray
-
-
-def clipped_lights(clipped: np.ndarray, radiance: np.ndarray, group_deg: float = GROUP_DEG,
-                   min_pixels: int = 1) -> list[ClippedLight]:
-    """The lights of a lat-long map: `clipped` (H, 2H) bool (a channel clipped every time),
-    `radiance` (H, 2H, 3) its floors; pixels within `group_deg` of each other are grouped, and
-    a group of fewer than `min_pixels` map pixels is no light.
-
-    The grouping wraps around the map's left and right edges (one meridian).
-
-    Parameters
-    ----------
-    clipped : (H, 2H) bool, lat-long (docs/conventions.md).
-    radiance : (H, 2H, 3) linear floors (they weight each light's direction).
-    group_deg : pixels closer than about this (degrees) are one light: each pixel is grown by
-        a square of half that size (in map rows' degrees) and touching groups join.
-    min_pixels : the fewest map pixels of a light.
-
-    Returns
-    -------
-    list of ClippedLight : in label order; empty when nothing clipped.
-
-    Examples
-    --------
-    Two clipped pixels on either side of the seam are one light:
-
-    >>> clipped = np.zeros((16, 32), bool)
-    >>> clipped[8, 0] = clipped[8, 31] = True
-    >>> lights = clipped_lights(clipped, np.ones((16, 32, 3), np.float32))
-    >>> len(lights), int(lights[0].mask.sum())
-    (1, 2)
-    """
-    clipped = np.asarray(clipped, bool)
-    h, w = clipped.shape
-    if not clipped.any():
-        return []
-    ll = get_projection("latlong")
-    omega = ll.solid_angles(h, w)
-    dirs, _ = ll.pixel_directions(h, w)
-    radius = max(int(round(group_deg / (180.0 / h) / 2)), 0)
-    # the lat-long's left and right edges are one meridian: grow and label a copy padded with
-    # the other edge's columns, then join the two labels every edge pixel got (its own, and its
-    # copy's in the other side's padding)
-    pad = radius + 1
-    m = clipped.astype(np.uint8)
-    wrapped = np.concatenate([m[:, -pad:], m, m[:, :pad]], axis=1)
-    if radius:
-        wrapped = cv2.dilate(wrapped, np.ones((2 * radius + 1, 2 * radius + 1), np.uint8))
-    _, lab = cv2.connectedComponents(wrapped, connectivity=8)
-    parent: dict[int, int] = {}
-
-    def root(i: int) -> int:
-        while parent.get(i, i) != i:
-            i = parent[i]
-        return i
-
-    for copy_col, own_col in ((pad - 1, pad + w - 1), (pad + w, pad)):
-        for a, b in zip(lab[:, copy_col], lab[:, own_col]):
-            if a and b:
-                ra, rb = root(int(a)), root(int(b))
-                if ra != rb:
-                    parent[max(ra, rb)] = min(ra, rb)
-    labels = lab[:, pad:pad + w]
-    if parent:
-        table = np.arange(int(lab.max()) + 1)
-        for i in range(table.size):
-            table[i] = root(i)
-        labels = table[labels]
-    lum = np.asarray(radiance, np.float64).mean(axis=-1)
-    out = []
-    for j in np.unique(labels[clipped]):
-        if j == 0:
-            continue
-        mask = clipped & (labels == j)
-        if int(mask.sum()) < min_pixels:
-            continue
-        e = (lum * omega)[mask]
-        d = (dirs[mask] * e[:, None]).sum(axis=0)
-        n = float(np.linalg.norm(d))
-        out.append(ClippedLight(mask, float(omega[mask].sum()),
-                                d / n if n > 0 else dirs[mask][0]))
-    return out
+__all__ = ["HIGHLIGHT_FORMS", "ClippedLight", "HighlightModel", "HighlightSample",
+           "ProfileEstimate", "clipped_lights", "fit_highlight_model", "highlight_samples",
+           "map_median"]
 
 
 @dataclass(frozen=True)
 class HighlightModel:
-    """g(omega) = max(1, exp(intercept + slope ln omega)) (module docstring).
+    """g = max(1, exp(intercept + slope ln omega + level_slope ln(T / m))) (module docstring).
+
+    T is the light's clip level (the median floor of its pixels) and m the median radiance of
+    the map's measured pixels: how far above the room the camera's clip sat where the light
+    clipped. The shipped law and any model written before the level term have level_slope 0.
 
     Attributes
     ----------
@@ -159,6 +65,7 @@ class HighlightModel:
     group_deg : the grouping distance of `clipped_lights`, degrees.
     trained_on : the panoramas the fit saw.
     min_pixels : lights of fewer map pixels keep their floor (glints).
+    level_slope : c, the weight of ln(T / m) (0: the size law alone).
     """
 
     intercept: float
@@ -166,26 +73,33 @@ class HighlightModel:
     group_deg: float = GROUP_DEG
     trained_on: tuple[str, ...] = field(default_factory=tuple)
     min_pixels: int = MIN_PIXELS
+    level_slope: float = 0.0
 
-    def gain(self, solid_angle_sr: float) -> float:
-        """The factor a light of this solid angle (sr) gets over its floor, >= 1.
+    def gain(self, solid_angle_sr: float, level_ratio: float = 1.0) -> float:
+        """The factor a light of this solid angle (sr) and clip level over the map's median
+        (`level_ratio`, T / m) gets over its floor, >= 1.
 
         Parameters
         ----------
         solid_angle_sr : the light's solid angle, steradians (floored at 1e-12).
+        level_ratio : T / m (floored at 1e-12); ignored when level_slope is 0.
 
         Returns
         -------
-        float : g(omega) >= 1.
+        float : g >= 1.
 
         Examples
         --------
         >>> model = HighlightModel(intercept=0.0, slope=-1.0)
         >>> model.gain(0.25), model.gain(4.0)
         (4.0, 1.0)
+        >>> round(HighlightModel(0.0, -1.0, level_slope=0.5).gain(0.25, level_ratio=4.0), 9)
+        8.0
         """
-        return max(1.0, math.exp(self.intercept + self.slope * math.log(max(solid_angle_sr,
-                                                                            1e-12))))
+        x = self.intercept + self.slope * math.log(max(solid_angle_sr, 1e-12))
+        if self.level_slope:
+            x += self.level_slope * math.log(max(level_ratio, 1e-12))
+        return max(1.0, math.exp(x))
 
     def apply(self, radiance: np.ndarray, clipped_channels: np.ndarray
               ) -> tuple[np.ndarray, list[dict]]:
@@ -206,8 +120,10 @@ class HighlightModel:
         rad = np.array(radiance, np.float32, copy=True)
         cc = np.asarray(clipped_channels, bool)
         records = []
+        lum = np.asarray(radiance, np.float64).mean(axis=-1)
+        median = map_median(lum)
         for light in clipped_lights(cc.any(axis=-1), rad, self.group_deg, self.min_pixels):
-            g = self.gain(light.solid_angle_sr)
+            g = self.gain(light.solid_angle_sr, float(np.median(lum[light.mask])) / median)
             sel = light.mask[..., None] & cc
             rad[sel] *= np.float32(g)
             records.append({"direction": np.round(light.direction, 5).tolist(),
@@ -220,25 +136,34 @@ class HighlightModel:
 
         Returns
         -------
-        dict : kind ("law"), intercept, slope (rounded), group_deg, min_pixels.
+        dict : kind ("law"), intercept, slope (rounded), group_deg, min_pixels, and
+            level_slope where it is not 0.
         """
-        return {"kind": "law", "intercept": round(self.intercept, 5),
-                "slope": round(self.slope, 5), "group_deg": self.group_deg,
-                "min_pixels": self.min_pixels}
+        out = {"kind": "law", "intercept": round(self.intercept, 5),
+               "slope": round(self.slope, 5), "group_deg": self.group_deg,
+               "min_pixels": self.min_pixels}
+        if self.level_slope:
+            out["level_slope"] = round(self.level_slope, 5)
+        return out
 
     def to_dict(self) -> dict:
         """The model as JSON-ready values.
 
         Returns
         -------
-        dict : intercept, slope, group_deg, min_pixels, trained_on (a list).
+        dict : intercept, slope, group_deg, min_pixels, trained_on (a list), and
+            level_slope where it is not 0.
         """
-        return {"intercept": self.intercept, "slope": self.slope, "group_deg": self.group_deg,
-                "min_pixels": self.min_pixels, "trained_on": list(self.trained_on)}
+        out = {"intercept": self.intercept, "slope": self.slope, "group_deg": self.group_deg,
+               "min_pixels": self.min_pixels, "trained_on": list(self.trained_on)}
+        if self.level_slope:
+            out["level_slope"] = self.level_slope
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> "HighlightModel":
-        """The model `to_dict` wrote (group_deg, trained_on, min_pixels optional).
+        """The model `to_dict` wrote (group_deg, trained_on, min_pixels, level_slope
+        optional).
 
         Parameters
         ----------
@@ -257,7 +182,8 @@ class HighlightModel:
             return cls(float(data["intercept"]), float(data["slope"]),
                        float(data.get("group_deg", GROUP_DEG)),
                        tuple(str(n) for n in data.get("trained_on", ())),
-                       int(data.get("min_pixels", MIN_PIXELS)))
+                       int(data.get("min_pixels", MIN_PIXELS)),
+                       float(data.get("level_slope", 0.0)))
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"a highlight model needs intercept and slope: {exc}") from None
 
@@ -294,6 +220,7 @@ class HighlightSample:
     floor_energy, true_energy : sum of mean-RGB radiance x solid angle over the light, of the
         floors and of the truth.
     energy_share : true_energy over the truth's energy on the whole sphere.
+    level_ratio : the light's clip level over the map's median (`HighlightModel`'s T / m).
     """
 
     panorama: str
@@ -301,6 +228,7 @@ class HighlightSample:
     floor_energy: float
     true_energy: float
     energy_share: float
+    level_ratio: float = 1.0
 
 
 def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
@@ -331,31 +259,68 @@ def highlight_samples(panorama: str, truth: np.ndarray, floors: np.ndarray,
         raise InputError(f"truth {truth.shape} and map {floors.shape} differ")
     omega = get_projection("latlong").solid_angles(h, w)
     t = np.asarray(truth, np.float64).mean(axis=-1) * omega
-    f = np.asarray(floors, np.float64).mean(axis=-1) * omega
+    lum = np.asarray(floors, np.float64).mean(axis=-1)
+    f = lum * omega
     total = max(float(t.sum()), 1e-30)
+    median = map_median(lum)
     out = []
     for light in clipped_lights(np.asarray(clipped_channels).any(axis=-1), floors, group_deg,
                                 min_pixels):
         fe, te = float(f[light.mask].sum()), float(t[light.mask].sum())
         if fe > 0 and te > 0:
-            out.append(HighlightSample(panorama, light.solid_angle_sr, fe, te, te / total))
+            level = float(np.median(lum[light.mask])) / median
+            out.append(HighlightSample(panorama, light.solid_angle_sr, fe, te, te / total,
+                                       level))
     return out
 
 
-def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP_DEG
-                        ) -> HighlightModel:
-    """Weighted least squares of ln(true / floor) on (1, ln omega) (module docstring).
+def map_median(lum: np.ndarray) -> float:
+    """The median of a map's measured (positive) mean-RGB radiance `lum` (H, W): the m of
+    `HighlightModel`'s T / m (1 where nothing was measured).
 
-    Each light's row is scaled by sqrt(energy share) + 1e-3.
+    Parameters
+    ----------
+    lum : (H, W) mean-RGB radiance, 0 where unseen.
+
+    Returns
+    -------
+    float : > 0.
+
+    Examples
+    --------
+    >>> map_median(np.array([[0.0, 1.0, 2.0, 9.0]]))
+    2.0
+    """
+    seen = np.asarray(lum)[np.asarray(lum) > 0]
+    return float(np.median(seen)) if seen.size else 1.0
+
+
+#: the law's forms: its columns besides the constant (``size``: ln omega; ``size+level``: and
+#: ln(T / m)); `fit_highlight_model` picks one by leave-one-panorama-out inside its samples
+HIGHLIGHT_FORMS = ("size", "size+level")
+
+
+def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP_DEG,
+                        forms: tuple[str, ...] = HIGHLIGHT_FORMS) -> HighlightModel:
+    """Weighted least squares of ln(true / floor) on (1, ln omega[, ln(T / m)]) (module
+    docstring).
+
+    Each light's row is scaled by sqrt(energy share) + 1e-3. Of `forms`, the one whose fit
+    predicts the held-out panorama's lights best, leaving each of the samples' panoramas out
+    in turn (energy-share-weighted RMS of ln gain, g >= 1 as applied; the first on a tie), is
+    fitted on all the samples: the form is chosen inside the training set, never on the
+    panorama scored. With fewer than 3 panoramas the first form is fitted.
 
     Parameters
     ----------
     samples : the lights of the training sweeps.
     group_deg : the grouping distance they were found with (kept in the model).
+    forms : the candidate forms (names of HIGHLIGHT_FORMS).
 
     Returns
     -------
-    HighlightModel : ``trained_on`` the samples' panoramas, sorted.
+    HighlightModel : ``trained_on`` the samples' panoramas, sorted; level_slope 0 for the
+        ``size`` form.
 
     Raises
     ------
@@ -365,12 +330,44 @@ def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP
     if len(samples) < 2:
         raise InputError(f"fitting the highlight model needs at least 2 clipped lights, got "
                          f"{len(samples)}")
-    x = np.array([[1.0, math.log(s.solid_angle_sr)] for s in samples])
+    unknown = [f for f in forms if f not in HIGHLIGHT_FORMS]
+    if unknown or not forms:
+        raise InputError(f"unknown highlight law form {unknown or forms!r}; expected some of "
+                         f"{', '.join(HIGHLIGHT_FORMS)}")
+    x = np.array([[1.0, math.log(s.solid_angle_sr), math.log(max(s.level_ratio, 1e-12))]
+                  for s in samples])
     y = np.array([math.log(s.true_energy / s.floor_energy) for s in samples])
-    wt = np.sqrt([s.energy_share for s in samples]) + 1e-3
-    coef, *_ = np.linalg.lstsq(x * wt[:, None], y * wt, rcond=None)
-    names = tuple(sorted({s.panorama for s in samples}))
-    return HighlightModel(float(coef[0]), float(coef[1]), group_deg, names)
+    share = np.array([s.energy_share for s in samples])
+    wt = np.sqrt(share) + 1e-3
+    panos = np.array([s.panorama for s in samples])
+    names = tuple(sorted(set(panos.tolist())))
+    form = forms[0] if len(names) < 3 else min(
+        forms, key=lambda f: _held_out_error(x[:, :_FORM_COLUMNS[f]], y, wt, share, panos))
+    coef = _weighted_fit(x[:, :_FORM_COLUMNS[form]], y, wt)
+    level = float(coef[2]) if coef.size > 2 else 0.0
+    return HighlightModel(float(coef[0]), float(coef[1]), group_deg, names,
+                          level_slope=level)
+
+
+#: the columns of the fit's design matrix each form uses (1, ln omega, ln(T / m))
+_FORM_COLUMNS = {"size": 2, "size+level": 3}
+
+
+def _weighted_fit(x: np.ndarray, y: np.ndarray, wt: np.ndarray) -> np.ndarray:
+    """Least squares of y on the columns of x, rows scaled by wt."""
+    return np.linalg.lstsq(x * wt[:, None], y * wt, rcond=None)[0]
+
+
+def _held_out_error(x: np.ndarray, y: np.ndarray, wt: np.ndarray, share: np.ndarray,
+                    panos: np.ndarray) -> float:
+    """Leave-one-panorama-out error of a form: the energy-share-weighted RMS of the held-out
+    lights' ln gain (floored at 0, as applied) against the truth's."""
+    err = np.zeros(len(y))
+    for p in np.unique(panos):
+        test = panos == p
+        coef = _weighted_fit(x[~test], y[~test], wt[~test])
+        err[test] = np.maximum(x[test] @ coef, 0.0) - y[test]
+    return float(np.sqrt(np.sum(share * err ** 2) / max(float(share.sum()), 1e-30)))
 
 
 #: the profile's thresholds: from the light's clip level down to 1/PROFILE_DEPTH of it
@@ -511,29 +508,3 @@ class ProfileEstimate:
                             "gain": round(g, 4), "from": how,
                             "beta": None if math.isnan(beta) else round(beta, 4)})
         return rad, records
-
-
-def _ring(mask: np.ndarray) -> np.ndarray:
-    """The pixels 8-adjacent to `mask` (H, W) and not in it, across the seam."""
-    m = np.asarray(mask, np.uint8)
-    grown = cv2.dilate(np.concatenate([m[:, -1:], m, m[:, :1]], axis=1),
-                       np.ones((3, 3), np.uint8))[:, 1:-1]
-    return grown.astype(bool) & ~np.asarray(mask, bool)
-
-
-def _component_holding(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
-    """The 8-connected regions of `mask` (H, W) that hold a pixel of `seed`, across the seam
-    (the map's left and right columns are neighbours)."""
-    m = (np.asarray(mask, bool) | seed).astype(np.uint8)
-    w = m.shape[1]
-    wrapped = np.concatenate([m, m[:, :1]], axis=1)
-    _, lab = cv2.connectedComponents(wrapped, connectivity=8)
-    labels = set(np.unique(lab[:, :w][seed]).tolist()) - {0}
-    joined = True
-    while joined:  # labels meeting across the seam are one region
-        joined = False
-        for a, b in zip(lab[:, 0], lab[:, w]):
-            if a and b and (a in labels) != (b in labels):
-                labels |= {int(a), int(b)}
-                joined = True
-    return np.isin(lab[:, :w], list(labels))
