@@ -123,7 +123,8 @@ def test_the_fit_recovers_a_known_law_and_the_samples_measure_energy():
 def test_the_shipped_model_raises_a_bulb_more_than_a_window():
     model = HighlightModel.shipped()
     assert len(model.trained_on) == 19
-    bulb, softbox, sky = model.gain(0.002), model.gain(0.03), model.gain(0.5)
+    # a bulb and a softbox that clipped 100x above the room's median, a sky 10x above it
+    bulb, softbox, sky = model.gain(0.002, 100.0), model.gain(0.03, 100.0), model.gain(0.5, 10.0)
     assert bulb > softbox > sky >= 1.0
     assert 10 < bulb < 200
     round_trip = HighlightModel.from_dict(model.to_dict())

@@ -251,7 +251,8 @@ def _fit_highlights(args: argparse.Namespace, files: list[Path], bracket=None) -
                                       progress=ProgressBar("sweep"))
     model = fit_highlight_model(samples)
     model.save(out)
+    level = f" {model.level_slope:+.3f} ln(clip level / map median)" if model.level_slope else ""
     print(f"fitted on {len(samples)} clipped lights of {len(model.trained_on)} panoramas: "
-          f"gain = max(1, exp({model.intercept:.3f} {model.slope:+.3f} ln(solid angle, sr))); "
-          f"wrote {out}")
+          f"gain = max(1, exp({model.intercept:.3f} {model.slope:+.3f} ln(solid angle, sr)"
+          f"{level})); wrote {out}")
     return 0
