@@ -55,6 +55,11 @@ class Snapshot:
     version: int
 
 
+def _inner(name: str) -> property:
+    """A read-only attribute of the tapped source (`_FrameTap._source`)."""
+    return property(lambda self: getattr(self._source, name))
+
+
 class _FrameTap(Source):
     """The hub's source as the live loop sees it: reads pass through, and while a client asks
     for the preview the newest few frames are kept in memory (never written), so that each
@@ -79,31 +84,14 @@ class _FrameTap(Source):
     def __getattr__(self, name):
         return getattr(self._source, name)
 
-    @property
-    def kind(self):
-        return self._source.kind
-
-    # what the source declares (sources.Source) is its own: Source's class defaults would
-    # otherwise hide it from __getattr__
-    @property
-    def finite(self):
-        return self._source.finite
-
-    @property
-    def lossless(self):
-        return self._source.lossless
-
-    @property
-    def recorded(self):
-        return self._source.recorded
-
-    @property
-    def realtime_default(self):
-        return self._source.realtime_default
-
-    @property
-    def nominal_fps(self):
-        return self._source.nominal_fps
+    # what the source is and declares (sources.Source) is its own: Source's class attributes
+    # would otherwise hide it from __getattr__
+    kind = _inner("kind")
+    finite = _inner("finite")
+    lossless = _inner("lossless")
+    recorded = _inner("recorded")
+    realtime_default = _inner("realtime_default")
+    nominal_fps = _inner("nominal_fps")
 
     def read(self) -> Frame | None:
         frame = self._source.read()
