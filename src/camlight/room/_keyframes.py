@@ -1,7 +1,8 @@
 """The keyframe graph of the room capture's tracker (camlight.room.registration): keyframes
 and the edges between them, ORB matching of keyframes, loop closure, the joining of floating
 stretches to the home pose, and rotation averaging over the graph (Gauss-Newton on so(3), the
-home keyframe fixed, edges weighted by their inliers, inconsistent loop edges dropped).
+home keyframe fixed, edges weighted by their inliers, inconsistent loop edges dropped),
+and one frame's result (`FrameRegistration`, re-exported by camlight.room.registration).
 `RotationTracker` (camlight.room._tracker) takes these methods from `_KeyframeGraph`.
 """
 
@@ -15,7 +16,8 @@ import numpy as np
 
 from ._rotations import angle_between_rad, ransac_rotation, rotation_exp, rotation_log
 
-__all__: list[str] = []  # private: RotationTracker (camlight.room._tracker) is the API
+#: the rest is private: RotationTracker (camlight.room._tracker) is the API
+__all__ = ["FrameRegistration"]
 
 #: pyramidal Lucas-Kanade: 15 x 15 windows on 4 levels (motions up to about 60 pixels)
 _LK = dict(winSize=(15, 15), maxLevel=3, minEigThreshold=1.5e-4,
@@ -42,6 +44,35 @@ class _Edge:
     a_from_b: np.ndarray
     weight: float
     kind: str = "track"
+
+
+@dataclass(frozen=True)
+class FrameRegistration:
+    """One frame's result: its rotation (None if skipped), the keyframe it was measured
+    against and keyframe_from_frame, and how many tracked rays agreed.
+
+    Attributes
+    ----------
+    index : the frame's number, from 0 (the home frame).
+    rotation : (3, 3) world_from_camera as estimated when the frame was added (before loop
+        closures refine it), or None if skipped.
+    keyframe : the index of its keyframe, or None.
+    keyframe_from_frame : (3, 3) its rotation relative to that keyframe, or None.
+    inliers : how many tracked rays agreed.
+    status : "home", "tracked", "keyframe", "relocalized", "direct" (photometric, from the
+        previous frame), "recovered" (photometric, after skipped frames), "floating" or
+        "skipped".
+    floating : tracked, in a stretch not (yet) linked to the home pose.
+    """
+
+    index: int
+    rotation: np.ndarray | None
+    keyframe: int | None
+    keyframe_from_frame: np.ndarray | None
+    inliers: int
+    status: str  # "home", "tracked", "keyframe", "relocalized", "direct", "recovered",
+    # "floating", "skipped"
+    floating: bool = False  # tracked, in a stretch not (yet) linked to the home pose
 
 
 class _KeyframeGraph:
@@ -181,6 +212,53 @@ class _KeyframeGraph:
             self.edges.append(_Edge(j, me, r, float(n), "link"))
             self._optimize()
             return
+        self._photo_link(kf, me)
+
+    def _photo_link(self, kf: _Keyframe, me: int) -> None:
+        """`_link_segments` where ORB found no match (a sky, a blank wall): the new floating
+        keyframe aligned photometrically (`PhotometricAligner.align_search`, out to half the
+        frame's width about where the estimates put it: a floating stretch's pose is the
+        guess it started from) to the keyframes of other stretches `_photo_nearest` names;
+        a fit (correlation 0.8, unambiguous) joins the stretches only when another pair of
+        keyframes of the same two stretches implies the same turn between them (within two
+        finest pixels): a 70 x 40 camera's fit was seen to take a minimum 11 degrees off
+        alone, and two independent fits do not agree by chance. Tried at most once in
+        options.photo_loop_every frames."""
+        if kf.photo is None or kf.frame - self._last_photo_link < self.options.photo_loop_every:
+            return
+        self._last_photo_link = kf.frame
+        radius = 0.5 * self.camera.fov_x_eff
+        for j in self._photo_nearest(kf.photo, kf.rotation, kf.segment):
+            other = self.keyframes[j]
+            fit = self.photo.align_search(other.photo, kf.photo, other.rotation.T @ kf.rotation,
+                                          radius)
+            if fit.rotation is None or fit.correlation < 0.8:
+                continue
+            pair, turn = self._segment_turn(me, j, fit.rotation)
+            agreed = any(p == pair and i != me and jj != j and angle_between_rad(t, turn) <
+                         2.0 * self.photo.fine_pixel_rad for p, t, i, jj in self._photo_links)
+            self._photo_links.append((pair, turn, me, j))
+            if agreed:
+                self._join(me, j, fit.rotation)
+                self.edges.append(_Edge(j, me, fit.rotation, 20.0, "link"))
+                self._optimize()
+                return
+
+    def _photo_nearest(self, photo: list, pose: np.ndarray, skip_segment: int | None = None
+                       ) -> list[int]:
+        """The keyframes a frame (its `PhotometricAligner.images`, at world_from_camera
+        `pose`) is aligned to photometrically when lost or floating: of the 10 whose axes lie
+        nearest its own (not of stretch `skip_segment`), the options.photo_reloc_tries that
+        would compare the most pixels with it there (a keyframe of a clipped sky compares
+        few, however near)."""
+        axis = pose[:, 2]
+        near = sorted((j for j, k in enumerate(self.keyframes) if k.photo is not None and
+                       k.segment != skip_segment and k.photo is not photo),
+                      key=lambda j: -float(self.keyframes[j].rotation[:, 2] @ axis))[:10]
+        counts = [self.photo.comparable(self.keyframes[j].photo, photo,
+                                        self.keyframes[j].rotation.T @ pose) for j in near]
+        ranked = sorted(zip(counts, near), key=lambda c: -c[0])
+        return [j for c, j in ranked[:self.options.photo_reloc_tries] if c > 0]
 
     def _join(self, i: int, j: int, r: np.ndarray) -> None:
         """Make keyframes i and j's stretches one, given r = kf_j_from_kf_i: the

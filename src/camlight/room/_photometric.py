@@ -14,7 +14,7 @@ import numpy as np
 
 from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
-from ._rotations import rotation_exp
+from ._rotations import angle_between_rad, rotation_exp
 
 __all__ = ["PhotometricAligner", "PhotometricFit", "vignetting_falloff"]
 
@@ -22,6 +22,8 @@ __all__ = ["PhotometricAligner", "PhotometricFit", "vignetting_falloff"]
 _LINEAR_LUT = SRGB_DECODE_LUT.astype(np.float32)
 #: codes above this in any channel are near clipping; corners there are not tracked
 _CLIP_TRACK = 240
+#: the low-pass of a frame that is itself the finest level (`PhotometricAligner.images`)
+_ANTIALIAS_SIGMA_PX = 0.7
 
 
 
@@ -56,8 +58,9 @@ class PhotometricFit:
     Attributes
     ----------
     rotation : (3, 3) ref_from_cur, or None when the fit is refused (see `ok`).
-    overlap : the fraction of the current frame's pixels compared (inside the reference, not
-        clipped or black in either).
+    overlap : the pixels compared (usable in both: not clipped or black, inside the
+        reference) as a fraction of the usable pixels of the frame that has fewer: a frame
+        mostly clipped (a low sun, a bright sky) is judged by the part that can be compared.
     correlation : the normalized cross-correlation of the aligned images over the overlap.
     sd_deg : the largest standard deviation of the fitted angles (degrees), from the
         residuals' variance and the fit's normal equations: how well the images constrain
@@ -78,7 +81,8 @@ class PhotometricFit:
 class _AlignState:
     """The running estimate of one `PhotometricAligner.align`: the rotation r, the exposure
     offset b, the vignetting c, the steps taken, the last (overlap, correlation, sd in
-    radians), and the overlap of a refused step."""
+    radians), the overlap of a refused step, and the level's usable pixels (`PhotometricFit`'s
+    overlap is a fraction of them)."""
 
     r: np.ndarray
     b: float
@@ -86,6 +90,7 @@ class _AlignState:
     steps: int = 0
     stats: tuple[float, float, float] = (0.0, 0.0, math.inf)
     refused: float = 0.0
+    usable: int = 1  # the usable pixels of the frame that has fewer, on this level
 
 
 class PhotometricAligner:
@@ -153,9 +158,22 @@ class PhotometricAligner:
         self._vignetting_weight = float(vignetting_weight)
         self._decode = _LINEAR_LUT if decode is None else np.asarray(decode, np.float32)
 
+    @property
+    def coarse_pixel_rad(self) -> float:
+        """The angle of one pixel of the coarsest level at the image centre (radians): the
+        step of `search`'s grid."""
+        return self.cameras[0].fov_x_eff / self.cameras[0].width
+
+    @property
+    def fine_pixel_rad(self) -> float:
+        """The angle of one pixel of the finest level at the image centre (radians)."""
+        return self.cameras[-1].fov_x_eff / self.cameras[-1].width
+
     def images(self, codes_rgb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """A frame's pyramid: per level (coarsest first) its log luminance (h, w) float32 and
-        which pixels are usable (h, w) bool (no pixel under them clipped or black).
+        which pixels are usable (h, w) bool (no pixel under them clipped or black). A frame
+        less than twice the finest level's width is blurred first (sigma 0.7 pixels), as
+        area-averaging would have low-passed it.
 
         Parameters
         ----------
@@ -170,6 +188,13 @@ class PhotometricAligner:
         lin = self._decode[grey]
         good = (cv2.inRange(codes_rgb, (0, 0, 0), (_CLIP_TRACK,) * 3) > 0) & (grey > 2)
         good = good.astype(np.float32)
+        if codes_rgb.shape[1] < 2 * self.cameras[-1].width:
+            # the finest level is (nearly) the frame itself, not an area average of a larger
+            # one: low-pass it as the averaging would (sigma 0.7 pixels leaves a tenth of
+            # the Nyquist frequency, exp(-pi^2 sigma^2 / 2)). A 70 x 40 frame's aliasing
+            # otherwise drew fits a pixel off from where the motion model started them.
+            lin = cv2.GaussianBlur(lin, (0, 0), _ANTIALIAS_SIGMA_PX)
+            good = cv2.GaussianBlur(good, (0, 0), _ANTIALIAS_SIGMA_PX)
         out = []
         for cam in self.cameras:
             size = (cam.width, cam.height)
@@ -205,6 +230,8 @@ class PhotometricAligner:
             img_c, ok_c = cur[level]
             values = img_c.reshape(-1).astype(np.float64)
             usable = ok_c.reshape(-1)
+            s.usable = max(min(int(np.count_nonzero(usable)),
+                               int(np.count_nonzero(ref[level][1]))), 1)
             for _ in range(max_iterations):
                 s.steps += 1
                 moved = self._step(level, stack, values, usable, turns, s)
@@ -216,6 +243,122 @@ class PhotometricAligner:
         ok = overlap >= self.min_overlap and corr >= self.min_correlation and \
             sd <= self.max_sd_rad
         return PhotometricFit(s.r if ok else None, overlap, corr, math.degrees(sd), s.steps, s.c)
+
+    def search(self, ref: list, cur: list, centre: np.ndarray, radius_rad: float, *,
+               keep: int = 3) -> list[np.ndarray]:
+        """Starting rotations for `align` where the motion is not known: a grid of yaw and
+        pitch steps about `centre`, one coarsest-level pixel apart (the distance from which
+        the coarsest level's Gauss-Newton converges), out to `radius_rad` each way, scored on
+        the coarsest level by the normalized cross-correlation of the two images where they
+        overlap (at least `min_overlap`); the best `keep`, each more than 1.5 steps from the
+        others (distinct basins, not one basin's neighbours).
+
+        Parameters
+        ----------
+        ref, cur : the two frames' `images`.
+        centre : (3, 3) the grid's centre, ref_from_cur (no motion, or a prediction).
+        radius_rad : how far the grid reaches about the centre, radians, each of yaw and pitch.
+        keep : how many hypotheses to return.
+
+        Returns
+        -------
+        list of (3, 3) float64 ref_from_cur, best first (fewer where few overlap enough).
+        """
+        step = self.coarse_pixel_rad
+        k = int(math.ceil(max(radius_rad, 0.0) / step))
+        a = np.arange(-k, k + 1) * step
+        pitch, yaw = (g.ravel() for g in np.meshgrid(a, a, indexing="ij"))
+        hyps = np.stack([np.asarray(centre, np.float64) @ rotation_exp([x, y, 0.0])
+                         for x, y in zip(pitch, yaw)])
+        score, _ = self._coarse_scores(ref[0], cur[0], hyps)
+        picked: list[int] = []
+        for i in np.argsort(-score):
+            if not np.isfinite(score[i]) or len(picked) >= keep:
+                break
+            if all(math.hypot(pitch[i] - pitch[j], yaw[i] - yaw[j]) > 1.5 * step
+                   for j in picked):
+                picked.append(int(i))
+        return [hyps[i] for i in picked]
+
+    def comparable(self, ref: list, cur: list, ref_from_cur: np.ndarray) -> int:
+        """How many coarsest-level pixels two frames' `images` would compare at a rotation
+        (usable in both, inside the reference): which stored frame a lost one is best
+        aligned to.
+
+        Parameters
+        ----------
+        ref, cur : the two frames' `images`.
+        ref_from_cur : (3, 3) the rotation.
+
+        Returns
+        -------
+        int : the pixel count.
+        """
+        return int(self._coarse_scores(ref[0], cur[0], np.asarray(ref_from_cur)[None])[1][0])
+
+    def _coarse_scores(self, ref0: tuple, cur0: tuple, hyps: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """The coarsest level's normalized cross-correlation (n,) of the reference warped by
+        each of the rotations `hyps` (n, 3, 3) and the current frame (-inf where they overlap
+        by less than `min_overlap` of the usable pixels of the frame with fewer, or 20
+        pixels), and the pixels compared (n,)."""
+        cam = self.cameras[0]
+        img_r, ok_r = ref0
+        img_c, ok_c = cur0
+        dirs = np.einsum("hij,nj->hni", hyps, self.rays[0])
+        rows, cols, inside = cam.direction_to_pixel(dirs)
+        stack = np.dstack([img_r, ok_r.astype(np.float32)])
+        sample = cv2.remap(stack, cols.astype(np.float32), rows.astype(np.float32),
+                           cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        m = (inside & ok_c.reshape(1, -1) & (sample[..., 1] > 0.999)).astype(np.float64)
+        count = m.sum(axis=1)
+        a_ = sample[..., 0].astype(np.float64)
+        c_ = np.broadcast_to(img_c.reshape(1, -1).astype(np.float64), a_.shape)
+        safe = np.maximum(count, 1.0)
+        am = (m * a_).sum(axis=1) / safe
+        cm = (m * c_).sum(axis=1) / safe
+        da, dc = (a_ - am[:, None]) * m, (c_ - cm[:, None]) * m
+        corr = (da * dc).sum(axis=1) / np.sqrt(np.maximum((da * da).sum(axis=1) *
+                                                          (dc * dc).sum(axis=1), 1e-24))
+        least = max(self.min_overlap * min(np.count_nonzero(ok_c), np.count_nonzero(ok_r)), 20)
+        return np.where(count >= least, corr, -np.inf), count
+
+    def align_search(self, ref: list, cur: list, centre: np.ndarray, radius_rad: float, *,
+                     also: tuple = ()) -> PhotometricFit:
+        """`align` from each of `search`'s hypotheses (and the rotations `also`, e.g. the
+        motion model's prediction), keeping the best-agreeing accepted fit only when it is
+        really better than every other accepted fit that lies elsewhere.
+
+        Two fits lie elsewhere when more than one finest pixel apart (fits that converged to
+        one minimum agree within a fraction of one). The best (highest correlation rho) is
+        kept when every fit elsewhere leaves at least twice its unexplained variance,
+        1 - rho^2 (a wrong minimum of a scene with structure misaligns it; a scene whose
+        minima agree about equally well, a blank wall, a periodic facade, does not fix the
+        turn): otherwise the fit is refused.
+
+        Parameters
+        ----------
+        ref, cur : the two frames' `images`.
+        centre, radius_rad : `search`'s grid.
+        also : further (3, 3) starting rotations.
+
+        Returns
+        -------
+        PhotometricFit : as `align`'s (rotation None when refused or ambiguous).
+        """
+        starts = self.search(ref, cur, centre, radius_rad) + [np.asarray(g) for g in also]
+        fits = [self.align(ref, cur, g) for g in starts]
+        good = sorted((f for f in fits if f.rotation is not None), key=lambda f: -f.correlation)
+        if not good:
+            return fits[0] if fits else PhotometricFit(None, 0.0, 0.0, math.inf, 0)
+        best = good[0]
+        pixel = self.fine_pixel_rad
+        unexplained = 1.0 - best.correlation ** 2
+        for other in good[1:]:
+            if angle_between_rad(best.rotation, other.rotation) > pixel and \
+                    1.0 - other.correlation ** 2 < 2.0 * unexplained:
+                return replace(best, rotation=None)
+        return best
 
     @staticmethod
     def _reference_stack(level_image: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -250,14 +393,14 @@ class PhotometricAligner:
         rows, cols, use, sample = self._warp(level, stack, s.r, usable)
         n = int(np.count_nonzero(use))
         if n < 20:
-            s.refused = n / values.size
+            s.refused = n / s.usable
             return None
         f_w, res, huber, normal, rhs = self._normal_equations(level, rows[use], cols[use], use,
                                                               sample[use], values[use], turns, s)
         try:
             delta = -np.linalg.solve(normal + 1e-9 * np.eye(5), rhs)
         except np.linalg.LinAlgError:
-            s.refused = n / values.size
+            s.refused = n / s.usable
             return None
         s.r = s.r @ rotation_exp(delta[:3])
         s.b += float(delta[3])
@@ -265,7 +408,7 @@ class PhotometricAligner:
         corr, sd = self._agreement(sample[use, 0] + s.c * f_w,
                                    values[use] + s.c * self._falloff[level][use],
                                    huber, res, normal, n)
-        s.stats = (n / values.size, corr, sd)
+        s.stats = (n / s.usable, corr, sd)
         return float(np.linalg.norm(delta[:3]))
 
     def _normal_equations(self, level: int, rows: np.ndarray, cols: np.ndarray,

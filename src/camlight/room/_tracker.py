@@ -14,8 +14,9 @@ import numpy as np
 
 from ..camera import Camera
 from ..colour import SRGB_DECODE_LUT
-from ._keyframes import _LK, _Edge, _Keyframe, _KeyframeGraph
-from ._photometric import _CLIP_TRACK, PhotometricAligner
+from ._keyframes import _LK, FrameRegistration, _Edge, _Keyframe
+from ._photometric import _CLIP_TRACK, PhotometricAligner, PhotometricFit
+from ._relocalize import _Relocalizer
 from ._rotations import angle_between_rad, ransac_rotation, rotation_exp, rotation_log
 
 __all__ = ["FrameRegistration", "RegistrationOptions", "RotationTracker"]
@@ -69,6 +70,12 @@ class RegistrationOptions:
         change its turn that fast, a biased fit does.
     photo_primary_width : cameras narrower than this (pixels) are registered photometrically
         first (a few dozen pixels hold too few corners to track).
+    photo_search_deg : where the motion is not known (a sweep's first frames, the first
+        after a gap) or a fit from the prediction was refused, the photometric fit is started
+        from a grid of turns out to this many degrees a frame (a hand turning at up to
+        360 degrees/s, at 30 frames/s), `PhotometricAligner.align_search`.
+    photo_reloc_tries : keyframes a lost frame is aligned to photometrically, nearest the
+        predicted and the last pose first.
     vignetting : the camera's vignetting exponent c (`PhotometricAligner.falloff`) when
         known (e.g. from a camera file), or None to measure it from the tracked frames.
     seed : seeds the RANSAC samples.
@@ -97,40 +104,13 @@ class RegistrationOptions:
     photo_loop_every: int = 5
     photo_max_turn_deg: float = 3.0
     photo_primary_width: int = 160
+    photo_search_deg: float = 12.0
+    photo_reloc_tries: int = 2
     vignetting: float | None = None
     seed: int = 0
 
 
-@dataclass(frozen=True)
-class FrameRegistration:
-    """One frame's result: its rotation (None if skipped), the keyframe it was measured
-    against and keyframe_from_frame, and how many tracked rays agreed.
-
-    Attributes
-    ----------
-    index : the frame's number, from 0 (the home frame).
-    rotation : (3, 3) world_from_camera as estimated when the frame was added (before loop
-        closures refine it), or None if skipped.
-    keyframe : the index of its keyframe, or None.
-    keyframe_from_frame : (3, 3) its rotation relative to that keyframe, or None.
-    inliers : how many tracked rays agreed.
-    status : "home", "tracked", "keyframe", "relocalized", "direct" (photometric, from the
-        previous frame), "recovered" (photometric, after skipped frames), "floating" or
-        "skipped".
-    floating : tracked, in a stretch not (yet) linked to the home pose.
-    """
-
-    index: int
-    rotation: np.ndarray | None
-    keyframe: int | None
-    keyframe_from_frame: np.ndarray | None
-    inliers: int
-    status: str  # "home", "tracked", "keyframe", "relocalized", "direct", "recovered",
-    # "floating", "skipped"
-    floating: bool = False  # tracked, in a stretch not (yet) linked to the home pose
-
-
-class RotationTracker(_KeyframeGraph):
+class RotationTracker(_Relocalizer):
     """Registers frames one at a time (`add`), then `rotations()` gives the refined rotation
     of every frame (loop closures applied). See the module docstring.
 
@@ -194,6 +174,8 @@ class RotationTracker(_KeyframeGraph):
         self._prev_photo: list | None = None   # the previous frame's
         self._good: tuple[list, FrameRegistration] | None = None  # the last registered frame
         self._last_photo_loop = -10**9
+        self._last_photo_link = -10**9
+        self._photo_links: list = []  # photometric links awaiting a second that agrees
         self._steady = 0  # frames registered in a row, up to the last
         self.photometric = 0
 
@@ -293,15 +275,24 @@ class RotationTracker(_KeyframeGraph):
 
     def _track(self, index: int, g: np.ndarray) -> FrameRegistration:
         o = self.options
-        kf = self.keyframes[-1]
-        kf_i = len(self.keyframes) - 1
         if self._tracks is None or len(self._tracks) < o.min_inliers or \
                 self.camera.width < o.photo_primary_width:
             return self._direct(index, g, 0)
+        res, n = self._track_features(index, g, self._velocity)
+        return self._direct(index, g, n) if res is None else res
+
+    def _track_features(self, index: int, g: np.ndarray, velocity: np.ndarray
+                        ) -> tuple[FrameRegistration | None, int]:
+        """Track the keyframe's corners into this frame (Lucas-Kanade from where `velocity`,
+        prev_from_frame, puts them; checked backward) and fit the rotation by RANSAC: the
+        frame's result (a new keyframe when few tracks remain), or None and the inlier count
+        when the tracks do not fix it."""
+        o = self.options
+        kf = self.keyframes[-1]
+        kf_i = len(self.keyframes) - 1
         p0 = self._tracks.reshape(-1, 1, 2)
-        # constant angular velocity: the keyframe's rays where the predicted rotation puts them
         prev_rot = self._last_rotation
-        predicted = prev_rot @ self._velocity
+        predicted = prev_rot @ velocity
         rows, cols, _ = self.track_camera.direction_to_pixel(
             kf.rays[self._track_ids] @ (predicted.T @ kf.rotation).T)
         guess = np.stack([cols, rows], axis=-1).astype(np.float32).reshape(-1, 1, 2)
@@ -320,26 +311,41 @@ class RotationTracker(_KeyframeGraph):
         ids = self._track_ids[ok]
         pts = p1[ok]
         if len(pts) < o.min_inliers:
-            return self._direct(index, g, len(pts))
+            return None, len(pts)
         r, inl = ransac_rotation(self._rays(pts), kf.rays[ids], self.threshold_rad, self.rng)
         n = int(np.count_nonzero(inl))
         if r is None or n < o.min_inliers or n < o.min_inlier_fraction * len(pts) or \
                 not self._spread(pts[inl]):
-            return self._direct(index, g, n)
+            return None, n
+        if n < 2 * o.min_inliers and not self._images_agree(prev_rot.T @ kf.rotation @ r):
+            return None, n
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
         rotation = kf.rotation @ r
         self._velocity = prev_rot.T @ rotation
         self._measure_vignetting()
         self._last_rotation = rotation
-        status = "tracked"
         if n < min(o.keyframe_tracks, 0.6 * len(kf.points)):
             new = self._make_keyframe(index, g, rotation)
             self.edges.append(_Edge(kf_i, len(self.keyframes) - 1, r, float(n)))
             self._close_loops(new)
             return self._keep(FrameRegistration(index, new.rotation.copy(),
-                                                len(self.keyframes) - 1, np.eye(3), n, "keyframe"))
-        return self._keep(FrameRegistration(index, rotation, kf_i, r, n, status))
+                                                len(self.keyframes) - 1, np.eye(3), n,
+                                                "keyframe")), n
+        return self._keep(FrameRegistration(index, rotation, kf_i, r, n, "tracked")), n
+
+    def _images_agree(self, prev_from_cur: np.ndarray) -> bool:
+        """Whether a turn measured by few tracked corners (under twice options.min_inliers)
+        stands against the images: the photometric fit started from it may move at most one
+        pixel of its finest level (its own deviation is under a tenth of one, the corners'
+        under a third of a tracking pixel). A few corners on foliage or a repeated pattern,
+        tracked across a fast turn, were seen to agree on a turn 2 degrees off. True when
+        there are no images to ask or the images do not fix the turn."""
+        if self._photo is None or self._prev_photo is None:
+            return True
+        fit = self.photo.align(self._prev_photo, self._photo, prev_from_cur)
+        return fit.rotation is None or \
+            angle_between_rad(fit.rotation, prev_from_cur) <= self.photo.fine_pixel_rad
 
     def _spread(self, points: np.ndarray) -> bool:
         """Whether tracked points constrain all three angles: a small cluster (the last
@@ -379,23 +385,41 @@ class RotationTracker(_KeyframeGraph):
     def _direct(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
         """Fallback when too few corners track (a sky, a blank wall, blur, noise): align the
         previous frame's log-luminance pyramid to this one's (`PhotometricAligner`),
-        starting from the constant angular velocity the last frames had. A fit the images do
-        not support is refused and the frame skipped. The frame then becomes a keyframe."""
+        starting from the constant angular velocity the last frames had, and where that fit
+        is refused or the motion is not yet known, from several hypotheses (`_search_fit`).
+        A fit the images do not support is refused and the frame skipped. The frame then
+        becomes a keyframe."""
         prev = self._prev_result
         if prev is None or prev.rotation is None or prev.keyframe is None or \
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
         fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
+        if not self._plausible(fit):
+            fit = self._search_fit(self._prev_photo, self._photo, 1)
+            if fit.rotation is None:
+                return self._fail(index, g, n)
+            # the search found a turn the prediction missed (a sweep's start, a sudden
+            # turn): the corners, tracked from there, measure it finer where they can
+            if self._tracks is not None and len(self._tracks) >= self.options.min_inliers \
+                    and self.camera.width >= self.options.photo_primary_width:
+                res, _ = self._track_features(index, g, fit.rotation)
+                if res is not None:
+                    return res
+        return self._photometric(index, g, prev, fit.rotation, "direct")
+
+    def _plausible(self, fit: PhotometricFit) -> bool:
+        """Whether a frame-to-frame fit from the motion model's prediction is taken: accepted
+        by the aligner, and within `_max_turn_deg` of the prediction."""
         if fit.rotation is None:
-            return self._fail(index, g, n)
+            return False
         off = math.degrees(angle_between_rad(fit.rotation, self._velocity))
         if off > self._max_turn_deg():
             # a fast sweep changes its turn by more where its nods begin: a fit up to three
             # quarters of the turn per frame away is taken when the images agree closely
             speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
             if self._steady < 2 or off > 0.75 * speed or fit.correlation < 0.95:
-                return self._fail(index, g, n)
-        return self._photometric(index, g, prev, fit.rotation, "direct")
+                return False
+        return True
 
     def _max_turn_deg(self) -> float:
         """How far a photometric fit may lie from the motion model's prediction: the option
@@ -431,103 +455,6 @@ class RotationTracker(_KeyframeGraph):
         self._prev_result = None
         self._prev_grey = g
         return FrameRegistration(index, None, None, None, n, "skipped")
-
-    def _lost_frame(self, index: int, g: np.ndarray) -> FrameRegistration:
-        """Relocalize: first align the frame photometrically to the last registered one (the
-        motion model carrying the turn over the frames skipped since), then ORB-match it
-        against keyframes near the last pose, then all."""
-        res = self._recover(index, g)
-        if res is not None:
-            return res
-        kps, desc = self.orb.detectAndCompute(g, None)
-        if desc is None or len(kps) < self.options.loop_min_inliers:
-            return self._fail(index, g, 0)
-        rays = self._rays(np.array([k.pt for k in kps], np.float32))
-        elapsed = max(index - self._last_index, 1)
-        drift = rotation_exp(rotation_log(self._velocity) * min(elapsed, 30))
-        for j in self._relocalize_order(drift):
-            res = self._relocalize(index, g, j, desc, rays, elapsed)
-            if res is not None:
-                return res
-        return self._float(index, g, drift)
-
-    def _recover(self, index: int, g: np.ndarray) -> FrameRegistration | None:
-        """`_lost_frame`'s first try: the photometric fit to the last registered frame from
-        the turn the motion model predicts over the gap, when the gap is short and the
-        motion was known (None when not tried or refused)."""
-        if self._good is None or self._photo is None:
-            return None
-        photo, good = self._good
-        steps = index - good.index
-        # only when the motion was known: from a guess of no motion a gap's turn is a
-        # search, and a wrong minimum looks as good as the right one
-        if steps > self.options.photo_gap or good.keyframe is None or self._steady < 2:
-            return None
-        guess = rotation_exp(rotation_log(self._velocity) * steps)
-        fit = self.photo.align(photo, self._photo, guess)
-        # a gap's turn is predicted less well, and a wrong fit is likelier: a wider
-        # gate but a stricter agreement
-        if fit.rotation is not None and fit.correlation >= 0.8 and \
-                angle_between_rad(fit.rotation, guess) <= \
-                math.radians(self._max_turn_deg() * (1 + 0.5 * (steps - 1))):
-            return self._photometric(index, g, good, fit.rotation, "recovered", steps)
-        return None
-
-    def _relocalize_order(self, drift: np.ndarray) -> list[int]:
-        """The keyframes a lost frame is ORB-matched against, in turn: those near the last
-        pose and near where the last motion (`drift`) would have carried it, then a few
-        others in turn (after a long gap the camera may be anywhere it has been)."""
-        order: list[int] = []
-        for axis in (self._last_rotation[:, 2], (self._last_rotation @ drift)[:, 2]):
-            near = sorted(range(len(self.keyframes)),
-                          key=lambda j: -float(self.keyframes[j].rotation[:, 2] @ axis))
-            order += [j for j in near[:5] if j not in order]
-        count = len(self.keyframes)
-        for step in range(6):
-            j = (self._relocalize_turn + step) % count
-            if j not in order:
-                order.append(j)
-        self._relocalize_turn = (self._relocalize_turn + 6) % max(count, 1)
-        return order
-
-    def _relocalize(self, index: int, g: np.ndarray, j: int, desc: np.ndarray,
-                    rays: np.ndarray, elapsed: int) -> FrameRegistration | None:
-        """A lost frame registered by its ORB features' match to keyframe j (a new keyframe,
-        the motion model restarted from the turn over the `elapsed` frames), or None."""
-        kf = self.keyframes[j]
-        r, n = self._match(kf, desc, rays, None)
-        if r is None:
-            return None
-        rotation = kf.rotation @ r
-        self._lost = False
-        self._segment = kf.segment
-        self._make_keyframe(index, g, rotation)
-        self.edges.append(_Edge(j, len(self.keyframes) - 1, r, float(n), "reloc"))
-        self._prev_grey = g
-        self._velocity = rotation_exp(rotation_log(self._last_rotation.T @ rotation) / elapsed)
-        self._last_rotation = rotation
-        return self._keep(FrameRegistration(index, rotation, len(self.keyframes) - 1,
-                                            np.eye(3), n, "relocalized"))
-
-    def _float(self, index: int, g: np.ndarray, drift: np.ndarray) -> FrameRegistration:
-        """Nothing known in view (new ground after a blank sky): start a floating stretch at
-        the pose the last motion predicts, tracked as usual and joined to the rest when a
-        later keyframe matches one of it (`_link_segments`); never used before that. A frame
-        with too few corners, or corners bunched, is skipped instead."""
-        guess = self._last_rotation @ drift
-        self._segment, self._next_segment = self._next_segment, self._next_segment + 1
-        new = self._make_keyframe(index, g, guess)
-        if len(new.points) < self.options.segment_corners or not self._spread(new.points):
-            self.keyframes.pop()
-            self._segment = self.keyframes[-1].segment if self.keyframes else 0
-            return self._fail(index, g, 0)
-        self._lost = False
-        self._prev_grey = g
-        self._velocity = np.eye(3)
-        self._last_rotation = guess
-        self._link_segments(new)
-        return self._keep(FrameRegistration(index, new.rotation.copy(), len(self.keyframes) - 1,
-                                            np.eye(3), len(new.points), "floating"))
 
     # -- results ---------------------------------------------------------------------------
 

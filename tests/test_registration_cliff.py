@@ -1,0 +1,71 @@
+"""Registration without a cliff (docs/room-capture.md): a sweep whose start turns faster than
+the corners can be tracked from no motion, and a camera too small for corners at all, are
+registered from their first frames on, never at a wrong angle; the photometric search over
+rotation hypotheses finds a turn the motion model does not know and refuses a blank wall.
+
+Each test runs the first frames of a sweep of a bundled panorama (tests/data/envmaps) in a
+few seconds. On the code before the search (commit 384cc9f) the 5 s sweep of the lobby
+registered 9 of these 40 frames and the 70 x 40 camera 1 of these 60 (its home frame).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from camlight.camera import Camera
+from camlight.evaluation import load_panorama
+from camlight.room.registration import PhotometricAligner, RotationTracker, angle_between_rad
+from camlight.room.sweep import SweepPath, simulate_sweep
+
+from conftest import envmap_path
+
+
+def _register(camera: Camera, path: SweepPath, frames: int) -> list[float | None]:
+    """The rotation error (degrees) of each of the first `frames` frames of the lobby's
+    sweep, None where skipped."""
+    sweep = simulate_sweep(load_panorama(envmap_path("pmndrs_lobby")), camera, path)
+    tracker = RotationTracker(sweep.camera)
+    for codes in sweep.codes[:frames]:
+        tracker.add(codes)
+    return [None if r is None else math.degrees(angle_between_rad(r, t))
+            for r, t in zip(tracker.rotations(), sweep.world_from_camera)]
+
+
+def test_a_fast_sweeps_start_is_registered_not_lost():
+    """A 5 s sweep starts at 7-10 degrees a frame (35-50 pixels of a 200-pixel frame): from
+    no motion neither the corners nor a single photometric fit find the first turn."""
+    errs = _register(Camera.from_degrees(200, 150, 62.0, 48.0), SweepPath(seconds=5.0), 40)
+    placed = [e for e in errs if e is not None]
+    assert len(placed) >= 36, errs
+    assert max(placed) < 1.0, max(placed)  # a frame pixel is 0.31 degrees
+
+
+def test_a_tiny_camera_is_registered_from_its_first_frames():
+    """A 70 x 40 camera (a pixel is 0.9 degrees) is registered photometrically throughout;
+    its start was lost before the search and never relinked."""
+    errs = _register(Camera.from_degrees(70, 40, 62.0, 48.0), SweepPath(), 60)
+    placed = [e for e in errs if e is not None]
+    assert len(placed) >= 48, errs
+    assert max(placed) < 2.0, max(placed)  # two of its pixels
+
+
+def test_search_finds_a_turn_the_prediction_misses_and_refuses_a_blank_wall():
+    cam = Camera.from_degrees(200, 150, 62.0, 48.0)
+    sweep = simulate_sweep(load_panorama(envmap_path("pmndrs_lobby")), cam,
+                           SweepPath(seconds=5.0))
+    aligner = PhotometricAligner(sweep.camera)
+    a, b = (aligner.images(c) for c in sweep.codes[1:3])
+    truth = sweep.world_from_camera[1].T @ sweep.world_from_camera[2]
+    turn = math.degrees(angle_between_rad(np.eye(3), truth))
+    assert turn > 6.0  # more than two coarsest pixels from no motion
+    fit = aligner.align_search(a, b, np.eye(3), math.radians(12.0))
+    assert fit.rotation is not None
+    assert math.degrees(angle_between_rad(fit.rotation, truth)) < 0.3
+    starts = aligner.search(a, b, np.eye(3), math.radians(12.0))
+    assert 1 <= len(starts) <= 3
+    assert math.degrees(angle_between_rad(starts[0], truth)) < \
+        2 * math.degrees(aligner.coarse_pixel_rad)
+    blank = aligner.images(np.full_like(sweep.codes[2], 128))
+    assert aligner.align_search(a, blank, np.eye(3), math.radians(12.0)).rotation is None
