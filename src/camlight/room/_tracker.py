@@ -317,7 +317,7 @@ class RotationTracker(_Relocalizer):
         if r is None or n < o.min_inliers or n < o.min_inlier_fraction * len(pts) or \
                 not self._spread(pts[inl]):
             return None, n
-        if n < 2 * o.min_inliers and not self._images_agree(prev_rot.T @ kf.rotation @ r):
+        if n < o.keyframe_tracks and not self._images_agree(prev_rot.T @ kf.rotation @ r):
             return None, n
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
@@ -335,12 +335,13 @@ class RotationTracker(_Relocalizer):
         return self._keep(FrameRegistration(index, rotation, kf_i, r, n, "tracked")), n
 
     def _images_agree(self, prev_from_cur: np.ndarray) -> bool:
-        """Whether a turn measured by few tracked corners (under twice options.min_inliers)
+        """Whether a turn measured by few tracked corners (under options.keyframe_tracks)
         stands against the images: the photometric fit started from it may move at most one
         pixel of its finest level (its own deviation is under a tenth of one, the corners'
-        under a third of a tracking pixel). A few corners on foliage or a repeated pattern,
-        tracked across a fast turn, were seen to agree on a turn 2 degrees off. True when
-        there are no images to ask or the images do not fix the turn."""
+        under a third of a tracking pixel). A few corners on foliage, or along a horizon
+        (which they slide along), tracked across a fast turn, were seen to agree on a turn
+        1-2 degrees off. True when there are no images to ask or the images do not fix the
+        turn."""
         if self._photo is None or self._prev_photo is None:
             return True
         fit = self.photo.align(self._prev_photo, self._photo, prev_from_cur)
