@@ -149,7 +149,11 @@ class _KeyframeGraph:
         # the oldest first: its photometric match undoes most drift
         for j in sorted(self._loop_candidates(kf, me)):
             old = self.keyframes[j]
-            r, n = self._guided(old, kf)
+            # a camera registered photometrically first (options.photo_primary_width) has
+            # too few pixels for corners: their matches, a pixel of 0.9 degrees wide, outweighed
+            # the photometric edges and bent a 70 x 40 camera's sweep by degrees
+            r, n = (None, 0) if self.camera.width < self.options.photo_primary_width else \
+                self._guided(old, kf)
             if r is None and photo_ok and old.photo is not None:
                 # few corners: the photometric fit from where the estimates put it (drift of
                 # a degree or two is within its coarsest level's reach)
