@@ -317,7 +317,8 @@ class RotationTracker(_Relocalizer):
         if r is None or n < o.min_inliers or n < o.min_inlier_fraction * len(pts) or \
                 not self._spread(pts[inl]):
             return None, n
-        if n < o.keyframe_tracks and not self._images_agree(prev_rot.T @ kf.rotation @ r):
+        makes_keyframe = n < min(o.keyframe_tracks, 0.6 * len(kf.points))
+        if makes_keyframe and not self._images_agree(prev_rot.T @ kf.rotation @ r):
             return None, n
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
@@ -325,7 +326,7 @@ class RotationTracker(_Relocalizer):
         self._velocity = prev_rot.T @ rotation
         self._measure_vignetting()
         self._last_rotation = rotation
-        if n < min(o.keyframe_tracks, 0.6 * len(kf.points)):
+        if makes_keyframe:
             new = self._make_keyframe(index, g, rotation)
             self.edges.append(_Edge(kf_i, len(self.keyframes) - 1, r, float(n)))
             self._close_loops(new)
@@ -335,8 +336,8 @@ class RotationTracker(_Relocalizer):
         return self._keep(FrameRegistration(index, rotation, kf_i, r, n, "tracked")), n
 
     def _images_agree(self, prev_from_cur: np.ndarray) -> bool:
-        """Whether a turn measured by few tracked corners (under options.keyframe_tracks)
-        stands against the images: the photometric fit started from it may move at most one
+        """Whether a turn measured by the few tracked corners that make a new keyframe (the
+        frame every later one is measured from) stands against the images: the photometric fit started from it may move at most one
         pixel of its finest level (its own deviation is under a tenth of one, the corners'
         under a third of a tracking pixel). A few corners on foliage, or along a horizon
         (which they slide along), tracked across a fast turn, were seen to agree on a turn
