@@ -24,6 +24,10 @@ _LINEAR_LUT = SRGB_DECODE_LUT.astype(np.float32)
 _CLIP_TRACK = 240
 #: the low-pass of a frame that is itself the finest level (`PhotometricAligner.images`)
 _ANTIALIAS_SIGMA_PX = 0.7
+#: the fewest pixels of a pyramid level below the finest: the default camera's coarsest
+#: (20 x 15); a 70 x 40 camera's third level (18 x 10, a third of it usable under a studio's
+#: lights) left too few to compare, and is left out
+_MIN_LEVEL_PIXELS = 300
 
 
 
@@ -120,7 +124,8 @@ class PhotometricAligner:
     ----------
     camera : the frames' camera at the home pose (its intrinsics; the size of its frames).
     finest_width : width in pixels of the finest level (at most the camera's).
-    levels : pyramid levels, each half the size of the next.
+    levels : pyramid levels, each half the size of the next (fewer where a level below the
+        finest would have under 300 pixels, the default camera's coarsest, 20 x 15).
     min_overlap, min_correlation, max_sd_deg : the acceptance thresholds above.
     vignetting_weight : the pull of c toward `vignetting`, per pixel compared (the default
         holds it there: on smooth images c and the rotation trade off, so the camera's c is
@@ -144,6 +149,8 @@ class PhotometricAligner:
         for k in range(levels):
             w = max(int(round(width / 2 ** k)), 8)
             h = max(int(round(camera.height * w / camera.width)), 6)
+            if k and w * h < _MIN_LEVEL_PIXELS:
+                break  # a tiny camera's coarser levels would hold too few pixels to compare
             cam = self.camera.with_size(w, h)
             self.cameras.insert(0, cam)
             self.rays.insert(0, cam.pixel_directions().reshape(-1, 3))

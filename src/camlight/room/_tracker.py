@@ -57,7 +57,7 @@ class RegistrationOptions:
     edge_reject_deg : a loop edge that disagrees with the optimized graph by more than this
         (degrees) is dropped as a false match.
     photo_width : width in pixels of the photometric alignment's finest level (its pyramid
-        has three levels, each half the next).
+        has up to three levels, each half the next).
     photo_min_correlation : the least correlation of a photometric fit (frame to frame).
     photo_sd_px : the largest standard deviation of a photometric fit's angles, in pixels of
         its finest level (converted to an angle): above it the images do not fix the
