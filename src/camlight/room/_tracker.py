@@ -388,7 +388,8 @@ class RotationTracker(_Relocalizer):
         """Fallback when too few corners track (a sky, a blank wall, blur, noise): align the
         previous frame's log-luminance pyramid to this one's (`PhotometricAligner`),
         starting from the constant angular velocity the last frames had, and where that fit
-        is refused or the motion is not yet known, from several hypotheses (`_search_fit`).
+        is refused, the motion is not yet known or the turn per frame exceeds the gate
+        (options.photo_max_turn_deg), from several hypotheses (`_search_fit`).
         A fit the images do not support is refused and the frame skipped. The frame then
         becomes a keyframe."""
         prev = self._prev_result
@@ -396,7 +397,10 @@ class RotationTracker(_Relocalizer):
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
         fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
-        if not self._plausible(fit):
+        speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
+        # faster than the gate: the prediction may miss by more than a coarsest pixel, and a
+        # fit from it was seen to settle 5 degrees off (correlation 0.98) on a 3 s sweep
+        if not self._plausible(fit) or speed > self.options.photo_max_turn_deg:
             fit = self._search_fit(self._prev_photo, self._photo, 1)
             if fit.rotation is None:
                 return self._fail(index, g, n)
