@@ -318,7 +318,8 @@ class RotationTracker(_Relocalizer):
                 not self._spread(pts[inl]):
             return None, n
         makes_keyframe = n < min(o.keyframe_tracks, 0.6 * len(kf.points))
-        if makes_keyframe and not self._images_agree(prev_rot.T @ kf.rotation @ r):
+        if makes_keyframe and n < 2 * o.min_inliers and \
+                not self._images_agree(prev_rot.T @ kf.rotation @ r):
             return None, n
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
@@ -336,13 +337,16 @@ class RotationTracker(_Relocalizer):
         return self._keep(FrameRegistration(index, rotation, kf_i, r, n, "tracked")), n
 
     def _images_agree(self, prev_from_cur: np.ndarray) -> bool:
-        """Whether a turn measured by the few tracked corners that make a new keyframe (the
-        frame every later one is measured from) stands against the images: the photometric fit started from it may move at most one
-        pixel of its finest level (its own deviation is under a tenth of one, the corners'
-        under a third of a tracking pixel). A few corners on foliage, or along a horizon
-        (which they slide along), tracked across a fast turn, were seen to agree on a turn
-        1-2 degrees off. True when there are no images to ask or the images do not fix the
-        turn."""
+        """Whether a turn measured by the few tracked corners (under twice
+        options.min_inliers) that make a new keyframe (the frame later ones are measured
+        from) stands against the images: the photometric fit started from it may move at
+        most one pixel of its finest level (its own deviation is under a tenth of one, the
+        corners' under a third of a tracking pixel). A dozen corners on foliage, tracked
+        across a fast turn, were seen to agree on a turn 2 degrees off. Not asked of more
+        corners: before the vignetting is measured the images are the biased ones (checking
+        every keyframe under options.keyframe_tracks let a realistic camera's biased fits
+        replace its corners at the start of blender_sunset's sweep, 45 degrees off at the
+        end). True when there are no images to ask or the images do not fix the turn."""
         if self._photo is None or self._prev_photo is None:
             return True
         fit = self.photo.align(self._prev_photo, self._photo, prev_from_cur)
