@@ -26,32 +26,18 @@ import tempfile
 import time
 from pathlib import Path
 
+from _timing import CAMLIGHT, load_average, run_camlight
+
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_ENVMAPS = ROOT / "tests" / "data" / "envmaps"
-CAMLIGHT = [sys.executable, "-m", "camlight"]
-
-
-def _load() -> float:
-    return round(os.getloadavg()[0], 2)
-
-
-def _children_cpu() -> float:
-    import resource
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
+_load = load_average
 
 #: CPU seconds of the last _run's processes (the command and its local workers)
 LAST_CPU = [0.0]
 
 
-def _run(args, **kw) -> tuple[float, subprocess.CompletedProcess]:
-    start, cpu = time.monotonic(), _children_cpu()
-    result = subprocess.run([*CAMLIGHT, *map(str, args)], capture_output=True, text=True, **kw)
-    seconds = time.monotonic() - start
-    LAST_CPU[0] = _children_cpu() - cpu
-    if result.returncode != 0:
-        raise SystemExit(f"{' '.join(map(str, args))} failed:\n{result.stderr[-2000:]}")
+def _run(args) -> tuple[float, subprocess.CompletedProcess]:
+    seconds, LAST_CPU[0], result = run_camlight(args)
     return seconds, result
 
 

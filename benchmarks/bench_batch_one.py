@@ -19,27 +19,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import statistics
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
+
+from _timing import load_average, run_camlight
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_ENVMAPS = ROOT / "tests" / "data" / "envmaps"
-CAMLIGHT = [sys.executable, "-m", "camlight"]
-
-
-def _load() -> float:
-    return round(os.getloadavg()[0], 2)
-
-
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
+_load = load_average
 
 #: what every Dask worker has (Dask's nanny sets it): one BLAS thread
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -51,13 +39,8 @@ def _run(args, src: Path | None = None, extra_env: dict | None = None) -> dict:
     if src is not None:
         env["PYTHONPATH"] = os.pathsep.join(
             [str(src), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    start, cpu = time.monotonic(), _children_cpu()
-    result = subprocess.run([*CAMLIGHT, *map(str, args)], capture_output=True, text=True,
-                            env=env)
-    wall = time.monotonic() - start
-    if result.returncode != 0:
-        raise SystemExit(f"camlight {' '.join(map(str, args))} failed:\n{result.stderr[-2000:]}")
-    return {"wall_s": wall, "cpu_s": _children_cpu() - cpu, "stderr": result.stderr}
+    wall, cpu, result = run_camlight(args, env)
+    return {"wall_s": wall, "cpu_s": cpu, "stderr": result.stderr}
 
 
 def _batch(envmaps: Path, yaws: str, out: Path, src: Path | None = None) -> dict:

@@ -17,43 +17,23 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import statistics
 import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import CAMLIGHT, load_average, run_camlight
 
-CAMLIGHT = [sys.executable, "-m", "camlight"]
-
-
-def _load() -> float:
-    return round(os.getloadavg()[0], 2)
+_load = load_average
 
 
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
-
-#: CPU seconds of the last export process (user + system, all its threads)
-LAST_CPU = [0.0]
-
-
-def _export(capture: Path, out: Path, size: int, numba: bool) -> float:
+def _export(capture: Path, out: Path, size: int, numba: bool) -> tuple[float, float]:
+    """One export's wall and CPU seconds (user + system, all its threads)."""
     env = {**os.environ, "CAMLIGHT_NO_NUMBA": "0" if numba else "1"}
-    start, cpu = time.monotonic(), _children_cpu()
-    result = subprocess.run([*CAMLIGHT, "export", capture, "--format", "cube-faces",
-                             "--size", str(size), "-o", out, "-q"], capture_output=True,
-                            text=True, env=env)
-    seconds = time.monotonic() - start
-    LAST_CPU[0] = _children_cpu() - cpu
-    if result.returncode != 0:
-        raise SystemExit(f"export failed:\n{result.stderr[-2000:]}")
-    return seconds
+    wall, cpu, _ = run_camlight(["export", capture, "--format", "cube-faces", "--size", size,
+                                 "-o", out, "-q"], env)
+    return wall, cpu
 
 
 def _faces(folder: Path) -> np.ndarray:
@@ -79,8 +59,9 @@ def main() -> int:
         _export(capture, tmp / "warm", args.size, True)  # numba compiles into its cache once
         for r in range(args.repeats):
             for name, numba in (("numpy", False), ("compiled", True)):
-                times[name].append(_export(capture, tmp / f"{name}{r}", args.size, numba))
-                cpu[name].append(LAST_CPU[0])
+                wall, cpu_s = _export(capture, tmp / f"{name}{r}", args.size, numba)
+                times[name].append(wall)
+                cpu[name].append(cpu_s)
             loads.append(_load())
             print(f"repeat {r + 1}: numpy {times['numpy'][-1]:.1f} s ({cpu['numpy'][-1]:.1f} CPU "
                   f"s), compiled {times['compiled'][-1]:.1f} s ({cpu['compiled'][-1]:.1f} CPU s); "
