@@ -341,7 +341,7 @@ def fit_highlight_model(samples: list[HighlightSample], group_deg: float = GROUP
     wt = np.sqrt(share) + 1e-3
     panos = np.array([s.panorama for s in samples])
     names = tuple(sorted(set(panos.tolist())))
-    form = forms[0] if len(names) < 3 else min(
+    form = forms[0] if len(names) < 3 or len(forms) == 1 else min(
         forms, key=lambda f: _held_out_error(x[:, :_FORM_COLUMNS[f]], y, wt, share, panos))
     coef = _weighted_fit(x[:, :_FORM_COLUMNS[form]], y, wt)
     level = float(coef[2]) if coef.size > 2 else 0.0
