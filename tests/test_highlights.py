@@ -157,6 +157,8 @@ def test_the_level_form_is_chosen_inside_the_training_set_and_recovers_its_law()
     # an old model file (no level_slope) reads as the size law
     old = {k: v for k, v in model.to_dict().items() if k != "level_slope"}
     assert HighlightModel.from_dict(old).level_slope == 0.0
+    with pytest.raises(InputError, match="finite"):
+        HighlightModel.from_dict({**model.to_dict(), "level_slope": float("nan")})
 
 
 def test_the_level_form_raises_a_light_that_clipped_far_above_the_room_more():

@@ -176,16 +176,21 @@ class HighlightModel:
         Raises
         ------
         InputError
-            If intercept or slope is missing, or a value is not a number.
+            If intercept or slope is missing, or a value is not a finite number.
         """
         try:
-            return cls(float(data["intercept"]), float(data["slope"]),
-                       float(data.get("group_deg", GROUP_DEG)),
-                       tuple(str(n) for n in data.get("trained_on", ())),
-                       int(data.get("min_pixels", MIN_PIXELS)),
-                       float(data.get("level_slope", 0.0)))
+            model = cls(float(data["intercept"]), float(data["slope"]),
+                        float(data.get("group_deg", GROUP_DEG)),
+                        tuple(str(n) for n in data.get("trained_on", ())),
+                        int(data.get("min_pixels", MIN_PIXELS)),
+                        float(data.get("level_slope", 0.0)))
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"a highlight model needs intercept and slope: {exc}") from None
+        numbers = (model.intercept, model.slope, model.group_deg, model.level_slope)
+        if not all(math.isfinite(v) for v in numbers):
+            raise InputError(f"a highlight model's intercept, slope, group_deg and level_slope "
+                             f"must be finite numbers, got {numbers}")
+        return model
 
     @classmethod
     def shipped(cls) -> "HighlightModel":
