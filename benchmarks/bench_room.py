@@ -119,13 +119,15 @@ def bench_live(room_path: Path) -> dict:
     interleaved frame by frame so that the shared machine's load falls on both alike."""
     from camlight.capture import default_webcam, simulate_webcam
     from camlight.evaluation import load_panorama
+    from camlight.extrapolation import Extrapolation
     from camlight.pipeline import Pipeline, Settings
     from camlight.room import RoomMap
 
     cam = default_webcam().with_size(640, 480)
     frame = simulate_webcam(load_panorama(LOBBY), cam).linear
     room = RoomMap.load(room_path)
-    pipes = {"without": Pipeline(cam, Settings()), "with_room": Pipeline(cam, Settings(room=room))}
+    with_room = Settings(extrapolation=Extrapolation("room", {"room": room}))
+    pipes = {"without": Pipeline(cam, Settings()), "with_room": Pipeline(cam, with_room)}
     for pipe in pipes.values():
         pipe.process(frame, maps_only=True)  # the per-camera precomputation, once
     times: dict[str, list[float]] = {k: [] for k in pipes}
