@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from camlight.camera import Camera
 from camlight.evaluation import load_panorama
@@ -69,3 +70,35 @@ def test_search_finds_a_turn_the_prediction_misses_and_refuses_a_blank_wall():
         2 * math.degrees(aligner.coarse_pixel_rad)
     blank = aligner.images(np.full_like(sweep.codes[2], 128))
     assert aligner.align_search(a, blank, np.eye(3), math.radians(12.0)).rotation is None
+
+
+def _register_every_other(steps: int, frames: int = 40) -> list[float | None]:
+    """The rotation errors (degrees) of the even frames of the lobby's 5 s sweep registered
+    alone (as a bracket registers its reference frames, the darker ones between set aside),
+    the tracker told the frames are `steps` intervals apart."""
+    cam = Camera.from_degrees(200, 150, 62.0, 48.0)
+    sweep = simulate_sweep(load_panorama(envmap_path("pmndrs_lobby")), cam,
+                           SweepPath(seconds=5.0))
+    tracker = RotationTracker(sweep.camera)
+    for i, codes in enumerate(sweep.codes[:frames:2]):
+        tracker.add(codes, steps=steps if i else 1)
+    return [None if r is None else math.degrees(angle_between_rad(r, t))
+            for r, t in zip(tracker.rotations(), sweep.world_from_camera[:frames:2])]
+
+
+def test_frames_set_aside_between_tracked_ones_widen_the_motion_models_step():
+    """A bracketed 5 s sweep registers every other frame: 15-20 degrees between them. Told
+    the two intervals, the motion model and the search carry the turn over both; taken as
+    one interval (the tracker before `steps`) the prediction misses by a whole turn."""
+    told = _register_every_other(2)
+    placed = [e for e in told if e is not None]
+    assert len(placed) >= 18, told
+    assert max(placed) < 1.0, max(placed)
+    untold = _register_every_other(1)
+    assert sum(e is not None and e < 1.0 for e in untold) < len(placed), (told, untold)
+
+
+def test_steps_must_be_whole_intervals():
+    tracker = RotationTracker(Camera.from_degrees(64, 48, 62.0, 48.0))
+    with pytest.raises(ValueError):
+        tracker.add(np.zeros((48, 64, 3), np.uint8), steps=0)

@@ -33,7 +33,7 @@ class _Relocalizer(_KeyframeGraph):
         res = self._recover(index, g)
         if res is not None:
             return res
-        elapsed = max(index - self._last_index, 1)
+        elapsed = max(self._step(index, self._last_index), 1)
         drift = rotation_exp(rotation_log(self._velocity) * min(elapsed, 30))
         kps, desc = self.orb.detectAndCompute(g, None)
         orb_ok = desc is not None and len(kps) >= self.options.loop_min_inliers
@@ -92,8 +92,8 @@ class _Relocalizer(_KeyframeGraph):
         if self._good is None or self._photo is None:
             return None
         photo, good = self._good
-        steps = index - good.index
-        if steps > self.options.photo_gap or good.keyframe is None:
+        steps = self._step(index, good.index)
+        if index - good.index > self.options.photo_gap or good.keyframe is None:
             return None
         if self._steady >= 2:
             guess = rotation_exp(rotation_log(self._velocity) * steps)

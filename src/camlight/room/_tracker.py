@@ -139,7 +139,8 @@ class RotationTracker(_Relocalizer):
         self._min_distance = max(tw / 60.0, 3.0)
         self._erode = np.ones((5, 5), np.uint8)
         self._trackable: np.ndarray | None = None
-        self._velocity = np.eye(3)  # prev_from_frame of the last step: the motion predicted
+        self._velocity = np.eye(3)  # prev_from_frame over one frame: the motion predicted
+        self._times: list[int] = []  # each added frame's time, in frames since the first
         self.rng = np.random.default_rng(o.seed)
         # small patches and a low FAST threshold: a 320-pixel frame of a room has few strong
         # corners, and the default 31-pixel patch leaves out a fifth of the frame
@@ -245,20 +246,26 @@ class RotationTracker(_Relocalizer):
 
     # -- frames ----------------------------------------------------------------------------
 
-    def add(self, codes_rgb: np.ndarray | None = None, *, grey: np.ndarray | None = None
-            ) -> FrameRegistration:
+    def add(self, codes_rgb: np.ndarray | None = None, *, grey: np.ndarray | None = None,
+            steps: int = 1) -> FrameRegistration:
         """Register the next frame (8-bit RGB codes, or its tracking grey frame).
 
         Parameters
         ----------
         codes_rgb : (H, W, 3) uint8 sRGB codes, RGB order (ignored when `grey` is given).
         grey : the frame's `grey` tracking frame, when already made.
+        steps : the frame intervals since the frame added before it (1: the next frame; 2
+            where a bracket's darker frame between them was not registered): the motion
+            model carries the turn over all of them, and the searches reach as far.
 
         Returns
         -------
         FrameRegistration : the first frame is the home pose (identity rotation).
         """
         index = len(self.frames)
+        if steps < 1 or steps != int(steps):
+            raise ValueError(f"expected a whole number of frame intervals >= 1, got {steps}")
+        self._times.append(self._times[-1] + int(steps) if self._times else 0)
         g = self.grey(codes_rgb) if grey is None else grey
         self._prev_photo = self._photo
         self._photo = self.photo.images(codes_rgb) if grey is None else None
@@ -278,8 +285,23 @@ class RotationTracker(_Relocalizer):
         if self._tracks is None or len(self._tracks) < o.min_inliers or \
                 self.camera.width < o.photo_primary_width:
             return self._direct(index, g, 0)
-        res, n = self._track_features(index, g, self._velocity)
+        res, n = self._track_features(index, g, self._predicted(self._step(index)))
         return self._direct(index, g, n) if res is None else res
+
+    def _step(self, index: int, since: int | None = None) -> int:
+        """Frame intervals between added frame `since` (default: the one before `index`)
+        and frame `index`: their index difference unless frames between were not added."""
+        since = index - 1 if since is None else since
+        return self._times[index] - self._times[since]
+
+    def _predicted(self, steps: int) -> np.ndarray:
+        """The motion model's turn (prev_from_frame) over `steps` frame intervals."""
+        return self._velocity if steps == 1 else \
+            rotation_exp(rotation_log(self._velocity) * steps)
+
+    def _per_frame(self, turn: np.ndarray, steps: int) -> np.ndarray:
+        """A turn measured over `steps` frame intervals as the motion model's turn per one."""
+        return turn if steps == 1 else rotation_exp(rotation_log(turn) / steps)
 
     def _track_features(self, index: int, g: np.ndarray, velocity: np.ndarray
                         ) -> tuple[FrameRegistration | None, int]:
@@ -324,8 +346,8 @@ class RotationTracker(_Relocalizer):
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
         rotation = kf.rotation @ r
-        self._velocity = prev_rot.T @ rotation
-        self._measure_vignetting()
+        self._velocity = self._per_frame(prev_rot.T @ rotation, self._step(index))
+        self._measure_vignetting(prev_rot.T @ rotation)
         self._last_rotation = rotation
         if makes_keyframe:
             new = self._make_keyframe(index, g, rotation)
@@ -373,14 +395,15 @@ class RotationTracker(_Relocalizer):
             self._good = (self._photo, res)
         return res
 
-    def _measure_vignetting(self) -> None:
-        """Add the evidence of this frame and the previous one (their turn measured by the
-        tracked features) to the running estimate of the vignetting, unless it was given."""
+    def _measure_vignetting(self, prev_from_cur: np.ndarray) -> None:
+        """Add the evidence of this frame and the previous one (`prev_from_cur`, their turn
+        measured by the tracked features) to the running estimate of the vignetting, unless
+        it was given."""
         if self.options.vignetting is not None or self._photo is None or \
                 self._prev_photo is None:
             return
         num, den = self.photo.vignetting_evidence(self._prev_photo, self._photo,
-                                                  self._velocity)
+                                                  prev_from_cur)
         sums = self._vignetting_sums
         sums[0] += num
         sums[1] += den
@@ -400,12 +423,15 @@ class RotationTracker(_Relocalizer):
         if prev is None or prev.rotation is None or prev.keyframe is None or \
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
-        fit = self.photo.align(self._prev_photo, self._photo, self._velocity)
+        steps = self._step(index)
+        predicted = self._predicted(steps)
+        fit = self.photo.align(self._prev_photo, self._photo, predicted)
         speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
         # faster than the gate: the prediction may miss by more than a coarsest pixel, and a
         # fit from it was seen to settle 5 degrees off (correlation 0.98) on a 3 s sweep
-        if not self._plausible(fit) or speed > self.options.photo_max_turn_deg:
-            fit = self._search_fit(self._prev_photo, self._photo, 1)
+        if not self._plausible(fit, predicted, steps) or \
+                speed > self.options.photo_max_turn_deg:
+            fit = self._search_fit(self._prev_photo, self._photo, steps)
             if fit.rotation is None:
                 return self._fail(index, g, n)
             # the search found a turn the prediction missed (a sweep's start, a sudden
@@ -415,18 +441,19 @@ class RotationTracker(_Relocalizer):
                 res, _ = self._track_features(index, g, fit.rotation)
                 if res is not None:
                     return res
-        return self._photometric(index, g, prev, fit.rotation, "direct")
+        return self._photometric(index, g, prev, fit.rotation, "direct", steps)
 
-    def _plausible(self, fit: PhotometricFit) -> bool:
-        """Whether a frame-to-frame fit from the motion model's prediction is taken: accepted
-        by the aligner, and within `_max_turn_deg` of the prediction."""
+    def _plausible(self, fit: PhotometricFit, predicted: np.ndarray, steps: int = 1) -> bool:
+        """Whether a fit from the motion model's prediction over `steps` frame intervals
+        (`predicted`) is taken: accepted by the aligner, and within `_max_turn_deg` of the
+        prediction (widened over several intervals as a recovered gap's is)."""
         if fit.rotation is None:
             return False
-        off = math.degrees(angle_between_rad(fit.rotation, self._velocity))
-        if off > self._max_turn_deg():
+        off = math.degrees(angle_between_rad(fit.rotation, predicted))
+        if off > self._max_turn_deg() * (1 + 0.5 * (steps - 1)):
             # a fast sweep changes its turn by more where its nods begin: a fit up to three
             # quarters of the turn per frame away is taken when the images agree closely
-            speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
+            speed = math.degrees(float(np.linalg.norm(rotation_log(predicted))))
             if self._steady < 2 or off > 0.75 * speed or fit.correlation < 0.95:
                 return False
         return True

@@ -13,14 +13,15 @@ their floors by the learned highlight model (camlight.room.highlights).
 A bracketed sweep (`SweepBracket`, ``capture --bracket``): the camera's own exposure (EV 0,
 its auto exposure or the level it was locked at) alternates frame by frame with darker stops,
 down to its shortest exposure. The frames at most TRACK_EV below the camera's own level are
-registered, their gains found from the overlap as an LDR sweep's are (a frame 6 stops darker
-shows little but its lights); each darker frame takes the rotation interpolated between the
-registered frames on either side of it (spherical linear interpolation: the sweep turns
-smoothly over a frame) and the gain of the registered frame after it times 2^(its ev - that
-frame's) (the camera's level is the one its last metering set, which the next frame keeps),
-and all of them are merged per
-direction by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured
-wherever some darker frame unclipped it.
+registered, their gains found from the overlap as an LDR sweep's are, the tracker told the
+frame intervals between two of them (a darker frame set aside between: its motion model
+carries the turn over both). A frame 6 stops darker shows little but its lights, so each
+darker frame takes the rotation interpolated between the registered frames on either side of
+it (spherical linear interpolation: the sweep turns smoothly over a frame) and the gain of
+the registered frame after it times 2^(its ev - that frame's) (the camera's level is the one
+its last metering set, which the next frame keeps), and all of them are merged per direction
+by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured wherever some
+darker frame unclipped it.
 """
 
 from __future__ import annotations
@@ -379,7 +380,8 @@ def _track(frames: Iterable[np.ndarray], home: Camera, options, rows: int,
         if sweep.home_codes is not None and ev < -TRACK_EV:
             sweep.darker.append((n - 1, ev, acc.reduce(codes)))
             continue
-        res = tracker.add(codes)
+        # a darker frame set aside between two tracked ones: the turn spans two intervals
+        res = tracker.add(codes, steps=n - 1 - sweep.order[-1] if sweep.order else 1)
         sweep.order.append(n - 1)
         sweep.order_ev.append(ev)
         if sweep.home_codes is None:
