@@ -280,3 +280,34 @@ def test_eval_sweep_self_calibrates_a_lens_the_capture_is_not_told():
     assert found["distortion"][0] == pytest.approx(lens.distortion[0], abs=0.02)
     assert runs[False]["rotation_median_deg"] > 0.5
     assert runs[True]["rotation_median_deg"] < 0.5 * runs[False]["rotation_median_deg"]
+
+
+def _small_sun(row: int, col: int, value: float = 0.5) -> EnvMap:
+    """A 512 x 1024 lat-long room of radiance 0.1 with a 2 x 2-pixel sun (0.7 degrees)."""
+    data = np.full((512, 1024, 3), 0.1, np.float32)
+    data[row:row + 2, col:col + 2] = value
+    return EnvMap(data, "latlong")
+
+
+@pytest.mark.parametrize("offset", [0, 1])
+def test_a_coarse_cameras_pixels_integrate_a_sun_smaller_than_them(offset):
+    """A 70 x 40 camera's pixel (0.9 degrees) holds a 0.7-degree sun: the pixel is the area
+    mean of what falls on it, so the frame holds the sun's energy wherever it falls. One ray a
+    pixel (the simulator before `pixel_samples`) read the sun at a point: 1.7 and 2.3 times its
+    energy at these two offsets."""
+    cam = Camera.from_degrees(70, 40, 62.0, 48.0)
+    home = cam.pixel_to_direction(np.array(19.5), np.array(34.5))  # the frame's centre
+    phi, elev = math.atan2(-home[0], home[2]), math.asin(home[1])
+    col = int(phi * 1024 / (2 * math.pi) + 512) + offset
+    row = int(256 - elev * 512 / math.pi) + offset
+    sweep = simulate_sweep(_small_sun(row, col), cam,
+                           SweepPath(seconds=0.2, noise_std=0.0))
+    linear = SRGB_DECODE_LUT[sweep.codes[0]].mean(axis=-1) / sweep.exposure[0]
+    rr, cc = np.meshgrid(np.arange(40), np.arange(70), indexing="ij")
+    d = cam.pixel_to_direction(rr, cc)
+    # a pixel's solid angle: the cross product of its neighbours' ray differences
+    omega = np.linalg.norm(np.cross(np.gradient(d, axis=0), np.gradient(d, axis=1)), axis=-1)
+    sun_energy = 4 * 0.4 * (math.pi / 512) * (2 * math.pi / 1024) * math.cos(elev)
+    background = np.median(linear)  # 0.1 as the 8-bit code decodes it
+    seen = float(((linear - background) * omega).sum())
+    assert seen == pytest.approx(sun_energy, rel=0.15), (seen / sun_energy)

@@ -51,7 +51,8 @@ from ..colour import luminance
 from ..envmap import EnvMap
 from ..errors import UsageError
 
-__all__ = ["SweepPath", "SweepFrames", "simulate_sweep", "sweep_angles", "sweep_path"]
+__all__ = ["SweepPath", "SweepFrames", "pixel_samples", "simulate_sweep", "sweep_angles",
+           "sweep_path"]
 
 
 @dataclass(frozen=True)
@@ -240,7 +241,8 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     """Render the sweep `path` of `panorama` seen by `camera` (its own orientation ignored).
 
     Each frame is the panorama's radiance along the camera's pixel rays (through the effects'
-    lens distortion) turned to the frame's rotation, integrated over the exposure
+    lens distortion; s x s rays a pixel, averaged, where the camera's pixels are coarser than
+    the panorama's: `pixel_samples`) turned to the frame's rotation, integrated over the exposure
     (`CameraEffects.exposure_s`: sub-frames at the rotations the path passes through, one
     every pixel of motion, each row at its own time with a rolling shutter), times the vignetting; then exposed by the
     lagging auto exposure (metered on that radiance), white-balanced (the lagging grey world,
@@ -269,11 +271,16 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     rng = rng if rng is not None else np.random.default_rng(0)
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     render = _Renderer(panorama)
-    rays = effects.pixel_rays(home).astype(np.float32)          # (H, W, 3) camera frame
+    sub = pixel_samples(home, panorama)
+    rows, cols = _sub_pixel_grid(home, sub)
+    # (s H, s W, 3) camera frame: s x s rays a pixel where its pixels are coarser than the
+    # panorama's (a pixel integrates what falls on it; one ray would pick a small sun or miss it)
+    rays = effects.pixel_rays(home, rows, cols).astype(np.float32)
     vignette = effects.vignette(home)[..., None] if effects.vignetting else None
     awb = GreyWorldBalance(effects.awb_rate) if effects.awb_rate > 0 else None
     h, w = camera.height, camera.width
-    rows_late = ((np.arange(h) / max(h - 1, 1)) - 0.5) * effects.readout_s * path.fps
+    row_of = np.arange(h) if rows is None else rows[:, 0]
+    rows_late = ((row_of / max(h - 1, 1)) - 0.5) * effects.readout_s * path.fps
     yaws, pitches = sweep_path(path)
     n = yaws.size
     codes = np.empty((n, h, w, 3), np.uint8)
@@ -283,7 +290,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     log_k = None
     evs = np.zeros(n)
     for i in range(n):
-        radiance = _frame_radiance(render, path, effects, home, rays, rows_late, i)
+        radiance = _frame_radiance(render, path, effects, home, rays, rows_late, i, sub)
         if vignette is not None:
             radiance *= vignette
         mean = max(float(luminance(radiance).mean()), 1e-12)
@@ -312,7 +319,8 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
 
 
 def _frame_radiance(render, path: SweepPath, effects: CameraEffects, home: Camera,
-                    rays: np.ndarray, rows_late: np.ndarray, i: int) -> np.ndarray:
+                    rays: np.ndarray, rows_late: np.ndarray, i: int, sub: int = 1
+                    ) -> np.ndarray:
     """Frame `i`'s radiance (H, W, 3) float32 along the camera's pixel `rays`, averaged over
     its exposure's sub-frames, each row at its own time (`rows_late`, frames) with a rolling
     shutter."""
@@ -327,9 +335,50 @@ def _frame_radiance(render, path: SweepPath, effects: CameraEffects, home: Camer
         else:
             r = _world_from_camera(*sweep_angles(path, np.array(i + off))).astype(np.float32)
             dirs = rays @ r.T
-        radiance += render(dirs)
+        seen = render(dirs)
+        radiance += seen if sub == 1 else seen.reshape(h, sub, w, sub, 3).mean(axis=(1, 3))
     radiance *= np.float32(1.0 / len(offsets))
     return radiance
+
+
+def pixel_samples(camera: Camera, panorama: EnvMap) -> int:
+    """Rays per pixel, each way, that `simulate_sweep` averages: enough that they lie no
+    farther apart than the panorama's pixels (a lat-long one's: 180 degrees over its rows;
+    another projection's: the square root of its mean solid angle a pixel), at most 8; 1 for
+    a camera finer than the panorama (the default 320 x 240 sweep on every panorama here).
+
+    Parameters
+    ----------
+    camera : the sweep's webcam.
+    panorama : the room it sees.
+
+    Returns
+    -------
+    int : s >= 1, the frame is rendered as s x s rays a pixel, averaged.
+
+    Examples
+    --------
+    >>> pano = EnvMap(np.zeros((512, 1024, 3), np.float32), "latlong")
+    >>> pixel_samples(Camera.from_degrees(320, 240, 62.0, 48.0), pano)
+    1
+    >>> pixel_samples(Camera.from_degrees(70, 40, 62.0, 48.0), pano)
+    3
+    """
+    h, w = panorama.data.shape[:2]
+    pano_px = math.pi / h if panorama.projection == "latlong" else math.sqrt(4 * math.pi / (h * w))
+    camera_px = camera.fov_x_eff / camera.width
+    return int(min(max(math.ceil(camera_px / pano_px - 1e-6), 1), 8))
+
+
+def _sub_pixel_grid(camera: Camera, sub: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """(rows, cols) of `sub` x `sub` rays spread evenly over each pixel, (s H, s W) each, the
+    s x s of a pixel together; (None, None) for one ray a pixel (the pixels' centres)."""
+    if sub == 1:
+        return None, None
+    offsets = (np.arange(sub) + 0.5) / sub - 0.5
+    rows = (np.arange(camera.height)[:, None] + offsets[None, :]).ravel()
+    cols = (np.arange(camera.width)[:, None] + offsets[None, :]).ravel()
+    return np.meshgrid(rows, cols, indexing="ij")
 
 
 def _codes(exposed: np.ndarray, effects: CameraEffects, noise_std: float,
