@@ -271,16 +271,10 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     rng = rng if rng is not None else np.random.default_rng(0)
     home = replace(camera, yaw_rad=0.0, pitch_rad=0.0, roll_rad=0.0)
     render = _Renderer(panorama)
-    sub = pixel_samples(home, panorama)
-    rows, cols = _sub_pixel_grid(home, sub)
-    # (s H, s W, 3) camera frame: s x s rays a pixel where its pixels are coarser than the
-    # panorama's (a pixel integrates what falls on it; one ray would pick a small sun or miss it)
-    rays = effects.pixel_rays(home, rows, cols).astype(np.float32)
+    rays, rows_late, sub = _sweep_rays(effects, home, panorama, path)
     vignette = effects.vignette(home)[..., None] if effects.vignetting else None
     awb = GreyWorldBalance(effects.awb_rate) if effects.awb_rate > 0 else None
     h, w = camera.height, camera.width
-    row_of = np.arange(h) if rows is None else rows[:, 0]
-    rows_late = ((row_of / max(h - 1, 1)) - 0.5) * effects.readout_s * path.fps
     yaws, pitches = sweep_path(path)
     n = yaws.size
     codes = np.empty((n, h, w, 3), np.uint8)
@@ -368,6 +362,20 @@ def pixel_samples(camera: Camera, panorama: EnvMap) -> int:
     pano_px = math.pi / h if panorama.projection == "latlong" else math.sqrt(4 * math.pi / (h * w))
     camera_px = camera.fov_x_eff / camera.width
     return int(min(max(math.ceil(camera_px / pano_px - 1e-6), 1), 8))
+
+
+def _sweep_rays(effects: CameraEffects, home: Camera, panorama: EnvMap, path: SweepPath
+                ) -> tuple[np.ndarray, np.ndarray, int]:
+    """(rays (s H, s W, 3) float32 in the camera frame, each ray row's readout delay in frames
+    (s H,), s): s x s rays a pixel where its pixels are coarser than the panorama's
+    (`pixel_samples`: a pixel integrates what falls on it; one ray would pick a small sun or
+    miss it), through the effects' lens."""
+    sub = pixel_samples(home, panorama)
+    rows, cols = _sub_pixel_grid(home, sub)
+    rays = effects.pixel_rays(home, rows, cols).astype(np.float32)
+    row_of = np.arange(home.height) if rows is None else rows[:, 0]
+    rows_late = ((row_of / max(home.height - 1, 1)) - 0.5) * effects.readout_s * path.fps
+    return rays, rows_late, sub
 
 
 def _sub_pixel_grid(camera: Camera, sub: int) -> tuple[np.ndarray | None, np.ndarray | None]:
