@@ -14,8 +14,10 @@ from ..projections import get_projection
 
 #: clipped map pixels closer than this (degrees) are one light
 GROUP_DEG = 28.0
-#: a light of fewer map pixels is a glint, left at its floor: on the 19 panoramas' sweeps every
-#: isolated one-pixel clipped spot had a true energy at most its floor's
+#: a light of fewer map pixels is a glint, left at its floor: of the isolated one-pixel clipped
+#: spots of the 19 panoramas' sweeps (true rotations), 21 of 25 hold 0.5-1.4 times their
+#: floor's energy; blender_interior's sun in the bracketed sweep holds 3.8 times (13% of the
+#: scene), three others 4-7 times (under 0.4% of theirs)
 MIN_PIXELS = 2
 
 
