@@ -346,8 +346,9 @@ class RotationTracker(_Relocalizer):
         self._tracks, self._track_ids = pts[inl], ids[inl]
         self._prev_grey = g
         rotation = kf.rotation @ r
-        self._velocity = self._per_frame(prev_rot.T @ rotation, self._step(index))
-        self._measure_vignetting(prev_rot.T @ rotation)
+        turn = prev_rot.T @ rotation  # over this step's frame intervals
+        self._velocity = self._per_frame(turn, self._step(index))
+        self._measure_vignetting(turn)
         self._last_rotation = rotation
         if makes_keyframe:
             new = self._make_keyframe(index, g, rotation)
