@@ -18,13 +18,13 @@ from camlight.camera import Camera
 from camlight.errors import UsageError
 from camlight.evaluation import load_panorama
 from camlight.projections import get_projection
-from camlight.room.capture import (AUTO_STEP_EV, SweepBracket, capture_room, parse_bracket,
-                                   slerp_rotation)
+from camlight.room.capture import (AUTO_STEP_EV, SweepBracket, _place_darker, capture_room,
+                                   parse_bracket, slerp_rotation)
 from camlight.room.evaluation import brightest_light, panorama_source
 from camlight.room.highlights import ProfileEstimate
 from camlight.room.registration import angle_between_rad, rotation_exp
 from camlight.room.roommap import RoomMap
-from camlight.room.sweep import SweepPath, simulate_sweep
+from camlight.room.sweep import SweepPath, _world_from_camera, simulate_sweep, sweep_path
 
 from conftest import envmap_path
 from tolerances import F32_RTOL, F64_CHAIN_ATOL, F64_CHAIN_RTOL
@@ -100,6 +100,33 @@ def test_slerp_rotation_is_the_geodesic():
     half = angle_between_rad(a, mid)
     assert half == pytest.approx(angle_between_rad(mid, b), rel=F64_CHAIN_RTOL)
     assert half == pytest.approx(angle_between_rad(a, b) / 2, rel=F64_CHAIN_RTOL)
+
+
+def test_darker_frames_follow_the_sweeps_turn_between_their_neighbours():
+    # a 5 s sweep's path, every other frame registered at its true rotation: each darker frame
+    # in between is placed on the cubic through four registered frames; the slerp between
+    # its two neighbours misses the turn's acceleration (0.39 degrees in the median; the
+    # path's ramp in and out has a kink, where neither is exact)
+    path = SweepPath(seconds=5.0)
+    yaw, pitch = sweep_path(path)
+    truth = _world_from_camera(yaw, pitch)
+    order = list(range(0, path.frames, 2))
+    darker = [(f, -6.0, None) for f in range(1, path.frames - 1, 2)]
+    placed = _place_darker(darker, order, [truth[f] for f in order])
+    assert [p[0] for p in placed] == [f for f, _, _ in darker]
+    err = np.degrees([angle_between_rad(r, truth[f]) for f, _, r, _ in placed])
+    slerp = np.degrees([angle_between_rad(slerp_rotation(truth[f - 1], truth[f + 1], 0.5),
+                                          truth[f]) for f, _, _ in darker])
+    assert np.median(slerp) > 0.3
+    assert np.median(err) < 0.02
+    assert np.percentile(err, 95) < 0.6 * np.percentile(slerp, 95)
+    # an outer neighbour that did not register: the slerp between the two that did
+    gap = [truth[f] for f in order]
+    gap[3] = None
+    f = order[4] + 1
+    near = _place_darker([(f, -6.0, None)], order, gap)[0][2]
+    np.testing.assert_allclose(near, slerp_rotation(truth[f - 1], truth[f + 1], 0.5),
+                               atol=F64_CHAIN_ATOL)
 
 
 # -- the simulated camera's exposure -----------------------------------------------------------

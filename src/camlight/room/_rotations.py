@@ -12,8 +12,8 @@ import math
 import cv2
 import numpy as np
 
-__all__ = ["angle_between_rad", "kabsch_rotation", "ransac_rotation", "rotation_exp",
-           "rotation_log"]
+__all__ = ["angle_between_rad", "interpolate_rotation", "kabsch_rotation", "ransac_rotation",
+           "rotation_exp", "rotation_log"]
 
 def rotation_log(r: np.ndarray) -> np.ndarray:
     """The axis-angle vector (3,) (radians) of a rotation matrix (3, 3).
@@ -52,6 +52,49 @@ def rotation_exp(w: np.ndarray) -> np.ndarray:
     """
     mat, _ = cv2.Rodrigues(np.asarray(w, np.float64).reshape(3, 1))
     return mat
+
+
+def interpolate_rotation(rotations: list, times: list, t: float, base: int = 0) -> np.ndarray:
+    """The rotation at time `t` of the polynomial through `rotations` at `times`: each
+    rotation's log relative to ``rotations[base]`` interpolated by Lagrange's polynomial and
+    turned back, R(t) = R_b exp(sum_k w_k(t) log(R_b^T R_k)). Two rotations give the geodesic
+    (slerp); four around `t` follow a smooth turn's acceleration too (a 5 s sweep's darker
+    frame lies 0.39 degrees off the slerp between its neighbours in the median, 0.008 off
+    the cubic through four).
+
+    Parameters
+    ----------
+    rotations : (3, 3) rotation matrices, at least one.
+    times : their times, distinct (any unit: frames).
+    t : the time to interpolate at (between the middle ones, for a sound polynomial).
+    base : the index whose rotation the logs are taken from (the nearest, so that every
+        relative turn stays well inside pi).
+
+    Returns
+    -------
+    (3, 3) float64 rotation.
+
+    Examples
+    --------
+    A turn accelerating about one axis, angle(t) = t^2 / 10: the cubic through four of its
+    rotations is exact in between, the slerp between the middle two is not.
+
+    >>> turn = [rotation_exp(np.array([0.0, s * s / 10.0, 0.0])) for s in (0, 1, 2, 3)]
+    >>> mid = rotation_exp(np.array([0.0, 1.5 ** 2 / 10.0, 0.0]))
+    >>> cubic = interpolate_rotation(turn, [0, 1, 2, 3], 1.5, base=1)
+    >>> slerp = interpolate_rotation(turn[1:3], [1, 2], 1.5)
+    >>> [round(math.degrees(angle_between_rad(r, mid)), 4) for r in (cubic, slerp)]
+    [0.0, 1.4324]
+    """
+    rb = np.asarray(rotations[base], np.float64)
+    logs = np.array([rotation_log(rb.T @ np.asarray(r, np.float64)) for r in rotations])
+    ts = np.asarray(times, np.float64)
+    weights = np.ones(ts.size)
+    for i in range(ts.size):
+        for j in range(ts.size):
+            if i != j:
+                weights[i] *= (t - ts[j]) / (ts[i] - ts[j])
+    return rb @ rotation_exp(weights @ logs)
 
 
 def angle_between_rad(a: np.ndarray, b: np.ndarray) -> float:

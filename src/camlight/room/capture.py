@@ -17,7 +17,10 @@ registered, their gains found from the overlap as an LDR sweep's are, the tracke
 frame intervals between two of them (a darker frame set aside between: its motion model
 carries the turn over both). A frame 6 stops darker shows little but its lights, so each
 darker frame takes the rotation interpolated between the registered frames on either side of
-it (spherical linear interpolation: the sweep turns smoothly over a frame) and the gain of
+it (the cubic through those two and the next ones out, `interpolate_rotation`: a hand's turn
+is smooth over a few frames, and the slerp between the two neighbours alone misses its
+acceleration by 0.4 degrees in the median of a 5 s sweep; the slerp where an outer one has no
+rotation) and the gain of
 the registered frame after it times 2^(its ev - that frame's) (the camera's level is the one
 its last metering set, which the next frame keeps), and all of them are merged per direction
 by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured wherever some
@@ -44,7 +47,8 @@ from ..response import ResponseCurve
 from ..sh import sh_basis
 from .accumulate import ReducedFrame, RoomAccumulator
 from .highlights import HighlightModel
-from .registration import RegistrationOptions, RotationTracker, rotation_exp, rotation_log
+from .registration import (RegistrationOptions, RotationTracker, interpolate_rotation,
+                           rotation_exp, rotation_log)
 from .roommap import RoomMap
 
 __all__ = ["BLUR_FRACTION", "CaptureProgress", "MIN_COVERAGE", "SweepBracket", "blur_weights",
@@ -490,21 +494,26 @@ def _bracket_info(exposure_ev: Sequence[float], n: int, darker: int, used_darker
 
 def _place_darker(darker, order, rotations):
     """(frame, ev, rotation, reduced) of each darker frame of a bracket whose registered
-    neighbours on both sides have rotations: the rotation interpolated between theirs (module
-    docstring)."""
+    neighbours on both sides have rotations: the rotation interpolated between theirs, along
+    the cubic through the two registered frames beyond them where those have rotations too
+    (module docstring)."""
     if not darker:
         return []
     frame_of = np.asarray(order)
     out = []
     for frame, ev, small in darker:
         j = int(np.searchsorted(frame_of, frame))  # the tracked frame after it
-        if j == 0 or j >= frame_of.size:
+        if j == 0 or j >= frame_of.size or rotations[j - 1] is None or rotations[j] is None:
             continue
-        ra, rb = rotations[j - 1], rotations[j]
-        if ra is None or rb is None:
-            continue
-        t = (frame - frame_of[j - 1]) / (frame_of[j] - frame_of[j - 1])
-        out.append((frame, ev, slerp_rotation(ra, rb, t), small))
+        near = [j - 1, j]
+        wide = [j - 2, j - 1, j, j + 1]
+        if wide[0] >= 0 and wide[-1] < frame_of.size and \
+                all(rotations[k] is not None for k in wide):
+            near = wide
+        base = near.index(j - 1 if frame - frame_of[j - 1] <= frame_of[j] - frame else j)
+        r = interpolate_rotation([rotations[k] for k in near], frame_of[near].tolist(),
+                                 float(frame), base)
+        out.append((frame, ev, r, small))
     return out
 
 

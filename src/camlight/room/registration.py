@@ -39,8 +39,8 @@ from __future__ import annotations
 from ._keyframes import _LK, _Edge, _Keyframe, _KeyframeGraph
 from ._photometric import (_CLIP_TRACK, _LINEAR_LUT, PhotometricAligner, PhotometricFit,
                           _AlignState, vignetting_falloff)
-from ._rotations import (angle_between_rad, kabsch_rotation, ransac_rotation, rotation_exp,
-                        rotation_log)
+from ._rotations import (angle_between_rad, interpolate_rotation, kabsch_rotation,
+                         ransac_rotation, rotation_exp, rotation_log)
 from ._tracker import (_HIGH_PASS_GAIN, _LOG_LUT, _MIN_CORNER_EIGEN, FrameRegistration,
                       RegistrationOptions, RotationTracker)
 
@@ -51,6 +51,7 @@ __all__ = [
     "RegistrationOptions",
     "RotationTracker",
     "angle_between_rad",
+    "interpolate_rotation",
     "kabsch_rotation",
     "ransac_rotation",
     "rotation_exp",
