@@ -120,13 +120,18 @@ def test_darker_frames_follow_the_sweeps_turn_between_their_neighbours():
     assert np.median(slerp) > 0.3
     assert np.median(err) < 0.02
     assert np.percentile(err, 95) < 0.6 * np.percentile(slerp, 95)
-    # an outer neighbour that did not register: the slerp between the two that did
-    gap = [truth[f] for f in order]
-    gap[3] = None
-    f = order[4] + 1
-    near = _place_darker([(f, -6.0, None)], order, gap)[0][2]
-    np.testing.assert_allclose(near, slerp_rotation(truth[f - 1], truth[f + 1], 0.5),
-                               atol=F64_CHAIN_ATOL)
+    # a reference frame that did not register: the darker frames beside it are placed from
+    # the registered frames around it (before, they were left out); two in a row that did
+    # not: the turn over 6 frame intervals is not known, and the frame between is left out
+    lost = [truth[f] for f in order]
+    lost[30] = None
+    beside = [order[30] - 1, order[30] + 1]
+    placed = {p[0]: p[2] for p in _place_darker([(f, -6.0, None) for f in beside], order, lost)}
+    assert sorted(placed) == beside
+    for f in beside:
+        assert math.degrees(angle_between_rad(placed[f], truth[f])) < 0.15
+    lost[31] = None
+    assert _place_darker([(order[30] + 1, -6.0, None)], order, lost) == []
 
 
 # -- the simulated camera's exposure -----------------------------------------------------------

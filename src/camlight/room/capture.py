@@ -19,10 +19,10 @@ carries the turn over both). A frame 6 stops darker shows little but its lights,
 darker frame takes the rotation interpolated between the registered frames on either side of
 it (the cubic through those two and the next ones out, `interpolate_rotation`: a hand's turn
 is smooth over a few frames, and the slerp between the two neighbours alone misses its
-acceleration by 0.4 degrees in the median of a 5 s sweep; the slerp where an outer one has no
-rotation) and the gain of
-the registered frame after it times 2^(its ev - that frame's) (the camera's level is the one
-its last metering set, which the next frame keeps), and all of them are merged per direction
+acceleration by 0.4 degrees in the median of a 5 s sweep; where a neighbour did not register,
+the next registered frame out takes its place, up to PLACE_GAP frame intervals) and the gain
+of the registered frame after it times 2^(its ev - that frame's) (the camera's level is the
+one its last metering set, which the next frame keeps), and all of them are merged per direction
 by the one accumulator (camlight.merge): a lamp clipped at EV 0 is measured wherever some
 darker frame unclipped it.
 """
@@ -90,6 +90,11 @@ def codes_from_linear(linear: np.ndarray) -> np.ndarray:
 #: frames of a bracket this many EV below the camera's own exposure or less are registered (a
 #: frame 3 EV darker still shows the room's texture); darker ones are placed between them
 TRACK_EV = 3.0
+#: a darker frame is placed between registered frames at most this many frame intervals apart:
+#: its own two neighbours (2), or one of them and the next one out where that neighbour did
+#: not register (3 or 4); beyond, the turn between them is no longer known to a tenth of a
+#: degree and the frame is left out
+PLACE_GAP = 4
 #: auto bracketing: the darker stops are this many EV apart (the trust weights' range of codes
 #: spans about 6 EV, so 3 EV steps overlap well)
 AUTO_STEP_EV = 3.0
@@ -493,24 +498,28 @@ def _bracket_info(exposure_ev: Sequence[float], n: int, darker: int, used_darker
 
 
 def _place_darker(darker, order, rotations):
-    """(frame, ev, rotation, reduced) of each darker frame of a bracket whose registered
-    neighbours on both sides have rotations: the rotation interpolated between theirs, along
-    the cubic through the two registered frames beyond them where those have rotations too
-    (module docstring)."""
+    """(frame, ev, rotation, reduced) of each darker frame of a bracket between two registered
+    frames at most PLACE_GAP frame intervals apart (the tracked frames on either side of it,
+    or the next one out where one of those did not register): the rotation interpolated
+    between theirs, along the cubic through the next registered frame out on each side where
+    those lie within PLACE_GAP too (module docstring)."""
     if not darker:
         return []
     frame_of = np.asarray(order)
+    have = np.flatnonzero([r is not None for r in rotations])  # registered tracked indices
     out = []
     for frame, ev, small in darker:
-        j = int(np.searchsorted(frame_of, frame))  # the tracked frame after it
-        if j == 0 or j >= frame_of.size or rotations[j - 1] is None or rotations[j] is None:
+        i = int(np.searchsorted(frame_of[have], frame))  # the registered frame after it
+        if i == 0 or i >= have.size:
             continue
-        near = [j - 1, j]
-        wide = [j - 2, j - 1, j, j + 1]
-        if wide[0] >= 0 and wide[-1] < frame_of.size and \
-                all(rotations[k] is not None for k in wide):
-            near = wide
-        base = near.index(j - 1 if frame - frame_of[j - 1] <= frame_of[j] - frame else j)
+        near = [have[i - 1], have[i]]
+        if frame_of[near[1]] - frame_of[near[0]] > PLACE_GAP:
+            continue
+        if i >= 2 and i + 1 < have.size and \
+                frame_of[have[i + 1]] - frame_of[have[i - 2]] <= 3 * PLACE_GAP:
+            near = [have[i - 2], *near, have[i + 1]]
+        a, b = near[len(near) // 2 - 1], near[len(near) // 2]
+        base = near.index(a if frame - frame_of[a] <= frame_of[b] - frame else b)
         r = interpolate_rotation([rotations[k] for k in near], frame_of[near].tolist(),
                                  float(frame), base)
         out.append((frame, ev, r, small))
