@@ -16,6 +16,7 @@ from camlight.colour import SRGB_DECODE_LUT
 from camlight.envmap import EnvMap
 from camlight.errors import UsageError
 from camlight.evaluation import load_panorama
+from camlight.room.capture import SweepBracket
 from camlight.room.sweep import SweepPath, simulate_sweep
 
 from conftest import envmap_path
@@ -80,6 +81,30 @@ def test_motion_blur_length_is_angular_speed_times_exposure():
     dip = _dip(blurred.codes[0, row])
     centre = (dip * np.arange(dip.size)).sum() / dip.sum()
     assert abs(centre - (CAM.width - 1) / 2) < 0.5
+
+
+def test_a_darker_frame_of_a_bracket_is_blurred_for_its_shorter_exposure():
+    # a webcam's exposure control is its exposure time: a frame 3 EV darker is open 1/8 as
+    # long, so its smear is 1/8 of the level's (before, every frame had the level's)
+    pano = _line_panorama()
+    exposure = 1 / 30
+    sweep = simulate_sweep(pano, CAM, YAW_ONLY, effects=CameraEffects(exposure_s=exposure),
+                           exposure=SweepBracket("0,-3"))
+    assert sweep.exposure_ev[:3].tolist() == [0.0, -3.0, 0.0]
+    rate = math.radians(YAW_ONLY.yaw_max_deg) * 2 * math.pi / YAW_ONLY.seconds
+    fx = CAM.width / (2 * math.tan(CAM.fov_x_rad / 2))
+    expected = rate * exposure * fx
+    row, cols = CAM.height // 2, np.arange(CAM.width)
+
+    def length(frame):  # the smear's length over the line's own two pixels (box variances)
+        dip = _dip(sweep.codes[frame, row])
+        mean = (dip * cols).sum() / dip.sum()
+        var = (dip * (cols - mean) ** 2).sum() / dip.sum()
+        return math.sqrt(max(12 * var - 2.0 ** 2, 0.0))
+
+    assert length(0) == pytest.approx(expected, rel=0.1)
+    assert length(2) == pytest.approx(expected, rel=0.1)
+    assert length(1) < expected / 8 + 1.0
 
 
 def test_rolling_shutter_slants_a_vertical_line_by_the_readout_time():

@@ -243,8 +243,9 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     Each frame is the panorama's radiance along the camera's pixel rays (through the effects'
     lens distortion; s x s rays a pixel, averaged, where the camera's pixels are coarser than
     the panorama's: `pixel_samples`) turned to the frame's rotation, integrated over the exposure
-    (`CameraEffects.exposure_s`: sub-frames at the rotations the path passes through, one
-    every pixel of motion, each row at its own time with a rolling shutter), times the vignetting; then exposed by the
+    (`CameraEffects.exposure_s`, a bracket's darker frame 2^ev of it: sub-frames at the
+    rotations the path passes through, one every pixel of motion, each row at its own time
+    with a rolling shutter), times the vignetting; then exposed by the
     lagging auto exposure (metered on that radiance), white-balanced (the lagging grey world,
     with ``awb_rate``), clipped, encoded by the effects' response curve (sRGB by default), given the sensor noise, quantized to 8 bits and,
     with ``jpeg_quality``, JPEG-compressed. The true rotation of a frame is the path's at the
@@ -284,17 +285,18 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     log_k = None
     evs = np.zeros(n)
     for i in range(n):
-        radiance = _frame_radiance(render, path, effects, home, rays, rows_late, i, sub)
+        asked = float(exposure.next_ev()) if exposure is not None else 0.0
+        ev = asked if log_k is None else _frame_ev(asked, log_k, log_short)
+        radiance = _frame_radiance(render, path, _shutter(effects, ev), home, rays, rows_late, i,
+                                   sub)
         if vignette is not None:
             radiance *= vignette
         mean = max(float(luminance(radiance).mean()), 1e-12)
         if log_k is None:  # the home frame: exposed as the evaluation's single frame is
             log_k = math.log(path.key / mean)
             log_short = log_k + math.log(path.shortest_exposure / path.home_exposure)
+            ev = _frame_ev(asked, log_k, log_short)
         log_k = max(log_k, log_short)
-        ev = 0.0
-        if exposure is not None:
-            ev = max(float(exposure.next_ev()), (log_short - log_k) / math.log(2.0))
         k = math.exp(log_k + ev * math.log(2.0))
         exposed = radiance * np.float32(k)
         if awb is not None:
@@ -310,6 +312,21 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
             progress(i + 1, n)
     return SweepFrames(codes, rotations, gains, home, path, exposure_ev=evs, effects=effects,
                        white_balance=balance)
+
+
+def _shutter(effects: CameraEffects, ev: float) -> CameraEffects:
+    """The effects a frame at `ev` is rendered with: a darker frame's shutter is open 2^ev as
+    long as the level's (a webcam's exposure control is its exposure time), so its motion blur
+    is that much shorter; a frame at or above the level keeps the level's."""
+    if ev >= 0 or effects.exposure_s <= 0:
+        return effects
+    return replace(effects, exposure_s=effects.exposure_s * 2.0 ** ev)
+
+
+def _frame_ev(asked: float, log_k: float, log_short: float) -> float:
+    """The EV a frame asked for `asked` gets at the auto exposure's level exp(`log_k`): never
+    below the camera's shortest exposure exp(`log_short`) (nor the level itself below it)."""
+    return max(asked, (log_short - max(log_k, log_short)) / math.log(2.0))
 
 
 def _frame_radiance(render, path: SweepPath, effects: CameraEffects, home: Camera,
