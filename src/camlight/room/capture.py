@@ -92,8 +92,9 @@ def codes_from_linear(linear: np.ndarray) -> np.ndarray:
 TRACK_EV = 3.0
 #: a darker frame is placed between registered frames at most this many frame intervals apart:
 #: its own two neighbours (2), or one of them and the next one out where that neighbour did
-#: not register (3 or 4); beyond, the turn between them is no longer known to a tenth of a
-#: degree and the frame is left out
+#: not register (3 or 4: on the 5 s sweep's path the cubic then misses by 0.06 degrees in the
+#: median); beyond, it misses by 0.18 in the median and up to 3 (6 intervals), and the frame is
+#: left out
 PLACE_GAP = 4
 #: auto bracketing: the darker stops are this many EV apart (the trust weights' range of codes
 #: spans about 6 EV, so 3 EV steps overlap well)
