@@ -513,13 +513,13 @@ def _place_darker(darker, order, rotations):
         i = int(np.searchsorted(frame_of[have], frame))  # the registered frame after it
         if i == 0 or i >= have.size:
             continue
-        near = [have[i - 1], have[i]]
-        if frame_of[near[1]] - frame_of[near[0]] > PLACE_GAP:
+        a, b = have[i - 1], have[i]  # the registered frames on either side of it
+        if frame_of[b] - frame_of[a] > PLACE_GAP:
             continue
+        near = [a, b]
         if i >= 2 and i + 1 < have.size and \
                 frame_of[have[i + 1]] - frame_of[have[i - 2]] <= 3 * PLACE_GAP:
-            near = [have[i - 2], *near, have[i + 1]]
-        a, b = near[len(near) // 2 - 1], near[len(near) // 2]
+            near = [have[i - 2], a, b, have[i + 1]]
         base = near.index(a if frame - frame_of[a] <= frame_of[b] - frame else b)
         r = interpolate_rotation([rotations[k] for k in near], frame_of[near].tolist(),
                                  float(frame), base)
