@@ -22,7 +22,7 @@ from camlight.room.capture import (AUTO_STEP_EV, SweepBracket, _place_darker, ca
                                    parse_bracket, slerp_rotation)
 from camlight.room.evaluation import brightest_light, panorama_source
 from camlight.room.highlights import ProfileEstimate
-from camlight.room.registration import angle_between_rad, rotation_exp
+from camlight.room.registration import angle_between_rad, interpolate_rotation, rotation_exp
 from camlight.room.roommap import RoomMap
 from camlight.room.sweep import SweepPath, _world_from_camera, simulate_sweep, sweep_path
 
@@ -132,6 +132,14 @@ def test_darker_frames_follow_the_sweeps_turn_between_their_neighbours():
         assert math.degrees(angle_between_rad(placed[f], truth[f])) < 0.15
     lost[31] = None
     assert _place_darker([(order[30] + 1, -6.0, None)], order, lost) == []
+
+
+@pytest.mark.parametrize("times, base", [([1.0, 1.0], 0), ([1.0, 2.0, 3.0], 0),
+                                         ([1.0, math.nan], 0), ([1.0, 2.0], 2)])
+def test_interpolate_rotation_refuses_times_it_cannot_interpolate(times, base):
+    turn = [rotation_exp(np.array([0.0, 0.1 * k, 0.0])) for k in range(2)]
+    with pytest.raises(UsageError, match="distinct finite time"):
+        interpolate_rotation(turn, times, 1.5, base)
 
 
 # -- the simulated camera's exposure -----------------------------------------------------------

@@ -12,6 +12,8 @@ import math
 import cv2
 import numpy as np
 
+from ..errors import UsageError
+
 __all__ = ["angle_between_rad", "interpolate_rotation", "kabsch_rotation", "ransac_rotation",
            "rotation_exp", "rotation_log"]
 
@@ -74,6 +76,12 @@ def interpolate_rotation(rotations: list, times: list, t: float, base: int = 0) 
     -------
     (3, 3) float64 rotation.
 
+    Raises
+    ------
+    UsageError
+        For no rotations, a time for each that is missing, repeated or not finite, or a `base`
+        outside them.
+
     Examples
     --------
     A turn accelerating about one axis, angle(t) = t^2 / 10: the cubic through four of its
@@ -86,9 +94,14 @@ def interpolate_rotation(rotations: list, times: list, t: float, base: int = 0) 
     >>> [round(math.degrees(angle_between_rad(r, mid)), 4) for r in (cubic, slerp)]
     [0.0, 1.4324]
     """
+    ts = np.asarray(times, np.float64).ravel()
+    if not rotations or ts.size != len(rotations) or not np.all(np.isfinite(ts)) or \
+            np.unique(ts).size != ts.size or not 0 <= base < ts.size:
+        raise UsageError(f"interpolate_rotation needs one distinct finite time for each of its "
+                         f"{len(rotations)} rotations and a base among them, got times "
+                         f"{ts.tolist()} and base {base}")
     rb = np.asarray(rotations[base], np.float64)
     logs = np.array([rotation_log(rb.T @ np.asarray(r, np.float64)) for r in rotations])
-    ts = np.asarray(times, np.float64)
     weights = np.ones(ts.size)
     for i in range(ts.size):
         for j in range(ts.size):
