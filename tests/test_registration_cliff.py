@@ -16,8 +16,12 @@ import numpy as np
 import pytest
 
 from camlight.camera import Camera
+from camlight.capture import CameraEffects
+from camlight.envmap import EnvMap
 from camlight.evaluation import load_panorama
-from camlight.room.registration import PhotometricAligner, RotationTracker, angle_between_rad
+from camlight.projections import get_projection
+from camlight.room.registration import (PhotometricAligner, RegistrationOptions,
+                                        RotationTracker, angle_between_rad)
 from camlight.room.sweep import SweepPath, simulate_sweep
 
 from conftest import envmap_path
@@ -102,3 +106,44 @@ def test_steps_must_be_whole_intervals():
     tracker = RotationTracker(Camera.from_degrees(64, 48, 62.0, 48.0))
     with pytest.raises(ValueError):
         tracker.add(np.zeros((48, 64, 3), np.uint8), steps=0)
+
+
+def _blobs_panorama(seed: int = 3, count: int = 200) -> EnvMap:
+    """A grey room of soft blobs, 4-10 degrees across, on a vertical gradient: structure
+    for the photometric alignment, no corner for the tracker (every frame direct)."""
+    h, w = 128, 256
+    dirs, _ = get_projection("latlong").pixel_directions(h, w)
+    rng = np.random.default_rng(seed)
+    lum = 0.3 + 0.2 * dirs[..., 1]
+    for _ in range(count):
+        c = rng.normal(size=3)
+        c /= np.linalg.norm(c)
+        width = 1.0 - math.cos(math.radians(rng.uniform(4.0, 10.0)))
+        lum = lum + rng.uniform(0.1, 0.5) * np.exp((dirs @ c - 1.0) / width)
+    return EnvMap(np.repeat(lum[..., None], 3, axis=2).astype(np.float32), "latlong")
+
+
+def test_a_lenss_vignetting_is_measured_where_no_corner_tracks():
+    """Frames registered photometrically before any corner has measured the lens's falloff:
+    two frames of one lens share it, so fitted as no falloff it draws every turn toward
+    none (with c held at 0 these 40 frames end 11.7 degrees off, in a 62 x 48 degree
+    camera losing 30% at its corners). Fitted at several c, the least residual finds the
+    lens's c (0.81 for 0.80) and the frames stay within a tenth of a degree."""
+    cam = Camera.from_degrees(160, 120, 62.0, 48.0)
+    sweep = simulate_sweep(_blobs_panorama(), cam, SweepPath(),
+                           effects=CameraEffects(vignetting=0.3))
+    tracker = RotationTracker(sweep.camera)
+    for codes in sweep.codes[:40]:
+        tracker.add(codes)
+    assert all(f.status in ("home", "direct") for f in tracker.frames)
+    errs = [math.degrees(angle_between_rad(r, t))
+            for r, t in zip(tracker.rotations(), sweep.world_from_camera)]
+    assert max(errs) < 0.1, errs
+    sx, sy = cam.image_scales  # V = (1 + x^2 + y^2)^-c, 0.7 at the corner pixels
+    corner = ((1 - 1 / cam.width) * sx) ** 2 + ((1 - 1 / cam.height) * sy) ** 2
+    assert tracker.vignetting == pytest.approx(-math.log(0.7) / math.log1p(corner), abs=0.05)
+    held = RotationTracker(sweep.camera, RegistrationOptions(vignetting=0.0))
+    for codes in sweep.codes[:40]:
+        held.add(codes)
+    last = held.rotations()[-1]
+    assert last is None or math.degrees(angle_between_rad(last, sweep.world_from_camera[39])) > 3

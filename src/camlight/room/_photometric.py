@@ -71,6 +71,9 @@ class PhotometricFit:
         the rotation (a blank wall or a sky of one gradient leaves an angle free).
     iterations : Gauss-Newton steps taken, all levels together.
     vignetting : the fitted vignetting exponent c (`PhotometricAligner.falloff`).
+    residual : the rms of the aligned log images' difference on the finest level (Huber
+        weighted; inf where refused early): which of several models of the pair explains it
+        best, where their correlations, taken of differently corrected images, cannot say.
     """
 
     rotation: np.ndarray | None
@@ -79,6 +82,7 @@ class PhotometricFit:
     sd_deg: float
     iterations: int
     vignetting: float = 0.0
+    residual: float = math.inf
 
 
 @dataclass
@@ -92,7 +96,7 @@ class _AlignState:
     b: float
     c: float
     steps: int = 0
-    stats: tuple[float, float, float] = (0.0, 0.0, math.inf)
+    stats: tuple[float, float, float, float] = (0.0, 0.0, math.inf, math.inf)
     refused: float = 0.0
     usable: int = 1  # the usable pixels of the frame that has fewer, on this level
 
@@ -246,10 +250,11 @@ class PhotometricAligner:
                     return PhotometricFit(None, s.refused, 0.0, math.inf, s.steps, s.c)
                 if moved < 1e-3 * self._eps:
                     break
-        overlap, corr, sd = s.stats
+        overlap, corr, sd, sigma = s.stats
         ok = overlap >= self.min_overlap and corr >= self.min_correlation and \
             sd <= self.max_sd_rad
-        return PhotometricFit(s.r if ok else None, overlap, corr, math.degrees(sd), s.steps, s.c)
+        return PhotometricFit(s.r if ok else None, overlap, corr, math.degrees(sd), s.steps, s.c,
+                              sigma)
 
     def search(self, ref: list, cur: list, centre: np.ndarray, radius_rad: float, *,
                keep: int = 3) -> list[np.ndarray]:
@@ -412,10 +417,10 @@ class PhotometricAligner:
         s.r = s.r @ rotation_exp(delta[:3])
         s.b += float(delta[3])
         s.c += float(delta[4])
-        corr, sd = self._agreement(sample[use, 0] + s.c * f_w,
-                                   values[use] + s.c * self._falloff[level][use],
-                                   huber, res, normal, n)
-        s.stats = (n / s.usable, corr, sd)
+        corr, sd, sigma = self._agreement(sample[use, 0] + s.c * f_w,
+                                          values[use] + s.c * self._falloff[level][use],
+                                          huber, res, normal, n)
+        s.stats = (n / s.usable, corr, sd, sigma)
         return float(np.linalg.norm(delta[:3]))
 
     def _normal_equations(self, level: int, rows: np.ndarray, cols: np.ndarray,
@@ -452,9 +457,9 @@ class PhotometricAligner:
 
     @staticmethod
     def _agreement(warped: np.ndarray, seen: np.ndarray, huber: np.ndarray, res: np.ndarray,
-                   normal: np.ndarray, n: int) -> tuple[float, float]:
-        """The aligned images' normalized cross-correlation, and the largest standard
-        deviation of the fitted angles (radians)."""
+                   normal: np.ndarray, n: int) -> tuple[float, float, float]:
+        """The aligned images' normalized cross-correlation, the largest standard
+        deviation of the fitted angles (radians) and the residuals' Huber-weighted rms."""
         a_ = warped - warped.mean()
         c_ = seen - seen.mean()
         corr = float((a_ * c_).sum() / math.sqrt(max((a_ * a_).sum() * (c_ * c_).sum(),
@@ -465,7 +470,7 @@ class PhotometricAligner:
             sd = math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0))
         except np.linalg.LinAlgError:
             sd = math.inf
-        return corr, sd
+        return corr, sd, math.sqrt(sigma2)
 
     def vignetting_evidence(self, ref: list, cur: list, ref_from_cur: np.ndarray
                             ) -> tuple[float, float]:

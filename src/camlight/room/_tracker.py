@@ -30,6 +30,26 @@ _HIGH_PASS_GAIN = 120.0
 _MIN_CORNER_EIGEN = 1.3e-4
 
 
+#: the vignetting exponents c a photometric fit is tried at before the lens's is measured
+#: (`RotationTracker._vignetting_fit`): none, up to a corner loss of 58% on the default
+#: 62 x 48 degree camera (c = 2 is a pinhole's natural cos^4 falloff)
+_VIGNETTING_TRIES = (0.0, 0.4, 0.8, 1.2, 1.6, 2.0)
+#: how many photometric fits are tried at each of them (a lens's c is one for the sweep)
+_VIGNETTING_VOTES = 3
+
+
+def _least(xs: tuple, ys: np.ndarray) -> float:
+    """Where the parabola through the least of ys (at evenly spaced xs) and its two
+    neighbours is least (the end value where the least is at an end)."""
+    i = int(np.argmin(ys))
+    if i == 0 or i == len(xs) - 1:
+        return float(xs[i])
+    y0, y1, y2 = (float(v) for v in ys[i - 1:i + 2])
+    curve = y0 - 2 * y1 + y2
+    shift = 0.5 * (y0 - y2) / curve if curve > 0 else 0.0
+    return float(xs[i] + np.clip(shift, -0.5, 0.5) * (xs[1] - xs[0]))
+
+
 @dataclass(frozen=True)
 class RegistrationOptions:
     """Settings of the tracker (defaults measured on the simulated sweeps, docs/room-capture.md).
@@ -171,6 +191,9 @@ class RotationTracker(_Relocalizer):
                                         decode=decode)
         self.photo.vignetting = o.vignetting or 0.0
         self._vignetting_sums = [0.0, 0.0]
+        self._vignetting_measured = False  # by the tracked features (`_measure_vignetting`)
+        self._vignetting_votes = 0  # photometric fits tried at every c (`_vignetting_fit`)
+        self._vignetting_residuals = np.zeros(len(_VIGNETTING_TRIES))
         self._photo: list | None = None        # this frame's pyramid
         self._prev_photo: list | None = None   # the previous frame's
         self._good: tuple[list, FrameRegistration] | None = None  # the last registered frame
@@ -411,6 +434,7 @@ class RotationTracker(_Relocalizer):
         # a few frames' worth of overlap before it is used
         if sums[1] > 3.0 * len(self.photo.rays[-1]) * 1e-3:
             self.photo.vignetting = float(np.clip(sums[0] / sums[1], 0.0, 3.0))
+            self._vignetting_measured = True
 
     def _direct(self, index: int, g: np.ndarray, n: int) -> FrameRegistration:
         """Fallback when too few corners track (a sky, a blank wall, blur, noise): align the
@@ -425,24 +449,65 @@ class RotationTracker(_Relocalizer):
                 self._prev_photo is None or self._photo is None:
             return self._fail(index, g, n)
         steps = self._step(index)
+        fit, searched = self._vignetting_fit(steps)
+        if fit.rotation is None:
+            return self._fail(index, g, n)
+        # the search found a turn the prediction missed (a sweep's start, a sudden turn): the
+        # corners, tracked from there, measure it finer where they can
+        if searched and self._tracks is not None and \
+                len(self._tracks) >= self.options.min_inliers and \
+                self.camera.width >= self.options.photo_primary_width:
+            res, _ = self._track_features(index, g, fit.rotation)
+            if res is not None:
+                return res
+        return self._photometric(index, g, prev, fit.rotation, "direct", steps)
+
+    def _direct_fit(self, steps: int) -> tuple[PhotometricFit, bool]:
+        """`_direct`'s fit of the previous frame's pyramid to this one's, `steps` frame
+        intervals apart: from the motion model's prediction, or where that is refused or the
+        turn is faster than the gate, from `_search_fit`'s hypotheses (the second value
+        True)."""
         predicted = self._predicted(steps)
         fit = self.photo.align(self._prev_photo, self._photo, predicted)
         speed = math.degrees(float(np.linalg.norm(rotation_log(self._velocity))))
         # faster than the gate: the prediction may miss by more than a coarsest pixel, and a
         # fit from it was seen to settle 5 degrees off (correlation 0.98) on a 3 s sweep
-        if not self._plausible(fit, predicted, steps) or \
-                speed > self.options.photo_max_turn_deg:
-            fit = self._search_fit(self._prev_photo, self._photo, steps)
-            if fit.rotation is None:
-                return self._fail(index, g, n)
-            # the search found a turn the prediction missed (a sweep's start, a sudden
-            # turn): the corners, tracked from there, measure it finer where they can
-            if self._tracks is not None and len(self._tracks) >= self.options.min_inliers \
-                    and self.camera.width >= self.options.photo_primary_width:
-                res, _ = self._track_features(index, g, fit.rotation)
-                if res is not None:
-                    return res
-        return self._photometric(index, g, prev, fit.rotation, "direct", steps)
+        if self._plausible(fit, predicted, steps) and speed <= self.options.photo_max_turn_deg:
+            return fit, False
+        return self._search_fit(self._prev_photo, self._photo, steps), True
+
+    def _vignetting_fit(self, steps: int) -> tuple[PhotometricFit, bool]:
+        """`_direct_fit` at the vignetting known, or where it is not yet (none given, too
+        few tracked features to measure it), measured from the photometric fits themselves.
+        Two frames of one lens share its falloff, so a fit that assumes none is drawn toward
+        no turn at all, and on a smooth sky the Gauss-Newton fits the falloff alongside only
+        weakly: a realistic camera's sunset sweep, registered at c = 0 from its start,
+        ended 53 degrees off, while the residual of its frames 1-2 was least at the lens's
+        own c (0.019 at 0.8 against 0.035 at 0; the turn 0.08 degrees off the truth against
+        1.0). So the first _VIGNETTING_VOTES frames registered photometrically are each fitted
+        at every c of _VIGNETTING_TRIES; their squared residuals, summed over the frames
+        where every c gave a fit, find c (the parabola through the least sum and its two
+        neighbours), the frame is fitted there, and once the votes are in, that c is the
+        running estimate until the tracked features measure one."""
+        if self.options.vignetting is not None or self._vignetting_measured or \
+                self._vignetting_votes >= _VIGNETTING_VOTES:
+            return self._direct_fit(steps)
+        fits = []
+        for c in _VIGNETTING_TRIES:
+            self.photo.vignetting = c
+            fits.append(self._direct_fit(steps))
+        if all(f.rotation is not None for f, _ in fits):
+            self._vignetting_residuals += np.array([f.residual ** 2 for f, _ in fits])
+            self._vignetting_votes += 1
+        self.photo.vignetting = _least(_VIGNETTING_TRIES, self._vignetting_residuals) \
+            if self._vignetting_votes else 0.0
+        found = self._direct_fit(steps)
+        if found[0].rotation is None:  # the best c tried, if any was accepted
+            found = min(fits, key=lambda f: f[0].residual if f[0].rotation is not None
+                        else math.inf)
+        if self._vignetting_votes < _VIGNETTING_VOTES:
+            self.photo.vignetting = 0.0
+        return found
 
     def _plausible(self, fit: PhotometricFit, predicted: np.ndarray, steps: int = 1) -> bool:
         """Whether a fit from the motion model's prediction over `steps` frame intervals
