@@ -245,6 +245,24 @@ def test_grey_world_white_balance_lags_at_its_rate():
     np.testing.assert_allclose(ratio, wb.white_balance[i], rtol=GAIN_RTOL)
 
 
+def test_a_bracketed_sweep_holds_the_white_balance_its_first_frame_settled_on():
+    """The capture turns a camera's automatic white balance off with its exposure: a
+    bracket's stops differ in exposure alone. An LDR sweep's balance keeps lagging."""
+    from camlight.room.capture import SweepBracket
+
+    pano = load_panorama(envmap_path("blender_sunrise"))
+    path = SweepPath(seconds=1.0, noise_std=0.0)
+    effects = CameraEffects(awb_rate=0.15)
+    ldr = simulate_sweep(pano, CAM, path, effects=effects)
+    held = simulate_sweep(pano, CAM, path, effects=effects, exposure=SweepBracket("auto"))
+    assert np.ptp(ldr.white_balance[:, 0]) > 0.01
+    assert (held.exposure_ev < 0).any()
+    np.testing.assert_array_equal(held.white_balance, np.repeat(held.white_balance[:1],
+                                                                len(held.codes), axis=0))
+    np.testing.assert_allclose(held.white_balance[0], ldr.white_balance[0], rtol=F32_RTOL)
+    assert np.ptp(held.white_balance[0]) > 0.01  # settled on the sunrise, not left at 1
+
+
 # -- registration against the defects ------------------------------------------------------------
 
 def test_photometric_alignment_recovers_a_turn_and_refuses_a_blank_wall():

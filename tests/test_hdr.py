@@ -258,6 +258,87 @@ def test_bracketed_simulation_merges_in_ev0_units_and_a_deaf_camera_falls_back_t
     assert len(warnings) == 1  # one line, then LDR
 
 
+class _Controls:
+    """What cv2.VideoCapture's property calls do to a UVC webcam's controls, for the camera
+    backend's own code (no webcam here): get and set by property id, the refused ids
+    answering False."""
+
+    def __init__(self, refused=()):
+        import cv2
+
+        self.values = {cv2.CAP_PROP_AUTO_WB: 1.0, cv2.CAP_PROP_WB_TEMPERATURE: 4600.0,
+                       cv2.CAP_PROP_EXPOSURE: 156.0, cv2.CAP_PROP_AUTO_EXPOSURE: 3.0}
+        self.refused = set(refused)
+        self.calls = []
+        self._wb = (cv2.CAP_PROP_AUTO_WB, cv2.CAP_PROP_WB_TEMPERATURE)
+
+    def get(self, prop):
+        return self.values.get(prop, 0.0)
+
+    def set(self, prop, value):
+        self.calls.append((prop, value))
+        if prop in self.refused:
+            return False
+        self.values[prop] = float(value)
+        if prop == self._wb[0] and not value:
+            self.values[self._wb[1]] = 6500.0  # a driver that resets it
+        return True
+
+
+def _camera(cap):
+    from camlight.sources.cameras import CameraSource
+
+    cam = object.__new__(CameraSource)  # the backend's methods on controls, not a device
+    cam.cap, cam.backend_name, cam.device, cam.notes = cap, "V4L2", 0, []
+    return cam
+
+
+def test_a_cameras_white_balance_is_held_where_its_backend_allows():
+    import cv2
+
+    cap = _Controls()
+    cam = _camera(cap)
+    assert cam.hold_white_balance() is True
+    assert cap.values[cv2.CAP_PROP_AUTO_WB] == 0.0
+    assert cap.values[cv2.CAP_PROP_WB_TEMPERATURE] == 4600.0  # where the automatic one was
+    assert cam.set_exposure_ev(-3.0) and cap.values[cv2.CAP_PROP_EXPOSURE] == round(156 / 8)
+    refusing = _camera(_Controls(refused={cv2.CAP_PROP_AUTO_WB}))
+    assert refusing.hold_white_balance() is False
+    assert cv2.CAP_PROP_WB_TEMPERATURE not in [p for p, _ in refusing.cap.calls]
+
+
+class _Balancing:
+    """A source that takes exposure control but keeps its automatic white balance on."""
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def hold_white_balance(self):
+        return False
+
+
+def test_a_bracket_says_when_the_white_balance_cannot_be_held(capsys):
+    from camlight.bracketing import BracketedSource
+    from camlight.cli.capture import _bracket
+    from camlight.sources import SourceOptions, open_source
+
+    options = SourceOptions(width=80, height=60, sim_turn_deg_s=0.0)
+    warnings = []
+    BracketedSource(open_source("sim:demo", options), "-4,0", warn=warnings.append)
+    assert not warnings  # a simulation has no automatic balance to hold
+    BracketedSource(_Balancing(open_source("sim:demo", options)), "-4,0",
+                    warn=warnings.append)
+    assert len(warnings) == 1 and "white balance" in warnings[0]
+    said = []
+    bracket, control = _bracket(_Balancing(open_source("sim:demo", options)), "auto",
+                                said.append)
+    assert control and bracket is not None
+    assert any("automatic white balance on" in line for line in said), said
+
+
 def test_live_bracket_on_the_simulation_and_a_video_that_cannot(tmp_path):
     from conftest import VIDEOS
 

@@ -119,6 +119,9 @@ class BracketedSource(Source):
             how = "" if inner.exposure_control == "none" else f" ({inner.exposure_control})"
             self._fall_back(f"{inner.describe()} takes no exposure control{how}; live goes on "
                             f"in LDR, without bracketing")
+        elif inner.hold_white_balance() is False:  # the stops must differ in exposure alone
+            self.warn(f"{inner.describe()} keeps its automatic white balance on (the backend "
+                      "refused to turn it off): the stops' colours may drift between them")
 
     def _fall_back(self, reason: str) -> None:
         self.ldr, self.reason = True, reason

@@ -70,7 +70,9 @@ class CameraEffects:
     jpeg_quality : 0: frames delivered lossless; 1-100: each 8-bit frame goes through
         OpenCV's JPEG encoder at this quality and back (an MJPEG webcam).
     awb_rate : 0: a fixed white balance; otherwise a grey-world auto white balance lagging at
-        this rate per frame (`GreyWorldBalance`), in (0, 1] (1: no lag).
+        this rate per frame (`GreyWorldBalance`), in (0, 1] (1: no lag). A bracketed sweep
+        (camlight.room.sweep.simulate_sweep) holds the balance its first frame settled on,
+        as `camlight capture --bracket` turns a camera's automatic balance off.
     response : the camera's response curve (camlight.response.ResponseCurve), the one its
         linear values are encoded by before the noise and quantization: sRGB by default;
         ``--camera-effects response`` takes `camlight.response.WEBCAM_RESPONSE`, a 1.9 power

@@ -152,6 +152,10 @@ def _bracket(source, stops, say):
         return None, False
     which = "auto" if stops == "auto" else ",".join(f"{e:g}" for e in stops)
     say(f"bracketed sweep ({which}): {source.exposure_control}")
+    if source.hold_white_balance() is False:
+        say(f"{source.describe()} keeps its automatic white balance on (the backend refused "
+            "to turn it off): each exposure may be balanced on itself, and the lights' "
+            "colours and power drift between them")
     return SweepBracket(stops), True
 
 

@@ -235,6 +235,15 @@ class SweepFrames:
     white_balance: np.ndarray | None = None
 
 
+def _balance(awb: GreyWorldBalance, exposed: np.ndarray, balance: np.ndarray, i: int,
+             held: bool) -> None:
+    """Frame i's white balance into balance[i], applied to `exposed` in place: the lagging
+    grey world's, or where `held` (a bracket: the capture turns a camera's automatic balance
+    off with its exposure, Source.hold_white_balance) the one the first frame settled on."""
+    balance[i] = balance[0] if held and i else awb.gains(exposed)
+    exposed *= balance[i].astype(np.float32)
+
+
 def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = None, *,
                    rng: np.random.Generator | None = None, progress=None,
                    exposure=None, effects: CameraEffects | None = None) -> SweepFrames:
@@ -247,7 +256,8 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
     rotations the path passes through, one every pixel of motion, each row at its own time
     with a rolling shutter), times the vignetting; then exposed by the
     lagging auto exposure (metered on that radiance), white-balanced (the lagging grey world,
-    with ``awb_rate``), clipped, encoded by the effects' response curve (sRGB by default), given the sensor noise, quantized to 8 bits and,
+    with ``awb_rate``; a bracketed sweep holds the home frame's balance, as the capture
+    asks of a camera with its manual exposure), clipped, encoded by the effects' response curve (sRGB by default), given the sensor noise, quantized to 8 bits and,
     with ``jpeg_quality``, JPEG-compressed. The true rotation of a frame is the path's at the
     frame's time (the middle of its exposure and of its readout).
 
@@ -300,8 +310,7 @@ def simulate_sweep(panorama: EnvMap, camera: Camera, path: SweepPath | None = No
         k = math.exp(log_k + ev * math.log(2.0))
         exposed = radiance * np.float32(k)
         if awb is not None:
-            balance[i] = awb.gains(exposed)
-            exposed *= balance[i].astype(np.float32)
+            _balance(awb, exposed, balance, i, held=exposure is not None)
         codes[i] = _codes(exposed, effects, path.noise_std, rng)
         gains[i], evs[i] = k, ev
         if exposure is not None:

@@ -129,6 +129,9 @@ class _FrameTap(Source):
     def set_exposure_ev(self, ev: float) -> bool:
         return self._source.set_exposure_ev(ev)
 
+    def hold_white_balance(self) -> bool | None:
+        return self._source.hold_white_balance()
+
     def describe(self) -> str:
         return self._source.describe()
 

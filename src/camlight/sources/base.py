@@ -202,6 +202,18 @@ class Source:
         """
         return False
 
+    def hold_white_balance(self) -> bool | None:
+        """Turn the source's automatic white balance off, keeping the balance it had found,
+        for the frames read after it: a bracket's exposures must differ in exposure alone
+        (an automatic white balance re-balances each dark frame on what little it shows).
+
+        Returns
+        -------
+        bool or None : True where held, False where the source refused, None where it has
+        no automatic white balance to hold (this base: files, streams, simulations).
+        """
+        return None
+
     def close(self) -> None:
         """Release the device or file (also on leaving a ``with`` block; this base: nothing)."""
         pass

@@ -149,6 +149,21 @@ class CameraSource(_CaptureSource):
                 else float(ev)
         return ok
 
+    def hold_white_balance(self) -> bool | None:
+        """CAP_PROP_AUTO_WB off (V4L2 white_balance_automatic = 0), then CAP_PROP_WB_TEMPERATURE
+        back to the temperature the automatic balance had reached, where the driver reports
+        one (a driver may reset it when the automatic balance goes off). False where the
+        backend refuses the property."""
+        cap = self.cap
+        if cap is None:
+            return False
+        temperature = cap.get(cv2.CAP_PROP_WB_TEMPERATURE)
+        if not cap.set(cv2.CAP_PROP_AUTO_WB, 0):
+            return False
+        if math.isfinite(temperature) and temperature > 0:
+            cap.set(cv2.CAP_PROP_WB_TEMPERATURE, temperature)
+        return True
+
     def read(self) -> Frame | None:
         deadline = time.perf_counter() + _CAMERA_LOST_S
         while True:
