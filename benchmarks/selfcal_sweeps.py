@@ -3,6 +3,8 @@ radial distortion found from the sweep alone come to the simulated camera's (doc
 
     python benchmarks/selfcal_sweeps.py [--envmaps DIR] [--k1 -0.06,0] [--vignetting V]
                                         [--json FILE]
+    python benchmarks/selfcal_sweeps.py --bracket auto [--camera-effects realistic]
+                                        [--envmaps DIR] [--json FILE]
 
 Each panorama's default sweep (`camlight.room.sweep.simulate_sweep`, `SweepPath()`, the
 evaluation's 320 x 240 webcam of 62 x 48 degrees, its noise seeded by the panorama's name as
@@ -14,6 +16,12 @@ Nothing here is fitted to the panoramas: the method has no learned part, its thr
 stated in pixels in the module. With --vignetting V the frames are also darkened toward the
 corners, V(rho) = exp(w1 rho^2 + w2 rho^4) with V(1) = V (w1 = 0.8 log V, w2 = 0.2 log V), on
 their linear values before the 8-bit encoding, and `estimate_vignetting` measures it.
+
+With --bracket the sweep is the evaluation's bracketed one (`camlight eval --sweep --bracket
+B --camera-effects E --self-calibrate`: the pinhole sweep camera, the effects' lens, k1 -0.06
+in ``realistic``, and its other defects), and the calibration starts from the stated
+62 x 48 degrees as the evaluation's does; each panorama is calibrated twice, from its EV 0
+frames' matches alone and from `calibration_matches` (tracked through every stop).
 """
 
 from __future__ import annotations
@@ -31,8 +39,8 @@ import numpy as np
 from camlight.camera import Camera
 from camlight.evaluation import PanoramaTruth
 from camlight.colour import SRGB_DECODE_LUT, linear_to_srgb
-from camlight.room.selfcal import (Vignetting, estimate_vignetting, self_calibrate,
-                                   track_matches)
+from camlight.room.selfcal import (Vignetting, calibration_matches, estimate_vignetting,
+                                   self_calibrate, track_matches)
 from camlight.room.sweep import SweepPath, simulate_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,8 +54,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--vignetting", type=float, default=None,
                     help="corner falloff V(1) to put on the frames (e.g. 0.7)")
     ap.add_argument("--json", type=Path, default=None, help="write the rows here")
+    ap.add_argument("--bracket", default=None, help="a bracketed sweep (auto or EV,EV,...)")
+    ap.add_argument("--camera-effects", default="realistic",
+                    help="with --bracket: the simulated camera's defects (default realistic)")
     args = ap.parse_args(argv)
     files = sorted(p for p in args.envmaps.iterdir() if p.suffix.lower() in (".exr", ".hdr"))
+    if args.bracket is not None:
+        return _bracketed(args, files)
     rows = []
     for k1 in (float(v) for v in args.k1.split(",")):
         truth = Camera.from_degrees(320, 240, 62.0, 48.0, model="opencv",
@@ -115,6 +128,54 @@ def main(argv: list[str] | None = None) -> int:
             ve = np.array([abs(r["vignetting_err"]) for r in sel])
             print(f"  |corner falloff error| median {np.median(ve):.3f}, max {ve.max():.3f} "
                   f"({np.count_nonzero(ve <= 0.05)} within 0.05)")
+    return 0
+
+
+def _bracketed(args, files) -> int:
+    """--bracket: each panorama's bracketed sweep calibrated from its EV 0 frames' matches
+    and from `calibration_matches` (module docstring)."""
+    from camlight.capture import CameraEffects
+    from camlight.room.capture import SweepBracket
+
+    effects = CameraEffects.parse(args.camera_effects)
+    k1 = effects.distortion[0] if effects.distortion else 0.0
+    start = Camera.from_degrees(320, 240, 62.0, 48.0)
+    rows = []
+    for f in files:
+        pano = PanoramaTruth.load(f)
+        sweep = simulate_sweep(pano.full, start, SweepPath(),
+                               rng=np.random.default_rng(zlib.crc32(pano.name.encode())),
+                               exposure=SweepBracket(args.bracket), effects=effects)
+        evs = [float(e) for e in sweep.exposure_ev]
+        reference = track_matches([c for c, e in zip(sweep.codes, evs) if e == 0])
+        row = {"panorama": pano.name, "k1_true": k1}
+        for how, matches in (("reference", reference),
+                             ("every_stop", calibration_matches(sweep.codes, evs, reference))):
+            row[how] = {"pairs": len(matches)}
+            try:
+                cam = self_calibrate(None, start, matches=matches).camera
+            except ValueError as exc:
+                row[how]["error"] = str(exc)
+                continue
+            row[how].update(fov_x_deg=math.degrees(cam.fov_x_rad),
+                            fov_y_deg=math.degrees(cam.fov_y_rad),
+                            fov_x_err_deg=math.degrees(cam.fov_x_rad - start.fov_x_rad),
+                            k1_err=cam.distortion_coefficients[0] - k1)
+        rows.append(row)
+        print(f"{pano.name:20s} " + " | ".join(
+            f"{how}: {r['pairs']} pairs, " + (
+                "too few to calibrate" if "error" in r else
+                f"fov {r['fov_x_deg']:.2f}x{r['fov_y_deg']:.2f} (err {r['fov_x_err_deg']:+.2f}"
+                f" deg), k1 err {r['k1_err']:+.4f}")
+            for how, r in ((h, row[h]) for h in ("reference", "every_stop"))), flush=True)
+        if args.json:
+            args.json.write_text(json.dumps(rows, indent=1) + "\n")
+    for how in ("reference", "every_stop"):
+        ok = [abs(r[how]["fov_x_err_deg"]) for r in rows if "error" not in r[how]]
+        pairs = [r[how]["pairs"] for r in rows]
+        print(f"{how}: {len(ok)} of {len(rows)} calibrated; pairs median {np.median(pairs):.0f}"
+              + (f"; |fov_x error| median {np.median(ok):.2f}, max {max(ok):.2f} deg"
+                 if ok else ""))
     return 0
 
 

@@ -18,7 +18,8 @@ from camlight.errors import InputError
 from camlight.envmap import read_panorama
 from camlight.io import read_camera
 from camlight.room.registration import rotation_exp
-from camlight.room.selfcal import FrameMatches, self_calibrate, track_matches
+from camlight.room.selfcal import (FrameMatches, calibration_matches, self_calibrate,
+                                   track_matches)
 from camlight.room.sweep import SweepPath, simulate_sweep
 from tolerances import F64_CHAIN_RTOL
 
@@ -30,18 +31,22 @@ START = Camera.from_degrees(320, 240, 62.0, 48.0)
 
 
 def _synthetic_matches(camera: Camera, n_pairs: int = 30, noise_px: float = 0.2,
-                       seed: int = 0) -> list[FrameMatches]:
-    """Points of a turning camera: random rays of frame a, turned by 5-15 degrees, both
-    imaged by `camera` (kept where both land inside), pixel noise added."""
+                       seed: int = 0, axis: np.ndarray | None = None) -> list[FrameMatches]:
+    """Points of a turning camera: random rays of frame a, turned by 5-15 degrees (about a
+    random axis, or about `axis` either way), both imaged by `camera` (kept where both land
+    inside), pixel noise added."""
     rng = np.random.default_rng(seed)
     out = []
     for i in range(n_pairs):
         rows = rng.uniform(0, camera.height - 1, 200)
         cols = rng.uniform(0, camera.width - 1, 200)
         rays = camera.pixel_to_direction(rows, cols)
-        axis = rng.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        turn = rotation_exp(axis * math.radians(rng.uniform(5, 15)))
+        if axis is None:
+            turn_axis = rng.normal(size=3)
+        else:
+            turn_axis = np.asarray(axis, float) * rng.choice([-1.0, 1.0])
+        axis_i = turn_axis / np.linalg.norm(turn_axis)
+        turn = rotation_exp(axis_i * math.radians(rng.uniform(5, 15)))
         r2, c2, ok = camera.direction_to_pixel(rays @ turn.T)
         a = np.stack([cols, rows], -1)[ok] + rng.normal(0, noise_px, (ok.sum(), 2))
         b = np.stack([c2, r2], -1)[ok] + rng.normal(0, noise_px, (ok.sum(), 2))
@@ -74,6 +79,24 @@ def test_estimator_finds_the_aperture_without_a_start_and_moves_off_a_wrong_one(
     wrong = Camera.from_degrees(320, 240, 72.0, 57.0)
     moved = self_calibrate(None, wrong, fov_given=True, matches=matches).camera
     assert math.degrees(abs(moved.fov_x_rad - true.fov_x_rad)) < 0.2
+
+
+def test_a_sweep_that_only_turns_gets_square_pixels_and_one_that_nods_its_own():
+    """A pure yaw moves no point's row by anything fy scales: from a start with fy 20% long,
+    the fit ends with square pixels (fx = fy within 0.5%) instead of wandering; pairs turned
+    about every axis measure a lens's own 3% aspect (within 0.3%) against the prior's 1%."""
+    square = Camera.from_intrinsics(320, 240, 266.0, 266.0, 159.5, 119.5, model="opencv",
+                                    distortion=(-0.06, 0.0, 0.0, 0.0, 0.0))
+    yaw_only = _synthetic_matches(square, seed=5, axis=np.array([0.0, 1.0, 0.0]))
+    start = Camera.from_intrinsics(320, 240, 266.0, 1.2 * 266.0, 159.5, 119.5)
+    found = self_calibrate(None, start, fov_given=True, matches=yaw_only).camera
+    assert math.degrees(abs(found.fov_x_rad - square.fov_x_rad)) < 0.25
+    assert found.fy == pytest.approx(found.fx, rel=0.005)
+    wide = Camera.from_intrinsics(320, 240, 266.0, 1.03 * 266.0, 159.5, 119.5, model="opencv",
+                                  distortion=(-0.06, 0.0, 0.0, 0.0, 0.0))
+    nodding = self_calibrate(None, START, fov_given=True,
+                             matches=_synthetic_matches(wide, seed=6)).camera
+    assert nodding.fy / nodding.fx == pytest.approx(1.03, abs=0.003)
 
 
 def test_outlier_matches_are_dropped():
@@ -123,6 +146,93 @@ def test_tracked_matches_of_a_simulated_sweep_calibrate_the_lens(short_sweep):
     assert math.degrees(abs(cal.camera.fov_x_rad - TRUE.fov_x_rad)) < 1.0
     assert abs(cal.camera.distortion[0] - TRUE.distortion[0]) < 0.02
     assert cal.rms_px < cal.rms_start_px
+
+
+@pytest.fixture(scope="module")
+def bracketed_blurred_sweep():
+    """The default 10 s bracketed (auto) sweep of blender_city through the distorting lens,
+    each frame blurred by a 1/60 s shutter (the darker stops' by theirs)."""
+    from camlight.capture import CameraEffects
+    from camlight.room.capture import SweepBracket
+
+    pano = read_panorama(DATA / "blender_city.exr")
+    return simulate_sweep(pano, START, SweepPath(), rng=np.random.default_rng(1),
+                          exposure=SweepBracket("auto"),
+                          effects=CameraEffects.parse("blur,distortion"))
+
+
+def test_a_brackets_lens_is_calibrated_through_every_stop(bracketed_blurred_sweep):
+    """Tracked through the EV 0 frames alone, the bracket's corners step two frames of the
+    turn at a time, blurred, and few pairs survive; tracked through every frame, across the
+    stops, they are many, true (they reproject through the true lens and rotations of the
+    sweep's own frame numbers) and calibrate the lens within 0.3 degrees and 0.01 of k1."""
+    sweep = bracketed_blurred_sweep
+    evs = list(sweep.exposure_ev)
+    home = [c for c, ev in zip(sweep.codes, evs) if ev == 0]
+    reference = track_matches(home)
+    matches = calibration_matches(sweep.codes, evs, reference)
+    assert len(matches) > 5 * len(reference)
+    assert any(evs[m.frame_a] != evs[m.frame_b] for m in matches)
+    err = []
+    for m in matches:
+        ra = TRUE.pixel_to_direction(m.points_a[:, 1], m.points_a[:, 0])
+        turn = sweep.world_from_camera[m.frame_b].T @ sweep.world_from_camera[m.frame_a]
+        rows, cols, _ = TRUE.direction_to_pixel(ra @ turn.T)
+        err.append(np.hypot(cols - m.points_b[:, 0], rows - m.points_b[:, 1]))
+    assert np.median(np.concatenate(err)) < 0.5
+    cal = self_calibrate(None, START, matches=matches).camera
+    assert math.degrees(abs(cal.fov_x_rad - TRUE.fov_x_rad)) < 0.3
+    assert abs(cal.distortion[0] - TRUE.distortion[0]) < 0.01
+
+
+def test_a_bracket_whose_darker_frames_show_nothing_keeps_its_reference_matches(
+        bracketed_blurred_sweep):
+    """Darker frames too dark to track: the EV 0 frames' matches, counted in the sweep's
+    frame numbers (each pair two EV 0 frames), and an LDR sweep's are its own."""
+    sweep = bracketed_blurred_sweep
+    evs = list(sweep.exposure_ev)
+    codes = [c if ev == 0 else np.zeros_like(c) for c, ev in zip(sweep.codes, evs)]
+    index = [i for i, ev in enumerate(evs) if ev == 0]
+    reference = track_matches([codes[i] for i in index])
+    assert reference
+    matches = calibration_matches(codes, evs, reference)
+    assert [(m.frame_a, m.frame_b) for m in matches] == \
+        [(index[m.frame_a], index[m.frame_b]) for m in reference]
+    assert all(evs[m.frame_a] == evs[m.frame_b] == 0 for m in matches)
+    assert calibration_matches(codes, None, reference) == reference
+
+
+def test_capture_calibrates_a_bracket_through_every_stop(tmp_path, capsys):
+    """`camlight capture --bracket 0,-3` of a blurred sweep through the distorting lens, no
+    field of view given: the lens is found from matches across both stops (more pairs than
+    the EV 0 frames alone give), while the vignetting and the response curve are measured
+    on the EV 0 frames' own matches (pairs at one exposure; frame numbers of the sweep)."""
+    from camlight.capture import CameraEffects
+    from camlight.room.capture import SweepBracket
+
+    pano = read_panorama(DATA / "blender_city.exr")
+    sweep = simulate_sweep(pano, START, SweepPath(), rng=np.random.default_rng(2),
+                           exposure=SweepBracket("0,-3"),
+                           effects=CameraEffects.parse("blur,distortion"))
+    assert list(sweep.exposure_ev[:4]) == [0.0, -3.0, 0.0, -3.0]
+    shots = tmp_path / "shots"
+    shots.mkdir()
+    for i, codes in enumerate(sweep.codes):
+        cv2.imwrite(str(shots / f"f{i:03d}.png"), cv2.cvtColor(codes, cv2.COLOR_RGB2BGR))
+    out = tmp_path / "room" / "ROOM.exr"
+    code = cli.main(["capture", "--source", str(shots / "*.png"), "--bracket", "0,-3",
+                     "--rows", "32", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert f"calibrating the camera from the sweep's {len(sweep.codes)} frames" in err
+    info = json.loads(out.with_suffix(".json").read_text())
+    home = track_matches([c for c, ev in zip(sweep.codes, sweep.exposure_ev) if ev == 0])
+    assert info["self_calibration"]["pairs"] > 2 * len(home)
+    cam = Camera.from_dict(info["camera"])
+    assert abs(cam.distortion[0] + 0.06) < 0.01
+    assert info["self_calibration"]["fov_x_deg"] == pytest.approx(62.0, abs=0.5)
+    assert info["self_calibration"]["vignetting"]["points"] > 0
+    assert "response curve:" in err
 
 
 def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, capsys):

@@ -159,26 +159,30 @@ def _bracket(source, stops, say):
     return SweepBracket(stops), True
 
 
-def _self_calibrated(frames, camera, stated: bool, say):
-    """(camera, SelfCalibration or None, frames) after calibrating from the sweep: the frames
-    are read into memory first (the capture reads them again). A sweep too poor to calibrate
-    keeps `camera`, with a note."""
+def _self_calibrated(frames: list, evs, camera, stated: bool, say):
+    """(camera, SelfCalibration or None, the reference frames' matches) after calibrating
+    from the sweep's frames (`evs` their EVs, None for an LDR sweep) by their
+    `calibration_matches`; the vignetting is measured on the reference (EV 0) frames' own.
+    A sweep too poor to calibrate keeps `camera`, with a note."""
     from dataclasses import replace
 
     from ..errors import InputError
-    from ..room.selfcal import estimate_vignetting, self_calibrate
+    from ..room.selfcal import (calibration_matches, estimate_vignetting, self_calibrate,
+                                track_matches)
 
-    frames = list(frames)
+    home = frames if evs is None else [c for c, ev in zip(frames, evs) if ev == 0]
     say(f"calibrating the camera from the sweep's {len(frames)} frames")
+    home_matches = track_matches(home)
     try:
-        found = self_calibrate(frames, camera, fov_given=stated)
+        found = self_calibrate(None, camera, fov_given=stated,
+                               matches=calibration_matches(frames, evs, home_matches))
     except InputError as exc:
         say(f"self-calibration: {exc}; keeping {math.degrees(camera.fov_x_rad):.1f}x"
             f"{math.degrees(camera.fov_y_rad):.1f} deg")
-        return camera, None, frames
+        return camera, None, home_matches
     cam = replace(found.camera, mirrored=camera.mirrored)
     try:  # measured and recorded (ROOM.json), not divided out of the frames
-        vignetting = estimate_vignetting(frames, found.matches, cam)
+        vignetting = estimate_vignetting(home, home_matches, cam)
         found.extra["vignetting"] = {"w1": round(vignetting.w1, 5), "w2": round(vignetting.w2, 5),
                                      "corner_falloff": round(vignetting.corner_falloff, 4),
                                      "points": vignetting.points}
@@ -191,7 +195,7 @@ def _self_calibrated(frames, camera, stated: bool, say):
         f"x{math.degrees(cam.fov_y_rad):.2f} deg undistorted, {seen[0]:.2f}x{seen[1]:.2f} seen)"
         f"{'; ' + k if k else ''}; reprojection {found.rms_px:.2f} px (from "
         f"{found.rms_start_px:.2f}) over {found.points} points in {found.pairs} frame pairs")
-    return cam, found, frames
+    return cam, found, home_matches
 
 
 def _fitted_response(frames, camera, evs, matches, say):
@@ -353,14 +357,13 @@ class _CaptureRun:
         sweep): found from the frames themselves where asked (--self-calibrate, --response
         fit), else those given."""
         say = self.notes.say
+        home_matches = None
         if self.args.self_calibrate:
-            home = frames if evs is None else [c for c, ev in zip(frames, evs) if ev == 0]
-            camera, self.selfcal, _ = _self_calibrated(home, camera, stated, say)
+            camera, self.selfcal, home_matches = _self_calibrated(frames, evs, camera, stated,
+                                                                  say)
         curve = given_curve
         if fit_response:
-            curve, self.response_fit = _fitted_response(
-                frames, camera, evs, None if self.selfcal is None else self.selfcal.matches,
-                say)
+            curve, self.response_fit = _fitted_response(frames, camera, evs, home_matches, say)
         return camera, curve
 
     def progress(self, p, acc) -> None:

@@ -29,7 +29,7 @@ from .highlights import (HighlightModel, HighlightSample, ProfileEstimate, fit_h
                          highlight_samples)
 from .registration import angle_between_rad
 from .roommap import RoomMap
-from .selfcal import response_from_sweep, self_calibrate
+from .selfcal import calibration_matches, response_from_sweep, self_calibrate
 from .sweep import SweepPath, simulate_sweep
 from .sweep_result import (HIGHLIGHT_LOO_MIN, HIGHLIGHT_METHODS, SweepEvalResult,
                            brightest_light, config_label, panorama_source)
@@ -379,12 +379,11 @@ def _latlong(env, rows: int) -> np.ndarray:
 
 
 def _self_calibrated_camera(sweep) -> Camera:
-    """The camera `self_calibrate` finds from a sweep's reference (EV 0) frames, starting at
+    """The camera `self_calibrate` finds from a sweep's `calibration_matches`, starting at
     the sweep camera; the sweep camera where the sweep is too poor to calibrate."""
-    evs = sweep.exposure_ev if sweep.exposure_ev is not None else np.zeros(len(sweep.codes))
     try:
-        return self_calibrate([c for c, ev in zip(sweep.codes, evs) if ev == 0],
-                              sweep.camera, fov_given=True).camera
+        return self_calibrate(None, sweep.camera, fov_given=True,
+                              matches=calibration_matches(sweep.codes, sweep.exposure_ev)).camera
     except InputError:
         return sweep.camera
 

@@ -15,7 +15,8 @@ Method.
    pyramidal Lucas-Kanade through the following frames (checked forward and backward at every
    step), on the registration's exposure-invariant tracking image
    (`RotationTracker.grey`: high-passed log luminance) at the frame's full size; the corners
-   that survive 4 and 8 frames give two pairs of matched pixels.
+   that survive 4 and 8 frames give two pairs of matched pixels. A bracket's corners are
+   tracked through every frame, across its stops (`calibration_matches`).
 2. Start: with no field of view given, the horizontal aperture (square pixels, no distortion)
    that minimises the pairs' truncated reprojection error over 30-120 degrees; otherwise the
    camera given.
@@ -23,8 +24,14 @@ Method.
    the principal point where asked), minimising the reprojection error in pixels of every
    match, sum |pi(R_ab r(x_a; theta); theta) - x_b|^2, where each pair's rotation R_ab is the
    closed-form (Kabsch) best fit of its rays for the current theta (variable projection: the
-   rotations never enter the parameter vector). Matches with errors beyond 3 times the robust
-   RMS (and 2 pixels) are dropped, and the fit is run again.
+   rotations never enter the parameter vector), plus one prior term: a webcam's pixels are
+   square, log(fy / fx) ~ N(0, PIXEL_ASPECT_SIGMA^2), weighted against the matches' own
+   residual RMS s as the row (s / PIXEL_ASPECT_SIGMA) log(fy / fx). A sweep that nods
+   determines fy itself (thousands of points outweigh the one row); one that only turns
+   left and right says nothing of fy (a pure yaw moves no point's row by anything fy
+   scales) and gets square pixels, where the free fit wandered (sim:demo's turn: fy 2.3
+   times fx, docs/camera.md). Matches with errors beyond 3 times the robust RMS (and 2
+   pixels) are dropped, and the fit is run again.
 
 The result is an "opencv" camera (a "fisheye" one from an equidistant or fisheye start) with
 the fitted fx, fy, k1 and the other coefficients of the start.
@@ -49,9 +56,16 @@ from .response_fit import (MIN_EXPOSURE_SPREAD, RESPONSE_DEGREE, ResponseFit, Re
 from .vignetting import Vignetting, estimate_vignetting
 
 __all__ = ["FrameMatches", "MIN_EXPOSURE_SPREAD", "RESPONSE_DEGREE", "ResponseFit",
-           "ResponsePair", "SelfCalibration", "Vignetting", "estimate_response",
+           "ResponsePair", "SelfCalibration", "Vignetting", "calibration_matches",
+           "estimate_response",
            "estimate_vignetting", "fit_response", "response_pairs",
            "response_from_sweep", "self_calibrate", "track_matches"]
+
+
+#: the prior's spread of a webcam's pixel aspect, log(fy / fx) (module docstring, step 3): a
+#: stated prior (sensors' pixels are square; a resolution scaled from another aspect is
+#: not), not fitted to any room
+PIXEL_ASPECT_SIGMA = 0.01
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +126,7 @@ class _Problem:
         self.b = np.concatenate([m.points_b for m in matches])
         self.keep = np.ones(len(self.a), bool)
         self.bounds = np.concatenate([[0], np.cumsum(self.sizes)])
+        self.aspect_weight = 0.0  # the prior row's weight, s / PIXEL_ASPECT_SIGMA
 
     def theta0(self) -> np.ndarray:
         s = self.start
@@ -148,7 +163,15 @@ class _Problem:
         return np.nan_to_num(out, nan=1e3, posinf=1e3, neginf=-1e3)
 
     def cost_vector(self, theta: np.ndarray) -> np.ndarray:
-        return self.residuals(self.camera(theta))[self.keep].ravel()
+        """The kept matches' pixel residuals, then the pixel-aspect prior's row."""
+        res = self.residuals(self.camera(theta))[self.keep].ravel()
+        return np.append(res, self.aspect_weight * (theta[1] - theta[0]))
+
+    def weigh_aspect(self, theta: np.ndarray) -> None:
+        """The prior row's weight: the kept matches' RMS residual over PIXEL_ASPECT_SIGMA."""
+        res = self.residuals(self.camera(theta))[self.keep]
+        rms = float(np.sqrt(np.mean(np.sum(res ** 2, axis=1)) / 2)) if len(res) else 0.0
+        self.aspect_weight = rms / PIXEL_ASPECT_SIGMA
 
 
 def _levenberg_marquardt(problem: _Problem, theta: np.ndarray, iterations: int = 30
@@ -184,6 +207,42 @@ def _levenberg_marquardt(problem: _Problem, theta: np.ndarray, iterations: int =
         if not improved or done:
             break
     return theta
+
+
+def calibration_matches(frames: Sequence[np.ndarray],
+                        exposure_ev: Sequence[float] | None = None,
+                        reference: Sequence[FrameMatches] | None = None) -> list[FrameMatches]:
+    """The matches `self_calibrate` fits for a sweep, frame indices into `frames`: an LDR
+    sweep's own (`track_matches`); a bracket's tracked through every frame, whatever its
+    stop (the tracking image is exposure-free), or its reference (EV 0) frames' where
+    those give more pairs.
+
+    Tracked through the reference frames alone, a bracket's corners step two or more frames
+    of the turn at a time and few survive (docs/camera.md: on the 19 panoramas' realistic
+    bracketed sweeps 8 pairs in the median, the aperture found 0.46 degrees off in the
+    median; through every frame 64 pairs, 0.18 degrees). A room whose darker frames show
+    too little to track (blender_interior's: 2 pairs) keeps its reference frames' (8).
+
+    Parameters
+    ----------
+    frames : the sweep's frames, (H, W, 3) uint8 codes, in order.
+    exposure_ev : each frame's EV stop (a bracket), or None (an LDR sweep).
+    reference : the reference frames' matches, when already made (`track_matches` of the
+        EV 0 frames alone, their indices counted among those frames).
+
+    Returns
+    -------
+    list of FrameMatches : indices into `frames`.
+    """
+    frames = list(frames)
+    if exposure_ev is None:
+        return list(reference) if reference is not None else track_matches(frames)
+    index = [i for i, ev in enumerate(exposure_ev) if ev == 0]
+    if reference is None:
+        reference = track_matches([frames[i] for i in index])
+    home = [replace(m, frame_a=index[m.frame_a], frame_b=index[m.frame_b]) for m in reference]
+    every = track_matches(frames)
+    return every if len(every) > len(home) else home
 
 
 def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
@@ -239,6 +298,7 @@ def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
     err0 = np.hypot(res0[:, 0], res0[:, 1])
     problem.keep = err0 < max(5.0 * float(np.median(err0)), 3.0)
     for _ in range(3):
+        problem.weigh_aspect(theta)
         theta = _levenberg_marquardt(problem, theta)
         err = np.hypot(*problem.residuals(problem.camera(theta)).T)
         robust = 1.4826 * float(np.median(err[problem.keep]))
