@@ -202,6 +202,26 @@ def test_a_bracket_whose_darker_frames_show_nothing_keeps_its_reference_matches(
     assert calibration_matches(codes, None, reference) == reference
 
 
+def test_a_larger_frame_is_tracked_as_far_as_a_small_one():
+    """The matches' pyramid grows a level per doubling of the width, so that a 640 x 480 frame
+    follows a turn as far (in its own width) as a 320 x 240 one: a 5 s sweep of 80 degrees
+    each way (the default sweep's pace) through the distorting lens, at 640 x 480, matched 4
+    pairs of frames with the 320-wide frame's 3 levels, too few to calibrate from."""
+    from camlight.room.matches import _pyramid_levels
+
+    assert [_pyramid_levels(w) for w in (160, 320, 640, 1280, 1920)] == [3, 3, 4, 5, 6]
+    true = Camera.from_degrees(640, 480, 62.0, 48.0, model="opencv",
+                               distortion=(-0.06, 0.0, 0.0, 0.0, 0.0))
+    pano = read_panorama(DATA / "blender_city.exr")
+    sweep = simulate_sweep(pano, true, SweepPath(seconds=5.0, yaw_max_deg=80.0),
+                           rng=np.random.default_rng(0))
+    matches = track_matches(list(sweep.codes))
+    assert len(matches) >= 10
+    cal = self_calibrate(None, Camera.from_degrees(640, 480, 62.0, 48.0), matches=matches)
+    assert math.degrees(abs(cal.camera.fov_x_rad - true.fov_x_rad)) < 0.5
+    assert abs(cal.camera.distortion[0] - true.distortion[0]) < 0.01
+
+
 def test_capture_calibrates_a_bracket_through_every_stop(tmp_path, capsys):
     """`camlight capture --bracket 0,-3` of a blurred sweep through the distorting lens, no
     field of view given: the lens is found from matches across both stops (more pairs than

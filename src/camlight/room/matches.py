@@ -5,6 +5,7 @@ registration's exposure-invariant tracking image.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -16,9 +17,21 @@ from .registration import RegistrationOptions, RotationTracker
 
 __all__ = ["FrameMatches", "track_matches"]
 
-#: Lucas-Kanade settings of the matches (as the tracker's, on the full frame)
+#: Lucas-Kanade settings of the matches (as the tracker's, on the full frame); maxLevel is
+#: that of a frame 320 wide (`_pyramid_levels` adds one per doubling of the width)
 _LK = dict(winSize=(15, 15), maxLevel=3,
            criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01))
+
+
+def _pyramid_levels(width: int) -> int:
+    """The Lucas-Kanade pyramid's levels for frames `width` pixels wide: the tracker's 3 at
+    320 (a reach of about 60 pixels, a fifth of the frame), one more per doubling, so that the
+    coarsest level is about 40 pixels wide at every size and a turn moves corners by the same
+    fraction of the frame it can follow. At 3 levels a 640 x 480 frame reached a tenth of its
+    width, and the default sweep turns corners by up to about 45 pixels a frame there: the
+    shipped room's sweep matched 34 pairs of frames, the aperture found 0.52 degrees off; at
+    4 levels 84 pairs, 0.07 degrees."""
+    return 3 + max(0, int(round(math.log2(max(width, 1) / 320.0))))
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,6 +70,7 @@ def track_matches(frames: Sequence[np.ndarray], *, every: int = 3, spans: Sequen
     if not frames:
         return []
     h, w = frames[0].shape[:2]
+    lk = dict(_LK, maxLevel=_pyramid_levels(w))
     tracker = RotationTracker(Camera.from_degrees(w, h, 60.0, 45.0),
                               RegistrationOptions(track_width=w))
     min_distance = max(w / 40.0, 4.0)
@@ -93,8 +107,8 @@ def track_matches(frames: Sequence[np.ndarray], *, every: int = 3, spans: Sequen
                 break
             g = grey(j)
             pts = cur[alive].reshape(-1, 1, 2)
-            p1, st, _ = cv2.calcOpticalFlowPyrLK(prev, g, pts, None, **_LK)
-            pb, stb, _ = cv2.calcOpticalFlowPyrLK(g, prev, p1, None, **_LK)
+            p1, st, _ = cv2.calcOpticalFlowPyrLK(prev, g, pts, None, **lk)
+            pb, stb, _ = cv2.calcOpticalFlowPyrLK(g, prev, p1, None, **lk)
             fb = np.linalg.norm((pb - pts).reshape(-1, 2), axis=1)
             p1 = p1.reshape(-1, 2)
             ok = (st.ravel() == 1) & (stb.ravel() == 1) & (fb < 0.3) & \
