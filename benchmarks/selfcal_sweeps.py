@@ -153,20 +153,22 @@ def _bracketed(args, files) -> int:
                              ("every_stop", calibration_matches(sweep.codes, evs, reference))):
             row[how] = {"pairs": len(matches)}
             try:
-                cam = self_calibrate(None, start, matches=matches).camera
+                cal = self_calibrate(None, start, matches=matches)
             except ValueError as exc:
                 row[how]["error"] = str(exc)
                 continue
-            row[how].update(fov_x_deg=math.degrees(cam.fov_x_rad),
+            cam = cal.camera
+            row[how].update(rms_px=cal.rms_px, median_px=cal.median_px,
+                            fov_x_deg=math.degrees(cam.fov_x_rad),
                             fov_y_deg=math.degrees(cam.fov_y_rad),
                             fov_x_err_deg=math.degrees(cam.fov_x_rad - start.fov_x_rad),
                             k1_err=cam.distortion_coefficients[0] - k1)
         rows.append(row)
         print(f"{pano.name:20s} " + " | ".join(
             f"{how}: {r['pairs']} pairs, " + (
-                "too few to calibrate" if "error" in r else
+                "refused" if "error" in r else
                 f"fov {r['fov_x_deg']:.2f}x{r['fov_y_deg']:.2f} (err {r['fov_x_err_deg']:+.2f}"
-                f" deg), k1 err {r['k1_err']:+.4f}")
+                f" deg), k1 err {r['k1_err']:+.4f}, median {r['median_px']:.2f} px")
             for how, r in ((h, row[h]) for h in ("reference", "every_stop"))), flush=True)
         if args.json:
             args.json.write_text(json.dumps(rows, indent=1) + "\n")

@@ -99,6 +99,26 @@ def test_a_sweep_that_only_turns_gets_square_pixels_and_one_that_nods_its_own():
     assert nodding.fy / nodding.fx == pytest.approx(1.03, abs=0.003)
 
 
+def test_a_camera_that_moves_past_near_things_is_refused():
+    """Points 0.5-3 m away seen by a camera that also moves 0.15 m between frames (a handheld
+    clip, not a turn in place): no rotation maps one frame onto the other, the fit's error
+    stays pixels wide, and the self-calibration says so (one InputError) instead of
+    returning a lens bent to absorb the parallax."""
+    rng = np.random.default_rng(7)
+    out = []
+    for i in range(30):
+        rows, cols = rng.uniform(0, 239, 200), rng.uniform(0, 319, 200)
+        points = TRUE.pixel_to_direction(rows, cols) * rng.uniform(0.5, 3.0, (200, 1))
+        axis = rng.normal(size=3)
+        turn = rotation_exp(axis / np.linalg.norm(axis) * math.radians(rng.uniform(5, 15)))
+        moved = (points - rng.normal(size=3) / math.sqrt(3) * 0.15) @ turn.T
+        r2, c2, ok = TRUE.direction_to_pixel(moved / np.linalg.norm(moved, axis=1)[:, None])
+        out.append(FrameMatches(i, i + 1, np.stack([cols, rows], -1)[ok],
+                                np.stack([c2, r2], -1)[ok]))
+    with pytest.raises(InputError, match="fit no camera turning about its centre"):
+        self_calibrate(None, START, matches=out)
+
+
 def test_outlier_matches_are_dropped():
     matches = _synthetic_matches(TRUE, seed=2)
     rng = np.random.default_rng(9)

@@ -66,6 +66,14 @@ __all__ = ["FrameMatches", "MIN_EXPOSURE_SPREAD", "RESPONSE_DEGREE", "ResponseFi
 #: stated prior (sensors' pixels are square; a resolution scaled from another aspect is
 #: not), not fitted to any room
 PIXEL_ASPECT_SIGMA = 0.01
+#: the largest median reprojection error (over every match, pixels of a frame 320 wide;
+#: proportionally more for a wider one) a fit may leave and still be a camera that turns
+#: about its centre (docs/camera.md): a handheld clip that moves past near objects (OpenCV's
+#: box.mp4) leaves 1.74 at 320 (3.48 at its 640) while its fit bends to k1 -1.46. A bound on
+#: the rotation model's residual, not fitted to any room. The median, not the RMS: a few
+#: mismatches kept by the 3-sigma rule lift the RMS of a good fit to 4 px (pmndrs_sunset's
+#: realistic bracketed sweep, median 0.46).
+MAX_MEDIAN_PX_320 = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,6 +89,7 @@ class SelfCalibration:
     rms_start_px : the same error for the starting camera (over the same matches).
     matches : the matches it was fitted to (for `estimate_vignetting`).
     extra : further measurements recorded with it (``to_dict`` adds them: the vignetting).
+    median_px : the median reprojection error over every match (kept or not), pixels.
     """
 
     camera: Camera
@@ -91,6 +100,7 @@ class SelfCalibration:
     rms_start_px: float
     matches: list = field(default_factory=list, repr=False)
     extra: dict = field(default_factory=dict)
+    median_px: float = math.nan
 
     def to_dict(self) -> dict:
         """The result as JSON-ready fields (ROOM.json's ``self_calibration``).
@@ -98,6 +108,7 @@ class SelfCalibration:
         Returns
         -------
         dict : fov_x_deg, fov_y_deg, fx, fy, cx, cy, distortion, model, rms_px, rms_start_px,
+            median_px,
             pairs, points, start_fov_deg, and `extra`'s entries.
         """
         c = self.camera
@@ -106,6 +117,7 @@ class SelfCalibration:
                 "fy": round(c.fy, 4), "cx": round(c.cx, 4), "cy": round(c.cy, 4),
                 "distortion": [round(v, 6) for v in c.distortion_coefficients],
                 "rms_px": round(self.rms_px, 4), "rms_start_px": round(self.rms_start_px, 4),
+                "median_px": None if math.isnan(self.median_px) else round(self.median_px, 4),
                 "pairs": self.pairs, "points": self.points,
                 "start_fov_deg": [round(math.degrees(self.start.fov_x_rad), 4),
                                   round(math.degrees(self.start.fov_y_rad), 4)], **self.extra}
@@ -267,7 +279,9 @@ def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
     Raises
     ------
     InputError : too few matched points (fewer than 5 pairs of 20): a sweep that barely
-        turns, or a blank room.
+        turns, or a blank room; or matches no turning camera explains (the fit's median
+        reprojection error above MAX_MEDIAN_PX_320, scaled to the frame's width): a camera
+        that moved as well as turned, near the room's surfaces.
     """
     if matches is None:
         matches = track_matches(frames or [])
@@ -309,7 +323,16 @@ def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
     cam = problem.camera(theta)
     err = np.hypot(*problem.residuals(cam).T)[problem.keep]
     err_start = np.hypot(*problem.residuals(start_cam).T)[problem.keep]
+    median = float(np.median(np.hypot(*problem.residuals(cam).T)))
+    bound = MAX_MEDIAN_PX_320 * base.width / 320.0
+    if not median <= bound:
+        raise InputError(f"the sweep's matches fit no camera turning about its centre (a "
+                         f"median {median:.2f} px of reprojection error after the fit, at "
+                         f"most {bound:.2f} for a turn): the camera moved as well as turned, "
+                         "near what it saw; turn it in place, or state the field of view or "
+                         "a calibrated camera instead")
     return SelfCalibration(cam, base, float(np.sqrt(np.mean(err ** 2))), len(matches),
                            int(np.count_nonzero(problem.keep)),
-                           float(np.sqrt(np.mean(err_start ** 2))), list(matches))
+                           float(np.sqrt(np.mean(err_start ** 2))), list(matches),
+                           median_px=median)
 
