@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import cv2
@@ -18,8 +19,8 @@ from camlight.errors import InputError
 from camlight.envmap import read_panorama
 from camlight.io import read_camera
 from camlight.room.registration import rotation_exp
-from camlight.room.selfcal import (FrameMatches, calibration_matches, self_calibrate,
-                                   track_matches)
+from camlight.room.selfcal import (MAX_MEDIAN_PX_320, FrameMatches, calibration_matches,
+                                   self_calibrate, track_matches)
 from camlight.room.sweep import SweepPath, simulate_sweep
 from tolerances import F64_CHAIN_RTOL
 
@@ -291,6 +292,11 @@ def test_capture_self_calibrates_and_writes_the_camera(short_sweep, tmp_path, ca
     cam = Camera.from_dict(info["camera"])
     assert cam.model == "opencv" and abs(cam.distortion[0] + 0.06) < 0.02
     assert info["self_calibration"]["pairs"] >= 10
+    # the fit's median error, said and recorded: a turn in place, far under the refusal's bound
+    median = info["self_calibration"]["median_px"]
+    said = re.search(r"([0-9.]+) median, over", err)
+    assert said and float(said.group(1)) == pytest.approx(median, abs=0.005 + 1e-4)
+    assert 0 < median < 0.5 * MAX_MEDIAN_PX_320
     # the vignetting is measured and recorded (this sweep has none)
     assert info["self_calibration"]["vignetting"]["corner_falloff"] == pytest.approx(1, abs=0.05)
     written = read_camera(cam_file)

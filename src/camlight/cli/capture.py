@@ -193,8 +193,9 @@ def _self_calibrated(frames: list, evs, camera, stated: bool, say):
     seen = [math.degrees(a) for a in cam.apertures_seen()]
     say(f"self-calibration: fx {cam.fx:.1f} fy {cam.fy:.1f} px ({math.degrees(cam.fov_x_rad):.2f}"
         f"x{math.degrees(cam.fov_y_rad):.2f} deg undistorted, {seen[0]:.2f}x{seen[1]:.2f} seen)"
-        f"{'; ' + k if k else ''}; reprojection {found.rms_px:.2f} px (from "
-        f"{found.rms_start_px:.2f}) over {found.points} points in {found.pairs} frame pairs")
+        f"{'; ' + k if k else ''}; reprojection {found.rms_px:.2f} px RMS (from "
+        f"{found.rms_start_px:.2f}), {found.median_px:.2f} median, over {found.points} points in "
+        f"{found.pairs} frame pairs")
     return cam, found, home_matches
 
 
