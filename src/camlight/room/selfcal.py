@@ -321,9 +321,10 @@ def self_calibrate(frames: Sequence[np.ndarray] | None, start: Camera, *,
             break
         problem.keep = keep
     cam = problem.camera(theta)
-    err = np.hypot(*problem.residuals(cam).T)[problem.keep]
+    every = np.hypot(*problem.residuals(cam).T)
+    err = every[problem.keep]
     err_start = np.hypot(*problem.residuals(start_cam).T)[problem.keep]
-    median = float(np.median(np.hypot(*problem.residuals(cam).T)))
+    median = float(np.median(every))
     bound = MAX_MEDIAN_PX_320 * base.width / 320.0
     if not median <= bound:
         raise InputError(f"the sweep's matches fit no camera turning about its centre (a "
