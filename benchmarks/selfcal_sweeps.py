@@ -58,9 +58,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--camera-effects", default="realistic",
                     help="with --bracket: the simulated camera's defects (default realistic)")
     args = ap.parse_args(argv)
+    if not args.envmaps.is_dir():
+        ap.error(f"--envmaps {args.envmaps}: no such folder")
     files = sorted(p for p in args.envmaps.iterdir() if p.suffix.lower() in (".exr", ".hdr"))
     if args.bracket is not None:
-        return _bracketed(args, files)
+        from camlight.capture import CameraEffects
+        from camlight.errors import UsageError
+        from camlight.room.capture import SweepBracket
+
+        try:  # checked here; each sweep gets a fresh bracket (``auto`` learns from its frames)
+            SweepBracket(args.bracket)
+            effects = CameraEffects.parse(args.camera_effects)
+        except UsageError as exc:
+            ap.error(str(exc))
+        return _bracketed(args, files, effects)
     rows = []
     for k1 in (float(v) for v in args.k1.split(",")):
         truth = Camera.from_degrees(320, 240, 62.0, 48.0, model="opencv",
@@ -131,13 +142,12 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _bracketed(args, files) -> int:
-    """--bracket: each panorama's bracketed sweep calibrated from its EV 0 frames' matches
-    and from `calibration_matches` (module docstring)."""
-    from camlight.capture import CameraEffects
+def _bracketed(args, files, effects) -> int:
+    """--bracket: each panorama's bracketed sweep through `effects` (a CameraEffects)
+    calibrated from its EV 0 frames' matches and from `calibration_matches` (module
+    docstring)."""
     from camlight.room.capture import SweepBracket
 
-    effects = CameraEffects.parse(args.camera_effects)
     k1 = effects.distortion[0] if effects.distortion else 0.0
     start = Camera.from_degrees(320, 240, 62.0, 48.0)
     rows = []
