@@ -300,6 +300,22 @@ def test_a_light_across_the_seam_is_one_light():
     assert len(records) == 1 and records[0]["solid_angle_sr"] > 0
 
 
+def test_the_oracle_gives_the_truth_to_what_clipped_and_keeps_what_was_measured(rng):
+    from camlight.room._sweep_passes import _TruthOfClipped
+
+    truth = rng.uniform(0.5, 50.0, (16, 32, 3)).astype(np.float32)
+    measured = rng.uniform(0.1, 1.0, truth.shape).astype(np.float32)
+    clipped = np.zeros(truth.shape, bool)
+    clipped[4:6, 10:13, 0] = True   # a lamp clipped in red only
+    clipped[9, 20] = True           # one clipped in every channel
+    room = RoomMap(measured, np.ones(truth.shape[:2], np.float32), SMALL, {}, clipped=clipped)
+    out = room.raised(_TruthOfClipped(truth))
+    np.testing.assert_array_equal(out.radiance[clipped], truth[clipped])
+    np.testing.assert_array_equal(out.radiance[~clipped], measured[~clipped])
+    assert out.info["highlight_model"] == {"kind": "oracle"}
+    assert out.info["clipped_lights"] == []
+
+
 def test_panorama_sources_split():
     assert {panorama_source(n) for n in ("blender_city", "pmndrs_lobby")} == {"blender",
                                                                              "pmndrs"}
@@ -313,18 +329,19 @@ def test_eval_sweep_with_a_bracket_and_highlight_methods(tmp_path):
     for name in ("pmndrs_lobby", "blender_studio"):
         (pano / f"{name}.exr").write_bytes(envmap_path(name).read_bytes())
     r = camlight("eval", "--sweep", "--sweep-seconds", "3", "--envmaps", pano, "--size", "32",
-                 "--bracket", "0,-4", "--highlights", "floor,profile,split",
+                 "--bracket", "0,-4", "--highlights", "floor,profile,split,oracle",
                  "--json", tmp_path / "sweep.json")
     assert r.returncode == 0, r.stderr
     assert "bracketed (0,-4) sweep" in r.stdout and "| **room: measured profile** |" in r.stdout
     data = json.loads((tmp_path / "sweep.json").read_text())
     configs = {row["config"] for row in data["rows"]}
     assert {"prior", "prior-split", "room[floor]", "room-true-rotations[profile]",
-            "room[split]"} <= configs
+            "room[split]", "room-true-rotations[oracle]"} <= configs
+    assert "| **room: truth where every frame clipped (oracle)** |" in r.stdout
     for sweep in data["sweeps"]:
         assert sweep["bracket"]["stops_ev"][0] == 0.0 and sweep["bracket"]["darker_frames"] > 0
         ratio = sweep["brightest"]["ratio"]
-        assert set(ratio) == {"floor", "profile", "split"}
+        assert set(ratio) == {"floor", "profile", "split", "oracle"}
         # a raised light holds at least its floor's power
         assert ratio["profile"] >= ratio["floor"] * (1 - 1e-6)
         assert len(sweep["rotation_errors_deg"]) <= sweep["frames_used"]

@@ -87,7 +87,8 @@ def _add_sweep_arguments(p) -> None:
                         "refitted without the panorama scored), split (fitted on the other "
                         "source's panoramas: blender_* for pmndrs_*, and the reverse), floor "
                         "(kept as floors), profile (the light's measured profile; profile-split: "
-                        "with the prior by source too), or a model "
+                        "with the prior by source too), oracle (the truth put where every "
+                        "frame clipped: the bound of any estimate), or a model "
                         "FILE.json (default: loo from 5 panoramas on, shipped below)")
     p.add_argument("--camera-effects", default="none", metavar="NAME,...",
                    help="with --sweep, the simulated webcam's defects: none (default), "

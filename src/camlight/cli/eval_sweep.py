@@ -15,7 +15,8 @@ _LABELS = {"prior": "single frame, `prior` (leave-one-out)",
 _ROOM = {"room": "room", "room-true-rotations": "room, true rotations"}
 _METHOD = {"floor": "floors kept", "shipped": "shipped law", "loo": "law, leave-one-out",
            "split": "law, by-source split", "profile": "measured profile",
-           "profile-split": "measured profile, prior by-source split", "file": "law from file"}
+           "profile-split": "measured profile, prior by-source split", "file": "law from file",
+           "oracle": "truth where every frame clipped (oracle)"}
 
 
 def _label(config: str) -> str:

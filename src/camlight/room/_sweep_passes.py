@@ -283,11 +283,35 @@ class _RoomScores:
     first_room: RoomMap | None = None
 
 
-def _method_model(method: str, given, others: list):
+@dataclass(frozen=True)
+class _TruthOfClipped:
+    """The "oracle" method: every channel that clipped in every frame takes the truth's
+    radiance at that map pixel (`truth`, (H, 2H, 3), the room's units); what was measured
+    keeps its value. No camera has it: it says how much of a room's error is what no frame
+    measured."""
+
+    truth: np.ndarray
+
+    def apply(self, radiance: np.ndarray, clipped_channels: np.ndarray
+              ) -> tuple[np.ndarray, list[dict]]:
+        """(the map with its clipped channels given the truth's values, no light records)."""
+        rad = np.array(radiance, np.float32, copy=True)
+        cc = np.asarray(clipped_channels, bool)
+        rad[cc] = self.truth[cc]
+        return rad, []
+
+    def summary(self) -> dict:
+        """What a room map records of it."""
+        return {"kind": "oracle"}
+
+
+def _method_model(method: str, given, others: list, truth: np.ndarray):
     """The highlight model of a method (None: the floors kept), `others` the samples it fits
-    on."""
+    on, `truth` the panorama's lat-long truth in the room's units (the oracle's)."""
     if method == "floor":
         return None
+    if method == "oracle":
+        return _TruthOfClipped(truth)
     if method.startswith("profile"):
         return ProfileEstimate()
     if method in ("loo", "split") and len({s.panorama for s in others}) >= 1 \
@@ -309,7 +333,7 @@ def _room_estimates(job: _SweepJob, view: _HomeView, cap: _Captured, samples: li
             [s for s in samples if panorama_source(s.panorama) != source] \
             if method == "split" else []
         fill_prior = split_prior if method.endswith("split") else loo_prior
-        model = _method_model(method, given, others)
+        model = _method_model(method, given, others, truth_ll)
         pair = {}
         for label, base in (("room", cap.room), ("room-true-rotations", cap.true_room)):
             r = _refilled(base, cap.home_codes, fill_prior, loo_prior)

@@ -24,8 +24,9 @@ SWEEP_CONFIGS = ("prior", "room", "room-true-rotations")
 #: on the other source's panoramas only (blender_* for pmndrs_*, and the reverse); the light's
 #: own measured profile (camlight.room.highlights.ProfileEstimate, fitted to nothing), with the
 #: prior that fills what the sweep never saw left out of the panorama ("profile") or of its
-#: source ("profile-split")
-HIGHLIGHT_METHODS = ("floor", "shipped", "loo", "split", "profile", "profile-split")
+#: source ("profile-split"); and "oracle", the truth's own radiance given to every channel that
+#: clipped in every frame: no estimate, the bound any estimate of what clipped can reach
+HIGHLIGHT_METHODS = ("floor", "shipped", "loo", "split", "profile", "profile-split", "oracle")
 
 
 def panorama_source(name: str) -> str:
