@@ -26,7 +26,7 @@ from .merge import (Response, gains_from_ev, merge_with_motion, parse_ev, relati
                     trust_weights)
 from .sources import Frame, Source
 
-__all__ = ["BracketedSource", "probe_gains"]
+__all__ = ["BracketedSource", "no_exposure_control", "probe_gains", "white_balance_kept"]
 
 #: a measured gain further than this from the requested one (in EV) is reported, and used
 PROBE_TOLERANCE_EV = 0.25
@@ -36,6 +36,40 @@ IGNORED_EV = 0.3
 #: follows the requests keeps doing so; a probe costs about as much as the merge)
 PROBE_FIRST = 3
 PROBE_EVERY = 15
+
+
+def no_exposure_control(source: Source, then: str) -> str:
+    """The one line said of a source that takes no exposure control.
+
+    Parameters
+    ----------
+    source : the source (its describe() and exposure_control name it).
+    then : what goes on instead, e.g. "the sweep goes on in LDR, without bracketing".
+
+    Returns
+    -------
+    The line, without a trailing newline.
+    """
+    how = "" if source.exposure_control == "none" else f" ({source.exposure_control})"
+    return f"{source.describe()} takes no exposure control{how}; {then}"
+
+
+def white_balance_kept(source: Source) -> str:
+    """The one line said of a bracketed source whose backend refused to turn its automatic white
+    balance off (Source.hold_white_balance returned False): the stops must differ in exposure
+    alone, and a camera that balances each exposure on itself breaks that.
+
+    Parameters
+    ----------
+    source : the source whose backend refused (its describe() names it).
+
+    Returns
+    -------
+    The line, without a trailing newline.
+    """
+    return (f"{source.describe()} keeps its automatic white balance on (the backend refused to "
+            "turn it off): each exposure may be balanced on itself, and the lights' colours "
+            "and power drift between them")
 
 
 def probe_gains(frames: Sequence[np.ndarray], reference: int, response: Response,
@@ -116,12 +150,9 @@ class BracketedSource(Source):
         self._warned_gains = False
         self._pending: Frame | None = None
         if not inner.set_exposure_ev(float(self.ev[0])):
-            how = "" if inner.exposure_control == "none" else f" ({inner.exposure_control})"
-            self._fall_back(f"{inner.describe()} takes no exposure control{how}; live goes on "
-                            f"in LDR, without bracketing")
-        elif inner.hold_white_balance() is False:  # the stops must differ in exposure alone
-            self.warn(f"{inner.describe()} keeps its automatic white balance on (the backend "
-                      "refused to turn it off): the stops' colours may drift between them")
+            self._fall_back(no_exposure_control(inner, "live goes on in LDR, without bracketing"))
+        elif inner.hold_white_balance() is False:
+            self.warn(white_balance_kept(inner))
 
     def _fall_back(self, reason: str) -> None:
         self.ldr, self.reason = True, reason

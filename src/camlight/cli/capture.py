@@ -135,6 +135,7 @@ def _highlights(clipped: str):
 
 def _bracket(source, stops, say):
     """(SweepBracket or None, whether the source takes exposure control) for --bracket."""
+    from ..bracketing import no_exposure_control, white_balance_kept
     from ..room.capture import SweepBracket
 
     if source.recorded:
@@ -146,16 +147,12 @@ def _bracket(source, stops, say):
             f"{', '.join(f'{e:g}' for e in stops[1:])} EV in turn")
         return SweepBracket(stops), False
     if not source.set_exposure_ev(0.0):
-        how = "" if source.exposure_control == "none" else f" ({source.exposure_control})"
-        say(f"{source.describe()} takes no exposure control{how}; the sweep goes on in LDR, "
-            "without bracketing")
+        say(no_exposure_control(source, "the sweep goes on in LDR, without bracketing"))
         return None, False
     which = "auto" if stops == "auto" else ",".join(f"{e:g}" for e in stops)
     say(f"bracketed sweep ({which}): {source.exposure_control}")
     if source.hold_white_balance() is False:
-        say(f"{source.describe()} keeps its automatic white balance on (the backend refused "
-            "to turn it off): each exposure may be balanced on itself, and the lights' "
-            "colours and power drift between them")
+        say(white_balance_kept(source))
     return SweepBracket(stops), True
 
 
