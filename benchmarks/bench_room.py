@@ -164,7 +164,7 @@ def main() -> None:
     codes, _, evs = sweep_frames(args.panorama, args.seconds, args.bracket)
     cap = bench_capture(codes, evs if args.bracket else None)
     if args.bracket:
-        print(f"bracketed sweep ({args.bracket}): EV {sorted(set(np.round(evs, 2)))}")
+        print(f"bracketed sweep ({args.bracket}): EV {sorted({float(e) for e in np.round(evs, 2)})}")
     print(f"capture of {cap['frames']} frames at 640x480: {cap['capture_fps']:.1f} frames/s in "
           f"all (registration alone {cap['registration_fps']:.1f}, accumulation alone "
           f"{cap['accumulation_fps']:.1f}); {cap['frames_used']} registered, "
