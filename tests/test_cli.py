@@ -59,8 +59,9 @@ def test_convert_a_png_frame(tmp_path):
     assert 0 < known.mean() < 0.1
     meta = json.loads((out / "estimate.json").read_text())
     assert meta["settings"]["output_size"] == 32
-    r = camlight("convert", tmp_path / "f.png", "--mirrored", "--out", tmp_path / "m",
+    r = camlight("convert", tmp_path / "f.png", "--mirrored", "--out", f"{tmp_path / 'm'}/",
                  "--seed", "1", "--extrapolation", "constant:0.01")
+    assert f"files to {tmp_path / 'm'}/ (see sheet.png)" in r.stderr   # the folder once, one /
     angular = io.read_hdr_image(tmp_path / "m" / "angular.exr")
     assert angular[:, :300].sum() > 3 * angular[:, 300:].sum()   # mirrored: at -x
 

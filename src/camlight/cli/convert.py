@@ -54,5 +54,5 @@ def run(args: argparse.Namespace) -> int:
     settings_from_args(args)  # check every argument before reading anything
     frame = read_frame(args.frame, response=camera_response_from_args(args))  # None: sRGB
     paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)}, notes=True)
-    print(f"wrote {len(paths)} files to {args.out}/ (see sheet.png)", file=sys.stderr)
+    print(f"wrote {len(paths)} files to {Path(args.out)}/ (see sheet.png)", file=sys.stderr)
     return 0
