@@ -64,7 +64,7 @@ def sweep_frames(panorama: Path, seconds: float, bracket: str | None = None):
 def bench_capture(codes, exposure_ev=None) -> dict:
     from camlight.camera import Camera
     from camlight.room.accumulate import RoomAccumulator
-    from camlight.room.capture import capture_room
+    from camlight.room.capture import TRACK_EV, capture_room
     from camlight.room.registration import RotationTracker
 
     cam = Camera.from_degrees(640, 480, 62.0, 48.0)
@@ -72,13 +72,18 @@ def bench_capture(codes, exposure_ev=None) -> dict:
     t, c0 = time.perf_counter(), time.process_time()
     room = capture_room(frames, cam, exposure_ev=exposure_ev)
     total, total_cpu = time.perf_counter() - t, time.process_time() - c0
+    # registration alone does what the capture's tracking does: a bracket's darker frames are
+    # set aside (placed later, not tracked) and the turn over them spans several intervals
+    evs = np.zeros(len(frames)) if exposure_ev is None else np.asarray(exposure_ev, float)
+    tracked = [i for i in range(len(frames)) if i == 0 or evs[i] >= -TRACK_EV]
     tracker = RotationTracker(cam)
     t, c0 = time.perf_counter(), time.process_time()
-    results = [tracker.add(c) for c in frames]
+    results = [tracker.add(frames[i], steps=i - prev if k else 1)
+               for k, (i, prev) in enumerate(zip(tracked, [0, *tracked]))]
     track, track_cpu = time.perf_counter() - t, time.process_time() - c0
     acc = RoomAccumulator(cam)
     t, c0 = time.perf_counter(), time.process_time()
-    for c, r in zip(frames, results):
+    for c, r in zip((frames[i] for i in tracked), results):
         if r.rotation is not None:
             acc.add(acc.reduce(c), r.rotation)
     accumulate, accumulate_cpu = time.perf_counter() - t, time.process_time() - c0
