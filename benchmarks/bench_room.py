@@ -78,8 +78,8 @@ def bench_capture(codes, exposure_ev=None) -> dict:
     tracked = [i for i in range(len(frames)) if i == 0 or evs[i] >= -TRACK_EV]
     tracker = RotationTracker(cam)
     t, c0 = time.perf_counter(), time.process_time()
-    results = [tracker.add(frames[i], steps=i - prev if k else 1)
-               for k, (i, prev) in enumerate(zip(tracked, [0, *tracked]))]
+    steps = [1, *np.diff(tracked)]  # the frame intervals since the last tracked frame
+    results = [tracker.add(frames[i], steps=int(n)) for i, n in zip(tracked, steps)]
     track, track_cpu = time.perf_counter() - t, time.process_time() - c0
     acc = RoomAccumulator(cam)
     t, c0 = time.perf_counter(), time.process_time()
@@ -169,7 +169,8 @@ def main() -> None:
     codes, _, evs = sweep_frames(args.panorama, args.seconds, args.bracket)
     cap = bench_capture(codes, evs if args.bracket else None)
     if args.bracket:
-        print(f"bracketed sweep ({args.bracket}): EV {sorted({float(e) for e in np.round(evs, 2)})}")
+        stops = sorted({float(e) for e in np.round(evs, 2)})
+        print(f"bracketed sweep ({args.bracket}): EV {stops}")
     print(f"capture of {cap['frames']} frames at 640x480: {cap['capture_fps']:.1f} frames/s in "
           f"all (registration alone {cap['registration_fps']:.1f}, accumulation alone "
           f"{cap['accumulation_fps']:.1f}); {cap['frames_used']} registered, "
