@@ -53,6 +53,7 @@ def convert_frame(frame_linear, args: argparse.Namespace, out: Path, extra: dict
 def run(args: argparse.Namespace) -> int:
     settings_from_args(args)  # check every argument before reading anything
     frame = read_frame(args.frame, response=camera_response_from_args(args))  # None: sRGB
-    paths = convert_frame(frame, args, Path(args.out), {"source": str(args.frame)}, notes=True)
-    print(f"wrote {len(paths)} files to {Path(args.out)}/ (see sheet.png)", file=sys.stderr)
+    out = Path(args.out)
+    paths = convert_frame(frame, args, out, {"source": str(args.frame)}, notes=True)
+    print(f"wrote {len(paths)} files to {out}/ (see sheet.png)", file=sys.stderr)
     return 0
